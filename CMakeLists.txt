@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.22)
+project(quadmr VERSION 0.1.0 DESCRIPTION "Multirate integration methods for quadrotor simulation"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(QUADMR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(QUADMR_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(QUADMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(QUADMR_WERROR "Treat warnings as errors" OFF)
+
+# Warnings on, kept at zero.
+set(QUADMR_WARNINGS -Wall -Wextra -Wpedantic)
+if(QUADMR_WERROR)
+  list(APPEND QUADMR_WARNINGS -Werror)
+endif()
+if(QUADMR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(SUNDIALS 6 REQUIRED)
+
+# The build's own description, written into every study's meta.json.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE QUADMR_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT QUADMR_GIT_HASH)
+  set(QUADMR_GIT_HASH "unknown")
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+set(QUADMR_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+if(QUADMR_SANITIZE)
+  string(APPEND QUADMR_CXX_FLAGS " -fsanitize=address,undefined")
+endif()
+
+add_subdirectory(models)
+add_subdirectory(methods)
+add_subdirectory(studies)
+add_subdirectory(cli)
+if(QUADMR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(QUADMR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Installation: the core library with a CMake package config, so that a user's own
+# program can find_package(quadmr) and register a model or partition.
+install(TARGETS quadmr_core quadmr EXPORT quadmrTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models methods DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadmr
+        FILES_MATCHING PATTERN "*.h")
+install(EXPORT quadmrTargets NAMESPACE quadmr:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadmr)
+configure_package_config_file(cmake/quadmrConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/quadmrConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadmr)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/quadmrConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/quadmrConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/quadmrConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadmr)

@@ -1,0 +1,6 @@
+add_executable(quadmr main.cc)
+target_compile_options(quadmr PRIVATE ${QUADMR_WARNINGS})
+target_compile_definitions(quadmr PRIVATE QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(quadmr PRIVATE quadmr_studies CLI11::CLI11)
+# The binary lives at build/quadmr (SPEC 6.1 and the README use that path).
+set_target_properties(quadmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,185 @@
+#pragma once
+// One interface for every integrator (odeint's stepper/loop separation, Drake's
+// non-virtual interface and statistics).  An Integrator is bound to one system and
+// one partition at construction, allocates its work space then, and can be Reset and
+// run again without re-allocation (so runs can be timed on their own).
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "methods/run_record.h"
+#include "models/ode_system.h"
+#include "models/partition.h"
+
+namespace quadmr {
+
+// The one place where RHS evaluations are counted, for hand-written schemes and
+// SUNDIALS wrappers alike.
+template <int N>
+class CountingRhs {
+ public:
+  using State = Vector<N>;
+  CountingRhs(const OdeSystem<N>& system, const Partition& partition, RunStats& stats)
+      : system_(system),
+        fast_(partition.fast),
+        slow_(partition.slow()),
+        n_fast_(partition.fast_count()),
+        n_slow_(partition.slow_count()),
+        stats_(stats) {}
+
+  void Full(double t, const State& y, State& dydt) const {
+    system_.Evaluate(t, y, fast_ | slow_, dydt);
+    ++stats_.rhs_calls_full;
+    stats_.rhs_components_slow += n_slow_;
+    stats_.rhs_components_fast += n_fast_;
+  }
+  // Only the slow components; fast entries of dydt are left as they are.
+  void Slow(double t, const State& y, State& dydt) const {
+    system_.Evaluate(t, y, slow_, dydt);
+    ++stats_.rhs_calls_slow;
+    stats_.rhs_components_slow += n_slow_;
+  }
+  // Only the fast components; slow entries of dydt are left as they are.
+  void Fast(double t, const State& y, State& dydt) const {
+    system_.Evaluate(t, y, fast_, dydt);
+    ++stats_.rhs_calls_fast;
+    stats_.rhs_components_fast += n_fast_;
+  }
+  void Jacobian(double t, const State& y, Matrix<N>& jac) const {
+    system_.EvaluateJacobian(t, y, jac);
+    ++stats_.jacobian_evals;
+  }
+  const OdeSystem<N>& system() const { return system_; }
+  ComponentMask fast_mask() const { return fast_; }
+  ComponentMask slow_mask() const { return slow_; }
+
+ private:
+  const OdeSystem<N>& system_;
+  ComponentMask fast_, slow_;
+  int n_fast_, n_slow_;
+  RunStats& stats_;
+};
+
+template <int N>
+class Integrator {
+ public:
+  using State = Vector<N>;
+  virtual ~Integrator() = default;
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
+
+  // Starts a new run at (t0, y0); statistics and status are cleared.
+  void Reset(double t0, const State& y0) {
+    stats_ = RunStats{};
+    status_ = RunStatus{};
+    t_ = t0;
+    y_ = y0;
+    DoReset(t0, y0);
+  }
+
+  // Advances to exactly tout (>= t()).  On a numerical failure returns false; status()
+  // then holds the time, the state and the reason, and t(), y() the last good point.
+  bool AdvanceTo(double tout) {
+    if (!status_.ok) return false;
+    const auto start = std::chrono::steady_clock::now();
+    const bool ok = DoAdvanceTo(tout);
+    stats_.wall_time_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return ok;
+  }
+
+  double t() const { return t_; }
+  const State& y() const { return y_; }
+  const RunStats& stats() const { return stats_; }
+  const RunStatus& status() const { return status_; }
+  const Partition& partition() const { return partition_; }
+  const OdeSystem<N>& system() const { return rhs_.system(); }
+
+  // Fixed-step methods: the macro step H (output times must lie on its grid).
+  // Adaptive methods: nullopt.
+  virtual std::optional<double> macro_step() const = 0;
+  virtual std::string name() const = 0;
+
+ protected:
+  Integrator(const OdeSystem<N>& system, const Partition& partition)
+      : partition_(partition), rhs_(system, partition_, stats_) {}
+
+  // Records a numerical failure at (t, y).
+  bool Fail(double t, const State& y, std::string reason) {
+    status_.ok = false;
+    status_.reason = std::move(reason);
+    status_.t_fail = t;
+    status_.y_fail = y;
+    return false;
+  }
+  void set_point(double t, const State& y) {
+    t_ = t;
+    y_ = y;
+  }
+  RunStats& mutable_stats() { return stats_; }
+  const CountingRhs<N>& rhs() const { return rhs_; }
+
+ private:
+  virtual void DoReset(double t0, const State& y0) = 0;
+  // Must leave (t_, y_) at tout on success (set_point), or call Fail.
+  virtual bool DoAdvanceTo(double tout) = 0;
+
+  Partition partition_;
+  RunStats stats_;
+  RunStatus status_;
+  CountingRhs<N> rhs_;
+  double t_ = 0.0;
+  State y_ = State::Zero();
+};
+
+// Fixed-step methods: own the stepping loop to an output time on the macro grid,
+// t_n = t0 + n H (multiplied, never accumulated), and check the state after every
+// macro step so that a blow-up or a singular attitude is caught where it happens.
+template <int N>
+class FixedStepIntegrator : public Integrator<N> {
+ public:
+  using typename Integrator<N>::State;
+  std::optional<double> macro_step() const override { return step_; }
+
+ protected:
+  FixedStepIntegrator(const OdeSystem<N>& system, const Partition& partition, double step)
+      : Integrator<N>(system, partition), step_(step) {}
+
+ private:
+  // One macro step from (t, y) to t + H, in place.
+  virtual void DoStep(double t, State& y) = 0;
+
+  void DoReset(double t0, const State& y0) override {
+    t0_ = t0;
+    n_ = 0;
+    work_ = y0;
+  }
+
+  bool DoAdvanceTo(double tout) override {
+    const double steps = (tout - t0_) / step_;
+    const auto target = static_cast<std::int64_t>(std::llround(steps));
+    if (std::abs(steps - static_cast<double>(target)) > 1e-9 * std::max(1.0, steps))
+      return this->Fail(this->t(), this->y(),
+                        "output time " + std::to_string(tout) +
+                            " is not on the macro step grid (H = " + std::to_string(step_) + ")");
+    while (n_ < target) {
+      const double t = t0_ + static_cast<double>(n_) * step_;
+      DoStep(t, work_);
+      ++n_;
+      const double t_next = t0_ + static_cast<double>(n_) * step_;
+      std::string reason = this->system().CheckState(t_next, work_);
+      if (!reason.empty()) return this->Fail(t_next, work_, std::move(reason));
+      this->set_point(t_next, work_);
+    }
+    return true;
+  }
+
+  double step_;
+  double t0_ = 0.0;
+  std::int64_t n_ = 0;
+  State work_ = State::Zero();
+};
+
+}  // namespace quadmr

@@ -1,0 +1,54 @@
+#pragma once
+// The integrators by name (SPEC 2): one sorted list in integrator_registry.cc, no
+// static self-registration (Drake's name -> factory list).  An unknown name throws
+// with the list of known names.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "methods/integrator.h"
+
+namespace quadmr {
+
+// Plain struct of every integrator setting of SPEC 6.2 ([integrator] table); unset
+// fields take the integrator's default.
+struct IntegratorOptions {
+  std::string name = "rk4";
+  std::optional<double> h, H, rtol, atol;
+  std::optional<int> m;
+  std::optional<std::string> table, coupling, inner_table, linear_solver, method;
+};
+
+// Keys of IntegratorOptions that are set (excluding name).
+std::vector<std::string> SetOptionKeys(const IntegratorOptions& o);
+
+struct IntegratorInfo {
+  std::string name;
+  std::string description;
+  std::vector<std::string> parameters;  // option keys it reads
+  std::string defaults;                 // human-readable defaults
+};
+
+// Sorted by name.
+const std::vector<IntegratorInfo>& IntegratorCatalog();
+std::vector<std::string> IntegratorNames();
+const IntegratorInfo& FindIntegrator(const std::string& name);  // throws InputError
+
+// Set keys the chosen integrator ignores (the CLI warns about them, one line each).
+std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o);
+
+// Validates the options (positive steps, m >= 1, known tables...) and builds the
+// integrator bound to (system, partition).  Throws InputError on bad options.
+template <int N>
+std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& options,
+                                              const OdeSystem<N>& system,
+                                              const Partition& partition);
+
+// Shared validation helpers ("integrator.h: must be finite and > 0 (got -1)").
+double RequirePositive(const std::string& field, std::optional<double> value,
+                       std::optional<double> fallback = std::nullopt);
+int RequireFactor(const std::string& field, std::optional<int> value, int fallback);
+
+}  // namespace quadmr

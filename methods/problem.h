@@ -1,0 +1,127 @@
+#pragma once
+// A problem = a model instance (system, initial state, time span) that can run any
+// integrator by name.  Type-erased over the state dimension so that the CLI and the
+// studies handle the quadrotor (12) and the verification models (2) alike; the hot
+// paths inside stay on fixed-size Eigen vectors.
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "methods/integrate.h"
+#include "methods/integrator_registry.h"
+
+namespace quadmr {
+
+struct RunResult {
+  std::string integrator;
+  RunStatus status;
+  RunStats stats;
+  std::vector<double> t;  // output times reached
+  Eigen::MatrixXd y;      // one row per output time, columns in state order
+};
+
+// An integrator set up once for one problem and partition; Run may be called many
+// times (timing excludes set-up).
+class PreparedRun {
+ public:
+  virtual ~PreparedRun() = default;
+  // record = false: no output is stored (for timing), only the final state.
+  virtual RunResult Run(const OutputGrid& grid, bool record = true) = 0;
+  virtual std::optional<double> macro_step() const = 0;
+};
+
+class Problem {
+ public:
+  virtual ~Problem() = default;
+
+  const std::string& model() const { return model_; }
+  const std::vector<std::string>& state_names() const { return state_names_; }
+  int dim() const { return static_cast<int>(state_names_.size()); }
+  double t0() const { return t0_; }
+  double t_final() const { return t_final_; }
+  double output_dt() const { return output_dt_; }
+
+  virtual Eigen::VectorXd initial_state() const = 0;
+  virtual Eigen::VectorXd Rhs(double t, const Eigen::VectorXd& y) const = 0;
+  virtual Eigen::MatrixXd Jacobian(double t, const Eigen::VectorXd& y) const = 0;
+  virtual std::string CheckState(double t, const Eigen::VectorXd& y) const = 0;
+  // Analytic solution where the model has one (kpr, linear2).
+  virtual std::optional<Eigen::VectorXd> Exact(double t) const = 0;
+
+  virtual std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
+                                               const Partition& partition) const = 0;
+
+  // The output grid of this problem for a run with the given macro step.
+  OutputGrid Grid(double output_dt, std::optional<double> macro_step) const {
+    return MakeOutputGrid(t0_, t_final_, output_dt, macro_step);
+  }
+  // Prepare + Run on the grid t0, t0 + output_dt, ..., t_final.
+  RunResult Simulate(const IntegratorOptions& options, const Partition& partition,
+                     double output_dt) const;
+
+ protected:
+  Problem(std::string model, std::vector<std::string> state_names, double t0, double t_final,
+          double output_dt)
+      : model_(std::move(model)), state_names_(std::move(state_names)),
+        t0_(t0), t_final_(t_final), output_dt_(output_dt) {}
+
+ private:
+  std::string model_;
+  std::vector<std::string> state_names_;
+  double t0_, t_final_, output_dt_;
+};
+
+// The one implementation of Problem, for a system of dimension N.
+template <int N>
+class TypedProblem final : public Problem {
+ public:
+  using State = Vector<N>;
+  using ExactFn = std::function<State(double)>;
+  TypedProblem(std::string model, std::vector<std::string> state_names,
+               std::shared_ptr<const OdeSystem<N>> system, const State& y0, double t0,
+               double t_final, double output_dt, ExactFn exact = {})
+      : Problem(std::move(model), std::move(state_names), t0, t_final, output_dt),
+        system_(std::move(system)), y0_(y0), exact_(std::move(exact)) {}
+
+  const OdeSystem<N>& system() const { return *system_; }
+  std::shared_ptr<const OdeSystem<N>> shared_system() const { return system_; }
+  const State& y0() const { return y0_; }
+
+  Eigen::VectorXd initial_state() const override { return y0_; }
+  Eigen::VectorXd Rhs(double t, const Eigen::VectorXd& y) const override {
+    State f = State::Zero();
+    system_->Evaluate(t, State(y), AllComponents(N), f);
+    return f;
+  }
+  Eigen::MatrixXd Jacobian(double t, const Eigen::VectorXd& y) const override {
+    Matrix<N> j;
+    system_->EvaluateJacobian(t, State(y), j);
+    return j;
+  }
+  std::string CheckState(double t, const Eigen::VectorXd& y) const override {
+    return system_->CheckState(t, State(y));
+  }
+  std::optional<Eigen::VectorXd> Exact(double t) const override {
+    if (!exact_) return std::nullopt;
+    return Eigen::VectorXd(exact_(t));
+  }
+  std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
+                                       const Partition& partition) const override;
+
+ private:
+  std::shared_ptr<const OdeSystem<N>> system_;
+  State y0_;
+  ExactFn exact_;
+};
+
+// The typed view of a problem, or nullptr when its dimension is not N.
+template <int N>
+const TypedProblem<N>* AsTyped(const Problem& p) {
+  return dynamic_cast<const TypedProblem<N>*>(&p);
+}
+
+}  // namespace quadmr

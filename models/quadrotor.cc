@@ -1,0 +1,313 @@
+#include "models/quadrotor.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace quadmr {
+
+namespace {
+constexpr ComponentMask kPositionBits = Bit(kX) | Bit(kY) | Bit(kZ);
+constexpr ComponentMask kThrustBits = Bit(kVx) | Bit(kVy) | Bit(kVz);
+constexpr ComponentMask kAngleBits = Bit(kPhi) | Bit(kTheta) | Bit(kPsi);
+
+// Bits of `which_inputs` in CascadeControl.
+constexpr unsigned kU1 = 1u, kU2 = 2u, kU3 = 4u, kU4 = 8u;
+
+unsigned InputsNeededBy(ComponentMask which) {
+  unsigned need = 0;
+  if (which & kThrustBits) need |= kU1;
+  if (which & Bit(kP)) need |= kU2;
+  if (which & Bit(kQ)) need |= kU3;
+  if (which & Bit(kR)) need |= kU4;
+  return need;
+}
+}  // namespace
+
+AttitudeTrig::AttitudeTrig(const QuadState& y) {
+  // sincos pairs: the compiler fuses sin/cos of the same argument (-O2, glibc).
+  sphi = std::sin(y[kPhi]);
+  cphi = std::cos(y[kPhi]);
+  stheta = std::sin(y[kTheta]);
+  ctheta = std::cos(y[kTheta]);
+  spsi = std::sin(y[kPsi]);
+  cpsi = std::cos(y[kPsi]);
+  ttheta = stheta / ctheta;
+}
+
+// Eq. (1):
+//   x' = vx, y' = vy, z' = vz
+//   vx' = u1 (s psi s phi + c psi s theta c phi)/m - cd vx
+//   vy' = u1 (s psi s theta c phi - c psi s phi)/m - cd vy
+//   vz' = u1 c theta c phi / m - g - cd vz
+//   phi'   = p + r c phi t theta + q s phi t theta
+//   theta' = q c phi - r s phi
+//   psi'   = (r c phi + q s phi) / c theta
+//   p' = [u2 + q r (Iyy - Izz)]/Ixx,  q' = [u3 + p r (Izz - Ixx)]/Iyy,
+//   r' = [u4 + p q (Ixx - Iyy)]/Izz
+void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,
+                       const QuadInput& u, ComponentMask which, QuadState& dydt) {
+  if (which & kPositionBits) {
+    if (which & Bit(kX)) dydt[kX] = y[kVx];
+    if (which & Bit(kY)) dydt[kY] = y[kVy];
+    if (which & Bit(kZ)) dydt[kZ] = y[kVz];
+  }
+  if (which & kThrustBits) {
+    const double thrust_per_mass = u[0] / af.m;
+    if (which & Bit(kVx))
+      dydt[kVx] = thrust_per_mass * (tr.spsi * tr.sphi + tr.cpsi * tr.stheta * tr.cphi) -
+                  af.cd * y[kVx];
+    if (which & Bit(kVy))
+      dydt[kVy] = thrust_per_mass * (tr.spsi * tr.stheta * tr.cphi - tr.cpsi * tr.sphi) -
+                  af.cd * y[kVy];
+    if (which & Bit(kVz))
+      dydt[kVz] = thrust_per_mass * tr.ctheta * tr.cphi - af.g - af.cd * y[kVz];
+  }
+  const double p = y[kP], q = y[kQ], r = y[kR];
+  if (which & kAngleBits) {
+    if (which & Bit(kPhi))
+      dydt[kPhi] = p + r * tr.cphi * tr.ttheta + q * tr.sphi * tr.ttheta;
+    if (which & Bit(kTheta)) dydt[kTheta] = q * tr.cphi - r * tr.sphi;
+    if (which & Bit(kPsi)) dydt[kPsi] = (r * tr.cphi + q * tr.sphi) / tr.ctheta;
+  }
+  if (which & Bit(kP)) dydt[kP] = (u[1] + q * r * (af.Iyy - af.Izz)) / af.Ixx;
+  if (which & Bit(kQ)) dydt[kQ] = (u[2] + p * r * (af.Izz - af.Ixx)) / af.Iyy;
+  if (which & Bit(kR)) dydt[kR] = (u[3] + p * q * (af.Ixx - af.Iyy)) / af.Izz;
+}
+
+void QuadrotorDynamicsJacobians(const Airframe& af, const QuadState& y,
+                                const QuadInput& u, QuadJacobian& fy,
+                                QuadInputJacobian& fu) {
+  const AttitudeTrig tr(y);
+  const double sphi = tr.sphi, cphi = tr.cphi, sth = tr.stheta, cth = tr.ctheta;
+  const double spsi = tr.spsi, cpsi = tr.cpsi, tth = tr.ttheta;
+  const double p = y[kP], q = y[kQ], r = y[kR];
+  const double k = u[0] / af.m;
+  fy.setZero();
+  fu.setZero();
+  fy(kX, kVx) = fy(kY, kVy) = fy(kZ, kVz) = 1.0;
+
+  // vx' = k T - cd vx,  T = s psi s phi + c psi s theta c phi
+  const double tx = spsi * sphi + cpsi * sth * cphi;
+  fy(kVx, kVx) = -af.cd;
+  fy(kVx, kPhi) = k * (spsi * cphi - cpsi * sth * sphi);
+  fy(kVx, kTheta) = k * cpsi * cth * cphi;
+  fy(kVx, kPsi) = k * (cpsi * sphi - spsi * sth * cphi);
+  fu(kVx, 0) = tx / af.m;
+  // vy' = k Y - cd vy,  Y = s psi s theta c phi - c psi s phi
+  const double ty = spsi * sth * cphi - cpsi * sphi;
+  fy(kVy, kVy) = -af.cd;
+  fy(kVy, kPhi) = k * (-spsi * sth * sphi - cpsi * cphi);
+  fy(kVy, kTheta) = k * spsi * cth * cphi;
+  fy(kVy, kPsi) = k * (cpsi * sth * cphi + spsi * sphi);
+  fu(kVy, 0) = ty / af.m;
+  // vz' = k c theta c phi - g - cd vz
+  fy(kVz, kVz) = -af.cd;
+  fy(kVz, kPhi) = -k * cth * sphi;
+  fy(kVz, kTheta) = -k * sth * cphi;
+  fu(kVz, 0) = cth * cphi / af.m;
+
+  const double sec2 = 1.0 / (cth * cth);
+  fy(kPhi, kPhi) = (q * cphi - r * sphi) * tth;
+  fy(kPhi, kTheta) = (r * cphi + q * sphi) * sec2;
+  fy(kPhi, kP) = 1.0;
+  fy(kPhi, kQ) = sphi * tth;
+  fy(kPhi, kR) = cphi * tth;
+
+  fy(kTheta, kPhi) = -q * sphi - r * cphi;
+  fy(kTheta, kQ) = cphi;
+  fy(kTheta, kR) = -sphi;
+
+  fy(kPsi, kPhi) = (q * cphi - r * sphi) / cth;
+  fy(kPsi, kTheta) = (r * cphi + q * sphi) * sth * sec2;
+  fy(kPsi, kQ) = sphi / cth;
+  fy(kPsi, kR) = cphi / cth;
+
+  fy(kP, kQ) = r * (af.Iyy - af.Izz) / af.Ixx;
+  fy(kP, kR) = q * (af.Iyy - af.Izz) / af.Ixx;
+  fy(kQ, kP) = r * (af.Izz - af.Ixx) / af.Iyy;
+  fy(kQ, kR) = p * (af.Izz - af.Ixx) / af.Iyy;
+  fy(kR, kP) = q * (af.Ixx - af.Iyy) / af.Izz;
+  fy(kR, kQ) = p * (af.Ixx - af.Iyy) / af.Izz;
+  fu(kP, 1) = 1.0 / af.Ixx;
+  fu(kQ, 2) = 1.0 / af.Iyy;
+  fu(kR, 3) = 1.0 / af.Izz;
+}
+
+std::string CheckQuadrotorState(const QuadState& y, bool closed_loop) {
+  std::string reason = CheckFiniteAndBounded<12>(y);
+  if (!reason.empty()) return reason;
+  // Fast path for the usual case: both tilt angles well inside (-pi/2, pi/2).
+  if (std::abs(y[kTheta]) < 1.5 && std::abs(y[kPhi]) < 1.5) return {};
+  const double ctheta = std::cos(y[kTheta]);
+  if (std::abs(ctheta) < kSingularCosine) {
+    std::ostringstream os;
+    os << "singular attitude: |cos theta| = " << std::abs(ctheta) << " < " << kSingularCosine
+       << " (theta = " << y[kTheta] << " rad, eq. (1) has 1/cos theta)";
+    return os.str();
+  }
+  if (closed_loop && std::abs(std::cos(y[kPhi]) * ctheta) < kSingularCosine) {
+    std::ostringstream os;
+    os << "singular attitude: |cos phi cos theta| < " << kSingularCosine
+       << " (phi = " << y[kPhi] << " rad; the thrust command divides by it)";
+    return os.str();
+  }
+  return {};
+}
+
+Reference::Value Reference::At(double t) const {
+  if (kind == Kind::kCircle) {
+    const double wt = omega * t;
+    return {radius * std::cos(wt), radius * std::sin(wt), z, psi};
+  }
+  return {x, y, z, psi};
+}
+
+// SPEC 1.2:
+//   a_x = kp_xy (x_r - x) - kd_xy vx,  a_y likewise,  a_z = kp_z (z_r - z) - kd_z vz
+//   u1 = m (g + a_z) / (c phi c theta)
+//   theta_d = A tanh(((a_x c psi + a_y s psi)/g)/A),  phi_d = A tanh(((a_x s psi - a_y c psi)/g)/A)
+//   p_d = k_att (phi_d - phi), q_d = k_att (theta_d - theta), r_d = k_yaw (psi_r - psi)
+//   u2 = k_rate (p_d - p), u3 = k_rate (q_d - q), u4 = k_rate (r_d - r)
+void CascadeControl(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                    const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
+                    QuadInput& u) {
+  if (which_inputs & kU1) {
+    const double a_z = k.kp_z * (ref.z - y[kZ]) - k.kd_z * y[kVz];
+    u[0] = af.m * (af.g + a_z) / (tr.cphi * tr.ctheta);
+  }
+  if (which_inputs & (kU2 | kU3)) {
+    const double a_x = k.kp_xy * (ref.x - y[kX]) - k.kd_xy * y[kVx];
+    const double a_y = k.kp_xy * (ref.y - y[kY]) - k.kd_xy * y[kVy];
+    const double A = k.alpha_max;
+    if (which_inputs & kU2) {
+      const double phi_d = A * std::tanh(((a_x * tr.spsi - a_y * tr.cpsi) / af.g) / A);
+      u[1] = k.k_rate * (k.k_att * (phi_d - y[kPhi]) - y[kP]);
+    }
+    if (which_inputs & kU3) {
+      const double theta_d = A * std::tanh(((a_x * tr.cpsi + a_y * tr.spsi) / af.g) / A);
+      u[2] = k.k_rate * (k.k_att * (theta_d - y[kTheta]) - y[kQ]);
+    }
+  }
+  if (which_inputs & kU4) {
+    u[3] = k.k_rate * (k.k_yaw * (ref.psi - y[kPsi]) - y[kR]);
+  }
+}
+
+void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
+                            const Reference::Value& ref, const QuadState& y,
+                            Eigen::Matrix<double, 4, 12>& uy) {
+  const AttitudeTrig tr(y);
+  uy.setZero();
+  // u1 = m (g + a_z) / (c phi c theta)
+  const double a_z = k.kp_z * (ref.z - y[kZ]) - k.kd_z * y[kVz];
+  const double inv_c = 1.0 / (tr.cphi * tr.ctheta);
+  uy(0, kZ) = -af.m * k.kp_z * inv_c;
+  uy(0, kVz) = -af.m * k.kd_z * inv_c;
+  uy(0, kPhi) = af.m * (af.g + a_z) * inv_c * tr.sphi / tr.cphi;
+  uy(0, kTheta) = af.m * (af.g + a_z) * inv_c * tr.stheta / tr.ctheta;
+
+  const double a_x = k.kp_xy * (ref.x - y[kX]) - k.kd_xy * y[kVx];
+  const double a_y = k.kp_xy * (ref.y - y[kY]) - k.kd_xy * y[kVy];
+  const double A = k.alpha_max;
+  // phi_d = A tanh(w/A), w = (a_x s psi - a_y c psi)/g;  d phi_d/dw = 1 - tanh^2
+  const double th_w = std::tanh(((a_x * tr.spsi - a_y * tr.cpsi) / af.g) / A);
+  const double dphi_dw = 1.0 - th_w * th_w;
+  // theta_d = A tanh(s/A), s = (a_x c psi + a_y s psi)/g
+  const double th_s = std::tanh(((a_x * tr.cpsi + a_y * tr.spsi) / af.g) / A);
+  const double dtheta_ds = 1.0 - th_s * th_s;
+  const double kk = k.k_rate * k.k_att;
+
+  // u2 = k_rate (k_att (phi_d - phi) - p)
+  uy(1, kX) = kk * dphi_dw * (-k.kp_xy * tr.spsi / af.g);
+  uy(1, kVx) = kk * dphi_dw * (-k.kd_xy * tr.spsi / af.g);
+  uy(1, kY) = kk * dphi_dw * (k.kp_xy * tr.cpsi / af.g);
+  uy(1, kVy) = kk * dphi_dw * (k.kd_xy * tr.cpsi / af.g);
+  uy(1, kPsi) = kk * dphi_dw * ((a_x * tr.cpsi + a_y * tr.spsi) / af.g);
+  uy(1, kPhi) = -kk;
+  uy(1, kP) = -k.k_rate;
+  // u3 = k_rate (k_att (theta_d - theta) - q)
+  uy(2, kX) = kk * dtheta_ds * (-k.kp_xy * tr.cpsi / af.g);
+  uy(2, kVx) = kk * dtheta_ds * (-k.kd_xy * tr.cpsi / af.g);
+  uy(2, kY) = kk * dtheta_ds * (-k.kp_xy * tr.spsi / af.g);
+  uy(2, kVy) = kk * dtheta_ds * (-k.kd_xy * tr.spsi / af.g);
+  uy(2, kPsi) = kk * dtheta_ds * ((-a_x * tr.spsi + a_y * tr.cpsi) / af.g);
+  uy(2, kTheta) = -kk;
+  uy(2, kQ) = -k.k_rate;
+  // u4 = k_rate (k_yaw (psi_r - psi) - r)
+  uy(3, kPsi) = -k.k_rate * k.k_yaw;
+  uy(3, kR) = -k.k_rate;
+}
+
+void ClosedLoopQuadrotor::Evaluate(double t, const State& y, ComponentMask which,
+                                   State& dydt) const {
+  const AttitudeTrig tr(y);
+  QuadInput u;
+  const unsigned need = InputsNeededBy(which);
+  if (need) CascadeControl(airframe_, gains_, reference_.At(t), y, tr, need, u);
+  QuadrotorDynamics(airframe_, y, tr, u, which, dydt);
+}
+
+QuadInput ClosedLoopQuadrotor::Control(double t, const State& y) const {
+  QuadInput u;
+  CascadeControl(airframe_, gains_, reference_.At(t), y, AttitudeTrig(y), kU1 | kU2 | kU3 | kU4, u);
+  return u;
+}
+
+void ClosedLoopQuadrotor::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  const QuadInput u = Control(t, y);
+  QuadJacobian fy;
+  QuadInputJacobian fu;
+  QuadrotorDynamicsJacobians(airframe_, y, u, fy, fu);
+  Eigen::Matrix<double, 4, 12> uy;
+  CascadeControlJacobian(airframe_, gains_, reference_.At(t), y, uy);
+  jac = fy + fu * uy;  // chain rule: d f(y, u(y))/dy
+}
+
+namespace {
+// Sparsity at a generic state: evaluate the analytic Jacobian at a state with every
+// entry non-zero and keep the entries that are not identically zero.
+template <class Fn>
+Eigen::Matrix<bool, 12, 12> PatternOf(Fn jacobian_at) {
+  QuadState y;
+  y << 0.3, -0.2, 0.7, 0.11, -0.13, 0.17, 0.05, -0.07, 0.3, 0.19, -0.23, 0.29;
+  QuadJacobian j = jacobian_at(y);
+  return (j.array() != 0.0).matrix();
+}
+}  // namespace
+
+Eigen::Matrix<bool, 12, 12> ClosedLoopQuadrotor::JacobianPattern() const {
+  return PatternOf([this](const QuadState& y) {
+    QuadJacobian j;
+    EvaluateJacobian(0.37, y, j);
+    return j;
+  });
+}
+
+std::string ClosedLoopQuadrotor::CheckState(double, const State& y) const {
+  return CheckQuadrotorState(y, /*closed_loop=*/true);
+}
+
+void OpenLoopQuadrotor::Evaluate(double, const State& y, ComponentMask which,
+                                 State& dydt) const {
+  QuadrotorDynamics(airframe_, y, AttitudeTrig(y), input_, which, dydt);
+}
+
+void OpenLoopQuadrotor::EvaluateJacobian(double, const State& y, Jacobian& jac) const {
+  QuadInputJacobian fu;
+  QuadrotorDynamicsJacobians(airframe_, y, input_, jac, fu);
+}
+
+Eigen::Matrix<bool, 12, 12> OpenLoopQuadrotor::JacobianPattern() const {
+  return PatternOf([this](const QuadState& y) {
+    QuadJacobian j;
+    QuadInputJacobian fu;
+    QuadrotorDynamicsJacobians(airframe_, y, QuadInput(4.0, 0.01, -0.02, 0.03), j, fu);
+    return j;
+  });
+}
+
+std::string OpenLoopQuadrotor::CheckState(double, const State& y) const {
+  return CheckQuadrotorState(y, /*closed_loop=*/false);
+}
+
+}  // namespace quadmr

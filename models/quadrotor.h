@@ -1,0 +1,128 @@
+#pragma once
+// The quadrotor of the paper, eq. (1): 12 ODEs in world-frame position and velocity,
+// Euler angles (roll phi, pitch theta, yaw psi) and body rates, x forward, z up,
+// thrust u1 and body torques u2..u4.  The reference cascade controller of SPEC 1.2
+// closes the loop inside the right-hand side, so the closed loop is an ODE
+// y' = f(t, y) with analytic Jacobian (chain rule through the controller).
+
+#include <array>
+#include <string_view>
+
+#include "models/ode_system.h"
+
+namespace quadmr {
+
+enum QuadrotorStateIndex : int {
+  kX = 0, kY, kZ, kVx, kVy, kVz, kPhi, kTheta, kPsi, kP, kQ, kR
+};
+inline constexpr int kQuadrotorDim = 12;
+inline constexpr std::array<std::string_view, kQuadrotorDim> kQuadrotorStateNames = {
+    "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r"};
+
+using QuadState = Vector<12>;
+using QuadInput = Eigen::Matrix<double, 4, 1>;
+using QuadJacobian = Matrix<12>;
+using QuadInputJacobian = Eigen::Matrix<double, 12, 4>;
+
+// Airframe parameters of eq. (1).  Airframes are data (models/registry.cc lists
+// them; a config's [params] table overrides any field).
+struct Airframe {
+  double m = 0.4875;     // kg
+  double Ixx = 0.00223;  // kg m^2
+  double Iyy = 0.00299;
+  double Izz = 0.00480;
+  double cd = 0.1;       // 1/s, normalised drag
+  double g = 9.81;       // m/s^2
+};
+
+// Sines and cosines of the Euler angles, computed once per evaluation and shared by
+// the dynamics and the controller.
+struct AttitudeTrig {
+  double sphi, cphi, stheta, ctheta, spsi, cpsi, ttheta;
+  explicit AttitudeTrig(const QuadState& y);
+};
+
+// Eq. (1) for the components in `which`.  Other entries of dydt stay untouched.
+void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,
+                       const QuadInput& u, ComponentMask which, QuadState& dydt);
+// df/dy and df/du of eq. (1) at (y, u).
+void QuadrotorDynamicsJacobians(const Airframe& af, const QuadState& y,
+                                const QuadInput& u, QuadJacobian& fy,
+                                QuadInputJacobian& fu);
+
+// |cos theta| below this makes eq. (1) singular (1/cos theta, tan theta); the
+// controller's 1/(cos phi cos theta) has the same bound.
+inline constexpr double kSingularCosine = 1e-3;
+// Admissibility of a quadrotor state: finite, bounded, attitude away from the
+// singularity.  Empty string when fine.
+std::string CheckQuadrotorState(const QuadState& y, bool closed_loop);
+
+// Gains of the reference cascade controller (SPEC 1.2).
+struct CascadeGains {
+  double kp_xy = 1.0, kd_xy = 1.8, kp_z = 2.0, kd_z = 2.5;
+  double k_att = 6.0, k_yaw = 3.0, k_rate = 0.05;
+  double alpha_max = 0.349;  // rad, tilt saturation A in A tanh(./A)
+};
+
+// Position and yaw reference: a constant, or the circle of scenario `circle`.
+struct Reference {
+  enum class Kind { kConstant, kCircle };
+  Kind kind = Kind::kConstant;
+  double x = 0, y = 0, z = 0, psi = 0;           // constant (circle: z and psi)
+  double radius = 1.0, omega = 1.0;              // circle: (R cos wt, R sin wt, z)
+  struct Value { double x, y, z, psi; };
+  Value At(double t) const;
+};
+
+// The cascade controller of SPEC 1.2; `which_inputs` bit j requests u_{j+1}.
+void CascadeControl(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                    const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
+                    QuadInput& u);
+// du/dy of the controller (4 x 12).
+void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
+                            const Reference::Value& ref, const QuadState& y,
+                            Eigen::Matrix<double, 4, 12>& uy);
+
+// Closed loop y' = f(t, y, u(t, y)).  Evaluating a group of components computes only
+// the controller outputs those components need (u1 for vx, vy, vz; u2, u3, u4 for
+// p, q, r), so the controller is shared but never computed in full for nothing.
+class ClosedLoopQuadrotor final : public OdeSystem<12> {
+ public:
+  ClosedLoopQuadrotor(const Airframe& af, const CascadeGains& gains, const Reference& ref)
+      : airframe_(af), gains_(gains), reference_(ref) {}
+  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  Eigen::Matrix<bool, 12, 12> JacobianPattern() const override;
+  std::string CheckState(double t, const State& y) const override;
+  // The controller's output at (t, y), for studies and logging.
+  QuadInput Control(double t, const State& y) const;
+
+  const Airframe& airframe() const { return airframe_; }
+  const CascadeGains& gains() const { return gains_; }
+  const Reference& reference() const { return reference_; }
+
+ private:
+  Airframe airframe_;
+  CascadeGains gains_;
+  Reference reference_;
+};
+
+// Open loop with inputs held constant between SetInput calls: the predictor of the
+// control application (paper eq. 4 gives the inputs) and open-loop tests.
+class OpenLoopQuadrotor final : public OdeSystem<12> {
+ public:
+  explicit OpenLoopQuadrotor(const Airframe& af) : airframe_(af) { input_.setZero(); }
+  void SetInput(const QuadInput& u) { input_ = u; }
+  const QuadInput& input() const { return input_; }
+  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  Eigen::Matrix<bool, 12, 12> JacobianPattern() const override;
+  std::string CheckState(double t, const State& y) const override;
+  const Airframe& airframe() const { return airframe_; }
+
+ private:
+  Airframe airframe_;
+  QuadInput input_;
+};
+
+}  // namespace quadmr

@@ -1,0 +1,243 @@
+#include "models/registry.h"
+
+#include <algorithm>
+
+#include "methods/problem.h"
+#include "models/errors.h"
+#include "models/verification.h"
+
+namespace quadmr {
+
+namespace {
+
+template <class Range>
+std::vector<std::string> StringsOf(const Range& r) {
+  return std::vector<std::string>(r.begin(), r.end());
+}
+
+double Get(const std::map<std::string, double>& m, const std::string& key) {
+  auto it = m.find(key);
+  if (it == m.end()) throw InputError("params." + key + ": missing");
+  return it->second;
+}
+
+Eigen::VectorXd ListedInitial(const ModelInfo& info, const ScenarioInfo& sc) {
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(info.state_names.size()));
+  for (const auto& [state, value] : sc.initial) {
+    auto it = std::find(info.state_names.begin(), info.state_names.end(), state);
+    y0[it - info.state_names.begin()] = value;
+  }
+  return y0;
+}
+
+// --- Quadrotor (eq. 1 + SPEC 1.2 controller) --------------------------------------
+ModelInfo QuadrotorModel() {
+  ModelInfo m;
+  m.name = "quadrotor";
+  m.description = "12-state quadrotor of eq. (1) closed by the cascade controller of SPEC 1.2";
+  m.state_names = StringsOf(kQuadrotorStateNames);
+  m.params = {{"m", 0}, {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0}, {"cd", 0}, {"g", 0}};
+  m.uses_airframe = true;
+  const CascadeGains k;
+  m.controller = {{"kp_xy", k.kp_xy}, {"kd_xy", k.kd_xy}, {"kp_z", k.kp_z},
+                  {"kd_z", k.kd_z},   {"k_att", k.k_att}, {"k_yaw", k.k_yaw},
+                  {"k_rate", k.k_rate}, {"alpha_max", k.alpha_max}};
+  // The partitions of SPEC 1.5, sorted by name.
+  m.partitions = {
+      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
+      {"none", {}},
+      {"paper", {"vx", "vy", "q", "r"}},
+      {"rates", {"p", "q", "r"}},
+  };
+  m.default_partition = "paper";
+
+  ScenarioInfo aggressive{"aggressive", "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
+                          0.0, 5.0, 0.01, {}, {}};
+  aggressive.reference = {Reference::Kind::kConstant, 4.0, -3.0, 2.0, 1.2};
+  ScenarioInfo circle{"circle", "circle R = 1 m, w = 1 rad/s at z = 1, from (1, 0, 1)",
+                      0.0, 10.0, 0.01, {{"x", 1.0}, {"z", 1.0}}, {}};
+  circle.reference = {Reference::Kind::kCircle, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0};
+  ScenarioInfo step{"step", "from rest at 0 to s_r = (1, 1, 1), psi_r = 0.5 rad (the paper's tables)",
+                    0.0, 5.0, 0.01, {}, {}};
+  step.reference = {Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5};
+  m.scenarios = {aggressive, circle, step};
+  m.default_scenario = "step";
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<ClosedLoopQuadrotor>(AirframeFromParams(s.params),
+                                                     GainsFromMap(s.controller), s.reference);
+    return std::make_unique<TypedProblem<12>>("quadrotor", StringsOf(kQuadrotorStateNames), sys,
+                                              QuadState(s.y0), s.t0, s.t_final, s.output_dt);
+  };
+  return m;
+}
+
+// --- Kvaerno-Prothero-Robinson (SUNDIALS ark_kpr_mri.c) -----------------------------
+ModelInfo KprModel() {
+  ModelInfo m;
+  m.name = "kpr";
+  m.description = "Kvaerno-Prothero-Robinson multirate test problem (SUNDIALS ark_kpr_mri.c)";
+  m.state_names = StringsOf(kKprStateNames);
+  const KprParams d;
+  m.params = {{"G", d.G}, {"e", d.e}, {"omega", d.omega}};
+  m.partitions = {{"none", {}}, {"split", {"v"}}};
+  m.default_partition = "split";
+  m.scenarios = {{"kpr", "t in [0, 5], outputs every 0.1 as the SUNDIALS example", 0.0, 5.0, 0.1,
+                  {}, {}}};
+  m.default_scenario = "kpr";
+  auto params_of = [](const ProblemSpec& s) {
+    return KprParams{Get(s.params, "G"), Get(s.params, "e"), Get(s.params, "omega")};
+  };
+  m.default_initial = [params_of](const ProblemSpec& s) -> Eigen::VectorXd {
+    return KprSystem(params_of(s)).Exact(s.t0);
+  };
+  m.build = [params_of](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<KprSystem>(params_of(s));
+    return std::make_unique<TypedProblem<2>>(
+        "kpr", StringsOf(kKprStateNames), sys, Vector<2>(s.y0), s.t0, s.t_final, s.output_dt,
+        [sys](double t) { return sys->Exact(t); });
+  };
+  return m;
+}
+
+// --- linear2 ------------------------------------------------------------------------
+ModelInfo Linear2Model() {
+  ModelInfo m;
+  m.name = "linear2";
+  m.description = "x' = a x + b z, z' = c x + d z; exact by the matrix exponential";
+  m.state_names = StringsOf(kLinear2StateNames);
+  const Linear2Params d;
+  m.params = {{"a", d.a}, {"b", d.b}, {"c", d.c}, {"d", d.d}};
+  m.partitions = {{"none", {}}, {"split", {"x"}}};
+  m.default_partition = "split";
+  m.scenarios = {{"decay", "from (x, z) = (1, 1), t in [0, 5]", 0.0, 5.0, 0.01,
+                  {{"x", 1.0}, {"z", 1.0}}, {}}};
+  m.default_scenario = "decay";
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<Linear2System>(Linear2Params{
+        Get(s.params, "a"), Get(s.params, "b"), Get(s.params, "c"), Get(s.params, "d")});
+    const Vector<2> y0(s.y0);
+    const double t0 = s.t0;
+    return std::make_unique<TypedProblem<2>>(
+        "linear2", StringsOf(kLinear2StateNames), sys, y0, s.t0, s.t_final, s.output_dt,
+        [sys, y0, t0](double t) { return sys->Exact(t, t0, y0); });
+  };
+  return m;
+}
+
+}  // namespace
+
+Registry Registry::BuiltIn() {
+  Registry r;
+  // Airframes (sorted).  bebop2: the paper's Table 1 (Parrot Bebop 2).
+  const Airframe bebop2;
+  r.AddAirframe("bebop2", {{"m", bebop2.m}, {"Ixx", bebop2.Ixx}, {"Iyy", bebop2.Iyy},
+                           {"Izz", bebop2.Izz}, {"cd", bebop2.cd}, {"g", bebop2.g}});
+  // Models (sorted).
+  r.AddModel(KprModel());
+  r.AddModel(Linear2Model());
+  r.AddModel(QuadrotorModel());
+  return r;
+}
+
+void Registry::AddModel(ModelInfo info) {
+  for (auto& p : info.partitions)
+    MakePartition(p.first, p.second, info.state_names, "partitions." + p.first);  // validate
+  auto it = std::lower_bound(models_.begin(), models_.end(), info.name,
+                             [](const ModelInfo& m, const std::string& n) { return m.name < n; });
+  models_.insert(it, std::move(info));
+}
+
+void Registry::AddAirframe(const std::string& name, NamedValues params) {
+  airframes_[name] = std::move(params);
+}
+
+std::vector<std::string> Registry::model_names() const {
+  std::vector<std::string> v;
+  for (const auto& m : models_) v.push_back(m.name);
+  return v;
+}
+
+const ModelInfo& Registry::model(const std::string& name) const {
+  for (const auto& m : models_)
+    if (m.name == name) return m;
+  ThrowUnknownChoice("model", name, model_names());
+}
+
+ModelInfo& Registry::mutable_model(const std::string& name) {
+  return const_cast<ModelInfo&>(model(name));
+}
+
+std::vector<std::string> Registry::airframe_names() const {
+  std::vector<std::string> v;
+  for (const auto& [name, _] : airframes_) v.push_back(name);
+  return v;
+}
+
+const NamedValues& Registry::airframe(const std::string& name) const {
+  auto it = airframes_.find(name);
+  if (it == airframes_.end()) ThrowUnknownChoice("airframe", name, airframe_names());
+  return it->second;
+}
+
+std::vector<std::string> Registry::partition_names(const std::string& model_name) const {
+  std::vector<std::string> v;
+  for (const auto& p : model(model_name).partitions) v.push_back(p.first);
+  return v;
+}
+
+Partition Registry::partition(const std::string& model_name, const std::string& name) const {
+  const ModelInfo& m = model(model_name);
+  for (const auto& [pname, fast] : m.partitions)
+    if (pname == name) return MakePartition(pname, fast, m.state_names);
+  ThrowUnknownChoice("partition", name, partition_names(model_name));
+}
+
+void Registry::AddPartition(const std::string& model_name, const std::string& name,
+                            const std::vector<std::string>& fast_states) {
+  ModelInfo& m = mutable_model(model_name);
+  MakePartition(name, fast_states, m.state_names);  // validates the names
+  auto& parts = m.partitions;
+  auto it = std::find_if(parts.begin(), parts.end(), [&](auto& p) { return p.first == name; });
+  if (it != parts.end()) {
+    it->second = fast_states;
+    return;
+  }
+  auto pos = std::lower_bound(parts.begin(), parts.end(), name,
+                              [](const auto& p, const std::string& n) { return p.first < n; });
+  parts.insert(pos, {name, fast_states});
+}
+
+std::vector<std::string> Registry::scenario_names(const std::string& model_name) const {
+  std::vector<std::string> v;
+  for (const auto& s : model(model_name).scenarios) v.push_back(s.name);
+  return v;
+}
+
+const ScenarioInfo& Registry::scenario(const std::string& model_name,
+                                       const std::string& name) const {
+  for (const auto& s : model(model_name).scenarios)
+    if (s.name == name) return s;
+  ThrowUnknownChoice("scenario", name, scenario_names(model_name));
+}
+
+Airframe AirframeFromParams(const std::map<std::string, double>& p) {
+  return Airframe{Get(p, "m"), Get(p, "Ixx"), Get(p, "Iyy"), Get(p, "Izz"), Get(p, "cd"),
+                  Get(p, "g")};
+}
+
+CascadeGains GainsFromMap(const std::map<std::string, double>& k) {
+  auto g = [&](const char* key) {
+    auto it = k.find(key);
+    if (it == k.end()) throw InputError(std::string("controller.") + key + ": missing");
+    return it->second;
+  };
+  return CascadeGains{g("kp_xy"), g("kd_xy"), g("kp_z"),   g("kd_z"),
+                      g("k_att"), g("k_yaw"), g("k_rate"), g("alpha_max")};
+}
+
+// Used by config.cc when a model has no default_initial.
+Eigen::VectorXd ScenarioInitialState(const ModelInfo& info, const ScenarioInfo& sc) {
+  return ListedInitial(info, sc);
+}
+
+}  // namespace quadmr

@@ -1,0 +1,100 @@
+#pragma once
+// The model registry (SPEC 1.5): models, airframes, partitions and scenarios by name,
+// all built-in entries listed in one place (registry.cc, sorted; no static
+// self-registration).  A developer adds a model or a partition by one entry there; a
+// user adds a partition from a config (an array of fast state names), and the eigen
+// study adds `suggested` at run time with AddPartition.
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "models/partition.h"
+#include "models/quadrotor.h"
+
+namespace quadmr {
+
+class Problem;
+
+using NamedValues = std::vector<std::pair<std::string, double>>;
+
+struct ScenarioInfo {
+  std::string name;
+  std::string description;
+  double t0 = 0.0;
+  double t_final = 5.0;
+  double output_dt = 0.01;
+  NamedValues initial;  // states not listed start at 0 (kpr: at its exact solution)
+  Reference reference;  // quadrotor only
+};
+
+// Everything a model's factory needs, resolved from registry defaults and config.
+struct ProblemSpec {
+  std::string airframe;
+  std::string scenario;
+  std::map<std::string, double> params;      // every model parameter
+  std::map<std::string, double> controller;  // every controller gain (quadrotor)
+  Reference reference;
+  Eigen::VectorXd y0;
+  double t0 = 0.0, t_final = 5.0, output_dt = 0.01;
+};
+
+struct ModelInfo {
+  std::string name;
+  std::string description;
+  std::vector<std::string> state_names;
+  // [params] keys with defaults; for a model with airframes these come from the
+  // airframe and `params` only lists the keys.
+  NamedValues params;
+  bool uses_airframe = false;
+  NamedValues controller;  // [controller] keys with defaults (empty: no controller)
+  std::vector<std::pair<std::string, std::vector<std::string>>> partitions;  // name -> fast
+  std::string default_partition;
+  std::vector<ScenarioInfo> scenarios;
+  std::string default_scenario;
+  // Initial state of a scenario before [initial] overrides (default: the listed
+  // values, zero elsewhere); kpr starts on its exact solution.
+  std::function<Eigen::VectorXd(const ProblemSpec&)> default_initial;
+  std::function<std::unique_ptr<Problem>(const ProblemSpec&)> build;
+};
+
+class Registry {
+ public:
+  // The built-in models, airframes, partitions and scenarios.
+  static Registry BuiltIn();
+
+  std::vector<std::string> model_names() const;
+  const ModelInfo& model(const std::string& name) const;  // throws InputError
+
+  std::vector<std::string> airframe_names() const;
+  const NamedValues& airframe(const std::string& name) const;  // throws InputError
+
+  std::vector<std::string> partition_names(const std::string& model) const;
+  Partition partition(const std::string& model, const std::string& name) const;
+  // Validates the state names; replaces a partition of the same name.
+  void AddPartition(const std::string& model, const std::string& name,
+                    const std::vector<std::string>& fast_states);
+
+  std::vector<std::string> scenario_names(const std::string& model) const;
+  const ScenarioInfo& scenario(const std::string& model, const std::string& name) const;
+
+  void AddModel(ModelInfo info);
+  void AddAirframe(const std::string& name, NamedValues params);
+
+ private:
+  ModelInfo& mutable_model(const std::string& name);
+  std::vector<ModelInfo> models_;                 // sorted by name
+  std::map<std::string, NamedValues> airframes_;  // sorted by name
+};
+
+// Airframe <-> [params] map for the quadrotor.
+Airframe AirframeFromParams(const std::map<std::string, double>& params);
+CascadeGains GainsFromMap(const std::map<std::string, double>& gains);
+// The scenario's listed initial values, zero elsewhere.
+Eigen::VectorXd ScenarioInitialState(const ModelInfo& info, const ScenarioInfo& sc);
+
+}  // namespace quadmr

@@ -1,0 +1,63 @@
+#include "models/verification.h"
+
+#include <unsupported/Eigen/MatrixFunctions>
+#include <cmath>
+
+namespace quadmr {
+
+namespace {
+struct KprForcing {
+  double r, rdot, s, sdot, v_true;
+};
+KprForcing Forcing(const KprParams& p, double t) {
+  const double s = std::cos(p.omega * t);
+  return {0.5 * std::cos(t), -0.5 * std::sin(t), s, -p.omega * std::sin(p.omega * t),
+          std::sqrt(2.0 + s)};
+}
+}  // namespace
+
+void KprSystem::Evaluate(double t, const State& y, ComponentMask which, State& dydt) const {
+  const KprForcing f = Forcing(p_, t);
+  const double u = y[0], v = y[1];
+  const double a = (-1.0 + u * u - f.r) / (2.0 * u);
+  const double b = (-2.0 + v * v - f.s) / (2.0 * v);
+  if (which & Bit(0)) dydt[0] = p_.G * a + p_.e * b + f.rdot / (2.0 * u);
+  if (which & Bit(1)) dydt[1] = p_.e * a - b + f.sdot / (2.0 * f.v_true);
+}
+
+void KprSystem::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  // da/du = (1 + (1 + r)/u^2)/2, db/dv = (1 + (2 + s)/v^2)/2, as ark_kpr_mri.c's Jn.
+  const KprForcing f = Forcing(p_, t);
+  const double u = y[0], v = y[1];
+  const double da = 0.5 + (1.0 + f.r) / (2.0 * u * u);
+  const double db = 0.5 + (2.0 + f.s) / (2.0 * v * v);
+  jac(0, 0) = p_.G * da - f.rdot / (2.0 * u * u);
+  jac(0, 1) = p_.e * db;
+  jac(1, 0) = p_.e * da;
+  jac(1, 1) = -db;
+}
+
+KprSystem::State KprSystem::Exact(double t) const {
+  const KprForcing f = Forcing(p_, t);
+  return State(std::sqrt(1.0 + f.r), f.v_true);
+}
+
+void Linear2System::Evaluate(double, const State& y, ComponentMask which, State& dydt) const {
+  if (which & Bit(0)) dydt[0] = p_.a * y[0] + p_.b * y[1];
+  if (which & Bit(1)) dydt[1] = p_.c * y[0] + p_.d * y[1];
+}
+
+Matrix<2> Linear2System::A() const {
+  Matrix<2> a;
+  a << p_.a, p_.b, p_.c, p_.d;
+  return a;
+}
+
+void Linear2System::EvaluateJacobian(double, const State&, Jacobian& jac) const { jac = A(); }
+
+Linear2System::State Linear2System::Exact(double t, double t0, const State& y0) const {
+  const Matrix<2> e = (A() * (t - t0)).exp();
+  return e * y0;
+}
+
+}  // namespace quadmr

@@ -1,0 +1,61 @@
+#pragma once
+// Verification problems with analytic solutions (SPEC 1.4).
+
+#include <array>
+#include <string_view>
+
+#include "models/ode_system.h"
+
+namespace quadmr {
+
+// Kvaerno-Prothero-Robinson multirate test problem, exactly as SUNDIALS' example
+// ark_kpr_mri.c:
+//   r = 0.5 cos t,  s = cos(omega t),
+//   a = (-1 + u^2 - r)/(2u),  b = (-2 + v^2 - s)/(2v)
+//   slow: u' = G a + e b + r'(t)/(2u)
+//   fast: v' = e a - b + s'(t)/(2 v_true(t))      (the example uses the true v here)
+// Analytic solution u = sqrt(1 + r), v = sqrt(2 + s).  States (u, v), fast = {v}.
+struct KprParams {
+  double G = -100.0;
+  double e = 0.5;
+  double omega = 100.0;
+};
+
+inline constexpr std::array<std::string_view, 2> kKprStateNames = {"u", "v"};
+
+class KprSystem final : public OdeSystem<2> {
+ public:
+  explicit KprSystem(const KprParams& p) : p_(p) {}
+  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  State Exact(double t) const;
+  const KprParams& params() const { return p_; }
+
+ private:
+  KprParams p_;
+};
+
+// Linear 2x2 test problem x' = a x + b z, z' = c x + d z (fast = {x}), solved exactly
+// by the matrix exponential.  Defaults give a stiff-ish fast x (a = -20) weakly
+// coupled to a slow z (d = -1).
+struct Linear2Params {
+  double a = -20.0, b = 1.0, c = 1.0, d = -1.0;
+};
+
+inline constexpr std::array<std::string_view, 2> kLinear2StateNames = {"x", "z"};
+
+class Linear2System final : public OdeSystem<2> {
+ public:
+  explicit Linear2System(const Linear2Params& p) : p_(p) {}
+  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  Matrix<2> A() const;
+  // exp(A (t - t0)) y0
+  State Exact(double t, double t0, const State& y0) const;
+  const Linear2Params& params() const { return p_; }
+
+ private:
+  Linear2Params p_;
+};
+
+}  // namespace quadmr

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package quadmr needs (build, tests, benchmarks, report).
+# The README's commands and .ci/run both call this script; it is the only list of
+# dependencies.  Packages already present are skipped; `apt-get update` runs only
+# when something is missing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake git pkg-config
+  libsundials-dev          # ARKODE (ERKStep, ARKStep, MRIStep), CVODE, SUNLinSol_KLU
+  libsuitesparse-dev       # KLU behind SUNDIALS' sparse linear solver
+  libeigen3-dev
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test
+  python3-matplotlib python3-numpy python3-scipy   # report/ and bench/peers/ only
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

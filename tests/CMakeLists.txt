@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB QUADMR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(quadmr_tests ${QUADMR_TEST_SOURCES})
+target_compile_options(quadmr_tests PRIVATE ${QUADMR_WARNINGS})
+target_compile_definitions(quadmr_tests PRIVATE
+    QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(quadmr_tests PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
+add_dependencies(quadmr_tests quadmr)
+gtest_discover_tests(quadmr_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
