@@ -1,10 +1,16 @@
+# One GoogleTest executable per tests/*_test.cc, so that each area builds and runs on
+# its own; ctest runs them all.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB QUADMR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-add_executable(quadmr_tests ${QUADMR_TEST_SOURCES})
-target_compile_options(quadmr_tests PRIVATE ${QUADMR_WARNINGS})
-target_compile_definitions(quadmr_tests PRIVATE
-    QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(quadmr_tests PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
-add_dependencies(quadmr_tests quadmr)
-gtest_discover_tests(quadmr_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+foreach(source ${QUADMR_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${QUADMR_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+      QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} quadmr)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
