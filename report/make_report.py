@@ -29,6 +29,7 @@ try:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     import numpy as np
 except ImportError as exc:  # the python3 first on PATH may lack them
     sys.exit("make_report: %s; run with /usr/bin/python3 (Debian's python3-matplotlib "
@@ -93,17 +94,21 @@ class Table:
     @classmethod
     def read(cls, path, name):
         with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-        if not rows:
-            raise ValueError("empty file")
-        columns = [c.strip() for c in rows[0]]
-        data = OrderedDict((c, []) for c in columns)
-        for row in rows[1:]:
-            if not row:
-                continue
-            row = row + [""] * (len(columns) - len(row))
-            for c, v in zip(columns, row):
-                data[c].append(v.strip())
+            reader = csv.reader(f, skipinitialspace=True)
+            columns = [c.strip() for c in next(reader, [])]
+            if not columns:
+                raise ValueError("empty file")
+            data = OrderedDict((c, []) for c in columns)
+            # Appending cell by cell beats building row lists and transposing on 10^6 rows.
+            appends = [v.append for v in data.values()]
+            n = len(columns)
+            for row in reader:
+                if len(row) != n:
+                    if not row:
+                        continue
+                    row = (row + [""] * n)[:n]
+                for add, v in zip(appends, row):
+                    add(v)
         return cls(columns, data, name)
 
     def __len__(self):
@@ -117,15 +122,21 @@ class Table:
 
     def num(self, name):
         if name not in self._num:
-            self._num[name] = np.array([to_float(v) for v in self.data[name]], dtype=float)
+            try:
+                self._num[name] = np.array(self.data[name], dtype=float)
+            except ValueError:  # some cells are not numbers: those become nan
+                self._num[name] = np.array([to_float(v) for v in self.data[name]], dtype=float)
         return self._num[name]
 
     def is_numeric(self, name):
         """True when every non-empty value parses as a number (nan and inf count)."""
         if name not in self._numeric:
             vals = [v for v in self.data[name] if v != ""]
-            self._numeric[name] = bool(vals) and not any(
-                math.isnan(to_float(v)) and v.lower() != "nan" for v in vals)
+            try:
+                np.array(vals, dtype=float)
+                self._numeric[name] = bool(vals)
+            except ValueError:
+                self._numeric[name] = False
         return self._numeric[name]
 
     def varies(self, name):
@@ -418,8 +429,9 @@ class Report:
         except Exception as exc:  # a malformed file must not cost the whole page
             if self.strict:
                 raise
-            msg = "could not draw %s (%s: %s); check the %s results" % (
-                part.__name__.replace("part_", ""), type(exc).__name__, exc, sec.sid)
+            msg = "could not draw %s (%s: %s)" % (part.__name__.replace("part_", ""), type(exc).__name__, exc)
+            if sec.sid in RUN:
+                msg += "; check results/%s or rerun `%s`" % (sec.sid, RUN[sec.sid])
             sec.problem(msg)
             self.warn(msg)
         finally:
@@ -428,6 +440,15 @@ class Report:
     def problem(self, sec, exc):
         sec.problem(exc.advice())
         self.warn(exc.advice())
+
+    def json_or_note(self, sec, study, name):
+        """A JSON file the part can do without: {} and a note when it is missing."""
+        try:
+            obj = self.results.json(study, name)
+            return obj if isinstance(obj, dict) else {}
+        except ResultProblem as exc:
+            self.problem(sec, exc)
+            return {}
 
     def figure(self, fig, name, caption):
         base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
@@ -563,7 +584,7 @@ def part_table2_search(rep, sec):
     ax.set_yscale("log")
     ax.set_xlabel("macro step H [s]")
     ax.set_ylabel("max position relative error [%%] (%s)" % err)
-    ax.grid(alpha=0.3, which="both")
+    ax.grid(alpha=0.3)
     outside_legend(ax)
     sec.add(rep.figure(fig, "table2_search", "Every H the Table 2 rule tried; black rings mark the chosen H."
                        if chosen_col else "Every H the Table 2 rule tried."))
@@ -762,37 +783,35 @@ def part_trajectory(rep, sec):
 
 def part_speedup(rep, sec):
     tbl = rep.results.table("speedup", "runs.csv").require("speedup", "method", "time_us")
-    summary = rep.results.optional(rep.results.json, "speedup", "summary.json") or {}
-    stats = []
-    for (method,), idx in tbl.groups(["method"]):
-        v = finite(tbl.num("time_us")[idx])
-        stats.append((method, v))
+    summary = rep.json_or_note(sec, "speedup", "summary.json")
+    stats = [(method, finite(tbl.num("time_us")[idx])) for (method,), idx in tbl.groups(["method"])]
+    means = [v.mean() for _, v in stats]
+    stds = [v.std(ddof=1) if len(v) > 1 else 0.0 for _, v in stats]
+    saving, how = summary.get("saving_percent"), "summary.json"
+    base = [mu for (m, _), mu in zip(stats, means) if "rk4" in m.lower()]
+    mr = [mu for (m, _), mu in zip(stats, means) if "rk4" not in m.lower()]
+    if saving is None and base and mr:
+        saving, how = 100 * (1 - mr[0] / base[0]), "recomputed from runs.csv means"
+    p = rep.paper["speedup"]
+
     fig, ax = subplots(w=4.8, h=4.0)
     ax = ax[0][0]
     x = np.arange(len(stats))
-    means = [v.mean() for _, v in stats]
-    stds = [v.std(ddof=1) if len(v) > 1 else 0.0 for _, v in stats]
     ax.bar(x, means, yerr=stds, capsize=8, color=["#999999" if "rk4" in m.lower() else "#1f77b4" for m, _ in stats])
     for xi, (_, v) in zip(x, stats):
         ax.plot(xi + np.linspace(-0.15, 0.15, len(v)), v, ".", color="k", alpha=0.5, ms=3)
     ax.set_xticks(x, [m for m, _ in stats])
     ax.set_ylabel("execution time [µs]")
     ax.grid(axis="y", alpha=0.3)
+    if saving is not None:
+        ax.set_title("saving %s %% (paper: %s %%)" % (fmt(saving, 3), fmt(p["saving_percent"])), fontsize="medium")
     sec.add(rep.figure(fig, "speedup_fig4", "Fig. 4: mean execution time with ±1 std error bars "
                        "(dots: individual runs)."))
     sec.add(html_table(["method", "runs", "mean [µs]", "std [µs]", "min [µs]", "median [µs]"],
-                       [[m, len(v), fmt(v.mean()), fmt(s), fmt(v.min()), fmt(np.median(v))]
-                        for (m, v), s in zip(stats, stds)]))
+                       [[m, len(v), fmt(mu), fmt(sd), fmt(v.min()), fmt(np.median(v))]
+                        for (m, v), mu, sd in zip(stats, means, stds)]))
 
-    saving = summary.get("saving_percent")
-    how = "summary.json"
-    if saving is None:
-        base = [v for m, v in stats if "rk4" in m.lower()]
-        mr = [v for m, v in stats if "rk4" not in m.lower()]
-        if base and mr:
-            saving, how = 100 * (1 - mr[0].mean() / base[0].mean()), "recomputed from runs.csv (no summary.json)"
     e_pos = find_key(summary, ("e_pos", "e_pos_paper", "e_pos_multirate"))
-    p = rep.paper["speedup"]
     rows = [["saving in execution time", "%s %%" % fmt(p["saving_percent"]),
              "%s %%" % fmt(saving, 3) if saving is not None else "–", how],
             ["e_pos of the multirate run", "< %s" % pct(p["e_pos_below"], 0),
@@ -884,7 +903,7 @@ def part_work_precision(rep, sec):
             ax.set_yscale("log")
             ax.set_xlabel(xlabel)
             ax.set_ylabel("global state error (scaled max norm)")
-            ax.grid(alpha=0.3, which="both")
+            ax.grid(alpha=0.3)
         outside_legend(axs[0][1])
         title = " on scenario %s" % scen if scen else ""
         if scen:
@@ -954,7 +973,7 @@ def part_rho(rep, sec):
         ax.set_title("%s, partition %s" % (c, label_of(r)), fontsize="medium")
         ax.set_xlabel("macro step H [s]")
         ax.set_ylabel("spectral radius ρ")
-        ax.grid(alpha=0.3, which="both")
+        ax.grid(alpha=0.3)
     outside_legend(axes[(row_keys[0], col_keys[-1])])
     sec.add(rep.figure(fig, "stability_rho", "Spectral radius of the one-macro-step amplification matrix "
                        "against H: line = worst over the linearisation times, band = best to worst; "
@@ -1023,11 +1042,14 @@ def part_hmax(rep, sec):
                 o = np.argsort(m)
                 ax.plot(m[o], h[o], "-", label=s[0], **marker_cycle(j))
             ax.set_xscale("log", base=2)
+            ticks = np.unique(finite(sub.num("m")))
+            ax.set_xticks(ticks, [fmt(t) for t in ticks])
+            ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
             ax.set_yscale("log")
             ax.set_xlabel("multirate factor m")
             ax.set_ylabel("hmax [s]")
             ax.set_title(label_of(pk) or "all", fontsize="medium")
-            ax.grid(alpha=0.3, which="both")
+            ax.grid(alpha=0.3)
         axs[0][-1].legend(fontsize="small")
         sec.add(rep.figure(fig, "stability_hmax", "Largest stable macro step against m, per strategy."))
 
@@ -1098,7 +1120,6 @@ def part_region(rep, sec):
 # ------------------------------------------------------------------------- control
 
 MAIN_SETTING = re.compile(r"^(no-model|dt_m=[-+0-9.eE]+)$")
-NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
 def setting_family(name):
@@ -1261,10 +1282,7 @@ def part_control_main(rep, sec):
 
 
 def part_control_ttest(rep, sec):
-    summary = rep.results.optional(rep.results.json, "control", "summary.json")
-    if summary is None:
-        rep.problem(sec, ResultProblem("control", "control/summary.json is missing or unreadable"))
-        summary = {}
+    summary = rep.json_or_note(sec, "control", "summary.json")  # without it, runs.csv still gives the test
     try:
         runs = ControlRuns(rep)
     except ResultProblem:
@@ -1415,7 +1433,7 @@ def part_bench(rep, sec):
         ax.invert_yaxis()
         ax.set_xscale("log")
         ax.set_xlabel("time per run [µs] (log)")
-        ax.grid(axis="x", alpha=0.3, which="both")
+        ax.grid(axis="x", alpha=0.3)
         sec.add(rep.figure(fig, "bench_runs", "Whole runs, ours (blue) and peers (orange)."))
 
     sec.add(tag("h3", "bench/bench.json"), benchmark_table(entries))
@@ -1542,12 +1560,12 @@ SECTIONS = [
     ("eigen", "Eigen-analysis and partitions (Fig. 2)",
      "Eigenvalues of the closed-loop Jacobian along the trajectory, which modes each state takes part in, "
      "and how the registered partitions compare.", [part_eigenvalues, part_participation, part_partitions, part_suggested]),
-    ("worst", "Worst variable (Fig. 3)",
+    ("worst-variable", "Worst variable (Fig. 3)",
      "MAE of the min-max normalised states for the best Table 2 configuration, and the worst state's trajectory.",
      [part_mae, part_trajectory]),
     ("speedup", "Speed-up (Fig. 4)",
      "RK4 at h = 0.001 against mr-euler-forward with fast step 0.001 and m = 4.", [part_speedup]),
-    ("wp", "Work-precision (beyond the paper)",
+    ("work-precision", "Work-precision (beyond the paper)",
      "Every integrator over a sweep of steps or tolerances: global state error against the exact reference, "
      "against wall time and RHS evaluations.", [part_work_precision, part_pareto_file]),
     ("stability", "Stability (beyond the paper)",

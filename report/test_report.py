@@ -224,6 +224,8 @@ class ReportTest(unittest.TestCase):
             f.write("{not json")
         page, err = self.build(strict=False)
         self.assertInPage("lacks the column(s)", page)
+        self.assertInPage("summary.json cannot be read", page)
+        self.assertInPage("speedup_fig4.png", page)  # runs.csv alone still draws Fig. 4
         self.assertImagesExist(page)
         self.assertNotIn("Traceback", err)
 
