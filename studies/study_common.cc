@@ -201,4 +201,126 @@ RunResult ExactReference(const Problem& problem, double output_dt) {
   return problem.Simulate(cvode, Partition{"none", problem.dim(), 0}, output_dt);
 }
 
+namespace {
+std::optional<double> NumberOf(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return f->get();
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+}  // namespace
+
+StudySettings::StudySettings(const Config& config, std::string study,
+                             std::vector<std::string> valid)
+    : study_(std::move(study)) {
+  const toml::node* node = config.table.get(study_);
+  if (!node) return;
+  table_ = node->as_table();
+  if (!table_) throw InputError(fmt::format("{}: expected a table of settings", study_));
+  std::sort(valid.begin(), valid.end());
+  for (const auto& [key, _] : *table_) {
+    const std::string k(key.str());
+    if (std::find(valid.begin(), valid.end(), k) == valid.end())
+      ThrowUnknownChoice(study_ + " key", k, valid);
+  }
+}
+
+const toml::node* StudySettings::Find(const std::string& key) const {
+  return table_ ? table_->get(key) : nullptr;
+}
+
+bool StudySettings::Has(const std::string& key) const { return Find(key) != nullptr; }
+
+double StudySettings::Number(const std::string& key, double fallback) {
+  double v = fallback;
+  if (const toml::node* n = Find(key)) {
+    const auto x = NumberOf(*n);
+    if (!x || !std::isfinite(*x))
+      throw InputError(fmt::format("{}: expected a finite number", Field(key)));
+    v = *x;
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+int StudySettings::Integer(const std::string& key, int fallback) {
+  const double v = Number(key, fallback);
+  if (v != std::round(v) || std::abs(v) > 1e9)
+    throw InputError(fmt::format("{}: expected a whole number (got {})", Field(key), v));
+  resolved_[key] = static_cast<int>(v);
+  return static_cast<int>(v);
+}
+
+std::vector<double> StudySettings::Numbers(const std::string& key, std::vector<double> fallback) {
+  std::vector<double> v = std::move(fallback);
+  if (const toml::node* n = Find(key)) {
+    v.clear();
+    auto read = [&](const toml::node& item) {
+      const auto x = NumberOf(item);
+      if (!x || !std::isfinite(*x))
+        throw InputError(fmt::format("{}: expected a finite number or an array of them",
+                                     Field(key)));
+      v.push_back(*x);
+    };
+    if (const auto* arr = n->as_array()) {
+      for (const auto& item : *arr) read(item);
+    } else {
+      read(*n);
+    }
+    if (v.empty()) throw InputError(fmt::format("{}: must not be empty", Field(key)));
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+std::vector<int> StudySettings::Integers(const std::string& key, std::vector<int> fallback) {
+  const std::vector<double> d = Numbers(key, {fallback.begin(), fallback.end()});
+  std::vector<int> v;
+  for (double x : d) {
+    if (x != std::round(x) || std::abs(x) > 1e9)
+      throw InputError(fmt::format("{}: expected whole numbers (got {})", Field(key), x));
+    v.push_back(static_cast<int>(x));
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+std::string StudySettings::String(const std::string& key, std::string fallback) {
+  std::string v = std::move(fallback);
+  if (const toml::node* n = Find(key)) {
+    if (!n->is_string()) throw InputError(fmt::format("{}: expected a string", Field(key)));
+    v = n->as_string()->get();
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+std::vector<std::string> StudySettings::Strings(const std::string& key,
+                                                std::vector<std::string> fallback) {
+  std::vector<std::string> v = std::move(fallback);
+  if (const toml::node* n = Find(key)) {
+    v.clear();
+    auto read = [&](const toml::node& item) {
+      if (!item.is_string())
+        throw InputError(fmt::format("{}: expected a string or an array of them", Field(key)));
+      v.push_back(item.as_string()->get());
+    };
+    if (const auto* arr = n->as_array()) {
+      for (const auto& item : *arr) read(item);
+    } else {
+      read(*n);
+    }
+    if (v.empty()) throw InputError(fmt::format("{}: must not be empty", Field(key)));
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config) {
+  std::vector<Partition> out;
+  for (const auto& name : registry.partition_names(config.model))
+    out.push_back(registry.partition(config.model, name));
+  if (config.partition_is_list) out.push_back(ResolvePartition(registry, config));
+  return out;
+}
+
 }  // namespace quadmr

@@ -78,4 +78,34 @@ Eigen::VectorXd NormalisedMae(const Eigen::MatrixXd& y, const Eigen::MatrixXd& y
 RunResult PaperReference(const Problem& problem, double output_dt);
 RunResult ExactReference(const Problem& problem, double output_dt);
 
+// The settings table of a study ([eigen], [stability], ...; SPEC 6.2), read with
+// defaults.  Every key of the table must be one of `valid`, else InputError listing
+// them; a value of the wrong type is an InputError naming "study.key".  resolved()
+// holds every value used (given or default), for meta.json.
+class StudySettings {
+ public:
+  StudySettings(const Config& config, std::string study, std::vector<std::string> valid);
+  bool Has(const std::string& key) const;
+  double Number(const std::string& key, double fallback);
+  int Integer(const std::string& key, int fallback);
+  // An array of numbers (a single number is a one-element list).
+  std::vector<double> Numbers(const std::string& key, std::vector<double> fallback);
+  std::vector<int> Integers(const std::string& key, std::vector<int> fallback);
+  std::string String(const std::string& key, std::string fallback);
+  // An array of strings (a single string is a one-element list).
+  std::vector<std::string> Strings(const std::string& key, std::vector<std::string> fallback);
+  const nlohmann::json& resolved() const { return resolved_; }
+
+ private:
+  const toml::node* Find(const std::string& key) const;
+  std::string Field(const std::string& key) const { return study_ + "." + key; }
+  const toml::table* table_ = nullptr;
+  std::string study_;
+  nlohmann::json resolved_ = nlohmann::json::object();
+};
+
+// The partitions a study covers: every one registered for the config's model (sorted
+// by name, `none` included), plus the config's own list of fast states as `custom`.
+std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config);
+
 }  // namespace quadmr
