@@ -181,8 +181,27 @@ class Results:
             raise ResultProblem(study, "the study `%s` has no results (%s is missing)" % (study, self.path(study)))
         path = self.path(study, name)
         if not os.path.isfile(path):
+            failed = self.failure(study)
+            if failed:  # one message for the study, not one per file it did not write
+                raise ResultProblem(study, "the study `%s` did not finish (meta.json: %s)" % (study, failed))
             raise ResultProblem(study, "%s is missing" % path)
         return path
+
+    def meta(self, study):
+        try:
+            with open(self.path(study, "meta.json")) as f:
+                meta = json.load(f)
+            return meta if isinstance(meta, dict) else {}
+        except (OSError, ValueError):
+            return {}
+
+    def failure(self, study):
+        """The reason meta.json gives when the study's status is not ok, else ''."""
+        meta = self.meta(study)
+        status = str(meta.get("status", "ok"))
+        if status.lower() == "ok":
+            return ""
+        return "status %s, %s" % (status, meta.get("error") or meta.get("reason") or "no reason given")
 
     def table(self, study, name):
         path = self._locate(study, name)
@@ -472,18 +491,18 @@ def part_overview(rep, sec):
     rows = []
     for study, cmd in RUN.items():
         folder = rep.results.path(study)
+        code = Raw("<code>%s</code>" % esc(cmd))
         if not os.path.isdir(folder):
-            rows.append([study, tag("span", "missing", "bad"), "", Raw("<code>%s</code>" % esc(cmd))])
+            rows.append([study, tag("span", "missing", "bad"), "", "", code])
             continue
-        files = sorted(os.listdir(folder))
-        meta = rep.results.optional(rep.results.json, study, "meta.json") or {}
+        meta = rep.results.meta(study)
+        failed = rep.results.failure(study)
         wall = find_key(meta, ("wall_time_s", "wall_time", "wall_s", "elapsed_s"))
-        rows.append([study, ", ".join(files), fmt(wall) if wall is not None else "", Raw("<code>%s</code>" % esc(cmd))])
-    sec.add(html_table(["study", "files found", "wall time [s]", "command"], rows))
-    ours = None
-    for study in RUN:
-        meta = rep.results.optional(rep.results.json, study, "meta.json")
-        ours = ours or find_key(meta, ("cpu", "cpu_model", "processor", "machine"))
+        rows.append([study, tag("span", failed, "bad") if failed else "ok", ", ".join(sorted(os.listdir(folder))),
+                     fmt(wall) if wall is not None else "", code])
+    sec.add(html_table(["study", "status", "files found", "wall time [s]", "command"], rows))
+    ours = next((c for c in (find_key(rep.results.meta(s), ("cpu", "cpu_model", "processor", "machine"))
+                             for s in RUN) if c), None)
     m = rep.paper["machine"]
     sec.add(para("Paper's machine: %s, %s %s. Ours: %s. Times are therefore compared as "
                  "ratios, not as absolute numbers." % (m["cpu"], m["memory"], m["kind"],

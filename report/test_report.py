@@ -217,6 +217,15 @@ class ReportTest(unittest.TestCase):
             self.assertIn(study, err)
         self.assertEqual(images(page, self.out), [])
 
+    def test_failed_study_is_reported_with_the_reason_its_meta_gives(self):
+        shutil.rmtree(os.path.join(self.results, "eigen"))
+        write_json(os.path.join(self.results, "eigen", "meta.json"),
+                   {"study": "eigen", "status": "failed", "error": "study not implemented yet"})
+        page, err = self.build()
+        self.assertInPage("the study `eigen` did not finish (meta.json: status failed, study not implemented yet)", page)
+        self.assertEqual(len([ln for ln in err.splitlines() if "eigen" in ln]), 1, err)
+        self.assertImagesExist(page)
+
     def test_unreadable_file_is_a_message_not_a_traceback(self):
         with open(os.path.join(self.results, "work-precision", "points.csv"), "w") as f:
             f.write("method,error\nrk4\n")
