@@ -67,7 +67,7 @@ std::string OdeSystem<N>::CheckState(double /*t*/, const State& y) const {
 template <int N>
 std::string CheckFiniteAndBounded(const Vector<N>& y, double bound) {
   // Fast path, taken after every step: NaN fails the comparison.
-  if (y.cwiseAbs().maxCoeff() <= bound) return {};
+  if ((y.array().abs() <= bound).all()) return {};
   for (int i = 0; i < N; ++i) {
     if (!std::isfinite(y[i])) return "non-finite state component " + std::to_string(i);
     if (std::abs(y[i]) > bound)

@@ -138,17 +138,19 @@ std::string CheckQuadrotorState(const QuadState& y, bool closed_loop) {
   if (!reason.empty()) return reason;
   // Fast path for the usual case: both tilt angles well inside (-pi/2, pi/2).
   if (std::abs(y[kTheta]) < 1.5 && std::abs(y[kPhi]) < 1.5) return {};
-  const double ctheta = std::cos(y[kTheta]);
-  if (std::abs(ctheta) < kSingularCosine) {
+  // Eq. (1)'s Euler angles live in |theta| < 90 deg; a step can jump over the thin
+  // band where cos theta is tiny, so the test is on the angle, not on the cosine.
+  const double limit = std::acos(kSingularCosine);
+  if (std::abs(y[kTheta]) >= limit) {
     std::ostringstream os;
-    os << "singular attitude: |cos theta| = " << std::abs(ctheta) << " < " << kSingularCosine
-       << " (theta = " << y[kTheta] << " rad, eq. (1) has 1/cos theta)";
+    os << "singular attitude: |theta| = " << std::abs(y[kTheta]) << " rad reached the 90 deg"
+       << " singularity of eq. (1) (1/cos theta; limit " << limit << " rad)";
     return os.str();
   }
-  if (closed_loop && std::abs(std::cos(y[kPhi]) * ctheta) < kSingularCosine) {
+  if (closed_loop && std::abs(y[kPhi]) >= limit) {
     std::ostringstream os;
-    os << "singular attitude: |cos phi cos theta| < " << kSingularCosine
-       << " (phi = " << y[kPhi] << " rad; the thrust command divides by it)";
+    os << "singular attitude: |phi| = " << std::abs(y[kPhi]) << " rad reached 90 deg"
+       << " (the thrust command divides by cos phi cos theta; limit " << limit << " rad)";
     return os.str();
   }
   return {};

@@ -50,8 +50,9 @@ void QuadrotorDynamicsJacobians(const Airframe& af, const QuadState& y,
                                 const QuadInput& u, QuadJacobian& fy,
                                 QuadInputJacobian& fu);
 
-// |cos theta| below this makes eq. (1) singular (1/cos theta, tan theta); the
-// controller's 1/(cos phi cos theta) has the same bound.
+// States with |theta| >= acos(kSingularCosine) (90 deg less 0.057 deg) are singular
+// for eq. (1) (1/cos theta, tan theta); in closed loop |phi| has the same bound, as
+// the thrust command divides by cos phi cos theta.
 inline constexpr double kSingularCosine = 1e-3;
 // Admissibility of a quadrotor state: finite, bounded, attitude away from the
 // singularity.  Empty string when fine.

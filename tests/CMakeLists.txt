@@ -10,7 +10,16 @@ foreach(source ${QUADMR_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
       QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
-  add_dependencies(${name} quadmr)
+  # Only tests that include a studies/ header link the studies library.
+  file(STRINGS ${source} uses_studies REGEX "#include \"studies/")
+  if(uses_studies)
+    target_link_libraries(${name} PRIVATE quadmr_studies)
+  endif()
+  target_link_libraries(${name} PRIVATE quadmr_core GTest::gtest GTest::gtest_main)
+  # Tests that run the CLI need it built first.
+  file(STRINGS ${source} uses_cli REGEX "RunCli|QUADMR_CLI")
+  if(uses_cli)
+    add_dependencies(${name} quadmr)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -1,0 +1,188 @@
+// The models of SPEC 1: analytic Jacobians against central finite differences, the
+// split evaluation against the full one, admissibility checks, verification problems.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "models/quadrotor.h"
+#include "models/errors.h"
+#include "models/registry.h"
+#include "models/verification.h"
+#include "test_util.h"
+
+namespace quadmr {
+namespace {
+
+using testing::CentralDifferences;
+
+QuadState RandomState(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> pos(-2, 2), vel(-1, 1), ang(-0.6, 0.6), rate(-2, 2);
+  QuadState y;
+  y << pos(rng), pos(rng), pos(rng), vel(rng), vel(rng), vel(rng), ang(rng), ang(rng),
+      3 * ang(rng), rate(rng), rate(rng), rate(rng);
+  return y;
+}
+
+ClosedLoopQuadrotor StepClosedLoop() {
+  Reference ref;
+  ref.x = 1; ref.y = 1; ref.z = 1; ref.psi = 0.5;
+  return ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, ref);
+}
+
+template <int N>
+Eigen::VectorXd Eval(const OdeSystem<N>& sys, double t, const Eigen::VectorXd& y) {
+  Vector<N> f = Vector<N>::Zero();
+  sys.Evaluate(t, Vector<N>(y), AllComponents(N), f);
+  return f;
+}
+
+TEST(QuadrotorDynamics, StateAndInputJacobiansMatchCentralDifferences) {
+  std::mt19937_64 rng(7);
+  const Airframe af;
+  for (int trial = 0; trial < 20; ++trial) {
+    const QuadState y = RandomState(rng);
+    const QuadInput u(af.m * af.g * 1.1, 0.002, -0.003, 0.001);
+    QuadJacobian fy;
+    QuadInputJacobian fu;
+    QuadrotorDynamicsJacobians(af, y, u, fy, fu);
+    auto f_of_y = [&](const Eigen::VectorXd& yy) {
+      QuadState f = QuadState::Zero();
+      QuadrotorDynamics(af, QuadState(yy), AttitudeTrig(QuadState(yy)), u, AllComponents(12), f);
+      return Eigen::VectorXd(f);
+    };
+    auto f_of_u = [&](const Eigen::VectorXd& uu) {
+      QuadState f = QuadState::Zero();
+      QuadrotorDynamics(af, y, AttitudeTrig(y), QuadInput(uu), AllComponents(12), f);
+      return Eigen::VectorXd(f);
+    };
+    EXPECT_LT((fy - CentralDifferences(f_of_y, y)).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+    EXPECT_LT((fu - CentralDifferences(f_of_u, Eigen::VectorXd(u))).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(ClosedLoopQuadrotor, JacobianMatchesCentralDifferencesAtRandomStates) {
+  std::mt19937_64 rng(11);
+  const ClosedLoopQuadrotor sys = StepClosedLoop();
+  for (int trial = 0; trial < 20; ++trial) {
+    const QuadState y = RandomState(rng);
+    QuadJacobian jac;
+    sys.EvaluateJacobian(0.3, y, jac);
+    const Eigen::MatrixXd fd =
+        CentralDifferences([&](const Eigen::VectorXd& yy) { return Eval<12>(sys, 0.3, yy); }, y);
+    const double scale = std::max(1.0, fd.cwiseAbs().maxCoeff());
+    EXPECT_LT((jac - fd).cwiseAbs().maxCoeff() / scale, 1e-6) << "trial " << trial;
+  }
+}
+
+TEST(ClosedLoopQuadrotor, JacobianMatchesFiniteDifferencesWhereTiltSaturates) {
+  // Far from the reference the tanh saturation is active: its derivative matters.
+  Reference ref;
+  ref.x = 8; ref.y = -6; ref.z = 2; ref.psi = 1.2;
+  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, ref);
+  QuadState y = QuadState::Zero();
+  y[kPhi] = 0.1; y[kTheta] = -0.2; y[kPsi] = 0.4;
+  QuadJacobian jac;
+  sys.EvaluateJacobian(0.0, y, jac);
+  const Eigen::MatrixXd fd =
+      CentralDifferences([&](const Eigen::VectorXd& yy) { return Eval<12>(sys, 0.0, yy); }, y);
+  EXPECT_LT((jac - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(ClosedLoopQuadrotor, SplitEvaluationEqualsFullEvaluationBitForBit) {
+  std::mt19937_64 rng(3);
+  const ClosedLoopQuadrotor sys = StepClosedLoop();
+  const Registry reg = Registry::BuiltIn();
+  for (const auto& name : reg.partition_names("quadrotor")) {
+    const Partition p = reg.partition("quadrotor", name);
+    const QuadState y = RandomState(rng);
+    QuadState full = QuadState::Zero(), split = QuadState::Constant(-7.0);
+    sys.Evaluate(0.2, y, p.all(), full);
+    sys.Evaluate(0.2, y, p.slow(), split);
+    sys.Evaluate(0.2, y, p.fast, split);
+    for (int i = 0; i < 12; ++i) EXPECT_EQ(full[i], split[i]) << name << " component " << i;
+  }
+}
+
+TEST(ClosedLoopQuadrotor, GroupEvaluationWritesOnlyTheRequestedComponents) {
+  const ClosedLoopQuadrotor sys = StepClosedLoop();
+  const QuadState y = QuadState::Constant(0.1);
+  QuadState f = QuadState::Constant(42.0);
+  sys.Evaluate(0.0, y, Bit(kVx) | Bit(kQ), f);
+  for (int i = 0; i < 12; ++i) {
+    if (i == kVx || i == kQ) EXPECT_NE(f[i], 42.0);
+    else EXPECT_EQ(f[i], 42.0);
+  }
+}
+
+TEST(ClosedLoopQuadrotor, HoversWithZeroDerivativeAtTheReference) {
+  // At the reference with zero velocities and attitude, thrust balances gravity.
+  Reference ref;
+  ref.z = 1.0;
+  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, ref);
+  QuadState y = QuadState::Zero();
+  y[kZ] = 1.0;
+  QuadState f = QuadState::Constant(1.0);
+  sys.Evaluate(0.0, y, AllComponents(12), f);
+  EXPECT_LT(f.cwiseAbs().maxCoeff(), 1e-14);
+}
+
+TEST(QuadrotorState, NearVerticalPitchIsReportedAsSingularAttitude) {
+  QuadState y = QuadState::Zero();
+  y[kTheta] = M_PI / 2 - 1e-5;
+  EXPECT_NE(CheckQuadrotorState(y, false).find("singular attitude"), std::string::npos);
+  y[kTheta] = 0.3;
+  EXPECT_TRUE(CheckQuadrotorState(y, false).empty());
+  y[kVx] = std::nan("");
+  EXPECT_NE(CheckQuadrotorState(y, false).find("non-finite"), std::string::npos);
+}
+
+TEST(Kpr, JacobianMatchesCentralDifferencesAndExactSolutionSolvesTheOde) {
+  const KprSystem sys(KprParams{});
+  for (double t : {0.0, 0.37, 1.3, 4.2}) {
+    const Vector<2> y(1.2, 1.5);
+    Matrix<2> jac;
+    sys.EvaluateJacobian(t, y, jac);
+    const Eigen::MatrixXd fd =
+        CentralDifferences([&](const Eigen::VectorXd& yy) { return Eval<2>(sys, t, yy); }, y);
+    EXPECT_LT((jac - fd).cwiseAbs().maxCoeff(), 1e-5 * fd.cwiseAbs().maxCoeff());
+    // On the exact solution the RHS equals the exact derivative.
+    const double dt = 1e-6;
+    const Eigen::VectorXd dexact = (sys.Exact(t + dt) - sys.Exact(t - dt)) / (2 * dt);
+    const Eigen::VectorXd f = Eval<2>(sys, t, sys.Exact(t));
+    EXPECT_LT((f - dexact).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(Linear2, ExactSolutionSolvesTheOde) {
+  const Linear2System sys(Linear2Params{});
+  const Vector<2> y0(1.0, 1.0);
+  for (double t : {0.1, 0.5, 2.0}) {
+    const double dt = 1e-6;
+    const Eigen::VectorXd d = (sys.Exact(t + dt, 0, y0) - sys.Exact(t - dt, 0, y0)) / (2 * dt);
+    EXPECT_LT((Eval<2>(sys, t, sys.Exact(t, 0, y0)) - d).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(Registry, UnknownNamesListTheValidChoices) {
+  Registry reg = Registry::BuiltIn();
+  try {
+    reg.partition("quadrotor", "fastest");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("attitude, none, paper, rates"), std::string::npos);
+  }
+  EXPECT_THROW(reg.model("hexacopter"), InputError);
+  EXPECT_THROW(reg.AddPartition("quadrotor", "bad", {"vx", "omega"}), InputError);
+}
+
+TEST(Registry, AddedPartitionIsAvailableByNameWithOneRegistration) {
+  Registry reg = Registry::BuiltIn();
+  reg.AddPartition("quadrotor", "velocities", {"vx", "vy", "vz"});
+  const Partition p = reg.partition("quadrotor", "velocities");
+  EXPECT_EQ(p.fast, Bit(kVx) | Bit(kVy) | Bit(kVz));
+  EXPECT_EQ(p.slow_count(), 9);
+}
+
+}  // namespace
+}  // namespace quadmr

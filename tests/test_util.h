@@ -1,0 +1,120 @@
+#pragma once
+// Shared helpers for the tests: running the CLI, temp dirs, CSV reading,
+// central finite differences, log-log slopes.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace quadmr::testing {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs `quadmr ARGS` (the binary built with the tests) and captures its output.
+inline CommandResult RunCli(const std::string& args) {
+  const std::string cmd = std::string(QUADMR_CLI) + " " + args + " 2>&1";
+  CommandResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe)) r.output += buf.data();
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// A fresh directory under the system temp dir, removed at destruction.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("quadmr_test_" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int column(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+  // Numeric view of all rows (every cell must be a number).
+  Eigen::MatrixXd numbers() const {
+    Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(header.size()));
+    for (size_t r = 0; r < rows.size(); ++r)
+      for (size_t c = 0; c < header.size(); ++c)
+        m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = std::stod(rows[r][c]);
+    return m;
+  }
+};
+
+// Plain CSV without quoted commas (what the project writes for numbers).
+inline Csv ReadCsv(const std::string& path) {
+  Csv csv;
+  std::ifstream in(path);
+  std::string line;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> cells;
+    std::stringstream ss(s);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (!s.empty() && s.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  if (std::getline(in, line)) csv.header = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) csv.rows.push_back(split(line));
+  return csv;
+}
+
+// Central finite differences of f: R^n -> R^m at x.
+template <class F>
+Eigen::MatrixXd CentralDifferences(F f, const Eigen::VectorXd& x, double eps = 1e-6) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd jac(f0.size(), x.size());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    Eigen::VectorXd xp = x, xm = x;
+    const double h = eps * std::max(1.0, std::abs(x[j]));
+    xp[j] += h;
+    xm[j] -= h;
+    jac.col(j) = (f(xp) - f(xm)) / (2 * h);
+  }
+  return jac;
+}
+
+// Slope of log(err) against log(step) by least squares.
+inline double LogLogSlope(const std::vector<double>& steps, const std::vector<double>& errors) {
+  const size_t n = steps.size();
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double x = std::log(steps[i]), y = std::log(errors[i]);
+    sx += x; sy += y; sxx += x * x; sxy += x * y;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace quadmr::testing
