@@ -23,3 +23,14 @@ foreach(source ${QUADMR_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# A user's program finds the installed package and registers a partition.
+add_test(NAME InstalledPackage.UserProgramFindsItAndRegistersAPartition
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(InstalledPackage.UserProgramFindsItAndRegistersAPartition PROPERTIES
+                     TIMEOUT 600 LABELS install)
+
+# The report generator's own tests (Python, Debian's matplotlib).
+add_test(NAME Report.PythonUnitTests
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/report -p "test_*.py")
+set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python)

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The README's main command: install the dependencies, build, run every study and
+# the benchmarks, and write the report.
+#   scripts/run-all.sh [--quick] [--results DIR] [--report DIR]
+#   --quick: shorter sweeps and fewer repetitions (about 3 minutes; what CI smoke-tests)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=""
+results=results
+report=report/out
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) quick="--quick" ;;
+    --results) results="$2"; shift ;;
+    --report) report="$2"; shift ;;
+    -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
+    *) echo "run-all.sh: unknown option '$1' (valid: --quick, --results DIR, --report DIR)" >&2; exit 2 ;;
+  esac
+  shift
+done
+
+start=$(date +%s)
+bash scripts/install-deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$(nproc)"
+
+status=0
+echo "== studies =="
+build/quadmr study all --out "$results" $quick || status=1
+echo "== benchmarks =="
+if [ -x bench/run_bench.sh ] || [ -f bench/run_bench.sh ]; then
+  bash bench/run_bench.sh --build build --out "$results/bench" $quick || status=1
+fi
+echo "== report =="
+build/quadmr report --results "$results" --out "$report" || status=1
+
+elapsed=$(( $(date +%s) - start ))
+echo "run-all: finished in $((elapsed / 60)) min $((elapsed % 60)) s; results in $results/, report at $report/index.html"
+[ "$status" = 0 ] || echo "run-all: some stages failed (see above); the report marks what is missing"
+exit "$status"
