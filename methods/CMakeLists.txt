@@ -5,7 +5,11 @@ set(QUADMR_METHOD_SOURCES
     integrator_registry.cc
     problem.cc
     run_record.cc)
-set(QUADMR_SUNDIALS_SOURCES)
+set(QUADMR_SUNDIALS_SOURCES
+    sundials_arkode_erk.cc
+    sundials_arkode_mri.cc
+    sundials_cvode.cc
+    sundials_support.cc)
 
 add_library(quadmr_core ${QUADMR_MODEL_SOURCES} ${QUADMR_METHOD_SOURCES} ${QUADMR_SUNDIALS_SOURCES})
 add_library(quadmr::core ALIAS quadmr_core)

@@ -7,6 +7,9 @@
 #include "methods/explicit_euler.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
+#include "methods/sundials_arkode_erk.h"
+#include "methods/sundials_arkode_mri.h"
+#include "methods/sundials_cvode.h"
 #include "models/errors.h"
 
 namespace quadmr {
@@ -81,6 +84,28 @@ const std::vector<Entry>& Entries() {
   // Sorted by name.  A new integrator is one entry here.
   static const std::vector<Entry> entries = [] {
     std::vector<Entry> e = {
+        {{"arkode-erk",
+          "SUNDIALS ARKODE ERKStep: explicit Runge-Kutta by table name (SUNDIALS' ERK "
+          "tables, rk3, rk4); fixed step when h is given, else adaptive with rtol/atol",
+          {"table", "h", "rtol", "atol"},
+          "adaptive: table = ARKODE_DORMAND_PRINCE_7_4_5, rtol = 1e-6, atol = 1e-10; "
+          "fixed (h given): table = rk4"},
+         QUADMR_FACTORIES(sunwrap::MakeArkodeErk)},
+        {{"arkode-mri",
+          "SUNDIALS ARKODE MRIStep: multirate infinitesimal coupling (explicit, implicit or "
+          "IMEX) at fixed slow step H, ARKStep inner stepper at h = H/m on the partition's "
+          "additive split",
+          {"coupling", "H", "m", "inner_table", "rtol", "atol", "linear_solver"},
+          "coupling = MIS_KW3, H required, m = 4, inner_table = rk3 (order <= 3) or rk4 "
+          "(order 4); implicit/IMEX: linear_solver = dense, rtol = max(H^q, 1e-10), "
+          "atol = 1e-11 (q = 4: max(H^4, 1e-14), 1e-14)"},
+         QUADMR_FACTORIES(sunwrap::MakeArkodeMri)},
+        {{"cvode",
+          "SUNDIALS CVODE: BDF or Adams, variable order and step, Newton with the analytic "
+          "Jacobian; the high-accuracy reference",
+          {"method", "rtol", "atol", "linear_solver"},
+          "method = BDF, rtol = 1e-12, atol = 1e-12, linear_solver = dense"},
+         QUADMR_FACTORIES(sunwrap::MakeCvode)},
         {{"euler", "explicit Euler, order 1, fixed step", {"h"}, "h = 0.001"},
          QUADMR_FACTORIES(MakeEuler)},
         {{"mr-euler-backward",

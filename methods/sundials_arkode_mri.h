@@ -1,0 +1,150 @@
+#pragma once
+// `arkode-mri`: SUNDIALS ARKODE's MRIStep, a multirate infinitesimal method: a slow
+// method with fixed step H whose stages are joined by fast ODEs
+//   v' = fF(t, v) + (a polynomial in t built from the slow stage RHS values),
+// solved by an inner ARKStep explicit Runge-Kutta stepper at fixed step h = H/m.
+//
+// The component partition becomes an additive split (SPEC 2):
+//   fS = f with the fast entries zeroed (CountingRhs::Slow: only slow components),
+//   fF = f with the slow entries zeroed (CountingRhs::Fast: only fast components).
+//
+// Couplings (`coupling`, default MIS_KW3), spelled as SUNDIALS 6.4.1 spells them with
+// or without the ARKODE_ prefix:
+//   explicit (the slow method evaluates fS explicitly)
+//     MIS_KW3           order 3: the multirate infinitesimal step method on Knoth &
+//                       Wolke's 3-stage RK3 (Knoth & Wolke, Appl. Numer. Math. 28
+//                       (1998) 327-341; Schlegel, Knoth, Arnold & Wolke, J. Comput.
+//                       Appl. Math. 226 (2009) 345-357)
+//     MRI_GARK_ERK33a   order 3   Sandu, "A class of multirate infinitesimal GARK
+//     MRI_GARK_ERK45a   order 4   methods", SIAM J. Numer. Anal. 57 (2019) 2300-2327
+//   implicit, solve-decoupled (fS implicit: one Newton solve per implicit slow stage)
+//     MRI_GARK_IRK21a    order 2   Sandu (2019), as above
+//     MRI_GARK_ESDIRK34a order 3
+//     MRI_GARK_ESDIRK46a order 4
+//   IMEX (fS = fSI + fSE, fSI implicit, fSE explicit)
+//     IMEX_MRI_GARK3a   order 3   Chinomona & Reynolds, "Implicit-explicit multirate
+//     IMEX_MRI_GARK3b   order 3   infinitesimal GARK methods", SIAM J. Sci. Comput. 43
+//     IMEX_MRI_GARK4    order 4   (2021) A3082-A3113
+// The explicit / implicit / IMEX kind is read from the coupling itself (which of its
+// W and G matrices SUNDIALS provides).
+//
+// Which slow terms are implicit in an IMEX coupling:
+//   kpr     as ark_kpr_mri.c: fSI = G a + e b (the stiff part), fSE = r'(t)/(2u).
+//   others  (quadrotor, linear2) the whole slow RHS is implicit and fSE = 0, so an IMEX
+//           coupling runs as its implicit part.  The closed-loop quadrotor has no term
+//           that is both cheap to isolate and the sole source of stiffness: its
+//           moderate stiffness (eigenvalues down to about -14, SPEC 1.2) comes through
+//           the controller, which couples every slow state, so splitting off e.g. the
+//           linear drag would leave the stiff part in fSE and gain nothing.
+// Implicit and IMEX couplings solve I - gamma J with the model's analytic Jacobian
+// restricted to the implicit part (the slow rows of df/dy, minus dfSE/dy for kpr) and
+// `linear_solver` = dense (SUNDenseMatrix + SUNLinSol_Dense, default) or klu
+// (SUNSparseMatrix in CSC form built from the model's JacobianPattern + SUNLinSol_KLU).
+// Their Newton tolerances `rtol` / `atol` default as ark_kpr_mri.c chooses them for an
+// order-q coupling: rtol = max(H^q, 1e-10), atol = 1e-11 for q <= 3;
+// rtol = max(H^4, 1e-14), atol = 1e-14 for q = 4.  Explicit couplings take no
+// tolerances (an error, as for any fixed-step method) and ignore linear_solver.
+//
+// Steps: H (`H`, required) and m (`m`, default 4; h = H/m).  The inner table
+// (`inner_table`, any arkode-erk table) defaults to rk3 (Kutta, as ark_kpr_mri.c pairs
+// with MIS_KW3, ESDIRK34a, IMEX3b) for couplings of order <= 3 and rk4 (classic, as it
+// pairs with ERK45a and IMEX4) for order 4.  The inner stepper integrates every stage
+// interval (c_i - c_{i-1}) H with fixed steps h, shortening the last one into the
+// stage end, so it takes ceil((c_i - c_{i-1}) m) steps per stage.
+//
+// Output times: MRIStepSetStopTime(tout) + MRIStepEvolve(ARK_NORMAL), so outputs are
+// step ends (ark_kpr_mri.c itself interpolates; with its output grid on the step grid
+// the two agree to round-off except that it takes one step past t_final).
+// macro_step() = H.
+//
+// Statistics: steps_slow from MRIStepGetNumSteps, steps_fast from the inner
+// ARKStepGetNumSteps; rhs_calls_slow equals MRIStepGetNumRhsEvals' nfse (explicit) or
+// nfsi (implicit, IMEX: the nfse calls of an IMEX coupling evaluate only fSE, which is
+// not the model's RHS), rhs_calls_fast equals the inner ARKStepGetNumRhsEvals' nfe;
+// Jacobian evaluations, linear setups, Newton iterations (= linear solves) and their
+// convergence failures from MRIStep.  Reset re-initialises the inner ARKStep
+// (ARKStepReInit) and MRIStep (MRIStepReInit); nothing is created per run.
+
+#include <memory>
+#include <optional>
+
+#include "methods/integrator_registry.h"
+#include "methods/sundials_support.h"
+
+namespace quadmr::sunwrap {
+
+enum class MriCouplingKind { kExplicit, kImplicit, kImex };
+const char* MriCouplingKindName(MriCouplingKind kind);
+
+struct ArkodeMriSettings {
+  std::string coupling;  // as listed by MriCouplingNames
+  MriCouplingKind kind = MriCouplingKind::kExplicit;
+  int order = 0;  // the coupling's order q
+  double H = 0.0;
+  int m = 4;
+  std::string inner_table;        // as listed by ErkTableNames
+  double rtol = 0.0, atol = 0.0;  // Newton tolerances (implicit and IMEX only)
+  LinearSolverKind linear_solver = LinearSolverKind::kDense;
+};
+
+// Validates IntegratorOptions (keys coupling, H, m, inner_table, rtol, atol,
+// linear_solver); throws InputError.
+ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& options);
+
+// The explicit slow term fSE of an IMEX coupling, for the models that have one.
+template <int N>
+class ImexExplicitPart {
+ public:
+  virtual ~ImexExplicitPart() = default;
+  // fSE(t, y) into g (entries of fast components zero) and its Jacobian.
+  virtual void Evaluate(double t, const Vector<N>& y, Vector<N>& g) const = 0;
+  virtual void Jacobian(double t, const Vector<N>& y, Matrix<N>& jac) const = 0;
+};
+// kpr (dimension 2, with u slow): fSE = r'(t)/(2u).  Otherwise nullptr (fSE = 0).
+template <int N>
+std::unique_ptr<ImexExplicitPart<N>> FindImexExplicitPart(const OdeSystem<N>& system,
+                                                          const Partition& partition);
+
+template <int N>
+class ArkodeMri final : public SundialsIntegrator<N> {
+ public:
+  using typename Integrator<N>::State;
+  ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
+            const ArkodeMriSettings& settings);
+  std::optional<double> macro_step() const override { return settings_.H; }
+  std::string name() const override { return "arkode-mri"; }
+  const ArkodeMriSettings& settings() const { return settings_; }
+  bool has_imex_explicit_part() const { return explicit_part_ != nullptr; }
+
+ private:
+  using Base = SundialsIntegrator<N>;
+  void DoReset(double t0, const State& y0) override;
+  bool DoAdvanceTo(double tout) override;
+  SundialsCounters ReadCounters() const override;
+  std::string FlagName(int flag) const override { return ArkodeFlagName(flag); }
+  // Implicit part: slow rows of df/dy, minus dfSE/dy for an IMEX split.
+  void ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override;
+  Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const override;
+
+  // IMEX: fSE = g, fSI = fS - g.
+  static int ImexExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
+  static int ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
+
+  ArkodeMriSettings settings_;
+  std::unique_ptr<ImexExplicitPart<N>> explicit_part_;
+  ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
+  mutable State g_work_;
+  mutable Matrix<N> g_jac_;
+  // Declared in creation order, destroyed in reverse: MRIStep before the inner
+  // stepper wrapper before the inner ARKStep.
+  ArkStepPtr inner_mem_;
+  InnerStepperPtr inner_stepper_;
+  MriStepPtr mem_;
+};
+
+template <int N>
+std::unique_ptr<Integrator<N>> MakeArkodeMri(const IntegratorOptions& options,
+                                             const OdeSystem<N>& system,
+                                             const Partition& partition);
+
+}  // namespace quadmr::sunwrap
