@@ -6,14 +6,11 @@
 
 namespace quadmr {
 
-namespace {
-// n if x is within relative round-off of the whole number n, else -1.
 std::int64_t WholeNumber(double x) {
   const double n = std::round(x);
   if (n < 1.0 || std::abs(x - n) > 1e-9 * std::max(1.0, n)) return -1;
   return static_cast<std::int64_t>(n);
 }
-}  // namespace
 
 OutputGrid MakeOutputGrid(double t0, double t_final, double dt,
                           std::optional<double> macro_step) {

@@ -24,6 +24,10 @@ struct OutputGrid {
   std::int64_t size() const { return intervals + 1; }
 };
 
+// n >= 1 if x is within relative round-off (1e-9) of the whole number n, else -1: how
+// output grids and macro steps are checked against each other.
+std::int64_t WholeNumber(double x);
+
 // Validates (t_final - t0) / dt and, for fixed-step methods, dt / macro_step as whole
 // numbers; throws InputError naming the field otherwise.  dt <= 0 means "only the
 // end point".

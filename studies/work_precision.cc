@@ -1,8 +1,305 @@
-// Placeholder until this study is written; it fails loudly rather than write files.
-#include <stdexcept>
+// Study `work-precision` (beyond the paper, SPEC 4.5): every integrator over a sweep of
+// steps or tolerances on the scenarios `step` and `aggressive`; error against cost.
+//
+// Error: SPEC 3's global state error (max over the output grid of the max-norm of the
+// error scaled per component by max_t |y_ref,i| + 1e-3) against the exact reference
+// (CVODE BDF, rtol = atol = 1e-12) on a common output grid, output_dt = 0.1 by default:
+// every swept step divides it, so each fixed-step method is compared on mesh points it
+// computed, and adaptive methods reach the grid by their own stop/dense output.
+// Cost: wall time of runs without output after an untimed warm-up (min and median), and
+// RHS component evaluations (also as full-RHS equivalents, components / 12).
+// Adaptive tolerances are swept with atol = rtol.
+//
+// Lines (method names identify the method): rk4, euler (over h); mr-euler-<strategy>/m=<m>
+// on every registered partition (over H); arkode-erk/<table> (over rtol);
+// arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m);
+// cvode/<method> (over rtol).  A failed point keeps its status and reason.
+//
+// Files: points.csv `method,partition,parameter,error,time_us,rhs_evals,status` then
+// scenario, m, parameter_name, time_us_median, rhs_full_equivalents, steps_slow,
+// steps_fast, jacobian_evals (CVODE's Newton iterations use the analytic Jacobian, which
+// the RHS count does not include), runs, reason; pareto.csv per scenario and cost measure (time_us,
+// rhs_evals): the Pareto front (kind = front) and the cheapest method at each decade of
+// error (kind = cheapest, error <= target) with the runner-up of another method and the
+// factor by which the winner is cheaper.
 
+#include <fmt/format.h>
+#include <functional>
+#include <limits>
+
+#include "studies/runs/pareto.h"
+#include "studies/runs/run_support.h"
 #include "studies/studies.h"
 
 namespace quadmr {
-void RunWorkPrecisionStudy(StudyContext&) { throw std::runtime_error("study not implemented yet"); }
+
+namespace {
+
+// One curve of the plot: a method on a partition over one parameter.
+struct Line {
+  std::string method;
+  Partition partition;
+  int m = 1;
+  std::string parameter_name;
+  std::vector<double> values;
+  std::function<IntegratorOptions(double)> options;
+};
+
+struct Point {
+  std::string scenario, method, partition, parameter_name, status, reason;
+  int m = 1;
+  double parameter = 0, error = 0;
+  TimingStats timing;
+  RunStats stats;
+};
+
+// "ARKODE_DORMAND_PRINCE_7_4_5" -> "DORMAND_PRINCE_7_4_5" for method labels.
+std::string WithoutArkodePrefix(const std::string& name) {
+  const std::string prefix = "ARKODE_";
+  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
+}
+
+std::vector<double> Decades(int from, int to) {  // 1e-from .. 1e-to
+  std::vector<double> v;
+  for (int k = from; k <= to; ++k) v.push_back(std::pow(10.0, -k));
+  return v;
+}
+
+struct Settings {
+  std::vector<std::string> scenarios;
+  double output_dt = 0.1;
+  int runs = 5, warmup = 1;
+  std::vector<Line> lines;
+};
+
+Settings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "work-precision",
+                  {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
+                   "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
+                   "mri_inner_table", "mri_m", "mri_partitions", "output_dt", "rk4_h", "runs",
+                   "scenarios", "warmup"});
+  const bool q = ctx.quick;
+  Settings st;
+  st.scenarios = s.Strings("scenarios", {"step", "aggressive"});
+  for (const auto& sc : st.scenarios) ctx.registry.scenario(ctx.config.model, sc);
+  st.output_dt = s.Number("output_dt", 0.1);
+  st.runs = s.Integer("runs", q ? 1 : 5);
+  st.warmup = s.Integer("warmup", 1);
+  if (st.runs < 1 || st.warmup < 0)
+    throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
+
+  const auto rk4_h = s.Numbers("rk4_h", q ? std::vector<double>{0.02, 0.005}
+                                          : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
+                                                                0.002, 0.001});
+  const auto euler_h =
+      s.Numbers("euler_h", q ? std::vector<double>{0.01, 0.001}
+                             : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001,
+                                                   0.0005, 0.0002});
+  const auto mr_H = s.Numbers("mr_H", q ? std::vector<double>{0.05, 0.01}
+                                        : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
+                                                              0.002, 0.001, 0.0005});
+  const auto mr_m = s.Integers("mr_m", {2, 4, 8});
+  const auto strategies = s.Strings("mr_strategies", StrategyNames());
+  const auto erk_tables = s.Strings(
+      "erk_tables", {"ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_BOGACKI_SHAMPINE_4_2_3"});
+  const auto erk_rtol = s.Numbers("erk_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
+  const auto mri_couplings = s.Strings("mri_couplings", {"MIS_KW3", "MRI_GARK_ERK45a"});
+  const auto mri_H = s.Numbers("mri_H", q ? std::vector<double>{0.05, 0.01}
+                                          : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
+                                                                0.002});
+  const int mri_m = s.Integer("mri_m", 4);
+  const std::optional<std::string> mri_inner =
+      s.Has("mri_inner_table") ? std::optional(s.String("mri_inner_table", "")) : std::nullopt;
+  const auto cvode_methods = s.Strings("cvode_methods", {"BDF"});
+  const auto cvode_rtol =
+      s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
+
+  // Partitions: every registered one for the multirate Euler lines; MRIStep on all but
+  // `none` (an additive split with an empty fast part is just the slow method).
+  const std::vector<Partition> partitions = StudyPartitions(ctx.registry, ctx.config);
+  std::vector<std::string> mri_default;
+  for (const auto& p : partitions)
+    if (p.fast != 0) mri_default.push_back(p.name);
+  const auto mri_partitions = s.Strings("mri_partitions", mri_default);
+  ctx.meta["settings"] = s.resolved();
+
+  for (const auto& [field, values] : {std::pair{"rk4_h", &rk4_h}, {"euler_h", &euler_h},
+                                      {"mr_H", &mr_H}, {"mri_H", &mri_H}})
+    for (double v : *values)
+      RequireWholeMultiple(std::string("work-precision.") + field, v, st.output_dt,
+                           "work-precision.output_dt =");
+  for (int m : mr_m)
+    if (m < 1) throw InputError(fmt::format("work-precision.mr_m: must be >= 1 (got {})", m));
+
+  const Partition single{"none", static_cast<int>(ctx.registry.model(ctx.config.model)
+                                                      .state_names.size()), 0};
+  auto add = [&](std::string method, Partition p, int m, std::string pname,
+                 std::vector<double> values, std::function<IntegratorOptions(double)> make) {
+    st.lines.push_back({std::move(method), std::move(p), m, std::move(pname), std::move(values),
+                        std::move(make)});
+  };
+  for (const std::string name : {"rk4", "euler"})
+    add(name, single, 1, "h", name == std::string("rk4") ? rk4_h : euler_h,
+        [name](double h) { return SingleStepOptions(name, h); });
+  for (const auto& strategy : strategies) {
+    const std::string integrator = StrategyIntegrator("work-precision.mr_strategies", strategy);
+    for (int m : mr_m)
+      for (const auto& p : partitions)
+        add(fmt::format("{}/m={}", integrator, m), p, m, "H", mr_H,
+            [integrator, m](double H) { return MultirateOptions(integrator, H, m); });
+  }
+  auto tolerance = [](std::string name, std::string key, std::string value) {
+    return [name, key, value](double rtol) {
+      IntegratorOptions o;
+      o.name = name;
+      o.rtol = rtol;
+      o.atol = rtol;
+      (key == "table" ? o.table : o.method) = value;
+      return o;
+    };
+  };
+  for (const auto& table : erk_tables)
+    add("arkode-erk/" + WithoutArkodePrefix(table), single, 1, "rtol", erk_rtol,
+        tolerance("arkode-erk", "table", table));
+  for (const auto& coupling : mri_couplings)
+    for (const auto& pname : mri_partitions)
+      add("arkode-mri/" + WithoutArkodePrefix(coupling),
+          ctx.registry.partition(ctx.config.model, pname), mri_m, "H", mri_H,
+          [coupling, mri_m, mri_inner](double H) {
+            IntegratorOptions o = MultirateOptions("arkode-mri", H, mri_m);
+            o.coupling = coupling;
+            o.inner_table = mri_inner;
+            return o;
+          });
+  for (const auto& method : cvode_methods)
+    add("cvode/" + method, single, 1, "rtol", cvode_rtol, tolerance("cvode", "method", method));
+  return st;
+}
+
+Point MeasurePoint(const Problem& problem, const Settings& st, const Line& line, double value,
+                   const Eigen::MatrixXd& exact) {
+  Point p;
+  p.method = line.method;
+  p.partition = line.partition.name;
+  p.m = line.m;
+  p.parameter_name = line.parameter_name;
+  p.parameter = value;
+  const IntegratorOptions options = line.options(value);
+  try {
+    const Measured meas = Measure(problem, options, line.partition, st.output_dt, st.runs, st.warmup);
+    p.timing = meas.timing;
+    p.stats = meas.run.stats;
+    p.error = StateErrorOrInf(meas.run, exact);
+    p.status = meas.run.status.ok ? "ok" : "failed";
+    if (!meas.run.status.ok) p.reason = meas.run.status.Describe(problem.state_names());
+  } catch (const InputError&) {
+    throw;  // bad settings are the user's to fix, not a point of the plot
+  } catch (const std::exception& e) {
+    // A set-up failure inside a solver (e.g. a SUNDIALS flag): a failed point, kept.
+    p.error = std::numeric_limits<double>::infinity();
+    p.status = "failed";
+    p.reason = std::string("set-up: ") + e.what();
+  }
+  return p;
+}
+
+void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
+  CsvWriter csv(path, {"method", "partition", "parameter", "error", "time_us", "rhs_evals",
+                       "status", "scenario", "m", "parameter_name", "time_us_median",
+                       "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
+                       "reason"});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& p : points) {
+    const bool timed = !p.timing.samples_us.empty();
+    csv.Row({p.method, p.partition, p.parameter, p.error, timed ? p.timing.min_us : nan,
+             p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
+             timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
+             p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
+             static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason});
+  }
+}
+
+void WritePareto(const std::filesystem::path& path, const std::vector<Point>& points,
+                 const std::vector<std::string>& scenarios, nlohmann::json& meta) {
+  CsvWriter csv(path, {"scenario", "cost_measure", "kind", "error_target", "method", "partition",
+                       "parameter", "error", "cost", "time_us", "rhs_evals", "runner_up",
+                       "runner_up_partition", "runner_up_parameter", "runner_up_error",
+                       "runner_up_cost", "factor"});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::pair<std::string, std::function<double(const Point&)>>> measures = {
+      {"time_us", [nan](const Point& p) { return p.timing.samples_us.empty() ? nan : p.timing.min_us; }},
+      {"rhs_evals", [](const Point& p) { return static_cast<double>(p.stats.rhs_components()); }}};
+  for (const auto& scenario : scenarios) {
+    std::vector<const Point*> sub;
+    for (const auto& p : points)
+      if (p.scenario == scenario && p.status == "ok") sub.push_back(&p);
+    for (const auto& [measure, cost_of] : measures) {
+      std::vector<CostPoint> cp;
+      for (const Point* p : sub) cp.push_back({p->method, cost_of(*p), p->error});
+      auto row = [&, &measure = measure](const std::string& kind, double target, size_t i,
+                                         std::optional<size_t> ru) {
+        const Point& p = *sub[i];
+        std::vector<CsvWriter::Cell> cells = {
+            scenario, measure, kind, target, p.method, p.partition, p.parameter, p.error,
+            cp[i].cost, p.timing.samples_us.empty() ? nan : p.timing.min_us,
+            p.stats.rhs_components()};
+        if (ru) {
+          const Point& r = *sub[*ru];
+          cells.insert(cells.end(), {r.method, r.partition, r.parameter, r.error, cp[*ru].cost,
+                                     cp[*ru].cost / cp[i].cost});
+        } else {
+          cells.insert(cells.end(), {std::string(), std::string(), nan, nan, nan, nan});
+        }
+        csv.Row(cells);
+      };
+      for (size_t i : ParetoFront(cp)) row("front", nan, i, std::nullopt);
+      for (const auto& c : CheapestPerDecade(cp)) {
+        row("cheapest", c.target, c.best, c.runner_up);
+        const Point& b = *sub[c.best];
+        meta["cheapest"][scenario][measure].push_back(
+            {{"error_target", c.target}, {"method", b.method}, {"partition", b.partition},
+             {"parameter", b.parameter}, {"error", b.error}, {"cost", cp[c.best].cost},
+             {"factor_over_runner_up",
+              c.runner_up ? cp[*c.runner_up].cost / cp[c.best].cost : nan}});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void RunWorkPrecisionStudy(StudyContext& ctx) {
+  RequireQuadrotor(ctx.config, "work-precision");
+  const Settings st = ReadSettings(ctx);
+  std::vector<Point> points;
+  std::int64_t total = 0, failed = 0;
+  for (const auto& line : st.lines) total += static_cast<std::int64_t>(line.values.size());
+  total *= static_cast<std::int64_t>(st.scenarios.size());
+  int dim = 0;
+  for (const auto& scenario : st.scenarios) {
+    const auto problem =
+        BuildProblem(ctx.registry, WithOverrides(ctx.registry, ctx.config, {"scenario=" + scenario}));
+    dim = problem->dim();
+    ctx.progress.Stage("work-precision", fmt::format("{}: exact reference (CVODE 1e-12)", scenario));
+    const RunResult ref = ExactReference(*problem, st.output_dt);
+    if (!ref.status.ok)
+      throw std::runtime_error("the exact reference failed: " +
+                               ref.status.Describe(problem->state_names()));
+    ctx.progress.Stage("work-precision", fmt::format("{}: {} points", scenario, total / static_cast<std::int64_t>(st.scenarios.size())));
+    for (const auto& line : st.lines)
+      for (double v : line.values) {
+        Point p = MeasurePoint(*problem, st, line, v, ref.y);
+        p.scenario = scenario;
+        failed += p.status != "ok";
+        points.push_back(std::move(p));
+        ctx.progress.Tick(static_cast<std::int64_t>(points.size()), total);
+      }
+  }
+  WritePoints(ctx.out_dir / "points.csv", points, dim);
+  WritePareto(ctx.out_dir / "pareto.csv", points, st.scenarios, ctx.meta);
+  ctx.meta["points"] = points.size();
+  ctx.meta["failed_points"] = failed;
+  ctx.meta["output_dt"] = st.output_dt;
+}
+
 }  // namespace quadmr

@@ -1,8 +1,89 @@
-// Placeholder until this study is written; it fails loudly rather than write files.
-#include <stdexcept>
+// Study `worst-variable` (paper Fig. 3, SPEC 4.3): the MAE per state of min-max
+// normalised trajectories of the best multirate configuration against the baseline
+// RK4 h = 0.001, and the worst state's two trajectories.
+//
+// The best configuration is the paper's: forward information at m = 2 and the H the
+// Table 2 rule chooses for it (largest H of the paper's set with e_pos < 10 %).  In the
+// paper's Table 2 this is case 7, (0.05, 2): its case 5, (0.10, 2), has e_pos = 15.97 %
+// and so breaks the paper's own rule.  The H is recomputed here with the same function
+// the table2 study uses (SearchLargestH; deterministic, five short runs), so it is the H
+// table2/search.csv marks for the same configuration.  [worst-variable] H = ... fixes it.
+//
+// Both trajectories on the multirate run's own macro mesh t_n (output_dt = H).
+// Files: mae.csv `state,mae,ref_min,ref_max,mae_units,worst` (mae normalised by the
+// reference's min and max; mae_units the plain MAE in the state's units, since the
+// paper quotes 0.0108 rad/s for r), trajectory.csv `t,state,baseline,multirate`.
 
+#include <fmt/format.h>
+
+#include "studies/runs/table2_rule.h"
 #include "studies/studies.h"
 
 namespace quadmr {
-void RunWorstVariableStudy(StudyContext&) { throw std::runtime_error("study not implemented yet"); }
+
+void RunWorstVariableStudy(StudyContext& ctx) {
+  RequireQuadrotor(ctx.config, "worst-variable");
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  StudySettings s(ctx.config, "worst-variable",
+                  {"H", "H_set", "m", "partition", "strategy", "threshold"});
+  const std::string integrator =
+      StrategyIntegrator("worst-variable.strategy", s.String("strategy", "forward"));
+  const int m = s.Integer("m", 2);
+  if (m < 1) throw InputError(fmt::format("worst-variable.m: must be >= 1 (got {})", m));
+  const Partition partition = StudyPartition(
+      ctx.registry, ctx.config,
+      s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
+
+  ctx.progress.Stage("worst-variable", "baseline RK4 h = 0.001");
+  const References refs(*problem, /*with_exact=*/false);
+
+  double H = 0;
+  if (s.Has("H")) {
+    H = s.Number("H", 0);
+    RequireSampleable("worst-variable.H", H, *problem);
+    ctx.meta["H_source"] = "worst-variable.H";
+  } else {
+    const auto H_set = s.Numbers("H_set", {0.10, 0.05, 0.04, 0.02, 0.01});
+    RequireTable2Set("worst-variable.H_set", H_set, *problem);
+    const double threshold = s.Number("threshold", 0.1);
+    ctx.progress.Stage("worst-variable", "Table 2 rule: largest H with e_pos below threshold");
+    const SearchResult sr = SearchLargestH(*problem, partition, integrator, "paper", H_set, m,
+                                           threshold, refs);
+    H = sr.chosen_H;
+    ctx.meta["H_source"] = sr.met_threshold
+                               ? "Table 2 rule on H_set (as table2/search.csv marks it)"
+                               : "Table 2 rule found no H below threshold: smallest of H_set";
+  }
+  ctx.meta["settings"] = s.resolved();
+  ctx.meta["configuration"] = {{"integrator", integrator}, {"H", H}, {"m", m},
+                               {"partition", partition.name}, {"scenario", ctx.config.scenario}};
+
+  ctx.progress.Stage("worst-variable", fmt::format("{} H = {} m = {}", integrator, H, m));
+  const RunResult run = problem->Simulate(MultirateOptions(integrator, H, m), partition, H);
+  if (!run.status.ok)
+    throw std::runtime_error(fmt::format("the multirate run failed: {}",
+                                         run.status.Describe(problem->state_names())));
+  const Eigen::MatrixXd base = refs.Paper(H);
+  const Eigen::VectorXd mae = NormalisedMae(run.y, base);
+  const Eigen::VectorXd mae_units = (run.y - base).cwiseAbs().colwise().mean().transpose();
+  Eigen::Index worst = 0;
+  mae.maxCoeff(&worst);
+
+  const auto& names = problem->state_names();
+  CsvWriter mae_csv(ctx.out_dir / "mae.csv",
+                    {"state", "mae", "ref_min", "ref_max", "mae_units", "worst"});
+  for (Eigen::Index i = 0; i < mae.size(); ++i)
+    mae_csv.Row({names[static_cast<size_t>(i)], mae[i], base.col(i).minCoeff(),
+                 base.col(i).maxCoeff(), mae_units[i], std::int64_t{i == worst ? 1 : 0}});
+
+  CsvWriter traj(ctx.out_dir / "trajectory.csv", {"t", "state", "baseline", "multirate"});
+  for (Eigen::Index k = 0; k < run.y.rows(); ++k)
+    traj.Row({run.t[static_cast<size_t>(k)], names[static_cast<size_t>(worst)], base(k, worst),
+              run.y(k, worst)});
+  ctx.meta["worst"] = {{"state", names[static_cast<size_t>(worst)]},
+                       {"mae", mae[worst]},
+                       {"mae_units", mae_units[worst]},
+                       {"e_pos_paper", MaxPositionRelativeError(run.y, base)}};
+}
+
 }  // namespace quadmr
