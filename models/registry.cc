@@ -128,8 +128,13 @@ ModelInfo Linear2Model() {
 
 Registry Registry::BuiltIn() {
   Registry r;
-  // Airframes (sorted).  bebop2: the paper's Table 1 (Parrot Bebop 2).
+  // Airframes (sorted).  ardrone2: the AR.Drone 2.0 of tum_simulator, the vehicle the
+  // paper flew in section 6 (mass and inertia of its URDF, quadrotor_base.urdf.xacro;
+  // the URDF has no drag term, so cd is Table 1's).  bebop2: the paper's Table 1
+  // (Parrot Bebop 2).
   const Airframe bebop2;
+  r.AddAirframe("ardrone2", {{"m", 1.477}, {"Ixx", 0.01152}, {"Iyy", 0.01152},
+                             {"Izz", 0.0218}, {"cd", bebop2.cd}, {"g", bebop2.g}});
   r.AddAirframe("bebop2", {{"m", bebop2.m}, {"Ixx", bebop2.Ixx}, {"Iyy", bebop2.Iyy},
                            {"Izz", bebop2.Izz}, {"cd", bebop2.cd}, {"g", bebop2.g}});
   // Models (sorted).

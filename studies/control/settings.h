@@ -1,0 +1,67 @@
+#pragma once
+// The settings of `quadmr study control`: the [control] table resolved into the base
+// experiment and the list of named settings the study runs (SPEC 5, 6.3, issue 7).
+//
+// Setting names (runs.csv `setting`):
+//   the paper's sweep:        no-model, dt_m=0.05, ..., dt_m=0.30 (the paper's predictor)
+//   beyond the paper, "<family>=<value>/<predictor>" with <predictor> one of no-model,
+//   dt_m=<s>, predictor=replay:
+//     predictor=replay                 the replay predictor on the paper's experiment
+//     latency=<s>/...   rate=<Hz>/...  sensor latency and rate sweeps
+//     mission=square/... mission=figure-eight/...
+//     controller=pd/... controller=pd-filtered/...   PD outer loop (raw / low-passed derivative)
+//     derivative=filtered/...          P loop, low-passed velocities into the predictors
+//     vehicle=tilt/... vehicle=tilt-pd/...           the AR.Drone tilt-fraction interface
+//     eq4=dt_m/dt_m=<s>                eq. (4) inputs held over the whole Delta t_m
+//     mismatch=<airframe>/...          the vehicle flies another airframe than the
+//                                      predictors' nominal one
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "models/config.h"
+#include "models/registry.h"
+#include "studies/control/experiment.h"
+
+namespace quadmr::control {
+
+struct Setting {
+  std::string name;
+  std::string group;  // "" for the paper's sweep, else "<family>=<value>"
+  ExperimentOptions options;
+};
+
+struct ControlStudySettings {
+  int seeds = 30;
+  int first_seed = 0;
+  int threads = 2;
+  ExperimentOptions base;           // the paper's experiment (no predictor)
+  double extras_trace_dt = 0.05;    // s, e_x(t) spacing of the settings beyond the paper
+  OuterLoopGains pd_gains;          // the loop used by the PD settings
+  std::vector<double> dt_m;         // s
+  std::vector<std::string> extras;  // families beyond the paper to run
+  std::vector<double> latencies, rates;
+  std::vector<std::string> missions;
+  // Vehicle airframes (registry names) flown against the nominal predictors.
+  std::vector<std::pair<std::string, Airframe>> mismatches;
+  nlohmann::json table_values;  // every [control] value read, given or default
+
+  std::vector<Setting> MainSettings() const;
+  std::vector<Setting> ExtraSettings() const;
+  nlohmann::json ToJson() const;  // resolved settings for meta.json
+};
+
+// Reads ctx.config.table["control"]; unknown keys and bad values throw InputError
+// naming the field (and for unknown keys the valid ones).  --quick lowers the default
+// number of seeds to 5 and thins the sweeps (same code path).
+ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
+                                          bool quick);
+
+// "dt_m=0.15": at least two decimals (dt_m=0.10), more when needed (dt_m=0.125).
+std::string DtmName(double dt_m);
+// The shortest exact decimal of a sweep value ("0.2", "15").
+std::string ValueName(double v);
+
+}  // namespace quadmr::control
