@@ -1,8 +1,240 @@
-// Placeholder until this study is written; it fails loudly rather than write files.
-#include <stdexcept>
+// Study `eigen` (SPEC 4.1, paper Fig. 2): the closed-loop Jacobian along the
+// scenario's reference trajectory; its eigenvalues, the time-scale gap, participation
+// factors and a per-state fastness; for every partition the fast/slow coupling, the
+// spectral gap and the predicted saving; and a partition suggested by the analysis,
+// registered as `suggested` for the studies that run after this one.
+//
+// Files (SPEC 6.3): eigenvalues.csv, participation.csv, partitions.csv,
+// suggested.json; also gap.csv (largest gap of the spectrum per time), fastness.csv
+// (per state) and partitions_by_time.csv (the per-time values partitions.csv sums up).
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "studies/analysis/eigen_analysis.h"
+#include "studies/analysis/linearisation.h"
 #include "studies/studies.h"
 
 namespace quadmr {
-void RunEigenStudy(StudyContext&) { throw std::runtime_error("study not implemented yet"); }
+
+namespace {
+
+constexpr const char* kStudy = "eigen";
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Mean, maximum and minimum of a per-time series; a NaN entry (a metric undefined at
+// some time) makes every summary NaN, so nothing is hidden.
+struct Series {
+  std::vector<double> v;
+  void Add(double x) { v.push_back(x); }
+  bool Undefined() const {
+    return v.empty() || std::any_of(v.begin(), v.end(), [](double x) { return std::isnan(x); });
+  }
+  double Mean() const {
+    return Undefined() ? kNaN
+                       : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  }
+  double Max() const { return Undefined() ? kNaN : *std::max_element(v.begin(), v.end()); }
+  double Min() const { return Undefined() ? kNaN : *std::min_element(v.begin(), v.end()); }
+};
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  return fmt::format("{}", fmt::join(names, " "));
+}
+
+nlohmann::json EigenvaluesJson(const ModalAnalysis& a) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < a.eigenvalues.size(); ++i)
+    j.push_back({a.eigenvalues[i].real(), a.eigenvalues[i].imag()});
+  return j;
+}
+
+void WriteSpectra(const std::filesystem::path& dir, const std::vector<LinearisationPoint>& points,
+                  const std::vector<ModalAnalysis>& modes,
+                  const std::vector<std::string>& state_names) {
+  CsvWriter eig(dir / "eigenvalues.csv", {"t", "index", "re", "im"});
+  CsvWriter part(dir / "participation.csv", {"t", "mode", "state", "factor"});
+  CsvWriter gap(dir / "gap.csv",
+                {"t", "slow_edge", "fast_edge", "ratio", "fast_modes", "eigenvector_condition"});
+  for (size_t n = 0; n < points.size(); ++n) {
+    const double t = points[n].t;
+    const ModalAnalysis& a = modes[n];
+    std::vector<double> rates;
+    for (Eigen::Index i = 0; i < a.eigenvalues.size(); ++i) {
+      eig.Row({t, std::int64_t{i}, a.eigenvalues[i].real(), a.eigenvalues[i].imag()});
+      rates.push_back(std::abs(a.eigenvalues[i].real()));
+      for (Eigen::Index k = 0; k < a.participation.rows(); ++k)
+        part.Row({t, std::int64_t{i}, state_names[static_cast<size_t>(k)], a.participation(k, i)});
+    }
+    const RatioGap g = LargestRatioGap(rates);
+    gap.Row({t, g.lower, g.upper, g.ratio,
+             std::int64_t{static_cast<std::int64_t>(rates.size()) - g.split},
+             a.eigenvector_condition});
+  }
+}
+
+void WritePartitions(const std::filesystem::path& dir, const std::vector<Partition>& partitions,
+                     const std::vector<LinearisationPoint>& points,
+                     const std::vector<ModalAnalysis>& modes,
+                     const std::vector<std::string>& state_names, nlohmann::json& meta) {
+  CsvWriter by_time(dir / "partitions_by_time.csv",
+                    {"t", "partition", "coupling_sf", "coupling_fs", "coupling_product",
+                     "fast_modes", "slowest_fast_rate", "fastest_slow_rate"});
+  CsvWriter summary(dir / "partitions.csv", {"partition",
+                                             "fast_states",
+                                             "n_fast",
+                                             "n_slow",
+                                             "coupling_sf_mean",
+                                             "coupling_sf_max",
+                                             "coupling_fs_mean",
+                                             "coupling_fs_max",
+                                             "coupling_product_mean",
+                                             "coupling_product_max",
+                                             "norm_ss_mean",
+                                             "norm_ff_mean",
+                                             "norm_sf_mean",
+                                             "norm_fs_mean",
+                                             "fast_modes_mean",
+                                             "slowest_fast_rate_mean",
+                                             "fastest_slow_rate_mean",
+                                             "gap_mean",
+                                             "gap_min",
+                                             "gap_ratio_mean",
+                                             "gap_ratio_min",
+                                             "saving_m2",
+                                             "saving_m4"});
+  for (const Partition& p : partitions) {
+    Series sf, fs, prod, nss, nff, nsf, nfs, nmodes, slow_fast, fast_slow, gap, ratio;
+    for (size_t n = 0; n < points.size(); ++n) {
+      const PartitionMetrics m = MeasurePartition(points[n].J, modes[n], p);
+      by_time.Row({points[n].t, p.name, m.coupling_sf, m.coupling_fs, m.coupling_product,
+                   std::int64_t{m.fast_modes}, m.slowest_fast_rate, m.fastest_slow_rate});
+      sf.Add(m.coupling_sf);
+      fs.Add(m.coupling_fs);
+      prod.Add(m.coupling_product);
+      nss.Add(m.norm_ss);
+      nff.Add(m.norm_ff);
+      nsf.Add(m.norm_sf);
+      nfs.Add(m.norm_fs);
+      nmodes.Add(m.fast_modes);
+      slow_fast.Add(m.slowest_fast_rate);
+      fast_slow.Add(m.fastest_slow_rate);
+      gap.Add(m.slowest_fast_rate - m.fastest_slow_rate);
+      ratio.Add(m.slowest_fast_rate / m.fastest_slow_rate);
+    }
+    summary.Row({p.name,
+                 JoinNames(FastStateNames(p, state_names)),
+                 std::int64_t{p.fast_count()},
+                 std::int64_t{p.slow_count()},
+                 sf.Mean(),
+                 sf.Max(),
+                 fs.Mean(),
+                 fs.Max(),
+                 prod.Mean(),
+                 prod.Max(),
+                 nss.Mean(),
+                 nff.Mean(),
+                 nsf.Mean(),
+                 nfs.Mean(),
+                 nmodes.Mean(),
+                 slow_fast.Mean(),
+                 fast_slow.Mean(),
+                 gap.Mean(),
+                 gap.Min(),
+                 ratio.Mean(),
+                 ratio.Min(),
+                 PredictedSaving(p, 2),
+                 PredictedSaving(p, 4)});
+    meta["partitions"][p.name] = {{"fast_states", FastStateNames(p, state_names)},
+                                  {"coupling_product_mean", prod.Mean()},
+                                  {"gap_ratio_min", ratio.Min()}};
+  }
+}
+
+// suggested.json and fastness.csv: the scores, the gap they were split at, and how
+// the suggestion couples, so that the choice can be argued from the file alone.
+void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition& s,
+                     const std::vector<ModalAnalysis>& modes,
+                     const std::vector<LinearisationPoint>& points, const Partition& partition,
+                     const std::vector<std::string>& state_names) {
+  CsvWriter fastness(dir / "fastness.csv", {"state", "mean", "min", "max", "suggested_fast"});
+  nlohmann::json scores = nlohmann::json::object();
+  for (size_t k = 0; k < state_names.size(); ++k) {
+    Series f;
+    for (const auto& a : modes) f.Add(a.fastness[static_cast<Eigen::Index>(k)]);
+    const bool fast = partition.is_fast(static_cast<int>(k));
+    fastness.Row({state_names[k], f.Mean(), f.Min(), f.Max(), std::int64_t{fast ? 1 : 0}});
+    scores[state_names[k]] = f.Mean();
+  }
+  Series prod, ratio;
+  for (size_t n = 0; n < points.size(); ++n) {
+    const PartitionMetrics m = MeasurePartition(points[n].J, modes[n], partition);
+    prod.Add(m.coupling_product);
+    ratio.Add(m.slowest_fast_rate / m.fastest_slow_rate);
+  }
+  nlohmann::json j;
+  j["name"] = kSuggestedPartitionName;
+  j["fast_states"] = s.fast_states;
+  j["rule"] =
+      "fastness of state k = sum_i p_ki |Re lambda_i| / sum_i p_ki (participation-weighted "
+      "decay rate of the modes it takes part in), averaged over the analysis times; the fast "
+      "states are those above the largest ratio gap of the sorted scores (threshold: geometric "
+      "mean of the two scores at the gap)";
+  j["fastness_mean"] = scores;
+  j["gap"] = {{"below", s.gap.lower},
+              {"above", s.gap.upper},
+              {"ratio", s.gap.ratio},
+              {"threshold", s.threshold}};
+  j["coupling_product_mean"] = prod.Mean();
+  j["coupling_product_max"] = prod.Max();
+  j["mode_gap_ratio_mean"] = ratio.Mean();
+  j["mode_gap_ratio_min"] = ratio.Min();
+  j["saving_m2"] = PredictedSaving(partition, 2);
+  j["saving_m4"] = PredictedSaving(partition, 4);
+  j["times"] = points.size();
+  std::ofstream(dir / "suggested.json") << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+void RunEigenStudy(StudyContext& ctx) {
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  nlohmann::json settings;
+  const std::vector<double> times = EigenStudyTimes(ctx.config, *problem, ctx.quick, &settings);
+  ctx.meta["settings"] = settings;
+  ctx.meta["times"] = times.size();
+
+  ctx.progress.Stage(kStudy,
+                     fmt::format("reference trajectory (rk4, h = {}) and Jacobians at {} times",
+                                 kLinearisationReferenceStep, times.size()));
+  const auto points = LineariseAlongReference(*problem, times, "eigen.times");
+
+  ctx.progress.Stage(kStudy, "eigenvalues and participation factors");
+  std::vector<ModalAnalysis> modes;
+  modes.reserve(points.size());
+  for (size_t n = 0; n < points.size(); ++n) {
+    modes.push_back(AnalyseModes(points[n].J));
+    ctx.progress.Tick(static_cast<std::int64_t>(n + 1), static_cast<std::int64_t>(points.size()));
+  }
+  const auto& names = problem->state_names();
+  WriteSpectra(ctx.out_dir, points, modes, names);
+  ctx.meta["eigenvalues_t0"] = EigenvaluesJson(modes.front());
+
+  ctx.progress.Stage(kStudy, "suggested partition");
+  const SuggestedPartition suggestion = SuggestPartition(modes, names);
+  ctx.registry.AddPartition(ctx.config.model, kSuggestedPartitionName, suggestion.fast_states);
+  const Partition suggested = ctx.registry.partition(ctx.config.model, kSuggestedPartitionName);
+  WriteSuggestion(ctx.out_dir, suggestion, modes, points, suggested, names);
+  ctx.meta["suggested"] = suggestion.fast_states;
+
+  ctx.progress.Stage(kStudy, "partitions: coupling, spectral gap, predicted saving");
+  WritePartitions(ctx.out_dir, StudyPartitions(ctx.registry, ctx.config), points, modes, names,
+                  ctx.meta);
+}
+
 }  // namespace quadmr

@@ -1,8 +1,236 @@
-// Placeholder until this study is written; it fails loudly rather than write files.
-#include <stdexcept>
+// Study `stability` (SPEC 4.6, beyond the paper, which claims that the forward
+// strategy has the largest stability region): the spectral radius rho(H) of the
+// one-macro-step amplification matrix of the multirate explicit Euler (SPEC 2) on
+// the linearised closed loop y' = J y, J = df/dy at trajectory times, for each
+// strategy, partition and m; hmax as SPEC 6.3 defines it; and on `linear2` the
+// stability region of each strategy.  The matrices come from running
+// quadmr::MultirateEuler itself on the frozen linear system (analysis/amplification.h,
+// where the closed form checked against it in tests/stability_test.cc also lives).
+//
+// Files: rho.csv `strategy,partition,m,H,t,rho`; hmax.csv `strategy,partition,m,hmax`
+// (quadrotor rows: minimum over the linearisation times; linear2 rows under the
+// partition names `linear2:<name>`); hmax_by_time.csv (the per-time values behind
+// the minimum); region.csv `strategy,m,H,a,b,c,d,rho,stable`: linear2 over the
+// (H, a) plane with b, c, d fixed; region_boundary.csv `strategy,m,a,b,c,d,hmax`:
+// the edge of that region, hmax as a function of a.
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "models/errors.h"
+#include "studies/analysis/amplification.h"
+#include "studies/analysis/eigen_analysis.h"
+#include "studies/analysis/linearisation.h"
 #include "studies/studies.h"
 
 namespace quadmr {
-void RunStabilityStudy(StudyContext&) { throw std::runtime_error("study not implemented yet"); }
+
+namespace {
+
+constexpr const char* kStudy = "stability";
+
+struct StabilitySettings {
+  std::vector<int> m;
+  std::vector<double> times;              // linearisation times (empty: whole seconds)
+  std::map<std::string, double> linear2;  // a, b, c, d
+  int rho_points = 0;                     // H grid of rho.csv, log-spaced over [rho_h_min, 2]
+  double rho_h_min = 1e-3;
+  StabilityScan scan;
+  int region_h_points = 0, region_a_points = 0;
+  double region_a_min = 0, region_a_max = 0;
+};
+
+// linear2's parameters: registry defaults, then the config's [params] when the model
+// is linear2, then [stability] a, b, c, d.
+StabilitySettings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, kStudy,
+                  {"a", "b", "c", "d", "m", "times", "rho_points", "rho_h_min", "scan_ratio",
+                   "scan_h_first", "region_h_points", "region_a", "region_a_points"});
+  StabilitySettings out;
+  out.m = s.Integers("m", {1, 2, 4, 8});
+  for (int m : out.m)
+    if (m < 1)
+      throw InputError(fmt::format("stability.m: multirate factor must be >= 1 (got {})", m));
+  if (s.Has("times")) out.times = s.Numbers("times", {});
+  for (const auto& [k, v] : ctx.registry.model("linear2").params) out.linear2[k] = v;
+  if (ctx.config.model == "linear2")
+    for (const auto& [k, v] : ctx.config.params) out.linear2[k] = v;
+  for (auto& [k, v] : out.linear2) v = s.Number(k, v);
+  out.rho_points = s.Integer("rho_points", ctx.quick ? 24 : 120);
+  out.rho_h_min = s.Number("rho_h_min", 1e-3);
+  // Grid spacing of the hmax scan: 0.5 % (5 % with --quick); the bisection then pins
+  // the crossing to 1e-6 either way, the spacing only bounds the unstable windows
+  // that could slip between two grid points.
+  out.scan.ratio = s.Number("scan_ratio", ctx.quick ? 1.05 : 1.005);
+  out.scan.h_first = s.Number("scan_h_first", out.scan.h_first);
+  out.region_h_points = s.Integer("region_h_points", ctx.quick ? 24 : 120);
+  out.region_a_points = s.Integer("region_a_points", ctx.quick ? 17 : 81);
+  // Default a-range: from four times the configured fast rate up to 0, so that the
+  // fast-step limit 2m/|a| of every m in {1, ..., 8} falls inside (0, 2].
+  const double a_span = 4.0 * std::max(std::abs(out.linear2["a"]), 1.0);
+  const std::vector<double> a_range = s.Numbers("region_a", {-a_span, 0.0});
+  if (a_range.size() != 2 || !(a_range[0] < a_range[1]))
+    throw InputError("stability.region_a: expected [lo, hi] with lo < hi");
+  out.region_a_min = a_range[0];
+  out.region_a_max = a_range[1];
+  if (out.rho_points < 2 || out.region_h_points < 2 || out.region_a_points < 2)
+    throw InputError("stability.rho_points, region_h_points, region_a_points: must be >= 2");
+  if (!(out.rho_h_min > 0 && out.rho_h_min < out.scan.h_last))
+    throw InputError("stability.rho_h_min: must be in (0, 2)");
+  if (!(out.scan.ratio > 1.0) || !(out.scan.h_first > 0 && out.scan.h_first < out.scan.h_last))
+    throw InputError("stability.scan_ratio: must be > 1; stability.scan_h_first: in (0, 2)");
+  ctx.meta["settings"] = s.resolved();
+  return out;
+}
+
+// n points log-spaced over [lo, hi], both included.
+std::vector<double> LogGrid(double lo, double hi, int n) {
+  std::vector<double> g;
+  for (int i = 0; i < n; ++i) g.push_back(lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1)));
+  g.back() = hi;
+  return g;
+}
+
+std::function<double(double)> RhoOf(const Eigen::MatrixXd& J, const Partition& p,
+                                    SlowCoupling coupling, int m) {
+  return [&J, p, coupling, m](double H) {
+    return SpectralRadius(AmplificationByScheme(J, p, coupling, H, m));
+  };
+}
+
+struct Writers {
+  CsvWriter rho, hmax, hmax_by_time;
+  explicit Writers(const std::filesystem::path& dir)
+      : rho(dir / "rho.csv", {"strategy", "partition", "m", "H", "t", "rho"}),
+        hmax(dir / "hmax.csv", {"strategy", "partition", "m", "hmax"}),
+        hmax_by_time(dir / "hmax_by_time.csv", {"strategy", "partition", "m", "t", "hmax"}) {}
+};
+
+// rho on the H grid and hmax at every linearisation point, for every strategy,
+// partition and m; hmax.csv gets the minimum over the points.  `label` names the
+// partition in the files.  Returns hmax[partition label][m][strategy].
+using HmaxTable = std::map<std::string, std::map<int, std::map<std::string, double>>>;
+HmaxTable AnalysePoints(StudyContext& ctx, Writers& out, const StabilitySettings& st,
+                        const std::vector<LinearisationPoint>& points,
+                        const std::vector<Partition>& partitions, const std::string& prefix) {
+  const std::vector<double> grid = LogGrid(st.rho_h_min, st.scan.h_last, st.rho_points);
+  HmaxTable table;
+  const auto total =
+      static_cast<std::int64_t>(MultirateStrategies().size() * partitions.size() * st.m.size());
+  std::int64_t done = 0;
+  for (const auto& strategy : MultirateStrategies()) {
+    for (const Partition& p : partitions) {
+      const std::string label = prefix + p.name;
+      for (int m : st.m) {
+        double hmax = st.scan.h_last;
+        for (const auto& point : points) {
+          const auto rho = RhoOf(point.J, p, strategy.coupling, m);
+          for (double H : grid)
+            out.rho.Row({strategy.name, label, std::int64_t{m}, H, point.t, rho(H)});
+          const double h = FindHmax(rho, st.scan).hmax;
+          out.hmax_by_time.Row({strategy.name, label, std::int64_t{m}, point.t, h});
+          hmax = std::min(hmax, h);
+        }
+        out.hmax.Row({strategy.name, label, std::int64_t{m}, hmax});
+        table[label][m][strategy.name] = hmax;
+        ctx.progress.Tick(++done, total);
+      }
+    }
+  }
+  return table;
+}
+
+// linear2 over the (H, a) plane with b, c, d fixed: rho at every grid point, and the
+// region's edge hmax(a) by the same search as hmax.csv.
+void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition& split) {
+  CsvWriter region(ctx.out_dir / "region.csv",
+                   {"strategy", "m", "H", "a", "b", "c", "d", "rho", "stable"});
+  CsvWriter edge(ctx.out_dir / "region_boundary.csv",
+                 {"strategy", "m", "a", "b", "c", "d", "hmax"});
+  const double b = st.linear2.at("b"), c = st.linear2.at("c"), d = st.linear2.at("d");
+  const std::vector<double> hs = LogGrid(st.rho_h_min, st.scan.h_last, st.region_h_points);
+  const auto total = static_cast<std::int64_t>(MultirateStrategies().size() * st.m.size());
+  std::int64_t done = 0;
+  for (const auto& strategy : MultirateStrategies()) {
+    for (int m : st.m) {
+      for (int i = 0; i < st.region_a_points; ++i) {
+        const double a =
+            st.region_a_min + (st.region_a_max - st.region_a_min) * i / (st.region_a_points - 1);
+        Eigen::MatrixXd J(2, 2);
+        J << a, b, c, d;
+        const auto rho = RhoOf(J, split, strategy.coupling, m);
+        for (double H : hs) {
+          const double r = rho(H);
+          region.Row({strategy.name, std::int64_t{m}, H, a, b, c, d, r,
+                      std::int64_t{r <= 1.0 + st.scan.slack ? 1 : 0}});
+        }
+        edge.Row({strategy.name, std::int64_t{m}, a, b, c, d, FindHmax(rho, st.scan).hmax});
+      }
+      ctx.progress.Tick(++done, total);
+    }
+  }
+}
+
+nlohmann::json LargestRegion(const HmaxTable& table) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [partition, by_m] : table)
+    for (const auto& [m, by_strategy] : by_m) {
+      auto best =
+          std::max_element(by_strategy.begin(), by_strategy.end(),
+                           [](const auto& x, const auto& y) { return x.second < y.second; });
+      j[partition][std::to_string(m)] = {{"hmax", by_strategy}, {"largest", best->first}};
+    }
+  return j;
+}
+
+}  // namespace
+
+void RunStabilityStudy(StudyContext& ctx) {
+  const StabilitySettings st = ReadSettings(ctx);
+  Writers out(ctx.out_dir);
+  nlohmann::json largest = nlohmann::json::object();
+
+  // The configured scenario's closed loop along its trajectory (linear2 has a
+  // constant Jacobian and is covered by its own part below).
+  if (ctx.config.model != "linear2") {
+    if (EnsureSuggestedPartition(ctx.registry, ctx.config, ctx.quick))
+      ctx.meta["suggested_registered_here"] = true;  // run on its own, not after eigen
+    const auto problem = BuildProblem(ctx.registry, ctx.config);
+    const std::vector<double> times = st.times.empty() ? WholeSecondTimes(*problem) : st.times;
+    ctx.meta["times"] = times;
+    ctx.progress.Stage(kStudy,
+                       fmt::format("{} linearised at {} times", ctx.config.model, times.size()));
+    const auto points = LineariseAlongReference(*problem, times, "stability.times");
+    const auto partitions = StudyPartitions(ctx.registry, ctx.config);
+    for (const auto& p : partitions)
+      ctx.meta["partitions"][p.name] = FastStateNames(p, problem->state_names());
+    ctx.progress.Stage(kStudy, "rho(H) and hmax per strategy, partition and m");
+    largest.update(LargestRegion(AnalysePoints(ctx, out, st, points, partitions, "")));
+  }
+
+  // linear2 with its parameters from the config.
+  ctx.progress.Stage(kStudy,
+                     fmt::format("linear2 (a = {}, b = {}, c = {}, d = {})", st.linear2.at("a"),
+                                 st.linear2.at("b"), st.linear2.at("c"), st.linear2.at("d")));
+  toml::table linear2_params;
+  for (const auto& [k, v] : st.linear2) linear2_params.insert(k, v);
+  const Config linear2 = ParseConfig(
+      ctx.registry, toml::table{{"model", "linear2"}, {"params", std::move(linear2_params)}});
+  const auto problem2 = BuildProblem(ctx.registry, linear2);
+  LinearisationPoint point2{problem2->t0(), problem2->initial_state(),
+                            problem2->Jacobian(problem2->t0(), problem2->initial_state())};
+  std::vector<Partition> partitions2 = StudyPartitions(ctx.registry, linear2);
+  if (ctx.config.model == "linear2" && ctx.config.partition_is_list)
+    partitions2.push_back(ResolvePartition(ctx.registry, ctx.config));
+  ctx.meta["linear2"] = st.linear2;
+  largest.update(LargestRegion(AnalysePoints(ctx, out, st, {point2}, partitions2, "linear2:")));
+  ctx.meta["largest_region"] = largest;
+
+  ctx.progress.Stage(kStudy, "linear2 stability region over (H, a)");
+  WriteRegion(ctx, st, ctx.registry.partition("linear2", "split"));
+}
+
 }  // namespace quadmr

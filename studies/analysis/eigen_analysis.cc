@@ -1,0 +1,167 @@
+#include "studies/analysis/eigen_analysis.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "studies/analysis/linearisation.h"
+#include "studies/study_common.h"
+
+namespace quadmr {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<int> Indices(const Partition& p, bool fast) {
+  std::vector<int> idx;
+  for (int i = 0; i < p.dim; ++i)
+    if (p.is_fast(i) == fast) idx.push_back(i);
+  return idx;
+}
+
+double SpectralNorm(const Eigen::MatrixXd& block) {
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(block).singularValues()(0);
+}
+}  // namespace
+
+ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
+  const Eigen::Index n = J.rows();
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(J, /*computeEigenvectors=*/true);
+  if (solver.info() != Eigen::Success)
+    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  const Eigen::VectorXcd values = solver.eigenvalues();
+  const Eigen::MatrixXcd vectors = solver.eigenvectors();
+
+  std::vector<Eigen::Index> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    if (values[a].real() != values[b].real()) return values[a].real() < values[b].real();
+    return values[a].imag() < values[b].imag();
+  });
+
+  ModalAnalysis out;
+  out.eigenvalues.resize(n);
+  Eigen::MatrixXcd R(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    out.eigenvalues[i] = values[order[static_cast<size_t>(i)]];
+    R.col(i) = vectors.col(order[static_cast<size_t>(i)]);
+  }
+  const Eigen::MatrixXcd L = R.partialPivLu().inverse();  // rows: left eigenvectors, L R = I
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(R).singularValues();
+  out.eigenvector_condition = sv(0) / sv(n - 1);
+
+  out.participation.resize(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index k = 0; k < n; ++k) out.participation(k, i) = std::abs(L(i, k) * R(k, i));
+    out.participation.col(i) /= out.participation.col(i).sum();
+  }
+  out.fastness.resize(n);
+  const Eigen::VectorXd rates = out.eigenvalues.real().cwiseAbs();
+  for (Eigen::Index k = 0; k < n; ++k)
+    out.fastness[k] = out.participation.row(k).dot(rates) / out.participation.row(k).sum();
+  return out;
+}
+
+RatioGap LargestRatioGap(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  RatioGap gap;
+  gap.split = static_cast<int>(values.size());
+  if (values.empty()) return gap;
+  gap.lower = gap.upper = values.back();
+  // A zero rate has an infinite gap to anything above it.
+  for (size_t i = 0; i + 1 < values.size(); ++i) {
+    const double ratio =
+        values[i] > 0 ? values[i + 1] / values[i] : (values[i + 1] > 0 ? INFINITY : 1.0);
+    if (ratio > gap.ratio) {
+      gap = {static_cast<int>(i + 1), values[i], values[i + 1], ratio};
+    }
+  }
+  return gap;
+}
+
+PartitionMetrics MeasurePartition(const Eigen::MatrixXd& J, const ModalAnalysis& modes,
+                                  const Partition& partition) {
+  PartitionMetrics m{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, 0, kNaN, kNaN};
+  const std::vector<int> S = Indices(partition, false), F = Indices(partition, true);
+  const Eigen::Index n = J.rows();
+  double slowest_fast = INFINITY, fastest_slow = -INFINITY;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double share = 0;
+    for (int k : F) share += modes.participation(k, i);
+    const double rate = std::abs(modes.eigenvalues[i].real());
+    if (share > 0.5) {
+      ++m.fast_modes;
+      slowest_fast = std::min(slowest_fast, rate);
+    } else {
+      fastest_slow = std::max(fastest_slow, rate);
+    }
+  }
+  if (std::isfinite(slowest_fast)) m.slowest_fast_rate = slowest_fast;
+  if (std::isfinite(fastest_slow)) m.fastest_slow_rate = fastest_slow;
+  if (S.empty() || F.empty()) return m;
+  m.norm_ss = SpectralNorm(J(S, S));
+  m.norm_ff = SpectralNorm(J(F, F));
+  m.norm_sf = SpectralNorm(J(S, F));
+  m.norm_fs = SpectralNorm(J(F, S));
+  m.coupling_sf = m.norm_sf / m.norm_ss;
+  m.coupling_fs = m.norm_fs / m.norm_ff;
+  m.coupling_product = m.coupling_sf * m.coupling_fs;
+  return m;
+}
+
+double PredictedSaving(const Partition& p, int m) {
+  return 1.0 - (static_cast<double>(p.slow_count()) / m + p.fast_count()) / p.dim;
+}
+
+SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
+                                    const std::vector<std::string>& state_names) {
+  if (along.empty()) throw std::logic_error("SuggestPartition: no analysis");
+  SuggestedPartition s;
+  s.scores = Eigen::VectorXd::Zero(along.front().fastness.size());
+  for (const auto& a : along) s.scores += a.fastness;
+  s.scores /= static_cast<double>(along.size());
+  s.gap = LargestRatioGap({s.scores.data(), s.scores.data() + s.scores.size()});
+  s.threshold = std::sqrt(s.gap.lower * s.gap.upper);
+  for (Eigen::Index k = 0; k < s.scores.size(); ++k)
+    if (s.scores[k] > s.threshold) s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
+  return s;
+}
+
+std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem, bool quick,
+                                    nlohmann::json* resolved) {
+  StudySettings settings(config, "eigen", {"dt", "times"});
+  std::vector<double> times;
+  if (settings.Has("times")) {
+    times = settings.Numbers("times", {});
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end()), times.end());
+  } else {
+    times = UniformTimesWithWholeSeconds(problem, settings.Number("dt", quick ? 1.0 : 0.05),
+                                         "eigen.dt");
+  }
+  if (resolved) *resolved = settings.resolved();
+  return times;
+}
+
+SuggestedPartition SuggestForConfig(const Registry& registry, const Config& config, bool quick) {
+  const auto problem = BuildProblem(registry, config);
+  const auto points =
+      LineariseAlongReference(*problem, EigenStudyTimes(config, *problem, quick), "eigen.times");
+  std::vector<ModalAnalysis> modes;
+  for (const auto& p : points) modes.push_back(AnalyseModes(p.J));
+  return SuggestPartition(modes, problem->state_names());
+}
+
+bool EnsureSuggestedPartition(Registry& registry, const Config& config, bool quick) {
+  const auto names = registry.partition_names(config.model);
+  if (std::find(names.begin(), names.end(), kSuggestedPartitionName) != names.end()) return false;
+  registry.AddPartition(config.model, kSuggestedPartitionName,
+                        SuggestForConfig(registry, config, quick).fast_states);
+  return true;
+}
+
+}  // namespace quadmr

@@ -1,0 +1,95 @@
+#pragma once
+// Modal analysis of a closed-loop Jacobian J (the eigen study, paper Fig. 2, and what
+// the paper argued only by heuristics): eigenvalues, participation factors, a
+// per-state "fastness", the fast/slow coupling and spectral gap of a partition, and a
+// partition suggested by the largest gap in the states' fastness.
+//
+// Participation factors (Perez-Arriaga, Verghese, Schweppe 1982): with J = R diag(l) L,
+// L = R^-1 (rows of L are the left eigenvectors, normalised so that L R = I), the
+// participation of state k in mode i is p_ki = |L_ik R_ki|, here normalised so that
+// each mode's factors sum to 1.  They are invariant under scaling of the states, so
+// they compare metres with radians fairly; the block norms below are not.
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "models/config.h"
+#include "models/partition.h"
+
+namespace quadmr {
+
+struct ModalAnalysis {
+  // Sorted by real part ascending (fastest decay first), ties by imaginary part.
+  Eigen::VectorXcd eigenvalues;
+  // participation(k, i): share of state k in mode i; every column sums to 1.
+  Eigen::MatrixXd participation;
+  // Per state k: sum_i p_ki |Re l_i| / sum_i p_ki, the decay rate (1/s) of the modes
+  // the state takes part in, weighted by how much it takes part.
+  Eigen::VectorXd fastness;
+  // 2-norm condition number of R: large means near-defective J and participation
+  // factors to be read with care.
+  double eigenvector_condition = 0.0;
+};
+ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J);
+
+// A split of positive rates sorted ascending at their largest ratio: everything above
+// `upper` is on the fast side.
+struct RatioGap {
+  int split = 0;       // number of values on the slow side
+  double lower = 0.0;  // largest value on the slow side
+  double upper = 0.0;  // smallest value on the fast side
+  double ratio = 1.0;  // upper / lower (the gap; 1 when there is only one value)
+};
+RatioGap LargestRatioGap(std::vector<double> values);
+
+// How a partition fits one Jacobian.  Blocks: J_SF = d f_S / d y_F (slow equations'
+// dependence on fast states), J_FS = d f_F / d y_S; norms are spectral (2-)norms.
+// NaN where the partition has no fast or no slow state (or no such mode).
+struct PartitionMetrics {
+  double norm_ss, norm_ff, norm_sf, norm_fs;
+  double coupling_sf;  // ||J_SF|| / ||J_SS||
+  double coupling_fs;  // ||J_FS|| / ||J_FF||
+  // ||J_SF|| ||J_FS|| / (||J_SS|| ||J_FF||): unchanged when the fast states are
+  // rescaled against the slow ones (J_SF -> J_SF / s, J_FS -> s J_FS).
+  double coupling_product;
+  int fast_modes = 0;        // modes whose participation in the fast states is > 1/2
+  double slowest_fast_rate;  // min |Re l| over those modes
+  double fastest_slow_rate;  // max |Re l| over the other modes
+};
+PartitionMetrics MeasurePartition(const Eigen::MatrixXd& J, const ModalAnalysis& modes,
+                                  const Partition& partition);
+
+// Predicted saving of component evaluations of the multirate scheme with factor m
+// against single rate at the fast step h = H/m: per micro step the scheme evaluates
+// n_fast components plus n_slow every m-th, so 1 - (n_slow/m + n_fast)/n.
+double PredictedSaving(const Partition& partition, int m);
+
+// The suggestion: states whose time-averaged fastness lies above the largest ratio gap
+// of the sorted scores (threshold: the geometric mean of the two scores at the gap).
+struct SuggestedPartition {
+  std::vector<std::string> fast_states;  // in state order
+  Eigen::VectorXd scores;                // time-averaged fastness per state
+  RatioGap gap;
+  double threshold = 0.0;
+};
+SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along_trajectory,
+                                    const std::vector<std::string>& state_names);
+
+// The eigen study's times ([eigen] dt, default 0.05 s, 1 s with --quick; or [eigen]
+// times, a list; whole seconds t0, t0 + 1, ... always included).  `resolved` gets the
+// settings used.
+std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem, bool quick,
+                                    nlohmann::json* resolved = nullptr);
+
+// The suggestion for the config's scenario at the eigen study's times.
+SuggestedPartition SuggestForConfig(const Registry& registry, const Config& config, bool quick);
+
+// Registers `suggested` (as the eigen study does) unless already registered; for
+// studies run on their own.  Returns true when it registered it now.
+bool EnsureSuggestedPartition(Registry& registry, const Config& config, bool quick);
+
+inline constexpr const char* kSuggestedPartitionName = "suggested";
+
+}  // namespace quadmr

@@ -1,0 +1,196 @@
+// The eigen study (SPEC 4.1): files of SPEC 6.3, eigenvalues against a finite-difference
+// Jacobian, participation factors, partition metrics and the suggested partition.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <complex>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "models/errors.h"
+#include "studies/analysis/eigen_analysis.h"
+#include "studies/analysis/linearisation.h"
+#include "studies/studies.h"
+#include "studies/study.h"
+#include "study_run.h"
+
+namespace quadmr {
+namespace {
+
+using quadmr::testing::ReadCsv;
+using quadmr::testing::StudyRun;
+
+// `quadmr study eigen --quick`, once per test binary.
+const StudyRun& Quick() {
+  static const StudyRun run("eigen");
+  return run;
+}
+
+// Pairs each eigenvalue of `b` with the nearest unused one of `a`; the largest
+// distance relative to max(1, |lambda|).
+double WorstMatch(const std::vector<std::complex<double>>& a, Eigen::VectorXcd b) {
+  std::vector<bool> used(a.size(), false);
+  double worst = 0;
+  for (Eigen::Index i = 0; i < b.size(); ++i) {
+    size_t best = 0;
+    double d = INFINITY;
+    for (size_t j = 0; j < a.size(); ++j)
+      if (!used[j] && std::abs(a[j] - b[i]) < d) d = std::abs(a[j] - b[i]), best = j;
+    used[best] = true;
+    worst = std::max(worst, d / std::max(1.0, std::abs(b[i])));
+  }
+  return worst;
+}
+
+TEST(EigenStudy, QuickRunWritesTheFilesOfSpec63) {
+  const auto& run = Quick();
+  ASSERT_TRUE(run.ok);
+  const auto eig = ReadCsv(run.file("eigenvalues.csv"));
+  EXPECT_EQ(eig.header, (std::vector<std::string>{"t", "index", "re", "im"}));
+  std::map<double, int> per_time;
+  for (const auto& r : eig.rows) ++per_time[std::stod(r[0])];
+  for (double t : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) EXPECT_EQ(per_time[t], 12) << "t = " << t;
+
+  const auto part = ReadCsv(run.file("participation.csv"));
+  EXPECT_EQ(part.header, (std::vector<std::string>{"t", "mode", "state", "factor"}));
+  EXPECT_EQ(part.rows.size(), per_time.size() * 12 * 12);
+  std::set<std::string> states;
+  for (const auto& r : part.rows) states.insert(r[2]);
+  EXPECT_EQ(states, (std::set<std::string>{"x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi",
+                                           "p", "q", "r"}));
+
+  const auto partitions = ReadCsv(run.file("partitions.csv"));
+  ASSERT_GE(partitions.column("partition"), 0);
+  ASSERT_GE(partitions.column("coupling_sf_mean"), 0);
+  ASSERT_GE(partitions.column("gap_ratio_min"), 0);
+  ASSERT_GE(partitions.column("saving_m4"), 0);
+  std::set<std::string> names;
+  for (const auto& r : partitions.rows) names.insert(r[0]);
+  EXPECT_EQ(names, (std::set<std::string>{"attitude", "none", "paper", "rates", "suggested"}));
+  // The paper's partition: 4 fast of 12, m = 4 -> 1 - (8/4 + 4)/12 = 1/2.
+  for (const auto& r : partitions.rows) {
+    if (r[0] == "paper") {
+      EXPECT_NEAR(std::stod(r[static_cast<size_t>(partitions.column("saving_m4"))]), 0.5, 1e-15);
+    }
+  }
+
+  nlohmann::json suggested;
+  std::ifstream(run.file("suggested.json")) >> suggested;
+  const auto fast = suggested["fast_states"].get<std::vector<std::string>>();
+  EXPECT_FALSE(fast.empty());
+  EXPECT_LT(fast.size(), 12u);
+  EXPECT_EQ(FastStateNames(run.registry.partition("quadrotor", "suggested"),
+                           run.registry.model("quadrotor").state_names),
+            fast);
+
+  nlohmann::json meta;
+  std::ifstream(run.file("meta.json")) >> meta;
+  EXPECT_EQ(meta["status"], "ok");
+}
+
+TEST(EigenStudy, EigenvaluesAtStartEqualThoseOfACentralDifferenceJacobian) {
+  const auto& run = Quick();
+  ASSERT_TRUE(run.ok);
+  std::vector<std::complex<double>> from_csv;
+  for (const auto& r : ReadCsv(run.file("eigenvalues.csv")).rows)
+    if (std::stod(r[0]) == 0.0) from_csv.emplace_back(std::stod(r[2]), std::stod(r[3]));
+  ASSERT_EQ(from_csv.size(), 12u);
+
+  const auto problem = BuildProblem(run.registry, run.config);
+  const Eigen::MatrixXd fd = quadmr::testing::CentralDifferences(
+      [&](const Eigen::VectorXd& y) { return problem->Rhs(0.0, y); }, problem->initial_state());
+  const Eigen::VectorXcd expected = Eigen::EigenSolver<Eigen::MatrixXd>(fd, false).eigenvalues();
+  EXPECT_LT(WorstMatch(from_csv, expected), 1e-5);
+}
+
+TEST(EigenStudy, AnalyticJacobianAlongTheTrajectoryEqualsCentralDifferences) {
+  const auto& run = Quick();
+  const auto problem = BuildProblem(run.registry, run.config);
+  for (const auto& p : LineariseAlongReference(*problem, WholeSecondTimes(*problem), "times")) {
+    const Eigen::MatrixXd fd = quadmr::testing::CentralDifferences(
+        [&](const Eigen::VectorXd& y) { return problem->Rhs(p.t, y); }, p.y);
+    EXPECT_LT((fd - p.J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, p.J.cwiseAbs().maxCoeff()))
+        << "t = " << p.t;
+  }
+}
+
+TEST(EigenStudy, FullGridHoldsEveryTwentiethOfASecondAndTheWholeSeconds) {
+  Registry registry = Registry::BuiltIn();
+  const Config config = ParseConfig(registry, toml::table{});
+  const auto problem = BuildProblem(registry, config);
+  const auto times = EigenStudyTimes(config, *problem, /*quick=*/false);
+  ASSERT_EQ(times.size(), 101u);
+  for (int k = 0; k <= 5; ++k)
+    EXPECT_TRUE(std::find(times.begin(), times.end(), static_cast<double>(k)) != times.end()) << k;
+  EXPECT_EQ(EigenStudyTimes(config, *problem, /*quick=*/true),
+            (std::vector<double>{0, 1, 2, 3, 4, 5}));
+}
+
+TEST(EigenStudy, UnknownSettingIsAnInputErrorListingTheValidKeys) {
+  const std::string what = quadmr::testing::StudyInputError(RunEigenStudy, {"eigen.step=0.1"});
+  ASSERT_FALSE(what.empty());
+  EXPECT_NE(what.find("step"), std::string::npos) << what;
+  EXPECT_NE(what.find("dt, times"), std::string::npos) << what;
+}
+
+TEST(ModalAnalysis, ParticipationOfATriangularMatrixFollowsItsDiagonal) {
+  // Upper triangular with distinct diagonal: mode i is e_i on the right, so each
+  // mode lies mostly in its own state; columns sum to 1, eigenvalues sorted.
+  Eigen::MatrixXd J(3, 3);
+  J << -1.0, 0.1, 0.0, 0.0, -10.0, 0.2, 0.0, 0.0, -100.0;
+  const ModalAnalysis a = AnalyseModes(J);
+  EXPECT_NEAR(a.eigenvalues[0].real(), -100.0, 1e-12);
+  EXPECT_NEAR(a.eigenvalues[1].real(), -10.0, 1e-12);
+  EXPECT_NEAR(a.eigenvalues[2].real(), -1.0, 1e-12);
+  for (Eigen::Index i = 0; i < 3; ++i) EXPECT_NEAR(a.participation.col(i).sum(), 1.0, 1e-14);
+  EXPECT_GT(a.participation(2, 0), 0.99);  // mode -100 lives in state 2
+  EXPECT_GT(a.participation(1, 1), 0.99);
+  EXPECT_GT(a.participation(0, 2), 0.99);
+  EXPECT_NEAR(a.fastness[2], 100.0, 1.0);
+  EXPECT_NEAR(a.fastness[0], 1.0, 0.1);
+}
+
+TEST(ModalAnalysis, ParticipationIsUnchangedWhenStatesAreRescaled) {
+  Eigen::MatrixXd J(3, 3);
+  J << -2.0, 1.0, 0.5, -3.0, -4.0, 1.0, 0.2, 0.7, -9.0;
+  const Eigen::Vector3d scale(1.0, 1000.0, 0.01);
+  const Eigen::MatrixXd scaled = scale.asDiagonal().inverse() * J * scale.asDiagonal();
+  const ModalAnalysis a = AnalyseModes(J), b = AnalyseModes(scaled);
+  EXPECT_LT((a.participation - b.participation).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((a.fastness - b.fastness).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(PartitionMetrics, BlocksOfLinear2AreItsOffDiagonalEntries) {
+  // States (x, z), fast = {x}: J_SF = dz'/dx = c, J_FS = dx'/dz = b.
+  Eigen::MatrixXd J(2, 2);
+  J << -20.0, 3.0, 0.5, -1.0;
+  const Partition split{"split", 2, Bit(0)};
+  const PartitionMetrics m = MeasurePartition(J, AnalyseModes(J), split);
+  EXPECT_DOUBLE_EQ(m.coupling_sf, 0.5 / 1.0);
+  EXPECT_DOUBLE_EQ(m.coupling_fs, 3.0 / 20.0);
+  EXPECT_DOUBLE_EQ(m.coupling_product, 0.5 * 3.0 / 20.0);
+  EXPECT_EQ(m.fast_modes, 1);
+  const double disc = std::sqrt(19.0 * 19.0 + 4.0 * 1.5);
+  EXPECT_NEAR(m.slowest_fast_rate, (21.0 + disc) / 2.0, 1e-12);
+  EXPECT_NEAR(m.fastest_slow_rate, (21.0 - disc) / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(PredictedSaving(split, 4), 1.0 - (1.0 / 4.0 + 1.0) / 2.0);
+}
+
+TEST(SuggestPartition, TakesTheStatesAboveTheLargestGapInFastness) {
+  // Two decoupled time scales: states 1 and 3 at about -50, states 0 and 2 at about -1.
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(4, 4);
+  J(0, 0) = -1.0, J(2, 2) = -1.5, J(0, 2) = 0.3;
+  J(1, 1) = -50.0, J(3, 3) = -40.0, J(3, 1) = 5.0;
+  J(1, 0) = 0.1;
+  const SuggestedPartition s = SuggestPartition({AnalyseModes(J)}, {"a", "b", "c", "d"});
+  EXPECT_EQ(s.fast_states, (std::vector<std::string>{"b", "d"}));
+  EXPECT_GT(s.gap.ratio, 20.0);
+  EXPECT_GT(s.threshold, s.gap.lower);
+  EXPECT_LT(s.threshold, s.gap.upper);
+}
+
+}  // namespace
+}  // namespace quadmr
