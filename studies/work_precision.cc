@@ -97,7 +97,7 @@ Settings ReadSettings(StudyContext& ctx) {
                                                    0.0005, 0.0002});
   const auto mr_H = s.Numbers("mr_H", q ? std::vector<double>{0.05, 0.01}
                                         : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
-                                                              0.002, 0.001, 0.0005});
+                                                              0.002, 0.001, 0.0005, 0.0002});
   const auto mr_m = s.Integers("mr_m", {2, 4, 8});
   const auto strategies = s.Strings("mr_strategies", StrategyNames());
   const auto erk_tables = s.Strings(
@@ -161,10 +161,14 @@ Settings ReadSettings(StudyContext& ctx) {
   for (const auto& table : erk_tables)
     add("arkode-erk/" + WithoutArkodePrefix(table), single, 1, "rtol", erk_rtol,
         tolerance("arkode-erk", "table", table));
+  auto partition_named = [&](const std::string& name) {
+    for (const auto& p : partitions)
+      if (p.name == name) return p;
+    return ctx.registry.partition(ctx.config.model, name);  // unknown: lists the valid ones
+  };
   for (const auto& coupling : mri_couplings)
     for (const auto& pname : mri_partitions)
-      add("arkode-mri/" + WithoutArkodePrefix(coupling),
-          ctx.registry.partition(ctx.config.model, pname), mri_m, "H", mri_H,
+      add("arkode-mri/" + WithoutArkodePrefix(coupling), partition_named(pname), mri_m, "H", mri_H,
           [coupling, mri_m, mri_inner](double H) {
             IntegratorOptions o = MultirateOptions("arkode-mri", H, mri_m);
             o.coupling = coupling;

@@ -5,9 +5,11 @@
 // The best configuration is the paper's: forward information at m = 2 and the H the
 // Table 2 rule chooses for it (largest H of the paper's set with e_pos < 10 %).  In the
 // paper's Table 2 this is case 7, (0.05, 2): its case 5, (0.10, 2), has e_pos = 15.97 %
-// and so breaks the paper's own rule.  The H is recomputed here with the same function
-// the table2 study uses (SearchLargestH; deterministic, five short runs), so it is the H
-// table2/search.csv marks for the same configuration.  [worst-variable] H = ... fixes it.
+// and so breaks the paper's own rule.  The H is taken from table2's meta.json in the same
+// results directory when table2 ran there, ok, on the same configuration, partition, m,
+// H set and threshold; otherwise it is recomputed with the function table2 uses
+// (SearchLargestH; deterministic, five short runs), so either way it is the H
+// table2/search.csv marks.  [worst-variable] H = ... fixes it.
 //
 // Both trajectories on the multirate run's own macro mesh t_n (output_dt = H).
 // Files: mae.csv `state,mae,ref_min,ref_max,mae_units,worst` (mae normalised by the
@@ -15,11 +17,42 @@
 // paper quotes 0.0108 rad/s for r), trajectory.csv `t,state,baseline,multirate`.
 
 #include <fmt/format.h>
+#include <fstream>
 
 #include "studies/runs/table2_rule.h"
 #include "studies/studies.h"
 
 namespace quadmr {
+
+namespace {
+
+// The H table2 chose for `strategy` in the results directory, when its meta.json shows
+// a successful run of the same rule on the same configuration.
+std::optional<double> ChosenHOfTable2(const StudyContext& ctx, const std::string& strategy,
+                                      const Partition& partition, int m,
+                                      const std::vector<double>& H_set, double threshold) {
+  const auto path = ctx.out_dir.parent_path() / "table2" / "meta.json";
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (meta.is_discarded() || meta.value("status", "") != "ok" ||
+      meta.value("configuration", nlohmann::json()) != ConfigToJson(ctx.config))
+    return std::nullopt;
+  const nlohmann::json& t = meta["settings"];
+  const nlohmann::json expected = {{"m", m}, {"H_paper", H_set}, {"threshold", threshold}};
+  for (const auto& [key, value] : expected.items())
+    if (!t.contains("settings") || t["settings"].value(key, nlohmann::json()) != value)
+      return std::nullopt;
+  if (t.value("partition", nlohmann::json()).value("name", "") != partition.name)
+    return std::nullopt;
+  const auto chosen = t.value("chosen_H", nlohmann::json())
+                          .value("paper", nlohmann::json())
+                          .value(StrategyShortName(strategy), nlohmann::json());
+  if (!chosen.is_object() || !chosen.contains("H")) return std::nullopt;
+  return chosen["H"].get<double>();
+}
+
+}  // namespace
 
 void RunWorstVariableStudy(StudyContext& ctx) {
   RequireQuadrotor(ctx.config, "worst-variable");
@@ -46,13 +79,18 @@ void RunWorstVariableStudy(StudyContext& ctx) {
     const auto H_set = s.Numbers("H_set", {0.10, 0.05, 0.04, 0.02, 0.01});
     RequireTable2Set("worst-variable.H_set", H_set, *problem);
     const double threshold = s.Number("threshold", 0.1);
-    ctx.progress.Stage("worst-variable", "Table 2 rule: largest H with e_pos below threshold");
-    const SearchResult sr = SearchLargestH(*problem, partition, integrator, "paper", H_set, m,
-                                           threshold, refs);
-    H = sr.chosen_H;
-    ctx.meta["H_source"] = sr.met_threshold
-                               ? "Table 2 rule on H_set (as table2/search.csv marks it)"
-                               : "Table 2 rule found no H below threshold: smallest of H_set";
+    if (const auto from_table2 = ChosenHOfTable2(ctx, integrator, partition, m, H_set, threshold)) {
+      H = *from_table2;
+      ctx.meta["H_source"] = "table2/meta.json chosen_H (same configuration and rule)";
+    } else {
+      ctx.progress.Stage("worst-variable", "Table 2 rule: largest H with e_pos below threshold");
+      const SearchResult sr = SearchLargestH(*problem, partition, integrator, "paper", H_set, m,
+                                             threshold, refs);
+      H = sr.chosen_H;
+      ctx.meta["H_source"] = sr.met_threshold
+                                 ? "Table 2 rule recomputed on H_set (no matching table2 run)"
+                                 : "Table 2 rule found no H below threshold: smallest of H_set";
+    }
   }
   ctx.meta["settings"] = s.resolved();
   ctx.meta["configuration"] = {{"integrator", integrator}, {"H", H}, {"m", m},
