@@ -29,7 +29,8 @@
 //
 // Statistics: steps (slow = fast) from ERKStepGetNumSteps, error-test failures from
 // ERKStepGetNumErrTestFails; every RHS call goes through CountingRhs::Full, so
-// rhs_calls_full equals ERKStepGetNumRhsEvals.  Reset uses ERKStepReInit: no SUNDIALS
+// rhs_calls_full equals ERKStepGetNumRhsEvals (ARKStep*: the same for the tables that
+// run with ARKStep, below).  Reset uses ERKStepReInit / ARKStepReInit: no SUNDIALS
 // object is created per run.
 
 #include <memory>
@@ -50,6 +51,16 @@ struct ArkodeErkSettings {
 // InputError.
 ArkodeErkSettings ParseArkodeErk(const IntegratorOptions& options);
 
+// SUNDIALS 6.4.1's ERKStep takes a table with c_s = 1 for first-same-as-last
+// without checking that the last row of A equals b (llnl/sundials#311, fixed
+// upstream after 6.4.1): it reuses the last stage as the next step's first, which
+// breaks rk3, rk4, HEUN_EULER_2_1_2, SAYFY_ABURUB_6_3_4, VERNER_8_5_6,
+// FEHLBERG_13_7_8 and the ARK*_ERK tables (rk4 drops to order 3).  For those tables
+// arkode-erk runs the same explicit method with ARKStep (ARKStepCreate(f, NULL, ...)
+// + ARKStepSetTables), which evaluates every stage; every other table (Dormand-Prince,
+// a true FSAL pair, among them) runs with ERKStep.
+bool ErkStepMistakesForFsal(const ARKodeButcherTableMem& table);
+
 template <int N>
 class ArkodeErk final : public SundialsIntegrator<N> {
  public:
@@ -59,20 +70,31 @@ class ArkodeErk final : public SundialsIntegrator<N> {
   std::optional<double> macro_step() const override { return settings_.h; }
   std::string name() const override { return "arkode-erk"; }
   const ArkodeErkSettings& settings() const { return settings_; }
+  // True when the table runs with ARKStep (see ErkStepMistakesForFsal).
+  bool uses_arkstep() const { return arkstep_; }
 
  private:
+  using Base = SundialsIntegrator<N>;
+  using StepperPtr = std::unique_ptr<void, void (*)(void*)>;
   void DoReset(double t0, const State& y0) override;
   bool DoAdvanceTo(double tout) override;
   SundialsCounters ReadCounters() const override;
   std::string FlagName(int flag) const override { return ArkodeFlagName(flag); }
 
+  // CheckArkode naming "ERKStep<what>" or "ARKStep<what>".
+  void Check(int flag, const char* what) const;
+
   ArkodeErkSettings settings_;
-  ErkStepPtr mem_;
+  bool arkstep_ = false;
+  StepperPtr mem_{nullptr, &FreeErkStep};
 };
 
+// The registry's factory (integrator_registry.cc).
 template <int N>
 std::unique_ptr<Integrator<N>> MakeArkodeErk(const IntegratorOptions& options,
                                              const OdeSystem<N>& system,
-                                             const Partition& partition);
+                                             const Partition& partition) {
+  return std::make_unique<ArkodeErk<N>>(system, partition, ParseArkodeErk(options));
+}
 
 }  // namespace quadmr::sunwrap

@@ -234,18 +234,7 @@ SundialsCounters ArkodeMri<N>::ReadCounters() const {
   return c;
 }
 
-template <int N>
-std::unique_ptr<Integrator<N>> MakeArkodeMri(const IntegratorOptions& options,
-                                             const OdeSystem<N>& system,
-                                             const Partition& partition) {
-  return std::make_unique<ArkodeMri<N>>(system, partition, ParseArkodeMri(options));
-}
-
 template class ArkodeMri<2>;
 template class ArkodeMri<12>;
-template std::unique_ptr<Integrator<2>> MakeArkodeMri<2>(const IntegratorOptions&,
-                                                         const OdeSystem<2>&, const Partition&);
-template std::unique_ptr<Integrator<12>> MakeArkodeMri<12>(const IntegratorOptions&,
-                                                           const OdeSystem<12>&, const Partition&);
 
 }  // namespace quadmr::sunwrap

@@ -142,9 +142,12 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   MriStepPtr mem_;
 };
 
+// The registry's factory (integrator_registry.cc).
 template <int N>
 std::unique_ptr<Integrator<N>> MakeArkodeMri(const IntegratorOptions& options,
                                              const OdeSystem<N>& system,
-                                             const Partition& partition);
+                                             const Partition& partition) {
+  return std::make_unique<ArkodeMri<N>>(system, partition, ParseArkodeMri(options));
+}
 
 }  // namespace quadmr::sunwrap

@@ -81,17 +81,7 @@ SundialsCounters Cvode<N>::ReadCounters() const {
   return c;
 }
 
-template <int N>
-std::unique_ptr<Integrator<N>> MakeCvode(const IntegratorOptions& options,
-                                         const OdeSystem<N>& system, const Partition& partition) {
-  return std::make_unique<Cvode<N>>(system, partition, ParseCvode(options));
-}
-
 template class Cvode<2>;
 template class Cvode<12>;
-template std::unique_ptr<Integrator<2>> MakeCvode<2>(const IntegratorOptions&, const OdeSystem<2>&,
-                                                     const Partition&);
-template std::unique_ptr<Integrator<12>> MakeCvode<12>(const IntegratorOptions&,
-                                                       const OdeSystem<12>&, const Partition&);
 
 }  // namespace quadmr::sunwrap

@@ -69,8 +69,11 @@ class Cvode final : public SundialsIntegrator<N> {
   CvodePtr mem_;
 };
 
+// The registry's factory (integrator_registry.cc).
 template <int N>
 std::unique_ptr<Integrator<N>> MakeCvode(const IntegratorOptions& options,
-                                         const OdeSystem<N>& system, const Partition& partition);
+                                         const OdeSystem<N>& system, const Partition& partition) {
+  return std::make_unique<Cvode<N>>(system, partition, ParseCvode(options));
+}
 
 }  // namespace quadmr::sunwrap

@@ -38,9 +38,13 @@ std::string Canonical(const std::string& name, const std::vector<std::string>& v
   return {};
 }
 
-[[noreturn]] void ThrowUnknownTable(const std::string& field, const std::string& name,
-                                    const std::vector<std::string>& valid) {
-  throw InputError(UnknownChoiceMessage(field, name, valid) + "; the ARKODE_ prefix is optional");
+// Canonical, or InputError naming `field` and listing the valid names.
+std::string RequireKnown(const std::string& field, const std::string& name,
+                         const std::vector<std::string>& valid) {
+  std::string canonical = Canonical(name, valid);
+  if (canonical.empty())
+    throw InputError(UnknownChoiceMessage(field, name, valid) + "; the ARKODE_ prefix is optional");
+  return canonical;
 }
 
 // Kutta's third-order method with its order-2 embedding, and the classic RK4, as
@@ -137,9 +141,7 @@ std::string CanonicalErkTableName(const std::string& name) {
 }
 
 ButcherTablePtr LoadErkTable(const std::string& field, const std::string& name) {
-  const auto valid = ErkTableNames();
-  const std::string canonical = Canonical(name, valid);
-  if (canonical.empty()) ThrowUnknownTable(field, name, valid);
+  const std::string canonical = RequireKnown(field, name, ErkTableNames());
   if (canonical == "rk3") return MakeKutta3();
   if (canonical == "rk4") return MakeClassicRk4();
   return ButcherTablePtr(CheckCreated(ARKodeButcherTable_LoadERKByName(canonical.c_str()),
@@ -158,9 +160,7 @@ std::string CanonicalMriCouplingName(const std::string& name) {
 }
 
 CouplingPtr LoadMriCoupling(const std::string& field, const std::string& name) {
-  const auto valid = MriCouplingNames();
-  const std::string canonical = Canonical(name, valid);
-  if (canonical.empty()) ThrowUnknownTable(field, name, valid);
+  const std::string canonical = RequireKnown(field, name, MriCouplingNames());
   return CouplingPtr(CheckCreated(MRIStepCoupling_LoadTableByName(canonical.c_str()),
                                   "MRIStepCoupling_LoadTableByName"));
 }

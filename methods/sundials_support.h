@@ -84,7 +84,6 @@ void FreeErkStep(void* mem);
 void FreeArkStep(void* mem);
 void FreeMriStep(void* mem);
 void FreeCvode(void* mem);
-using ErkStepPtr = std::unique_ptr<void, FreeValue<FreeErkStep>>;
 using ArkStepPtr = std::unique_ptr<void, FreeValue<FreeArkStep>>;
 using MriStepPtr = std::unique_ptr<void, FreeValue<FreeMriStep>>;
 using CvodePtr = std::unique_ptr<void, FreeValue<FreeCvode>>;

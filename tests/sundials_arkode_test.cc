@@ -1,0 +1,576 @@
+// arkode-erk and arkode-mri: agreement with SUNDIALS' own ark_kpr_mri example (its
+// published outputs), convergence orders, the hand-written RK4, dense against KLU,
+// the counting wrapper against SUNDIALS' counters, re-runs after Reset, bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "methods/integrate.h"
+#include "methods/integrator_registry.h"
+#include "methods/sundials_arkode_erk.h"
+#include "methods/sundials_arkode_mri.h"
+#include "models/config.h"
+#include "models/errors.h"
+#include "models/registry.h"
+#include "models/verification.h"
+#include "test_util.h"
+
+namespace quadmr {
+namespace {
+
+using sunwrap::ArkodeErk;
+using sunwrap::ArkodeMri;
+using sunwrap::SundialsCounters;
+
+// kpr with the example's defaults; fast = {v}.
+const KprSystem& Kpr() {
+  static const KprSystem kpr{KprParams{}};
+  return kpr;
+}
+Partition KprSplit() { return Partition{"split", 2, Bit(1)}; }
+
+IntegratorOptions Mri(const std::string& coupling, double H, int m) {
+  IntegratorOptions o;
+  o.name = "arkode-mri";
+  o.coupling = coupling;
+  o.H = H;
+  o.m = m;
+  return o;
+}
+
+// The run of ark_kpr_mri.c: outputs every 0.1 on (0, 5], and its error metric, the
+// RMS over those outputs of each component's error and of both together.
+struct KprErrors {
+  double u = 0, v = 0, total = 0;
+  SundialsCounters counters;
+  RunStats stats;
+  RunStatus status;
+};
+KprErrors RunKpr(const IntegratorOptions& options) {
+  auto integrator = MakeIntegrator<2>(options, Kpr(), KprSplit());
+  const OutputGrid grid = MakeOutputGrid(0.0, 5.0, 0.1, integrator->macro_step());
+  KprErrors e;
+  int outputs = 0;
+  IntegrateOnGrid<2>(*integrator, Kpr().Exact(0.0), grid, [&](double t, const Vector<2>& y) {
+    if (t == 0.0) return;
+    const Vector<2> err = y - Kpr().Exact(t);
+    e.u += err[0] * err[0];
+    e.v += err[1] * err[1];
+    ++outputs;
+  });
+  e.total = std::sqrt((e.u + e.v) / outputs / 2);
+  e.u = std::sqrt(e.u / outputs);
+  e.v = std::sqrt(e.v / outputs);
+  e.counters = dynamic_cast<const sunwrap::SundialsIntegrator<2>&>(*integrator).sundials_counters();
+  e.stats = integrator->stats();
+  e.status = integrator->status();
+  return e;
+}
+
+// ---------------------------------------------------------------------------------
+// SUNDIALS' published outputs of ark_kpr_mri.c, read as a new user would read them.
+
+const char* kExampleDir = "/usr/share/doc/libsundials-dev/examples/arkode/C_serial";
+
+struct PublishedRun {
+  double hs = 0, hf = 0;
+  long nsts = 0, nstf = 0;
+  double u = 0, v = 0, total = 0;
+  long fs = -1, fse = -1, fsi = -1, ff = -1;  // -1: not printed
+  long newton = -1, jacobian = -1;
+};
+
+std::optional<PublishedRun> ReadPublished(const std::string& file) {
+  std::ifstream in(std::string(kExampleDir) + "/" + file);
+  if (!in) return std::nullopt;
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  auto number = [&](const std::string& pattern) -> std::optional<double> {
+    std::smatch m;
+    if (!std::regex_search(text, m, std::regex(pattern))) return std::nullopt;
+    return std::stod(m[1]);
+  };
+  auto count = [&](const std::string& pattern) {
+    const auto v = number(pattern);
+    return v ? static_cast<long>(*v) : -1L;
+  };
+  const std::string real = "([-+0-9.eE]+)";
+  PublishedRun p;
+  p.hs = number("hs = " + real).value_or(0);
+  p.hf = number("hf = " + real).value_or(0);
+  p.nsts = count("nsts = " + real);
+  p.nstf = count("nstf = " + real);
+  p.u = number("u error = " + real).value_or(0);
+  p.v = number("v error = " + real).value_or(0);
+  p.total = number("total error = " + real).value_or(0);
+  p.fs = count("Fs = " + real);
+  p.fse = count("Fse = " + real);
+  p.fsi = count("Fsi = " + real);
+  p.ff = count("Ff = " + real);
+  p.newton = count("Slow Newton iters = " + real);
+  p.jacobian = count("Slow Jacobian evals = " + real);
+  return p;
+}
+
+struct ExampleCase {
+  const char* file;  // ark_kpr_mri_<solve_type>_<hs>.out
+  const char* coupling;
+  const char* inner_table;  // the example's ERK-3-3 / ERK-4-4
+};
+
+void PrintTo(const ExampleCase& c, std::ostream* os) { *os << c.file; }
+
+class KprExample : public ::testing::TestWithParam<ExampleCase> {};
+
+// The example runs ARK_NORMAL without a stop time, so at t = 5 it steps once past the
+// end and interpolates back; here the stop time ends the run at t = 5.  Its counts
+// are those of one more step; its errors agree to the printed digits (the ones that
+// differ are interpolation and round-off in the last digit).
+TEST_P(KprExample, MatchesSundialsPublishedOutput) {
+  const ExampleCase& c = GetParam();
+  const auto published = ReadPublished(c.file);
+  if (!published) GTEST_SKIP() << "SUNDIALS example output " << c.file << " not installed";
+  const PublishedRun& p = *published;
+  const int m = static_cast<int>(std::lround(p.hs / p.hf));
+  IntegratorOptions o = Mri(c.coupling, p.hs, m);
+  o.inner_table = c.inner_table;
+  const KprErrors e = RunKpr(o);
+  ASSERT_TRUE(e.status.ok) << e.status.reason;
+
+  EXPECT_NEAR(e.u / p.u, 1.0, 0.03) << e.u << " vs " << p.u;
+  EXPECT_NEAR(e.v / p.v, 1.0, 0.03) << e.v << " vs " << p.v;
+  EXPECT_NEAR(e.total / p.total, 1.0, 0.03) << e.total << " vs " << p.total;
+
+  const long steps = std::lround(5.0 / p.hs);
+  EXPECT_EQ(e.counters.steps, steps);
+  const long extra = p.nsts - steps;
+  EXPECT_TRUE(extra == 0 || extra == 1) << "published nsts " << p.nsts;
+  // Inner steps per slow step, and per-step RHS counts, as published.
+  EXPECT_EQ(e.counters.inner_steps * p.nsts, p.nstf * e.counters.steps);
+  auto expect_count = [&](long ours, long theirs, const char* what) {
+    if (theirs < 0) return;
+    EXPECT_EQ(ours + extra * (ours / steps), theirs) << what;
+  };
+  const bool imex = p.fse >= 0;
+  const bool implicit = p.newton >= 0;
+  expect_count(imex ? e.counters.rhs_explicit : 0, p.fse, "Fse");
+  expect_count(e.counters.rhs_implicit, p.fsi, "Fsi");
+  expect_count(implicit ? e.counters.rhs_implicit : e.counters.rhs_explicit, p.fs, "Fs");
+  expect_count(e.counters.rhs_inner, p.ff, "Ff");
+  if (extra == 0 && implicit) {
+    EXPECT_EQ(e.counters.nonlinear_iterations, p.newton);
+    EXPECT_EQ(e.counters.jacobian_evals, p.jacobian);
+  }
+}
+
+// Solve types 1-4 of the example have no slow or no fast part (not this split);
+// the *_-100_100_0.5_1 files use MRIStepSetDeduceImplicitRhs, which is not exposed.
+INSTANTIATE_TEST_SUITE_P(
+    ArkKprMri, KprExample,
+    ::testing::Values(ExampleCase{"ark_kpr_mri.out", "MIS_KW3", "rk3"},
+                      ExampleCase{"ark_kpr_mri_0_0.002.out", "MIS_KW3", "rk3"},
+                      ExampleCase{"ark_kpr_mri_5_0.002.out", "MRI_GARK_ERK45a", "rk4"},
+                      ExampleCase{"ark_kpr_mri_6_0.005.out", "MRI_GARK_ERK45a", "rk3"},
+                      ExampleCase{"ark_kpr_mri_7_0.001.out", "MRI_GARK_ESDIRK34a", "rk3"},
+                      ExampleCase{"ark_kpr_mri_8_0.001.out", "IMEX_MRI_GARK3b", "rk3"},
+                      ExampleCase{"ark_kpr_mri_9_0.001.out", "IMEX_MRI_GARK4", "rk4"}),
+    [](const auto& info) {
+      std::string name = info.param.file;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+// ---------------------------------------------------------------------------------
+// Convergence orders on kpr (the example's metric), H halved with m fixed, so the
+// slow error O(H^q) and the inner rk3/rk4 error O((H/m)^p) shrink together.
+
+struct OrderCase {
+  const char* coupling;
+  double order;
+  double H0;  // largest slow step; then H0/2, H0/4
+  int m;
+  double rtol, atol;  // 0: the default Newton tolerances
+};
+void PrintTo(const OrderCase& c, std::ostream* os) { *os << c.coupling; }
+
+class KprOrder : public ::testing::TestWithParam<OrderCase> {};
+
+TEST_P(KprOrder, ConvergesAtTheCouplingsOrder) {
+  const OrderCase& c = GetParam();
+  std::vector<double> steps, errors;
+  for (double H = c.H0; H > c.H0 / 5; H /= 2) {
+    IntegratorOptions o = Mri(c.coupling, H, c.m);
+    if (c.rtol > 0) {
+      o.rtol = c.rtol;
+      o.atol = c.atol;
+    }
+    const KprErrors e = RunKpr(o);
+    ASSERT_TRUE(e.status.ok) << e.status.reason;
+    steps.push_back(H);
+    errors.push_back(e.total);
+  }
+  EXPECT_NEAR(testing::LogLogSlope(steps, errors), c.order, 0.3)
+      << errors[0] << " " << errors[1] << " " << errors[2];
+}
+
+// Explicit couplings need H < 1/|G| = 0.01.  IRK21a's default Newton tolerance H^2
+// would dominate its error, so it runs with a fixed tight one (and small H: with a
+// fixed step one Newton failure ends the run, and tight tolerances fail at larger H).
+INSTANTIATE_TEST_SUITE_P(Couplings, KprOrder,
+                         ::testing::Values(OrderCase{"MIS_KW3", 3, 0.005, 10, 0, 0},
+                                           OrderCase{"MRI_GARK_ERK33a", 3, 0.005, 10, 0, 0},
+                                           OrderCase{"MRI_GARK_ERK45a", 4, 0.005, 10, 0, 0},
+                                           OrderCase{"MRI_GARK_IRK21a", 2, 0.00125, 4, 1e-10,
+                                                     1e-12},
+                                           OrderCase{"MRI_GARK_ESDIRK34a", 3, 0.0025, 10, 0, 0},
+                                           OrderCase{"MRI_GARK_ESDIRK46a", 4, 0.01, 10, 0, 0},
+                                           OrderCase{"IMEX_MRI_GARK3a", 3, 0.005, 10, 0, 0},
+                                           OrderCase{"IMEX_MRI_GARK3b", 3, 0.005, 10, 0, 0},
+                                           OrderCase{"IMEX_MRI_GARK4", 4, 0.01, 10, 0, 0}),
+                         [](const auto& info) { return std::string(info.param.coupling); });
+
+// ---------------------------------------------------------------------------------
+// The closed-loop quadrotor through the registry and a config, as the CLI builds it.
+
+struct Quadrotor {
+  Registry registry = Registry::BuiltIn();
+  Config config;
+  std::unique_ptr<Problem> problem;
+  Partition partition;
+  explicit Quadrotor(const std::vector<std::string>& sets) {
+    std::vector<std::string> all = {"model=quadrotor", "scenario=step"};
+    all.insert(all.end(), sets.begin(), sets.end());
+    config = ParseConfig(registry, LoadConfigTable(std::nullopt, all));
+    problem = BuildProblem(registry, config);
+    partition = ResolvePartition(registry, config);
+  }
+  RunResult Run(const IntegratorOptions& o) const {
+    return problem->Simulate(o, partition, problem->output_dt());
+  }
+};
+
+double MaxRelativeDifference(const RunResult& a, const RunResult& b) {
+  EXPECT_EQ(a.y.rows(), b.y.rows());
+  return (a.y - b.y).cwiseAbs().maxCoeff() / b.y.cwiseAbs().maxCoeff();
+}
+
+TEST(ArkodeErk, Rk4TableAgreesWithHandWrittenRk4ToRoundOff) {
+  const Quadrotor quad({});
+  IntegratorOptions sundials_rk4;
+  sundials_rk4.name = "arkode-erk";
+  sundials_rk4.table = "rk4";
+  sundials_rk4.h = 0.001;
+  IntegratorOptions hand_rk4;
+  hand_rk4.name = "rk4";
+  hand_rk4.h = 0.001;
+  const RunResult a = quad.Run(sundials_rk4), b = quad.Run(hand_rk4);
+  ASSERT_TRUE(a.status.ok) << a.status.reason;
+  EXPECT_LT(MaxRelativeDifference(a, b), 1e-13);
+  EXPECT_EQ(a.stats.steps_slow, 5000);
+  // Four evaluations per step; ARKStep adds one of f(t0, y0) at the start.
+  EXPECT_NEAR(a.stats.rhs_calls_full, b.stats.rhs_calls_full, 1);
+}
+
+TEST(ArkodeErk, FixedStepTablesConvergeAtTheirOrders) {
+  const Linear2System linear2{Linear2Params{}};
+  const Partition none{"none", 2, 0};
+  const Vector<2> y0(1.0, 1.0);
+  // Tables that SUNDIALS 6.4.1's ERKStep mishandles (they run with ARKStep) and two
+  // that it handles, each at steps where its error is well above round-off.
+  struct Case {
+    std::string table;
+    double order, h0;
+  };
+  for (const Case& c :
+       {Case{"rk3", 3, 0.01}, Case{"rk4", 4, 0.01}, Case{"HEUN_EULER_2_1_2", 2, 0.004},
+        Case{"ARKODE_VERNER_8_5_6", 6, 0.04}, Case{"ZONNEVELD_5_3_4", 4, 0.01},
+        Case{"ARKODE_DORMAND_PRINCE_7_4_5", 5, 0.02}}) {
+    const std::string& table = c.table;
+    const double order = c.order;
+    std::vector<double> steps, errors;
+    for (double h : {c.h0, c.h0 / 2, c.h0 / 4}) {
+      IntegratorOptions o;
+      o.name = "arkode-erk";
+      o.table = table;
+      o.h = h;
+      auto integrator = MakeIntegrator<2>(o, linear2, none);
+      integrator->Reset(0.0, y0);
+      ASSERT_TRUE(integrator->AdvanceTo(0.4)) << integrator->status().reason;
+      steps.push_back(h);
+      errors.push_back((integrator->y() - linear2.Exact(0.4, 0.0, y0)).norm());
+    }
+    EXPECT_NEAR(testing::LogLogSlope(steps, errors), order, 0.4)
+        << table << " " << errors[0] << " " << errors[1] << " " << errors[2];
+  }
+}
+
+TEST(ArkodeErk, AdaptiveRunMeetsItsToleranceAtExactOutputTimes) {
+  std::vector<double> error_at;
+  for (double rtol : {1e-6, 1e-9}) {
+    IntegratorOptions o;
+    o.name = "arkode-erk";
+    o.rtol = rtol;
+    o.atol = 1e-3 * rtol;
+    auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+    EXPECT_FALSE(integrator->macro_step().has_value());
+    integrator->Reset(0.0, Kpr().Exact(0.0));
+    double worst = 0;
+    for (int k = 1; k <= 50; ++k) {
+      const double tout = 0.1 * k;
+      ASSERT_TRUE(integrator->AdvanceTo(tout)) << integrator->status().reason;
+      EXPECT_EQ(integrator->t(), tout);
+      worst = std::max(worst, (integrator->y() - Kpr().Exact(tout)).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst, 100 * rtol);
+    error_at.push_back(worst);
+  }
+  EXPECT_LT(error_at[1], 1e-2 * error_at[0]);
+}
+
+TEST(ArkodeErk, CountingWrapperEqualsSundialsCounters) {
+  const Quadrotor quad({});
+  for (const bool adaptive : {false, true}) {
+    IntegratorOptions o;
+    o.name = "arkode-erk";
+    if (!adaptive) o.h = 0.002;
+    auto run = quad.problem->Prepare(o, quad.partition);
+    const RunResult r = run->Run(quad.problem->Grid(0.01, run->macro_step()));
+    ASSERT_TRUE(r.status.ok);
+    auto integrator = MakeIntegrator<12>(o, AsTyped<12>(*quad.problem)->system(), quad.partition);
+    IntegrateOnGrid<12>(*integrator, AsTyped<12>(*quad.problem)->y0(),
+                        MakeOutputGrid(0.0, 5.0, 0.01, integrator->macro_step()),
+                        [](double, const Vector<12>&) {});
+    const auto& c = dynamic_cast<const ArkodeErk<12>&>(*integrator).sundials_counters();
+    const RunStats& s = integrator->stats();
+    EXPECT_EQ(s.rhs_calls_full, c.rhs_explicit);
+    EXPECT_EQ(s.rhs_calls_slow + s.rhs_calls_fast, 0);
+    EXPECT_EQ(s.rhs_components(), 12 * c.rhs_explicit);
+    EXPECT_EQ(s.steps_slow, c.steps);
+    EXPECT_EQ(s.steps_fast, c.steps);
+    EXPECT_EQ(s.error_test_failures, c.error_test_fails);
+    EXPECT_EQ(r.stats.rhs_calls_full, s.rhs_calls_full);  // the Problem path counts alike
+    if (!adaptive) {
+      EXPECT_EQ(c.steps, 2500);
+    }
+  }
+}
+
+TEST(ArkodeErk, RejectsToleranceOnFixedStepAndUnknownOrEmbeddingFreeTables) {
+  IntegratorOptions o;
+  o.name = "arkode-erk";
+  o.h = 0.01;
+  o.rtol = 1e-6;
+  try {
+    MakeIntegrator<2>(o, Kpr(), KprSplit());
+    FAIL() << "tolerances with h accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tolerances on a fixed-step method"), std::string::npos)
+        << e.what();
+  }
+  o.rtol.reset();
+  o.table = "RK45";
+  try {
+    MakeIntegrator<2>(o, Kpr(), KprSplit());
+    FAIL() << "unknown table accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const char* name : {"integrator.table", "RK45", "rk3", "rk4",
+                             "ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_ARK548L2SAb_ERK_8_4_5"})
+      EXPECT_NE(msg.find(name), std::string::npos) << msg;
+  }
+  o.h.reset();
+  o.table = "rk4";
+  EXPECT_THROW(MakeIntegrator<2>(o, Kpr(), KprSplit()), InputError);  // no embedding
+  o.table = "DORMAND_PRINCE_7_4_5";
+  const auto erk = MakeIntegrator<2>(o, Kpr(), KprSplit());
+  EXPECT_EQ(dynamic_cast<const ArkodeErk<2>&>(*erk).settings().table,
+            "ARKODE_DORMAND_PRINCE_7_4_5");
+  o.table.reset();
+  o.h = -0.1;
+  EXPECT_THROW(MakeIntegrator<2>(o, Kpr(), KprSplit()), InputError);
+}
+
+TEST(ArkodeErk, NonFiniteRightHandSideIsAFailedRunNamingTheFlag) {
+  IntegratorOptions o;
+  o.name = "arkode-erk";
+  o.h = 0.01;
+  auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+  integrator->Reset(0.0, Vector<2>(0.0, 1.0));  // u = 0: kpr divides by u
+  EXPECT_FALSE(integrator->AdvanceTo(0.1));
+  const RunStatus& s = integrator->status();
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.reason.find("non-finite right-hand side at t = 0"), std::string::npos) << s.reason;
+  EXPECT_NE(s.reason.find("Evolve failed with flag -8 (ARK_RHSFUNC_FAIL)"), std::string::npos)
+      << s.reason;
+  EXPECT_EQ(s.t_fail, 0.0);
+  EXPECT_FALSE(integrator->AdvanceTo(0.2));  // stays failed
+}
+
+// ---------------------------------------------------------------------------------
+
+TEST(ArkodeMri, DenseAndKluGiveTheSameTrajectoryToRoundOff) {
+  const Quadrotor quad({});
+  for (const char* coupling : {"MRI_GARK_ESDIRK34a", "IMEX_MRI_GARK3b"}) {
+    IntegratorOptions o = Mri(coupling, 0.01, 4);
+    o.linear_solver = "dense";
+    const RunResult dense = quad.Run(o);
+    o.linear_solver = "klu";
+    const RunResult klu = quad.Run(o);
+    ASSERT_TRUE(dense.status.ok && klu.status.ok) << dense.status.reason << klu.status.reason;
+    EXPECT_LT(MaxRelativeDifference(klu, dense), 1e-12) << coupling;
+    EXPECT_EQ(klu.stats.linear_solves, dense.stats.linear_solves) << coupling;
+    EXPECT_GT(dense.stats.jacobian_evals, 0);
+  }
+}
+
+TEST(ArkodeMri, CountingWrapperEqualsSundialsCounters) {
+  const Quadrotor quad({});
+  const auto& system = AsTyped<12>(*quad.problem)->system();
+  const Partition& p = quad.partition;  // paper: fast {vx, vy, q, r}
+  for (const char* coupling : {"MIS_KW3", "MRI_GARK_ESDIRK34a", "IMEX_MRI_GARK3b"}) {
+    auto integrator = MakeIntegrator<12>(Mri(coupling, 0.01, 4), system, p);
+    IntegrateOnGrid<12>(*integrator, AsTyped<12>(*quad.problem)->y0(),
+                        MakeOutputGrid(0.0, 5.0, 0.01, integrator->macro_step()),
+                        [](double, const Vector<12>&) {});
+    ASSERT_TRUE(integrator->status().ok) << integrator->status().reason;
+    const auto& mri = dynamic_cast<const ArkodeMri<12>&>(*integrator);
+    const SundialsCounters& c = mri.sundials_counters();
+    const RunStats& s = integrator->stats();
+    const bool explicit_slow = mri.settings().kind == sunwrap::MriCouplingKind::kExplicit;
+    // Explicit: fS is MRIStep's fse.  Implicit: its fsi.  IMEX on the quadrotor: fsi
+    // (fSE = 0 does not evaluate the model).
+    EXPECT_EQ(s.rhs_calls_slow, explicit_slow ? c.rhs_explicit : c.rhs_implicit) << coupling;
+    EXPECT_EQ(s.rhs_calls_fast, c.rhs_inner) << coupling;
+    EXPECT_EQ(s.rhs_calls_full, 0);
+    EXPECT_EQ(s.rhs_components_slow, s.rhs_calls_slow * p.slow_count());
+    EXPECT_EQ(s.rhs_components_fast, s.rhs_calls_fast * p.fast_count());
+    EXPECT_EQ(s.steps_slow, 500);
+    EXPECT_EQ(c.steps, 500);
+    EXPECT_EQ(s.steps_fast, c.inner_steps);
+    EXPECT_EQ(s.jacobian_evals, c.jacobian_evals);
+    EXPECT_EQ(s.linear_setups, c.linear_setups);
+    EXPECT_EQ(s.linear_solves, c.nonlinear_iterations);
+    EXPECT_EQ(s.convergence_failures, c.nonlinear_conv_fails);
+    if (!explicit_slow) {
+      EXPECT_GT(c.nonlinear_iterations, 0) << coupling;
+    }
+    EXPECT_FALSE(mri.has_imex_explicit_part());
+  }
+}
+
+TEST(ArkodeMri, ImexSplitOnKprTreatsTheForcingTermExplicitly) {
+  auto integrator = MakeIntegrator<2>(Mri("IMEX_MRI_GARK3b", 0.01, 10), Kpr(), KprSplit());
+  const auto& mri = dynamic_cast<const ArkodeMri<2>&>(*integrator);
+  EXPECT_TRUE(mri.has_imex_explicit_part());
+  IntegrateOnGrid<2>(*integrator, Kpr().Exact(0.0), MakeOutputGrid(0.0, 1.0, 0.1, 0.01),
+                     [](double, const Vector<2>&) {});
+  ASSERT_TRUE(integrator->status().ok);
+  // fSI goes through the counting wrapper; fSE = r'/(2u) is not the model's RHS.
+  EXPECT_EQ(integrator->stats().rhs_calls_slow, mri.sundials_counters().rhs_implicit);
+  EXPECT_GT(mri.sundials_counters().rhs_explicit, 0);
+}
+
+TEST(ArkodeMri, ResetRepeatsARunWithoutRecreatingSundialsObjects) {
+  for (const char* coupling : {"MIS_KW3", "IMEX_MRI_GARK4"}) {
+    auto integrator = MakeIntegrator<2>(Mri(coupling, 0.005, 4), Kpr(), KprSplit());
+    const OutputGrid grid = MakeOutputGrid(0.0, 1.0, 0.1, integrator->macro_step());
+    std::vector<Vector<2>> first, second;
+    IntegrateOnGrid<2>(*integrator, Kpr().Exact(0.0), grid,
+                       [&](double, const Vector<2>& y) { first.push_back(y); });
+    const RunStats stats = integrator->stats();
+    IntegrateOnGrid<2>(*integrator, Kpr().Exact(0.0), grid,
+                       [&](double, const Vector<2>& y) { second.push_back(y); });
+    ASSERT_EQ(first.size(), second.size());
+    for (size_t k = 0; k < first.size(); ++k) EXPECT_EQ(first[k], second[k]) << coupling;
+    const RunStats& again = integrator->stats();
+    EXPECT_EQ(again.steps_slow, stats.steps_slow);
+    EXPECT_EQ(again.steps_fast, stats.steps_fast);
+    EXPECT_EQ(again.rhs_calls_slow, stats.rhs_calls_slow);
+    EXPECT_EQ(again.rhs_calls_fast, stats.rhs_calls_fast);
+    EXPECT_EQ(again.jacobian_evals, stats.jacobian_evals);
+    EXPECT_EQ(again.steps_slow, 200);
+  }
+}
+
+std::string InputErrorOf(const IntegratorOptions& o) {
+  try {
+    MakeIntegrator<2>(o, Kpr(), KprSplit());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ArkodeMri, RejectsUnknownCouplingsMissingStepAndToleranceOnExplicitCouplings) {
+  const std::string unknown = InputErrorOf(Mri("MIS_KW4", 0.01, 4));
+  for (const char* s : {"integrator.coupling", "MIS_KW4", "ARKODE_MIS_KW3",
+                        "ARKODE_MRI_GARK_ERK45a", "ARKODE_IMEX_MRI_GARK4", "prefix is optional"})
+    EXPECT_NE(unknown.find(s), std::string::npos) << unknown;
+
+  IntegratorOptions no_step = Mri("MIS_KW3", 0.01, 4);
+  no_step.H.reset();
+  EXPECT_NE(InputErrorOf(no_step).find("integrator.H: required"), std::string::npos);
+
+  IntegratorOptions tol = Mri("MRI_GARK_ERK33a", 0.01, 4);
+  tol.atol = 1e-8;
+  EXPECT_NE(InputErrorOf(tol).find("tolerances on a fixed-step method"), std::string::npos)
+      << InputErrorOf(tol);
+
+  IntegratorOptions inner = Mri("MIS_KW3", 0.01, 4);
+  inner.inner_table = "euler";
+  EXPECT_NE(InputErrorOf(inner).find("integrator.inner_table: unknown value 'euler'"),
+            std::string::npos);
+
+  IntegratorOptions solver = Mri("MRI_GARK_IRK21a", 0.01, 4);
+  solver.linear_solver = "lapack";
+  EXPECT_NE(InputErrorOf(solver).find("valid: dense, klu"), std::string::npos)
+      << InputErrorOf(solver);
+
+  EXPECT_NE(InputErrorOf(Mri("MIS_KW3", 0.01, 0)).find("integrator.m"), std::string::npos);
+
+  // With or without the ARKODE_ prefix.
+  auto prefixed = MakeIntegrator<2>(Mri("ARKODE_MRI_GARK_ESDIRK46a", 0.01, 4), Kpr(), KprSplit());
+  const auto& mri = dynamic_cast<const ArkodeMri<2>&>(*prefixed);
+  EXPECT_EQ(mri.settings().coupling, "ARKODE_MRI_GARK_ESDIRK46a");
+  EXPECT_EQ(mri.settings().kind, sunwrap::MriCouplingKind::kImplicit);
+  EXPECT_EQ(mri.settings().inner_table, "rk4");  // order-4 coupling
+  EXPECT_EQ(prefixed->macro_step(), 0.01);
+}
+
+TEST(ArkodeMri, NewtonFailureAtFixedStepIsAFailedRunNamingTheFlag) {
+  // Too tight a Newton tolerance for H = 0.01: with a fixed step, MRIStep cannot
+  // retry with a smaller one.
+  IntegratorOptions o = Mri("MRI_GARK_IRK21a", 0.01, 10);
+  o.rtol = 1e-12;
+  o.atol = 1e-14;
+  const KprErrors e = RunKpr(o);
+  EXPECT_FALSE(e.status.ok);
+  EXPECT_NE(e.status.reason.find("MRIStepEvolve failed with flag -4 (ARK_CONV_FAILURE)"),
+            std::string::npos)
+      << e.status.reason;
+  EXPECT_GT(e.status.t_fail, 0.0);
+}
+
+TEST(ArkodeMri, BlowUpIsCaughtAtTheOutputWithTheModelsReason) {
+  const Linear2System unstable{Linear2Params{40.0, 1.0, 1.0, -1.0}};
+  auto integrator = MakeIntegrator<2>(Mri("MIS_KW3", 0.01, 4), unstable, Partition{"s", 2, Bit(0)});
+  IntegrateOnGrid<2>(*integrator, Vector<2>(1.0, 1.0), MakeOutputGrid(0.0, 5.0, 0.1, 0.01),
+                     [](double, const Vector<2>&) {});
+  const RunStatus& s = integrator->status();
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.reason.find("blow-up"), std::string::npos) << s.reason;
+  EXPECT_LT(s.t_fail, 1.0);
+}
+
+}  // namespace
+}  // namespace quadmr
