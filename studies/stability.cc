@@ -10,9 +10,9 @@
 // Files: rho.csv `strategy,partition,m,H,t,rho`; hmax.csv `strategy,partition,m,hmax`
 // (quadrotor rows: minimum over the linearisation times; linear2 rows under the
 // partition names `linear2:<name>`); hmax_by_time.csv (the per-time values behind
-// the minimum); region.csv `strategy,m,H,a,b,c,d,rho,stable`: linear2 over the
-// (H, a) plane with b, c, d fixed; region_boundary.csv `strategy,m,a,b,c,d,hmax`:
-// the edge of that region, hmax as a function of a.
+// the minimum); region.csv `strategy,m,H,a,b,c,d,rho` (stable where rho <= 1):
+// linear2 over the (H, a) plane with b, c, d fixed; region_boundary.csv
+// `strategy,m,a,b,c,d,hmax`: the edge of that region, hmax as a function of a.
 
 #include <fmt/format.h>
 
@@ -146,8 +146,7 @@ HmaxTable AnalysePoints(StudyContext& ctx, Writers& out, const StabilitySettings
 // linear2 over the (H, a) plane with b, c, d fixed: rho at every grid point, and the
 // region's edge hmax(a) by the same search as hmax.csv.
 void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition& split) {
-  CsvWriter region(ctx.out_dir / "region.csv",
-                   {"strategy", "m", "H", "a", "b", "c", "d", "rho", "stable"});
+  CsvWriter region(ctx.out_dir / "region.csv", {"strategy", "m", "H", "a", "b", "c", "d", "rho"});
   CsvWriter edge(ctx.out_dir / "region_boundary.csv",
                  {"strategy", "m", "a", "b", "c", "d", "hmax"});
   const double b = st.linear2.at("b"), c = st.linear2.at("c"), d = st.linear2.at("d");
@@ -162,11 +161,7 @@ void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition
         Eigen::MatrixXd J(2, 2);
         J << a, b, c, d;
         const auto rho = RhoOf(J, split, strategy.coupling, m);
-        for (double H : hs) {
-          const double r = rho(H);
-          region.Row({strategy.name, std::int64_t{m}, H, a, b, c, d, r,
-                      std::int64_t{r <= 1.0 + st.scan.slack ? 1 : 0}});
-        }
+        for (double H : hs) region.Row({strategy.name, std::int64_t{m}, H, a, b, c, d, rho(H)});
         edge.Row({strategy.name, std::int64_t{m}, a, b, c, d, FindHmax(rho, st.scan).hmax});
       }
       ctx.progress.Tick(++done, total);
@@ -174,14 +169,18 @@ void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition
   }
 }
 
+// Per partition and m: every strategy's hmax and which strategies have the largest
+// (all of them when they tie to 1e-5 relative, ten times the search resolution).
 nlohmann::json LargestRegion(const HmaxTable& table) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [partition, by_m] : table)
     for (const auto& [m, by_strategy] : by_m) {
-      auto best =
-          std::max_element(by_strategy.begin(), by_strategy.end(),
-                           [](const auto& x, const auto& y) { return x.second < y.second; });
-      j[partition][std::to_string(m)] = {{"hmax", by_strategy}, {"largest", best->first}};
+      double best = 0;
+      for (const auto& [name, h] : by_strategy) best = std::max(best, h);
+      std::vector<std::string> largest;
+      for (const auto& [name, h] : by_strategy)
+        if (h >= best * (1 - 1e-5)) largest.push_back(name);
+      j[partition][std::to_string(m)] = {{"hmax", by_strategy}, {"largest", largest}};
     }
   return j;
 }

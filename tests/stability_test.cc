@@ -166,7 +166,7 @@ TEST(StabilityStudy, QuickRunWritesTheFilesOfSpec63) {
 
   const auto region = ReadCsv(run.file("region.csv"));
   EXPECT_EQ(region.header,
-            (std::vector<std::string>{"strategy", "m", "H", "a", "b", "c", "d", "rho", "stable"}));
+            (std::vector<std::string>{"strategy", "m", "H", "a", "b", "c", "d", "rho"}));
   EXPECT_FALSE(region.rows.empty());
 }
 
