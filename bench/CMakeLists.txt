@@ -1,1 +1,38 @@
-# filled by the bench issue
+# The benchmark suite (issue 5, bench/README.md): build/quadmr_bench, Google Benchmark
+# 1.7 (Debian's libbenchmark-dev), peers Boost.Odeint (header-only, Boost 1.74) and
+# scipy (bench/peers/, run with /usr/bin/python3).
+find_package(benchmark REQUIRED)
+
+file(GLOB QUADMR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+add_executable(quadmr_bench main.cc bench_common.cc ${QUADMR_BENCH_SOURCES})
+target_compile_options(quadmr_bench PRIVATE ${QUADMR_WARNINGS})
+# quadmr_studies: the build description (studies/build_info.h) and the SPEC 3 metrics.
+target_link_libraries(quadmr_bench PRIVATE quadmr_studies benchmark::benchmark Boost::boost)
+# build/quadmr_bench, beside build/quadmr (bench/run_bench.sh and the README use it).
+set_target_properties(quadmr_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(QUADMR_BUILD_TESTS)
+  # This directory is added before the top level enables testing; enable it here so
+  # the smoke tests below register.
+  enable_testing()
+  find_package(GTest REQUIRED)
+  # A tiny run of the whole suite: it runs, the JSON parses, every benchmark and its
+  # counters are there, the counted work is what the schemes do.  No timing asserted.
+  add_executable(bench_smoke_test bench_smoke_test.cc)
+  target_compile_options(bench_smoke_test PRIVATE ${QUADMR_WARNINGS})
+  target_compile_definitions(bench_smoke_test PRIVATE
+      QUADMR_BENCH="$<TARGET_FILE:quadmr_bench>")
+  target_link_libraries(bench_smoke_test PRIVATE quadmr_core nlohmann_json::nlohmann_json
+                        GTest::gtest GTest::gtest_main)
+  add_dependencies(bench_smoke_test quadmr_bench)
+  add_test(NAME bench_smoke COMMAND bench_smoke_test)
+  set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)
+
+  # The scipy peer: its Python port of the closed-loop RHS against `quadmr simulate`
+  # to 1e-9, and a run with one repetition that writes its JSON.
+  add_test(NAME bench_scipy_peer
+           COMMAND /usr/bin/python3 -m unittest -v test_scipy_peer
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/peers)
+  set_tests_properties(bench_scipy_peer PROPERTIES TIMEOUT 600
+      ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -1,0 +1,222 @@
+// Smoke test of the benchmark suite: one tiny run of build/quadmr_bench
+// (--benchmark_min_time=0.001, a short calibration) into a temporary JSON file, then
+// checks on what it wrote.  Nothing here asserts a time: the checks are that it runs,
+// that the JSON parses and names every benchmark of issue 5 with its counters, that
+// the counted work is what each scheme must do, and that the ratios are the
+// documented arithmetic on the reported times.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+#include "methods/integrator_registry.h"
+
+namespace {
+
+using nlohmann::json;
+
+class BenchSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::random_device rd;
+    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                     ("quadmr_bench_smoke_" + std::to_string(rd())));
+    std::filesystem::create_directories(*dir_);
+    const std::string out = (*dir_ / "bench.json").string();
+    const std::string cmd = std::string(QUADMR_BENCH) +
+                            " --benchmark_min_time=0.001 --quadmr_calibration_s=0.01"
+                            " --benchmark_out_format=json --benchmark_out=" + out +
+                            " > " + (*dir_ / "stdout.txt").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(out);
+    if (in) {
+      try {
+        doc_ = new json(json::parse(in));
+      } catch (const json::exception&) {
+        doc_ = nullptr;
+      }
+    }
+    if (doc_ != nullptr && doc_->contains("benchmarks"))
+      for (const auto& b : (*doc_)["benchmarks"]) (*by_name_)[b.at("name").get<std::string>()] = b;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    std::filesystem::remove_all(*dir_, ec);
+    delete dir_;
+    delete doc_;
+  }
+
+  static const json* Find(const std::string& name) {
+    auto it = by_name_->find(name);
+    return it == by_name_->end() ? nullptr : &it->second;
+  }
+  static double Counter(const std::string& name, const std::string& counter) {
+    const json* b = Find(name);
+    if (b == nullptr || !b->contains(counter)) return std::nan("");
+    return b->at(counter).get<double>();
+  }
+  static bool Has(const std::string& integrator) {
+    const auto names = quadmr::IntegratorNames();
+    return std::find(names.begin(), names.end(), integrator) != names.end();
+  }
+  // Every benchmark issue 5 names (the SUNDIALS wrapper rows when the registry has them).
+  static std::vector<std::string> ExpectedNames() {
+    std::vector<std::string> names = {"BM_Rhs/full", "BM_Jacobian"};
+    for (const char* p : {"attitude", "none", "paper", "rates"}) {
+      names.push_back(std::string("BM_Rhs/slow/") + p);
+      names.push_back(std::string("BM_Rhs/fast/") + p);
+    }
+    for (const char* s : {"euler", "rk4", "mr-euler-backward", "mr-euler-forward",
+                          "mr-euler-interp"})
+      names.push_back(std::string("BM_Step/") + s);
+    for (const auto& [name, H, m] : RunCases()) names.push_back("BM_Run/" + name);
+    names.insert(names.end(), {"BM_Peer/odeint_rk4_h0.001", "BM_Peer/odeint_dopri5_1e-8"});
+    for (const char* c :
+         {"arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"}) {
+      names.push_back(std::string("BM_RawSundials/") + c);
+      const std::string integrator = std::string(c).substr(0, std::string(c).find('_'));
+      if (Has(integrator)) {
+        names.push_back(std::string("BM_Run/") + c);
+        names.push_back("BM_Step/" + integrator);
+      }
+    }
+    return names;
+  }
+  struct MultirateCase {
+    std::string name;
+    double H;
+    int m;
+  };
+  // rk4 and the multirate Euler cases: name, macro step, factor (rk4: m = 0).
+  static std::vector<MultirateCase> RunCases() {
+    std::vector<MultirateCase> v = {{"rk4_h0.001", 0.001, 0},
+                                    {"mr-euler-forward_H0.004_m4", 0.004, 4}};
+    const std::vector<std::pair<std::string, std::vector<std::string>>> table2 = {
+        {"mr-euler-interp", {"0.04", "0.02"}},
+        {"mr-euler-forward", {"0.1", "0.05"}},
+        {"mr-euler-backward", {"0.04", "0.02"}}};
+    for (const auto& [strategy, steps] : table2)
+      for (const auto& H : steps)
+        for (int m : {2, 4})
+          v.push_back({strategy + "_H" + H + "_m" + std::to_string(m), std::stod(H), m});
+    return v;
+  }
+
+  static std::filesystem::path* dir_;
+  static json* doc_;
+  static std::map<std::string, json>* by_name_;
+  static int exit_code_;
+};
+
+std::filesystem::path* BenchSuite::dir_ = nullptr;
+json* BenchSuite::doc_ = nullptr;
+std::map<std::string, json>* BenchSuite::by_name_ = new std::map<std::string, json>;
+int BenchSuite::exit_code_ = -1;
+
+TEST_F(BenchSuite, RunsAndWritesGoogleBenchmarkJson) {
+  EXPECT_EQ(exit_code_, 0);
+  ASSERT_NE(doc_, nullptr) << "bench.json missing or not JSON";
+  EXPECT_TRUE(doc_->contains("context"));
+  EXPECT_TRUE(doc_->contains("benchmarks"));
+}
+
+TEST_F(BenchSuite, ContextNamesTheBuildTheMachineAndTheCalibration) {
+  ASSERT_NE(doc_, nullptr);
+  const json& c = (*doc_)["context"];
+  for (const char* key : {"git_hash", "compiler", "cxx_flags", "build_type", "sundials_version",
+                          "cpu", "rhs_full_ns_calibrated", "rhs_fast_ns_calibrated.paper",
+                          "rhs_slow_ns_calibrated.paper", "overhead_ratio"}) {
+    ASSERT_TRUE(c.contains(key)) << key;
+    EXPECT_FALSE(c[key].get<std::string>().empty()) << key;
+  }
+  EXPECT_EQ(c["sundials_version"].get<std::string>().substr(0, 2), "6.");
+  EXPECT_GT(std::stod(c["rhs_full_ns_calibrated"].get<std::string>()), 0.0);
+}
+
+TEST_F(BenchSuite, ListsEveryNamedBenchmarkWithoutErrors) {
+  ASSERT_NE(doc_, nullptr);
+  for (const auto& name : ExpectedNames()) {
+    const json* b = Find(name);
+    ASSERT_NE(b, nullptr) << name << " missing";
+    EXPECT_FALSE(b->value("error_occurred", false)) << name << ": " << b->value("error_message", "");
+  }
+}
+
+TEST_F(BenchSuite, EveryRunCarriesItsWorkAndOverheadCounters) {
+  ASSERT_NE(doc_, nullptr);
+  int runs = 0;
+  for (const auto& [name, b] : *by_name_) {
+    if (name.rfind("BM_Run/", 0) != 0 && name.rfind("BM_Peer/", 0) != 0 &&
+        name.rfind("BM_RawSundials/", 0) != 0)
+      continue;
+    ++runs;
+    for (const char* counter : {"rhs_evals", "ns_per_rhs", "overhead_ratio", "split_ratio", "steps"}) {
+      ASSERT_TRUE(b.contains(counter)) << name << " has no " << counter;
+      const double v = b[counter].get<double>();
+      EXPECT_TRUE(std::isfinite(v) && v > 0) << name << "." << counter << " = " << v;
+    }
+  }
+  EXPECT_GE(runs, 19);
+  EXPECT_GT(Counter("BM_Peer/odeint_dopri5_1e-8", "global_error"), 0.0);
+  EXPECT_GT(Counter("BM_Run/rk4_h0.001", "global_error"), 0.0);
+}
+
+TEST_F(BenchSuite, CountsTheRhsWorkEachSchemeMustDo) {
+  ASSERT_NE(doc_, nullptr);
+  // `paper` partition: 4 fast states (vx, vy, q, r), 8 slow.  A multirate Euler macro
+  // step evaluates the 8 slow components once and the 4 fast ones m times; RK4 four
+  // full RHS per step.
+  for (const auto& [name, H, m] : RunCases()) {
+    const double steps = std::round(5.0 / H);
+    const double evals = m == 0 ? 4 * steps : steps * (8.0 + 4.0 * m) / 12.0;
+    EXPECT_NEAR(Counter("BM_Run/" + name, "rhs_evals"), evals, 1e-9 * evals) << name;
+    EXPECT_EQ(Counter("BM_Run/" + name, "steps"), steps) << name;
+  }
+  EXPECT_EQ(Counter("BM_Peer/odeint_rk4_h0.001", "rhs_evals"), 20000.0);
+  // ERKStep with the RK4 table: four evaluations per step, and ARKODE's one at t0.
+  EXPECT_EQ(Counter("BM_RawSundials/arkode-erk_rk4_h0.001", "rhs_evals"), 20001.0);
+  // Without the wrapper, SUNDIALS does the same work as with it.
+  for (const char* c : {"arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"}) {
+    const std::string wrapped = std::string("BM_Run/") + c;
+    if (Find(wrapped) == nullptr) continue;
+    const std::string raw = std::string("BM_RawSundials/") + c;
+    for (const char* counter : {"rhs_evals", "steps", "jacobian_evals"})
+      EXPECT_EQ(Counter(wrapped, counter), Counter(raw, counter)) << c << " " << counter;
+    // ... and reaches the same state: the same method on the same RHS.
+    const double e = Counter(wrapped, "final_error");
+    EXPECT_NEAR(Counter(raw, "final_error"), e, 1e-9 * e + 1e-15) << c;
+  }
+}
+
+TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
+  ASSERT_NE(doc_, nullptr);
+  const double full_ns =
+      std::stod((*doc_)["context"]["rhs_full_ns_calibrated"].get<std::string>());
+  for (const char* name : {"BM_Run/rk4_h0.001", "BM_Peer/odeint_rk4_h0.001"}) {
+    const json* b = Find(name);
+    ASSERT_NE(b, nullptr) << name;
+    ASSERT_EQ(b->at("time_unit").get<std::string>(), "ns");
+    const double t = b->at("cpu_time").get<double>();
+    const double evals = b->at("rhs_evals").get<double>();
+    // The context rounds the calibrated time to 1e-3 ns.
+    EXPECT_NEAR(b->at("overhead_ratio").get<double>(), t / (evals * full_ns), 1e-3 * t / (evals * full_ns))
+        << name;
+    EXPECT_NEAR(b->at("ns_per_rhs").get<double>(), t / evals, 1e-9 * t / evals) << name;
+  }
+  // The split components really are fewer: BM_Rhs/fast/paper evaluates 4 of 12.
+  EXPECT_EQ(Counter("BM_Rhs/fast/paper", "components"), 4.0);
+  EXPECT_EQ(Counter("BM_Rhs/slow/paper", "components"), 8.0);
+  EXPECT_EQ(Counter("BM_Rhs/fast/none", "components"), 0.0);
+}
+
+}  // namespace

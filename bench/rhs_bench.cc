@@ -1,0 +1,180 @@
+// The cost of the closed-loop right-hand side and of its parts.
+//
+//   BM_Rhs/full                 f(t, y), all 12 components (the unit of every overhead
+//                               ratio; counter calibrated_ns is the start-up value the
+//                               ratios divide by)
+//   BM_Rhs/full_throughput      the same, unchained (RhsCycler): how much faster the
+//                               evaluations go when the processor may overlap them
+//   BM_Rhs/slow/<partition>     only the partition's slow components
+//   BM_Rhs/fast/<partition>     only its fast components
+//   BM_RhsPair/<partition>      slow then fast at the same state: what one full
+//                               evaluation costs when a split method needs both
+//   BM_Jacobian                 the closed-loop analytic Jacobian (chain rule)
+//   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
+//                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
+//                               controller's two), control (all four inputs, trig
+//                               given), dynamics (eq. 1, trig and inputs given);
+//                               chained like BM_Rhs/full, so that they add up to it
+// Counters of the split ones: components (evaluated), component_fraction
+// (components / 12) and cost_fraction (time / calibrated full time); in proportion
+// means cost_fraction = component_fraction.
+
+#include <fmt/format.h>
+
+#include "bench/bench_common.h"
+
+namespace quadmr::bench {
+
+namespace {
+
+void SetSplitCounters(benchmark::State& state, ComponentMask which) {
+  const int n = CountComponents(which);
+  state.counters["components"] = n;
+  state.counters["component_fraction"] = static_cast<double>(n) / kDim;
+  SetTimeOver(state, "cost_fraction", CalibratedRhsNs(AllComponents(kDim)));
+}
+
+void RhsBenchmark(benchmark::State& state, ComponentMask which, bool chained = true) {
+  RhsCycler cycler(Quadrotor(), chained);
+  for (auto _ : state) cycler.Evaluate(which);
+  SetSplitCounters(state, which);
+}
+
+void RhsPairBenchmark(benchmark::State& state, const Partition& p) {
+  RhsCycler cycler(Quadrotor());
+  for (auto _ : state) {
+    cycler.EvaluateHere(p.slow());
+    cycler.EvaluateHere(p.fast);
+    cycler.Advance();
+  }
+  const int n = CountComponents(p.slow()) + CountComponents(p.fast);
+  state.counters["components"] = n;
+  SetTimeOver(state, "pair_over_full", CalibratedRhsNs(AllComponents(kDim)));
+}
+
+void JacobianBenchmark(benchmark::State& state) {
+  const QuadrotorCase& q = Quadrotor();
+  RhsCycler cycler(q);
+  Matrix<kDim> jac = Matrix<kDim>::Zero();
+  for (auto _ : state) {
+    q.system().EvaluateJacobian(cycler.time(), cycler.ChainedState(jac(kQ, kTheta)), jac);
+    benchmark::DoNotOptimize(jac);
+    benchmark::ClobberMemory();
+    cycler.Advance();
+  }
+  SetTimeOver(state, "over_full_rhs", CalibratedRhsNs(AllComponents(kDim)));
+}
+
+// What the parts need, precomputed per representative state.
+struct PartInputs {
+  std::vector<AttitudeTrig> trig;
+  std::vector<QuadInput> u;
+  std::vector<std::array<double, 2>> tanh_args;
+  std::vector<Reference::Value> ref;
+};
+
+const PartInputs& Parts() {
+  static const PartInputs parts = [] {
+    const QuadrotorCase& q = Quadrotor();
+    const ClosedLoopQuadrotor& sys = *q.quadrotor;
+    const CascadeGains& k = sys.gains();
+    const Airframe& af = sys.airframe();
+    PartInputs in;
+    for (size_t i = 0; i < q.states.size(); ++i) {
+      const State& y = q.states[i];
+      const AttitudeTrig tr(y);
+      in.trig.push_back(tr);
+      in.u.push_back(sys.Control(q.times[i], y));
+      const Reference::Value r = sys.reference().At(q.times[i]);
+      in.ref.push_back(r);
+      // The controller's tanh arguments (SPEC 1.2).
+      const double a_x = k.kp_xy * (r.x - y[kX]) - k.kd_xy * y[kVx];
+      const double a_y = k.kp_xy * (r.y - y[kY]) - k.kd_xy * y[kVy];
+      in.tanh_args.push_back({((a_x * tr.spsi - a_y * tr.cpsi) / af.g) / k.alpha_max,
+                              ((a_x * tr.cpsi + a_y * tr.spsi) / af.g) / k.alpha_max});
+    }
+    return in;
+  }();
+  return parts;
+}
+
+enum class Part { kTrig, kTanh, kControl, kDynamics };
+
+void PartBenchmark(benchmark::State& state, Part part) {
+  const QuadrotorCase& q = Quadrotor();
+  const ClosedLoopQuadrotor& sys = *q.quadrotor;
+  const PartInputs& in = Parts();
+  RhsCycler cycler(q);
+  QuadInput u = QuadInput::Zero();
+  State dydt = State::Zero();
+  double carry = 0.0;  // an output of the last evaluation, for the chain
+  for (auto _ : state) {
+    const size_t i = cycler.index();
+    switch (part) {
+      case Part::kTrig: {
+        const AttitudeTrig tr(cycler.ChainedState(carry));
+        benchmark::DoNotOptimize(tr);
+        carry = tr.ttheta;
+        break;
+      }
+      case Part::kTanh: {
+        const double a = std::tanh(in.tanh_args[i][0] + 0.0 * carry);
+        const double b = std::tanh(in.tanh_args[i][1] + 0.0 * carry);
+        carry = a + b;
+        break;
+      }
+      case Part::kControl:
+        CascadeControl(sys.airframe(), sys.gains(), in.ref[i], cycler.ChainedState(carry),
+                       in.trig[i], 0xFu, u);
+        benchmark::DoNotOptimize(u);
+        carry = u[2];
+        break;
+      case Part::kDynamics:
+        QuadrotorDynamics(sys.airframe(), cycler.ChainedState(carry), in.trig[i], in.u[i],
+                          AllComponents(kDim), dydt);
+        benchmark::DoNotOptimize(dydt);
+        carry = dydt[kQ];
+        break;
+    }
+    benchmark::DoNotOptimize(carry);
+    benchmark::ClobberMemory();
+    cycler.Advance();
+  }
+  SetTimeOver(state, "over_full_rhs", CalibratedRhsNs(AllComponents(kDim)));
+}
+
+}  // namespace
+
+void RegisterRhsBenchmarks() {
+  const QuadrotorCase& q = Quadrotor();
+  benchmark::RegisterBenchmark("BM_Rhs/full", [](benchmark::State& state) {
+    RhsBenchmark(state, AllComponents(kDim));
+    state.counters["calibrated_ns"] = CalibratedRhsNs(AllComponents(kDim));
+  });
+  benchmark::RegisterBenchmark("BM_Rhs/full_throughput", [](benchmark::State& state) {
+    RhsBenchmark(state, AllComponents(kDim), /*chained=*/false);
+  });
+  for (const auto& name : q.partition_names()) {
+    const Partition p = q.partition(name);
+    benchmark::RegisterBenchmark(fmt::format("BM_Rhs/slow/{}", name).c_str(),
+                                 [p](benchmark::State& s) { RhsBenchmark(s, p.slow()); });
+    benchmark::RegisterBenchmark(fmt::format("BM_Rhs/fast/{}", name).c_str(),
+                                 [p](benchmark::State& s) { RhsBenchmark(s, p.fast); });
+  }
+  for (const auto& name : q.partition_names()) {
+    const Partition p = q.partition(name);
+    benchmark::RegisterBenchmark(fmt::format("BM_RhsPair/{}", name).c_str(),
+                                 [p](benchmark::State& s) { RhsPairBenchmark(s, p); });
+  }
+  benchmark::RegisterBenchmark("BM_Jacobian", JacobianBenchmark);
+  const std::pair<const char*, Part> parts[] = {{"BM_RhsPart/trig", Part::kTrig},
+                                                {"BM_RhsPart/tanh", Part::kTanh},
+                                                {"BM_RhsPart/control", Part::kControl},
+                                                {"BM_RhsPart/dynamics", Part::kDynamics}};
+  for (const auto& [name, part] : parts)
+    benchmark::RegisterBenchmark(name, [part = part](benchmark::State& s) {
+      PartBenchmark(s, part);
+    });
+}
+
+}  // namespace quadmr::bench

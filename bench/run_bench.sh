@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The benchmark suite of bench/README.md, in about a minute on an idle machine:
+# builds quadmr_bench and quadmr if needed, runs every benchmark (Google Benchmark,
+# 3 repetitions in random order, 0.1 s each), then the scipy peer, and writes
+#   results/bench/bench.json        Google Benchmark JSON with the build context
+#   results/bench/peers_scipy.json  scipy solve_ivp at matched accuracy
+#
+#   bench/run_bench.sh [extra quadmr_bench flags, e.g. --benchmark_filter=BM_Run]
+# Environment: BUILD_DIR (default build), OUT_DIR (default results/bench),
+# MIN_TIME (0.1), REPETITIONS (3).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+OUT_DIR="${OUT_DIR:-$ROOT/results/bench}"
+MIN_TIME="${MIN_TIME:-0.1}"
+REPETITIONS="${REPETITIONS:-3}"
+
+if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+fi
+build_type="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD_DIR/CMakeCache.txt")"
+if [[ "$build_type" != "Release" ]]; then
+  echo "run_bench.sh: warning: $BUILD_DIR is a '$build_type' build; timings want Release" >&2
+fi
+cmake --build "$BUILD_DIR" -j"$(nproc)" --target quadmr_bench quadmr
+
+mkdir -p "$OUT_DIR"
+"$BUILD_DIR/quadmr_bench" \
+  --benchmark_min_time="$MIN_TIME" \
+  --benchmark_repetitions="$REPETITIONS" \
+  --benchmark_enable_random_interleaving=true \
+  --benchmark_display_aggregates_only=true \
+  --benchmark_out="$OUT_DIR/bench.json" --benchmark_out_format=json \
+  "$@"
+/usr/bin/python3 "$ROOT/bench/peers/scipy_peer.py" \
+  --bench-json "$OUT_DIR/bench.json" --out "$OUT_DIR/peers_scipy.json" \
+  --quadmr "$BUILD_DIR/quadmr"
+echo "run_bench.sh: wrote $OUT_DIR/bench.json and $OUT_DIR/peers_scipy.json"
