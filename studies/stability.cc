@@ -62,7 +62,7 @@ StabilitySettings ReadSettings(StudyContext& ctx) {
   out.rho_points = s.Integer("rho_points", ctx.quick ? 24 : 120);
   out.rho_h_min = s.Number("rho_h_min", 1e-3);
   // Grid spacing of the hmax scan: 0.5 % (5 % with --quick); the bisection then pins
-  // the crossing to 1e-6 either way, the spacing only bounds the unstable windows
+  // the crossing to 1e-9 either way, the spacing only bounds the unstable windows
   // that could slip between two grid points.
   out.scan.ratio = s.Number("scan_ratio", ctx.quick ? 1.05 : 1.005);
   out.scan.h_first = s.Number("scan_h_first", out.scan.h_first);
@@ -170,7 +170,7 @@ void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition
 }
 
 // Per partition and m: every strategy's hmax and which strategies have the largest
-// (all of them when they tie to 1e-5 relative, ten times the search resolution).
+// (all of them when they tie to 1e-5 relative).
 nlohmann::json LargestRegion(const HmaxTable& table) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [partition, by_m] : table)

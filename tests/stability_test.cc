@@ -113,7 +113,7 @@ TEST(FindHmax, SingleRateIsTwoOverTheLargestRealEigenvalue) {
   const double lambda = (21.0 + std::sqrt(365.0)) / 2.0;
   const Partition none{"none", 2, 0};
   EXPECT_NEAR(HmaxOf(Linear2(-20, 1, 1, -1), none, SlowCoupling::kForward, 4), 2.0 / lambda,
-              2e-6 * 2.0 / lambda);
+              1e-8 * 2.0 / lambda);
 }
 
 TEST(FindHmax, WithoutFeedbackFromTheFastStateEachStepHasItsOwnEulerLimit) {
@@ -123,7 +123,7 @@ TEST(FindHmax, WithoutFeedbackFromTheFastStateEachStepHasItsOwnEulerLimit) {
   for (const auto& s : MultirateStrategies())
     for (int m : {1, 2, 4, 8}) {
       const double expected = std::min(2.0 / 1.5, 2.0 * m / 20.0);
-      EXPECT_NEAR(HmaxOf(J, kLinear2Split, s.coupling, m), expected, 2e-6 * expected)
+      EXPECT_NEAR(HmaxOf(J, kLinear2Split, s.coupling, m), expected, 1e-8 * expected)
           << s.name << " m=" << m;
     }
 }
@@ -279,7 +279,7 @@ TEST(StabilityStudy, Linear2ParametersComeFromTheStabilityTable) {
   bool found = false;
   for (const auto& r : ReadCsv(run.file("hmax.csv")).rows)
     if (r[1] == "linear2:none") {
-      EXPECT_NEAR(std::stod(r[3]), expected, 2e-6 * expected) << r[0];
+      EXPECT_NEAR(std::stod(r[3]), expected, 1e-8 * expected) << r[0];
       found = true;
     }
   EXPECT_TRUE(found);

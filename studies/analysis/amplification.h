@@ -83,7 +83,7 @@ struct StabilityScan {
   double h_first = 1e-4;
   double h_last = 2.0;
   double ratio = 1.002;
-  double rel_tol = 1e-6;
+  double rel_tol = 1e-9;  // bisection is cheap; hmax to 1e-9 relative
   double slack = 1e-12;
 };
 struct HmaxResult {
