@@ -29,9 +29,9 @@ status=0
 echo "== studies =="
 build/quadmr study all --out "$results" $quick || status=1
 echo "== benchmarks =="
-if [ -x bench/run_bench.sh ] || [ -f bench/run_bench.sh ]; then
-  bash bench/run_bench.sh --build build --out "$results/bench" $quick || status=1
-fi
+# --quick: one repetition at a short minimum time.
+if [ -n "$quick" ]; then bench_env="MIN_TIME=0.02 REPETITIONS=1"; else bench_env=""; fi
+env BUILD_DIR="$PWD/build" OUT_DIR="$PWD/$results/bench" $bench_env bash bench/run_bench.sh || status=1
 echo "== report =="
 build/quadmr report --results "$results" --out "$report" || status=1
 
