@@ -20,6 +20,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 
+case "$results" in /*) ;; *) results="$PWD/$results" ;; esac
 start=$(date +%s)
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
@@ -31,7 +32,7 @@ build/quadmr study all --out "$results" $quick || status=1
 echo "== benchmarks =="
 # --quick: one repetition at a short minimum time.
 if [ -n "$quick" ]; then bench_env="MIN_TIME=0.02 REPETITIONS=1"; else bench_env=""; fi
-env BUILD_DIR="$PWD/build" OUT_DIR="$PWD/$results/bench" $bench_env bash bench/run_bench.sh || status=1
+env BUILD_DIR="$PWD/build" OUT_DIR="$results/bench" $bench_env bash bench/run_bench.sh || status=1
 echo "== report =="
 build/quadmr report --results "$results" --out "$report" || status=1
 
