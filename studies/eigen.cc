@@ -156,26 +156,40 @@ void WritePartitions(const std::filesystem::path& dir, const std::vector<Partiti
   }
 }
 
-// suggested.json and fastness.csv: the scores, the gap they were split at, and how
-// the suggestion couples, so that the choice can be argued from the file alone.
-void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition& s,
-                     const std::vector<ModalAnalysis>& modes,
-                     const std::vector<LinearisationPoint>& points, const Partition& partition,
-                     const std::vector<std::string>& state_names) {
-  CsvWriter fastness(dir / "fastness.csv", {"state", "mean", "min", "max", "suggested_fast"});
-  nlohmann::json scores = nlohmann::json::object();
-  for (size_t k = 0; k < state_names.size(); ++k) {
-    Series f;
-    for (const auto& a : modes) f.Add(a.fastness[static_cast<Eigen::Index>(k)]);
-    const bool fast = partition.is_fast(static_cast<int>(k));
-    fastness.Row({state_names[k], f.Mean(), f.Min(), f.Max(), std::int64_t{fast ? 1 : 0}});
-    scores[state_names[k]] = f.Mean();
-  }
+// How a partition fits the trajectory, for suggested.json: coupling, mode gap, saving.
+nlohmann::json FitOf(const Partition& partition, const std::vector<LinearisationPoint>& points,
+                     const std::vector<ModalAnalysis>& modes) {
   Series prod, ratio;
   for (size_t n = 0; n < points.size(); ++n) {
     const PartitionMetrics m = MeasurePartition(points[n].J, modes[n], partition);
     prod.Add(m.coupling_product);
     ratio.Add(m.slowest_fast_rate / m.fastest_slow_rate);
+  }
+  return {
+      {"coupling_product_mean", prod.Mean()},       {"coupling_product_max", prod.Max()},
+      {"mode_gap_ratio_mean", ratio.Mean()},        {"mode_gap_ratio_min", ratio.Min()},
+      {"saving_m2", PredictedSaving(partition, 2)}, {"saving_m4", PredictedSaving(partition, 4)}};
+}
+
+// suggested.json and fastness.csv: the scores, the gap they were split at, and how
+// the suggestion couples, so that the choice can be argued from the file alone; and
+// the second opinion by fast-mode share beside it.
+void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition& s,
+                     const std::vector<ModalAnalysis>& modes,
+                     const std::vector<LinearisationPoint>& points, const Partition& partition,
+                     const std::vector<std::string>& state_names) {
+  CsvWriter fastness(dir / "fastness.csv",
+                     {"state", "mean", "min", "max", "suggested_fast", "fast_mode_share"});
+  nlohmann::json scores = nlohmann::json::object(), shares = nlohmann::json::object();
+  for (size_t k = 0; k < state_names.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    Series f;
+    for (const auto& a : modes) f.Add(a.fastness[i]);
+    const bool fast = partition.is_fast(static_cast<int>(k));
+    fastness.Row({state_names[k], f.Mean(), f.Min(), f.Max(), std::int64_t{fast ? 1 : 0},
+                  s.fast_mode_share[i]});
+    scores[state_names[k]] = f.Mean();
+    shares[state_names[k]] = s.fast_mode_share[i];
   }
   nlohmann::json j;
   j["name"] = kSuggestedPartitionName;
@@ -190,12 +204,17 @@ void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition&
               {"above", s.gap.upper},
               {"ratio", s.gap.ratio},
               {"threshold", s.threshold}};
-  j["coupling_product_mean"] = prod.Mean();
-  j["coupling_product_max"] = prod.Max();
-  j["mode_gap_ratio_mean"] = ratio.Mean();
-  j["mode_gap_ratio_min"] = ratio.Min();
-  j["saving_m2"] = PredictedSaving(partition, 2);
-  j["saving_m4"] = PredictedSaving(partition, 4);
+  j["fit"] = FitOf(partition, points, modes);
+  const Partition by_modes =
+      MakePartition("by-mode-share", s.mode_share_fast_states, state_names, "eigen");
+  j["second_opinion"] = {
+      {"rule",
+       "at each time the modes above the largest ratio gap of |Re lambda| are fast; share of "
+       "state k = sum over fast modes of p_ki / sum over all modes of p_ki, averaged over the "
+       "analysis times; fast states: share > 1/2 (not registered, for comparison)"},
+      {"fast_states", s.mode_share_fast_states},
+      {"fast_mode_share_mean", shares},
+      {"fit", FitOf(by_modes, points, modes)}};
   j["times"] = points.size();
   std::ofstream(dir / "suggested.json") << j.dump(2) << "\n";
 }

@@ -187,6 +187,9 @@ TEST(SuggestPartition, TakesTheStatesAboveTheLargestGapInFastness) {
   J(1, 0) = 0.1;
   const SuggestedPartition s = SuggestPartition({AnalyseModes(J)}, {"a", "b", "c", "d"});
   EXPECT_EQ(s.fast_states, (std::vector<std::string>{"b", "d"}));
+  EXPECT_EQ(s.mode_share_fast_states, (std::vector<std::string>{"b", "d"}));
+  EXPECT_GT(s.fast_mode_share[1], 0.99);
+  EXPECT_LT(s.fast_mode_share[0], 0.01);
   EXPECT_GT(s.gap.ratio, 20.0);
   EXPECT_GT(s.threshold, s.gap.lower);
   EXPECT_LT(s.threshold, s.gap.upper);

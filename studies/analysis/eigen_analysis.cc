@@ -128,6 +128,19 @@ SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
   s.threshold = std::sqrt(s.gap.lower * s.gap.upper);
   for (Eigen::Index k = 0; k < s.scores.size(); ++k)
     if (s.scores[k] > s.threshold) s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
+
+  s.fast_mode_share = Eigen::VectorXd::Zero(s.scores.size());
+  for (const auto& a : along) {
+    const Eigen::VectorXd rates = a.eigenvalues.real().cwiseAbs();
+    const RatioGap gap = LargestRatioGap({rates.data(), rates.data() + rates.size()});
+    const Eigen::VectorXd fast_mode = (rates.array() >= gap.upper).cast<double>();
+    s.fast_mode_share +=
+        (a.participation * fast_mode).cwiseQuotient(a.participation.rowwise().sum());
+  }
+  s.fast_mode_share /= static_cast<double>(along.size());
+  for (Eigen::Index k = 0; k < s.fast_mode_share.size(); ++k)
+    if (s.fast_mode_share[k] > 0.5)
+      s.mode_share_fast_states.push_back(state_names[static_cast<size_t>(k)]);
   return s;
 }
 

@@ -73,6 +73,12 @@ struct SuggestedPartition {
   Eigen::VectorXd scores;                // time-averaged fastness per state
   RatioGap gap;
   double threshold = 0.0;
+  // A second opinion by modes rather than states, reported beside the suggestion: at
+  // each time the modes above the largest ratio gap of the spectrum's |Re l| are the
+  // fast ones; a state's share is its participation in them over its participation
+  // in all modes, averaged over time; states with share > 1/2.
+  Eigen::VectorXd fast_mode_share;
+  std::vector<std::string> mode_share_fast_states;
 };
 SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along_trajectory,
                                     const std::vector<std::string>& state_names);
