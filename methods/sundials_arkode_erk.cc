@@ -94,7 +94,7 @@ void ArkodeErk<N>::Check(int flag, const char* what) const {
 
 template <int N>
 void ArkodeErk<N>::DoReset(double t0, const State& y0) {
-  this->BeginRun(y0);
+  this->BeginRun(t0, y0);
   ARKRhsFn f = &Base::template RhsCallback<Base::Group::kFull>;
   Check(arkstep_ ? ARKStepReInit(mem_.get(), f, nullptr, t0, this->y_vector())
                  : ERKStepReInit(mem_.get(), f, t0, this->y_vector()),
@@ -104,6 +104,7 @@ void ArkodeErk<N>::DoReset(double t0, const State& y0) {
 template <int N>
 bool ArkodeErk<N>::DoAdvanceTo(double tout) {
   if (tout == this->t()) return true;
+  if (!this->OnStepGrid(tout)) return false;
   void* mem = mem_.get();
   realtype t_reached = this->t();
   int flag = arkstep_ ? ARKStepSetStopTime(mem, tout) : ERKStepSetStopTime(mem, tout);

@@ -197,7 +197,7 @@ Eigen::Matrix<bool, N, N> ArkodeMri<N>::ImplicitJacobianPattern() const {
 
 template <int N>
 void ArkodeMri<N>::DoReset(double t0, const State& y0) {
-  this->BeginRun(y0);
+  this->BeginRun(t0, y0);
   CheckArkode(ARKStepReInit(inner_mem_.get(), &Base::template RhsCallback<Base::Group::kFast>,
                             nullptr, t0, this->y_vector()),
               "ARKStepReInit");
@@ -207,6 +207,7 @@ void ArkodeMri<N>::DoReset(double t0, const State& y0) {
 template <int N>
 bool ArkodeMri<N>::DoAdvanceTo(double tout) {
   if (tout == this->t()) return true;
+  if (!this->OnStepGrid(tout)) return false;
   realtype t_reached = this->t();
   int flag = MRIStepSetStopTime(mem_.get(), tout);
   if (flag < 0) return this->Finish(flag, "MRIStepSetStopTime", t_reached, tout);

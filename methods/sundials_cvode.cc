@@ -54,7 +54,7 @@ Cvode<N>::Cvode(const OdeSystem<N>& system, const Partition& partition,
 
 template <int N>
 void Cvode<N>::DoReset(double t0, const State& y0) {
-  this->BeginRun(y0);
+  this->BeginRun(t0, y0);
   CheckCvode(CVodeReInit(mem_.get(), t0, this->y_vector()), "CVodeReInit");
 }
 

@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "methods/integrate.h"
 #include "models/errors.h"
 
 namespace quadmr::sunwrap {
@@ -250,11 +251,21 @@ void SundialsIntegrator<N>::SetLinearSystem(LinearSolverKind kind) {
 }
 
 template <int N>
-void SundialsIntegrator<N>::BeginRun(const State& y0) {
+void SundialsIntegrator<N>::BeginRun(double t0, const State& y0) {
+  run_t0_ = t0;
   AsEigen<N>(y_.get()) = y0;
   rhs_failure_.clear();
   error_log_.last.clear();
   counters_ = SundialsCounters{};
+}
+
+template <int N>
+bool SundialsIntegrator<N>::OnStepGrid(double tout) {
+  const std::optional<double> step = this->macro_step();
+  if (!step || WholeNumber((tout - run_t0_) / *step) >= 1) return true;
+  return this->Fail(this->t(), this->y(),
+                    fmt::format("output time {} is not on the step grid t0 + n H (t0 = {}, H = {})",
+                                tout, run_t0_, *step));
 }
 
 template <int N>

@@ -223,7 +223,11 @@ class SundialsIntegrator : public Integrator<N> {
 
   // Starts a run: copies y0 into the state vector (before a *ReInit) and forgets the
   // last run's counters and failure.
-  void BeginRun(const State& y0);
+  void BeginRun(double t0, const State& y0);
+  // Fixed-step wrappers: false, with a failed status, when tout is not on the step
+  // grid t0 + n H (as FixedStepIntegrator), where a stop time would silently shorten
+  // a step.
+  bool OnStepGrid(double tout);
 
   // After an evolve call: read the counters (ReadCounters), then either fail with the
   // flag and SUNDIALS' message, or check the state at tout and move there.
@@ -248,6 +252,7 @@ class SundialsIntegrator : public Integrator<N> {
   SundialsCounters counters_;
   // Work vectors; f_slow_ keeps zero fast entries and f_fast_ zero slow entries.
   State y_work_, f_full_, f_slow_, f_fast_;
+  double run_t0_ = 0.0;
   Matrix<N> jac_work_;
   // Set when an RHS value was not finite: where and why.
   std::string rhs_failure_;

@@ -561,6 +561,16 @@ TEST(ArkodeMri, NewtonFailureAtFixedStepIsAFailedRunNamingTheFlag) {
   EXPECT_GT(e.status.t_fail, 0.0);
 }
 
+TEST(ArkodeMri, OutputTimeOffTheStepGridIsAFailedRun) {
+  auto integrator = MakeIntegrator<2>(Mri("MIS_KW3", 0.01, 4), Kpr(), KprSplit());
+  integrator->Reset(0.0, Kpr().Exact(0.0));
+  ASSERT_TRUE(integrator->AdvanceTo(0.02));
+  EXPECT_FALSE(integrator->AdvanceTo(0.025));
+  EXPECT_NE(integrator->status().reason.find("not on the step grid"), std::string::npos)
+      << integrator->status().reason;
+  EXPECT_EQ(integrator->t(), 0.02);
+}
+
 TEST(ArkodeMri, BlowUpIsCaughtAtTheOutputWithTheModelsReason) {
   const Linear2System unstable{Linear2Params{40.0, 1.0, 1.0, -1.0}};
   auto integrator = MakeIntegrator<2>(Mri("MIS_KW3", 0.01, 4), unstable, Partition{"s", 2, Bit(0)});
