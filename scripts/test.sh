@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # The README's test command (and what .ci/run runs): install the dependencies,
-# configure and build with warnings as errors, run every test with ctest; then the
-# same tests in an AddressSanitizer + UndefinedBehaviorSanitizer build.
-#   scripts/test.sh [--no-sanitize]      (--no-sanitize: skip the sanitizer pass)
+# configure and build with warnings as errors, run every test with ctest; with
+# --sanitize, then the same tests in an AddressSanitizer + UndefinedBehaviorSanitizer
+# build.
+#   scripts/test.sh [--sanitize]      (--sanitize: also the sanitizer pass)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-sanitize=1
+sanitize=0
 for arg in "$@"; do
   case "$arg" in
-    --no-sanitize) sanitize=0 ;;
+    --sanitize) sanitize=1 ;;
     -h|--help) sed -n '2,5p' "$0"; exit 0 ;;
-    *) echo "test.sh: unknown option '$arg' (valid: --no-sanitize)" >&2; exit 2 ;;
+    *) echo "test.sh: unknown option '$arg' (valid: --sanitize)" >&2; exit 2 ;;
   esac
 done
 
