@@ -143,9 +143,11 @@ class RawBase {
     user_.ClearCounts();
   }
   // The project's counters from the callbacks' counts (components as CountingRhs
-  // counts them).
-  RunStats CountedStats() const {
+  // counts them) and SUNDIALS' step counts.
+  RunStats CountedStats(long steps_slow, long steps_fast) const {
     RunStats s;
+    s.steps_slow = steps_slow;
+    s.steps_fast = steps_fast;
     s.rhs_calls_full = user_.calls_full;
     s.rhs_calls_slow = user_.calls_slow;
     s.rhs_calls_fast = user_.calls_fast;
@@ -196,9 +198,7 @@ class RawErk final : public RawBase {
   RunStats Stats() const override {
     long steps = 0;
     Check(ARKStepGetNumSteps(mem_, &steps), "ARKStepGetNumSteps");
-    RunStats s = CountedStats();
-    s.steps_slow = s.steps_fast = steps;
-    return s;
+    return CountedStats(steps, steps);
   }
 
  private:
@@ -245,10 +245,7 @@ class RawMri final : public RawBase {
     long steps = 0, inner_steps = 0;
     Check(MRIStepGetNumSteps(mem_, &steps), "MRIStepGetNumSteps");
     Check(ARKStepGetNumSteps(inner_, &inner_steps), "ARKStepGetNumSteps");
-    RunStats s = CountedStats();
-    s.steps_slow = steps;
-    s.steps_fast = inner_steps;
-    return s;
+    return CountedStats(steps, inner_steps);
   }
 
  private:
@@ -288,8 +285,7 @@ class RawCvode final : public RawBase {
     Check(CVodeGetNumSteps(mem_, &steps), "CVodeGetNumSteps");
     Check(CVodeGetNumLinSolvSetups(mem_, &nsetups), "CVodeGetNumLinSolvSetups");
     Check(CVodeGetNumNonlinSolvIters(mem_, &nni), "CVodeGetNumNonlinSolvIters");
-    RunStats s = CountedStats();
-    s.steps_slow = s.steps_fast = steps;
+    RunStats s = CountedStats(steps, steps);
     s.linear_setups = nsetups;
     s.linear_solves = nni;
     return s;
