@@ -38,7 +38,7 @@ TEST(PoseSensor, DeliversEachSampleExactlyOneLatencyLaterAtTheNominalRate) {
   o.noise_position = o.noise_angle = 0.0;
   o.rate = 20.0;
   o.latency = 0.1;
-  PoseSensor sensor(o, kH, 7);
+  PoseSensor sensor(o, kH, 0.025, 7);
   const auto got = Drive(sensor, 10000, Pose(0.5, 0.2));
   ASSERT_GT(got.size(), 190u);
   for (size_t i = 0; i < got.size(); ++i) {
@@ -54,7 +54,7 @@ TEST(PoseSensor, DeliversEachSampleExactlyOneLatencyLaterAtTheNominalRate) {
 TEST(PoseSensor, NoiseHasTheConfiguredStandardDeviationAndDropoutItsRate) {
   PoseSensorOptions o;  // 15 Hz, noise 0.01 m and 0.005 rad
   o.dropout = 0.2;
-  PoseSensor sensor(o, kH, 11);
+  PoseSensor sensor(o, kH, 0.025, 11);
   const auto got = Drive(sensor, 600000, Pose(0.0, 0.0));  // 600 s, ~9000 samples
   double sx = 0, spsi = 0;
   for (const auto& m : got) {
@@ -69,11 +69,30 @@ TEST(PoseSensor, NoiseHasTheConfiguredStandardDeviationAndDropoutItsRate) {
   EXPECT_NEAR(static_cast<double>(sensor.samples()) / 600.0, 15.0, 0.1);
 }
 
+// A sensor faster than the controller: every sample waits in the queue until the next
+// control tick collects it, none is lost.
+TEST(PoseSensor, KeepsEverySampleUntilTheControllerCollectsIt) {
+  PoseSensorOptions o;
+  o.rate = 1000.0;
+  o.latency = 0.0;
+  o.jitter = 0.0;
+  PoseSensor sensor(o, kH, 0.025, 9);
+  PoseMeasurement m;
+  std::int64_t got = 0;
+  for (std::int64_t n = 0; n <= 1000; ++n) {
+    if (n == sensor.next_sample_step()) sensor.Sample(n, Pose(0.0, 0.0));
+    if (n % 25 == 0)
+      while (sensor.Deliver(n, m)) ++got;
+  }
+  EXPECT_EQ(got, sensor.samples());
+  EXPECT_GT(got, 990);
+}
+
 TEST(PoseSensor, DeliversNothingInsideAnOutage) {
   PoseSensorOptions o;
   o.outage_start = 1.0;
   o.outage_duration = 100.0;
-  PoseSensor sensor(o, kH, 3);
+  PoseSensor sensor(o, kH, 0.025, 3);
   const auto got = Drive(sensor, 5000, Pose(0.0, 0.0));
   ASSERT_FALSE(got.empty());
   for (const auto& m : got) EXPECT_LT(m.stamp, 1000);

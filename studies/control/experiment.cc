@@ -105,7 +105,7 @@ ExperimentResult RunExperiment(const ExperimentOptions& o, std::uint64_t seed, b
   y0[kZ] = o.mission.z0;
   y0[kPsi] = o.mission.psi0;
   rk4.Reset(0.0, y0);
-  PoseSensor sensor(o.sensor, h, seed);
+  PoseSensor sensor(o.sensor, h, o.dt_c, seed);
   MeasuredState measured(o.derivative, h);
   const std::unique_ptr<Predictor> predictor = MakePredictor(o);
 

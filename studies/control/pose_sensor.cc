@@ -23,7 +23,8 @@ void ValidatePoseSensorOptions(const PoseSensorOptions& o, const std::string& pr
   require(o.outage_duration >= 0, "outage_duration", o.outage_duration, ">= 0");
 }
 
-PoseSensor::PoseSensor(const PoseSensorOptions& options, double h, std::uint64_t seed)
+PoseSensor::PoseSensor(const PoseSensorOptions& options, double h, double collect_period,
+                       std::uint64_t seed)
     : options_(options),
       h_(h),
       period_(1.0 / options.rate),
@@ -33,9 +34,10 @@ PoseSensor::PoseSensor(const PoseSensorOptions& options, double h, std::uint64_t
                       ? std::llround((options.outage_start + options.outage_duration) / h)
                       : outage_begin_),
       rng_(seed) {
-  // Samples in flight: at most latency / (shortest interval) + 1; a margin on top.
+  // Samples in flight or waiting: at most (latency + collect_period) / (shortest
+  // interval) + 1; a margin on top.
   const double shortest = std::max(h, period_ - options.jitter);
-  queue_.resize(static_cast<size_t>(std::ceil(options.latency / shortest)) + 4);
+  queue_.resize(static_cast<size_t>(std::ceil((options.latency + collect_period) / shortest)) + 4);
   next_sample_ = std::llround(uniform_(rng_) * period_ / h);
 }
 

@@ -46,8 +46,9 @@ struct PoseMeasurement {
 
 class PoseSensor {
  public:
-  // h: the vehicle step.  Allocates its delivery queue here, never afterwards.
-  PoseSensor(const PoseSensorOptions& options, double h, std::uint64_t seed);
+  // h: the vehicle step; collect_period: the longest a delivered measurement waits to be
+  // collected (the control period).  Allocates its delivery queue here, never afterwards.
+  PoseSensor(const PoseSensorOptions& options, double h, double collect_period, std::uint64_t seed);
 
   std::int64_t next_sample_step() const { return next_sample_; }
   // Takes the sample due at step n (== next_sample_step()) from the true state.

@@ -80,15 +80,16 @@ const std::vector<std::string> kKeys = {"alpha_max",
                                         "vehicle_airframe",
                                         "vehicle_h",
                                         "vxy_max",
-                                        "vz_max"};
+                                        "vz_max",
+                                        "wide_dt_m"};
 
 std::string Field(const std::string& key) { return std::string(kPrefix) + key; }
 
 // The families beyond the paper, in run order.
 const std::vector<std::string>& ExtraFamilies() {
-  static const std::vector<std::string> f = {"predictor", "latency",    "rate",
-                                             "mission",   "controller", "derivative",
-                                             "vehicle",   "eq4",        "mismatch"};
+  static const std::vector<std::string> f = {"predictor", "sweep",      "latency",    "rate",
+                                             "mission",   "controller", "derivative", "vehicle",
+                                             "eq4",       "mismatch"};
   return f;
 }
 // `extras = "none"` runs the paper's sweep only.
@@ -257,7 +258,7 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
 
   // Predictors.
   s.dt_m = r.Numbers("dt_m", {0.05, 0.10, 0.15, 0.20, 0.25, 0.30});
-  if (s.dt_m.empty()) throw InputError(Field("dt_m") + ": must list at least one value");
+  s.wide_dt_m = r.Numbers("wide_dt_m", {0.35, 0.40, 0.50, 0.60, 0.80, 1.00});
   o.paper.H = r.Number("predictor_H", 0.005);
   o.paper.m = r.Integer("predictor_m", 2);
   o.paper.k_pred = r.Number("k_pred", 0.2);
@@ -311,6 +312,8 @@ std::vector<Setting> ControlStudySettings::ExtraSettings() const {
     replay.options.predictor = PredictorKind::kReplay;
     out.push_back(replay);
   }
+  if (family("sweep"))  // is the sweep's best Delta t_m an optimum or the grid's edge?
+    Append(out, PredictorVariants("sweep=wide", common, wide_dt_m, false, false));
   if (family("latency"))
     for (double latency : latencies) {
       ExperimentOptions b = common;
@@ -370,66 +373,23 @@ std::vector<Setting> ControlStudySettings::ExtraSettings() const {
 }
 
 nlohmann::json ControlStudySettings::ToJson() const {
-  const ExperimentOptions& o = base;
+  // Every [control] value used (given or default) is in `control_table`; here is what
+  // it resolves to beyond those numbers.
   nlohmann::json j;
+  j["control_table"] = table_values;
   j["seeds"] = seeds;
-  j["first_seed"] = first_seed;
   j["threads"] = threads;
-  j["t_final"] = o.t_final;
-  j["vehicle_h"] = o.vehicle_h;
-  j["dt_c"] = o.dt_c;
-  j["hold_timeout"] = o.hold_timeout;
-  j["trace_dt"] = o.trace_dt;
-  j["extras_trace_dt"] = extras_trace_dt;
-  j["mission"] = {{"kind", ChoiceName(kMissionKinds, o.mission.kind)},
-                  {"start", {o.mission.x0, o.mission.y0, o.mission.z0}},
-                  {"start_psi", o.mission.psi0},
-                  {"step_time", o.mission.step_time},
-                  {"step_x", o.mission.step_x},
-                  {"square_side", o.mission.side},
-                  {"square_leg_time", o.mission.leg_time},
-                  {"eight_amplitude", o.mission.amplitude},
-                  {"eight_period", o.mission.period}};
-  j["sensor"] = {{"rate", o.sensor.rate},
-                 {"latency", o.sensor.latency},
-                 {"jitter", o.sensor.jitter},
-                 {"noise_position", o.sensor.noise_position},
-                 {"noise_angle", o.sensor.noise_angle},
-                 {"dropout", o.sensor.dropout},
-                 {"outage_start", o.sensor.outage_start},
-                 {"outage_duration", o.sensor.outage_duration}};
-  j["outer_loop"] = GainsJson(o.gains);
+  j["vehicle_airframe"] = AirframeJson(base.vehicle_airframe);
+  j["nominal_airframe"] = AirframeJson(base.nominal_airframe);
+  j["vehicle_integrator"] = "rk4";
+  j["predictor_integrator"] = "mr-euler-forward";
+  j["predictor_partition"] = base.partition.name;
+  j["outer_loop"] = GainsJson(base.gains);
   j["pd_gains"] = GainsJson(pd_gains);
-  j["derivative"] = {{"filtered", o.derivative.filtered}, {"tau", o.derivative.tau}};
-  j["vehicle"] = {{"interface", ChoiceName(kVehicleInterfaces, o.interface)},
-                  {"airframe", AirframeJson(o.vehicle_airframe)},
-                  {"vxy_max", o.onboard.vxy_max},
-                  {"vz_max", o.onboard.vz_max},
-                  {"omega_max", o.onboard.omega_max},
-                  {"alpha_max", o.onboard.alpha_max},
-                  {"k_v", o.onboard.k_v},
-                  {"k_vz", o.onboard.k_vz},
-                  {"k_att", o.onboard.k_att},
-                  {"k_rate", o.onboard.k_rate},
-                  {"integrator", "rk4"}};
-  j["predictor"] = {{"nominal_airframe", AirframeJson(o.nominal_airframe)},
-                    {"integrator", "mr-euler-forward"},
-                    {"partition", o.partition.name},
-                    {"dt_m", dt_m},
-                    {"H", o.paper.H},
-                    {"m", o.paper.m},
-                    {"k_pred", o.paper.k_pred},
-                    {"eq4_horizon", ChoiceName(kEq4Horizons, o.paper.horizon)},
-                    {"replay_H", o.replay.H},
-                    {"replay_m", o.replay.m}};
   j["extras"] = extras;
-  j["latencies"] = latencies;
-  j["rates"] = rates;
-  j["missions"] = missions;
   nlohmann::json mm = nlohmann::json::object();
   for (const auto& [name, a] : mismatches) mm[name] = AirframeJson(a);
   j["mismatch_airframes"] = mm;
-  j["control_table"] = table_values;  // every [control] value used, given or default
   return j;
 }
 

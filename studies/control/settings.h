@@ -7,6 +7,7 @@
 //   beyond the paper, "<family>=<value>/<predictor>" with <predictor> one of no-model,
 //   dt_m=<s>, predictor=replay:
 //     predictor=replay                 the replay predictor on the paper's experiment
+//     sweep=wide/dt_m=<s>              the paper's predictor at Delta t_m beyond 0.30 s
 //     latency=<s>/...   rate=<Hz>/...  sensor latency and rate sweeps
 //     mission=square/... mission=figure-eight/...
 //     controller=pd/... controller=pd-filtered/...   PD outer loop (raw / low-passed derivative)
@@ -41,6 +42,7 @@ struct ControlStudySettings {
   double extras_trace_dt = 0.05;    // s, e_x(t) spacing of the settings beyond the paper
   OuterLoopGains pd_gains;          // the loop used by the PD settings
   std::vector<double> dt_m;         // s
+  std::vector<double> wide_dt_m;    // s, the paper's predictor beyond the paper's sweep
   std::vector<std::string> extras;  // families beyond the paper to run
   std::vector<double> latencies, rates;
   std::vector<std::string> missions;
