@@ -84,7 +84,7 @@ void RunControlStudy(StudyContext& ctx) {
     if (setting.options.hold_timeout != s.base.hold_timeout)
       timeouts[setting.name] = setting.options.hold_timeout;
   }
-  ctx.meta["settings"] = names;
+  ctx.meta["setting_names"] = names;
   ctx.meta["hold_timeout_raised"] = timeouts;
   ctx.meta["runs"] = static_cast<std::int64_t>(settings.size()) * s.seeds;
   ctx.meta["best_setting"] = summary["best_setting"];
