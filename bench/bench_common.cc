@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -70,50 +71,64 @@ double ThreadCpuSeconds() {
 namespace {
 std::mutex calibration_mutex;
 std::map<ComponentMask, double> calibrated_ns;
-double calibration_seconds = 0.1;
 
-double MeasureRhsNs(ComponentMask which, double seconds) {
-  RhsCycler cycler(Quadrotor());
-  auto cycle = [&](std::int64_t count) {
-    for (std::int64_t i = 0; i < count; ++i) cycler.Evaluate(which);
+// Times batches of about 2 ms of each mask, round-robin, so that every mask samples
+// the same stretch of time, and keeps each mask's fastest batch: on a shared machine
+// interference only ever adds time, and the fastest batch is what the minimum over
+// a benchmark's repetitions compares with.
+void MeasureRhsNs(const std::vector<ComponentMask>& masks, double seconds_per_mask) {
+  struct Probe {
+    ComponentMask which;
+    RhsCycler cycler;
+    std::int64_t batch = 0;
+    double best_ns = std::numeric_limits<double>::infinity();
+    void Cycle(std::int64_t count) {
+      for (std::int64_t i = 0; i < count; ++i) cycler.Evaluate(which);
+    }
   };
-  cycle(20000);  // warm-up
-  // Batches of about 2 ms; the median is robust against a batch that was interrupted.
-  const std::int64_t probe = 20000;
-  double t = ThreadCpuSeconds();
-  cycle(probe);
-  const double per_eval = std::max(1e-10, (ThreadCpuSeconds() - t) / probe);
-  const auto batch = std::max<std::int64_t>(1000, static_cast<std::int64_t>(2e-3 / per_eval));
-  const int batches = std::max(5, static_cast<int>(seconds / 2e-3));
-  std::vector<double> ns;
-  for (int b = 0; b < batches; ++b) {
-    t = ThreadCpuSeconds();
-    cycle(batch);
-    ns.push_back(1e9 * (ThreadCpuSeconds() - t) / static_cast<double>(batch));
+  std::vector<Probe> probes;
+  for (ComponentMask m : masks) probes.push_back({m, RhsCycler(Quadrotor())});
+  constexpr std::int64_t kProbe = 20000;
+  constexpr double kBatchSeconds = 2e-3;
+  for (Probe& p : probes) {
+    p.Cycle(kProbe);  // warm-up
+    const double t = ThreadCpuSeconds();
+    p.Cycle(kProbe);
+    const double per_eval = std::max(1e-10, (ThreadCpuSeconds() - t) / kProbe);
+    p.batch = std::max<std::int64_t>(1000, static_cast<std::int64_t>(kBatchSeconds / per_eval));
   }
-  std::nth_element(ns.begin(), ns.begin() + batches / 2, ns.end());
-  return ns[static_cast<size_t>(batches / 2)];
+  const int rounds = std::max(5, static_cast<int>(seconds_per_mask / kBatchSeconds));
+  for (int r = 0; r < rounds; ++r)
+    for (Probe& p : probes) {
+      const double t = ThreadCpuSeconds();
+      p.Cycle(p.batch);
+      p.best_ns = std::min(p.best_ns,
+                           1e9 * (ThreadCpuSeconds() - t) / static_cast<double>(p.batch));
+    }
+  for (const Probe& p : probes) calibrated_ns[p.which] = p.best_ns;
 }
 }  // namespace
 
 double CalibratedRhsNs(ComponentMask which) {
   std::lock_guard<std::mutex> lock(calibration_mutex);
   auto it = calibrated_ns.find(which);
-  if (it != calibrated_ns.end()) return it->second;
-  const double ns = MeasureRhsNs(which, calibration_seconds);
-  calibrated_ns.emplace(which, ns);
-  return ns;
+  if (it == calibrated_ns.end()) {  // not calibrated up front: measure it alone
+    MeasureRhsNs({which}, 0.1);
+    it = calibrated_ns.find(which);
+  }
+  return it->second;
 }
 
 void Calibrate(double seconds_per_mask) {
-  calibration_seconds = seconds_per_mask;
   const QuadrotorCase& q = Quadrotor();
-  CalibratedRhsNs(AllComponents(kDim));
+  std::vector<ComponentMask> masks = {AllComponents(kDim)};
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
-    CalibratedRhsNs(p.slow());
-    CalibratedRhsNs(p.fast);
+    for (ComponentMask m : {p.slow(), p.fast})
+      if (std::find(masks.begin(), masks.end(), m) == masks.end()) masks.push_back(m);
   }
+  std::lock_guard<std::mutex> lock(calibration_mutex);
+  MeasureRhsNs(masks, seconds_per_mask);
 }
 
 void SetTimeOver(benchmark::State& state, const char* name, double divisor) {

@@ -8,18 +8,21 @@
 // x (time of one full RHS evaluation).  The time of one evaluation is what
 // BM_Rhs/full measures, but one benchmark cannot read another's result, so the same
 // loop (RhsCycler below) is timed once at start-up, before any benchmark runs
-// (CalibratedRhsNs), and every ratio divides by that; BM_Rhs/full stays in the JSON
-// and reports the calibrated value beside its own as a check.  Times are thread CPU
+// (CalibratedRhsNs: the fastest of many short batches), and every ratio divides by
+// that; BM_Rhs/full stays in the JSON and reports the calibrated value beside its own
+// as a check (compare it with BM_Rhs/full's `min` over repetitions).  Times are thread CPU
 // time, as Google Benchmark's cpu_time, so that a machine shared with other work
 // biases the numerator and the denominator alike.
 
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "methods/integrator_registry.h"
@@ -104,10 +107,11 @@ class RhsCycler {
   State dydt_ = State::Zero();
 };
 
-// Thread CPU time of one evaluation of `which`, in ns: the median of short timed
-// batches of RhsCycler evaluations, measured on first request and cached.  `Calibrate` measures
-// the full RHS and every partition's slow and fast groups up front (call it before
-// the benchmarks run, so that no benchmark pays for it).
+// Thread CPU time of one evaluation of `which`, in ns: the fastest of many ~2 ms
+// batches of RhsCycler evaluations.  `Calibrate` measures the full RHS and every
+// partition's slow and fast groups up front, round-robin (call it before the
+// benchmarks run, so that no benchmark pays for it); a group not calibrated then is
+// measured on first request.
 double CalibratedRhsNs(ComponentMask which);
 void Calibrate(double seconds_per_mask);
 double ThreadCpuSeconds();
@@ -152,6 +156,17 @@ Eigen::MatrixXd ReferenceOnMesh(double dt);
 double FinalStateError(const State& y);
 // The error of an integrator (by options) on its mesh, from one recorded run.
 double GlobalError(const IntegratorOptions& options, const Partition& partition);
+
+// Registers a benchmark with a `min` statistic beside Google Benchmark's mean, median,
+// stddev and cv when it runs with repetitions: on a shared machine interference only
+// ever adds time, so the fastest repetition is the best estimate.
+template <class Fn>
+benchmark::internal::Benchmark* Register(const std::string& name, Fn&& fn) {
+  return benchmark::RegisterBenchmark(name.c_str(), std::forward<Fn>(fn))
+      ->ComputeStatistics("min", [](const std::vector<double>& v) {
+        return *std::min_element(v.begin(), v.end());
+      });
+}
 
 // Registration, one function per file (called from main in this order).
 void RegisterRhsBenchmarks();         // rhs_bench.cc

@@ -159,11 +159,11 @@ void StepBenchmark(benchmark::State& state, const Case& c) {
 void RegisterIntegratorBenchmarks() {
   for (const Case& c : StepCases())
     if (HasIntegrator(c.options.name))
-      benchmark::RegisterBenchmark(("BM_Step/" + c.name).c_str(),
+      Register("BM_Step/" + c.name,
                                    [c](benchmark::State& s) { StepBenchmark(s, c); });
   for (const Case& c : RunCases())
     if (HasIntegrator(c.options.name))
-      benchmark::RegisterBenchmark(("BM_Run/" + c.name).c_str(),
+      Register("BM_Run/" + c.name,
                                    [c](benchmark::State& s) { RunBenchmark(s, c); });
 }
 

@@ -151,12 +151,12 @@ void Dopri5Benchmark(benchmark::State& state) {
 }  // namespace
 
 void RegisterOdeintBenchmarks() {
-  benchmark::RegisterBenchmark("BM_Peer/odeint_rk4_h0.001", Rk4Benchmark<EigenRk4, EigenSystem>);
-  benchmark::RegisterBenchmark("BM_Peer/odeint_dopri5_1e-8",
+  Register("BM_Peer/odeint_rk4_h0.001", Rk4Benchmark<EigenRk4, EigenSystem>);
+  Register("BM_Peer/odeint_dopri5_1e-8",
                                Dopri5Benchmark<EigenDopri5, EigenSystem>);
-  benchmark::RegisterBenchmark("BM_Peer/odeint_rk4_array_h0.001",
+  Register("BM_Peer/odeint_rk4_array_h0.001",
                                Rk4Benchmark<ArrayRk4, ArraySystem>);
-  benchmark::RegisterBenchmark("BM_Peer/odeint_dopri5_array_1e-8",
+  Register("BM_Peer/odeint_dopri5_array_1e-8",
                                Dopri5Benchmark<ArrayDopri5, ArraySystem>);
 }
 

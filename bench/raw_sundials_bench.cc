@@ -317,10 +317,10 @@ void RawBenchmark(benchmark::State& state) {
 }  // namespace
 
 void RegisterRawSundialsBenchmarks() {
-  benchmark::RegisterBenchmark("BM_RawSundials/arkode-erk_rk4_h0.001", RawBenchmark<RawErk>);
-  benchmark::RegisterBenchmark("BM_RawSundials/arkode-mri_MIS_KW3_H0.004_m4",
+  Register("BM_RawSundials/arkode-erk_rk4_h0.001", RawBenchmark<RawErk>);
+  Register("BM_RawSundials/arkode-mri_MIS_KW3_H0.004_m4",
                                RawBenchmark<RawMri>);
-  benchmark::RegisterBenchmark("BM_RawSundials/cvode_1e-8", RawBenchmark<RawCvode>);
+  Register("BM_RawSundials/cvode_1e-8", RawBenchmark<RawCvode>);
 }
 
 }  // namespace quadmr::bench

@@ -147,32 +147,32 @@ void PartBenchmark(benchmark::State& state, Part part) {
 
 void RegisterRhsBenchmarks() {
   const QuadrotorCase& q = Quadrotor();
-  benchmark::RegisterBenchmark("BM_Rhs/full", [](benchmark::State& state) {
+  Register("BM_Rhs/full", [](benchmark::State& state) {
     RhsBenchmark(state, AllComponents(kDim));
     state.counters["calibrated_ns"] = CalibratedRhsNs(AllComponents(kDim));
   });
-  benchmark::RegisterBenchmark("BM_Rhs/full_throughput", [](benchmark::State& state) {
+  Register("BM_Rhs/full_throughput", [](benchmark::State& state) {
     RhsBenchmark(state, AllComponents(kDim), /*chained=*/false);
   });
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
-    benchmark::RegisterBenchmark(fmt::format("BM_Rhs/slow/{}", name).c_str(),
+    Register(fmt::format("BM_Rhs/slow/{}", name),
                                  [p](benchmark::State& s) { RhsBenchmark(s, p.slow()); });
-    benchmark::RegisterBenchmark(fmt::format("BM_Rhs/fast/{}", name).c_str(),
+    Register(fmt::format("BM_Rhs/fast/{}", name),
                                  [p](benchmark::State& s) { RhsBenchmark(s, p.fast); });
   }
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
-    benchmark::RegisterBenchmark(fmt::format("BM_RhsPair/{}", name).c_str(),
+    Register(fmt::format("BM_RhsPair/{}", name),
                                  [p](benchmark::State& s) { RhsPairBenchmark(s, p); });
   }
-  benchmark::RegisterBenchmark("BM_Jacobian", JacobianBenchmark);
+  Register("BM_Jacobian", JacobianBenchmark);
   const std::pair<const char*, Part> parts[] = {{"BM_RhsPart/trig", Part::kTrig},
                                                 {"BM_RhsPart/tanh", Part::kTanh},
                                                 {"BM_RhsPart/control", Part::kControl},
                                                 {"BM_RhsPart/dynamics", Part::kDynamics}};
   for (const auto& [name, part] : parts)
-    benchmark::RegisterBenchmark(name, [part = part](benchmark::State& s) {
+    Register(name, [part = part](benchmark::State& s) {
       PartBenchmark(s, part);
     });
 }

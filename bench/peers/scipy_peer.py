@@ -184,8 +184,9 @@ def rhs_cost_us(rhs, states, calls=20000):
 
 
 def read_bench(path):
-    """The C++ suite's rows by benchmark name, or {} when absent: the median over the
-    repetitions when the suite ran with repetitions, else the one iteration row."""
+    """The C++ suite's rows by benchmark name, or {} when absent: the `min` over the
+    repetitions when the suite ran with repetitions (as this script takes the best of
+    its repeats), else the one iteration row."""
     try:
         with open(path) as f:
             doc = json.load(f)
@@ -196,7 +197,7 @@ def read_bench(path):
         if b.get("run_type") == "iteration":
             rows.setdefault(b["name"], b)
     for b in doc.get("benchmarks", []):
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median":
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "min":
             rows[b["run_name"]] = b
     return rows
 
@@ -299,13 +300,15 @@ def main(argv=None):
             b = bench[name]
             cpp[name] = {k: b[k] for k in ("cpu_time", "real_time", "time_unit", "rhs_evals",
                                            "global_error", "ns_per_rhs") if k in b}
+    # Time ratios: the adaptive runs against odeint's dopri5 (the accuracy they are
+    # matched to), the Python RK4 loop against our RK4 at the same step.
     comparison = {}
-    src = cpp.get(MATCH_SOURCE)
-    if src and src.get("time_unit") == "ns":
-        for row in runs:
-            if "time_s_min" in row:
-                comparison[row["name"] + "_over_odeint_dopri5"] = (
-                    row["time_s_min"] / (1e-9 * src["cpu_time"]))
+    partners = {"python_rk4_h0.001": ("BM_Run/rk4_h0.001", "cpp_rk4")}
+    for row in runs:
+        partner, label = partners.get(row["name"], (MATCH_SOURCE, "odeint_dopri5"))
+        src = cpp.get(partner)
+        if "time_s_min" in row and src and src.get("time_unit") == "ns":
+            comparison[f"{row['name']}_over_{label}"] = row["time_s_min"] / (1e-9 * src["cpu_time"])
     if "BM_Rhs/full" in cpp and cpp["BM_Rhs/full"].get("time_unit") == "ns":
         comparison["python_rhs_over_cpp_rhs"] = rhs_us / (1e-3 * cpp["BM_Rhs/full"]["cpu_time"])
 
