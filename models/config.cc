@@ -16,30 +16,12 @@ const std::vector<std::string>& StudyTableNames() {
 }
 
 namespace {
-
-const std::vector<std::string> kTopLevelKeys = {
-    "airframe", "controller", "initial", "integrator", "model", "output_dt",
-    "params",   "partition",  "reference", "scenario", "t_final"};
-const std::vector<std::string> kIntegratorKeys = {
-    "atol", "coupling", "h", "H", "inner_table", "linear_solver", "m", "method", "name",
-    "rtol", "table"};
-const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
-
-bool Contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
-}
-
-std::vector<std::string> Keys(const NamedValues& values) {
-  std::vector<std::string> k;
-  for (const auto& [name, _] : values) k.push_back(name);
-  return k;
-}
-
 std::string TypeName(const toml::node& n) {
   std::ostringstream os;
   os << n.type();
   return os.str();
 }
+}  // namespace
 
 double ReadNumber(const toml::node& n, const std::string& field) {
   std::optional<double> v;
@@ -60,6 +42,26 @@ int ReadInteger(const toml::node& n, const std::string& field) {
 std::string ReadString(const toml::node& n, const std::string& field) {
   if (!n.is_string()) throw InputError(fmt::format("{}: expected a string (got {})", field, TypeName(n)));
   return n.as_string()->get();
+}
+
+namespace {
+
+const std::vector<std::string> kTopLevelKeys = {
+    "airframe", "controller", "initial", "integrator", "model", "output_dt",
+    "params",   "partition",  "reference", "scenario", "t_final"};
+const std::vector<std::string> kIntegratorKeys = {
+    "atol", "coupling", "h", "H", "inner_table", "linear_solver", "m", "method", "name",
+    "rtol", "table"};
+const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
+
+bool Contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::vector<std::string> Keys(const NamedValues& values) {
+  std::vector<std::string> k;
+  for (const auto& [name, _] : values) k.push_back(name);
+  return k;
 }
 
 const toml::table& ReadTable(const toml::node& n, const std::string& field) {

@@ -12,9 +12,31 @@
 
 #include "methods/integrator_registry.h"
 #include "methods/problem.h"
+#include "models/errors.h"
 #include "models/registry.h"
 
 namespace quadmr {
+
+// Readers of one TOML value; each throws InputError naming `field` and what it
+// expected (a finite number, a whole number, a string).  The config and the studies'
+// own tables read through these, so one value gets one message wherever it sits.
+double ReadNumber(const toml::node& n, const std::string& field);
+int ReadInteger(const toml::node& n, const std::string& field);
+std::string ReadString(const toml::node& n, const std::string& field);
+
+// A value that may be one item or an array of them, each read with `read(node, field)`;
+// an empty array is an error.
+template <class Read>
+auto ReadOneOrMany(const toml::node& n, const std::string& field, Read read) {
+  std::vector<decltype(read(n, field))> out;
+  if (const auto* arr = n.as_array()) {
+    for (const auto& item : *arr) out.push_back(read(item, field));
+  } else {
+    out.push_back(read(n, field));
+  }
+  if (out.empty()) throw InputError(field + ": must not be empty");
+  return out;
+}
 
 // Names of the study tables a config may hold (also `quadmr study` names).
 const std::vector<std::string>& StudyTableNames();

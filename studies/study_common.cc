@@ -201,14 +201,6 @@ RunResult ExactReference(const Problem& problem, double output_dt) {
   return problem.Simulate(cvode, Partition{"none", problem.dim(), 0}, output_dt);
 }
 
-namespace {
-std::optional<double> NumberOf(const toml::node& n) {
-  if (const auto* f = n.as_floating_point()) return f->get();
-  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-  return std::nullopt;
-}
-}  // namespace
-
 StudySettings::StudySettings(const Config& config, std::string study,
                              std::vector<std::string> valid)
     : study_(std::move(study)) {
@@ -230,87 +222,47 @@ const toml::node* StudySettings::Find(const std::string& key) const {
 
 bool StudySettings::Has(const std::string& key) const { return Find(key) != nullptr; }
 
+// The values come through the config's readers (models/config.h), so a study key gets
+// the same messages as a config key ("table2.runs: must be a whole number (got 2.5)").
 double StudySettings::Number(const std::string& key, double fallback) {
-  double v = fallback;
-  if (const toml::node* n = Find(key)) {
-    const auto x = NumberOf(*n);
-    if (!x || !std::isfinite(*x))
-      throw InputError(fmt::format("{}: expected a finite number", Field(key)));
-    v = *x;
-  }
+  const toml::node* n = Find(key);
+  const double v = n ? ReadNumber(*n, Field(key)) : fallback;
   resolved_[key] = v;
   return v;
 }
 
 int StudySettings::Integer(const std::string& key, int fallback) {
-  const double v = Number(key, fallback);
-  if (v != std::round(v) || std::abs(v) > 1e9)
-    throw InputError(fmt::format("{}: expected a whole number (got {})", Field(key), v));
-  resolved_[key] = static_cast<int>(v);
-  return static_cast<int>(v);
+  const toml::node* n = Find(key);
+  const int v = n ? ReadInteger(*n, Field(key)) : fallback;
+  resolved_[key] = v;
+  return v;
 }
 
 std::vector<double> StudySettings::Numbers(const std::string& key, std::vector<double> fallback) {
-  std::vector<double> v = std::move(fallback);
-  if (const toml::node* n = Find(key)) {
-    v.clear();
-    auto read = [&](const toml::node& item) {
-      const auto x = NumberOf(item);
-      if (!x || !std::isfinite(*x))
-        throw InputError(fmt::format("{}: expected a finite number or an array of them",
-                                     Field(key)));
-      v.push_back(*x);
-    };
-    if (const auto* arr = n->as_array()) {
-      for (const auto& item : *arr) read(item);
-    } else {
-      read(*n);
-    }
-    if (v.empty()) throw InputError(fmt::format("{}: must not be empty", Field(key)));
-  }
+  const toml::node* n = Find(key);
+  std::vector<double> v = n ? ReadOneOrMany(*n, Field(key), ReadNumber) : std::move(fallback);
   resolved_[key] = v;
   return v;
 }
 
 std::vector<int> StudySettings::Integers(const std::string& key, std::vector<int> fallback) {
-  const std::vector<double> d = Numbers(key, {fallback.begin(), fallback.end()});
-  std::vector<int> v;
-  for (double x : d) {
-    if (x != std::round(x) || std::abs(x) > 1e9)
-      throw InputError(fmt::format("{}: expected whole numbers (got {})", Field(key), x));
-    v.push_back(static_cast<int>(x));
-  }
+  const toml::node* n = Find(key);
+  std::vector<int> v = n ? ReadOneOrMany(*n, Field(key), ReadInteger) : std::move(fallback);
   resolved_[key] = v;
   return v;
 }
 
 std::string StudySettings::String(const std::string& key, std::string fallback) {
-  std::string v = std::move(fallback);
-  if (const toml::node* n = Find(key)) {
-    if (!n->is_string()) throw InputError(fmt::format("{}: expected a string", Field(key)));
-    v = n->as_string()->get();
-  }
+  const toml::node* n = Find(key);
+  std::string v = n ? ReadString(*n, Field(key)) : std::move(fallback);
   resolved_[key] = v;
   return v;
 }
 
 std::vector<std::string> StudySettings::Strings(const std::string& key,
                                                 std::vector<std::string> fallback) {
-  std::vector<std::string> v = std::move(fallback);
-  if (const toml::node* n = Find(key)) {
-    v.clear();
-    auto read = [&](const toml::node& item) {
-      if (!item.is_string())
-        throw InputError(fmt::format("{}: expected a string or an array of them", Field(key)));
-      v.push_back(item.as_string()->get());
-    };
-    if (const auto* arr = n->as_array()) {
-      for (const auto& item : *arr) read(item);
-    } else {
-      read(*n);
-    }
-    if (v.empty()) throw InputError(fmt::format("{}: must not be empty", Field(key)));
-  }
+  const toml::node* n = Find(key);
+  std::vector<std::string> v = n ? ReadOneOrMany(*n, Field(key), ReadString) : std::move(fallback);
   resolved_[key] = v;
   return v;
 }

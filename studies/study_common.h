@@ -81,7 +81,8 @@ RunResult ExactReference(const Problem& problem, double output_dt);
 // The settings table of a study ([eigen], [stability], ...; SPEC 6.2), read with
 // defaults.  Every key of the table must be one of `valid`, else InputError listing
 // them; a value of the wrong type is an InputError naming "study.key".  resolved()
-// holds every value used (given or default), for meta.json.
+// holds every value used (given or default), for meta.json.  It reads config.table in
+// place: the Config must outlive it.
 class StudySettings {
  public:
   StudySettings(const Config& config, std::string study, std::vector<std::string> valid);

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "models/config.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
+#include "studies/study_common.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -19,6 +21,56 @@ namespace {
 using testing::ReadCsv;
 using testing::RunCli;
 using testing::TempDir;
+
+// --- a study's settings table (SPEC 6.2) ----------------------------------------
+
+Config ConfigWith(const std::vector<std::string>& sets) {
+  const Registry registry = Registry::BuiltIn();
+  return ParseConfig(registry, LoadConfigTable(std::nullopt, sets));
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(StudySettings, ReadsScalarsArraysAndDefaultsAndRecordsWhatItUsed) {
+  const Config c = ConfigWith({"table2.runs=4", "table2.H_set=[0.1, 0.05]", "table2.m_set=2",
+                               "table2.strategies=forward"});
+  StudySettings s(c, "table2", {"H_set", "m_set", "runs", "strategies", "t_final"});
+  EXPECT_EQ(s.Integer("runs", 10), 4);
+  EXPECT_EQ(s.Numbers("H_set", {1.0}), (std::vector<double>{0.1, 0.05}));
+  EXPECT_EQ(s.Integers("m_set", {1}), (std::vector<int>{2}));  // a scalar is a one-item list
+  EXPECT_EQ(s.Strings("strategies", {}), (std::vector<std::string>{"forward"}));
+  EXPECT_EQ(s.Number("t_final", 5.0), 5.0);  // not given: the default
+  EXPECT_EQ(s.resolved()["t_final"], 5.0);
+  EXPECT_EQ(s.resolved()["H_set"], nlohmann::json::array({0.1, 0.05}));
+}
+
+TEST(StudySettings, BadValuesNameTheStudyKeyAsConfigKeysDo) {
+  const std::vector<std::string> valid = {"H_set", "m_set", "runs", "strategies"};
+  auto error = [&](const std::string& set, auto read) {
+    return ErrorOf([&] {
+      const Config c = ConfigWith({set});  // StudySettings reads c's table in place
+      StudySettings s(c, "table2", valid);
+      read(s);
+    });
+  };
+  EXPECT_EQ(error("table2.runs=2.5", [](StudySettings& s) { s.Integer("runs", 1); }),
+            "table2.runs: must be a whole number (got 2.5)");
+  EXPECT_EQ(error("table2.H_set=[0.1, nan]", [](StudySettings& s) { s.Numbers("H_set", {}); }),
+            "table2.H_set: must be a finite number (got nan)");
+  EXPECT_EQ(error("table2.m_set=[]", [](StudySettings& s) { s.Integers("m_set", {1}); }),
+            "table2.m_set: must not be empty");
+  EXPECT_EQ(error("table2.strategies=[1]", [](StudySettings& s) { s.Strings("strategies", {}); }),
+            "table2.strategies: expected a string (got integer)");
+  EXPECT_EQ(error("table2.step=1", [](StudySettings&) {}),
+            "table2 key: unknown value 'step' (valid: H_set, m_set, runs, strategies)");
+}
 
 // --- SPEC 3 metrics ---------------------------------------------------------------
 
