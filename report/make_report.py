@@ -54,8 +54,7 @@ RUN = OrderedDict([
     ("work-precision", "build/quadmr study work-precision"),
     ("stability", "build/quadmr study stability"),
     ("control", "build/quadmr study control"),
-    ("bench", "build/quadmr_bench --benchmark_out=results/bench/bench.json "
-              "--benchmark_out_format=json"),
+    ("bench", "bench/run_bench.sh"),
 ])
 
 
@@ -346,7 +345,8 @@ def natural_key(value):
 
 
 def label_of(key):
-    return " ".join(str(k) for k in key if str(k) not in ("", "none", "-", "n/a"))
+    """A key tuple as text; empty parts dropped ('none' is a partition's name: kept)."""
+    return " ".join(str(k) for k in key if str(k) not in ("", "-", "n/a"))
 
 
 def finite(a):
@@ -853,20 +853,18 @@ def pareto(cost, err):
     return np.array(front, dtype=int)
 
 
-def curve_keys(tbl):
-    cols = ["method"] + [c for c in ("partition", "m") if tbl.has(c)]
-    return cols
-
-
-def cheapest_sentences(tbl, ok, cost_col, unit):
+def cheapest_sentences(tbl, ok, cost_col, unit, record=None):
     """One sentence per decade of error: the cheapest curve reaching it, and how much
-    cheaper it is than the best curve of any other method."""
+    cheaper it is than the best curve of any other method.  `record`, a list, receives
+    (decade exponent, winner's label, winner's method) per sentence."""
     err, cost = tbl.num("error"), tbl.num(cost_col)
     good = ok & np.isfinite(cost)
     if not good.any():
         return []
-    keys = curve_keys(tbl)
-    labels = [label_of(k) for k in zip(*[tbl.text(c) for c in keys])]
+    parts = tbl.text("partition") if tbl.has("partition") else [""] * len(tbl)
+    # "rk4", "mr-euler-forward/m=2 on paper": the method name already holds m.
+    labels = [m if p in ("", "none") and not wp_base(m).startswith(("mr-euler", "arkode-mri"))
+              else "%s on %s" % (m, p) for m, p in zip(tbl.text("method"), parts)]
     methods = tbl.text("method")
     lo, hi = math.floor(math.log10(err[good].min())), math.ceil(math.log10(err[good].max()))
     out = []
@@ -875,6 +873,8 @@ def cheapest_sentences(tbl, ok, cost_col, unit):
         if not len(reach):
             continue
         win = reach[np.argmin(cost[reach])]
+        if record is not None:
+            record.append((k, labels[win], methods[win]))
         others = [i for i in reach if methods[i] != methods[win]]
         s = "Error ≤ 1e%d: cheapest is %s (parameter %s) at %s %s" % (
             k, labels[win], fmt(tbl.text("parameter")[win] if tbl.has("parameter") else ""),
@@ -889,6 +889,145 @@ def cheapest_sentences(tbl, ok, cost_col, unit):
     return out
 
 
+def wp_base(method):
+    """'mr-euler-interp/m=2' -> 'mr-euler-interp'; 'arkode-mri/MIS_KW3' -> 'arkode-mri'."""
+    return method.split("/")[0]
+
+
+def wp_overview_key(method):
+    """The overview panel's curve a point belongs to: multirate methods pooled over
+    partition and m (mr-euler per strategy, arkode-mri per coupling); others as named."""
+    base = wp_base(method)
+    return base if base.startswith("mr-euler") else method
+
+
+M_MARKERS = {1: "o", 2: "o", 4: "s", 8: "^", 16: "D", 32: "v"}
+STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
+
+
+def wp_draw_curve(ax, cost, err, param, idx, ok, label, **style):
+    """One method's points in parameter order; its failed points as red crosses on the
+    top edge (they have no error to plot)."""
+    good = idx[ok[idx] & np.isfinite(cost[idx])]
+    if len(good):
+        order = np.argsort(param[good] if np.isfinite(param[good]).all() else cost[good], kind="stable")
+        ax.plot(cost[good][order], err[good][order], label=label, **style)
+    bad = idx[~ok[idx] & np.isfinite(cost[idx]) & (cost[idx] > 0)]
+    if len(bad):
+        ax.plot(cost[bad], np.full(len(bad), 1.0), "x", color=style.get("color", "r"), ms=6, mew=1.5,
+                clip_on=False, transform=ax.get_xaxis_transform())
+
+
+def wp_figure(sub, ok, cost_col, xlabel):
+    """A grid of panels sharing both axes: an overview (single-rate methods as curves,
+    each multirate family as the lower envelope of all its partitions and m), one panel
+    per partition for the hand-written multirate Euler (colour = strategy, marker = m),
+    one for arkode-mri (colour = partition, line = coupling).  Every panel shows all
+    points in grey and the Pareto front of all points, so a panel reads against the rest."""
+    err, cost = sub.num("error"), sub.num(cost_col)
+    param = sub.num("parameter") if sub.has("parameter") else np.full(len(sub), np.nan)
+    methods = sub.text("method")
+    parts = sub.text("partition") if sub.has("partition") else [""] * len(sub)
+    ms = sub.text("m") if sub.has("m") else [re.sub(r"^.*/m=", "", m) if "/m=" in m else "1" for m in methods]
+    every = np.arange(len(sub))
+    mr = [i for i in every if wp_base(methods[i]).startswith("mr-euler")]
+    mri = [i for i in every if wp_base(methods[i]) == "arkode-mri"]
+    mr_parts = sorted(set(parts[i] for i in mr), key=lambda v: (v == "none", v))
+    panels = [("overview: every method at its best", "overview", every)]
+    panels += [("mr-euler on partition %s" % pt, "mr", np.array([i for i in mr if parts[i] == pt]))
+               for pt in mr_parts]
+    if mri:
+        panels.append(("arkode-mri (SUNDIALS MRIStep)", "mri", np.array(mri)))
+    ncols = min(4, len(panels) + 1)
+    nrows = -(-(len(panels) + 1) // ncols)
+    fig, axs = plt.subplots(nrows, ncols, figsize=(3.9 * ncols, 3.3 * nrows), squeeze=False,
+                            sharex=True, sharey=True, layout="constrained")
+    flat = [a for row in axs for a in row]
+    okc = np.nonzero(ok & np.isfinite(cost))[0]
+    front = okc[pareto(cost[okc], err[okc])] if len(okc) else okc
+    colors = plt.get_cmap("tab10").colors
+    # Colours for the overview's non-mr-euler curves, avoiding the three strategy colours.
+    others = [colors[k] for k in (3, 4, 5, 6, 7, 8, 9)] + ["k"]
+    overview_handles = []
+    for ax, (title, kind, idx) in zip(flat, panels):
+        ax.plot(cost[okc], err[okc], ".", color="0.82", ms=3, zorder=0)
+        if len(front):
+            ax.step(cost[front], err[front], "k--", where="post", lw=1.2, zorder=1,
+                    label="Pareto front of all points" if kind == "overview" else None)
+        if kind == "overview":
+            keys = sorted(set(wp_overview_key(methods[i]) for i in idx), key=natural_key)
+            n_other = 0
+            for key in keys:
+                members = np.array([i for i in idx if wp_overview_key(methods[i]) == key])
+                if key.startswith("mr-euler") or key.startswith("arkode-mri/"):
+                    pooled = members[ok[members] & np.isfinite(cost[members])]
+                    if not len(pooled):
+                        continue
+                    f = pooled[pareto(cost[pooled], err[pooled])]
+                    if key.startswith("mr-euler"):
+                        color = STRATEGY_COLORS.get(strategy_key(key), "k")
+                    else:
+                        color, n_other = others[n_other % len(others)], n_other + 1
+                    ax.step(cost[f], err[f], "-", where="post", lw=1.6, color=color,
+                            label="%s (lower envelope over partitions%s)"
+                            % (key, ", m" if key.startswith("mr-euler") else ""))
+                else:
+                    color, n_other = others[n_other % len(others)], n_other + 1
+                    wp_draw_curve(ax, cost, err, param, members, ok, key, lw=1.2, ms=3,
+                                  color=color, marker="s")
+            overview_handles = ax.get_legend_handles_labels()
+        elif kind == "mr":
+            # SPEC 6.3's points.csv has no m column; the study adds one, and names the
+            # method "mr-euler-<strategy>/m=<m>" too.
+            by = ["method", "m"] if sub.has("m") else ["method"]
+            for key, members in sorted(sub.subset(idx).groups(by), key=lambda g: natural_key(g[0])):
+                strat = strategy_key(key[0])
+                m_text = key[1] if len(key) > 1 else re.sub(r"^.*/m=", "", key[0]) if "/m=" in key[0] else "1"
+                mval = int(to_float(m_text)) if math.isfinite(to_float(m_text)) else 1
+                wp_draw_curve(ax, cost, err, param, idx[members], ok, None, lw=1.0, ms=3.5,
+                              color=STRATEGY_COLORS.get(strat, "k"), marker=M_MARKERS.get(mval, "*"))
+            if title.endswith(" none"):
+                title += " (no fast states)"
+        else:
+            pnames = sorted(set(parts[i] for i in idx))
+            couplings = sorted(set(methods[i] for i in idx))
+            for i_c, coupling in enumerate(couplings):
+                for i_p, pt in enumerate(pnames):
+                    rows = np.array([i for i in idx if methods[i] == coupling and parts[i] == pt])
+                    wp_draw_curve(ax, cost, err, param, rows, ok,
+                                  "%s on %s" % (coupling.split("/", 1)[-1], pt), lw=1.0, ms=3.5,
+                                  color=colors[i_p % 10], marker="os^vD"[i_c % 5], ls=["-", "--", ":"][i_c % 3])
+            ax.legend(fontsize=6.5, loc="lower left", frameon=True, framealpha=0.85)
+        ax.set_title(title, fontsize="medium")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3)
+    for ax in flat[len(panels):]:
+        ax.axis("off")
+    if len(flat) > len(panels):
+        # The spare cell holds the keys, so no legend hides a curve.
+        key_ax = flat[len(panels)]
+        from matplotlib.lines import Line2D
+        first = key_ax.legend(*overview_handles, title="overview panel", loc="upper left",
+                              fontsize=6.5, title_fontsize=7.5, frameon=False)
+        key_ax.add_artist(first)
+        mr_ms = sorted(set(int(to_float(ms[i])) for i in mr if math.isfinite(to_float(ms[i]))))
+        proxies = [Line2D([], [], color=c, lw=1.5, label=st) for st, c in STRATEGY_COLORS.items()]
+        proxies += [Line2D([], [], color="0.4", ls="", marker=M_MARKERS.get(m, "*"), label="m = %d" % m)
+                    for m in mr_ms]
+        proxies += [Line2D([], [], color="0.82", ls="", marker=".", label="every point of the scenario"),
+                    Line2D([], [], color="r", ls="", marker="x", label="failed (blow-up or singular "
+                           "attitude), on the top edge")]
+        key_ax.legend(handles=proxies, title="mr-euler panels", loc="lower left", fontsize=6.5,
+                      title_fontsize=7.5, frameon=False, ncol=2)
+    for row in axs:
+        row[0].set_ylabel("global state error\n(scaled max norm)")
+    for ax in axs[-1]:
+        ax.set_xlabel(xlabel)
+        ax.xaxis.set_tick_params(labelbottom=True)
+    return fig
+
+
 def part_work_precision(rep, sec):
     tbl = rep.results.table("work-precision", "points.csv").require(
         "work-precision", "method", "error", "time_us", "rhs_evals", "status")
@@ -898,39 +1037,20 @@ def part_work_precision(rep, sec):
         scen = label_of(scen) if isinstance(scen, tuple) else scen
         err = sub.num("error")
         ok = np.array([s.lower() == "ok" for s in sub.text("status")]) & np.isfinite(err) & (err > 0)
-        keys = curve_keys(sub)
-        fig, axs = subplots(1, 2, w=6.0, h=4.6)
-        for ax, cost_col, xlabel in ((axs[0][0], "time_us", "wall time [µs]"),
-                                     (axs[0][1], "rhs_evals", "RHS component evaluations")):
-            cost = sub.num(cost_col)
-            for i, (key, idx) in enumerate(sorted(sub.groups(keys), key=lambda g: natural_key(g[0]))):
-                idx = idx[ok[idx]]
-                if not len(idx):
-                    continue
-                order = np.argsort(sub.num("parameter")[idx] if sub.has("parameter") and sub.is_numeric("parameter")
-                                   else cost[idx], kind="stable")
-                ax.plot(cost[idx][order], err[idx][order], "-", lw=1, ms=4, label=label_of(key), **marker_cycle(i))
-            okc = np.nonzero(ok & np.isfinite(cost))[0]
-            if len(okc):
-                f = okc[pareto(cost[okc], err[okc])]
-                ax.step(cost[f], err[f], "k--", where="post", lw=1.5, label="Pareto front")
-            bad = np.nonzero(~ok & np.isfinite(cost) & (cost > 0))[0]
-            if len(bad):  # failed points have no error: mark them along the top edge
-                ax.plot(cost[bad], np.full(len(bad), 1.02), "rx", ms=7, clip_on=False,
-                        transform=ax.get_xaxis_transform(), label="failed (at top edge)")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel("global state error (scaled max norm)")
-            ax.grid(alpha=0.3)
-        outside_legend(axs[0][1])
         title = " on scenario %s" % scen if scen else ""
         if scen:
             sec.add(tag("h3", "Scenario %s" % scen))
-        sec.add(rep.figure(fig, "work_precision_" + (scen or "all"), "Work-precision%s: error against wall "
-                           "time (left) and RHS evaluations (right), log-log; one curve per method, partition "
-                           "and m; dashed black: the Pareto front of these points." % title))
-        sentences = cheapest_sentences(sub, ok, "time_us", "µs")
+        for cost_col, xlabel, what in (("time_us", "wall time per run [µs]", "wall time"),
+                                       ("rhs_evals", "RHS component evaluations", "RHS evaluations")):
+            fig = wp_figure(sub, ok, cost_col, xlabel)
+            sec.add(rep.figure(fig, "work_precision_%s_%s" % (scen or "all", cost_col),
+                               "Work-precision%s against %s, log-log. Overview first (every method at its "
+                               "best: single-rate methods as curves over their step or tolerance, each "
+                               "multirate family as the lower envelope over partitions and m), then one "
+                               "panel per partition for mr-euler and one for arkode-mri; grey: all points; "
+                               "dashed black: the Pareto front of all points." % (title, what)))
+        record = rep.facts.setdefault("wp_cheapest", OrderedDict()).setdefault(scen or "all", [])
+        sentences = cheapest_sentences(sub, ok, "time_us", "µs", record)
         by_rhs = cheapest_sentences(sub, ok, "rhs_evals", "RHS evaluations")
         if sentences:
             sec.add(tag("h4", "Cheapest method per accuracy (by wall time)"),
@@ -966,10 +1086,11 @@ def part_rho(rep, sec):
     extra = [c for c in tbl.columns if c not in ("strategy", "partition", "m", "H", "t", "rho")
              and not tbl.is_numeric(c)]
     rows_by = ["partition"] + extra
-    row_keys = sorted({k for k, _ in tbl.groups(rows_by)}, key=natural_key)
+    # The quadrotor's partitions first, then the verification model's ("linear2:split").
+    row_keys = sorted({k for k, _ in tbl.groups(rows_by)}, key=lambda k: (":" in k[0], natural_key(k)))
     col_keys = sorted(set(tbl.text("strategy")), key=natural_key)
     ms = sorted(set(tbl.text("m")), key=natural_key)
-    fig, axes = facet_axes(row_keys, col_keys)
+    fig, axes = facet_axes(row_keys, col_keys, h=2.9)
     H_all, rho_all = tbl.num("H"), tbl.num("rho")
     for key, idx in tbl.groups(rows_by + ["strategy", "m"]):
         ax = axes[(key[:-2], key[-2])]
@@ -984,12 +1105,17 @@ def part_rho(rep, sec):
         ax.fill_between(uh, lo, hi, color=c, alpha=0.15, lw=0)
     shown = finite(rho_all)  # one y range for all panels, so they compare at a glance
     ylim = (max(1e-3, shown.min() * 0.5), min(1e4, shown.max() * 2)) if len(shown) else (1e-3, 10)
+    # Below H = 0.01 every curve sits at rho = 1 - O(H): the panels start there.
+    H_shown = finite(H_all)
+    xlim = (max(H_shown.min(), 1e-2), H_shown.max() * 1.05) if len(H_shown) else None
     for (r, c), ax in axes.items():
         ax.axhline(1.0, color="k", ls=":", lw=1)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(*ylim)
-        ax.set_title("%s, partition %s" % (c, label_of(r)), fontsize="medium")
+        if xlim:
+            ax.set_xlim(*xlim)
+        ax.set_title("%s, partition %s" % (c, " ".join(str(k) for k in r if str(k) != "")), fontsize="medium")
         ax.set_xlabel("macro step H [s]")
         ax.set_ylabel("spectral radius ρ")
         ax.grid(alpha=0.3)
@@ -1011,7 +1137,11 @@ def forward_claim(groups):
     return holds, fails
 
 
-def claim_sentence(holds, fails, what):
+def claim_sentence(holds, fails, what, names=()):
+    """names: the columns of a row key, so a case reads "partition paper, m = 2"."""
+    def case(key):
+        return ", ".join(("m = %s" % v) if n == "m" else ("%s %s" % (n, v)) if n else str(v)
+                         for n, v in zip(list(names) + [""] * len(key), key))
     total = len(holds) + len(fails)
     if not total:
         return "The claim cannot be checked from %s (no row with forward and another strategy)." % what
@@ -1019,7 +1149,7 @@ def claim_sentence(holds, fails, what):
     s = "\"Forward has the largest stability region\" %s by %s: forward is largest (ties included) in %d of %d cases" % (
         verdict, what, len(holds), total)
     if fails:
-        s += "; not in %s" % "; ".join(label_of(k) for k in fails[:8]) + (" …" if len(fails) > 8 else "")
+        s += "; not in: %s" % "; ".join(case(k) for k in fails[:12]) + (" …" if len(fails) > 12 else "")
     return s + "."
 
 
@@ -1046,15 +1176,20 @@ def part_hmax(rep, sec):
                  "quadrotor the minimum over the linearisation times. Bold: the largest in the row."
                  % fmt(HMAX_CEILING), "note"))
     holds, fails = forward_claim(groups)
-    sentence = claim_sentence(holds, fails, "hmax")
+    sentence = claim_sentence(holds, fails, "hmax", by)
     sec.add(para(sentence, "finding"))
     rep.facts["claim_hmax"] = (holds, fails, sentence)
 
     if "m" in by:  # hmax against m, a panel per remaining key (partition)
         rest = [c for c in by if c != "m"]
-        panels = sorted({k for k, _ in tbl.groups(rest)}, key=natural_key)
-        fig, axs = subplots(1, len(panels), w=4.0, h=3.3)
-        for ax, pk in zip(axs[0], panels):
+        panels = sorted({k for k, _ in tbl.groups(rest)}, key=lambda k: (":" in "".join(k), natural_key(k)))
+        ncols = min(4, len(panels))
+        nrows = -(-len(panels) // ncols)
+        fig, axs = subplots(nrows, ncols, w=3.6, h=3.0)
+        flat = [a for row in axs for a in row]
+        for ax in flat[len(panels):]:
+            ax.axis("off")
+        for ax, pk in zip(flat, panels):
             sub = tbl.subset(i for i, k in enumerate(zip(*[tbl.text(c) for c in rest])) if k == pk)
             for j, (s, idx) in enumerate(sorted(sub.groups(["strategy"]), key=lambda g: natural_key(g[0]))):
                 m, h = sub.num("m")[idx], sub.num("hmax")[idx]
@@ -1069,8 +1204,10 @@ def part_hmax(rep, sec):
             ax.set_ylabel("hmax [s]")
             ax.set_title(label_of(pk) or "all", fontsize="medium")
             ax.grid(alpha=0.3)
-        axs[0][-1].legend(fontsize="small")
-        sec.add(rep.figure(fig, "stability_hmax", "Largest stable macro step against m, per strategy."))
+        flat[0].legend(fontsize="small")
+        sec.add(rep.figure(fig, "stability_hmax", "Largest stable macro step against m, per strategy, one "
+                           "panel per partition (the quadrotor's, then linear2's); where a strategy's line "
+                           "is hidden it coincides with another."))
 
 
 def part_region(rep, sec):
@@ -1131,7 +1268,7 @@ def part_region(rep, sec):
     sec.add(html_table((["m"] if row_by else []) + ["stable share of the grid, %s" % s for s in strategies],
                        [list(rk) + [pct(a.get(s)) if s in a else "–" for s in strategies] for rk, a in areas.items()]))
     holds, fails = forward_claim(areas)
-    sentence = claim_sentence(holds, fails, "the linear2 region area")
+    sentence = claim_sentence(holds, fails, "the linear2 region area", row_by)
     sec.add(para(sentence, "finding"))
     rep.facts["claim_region"] = (holds, fails, sentence)
 
@@ -1334,6 +1471,56 @@ def part_control_ttest(rep, sec):
         sec.add(details("control/summary.json", json_html(summary)))
 
 
+def spread_pick(values, count=4):
+    """At most `count` of `values`, first and last included, evenly spread."""
+    if len(values) <= count:
+        return list(values)
+    return [values[round(i * (len(values) - 1) / (count - 1))] for i in range(count)]
+
+
+def rest_label(rest):
+    return "w/o model" if rest == "no-model" else rest.replace("dt_m=", "Δt_m = ")
+
+
+def family_boxes(rep, runs, fam, by_value, name):
+    """One row of panels per value of the family (RMSE left, IAE right), the settings of
+    that value as boxes, so labels stay short however many settings the family has."""
+    values = list(by_value)
+    width = max(4.0, 0.5 * max(len(v) for v in by_value.values()) + 2)
+    fig, axs = subplots(len(values), 2, w=width, h=2.9)
+    for r, val in enumerate(values):
+        members = by_value[val]
+        for ax, col, label in ((axs[r][0], "rmse_x", "RMSE of e_x [m]"), (axs[r][1], "iae_x", "IAE of e_x [m s]")):
+            boxplot(ax, [runs.values(s, col) for s, _ in members], [rest_label(rst) for _, rst in members], label,
+                    highlight=[rest_label("no-model")])
+            ax.set_title("%s = %s" % (fam, val) if val else fam, fontsize="medium")
+    return rep.figure(fig, name, "RMSE and IAE of e_x for the `%s` settings, one row per %s; orange: without "
+                      "the model; dots: the seeds." % (fam, fam))
+
+
+def family_errors(rep, series, fam, by_value, name):
+    """x error of one seed, one panel per value of the family (at most four, spread)."""
+    values = spread_pick([v for v in by_value if any(s in series for s, _ in by_value[v])])
+    if not values:
+        return None
+    fig, axs = subplots(1, len(values), w=4.2, h=3.2, sharey=True)
+    rests = sorted({rst for v in values for s, rst in by_value[v]}, key=lambda r: (r != "no-model", natural_key(r)))
+    color = {rst: ("k" if rst == "no-model" else marker_cycle(i)["color"]) for i, rst in enumerate(rests)}
+    for ax, val in zip(axs[0], values):
+        for s, rst in by_value[val]:
+            if s in series:
+                t, e = series[s]
+                ax.plot(t, e, "-", lw=1.6 if rst == "no-model" else 1.0, color=color[rst], label=rest_label(rst))
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_title("%s = %s" % (fam, val) if val else fam, fontsize="medium")
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+    axs[0][0].set_ylabel("e_x = x_r − x [m]")
+    outside_legend(axs[0][-1])
+    shown = "" if len(values) == len(by_value) else " (%d of its %d values)" % (len(values), len(by_value))
+    return rep.figure(fig, name, "x error of one seed for the `%s` settings%s." % (fam, shown))
+
+
 def part_control_extras(rep, sec):
     runs = ControlRuns(rep)
     families = OrderedDict()
@@ -1348,25 +1535,35 @@ def part_control_extras(rep, sec):
     for fam, members in families.items():
         members.sort(key=lambda m: (natural_key(m[1]), natural_key(m[2])))
         names = [s for s, _, _ in members]
-        sec.add(tag("h3", "Settings %s" % fam), settings_table(runs, names))
-        sec.add(boxes(rep, runs, names, "control_" + fam, "RMSE and IAE of e_x for the `%s` settings." % fam,
-                      highlight=[s for s in names if "no-model" in s]))
-        vals = [to_float(v) for _, v, _ in members]
-        if len(set(vals)) > 1 and not any(math.isnan(v) for v in vals):  # a numeric sweep: mean against value
-            fig, ax = subplots(w=6.0, h=3.6)
-            ax = ax[0][0]
-            for i, var in enumerate(sorted({r for _, _, r in members}, key=natural_key)):
-                pts = [(to_float(v), runs.values(s, "rmse_x")) for s, v, r in members if r == var]
-                ax.errorbar([x for x, _ in pts], [v.mean() for _, v in pts], yerr=[v.std() for _, v in pts],
-                            capsize=3, label=var or fam, **marker_cycle(i))
-            ax.set_xlabel(fam)
-            ax.set_ylabel("RMSE of e_x [m], mean ± std")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize="small")
-            sec.add(rep.figure(fig, "control_sweep_" + fam, "Mean RMSE of e_x against %s, one line per variant." % fam))
-        present = [s for s in names if s in series]
-        if present:
-            sec.add(error_plot(rep, series, present, "control_error_" + fam, "x error of one seed, `%s` settings." % fam))
+        by_value = OrderedDict()
+        for s, val, rest in members:
+            by_value.setdefault(val, []).append((s, rest))
+        sec.add(tag("h3", "Settings %s" % fam))
+        vals = [to_float(v) for v in by_value]
+        numeric = len(vals) > 2 and not any(math.isnan(v) for v in vals)
+        if numeric:  # a sweep: the mean against the value says more than a box per setting
+            fig, axs = subplots(1, 2, w=5.0, h=3.5)
+            rests = sorted({r for _, _, r in members}, key=lambda r: (r != "no-model", natural_key(r)))
+            for ax, col, label in ((axs[0][0], "rmse_x", "RMSE of e_x [m]"), (axs[0][1], "iae_x", "IAE of e_x [m s]")):
+                for i, var in enumerate(rests):
+                    pts = [(to_float(v), runs.values(s, col)) for s, v, r in members if r == var]
+                    pts = [(x, v) for x, v in pts if len(v)]
+                    style = dict(color="k", marker="o") if var == "no-model" else marker_cycle(i)
+                    ax.errorbar([x for x, _ in pts], [v.mean() for _, v in pts], yerr=[v.std() for _, v in pts],
+                                capsize=3, label=rest_label(var) or fam, **style)
+                ax.set_xlabel(fam)
+                ax.set_ylabel(label + ", mean ± std over seeds")
+                ax.grid(alpha=0.3)
+            outside_legend(axs[0][1])
+            sec.add(rep.figure(fig, "control_sweep_" + fam, "Mean RMSE (left) and IAE (right) of e_x against %s, "
+                               "one line per predictor setting; bars: ± one standard deviation over the seeds."
+                               % fam))
+        else:
+            sec.add(family_boxes(rep, runs, fam, by_value, "control_" + fam))
+        fig = family_errors(rep, series, fam, by_value, "control_error_" + fam)
+        if fig is not None:
+            sec.add(fig)
+        sec.add(details("the `%s` settings as numbers (%d)" % (fam, len(names)), settings_table(runs, names)))
 
 
 # ------------------------------------------------------------------------ benchmarks
@@ -1414,6 +1611,86 @@ def peer_entries(obj):
     return []
 
 
+def bench_rows(entries):
+    """One row per benchmark: the `min` aggregate over repetitions when the run has
+    aggregates (bench/README.md: on a shared machine the least disturbed repetition),
+    else its first plain row.  Keyed by run name."""
+    rows = OrderedDict()
+    for e in entries:
+        name = e.get("run_name", e.get("name", ""))
+        if e.get("aggregate_name") == "min":
+            rows[name] = e
+    for e in entries:
+        name = e.get("run_name", e.get("name", ""))
+        if name not in rows and e.get("run_type", "iteration") == "iteration":
+            rows[name] = e
+    return rows
+
+
+def cpu_us(entry):
+    """CPU time in µs (the bench measures CPU time; wall time measures the neighbours)."""
+    if "cpu_time" in entry:
+        return to_float(entry["cpu_time"]) * TO_US.get(entry.get("time_unit", "ns"), math.nan)
+    return time_us(entry)
+
+
+def peer_cpu_us(entry):
+    for key, scale in (("time_s_min", 1e6), ("time_s", 1e6), ("time_us", 1.0), ("time_ms", 1e3)):
+        if key in entry:
+            return to_float(entry[key]) * scale
+    return time_us(entry)
+
+
+def bench_ratio_rows(rows, peers):
+    """The side-by-side ratios of bench/README.md, recomputed from this run's JSON."""
+    out = []
+
+    def ratio(label, num, den, what):
+        a, b = rows.get(num), rows.get(den)
+        if a and b and not a.get("error_occurred") and not b.get("error_occurred"):
+            out.append([label, "%s / %s" % (num, den), fmt(cpu_us(a) / cpu_us(b), 3), what])
+
+    def counter(label, name, key, what):
+        e = rows.get(name)
+        if e and key in e:
+            out.append([label, "%s: %s" % (name, key), fmt(to_float(e[key]), 3), what])
+
+    counter("RK4 against its RHS-evaluation limit", "BM_Run/rk4_h0.001", "overhead_ratio",
+            "1.0 = nothing but RHS evaluations; the target was <= 1.05")
+    mr = [(n, e) for n, e in rows.items() if n.startswith("BM_Run/mr-euler") and "overhead_ratio" in e]
+    if mr:
+        o = [to_float(e["overhead_ratio"]) for _, e in mr]
+        sp = [to_float(e.get("split_ratio", math.nan)) for _, e in mr]
+        out.append(["multirate Euler against its limit (%d runs)" % len(mr), "BM_Run/mr-euler-*: overhead_ratio",
+                    "%s–%s" % (fmt(min(o), 3), fmt(max(o), 3)),
+                    "the limit charges a fast call its share of components; a split call costs more "
+                    "(the figure on the right)"])
+        if np.isfinite(sp).any():
+            out.append(["the same, each call charged what its group really costs", "split_ratio",
+                        "%s–%s" % (fmt(np.nanmin(sp), 3), fmt(np.nanmax(sp), 3)),
+                        "the integrator's own overhead"])
+    ratio("our RK4 against boost::odeint's", "BM_Run/rk4_h0.001", "BM_Peer/odeint_rk4_h0.001",
+          "same RHS call; > 1 means ours is slower")
+    for run in ("arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"):
+        ratio("SUNDIALS wrapper against raw C API: %s" % run.split("_")[0], "BM_Run/" + run,
+              "BM_RawSundials/" + run, "same counts and final state; the target was within 5 %")
+    ratio("SUNDIALS' dopri5 against odeint's (1e-8)", "BM_Run/arkode-erk_DORMAND_PRINCE_7_4_5_1e-8",
+          "BM_Peer/odeint_dopri5_1e-8", "different step controllers, so different step counts")
+    ratio("Fig. 4's multirate run against RK4 h = 0.001", "BM_Run/mr-euler-forward_H0.004_m4",
+          "BM_Run/rk4_h0.001", "the speed-up study's question, here as min CPU time")
+    odeint = rows.get("BM_Peer/odeint_dopri5_1e-8")
+    for fname, obj in peers:
+        for e in peer_entries(obj):
+            name = str(e.get("name", e.get("method", "?")))
+            if odeint and "matched" in name:
+                out.append(["scipy %s at odeint dopri5's accuracy" % e.get("method", name),
+                            "%s: %s / BM_Peer/odeint_dopri5_1e-8" % (fname, name),
+                            fmt(peer_cpu_us(e) / cpu_us(odeint), 3),
+                            "CPU time; global error %s against %s" % (fmt(to_float(e.get("global_error"))),
+                                                                      fmt(to_float(odeint.get("global_error"))))])
+    return out
+
+
 def part_bench(rep, sec):
     data = rep.results.json("bench", "bench.json")
     entries = data.get("benchmarks", []) if isinstance(data, dict) else []
@@ -1425,45 +1702,102 @@ def part_bench(rep, sec):
             with open(path) as f:
                 peers.append((os.path.basename(path), json.load(f)))
         except (OSError, ValueError) as exc:
-            sec.problem("%s cannot be read (%s): rerun bench/peers." % (path, exc))
+            sec.problem("%s cannot be read (%s): rerun bench/run_bench.sh." % (path, exc))
+    rows = bench_rows(entries)
+    ctx = data.get("context", {}) if isinstance(data.get("context"), dict) else {}
+    sec.add(para("One run of the suite on %s (%s CPUs, %s build, load average at start %s); every number "
+                 "is CPU time, the fastest of the repetitions (Google Benchmark's min rows when present). "
+                 "Ratios are of two benchmarks from this one run, measured side by side."
+                 % (ctx.get("cpu", ctx.get("host_name", "?")), ctx.get("num_cpus", "?"),
+                    ctx.get("build_type", ctx.get("library_build_type", "?")),
+                    ", ".join(fmt(x, 2) for x in ctx.get("load_avg", [])) or "?")))
 
-    over = [(e["name"], to_float(e["overhead_ratio"])) for e in entries if "overhead_ratio" in e]
-    if over:
-        fig, ax = subplots(w=7.0, h=0.28 * len(over) + 1.2)
-        ax = ax[0][0]
-        ax.barh(range(len(over)), [v for _, v in over], color="#1f77b4")
-        ax.axvline(1.0, color="r", ls="--", lw=1, label="RHS-evaluation limit (1.0)")
-        ax.set_yticks(range(len(over)), [n for n, _ in over], fontsize="small")
-        ax.invert_yaxis()
-        ax.set_xlabel("overhead ratio = run time / (RHS evaluations × BM_Rhs/full time)")
-        ax.grid(axis="x", alpha=0.3)
-        ax.legend(fontsize="small")
-        sec.add(rep.figure(fig, "bench_overhead", "Overhead against the RHS-evaluation limit."))
+    ratios = bench_ratio_rows(rows, peers)
+    rep.facts["bench_ratios"] = ratios
+    if ratios:
+        sec.add(tag("h3", "Side-by-side ratios"),
+                html_table(["question", "benchmarks", "ratio", "note"], ratios))
 
-    runs = [(e["name"], time_us(e)) for e in entries if re.match(r"BM_(Run|Peer)", e.get("name", ""))]
-    runs += [("%s: %s" % (f, e.get("name", e.get("method", "?"))), time_us(e)) for f, obj in peers for e in peer_entries(obj)]
-    runs = [(n, v) for n, v in runs if np.isfinite(v) and v > 0]
-    if runs:
-        fig, ax = subplots(w=7.0, h=0.28 * len(runs) + 1.2)
+    runs = [(n, e) for n, e in rows.items() if re.match(r"BM_(Run|Peer|RawSundials)/", n)
+            and "overhead_ratio" in e and not e.get("error_occurred")]
+    runs.sort(key=lambda r: natural_key(r[0].split("/", 1)[1]))
+    rhs = [(n, e) for n, e in rows.items() if re.match(r"BM_Rhs/(slow|fast)/", n)
+           and "component_fraction" in e and "cost_fraction" in e]
+    if runs or rhs:
+        fig, axs = subplots(1, 2, w=5.6, h=max(3.6, 0.2 * len(runs) + 1.2))
+        ax = axs[0][0]
+        if runs:
+            y = np.arange(len(runs))
+            ax.barh(y - 0.2, [to_float(e["overhead_ratio"]) for _, e in runs], 0.4, color="#1f77b4",
+                    label="overhead_ratio (limit: components / 12)")
+            ax.barh(y + 0.2, [to_float(e.get("split_ratio", math.nan)) for _, e in runs], 0.4,
+                    color="#ff7f0e", label="split_ratio (each call at its group's cost)")
+            ax.axvline(1.0, color="k", ls="--", lw=1)
+            ax.set_yticks(y, [n.split("/", 1)[1] + (" (peer)" if n.startswith("BM_Peer") else
+                                                    " (raw C)" if n.startswith("BM_Raw") else "")
+                              for n, _ in runs], fontsize=7)
+            ax.invert_yaxis()
+            ax.set_xscale("log")
+            ax.set_xlabel("run time / RHS-evaluation limit (1 = the limit)")
+            ax.grid(axis="x", alpha=0.3)
+            ax.legend(fontsize="small", loc="lower left", bbox_to_anchor=(0.0, 1.0), frameon=False)
+        ax = axs[0][1]
+        if rhs:
+            colors = {"slow": "#2ca02c", "fast": "#d62728"}
+            for n, e in rhs:
+                _, group, part = n.split("/")
+                x, yv = to_float(e["component_fraction"]), to_float(e["cost_fraction"])
+                ax.plot(x, yv, "o", color=colors.get(group, "k"))
+                ax.annotate("%s %s" % (part, group), (x, yv), fontsize=7, xytext=(4, 2), textcoords="offset points")
+            ax.plot([0, 1], [0, 1], "k--", lw=1, label="cost in proportion to components")
+            ax.set_xlim(-0.05, 1.15)
+            ax.set_ylim(0, 1.15)
+            ax.set_xlabel("share of the 12 components the group evaluates")
+            ax.set_ylabel("cost of the group call / full RHS")
+            ax.set_title("the split RHS (BM_Rhs/slow|fast/<partition>)", fontsize="medium")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize="small", loc="lower right")
+        else:
+            ax.axis("off")
+        sec.add(rep.figure(fig, "bench_overhead", "Left: every whole run against the RHS-evaluation limit "
+                           "(log scale; dashed: the limit). Right: what one call of a partition's slow or fast "
+                           "group costs against the share of components it evaluates; points above the diagonal "
+                           "are why the multirate runs sit above their limit."))
+
+    whole = [(n, cpu_us(e), "ours") for n, e in rows.items() if re.match(r"BM_(Run|RawSundials)/", n)]
+    whole += [(n, cpu_us(e), "peer") for n, e in rows.items() if n.startswith("BM_Peer/")]
+    whole += [("%s: %s" % (f, e.get("name", e.get("method", "?"))), peer_cpu_us(e), "peer")
+              for f, obj in peers for e in peer_entries(obj)]
+    whole = [(n, v, k) for n, v, k in whole if np.isfinite(v) and v > 0]
+    if whole:
+        whole.sort(key=lambda r: r[1])
+        fig, ax = subplots(w=7.0, h=0.2 * len(whole) + 1.2)
         ax = ax[0][0]
-        ax.barh(range(len(runs)), [v for _, v in runs],
-                color=["#ff7f0e" if ("Peer" in n or ":" in n) else "#1f77b4" for n, _ in runs])
-        ax.set_yticks(range(len(runs)), [n for n, _ in runs], fontsize="small")
+        ax.barh(range(len(whole)), [v for _, v, _ in whole],
+                color=["#ff7f0e" if k == "peer" else "#1f77b4" for _, _, k in whole])
+        ax.set_yticks(range(len(whole)), [n for n, _, _ in whole], fontsize=7)
         ax.invert_yaxis()
         ax.set_xscale("log")
-        ax.set_xlabel("time per run [µs] (log)")
+        ax.set_xlabel("CPU time per run, t = 0 to 5 s [µs] (log)")
         ax.grid(axis="x", alpha=0.3)
-        sec.add(rep.figure(fig, "bench_runs", "Whole runs, ours (blue) and peers (orange)."))
+        sec.add(rep.figure(fig, "bench_runs", "Whole runs, fastest first: ours (blue) and peers (orange: "
+                           "boost::odeint, scipy solve_ivp). Accuracies differ; the table above compares at "
+                           "matched accuracy."))
 
-    sec.add(tag("h3", "bench/bench.json"), benchmark_table(entries))
-    if isinstance(data.get("context"), dict):
-        sec.add(details("benchmark context (machine, library, build)", json_html(data["context"])))
+    chosen = list(rows.values())
+    sec.add(tag("h3", "bench/bench.json, one row per benchmark (%s)" % (
+        "min over repetitions" if any(e.get("aggregate_name") == "min" for e in chosen) else "as run")),
+        benchmark_table(chosen))
+    sec.add(details("every row of bench/bench.json (%d, with mean, median, stddev, cv)" % len(entries),
+                    benchmark_table(entries)))
+    if ctx:
+        sec.add(details("benchmark context (machine, library, build)", json_html(ctx)))
     for name, obj in peers:
         sec.add(tag("h3", "Peers: bench/%s" % name))
         ent = peer_entries(obj)
         sec.add(benchmark_table(ent) if ent and any("real_time" in e for e in ent) else json_html(obj))
     if not peers:
-        sec.add(para("No bench/peers*.json: the scipy peers were not run.", "note"))
+        sec.add(para("No bench/peers*.json: the scipy peer was not run (bench/run_bench.sh runs it).", "note"))
 
 
 # ------------------------------------------------------------------ where we differ
@@ -1550,6 +1884,64 @@ def part_differ(rep, sec):
 
 # ------------------------------------------------------------------------ appendix
 
+def band_runs(record):
+    """[(first exponent, last exponent, winner label, method)] merging consecutive decades
+    with the same winner."""
+    out = []
+    for k, label, method in record:
+        if out and out[-1][2] == label:
+            out[-1][1] = k
+        else:
+            out.append([k, k, label, method])
+    return out
+
+
+def part_findings(rep, sec):
+    """The answers a reader comes for, each generated from a number another section
+    computed; a study that did not run leaves its line out and says so."""
+    f, items, absent = rep.facts, [], []
+    wp = f.get("wp_cheapest", {})
+    for scen, record in wp.items():
+        if not record:
+            continue
+        runs = band_runs(record)
+        mr = sum(1 for _, _, m in record if wp_base(m).startswith(("mr-euler", "arkode-mri")))
+        bands = "; ".join("error ≤ 1e%d%s: %s" % (a, "" if a == b else " to ≤ 1e%d" % b, label) for a, b, label, _ in runs)
+        items.append("Cheapest integrator by wall time (work-precision, scenario %s): %s. A multirate "
+                     "method is the cheapest in %d of %d accuracy decades." % (scen, bands, mr, len(record)))
+    if not wp:
+        absent.append("work-precision")
+    if "suggested" in f:
+        items.append("The eigen-analysis puts {%s} in the fast group (the paper: {%s})."
+                     % (", ".join(f["suggested"]), ", ".join(rep.paper["partition"]["fast"])))
+    else:
+        absent.append("eigen")
+    for key in ("claim_hmax", "claim_region"):
+        if key in f:
+            items.append(f[key][2])
+    if "claim_hmax" not in f:
+        absent.append("stability")
+    if "speedup" in f:
+        saving, e_pos = f["speedup"]
+        items.append("Fig. 4's multirate run saves %s %% of RK4's time (paper: 82 %%) at e_pos %s."
+                     % (fmt(saving, 3), pct(e_pos) if e_pos is not None else "–"))
+    best = f.get("control_best")
+    if "control_rmse" in f:
+        items.append("Control: the multirate predictor at %s lowers the x error's RMSE by %s %% and its IAE by "
+                     "%s %% (paper: 12.27 %% and 19.35 %% at Δt_m = 0.15 s)."
+                     % (best, fmt(f["control_rmse"][0], 3), fmt(f.get("control_iae", (None,))[0], 3)))
+    else:
+        absent.append("control")
+    for row in f.get("bench_ratios", [])[:3]:
+        items.append("Benchmark: %s: %s (%s)." % (row[0], row[2], row[1]))
+    if "bench_ratios" not in f:
+        absent.append("bench")
+    if items:
+        sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items)))
+    if absent:
+        sec.add(para("Not summarised (no results): %s." % ", ".join(absent), "note"))
+
+
 def part_appendix(rep, sec):
     for study in RUN:
         meta = rep.results.optional(rep.results.json, study, "meta.json")
@@ -1615,7 +2007,7 @@ details{margin:.5em 0}summary{cursor:pointer;color:#225}
 
 def render(rep):
     by_id = {s.sid: s for s in rep.sections}
-    order = ["overview", "differ"] + [sid for sid, *_ in SECTIONS if sid != "overview"]
+    order = ["overview", "findings", "differ"] + [sid for sid, *_ in SECTIONS if sid != "overview"]
     secs = [by_id[i] for i in order if i in by_id]
     toc = "".join('<li><a href="#%s">%s</a></li>' % (s.sid, esc(s.title)) for s in secs)
     body = "".join('<h2 id="%s">%s</h2>%s' % (s.sid, esc(s.title), "".join(esc(p) for p in s.parts)) for s in secs)
@@ -1638,6 +2030,8 @@ def build(results_dir, out_dir, svg=False, strict=False):
         rep.warn("results folder %s does not exist: run `build/quadmr study all --out %s`" % (results_dir, results_dir))
     for sid, title, intro, parts in SECTIONS:
         rep.section(sid, title, intro, parts)
+    rep.section("findings", "What we found", "The answers, each generated from a number in the sections "
+                "below.", [part_findings])
     rep.section("differ", "Where we differ from the paper",
                 "Each row compares one published number with ours; the comment is generated from the numbers.",
                 [part_differ])
