@@ -35,15 +35,17 @@ class CountingRhs {
     stats_.rhs_components_slow += n_slow_;
     stats_.rhs_components_fast += n_fast_;
   }
-  // Only the slow components; fast entries of dydt are left as they are.
+  // Only the slow components; fast entries of dydt are left as they are.  A call on an
+  // empty group still counts as a call (SUNDIALS counts it too) but evaluates nothing:
+  // the model would otherwise compute its shared terms (trig, controller) for no entry.
   void Slow(double t, const State& y, State& dydt) const {
-    system_.Evaluate(t, y, slow_, dydt);
+    if (n_slow_ > 0) system_.Evaluate(t, y, slow_, dydt);
     ++stats_.rhs_calls_slow;
     stats_.rhs_components_slow += n_slow_;
   }
   // Only the fast components; slow entries of dydt are left as they are.
   void Fast(double t, const State& y, State& dydt) const {
-    system_.Evaluate(t, y, fast_, dydt);
+    if (n_fast_ > 0) system_.Evaluate(t, y, fast_, dydt);
     ++stats_.rhs_calls_fast;
     stats_.rhs_components_fast += n_fast_;
   }
