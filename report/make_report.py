@@ -538,17 +538,20 @@ def part_table2(rep, sec):
                 cells += [fmt(o["H"]), o["m"], err_cell(o["e_pos_paper"]),
                           err_cell(o.get("e_pos_exact", "")),
                           "%s ± %s" % (fmt(o["time_us_mean"]), fmt(o.get("time_us_std", ""), 2)),
+                          fmt(o.get("time_us_median", "")),
                           fmt(o.get("rhs_slow", "")), fmt(o.get("rhs_fast", ""))]
             else:
-                cells += [""] * 7
+                cells += [""] * 8
             rows.append(cells)
             pairs.append((s, p, o))
     sec.add(html_table(["case", "strategy", "paper H [s]", "paper m", "paper e_pos", "paper time [µs]",
                         "our H [s]", "our m", "our e_pos (RK4 ref.)", "our e_pos (CVODE ref.)",
-                        "our time [µs] mean ± std", "RHS slow", "RHS fast"], rows, cls="wide"))
+                        "our time [µs] mean ± std", "our time [µs] median", "RHS slow", "RHS fast"],
+                       rows, cls="wide"))
     sec.add(para("e_pos is the maximum position relative error (SPEC 3); red marks e_pos ≥ 10 %%, "
-                 "the paper's budget. The paper's times were measured on %s; ours on this machine."
-                 % rep.paper["machine"]["cpu"], "note"))
+                 "the paper's budget. The paper's times were measured on %s; ours on this machine. "
+                 "The paper's rule uses the mean of the runs; the median beside it shows where one "
+                 "disturbed run moved the mean." % rep.paper["machine"]["cpu"], "note"))
 
     # Figure: errors and times case by case, the paper's bars beside ours.
     fig, axs = subplots(1, 2, w=6.2)

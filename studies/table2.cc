@@ -21,9 +21,11 @@ namespace quadmr {
 
 namespace {
 
+// SPEC 6.3's columns, then the median and minimum of the same runs: the paper's rule
+// asks for the mean of 10 runs, which one preempted run on a shared machine can double.
 const std::vector<std::string> kTable2Header = {
     "strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std",
-    "runs", "rhs_slow", "rhs_fast"};
+    "runs", "rhs_slow", "rhs_fast", "time_us_median", "time_us_min"};
 
 struct Table2Settings {
   std::vector<std::string> strategies;
@@ -97,7 +99,8 @@ void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& r
     csv.Row({r.strategy, r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
              timed ? r.timing.mean_us : nan, timed ? r.timing.std_us : nan,
              static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components_slow,
-             r.stats.rhs_components_fast});
+             r.stats.rhs_components_fast, timed ? r.timing.median_us : nan,
+             timed ? r.timing.min_us : nan});
   }
 }
 

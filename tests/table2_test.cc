@@ -46,13 +46,18 @@ class Table2Quick : public ::testing::Test {
 TempDir* Table2Quick::dir_ = nullptr;
 Csv Table2Quick::table_, Table2Quick::search_;
 
-TEST_F(Table2Quick, WritesTwelveRowsWithTheSpecColumns) {
+TEST_F(Table2Quick, WritesTwelveRowsWithTheSpecColumnsThenMedianAndMin) {
   const std::vector<std::string> header = {"strategy", "H", "m", "e_pos_paper", "e_pos_exact",
                                            "time_us_mean", "time_us_std", "runs", "rhs_slow",
-                                           "rhs_fast"};
+                                           "rhs_fast", "time_us_median", "time_us_min"};
   EXPECT_EQ(table_.header, header);
   ASSERT_EQ(table_.rows.size(), 12u);
-  for (const auto& row : table_.rows) EXPECT_EQ(row[7], "2") << "--quick times 2 runs";
+  for (const auto& row : table_.rows) {
+    EXPECT_EQ(row[7], "2") << "--quick times 2 runs";
+    // Of two runs the median is their mean, and the minimum is at most it.
+    EXPECT_NEAR(std::stod(row[10]), std::stod(row[5]), 1e-9 * std::stod(row[5]));
+    EXPECT_LE(std::stod(row[11]), std::stod(row[10]));
+  }
   EXPECT_TRUE(std::filesystem::exists(dir_->file("table2/table2_wide.csv")));
   EXPECT_TRUE(std::filesystem::exists(dir_->file("table2/meta.json")));
   for (const char* col : {"strategy", "set", "H", "m", "e_pos", "chosen", "status"})
