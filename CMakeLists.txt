@@ -42,6 +42,17 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_
 if(NOT QUADMR_GIT_HASH)
   set(QUADMR_GIT_HASH "unknown")
 endif()
+# A commit moves HEAD's ref (or HEAD itself when detached): re-configure then, so the
+# hash in meta.json is the commit the binary was built from, not the first configure's.
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE _git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE _git_ref OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+foreach(_f "${_git_dir}/HEAD" "${_git_dir}/${_git_ref}" "${_git_dir}/packed-refs")
+  if(_git_dir AND EXISTS "${_f}" AND NOT IS_DIRECTORY "${_f}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_f}")
+  endif()
+endforeach()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set(QUADMR_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
 if(QUADMR_SANITIZE)
