@@ -21,8 +21,18 @@ if(QUADMR_WERROR)
   list(APPEND QUADMR_WARNINGS -Werror)
 endif()
 if(QUADMR_SANITIZE)
+  # -fno-sanitize-recover: a UBSan report ends the process (exit 1), so it fails the
+  # test even without UBSAN_OPTIONS=halt_on_error=1.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC's instrumentation produces false -Wmaybe-uninitialized reports (GCC 12 on
+  # libstdc++'s own <regex>: std::function in _NFA::_M_insert_subexpr_end), and GCC's
+  # manual advises against -Werror with sanitizers for this reason.  The Release build
+  # compiles the same sources with -Wmaybe-uninitialized and -Werror, so the check
+  # stays; only the sanitizer build drops it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND QUADMR_WARNINGS -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 include(GNUInstallDirs)
