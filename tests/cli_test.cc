@@ -148,5 +148,21 @@ TEST(CliHelp, EverySubcommandHasHelp) {
   }
 }
 
+// RunCli fails a test on these; the lines are the reports' first lines as GCC 12's
+// runtimes print them.
+TEST(RunCli, RecognisesSanitizerReportsAndNotTheCliOwnErrors) {
+  using testing::HasSanitizerReport;
+  EXPECT_TRUE(HasSanitizerReport(
+      "==4242==ERROR: AddressSanitizer: heap-use-after-free on address 0x602000000010\n"));
+  EXPECT_TRUE(HasSanitizerReport("ok\n==77==ERROR: LeakSanitizer: detected memory leaks\n"));
+  EXPECT_TRUE(HasSanitizerReport(
+      "models/quadrotor.cc:12:5: runtime error: signed integer overflow: 2147483647 + 1 "
+      "cannot be represented in type 'int'\n"));
+  EXPECT_FALSE(HasSanitizerReport(""));
+  EXPECT_FALSE(HasSanitizerReport("quadmr: integrator.H: must be > 0 (got -1)\n"));
+  EXPECT_FALSE(HasSanitizerReport("quadmr: error: pose sensor: delivery queue overflow\n"));
+  EXPECT_FALSE(HasSanitizerReport("failed at t = 0.5: singular attitude (theta=1.57)\n"));
+}
+
 }  // namespace
 }  // namespace quadmr

@@ -22,7 +22,18 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
+// True when `output` holds a report of AddressSanitizer / LeakSanitizer ("==PID==ERROR:
+// AddressSanitizer: ...", "==PID==ERROR: LeakSanitizer: ...") or of UBSan ("file:line:
+// col: runtime error: ...").
+inline bool HasSanitizerReport(const std::string& output) {
+  return output.find("==ERROR: ") != std::string::npos ||
+         output.find(": runtime error: ") != std::string::npos;
+}
+
 // Runs `quadmr ARGS` (the binary built with the tests) and captures its output.
+// A sanitizer report from the CLI fails the calling test: a test that expects the
+// CLI to exit non-zero would otherwise pass on the sanitizer's own exit code, and the
+// report, inside the captured output, would never be shown.
 inline CommandResult RunCli(const std::string& args) {
   const std::string cmd = std::string(QUADMR_CLI) + " " + args + " 2>&1";
   CommandResult r;
@@ -32,6 +43,8 @@ inline CommandResult RunCli(const std::string& args) {
   while (fgets(buf.data(), static_cast<int>(buf.size()), pipe)) r.output += buf.data();
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (HasSanitizerReport(r.output))
+    ADD_FAILURE() << "sanitizer report from `quadmr " << args << "`:\n" << r.output;
   return r;
 }
 
