@@ -1831,8 +1831,9 @@ def part_differ(rep, sec):
         "the same strategy as the paper." if best and best[1] == best_p["strategy"] else
         "the strategy ranking differs; see the Table 2 section.", "table2")
     ratio = t2["time_ratio"] if t2 else None
-    row("Execution time, ours / paper's (median over the 12 cases)", "1 (%s)" % paper["machine"]["cpu"],
-        None if ratio is None else "%.2f×" % ratio,
+    row("Table 2 execution time, ours as a multiple of the paper's (median over the 12 cases)",
+        "their times, on %s" % paper["machine"]["cpu"],
+        None if ratio is None else "%.2f× theirs" % ratio,
         "times depend on the machine, the compiler and the controller inside the RHS; compare ratios within one table.",
         "table2")
     sp = f.get("speedup")
