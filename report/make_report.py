@@ -917,7 +917,7 @@ def wp_draw_curve(ax, cost, err, param, idx, ok, label, **style):
         ax.plot(cost[good][order], err[good][order], label=label, **style)
     bad = idx[~ok[idx] & np.isfinite(cost[idx]) & (cost[idx] > 0)]
     if len(bad):
-        ax.plot(cost[bad], np.full(len(bad), 1.0), "x", color=style.get("color", "r"), ms=6, mew=1.5,
+        ax.plot(cost[bad], np.full(len(bad), 1.0), "rx", ms=6, mew=1.5,
                 clip_on=False, transform=ax.get_xaxis_transform())
 
 
@@ -931,16 +931,17 @@ def wp_figure(sub, ok, cost_col, xlabel):
     param = sub.num("parameter") if sub.has("parameter") else np.full(len(sub), np.nan)
     methods = sub.text("method")
     parts = sub.text("partition") if sub.has("partition") else [""] * len(sub)
-    ms = sub.text("m") if sub.has("m") else [re.sub(r"^.*/m=", "", m) if "/m=" in m else "1" for m in methods]
+    # SPEC 6.3's points.csv has no m column (the study adds one); the name holds it too.
+    ms = sub.text("m") if sub.has("m") else [m.split("/m=")[1] if "/m=" in m else "1" for m in methods]
     every = np.arange(len(sub))
     mr = [i for i in every if wp_base(methods[i]).startswith("mr-euler")]
     mri = [i for i in every if wp_base(methods[i]) == "arkode-mri"]
     mr_parts = sorted(set(parts[i] for i in mr), key=lambda v: (v == "none", v))
     panels = [("overview: every method at its best", "overview", every)]
-    panels += [("mr-euler on partition %s" % pt, "mr", np.array([i for i in mr if parts[i] == pt]))
+    panels += [("mr-euler on partition %s" % pt, "mr", np.array([i for i in mr if parts[i] == pt], dtype=int))
                for pt in mr_parts]
     if mri:
-        panels.append(("arkode-mri (SUNDIALS MRIStep)", "mri", np.array(mri)))
+        panels.append(("arkode-mri (SUNDIALS MRIStep)", "mri", np.array(mri, dtype=int)))
     ncols = min(4, len(panels) + 1)
     nrows = -(-(len(panels) + 1) // ncols)
     fig, axs = plt.subplots(nrows, ncols, figsize=(3.9 * ncols, 3.3 * nrows), squeeze=False,
@@ -961,7 +962,7 @@ def wp_figure(sub, ok, cost_col, xlabel):
             keys = sorted(set(wp_overview_key(methods[i]) for i in idx), key=natural_key)
             n_other = 0
             for key in keys:
-                members = np.array([i for i in idx if wp_overview_key(methods[i]) == key])
+                members = np.array([i for i in idx if wp_overview_key(methods[i]) == key], dtype=int)
                 if key.startswith("mr-euler") or key.startswith("arkode-mri/"):
                     pooled = members[ok[members] & np.isfinite(cost[members])]
                     if not len(pooled):
@@ -980,15 +981,13 @@ def wp_figure(sub, ok, cost_col, xlabel):
                                   color=color, marker="s")
             overview_handles = ax.get_legend_handles_labels()
         elif kind == "mr":
-            # SPEC 6.3's points.csv has no m column; the study adds one, and names the
-            # method "mr-euler-<strategy>/m=<m>" too.
-            by = ["method", "m"] if sub.has("m") else ["method"]
-            for key, members in sorted(sub.subset(idx).groups(by), key=lambda g: natural_key(g[0])):
-                strat = strategy_key(key[0])
-                m_text = key[1] if len(key) > 1 else re.sub(r"^.*/m=", "", key[0]) if "/m=" in key[0] else "1"
-                mval = int(to_float(m_text)) if math.isfinite(to_float(m_text)) else 1
-                wp_draw_curve(ax, cost, err, param, idx[members], ok, None, lw=1.0, ms=3.5,
-                              color=STRATEGY_COLORS.get(strat, "k"), marker=M_MARKERS.get(mval, "*"))
+            # The method name "mr-euler-<strategy>/m=<m>" holds m: one curve per name.
+            for key, members in sorted(sub.subset(idx).groups(["method"]), key=lambda g: natural_key(g[0])):
+                rows = idx[members]
+                mval = to_float(ms[rows[0]])
+                wp_draw_curve(ax, cost, err, param, rows, ok, None, lw=1.0, ms=3.5,
+                              color=STRATEGY_COLORS.get(strategy_key(key[0]), "k"),
+                              marker=M_MARKERS.get(int(mval) if math.isfinite(mval) else 1, "*"))
             if title.endswith(" none"):
                 title += " (no fast states)"
         else:
@@ -996,7 +995,7 @@ def wp_figure(sub, ok, cost_col, xlabel):
             couplings = sorted(set(methods[i] for i in idx))
             for i_c, coupling in enumerate(couplings):
                 for i_p, pt in enumerate(pnames):
-                    rows = np.array([i for i in idx if methods[i] == coupling and parts[i] == pt])
+                    rows = np.array([i for i in idx if methods[i] == coupling and parts[i] == pt], dtype=int)
                     wp_draw_curve(ax, cost, err, param, rows, ok,
                                   "%s on %s" % (coupling.split("/", 1)[-1], pt), lw=1.0, ms=3.5,
                                   color=colors[i_p % 10], marker="os^vD"[i_c % 5], ls=["-", "--", ":"][i_c % 3])
@@ -1396,12 +1395,21 @@ def settings_table(runs, settings):
                       + ["compared with", "Δ rmse_x", "Δ iae_x"], rows, cls="wide")
 
 
+def rest_label(rest):
+    """'no-model' -> 'w/o model', 'dt_m=0.15' -> 'Δt_m = 0.15'; other names unchanged."""
+    return "w/o model" if rest == "no-model" else rest.replace("dt_m=", "Δt_m = ")
+
+
+# The two measures of SPEC 5 every control figure shows: column, axis label.
+CONTROL_METRICS = (("rmse_x", "RMSE of e_x [m]"), ("iae_x", "IAE of e_x [m s]"))
+
+
 def error_plot(rep, series, settings, name, caption, best=None):
     fig, ax = subplots(w=8.0, h=3.8)
     ax = ax[0][0]
     for i, s in enumerate(settings):
         t, e = series[s]
-        lab = "w/o model" if s == "no-model" else s.replace("dt_m=", "Δt_m = ") + (" s" if s.startswith("dt_m=") else "")
+        lab = rest_label(s) + (" s" if s.startswith("dt_m=") else "")
         ax.plot(t, e, "-", lw=2.2 if s == best else 1.1, color="k" if s == "no-model" else marker_cycle(i)["color"],
                 label=lab + (" (best)" if s == best else ""))
     ax.axhline(0, color="k", lw=0.6)
@@ -1414,7 +1422,7 @@ def error_plot(rep, series, settings, name, caption, best=None):
 
 def boxes(rep, runs, settings, name, caption, highlight=()):
     fig, axs = subplots(1, 2, w=max(4.0, 0.55 * len(settings) + 2), h=3.8)
-    for ax, col, label in ((axs[0][0], "rmse_x", "RMSE of e_x [m]"), (axs[0][1], "iae_x", "IAE of e_x [m s]")):
+    for ax, (col, label) in zip(axs[0], CONTROL_METRICS):
         boxplot(ax, [runs.values(s, col) for s in settings], settings, label, highlight)
     return rep.figure(fig, name, caption)
 
@@ -1481,10 +1489,6 @@ def spread_pick(values, count=4):
     return [values[round(i * (len(values) - 1) / (count - 1))] for i in range(count)]
 
 
-def rest_label(rest):
-    return "w/o model" if rest == "no-model" else rest.replace("dt_m=", "Δt_m = ")
-
-
 def family_boxes(rep, runs, fam, by_value, name):
     """One row of panels per value of the family (RMSE left, IAE right), the settings of
     that value as boxes, so labels stay short however many settings the family has."""
@@ -1493,7 +1497,7 @@ def family_boxes(rep, runs, fam, by_value, name):
     fig, axs = subplots(len(values), 2, w=width, h=2.9)
     for r, val in enumerate(values):
         members = by_value[val]
-        for ax, col, label in ((axs[r][0], "rmse_x", "RMSE of e_x [m]"), (axs[r][1], "iae_x", "IAE of e_x [m s]")):
+        for ax, (col, label) in zip(axs[r], CONTROL_METRICS):
             boxplot(ax, [runs.values(s, col) for s, _ in members], [rest_label(rst) for _, rst in members], label,
                     highlight=[rest_label("no-model")])
             ax.set_title("%s = %s" % (fam, val) if val else fam, fontsize="medium")
@@ -1547,7 +1551,7 @@ def part_control_extras(rep, sec):
         if numeric:  # a sweep: the mean against the value says more than a box per setting
             fig, axs = subplots(1, 2, w=5.0, h=3.5)
             rests = sorted({r for _, _, r in members}, key=lambda r: (r != "no-model", natural_key(r)))
-            for ax, col, label in ((axs[0][0], "rmse_x", "RMSE of e_x [m]"), (axs[0][1], "iae_x", "IAE of e_x [m s]")):
+            for ax, (col, label) in zip(axs[0], CONTROL_METRICS):
                 for i, var in enumerate(rests):
                     pts = [(to_float(v), runs.values(s, col)) for s, v, r in members if r == var]
                     pts = [(x, v) for x, v in pts if len(v)]
