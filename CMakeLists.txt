@@ -69,9 +69,15 @@ if(QUADMR_SANITIZE)
   string(APPEND QUADMR_CXX_FLAGS " -fsanitize=address,undefined")
 endif()
 
-add_subdirectory(models)
-add_subdirectory(methods)
-add_subdirectory(studies)
+# The layers, bottom first; each folder is one library that links only the layers
+# below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
+#   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
+#                                            (bench: evaluation, output)
+include(cmake/QuadmrLayer.cmake)
+set(QUADMR_LAYERS core models methods simulation evaluation output studies)
+foreach(layer ${QUADMR_LAYERS})
+  add_subdirectory(${layer})
+endforeach()
 add_subdirectory(cli)
 if(QUADMR_BUILD_BENCH)
   add_subdirectory(bench)
@@ -81,13 +87,15 @@ if(QUADMR_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Installation: the core library with a CMake package config, so that a user's own
-# program can find_package(quadmr) and register a model or partition.
-install(TARGETS quadmr_core quadmr EXPORT quadmrTargets
+# Installation: the layer libraries with a CMake package config, so that a user's own
+# program can find_package(quadmr), link quadmr::simulation (or quadmr::studies) and
+# register a model or partition.
+list(TRANSFORM QUADMR_LAYERS PREPEND quadmr_ OUTPUT_VARIABLE QUADMR_LAYER_TARGETS)
+install(TARGETS ${QUADMR_LAYER_TARGETS} quadmr EXPORT quadmrTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY models methods DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadmr
+install(DIRECTORY ${QUADMR_LAYERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadmr
         FILES_MATCHING PATTERN "*.h")
 install(EXPORT quadmrTargets NAMESPACE quadmr:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadmr)
 configure_package_config_file(cmake/quadmrConfig.cmake.in

@@ -6,8 +6,12 @@ find_package(benchmark REQUIRED)
 file(GLOB QUADMR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
 add_executable(quadmr_bench main.cc bench_common.cc ${QUADMR_BENCH_SOURCES})
 target_compile_options(quadmr_bench PRIVATE ${QUADMR_WARNINGS})
+quadmr_layer_include_dir(bench bench_include)
+target_include_directories(quadmr_bench PRIVATE ${bench_include})
 # quadmr_studies: the build description (studies/build_info.h) and the SPEC 3 metrics.
-target_link_libraries(quadmr_bench PRIVATE quadmr_studies benchmark::benchmark Boost::boost)
+# The bench sits beside the studies, on the shared evaluation and output layers.
+target_link_libraries(quadmr_bench PRIVATE quadmr_evaluation quadmr_output benchmark::benchmark
+                      Boost::boost)
 # build/quadmr_bench, beside build/quadmr (bench/run_bench.sh and the README use it).
 set_target_properties(quadmr_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
@@ -22,7 +26,7 @@ if(QUADMR_BUILD_TESTS)
   target_compile_options(bench_smoke_test PRIVATE ${QUADMR_WARNINGS})
   target_compile_definitions(bench_smoke_test PRIVATE
       QUADMR_BENCH="$<TARGET_FILE:quadmr_bench>")
-  target_link_libraries(bench_smoke_test PRIVATE quadmr_core nlohmann_json::nlohmann_json
+  target_link_libraries(bench_smoke_test PRIVATE quadmr_methods nlohmann_json::nlohmann_json
                         GTest::gtest GTest::gtest_main)
   add_dependencies(bench_smoke_test quadmr_bench)
   add_test(NAME bench_smoke COMMAND bench_smoke_test)

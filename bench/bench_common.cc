@@ -7,8 +7,8 @@
 #include <map>
 #include <mutex>
 
-#include "models/config.h"
-#include "studies/study_common.h"
+#include "simulation/config.h"
+#include "evaluation/metrics.h"
 
 namespace quadmr::bench {
 

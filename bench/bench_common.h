@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "methods/integrator_registry.h"
-#include "methods/problem.h"
+#include "simulation/problem.h"
 #include "models/quadrotor.h"
-#include "models/registry.h"
+#include "simulation/registry.h"
 
 namespace quadmr::bench {
 

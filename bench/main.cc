@@ -13,7 +13,7 @@
 #include <string>
 
 #include "bench/bench_common.h"
-#include "studies/study_common.h"
+#include "output/provenance.h"
 
 namespace quadmr::bench {
 namespace {

@@ -9,10 +9,10 @@
 #include <iostream>
 #include <sys/wait.h>
 
-#include "methods/problem.h"
-#include "models/config.h"
-#include "models/errors.h"
-#include "models/registry.h"
+#include "simulation/problem.h"
+#include "simulation/config.h"
+#include "core/errors.h"
+#include "simulation/registry.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
 

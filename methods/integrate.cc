@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "methods/run_record.h"
-#include "models/ode_system.h"
-#include "models/partition.h"
+#include "core/ode_system.h"
+#include "core/partition.h"
 
 namespace quadmr {
 

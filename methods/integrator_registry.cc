@@ -7,10 +7,10 @@
 #include "methods/explicit_euler.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
-#include "methods/sundials_arkode_erk.h"
-#include "methods/sundials_arkode_mri.h"
-#include "methods/sundials_cvode.h"
-#include "models/errors.h"
+#include "methods/sundials/arkode_erk.h"
+#include "methods/sundials/arkode_mri.h"
+#include "methods/sundials/cvode.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

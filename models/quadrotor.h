@@ -8,7 +8,7 @@
 #include <array>
 #include <string_view>
 
-#include "models/ode_system.h"
+#include "core/ode_system.h"
 
 namespace quadmr {
 

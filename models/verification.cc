@@ -37,6 +37,16 @@ void KprSystem::EvaluateJacobian(double t, const State& y, Jacobian& jac) const 
   jac(1, 1) = -db;
 }
 
+void KprExplicitPart::Evaluate(double t, const Vector<2>& y, Vector<2>& g) const {
+  g[0] = -0.5 * std::sin(t) / (2.0 * y[0]);
+  g[1] = 0.0;
+}
+
+void KprExplicitPart::Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const {
+  jac.setZero();
+  jac(0, 0) = 0.5 * std::sin(t) / (2.0 * y[0] * y[0]);
+}
+
 KprSystem::State KprSystem::Exact(double t) const {
   const KprForcing f = Forcing(p_, t);
   return State(std::sqrt(1.0 + f.r), f.v_true);

@@ -4,7 +4,7 @@
 #include <array>
 #include <string_view>
 
-#include "models/ode_system.h"
+#include "core/ode_system.h"
 
 namespace quadmr {
 
@@ -23,9 +23,19 @@ struct KprParams {
 
 inline constexpr std::array<std::string_view, 2> kKprStateNames = {"u", "v"};
 
+// kpr's non-stiff slow forcing term fSE = r'(t)/(2u), r = 0.5 cos t (ark_kpr_mri.c's
+// fse), the explicit part of its IMEX split; the rest of f is implicit.
+class KprExplicitPart final : public ImexExplicitPart<2> {
+ public:
+  ComponentMask components() const override { return Bit(0); }
+  void Evaluate(double t, const Vector<2>& y, Vector<2>& g) const override;
+  void Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const override;
+};
+
 class KprSystem final : public OdeSystem<2> {
  public:
   explicit KprSystem(const KprParams& p) : p_(p) {}
+  const ImexExplicitPart<2>* imex_explicit_part() const override { return &explicit_part_; }
   void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   State Exact(double t) const;
@@ -33,6 +43,7 @@ class KprSystem final : public OdeSystem<2> {
 
  private:
   KprParams p_;
+  KprExplicitPart explicit_part_;
 };
 
 // Linear 2x2 test problem x' = a x + b z, z' = c x + d z (fast = {x}), solved exactly

@@ -20,7 +20,7 @@
 #include <cmath>
 #include <map>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/analysis/amplification.h"
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "models/config.h"
-#include "models/registry.h"
+#include "simulation/config.h"
+#include "simulation/registry.h"
 #include "studies/study_common.h"
 
 namespace quadmr {

@@ -1,36 +1,22 @@
 #pragma once
-// What every study shares: CSV writing, meta.json, progress on stderr, timing of
-// repeated runs, and the error metrics of SPEC 3.
+// What the studies share among themselves: progress on stderr, a study's settings
+// table, the partitions a study covers.  The shared evaluation (metrics, references,
+// timing) and output (CSV, provenance) layers are included for every study.
 
-#include <Eigen/Core>
-#include <chrono>
-#include <filesystem>
-#include <fstream>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <variant>
 #include <vector>
 
-#include "methods/problem.h"
-#include "models/config.h"
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
+#include "evaluation/timing.h"
+#include "output/csv.h"
+#include "output/provenance.h"
+#include "simulation/config.h"
+#include "simulation/problem.h"
 
 namespace quadmr {
-
-// A tidy CSV file: header once, then rows; numbers with 17 significant digits.
-class CsvWriter {
- public:
-  CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
-  // Each cell is a number or a string; strings with commas or quotes are quoted.
-  using Cell = std::variant<double, std::int64_t, std::string>;
-  void Row(const std::vector<Cell>& cells);
-  void Flush() { out_.flush(); }
-
- private:
-  std::ofstream out_;
-  size_t columns_;
-};
-
-std::string FormatNumber(double v);  // %.17g, "nan"/"inf" spelled out
 
 // Progress lines on stderr: one per stage; a bar that redraws when stderr is a
 // terminal.
@@ -47,36 +33,6 @@ class Progress {
   bool tty_;
   std::string study_;
 };
-
-// The build and machine description for meta.json: git hash, compiler and flags,
-// SUNDIALS version, CPU, date.
-nlohmann::json BuildAndMachineInfo();
-// The configuration table as JSON.
-nlohmann::json ConfigToJson(const Config& config);
-
-// Wall-time statistics of repeated runs, in microseconds.
-struct TimingStats {
-  std::vector<double> samples_us;
-  double mean_us = 0, std_us = 0, min_us = 0, median_us = 0;
-};
-TimingStats Summarise(std::vector<double> samples_us);
-// Times `runs` calls of run.Run(grid, record=false) after `warmup` untimed ones.
-TimingStats TimeRuns(PreparedRun& run, const OutputGrid& grid, int runs, int warmup = 1);
-
-// SPEC 3 metrics.  Both trajectories on the same output times (rows).
-// Max position relative error: max_n ||s - s_ref||_2 / max_n ||s_ref||_2 over the
-// first three columns (x, y, z).
-double MaxPositionRelativeError(const Eigen::MatrixXd& y, const Eigen::MatrixXd& y_ref);
-// Global state error: max over rows of max_i |y_i - y_ref,i| / (max_t |y_ref,i| + 1e-3).
-double GlobalStateError(const Eigen::MatrixXd& y, const Eigen::MatrixXd& y_ref);
-// Per-state MAE of min-max normalised trajectories (normalised by the reference's
-// min and max; a constant reference component is normalised by 1).
-Eigen::VectorXd NormalisedMae(const Eigen::MatrixXd& y, const Eigen::MatrixXd& y_ref);
-
-// References of SPEC 3 on an output grid: `paper` = RK4 at h = 0.001 on the grid
-// (grid dt must be a multiple of 0.001), `exact` = CVODE BDF at rtol = atol = 1e-12.
-RunResult PaperReference(const Problem& problem, double output_dt);
-RunResult ExactReference(const Problem& problem, double output_dt);
 
 // The settings table of a study ([eigen], [stability], ...; SPEC 6.2), read with
 // defaults.  Every key of the table must be one of `valid`, else InputError listing

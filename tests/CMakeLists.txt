@@ -10,12 +10,8 @@ foreach(source ${QUADMR_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
       QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  # Only tests that include a studies/ header link the studies library.
-  file(STRINGS ${source} uses_studies REGEX "#include \"studies/")
-  if(uses_studies)
-    target_link_libraries(${name} PRIVATE quadmr_studies)
-  endif()
-  target_link_libraries(${name} PRIVATE quadmr_core GTest::gtest GTest::gtest_main)
+  # Tests sit above every layer.
+  target_link_libraries(${name} PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
   # Tests that run the CLI need it built first.
   file(STRINGS ${source} uses_cli REGEX "RunCli|QUADMR_CLI")
   if(uses_cli)
@@ -34,3 +30,27 @@ set_tests_properties(InstalledPackage.UserProgramFindsItAndRegistersAPartition P
 add_test(NAME Report.PythonUnitTests
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/report -p "test_*.py")
 set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python)
+
+# The layering check (cmake/QuadmrLayer.cmake): a library sees only the layers it links.
+# Probes built on demand: one lower-layer file with a wrong include (must fail, naming
+# the header) per boundary, and a control with a right include (must build).
+foreach(probe models_include_methods models_include_core methods_include_simulation)
+  add_library(layering_${probe} OBJECT EXCLUDE_FROM_ALL layering/${probe}.cc)
+  string(REGEX MATCH "^[a-z]+" layer ${probe})
+  target_link_libraries(layering_${probe} PRIVATE quadmr_${layer})
+endforeach()
+add_test(NAME Layering.ModelIncludingAMethodHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_methods)
+set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "methods/integrator.h: No such file or directory")
+add_test(NAME Layering.MethodIncludingASimulationHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_methods_include_simulation)
+set_tests_properties(Layering.MethodIncludingASimulationHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "simulation/problem.h: No such file or directory")
+add_test(NAME Layering.ModelIncludingACoreHeaderBuilds
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_core)
+# The three probes share the build tree: run them one at a time.
+set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild
+                     Layering.MethodIncludingASimulationHeaderFailsTheBuild
+                     Layering.ModelIncludingACoreHeaderBuilds PROPERTIES
+                     RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)

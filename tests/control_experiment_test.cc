@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "models/registry.h"
+#include "simulation/registry.h"
 #include "studies/control/experiment.h"
 
 namespace quadmr::control {

@@ -9,8 +9,8 @@
 #include <set>
 #include <sstream>
 
-#include "models/config.h"
-#include "models/errors.h"
+#include "simulation/config.h"
+#include "core/errors.h"
 #include "studies/control/statistics.h"
 #include "studies/studies.h"
 

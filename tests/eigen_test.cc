@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"
 #include "studies/studies.h"

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "models/quadrotor.h"
-#include "models/errors.h"
-#include "models/registry.h"
+#include "core/errors.h"
+#include "simulation/registry.h"
 #include "models/verification.h"
 #include "test_util.h"
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "models/config.h"
+#include "simulation/config.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/study_common.h"

@@ -13,7 +13,7 @@
 #include <set>
 
 #include "methods/multirate_euler.h"
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/analysis/amplification.h"
 #include "studies/analysis/linearisation.h"
 #include "studies/studies.h"

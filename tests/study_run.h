@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/study.h"
 #include "test_util.h"
 

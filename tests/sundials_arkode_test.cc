@@ -15,11 +15,11 @@
 
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
-#include "methods/sundials_arkode_erk.h"
-#include "methods/sundials_arkode_mri.h"
-#include "models/config.h"
-#include "models/errors.h"
-#include "models/registry.h"
+#include "methods/sundials/arkode_erk.h"
+#include "methods/sundials/arkode_mri.h"
+#include "simulation/config.h"
+#include "core/errors.h"
+#include "simulation/registry.h"
 #include "models/verification.h"
 #include "test_util.h"
 

@@ -9,10 +9,10 @@
 
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
-#include "methods/sundials_cvode.h"
-#include "models/config.h"
-#include "models/errors.h"
-#include "models/registry.h"
+#include "methods/sundials/cvode.h"
+#include "simulation/config.h"
+#include "core/errors.h"
+#include "simulation/registry.h"
 #include "models/verification.h"
 #include "studies/study_common.h"
 

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "methods/integrator_registry.h"
-#include "methods/sundials_arkode_erk.h"
-#include "methods/sundials_arkode_mri.h"
-#include "methods/sundials_support.h"
-#include "models/errors.h"
+#include "methods/sundials/arkode_erk.h"
+#include "methods/sundials/arkode_mri.h"
+#include "methods/sundials/support.h"
+#include "core/errors.h"
 #include "models/verification.h"
 #include "test_util.h"
 

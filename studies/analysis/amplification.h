@@ -29,8 +29,8 @@
 #include <vector>
 
 #include "methods/multirate_euler.h"
-#include "models/ode_system.h"
-#include "models/partition.h"
+#include "core/ode_system.h"
+#include "core/partition.h"
 
 namespace quadmr {
 

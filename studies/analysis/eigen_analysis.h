@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "models/config.h"
-#include "models/partition.h"
+#include "simulation/config.h"
+#include "core/partition.h"
 
 namespace quadmr {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "methods/problem.h"
+#include "simulation/problem.h"
 
 namespace quadmr {
 

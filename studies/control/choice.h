@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr::control {
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "methods/rk4.h"
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/control/grid.h"
 #include "studies/control/measured_state.h"
 

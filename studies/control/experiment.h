@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "models/partition.h"
+#include "core/partition.h"
 #include "studies/control/mission.h"
 #include "studies/control/outer_loop.h"
 #include "studies/control/paper_predictor.h"

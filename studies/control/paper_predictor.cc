@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/control/grid.h"
 
 namespace quadmr::control {

@@ -21,7 +21,7 @@
 // periods).  Between measurements each dt_c step uses the input of its own interval.
 
 #include "methods/multirate_euler.h"
-#include "models/partition.h"
+#include "core/partition.h"
 #include "studies/control/choice.h"
 #include "studies/control/predictor.h"
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr::control {
 

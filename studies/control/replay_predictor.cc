@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/control/grid.h"
 
 namespace quadmr::control {

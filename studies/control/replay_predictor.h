@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "methods/multirate_euler.h"
-#include "models/partition.h"
+#include "core/partition.h"
 #include "studies/control/predictor.h"
 
 namespace quadmr::control {

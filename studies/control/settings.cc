@@ -6,7 +6,7 @@
 #include <cmath>
 #include <thread>
 
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/study_common.h"
 
 namespace quadmr::control {

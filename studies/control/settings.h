@@ -22,8 +22,8 @@
 #include <utility>
 #include <vector>
 
-#include "models/config.h"
-#include "models/registry.h"
+#include "simulation/config.h"
+#include "simulation/registry.h"
 #include "studies/control/experiment.h"
 
 namespace quadmr::control {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

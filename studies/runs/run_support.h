@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "methods/problem.h"
-#include "models/errors.h"
+#include "simulation/problem.h"
+#include "core/errors.h"
 #include "studies/study_common.h"
 
 namespace quadmr {

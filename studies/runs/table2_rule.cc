@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <limits>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

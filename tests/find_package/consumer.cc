@@ -1,9 +1,9 @@
 // Registers a partition from user code and integrates the quadrotor with it.
 #include <iostream>
 
-#include "methods/problem.h"
-#include "models/config.h"
-#include "models/registry.h"
+#include "simulation/problem.h"
+#include "simulation/config.h"
+#include "simulation/registry.h"
 
 int main() {
   quadmr::Registry registry = quadmr::Registry::BuiltIn();

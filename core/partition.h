@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "models/ode_system.h"
+#include "core/ode_system.h"
 
 namespace quadmr {
 

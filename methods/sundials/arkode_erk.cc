@@ -1,10 +1,10 @@
-#include "methods/sundials_arkode_erk.h"
+#include "methods/sundials/arkode_erk.h"
 
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_erkstep.h>
 #include <fmt/format.h>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr::sunwrap {
 

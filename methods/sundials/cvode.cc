@@ -1,9 +1,9 @@
-#include "methods/sundials_cvode.h"
+#include "methods/sundials/cvode.h"
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr::sunwrap {
 

@@ -1,4 +1,4 @@
-#include "methods/sundials_arkode_mri.h"
+#include "methods/sundials/arkode_mri.h"
 
 #include <algorithm>
 #include <arkode/arkode_arkstep.h>
@@ -6,8 +6,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "models/errors.h"
-#include "models/verification.h"
+#include "core/errors.h"
 
 namespace quadmr::sunwrap {
 
@@ -20,21 +19,6 @@ MriCouplingKind KindOf(const MRIStepCouplingMem& c) {
   return c.G != nullptr ? MriCouplingKind::kImplicit : MriCouplingKind::kExplicit;
 }
 
-// kpr's non-stiff slow forcing term r'(t)/(2u), r = 0.5 cos t (ark_kpr_mri.c's fse).
-class KprExplicitPart final : public ImexExplicitPart<2> {
- public:
-  void Evaluate(double t, const Vector<2>& y, Vector<2>& g) const override {
-    g[0] = Rdot(t) / (2.0 * y[0]);
-    g[1] = 0.0;
-  }
-  void Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const override {
-    jac.setZero();
-    jac(0, 0) = -Rdot(t) / (2.0 * y[0] * y[0]);
-  }
-
- private:
-  static double Rdot(double t) { return -0.5 * std::sin(t); }
-};
 }  // namespace
 
 const char* MriCouplingKindName(MriCouplingKind kind) {
@@ -76,16 +60,6 @@ ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
                            std::max(std::pow(s.H, s.order), fourth ? 1e-14 : 1e-10));
   s.atol = RequirePositive("integrator.atol", o.atol, fourth ? 1e-14 : 1e-11);
   return s;
-}
-
-template <int N>
-std::unique_ptr<ImexExplicitPart<N>> FindImexExplicitPart(const OdeSystem<N>& system,
-                                                          const Partition& partition) {
-  if constexpr (N == 2) {
-    if (dynamic_cast<const KprSystem*>(&system) != nullptr && !partition.is_fast(0))
-      return std::make_unique<KprExplicitPart>();
-  }
-  return nullptr;
 }
 
 template <int N>

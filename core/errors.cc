@@ -1,4 +1,4 @@
-#include "models/errors.h"
+#include "core/errors.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

@@ -37,7 +37,7 @@
 #include <optional>
 
 #include "methods/integrator_registry.h"
-#include "methods/sundials_support.h"
+#include "methods/sundials/support.h"
 
 namespace quadmr::sunwrap {
 

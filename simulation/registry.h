@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "models/partition.h"
+#include "core/partition.h"
 #include "models/quadrotor.h"
 
 namespace quadmr {

@@ -1,4 +1,4 @@
-#include "methods/sundials_support.h"
+#include "methods/sundials/support.h"
 
 #include <algorithm>
 #include <arkode/arkode_arkstep.h>
@@ -15,7 +15,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "methods/integrate.h"
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr::sunwrap {
 

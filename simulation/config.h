@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "methods/integrator_registry.h"
-#include "methods/problem.h"
-#include "models/errors.h"
-#include "models/registry.h"
+#include "simulation/problem.h"
+#include "core/errors.h"
+#include "simulation/registry.h"
 
 namespace quadmr {
 

@@ -1,11 +1,11 @@
-#include "models/config.h"
+#include "simulation/config.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <sstream>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

@@ -26,6 +26,21 @@ using Vector = Eigen::Matrix<double, N, 1>;
 template <int N>
 using Matrix = Eigen::Matrix<double, N, N>;
 
+// Capability of a model: an additive split of its slow right-hand side into a
+// non-stiff explicit term fSE and the rest, for IMEX multirate couplings (SUNDIALS
+// MRIStep's fse/fsi, as ark_kpr_mri.c splits kpr).  A model without one leaves fSE = 0.
+template <int N>
+class ImexExplicitPart {
+ public:
+  virtual ~ImexExplicitPart() = default;
+  // The components fSE writes (all others are zero); an integrator uses the split only
+  // when all of them are slow.
+  virtual ComponentMask components() const = 0;
+  // fSE(t, y) into g (entries outside components() zero) and its Jacobian.
+  virtual void Evaluate(double t, const Vector<N>& y, Vector<N>& g) const = 0;
+  virtual void Jacobian(double t, const Vector<N>& y, Matrix<N>& jac) const = 0;
+};
+
 template <int N>
 class OdeSystem {
  public:
@@ -49,6 +64,9 @@ class OdeSystem {
   virtual Eigen::Matrix<bool, N, N> JacobianPattern() const {
     return Eigen::Matrix<bool, N, N>::Constant(true);
   }
+
+  // The model's IMEX split, or nullptr when it has none (the default).
+  virtual const ImexExplicitPart<N>* imex_explicit_part() const { return nullptr; }
 
   // Empty when y is admissible; otherwise why the model cannot be evaluated there
   // (non-finite entry, singular attitude, blow-up).  Integrators stop on it.

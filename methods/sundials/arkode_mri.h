@@ -69,7 +69,7 @@
 #include <optional>
 
 #include "methods/integrator_registry.h"
-#include "methods/sundials_support.h"
+#include "methods/sundials/support.h"
 
 namespace quadmr::sunwrap {
 
@@ -91,19 +91,15 @@ struct ArkodeMriSettings {
 // linear_solver); throws InputError.
 ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& options);
 
-// The explicit slow term fSE of an IMEX coupling, for the models that have one.
+// The model's IMEX split (OdeSystem::imex_explicit_part) when every component of its
+// explicit term is slow in this partition; otherwise nullptr (fSE = 0).
 template <int N>
-class ImexExplicitPart {
- public:
-  virtual ~ImexExplicitPart() = default;
-  // fSE(t, y) into g (entries of fast components zero) and its Jacobian.
-  virtual void Evaluate(double t, const Vector<N>& y, Vector<N>& g) const = 0;
-  virtual void Jacobian(double t, const Vector<N>& y, Matrix<N>& jac) const = 0;
-};
-// kpr (dimension 2, with u slow): fSE = r'(t)/(2u).  Otherwise nullptr (fSE = 0).
-template <int N>
-std::unique_ptr<ImexExplicitPart<N>> FindImexExplicitPart(const OdeSystem<N>& system,
-                                                          const Partition& partition);
+const ImexExplicitPart<N>* FindImexExplicitPart(const OdeSystem<N>& system,
+                                                const Partition& partition) {
+  const ImexExplicitPart<N>* part = system.imex_explicit_part();
+  if (part == nullptr || (part->components() & partition.fast) != 0) return nullptr;
+  return part;
+}
 
 template <int N>
 class ArkodeMri final : public SundialsIntegrator<N> {
@@ -131,7 +127,7 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   static int ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
 
   ArkodeMriSettings settings_;
-  std::unique_ptr<ImexExplicitPart<N>> explicit_part_;
+  const ImexExplicitPart<N>* explicit_part_ = nullptr;  // owned by the model
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
   mutable Matrix<N> g_jac_;

@@ -1,8 +1,8 @@
-#include "models/partition.h"
+#include "core/partition.h"
 
 #include <algorithm>
 
-#include "models/errors.h"
+#include "core/errors.h"
 
 namespace quadmr {
 

@@ -1,9 +1,9 @@
-#include "models/registry.h"
+#include "simulation/registry.h"
 
 #include <algorithm>
 
-#include "methods/problem.h"
-#include "models/errors.h"
+#include "simulation/problem.h"
+#include "core/errors.h"
 #include "models/verification.h"
 
 namespace quadmr {

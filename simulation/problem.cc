@@ -1,4 +1,4 @@
-#include "methods/problem.h"
+#include "simulation/problem.h"
 
 namespace quadmr {
 
