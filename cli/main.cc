@@ -111,7 +111,7 @@ int Simulate(const Registry& registry, const std::string& config_path,
   return 0;
 }
 
-int Study(Registry& registry, const std::string& name, const std::string& config_path,
+int Study(const Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
   const Config config = LoadConfig(registry, config_path, sets);
   std::vector<const StudyInfo*> todo;

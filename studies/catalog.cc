@@ -8,8 +8,8 @@
 namespace quadmr {
 
 const std::vector<StudyInfo>& StudyCatalog() {
-  // Run order of `study all`: eigen first, since it registers the `suggested`
-  // partition the others use.  A new study is one entry here.
+  // Run order of `study all`: eigen first, since it writes eigen/suggested.json, the
+  // `suggested` partition that later studies read from the results folder.
   static const std::vector<StudyInfo> studies = {
       {"eigen", "closed-loop Jacobian eigenvalues, participation factors, partitions (Fig. 2)",
        RunEigenStudy},
@@ -35,11 +35,11 @@ std::vector<std::string> StudyNames() {
   return names;
 }
 
-bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
+bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress) {
   const auto dir = results_dir / study.name;
   std::filesystem::create_directories(dir);
-  StudyContext ctx{registry, config, dir, quick, progress};
+  StudyContext ctx{registry, config, dir, results_dir, quick, progress};
   const auto start = std::chrono::steady_clock::now();
   progress.Stage(study.name, quick ? "start (--quick)" : "start");
   nlohmann::json meta;

@@ -2,7 +2,7 @@
 // scenario's reference trajectory; its eigenvalues, the time-scale gap, participation
 // factors and a per-state fastness; for every partition the fast/slow coupling, the
 // spectral gap and the predicted saving; and a partition suggested by the analysis,
-// registered as `suggested` for the studies that run after this one.
+// written to suggested.json as `suggested` for the studies that run after this one.
 //
 // Files (SPEC 6.3): eigenvalues.csv, participation.csv, partitions.csv,
 // suggested.json; also gap.csv (largest gap of the spectrum per time), fastness.csv
@@ -174,7 +174,8 @@ nlohmann::json FitOf(const Partition& partition, const std::vector<Linearisation
 // suggested.json and fastness.csv: the scores, the gap they were split at, and how
 // the suggestion couples, so that the choice can be argued from the file alone; and
 // the second opinion by fast-mode share beside it.
-void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition& s,
+void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
+                     const SuggestedPartition& s,
                      const std::vector<ModalAnalysis>& modes,
                      const std::vector<LinearisationPoint>& points, const Partition& partition,
                      const std::vector<std::string>& state_names) {
@@ -193,6 +194,7 @@ void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition&
   }
   nlohmann::json j;
   j["name"] = kSuggestedPartitionName;
+  j["model"] = model;  // readers check it (ReadSuggestedPartition)
   j["fast_states"] = s.fast_states;
   j["rule"] =
       "fastness of state k = sum_i p_ki |Re lambda_i| / sum_i p_ki (participation-weighted "
@@ -246,13 +248,13 @@ void RunEigenStudy(StudyContext& ctx) {
 
   ctx.progress.Stage(kStudy, "suggested partition");
   const SuggestedPartition suggestion = SuggestPartition(modes, names);
-  ctx.registry.AddPartition(ctx.config.model, kSuggestedPartitionName, suggestion.fast_states);
-  const Partition suggested = ctx.registry.partition(ctx.config.model, kSuggestedPartitionName);
-  WriteSuggestion(ctx.out_dir, suggestion, modes, points, suggested, names);
+  const Partition suggested =
+      MakePartition(kSuggestedPartitionName, suggestion.fast_states, names, "eigen");
+  WriteSuggestion(ctx.out_dir, ctx.config.model, suggestion, modes, points, suggested, names);
   ctx.meta["suggested"] = suggestion.fast_states;
 
   ctx.progress.Stage(kStudy, "partitions: coupling, spectral gap, predicted saving");
-  WritePartitions(ctx.out_dir, StudyPartitions(ctx.registry, ctx.config), points, modes, names,
+  WritePartitions(ctx.out_dir, StudyPartitions(ctx.registry, ctx.config, suggested), points, modes, names,
                   ctx.meta);
 }
 

@@ -195,15 +195,17 @@ void RunStabilityStudy(StudyContext& ctx) {
   // The configured scenario's closed loop along its trajectory (linear2 has a
   // constant Jacobian and is covered by its own part below).
   if (ctx.config.model != "linear2") {
-    if (EnsureSuggestedPartition(ctx.registry, ctx.config, ctx.quick))
-      ctx.meta["suggested_registered_here"] = true;  // run on its own, not after eigen
+    bool computed_here = false;
+    const Partition suggested =
+        SuggestedPartitionFor(ctx.results_dir, ctx.registry, ctx.config, ctx.quick, &computed_here);
+    if (computed_here) ctx.meta["suggested_computed_here"] = true;  // no eigen/suggested.json
     const auto problem = BuildProblem(ctx.registry, ctx.config);
     const std::vector<double> times = st.times.empty() ? WholeSecondTimes(*problem) : st.times;
     ctx.meta["times"] = times;
     ctx.progress.Stage(kStudy,
                        fmt::format("{} linearised at {} times", ctx.config.model, times.size()));
     const auto points = LineariseAlongReference(*problem, times, "stability.times");
-    const auto partitions = StudyPartitions(ctx.registry, ctx.config);
+    const auto partitions = StudyPartitions(ctx.registry, ctx.config, suggested);
     for (const auto& p : partitions)
       ctx.meta["partitions"][p.name] = FastStateNames(p, problem->state_names());
     ctx.progress.Stage(kStudy, "rho(H) and hmax per strategy, partition and m");

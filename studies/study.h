@@ -15,9 +15,11 @@
 namespace quadmr {
 
 struct StudyContext {
-  Registry& registry;        // the eigen study registers `suggested` here
+  const Registry& registry;  // never changed by a study (issue 11)
   const Config& config;      // base configuration (file + --set)
   std::filesystem::path out_dir;  // DIR/NAME, created before the study runs
+  // DIR: where a study finds what others wrote (the eigen study's suggested.json).
+  std::filesystem::path results_dir;
   bool quick = false;        // shorter sweeps and fewer repetitions, same code path
   Progress& progress;
   // Extra entries for meta.json (the study's resolved settings, counts, notes).
@@ -30,13 +32,14 @@ struct StudyInfo {
   std::function<void(StudyContext&)> run;
 };
 
-// In the order `study all` runs them (eigen first: it registers `suggested`).
+// In the order `study all` runs them (eigen first: it writes suggested.json, which the
+// later studies read from the results folder).
 const std::vector<StudyInfo>& StudyCatalog();
 std::vector<std::string> StudyNames();
 
 // Runs one study: creates DIR/NAME, runs it, writes meta.json (also when the study
 // throws, with the error recorded), returns false on failure.
-bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
+bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress);
 
 }  // namespace quadmr

@@ -102,10 +102,16 @@ std::vector<std::string> StudySettings::Strings(const std::string& key,
   return v;
 }
 
-std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config) {
+std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config,
+                                       const std::optional<Partition>& suggested) {
   std::vector<Partition> out;
   for (const auto& name : registry.partition_names(config.model))
-    out.push_back(registry.partition(config.model, name));
+    if (!suggested || name != suggested->name) out.push_back(registry.partition(config.model, name));
+  if (suggested) {
+    const auto at = std::find_if(out.begin(), out.end(),
+                                 [&](const Partition& p) { return p.name > suggested->name; });
+    out.insert(at, *suggested);
+  }
   if (config.partition_is_list) out.push_back(ResolvePartition(registry, config));
   return out;
 }

@@ -63,6 +63,8 @@ class StudySettings {
 
 // The partitions a study covers: every one registered for the config's model (sorted
 // by name, `none` included), plus the config's own list of fast states as `custom`.
-std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config);
+// `suggested` (the eigen study's, when given) sits among them in name order.
+std::vector<Partition> StudyPartitions(const Registry& registry, const Config& config,
+                                       const std::optional<Partition>& suggested = std::nullopt);
 
 }  // namespace quadmr

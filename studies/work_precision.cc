@@ -27,6 +27,7 @@
 #include <functional>
 #include <limits>
 
+#include "studies/analysis/eigen_analysis.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/studies.h"
@@ -116,7 +117,8 @@ Settings ReadSettings(StudyContext& ctx) {
 
   // Partitions: every registered one for the multirate Euler lines; MRIStep on all but
   // `none` (an additive split with an empty fast part is just the slow method).
-  const std::vector<Partition> partitions = StudyPartitions(ctx.registry, ctx.config);
+  const std::vector<Partition> partitions = StudyPartitions(
+      ctx.registry, ctx.config, ReadSuggestedPartition(ctx.results_dir, ctx.registry, ctx.config));
   std::vector<std::string> mri_default;
   for (const auto& p : partitions)
     if (p.fast != 0) mri_default.push_back(p.name);

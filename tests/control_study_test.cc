@@ -31,7 +31,7 @@ StudyRun RunTinyStudy(const std::vector<std::string>& sets) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   Progress progress(/*quiet=*/true);
-  StudyContext ctx{registry, config, dir, /*quick=*/true, progress};
+  StudyContext ctx{registry, config, dir, dir.parent_path(), /*quick=*/true, progress};
   RunControlStudy(ctx);
   StudyRun run{dir, nlohmann::json::parse(std::ifstream(dir / "summary.json"))};
   return run;

@@ -82,9 +82,17 @@ TEST(EigenStudy, QuickRunWritesTheFilesOfSpec63) {
   const auto fast = suggested["fast_states"].get<std::vector<std::string>>();
   EXPECT_FALSE(fast.empty());
   EXPECT_LT(fast.size(), 12u);
-  EXPECT_EQ(FastStateNames(run.registry.partition("quadrotor", "suggested"),
-                           run.registry.model("quadrotor").state_names),
-            fast);
+  // Written for the studies after it, read back from the results folder; the registry
+  // is not changed (no study changes it for another).
+  const auto read_back = ReadSuggestedPartition(run.dir.path(), run.registry, run.config);
+  ASSERT_TRUE(read_back.has_value());
+  EXPECT_EQ(FastStateNames(*read_back, run.registry.model("quadrotor").state_names), fast);
+  const auto registered = run.registry.partition_names("quadrotor");
+  EXPECT_EQ(std::count(registered.begin(), registered.end(), "suggested"), 0);
+  // Another model's study does not pick it up.
+  Config kpr = run.config;
+  kpr.model = "kpr";
+  EXPECT_FALSE(ReadSuggestedPartition(run.dir.path(), run.registry, kpr).has_value());
 
   nlohmann::json meta;
   std::ifstream(run.file("meta.json")) >> meta;

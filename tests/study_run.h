@@ -45,7 +45,7 @@ inline std::string StudyInputError(void (*study)(StudyContext&),
   Progress quiet(/*quiet=*/true);
   try {
     const Config config = ParseConfig(registry, LoadConfigTable(std::nullopt, sets));
-    StudyContext ctx{registry, config, dir.path(), /*quick=*/true, quiet};
+    StudyContext ctx{registry, config, dir.path(), dir.path(), /*quick=*/true, quiet};
     study(ctx);
   } catch (const InputError& e) {
     return e.what();

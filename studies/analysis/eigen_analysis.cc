@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <numeric>
 
@@ -169,12 +170,25 @@ SuggestedPartition SuggestForConfig(const Registry& registry, const Config& conf
   return SuggestPartition(modes, problem->state_names());
 }
 
-bool EnsureSuggestedPartition(Registry& registry, const Config& config, bool quick) {
-  const auto names = registry.partition_names(config.model);
-  if (std::find(names.begin(), names.end(), kSuggestedPartitionName) != names.end()) return false;
-  registry.AddPartition(config.model, kSuggestedPartitionName,
-                        SuggestForConfig(registry, config, quick).fast_states);
-  return true;
+std::optional<Partition> ReadSuggestedPartition(const std::filesystem::path& results_dir,
+                                                const Registry& registry, const Config& config) {
+  const auto path = results_dir / "eigen" / "suggested.json";
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || j.value("model", "") != config.model || !j.contains("fast_states"))
+    return std::nullopt;  // another model's (or an older) file: not ours to use
+  return MakePartition(kSuggestedPartitionName, j["fast_states"].get<std::vector<std::string>>(),
+                       registry.model(config.model).state_names, path.string());
+}
+
+Partition SuggestedPartitionFor(const std::filesystem::path& results_dir, const Registry& registry,
+                                const Config& config, bool quick, bool* computed_here) {
+  std::optional<Partition> p = ReadSuggestedPartition(results_dir, registry, config);
+  if (computed_here) *computed_here = !p.has_value();
+  if (p) return *p;
+  return MakePartition(kSuggestedPartitionName, SuggestForConfig(registry, config, quick).fast_states,
+                       registry.model(config.model).state_names);
 }
 
 }  // namespace quadmr

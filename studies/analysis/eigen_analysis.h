@@ -92,10 +92,16 @@ std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem
 // The suggestion for the config's scenario at the eigen study's times.
 SuggestedPartition SuggestForConfig(const Registry& registry, const Config& config, bool quick);
 
-// Registers `suggested` (as the eigen study does) unless already registered; for
-// studies run on their own.  Returns true when it registered it now.
-bool EnsureSuggestedPartition(Registry& registry, const Config& config, bool quick);
-
 inline constexpr const char* kSuggestedPartitionName = "suggested";
+
+// The `suggested` partition as the eigen study wrote it to
+// results_dir/eigen/suggested.json, when that file is there and was written for the
+// config's model; nullopt otherwise.  No study registers it: whoever wants it reads it.
+std::optional<Partition> ReadSuggestedPartition(const std::filesystem::path& results_dir,
+                                                const Registry& registry, const Config& config);
+// The same, computed here from the config's scenario when the eigen study's file is not
+// there (a study run on its own); `computed_here` tells which.
+Partition SuggestedPartitionFor(const std::filesystem::path& results_dir, const Registry& registry,
+                                const Config& config, bool quick, bool* computed_here = nullptr);
 
 }  // namespace quadmr

@@ -1,0 +1,66 @@
+"""Tests of compare_results.py: timing columns and provenance are left out, computed
+values are compared exactly, rows chosen by a time are dropped only where they are."""
+
+import json
+import os
+import tempfile
+import unittest
+
+import compare_results as cr
+
+
+def write(root, rel, text):
+    path = os.path.join(root, rel)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(text)
+
+
+class CompareResultsTest(unittest.TestCase):
+    def folders(self, csv_a, csv_b, name="s/points.csv"):
+        a, b = tempfile.mkdtemp(), tempfile.mkdtemp()
+        write(a, name, csv_a)
+        write(b, name, csv_b)
+        return a, b
+
+    def test_timing_columns_are_left_out_and_values_compared(self):
+        a, b = self.folders("method,error,time_us,time_us_median,rhs_evals\nrk4,0.5,10,11,400\n",
+                            "method,error,time_us,time_us_median,rhs_evals\nrk4,0.5,99,98,400\n")
+        self.assertEqual(cr.compare_folders(a, b), [])
+        a, b = self.folders("method,error,rhs_evals\nrk4,0.5,400\n",
+                            "method,error,rhs_evals\nrk4,0.50000000001,400\n")
+        diffs = cr.compare_folders(a, b)
+        self.assertEqual(len(diffs), 1)
+        self.assertIn("column error", diffs[0])
+        self.assertEqual(cr.compare_folders(a, b, rtol=1e-9), [])
+
+    def test_rows_selected_by_time_are_dropped_only_in_pareto(self):
+        head = "cost_measure,method,cost\n"
+        a, b = self.folders(head + "time_us,rk4,10\nrhs_evals,rk4,400\n",
+                            head + "time_us,euler,3\ntime_us,rk4,4\nrhs_evals,rk4,400\n",
+                            name="w/pareto.csv")
+        self.assertEqual(cr.compare_folders(a, b), [])
+        a, b = self.folders(head + "rhs_evals,rk4,400\n", head + "rhs_evals,rk4,401\n",
+                            name="w/pareto.csv")
+        self.assertEqual(len(cr.compare_folders(a, b)), 1)
+
+    def test_json_provenance_and_timing_keys_are_left_out(self):
+        a, b = tempfile.mkdtemp(), tempfile.mkdtemp()
+        write(a, "s/meta.json", json.dumps({"build": {"git_hash": "x"}, "wall_time_s": 1,
+                                            "saving_percent": 70, "saving_percent_rhs": 87.5,
+                                            "status": "ok"}))
+        write(b, "s/meta.json", json.dumps({"build": {"git_hash": "y"}, "wall_time_s": 2,
+                                            "saving_percent": 71, "saving_percent_rhs": 87.5,
+                                            "status": "ok"}))
+        self.assertEqual(cr.compare_folders(a, b), [])
+        write(b, "s/meta.json", json.dumps({"saving_percent_rhs": 80, "status": "ok"}))
+        self.assertEqual(len(cr.compare_folders(a, b)), 1)
+
+    def test_a_file_missing_on_one_side_is_a_difference(self):
+        a, b = self.folders("x\n1\n", "x\n1\n")
+        write(b, "s/extra.csv", "x\n1\n")
+        self.assertEqual(cr.compare_folders(a, b), ["s/extra.csv: only in B"])
+
+
+if __name__ == "__main__":
+    unittest.main()
