@@ -1,0 +1,100 @@
+"""A page section and the report being built: a part that fails becomes a note in its
+section (and one line on stderr), never the end of the page."""
+
+import os
+import re
+import sys
+
+import matplotlib.pyplot as plt
+
+from .common import RUN
+from .loading import ResultProblem
+from .markup import Raw, esc, para
+
+
+class Section:
+    def __init__(self, sid, title):
+        self.sid = sid
+        self.title = title
+        self.parts = []
+        self._shown = set()
+
+    def add(self, *fragments):
+        self.parts.extend(fragments)
+
+    def problem(self, message):
+        # Several parts of one section often miss the same folder: say it once.
+        if message not in self._shown:
+            self._shown.add(message)
+            self.add(para(message, "missing"))
+
+
+class Report:
+    def __init__(self, results, out, paper, svg=False, strict=False):
+        self.results = results
+        self.out = out
+        self.paper = paper
+        self.svg = svg
+        self.strict = strict
+        self.sections = []
+        self.facts = {}  # numbers each section found, compared with the paper at the end
+        self._warned = set()
+        self._names = set()
+
+    def warn(self, line):
+        if line not in self._warned:
+            self._warned.add(line)
+            print("make_report: " + line, file=sys.stderr)
+
+    def section(self, sid, title, intro, parts):
+        sec = Section(sid, title)
+        if intro:
+            sec.add(para(intro))
+        for part in parts:
+            self.attempt(sec, part)
+        self.sections.append(sec)
+        return sec
+
+    def attempt(self, sec, part):
+        try:
+            part(self, sec)
+        except ResultProblem as exc:
+            self.problem(sec, exc)
+        except Exception as exc:  # a malformed file must not cost the whole page
+            if self.strict:
+                raise
+            msg = "could not draw %s (%s: %s)" % (part.__name__.replace("part_", ""), type(exc).__name__, exc)
+            if sec.sid in RUN:
+                msg += "; check results/%s or rerun `%s`" % (sec.sid, RUN[sec.sid])
+            sec.problem(msg)
+            self.warn(msg)
+        finally:
+            plt.close("all")
+
+    def problem(self, sec, exc):
+        sec.problem(exc.advice())
+        self.warn(exc.advice())
+
+    def json_or_note(self, sec, study, name):
+        """A JSON file the part can do without: {} and a note when it is missing."""
+        try:
+            obj = self.results.json(study, name)
+            return obj if isinstance(obj, dict) else {}
+        except ResultProblem as exc:
+            self.problem(sec, exc)
+            return {}
+
+    def figure(self, fig, name, caption):
+        base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
+        stem, n = base, 2
+        while stem in self._names:
+            stem, n = "%s_%d" % (base, n), n + 1
+        self._names.add(stem)
+        fig.savefig(os.path.join(self.out, stem + ".png"), dpi=110, bbox_inches="tight")
+        link = ""
+        if self.svg:
+            fig.savefig(os.path.join(self.out, stem + ".svg"), bbox_inches="tight")
+            link = ' (<a href="%s.svg">SVG</a>)' % stem
+        plt.close(fig)
+        return Raw('<figure><img src="%s.png" alt="%s"><figcaption>%s%s</figcaption></figure>'
+                   % (stem, esc(caption), esc(caption), link))

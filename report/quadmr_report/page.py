@@ -1,0 +1,123 @@
+"""The sections in page order, the HTML page, build() and the command line."""
+
+import argparse
+import datetime
+import json
+import os
+import sys
+
+from .common import HERE
+from .core import Report
+from .loading import Results
+from .markup import esc
+from .sections.appendix import part_appendix
+from .sections.bench import part_bench
+from .sections.control import part_control_extras, part_control_main, part_control_ttest
+from .sections.differ import part_differ
+from .sections.eigen import part_eigenvalues, part_participation, part_partitions, part_suggested
+from .sections.findings import part_findings
+from .sections.overview import part_overview
+from .sections.speedup import part_speedup
+from .sections.stability import part_hmax, part_region, part_rho
+from .sections.table2 import part_table2, part_table2_search
+from .sections.work_precision import part_pareto_file, part_work_precision
+from .sections.worst_variable import part_mae, part_trajectory
+
+
+SECTIONS = [
+    ("overview", "Results folder", "", [part_overview]),
+    ("table2", "Table 2: multirate Euler against RK4",
+     "The paper's rule (SPEC 4.2): for each strategy at m = 2 the largest H with e_pos < 10 %, then (H, 2), "
+     "(H, 4), (H/2, 2), (H/2, 4). Errors against RK4 at h = 0.001 (the paper's reference) and against CVODE "
+     "at 1e-12.", [part_table2, part_table2_search]),
+    ("eigen", "Eigen-analysis and partitions (Fig. 2)",
+     "Eigenvalues of the closed-loop Jacobian along the trajectory, which modes each state takes part in, "
+     "and how the registered partitions compare.", [part_eigenvalues, part_participation, part_partitions, part_suggested]),
+    ("worst-variable", "Worst variable (Fig. 3)",
+     "MAE of the min-max normalised states for the best Table 2 configuration, and the worst state's trajectory.",
+     [part_mae, part_trajectory]),
+    ("speedup", "Speed-up (Fig. 4)",
+     "RK4 at h = 0.001 against mr-euler-forward with fast step 0.001 and m = 4.", [part_speedup]),
+    ("work-precision", "Work-precision (beyond the paper)",
+     "Every integrator over a sweep of steps or tolerances: global state error against the exact reference, "
+     "against wall time and RHS evaluations.", [part_work_precision, part_pareto_file]),
+    ("stability", "Stability (beyond the paper)",
+     "Spectral radius of one macro step of each multirate strategy on the linearised closed loop; the paper "
+     "claims forward has the largest stability region.", [part_rho, part_hmax, part_region]),
+    ("control", "Control application (Figs. 5 and 6)",
+     "SPEC 5's in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
+     "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),
+    ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
+     "limit, and peers.", [part_bench]),
+    ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix]),
+]
+
+CSS = """
+body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
+th,td{border:1px solid #ccc;padding:.25em .5em;text-align:left;vertical-align:top}
+th{background:#f0f0f0}table.wide{font-size:.8em}table.kv td:first-child{font-weight:bold}
+tr.hl{background:#fff4d6}tr.failed{background:#fde0e0}.bad{color:#c00;font-weight:bold}
+p.missing{background:#fde0e0;border-left:4px solid #c00;padding:.5em}
+p.finding{background:#e6f2e6;border-left:4px solid #393;padding:.5em}
+p.note{color:#555;font-size:.9em}figure{margin:1em 0}img{max-width:100%}
+figcaption{font-size:.9em;color:#444}pre{background:#f6f6f6;padding:.6em;overflow-x:auto}
+details{margin:.5em 0}summary{cursor:pointer;color:#225}
+"""
+
+
+def render(rep):
+    by_id = {s.sid: s for s in rep.sections}
+    order = ["overview", "findings", "differ"] + [sid for sid, *_ in SECTIONS if sid != "overview"]
+    secs = [by_id[i] for i in order if i in by_id]
+    toc = "".join('<li><a href="#%s">%s</a></li>' % (s.sid, esc(s.title)) for s in secs)
+    body = "".join('<h2 id="%s">%s</h2>%s' % (s.sid, esc(s.title), "".join(esc(p) for p in s.parts)) for s in secs)
+    title = rep.paper["source"]["title"]
+    return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8><title>quadmr report</title>"
+            "<style>%s</style></head><body><h1>quadmr: %s, reproduced</h1>"
+            "<p class=note>Generated %s from <code>%s</code>. Paper values are the paper's published numbers "
+            "(report/paper_data.json); everything else is computed from the results files.</p>"
+            "<ul>%s</ul>%s</body></html>\n" % (
+                CSS, esc(title), datetime.datetime.now().isoformat(timespec="seconds"),
+                esc(os.path.abspath(rep.results.root)), toc, body))
+
+
+def build(results_dir, out_dir, svg=False, strict=False):
+    with open(os.path.join(HERE, "paper_data.json")) as f:
+        paper = json.load(f)
+    os.makedirs(out_dir, exist_ok=True)
+    rep = Report(Results(results_dir), out_dir, paper, svg, strict)
+    if not os.path.isdir(results_dir):
+        rep.warn("results folder %s does not exist: run `build/quadmr study all --out %s`" % (results_dir, results_dir))
+    for sid, title, intro, parts in SECTIONS:
+        rep.section(sid, title, intro, parts)
+    rep.section("findings", "What we found", "The answers, each generated from a number in the sections "
+                "below.", [part_findings])
+    rep.section("differ", "Where we differ from the paper",
+                "Each row compares one published number with ours; the comment is generated from the numbers.",
+                [part_differ])
+    path = os.path.join(out_dir, "index.html")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(render(rep))
+    return path, rep
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Build the quadmr HTML report from a results folder.")
+    ap.add_argument("--results", default="results", help="results folder (default: results)")
+    ap.add_argument("--out", default=os.path.join("report", "out"), help="output folder (default: report/out)")
+    ap.add_argument("--svg", action="store_true", help="also write every figure as SVG")
+    ap.add_argument("--strict", action="store_true", help="raise on unexpected errors instead of noting them (for tests)")
+    args = ap.parse_args(argv)
+    try:
+        path, _ = build(args.results, args.out, args.svg, args.strict)
+    except OSError as exc:
+        print("make_report: %s" % exc, file=sys.stderr)
+        return 1
+    print("report written to %s" % path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

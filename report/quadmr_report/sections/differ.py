@@ -1,0 +1,101 @@
+"""Section "Where we differ from the paper": one published number per row beside ours."""
+
+import math
+
+from ..common import RUN, STRATEGIES, to_float
+from ..markup import fmt, html_table, pct
+from ..sections.control import dt_m_of
+
+
+class Rows(list):
+    """The table's rows; a quantity a study did not produce reads "not available"."""
+
+    def __call__(self, quantity, theirs, ours, comment, study):
+        if ours is None:
+            ours, comment = "–", "not available: run `%s`." % RUN[study]
+        self.append([quantity, theirs, ours, comment])
+
+
+def differ_table2(f, paper, row):
+    t2 = f.get("table2")
+    chosen_paper = {r["strategy"]: r["H"] for r in paper["table2"]["rows"] if r["case"] in (1, 5, 9)}
+    for s in STRATEGIES:
+        ours = t2["chosen"].get(s) if t2 else None
+        same = ours is not None and abs(ours - chosen_paper[s]) < 1e-12
+        row("Table 2: chosen H, %s" % s, "%s s" % fmt(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
+            "the same H." if same else "a different H: the paper's cascade controller gains are not published, "
+            "SPEC 1.2 substitutes one, so the trajectory and the error budget differ.", "table2")
+    best_p = next(r for r in paper["table2"]["rows"] if r["case"] == paper["table2"]["best_case"])
+    best = t2["best"] if t2 else None
+    row("Table 2: best configuration (fastest within 10 %)",
+        "%s, H = %s, m = %d: %s, %s µs" % (best_p["strategy"], fmt(best_p["H"]), best_p["m"], pct(best_p["e_pos"]), fmt(best_p["time_us"])),
+        None if not t2 else ("%s, H = %s, m = %s: %s, %s µs" % (best[1], fmt(best[2]["H"]), best[2]["m"],
+                                                                 pct(best[2]["e_pos_paper"]), fmt(best[0])) if best else "no row within 10 %"),
+        "the same strategy as the paper." if best and best[1] == best_p["strategy"] else
+        "the strategy ranking differs; see the Table 2 section.", "table2")
+    ratio = t2["time_ratio"] if t2 else None
+    row("Table 2 execution time, ours as a multiple of the paper's (median over the 12 cases)",
+        "their times, on %s" % paper["machine"]["cpu"],
+        None if ratio is None else "%.2f× theirs" % ratio,
+        "times depend on the machine, the compiler and the controller inside the RHS; compare ratios within one table.",
+        "table2")
+
+
+def differ_figures(f, paper, row):
+    sp = f.get("speedup")
+    saving = sp[0] if sp else None
+    row("Fig. 4: saving of multirate against RK4", "%s %%" % fmt(paper["speedup"]["saving_percent"]),
+        None if saving is None else "%s %%" % fmt(saving, 3),
+        "close to the paper." if saving is not None and abs(saving - paper["speedup"]["saving_percent"]) < 5 else
+        "different: the saving is bounded by the RHS evaluations saved (4 fast + 8 slow/m components against "
+        "4 full RK4 stages), so it reflects our RHS cost split and the paper's unknown implementation.", "speedup")
+    if sp and sp[1] is not None:
+        row("Fig. 4: e_pos of the multirate run", "< 5 %", pct(sp[1]),
+            "within the paper's bound." if to_float(sp[1]) < 0.05 else "above the paper's bound.", "speedup")
+    w = f.get("worst")
+    pw = paper["worst_variable"]
+    row("Fig. 3: worst state (MAE)", "%s (%s)" % (pw["state"], fmt(pw["mae"])),
+        None if not w else "%s (%s)" % (w[0], fmt(w[1])),
+        "the same state." if w and w[0] == pw["state"] else "another state: our controller shapes the "
+        "trajectory differently, and a normalised MAE depends on each state's range.", "worst-variable")
+    g = f.get("eigen_gap")
+    row("Fig. 2: time-scale gap on the real axis", "≈ %s units" % fmt(paper["eigen"]["gap_real_axis"]),
+        None if not g else "%s units (median; %s to %s along the trajectory)" % (fmt(g[1], 3), fmt(g[0], 3), fmt(g[2], 3)),
+        "similar." if g and abs(g[1] - paper["eigen"]["gap_real_axis"]) < 2 else
+        "a different gap: the spectrum is that of SPEC 1.2's closed loop, not the paper's unpublished one.", "eigen")
+    sug = f.get("suggested")
+    row("Partition: fast states", "{%s} (heuristic)" % ", ".join(paper["partition"]["fast"]),
+        None if sug is None else "{%s} (suggested by the eigen-analysis)" % ", ".join(sug),
+        "the analysis agrees with the paper's heuristic." if sug is not None and set(sug) == set(paper["partition"]["fast"])
+        else "the participation factors point elsewhere; see the eigen section.", "eigen")
+    for key, what in (("claim_hmax", "hmax"), ("claim_region", "linear2 region")):
+        c = f.get(key)
+        row("Stability: forward largest (%s)" % what, "claimed", None if not c else
+            ("holds in %d of %d cases" % (len(c[0]), len(c[0]) + len(c[1]))), c[2] if c else "", "stability")
+
+
+def differ_control(f, paper, row):
+    pc = paper["control"]
+    best = f.get("control_best")
+    row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best,
+        "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
+        "different: our vehicle, sensor latency and noise are SPEC 5's stand-ins for Gazebo and ORB-SLAM2.", "control")
+    for key in ("rmse", "iae"):
+        c = f.get("control_" + key)
+        if c is None or math.isnan(c[0]):
+            row("Control: %s improvement" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
+            continue
+        conf = "%s confidence" % pct(1 - c[1]) if not math.isnan(c[1]) else "no p-value"
+        row("Control: %s improvement (confidence)" % key.upper(),
+            "%s %% (%s %%)" % (fmt(pc[key]["improvement_percent"]), fmt(pc[key]["confidence_percent"])),
+            "%s %% (%s)" % (fmt(c[0], 4), conf),
+            "larger than the paper's." if c[0] > pc[key]["improvement_percent"] else
+            "smaller than the paper's: the gain depends on how much latency and sampling cost the P loop, "
+            "which our simulated sensor sets.", "control")
+
+
+def part_differ(rep, sec):
+    rows = Rows()
+    for part in (differ_table2, differ_figures, differ_control):
+        part(rep.facts, rep.paper, rows)
+    sec.add(html_table(["quantity", "paper", "ours", "comment (generated from the numbers)"], rows, cls="wide"))

@@ -1,0 +1,53 @@
+"""The base of the tests that build the whole page from a synthetic results folder."""
+
+import contextlib
+import io
+import os
+import re
+import shutil
+import tempfile
+import unittest
+
+from quadmr_report import page
+from synthetic import synthetic_results
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def images(page, out):
+    return [os.path.join(out, src) for src in re.findall(r'<img src="([^"]+)"', page)]
+
+
+
+class PageCase(unittest.TestCase):
+    """A fresh synthetic results folder per test, and helpers to build and read the page."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="quadmr_report_")
+        self.results = os.path.join(self.tmp, "results")
+        self.out = os.path.join(self.tmp, "out")
+        synthetic_results(self.results)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp)
+
+    def build(self, strict=True):
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            path, _ = page.build(self.results, self.out, svg=False, strict=strict)
+        with open(path, encoding="utf-8") as f:
+            return f.read(), err.getvalue()
+
+    def assertInPage(self, text, page):
+        # assertIn would print the whole page on failure.
+        self.assertTrue(text in page, "%r not in the page" % text)
+
+    def assertNotInPage(self, text, page):
+        self.assertFalse(text in page, "%r in the page" % text)
+
+    def assertImagesExist(self, page):
+        imgs = images(page, self.out)
+        self.assertTrue(imgs, "no figure in the page")
+        for img in imgs:
+            self.assertTrue(os.path.isfile(img), img)
+            self.assertGreater(os.path.getsize(img), 0, img)

@@ -1,0 +1,167 @@
+"""A synthetic results folder with SPEC 6.3's columns, for the report's tests.
+
+SPEC 6.3's columns where SPEC gives them, plausible ones where it does not
+(partitions.csv, mae.csv, trajectory.csv, region.csv, ...).  Each writer is one study's
+folder, so a test can rewrite one study and keep the rest.
+"""
+import json
+import math
+import os
+import csv
+
+import numpy as np
+
+from quadmr_report.common import RUN, STATES
+
+STRATEGIES = ("interp", "forward", "backward")
+
+def write_csv(path, header, rows):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def write_json(path, obj):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(obj, f)
+
+
+def write_meta(root):
+    """meta.json of every study but bench, with the keys the overview reads."""
+    for study in RUN:
+        if study != "bench":
+            write_json(os.path.join(root, study, "meta.json"),
+                       {"configuration": {"scenario": "step", "quick": True}, "git": "abc123",
+                        "cpu": "Synthetic CPU", "date": "2024-01-01", "wall_time_s": 1.5})
+
+
+def write_eigen(root):
+    """A fixed 12-mode spectrum scaled slightly along t = 0..5, random participation."""
+    rng = np.random.default_rng(2)
+    spectrum = [(-14, 0), (-7, 3.6), (-7, -3.6), (-5.2, 2), (-5.2, -2), (-5.8, 0),
+                (-1.9, 0), (-1.5, 0.5), (-1.5, -0.5), (-1.2, 0), (-1.0, 0), (-0.8, 0)]
+    times = [0, 1, 2, 3, 4, 5]
+    write_csv(os.path.join(root, "eigen", "eigenvalues.csv"), ["t", "index", "re", "im"],
+              [[t, i, re * (1 + 0.02 * t), im] for t in times for i, (re, im) in enumerate(spectrum)])
+    write_csv(os.path.join(root, "eigen", "participation.csv"), ["t", "mode", "state", "factor"],
+              [[t, m, s, rng.random()] for t in times for m in range(12) for s in STATES])
+    write_csv(os.path.join(root, "eigen", "partitions.csv"),
+              ["partition", "fast", "coupling_sf", "coupling_fs", "gap", "saving_percent"],
+              [["paper", "vx vy q r", 0.3, 0.2, 3.3, 55], ["rates", "p q r", 0.5, 0.4, 2.1, 60],
+               ["suggested", "p q r vx vy", 0.2, 0.1, 3.5, 50]])
+    write_json(os.path.join(root, "eigen", "suggested.json"),
+               {"fast": ["vx", "vy", "q", "r"], "reasons": ["largest participation in the fast modes"]})
+
+
+def write_table2(root):
+    """Table 2 with e_pos = 2 H / m, so every error is known in closed form."""
+    rows, search = [], []
+    for s, H in zip(STRATEGIES, (0.04, 0.1, 0.04)):
+        for h, m in ((H, 2), (H, 4), (H / 2, 2), (H / 2, 4)):
+            e = 2.0 * h / m
+            rows.append([s, h, m, e, e * 1.1, 300 * 0.04 / h, 5.0, 10, int(5 / h) * 8, int(5 / h) * 4 * m])
+        for h in (0.1, 0.05, 0.04, 0.02, 0.01):
+            search.append([s, h, 2, h, h * 1.1, int(h == H)])
+    write_csv(os.path.join(root, "table2", "table2.csv"),
+              ["strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std", "runs",
+               "rhs_slow", "rhs_fast"], rows)
+    write_csv(os.path.join(root, "table2", "search.csv"),
+              ["strategy", "H", "m", "e_pos_paper", "e_pos_exact", "chosen"], search)
+
+
+def write_worst_variable(root):
+    """MAE growing with the state index (r worst) and r's trajectory."""
+    t = np.linspace(0, 5, 101)
+    write_csv(os.path.join(root, "worst-variable", "mae.csv"), ["state", "mae"],
+              [[s, 0.001 * (i + 1)] for i, s in enumerate(STATES)])
+    write_csv(os.path.join(root, "worst-variable", "trajectory.csv"), ["t", "state", "rk4", "mr-euler-forward"],
+              [[ti, "r", math.exp(-ti) * math.sin(3 * ti), math.exp(-ti) * math.sin(3 * ti + 0.05)] for ti in t])
+
+
+def write_speedup(root):
+    """20 runs each of rk4 (~1000 us) and mr-euler-forward (~300 us)."""
+    rng = np.random.default_rng(5)
+    write_csv(os.path.join(root, "speedup", "runs.csv"), ["method", "run", "time_us"],
+              [[m, r, base + rng.normal(0, base * 0.05)] for m, base in (("rk4", 1000), ("mr-euler-forward", 300))
+               for r in range(20)])
+    write_json(os.path.join(root, "speedup", "summary.json"), {"saving_percent": 70.0, "e_pos": 0.02})
+
+
+def write_work_precision(root):
+    """Curves of known order and one failed point."""
+    pts = []
+    for method, part, params, order in (("rk4", "none", (0.01, 0.005, 0.002), 4), ("euler", "none", (0.01, 0.001), 1),
+                                        ("mr-euler-forward", "paper", (0.05, 0.02, 0.01), 1),
+                                        ("cvode", "none", (1e-4, 1e-6, 1e-8), 1)):
+        for p in params:
+            err = (p ** order) * 10 if method != "cvode" else p * 10
+            pts.append([method, part, p, err, 1.0 / p, 4 / p, "ok"])
+    pts.append(["mr-euler-forward", "paper", 0.5, "nan", 3.0, 20, "failed: blow-up at t = 1.2"])
+    write_csv(os.path.join(root, "work-precision", "points.csv"),
+              ["method", "partition", "parameter", "error", "time_us", "rhs_evals", "status"], pts)
+    write_csv(os.path.join(root, "work-precision", "pareto.csv"),
+              ["error", "method", "partition", "parameter", "time_us"], [[1e-3, "rk4", "none", 0.01, 100]])
+
+
+def write_stability(root):
+    """rho = (H / limit)^2 with forward's limit the largest, and a linear2 plane."""
+    rho, hmax, region = [], [], []
+    Hs = np.geomspace(0.001, 2, 30)
+    limits = {"interp": 0.08, "forward": 0.2, "backward": 0.06}
+    for s in STRATEGIES:
+        for m in (1, 2, 4, 8):
+            for part in ("paper", "rates"):
+                lim = limits[s] * (1 + 0.1 * m)
+                rho += [[s, part, m, H, ti, (H / lim) ** 2 * (1 + 0.01 * ti)] for H in Hs for ti in (0, 5)]
+                hmax.append([s, part, m, min(lim, 2.0)])
+            region += [[s, m, ha, hd, abs(1 + ha + 0.1 * m * hd / limits[s])]
+                       for ha in np.linspace(-3, 0, 12) for hd in np.linspace(-3, 0, 10)]
+    write_csv(os.path.join(root, "stability", "rho.csv"), ["strategy", "partition", "m", "H", "t", "rho"], rho)
+    write_csv(os.path.join(root, "stability", "hmax.csv"), ["strategy", "partition", "m", "hmax"], hmax)
+    write_csv(os.path.join(root, "stability", "region.csv"), ["strategy", "m", "ha", "hd", "rho"], region)
+
+
+def write_control(root):
+    """The paper's sweep plus latency and predictor families, dt_m=0.15 best."""
+    rng = np.random.default_rng(8)
+    settings = ["no-model", "dt_m=0.05", "dt_m=0.15", "latency=0/no-model", "latency=0/dt_m=0.15",
+                "latency=0.2/no-model", "latency=0.2/dt_m=0.15", "predictor=replay"]
+    runs = [[s, seed, 0.30 - 0.03 * ("0.15" in s) + rng.normal(0, 0.01), 1.5 - 0.2 * ("0.15" in s) + rng.normal(0, 0.05),
+             0.01] for s in settings for seed in range(5)]
+    write_csv(os.path.join(root, "control", "runs.csv"), ["setting", "seed", "rmse_x", "iae_x", "rmse_y"], runs)
+    tc = np.linspace(0, 15, 61)
+    write_csv(os.path.join(root, "control", "error_x.csv"), ["setting", "t", "e_x"],
+              [[s, ti, (ti > 1) * math.exp(-(ti - 1) / (1.5 - 0.3 * ("0.15" in s)))] for s in settings for ti in tc])
+    write_json(os.path.join(root, "control", "summary.json"), {
+        "best_setting": "dt_m=0.15",
+        "comparison": {k: {"without_mean": w, "with_mean": v, "improvement_percent": 100 * (1 - v / w),
+                           "t": -4.0, "dof": 7.5, "p": 0.002} for k, w, v in (("rmse", 0.30, 0.27), ("iae", 1.5, 1.3))}})
+
+
+def write_bench(root):
+    """Google Benchmark JSON with an errored row, and a scipy peer."""
+    write_json(os.path.join(root, "bench", "bench.json"), {
+        "context": {"host_name": "synthetic", "num_cpus": 2, "library_build_type": "release"},
+        "benchmarks": [
+            {"name": "BM_Rhs/full", "run_type": "iteration", "iterations": 1000000, "real_time": 40.0,
+             "cpu_time": 40.0, "time_unit": "ns"},
+            {"name": "BM_Run/rk4_h0.001", "run_type": "iteration", "iterations": 1000, "real_time": 0.8,
+             "cpu_time": 0.8, "time_unit": "ms", "rhs_evals": 20000, "ns_per_rhs": 40.0, "overhead_ratio": 1.02},
+            {"name": "BM_Peer/odeint_rk4_h0.001", "run_type": "iteration", "iterations": 1000, "real_time": 900.0,
+             "cpu_time": 900.0, "time_unit": "us", "rhs_evals": 20000, "overhead_ratio": 1.1},
+            {"name": "BM_Run/broken", "run_type": "iteration", "error_occurred": True,
+             "error_message": "singular attitude"}]})
+    write_json(os.path.join(root, "bench", "peers_scipy.json"),
+               {"results": [{"name": "scipy_RK45", "rtol": 1e-6, "time_s": 0.05, "nfev": 3000}]})
+
+
+WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_control, write_bench)
+
+
+def synthetic_results(root):
+    """Every study's folder under root."""
+    for write in WRITERS:
+        write(root)

@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""The whole page from a synthetic results folder: complete, partial, broken.
+
+    /usr/bin/python3 -m unittest discover -s report -p 'test_*.py'
+"""
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+from quadmr_report.common import RUN, STATES
+from reportcase import HERE, PageCase, images
+from synthetic import STRATEGIES, write_csv, write_json
+
+
+class PageTest(PageCase):
+    def test_complete_results_build_every_figure_without_messages(self):
+        page, err = self.build()
+        self.assertImagesExist(page)
+        self.assertGreaterEqual(len(images(page, self.out)), 15)
+        self.assertNotInPage('class="missing"', page)
+        self.assertEqual(err, "")
+        for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
+                     "failed: blow-up", "Error ≤ 1e", "Forward has the largest stability region",
+                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "scipy_RK45", "Synthetic CPU"):
+            self.assertInPage(text, page)
+        # Table 2 errors are fractions in the CSV and percent on the page.
+        self.assertInPage("9.47 %", page)
+
+    def test_missing_study_still_builds_and_names_the_command(self):
+        shutil.rmtree(os.path.join(self.results, "control"))
+        proc = subprocess.run([sys.executable, os.path.join(HERE, "make_report.py"), "--results", self.results,
+                               "--out", self.out], capture_output=True, text=True)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertNotIn("Traceback", proc.stderr)
+        lines = [ln for ln in proc.stderr.splitlines() if "control" in ln]
+        self.assertEqual(len(lines), 1, proc.stderr)
+        with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
+            page = f.read()
+        self.assertInPage("build/quadmr study control", page)
+        self.assertInPage('class="missing"', page)
+        self.assertImagesExist(page)
+        self.assertInPage("table2.png", page)
+
+    def test_empty_results_folder_builds_with_a_message_per_study(self):
+        shutil.rmtree(self.results)
+        page, err = self.build()
+        for study, cmd in RUN.items():
+            self.assertInPage(cmd, page)
+            self.assertIn(study, err)
+        self.assertEqual(images(page, self.out), [])
+
+    def test_failed_study_is_reported_with_the_reason_its_meta_gives(self):
+        shutil.rmtree(os.path.join(self.results, "eigen"))
+        write_json(os.path.join(self.results, "eigen", "meta.json"),
+                   {"study": "eigen", "status": "failed", "error": "study not implemented yet"})
+        page, err = self.build()
+        self.assertInPage("the study `eigen` did not finish (meta.json: status failed, study not implemented yet)", page)
+        self.assertEqual(len([ln for ln in err.splitlines() if "eigen" in ln]), 1, err)
+        self.assertImagesExist(page)
+
+    def test_unreadable_file_is_a_message_not_a_traceback(self):
+        with open(os.path.join(self.results, "work-precision", "points.csv"), "w") as f:
+            f.write("method,error\nrk4\n")
+        with open(os.path.join(self.results, "speedup", "summary.json"), "w") as f:
+            f.write("{not json")
+        page, err = self.build(strict=False)
+        self.assertInPage("lacks the column(s)", page)
+        self.assertInPage("summary.json cannot be read", page)
+        self.assertInPage("speedup_fig4.png", page)  # runs.csv alone still draws Fig. 4
+        self.assertImagesExist(page)
+        self.assertNotIn("Traceback", err)
+
+    def test_other_layouts_of_loosely_specified_files(self):
+        # error_x.csv wide (one column per setting), mae.csv wide, region.csv along one axis.
+        tc = np.linspace(0, 15, 31)
+        write_csv(os.path.join(self.results, "control", "error_x.csv"), ["t", "no-model", "dt_m=0.15"],
+                  [[t, math.exp(-t), math.exp(-2 * t)] for t in tc])
+        write_csv(os.path.join(self.results, "worst-variable", "mae.csv"), STATES,
+                  [[0.001 * i for i in range(12)]])
+        write_csv(os.path.join(self.results, "stability", "region.csv"), ["strategy", "m", "hlambda", "rho"],
+                  [[s, m, h, abs(1 + h)] for s in STRATEGIES for m in (1, 2) for h in np.linspace(-3, 0, 20)])
+        page, err = self.build()
+        self.assertNotInPage('class="missing"', page)
+        self.assertImagesExist(page)
+        self.assertInPage("Worst state here: r", page)
+
+
+    def test_findings_summarise_the_sections_numbers(self):
+        page, _ = self.build()
+        self.assertInPage("What we found", page)
+        self.assertInPage("Cheapest integrator by wall time (work-precision", page)
+        self.assertInPage("Benchmark: RK4 against its RHS-evaluation limit: 1.02", page)
+
+
+if __name__ == "__main__":
+    unittest.main()
