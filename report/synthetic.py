@@ -57,19 +57,30 @@ def write_eigen(root):
 
 
 def write_table2(root):
-    """Table 2 with e_pos = 2 H / m, so every error is known in closed form."""
-    rows, search = [], []
+    """Table 2 with e_pos = 2 H / m, so every error is known in closed form; the wide H set
+    with failures above 0.19; single-rate rows at each case's e_pos."""
+    rows, search, single = [], [], []
     for s, H in zip(STRATEGIES, (0.04, 0.1, 0.04)):
         for h, m in ((H, 2), (H, 4), (H / 2, 2), (H / 2, 4)):
             e = 2.0 * h / m
             rows.append([s, h, m, e, e * 1.1, 300 * 0.04 / h, 5.0, 10, int(5 / h) * 8, int(5 / h) * 4 * m])
-        for h in (0.1, 0.05, 0.04, 0.02, 0.01):
-            search.append([s, h, 2, h, h * 1.1, int(h == H)])
+            case = len(rows)
+            for method, hh, cost in (("euler", h / 20, 900 * h), ("rk4", h, 40 * 0.04 / h)):
+                single.append([case, s, h, m, e, method, hh, e * 0.9, e * 0.9, cost, cost * 0.95, 3, 1000, "ok"])
+        for hset, hs in (("paper", (0.1, 0.05, 0.04, 0.02, 0.01)), ("wide", (0.5, 0.2, 0.19, 0.15, 0.11, 0.1, 0.05))):
+            for h in hs:
+                bad = h >= 0.2
+                search.append([s, hset, h, 2, "inf" if bad else h, "inf" if bad else h * 1.1,
+                               int(h == H and hset == "paper"), "failed" if bad else "ok",
+                               "singular attitude" if bad else ""])
     write_csv(os.path.join(root, "table2", "table2.csv"),
               ["strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std", "runs",
                "rhs_slow", "rhs_fast"], rows)
     write_csv(os.path.join(root, "table2", "search.csv"),
-              ["strategy", "H", "m", "e_pos_paper", "e_pos_exact", "chosen"], search)
+              ["strategy", "set", "H", "m", "e_pos_paper", "e_pos_exact", "chosen", "status", "reason"], search)
+    write_csv(os.path.join(root, "table2", "single_rate.csv"),
+              ["case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
+               "time_us_median", "time_us_min", "runs", "rhs_evals", "status"], single)
 
 
 def write_worst_variable(root):
@@ -87,23 +98,42 @@ def write_speedup(root):
     write_csv(os.path.join(root, "speedup", "runs.csv"), ["method", "run", "time_us"],
               [[m, r, base + rng.normal(0, base * 0.05)] for m, base in (("rk4", 1000), ("mr-euler-forward", 300))
                for r in range(20)])
-    write_json(os.path.join(root, "speedup", "summary.json"), {"saving_percent": 70.0, "e_pos": 0.02})
+    write_json(os.path.join(root, "speedup", "summary.json"), {
+        "saving_percent": 70.0, "e_pos_paper": 7.4e-4, "e_pos_rk4_exact": 1.4e-11, "multirate": "mr-euler-forward",
+        "saving_percent_equal_accuracy": -140.0,
+        "equal_accuracy": {"metric": "e_pos", "mr_error": 7.4e-4, "mr_time_us": 300.0, "rk4_h": 0.05,
+                           "rk4_time_us": 125.0, "euler_h": 0.002, "euler_time_us": 450.0}})
+
+
+WP_HEADER = ["method", "partition", "parameter", "error", "e_pos", "time_us", "rhs_evals", "status"]
 
 
 def write_work_precision(root):
-    """Curves of known order and one failed point."""
+    """Curves of known order (e_pos a tenth of the global error) and one failed point."""
     pts = []
     for method, part, params, order in (("rk4", "none", (0.01, 0.005, 0.002), 4), ("euler", "none", (0.01, 0.001), 1),
                                         ("mr-euler-forward", "paper", (0.05, 0.02, 0.01), 1),
                                         ("cvode", "none", (1e-4, 1e-6, 1e-8), 1)):
         for p in params:
             err = (p ** order) * 10 if method != "cvode" else p * 10
-            pts.append([method, part, p, err, 1.0 / p, 4 / p, "ok"])
-    pts.append(["mr-euler-forward", "paper", 0.5, "nan", 3.0, 20, "failed: blow-up at t = 1.2"])
-    write_csv(os.path.join(root, "work-precision", "points.csv"),
-              ["method", "partition", "parameter", "error", "time_us", "rhs_evals", "status"], pts)
+            pts.append([method, part, p, err, err / 10, 1.0 / p, 4 / p, "ok"])
+    pts.append(["mr-euler-forward", "paper", 0.5, "nan", "nan", 3.0, 20, "failed: blow-up at t = 1.2"])
+    write_csv(os.path.join(root, "work-precision", "points.csv"), WP_HEADER, pts)
     write_csv(os.path.join(root, "work-precision", "pareto.csv"),
               ["error", "method", "partition", "parameter", "time_us"], [[1e-3, "rk4", "none", 0.01, 100]])
+
+
+def write_wp_race(root, forward_factor):
+    """rk4 and mr-euler-forward (on two partitions) with the same errors at every step; the
+    multirate run costs forward_factor times rk4's on partition `rates` and twice that on
+    `paper`.  0.5: multirate wins strictly at every decade; 0.9: a tie (within 20 %)."""
+    pts = []
+    for h in (0.1, 0.03, 0.01, 0.003):
+        err = 2.0 * h ** 2
+        pts.append(["rk4", "none", h, err, err, 10.0 / h, 48 / h, "ok"])
+        pts.append(["mr-euler-forward/m=2", "rates", h, err, err, forward_factor * 10.0 / h, 20 / h, "ok"])
+        pts.append(["mr-euler-forward/m=2", "paper", h, err, err, 2 * forward_factor * 10.0 / h, 20 / h, "ok"])
+    write_csv(os.path.join(root, "work-precision", "points.csv"), WP_HEADER, pts)
 
 
 def write_stability(root):
@@ -165,3 +195,16 @@ def synthetic_results(root):
     """Every study's folder under root."""
     for write in WRITERS:
         write(root)
+
+
+def write_hmax(root, forward_lead):
+    """hmax.csv alone: interp and backward at 0.1 s, forward at 0.1 (1 + forward_lead) s on
+    `paper` and `rates`, all three equal on `none` (one scheme by construction).  0.3:
+    forward strictly largest; 0.0: a three-way tie."""
+    rows = []
+    for s in STRATEGIES:
+        for m in (1, 2, 4):
+            for part in ("paper", "rates", "none"):
+                lead = forward_lead if s == "forward" and part != "none" else 0.0
+                rows.append(["mr-euler-" + s, part, m, 0.1 * (1 + lead)])
+    write_csv(os.path.join(root, "stability", "hmax.csv"), ["strategy", "partition", "m", "hmax"], rows)

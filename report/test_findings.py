@@ -1,16 +1,54 @@
 #!/usr/bin/python3
-"""The findings section's summaries of other sections' numbers."""
+""""What we found" is generated from the numbers: feed results where multirate (and
+forward) win strictly and where they tie, and read the sentences."""
 
+import os
+import re
+import shutil
 import unittest
 
-from quadmr_report.sections import findings
+from reportcase import PageCase
+from synthetic import write_hmax, write_wp_race
 
 
-class FindingsTest(unittest.TestCase):
-    def test_consecutive_decades_with_one_winner_merge(self):
-        record = [(0, "euler", "euler"), (-1, "rk4", "rk4"), (-2, "rk4", "rk4"), (-3, "cvode/BDF", "cvode/BDF")]
-        self.assertEqual(findings.band_runs(record),
-                         [[0, 0, "euler", "euler"], [-1, -2, "rk4", "rk4"], [-3, -3, "cvode/BDF", "cvode/BDF"]])
+def findings(page):
+    m = re.search(r'<h2 id="findings">(.*?)</section>', page, re.S)
+    return re.sub(r"<[^>]+>", " ", m.group(1)) if m else ""
+
+
+class FindingsTest(PageCase):
+    def setUp(self):
+        super().setUp()
+        # Only what the findings read: the page builds faster, the rest becomes notes.
+        for study in ("control", "bench", "worst-variable", "table2"):
+            shutil.rmtree(os.path.join(self.results, study))
+        for name in ("rho.csv", "region.csv"):
+            os.remove(os.path.join(self.results, "stability", name))
+
+    def found(self, forward_factor, forward_lead):
+        write_wp_race(self.results, forward_factor)
+        write_hmax(self.results, forward_lead)
+        page, _ = self.build(strict=False)
+        return " ".join(findings(page).split())
+
+    def test_a_strict_multirate_win_is_recommended_with_its_factor(self):
+        text = self.found(0.5, 0.3)
+        self.assertIn("Which integrator, at which accuracy", text)
+        self.assertIn("e_pos from 1e-1 down to 1e-4: use mr-euler (2.0× cheaper than the best other family), "
+                      "e.g. mr-euler-forward/m=2 on rates.", text)
+        self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 1 %) in 0 and is beaten in 0", text)
+        self.assertIn("3 cases left out", text)  # partition none at m = 1, 2, 4
+
+    def test_a_tie_is_said_as_a_tie(self):
+        text = self.found(0.9, 0.0)
+        self.assertIn("e_pos from 1e-1 down to 1e-4: mr-euler and rk4 tie", text)
+        self.assertNotIn("use mr-euler", text)
+        self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 6 cases, ties (within 1 %) in 6",
+                      text)
+
+    def test_the_cheapest_partition_changes_with_the_data(self):
+        text = self.found(0.5, 0.3)
+        self.assertIn("Cheapest multirate partition at equal accuracy (any strategy and m): e_pos ≤ 1e-1: rates", text)
 
 
 if __name__ == "__main__":

@@ -26,8 +26,8 @@ class PageTest(PageCase):
         self.assertNotInPage('class="missing"', page)
         self.assertEqual(err, "")
         for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
-                     "failed: blow-up", "Error ≤ 1e", "Forward has the largest stability region",
-                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "scipy_RK45", "Synthetic CPU"):
+                     "failed: blow-up", "e_pos ≤ 1e-2", "global error ≤ 1e-2", "Forward has the largest stability region",
+                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
             self.assertInPage(text, page)
         # Table 2 errors are fractions in the CSV and percent on the page.
         self.assertInPage("9.47 %", page)
@@ -94,8 +94,33 @@ class PageTest(PageCase):
     def test_findings_summarise_the_sections_numbers(self):
         page, _ = self.build()
         self.assertInPage("What we found", page)
-        self.assertInPage("Cheapest integrator by wall time (work-precision", page)
+        self.assertInPage("Which integrator, at which accuracy", page)
         self.assertInPage("Benchmark: RK4 against its RHS-evaluation limit: 1.02", page)
+
+    def test_table2_labels_the_papers_answer_by_its_own_rule_and_pairs_only_at_the_same_H(self):
+        page, _ = self.build()
+        # Paper case 6 (forward, H = 0.1, m = 4, 8.73 %, 215.5 us) is the fastest under 10 %.
+        self.assertInPage("the paper&#x27;s answer is case 6: forward, H = 0.1, m = 4 (8.73 %, 215.5 µs)", page)
+        # Our interp rows are at H = 0.04 like the paper's; a shifted H would not share a line.
+        self.assertInPage("Doubling m from 2 to 4 at the same H multiplies the time by 1 to 1 here; the paper&#x27;s "
+                          "Table 2 gives 1.46 to 1.69", page)
+        self.assertInPage("the smallest H that fails is 0.2 s", page)
+        self.assertInPage("Single-rate methods at the same accuracy", page)
+
+    def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
+        page, _ = self.build()
+        self.assertInPage("the multirate run&#x27;s e_pos is 0.00074, RK4&#x27;s at h = 0.001 is 1.4e-11, 8 orders "
+                          "of magnitude more accurate", page)
+        self.assertInPage("At equal accuracy (e_pos = 0.00074) the multirate run costs 140 % more against RK4", page)
+        self.assertInPage("Plain Euler reaches the same e_pos in 450 µs, 1.50× the multirate run&#x27;s time.", page)
+
+    def test_the_page_is_small_and_links_raw_files(self):
+        page, _ = self.build()
+        self.assertLess(len(page.encode()), 200 * 1024)
+        self.assertInPage('control/summary.json</code></a>', page)
+        self.assertNotInPage('class="kv"', page)  # no JSON pasted as nested tables
+        self.assertInPage('<nav><h2>Contents</h2>', page)
+        self.assertInPage('<a href="#stability-1">', page)  # subsections in the contents
 
 
 if __name__ == "__main__":

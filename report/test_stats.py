@@ -38,5 +38,30 @@ class StatisticsTest(unittest.TestCase):
         self.assertEqual(list(stats.pareto(cost, err)), [0, 2])
 
 
+class TieRuleTest(unittest.TestCase):
+    def test_within_20_percent_is_a_tie(self):
+        self.assertEqual(stats.cost_verdict(100.0, 119.0), "tie")
+        self.assertEqual(stats.cost_verdict(100.0, 121.0), "a")
+        self.assertEqual(stats.cost_verdict(121.0, 100.0), "b")
+
+    def test_a_larger_spread_widens_the_tie(self):
+        self.assertEqual(stats.cost_verdict(100.0, 140.0, 0.05, 0.45), "tie")
+        self.assertEqual(stats.cost_verdict(100.0, 150.0, 0.05, 0.45), "a")
+
+
+class EqualAccuracyTest(unittest.TestCase):
+    def test_cost_is_interpolated_log_log_on_the_curve(self):
+        # error = cost^-1 through (10, 0.1) and (1000, 0.001): error 0.01 costs 100.
+        self.assertAlmostEqual(stats.cost_at_error([0.1, 0.001], [10.0, 1000.0], 0.01), 100.0, places=9)
+
+    def test_outside_the_curve_is_none_not_an_extrapolation(self):
+        self.assertIsNone(stats.cost_at_error([0.1, 0.001], [10.0, 1000.0], 1e-4))
+
+    def test_families(self):
+        self.assertEqual(stats.family("mr-euler-forward/m=4"), stats.family("mr-euler-interp/m=2"))
+        self.assertNotEqual(stats.family("rk4"), stats.family("euler"))
+        self.assertEqual(stats.family("arkode-mri/MIS_KW3"), "arkode-mri")
+
+
 if __name__ == "__main__":
     unittest.main()

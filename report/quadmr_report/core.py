@@ -1,6 +1,7 @@
 """A page section and the report being built: a part that fails becomes a note in its
 section (and one line on stderr), never the end of the page."""
 
+import html
 import os
 import re
 import sys
@@ -83,6 +84,13 @@ class Report:
         except ResultProblem as exc:
             self.problem(sec, exc)
             return {}
+
+    def raw_link(self, study, name=""):
+        """A link to a results file (the page links raw data, it does not paste it)."""
+        path = self.results.path(study, name)
+        rel = os.path.relpath(os.path.abspath(path), os.path.abspath(self.out))
+        label = "%s/%s" % (study, name) if name else study + "/"
+        return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel.replace(os.sep, "/")), esc(label)))
 
     def figure(self, fig, name, caption):
         base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)

@@ -4,6 +4,7 @@ import argparse
 import datetime
 import json
 import os
+import re
 import sys
 
 from .common import HERE
@@ -64,21 +65,47 @@ p.finding{background:#e6f2e6;border-left:4px solid #393;padding:.5em}
 p.note{color:#555;font-size:.9em}figure{margin:1em 0}img{max-width:100%}
 figcaption{font-size:.9em;color:#444}pre{background:#f6f6f6;padding:.6em;overflow-x:auto}
 details{margin:.5em 0}summary{cursor:pointer;color:#225}
+table{display:block;overflow-x:auto;max-width:100%}body{overflow-wrap:anywhere}
+ul.toc ul{font-size:.9em;margin:.1em 0}
 """
+
+
+def with_subsection_ids(sid, body):
+    """Give each <h3> of a section an id; returns (body, [(id, title html)]) for the contents."""
+    subs = []
+
+    def name(m):
+        hid = "%s-%d" % (sid, len(subs) + 1)
+        subs.append((hid, m.group(1)))
+        return '<h3 id="%s">%s</h3>' % (hid, m.group(1))
+    return re.sub(r"<h3>(.*?)</h3>", name, body), subs
+
+
+def render_section(s):
+    body = "".join(esc(p) for p in s.parts)
+    body, subs = with_subsection_ids(s.sid, body)
+    if not s.parts:  # a heading with nothing under it reads as a bug
+        body = '<p class="missing">Nothing to show: this section produced no content.</p>'
+    toc = '<li><a href="#%s">%s</a>%s</li>' % (s.sid, esc(s.title), "<ul>%s</ul>" % "".join(
+        '<li><a href="#%s">%s</a></li>' % (hid, title) for hid, title in subs) if subs else "")
+    return '<section><h2 id="%s">%s</h2>%s</section>' % (s.sid, esc(s.title), body), toc
 
 
 def render(rep):
     by_id = {s.sid: s for s in rep.sections}
-    order = ["overview", "findings", "differ"] + [sid for sid, *_ in SECTIONS if sid != "overview"]
-    secs = [by_id[i] for i in order if i in by_id]
-    toc = "".join('<li><a href="#%s">%s</a></li>' % (s.sid, esc(s.title)) for s in secs)
-    body = "".join('<h2 id="%s">%s</h2>%s' % (s.sid, esc(s.title), "".join(esc(p) for p in s.parts)) for s in secs)
+    # The answer first (STYLE.md, SciMLBenchmarks pages), the evidence after, bookkeeping last.
+    order = ["findings"] + [sid for sid, *_ in SECTIONS if sid not in ("overview", "appendix")]
+    order += ["differ", "overview", "appendix"]
+    rendered = [render_section(by_id[i]) for i in order if i in by_id]
+    toc = "".join(t for _, t in rendered)
+    body = "".join(b for b, _ in rendered)
     title = rep.paper["source"]["title"]
-    return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8><title>quadmr report</title>"
+    return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
+            "<meta name=viewport content=\"width=device-width, initial-scale=1\"><title>quadmr report</title>"
             "<style>%s</style></head><body><h1>quadmr: %s, reproduced</h1>"
             "<p class=note>Generated %s from <code>%s</code>. Paper values are the paper's published numbers "
-            "(report/paper_data.json); everything else is computed from the results files.</p>"
-            "<ul>%s</ul>%s</body></html>\n" % (
+            "(report/paper_data.json), labelled as the paper's; everything else is computed from the results "
+            "files.</p><nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s</body></html>\n" % (
                 CSS, esc(title), datetime.datetime.now().isoformat(timespec="seconds"),
                 esc(os.path.abspath(rep.results.root)), toc, body))
 

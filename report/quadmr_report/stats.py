@@ -34,3 +34,47 @@ def pareto(cost, err):
             front.append(i)
             best = err[i]
     return np.array(front, dtype=int)
+
+
+# SPEC 3: two costs within the larger of 20 % and their measured run-to-run spread are a tie.
+TIE_FRACTION = 0.20
+
+
+def tie_tolerance(*spreads):
+    """The relative difference below which two costs tie: 20 % or the larger spread."""
+    finite_spreads = [s for s in spreads if s is not None and math.isfinite(s)]
+    return max([TIE_FRACTION] + finite_spreads)
+
+
+def cost_verdict(a, b, spread_a=0.0, spread_b=0.0):
+    """'tie', 'a' (a is cheaper beyond the tie rule) or 'b'.  The difference is taken
+    relative to the cheaper cost, so 'within 20 %' means the dearer is < 1.2x the cheaper."""
+    lo, hi = min(a, b), max(a, b)
+    if not lo > 0 or hi / lo - 1.0 <= tie_tolerance(spread_a, spread_b):
+        return "tie"
+    return "a" if a < b else "b"
+
+
+def cost_at_error(errors, costs, target):
+    """The cost a work-precision curve needs for error `target`, interpolated log-log
+    between its two points around the target (SPEC 3: a saving at equal accuracy is read
+    on B's curve).  None when the target lies outside the curve's errors: the sweep does
+    not reach it (or never needs it), and extrapolating a curve would invent a point."""
+    e, c = np.asarray(errors, dtype=float), np.asarray(costs, dtype=float)
+    keep = np.isfinite(e) & np.isfinite(c) & (e > 0) & (c > 0)
+    e, c = e[keep], c[keep]
+    if not len(e) or not (e.min() <= target <= e.max()):
+        return None
+    o = np.argsort(e)
+    le, lc = np.log(e[o]), np.log(c[o])
+    if len(le) == 1:
+        return float(c[o][0])
+    return float(np.exp(np.interp(math.log(target), le, lc)))
+
+
+def family(method):
+    """The family a method belongs to, for 'the best other family' comparisons:
+    mr-euler-forward/m=4 and mr-euler-interp/m=2 are one family (mr-euler), as are
+    every arkode-mri coupling and every arkode-erk table."""
+    base = method.split("/")[0]
+    return "mr-euler" if base.startswith("mr-euler") else base

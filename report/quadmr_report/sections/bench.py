@@ -11,7 +11,7 @@ import numpy as np
 
 from ..common import natural_key, to_float
 from ..loading import ResultProblem
-from ..markup import details, fmt, html_table, json_html, para, tag
+from ..markup import Raw, fmt, html_table, para, tag
 from ..plotting import subplots
 
 
@@ -244,13 +244,14 @@ def part_bench(rep, sec):
     sec.add(tag("h3", "bench/bench.json, one row per benchmark (%s)" % (
         "min over repetitions" if any(e.get("aggregate_name") == "min" for e in chosen) else "as run")),
         benchmark_table(chosen))
-    sec.add(details("every row of bench/bench.json (%d, with mean, median, stddev, cv)" % len(entries),
-                    benchmark_table(entries)))
-    if ctx:
-        sec.add(details("benchmark context (machine, library, build)", json_html(ctx)))
+    # Every repetition, the context and the peers' own files are linked, not pasted.
+    sec.add(para(Raw("Every row (%d, with mean, median, stddev, cv) and the machine context: %s." % (
+        len(entries), rep.raw_link("bench", "bench.json"))), "note"))
     for name, obj in peers:
         sec.add(tag("h3", "Peers: bench/%s" % name))
         ent = peer_entries(obj)
-        sec.add(benchmark_table(ent) if ent and any("real_time" in e for e in ent) else json_html(obj))
+        if ent and any("real_time" in e for e in ent):
+            sec.add(benchmark_table(ent))
+        sec.add(para(Raw("The file: %s." % rep.raw_link("bench", name)), "note"))
     if not peers:
         sec.add(para("No bench/peers*.json: the scipy peer was not run (bench/run_bench.sh runs it).", "note"))

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..common import finite, natural_key, to_float
 from ..loading import ResultProblem, series_from
-from ..markup import details, fmt, html_table, json_html, para, pct, tag
+from ..markup import Raw, details, fmt, html_table, para, pct, tag
 from .. import stats
 from ..plotting import boxplot, marker_cycle, outside_legend, subplots
 
@@ -65,7 +65,8 @@ class ControlRuns:
 def settings_table(runs, settings):
     """Per setting: runs, not-ok runs, mean ± std of every metric, and the change of
     rmse_x and iae_x against the setting's own no-model reference."""
-    metrics = [c for c in runs.tbl.columns if c not in ("setting", "seed", "run") and runs.tbl.is_numeric(c)]
+    # The two measures of SPEC 5; every other column is in runs.csv, linked beside the table.
+    metrics = [c for c, _ in CONTROL_METRICS if runs.tbl.has(c)]
     rows = []
     for s in settings:
         cells = [s, len(runs.index[s]), runs.not_ok(s)]
@@ -167,7 +168,7 @@ def part_control_ttest(rep, sec):
                  "(t < 0 when the model lowers the error)." % (fmt(rep.paper["control"]["best_dt_m"]),
                                                                rep.paper["control"]["runs_per_setting"]), "note"))
     if summary:
-        sec.add(details("control/summary.json", json_html(summary)))
+        sec.add(para(Raw("All of it: %s." % rep.raw_link("control", "summary.json")), "note"))
 
 
 def spread_pick(values, count=4):
@@ -258,4 +259,5 @@ def part_control_extras(rep, sec):
         fig = family_errors(rep, series, fam, by_value, "control_error_" + fam)
         if fig is not None:
             sec.add(fig)
-        sec.add(details("the `%s` settings as numbers (%d)" % (fam, len(names)), settings_table(runs, names)))
+        sec.add(details("the `%s` settings as numbers (%d; every column: control/runs.csv)" % (fam, len(names)),
+                        settings_table(runs, names)))

@@ -2,7 +2,8 @@
 
 import math
 
-from ..common import RUN, STRATEGIES, to_float
+from .. import stats
+from ..common import RUN, STRATEGIES, strategy_key, to_float
 from ..markup import fmt, html_table, pct
 from ..sections.control import dt_m_of
 
@@ -25,26 +26,45 @@ def differ_table2(f, paper, row):
         row("Table 2: chosen H, %s" % s, "%s s" % fmt(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
             "the same H." if same else "a different H: the paper's cascade controller gains are not published, "
             "SPEC 1.2 substitutes one, so the trajectory and the error budget differ.", "table2")
-    best_p = next(r for r in paper["table2"]["rows"] if r["case"] == paper["table2"]["best_case"])
-    best = t2["best"] if t2 else None
-    row("Table 2: best configuration (fastest within 10 %)",
-        "%s, H = %s, m = %d: %s, %s µs" % (best_p["strategy"], fmt(best_p["H"]), best_p["m"], pct(best_p["e_pos"]), fmt(best_p["time_us"])),
-        None if not t2 else ("%s, H = %s, m = %s: %s, %s µs" % (best[1], fmt(best[2]["H"]), best[2]["m"],
-                                                                 pct(best[2]["e_pos_paper"]), fmt(best[0])) if best else "no row within 10 %"),
-        "the same strategy as the paper." if best and best[1] == best_p["strategy"] else
-        "the strategy ranking differs; see the Table 2 section.", "table2")
+    pb, best = (t2["paper_best"], t2["best"]) if t2 else (None, None)
+    row("Table 2: best configuration (fastest case with e_pos < 10 %, each table by its own rule)",
+        "case %s: %s, H = %s, m = %s: %s, %s µs" % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]),
+                                                   fmt(pb["time_us"])) if pb else "–",
+        None if not t2 else ("%s, H = %s, m = %s: %s, %s µs" % (strategy_key(best["strategy"]), fmt(best["H"]), best["m"],
+                                                                 pct(best["e_pos_paper"]), fmt(best["time_us_mean"]))
+                             if best else "no row within 10 %"), best_comment(t2, pb), "table2")
+    d = t2["doubling"] if t2 else None
+    row("Table 2: time ratio for doubling m (m = 4 against m = 2 at the same H)",
+        "%s–%s" % (fmt(min(t2["paper_doubling"]), 3), fmt(max(t2["paper_doubling"]), 3)) if t2 and t2["paper_doubling"] else "–",
+        "%s–%s" % (fmt(min(d), 3), fmt(max(d), 3)) if d else None,
+        "like with like: a ratio within one table, so the machines cancel.", "table2")
     ratio = t2["time_ratio"] if t2 else None
-    row("Table 2 execution time, ours as a multiple of the paper's (median over the 12 cases)",
+    row("Table 2 execution time, ours as a multiple of the paper's (median over the cases at the same H and m)",
         "their times, on %s" % paper["machine"]["cpu"],
-        None if ratio is None else "%.2f× theirs" % ratio,
+        None if ratio is None else "%.2f× theirs (%d cases)" % (ratio, t2["paired"]),
         "times depend on the machine, the compiler and the controller inside the RHS; compare ratios within one table.",
         "table2")
+
+
+def best_comment(t2, pb):
+    """'the same strategy', or a ranking that differs only when it is outside the tie rule."""
+    if not t2 or not t2["best"] or not pb:
+        return ""
+    best, runner = t2["best"], t2.get("runner")
+    if strategy_key(best["strategy"]) == pb["strategy"]:
+        return "the same strategy as the paper."
+    if runner is not None and strategy_key(runner["strategy"]) == pb["strategy"]:
+        spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (best, runner)]
+        if stats.cost_verdict(to_float(best["time_us_mean"]), to_float(runner["time_us_mean"]), *spread) == "tie":
+            return ("a tie: our fastest %s row and the paper's strategy (%s) are within max(20 %%, the spread), "
+                    "so the ranking is not resolved." % (strategy_key(best["strategy"]), pb["strategy"]))
+    return "the strategy ranking differs beyond the tie rule; see the Table 2 section."
 
 
 def differ_figures(f, paper, row):
     sp = f.get("speedup")
     saving = sp[0] if sp else None
-    row("Fig. 4: saving of multirate against RK4", "%s %%" % fmt(paper["speedup"]["saving_percent"]),
+    row("Fig. 4: saving of multirate against RK4 at equal step (accuracies differ)", "%s %%" % fmt(paper["speedup"]["saving_percent"]),
         None if saving is None else "%s %%" % fmt(saving, 3),
         "close to the paper." if saving is not None and abs(saving - paper["speedup"]["saving_percent"]) < 5 else
         "different: the saving is bounded by the RHS evaluations saved (4 fast + 8 slow/m components against "
@@ -71,7 +91,8 @@ def differ_figures(f, paper, row):
     for key, what in (("claim_hmax", "hmax"), ("claim_region", "linear2 region")):
         c = f.get(key)
         row("Stability: forward largest (%s)" % what, "claimed", None if not c else
-            ("holds in %d of %d cases" % (len(c[0]), len(c[0]) + len(c[1]))), c[2] if c else "", "stability")
+            "strict wins %d, ties %d, losses %d" % (len(c[0]["win"]), len(c[0]["tie"]), len(c[0]["loss"])),
+            "the sentence in What we found." if c else "", "stability")
 
 
 def differ_control(f, paper, row):

@@ -4,7 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..common import STATES, finite, natural_key
-from ..markup import fmt, html_table, json_html, para, table_html, tag
+from ..markup import Raw, fmt, html_table, para, table_html, tag
 from ..plotting import subplots
 
 
@@ -70,33 +70,62 @@ def part_eigenvalues(rep, sec):
         rep.facts["eigen_gap"] = (min(widths), float(np.median(widths)), max(widths))
 
 
+def mode_names(eig, ti, modes):
+    """Modes as their eigenvalues at time ti, fastest (most negative real part) first."""
+    names = {m: "mode %s" % m for m in modes}
+    lam = {}
+    if eig is not None and eig.has("t", "index", "re", "im"):
+        at = eig.num("t") == ti
+        lam = {eig.text("index")[j]: (eig.num("re")[j], eig.num("im")[j]) for j in np.nonzero(at)[0]}
+        lam = {k: v for k, v in lam.items() if k in names}
+        modes = sorted(modes, key=lambda m: lam.get(m, (0.0, 0.0))[0])
+        # A conjugate pair shares one label, "-6.8±3.1i": half the characters of two.
+        names.update({m: "%.1f" % v[0] if abs(v[1]) < 0.05 else "%.1f±%.1fi" % (v[0], abs(v[1]))
+                      for m, v in lam.items()})
+    return modes, names, lam
+
+
+def participation_grid(tbl, eig, ti):
+    sub = tbl.subset(np.nonzero(tbl.num("t") == ti)[0])
+    states = sorted(set(sub.text("state")), key=lambda s: (STATES.index(s) if s in STATES else 99, s))
+    modes, names, lam = mode_names(eig, ti, sorted(set(sub.text("mode")), key=natural_key))
+    grid = np.full((len(states), len(modes)), np.nan)
+    for s, m, f in zip(sub.text("state"), sub.text("mode"), sub.num("factor")):
+        grid[states.index(s), modes.index(m)] = abs(f)
+    return states, modes, names, lam, grid
+
+
 def part_participation(rep, sec):
     tbl = rep.results.table("eigen", "participation.csv").require("eigen", "t", "mode", "state", "factor")
     eig = rep.results.optional(rep.results.table, "eigen", "eigenvalues.csv")
     shown = pick_times(tbl.num("t"), 3)
-    fig, axs = subplots(1, len(shown), w=4.6, h=4.4)
+    vmax = float(np.nanmax(np.abs(tbl.num("factor")))) or 1.0  # one colour scale for every panel
+    fig, axs = subplots(1, len(shown), w=5.0, h=4.6)
     for ax, ti in zip(axs[0], shown):
-        sub = tbl.subset(np.nonzero(tbl.num("t") == ti)[0])
-        states = sorted(set(sub.text("state")), key=lambda s: (STATES.index(s) if s in STATES else 99, s))
-        modes = sorted(set(sub.text("mode")), key=natural_key)
-        names = {m: "mode %s" % m for m in modes}
-        if eig is not None and eig.has("t", "index", "re", "im"):
-            at = eig.num("t") == ti
-            lam = {eig.text("index")[j]: (eig.num("re")[j], eig.num("im")[j]) for j in np.nonzero(at)[0]}
-            lam = {k: v for k, v in lam.items() if k in names}
-            modes.sort(key=lambda m: lam.get(m, (0.0, 0.0))[0])  # fastest (most negative) first
-            names.update({m: "%.1f" % v[0] if abs(v[1]) < 0.05 else "%.1f%+.1fi" % v for m, v in lam.items()})
-        grid = np.full((len(states), len(modes)), np.nan)
-        for s, m, f in zip(sub.text("state"), sub.text("mode"), sub.num("factor")):
-            grid[states.index(s), modes.index(m)] = abs(f)
-        im = ax.imshow(grid, cmap="viridis", aspect="auto", vmin=0)
+        states, modes, names, lam, grid = participation_grid(tbl, eig, ti)
+        im = ax.imshow(grid, cmap="viridis", aspect="auto", vmin=0, vmax=vmax)
         ax.set_yticks(range(len(states)), states)
-        ax.set_xticks(range(len(modes)), [names[m] for m in modes], rotation=70, fontsize="x-small")
+        ax.set_xticks(range(len(modes)), [names[m] for m in modes], rotation=60, ha="right", fontsize=8.5)
         ax.set_title("t = %s s" % fmt(ti))
-        ax.set_xlabel("mode (eigenvalue)")
-        fig.colorbar(im, ax=ax, shrink=0.8, label="|participation factor|")
-    sec.add(rep.figure(fig, "eigen_participation", "Participation factors (state × mode); modes ordered "
-                       "from the fastest (left) to the slowest."))
+        ax.set_xlabel("mode (eigenvalue λ [1/s])")
+    fig.colorbar(im, ax=list(axs[0]), shrink=0.8, label="|participation factor| [-]")
+    sec.add(rep.figure(fig, "eigen_participation", "Participation factors (state × mode), one colour scale for "
+                       "all panels; modes ordered from the fastest (left) to the slowest. Read which states "
+                       "carry the fast modes: those belong in the fast group."))
+    fastest_mode_fact(rep, tbl, eig)
+
+
+def fastest_mode_fact(rep, tbl, eig):
+    """The fastest mode at t = first time and the state taking most part in it, so the
+    page can say whether a partition leaves the fastest mode in the slow group."""
+    if eig is None or not eig.has("t", "index", "re"):
+        return
+    t0 = float(np.nanmin(tbl.num("t")))
+    states, modes, names, lam, grid = participation_grid(tbl, eig, t0)
+    if not modes or modes[0] not in lam or not np.isfinite(grid[:, 0]).any():
+        return
+    state = states[int(np.nanargmax(grid[:, 0]))]
+    rep.facts["fastest_mode"] = dict(re=float(lam[modes[0]][0]), state=state, t=t0)
 
 
 def part_partitions(rep, sec):
@@ -106,19 +135,43 @@ def part_partitions(rep, sec):
     sec.add(tag("h3", "Partitions compared"), table_html(tbl, row_classes=classes))
 
 
+def fast_list(obj):
+    for k in ("fast", "fast_states", "states", "partition"):
+        v = obj.get(k) if isinstance(obj, dict) else None
+        if isinstance(v, list) and all(isinstance(s, str) for s in v):
+            return v
+    return None
+
+
+def partition_named(rep, fast):
+    """The registered partition (eigen/partitions.csv) whose fast set is `fast`, or None."""
+    tbl = rep.results.optional(rep.results.table, "eigen", "partitions.csv")
+    if tbl is None or fast is None or not tbl.has("fast_states"):
+        return None
+    for name, states in zip(tbl.text(tbl.columns[0]), tbl.text("fast_states")):
+        if set(states.split()) == set(fast):
+            return name
+    return None
+
+
 def part_suggested(rep, sec):
     sug = rep.results.json("eigen", "suggested.json")
-    fast = None
-    for k in ("fast", "fast_states", "states", "partition"):
-        v = sug.get(k) if isinstance(sug, dict) else None
-        if isinstance(v, list) and all(isinstance(s, str) for s in v):
-            fast = v
-            break
+    fast = fast_list(sug)
     sec.add(tag("h3", "Suggested partition"))
     if fast is not None:
         paper = rep.paper["partition"]["fast"]
         rep.facts["suggested"] = fast
-        sec.add(para("Suggested fast set: {%s}; the paper's: {%s}%s." % (
-            ", ".join(fast), ", ".join(paper),
-            " (the same)" if set(fast) == set(paper) else "")))
-    sec.add(json_html(sug))
+        rep.facts["suggested_name"] = (sug.get("name") if isinstance(sug, dict) else None) or "suggested"
+        text = "Suggested fast set: {%s}; the paper's: {%s}%s." % (
+            ", ".join(fast), ", ".join(paper), " (the same)" if set(fast) == set(paper) else "")
+        second = fast_list(sug.get("second_opinion")) if isinstance(sug, dict) else None
+        if second is not None:
+            named = partition_named(rep, second)
+            rep.facts["suggested_second"] = named
+            text += " The study's second rule gives {%s}%s%s." % (
+                ", ".join(second), " (the registered partition %s)" % named if named else "",
+                ": the two rules agree" if set(second) == set(fast) else ": the two rules disagree")
+        sec.add(para(text))
+        if isinstance(sug, dict) and sug.get("rule"):
+            sec.add(para("Rule: %s." % sug["rule"], "note"))
+    sec.add(para(Raw("All of it: %s." % rep.raw_link("eigen", "suggested.json")), "note"))

@@ -1,62 +1,139 @@
-"""Section "What we found": the answers, each generated from another section's numbers."""
+"""Section "What we found": the answers, each generated from another section's numbers.
 
-from ..markup import Raw, esc, fmt, para, pct
-from ..sections.work_precision import wp_base
+It opens with what a reader comes for: which integrator to use at which accuracy, at
+equal accuracy, ties said as ties; then the partition finding that explains several
+others; then the paper's own claims.  Each finding is stated here once; the sections
+below hold the numbers behind it.
+"""
+
+import math
+
+from . import accuracy
+from ..markup import Raw, esc, fmt, para, tag
 
 
-def band_runs(record):
-    """[(first exponent, last exponent, winner label, method)] merging consecutive decades
-    with the same winner."""
-    out = []
-    for k, label, method in record:
-        if out and out[-1][2] == label:
-            out[-1][1] = k
-        else:
-            out.append([k, k, label, method])
+def primary(f):
+    """The scenario and metric the recommendations use: the first scenario, e_pos when
+    the study wrote it (Table 2's and Fig. 4's metric), else the global error."""
+    wp = f.get("wp_verdicts") or {}
+    for scen, by_metric in wp.items():
+        for metric in ("e_pos", "error"):
+            if by_metric.get(metric):
+                return scen, metric, by_metric[metric]
+    return None, None, []
+
+
+def recommendation_items(f):
+    scen, metric, verdicts = primary(f)
+    if not verdicts:
+        return []
+    items = [accuracy.band_sentence(b, metric) for b in accuracy.bands(verdicts)]
+    where = "scenario %s, " % scen if scen and scen != "all" else ""
+    intro = ("Which integrator to use (%scheapest by wall time at equal accuracy in %s; two costs within "
+             "max(20 %%, the measured spread) are a tie; the runner-up is the best method of another family):"
+             % (where, accuracy.METRIC_NAMES[metric]))
+    return [(intro, items)]
+
+
+def hmax_range(f, partition):
+    g = f.get("hmax_groups")
+    if not g:
+        return None
+    groups, names = g
+    if "partition" not in names:
+        return None
+    ip = names.index("partition")
+    vals = [v for k, vs in groups.items() if k[ip] == partition for v in vs.values()]
+    return (min(vals), max(vals)) if vals else None
+
+
+def partition_item(rep):
+    """`paper` leaves the fastest mode in the slow set (or not): what that explains, and
+    which partition's multirate runs are cheapest at equal accuracy."""
+    f, out = rep.facts, []
+    fm = f.get("fastest_mode")
+    fast = rep.paper["partition"]["fast"]
+    if fm:
+        inside = fm["state"] in fast
+        s = ("The fastest closed-loop mode (Re λ = %s 1/s at t = %s s) lives mostly in %s, which the paper's "
+             "partition puts in the %s group." % (fmt(fm["re"], 3), fmt(fm["t"]), fm["state"], "fast" if inside else "slow"))
+        if not inside:
+            limit = 2.0 / abs(fm["re"])
+            hr = hmax_range(f, "paper")
+            s += " An explicit Euler step on that mode is stable only for H ≤ 2/|λ| = %s s" % fmt(limit, 3)
+            if hr:
+                s += ("; the stability study's hmax on `paper` is %s s" % fmt(hr[0], 3) if fmt(hr[0], 3) == fmt(hr[1], 3)
+                      else "; the stability study's hmax on `paper` lies between %s and %s s" % (fmt(hr[0], 3), fmt(hr[1], 3)))
+            s += "."
+            w = f.get("worst")
+            if w:
+                s += " The worst variable of Fig. 3 is %s%s." % (w[0], " (that state)" if w[0] == fm["state"] else "")
+        out.append(s)
+    scen, metric, _ = primary(f)
+    pts = (f.get("wp_points") or {}).get((scen, metric))
+    if pts:
+        text = accuracy.partition_sentence(pts, metric, f.get("suggested_name"), range(accuracy.FIRST_DECADE, -4, -1))
+        if text:
+            out.append("Cheapest multirate partition at equal accuracy (any strategy and m): %s." % text)
+        second = f.get("suggested_second")
+        if second:
+            out.append("The eigen study's second rule points to `%s`." % second)
     return out
 
 
+def speedup_item(rep):
+    f = rep.facts
+    if "speedup" not in f:
+        return []
+    saving, e_pos = f["speedup"]
+    s = ("Fig. 4's multirate run saves %s %% of RK4's time at equal step (paper's figure: %s %%), at e_pos %s "
+         "against RK4's far smaller error." % (fmt(saving, 3), fmt(rep.paper["speedup"]["saving_percent"]),
+                                               fmt(e_pos, 2) if e_pos is not None else "–"))
+    eq = f.get("speedup_equal")
+    if eq:
+        s += " At equal accuracy (%s = %s) the saving is %s %%%s." % (
+            eq[1], fmt(eq[2], 2), fmt(eq[0], 3), " (negative: multirate costs more)" if eq[0] < 0 else "")
+    else:
+        s += " The saving at equal accuracy is not in speedup/summary.json (rerun the speedup study)."
+    return [s]
+
+
+def control_item(rep):
+    f = rep.facts
+    if "control_rmse" not in f or not math.isfinite(f["control_rmse"][0]):
+        return []
+    pc = rep.paper["control"]
+    return ["Control: the multirate predictor at %s lowers the x error's RMSE by %s %% and its IAE by %s %% "
+            "(the paper's: %s %% and %s %% at Δt_m = %s s)." % (
+                f.get("control_best"), fmt(f["control_rmse"][0], 3), fmt(f.get("control_iae", (None,))[0], 3),
+                fmt(pc["rmse"]["improvement_percent"]), fmt(pc["iae"]["improvement_percent"]), fmt(pc["best_dt_m"]))]
+
+
+def ul(items):
+    return Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items))
+
+
 def part_findings(rep, sec):
-    """The answers a reader comes for, each generated from a number another section
-    computed; a study that did not run leaves its line out and says so."""
-    f, items, absent = rep.facts, [], []
-    wp = f.get("wp_cheapest", {})
-    for scen, record in wp.items():
-        if not record:
-            continue
-        runs = band_runs(record)
-        mr = sum(1 for _, _, m in record if wp_base(m).startswith(("mr-euler", "arkode-mri")))
-        bands = "; ".join("error ≤ 1e%d%s: %s" % (a, "" if a == b else " to ≤ 1e%d" % b, label) for a, b, label, _ in runs)
-        items.append("Cheapest integrator by wall time (work-precision, scenario %s): %s. A multirate "
-                     "method is the cheapest in %d of %d accuracy decades." % (scen, bands, mr, len(record)))
-    if not wp:
+    """The answers a reader comes for; a study that did not run leaves its line out and says so."""
+    f, absent = rep.facts, []
+    recs = recommendation_items(f)
+    for intro, items in recs:
+        sec.add(tag("h3", "Which integrator, at which accuracy"), para(intro), ul(items))
+    if not recs:
         absent.append("work-precision")
-    if "suggested" in f:
-        items.append("The eigen-analysis puts {%s} in the fast group (the paper: {%s})."
-                     % (", ".join(f["suggested"]), ", ".join(rep.paper["partition"]["fast"])))
+    part = partition_item(rep)
+    if part:
+        sec.add(tag("h3", "The partition"), ul(part))
     else:
         absent.append("eigen")
-    for key in ("claim_hmax", "claim_region"):
-        if key in f:
-            items.append(f[key][2])
-    if "claim_hmax" not in f:
-        absent.append("stability")
-    if "speedup" in f:
-        saving, e_pos = f["speedup"]
-        items.append("Fig. 4's multirate run saves %s %% of RK4's time (paper: 82 %%) at e_pos %s."
-                     % (fmt(saving, 3), pct(e_pos) if e_pos is not None else "–"))
-    best = f.get("control_best")
-    if "control_rmse" in f:
-        items.append("Control: the multirate predictor at %s lowers the x error's RMSE by %s %% and its IAE by "
-                     "%s %% (paper: 12.27 %% and 19.35 %% at Δt_m = 0.15 s)."
-                     % (best, fmt(f["control_rmse"][0], 3), fmt(f.get("control_iae", (None,))[0], 3)))
-    else:
-        absent.append("control")
-    for row in f.get("bench_ratios", [])[:3]:
-        items.append("Benchmark: %s: %s (%s)." % (row[0], row[2], row[1]))
-    if "bench_ratios" not in f:
-        absent.append("bench")
-    if items:
-        sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items)))
+    claims = [f[k][1] for k in ("claim_hmax", "claim_region") if k in f]
+    others = speedup_item(rep) + claims + control_item(rep)
+    others += ["Benchmark: %s: %s (%s)." % (row[0], row[2], row[1]) for row in f.get("bench_ratios", [])[:3]]
+    if others:
+        sec.add(tag("h3", "The paper's claims, checked"), ul(others))
+    for key, study in (("claim_hmax", "stability"), ("speedup", "speedup"), ("control_rmse", "control"),
+                       ("bench_ratios", "bench")):
+        if key not in f:
+            absent.append(study)
     if absent:
         sec.add(para("Not summarised (no results): %s." % ", ".join(absent), "note"))

@@ -1,10 +1,12 @@
 """Section "Speed-up" (paper Fig. 4)."""
 
+import math
+
 import numpy as np
 
-from ..common import finite
+from ..common import finite, to_float
 from ..loading import find_key
-from ..markup import details, fmt, html_table, json_html, pct
+from ..markup import Raw, fmt, html_table, para, pct, tag
 from ..plotting import subplots
 
 
@@ -20,6 +22,7 @@ def part_speedup(rep, sec):
     if saving is None and base and mr:
         saving, how = 100 * (1 - mr[0] / base[0]), "recomputed from runs.csv means"
     p = rep.paper["speedup"]
+    rep.facts["speedup_method"] = summary.get("multirate", "mr-euler-forward")
 
     fig, ax = subplots(w=4.8, h=4.0)
     ax = ax[0][0]
@@ -38,12 +41,58 @@ def part_speedup(rep, sec):
                        [[m, len(v), fmt(mu), fmt(sd), fmt(v.min()), fmt(np.median(v))]
                         for (m, v), mu, sd in zip(stats, means, stds)]))
 
-    e_pos = find_key(summary, ("e_pos", "e_pos_paper", "e_pos_multirate"))
-    rows = [["saving in execution time", "%s %%" % fmt(p["saving_percent"]),
+    e_pos = summary.get("e_pos_paper", find_key(summary, ("e_pos", "e_pos_paper", "e_pos_multirate")))
+    rows = [["saving in execution time at equal step", "%s %%" % fmt(p["saving_percent"]),
              "%s %%" % fmt(saving, 3) if saving is not None else "–", how],
             ["e_pos of the multirate run", "< %s" % pct(p["e_pos_below"], 0),
-             pct(e_pos) if e_pos is not None else "–", "summary.json"]]
+             pct(e_pos, 3) if e_pos is not None else "–", "summary.json"]]
     sec.add(html_table(["quantity", "paper", "ours", "source"], rows))
+    equal_accuracy(rep, sec, summary, saving, e_pos)
     if summary:
-        sec.add(details("speedup/summary.json", json_html(summary)))
+        sec.add(para(Raw("All of it: %s." % rep.raw_link("speedup", "summary.json")), "note"))
     rep.facts["speedup"] = (saving, e_pos)
+
+
+def magnitude_gap(a, b):
+    """How many orders of magnitude two errors are apart (None if either is not positive)."""
+    a, b = to_float(a), to_float(b)
+    return abs(math.log10(a / b)) if a > 0 and b > 0 and math.isfinite(a / b) else None
+
+
+def equal_accuracy(rep, sec, summary, saving, e_pos):
+    """SPEC 3: beside the paper's equal-step saving, the saving at the multirate run's own
+    accuracy, read on RK4's work-precision curve (summary.json's equal_accuracy)."""
+    rk4_err = summary.get("e_pos_rk4_exact", summary.get("e_pos_rk4"))
+    gap = magnitude_gap(e_pos, rk4_err)
+    if gap is not None:
+        sec.add(para("Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is "
+                     "%s, RK4's at h = 0.001 is %s, %.0f orders of magnitude more accurate. Its saving says how "
+                     "much cheaper a less accurate run is, not which method to use." % (
+                         fmt(e_pos, 2), fmt(rk4_err, 2), gap), "finding"))
+    eq = summary.get("equal_accuracy") if isinstance(summary.get("equal_accuracy"), dict) else None
+    s_eq = to_float(summary.get("saving_percent_equal_accuracy"))
+    if eq is None or math.isnan(s_eq):
+        sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (the study predates issue 12): "
+                     "the saving at equal accuracy is not shown; rerun `build/quadmr study speedup`.", "note"))
+        return
+    metric = eq.get("metric", "e_pos")
+    mr_time = to_float(eq.get("mr_time_us", math.nan))
+    rows = [["%s (multirate run, %s)" % (metric, rep.facts.get("speedup_method", "mr-euler-forward")),
+             fmt(eq.get("mr_error"), 3), fmt(mr_time, 4) if math.isfinite(mr_time) else "–"]]
+    for name in ("rk4", "euler"):
+        h, tm = eq.get(name + "_h"), to_float(eq.get(name + "_time_us"))
+        if h is not None:
+            rows.append(["%s at h = %s s, interpolated to the same %s" % (name, fmt(h, 3), metric), fmt(eq.get("mr_error"), 3),
+                         fmt(tm, 4)])
+    sec.add(tag("h3", "The same comparison at equal accuracy"),
+            html_table(["run", metric, "time [µs]"], rows))
+    verdict = ("saves %s %%" % fmt(s_eq, 3)) if s_eq > 0 else ("costs %s %% more" % fmt(-s_eq, 3))
+    text = ("At equal accuracy (%s = %s) the multirate run %s against RK4 (read on RK4's work-precision curve), "
+            "where the equal-step figure says %s %%." % (metric, fmt(eq.get("mr_error"), 3), verdict,
+                                                        fmt(saving, 3) if saving is not None else "–"))
+    e_t = to_float(eq.get("euler_time_us"))
+    if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
+        text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (
+            metric, fmt(e_t, 3), e_t / mr_time)
+    sec.add(para(text, "finding"))
+    rep.facts["speedup_equal"] = (s_eq, metric, to_float(eq.get("mr_error")))

@@ -7,79 +7,143 @@ import numpy as np
 
 from ..common import HMAX_CEILING, finite, label_of, natural_key, strategy_key, to_float
 from ..markup import fmt, html_table, para, pct, table_html, tag
-from ..plotting import facet_axes, log_if_wide, marker_cycle, outside_legend, subplots
+from ..plotting import facet_axes, log_if_wide, marker_cycle, subplots
+
+
+STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
+M_STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1))]
+
+
+def worst_over_t(H, rho):
+    """rho(H) as the worst over the linearisation times (nan, a blow-up, counts as inf)."""
+    rho = np.where(np.isnan(rho), np.inf, rho)
+    o = np.argsort(H, kind="stable")
+    uh, start = np.unique(H[o], return_index=True)
+    return uh, np.maximum.reduceat(rho[o], start)
 
 
 def part_rho(rep, sec):
     tbl = rep.results.table("stability", "rho.csv").require("stability", "strategy", "partition", "m", "H", "rho")
-    extra = [c for c in tbl.columns if c not in ("strategy", "partition", "m", "H", "t", "rho")
-             and not tbl.is_numeric(c)]
-    rows_by = ["partition"] + extra
     # The quadrotor's partitions first, then the verification model's ("linear2:split").
-    row_keys = sorted({k for k, _ in tbl.groups(rows_by)}, key=lambda k: (":" in k[0], natural_key(k)))
-    col_keys = sorted(set(tbl.text("strategy")), key=natural_key)
+    parts = sorted(set(tbl.text("partition")), key=lambda k: (":" in k, natural_key(k)))
     ms = sorted(set(tbl.text("m")), key=natural_key)
-    fig, axes = facet_axes(row_keys, col_keys, h=2.9)
+    ncols = min(4, len(parts))
+    nrows = -(-len(parts) // ncols)
+    fig, axs = subplots(nrows, ncols, w=3.7, h=2.9, sharex=True, sharey=True)
+    flat = [a for row in axs for a in row]
     H_all, rho_all = tbl.num("H"), tbl.num("rho")
-    for key, idx in tbl.groups(rows_by + ["strategy", "m"]):
-        ax = axes[(key[:-2], key[-2])]
-        H = H_all[idx]
-        rho = np.where(np.isnan(rho_all[idx]), np.inf, rho_all[idx])
-        o = np.argsort(H, kind="stable")
-        uh, start = np.unique(H[o], return_index=True)
-        hi = np.maximum.reduceat(rho[o], start)  # worst over the linearisation times
-        lo = np.minimum.reduceat(rho[o], start)
-        c = marker_cycle(ms.index(key[-1]))["color"]
-        ax.plot(uh, hi, "-", color=c, lw=1.4, label="m = %s" % key[-1])
-        ax.fill_between(uh, lo, hi, color=c, alpha=0.15, lw=0)
-    shown = finite(rho_all)  # one y range for all panels, so they compare at a glance
-    ylim = (max(1e-3, shown.min() * 0.5), min(1e4, shown.max() * 2)) if len(shown) else (1e-3, 10)
-    # Below H = 0.01 every curve sits at rho = 1 - O(H): the panels start there.
-    H_shown = finite(H_all)
-    xlim = (max(H_shown.min(), 1e-2), H_shown.max() * 1.05) if len(H_shown) else None
-    for (r, c), ax in axes.items():
-        ax.axhline(1.0, color="k", ls=":", lw=1)
+    for (partition, strategy, m), idx in tbl.groups(["partition", "strategy", "m"]):
+        ax = flat[parts.index(partition)]
+        uh, hi = worst_over_t(H_all[idx], rho_all[idx])
+        ax.plot(uh, hi, color=STRATEGY_COLORS.get(strategy_key(strategy), "k"),
+                ls=M_STYLES[ms.index(m) % len(M_STYLES)], lw=1.3)
+    for ax, partition in zip(flat, parts):
+        ax.axhline(1.0, color="k", lw=0.8)
         ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_ylim(*ylim)
-        if xlim:
-            ax.set_xlim(*xlim)
-        ax.set_title("%s, partition %s" % (c, " ".join(str(k) for k in r if str(k) != "")), fontsize="medium")
-        ax.set_xlabel("macro step H [s]")
-        ax.set_ylabel("spectral radius ρ")
+        ax.set_ylim(0.5, 2.0)  # stability is decided at rho = 1: the page zooms there
+        ax.set_title("partition %s" % partition, fontsize="medium")
         ax.grid(alpha=0.3)
-    outside_legend(axes[(row_keys[0], col_keys[-1])])
-    sec.add(rep.figure(fig, "stability_rho", "Spectral radius of the one-macro-step amplification matrix "
-                       "against H: line = worst over the linearisation times, band = best to worst; "
-                       "ρ ≤ 1 (dotted) is stable."))
+    for ax in flat[len(parts):]:
+        ax.axis("off")
+    for row in axs:
+        row[0].set_ylabel("spectral radius ρ [-]")
+    for ax in axs[-1]:
+        ax.set_xlabel("macro step H [s]")
+        ax.xaxis.set_tick_params(labelbottom=True)
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color=c, label=s) for s, c in STRATEGY_COLORS.items()]
+    handles += [Line2D([], [], color="0.3", ls=M_STYLES[i % len(M_STYLES)], label="m = %s" % m)
+                for i, m in enumerate(ms)]
+    if len(flat) > len(parts):  # the spare cell holds the key, so no legend hides a curve
+        flat[len(parts)].legend(handles=handles, loc="center", fontsize="medium", frameon=False, ncol=2)
+    else:
+        flat[ncols - 1].legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small",
+                               frameon=False)
+    sec.add(rep.figure(fig, "stability_rho", "Spectral radius of one macro step against H, worst over the "
+                       "linearisation times, zoomed to ρ in [0.5, 2]: a curve crossing the black line ρ = 1 "
+                       "turns unstable there. Colour = strategy, line style = m; where a colour is missing "
+                       "its curve lies under another."))
 
 
-def forward_claim(groups):
-    """groups: {row key: {strategy: value}}.  Rows where forward is largest (ties count),
-    and the rows where it is not."""
-    holds, fails = [], []
+# hmax comes from a bisection to far below 1 %: values within 1 % are the same limit.
+HMAX_TIE = 0.01
+
+
+def by_construction(key, names):
+    """Why the strategies of a case coincide by construction (SPEC 3), or ''."""
+    for n, v in zip(names, key):
+        if n == "partition" and (v == "none" or v.endswith(":none")):
+            return "partition %s has no fast states: the three strategies are one scheme" % v
+    return ""
+
+
+def distinct(vals, m):
+    """At m = 1 interp's yS(n) + (k/m)(yS(n+1) - yS(n)) at k = 0 is backward's yS(n): one
+    formula, counted once (as backward)."""
+    if to_float(m) == 1 and "interp" in vals and "backward" in vals:
+        return {k: v for k, v in vals.items() if k != "interp"}
+    return vals
+
+
+def claim_counts(groups, names, tol, absolute=False):
+    """groups: {case key: {strategy: value}}.  Forward's strict wins, ties (within tol,
+    relative, or absolute when asked) and losses, the cases left out by construction,
+    and each case's leader."""
+    out = dict(win=[], tie=[], loss=[], excluded=[], leader={})
+    m_of = dict(zip(names, range(len(names)))).get("m")
     for key, vals in groups.items():
+        vals = distinct(vals, key[m_of] if m_of is not None else None)
         if "forward" not in vals or len(vals) < 2:
             continue
-        best = max(vals.values())
-        (holds if vals["forward"] >= best * (1 - 1e-9) else fails).append(key)
-    return holds, fails
+        if by_construction(key, names):
+            out["excluded"].append(key)
+            continue
+        f, other = vals["forward"], max(v for s, v in vals.items() if s != "forward")
+        lead = max(vals, key=vals.get)
+        close = abs(f - other) <= (tol if absolute else tol * max(abs(f), abs(other)))
+        out["tie" if close else "win" if f > other else "loss"].append(key)
+        out["leader"][key] = "tie" if close else lead
+    return out
 
 
-def claim_sentence(holds, fails, what, names=()):
-    """names: the columns of a row key, so a case reads "partition paper, m = 2"."""
-    def case(key):
-        return ", ".join(("m = %s" % v) if n == "m" else ("%s %s" % (n, v)) if n else str(v)
-                         for n, v in zip(list(names) + [""] * len(key), key))
-    total = len(holds) + len(fails)
-    if not total:
-        return "The claim cannot be checked from %s (no row with forward and another strategy)." % what
-    verdict = "holds" if not fails else ("does not hold" if not holds else "holds only in part")
-    s = "\"Forward has the largest stability region\" %s by %s: forward is largest (ties included) in %d of %d cases" % (
-        verdict, what, len(holds), total)
-    if fails:
-        s += "; not in: %s" % "; ".join(case(k) for k in fails[:12]) + (" …" if len(fails) > 12 else "")
-    return s + "."
+def leaders_sentence(groups, counts, names):
+    """The real finding: which strategy has the largest hmax, case by case, per partition."""
+    if "partition" not in names or "m" not in names:
+        return ""
+    ip, im = names.index("partition"), names.index("m")
+    per = OrderedDict()
+    for key, lead in counts["leader"].items():
+        val = groups[key].get(lead) if lead != "tie" else None
+        per.setdefault(key[ip], OrderedDict()).setdefault(lead, []).append(
+            "%s%s" % (key[im], " (%s s)" % fmt(val, 3) if val is not None else ""))
+    parts = []
+    for partition, leads in per.items():
+        parts.append("%s: %s" % (partition, ", ".join(
+            "%s at m = %s" % ("a tie" if lead == "tie" else lead, " and ".join(ms)) for lead, ms in leads.items())))
+    return "Largest hmax, case by case: %s." % "; ".join(parts) if parts else ""
+
+
+def case_text(key, names):
+    return ", ".join(("m = %s" % v) if n == "m" else ("%s %s" % (n, v)) if n else str(v)
+                     for n, v in zip(list(names) + [""] * len(key), key))
+
+
+def claim_sentence(counts, what, names, tol_text):
+    """The paper's claim counted plainly: strict wins, ties and losses, exclusions named."""
+    n = len(counts["win"]) + len(counts["tie"]) + len(counts["loss"])
+    if not n:
+        return "\"Forward has the largest stability region\" cannot be checked from %s (no case with forward " \
+               "and another distinct strategy)." % what
+    verdict = ("holds" if not counts["tie"] and not counts["loss"] else
+               "does not hold" if not counts["win"] else "holds only in part")
+    s = ("\"Forward has the largest stability region\" %s by %s: forward is strictly largest in %d of %d cases, "
+         "ties %s in %d and is beaten in %d" % (verdict, what, len(counts["win"]), n, tol_text,
+                                                len(counts["tie"]), len(counts["loss"])))
+    if counts["win"]:
+        s += "; strictly largest in: %s" % "; ".join(case_text(k, names) for k in counts["win"][:8])
+    if counts["excluded"]:
+        s += " (%d cases left out: the strategies coincide there by construction)" % len(counts["excluded"])
+    return s + ". At m = 1 interp and backward are one formula and count once."
 
 
 def part_hmax(rep, sec):
@@ -104,10 +168,12 @@ def part_hmax(rep, sec):
     sec.add(para("hmax is the supremum of H with ρ ≤ 1 on all of (0, H], searched over (0, %s] s; for the "
                  "quadrotor the minimum over the linearisation times. Bold: the largest in the row."
                  % fmt(HMAX_CEILING), "note"))
-    holds, fails = forward_claim(groups)
-    sentence = claim_sentence(holds, fails, "hmax", by)
+    counts = claim_counts(groups, by, HMAX_TIE)
+    sentence = claim_sentence(counts, "hmax", by, "(within %d %%)" % round(100 * HMAX_TIE))
     sec.add(para(sentence, "finding"))
-    rep.facts["claim_hmax"] = (holds, fails, sentence)
+    sec.add(para(leaders_sentence(groups, counts, by), "finding"))
+    rep.facts["claim_hmax"] = (counts, sentence)
+    rep.facts["hmax_groups"] = (groups, by)
 
     if "m" in by:  # hmax against m, a panel per remaining key (partition)
         rest = [c for c in by if c != "m"]
@@ -182,28 +248,47 @@ def part_region(rep, sec):
         return
     v = tbl.num(value)
     stable = v > 0.5 if value == "stable" else v <= 1.0
+    strict = v > 0.5 if value == "stable" else v < 1.0  # rho = 1 on a grid row can flip the verdict
     row_by = ["m"] if "m" in cats else []
     col_by = [c for c in cats if c != "m"]
     row_keys = sorted({k for k, _ in tbl.groups(row_by)}, key=natural_key)
     col_keys = sorted({k for k, _ in tbl.groups(col_by)}, key=natural_key)
     fig, axes = facet_axes(row_keys, col_keys, w=4.0, h=3.4)
-    areas = OrderedDict()
+    areas, strict_areas, cell = OrderedDict(), OrderedDict(), 0.0
     for key, idx in tbl.groups(row_by + col_by):
         rk, ck = key[:len(row_by)], key[len(row_by):]
         ax = axes[(rk, ck)]
         areas.setdefault(rk, {})[strategy_key(label_of(ck))] = float(np.mean(stable[idx]))
+        strict_areas.setdefault(rk, {})[strategy_key(label_of(ck))] = float(np.mean(strict[idx]))
+        cell = max(cell, 1.0 / len(idx))
         mesh = region_panel(ax, tbl, idx, value, grid_cols, stable)
         ax.set_title(" ".join((["m = %s" % rk[0]] if rk else []) + ([label_of(ck)] if ck else [])),
                      fontsize="medium")
     if len(grid_cols) == 2:
         fig.colorbar(mesh, ax=list(axes.values()), shrink=0.6,
                      label="log10 ρ (black line: ρ = 1)" if value != "stable" else "stable")
-    sec.add(rep.figure(fig, "stability_region", "linear2 stability regions: blue is stable (ρ < 1), red "
-                       "unstable; one panel per strategy and m."))
+    fixed = ", ".join("%s = %s" % (c, fmt(tbl.num(c)[0])) for c in tbl.columns
+                      if c not in cats and c not in grid_cols and c != value and tbl.is_numeric(c))
+    sec.add(rep.figure(fig, "stability_region", "linear2 stability regions%s: blue is stable (ρ < 1), red "
+                       "unstable, black line ρ = 1; one panel per strategy and m. Read how far each strategy's "
+                       "stable area reaches along %s." % (" (fixed: %s)" % fixed if fixed else "", " and ".join(grid_cols))))
     strategies = sorted({s for a in areas.values() for s in a}, key=natural_key)
     sec.add(html_table((["m"] if row_by else []) + ["stable share of the grid, %s" % s for s in strategies],
                        [list(rk) + [pct(a.get(s)) if s in a else "–" for s in strategies] for rk, a in areas.items()]))
-    holds, fails = forward_claim(areas)
-    sentence = claim_sentence(holds, fails, "the linear2 region area", row_by)
+    region_verdict(rep, sec, areas, strict_areas, cell, row_by)
+
+
+def region_verdict(rep, sec, areas, strict_areas, cell, row_by):
+    """The area claim with a tolerance: one grid cell, or however much the shares move
+    between rho <= 1 and rho < 1 (rho = 1 exactly on a grid row), whichever is larger."""
+    flip = max([abs(a[s] - strict_areas[k][s]) for k, a in areas.items() for s in a] + [0.0])
+    tol = max(cell, flip)
+    counts = claim_counts(areas, row_by, tol, absolute=True)
+    strict_counts = claim_counts(strict_areas, row_by, 0.0, absolute=True)
+    sentence = claim_sentence(counts, "the linear2 region area", row_by,
+                              "(within grid resolution, %s percentage points)" % fmt(100 * tol, 2))
+    if strict_counts["win"] != counts["win"] and (counts["tie"] or strict_counts["win"]):
+        sentence += (" Counting ρ < 1 instead of ρ ≤ 1 changes the strict wins: the verdict turns on grid "
+                     "points with ρ = 1 exactly, within grid resolution.")
     sec.add(para(sentence, "finding"))
-    rep.facts["claim_region"] = (holds, fails, sentence)
+    rep.facts["claim_region"] = (counts, sentence)

@@ -1,35 +1,46 @@
-"""Section "Table 2": the paper's cases beside ours, and the H search."""
-
-import math
+"""Section "Table 2": the paper's cases beside ours (paired only at the same H and m),
+single-rate methods at the same accuracy, and the H search with its failures."""
 
 import numpy as np
 
-from ..common import E_POS_LIMIT, finite, label_of, natural_key, strategy_key, to_float
+from .. import stats
+from ..common import E_POS_LIMIT, label_of, natural_key, strategy_key, to_float
 from ..loading import ResultProblem
-from ..markup import details, fmt, html_table, para, pct, table_html, tag
-from ..plotting import log_if_wide, marker_cycle, outside_legend, subplots
+from ..markup import Raw, fmt, html_table, para, pct, tag
+from ..plotting import marker_cycle, outside_legend, subplots
+
+STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
 
 
 def err_cell(e):
     return tag("span", pct(e), "bad") if to_float(e) >= E_POS_LIMIT else pct(e)
 
 
+def same(a, b):
+    return abs(to_float(a) - to_float(b)) < 1e-9
+
+
 def table2_rows(paper, ours):
-    """The paper's case beside ours, in case order; returns (cells, [(strategy, paper row, our row)])."""
+    """One row per paper case and per our row, paired only where strategy, H and m agree
+    (a case at another H is not the same experiment).  Returns (cells, pairs)."""
     rows, pairs = [], []
     for s in sorted(set(paper) | set(ours), key=natural_key):
-        pr, orr = paper.get(s, []), ours.get(s, [])
-        for i in range(max(len(pr), len(orr))):
-            p = pr[i] if i < len(pr) else None
-            o = orr[i] if i < len(orr) else None
+        left = list(ours.get(s, []))
+        entries = []
+        for p in paper.get(s, []):
+            o = next((o for o in left if same(o["H"], p["H"]) and same(o["m"], p["m"])), None)
+            if o is not None:
+                left.remove(o)
+            entries.append((p, o))
+        entries += [(None, o) for o in left]
+        entries.sort(key=lambda e: (-to_float((e[1] or e[0])["H"]), to_float((e[1] or e[0])["m"])))
+        for p, o in entries:
             cells = [p["case"] if p else "", s]
             cells += [fmt(p["H"]), p["m"], err_cell(p["e_pos"]), fmt(p["time_us"])] if p else [""] * 4
             if o:
-                cells += [fmt(o["H"]), o["m"], err_cell(o["e_pos_paper"]),
-                          err_cell(o.get("e_pos_exact", "")),
+                cells += [fmt(o["H"]), o["m"], err_cell(o["e_pos_paper"]), err_cell(o.get("e_pos_exact", "")),
                           "%s ± %s" % (fmt(o["time_us_mean"]), fmt(o.get("time_us_std", ""), 2)),
-                          fmt(o.get("time_us_median", "")),
-                          fmt(o.get("rhs_slow", "")), fmt(o.get("rhs_fast", ""))]
+                          fmt(o.get("time_us_median", "")), fmt(o.get("rhs_slow", "")), fmt(o.get("rhs_fast", ""))]
             else:
                 cells += [""] * 8
             rows.append(cells)
@@ -37,87 +48,202 @@ def table2_rows(paper, ours):
     return rows, pairs
 
 
-def table2_figure(rep, pairs):
-    """Errors and times case by case, the paper's bars beside ours."""
-    fig, axs = subplots(1, 2, w=6.2)
-    a1, a2 = axs[0]
-    x = np.arange(len(pairs))
-    labels = ["%s\n%d" % (s[:4], i + 1) for i, (s, _, _) in enumerate(pairs)]
-    for ax, pkey, okey, ylabel in ((a1, "e_pos", "e_pos_paper", "max position relative error [%]"),
-                                   (a2, "time_us", "time_us_mean", "mean execution time [µs]")):
-        scale = 100.0 if pkey == "e_pos" else 1.0
-        pv = [scale * p[pkey] if p else math.nan for _, p, _ in pairs]
-        ov = [scale * to_float(o[okey]) if o else math.nan for _, _, o in pairs]
-        ax.bar(x - 0.2, pv, 0.4, label="paper", color="#999999")
-        ax.bar(x + 0.2, ov, 0.4, label="ours", color="#1f77b4")
-        ax.set_xticks(x, labels, fontsize="small")
-        ax.set_ylabel(ylabel)
-        ax.grid(axis="y", alpha=0.3)
-        log_if_wide(ax, "y", pv + ov)
-    a1.axhline(100 * E_POS_LIMIT, color="r", ls="--", lw=1, label="10 % budget")
-    a1.legend(fontsize="small")
-    a2.set_yscale("log")
-    return rep.figure(fig, "table2", "Table 2 case by case: error (left) and mean execution time "
-                       "(right, log axis), the paper's (grey) beside ours (blue). Case numbers as in the paper.")
+def table2_figure(rep, ours, paper, single):
+    """Table 2 as error against time: the paper's cases (hollow) and ours (filled), one
+    colour per strategy, and the single-rate methods at matched e_pos (black)."""
+    fig, axs = subplots(1, 1, w=7.0, h=4.4)
+    ax = axs[0][0]
+    for s, rows in sorted(ours.items(), key=lambda kv: natural_key(kv[0])):
+        c = STRATEGY_COLORS.get(s, "k")
+        ax.plot([to_float(r["time_us_mean"]) for r in rows], [100 * to_float(r["e_pos_paper"]) for r in rows],
+                "o", color=c, ms=7, label="ours: %s" % s)
+        for r in rows:
+            ax.annotate("H=%s m=%s" % (fmt(r["H"]), r["m"]), (to_float(r["time_us_mean"]), 100 * to_float(r["e_pos_paper"])),
+                        fontsize=7, xytext=(4, 3), textcoords="offset points")
+    for s, rows in sorted(paper.items(), key=lambda kv: natural_key(kv[0])):
+        ax.plot([r["time_us"] for r in rows], [100 * r["e_pos"] for r in rows], "o", mfc="none",
+                color=STRATEGY_COLORS.get(s, "k"), ms=8, label="paper: %s (their machine)" % s)
+    for i, r in enumerate(single or []):
+        ax.plot(to_float(r["time_us_median"]), 100 * to_float(r["e_pos_paper"]), "sv^D"[i % 4], color="k", ms=6,
+                label="ours, single-rate: %s h = %s (case %s)" % (r["method"], fmt(r["h"]), r["case"]) if i < 6 else None)
+    ax.axhline(100 * E_POS_LIMIT, color="r", ls="--", lw=1, label="10 % budget")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("execution time per run [µs] (ours: mean of the runs)")
+    ax.set_ylabel("e_pos, max position relative error [%]")
+    ax.grid(alpha=0.3)
+    outside_legend(ax)
+    return rep.figure(fig, "table2", "Table 2 as error against time, log-log: lower left is better. Filled: "
+                      "ours; hollow: the paper's (another machine, so read its times as ratios only)%s."
+                      % ("; black: single-rate euler and rk4 at the largest step matching a case's e_pos"
+                         if single else ""))
+
+
+def by_strategy(rows, key="strategy"):
+    out = {}
+    for r in rows:
+        out.setdefault(strategy_key(r[key]), []).append(r)
+    for rs in out.values():  # the paper's case order: (H,2), (H,4), (H/2,2), (H/2,4)
+        rs.sort(key=lambda r: (-to_float(r["H"]), to_float(r["m"])))
+    return out
 
 
 def part_table2(rep, sec):
     tbl = rep.results.table("table2", "table2.csv").require(
         "table2", "strategy", "H", "m", "e_pos_paper", "time_us_mean")
-    ours = {}
-    for r in tbl.rows():
-        ours.setdefault(strategy_key(r["strategy"]), []).append(r)
-    for rs in ours.values():  # the paper's case order: (H,2), (H,4), (H/2,2), (H/2,4)
-        rs.sort(key=lambda r: (-to_float(r["H"]), to_float(r["m"])))
-    paper = {}
-    for r in rep.paper["table2"]["rows"]:
-        paper.setdefault(r["strategy"], []).append(r)
-
+    ours = by_strategy(tbl.rows())
+    paper = by_strategy(rep.paper["table2"]["rows"])
     rows, pairs = table2_rows(paper, ours)
     sec.add(html_table(["case", "strategy", "paper H [s]", "paper m", "paper e_pos", "paper time [µs]",
                         "our H [s]", "our m", "our e_pos (RK4 ref.)", "our e_pos (CVODE ref.)",
                         "our time [µs] mean ± std", "our time [µs] median", "RHS slow", "RHS fast"],
                        rows, cls="wide"))
-    sec.add(para("e_pos is the maximum position relative error (SPEC 3); red marks e_pos ≥ 10 %%, "
-                 "the paper's budget. The paper's times were measured on %s; ours on this machine. "
-                 "The paper's rule uses the mean of the runs; the median beside it shows where one "
-                 "disturbed run moved the mean." % rep.paper["machine"]["cpu"], "note"))
+    sec.add(para("e_pos is the maximum position relative error (SPEC 3); red marks e_pos ≥ 10 %%, the paper's "
+                 "budget. A paper case and our row share a line only at the same strategy, H and m. The paper's "
+                 "times were measured on %s; ours on this machine." % rep.paper["machine"]["cpu"], "note"))
+    single = single_rate(rep, sec)
+    sec.add(table2_figure(rep, ours, paper, single))
+    facts = table2_facts(rep, ours, pairs)
+    sec.add(para(doubling_sentence(facts), "finding"))
+    sec.add(para(best_sentence(facts), "finding"))
 
-    sec.add(table2_figure(rep, pairs))
 
-    chosen = {s: to_float(rs[0]["H"]) for s, rs in ours.items() if rs}
-    within = [(to_float(r["time_us_mean"]), s, r) for s, rs in ours.items() for r in rs
-              if to_float(r["e_pos_paper"]) < E_POS_LIMIT]
+def fastest_within(rows, err_key, time_key):
+    ok = [r for r in rows if to_float(r[err_key]) < E_POS_LIMIT]
+    return min(ok, key=lambda r: to_float(r[time_key])) if ok else None
+
+
+def doubling_ratios(rows, err_key, time_key):
+    """time(H, m = 4) / time(H, m = 2) at each H: what doubling m costs, like with like."""
+    out = []
+    for r in rows:
+        if same(r["m"], 2):
+            r4 = next((q for q in rows if same(q["H"], r["H"]) and same(q["m"], 4)
+                       and strategy_key(q["strategy"]) == strategy_key(r["strategy"])), None)
+            if r4 is not None:
+                out.append(to_float(r4[time_key]) / to_float(r[time_key]))
+    return out
+
+
+def table2_facts(rep, ours, pairs):
+    flat = [r for rs in ours.values() for r in rs]
+    paper_rows = rep.paper["table2"]["rows"]
     ratios = [to_float(o["time_us_mean"]) / p["time_us"] for _, p, o in pairs if p and o]
-    rep.facts["table2"] = dict(chosen=chosen, best=min(within, key=lambda w: w[0]) if within else None,
-                               time_ratio=float(np.median(finite(ratios))) if len(finite(ratios)) else None)
+    f = dict(chosen={s: to_float(rs[0]["H"]) for s, rs in ours.items() if rs},
+             best=fastest_within(flat, "e_pos_paper", "time_us_mean"),
+             paper_best=fastest_within(paper_rows, "e_pos", "time_us"),
+             doubling=doubling_ratios(flat, "e_pos_paper", "time_us_mean"),
+             paper_doubling=doubling_ratios(paper_rows, "e_pos", "time_us"),
+             time_ratio=float(np.median(ratios)) if ratios else None, paired=len(ratios))
+    best = f["best"]
+    if best is not None:  # the best of another strategy, to say whether the ranking is a tie
+        others = [r for r in flat if strategy_key(r["strategy"]) != strategy_key(best["strategy"])]
+        f["runner"] = fastest_within(others, "e_pos_paper", "time_us_mean")
+    rep.facts["table2"] = f
+    return f
 
 
-def part_table2_search(rep, sec):
-    tbl = rep.results.table("table2", "search.csv").require("table2", "strategy", "H")
+def doubling_sentence(f):
+    if not f["doubling"] or not f["paper_doubling"]:
+        return "Doubling m at the same H cannot be compared (no (H, 2) and (H, 4) pair)."
+    return ("Doubling m from 2 to 4 at the same H multiplies the time by %s to %s here; the paper's Table 2 gives "
+            "%s to %s (ratios within one table, so the machines cancel)." % (
+                fmt(min(f["doubling"]), 3), fmt(max(f["doubling"]), 3),
+                fmt(min(f["paper_doubling"]), 3), fmt(max(f["paper_doubling"]), 3)))
+
+
+def best_sentence(f):
+    b, r, pb = f["best"], f.get("runner"), f["paper_best"]
+    text = ""
+    if pb:
+        text = "By its own rule (fastest case with e_pos < 10 %%) the paper's answer is case %s: %s, H = %s, m = %s " \
+               "(%s, %s µs). " % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]), fmt(pb["time_us"]))
+    if b is None:
+        return text + "None of our rows is within 10 %."
+    text += "Ours: %s, H = %s, m = %s (%s, %s µs)" % (
+        strategy_key(b["strategy"]), fmt(b["H"]), b["m"], pct(b["e_pos_paper"]), fmt(b["time_us_mean"]))
+    if r is not None:
+        spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (b, r)]
+        v = stats.cost_verdict(to_float(b["time_us_mean"]), to_float(r["time_us_mean"]), *spread)
+        text += ("; the fastest other strategy, %s at H = %s, m = %s (%s, %s µs), is %s" % (
+            strategy_key(r["strategy"]), fmt(r["H"]), r["m"], pct(r["e_pos_paper"]), fmt(r["time_us_mean"]),
+            "a tie (within max(20 %, the spread)), so the strategy ranking is not resolved by these times"
+            if v == "tie" else "slower beyond the tie rule"))
+    return text + "."
+
+
+def single_rate(rep, sec):
+    """table2/single_rate.csv: euler and rk4 at the largest step matching each case's e_pos."""
+    tbl = rep.results.optional(rep.results.table, "table2", "single_rate.csv")
+    if tbl is None or not tbl.has("case", "method", "h", "e_pos_paper", "time_us_median"):
+        sec.add(para("No table2/single_rate.csv (the study predates issue 12): the single-rate methods at the "
+                     "same e_pos are not shown.", "note"))
+        return []
+    rows = tbl.rows()
+    cells = [[r["case"], r.get("strategy", ""), fmt(r.get("H", "")), r.get("m", ""), pct(r.get("target_e_pos", "")),
+              r["method"], fmt(r["h"]), pct(r["e_pos_paper"]), fmt(r["time_us_median"]), fmt(r.get("rhs_evals", "")),
+              r.get("status", "")] for r in rows]
+    sec.add(tag("h3", "Single-rate methods at the same accuracy"),
+            html_table(["case", "strategy", "H [s]", "m", "case's e_pos", "method", "h [s]", "e_pos", "time [µs] median",
+                        "RHS evals", "status"], cells, cls="wide"))
+    sec.add(para(Raw("Each case's e_pos matched by euler and rk4 at the largest step of a grid with e_pos no "
+                     "larger, timed side by side (%s)." % rep.raw_link("table2", "single_rate.csv")), "note"))
+    return [r for r in rows if r.get("status", "ok") == "ok"]
+
+
+def search_error_column(tbl):
     err = next((c for c in ("e_pos_paper", "e_pos", "e_pos_exact") if tbl.has(c)),
                next((c for c in tbl.columns if c.startswith("e_pos") or "err" in c), None))
     if err is None:
         raise ResultProblem("table2", "table2/search.csv has no error column (e_pos...)")
+    return err
+
+
+def part_table2_search(rep, sec):
+    tbl = rep.results.table("table2", "search.csv").require("table2", "strategy", "H")
+    err = search_error_column(tbl)
     chosen_col = next((c for c in tbl.columns if c.lower() in ("chosen", "selected")), None)
     by = [c for c in tbl.columns if c not in ("H", err, chosen_col) and tbl.varies(c)
           and (not tbl.is_numeric(c) or c == "m") and c.lower() not in ("status", "reason")]
+    status = tbl.text("status") if tbl.has("status") else ["ok"] * len(tbl)
+    failed = np.array([s.lower() != "ok" for s in status]) | ~np.isfinite(tbl.num(err))
     fig, ax = subplots(w=6.5, h=4.0)
     ax = ax[0][0]
     for i, (key, idx) in enumerate(sorted(tbl.groups(by), key=lambda g: natural_key(g[0]))):
-        H, e = tbl.num("H")[idx], tbl.num(err)[idx]
+        good = idx[~failed[idx]]
+        H, e = tbl.num("H")[good], tbl.num(err)[good]
         o = np.argsort(H)
-        ax.plot(H[o], 100 * e[o], "-", label=label_of(key) or err, **marker_cycle(i))
+        style = marker_cycle(i)
+        ax.plot(H[o], 100 * e[o], "-", label=label_of(key) or err, **style)
+        bad = idx[failed[idx]]
+        if len(bad):  # a failed run has no error: a cross on the top edge at its H
+            ax.plot(tbl.num("H")[bad], np.full(len(bad), 1.0), "x", color=style["color"], ms=8, mew=2,
+                    clip_on=False, transform=ax.get_xaxis_transform())
         if chosen_col:
-            pick = np.array([tbl.text(chosen_col)[j].lower() in ("1", "true", "yes", "chosen") for j in idx])
+            pick = np.array([tbl.text(chosen_col)[j].lower() in ("1", "true", "yes", "chosen") for j in good])
             ax.plot(H[pick], 100 * e[pick], "o", mfc="none", mec="k", ms=11)
     ax.axhline(100 * E_POS_LIMIT, color="r", ls="--", lw=1, label="10 % budget")
+    ax.plot([], [], "kx", mew=2, label="failed (no error), on the top edge")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("macro step H [s]")
-    ax.set_ylabel("max position relative error [%%] (%s)" % err)
+    ax.set_ylabel("e_pos, max position relative error [%%] (%s)" % err)
     ax.grid(alpha=0.3)
     outside_legend(ax)
-    sec.add(rep.figure(fig, "table2_search", "Every H the Table 2 rule tried; black rings mark the chosen H."
-                       if chosen_col else "Every H the Table 2 rule tried."))
-    sec.add(details("search.csv (%d rows)" % len(tbl), table_html(tbl)))
+    sec.add(rep.figure(fig, "table2_search", "Every H the Table 2 rule tried, per strategy and H set: read where "
+                       "the error leaves the 10 %% budget or the run fails (crosses)%s."
+                       % ("; black rings mark the chosen H" if chosen_col else "")))
+    search_note(rep, sec, tbl, err, failed)
+
+
+def search_note(rep, sec, tbl, err, failed):
+    """Say whether the budget ever binds and where the failures start, from the numbers."""
+    e = tbl.num(err)[~failed]
+    text = "The largest error of a run that finished is %s" % pct(np.max(e)) if len(e) else "No run finished"
+    if len(e):
+        text += " (the 10 %% budget %s)" % ("binds" if np.max(e) >= E_POS_LIMIT else "never binds")
+    Hf = tbl.num("H")[failed]
+    if len(Hf):
+        text += "; the smallest H that fails is %s s" % fmt(np.min(Hf), 3)
+    sec.add(para(Raw("%s. The whole search: %s." % (text, rep.raw_link("table2", "search.csv"))), "note"))
+

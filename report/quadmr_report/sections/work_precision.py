@@ -7,45 +7,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import stats
-from ..common import label_of, natural_key, strategy_key, to_float
+from . import accuracy
+from ..common import finite, label_of, natural_key, strategy_key, to_float
 from ..loading import Table
-from ..markup import Raw, details, esc, fmt, para, table_html, tag
-
-
-def cheapest_sentences(tbl, ok, cost_col, unit, record=None):
-    """One sentence per decade of error: the cheapest curve reaching it, and how much
-    cheaper it is than the best curve of any other method.  `record`, a list, receives
-    (decade exponent, winner's label, winner's method) per sentence."""
-    err, cost = tbl.num("error"), tbl.num(cost_col)
-    good = ok & np.isfinite(cost)
-    if not good.any():
-        return []
-    parts = tbl.text("partition") if tbl.has("partition") else [""] * len(tbl)
-    # "rk4", "mr-euler-forward/m=2 on paper": the method name already holds m.
-    labels = [m if p in ("", "none") and not wp_base(m).startswith(("mr-euler", "arkode-mri"))
-              else "%s on %s" % (m, p) for m, p in zip(tbl.text("method"), parts)]
-    methods = tbl.text("method")
-    lo, hi = math.floor(math.log10(err[good].min())), math.ceil(math.log10(err[good].max()))
-    out = []
-    for k in range(hi, lo - 1, -1):
-        reach = np.nonzero(good & (err <= 10.0 ** k))[0]
-        if not len(reach):
-            continue
-        win = reach[np.argmin(cost[reach])]
-        if record is not None:
-            record.append((k, labels[win], methods[win]))
-        others = [i for i in reach if methods[i] != methods[win]]
-        s = "Error ≤ 1e%d: cheapest is %s (parameter %s) at %s %s" % (
-            k, labels[win], fmt(tbl.text("parameter")[win] if tbl.has("parameter") else ""),
-            fmt(cost[win], 3), unit)
-        if others:
-            run = min(others, key=lambda i: cost[i])
-            s += "; the best other method, %s, needs %s %s (%.1f× more)" % (
-                labels[run], fmt(cost[run], 3), unit, cost[run] / cost[win])
-        else:
-            s += "; no other method reaches this accuracy"
-        out.append(s + ".")
-    return out
+from ..markup import Raw, details, esc, para, table_html, tag
 
 
 def wp_base(method):
@@ -80,9 +45,9 @@ def wp_draw_curve(ax, cost, err, param, idx, ok, label, **style):
 class WpData:
     """The columns of one scenario's points the work-precision panels draw from."""
 
-    def __init__(self, sub, ok, cost_col):
+    def __init__(self, sub, ok, cost_col, metric="error"):
         self.sub, self.ok = sub, ok
-        self.err, self.cost = sub.num("error"), sub.num(cost_col)
+        self.err, self.cost = sub.num(metric), sub.num(cost_col)
         self.param = sub.num("parameter") if sub.has("parameter") else np.full(len(sub), np.nan)
         self.methods = sub.text("method")
         self.parts = sub.text("partition") if sub.has("partition") else [""] * len(sub)
@@ -156,14 +121,14 @@ def wp_mri_panel(ax, d, idx):
             wp_draw_curve(ax, d.cost, d.err, d.param, rows, d.ok,
                           "%s on %s" % (coupling.split("/", 1)[-1], pt), lw=1.0, ms=3.5,
                           color=colors[i_p % 10], marker="os^vD"[i_c % 5], ls=["-", "--", ":"][i_c % 3])
-    ax.legend(fontsize=6.5, loc="lower left", frameon=True, framealpha=0.85)
+    ax.legend(fontsize=8, loc="lower left", frameon=True, framealpha=0.85)
 
 
 def wp_keys(key_ax, d, overview_handles):
     """The spare cell holds the keys, so no legend hides a curve."""
     from matplotlib.lines import Line2D
     first = key_ax.legend(*overview_handles, title="overview panel", loc="upper left",
-                          fontsize=6.5, title_fontsize=7.5, frameon=False)
+                          fontsize=8, title_fontsize=8.5, frameon=False)
     key_ax.add_artist(first)
     mr_ms = sorted(set(int(to_float(d.ms[i])) for i in d.mr if math.isfinite(to_float(d.ms[i]))))
     proxies = [Line2D([], [], color=c, lw=1.5, label=st) for st, c in STRATEGY_COLORS.items()]
@@ -172,17 +137,33 @@ def wp_keys(key_ax, d, overview_handles):
     proxies += [Line2D([], [], color="0.82", ls="", marker=".", label="every point of the scenario"),
                 Line2D([], [], color="r", ls="", marker="x", label="failed (blow-up or singular "
                        "attitude), on the top edge")]
-    key_ax.legend(handles=proxies, title="mr-euler panels", loc="lower left", fontsize=6.5,
-                  title_fontsize=7.5, frameon=False, ncol=2)
+    key_ax.legend(handles=proxies, title="mr-euler panels", loc="lower left", fontsize=8,
+                  title_fontsize=8.5, frameon=False, ncol=2)
 
 
-def wp_figure(sub, ok, cost_col, xlabel):
+def slope_guides(ax, cost, err):
+    """Dotted lines of order 1 and 4 (error ~ cost^-p) through the points' geometric
+    centre, so a curve's slope reads as the method's order."""
+    c, e = finite(cost), finite(err)
+    c, e = c[c > 0], e[e > 0]
+    if len(c) < 2 or len(e) < 2:
+        return
+    c0, e0 = math.exp(np.mean(np.log(c))), math.exp(np.mean(np.log(e)))
+    xs = np.array([c.min(), c.max()])
+    for p in (1, 4):
+        ys = e0 * (xs / c0) ** (-p)
+        ax.plot(xs, ys, ":", color="0.35", lw=1.0, zorder=0.5)
+        ax.annotate("order %d" % p, (xs[-1], ys[-1]), fontsize=7, color="0.35",
+                    xytext=(-30, 4), textcoords="offset points", annotation_clip=True)
+
+
+def wp_figure(sub, ok, cost_col, xlabel, metric="error"):
     """A grid of panels sharing both axes: an overview (single-rate methods as curves,
     each multirate family as the lower envelope of all its partitions and m), one panel
     per partition for the hand-written multirate Euler (colour = strategy, marker = m),
     one for arkode-mri (colour = partition, line = coupling).  Every panel shows all
     points in grey and the Pareto front of all points, so a panel reads against the rest."""
-    d = WpData(sub, ok, cost_col)
+    d = WpData(sub, ok, cost_col, metric)
     panels = d.panels()
     ncols = min(4, len(panels) + 1)
     nrows = -(-(len(panels) + 1) // ncols)
@@ -197,6 +178,7 @@ def wp_figure(sub, ok, cost_col, xlabel):
                     label="Pareto front of all points" if kind == "overview" else None)
         if kind == "overview":
             overview_handles = wp_overview(ax, d, idx)
+            slope_guides(ax, d.cost[d.okc], d.err[d.okc])
         elif kind == "mr":
             wp_mr_panel(ax, d, idx)
             if title.endswith(" none"):
@@ -212,54 +194,87 @@ def wp_figure(sub, ok, cost_col, xlabel):
     if len(flat) > len(panels):
         wp_keys(flat[len(panels)], d, overview_handles)
     for row in axs:
-        row[0].set_ylabel("global state error\n(scaled max norm)")
+        row[0].set_ylabel("global state error\n(scaled max norm) [-]" if metric == "error" else
+                          "e_pos, max position\nrelative error [-]")
     for ax in axs[-1]:
         ax.set_xlabel(xlabel)
         ax.xaxis.set_tick_params(labelbottom=True)
     return fig
 
 
+COSTS = (("time_us", "wall time per run [µs]", "wall time", "µs"),
+         ("rhs_evals", "RHS component evaluations", "RHS evaluations", "RHS evaluations"))
+
+
+def wp_metrics(tbl):
+    """The error metrics points.csv holds: e_pos (Table 2's and Fig. 4's) first, then the global error."""
+    return [m for m in ("e_pos", "error") if tbl.has(m)]
+
+
+def wp_verdict_list(rep, sec, sub, scen, metric):
+    """The per-decade verdicts in one metric, by wall time (and folded, by RHS evaluations)."""
+    points = accuracy.wp_points(sub, metric, "time_us")
+    rep.facts.setdefault("wp_points", {})[(scen or "all", metric)] = points
+    verdicts = accuracy.decade_verdicts(points)
+    rep.facts.setdefault("wp_verdicts", OrderedDict()).setdefault(scen or "all", OrderedDict())[metric] = verdicts
+    if not verdicts:
+        sec.add(para("No ok point reaches %s ≤ 1e%d." % (accuracy.METRIC_SHORT[metric], accuracy.FIRST_DECADE),
+                     "note"))
+        return
+    items = [accuracy.verdict_sentence(v, metric, "µs") for v in verdicts]
+    sec.add(tag("h4", "Cheapest method per accuracy, in %s, by wall time" % accuracy.METRIC_SHORT[metric]),
+            Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(s) for s in items)))
+    by_rhs = [accuracy.verdict_sentence(v, metric, "RHS evaluations")
+              for v in accuracy.decade_verdicts(accuracy.wp_points(sub, metric, "rhs_evals"))]
+    if by_rhs:
+        sec.add(details("the same by RHS evaluations", Raw("<ul>%s</ul>" % "".join(
+            "<li>%s</li>" % esc(s) for s in by_rhs))))
+
+
+def wp_failed(sec, tbl, sub, ok):
+    failed = sub.subset(np.nonzero(~ok)[0])
+    if len(failed):
+        cols = [c for c in ("scenario", "method", "partition", "m", "parameter", "error", "status", "reason")
+                if failed.has(c)]
+        sec.add(tag("h4", "Failed points (%d of %d), listed, not dropped" % (len(failed), len(sub))),
+                table_html(Table(cols, OrderedDict((c, failed.text(c)) for c in cols), tbl.name),
+                           row_classes=["failed"] * len(failed)))
+    else:
+        sec.add(para("No failed points (all %d have status ok)." % len(sub), "note"))
+
+
 def part_work_precision(rep, sec):
     tbl = rep.results.table("work-precision", "points.csv").require(
         "work-precision", "method", "error", "time_us", "rhs_evals", "status")
+    metrics = wp_metrics(tbl)
+    if "e_pos" not in metrics:
+        sec.add(para("points.csv has no e_pos column (the study predates issue 12): work-precision is drawn "
+                     "in the global state error only, a different metric from Table 2's and Fig. 4's.", "note"))
     scenarios = tbl.groups(["scenario"]) if tbl.has("scenario") else [((""), np.arange(len(tbl)))]
     for scen, sidx in scenarios:
         sub = tbl.subset(sidx)
         scen = label_of(scen) if isinstance(scen, tuple) else scen
-        err = sub.num("error")
-        ok = np.array([s.lower() == "ok" for s in sub.text("status")]) & np.isfinite(err) & (err > 0)
+        status_ok = np.array([s.lower() == "ok" for s in sub.text("status")])
         title = " on scenario %s" % scen if scen else ""
         if scen:
             sec.add(tag("h3", "Scenario %s" % scen))
-        for cost_col, xlabel, what in (("time_us", "wall time per run [µs]", "wall time"),
-                                       ("rhs_evals", "RHS component evaluations", "RHS evaluations")):
-            fig = wp_figure(sub, ok, cost_col, xlabel)
-            sec.add(rep.figure(fig, "work_precision_%s_%s" % (scen or "all", cost_col),
-                               "Work-precision%s against %s, log-log. Overview first (every method at its "
-                               "best: single-rate methods as curves over their step or tolerance, each "
-                               "multirate family as the lower envelope over partitions and m), then one "
-                               "panel per partition for mr-euler and one for arkode-mri; grey: all points; "
-                               "dashed black: the Pareto front of all points." % (title, what)))
-        record = rep.facts.setdefault("wp_cheapest", OrderedDict()).setdefault(scen or "all", [])
-        sentences = cheapest_sentences(sub, ok, "time_us", "µs", record)
-        by_rhs = cheapest_sentences(sub, ok, "rhs_evals", "RHS evaluations")
-        if sentences:
-            sec.add(tag("h4", "Cheapest method per accuracy (by wall time)"),
-                    Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(s) for s in sentences)))
-        if by_rhs:
-            sec.add(details("the same by RHS evaluations", Raw("<ul>%s</ul>" % "".join(
-                "<li>%s</li>" % esc(s) for s in by_rhs))))
-        failed = sub.subset(np.nonzero(~ok)[0])
-        if len(failed):
-            cols = [c for c in ("scenario", "method", "partition", "m", "parameter", "error", "status", "reason")
-                    if failed.has(c)]
-            sec.add(tag("h4", "Failed points (%d of %d), listed, not dropped" % (len(failed), len(sub))),
-                    table_html(Table(cols, OrderedDict((c, failed.text(c)) for c in cols), tbl.name),
-                               row_classes=["failed"] * len(failed)))
-        else:
-            sec.add(para("No failed points (all %d have status ok)." % len(sub), "note"))
+        for metric in metrics:
+            err = sub.num(metric)
+            ok = status_ok & np.isfinite(err) & (err > 0)
+            for cost_col, xlabel, what, _ in COSTS:
+                fig = wp_figure(sub, ok, cost_col, xlabel, metric)
+                sec.add(rep.figure(fig, "work_precision_%s_%s_%s" % (scen or "all", metric, cost_col),
+                                   "Work-precision%s: %s against %s, log-log; read the cheapest curve at the "
+                                   "accuracy you need. Overview first (single-rate methods as curves, each "
+                                   "multirate family as its lower envelope over partitions and m, dotted: "
+                                   "order-1 and order-4 slopes), then one panel per partition for mr-euler "
+                                   "and one for arkode-mri; grey: all points; dashed black: the Pareto front."
+                                   % (title, accuracy.METRIC_NAMES[metric], what)))
+            wp_verdict_list(rep, sec, sub, scen, metric)
+        wp_failed(sec, tbl, sub, status_ok & np.isfinite(sub.num("error")) & (sub.num("error") > 0))
 
 
 def part_pareto_file(rep, sec):
     tbl = rep.results.table("work-precision", "pareto.csv")
-    sec.add(details("work-precision/pareto.csv as the study wrote it (%d rows)" % len(tbl), table_html(tbl)))
+    sec.add(para(Raw("The Pareto front as the study wrote it (%d rows): %s; every point: %s." % (
+        len(tbl), rep.raw_link("work-precision", "pareto.csv"), rep.raw_link("work-precision", "points.csv"))), "note"))
