@@ -83,3 +83,15 @@ def details(summary, inner):
 
 def para(text, cls=None):
     return tag("p", text, cls)
+
+
+def confidence(p):
+    """1 - p as a percentage, but never "100 %": below 1e-16 a double cannot tell 1 - p
+    from 1, so SPEC 5 has it printed as "p < 1e-16"."""
+    p = to_float(p)
+    if math.isnan(p):
+        return "–"
+    if p < 1e-16:
+        return "p < 1e-16"
+    text = pct(1 - p, 2)
+    return text if text != "100.00 %" else "p = %s" % fmt(p, 2)

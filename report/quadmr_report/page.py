@@ -35,7 +35,7 @@ SECTIONS = [
      "Eigenvalues of the closed-loop Jacobian along the trajectory, which modes each state takes part in, "
      "and how the registered partitions compare.", [part_eigenvalues, part_participation, part_partitions, part_suggested]),
     ("worst-variable", "Worst variable (Fig. 3)",
-     "MAE of the min-max normalised states for the best Table 2 configuration, and the worst state's trajectory.",
+     "MAE of the min-max normalised states for the configuration the study ran (named under the figure), and the worst state's trajectory.",
      [part_mae, part_trajectory]),
     ("speedup", "Speed-up (Fig. 4)",
      "RK4 at h = 0.001 against mr-euler-forward with fast step 0.001 and m = 4.", [part_speedup]),

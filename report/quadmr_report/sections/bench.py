@@ -195,7 +195,9 @@ def runs_figure(rep, sec, rows, peers):
               for f, obj in peers for e in peer_entries(obj)]
     whole = [(n, v, k) for n, v, k in whole if np.isfinite(v) and v > 0]
     if whole:
-        whole.sort(key=lambda r: r[1])
+        # By name, not by time: the runs are at different accuracies, so a time order would rank
+        # a coarse run above an accurate one.
+        whole.sort(key=lambda r: natural_key(r[0]))
         fig, ax = subplots(w=7.0, h=0.2 * len(whole) + 1.2)
         ax = ax[0][0]
         ax.barh(range(len(whole)), [v for _, v, _ in whole],
@@ -205,9 +207,9 @@ def runs_figure(rep, sec, rows, peers):
         ax.set_xscale("log")
         ax.set_xlabel("CPU time per run, t = 0 to 5 s [µs] (log)")
         ax.grid(axis="x", alpha=0.3)
-        sec.add(rep.figure(fig, "bench_runs", "Whole runs, fastest first: ours (blue) and peers (orange: "
-                           "boost::odeint, scipy solve_ivp). Accuracies differ; the table above compares at "
-                           "matched accuracy."))
+        sec.add(rep.figure(fig, "bench_runs", "Whole runs by name, not ranked: ours (blue) and peers (orange: "
+                           "boost::odeint, scipy solve_ivp). They run at different accuracies, so only the ratios "
+                           "above, each at matched accuracy or the same step, compare two of them."))
 
 
 def part_bench(rep, sec):

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..common import finite, natural_key, to_float
 from ..loading import ResultProblem, series_from
-from ..markup import Raw, details, fmt, html_table, para, pct, tag
+from ..markup import confidence, Raw, details, fmt, html_table, para, tag
 from .. import stats
 from ..plotting import boxplot, marker_cycle, outside_legend, subplots
 
@@ -84,6 +84,10 @@ def settings_table(runs, settings):
                       + ["compared with", "Δ rmse_x", "Δ iae_x"], rows, cls="wide")
 
 
+# The swept quantities with a unit (SPEC 5): pose latency in seconds, pose rate in Hz.
+FAMILY_UNITS = {"latency": "s", "rate": "Hz", "dt_m": "s"}
+
+
 def rest_label(rest):
     """'no-model' -> 'w/o model', 'dt_m=0.15' -> 'Δt_m = 0.15'; other names unchanged."""
     return "w/o model" if rest == "no-model" else rest.replace("dt_m=", "Δt_m = ")
@@ -155,7 +159,7 @@ def part_control_ttest(rep, sec):
         rows.append([label, fmt(c.get("without_mean")), fmt(c.get("with_mean")),
                      "%s %%" % fmt(c.get("improvement_percent"), 4) if "improvement_percent" in c else "–",
                      fmt(c.get("t")), fmt(c.get("dof")), fmt(c.get("p")),
-                     pct(1 - p_val, 2) if not math.isnan(p_val) else "–",
+                     confidence(p_val),
                      " / ".join(fmt(v) for v in again) if again else "–",
                      "%s %%" % fmt(p["improvement_percent"]), "%s %%" % fmt(p["confidence_percent"])])
         rep.facts["control_" + key] = (to_float(c.get("improvement_percent")), p_val)
@@ -190,8 +194,11 @@ def family_boxes(rep, runs, fam, by_value, name):
             boxplot(ax, [runs.values(s, col) for s, _ in members], [rest_label(rst) for _, rst in members], label,
                     highlight=[rest_label("no-model")])
             ax.set_title("%s = %s" % (fam, val) if val else fam, fontsize="medium")
-    return rep.figure(fig, name, "RMSE and IAE of e_x for the `%s` settings, one row per %s; orange: without "
-                      "the model; dots: the seeds." % (fam, fam))
+    has_ref = any(rst == "no-model" for members in by_value.values() for _, rst in members)
+    return rep.figure(fig, name, "RMSE and IAE of e_x for the `%s` settings, one row per %s (box: quartiles, "
+                      "green triangle: mean, dots: the seeds)%s." % (
+                          fam, fam, "; orange: without the model" if has_ref else
+                          "; this family has no run without the model, so nothing is highlighted"))
 
 
 def family_errors(rep, series, fam, by_value, name):
@@ -247,7 +254,7 @@ def part_control_extras(rep, sec):
                     style = dict(color="k", marker="o") if var == "no-model" else marker_cycle(i)
                     ax.errorbar([x for x, _ in pts], [v.mean() for _, v in pts], yerr=[v.std() for _, v in pts],
                                 capsize=3, label=rest_label(var) or fam, **style)
-                ax.set_xlabel(fam)
+                ax.set_xlabel("%s [%s]" % (fam, FAMILY_UNITS[fam]) if fam in FAMILY_UNITS else fam)
                 ax.set_ylabel(label + ", mean ± std over seeds")
                 ax.grid(alpha=0.3)
             outside_legend(axs[0][1])

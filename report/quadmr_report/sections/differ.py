@@ -4,7 +4,7 @@ import math
 
 from .. import stats
 from ..common import RUN, STRATEGIES, strategy_key, to_float
-from ..markup import fmt, html_table, pct
+from ..markup import confidence, fmt, html_table, pct
 from ..sections.control import dt_m_of
 
 
@@ -106,7 +106,7 @@ def differ_control(f, paper, row):
         if c is None or math.isnan(c[0]):
             row("Control: %s improvement" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
             continue
-        conf = "%s confidence" % pct(1 - c[1]) if not math.isnan(c[1]) else "no p-value"
+        conf = "confidence %s" % confidence(c[1]) if not math.isnan(c[1]) else "no p-value"
         row("Control: %s improvement (confidence)" % key.upper(),
             "%s %% (%s %%)" % (fmt(pc[key]["improvement_percent"]), fmt(pc[key]["confidence_percent"])),
             "%s %% (%s)" % (fmt(c[0], 4), conf),

@@ -30,13 +30,18 @@ def part_speedup(rep, sec):
     ax.bar(x, means, yerr=stds, capsize=8, color=["#999999" if "rk4" in m.lower() else "#1f77b4" for m, _ in stats])
     for xi, (_, v) in zip(x, stats):
         ax.plot(xi + np.linspace(-0.15, 0.15, len(v)), v, ".", color="k", alpha=0.5, ms=3)
-    ax.set_xticks(x, [m for m, _ in stats])
+    # Each bar says the accuracy it runs at: the comparison is at equal step, not equal accuracy.
+    errs = {True: summary.get("e_pos_rk4_exact", summary.get("e_pos_rk4")),
+            False: summary.get("e_pos_paper", summary.get("e_pos"))}
+    ax.set_xticks(x, ["%s\ne_pos %s" % (m, fmt(errs["rk4" in m.lower()], 2)) if errs["rk4" in m.lower()] is not None
+                      else m for m, _ in stats])
     ax.set_ylabel("execution time [µs]")
     ax.grid(axis="y", alpha=0.3)
     if saving is not None:
-        ax.set_title("saving %s %% (paper: %s %%)" % (fmt(saving, 3), fmt(p["saving_percent"])), fontsize="medium")
+        ax.set_title("saving at equal step %s %% (paper: %s %%)" % (fmt(saving, 3), fmt(p["saving_percent"])), fontsize="medium")
     sec.add(rep.figure(fig, "speedup_fig4", "Fig. 4: mean execution time with ±1 std error bars "
-                       "(dots: individual runs)."))
+                       "(dots: individual runs), each bar labelled with its e_pos: the two runs are at equal step, "
+                       "not at equal accuracy."))
     sec.add(html_table(["method", "runs", "mean [µs]", "std [µs]", "min [µs]", "median [µs]"],
                        [[m, len(v), fmt(mu), fmt(sd), fmt(v.min()), fmt(np.median(v))]
                         for (m, v), mu, sd in zip(stats, means, stds)]))

@@ -6,7 +6,7 @@ import matplotlib
 import numpy as np
 
 from ..common import HMAX_CEILING, finite, label_of, natural_key, strategy_key, to_float
-from ..markup import fmt, html_table, para, pct, table_html, tag
+from ..markup import Raw, fmt, html_table, para, pct, table_html, tag
 from ..plotting import facet_axes, log_if_wide, marker_cycle, subplots
 
 
@@ -37,11 +37,15 @@ def part_rho(rep, sec):
         uh, hi = worst_over_t(H_all[idx], rho_all[idx])
         ax.plot(uh, hi, color=STRATEGY_COLORS.get(strategy_key(strategy), "k"),
                 ls=M_STYLES[ms.index(m) % len(M_STYLES)], lw=1.3)
+    H_shown = finite(H_all)
     for ax, partition in zip(flat, parts):
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set_xscale("log")
+        if len(H_shown):  # below H = 0.01 every curve sits at rho = 1 - O(H): the panels start there
+            ax.set_xlim(max(H_shown.min(), 1e-2), H_shown.max() * 1.05)
         ax.set_ylim(0.5, 2.0)  # stability is decided at rho = 1: the page zooms there
-        ax.set_title("partition %s" % partition, fontsize="medium")
+        ax.set_title("partition %s%s" % (partition, " (one scheme)" if by_construction((partition,), ["partition"])
+                                         else ""), fontsize="medium")
         ax.grid(alpha=0.3)
     for ax in flat[len(parts):]:
         ax.axis("off")
@@ -170,7 +174,8 @@ def part_hmax(rep, sec):
                  % fmt(HMAX_CEILING), "note"))
     counts = claim_counts(groups, by, HMAX_TIE)
     sentence = claim_sentence(counts, "hmax", by, "(within %d %%)" % round(100 * HMAX_TIE))
-    sec.add(para(sentence, "finding"))
+    # The verdict is stated once, in What we found; here the evidence behind it.
+    sec.add(para(Raw('Verdict on the paper\'s claim by hmax: <a href="#findings">What we found</a>.'), "note"))
     sec.add(para(leaders_sentence(groups, counts, by), "finding"))
     rep.facts["claim_hmax"] = (counts, sentence)
     rep.facts["hmax_groups"] = (groups, by)
@@ -205,6 +210,10 @@ def part_hmax(rep, sec):
                            "is hidden it coincides with another."))
 
 
+# linear2's coefficients are rates (SPEC 1.4), H a time.
+GRID_LABELS = {"H": "macro step H [s]", "a": "a [1/s]", "b": "b [1/s]", "c": "c [1/s]", "d": "d [1/s]"}
+
+
 def region_panel(ax, tbl, idx, value, grid_cols, stable):
     """One strategy and m: rho along one axis, or log10 rho on the plane with rho = 1 drawn."""
     v, xc = tbl.num(value), grid_cols[0]
@@ -226,9 +235,9 @@ def region_panel(ax, tbl, idx, value, grid_cols, stable):
                              vmin=-2 if value != "stable" else 0, vmax=2 if value != "stable" else 1)
         if value != "stable" and len(xs) > 1 and len(ys) > 1 and np.isfinite(z).any():
             ax.contour(xs, ys, z, levels=[0.0], colors="k", linewidths=1.2)
-        ax.set_ylabel(grid_cols[1])
+        ax.set_ylabel(GRID_LABELS.get(grid_cols[1], grid_cols[1]))
         log_if_wide(ax, "y", ys)
-    ax.set_xlabel(xc)
+    ax.set_xlabel(GRID_LABELS.get(xc, xc))
     log_if_wide(ax, "x", x)
     return mesh
 
@@ -262,13 +271,15 @@ def part_region(rep, sec):
         strict_areas.setdefault(rk, {})[strategy_key(label_of(ck))] = float(np.mean(strict[idx]))
         cell = max(cell, 1.0 / len(idx))
         mesh = region_panel(ax, tbl, idx, value, grid_cols, stable)
-        ax.set_title(" ".join((["m = %s" % rk[0]] if rk else []) + ([label_of(ck)] if ck else [])),
+        ax.set_title(" ".join((["m = %s" % rk[0]] if rk else []) + ([strategy_key(label_of(ck))] if ck else [])),
                      fontsize="medium")
     if len(grid_cols) == 2:
         fig.colorbar(mesh, ax=list(axes.values()), shrink=0.6,
                      label="log10 ρ (black line: ρ = 1)" if value != "stable" else "stable")
     fixed = ", ".join("%s = %s" % (c, fmt(tbl.num(c)[0])) for c in tbl.columns
                       if c not in cats and c not in grid_cols and c != value and tbl.is_numeric(c))
+    if fixed:
+        fig.suptitle("linear2 with %s" % fixed)
     sec.add(rep.figure(fig, "stability_region", "linear2 stability regions%s: blue is stable (ρ < 1), red "
                        "unstable, black line ρ = 1; one panel per strategy and m. Read how far each strategy's "
                        "stable area reaches along %s." % (" (fixed: %s)" % fixed if fixed else "", " and ".join(grid_cols))))
@@ -290,5 +301,5 @@ def region_verdict(rep, sec, areas, strict_areas, cell, row_by):
     if strict_counts["win"] != counts["win"] and (counts["tie"] or strict_counts["win"]):
         sentence += (" Counting ρ < 1 instead of ρ ≤ 1 changes the strict wins: the verdict turns on grid "
                      "points with ρ = 1 exactly, within grid resolution.")
-    sec.add(para(sentence, "finding"))
+    sec.add(para(Raw('Verdict on the paper\'s claim by area: <a href="#findings">What we found</a>.'), "note"))
     rep.facts["claim_region"] = (counts, sentence)

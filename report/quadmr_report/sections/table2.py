@@ -53,16 +53,18 @@ def table2_figure(rep, ours, paper, single):
     colour per strategy, and the single-rate methods at matched e_pos (black)."""
     fig, axs = subplots(1, 1, w=7.0, h=4.4)
     ax = axs[0][0]
+    # Marker = m (circle 2, square 4), colour = strategy; labels per point would overlap.
     for s, rows in sorted(ours.items(), key=lambda kv: natural_key(kv[0])):
-        c = STRATEGY_COLORS.get(s, "k")
-        ax.plot([to_float(r["time_us_mean"]) for r in rows], [100 * to_float(r["e_pos_paper"]) for r in rows],
-                "o", color=c, ms=7, label="ours: %s" % s)
-        for r in rows:
-            ax.annotate("H=%s m=%s" % (fmt(r["H"]), r["m"]), (to_float(r["time_us_mean"]), 100 * to_float(r["e_pos_paper"])),
-                        fontsize=7, xytext=(4, 3), textcoords="offset points")
+        for m, marker in (("2", "o"), ("4", "s")):
+            sel = [r for r in rows if same(r["m"], m)]
+            ax.plot([to_float(r["time_us_mean"]) for r in sel], [100 * to_float(r["e_pos_paper"]) for r in sel],
+                    marker, color=STRATEGY_COLORS.get(s, "k"), ms=7, ls="none",
+                    label="ours: %s, m = %s" % (s, m))
     for s, rows in sorted(paper.items(), key=lambda kv: natural_key(kv[0])):
-        ax.plot([r["time_us"] for r in rows], [100 * r["e_pos"] for r in rows], "o", mfc="none",
-                color=STRATEGY_COLORS.get(s, "k"), ms=8, label="paper: %s (their machine)" % s)
+        for m, marker in ((2, "o"), (4, "s")):
+            sel = [r for r in rows if r["m"] == m]
+            ax.plot([r["time_us"] for r in sel], [100 * r["e_pos"] for r in sel], marker, mfc="none", ls="none",
+                    color=STRATEGY_COLORS.get(s, "k"), ms=8, label="paper: %s, m = %d (their machine)" % (s, m))
     for i, r in enumerate(single or []):
         ax.plot(to_float(r["time_us_median"]), 100 * to_float(r["e_pos_paper"]), "sv^D"[i % 4], color="k", ms=6,
                 label="ours, single-rate: %s h = %s (case %s)" % (r["method"], fmt(r["h"]), r["case"]) if i < 6 else None)
@@ -74,7 +76,7 @@ def table2_figure(rep, ours, paper, single):
     ax.grid(alpha=0.3)
     outside_legend(ax)
     return rep.figure(fig, "table2", "Table 2 as error against time, log-log: lower left is better. Filled: "
-                      "ours; hollow: the paper's (another machine, so read its times as ratios only)%s."
+                      "ours (each strategy's H to the left of its H/2); hollow: the paper's (another machine, so read its times as ratios only)%s."
                       % ("; black: single-rate euler and rk4 at the largest step matching a case's e_pos"
                          if single else ""))
 
@@ -209,12 +211,20 @@ def part_table2_search(rep, sec):
     failed = np.array([s.lower() != "ok" for s in status]) | ~np.isfinite(tbl.num(err))
     fig, ax = subplots(w=6.5, h=4.0)
     ax = ax[0][0]
+    sets = sorted(set(tbl.text("set"))) if tbl.has("set") else []
     for i, (key, idx) in enumerate(sorted(tbl.groups(by), key=lambda g: natural_key(g[0]))):
         good = idx[~failed[idx]]
         H, e = tbl.num("H")[good], tbl.num(err)[good]
         o = np.argsort(H)
+        # Colour = strategy, line = H set, so the paper's set and the wide set read as one curve each.
         style = marker_cycle(i)
-        ax.plot(H[o], 100 * e[o], "-", label=label_of(key) or err, **style)
+        strat = next((strategy_key(k) for k in key if strategy_key(k) in STRATEGY_COLORS), None)
+        if strat:
+            style = dict(color=STRATEGY_COLORS[strat], marker="o")
+        hset = tbl.text("set")[idx[0]] if sets else ""
+        if hset and sets.index(hset) > 0:
+            style.update(marker="s", mfc="none", ls="--")
+        ax.plot(H[o], 100 * e[o], label=label_of(key) or err, **dict(dict(ls="-"), **style))
         bad = idx[failed[idx]]
         if len(bad):  # a failed run has no error: a cross on the top edge at its H
             ax.plot(tbl.num("H")[bad], np.full(len(bad), 1.0), "x", color=style["color"], ms=8, mew=2,

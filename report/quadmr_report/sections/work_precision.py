@@ -91,8 +91,7 @@ def wp_overview(ax, d, idx):
             else:
                 color, n_other = OTHER_COLORS[n_other % len(OTHER_COLORS)], n_other + 1
             ax.step(d.cost[f], d.err[f], "-", where="post", lw=1.6, color=color,
-                    label="%s (lower envelope over partitions%s)"
-                    % (key, ", m" if key.startswith("mr-euler") else ""))
+                    label="%s (envelope)" % key)
         else:
             color, n_other = OTHER_COLORS[n_other % len(OTHER_COLORS)], n_other + 1
             wp_draw_curve(ax, d.cost, d.err, d.param, members, d.ok, key, lw=1.2, ms=3,
@@ -127,7 +126,7 @@ def wp_mri_panel(ax, d, idx):
 def wp_keys(key_ax, d, overview_handles):
     """The spare cell holds the keys, so no legend hides a curve."""
     from matplotlib.lines import Line2D
-    first = key_ax.legend(*overview_handles, title="overview panel", loc="upper left",
+    first = key_ax.legend(*overview_handles, title="overview panel", loc="upper center",
                           fontsize=8, title_fontsize=8.5, frameon=False)
     key_ax.add_artist(first)
     mr_ms = sorted(set(int(to_float(d.ms[i])) for i in d.mr if math.isfinite(to_float(d.ms[i]))))
@@ -137,8 +136,9 @@ def wp_keys(key_ax, d, overview_handles):
     proxies += [Line2D([], [], color="0.82", ls="", marker=".", label="every point of the scenario"),
                 Line2D([], [], color="r", ls="", marker="x", label="failed (blow-up or singular "
                        "attitude), on the top edge")]
-    key_ax.legend(handles=proxies, title="mr-euler panels", loc="lower left", fontsize=8,
-                  title_fontsize=8.5, frameon=False, ncol=2)
+    # Below the cell, so the two keys never overlap however long the overview's list is.
+    key_ax.legend(handles=proxies, title="mr-euler panels", loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                  fontsize=8, title_fontsize=8.5, frameon=False, ncol=2)
 
 
 def slope_guides(ax, cost, err):
@@ -148,8 +148,9 @@ def slope_guides(ax, cost, err):
     c, e = c[c > 0], e[e > 0]
     if len(c) < 2 or len(e) < 2:
         return
+    # One decade of cost from the points' geometric centre: short enough not to stretch the axes.
     c0, e0 = math.exp(np.mean(np.log(c))), math.exp(np.mean(np.log(e)))
-    xs = np.array([c.min(), c.max()])
+    xs = np.array([c0, 10 * c0])
     for p in (1, 4):
         ys = e0 * (xs / c0) ** (-p)
         ax.plot(xs, ys, ":", color="0.35", lw=1.0, zorder=0.5)
