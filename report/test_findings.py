@@ -36,14 +36,14 @@ class FindingsTest(PageCase):
         self.assertIn("Which integrator, at which accuracy", text)
         self.assertIn("e_pos from 1e-1 down to 1e-4: use mr-euler (2.0× cheaper than the best other family), "
                       "e.g. mr-euler-forward/m=2 on rates.", text)
-        self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 1 %) in 0 and is beaten in 0", text)
+        self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 0.1 %) in 0 and is beaten in 0", text)
         self.assertIn("3 cases left out", text)  # partition none at m = 1, 2, 4
 
     def test_a_tie_is_said_as_a_tie(self):
         text = self.found(0.9, 0.0)
         self.assertIn("e_pos from 1e-1 down to 1e-4: mr-euler and rk4 tie", text)
         self.assertNotIn("use mr-euler", text)
-        self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 6 cases, ties (within 1 %) in 6",
+        self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 6 cases, ties (within 0.1 %) in 6",
                       text)
 
     def test_the_cheapest_partition_changes_with_the_data(self):

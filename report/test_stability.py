@@ -17,15 +17,15 @@ class ClaimTest(unittest.TestCase):
     def test_forward_strictly_largest_is_a_win(self):
         c = stability.claim_counts(groups(0.2, 0.1), NAMES, 0.01)
         self.assertEqual((len(c["win"]), len(c["tie"]), len(c["loss"])), (1, 0, 0))
-        s = stability.claim_sentence(c, "hmax", NAMES, "(within 1 %)")
+        s = stability.claim_sentence(c, "hmax", NAMES, "(within 0.1 %)")
         self.assertIn("\"Forward has the largest stability region\" holds by hmax: forward is strictly largest in "
                       "1 of 1 cases", s)
 
     def test_equal_values_are_ties_and_the_claim_does_not_hold(self):
         c = stability.claim_counts(groups(0.1, 0.1004), NAMES, 0.01)
         self.assertEqual((len(c["win"]), len(c["tie"]), len(c["loss"])), (0, 1, 0))
-        self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 1 cases, ties (within 1 %) in 1",
-                      stability.claim_sentence(c, "hmax", NAMES, "(within 1 %)"))
+        self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 1 cases, ties (within 0.1 %) in 1",
+                      stability.claim_sentence(c, "hmax", NAMES, "(within 0.1 %)"))
 
     def test_partition_none_is_left_out_by_construction(self):
         c = stability.claim_counts(groups(0.1, 0.1, partitions=("none", "linear2:none", "paper")), NAMES, 0.01)
@@ -35,15 +35,15 @@ class ClaimTest(unittest.TestCase):
     def test_at_m_1_interp_counts_as_backward(self):
         # interp larger than forward at m = 1 does not count: it is backward's formula there.
         g = {("paper", "1"): {"forward": 0.2, "interp": 0.3, "backward": 0.1}}
-        c = stability.claim_counts(g, NAMES, 0.01)
+        c = stability.claim_counts(g, NAMES, 0.001)
         self.assertEqual(c["win"], [("paper", "1")])
         g = {("paper", "2"): {"forward": 0.2, "interp": 0.3, "backward": 0.1}}
-        self.assertEqual(stability.claim_counts(g, NAMES, 0.01)["loss"], [("paper", "2")])
+        self.assertEqual(stability.claim_counts(g, NAMES, 0.001)["loss"], [("paper", "2")])
 
     def test_leaders_sentence_names_the_real_winner_per_partition(self):
         g = {("paper", "2"): {"forward": 0.15, "interp": 0.16, "backward": 0.13},
              ("paper", "4"): {"forward": 0.15, "interp": 0.19, "backward": 0.13}}
-        c = stability.claim_counts(g, NAMES, 0.01)
+        c = stability.claim_counts(g, NAMES, 0.001)
         self.assertEqual(stability.leaders_sentence(g, c, NAMES),
                          "Largest hmax, case by case: paper: interp at m = 2 (0.16 s) and 4 (0.19 s).")
 

@@ -66,7 +66,7 @@ p.note{color:#555;font-size:.9em}figure{margin:1em 0}img{max-width:100%}
 figcaption{font-size:.9em;color:#444}pre{background:#f6f6f6;padding:.6em;overflow-x:auto}
 details{margin:.5em 0}summary{cursor:pointer;color:#225}
 table{display:block;overflow-x:auto;max-width:100%}body{overflow-wrap:anywhere}
-ul.toc ul{font-size:.9em;margin:.1em 0}
+ul.toc{columns:2}ul.toc>li{break-inside:avoid}ul.toc ul{font-size:.9em;margin:.1em 0}
 """
 
 
@@ -98,16 +98,19 @@ def render(rep):
     order += ["differ", "overview", "appendix"]
     rendered = [render_section(by_id[i]) for i in order if i in by_id]
     toc = "".join(t for _, t in rendered)
-    body = "".join(b for b, _ in rendered)
+    # The answer opens the page, above the contents; the evidence follows the contents.
+    first = 1 if rendered and "findings" in by_id else 0
+    answer = "".join(b for b, _ in rendered[:first])
+    body = "".join(b for b, _ in rendered[first:])
     title = rep.paper["source"]["title"]
     return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
             "<meta name=viewport content=\"width=device-width, initial-scale=1\"><title>quadmr report</title>"
             "<style>%s</style></head><body><h1>quadmr: %s, reproduced</h1>"
             "<p class=note>Generated %s from <code>%s</code>. Paper values are the paper's published numbers "
             "(report/paper_data.json), labelled as the paper's; everything else is computed from the results "
-            "files.</p><nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s</body></html>\n" % (
+            "files.</p>%s<nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s</body></html>\n" % (
                 CSS, esc(title), datetime.datetime.now().isoformat(timespec="seconds"),
-                esc(os.path.abspath(rep.results.root)), toc, body))
+                esc(os.path.abspath(rep.results.root)), answer, toc, body))
 
 
 def build(results_dir, out_dir, svg=False, strict=False):

@@ -69,8 +69,9 @@ def part_rho(rep, sec):
                        "its curve lies under another."))
 
 
-# hmax comes from a bisection to far below 1 %: values within 1 % are the same limit.
-HMAX_TIE = 0.01
+# hmax comes from a bisection resolved far below 0.1 %: values within 0.1 % are the same limit,
+# a larger difference is a real one (linear2:split at m = 1 differs by 0.5 %).
+HMAX_TIE = 0.001
 
 
 def by_construction(key, names):
@@ -110,6 +111,10 @@ def claim_counts(groups, names, tol, absolute=False):
     return out
 
 
+def and_list(items):
+    return items[0] if len(items) == 1 else "%s and %s" % (", ".join(items[:-1]), items[-1])
+
+
 def leaders_sentence(groups, counts, names):
     """The real finding: which strategy has the largest hmax, case by case, per partition."""
     if "partition" not in names or "m" not in names:
@@ -123,7 +128,7 @@ def leaders_sentence(groups, counts, names):
     parts = []
     for partition, leads in per.items():
         parts.append("%s: %s" % (partition, ", ".join(
-            "%s at m = %s" % ("a tie" if lead == "tie" else lead, " and ".join(ms)) for lead, ms in leads.items())))
+            "%s at m = %s" % ("a tie" if lead == "tie" else lead, and_list(ms)) for lead, ms in leads.items())))
     return "Largest hmax, case by case: %s." % "; ".join(parts) if parts else ""
 
 
@@ -173,7 +178,7 @@ def part_hmax(rep, sec):
                  "quadrotor the minimum over the linearisation times. Bold: the largest in the row."
                  % fmt(HMAX_CEILING), "note"))
     counts = claim_counts(groups, by, HMAX_TIE)
-    sentence = claim_sentence(counts, "hmax", by, "(within %d %%)" % round(100 * HMAX_TIE))
+    sentence = claim_sentence(counts, "hmax", by, "(within %s %%)" % fmt(100 * HMAX_TIE))
     # The verdict is stated once, in What we found; here the evidence behind it.
     sec.add(para(Raw('Verdict on the paper\'s claim by hmax: <a href="#findings">What we found</a>.'), "note"))
     sec.add(para(leaders_sentence(groups, counts, by), "finding"))
