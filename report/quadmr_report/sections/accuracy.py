@@ -64,17 +64,18 @@ def decade_verdict(points, k):
     if runner is not None:
         verdict = "tie" if stats.cost_verdict(win["cost"], runner["cost"], win["spread"],
                                               runner["spread"]) == "tie" else "win"
-    short = {}
-    for p in points:  # cheaper than the winner but never as accurate as 10^k: the sweep stopped
-        if p["err"] > 10.0 ** k and p["cost"] < win["cost"] and p["family"] != win["family"]:
-            best = short.get(p["method"])
-            reached = min(q["err"] for q in points if q["method"] == p["method"])
-            if reached > 10.0 ** k and (best is None or p["cost"] < best["cost"]):
-                short[p["method"]] = dict(p, reached=reached)
+    # A method of another family whose sweep ends above 10^k while its finest point is still
+    # cheaper than the winner: a finer step might have won, so the verdict says it was not compared.
+    short = []
+    for method in sorted(set(p["method"] for p in points)):
+        mine = [p for p in points if p["method"] == method]
+        finest = min(mine, key=lambda p: p["err"])
+        if finest["err"] > 10.0 ** k and finest["family"] != win["family"] and finest["cost"] < win["cost"]:
+            short.append(dict(finest, reached=finest["err"]))
     return dict(k=k, win=win, runner=runner, verdict=verdict,
                 ratio=runner["cost"] / win["cost"] if runner else math.nan,
                 tol=stats.tie_tolerance(win["spread"], runner["spread"] if runner else 0.0),
-                short=sorted(short.values(), key=lambda p: p["cost"]))
+                short=sorted(short, key=lambda p: p["cost"]))
 
 
 def decade_verdicts(points, first=FIRST_DECADE):

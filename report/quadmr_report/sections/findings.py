@@ -9,6 +9,7 @@ below hold the numbers behind it.
 import math
 
 from . import accuracy
+from .speedup import saving_words
 from ..markup import Raw, esc, fmt, para, tag
 
 
@@ -91,8 +92,8 @@ def speedup_item(rep):
                                                fmt(e_pos, 2) if e_pos is not None else "–"))
     eq = f.get("speedup_equal")
     if eq:
-        s += " At equal accuracy (%s = %s) the saving is %s %%%s." % (
-            eq[1], fmt(eq[2], 2), fmt(eq[0], 3), " (negative: multirate costs more)" if eq[0] < 0 else "")
+        s += " At equal accuracy (%s = %s) the multirate run %s." % (
+            eq[1], fmt(eq[2], 2), saving_words(eq[0]))
     else:
         s += " The saving at equal accuracy is not in speedup/summary.json (rerun the speedup study)."
     return [s]

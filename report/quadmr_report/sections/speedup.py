@@ -64,9 +64,45 @@ def magnitude_gap(a, b):
     return abs(math.log10(a / b)) if a > 0 and b > 0 and math.isfinite(a / b) else None
 
 
+def pick(d, *keys):
+    """The first of `keys` present in d (the study names its fields with or without a suffix)."""
+    return next((d[k] for k in keys if d.get(k) is not None), None)
+
+
+def saving_words(s, whom="RK4's"):
+    """A saving in percent as words: a negative saving is a cost factor, not '-3000 %'."""
+    return ("saves %s %% of %s time" % (fmt(s, 3), whom)) if s > 0 else ("takes %.1f× %s time" % (1 - s / 100.0, whom))
+
+
+def equal_accuracy_rows(rep, eq):
+    """The multirate run and RK4 / Euler read at its error on their work-precision curves."""
+    metric = eq.get("metric", "e_pos")
+    mr_time = to_float(pick(eq, "mr_time_us", "mr_time_us_median"))
+    rows = [["%s, the multirate run" % rep.facts.get("speedup_method", "mr-euler-forward"), metric,
+             fmt(eq.get("mr_error"), 3), fmt(mr_time, 4)]]
+    for name in ("rk4", "euler"):
+        h = pick(eq, name + "_h", name + "_h_interpolated")
+        tm = to_float(pick(eq, name + "_time_us", name + "_time_us_interpolated"))
+        if h is not None:
+            rows.append(["%s at h = %s s (interpolated on its curve)" % (name, fmt(h, 3)), metric,
+                         fmt(eq.get("mr_error"), 3), fmt(tm, 4)])
+    return rows, metric, mr_time
+
+
+def equal_accuracy_sentence(eq, s_eq, metric, mr_time):
+    text = ("At equal accuracy (%s = %s) the multirate run %s (read on RK4's work-precision curve)" % (
+        metric, fmt(eq.get("mr_error"), 3), saving_words(s_eq)) + (
+        ", extrapolated beyond RK4's sweep" if eq.get("extrapolated") else "") + ".")
+    e_t = to_float(pick(eq, "euler_time_us", "euler_time_us_interpolated"))
+    if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
+        text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (
+            metric, fmt(e_t, 3), e_t / mr_time)
+    return text
+
+
 def equal_accuracy(rep, sec, summary, saving, e_pos):
     """SPEC 3: beside the paper's equal-step saving, the saving at the multirate run's own
-    accuracy, read on RK4's work-precision curve (summary.json's equal_accuracy)."""
+    accuracy, read on RK4's work-precision curve, in e_pos and in the global error."""
     rk4_err = summary.get("e_pos_rk4_exact", summary.get("e_pos_rk4"))
     gap = magnitude_gap(e_pos, rk4_err)
     if gap is not None:
@@ -74,30 +110,21 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
                      "%s, RK4's at h = 0.001 is %s, %.0f orders of magnitude more accurate. Its saving says how "
                      "much cheaper a less accurate run is, not which method to use." % (
                          fmt(e_pos, 2), fmt(rk4_err, 2), gap), "finding"))
-    eq = summary.get("equal_accuracy") if isinstance(summary.get("equal_accuracy"), dict) else None
-    s_eq = to_float(summary.get("saving_percent_equal_accuracy"))
-    if eq is None or math.isnan(s_eq):
+    rows, texts = [], []
+    for key, s_key in (("equal_accuracy", "saving_percent_equal_accuracy"),
+                       ("equal_accuracy_global", "saving_percent_equal_accuracy_global")):
+        eq, s_eq = summary.get(key), to_float(summary.get(s_key))
+        if not isinstance(eq, dict) or math.isnan(s_eq):
+            continue
+        r, metric, mr_time = equal_accuracy_rows(rep, eq)
+        rows += r
+        texts.append(equal_accuracy_sentence(eq, s_eq, metric, mr_time))
+        rep.facts.setdefault("speedup_equal", (s_eq, metric, to_float(eq.get("mr_error"))))
+    if not rows:
         sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (the study predates issue 12): "
                      "the saving at equal accuracy is not shown; rerun `build/quadmr study speedup`.", "note"))
         return
-    metric = eq.get("metric", "e_pos")
-    mr_time = to_float(eq.get("mr_time_us", math.nan))
-    rows = [["%s (multirate run, %s)" % (metric, rep.facts.get("speedup_method", "mr-euler-forward")),
-             fmt(eq.get("mr_error"), 3), fmt(mr_time, 4) if math.isfinite(mr_time) else "–"]]
-    for name in ("rk4", "euler"):
-        h, tm = eq.get(name + "_h"), to_float(eq.get(name + "_time_us"))
-        if h is not None:
-            rows.append(["%s at h = %s s, interpolated to the same %s" % (name, fmt(h, 3), metric), fmt(eq.get("mr_error"), 3),
-                         fmt(tm, 4)])
     sec.add(tag("h3", "The same comparison at equal accuracy"),
-            html_table(["run", metric, "time [µs]"], rows))
-    verdict = ("saves %s %%" % fmt(s_eq, 3)) if s_eq > 0 else ("costs %s %% more" % fmt(-s_eq, 3))
-    text = ("At equal accuracy (%s = %s) the multirate run %s against RK4 (read on RK4's work-precision curve), "
-            "where the equal-step figure says %s %%." % (metric, fmt(eq.get("mr_error"), 3), verdict,
-                                                        fmt(saving, 3) if saving is not None else "–"))
-    e_t = to_float(eq.get("euler_time_us"))
-    if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
-        text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (
-            metric, fmt(e_t, 3), e_t / mr_time)
-    sec.add(para(text, "finding"))
-    rep.facts["speedup_equal"] = (s_eq, metric, to_float(eq.get("mr_error")))
+            html_table(["run", "metric", "error", "time [µs]"], rows))
+    sec.add(para(" ".join(texts) + " The equal-step figure above says %s %%." % (
+        fmt(saving, 3) if saving is not None else "–"), "finding"))
