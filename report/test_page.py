@@ -106,6 +106,8 @@ class PageTest(PageCase):
                           "Table 2 gives 1.46 to 1.69", page)
         self.assertInPage("the smallest H that fails is 0.2 s", page)
         self.assertInPage("Single-rate methods at the same accuracy", page)
+        # synthetic euler costs 900 H us against the case's 12 / H us: faster in every case.
+        self.assertInPage("is faster than the multirate case in 12 of 12 cases beyond the tie rule", page)
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
         page, _ = self.build()

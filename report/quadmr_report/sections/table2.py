@@ -65,9 +65,12 @@ def table2_figure(rep, ours, paper, single):
             sel = [r for r in rows if r["m"] == m]
             ax.plot([r["time_us"] for r in sel], [100 * r["e_pos"] for r in sel], marker, mfc="none", ls="none",
                     color=STRATEGY_COLORS.get(s, "k"), ms=8, label="paper: %s, m = %d (their machine)" % (s, m))
-    for i, r in enumerate(single or []):
-        ax.plot(to_float(r["time_us_median"]), 100 * to_float(r["e_pos_paper"]), "sv^D"[i % 4], color="k", ms=6,
-                label="ours, single-rate: %s h = %s (case %s)" % (r["method"], fmt(r["h"]), r["case"]) if i < 6 else None)
+    methods = sorted(set(r["method"] for r in single or []))
+    for i, method in enumerate(methods):  # one key entry per method: the steps are in the table above
+        sel = [r for r in single if r["method"] == method]
+        ax.plot([to_float(r["time_us_median"]) for r in sel], [100 * to_float(r["e_pos_paper"]) for r in sel],
+                "s^Dv"[i % 4], color="k", ms=6, ls="none",
+                label="ours, single-rate %s at each case's e_pos (median time)" % method)
     ax.axhline(100 * E_POS_LIMIT, color="r", ls="--", lw=1, label="10 % budget")
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -104,6 +107,8 @@ def part_table2(rep, sec):
                  "budget. A paper case and our row share a line only at the same strategy, H and m. The paper's "
                  "times were measured on %s; ours on this machine." % rep.paper["machine"]["cpu"], "note"))
     single = single_rate(rep, sec)
+    if single:
+        sec.add(para(single_rate_sentence([r for rs in ours.values() for r in rs], single), "finding"))
     sec.add(table2_figure(rep, ours, paper, single))
     facts = table2_facts(rep, ours, pairs)
     sec.add(para(doubling_sentence(facts), "finding"))
@@ -191,6 +196,35 @@ def single_rate(rep, sec):
     sec.add(para(Raw("Each case's e_pos matched by euler and rk4 at the largest step of a grid with e_pos no "
                      "larger, timed side by side (%s)." % rep.raw_link("table2", "single_rate.csv")), "note"))
     return [r for r in rows if r.get("status", "ok") == "ok"]
+
+
+def single_rate_sentence(flat, single):
+    """Multirate case against the cheapest single-rate run at its e_pos, counted with the tie rule."""
+    counts, example = {"a": 0, "tie": 0, "b": 0}, None
+    for case in sorted(set(r["case"] for r in single), key=to_float):
+        rows = [r for r in single if r["case"] == case]
+        best = min(rows, key=lambda r: to_float(r["time_us_median"]))
+        mr = next((o for o in flat if strategy_key(o["strategy"]) == strategy_key(best.get("strategy", ""))
+                   and same(o["H"], best.get("H")) and same(o["m"], best.get("m"))), None)
+        if mr is None:
+            continue
+        v = stats.cost_verdict(to_float(best["time_us_median"]), to_float(mr.get("time_us_median", mr["time_us_mean"])))
+        counts[v] += 1
+        if example is None or (v == "a" and example[0] != "a"):
+            example = (v, case, best, mr)
+    n = sum(counts.values())
+    if not n:
+        return "No single-rate row matches a case of table2.csv."
+    text = ("At each case's own e_pos, the cheapest single-rate run (euler or rk4) is faster than the multirate "
+            "case in %d of %d cases beyond the tie rule, ties in %d and is slower in %d" % (counts["a"], n, counts["tie"],
+                                                                                          counts["b"]))
+    if example:
+        _, case, best, mr = example
+        text += "; e.g. case %s (%s, H = %s, m = %s, e_pos %s, %s µs): %s at h = %s reaches e_pos %s in %s µs" % (
+            case, strategy_key(mr["strategy"]), fmt(mr["H"]), mr["m"], pct(mr["e_pos_paper"]),
+            fmt(mr.get("time_us_median", mr["time_us_mean"]), 3), best["method"], fmt(best["h"]),
+            pct(best["e_pos_paper"]), fmt(best["time_us_median"], 3))
+    return text + "."
 
 
 def search_error_column(tbl):
