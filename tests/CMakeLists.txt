@@ -37,6 +37,6 @@ set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python
 # The page in headless chromium at 1280 px: no broken image, no sideways scroll, no empty
 # section.  Reported as skipped (not passed) when chromium is not installed.
 add_test(NAME Report.BrowserCheck
-         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/report -p "check_browser.py")
+         COMMAND /usr/bin/python3 -m unittest discover -v -s ${PROJECT_SOURCE_DIR}/report -p "check_browser.py")
 set_tests_properties(Report.BrowserCheck PROPERTIES TIMEOUT 600 LABELS python
-                     SKIP_REGULAR_EXPRESSION "skipped 'chromium is not installed")
+                     SKIP_REGULAR_EXPRESSION "skipped .chromium is not installed")
