@@ -51,3 +51,29 @@ class PageCase(unittest.TestCase):
         for img in imgs:
             self.assertTrue(os.path.isfile(img), img)
             self.assertGreater(os.path.getsize(img), 0, img)
+
+
+class BuiltPageCase(unittest.TestCase):
+    """One page built once from the complete synthetic results, for tests that only read it
+    (each full build costs seconds; the suite runs under ctest's timeout on a busy machine)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="quadmr_report_")
+        cls.results = os.path.join(cls.tmp, "results")
+        cls.out = os.path.join(cls.tmp, "out")
+        synthetic_results(cls.results)
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            path, _ = page.build(cls.results, cls.out, svg=False, strict=True)
+        with open(path, encoding="utf-8") as f:
+            cls.page = f.read()
+        cls.err = err.getvalue()
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    assertInPage = PageCase.assertInPage
+    assertNotInPage = PageCase.assertNotInPage
+    assertImagesExist = PageCase.assertImagesExist

@@ -14,24 +14,11 @@ import unittest
 import numpy as np
 
 from quadmr_report.common import RUN, STATES
-from reportcase import HERE, PageCase, images
+from reportcase import HERE, BuiltPageCase, PageCase, images
 from synthetic import STRATEGIES, write_csv, write_json
 
 
 class PageTest(PageCase):
-    def test_complete_results_build_every_figure_without_messages(self):
-        page, err = self.build()
-        self.assertImagesExist(page)
-        self.assertGreaterEqual(len(images(page, self.out)), 15)
-        self.assertNotInPage('class="missing"', page)
-        self.assertEqual(err, "")
-        for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
-                     "failed: blow-up", "e_pos ≤ 1e-2", "global error ≤ 1e-2", "Forward has the largest stability region",
-                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
-            self.assertInPage(text, page)
-        # Table 2 errors are fractions in the CSV and percent on the page.
-        self.assertInPage("9.47 %", page)
-
     def test_missing_study_still_builds_and_names_the_command(self):
         shutil.rmtree(os.path.join(self.results, "control"))
         proc = subprocess.run([sys.executable, os.path.join(HERE, "make_report.py"), "--results", self.results,
@@ -91,14 +78,28 @@ class PageTest(PageCase):
         self.assertInPage("Worst state here: r", page)
 
 
+class CompletePageTest(BuiltPageCase):
+    def test_complete_results_build_every_figure_without_messages(self):
+        page, err = self.page, self.err
+        self.assertImagesExist(page)
+        self.assertGreaterEqual(len(images(page, self.out)), 15)
+        self.assertNotInPage('class="missing"', page)
+        self.assertEqual(err, "")
+        for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
+                     "failed: blow-up", "e_pos ≤ 1e-2", "global error ≤ 1e-2", "Forward has the largest stability region",
+                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
+            self.assertInPage(text, page)
+        # Table 2 errors are fractions in the CSV and percent on the page.
+        self.assertInPage("9.47 %", page)
+
     def test_findings_summarise_the_sections_numbers(self):
-        page, _ = self.build()
+        page = self.page
         self.assertInPage("What we found", page)
         self.assertInPage("Which integrator, at which accuracy", page)
         self.assertInPage("Benchmark: RK4 against its RHS-evaluation limit: 1.02", page)
 
     def test_table2_labels_the_papers_answer_by_its_own_rule_and_pairs_only_at_the_same_H(self):
-        page, _ = self.build()
+        page = self.page
         # Paper case 6 (forward, H = 0.1, m = 4, 8.73 %, 215.5 us) is the fastest under 10 %.
         self.assertInPage("the paper&#x27;s answer is case 6: forward, H = 0.1, m = 4 (8.73 %, 215.5 µs)", page)
         # Our interp rows are at H = 0.04 like the paper's; a shifted H would not share a line.
@@ -110,14 +111,14 @@ class PageTest(PageCase):
         self.assertInPage("is faster than the multirate case in 12 of 12 cases beyond the tie rule", page)
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
-        page, _ = self.build()
+        page = self.page
         self.assertInPage("the multirate run&#x27;s e_pos is 0.00074, RK4&#x27;s at h = 0.001 is 1.4e-11, 8 orders "
                           "of magnitude more accurate", page)
         self.assertInPage("At equal accuracy (e_pos = 0.00074) the multirate run takes 2.4× RK4&#x27;s time", page)
         self.assertInPage("Plain Euler reaches the same e_pos in 450 µs, 1.50× the multirate run&#x27;s time.", page)
 
     def test_the_page_is_small_and_links_raw_files(self):
-        page, _ = self.build()
+        page = self.page
         self.assertLess(len(page.encode()), 200 * 1024)
         self.assertInPage('control/summary.json</code></a>', page)
         self.assertNotInPage('class="kv"', page)  # no JSON pasted as nested tables
