@@ -48,5 +48,41 @@ class ClaimTest(unittest.TestCase):
                          "Largest hmax, case by case: paper: interp at m = 2 (0.16 s) and 4 (0.19 s).")
 
 
+class FakeReport:
+    def __init__(self):
+        self.facts = {}
+
+
+class FakeSection:
+    def __init__(self):
+        self.parts = []
+
+    def add(self, *parts):
+        self.parts.extend(parts)
+
+
+class RegionVerdictTest(unittest.TestCase):
+    def verdict(self, forward, strict_forward, cell):
+        rep, sec = FakeReport(), FakeSection()
+        areas = {("1",): {"forward": forward, "interp": 0.50, "backward": 0.50}}
+        strict = {("1",): {"forward": strict_forward, "interp": 0.50, "backward": 0.50}}
+        stability.region_verdict(rep, sec, areas, strict, cell, ["m"])
+        return rep.facts["claim_region"]
+
+    def test_a_margin_of_one_grid_cell_is_within_grid_resolution(self):
+        counts, sentence = self.verdict(0.5025, 0.5025, 0.0025)
+        self.assertEqual(len(counts["tie"]), 1)
+        self.assertIn("within grid resolution, 0.25 percentage points", sentence)
+
+    def test_a_margin_of_many_cells_is_a_strict_win(self):
+        counts, _ = self.verdict(0.60, 0.60, 0.0025)
+        self.assertEqual(len(counts["win"]), 1)
+
+    def test_a_verdict_that_flips_between_le_and_lt_is_a_tie(self):
+        # rho = 1 exactly on a grid row: forward's share drops by 2 % with rho < 1, the tolerance grows with it.
+        counts, _ = self.verdict(0.51, 0.49, 0.0025)
+        self.assertEqual(len(counts["tie"]), 1)
+
+
 if __name__ == "__main__":
     unittest.main()
