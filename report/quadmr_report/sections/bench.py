@@ -117,14 +117,14 @@ def bench_ratio_rows(rows, peers):
                         "%s–%s" % (fmt(np.nanmin(sp), 3), fmt(np.nanmax(sp), 3)),
                         "the integrator's own overhead"])
     ratio("our RK4 against boost::odeint's", "BM_Run/rk4_h0.001", "BM_Peer/odeint_rk4_h0.001",
-          "same RHS call; > 1 means ours is slower")
+          "same RHS call and step, so the same accuracy; > 1 means ours is slower")
     for run in ("arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"):
         ratio("SUNDIALS wrapper against raw C API: %s" % run.split("_")[0], "BM_Run/" + run,
               "BM_RawSundials/" + run, "same counts and final state; the target was within 5 %")
     ratio("SUNDIALS' dopri5 against odeint's (1e-8)", "BM_Run/arkode-erk_DORMAND_PRINCE_7_4_5_1e-8",
-          "BM_Peer/odeint_dopri5_1e-8", "different step controllers, so different step counts")
+          "BM_Peer/odeint_dopri5_1e-8", "the same tolerance 1e-8, not the same error: different step controllers take different steps")
     ratio("Fig. 4's multirate run against RK4 h = 0.001", "BM_Run/mr-euler-forward_H0.004_m4",
-          "BM_Run/rk4_h0.001", "the speed-up study's question, here as min CPU time")
+          "BM_Run/rk4_h0.001", "the speed-up study's question at equal step, not equal accuracy (see Speed-up), here as min CPU time")
     odeint = rows.get("BM_Peer/odeint_dopri5_1e-8")
     for fname, obj in peers:
         for e in peer_entries(obj):

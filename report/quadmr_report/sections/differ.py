@@ -6,6 +6,7 @@ from .. import stats
 from ..common import RUN, STRATEGIES, strategy_key, to_float
 from ..markup import confidence, fmt, html_table, pct
 from ..sections.control import dt_m_of
+from ..sections.speedup import saving_words
 
 
 class Rows(list):
@@ -69,6 +70,11 @@ def differ_figures(f, paper, row):
         "close to the paper." if saving is not None and abs(saving - paper["speedup"]["saving_percent"]) < 5 else
         "different: the saving is bounded by the RHS evaluations saved (4 fast + 8 slow/m components against "
         "4 full RK4 stages), so it reflects our RHS cost split and the paper's unknown implementation.", "speedup")
+    eq = f.get("speedup_equal")
+    if eq:
+        row("Fig. 4 at equal accuracy (%s = %s, SPEC 3)" % (eq[1], fmt(eq[2], 2)), "not reported",
+            "the multirate run %s" % saving_words(eq[0]), "the answer to 'which is cheaper'; the paper's figure "
+            "compares runs orders of magnitude apart in accuracy.", "speedup")
     if sp and sp[1] is not None:
         row("Fig. 4: e_pos of the multirate run", "< 5 %", pct(sp[1]),
             "within the paper's bound." if to_float(sp[1]) < 0.05 else "above the paper's bound.", "speedup")
