@@ -100,6 +100,7 @@ def write_speedup(root):
                for r in range(20)])
     write_json(os.path.join(root, "speedup", "summary.json"), {
         "saving_percent": 70.0, "e_pos_paper": 7.4e-4, "e_pos_rk4_exact": 1.4e-11, "multirate": "mr-euler-forward",
+        "configuration": {"h": 0.002, "H": 0.008, "m": 4},
         "saving_percent_equal_accuracy": -140.0,
         "equal_accuracy": {"metric": "e_pos", "mr_error": 7.4e-4, "mr_time_us": 300.0, "rk4_h": 0.05,
                            "rk4_time_us": 125.0, "euler_h": 0.002, "euler_time_us": 450.0}})

@@ -112,7 +112,7 @@ class CompletePageTest(BuiltPageCase):
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
         page = self.page
-        self.assertInPage("the multirate run&#x27;s e_pos is 0.00074, RK4&#x27;s at h = 0.001 is 1.4e-11, 8 orders "
+        self.assertInPage("the multirate run&#x27;s e_pos is 0.00074, RK4&#x27;s at h = 0.002 s is 1.4e-11, 8 orders "
                           "of magnitude more accurate", page)
         self.assertInPage("At equal accuracy (e_pos = 0.00074) the multirate run takes 2.4× RK4&#x27;s time", page)
         self.assertInPage("Plain Euler reaches the same e_pos in 450 µs, 1.50× the multirate run&#x27;s time.", page)

@@ -138,7 +138,7 @@ def part_control_main(rep, sec):
     rep.facts["control_series"] = series
     shown = [s for s in settings if s in series] or list(series)
     sec.add(error_plot(rep, series, shown, "control_fig5", "Fig. 5: x error of one seed per setting; "
-                       "the paper found Δt_m = 0.15 s best.", best))
+                       "the paper found Δt_m = %s s best." % fmt(rep.paper["control"]["best_dt_m"]), best))
 
 
 def part_control_ttest(rep, sec):

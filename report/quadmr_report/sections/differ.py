@@ -76,8 +76,9 @@ def differ_figures(f, paper, row):
             "the multirate run %s" % saving_words(eq[0]), "the answer to 'which is cheaper'; the paper's figure "
             "compares runs orders of magnitude apart in accuracy.", "speedup")
     if sp and sp[1] is not None:
-        row("Fig. 4: e_pos of the multirate run", "< 5 %", pct(sp[1]),
-            "within the paper's bound." if to_float(sp[1]) < 0.05 else "above the paper's bound.", "speedup")
+        bound = paper["speedup"]["e_pos_below"]
+        row("Fig. 4: e_pos of the multirate run", "< %s" % pct(bound, 0), pct(sp[1]),
+            "within the paper's bound." if to_float(sp[1]) < bound else "above the paper's bound.", "speedup")
     w = f.get("worst")
     pw = paper["worst_variable"]
     row("Fig. 3: worst state (MAE)", "%s (%s)" % (pw["state"], fmt(pw["mae"])),

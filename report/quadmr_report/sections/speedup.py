@@ -105,11 +105,12 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
     accuracy, read on RK4's work-precision curve, in e_pos and in the global error."""
     rk4_err = summary.get("e_pos_rk4_exact", summary.get("e_pos_rk4"))
     gap = magnitude_gap(e_pos, rk4_err)
+    cfg = summary.get("configuration") if isinstance(summary.get("configuration"), dict) else {}
     if gap is not None:
         sec.add(para("Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is "
-                     "%s, RK4's at h = 0.001 is %s, %.0f orders of magnitude more accurate. Its saving says how "
+                     "%s, RK4's at h = %s s is %s, %.0f orders of magnitude more accurate. Its saving says how "
                      "much cheaper a less accurate run is, not which method to use." % (
-                         fmt(e_pos, 2), fmt(rk4_err, 2), gap), "finding"))
+                         fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2), gap), "finding"))
     rows, texts = [], []
     for key, s_key in (("equal_accuracy", "saving_percent_equal_accuracy"),
                        ("equal_accuracy_global", "saving_percent_equal_accuracy_global")):
