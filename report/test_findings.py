@@ -38,11 +38,13 @@ class FindingsTest(PageCase):
                       "e.g. mr-euler-forward/m=2 on rates.", text)
         self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 0.1 %) in 0 and is beaten in 0", text)
         self.assertIn("3 cases left out", text)  # partition none at m = 1, 2, 4
+        self.assertIn("Largest hmax, case by case: paper: forward at m = 1 (0.13 s), 2 (0.13 s) and 4 (0.13 s)", text)
 
     def test_a_tie_is_said_as_a_tie(self):
         text = self.found(0.9, 0.0)
         self.assertIn("e_pos from 1e-1 down to 1e-4: mr-euler and rk4 tie", text)
         self.assertNotIn("use mr-euler", text)
+        self.assertIn("Largest hmax, case by case: paper: a tie at m = 1, 2 and 4", text)
         self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 6 cases, ties (within 0.1 %) in 6",
                       text)
 

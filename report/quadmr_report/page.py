@@ -40,7 +40,8 @@ SECTIONS = [
     ("speedup", "Speed-up (Fig. 4)",
      "RK4 at h = 0.001 against mr-euler-forward with fast step 0.001 and m = 4.", [part_speedup]),
     ("work-precision", "Work-precision (beyond the paper)",
-     "Every integrator over a sweep of steps or tolerances: global state error against the exact reference, "
+     "Which integrator is cheapest at the accuracy you need: every integrator over a sweep of steps or "
+     "tolerances, its error against the exact reference (CVODE at 1e-12; e_pos and the global state error, SPEC 3) "
      "against wall time and RHS evaluations.", [part_work_precision, part_pareto_file]),
     ("stability", "Stability (beyond the paper)",
      "Spectral radius of one macro step of each multirate strategy on the linearised closed loop; the paper "

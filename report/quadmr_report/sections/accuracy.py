@@ -139,7 +139,7 @@ def band_sentence(band, metric):
             " (%.1f× cheaper than the best other family)" % ratios[0] if ratios else
             " (no other family reaches it)")
     best = vs[0]["win"]["label"]
-    return "%s: use %s%s, e.g. %s." % (where, fams[0], lead, best)
+    return "%s: use %s%s%s." % (where, fams[0], lead, "" if best == fams[0] else ", e.g. %s" % best)
 
 
 def partition_ranking(points, k):

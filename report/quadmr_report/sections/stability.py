@@ -179,10 +179,11 @@ def part_hmax(rep, sec):
                  % fmt(HMAX_CEILING), "note"))
     counts = claim_counts(groups, by, HMAX_TIE)
     sentence = claim_sentence(counts, "hmax", by, "(within %s %%)" % fmt(100 * HMAX_TIE))
-    # The verdict is stated once, in What we found; here the evidence behind it.
-    sec.add(para(Raw('Verdict on the paper\'s claim by hmax: <a href="#findings">What we found</a>.'), "note"))
-    sec.add(para(leaders_sentence(groups, counts, by), "finding"))
-    rep.facts["claim_hmax"] = (counts, sentence)
+    # The verdict and the real leaders are stated once, in What we found; here the evidence.
+    sec.add(para(Raw('Verdict on the paper\'s claim by hmax, and which strategy really leads: '
+                     '<a href="#findings">What we found</a>.'), "note"))
+    leaders = leaders_sentence(groups, counts, by)
+    rep.facts["claim_hmax"] = (counts, sentence + (" " + leaders if leaders else ""))
     rep.facts["hmax_groups"] = (groups, by)
 
     if "m" in by:  # hmax against m, a panel per remaining key (partition)
