@@ -109,7 +109,8 @@ void MeasureRhsNs(const std::vector<ComponentMask>& masks, double seconds_per_ma
 }
 }  // namespace
 
-double CalibratedRhsNs(ComponentMask which) {
+double CalibratedRhsNs(const ComponentSet& group) {
+  const ComponentMask which = group.low();
   std::lock_guard<std::mutex> lock(calibration_mutex);
   auto it = calibrated_ns.find(which);
   if (it == calibrated_ns.end()) {  // not calibrated up front: measure it alone
@@ -124,7 +125,7 @@ void Calibrate(double seconds_per_mask) {
   std::vector<ComponentMask> masks = {AllComponents(kDim)};
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
-    for (ComponentMask m : {p.slow(), p.fast})
+    for (ComponentMask m : {p.slow().low(), p.fast.low()})
       if (std::find(masks.begin(), masks.end(), m) == masks.end()) masks.push_back(m);
   }
   std::lock_guard<std::mutex> lock(calibration_mutex);

@@ -112,7 +112,8 @@ class RhsCycler {
 // partition's slow and fast groups up front, round-robin (call it before the
 // benchmarks run, so that no benchmark pays for it); a group not calibrated then is
 // measured on first request.
-double CalibratedRhsNs(ComponentMask which);
+// Bench models are the 12-state quadrotor: a group is keyed by its one-word mask.
+double CalibratedRhsNs(const ComponentSet& which);
 void Calibrate(double seconds_per_mask);
 double ThreadCpuSeconds();
 

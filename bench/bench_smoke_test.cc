@@ -76,9 +76,14 @@ class BenchSuite : public ::testing::Test {
       names.push_back(std::string("BM_Rhs/slow/") + p);
       names.push_back(std::string("BM_Rhs/fast/") + p);
     }
-    for (const char* s : {"euler", "rk4", "mr-euler-backward", "mr-euler-forward",
-                          "mr-euler-interp"})
-      names.push_back(std::string("BM_Step/") + s);
+    // Every hand-written integrator of the registry is stepped (selected by traits), and
+    // each single-rate one other than rk4 also runs at the baseline's step.
+    for (const auto& info : quadmr::IntegratorCatalog()) {
+      if (!info.traits.hand_written || !info.traits.fixed_step) continue;
+      names.push_back("BM_Step/" + info.name);
+      if (!info.traits.multirate && info.name != "rk4")
+        names.push_back("BM_Run/" + info.name + "_h0.001");
+    }
     for (const auto& [name, H, m] : RunCases()) names.push_back("BM_Run/" + name);
     names.insert(names.end(), {"BM_Peer/odeint_rk4_h0.001", "BM_Peer/odeint_dopri5_1e-8"});
     for (const char* c :

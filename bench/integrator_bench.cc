@@ -49,9 +49,26 @@ Case MultirateCase(const std::string& strategy, double H, int m) {
   return {fmt::format("{}_H{}_m{}", strategy, H, m), Multirate(strategy, H, m), "paper"};
 }
 
+// The hand-written integrators, from the registry by their traits (a new one is
+// benchmarked without an edit here): single-rate ones at h = 0.001 on `none`,
+// multirate ones at H = 0.004, m = 4 on `paper` (the Fig. 4 set-up).
+std::vector<Case> HandWrittenCases() {
+  std::vector<Case> cases;
+  for (const IntegratorInfo& info : IntegratorCatalog()) {
+    if (!info.traits.hand_written || !info.traits.fixed_step) continue;
+    if (info.traits.multirate) cases.push_back({info.name, Multirate(info.name, 0.004, 4), "paper"});
+    else cases.push_back({info.name, FixedStep(info.name, 0.001), "none"});
+  }
+  return cases;
+}
+
 std::vector<Case> RunCases() {
   std::vector<Case> cases;
   cases.push_back({"rk4_h0.001", FixedStep("rk4", 0.001), "none"});  // the paper's baseline
+  // Every other hand-written single-rate method at the baseline's step, beside it.
+  for (const Case& c : HandWrittenCases())
+    if (c.partition == "none" && c.name != "rk4")
+      cases.push_back({c.name + "_h0.001", c.options, c.partition});
   cases.push_back(MultirateCase("mr-euler-forward", 0.004, 4));        // Fig. 4
   // Table 2: each strategy's largest H with e_pos < 10 % (paper) and H/2, at m = 2, 4.
   const std::pair<const char*, double> table2[] = {
@@ -78,10 +95,7 @@ std::vector<Case> RunCases() {
 }
 
 std::vector<Case> StepCases() {
-  std::vector<Case> cases = {{"euler", FixedStep("euler", 0.001), "none"},
-                             {"rk4", FixedStep("rk4", 0.001), "none"}};
-  for (const char* s : {"mr-euler-backward", "mr-euler-forward", "mr-euler-interp"})
-    cases.push_back({s, Multirate(s, 0.004, 4), "paper"});
+  std::vector<Case> cases = HandWrittenCases();
   for (const Case& c : RunCases())
     if (c.name == "arkode-erk_rk4_h0.001" || c.name == "arkode-mri_MIS_KW3_H0.004_m4" ||
         c.name == "cvode_1e-8")

@@ -49,9 +49,9 @@ void AddContext() {
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
     benchmark::AddCustomContext(fmt::format("rhs_slow_ns_calibrated.{}", name),
-                                fmt::format("{:.3f}", CalibratedRhsNs(p.slow())));
+                                fmt::format("{:.3f}", CalibratedRhsNs(p.slow().low())));
     benchmark::AddCustomContext(fmt::format("rhs_fast_ns_calibrated.{}", name),
-                                fmt::format("{:.3f}", CalibratedRhsNs(p.fast)));
+                                fmt::format("{:.3f}", CalibratedRhsNs(p.fast.low())));
   }
   benchmark::AddCustomContext(
       "overhead_ratio",

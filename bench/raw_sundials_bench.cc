@@ -160,8 +160,8 @@ class RawBase {
   }
   void SetPartition(const Partition& p) {
     partition_ = p;
-    user_.slow = p.slow();
-    user_.fast = p.fast;
+    user_.slow = p.slow().low();
+    user_.fast = p.fast.low();
   }
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr;

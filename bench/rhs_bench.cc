@@ -43,11 +43,11 @@ void RhsBenchmark(benchmark::State& state, ComponentMask which, bool chained = t
 void RhsPairBenchmark(benchmark::State& state, const Partition& p) {
   RhsCycler cycler(Quadrotor());
   for (auto _ : state) {
-    cycler.EvaluateHere(p.slow());
-    cycler.EvaluateHere(p.fast);
+    cycler.EvaluateHere(p.slow().low());
+    cycler.EvaluateHere(p.fast.low());
     cycler.Advance();
   }
-  const int n = CountComponents(p.slow()) + CountComponents(p.fast);
+  const int n = p.slow_count() + p.fast_count();
   state.counters["components"] = n;
   SetTimeOver(state, "pair_over_full", CalibratedRhsNs(AllComponents(kDim)));
 }
@@ -157,9 +157,9 @@ void RegisterRhsBenchmarks() {
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);
     Register(fmt::format("BM_Rhs/slow/{}", name),
-                                 [p](benchmark::State& s) { RhsBenchmark(s, p.slow()); });
+                                 [p](benchmark::State& s) { RhsBenchmark(s, p.slow().low()); });
     Register(fmt::format("BM_Rhs/fast/{}", name),
-                                 [p](benchmark::State& s) { RhsBenchmark(s, p.fast); });
+                                 [p](benchmark::State& s) { RhsBenchmark(s, p.fast.low()); });
   }
   for (const auto& name : q.partition_names()) {
     const Partition p = q.partition(name);

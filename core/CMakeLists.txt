@@ -1,4 +1,4 @@
 # Bottom layer: the system interface (OdeSystem), partitions, errors.
 quadmr_layer(quadmr_core FOLDER core
-  SOURCES errors.cc partition.cc
+  SOURCES errors.cc ode_system.cc partition.cc
   EXTERNAL Eigen3::Eigen fmt::fmt)

@@ -8,18 +8,65 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace quadmr {
 
-// Bit i set <=> state component i is requested.  32 components are plenty for the
-// models of this project (the quadrotor has 12).
-using ComponentMask = std::uint32_t;
+// Bit i set <=> state component i is requested, for the first 64 components of a
+// model (a fixed-size model tests its components with `which & Bit(i)` on
+// ComponentSet::low()).
+using ComponentMask = std::uint64_t;
 
 constexpr ComponentMask AllComponents(int dim) {
-  return dim >= 32 ? ~ComponentMask{0} : ((ComponentMask{1} << dim) - 1u);
+  return dim >= 64 ? ~ComponentMask{0} : ((ComponentMask{1} << dim) - 1u);
 }
 constexpr ComponentMask Bit(int i) { return ComponentMask{1} << i; }
 constexpr int CountComponents(ComponentMask m) { return std::popcount(m); }
+
+// A set of state components of a model of any dimension (a swarm has 160,000): the
+// groups a partition makes and that an integrator asks a model to evaluate.  The
+// first 64 components sit in one word and the rest in a vector that stays empty for
+// small models, so a set of a 12-state model is a word, copied without allocating.
+class ComponentSet {
+ public:
+  ComponentSet() = default;
+  // The components whose bits are set in `low` (the first 64).
+  ComponentSet(ComponentMask low) : low_(low) {}  // NOLINT: implicit by design
+  static ComponentSet All(int dim);
+  static ComponentSet Range(int first, int count);  // first .. first + count - 1
+
+  bool has(int i) const {
+    return i < 64 ? ((low_ >> i) & 1u) != 0 : HasHigh(i);
+  }
+  void insert(int i);
+  int count() const;
+  bool empty() const { return count() == 0; }
+  // The components of 0 .. dim-1 not in this set.
+  ComponentSet Complement(int dim) const;
+  // Components first .. first + n - 1 (n <= 64) as a mask, bit k = component first + k:
+  // how a model made of blocks (the swarm's vehicles) reads one block's request.
+  ComponentMask Block(int first, int n) const;
+  // The first 64 components as a mask.
+  ComponentMask low() const { return low_; }
+
+  friend ComponentSet operator|(const ComponentSet& a, const ComponentSet& b);
+  friend ComponentSet operator&(const ComponentSet& a, const ComponentSet& b);
+  friend bool operator==(const ComponentSet& a, const ComponentSet& b);
+
+ private:
+  bool HasHigh(int i) const {
+    const auto w = static_cast<size_t>(i / 64 - 1);
+    return w < high_.size() && ((high_[w] >> (i % 64)) & 1u) != 0;
+  }
+  void Trim();  // drops trailing zero words, so equal sets compare equal
+
+  std::uint64_t low_ = 0;
+  std::vector<std::uint64_t> high_;  // word w holds components 64 (w + 1) ...
+};
+
+// Models and integrators are templates on the state dimension N: fixed for the sizes
+// with a fast path (methods/integrator_registry.h), kDynamic for any other, at run time.
+inline constexpr int kDynamic = Eigen::Dynamic;
 
 template <int N>
 using Vector = Eigen::Matrix<double, N, 1>;
@@ -35,7 +82,7 @@ class ImexExplicitPart {
   virtual ~ImexExplicitPart() = default;
   // The components fSE writes (all others are zero); an integrator uses the split only
   // when all of them are slow.
-  virtual ComponentMask components() const = 0;
+  virtual ComponentSet components() const = 0;
   // fSE(t, y) into g (entries outside components() zero) and its Jacobian.
   virtual void Evaluate(double t, const Vector<N>& y, Vector<N>& g) const = 0;
   virtual void Jacobian(double t, const Vector<N>& y, Matrix<N>& jac) const = 0;
@@ -50,10 +97,14 @@ class OdeSystem {
 
   virtual ~OdeSystem() = default;
 
+  // The state dimension: N, or for a model of run-time size (N = kDynamic) its own,
+  // which it must override.
+  virtual int dim() const { return N; }
+
   // Writes dydt[i] for every i in `which` and leaves the other entries untouched;
   // each component is computed by the same code whatever else is requested, so a
   // split evaluation is bit-for-bit equal to the full one.
-  virtual void Evaluate(double t, const State& y, ComponentMask which,
+  virtual void Evaluate(double t, const State& y, const ComponentSet& which,
                         State& dydt) const = 0;
 
   // Analytic df/dy.
@@ -62,7 +113,7 @@ class OdeSystem {
   // Structural non-zeros of df/dy (true where an entry can be non-zero); used to
   // build the sparse matrix for KLU.  Default: dense.
   virtual Eigen::Matrix<bool, N, N> JacobianPattern() const {
-    return Eigen::Matrix<bool, N, N>::Constant(true);
+    return Eigen::Matrix<bool, N, N>::Constant(dim(), dim(), true);
   }
 
   // The model's IMEX split, or nullptr when it has none (the default).
@@ -86,7 +137,7 @@ template <int N>
 std::string CheckFiniteAndBounded(const Vector<N>& y, double bound) {
   // Fast path, taken after every step: NaN fails the comparison.
   if ((y.array().abs() <= bound).all()) return {};
-  for (int i = 0; i < N; ++i) {
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
     if (!std::isfinite(y[i])) return "non-finite state component " + std::to_string(i);
     if (std::abs(y[i]) > bound)
       return "blow-up: |component " + std::to_string(i) + "| > " + std::to_string(bound);

@@ -12,7 +12,7 @@ Partition MakePartition(const std::string& name, const std::vector<std::string>&
   for (const auto& s : fast_states) {
     auto it = std::find(state_names.begin(), state_names.end(), s);
     if (it == state_names.end()) ThrowUnknownChoice(field, s, state_names);
-    p.fast |= Bit(static_cast<int>(it - state_names.begin()));
+    p.fast.insert(static_cast<int>(it - state_names.begin()));
   }
   return p;
 }

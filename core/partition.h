@@ -11,13 +11,13 @@ namespace quadmr {
 struct Partition {
   std::string name;
   int dim = 0;
-  ComponentMask fast = 0;
+  ComponentSet fast;
 
-  ComponentMask all() const { return AllComponents(dim); }
-  ComponentMask slow() const { return all() & ~fast; }
-  int fast_count() const { return CountComponents(fast); }
-  int slow_count() const { return CountComponents(slow()); }
-  bool is_fast(int i) const { return (fast & Bit(i)) != 0; }
+  ComponentSet all() const { return ComponentSet::All(dim); }
+  ComponentSet slow() const { return fast.Complement(dim); }
+  int fast_count() const { return fast.count(); }
+  int slow_count() const { return dim - fast_count(); }
+  bool is_fast(int i) const { return fast.has(i); }
 };
 
 // Builds a partition from fast state names; an unknown name throws InputError listing

@@ -11,7 +11,7 @@ class ExplicitEuler final : public FixedStepIntegrator<N> {
   using typename Integrator<N>::State;
   ExplicitEuler(const OdeSystem<N>& system, const Partition& partition, double h)
       : FixedStepIntegrator<N>(system, partition, h), h_(h) {
-    k_.setZero();
+    k_.setZero(this->dim());
   }
   std::string name() const override { return "euler"; }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "methods/run_record.h"
@@ -23,6 +24,7 @@ class CountingRhs {
   using State = Vector<N>;
   CountingRhs(const OdeSystem<N>& system, const Partition& partition, RunStats& stats)
       : system_(system),
+        all_(partition.all()),
         fast_(partition.fast),
         slow_(partition.slow()),
         n_fast_(partition.fast_count()),
@@ -30,7 +32,7 @@ class CountingRhs {
         stats_(stats) {}
 
   void Full(double t, const State& y, State& dydt) const {
-    system_.Evaluate(t, y, fast_ | slow_, dydt);
+    system_.Evaluate(t, y, all_, dydt);
     ++stats_.rhs_calls_full;
     stats_.rhs_components_slow += n_slow_;
     stats_.rhs_components_fast += n_fast_;
@@ -54,12 +56,13 @@ class CountingRhs {
     ++stats_.jacobian_evals;
   }
   const OdeSystem<N>& system() const { return system_; }
-  ComponentMask fast_mask() const { return fast_; }
-  ComponentMask slow_mask() const { return slow_; }
+  const ComponentSet& fast_set() const { return fast_; }
+  const ComponentSet& slow_set() const { return slow_; }
 
  private:
   const OdeSystem<N>& system_;
-  ComponentMask fast_, slow_;
+  // The groups, made once: a call passes them by reference and allocates nothing.
+  ComponentSet all_, fast_, slow_;
   int n_fast_, n_slow_;
   RunStats& stats_;
 };
@@ -106,7 +109,14 @@ class Integrator {
 
  protected:
   Integrator(const OdeSystem<N>& system, const Partition& partition)
-      : partition_(partition), rhs_(system, partition_, stats_) {}
+      : partition_(partition), rhs_(system, partition_, stats_) {
+    if (partition.dim != system.dim())
+      throw std::logic_error("partition of dimension " + std::to_string(partition.dim) +
+                             " for a system of dimension " + std::to_string(system.dim()));
+    y_.setZero(system.dim());
+  }
+  // The state dimension (N, or the model's own when N = kDynamic).
+  int dim() const { return partition_.dim; }
 
   // Records a numerical failure at (t, y).
   bool Fail(double t, const State& y, std::string reason) {
@@ -133,7 +143,7 @@ class Integrator {
   RunStatus status_;
   CountingRhs<N> rhs_;
   double t_ = 0.0;
-  State y_ = State::Zero();
+  State y_;
 };
 
 // Fixed-step methods: own the stepping loop to an output time on the macro grid,
@@ -181,7 +191,7 @@ class FixedStepIntegrator : public Integrator<N> {
   double step_;
   double t0_ = 0.0;
   std::int64_t n_ = 0;
-  State work_ = State::Zero();
+  State work_;  // sized at the first Reset
 };
 
 }  // namespace quadmr

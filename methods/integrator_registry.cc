@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "methods/explicit_euler.h"
+#include "methods/heun.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
 #include "methods/sundials/arkode_erk.h"
@@ -53,22 +54,27 @@ template <int N>
 using Factory = std::unique_ptr<Integrator<N>> (*)(const IntegratorOptions&,
                                                     const OdeSystem<N>&, const Partition&);
 
+// One factory per dimension with integrators (kHasIntegrators), filled by the
+// QUADMR_FACTORIES macro from one function template.
 struct Entry {
   IntegratorInfo info;
   Factory<2> make2;
   Factory<12> make12;
+  Factory<kDynamic> make_dynamic;
+
+  template <int N>
+  Factory<N> factory() const {
+    if constexpr (N == 2) return make2;
+    else if constexpr (N == 12) return make12;
+    else return make_dynamic;
+  }
 };
 
-template <int N>
-std::unique_ptr<Integrator<N>> MakeEuler(const IntegratorOptions& o, const OdeSystem<N>& s,
-                                         const Partition& p) {
-  return std::make_unique<ExplicitEuler<N>>(s, p, RequirePositive("integrator.h", o.h, 0.001));
-}
-
-template <int N>
-std::unique_ptr<Integrator<N>> MakeRk4(const IntegratorOptions& o, const OdeSystem<N>& s,
-                                       const Partition& p) {
-  return std::make_unique<Rk4<N>>(s, p, RequirePositive("integrator.h", o.h, 0.001));
+// A hand-written single-rate fixed-step method Method<N>(system, partition, h).
+template <template <int> class Method, int N>
+std::unique_ptr<Integrator<N>> MakeFixedStep(const IntegratorOptions& o, const OdeSystem<N>& s,
+                                             const Partition& p) {
+  return std::make_unique<Method<N>>(s, p, RequirePositive("integrator.h", o.h, 0.001));
 }
 
 template <int N, SlowCoupling C>
@@ -78,7 +84,15 @@ std::unique_ptr<Integrator<N>> MakeMultirateEuler(const IntegratorOptions& o,
                                              RequireFactor("integrator.m", o.m, 2));
 }
 
-#define QUADMR_FACTORIES(fn) &fn<2>, &fn<12>
+#define QUADMR_FACTORIES(...) &__VA_ARGS__<2>, &__VA_ARGS__<12>, &__VA_ARGS__<kDynamic>
+#define QUADMR_FIXED_STEP(Method) \
+  &MakeFixedStep<Method, 2>, &MakeFixedStep<Method, 12>, &MakeFixedStep<Method, kDynamic>
+#define QUADMR_MULTIRATE_EULER(C)                                                      \
+  &MakeMultirateEuler<2, SlowCoupling::C>, &MakeMultirateEuler<12, SlowCoupling::C>, \
+      &MakeMultirateEuler<kDynamic, SlowCoupling::C>
+
+constexpr IntegratorTraits kMultirateEulerTraits{
+    .order = 1, .fixed_step = true, .multirate = true, .hand_written = true};
 
 const std::vector<Entry>& Entries() {
   // Sorted by name.  A new integrator is one entry here.
@@ -89,7 +103,8 @@ const std::vector<Entry>& Entries() {
           "tables, rk3, rk4); fixed step when h is given, else adaptive with rtol/atol",
           {"table", "h", "rtol", "atol"},
           "adaptive: table = ARKODE_DORMAND_PRINCE_7_4_5, rtol = 1e-6, atol = 1e-10; "
-          "fixed (h given): table = rk4"},
+          "fixed (h given): table = rk4",
+          {.order = 4, .fixed_step = true, .adaptive = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeErk)},
         {{"arkode-mri",
           "SUNDIALS ARKODE MRIStep: multirate infinitesimal coupling (explicit, implicit or "
@@ -98,34 +113,40 @@ const std::vector<Entry>& Entries() {
           {"coupling", "H", "m", "inner_table", "rtol", "atol", "linear_solver"},
           "coupling = MIS_KW3, H required, m = 4, inner_table = rk3 (order <= 3) or rk4 "
           "(order 4); implicit/IMEX: linear_solver = dense, rtol = max(H^q, 1e-10), "
-          "atol = 1e-11 (q = 4: max(H^4, 1e-14), 1e-14)"},
+          "atol = 1e-11 (q = 4: max(H^4, 1e-14), 1e-14)",
+          {.order = 3, .fixed_step = true, .multirate = true, .implicit = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeMri)},
         {{"cvode",
           "SUNDIALS CVODE: BDF or Adams, variable order and step, Newton with the analytic "
           "Jacobian; the high-accuracy reference",
           {"method", "rtol", "atol", "linear_solver"},
-          "method = BDF, rtol = 1e-12, atol = 1e-12, linear_solver = dense"},
+          "method = BDF, rtol = 1e-12, atol = 1e-12, linear_solver = dense",
+          {.order = 0, .adaptive = true, .implicit = true}},
          QUADMR_FACTORIES(sunwrap::MakeCvode)},
-        {{"euler", "explicit Euler, order 1, fixed step", {"h"}, "h = 0.001"},
-         QUADMR_FACTORIES(MakeEuler)},
+        {{"euler", "explicit Euler, order 1, fixed step", {"h"}, "h = 0.001",
+          {.order = 1, .fixed_step = true, .hand_written = true}},
+         QUADMR_FIXED_STEP(ExplicitEuler)},
+        {{"heun", "Heun's method (explicit trapezoidal rule), order 2, fixed step", {"h"},
+          "h = 0.001", {.order = 2, .fixed_step = true, .hand_written = true}},
+         QUADMR_FIXED_STEP(Heun)},
         {{"mr-euler-backward",
           "multirate explicit Euler, slow value held at t_n (SPEC 2)", {"H", "m"},
-          "H = 0.01, m = 2"},
-         &MakeMultirateEuler<2, SlowCoupling::kBackward>,
-         &MakeMultirateEuler<12, SlowCoupling::kBackward>},
+          "H = 0.01, m = 2",
+          kMultirateEulerTraits},
+         QUADMR_MULTIRATE_EULER(kBackward)},
         {{"mr-euler-forward",
           "multirate explicit Euler, slow value already advanced to t_n + H", {"H", "m"},
-          "H = 0.01, m = 2"},
-         &MakeMultirateEuler<2, SlowCoupling::kForward>,
-         &MakeMultirateEuler<12, SlowCoupling::kForward>},
+          "H = 0.01, m = 2",
+          kMultirateEulerTraits},
+         QUADMR_MULTIRATE_EULER(kForward)},
         {{"mr-euler-interp",
           "multirate explicit Euler, slow value linearly interpolated", {"H", "m"},
-          "H = 0.01, m = 2"},
-         &MakeMultirateEuler<2, SlowCoupling::kInterp>,
-         &MakeMultirateEuler<12, SlowCoupling::kInterp>},
+          "H = 0.01, m = 2",
+          kMultirateEulerTraits},
+         QUADMR_MULTIRATE_EULER(kInterp)},
         {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h"},
-          "h = 0.001"},
-         QUADMR_FACTORIES(MakeRk4)},
+          "h = 0.001", {.order = 4, .fixed_step = true, .hand_written = true}},
+         QUADMR_FIXED_STEP(Rk4)},
     };
     std::sort(e.begin(), e.end(),
               [](const Entry& a, const Entry& b) { return a.info.name < b.info.name; });
@@ -135,6 +156,8 @@ const std::vector<Entry>& Entries() {
 }
 
 #undef QUADMR_FACTORIES
+#undef QUADMR_FIXED_STEP
+#undef QUADMR_MULTIRATE_EULER
 
 const Entry& FindEntry(const std::string& name) {
   for (const auto& e : Entries())
@@ -161,6 +184,10 @@ std::vector<std::string> IntegratorNames() {
 
 const IntegratorInfo& FindIntegrator(const std::string& name) { return FindEntry(name).info; }
 
+bool IntegratorInfo::takes(const std::string& key) const {
+  return std::find(parameters.begin(), parameters.end(), key) != parameters.end();
+}
+
 std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o) {
   const auto& used = FindIntegrator(o.name).parameters;
   std::vector<std::string> unused;
@@ -169,15 +196,18 @@ std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o) {
   return unused;
 }
 
-template <>
-std::unique_ptr<Integrator<2>> MakeIntegrator<2>(const IntegratorOptions& o,
-                                                 const OdeSystem<2>& s, const Partition& p) {
-  return FindEntry(o.name).make2(o, s, p);
+template <int N>
+std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& o, const OdeSystem<N>& s,
+                                              const Partition& p) {
+  static_assert(kHasIntegrators<N>);
+  return FindEntry(o.name).template factory<N>()(o, s, p);
 }
-template <>
-std::unique_ptr<Integrator<12>> MakeIntegrator<12>(const IntegratorOptions& o,
-                                                   const OdeSystem<12>& s, const Partition& p) {
-  return FindEntry(o.name).make12(o, s, p);
-}
+template std::unique_ptr<Integrator<2>> MakeIntegrator<2>(const IntegratorOptions&,
+                                                          const OdeSystem<2>&, const Partition&);
+template std::unique_ptr<Integrator<12>> MakeIntegrator<12>(const IntegratorOptions&,
+                                                            const OdeSystem<12>&,
+                                                            const Partition&);
+template std::unique_ptr<Integrator<kDynamic>> MakeIntegrator<kDynamic>(
+    const IntegratorOptions&, const OdeSystem<kDynamic>&, const Partition&);
 
 }  // namespace quadmr

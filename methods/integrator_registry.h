@@ -24,11 +24,28 @@ struct IntegratorOptions {
 // Keys of IntegratorOptions that are set (excluding name).
 std::vector<std::string> SetOptionKeys(const IntegratorOptions& o);
 
+// What an integrator is, as data: studies, bench and tests select integrators by
+// these, never from lists of names, so a new entry appears in all of them on its own.
+struct IntegratorTraits {
+  // Classical order with its default options in fixed-step use (arkode-erk with h:
+  // the rk4 table; arkode-mri: MIS_KW3); 0 = variable order (cvode).  The contract
+  // tests measure it.
+  int order = 0;
+  bool fixed_step = false;    // can run on a fixed step grid (h or H)
+  bool adaptive = false;      // can run with error control (rtol/atol)
+  bool multirate = false;     // uses the partition: slow and fast groups at two rates
+  bool implicit = false;      // can solve Newton systems with the model's Jacobian
+  bool hand_written = false;  // methods/ itself (not a SUNDIALS wrapper)
+};
+
 struct IntegratorInfo {
   std::string name;
   std::string description;
   std::vector<std::string> parameters;  // option keys it reads
   std::string defaults;                 // human-readable defaults
+  IntegratorTraits traits;
+
+  bool takes(const std::string& key) const;  // one of `parameters`
 };
 
 // Sorted by name.
@@ -39,8 +56,15 @@ const IntegratorInfo& FindIntegrator(const std::string& name);  // throws InputE
 // Set keys the chosen integrator ignores (the CLI warns about them, one line each).
 std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o);
 
+// The state dimensions with a fixed-size fast path (Eigen vectors of compile-time size:
+// kpr and linear2, the quadrotor); every other dimension runs on kDynamic.  A model of
+// any size needs no edit here (simulation/problem.h views it as a kDynamic system).
+template <int N>
+inline constexpr bool kHasIntegrators = N == 2 || N == 12 || N == kDynamic;
+
 // Validates the options (positive steps, m >= 1, known tables...) and builds the
 // integrator bound to (system, partition).  Throws InputError on bad options.
+// Defined for the N of kHasIntegrators.
 template <int N>
 std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& options,
                                               const OdeSystem<N>& system,

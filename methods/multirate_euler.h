@@ -1,5 +1,5 @@
 #pragma once
-#include <array>
+#include <vector>
 
 #include "methods/integrator.h"
 
@@ -31,14 +31,11 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
                  double H, int m)
       : FixedStepIntegrator<N>(system, partition, H),
         coupling_(coupling), H_(H), m_(m), h_(H / m) {
-    for (int i = 0; i < N; ++i)
-      if (!partition.is_fast(i)) slow_index_[n_slow_++] = i;
+    for (int i = 0; i < this->dim(); ++i)
+      if (!partition.is_fast(i)) slow_index_.push_back(i);
     // The buffers' entries outside the evaluated group are never written, so they
     // stay zero and the updates y += H fS, w += h fF touch only their own group.
-    f_slow_.setZero();
-    f_fast_.setZero();
-    y_slow_start_.setZero();
-    w_.setZero();
+    for (State* v : {&f_slow_, &f_fast_, &y_slow_start_, &w_}) v->setZero(this->dim());
   }
   std::string name() const override {
     switch (coupling_) {
@@ -64,7 +61,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
       w_ += h_ * f_fast_;
     }
     // y = [yS(n+1), yF(n, m)]
-    for (int j = 0; j < n_slow_; ++j) w_[slow_index_[j]] = y[slow_index_[j]];
+    for (int i : slow_index_) w_[i] = y[i];
     y = w_;
     auto& s = this->mutable_stats();
     ++s.steps_slow;
@@ -75,17 +72,14 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   void SetSlowValues(int k, const State& y) {
     switch (coupling_) {
       case SlowCoupling::kBackward:
-        for (int j = 0; j < n_slow_; ++j) w_[slow_index_[j]] = y_slow_start_[slow_index_[j]];
+        for (int i : slow_index_) w_[i] = y_slow_start_[i];
         break;
       case SlowCoupling::kForward:
-        for (int j = 0; j < n_slow_; ++j) w_[slow_index_[j]] = y[slow_index_[j]];
+        for (int i : slow_index_) w_[i] = y[i];
         break;
       case SlowCoupling::kInterp: {
         const double theta = static_cast<double>(k) / m_;
-        for (int j = 0; j < n_slow_; ++j) {
-          const int i = slow_index_[j];
-          w_[i] = y_slow_start_[i] + theta * (y[i] - y_slow_start_[i]);
-        }
+        for (int i : slow_index_) w_[i] = y_slow_start_[i] + theta * (y[i] - y_slow_start_[i]);
         break;
       }
     }
@@ -95,8 +89,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   double H_;
   int m_;
   double h_;
-  std::array<int, N> slow_index_{};
-  int n_slow_ = 0;
+  std::vector<int> slow_index_;  // the slow components, listed once at construction
   State f_slow_, f_fast_, y_slow_start_, w_;
 };
 

@@ -14,7 +14,7 @@ class Rk4 final : public FixedStepIntegrator<N> {
   using typename Integrator<N>::State;
   Rk4(const OdeSystem<N>& system, const Partition& partition, double h)
       : FixedStepIntegrator<N>(system, partition, h), h_(h) {
-    k1_.setZero(); k2_.setZero(); k3_.setZero(); k4_.setZero(); stage_.setZero();
+    for (State* v : {&k1_, &k2_, &k3_, &k4_, &stage_}) v->setZero(this->dim());
   }
   std::string name() const override { return "rk4"; }
 

@@ -240,8 +240,9 @@ void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
   uy(3, kR) = -k.k_rate;
 }
 
-void ClosedLoopQuadrotor::Evaluate(double t, const State& y, ComponentMask which,
+void ClosedLoopQuadrotor::Evaluate(double t, const State& y, const ComponentSet& which_set,
                                    State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
   const AttitudeTrig tr(y);
   QuadInput u;
   const unsigned need = InputsNeededBy(which);
@@ -289,8 +290,9 @@ std::string ClosedLoopQuadrotor::CheckState(double, const State& y) const {
   return CheckQuadrotorState(y, /*closed_loop=*/true);
 }
 
-void OpenLoopQuadrotor::Evaluate(double, const State& y, ComponentMask which,
+void OpenLoopQuadrotor::Evaluate(double, const State& y, const ComponentSet& which_set,
                                  State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
   QuadrotorDynamics(airframe_, y, AttitudeTrig(y), input_, which, dydt);
 }
 

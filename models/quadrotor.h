@@ -91,7 +91,8 @@ class ClosedLoopQuadrotor final : public OdeSystem<12> {
  public:
   ClosedLoopQuadrotor(const Airframe& af, const CascadeGains& gains, const Reference& ref)
       : airframe_(af), gains_(gains), reference_(ref) {}
-  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Eigen::Matrix<bool, 12, 12> JacobianPattern() const override;
   std::string CheckState(double t, const State& y) const override;
@@ -115,7 +116,8 @@ class OpenLoopQuadrotor final : public OdeSystem<12> {
   explicit OpenLoopQuadrotor(const Airframe& af) : airframe_(af) { input_.setZero(); }
   void SetInput(const QuadInput& u) { input_ = u; }
   const QuadInput& input() const { return input_; }
-  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Eigen::Matrix<bool, 12, 12> JacobianPattern() const override;
   std::string CheckState(double t, const State& y) const override;

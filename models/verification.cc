@@ -16,7 +16,9 @@ KprForcing Forcing(const KprParams& p, double t) {
 }
 }  // namespace
 
-void KprSystem::Evaluate(double t, const State& y, ComponentMask which, State& dydt) const {
+void KprSystem::Evaluate(double t, const State& y, const ComponentSet& which_set,
+                         State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
   const KprForcing f = Forcing(p_, t);
   const double u = y[0], v = y[1];
   const double a = (-1.0 + u * u - f.r) / (2.0 * u);
@@ -52,7 +54,9 @@ KprSystem::State KprSystem::Exact(double t) const {
   return State(std::sqrt(1.0 + f.r), f.v_true);
 }
 
-void Linear2System::Evaluate(double, const State& y, ComponentMask which, State& dydt) const {
+void Linear2System::Evaluate(double, const State& y, const ComponentSet& which_set,
+                             State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
   if (which & Bit(0)) dydt[0] = p_.a * y[0] + p_.b * y[1];
   if (which & Bit(1)) dydt[1] = p_.c * y[0] + p_.d * y[1];
 }

@@ -27,7 +27,7 @@ inline constexpr std::array<std::string_view, 2> kKprStateNames = {"u", "v"};
 // fse), the explicit part of its IMEX split; the rest of f is implicit.
 class KprExplicitPart final : public ImexExplicitPart<2> {
  public:
-  ComponentMask components() const override { return Bit(0); }
+  ComponentSet components() const override { return Bit(0); }
   void Evaluate(double t, const Vector<2>& y, Vector<2>& g) const override;
   void Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const override;
 };
@@ -36,7 +36,8 @@ class KprSystem final : public OdeSystem<2> {
  public:
   explicit KprSystem(const KprParams& p) : p_(p) {}
   const ImexExplicitPart<2>* imex_explicit_part() const override { return &explicit_part_; }
-  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   State Exact(double t) const;
   const KprParams& params() const { return p_; }
@@ -58,7 +59,8 @@ inline constexpr std::array<std::string_view, 2> kLinear2StateNames = {"x", "z"}
 class Linear2System final : public OdeSystem<2> {
  public:
   explicit Linear2System(const Linear2Params& p) : p_(p) {}
-  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Matrix<2> A() const;
   // exp(A (t - t0)) y0

@@ -238,7 +238,7 @@ Config ParseConfig(const Registry& registry, const toml::table& table) {
   c.controller = ReadNumberTable(table, "controller", Keys(info.controller));
   c.initial = ReadNumberTable(table, "initial", info.state_names);
   c.reference = ReadNumberTable(table, "reference",
-                                info.name == "quadrotor" ? kReferenceKeys : std::vector<std::string>{});
+                                info.capabilities.reference ? kReferenceKeys : std::vector<std::string>{});
   return c;
 }
 

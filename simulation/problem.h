@@ -1,8 +1,9 @@
 #pragma once
 // A problem = a model instance (system, initial state, time span) that can run any
 // integrator by name.  Type-erased over the state dimension so that the CLI and the
-// studies handle the quadrotor (12) and the verification models (2) alike; the hot
-// paths inside stay on fixed-size Eigen vectors.
+// studies handle models of every size alike: a model of a dimension with its own
+// integrators (kHasIntegrators: 2, 12) runs on fixed-size Eigen vectors, any other
+// on kDynamic ones (a fixed-size model of another size through DynamicSystemView).
 
 #include <Eigen/Core>
 #include <functional>
@@ -93,12 +94,12 @@ class TypedProblem final : public Problem {
 
   Eigen::VectorXd initial_state() const override { return y0_; }
   Eigen::VectorXd Rhs(double t, const Eigen::VectorXd& y) const override {
-    State f = State::Zero();
-    system_->Evaluate(t, State(y), AllComponents(N), f);
+    State f = State::Zero(dim());
+    system_->Evaluate(t, State(y), ComponentSet::All(dim()), f);
     return f;
   }
   Eigen::MatrixXd Jacobian(double t, const Eigen::VectorXd& y) const override {
-    Matrix<N> j;
+    Matrix<N> j = Matrix<N>::Zero(dim(), dim());
     system_->EvaluateJacobian(t, State(y), j);
     return j;
   }
@@ -117,6 +118,113 @@ class TypedProblem final : public Problem {
   State y0_;
   ExactFn exact_;
 };
+
+// A fixed-size model of a dimension without integrators of its own, seen as a
+// kDynamic system: each call copies into fixed-size vectors on the stack, so nothing
+// is allocated per call.
+template <int N>
+class DynamicSystemView final : public OdeSystem<kDynamic> {
+ public:
+  explicit DynamicSystemView(std::shared_ptr<const OdeSystem<N>> system)
+      : system_(std::move(system)),
+        explicit_part_(system_->imex_explicit_part() ? std::optional<ExplicitPartView>(
+                                                           *system_->imex_explicit_part())
+                                                     : std::nullopt) {}
+  int dim() const override { return N; }
+  void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
+    Vector<N> out = dydt;  // entries outside `which` stay as they are
+    system_->Evaluate(t, Vector<N>(y), which, out);
+    dydt = out;
+  }
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override {
+    Matrix<N> j;
+    system_->EvaluateJacobian(t, Vector<N>(y), j);
+    jac = j;
+  }
+  Eigen::Matrix<bool, kDynamic, kDynamic> JacobianPattern() const override {
+    return system_->JacobianPattern();
+  }
+  const ImexExplicitPart<kDynamic>* imex_explicit_part() const override {
+    return explicit_part_ ? &*explicit_part_ : nullptr;
+  }
+  std::string CheckState(double t, const State& y) const override {
+    return system_->CheckState(t, Vector<N>(y));
+  }
+
+ private:
+  class ExplicitPartView final : public ImexExplicitPart<kDynamic> {
+   public:
+    explicit ExplicitPartView(const ImexExplicitPart<N>& part) : part_(part) {}
+    ComponentSet components() const override { return part_.components(); }
+    void Evaluate(double t, const Eigen::VectorXd& y, Eigen::VectorXd& g) const override {
+      Vector<N> out;
+      part_.Evaluate(t, Vector<N>(y), out);
+      g = out;
+    }
+    void Jacobian(double t, const Eigen::VectorXd& y, Eigen::MatrixXd& jac) const override {
+      Matrix<N> j;
+      part_.Jacobian(t, Vector<N>(y), j);
+      jac = j;
+    }
+
+   private:
+    const ImexExplicitPart<N>& part_;
+  };
+  std::shared_ptr<const OdeSystem<N>> system_;
+  std::optional<ExplicitPartView> explicit_part_;
+};
+
+// An integrator prepared for one problem: runs it over output grids, recording the
+// states straight into the result's matrix (rows for the grid, cut to the rows reached).
+template <int N>
+class TypedPreparedRun final : public PreparedRun {
+ public:
+  TypedPreparedRun(std::shared_ptr<const OdeSystem<N>> system, Vector<N> y0,
+                   const IntegratorOptions& options, const Partition& partition)
+      : system_(std::move(system)), y0_(std::move(y0)),
+        integrator_(MakeIntegrator<N>(options, *system_, partition)) {}
+
+  std::optional<double> macro_step() const override { return integrator_->macro_step(); }
+
+  RunResult Run(const OutputGrid& grid, bool record) override {
+    RunResult result;
+    result.integrator = integrator_->name();
+    const auto n = static_cast<Eigen::Index>(y0_.size());
+    result.y.resize(record ? static_cast<Eigen::Index>(grid.size()) : 1, n);
+    Eigen::Index rows = 0;
+    if (record) result.t.reserve(static_cast<size_t>(grid.size()));
+    IntegrateOnGrid<N>(*integrator_, y0_, grid, [&](double t, const Vector<N>& y) {
+      if (!record) return;
+      result.t.push_back(t);
+      result.y.row(rows++) = y.transpose();
+    });
+    if (!record) {  // keep the last reached point
+      result.t.push_back(integrator_->t());
+      result.y.row(rows++) = integrator_->y().transpose();
+    }
+    result.y.conservativeResize(rows, n);
+    result.status = integrator_->status();
+    result.stats = integrator_->stats();
+    return result;
+  }
+
+ private:
+  std::shared_ptr<const OdeSystem<N>> system_;
+  Vector<N> y0_;
+  std::unique_ptr<Integrator<N>> integrator_;
+};
+
+template <int N>
+std::unique_ptr<PreparedRun> TypedProblem<N>::Prepare(const IntegratorOptions& options,
+                                                      const Partition& partition) const {
+  if constexpr (kHasIntegrators<N>) {
+    return std::make_unique<TypedPreparedRun<N>>(system_, y0_, options, partition);
+  } else {
+    return std::make_unique<TypedPreparedRun<kDynamic>>(
+        std::make_shared<const DynamicSystemView<N>>(system_), Eigen::VectorXd(y0_), options,
+        partition);
+  }
+}
 
 // The typed view of a problem, or nullptr when its dimension is not N.
 template <int N>

@@ -34,6 +34,7 @@ Eigen::VectorXd ListedInitial(const ModelInfo& info, const ScenarioInfo& sc) {
 ModelInfo QuadrotorModel() {
   ModelInfo m;
   m.name = "quadrotor";
+  m.capabilities = {.position = true, .reference = true};
   m.description = "12-state quadrotor of eq. (1) closed by the cascade controller of SPEC 1.2";
   m.state_names = StringsOf(kQuadrotorStateNames);
   m.params = {{"m", 0}, {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0}, {"cd", 0}, {"g", 0}};
@@ -75,6 +76,7 @@ ModelInfo QuadrotorModel() {
 ModelInfo KprModel() {
   ModelInfo m;
   m.name = "kpr";
+  m.capabilities = {.exact_solution = true, .imex_split = true};
   m.description = "Kvaerno-Prothero-Robinson multirate test problem (SUNDIALS ark_kpr_mri.c)";
   m.state_names = StringsOf(kKprStateNames);
   const KprParams d;
@@ -103,6 +105,7 @@ ModelInfo KprModel() {
 ModelInfo Linear2Model() {
   ModelInfo m;
   m.name = "linear2";
+  m.capabilities = {.exact_solution = true};
   m.description = "x' = a x + b z, z' = c x + d z; exact by the matrix exponential";
   m.state_names = StringsOf(kLinear2StateNames);
   const Linear2Params d;

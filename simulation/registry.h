@@ -43,10 +43,21 @@ struct ProblemSpec {
   double t0 = 0.0, t_final = 5.0, output_dt = 0.01;
 };
 
+// What a model provides, as data: studies and tests select models by these, never by
+// name.
+struct ModelCapabilities {
+  bool position = false;         // states 0, 1, 2 are x, y, z (e_pos, Table 2, Fig. 3, 4)
+  bool reference = false;        // follows a [reference] (x, y, z, psi)
+  bool exact_solution = false;   // Problem::Exact (analytic solution)
+  bool sparse_jacobian = false;  // a JacobianPattern worth a sparse solver
+  bool imex_split = false;       // OdeSystem::imex_explicit_part (IMEX couplings)
+};
+
 struct ModelInfo {
   std::string name;
   std::string description;
   std::vector<std::string> state_names;
+  ModelCapabilities capabilities;
   // [params] keys with defaults; for a model with airframes these come from the
   // airframe and `params` only lists the keys.
   NamedValues params;

@@ -34,7 +34,7 @@ double Saving(double mr, double rk4) { return 100.0 * (1.0 - mr / rk4); }
 }  // namespace
 
 void RunSpeedupStudy(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "speedup");
+  RequirePosition(ctx.registry, ctx.config, "speedup");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   StudySettings s(ctx.config, "speedup", {"h", "m", "partition", "runs", "strategy", "warmup"});
   const double h = s.Number("h", kPaperReferenceStep);

@@ -107,7 +107,7 @@ void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& r
 }  // namespace
 
 void RunTable2Study(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "table2");
+  RequirePosition(ctx.registry, ctx.config, "table2");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   const Table2Settings t = ReadSettings(ctx, *problem);
 

@@ -23,6 +23,7 @@
 // error (kind = cheapest, error <= target) with the runner-up of another method and the
 // factor by which the winner is cheaper.
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <functional>
 #include <limits>
@@ -73,12 +74,32 @@ struct Settings {
   std::vector<Line> lines;
 };
 
+// The hand-written single-rate fixed-step integrators (euler, heun, rk4, ...), chosen
+// from the registry by their traits: a new one gets a line without an edit here.
+std::vector<const IntegratorInfo*> SingleRateFixedStepMethods() {
+  std::vector<const IntegratorInfo*> out;
+  for (const auto& info : IntegratorCatalog())
+    if (info.traits.hand_written && info.traits.fixed_step && !info.traits.multirate)
+      out.push_back(&info);
+  return out;
+}
+
+// The settings key of a single-rate method's step sweep: `rk4_h`, `euler_h`, `heun_h`.
+std::string StepSweepKey(const IntegratorInfo& info) {
+  std::string key = info.name + "_h";
+  std::replace(key.begin(), key.end(), '-', '_');
+  return key;
+}
+
 Settings ReadSettings(StudyContext& ctx) {
-  StudySettings s(ctx.config, "work-precision",
-                  {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
-                   "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
-                   "mri_inner_table", "mri_m", "mri_partitions", "output_dt", "rk4_h", "runs",
-                   "scenarios", "warmup"});
+  std::vector<std::string> keys = {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
+                                   "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
+                                   "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
+                                   "runs", "scenarios", "warmup"};
+  for (const IntegratorInfo* info : SingleRateFixedStepMethods())
+    keys.push_back(StepSweepKey(*info));
+  std::sort(keys.begin(), keys.end());
+  StudySettings s(ctx.config, "work-precision", keys);
   const bool q = ctx.quick;
   Settings st;
   st.scenarios = s.Strings("scenarios", {"step", "aggressive"});
@@ -89,13 +110,19 @@ Settings ReadSettings(StudyContext& ctx) {
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
 
-  const auto rk4_h = s.Numbers("rk4_h", q ? std::vector<double>{0.02, 0.005}
-                                          : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
-                                                                0.002, 0.001});
-  const auto euler_h =
-      s.Numbers("euler_h", q ? std::vector<double>{0.01, 0.001}
-                             : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001,
-                                                   0.0005, 0.0002});
+  // Step sweeps of the single-rate methods: a higher-order method's default is rk4's,
+  // a first-order one's reaches smaller steps (euler's).
+  const std::vector<double> high_order_h =
+      q ? std::vector<double>{0.02, 0.005}
+        : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001};
+  const std::vector<double> first_order_h =
+      q ? std::vector<double>{0.01, 0.001}
+        : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 0.0005, 0.0002};
+  std::vector<std::pair<std::string, std::vector<double>>> single_h;  // (key, sweep)
+  for (const IntegratorInfo* info : SingleRateFixedStepMethods())
+    single_h.emplace_back(StepSweepKey(*info),
+                          s.Numbers(StepSweepKey(*info),
+                                    info->traits.order <= 1 ? first_order_h : high_order_h));
   const auto mr_H = s.Numbers("mr_H", q ? std::vector<double>{0.05, 0.01}
                                         : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
                                                               0.002, 0.001, 0.0005, 0.0002});
@@ -125,10 +152,12 @@ Settings ReadSettings(StudyContext& ctx) {
   const auto mri_partitions = s.Strings("mri_partitions", mri_default);
   ctx.meta["settings"] = s.resolved();
 
-  for (const auto& [field, values] : {std::pair{"rk4_h", &rk4_h}, {"euler_h", &euler_h},
-                                      {"mr_H", &mr_H}, {"mri_H", &mri_H}})
-    for (double v : *values)
-      RequireWholeMultiple(std::string("work-precision.") + field, v, st.output_dt,
+  std::vector<std::pair<std::string, std::vector<double>>> steps = single_h;
+  steps.emplace_back("mr_H", mr_H);
+  steps.emplace_back("mri_H", mri_H);
+  for (const auto& [field, values] : steps)
+    for (double v : values)
+      RequireWholeMultiple("work-precision." + field, v, st.output_dt,
                            "work-precision.output_dt =");
   for (int m : mr_m)
     if (m < 1) throw InputError(fmt::format("work-precision.mr_m: must be >= 1 (got {})", m));
@@ -140,9 +169,12 @@ Settings ReadSettings(StudyContext& ctx) {
     st.lines.push_back({std::move(method), std::move(p), m, std::move(pname), std::move(values),
                         std::move(make)});
   };
-  for (const std::string name : {"rk4", "euler"})
-    add(name, single, 1, "h", name == std::string("rk4") ? rk4_h : euler_h,
+  const auto methods = SingleRateFixedStepMethods();
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const std::string name = methods[i]->name;
+    add(name, single, 1, "h", single_h[i].second,
         [name](double h) { return SingleStepOptions(name, h); });
+  }
   for (const auto& strategy : strategies) {
     const std::string integrator = StrategyIntegrator("work-precision.mr_strategies", strategy);
     for (int m : mr_m)
@@ -275,7 +307,6 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
 }  // namespace
 
 void RunWorkPrecisionStudy(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "work-precision");
   const Settings st = ReadSettings(ctx);
   std::vector<Point> points;
   std::int64_t total = 0, failed = 0;

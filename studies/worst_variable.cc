@@ -55,7 +55,7 @@ std::optional<double> ChosenHOfTable2(const StudyContext& ctx, const std::string
 }  // namespace
 
 void RunWorstVariableStudy(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "worst-variable");
+  RequirePosition(ctx.registry, ctx.config, "worst-variable");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   StudySettings s(ctx.config, "worst-variable",
                   {"H", "H_set", "m", "partition", "strategy", "threshold"});

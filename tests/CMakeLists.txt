@@ -21,9 +21,9 @@ foreach(source ${QUADMR_TEST_SOURCES})
 endforeach()
 
 # A user's program finds the installed package and registers a partition.
-add_test(NAME InstalledPackage.UserProgramFindsItAndRegistersAPartition
+add_test(NAME InstalledPackage.UserProgramRegistersAModelAndRunsAStudyOnIt
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(InstalledPackage.UserProgramFindsItAndRegistersAPartition PROPERTIES
+set_tests_properties(InstalledPackage.UserProgramRegistersAModelAndRunsAStudyOnIt PROPERTIES
                      TIMEOUT 600 LABELS install)
 
 # The report generator's own tests (Python, Debian's matplotlib).

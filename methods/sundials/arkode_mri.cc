@@ -67,8 +67,7 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
                         const ArkodeMriSettings& settings)
     : SundialsIntegrator<N>(system, partition), settings_(settings) {
   this->has_inner_stepper_ = true;
-  g_work_.setZero();
-  g_jac_.setZero();
+  g_work_.setZero(this->dim());  // g_jac_: sized by the first Jacobian call
   constexpr auto kSlow = Base::Group::kSlow;
   switch (settings_.kind) {
     case MriCouplingKind::kExplicit:
@@ -153,9 +152,10 @@ int ArkodeMri<N>::ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, vo
 template <int N>
 void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const {
   this->rhs().Jacobian(t, y, jac);
-  for (int i = 0; i < N; ++i)
+  for (int i = 0; i < this->dim(); ++i)
     if (this->partition().is_fast(i)) jac.row(i).setZero();
   if (settings_.kind == MriCouplingKind::kImex && explicit_part_ != nullptr) {
+    if (g_jac_.rows() != this->dim()) g_jac_.setZero(this->dim(), this->dim());
     explicit_part_->Jacobian(t, y, g_jac_);
     jac -= g_jac_;
   }
@@ -164,7 +164,7 @@ void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) co
 template <int N>
 Eigen::Matrix<bool, N, N> ArkodeMri<N>::ImplicitJacobianPattern() const {
   Eigen::Matrix<bool, N, N> pattern = this->system().JacobianPattern();
-  for (int i = 0; i < N; ++i)
+  for (int i = 0; i < this->dim(); ++i)
     if (this->partition().is_fast(i)) pattern.row(i).setConstant(false);
   return pattern;
 }
@@ -211,5 +211,6 @@ SundialsCounters ArkodeMri<N>::ReadCounters() const {
 
 template class ArkodeMri<2>;
 template class ArkodeMri<12>;
+template class ArkodeMri<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -235,13 +235,13 @@ bool NewtonLinearSystem::Fill(const double* jac, SUNMatrix out) const {
 
 template <int N>
 SundialsIntegrator<N>::SundialsIntegrator(const OdeSystem<N>& system, const Partition& partition)
-    : Integrator<N>(system, partition), ctx_(MakeContext()), y_(MakeVector(N, ctx_.get())) {
-  y_work_.setZero();
-  f_full_.setZero();
-  f_slow_.setZero();
-  f_fast_.setZero();
-  jac_work_.setZero();
-  rhs_failure_y_.setZero();
+    : Integrator<N>(system, partition),
+      ctx_(MakeContext()),
+      y_(MakeVector(system.dim(), ctx_.get())) {
+  for (State* v : {&y_work_, &f_full_, &f_slow_, &f_fast_, &rhs_failure_y_})
+    v->setZero(this->dim());
+  // jac_work_ is sized by the first Jacobian call: explicit methods never need the
+  // dim x dim matrix (a swarm's would not fit in memory).
 }
 
 template <int N>
@@ -313,6 +313,8 @@ int SundialsIntegrator<N>::JacobianCallback(realtype t, N_Vector y, N_Vector, SU
   auto* self = static_cast<SundialsIntegrator*>(self_data);
   try {
     self->y_work_ = AsEigen<N>(y);
+    const int n = self->dim();
+    if (self->jac_work_.rows() != n) self->jac_work_.setZero(n, n);
     self->ImplicitJacobian(t, self->y_work_, self->jac_work_);
     if (!self->jac_work_.allFinite())
       return self->RecordFailure(t, self->y_work_, fmt::format("non-finite Jacobian at t = {}", t));
@@ -357,5 +359,6 @@ bool SundialsIntegrator<N>::Finish(int flag, const char* function, double t_reac
 
 template class SundialsIntegrator<2>;
 template class SundialsIntegrator<12>;
+template class SundialsIntegrator<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -91,10 +91,11 @@ using CvodePtr = std::unique_ptr<void, FreeValue<FreeCvode>>;
 ContextPtr MakeContext();
 VectorPtr MakeVector(int n, SUNContext ctx);
 
-// Views of a serial N_Vector as a fixed-size Eigen vector.
+// Views of a serial N_Vector as an Eigen vector (fixed-size for N, sized by the
+// vector's length for kDynamic).
 template <int N>
 Eigen::Map<Vector<N>> AsEigen(N_Vector v) {
-  return Eigen::Map<Vector<N>>(N_VGetArrayPointer(v));
+  return Eigen::Map<Vector<N>>(N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v)));
 }
 
 // SUNDIALS reports errors through a handler; this one keeps the last message (for

@@ -41,9 +41,10 @@ class FrozenLinearSystem final : public OdeSystem<N> {
   using typename OdeSystem<N>::State;
   using typename OdeSystem<N>::Jacobian;
   explicit FrozenLinearSystem(const Matrix<N>& a) : a_(a) {}
-  void Evaluate(double /*t*/, const State& y, ComponentMask which, State& dydt) const override {
+  void Evaluate(double /*t*/, const State& y, const ComponentSet& which,
+                State& dydt) const override {
     for (int i = 0; i < N; ++i)
-      if (which & Bit(i)) dydt[i] = a_.row(i).dot(y);
+      if (which.has(i)) dydt[i] = a_.row(i).dot(y);
   }
   void EvaluateJacobian(double /*t*/, const State& /*y*/, Jacobian& jac) const override {
     jac = a_;

@@ -55,7 +55,8 @@ void OnboardVehicle::OnboardInputs(const State& y, const AttitudeTrig& tr, Compo
   if (which & Bit(kR)) u[3] = k.k_rate * (command_.yaw * k.omega_max - y[kR]);
 }
 
-void OnboardVehicle::Evaluate(double, const State& y, ComponentMask which, State& dydt) const {
+void OnboardVehicle::Evaluate(double, const State& y, const ComponentSet& which_set, State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
   const AttitudeTrig tr(y);
   QuadInput u = QuadInput::Zero();
   OnboardInputs(y, tr, which, u);

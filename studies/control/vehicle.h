@@ -63,7 +63,8 @@ class OnboardVehicle final : public OdeSystem<12> {
   void SetCommand(const Command& c) { command_ = c; }
   const Command& command() const { return command_; }
 
-  void Evaluate(double t, const State& y, ComponentMask which, State& dydt) const override;
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
   // df/dy + df/du du/dy (chain rule through the onboard loops; zero slope where a tilt
   // set-point is clipped).
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;

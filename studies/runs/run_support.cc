@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <limits>
 #include <stdexcept>
 
@@ -112,11 +113,15 @@ IntegratorOptions SingleStepOptions(const std::string& integrator, double h) {
   return o;
 }
 
-void RequireQuadrotor(const Config& config, const std::string& study) {
-  if (config.model != "quadrotor")
-    throw InputError(fmt::format(
-        "model: study {} measures quadrotor positions and needs model = \"quadrotor\" (got '{}')",
-        study, config.model));
+void RequirePosition(const Registry& registry, const Config& config, const std::string& study) {
+  if (registry.model(config.model).capabilities.position) return;
+  std::vector<std::string> with_position;
+  for (const auto& name : registry.model_names())
+    if (registry.model(name).capabilities.position) with_position.push_back(name);
+  throw InputError(fmt::format(
+      "model: study {} measures positions (e_pos) and needs a model with x, y, z states "
+      "(got '{}'; valid: {})",
+      study, config.model, fmt::join(with_position, ", ")));
 }
 
 Partition StudyPartition(const Registry& registry, const Config& config,

@@ -75,9 +75,9 @@ std::string StrategyShortName(const std::string& integrator);  // "mr-euler-forw
 IntegratorOptions MultirateOptions(const std::string& integrator, double H, int m);
 IntegratorOptions SingleStepOptions(const std::string& integrator, double h);
 
-// The run studies measure positions: InputError unless the config's model is the
-// quadrotor.
-void RequireQuadrotor(const Config& config, const std::string& study);
+// Studies that measure positions (e_pos) need a model with the `position` capability;
+// InputError naming the models that have it otherwise.
+void RequirePosition(const Registry& registry, const Config& config, const std::string& study);
 
 // The settings' `partition` key when given (a registered name), else the config's
 // partition.

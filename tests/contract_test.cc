@@ -1,0 +1,222 @@
+// The contract every registered integrator and model keeps (issue 11; Drake's generic
+// integrator tests): parametrised over IntegratorCatalog() and the registry's models,
+// so a new entry is tested without an edit here.
+//   - the measured order on a problem with an analytic solution is the declared one;
+//   - statistics are consistent with the work done;
+//   - a bad option gives a one-line error naming the field;
+//   - every model's Jacobian matches central finite differences;
+//   - slow + fast evaluation equals the full RHS for every registered partition.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "core/errors.h"
+#include "methods/integrator_registry.h"
+#include "simulation/config.h"
+#include "simulation/problem.h"
+#include "simulation/registry.h"
+
+namespace quadmr {
+namespace {
+
+// y' = A y, A with eigenvalues near -0.7 .. -2.4 (smooth, non-stiff): exp(A t) y0.
+// Three states, a size no integrator is compiled for, so it also runs the kDynamic
+// path.
+class Linear3 final : public OdeSystem<3> {
+ public:
+  Linear3() { a_ << -2.0, 1.0, 0.0, 0.5, -1.0, 0.3, 0.0, 0.2, -0.5; }
+  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
+    for (int i = 0; i < 3; ++i)
+      if (which.has(i)) dydt[i] = a_.row(i).dot(y);
+  }
+  void EvaluateJacobian(double, const State&, Jacobian& jac) const override { jac = a_; }
+  State Exact(double t, const State& y0) const { return (a_ * t).exp() * y0; }
+
+ private:
+  Matrix<3> a_;
+};
+
+struct Linear3Problem {
+  std::shared_ptr<const Linear3> system = std::make_shared<const Linear3>();
+  Vector<3> y0{1.0, -0.5, 2.0};
+  TypedProblem<3> problem{"linear3", {"a", "b", "c"}, system, y0, 0.0, 1.0, 0.2,
+                          [s = system, y0 = y0](double t) { return s->Exact(t, y0); }};
+  Partition partition{"first-fast", 3, Bit(0)};
+};
+
+// The integrator at step `h` (fixed-step use) or tolerance `tol` (adaptive only).
+IntegratorOptions AtStep(const IntegratorInfo& info, double h) {
+  IntegratorOptions o;
+  o.name = info.name;
+  if (info.takes("H")) o.H = h;
+  else if (info.takes("h")) o.h = h;
+  return o;
+}
+
+double MaxError(const Linear3Problem& lp, const RunResult& r) {
+  double err = 0.0;
+  for (Eigen::Index k = 0; k < r.y.rows(); ++k) {
+    const Eigen::VectorXd exact = *lp.problem.Exact(r.t[static_cast<size_t>(k)]);
+    err = std::max(err, (r.y.row(k).transpose() - exact).cwiseAbs().maxCoeff());
+  }
+  return err;
+}
+
+class EveryIntegrator : public ::testing::TestWithParam<std::string> {
+ protected:
+  const IntegratorInfo& info() const { return FindIntegrator(GetParam()); }
+  Linear3Problem lp;
+};
+
+TEST_P(EveryIntegrator, MeasuredOrderIsTheDeclaredOne) {
+  const IntegratorInfo& i = info();
+  if (!i.traits.fixed_step) GTEST_SKIP() << i.name << " has no fixed step (variable order)";
+  ASSERT_GT(i.traits.order, 0);
+  const double h = 0.04;
+  const RunResult coarse = lp.problem.Simulate(AtStep(i, h), lp.partition, 0.2);
+  const RunResult fine = lp.problem.Simulate(AtStep(i, h / 2), lp.partition, 0.2);
+  ASSERT_TRUE(coarse.status.ok && fine.status.ok) << coarse.status.reason << fine.status.reason;
+  const double order = std::log2(MaxError(lp, coarse) / MaxError(lp, fine));
+  EXPECT_NEAR(order, i.traits.order, 0.2) << "errors " << MaxError(lp, coarse) << ", "
+                                         << MaxError(lp, fine);
+}
+
+TEST_P(EveryIntegrator, AdaptiveErrorFollowsTheTolerance) {
+  const IntegratorInfo& i = info();
+  if (!i.traits.adaptive || !i.takes("rtol")) GTEST_SKIP() << i.name << " is not adaptive";
+  auto at = [&](double tol) {
+    IntegratorOptions o;
+    o.name = i.name;
+    o.rtol = o.atol = tol;
+    const RunResult r = lp.problem.Simulate(o, Partition{"none", 3, 0}, 0.2);
+    EXPECT_TRUE(r.status.ok) << r.status.reason;
+    return MaxError(lp, r);
+  };
+  const double loose = at(1e-5), tight = at(1e-9);
+  EXPECT_LT(loose, 1e-3);
+  EXPECT_LT(tight, loose / 100);  // four decades of tolerance buy at least two of error
+}
+
+TEST_P(EveryIntegrator, StatisticsAreConsistentWithTheWorkDone) {
+  const IntegratorInfo& i = info();
+  IntegratorOptions o = AtStep(i, 0.05);  // an adaptive one: its defaults
+  if (!i.traits.fixed_step) o.H = o.h = std::nullopt;
+  const RunResult r = lp.problem.Simulate(o, lp.partition, 0.2);
+  ASSERT_TRUE(r.status.ok) << r.status.reason;
+  const RunStats& s = r.stats;
+  // Components counted per call and group: full calls count all 3, group calls theirs.
+  const bool split = i.traits.multirate;
+  // (partition first-fast: one fast component, two slow).
+  EXPECT_EQ(s.rhs_components_fast, s.rhs_calls_full + s.rhs_calls_fast);
+  EXPECT_EQ(s.rhs_components_slow, (s.rhs_calls_full + s.rhs_calls_slow) * 2);
+  EXPECT_GT(s.steps_slow, 0);
+  if (!split) {
+    EXPECT_EQ(s.rhs_calls_slow + s.rhs_calls_fast, 0);
+  }
+  if (i.traits.fixed_step && i.traits.hand_written) {
+    EXPECT_EQ(s.steps_slow, 20);  // t in [0, 1] at H = 0.05
+    if (split) {
+      EXPECT_EQ(s.steps_fast, 20 * 2);  // m = 2 by default
+    }
+  }
+  EXPECT_GE(s.steps_fast, s.steps_slow);
+}
+
+TEST_P(EveryIntegrator, ANegativeStepOrToleranceIsAOneLineErrorNamingTheField) {
+  const IntegratorInfo& i = info();
+  for (const char* key : {"h", "H", "rtol"}) {
+    if (!i.takes(key)) continue;
+    IntegratorOptions o = AtStep(i, 0.05);
+    if (std::string(key) == "rtol") o.rtol = -1.0;
+    else (std::string(key) == "H" ? o.H : o.h) = -1.0;
+    try {
+      lp.problem.Prepare(o, lp.partition);
+      ADD_FAILURE() << i.name << " accepted " << key << " = -1";
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(std::string("integrator.") + key), std::string::npos) << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryIntegrator, ::testing::ValuesIn(IntegratorNames()),
+                         [](const auto& p) {
+                           std::string n = p.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+// --- every registered model ---------------------------------------------------------
+
+class EveryModel : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    const Config config =
+        ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=" + GetParam()}));
+    problem = BuildProblem(registry, config);
+    // A state off the scenario's start, where every term of the model is active.
+    y = problem->initial_state();
+    for (Eigen::Index i = 0; i < y.size(); ++i) y[i] += 0.05 * std::sin(1.7 * static_cast<double>(i) + 0.3);
+  }
+  Registry registry = Registry::BuiltIn();
+  std::unique_ptr<Problem> problem;
+  Eigen::VectorXd y;
+};
+
+TEST_P(EveryModel, JacobianMatchesCentralFiniteDifferences) {
+  const double t = 0.3;
+  const Eigen::MatrixXd jac = problem->Jacobian(t, y);
+  const Eigen::Index n = y.size();
+  ASSERT_EQ(jac.rows(), n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double step = 1e-6 * std::max(1.0, std::abs(y[j]));
+    Eigen::VectorXd yp = y, ym = y;
+    yp[j] += step;
+    ym[j] -= step;
+    const Eigen::VectorXd fd = (problem->Rhs(t, yp) - problem->Rhs(t, ym)) / (2 * step);
+    for (Eigen::Index i = 0; i < n; ++i)
+      EXPECT_NEAR(jac(i, j), fd[i], 1e-5 * std::max(1.0, std::abs(fd[i])))
+          << problem->state_names()[static_cast<size_t>(i)] << " / "
+          << problem->state_names()[static_cast<size_t>(j)];
+  }
+}
+
+// The groups are evaluated as the integrators evaluate them (CountingRhs): with m = 1,
+// mr-euler-backward is explicit Euler (SPEC 2), y1 = y0 + H (fS + fF), so one step of
+// it equals one step of euler bit for bit exactly when slow + fast = the full RHS.
+TEST_P(EveryModel, SlowPlusFastEqualsTheFullRhsForEveryPartition) {
+  for (const auto& name : registry.partition_names(GetParam())) {
+    SCOPED_TRACE(name);
+    const Partition p = registry.partition(GetParam(), name);
+    IntegratorOptions euler;
+    euler.name = "mr-euler-backward";
+    euler.H = 1e-3;
+    euler.m = 1;
+    const auto run = problem->Prepare(euler, p);
+    IntegratorOptions plain;
+    plain.name = "euler";
+    plain.h = 1e-3;
+    const auto reference = problem->Prepare(plain, Partition{"none", problem->dim(), 0});
+    const OutputGrid grid = MakeOutputGrid(problem->t0(), problem->t0() + 1e-3, 1e-3, 1e-3);
+    const RunResult a = run->Run(grid, true), b = reference->Run(grid, true);
+    ASSERT_TRUE(a.status.ok && b.status.ok);
+    EXPECT_EQ(a.y.row(1), b.y.row(1));  // bit for bit
+    EXPECT_EQ(a.stats.rhs_components(), problem->dim());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryModel,
+                         ::testing::ValuesIn(Registry::BuiltIn().model_names()),
+                         [](const auto& p) {
+                           std::string n = p.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace quadmr
