@@ -3,17 +3,37 @@
 // warm-up, without output.  The two methods' runs alternate (A B A B ...) so that a
 // drift of the machine (frequency, other load) hits both alike.
 //
-// Files: runs.csv `method,run,time_us`; summary.json with mean, std, min, median per
-// method, saving_percent = 100 (1 - mean_mr / mean_rk4), the same saving by medians and
-// by RHS component counts, and e_pos of the multirate run (own macro mesh) against both
-// references.
+// SPEC 3 asks for the saving at equal accuracy beside the paper's equal-step figure:
+// in the same study run, rk4 and euler are swept over their step (rk4_h, euler_h; each
+// point timed with the same runs and warm-up) and the multirate run's error is located
+// on each work-precision curve by log-log interpolation between the two swept steps
+// that bracket it (runs/equal_accuracy.h), never extrapolated.  Errors are against the
+// exact reference (CVODE, 1e-12; the paper reference is RK4 at h = 0.001 itself), each
+// run on its own macro mesh (SPEC 3), in both metrics: e_pos and the global state error.
+// Times at equal accuracy are medians (the multirate one of its interleaved runs).
 //
-// [speedup] settings: h, m, strategy, runs, warmup, partition.
+// Files: runs.csv `method,run,time_us`; sweep.csv
+// `method,h,e_pos,global_error,time_us_median,time_us_min,runs,rhs_evals,status`;
+// summary.json with mean, std, min, median per method, saving_percent = 100 (1 - mean_mr
+// / mean_rk4) (equal step), the same by medians and by RHS component counts, e_pos of
+// the multirate run (own macro mesh) against both references, saving_percent_equal_
+// accuracy (e_pos) and saving_percent_equal_accuracy_global, and the objects
+// equal_accuracy / equal_accuracy_global {metric, mr_error, mr_time_us_median,
+// extrapolated (always false), rk4_h_interpolated, rk4_time_us_interpolated,
+// euler_h_interpolated, euler_time_us_interpolated, saving_percent_vs_rk4_equal_accuracy,
+// saving_percent_vs_euler_equal_accuracy, note (null values when the error lies outside
+// a sweep), rk4_points, euler_points (each {h, e_pos, global_error, time_us_median,
+// time_us_min, rhs_evals, status})}.
+//
+// [speedup] settings: h, m, strategy, runs, warmup, partition, rk4_h, euler_h.
 
 #include <chrono>
 #include <fmt/format.h>
 #include <fstream>
+#include <limits>
+#include <numeric>
 
+#include "studies/runs/equal_accuracy.h"
 #include "studies/runs/run_support.h"
 #include "studies/studies.h"
 
@@ -29,60 +49,88 @@ nlohmann::json TimingJson(const TimingStats& t, const RunStats& stats) {
           {"rhs_components_fast", stats.rhs_components_fast}};
 }
 
-double Saving(double mr, double rk4) { return 100.0 * (1.0 - mr / rk4); }
+struct SpeedupSettings {
+  double h = kPaperReferenceStep;
+  int m = 4;
+  std::string integrator;
+  int runs = 20, warmup = 1;
+  Partition partition;
+  std::vector<double> rk4_h, euler_h;
+  double sweep_fine_dt = 0;  // every swept step is a whole multiple of it
+};
 
-}  // namespace
+void ReadSweeps(StudySettings& s, const Problem& problem, SpeedupSettings& st) {
+  // From about each method's stability limit on the fastest mode (lambda near -14: RK4
+  // 2.79 / 14 = 0.2 s, Euler 2 / 14 = 0.14 s; a step past it is a failed point, kept)
+  // down to the paper's 0.001 s, and for Euler a decade below it, where its error is
+  // that of the multirate run.
+  st.rk4_h = s.Numbers("rk4_h", {0.25, 0.2, 0.125, 0.1, 0.05, 0.04, 0.025, 0.02, 0.01, 0.005,
+                                 0.002, 0.001});
+  st.euler_h = s.Numbers("euler_h", {0.2, 0.125, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001,
+                                     0.0005, 0.0002});
+  // One exact reference on a grid every swept mesh lies on: the greatest common divisor
+  // of the steps, in whole microseconds.
+  std::int64_t gcd_us = 0;
+  for (const auto& [field, values] : {std::pair{"speedup.rk4_h", &st.rk4_h},
+                                      std::pair{"speedup.euler_h", &st.euler_h}})
+    for (double v : *values) {
+      RequireWholeMultiple(field, v, problem.t_final() - problem.t0(), "the time span");
+      const std::int64_t us = WholeNumber(v / 1e-6);
+      if (us < 0)
+        throw InputError(fmt::format("{}: {} is not a whole number of microseconds", field, v));
+      gcd_us = std::gcd(gcd_us, us);
+    }
+  st.sweep_fine_dt = static_cast<double>(gcd_us) * 1e-6;
+}
 
-void RunSpeedupStudy(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "speedup");
-  const auto problem = BuildProblem(ctx.registry, ctx.config);
-  StudySettings s(ctx.config, "speedup", {"h", "m", "partition", "runs", "strategy", "warmup"});
-  const double h = s.Number("h", kPaperReferenceStep);
-  const int m = s.Integer("m", 4);
-  const std::string integrator =
-      StrategyIntegrator("speedup.strategy", s.String("strategy", "forward"));
-  const int runs = s.Integer("runs", ctx.quick ? 3 : 20);
-  const int warmup = s.Integer("warmup", 1);
-  if (m < 1 || runs < 1 || warmup < 0)
+SpeedupSettings ReadSettings(StudyContext& ctx, const Problem& problem) {
+  StudySettings s(ctx.config, "speedup",
+                  {"euler_h", "h", "m", "partition", "rk4_h", "runs", "strategy", "warmup"});
+  SpeedupSettings st;
+  st.h = s.Number("h", kPaperReferenceStep);
+  st.m = s.Integer("m", 4);
+  st.integrator = StrategyIntegrator("speedup.strategy", s.String("strategy", "forward"));
+  st.runs = s.Integer("runs", ctx.quick ? 3 : 20);
+  st.warmup = s.Integer("warmup", 1);
+  if (st.m < 1 || st.runs < 1 || st.warmup < 0)
     throw InputError("speedup.m and speedup.runs: must be >= 1 (and speedup.warmup >= 0)");
-  const double H = m * h;
-  RequireSampleable("speedup.h", h, *problem);
-  RequireSampleable("speedup.h * speedup.m", H, *problem);
-  const Partition partition = StudyPartition(
+  RequireSampleable("speedup.h", st.h, problem);
+  RequireSampleable("speedup.h * speedup.m", st.m * st.h, problem);
+  ReadSweeps(s, problem, st);
+  st.partition = StudyPartition(
       ctx.registry, ctx.config,
       s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
   ctx.meta["settings"] = s.resolved();
-  ctx.meta["partition"] = partition.name;
+  ctx.meta["partition"] = st.partition.name;
   ctx.meta["scenario"] = ctx.config.scenario;
+  return st;
+}
 
-  ctx.progress.Stage("speedup", "references and recorded runs");
-  const References refs(*problem, /*with_exact=*/true);
-  const Partition single{"none", problem->dim(), 0};
-  struct Method {
-    std::string label;
-    std::unique_ptr<PreparedRun> prepared;
-    RunResult recorded;
-    std::vector<double> samples;
-  };
-  std::vector<Method> methods;
-  methods.push_back({"rk4", problem->Prepare(SingleStepOptions("rk4", h), single), {}, {}});
-  methods.push_back({fmt::format("{}/m={}", integrator, m),
-                     problem->Prepare(MultirateOptions(integrator, H, m), partition), {}, {}});
+struct Method {
+  std::string label;
+  std::unique_ptr<PreparedRun> prepared;
+  RunResult recorded;
+  std::vector<double> samples;
+};
+
+// The paper's comparison: recorded runs, then `runs` timed runs of each, interleaved.
+void TimeInterleaved(StudyContext& ctx, const Problem& problem, const SpeedupSettings& st,
+                     std::vector<Method>& methods) {
+  const double H = st.m * st.h;
   for (auto& meth : methods) {
-    meth.recorded = meth.prepared->Run(problem->Grid(H, meth.prepared->macro_step()), true);
+    meth.recorded = meth.prepared->Run(problem.Grid(H, meth.prepared->macro_step()), true);
     if (!meth.recorded.status.ok)
       throw std::runtime_error(fmt::format("{} failed: {}", meth.label,
-                                           meth.recorded.status.Describe(problem->state_names())));
+                                           meth.recorded.status.Describe(problem.state_names())));
   }
-
-  ctx.progress.Stage("speedup", fmt::format("{} timed runs each, interleaved", runs));
+  ctx.progress.Stage("speedup", fmt::format("{} timed runs each, interleaved", st.runs));
   std::vector<OutputGrid> grids;
   for (auto& meth : methods) {
-    grids.push_back(problem->Grid(0.0, meth.prepared->macro_step()));
-    for (int i = 0; i < warmup; ++i) meth.prepared->Run(grids.back(), false);
+    grids.push_back(problem.Grid(0.0, meth.prepared->macro_step()));
+    for (int i = 0; i < st.warmup; ++i) meth.prepared->Run(grids.back(), false);
   }
   CsvWriter csv(ctx.out_dir / "runs.csv", {"method", "run", "time_us"});
-  for (int r = 0; r < runs; ++r) {
+  for (int r = 0; r < st.runs; ++r) {
     for (size_t k = 0; k < methods.size(); ++k) {
       const auto start = std::chrono::steady_clock::now();
       methods[k].prepared->Run(grids[k], false);
@@ -92,9 +140,102 @@ void RunSpeedupStudy(StudyContext& ctx) {
       methods[k].samples.push_back(us);
       csv.Row({methods[k].label, std::int64_t{r}, us});
     }
-    ctx.progress.Tick(r + 1, runs);
+    ctx.progress.Tick(r + 1, st.runs);
   }
+}
 
+// One swept point of rk4 or euler, errors on its own mesh.
+struct SweepRow {
+  std::string method;
+  double h = 0, e_pos = 0, global_error = 0;
+  TimingStats timing;
+  RunStats stats;
+  std::string status;
+};
+
+std::vector<SweepRow> MeasureSweep(const Problem& problem, const std::string& method,
+                                   const std::vector<double>& hs, const Eigen::MatrixXd& exact,
+                                   double fine_dt, const SpeedupSettings& st) {
+  std::vector<SweepRow> rows;
+  const Partition single{"none", problem.dim(), 0};
+  for (double h : hs) {
+    const Measured meas =
+        Measure(problem, SingleStepOptions(method, h), single, h, st.runs, st.warmup);
+    const Eigen::MatrixXd ref =
+        SampleRows(exact, fine_dt, h, static_cast<Eigen::Index>(WholeNumber(
+                                          (problem.t_final() - problem.t0()) / h)) + 1);
+    rows.push_back({method, h, PositionErrorOrInf(meas.run, ref), StateErrorOrInf(meas.run, ref),
+                    meas.timing, meas.run.stats,
+                    meas.run.status.ok ? "ok" : meas.run.status.Describe(problem.state_names())});
+  }
+  return rows;
+}
+
+// NaN for a point that was not timed (its run failed).
+double Median(const SweepRow& r) {
+  return r.timing.samples_us.empty() ? std::numeric_limits<double>::quiet_NaN() : r.timing.median_us;
+}
+double Min(const SweepRow& r) {
+  return r.timing.samples_us.empty() ? std::numeric_limits<double>::quiet_NaN() : r.timing.min_us;
+}
+
+// null for a missing or non-finite value (JSON has no NaN).
+nlohmann::json OrNull(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nullptr;
+}
+
+void WriteSweep(const std::filesystem::path& path, const std::vector<SweepRow>& rows) {
+  CsvWriter csv(path, {"method", "h", "e_pos", "global_error", "time_us_median", "time_us_min",
+                       "runs", "rhs_evals", "status"});
+  for (const auto& r : rows)
+    csv.Row({r.method, r.h, r.e_pos, r.global_error, Median(r), Min(r),
+             static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components(),
+             r.status});
+}
+
+nlohmann::json PointsJson(const std::vector<SweepRow>& rows) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : rows)
+    out.push_back({{"h", r.h}, {"e_pos", OrNull(r.e_pos)}, {"global_error", OrNull(r.global_error)},
+                   {"time_us_median", OrNull(Median(r))}, {"time_us_min", OrNull(Min(r))},
+                   {"rhs_evals", r.stats.rhs_components()}, {"status", r.status}});
+  return out;
+}
+
+std::vector<SweepPoint> Curve(const std::vector<SweepRow>& rows, bool global) {
+  std::vector<SweepPoint> curve;
+  for (const auto& r : rows)
+    if (r.status == "ok" && !r.timing.samples_us.empty())
+      curve.push_back({r.h, global ? r.global_error : r.e_pos, r.timing.median_us});
+  return curve;
+}
+
+// equal_accuracy / equal_accuracy_global of summary.json.
+nlohmann::json EqualAccuracyJson(bool global, double mr_error, double mr_time_us,
+                                 const std::vector<SweepRow>& rk4,
+                                 const std::vector<SweepRow>& euler) {
+  nlohmann::json j = {{"metric", global ? "global_error" : "e_pos"},
+                      {"reference", "exact (CVODE BDF, rtol = atol = 1e-12), own macro mesh"},
+                      {"mr_error", mr_error}, {"mr_time_us_median", mr_time_us},
+                      {"time_statistic", "median"}, {"extrapolated", false}};
+  std::string note;
+  for (const auto& [name, rows] : {std::pair{"rk4", &rk4}, std::pair{"euler", &euler}}) {
+    const EqualAccuracy ea = InterpolateAtError(Curve(*rows, global), mr_error);
+    const std::string n(name);
+    j[n + "_h_interpolated"] = OrNull(ea.h);
+    j[n + "_time_us_interpolated"] = OrNull(ea.cost);
+    j["saving_percent_vs_" + n + "_equal_accuracy"] =
+        ea.cost ? nlohmann::json(SavingPercent(mr_time_us, *ea.cost)) : nullptr;
+    j[n + "_points"] = PointsJson(*rows);
+    if (!ea.note.empty()) note += (note.empty() ? "" : "; ") + n + ": " + ea.note;
+  }
+  j["note"] = note.empty() ? nlohmann::json(nullptr) : nlohmann::json(note);
+  return j;
+}
+
+nlohmann::json Summary(const SpeedupSettings& st, const std::string& scenario,
+                       const std::vector<Method>& methods, const References& refs) {
+  const double H = st.m * st.h;
   const TimingStats rk4 = Summarise(methods[0].samples), mr = Summarise(methods[1].samples);
   const RunStats& rk4_stats = methods[0].recorded.stats;
   const RunStats& mr_stats = methods[1].recorded.stats;
@@ -103,20 +244,68 @@ void RunSpeedupStudy(StudyContext& ctx) {
                         {methods[1].label, TimingJson(mr, mr_stats)}};
   summary["baseline"] = methods[0].label;
   summary["multirate"] = methods[1].label;
-  summary["configuration"] = {{"h", h}, {"H", H}, {"m", m}, {"partition", partition.name},
-                              {"scenario", ctx.config.scenario}, {"runs", runs},
-                              {"warmup", warmup}, {"order", "interleaved ABAB"}};
-  summary["saving_percent"] = Saving(mr.mean_us, rk4.mean_us);
-  summary["saving_percent_median"] = Saving(mr.median_us, rk4.median_us);
+  summary["configuration"] = {{"h", st.h}, {"H", H}, {"m", st.m},
+                              {"partition", st.partition.name}, {"scenario", scenario},
+                              {"runs", st.runs}, {"warmup", st.warmup},
+                              {"order", "interleaved ABAB"}};
+  summary["saving_percent"] = SavingPercent(mr.mean_us, rk4.mean_us);
+  summary["saving_percent_median"] = SavingPercent(mr.median_us, rk4.median_us);
   summary["saving_percent_rhs"] =
-      Saving(static_cast<double>(mr_stats.rhs_components()),
-             static_cast<double>(rk4_stats.rhs_components()));
+      SavingPercent(static_cast<double>(mr_stats.rhs_components()),
+                    static_cast<double>(rk4_stats.rhs_components()));
   const Eigen::MatrixXd& y = methods[1].recorded.y;
   summary["e_pos_paper"] = MaxPositionRelativeError(y, refs.Paper(H));
   summary["e_pos_exact"] = MaxPositionRelativeError(y, refs.Exact(H));
+  summary["global_error_exact"] = GlobalStateError(y, refs.Exact(H));
   summary["e_pos_rk4_exact"] = MaxPositionRelativeError(methods[0].recorded.y, refs.Exact(H));
+  return summary;
+}
+
+}  // namespace
+
+void RunSpeedupStudy(StudyContext& ctx) {
+  RequireQuadrotor(ctx.config, "speedup");
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  const SpeedupSettings st = ReadSettings(ctx, *problem);
+  const double H = st.m * st.h;
+
+  ctx.progress.Stage("speedup", "references and recorded runs");
+  const References refs(*problem, /*with_exact=*/true);
+  const Partition single{"none", problem->dim(), 0};
+  std::vector<Method> methods;
+  methods.push_back({"rk4", problem->Prepare(SingleStepOptions("rk4", st.h), single), {}, {}});
+  methods.push_back({fmt::format("{}/m={}", st.integrator, st.m),
+                     problem->Prepare(MultirateOptions(st.integrator, H, st.m), st.partition),
+                     {},
+                     {}});
+  TimeInterleaved(ctx, *problem, st, methods);
+  nlohmann::json summary = Summary(st, ctx.config.scenario, methods, refs);
+
+  ctx.progress.Stage("speedup", "rk4 and euler swept for the comparison at equal accuracy");
+  const RunResult exact = ExactReference(*problem, st.sweep_fine_dt);
+  if (!exact.status.ok)
+    throw std::runtime_error("the exact reference failed: " +
+                             exact.status.Describe(problem->state_names()));
+  const auto rk4 = MeasureSweep(*problem, "rk4", st.rk4_h, exact.y, st.sweep_fine_dt, st);
+  const auto euler = MeasureSweep(*problem, "euler", st.euler_h, exact.y, st.sweep_fine_dt, st);
+  std::vector<SweepRow> all = rk4;
+  all.insert(all.end(), euler.begin(), euler.end());
+  WriteSweep(ctx.out_dir / "sweep.csv", all);
+
+  const double mr_median = Summarise(methods[1].samples).median_us;
+  summary["equal_accuracy"] =
+      EqualAccuracyJson(false, summary["e_pos_exact"].get<double>(), mr_median, rk4, euler);
+  summary["equal_accuracy_global"] =
+      EqualAccuracyJson(true, summary["global_error_exact"].get<double>(), mr_median, rk4, euler);
+  summary["saving_percent_equal_accuracy"] =
+      summary["equal_accuracy"]["saving_percent_vs_rk4_equal_accuracy"];
+  summary["saving_percent_equal_accuracy_global"] =
+      summary["equal_accuracy_global"]["saving_percent_vs_rk4_equal_accuracy"];
   std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
   ctx.meta["summary"] = summary;
+  ctx.meta["sweep_note"] =
+      "rk4 and euler points timed after the interleaved runs, one block per point, same runs "
+      "and warm-up; errors against one exact reference on the grid of the swept steps' common divisor";
 }
 
 }  // namespace quadmr

@@ -2,14 +2,30 @@
 // largest H of {0.10, 0.05, 0.04, 0.02, 0.01} with e_pos < 10 %, then the four cases
 // (H, m), (H, 2m), (H/2, m), (H/2, 2m) with e_pos against both references, the mean and
 // std of the execution time of 10 runs and the RHS component counts.  The same rule on
-// a wider set (up to H = 0.5) shows where the paper's set stops short of a stability
-// limit.
+// a wider set (up to H = 0.5, filled with 0.11, 0.12, ..., 0.19 around the stability
+// limit of 0.135 - 0.161 s the stability study finds) shows where the paper's set stops
+// short of it.  An H of the fill does not divide t_final = 5: it runs on the last whole
+// macro step inside the span, [0, floor(5 / H) H] (SpanProblems; its four cases too),
+// and the rows say which t_final they ran to.
 //
-// Files: table2.csv (paper set, 12 rows), table2_wide.csv (wide set, same columns),
-// search.csv (every H tried in both sets).  `strategy` is the paper's short name
-// (interp, forward, backward); the integrator is mr-euler-<strategy>.
+// Beside each of the 12 paper-set cases, the single-rate methods (euler, rk4) at the
+// largest step of the grid h = H / k, k = 1, 2, ..., h >= single_rate_h_min (every step
+// dividing the case's macro mesh t_n = n H, on which both errors are taken) whose e_pos
+// against the paper reference is <= the case's; each timed right after its case with
+// the same runs and warm-up.
 //
-// [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition.
+// Files: table2.csv (paper set, 12 rows: SPEC 6.3's columns then time_us_median,
+// time_us_min, t_final), table2_wide.csv (wide set, same columns), search.csv
+// `strategy,set,H,m,e_pos,e_pos_exact,chosen,status,reason` (every H tried in both sets,
+// failed runs kept with their reason), single_rate.csv
+// `case,strategy,H,m,target_e_pos,method,h,e_pos_paper,e_pos_exact,time_us_median,
+// time_us_min,runs,rhs_evals,status` (case = 1-based row of table2.csv, as the paper
+// numbers them; status `ok`, `not_reached` when no step of the grid meets the target, or
+// `case_failed`).  `strategy` is the paper's short name (interp, forward, backward); the
+// integrator is mr-euler-<strategy>.
+//
+// [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition,
+// single_rate_methods, single_rate_h_min.
 
 #include <fmt/format.h>
 #include <limits>
@@ -21,11 +37,25 @@ namespace quadmr {
 
 namespace {
 
-// SPEC 6.3's columns, then the median and minimum of the same runs: the paper's rule
-// asks for the mean of 10 runs, which one preempted run on a shared machine can double.
+// SPEC 6.3's columns, then the median and minimum of the same runs (the paper's rule
+// asks for the mean of 10 runs, which one preempted run on a shared machine can double)
+// and the end of the span the case ran on.
 const std::vector<std::string> kTable2Header = {
     "strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std",
-    "runs", "rhs_slow", "rhs_fast", "time_us_median", "time_us_min"};
+    "runs", "rhs_slow", "rhs_fast", "time_us_median", "time_us_min", "t_final"};
+
+const std::vector<std::string> kSingleRateHeader = {
+    "case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
+    "time_us_median", "time_us_min", "runs", "rhs_evals", "status"};
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<double> DefaultWideSet() {
+  std::vector<double> H = {0.5, 0.25, 0.2};
+  for (int i = 19; i >= 11; --i) H.push_back(i / 100.0);  // the fill 0.19 ... 0.11
+  H.insert(H.end(), {0.1, 0.05, 0.04, 0.02, 0.01});
+  return H;
+}
 
 struct Table2Settings {
   std::vector<std::string> strategies;
@@ -34,28 +64,42 @@ struct Table2Settings {
   double threshold = 0.1;
   int runs = 10, warmup = 1;
   Partition partition;
+  std::vector<std::string> single_rate_methods;
+  double single_rate_h_min = 1e-4;
 };
+
+void ReadSingleRateSettings(StudySettings& s, Table2Settings& t) {
+  t.single_rate_methods = s.Strings("single_rate_methods", {"euler", "rk4"});
+  for (const auto& name : t.single_rate_methods)
+    if (name != "euler" && name != "rk4")
+      ThrowUnknownChoice("table2.single_rate_methods", name, {"euler", "rk4"});
+  t.single_rate_h_min = s.Number("single_rate_h_min", 1e-4);
+  if (!(t.single_rate_h_min > 0))
+    throw InputError(fmt::format("table2.single_rate_h_min: must be > 0 (got {})",
+                                 t.single_rate_h_min));
+}
 
 Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   StudySettings s(ctx.config, "table2",
-                  {"H_paper", "H_wide", "m", "partition", "runs", "strategies", "threshold",
-                   "warmup"});
+                  {"H_paper", "H_wide", "m", "partition", "runs", "single_rate_h_min",
+                   "single_rate_methods", "strategies", "threshold", "warmup"});
   Table2Settings t;
   t.strategies = s.Strings("strategies", StrategyNames());
   for (const auto& name : t.strategies) StrategyIntegrator("table2.strategies", name);
   t.m = s.Integer("m", 2);
   if (t.m < 1) throw InputError(fmt::format("table2.m: must be >= 1 (got {})", t.m));
-  // The paper's set, and a wider one whose members (and their halves) are whole
-  // multiples of 0.001 dividing t_final = 5, so both references sample onto every mesh.
+  // The paper's set, whose members (and their halves) are whole multiples of 0.001
+  // dividing t_final = 5; the wide one's need only be multiples of 0.001 (SpanProblems).
   t.H_paper = s.Numbers("H_paper", {0.10, 0.05, 0.04, 0.02, 0.01});
-  t.H_wide = s.Numbers("H_wide", {0.5, 0.25, 0.2, 0.1, 0.05, 0.04, 0.02, 0.01});
+  t.H_wide = s.Numbers("H_wide", DefaultWideSet());
   RequireTable2Set("table2.H_paper", t.H_paper, problem);
-  RequireTable2Set("table2.H_wide", t.H_wide, problem);
+  RequireTable2Set("table2.H_wide", t.H_wide, problem, /*whole_span_only=*/false);
   t.threshold = s.Number("threshold", 0.1);
   t.runs = s.Integer("runs", ctx.quick ? 2 : 10);
   t.warmup = s.Integer("warmup", 1);
   if (t.runs < 1 || t.warmup < 0)
     throw InputError("table2.runs: must be >= 1 (and table2.warmup >= 0)");
+  ReadSingleRateSettings(s, t);
   t.partition = StudyPartition(ctx.registry, ctx.config,
                                s.Has("partition") ? std::optional(s.String("partition", ""))
                                                   : std::nullopt);
@@ -74,6 +118,7 @@ struct CaseRow {
   TimingStats timing;
   RunStats stats;
   std::string status;
+  double t_final;
 };
 
 CaseRow MeasureCase(const Problem& problem, const Table2Settings& t, const References& refs,
@@ -84,23 +129,110 @@ CaseRow MeasureCase(const Problem& problem, const Table2Settings& t, const Refer
   return {StrategyShortName(integrator),
           H,
           m,
-          PositionErrorOrInf(meas.run, refs.Paper(H)),
-          PositionErrorOrInf(meas.run, refs.Exact(H)),
+          PositionErrorOrInf(meas.run, refs.Paper(H, problem.t_final())),
+          PositionErrorOrInf(meas.run, refs.Exact(H, problem.t_final())),
           meas.timing,
           meas.run.stats,
-          meas.run.status.ok ? "ok" : meas.run.status.Describe(problem.state_names())};
+          meas.run.status.ok ? "ok" : meas.run.status.Describe(problem.state_names()),
+          problem.t_final()};
 }
 
 void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& rows) {
   CsvWriter csv(path, kTable2Header);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& r : rows) {
     const bool timed = !r.timing.samples_us.empty();
     csv.Row({r.strategy, r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
-             timed ? r.timing.mean_us : nan, timed ? r.timing.std_us : nan,
+             timed ? r.timing.mean_us : kNan, timed ? r.timing.std_us : kNan,
              static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components_slow,
-             r.stats.rhs_components_fast, timed ? r.timing.median_us : nan,
-             timed ? r.timing.min_us : nan});
+             r.stats.rhs_components_fast, timed ? r.timing.median_us : kNan,
+             timed ? r.timing.min_us : kNan, r.t_final});
+  }
+}
+
+// The single-rate rows of one case (issue 12), measured right after it.
+void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const References& refs,
+                       std::int64_t case_number, const CaseRow& c, CsvWriter& csv) {
+  for (const auto& method : t.single_rate_methods) {
+    std::vector<CsvWriter::Cell> row = {case_number, c.strategy, c.H, std::int64_t{c.m},
+                                        c.e_pos_paper, method};
+    auto finish = [&](std::vector<CsvWriter::Cell> rest) {
+      row.insert(row.end(), rest.begin(), rest.end());
+      csv.Row(row);
+    };
+    if (c.status != "ok") {
+      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "case_failed"});
+      continue;
+    }
+    const MatchedStep step =
+        LargestStepWithin(problem, method, c.H, c.e_pos_paper, t.single_rate_h_min, refs);
+    if (!step.found) {
+      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "not_reached"});
+      continue;
+    }
+    const Partition single{"none", problem.dim(), 0};
+    const Measured meas =
+        Measure(problem, SingleStepOptions(method, step.h), single, c.H, t.runs, t.warmup);
+    finish({step.h, step.e_pos_paper, PositionErrorOrInf(meas.run, refs.Exact(c.H, problem.t_final())),
+            meas.timing.median_us, meas.timing.min_us,
+            static_cast<std::int64_t>(meas.timing.samples_us.size()),
+            meas.run.stats.rhs_components(), "ok"});
+  }
+}
+
+// Where the study writes what it found, beside the files.
+struct Table2Output {
+  CsvWriter search, single_rate;
+  nlohmann::json chosen = nlohmann::json::object();
+  nlohmann::json fastest = nullptr;  // fastest paper-set row within the threshold
+  std::int64_t cases = 0;            // paper-set cases so far (single_rate.csv's `case`)
+};
+
+// One set: the rule per strategy, then its four cases (and, for the paper set, the
+// single-rate rows beside each case).
+std::vector<CaseRow> RunSet(StudyContext& ctx, const Table2Settings& t, SpanProblems& problems,
+                            const References& refs, const std::string& set_name,
+                            const std::vector<double>& H_set, Table2Output& out) {
+  std::vector<CaseRow> rows;
+  for (const auto& strategy : t.strategies) {
+    ctx.progress.Stage("table2", fmt::format("{} set, {}: search H at m = {}", set_name,
+                                             strategy, t.m));
+    const SearchResult sr =
+        SearchLargestH([&problems](double H) -> const Problem& { return problems.ForStep(H); },
+                       t.partition, strategy, set_name, H_set, t.m, t.threshold, refs);
+    for (const auto& p : sr.points)
+      out.search.Row({p.strategy, p.set, p.H, std::int64_t{p.m}, p.e_pos, p.e_pos_exact,
+                      std::int64_t{p.chosen ? 1 : 0}, p.status, p.reason});
+    const std::string name = StrategyShortName(StrategyIntegrator("strategy", strategy));
+    const double H = sr.chosen_H;
+    const Problem& problem = problems.ForStep(H);
+    out.chosen[set_name][name] = {
+        {"H", H}, {"met_threshold", sr.met_threshold}, {"t_final", problem.t_final()}};
+
+    ctx.progress.Stage("table2", fmt::format("{} set, {}: four cases at H = {}", set_name,
+                                             strategy, H));
+    const std::vector<std::pair<double, int>> cases = {
+        {H, t.m}, {H, 2 * t.m}, {0.5 * H, t.m}, {0.5 * H, 2 * t.m}};
+    for (size_t i = 0; i < cases.size(); ++i) {
+      rows.push_back(MeasureCase(problem, t, refs, strategy, cases[i].first, cases[i].second));
+      if (set_name == "paper")
+        MeasureSingleRate(problem, t, refs, ++out.cases, rows.back(), out.single_rate);
+      ctx.progress.Tick(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(cases.size()));
+    }
+  }
+  return rows;
+}
+
+void RecordCases(StudyContext& ctx, const Table2Settings& t, const std::string& set_name,
+                 const std::vector<CaseRow>& rows, Table2Output& out) {
+  for (const auto& r : rows) {
+    if (r.status != "ok")
+      ctx.meta["failed_cases"].push_back(
+          {{"set", set_name}, {"strategy", r.strategy}, {"H", r.H}, {"m", r.m},
+           {"reason", r.status}});
+    if (set_name == "paper" && r.e_pos_paper < t.threshold && !r.timing.samples_us.empty() &&
+        (out.fastest.is_null() || r.timing.mean_us < out.fastest["time_us_mean"].get<double>()))
+      out.fastest = {{"strategy", r.strategy}, {"H", r.H}, {"m", r.m},
+                     {"e_pos_paper", r.e_pos_paper}, {"time_us_mean", r.timing.mean_us}};
   }
 }
 
@@ -108,57 +240,36 @@ void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& r
 
 void RunTable2Study(StudyContext& ctx) {
   RequireQuadrotor(ctx.config, "table2");
-  const auto problem = BuildProblem(ctx.registry, ctx.config);
-  const Table2Settings t = ReadSettings(ctx, *problem);
+  SpanProblems problems(ctx.registry, ctx.config);
+  const Table2Settings t = ReadSettings(ctx, problems.full());
 
   ctx.progress.Stage("table2", "references: RK4 h = 0.001 and CVODE 1e-12");
-  const References refs(*problem, /*with_exact=*/true);
+  const References refs(problems.full(), /*with_exact=*/true);
 
-  CsvWriter search(ctx.out_dir / "search.csv",
-                   {"strategy", "set", "H", "m", "e_pos", "e_pos_exact", "chosen", "status",
-                    "reason"});
-  nlohmann::json chosen = nlohmann::json::object();
-  nlohmann::json fastest = nullptr;  // fastest paper-set row within the threshold
+  Table2Output out{
+      CsvWriter(ctx.out_dir / "search.csv", {"strategy", "set", "H", "m", "e_pos", "e_pos_exact",
+                                              "chosen", "status", "reason"}),
+      CsvWriter(ctx.out_dir / "single_rate.csv", kSingleRateHeader)};
   const std::vector<std::pair<std::string, const std::vector<double>*>> sets = {
       {"paper", &t.H_paper}, {"wide", &t.H_wide}};
   for (const auto& [set_name, H_set] : sets) {
-    std::vector<CaseRow> rows;
-    for (const auto& strategy : t.strategies) {
-      ctx.progress.Stage("table2", fmt::format("{} set, {}: search H at m = {}", set_name,
-                                               strategy, t.m));
-      const SearchResult sr = SearchLargestH(*problem, t.partition, strategy, set_name, *H_set,
-                                             t.m, t.threshold, refs);
-      for (const auto& p : sr.points)
-        search.Row({p.strategy, p.set, p.H, std::int64_t{p.m}, p.e_pos, p.e_pos_exact,
-                    std::int64_t{p.chosen ? 1 : 0}, p.status, p.reason});
-      const std::string name = StrategyShortName(StrategyIntegrator("strategy", strategy));
-      chosen[set_name][name] = {{"H", sr.chosen_H}, {"met_threshold", sr.met_threshold}};
-
-      ctx.progress.Stage("table2", fmt::format("{} set, {}: four cases at H = {}", set_name,
-                                               strategy, sr.chosen_H));
-      const double H = sr.chosen_H;
-      const std::vector<std::pair<double, int>> cases = {
-          {H, t.m}, {H, 2 * t.m}, {0.5 * H, t.m}, {0.5 * H, 2 * t.m}};
-      for (size_t i = 0; i < cases.size(); ++i) {
-        rows.push_back(MeasureCase(*problem, t, refs, strategy, cases[i].first, cases[i].second));
-        ctx.progress.Tick(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(cases.size()));
-      }
-    }
+    const std::vector<CaseRow> rows = RunSet(ctx, t, problems, refs, set_name, *H_set, out);
     WriteCases(ctx.out_dir / (set_name == "paper" ? "table2.csv" : "table2_" + set_name + ".csv"),
                rows);
-    for (const auto& r : rows) {
-      if (r.status != "ok")
-        ctx.meta["failed_cases"].push_back(
-            {{"set", set_name}, {"strategy", r.strategy}, {"H", r.H}, {"m", r.m},
-             {"reason", r.status}});
-      if (set_name == "paper" && r.e_pos_paper < t.threshold && !r.timing.samples_us.empty() &&
-          (fastest.is_null() || r.timing.mean_us < fastest["time_us_mean"].get<double>()))
-        fastest = {{"strategy", r.strategy}, {"H", r.H}, {"m", r.m},
-                   {"e_pos_paper", r.e_pos_paper}, {"time_us_mean", r.timing.mean_us}};
-    }
+    RecordCases(ctx, t, set_name, rows, out);
   }
-  ctx.meta["chosen_H"] = chosen;
-  ctx.meta["fastest_within_threshold"] = fastest;
+  ctx.meta["chosen_H"] = out.chosen;
+  ctx.meta["fastest_within_threshold"] = out.fastest;
+  ctx.meta["single_rate"] = {
+      {"methods", t.single_rate_methods},
+      {"step_grid", fmt::format("h = H / k, k = 1, 2, ..., h >= {} (every step dividing the "
+                                "case's macro mesh n H); the largest h with e_pos_paper <= the "
+                                "case's e_pos_paper, both on the mesh n H", t.single_rate_h_min)},
+      {"h_min", t.single_rate_h_min},
+      {"timing", "right after the case, same runs and warm-up"}};
+  ctx.meta["span_rule"] =
+      "an H that does not divide the span runs on [t0, t0 + floor(span / H) H] (its four cases "
+      "too); e_pos on that macro mesh; t_final in table2*.csv and chosen_H says which";
   ctx.meta["notes"] =
       "e_pos on each run's own macro mesh (output_dt = H); times are of runs without output "
       "to t_final after an untimed warm-up; the paper's numbers are in the report only.";

@@ -15,13 +15,25 @@
 // arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m);
 // cvode/<method> (over rtol).  A failed point keeps its status and reason.
 //
-// Files: points.csv `method,partition,parameter,error,time_us,rhs_evals,status` then
-// scenario, m, parameter_name, time_us_median, rhs_full_equivalents, steps_slow,
-// steps_fast, jacobian_evals (CVODE's Newton iterations use the analytic Jacobian, which
-// the RHS count does not include), runs, reason; pareto.csv per scenario and cost measure (time_us,
-// rhs_evals): the Pareto front (kind = front) and the cheapest method at each decade of
-// error (kind = cheapest, error <= target) with the runner-up of another method and the
-// factor by which the winner is cheaper.
+// e_pos: SPEC 3's max position relative error against the same exact reference on the
+// same output grid (the method's own output mesh), so that the curves can be drawn in
+// the metric of Table 2 and Fig. 4 too.
+//
+// Files: points.csv `method,partition,parameter,error,e_pos,time_us,rhs_evals,status`
+// (SPEC 6.3) then scenario, m, parameter_name, time_us_median, rhs_full_equivalents,
+// steps_slow, steps_fast, jacobian_evals (CVODE's Newton iterations use the analytic
+// Jacobian, which the RHS count does not include), runs, reason.
+// pareto.csv, per scenario, metric (`error` = global state error, `e_pos`) and cost
+// measure (time_us = minimum of the runs, rhs_evals): the Pareto front (kind = front)
+// and, for each decade 1e-1, 1e-2, ... (none above 1e-1) down to lowest_decade, the
+// cheapest point with error <= target (kind = cheapest), the cheapest point of another
+// family (runner_up: rk4, euler, arkode-erk, cvode, mr-euler, arkode-mri), factor =
+// runner-up cost / winner cost and verdict = `win` or `tie` by SPEC 3's rule (factor - 1
+// <= tie_band = max(20 %, both points' run-to-run spread (median - min) / min); a count
+// of RHS evaluations has no spread); `win` with an empty runner-up: no other family
+// reaches the decade.  short_families lists (';'-separated) the families whose sweep
+// stops short of the decade; a decade no point reaches is a kind = unreached row.
+// The `error` column holds the row's metric.
 
 #include <fmt/format.h>
 #include <functional>
@@ -48,7 +60,7 @@ struct Line {
 struct Point {
   std::string scenario, method, partition, parameter_name, status, reason;
   int m = 1;
-  double parameter = 0, error = 0;
+  double parameter = 0, error = 0, e_pos = 0;
   TimingStats timing;
   RunStats stats;
 };
@@ -68,6 +80,7 @@ std::vector<double> Decades(int from, int to) {  // 1e-from .. 1e-to
 struct Settings {
   std::vector<std::string> scenarios;
   double output_dt = 0.1;
+  double lowest_decade = 1e-10;  // the cheapest-per-decade summary goes down to it
   int runs = 5, warmup = 1;
   std::vector<Line> lines;
 };
@@ -76,13 +89,18 @@ Settings ReadSettings(StudyContext& ctx) {
   StudySettings s(ctx.config, "work-precision",
                   {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
                    "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
-                   "mri_inner_table", "mri_m", "mri_partitions", "output_dt", "rk4_h", "runs",
+                   "lowest_decade", "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
+                   "rk4_h", "runs",
                    "scenarios", "warmup"});
   const bool q = ctx.quick;
   Settings st;
   st.scenarios = s.Strings("scenarios", {"step", "aggressive"});
   for (const auto& sc : st.scenarios) ctx.registry.scenario(ctx.config.model, sc);
   st.output_dt = s.Number("output_dt", 0.1);
+  st.lowest_decade = s.Number("lowest_decade", 1e-10);
+  if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
+    throw InputError(fmt::format("work-precision.lowest_decade: must be in (0, 0.1] (got {})",
+                                 st.lowest_decade));
   st.runs = s.Integer("runs", q ? 1 : 5);
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
@@ -194,13 +212,14 @@ Point MeasurePoint(const Problem& problem, const Settings& st, const Line& line,
     p.timing = meas.timing;
     p.stats = meas.run.stats;
     p.error = StateErrorOrInf(meas.run, exact);
+    p.e_pos = PositionErrorOrInf(meas.run, exact);
     p.status = meas.run.status.ok ? "ok" : "failed";
     if (!meas.run.status.ok) p.reason = meas.run.status.Describe(problem.state_names());
   } catch (const InputError&) {
     throw;  // bad settings are the user's to fix, not a point of the plot
   } catch (const std::exception& e) {
     // A set-up failure inside a solver (e.g. a SUNDIALS flag): a failed point, kept.
-    p.error = std::numeric_limits<double>::infinity();
+    p.error = p.e_pos = std::numeric_limits<double>::infinity();
     p.status = "failed";
     p.reason = std::string("set-up: ") + e.what();
   }
@@ -208,14 +227,14 @@ Point MeasurePoint(const Problem& problem, const Settings& st, const Line& line,
 }
 
 void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
-  CsvWriter csv(path, {"method", "partition", "parameter", "error", "time_us", "rhs_evals",
-                       "status", "scenario", "m", "parameter_name", "time_us_median",
+  CsvWriter csv(path, {"method", "partition", "parameter", "error", "e_pos", "time_us",
+                       "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
                        "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
                        "reason"});
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : points) {
     const bool timed = !p.timing.samples_us.empty();
-    csv.Row({p.method, p.partition, p.parameter, p.error, timed ? p.timing.min_us : nan,
+    csv.Row({p.method, p.partition, p.parameter, p.error, p.e_pos, timed ? p.timing.min_us : nan,
              p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
              timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
              p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
@@ -223,51 +242,112 @@ void WritePoints(const std::filesystem::path& path, const std::vector<Point>& po
   }
 }
 
+// One (scenario, metric, cost measure) block of pareto.csv.
+class ParetoBlock {
+ public:
+  ParetoBlock(CsvWriter& csv, std::vector<const Point*> points, std::string scenario,
+              std::string metric, std::string measure)
+      : csv_(csv), points_(std::move(points)), scenario_(std::move(scenario)),
+        metric_(std::move(metric)), measure_(std::move(measure)) {
+    for (const Point* p : points_) cost_points_.push_back(ToCostPoint(*p));
+  }
+
+  void WriteFront() {
+    for (size_t i : ParetoFront(cost_points_)) Row("front", kNan, i, nullptr);
+  }
+
+  // The decade rows; returns them for meta.json.
+  nlohmann::json WriteCheapest(double lowest_decade) {
+    nlohmann::json meta = nlohmann::json::array();
+    for (const auto& c : CheapestPerDecade(cost_points_, lowest_decade)) {
+      if (!c.best) {
+        csv_.Row({scenario_, measure_, "unreached", c.target, "", "", kNan, kNan, kNan, kNan,
+                  kNan, "", "", kNan, kNan, kNan, kNan, metric_, "", kNan,
+                  Join(c.short_families)});
+        meta.push_back({{"error_target", c.target}, {"reached", false}});
+        continue;
+      }
+      Row("cheapest", c.target, *c.best, &c);
+      const Point& b = *points_[*c.best];
+      meta.push_back({{"error_target", c.target}, {"reached", true}, {"method", b.method},
+                      {"partition", b.partition}, {"parameter", b.parameter},
+                      {"error", cost_points_[*c.best].error}, {"cost", cost_points_[*c.best].cost},
+                      {"verdict", c.verdict},
+                      {"factor_over_runner_up", c.runner_up ? Factor(c) : kNan}});
+    }
+    return meta;
+  }
+
+ private:
+  static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+  CostPoint ToCostPoint(const Point& p) const {
+    const bool time = measure_ == "time_us";
+    const bool timed = !p.timing.samples_us.empty();
+    return {p.method,
+            time ? (timed ? p.timing.min_us : kNan) : static_cast<double>(p.stats.rhs_components()),
+            metric_ == "e_pos" ? p.e_pos : p.error,
+            time && timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : 0.0,
+            MethodFamily(p.method)};
+  }
+  double Factor(const Cheapest& c) const {
+    return cost_points_[*c.runner_up].cost / cost_points_[*c.best].cost;
+  }
+  static std::string Join(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : ";") + s;
+    return out;
+  }
+
+  // A front row (c = nullptr) or a cheapest row with its runner-up and verdict.
+  void Row(const std::string& kind, double target, size_t i, const Cheapest* c) {
+    const Point& p = *points_[i];
+    std::vector<CsvWriter::Cell> cells = {
+        scenario_, measure_, kind, target, p.method, p.partition, p.parameter,
+        cost_points_[i].error, cost_points_[i].cost,
+        p.timing.samples_us.empty() ? kNan : p.timing.min_us, p.stats.rhs_components()};
+    if (c && c->runner_up) {
+      const Point& r = *points_[*c->runner_up];
+      cells.insert(cells.end(), {r.method, r.partition, r.parameter,
+                                 cost_points_[*c->runner_up].error,
+                                 cost_points_[*c->runner_up].cost, Factor(*c)});
+    } else {
+      cells.insert(cells.end(), {std::string(), std::string(), kNan, kNan, kNan, kNan});
+    }
+    cells.insert(cells.end(), {metric_, c ? c->verdict : std::string(),
+                               c ? c->tie_band : kNan,
+                               c ? Join(c->short_families) : std::string()});
+    csv_.Row(cells);
+  }
+
+  CsvWriter& csv_;
+  std::vector<const Point*> points_;
+  std::vector<CostPoint> cost_points_;
+  std::string scenario_, metric_, measure_;
+};
+
 void WritePareto(const std::filesystem::path& path, const std::vector<Point>& points,
-                 const std::vector<std::string>& scenarios, nlohmann::json& meta) {
+                 const Settings& st, nlohmann::json& meta) {
   CsvWriter csv(path, {"scenario", "cost_measure", "kind", "error_target", "method", "partition",
                        "parameter", "error", "cost", "time_us", "rhs_evals", "runner_up",
                        "runner_up_partition", "runner_up_parameter", "runner_up_error",
-                       "runner_up_cost", "factor"});
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<std::pair<std::string, std::function<double(const Point&)>>> measures = {
-      {"time_us", [nan](const Point& p) { return p.timing.samples_us.empty() ? nan : p.timing.min_us; }},
-      {"rhs_evals", [](const Point& p) { return static_cast<double>(p.stats.rhs_components()); }}};
-  for (const auto& scenario : scenarios) {
+                       "runner_up_cost", "factor", "metric", "verdict", "tie_band",
+                       "short_families"});
+  for (const auto& scenario : st.scenarios) {
     std::vector<const Point*> sub;
     for (const auto& p : points)
       if (p.scenario == scenario && p.status == "ok") sub.push_back(&p);
-    for (const auto& [measure, cost_of] : measures) {
-      std::vector<CostPoint> cp;
-      for (const Point* p : sub) cp.push_back({p->method, cost_of(*p), p->error});
-      auto row = [&, &measure = measure](const std::string& kind, double target, size_t i,
-                                         std::optional<size_t> ru) {
-        const Point& p = *sub[i];
-        std::vector<CsvWriter::Cell> cells = {
-            scenario, measure, kind, target, p.method, p.partition, p.parameter, p.error,
-            cp[i].cost, p.timing.samples_us.empty() ? nan : p.timing.min_us,
-            p.stats.rhs_components()};
-        if (ru) {
-          const Point& r = *sub[*ru];
-          cells.insert(cells.end(), {r.method, r.partition, r.parameter, r.error, cp[*ru].cost,
-                                     cp[*ru].cost / cp[i].cost});
-        } else {
-          cells.insert(cells.end(), {std::string(), std::string(), nan, nan, nan, nan});
-        }
-        csv.Row(cells);
-      };
-      for (size_t i : ParetoFront(cp)) row("front", nan, i, std::nullopt);
-      for (const auto& c : CheapestPerDecade(cp)) {
-        row("cheapest", c.target, c.best, c.runner_up);
-        const Point& b = *sub[c.best];
-        meta["cheapest"][scenario][measure].push_back(
-            {{"error_target", c.target}, {"method", b.method}, {"partition", b.partition},
-             {"parameter", b.parameter}, {"error", b.error}, {"cost", cp[c.best].cost},
-             {"factor_over_runner_up",
-              c.runner_up ? cp[*c.runner_up].cost / cp[c.best].cost : nan}});
+    for (const std::string metric : {"error", "e_pos"})
+      for (const std::string measure : {"time_us", "rhs_evals"}) {
+        ParetoBlock block(csv, sub, scenario, metric, measure);
+        block.WriteFront();
+        meta["cheapest"][metric][scenario][measure] = block.WriteCheapest(st.lowest_decade);
       }
-    }
   }
+  meta["tie_rule"] =
+      "tie when max(cost) / min(cost) - 1 <= max(0.2, spread of either point); spread = "
+      "(median - min) / min of the timed runs, 0 for RHS counts; the runner-up is of another "
+      "family (rk4, euler, arkode-erk, cvode, mr-euler, arkode-mri)";
 }
 
 }  // namespace
@@ -300,7 +380,7 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
       }
   }
   WritePoints(ctx.out_dir / "points.csv", points, dim);
-  WritePareto(ctx.out_dir / "pareto.csv", points, st.scenarios, ctx.meta);
+  WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
   ctx.meta["points"] = points.size();
   ctx.meta["failed_points"] = failed;
   ctx.meta["output_dt"] = st.output_dt;

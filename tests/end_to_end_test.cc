@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 
@@ -43,8 +44,32 @@ TEST(EndToEnd, QuickStudiesWriteEverySpecFileAndTheReportLinksOnlyExistingFigure
                  "time_us_std", "runs", "rhs_slow", "rhs_fast"});
   EXPECT_EQ(ReadCsv((results / "table2/table2.csv").string()).rows.size(), 12u);
   ExpectColumns(results / "speedup/runs.csv", {"method", "run", "time_us"});
+  ExpectColumns(results / "table2/single_rate.csv",
+                {"case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper",
+                 "e_pos_exact", "time_us_median", "time_us_min", "runs", "rhs_evals", "status"});
+  ExpectColumns(results / "table2/search.csv",
+                {"strategy", "set", "H", "m", "e_pos", "e_pos_exact", "chosen", "status", "reason"});
+  ExpectColumns(results / "speedup/sweep.csv",
+                {"method", "h", "e_pos", "global_error", "time_us_median", "time_us_min", "runs",
+                 "rhs_evals", "status"});
   ExpectColumns(results / "work-precision/points.csv",
-                {"method", "partition", "parameter", "error", "time_us", "rhs_evals", "status"});
+                {"method", "partition", "parameter", "error", "e_pos", "time_us", "rhs_evals",
+                 "status"});
+  ExpectColumns(results / "work-precision/pareto.csv",
+                {"scenario", "cost_measure", "kind", "error_target", "method", "metric",
+                 "verdict", "tie_band", "short_families", "runner_up", "factor"});
+  {
+    nlohmann::json s;
+    std::ifstream(results / "speedup/summary.json") >> s;
+    for (const char* key : {"saving_percent", "saving_percent_equal_accuracy",
+                            "saving_percent_equal_accuracy_global", "equal_accuracy",
+                            "equal_accuracy_global"})
+      EXPECT_TRUE(s.contains(key)) << "speedup/summary.json lacks " << key;
+    for (const char* key : {"metric", "mr_error", "rk4_h_interpolated", "rk4_time_us_interpolated",
+                            "rk4_points", "euler_points", "euler_time_us_interpolated",
+                            "saving_percent_vs_euler_equal_accuracy", "extrapolated"})
+      EXPECT_TRUE(s["equal_accuracy"].contains(key)) << "equal_accuracy lacks " << key;
+  }
   ExpectColumns(results / "stability/rho.csv", {"strategy", "partition", "m", "H", "t", "rho"});
   ExpectColumns(results / "stability/hmax.csv", {"strategy", "partition", "m", "hmax"});
   ExpectColumns(results / "control/runs.csv", {"setting", "seed", "rmse_x", "iae_x"});

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "models/config.h"
+#include "studies/runs/equal_accuracy.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/study_common.h"
@@ -144,18 +145,106 @@ TEST(Pareto, FrontKeepsPointsNoOtherBeatsInBothCostAndError) {
   EXPECT_EQ(ParetoFront(p), (std::vector<size_t>{0, 1, 3}));
 }
 
-TEST(Pareto, CheapestPerDecadeNamesTheRunnerUpOfAnotherMethod) {
-  const std::vector<CostPoint> p = {{"a", 1, 5e-2}, {"a", 2, 5e-4}, {"b", 3, 5e-3},
-                                    {"b", 10, 5e-5}};
-  const auto c = CheapestPerDecade(p);
-  ASSERT_EQ(c.size(), 5u);  // 1, 1e-1, 1e-2, 1e-3, 1e-4
-  EXPECT_DOUBLE_EQ(c[0].target, 1.0);
+TEST(Pareto, CheapestPerDecadeStartsAt1eMinus1AndNamesTheRunnerUpOfAnotherFamily) {
+  // Costs 3x apart: wins, not ties.
+  const std::vector<CostPoint> p = {{"rk4", 1, 5e-2}, {"rk4", 2, 5e-4}, {"euler", 6, 5e-3},
+                                    {"euler", 30, 5e-5}, {"cvode/BDF", 0.5, 0.5}};
+  const auto c = CheapestPerDecade(p, /*lowest_decade=*/1e-6);
+  ASSERT_EQ(c.size(), 6u);  // 1e-1 .. 1e-6: nothing above 1e-1 (cvode's 0.5 is no decade)
+  EXPECT_DOUBLE_EQ(c[0].target, 0.1);
   EXPECT_EQ(c[0].best, 0u);
   EXPECT_EQ(c[0].runner_up, 2u);
-  EXPECT_EQ(c[2].best, 1u);  // <= 1e-2: a at cost 2 beats b at cost 3
-  EXPECT_EQ(c[2].runner_up, 2u);
-  EXPECT_EQ(c[4].best, 3u);  // <= 1e-4: only b reaches it
-  EXPECT_FALSE(c[4].runner_up.has_value());
+  EXPECT_EQ(c[0].verdict, "win");
+  EXPECT_EQ(c[0].short_families, (std::vector<std::string>{"cvode"}));
+  EXPECT_EQ(c[2].best, 1u);  // <= 1e-3: rk4 at cost 2, euler's 5e-5 point 15x dearer
+  EXPECT_EQ(c[2].runner_up, 3u);
+  EXPECT_EQ(c[2].verdict, "win");
+  EXPECT_EQ(c[2].short_families, (std::vector<std::string>{"cvode"}));
+  EXPECT_EQ(c[3].best, 3u);  // <= 1e-4: only euler reaches it
+  EXPECT_EQ(c[3].verdict, "win");
+  EXPECT_EQ(c[3].short_families, (std::vector<std::string>{"cvode", "rk4"}));
+  // 1e-5 and 1e-6: no point reaches them; kept, marked, with every family short.
+  for (size_t i : {4u, 5u}) {
+    EXPECT_FALSE(c[i].best.has_value()) << i;
+    EXPECT_EQ(c[i].verdict, "");
+    EXPECT_EQ(c[i].short_families.size(), 3u);
+  }
+}
+
+TEST(Pareto, FifteenPercentApartIsATieThreeTimesIsAWinAndSpreadWidensTheBand) {
+  EXPECT_TRUE(IsTie(100, 0, 115, 0));
+  EXPECT_TRUE(IsTie(115, 0, 100, 0));  // symmetric
+  EXPECT_FALSE(IsTie(100, 0, 300, 0));
+  EXPECT_FALSE(IsTie(100, 0, 125, 0));   // 25 % > 20 %
+  EXPECT_TRUE(IsTie(100, 0.3, 125, 0));  // ... within a 30 % run-to-run spread
+  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.1), 0.2);
+  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.4), 0.4);
+  EXPECT_DOUBLE_EQ(RelativeSpread(100, 130), 0.3);
+
+  const std::vector<CostPoint> tie = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 115, 9e-4}};
+  const auto t = CheapestPerDecade(tie, 1e-3);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[2].verdict, "tie");
+  EXPECT_EQ(t[2].best, 0u);
+  EXPECT_EQ(t[2].runner_up, 1u);
+  const std::vector<CostPoint> win = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 300, 9e-4}};
+  EXPECT_EQ(CheapestPerDecade(win, 1e-3)[2].verdict, "win");
+  // A 25 % gap is a win by the 20 % rule, a tie when a point's spread is 30 %.
+  std::vector<CostPoint> spread = {{"rk4", 100, 9e-4}, {"cvode/BDF", 125, 9e-4}};
+  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "win");
+  spread[1].spread = 0.3;
+  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "tie");
+  EXPECT_DOUBLE_EQ(CheapestPerDecade(spread, 1e-3)[2].tie_band, 0.3);
+}
+
+TEST(Pareto, RunnerUpOfTheSameFamilyIsSkipped) {
+  EXPECT_EQ(MethodFamily("mr-euler-forward/m=4"), "mr-euler");
+  EXPECT_EQ(MethodFamily("mr-euler-interp/m=2"), "mr-euler");
+  EXPECT_EQ(MethodFamily("arkode-mri/MIS_KW3"), "arkode-mri");
+  EXPECT_EQ(MethodFamily("arkode-erk/DORMAND_PRINCE_7_4_5"), "arkode-erk");
+  EXPECT_EQ(MethodFamily("cvode/BDF"), "cvode");
+  EXPECT_EQ(MethodFamily("rk4"), "rk4");
+  // Another mr-euler strategy 5 % dearer is not the runner-up (it would make a tie);
+  // rk4 at 3x is, and the verdict is a win.
+  const std::vector<CostPoint> p = {{"mr-euler-forward/m=4", 10, 9e-3},
+                                    {"mr-euler-interp/m=2", 10.5, 9e-3},
+                                    {"rk4", 30, 9e-3}};
+  const auto c = CheapestPerDecade(p, 1e-2);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[1].best, 0u);
+  EXPECT_EQ(c[1].runner_up, 2u);
+  EXPECT_EQ(c[1].verdict, "win");
+}
+
+// --- equal accuracy (SPEC 3) --------------------------------------------------------
+
+TEST(EqualAccuracy, LogLogInterpolationIsExactOnAPowerLaw) {
+  // RK4-like: error = 3 h^4, cost = 2 / h.  At error e: h = (e / 3)^(1/4), cost = 2 / h.
+  std::vector<SweepPoint> curve;
+  for (double h : {0.1, 0.05, 0.02, 0.01, 0.005}) curve.push_back({h, 3 * std::pow(h, 4), 2 / h});
+  const double target = 3 * std::pow(0.03, 4);  // between the swept 0.05 and 0.02
+  const EqualAccuracy ea = InterpolateAtError(curve, target);
+  ASSERT_TRUE(ea.h && ea.cost) << ea.note;
+  EXPECT_NEAR(*ea.h, 0.03, 1e-12);
+  EXPECT_NEAR(*ea.cost, 2 / 0.03, 1e-9);
+  EXPECT_TRUE(ea.note.empty());
+  EXPECT_NEAR(SavingPercent(50, 2 / 0.03), 25.0, 1e-9);
+  // A swept point itself is hit exactly.
+  EXPECT_NEAR(*InterpolateAtError(curve, 3 * std::pow(0.02, 4)).cost, 100, 1e-9);
+}
+
+TEST(EqualAccuracy, OutsideTheSweepThereIsNoValueAndANoteSaysWhy) {
+  std::vector<SweepPoint> curve = {{0.1, 1e-2, 10}, {0.01, 1e-6, 100}};
+  for (double target : {1e-7, 0.5}) {
+    const EqualAccuracy ea = InterpolateAtError(curve, target);
+    EXPECT_FALSE(ea.h.has_value());
+    EXPECT_FALSE(ea.cost.has_value());
+    EXPECT_NE(ea.note.find("outside the sweep"), std::string::npos) << ea.note;
+  }
+  curve.push_back({0.001, std::numeric_limits<double>::infinity(), 1000});  // failed: skipped
+  EXPECT_TRUE(InterpolateAtError(curve, 1e-4).cost.has_value());
+  EXPECT_NE(InterpolateAtError({{0.1, 1e-2, 10}}, 1e-2).note.find("two are needed"),
+            std::string::npos);
 }
 
 // --- --quick runs --------------------------------------------------------------------
@@ -204,6 +293,51 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
   EXPECT_GT(s["e_pos_paper"].get<double>(), 0);
   EXPECT_LT(s["e_pos_paper"].get<double>(), 0.1);
   EXPECT_GT(s["e_pos_exact"].get<double>(), 0);
+
+  // SPEC 3: the saving at equal accuracy beside the equal-step one, in both metrics.
+  const auto sweep = ReadCsv(dir.file("speedup/sweep.csv"));
+  EXPECT_EQ(sweep.header, (std::vector<std::string>{"method", "h", "e_pos", "global_error",
+                                                    "time_us_median", "time_us_min", "runs",
+                                                    "rhs_evals", "status"}));
+  ASSERT_TRUE(s.contains("saving_percent_equal_accuracy"));
+  ASSERT_TRUE(s.contains("saving_percent_equal_accuracy_global"));
+  for (const char* key : {"equal_accuracy", "equal_accuracy_global"}) {
+    const auto& ea = s[key];
+    const std::string metric = ea["metric"];
+    EXPECT_EQ(metric, std::string(key) == "equal_accuracy" ? "e_pos" : "global_error");
+    EXPECT_EQ(ea["extrapolated"], false);
+    EXPECT_EQ(ea["mr_error"].get<double>(),
+              s[metric == "e_pos" ? "e_pos_exact" : "global_error_exact"].get<double>());
+    for (const char* base : {"rk4", "euler"}) {
+      const std::string b(base);
+      ASSERT_TRUE(ea.contains(b + "_points")) << key;
+      EXPECT_GE(ea[b + "_points"].size(), 2u);
+      const auto& t = ea[b + "_time_us_interpolated"];
+      if (t.is_null()) {  // outside the sweep: no value, and a note
+        EXPECT_TRUE(ea["note"].is_string()) << key << " " << b;
+        continue;
+      }
+      // The interpolated step lies between two swept steps whose errors bracket mr_error.
+      const double e = ea["mr_error"], h = ea[b + "_h_interpolated"];
+      bool bracketed = false;
+      const auto& pts = ea[b + "_points"];
+      for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        const double h0 = pts[i]["h"], h1 = pts[i + 1]["h"];
+        if (pts[i][metric].is_null() || pts[i + 1][metric].is_null()) continue;
+        const double e0 = pts[i][metric], e1 = pts[i + 1][metric];
+        bracketed |= std::min(e0, e1) <= e && e <= std::max(e0, e1) &&
+                     std::min(h0, h1) <= h && h <= std::max(h0, h1);
+      }
+      EXPECT_TRUE(bracketed) << key << " " << b;
+      const std::string saving = "saving_percent_vs_" + b + "_equal_accuracy";
+      EXPECT_NEAR(ea[saving].get<double>(),
+                  100 * (1 - ea["mr_time_us_median"].get<double>() / t.get<double>()), 1e-9);
+    }
+    if (!ea["saving_percent_vs_rk4_equal_accuracy"].is_null())
+      EXPECT_EQ(s[std::string(key) == "equal_accuracy" ? "saving_percent_equal_accuracy"
+                                                       : "saving_percent_equal_accuracy_global"],
+                ea["saving_percent_vs_rk4_equal_accuracy"]);
+  }
 }
 
 TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
@@ -212,9 +346,9 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto pts = ReadCsv(dir.file("work-precision/points.csv"));
   const std::vector<std::string> first = {"method", "partition", "parameter", "error",
-                                          "time_us", "rhs_evals", "status"};
+                                          "e_pos", "time_us", "rhs_evals", "status"};
   ASSERT_GE(pts.header.size(), first.size());
-  EXPECT_EQ(std::vector<std::string>(pts.header.begin(), pts.header.begin() + 7), first);
+  EXPECT_EQ(std::vector<std::string>(pts.header.begin(), pts.header.begin() + 8), first);
   const int scenario = pts.column("scenario"), method = pts.column("method"),
             partition = pts.column("partition");
   ASSERT_GE(scenario, 0);
@@ -223,7 +357,11 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     scenarios.insert(row[static_cast<size_t>(scenario)]);
     methods.insert(row[static_cast<size_t>(method)]);
     if (row[0] == "mr-euler-forward/m=8") mr_partitions.insert(row[static_cast<size_t>(partition)]);
-    EXPECT_TRUE(row[6] == "ok" || row[6] == "failed") << row[6];
+    EXPECT_TRUE(row[7] == "ok" || row[7] == "failed") << row[7];
+    if (row[7] == "ok") {  // e_pos: a fraction, finite, at most the global error's order
+      EXPECT_GE(std::stod(row[4]), 0) << row[0];
+      EXPECT_TRUE(std::isfinite(std::stod(row[4]))) << row[0];
+    }
   }
   EXPECT_EQ(scenarios, (std::set<std::string>{"step", "aggressive"}));
   for (const char* m : {"rk4", "euler", "mr-euler-interp/m=2", "mr-euler-backward/m=4",
@@ -234,8 +372,28 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
   for (const auto& p : registry.partition_names("quadrotor")) EXPECT_TRUE(mr_partitions.count(p)) << p;
   const auto pareto = ReadCsv(dir.file("work-precision/pareto.csv"));
   ExpectColumns(pareto, {"scenario", "cost_measure", "kind", "error_target", "method", "error",
-                         "runner_up", "factor"});
-  EXPECT_FALSE(pareto.rows.empty());
+                         "runner_up", "factor", "metric", "verdict", "tie_band",
+                         "short_families"});
+  ASSERT_FALSE(pareto.rows.empty());
+  const int kind = pareto.column("kind"), target = pareto.column("error_target"),
+            verdict = pareto.column("verdict"), metric = pareto.column("metric"),
+            factor = pareto.column("factor"), band = pareto.column("tie_band"),
+            runner = pareto.column("runner_up");
+  std::set<std::string> metrics;
+  for (const auto& row : pareto.rows) {
+    metrics.insert(row[static_cast<size_t>(metric)]);
+    if (row[static_cast<size_t>(kind)] == "front") continue;
+    EXPECT_LE(std::stod(row[static_cast<size_t>(target)]), 0.1 * (1 + 1e-12));  // none above
+    if (row[static_cast<size_t>(kind)] == "unreached") continue;
+    ASSERT_EQ(row[static_cast<size_t>(kind)], "cheapest");
+    const std::string v = row[static_cast<size_t>(verdict)];
+    EXPECT_TRUE(v == "win" || v == "tie") << v;
+    if (row[static_cast<size_t>(runner)].empty()) continue;
+    const double f = std::stod(row[static_cast<size_t>(factor)]);
+    EXPECT_EQ(v, f - 1 <= std::stod(row[static_cast<size_t>(band)]) ? "tie" : "win") << f;
+    EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)]), MethodFamily(row[4]));
+  }
+  EXPECT_EQ(metrics, (std::set<std::string>{"error", "e_pos"}));
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
 // Study `table2` as a user checks it: the --quick run writes the SPEC 6.3 files, the
 // H of each strategy's four cases is the one search.csv marks, and e_pos recomputed
 // from two `quadmr simulate` runs (the multirate run on its own mesh, RK4 at h = 0.001
-// on the same mesh) equals the table's.
+// on the same mesh) equals the table's.  The wide set's fill 0.11 ... 0.19 is searched,
+// and the single-rate rows are the largest step of their grid within the case's error.
 
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <cmath>
 #include <map>
+#include <set>
 
 #include "studies/study_common.h"
 #include "test_util.h"
@@ -27,6 +30,7 @@ class Table2Quick : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     table_ = ReadCsv(dir_->file("table2/table2.csv"));
     search_ = ReadCsv(dir_->file("table2/search.csv"));
+    single_ = ReadCsv(dir_->file("table2/single_rate.csv"));
   }
   static void TearDownTestSuite() { delete dir_; }
 
@@ -41,15 +45,16 @@ class Table2Quick : public ::testing::Test {
   }
 
   static TempDir* dir_;
-  static Csv table_, search_;
+  static Csv table_, search_, single_;
 };
 TempDir* Table2Quick::dir_ = nullptr;
-Csv Table2Quick::table_, Table2Quick::search_;
+Csv Table2Quick::table_, Table2Quick::search_, Table2Quick::single_;
 
 TEST_F(Table2Quick, WritesTwelveRowsWithTheSpecColumnsThenMedianAndMin) {
   const std::vector<std::string> header = {"strategy", "H", "m", "e_pos_paper", "e_pos_exact",
                                            "time_us_mean", "time_us_std", "runs", "rhs_slow",
-                                           "rhs_fast", "time_us_median", "time_us_min"};
+                                           "rhs_fast", "time_us_median", "time_us_min",
+                                           "t_final"};
   EXPECT_EQ(table_.header, header);
   ASSERT_EQ(table_.rows.size(), 12u);
   for (const auto& row : table_.rows) {
@@ -87,6 +92,10 @@ TEST_F(Table2Quick, FourCasesUseTheHSearchMarksForEachStrategyAndSet) {
       EXPECT_EQ(h, (largest_passing[{strategy_name, "paper"}])) << strategy_name;
     }
   }
+  // The wide set's chosen H is its largest passing one too.
+  for (const auto& row : search_.rows)
+    if (row[set] == "wide" && row[chosen] == "1" && largest_passing.count({row[strategy], "wide"}))
+      EXPECT_EQ(std::stod(row[H]), (largest_passing[{row[strategy], "wide"}])) << row[strategy];
 
   // Rows come in blocks of four per strategy: (H, 2), (H, 4), (H/2, 2), (H/2, 4).
   for (size_t b = 0; b < 3; ++b) {
@@ -117,6 +126,69 @@ TEST_F(Table2Quick, EPosEqualsTheOneRecomputedFromSimulateRuns) {
     const double e_pos = MaxPositionRelativeError(mr, rk4_by_H[H]);
     EXPECT_NEAR(e_pos, std::stod(row[3]), 1e-12 * std::max(1.0, e_pos))
         << row[0] << " H = " << H << " m = " << row[2];
+  }
+}
+
+TEST_F(Table2Quick, TheWideSetFillsPointOneOneToPointOneNineAndKeepsFailedRunsWithAReason) {
+  const int strategy = search_.column("strategy"), set = search_.column("set"),
+            H = search_.column("H"), status = search_.column("status"),
+            reason = search_.column("reason");
+  EXPECT_EQ(search_.header, (std::vector<std::string>{"strategy", "set", "H", "m", "e_pos",
+                                                      "e_pos_exact", "chosen", "status",
+                                                      "reason"}));
+  std::map<std::string, std::set<long>> fill;  // strategy -> H in ms
+  for (const auto& row : search_.rows) {
+    if (row[set] != "wide") continue;
+    EXPECT_TRUE(row[status] == "ok" || row[status] == "failed") << row[status];
+    if (row[status] == "failed") EXPECT_FALSE(row[reason].empty()) << row[H];
+    const long ms = std::lround(1000 * std::stod(row[H]));
+    if (ms >= 110 && ms <= 190) fill[row[strategy]].insert(ms);
+  }
+  ASSERT_EQ(fill.size(), 3u);
+  for (const auto& [name, hs] : fill)
+    EXPECT_EQ(hs, (std::set<long>{110, 120, 130, 140, 150, 160, 170, 180, 190})) << name;
+  // A fill H does not divide 5 s: its cases ran to the last whole macro step.
+  const auto wide = ReadCsv(dir_->file("table2/table2_wide.csv"));
+  ASSERT_EQ(wide.rows.size(), 12u);
+  for (const auto& row : wide.rows) {
+    const double h = std::stod(row[1]), t_final = std::stod(row[12]);
+    EXPECT_LE(t_final, 5.0);
+    EXPECT_GT(t_final, 5.0 - 2 * h);  // the same full macro steps of the case's largest H
+    EXPECT_NEAR(t_final / h, std::round(t_final / h), 1e-9) << h;
+  }
+}
+
+TEST_F(Table2Quick, SingleRateRowsAreTheLargestStepOfTheirGridWithinTheCaseError) {
+  EXPECT_EQ(single_.header,
+            (std::vector<std::string>{"case", "strategy", "H", "m", "target_e_pos", "method", "h",
+                                      "e_pos_paper", "e_pos_exact", "time_us_median",
+                                      "time_us_min", "runs", "rhs_evals", "status"}));
+  ASSERT_EQ(single_.rows.size(), 24u);  // 12 cases x {euler, rk4}
+  std::map<std::string, Eigen::MatrixXd> rk4_by_H;
+  for (const auto& row : single_.rows) {
+    const size_t c = std::stoul(row[0]);
+    ASSERT_GE(c, 1u);
+    ASSERT_LE(c, 12u);
+    const auto& tab = table_.rows[c - 1];
+    EXPECT_EQ(row[1], tab[0]);
+    EXPECT_EQ(row[2], tab[1]);
+    EXPECT_EQ(row[4], tab[3]) << "the target is the case's e_pos_paper";
+    ASSERT_EQ(row[13], "ok") << row[5] << " case " << c;
+    const double H = std::stod(row[2]), h = std::stod(row[6]), target = std::stod(row[4]);
+    EXPECT_LE(std::stod(row[7]), target) << row[5] << " case " << c;
+    EXPECT_EQ(row[11], "2") << "the case's repetitions (--quick: 2)";
+    const long k = std::lround(H / h);
+    EXPECT_NEAR(H / h, static_cast<double>(k), 1e-9) << "h divides H";
+    if (k == 1) continue;
+    // The next larger step of the grid, H / (k - 1), misses the target.
+    if (!rk4_by_H.count(row[2]))
+      rk4_by_H[row[2]] = Simulate("--set integrator.name=rk4 --set integrator.h=0.001", H);
+    const Eigen::MatrixXd coarser =
+        Simulate(fmt::format("--set integrator.name={} --set integrator.h={}",
+                             row[5], FormatNumber(H / static_cast<double>(k - 1))),
+                 H);
+    EXPECT_GT(MaxPositionRelativeError(coarser, rk4_by_H[row[2]]), target)
+        << row[5] << " case " << c << " h = " << H / static_cast<double>(k - 1);
   }
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // Work-precision summaries: the Pareto front of (cost, error) points and the cheapest
-// method at each accuracy.
+// method family at each decade of accuracy, with SPEC 3's tie rule.
 
 #include <optional>
 #include <string>
@@ -9,24 +9,58 @@
 namespace quadmr {
 
 struct CostPoint {
-  std::string method;  // points of one method compete only with other methods
+  std::string method;  // the curve's label ("mr-euler-forward/m=4", "cvode/BDF")
   double cost = 0;
   double error = 0;
+  // Relative run-to-run spread of the cost (0 for a deterministic count); SPEC 3's tie
+  // rule widens the 20 % band to it.
+  double spread = 0;
+  // The family the runner-up must differ from; empty: MethodFamily(method).
+  std::string family;
 };
+
+// The family of a work-precision label: rk4, euler, arkode-erk, cvode, mr-euler (all
+// three strategies and every m), arkode-mri (every coupling); otherwise the part
+// before the first '/'.
+std::string MethodFamily(const std::string& method);
+
+// Relative run-to-run spread of repeated timings: (median - min) / min, i.e. how far a
+// typical run lies above the reported minimum.  Not the full range, so that one
+// preempted run on a shared machine does not turn every comparison into a tie.
+double RelativeSpread(double min_us, double median_us);
+
+// SPEC 3: two costs are a tie when they are within the larger of 20 % and their
+// measured run-to-run spread.  "Within" is relative to the cheaper of the two:
+// max(a, b) / min(a, b) - 1 <= TieBand(spread_a, spread_b).
+inline constexpr double kTieFraction = 0.2;
+double TieBand(double spread_a, double spread_b);
+bool IsTie(double cost_a, double spread_a, double cost_b, double spread_b);
 
 // Indices of the points no other point beats in both cost and error (lower is better
 // in both), by increasing cost.  Points with a non-finite cost or error are ignored.
 std::vector<size_t> ParetoFront(const std::vector<CostPoint>& points);
 
-// The cheapest point with error <= target and the cheapest point of another method
-// with error <= target (the runner-up), when there are any.
+// One decade target 10^k of the cheapest-per-accuracy summary.
 struct Cheapest {
   double target = 0;
-  size_t best = 0;
+  // The cheapest point with error <= target; none when no point reaches the decade.
+  std::optional<size_t> best;
+  // The cheapest point of another family with error <= target.
   std::optional<size_t> runner_up;
+  // "win" (the runner-up is more than the tie band dearer, or there is none), "tie",
+  // or empty when the decade is not reached.
+  std::string verdict;
+  double tie_band = kTieFraction;
+  // Families with usable points none of which reaches the target (their sweep stops
+  // short of this decade), sorted.
+  std::vector<std::string> short_families;
 };
-// One entry per decade target 10^k, from 10^k_max down to the smallest error reached;
-// k_max = 0 (error 1, i.e. 100 % of the state's scale) unless no point reaches it.
-std::vector<Cheapest> CheapestPerDecade(const std::vector<CostPoint>& points);
+
+// Decades 1e-1, 1e-2, ... (none above 1e-1: errors of 10 % and more are not an
+// accuracy anyone asks for) down to the smaller of `lowest_decade` and the decade of
+// the smallest error reached.  Decades below the smallest error are kept, with no
+// best point, so that a summary says where every sweep stops short.
+std::vector<Cheapest> CheapestPerDecade(const std::vector<CostPoint>& points,
+                                        double lowest_decade = 1e-10);
 
 }  // namespace quadmr

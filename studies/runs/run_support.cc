@@ -38,7 +38,7 @@ void RequireSampleable(const std::string& field, double dt, const Problem& probl
 }
 
 References::References(const Problem& problem, bool with_exact, double fine_dt)
-    : fine_dt_(fine_dt) {
+    : fine_dt_(fine_dt), t0_(problem.t0()) {
   paper_ = ReferenceRows(PaperReference(problem, fine_dt), "paper (RK4, h = 0.001)");
   if (with_exact)
     exact_ = ReferenceRows(ExactReference(problem, fine_dt), "exact (CVODE, 1e-12)");
@@ -49,11 +49,32 @@ Eigen::MatrixXd References::Exact(double dt) const {
   return Sample(exact_, dt);
 }
 
+Eigen::MatrixXd References::Exact(double dt, double t_end) const {
+  if (!has_exact()) throw std::logic_error("References: built without the exact reference");
+  return Sample(exact_, dt, t_end);
+}
+
 Eigen::MatrixXd References::Sample(const Eigen::MatrixXd& fine, double dt) const {
   const std::int64_t stride = WholeNumber(dt / fine_dt_);
   if (stride < 0 || (fine.rows() - 1) % stride != 0)
     throw std::logic_error(fmt::format("References: dt = {} is not on the {} grid", dt, fine_dt_));
-  const Eigen::Index rows = (fine.rows() - 1) / stride + 1;
+  return SampleRows(fine, fine_dt_, dt, (fine.rows() - 1) / stride + 1);
+}
+
+Eigen::MatrixXd References::Sample(const Eigen::MatrixXd& fine, double dt, double t_end) const {
+  const std::int64_t steps = WholeNumber((t_end - t0_) / dt);
+  if (steps < 0)
+    throw std::logic_error(fmt::format("References: {} is not a whole number of steps {}",
+                                       t_end - t0_, dt));
+  return SampleRows(fine, fine_dt_, dt, steps + 1);
+}
+
+Eigen::MatrixXd SampleRows(const Eigen::MatrixXd& fine, double fine_dt, double dt,
+                           Eigen::Index rows) {
+  const std::int64_t stride = WholeNumber(dt / fine_dt);
+  if (stride < 0 || rows < 1 || (rows - 1) * stride > fine.rows() - 1)
+    throw std::logic_error(fmt::format("SampleRows: {} rows at dt = {} are not on the {} grid of "
+                                       "{} rows", rows, dt, fine_dt, fine.rows()));
   Eigen::MatrixXd out(rows, fine.cols());
   for (Eigen::Index k = 0; k < rows; ++k) out.row(k) = fine.row(k * stride);
   return out;

@@ -32,14 +32,26 @@ class References {
   // the time span (RequireSampleable); a failed reference is a std::runtime_error.
   Eigen::MatrixXd Paper(double dt) const { return Sample(paper_, dt); }
   Eigen::MatrixXd Exact(double dt) const;
+  // Rows at t0, t0 + dt, ..., t_end only: the mesh of a run on the shorter span
+  // [t0, t_end] (t_end - t0 a whole multiple of dt, t_end <= t_final), for a macro step
+  // that does not divide the problem's span.  The fixed-step paper reference on the
+  // shorter span is bit for bit this prefix.
+  Eigen::MatrixXd Paper(double dt, double t_end) const { return Sample(paper_, dt, t_end); }
+  Eigen::MatrixXd Exact(double dt, double t_end) const;
   bool has_exact() const { return exact_.rows() > 0; }
   double fine_dt() const { return fine_dt_; }
 
  private:
   Eigen::MatrixXd Sample(const Eigen::MatrixXd& fine, double dt) const;
-  double fine_dt_;
+  Eigen::MatrixXd Sample(const Eigen::MatrixXd& fine, double dt, double t_end) const;
+  double fine_dt_, t0_;
   Eigen::MatrixXd paper_, exact_;
 };
+
+// Every (dt / fine_dt)-th row of `fine` (rows on t0 + k fine_dt), `rows` of them;
+// std::logic_error when dt is not a whole multiple of fine_dt or `fine` is too short.
+Eigen::MatrixXd SampleRows(const Eigen::MatrixXd& fine, double fine_dt, double dt,
+                           Eigen::Index rows);
 
 // InputError naming `field` unless step > 0 divides `span` into whole steps
 // (`of_what` says what span is, for the message).
