@@ -333,10 +333,10 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
       EXPECT_NEAR(ea[saving].get<double>(),
                   100 * (1 - ea["mr_time_us_median"].get<double>() / t.get<double>()), 1e-9);
     }
-    if (!ea["saving_percent_vs_rk4_equal_accuracy"].is_null())
-      EXPECT_EQ(s[std::string(key) == "equal_accuracy" ? "saving_percent_equal_accuracy"
-                                                       : "saving_percent_equal_accuracy_global"],
-                ea["saving_percent_vs_rk4_equal_accuracy"]);
+    // The top-level figure is the rk4 one (null when out of the sweep's range).
+    EXPECT_EQ(s[std::string(key) == "equal_accuracy" ? "saving_percent_equal_accuracy"
+                                                     : "saving_percent_equal_accuracy_global"],
+              ea["saving_percent_vs_rk4_equal_accuracy"]);
   }
 }
 

@@ -93,9 +93,11 @@ TEST_F(Table2Quick, FourCasesUseTheHSearchMarksForEachStrategyAndSet) {
     }
   }
   // The wide set's chosen H is its largest passing one too.
-  for (const auto& row : search_.rows)
-    if (row[set] == "wide" && row[chosen] == "1" && largest_passing.count({row[strategy], "wide"}))
+  for (const auto& row : search_.rows) {
+    if (row[set] == "wide" && row[chosen] == "1" && largest_passing.count({row[strategy], "wide"})) {
       EXPECT_EQ(std::stod(row[H]), (largest_passing[{row[strategy], "wide"}])) << row[strategy];
+    }
+  }
 
   // Rows come in blocks of four per strategy: (H, 2), (H, 4), (H/2, 2), (H/2, 4).
   for (size_t b = 0; b < 3; ++b) {
@@ -140,7 +142,9 @@ TEST_F(Table2Quick, TheWideSetFillsPointOneOneToPointOneNineAndKeepsFailedRunsWi
   for (const auto& row : search_.rows) {
     if (row[set] != "wide") continue;
     EXPECT_TRUE(row[status] == "ok" || row[status] == "failed") << row[status];
-    if (row[status] == "failed") EXPECT_FALSE(row[reason].empty()) << row[H];
+    if (row[status] == "failed") {
+      EXPECT_FALSE(row[reason].empty()) << row[H];
+    }
     const long ms = std::lround(1000 * std::stod(row[H]));
     if (ms >= 110 && ms <= 190) fill[row[strategy]].insert(ms);
   }

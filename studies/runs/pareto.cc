@@ -86,7 +86,8 @@ std::vector<Cheapest> CheapestPerDecade(const std::vector<CostPoint>& points,
     if (Usable(p) && p.error > 0) min_error = std::min(min_error, p.error);
   std::vector<Cheapest> out;
   if (!std::isfinite(min_error)) return out;
-  const int k_low = std::min(static_cast<int>(std::floor(std::log10(min_error) + 1e-12)),
+  // The smallest decade the sweep reaches (10^k >= min_error), or lowest_decade if lower.
+  const int k_low = std::min(static_cast<int>(std::ceil(std::log10(min_error) - 1e-12)),
                              static_cast<int>(std::round(std::log10(lowest_decade))));
   for (int k = -1; k >= k_low; --k) {
     Cheapest c;

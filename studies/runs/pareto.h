@@ -4,11 +4,17 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace quadmr {
 
 struct CostPoint {
+  CostPoint() = default;
+  CostPoint(std::string method_, double cost_, double error_, double spread_ = 0,
+            std::string family_ = "")
+      : method(std::move(method_)), cost(cost_), error(error_), spread(spread_),
+        family(std::move(family_)) {}
   std::string method;  // the curve's label ("mr-euler-forward/m=4", "cvode/BDF")
   double cost = 0;
   double error = 0;
@@ -57,8 +63,8 @@ struct Cheapest {
 };
 
 // Decades 1e-1, 1e-2, ... (none above 1e-1: errors of 10 % and more are not an
-// accuracy anyone asks for) down to the smaller of `lowest_decade` and the decade of
-// the smallest error reached.  Decades below the smallest error are kept, with no
+// accuracy anyone asks for) down to the smaller of `lowest_decade` and the smallest
+// decade a point reaches.  Decades below the smallest error are kept, with no
 // best point, so that a summary says where every sweep stops short.
 std::vector<Cheapest> CheapestPerDecade(const std::vector<CostPoint>& points,
                                         double lowest_decade = 1e-10);
