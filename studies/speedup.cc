@@ -173,7 +173,8 @@ std::vector<SweepRow> MeasureSweep(const Problem& problem, const std::string& me
 
 // NaN for a point that was not timed (its run failed).
 double Median(const SweepRow& r) {
-  return r.timing.samples_us.empty() ? std::numeric_limits<double>::quiet_NaN() : r.timing.median_us;
+  return r.timing.samples_us.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                     : r.timing.median_us;
 }
 double Min(const SweepRow& r) {
   return r.timing.samples_us.empty() ? std::numeric_limits<double>::quiet_NaN() : r.timing.min_us;
@@ -305,7 +306,8 @@ void RunSpeedupStudy(StudyContext& ctx) {
   ctx.meta["summary"] = summary;
   ctx.meta["sweep_note"] =
       "rk4 and euler points timed after the interleaved runs, one block per point, same runs "
-      "and warm-up; errors against one exact reference on the grid of the swept steps' common divisor";
+      "and warm-up; errors against one exact reference on the grid of the swept steps' common "
+      "divisor";
 }
 
 }  // namespace quadmr

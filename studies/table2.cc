@@ -172,7 +172,8 @@ void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const Re
     const Partition single{"none", problem.dim(), 0};
     const Measured meas =
         Measure(problem, SingleStepOptions(method, step.h), single, c.H, t.runs, t.warmup);
-    finish({step.h, step.e_pos_paper, PositionErrorOrInf(meas.run, refs.Exact(c.H, problem.t_final())),
+    finish({step.h, step.e_pos_paper,
+            PositionErrorOrInf(meas.run, refs.Exact(c.H, problem.t_final())),
             meas.timing.median_us, meas.timing.min_us,
             static_cast<std::int64_t>(meas.timing.samples_us.size()),
             meas.run.stats.rhs_components(), "ok"});

@@ -34,11 +34,19 @@
 // reaches the decade.  short_families lists (';'-separated) the families whose sweep
 // stops short of the decade; a decade no point reaches is a kind = unreached row.
 // The `error` column holds the row's metric.
+// kpr_orders.csv `method,h,error,observed_order` then m, status, published_error,
+// published_file: convergence on kpr against its analytic solution (runs/kpr_orders.h;
+// error = ark_kpr_mri.c's RMS total error; h = the slow step of a multirate method,
+// fast step h / m) for euler, rk4, mr-euler-<strategy>/m=kpr_m and arkode-mri/<coupling>/
+// <inner table> (MIS_KW3/rk3, MRI_GARK_ERK33a/rk3, MRI_GARK_ERK45a/rk4 and /rk3), with
+// SUNDIALS' published total error of the installed example outputs (kpr_examples_dir)
+// where coupling, inner table, hs and hs / hf match.
 
 #include <fmt/format.h>
 #include <functional>
 #include <limits>
 
+#include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/studies.h"
@@ -81,13 +89,38 @@ struct Settings {
   std::vector<std::string> scenarios;
   double output_dt = 0.1;
   double lowest_decade = 1e-10;  // the cheapest-per-decade summary goes down to it
+  KprOrderSettings kpr;
   int runs = 5, warmup = 1;
   std::vector<Line> lines;
 };
 
+// kpr's orders: every swept step divides its output grid (0.1), m = the example's w.
+void ReadKprSettings(StudySettings& s, bool quick, KprOrderSettings& k) {
+  k.h = s.Numbers("kpr_h", quick ? std::vector<double>{0.01, 0.005, 0.002}
+                                 : std::vector<double>{0.01, 0.005, 0.002, 0.001, 0.0005});
+  for (double h : k.h) RequireWholeMultiple("work-precision.kpr_h", h, 0.1, "kpr's output_dt =");
+  k.m = s.Integer("kpr_m", 100);
+  if (k.m < 1) throw InputError(fmt::format("work-precision.kpr_m: must be >= 1 (got {})", k.m));
+  k.mr_strategies = StrategyNames();
+  k.mri = {{"MIS_KW3", "rk3"}, {"MRI_GARK_ERK33a", "rk3"}, {"MRI_GARK_ERK45a", "rk4"},
+           {"MRI_GARK_ERK45a", "rk3"}};
+  k.examples_dir = s.String("kpr_examples_dir",
+                            "/usr/share/doc/libsundials-dev/examples/arkode/C_serial");
+}
+
+void WriteKprOrders(const std::filesystem::path& path, const std::vector<KprOrderRow>& rows) {
+  CsvWriter csv(path, {"method", "h", "error", "observed_order", "m", "status",
+                       "published_error", "published_file"});
+  for (const auto& r : rows)
+    csv.Row({r.method, r.h, r.error, r.observed_order, std::int64_t{r.m}, r.status,
+             r.published_error.value_or(std::numeric_limits<double>::quiet_NaN()),
+             r.published_file});
+}
+
 Settings ReadSettings(StudyContext& ctx) {
   StudySettings s(ctx.config, "work-precision",
                   {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
+                   "kpr_examples_dir", "kpr_h", "kpr_m",
                    "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
                    "lowest_decade", "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
                    "rk4_h", "runs",
@@ -105,6 +138,7 @@ Settings ReadSettings(StudyContext& ctx) {
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
+  ReadKprSettings(s, q, st.kpr);
 
   const auto rk4_h = s.Numbers("rk4_h", q ? std::vector<double>{0.02, 0.005}
                                           : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
@@ -381,6 +415,16 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   }
   WritePoints(ctx.out_dir / "points.csv", points, dim);
   WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
+  ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");
+  const std::vector<KprOrderRow> kpr = KprOrders(ctx.registry, st.kpr);
+  WriteKprOrders(ctx.out_dir / "kpr_orders.csv", kpr);
+  std::int64_t matched = 0;
+  for (const auto& r : kpr) matched += r.published_error.has_value();
+  ctx.meta["kpr_orders"] = {{"h", st.kpr.h}, {"m", st.kpr.m},
+                            {"examples_dir", st.kpr.examples_dir.string()},
+                            {"published_matches", matched},
+                            {"error", "RMS over t = 0.1 ... 5 of both components (ark_kpr_mri.c's "
+                                      "total error)"}};
   ctx.meta["points"] = points.size();
   ctx.meta["failed_points"] = failed;
   ctx.meta["output_dt"] = st.output_dt;

@@ -48,7 +48,8 @@ TEST(EndToEnd, QuickStudiesWriteEverySpecFileAndTheReportLinksOnlyExistingFigure
                 {"case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper",
                  "e_pos_exact", "time_us_median", "time_us_min", "runs", "rhs_evals", "status"});
   ExpectColumns(results / "table2/search.csv",
-                {"strategy", "set", "H", "m", "e_pos", "e_pos_exact", "chosen", "status", "reason"});
+                {"strategy", "set", "H", "m", "e_pos", "e_pos_exact", "chosen", "status",
+                 "reason"});
   ExpectColumns(results / "speedup/sweep.csv",
                 {"method", "h", "e_pos", "global_error", "time_us_median", "time_us_min", "runs",
                  "rhs_evals", "status"});

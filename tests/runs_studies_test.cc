@@ -6,11 +6,13 @@
 
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "models/config.h"
 #include "studies/runs/equal_accuracy.h"
+#include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/study_common.h"
@@ -247,6 +249,34 @@ TEST(EqualAccuracy, OutsideTheSweepThereIsNoValueAndANoteSaysWhy) {
             std::string::npos);
 }
 
+// --- kpr: SUNDIALS' published outputs ---------------------------------------------
+
+TEST(KprOrders, ReadsThePublishedSettingsAndErrorOfExplicitSolveTypesOnly) {
+  TempDir dir;
+  auto write = [&](const std::string& name, const std::string& solver) {
+    std::ofstream(dir.file(name)) << "    hs = 0.002\n    hf = 2e-05\n    G = -100\n    w = 100\n"
+                                     "    e = 0.5\n    solver: " << solver << "\n"
+                                     "   u error = 1e-10, v error = 2e-11, "
+                                     "total error = 1.296e-10\n";
+  };
+  write("ark_kpr_mri_5_0.002.out", "exp-4/exp-4 (MRI-GARK-ERK45a / ERK-4-4)");
+  write("ark_kpr_mri_0_0.002.out", "exp-3/exp-3 (standard MIS)");
+  write("ark_kpr_mri_3_0.01.out", "exp-3/none (explicit slow, no fast)");
+  write("other.out", "exp-3/exp-3 (standard MIS)");
+  auto runs = ReadPublishedKpr(dir.path());
+  std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].coupling, "MIS_KW3");
+  EXPECT_EQ(runs[0].inner_table, "rk3");
+  EXPECT_EQ(runs[1].coupling, "MRI_GARK_ERK45a");
+  EXPECT_EQ(runs[1].inner_table, "rk4");
+  EXPECT_DOUBLE_EQ(runs[1].hs, 0.002);
+  EXPECT_DOUBLE_EQ(runs[1].hf, 2e-5);
+  EXPECT_DOUBLE_EQ(runs[1].G, -100);
+  EXPECT_DOUBLE_EQ(runs[1].total_error, 1.296e-10);
+  EXPECT_TRUE(ReadPublishedKpr(dir.file("missing")).empty());
+}
+
 // --- --quick runs --------------------------------------------------------------------
 
 void ExpectColumns(const testing::Csv& csv, const std::vector<std::string>& cols) {
@@ -394,6 +424,31 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)]), MethodFamily(row[4]));
   }
   EXPECT_EQ(metrics, (std::set<std::string>{"error", "e_pos"}));
+
+  // kpr's orders against its analytic solution: the last observed order of each method
+  // near its formal order; SUNDIALS' published errors, where they match, agree.
+  const auto kpr = ReadCsv(dir.file("work-precision/kpr_orders.csv"));
+  ASSERT_GE(kpr.header.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(kpr.header.begin(), kpr.header.begin() + 4),
+            (std::vector<std::string>{"method", "h", "error", "observed_order"}));
+  std::map<std::string, double> last_order;
+  const int published = kpr.column("published_error");
+  ASSERT_GE(published, 0);
+  for (const auto& row : kpr.rows) {
+    if (row[3] != "nan") last_order[row[0]] = std::stod(row[3]);
+    const double theirs = std::stod(row[static_cast<size_t>(published)]);
+    if (std::isfinite(theirs)) {
+      EXPECT_NEAR(std::stod(row[2]) / theirs, 1.0, 0.01) << row[0] << " h = " << row[1];
+    }
+  }
+  const std::map<std::string, double> formal = {
+      {"euler", 1}, {"rk4", 4}, {"mr-euler-interp/m=100", 1}, {"mr-euler-forward/m=100", 1},
+      {"mr-euler-backward/m=100", 1}, {"arkode-mri/MIS_KW3/rk3", 3},
+      {"arkode-mri/MRI_GARK_ERK33a/rk3", 3}, {"arkode-mri/MRI_GARK_ERK45a/rk4", 4}};
+  for (const auto& [method, order] : formal) {
+    ASSERT_TRUE(last_order.count(method)) << method;
+    EXPECT_NEAR(last_order[method], order, 0.3) << method;
+  }
 }
 
 }  // namespace

@@ -94,8 +94,9 @@ TEST_F(Table2Quick, FourCasesUseTheHSearchMarksForEachStrategyAndSet) {
   }
   // The wide set's chosen H is its largest passing one too.
   for (const auto& row : search_.rows) {
-    if (row[set] == "wide" && row[chosen] == "1" && largest_passing.count({row[strategy], "wide"})) {
-      EXPECT_EQ(std::stod(row[H]), (largest_passing[{row[strategy], "wide"}])) << row[strategy];
+    const auto key = std::make_pair(row[strategy], std::string("wide"));
+    if (row[set] == "wide" && row[chosen] == "1" && largest_passing.count(key)) {
+      EXPECT_EQ(std::stod(row[H]), largest_passing[key]) << row[strategy];
     }
   }
 
