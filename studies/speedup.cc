@@ -25,7 +25,16 @@
 // a sweep), rk4_points, euler_points (each {h, e_pos, global_error, time_us_median,
 // time_us_min, rhs_evals, status})}.
 //
-// [speedup] settings: h, m, strategy, runs, warmup, partition, rk4_h, euler_h.
+// robustness.csv `seed,x0,y0,z0,psi0,x_r,y_r,z_r,psi_r,saving_percent,
+// saving_percent_median,saving_percent_equal_accuracy,saving_percent_equal_accuracy_global,
+// saving_percent_vs_euler_equal_accuracy,saving_percent_vs_euler_equal_accuracy_global,
+// e_pos_exact,global_error_exact,rk4_h_interpolated,rk4_h_interpolated_global,note`: the
+// whole comparison on seeded scenario variants (runs/scenario_variants.h: initial
+// position +- 0.5 m and yaw +- 0.3 rad, reference position +- 1 m and yaw +- 0.5 rad,
+// uniform; seeds robustness_seeds), NaN where summary.json has null (note says why).
+//
+// [speedup] settings: h, m, strategy, runs, warmup, partition, rk4_h, euler_h,
+// robustness_seeds.
 
 #include <chrono>
 #include <fmt/format.h>
@@ -35,6 +44,7 @@
 
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/scenario_variants.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -56,6 +66,7 @@ struct SpeedupSettings {
   int runs = 20, warmup = 1;
   Partition partition;
   std::vector<double> rk4_h, euler_h;
+  std::vector<int> robustness_seeds;
   double sweep_fine_dt = 0;  // every swept step is a whole multiple of it
 };
 
@@ -85,7 +96,8 @@ void ReadSweeps(StudySettings& s, const Problem& problem, SpeedupSettings& st) {
 
 SpeedupSettings ReadSettings(StudyContext& ctx, const Problem& problem) {
   StudySettings s(ctx.config, "speedup",
-                  {"euler_h", "h", "m", "partition", "rk4_h", "runs", "strategy", "warmup"});
+                  {"euler_h", "h", "m", "partition", "rk4_h", "robustness_seeds", "runs",
+                   "strategy", "warmup"});
   SpeedupSettings st;
   st.h = s.Number("h", kPaperReferenceStep);
   st.m = s.Integer("m", 4);
@@ -97,6 +109,12 @@ SpeedupSettings ReadSettings(StudyContext& ctx, const Problem& problem) {
   RequireSampleable("speedup.h", st.h, problem);
   RequireSampleable("speedup.h * speedup.m", st.m * st.h, problem);
   ReadSweeps(s, problem, st);
+  st.robustness_seeds = s.Integers("robustness_seeds", ctx.quick ? std::vector<int>{1, 2}
+                                                                  : std::vector<int>{1, 2, 3, 4,
+                                                                                     5, 6, 7, 8});
+  for (int seed : st.robustness_seeds)
+    if (seed < 0)
+      throw InputError(fmt::format("speedup.robustness_seeds: must be >= 0 (got {})", seed));
   st.partition = StudyPartition(
       ctx.registry, ctx.config,
       s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
@@ -115,7 +133,7 @@ struct Method {
 
 // The paper's comparison: recorded runs, then `runs` timed runs of each, interleaved.
 void TimeInterleaved(StudyContext& ctx, const Problem& problem, const SpeedupSettings& st,
-                     std::vector<Method>& methods) {
+                     std::vector<Method>& methods, CsvWriter* csv) {
   const double H = st.m * st.h;
   for (auto& meth : methods) {
     meth.recorded = meth.prepared->Run(problem.Grid(H, meth.prepared->macro_step()), true);
@@ -129,7 +147,6 @@ void TimeInterleaved(StudyContext& ctx, const Problem& problem, const SpeedupSet
     grids.push_back(problem.Grid(0.0, meth.prepared->macro_step()));
     for (int i = 0; i < st.warmup; ++i) meth.prepared->Run(grids.back(), false);
   }
-  CsvWriter csv(ctx.out_dir / "runs.csv", {"method", "run", "time_us"});
   for (int r = 0; r < st.runs; ++r) {
     for (size_t k = 0; k < methods.size(); ++k) {
       const auto start = std::chrono::steady_clock::now();
@@ -138,7 +155,7 @@ void TimeInterleaved(StudyContext& ctx, const Problem& problem, const SpeedupSet
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
               .count();
       methods[k].samples.push_back(us);
-      csv.Row({methods[k].label, std::int64_t{r}, us});
+      if (csv) csv->Row({methods[k].label, std::int64_t{r}, us});
     }
     ctx.progress.Tick(r + 1, st.runs);
   }
@@ -264,34 +281,35 @@ nlohmann::json Summary(const SpeedupSettings& st, const std::string& scenario,
 
 }  // namespace
 
-void RunSpeedupStudy(StudyContext& ctx) {
-  RequireQuadrotor(ctx.config, "speedup");
-  const auto problem = BuildProblem(ctx.registry, ctx.config);
-  const SpeedupSettings st = ReadSettings(ctx, *problem);
-  const double H = st.m * st.h;
+namespace {
 
-  ctx.progress.Stage("speedup", "references and recorded runs");
-  const References refs(*problem, /*with_exact=*/true);
-  const Partition single{"none", problem->dim(), 0};
+// The study on one problem: the paper's interleaved comparison (its runs written to
+// runs_csv when given), the rk4 and euler sweeps, and the savings at equal accuracy.
+struct SpeedupResult {
+  nlohmann::json summary;
+  std::vector<SweepRow> sweep;
+};
+
+SpeedupResult MeasureSpeedup(StudyContext& ctx, const Problem& problem, const SpeedupSettings& st,
+                             CsvWriter* runs_csv) {
+  const double H = st.m * st.h;
+  const References refs(problem, /*with_exact=*/true);
+  const Partition single{"none", problem.dim(), 0};
   std::vector<Method> methods;
-  methods.push_back({"rk4", problem->Prepare(SingleStepOptions("rk4", st.h), single), {}, {}});
+  methods.push_back({"rk4", problem.Prepare(SingleStepOptions("rk4", st.h), single), {}, {}});
   methods.push_back({fmt::format("{}/m={}", st.integrator, st.m),
-                     problem->Prepare(MultirateOptions(st.integrator, H, st.m), st.partition),
+                     problem.Prepare(MultirateOptions(st.integrator, H, st.m), st.partition),
                      {},
                      {}});
-  TimeInterleaved(ctx, *problem, st, methods);
+  TimeInterleaved(ctx, problem, st, methods, runs_csv);
   nlohmann::json summary = Summary(st, ctx.config.scenario, methods, refs);
 
-  ctx.progress.Stage("speedup", "rk4 and euler swept for the comparison at equal accuracy");
-  const RunResult exact = ExactReference(*problem, st.sweep_fine_dt);
+  const RunResult exact = ExactReference(problem, st.sweep_fine_dt);
   if (!exact.status.ok)
     throw std::runtime_error("the exact reference failed: " +
-                             exact.status.Describe(problem->state_names()));
-  const auto rk4 = MeasureSweep(*problem, "rk4", st.rk4_h, exact.y, st.sweep_fine_dt, st);
-  const auto euler = MeasureSweep(*problem, "euler", st.euler_h, exact.y, st.sweep_fine_dt, st);
-  std::vector<SweepRow> all = rk4;
-  all.insert(all.end(), euler.begin(), euler.end());
-  WriteSweep(ctx.out_dir / "sweep.csv", all);
+                             exact.status.Describe(problem.state_names()));
+  const auto rk4 = MeasureSweep(problem, "rk4", st.rk4_h, exact.y, st.sweep_fine_dt, st);
+  const auto euler = MeasureSweep(problem, "euler", st.euler_h, exact.y, st.sweep_fine_dt, st);
 
   const double mr_median = Summarise(methods[1].samples).median_us;
   summary["equal_accuracy"] =
@@ -302,12 +320,69 @@ void RunSpeedupStudy(StudyContext& ctx) {
       summary["equal_accuracy"]["saving_percent_vs_rk4_equal_accuracy"];
   summary["saving_percent_equal_accuracy_global"] =
       summary["equal_accuracy_global"]["saving_percent_vs_rk4_equal_accuracy"];
-  std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
-  ctx.meta["summary"] = summary;
+  std::vector<SweepRow> all = rk4;
+  all.insert(all.end(), euler.begin(), euler.end());
+  return {summary, all};
+}
+
+double NumberOrNan(const nlohmann::json& j) {
+  return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+// robustness.csv: the same comparison on seeded scenario variants.
+void RunRobustness(StudyContext& ctx, const SpeedupSettings& st) {
+  CsvWriter csv(ctx.out_dir / "robustness.csv",
+                {"seed", "x0", "y0", "z0", "psi0", "x_r", "y_r", "z_r", "psi_r", "saving_percent",
+                 "saving_percent_median", "saving_percent_equal_accuracy",
+                 "saving_percent_equal_accuracy_global", "saving_percent_vs_euler_equal_accuracy",
+                 "saving_percent_vs_euler_equal_accuracy_global", "e_pos_exact",
+                 "global_error_exact", "rk4_h_interpolated", "rk4_h_interpolated_global",
+                 "note"});
+  for (int seed : st.robustness_seeds) {
+    ctx.progress.Stage("speedup", fmt::format("robustness: scenario variant seed {}", seed));
+    const ScenarioVariant v =
+        MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
+    const auto problem = BuildProblem(ctx.registry, v.config);
+    const nlohmann::json s = MeasureSpeedup(ctx, *problem, st, nullptr).summary;
+    const auto &ea = s["equal_accuracy"], &eg = s["equal_accuracy_global"];
+    std::string note;
+    for (const auto* j : {&ea, &eg})
+      if ((*j)["note"].is_string())
+        note += (note.empty() ? "" : "; ") + (*j)["note"].get<std::string>();
+    csv.Row({std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
+             NumberOrNan(s["saving_percent"]), NumberOrNan(s["saving_percent_median"]),
+             NumberOrNan(s["saving_percent_equal_accuracy"]),
+             NumberOrNan(s["saving_percent_equal_accuracy_global"]),
+             NumberOrNan(ea["saving_percent_vs_euler_equal_accuracy"]),
+             NumberOrNan(eg["saving_percent_vs_euler_equal_accuracy"]),
+             NumberOrNan(s["e_pos_exact"]), NumberOrNan(s["global_error_exact"]),
+             NumberOrNan(ea["rk4_h_interpolated"]), NumberOrNan(eg["rk4_h_interpolated"]), note});
+  }
+  ctx.meta["robustness"] = {
+      {"seeds", st.robustness_seeds},
+      {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "
+                  "x_r, y_r, z_r += U(-1, 1) m, psi_r += U(-0.5, 0.5) rad around the scenario's; "
+                  "mt19937_64(seed), top 53 bits per draw (runs/scenario_variants.h)"},
+      {"rows", "per seed the whole comparison of summary.json (same runs, sweeps, rules)"}};
+}
+
+}  // namespace
+
+void RunSpeedupStudy(StudyContext& ctx) {
+  RequireQuadrotor(ctx.config, "speedup");
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  const SpeedupSettings st = ReadSettings(ctx, *problem);
+  ctx.progress.Stage("speedup", "references, interleaved runs, rk4 and euler sweeps");
+  CsvWriter runs_csv(ctx.out_dir / "runs.csv", {"method", "run", "time_us"});
+  const SpeedupResult r = MeasureSpeedup(ctx, *problem, st, &runs_csv);
+  WriteSweep(ctx.out_dir / "sweep.csv", r.sweep);
+  std::ofstream(ctx.out_dir / "summary.json") << r.summary.dump(2) << "\n";
+  ctx.meta["summary"] = r.summary;
   ctx.meta["sweep_note"] =
       "rk4 and euler points timed after the interleaved runs, one block per point, same runs "
       "and warm-up; errors against one exact reference on the grid of the swept steps' common "
       "divisor";
+  RunRobustness(ctx, st);
 }
 
 }  // namespace quadmr

@@ -21,15 +21,21 @@
 // `case,strategy,H,m,target_e_pos,method,h,e_pos_paper,e_pos_exact,time_us_median,
 // time_us_min,runs,rhs_evals,status` (case = 1-based row of table2.csv, as the paper
 // numbers them; status `ok`, `not_reached` when no step of the grid meets the target, or
-// `case_failed`).  `strategy` is the paper's short name (interp, forward, backward); the
+// `case_failed`), robustness.csv `seed,x0,y0,z0,psi0,x_r,y_r,z_r,psi_r,set,strategy,
+// chosen_H,met_threshold,H,m,e_pos_paper,e_pos_exact,time_us_median,time_us_min,runs,
+// status,t_final`: the rule (both sets) and its four cases on seeded scenario variants
+// (runs/scenario_variants.h: initial position +- 0.5 m and yaw +- 0.3 rad, reference
+// position +- 1 m and yaw +- 0.5 rad, uniform; seeds robustness_seeds; x0 ... psi_r the
+// variant's values).  `strategy` is the paper's short name (interp, forward, backward); the
 // integrator is mr-euler-<strategy>.
 //
 // [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition,
-// single_rate_methods, single_rate_h_min.
+// single_rate_methods, single_rate_h_min, robustness_seeds.
 
 #include <fmt/format.h>
 #include <limits>
 
+#include "studies/runs/scenario_variants.h"
 #include "studies/runs/table2_rule.h"
 #include "studies/studies.h"
 
@@ -47,6 +53,11 @@ const std::vector<std::string> kTable2Header = {
 const std::vector<std::string> kSingleRateHeader = {
     "case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
     "time_us_median", "time_us_min", "runs", "rhs_evals", "status"};
+
+const std::vector<std::string> kRobustnessHeader = {
+    "seed", "x0", "y0", "z0", "psi0", "x_r", "y_r", "z_r", "psi_r", "set", "strategy",
+    "chosen_H", "met_threshold", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_median",
+    "time_us_min", "runs", "status", "t_final"};
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
@@ -66,6 +77,7 @@ struct Table2Settings {
   Partition partition;
   std::vector<std::string> single_rate_methods;
   double single_rate_h_min = 1e-4;
+  std::vector<int> robustness_seeds;
 };
 
 void ReadSingleRateSettings(StudySettings& s, Table2Settings& t) {
@@ -81,7 +93,8 @@ void ReadSingleRateSettings(StudySettings& s, Table2Settings& t) {
 
 Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   StudySettings s(ctx.config, "table2",
-                  {"H_paper", "H_wide", "m", "partition", "runs", "single_rate_h_min",
+                  {"H_paper", "H_wide", "m", "partition", "robustness_seeds", "runs",
+                   "single_rate_h_min",
                    "single_rate_methods", "strategies", "threshold", "warmup"});
   Table2Settings t;
   t.strategies = s.Strings("strategies", StrategyNames());
@@ -100,6 +113,12 @@ Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   if (t.runs < 1 || t.warmup < 0)
     throw InputError("table2.runs: must be >= 1 (and table2.warmup >= 0)");
   ReadSingleRateSettings(s, t);
+  t.robustness_seeds = s.Integers("robustness_seeds", ctx.quick ? std::vector<int>{1, 2}
+                                                                 : std::vector<int>{1, 2, 3, 4, 5,
+                                                                                    6, 7, 8});
+  for (int seed : t.robustness_seeds)
+    if (seed < 0)
+      throw InputError(fmt::format("table2.robustness_seeds: must be >= 0 (got {})", seed));
   t.partition = StudyPartition(ctx.registry, ctx.config,
                                s.Has("partition") ? std::optional(s.String("partition", ""))
                                                   : std::nullopt);
@@ -237,6 +256,44 @@ void RecordCases(StudyContext& ctx, const Table2Settings& t, const std::string& 
   }
 }
 
+// robustness.csv: the rule and its four cases (both sets) on seeded scenario variants.
+void RunRobustness(StudyContext& ctx, const Table2Settings& t) {
+  CsvWriter csv(ctx.out_dir / "robustness.csv", kRobustnessHeader);
+  for (int seed : t.robustness_seeds) {
+    ctx.progress.Stage("table2", fmt::format("robustness: scenario variant seed {}", seed));
+    const ScenarioVariant v =
+        MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
+    SpanProblems problems(ctx.registry, v.config);
+    const References refs(problems.full(), /*with_exact=*/true);
+    for (const auto& [set_name, H_set] : {std::pair{"paper", &t.H_paper},
+                                          std::pair{"wide", &t.H_wide}})
+      for (const auto& strategy : t.strategies) {
+        const SearchResult sr = SearchLargestH(
+            [&problems](double H) -> const Problem& { return problems.ForStep(H); }, t.partition,
+            strategy, set_name, *H_set, t.m, t.threshold, refs);
+        const double H = sr.chosen_H;
+        const Problem& problem = problems.ForStep(H);
+        for (const auto& [h, m] : {std::pair{H, t.m}, std::pair{H, 2 * t.m},
+                                   std::pair{0.5 * H, t.m}, std::pair{0.5 * H, 2 * t.m}}) {
+          const CaseRow r = MeasureCase(problem, t, refs, strategy, h, m);
+          const bool timed = !r.timing.samples_us.empty();
+          csv.Row({std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
+                   std::string(set_name), r.strategy, H, std::int64_t{sr.met_threshold ? 1 : 0},
+                   r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
+                   timed ? r.timing.median_us : kNan, timed ? r.timing.min_us : kNan,
+                   static_cast<std::int64_t>(r.timing.samples_us.size()), r.status, r.t_final});
+        }
+      }
+  }
+  ctx.meta["robustness"] = {
+      {"seeds", t.robustness_seeds},
+      {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "
+                  "x_r, y_r, z_r += U(-1, 1) m, psi_r += U(-0.5, 0.5) rad around the scenario's; "
+                  "mt19937_64(seed), top 53 bits per draw (runs/scenario_variants.h)"},
+      {"rows", "per seed, set and strategy: the rule's H (chosen_H, met_threshold) and its four "
+               "cases with e_pos and the median and minimum time of the same runs as table2.csv"}};
+}
+
 }  // namespace
 
 void RunTable2Study(StudyContext& ctx) {
@@ -259,6 +316,7 @@ void RunTable2Study(StudyContext& ctx) {
                rows);
     RecordCases(ctx, t, set_name, rows, out);
   }
+  RunRobustness(ctx, t);
   ctx.meta["chosen_H"] = out.chosen;
   ctx.meta["fastest_within_threshold"] = out.fastest;
   ctx.meta["single_rate"] = {

@@ -15,6 +15,7 @@
 #include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/scenario_variants.h"
 #include "studies/study_common.h"
 #include "test_util.h"
 
@@ -249,6 +250,31 @@ TEST(EqualAccuracy, OutsideTheSweepThereIsNoValueAndANoteSaysWhy) {
             std::string::npos);
 }
 
+// --- seeded scenario variants (robustness) -------------------------------------------
+
+TEST(ScenarioVariants, SameSeedSameVariantWithinTheScalesAndTheProblemStartsThere) {
+  const Registry registry = Registry::BuiltIn();
+  const Config base = ParseConfig(registry, LoadConfigTable(std::nullopt, {}));  // step
+  const VariantScales scales;
+  const ScenarioVariant a = MakeVariant(registry, base, 7, scales);
+  const ScenarioVariant b = MakeVariant(registry, base, 7, scales);
+  const ScenarioVariant c = MakeVariant(registry, base, 8, scales);
+  EXPECT_EQ(a.x0, b.x0);
+  EXPECT_EQ(a.psi_r, b.psi_r);
+  EXPECT_NE(a.x0, c.x0);
+  // step: y0 = 0, s_r = (1, 1, 1), psi_r = 0.5.
+  for (double v : {a.x0, a.y0, a.z0}) EXPECT_LE(std::abs(v), scales.initial_position);
+  EXPECT_LE(std::abs(a.psi0), scales.initial_yaw);
+  for (double v : {a.x_r, a.y_r, a.z_r}) EXPECT_LE(std::abs(v - 1.0), scales.reference_position);
+  EXPECT_LE(std::abs(a.psi_r - 0.5), scales.reference_yaw);
+  const auto problem = BuildProblem(registry, a.config);
+  const Eigen::VectorXd y0 = problem->initial_state();
+  EXPECT_EQ(y0[0], a.x0);
+  EXPECT_EQ(y0[2], a.z0);
+  EXPECT_EQ(y0[8], a.psi0);  // psi is the 9th state
+  EXPECT_EQ(y0[3], 0.0);     // velocities untouched
+}
+
 // --- kpr: SUNDIALS' published outputs ---------------------------------------------
 
 TEST(KprOrders, ReadsThePublishedSettingsAndErrorOfExplicitSolveTypesOnly) {
@@ -325,6 +351,12 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
   EXPECT_GT(s["e_pos_exact"].get<double>(), 0);
 
   // SPEC 3: the saving at equal accuracy beside the equal-step one, in both metrics.
+  const auto robust = ReadCsv(dir.file("speedup/robustness.csv"));
+  ASSERT_EQ(robust.rows.size(), 2u);  // --quick: seeds 1 and 2
+  for (const char* col : {"seed", "x0", "x_r", "saving_percent", "saving_percent_equal_accuracy",
+                          "saving_percent_equal_accuracy_global", "e_pos_exact", "note"})
+    EXPECT_GE(robust.column(col), 0) << col;
+  EXPECT_NE(robust.rows[0][1], robust.rows[1][1]) << "two seeds, two initial states";
   const auto sweep = ReadCsv(dir.file("speedup/sweep.csv"));
   EXPECT_EQ(sweep.header, (std::vector<std::string>{"method", "h", "e_pos", "global_error",
                                                     "time_us_median", "time_us_min", "runs",
@@ -364,6 +396,7 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
                   100 * (1 - ea["mr_time_us_median"].get<double>() / t.get<double>()), 1e-9);
     }
     // The top-level figure is the rk4 one (null when out of the sweep's range).
+    // (robustness.csv below repeats the whole comparison per seeded variant.)
     EXPECT_EQ(s[std::string(key) == "equal_accuracy" ? "saving_percent_equal_accuracy"
                                                      : "saving_percent_equal_accuracy_global"],
               ea["saving_percent_vs_rk4_equal_accuracy"]);

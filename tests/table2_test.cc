@@ -197,6 +197,25 @@ TEST_F(Table2Quick, SingleRateRowsAreTheLargestStepOfTheirGridWithinTheCaseError
   }
 }
 
+TEST_F(Table2Quick, RobustnessRunsTheRuleAndItsFourCasesOnEachSeededVariant) {
+  const auto rob = ReadCsv(dir_->file("table2/robustness.csv"));
+  for (const char* col : {"seed", "x0", "psi_r", "set", "strategy", "chosen_H", "met_threshold",
+                          "H", "m", "e_pos_paper", "time_us_median", "status"})
+    ASSERT_GE(rob.column(col), 0) << col;
+  ASSERT_EQ(rob.rows.size(), 2u * 2u * 3u * 4u);  // seeds x sets x strategies x cases
+  auto col = [&](const char* name) { return static_cast<size_t>(rob.column(name)); };
+  const size_t H = col("H"), chosen = col("chosen_H"), met = col("met_threshold"),
+               e_pos = col("e_pos_paper");
+  for (size_t b = 0; b < rob.rows.size(); b += 4) {
+    const double h = std::stod(rob.rows[b][chosen]);
+    const double expect_H[] = {h, h, h / 2, h / 2};
+    for (size_t i = 0; i < 4; ++i) EXPECT_EQ(std::stod(rob.rows[b + i][H]), expect_H[i]);
+    if (rob.rows[b][met] == "1") {
+      EXPECT_LT(std::stod(rob.rows[b][e_pos]), 0.1);  // the rule's own case
+    }
+  }
+}
+
 TEST(Table2Settings, UnknownKeyIsAnErrorListingTheValidKeys) {
   TempDir dir;
   const auto r = RunCli("study table2 --quick --set table2.Hset=[0.1] --out " + dir.path().string());
