@@ -117,16 +117,8 @@ void WriteKprOrders(const std::filesystem::path& path, const std::vector<KprOrde
              r.published_file});
 }
 
-Settings ReadSettings(StudyContext& ctx) {
-  StudySettings s(ctx.config, "work-precision",
-                  {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
-                   "kpr_examples_dir", "kpr_h", "kpr_m",
-                   "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
-                   "lowest_decade", "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
-                   "rk4_h", "runs",
-                   "scenarios", "warmup"});
-  const bool q = ctx.quick;
-  Settings st;
+// Scenarios, output grid, repetitions, the decade summary's floor and kpr's orders.
+void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
   st.scenarios = s.Strings("scenarios", {"step", "aggressive"});
   for (const auto& sc : st.scenarios) ctx.registry.scenario(ctx.config.model, sc);
   st.output_dt = s.Number("output_dt", 0.1);
@@ -134,11 +126,22 @@ Settings ReadSettings(StudyContext& ctx) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("work-precision.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", q ? 1 : 5);
+  st.runs = s.Integer("runs", ctx.quick ? 1 : 5);
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
-  ReadKprSettings(s, q, st.kpr);
+  ReadKprSettings(s, ctx.quick, st.kpr);
+}
+
+Settings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "work-precision",
+                  {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h",
+                   "kpr_examples_dir", "kpr_h", "kpr_m", "lowest_decade", "mr_H", "mr_m",
+                   "mr_strategies", "mri_H", "mri_couplings", "mri_inner_table", "mri_m",
+                   "mri_partitions", "output_dt", "rk4_h", "runs", "scenarios", "warmup"});
+  const bool q = ctx.quick;
+  Settings st;
+  ReadCommonSettings(ctx, s, st);
 
   const auto rk4_h = s.Numbers("rk4_h", q ? std::vector<double>{0.02, 0.005}
                                           : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
