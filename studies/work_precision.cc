@@ -95,9 +95,11 @@ struct Settings {
 };
 
 // kpr's orders: every swept step divides its output grid (0.1), m = the example's w.
+// The published runs are at H = 0.01, 0.005, 0.002; below 0.001 the fourth-order
+// couplings reach round-off (errors near 1e-12) and the observed order says nothing.
 void ReadKprSettings(StudySettings& s, bool quick, KprOrderSettings& k) {
   k.h = s.Numbers("kpr_h", quick ? std::vector<double>{0.01, 0.005, 0.002}
-                                 : std::vector<double>{0.01, 0.005, 0.002, 0.001, 0.0005});
+                                 : std::vector<double>{0.01, 0.005, 0.002, 0.001});
   for (double h : k.h) RequireWholeMultiple("work-precision.kpr_h", h, 0.1, "kpr's output_dt =");
   k.m = s.Integer("kpr_m", 100);
   if (k.m < 1) throw InputError(fmt::format("work-precision.kpr_m: must be >= 1 (got {})", k.m));
