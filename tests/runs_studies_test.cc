@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "models/config.h"
+#include "simulation/config.h"
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"

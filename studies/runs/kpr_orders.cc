@@ -9,7 +9,7 @@
 #include <regex>
 #include <sstream>
 
-#include "models/config.h"
+#include "simulation/config.h"
 #include "studies/runs/run_support.h"
 
 namespace quadmr {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "models/registry.h"
+#include "simulation/registry.h"
 
 namespace quadmr {
 

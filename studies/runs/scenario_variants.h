@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "models/config.h"
+#include "simulation/config.h"
 
 namespace quadmr {
 
