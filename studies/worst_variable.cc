@@ -64,8 +64,7 @@ void RunWorstVariableStudy(StudyContext& ctx) {
   const int m = s.Integer("m", 2);
   if (m < 1) throw InputError(fmt::format("worst-variable.m: must be >= 1 (got {})", m));
   const Partition partition = StudyPartition(
-      ctx.registry, ctx.config,
-      s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
+      ctx, s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
 
   ctx.progress.Stage("worst-variable", "baseline RK4 h = 0.001");
   const References refs(*problem, /*with_exact=*/false);

@@ -6,12 +6,16 @@
 
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "simulation/config.h"
+#include "studies/runs/equal_accuracy.h"
+#include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/scenario_variants.h"
 #include "studies/study_common.h"
 #include "test_util.h"
 
@@ -144,18 +148,159 @@ TEST(Pareto, FrontKeepsPointsNoOtherBeatsInBothCostAndError) {
   EXPECT_EQ(ParetoFront(p), (std::vector<size_t>{0, 1, 3}));
 }
 
-TEST(Pareto, CheapestPerDecadeNamesTheRunnerUpOfAnotherMethod) {
-  const std::vector<CostPoint> p = {{"a", 1, 5e-2}, {"a", 2, 5e-4}, {"b", 3, 5e-3},
-                                    {"b", 10, 5e-5}};
-  const auto c = CheapestPerDecade(p);
-  ASSERT_EQ(c.size(), 5u);  // 1, 1e-1, 1e-2, 1e-3, 1e-4
-  EXPECT_DOUBLE_EQ(c[0].target, 1.0);
+TEST(Pareto, CheapestPerDecadeStartsAt1eMinus1AndNamesTheRunnerUpOfAnotherFamily) {
+  // Costs 3x apart: wins, not ties.
+  const std::vector<CostPoint> p = {{"rk4", 1, 5e-2}, {"rk4", 2, 5e-4}, {"euler", 6, 5e-3},
+                                    {"euler", 30, 5e-5}, {"cvode/BDF", 0.5, 0.5}};
+  const auto c = CheapestPerDecade(p, /*lowest_decade=*/1e-6);
+  ASSERT_EQ(c.size(), 6u);  // 1e-1 .. 1e-6: nothing above 1e-1 (cvode's 0.5 is no decade)
+  EXPECT_DOUBLE_EQ(c[0].target, 0.1);
   EXPECT_EQ(c[0].best, 0u);
   EXPECT_EQ(c[0].runner_up, 2u);
-  EXPECT_EQ(c[2].best, 1u);  // <= 1e-2: a at cost 2 beats b at cost 3
-  EXPECT_EQ(c[2].runner_up, 2u);
-  EXPECT_EQ(c[4].best, 3u);  // <= 1e-4: only b reaches it
-  EXPECT_FALSE(c[4].runner_up.has_value());
+  EXPECT_EQ(c[0].verdict, "win");
+  EXPECT_EQ(c[0].short_families, (std::vector<std::string>{"cvode"}));
+  EXPECT_EQ(c[2].best, 1u);  // <= 1e-3: rk4 at cost 2, euler's 5e-5 point 15x dearer
+  EXPECT_EQ(c[2].runner_up, 3u);
+  EXPECT_EQ(c[2].verdict, "win");
+  EXPECT_EQ(c[2].short_families, (std::vector<std::string>{"cvode"}));
+  EXPECT_EQ(c[3].best, 3u);  // <= 1e-4: only euler reaches it
+  EXPECT_EQ(c[3].verdict, "win");
+  EXPECT_EQ(c[3].short_families, (std::vector<std::string>{"cvode", "rk4"}));
+  // 1e-5 and 1e-6: no point reaches them; kept, marked, with every family short.
+  for (size_t i : {4u, 5u}) {
+    EXPECT_FALSE(c[i].best.has_value()) << i;
+    EXPECT_EQ(c[i].verdict, "");
+    EXPECT_EQ(c[i].short_families.size(), 3u);
+  }
+}
+
+TEST(Pareto, FifteenPercentApartIsATieThreeTimesIsAWinAndSpreadWidensTheBand) {
+  EXPECT_TRUE(IsTie(100, 0, 115, 0));
+  EXPECT_TRUE(IsTie(115, 0, 100, 0));  // symmetric
+  EXPECT_FALSE(IsTie(100, 0, 300, 0));
+  EXPECT_FALSE(IsTie(100, 0, 125, 0));   // 25 % > 20 %
+  EXPECT_TRUE(IsTie(100, 0.3, 125, 0));  // ... within a 30 % run-to-run spread
+  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.1), 0.2);
+  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.4), 0.4);
+  EXPECT_DOUBLE_EQ(RelativeSpread(100, 130), 0.3);
+
+  const std::vector<CostPoint> tie = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 115, 9e-4}};
+  const auto t = CheapestPerDecade(tie, 1e-3);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[2].verdict, "tie");
+  EXPECT_EQ(t[2].best, 0u);
+  EXPECT_EQ(t[2].runner_up, 1u);
+  const std::vector<CostPoint> win = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 300, 9e-4}};
+  EXPECT_EQ(CheapestPerDecade(win, 1e-3)[2].verdict, "win");
+  // A 25 % gap is a win by the 20 % rule, a tie when a point's spread is 30 %.
+  std::vector<CostPoint> spread = {{"rk4", 100, 9e-4}, {"cvode/BDF", 125, 9e-4}};
+  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "win");
+  spread[1].spread = 0.3;
+  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "tie");
+  EXPECT_DOUBLE_EQ(CheapestPerDecade(spread, 1e-3)[2].tie_band, 0.3);
+}
+
+TEST(Pareto, RunnerUpOfTheSameFamilyIsSkipped) {
+  EXPECT_EQ(MethodFamily("mr-euler-forward/m=4"), "mr-euler");
+  EXPECT_EQ(MethodFamily("mr-euler-interp/m=2"), "mr-euler");
+  EXPECT_EQ(MethodFamily("arkode-mri/MIS_KW3"), "arkode-mri");
+  EXPECT_EQ(MethodFamily("arkode-erk/DORMAND_PRINCE_7_4_5"), "arkode-erk");
+  EXPECT_EQ(MethodFamily("cvode/BDF"), "cvode");
+  EXPECT_EQ(MethodFamily("rk4"), "rk4");
+  // Another mr-euler strategy 5 % dearer is not the runner-up (it would make a tie);
+  // rk4 at 3x is, and the verdict is a win.
+  const std::vector<CostPoint> p = {{"mr-euler-forward/m=4", 10, 9e-3},
+                                    {"mr-euler-interp/m=2", 10.5, 9e-3},
+                                    {"rk4", 30, 9e-3}};
+  const auto c = CheapestPerDecade(p, 1e-2);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[1].best, 0u);
+  EXPECT_EQ(c[1].runner_up, 2u);
+  EXPECT_EQ(c[1].verdict, "win");
+}
+
+// --- equal accuracy (SPEC 3) --------------------------------------------------------
+
+TEST(EqualAccuracy, LogLogInterpolationIsExactOnAPowerLaw) {
+  // RK4-like: error = 3 h^4, cost = 2 / h.  At error e: h = (e / 3)^(1/4), cost = 2 / h.
+  std::vector<SweepPoint> curve;
+  for (double h : {0.1, 0.05, 0.02, 0.01, 0.005}) curve.push_back({h, 3 * std::pow(h, 4), 2 / h});
+  const double target = 3 * std::pow(0.03, 4);  // between the swept 0.05 and 0.02
+  const EqualAccuracy ea = InterpolateAtError(curve, target);
+  ASSERT_TRUE(ea.h && ea.cost) << ea.note;
+  EXPECT_NEAR(*ea.h, 0.03, 1e-12);
+  EXPECT_NEAR(*ea.cost, 2 / 0.03, 1e-9);
+  EXPECT_TRUE(ea.note.empty());
+  EXPECT_NEAR(SavingPercent(50, 2 / 0.03), 25.0, 1e-9);
+  // A swept point itself is hit exactly.
+  EXPECT_NEAR(*InterpolateAtError(curve, 3 * std::pow(0.02, 4)).cost, 100, 1e-9);
+}
+
+TEST(EqualAccuracy, OutsideTheSweepThereIsNoValueAndANoteSaysWhy) {
+  std::vector<SweepPoint> curve = {{0.1, 1e-2, 10}, {0.01, 1e-6, 100}};
+  for (double target : {1e-7, 0.5}) {
+    const EqualAccuracy ea = InterpolateAtError(curve, target);
+    EXPECT_FALSE(ea.h.has_value());
+    EXPECT_FALSE(ea.cost.has_value());
+    EXPECT_NE(ea.note.find("outside the sweep"), std::string::npos) << ea.note;
+  }
+  curve.push_back({0.001, std::numeric_limits<double>::infinity(), 1000});  // failed: skipped
+  EXPECT_TRUE(InterpolateAtError(curve, 1e-4).cost.has_value());
+  EXPECT_NE(InterpolateAtError({{0.1, 1e-2, 10}}, 1e-2).note.find("two are needed"),
+            std::string::npos);
+}
+
+// --- seeded scenario variants (robustness) -------------------------------------------
+
+TEST(ScenarioVariants, SameSeedSameVariantWithinTheScalesAndTheProblemStartsThere) {
+  const Registry registry = Registry::BuiltIn();
+  const Config base = ParseConfig(registry, LoadConfigTable(std::nullopt, {}));  // step
+  const VariantScales scales;
+  const ScenarioVariant a = MakeVariant(registry, base, 7, scales);
+  const ScenarioVariant b = MakeVariant(registry, base, 7, scales);
+  const ScenarioVariant c = MakeVariant(registry, base, 8, scales);
+  EXPECT_EQ(a.x0, b.x0);
+  EXPECT_EQ(a.psi_r, b.psi_r);
+  EXPECT_NE(a.x0, c.x0);
+  // step: y0 = 0, s_r = (1, 1, 1), psi_r = 0.5.
+  for (double v : {a.x0, a.y0, a.z0}) EXPECT_LE(std::abs(v), scales.initial_position);
+  EXPECT_LE(std::abs(a.psi0), scales.initial_yaw);
+  for (double v : {a.x_r, a.y_r, a.z_r}) EXPECT_LE(std::abs(v - 1.0), scales.reference_position);
+  EXPECT_LE(std::abs(a.psi_r - 0.5), scales.reference_yaw);
+  const auto problem = BuildProblem(registry, a.config);
+  const Eigen::VectorXd y0 = problem->initial_state();
+  EXPECT_EQ(y0[0], a.x0);
+  EXPECT_EQ(y0[2], a.z0);
+  EXPECT_EQ(y0[8], a.psi0);  // psi is the 9th state
+  EXPECT_EQ(y0[3], 0.0);     // velocities untouched
+}
+
+// --- kpr: SUNDIALS' published outputs ---------------------------------------------
+
+TEST(KprOrders, ReadsThePublishedSettingsAndErrorOfExplicitSolveTypesOnly) {
+  TempDir dir;
+  auto write = [&](const std::string& name, const std::string& solver) {
+    std::ofstream(dir.file(name)) << "    hs = 0.002\n    hf = 2e-05\n    G = -100\n    w = 100\n"
+                                     "    e = 0.5\n    solver: " << solver << "\n"
+                                     "   u error = 1e-10, v error = 2e-11, "
+                                     "total error = 1.296e-10\n";
+  };
+  write("ark_kpr_mri_5_0.002.out", "exp-4/exp-4 (MRI-GARK-ERK45a / ERK-4-4)");
+  write("ark_kpr_mri_0_0.002.out", "exp-3/exp-3 (standard MIS)");
+  write("ark_kpr_mri_3_0.01.out", "exp-3/none (explicit slow, no fast)");
+  write("other.out", "exp-3/exp-3 (standard MIS)");
+  auto runs = ReadPublishedKpr(dir.path());
+  std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].coupling, "MIS_KW3");
+  EXPECT_EQ(runs[0].inner_table, "rk3");
+  EXPECT_EQ(runs[1].coupling, "MRI_GARK_ERK45a");
+  EXPECT_EQ(runs[1].inner_table, "rk4");
+  EXPECT_DOUBLE_EQ(runs[1].hs, 0.002);
+  EXPECT_DOUBLE_EQ(runs[1].hf, 2e-5);
+  EXPECT_DOUBLE_EQ(runs[1].G, -100);
+  EXPECT_DOUBLE_EQ(runs[1].total_error, 1.296e-10);
+  EXPECT_TRUE(ReadPublishedKpr(dir.file("missing")).empty());
 }
 
 // --- --quick runs --------------------------------------------------------------------
@@ -204,6 +349,58 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
   EXPECT_GT(s["e_pos_paper"].get<double>(), 0);
   EXPECT_LT(s["e_pos_paper"].get<double>(), 0.1);
   EXPECT_GT(s["e_pos_exact"].get<double>(), 0);
+
+  // SPEC 3: the saving at equal accuracy beside the equal-step one, in both metrics.
+  const auto robust = ReadCsv(dir.file("speedup/robustness.csv"));
+  ASSERT_EQ(robust.rows.size(), 2u);  // --quick: seeds 1 and 2
+  for (const char* col : {"seed", "x0", "x_r", "saving_percent", "saving_percent_equal_accuracy",
+                          "saving_percent_equal_accuracy_global", "e_pos_exact", "note"})
+    EXPECT_GE(robust.column(col), 0) << col;
+  EXPECT_NE(robust.rows[0][1], robust.rows[1][1]) << "two seeds, two initial states";
+  const auto sweep = ReadCsv(dir.file("speedup/sweep.csv"));
+  EXPECT_EQ(sweep.header, (std::vector<std::string>{"method", "h", "e_pos", "global_error",
+                                                    "time_us_median", "time_us_min", "runs",
+                                                    "rhs_evals", "status"}));
+  ASSERT_TRUE(s.contains("saving_percent_equal_accuracy"));
+  ASSERT_TRUE(s.contains("saving_percent_equal_accuracy_global"));
+  for (const char* key : {"equal_accuracy", "equal_accuracy_global"}) {
+    const auto& ea = s[key];
+    const std::string metric = ea["metric"];
+    EXPECT_EQ(metric, std::string(key) == "equal_accuracy" ? "e_pos" : "global_error");
+    EXPECT_EQ(ea["extrapolated"], false);
+    EXPECT_EQ(ea["mr_error"].get<double>(),
+              s[metric == "e_pos" ? "e_pos_exact" : "global_error_exact"].get<double>());
+    for (const char* base : {"rk4", "euler"}) {
+      const std::string b(base);
+      ASSERT_TRUE(ea.contains(b + "_points")) << key;
+      EXPECT_GE(ea[b + "_points"].size(), 2u);
+      const auto& t = ea[b + "_time_us_interpolated"];
+      if (t.is_null()) {  // outside the sweep: no value, and a note
+        EXPECT_TRUE(ea["note"].is_string()) << key << " " << b;
+        continue;
+      }
+      // The interpolated step lies between two swept steps whose errors bracket mr_error.
+      const double e = ea["mr_error"], h = ea[b + "_h_interpolated"];
+      bool bracketed = false;
+      const auto& pts = ea[b + "_points"];
+      for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        const double h0 = pts[i]["h"], h1 = pts[i + 1]["h"];
+        if (pts[i][metric].is_null() || pts[i + 1][metric].is_null()) continue;
+        const double e0 = pts[i][metric], e1 = pts[i + 1][metric];
+        bracketed |= std::min(e0, e1) <= e && e <= std::max(e0, e1) &&
+                     std::min(h0, h1) <= h && h <= std::max(h0, h1);
+      }
+      EXPECT_TRUE(bracketed) << key << " " << b;
+      const std::string saving = "saving_percent_vs_" + b + "_equal_accuracy";
+      EXPECT_NEAR(ea[saving].get<double>(),
+                  100 * (1 - ea["mr_time_us_median"].get<double>() / t.get<double>()), 1e-9);
+    }
+    // The top-level figure is the rk4 one (null when out of the sweep's range).
+    // (robustness.csv below repeats the whole comparison per seeded variant.)
+    EXPECT_EQ(s[std::string(key) == "equal_accuracy" ? "saving_percent_equal_accuracy"
+                                                     : "saving_percent_equal_accuracy_global"],
+              ea["saving_percent_vs_rk4_equal_accuracy"]);
+  }
 }
 
 TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
@@ -212,9 +409,9 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto pts = ReadCsv(dir.file("work-precision/points.csv"));
   const std::vector<std::string> first = {"method", "partition", "parameter", "error",
-                                          "time_us", "rhs_evals", "status"};
+                                          "e_pos", "time_us", "rhs_evals", "status"};
   ASSERT_GE(pts.header.size(), first.size());
-  EXPECT_EQ(std::vector<std::string>(pts.header.begin(), pts.header.begin() + 7), first);
+  EXPECT_EQ(std::vector<std::string>(pts.header.begin(), pts.header.begin() + 8), first);
   const int scenario = pts.column("scenario"), method = pts.column("method"),
             partition = pts.column("partition");
   ASSERT_GE(scenario, 0);
@@ -223,7 +420,11 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     scenarios.insert(row[static_cast<size_t>(scenario)]);
     methods.insert(row[static_cast<size_t>(method)]);
     if (row[0] == "mr-euler-forward/m=8") mr_partitions.insert(row[static_cast<size_t>(partition)]);
-    EXPECT_TRUE(row[6] == "ok" || row[6] == "failed") << row[6];
+    EXPECT_TRUE(row[7] == "ok" || row[7] == "failed") << row[7];
+    if (row[7] == "ok") {  // e_pos: a fraction, finite, at most the global error's order
+      EXPECT_GE(std::stod(row[4]), 0) << row[0];
+      EXPECT_TRUE(std::isfinite(std::stod(row[4]))) << row[0];
+    }
   }
   EXPECT_EQ(scenarios, (std::set<std::string>{"step", "aggressive"}));
   for (const char* m : {"rk4", "euler", "mr-euler-interp/m=2", "mr-euler-backward/m=4",
@@ -234,8 +435,53 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
   for (const auto& p : registry.partition_names("quadrotor")) EXPECT_TRUE(mr_partitions.count(p)) << p;
   const auto pareto = ReadCsv(dir.file("work-precision/pareto.csv"));
   ExpectColumns(pareto, {"scenario", "cost_measure", "kind", "error_target", "method", "error",
-                         "runner_up", "factor"});
-  EXPECT_FALSE(pareto.rows.empty());
+                         "runner_up", "factor", "metric", "verdict", "tie_band",
+                         "short_families"});
+  ASSERT_FALSE(pareto.rows.empty());
+  const int kind = pareto.column("kind"), target = pareto.column("error_target"),
+            verdict = pareto.column("verdict"), metric = pareto.column("metric"),
+            factor = pareto.column("factor"), band = pareto.column("tie_band"),
+            runner = pareto.column("runner_up");
+  std::set<std::string> metrics;
+  for (const auto& row : pareto.rows) {
+    metrics.insert(row[static_cast<size_t>(metric)]);
+    if (row[static_cast<size_t>(kind)] == "front") continue;
+    EXPECT_LE(std::stod(row[static_cast<size_t>(target)]), 0.1 * (1 + 1e-12));  // none above
+    if (row[static_cast<size_t>(kind)] == "unreached") continue;
+    ASSERT_EQ(row[static_cast<size_t>(kind)], "cheapest");
+    const std::string v = row[static_cast<size_t>(verdict)];
+    EXPECT_TRUE(v == "win" || v == "tie") << v;
+    if (row[static_cast<size_t>(runner)].empty()) continue;
+    const double f = std::stod(row[static_cast<size_t>(factor)]);
+    EXPECT_EQ(v, f - 1 <= std::stod(row[static_cast<size_t>(band)]) ? "tie" : "win") << f;
+    EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)]), MethodFamily(row[4]));
+  }
+  EXPECT_EQ(metrics, (std::set<std::string>{"error", "e_pos"}));
+
+  // kpr's orders against its analytic solution: the last observed order of each method
+  // near its formal order; SUNDIALS' published errors, where they match, agree.
+  const auto kpr = ReadCsv(dir.file("work-precision/kpr_orders.csv"));
+  ASSERT_GE(kpr.header.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(kpr.header.begin(), kpr.header.begin() + 4),
+            (std::vector<std::string>{"method", "h", "error", "observed_order"}));
+  std::map<std::string, double> last_order;
+  const int published = kpr.column("published_error");
+  ASSERT_GE(published, 0);
+  for (const auto& row : kpr.rows) {
+    if (row[3] != "nan") last_order[row[0]] = std::stod(row[3]);
+    const double theirs = std::stod(row[static_cast<size_t>(published)]);
+    if (std::isfinite(theirs)) {
+      EXPECT_NEAR(std::stod(row[2]) / theirs, 1.0, 0.01) << row[0] << " h = " << row[1];
+    }
+  }
+  const std::map<std::string, double> formal = {
+      {"euler", 1}, {"rk4", 4}, {"mr-euler-interp/m=100", 1}, {"mr-euler-forward/m=100", 1},
+      {"mr-euler-backward/m=100", 1}, {"arkode-mri/MIS_KW3/rk3", 3},
+      {"arkode-mri/MRI_GARK_ERK33a/rk3", 3}, {"arkode-mri/MRI_GARK_ERK45a/rk4", 4}};
+  for (const auto& [method, order] : formal) {
+    ASSERT_TRUE(last_order.count(method)) << method;
+    EXPECT_NEAR(last_order[method], order, 0.3) << method;
+  }
 }
 
 }  // namespace
