@@ -1,16 +1,26 @@
-// `quadmr study control` (SPEC 4.7, 5, 6.3): the paper's control application (section
-// 6) run in-process, with and without the multirate predictor, over many seeds; then
-// the settings beyond the paper (issue 7).  Writes
-//   runs.csv     setting,seed,rmse_x,iae_x,...  one row per run (17 significant digits)
+// `quadmr study control` (SPEC 4.7, 5, 6.3, issue 13): the paper's control application
+// (section 6) run in-process, with and without the multirate predictor, over many
+// seeds; then the settings beyond the paper (issues 7 and 13).  Writes
+//   runs.csv     setting,seed,rmse_x,iae_x,...,reason, then the predictor's own measures
+//                predictor,tick_us_median,tick_us_mean,rhs_per_tick,prediction_error,
+//                prediction_error_v (experiment.h says what each is); one row per run,
+//                17 significant digits
 //   error_x.csv  setting,t,e_x                  e_x(t) of the first seed, every setting
-//   summary.json best_setting, comparison.rmse / comparison.iae (Welch, one-sided),
-//                per setting and per group statistics, computed from exactly the
-//                numbers in runs.csv.
+//   summary.json best_setting, comparison.rmse / comparison.iae (Welch, one-sided, with
+//                diff_mean and its 95 % interval), selection_seeds / test_seeds, per
+//                setting and per group statistics, predictor_cost (summary.h, cost.h),
+//                computed from exactly the numbers in runs.csv and predictor_cost.csv
+//   predictor_cost.csv  predictor,sweep,latency,H,dt_m,tick_us_median,tick_us_mean,
+//                tick_share,rhs_per_tick,prediction_error,prediction_error_v,
+//                integration_error,runs,setting  (cost.h; the cost runs, not in runs.csv)
 // The units live in studies/control/ (vehicle, pose sensor, measured state, outer loop,
-// predictors, mission, experiment, runner, statistics, summary, settings).
+// predictors, mission, experiment, runner, statistics, summary, cost, settings).
 
 #include <fmt/format.h>
 
+#include <chrono>
+
+#include "studies/control/cost.h"
 #include "studies/control/runner.h"
 #include "studies/control/settings.h"
 #include "studies/control/summary.h"
@@ -22,29 +32,67 @@ namespace {
 
 using control::ExperimentResult;
 using control::Setting;
+using Results = std::vector<std::vector<ExperimentResult>>;
 
 void WriteRuns(const std::filesystem::path& path, const std::vector<Setting>& settings,
-               const std::vector<std::vector<ExperimentResult>>& results, int first_seed) {
+               const Results& results, int first_seed) {
   CsvWriter csv(path, {"setting", "seed", "rmse_x", "iae_x", "rmse_y", "iae_y", "rmse_z", "iae_z",
                        "rmse_psi", "iae_psi", "status", "held_s", "measurements", "dropped",
-                       "predictor_failures", "reason"});
+                       "predictor_failures", "reason", "predictor", "tick_us_median",
+                       "tick_us_mean", "rhs_per_tick", "prediction_error", "prediction_error_v"});
   for (size_t i = 0; i < settings.size(); ++i)
     for (size_t k = 0; k < results[i].size(); ++k) {
       const ExperimentResult& r = results[i][k];
       csv.Row({settings[i].name, static_cast<std::int64_t>(first_seed + static_cast<int>(k)),
                r.rmse[0], r.iae[0], r.rmse[1], r.iae[1], r.rmse[2], r.iae[2], r.rmse[3], r.iae[3],
-               r.status, r.held_s, r.measurements, r.dropped, r.predictor_failures, r.reason});
+               r.status, r.held_s, r.measurements, r.dropped, r.predictor_failures, r.reason,
+               control::PredictorLabel(settings[i].options), r.tick_us_median, r.tick_us_mean,
+               r.rhs_per_tick, r.prediction_error, r.prediction_error_v});
     }
 }
 
 void WriteErrorTraces(const std::filesystem::path& path, const std::vector<Setting>& settings,
-                      const std::vector<std::vector<ExperimentResult>>& results) {
+                      const Results& results) {
   CsvWriter csv(path, {"setting", "t", "e_x"});
   for (size_t i = 0; i < settings.size(); ++i) {
     const ExperimentResult& r = results[i].front();
     for (size_t n = 0; n < r.trace_t.size(); ++n)
       csv.Row({settings[i].name, r.trace_t[n], r.trace_e_x[n]});
   }
+}
+
+void WriteCost(const std::filesystem::path& path, const std::vector<control::CostRow>& rows) {
+  CsvWriter csv(path, {"predictor", "sweep", "latency", "H", "dt_m", "tick_us_median",
+                       "tick_us_mean", "tick_share", "rhs_per_tick", "prediction_error",
+                       "prediction_error_v", "integration_error", "runs", "setting"});
+  for (const auto& r : rows)
+    csv.Row({r.predictor, r.sweep, r.latency, r.H, r.dt_m, r.tick_us_median, r.tick_us_mean,
+             r.tick_share, r.rhs_per_tick, r.prediction_error, r.prediction_error_v,
+             r.integration_error, static_cast<std::int64_t>(r.runs), r.setting});
+}
+
+// Runs a list of settings as one stage; returns its wall time in seconds.
+double RunStage(StudyContext& ctx, const std::string& what, const std::vector<Setting>& list,
+                int seeds, int first_seed, int threads, Results& into) {
+  ctx.progress.Stage("control", fmt::format("{}: {} settings x {} seeds on {} thread(s)", what,
+                                            list.size(), seeds, threads));
+  const auto start = std::chrono::steady_clock::now();
+  for (auto& r : control::RunSettings(list, seeds, first_seed, threads, ctx.progress))
+    into.push_back(std::move(r));
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+nlohmann::json FilesJson() {
+  return {{"runs.csv",
+           "setting,seed,rmse_x,iae_x,rmse_y,iae_y,rmse_z,iae_z,rmse_psi,iae_psi,status,held_s,"
+           "measurements,dropped,predictor_failures,reason,predictor,tick_us_median,tick_us_mean,"
+           "rhs_per_tick,prediction_error,prediction_error_v"},
+          {"error_x.csv", "setting,t,e_x (first seed of every setting)"},
+          {"predictor_cost.csv",
+           "predictor,sweep,latency,H,dt_m,tick_us_median,tick_us_mean,tick_share,rhs_per_tick,"
+           "prediction_error,prediction_error_v,integration_error,runs,setting (the cost runs, "
+           "on one thread, seeds first_seed .. first_seed + cost_seeds - 1)"},
+          {"summary.json", "see studies/control/summary.h and cost.h"}};
 }
 
 }  // namespace
@@ -55,26 +103,33 @@ void RunControlStudy(StudyContext& ctx) {
   ctx.meta["resolved"] = s.ToJson();
 
   std::vector<Setting> settings = s.MainSettings();
-  const size_t n_main = settings.size();
-  ctx.progress.Stage("control",
-                     fmt::format("the paper's sweep: {} settings x {} seeds on {} threads", n_main,
-                                 s.seeds, s.threads));
-  auto results = control::RunSettings(settings, s.seeds, s.first_seed, s.threads, ctx.progress);
-
+  Results results;
+  nlohmann::json stage_s = nlohmann::json::object();
+  stage_s["paper"] =
+      RunStage(ctx, "the paper's sweep", settings, s.seeds, s.first_seed, s.threads, results);
   const std::vector<Setting> extra = s.ExtraSettings();
   if (!extra.empty()) {
-    ctx.progress.Stage(
-        "control", fmt::format("beyond the paper: {} settings x {} seeds", extra.size(), s.seeds));
-    auto more = control::RunSettings(extra, s.seeds, s.first_seed, s.threads, ctx.progress);
+    stage_s["beyond_the_paper"] =
+        RunStage(ctx, "beyond the paper", extra, s.seeds, s.first_seed, s.threads, results);
     settings.insert(settings.end(), extra.begin(), extra.end());
-    for (auto& r : more) results.push_back(std::move(r));
   }
+  // One thread: the timed predictor calls then share the core with nothing of ours.
+  const std::vector<Setting> cost = s.CostSettings();
+  Results cost_results;
+  if (!cost.empty())
+    stage_s["cost"] = RunStage(ctx, "predictor cost", cost, s.cost_seeds, s.first_seed, 1,
+                               cost_results);
 
-  ctx.progress.Stage("control", "writing runs.csv, error_x.csv, summary.json");
+  ctx.progress.Stage("control", "writing runs.csv, error_x.csv, predictor_cost.csv, summary.json");
   WriteRuns(ctx.out_dir / "runs.csv", settings, results, s.first_seed);
   WriteErrorTraces(ctx.out_dir / "error_x.csv", settings, results);
-  nlohmann::json summary = control::BuildSummary(settings, results);
+  nlohmann::json summary = control::BuildSummary(settings, results, s.first_seed);
   summary["runs_per_setting"] = s.seeds;
+  if (!cost.empty()) {
+    const auto rows = control::CostRows(cost, cost_results);
+    WriteCost(ctx.out_dir / "predictor_cost.csv", rows);
+    summary["predictor_cost"] = control::CostSummary(rows, s.base.paper.H, s.base.dt_c);
+  }
   std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
 
   nlohmann::json names = nlohmann::json::array();
@@ -84,10 +139,15 @@ void RunControlStudy(StudyContext& ctx) {
     if (setting.options.hold_timeout != s.base.hold_timeout)
       timeouts[setting.name] = setting.options.hold_timeout;
   }
+  ctx.meta["files"] = FilesJson();
   ctx.meta["setting_names"] = names;
   ctx.meta["hold_timeout_raised"] = timeouts;
   ctx.meta["runs"] = static_cast<std::int64_t>(settings.size()) * s.seeds;
+  ctx.meta["cost_runs"] = static_cast<std::int64_t>(cost.size()) * s.cost_seeds;
+  ctx.meta["stage_wall_time_s"] = stage_s;
   ctx.meta["best_setting"] = summary["best_setting"];
+  ctx.meta["selection_seeds"] = summary["selection_seeds"];
+  ctx.meta["test_seeds"] = summary["test_seeds"];
 }
 
 }  // namespace quadmr

@@ -31,6 +31,27 @@ TEST(WelchOneSided, MatchesAHandComputedCase) {
 // Unequal variances and sizes: without = {0, 4} (mean 2, s^2 = 8), with = {1, 1, 1, 5}
 // (mean 2, s^2 = 4): d = 0, so t = 0 and p = 1/2 whatever the dof;
 //   dof = (8/2 + 4/4)^2 / ((8/2)^2/1 + (4/4)^2/3) = 25 / (16 + 1/3) = 75/49.
+// The same case's 95 % interval of with - without: -1 -+ t_{0.975, 4} sqrt(2/3), with
+// t_{0.975, 4} = 2.7764451051977987 (Student's t table).
+TEST(WelchOneSided, GivesTheDifferenceOfMeansWithItsWelchInterval) {
+  const WelchComparison c = WelchOneSided({1, 2, 3}, {0, 1, 2});
+  const double half = 2.7764451051977987 * std::sqrt(2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(c.diff_mean, -1.0);
+  EXPECT_NEAR(c.ci95_low, -1.0 - half, 1e-12);
+  EXPECT_NEAR(c.ci95_high, -1.0 + half, 1e-12);
+  EXPECT_NEAR(half, 2.2669579, 1e-6);
+}
+
+TEST(FormatP, WritesTinyValuesAsABoundNeverAsCertainty) {
+  EXPECT_EQ(FormatP(0.0), "p < 1e-16");
+  EXPECT_EQ(FormatP(3e-300), "p < 1e-16");
+  EXPECT_EQ(FormatP(9.99e-17), "p < 1e-16");
+  EXPECT_EQ(FormatP(1e-16), "p = 1e-16");
+  EXPECT_EQ(FormatP(0.0123456), "p = 0.0123");
+  EXPECT_EQ(FormatP(0.5), "p = 0.5");
+  EXPECT_EQ(FormatP(std::nan("")), "p = n/a");
+}
+
 TEST(WelchOneSided, UsesTheWelchSatterthwaiteDegreesOfFreedom) {
   const WelchComparison c = WelchOneSided({0, 4}, {1, 1, 1, 5});
   EXPECT_DOUBLE_EQ(c.t, 0.0);

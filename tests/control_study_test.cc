@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "models/config.h"
 #include "models/errors.h"
@@ -46,19 +47,26 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 
 TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   const StudyRun run =
-      RunTinyStudy({"control.seeds=3", "control.t_final=3.0", "control.dt_m=[0.1, 0.2]",
+      RunTinyStudy({"control.seeds=4", "control.t_final=3.0", "control.dt_m=[0.1, 0.2]",
                     "control.extras=[\"latency\"]", "control.latencies=[0.2]"});
   std::ifstream runs(run.dir / "runs.csv");
   std::string line;
   std::getline(runs, line);
   ASSERT_EQ(line.rfind("setting,seed,rmse_x,iae_x,", 0), 0u) << line;
-  std::map<std::string, std::vector<double>> rmse, iae;
+  // Seeds 0, 1 select, seeds 2, 3 test (disjoint halves, recorded).
+  EXPECT_EQ(run.summary["selection_seeds"], nlohmann::json({0, 1}));
+  EXPECT_EQ(run.summary["test_seeds"], nlohmann::json({2, 3}));
+  std::map<std::string, std::vector<double>> rmse, iae, rmse_sel;
+  std::set<int> seeds;
   while (std::getline(runs, line)) {
     const auto cells = SplitCsvLine(line);
-    rmse[cells[0]].push_back(std::stod(cells[2]));
-    iae[cells[0]].push_back(std::stod(cells[3]));
+    const int seed = std::stoi(cells[1]);
+    seeds.insert(seed);
+    (seed >= 2 ? rmse : rmse_sel)[cells[0]].push_back(std::stod(cells[2]));
+    if (seed >= 2) iae[cells[0]].push_back(std::stod(cells[3]));
     EXPECT_EQ(cells[10], "ok");
   }
+  EXPECT_EQ(seeds, (std::set<int>{0, 1, 2, 3}));
   const std::set<std::string> expected = {"no-model",
                                           "dt_m=0.10",
                                           "dt_m=0.20",
@@ -69,13 +77,14 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   std::set<std::string> got;
   for (const auto& [name, values] : rmse) {
     got.insert(name);
-    EXPECT_EQ(values.size(), 3u) << name;
+    EXPECT_EQ(values.size(), 2u) << name;
   }
   EXPECT_EQ(got, expected);
 
-  // The best setting is the paper-sweep setting of lowest mean RMSE.
+  // The best setting is the paper-sweep setting of lowest mean RMSE on the selection
+  // seeds; the comparison uses the test seeds only.
   const std::string best = run.summary["best_setting"];
-  const double m1 = control::Mean(rmse["dt_m=0.10"]), m2 = control::Mean(rmse["dt_m=0.20"]);
+  const double m1 = control::Mean(rmse_sel["dt_m=0.10"]), m2 = control::Mean(rmse_sel["dt_m=0.20"]);
   EXPECT_EQ(best, m1 <= m2 ? "dt_m=0.10" : "dt_m=0.20");
   for (const auto& [key, values] : {std::pair{"rmse", &rmse}, std::pair{"iae", &iae}}) {
     const control::WelchComparison c =
@@ -87,6 +96,11 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
     EXPECT_EQ(s["t"].get<double>(), c.t) << key;
     EXPECT_EQ(s["dof"].get<double>(), c.dof) << key;
     EXPECT_EQ(s["p"].get<double>(), c.p) << key;
+    EXPECT_EQ(s["diff_mean"].get<double>(), c.diff_mean) << key;
+    EXPECT_EQ(s["ci95_low"].get<double>(), c.ci95_low) << key;
+    EXPECT_EQ(s["ci95_high"].get<double>(), c.ci95_high) << key;
+    EXPECT_LT(s["ci95_low"].get<double>(), s["diff_mean"].get<double>()) << key;
+    EXPECT_EQ(s["p_text"].get<std::string>(), control::FormatP(c.p)) << key;
   }
   // error_x.csv: e_x(t) of one seed for every setting, long format.
   std::ifstream err(run.dir / "error_x.csv");
@@ -96,6 +110,68 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   while (std::getline(err, line)) traced.insert(SplitCsvLine(line)[0]);
   EXPECT_EQ(traced, expected);
   std::filesystem::remove_all(run.dir);
+}
+
+// The predictors family of issue 13 and the cost runs, on one cell: every predictor's
+// setting exists, the zero-latency cell is marked phase lead, each predictor has its
+// comparison, and predictor_cost.csv has a row per predictor and per point of the H
+// sweep with a measured time within the 25 ms budget.
+TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
+  const StudyRun run = RunTinyStudy(
+      {"control.seeds=4", "control.t_final=2.0", "control.dt_m=[0.1]",
+       "control.extras=[\"predictors\", \"cost\"]", "control.predictor_latencies=[0.0]",
+       "control.predictor_missions=[\"step\"]", "control.predictor_loops=[\"p\"]",
+       "control.predictor_dt_m=[0.1]", "control.cost_H=[0.005, 0.025]", "control.cost_seeds=1"});
+  const std::string g = "predictors=step:p:0";
+  std::set<std::string> names;
+  for (const auto& [name, _] : run.summary["settings"].items()) names.insert(name);
+  for (const char* v : {"/no-model", "/dt_m=0.10", "/rk4/dt_m=0.10", "/euler/dt_m=0.10",
+                        "/kinematic/dt_m=0.10", "/predictor=replay"})
+    EXPECT_TRUE(names.count(g + v)) << g + v;
+  const auto& group = run.summary["groups"][0];
+  EXPECT_EQ(group["group"], g);
+  EXPECT_EQ(group["phase_lead"], true);
+  EXPECT_EQ(group["tags"]["mission"], "step");
+  for (const char* p : {"mr-euler-forward", "rk4", "euler", "kinematic", "replay"})
+    EXPECT_TRUE(group["predictors"][p]["comparison"]["rmse"].contains("ci95_high")) << p;
+
+  std::ifstream cost(run.dir / "predictor_cost.csv");
+  std::string line;
+  std::getline(cost, line);
+  EXPECT_EQ(line.rfind("predictor,sweep,latency,H,dt_m,tick_us_median,", 0), 0u) << line;
+  std::map<std::string, int> rows;
+  while (std::getline(cost, line)) {
+    const auto cells = SplitCsvLine(line);
+    ++rows[cells[0] + "/" + cells[1]];
+    const double share = std::stod(cells[7]);
+    EXPECT_GT(share, 0.0) << line;
+    EXPECT_LT(share, 1.0) << line;
+  }
+  for (const char* p : {"none", "mr-euler-forward", "rk4", "euler", "kinematic", "replay"})
+    EXPECT_EQ(rows[std::string(p) + "/latency"], 1) << p;
+  for (const char* p : {"mr-euler-forward", "rk4", "euler"})
+    EXPECT_EQ(rows[std::string(p) + "/H"], 2) << p;
+  EXPECT_TRUE(run.summary["predictor_cost"]["rk4"]["integration_error"].contains("rhs_per_tick"));
+  std::filesystem::remove_all(run.dir);
+}
+
+TEST(ControlStudy, BadNewSettingsNameTheFieldAndTheChoices) {
+  for (const auto& [set, field, choice] :
+       {std::tuple{"control.predictor_loops=[\"pid\"]", "control.predictor_loops", "pd"},
+        std::tuple{"control.predictor_missions=[\"loop\"]", "control.predictor_missions",
+                   "figure-eight"},
+        std::tuple{"control.extras=[\"predictor-s\"]", "control.extras", "predictors"}}) {
+    try {
+      RunTinyStudy({set});
+      ADD_FAILURE() << "no error for " << set;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+      EXPECT_NE(what.find(choice), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  EXPECT_THROW(RunTinyStudy({"control.seeds=3"}), InputError);  // halves need 2 runs each
 }
 
 TEST(ControlStudy, RejectsUnknownKeysListingTheValidOnes) {

@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 
 #include "methods/rk4.h"
 #include "models/errors.h"
@@ -29,6 +32,22 @@ void RequirePositiveAirframe(const Airframe& a, const std::string& field) {
         field, a.m, a.Ixx, a.Iyy, a.Izz, a.cd, a.g));
 }
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? kNaN : sum / static_cast<double>(v.size());
+}
+
 std::unique_ptr<Predictor> MakePredictor(const ExperimentOptions& o) {
   switch (o.predictor) {
     case PredictorKind::kNone:
@@ -38,6 +57,8 @@ std::unique_ptr<Predictor> MakePredictor(const ExperimentOptions& o) {
       p.dt_c = o.dt_c;
       return std::make_unique<PaperPredictor>(o.nominal_airframe, o.onboard, o.partition, p);
     }
+    case PredictorKind::kKinematic:
+      return std::make_unique<KinematicPredictor>(o.paper.dt_m, o.dt_c);
     case PredictorKind::kReplay: {
       // A measurement is used at most latency + jitter + one control period after its
       // sample; one more period of margin.
@@ -81,109 +102,227 @@ void ValidateExperimentOptions(const ExperimentOptions& o, const std::string& pr
         prefix, k.alpha_max, k.vxy_max, k.vz_max, k.omega_max));
   if (o.partition.dim != kQuadrotorDim)
     throw InputError(fmt::format("{}partition: must be a quadrotor partition", prefix));
-  if (o.predictor == PredictorKind::kPaper) {
+  if (o.predictor == PredictorKind::kPaper || o.predictor == PredictorKind::kKinematic) {
     PaperPredictorOptions p = o.paper;
     p.dt_c = o.dt_c;
     ValidatePaperPredictorOptions(p, prefix);
   }
   if (o.predictor == PredictorKind::kReplay)
     ValidateReplayPredictorOptions(o.replay, o.vehicle_h, prefix);
+  if (o.reference_H < 0 || (o.reference_H > 0 && (!IsPositiveMultiple(o.dt_c, o.reference_H) ||
+                                                  !IsPositiveMultiple(o.paper.dt_m, o.reference_H))))
+    throw InputError(fmt::format("{}reference_H: must be 0 (off) or divide dt_c and dt_m (got {})",
+                                 prefix, o.reference_H));
+  const ScatterOptions& sc = o.scatter;
+  if (!(sc.position >= 0 && sc.height >= 0 && sc.yaw >= 0 && sc.offset >= 0 && sc.velocity >= 0 &&
+        sc.step_min >= 0 && sc.step_max >= sc.step_min))
+    throw InputError(fmt::format(
+        "{}scatter_*: ranges must be >= 0 and scatter_step_max >= scatter_step_min", prefix));
 }
 
-ExperimentResult RunExperiment(const ExperimentOptions& o, std::uint64_t seed, bool record_trace) {
-  const double h = o.vehicle_h;
-  const std::int64_t n_final = std::llround(o.t_final / h);
-  const std::int64_t tick_every = std::llround(o.dt_c / h);
-  const std::int64_t trace_every = std::llround(o.trace_dt / h);
-  const std::int64_t timeout_steps = std::llround(o.hold_timeout / h);
+ExperimentOptions ScatteredOptions(const ExperimentOptions& o, std::uint64_t seed) {
+  if (!o.scatter.enabled) return o;
+  // Its own stream: the sensor's generator is seeded with `seed` itself.
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 0x5CA77E4ULL);
+  auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  const ScatterOptions& sc = o.scatter;
+  ExperimentOptions r = o;
+  r.mission.x0 = uniform(-sc.position, sc.position);
+  r.mission.y0 = uniform(-sc.position, sc.position);
+  r.mission.z0 = o.mission.z0 + uniform(-sc.height, sc.height);
+  r.mission.psi0 = uniform(-sc.yaw, sc.yaw);
+  const double size = uniform(sc.step_min, sc.step_max);
+  r.mission.step_x = uniform(0.0, 1.0) < 0.5 ? -size : size;
+  for (double& d : r.start_offset) d = uniform(-sc.offset, sc.offset);
+  for (double& v : r.start_velocity) v = uniform(-sc.velocity, sc.velocity);
+  return r;
+}
 
-  OnboardVehicle vehicle(o.vehicle_airframe, o.onboard, o.interface);
-  Rk4<12> rk4(vehicle, Partition{"none", kQuadrotorDim, 0}, h);
-  QuadState y0 = QuadState::Zero();
-  y0[kX] = o.mission.x0;
-  y0[kY] = o.mission.y0;
-  y0[kZ] = o.mission.z0;
-  y0[kPsi] = o.mission.psi0;
-  rk4.Reset(0.0, y0);
-  PoseSensor sensor(o.sensor, h, o.dt_c, seed);
-  MeasuredState measured(o.derivative, h);
-  const std::unique_ptr<Predictor> predictor = MakePredictor(o);
+namespace {
 
-  ExperimentResult result;
-  if (record_trace) {
-    result.trace_t.reserve(static_cast<size_t>(n_final / trace_every + 1));
-    result.trace_e_x.reserve(result.trace_t.capacity());
+// One run, split by event: the vehicle step and error integrals, the control tick, and
+// the predictor's own measures (time, prediction and integration error).
+class Flight {
+ public:
+  Flight(const ExperimentOptions& o, std::uint64_t seed, bool record_trace)
+      : o_(o),
+        h_(o.vehicle_h),
+        vehicle_(o.vehicle_airframe, o.onboard, o.interface),
+        rk4_(vehicle_, Partition{"none", kQuadrotorDim, 0}, h_),
+        sensor_(o.sensor, h_, o.dt_c, seed),
+        measured_(o.derivative, h_),
+        predictor_(MakePredictor(o)),
+        shadow_(MakeShadow(o)),
+        record_trace_(record_trace) {
+    QuadState y0 = QuadState::Zero();
+    y0[kX] = o.mission.x0 + o.start_offset[0];
+    y0[kY] = o.mission.y0 + o.start_offset[1];
+    y0[kZ] = o.mission.z0 + o.start_offset[2];
+    y0[kVx] = o.start_velocity[0];
+    y0[kVy] = o.start_velocity[1];
+    y0[kPsi] = o.mission.psi0;
+    rk4_.Reset(0.0, y0);
+    const std::int64_t n_final = std::llround(o.t_final / h_);
+    if (record_trace) {
+      result_.trace_t.reserve(static_cast<size_t>(n_final / std::llround(o.trace_dt / h_) + 1));
+      result_.trace_e_x.reserve(result_.trace_t.capacity());
+    }
+    tick_us_.reserve(static_cast<size_t>(n_final / std::llround(o.dt_c / h_) + 1));
   }
-  std::array<double, 4> sq{}, ab{}, prev{};
-  std::int64_t last_arrival = 0, held_ticks = 0, first_hold = -1;
-  PoseMeasurement m;
+
+  ExperimentResult Run();
+
+ private:
+  static std::unique_ptr<Predictor> MakeShadow(const ExperimentOptions& o) {
+    if (!(o.reference_H > 0) || o.predictor != PredictorKind::kPaper) return nullptr;
+    ExperimentOptions s = o;
+    s.paper.integrator = PredictorIntegrator::kRk4;
+    s.paper.H = o.reference_H;
+    return MakePredictor(s);
+  }
+  void Fail();
+  void Accumulate(std::int64_t n, const QuadState& y);
+  void Tick(std::int64_t n, const QuadState& y);
+  void Predict(std::int64_t n, bool fresh, const QuadState& y);
+  void Finish();
+
+  const ExperimentOptions& o_;
+  double h_;
+  OnboardVehicle vehicle_;
+  Rk4<12> rk4_;
+  PoseSensor sensor_;
+  MeasuredState measured_;
+  std::unique_ptr<Predictor> predictor_, shadow_;
+  bool record_trace_;
+  ExperimentResult result_;
+  std::array<double, 4> sq_{}, ab_{}, prev_{};
+  std::int64_t last_arrival_ = 0, held_ticks_ = 0, first_hold_ = -1;
+  std::vector<double> tick_us_;
+  double pred_sq_ = 0, pred_sq_v_ = 0, shadow_sq_ = 0;
+};
+
+ExperimentResult Flight::Run() {
+  const std::int64_t n_final = std::llround(o_.t_final / h_);
+  const std::int64_t tick_every = std::llround(o_.dt_c / h_);
   for (std::int64_t n = 0; n <= n_final; ++n) {
-    if (n > 0 && !rk4.AdvanceTo(static_cast<double>(n) * h)) {
-      result.status = "failed";
-      result.reason = "vehicle: " + rk4.status().Describe(StateNameList());
-      result.rmse.fill(std::numeric_limits<double>::quiet_NaN());
-      result.iae.fill(std::numeric_limits<double>::quiet_NaN());
+    if (n > 0 && !rk4_.AdvanceTo(static_cast<double>(n) * h_)) {
+      Fail();
       break;
     }
-    const QuadState& y = rk4.y();
-    const double t = static_cast<double>(n) * h;
-    const std::array<double, 4> e = Errors(o.mission.At(t), y);
-    if (n > 0)
-      for (int i = 0; i < 4; ++i) {
-        sq[i] += 0.5 * h * (prev[i] * prev[i] + e[i] * e[i]);
-        ab[i] += 0.5 * h * (std::abs(prev[i]) + std::abs(e[i]));
-      }
-    prev = e;
-    if (record_trace && n % trace_every == 0) {
-      result.trace_t.push_back(t);
-      result.trace_e_x.push_back(e[0]);
-    }
-    if (n == sensor.next_sample_step()) sensor.Sample(n, y);
-    if (n % tick_every != 0 || n == n_final) continue;
+    const QuadState& y = rk4_.y();
+    Accumulate(n, y);
+    if (n == sensor_.next_sample_step()) sensor_.Sample(n, y);
+    if (n % tick_every == 0 && n != n_final) Tick(n, y);
+  }
+  Finish();
+  return std::move(result_);
+}
 
-    // Control tick.
-    bool fresh = false;
-    while (sensor.Deliver(n, m)) {
-      measured.Add(m);
-      fresh = true;
-      last_arrival = n;
+void Flight::Fail() {
+  result_.status = "failed";
+  result_.reason = "vehicle: " + rk4_.status().Describe(StateNameList());
+  result_.rmse.fill(std::numeric_limits<double>::quiet_NaN());
+  result_.iae.fill(std::numeric_limits<double>::quiet_NaN());
+}
+
+void Flight::Accumulate(std::int64_t n, const QuadState& y) {
+  const double t = static_cast<double>(n) * h_;
+  const std::array<double, 4> e = Errors(o_.mission.At(t), y);
+  if (n > 0)
+    for (size_t i = 0; i < 4; ++i) {
+      sq_[i] += 0.5 * h_ * (prev_[i] * prev_[i] + e[i] * e[i]);
+      ab_[i] += 0.5 * h_ * (std::abs(prev_[i]) + std::abs(e[i]));
     }
-    Command c;  // zero: hold
-    const bool timed_out = n - last_arrival > timeout_steps;
-    if (timed_out) {
-      ++held_ticks;
-      if (first_hold < 0) first_hold = n;
-    } else if (measured.valid()) {
-      if (fresh)
-        predictor->OnMeasurement(n, measured);
-      else
-        predictor->OnTick(n);
-      c = OuterLoop(o.gains, o.onboard, o.mission.At(t), predictor->estimate());
-    }
-    predictor->OnCommand(n, c);
-    vehicle.SetCommand(c);
+  prev_ = e;
+  if (record_trace_ && n % std::llround(o_.trace_dt / h_) == 0) {
+    result_.trace_t.push_back(t);
+    result_.trace_e_x.push_back(e[0]);
   }
-  if (result.status == "ok") {
-    for (int i = 0; i < 4; ++i) {
-      result.rmse[i] = std::sqrt(sq[i] / o.t_final);
-      result.iae[i] = ab[i];
-    }
+}
+
+void Flight::Tick(std::int64_t n, const QuadState& y) {
+  bool fresh = false;
+  PoseMeasurement m;
+  while (sensor_.Deliver(n, m)) {
+    measured_.Add(m);
+    fresh = true;
+    last_arrival_ = n;
   }
-  result.held_s = static_cast<double>(held_ticks) * o.dt_c;
-  if (held_ticks > 0 && result.status == "ok") {
-    result.status = "held";
-    result.reason = fmt::format(
+  Command c;  // zero: hold
+  if (n - last_arrival_ > std::llround(o_.hold_timeout / h_)) {
+    ++held_ticks_;
+    if (first_hold_ < 0) first_hold_ = n;
+  } else if (measured_.valid()) {
+    Predict(n, fresh, y);
+    c = OuterLoop(o_.gains, o_.onboard, o_.mission.At(static_cast<double>(n) * h_),
+                  predictor_->estimate());
+  }
+  predictor_->OnCommand(n, c);
+  if (shadow_) shadow_->OnCommand(n, c);
+  vehicle_.SetCommand(c);
+}
+
+// The predictor's call is what an onboard computer would pay per tick, so only it is
+// timed; the errors are taken against the true state at the tick.
+void Flight::Predict(std::int64_t n, bool fresh, const QuadState& y) {
+  const auto start = std::chrono::steady_clock::now();
+  if (fresh)
+    predictor_->OnMeasurement(n, measured_);
+  else
+    predictor_->OnTick(n);
+  tick_us_.push_back(
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  const QuadState& est = predictor_->estimate();
+  pred_sq_ += (est.segment<3>(kX) - y.segment<3>(kX)).squaredNorm();
+  pred_sq_v_ += (est.segment<3>(kVx) - y.segment<3>(kVx)).squaredNorm();
+  if (shadow_) {
+    if (fresh)
+      shadow_->OnMeasurement(n, measured_);
+    else
+      shadow_->OnTick(n);
+    shadow_sq_ += (est.segment<3>(kX) - shadow_->estimate().segment<3>(kX)).squaredNorm();
+  }
+}
+
+void Flight::Finish() {
+  ExperimentResult& r = result_;
+  if (r.status == "ok")
+    for (size_t i = 0; i < 4; ++i) {
+      r.rmse[i] = std::sqrt(sq_[i] / o_.t_final);
+      r.iae[i] = ab_[i];
+    }
+  r.held_s = static_cast<double>(held_ticks_) * o_.dt_c;
+  if (held_ticks_ > 0 && r.status == "ok") {
+    r.status = "held";
+    r.reason = fmt::format(
         "no pose measurement for more than hold_timeout = {} s from t = {} s; the controller "
         "held (zero command) for {} s in all",
-        o.hold_timeout, static_cast<double>(first_hold) * h, result.held_s);
+        o_.hold_timeout, static_cast<double>(first_hold_) * h_, r.held_s);
   }
-  result.measurements = sensor.delivered();
-  result.dropped = sensor.dropped();
-  result.predictor_failures = predictor->failures();
-  if (predictor->failures() > 0 && result.status == "ok")
-    result.reason = fmt::format("{} prediction failures, the last: {}", predictor->failures(),
-                                predictor->last_failure());
-  return result;
+  r.measurements = sensor_.delivered();
+  r.dropped = sensor_.dropped();
+  r.predictor_failures = predictor_->failures();
+  if (predictor_->failures() > 0 && r.status == "ok")
+    r.reason = fmt::format("{} prediction failures, the last: {}", predictor_->failures(),
+                           predictor_->last_failure());
+  const auto ticks = static_cast<double>(tick_us_.size());
+  r.predicted_ticks = static_cast<std::int64_t>(tick_us_.size());
+  r.tick_us_median = Median(tick_us_);
+  r.tick_us_mean = Mean(tick_us_);
+  r.rhs_per_tick = ticks > 0 ? static_cast<double>(predictor_->rhs_components()) / ticks : 0.0;
+  r.prediction_error = ticks > 0 ? std::sqrt(pred_sq_ / ticks) : kNaN;
+  r.prediction_error_v = ticks > 0 ? std::sqrt(pred_sq_v_ / ticks) : kNaN;
+  r.integration_error = shadow_ && ticks > 0 ? std::sqrt(shadow_sq_ / ticks) : kNaN;
+}
+
+}  // namespace
+
+ExperimentResult RunExperiment(const ExperimentOptions& options, std::uint64_t seed,
+                               bool record_trace) {
+  const ExperimentOptions o = ScatteredOptions(options, seed);
+  return Flight(o, seed, record_trace).Run();
 }
 
 }  // namespace quadmr::control

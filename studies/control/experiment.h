@@ -30,7 +30,25 @@
 
 namespace quadmr::control {
 
-enum class PredictorKind { kNone, kPaper, kReplay };
+// kPaper is the model prediction of eq. (4) with PaperPredictorOptions::integrator
+// (mr-euler-forward as the paper, or rk4 / euler); kKinematic extrapolates the measured
+// position over the same Delta t_m (paper.dt_m) with no model.
+enum class PredictorKind { kNone, kPaper, kReplay, kKinematic };
+
+// The second source of randomness (issue 13): the seed also draws where the mission
+// starts, the step's size and sign, and how far from that start the vehicle is, so that
+// a gain is shown to hold beyond one sensor-noise realisation of one trajectory.
+// Drawn from its own generator (the sensor's stays the same, common random numbers):
+//   x0, y0 ~ U(-position, position), z0 += U(-height, height), psi0 ~ U(-yaw, yaw),
+//   step_x = +-U(step_min, step_max) (sign and size), and the vehicle starts displaced
+//   from the reference by U(-offset, offset) per position axis, with a velocity of
+//   U(-velocity, velocity) per horizontal axis.
+struct ScatterOptions {
+  bool enabled = false;
+  double position = 1.0, height = 0.5, yaw = 0.5;  // m, m, rad
+  double step_min = 0.5, step_max = 1.5;           // m
+  double offset = 0.3, velocity = 0.3;             // m, m/s
+};
 
 struct ExperimentOptions {
   double t_final = 15.0;      // s
@@ -50,7 +68,16 @@ struct ExperimentOptions {
   ReplayPredictorOptions replay;
   Partition partition;  // the predictors' fast states (`paper`: {vx, vy, q, r})
   Mission mission;
+  ScatterOptions scatter;
+  std::array<double, 3> start_offset{};    // m, vehicle start minus the mission's start
+  std::array<double, 2> start_velocity{};  // m/s, vx, vy at t = 0
+  // > 0: a shadow of the model predictor integrated with rk4 at this step, fed the same
+  // measurements and commands, gives the prediction's integration error alone (the
+  // model's exact solution against the one the predictor computes).
+  double reference_H = 0.0;
 };
+// The options of one seed: `o` with the scatter draws applied (o itself when disabled).
+ExperimentOptions ScatteredOptions(const ExperimentOptions& o, std::uint64_t seed);
 // InputError naming the field (prefix e.g. "control.") on inconsistent options.
 void ValidateExperimentOptions(const ExperimentOptions& o, const std::string& prefix);
 
@@ -64,6 +91,19 @@ struct ExperimentResult {
   std::string reason;         // empty when ok
   double held_s = 0.0;        // time spent holding after a timeout
   std::int64_t measurements = 0, dropped = 0, predictor_failures = 0;
+  // The predictor at the ticks where it fed the controller (not holding):
+  //   tick_us_median   median wall time of its call (steady_clock around
+  //                    OnMeasurement / OnTick), in microseconds
+  //   rhs_per_tick     RHS component evaluations per such tick (machine independent)
+  //   prediction_error RMS over those ticks of |estimate - true state| in position (m);
+  //   prediction_error_v the same in velocity (m/s)
+  //   integration_error RMS of |estimate - shadow| in position (m) when reference_H > 0,
+  //                    else NaN
+  //   tick_us_mean     the mean (ticks with a measurement cost Delta t_m / dt_c times
+  //                    more than the others, which the median hides)
+  double tick_us_median = 0.0, tick_us_mean = 0.0, rhs_per_tick = 0.0;
+  double prediction_error = 0.0, prediction_error_v = 0.0, integration_error = 0.0;
+  std::int64_t predicted_ticks = 0;
   std::vector<double> trace_t, trace_e_x;  // filled when asked for
 };
 

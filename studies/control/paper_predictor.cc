@@ -6,6 +6,9 @@
 #include <cmath>
 #include <vector>
 
+#include "methods/explicit_euler.h"
+#include "methods/multirate_euler.h"
+#include "methods/rk4.h"
 #include "models/errors.h"
 #include "studies/control/grid.h"
 
@@ -24,30 +27,51 @@ void ValidatePaperPredictorOptions(const PaperPredictorOptions& o, const std::st
     throw InputError(fmt::format("{}k_pred: must be finite (got {})", prefix, o.k_pred));
 }
 
+namespace {
+
+std::unique_ptr<FixedStepIntegrator<12>> MakeIntegrator(const OpenLoopQuadrotor& model,
+                                                        const Partition& partition,
+                                                        const PaperPredictorOptions& o) {
+  switch (o.integrator) {
+    case PredictorIntegrator::kMrEulerForward:
+      return std::make_unique<MultirateEuler<12>>(model, partition, SlowCoupling::kForward, o.H,
+                                                  o.m);
+    case PredictorIntegrator::kRk4:
+      return std::make_unique<Rk4<12>>(model, partition, o.H);
+    case PredictorIntegrator::kEuler:
+      return std::make_unique<ExplicitEuler<12>>(model, partition, o.H);
+  }
+  throw std::logic_error("unknown predictor integrator");
+}
+
+}  // namespace
+
 PaperPredictor::PaperPredictor(const Airframe& nominal, const OnboardGains& limits,
                                const Partition& partition, const PaperPredictorOptions& options)
     : options_(options),
       nominal_(nominal),
       limits_(limits),
       model_(nominal),
-      integrator_(model_, partition, SlowCoupling::kForward, options.H, options.m) {
+      integrator_(MakeIntegrator(model_, partition, options)) {
   hover_ << nominal.m * nominal.g, 0.0, 0.0, 0.0;
   input_ = hover_;
 }
 
 bool PaperPredictor::Predict(const QuadState& y, double first, const QuadInput& rest, double span) {
-  integrator_.Reset(0.0, y);
+  FixedStepIntegrator<12>& integrator = *integrator_;
+  integrator.Reset(0.0, y);
   model_.SetInput(input_);
-  bool ok = integrator_.AdvanceTo(std::min(first, span));
+  bool ok = integrator.AdvanceTo(std::min(first, span));
   if (ok && span > first) {
     model_.SetInput(rest);
-    ok = integrator_.AdvanceTo(span);
+    ok = integrator.AdvanceTo(span);
   }
+  AddWork(integrator.stats());
   if (!ok) {
-    RecordFailure("predictor: " + integrator_.status().Describe(StateNameList()));
+    RecordFailure("predictor: " + integrator.status().Describe(StateNameList()));
     return false;
   }
-  estimate_ = integrator_.y();
+  estimate_ = integrator.y();
   return true;
 }
 

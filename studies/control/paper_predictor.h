@@ -4,6 +4,7 @@
 // H = delta_t_m = delta_t_c = 0.005 s, m = 2):
 //   on a new measurement: estimate = Phi_{Delta t_m}(measured state)
 //   at a tick without one: estimate = Phi_{Delta t_c}(estimate)
+// With `integrator` = rk4 or euler the same prediction runs single-rate with step H.
 // Model inputs from eq. (4) with SPEC 5's fixes, from the commands of the last ticks:
 //   theta_r = cmd_pitch alpha_max, phi_r = -cmd_roll alpha_max,
 //   v_z,r = cmd_vz v_z,max, psi_dot_r = cmd_yaw omega_max,
@@ -20,12 +21,23 @@
 // whole Delta t_m instead (the literal reading; a torque impulse then acts for up to 12
 // periods).  Between measurements each dt_c step uses the input of its own interval.
 
-#include "methods/multirate_euler.h"
+#include <memory>
+
+#include "methods/integrator.h"
 #include "models/partition.h"
 #include "studies/control/choice.h"
 #include "studies/control/predictor.h"
 
 namespace quadmr::control {
+
+// Which integrator carries the prediction.  The paper's is mr-euler-forward; rk4 and
+// euler (single rate, step H) are there to show what the multirate scheme itself
+// contributes: the same model, the same inputs, the same step H (issue 13).
+enum class PredictorIntegrator { kMrEulerForward, kRk4, kEuler };
+inline const ChoiceTable<PredictorIntegrator> kPredictorIntegrators = {
+    {"mr-euler-forward", PredictorIntegrator::kMrEulerForward},
+    {"rk4", PredictorIntegrator::kRk4},
+    {"euler", PredictorIntegrator::kEuler}};
 
 enum class Eq4Horizon { kInterval, kWholePrediction };
 inline const ChoiceTable<Eq4Horizon> kEq4Horizons = {{"interval", Eq4Horizon::kInterval},
@@ -38,6 +50,7 @@ struct PaperPredictorOptions {
   int m = 2;
   double k_pred = 0.2;
   Eq4Horizon horizon = Eq4Horizon::kInterval;
+  PredictorIntegrator integrator = PredictorIntegrator::kMrEulerForward;  // m is mr-euler's only
 };
 // InputError naming the field (prefix e.g. "control.") unless dt_m and dt_c are positive
 // multiples of H, m >= 1 and k_pred finite.
@@ -64,7 +77,7 @@ class PaperPredictor final : public Predictor {
   Airframe nominal_;
   OnboardGains limits_;
   OpenLoopQuadrotor model_;
-  MultirateEuler<12> integrator_;
+  std::unique_ptr<FixedStepIntegrator<12>> integrator_;
   // Command history (newest first): phi_r, theta_r over three ticks, v_z,r and
   // psi_dot_r over two.
   double phi_r_[3] = {0, 0, 0}, theta_r_[3] = {0, 0, 0}, vz_r_[2] = {0, 0}, psi_dot_r_[2] = {0, 0};

@@ -59,6 +59,10 @@ class PoseSensor {
   std::int64_t samples() const { return samples_; }
   std::int64_t dropped() const { return dropped_; }
   std::int64_t delivered() const { return delivered_; }
+  // Samples taken but not yet delivered: always 0 right after a tick's Deliver loop
+  // when latency is 0 (nothing waits for a later tick), so a gain measured there cannot
+  // be delay compensation.
+  size_t in_flight() const { return size_; }
 
  private:
   std::int64_t Interval();

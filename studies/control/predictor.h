@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "methods/run_record.h"
 #include "models/quadrotor.h"
 #include "studies/control/measured_state.h"
 #include "studies/control/vehicle.h"
@@ -32,6 +33,9 @@ class Predictor {
   // measurement, or stays where it was between measurements) and the last reason.
   std::int64_t failures() const { return failures_; }
   const std::string& last_failure() const { return last_failure_; }
+  // RHS component evaluations of all predictions so far: a cost that does not depend on
+  // the machine or its load, beside the measured time per tick.
+  std::int64_t rhs_components() const { return rhs_components_; }
 
  protected:
   Predictor() { estimate_.setZero(); }
@@ -39,11 +43,13 @@ class Predictor {
     ++failures_;
     last_failure_ = std::move(reason);
   }
+  void AddWork(const RunStats& s) { rhs_components_ += s.rhs_components(); }
   QuadState estimate_;
 
  private:
   std::int64_t failures_ = 0;
   std::string last_failure_;
+  std::int64_t rhs_components_ = 0;
 };
 
 // The paper's "without model": the latest measured state as it is.
@@ -54,6 +60,31 @@ class NoModelPredictor final : public Predictor {
   }
   void OnTick(std::int64_t) override {}
   void OnCommand(std::int64_t, const Command&) override {}
+};
+
+// Kinematic extrapolation, no model (issue 13): the measured position moved on with the
+// measured velocity, everything else as measured,
+//   on a new measurement: s = s_meas + v_meas Delta t_m
+//   at a tick without one: s = s + v_meas dt_c
+// so a reader sees how much of the model predictors' gain a constant-velocity guess
+// over the same horizon already gives.
+class KinematicPredictor final : public Predictor {
+ public:
+  KinematicPredictor(double dt_m, double dt_c) : dt_m_(dt_m), dt_c_(dt_c) {}
+  void OnMeasurement(std::int64_t, const MeasuredState& measured) override {
+    estimate_ = measured.state();
+    Advance(dt_m_);
+  }
+  void OnTick(std::int64_t) override { Advance(dt_c_); }
+  void OnCommand(std::int64_t, const Command&) override {}
+
+ private:
+  void Advance(double dt) {
+    estimate_[kX] += dt * estimate_[kVx];
+    estimate_[kY] += dt * estimate_[kVy];
+    estimate_[kZ] += dt * estimate_[kVz];
+  }
+  double dt_m_, dt_c_;
 };
 
 }  // namespace quadmr::control

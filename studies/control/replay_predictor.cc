@@ -43,11 +43,13 @@ bool ReplayPredictor::Replay(const QuadState& y, std::int64_t from, std::int64_t
     const std::int64_t next = next_index < size_ ? std::min(logged(next_index).step, to) : to;
     model_.SetCommand(c);
     if (next > cur && !integrator_.AdvanceTo(static_cast<double>(next - from) * h_)) {
+      AddWork(integrator_.stats());
       RecordFailure("replay predictor: " + integrator_.status().Describe(StateNameList()));
       return false;
     }
     cur = std::max(cur, next);
   }
+  AddWork(integrator_.stats());
   estimate_ = integrator_.y();
   return true;
 }

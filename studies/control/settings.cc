@@ -15,85 +15,140 @@ namespace {
 
 const char* const kPrefix = "control.";
 
-// Every key of [control] (settings.h and ParseControlSettings give their meaning).
-const std::vector<std::string> kKeys = {"alpha_max",
-                                        "controller",
-                                        "derivative",
-                                        "derivative_tau",
-                                        "drag_scale",
-                                        "dropout",
-                                        "dt_c",
-                                        "dt_m",
-                                        "eight_amplitude",
-                                        "eight_period",
-                                        "eq4_horizon",
-                                        "extras",
-                                        "extras_trace_dt",
-                                        "first_seed",
-                                        "hold_timeout",
-                                        "inertia_scale",
-                                        "jitter",
-                                        "k_att",
-                                        "k_pred",
-                                        "k_psi",
-                                        "k_rate",
-                                        "k_v",
-                                        "k_vz",
-                                        "k_x",
-                                        "k_y",
-                                        "k_z",
-                                        "kd_psi",
-                                        "kd_x",
-                                        "kd_y",
-                                        "kd_z",
-                                        "latencies",
-                                        "latency",
-                                        "mass_scale",
-                                        "mismatch_airframes",
-                                        "missions",
-                                        "mission",
-                                        "noise_angle",
-                                        "noise_position",
-                                        "omega_max",
-                                        "outage_duration",
-                                        "outage_start",
-                                        "predictor_H",
-                                        "predictor_m",
-                                        "predictor_partition",
-                                        "rate",
-                                        "rates",
-                                        "replay_H",
-                                        "replay_m",
-                                        "seeds",
-                                        "square_leg_time",
-                                        "square_side",
-                                        "start_psi",
-                                        "start_x",
-                                        "start_y",
-                                        "start_z",
-                                        "step_time",
-                                        "step_x",
-                                        "t_final",
-                                        "threads",
-                                        "trace_dt",
-                                        "vehicle",
-                                        "vehicle_airframe",
-                                        "vehicle_h",
-                                        "vxy_max",
-                                        "vz_max",
-                                        "wide_dt_m"};
-
-std::string Field(const std::string& key) { return std::string(kPrefix) + key; }
-
 // The families beyond the paper, in run order.
 const std::vector<std::string>& ExtraFamilies() {
-  static const std::vector<std::string> f = {"predictor", "sweep",      "latency",    "rate",
-                                             "mission",   "controller", "derivative", "vehicle",
-                                             "eq4",       "mismatch"};
+  static const std::vector<std::string> f = {
+      "predictor", "sweep",   "latency",  "rate",       "mission", "controller", "derivative",
+      "vehicle",   "eq4",     "mismatch", "predictors", "scatter", "cost"};
   return f;
 }
 // `extras = "none"` runs the paper's sweep only.
 const char* const kNoExtras = "none";
+
+// Values of [control] that resolve into the settings only once every key is read
+// (names, scale factors, the loop's choice).
+struct Raw {
+  std::string mission = "step", loop = "p", derivative = "raw", vehicle = "tum";
+  std::string vehicle_airframe, eq4 = "interval", partition = "paper";
+  double mass_scale = 1.0, inertia_scale = 1.0, drag_scale = 1.0;
+  std::vector<std::string> mismatch = {"ardrone2"};
+  OuterLoopGains p;  // the P loop (k_*); the PD settings add kd_*
+};
+
+// Reads a key into a value whose current content is the default.
+struct Reader {
+  StudySettings& r;
+  bool quick;
+  ControlStudySettings& s;
+  Raw& raw;
+  void Num(const std::string& k, double& v) { v = r.Number(k, v); }
+  void Int(const std::string& k, int& v) { v = r.Integer(k, v); }
+  void Str(const std::string& k, std::string& v) { v = r.String(k, v); }
+  void Nums(const std::string& k, std::vector<double>& v) { v = r.Numbers(k, v); }
+  void Strs(const std::string& k, std::vector<std::string>& v) { v = r.Strings(k, v); }
+  // A default that --quick thins (same code path, fewer points).
+  template <class T>
+  T Pick(T full, T quick_value) const {
+    return quick ? quick_value : full;
+  }
+};
+
+using R = Reader&;
+using K = const std::string&;
+struct Key {
+  const char* name;
+  void (*read)(R, K);
+};
+
+// Every key of [control], sorted, each with how it is read (the defaults are the
+// structs' own initialisers unless given here; settings.h and the structs say what
+// each means).
+const std::vector<Key> kKeys = {
+    {"alpha_max", [](R r, K k) { r.Num(k, r.s.base.onboard.alpha_max); }},
+    {"controller", [](R r, K k) { r.Str(k, r.raw.loop); }},
+    {"cost_H", [](R r, K k) { r.Nums(k, r.s.cost_H = r.Pick<std::vector<double>>({0.001, 0.0025, 0.005, 0.0125, 0.025}, {0.0025, 0.005, 0.025})); }},
+    {"cost_latency", [](R r, K k) { r.Num(k, r.s.cost_latency); }},
+    {"cost_seeds", [](R r, K k) { r.Int(k, r.s.cost_seeds = r.Pick(6, 2)); }},
+    {"derivative", [](R r, K k) { r.Str(k, r.raw.derivative); }},
+    {"derivative_tau", [](R r, K k) { r.Num(k, r.s.base.derivative.tau); }},
+    {"drag_scale", [](R r, K k) { r.Num(k, r.raw.drag_scale); }},
+    {"dropout", [](R r, K k) { r.Num(k, r.s.base.sensor.dropout); }},
+    {"dt_c", [](R r, K k) { r.Num(k, r.s.base.dt_c); }},
+    {"dt_m", [](R r, K k) { r.Nums(k, r.s.dt_m = {0.05, 0.10, 0.15, 0.20, 0.25, 0.30}); }},
+    {"eight_amplitude", [](R r, K k) { r.Num(k, r.s.base.mission.amplitude); }},
+    {"eight_period", [](R r, K k) { r.Num(k, r.s.base.mission.period); }},
+    {"eq4_horizon", [](R r, K k) { r.Str(k, r.raw.eq4); }},
+    {"extras", [](R r, K k) { r.Strs(k, r.s.extras = ExtraFamilies()); }},
+    {"extras_trace_dt", [](R r, K k) { r.Num(k, r.s.extras_trace_dt); }},
+    {"first_seed", [](R r, K k) { r.Int(k, r.s.first_seed); }},
+    {"hold_timeout", [](R r, K k) { r.Num(k, r.s.base.hold_timeout); }},
+    {"inertia_scale", [](R r, K k) { r.Num(k, r.raw.inertia_scale); }},
+    {"jitter", [](R r, K k) { r.Num(k, r.s.base.sensor.jitter); }},
+    {"k_att", [](R r, K k) { r.Num(k, r.s.base.onboard.k_att); }},
+    {"k_pred", [](R r, K k) { r.Num(k, r.s.base.paper.k_pred); }},
+    {"k_psi", [](R r, K k) { r.Num(k, r.raw.p.k_psi); }},
+    {"k_rate", [](R r, K k) { r.Num(k, r.s.base.onboard.k_rate); }},
+    {"k_v", [](R r, K k) { r.Num(k, r.s.base.onboard.k_v); }},
+    {"k_vz", [](R r, K k) { r.Num(k, r.s.base.onboard.k_vz); }},
+    {"k_x", [](R r, K k) { r.Num(k, r.raw.p.k_x); }},
+    {"k_y", [](R r, K k) { r.Num(k, r.raw.p.k_y); }},
+    {"k_z", [](R r, K k) { r.Num(k, r.raw.p.k_z); }},
+    {"kd_psi", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_psi); }},
+    {"kd_x", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_x); }},
+    {"kd_y", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_y); }},
+    {"kd_z", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_z); }},
+    {"latencies", [](R r, K k) { r.Nums(k, r.s.latencies = r.Pick<std::vector<double>>({0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3}, {0.0, 0.1, 0.2, 0.3})); }},
+    {"latency", [](R r, K k) { r.Num(k, r.s.base.sensor.latency); }},
+    {"mass_scale", [](R r, K k) { r.Num(k, r.raw.mass_scale); }},
+    {"mismatch_airframes", [](R r, K k) { r.Strs(k, r.raw.mismatch); }},
+    {"mission", [](R r, K k) { r.Str(k, r.raw.mission); }},
+    {"missions", [](R r, K k) { r.Strs(k, r.s.missions = {"square", "figure-eight"}); }},
+    {"noise_angle", [](R r, K k) { r.Num(k, r.s.base.sensor.noise_angle); }},
+    {"noise_position", [](R r, K k) { r.Num(k, r.s.base.sensor.noise_position); }},
+    {"omega_max", [](R r, K k) { r.Num(k, r.s.base.onboard.omega_max); }},
+    {"outage_duration", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_duration); }},
+    {"outage_start", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_start); }},
+    {"predictor_H", [](R r, K k) { r.Num(k, r.s.base.paper.H); }},
+    {"predictor_dt_m", [](R r, K k) { r.Nums(k, r.s.predictor_dt_m = r.Pick<std::vector<double>>({0.05, 0.1, 0.15, 0.2, 0.3, 0.45}, {0.05, 0.15, 0.3, 0.45})); }},
+    {"predictor_latencies", [](R r, K k) { r.Nums(k, r.s.predictor_latencies = r.Pick<std::vector<double>>({0.0, 0.05, 0.1, 0.2, 0.3}, {0.0, 0.1, 0.3})); }},
+    {"predictor_loops", [](R r, K k) { r.Strs(k, r.s.predictor_loops = {"p", "pd"}); }},
+    {"predictor_m", [](R r, K k) { r.Int(k, r.s.base.paper.m); }},
+    {"predictor_missions", [](R r, K k) { r.Strs(k, r.s.predictor_missions = {"step", "figure-eight"}); }},
+    {"predictor_partition", [](R r, K k) { r.Str(k, r.raw.partition); }},
+    {"rate", [](R r, K k) { r.Num(k, r.s.base.sensor.rate); }},
+    {"rates", [](R r, K k) { r.Nums(k, r.s.rates = r.Pick<std::vector<double>>({5, 10, 15, 20, 30, 40}, {5, 15, 40})); }},
+    {"reference_H", [](R r, K k) { r.Num(k, r.s.reference_H); }},
+    {"replay_H", [](R r, K k) { r.Num(k, r.s.base.replay.H); }},
+    {"replay_m", [](R r, K k) { r.Int(k, r.s.base.replay.m); }},
+    {"scatter_height", [](R r, K k) { r.Num(k, r.s.scatter.height); }},
+    {"scatter_offset", [](R r, K k) { r.Num(k, r.s.scatter.offset); }},
+    {"scatter_position", [](R r, K k) { r.Num(k, r.s.scatter.position); }},
+    {"scatter_step_max", [](R r, K k) { r.Num(k, r.s.scatter.step_max); }},
+    {"scatter_step_min", [](R r, K k) { r.Num(k, r.s.scatter.step_min); }},
+    {"scatter_velocity", [](R r, K k) { r.Num(k, r.s.scatter.velocity); }},
+    {"scatter_yaw", [](R r, K k) { r.Num(k, r.s.scatter.yaw); }},
+    {"seeds", [](R r, K k) { r.Int(k, r.s.seeds = r.Pick(30, 6)); }},
+    {"square_leg_time", [](R r, K k) { r.Num(k, r.s.base.mission.leg_time); }},
+    {"square_side", [](R r, K k) { r.Num(k, r.s.base.mission.side); }},
+    {"start_psi", [](R r, K k) { r.Num(k, r.s.base.mission.psi0); }},
+    {"start_x", [](R r, K k) { r.Num(k, r.s.base.mission.x0); }},
+    {"start_y", [](R r, K k) { r.Num(k, r.s.base.mission.y0); }},
+    {"start_z", [](R r, K k) { r.Num(k, r.s.base.mission.z0); }},
+    {"step_time", [](R r, K k) { r.Num(k, r.s.base.mission.step_time); }},
+    {"step_x", [](R r, K k) { r.Num(k, r.s.base.mission.step_x); }},
+    {"t_final", [](R r, K k) { r.Num(k, r.s.base.t_final); }},
+    {"threads", [](R r, K k) { r.Int(k, r.s.threads); }},
+    {"trace_dt", [](R r, K k) { r.Num(k, r.s.base.trace_dt); }},
+    {"vehicle", [](R r, K k) { r.Str(k, r.raw.vehicle); }},
+    {"vehicle_airframe", [](R r, K k) { r.Str(k, r.raw.vehicle_airframe); }},
+    {"vehicle_h", [](R r, K k) { r.Num(k, r.s.base.vehicle_h); }},
+    {"vxy_max", [](R r, K k) { r.Num(k, r.s.base.onboard.vxy_max); }},
+    {"vz_max", [](R r, K k) { r.Num(k, r.s.base.onboard.vz_max); }},
+    {"wide_dt_m", [](R r, K k) { r.Nums(k, r.s.wide_dt_m = {0.35, 0.40, 0.50, 0.60, 0.80, 1.00}); }},
+};
+
+std::string Field(const std::string& key) { return std::string(kPrefix) + key; }
+
 
 Airframe ScaledAirframe(Airframe a, double mass, double inertia, double drag) {
   a.m *= mass;
@@ -167,128 +222,90 @@ std::string DtmName(double dt_m) {
 
 std::string ValueName(double v) { return fmt::format("{}", v); }
 
-ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
-                                          bool quick) {
-  StudySettings r(config, "control", kKeys);
-  ControlStudySettings s;
-  s.seeds = r.Integer("seeds", quick ? 5 : 30);
-  if (s.seeds < 2)
-    throw InputError(fmt::format("{}: must be >= 2 (the t-test needs two runs)", Field("seeds")));
-  s.first_seed = r.Integer("first_seed", 0);
+namespace {
+
+void CheckCounts(const ControlStudySettings& s) {
+  if (s.seeds < 4)
+    throw InputError(fmt::format(
+        "{}: must be >= 4 (half the seeds choose the best setting, the other half test it, "
+        "and the t-test needs two runs in each; got {})",
+        Field("seeds"), s.seeds));
   if (s.first_seed < 0) throw InputError(fmt::format("{}: must be >= 0", Field("first_seed")));
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  s.threads = r.Integer("threads", std::min(2, cores));
   if (s.threads < 1) throw InputError(fmt::format("{}: must be >= 1", Field("threads")));
-
-  ExperimentOptions& o = s.base;
-  o.t_final = r.Number("t_final", 15.0);
-  o.vehicle_h = r.Number("vehicle_h", 0.001);
-  o.dt_c = r.Number("dt_c", 0.025);
-  o.hold_timeout = r.Number("hold_timeout", 0.5);
-  o.trace_dt = r.Number("trace_dt", 0.01);
-  s.extras_trace_dt = r.Number("extras_trace_dt", 0.05);
-
-  // Mission (the paper's: hover at (0, 0, 1), x_r 0 -> 1 m at t = 1 s).
-  Mission& mi = o.mission;
-  mi.kind = ChoiceFromName(kMissionKinds, Field("mission"), r.String("mission", "step"));
-  mi.x0 = r.Number("start_x", 0.0);
-  mi.y0 = r.Number("start_y", 0.0);
-  mi.z0 = r.Number("start_z", 1.0);
-  mi.psi0 = r.Number("start_psi", 0.0);
-  mi.step_time = r.Number("step_time", 1.0);
-  mi.step_x = r.Number("step_x", 1.0);
-  mi.side = r.Number("square_side", 1.0);
-  mi.leg_time = r.Number("square_leg_time", 6.0);
-  mi.amplitude = r.Number("eight_amplitude", 1.0);
-  mi.period = r.Number("eight_period", 20.0);
+  if (s.cost_seeds < 1) throw InputError(fmt::format("{}: must be >= 1", Field("cost_seeds")));
+  for (double h : s.cost_H)
+    if (!(h > 0)) throw InputError(fmt::format("{}[]: must be > 0 (got {})", Field("cost_H"), h));
+  const Mission& mi = s.base.mission;
   if (!(mi.leg_time > 0)) throw InputError(Field("square_leg_time") + ": must be > 0");
   if (!(mi.period > 0)) throw InputError(Field("eight_period") + ": must be > 0");
+}
 
-  // Pose sensor.
-  PoseSensorOptions& se = o.sensor;
-  se.rate = r.Number("rate", 15.0);
-  se.latency = r.Number("latency", 0.1);
-  se.jitter = r.Number("jitter", 0.005);
-  se.noise_position = r.Number("noise_position", 0.01);
-  se.noise_angle = r.Number("noise_angle", 0.005);
-  se.dropout = r.Number("dropout", 0.0);
-  se.outage_start = r.Number("outage_start", 0.0);
-  se.outage_duration = r.Number("outage_duration", 0.0);
-
-  // Outer loop.  PD gains: a damping ratio near 0.5 on the linearised tilt vehicle
-  // (x'' = g theta, theta = k_x e_x - kd_x x'), the same kd on the tum vehicle.
-  OuterLoopGains p;
-  p.k_x = r.Number("k_x", 0.8);
-  p.k_y = r.Number("k_y", 0.1);
-  p.k_z = r.Number("k_z", 0.1);
-  p.k_psi = r.Number("k_psi", 0.1);
-  s.pd_gains = p;
-  s.pd_gains.kd_x = r.Number("kd_x", 0.3);
-  s.pd_gains.kd_y = r.Number("kd_y", 0.1);
-  s.pd_gains.kd_z = r.Number("kd_z", 0.0);
-  s.pd_gains.kd_psi = r.Number("kd_psi", 0.0);
-  const std::string loop = r.String("controller", "p");
-  if (loop != "p" && loop != "pd") ThrowUnknownChoice(Field("controller"), loop, {"p", "pd"});
-  o.gains = loop == "pd" ? s.pd_gains : p;
-  const std::string derivative = r.String("derivative", "raw");
-  if (derivative != "raw" && derivative != "filtered")
-    ThrowUnknownChoice(Field("derivative"), derivative, {"filtered", "raw"});
-  o.derivative.filtered = derivative == "filtered";
-  o.derivative.tau = r.Number("derivative_tau", 0.1);
-
-  // Vehicle: interface, onboard loops, own airframe (by default the nominal one; a
-  // registry airframe and scale factors make it differ).
-  o.interface = ChoiceFromName(kVehicleInterfaces, Field("vehicle"), r.String("vehicle", "tum"));
-  OnboardGains& k = o.onboard;
-  k.vxy_max = r.Number("vxy_max", k.vxy_max);
-  k.vz_max = r.Number("vz_max", k.vz_max);
-  k.omega_max = r.Number("omega_max", k.omega_max);
-  k.alpha_max = r.Number("alpha_max", k.alpha_max);
-  k.k_v = r.Number("k_v", k.k_v);
-  k.k_vz = r.Number("k_vz", k.k_vz);
-  k.k_att = r.Number("k_att", k.k_att);
-  k.k_rate = r.Number("k_rate", k.k_rate);
+// The named choices and what they resolve into.
+void ResolveChoices(const Registry& registry, const Config& config, const Raw& raw,
+                    ControlStudySettings& s) {
+  ExperimentOptions& o = s.base;
+  o.mission.kind = ChoiceFromName(kMissionKinds, Field("mission"), raw.mission);
+  // PD gains: a damping ratio near 0.5 on the linearised tilt vehicle (x'' = g theta,
+  // theta = k_x e_x - kd_x x'), the same kd on the tum vehicle; k_* shared with P.
+  const OuterLoopGains kd = s.pd_gains;
+  s.pd_gains = raw.p;
+  s.pd_gains.kd_x = kd.kd_x;
+  s.pd_gains.kd_y = kd.kd_y;
+  s.pd_gains.kd_z = kd.kd_z;
+  s.pd_gains.kd_psi = kd.kd_psi;
+  if (raw.loop != "p" && raw.loop != "pd")
+    ThrowUnknownChoice(Field("controller"), raw.loop, {"p", "pd"});
+  o.gains = raw.loop == "pd" ? s.pd_gains : raw.p;
+  if (raw.derivative != "raw" && raw.derivative != "filtered")
+    ThrowUnknownChoice(Field("derivative"), raw.derivative, {"filtered", "raw"});
+  o.derivative.filtered = raw.derivative == "filtered";
+  o.interface = ChoiceFromName(kVehicleInterfaces, Field("vehicle"), raw.vehicle);
   o.nominal_airframe = RegistryAirframe(registry, config.airframe, config.params);
-  const std::string vehicle_airframe = r.String("vehicle_airframe", "");
-  const Airframe vehicle_base = vehicle_airframe.empty()
+  const Airframe vehicle_base = raw.vehicle_airframe.empty()
                                     ? o.nominal_airframe
-                                    : RegistryAirframe(registry, vehicle_airframe, {});
-  o.vehicle_airframe = ScaledAirframe(vehicle_base, r.Number("mass_scale", 1.0),
-                                      r.Number("inertia_scale", 1.0), r.Number("drag_scale", 1.0));
+                                    : RegistryAirframe(registry, raw.vehicle_airframe, {});
+  o.vehicle_airframe =
+      ScaledAirframe(vehicle_base, raw.mass_scale, raw.inertia_scale, raw.drag_scale);
+  o.paper.horizon = ChoiceFromName(kEq4Horizons, Field("eq4_horizon"), raw.eq4);
+  o.partition = registry.partition("quadrotor", raw.partition);
+  for (const auto& name : raw.mismatch)
+    s.mismatches.emplace_back(name, RegistryAirframe(registry, name, {}));
+}
 
-  // Predictors.
-  s.dt_m = r.Numbers("dt_m", {0.05, 0.10, 0.15, 0.20, 0.25, 0.30});
-  s.wide_dt_m = r.Numbers("wide_dt_m", {0.35, 0.40, 0.50, 0.60, 0.80, 1.00});
-  o.paper.H = r.Number("predictor_H", 0.005);
-  o.paper.m = r.Integer("predictor_m", 2);
-  o.paper.k_pred = r.Number("k_pred", 0.2);
-  o.paper.horizon =
-      ChoiceFromName(kEq4Horizons, Field("eq4_horizon"), r.String("eq4_horizon", "interval"));
-  o.replay.H = r.Number("replay_H", 0.001);
-  o.replay.m = r.Integer("replay_m", 2);
-  o.partition = registry.partition("quadrotor", r.String("predictor_partition", "paper"));
-
-  // Families beyond the paper.
-  s.extras = r.Strings("extras", ExtraFamilies());
+void CheckLists(const ControlStudySettings& s) {
   std::vector<std::string> valid_extras = ExtraFamilies();
   valid_extras.push_back(kNoExtras);
   for (const auto& f : s.extras)
     if (std::find(valid_extras.begin(), valid_extras.end(), f) == valid_extras.end())
       ThrowUnknownChoice(Field("extras") + "[]", f, valid_extras);
-  s.latencies =
-      r.Numbers("latencies", quick ? std::vector<double>{0.0, 0.1, 0.2, 0.3}
-                                   : std::vector<double>{0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3});
-  s.rates = r.Numbers(
-      "rates", quick ? std::vector<double>{5, 15, 40} : std::vector<double>{5, 10, 15, 20, 30, 40});
-  s.missions = r.Strings("missions", {"square", "figure-eight"});
   for (const auto& m : s.missions) ChoiceFromName(kMissionKinds, Field("missions") + "[]", m);
-  for (const auto& name : r.Strings("mismatch_airframes", {"ardrone2"}))
-    s.mismatches.emplace_back(name, RegistryAirframe(registry, name, {}));
+  for (const auto& m : s.predictor_missions)
+    ChoiceFromName(kMissionKinds, Field("predictor_missions") + "[]", m);
+  for (const auto& l : s.predictor_loops)
+    if (l != "p" && l != "pd") ThrowUnknownChoice(Field("predictor_loops") + "[]", l, {"p", "pd"});
+}
 
+}  // namespace
+
+ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
+                                          bool quick) {
+  std::vector<std::string> names;
+  for (const Key& key : kKeys) names.emplace_back(key.name);
+  StudySettings r(config, "control", names);
+  ControlStudySettings s;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  s.threads = std::min(2, cores);
+  s.pd_gains.kd_x = 0.3;
+  s.pd_gains.kd_y = 0.1;
+  Raw raw;
+  Reader reader{r, quick, s, raw};
+  for (const Key& key : kKeys) key.read(reader, key.name);
+  CheckCounts(s);
+  ResolveChoices(registry, config, raw, s);
+  CheckLists(s);
   s.table_values = r.resolved();
-
   // Every setting is validated up front, so that a bad value fails before any run.
-  for (const auto& list : {s.MainSettings(), s.ExtraSettings()})
+  for (const auto& list : {s.MainSettings(), s.ExtraSettings(), s.CostSettings()})
     for (const auto& setting : list) ValidateExperimentOptions(setting.options, kPrefix);
   return s;
 }
@@ -297,79 +314,239 @@ std::vector<Setting> ControlStudySettings::MainSettings() const {
   return PredictorVariants("", base, dt_m, /*no_model=*/true, /*replay=*/false);
 }
 
+namespace {
+
+// The settings of one family beyond the paper, appended to `out`.  `common` is the
+// paper's experiment with the coarser e_x(t) of the extras.
+using Family = void (*)(const ControlStudySettings& s, const ExperimentOptions& common,
+                        std::vector<Setting>& out);
+
+void Variants(const std::string& group, const ExperimentOptions& b, const ControlStudySettings& s,
+              std::vector<Setting>& out) {
+  Append(out, PredictorVariants(group, b, s.dt_m, true, true));
+}
+
+// Every predictor of issue 13 over the grid: no-model, the paper's (mr-euler-forward),
+// rk4 and euler in its place, kinematic extrapolation, replay.
+void AllPredictors(const std::string& group, const ExperimentOptions& b,
+                   const std::vector<double>& grid, const nlohmann::json& tags,
+                   std::vector<Setting>& out) {
+  const size_t first = out.size();
+  Append(out, PredictorVariants(group, b, grid, true, false));
+  for (auto integrator : {PredictorIntegrator::kRk4, PredictorIntegrator::kEuler}) {
+    ExperimentOptions o = b;
+    o.paper.integrator = integrator;
+    for (Setting& v : PredictorVariants(group, o, grid, false, false)) {
+      v.name = group + "/" + ChoiceName(kPredictorIntegrators, integrator) + "/" +
+               v.name.substr(group.size() + 1);
+      out.push_back(std::move(v));
+    }
+  }
+  for (double d : grid) {
+    Setting k{group + "/kinematic/" + DtmName(d), group, b};
+    k.options.predictor = PredictorKind::kKinematic;
+    k.options.paper.dt_m = d;
+    out.push_back(std::move(k));
+  }
+  Setting replay{group + "/predictor=replay", group, b};
+  replay.options.predictor = PredictorKind::kReplay;
+  out.push_back(std::move(replay));
+  for (size_t i = first; i < out.size(); ++i) out[i].tags = tags;
+}
+
+void PredictorFamily(const ControlStudySettings&, const ExperimentOptions& common,
+                     std::vector<Setting>& out) {
+  Setting replay{"predictor=replay", "predictor=replay", common};
+  replay.options.predictor = PredictorKind::kReplay;
+  out.push_back(replay);
+}
+
+// Is the sweep's best Delta t_m an optimum or the grid's edge?
+void SweepFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                 std::vector<Setting>& out) {
+  Append(out, PredictorVariants("sweep=wide", common, s.wide_dt_m, false, false));
+}
+
+void LatencyFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                   std::vector<Setting>& out) {
+  for (double latency : s.latencies) {
+    ExperimentOptions b = common;
+    b.sensor.latency = latency;
+    FitHoldTimeout(b);
+    Variants("latency=" + ValueName(latency), b, s, out);
+  }
+}
+
+void RateFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                std::vector<Setting>& out) {
+  for (double rate : s.rates) {
+    ExperimentOptions b = common;
+    b.sensor.rate = rate;
+    b.sensor.jitter = std::min(b.sensor.jitter, 0.25 / rate);  // jitter < period
+    FitHoldTimeout(b);
+    Variants("rate=" + ValueName(rate), b, s, out);
+  }
+}
+
+ExperimentOptions WithMission(const ExperimentOptions& common, const std::string& name,
+                              const std::string& field) {
+  ExperimentOptions b = common;
+  b.mission.kind = ChoiceFromName(kMissionKinds, field, name);
+  if (b.mission.natural_duration() > 0) b.t_final = b.mission.natural_duration();
+  return b;
+}
+
+void MissionFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                   std::vector<Setting>& out) {
+  for (const auto& name : s.missions)
+    Variants("mission=" + name, WithMission(common, name, Field("missions") + "[]"), s, out);
+}
+
+void ControllerFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                      std::vector<Setting>& out) {
+  ExperimentOptions b = common;
+  b.gains = s.pd_gains;
+  b.derivative.filtered = false;
+  Variants("controller=pd", b, s, out);
+  b.derivative.filtered = true;
+  Variants("controller=pd-filtered", b, s, out);
+}
+
+void DerivativeFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                      std::vector<Setting>& out) {
+  ExperimentOptions b = common;
+  b.derivative.filtered = true;
+  Variants("derivative=filtered", b, s, out);
+}
+
+void VehicleFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                   std::vector<Setting>& out) {
+  ExperimentOptions b = common;
+  b.interface = VehicleInterface::kTilt;
+  Variants("vehicle=tilt", b, s, out);
+  b.gains = s.pd_gains;
+  Variants("vehicle=tilt-pd", b, s, out);
+}
+
+void Eq4Family(const ControlStudySettings& s, const ExperimentOptions& common,
+               std::vector<Setting>& out) {
+  ExperimentOptions b = common;
+  b.paper.horizon = common.paper.horizon == Eq4Horizon::kInterval ? Eq4Horizon::kWholePrediction
+                                                                  : Eq4Horizon::kInterval;
+  Append(out, PredictorVariants("eq4=" + ChoiceName(kEq4Horizons, b.paper.horizon), b, s.dt_m,
+                                false, false));
+}
+
+void MismatchFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                    std::vector<Setting>& out) {
+  for (const auto& [name, airframe] : s.mismatches) {
+    ExperimentOptions b = common;
+    b.vehicle_airframe = airframe;
+    Variants("mismatch=" + name, b, s, out);
+  }
+}
+
+// Issue 13: every predictor at each latency (0: phase lead only), mission and loop.
+void PredictorsFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                      std::vector<Setting>& out) {
+  for (const auto& mission : s.predictor_missions)
+    for (const auto& loop : s.predictor_loops)
+      for (double latency : s.predictor_latencies) {
+        ExperimentOptions b = WithMission(common, mission, Field("predictor_missions") + "[]");
+        b.gains = loop == "pd" ? s.pd_gains : common.gains;
+        b.sensor.latency = latency;
+        FitHoldTimeout(b);
+        const std::string group =
+            "predictors=" + mission + ":" + loop + ":" + ValueName(latency);
+        AllPredictors(group, b, s.predictor_dt_m,
+                      {{"mission", mission}, {"loop", loop}, {"latency", latency}}, out);
+      }
+}
+
+// The start, the step and the initial offset drawn from the seed as well.
+void ScatterFamily(const ControlStudySettings& s, const ExperimentOptions& common,
+                   std::vector<Setting>& out) {
+  ExperimentOptions b = common;
+  b.scatter = s.scatter;
+  b.scatter.enabled = true;
+  AllPredictors("scatter=step", b, s.predictor_dt_m,
+                {{"mission", "step-scattered"},
+                 {"loop", b.gains.kd_x != 0 ? "pd" : "p"},
+                 {"latency", b.sensor.latency}},
+                out);
+}
+
+// The cost runs are not in runs.csv (CostSettings).
+void NoSettings(const ControlStudySettings&, const ExperimentOptions&, std::vector<Setting>&) {}
+
+Family FamilyFor(const std::string& name) {
+  static const std::vector<std::pair<std::string, Family>> table = {
+      {"predictor", PredictorFamily}, {"sweep", SweepFamily},
+      {"latency", LatencyFamily},     {"rate", RateFamily},
+      {"mission", MissionFamily},     {"controller", ControllerFamily},
+      {"derivative", DerivativeFamily}, {"vehicle", VehicleFamily},
+      {"eq4", Eq4Family},             {"mismatch", MismatchFamily},
+      {"predictors", PredictorsFamily}, {"scatter", ScatterFamily},
+      {"cost", NoSettings}};
+  for (const auto& [n, f] : table)
+    if (n == name) return f;
+  throw std::logic_error("no builder for control family " + name);
+}
+
+}  // namespace
+
 std::vector<Setting> ControlStudySettings::ExtraSettings() const {
   std::vector<Setting> out;
-  ExperimentOptions common = base;  // the paper's experiment, coarser e_x(t)
+  ExperimentOptions common = base;
   common.trace_dt = extras_trace_dt;
-  auto family = [&](const std::string& name) {
-    return std::find(extras.begin(), extras.end(), name) != extras.end();
-  };
-  auto variants = [&](const std::string& group, const ExperimentOptions& b) {
-    Append(out, PredictorVariants(group, b, dt_m, true, true));
-  };
-  if (family("predictor")) {  // the replay predictor on the paper's experiment
-    Setting replay{"predictor=replay", "predictor=replay", common};
-    replay.options.predictor = PredictorKind::kReplay;
-    out.push_back(replay);
-  }
-  if (family("sweep"))  // is the sweep's best Delta t_m an optimum or the grid's edge?
-    Append(out, PredictorVariants("sweep=wide", common, wide_dt_m, false, false));
-  if (family("latency"))
-    for (double latency : latencies) {
-      ExperimentOptions b = common;
-      b.sensor.latency = latency;
-      FitHoldTimeout(b);
-      variants("latency=" + ValueName(latency), b);
-    }
-  if (family("rate"))
-    for (double rate : rates) {
-      ExperimentOptions b = common;
-      b.sensor.rate = rate;
-      b.sensor.jitter = std::min(b.sensor.jitter, 0.25 / rate);  // jitter < period
-      FitHoldTimeout(b);
-      variants("rate=" + ValueName(rate), b);
-    }
-  if (family("mission"))
-    for (const auto& name : missions) {
-      ExperimentOptions b = common;
-      b.mission.kind = ChoiceFromName(kMissionKinds, "control.missions[]", name);
-      b.t_final = b.mission.natural_duration();
-      variants("mission=" + name, b);
-    }
-  if (family("controller")) {
-    ExperimentOptions b = common;
-    b.gains = pd_gains;
-    b.derivative.filtered = false;
-    variants("controller=pd", b);
-    b.derivative.filtered = true;
-    variants("controller=pd-filtered", b);
-  }
-  if (family("derivative")) {
-    ExperimentOptions b = common;
-    b.derivative.filtered = true;
-    variants("derivative=filtered", b);
-  }
-  if (family("vehicle")) {
-    ExperimentOptions b = common;
-    b.interface = VehicleInterface::kTilt;
-    variants("vehicle=tilt", b);
-    b.gains = pd_gains;
-    variants("vehicle=tilt-pd", b);
-  }
-  if (family("eq4")) {
-    ExperimentOptions b = common;
-    b.paper.horizon = common.paper.horizon == Eq4Horizon::kInterval ? Eq4Horizon::kWholePrediction
-                                                                    : Eq4Horizon::kInterval;
-    Append(out, PredictorVariants("eq4=" + ChoiceName(kEq4Horizons, b.paper.horizon), b, dt_m,
-                                  false, false));
-  }
-  if (family("mismatch"))
-    for (const auto& [name, airframe] : mismatches) {
-      ExperimentOptions b = common;
-      b.vehicle_airframe = airframe;
-      variants("mismatch=" + name, b);
-    }
+  for (const auto& name : ExtraFamilies())
+    if (std::find(extras.begin(), extras.end(), name) != extras.end())
+      FamilyFor(name)(*this, common, out);
   return out;
+}
+
+std::vector<Setting> ControlStudySettings::CostSettings() const {
+  std::vector<Setting> out;
+  if (std::find(extras.begin(), extras.end(), "cost") == extras.end()) return out;
+  ExperimentOptions common = base;
+  common.trace_dt = extras_trace_dt;
+  common.reference_H = reference_H;
+  // Every predictor at H = predictor_H and each latency of the predictors family.
+  for (double latency : predictor_latencies) {
+    ExperimentOptions b = common;
+    b.sensor.latency = latency;
+    FitHoldTimeout(b);
+    AllPredictors("cost:latency=" + ValueName(latency), b, {base.paper.dt_m}, {}, out);
+  }
+  // The model predictors over a sweep of H at one latency: error against cost.
+  for (double H : cost_H) {
+    ExperimentOptions b = common;
+    b.sensor.latency = cost_latency;
+    b.paper.H = H;
+    FitHoldTimeout(b);
+    for (auto integrator : kPredictorIntegrators) {
+      Setting v{"cost:H=" + ValueName(H) + "/" + integrator.first, "cost:H=" + ValueName(H), b};
+      v.options.predictor = PredictorKind::kPaper;
+      v.options.paper.integrator = integrator.second;
+      out.push_back(std::move(v));
+    }
+  }
+  for (Setting& v : out) v.tags = {{"predictor", PredictorLabel(v.options)}};
+  return out;
+}
+
+std::string PredictorLabel(const ExperimentOptions& o) {
+  switch (o.predictor) {
+    case PredictorKind::kNone:
+      return "none";
+    case PredictorKind::kPaper:
+      return ChoiceName(kPredictorIntegrators, o.paper.integrator);
+    case PredictorKind::kReplay:
+      return "replay";
+    case PredictorKind::kKinematic:
+      return "kinematic";
+  }
+  return "?";
 }
 
 nlohmann::json ControlStudySettings::ToJson() const {
@@ -383,6 +560,18 @@ nlohmann::json ControlStudySettings::ToJson() const {
   j["nominal_airframe"] = AirframeJson(base.nominal_airframe);
   j["vehicle_integrator"] = "rk4";
   j["predictor_integrator"] = "mr-euler-forward";
+  j["predictor_integrators_compared"] = {"mr-euler-forward", "rk4", "euler"};
+  j["predictor_dt_m"] = predictor_dt_m;
+  j["predictor_latencies"] = predictor_latencies;
+  j["predictor_missions"] = predictor_missions;
+  j["predictor_loops"] = predictor_loops;
+  j["cost"] = {{"seeds", cost_seeds}, {"H", cost_H}, {"latency", cost_latency},
+               {"dt_m", base.paper.dt_m}, {"reference_H", reference_H},
+               {"reference_integrator", "rk4"}, {"threads", 1}};
+  j["scatter"] = {{"position", scatter.position}, {"height", scatter.height},
+                  {"yaw", scatter.yaw}, {"step_min", scatter.step_min},
+                  {"step_max", scatter.step_max}, {"offset", scatter.offset},
+                  {"velocity", scatter.velocity}};
   j["predictor_partition"] = base.partition.name;
   j["outer_loop"] = GainsJson(base.gains);
   j["pd_gains"] = GainsJson(pd_gains);

@@ -16,6 +16,17 @@
 //     eq4=dt_m/dt_m=<s>                eq. (4) inputs held over the whole Delta t_m
 //     mismatch=<airframe>/...          the vehicle flies another airframe than the
 //                                      predictors' nominal one
+//   issue 13, what the multirate model itself contributes:
+//     predictors=<mission>:<loop>:<latency>/<variant>  every predictor at a sensor latency
+//                                      (0 s: any gain is phase lead), mission and outer
+//                                      loop (p or pd); <variant> one of
+//       no-model, dt_m=<s> (the paper's, mr-euler-forward), rk4/dt_m=<s>,
+//       euler/dt_m=<s> (the same prediction single-rate), kinematic/dt_m=<s> (the
+//       measured position moved on with the measured velocity, no model), predictor=replay
+//     scatter=step/<variant>           the same variants with the start, the step and the
+//                                      vehicle's initial offset drawn from the seed
+//   not in runs.csv: the cost runs (predictor_cost.csv): every predictor at H = 0.005 s
+//   and each latency, and the model predictors over a sweep of H at one latency.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -32,7 +43,13 @@ struct Setting {
   std::string name;
   std::string group;  // "" for the paper's sweep, else "<family>=<value>"
   ExperimentOptions options;
+  // What a predictors / scatter cell is (mission, loop, latency); empty elsewhere.
+  nlohmann::json tags = nlohmann::json::object();
 };
+
+// The predictor of a setting as summary.json and predictor_cost.csv name it: none,
+// mr-euler-forward, rk4, euler, kinematic, replay.
+std::string PredictorLabel(const ExperimentOptions& o);
 
 struct ControlStudySettings {
   int seeds = 30;
@@ -46,18 +63,28 @@ struct ControlStudySettings {
   std::vector<std::string> extras;  // families beyond the paper to run
   std::vector<double> latencies, rates;
   std::vector<std::string> missions;
+  // The predictors family (issue 13): its Delta t_m grid, latencies, missions, loops.
+  std::vector<double> predictor_dt_m, predictor_latencies;
+  std::vector<std::string> predictor_missions, predictor_loops;
+  // The cost runs: seeds per point, the H sweep, the latency of the sweep.
+  int cost_seeds = 6;
+  std::vector<double> cost_H;
+  double cost_latency = 0.1;
+  double reference_H = 0.0005;  // s, rk4 step of the shadow that gives the integration error
+  ScatterOptions scatter;       // the ranges of the scatter family (enabled there only)
   // Vehicle airframes (registry names) flown against the nominal predictors.
   std::vector<std::pair<std::string, Airframe>> mismatches;
   nlohmann::json table_values;  // every [control] value read, given or default
 
   std::vector<Setting> MainSettings() const;
   std::vector<Setting> ExtraSettings() const;
+  std::vector<Setting> CostSettings() const;  // empty unless `cost` is among the extras
   nlohmann::json ToJson() const;  // resolved settings for meta.json
 };
 
 // Reads ctx.config.table["control"]; unknown keys and bad values throw InputError
 // naming the field (and for unknown keys the valid ones).  --quick lowers the default
-// number of seeds to 5 and thins the sweeps (same code path).
+// number of seeds to 6 and thins the sweeps (same code path).
 ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
                                           bool quick);
 

@@ -1,5 +1,7 @@
 #include "studies/control/statistics.h"
 
+#include <fmt/format.h>
+
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <limits>
@@ -32,11 +34,14 @@ WelchComparison WelchOneSided(const std::vector<double>& without, const std::vec
   c.with_mean = Mean(with);
   c.improvement_percent = 100.0 * (c.without_mean - c.with_mean) / c.without_mean;
   c.t = c.dof = c.p = kNaN;
+  c.diff_mean = c.with_mean - c.without_mean;
+  c.ci95_low = c.ci95_high = kNaN;
   if (without.size() < 2 || with.size() < 2) return c;
   const double a = SampleVariance(with) / c.n_with;
   const double b = SampleVariance(without) / c.n_without;
   const double d = c.with_mean - c.without_mean;
   if (a + b == 0.0) {
+    c.ci95_low = c.ci95_high = d;
     if (d != 0.0) {
       c.t = std::copysign(std::numeric_limits<double>::infinity(), d);
       c.p = d < 0 ? 0.0 : 1.0;
@@ -45,8 +50,18 @@ WelchComparison WelchOneSided(const std::vector<double>& without, const std::vec
   }
   c.t = d / std::sqrt(a + b);
   c.dof = (a + b) * (a + b) / (a * a / (c.n_with - 1) + b * b / (c.n_without - 1));
-  c.p = boost::math::cdf(boost::math::students_t_distribution<double>(c.dof), c.t);
+  const boost::math::students_t_distribution<double> student(c.dof);
+  c.p = boost::math::cdf(student, c.t);
+  const double half = boost::math::quantile(student, 0.975) * std::sqrt(a + b);
+  c.ci95_low = d - half;
+  c.ci95_high = d + half;
   return c;
+}
+
+std::string FormatP(double p) {
+  if (std::isnan(p)) return "p = n/a";
+  if (p < 1e-16) return "p < 1e-16";
+  return fmt::format("p = {:.3g}", p);
 }
 
 }  // namespace quadmr::control

@@ -1,5 +1,6 @@
 #include "studies/control/summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -17,31 +18,68 @@ long Find(const std::vector<Setting>& settings, const std::string& name) {
 }
 
 nlohmann::json Compare(const std::vector<ExperimentResult>& without,
-                       const std::vector<ExperimentResult>& with) {
-  return {{"rmse", ComparisonJson(WelchOneSided(OkValues(without, false), OkValues(with, false)))},
-          {"iae", ComparisonJson(WelchOneSided(OkValues(without, true), OkValues(with, true)))}};
+                       const std::vector<ExperimentResult>& with, const std::vector<size_t>& test) {
+  auto welch = [&](bool iae) {
+    return ComparisonJson(
+        WelchOneSided(OkValues(without, iae, 0, &test), OkValues(with, iae, 0, &test)));
+  };
+  return {{"rmse", welch(false)}, {"iae", welch(true)}};
 }
 
-// The paper-predictor setting of `group` with the lowest mean RMSE of e_x, or -1.
-long BestPaperSetting(const std::vector<Setting>& settings, const Results& results,
-                      const std::string& group) {
-  long best = -1;
+bool HasDtm(const Setting& s) {
+  return s.options.predictor == PredictorKind::kPaper ||
+         s.options.predictor == PredictorKind::kKinematic;
+}
+
+// The best of a sweep: among the settings in `groups` whose predictor is `label`, the
+// one of lowest mean RMSE of e_x on the selection seeds; whether its Delta t_m is the
+// smallest or largest of the candidates (then the optimum may lie outside the sweep).
+struct Best {
+  long index = -1;
+  bool at_edge = false;
+};
+Best BestOf(const std::vector<Setting>& settings, const Results& results,
+            const std::vector<std::string>& groups, const std::string& label,
+            const std::vector<size_t>& selection) {
+  Best best;
   double best_mean = std::numeric_limits<double>::infinity();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  int candidates = 0;
   for (size_t i = 0; i < settings.size(); ++i) {
-    if (settings[i].group != group || settings[i].options.predictor != PredictorKind::kPaper)
+    const Setting& s = settings[i];
+    if (std::find(groups.begin(), groups.end(), s.group) == groups.end() ||
+        PredictorLabel(s.options) != label)
       continue;
-    const double mean = Mean(OkValues(results[i], false));
+    ++candidates;
+    if (HasDtm(s)) {
+      lo = std::min(lo, s.options.paper.dt_m);
+      hi = std::max(hi, s.options.paper.dt_m);
+    }
+    const double mean = Mean(OkValues(results[i], false, 0, &selection));
     if (mean < best_mean) {
       best_mean = mean;
-      best = static_cast<long>(i);
+      best.index = static_cast<long>(i);
     }
   }
+  if (best.index >= 0 && candidates > 1 && HasDtm(settings[best.index])) {
+    const double d = settings[best.index].options.paper.dt_m;
+    best.at_edge = d == lo || d == hi;
+  }
   return best;
+}
+
+// Mean over all seeds of a per-run measure of the predictor.
+double MeanOf(const std::vector<ExperimentResult>& runs, double ExperimentResult::*field) {
+  std::vector<double> v;
+  for (const auto& r : runs)
+    if (r.status == "ok" && std::isfinite(r.*field)) v.push_back(r.*field);
+  return Mean(v);
 }
 
 nlohmann::json SettingJson(const Setting& s, const std::vector<ExperimentResult>& runs) {
   nlohmann::json j;
   j["group"] = s.group;
+  j["predictor"] = PredictorLabel(s.options);
   j["runs"] = runs.size();
   size_t ok = 0;
   for (const auto& r : runs) ok += r.status == "ok";
@@ -52,83 +90,170 @@ nlohmann::json SettingJson(const Setting& s, const std::vector<ExperimentResult>
       const std::string key = std::string(iae ? "iae_" : "rmse_") + kErrorAxes[axis];
       j[key] = {{"mean", Mean(v)}, {"std", std::sqrt(SampleVariance(v))}};
     }
+  j["prediction_error_mean"] = MeanOf(runs, &ExperimentResult::prediction_error);
+  j["tick_us_median_mean"] = MeanOf(runs, &ExperimentResult::tick_us_median);
   return j;
+}
+
+// One predictor's best setting in a group and its comparison with the group's no-model.
+nlohmann::json PredictorEntry(const std::vector<Setting>& settings, const Results& results,
+                              const Best& b, long base, const SeedSplit& split) {
+  nlohmann::json e;
+  const Setting& s = settings[b.index];
+  e["best_setting"] = s.name;
+  e["best_dt_m"] = HasDtm(s) ? nlohmann::json(s.options.paper.dt_m) : nlohmann::json(nullptr);
+  e["best_at_edge"] = b.at_edge;
+  e["comparison"] = Compare(results[base], results[b.index], split.test);
+  e["prediction_error_mean"] = MeanOf(results[b.index], &ExperimentResult::prediction_error);
+  return e;
+}
+
+nlohmann::json GroupJson(const std::vector<Setting>& settings, const Results& results,
+                         const std::string& g, long base, const SeedSplit& split) {
+  nlohmann::json gj;
+  gj["group"] = g;
+  gj["baseline_setting"] = settings[base].name;
+  const Best paper = BestOf(settings, results, {g}, "mr-euler-forward", split.selection);
+  if (paper.index >= 0) {
+    gj["best_setting"] = settings[paper.index].name;
+    gj["best_dt_m"] = settings[paper.index].options.paper.dt_m;
+    gj["best_at_edge"] = paper.at_edge;
+    gj["comparison"] = Compare(results[base], results[paper.index], split.test);
+  }
+  nlohmann::json per = nlohmann::json::object();
+  for (const char* label : {"mr-euler-forward", "rk4", "euler", "kinematic", "replay"}) {
+    const Best b = BestOf(settings, results, {g}, label, split.selection);
+    if (b.index >= 0) per[label] = PredictorEntry(settings, results, b, base, split);
+  }
+  if (per.contains("replay")) {
+    const long replay = Find(settings, per["replay"]["best_setting"].get<std::string>());
+    gj["replay_setting"] = settings[replay].name;
+    gj["replay_comparison"] = per["replay"]["comparison"];
+    if (paper.index >= 0) {  // the replay predictor against the paper's best, same seeds
+      gj["replay_vs_paper_setting"] = settings[paper.index].name;
+      gj["replay_vs_paper"] = Compare(results[paper.index], results[replay], split.test);
+    }
+  }
+  if (per.size() > 1) gj["predictors"] = per;
+  if (!settings[base].tags.empty()) {
+    gj["tags"] = settings[base].tags;
+    if (settings[base].tags.contains("latency"))
+      gj["phase_lead"] = settings[base].tags["latency"].get<double>() == 0.0;
+  }
+  return gj;
+}
+
+// The paper's sweep: best setting, its comparison, the paper's own dt_m, the wide sweep.
+void MainJson(const std::vector<Setting>& settings, const Results& results,
+              const SeedSplit& split, nlohmann::json& j) {
+  const long baseline = Find(settings, "no-model");
+  const Best best = BestOf(settings, results, {""}, "mr-euler-forward", split.selection);
+  j["baseline_setting"] = "no-model";
+  j["best_setting"] =
+      best.index >= 0 ? nlohmann::json(settings[best.index].name) : nlohmann::json(nullptr);
+  if (baseline < 0 || best.index < 0) return;
+  j["best_dt_m"] = settings[best.index].options.paper.dt_m;
+  j["best_at_edge"] = best.at_edge;
+  j["comparison"] = Compare(results[baseline], results[best.index], split.test);
+  const long paper = Find(settings, "dt_m=0.15");
+  if (paper >= 0)
+    j["paper_setting_comparison"] = {
+        {"setting", "dt_m=0.15"},
+        {"comparison", Compare(results[baseline], results[paper], split.test)}};
+  const Best wide = BestOf(settings, results, {"", "sweep=wide"}, "mr-euler-forward",
+                           split.selection);
+  if (std::any_of(settings.begin(), settings.end(),
+                  [](const Setting& s) { return s.group == "sweep=wide"; }))
+    j["wide_sweep"] = {{"best_setting", settings[wide.index].name},
+                       {"best_dt_m", settings[wide.index].options.paper.dt_m},
+                       {"best_at_edge", wide.at_edge},
+                       {"comparison", Compare(results[baseline], results[wide.index], split.test)}};
+}
+
+std::vector<std::int64_t> Seeds(const std::vector<size_t>& runs, int first_seed) {
+  std::vector<std::int64_t> out;
+  for (size_t k : runs) out.push_back(first_seed + static_cast<std::int64_t>(k));
+  return out;
 }
 
 }  // namespace
 
-std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae, int axis) {
+SeedSplit SplitSeeds(int seeds) {
+  SeedSplit s;
+  for (int k = 0; k < seeds; ++k) (k < seeds / 2 ? s.selection : s.test).push_back(static_cast<size_t>(k));
+  return s;
+}
+
+std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae, int axis,
+                             const std::vector<size_t>* subset) {
   std::vector<double> v;
-  for (const auto& r : runs)
+  auto take = [&](size_t k) {
+    const ExperimentResult& r = runs[k];
     if (r.status == "ok") v.push_back(iae ? r.iae[axis] : r.rmse[axis]);
+  };
+  if (subset) {
+    for (size_t k : *subset)
+      if (k < runs.size()) take(k);
+  } else {
+    for (size_t k = 0; k < runs.size(); ++k) take(k);
+  }
   return v;
 }
 
 nlohmann::json ComparisonJson(const WelchComparison& c) {
+  const char* verdict = c.ci95_high < 0 ? "lower" : c.ci95_low > 0 ? "higher" : "tie";
   return {{"without_mean", c.without_mean},
           {"with_mean", c.with_mean},
           {"improvement_percent", c.improvement_percent},
           {"t", c.t},
           {"dof", c.dof},
           {"p", c.p},
+          {"p_text", FormatP(c.p)},
+          {"diff_mean", c.diff_mean},
+          {"ci95_low", c.ci95_low},
+          {"ci95_high", c.ci95_high},
+          {"verdict", verdict},
           {"n_without", c.n_without},
           {"n_with", c.n_with}};
 }
 
-nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results& results) {
+nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results& results,
+                            int first_seed) {
   nlohmann::json j;
   j["test"] =
       "Welch's t-test, one-sided, H1: mean(with model) < mean(without model); "
       "t = (with_mean - without_mean) / sqrt(s_with^2/n_with + s_without^2/n_without), "
       "dof by Welch-Satterthwaite, p = P(T_dof <= t) (Boost.Math students_t); "
+      "diff_mean = with_mean - without_mean, ci95 = diff_mean -+ t_0.975,dof se (two-sided); "
+      "verdict from the interval (lower / higher / tie); "
       "improvement_percent = 100 (without_mean - with_mean) / without_mean; "
       "runs with status other than ok are left out";
   j["measure"] =
       "e_x = x_r - x of the true state on the vehicle grid; RMSE = sqrt((1/T) int e^2 dt), "
       "IAE = int |e| dt (trapezoidal rule)";
-  const long baseline = Find(settings, "no-model");
-  const long best = BestPaperSetting(settings, results, "");
-  j["baseline_setting"] = "no-model";
-  j["best_setting"] = best >= 0 ? nlohmann::json(settings[best].name) : nlohmann::json(nullptr);
-  if (baseline >= 0 && best >= 0) {
-    j["best_dt_m"] = settings[best].options.paper.dt_m;
-    j["comparison"] = Compare(results[baseline], results[best]);
-  }
+  const int seeds = results.empty() ? 0 : static_cast<int>(results.front().size());
+  const SeedSplit split = SplitSeeds(seeds);
+  j["selection"] =
+      "every best setting (lowest mean RMSE of e_x over its sweep) is chosen on "
+      "selection_seeds; every comparison uses test_seeds only";
+  j["selection_seeds"] = Seeds(split.selection, first_seed);
+  j["test_seeds"] = Seeds(split.test, first_seed);
+  MainJson(settings, results, split, j);
   nlohmann::json per = nlohmann::json::object();
   for (size_t i = 0; i < settings.size(); ++i)
     per[settings[i].name] = SettingJson(settings[i], results[i]);
   j["settings"] = per;
 
-  // Groups beyond the paper, in the order they ran.
+  // Groups beyond the paper, in the order they ran, each against its own no-model.
   std::vector<std::string> groups;
   for (const auto& s : settings)
     if (!s.group.empty() && (groups.empty() || groups.back() != s.group)) groups.push_back(s.group);
+  const long baseline = Find(settings, "no-model");
   nlohmann::json out = nlohmann::json::array();
   for (const auto& g : groups) {
-    nlohmann::json gj;
-    gj["group"] = g;
     long base = Find(settings, g + "/no-model");
     if (base < 0) base = baseline;
-    if (base < 0) continue;
-    gj["baseline_setting"] = settings[base].name;
-    const long gbest = BestPaperSetting(settings, results, g);
-    if (gbest >= 0) {
-      gj["best_setting"] = settings[gbest].name;
-      gj["best_dt_m"] = settings[gbest].options.paper.dt_m;
-      gj["comparison"] = Compare(results[base], results[gbest]);
-    }
-    for (size_t i = 0; i < settings.size(); ++i)
-      if (settings[i].group == g && settings[i].options.predictor == PredictorKind::kReplay) {
-        gj["replay_setting"] = settings[i].name;
-        gj["replay_comparison"] = Compare(results[base], results[i]);
-        // The replay predictor against the paper's best on the same seeds.
-        const long paper = gbest >= 0 ? gbest : best;
-        if (paper >= 0) {
-          gj["replay_vs_paper_setting"] = settings[paper].name;
-          gj["replay_vs_paper"] = Compare(results[paper], results[i]);
-        }
-      }
-    out.push_back(gj);
+    if (base >= 0) out.push_back(GroupJson(settings, results, g, base, split));
   }
   j["groups"] = out;
   return j;

@@ -1,8 +1,20 @@
 #pragma once
-// summary.json of the control study (SPEC 6.3): the best Delta t_m of the paper's sweep
-// (lowest mean RMSE of e_x) and Welch's one-sided test of it against no-model, for RMSE
-// and IAE; per setting, mean and standard deviation of every metric; per group of the
-// settings beyond the paper, the same comparison against the group's own no-model.
+// summary.json of the control study (SPEC 5, 6.3, issue 13).
+//
+// Selection and test seeds: the first half of the seeds (selection_seeds) choose every
+// "best" setting (lowest mean RMSE of e_x over a sweep of Delta t_m); every comparison
+// is then made on the other half (test_seeds) only, so the best setting's gain is not
+// the maximum of many noisy means.  The two lists are disjoint and recorded.
+//
+// Keys: best_setting (the paper's sweep), comparison.rmse / comparison.iae (Welch,
+// one-sided, best against no-model, with diff_mean and its 95 % interval), best_at_edge
+// and, when the family `sweep` ran, wide_sweep (the best over the paper's sweep and the
+// wider one); paper_setting_comparison (dt_m=0.15, the paper's best, on the test
+// seeds); per setting, mean and standard deviation of every metric over all seeds; per
+// group of the settings beyond the paper, the same comparisons against the group's own
+// no-model and, per predictor (mr-euler-forward, rk4, euler, kinematic, replay), its
+// best Delta t_m and comparison, and `phase_lead` true where the latency is 0 (no
+// delay to compensate: a gain there is added damping, not prediction).
 // Only runs with status `ok` enter the statistics (the others are counted).
 
 #include <nlohmann/json.hpp>
@@ -15,13 +27,26 @@
 
 namespace quadmr::control {
 
-// The RMSE (iae = false) or IAE of axis `axis` (0 = x) over the runs with status ok.
-std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae, int axis = 0);
+// Run indices (seed - first_seed) of the two halves: selection the first floor(n/2),
+// test the rest.
+struct SeedSplit {
+  std::vector<size_t> selection, test;
+};
+SeedSplit SplitSeeds(int seeds);
 
+// The RMSE (iae = false) or IAE of axis `axis` (0 = x) over the runs with status ok,
+// among the runs `subset` (all when null).
+std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae, int axis = 0,
+                             const std::vector<size_t>* subset = nullptr);
+
+// The comparison's numbers, p_text (FormatP) and a verdict read from the 95 % interval
+// of mean_with - mean_without: "lower" (interval below 0), "higher" (above) or "tie".
 nlohmann::json ComparisonJson(const WelchComparison& c);
 
-// settings[i] ran results[i]; the paper's sweep is the settings with an empty group.
+// settings[i] ran results[i] (seed first_seed + k for results[i][k]); the paper's sweep
+// is the settings with an empty group.
 nlohmann::json BuildSummary(const std::vector<Setting>& settings,
-                            const std::vector<std::vector<ExperimentResult>>& results);
+                            const std::vector<std::vector<ExperimentResult>>& results,
+                            int first_seed);
 
 }  // namespace quadmr::control
