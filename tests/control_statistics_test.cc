@@ -42,6 +42,18 @@ TEST(WelchOneSided, GivesTheDifferenceOfMeansWithItsWelchInterval) {
   EXPECT_NEAR(half, 2.2669579, 1e-6);
 }
 
+// d = {-1, 0, -2}: mean -1, s = 1, n = 3: -1 -+ t_{0.975, 2} / sqrt(3), where Student's
+// t with 2 dof has the closed-form quantile t_q = (2q - 1) / sqrt(2 q (1 - q)).
+TEST(PairedMeanDifference, GivesTheMeanWithItsStudentInterval) {
+  const PairedDifference p = PairedMeanDifference({-1, 0, -2});
+  const double t = 0.95 / std::sqrt(2 * 0.975 * 0.025);
+  EXPECT_DOUBLE_EQ(p.mean, -1.0);
+  EXPECT_NEAR(p.ci95_high, -1.0 + t / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(p.ci95_low, -1.0 - t / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(p.n, 3);
+  EXPECT_TRUE(std::isnan(PairedMeanDifference({1.0}).ci95_low));
+}
+
 TEST(FormatP, WritesTinyValuesAsABoundNeverAsCertainty) {
   EXPECT_EQ(FormatP(0.0), "p < 1e-16");
   EXPECT_EQ(FormatP(3e-300), "p < 1e-16");

@@ -109,7 +109,7 @@ const std::vector<Key> kKeys = {
     {"outage_duration", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_duration); }},
     {"outage_start", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_start); }},
     {"predictor_H", [](R r, K k) { r.Num(k, r.s.base.paper.H); }},
-    {"predictor_dt_m", [](R r, K k) { r.Nums(k, r.s.predictor_dt_m = r.Pick<std::vector<double>>({0.05, 0.1, 0.15, 0.2, 0.3, 0.45}, {0.05, 0.15, 0.3, 0.45})); }},
+    {"predictor_dt_m", [](R r, K k) { r.Nums(k, r.s.predictor_dt_m = r.Pick<std::vector<double>>({0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6}, {0.05, 0.15, 0.3, 0.6})); }},
     {"predictor_latencies", [](R r, K k) { r.Nums(k, r.s.predictor_latencies = r.Pick<std::vector<double>>({0.0, 0.05, 0.1, 0.2, 0.3}, {0.0, 0.1, 0.3})); }},
     {"predictor_loops", [](R r, K k) { r.Strs(k, r.s.predictor_loops = {"p", "pd"}); }},
     {"predictor_m", [](R r, K k) { r.Int(k, r.s.base.paper.m); }},

@@ -58,6 +58,20 @@ WelchComparison WelchOneSided(const std::vector<double>& without, const std::vec
   return c;
 }
 
+PairedDifference PairedMeanDifference(const std::vector<double>& d) {
+  PairedDifference r;
+  r.n = static_cast<int>(d.size());
+  r.mean = Mean(d);
+  r.ci95_low = r.ci95_high = kNaN;
+  if (d.size() < 2) return r;
+  const double se = std::sqrt(SampleVariance(d) / r.n);
+  const double half =
+      boost::math::quantile(boost::math::students_t_distribution<double>(r.n - 1), 0.975) * se;
+  r.ci95_low = r.mean - half;
+  r.ci95_high = r.mean + half;
+  return r;
+}
+
 std::string FormatP(double p) {
   if (std::isnan(p)) return "p = n/a";
   if (p < 1e-16) return "p < 1e-16";

@@ -29,6 +29,14 @@ struct WelchComparison {
 
 WelchComparison WelchOneSided(const std::vector<double>& without, const std::vector<double>& with);
 
+// The mean of paired differences with its two-sided 95 % interval, mean -+
+// t_{0.975, n-1} s / sqrt(n); NaN interval for fewer than two.
+struct PairedDifference {
+  double mean = 0, ci95_low = 0, ci95_high = 0;
+  int n = 0;
+};
+PairedDifference PairedMeanDifference(const std::vector<double>& d);
+
 // A p-value for text: "p < 1e-16" below 1e-16 (a double's t-distribution tail is not
 // resolved further, and "100 % confidence" would claim what no test gives), else
 // "p = " with three significant digits; "p = n/a" for NaN.

@@ -17,11 +17,29 @@ long Find(const std::vector<Setting>& settings, const std::string& name) {
   return -1;
 }
 
+// Every seed runs the same sensor noise (and scatter draws) in every setting, so the
+// per-seed difference with - without removes what the seeds share; its mean and 95 %
+// interval (Student's t, n - 1 dof) sit beside Welch's unpaired test as `paired`.
+nlohmann::json Paired(const std::vector<ExperimentResult>& without,
+                      const std::vector<ExperimentResult>& with, const std::vector<size_t>& test,
+                      bool iae) {
+  std::vector<double> d;
+  for (size_t k : test)
+    if (k < without.size() && k < with.size() && without[k].status == "ok" &&
+        with[k].status == "ok")
+      d.push_back(iae ? with[k].iae[0] - without[k].iae[0] : with[k].rmse[0] - without[k].rmse[0]);
+  const PairedDifference p = PairedMeanDifference(d);
+  return {{"diff_mean", p.mean}, {"ci95_low", p.ci95_low}, {"ci95_high", p.ci95_high},
+          {"n", p.n}};
+}
+
 nlohmann::json Compare(const std::vector<ExperimentResult>& without,
                        const std::vector<ExperimentResult>& with, const std::vector<size_t>& test) {
   auto welch = [&](bool iae) {
-    return ComparisonJson(
+    nlohmann::json j = ComparisonJson(
         WelchOneSided(OkValues(without, iae, 0, &test), OkValues(with, iae, 0, &test)));
+    j["paired"] = Paired(without, with, test, iae);
+    return j;
   };
   return {{"rmse", welch(false)}, {"iae", welch(true)}};
 }
