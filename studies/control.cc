@@ -82,6 +82,26 @@ double RunStage(StudyContext& ctx, const std::string& what, const std::vector<Se
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// A best Delta t_m at the top of its sweep may be only the grid's edge (SPEC 5): those
+// sweeps run again at the wide values above it, each new setting placed after the last
+// of its group so that the summary reads one sweep.  Returns the names added.
+nlohmann::json Widen(StudyContext& ctx, const control::ControlStudySettings& s,
+                     std::vector<Setting>& settings, Results& results, nlohmann::json& stage_s) {
+  const control::Widening w = control::WiderSweeps(settings, results, s.wide_dt_m);
+  nlohmann::json names = nlohmann::json::array();
+  if (w.settings.empty()) return names;
+  Results more;
+  stage_s["wider_sweeps"] = RunStage(ctx, "wider sweeps where the best was the largest Delta t_m",
+                                     w.settings, s.seeds, s.first_seed, s.threads, more);
+  for (size_t i = w.settings.size(); i-- > 0;) {  // from the back: earlier indices stay valid
+    const auto at = static_cast<std::ptrdiff_t>(w.after[i] + 1);
+    settings.insert(settings.begin() + at, w.settings[i]);
+    results.insert(results.begin() + at, std::move(more[i]));
+  }
+  for (const auto& x : w.settings) names.push_back(x.name);
+  return names;
+}
+
 nlohmann::json FilesJson() {
   return {{"runs.csv",
            "setting,seed,rmse_x,iae_x,rmse_y,iae_y,rmse_z,iae_z,rmse_psi,iae_psi,status,held_s,"
@@ -112,6 +132,7 @@ void RunControlStudy(StudyContext& ctx) {
     stage_s["beyond_the_paper"] =
         RunStage(ctx, "beyond the paper", extra, s.seeds, s.first_seed, s.threads, results);
     settings.insert(settings.end(), extra.begin(), extra.end());
+    ctx.meta["widened_sweeps"] = Widen(ctx, s, settings, results, stage_s);
   }
   // One thread: the timed predictor calls then share the core with nothing of ours.
   const std::vector<Setting> cost = s.CostSettings();

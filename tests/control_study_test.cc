@@ -48,7 +48,8 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   const StudyRun run =
       RunTinyStudy({"control.seeds=4", "control.t_final=3.0", "control.dt_m=[0.1, 0.2]",
-                    "control.extras=[\"latency\"]", "control.latencies=[0.2]"});
+                    "control.extras=[\"latency\"]", "control.latencies=[0.2]",
+                    "control.wide_dt_m=[0.2]"});  // nothing above 0.2: no widening here
   std::ifstream runs(run.dir / "runs.csv");
   std::string line;
   std::getline(runs, line);
@@ -121,7 +122,8 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
       {"control.seeds=4", "control.t_final=2.0", "control.dt_m=[0.1]",
        "control.extras=[\"predictors\", \"cost\"]", "control.predictor_latencies=[0.0]",
        "control.predictor_missions=[\"step\"]", "control.predictor_loops=[\"p\"]",
-       "control.predictor_dt_m=[0.1]", "control.cost_H=[0.005, 0.025]", "control.cost_seeds=1"});
+       "control.predictor_dt_m=[0.1]", "control.cost_H=[0.005, 0.025]", "control.cost_seeds=1",
+       "control.predictor_seeds=6"});
   const std::string g = "predictors=step:p:0";
   std::set<std::string> names;
   for (const auto& [name, _] : run.summary["settings"].items()) names.insert(name);
@@ -130,6 +132,10 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
     EXPECT_TRUE(names.count(g + v)) << g + v;
   const auto& group = run.summary["groups"][0];
   EXPECT_EQ(group["group"], g);
+  // Its own seeds (6 runs): 0-2 select, 3-5 test.
+  EXPECT_EQ(run.summary["settings"][g + "/no-model"]["runs"], 6);
+  EXPECT_EQ(group["selection_seeds"], nlohmann::json({0, 1, 2}));
+  EXPECT_EQ(group["test_seeds"], nlohmann::json({3, 4, 5}));
   EXPECT_EQ(group["phase_lead"], true);
   EXPECT_EQ(group["tags"]["mission"], "step");
   for (const char* p : {"mr-euler-forward", "rk4", "euler", "kinematic", "replay"})
@@ -152,6 +158,35 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
   for (const char* p : {"mr-euler-forward", "rk4", "euler"})
     EXPECT_EQ(rows[std::string(p) + "/H"], 2) << p;
   EXPECT_TRUE(run.summary["predictor_cost"]["rk4"]["integration_error"].contains("rhs_per_tick"));
+  std::filesystem::remove_all(run.dir);
+}
+
+// At 0.3 s latency the P loop's best Delta t_m is beyond 0.1 s: a sweep of 0.05 and
+// 0.1 has its best at the upper edge, so the study runs it again at the wide values
+// above, within the group, and the summary then reads the wider sweep.
+TEST(ControlStudy, ASweepWhoseBestIsItsLargestValueIsWidened) {
+  const StudyRun run = RunTinyStudy({"control.seeds=4", "control.t_final=4.0",
+                                     "control.dt_m=[0.05, 0.1]", "control.wide_dt_m=[0.2, 0.3]",
+                                     "control.extras=[\"latency\"]", "control.latencies=[0.3]"});
+  std::vector<std::string> order;
+  for (const auto& name : run.summary["settings"].items()) order.push_back(name.key());
+  const auto& s = run.summary["settings"];
+  EXPECT_TRUE(s.contains("latency=0.3/dt_m=0.20"));
+  EXPECT_TRUE(s.contains("latency=0.3/dt_m=0.30"));
+  EXPECT_FALSE(s.contains("dt_m=0.20"));  // the paper's own sweep is not widened
+  const auto& group = run.summary["groups"][0];
+  EXPECT_EQ(group["group"], "latency=0.3");
+  EXPECT_GT(group["best_dt_m"].get<double>(), 0.1);
+  std::ifstream runs(run.dir / "runs.csv");
+  std::string line, last_group;
+  std::getline(runs, line);
+  std::vector<std::string> groups;  // the widened rows sit with their group
+  while (std::getline(runs, line)) {
+    const std::string name = SplitCsvLine(line)[0];
+    const std::string g = name.find('/') == std::string::npos ? "" : name.substr(0, name.find('/'));
+    if (groups.empty() || groups.back() != g) groups.push_back(g);
+  }
+  EXPECT_EQ(groups, (std::vector<std::string>{"", "latency=0.3"}));
   std::filesystem::remove_all(run.dir);
 }
 

@@ -1,5 +1,6 @@
 #include "studies/control/runner.h"
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -11,16 +12,23 @@ std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting
                                                        int seeds, int first_seed, int threads,
                                                        Progress& progress) {
   std::vector<std::vector<ExperimentResult>> results(settings.size());
-  for (auto& r : results) r.resize(static_cast<size_t>(seeds));
-  const std::int64_t total = static_cast<std::int64_t>(settings.size()) * seeds;
+  // Job j is run (setting, seed) with first_job[i] <= j < first_job[i + 1] for setting i.
+  std::vector<std::int64_t> first_job(settings.size() + 1, 0);
+  for (size_t i = 0; i < settings.size(); ++i) {
+    const int n = settings[i].seeds > 0 ? settings[i].seeds : seeds;
+    results[i].resize(static_cast<size_t>(n));
+    first_job[i + 1] = first_job[i] + n;
+  }
+  const std::int64_t total = first_job.back();
   std::atomic<std::int64_t> next{0};
   std::int64_t done = 0;
   std::mutex mutex;  // guards done, progress and error
   std::exception_ptr error;
   auto worker = [&] {
     for (std::int64_t job; (job = next++) < total;) {
-      const auto i = static_cast<size_t>(job / seeds);
-      const auto k = static_cast<int>(job % seeds);
+      const auto i = static_cast<size_t>(
+          std::upper_bound(first_job.begin(), first_job.end(), job) - first_job.begin() - 1);
+      const auto k = static_cast<int>(job - first_job[i]);
       try {
         results[i][static_cast<size_t>(k)] =
             RunExperiment(settings[i].options, static_cast<std::uint64_t>(first_seed + k), k == 0);

@@ -12,7 +12,8 @@
 
 namespace quadmr::control {
 
-// results[i][k]: setting i, seed first_seed + k; the first seed also records e_x(t).
+// results[i][k]: setting i, seed first_seed + k, k < settings[i].seeds (or `seeds` where
+// that is 0); the first seed also records e_x(t).
 std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting>& settings,
                                                        int seeds, int first_seed, int threads,
                                                        Progress& progress);

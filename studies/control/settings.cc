@@ -114,6 +114,7 @@ const std::vector<Key> kKeys = {
     {"predictor_loops", [](R r, K k) { r.Strs(k, r.s.predictor_loops = {"p", "pd"}); }},
     {"predictor_m", [](R r, K k) { r.Int(k, r.s.base.paper.m); }},
     {"predictor_missions", [](R r, K k) { r.Strs(k, r.s.predictor_missions = {"step", "figure-eight"}); }},
+    {"predictor_seeds", [](R r, K k) { r.Int(k, r.s.predictor_seeds = r.Pick(12, 6)); }},
     {"predictor_partition", [](R r, K k) { r.Str(k, r.raw.partition); }},
     {"rate", [](R r, K k) { r.Num(k, r.s.base.sensor.rate); }},
     {"rates", [](R r, K k) { r.Nums(k, r.s.rates = r.Pick<std::vector<double>>({5, 10, 15, 20, 30, 40}, {5, 15, 40})); }},
@@ -232,6 +233,9 @@ void CheckCounts(const ControlStudySettings& s) {
         Field("seeds"), s.seeds));
   if (s.first_seed < 0) throw InputError(fmt::format("{}: must be >= 0", Field("first_seed")));
   if (s.threads < 1) throw InputError(fmt::format("{}: must be >= 1", Field("threads")));
+  if (s.predictor_seeds < 4)
+    throw InputError(fmt::format("{}: must be >= 4 (two selection and two test runs; got {})",
+                                 Field("predictor_seeds"), s.predictor_seeds));
   if (s.cost_seeds < 1) throw InputError(fmt::format("{}: must be >= 1", Field("cost_seeds")));
   for (double h : s.cost_H)
     if (!(h > 0)) throw InputError(fmt::format("{}[]: must be > 0 (got {})", Field("cost_H"), h));
@@ -458,8 +462,13 @@ void PredictorsFamily(const ControlStudySettings& s, const ExperimentOptions& co
         FitHoldTimeout(b);
         const std::string group =
             "predictors=" + mission + ":" + loop + ":" + ValueName(latency);
+        // e_x(t) every 0.25 s: at 0.05 s the family's 600 traces alone would make
+        // error_x.csv some 20 MB.
+        b.trace_dt = 0.25;
+        const size_t first = out.size();
         AllPredictors(group, b, s.predictor_dt_m,
                       {{"mission", mission}, {"loop", loop}, {"latency", latency}}, out);
+        for (size_t i = first; i < out.size(); ++i) out[i].seeds = s.predictor_seeds;
       }
 }
 
@@ -565,6 +574,7 @@ nlohmann::json ControlStudySettings::ToJson() const {
   j["predictor_latencies"] = predictor_latencies;
   j["predictor_missions"] = predictor_missions;
   j["predictor_loops"] = predictor_loops;
+  j["predictor_seeds"] = predictor_seeds;
   j["cost"] = {{"seeds", cost_seeds}, {"H", cost_H}, {"latency", cost_latency},
                {"dt_m", base.paper.dt_m}, {"reference_H", reference_H},
                {"reference_integrator", "rk4"}, {"threads", 1}};

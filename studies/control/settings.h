@@ -45,6 +45,7 @@ struct Setting {
   ExperimentOptions options;
   // What a predictors / scatter cell is (mission, loop, latency); empty elsewhere.
   nlohmann::json tags = nlohmann::json::object();
+  int seeds = 0;  // runs of this setting; 0: the study's `seeds`
 };
 
 // The predictor of a setting as summary.json and predictor_cost.csv name it: none,
@@ -66,6 +67,9 @@ struct ControlStudySettings {
   // The predictors family (issue 13): its Delta t_m grid, latencies, missions, loops.
   std::vector<double> predictor_dt_m, predictor_latencies;
   std::vector<std::string> predictor_missions, predictor_loops;
+  // Runs per setting of the predictors family (its 20 cells x 30 settings are most of
+  // the study; common random numbers keep its intervals narrow with fewer seeds).
+  int predictor_seeds = 12;
   // The cost runs: seeds per point, the H sweep, the latency of the sweep.
   int cost_seeds = 6;
   std::vector<double> cost_H;

@@ -55,6 +55,9 @@ bool HasDtm(const Setting& s) {
 struct Best {
   long index = -1;
   bool at_edge = false;
+  // "lower": the smallest Delta t_m won (its continuation, Delta t_m -> 0, is no-model
+  // itself); "upper": the largest won, so the optimum may lie beyond the sweep.
+  std::string edge;
 };
 Best BestOf(const std::vector<Setting>& settings, const Results& results,
             const std::vector<std::string>& groups, const std::string& label,
@@ -82,6 +85,7 @@ Best BestOf(const std::vector<Setting>& settings, const Results& results,
   if (best.index >= 0 && candidates > 1 && HasDtm(settings[best.index])) {
     const double d = settings[best.index].options.paper.dt_m;
     best.at_edge = d == lo || d == hi;
+    best.edge = d == hi ? "upper" : d == lo ? "lower" : "";
   }
   return best;
 }
@@ -121,21 +125,42 @@ nlohmann::json PredictorEntry(const std::vector<Setting>& settings, const Result
   e["best_setting"] = s.name;
   e["best_dt_m"] = HasDtm(s) ? nlohmann::json(s.options.paper.dt_m) : nlohmann::json(nullptr);
   e["best_at_edge"] = b.at_edge;
+  e["best_edge"] = b.edge;
   e["comparison"] = Compare(results[base], results[b.index], split.test);
   e["prediction_error_mean"] = MeanOf(results[b.index], &ExperimentResult::prediction_error);
   return e;
 }
 
+// The runs every setting of group g (and its baseline, when >= 0) has.
+int GroupRuns(const std::vector<Setting>& settings, const Results& results, const std::string& g,
+              long base) {
+  size_t n = base >= 0 ? results[base].size() : std::numeric_limits<size_t>::max();
+  for (size_t i = 0; i < settings.size(); ++i)
+    if (settings[i].group == g) n = std::min(n, results[i].size());
+  return n == std::numeric_limits<size_t>::max() ? 0 : static_cast<int>(n);
+}
+
+std::vector<std::int64_t> Seeds(const std::vector<size_t>& runs, int first_seed) {
+  std::vector<std::int64_t> out;
+  for (size_t k : runs) out.push_back(first_seed + static_cast<std::int64_t>(k));
+  return out;
+}
+
 nlohmann::json GroupJson(const std::vector<Setting>& settings, const Results& results,
-                         const std::string& g, long base, const SeedSplit& split) {
+                         const std::string& g, long base, int first_seed) {
   nlohmann::json gj;
   gj["group"] = g;
+  // A family with fewer runs per setting (predictors) splits its own seeds.
+  const SeedSplit split = SplitSeeds(GroupRuns(settings, results, g, base));
+  gj["selection_seeds"] = Seeds(split.selection, first_seed);
+  gj["test_seeds"] = Seeds(split.test, first_seed);
   gj["baseline_setting"] = settings[base].name;
   const Best paper = BestOf(settings, results, {g}, "mr-euler-forward", split.selection);
   if (paper.index >= 0) {
     gj["best_setting"] = settings[paper.index].name;
     gj["best_dt_m"] = settings[paper.index].options.paper.dt_m;
     gj["best_at_edge"] = paper.at_edge;
+    gj["best_edge"] = paper.edge;
     gj["comparison"] = Compare(results[base], results[paper.index], split.test);
   }
   nlohmann::json per = nlohmann::json::object();
@@ -172,6 +197,7 @@ void MainJson(const std::vector<Setting>& settings, const Results& results,
   if (baseline < 0 || best.index < 0) return;
   j["best_dt_m"] = settings[best.index].options.paper.dt_m;
   j["best_at_edge"] = best.at_edge;
+  j["best_edge"] = best.edge;
   j["comparison"] = Compare(results[baseline], results[best.index], split.test);
   const long paper = Find(settings, "dt_m=0.15");
   if (paper >= 0)
@@ -185,16 +211,43 @@ void MainJson(const std::vector<Setting>& settings, const Results& results,
     j["wide_sweep"] = {{"best_setting", settings[wide.index].name},
                        {"best_dt_m", settings[wide.index].options.paper.dt_m},
                        {"best_at_edge", wide.at_edge},
+                       {"best_edge", wide.edge},
                        {"comparison", Compare(results[baseline], results[wide.index], split.test)}};
 }
 
-std::vector<std::int64_t> Seeds(const std::vector<size_t>& runs, int first_seed) {
-  std::vector<std::int64_t> out;
-  for (size_t k : runs) out.push_back(first_seed + static_cast<std::int64_t>(k));
-  return out;
-}
-
 }  // namespace
+
+Widening WiderSweeps(const std::vector<Setting>& settings, const Results& results,
+                     const std::vector<double>& wider) {
+  Widening w;
+  std::vector<std::string> groups;
+  for (const auto& s : settings)
+    if (!s.group.empty() && s.group != "sweep=wide" &&
+        std::find(groups.begin(), groups.end(), s.group) == groups.end())
+      groups.push_back(s.group);
+  for (const auto& g : groups) {
+    size_t last = 0;
+    for (size_t i = 0; i < settings.size(); ++i)
+      if (settings[i].group == g) last = i;
+    const SeedSplit split = SplitSeeds(GroupRuns(settings, results, g, -1));
+    for (const char* label : {"mr-euler-forward", "rk4", "euler", "kinematic"}) {
+      const Best b = BestOf(settings, results, {g}, label, split.selection);
+      if (b.index < 0 || b.edge != "upper") continue;
+      const Setting& best = settings[b.index];
+      const std::string tail = DtmName(best.options.paper.dt_m);
+      const std::string stem = best.name.substr(0, best.name.size() - tail.size());
+      for (double d : wider)
+        if (d > best.options.paper.dt_m) {
+          Setting s = best;
+          s.options.paper.dt_m = d;
+          s.name = stem + DtmName(d);
+          w.settings.push_back(std::move(s));
+          w.after.push_back(last);
+        }
+    }
+  }
+  return w;
+}
 
 SeedSplit SplitSeeds(int seeds) {
   SeedSplit s;
@@ -271,7 +324,7 @@ nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results&
   for (const auto& g : groups) {
     long base = Find(settings, g + "/no-model");
     if (base < 0) base = baseline;
-    if (base >= 0) out.push_back(GroupJson(settings, results, g, base, split));
+    if (base >= 0) out.push_back(GroupJson(settings, results, g, base, first_seed));
   }
   j["groups"] = out;
   return j;

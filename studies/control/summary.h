@@ -8,7 +8,7 @@
 //
 // Keys: best_setting (the paper's sweep), comparison.rmse / comparison.iae (Welch,
 // one-sided, best against no-model, with diff_mean and its 95 % interval), best_at_edge
-// and, when the family `sweep` ran, wide_sweep (the best over the paper's sweep and the
+// and best_edge ("lower", "upper" or "") and, when the family `sweep` ran, wide_sweep (the best over the paper's sweep and the
 // wider one); paper_setting_comparison (dt_m=0.15, the paper's best, on the test
 // seeds); per setting, mean and standard deviation of every metric over all seeds; per
 // group of the settings beyond the paper, the same comparisons against the group's own
@@ -48,5 +48,22 @@ nlohmann::json ComparisonJson(const WelchComparison& c);
 nlohmann::json BuildSummary(const std::vector<Setting>& settings,
                             const std::vector<std::vector<ExperimentResult>>& results,
                             int first_seed);
+
+}  // namespace quadmr::control
+
+namespace quadmr::control {
+
+// The settings that extend a sweep whose best (on the selection seeds) is its largest
+// Delta t_m: for every group beyond the paper and every predictor with a Delta t_m, the
+// best setting again at each value of `wider` above the sweep's largest, named as its
+// sweep is (so the summary then reads the wider sweep as one).  `after[i]` is the index
+// of the setting the i-th new one belongs after (the last of its group).
+struct Widening {
+  std::vector<Setting> settings;
+  std::vector<size_t> after;
+};
+Widening WiderSweeps(const std::vector<Setting>& settings,
+                     const std::vector<std::vector<ExperimentResult>>& results,
+                     const std::vector<double>& wider);
 
 }  // namespace quadmr::control
