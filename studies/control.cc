@@ -36,18 +36,53 @@ using Results = std::vector<std::vector<ExperimentResult>>;
 
 void WriteRuns(const std::filesystem::path& path, const std::vector<Setting>& settings,
                const Results& results, int first_seed) {
-  CsvWriter csv(path, {"setting", "seed", "rmse_x", "iae_x", "rmse_y", "iae_y", "rmse_z", "iae_z",
-                       "rmse_psi", "iae_psi", "status", "held_s", "measurements", "dropped",
-                       "predictor_failures", "reason", "predictor", "tick_us_median",
-                       "tick_us_mean", "rhs_per_tick", "prediction_error", "prediction_error_v"});
+  CsvWriter csv(path, {"setting",
+                       "seed",
+                       "rmse_x",
+                       "iae_x",
+                       "rmse_y",
+                       "iae_y",
+                       "rmse_z",
+                       "iae_z",
+                       "rmse_psi",
+                       "iae_psi",
+                       "status",
+                       "held_s",
+                       "measurements",
+                       "dropped",
+                       "predictor_failures",
+                       "reason",
+                       "predictor",
+                       "tick_us_median",
+                       "tick_us_mean",
+                       "rhs_per_tick",
+                       "prediction_error",
+                       "prediction_error_v"});
   for (size_t i = 0; i < settings.size(); ++i)
     for (size_t k = 0; k < results[i].size(); ++k) {
       const ExperimentResult& r = results[i][k];
-      csv.Row({settings[i].name, static_cast<std::int64_t>(first_seed + static_cast<int>(k)),
-               r.rmse[0], r.iae[0], r.rmse[1], r.iae[1], r.rmse[2], r.iae[2], r.rmse[3], r.iae[3],
-               r.status, r.held_s, r.measurements, r.dropped, r.predictor_failures, r.reason,
-               control::PredictorLabel(settings[i].options), r.tick_us_median, r.tick_us_mean,
-               r.rhs_per_tick, r.prediction_error, r.prediction_error_v});
+      csv.Row({settings[i].name,
+               static_cast<std::int64_t>(first_seed + static_cast<int>(k)),
+               r.rmse[0],
+               r.iae[0],
+               r.rmse[1],
+               r.iae[1],
+               r.rmse[2],
+               r.iae[2],
+               r.rmse[3],
+               r.iae[3],
+               r.status,
+               r.held_s,
+               r.measurements,
+               r.dropped,
+               r.predictor_failures,
+               r.reason,
+               control::PredictorLabel(settings[i].options),
+               r.tick_us_median,
+               r.tick_us_mean,
+               r.rhs_per_tick,
+               r.prediction_error,
+               r.prediction_error_v});
     }
 }
 
@@ -74,8 +109,10 @@ void WriteCost(const std::filesystem::path& path, const std::vector<control::Cos
 // Runs a list of settings as one stage; returns its wall time in seconds.
 double RunStage(StudyContext& ctx, const std::string& what, const std::vector<Setting>& list,
                 int seeds, int first_seed, int threads, Results& into) {
-  ctx.progress.Stage("control", fmt::format("{}: {} settings x {} seeds on {} thread(s)", what,
-                                            list.size(), seeds, threads));
+  std::int64_t runs = 0;
+  for (const auto& x : list) runs += x.seeds > 0 ? x.seeds : seeds;
+  ctx.progress.Stage("control", fmt::format("{}: {} settings, {} runs on {} thread(s)", what,
+                                            list.size(), runs, threads));
   const auto start = std::chrono::steady_clock::now();
   for (auto& r : control::RunSettings(list, seeds, first_seed, threads, ctx.progress))
     into.push_back(std::move(r));
@@ -138,8 +175,8 @@ void RunControlStudy(StudyContext& ctx) {
   const std::vector<Setting> cost = s.CostSettings();
   Results cost_results;
   if (!cost.empty())
-    stage_s["cost"] = RunStage(ctx, "predictor cost", cost, s.cost_seeds, s.first_seed, 1,
-                               cost_results);
+    stage_s["cost"] =
+        RunStage(ctx, "predictor cost", cost, s.cost_seeds, s.first_seed, 1, cost_results);
 
   ctx.progress.Stage("control", "writing runs.csv, error_x.csv, predictor_cost.csv, summary.json");
   WriteRuns(ctx.out_dir / "runs.csv", settings, results, s.first_seed);
@@ -163,7 +200,9 @@ void RunControlStudy(StudyContext& ctx) {
   ctx.meta["files"] = FilesJson();
   ctx.meta["setting_names"] = names;
   ctx.meta["hold_timeout_raised"] = timeouts;
-  ctx.meta["runs"] = static_cast<std::int64_t>(settings.size()) * s.seeds;
+  std::int64_t runs = 0;
+  for (const auto& r : results) runs += static_cast<std::int64_t>(r.size());
+  ctx.meta["runs"] = runs;
   ctx.meta["cost_runs"] = static_cast<std::int64_t>(cost.size()) * s.cost_seeds;
   ctx.meta["stage_wall_time_s"] = stage_s;
   ctx.meta["best_setting"] = summary["best_setting"];

@@ -12,8 +12,7 @@ namespace {
 // Cost 10 at error 1e-3 and 100 at 1e-4: log-log linear, so at error 10^-3.5 the cost
 // is 10^1.5.
 TEST(CostAtError, InterpolatesLogCostLinearlyInLogError) {
-  const EqualError e =
-      CostAtError({{1e-4, 100.0}, {1e-3, 10.0}, {1e-2, 1.0}}, std::pow(10, -3.5));
+  const EqualError e = CostAtError({{1e-4, 100.0}, {1e-3, 10.0}, {1e-2, 1.0}}, std::pow(10, -3.5));
   EXPECT_EQ(e.kind, "interpolated");
   EXPECT_NEAR(e.cost, std::pow(10, 1.5), 1e-9);
 }

@@ -40,7 +40,8 @@ nlohmann::json Saving(const std::vector<CostRow>& rows, const CostRow& mr, const
   for (const auto& r : rows)
     if (r.sweep == "H" && r.predictor == other && std::isfinite(r.*error) && r.*error > 0)
       sweep.push_back(&r);
-  std::sort(sweep.begin(), sweep.end(), [](const CostRow* a, const CostRow* b) { return a->H < b->H; });
+  std::sort(sweep.begin(), sweep.end(),
+            [](const CostRow* a, const CostRow* b) { return a->H < b->H; });
   std::vector<CostPoint> curve;
   for (const CostRow* r : sweep) curve.push_back({r->*error, r->*cost});
   nlohmann::json j;
@@ -72,10 +73,12 @@ std::vector<CostRow> CostRows(const std::vector<Setting>& settings,
     r.predictor = PredictorLabel(s.options);
     r.sweep = s.group.rfind("cost:H=", 0) == 0 ? "H" : "latency";
     const bool model = s.options.predictor == PredictorKind::kPaper;
-    r.H = model ? s.options.paper.H
-                : s.options.predictor == PredictorKind::kReplay ? s.options.replay.H : kNaN;
+    r.H = model                                           ? s.options.paper.H
+          : s.options.predictor == PredictorKind::kReplay ? s.options.replay.H
+                                                          : kNaN;
     r.latency = s.options.sensor.latency;
-    r.dt_m = model || s.options.predictor == PredictorKind::kKinematic ? s.options.paper.dt_m : kNaN;
+    r.dt_m =
+        model || s.options.predictor == PredictorKind::kKinematic ? s.options.paper.dt_m : kNaN;
     r.runs = static_cast<int>(Field(runs, &ExperimentResult::prediction_error).size());
     r.tick_us_median = MedianOf(Field(runs, &ExperimentResult::tick_us_median));
     r.tick_us_mean = Mean(Field(runs, &ExperimentResult::tick_us_mean));
@@ -103,7 +106,8 @@ EqualError CostAtError(const std::vector<CostPoint>& curve, double error) {
   if (!best.kind.empty()) return best;
   auto by_cost = [](const CostPoint& a, const CostPoint& b) { return a.cost < b.cost; };
   auto by_error = [](const CostPoint& a, const CostPoint& b) { return a.error < b.error; };
-  if (error > std::max_element(curve.begin(), curve.end(), by_error)->error)  // every point more accurate: the cheapest bounds it
+  if (error > std::max_element(curve.begin(), curve.end(), by_error)
+                  ->error)  // every point more accurate: the cheapest bounds it
     return {std::min_element(curve.begin(), curve.end(), by_cost)->cost, "at_most"};
   return {std::max_element(curve.begin(), curve.end(), by_cost)->cost, "at_least"};
 }
@@ -120,9 +124,8 @@ nlohmann::json CostSummary(const std::vector<CostRow>& rows, double predictor_H,
   const CostRow* mr = At(rows, "mr-euler-forward", predictor_H);
   if (!mr) return j;
   for (const char* other : {"rk4", "euler"})
-    for (const auto& [ename, error] :
-         {std::pair{"prediction_error", &CostRow::prediction_error},
-          std::pair{"integration_error", &CostRow::integration_error}})
+    for (const auto& [ename, error] : {std::pair{"prediction_error", &CostRow::prediction_error},
+                                       std::pair{"integration_error", &CostRow::integration_error}})
       for (const auto& [cname, cost] : {std::pair{"tick_us_mean", &CostRow::tick_us_mean},
                                         std::pair{"rhs_per_tick", &CostRow::rhs_per_tick}})
         j[other][ename][cname] = Saving(rows, *mr, other, error, cost);

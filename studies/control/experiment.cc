@@ -109,8 +109,9 @@ void ValidateExperimentOptions(const ExperimentOptions& o, const std::string& pr
   }
   if (o.predictor == PredictorKind::kReplay)
     ValidateReplayPredictorOptions(o.replay, o.vehicle_h, prefix);
-  if (o.reference_H < 0 || (o.reference_H > 0 && (!IsPositiveMultiple(o.dt_c, o.reference_H) ||
-                                                  !IsPositiveMultiple(o.paper.dt_m, o.reference_H))))
+  if (o.reference_H < 0 ||
+      (o.reference_H > 0 && (!IsPositiveMultiple(o.dt_c, o.reference_H) ||
+                             !IsPositiveMultiple(o.paper.dt_m, o.reference_H))))
     throw InputError(fmt::format("{}reference_H: must be 0 (off) or divide dt_c and dt_m (got {})",
                                  prefix, o.reference_H));
   const ScatterOptions& sc = o.scatter;

@@ -26,8 +26,8 @@ std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting
   std::exception_ptr error;
   auto worker = [&] {
     for (std::int64_t job; (job = next++) < total;) {
-      const auto i = static_cast<size_t>(
-          std::upper_bound(first_job.begin(), first_job.end(), job) - first_job.begin() - 1);
+      const auto i = static_cast<size_t>(std::upper_bound(first_job.begin(), first_job.end(), job) -
+                                         first_job.begin() - 1);
       const auto k = static_cast<int>(job - first_job[i]);
       try {
         results[i][static_cast<size_t>(k)] =

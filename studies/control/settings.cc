@@ -18,8 +18,8 @@ const char* const kPrefix = "control.";
 // The families beyond the paper, in run order.
 const std::vector<std::string>& ExtraFamilies() {
   static const std::vector<std::string> f = {
-      "predictor", "sweep",   "latency",  "rate",       "mission", "controller", "derivative",
-      "vehicle",   "eq4",     "mismatch", "predictors", "scatter", "cost"};
+      "predictor", "sweep", "latency",  "rate",       "mission", "controller", "derivative",
+      "vehicle",   "eq4",   "mismatch", "predictors", "scatter", "cost"};
   return f;
 }
 // `extras = "none"` runs the paper's sweep only.
@@ -35,6 +35,23 @@ struct Raw {
   OuterLoopGains p;  // the P loop (k_*); the PD settings add kd_*
 };
 
+// A default grid, and the thinner one --quick uses (same code path, fewer points).
+struct Thinned {
+  std::vector<double> full, quick;
+};
+const Thinned kPaperDtm = {{0.05, 0.10, 0.15, 0.20, 0.25, 0.30},
+                           {0.05, 0.10, 0.15, 0.20, 0.25, 0.30}};
+const Thinned kWideDtm = {{0.35, 0.40, 0.50, 0.60, 0.80, 1.00},
+                          {0.35, 0.40, 0.50, 0.60, 0.80, 1.00}};
+const Thinned kLatencies = {{0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3}, {0.0, 0.1, 0.2, 0.3}};
+const Thinned kRates = {{5, 10, 15, 20, 30, 40}, {5, 15, 40}};
+// The predictors family's Delta t_m reaches twice the paper's largest, so that its best
+// lies inside the grid at every latency; a best at the top still widens (WiderSweeps).
+const Thinned kPredictorDtm = {{0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6}, {0.05, 0.15, 0.3, 0.6}};
+const Thinned kPredictorLatencies = {{0.0, 0.05, 0.1, 0.2, 0.3}, {0.0, 0.1, 0.3}};
+// H must divide dt_c = 0.025 s and Delta t_m = 0.15 s: 0.025 s is the coarsest.
+const Thinned kCostH = {{0.001, 0.0025, 0.005, 0.0125, 0.025}, {0.0025, 0.005, 0.025}};
+
 // Reads a key into a value whose current content is the default.
 struct Reader {
   StudySettings& r;
@@ -44,8 +61,10 @@ struct Reader {
   void Num(const std::string& k, double& v) { v = r.Number(k, v); }
   void Int(const std::string& k, int& v) { v = r.Integer(k, v); }
   void Str(const std::string& k, std::string& v) { v = r.String(k, v); }
-  void Nums(const std::string& k, std::vector<double>& v) { v = r.Numbers(k, v); }
   void Strs(const std::string& k, std::vector<std::string>& v) { v = r.Strings(k, v); }
+  void Grid(const std::string& k, std::vector<double>& v, const Thinned& d) {
+    v = r.Numbers(k, quick ? d.quick : d.full);
+  }
   // A default that --quick thins (same code path, fewer points).
   template <class T>
   T Pick(T full, T quick_value) const {
@@ -66,7 +85,7 @@ struct Key {
 const std::vector<Key> kKeys = {
     {"alpha_max", [](R r, K k) { r.Num(k, r.s.base.onboard.alpha_max); }},
     {"controller", [](R r, K k) { r.Str(k, r.raw.loop); }},
-    {"cost_H", [](R r, K k) { r.Nums(k, r.s.cost_H = r.Pick<std::vector<double>>({0.001, 0.0025, 0.005, 0.0125, 0.025}, {0.0025, 0.005, 0.025})); }},
+    {"cost_H", [](R r, K k) { r.Grid(k, r.s.cost_H, kCostH); }},
     {"cost_latency", [](R r, K k) { r.Num(k, r.s.cost_latency); }},
     {"cost_seeds", [](R r, K k) { r.Int(k, r.s.cost_seeds = r.Pick(6, 2)); }},
     {"derivative", [](R r, K k) { r.Str(k, r.raw.derivative); }},
@@ -74,7 +93,7 @@ const std::vector<Key> kKeys = {
     {"drag_scale", [](R r, K k) { r.Num(k, r.raw.drag_scale); }},
     {"dropout", [](R r, K k) { r.Num(k, r.s.base.sensor.dropout); }},
     {"dt_c", [](R r, K k) { r.Num(k, r.s.base.dt_c); }},
-    {"dt_m", [](R r, K k) { r.Nums(k, r.s.dt_m = {0.05, 0.10, 0.15, 0.20, 0.25, 0.30}); }},
+    {"dt_m", [](R r, K k) { r.Grid(k, r.s.dt_m, kPaperDtm); }},
     {"eight_amplitude", [](R r, K k) { r.Num(k, r.s.base.mission.amplitude); }},
     {"eight_period", [](R r, K k) { r.Num(k, r.s.base.mission.period); }},
     {"eq4_horizon", [](R r, K k) { r.Str(k, r.raw.eq4); }},
@@ -97,27 +116,35 @@ const std::vector<Key> kKeys = {
     {"kd_x", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_x); }},
     {"kd_y", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_y); }},
     {"kd_z", [](R r, K k) { r.Num(k, r.s.pd_gains.kd_z); }},
-    {"latencies", [](R r, K k) { r.Nums(k, r.s.latencies = r.Pick<std::vector<double>>({0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3}, {0.0, 0.1, 0.2, 0.3})); }},
+    {"latencies", [](R r, K k) { r.Grid(k, r.s.latencies, kLatencies); }},
     {"latency", [](R r, K k) { r.Num(k, r.s.base.sensor.latency); }},
     {"mass_scale", [](R r, K k) { r.Num(k, r.raw.mass_scale); }},
     {"mismatch_airframes", [](R r, K k) { r.Strs(k, r.raw.mismatch); }},
     {"mission", [](R r, K k) { r.Str(k, r.raw.mission); }},
-    {"missions", [](R r, K k) { r.Strs(k, r.s.missions = {"square", "figure-eight"}); }},
+    {"missions",
+     [](R r, K k) {
+       r.Strs(k, r.s.missions = {"square", "figure-eight"});
+     }},
     {"noise_angle", [](R r, K k) { r.Num(k, r.s.base.sensor.noise_angle); }},
     {"noise_position", [](R r, K k) { r.Num(k, r.s.base.sensor.noise_position); }},
     {"omega_max", [](R r, K k) { r.Num(k, r.s.base.onboard.omega_max); }},
     {"outage_duration", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_duration); }},
     {"outage_start", [](R r, K k) { r.Num(k, r.s.base.sensor.outage_start); }},
     {"predictor_H", [](R r, K k) { r.Num(k, r.s.base.paper.H); }},
-    {"predictor_dt_m", [](R r, K k) { r.Nums(k, r.s.predictor_dt_m = r.Pick<std::vector<double>>({0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6}, {0.05, 0.15, 0.3, 0.6})); }},
-    {"predictor_latencies", [](R r, K k) { r.Nums(k, r.s.predictor_latencies = r.Pick<std::vector<double>>({0.0, 0.05, 0.1, 0.2, 0.3}, {0.0, 0.1, 0.3})); }},
-    {"predictor_loops", [](R r, K k) { r.Strs(k, r.s.predictor_loops = {"p", "pd"}); }},
+    {"predictor_dt_m", [](R r, K k) { r.Grid(k, r.s.predictor_dt_m, kPredictorDtm); }},
+    {"predictor_latencies",
+     [](R r, K k) { r.Grid(k, r.s.predictor_latencies, kPredictorLatencies); }},
+    {"predictor_loops",
+     [](R r, K k) {
+       r.Strs(k, r.s.predictor_loops = {"p", "pd"});
+     }},
     {"predictor_m", [](R r, K k) { r.Int(k, r.s.base.paper.m); }},
-    {"predictor_missions", [](R r, K k) { r.Strs(k, r.s.predictor_missions = {"step", "figure-eight"}); }},
-    {"predictor_seeds", [](R r, K k) { r.Int(k, r.s.predictor_seeds = r.Pick(12, 6)); }},
+    {"predictor_missions",
+     [](R r, K k) { r.Strs(k, r.s.predictor_missions = {"step", "figure-eight"}); }},
     {"predictor_partition", [](R r, K k) { r.Str(k, r.raw.partition); }},
+    {"predictor_seeds", [](R r, K k) { r.Int(k, r.s.predictor_seeds = r.Pick(12, 6)); }},
     {"rate", [](R r, K k) { r.Num(k, r.s.base.sensor.rate); }},
-    {"rates", [](R r, K k) { r.Nums(k, r.s.rates = r.Pick<std::vector<double>>({5, 10, 15, 20, 30, 40}, {5, 15, 40})); }},
+    {"rates", [](R r, K k) { r.Grid(k, r.s.rates, kRates); }},
     {"reference_H", [](R r, K k) { r.Num(k, r.s.reference_H); }},
     {"replay_H", [](R r, K k) { r.Num(k, r.s.base.replay.H); }},
     {"replay_m", [](R r, K k) { r.Int(k, r.s.base.replay.m); }},
@@ -145,11 +172,10 @@ const std::vector<Key> kKeys = {
     {"vehicle_h", [](R r, K k) { r.Num(k, r.s.base.vehicle_h); }},
     {"vxy_max", [](R r, K k) { r.Num(k, r.s.base.onboard.vxy_max); }},
     {"vz_max", [](R r, K k) { r.Num(k, r.s.base.onboard.vz_max); }},
-    {"wide_dt_m", [](R r, K k) { r.Nums(k, r.s.wide_dt_m = {0.35, 0.40, 0.50, 0.60, 0.80, 1.00}); }},
+    {"wide_dt_m", [](R r, K k) { r.Grid(k, r.s.wide_dt_m, kWideDtm); }},
 };
 
 std::string Field(const std::string& key) { return std::string(kPrefix) + key; }
-
 
 Airframe ScaledAirframe(Airframe a, double mass, double inertia, double drag) {
   a.m *= mass;
@@ -460,8 +486,7 @@ void PredictorsFamily(const ControlStudySettings& s, const ExperimentOptions& co
         b.gains = loop == "pd" ? s.pd_gains : common.gains;
         b.sensor.latency = latency;
         FitHoldTimeout(b);
-        const std::string group =
-            "predictors=" + mission + ":" + loop + ":" + ValueName(latency);
+        const std::string group = "predictors=" + mission + ":" + loop + ":" + ValueName(latency);
         // e_x(t) every 0.25 s: at 0.05 s the family's 600 traces alone would make
         // error_x.csv some 20 MB.
         b.trace_dt = 0.25;
@@ -490,12 +515,18 @@ void NoSettings(const ControlStudySettings&, const ExperimentOptions&, std::vect
 
 Family FamilyFor(const std::string& name) {
   static const std::vector<std::pair<std::string, Family>> table = {
-      {"predictor", PredictorFamily}, {"sweep", SweepFamily},
-      {"latency", LatencyFamily},     {"rate", RateFamily},
-      {"mission", MissionFamily},     {"controller", ControllerFamily},
-      {"derivative", DerivativeFamily}, {"vehicle", VehicleFamily},
-      {"eq4", Eq4Family},             {"mismatch", MismatchFamily},
-      {"predictors", PredictorsFamily}, {"scatter", ScatterFamily},
+      {"predictor", PredictorFamily},
+      {"sweep", SweepFamily},
+      {"latency", LatencyFamily},
+      {"rate", RateFamily},
+      {"mission", MissionFamily},
+      {"controller", ControllerFamily},
+      {"derivative", DerivativeFamily},
+      {"vehicle", VehicleFamily},
+      {"eq4", Eq4Family},
+      {"mismatch", MismatchFamily},
+      {"predictors", PredictorsFamily},
+      {"scatter", ScatterFamily},
       {"cost", NoSettings}};
   for (const auto& [n, f] : table)
     if (n == name) return f;
@@ -575,11 +606,15 @@ nlohmann::json ControlStudySettings::ToJson() const {
   j["predictor_missions"] = predictor_missions;
   j["predictor_loops"] = predictor_loops;
   j["predictor_seeds"] = predictor_seeds;
-  j["cost"] = {{"seeds", cost_seeds}, {"H", cost_H}, {"latency", cost_latency},
-               {"dt_m", base.paper.dt_m}, {"reference_H", reference_H},
-               {"reference_integrator", "rk4"}, {"threads", 1}};
+  j["cost"] = {{"seeds", cost_seeds},
+               {"H", cost_H},
+               {"latency", cost_latency},
+               {"dt_m", base.paper.dt_m},
+               {"reference_H", reference_H},
+               {"reference_integrator", "rk4"},
+               {"threads", 1}};
   j["scatter"] = {{"position", scatter.position}, {"height", scatter.height},
-                  {"yaw", scatter.yaw}, {"step_min", scatter.step_min},
+                  {"yaw", scatter.yaw},           {"step_min", scatter.step_min},
                   {"step_max", scatter.step_max}, {"offset", scatter.offset},
                   {"velocity", scatter.velocity}};
   j["predictor_partition"] = base.partition.name;

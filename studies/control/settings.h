@@ -83,7 +83,7 @@ struct ControlStudySettings {
   std::vector<Setting> MainSettings() const;
   std::vector<Setting> ExtraSettings() const;
   std::vector<Setting> CostSettings() const;  // empty unless `cost` is among the extras
-  nlohmann::json ToJson() const;  // resolved settings for meta.json
+  nlohmann::json ToJson() const;              // resolved settings for meta.json
 };
 
 // Reads ctx.config.table["control"]; unknown keys and bad values throw InputError

@@ -29,8 +29,7 @@ nlohmann::json Paired(const std::vector<ExperimentResult>& without,
         with[k].status == "ok")
       d.push_back(iae ? with[k].iae[0] - without[k].iae[0] : with[k].rmse[0] - without[k].rmse[0]);
   const PairedDifference p = PairedMeanDifference(d);
-  return {{"diff_mean", p.mean}, {"ci95_low", p.ci95_low}, {"ci95_high", p.ci95_high},
-          {"n", p.n}};
+  return {{"diff_mean", p.mean}, {"ci95_low", p.ci95_low}, {"ci95_high", p.ci95_high}, {"n", p.n}};
 }
 
 nlohmann::json Compare(const std::vector<ExperimentResult>& without,
@@ -187,8 +186,8 @@ nlohmann::json GroupJson(const std::vector<Setting>& settings, const Results& re
 }
 
 // The paper's sweep: best setting, its comparison, the paper's own dt_m, the wide sweep.
-void MainJson(const std::vector<Setting>& settings, const Results& results,
-              const SeedSplit& split, nlohmann::json& j) {
+void MainJson(const std::vector<Setting>& settings, const Results& results, const SeedSplit& split,
+              nlohmann::json& j) {
   const long baseline = Find(settings, "no-model");
   const Best best = BestOf(settings, results, {""}, "mr-euler-forward", split.selection);
   j["baseline_setting"] = "no-model";
@@ -204,8 +203,8 @@ void MainJson(const std::vector<Setting>& settings, const Results& results,
     j["paper_setting_comparison"] = {
         {"setting", "dt_m=0.15"},
         {"comparison", Compare(results[baseline], results[paper], split.test)}};
-  const Best wide = BestOf(settings, results, {"", "sweep=wide"}, "mr-euler-forward",
-                           split.selection);
+  const Best wide =
+      BestOf(settings, results, {"", "sweep=wide"}, "mr-euler-forward", split.selection);
   if (std::any_of(settings.begin(), settings.end(),
                   [](const Setting& s) { return s.group == "sweep=wide"; }))
     j["wide_sweep"] = {{"best_setting", settings[wide.index].name},
@@ -251,7 +250,8 @@ Widening WiderSweeps(const std::vector<Setting>& settings, const Results& result
 
 SeedSplit SplitSeeds(int seeds) {
   SeedSplit s;
-  for (int k = 0; k < seeds; ++k) (k < seeds / 2 ? s.selection : s.test).push_back(static_cast<size_t>(k));
+  for (int k = 0; k < seeds; ++k)
+    (k < seeds / 2 ? s.selection : s.test).push_back(static_cast<size_t>(k));
   return s;
 }
 

@@ -8,9 +8,9 @@
 //
 // Keys: best_setting (the paper's sweep), comparison.rmse / comparison.iae (Welch,
 // one-sided, best against no-model, with diff_mean and its 95 % interval), best_at_edge
-// and best_edge ("lower", "upper" or "") and, when the family `sweep` ran, wide_sweep (the best over the paper's sweep and the
-// wider one); paper_setting_comparison (dt_m=0.15, the paper's best, on the test
-// seeds); per setting, mean and standard deviation of every metric over all seeds; per
+// and best_edge ("lower", "upper" or "") and, when the family `sweep` ran, wide_sweep (the best
+// over the paper's sweep and the wider one); paper_setting_comparison (dt_m=0.15, the paper's best,
+// on the test seeds); per setting, mean and standard deviation of every metric over all seeds; per
 // group of the settings beyond the paper, the same comparisons against the group's own
 // no-model and, per predictor (mr-euler-forward, rk4, euler, kinematic, replay), its
 // best Delta t_m and comparison, and `phase_lead` true where the latency is 0 (no
