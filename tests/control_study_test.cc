@@ -10,8 +10,8 @@
 #include <sstream>
 #include <tuple>
 
-#include "models/config.h"
-#include "models/errors.h"
+#include "simulation/config.h"
+#include "core/errors.h"
 #include "studies/control/statistics.h"
 #include "studies/studies.h"
 

@@ -10,7 +10,7 @@
 #include <random>
 
 #include "methods/rk4.h"
-#include "models/errors.h"
+#include "core/errors.h"
 #include "studies/control/grid.h"
 #include "studies/control/measured_state.h"
 

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <vector>
 
+#include "core/errors.h"
 #include "methods/explicit_euler.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
-#include "models/errors.h"
 #include "studies/control/grid.h"
 
 namespace quadmr::control {

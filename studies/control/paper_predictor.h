@@ -23,8 +23,8 @@
 
 #include <memory>
 
+#include "core/partition.h"
 #include "methods/integrator.h"
-#include "models/partition.h"
 #include "studies/control/choice.h"
 #include "studies/control/predictor.h"
 
