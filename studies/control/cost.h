@@ -5,7 +5,9 @@
 //
 // One row per cost setting (ControlStudySettings::CostSettings), over its seeds:
 //   tick_us_median  median over the runs of each run's median predictor call per tick
-//   tick_us_mean    mean over the runs of each run's mean call (measurement ticks included)
+//   tick_us_mean    the least disturbed run's mean call (measurement ticks included,
+//                   the slowest 1 % of ticks left out): the minimum over the runs, as
+//                   the benchmarks take the minimum of repetitions on a shared machine
 //   tick_share      tick_us_mean / (dt_c in us): the share of the control period it takes
 //   rhs_per_tick    RHS component evaluations per tick (machine independent)
 //   prediction_error   RMS |estimate - true state| in position at the ticks (m), mean

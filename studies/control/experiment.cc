@@ -9,8 +9,8 @@
 #include <memory>
 #include <random>
 
-#include "methods/rk4.h"
 #include "core/errors.h"
+#include "methods/rk4.h"
 #include "studies/control/grid.h"
 #include "studies/control/measured_state.h"
 
@@ -42,10 +42,16 @@ double Median(std::vector<double> v) {
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
 }
 
-double Mean(const std::vector<double>& v) {
+// The mean without the slowest 1 % of the ticks: on a shared machine a preemption by
+// another process lands in one tick and would dominate the mean, while the ticks with a
+// measurement, the dearest by design, are some 15/40 of all and stay in.
+double TrimmedMean(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const size_t keep = v.size() - v.size() / 100;
   double sum = 0;
-  for (double x : v) sum += x;
-  return v.empty() ? kNaN : sum / static_cast<double>(v.size());
+  for (size_t i = 0; i < keep; ++i) sum += v[i];
+  return sum / static_cast<double>(keep);
 }
 
 std::unique_ptr<Predictor> MakePredictor(const ExperimentOptions& o) {
@@ -311,7 +317,7 @@ void Flight::Finish() {
   const auto ticks = static_cast<double>(tick_us_.size());
   r.predicted_ticks = static_cast<std::int64_t>(tick_us_.size());
   r.tick_us_median = Median(tick_us_);
-  r.tick_us_mean = Mean(tick_us_);
+  r.tick_us_mean = TrimmedMean(tick_us_);
   r.rhs_per_tick = ticks > 0 ? static_cast<double>(predictor_->rhs_components()) / ticks : 0.0;
   r.prediction_error = ticks > 0 ? std::sqrt(pred_sq_ / ticks) : kNaN;
   r.prediction_error_v = ticks > 0 ? std::sqrt(pred_sq_v_ / ticks) : kNaN;

@@ -99,8 +99,9 @@ struct ExperimentResult {
   //   prediction_error_v the same in velocity (m/s)
   //   integration_error RMS of |estimate - shadow| in position (m) when reference_H > 0,
   //                    else NaN
-  //   tick_us_mean     the mean (ticks with a measurement cost Delta t_m / dt_c times
-  //                    more than the others, which the median hides)
+  //   tick_us_mean     the mean without the slowest 1 % of ticks (preemptions); ticks
+  //                    with a measurement cost Delta t_m / dt_c times more than the
+  //                    others, which the median hides
   double tick_us_median = 0.0, tick_us_mean = 0.0, rhs_per_tick = 0.0;
   double prediction_error = 0.0, prediction_error_v = 0.0, integration_error = 0.0;
   std::int64_t predicted_ticks = 0;
