@@ -1,6 +1,8 @@
 """Section "Control application" (paper Figs. 5 and 6, and the extra sweeps)."""
 
+import csv
 import math
+import os
 import re
 from collections import OrderedDict
 
@@ -8,7 +10,7 @@ import numpy as np
 
 from ..common import finite, natural_key, to_float
 from ..loading import ResultProblem, series_from
-from ..markup import confidence, Raw, details, fmt, html_table, para, tag
+from ..markup import details, esc, fmt, html_table, para, pct, Raw, tag
 from .. import stats
 from ..plotting import boxplot, marker_cycle, outside_legend, subplots
 
@@ -46,6 +48,14 @@ class ControlRuns:
     def values(self, setting, col):
         idx = self.index[setting]
         return finite(self.tbl.num(col)[idx[self.ok[idx]]])
+
+    def values_on(self, setting, col, seeds):
+        """The ok values of `setting` on the given seeds only (the test half)."""
+        if not seeds or not self.tbl.has("seed"):
+            return self.values(setting, col)
+        idx = self.index[setting]
+        keep = idx[self.ok[idx] & np.isin(self.tbl.num("seed")[idx], list(seeds))]
+        return finite(self.tbl.num(col)[keep])
 
     def not_ok(self, setting):
         return int((~self.ok[self.index[setting]]).sum())
@@ -129,7 +139,12 @@ def part_control_main(rep, sec):
     means = {s: runs.values(s, "rmse_x").mean() for s in settings if s != "no-model"}
     best = summary.get("best_setting") or (min(means, key=means.get) if means else None)
     rep.facts["control_best"] = best
-    sec.add(tag("h3", "The paper's Δt_m sweep"), settings_table(runs, settings))
+    part_control_answer(rep, sec, summary)
+    sec.add(tag("h3", "The paper's Δt_m sweep"))
+    terms = TermNotes(rep).note(["no-model", "Δt_m", "mr-euler-forward"])
+    if terms is not None:
+        sec.add(terms)
+    sec.add(settings_table(runs, settings))
     sec.add(boxes(rep, runs, settings, "control_fig6", "Fig. 6: RMSE and IAE of the x error per setting "
                   "(box: quartiles, green triangle: mean, dots: runs); orange: no-model and the best setting.",
                   highlight=("no-model", best)))
@@ -141,40 +156,84 @@ def part_control_main(rep, sec):
                        "the paper found Δt_m = %s s best." % fmt(rep.paper["control"]["best_dt_m"]), best))
 
 
+def ttest_row(label, c, again, paper):
+    imp, lo, hi = change(c) if c else (math.nan,) * 3
+    return [label, fmt(c.get("without_mean")), fmt(c.get("with_mean")),
+            "%s %%" % fmt(c.get("improvement_percent"), 4) if "improvement_percent" in c else "–",
+            "%s [%s, %s]" % (fmt(c.get("diff_mean")), fmt(c.get("ci95_low")), fmt(c.get("ci95_high")))
+            if "diff_mean" in c else "–",
+            "%+.1f %% .. %+.1f %%" % (lo, hi) if not math.isnan(lo) else "–",
+            fmt(c.get("t")), fmt(c.get("dof")), p_text(c.get("p")) if "p" in c else "–",
+            " / ".join([fmt(again[0]), fmt(again[1]), p_text(again[2])]) if again else "–",
+            "%s %%" % fmt(paper["improvement_percent"]) if paper else "",
+            "%s %%" % fmt(paper["confidence_percent"]) if paper else ""]
+
+
+
+
+def ttest_rows(rep, summary, runs, best):
+    """The best setting's test (and the paper's Δt_m = 0.15 s, and the wide sweep's
+    best), each on the test seeds, recomputed from runs.csv beside the file's numbers."""
+    test = summary.get("test_seeds")
+    rows = []
+    cases = [(best, summary.get("comparison", {}), True)]
+    if summary.get("paper_setting_comparison"):
+        cases.append(("dt_m=0.15", summary["paper_setting_comparison"].get("comparison", {}), False))
+    if summary.get("wide_sweep"):
+        w = summary["wide_sweep"]
+        cases.append((w.get("best_setting"), w.get("comparison", {}), False))
+    for setting, comp, main in cases:
+        for key, col, label in (("rmse", "rmse_x", "RMSE"), ("iae", "iae_x", "IAE")):
+            c = comp.get(key, {})
+            again = None
+            if runs and "no-model" in runs.index and setting in runs.index:
+                again = stats.welch_one_sided(runs.values_on("no-model", col, test), runs.values_on(setting, col, test))
+            rows.append(ttest_row("%s, %s" % (setting, label), c, again, rep.paper["control"][key] if main else None))
+            if main:
+                rep.facts["control_" + key] = (to_float(c.get("improvement_percent")), to_float(c.get("p")))
+    return rows
+
+
+
+
 def part_control_ttest(rep, sec):
     summary = rep.json_or_note(sec, "control", "summary.json")  # without it, runs.csv still gives the test
     try:
         runs = ControlRuns(rep)
     except ResultProblem:
         runs = None
-    comp = summary.get("comparison", {})
     best = summary.get("best_setting") or rep.facts.get("control_best")
-    rows = []
-    for key, col, label in (("rmse", "rmse_x", "RMSE"), ("iae", "iae_x", "IAE")):
-        c, p = comp.get(key, {}), rep.paper["control"][key]
-        again = None
-        if runs and "no-model" in runs.index and best in runs.index:
-            again = stats.welch_one_sided(runs.values("no-model", col), runs.values(best, col))
-        p_val = to_float(c.get("p"))
-        rows.append([label, fmt(c.get("without_mean")), fmt(c.get("with_mean")),
-                     "%s %%" % fmt(c.get("improvement_percent"), 4) if "improvement_percent" in c else "–",
-                     fmt(c.get("t")), fmt(c.get("dof")), fmt(c.get("p")),
-                     confidence(p_val),
-                     " / ".join(fmt(v) for v in again) if again else "–",
-                     "%s %%" % fmt(p["improvement_percent"]), "%s %%" % fmt(p["confidence_percent"])])
-        rep.facts["control_" + key] = (to_float(c.get("improvement_percent")), p_val)
-    sec.add(tag("h3", "Welch's one-sided t-test: %s against no-model" % (best or "?")),
-            html_table(["measure", "without model (mean)", "with model (mean)", "improvement", "t", "dof", "p",
-                        "confidence 1 − p", "recomputed t / dof / p from runs.csv",
-                        "paper improvement", "paper confidence"], rows, cls="wide"))
+    rows = ttest_rows(rep, summary, runs, best)
+    paper = summary.get("paper_setting_comparison", {}).get("comparison", {})
+    if paper:  # the paper-comparable row (Δt_m = 0.15 s) for the "where we differ" table
+        rep.facts["control_paper_setting"] = {k: (to_float(paper[k].get("improvement_percent")),
+                                                  p_text(paper[k].get("p"))) for k in ("rmse", "iae") if k in paper}
+    sec.add(tag("h3", "Welch's one-sided t-test: %s against no-model" % (best or "?")))
+    terms = TermNotes(rep).note(["selection / test seeds", "interval"])
+    if terms is not None:
+        sec.add(terms)
+    sec.add(html_table(["setting, measure", "without model (mean)", "with model (mean)", "improvement",
+                        "with − without [95 % interval]", "change [95 % interval]", "t", "dof", "p",
+                        "recomputed t / dof / p from runs.csv (test seeds)", "paper improvement",
+                        "paper confidence"], rows, cls="wide"))
+    seeds = ""
+    if summary.get("selection_seeds") is not None:
+        seeds = " Best Δt_m chosen on seeds %s; tested on seeds %s (disjoint)." % (
+            ", ".join(str(s) for s in summary["selection_seeds"]), ", ".join(str(s) for s in summary["test_seeds"]))
+    edge = ""
+    if summary.get("best_at_edge"):
+        w = summary.get("wide_sweep", {})
+        edge = (" The best Δt_m sits at the edge of the paper's sweep; over it and the wider sweep (sweep=wide) "
+                "together the best is %s, %s." % (
+                    w.get("best_setting", "?"), "again at the edge" if w.get("best_at_edge") else
+                    "inside the sweep: an optimum, not the grid's edge"))
     sec.add(para("Paper: best Δt_m = %s s, %d runs per setting. H1: the error with the model is lower. The "
-                 "recomputed column repeats the test from runs.csv with this script's own Student's t "
-                 "(t < 0 when the model lowers the error)." % (fmt(rep.paper["control"]["best_dt_m"]),
-                                                               rep.paper["control"]["runs_per_setting"]), "note"))
+                 "recomputed column repeats the test from runs.csv with scipy (t < 0 when the model lowers the "
+                 "error). A p below 1e-16 is printed as a bound: no finite sample gives 100 %% confidence.%s%s"
+                 % (fmt(rep.paper["control"]["best_dt_m"]), rep.paper["control"]["runs_per_setting"], seeds, edge),
+                 "note"))
     if summary:
         sec.add(para(Raw("All of it: %s." % rep.raw_link("control", "summary.json")), "note"))
-
-
 def spread_pick(values, count=4):
     """At most `count` of `values`, first and last included, evenly spread."""
     if len(values) <= count:
@@ -226,6 +285,7 @@ def family_errors(rep, series, fam, by_value, name):
 
 def part_control_extras(rep, sec):
     runs = ControlRuns(rep)
+    summary = rep.results.optional(rep.results.json, "control", "summary.json") or {}
     families = OrderedDict()
     for s in runs.settings:
         fam, val, rest = setting_family(s)
@@ -236,12 +296,19 @@ def part_control_extras(rep, sec):
         return
     series = rep.facts.get("control_series", {})
     for fam, members in families.items():
+        if fam == "predictors" and part_predictors(rep, sec, summary):
+            continue
+        if fam == "scatter" and part_scatter(rep, sec, summary, runs, [m[0] for m in members]):
+            continue
         members.sort(key=lambda m: (natural_key(m[1]), natural_key(m[2])))
         names = [s for s, _, _ in members]
         by_value = OrderedDict()
         for s, val, rest in members:
             by_value.setdefault(val, []).append((s, rest))
         sec.add(tag("h3", "Settings %s" % fam))
+        for extra in (TermNotes(rep).note(FAMILY_TERMS.get(fam, [])), family_takeaway(summary, fam)):
+            if extra is not None:
+                sec.add(extra)
         vals = [to_float(v) for v in by_value]
         numeric = len(vals) > 2 and not any(math.isnan(v) for v in vals)
         if numeric:  # a sweep: the mean against the value says more than a box per setting
@@ -268,3 +335,477 @@ def part_control_extras(rep, sec):
             sec.add(fig)
         sec.add(details("the `%s` settings as numbers (%d; every column: control/runs.csv)" % (fam, len(names)),
                         settings_table(runs, names)))
+
+
+# ------------------------------------------------------------ issue 13: what the model adds
+
+# Every term the control section uses, defined where it first appears (term_note).
+TERMS = OrderedDict([
+    ("no-model", "the controller uses the latest pose measurement as it is (velocities from divided differences)"),
+    ("Δt_m", "how far ahead, in seconds, a predictor integrates a new measurement before the controller uses it"),
+    ("mr-euler-forward", "the paper's predictor: eq. (1) with eq. (4)'s inputs from the command history, integrated "
+                         "with multirate forward Euler (H = 0.005 s, m = 2)"),
+    ("rk4", "the same prediction (same model, inputs, Δt_m and step H) integrated with single-rate RK4"),
+    ("euler", "the same prediction integrated with single-rate explicit Euler"),
+    ("kinematic", "no model: the measured position moved on by the measured velocity times Δt_m"),
+    ("replay", "a predictor that knows each measurement's time stamp and replays the commands sent since through a "
+               "model of the vehicle with its onboard loops (PX4 EKF2's output predictor); no Δt_m to tune"),
+    ("phase lead", "a gain at zero sensor latency: nothing is late, so the prediction cannot be compensating a "
+                   "delay; it acts as a lead term that adds damping to the P loop"),
+    ("selection / test seeds", "each best Δt_m is chosen on the first half of the seeds and every comparison is "
+                               "made on the other half, so a gain is not the best of many noisy means"),
+    ("interval", "the 95 % confidence interval of mean(with) − mean(without) (Welch), here as a change in percent "
+                 "of the no-model mean; a verdict is `tie` when it contains 0"),
+    ("eq4=dt_m", "eq. (4)'s inputs held over the whole Δt_m instead of one control period (the literal reading)"),
+    ("tilt / tilt-pd", "the real AR.Drone firmware interface (commands are tilt fractions), with the P loop "
+                       "(tilt) or the PD loop (tilt-pd)"),
+    ("pd / pd-filtered", "a PD outer loop on the raw / low-passed measured velocity"),
+    ("derivative=filtered", "the P loop with low-passed measured velocities fed to the predictors"),
+    ("mismatch=<airframe>", "the vehicle flies another airframe than the predictor's nominal one"),
+    ("sweep=wide", "the paper's predictor at Δt_m beyond the paper's 0.05–0.30 s"),
+    ("scatter", "besides the sensor noise, the seed draws the start, the step's size and sign and the vehicle's "
+                "initial offset and velocity"),
+])
+
+# Which terms each family needs (defined once, at the first family that uses them).
+FAMILY_TERMS = {"predictor": ["replay"], "eq4": ["eq4=dt_m"], "vehicle": ["tilt / tilt-pd"],
+                "controller": ["pd / pd-filtered"], "derivative": ["derivative=filtered"],
+                "mismatch": ["mismatch=<airframe>"], "sweep": ["sweep=wide"], "latency": ["phase lead"],
+                "predictors": ["rk4", "euler", "kinematic", "replay", "phase lead"], "scatter": ["scatter"]}
+
+PREDICTORS = ("mr-euler-forward", "rk4", "euler", "kinematic", "replay")
+PREDICTOR_STYLE = {"mr-euler-forward": dict(color="#d62728", marker="o"), "rk4": dict(color="#1f77b4", marker="s"),
+                   "euler": dict(color="#2ca02c", marker="^"), "kinematic": dict(color="#9467bd", marker="D"),
+                   "replay": dict(color="#7f7f7f", marker="v")}
+
+
+def p_text(p):
+    """SPEC 5: a p-value below 1e-16 is a bound, never "100 % confidence"."""
+    v = to_float(p)
+    if math.isnan(v):
+        return "p = n/a"
+    return "p < 1e-16" if v < 1e-16 else "p = %.3g" % v
+
+
+def change(c):
+    """A comparison as (improvement %, low, high) of the error's change, positive = lower
+    error with the predictor; the interval is diff_mean's over the no-model mean."""
+    w = to_float(c.get("without_mean"))
+    imp = to_float(c.get("improvement_percent"))
+    lo, hi = to_float(c.get("ci95_low")), to_float(c.get("ci95_high"))
+    return imp, -100 * hi / w, -100 * lo / w
+
+
+def change_text(c):
+    imp, lo, hi = change(c)
+    if math.isnan(imp):
+        return "–"
+    word = {"lower": "lower", "higher": "higher", "tie": "tie"}.get(c.get("verdict"), "?")
+    return "%+.1f %% [%+.1f, %+.1f] %s, %s" % (imp, lo, hi, word, p_text(c.get("p")))
+
+
+class TermNotes:
+    """Defines each term once, where the page first uses it."""
+
+    def __init__(self, rep):
+        self.done = rep.facts.setdefault("control_terms_defined", set())
+
+    def note(self, names):
+        new = [n for n in names if n in TERMS and n not in self.done]
+        self.done.update(new)
+        return para("Terms: " + "; ".join("%s: %s" % (n, TERMS[n]) for n in new) + ".", "note") if new else None
+
+
+def groups_of(summary, fam):
+    return [g for g in summary.get("groups", []) if g.get("group", "").split("=", 1)[0] == fam]
+
+
+def family_takeaway(summary, fam):
+    """One sentence from summary.json's groups of a family: where the paper's predictor
+    (its best Δt_m on the selection seeds) lowers, ties or raises the RMSE and IAE of e_x
+    on the test seeds, the range of the change, and any best Δt_m at a sweep's edge."""
+    gs = [g for g in groups_of(summary, fam) if "comparison" in g or "replay_comparison" in g]
+    if not gs:
+        return None
+    key = "comparison" if all("comparison" in g for g in gs) else "replay_comparison"
+    who = "the paper's predictor (best Δt_m per value)" if key == "comparison" else "the replay predictor"
+    parts = []
+    for metric in ("rmse", "iae"):
+        verdicts = [g[key][metric].get("verdict") for g in gs]
+        imps = [(change(g[key][metric])[0], g["group"].split("=", 1)[1]) for g in gs]
+        lo, hi = min(imps), max(imps)
+        rng = "%+.1f %% (%s)" % lo if lo == hi else "%+.1f %% (%s) to %+.1f %% (%s)" % (lo + hi)
+        parts.append("%s lower at %d, tie at %d, higher at %d of %d values, change %s" % (
+            metric.upper(), verdicts.count("lower"), verdicts.count("tie"), verdicts.count("higher"), len(gs), rng))
+    tail = ""
+    for g in gs:
+        value, dtm = g["group"].split("=", 1)[1], fmt(g.get("best_dt_m"))
+        if g.get("best_edge") == "upper":
+            tail += (" At %s the best Δt_m (%s s) is still the largest tried, after the sweep was widened: the "
+                     "optimum may lie beyond it." % (value, dtm))
+        elif g.get("best_edge") == "lower":
+            below = "the paper's own sweep" if fam == "sweep" else "Δt_m → 0, which is no-model itself"
+            tail += (" At %s the best Δt_m (%s s) is the smallest tried: less prediction is better there, and "
+                     "the sweep continues downward in %s." % (value, dtm, below))
+    return para("Takeaway (`%s`, %s against no-model on the test seeds): %s.%s" % (
+        fam, who, "; ".join(parts), tail), "finding")
+
+
+def cells(summary):
+    """The predictors family: {(mission, loop): [(latency, group), ...]} by latency."""
+    out = OrderedDict()
+    for g in groups_of(summary, "predictors"):
+        t = g.get("tags", {})
+        out.setdefault((t.get("mission"), t.get("loop")), []).append((to_float(t.get("latency")), g))
+    for v in out.values():
+        v.sort(key=lambda x: x[0])
+    return out
+
+
+def gain_figure(rep, table):
+    """RMSE (top) and IAE (bottom) change of each predictor against no-model, by latency,
+    one column per mission and loop, with the 95 % intervals."""
+    keys = list(table)
+    fig, axs = subplots(2, len(keys), w=3.4, h=3.0)
+    for j, key in enumerate(keys):
+        for r, metric in enumerate(("rmse", "iae")):
+            ax = axs[r][j]
+            for k, p in enumerate(PREDICTORS):
+                pts = [(lat + (k - 2) * 0.004, change(g["predictors"][p]["comparison"][metric]))
+                       for lat, g in table[key] if p in g.get("predictors", {})]
+                if not pts:
+                    continue
+                x = [a for a, _ in pts]
+                y = np.array([c[0] for _, c in pts])
+                err = np.array([[c[0] - c[1] for _, c in pts], [c[2] - c[0] for _, c in pts]])
+                ax.errorbar(x, y, yerr=err, capsize=2, ms=4, lw=1, label=p, **PREDICTOR_STYLE[p])
+            ax.axhline(0, color="k", lw=0.7)
+            ax.axvspan(-0.01, 0.01, color="#fff0c0", zorder=0)
+            ax.set_title("%s, %s loop" % key, fontsize="medium")
+            ax.set_xlabel("sensor latency [s]")
+            ax.grid(alpha=0.3)
+    axs[0][0].set_ylabel("RMSE of e_x: change [%]\n(> 0: lower with the predictor)")
+    axs[1][0].set_ylabel("IAE of e_x: change [%]\n(> 0: lower with the predictor)")
+    outside_legend(axs[0][-1])
+    return rep.figure(fig, "control_predictors_gain", "Change of the x error against no-model for each predictor "
+                      "(its best Δt_m on the selection seeds, tested on the test seeds), by sensor latency; bars: "
+                      "95 % intervals; shaded: zero latency, where a gain is phase lead. Read: the lines of "
+                      "mr-euler-forward, rk4 and euler lie on top of each other.")
+
+
+def gains_table(table):
+    rows = []
+    for (mission, loop), items in table.items():
+        for lat, g in items:
+            for p in PREDICTORS:
+                e = g.get("predictors", {}).get(p)
+                if not e:
+                    continue
+                dtm = e.get("best_dt_m")
+                rows.append(["%s / %s" % (mission, loop), fmt(lat), p,
+                             "–" if dtm is None else fmt(dtm) + (" (edge)" if e.get("best_at_edge") else ""),
+                             change_text(e["comparison"]["rmse"]), change_text(e["comparison"]["iae"]),
+                             fmt(e.get("prediction_error_mean"), 3)])
+    return html_table(["mission / loop", "latency [s]", "predictor", "best Δt_m [s]",
+                       "RMSE change [95 % interval]", "IAE change [95 % interval]", "prediction error [m]"],
+                      rows, cls="wide")
+
+
+def cost_rows(rep):
+    """control/predictor_cost.csv as a list of dicts, or [] when the study did not write it."""
+    path = rep.results.path("control", "predictor_cost.csv")
+    if not path or not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return [dict(r, **{k: to_float(v) for k, v in r.items() if k not in ("predictor", "sweep", "setting")})
+                for r in csv.DictReader(f)]
+
+
+def cost_at(rows, predictor, latency=None, H=None):
+    for r in rows:
+        if r["predictor"] == predictor and (latency is None or (r["sweep"] == "latency" and r["latency"] == latency)) \
+                and (H is None or (r["sweep"] == "H" and abs(r["H"] - H) < 1e-12)):
+            return r
+    return None
+
+
+def spread(values):
+    v = sorted(values)
+    return "%+.1f to %+.1f" % (v[0], v[-1]) if v else "–"
+
+
+def answer_integrators(table):
+    """How much of mr-euler-forward's gain survives with rk4 and euler in its place."""
+    gaps = []
+    for items in table.values():
+        for _, g in items:
+            pr = g.get("predictors", {})
+            if "mr-euler-forward" not in pr:
+                continue
+            base = change(pr["mr-euler-forward"]["comparison"]["rmse"])[0]
+            for p in ("rk4", "euler"):
+                if p in pr:
+                    gaps.append(abs(change(pr[p]["comparison"]["rmse"])[0] - base))
+    if not gaps:
+        return None
+    return ("With rk4 or euler in place of mr-euler-forward (same model, inputs and step) the RMSE change "
+            "stays within %.2f percentage points of the paper's predictor in all %d cells: the whole gain "
+            "survives, and none of it comes from the multirate integrator." % (max(gaps), len(gaps) // 2))
+
+
+def answer_kinematic(table):
+    """The share of the model's gain a model-free extrapolation already gives."""
+    shares, n = [], 0
+    for items in table.values():
+        for _, g in items:
+            pr = g.get("predictors", {})
+            if "mr-euler-forward" in pr and "kinematic" in pr:
+                c = pr["mr-euler-forward"]["comparison"]["rmse"]
+                if c.get("verdict") == "lower":
+                    n += 1
+                    shares.append(change(pr["kinematic"]["comparison"]["rmse"])[0] / change(c)[0])
+    if not shares:
+        return "The paper's predictor lowers the RMSE in none of the cells, so there is no gain to share."
+    return ("Where the paper's predictor lowers the RMSE (%d cells), the kinematic extrapolation, which uses no "
+            "model, keeps %.0f %% of that gain (median; %.0f %% to %.0f %%)." % (
+                n, 100 * float(np.median(shares)), 100 * min(shares), 100 * max(shares)))
+
+
+def answer_phase_lead(table):
+    out = []
+    for (mission, loop), items in table.items():
+        for lat, g in items:
+            e = g.get("predictors", {}).get("mr-euler-forward")
+            if lat == 0 and e:
+                out.append("%s / %s: RMSE %s, IAE %s" % (mission, loop, change_text(e["comparison"]["rmse"]),
+                                                         change_text(e["comparison"]["iae"])))
+    return ("At zero latency (phase lead) the paper's predictor changes the error by: %s." % "; ".join(out)) \
+        if out else None
+
+
+def answer_where(table):
+    out = []
+    for (mission, loop), items in table.items():
+        v = [(lat, g["predictors"]["mr-euler-forward"]["comparison"]["rmse"]) for lat, g in items
+             if "mr-euler-forward" in g.get("predictors", {})]
+        def at(w):
+            lats = [fmt(lat) for lat, c in v if c.get("verdict") == w]
+            return "%s at %s s" % (w, ", ".join(lats)) if lats else None
+        said = [x for x in (at("lower"), at("tie"), at("higher")) if x]
+        out.append("%s / %s loop: %s (RMSE change %s %%)" % (mission, loop, "; ".join(said),
+                                                            spread([change(c)[0] for _, c in v])))
+    return "Where it helps or hurts: " + "; ".join(out) + "." if out else None
+
+
+def answer_why(rows):
+    none, mr = cost_at(rows, "none", latency=0.1), cost_at(rows, "mr-euler-forward", latency=0.1)
+    sweep = cost_at(rows, "mr-euler-forward", H=mr["H"]) if mr else None
+    if not (none and mr):
+        return None
+    text = ("Why: at 0.1 s latency the paper's predictor puts its estimate %s m from the true position (RMS over "
+            "the ticks) against %s m for the raw measurement, so it does not know the state better; it moves the "
+            "estimate ahead along the motion, which a P loop reads as damping (lead). The replay predictor, which "
+            "models the onboard loops and uses the stamps, is at %s m." % (
+                fmt(mr["prediction_error"], 3), fmt(none["prediction_error"], 3),
+                fmt((cost_at(rows, "replay", latency=0.1) or {}).get("prediction_error"), 3)))
+    if sweep and to_float(sweep.get("integration_error")) > 0:
+        text += (" The integrator's own error (against rk4 at a tiny step) is %s m, %.0f times smaller than the "
+                 "prediction error, which the model (eq. (4)'s inputs against a vehicle with its own loops) and "
+                 "the sensor set." % (fmt(sweep["integration_error"], 2),
+                                      mr["prediction_error"] / sweep["integration_error"]))
+    return text
+
+
+def answer_cost(rep, rows, summary):
+    mr, rk4 = cost_at(rows, "mr-euler-forward", latency=0.1), cost_at(rows, "rk4", latency=0.1)
+    s = summary.get("predictor_cost", {}).get("rk4", {}).get("integration_error", {}).get("rhs_per_tick", {})
+    if not (mr and rk4 and s):
+        return None
+    step, equal, kind = (to_float(s.get("equal_step_saving")), to_float(s.get("equal_error_saving")),
+                         s.get("equal_error_kind"))
+    rep.facts["control_predictor_saving"] = (step, equal, kind)
+    why = {"at_most": ", a bound: rk4 is more accurate than mr-euler-forward at every step tried, even its "
+                      "coarsest, so at equal error it could be cheaper still",
+           "at_least": ", a bound: rk4 is less accurate at every step tried",
+           "interpolated": ", interpolated on rk4's step sweep"}.get(kind, "")
+    return ("Cost: the paper's predictor takes %s µs per control tick on average (%s of the 25 ms budget; "
+            "median tick %s µs), rk4 %s µs (%s; median %s µs), measured on a shared machine (the least disturbed "
+            "run). In RHS component evaluations per tick, which do not depend on the machine, mr-euler-forward "
+            "saves %s against rk4 at equal step (the paper's kind of saving) and %s at equal integration "
+            "error%s." % (
+                fmt(mr["tick_us_mean"], 3), pct(mr["tick_share"], 3), fmt(mr["tick_us_median"], 3),
+                fmt(rk4["tick_us_mean"], 3), pct(rk4["tick_share"], 3), fmt(rk4["tick_us_median"], 3),
+                pct(step, 0), pct(equal, 0), why))
+
+
+def part_control_answer(rep, sec, summary):
+    """Does the multirate model help, and why: the answer first, generated from the numbers."""
+    table = cells(summary)
+    if not table:
+        return
+    rows = cost_rows(rep)
+    items = [answer_integrators(table), answer_kinematic(table), answer_phase_lead(table), answer_where(table),
+             answer_why(rows), answer_cost(rep, rows, summary)]
+    sec.add(tag("h3", "Does the multirate model help, and why?"))
+    terms = TermNotes(rep).note(["Δt_m", "mr-euler-forward", "rk4", "euler", "kinematic", "replay", "phase lead",
+                                 "selection / test seeds", "interval"])
+    if terms is not None:
+        sec.add(terms)
+    items = [i for i in items if i]
+    rep.facts["control_answer"] = items  # for "What we found", should it quote them
+    sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items)))
+
+
+def sweep_points(rows, predictor, col):
+    return sorted((r["H"], r[col], r["rhs_per_tick"]) for r in rows
+                  if r["sweep"] == "H" and r["predictor"] == predictor and r[col] > 0)
+
+
+def cost_caption(rows):
+    """What to read from the cost figure, from its numbers."""
+    mr, rk4 = sweep_points(rows, "mr-euler-forward", "integration_error"), sweep_points(rows, "rk4", "integration_error")
+    left = ""
+    if mr and rk4:
+        worst_rk4 = max(e for _, e, _ in rk4)
+        best_mr = min(e for _, e, _ in mr)
+        left = (" Left: rk4 at its coarsest step is %s than mr-euler-forward at its finest." %
+                ("more accurate" if worst_rk4 < best_mr else "less accurate"))
+    pe = [r["prediction_error"] for r in rows if r["sweep"] == "H"]
+    right = ""
+    if pe:
+        right = (" Right: against the true state every step and integrator gives %s to %s m, beside the raw "
+                 "measurement's (no-model, dashed) and the replay predictor's (dotted) at the same latency."
+                 % (fmt(min(pe), 4), fmt(max(pe), 4)))
+    return ("The predictor's error against its work per control tick as its step H (labels, s) is swept at the cost "
+            "runs' latency." + left + right)
+
+
+def cost_figure(rep, rows):
+    """Work-precision of the predictor: integration error (left, log-log) and prediction
+    error against the true state (right, linear from 0) against RHS evaluations per tick."""
+    fig, axs = subplots(1, 2, w=4.6, h=3.6)
+    lat = next((r["latency"] for r in rows if r["sweep"] == "H"), None)
+    for ax, col in zip(axs[0], ("integration_error", "prediction_error")):
+        for p in ("mr-euler-forward", "rk4", "euler"):
+            pts = sweep_points(rows, p, col)
+            if not pts:
+                continue
+            ax.plot([c for _, _, c in pts], [e for _, e, _ in pts], "-", label=p, **PREDICTOR_STYLE[p])
+            for H, e, c in pts if col == "integration_error" else ():  # the right panel's points overlap
+                ax.annotate("%g" % H, (c, e), fontsize=6, xytext=(3, 2), textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_xlabel("RHS component evaluations per control tick")
+        ax.grid(alpha=0.3, which="both")
+    axs[0][0].set_yscale("log")
+    axs[0][0].set_ylabel("integration error [m]\n(against rk4 at a tiny step)")
+    for name, style in (("none", "--"), ("replay", ":")):
+        r = cost_at(rows, name, latency=lat) if lat is not None else None
+        if r:
+            axs[0][1].axhline(r["prediction_error"], color="k", ls=style, lw=1,
+                              label="no-model" if name == "none" else "replay")
+    axs[0][1].set_ylim(bottom=0)
+    axs[0][1].set_ylabel("prediction error [m]\n(against the true state)")
+    outside_legend(axs[0][1])
+    return rep.figure(fig, "control_predictor_cost", cost_caption(rows))
+
+
+def cost_table(rows):
+    body = [[r["predictor"], r["sweep"], fmt(r["latency"]), fmt(r["H"]), fmt(r["dt_m"]), fmt(r["tick_us_median"], 3),
+             fmt(r["tick_us_mean"], 3), pct(r["tick_share"], 4), fmt(r["rhs_per_tick"], 4),
+             fmt(r["prediction_error"], 4), fmt(r["integration_error"], 3), fmt(r["runs"])] for r in rows]
+    return html_table(["predictor", "sweep", "latency [s]", "H [s]", "Δt_m [s]", "µs per tick (median)",
+                       "µs per tick (mean)", "share of 25 ms", "RHS components per tick", "prediction error [m]",
+                       "integration error [m]", "runs"], body, cls="wide")
+
+
+def part_predictors(rep, sec, summary):
+    """The predictors family (issue 13): gains by latency, mission and loop; the cost."""
+    table = cells(summary)
+    if not table:
+        return False
+    sec.add(tag("h3", "Settings predictors: every predictor against no-model"))
+    terms = TermNotes(rep).note(FAMILY_TERMS["predictors"])
+    if terms is not None:
+        sec.add(terms)
+    said = [x for x in (answer_integrators(table), answer_kinematic(table), answer_where(table)) if x]
+    if said:
+        sec.add(para("Takeaway (`predictors`): " + " ".join(said), "finding"))
+    sec.add(gain_figure(rep, table))
+    sec.add(details("the predictors family as numbers (best Δt_m, change [95 % interval], p)", gains_table(table)))
+    rows = cost_rows(rep)
+    if rows:
+        sec.add(tag("h3", "What each predictor costs per control tick"))
+        sec.add(cost_figure(rep, rows))
+        pc = summary.get("predictor_cost", {})
+        lines = []
+        for other in ("rk4", "euler"):
+            for err in ("integration_error", "prediction_error"):
+                s = pc.get(other, {}).get(err, {}).get("rhs_per_tick", {})
+                if s:
+                    lines.append("against %s at equal %s: %s (%s), at equal step: %s" % (
+                        other, err.replace("_", " "), pct(s.get("equal_error_saving"), 0),
+                        s.get("equal_error_kind"), pct(s.get("equal_step_saving"), 0)))
+        if lines:
+            sec.add(para("Saving of mr-euler-forward in RHS evaluations per tick (SPEC 3: interpolated on the other's "
+                         "H sweep; at_most / at_least: no step brackets the error, a bound): " + "; ".join(lines) + ".",
+                         "finding"))
+        sec.add(details("control/predictor_cost.csv (%d rows)" % len(rows), cost_table(rows)))
+    return True
+
+
+def scatter_sentence(summary):
+    """Every predictor in the scatter family, where the seed also moves the start and the step."""
+    gs = groups_of(summary, "scatter")
+    pr = gs[0].get("predictors", {}) if gs else {}
+    if not pr:
+        return None
+    return para("With the start, the step and the initial state drawn from the seed as well, the RMSE changes by: "
+                + "; ".join("%s %s" % (p, change_text(pr[p]["comparison"]["rmse"])) for p in PREDICTORS if p in pr)
+                + ". Paired by seed (each seed flies the same draws in every setting) the mr-euler-forward "
+                "difference is %s m [%s, %s]." % tuple(
+                    fmt(pr.get("mr-euler-forward", {}).get("comparison", {}).get("rmse", {}).get("paired", {}).get(k), 3)
+                    for k in ("diff_mean", "ci95_low", "ci95_high")), "finding")
+
+
+def scatter_figure(rep, pr):
+    """Each predictor's RMSE and IAE change in the scatter family: Welch's interval
+    (unpaired, SPEC 5) beside the paired one (the same seed flies the same draws)."""
+    names = [p for p in PREDICTORS if p in pr]
+    fig, axs = subplots(1, 2, w=4.4, h=3.2)
+    for ax, metric in zip(axs[0], ("rmse", "iae")):
+        for k, p in enumerate(names):
+            c = pr[p]["comparison"][metric]
+            imp, lo, hi = change(c)
+            w = to_float(c.get("without_mean"))
+            pd_ = c.get("paired", {})
+            plo, phi = -100 * to_float(pd_.get("ci95_high")) / w, -100 * to_float(pd_.get("ci95_low")) / w
+            style = PREDICTOR_STYLE[p]
+            ax.errorbar([k - 0.12], [imp], yerr=[[imp - lo], [hi - imp]], capsize=3, color=style["color"],
+                        marker=style["marker"], label="Welch" if k == 0 else None)
+            pm = -100 * to_float(pd_.get("diff_mean")) / w
+            ax.errorbar([k + 0.12], [pm], yerr=[[pm - plo], [phi - pm]], capsize=3, color=style["color"],
+                        marker=style["marker"], mfc="white", label="paired by seed" if k == 0 else None)
+        ax.axhline(0, color="k", lw=0.7)
+        ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
+        ax.set_ylabel("%s of e_x: change [%%]\n(> 0: lower with the predictor)" % metric.upper())
+        ax.grid(axis="y", alpha=0.3)
+    outside_legend(axs[0][1])
+    return rep.figure(fig, "control_scatter", "Start, step and initial state drawn from the seed: each predictor's "
+                      "change of the x error against no-model (best Δt_m on the selection seeds), with Welch's 95 % "
+                      "interval (filled) and the interval of the per-seed differences (open). Read: the step's size "
+                      "varies by seed, which widens Welch's interval; paired by seed the comparison is sharp.")
+
+
+def part_scatter(rep, sec, summary, runs, names):
+    gs = groups_of(summary, "scatter")
+    pr = gs[0].get("predictors", {}) if gs else {}
+    if not pr:
+        return False
+    sec.add(tag("h3", "Settings scatter"))
+    for extra in (TermNotes(rep).note(FAMILY_TERMS["scatter"]), family_takeaway(summary, "scatter"),
+                  scatter_sentence(summary)):
+        if extra is not None:
+            sec.add(extra)
+    sec.add(scatter_figure(rep, pr))
+    sec.add(details("the `scatter` settings as numbers (%d)" % len(names), settings_table(runs, names)))
+    return True
