@@ -10,8 +10,8 @@
 #include <sstream>
 #include <tuple>
 
-#include "simulation/config.h"
 #include "core/errors.h"
+#include "simulation/config.h"
 #include "studies/control/statistics.h"
 #include "studies/studies.h"
 
@@ -137,6 +137,9 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
   EXPECT_EQ(group["selection_seeds"], nlohmann::json({0, 1, 2}));
   EXPECT_EQ(group["test_seeds"], nlohmann::json({3, 4, 5}));
   EXPECT_EQ(group["phase_lead"], true);
+  ASSERT_EQ(run.summary["phase_lead"].size(), 1u);
+  EXPECT_EQ(run.summary["phase_lead"][0]["group"], g);
+  EXPECT_EQ(run.summary["phase_lead"][0]["comparison"], group["comparison"]);
   EXPECT_EQ(group["tags"]["mission"], "step");
   for (const char* p : {"mr-euler-forward", "rk4", "euler", "kinematic", "replay"})
     EXPECT_TRUE(group["predictors"][p]["comparison"]["rmse"].contains("ci95_high")) << p;

@@ -403,7 +403,9 @@ void LatencyFamily(const ControlStudySettings& s, const ExperimentOptions& commo
     ExperimentOptions b = common;
     b.sensor.latency = latency;
     FitHoldTimeout(b);
+    const size_t first = out.size();
     Variants("latency=" + ValueName(latency), b, s, out);
+    for (size_t i = first; i < out.size(); ++i) out[i].tags = {{"latency", latency}};
   }
 }
 

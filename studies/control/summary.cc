@@ -327,6 +327,16 @@ nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results&
     if (base >= 0) out.push_back(GroupJson(settings, results, g, base, first_seed));
   }
   j["groups"] = out;
+  // The zero-latency cells on their own: a gain there is phase lead (SPEC 5), not delay
+  // compensation, and is quoted under that name.
+  nlohmann::json lead = nlohmann::json::array();
+  for (const auto& g : out)
+    if (g.value("phase_lead", false) && g.contains("comparison"))
+      lead.push_back({{"group", g["group"]},
+                      {"tags", g["tags"]},
+                      {"best_setting", g["best_setting"]},
+                      {"comparison", g["comparison"]}});
+  j["phase_lead"] = lead;
   return j;
 }
 

@@ -14,7 +14,8 @@
 // group of the settings beyond the paper, the same comparisons against the group's own
 // no-model and, per predictor (mr-euler-forward, rk4, euler, kinematic, replay), its
 // best Delta t_m and comparison, and `phase_lead` true where the latency is 0 (no
-// delay to compensate: a gain there is added damping, not prediction).
+// delay to compensate: a gain there is added damping, not prediction), those cells
+// again in the top-level `phase_lead` list.
 // Only runs with status `ok` enter the statistics (the others are counted).
 
 #include <nlohmann/json.hpp>

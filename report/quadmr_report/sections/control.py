@@ -176,19 +176,21 @@ def ttest_rows(rep, summary, runs, best):
     best), each on the test seeds, recomputed from runs.csv beside the file's numbers."""
     test = summary.get("test_seeds")
     rows = []
-    cases = [(best, summary.get("comparison", {}), True)]
+    cases = [(best, "best", summary.get("comparison", {}), True)]
     if summary.get("paper_setting_comparison"):
-        cases.append(("dt_m=0.15", summary["paper_setting_comparison"].get("comparison", {}), False))
-    if summary.get("wide_sweep"):
-        w = summary["wide_sweep"]
-        cases.append((w.get("best_setting"), w.get("comparison", {}), False))
-    for setting, comp, main in cases:
+        cases.append(("dt_m=0.15", "the paper's best", summary["paper_setting_comparison"].get("comparison", {}),
+                      False))
+    w = summary.get("wide_sweep", {})
+    if w and w.get("best_setting") != best:
+        cases.append((w.get("best_setting"), "best with the wider sweep", w.get("comparison", {}), False))
+    for setting, role, comp, main in cases:
         for key, col, label in (("rmse", "rmse_x", "RMSE"), ("iae", "iae_x", "IAE")):
             c = comp.get(key, {})
             again = None
             if runs and "no-model" in runs.index and setting in runs.index:
                 again = stats.welch_one_sided(runs.values_on("no-model", col, test), runs.values_on(setting, col, test))
-            rows.append(ttest_row("%s, %s" % (setting, label), c, again, rep.paper["control"][key] if main else None))
+            rows.append(ttest_row("%s (%s), %s" % (setting, role, label), c, again,
+                                  rep.paper["control"][key] if main else None))
             if main:
                 rep.facts["control_" + key] = (to_float(c.get("improvement_percent")), to_float(c.get("p")))
     return rows
@@ -268,11 +270,14 @@ def family_errors(rep, series, fam, by_value, name):
     fig, axs = subplots(1, len(values), w=4.2, h=3.2, sharey=True)
     rests = sorted({rst for v in values for s, rst in by_value[v]}, key=lambda r: (r != "no-model", natural_key(r)))
     color = {rst: ("k" if rst == "no-model" else marker_cycle(i)["color"]) for i, rst in enumerate(rests)}
+    # Ten colours repeat: past them (a widened sweep) the line is dashed, so no two look alike.
+    dash = {rst: "--" if i >= 10 else "-" for i, rst in enumerate(rests)}
     for ax, val in zip(axs[0], values):
         for s, rst in by_value[val]:
             if s in series:
                 t, e = series[s]
-                ax.plot(t, e, "-", lw=1.6 if rst == "no-model" else 1.0, color=color[rst], label=rest_label(rst))
+                ax.plot(t, e, dash[rst], lw=1.6 if rst == "no-model" else 1.0, color=color[rst],
+                        label=rest_label(rst))
         ax.axhline(0, color="k", lw=0.6)
         ax.set_title("%s = %s" % (fam, val) if val else fam, fontsize="medium")
         ax.set_xlabel("t [s]")
