@@ -365,7 +365,14 @@ class ParetoBlock {
             time ? (timed ? p.timing.min_us : kNan) : static_cast<double>(p.stats.rhs_components()),
             metric_ == "e_pos" ? p.e_pos : p.error,
             time && timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : 0.0,
-            MethodFamily(p.method)};
+            FamilyOf(p)};
+  }
+  // A multirate method on `none` (no fast state) is the single-rate method it
+  // reduces to (multirate Euler on `none` is explicit Euler, SPEC 2): it counts in
+  // euler's family, so it cannot win a decade as "multirate".
+  static std::string FamilyOf(const Point& p) {
+    const std::string family = MethodFamily(p.method);
+    return family == "mr-euler" && p.partition == "none" ? "euler" : family;
   }
   double Factor(const Cheapest& c) const {
     return cost_points_[*c.runner_up].cost / cost_points_[*c.best].cost;
@@ -424,7 +431,8 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
   meta["tie_rule"] =
       "tie when max(cost) / min(cost) - 1 <= max(0.2, spread of either point); spread = "
       "(median - min) / min of the timed runs, 0 for RHS counts; the runner-up is of another "
-      "family (rk4, euler, arkode-erk, cvode, mr-euler, arkode-mri)";
+      "family (rk4, euler, heun, arkode-erk, cvode, mr-euler, arkode-mri; mr-euler on a "
+      "partition without fast states counts as euler)";
 }
 
 }  // namespace

@@ -72,9 +72,13 @@ def cost_at_error(errors, costs, target):
     return float(np.exp(np.interp(math.log(target), le, lc)))
 
 
-def family(method):
+def family(method, partition=""):
     """The family a method belongs to, for 'the best other family' comparisons:
     mr-euler-forward/m=4 and mr-euler-interp/m=2 are one family (mr-euler), as are
-    every arkode-mri coupling and every arkode-erk table."""
+    every arkode-mri coupling and every arkode-erk table.  Multirate Euler on `none`
+    (no fast state) is explicit Euler by construction (SPEC 2) and counts as euler, so it
+    never wins a band as multirate (the study's pareto.csv counts it the same way)."""
     base = method.split("/")[0]
-    return "mr-euler" if base.startswith("mr-euler") else base
+    if base.startswith("mr-euler"):
+        return "euler" if partition == "none" else "mr-euler"
+    return base

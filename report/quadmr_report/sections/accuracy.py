@@ -41,7 +41,7 @@ def wp_points(sub, metric, cost_col):
         if status[i].lower() != "ok" or not (np.isfinite(err[i]) and err[i] > 0 and np.isfinite(cost[i])):
             continue
         spread = abs(med[i] / cost[i] - 1.0) if med is not None and cost[i] > 0 and np.isfinite(med[i]) else 0.0
-        out.append(dict(label=point_label(method, parts[i]), method=method, family=stats.family(method),
+        out.append(dict(label=point_label(method, parts[i]), method=method, family=stats.family(method, parts[i]),
                         partition=parts[i],
                         err=float(err[i]), cost=float(cost[i]), spread=spread,
                         parameter=sub.text("parameter")[i] if sub.has("parameter") else ""))

@@ -4,7 +4,7 @@ import math
 
 from .. import stats
 from ..common import RUN, STRATEGIES, strategy_key, to_float
-from ..markup import confidence, fmt, html_table, pct
+from ..markup import fmt, html_table, pct
 from ..sections.control import dt_m_of
 from ..sections.speedup import saving_words
 
@@ -108,18 +108,26 @@ def differ_control(f, paper, row):
     row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best,
         "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
         "different: our vehicle, sensor latency and noise are SPEC 5's stand-ins for Gazebo and ORB-SLAM2.", "control")
+    paper_setting = f.get("control_paper_setting", {})
     for key in ("rmse", "iae"):
         c = f.get("control_" + key)
         if c is None or math.isnan(c[0]):
             row("Control: %s improvement" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
-            continue
-        conf = "confidence %s" % confidence(c[1]) if not math.isnan(c[1]) else "no p-value"
-        row("Control: %s improvement (confidence)" % key.upper(),
-            "%s %% (%s %%)" % (fmt(pc[key]["improvement_percent"]), fmt(pc[key]["confidence_percent"])),
-            "%s %% (%s)" % (fmt(c[0], 4), conf),
-            "larger than the paper's." if c[0] > pc[key]["improvement_percent"] else
-            "smaller than the paper's: the gain depends on how much latency and sampling cost the P loop, "
-            "which our simulated sensor sets.", "control")
+        else:
+            # The paper quotes 1 - p as a "confidence"; we give the p-value itself.
+            p_value = ("p = %s" % fmt(c[1], 3)) if c[1] >= 1e-16 else "p < 1e-16"
+            row("Control: %s improvement at our best Δt_m" % key.upper(),
+                "%s %% (confidence %s %%)" % (fmt(pc[key]["improvement_percent"]),
+                                              fmt(pc[key]["confidence_percent"])),
+                "%s %% (%s)" % (fmt(c[0], 4), p_value if not math.isnan(c[1]) else "no p-value"),
+                "larger than the paper's." if c[0] > pc[key]["improvement_percent"] else
+                "smaller than the paper's: the gain depends on how much latency and sampling cost the P loop, "
+                "which our simulated sensor sets.", "control")
+        if key in paper_setting:  # like with like: the paper's own Δt_m
+            ours, p_text = paper_setting[key]
+            row("Control: %s improvement at the paper's Δt_m = %s s" % (key.upper(), fmt(pc["best_dt_m"])),
+                "%s %%" % fmt(pc[key]["improvement_percent"]), "%s %% (%s)" % (fmt(ours, 4), p_text),
+                "the same setting as the paper's best, tested on the test seeds.", "control")
 
 
 def part_differ(rep, sec):
