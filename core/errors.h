@@ -1,17 +1,30 @@
 #pragma once
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace quadmr {
 
-// Bad input from a user (unknown name, negative step, malformed config): the CLI
-// prints what() on one line and exits non-zero.  Messages name the field and, for
-// names, the valid choices.
+// Bad input from a user (unknown name, negative step, malformed config, a run past a
+// limit): the CLI prints what() on one line and exits 2 (SPEC 6.5).  Messages name
+// the field and, for names, the valid choices.
 class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// A file that could not be written completely (full disk, I/O error): exit 1, the
+// message names the file.
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// `text` with every control character escaped (newline as \n, tab as \t, NUL as \0,
+// ESC and the others as \xHH), so that an echoed value can neither split a message
+// over two lines, cut it short, nor drive the terminal.
+std::string EscapeControl(std::string_view text);
 
 // "field: unknown value 'x' (valid: a, b, c)"
 std::string UnknownChoiceMessage(const std::string& field, const std::string& value,

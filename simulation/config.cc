@@ -3,17 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <fstream>
 #include <sstream>
+#include <sys/stat.h>
+#include <cerrno>
+#include <cstring>
 
 #include "core/errors.h"
 
 namespace quadmr {
-
-const std::vector<std::string>& StudyTableNames() {
-  static const std::vector<std::string> names = {
-      "control", "eigen", "stability", "speedup", "table2", "work-precision", "worst-variable"};
-  return names;
-}
 
 namespace {
 std::string TypeName(const toml::node& n) {
@@ -28,26 +26,33 @@ double ReadNumber(const toml::node& n, const std::string& field) {
   if (n.is_floating_point()) v = n.as_floating_point()->get();
   else if (n.is_integer()) v = static_cast<double>(n.as_integer()->get());
   if (!v) throw InputError(fmt::format("{}: expected a number (got {})", field, TypeName(n)));
-  if (!std::isfinite(*v)) throw InputError(fmt::format("{}: must be a finite number (got {})", field, *v));
+  if (!std::isfinite(*v)) throw InputError(fmt::format("{}: not a finite number (got {})", field, *v));
   return *v;
 }
 
 int ReadInteger(const toml::node& n, const std::string& field) {
   const double v = ReadNumber(n, field);
-  if (v != std::round(v) || std::abs(v) > 1e9)
+  if (v != std::round(v))
     throw InputError(fmt::format("{}: must be a whole number (got {})", field, v));
+  if (std::abs(v) > 1e9)
+    throw InputError(fmt::format("{}: must be a whole number in [-1e9, 1e9] (got {})", field, v));
   return static_cast<int>(v);
 }
 
 std::string ReadString(const toml::node& n, const std::string& field) {
   if (!n.is_string()) throw InputError(fmt::format("{}: expected a string (got {})", field, TypeName(n)));
-  return n.as_string()->get();
+  const std::string& s = n.as_string()->get();
+  // A name never holds a control character; refusing them here keeps every name
+  // echoed later (file names, CSV cells, messages) on one line.
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+    throw InputError(fmt::format("{}: contains a control character (got '{}')", field, EscapeControl(s)));
+  return s;
 }
 
 namespace {
 
 const std::vector<std::string> kTopLevelKeys = {
-    "airframe", "controller", "initial", "integrator", "model", "output_dt",
+    "airframe", "controller", "initial", "integrator", "limits", "model", "output_dt",
     "params",   "partition",  "reference", "scenario", "t_final"};
 const std::vector<std::string> kIntegratorKeys = {
     "atol", "coupling", "h", "H", "inner_table", "linear_solver", "m", "method", "name",
@@ -87,6 +92,19 @@ std::map<std::string, double> ReadNumberTable(const toml::table& root, const std
   return out;
 }
 
+// Ranges every integrator shares, checked at parse time (each integrator checks its
+// own again when built) so that a study that never builds the integrator still
+// refuses a meaningless one before any work: `study eigen --set integrator.h=0`.
+void CheckIntegratorRanges(const IntegratorOptions& o) {
+  if (o.h) RequirePositive("integrator.h", o.h);
+  if (o.H) RequirePositive("integrator.H", o.H);
+  if (o.m) RequireFactor("integrator.m", o.m, 1);
+  if (o.rtol && !(*o.rtol > 0 && *o.rtol < 1))
+    throw InputError(fmt::format("integrator.rtol: must be in (0, 1) (got {})", *o.rtol));
+  if (o.atol && !(*o.atol > 0))
+    throw InputError(fmt::format("integrator.atol: must be > 0 (got {})", *o.atol));
+}
+
 IntegratorOptions ReadIntegrator(const toml::table& root) {
   IntegratorOptions o;
   const toml::node* node = root.get("integrator");
@@ -108,19 +126,52 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else ThrowUnknownChoice("integrator", k, kIntegratorKeys);
   }
   FindIntegrator(o.name);  // unknown name: error listing the valid ones
+  CheckIntegratorRanges(o);
   return o;
+}
+
+bool HasControlCharacter(const std::string& s) {
+  return std::any_of(s.begin(), s.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+}
+
+// True for what a user means as a number (1e309, -2.5e-3, +7) even where TOML
+// cannot hold it: such a value is an error, not a string.
+bool LooksNumeric(const std::string& v) {
+  static const std::string digits = "0123456789";
+  size_t i = (!v.empty() && (v[0] == '+' || v[0] == '-')) ? 1 : 0;
+  const size_t first_digit = i;
+  while (i < v.size() && (digits.find(v[i]) != std::string::npos || v[i] == '.' || v[i] == '_')) ++i;
+  if (i == first_digit || digits.find(v[first_digit]) == std::string::npos) return false;
+  if (i < v.size() && (v[i] == 'e' || v[i] == 'E')) {
+    ++i;
+    if (i < v.size() && (v[i] == '+' || v[i] == '-')) ++i;
+    const size_t exp = i;
+    while (i < v.size() && digits.find(v[i]) != std::string::npos) ++i;
+    if (i == exp) return false;
+  }
+  return i == v.size();
 }
 
 // Parses VALUE of --set as a TOML value; a bare word is a string, and a bracketed
 // list of bare words an array of strings (so `--set partition=[vx,q]` works).
-toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string& value) {
+// Parses VALUE of --set KEY as a TOML value; a bare word is a string, and a bracketed
+// list of bare words an array of strings (so `--set partition=[vx,q]` works).
+toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string& key,
+                                          const std::string& value) {
+  if (HasControlCharacter(value))
+    throw InputError(fmt::format("--set {}: the value contains a control character (got '{}')",
+                                 key, EscapeControl(value)));
   try {
     holder = toml::parse("v = " + value);
-    return holder["v"];
+    if (holder.size() == 1) return holder["v"];
   } catch (const toml::parse_error&) {
   }
+  if (LooksNumeric(value))
+    throw InputError(fmt::format("{}: not a finite number (got '{}')", key, value));
   holder = toml::table{};
-  std::string trimmed = value;
+  const std::string& trimmed = value;
   if (trimmed.size() >= 2 && trimmed.front() == '[' && trimmed.back() == ']') {
     toml::array arr;
     std::stringstream ss(trimmed.substr(1, trimmed.size() - 2));
@@ -128,8 +179,12 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
     while (std::getline(ss, item, ',')) {
       item.erase(0, item.find_first_not_of(" \t\"'"));
       item.erase(item.find_last_not_of(" \t\"'") + 1);
-      if (!item.empty()) arr.push_back(item);
+      if (item.empty())
+        throw InputError(fmt::format("{}: empty item in the list '{}'", key, value));
+      arr.push_back(item);
     }
+    if (!trimmed.empty() && trimmed[trimmed.size() - 2] == ',')
+      throw InputError(fmt::format("{}: empty item in the list '{}'", key, value));
     holder.insert("v", std::move(arr));
   } else {
     holder.insert("v", value);
@@ -137,22 +192,39 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
   return holder["v"];
 }
 
+// "a.b.c" -> {a, b, c}, each part trimmed; an empty part (" ", "a..b") is an error.
+std::vector<std::string> SplitSetKey(const std::string& kv, const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    part.erase(0, part.find_first_not_of(" \t"));
+    part.erase(part.find_last_not_of(" \t") + 1);
+    if (part.empty())
+      throw InputError(fmt::format("--set: expected KEY=VALUE with no empty component in KEY "
+                                   "(got '{}')", EscapeControl(kv)));
+    parts.push_back(part);
+  }
+  if (parts.empty() || key.back() == '.')
+    throw InputError(fmt::format("--set: expected KEY=VALUE with a non-empty KEY (got '{}')",
+                                 EscapeControl(kv)));
+  return parts;
+}
+
 }  // namespace
 
 void ApplySet(toml::table& table, const std::string& kv) {
   const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError("--set: expected KEY=VALUE (got '" + kv + "')");
+  if (eq == std::string::npos)
+    throw InputError("--set: expected KEY=VALUE (got '" + EscapeControl(kv) + "')");
   std::string key = kv.substr(0, eq);
+  key.erase(0, key.find_first_not_of(" \t"));
   key.erase(key.find_last_not_of(" \t") + 1);
+  if (HasControlCharacter(key) || key.empty())
+    throw InputError(fmt::format("--set: expected KEY=VALUE with a non-empty KEY of printable "
+                                 "characters (got '{}')", EscapeControl(kv)));
   std::string value = kv.substr(eq + 1);
   value.erase(0, value.find_first_not_of(" \t"));
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw InputError("--set: empty component in key '" + key + "'");
-    parts.push_back(part);
-  }
+  const std::vector<std::string> parts = SplitSetKey(kv, key);
   toml::table* t = &table;
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = t->get(parts[i]);
@@ -165,38 +237,121 @@ void ApplySet(toml::table& table, const std::string& kv) {
     t = n->as_table();
   }
   toml::table holder;
-  auto v = ParseSetValue(holder, value);
+  auto v = ParseSetValue(holder, key, value);
   t->insert_or_assign(parts.back(), *v.node());
+}
+
+toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes) {
+  const std::string shown = EscapeControl(path);
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0)
+    throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
+  if (!S_ISREG(info.st_mode))
+    throw InputError(fmt::format("config {}: not a regular file", shown));
+  if (static_cast<std::uintmax_t>(info.st_size) > max_bytes)
+    throw InputError(fmt::format("config {}: {} bytes, more than the {} a config may have",
+                                 shown, info.st_size, max_bytes));
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  if (in) {
+    text.resize(static_cast<size_t>(info.st_size));
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  }
+  if (!in) throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& src = e.source();
+    throw InputError(fmt::format("config {}:{}:{}: malformed TOML: {}", shown, src.begin.line,
+                                 src.begin.column, EscapeControl(e.description())));
+  }
 }
 
 toml::table LoadConfigTable(const std::optional<std::string>& path,
                             const std::vector<std::string>& sets) {
   toml::table table;
-  if (path) {
-    try {
-      table = toml::parse_file(*path);
-    } catch (const toml::parse_error& e) {
-      const auto& src = e.source();
-      throw InputError(fmt::format("config {}:{}:{}: malformed TOML: {}", *path, src.begin.line,
-                                   src.begin.column, e.description()));
-    }
-  }
+  if (path) table = ReadConfigFile(*path);
   for (const auto& s : sets) ApplySet(table, s);
   return table;
 }
 
-Config ParseConfig(const Registry& registry, const toml::table& table) {
+namespace {
+
+// Every key at the top level is a known setting or one of the settings tables (with
+// known keys); without the tables, any table is let through (see ParseConfig).
+void CheckTopLevelKeys(const toml::table& table, const std::optional<SettingsTables>& tables) {
+  for (const auto& [key, node] : table) {
+    const std::string k(key.str());
+    if (Contains(kTopLevelKeys, k)) continue;
+    if (!tables) {
+      if (node.is_table()) continue;
+    } else if (const auto it = std::find_if(tables->begin(), tables->end(),
+                                            [&](const SettingsTable& t) { return t.name == k; });
+               it != tables->end()) {
+      const toml::table& settings = ReadTable(node, k);
+      for (const auto& [sub, _] : settings)
+        if (!Contains(it->keys, std::string(sub.str())))
+          ThrowUnknownChoice(k + " key", std::string(sub.str()), it->keys);
+      continue;
+    }
+    std::vector<std::string> valid = kTopLevelKeys;
+    if (tables)
+      for (const auto& t : *tables) valid.push_back(t.name);
+    std::sort(valid.begin(), valid.end());
+    ThrowUnknownChoice("config key", k, valid);
+  }
+}
+
+// A list of fast states: each named once, none empty.
+std::vector<std::string> ReadPartitionList(const toml::array& items) {
+  std::vector<std::string> states;
+  for (const auto& item : items) {
+    std::string s = ReadString(item, "partition[]");
+    if (s.empty()) throw InputError("partition: empty state name in the list");
+    if (Contains(states, s))
+      throw InputError(fmt::format("partition: state '{}' listed twice", s));
+    states.push_back(std::move(s));
+  }
+  return states;
+}
+
+void ReadPartition(const Registry& registry, const ModelInfo& info, const toml::table& table,
+                   Config& c) {
+  const toml::node* p = table.get("partition");
+  if (!p) {
+    c.partition_name = info.default_partition;
+  } else if (p->is_string()) {
+    c.partition_name = p->as_string()->get();
+    registry.partition(c.model, c.partition_name);
+  } else if (p->is_array()) {
+    c.partition_is_list = true;
+    c.partition_name = "custom";
+    c.partition_states = ReadPartitionList(*p->as_array());
+    MakePartition("custom", c.partition_states, info.state_names);
+  } else {
+    throw InputError("partition: expected a name or an array of fast state names (got " +
+                     TypeName(*p) + ")");
+  }
+}
+
+// The model's physical constraints (ModelInfo::positive): a mass, an inertia or a
+// saturation <= 0 has no meaning, and would run to nonsense rather than fail.
+void RequirePositiveEntries(const ModelInfo& info, const std::map<std::string, double>& values,
+                            const std::string& section) {
+  for (const auto& [k, v] : values)
+    if (Contains(info.positive, k) && !(v > 0))
+      throw InputError(fmt::format("{}.{}: must be > 0 (got {})", section, k, v));
+}
+
+}  // namespace
+
+Config ParseConfig(const Registry& registry, const toml::table& table,
+                   std::optional<SettingsTables> settings_tables) {
+  CheckTopLevelKeys(table, settings_tables);
   Config c;
   c.table = table;
-  for (const auto& [key, _] : table) {
-    const std::string k(key.str());
-    if (!Contains(kTopLevelKeys, k) && !Contains(StudyTableNames(), k)) {
-      std::vector<std::string> valid = kTopLevelKeys;
-      valid.insert(valid.end(), StudyTableNames().begin(), StudyTableNames().end());
-      std::sort(valid.begin(), valid.end());
-      ThrowUnknownChoice("config key", k, valid);
-    }
-  }
+  c.settings_tables = std::move(settings_tables);
+  c.limits = ReadLimits(table);
   auto str = [&](const char* key, std::string fallback) {
     const toml::node* n = table.get(key);
     return n ? ReadString(*n, key) : fallback;
@@ -209,24 +364,7 @@ Config ParseConfig(const Registry& registry, const toml::table& table) {
     throw InputError("airframe: model '" + c.model + "' has no airframes");
   c.scenario = str("scenario", info.default_scenario);
   registry.scenario(c.model, c.scenario);
-
-  if (const toml::node* p = table.get("partition")) {
-    if (p->is_string()) {
-      c.partition_name = p->as_string()->get();
-      registry.partition(c.model, c.partition_name);
-    } else if (p->is_array()) {
-      c.partition_is_list = true;
-      c.partition_name = "custom";
-      for (const auto& item : *p->as_array())
-        c.partition_states.push_back(ReadString(item, "partition[]"));
-      MakePartition("custom", c.partition_states, info.state_names);
-    } else {
-      throw InputError("partition: expected a name or an array of fast state names (got " +
-                       TypeName(*p) + ")");
-    }
-  } else {
-    c.partition_name = info.default_partition;
-  }
+  ReadPartition(registry, info, table, c);
 
   if (const toml::node* n = table.get("t_final")) c.t_final = ReadNumber(*n, "t_final");
   if (const toml::node* n = table.get("output_dt")) {
@@ -236,9 +374,11 @@ Config ParseConfig(const Registry& registry, const toml::table& table) {
   c.integrator = ReadIntegrator(table);
   c.params = ReadNumberTable(table, "params", Keys(info.params));
   c.controller = ReadNumberTable(table, "controller", Keys(info.controller));
+  RequirePositiveEntries(info, c.params, "params");
+  RequirePositiveEntries(info, c.controller, "controller");
   c.initial = ReadNumberTable(table, "initial", info.state_names);
   c.reference = ReadNumberTable(table, "reference",
-                                info.name == "quadrotor" ? kReferenceKeys : std::vector<std::string>{});
+                                info.tracks_reference ? kReferenceKeys : std::vector<std::string>{});
   return c;
 }
 
@@ -246,7 +386,7 @@ Config WithOverrides(const Registry& registry, const Config& base,
                      const std::vector<std::string>& sets) {
   toml::table t = base.table;
   for (const auto& s : sets) ApplySet(t, s);
-  return ParseConfig(registry, t);
+  return ParseConfig(registry, t, base.settings_tables);
 }
 
 Partition ResolvePartition(const Registry& registry, const Config& c) {

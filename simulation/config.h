@@ -4,6 +4,7 @@
 // integrator.  Studies read their own tables ([eigen], [stability], ...) from
 // `table` and derive variants with WithOverrides.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 #include "methods/integrator_registry.h"
 #include "simulation/problem.h"
 #include "core/errors.h"
+#include "simulation/limits.h"
 #include "simulation/registry.h"
 
 namespace quadmr {
@@ -38,8 +40,14 @@ auto ReadOneOrMany(const toml::node& n, const std::string& field, Read read) {
   return out;
 }
 
-// Names of the study tables a config may hold (also `quadmr study` names).
-const std::vector<std::string>& StudyTableNames();
+// A table of settings a config may hold beside the top level ([eigen], [stability],
+// ...): its name and its keys.  The layer that owns those settings (studies/, one
+// entry per study in its catalog) passes them down; this layer lists none itself.
+struct SettingsTable {
+  std::string name;
+  std::vector<std::string> keys;
+};
+using SettingsTables = std::vector<SettingsTable>;
 
 struct Config {
   toml::table table;  // everything as given (file + --set)
@@ -52,6 +60,10 @@ struct Config {
   std::optional<double> t_final, output_dt;
   IntegratorOptions integrator;
   std::map<std::string, double> params, controller, initial, reference;
+  Limits limits;  // [limits], defaults when absent
+  // The settings tables this config was checked against (kept for WithOverrides);
+  // nullopt: any table beside the top level is accepted unchecked.
+  std::optional<SettingsTables> settings_tables;
 };
 
 // Reads FILE (when given) and applies each "key=value" of `sets`; the value is parsed
@@ -60,9 +72,18 @@ toml::table LoadConfigTable(const std::optional<std::string>& path,
                             const std::vector<std::string>& sets);
 void ApplySet(toml::table& table, const std::string& key_equals_value);
 
-// Validates keys and types (unknown key, non-finite number, wrong type: InputError
-// naming the field) and fills defaults from the registry.
-Config ParseConfig(const Registry& registry, const toml::table& table);
+// Validates keys and types (unknown key, non-finite number, wrong type, a physically
+// meaningless value: InputError naming the field and the constraint) and fills
+// defaults from the registry.  Each key of the table must be a top-level key or one
+// of `settings_tables` (with one of its keys); without them (a program building its
+// own configs), other tables are accepted unchecked: the CLI always passes them.
+Config ParseConfig(const Registry& registry, const toml::table& table,
+                   std::optional<SettingsTables> settings_tables = std::nullopt);
+
+// Reads a config file: a regular file (not a FIFO or a device, which could block or
+// never end) of at most `max_bytes`; "cannot read" on an I/O error, "malformed TOML"
+// with line and column on a parse error.
+toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes = 16 << 20);
 
 // A copy of `base` with more --set style overrides applied and re-parsed.
 Config WithOverrides(const Registry& registry, const Config& base,

@@ -38,6 +38,8 @@ ModelInfo QuadrotorModel() {
   m.state_names = StringsOf(kQuadrotorStateNames);
   m.params = {{"m", 0}, {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0}, {"cd", 0}, {"g", 0}};
   m.uses_airframe = true;
+  m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max"};
+  m.tracks_reference = true;
   const CascadeGains k;
   m.controller = {{"kp_xy", k.kp_xy}, {"kd_xy", k.kd_xy}, {"kp_z", k.kp_z},
                   {"kd_z", k.kd_z},   {"k_att", k.k_att}, {"k_yaw", k.k_yaw},

@@ -52,6 +52,12 @@ struct ModelInfo {
   NamedValues params;
   bool uses_airframe = false;
   NamedValues controller;  // [controller] keys with defaults (empty: no controller)
+  // [params] and [controller] keys whose value must be > 0 (a mass, an inertia, a
+  // saturation): the config refuses anything else up front.
+  std::vector<std::string> positive;
+  // Whether the model tracks a position reference, so that [reference] (x y z psi)
+  // applies to it.
+  bool tracks_reference = false;
   std::vector<std::pair<std::string, std::vector<std::string>>> partitions;  // name -> fast
   std::string default_partition;
   std::vector<ScenarioInfo> scenarios;
