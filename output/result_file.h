@@ -1,0 +1,58 @@
+#pragma once
+// Results files that are complete or absent (SPEC 6.5).  A ResultFile is written
+// under a temporary name beside its path and renamed over it by Commit, so a reader
+// (or a rerun) never meets a half-written file under the real name; every write is
+// checked, and a failure (a full disk) is a WriteError naming the file.  A file
+// never committed (an exception, a signal) is removed.
+//
+// Test hook: QUADMR_FAIL_WRITE_AFTER_BYTES=N in the environment makes every write
+// fail with ENOSPC once the process has written N bytes to results files, as a disk
+// filling up would.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace quadmr {
+
+class ResultFile {
+ public:
+  // A path that exists and is not a regular file (/dev/full, /dev/stdout, a FIFO)
+  // is written in place: it cannot be replaced by a rename, and must not be.
+  explicit ResultFile(std::filesystem::path path);
+  // Standard output ("-"): written in place, checked the same way.
+  static ResultFile StandardOutput();
+  ResultFile(ResultFile&& other) noexcept;
+  ResultFile& operator=(ResultFile&&) = delete;
+  ResultFile(const ResultFile&) = delete;
+  ~ResultFile();  // not committed: the temporary is removed
+
+  // Buffered; WriteError on failure.
+  void Write(std::string_view bytes);
+  // Flushes, closes and renames the temporary over the path; WriteError on failure.
+  void Commit();
+  bool committed() const { return fd_ < 0; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  ResultFile(std::filesystem::path path, int fd);
+  void FlushBuffer();
+  [[noreturn]] void Fail(int error);
+  void Discard() noexcept;
+
+  std::filesystem::path path_;       // the real name
+  std::filesystem::path temporary_;  // empty when written in place
+  int fd_ = -1;
+  bool owns_fd_ = true;
+  std::string buffer_;
+};
+
+// `content` as the complete file `path` (ResultFile + Commit).
+void WriteResultFile(const std::filesystem::path& path, std::string_view content);
+
+// Removes every temporary not yet committed, and makes any later ResultFile
+// creation or commit in this process wait for ever: for the signal path, which
+// ends the process right after (SPEC 6.5: files complete or absent).
+void AbandonPendingResultFiles() noexcept;
+
+}  // namespace quadmr
