@@ -2,12 +2,20 @@
 //   quadmr list | simulate | study | report      (--help on each)
 
 #include <CLI/CLI.hpp>
+#include <pthread.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <fstream>
 #include <iostream>
-#include <sys/wait.h>
+#include <thread>
 
 #include "simulation/problem.h"
 #include "simulation/config.h"
@@ -15,6 +23,8 @@
 #include "simulation/registry.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
+#include "output/result_file.h"
+#include "simulation/limits.h"
 
 namespace quadmr {
 namespace {
@@ -64,39 +74,51 @@ int List(const Registry& registry) {
 
 Config LoadConfig(const Registry& registry, const std::string& path,
                   const std::vector<std::string>& sets) {
-  return ParseConfig(registry, LoadConfigTable(path.empty() ? std::nullopt
-                                                            : std::optional<std::string>(path),
-                                               sets));
+  return ParseStudyConfig(registry, LoadConfigTable(path.empty() ? std::nullopt
+                                                                 : std::optional<std::string>(path),
+                                                    sets));
+}
+
+void RequireOutPath(const std::string& path, const char* what) {
+  if (path.empty()) throw InputError(fmt::format("--out: must name {} (got an empty path)", what));
+}
+
+// (append, not operator+ on std::string: GCC 12 gives a false -Wrestrict on the
+// inlined concatenation.)
+void WriteTrajectory(ResultFile& out, const std::vector<std::string>& state_names,
+                     const RunResult& result) {
+  std::string line = "t";
+  for (const auto& s : state_names) line.append(",").append(s);
+  out.Write(line.append("\n"));
+  for (size_t k = 0; k < result.t.size(); ++k) {
+    line = FormatNumber(result.t[k]);
+    for (Eigen::Index i = 0; i < result.y.cols(); ++i)
+      line.append(",").append(FormatNumber(result.y(static_cast<Eigen::Index>(k), i)));
+    out.Write(line.append("\n"));
+  }
+  out.Commit();
 }
 
 int Simulate(const Registry& registry, const std::string& config_path,
              const std::vector<std::string>& sets, const std::string& out_path) {
+  RequireOutPath(out_path, "a CSV file or - for standard output");
   const Config config = LoadConfig(registry, config_path, sets);
+  // Study tables in the config are checked too (SPEC 6.5), though no study runs.
+  CheckStudyInputs(registry, config, {}, /*quick=*/false);
   for (const auto& key : UnusedOptionKeys(config.integrator))
     std::cerr << fmt::format("quadmr simulate: warning: integrator.{} is not used by {}\n", key,
                              config.integrator.name);
   const auto problem = BuildProblem(registry, config);
   const Partition partition = ResolvePartition(registry, config);
+  const double span = problem->t_final() - problem->t0();
+  RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
   auto run = problem->Prepare(config.integrator, partition);
+  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator);
   const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
+  // Opened before the run, so that an unwritable path fails before the work.
+  ResultFile out = out_path == "-" ? ResultFile::StandardOutput() : ResultFile(out_path);
   const RunResult result = run->Run(grid, /*record=*/true);
-
-  std::ofstream file;
-  if (out_path != "-") {
-    file.open(out_path);
-    if (!file) throw InputError("--out: cannot write '" + out_path + "'");
-  }
-  std::ostream& out = out_path == "-" ? std::cout : file;
-  out << "t";
-  for (const auto& s : problem->state_names()) out << "," << s;
-  out << "\n";
-  for (size_t k = 0; k < result.t.size(); ++k) {
-    out << FormatNumber(result.t[k]);
-    for (Eigen::Index i = 0; i < result.y.cols(); ++i)
-      out << "," << FormatNumber(result.y(static_cast<Eigen::Index>(k), i));
-    out << "\n";
-  }
-  out.flush();
+  WriteTrajectory(out, problem->state_names(), result);
   const RunStats& s = result.stats;
   std::cerr << fmt::format(
       "quadmr simulate: {} on {} ({} partition): {} rows, steps slow/fast {}/{}, rhs components "
@@ -111,26 +133,30 @@ int Simulate(const Registry& registry, const std::string& config_path,
   return 0;
 }
 
+std::vector<const StudyInfo*> StudiesNamed(const std::string& name) {
+  std::vector<const StudyInfo*> todo;
+  for (const auto& s : StudyCatalog())
+    if (name == "all" || s.name == name) todo.push_back(&s);
+  if (todo.empty()) {
+    auto valid = StudyNames();
+    valid.push_back("all");
+    ThrowUnknownChoice("study", name, valid);
+  }
+  return todo;
+}
+
 int Study(Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
+  RequireOutPath(out_dir, "a results directory");
+  const std::vector<const StudyInfo*> todo = StudiesNamed(name);
   const Config config = LoadConfig(registry, config_path, sets);
-  std::vector<const StudyInfo*> todo;
-  if (name == "all") {
-    for (const auto& s : StudyCatalog()) todo.push_back(&s);
-  } else {
-    for (const auto& s : StudyCatalog())
-      if (s.name == name) todo.push_back(&s);
-    if (todo.empty()) {
-      auto valid = StudyNames();
-      valid.push_back("all");
-      ThrowUnknownChoice("study", name, valid);
-    }
-  }
+  CheckStudyInputs(registry, config, todo, quick);
   Progress progress;
   std::vector<std::string> failed;
   for (const StudyInfo* s : todo)
     if (!RunStudy(*s, registry, config, out_dir, quick, progress)) failed.push_back(s->name);
-  std::cerr << fmt::format("quadmr study: results in {}/\n", out_dir);
+  std::cerr << fmt::format("quadmr study: results in {}\n",
+                           EscapeControl(std::filesystem::absolute(out_dir).string()));
   if (!failed.empty()) {
     std::cerr << "quadmr study: failed: " << Join(failed) << "\n";
     return 1;
@@ -138,17 +164,61 @@ int Study(Registry& registry, const std::string& name, const std::string& config
   return 0;
 }
 
+// The report generator as a child process with an argument vector: no shell, so no
+// path can run a command (SPEC 6.5).
 int Report(const std::string& results, const std::string& out) {
+  if (!std::filesystem::is_directory(results))
+    throw InputError(fmt::format("--results: no results directory '{}'", EscapeControl(results)));
+  RequireOutPath(out, "a report directory");
+  const std::string python = "/usr/bin/python3";
   const std::string script = std::string(QUADMR_SOURCE_DIR) + "/report/make_report.py";
-  const std::string cmd =
-      fmt::format("/usr/bin/python3 '{}' --results '{}' --out '{}'", script, results, out);
-  const int status = std::system(cmd.c_str());
-  if (status == -1) throw std::runtime_error("report: cannot run /usr/bin/python3");
+  std::vector<std::string> args = {python, script, "--results", results, "--out", out};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (const int error = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ))
+    throw std::runtime_error(fmt::format("report: cannot run {}: {}", python, std::strerror(error)));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error("report: waitpid failed");
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+// SIGINT and SIGTERM are blocked in every thread (the mask is inherited by threads
+// created later, so this runs first) and taken by one thread that waits for them:
+// the interrupt path then runs as ordinary code, not in a signal handler.  It marks
+// the study in progress "interrupted", removes the temporaries of unfinished files
+// and ends the process with 128 + the signal (130, 143).
+void HandleInterruptsInOneThread() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::thread([signals] {
+    int signal_number = 0;
+    if (sigwait(&signals, &signal_number) != 0) return;
+    InterruptStudyInProgress(signal_number);
+    AbandonPendingResultFiles();
+    const char* message = signal_number == SIGINT ? "quadmr: interrupted (SIGINT)\n"
+                                                  : "quadmr: interrupted (SIGTERM)\n";
+    if (::write(STDERR_FILENO, message, std::strlen(message)) < 0) {
+    }
+    std::_Exit(128 + signal_number);
+  }).detach();
 }
 
 }  // namespace
 }  // namespace quadmr
+
+// CLI11's own errors (unknown option, missing argument): one line, exit 2 like any
+// bad input; --help is not an error.
+int ParseError(CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+  std::cerr << "quadmr: " << quadmr::EscapeControl(e.what()) << " (see --help)\n";
+  return 2;
+}
 
 int main(int argc, char** argv) {
   using namespace quadmr;
@@ -160,7 +230,7 @@ int main(int argc, char** argv) {
   std::string config_path, out_path = "-";
   std::vector<std::string> sets;
   auto* sim = app.add_subcommand("simulate", "integrate one configuration and write a CSV");
-  sim->add_option("--config", config_path, "TOML configuration file")->check(CLI::ExistingFile);
+  sim->add_option("--config", config_path, "TOML configuration file (a regular file)");
   sim->add_option("--set", sets, "override KEY=VALUE (VALUE parsed as TOML; a.b=v is [a] b = v)");
   sim->add_option("--out", out_path, "output CSV (header t,<states>); - for stdout")
       ->capture_default_str();
@@ -169,7 +239,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   auto* study = app.add_subcommand("study", "run a study (or all) and write DIR/NAME/");
   study->add_option("name", study_name, "study name or 'all'")->required();
-  study->add_option("--config", config_path, "TOML configuration file")->check(CLI::ExistingFile);
+  study->add_option("--config", config_path, "TOML configuration file (a regular file)");
   study->add_option("--set", sets, "override KEY=VALUE");
   study->add_option("--out", study_out, "results directory")->capture_default_str();
   study->add_flag("--quick", quick, "shorter sweeps and fewer repetitions (tests, CI)");
@@ -178,13 +248,15 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "turn a results directory into an HTML report");
   report->add_option("--results", results_dir, "results directory")->capture_default_str();
   report->add_option("--out", report_out, "output directory")->capture_default_str();
+  app.footer("Exit codes: 0 ok, 1 numerical or I/O failure, 2 bad input, 130/143 SIGINT/SIGTERM.");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return ParseError(app, e);
   }
   try {
+    if (app.got_subcommand(sim) || app.got_subcommand(study)) HandleInterruptsInOneThread();
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
     if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path);
@@ -192,10 +264,10 @@ int main(int argc, char** argv) {
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);
   } catch (const InputError& e) {
-    std::cerr << "quadmr: " << e.what() << "\n";
+    std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "quadmr: error: " << e.what() << "\n";
+    std::cerr << "quadmr: error: " << EscapeControl(e.what()) << "\n";
     return 1;
   }
   return 0;

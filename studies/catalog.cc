@@ -1,7 +1,14 @@
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <fmt/format.h>
 #include <iostream>
+#include <mutex>
+#include <optional>
 
+#include "core/errors.h"
+#include "output/result_file.h"
+#include "studies/control/settings.h"
 #include "studies/study.h"
 #include "studies/studies.h"
 
@@ -9,22 +16,29 @@ namespace quadmr {
 
 const std::vector<StudyInfo>& StudyCatalog() {
   // Run order of `study all`: eigen first, since it registers the `suggested`
-  // partition the others use.  A new study is one entry here.
+  // partition the others use.  A new study is one entry here: its settings keys and
+  // its function.
   static const std::vector<StudyInfo> studies = {
       {"eigen", "closed-loop Jacobian eigenvalues, participation factors, partitions (Fig. 2)",
-       RunEigenStudy},
+       {"dt", "times"}, RunEigenStudy},
       {"table2", "largest H with e_pos < 10 % per strategy, then the four cases (Table 2)",
+       {"H_paper", "H_wide", "m", "partition", "runs", "strategies", "threshold", "warmup"},
        RunTable2Study},
       {"worst-variable", "MAE per state of the best configuration; worst state (Fig. 3)",
-       RunWorstVariableStudy},
+       {"H", "H_set", "m", "partition", "strategy", "threshold"}, RunWorstVariableStudy},
       {"speedup", "RK4 h = 0.001 against mr-euler-forward h = 0.001, m = 4 (Fig. 4)",
-       RunSpeedupStudy},
+       {"h", "m", "partition", "runs", "strategy", "warmup"}, RunSpeedupStudy},
       {"work-precision", "every integrator over a sweep: error against cost, Pareto front",
+       {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables", "euler_h", "mr_H", "mr_m",
+        "mr_strategies", "mri_H", "mri_couplings", "mri_inner_table", "mri_m",
+        "mri_partitions", "output_dt", "rk4_h", "runs", "scenarios", "warmup"},
        RunWorkPrecisionStudy},
       {"stability", "spectral radius of the one-macro-step amplification matrix; hmax",
+       {"a", "b", "c", "d", "m", "times", "rho_points", "rho_h_min", "scan_ratio",
+        "scan_h_first", "region_h_points", "region_a", "region_a_points"},
        RunStabilityStudy},
       {"control", "delayed 15 Hz pose, 40 Hz outer loop, multirate prediction (section 6)",
-       RunControlStudy},
+       control::ControlSettingsKeys(), RunControlStudy},
   };
   return studies;
 }
@@ -35,35 +49,153 @@ std::vector<std::string> StudyNames() {
   return names;
 }
 
+SettingsTables StudySettingsTables() {
+  SettingsTables tables;
+  for (const auto& s : StudyCatalog()) {
+    std::vector<std::string> keys = s.settings;
+    std::sort(keys.begin(), keys.end());
+    tables.push_back({s.name, std::move(keys)});
+  }
+  return tables;
+}
+
+Config ParseStudyConfig(const Registry& registry, const toml::table& table) {
+  return ParseConfig(registry, table, StudySettingsTables());
+}
+
+namespace {
+
+// The config's own run (every study builds its problem, most run its integrator or
+// a reference over its span): built, its integrator set up on its partition, and
+// its grid and steps within the limits.
+void CheckBaseRun(const Registry& registry, const Config& config) {
+  const auto problem = BuildProblem(registry, config);
+  const Partition partition = ResolvePartition(registry, config);
+  const double span = problem->t_final() - problem->t0();
+  RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
+  const auto run = problem->Prepare(config.integrator, partition);
+  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator);
+  problem->Grid(problem->output_dt(), run->macro_step());
+}
+
+}  // namespace
+
+void CheckStudyInputs(const Registry& registry, const Config& config,
+                      const std::vector<const StudyInfo*>& todo, bool quick) {
+  CheckBaseRun(registry, config);
+  for (const auto& study : StudyCatalog()) {
+    const bool runs = std::find(todo.begin(), todo.end(), &study) != todo.end();
+    if (!runs && !config.table.get(study.name)) continue;
+    // A copy: a study may register a partition while reading its settings.
+    Registry scratch = registry;
+    Progress quiet(/*quiet=*/true);
+    StudyContext ctx{scratch, config, {}, quick, quiet};
+    ctx.check_only = true;
+    study.run(ctx);
+  }
+}
+
+namespace {
+
+// The study in progress, for InterruptStudyInProgress: its meta.json as far as
+// known.  The mutex also orders the final meta.json against the signal's.
+struct StudyInProgress {
+  std::mutex mutex;
+  std::filesystem::path dir;
+  nlohmann::json meta;
+  std::chrono::steady_clock::time_point start;
+  bool active = false;
+};
+StudyInProgress& InProgress() {
+  static StudyInProgress p;
+  return p;
+}
+
+std::string MetaText(const nlohmann::json& meta) {
+  // Strings from a config may hold invalid UTF-8: replaced, not a throw.
+  return meta.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+void BeginStudy(const std::filesystem::path& dir, const nlohmann::json& meta) {
+  StudyInProgress& p = InProgress();
+  const std::lock_guard lock(p.mutex);
+  // meta.json first out, last in: while the study runs there is none, so an old
+  // "ok" never sits beside files being rewritten.
+  std::filesystem::remove(dir / "meta.json");
+  p.dir = dir;
+  p.meta = meta;
+  p.start = std::chrono::steady_clock::now();
+  p.active = true;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Runs the study; status and error into `meta`.  An InputError is returned for the
+// caller to rethrow once meta.json is written.
+std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx,
+                                       nlohmann::json& meta) {
+  try {
+    study.run(ctx);
+    meta["status"] = "ok";
+  } catch (const InputError& e) {
+    meta["status"] = "failed";
+    meta["error"] = e.what();
+    return e;
+  } catch (const std::exception& e) {
+    meta["status"] = "failed";
+    meta["error"] = e.what();
+    std::cerr << "quadmr study " << study.name << ": " << EscapeControl(e.what()) << "\n";
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress) {
   const auto dir = results_dir / study.name;
   std::filesystem::create_directories(dir);
-  StudyContext ctx{registry, config, dir, quick, progress};
-  const auto start = std::chrono::steady_clock::now();
-  progress.Stage(study.name, quick ? "start (--quick)" : "start");
   nlohmann::json meta;
   meta["study"] = study.name;
   meta["quick"] = quick;
   meta["configuration"] = ConfigToJson(config);
   meta["build"] = BuildAndMachineInfo();
-  bool ok = true;
-  try {
-    study.run(ctx);
-    meta["status"] = "ok";
-  } catch (const std::exception& e) {
-    ok = false;
-    meta["status"] = "failed";
-    meta["error"] = e.what();
-    std::cerr << "quadmr study " << study.name << ": " << e.what() << "\n";
-  }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  BeginStudy(dir, meta);
+  StudyContext ctx{registry, config, dir, quick, progress};
+  const auto start = std::chrono::steady_clock::now();
+  progress.Stage(study.name, quick ? "start (--quick)" : "start");
+  const std::optional<InputError> input_error = RunAndRecord(study, ctx, meta);
+  const double seconds = SecondsSince(start);
   meta["wall_time_s"] = seconds;
   meta["settings"] = ctx.meta;
-  std::ofstream(dir / "meta.json") << meta.dump(2) << "\n";
+  {
+    StudyInProgress& p = InProgress();
+    const std::lock_guard lock(p.mutex);
+    p.active = false;
+    WriteResultFile(dir / "meta.json", MetaText(meta));
+  }
+  if (input_error) throw *input_error;
   progress.Done(study.name, seconds);
-  return ok;
+  return meta["status"] == "ok";
+}
+
+void InterruptStudyInProgress(int signal_number) noexcept {
+  StudyInProgress& p = InProgress();
+  p.mutex.lock();  // never unlocked: no meta.json after this one
+  if (!p.active) return;
+  try {
+    nlohmann::json meta = p.meta;
+    meta["status"] = "interrupted";
+    meta["signal"] = signal_number == SIGINT ? "SIGINT" : signal_number == SIGTERM ? "SIGTERM"
+                                                                                   : "other";
+    meta["wall_time_s"] = SecondsSince(p.start);
+    WriteResultFile(p.dir / "meta.json", MetaText(meta));
+  } catch (...) {
+    // The disk may be full as well: the study stays without meta.json, which no
+    // reader takes for "ok".
+  }
 }
 
 }  // namespace quadmr

@@ -53,6 +53,7 @@ void RunControlStudy(StudyContext& ctx) {
   const control::ControlStudySettings s =
       control::ParseControlSettings(ctx.registry, ctx.config, ctx.quick);
   ctx.meta["resolved"] = s.ToJson();
+  if (ctx.check_only) return;
 
   std::vector<Setting> settings = s.MainSettings();
   const size_t n_main = settings.size();
@@ -75,7 +76,7 @@ void RunControlStudy(StudyContext& ctx) {
   WriteErrorTraces(ctx.out_dir / "error_x.csv", settings, results);
   nlohmann::json summary = control::BuildSummary(settings, results);
   summary["runs_per_setting"] = s.seeds;
-  std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
+  WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
 
   nlohmann::json names = nlohmann::json::array();
   nlohmann::json timeouts = nlohmann::json::object();

@@ -216,7 +216,7 @@ void WriteSuggestion(const std::filesystem::path& dir, const SuggestedPartition&
       {"fast_mode_share_mean", shares},
       {"fit", FitOf(by_modes, points, modes)}};
   j["times"] = points.size();
-  std::ofstream(dir / "suggested.json") << j.dump(2) << "\n";
+  WriteResultFile(dir / "suggested.json", j.dump(2) + "\n");
 }
 
 }  // namespace
@@ -227,6 +227,7 @@ void RunEigenStudy(StudyContext& ctx) {
   const std::vector<double> times = EigenStudyTimes(ctx.config, *problem, ctx.quick, &settings);
   ctx.meta["settings"] = settings;
   ctx.meta["times"] = times.size();
+  if (ctx.check_only) return;
 
   ctx.progress.Stage(kStudy,
                      fmt::format("reference trajectory (rk4, h = {}) and Jacobians at {} times",

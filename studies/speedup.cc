@@ -54,6 +54,9 @@ void RunSpeedupStudy(StudyContext& ctx) {
   ctx.meta["settings"] = s.resolved();
   ctx.meta["partition"] = partition.name;
   ctx.meta["scenario"] = ctx.config.scenario;
+  ctx.config.limits.RequireSteps((runs + warmup + 1) * (problem->t_final() - problem->t0()) / h,
+                                 "(speedup.runs + speedup.warmup + 1) x (t_final - t0) / speedup.h");
+  if (ctx.check_only) return;
 
   ctx.progress.Stage("speedup", "references and recorded runs");
   const References refs(*problem, /*with_exact=*/true);
@@ -115,7 +118,7 @@ void RunSpeedupStudy(StudyContext& ctx) {
   summary["e_pos_paper"] = MaxPositionRelativeError(y, refs.Paper(H));
   summary["e_pos_exact"] = MaxPositionRelativeError(y, refs.Exact(H));
   summary["e_pos_rk4_exact"] = MaxPositionRelativeError(methods[0].recorded.y, refs.Exact(H));
-  std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
+  WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
   ctx.meta["summary"] = summary;
 }
 

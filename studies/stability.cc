@@ -82,6 +82,13 @@ StabilitySettings ReadSettings(StudyContext& ctx) {
     throw InputError("stability.rho_h_min: must be in (0, 2)");
   if (!(out.scan.ratio > 1.0) || !(out.scan.h_first > 0 && out.scan.h_first < out.scan.h_last))
     throw InputError("stability.scan_ratio: must be > 1; stability.scan_h_first: in (0, 2)");
+  // Each amplification matrix is m fast steps; the region grid is one row each.
+  const double m_max = *std::max_element(out.m.begin(), out.m.end());
+  const double region = static_cast<double>(out.region_h_points) * out.region_a_points;
+  ctx.config.limits.RequireSteps(
+      m_max * (out.rho_points + region),
+      "max(stability.m) x (rho_points + region_h_points x region_a_points)");
+  ctx.config.limits.RequireRows(3.0 * region, "3 strategies x region_h_points x region_a_points");
   ctx.meta["settings"] = s.resolved();
   return out;
 }
@@ -189,6 +196,7 @@ nlohmann::json LargestRegion(const HmaxTable& table) {
 
 void RunStabilityStudy(StudyContext& ctx) {
   const StabilitySettings st = ReadSettings(ctx);
+  if (ctx.check_only) return;
   Writers out(ctx.out_dir);
   nlohmann::json largest = nlohmann::json::object();
 

@@ -20,6 +20,10 @@ struct StudyContext {
   std::filesystem::path out_dir;  // DIR/NAME, created before the study runs
   bool quick = false;        // shorter sweeps and fewer repetitions, same code path
   Progress& progress;
+  // Check only (SPEC 6.5: every input checked before any work starts): the study
+  // reads and checks every setting it takes, its work bounded by config.limits, and
+  // returns there, before any work and before writing anything.
+  bool check_only = false;
   // Extra entries for meta.json (the study's resolved settings, counts, notes).
   nlohmann::json meta = nlohmann::json::object();
 };
@@ -27,16 +31,37 @@ struct StudyContext {
 struct StudyInfo {
   std::string name;
   std::string description;
-  std::function<void(StudyContext&)> run;
+  std::vector<std::string> settings;  // the keys of its [name] table (SPEC 6.2)
+  std::function<void(StudyContext&)> run;  // honours StudyContext::check_only
 };
 
 // In the order `study all` runs them (eigen first: it registers `suggested`).
 const std::vector<StudyInfo>& StudyCatalog();
 std::vector<std::string> StudyNames();
 
-// Runs one study: creates DIR/NAME, runs it, writes meta.json (also when the study
-// throws, with the error recorded), returns false on failure.
+// Every study's settings table, for ParseConfig: the config layer checks their keys
+// and knows no study itself.
+SettingsTables StudySettingsTables();
+// ParseConfig with the studies' tables: what the CLI and the studies' tests parse.
+Config ParseStudyConfig(const Registry& registry, const toml::table& table);
+
+// Checks, before any work, every input the run of `todo` reads: the top level, the
+// integrator (built on the config's problem and partition), the output grid and its
+// limits, and the settings of each study to run and of every study whose table the
+// config holds (SPEC 6.5).  InputError on the first bad one.
+void CheckStudyInputs(const Registry& registry, const Config& config,
+                      const std::vector<const StudyInfo*>& todo, bool quick);
+
+// Runs one study: removes a previous DIR/NAME/meta.json, runs it, writes meta.json
+// last (also when the study throws, with the error recorded, and on SIGINT/SIGTERM
+// through InterruptStudyInProgress).  Returns false on failure; an InputError
+// (bad input found only while running) is rethrown after meta.json records it.
 bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress);
+
+// For the signal path: writes meta.json of the study in progress (if any) with
+// "status": "interrupted" and the signal, and holds every later meta.json back (the
+// process ends right after).  Safe to call from a thread other than the study's.
+void InterruptStudyInProgress(int signal_number) noexcept;
 
 }  // namespace quadmr

@@ -11,6 +11,7 @@
 //
 // [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition.
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <limits>
 
@@ -56,6 +57,11 @@ Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   t.warmup = s.Integer("warmup", 1);
   if (t.runs < 1 || t.warmup < 0)
     throw InputError("table2.runs: must be >= 1 (and table2.warmup >= 0)");
+  const double H_min = std::min(*std::min_element(t.H_paper.begin(), t.H_paper.end()),
+                                *std::min_element(t.H_wide.begin(), t.H_wide.end()));
+  ctx.config.limits.RequireSteps(
+      (t.runs + t.warmup) * (problem.t_final() - problem.t0()) / H_min * t.m,
+      "(table2.runs + table2.warmup) x (t_final - t0) / min(H) x table2.m");
   t.partition = StudyPartition(ctx.registry, ctx.config,
                                s.Has("partition") ? std::optional(s.String("partition", ""))
                                                   : std::nullopt);
@@ -110,6 +116,7 @@ void RunTable2Study(StudyContext& ctx) {
   RequireQuadrotor(ctx.config, "table2");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   const Table2Settings t = ReadSettings(ctx, *problem);
+  if (ctx.check_only) return;
 
   ctx.progress.Stage("table2", "references: RK4 h = 0.001 and CVODE 1e-12");
   const References refs(*problem, /*with_exact=*/true);

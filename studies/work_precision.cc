@@ -272,9 +272,28 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
 
 }  // namespace
 
+namespace {
+// The fixed-step points' steps, summed over the sweep (adaptive points: not known
+// before they run).
+void RequireSweepWithinLimits(const StudyContext& ctx, const Settings& st) {
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  const double span = problem->t_final() - problem->t0();
+  double steps = 0;
+  for (const auto& line : st.lines)
+    if (line.parameter_name == "h" || line.parameter_name == "H")
+      for (double v : line.values) steps += span / v * line.m;
+  ctx.config.limits.RequireSteps(
+      steps * (st.runs + st.warmup + 1) * static_cast<double>(st.scenarios.size()),
+      "sum over the fixed-step points of (t_final - t0) / step x m x (runs + warmup + 1) x "
+      "scenarios");
+}
+}  // namespace
+
 void RunWorkPrecisionStudy(StudyContext& ctx) {
   RequireQuadrotor(ctx.config, "work-precision");
   const Settings st = ReadSettings(ctx);
+  RequireSweepWithinLimits(ctx, st);
+  if (ctx.check_only) return;
   std::vector<Point> points;
   std::int64_t total = 0, failed = 0;
   for (const auto& line : st.lines) total += static_cast<std::int64_t>(line.values.size());

@@ -16,6 +16,7 @@
 // reference's min and max; mae_units the plain MAE in the state's units, since the
 // paper quotes 0.0108 rad/s for r), trajectory.csv `t,state,baseline,multirate`.
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <fstream>
 
@@ -67,18 +68,29 @@ void RunWorstVariableStudy(StudyContext& ctx) {
       ctx.registry, ctx.config,
       s.Has("partition") ? std::optional(s.String("partition", "")) : std::nullopt);
 
-  ctx.progress.Stage("worst-variable", "baseline RK4 h = 0.001");
-  const References refs(*problem, /*with_exact=*/false);
-
+  // Every setting read and checked before the references are computed.
   double H = 0;
+  std::vector<double> H_set;
+  double threshold = 0;
   if (s.Has("H")) {
     H = s.Number("H", 0);
     RequireSampleable("worst-variable.H", H, *problem);
+  } else {
+    H_set = s.Numbers("H_set", {0.10, 0.05, 0.04, 0.02, 0.01});
+    RequireTable2Set("worst-variable.H_set", H_set, *problem);
+    threshold = s.Number("threshold", 0.1);
+  }
+  const double H_min = H > 0 ? H : *std::min_element(H_set.begin(), H_set.end());
+  ctx.config.limits.RequireSteps((problem->t_final() - problem->t0()) / H_min * m,
+                                 "(t_final - t0) / worst-variable.H x worst-variable.m");
+  if (ctx.check_only) return;
+
+  ctx.progress.Stage("worst-variable", "baseline RK4 h = 0.001");
+  const References refs(*problem, /*with_exact=*/false);
+
+  if (H > 0) {
     ctx.meta["H_source"] = "worst-variable.H";
   } else {
-    const auto H_set = s.Numbers("H_set", {0.10, 0.05, 0.04, 0.02, 0.01});
-    RequireTable2Set("worst-variable.H_set", H_set, *problem);
-    const double threshold = s.Number("threshold", 0.1);
     if (const auto from_table2 = ChosenHOfTable2(ctx, integrator, partition, m, H_set, threshold)) {
       H = *from_table2;
       ctx.meta["H_source"] = "table2/meta.json chosen_H (same configuration and rule)";

@@ -153,8 +153,12 @@ std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem
     std::sort(times.begin(), times.end());
     times.erase(std::unique(times.begin(), times.end()), times.end());
   } else {
-    times = UniformTimesWithWholeSeconds(problem, settings.Number("dt", quick ? 1.0 : 0.05),
-                                         "eigen.dt");
+    const double dt = settings.Number("dt", quick ? 1.0 : 0.05);
+    // participation.csv has a row per time, mode and state.
+    const double states = problem.dim();
+    config.limits.RequireRows((problem.t_final() - problem.t0()) / dt * states * states,
+                              "(t_final - t0) / eigen.dt x states^2");
+    times = UniformTimesWithWholeSeconds(problem, dt, "eigen.dt");
   }
   if (resolved) *resolved = settings.resolved();
   return times;

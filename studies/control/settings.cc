@@ -167,6 +167,8 @@ std::string DtmName(double dt_m) {
 
 std::string ValueName(double v) { return fmt::format("{}", v); }
 
+const std::vector<std::string>& ControlSettingsKeys() { return kKeys; }
+
 ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
                                           bool quick) {
   StudySettings r(config, "control", kKeys);
@@ -179,6 +181,7 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   s.threads = r.Integer("threads", std::min(2, cores));
   if (s.threads < 1) throw InputError(fmt::format("{}: must be >= 1", Field("threads")));
+  config.limits.RequireThreads(s.threads, Field("threads"));
 
   ExperimentOptions& o = s.base;
   o.t_final = r.Number("t_final", 15.0);
@@ -187,6 +190,9 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   o.hold_timeout = r.Number("hold_timeout", 0.5);
   o.trace_dt = r.Number("trace_dt", 0.01);
   s.extras_trace_dt = r.Number("extras_trace_dt", 0.05);
+  if (o.vehicle_h > 0)
+    config.limits.RequireSteps(s.seeds * o.t_final / o.vehicle_h,
+                               "control.seeds x control.t_final / control.vehicle_h");
 
   // Mission (the paper's: hover at (0, 0, 1), x_r 0 -> 1 m at t = 1 s).
   Mission& mi = o.mission;

@@ -60,6 +60,8 @@ struct ControlStudySettings {
 // number of seeds to 5 and thins the sweeps (same code path).
 ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
                                           bool quick);
+// The keys of [control] (for the study catalog).
+const std::vector<std::string>& ControlSettingsKeys();
 
 // "dt_m=0.15": at least two decimals (dt_m=0.10), more when needed (dt_m=0.125).
 std::string DtmName(double dt_m);
