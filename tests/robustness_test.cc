@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -123,6 +124,161 @@ TEST(Robustness, EveryReproducerOfIssue17EndsWithItsExitCodeAndOneLine) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "INJECTED"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "results"));  // no study started
   std::filesystem::current_path(cwd);
+}
+
+// Files a folder holds under their real names (temporaries start with '.').
+std::vector<std::string> Partials(const std::filesystem::path& dir) {
+  std::vector<std::string> partial;
+  if (!std::filesystem::exists(dir)) return partial;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().find(".partial-") != std::string::npos)
+      partial.push_back(e.path().string());
+  return partial;
+}
+
+std::string Status(const std::filesystem::path& meta) {
+  std::ifstream in(meta);
+  if (!in) return "absent";
+  return nlohmann::json::parse(in).value("status", "none");
+}
+
+// A results file is complete when it ends with a newline (every writer ends its
+// last row with one) and is not empty.
+bool EndsWithNewline(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return !text.empty() && text.back() == '\n';
+}
+
+// Sets an environment variable for the life of the object (the CLI inherits it).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() { unsetenv(name_); }
+
+ private:
+  const char* name_;
+};
+
+TEST(RobustnessFiles, AFullDiskFailsSimulateWithExitOneNamingTheFileAndLeavesNoFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "1000");
+  const auto r = RunCli("simulate --out " + dir.file("out.csv"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write " + dir.file("out.csv") + ": No space left on device"),
+            std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out.csv")));
+  EXPECT_TRUE(Partials(dir.path()).empty());
+}
+
+TEST(RobustnessFiles, DevFullAsOutIsExitOne) {
+  const auto r = RunCli("simulate --out /dev/full");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write /dev/full: No space left on device"), std::string::npos);
+}
+
+TEST(RobustnessFiles, AStudyOnAFullDiskLeavesNoOkAndNoIncompleteFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "100000");
+  const auto r = RunCli("study stability --quick --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("stability/rho.csv: No space left on device"), std::string::npos)
+      << r.output;
+  const auto study = dir.path() / "stability";
+  EXPECT_NE(Status(study / "meta.json"), "ok");
+  EXPECT_TRUE(Partials(study).empty());
+  for (const auto& e : std::filesystem::directory_iterator(study))
+    EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
+}
+
+// Starts `quadmr ARGS...` with its output into `log`; returns its pid.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    std::vector<char*> argv = {const_cast<char*>(QUADMR_CLI)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(QUADMR_CLI, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// SIGTERM while a rerun rewrites a complete result (the issue's case: the old
+// "ok" stayed beside a truncated rho.csv): exit 143, the study marked interrupted,
+// every file under its real name complete, no temporary left.
+TEST(RobustnessSignals, SigtermDuringARerunMarksTheStudyInterruptedAndLeavesCompleteFiles) {
+  TempDir dir;
+  const auto study = dir.path() / "stability";
+  ASSERT_EQ(RunCli("study stability --quick --out " + dir.path().string()).exit_code, 0);
+  ASSERT_EQ(Status(study / "meta.json"), "ok");
+  const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"));
+  // Signal once the rerun is writing rho.csv (its temporary exists), at most 60 s on.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Partials(study).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(Partials(study).empty()) << "the rerun never started writing";
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 143);
+  EXPECT_EQ(Status(study / "meta.json"), "interrupted");
+  EXPECT_TRUE(Partials(study).empty());
+  for (const auto& e : std::filesystem::directory_iterator(study))
+    EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
+}
+
+TEST(RobustnessSignals, SigintDuringSimulateIsExit130AndLeavesNoPartialFile) {
+  TempDir dir;
+  // 1e7 rk4 steps: long enough to be signalled while running.
+  const pid_t pid = Spawn({"simulate", "--set", "integrator.h=1e-6", "--set", "t_final=10",
+                           "--out", dir.file("o.csv")},
+                          dir.file("log"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Partials(dir.path()).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(Partials(dir.path()).empty());
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.csv")));
+  EXPECT_TRUE(Partials(dir.path()).empty());
+}
+
+TEST(RobustnessInput, ANulInAConfigStringIsEscapedNotACutMessage) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "scenario = \"a\\u0000b\"\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("scenario: contains a control character (got 'a\\0b')"),
+            std::string::npos) << r.output;
+}
+
+TEST(RobustnessInput, AFifoAsConfigIsRefusedWithoutBlocking) {
+  TempDir dir;
+  ASSERT_EQ(mkfifo(dir.file("fifo").c_str(), 0644), 0);
+  const auto r = RunCli("simulate --config " + dir.file("fifo"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a regular file"), std::string::npos) << r.output;
+}
+
+TEST(RobustnessInput, AMalformedConfigNamesLineAndColumn) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "t_final = = 1\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir.file("c.toml") + ":1:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("malformed TOML"), std::string::npos) << r.output;
 }
 
 }  // namespace
