@@ -14,11 +14,19 @@ option(QUADMR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADMR_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(QUADMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QUADMR_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer target on the config path (fuzz/; clang only; fuzz/run.sh sets it up).
+option(QUADMR_FUZZ "Build the config fuzzer (clang, libFuzzer + ASan + UBSan)" OFF)
 
 # Warnings on, kept at zero.
 set(QUADMR_WARNINGS -Wall -Wextra -Wpedantic)
 if(QUADMR_WERROR)
   list(APPEND QUADMR_WARNINGS -Werror)
+endif()
+if(QUADMR_FUZZ)
+  # Every library the fuzzer reaches is instrumented for coverage as well as checked.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(QUADMR_SANITIZE)
   # -fno-sanitize-recover: a UBSan report ends the process (exit 1), so it fails the
@@ -40,7 +48,14 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
-find_package(tomlplusplus REQUIRED)
+if(QUADMR_FUZZ)
+  # toml++ header-only, so that its parser is compiled here, instrumented with the
+  # rest (Debian's libtomlplusplus.so is not).
+  add_library(tomlplusplus::tomlplusplus INTERFACE IMPORTED)
+  target_compile_definitions(tomlplusplus::tomlplusplus INTERFACE TOML_HEADER_ONLY=1)
+else()
+  find_package(tomlplusplus REQUIRED)
+endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
@@ -81,6 +96,9 @@ endforeach()
 add_subdirectory(cli)
 if(QUADMR_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(QUADMR_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(QUADMR_BUILD_TESTS)
   enable_testing()

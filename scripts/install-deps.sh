@@ -15,6 +15,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test
   python3-matplotlib python3-numpy python3-scipy   # report/ and bench/peers/ only
+  clang-14 libclang-rt-14-dev   # fuzz/run.sh: libFuzzer, ASan, UBSan
 )
 
 missing=()
