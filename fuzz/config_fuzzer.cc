@@ -30,7 +30,7 @@ std::vector<std::string> SetLines(const std::string& text) {
 }
 
 void CheckConfig(const quadmr::Registry& registry, const std::string& text) {
-  toml::table table = toml::parse(text, "fuzz.toml");
+  toml::table table = toml::parse(text, std::string_view("fuzz.toml"));
   for (const auto& s : SetLines(text)) quadmr::ApplySet(table, s);
   const quadmr::Config config = quadmr::ParseConfig(registry, table);
   const auto problem = quadmr::BuildProblem(registry, config);

@@ -8,7 +8,10 @@ namespace quadmr {
 
 std::int64_t WholeNumber(double x) {
   const double n = std::round(x);
-  if (n < 1.0 || std::abs(x - n) > 1e-9 * std::max(1.0, n)) return -1;
+  // Past 2^53 every double is a whole number and the int64 cast overflows (UB):
+  // such a count is no grid (the limits refuse it first, SPEC 6.5).
+  if (!(n >= 1.0 && n <= 9007199254740992.0)) return -1;
+  if (std::abs(x - n) > 1e-9 * std::max(1.0, n)) return -1;
   return static_cast<std::int64_t>(n);
 }
 

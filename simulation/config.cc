@@ -26,7 +26,7 @@ double ReadNumber(const toml::node& n, const std::string& field) {
   if (n.is_floating_point()) v = n.as_floating_point()->get();
   else if (n.is_integer()) v = static_cast<double>(n.as_integer()->get());
   if (!v) throw InputError(fmt::format("{}: expected a number (got {})", field, TypeName(n)));
-  if (!std::isfinite(*v)) throw InputError(fmt::format("{}: not a finite number (got {})", field, *v));
+  if (!std::isfinite(*v)) throw InputError(fmt::format("{}: must be a finite number (got {})", field, *v));
   return *v;
 }
 
@@ -169,7 +169,7 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
   } catch (const toml::parse_error&) {
   }
   if (LooksNumeric(value))
-    throw InputError(fmt::format("{}: not a finite number (got '{}')", key, value));
+    throw InputError(fmt::format("{}: must be a finite number (got '{}')", key, value));
   holder = toml::table{};
   const std::string& trimmed = value;
   if (trimmed.size() >= 2 && trimmed.front() == '[' && trimmed.back() == ']') {

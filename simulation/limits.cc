@@ -55,10 +55,11 @@ Limits ReadLimits(const toml::table& root) {
       {"max_steps", &limits.max_steps},
       {"max_threads", &limits.max_threads}};
   for (const auto& [key, value] : *table) {
+    const std::string name(key.str());  // (clang 14 cannot capture a structured binding)
     const auto it = std::find_if(keys.begin(), keys.end(),
-                                 [&](const auto& k) { return key.str() == k.first; });
+                                 [&](const auto& k) { return name == k.first; });
     if (it == keys.end())
-      ThrowUnknownChoice("limits key", std::string(key.str()),
+      ThrowUnknownChoice("limits key", name,
                          {"max_memory", "max_output_rows", "max_steps", "max_threads"});
     const std::string field = std::string("limits.") + it->first;
     const auto* number = value.as_floating_point();

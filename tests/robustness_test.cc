@@ -85,7 +85,7 @@ const std::vector<Reproducer>& Reproducers() {
       {"simulate --set \"$(printf 'scenario=\\033[31mred')\"", 2, "(got '\\x1b[31mred')"},
       {"simulate --bogus", 2, "The following argument was not expected: --bogus"},
       {"study", 2, "name is required"},
-      {"simulate --set t_final=1e309", 2, "t_final: not a finite number (got '1e309')"},
+      {"simulate --set t_final=1e309", 2, "t_final: must be a finite number (got '1e309')"},
       {"simulate --config /nonexistent.toml", 2,
        "config /nonexistent.toml: cannot read (No such file or directory)"},
       {"simulate --config /dev/zero", 2, "config /dev/zero: not a regular file"},
