@@ -145,7 +145,7 @@ std::vector<const StudyInfo*> StudiesNamed(const std::string& name) {
   return todo;
 }
 
-int Study(Registry& registry, const std::string& name, const std::string& config_path,
+int Study(const Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
   RequireOutPath(out_dir, "a results directory");
   const std::vector<const StudyInfo*> todo = StudiesNamed(name);

@@ -15,9 +15,9 @@
 namespace quadmr {
 
 const std::vector<StudyInfo>& StudyCatalog() {
-  // Run order of `study all`: eigen first, since it registers the `suggested`
-  // partition the others use.  A new study is one entry here: its settings keys and
-  // its function.
+  // Run order of `study all`: eigen first, since it writes eigen/suggested.json, the
+  // `suggested` partition that later studies read from the results folder.  A new
+  // study is one entry here: its settings keys and its function.
   static const std::vector<StudyInfo> studies = {
       {"eigen", "closed-loop Jacobian eigenvalues, participation factors, partitions (Fig. 2)",
        {"dt", "times"}, RunEigenStudy},
@@ -86,10 +86,9 @@ void CheckStudyInputs(const Registry& registry, const Config& config,
   for (const auto& study : StudyCatalog()) {
     const bool runs = std::find(todo.begin(), todo.end(), &study) != todo.end();
     if (!runs && !config.table.get(study.name)) continue;
-    // A copy: a study may register a partition while reading its settings.
-    Registry scratch = registry;
     Progress quiet(/*quiet=*/true);
-    StudyContext ctx{scratch, config, {}, quick, quiet};
+    // No folders: a check writes nothing and reads nothing another study wrote.
+    StudyContext ctx{registry, config, {}, {}, quick, quiet};
     ctx.check_only = true;
     study.run(ctx);
   }
@@ -153,7 +152,7 @@ std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx
 
 }  // namespace
 
-bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
+bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress) {
   const auto dir = results_dir / study.name;
   std::filesystem::create_directories(dir);
@@ -163,7 +162,7 @@ bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
   meta["configuration"] = ConfigToJson(config);
   meta["build"] = BuildAndMachineInfo();
   BeginStudy(dir, meta);
-  StudyContext ctx{registry, config, dir, quick, progress};
+  StudyContext ctx{registry, config, dir, results_dir, quick, progress};
   const auto start = std::chrono::steady_clock::now();
   progress.Stage(study.name, quick ? "start (--quick)" : "start");
   const std::optional<InputError> input_error = RunAndRecord(study, ctx, meta);

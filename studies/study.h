@@ -15,9 +15,11 @@
 namespace quadmr {
 
 struct StudyContext {
-  Registry& registry;        // the eigen study registers `suggested` here
+  const Registry& registry;  // never changed by a study (issue 11)
   const Config& config;      // base configuration (file + --set)
   std::filesystem::path out_dir;  // DIR/NAME, created before the study runs
+  // DIR: where a study finds what others wrote (the eigen study's suggested.json).
+  std::filesystem::path results_dir;
   bool quick = false;        // shorter sweeps and fewer repetitions, same code path
   Progress& progress;
   // Check only (SPEC 6.5: every input checked before any work starts): the study
@@ -35,7 +37,8 @@ struct StudyInfo {
   std::function<void(StudyContext&)> run;  // honours StudyContext::check_only
 };
 
-// In the order `study all` runs them (eigen first: it registers `suggested`).
+// In the order `study all` runs them (eigen first: it writes suggested.json, which the
+// later studies read from the results folder).
 const std::vector<StudyInfo>& StudyCatalog();
 std::vector<std::string> StudyNames();
 
@@ -56,7 +59,7 @@ void CheckStudyInputs(const Registry& registry, const Config& config,
 // last (also when the study throws, with the error recorded, and on SIGINT/SIGTERM
 // through InterruptStudyInProgress).  Returns false on failure; an InputError
 // (bad input found only while running) is rethrown after meta.json records it.
-bool RunStudy(const StudyInfo& study, Registry& registry, const Config& config,
+bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress);
 
 // For the signal path: writes meta.json of the study in progress (if any) with
