@@ -1,10 +1,10 @@
-// libFuzzer target on the config path of `quadmr simulate` (SPEC 6.5): toml::parse of
-// the input, ApplySet of its `#set KEY=VALUE` lines (TOML comments, so one input holds
-// a config and its --set overrides), ParseConfig, BuildProblem, the partition, the
-// integrator set up, the limits and the output grid; the integration itself does not
-// run.  Only the project's InputError (and toml++'s parse_error, which the CLI turns
-// into one) count as an answer: anything else escaping, a crash, a leak or undefined
-// behaviour is a finding.
+// libFuzzer target on the config path of `quadmr simulate` (SPEC 6.5): the input
+// parsed as TOML through ParseConfigText (as the CLI reads a file), ApplySet of its
+// `#set KEY=VALUE` lines (TOML comments, so one input holds a config and its --set
+// overrides), ParseConfig, BuildProblem, the partition, the integrator set up, the
+// limits and the output grid; the integration itself does not run.  Only the
+// project's InputError counts as an answer: anything else escaping, a crash, a leak
+// or undefined behaviour is a finding.
 
 #include <cstddef>
 #include <cstdint>
@@ -30,7 +30,7 @@ std::vector<std::string> SetLines(const std::string& text) {
 }
 
 void CheckConfig(const quadmr::Registry& registry, const std::string& text) {
-  toml::table table = toml::parse(text, std::string_view("fuzz.toml"));
+  toml::table table = quadmr::ParseConfigText(text, "fuzz.toml");
   for (const auto& s : SetLines(text)) quadmr::ApplySet(table, s);
   const quadmr::Config config = quadmr::ParseConfig(registry, table);
   const auto problem = quadmr::BuildProblem(registry, config);
@@ -50,7 +50,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     CheckConfig(registry, text);
   } catch (const quadmr::InputError&) {
-  } catch (const toml::parse_error&) {
   }
   return 0;
 }

@@ -163,10 +163,14 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
   if (HasControlCharacter(value))
     throw InputError(fmt::format("--set {}: the value contains a control character (got '{}')",
                                  key, EscapeControl(value)));
-  try {
-    holder = toml::parse("v = " + value);
-    if (holder.size() == 1) return holder["v"];
-  } catch (const toml::parse_error&) {
+  // (A non-ASCII character outside quotes is no TOML value, and toml++ 3.3 may reach
+  // undefined behaviour on it: see ParseConfigText.)
+  if (!FindNonAsciiOutsideStrings(value)) {
+    try {
+      holder = toml::parse("v = " + value);
+      if (holder.size() == 1) return holder["v"];
+    } catch (const toml::parse_error&) {
+    }
   }
   if (LooksNumeric(value))
     throw InputError(fmt::format("{}: must be a finite number (got '{}')", key, value));
@@ -241,6 +245,62 @@ void ApplySet(toml::table& table, const std::string& kv) {
   t->insert_or_assign(parts.back(), *v.node());
 }
 
+namespace {
+
+// Position just past the string that opens at text[i] (a quote), or text.size().
+size_t SkipString(std::string_view text, size_t i) {
+  const char quote = text[i];
+  const bool multiline = text.substr(i, 3) == std::string(3, quote);
+  const std::string_view end = multiline ? text.substr(i, 3) : text.substr(i, 1);
+  for (i += end.size(); i < text.size(); ++i) {
+    if (quote == '"' && text[i] == '\\') { ++i; continue; }
+    if (!multiline && text[i] == '\n') return i;
+    if (text.substr(i, end.size()) == end) return i + end.size();
+  }
+  return text.size();
+}
+
+}  // namespace
+
+std::optional<std::pair<int, int>> FindNonAsciiOutsideStrings(std::string_view text) {
+  int line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (c == '"' || c == '\'') {
+      const size_t end = SkipString(text, i);
+      for (size_t k = i; k < end; ++k)
+        if (text[k] == '\n') { ++line; line_start = k + 1; }
+      i = end;
+    } else if (c == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else {
+      if (static_cast<unsigned char>(c) >= 0x80)
+        return std::pair{line, static_cast<int>(i - line_start) + 1};
+      if (c == '\n') { ++line; line_start = i + 1; }
+      ++i;
+    }
+  }
+  return std::nullopt;
+}
+
+toml::table ParseConfigText(const std::string& text, const std::string& source) {
+  const std::string shown = EscapeControl(source);
+  // Outside strings and comments TOML is ASCII; and toml++ 3.3 (Debian 12) reaches
+  // __builtin_unreachable (undefined behaviour) on some non-ASCII characters in a
+  // bare key (found by fuzz/), so they never get to it.
+  if (const auto at = FindNonAsciiOutsideStrings(text))
+    throw InputError(fmt::format("config {}:{}:{}: malformed TOML: a non-ASCII character outside "
+                                 "a string or comment", shown, at->first, at->second));
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& src = e.source();
+    throw InputError(fmt::format("config {}:{}:{}: malformed TOML: {}", shown, src.begin.line,
+                                 src.begin.column, EscapeControl(e.description())));
+  }
+}
+
 toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes) {
   const std::string shown = EscapeControl(path);
   struct stat info {};
@@ -258,13 +318,7 @@ toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes) {
     in.read(text.data(), static_cast<std::streamsize>(text.size()));
   }
   if (!in) throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
-  try {
-    return toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    const auto& src = e.source();
-    throw InputError(fmt::format("config {}:{}:{}: malformed TOML: {}", shown, src.begin.line,
-                                 src.begin.column, EscapeControl(e.description())));
-  }
+  return ParseConfigText(text, path);
 }
 
 toml::table LoadConfigTable(const std::optional<std::string>& path,

@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <toml++/toml.h>
 #include <vector>
 
@@ -79,6 +81,12 @@ void ApplySet(toml::table& table, const std::string& key_equals_value);
 // own configs), other tables are accepted unchecked: the CLI always passes them.
 Config ParseConfig(const Registry& registry, const toml::table& table,
                    std::optional<SettingsTables> settings_tables = std::nullopt);
+
+// TOML text as a table: InputError "config SOURCE:LINE:COLUMN: malformed TOML: ..." on
+// a parse error, and on a non-ASCII character outside strings and comments.
+toml::table ParseConfigText(const std::string& text, const std::string& source);
+// Line and column (from 1) of the first non-ASCII byte outside strings and comments.
+std::optional<std::pair<int, int>> FindNonAsciiOutsideStrings(std::string_view text);
 
 // Reads a config file: a regular file (not a FIFO or a device, which could block or
 // never end) of at most `max_bytes`; "cannot read" on an I/O error, "malformed TOML"

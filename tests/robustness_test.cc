@@ -264,6 +264,22 @@ TEST(RobustnessInput, ANulInAConfigStringIsEscapedNotACutMessage) {
             std::string::npos) << r.output;
 }
 
+// Found by fuzz/: toml++ 3.3 reaches __builtin_unreachable on U+00A1..U+0499 in a
+// bare key; such a config is refused before the parser sees it.
+TEST(RobustnessInput, ANonAsciiBareKeyIsMalformedTomlNotUndefinedBehaviour) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "t_final = 1.0\ncaf\xc3\xa9 = 1\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir.file("c.toml") + ":2:4: malformed TOML: a non-ASCII character"),
+            std::string::npos) << r.output;
+  // Inside strings and comments non-ASCII is fine.
+  std::ofstream(dir.file("ok.toml")) << "t_final = 1.0  # caf\xc3\xa9\n";
+  EXPECT_EQ(RunCli("simulate --config " + dir.file("ok.toml") + " --out " + dir.file("o.csv"))
+                .exit_code, 0);
+  EXPECT_EQ(RunCli("simulate --set \"scenario=caf\xc3\xa9\"").exit_code, 2);
+}
+
 TEST(RobustnessInput, AFifoAsConfigIsRefusedWithoutBlocking) {
   TempDir dir;
   ASSERT_EQ(mkfifo(dir.file("fifo").c_str(), 0644), 0);
