@@ -432,7 +432,7 @@ Config ParseConfig(const Registry& registry, const toml::table& table,
   RequirePositiveEntries(info, c.controller, "controller");
   c.initial = ReadNumberTable(table, "initial", info.state_names);
   c.reference = ReadNumberTable(table, "reference",
-                                info.tracks_reference ? kReferenceKeys : std::vector<std::string>{});
+                                info.capabilities.reference ? kReferenceKeys : std::vector<std::string>{});
   return c;
 }
 

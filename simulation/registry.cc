@@ -34,12 +34,12 @@ Eigen::VectorXd ListedInitial(const ModelInfo& info, const ScenarioInfo& sc) {
 ModelInfo QuadrotorModel() {
   ModelInfo m;
   m.name = "quadrotor";
+  m.capabilities = {.position = true, .reference = true};
   m.description = "12-state quadrotor of eq. (1) closed by the cascade controller of SPEC 1.2";
   m.state_names = StringsOf(kQuadrotorStateNames);
   m.params = {{"m", 0}, {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0}, {"cd", 0}, {"g", 0}};
   m.uses_airframe = true;
   m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max"};
-  m.tracks_reference = true;
   const CascadeGains k;
   m.controller = {{"kp_xy", k.kp_xy}, {"kd_xy", k.kd_xy}, {"kp_z", k.kp_z},
                   {"kd_z", k.kd_z},   {"k_att", k.k_att}, {"k_yaw", k.k_yaw},
@@ -77,6 +77,7 @@ ModelInfo QuadrotorModel() {
 ModelInfo KprModel() {
   ModelInfo m;
   m.name = "kpr";
+  m.capabilities = {.exact_solution = true, .imex_split = true};
   m.description = "Kvaerno-Prothero-Robinson multirate test problem (SUNDIALS ark_kpr_mri.c)";
   m.state_names = StringsOf(kKprStateNames);
   const KprParams d;
@@ -105,6 +106,7 @@ ModelInfo KprModel() {
 ModelInfo Linear2Model() {
   ModelInfo m;
   m.name = "linear2";
+  m.capabilities = {.exact_solution = true};
   m.description = "x' = a x + b z, z' = c x + d z; exact by the matrix exponential";
   m.state_names = StringsOf(kLinear2StateNames);
   const Linear2Params d;
