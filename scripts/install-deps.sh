@@ -16,6 +16,7 @@ packages=(
   libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test
   python3-matplotlib python3-numpy python3-scipy   # report/ and bench/peers/ only
   chromium                 # the report's browser check (tests: Report.BrowserCheck)
+  clang-14 libclang-rt-14-dev   # fuzz/run.sh: libFuzzer, ASan, UBSan
 )
 
 missing=()

@@ -158,6 +158,7 @@ void RunControlStudy(StudyContext& ctx) {
   const control::ControlStudySettings s =
       control::ParseControlSettings(ctx.registry, ctx.config, ctx.quick);
   ctx.meta["resolved"] = s.ToJson();
+  if (ctx.check_only) return;
 
   std::vector<Setting> settings = s.MainSettings();
   Results results;
@@ -188,7 +189,7 @@ void RunControlStudy(StudyContext& ctx) {
     WriteCost(ctx.out_dir / "predictor_cost.csv", rows);
     summary["predictor_cost"] = control::CostSummary(rows, s.base.paper.H, s.base.dt_c);
   }
-  std::ofstream(ctx.out_dir / "summary.json") << summary.dump(2) << "\n";
+  WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
 
   nlohmann::json names = nlohmann::json::array();
   nlohmann::json timeouts = nlohmann::json::object();

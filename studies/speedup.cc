@@ -95,9 +95,7 @@ void ReadSweeps(StudySettings& s, const Problem& problem, SpeedupSettings& st) {
 }
 
 SpeedupSettings ReadSettings(StudyContext& ctx, const Problem& problem) {
-  StudySettings s(ctx.config, "speedup",
-                  {"euler_h", "h", "m", "partition", "rk4_h", "robustness_seeds", "runs",
-                   "strategy", "warmup"});
+  StudySettings s(ctx.config, "speedup", SpeedupSettingsKeys());
   SpeedupSettings st;
   st.h = s.Number("h", kPaperReferenceStep);
   st.m = s.Integer("m", 4);
@@ -367,15 +365,25 @@ void RunRobustness(StudyContext& ctx, const SpeedupSettings& st) {
 
 }  // namespace
 
+const std::vector<std::string>& SpeedupSettingsKeys() {
+  static const std::vector<std::string> keys = {"euler_h", "h", "m", "partition", "rk4_h",
+                                                "robustness_seeds", "runs", "strategy", "warmup"};
+  return keys;
+}
+
 void RunSpeedupStudy(StudyContext& ctx) {
   RequirePosition(ctx.registry, ctx.config, "speedup");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   const SpeedupSettings st = ReadSettings(ctx, *problem);
+  ctx.config.limits.RequireSteps(
+      (st.runs + st.warmup + 1) * (problem->t_final() - problem->t0()) / st.h,
+      "(speedup.runs + speedup.warmup + 1) x (t_final - t0) / speedup.h");
+  if (ctx.check_only) return;
   ctx.progress.Stage("speedup", "references, interleaved runs, rk4 and euler sweeps");
   CsvWriter runs_csv(ctx.out_dir / "runs.csv", {"method", "run", "time_us"});
   const SpeedupResult r = MeasureSpeedup(ctx, *problem, st, &runs_csv);
   WriteSweep(ctx.out_dir / "sweep.csv", r.sweep);
-  std::ofstream(ctx.out_dir / "summary.json") << r.summary.dump(2) << "\n";
+  WriteResultFile(ctx.out_dir / "summary.json", r.summary.dump(2) + "\n");
   ctx.meta["summary"] = r.summary;
   ctx.meta["sweep_note"] =
       "rk4 and euler points timed after the interleaved runs, one block per point, same runs "

@@ -46,9 +46,7 @@ struct StabilitySettings {
 // linear2's parameters: registry defaults, then the config's [params] when the model
 // is linear2, then [stability] a, b, c, d.
 StabilitySettings ReadSettings(StudyContext& ctx) {
-  StudySettings s(ctx.config, kStudy,
-                  {"a", "b", "c", "d", "m", "times", "rho_points", "rho_h_min", "scan_ratio",
-                   "scan_h_first", "region_h_points", "region_a", "region_a_points"});
+  StudySettings s(ctx.config, kStudy, StabilitySettingsKeys());
   StabilitySettings out;
   out.m = s.Integers("m", {1, 2, 4, 8});
   for (int m : out.m)
@@ -82,6 +80,13 @@ StabilitySettings ReadSettings(StudyContext& ctx) {
     throw InputError("stability.rho_h_min: must be in (0, 2)");
   if (!(out.scan.ratio > 1.0) || !(out.scan.h_first > 0 && out.scan.h_first < out.scan.h_last))
     throw InputError("stability.scan_ratio: must be > 1; stability.scan_h_first: in (0, 2)");
+  // Each amplification matrix is m fast steps; the region grid is one row each.
+  const double m_max = *std::max_element(out.m.begin(), out.m.end());
+  const double region = static_cast<double>(out.region_h_points) * out.region_a_points;
+  ctx.config.limits.RequireSteps(
+      m_max * (out.rho_points + region),
+      "max(stability.m) x (rho_points + region_h_points x region_a_points)");
+  ctx.config.limits.RequireRows(3.0 * region, "3 strategies x region_h_points x region_a_points");
   ctx.meta["settings"] = s.resolved();
   return out;
 }
@@ -187,8 +192,16 @@ nlohmann::json LargestRegion(const HmaxTable& table) {
 
 }  // namespace
 
+const std::vector<std::string>& StabilitySettingsKeys() {
+  static const std::vector<std::string> keys = {"a", "b", "c", "d", "m", "times", "rho_points",
+                                                "rho_h_min", "scan_ratio", "scan_h_first",
+                                                "region_h_points", "region_a", "region_a_points"};
+  return keys;
+}
+
 void RunStabilityStudy(StudyContext& ctx) {
   const StabilitySettings st = ReadSettings(ctx);
+  if (ctx.check_only) return;
   Writers out(ctx.out_dir);
   nlohmann::json largest = nlohmann::json::object();
 

@@ -3,6 +3,14 @@
 #include "studies/study.h"
 
 namespace quadmr {
+// Each study's settings keys ([eigen], [table2], ...): the one list, read by the study
+// and checked by the catalog before any work (SPEC 6.5).
+const std::vector<std::string>& Table2SettingsKeys();
+const std::vector<std::string>& WorstVariableSettingsKeys();
+const std::vector<std::string>& SpeedupSettingsKeys();
+const std::vector<std::string>& WorkPrecisionSettingsKeys();
+const std::vector<std::string>& StabilitySettingsKeys();
+
 void RunEigenStudy(StudyContext& ctx);
 void RunTable2Study(StudyContext& ctx);
 void RunWorstVariableStudy(StudyContext& ctx);

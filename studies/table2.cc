@@ -32,6 +32,7 @@
 // [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition,
 // single_rate_methods, single_rate_h_min, robustness_seeds.
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <limits>
 
@@ -92,10 +93,7 @@ void ReadSingleRateSettings(StudySettings& s, Table2Settings& t) {
 }
 
 Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
-  StudySettings s(ctx.config, "table2",
-                  {"H_paper", "H_wide", "m", "partition", "robustness_seeds", "runs",
-                   "single_rate_h_min",
-                   "single_rate_methods", "strategies", "threshold", "warmup"});
+  StudySettings s(ctx.config, "table2", Table2SettingsKeys());
   Table2Settings t;
   t.strategies = s.Strings("strategies", StrategyNames());
   for (const auto& name : t.strategies) StrategyIntegrator("table2.strategies", name);
@@ -119,6 +117,11 @@ Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   for (int seed : t.robustness_seeds)
     if (seed < 0)
       throw InputError(fmt::format("table2.robustness_seeds: must be >= 0 (got {})", seed));
+  const double H_min = std::min(*std::min_element(t.H_paper.begin(), t.H_paper.end()),
+                                *std::min_element(t.H_wide.begin(), t.H_wide.end()));
+  ctx.config.limits.RequireSteps(
+      (t.runs + t.warmup) * (problem.t_final() - problem.t0()) / H_min * t.m,
+      "(table2.runs + table2.warmup) x (t_final - t0) / min(H) x table2.m");
   t.partition = StudyPartition(ctx, s.Has("partition") ? std::optional(s.String("partition", ""))
                                                   : std::nullopt);
   ctx.meta["settings"] = s.resolved();
@@ -295,10 +298,18 @@ void RunRobustness(StudyContext& ctx, const Table2Settings& t) {
 
 }  // namespace
 
+const std::vector<std::string>& Table2SettingsKeys() {
+  static const std::vector<std::string> keys = {"H_paper", "H_wide", "m", "partition", "robustness_seeds", "runs",
+                                                "single_rate_h_min", "single_rate_methods",
+                                                "strategies", "threshold", "warmup"};
+  return keys;
+}
+
 void RunTable2Study(StudyContext& ctx) {
   RequirePosition(ctx.registry, ctx.config, "table2");
   SpanProblems problems(ctx.registry, ctx.config);
   const Table2Settings t = ReadSettings(ctx, problems.full());
+  if (ctx.check_only) return;
 
   ctx.progress.Stage("table2", "references: RK4 h = 0.001 and CVODE 1e-12");
   const References refs(problems.full(), /*with_exact=*/true);

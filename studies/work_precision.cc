@@ -155,16 +155,28 @@ void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
   ReadKprSettings(s, ctx.quick, st.kpr);
 }
 
-Settings ReadSettings(StudyContext& ctx) {
-  std::vector<std::string> keys = {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
+}  // namespace
+
+// The fixed keys, then one step sweep per registered single-rate method (`heun_h`).
+const std::vector<std::string>& WorkPrecisionSettingsKeys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k = {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
                                    "kpr_examples_dir", "kpr_h", "kpr_m", "lowest_decade",
                                    "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
                                    "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
                                    "runs", "scenarios", "warmup"};
-  for (const IntegratorInfo* info : SingleRateFixedStepMethods())
-    keys.push_back(StepSweepKey(*info));
-  std::sort(keys.begin(), keys.end());
-  StudySettings s(ctx.config, "work-precision", keys);
+    for (const IntegratorInfo* info : SingleRateFixedStepMethods())
+      k.push_back(StepSweepKey(*info));
+    std::sort(k.begin(), k.end());
+    return k;
+  }();
+  return keys;
+}
+
+namespace {
+
+Settings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "work-precision", WorkPrecisionSettingsKeys());
   const bool q = ctx.quick;
   Settings st;
   ReadCommonSettings(ctx, s, st);
@@ -365,14 +377,7 @@ class ParetoBlock {
             time ? (timed ? p.timing.min_us : kNan) : static_cast<double>(p.stats.rhs_components()),
             metric_ == "e_pos" ? p.e_pos : p.error,
             time && timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : 0.0,
-            FamilyOf(p)};
-  }
-  // A multirate method on `none` (no fast state) is the single-rate method it
-  // reduces to (multirate Euler on `none` is explicit Euler, SPEC 2): it counts in
-  // euler's family, so it cannot win a decade as "multirate".
-  static std::string FamilyOf(const Point& p) {
-    const std::string family = MethodFamily(p.method);
-    return family == "mr-euler" && p.partition == "none" ? "euler" : family;
+            MethodFamily(p.method, p.partition)};
   }
   double Factor(const Cheapest& c) const {
     return cost_points_[*c.runner_up].cost / cost_points_[*c.best].cost;
@@ -437,8 +442,27 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
 
 }  // namespace
 
+namespace {
+// The fixed-step points' steps, summed over the sweep (adaptive points: not known
+// before they run).
+void RequireSweepWithinLimits(const StudyContext& ctx, const Settings& st) {
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  const double span = problem->t_final() - problem->t0();
+  double steps = 0;
+  for (const auto& line : st.lines)
+    if (line.parameter_name == "h" || line.parameter_name == "H")
+      for (double v : line.values) steps += span / v * line.m;
+  ctx.config.limits.RequireSteps(
+      steps * (st.runs + st.warmup + 1) * static_cast<double>(st.scenarios.size()),
+      "sum over the fixed-step points of (t_final - t0) / step x m x (runs + warmup + 1) x "
+      "scenarios");
+}
+}  // namespace
+
 void RunWorkPrecisionStudy(StudyContext& ctx) {
   const Settings st = ReadSettings(ctx);
+  RequireSweepWithinLimits(ctx, st);
+  if (ctx.check_only) return;
   std::vector<Point> points;
   std::int64_t total = 0, failed = 0;
   for (const auto& line : st.lines) total += static_cast<std::int64_t>(line.values.size());

@@ -454,7 +454,8 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     if (row[static_cast<size_t>(runner)].empty()) continue;
     const double f = std::stod(row[static_cast<size_t>(factor)]);
     EXPECT_EQ(v, f - 1 <= std::stod(row[static_cast<size_t>(band)]) ? "tie" : "win") << f;
-    EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)]), MethodFamily(row[4]));
+    EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)], row[static_cast<size_t>(runner) + 1]),
+              MethodFamily(row[4], row[5]));
   }
   EXPECT_EQ(metrics, (std::set<std::string>{"error", "e_pos"}));
 

@@ -317,11 +317,18 @@ void CheckLists(const ControlStudySettings& s) {
 
 }  // namespace
 
+const std::vector<std::string>& ControlSettingsKeys() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const Key& key : kKeys) v.emplace_back(key.name);
+    return v;
+  }();
+  return names;
+}
+
 ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
                                           bool quick) {
-  std::vector<std::string> names;
-  for (const Key& key : kKeys) names.emplace_back(key.name);
-  StudySettings r(config, "control", names);
+  StudySettings r(config, "control", ControlSettingsKeys());
   ControlStudySettings s;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   s.threads = std::min(2, cores);
@@ -331,6 +338,11 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   Reader reader{r, quick, s, raw};
   for (const Key& key : kKeys) key.read(reader, key.name);
   CheckCounts(s);
+  // Work bounded before it starts (SPEC 6.5): threads, and the vehicle's steps.
+  config.limits.RequireThreads(s.threads, Field("threads"));
+  if (s.base.vehicle_h > 0)
+    config.limits.RequireSteps(s.seeds * s.base.t_final / s.base.vehicle_h,
+                               "control.seeds x control.t_final / control.vehicle_h");
   ResolveChoices(registry, config, raw, s);
   CheckLists(s);
   s.table_values = r.resolved();

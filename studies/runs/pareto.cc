@@ -42,9 +42,10 @@ std::vector<std::string> ShortFamilies(const std::vector<CostPoint>& points, dou
 }
 }  // namespace
 
-std::string MethodFamily(const std::string& method) {
+std::string MethodFamily(const std::string& method, const std::string& partition) {
   const std::string base = method.substr(0, method.find('/'));
-  if (base.rfind("mr-euler", 0) == 0) return "mr-euler";
+  // Multirate Euler on `none` (no fast state) is explicit Euler (SPEC 2).
+  if (base.rfind("mr-euler", 0) == 0) return partition == "none" ? "euler" : "mr-euler";
   return base;
 }
 

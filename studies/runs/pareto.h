@@ -28,7 +28,7 @@ struct CostPoint {
 // The family of a work-precision label: rk4, euler, arkode-erk, cvode, mr-euler (all
 // three strategies and every m), arkode-mri (every coupling); otherwise the part
 // before the first '/'.
-std::string MethodFamily(const std::string& method);
+std::string MethodFamily(const std::string& method, const std::string& partition = "");
 
 // Relative run-to-run spread of repeated timings: (median - min) / min, i.e. how far a
 // typical run lies above the reported minimum.  Not the full range, so that one

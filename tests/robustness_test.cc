@@ -1,0 +1,301 @@
+// SPEC 6.5 against the reproducers of issue 17: each bad input ends with exit 2 and
+// one line naming the field (before any work), each write failure with exit 1 naming
+// the file, each signal with 130/143; no results folder holds "status": "ok" beside
+// an incomplete file.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "test_util.h"
+
+namespace quadmr {
+namespace {
+
+using testing::RunCli;
+using testing::TempDir;
+
+struct Reproducer {
+  std::string args;     // after `quadmr`; shell-quoted
+  int exit_code;
+  std::string message;  // must appear in the one line
+};
+
+int Lines(const std::string& output) {
+  return static_cast<int>(std::count(output.begin(), output.end(), '\n'));
+}
+
+void ExpectOneLine(const Reproducer& r, const testing::CommandResult& got) {
+  EXPECT_EQ(got.exit_code, r.exit_code) << r.args << "\n" << got.output;
+  EXPECT_EQ(Lines(got.output), 1) << r.args << "\n" << got.output;
+  EXPECT_NE(got.output.find(r.message), std::string::npos)
+      << r.args << "\nexpected: " << r.message << "\ngot: " << got.output;
+  EXPECT_EQ(got.output.find('\x1b'), std::string::npos) << r.args;
+}
+
+// Every reproducer of the issue that needs no file of its own (RunCli runs them with
+// /bin/sh, so control characters come from printf, not bash's $'...').  Each refusal comes
+// before any work, so the whole table runs in well under a second per row.
+const std::vector<Reproducer>& Reproducers() {
+  static const std::vector<Reproducer> table = {
+      // Crashes.
+      {"simulate --set ' =5'", 2, "--set: expected KEY=VALUE with a non-empty KEY"},
+      {"simulate --set \"$(printf '\\t=1')\"", 2, "--set: expected KEY=VALUE with a non-empty KEY"},
+      {"study eigen --set ' =5'", 2, "--set: expected KEY=VALUE with a non-empty KEY"},
+      {"simulate --set 'a..b=1'", 2, "no empty component in KEY"},
+      {"study control --quick --set control.threads=1000000", 2,
+       "control.threads = 1e+06 threads > limits.max_threads = "},
+      // Unbounded work.
+      {"simulate --set integrator.h=1e-12", 2,
+       "(t_final - t0) / h = 5e+12 steps > limits.max_steps = 1e+09"},
+      {"simulate --set integrator.name=mr-euler-forward --set integrator.H=1e-12", 2,
+       "(t_final - t0) / H = 5e+12 steps > limits.max_steps = 1e+09"},
+      {"simulate --set integrator.name=mr-euler-interp --set integrator.m=1000000000", 2,
+       "(t_final - t0) / H x m = 5e+11 steps > limits.max_steps = 1e+09"},
+      {"simulate --set integrator.name=arkode-mri --set integrator.H=0.01 "
+       "--set integrator.m=1000000000", 2, "(t_final - t0) / H x m = 5e+11 steps"},
+      {"simulate --set limits.max_steps=1e8 --set integrator.name=mr-euler-backward "
+       "--set integrator.m=1000000", 2, "5e+08 steps > limits.max_steps = 1e+08"},
+      {"simulate --set t_final=1e6", 2,
+       "(t_final - t0) / output_dt + 1 = 1e+08 rows > limits.max_output_rows = 1e+07"},
+      {"study table2 --quick --set table2.m=1000000000", 2,
+       "(table2.runs + table2.warmup) x (t_final - t0) / min(H) x table2.m"},
+      {"study stability --quick --set 'stability.m=[1000000000]'", 2,
+       "max(stability.m) x (rho_points + region_h_points x region_a_points)"},
+      {"study eigen --set eigen.dt=1e-9", 2, "(t_final - t0) / eigen.dt x states^2"},
+      {"study stability --quick --set stability.region_a_points=1000000000", 2,
+       "> limits.max_steps = 1e+09"},
+      {"simulate --set t_final=1e300", 2, "rows > limits.max_output_rows"},
+      {"simulate --set t_final=1e16", 2, "rows > limits.max_output_rows"},
+      {"simulate --set t_final=1e8", 2, "rows > limits.max_output_rows"},
+      {"simulate --set limits.bogus=1", 2, "limits key: unknown value 'bogus'"},
+      {"simulate --set limits.max_steps=0", 2, "limits.max_steps: must be in [1, 1e15]"},
+      // Misleading messages.
+      {"simulate --set \"$(printf 'scenario=a\\nb')\"", 2, "the value contains a control character (got 'a\\nb')"},
+      {"simulate --set \"$(printf 'scenario=\\033[31mred')\"", 2, "(got '\\x1b[31mred')"},
+      {"simulate --bogus", 2, "The following argument was not expected: --bogus"},
+      {"study", 2, "name is required"},
+      {"simulate --set t_final=1e309", 2, "t_final: must be a finite number (got '1e309')"},
+      {"simulate --config /nonexistent.toml", 2,
+       "config /nonexistent.toml: cannot read (No such file or directory)"},
+      {"simulate --config /dev/zero", 2, "config /dev/zero: not a regular file"},
+      {"simulate --config /tmp", 2, "config /tmp: not a regular file"},
+      {"study eigen --out ''", 2, "--out: must name a results directory (got an empty path)"},
+      {"simulate --out ''", 2, "--out: must name a CSV file"},
+      // Checks missing.
+      {"simulate --set stability.bogus=1", 2, "stability key: unknown value 'bogus'"},
+      {"simulate --set table2.runs=-5", 2, "table2.runs: must be >= 1"},
+      {"simulate --set stability=5", 2, "stability: expected a table"},
+      {"simulate --set stablity.m=1", 2, "config key: unknown value 'stablity'"},
+      {"study eigen --set integrator.h=0", 2, "integrator.h: must be finite and > 0 (got 0)"},
+      {"study eigen --set params.m=-1", 2, "params.m: must be > 0 (got -1)"},
+      {"study eigen --set table2.runs=-5", 2, "table2.runs: must be >= 1"},
+      {"simulate --set params.m=-1", 2, "params.m: must be > 0 (got -1)"},
+      {"simulate --set params.Ixx=-1", 2, "params.Ixx: must be > 0 (got -1)"},
+      {"simulate --set controller.alpha_max=-1", 2, "controller.alpha_max: must be > 0 (got -1)"},
+      {"simulate --set integrator.name=cvode --set integrator.rtol=1e308", 2,
+       "integrator.rtol: must be in (0, 1) (got 1e+308)"},
+      {"simulate --set 'partition=[vx,vx]'", 2, "partition: state 'vx' listed twice"},
+      {"simulate --set 'partition=[vx,,q]'", 2, "partition: empty item in the list '[vx,,q]'"},
+      {"simulate --set 'partition=[vx,q,]'", 2, "partition: empty item in the list"},
+      {"study table2 --quick --set table2.runs=-5", 2, "table2.runs: must be >= 1"},
+      {"study all --quick --set stability.rho_points=1", 2, "stability.rho_points"},
+      // No shell.
+      {"report --results \"x'; touch INJECTED; echo '\"", 2, "--results: no results directory"},
+  };
+  return table;
+}
+
+TEST(Robustness, EveryReproducerOfIssue17EndsWithItsExitCodeAndOneLine) {
+  TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());  // anything written lands in the temp dir
+  for (const auto& r : Reproducers()) ExpectOneLine(r, RunCli(r.args));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "INJECTED"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "results"));  // no study started
+  std::filesystem::current_path(cwd);
+}
+
+// Files a folder holds under their real names (temporaries start with '.').
+std::vector<std::string> Partials(const std::filesystem::path& dir) {
+  std::vector<std::string> partial;
+  if (!std::filesystem::exists(dir)) return partial;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().find(".partial-") != std::string::npos)
+      partial.push_back(e.path().string());
+  return partial;
+}
+
+std::string Status(const std::filesystem::path& meta) {
+  std::ifstream in(meta);
+  if (!in) return "absent";
+  return nlohmann::json::parse(in).value("status", "none");
+}
+
+// A results file is complete when it ends with a newline (every writer ends its
+// last row with one) and is not empty.
+bool EndsWithNewline(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return !text.empty() && text.back() == '\n';
+}
+
+// Sets an environment variable for the life of the object (the CLI inherits it).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() { unsetenv(name_); }
+
+ private:
+  const char* name_;
+};
+
+TEST(RobustnessFiles, AFullDiskFailsSimulateWithExitOneNamingTheFileAndLeavesNoFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "1000");
+  const auto r = RunCli("simulate --out " + dir.file("out.csv"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write " + dir.file("out.csv") + ": No space left on device"),
+            std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out.csv")));
+  EXPECT_TRUE(Partials(dir.path()).empty());
+}
+
+TEST(RobustnessFiles, DevFullAsOutIsExitOne) {
+  const auto r = RunCli("simulate --out /dev/full");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write /dev/full: No space left on device"), std::string::npos);
+}
+
+TEST(RobustnessFiles, AStudyOnAFullDiskLeavesNoOkAndNoIncompleteFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "100000");
+  const auto r = RunCli("study stability --quick --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("stability/rho.csv: No space left on device"), std::string::npos)
+      << r.output;
+  const auto study = dir.path() / "stability";
+  EXPECT_NE(Status(study / "meta.json"), "ok");
+  EXPECT_TRUE(Partials(study).empty());
+  for (const auto& e : std::filesystem::directory_iterator(study))
+    EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
+}
+
+// Starts `quadmr ARGS...` with its output into `log`; returns its pid.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    std::vector<char*> argv = {const_cast<char*>(QUADMR_CLI)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(QUADMR_CLI, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// SIGTERM while a rerun rewrites a complete result (the issue's case: the old
+// "ok" stayed beside a truncated rho.csv): exit 143, the study marked interrupted,
+// every file under its real name complete, no temporary left.
+TEST(RobustnessSignals, SigtermDuringARerunMarksTheStudyInterruptedAndLeavesCompleteFiles) {
+  TempDir dir;
+  const auto study = dir.path() / "stability";
+  ASSERT_EQ(RunCli("study stability --quick --out " + dir.path().string()).exit_code, 0);
+  ASSERT_EQ(Status(study / "meta.json"), "ok");
+  const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"));
+  // Signal once the rerun is writing rho.csv (its temporary exists), at most 60 s on.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Partials(study).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(Partials(study).empty()) << "the rerun never started writing";
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 143);
+  EXPECT_EQ(Status(study / "meta.json"), "interrupted");
+  EXPECT_TRUE(Partials(study).empty());
+  for (const auto& e : std::filesystem::directory_iterator(study))
+    EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
+}
+
+TEST(RobustnessSignals, SigintDuringSimulateIsExit130AndLeavesNoPartialFile) {
+  TempDir dir;
+  // 1e7 rk4 steps: long enough to be signalled while running.
+  const pid_t pid = Spawn({"simulate", "--set", "integrator.h=1e-6", "--set", "t_final=10",
+                           "--out", dir.file("o.csv")},
+                          dir.file("log"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Partials(dir.path()).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(Partials(dir.path()).empty());
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.csv")));
+  EXPECT_TRUE(Partials(dir.path()).empty());
+}
+
+TEST(RobustnessInput, ANulInAConfigStringIsEscapedNotACutMessage) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "scenario = \"a\\u0000b\"\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("scenario: contains a control character (got 'a\\0b')"),
+            std::string::npos) << r.output;
+}
+
+// Found by fuzz/: toml++ 3.3 reaches __builtin_unreachable on U+00A1..U+0499 in a
+// bare key; such a config is refused before the parser sees it.
+TEST(RobustnessInput, ANonAsciiBareKeyIsMalformedTomlNotUndefinedBehaviour) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "t_final = 1.0\ncaf\xc3\xa9 = 1\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir.file("c.toml") + ":2:4: malformed TOML: a non-ASCII character"),
+            std::string::npos) << r.output;
+  // Inside strings and comments non-ASCII is fine.
+  std::ofstream(dir.file("ok.toml")) << "t_final = 1.0  # caf\xc3\xa9\n";
+  EXPECT_EQ(RunCli("simulate --config " + dir.file("ok.toml") + " --out " + dir.file("o.csv"))
+                .exit_code, 0);
+  EXPECT_EQ(RunCli("simulate --set \"scenario=caf\xc3\xa9\"").exit_code, 2);
+}
+
+TEST(RobustnessInput, AFifoAsConfigIsRefusedWithoutBlocking) {
+  TempDir dir;
+  ASSERT_EQ(mkfifo(dir.file("fifo").c_str(), 0644), 0);
+  const auto r = RunCli("simulate --config " + dir.file("fifo"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a regular file"), std::string::npos) << r.output;
+}
+
+TEST(RobustnessInput, AMalformedConfigNamesLineAndColumn) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "t_final = = 1\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir.file("c.toml") + ":1:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("malformed TOML"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace quadmr
