@@ -85,29 +85,13 @@ void WritePartitions(const std::filesystem::path& dir, const std::vector<Partiti
   CsvWriter by_time(dir / "partitions_by_time.csv",
                     {"t", "partition", "coupling_sf", "coupling_fs", "coupling_product",
                      "fast_modes", "slowest_fast_rate", "fastest_slow_rate"});
-  CsvWriter summary(dir / "partitions.csv", {"partition",
-                                             "fast_states",
-                                             "n_fast",
-                                             "n_slow",
-                                             "coupling_sf_mean",
-                                             "coupling_sf_max",
-                                             "coupling_fs_mean",
-                                             "coupling_fs_max",
-                                             "coupling_product_mean",
-                                             "coupling_product_max",
-                                             "norm_ss_mean",
-                                             "norm_ff_mean",
-                                             "norm_sf_mean",
-                                             "norm_fs_mean",
-                                             "fast_modes_mean",
-                                             "slowest_fast_rate_mean",
-                                             "fastest_slow_rate_mean",
-                                             "gap_mean",
-                                             "gap_min",
-                                             "gap_ratio_mean",
-                                             "gap_ratio_min",
-                                             "saving_m2",
-                                             "saving_m4"});
+  CsvWriter summary(dir / "partitions.csv",
+                    {"partition", "fast_states", "n_fast", "n_slow", "coupling_sf_mean",
+                     "coupling_sf_max", "coupling_fs_mean", "coupling_fs_max",
+                     "coupling_product_mean", "coupling_product_max", "norm_ss_mean",
+                     "norm_ff_mean", "norm_sf_mean", "norm_fs_mean", "fast_modes_mean",
+                     "slowest_fast_rate_mean", "fastest_slow_rate_mean", "gap_mean", "gap_min",
+                     "gap_ratio_mean", "gap_ratio_min", "saving_m2", "saving_m4"});
   for (const Partition& p : partitions) {
     Series sf, fs, prod, nss, nff, nsf, nfs, nmodes, slow_fast, fast_slow, gap, ratio;
     for (size_t n = 0; n < points.size(); ++n) {
@@ -127,29 +111,12 @@ void WritePartitions(const std::filesystem::path& dir, const std::vector<Partiti
       gap.Add(m.slowest_fast_rate - m.fastest_slow_rate);
       ratio.Add(m.slowest_fast_rate / m.fastest_slow_rate);
     }
-    summary.Row({p.name,
-                 JoinNames(FastStateNames(p, state_names)),
-                 std::int64_t{p.fast_count()},
-                 std::int64_t{p.slow_count()},
-                 sf.Mean(),
-                 sf.Max(),
-                 fs.Mean(),
-                 fs.Max(),
-                 prod.Mean(),
-                 prod.Max(),
-                 nss.Mean(),
-                 nff.Mean(),
-                 nsf.Mean(),
-                 nfs.Mean(),
-                 nmodes.Mean(),
-                 slow_fast.Mean(),
-                 fast_slow.Mean(),
-                 gap.Mean(),
-                 gap.Min(),
-                 ratio.Mean(),
-                 ratio.Min(),
-                 PredictedSaving(p, 2),
-                 PredictedSaving(p, 4)});
+    summary.Row({p.name, JoinNames(FastStateNames(p, state_names)),
+                 std::int64_t{p.fast_count()}, std::int64_t{p.slow_count()}, sf.Mean(),
+                 sf.Max(), fs.Mean(), fs.Max(), prod.Mean(), prod.Max(), nss.Mean(),
+                 nff.Mean(), nsf.Mean(), nfs.Mean(), nmodes.Mean(), slow_fast.Mean(),
+                 fast_slow.Mean(), gap.Mean(), gap.Min(), ratio.Mean(), ratio.Min(),
+                 PredictedSaving(p, 2), PredictedSaving(p, 4)});
     meta["partitions"][p.name] = {{"fast_states", FastStateNames(p, state_names)},
                                   {"coupling_product_mean", prod.Mean()},
                                   {"gap_ratio_min", ratio.Min()}};

@@ -175,114 +175,153 @@ const std::vector<std::string>& WorkPrecisionSettingsKeys() {
 
 namespace {
 
-Settings ReadSettings(StudyContext& ctx) {
-  StudySettings s(ctx.config, "work-precision", WorkPrecisionSettingsKeys());
-  const bool q = ctx.quick;
-  Settings st;
-  ReadCommonSettings(ctx, s, st);
-  st.position = ctx.registry.model(ctx.config.model).capabilities.position;
+// The sweeps of [work-precision] with their defaults (--quick: two points each).
+struct Sweeps {
+  std::vector<std::vector<double>> single_h;  // per SingleRateFixedStepMethods()
+  std::vector<double> mr_H, erk_rtol, mri_H, cvode_rtol;
+  std::vector<int> mr_m;
+  int mri_m = 4;
+  std::vector<std::string> strategies, erk_tables, mri_couplings, cvode_methods, mri_partitions;
+  std::optional<std::string> mri_inner;
+  std::vector<Partition> partitions;
+};
 
-  // Step sweeps of the single-rate methods: a higher-order method's default is rk4's,
-  // a first-order one's reaches smaller steps (euler's).
+// Step sweeps of the single-rate methods: a higher-order method's default is rk4's, a
+// first-order one's reaches smaller steps (euler's).
+std::vector<std::vector<double>> ReadSingleRateSweeps(StudySettings& s, bool q) {
   const std::vector<double> high_order_h =
       q ? std::vector<double>{0.02, 0.005}
         : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001};
   const std::vector<double> first_order_h =
       q ? std::vector<double>{0.01, 0.001}
         : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 0.0005, 0.0002};
-  std::vector<std::pair<std::string, std::vector<double>>> single_h;  // (key, sweep)
+  std::vector<std::vector<double>> out;
   for (const IntegratorInfo* info : SingleRateFixedStepMethods())
-    single_h.emplace_back(StepSweepKey(*info),
-                          s.Numbers(StepSweepKey(*info),
-                                    info->traits.order <= 1 ? first_order_h : high_order_h));
-  const auto mr_H = s.Numbers("mr_H", q ? std::vector<double>{0.05, 0.01}
-                                        : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
-                                                              0.002, 0.001, 0.0005, 0.0002});
-  const auto mr_m = s.Integers("mr_m", {2, 4, 8});
-  const auto strategies = s.Strings("mr_strategies", StrategyNames());
-  const auto erk_tables = s.Strings(
-      "erk_tables", {"ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_BOGACKI_SHAMPINE_4_2_3"});
-  const auto erk_rtol = s.Numbers("erk_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
-  const auto mri_couplings = s.Strings("mri_couplings", {"MIS_KW3", "MRI_GARK_ERK45a"});
-  const auto mri_H = s.Numbers("mri_H", q ? std::vector<double>{0.05, 0.01}
-                                          : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005,
-                                                                0.002});
-  const int mri_m = s.Integer("mri_m", 4);
-  const std::optional<std::string> mri_inner =
-      s.Has("mri_inner_table") ? std::optional(s.String("mri_inner_table", "")) : std::nullopt;
-  const auto cvode_methods = s.Strings("cvode_methods", {"BDF"});
-  const auto cvode_rtol =
-      s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
+    out.push_back(
+        s.Numbers(StepSweepKey(*info), info->traits.order <= 1 ? first_order_h : high_order_h));
+  return out;
+}
 
+Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
+  const bool q = ctx.quick;
+  Sweeps w;
+  w.single_h = ReadSingleRateSweeps(s, q);
+  w.mr_H = s.Numbers("mr_H", q ? std::vector<double>{0.05, 0.01}
+                               : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001,
+                                                     0.0005, 0.0002});
+  w.mr_m = s.Integers("mr_m", {2, 4, 8});
+  w.strategies = s.Strings("mr_strategies", StrategyNames());
+  w.erk_tables = s.Strings("erk_tables",
+                           {"ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_BOGACKI_SHAMPINE_4_2_3"});
+  w.erk_rtol = s.Numbers("erk_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
+  w.mri_couplings = s.Strings("mri_couplings", {"MIS_KW3", "MRI_GARK_ERK45a"});
+  w.mri_H = s.Numbers("mri_H", q ? std::vector<double>{0.05, 0.01}
+                                 : std::vector<double>{0.1, 0.05, 0.02, 0.01, 0.005, 0.002});
+  w.mri_m = s.Integer("mri_m", 4);
+  w.mri_inner =
+      s.Has("mri_inner_table") ? std::optional(s.String("mri_inner_table", "")) : std::nullopt;
+  w.cvode_methods = s.Strings("cvode_methods", {"BDF"});
+  w.cvode_rtol = s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
   // Partitions: every registered one for the multirate Euler lines; MRIStep on all but
   // `none` (an additive split with an empty fast part is just the slow method).
-  const std::vector<Partition> partitions = StudyPartitions(
-      ctx.registry, ctx.config, ReadSuggestedPartition(ctx.results_dir, ctx.registry, ctx.config));
+  w.partitions = StudyPartitions(ctx.registry, ctx.config,
+                                 ReadSuggestedPartition(ctx.results_dir, ctx.registry, ctx.config));
   std::vector<std::string> mri_default;
-  for (const auto& p : partitions)
+  for (const auto& p : w.partitions)
     if (p.fast != 0) mri_default.push_back(p.name);
-  const auto mri_partitions = s.Strings("mri_partitions", mri_default);
-  ctx.meta["settings"] = s.resolved();
+  w.mri_partitions = s.Strings("mri_partitions", mri_default);
+  return w;
+}
 
-  std::vector<std::pair<std::string, std::vector<double>>> steps = single_h;
-  steps.emplace_back("mr_H", mr_H);
-  steps.emplace_back("mri_H", mri_H);
+void CheckSweeps(const Sweeps& w, double output_dt) {
+  std::vector<std::pair<std::string, std::vector<double>>> steps = {{"mr_H", w.mr_H},
+                                                                    {"mri_H", w.mri_H}};
+  const auto methods = SingleRateFixedStepMethods();
+  for (size_t i = 0; i < methods.size(); ++i)
+    steps.emplace_back(StepSweepKey(*methods[i]), w.single_h[i]);
   for (const auto& [field, values] : steps)
     for (double v : values)
-      RequireWholeMultiple("work-precision." + field, v, st.output_dt,
-                           "work-precision.output_dt =");
-  for (int m : mr_m)
+      RequireWholeMultiple("work-precision." + field, v, output_dt, "work-precision.output_dt =");
+  for (int m : w.mr_m)
     if (m < 1) throw InputError(fmt::format("work-precision.mr_m: must be >= 1 (got {})", m));
+}
 
-  const Partition single{"none", static_cast<int>(ctx.registry.model(ctx.config.model)
-                                                      .state_names.size()), 0};
-  auto add = [&](std::string method, Partition p, int m, std::string pname,
-                 std::vector<double> values, std::function<IntegratorOptions(double)> make) {
-    st.lines.push_back({std::move(method), std::move(p), m, std::move(pname), std::move(values),
-                        std::move(make)});
-  };
+using AddLine = std::function<void(std::string method, Partition p, int m, std::string pname,
+                                   std::vector<double> values,
+                                   std::function<IntegratorOptions(double)> make)>;
+
+// The hand-written methods: each single-rate one over h, each multirate strategy over H
+// for every m and partition.
+void AddHandWrittenLines(const Sweeps& w, const Partition& single, const AddLine& add) {
   const auto methods = SingleRateFixedStepMethods();
   for (size_t i = 0; i < methods.size(); ++i) {
     const std::string name = methods[i]->name;
-    add(name, single, 1, "h", single_h[i].second,
+    add(name, single, 1, "h", w.single_h[i],
         [name](double h) { return SingleStepOptions(name, h); });
   }
-  for (const auto& strategy : strategies) {
+  for (const auto& strategy : w.strategies) {
     const std::string integrator = StrategyIntegrator("work-precision.mr_strategies", strategy);
-    for (int m : mr_m)
-      for (const auto& p : partitions)
-        add(fmt::format("{}/m={}", integrator, m), p, m, "H", mr_H,
+    for (int m : w.mr_m)
+      for (const auto& p : w.partitions)
+        add(fmt::format("{}/m={}", integrator, m), p, m, "H", w.mr_H,
             [integrator, m](double H) { return MultirateOptions(integrator, H, m); });
   }
+}
+
+// The SUNDIALS methods: arkode-erk per table and cvode per method over rtol = atol,
+// arkode-mri per coupling and partition over H.
+void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition& single,
+                      const AddLine& add) {
   auto tolerance = [](std::string name, std::string key, std::string value) {
     return [name, key, value](double rtol) {
       IntegratorOptions o;
       o.name = name;
-      o.rtol = rtol;
-      o.atol = rtol;
+      o.rtol = o.atol = rtol;
       (key == "table" ? o.table : o.method) = value;
       return o;
     };
   };
-  for (const auto& table : erk_tables)
-    add("arkode-erk/" + WithoutArkodePrefix(table), single, 1, "rtol", erk_rtol,
+  for (const auto& table : w.erk_tables)
+    add("arkode-erk/" + WithoutArkodePrefix(table), single, 1, "rtol", w.erk_rtol,
         tolerance("arkode-erk", "table", table));
   auto partition_named = [&](const std::string& name) {
-    for (const auto& p : partitions)
+    for (const auto& p : w.partitions)
       if (p.name == name) return p;
     return ctx.registry.partition(ctx.config.model, name);  // unknown: lists the valid ones
   };
-  for (const auto& coupling : mri_couplings)
-    for (const auto& pname : mri_partitions)
-      add("arkode-mri/" + WithoutArkodePrefix(coupling), partition_named(pname), mri_m, "H", mri_H,
-          [coupling, mri_m, mri_inner](double H) {
-            IntegratorOptions o = MultirateOptions("arkode-mri", H, mri_m);
+  const int m = w.mri_m;
+  const auto inner = w.mri_inner;
+  for (const auto& coupling : w.mri_couplings)
+    for (const auto& pname : w.mri_partitions)
+      add("arkode-mri/" + WithoutArkodePrefix(coupling), partition_named(pname), m, "H", w.mri_H,
+          [coupling, m, inner](double H) {
+            IntegratorOptions o = MultirateOptions("arkode-mri", H, m);
             o.coupling = coupling;
-            o.inner_table = mri_inner;
+            o.inner_table = inner;
             return o;
           });
-  for (const auto& method : cvode_methods)
-    add("cvode/" + method, single, 1, "rtol", cvode_rtol, tolerance("cvode", "method", method));
+  for (const auto& method : w.cvode_methods)
+    add("cvode/" + method, single, 1, "rtol", w.cvode_rtol, tolerance("cvode", "method", method));
+}
+
+Settings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "work-precision", WorkPrecisionSettingsKeys());
+  Settings st;
+  ReadCommonSettings(ctx, s, st);
+  st.position = ctx.registry.model(ctx.config.model).capabilities.position;
+  const Sweeps w = ReadSweeps(ctx, s);
+  ctx.meta["settings"] = s.resolved();
+  CheckSweeps(w, st.output_dt);
+  const Partition single{"none", static_cast<int>(ctx.registry.model(ctx.config.model)
+                                                      .state_names.size()), 0};
+  const AddLine add = [&](std::string method, Partition p, int m, std::string pname,
+                          std::vector<double> values,
+                          std::function<IntegratorOptions(double)> make) {
+    st.lines.push_back({std::move(method), std::move(p), m, std::move(pname), std::move(values),
+                        std::move(make)});
+  };
+  AddHandWrittenLines(w, single, add);
+  AddSundialsLines(ctx, w, single, add);
   return st;
 }
 

@@ -60,6 +60,61 @@ const std::vector<std::string>& WorstVariableSettingsKeys() {
   return keys;
 }
 
+namespace {
+
+// The H of the Table 2 rule for this configuration: table2's chosen H when table2 ran
+// on the same configuration and rule, else the rule recomputed on H_set.
+struct RuleInputs {
+  std::string integrator;
+  Partition partition;
+  int m;
+  std::vector<double> H_set;
+  double threshold;
+};
+
+double TheTable2H(StudyContext& ctx, const Problem& problem, const References& refs,
+                  const RuleInputs& r) {
+  if (const auto from_table2 =
+          ChosenHOfTable2(ctx, r.integrator, r.partition, r.m, r.H_set, r.threshold)) {
+    ctx.meta["H_source"] = "table2/meta.json chosen_H (same configuration and rule)";
+    return *from_table2;
+  }
+  ctx.progress.Stage("worst-variable", "Table 2 rule: largest H with e_pos below threshold");
+  const SearchResult sr = SearchLargestH(problem, r.partition, r.integrator, "paper", r.H_set,
+                                         r.m, r.threshold, refs);
+  ctx.meta["H_source"] = sr.met_threshold
+                             ? "Table 2 rule recomputed on H_set (no matching table2 run)"
+                             : "Table 2 rule found no H below threshold: smallest of H_set";
+  return sr.chosen_H;
+}
+
+// mae.csv (every state), trajectory.csv (the worst one) and the worst state in meta.
+void WriteWorstVariable(StudyContext& ctx, const Problem& problem, const RunResult& run,
+                        const Eigen::MatrixXd& base) {
+  const Eigen::VectorXd mae = NormalisedMae(run.y, base);
+  const Eigen::VectorXd mae_units = (run.y - base).cwiseAbs().colwise().mean().transpose();
+  Eigen::Index worst = 0;
+  mae.maxCoeff(&worst);
+
+  const auto& names = problem.state_names();
+  CsvWriter mae_csv(ctx.out_dir / "mae.csv",
+                    {"state", "mae", "ref_min", "ref_max", "mae_units", "worst"});
+  for (Eigen::Index i = 0; i < mae.size(); ++i)
+    mae_csv.Row({names[static_cast<size_t>(i)], mae[i], base.col(i).minCoeff(),
+                 base.col(i).maxCoeff(), mae_units[i], std::int64_t{i == worst ? 1 : 0}});
+
+  CsvWriter traj(ctx.out_dir / "trajectory.csv", {"t", "state", "baseline", "multirate"});
+  for (Eigen::Index k = 0; k < run.y.rows(); ++k)
+    traj.Row({run.t[static_cast<size_t>(k)], names[static_cast<size_t>(worst)], base(k, worst),
+              run.y(k, worst)});
+  ctx.meta["worst"] = {{"state", names[static_cast<size_t>(worst)]},
+                       {"mae", mae[worst]},
+                       {"mae_units", mae_units[worst]},
+                       {"e_pos_paper", MaxPositionRelativeError(run.y, base)}};
+}
+
+}  // namespace
+
 void RunWorstVariableStudy(StudyContext& ctx) {
   RequirePosition(ctx.registry, ctx.config, "worst-variable");
   const auto problem = BuildProblem(ctx.registry, ctx.config);
@@ -94,18 +149,7 @@ void RunWorstVariableStudy(StudyContext& ctx) {
   if (H > 0) {
     ctx.meta["H_source"] = "worst-variable.H";
   } else {
-    if (const auto from_table2 = ChosenHOfTable2(ctx, integrator, partition, m, H_set, threshold)) {
-      H = *from_table2;
-      ctx.meta["H_source"] = "table2/meta.json chosen_H (same configuration and rule)";
-    } else {
-      ctx.progress.Stage("worst-variable", "Table 2 rule: largest H with e_pos below threshold");
-      const SearchResult sr = SearchLargestH(*problem, partition, integrator, "paper", H_set, m,
-                                             threshold, refs);
-      H = sr.chosen_H;
-      ctx.meta["H_source"] = sr.met_threshold
-                                 ? "Table 2 rule recomputed on H_set (no matching table2 run)"
-                                 : "Table 2 rule found no H below threshold: smallest of H_set";
-    }
+    H = TheTable2H(ctx, *problem, refs, {integrator, partition, m, H_set, threshold});
   }
   ctx.meta["settings"] = s.resolved();
   ctx.meta["configuration"] = {{"integrator", integrator}, {"H", H}, {"m", m},
@@ -116,27 +160,7 @@ void RunWorstVariableStudy(StudyContext& ctx) {
   if (!run.status.ok)
     throw std::runtime_error(fmt::format("the multirate run failed: {}",
                                          run.status.Describe(problem->state_names())));
-  const Eigen::MatrixXd base = refs.Paper(H);
-  const Eigen::VectorXd mae = NormalisedMae(run.y, base);
-  const Eigen::VectorXd mae_units = (run.y - base).cwiseAbs().colwise().mean().transpose();
-  Eigen::Index worst = 0;
-  mae.maxCoeff(&worst);
-
-  const auto& names = problem->state_names();
-  CsvWriter mae_csv(ctx.out_dir / "mae.csv",
-                    {"state", "mae", "ref_min", "ref_max", "mae_units", "worst"});
-  for (Eigen::Index i = 0; i < mae.size(); ++i)
-    mae_csv.Row({names[static_cast<size_t>(i)], mae[i], base.col(i).minCoeff(),
-                 base.col(i).maxCoeff(), mae_units[i], std::int64_t{i == worst ? 1 : 0}});
-
-  CsvWriter traj(ctx.out_dir / "trajectory.csv", {"t", "state", "baseline", "multirate"});
-  for (Eigen::Index k = 0; k < run.y.rows(); ++k)
-    traj.Row({run.t[static_cast<size_t>(k)], names[static_cast<size_t>(worst)], base(k, worst),
-              run.y(k, worst)});
-  ctx.meta["worst"] = {{"state", names[static_cast<size_t>(worst)]},
-                       {"mae", mae[worst]},
-                       {"mae_units", mae_units[worst]},
-                       {"e_pos_paper", MaxPositionRelativeError(run.y, base)}};
+  WriteWorstVariable(ctx, *problem, run, refs.Paper(H));
 }
 
 }  // namespace quadmr
