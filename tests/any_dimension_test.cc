@@ -176,8 +176,8 @@ TEST(AnyDimension, A160000StateModelStepsWithoutAllocating) {
     // 10 steps and 20 steps cost the same allocations: none is made per step (after a
     // first run, in which SUNDIALS sets up what it allocates lazily).
     AllocationsToReach(*integrator, y0, 0.01);
-    const long ten = AllocationsToReach(*integrator, y0, 0.01);
-    const long twenty = AllocationsToReach(*integrator, y0, 0.02);
+    [[maybe_unused]] const long ten = AllocationsToReach(*integrator, y0, 0.01);
+    [[maybe_unused]] const long twenty = AllocationsToReach(*integrator, y0, 0.02);
 #ifdef QUADMR_COUNTS_ALLOCATIONS
     EXPECT_EQ(twenty, ten);
     if (std::string(name) != "arkode-erk") {
