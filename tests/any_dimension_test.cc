@@ -13,6 +13,7 @@
 
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
+#include "linear3.h"
 #include "simulation/problem.h"
 
 // Every heap allocation of this test executable is counted at malloc itself (Eigen's
@@ -73,25 +74,7 @@ TEST(ComponentSet, BlockReadsOneVehiclesRequestAcrossAWordBoundary) {
   EXPECT_EQ(ComponentSet::Range(120, 12).Block(108, 12), ComponentMask{0});
 }
 
-// y' = A y for a fixed 3x3 A (a dimension no integrator is compiled for: it runs
-// through DynamicSystemView).  Exact solution exp(A t) y0.
-class Linear3 final : public OdeSystem<3> {
- public:
-  Linear3() {
-    a_ << -2.0, 1.0, 0.0,  //
-        0.5, -1.0, 0.3,    //
-        0.0, 0.2, -0.5;
-  }
-  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
-    for (int i = 0; i < 3; ++i)
-      if (which.has(i)) dydt[i] = a_.row(i).dot(y);
-  }
-  void EvaluateJacobian(double, const State&, Jacobian& jac) const override { jac = a_; }
-  State Exact(double t, const State& y0) const { return (a_ * t).exp() * y0; }
-
- private:
-  Matrix<3> a_;
-};
+using testing::Linear3;
 
 // Options that make every registered integrator run at a step or tolerance fine
 // enough for an error well below 1e-2 on [0, 1]: read from the parameters each one

@@ -17,28 +17,14 @@
 #include "core/errors.h"
 #include "methods/integrator_registry.h"
 #include "simulation/config.h"
+#include "linear3.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
 
 namespace quadmr {
 namespace {
 
-// y' = A y, A with eigenvalues near -0.7 .. -2.4 (smooth, non-stiff): exp(A t) y0.
-// Three states, a size no integrator is compiled for, so it also runs the kDynamic
-// path.
-class Linear3 final : public OdeSystem<3> {
- public:
-  Linear3() { a_ << -2.0, 1.0, 0.0, 0.5, -1.0, 0.3, 0.0, 0.2, -0.5; }
-  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
-    for (int i = 0; i < 3; ++i)
-      if (which.has(i)) dydt[i] = a_.row(i).dot(y);
-  }
-  void EvaluateJacobian(double, const State&, Jacobian& jac) const override { jac = a_; }
-  State Exact(double t, const State& y0) const { return (a_ * t).exp() * y0; }
-
- private:
-  Matrix<3> a_;
-};
+using testing::Linear3;
 
 struct Linear3Problem {
   std::shared_ptr<const Linear3> system = std::make_shared<const Linear3>();
