@@ -163,14 +163,10 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
   if (HasControlCharacter(value))
     throw InputError(fmt::format("--set {}: the value contains a control character (got '{}')",
                                  key, EscapeControl(value)));
-  // (A non-ASCII character outside quotes is no TOML value, and toml++ 3.3 may reach
-  // undefined behaviour on it: see ParseConfigText.)
-  if (!FindNonAsciiOutsideStrings(value)) {
-    try {
-      holder = toml::parse("v = " + value);
-      if (holder.size() == 1) return holder["v"];
-    } catch (const toml::parse_error&) {
-    }
+  try {
+    holder = ParseTomlAsciiOnly("v = " + value, "--set " + key);
+    if (holder.size() == 1) return holder["v"];
+  } catch (const toml::parse_error&) {
   }
   if (LooksNumeric(value))
     throw InputError(fmt::format("{}: must be a finite number (got '{}')", key, value));
@@ -247,7 +243,8 @@ void ApplySet(toml::table& table, const std::string& kv) {
 
 namespace {
 
-// Position just past the string that opens at text[i] (a quote), or text.size().
+// Position just past the string that opens at text[i] (a quote), or text.size(). A
+// multi-line string may end in up to two more quotes ("""a"""" is `a"`).
 size_t SkipString(std::string_view text, size_t i) {
   const char quote = text[i];
   const bool multiline = text.substr(i, 3) == std::string(3, quote);
@@ -255,28 +252,39 @@ size_t SkipString(std::string_view text, size_t i) {
   for (i += end.size(); i < text.size(); ++i) {
     if (quote == '"' && text[i] == '\\') { ++i; continue; }
     if (!multiline && text[i] == '\n') return i;
-    if (text.substr(i, end.size()) == end) return i + end.size();
+    if (text.substr(i, end.size()) == end) {
+      i += end.size();
+      for (int extra = 0; multiline && extra < 2 && i < text.size() && text[i] == quote; ++extra)
+        ++i;
+      return i;
+    }
   }
   return text.size();
 }
 
+bool IsNonAscii(char c) { return static_cast<unsigned char>(c) >= 0x80; }
+
 }  // namespace
 
-std::optional<std::pair<int, int>> FindNonAsciiOutsideStrings(std::string_view text) {
+std::optional<NonAsciiAt> FindNonAscii(std::string_view text) {
   int line = 1;
   size_t line_start = 0;
+  const auto at = [&](size_t k, bool in_string) {
+    return NonAsciiAt{line, static_cast<int>(k - line_start) + 1, in_string};
+  };
   for (size_t i = 0; i < text.size();) {
     const char c = text[i];
     if (c == '"' || c == '\'') {
       const size_t end = SkipString(text, i);
-      for (size_t k = i; k < end; ++k)
+      for (size_t k = i; k < end; ++k) {
+        if (IsNonAscii(text[k])) return at(k, true);
         if (text[k] == '\n') { ++line; line_start = k + 1; }
+      }
       i = end;
     } else if (c == '#') {
       while (i < text.size() && text[i] != '\n') ++i;
     } else {
-      if (static_cast<unsigned char>(c) >= 0x80)
-        return std::pair{line, static_cast<int>(i - line_start) + 1};
+      if (IsNonAscii(c)) return at(i, false);
       if (c == '\n') { ++line; line_start = i + 1; }
       ++i;
     }
@@ -284,20 +292,41 @@ std::optional<std::pair<int, int>> FindNonAsciiOutsideStrings(std::string_view t
   return std::nullopt;
 }
 
+// toml++ 3.3 (Debian 12) reaches __builtin_unreachable (undefined behaviour) in its
+// whitespace test on U+00A1..U+0499 and U+FC26..U+FEFE, and applies that test in keys
+// (quoted ones too), after bare values (a bare value runs on past a quote: `0"a\xc3\xa9`)
+// and after escapes in multi-line strings: fuzz/ found three of these. Mirroring its
+// lexer to tell the safe places from the others proved fragile, so toml++ never sees a
+// non-ASCII byte. It parses the text with each such byte replaced by '!', which TOML
+// allows only in strings and comments: if that parses, the original has the same
+// structure (valid TOML), so FindNonAscii is exact on it; non-ASCII only in comments
+// leaves the table unchanged, and non-ASCII in a string is refused (write \uXXXX).
+toml::table ParseTomlAsciiOnly(const std::string& text, std::string_view source) {
+  std::string ascii = text;
+  std::replace_if(ascii.begin(), ascii.end(), IsNonAscii, '!');
+  toml::table table = toml::parse(ascii, source);
+  const auto at = ascii != text ? FindNonAscii(text) : std::nullopt;
+  if (at)
+    throw InputError(fmt::format(
+          "{}:{}:{}: a non-ASCII character in a string; write it as an escape \\uXXXX "
+        "(toml++ 3.3 mishandles some)", EscapeControl(std::string(source)), at->line,
+        at->column));
+  return table;
+}
+
 toml::table ParseConfigText(const std::string& text, const std::string& source) {
   const std::string shown = EscapeControl(source);
-  // Outside strings and comments TOML is ASCII; and toml++ 3.3 (Debian 12) reaches
-  // __builtin_unreachable (undefined behaviour) on some non-ASCII characters in a
-  // bare key (found by fuzz/), so they never get to it.
-  if (const auto at = FindNonAsciiOutsideStrings(text))
-    throw InputError(fmt::format("config {}:{}:{}: malformed TOML: a non-ASCII character outside "
-                                 "a string or comment", shown, at->first, at->second));
   try {
-    return toml::parse(text, source);
+    return ParseTomlAsciiOnly(text, source);
   } catch (const toml::parse_error& e) {
+    if (const auto at = FindNonAscii(text); at && !at->in_string)
+      throw InputError(fmt::format("config {}:{}:{}: malformed TOML: a non-ASCII character "
+                                   "outside a string or comment", shown, at->line, at->column));
     const auto& src = e.source();
     throw InputError(fmt::format("config {}:{}:{}: malformed TOML: {}", shown, src.begin.line,
                                  src.begin.column, EscapeControl(e.description())));
+  } catch (const InputError& e) {
+    throw InputError(std::string("config ") + e.what());
   }
 }
 

@@ -85,8 +85,21 @@ Config ParseConfig(const Registry& registry, const toml::table& table,
 // TOML text as a table: InputError "config SOURCE:LINE:COLUMN: malformed TOML: ..." on
 // a parse error, and on a non-ASCII character outside strings and comments.
 toml::table ParseConfigText(const std::string& text, const std::string& source);
-// Line and column (from 1) of the first non-ASCII byte outside strings and comments.
-std::optional<std::pair<int, int>> FindNonAsciiOutsideStrings(std::string_view text);
+// Where the first non-ASCII byte outside comments is (line and column from 1), and
+// whether it is inside a string. Exact on valid TOML, where every quote outside strings
+// and comments opens a string; on invalid TOML a hint for the message only.
+struct NonAsciiAt {
+  int line = 0;
+  int column = 0;
+  bool in_string = false;
+  bool operator==(const NonAsciiAt&) const = default;
+};
+std::optional<NonAsciiAt> FindNonAscii(std::string_view text);
+
+// toml::parse without ever showing toml++ a non-ASCII byte (see config.cc): throws
+// toml::parse_error as toml::parse does, and InputError naming `source` for a non-ASCII
+// character in a string. Non-ASCII in comments is fine.
+toml::table ParseTomlAsciiOnly(const std::string& text, std::string_view source);
 
 // Reads a config file: a regular file (not a FIFO or a device, which could block or
 // never end) of at most `max_bytes`; "cannot read" on an I/O error, "malformed TOML"

@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/errors.h"
+#include "simulation/config.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -278,6 +280,30 @@ TEST(RobustnessInput, ANonAsciiBareKeyIsMalformedTomlNotUndefinedBehaviour) {
   EXPECT_EQ(RunCli("simulate --config " + dir.file("ok.toml") + " --out " + dir.file("o.csv"))
                 .exit_code, 0);
   EXPECT_EQ(RunCli("simulate --set \"scenario=caf\xc3\xa9\"").exit_code, 2);
+}
+
+// Found by fuzz/ in CI: toml++ 3.3 also tests non-ASCII for whitespace after a bare
+// value that runs on past a quote (`0"av\xc3\xa9`, `3t="b\xc3\xa9`), in quoted keys and
+// after escapes in multi-line strings; it never sees a non-ASCII byte now.
+TEST(RobustnessInput, NonAsciiReachesTomlOnlyInComments) {
+  EXPECT_EQ(FindNonAscii("v = 0\"av\xc3\xa9"), (NonAsciiAt{1, 9, true}));
+  EXPECT_EQ(FindNonAscii("# caf\xc3\xa9\nv = 1 # \xc3\xa9\n"), std::nullopt);
+  EXPECT_EQ(FindNonAscii("v = \"\"\"a\"\"\"\" # \xc3\xa9"), std::nullopt);
+  EXPECT_EQ(FindNonAscii("v = 1\nk\xc3\xa9 = 2"), (NonAsciiAt{2, 2, false}));
+  for (const std::string text : {"v = 0\"av\xc3\xa9", "v = 3titcel=\"beaw\xc3\xa9" "A@= @",
+                                 "\"k\xc3\xa9\" = 1", "v = \"\"\"\\\xc3\xa9\"\"\"",
+                                 "v = \"caf\xc3\xa9\""})
+    EXPECT_THROW(ParseConfigText(text, "c.toml"), InputError) << text;
+  const toml::table table = ParseConfigText("t_final = 2.0  # \xcf\x89 in rad/s\n", "c.toml");
+  EXPECT_EQ(table["t_final"].value<double>(), 2.0);
+  try {
+    ParseConfigText("scenario = \"caf\xc3\xa9\"\n", "c.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "config c.toml:1:16: a non-ASCII character in a string; "
+                                     "write it as an escape \\uXXXX (toml++ 3.3 mishandles some)");
+  }
+  EXPECT_EQ(RunCli("simulate --set \"integrator.m=0\\\"av\xc3\xa9\"").exit_code, 2);
 }
 
 TEST(RobustnessInput, AFifoAsConfigIsRefusedWithoutBlocking) {
