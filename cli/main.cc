@@ -102,6 +102,9 @@ void WriteTrajectory(ResultFile& out, const std::vector<std::string>& state_name
 int Simulate(const Registry& registry, const std::string& config_path,
              const std::vector<std::string>& sets, const std::string& out_path) {
   RequireOutPath(out_path, "a CSV file or - for standard output");
+  if (out_path != "-" && std::filesystem::is_directory(out_path))
+    throw InputError(fmt::format("--out {}: is a directory; simulate writes one CSV file (name "
+                                 "a file, or - for standard output)", EscapeControl(out_path)));
   const Config config = LoadConfig(registry, config_path, sets);
   // Study tables in the config are checked too (SPEC 6.5), though no study runs.
   CheckStudyInputs(registry, config, {}, /*quick=*/false);

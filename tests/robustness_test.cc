@@ -285,6 +285,14 @@ TEST(RobustnessInput, ANonAsciiBareKeyIsMalformedTomlNotUndefinedBehaviour) {
 // Found by fuzz/ in CI: toml++ 3.3 also tests non-ASCII for whitespace after a bare
 // value that runs on past a quote (`0"av\xc3\xa9`, `3t="b\xc3\xa9`), in quoted keys and
 // after escapes in multi-line strings; it never sees a non-ASCII byte now.
+TEST(RobustnessInput, ADirectoryAsSimulateOutIsBadInput) {
+  TempDir dir;
+  const auto r = RunCli("simulate --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is a directory; simulate writes one CSV file"), std::string::npos)
+      << r.output;
+}
+
 TEST(RobustnessInput, NonAsciiReachesTomlOnlyInComments) {
   EXPECT_EQ(FindNonAscii("v = 0\"av\xc3\xa9"), (NonAsciiAt{1, 9, true}));
   EXPECT_EQ(FindNonAscii("# caf\xc3\xa9\nv = 1 # \xc3\xa9\n"), std::nullopt);
