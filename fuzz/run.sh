@@ -20,5 +20,18 @@ mkdir -p "$build/corpus" "$build/findings"
 # crashes; halt_on_error makes ASan do the same for every report.
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-"$build/config_fuzzer" "$build/corpus" fuzz/corpus -max_total_time="$seconds" -max_len=4096 \
-    -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$build/findings/" -print_final_stats=1
+# libFuzzer prints a line per new input (thousands); they go to a log, and the console
+# gets the seed, the finding (report, reproducer) or the final statistics.
+log="$build/fuzz.log"
+echo "fuzz: config_fuzzer for ${seconds} s, log in $log"
+if ! "$build/config_fuzzer" "$build/corpus" fuzz/corpus -max_total_time="$seconds" \
+    -max_len=4096 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$build/findings/" \
+    -print_final_stats=1 > "$log" 2>&1; then
+  grep -m1 "INFO: Seed" "$log" || true
+  grep -v -E "^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse|INITED)" "$log" | tail -n 80
+  echo "fuzz: FAILED (reproduce: $build/config_fuzzer FILE with the crash- file above)"
+  exit 1
+fi
+grep -m1 "INFO: Seed" "$log" || true
+grep -E "^Done|^stat::" "$log"
+echo "fuzz: passed"
