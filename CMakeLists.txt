@@ -60,6 +60,15 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(SUNDIALS 6 REQUIRED)
+# MPI for studies split over ranks (SPEC 6.4); OpenMPI, as Debian's SUNDIALS uses.
+option(QUADMR_MPI "Split studies over MPI ranks under mpirun (needs libopenmpi-dev)" ON)
+set(QUADMR_MPI_TARGET "")
+if(QUADMR_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(QUADMR_MPI_TARGET MPI::MPI_C)
+  endif()
+endif()
 
 # The build's own description, written into every study's meta.json.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -87,9 +96,10 @@ endif()
 # The layers, bottom first; each folder is one library that links only the layers
 # below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
 #   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
+#   parallel (MPI ranks) -> output
 #                                            (bench: evaluation, output)
 include(cmake/QuadmrLayer.cmake)
-set(QUADMR_LAYERS core models methods simulation evaluation output studies)
+set(QUADMR_LAYERS core parallel models methods simulation evaluation output studies)
 foreach(layer ${QUADMR_LAYERS})
   add_subdirectory(${layer})
 endforeach()

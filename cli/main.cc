@@ -20,6 +20,7 @@
 #include "simulation/problem.h"
 #include "simulation/config.h"
 #include "core/errors.h"
+#include "parallel/ranks.h"
 #include "simulation/registry.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
@@ -158,10 +159,11 @@ int Study(const Registry& registry, const std::string& name, const std::string& 
   std::vector<std::string> failed;
   for (const StudyInfo* s : todo)
     if (!RunStudy(*s, registry, config, out_dir, quick, progress)) failed.push_back(s->name);
-  std::cerr << fmt::format("quadmr study: results in {}\n",
-                           EscapeControl(std::filesystem::absolute(out_dir).string()));
+  if (parallel::IsRoot())
+    std::cerr << fmt::format("quadmr study: results in {}\n",
+                             EscapeControl(std::filesystem::absolute(out_dir).string()));
   if (!failed.empty()) {
-    std::cerr << "quadmr study: failed: " << Join(failed) << "\n";
+    if (parallel::IsRoot()) std::cerr << "quadmr study: failed: " << Join(failed) << "\n";
     return 1;
   }
   return 0;
@@ -225,6 +227,8 @@ int ParseError(CLI::App& app, const CLI::ParseError& e) {
 
 int main(int argc, char** argv) {
   using namespace quadmr;
+  // Under mpirun, MPI for the whole run (SPEC 6.4); without it, nothing.
+  const parallel::MpiSession mpi(&argc, &argv);
   CLI::App app{"quadmr: multirate integration methods for quadrotor simulation"};
   app.require_subcommand(1);
 
@@ -267,10 +271,11 @@ int main(int argc, char** argv) {
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);
   } catch (const InputError& e) {
-    std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";
+    // (Every rank meets the same error; rank 0 says it.)
+    if (parallel::IsRoot()) std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "quadmr: error: " << EscapeControl(e.what()) << "\n";
+    if (parallel::IsRoot()) std::cerr << "quadmr: error: " << EscapeControl(e.what()) << "\n";
     return 1;
   }
   return 0;

@@ -2,6 +2,6 @@
 configure_file(build_info.h.in ${PROJECT_BINARY_DIR}/generated/output/build_info.h @ONLY)
 quadmr_layer(quadmr_output FOLDER output
   SOURCES csv.cc provenance.cc result_file.cc
-  DEPENDS quadmr_simulation
+  DEPENDS quadmr_simulation quadmr_parallel
   EXTERNAL nlohmann_json::nlohmann_json)
 target_include_directories(quadmr_output PRIVATE ${PROJECT_BINARY_DIR}/generated)

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "core/errors.h"
+#include "parallel/ranks.h"
 
 namespace quadmr {
 
@@ -70,10 +71,20 @@ std::filesystem::path TemporaryFor(const std::filesystem::path& path) {
 ResultFile::ResultFile(std::filesystem::path path, int fd)
     : path_(std::move(path)), fd_(fd), owns_fd_(false) {}
 
-ResultFile ResultFile::StandardOutput() { return ResultFile("-", STDOUT_FILENO); }
+ResultFile ResultFile::StandardOutput() {
+  if (!parallel::IsRoot()) return ResultFile("-");
+  return ResultFile("-", STDOUT_FILENO);
+}
 
 ResultFile::ResultFile(std::filesystem::path path) : path_(std::move(path)) {
   if (path_.empty()) throw InputError("output file: empty path");
+  // Under mpirun rank 0 writes the files (SPEC 6.4); the other ranks compute the same
+  // rows (or their share of them) and write them nowhere.
+  if (!parallel::IsRoot()) {
+    fd_ = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) Fail(errno);
+    return;
+  }
   struct stat info {};
   const bool special = ::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode);
   if (special && S_ISDIR(info.st_mode))

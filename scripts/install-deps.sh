@@ -8,6 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake git pkg-config
   libsundials-dev          # ARKODE (ERKStep, ARKStep, MRIStep), CVODE, SUNLinSol_KLU
+  libopenmpi-dev openmpi-bin   # studies split over ranks under mpirun (SPEC 6.4)
   libsuitesparse-dev       # KLU behind SUNDIALS' sparse linear solver
   libeigen3-dev
   libgtest-dev libgmock-dev googletest

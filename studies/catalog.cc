@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "output/result_file.h"
+#include "parallel/ranks.h"
 #include "studies/control/settings.h"
 #include "studies/study.h"
 #include "studies/studies.h"
@@ -117,7 +118,7 @@ void BeginStudy(const std::filesystem::path& dir, const nlohmann::json& meta) {
   const std::lock_guard lock(p.mutex);
   // meta.json first out, last in: while the study runs there is none, so an old
   // "ok" never sits beside files being rewritten.
-  std::filesystem::remove(dir / "meta.json");
+  if (parallel::IsRoot()) std::filesystem::remove(dir / "meta.json");
   p.dir = dir;
   p.meta = meta;
   p.start = std::chrono::steady_clock::now();
@@ -142,7 +143,8 @@ std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx
   } catch (const std::exception& e) {
     meta["status"] = "failed";
     meta["error"] = e.what();
-    std::cerr << "quadmr study " << study.name << ": " << EscapeControl(e.what()) << "\n";
+    if (parallel::IsRoot())
+      std::cerr << "quadmr study " << study.name << ": " << EscapeControl(e.what()) << "\n";
   }
   return std::nullopt;
 }
@@ -152,10 +154,11 @@ std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx
 bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress) {
   const auto dir = results_dir / study.name;
-  std::filesystem::create_directories(dir);
+  if (parallel::IsRoot()) std::filesystem::create_directories(dir);
   nlohmann::json meta;
   meta["study"] = study.name;
   meta["quick"] = quick;
+  meta["mpi_ranks"] = parallel::Size();
   meta["configuration"] = ConfigToJson(config);
   meta["build"] = BuildAndMachineInfo();
   BeginStudy(dir, meta);

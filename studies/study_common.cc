@@ -10,10 +10,12 @@
 #include <numeric>
 
 #include "core/errors.h"
+#include "parallel/ranks.h"
 
 namespace quadmr {
 
-Progress::Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
+// Under mpirun only rank 0 reports progress.
+Progress::Progress(bool quiet) : quiet_(quiet || !parallel::IsRoot()), tty_(isatty(STDERR_FILENO) != 0) {}
 
 void Progress::Stage(const std::string& study, const std::string& what) {
   study_ = study;

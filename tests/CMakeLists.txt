@@ -61,3 +61,13 @@ add_test(NAME Report.BrowserCheck
          COMMAND /usr/bin/python3 -m unittest discover -v -s ${PROJECT_SOURCE_DIR}/report -p "check_browser.py")
 set_tests_properties(Report.BrowserCheck PROPERTIES TIMEOUT 600 LABELS python
                      SKIP_REGULAR_EXPRESSION "skipped .chromium is not installed")
+
+# Studies split over MPI ranks (SPEC 6.4), where the build has MPI and mpirun exists.
+find_program(QUADMR_MPIRUN mpirun)
+if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
+  foreach(case same-files rank-fails)
+    add_test(NAME Mpi.ControlStudy.${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} ${case})
+    set_tests_properties(Mpi.ControlStudy.${case} PROPERTIES TIMEOUT 900 LABELS mpi)
+  endforeach()
+endif()
