@@ -1,9 +1,11 @@
 #include "simulation/registry.h"
 
 #include <algorithm>
+#include <fmt/format.h>
 
 #include "simulation/problem.h"
 #include "core/errors.h"
+#include "models/quadrotor_rotors.h"
 #include "models/verification.h"
 
 namespace quadmr {
@@ -30,6 +32,28 @@ Eigen::VectorXd ListedInitial(const ModelInfo& info, const ScenarioInfo& sc) {
   return y0;
 }
 
+// The SPEC 1.2 gains, shared by every model the cascade controller closes.
+NamedValues CascadeControllerDefaults() {
+  const CascadeGains k;
+  return {{"kp_xy", k.kp_xy}, {"kd_xy", k.kd_xy}, {"kp_z", k.kp_z},
+          {"kd_z", k.kd_z},   {"k_att", k.k_att}, {"k_yaw", k.k_yaw},
+          {"k_rate", k.k_rate}, {"alpha_max", k.alpha_max}};
+}
+
+// The scenarios of SPEC 1.3 (sorted), for the quadrotor and the quadrotor with rotors.
+std::vector<ScenarioInfo> QuadrotorScenarios() {
+  ScenarioInfo aggressive{"aggressive", "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
+                          0.0, 5.0, 0.01, {}, {}};
+  aggressive.reference = {Reference::Kind::kConstant, 4.0, -3.0, 2.0, 1.2};
+  ScenarioInfo circle{"circle", "circle R = 1 m, w = 1 rad/s at z = 1, from (1, 0, 1)",
+                      0.0, 10.0, 0.01, {{"x", 1.0}, {"z", 1.0}}, {}};
+  circle.reference = {Reference::Kind::kCircle, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0};
+  ScenarioInfo step{"step", "from rest at 0 to s_r = (1, 1, 1), psi_r = 0.5 rad (the paper's tables)",
+                    0.0, 5.0, 0.01, {}, {}};
+  step.reference = {Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5};
+  return {aggressive, circle, step};
+}
+
 // --- Quadrotor (eq. 1 + SPEC 1.2 controller) --------------------------------------
 ModelInfo QuadrotorModel() {
   ModelInfo m;
@@ -40,10 +64,7 @@ ModelInfo QuadrotorModel() {
   m.params = {{"m", 0}, {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0}, {"cd", 0}, {"g", 0}};
   m.uses_airframe = true;
   m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max"};
-  const CascadeGains k;
-  m.controller = {{"kp_xy", k.kp_xy}, {"kd_xy", k.kd_xy}, {"kp_z", k.kp_z},
-                  {"kd_z", k.kd_z},   {"k_att", k.k_att}, {"k_yaw", k.k_yaw},
-                  {"k_rate", k.k_rate}, {"alpha_max", k.alpha_max}};
+  m.controller = CascadeControllerDefaults();
   // The partitions of SPEC 1.5, sorted by name.
   m.partitions = {
       {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
@@ -53,22 +74,70 @@ ModelInfo QuadrotorModel() {
   };
   m.default_partition = "paper";
 
-  ScenarioInfo aggressive{"aggressive", "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
-                          0.0, 5.0, 0.01, {}, {}};
-  aggressive.reference = {Reference::Kind::kConstant, 4.0, -3.0, 2.0, 1.2};
-  ScenarioInfo circle{"circle", "circle R = 1 m, w = 1 rad/s at z = 1, from (1, 0, 1)",
-                      0.0, 10.0, 0.01, {{"x", 1.0}, {"z", 1.0}}, {}};
-  circle.reference = {Reference::Kind::kCircle, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0};
-  ScenarioInfo step{"step", "from rest at 0 to s_r = (1, 1, 1), psi_r = 0.5 rad (the paper's tables)",
-                    0.0, 5.0, 0.01, {}, {}};
-  step.reference = {Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5};
-  m.scenarios = {aggressive, circle, step};
+  m.scenarios = QuadrotorScenarios();
   m.default_scenario = "step";
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<ClosedLoopQuadrotor>(AirframeFromParams(s.params),
                                                      GainsFromMap(s.controller), s.reference);
     return std::make_unique<TypedProblem<12>>("quadrotor", StringsOf(kQuadrotorStateNames), sys,
                                               QuadState(s.y0), s.t0, s.t_final, s.output_dt);
+  };
+  return m;
+}
+
+// --- Quadrotor with rotor dynamics (SPEC 1.6) ---------------------------------------
+// The rotor parameters come with the airframe (bebop2 has them); an airframe without
+// them is refused naming the first missing one.
+RotorParams RotorParamsFrom(const ProblemSpec& s) {
+  auto get = [&](const char* key) {
+    auto it = s.params.find(key);
+    if (it == s.params.end())
+      throw InputError(fmt::format("params.{}: missing (airframe '{}' has no rotor parameters; "
+                                   "set params.{} or use airframe bebop2)",
+                                   key, s.airframe, key));
+    return it->second;
+  };
+  return RotorParams{get("l"), get("kT"), get("kQ"), get("w_max"), get("tau_m")};
+}
+
+ModelInfo RotorsModel() {
+  ModelInfo m;
+  m.name = "quadrotor-rotors";
+  m.capabilities = {.position = true, .reference = true};
+  m.description = "16-state quadrotor with rotor speeds w1..w4 (lag tau_m, + mixer) (SPEC 1.6)";
+  m.state_names = StringsOf(kRotorsStateNames);
+  m.params = {{"m", 0},  {"Ixx", 0}, {"Iyy", 0}, {"Izz", 0},   {"cd", 0},   {"g", 0},
+              {"l", 0},  {"kT", 0},  {"kQ", 0},  {"w_max", 0}, {"tau_m", 0}};
+  m.uses_airframe = true;
+  m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max", "l", "kT", "kQ", "w_max", "tau_m"};
+  m.controller = CascadeControllerDefaults();
+  // SPEC 1.6: the rotors fast, with or without the body rates; the 12-state
+  // partitions of SPEC 1.5 with the rotors slow.  Sorted by name.
+  m.partitions = {
+      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
+      {"none", {}},
+      {"paper", {"vx", "vy", "q", "r"}},
+      {"rates", {"p", "q", "r"}},
+      {"rotors", {"w1", "w2", "w3", "w4"}},
+      {"rotors+rates", {"w1", "w2", "w3", "w4", "p", "q", "r"}},
+  };
+  m.default_partition = "rotors";
+  m.scenarios = QuadrotorScenarios();
+  m.default_scenario = "step";
+  // The scenario's 12 states, the rotors at hover: sqrt(m g / (4 kT)).
+  m.default_initial = [info = m](const ProblemSpec& s) -> Eigen::VectorXd {
+    Eigen::VectorXd y0 = Eigen::VectorXd::Zero(kRotorsDim);
+    for (const auto& sc : info.scenarios)
+      if (sc.name == s.scenario) y0 = ListedInitial(info, sc);
+    y0.tail<4>().setConstant(HoverRotorSpeed(AirframeFromParams(s.params), RotorParamsFrom(s)));
+    return y0;
+  };
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<ClosedLoopQuadrotorRotors>(
+        AirframeFromParams(s.params), RotorParamsFrom(s), GainsFromMap(s.controller), s.reference);
+    return std::make_unique<TypedProblem<16>>("quadrotor-rotors", StringsOf(kRotorsStateNames),
+                                              sys, RotorsState(s.y0), s.t0, s.t_final,
+                                              s.output_dt);
   };
   return m;
 }
@@ -139,12 +208,17 @@ Registry Registry::BuiltIn() {
   const Airframe bebop2;
   r.AddAirframe("ardrone2", {{"m", 1.477}, {"Ixx", 0.01152}, {"Iyy", 0.01152},
                              {"Izz", 0.0218}, {"cd", bebop2.cd}, {"g", bebop2.g}});
+  // bebop2 also carries the rotor parameters of SPEC 1.6 (plausible, not measured).
+  const RotorParams rotors;
   r.AddAirframe("bebop2", {{"m", bebop2.m}, {"Ixx", bebop2.Ixx}, {"Iyy", bebop2.Iyy},
-                           {"Izz", bebop2.Izz}, {"cd", bebop2.cd}, {"g", bebop2.g}});
+                           {"Izz", bebop2.Izz}, {"cd", bebop2.cd}, {"g", bebop2.g},
+                           {"l", rotors.l}, {"kT", rotors.kT}, {"kQ", rotors.kQ},
+                           {"w_max", rotors.w_max}, {"tau_m", rotors.tau_m}});
   // Models (sorted).
   r.AddModel(KprModel());
   r.AddModel(Linear2Model());
   r.AddModel(QuadrotorModel());
+  r.AddModel(RotorsModel());
   return r;
 }
 
