@@ -31,6 +31,15 @@ add_test(NAME Report.PythonUnitTests
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/report -p "test_*.py")
 set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python)
 
+# quadrotor-rotors (SPEC 1.6) against its independent numpy/scipy implementation
+# (bench/peers/rotors_peer.py): trajectories to 1e-8, eigenvalues along the trajectory.
+add_test(NAME RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpec16
+         COMMAND /usr/bin/python3 -m unittest -v test_rotors_peer
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/bench/peers)
+set_tests_properties(RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpec16 PROPERTIES
+    TIMEOUT 600 LABELS python
+    ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>;PYTHONDONTWRITEBYTECODE=1")
+
 # The layering check (cmake/QuadmrLayer.cmake): a library sees only the layers it links.
 # Probes built on demand: one lower-layer file with a wrong include (must fail, naming
 # the header) per boundary, and a control with a right include (must build).
