@@ -51,29 +51,17 @@
 #include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/sweep.h"
 #include "studies/studies.h"
 
 namespace quadmr {
 
 namespace {
 
-// One curve of the plot: a method on a partition over one parameter.
-struct Line {
-  std::string method;
-  Partition partition;
-  int m = 1;
-  std::string parameter_name;
-  std::vector<double> values;
-  std::function<IntegratorOptions(double)> options;
-};
-
-struct Point {
-  std::string scenario, method, partition, parameter_name, status, reason;
-  int m = 1;
-  double parameter = 0, error = 0, e_pos = 0;
-  TimingStats timing;
-  RunStats stats;
-};
+// One curve of the plot and one of its points (studies/runs/sweep.h, shared with the
+// crossover study).
+using Line = SweepLine;
+using Point = SweepMeasurement;
 
 // "ARKODE_DORMAND_PRINCE_7_4_5" -> "DORMAND_PRINCE_7_4_5" for method labels.
 std::string WithoutArkodePrefix(const std::string& name) {
@@ -327,31 +315,8 @@ Settings ReadSettings(StudyContext& ctx) {
 
 Point MeasurePoint(const Problem& problem, const Settings& st, const Line& line, double value,
                    const Eigen::MatrixXd& exact) {
-  Point p;
-  p.method = line.method;
-  p.partition = line.partition.name;
-  p.m = line.m;
-  p.parameter_name = line.parameter_name;
-  p.parameter = value;
-  const IntegratorOptions options = line.options(value);
-  try {
-    const Measured meas = Measure(problem, options, line.partition, st.output_dt, st.runs, st.warmup);
-    p.timing = meas.timing;
-    p.stats = meas.run.stats;
-    p.error = StateErrorOrInf(meas.run, exact);
-    p.e_pos = st.position ? PositionErrorOrInf(meas.run, exact)
-                          : std::numeric_limits<double>::quiet_NaN();
-    p.status = meas.run.status.ok ? "ok" : "failed";
-    if (!meas.run.status.ok) p.reason = meas.run.status.Describe(problem.state_names());
-  } catch (const InputError&) {
-    throw;  // bad settings are the user's to fix, not a point of the plot
-  } catch (const std::exception& e) {
-    // A set-up failure inside a solver (e.g. a SUNDIALS flag): a failed point, kept.
-    p.error = p.e_pos = std::numeric_limits<double>::infinity();
-    p.status = "failed";
-    p.reason = std::string("set-up: ") + e.what();
-  }
-  return p;
+  return MeasureSweepPoint(problem, {st.output_dt, st.runs, st.warmup, st.position}, line, value,
+                           exact);
 }
 
 void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
@@ -410,13 +375,7 @@ class ParetoBlock {
   static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
   CostPoint ToCostPoint(const Point& p) const {
-    const bool time = measure_ == "time_us";
-    const bool timed = !p.timing.samples_us.empty();
-    return {p.method,
-            time ? (timed ? p.timing.min_us : kNan) : static_cast<double>(p.stats.rhs_components()),
-            metric_ == "e_pos" ? p.e_pos : p.error,
-            time && timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : 0.0,
-            MethodFamily(p.method, p.partition)};
+    return quadmr::ToCostPoint(p, metric_, measure_);
   }
   double Factor(const Cheapest& c) const {
     return cost_points_[*c.runner_up].cost / cost_points_[*c.best].cost;

@@ -52,6 +52,8 @@ Eigen::MatrixXd AmplificationByScheme(const Eigen::MatrixXd& A, const Partition&
       return AmplificationBySchemeN<2>(A, partition, coupling, H, m);
     case 12:
       return AmplificationBySchemeN<12>(A, partition, coupling, H, m);
+    case 16:  // quadrotor-rotors
+      return AmplificationBySchemeN<16>(A, partition, coupling, H, m);
     default:
       throw std::logic_error(fmt::format("AmplificationByScheme: no scheme of size {}", A.rows()));
   }

@@ -64,7 +64,7 @@ const std::vector<MultirateStrategy>& MultirateStrategies();
 // M by running quadmr::MultirateEuler on y' = A y from each unit vector over one
 // macro step.  Where a column would exceed the integrators' blow-up bound (huge H),
 // the unit vector is scaled by 2^-k first and the result by 2^k, which is exact for a
-// linear map in floating point.  A of size 2 or 12 (the dimensions of the models).
+// linear map in floating point.  A of size 2, 12 or 16 (the dimensions of the models).
 Eigen::MatrixXd AmplificationByScheme(const Eigen::MatrixXd& A, const Partition& partition,
                                       SlowCoupling coupling, double H, int m);
 // M from the block formulas above, any size.
