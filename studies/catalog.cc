@@ -34,6 +34,8 @@ const std::vector<StudyInfo>& StudyCatalog() {
       {"stability", "spectral radius of the one-macro-step amplification matrix; hmax",
        StabilitySettingsKeys(),
        RunStabilityStudy},
+      {"crossover", "quadrotor-rotors over tau_m: where multirate pays at equal accuracy (4.8)",
+       CrossoverSettingsKeys(), RunCrossoverStudy},
       {"control", "delayed 15 Hz pose, 40 Hz outer loop, multirate prediction (section 6)",
        control::ControlSettingsKeys(), RunControlStudy},
   };

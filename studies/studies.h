@@ -10,6 +10,7 @@ const std::vector<std::string>& WorstVariableSettingsKeys();
 const std::vector<std::string>& SpeedupSettingsKeys();
 const std::vector<std::string>& WorkPrecisionSettingsKeys();
 const std::vector<std::string>& StabilitySettingsKeys();
+const std::vector<std::string>& CrossoverSettingsKeys();
 
 void RunEigenStudy(StudyContext& ctx);
 void RunTable2Study(StudyContext& ctx);
@@ -17,5 +18,6 @@ void RunWorstVariableStudy(StudyContext& ctx);
 void RunSpeedupStudy(StudyContext& ctx);
 void RunWorkPrecisionStudy(StudyContext& ctx);
 void RunStabilityStudy(StudyContext& ctx);
+void RunCrossoverStudy(StudyContext& ctx);
 void RunControlStudy(StudyContext& ctx);
 }  // namespace quadmr

@@ -1,0 +1,497 @@
+// Study `crossover` (SPEC 4.8, where multirate pays): on `quadrotor-rotors`, for each
+// rotor time constant tau_m, the work-precision sweep of SPEC 4.5 (studies/runs/sweep.h,
+// the same points, references and errors as the work-precision study) over a list of
+// methods; at each accuracy band the cheapest single-rate and the cheapest multirate
+// method at equal accuracy, the factor between them and SPEC 3's tie rule; the scale
+// separation of each tau_m from the eigen analysis; and the first tau_m (largest first)
+// at which a multirate method beats every single-rate one by more than a tie.
+//
+// Methods ([crossover] methods): a list of entries "NAME key=value ...", NAME an
+// integrator, keys partition (default none), m, coupling, inner_table, table, method,
+// linear_solver.  A multirate integrator is swept over H (keeping m), an adaptive one
+// over rtol = atol, any other over h.  A new method (an implicit inner stepper for
+// arkode-mri) is one more entry.  Multirate = a multirate integrator on a partition
+// with fast states; everything else is single-rate.
+//
+// Equal accuracy: a line's cost at a band's error target is read off its curve by
+// log-log interpolation between the two swept points that bracket the target
+// (studies/runs/equal_accuracy.h, never extrapolated); when its whole sweep lies below
+// the target, the cheapest swept point (an upper bound of its cost there).  Both metrics
+// (`error` = SPEC 3's global state error, `e_pos`) and both cost measures (`time_us`,
+// the minimum of the timed runs; `rhs_evals`, component evaluations).
+//
+// Separation per tau_m: at the whole seconds of the scenario (as the eigen study), the
+// closed-loop Jacobian's modes; with the fast modes those whose participation in the
+// rotor speeds is above 1/2 (eigen study's MeasurePartition on `rotors`), separation =
+// slowest fast decay rate / fastest slow decay rate, its median over the times.
+//
+// Files: points.csv (tau_m + the columns of work-precision/points.csv), separation.csv,
+// bands.csv (per tau_m, metric, cost measure and band), crossover.csv (per metric, cost
+// measure and band: the first tau_m where multirate wins), summary.json (the same with
+// the headline's data and sentence).
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "studies/analysis/eigen_analysis.h"
+#include "studies/analysis/linearisation.h"
+#include "studies/runs/crossover_bands.h"
+#include "studies/runs/run_support.h"
+#include "studies/runs/sweep.h"
+#include "studies/studies.h"
+
+namespace quadmr {
+
+namespace {
+
+constexpr const char* kStudy = "crossover";
+constexpr const char* kModel = "quadrotor-rotors";
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+const std::vector<std::string>& MethodKeys() {
+  static const std::vector<std::string> keys = {"coupling", "inner_table", "linear_solver", "m",
+                                                "method",   "partition",   "table"};
+  return keys;
+}
+
+// One entry of the method list, parsed.
+struct MethodSpec {
+  std::string entry;  // as given
+  std::string label;  // name + fixed settings: "mr-euler-forward/m=16", "cvode/BDF"
+  IntegratorOptions base;
+  std::string partition = "none";
+  int m = 1;
+  std::string sweep;  // "h", "H" or "rtol"
+};
+
+std::vector<std::string> DefaultMethods(bool quick) {
+  std::vector<std::string> v = {"euler", "rk4", "arkode-erk", "cvode"};
+  const std::vector<std::string> parts =
+      quick ? std::vector<std::string>{"rotors"} : std::vector<std::string>{"rotors", "rotors+rates"};
+  const std::vector<int> ms = quick ? std::vector<int>{16} : std::vector<int>{4, 16};
+  for (const auto& strategy : StrategyNames())
+    for (const auto& p : parts)
+      for (int m : ms) v.push_back(fmt::format("mr-euler-{} partition={} m={}", strategy, p, m));
+  for (const auto& p : {"rotors", "rotors+rates"}) {
+    if (quick && std::string(p) != "rotors") continue;
+    v.push_back(fmt::format("arkode-mri partition={} m=16", p));
+  }
+  return v;
+}
+
+void SetKey(MethodSpec& s, const std::string& field, const std::string& key,
+            const std::string& value) {
+  if (key == "partition") s.partition = value;
+  else if (key == "m") {
+    char* end = nullptr;
+    const long m = std::strtol(value.c_str(), &end, 10);
+    if (*end != '\0' || m < 1 || m > 1000000)
+      throw InputError(fmt::format("{}: m must be a whole number >= 1 (got '{}')", field, value));
+    s.m = static_cast<int>(m);
+  } else if (key == "coupling") s.base.coupling = value;
+  else if (key == "inner_table") s.base.inner_table = value;
+  else if (key == "table") s.base.table = value;
+  else if (key == "method") s.base.method = value;
+  else if (key == "linear_solver") s.base.linear_solver = value;
+  else ThrowUnknownChoice(field + " key", key, MethodKeys());
+  if (key != "partition") s.label += "/" + (key == "m" ? "m=" + value : value);
+}
+
+MethodSpec ParseMethod(const Registry& registry, const std::string& entry) {
+  const std::string field = "crossover.methods";
+  std::istringstream in(entry);
+  MethodSpec s;
+  s.entry = entry;
+  if (!(in >> s.base.name)) throw InputError(field + ": empty entry");
+  const IntegratorInfo& info = FindIntegrator(s.base.name);
+  s.label = s.base.name;
+  for (std::string token; in >> token;) {
+    const auto eq = token.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == token.size())
+      throw InputError(fmt::format("{}: expected key=value after the name in '{}' (got '{}')",
+                                   field, entry, token));
+    SetKey(s, field, token.substr(0, eq), token.substr(eq + 1));
+  }
+  registry.partition(kModel, s.partition);  // unknown: lists the valid ones
+  if (info.traits.multirate) s.sweep = "H";
+  else if (info.traits.adaptive) s.sweep = "rtol";
+  else s.sweep = "h";
+  if (s.sweep != "H" && s.m != 1)
+    throw InputError(fmt::format("{}: m is for multirate methods ('{}')", field, entry));
+  return s;
+}
+
+struct Settings {
+  std::vector<double> tau_m, h, H, rtol;
+  std::vector<MethodSpec> methods;
+  std::string scenario;
+  double output_dt = 0.1, lowest_decade = 1e-8;
+  int runs = 3, warmup = 1;
+};
+
+}  // namespace
+
+const std::vector<std::string>& CrossoverSettingsKeys() {
+  static const std::vector<std::string> keys = {"H",       "h",      "lowest_decade", "methods",
+                                                "output_dt", "rtol", "runs",          "scenario",
+                                                "tau_m",   "warmup"};
+  return keys;
+}
+
+namespace {
+
+std::vector<double> DecadesFrom(int from, int to) {
+  std::vector<double> v;
+  for (int k = from; k <= to; ++k) v.push_back(std::pow(10.0, -k));
+  return v;
+}
+
+Settings ReadSettings(StudyContext& ctx, const Registry& registry) {
+  StudySettings s(ctx.config, kStudy, CrossoverSettingsKeys());
+  const bool q = ctx.quick;
+  Settings st;
+  st.tau_m = s.Numbers("tau_m", q ? std::vector<double>{0.02, 0.002, 0.0005}
+                                  : std::vector<double>{0.05, 0.02, 0.005, 0.002, 0.001, 0.0005});
+  if (st.tau_m.empty()) throw InputError("crossover.tau_m: give at least one value");
+  for (double t : st.tau_m) RequirePositive("crossover.tau_m", t);
+  st.h = s.Numbers("h", q ? std::vector<double>{0.001, 0.0005, 0.0002}
+                          : std::vector<double>{0.005, 0.002, 0.001, 0.0005, 0.0002, 0.0001,
+                                                0.00005});
+  st.H = s.Numbers("H", q ? std::vector<double>{0.02, 0.01, 0.005}
+                          : std::vector<double>{0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 0.0005});
+  st.rtol = s.Numbers("rtol", q ? std::vector<double>{1e-3, 1e-5, 1e-7} : DecadesFrom(3, 10));
+  for (double r : st.rtol)
+    if (!(r > 0 && r < 1))
+      throw InputError(fmt::format("crossover.rtol: must be in (0, 1) (got {})", r));
+  st.scenario = s.String("scenario", "step");
+  registry.scenario(kModel, st.scenario);
+  st.output_dt = s.Number("output_dt", 0.1);
+  for (double v : st.h) RequireWholeMultiple("crossover.h", v, st.output_dt, "crossover.output_dt =");
+  for (double v : st.H) RequireWholeMultiple("crossover.H", v, st.output_dt, "crossover.output_dt =");
+  st.lowest_decade = s.Number("lowest_decade", 1e-8);
+  if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
+    throw InputError(fmt::format("crossover.lowest_decade: must be in (0, 0.1] (got {})",
+                                 st.lowest_decade));
+  st.runs = s.Integer("runs", q ? 1 : 3);
+  st.warmup = s.Integer("warmup", 1);
+  if (st.runs < 1 || st.warmup < 0)
+    throw InputError("crossover.runs: must be >= 1 (and crossover.warmup >= 0)");
+  for (const auto& entry : s.Strings("methods", DefaultMethods(q)))
+    st.methods.push_back(ParseMethod(registry, entry));
+  ctx.meta["settings"] = s.resolved();
+  return st;
+}
+
+// The base configuration of the sweep: the config itself when it is of the model (its
+// params, gains and limits apply), else the model with its defaults and the config's
+// limits and [crossover] table.
+Config BaseConfig(const StudyContext& ctx) {
+  if (ctx.config.model == kModel) return ctx.config;
+  toml::table t;
+  t.insert("model", kModel);
+  for (const char* key : {"limits", kStudy})
+    if (const toml::node* n = ctx.config.table.get(key)) t.insert(key, *n);
+  return ParseConfig(ctx.registry, t, ctx.config.settings_tables);
+}
+
+Config TauConfig(const StudyContext& ctx, const Config& base, const Settings& st, double tau) {
+  return WithOverrides(ctx.registry, base,
+                       {fmt::format("params.tau_m={:.17g}", tau), "scenario=" + st.scenario});
+}
+
+bool IsMultirate(const MethodSpec& m) {
+  return FindIntegrator(m.base.name).traits.multirate && m.partition != "none";
+}
+
+std::vector<SweepLine> Lines(const Registry& registry, const Settings& st) {
+  std::vector<SweepLine> lines;
+  for (const MethodSpec& spec : st.methods) {
+    SweepLine l;
+    l.method = spec.label;
+    l.partition = registry.partition(kModel, spec.partition);
+    l.m = spec.m;
+    l.parameter_name = spec.sweep;
+    l.values = spec.sweep == "H" ? st.H : spec.sweep == "rtol" ? st.rtol : st.h;
+    l.options = [spec](double v) {
+      IntegratorOptions o = spec.base;
+      if (spec.sweep == "H") {
+        o.H = v;
+        o.m = spec.m;
+      } else if (spec.sweep == "rtol") {
+        o.rtol = o.atol = v;
+      } else {
+        o.h = v;
+      }
+      return o;
+    };
+    lines.push_back(std::move(l));
+  }
+  return lines;
+}
+
+// Every fixed-step point's steps, summed over the sweep and the tau_m values.
+void RequireWithinLimits(const Config& base, const Settings& st,
+                         const std::vector<SweepLine>& lines) {
+  double steps = 0;
+  for (const auto& line : lines)
+    if (line.parameter_name != "rtol")
+      for (double v : line.values) steps += 5.0 / v * line.m;  // span of the scenarios: 5 s
+  base.limits.RequireSteps(
+      steps * (st.runs + st.warmup + 1) * static_cast<double>(st.tau_m.size()),
+      "sum over the fixed-step points of 5 s / step x m x (runs + warmup + 1) x tau_m values");
+}
+
+// --- separation -----------------------------------------------------------------------
+
+struct Separation {
+  double tau = 0;
+  std::vector<double> t, fastest, slowest_fast, fastest_slow, ratio, spectrum_gap;
+  // The median over the times: t = 0 is off the trajectory's quasi-steady rotor
+  // speeds (rotors at hover, commands not), and the median does not let it count.
+  double Median() const {
+    if (ratio.empty()) return kNan;
+    std::vector<double> v = ratio;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+};
+
+Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau) {
+  Separation sep;
+  sep.tau = tau;
+  const Partition rotors = registry.partition(kModel, "rotors");
+  for (const auto& point : LineariseAlongReference(problem, WholeSecondTimes(problem), "crossover")) {
+    const ModalAnalysis modes = AnalyseModes(point.J);
+    const PartitionMetrics pm = MeasurePartition(point.J, modes, rotors);
+    std::vector<double> rates;
+    for (Eigen::Index i = 0; i < modes.eigenvalues.size(); ++i)
+      rates.push_back(std::abs(modes.eigenvalues[i].real()));
+    sep.t.push_back(point.t);
+    sep.fastest.push_back(*std::max_element(rates.begin(), rates.end()));
+    sep.slowest_fast.push_back(pm.slowest_fast_rate);
+    sep.fastest_slow.push_back(pm.fastest_slow_rate);
+    sep.ratio.push_back(pm.slowest_fast_rate / pm.fastest_slow_rate);
+    sep.spectrum_gap.push_back(LargestRatioGap(rates).ratio);
+  }
+  return sep;
+}
+
+// --- results ----------------------------------------------------------------------------
+
+struct TauResult {
+  double tau = 0;
+  Separation separation;
+  std::vector<SweepMeasurement> points;
+};
+
+const std::vector<std::string>& Metrics() {
+  static const std::vector<std::string> v = {"error", "e_pos"};
+  return v;
+}
+const std::vector<std::string>& Measures() {
+  static const std::vector<std::string> v = {"time_us", "rhs_evals"};
+  return v;
+}
+
+void WritePoints(const std::filesystem::path& path, const std::vector<TauResult>& results,
+                 const std::function<bool(const SweepMeasurement&)>& multirate) {
+  CsvWriter csv(path, {"tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us",
+                       "rhs_evals", "status", "multirate", "m", "parameter_name",
+                       "time_us_median", "steps_slow", "steps_fast", "runs", "reason"});
+  for (const auto& r : results)
+    for (const auto& p : r.points) {
+      const bool timed = !p.timing.samples_us.empty();
+      csv.Row({r.tau, p.method, p.partition, p.parameter, p.error, p.e_pos,
+               timed ? p.timing.min_us : kNan, p.stats.rhs_components(), p.status,
+               std::int64_t{multirate(p) ? 1 : 0}, std::int64_t{p.m}, p.parameter_name,
+               timed ? p.timing.median_us : kNan, p.stats.steps_slow, p.stats.steps_fast,
+               static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason});
+    }
+}
+
+void WriteSeparation(const std::filesystem::path& path, const std::vector<TauResult>& results) {
+  CsvWriter csv(path, {"tau_m", "t", "fastest_rate", "slowest_fast_rate", "fastest_slow_rate",
+                       "separation", "spectrum_gap_ratio"});
+  for (const auto& r : results) {
+    const Separation& s = r.separation;
+    for (size_t i = 0; i < s.t.size(); ++i)
+      csv.Row({r.tau, s.t[i], s.fastest[i], s.slowest_fast[i], s.fastest_slow[i], s.ratio[i],
+               s.spectrum_gap[i]});
+  }
+}
+
+// The cheaper of the band's two candidates (`none` when neither reaches it); the
+// verdict says whether that is a win or a tie.
+const LineAtTarget& CheaperOf(const BandVerdict& b, const LineAtTarget& none) {
+  if (!b.single || !b.multirate) return b.single ? *b.single : b.multirate ? *b.multirate : none;
+  return b.multirate->cost < b.single->cost ? *b.multirate : *b.single;
+}
+
+// One bands.csv row per (tau_m, metric, measure, band); returns the verdicts by
+// (metric, measure), one vector per tau_m, for the crossover.
+using Verdicts = std::map<std::pair<std::string, std::string>, std::vector<std::vector<BandVerdict>>>;
+
+Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResult>& results,
+                    const std::function<bool(const SweepMeasurement&)>& multirate,
+                    const std::vector<double>& targets) {
+  CsvWriter csv(path, {"tau_m", "separation", "metric", "cost_measure", "error_target", "verdict",
+                       "cheapest", "cheapest_partition", "best_single", "best_single_partition",
+                       "best_single_cost", "best_single_basis", "best_multirate",
+                       "best_multirate_partition", "best_multirate_cost", "best_multirate_basis",
+                       "factor", "tie_band"});
+  Verdicts all;
+  for (const auto& r : results)
+    for (const auto& metric : Metrics())
+      for (const auto& measure : Measures()) {
+        auto bands = CompareAtBands(r.points, multirate, metric, measure, targets);
+        for (const auto& b : bands) {
+          const LineAtTarget none{};
+          const LineAtTarget& s = b.single ? *b.single : none;
+          const LineAtTarget& m = b.multirate ? *b.multirate : none;
+          const LineAtTarget& cheapest = CheaperOf(b, none);
+          csv.Row({r.tau, r.separation.Median(), metric, measure, b.target, b.verdict,
+                   cheapest.method, cheapest.partition, s.method, s.partition,
+                   b.single ? s.cost : kNan, s.basis, m.method, m.partition,
+                   b.multirate ? m.cost : kNan, m.basis, b.factor, b.tie_band});
+        }
+        all[{metric, measure}].push_back(std::move(bands));
+      }
+  return all;
+}
+
+// Per (metric, measure, band): the first tau_m (in the order given, largest first by
+// default) where multirate wins with both kinds reaching the band, and whether it keeps
+// winning at every smaller tau_m.
+nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<TauResult>& results,
+                          const Verdicts& verdicts, const std::vector<double>& targets) {
+  CsvWriter csv(path, {"metric", "cost_measure", "error_target", "tau_m", "separation", "factor",
+                       "wins_at_every_smaller_tau_m", "best_factor", "best_factor_tau_m"});
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [key, per_tau] : verdicts)
+    for (size_t b = 0; b < targets.size(); ++b) {
+      std::optional<size_t> first;
+      bool holds = true;
+      double best = kNan, best_tau = kNan;
+      for (size_t k = 0; k < per_tau.size(); ++k) {
+        const BandVerdict& v = per_tau[k][b];
+        const bool win = v.verdict == "multirate" && std::isfinite(v.factor);
+        if (win && !first) first = k;
+        if (first && !win) holds = false;
+        // (best starts as nan, which every finite factor replaces)
+        if (std::isfinite(v.factor) && !(v.factor <= best)) {
+          best = v.factor;
+          best_tau = results[k].tau;
+        }
+      }
+      const double tau = first ? results[*first].tau : kNan;
+      const double sep = first ? results[*first].separation.Median() : kNan;
+      const double factor = first ? per_tau[*first][b].factor : kNan;
+      csv.Row({key.first, key.second, targets[b], tau, sep, factor,
+               std::int64_t{first && holds ? 1 : 0}, best, best_tau});
+      out.push_back({{"metric", key.first}, {"cost_measure", key.second},
+                     {"error_target", targets[b]}, {"tau_m", first ? nlohmann::json(tau) : nullptr},
+                     {"separation", first ? nlohmann::json(sep) : nullptr},
+                     {"factor", first ? nlohmann::json(factor) : nullptr},
+                     {"wins_at_every_smaller_tau_m", first && holds},
+                     {"best_factor", std::isfinite(best) ? nlohmann::json(best) : nullptr},
+                     {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr}});
+    }
+  return out;
+}
+
+// The headline in wall time and the global error: from which separation on and at which
+// bands multirate wins, by how much; or that it does not.
+std::string Headline(const nlohmann::json& crossovers) {
+  std::vector<std::string> wins;
+  for (const auto& c : crossovers) {
+    if (c["metric"] != "error" || c["cost_measure"] != "time_us" || c["tau_m"].is_null()) continue;
+    wins.push_back(fmt::format("at error {:.0e} from tau_m = {} s (separation {:.0f}) on, "
+                               "{:.2f}x there, best {:.2f}x",
+                               c["error_target"].get<double>(), c["tau_m"].get<double>(),
+                               c["separation"].get<double>(), c["factor"].get<double>(),
+                               c["best_factor"].get<double>()));
+  }
+  if (wins.empty())
+    return "At equal accuracy (global state error, wall time) no multirate method beats the best "
+           "single-rate method by more than a tie at any tau_m swept.";
+  std::string s = "At equal accuracy (global state error, wall time) multirate beats every "
+                  "single-rate method by more than a tie ";
+  for (size_t i = 0; i < wins.size(); ++i) s += (i ? "; " : "") + wins[i];
+  return s + ".";
+}
+
+}  // namespace
+
+void RunCrossoverStudy(StudyContext& ctx) {
+  const Config base = BaseConfig(ctx);
+  const Settings st = ReadSettings(ctx, ctx.registry);
+  const std::vector<SweepLine> lines = Lines(ctx.registry, st);
+  RequireWithinLimits(base, st, lines);
+  // Every tau_m builds, and every line's integrator takes its options (a bad coupling or
+  // table is refused here, before any work).
+  for (double tau : st.tau_m) BuildProblem(ctx.registry, TauConfig(ctx, base, st, tau));
+  const auto first = BuildProblem(ctx.registry, TauConfig(ctx, base, st, st.tau_m.front()));
+  for (const auto& line : lines)
+    for (double v : line.values) first->Prepare(line.options(v), line.partition);
+  if (ctx.check_only) return;
+
+  std::map<std::pair<std::string, std::string>, bool> multirate_of;
+  for (const MethodSpec& m : st.methods) multirate_of[{m.label, m.partition}] = IsMultirate(m);
+  const auto multirate = [&](const SweepMeasurement& p) {
+    return multirate_of.at({p.method, p.partition});
+  };
+  std::vector<TauResult> results;
+  std::int64_t total = 0, failed = 0;
+  for (const auto& l : lines) total += static_cast<std::int64_t>(l.values.size());
+  for (double tau : st.tau_m) {
+    const auto problem = BuildProblem(ctx.registry, TauConfig(ctx, base, st, tau));
+    TauResult r;
+    r.tau = tau;
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
+    r.separation = MeasureSeparation(ctx.registry, *problem, tau);
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: exact reference (CVODE 1e-12)", tau));
+    const RunResult ref = ExactReference(*problem, st.output_dt);
+    if (!ref.status.ok)
+      throw std::runtime_error("the exact reference failed: " +
+                               ref.status.Describe(problem->state_names()));
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: {} points", tau, total));
+    const SweepRunSettings run{st.output_dt, st.runs, st.warmup, true};
+    for (const auto& line : lines)
+      for (double v : line.values) {
+        r.points.push_back(MeasureSweepPoint(*problem, run, line, v, ref.y));
+        r.points.back().scenario = st.scenario;
+        failed += r.points.back().status != "ok";
+        ctx.progress.Tick(static_cast<std::int64_t>(r.points.size()), total);
+      }
+    results.push_back(std::move(r));
+  }
+  std::vector<double> targets;
+  for (double t = 0.1; t >= st.lowest_decade * (1 - 1e-9); t /= 10) targets.push_back(t);
+  WritePoints(ctx.out_dir / "points.csv", results, multirate);
+  WriteSeparation(ctx.out_dir / "separation.csv", results);
+  const Verdicts verdicts = WriteBands(ctx.out_dir / "bands.csv", results, multirate, targets);
+  const nlohmann::json crossovers = Crossovers(ctx.out_dir / "crossover.csv", results, verdicts, targets);
+  nlohmann::json summary;
+  summary["model"] = kModel;
+  summary["scenario"] = st.scenario;
+  for (const auto& r : results)
+    summary["separation"].push_back(
+        {{"tau_m", r.tau}, {"separation_median", r.separation.Median()}});
+  summary["crossovers"] = crossovers;
+  summary["headline"] = Headline(crossovers);
+  summary["tie_rule"] = "tie when max(cost) / min(cost) - 1 <= max(0.2, run-to-run spread)";
+  WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
+  ctx.meta["points"] = total * static_cast<std::int64_t>(st.tau_m.size());
+  ctx.meta["failed_points"] = failed;
+  ctx.meta["headline"] = summary["headline"];
+  if (ctx.config.model != kModel) ctx.meta["note"] = "run on quadrotor-rotors with its defaults";
+}
+
+}  // namespace quadmr
