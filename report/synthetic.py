@@ -189,7 +189,37 @@ def write_bench(root):
                {"results": [{"name": "scipy_RK45", "rtol": 1e-6, "time_s": 0.05, "nfev": 3000}]})
 
 
-WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_control, write_bench)
+def write_crossover(root, win_from=0.002):
+    """bands.csv and points.csv of study crossover: separation 1 / (100 tau_m); multirate
+    costs half of single-rate at error 1e-2 for tau_m <= win_from, the same elsewhere (a
+    tie); error 1e-4 only single-rate reaches.  win_from = 0: multirate never wins."""
+    bands, points = [], []
+    for tau in (0.05, 0.02, 0.002, 0.0005):
+        sep = 1.0 / (100 * tau)
+        for metric in ("error", "e_pos"):
+            for measure in ("time_us", "rhs_evals"):
+                factor = 2.0 if tau <= win_from else 1.0
+                bands.append([tau, sep, metric, measure, 1e-2, "multirate" if factor > 1.2 else "tie",
+                              "mr-euler-forward/m=16", "rotors", "rk4", "none", 1000.0, "interpolated",
+                              "mr-euler-forward/m=16", "rotors", 1000.0 / factor, "interpolated", factor, 0.2])
+                bands.append([tau, sep, metric, measure, 1e-4, "single-rate", "rk4", "none", "rk4", "none",
+                              5000.0, "interpolated", "", "", "nan", "", "nan", 0.2])
+        for method, part, mr in (("rk4", "none", 0), ("mr-euler-forward/m=16", "rotors", 1)):
+            for h in (0.01, 0.005, 0.002):
+                err = 10 * h ** (4 if not mr else 1)
+                points.append([tau, method, part, h, err, err / 10, 1.0 / h, 16 / h, "ok", mr])
+    write_csv(os.path.join(root, "crossover", "bands.csv"),
+              ["tau_m", "separation", "metric", "cost_measure", "error_target", "verdict", "cheapest",
+               "cheapest_partition", "best_single", "best_single_partition", "best_single_cost",
+               "best_single_basis", "best_multirate", "best_multirate_partition", "best_multirate_cost",
+               "best_multirate_basis", "factor", "tie_band"], bands)
+    write_csv(os.path.join(root, "crossover", "points.csv"),
+              ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "rhs_evals", "status",
+               "multirate"], points)
+    write_json(os.path.join(root, "crossover", "summary.json"), {"headline": "synthetic"})
+
+
+WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_crossover, write_control, write_bench)
 
 
 def synthetic_results(root):

@@ -26,6 +26,7 @@ RUN = OrderedDict([
     ("speedup", "build/quadmr study speedup"),
     ("work-precision", "build/quadmr study work-precision"),
     ("stability", "build/quadmr study stability"),
+    ("crossover", "build/quadmr study crossover"),
     ("control", "build/quadmr study control"),
     ("bench", "bench/run_bench.sh"),
 ])

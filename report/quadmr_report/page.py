@@ -14,6 +14,7 @@ from .markup import esc
 from .sections.appendix import part_appendix
 from .sections.bench import part_bench
 from .sections.control import part_control_extras, part_control_main, part_control_ttest
+from .sections.crossover import part_crossover
 from .sections.differ import part_differ
 from .sections.eigen import part_eigenvalues, part_participation, part_partitions, part_suggested
 from .sections.findings import part_findings
@@ -46,6 +47,10 @@ SECTIONS = [
     ("stability", "Stability (beyond the paper)",
      "Spectral radius of one macro step of each multirate strategy on the linearised closed loop; the paper "
      "claims forward has the largest stability region.", [part_rho, part_hmax, part_region]),
+    ("crossover", "Where multirate pays (quadrotor with rotor dynamics)",
+     "SPEC 4.8: on quadrotor-rotors, as the rotor time constant tau_m shrinks from 0.05 s to 0.5 ms and "
+     "the scale separation grows, the cheapest single-rate and multirate methods at equal accuracy (errors "
+     "against CVODE at 1e-12, SPEC 3's tie rule).", [part_crossover]),
     ("control", "Control application (Figs. 5 and 6)",
      "SPEC 5's in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
      "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),
