@@ -237,14 +237,15 @@ std::vector<SweepLine> Lines(const Registry& registry, const Settings& st) {
 
 // Every fixed-step point's steps, summed over the sweep and the tau_m values.
 void RequireWithinLimits(const Config& base, const Settings& st,
-                         const std::vector<SweepLine>& lines) {
+                         const std::vector<SweepLine>& lines, double span) {
   double steps = 0;
   for (const auto& line : lines)
     if (line.parameter_name != "rtol")
-      for (double v : line.values) steps += 5.0 / v * line.m;  // span of the scenarios: 5 s
+      for (double v : line.values) steps += span / v * line.m;
   base.limits.RequireSteps(
       steps * (st.runs + st.warmup + 1) * static_cast<double>(st.tau_m.size()),
-      "sum over the fixed-step points of 5 s / step x m x (runs + warmup + 1) x tau_m values");
+      "sum over the fixed-step points of (t_final - t0) / step x m x (runs + warmup + 1) x "
+      "tau_m values");
 }
 
 // --- separation -----------------------------------------------------------------------
@@ -433,11 +434,11 @@ void RunCrossoverStudy(StudyContext& ctx) {
   const Config base = BaseConfig(ctx);
   const Settings st = ReadSettings(ctx, ctx.registry);
   const std::vector<SweepLine> lines = Lines(ctx.registry, st);
-  RequireWithinLimits(base, st, lines);
   // Every tau_m builds, and every line's integrator takes its options (a bad coupling or
   // table is refused here, before any work).
   for (double tau : st.tau_m) BuildProblem(ctx.registry, TauConfig(ctx, base, st, tau));
   const auto first = BuildProblem(ctx.registry, TauConfig(ctx, base, st, st.tau_m.front()));
+  RequireWithinLimits(base, st, lines, first->t_final() - first->t0());
   for (const auto& line : lines)
     for (double v : line.values) first->Prepare(line.options(v), line.partition);
   if (ctx.check_only) return;

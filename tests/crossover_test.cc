@@ -45,6 +45,26 @@ TEST(CrossoverBands, CostAtTargetIsInterpolatedLogLogBetweenTheBracketingPoints)
   EXPECT_FALSE(CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-6));
 }
 
+// A timed point: cost = minimum of its runs, spread = (median - min) / min.
+SweepMeasurement Timed(double parameter, double error, double min_us, double median_us) {
+  SweepMeasurement p = Pt("rk4", "none", parameter, error, 1);
+  p.timing.samples_us = {min_us, median_us, median_us};
+  p.timing.min_us = min_us;
+  p.timing.median_us = median_us;
+  return p;
+}
+
+TEST(CrossoverBands, TheTieBandWidensOnlyToTheSpreadOfThePointsInterpolatedBetween) {
+  // A preempted run far from the target (spread 3 at h = 0.0001) does not widen the band
+  // at 1e-3, which lies between the first two points (spreads 0.1 and 0.3).
+  const std::vector<SweepMeasurement> pts = {Timed(0.01, 1e-2, 100, 110), Timed(0.001, 1e-4, 1000, 1300),
+                                             Timed(0.0001, 1e-8, 10000, 40000)};
+  const auto c = CostAtTarget({&pts[0], &pts[1], &pts[2]}, "error", "time_us", 1e-3);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->spread, 0.3, 1e-12);
+  EXPECT_NEAR(CostAtTarget({&pts[0], &pts[1], &pts[2]}, "error", "time_us", 1e-6)->spread, 3.0, 1e-12);
+}
+
 TEST(CrossoverBands, WithinTwentyPercentIsATieAndBeyondItAWin) {
   const std::vector<SweepMeasurement> pts = {
       Pt("euler", "none", 0.01, 1e-2, 1000),   Pt("euler", "none", 0.001, 1e-3, 10000),

@@ -9,34 +9,57 @@
 
 namespace quadmr {
 
+namespace {
+
+struct Usable {
+  double parameter, error, cost, spread;
+};
+
+// The spread of the two points InterpolateAtError interpolates between: the first
+// consecutive pair, by decreasing parameter, whose errors bracket the target (its rule).
+double BracketSpread(std::vector<Usable> curve, double target) {
+  std::sort(curve.begin(), curve.end(),
+            [](const Usable& a, const Usable& b) { return a.parameter > b.parameter; });
+  for (size_t i = 0; i + 1 < curve.size(); ++i) {
+    const double lo = std::min(curve[i].error, curve[i + 1].error);
+    const double hi = std::max(curve[i].error, curve[i + 1].error);
+    if (target >= lo && target <= hi) return std::max(curve[i].spread, curve[i + 1].spread);
+  }
+  return 0.0;
+}
+
+}  // namespace
+
 std::optional<LineAtTarget> CostAtTarget(const std::vector<const SweepMeasurement*>& line,
                                          const std::string& metric, const std::string& measure,
                                          double target) {
   if (line.empty()) return std::nullopt;
-  std::vector<SweepPoint> curve;
-  double spread = 0;
-  std::optional<size_t> cheapest_below;
-  std::vector<CostPoint> costs;
+  std::vector<Usable> usable;
+  std::optional<Usable> cheapest_below;
   for (const SweepMeasurement* p : line) {
-    costs.push_back(ToCostPoint(*p, metric, measure));
-    const CostPoint& c = costs.back();
-    if (p->status != "ok" || !std::isfinite(c.cost) || !std::isfinite(c.error)) continue;
-    curve.push_back({p->parameter, c.error, c.cost});
-    spread = std::max(spread, c.spread);
-    if (c.error <= target && (!cheapest_below || c.cost < costs[*cheapest_below].cost))
-      cheapest_below = costs.size() - 1;
+    const CostPoint c = ToCostPoint(*p, metric, measure);
+    if (p->status != "ok" || !std::isfinite(c.cost) || !(c.cost > 0) || !std::isfinite(c.error) ||
+        !(c.error > 0))
+      continue;
+    usable.push_back({p->parameter, c.error, c.cost, c.spread});
+    if (c.error <= target && (!cheapest_below || c.cost < cheapest_below->cost))
+      cheapest_below = usable.back();
   }
-  LineAtTarget out{line.front()->method, line.front()->partition, 0, spread, "", 0};
+  std::vector<SweepPoint> curve;
+  for (const Usable& u : usable) curve.push_back({u.parameter, u.error, u.cost});
+  LineAtTarget out{line.front()->method, line.front()->partition, 0, 0, "", 0};
   const EqualAccuracy ea = InterpolateAtError(curve, target);
-  if (ea.cost && (!cheapest_below || *ea.cost <= costs[*cheapest_below].cost)) {
+  if (ea.cost && (!cheapest_below || *ea.cost <= cheapest_below->cost)) {
     out.cost = *ea.cost;
     out.parameter = *ea.h;
+    out.spread = BracketSpread(usable, target);
     out.basis = "interpolated";
     return out;
   }
   if (!cheapest_below) return std::nullopt;
-  out.cost = costs[*cheapest_below].cost;
-  out.parameter = line[*cheapest_below]->parameter;
+  out.cost = cheapest_below->cost;
+  out.parameter = cheapest_below->parameter;
+  out.spread = cheapest_below->spread;
   out.basis = "swept point";
   return out;
 }

@@ -18,7 +18,9 @@ namespace quadmr {
 struct LineAtTarget {
   std::string method, partition;
   double cost = 0;
-  double spread = 0;   // relative run-to-run spread of the points used (0 for counts)
+  // Relative run-to-run spread of the point(s) the cost comes from (the larger of the two
+  // interpolated between; 0 for counts): SPEC 3's tie band widens to it.
+  double spread = 0;
   std::string basis;   // "interpolated" or "swept point"
   double parameter = 0;  // the (interpolated) step or tolerance
 };
