@@ -24,6 +24,13 @@ class HeadlineTest(unittest.TestCase):
         self.assertIn("at error 0.01 from separation 30 (tau_m = 0.002 s) on, by 1.5× there and up to 3×", s)
         self.assertNotIn("0.0001", s)
 
+    def test_a_win_that_does_not_hold_at_larger_separations_is_not_a_crossover(self):
+        rows = [row(0.02, 2.0, 1e-1, "multirate", 1.6), row(0.0005, 140.0, 1e-1, "single-rate", 0.3)]
+        s = crossover.headline(rows)
+        self.assertTrue(s.startswith("Multirate wins only in isolated cases"), s)
+        self.assertIn("at error 0.1 only at separation 2 (tau_m = 0.02 s), by up to 1.6×, not at every "
+                      "larger separation", s)
+
     def test_no_win_says_multirate_does_not_pay_with_its_best_factor(self):
         rows = [row(0.02, 2.0, 1e-2, "tie", 1.1), row(0.0005, 140.0, 1e-2, "single-rate", 0.25, "cvode")]
         s = crossover.headline(rows)

@@ -413,11 +413,13 @@ std::string Headline(const nlohmann::json& crossovers) {
   std::vector<std::string> wins;
   for (const auto& c : crossovers) {
     if (c["metric"] != "error" || c["cost_measure"] != "time_us" || c["tau_m"].is_null()) continue;
-    wins.push_back(fmt::format("at error {:.0e} from tau_m = {} s (separation {:.0f}) on, "
+    const bool holds = c["wins_at_every_smaller_tau_m"].get<bool>();
+    wins.push_back(fmt::format("at error {:.0e} {} tau_m = {} s (separation {:.0f}){}, "
                                "{:.2f}x there, best {:.2f}x",
-                               c["error_target"].get<double>(), c["tau_m"].get<double>(),
-                               c["separation"].get<double>(), c["factor"].get<double>(),
-                               c["best_factor"].get<double>()));
+                               c["error_target"].get<double>(), holds ? "from" : "first at",
+                               c["tau_m"].get<double>(), c["separation"].get<double>(),
+                               holds ? " on" : " but not at every smaller tau_m",
+                               c["factor"].get<double>(), c["best_factor"].get<double>()));
   }
   if (wins.empty())
     return "At equal accuracy (global state error, wall time) no multirate method beats the best "

@@ -45,7 +45,9 @@ def headline(rows):
         if won:
             first = won[0]
             best = max(by_tau[t]["factor"] for t in won)
-            wins.append((target, first, by_tau[first]["factor"], best))
+            # "From a separation on" only when it keeps winning at every larger separation.
+            holds = won == [t for t in taus if t <= first and t in by_tau]
+            wins.append((target, first, by_tau[first]["factor"], best, holds, won))
     if not wins:
         compared = [r for r in rows if math.isfinite(r["factor"])]
         if not compared:
@@ -62,11 +64,19 @@ def headline(rows):
                    fmt(best["error_target"], 1), fmt(best["tau_m"], 3), fmt(most["separation"], 3),
                    fmt(most["tau_m"], 3), most.get("best_single", "?"), fmt(1 / most["factor"], 3),
                    fmt(most["error_target"], 1)))
-    parts = ["at error %s from separation %s (tau_m = %s s) on, by %s× there and up to %s×"
-             % (fmt(t, 1), fmt(sep[first], 3), fmt(first, 3), fmt(f, 3), fmt(b, 3))
-             for t, first, f, b in wins]
-    return ("Multirate pays: it beats the best single-rate method by more than a tie " + "; ".join(parts)
-            + ". Elsewhere it ties or loses.")
+    parts = []
+    for t, first, f, b, holds, won in wins:
+        if holds:
+            parts.append("at error %s from separation %s (tau_m = %s s) on, by %s× there and up to %s×"
+                         % (fmt(t, 1), fmt(sep[first], 3), fmt(first, 3), fmt(f, 3), fmt(b, 3)))
+        else:
+            parts.append("at error %s only at separation %s (tau_m = %s s), by up to %s×, not at every "
+                         "larger separation" % (fmt(t, 1), ", ".join(fmt(sep[w], 3) for w in won),
+                                                ", ".join(fmt(w, 3) for w in won), fmt(b, 3)))
+    lead = ("Multirate pays: it beats" if any(w[4] for w in wins) else
+            "Multirate wins only in isolated cases, not from a separation on: it beats")
+    return lead + " the best single-rate method by more than a tie " + "; ".join(parts) + \
+        ". Elsewhere it ties or loses."
 
 
 def speedup_figure(rep, rows, metric, measure):
