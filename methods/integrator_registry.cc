@@ -109,11 +109,13 @@ const std::vector<Entry>& Entries() {
         {{"arkode-mri",
           "SUNDIALS ARKODE MRIStep: multirate infinitesimal coupling (explicit, implicit or "
           "IMEX) at fixed slow step H, ARKStep inner stepper at h = H/m on the partition's "
-          "additive split",
+          "additive split, explicit or (a DIRK inner_table) implicit with Newton on the fast "
+          "Jacobian",
           {"coupling", "H", "m", "inner_table", "rtol", "atol", "linear_solver"},
           "coupling = MIS_KW3, H required, m = 4, inner_table = rk3 (order <= 3) or rk4 "
-          "(order 4); implicit/IMEX: linear_solver = dense, rtol = max(H^q, 1e-10), "
-          "atol = 1e-11 (q = 4: max(H^4, 1e-14), 1e-14)",
+          "(order 4); implicit/IMEX coupling or DIRK inner table: linear_solver = dense, "
+          "Newton rtol = max(H^q, 1e-10), atol = 1e-11 (q >= 4: max(H^q, 1e-14), 1e-14; q "
+          "the coupling's or the inner table's order)",
           {.order = 3, .fixed_step = true, .multirate = true, .implicit = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeMri)},
         {{"cvode",

@@ -196,6 +196,80 @@ TEST_P(EveryModel, SlowPlusFastEqualsTheFullRhsForEveryPartition) {
   }
 }
 
+// arkode-mri with implicit parts (an implicit slow coupling, a DIRK inner table with
+// Newton on the fast Jacobian, both, an IMEX coupling) on every registered partition
+// with a fast group: each runs, and its error against CVODE at rtol = atol = 1e-12
+// over ten slow steps shrinks at its order min(q, p) (coupling q, inner table p) when H
+// halves (Newton tolerances rtol = 1e-10, atol = 1e-12; unless both errors already sit
+// below 1e-9, near that floor);
+// or, an IMEX coupling on a model without an IMEX split
+// (ModelCapabilities::imex_split), is refused up front with a one-line reason.
+struct MriImplicitCase {
+  const char* coupling;
+  const char* inner;
+  int order;  // min(q, p)
+};
+constexpr MriImplicitCase kMriImplicitCases[] = {
+    {"MRI_GARK_ESDIRK34a", "rk3", 3},
+    {"MIS_KW3", "SDIRK_2_1_2", 2},
+    {"MRI_GARK_ESDIRK46a", "ARKODE_ESDIRK436L2SA_6_3_4", 4},
+    {"MRI_GARK_IRK21a", "esdirk3", 2},
+    {"IMEX_MRI_GARK3b", "esdirk3", 3}};
+
+TEST_P(EveryModel, ArkodeMriWithImplicitPartsConvergesOrIsRefusedWithAReason) {
+  const ModelInfo& info = registry.model(GetParam());
+  IntegratorOptions reference;
+  reference.name = "cvode";
+  reference.rtol = reference.atol = 1e-12;
+  const double H = 0.004, t0 = problem->t0();
+  const OutputGrid grid = MakeOutputGrid(t0, t0 + 10 * H, 5 * H, H / 2);
+  const RunResult exact =
+      problem->Prepare(reference, Partition{"none", problem->dim(), 0})->Run(grid);
+  ASSERT_TRUE(exact.status.ok) << exact.status.reason;
+  const double scale = std::max(1.0, exact.y.cwiseAbs().maxCoeff());
+  for (const auto& name : registry.partition_names(GetParam())) {
+    const Partition p = registry.partition(GetParam(), name);
+    if (p.fast_count() == 0) continue;  // MRIStep needs a fast group (work-precision too)
+    for (const MriImplicitCase& c : kMriImplicitCases) {
+      SCOPED_TRACE(name + " " + c.coupling + " / " + c.inner);
+      auto options = [&](double step) {
+        IntegratorOptions o;
+        o.name = "arkode-mri";
+        o.coupling = c.coupling;
+        o.inner_table = c.inner;
+        o.H = step;
+        o.rtol = 1e-10;  // Newton tolerances below the method's error (the defaults
+        o.atol = 1e-12;  // follow H^q, and IRK21a's H^2 would set its error)
+        return o;
+      };
+      if (std::string(c.coupling).starts_with("IMEX") && !info.capabilities.imex_split) {
+        try {
+          problem->Prepare(options(H), p);
+          ADD_FAILURE() << "IMEX coupling accepted without an IMEX split";
+        } catch (const InputError& e) {
+          const std::string msg = e.what();
+          EXPECT_NE(msg.find("supplies no IMEX split"), std::string::npos) << msg;
+          EXPECT_NE(msg.find("valid here: ARKODE_MIS_KW3"), std::string::npos) << msg;
+          EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        }
+        continue;
+      }
+      double error[2] = {0, 0};
+      for (int k = 0; k < 2; ++k) {
+        const RunResult r = problem->Prepare(options(H / (1 << k)), p)->Run(grid);
+        ASSERT_TRUE(r.status.ok) << r.status.reason;
+        ASSERT_EQ(r.y.rows(), exact.y.rows());
+        error[k] = (r.y - exact.y).cwiseAbs().maxCoeff() / scale;
+        EXPECT_GT(r.stats.jacobian_evals, 0);
+        EXPECT_GT(r.stats.linear_solves, 0);
+      }
+      if (error[0] < 1e-9 && error[1] < 1e-9) continue;
+      EXPECT_GT(std::log2(error[0] / error[1]), c.order - 0.5)
+          << "errors " << error[0] << ", " << error[1];
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Registry, EveryModel,
                          ::testing::ValuesIn(Registry::BuiltIn().model_names()),
                          [](const auto& p) {

@@ -54,8 +54,7 @@ struct KprErrors {
   RunStats stats;
   RunStatus status;
 };
-KprErrors RunKpr(const IntegratorOptions& options) {
-  auto integrator = MakeIntegrator<2>(options, Kpr(), KprSplit());
+KprErrors RunKpr(Integrator<2>* integrator) {
   const OutputGrid grid = MakeOutputGrid(0.0, 5.0, 0.1, integrator->macro_step());
   KprErrors e;
   int outputs = 0;
@@ -74,6 +73,9 @@ KprErrors RunKpr(const IntegratorOptions& options) {
   e.status = integrator->status();
   return e;
 }
+KprErrors RunKpr(const IntegratorOptions& options) {
+  return RunKpr(MakeIntegrator<2>(options, Kpr(), KprSplit()).get());
+}
 
 // ---------------------------------------------------------------------------------
 // SUNDIALS' published outputs of ark_kpr_mri.c, read as a new user would read them.
@@ -86,6 +88,7 @@ struct PublishedRun {
   double u = 0, v = 0, total = 0;
   long fs = -1, fse = -1, fsi = -1, ff = -1;  // -1: not printed
   long newton = -1, jacobian = -1;
+  long fast_newton = -1, fast_jacobian = -1;  // solve type 2: the DIRK fast stepper
 };
 
 std::optional<PublishedRun> ReadPublished(const std::string& file) {
@@ -118,6 +121,8 @@ std::optional<PublishedRun> ReadPublished(const std::string& file) {
   p.ff = count("Ff = " + real);
   p.newton = count("Slow Newton iters = " + real);
   p.jacobian = count("Slow Jacobian evals = " + real);
+  p.fast_newton = count("Fast Newton iters = " + real);
+  p.fast_jacobian = count("Fast Jacobian evals = " + real);
   return p;
 }
 
@@ -189,6 +194,55 @@ INSTANTIATE_TEST_SUITE_P(
         if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
       return name;
     });
+
+// Solve type 2 of the example: no slow part, the whole problem on the DIRK fast
+// stepper (its hand-built ESDIRK-3-3, our `esdirk3`) at hf = hs/100, Newton on the full
+// Jacobian, reltol = hs^3, abstol = 1e-11.  Here: every state fast, so fS = 0 and fF =
+// f, J_F = df/dy, and the default inner tolerances are the example's.  Not identical:
+// its slow method is the MIS form of a hand-built 2-stage ERK (c = 0, 2/3, 1), which no
+// coupling name reaches; with fS = 0 a coupling only places the stage ends where the
+// inner stepper stops, and MIS_KW3 (c = 0, 1/3, 3/4, 1) stops at other ones.  Both give
+// 101 inner steps per slow step (67 + 34 against 34 + 42 + 25, the last of each
+// shortened), so the step counts match exactly; the trajectories differ within the
+// Newton tolerance, and so may the Newton counts.
+TEST(KprExampleDirkFast, SolveType2MatchesSundialsPublishedOutput) {
+  const auto published = ReadPublished("ark_kpr_mri_2_0.005.out");
+  if (!published) GTEST_SKIP() << "SUNDIALS example output ark_kpr_mri_2_0.005.out not installed";
+  const PublishedRun& p = *published;
+  ASSERT_EQ(p.hs, 0.005);
+  IntegratorOptions o = Mri("MIS_KW3", p.hs, static_cast<int>(std::lround(p.hs / p.hf)));
+  o.inner_table = "esdirk3";
+  auto integrator = MakeIntegrator<2>(o, Kpr(), Partition{"all", 2, Bit(0) | Bit(1)});
+  const auto& mri = dynamic_cast<const ArkodeMri<2>&>(*integrator);
+  EXPECT_EQ(mri.settings().inner_rtol, 0.005 * 0.005 * 0.005);  // the example's 1.25e-7
+  EXPECT_EQ(mri.settings().inner_atol, 1e-11);
+  const KprErrors e = RunKpr(integrator.get());
+  ASSERT_TRUE(e.status.ok) << e.status.reason;
+  // The example steps once past t = 5 (see KprExample).
+  ASSERT_EQ(p.nsts, 1001);
+  EXPECT_EQ(e.counters.steps, 1000);
+  EXPECT_EQ(e.counters.inner_steps * p.nsts, p.nstf * e.counters.steps);  // 101 per step
+  // The example prints only the inner explicit calls (Ff = 0); ours are all implicit.
+  EXPECT_EQ(p.ff, 0);
+  EXPECT_EQ(e.stats.rhs_calls_fast, e.counters.rhs_inner);
+  EXPECT_GT(e.counters.rhs_inner, 2 * e.counters.inner_steps);
+  // Errors ~1e-11 are the Newton tolerance's, not the method's (order 3 at hf = 5e-5
+  // would give ~1e-13): both runs sit at that floor, within a factor 2.
+  for (auto [ours, theirs] : {std::pair{e.u, p.u}, {e.v, p.v}, {e.total, p.total}}) {
+    EXPECT_GT(ours, theirs / 2);
+    EXPECT_LT(ours, theirs * 2);
+  }
+  // Newton iterations per inner step (two implicit stages each) and Jacobian
+  // evaluations per inner step: the example's 2.6 and 0.0165.
+  const double ours_newton = double(e.counters.inner_nonlinear_iterations) / e.counters.inner_steps;
+  const double theirs_newton = double(p.fast_newton) / p.nstf;
+  EXPECT_NEAR(ours_newton / theirs_newton, 1.0, 0.05) << ours_newton << " vs " << theirs_newton;
+  const double ours_jac = double(e.counters.inner_jacobian_evals) / e.counters.inner_steps;
+  const double theirs_jac = double(p.fast_jacobian) / p.nstf;
+  EXPECT_NEAR(ours_jac / theirs_jac, 1.0, 0.2) << ours_jac << " vs " << theirs_jac;
+  EXPECT_EQ(e.counters.inner_nonlinear_conv_fails, 0);
+  EXPECT_EQ(e.counters.nonlinear_iterations, 0);  // explicit coupling: no slow Newton
+}
 
 // ---------------------------------------------------------------------------------
 // Convergence orders on kpr (the example's metric), H halved with m fixed, so the
@@ -420,8 +474,16 @@ TEST(ArkodeErk, NonFiniteRightHandSideIsAFailedRunNamingTheFlag) {
 
 TEST(ArkodeMri, DenseAndKluGiveTheSameTrajectoryToRoundOff) {
   const Quadrotor quad({});
-  for (const char* coupling : {"MRI_GARK_ESDIRK34a", "IMEX_MRI_GARK3b"}) {
-    IntegratorOptions o = Mri(coupling, 0.01, 4);
+  // Implicit slow, then a DIRK inner table (the inner Newton's solver), then both.
+  struct Case {
+    const char* coupling;
+    const char* inner;
+  };
+  for (const Case& c : {Case{"MRI_GARK_ESDIRK34a", "rk3"}, Case{"MIS_KW3", "ARKODE_SDIRK_2_1_2"},
+                        Case{"MRI_GARK_IRK21a", "ESDIRK324L2SA_4_2_3"}}) {
+    const std::string coupling = std::string(c.coupling) + " / " + c.inner;
+    IntegratorOptions o = Mri(c.coupling, 0.01, 4);
+    o.inner_table = c.inner;
     o.linear_solver = "dense";
     const RunResult dense = quad.Run(o);
     o.linear_solver = "klu";
@@ -437,8 +499,17 @@ TEST(ArkodeMri, CountingWrapperEqualsSundialsCounters) {
   const Quadrotor quad({});
   const auto& system = AsTyped<12>(*quad.problem)->system();
   const Partition& p = quad.partition;  // paper: fast {vx, vy, q, r}
-  for (const char* coupling : {"MIS_KW3", "MRI_GARK_ESDIRK34a", "IMEX_MRI_GARK3b"}) {
-    auto integrator = MakeIntegrator<12>(Mri(coupling, 0.01, 4), system, p);
+  struct Case {
+    const char* coupling;
+    const char* inner;
+  };
+  for (const Case& k : {Case{"MIS_KW3", "rk3"}, Case{"MRI_GARK_ESDIRK34a", "rk3"},
+                        Case{"MIS_KW3", "ARKODE_SDIRK_2_1_2"},
+                        Case{"MRI_GARK_ESDIRK46a", "ARKODE_ESDIRK436L2SA_6_3_4"}}) {
+    const std::string coupling = std::string(k.coupling) + " / " + k.inner;
+    IntegratorOptions o = Mri(k.coupling, 0.01, 4);
+    o.inner_table = k.inner;
+    auto integrator = MakeIntegrator<12>(o, system, p);
     IntegrateOnGrid<12>(*integrator, AsTyped<12>(*quad.problem)->y0(),
                         MakeOutputGrid(0.0, 5.0, 0.01, integrator->macro_step()),
                         [](double, const Vector<12>&) {});
@@ -447,8 +518,8 @@ TEST(ArkodeMri, CountingWrapperEqualsSundialsCounters) {
     const SundialsCounters& c = mri.sundials_counters();
     const RunStats& s = integrator->stats();
     const bool explicit_slow = mri.settings().kind == sunwrap::MriCouplingKind::kExplicit;
-    // Explicit: fS is MRIStep's fse.  Implicit: its fsi.  IMEX on the quadrotor: fsi
-    // (fSE = 0 does not evaluate the model).
+    // Explicit: fS is MRIStep's fse.  Implicit: its fsi.  The inner fF: ARKStep's fe
+    // (explicit table) or fi (DIRK), rhs_inner their sum.
     EXPECT_EQ(s.rhs_calls_slow, explicit_slow ? c.rhs_explicit : c.rhs_implicit) << coupling;
     EXPECT_EQ(s.rhs_calls_fast, c.rhs_inner) << coupling;
     EXPECT_EQ(s.rhs_calls_full, 0);
@@ -457,15 +528,46 @@ TEST(ArkodeMri, CountingWrapperEqualsSundialsCounters) {
     EXPECT_EQ(s.steps_slow, 500);
     EXPECT_EQ(c.steps, 500);
     EXPECT_EQ(s.steps_fast, c.inner_steps);
-    EXPECT_EQ(s.jacobian_evals, c.jacobian_evals);
-    EXPECT_EQ(s.linear_setups, c.linear_setups);
-    EXPECT_EQ(s.linear_solves, c.nonlinear_iterations);
-    EXPECT_EQ(s.convergence_failures, c.nonlinear_conv_fails);
-    if (!explicit_slow) {
-      EXPECT_GT(c.nonlinear_iterations, 0) << coupling;
-    }
+    // Both Newton levels: MRIStep's (implicit coupling) and the inner ARKStep's (DIRK).
+    EXPECT_EQ(s.jacobian_evals, c.jacobian_evals + c.inner_jacobian_evals) << coupling;
+    EXPECT_EQ(s.linear_setups, c.linear_setups + c.inner_linear_setups) << coupling;
+    EXPECT_EQ(s.linear_solves, c.nonlinear_iterations + c.inner_nonlinear_iterations)
+        << coupling;
+    EXPECT_EQ(s.convergence_failures, c.nonlinear_conv_fails + c.inner_nonlinear_conv_fails);
+    EXPECT_EQ(c.nonlinear_iterations > 0, !explicit_slow) << coupling;
+    EXPECT_EQ(c.inner_nonlinear_iterations > 0, mri.settings().inner_implicit) << coupling;
+    EXPECT_EQ(c.inner_jacobian_evals > 0, mri.settings().inner_implicit) << coupling;
     EXPECT_FALSE(mri.has_imex_explicit_part());
   }
+}
+
+TEST(ArkodeMri, ImexCouplingIsRefusedWhereTheModelHasNoImexSplit) {
+  const Quadrotor quad({});
+  const auto& system = AsTyped<12>(*quad.problem)->system();
+  auto refusal = [](auto make) -> std::string {
+    try {
+      make();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string quadrotor = refusal(
+      [&] { MakeIntegrator<12>(Mri("IMEX_MRI_GARK3b", 0.01, 4), system, quad.partition); });
+  for (const char* s : {"integrator.coupling: ARKODE_IMEX_MRI_GARK3b is an IMEX coupling",
+                        "this model supplies no IMEX split", "valid here: ARKODE_MIS_KW3",
+                        "ARKODE_MRI_GARK_ESDIRK46a (the explicit and implicit couplings)"})
+    EXPECT_NE(quadrotor.find(s), std::string::npos) << quadrotor;
+  EXPECT_EQ(quadrotor.find("IMEX_MRI_GARK4"), std::string::npos) << quadrotor;
+  EXPECT_EQ(quadrotor.find('\n'), std::string::npos);
+  // kpr has a split, but its fSE = r'/(2u) is the u row: with u fast it is not slow.
+  const std::string u_fast = refusal(
+      [&] { MakeIntegrator<2>(Mri("IMEX_MRI_GARK4", 0.01, 4), Kpr(), Partition{"u", 2, Bit(0)}); });
+  EXPECT_NE(u_fast.find("fSE has fast components in partition 'u'"), std::string::npos) << u_fast;
+  // Through the CLI's path: one line, exit 2 (InputError) before any work.
+  const Quadrotor cli({"integrator.name=arkode-mri", "integrator.H=0.01",
+                       "integrator.coupling=IMEX_MRI_GARK3a"});
+  EXPECT_THROW(cli.problem->Prepare(cli.config.integrator, cli.partition), InputError);
 }
 
 TEST(ArkodeMri, ImexSplitOnKprTreatsTheForcingTermExplicitly) {
@@ -547,18 +649,35 @@ TEST(ArkodeMri, RejectsUnknownCouplingsMissingStepAndToleranceOnExplicitCoupling
   EXPECT_EQ(prefixed->macro_step(), 0.01);
 }
 
+// x' = -1000 x (slow, stiff), z' = -z (fast), whose Jacobian claims d(x')/dx = +1000:
+// Newton's matrix I - gamma J then has the wrong sign and the iteration diverges.
+class WrongJacobian final : public OdeSystem<2> {
+ public:
+  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
+    if (which.has(0)) dydt[0] = -1000.0 * y[0];
+    if (which.has(1)) dydt[1] = -y[1];
+  }
+  void EvaluateJacobian(double, const State&, Jacobian& jac) const override {
+    jac << 1000.0, 0.0, 0.0, -1.0;
+  }
+};
+
 TEST(ArkodeMri, NewtonFailureAtFixedStepIsAFailedRunNamingTheFlag) {
-  // Too tight a Newton tolerance for H = 0.01: with a fixed step, MRIStep cannot
-  // retry with a smaller one.
-  IntegratorOptions o = Mri("MRI_GARK_IRK21a", 0.01, 10);
-  o.rtol = 1e-12;
-  o.atol = 1e-14;
-  const KprErrors e = RunKpr(o);
-  EXPECT_FALSE(e.status.ok);
-  EXPECT_NE(e.status.reason.find("MRIStepEvolve failed with flag -4 (ARK_CONV_FAILURE)"),
+  // With a fixed step MRIStep cannot retry with a smaller one.  (Newton converges on
+  // kpr at any tolerance SUNDIALS accepts with its 10 iterations; it takes a wrong
+  // Jacobian to make it fail.)
+  const WrongJacobian system;
+  auto integrator = MakeIntegrator<2>(Mri("MRI_GARK_IRK21a", 0.01, 10), system,
+                                      Partition{"z", 2, Bit(1)});
+  IntegrateOnGrid<2>(*integrator, Vector<2>(1.0, 1.0), MakeOutputGrid(0.0, 1.0, 0.1, 0.01),
+                     [](double, const Vector<2>&) {});
+  const RunStatus& s = integrator->status();
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.reason.find("MRIStepEvolve failed with flag -4 (ARK_CONV_FAILURE)"),
             std::string::npos)
-      << e.status.reason;
-  EXPECT_GT(e.status.t_fail, 0.0);
+      << s.reason;
+  EXPECT_GE(s.t_fail, 0.0);
+  EXPECT_LT(s.t_fail, 0.02);
 }
 
 TEST(ArkodeMri, OutputTimeOffTheStepGridIsAFailedRun) {

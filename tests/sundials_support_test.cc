@@ -188,7 +188,8 @@ TEST(SundialsRegistry, EntriesListTheOptionKeysTheyRead) {
 }
 
 // `quadmr simulate` with every SUNDIALS integrator (and its solver variants) on every
-// model: exit 0 and one CSV row per output time.
+// model: exit 0 and one CSV row per output time (an IMEX coupling on a model without
+// an IMEX split: exit 2, one line).
 TEST(SundialsCli, EveryIntegratorRunsOnEveryModel) {
   const std::vector<std::pair<std::string, int>> models = {
       {"quadrotor", 501}, {"kpr", 51}, {"linear2", 0}};
@@ -204,6 +205,10 @@ TEST(SundialsCli, EveryIntegratorRunsOnEveryModel) {
       "--set integrator.linear_solver=klu",
       "integrator.name=arkode-mri --set integrator.coupling=IMEX_MRI_GARK3b --set "
       "integrator.H=0.01",
+      "integrator.name=arkode-mri --set integrator.coupling=MIS_KW3 --set integrator.H=0.01 "
+      "--set integrator.inner_table=ARKODE_SDIRK_2_1_2",
+      "integrator.name=arkode-mri --set integrator.coupling=MRI_GARK_ESDIRK34a --set "
+      "integrator.H=0.01 --set integrator.inner_table=esdirk3 --set integrator.linear_solver=klu",
       "integrator.name=cvode",
       "integrator.name=cvode --set integrator.method=Adams --set integrator.linear_solver=klu"};
   testing::TempDir dir;
@@ -212,6 +217,12 @@ TEST(SundialsCli, EveryIntegratorRunsOnEveryModel) {
       const std::string out = dir.file(model + ".csv");
       const auto r = testing::RunCli("simulate --set model=" + model + " --set " + integrator +
                                      " --out " + out);
+      // IMEX couplings need the model's IMEX split (kpr's): elsewhere bad input.
+      if (integrator.find("IMEX") != std::string::npos && model != "kpr") {
+        EXPECT_EQ(r.exit_code, 2) << model << " " << integrator << "\n" << r.output;
+        EXPECT_NE(r.output.find("supplies no IMEX split"), std::string::npos) << r.output;
+        continue;
+      }
       EXPECT_EQ(r.exit_code, 0) << model << " " << integrator << "\n" << r.output;
       const auto csv = testing::ReadCsv(out);
       if (rows > 0) {

@@ -5,14 +5,19 @@
 #include <arkode/arkode_mristep.h>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <vector>
 
 #include "core/errors.h"
+#include "methods/sundials/arkode_mri_implicit.h"
 
 namespace quadmr::sunwrap {
 
 namespace {
 constexpr int kDefaultFactor = 4;
 constexpr const char* kDefaultCoupling = "ARKODE_MIS_KW3";
+// Newton iterations per implicit stage, slow and inner (SUNDIALS' default: 3).
+constexpr int kMaxNewtonIterations = 10;
 
 MriCouplingKind KindOf(const MRIStepCouplingMem& c) {
   if (c.W != nullptr && c.G != nullptr) return MriCouplingKind::kImex;
@@ -33,6 +38,33 @@ const char* MriCouplingKindName(MriCouplingKind kind) {
   return "?";
 }
 
+namespace {
+
+// Tolerances: the Newton tolerances of whichever level is implicit; with neither,
+// a fixed-step method has none to take.
+void ParseNewtonTolerances(const IntegratorOptions& o, ArkodeMriSettings& s) {
+  const bool slow_implicit = s.kind != MriCouplingKind::kExplicit;
+  if (!slow_implicit && !s.inner_implicit) {
+    if (o.rtol || o.atol)
+      throw InputError(fmt::format(
+          "integrator.{}: tolerances on a fixed-step method ({} is explicit with fixed step "
+          "H and {} is explicit; rtol/atol only set the Newton tolerances of implicit and "
+          "IMEX couplings and of DIRK inner tables)",
+          o.rtol ? "rtol" : "atol", s.coupling, s.inner_table));
+    return;
+  }
+  // ark_kpr_mri.c's choice: the Newton tolerance follows the local error H^q.
+  auto level = [&](int order, double& rtol, double& atol) {
+    const NewtonTolerances d = DefaultNewtonTolerances(s.H, order);
+    rtol = RequirePositive("integrator.rtol", o.rtol, d.rtol);
+    atol = RequirePositive("integrator.atol", o.atol, d.atol);
+  };
+  if (slow_implicit) level(s.order, s.rtol, s.atol);
+  if (s.inner_implicit) level(s.inner_order, s.inner_rtol, s.inner_atol);
+}
+
+}  // namespace
+
 ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
   ArkodeMriSettings s;
   s.coupling = CanonicalMriCouplingName(o.coupling.value_or(kDefaultCoupling));
@@ -43,23 +75,24 @@ ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
     throw InputError("integrator.H: required (the slow step of arkode-mri; the fast step is H/m)");
   s.H = RequirePositive("integrator.H", o.H);
   s.m = RequireFactor("integrator.m", o.m, kDefaultFactor);
-  s.inner_table = CanonicalErkTableName(o.inner_table.value_or(s.order <= 3 ? "rk3" : "rk4"));
-  LoadErkTable("integrator.inner_table", s.inner_table);  // validates the name
+  s.inner_table = CanonicalInnerTableName("integrator.inner_table",
+                                          o.inner_table.value_or(s.order <= 3 ? "rk3" : "rk4"));
+  s.inner_implicit = IsDirkTableName(s.inner_table);
+  s.inner_order = LoadInnerTable("integrator.inner_table", s.inner_table)->q;
   s.linear_solver = ParseLinearSolver("integrator.linear_solver", o.linear_solver);
-  if (s.kind == MriCouplingKind::kExplicit) {
-    if (o.rtol || o.atol)
-      throw InputError(fmt::format(
-          "integrator.{}: tolerances on a fixed-step method ({} is explicit with fixed step "
-          "H; rtol/atol only set the Newton tolerances of implicit and IMEX couplings)",
-          o.rtol ? "rtol" : "atol", s.coupling));
-    return s;
-  }
-  // ark_kpr_mri.c's choice: the Newton tolerance follows the local error H^q.
-  const bool fourth = s.order >= 4;
-  s.rtol = RequirePositive("integrator.rtol", o.rtol,
-                           std::max(std::pow(s.H, s.order), fourth ? 1e-14 : 1e-10));
-  s.atol = RequirePositive("integrator.atol", o.atol, fourth ? 1e-14 : 1e-11);
+  ParseNewtonTolerances(o, s);
   return s;
+}
+
+std::string ImexRefusal(const ArkodeMriSettings& s, const std::string& reason) {
+  std::vector<std::string> valid;
+  for (const auto& name : MriCouplingNames())
+    if (KindOf(*LoadMriCoupling("integrator.coupling", name)) != MriCouplingKind::kImex)
+      valid.push_back(name);
+  return fmt::format(
+      "integrator.coupling: {} is an IMEX coupling (fS = fSE + fSI) and {}; valid here: {} "
+      "(the explicit and implicit couplings)",
+      s.coupling, reason, fmt::join(valid, ", "));
 }
 
 template <int N>
@@ -78,30 +111,74 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
       break;
     case MriCouplingKind::kImex:
       explicit_part_ = FindImexExplicitPart<N>(system, partition);
+      if (explicit_part_ == nullptr)
+        throw InputError(ImexRefusal(
+            settings_, system.imex_explicit_part() == nullptr
+                           ? "this model supplies no IMEX split"
+                           : fmt::format("the model's explicit term fSE has fast components in "
+                                         "partition '{}'",
+                                         partition.name)));
       fse_ = &ImexExplicitCallback;
       fsi_ = &ImexImplicitCallback;
       break;
   }
+  CreateInnerStepper();
+  CreateSlowStepper();
+}
 
-  // Inner stepper: ARKStep, explicit, fixed step h = H/m, on fF.
-  const ButcherTablePtr inner_table = LoadErkTable("integrator.inner_table", settings_.inner_table);
-  inner_mem_.reset(CheckCreated(ARKStepCreate(&Base::template RhsCallback<Base::Group::kFast>,
-                                              nullptr, 0.0, this->y_vector(), this->ctx()),
-                                "ARKStepCreate"));
+template <int N>
+void ArkodeMri<N>::CreateInnerStepper() {
+  // ARKStep at fixed step h = H/m on fF: explicit (fe = fF) or DIRK (fi = fF).
+  const ButcherTablePtr table = LoadInnerTable("integrator.inner_table", settings_.inner_table);
+  const bool dirk = settings_.inner_implicit;
+  inner_mem_.reset(
+      CheckCreated(ARKStepCreate(InnerFe(), InnerFi(), 0.0, this->y_vector(), this->ctx()),
+                   "ARKStepCreate"));
   void* inner = inner_mem_.get();
-  CheckArkode(ARKStepSetErrHandlerFn(inner, &ErrorLog::Handler, &this->error_log_),
+  CheckArkode(ARKStepSetErrHandlerFn(inner, &ErrorLog::Handler, &inner_error_log_),
               "ARKStepSetErrHandlerFn");
   CheckArkode(ARKStepSetUserData(inner, this->user_data()), "ARKStepSetUserData");
-  CheckArkode(ARKStepSetTables(inner, inner_table->q, inner_table->p, nullptr, inner_table.get()),
+  CheckArkode(ARKStepSetTables(inner, table->q, table->p, dirk ? table.get() : nullptr,
+                               dirk ? nullptr : table.get()),
               "ARKStepSetTables");
   CheckArkode(ARKStepSetFixedStep(inner, settings_.H / settings_.m), "ARKStepSetFixedStep");
   CheckArkode(ARKStepSetMaxNumSteps(inner, -1), "ARKStepSetMaxNumSteps");
+  if (dirk) SetUpInnerNewton(inner);
   MRIStepInnerStepper stepper = nullptr;
   CheckArkode(ARKStepCreateMRIStepInnerStepper(inner, &stepper),
               "ARKStepCreateMRIStepInnerStepper");
   inner_stepper_.reset(stepper);
+}
 
-  // Slow stepper: MRIStep with the coupling at fixed step H.
+template <int N>
+void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
+  const int n = this->dim();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> pattern =
+      this->system().JacobianPattern().template cast<bool>();
+  for (int i = 0; i < n; ++i)
+    if (!this->partition().is_fast(i)) pattern.row(i).setConstant(false);
+  inner_linear_system_ = std::make_unique<NewtonLinearSystem>(settings_.linear_solver, pattern,
+                                                              this->y_vector(), this->ctx());
+  inner_y_.setZero(n);
+  fast_jac_.setZero(n, n);
+  CheckArkode(ARKStepSetLinearSolver(inner, inner_linear_system_->solver(),
+                                     inner_linear_system_->matrix()),
+              "ARKStepSetLinearSolver");
+  CheckArkode(ARKStepSetJacFn(inner, &InnerJacobianCallback), "ARKStepSetJacFn");
+  // At a fixed step a Newton failure cannot be retried with a smaller step, so the
+  // iteration cap is the only thing between a slowly converging stage and a failed
+  // run: SUNDIALS' 3 (sized for adaptive stepping, which retries) ends the closed-loop
+  // quadrotor's first stages (the step command's transient).  Divergence is still
+  // caught by SUNDIALS' rate test; the cap only bounds the work.
+  CheckArkode(ARKStepSetMaxNonlinIters(inner, kMaxNewtonIterations),
+              "ARKStepSetMaxNonlinIters");
+  CheckArkode(ARKStepSStolerances(inner, settings_.inner_rtol, settings_.inner_atol),
+              "ARKStepSStolerances");
+}
+
+template <int N>
+void ArkodeMri<N>::CreateSlowStepper() {
+  // MRIStep with the coupling at fixed step H.
   const CouplingPtr coupling = LoadMriCoupling("integrator.coupling", settings_.coupling);
   mem_.reset(CheckCreated(
       MRIStepCreate(fse_, fsi_, 0.0, this->y_vector(), inner_stepper_.get(), this->ctx()),
@@ -113,13 +190,41 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   CheckArkode(MRIStepSetCoupling(mem, coupling.get()), "MRIStepSetCoupling");
   CheckArkode(MRIStepSetFixedStep(mem, settings_.H), "MRIStepSetFixedStep");
   CheckArkode(MRIStepSetMaxNumSteps(mem, -1), "MRIStepSetMaxNumSteps");
-  if (settings_.kind != MriCouplingKind::kExplicit) {
-    this->SetLinearSystem(settings_.linear_solver);
-    CheckArkode(MRIStepSetLinearSolver(mem, this->linear_system()->solver(),
-                                       this->linear_system()->matrix()),
-                "MRIStepSetLinearSolver");
-    CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
-    CheckArkode(MRIStepSStolerances(mem, settings_.rtol, settings_.atol), "MRIStepSStolerances");
+  if (settings_.kind == MriCouplingKind::kExplicit) return;
+  this->SetLinearSystem(settings_.linear_solver);
+  CheckArkode(MRIStepSetLinearSolver(mem, this->linear_system()->solver(),
+                                     this->linear_system()->matrix()),
+              "MRIStepSetLinearSolver");
+  CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
+  CheckArkode(MRIStepSStolerances(mem, settings_.rtol, settings_.atol), "MRIStepSStolerances");
+  // As for the inner stepper (SetUpInnerNewton): no retry at a fixed step.
+  CheckArkode(MRIStepSetMaxNonlinIters(mem, kMaxNewtonIterations), "MRIStepSetMaxNonlinIters");
+}
+
+// J_F = dfF/dy: the fast rows of the model's df/dy; fF has zero slow entries, so its
+// slow rows are zero and the inner Newton matrix I - h a_ii J_F is the identity there.
+template <int N>
+int ArkodeMri<N>::InnerJacobianCallback(realtype t, N_Vector y, N_Vector, SUNMatrix jac,
+                                        void* self_data, N_Vector, N_Vector, N_Vector) {
+  auto* self = static_cast<ArkodeMri*>(static_cast<Base*>(self_data));
+  try {
+    self->inner_y_ = AsEigen<N>(y);
+    self->rhs().Jacobian(t, self->inner_y_, self->fast_jac_);
+    for (int i = 0; i < self->dim(); ++i)
+      if (!self->partition().is_fast(i)) self->fast_jac_.row(i).setZero();
+    if (!self->fast_jac_.allFinite())
+      return self->RecordFailure(t, self->inner_y_,
+                                 fmt::format("non-finite fast Jacobian at t = {}", t));
+    if (!self->inner_linear_system_->Fill(self->fast_jac_.data(), jac))
+      return self->RecordFailure(
+          t, self->inner_y_,
+          fmt::format("the fast Jacobian at t = {} has a non-zero outside the model's "
+                      "JacobianPattern",
+                      t));
+    return 0;
+  } catch (const std::exception& e) {  // never unwind through SUNDIALS' C frames
+    return self->RecordFailure(t, self->inner_y_,
+                               fmt::format("fast Jacobian threw at t = {}: {}", t, e.what()));
   }
 }
 
@@ -172,8 +277,7 @@ Eigen::Matrix<bool, N, N> ArkodeMri<N>::ImplicitJacobianPattern() const {
 template <int N>
 void ArkodeMri<N>::DoReset(double t0, const State& y0) {
   this->BeginRun(t0, y0);
-  CheckArkode(ARKStepReInit(inner_mem_.get(), &Base::template RhsCallback<Base::Group::kFast>,
-                            nullptr, t0, this->y_vector()),
+  CheckArkode(ARKStepReInit(inner_mem_.get(), InnerFe(), InnerFi(), t0, this->y_vector()),
               "ARKStepReInit");
   CheckArkode(MRIStepReInit(mem_.get(), fse_, fsi_, t0, this->y_vector()), "MRIStepReInit");
 }
@@ -185,7 +289,11 @@ bool ArkodeMri<N>::DoAdvanceTo(double tout) {
   realtype t_reached = this->t();
   int flag = MRIStepSetStopTime(mem_.get(), tout);
   if (flag < 0) return this->Finish(flag, "MRIStepSetStopTime", t_reached, tout);
+  inner_error_log_.last.clear();
   flag = MRIStepEvolve(mem_.get(), tout, this->y_vector(), &t_reached, ARK_NORMAL);
+  // MRIStep only says that the inner stepper failed; the inner ARKStep says why.
+  if (flag < 0 && !inner_error_log_.last.empty())
+    this->error_log_.last = inner_error_log_.last + "; " + this->error_log_.last;
   return this->Finish(flag, "MRIStepEvolve", t_reached, tout);
 }
 
@@ -199,7 +307,18 @@ SundialsCounters ArkodeMri<N>::ReadCounters() const {
   CheckArkode(MRIStepGetNumRhsEvals(mem, &c.rhs_explicit, &c.rhs_implicit),
               "MRIStepGetNumRhsEvals");
   CheckArkode(ARKStepGetNumSteps(inner, &c.inner_steps), "ARKStepGetNumSteps");
-  CheckArkode(ARKStepGetNumRhsEvals(inner, &c.rhs_inner, &inner_implicit), "ARKStepGetNumRhsEvals");
+  long inner_explicit = 0;
+  CheckArkode(ARKStepGetNumRhsEvals(inner, &inner_explicit, &inner_implicit),
+              "ARKStepGetNumRhsEvals");
+  c.rhs_inner = inner_explicit + inner_implicit;  // one of them is zero
+  if (settings_.inner_implicit) {
+    CheckArkode(ARKStepGetNumJacEvals(inner, &c.inner_jacobian_evals), "ARKStepGetNumJacEvals");
+    CheckArkode(ARKStepGetNumLinSolvSetups(inner, &c.inner_linear_setups),
+                "ARKStepGetNumLinSolvSetups");
+    CheckArkode(ARKStepGetNonlinSolvStats(inner, &c.inner_nonlinear_iterations,
+                                          &c.inner_nonlinear_conv_fails),
+                "ARKStepGetNonlinSolvStats");
+  }
   if (settings_.kind != MriCouplingKind::kExplicit) {
     CheckArkode(MRIStepGetNumJacEvals(mem, &c.jacobian_evals), "MRIStepGetNumJacEvals");
     CheckArkode(MRIStepGetNumLinSolvSetups(mem, &c.linear_setups), "MRIStepGetNumLinSolvSetups");

@@ -28,29 +28,51 @@
 // The explicit / implicit / IMEX kind is read from the coupling itself (which of its
 // W and G matrices SUNDIALS provides).
 //
-// Which slow terms are implicit in an IMEX coupling:
-//   kpr     as ark_kpr_mri.c: fSI = G a + e b (the stiff part), fSE = r'(t)/(2u).
-//   others  (quadrotor, linear2) the whole slow RHS is implicit and fSE = 0, so an IMEX
-//           coupling runs as its implicit part.  The closed-loop quadrotor has no term
-//           that is both cheap to isolate and the sole source of stiffness: its
-//           moderate stiffness (eigenvalues down to about -14, SPEC 1.2) comes through
-//           the controller, which couples every slow state, so splitting off e.g. the
-//           linear drag would leave the stiff part in fSE and gain nothing.
+// Which slow terms are implicit in an IMEX coupling: as ark_kpr_mri.c splits kpr,
+// fSI = G a + e b (the stiff part), fSE = r'(t)/(2u).  The other models supply no split
+// (the closed-loop quadrotor has no term that is both cheap to isolate and the sole
+// source of stiffness: its moderate stiffness, eigenvalues down to about -14, SPEC 1.2,
+// comes through the controller, which couples every slow state), so IMEX couplings are
+// refused there (below).
 // Implicit and IMEX couplings solve I - gamma J with the model's analytic Jacobian
 // restricted to the implicit part (the slow rows of df/dy, minus dfSE/dy for kpr) and
 // `linear_solver` = dense (SUNDenseMatrix + SUNLinSol_Dense, default) or klu
 // (SUNSparseMatrix in CSC form built from the model's JacobianPattern + SUNLinSol_KLU).
 // Their Newton tolerances `rtol` / `atol` default as ark_kpr_mri.c chooses them for an
 // order-q coupling: rtol = max(H^q, 1e-10), atol = 1e-11 for q <= 3;
-// rtol = max(H^4, 1e-14), atol = 1e-14 for q = 4.  Explicit couplings take no
-// tolerances (an error, as for any fixed-step method) and ignore linear_solver.
+// rtol = max(H^4, 1e-14), atol = 1e-14 for q = 4 (DefaultNewtonTolerances).  An
+// explicit coupling with an explicit inner table takes no tolerances (an error, as for
+// any fixed-step method) and ignores linear_solver.
+//
+// IMEX couplings need the model's IMEX split (OdeSystem::imex_explicit_part, kpr's)
+// with slow components only; without one they are refused (InputError naming the
+// coupling, why, and the explicit and implicit couplings that remain valid), since an
+// IMEX coupling with fSE = 0 is only a costlier implicit one.
 //
 // Steps: H (`H`, required) and m (`m`, default 4; h = H/m).  The inner table
-// (`inner_table`, any arkode-erk table) defaults to rk3 (Kutta, as ark_kpr_mri.c pairs
-// with MIS_KW3, ESDIRK34a, IMEX3b) for couplings of order <= 3 and rk4 (classic, as it
-// pairs with ERK45a and IMEX4) for order 4.  The inner stepper integrates every stage
-// interval (c_i - c_{i-1}) H with fixed steps h, shortening the last one into the
-// stage end, so it takes ceil((c_i - c_{i-1}) m) steps per stage.
+// (`inner_table`) defaults to rk3 (Kutta, as ark_kpr_mri.c pairs with MIS_KW3,
+// ESDIRK34a, IMEX3b) for couplings of order <= 3 and rk4 (classic, as it pairs with
+// ERK45a and IMEX4) for order 4.  It is any arkode-erk table (explicit inner ARKStep
+// on fF) or any SUNDIALS 6.4.1 DIRK table (arkode_mri_implicit.h: ARKODE_SDIRK_2_1_2,
+// ARKODE_BILLINGTON_3_3_2, ARKODE_ESDIRK324L2SA_4_2_3 ...), which makes the inner
+// ARKStep implicit on fF for a stiff fast group: each implicit stage solves
+//   z = v_n + h sum_j a_ij (fF(t_j, z_j) + r_j(t_j)),   r: the MRI forcing,
+// by Newton with the matrix I - h a_ii J_F, J_F = dfF/dy = the fast rows of the
+// model's analytic df/dy (slow rows zero), through `linear_solver` (dense or klu, as
+// for the slow couplings).  The inner Newton tolerances are `rtol` / `atol` when given
+// (with an implicit coupling too they set both levels), else ark_kpr_mri.c's choice
+// for its DIRK fast stepper (solve type 2) with the inner table's order p in place of
+// q (DefaultNewtonTolerances(H, p)).  At most 10 Newton
+// iterations per stage instead of SUNDIALS' 3: a fixed step cannot retry a failed
+// solve with a smaller step, and with 3 the closed-loop quadrotor's first stages
+// (the step command's transient) fail at the example's tolerances (atol = 1e-11);
+// where 3 suffice (ark_kpr_mri.c) nothing changes.  The other Newton settings are
+// SUNDIALS' defaults, as in the example (trivial predictor, convergence coefficient
+// 0.1, divergence when a correction grows by 2.3, Jacobian refreshed every 20 steps
+// or when h a_ii changes by 20 %).  A Newton failure at a fixed step is a failed run.
+// The inner stepper integrates every stage interval (c_i - c_{i-1}) H with fixed
+// steps h, shortening the last one into the stage end, so it takes
+// ceil((c_i - c_{i-1}) m) steps per stage.
 //
 // Output times: MRIStepSetStopTime(tout) + MRIStepEvolve(ARK_NORMAL), so outputs are
 // step ends (ark_kpr_mri.c itself interpolates; with its output grid on the step grid
@@ -60,10 +82,12 @@
 // Statistics: steps_slow from MRIStepGetNumSteps, steps_fast from the inner
 // ARKStepGetNumSteps; rhs_calls_slow equals MRIStepGetNumRhsEvals' nfse (explicit) or
 // nfsi (implicit, IMEX: the nfse calls of an IMEX coupling evaluate only fSE, which is
-// not the model's RHS), rhs_calls_fast equals the inner ARKStepGetNumRhsEvals' nfe;
-// Jacobian evaluations, linear setups, Newton iterations (= linear solves) and their
-// convergence failures from MRIStep.  Reset re-initialises the inner ARKStep
-// (ARKStepReInit) and MRIStep (MRIStepReInit); nothing is created per run.
+// not the model's RHS), rhs_calls_fast equals the inner ARKStepGetNumRhsEvals' nfe
+// (explicit inner table) or nfi (DIRK inner table); Jacobian evaluations, linear
+// setups, Newton iterations (= linear solves) and their convergence failures from
+// MRIStep and, with a DIRK inner table, the inner ARKStep (RunStats sums the two
+// levels).  Reset re-initialises the inner ARKStep (ARKStepReInit) and MRIStep
+// (MRIStepReInit); nothing is created per run.
 
 #include <memory>
 #include <optional>
@@ -82,8 +106,11 @@ struct ArkodeMriSettings {
   int order = 0;  // the coupling's order q
   double H = 0.0;
   int m = 4;
-  std::string inner_table;        // as listed by ErkTableNames
-  double rtol = 0.0, atol = 0.0;  // Newton tolerances (implicit and IMEX only)
+  std::string inner_table;        // as listed by InnerTableNames
+  bool inner_implicit = false;    // a DIRK inner table
+  int inner_order = 0;            // the inner table's order p
+  double rtol = 0.0, atol = 0.0;  // slow Newton tolerances (implicit and IMEX only)
+  double inner_rtol = 0.0, inner_atol = 0.0;  // inner Newton tolerances (DIRK only)
   LinearSolverKind linear_solver = LinearSolverKind::kDense;
 };
 
@@ -100,6 +127,11 @@ const ImexExplicitPart<N>* FindImexExplicitPart(const OdeSystem<N>& system,
   if (part == nullptr || (part->components() & partition.fast) != 0) return nullptr;
   return part;
 }
+
+// The one-line InputError message refusing an IMEX coupling on a model without a
+// usable IMEX split: why, and the couplings valid there.  `reason` e.g. "this model
+// supplies no IMEX split".
+std::string ImexRefusal(const ArkodeMriSettings& settings, const std::string& reason);
 
 template <int N>
 class ArkodeMri final : public SundialsIntegrator<N> {
@@ -122,15 +154,34 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   void ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override;
   Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const override;
 
+  // The inner ARKStep's fe and fi: fF on the explicit or the implicit side.
+  ARKRhsFn InnerFe() const {
+    return settings_.inner_implicit ? nullptr : &Base::template RhsCallback<Base::Group::kFast>;
+  }
+  ARKRhsFn InnerFi() const {
+    return settings_.inner_implicit ? &Base::template RhsCallback<Base::Group::kFast> : nullptr;
+  }
+  void CreateInnerStepper();
+  void CreateSlowStepper();
+  // Implicit inner table: Newton on J_F = the fast rows of df/dy.
+  void SetUpInnerNewton(void* inner);
+  static int InnerJacobianCallback(realtype t, N_Vector y, N_Vector fy, SUNMatrix jac,
+                                   void* self, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
+
   // IMEX: fSE = g, fSI = fS - g.
   static int ImexExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
   static int ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
 
   ArkodeMriSettings settings_;
+  ErrorLog inner_error_log_;  // the inner ARKStep's last error, joined to MRIStep's
   const ImexExplicitPart<N>* explicit_part_ = nullptr;  // owned by the model
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
   mutable Matrix<N> g_jac_;
+  // DIRK inner table: its linear system and the work space of J_F (sized once).
+  std::unique_ptr<NewtonLinearSystem> inner_linear_system_;
+  State inner_y_;
+  Matrix<N> fast_jac_;
   // Declared in creation order, destroyed in reverse: MRIStep before the inner
   // stepper wrapper before the inner ARKStep.
   ArkStepPtr inner_mem_;

@@ -337,11 +337,12 @@ bool SundialsIntegrator<N>::Finish(int flag, const char* function, double t_reac
   RunStats& s = this->mutable_stats();
   s.steps_slow = counters_.steps;
   s.steps_fast = has_inner_stepper_ ? counters_.inner_steps : counters_.steps;
-  s.linear_setups = counters_.linear_setups;
+  // Both Newton levels (MRIStep's slow one and a DIRK inner stepper's) count.
+  s.linear_setups = counters_.linear_setups + counters_.inner_linear_setups;
   // A direct solver does one linear solve per Newton iteration.
-  s.linear_solves = counters_.nonlinear_iterations;
+  s.linear_solves = counters_.nonlinear_iterations + counters_.inner_nonlinear_iterations;
   s.error_test_failures = counters_.error_test_fails;
-  s.convergence_failures = counters_.nonlinear_conv_fails;
+  s.convergence_failures = counters_.nonlinear_conv_fails + counters_.inner_nonlinear_conv_fails;
 
   const State y = AsEigen<N>(y_.get());
   if (flag < 0) {

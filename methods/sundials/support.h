@@ -176,6 +176,11 @@ struct SundialsCounters {
   long nonlinear_iterations = 0;
   long nonlinear_conv_fails = 0;
   long error_test_fails = 0;
+  // MRIStep with an implicit (DIRK) inner table: the inner ARKStep's Newton counters.
+  long inner_jacobian_evals = 0;
+  long inner_linear_setups = 0;
+  long inner_nonlinear_iterations = 0;
+  long inner_nonlinear_conv_fails = 0;
 };
 
 // --- The common base ---------------------------------------------------------------
