@@ -12,7 +12,9 @@
 //
 // Lines (method names identify the method): rk4, euler (over h); mr-euler-<strategy>/m=<m>
 // on every registered partition (over H); arkode-erk/<table> (over rtol);
-// arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m);
+// arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m; with
+// /<inner table> when mri_inner_table or the entry "COUPLING/INNER_TABLE" of
+// mri_couplings chooses one, e.g. a DIRK table for a stiff fast group);
 // cvode/<method> (over rtol).  A failed point keeps its status and reason.
 //
 // e_pos: SPEC 3's max position relative error against the same exact reference on the
@@ -290,16 +292,23 @@ void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition&
     return ctx.registry.partition(ctx.config.model, name);  // unknown: lists the valid ones
   };
   const int m = w.mri_m;
-  const auto inner = w.mri_inner;
-  for (const auto& coupling : w.mri_couplings)
+  for (const auto& entry : w.mri_couplings) {
+    // "COUPLING" or "COUPLING/INNER_TABLE" (e.g. MIS_KW3/ARKODE_SDIRK_2_1_2: a DIRK
+    // inner stepper); the line's name carries the inner table whenever one is chosen.
+    const auto slash = entry.find('/');
+    const std::string coupling = entry.substr(0, slash);
+    const std::optional<std::string> inner =
+        slash != std::string::npos ? std::optional(entry.substr(slash + 1)) : w.mri_inner;
+    const std::string method = "arkode-mri/" + WithoutArkodePrefix(coupling) +
+                               (inner ? "/" + WithoutArkodePrefix(*inner) : "");
     for (const auto& pname : w.mri_partitions)
-      add("arkode-mri/" + WithoutArkodePrefix(coupling), partition_named(pname), m, "H", w.mri_H,
-          [coupling, m, inner](double H) {
-            IntegratorOptions o = MultirateOptions("arkode-mri", H, m);
-            o.coupling = coupling;
-            o.inner_table = inner;
-            return o;
-          });
+      add(method, partition_named(pname), m, "H", w.mri_H, [coupling, m, inner](double H) {
+        IntegratorOptions o = MultirateOptions("arkode-mri", H, m);
+        o.coupling = coupling;
+        o.inner_table = inner;
+        return o;
+      });
+  }
   for (const auto& method : w.cvode_methods)
     add("cvode/" + method, single, 1, "rtol", w.cvode_rtol, tolerance("cvode", "method", method));
 }
@@ -498,9 +507,26 @@ void RequireSweepWithinLimits(const StudyContext& ctx, const Settings& st) {
 }
 }  // namespace
 
+// The arkode-mri lines' coupling and inner table names (and whether the model can take
+// an IMEX coupling) are known only to the integrator: build each line's first point
+// once, before any work, so a bad name is an error naming the setting.
+void RequireValidMriLines(const StudyContext& ctx, const Settings& st) {
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  for (const auto& line : st.lines) {
+    if (!line.method.starts_with("arkode-mri/") || line.values.empty()) continue;
+    try {
+      problem->Prepare(line.options(line.values.front()), line.partition);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("work-precision.mri_couplings ({} on partition {}): {}",
+                                   line.method, line.partition.name, e.what()));
+    }
+  }
+}
+
 void RunWorkPrecisionStudy(StudyContext& ctx) {
   const Settings st = ReadSettings(ctx);
   RequireSweepWithinLimits(ctx, st);
+  RequireValidMriLines(ctx, st);
   if (ctx.check_only) return;
   std::vector<Point> points;
   std::int64_t total = 0, failed = 0;

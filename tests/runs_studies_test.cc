@@ -16,7 +16,9 @@
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/scenario_variants.h"
+#include "studies/studies.h"
 #include "studies/study_common.h"
+#include "study_run.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -483,6 +485,45 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     ASSERT_TRUE(last_order.count(method)) << method;
     EXPECT_NEAR(last_order[method], order, 0.3) << method;
   }
+}
+
+// arkode-mri lines by name with an inner table ("COUPLING/INNER_TABLE"): a DIRK inner
+// stepper is a line of its own, named with its table, and a name the integrator would
+// refuse (an IMEX coupling without the model's IMEX split, an unknown table) is a
+// one-line error naming the setting before any point runs.
+TEST(WorkPrecision, RunsArkodeMriLinesWithADirkInnerTableByName) {
+  const testing::StudyRun run(
+      "work-precision",
+      {"model=kpr", "work-precision.scenarios=[\"kpr\"]",
+       "work-precision.mri_couplings=[\"MIS_KW3/ARKODE_SDIRK_2_1_2\", \"IMEX_MRI_GARK3b/esdirk3\"]",
+       "work-precision.mri_H=[0.005, 0.0025]", "work-precision.runs=1"});
+  ASSERT_TRUE(run.ok);
+  const auto pts = ReadCsv(run.file("points.csv"));
+  std::map<std::string, std::vector<double>> errors;
+  for (const auto& row : pts.rows)
+    if (row[0].starts_with("arkode-mri/")) {
+      EXPECT_EQ(row[7], "ok") << row[0];
+      errors[row[0]].push_back(std::stod(row[3]));
+    }
+  ASSERT_EQ(errors.size(), 2u);
+  // Orders 2 (SDIRK_2_1_2) and 3 (esdirk3, IMEX-MRI-GARK3b) as H halves.
+  const auto& sdirk = errors["arkode-mri/MIS_KW3/SDIRK_2_1_2"];
+  const auto& imex = errors["arkode-mri/IMEX_MRI_GARK3b/esdirk3"];
+  ASSERT_EQ(sdirk.size(), 2u);
+  ASSERT_EQ(imex.size(), 2u);
+  EXPECT_GT(sdirk[0] / sdirk[1], 3.0);
+  EXPECT_GT(imex[0] / imex[1], 6.0);
+
+  const std::string imex_quadrotor = testing::StudyInputError(
+      RunWorkPrecisionStudy, {"work-precision.mri_couplings=[\"IMEX_MRI_GARK3b\"]"});
+  EXPECT_NE(imex_quadrotor.find("work-precision.mri_couplings (arkode-mri/IMEX_MRI_GARK3b"),
+            std::string::npos)
+      << imex_quadrotor;
+  EXPECT_NE(imex_quadrotor.find("supplies no IMEX split"), std::string::npos) << imex_quadrotor;
+  const std::string unknown = testing::StudyInputError(
+      RunWorkPrecisionStudy, {"work-precision.mri_couplings=[\"MIS_KW3/SDIRK_9\"]"});
+  EXPECT_NE(unknown.find("integrator.inner_table: unknown value 'SDIRK_9'"), std::string::npos)
+      << unknown;
 }
 
 }  // namespace
