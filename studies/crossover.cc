@@ -81,6 +81,12 @@ std::vector<std::string> DefaultMethods(bool quick) {
   for (const auto& p : {"rotors", "rotors+rates"}) {
     if (quick && std::string(p) != "rotors") continue;
     v.push_back(fmt::format("arkode-mri partition={} m=16", p));
+    // The implicit inner stepper (a DIRK table of order 3 like the default coupling,
+    // Newton on the fast rows of the Jacobian): a stiff fast group at fast steps far
+    // beyond the explicit stability limit of 1/tau_m.
+    for (int m : quick ? std::vector<int>{4} : std::vector<int>{1, 4})
+      v.push_back(fmt::format("arkode-mri partition={} m={} inner_table=ARKODE_ESDIRK324L2SA_4_2_3",
+                              p, m));
   }
   return v;
 }

@@ -287,8 +287,10 @@ void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition&
     const std::string coupling = entry.substr(0, slash);
     const std::optional<std::string> inner =
         slash != std::string::npos ? std::optional(entry.substr(slash + 1)) : w.mri_inner;
-    const std::string method = "arkode-mri/" + WithoutArkodePrefix(coupling) +
-                               (inner ? "/" + WithoutArkodePrefix(*inner) : "");
+    // (append, not operator+ on a literal and a temporary: GCC 12's false -Wrestrict)
+    std::string method = "arkode-mri/";
+    method.append(WithoutArkodePrefix(coupling));
+    if (inner) method.append("/").append(WithoutArkodePrefix(*inner));
     for (const auto& pname : w.mri_partitions)
       add(method, partition_named(pname), m, "H", w.mri_H, [coupling, m, inner](double H) {
         IntegratorOptions o = MultirateOptions("arkode-mri", H, m);
