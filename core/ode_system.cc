@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <stdexcept>
+#include <string>
 
 namespace quadmr {
 
@@ -77,6 +79,76 @@ ComponentSet operator&(const ComponentSet& a, const ComponentSet& b) {
 
 bool operator==(const ComponentSet& a, const ComponentSet& b) {
   return a.low_ == b.low_ && a.high_ == b.high_;
+}
+
+SparsityPattern SparsityPattern::Dense(int n) {
+  SparsityPattern p;
+  p.n = n;
+  p.col_start.resize(static_cast<size_t>(n) + 1);
+  p.row_index.reserve(static_cast<size_t>(n) * static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    p.col_start[static_cast<size_t>(j)] = j * n;
+    for (int i = 0; i < n; ++i) p.row_index.push_back(i);
+  }
+  p.col_start[static_cast<size_t>(n)] = n * n;
+  return p;
+}
+
+SparsityPattern SparsityPattern::FromDense(
+    const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& dense) {
+  SparsityPattern p;
+  p.n = static_cast<int>(dense.rows());
+  for (int j = 0; j < p.n; ++j) {
+    for (int i = 0; i < p.n; ++i)
+      if (dense(i, j)) p.row_index.push_back(i);
+    p.col_start.push_back(p.nnz());
+  }
+  return p;
+}
+
+int SparsityPattern::Find(int i, int j) const {
+  const auto first = row_index.begin() + col_start[static_cast<size_t>(j)];
+  const auto last = row_index.begin() + col_start[static_cast<size_t>(j) + 1];
+  const auto it = std::lower_bound(first, last, i);
+  return it != last && *it == i ? static_cast<int>(it - row_index.begin()) : -1;
+}
+
+SparsityPattern SparsityPattern::WithDiagonal(std::vector<int>* slot_map) const {
+  SparsityPattern p;
+  p.n = n;
+  p.row_index.reserve(row_index.size() + static_cast<size_t>(n));
+  if (slot_map) slot_map->assign(row_index.size(), -1);
+  for (int j = 0; j < n; ++j) {
+    bool diagonal_done = false;
+    for (int k = col_start[static_cast<size_t>(j)]; k < col_start[static_cast<size_t>(j) + 1]; ++k) {
+      const int i = row_index[static_cast<size_t>(k)];
+      if (!diagonal_done && i >= j) {
+        if (i > j) p.row_index.push_back(j);  // the missing diagonal, in row order
+        diagonal_done = true;
+      }
+      if (slot_map) (*slot_map)[static_cast<size_t>(k)] = p.nnz();
+      p.row_index.push_back(i);
+    }
+    if (!diagonal_done) p.row_index.push_back(j);
+    p.col_start.push_back(p.nnz());
+  }
+  return p;
+}
+
+void SparsityPattern::Validate() const {
+  auto fail = [](const std::string& why) { throw std::logic_error("SparsityPattern: " + why); };
+  if (n < 0 || col_start.size() != static_cast<size_t>(n) + 1) fail("col_start needs n + 1 entries");
+  if (col_start.front() != 0 || col_start.back() != nnz()) fail("col_start must run from 0 to nnz");
+  for (int j = 0; j < n; ++j) {
+    const int first = col_start[static_cast<size_t>(j)], last = col_start[static_cast<size_t>(j) + 1];
+    if (last < first) fail("col_start must not decrease (column " + std::to_string(j) + ")");
+    for (int k = first; k < last; ++k) {
+      const int i = row_index[static_cast<size_t>(k)];
+      if (i < 0 || i >= n) fail("row index out of range in column " + std::to_string(j));
+      if (k > first && i <= row_index[static_cast<size_t>(k) - 1])
+        fail("rows must increase within column " + std::to_string(j));
+    }
+  }
 }
 
 }  // namespace quadmr

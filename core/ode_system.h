@@ -73,6 +73,30 @@ using Vector = Eigen::Matrix<double, N, 1>;
 template <int N>
 using Matrix = Eigen::Matrix<double, N, N>;
 
+// The structural non-zeros of an n x n Jacobian in compressed sparse column form (the
+// form SUNDIALS' CSC SUNSparseMatrix and KLU take): the rows of column j are
+// row_index[col_start[j]] ... row_index[col_start[j + 1] - 1], increasing.  Entry k
+// of a values array belongs to slot k of the pattern, so a model of any dimension (a
+// swarm of 160,000 states) hands over its Jacobian as nnz values, never as n x n.
+struct SparsityPattern {
+  int n = 0;
+  std::vector<int> col_start{0};  // n + 1 entries
+  std::vector<int> row_index;     // nnz entries
+
+  int nnz() const { return static_cast<int>(row_index.size()); }
+  // Every entry of an n x n matrix (the default of a model without a sparse pattern).
+  static SparsityPattern Dense(int n);
+  // The true entries of a dense boolean pattern.
+  static SparsityPattern FromDense(const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& p);
+  // The slot of entry (i, j), or -1 when it is not structural (binary search in column j).
+  int Find(int i, int j) const;
+  // The same pattern with every diagonal entry present (an iteration matrix I - gamma J
+  // needs them), and for each slot of this pattern its slot in the result.
+  SparsityPattern WithDiagonal(std::vector<int>* slot_map = nullptr) const;
+  // Throws std::logic_error unless the arrays describe a valid n x n CSC pattern.
+  void Validate() const;
+};
+
 // Capability of a model: an additive split of its slow right-hand side into a
 // non-stiff explicit term fSE and the rest, for IMEX multirate couplings (SUNDIALS
 // MRIStep's fse/fsi, as ark_kpr_mri.c splits kpr).  A model without one leaves fSE = 0.
@@ -110,11 +134,28 @@ class OdeSystem {
   // Analytic df/dy.
   virtual void EvaluateJacobian(double t, const State& y, Jacobian& jac) const = 0;
 
-  // Structural non-zeros of df/dy (true where an entry can be non-zero); used to
-  // build the sparse matrix for KLU.  Default: dense.
+  // Structural non-zeros of df/dy (true where an entry can be non-zero), as a dense
+  // boolean matrix: for the small models only.  Default: dense.
   virtual Eigen::Matrix<bool, N, N> JacobianPattern() const {
     return Eigen::Matrix<bool, N, N>::Constant(dim(), dim(), true);
   }
+
+  // --- The sparse Jacobian, at any dimension ---------------------------------------
+  // True when the model writes its Jacobian into the slots of JacobianSparsity() with
+  // EvaluateJacobianValues and never needs the dense n x n matrix (the swarm); the
+  // small models keep the dense EvaluateJacobian and the defaults below.
+  virtual bool has_sparse_jacobian() const { return false; }
+  // The pattern of df/dy.  Default: the true entries of JacobianPattern().
+  virtual SparsityPattern JacobianSparsity() const {
+    return SparsityPattern::FromDense(JacobianPattern().template cast<bool>());
+  }
+  // values[k] = df_i/dy_j for slot k = (i, j) of JacobianSparsity(); values holds nnz
+  // entries.  Default: the dense EvaluateJacobian gathered into the slots (small models).
+  virtual void EvaluateJacobianValues(double t, const State& y, double* values) const;
+  // The size b of the diagonal blocks a block-Jacobi preconditioner inverts (the
+  // blocks (b k .. b k + b - 1)^2; b divides dim()): one vehicle of a swarm.
+  // Default: the whole matrix, one block.
+  virtual int jacobian_block_size() const { return dim(); }
 
   // The model's IMEX split, or nullptr when it has none (the default).
   virtual const ImexExplicitPart<N>* imex_explicit_part() const { return nullptr; }
@@ -127,6 +168,16 @@ class OdeSystem {
 // Common admissibility test: every entry finite and below a blow-up bound.
 template <int N>
 std::string CheckFiniteAndBounded(const Vector<N>& y, double bound = 1e8);
+
+template <int N>
+void OdeSystem<N>::EvaluateJacobianValues(double t, const State& y, double* values) const {
+  const SparsityPattern pattern = JacobianSparsity();
+  Jacobian jac = Jacobian::Zero(dim(), dim());
+  EvaluateJacobian(t, y, jac);
+  for (int j = 0; j < pattern.n; ++j)
+    for (int k = pattern.col_start[static_cast<size_t>(j)]; k < pattern.col_start[static_cast<size_t>(j) + 1]; ++k)
+      values[k] = jac(pattern.row_index[static_cast<size_t>(k)], j);
+}
 
 template <int N>
 std::string OdeSystem<N>::CheckState(double /*t*/, const State& y) const {
