@@ -39,4 +39,12 @@ if(QUADMR_BUILD_TESTS)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/peers)
   set_tests_properties(bench_scipy_peer PROPERTIES TIMEOUT 600
       ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>;PYTHONDONTWRITEBYTECODE=1")
+
+  # The swarm of SPEC 1.7 written again in numpy from the spec, against `quadmr
+  # simulate` at N = 3 and N = 8 (rk4, h = 0.001, to 1e-9).
+  add_test(NAME bench_swarm_peer
+           COMMAND /usr/bin/python3 -m unittest -v test_swarm_peer
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/peers)
+  set_tests_properties(bench_swarm_peer PROPERTIES TIMEOUT 600 LABELS python
+      ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>;PYTHONDONTWRITEBYTECODE=1")
 endif()

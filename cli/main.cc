@@ -99,10 +99,29 @@ void WriteTrajectory(ResultFile& out, const std::vector<std::string>& state_name
   out.Commit();
 }
 
+// The model's summary of each row (the swarm's centroid, formation error and tilt)
+// in place of the states: SPEC 1.7's default output above 16 vehicles.
+void WriteSummary(ResultFile& out, const Problem& problem, const RunResult& result) {
+  std::string line = "t";
+  for (const auto& s : problem.summary_columns()) line.append(",").append(s);
+  out.Write(line.append("\n"));
+  for (size_t k = 0; k < result.t.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    const Eigen::VectorXd v = problem.SummaryRow(result.t[k], result.y.row(row).transpose());
+    line = FormatNumber(result.t[k]);
+    for (Eigen::Index i = 0; i < v.size(); ++i) line.append(",").append(FormatNumber(v[i]));
+    out.Write(line.append("\n"));
+  }
+  out.Commit();
+}
+
 int Simulate(const Registry& registry, const std::string& config_path,
-             const std::vector<std::string>& sets, const std::string& out_path) {
+             const std::vector<std::string>& sets, const std::string& out_path,
+             const std::string& output_kind) {
   RequireOutPath(out_path, "a CSV file or - for standard output");
   const Config config = LoadConfig(registry, config_path, sets);
+  if (output_kind != "auto" && output_kind != "states" && output_kind != "summary")
+    ThrowUnknownChoice("--output", output_kind, {"auto", "states", "summary"});
   // Study tables in the config are checked too (SPEC 6.5), though no study runs.
   CheckStudyInputs(registry, config, {}, /*quick=*/false);
   for (const auto& key : UnusedOptionKeys(config.integrator))
@@ -118,7 +137,13 @@ int Simulate(const Registry& registry, const std::string& config_path,
   // Opened before the run, so that an unwritable path fails before the work.
   ResultFile out = out_path == "-" ? ResultFile::StandardOutput() : ResultFile(out_path);
   const RunResult result = run->Run(grid, /*record=*/true);
-  WriteTrajectory(out, problem->state_names(), result);
+  const bool summary = problem->has_summary() &&
+                       (output_kind == "summary" ||
+                        (output_kind == "auto" && problem->summary_by_default()));
+  if (summary)
+    WriteSummary(out, *problem, result);
+  else
+    WriteTrajectory(out, problem->state_names(), result);
   const RunStats& s = result.stats;
   std::cerr << fmt::format(
       "quadmr simulate: {} on {} ({} partition): {} rows, steps slow/fast {}/{}, rhs components "
@@ -234,6 +259,11 @@ int main(int argc, char** argv) {
   sim->add_option("--set", sets, "override KEY=VALUE (VALUE parsed as TOML; a.b=v is [a] b = v)");
   sim->add_option("--out", out_path, "output CSV (header t,<states>); - for stdout")
       ->capture_default_str();
+  std::string output_kind = "auto";
+  sim->add_option("--output", output_kind,
+                  "states | summary | auto (a model's summary where it has one by default: "
+                  "the swarm above 16 vehicles)")
+      ->capture_default_str();
 
   std::string study_name, study_out = "results";
   bool quick = false;
@@ -259,7 +289,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(sim) || app.got_subcommand(study)) HandleInterruptsInOneThread();
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
-    if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path);
+    if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path, output_kind);
     if (app.got_subcommand(study))
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);

@@ -2,8 +2,11 @@
 # registry.  They know the system interface only, not the models.
 quadmr_layer(quadmr_methods FOLDER methods
   SOURCES integrate.cc integrator_registry.cc run_record.cc
-          sundials/arkode_erk.cc sundials/arkode_mri.cc sundials/cvode.cc sundials/support.cc
+          sundials/arkode_erk.cc sundials/arkode_mri.cc sundials/cvode.cc sundials/flags.cc
+          sundials/holders.cc sundials/integrator_base.cc sundials/linear_solver.cc
+          sundials/tables.cc
   DEPENDS quadmr_core
   EXTERNAL SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
            SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-           SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
+           SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+           SUNDIALS::sunlinsolspgmr_shared)

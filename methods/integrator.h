@@ -55,6 +55,11 @@ class CountingRhs {
     system_.EvaluateJacobian(t, y, jac);
     ++stats_.jacobian_evals;
   }
+  // The Jacobian as values in the slots of the model's JacobianSparsity() (any dimension).
+  void JacobianValues(double t, const State& y, double* values) const {
+    system_.EvaluateJacobianValues(t, y, values);
+    ++stats_.jacobian_evals;
+  }
   const OdeSystem<N>& system() const { return system_; }
   const ComponentSet& fast_set() const { return fast_; }
   const ComponentSet& slow_set() const { return slow_; }

@@ -1,5 +1,5 @@
 # The models: the quadrotor of eq. (1) with its controller, the verification problems.
 # They know the system interface only, not the integrators.
 quadmr_layer(quadmr_models FOLDER models
-  SOURCES quadrotor.cc verification.cc
+  SOURCES quadrotor.cc swarm.cc verification.cc
   DEPENDS quadmr_core)

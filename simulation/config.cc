@@ -74,14 +74,17 @@ const toml::table& ReadTable(const toml::node& n, const std::string& field) {
   return *n.as_table();
 }
 
-// A [section] of name = number entries whose names must be in `valid`.
+// A [section] of name = number entries whose names must be in `valid`; keys in `skip`
+// are read elsewhere.
 std::map<std::string, double> ReadNumberTable(const toml::table& root, const std::string& section,
-                                              const std::vector<std::string>& valid) {
+                                              const std::vector<std::string>& valid,
+                                              const std::vector<std::string>& skip = {}) {
   std::map<std::string, double> out;
   const toml::node* node = root.get(section);
   if (!node) return out;
   for (const auto& [key, value] : ReadTable(*node, section)) {
     const std::string k(key.str());
+    if (Contains(skip, k)) continue;
     if (!Contains(valid, k)) {
       if (valid.empty())
         throw InputError(fmt::format("{}: this model has no {} (got key '{}')", section, section, k));
@@ -381,7 +384,8 @@ void ReadPartition(const Registry& registry, const ModelInfo& info, const toml::
     c.partition_is_list = true;
     c.partition_name = "custom";
     c.partition_states = ReadPartitionList(*p->as_array());
-    MakePartition("custom", c.partition_states, info.state_names);
+    MakePartition("custom", c.partition_states,
+                  info.block_state_names.empty() ? info.state_names : info.block_state_names);
   } else {
     throw InputError("partition: expected a name or an array of fast state names (got " +
                      TypeName(*p) + ")");
@@ -395,6 +399,46 @@ void RequirePositiveEntries(const ModelInfo& info, const std::map<std::string, d
   for (const auto& [k, v] : values)
     if (Contains(info.positive, k) && !(v > 0))
       throw InputError(fmt::format("{}.{}: must be > 0 (got {})", section, k, v));
+}
+
+// The [params] keys that take a name (ModelInfo::choice_params): a string among the
+// valid names, the first by default.
+std::map<std::string, std::string> ReadChoiceParams(const toml::table& root, const ModelInfo& info) {
+  std::map<std::string, std::string> out;
+  const toml::node* node = root.get("params");
+  for (const auto& [key, valid] : info.choice_params) {
+    out[key] = valid.front();
+    if (!node || !node->is_table()) continue;
+    if (const toml::node* v = node->as_table()->get(key)) {
+      const std::string name = ReadString(*v, "params." + key);
+      if (!Contains(valid, name)) ThrowUnknownChoice("params." + key, name, valid);
+      out[key] = name;
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> ChoiceKeys(const ModelInfo& info) {
+  std::vector<std::string> keys;
+  for (const auto& [key, _] : info.choice_params) keys.push_back(key);
+  return keys;
+}
+
+// [params], [controller] and [initial] of the model.  A block model (the swarm) sets
+// its own initial state (SPEC 1.7), so it has no [initial].
+void ReadModelTables(const toml::table& table, const ModelInfo& info, Config& c) {
+  std::vector<std::string> param_keys = Keys(info.params);
+  for (const auto& k : ChoiceKeys(info)) param_keys.push_back(k);
+  c.params = ReadNumberTable(table, "params", param_keys, ChoiceKeys(info));
+  c.choices = ReadChoiceParams(table, info);
+  c.controller = ReadNumberTable(table, "controller", Keys(info.controller));
+  RequirePositiveEntries(info, c.params, "params");
+  RequirePositiveEntries(info, c.controller, "controller");
+  if (info.check_params) info.check_params(ParamsWithDefaults(info, c.params));
+  if (!info.block_state_names.empty() && table.get("initial"))
+    throw InputError(fmt::format("initial: model '{}' starts from its own initial state "
+                                 "(SPEC 1.7); remove the [initial] table", info.name));
+  c.initial = ReadNumberTable(table, "initial", info.state_names);
 }
 
 }  // namespace
@@ -426,11 +470,8 @@ Config ParseConfig(const Registry& registry, const toml::table& table,
     if (!(*c.output_dt > 0)) throw InputError(fmt::format("output_dt: must be > 0 (got {})", *c.output_dt));
   }
   c.integrator = ReadIntegrator(table);
-  c.params = ReadNumberTable(table, "params", Keys(info.params));
-  c.controller = ReadNumberTable(table, "controller", Keys(info.controller));
-  RequirePositiveEntries(info, c.params, "params");
-  RequirePositiveEntries(info, c.controller, "controller");
-  c.initial = ReadNumberTable(table, "initial", info.state_names);
+  c.integrator.dense_budget_bytes = c.limits.max_dense_jacobian;
+  ReadModelTables(table, info, c);
   c.reference = ReadNumberTable(table, "reference",
                                 info.capabilities.reference ? kReferenceKeys : std::vector<std::string>{});
   return c;
@@ -445,8 +486,8 @@ Config WithOverrides(const Registry& registry, const Config& base,
 
 Partition ResolvePartition(const Registry& registry, const Config& c) {
   if (c.partition_is_list)
-    return MakePartition("custom", c.partition_states, registry.model(c.model).state_names);
-  return registry.partition(c.model, c.partition_name);
+    return ModelPartition(registry.model(c.model), "custom", c.partition_states, c.params);
+  return registry.partition(c.model, c.partition_name, c.params);
 }
 
 std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c) {
@@ -455,11 +496,12 @@ std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c)
   ProblemSpec s;
   s.airframe = c.airframe;
   s.scenario = c.scenario;
+  // Defaults, then (for a model with airframes) the airframe's values, then [params].
+  for (const auto& [k, v] : info.params) s.params[k] = v;
   if (info.uses_airframe)
     for (const auto& [k, v] : registry.airframe(c.airframe)) s.params[k] = v;
-  else
-    for (const auto& [k, v] : info.params) s.params[k] = v;
   for (const auto& [k, v] : c.params) s.params[k] = v;
+  s.choices = c.choices;
   for (const auto& [k, v] : info.controller) s.controller[k] = v;
   for (const auto& [k, v] : c.controller) s.controller[k] = v;
   s.t0 = sc.t0;

@@ -62,6 +62,7 @@ struct Config {
   std::optional<double> t_final, output_dt;
   IntegratorOptions integrator;
   std::map<std::string, double> params, controller, initial, reference;
+  std::map<std::string, std::string> choices;  // [params] keys that take a name (swarm: vehicle)
   Limits limits;  // [limits], defaults when absent
   // The settings tables this config was checked against (kept for WithOverrides);
   // nullopt: any table beside the top level is accepted unchecked.

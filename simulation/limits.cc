@@ -48,8 +48,9 @@ Limits ReadLimits(const toml::table& root) {
   if (!node) return limits;
   const toml::table* table = node->as_table();
   if (!table) throw InputError("limits: expected a table of max_steps, max_output_rows, "
-                               "max_threads, max_memory");
+                               "max_threads, max_memory, max_dense_jacobian");
   const std::vector<std::pair<const char*, double*>> keys = {
+      {"max_dense_jacobian", &limits.max_dense_jacobian},
       {"max_memory", &limits.max_memory},
       {"max_output_rows", &limits.max_output_rows},
       {"max_steps", &limits.max_steps},
@@ -59,8 +60,8 @@ Limits ReadLimits(const toml::table& root) {
     const auto it = std::find_if(keys.begin(), keys.end(),
                                  [&](const auto& k) { return name == k.first; });
     if (it == keys.end())
-      ThrowUnknownChoice("limits key", name,
-                         {"max_memory", "max_output_rows", "max_steps", "max_threads"});
+      ThrowUnknownChoice("limits key", name, {"max_dense_jacobian", "max_memory",
+                                              "max_output_rows", "max_steps", "max_threads"});
     const std::string field = std::string("limits.") + it->first;
     const auto* number = value.as_floating_point();
     const auto* integer = value.as_integer();

@@ -19,6 +19,9 @@ struct Limits {
   double max_output_rows = 1e7;  // stored and written rows of one run
   double max_threads = 0;        // 0: 4 x the cores online (set by ReadLimits)
   double max_memory = 4.0 * 1024 * 1024 * 1024;  // bytes one run may hold
+  // Bytes of a dense Newton matrix (linear_solver = dense): past it dense is refused
+  // with the matrix size named, and klu or gmres named instead (SPEC 4.9).
+  double max_dense_jacobian = 2.0 * 1024 * 1024 * 1024;
 
   // Each throws InputError "WHAT = VALUE UNIT > limits.KEY = LIMIT" when value passes
   // the limit; `what` names the product, e.g. "(t_final - t0) / h".

@@ -64,6 +64,20 @@ class Problem {
   RunResult Simulate(const IntegratorOptions& options, const Partition& partition,
                      double output_dt) const;
 
+  // A model of many states may offer a summary of each output row (the swarm's
+  // centroid, formation error, tilt), written instead of the states where
+  // `summary_by_default()` (SPEC 1.7: above 16 vehicles).
+  using SummaryFn = std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)>;
+  void set_summary(std::vector<std::string> columns, SummaryFn row, bool by_default) {
+    summary_columns_ = std::move(columns);
+    summary_row_ = std::move(row);
+    summary_by_default_ = by_default;
+  }
+  bool has_summary() const { return static_cast<bool>(summary_row_); }
+  bool summary_by_default() const { return summary_by_default_; }
+  const std::vector<std::string>& summary_columns() const { return summary_columns_; }
+  Eigen::VectorXd SummaryRow(double t, const Eigen::VectorXd& y) const { return summary_row_(t, y); }
+
  protected:
   Problem(std::string model, std::vector<std::string> state_names, double t0, double t_final,
           double output_dt)
@@ -74,6 +88,9 @@ class Problem {
   std::string model_;
   std::vector<std::string> state_names_;
   double t0_, t_final_, output_dt_;
+  std::vector<std::string> summary_columns_;
+  SummaryFn summary_row_;
+  bool summary_by_default_ = false;
 };
 
 // The one implementation of Problem, for a system of dimension N.

@@ -4,6 +4,7 @@
 
 #include "simulation/problem.h"
 #include "core/errors.h"
+#include "models/swarm.h"
 #include "models/verification.h"
 
 namespace quadmr {
@@ -128,6 +129,61 @@ ModelInfo Linear2Model() {
   return m;
 }
 
+// --- Swarm (SPEC 1.7) -----------------------------------------------------------------
+SwarmParams SwarmParamsOf(const std::map<std::string, double>& p) {
+  const std::string bad = CheckSwarmParams(Get(p, "N"), Get(p, "K"), Get(p, "k_c"), Get(p, "d"));
+  if (!bad.empty()) throw InputError(bad);
+  return SwarmParams{static_cast<int>(Get(p, "N")), static_cast<int>(Get(p, "K")), Get(p, "k_c"),
+                     Get(p, "d")};
+}
+
+// The summary of SPEC 1.7 (the default output above 16 vehicles).
+void AttachSwarmSummary(Problem& problem, std::shared_ptr<const Swarm> sys) {
+  problem.set_summary(
+      {"centroid_x", "centroid_y", "centroid_z", "formation_error", "max_abs_phi",
+       "max_abs_theta"},
+      [sys](double t, const Eigen::VectorXd& y) {
+        const SwarmSummary s = sys->Summarise(t, y);
+        Eigen::VectorXd row(6);
+        row << s.cx, s.cy, s.cz, s.formation_error, s.max_abs_phi, s.max_abs_theta;
+        return row;
+      },
+      /*by_default=*/sys->vehicles() > 16);
+}
+
+ModelInfo SwarmModel() {
+  ModelInfo m = QuadrotorModel();  // the vehicle's airframe, gains, partitions, scenarios
+  m.name = "swarm";
+  m.capabilities = {.reference = true, .sparse_jacobian = true};
+  m.description = "N closed-loop quadrotors in a ring-coupled formation (SPEC 1.7), "
+                  "vehicle-major state x.0 ... r.0, x.1 ...";
+  const SwarmParams d;
+  for (auto kv : NamedValues{{"N", d.N}, {"K", d.K}, {"k_c", d.k_c}, {"d", d.d}}) m.params.push_back(kv);
+  m.choice_params = {{"vehicle", {"quadrotor", "rotors"}}};
+  m.block_state_names = m.state_names;
+  m.state_names = SwarmStateNames(d.N);
+  m.blocks = [](const std::map<std::string, double>& p) { return static_cast<int>(Get(p, "N")); };
+  m.check_params = [](const std::map<std::string, double>& p) { SwarmParamsOf(p); };
+  m.default_initial = [](const ProblemSpec& s) -> Eigen::VectorXd {
+    return Swarm(AirframeFromParams(s.params), GainsFromMap(s.controller), s.reference,
+                 SwarmParamsOf(s.params))
+        .InitialState();
+  };
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto it = s.choices.find("vehicle");
+    if (it != s.choices.end() && it->second == "rotors")
+      throw InputError("params.vehicle: vehicle=rotors needs quadrotor-rotors (SPEC 1.6), "
+                       "not in this build; valid now: quadrotor");
+    auto sys = std::make_shared<Swarm>(AirframeFromParams(s.params), GainsFromMap(s.controller),
+                                       s.reference, SwarmParamsOf(s.params));
+    auto problem = std::make_unique<TypedProblem<kDynamic>>(
+        "swarm", SwarmStateNames(sys->vehicles()), sys, s.y0, s.t0, s.t_final, s.output_dt);
+    AttachSwarmSummary(*problem, sys);
+    return problem;
+  };
+  return m;
+}
+
 }  // namespace
 
 Registry Registry::BuiltIn() {
@@ -145,12 +201,15 @@ Registry Registry::BuiltIn() {
   r.AddModel(KprModel());
   r.AddModel(Linear2Model());
   r.AddModel(QuadrotorModel());
+  r.AddModel(SwarmModel());
   return r;
 }
 
 void Registry::AddModel(ModelInfo info) {
-  for (auto& p : info.partitions)
-    MakePartition(p.first, p.second, info.state_names, "partitions." + p.first);  // validate
+  for (auto& p : info.partitions)  // validate
+    MakePartition(p.first, p.second,
+                  info.block_state_names.empty() ? info.state_names : info.block_state_names,
+                  "partitions." + p.first);
   auto it = std::lower_bound(models_.begin(), models_.end(), info.name,
                              [](const ModelInfo& m, const std::string& n) { return m.name < n; });
   models_.insert(it, std::move(info));
@@ -195,16 +254,44 @@ std::vector<std::string> Registry::partition_names(const std::string& model_name
 }
 
 Partition Registry::partition(const std::string& model_name, const std::string& name) const {
+  return partition(model_name, name, {});
+}
+
+Partition Registry::partition(const std::string& model_name, const std::string& name,
+                              const std::map<std::string, double>& params) const {
   const ModelInfo& m = model(model_name);
   for (const auto& [pname, fast] : m.partitions)
-    if (pname == name) return MakePartition(pname, fast, m.state_names);
+    if (pname == name) return ModelPartition(m, pname, fast, params);
   ThrowUnknownChoice("partition", name, partition_names(model_name));
+}
+
+std::map<std::string, double> ParamsWithDefaults(const ModelInfo& info,
+                                                 const std::map<std::string, double>& params) {
+  std::map<std::string, double> all(info.params.begin(), info.params.end());
+  for (const auto& [k, v] : params) all[k] = v;
+  return all;
+}
+
+// A block model's partition: the one-block partition's fast states in every block
+// (vehicle i's component c is n i + c).
+Partition ModelPartition(const ModelInfo& info, const std::string& name,
+                         const std::vector<std::string>& fast_states,
+                         const std::map<std::string, double>& params, const std::string& field) {
+  if (info.block_state_names.empty())
+    return MakePartition(name, fast_states, info.state_names, field);
+  const Partition one = MakePartition(name, fast_states, info.block_state_names, field);
+  const int blocks = info.blocks(ParamsWithDefaults(info, params));
+  Partition lifted{name, one.dim * blocks, {}};
+  for (int b = 0; b < blocks; ++b)
+    for (int c = 0; c < one.dim; ++c)
+      if (one.is_fast(c)) lifted.fast.insert(one.dim * b + c);
+  return lifted;
 }
 
 void Registry::AddPartition(const std::string& model_name, const std::string& name,
                             const std::vector<std::string>& fast_states) {
   ModelInfo& m = mutable_model(model_name);
-  MakePartition(name, fast_states, m.state_names);  // validates the names
+  ModelPartition(m, name, fast_states, {});  // validates the names
   auto& parts = m.partitions;
   auto it = std::find_if(parts.begin(), parts.end(), [&](auto& p) { return p.first == name; });
   if (it != parts.end()) {

@@ -38,6 +38,7 @@ struct ProblemSpec {
   std::string scenario;
   std::map<std::string, double> params;      // every model parameter
   std::map<std::string, double> controller;  // every controller gain (quadrotor)
+  std::map<std::string, std::string> choices;  // every named-choice parameter (swarm: vehicle)
   Reference reference;
   Eigen::VectorXd y0;
   double t0 = 0.0, t_final = 5.0, output_dt = 0.01;
@@ -74,6 +75,19 @@ struct ModelInfo {
   // values, zero elsewhere); kpr starts on its exact solution.
   std::function<Eigen::VectorXd(const ProblemSpec&)> default_initial;
   std::function<std::unique_ptr<Problem>(const ProblemSpec&)> build;
+
+  // [params] keys that take a name, not a number, with their valid names (the first is
+  // the default): the swarm's `vehicle`.
+  std::vector<std::pair<std::string, std::vector<std::string>>> choice_params;
+  // A model made of identical blocks (the swarm's vehicles): the names of one block's
+  // states, which its partitions list and which are lifted to every block; and the
+  // number of blocks for the resolved [params].  Empty / unset for other models, whose
+  // partitions name states of `state_names`.  `state_names` then holds the names at
+  // the default [params].
+  std::vector<std::string> block_state_names;
+  std::function<int(const std::map<std::string, double>&)> blocks;
+  // Checks [params] beyond their type (the swarm's N and K); throws InputError.
+  std::function<void(const std::map<std::string, double>&)> check_params;
 };
 
 class Registry {
@@ -89,6 +103,10 @@ class Registry {
 
   std::vector<std::string> partition_names(const std::string& model) const;
   Partition partition(const std::string& model, const std::string& name) const;
+  // The same for the model with these [params] (a block model's partition lifted to its
+  // number of blocks; `params` may omit keys, which take their defaults).
+  Partition partition(const std::string& model, const std::string& name,
+                      const std::map<std::string, double>& params) const;
   // Validates the state names; replaces a partition of the same name.
   void AddPartition(const std::string& model, const std::string& name,
                     const std::vector<std::string>& fast_states);
@@ -108,6 +126,15 @@ class Registry {
 // Airframe <-> [params] map for the quadrotor.
 Airframe AirframeFromParams(const std::map<std::string, double>& params);
 CascadeGains GainsFromMap(const std::map<std::string, double>& gains);
+// A partition of `info` from fast state names: of its states, or for a block model of
+// one block's states, lifted to every block of the model with these params.
+Partition ModelPartition(const ModelInfo& info, const std::string& name,
+                         const std::vector<std::string>& fast_states,
+                         const std::map<std::string, double>& params,
+                         const std::string& field = "partition");
+// The model's [params] defaults overridden by `params`.
+std::map<std::string, double> ParamsWithDefaults(const ModelInfo& info,
+                                                 const std::map<std::string, double>& params);
 // The scenario's listed initial values, zero elsewhere.
 Eigen::VectorXd ScenarioInitialState(const ModelInfo& info, const ScenarioInfo& sc);
 

@@ -154,7 +154,8 @@ TEST(SundialsLinearSystem, KluStructureIsThePatternPlusTheDiagonal) {
   pattern << false, true, false,  //
       false, false, false,        //
       true, false, false;
-  const NewtonLinearSystem klu(LinearSolverKind::kKlu, pattern, y.get(), ctx.get());
+  NewtonLinearSystem klu(LinearSolverKind::kKlu, SparsityPattern::FromDense(pattern), 3, y.get(),
+                         ctx.get());
   EXPECT_EQ(SUNSparseMatrix_NNZ(klu.matrix()), 5);  // (0,1), (2,0) and three diagonal
   Eigen::Matrix3d jac;
   jac << 1, 2, 0,  //
@@ -172,7 +173,8 @@ TEST(SundialsLinearSystem, KluStructureIsThePatternPlusTheDiagonal) {
   jac(1, 0) = 0.5;  // a real entry outside the pattern: refused
   EXPECT_FALSE(klu.Fill(jac.data(), klu.matrix()));
 
-  const NewtonLinearSystem dense(LinearSolverKind::kDense, pattern, y.get(), ctx.get());
+  NewtonLinearSystem dense(LinearSolverKind::kDense, SparsityPattern::FromDense(pattern), 3, y.get(),
+                           ctx.get());
   ASSERT_TRUE(dense.Fill(jac.data(), dense.matrix()));
   EXPECT_EQ(SUNDenseMatrix_Data(dense.matrix())[1], 0.5);  // column-major (1, 0)
 }

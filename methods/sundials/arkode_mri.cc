@@ -46,6 +46,7 @@ ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
   s.inner_table = CanonicalErkTableName(o.inner_table.value_or(s.order <= 3 ? "rk3" : "rk4"));
   LoadErkTable("integrator.inner_table", s.inner_table);  // validates the name
   s.linear_solver = ParseLinearSolver("integrator.linear_solver", o.linear_solver);
+  s.dense_budget_bytes = o.dense_budget_bytes;
   if (s.kind == MriCouplingKind::kExplicit) {
     if (o.rtol || o.atol)
       throw InputError(fmt::format(
@@ -114,11 +115,14 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   CheckArkode(MRIStepSetFixedStep(mem, settings_.H), "MRIStepSetFixedStep");
   CheckArkode(MRIStepSetMaxNumSteps(mem, -1), "MRIStepSetMaxNumSteps");
   if (settings_.kind != MriCouplingKind::kExplicit) {
-    this->SetLinearSystem(settings_.linear_solver);
-    CheckArkode(MRIStepSetLinearSolver(mem, this->linear_system()->solver(),
-                                       this->linear_system()->matrix()),
-                "MRIStepSetLinearSolver");
-    CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
+    this->SetLinearSystem(settings_.linear_solver, settings_.dense_budget_bytes);
+    const NewtonLinearSystem& ls = *this->linear_system();
+    CheckArkode(MRIStepSetLinearSolver(mem, ls.solver(), ls.matrix()), "MRIStepSetLinearSolver");
+    if (ls.matrix_free())
+      CheckArkode(MRIStepSetPreconditioner(mem, &Base::PrecSetupCallback, &Base::PrecSolveCallback),
+                  "MRIStepSetPreconditioner");
+    else
+      CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
     CheckArkode(MRIStepSStolerances(mem, settings_.rtol, settings_.atol), "MRIStepSStolerances");
   }
 }
@@ -159,6 +163,16 @@ void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) co
     explicit_part_->Jacobian(t, y, g_jac_);
     jac -= g_jac_;
   }
+}
+
+template <int N>
+void ArkodeMri<N>::ImplicitJacobianValues(double t, const State& y, double* values) const {
+  if (settings_.kind == MriCouplingKind::kImex && explicit_part_ != nullptr)
+    throw SundialsError("arkode-mri: an IMEX split of a model with a sparse Jacobian is not supported");
+  this->rhs().JacobianValues(t, y, values);
+  const SparsityPattern& p = this->linear_system()->pattern();
+  for (int k = 0; k < p.nnz(); ++k)
+    if (this->partition().is_fast(p.row_index[static_cast<size_t>(k)])) values[k] = 0.0;
 }
 
 template <int N>

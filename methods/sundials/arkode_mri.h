@@ -38,8 +38,7 @@
 //           linear drag would leave the stiff part in fSE and gain nothing.
 // Implicit and IMEX couplings solve I - gamma J with the model's analytic Jacobian
 // restricted to the implicit part (the slow rows of df/dy, minus dfSE/dy for kpr) and
-// `linear_solver` = dense (SUNDenseMatrix + SUNLinSol_Dense, default) or klu
-// (SUNSparseMatrix in CSC form built from the model's JacobianPattern + SUNLinSol_KLU).
+// `linear_solver` = dense (default), klu or gmres with block Jacobi (linear_solver.h).
 // Their Newton tolerances `rtol` / `atol` default as ark_kpr_mri.c chooses them for an
 // order-q coupling: rtol = max(H^q, 1e-10), atol = 1e-11 for q <= 3;
 // rtol = max(H^4, 1e-14), atol = 1e-14 for q = 4.  Explicit couplings take no
@@ -85,6 +84,7 @@ struct ArkodeMriSettings {
   std::string inner_table;        // as listed by ErkTableNames
   double rtol = 0.0, atol = 0.0;  // Newton tolerances (implicit and IMEX only)
   LinearSolverKind linear_solver = LinearSolverKind::kDense;
+  double dense_budget_bytes = kDefaultDenseBudgetBytes;
 };
 
 // Validates IntegratorOptions (keys coupling, H, m, inner_table, rtol, atol,
@@ -121,6 +121,8 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   // Implicit part: slow rows of df/dy, minus dfSE/dy for an IMEX split.
   void ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override;
   Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const override;
+  // A sparse model: its values with the fast rows zeroed (the pattern keeps them).
+  void ImplicitJacobianValues(double t, const State& y, double* values) const override;
 
   // IMEX: fSE = g, fSI = fS - g.
   static int ImexExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);

@@ -27,6 +27,7 @@ CvodeSettings ParseCvode(const IntegratorOptions& o) {
   s.rtol = RequirePositive("integrator.rtol", o.rtol, s.rtol);
   s.atol = RequirePositive("integrator.atol", o.atol, s.atol);
   s.linear_solver = ParseLinearSolver("integrator.linear_solver", o.linear_solver);
+  s.dense_budget_bytes = o.dense_budget_bytes;
   return s;
 }
 
@@ -45,11 +46,14 @@ Cvode<N>::Cvode(const OdeSystem<N>& system, const Partition& partition,
   CheckCvode(CVodeSetUserData(mem, this->user_data()), "CVodeSetUserData");
   CheckCvode(CVodeSStolerances(mem, settings_.rtol, settings_.atol), "CVodeSStolerances");
   CheckCvode(CVodeSetMaxNumSteps(mem, kMaxStepsPerOutput), "CVodeSetMaxNumSteps");
-  this->SetLinearSystem(settings_.linear_solver);
-  CheckCvode(
-      CVodeSetLinearSolver(mem, this->linear_system()->solver(), this->linear_system()->matrix()),
-      "CVodeSetLinearSolver");
-  CheckCvode(CVodeSetJacFn(mem, &Base::JacobianCallback), "CVodeSetJacFn");
+  this->SetLinearSystem(settings_.linear_solver, settings_.dense_budget_bytes);
+  const NewtonLinearSystem& ls = *this->linear_system();
+  CheckCvode(CVodeSetLinearSolver(mem, ls.solver(), ls.matrix()), "CVodeSetLinearSolver");
+  if (ls.matrix_free())
+    CheckCvode(CVodeSetPreconditioner(mem, &Base::PrecSetupCallback, &Base::PrecSolveCallback),
+               "CVodeSetPreconditioner");
+  else
+    CheckCvode(CVodeSetJacFn(mem, &Base::JacobianCallback), "CVodeSetJacFn");
 }
 
 template <int N>
@@ -78,6 +82,11 @@ SundialsCounters Cvode<N>::ReadCounters() const {
   CheckCvode(CVodeGetNonlinSolvStats(mem, &c.nonlinear_iterations, &c.nonlinear_conv_fails),
              "CVodeGetNonlinSolvStats");
   CheckCvode(CVodeGetNumErrTestFails(mem, &c.error_test_fails), "CVodeGetNumErrTestFails");
+  CheckCvode(CVodeGetNumLinIters(mem, &c.linear_iterations), "CVodeGetNumLinIters");
+  CheckCvode(CVodeGetNumLinConvFails(mem, &c.linear_conv_fails), "CVodeGetNumLinConvFails");
+  CheckCvode(CVodeGetNumPrecEvals(mem, &c.prec_evals), "CVodeGetNumPrecEvals");
+  CheckCvode(CVodeGetNumPrecSolves(mem, &c.prec_solves), "CVodeGetNumPrecSolves");
+  CheckCvode(CVodeGetNumJtimesEvals(mem, &c.jtimes_evals), "CVodeGetNumJtimesEvals");
   return c;
 }
 

@@ -10,8 +10,10 @@
 // Both solve their implicit corrector by Newton's method with the model's analytic
 // Jacobian (CVODE's default nonlinear solver, for Adams too: it converges where a
 // fixed-point iteration would force tiny steps on kpr's G = -100) and `linear_solver`
-// = dense (SUNDenseMatrix + SUNLinSol_Dense, default) or klu (SUNSparseMatrix in CSC
-// form built from the model's JacobianPattern + SUNLinSol_KLU).
+// = dense (SUNDenseMatrix + SUNLinSol_Dense, default; refused past
+// limits.max_dense_jacobian), klu (SUNSparseMatrix in CSC form built from the model's
+// sparsity pattern + SUNLinSol_KLU) or gmres (SPGMR, matrix-free, block-Jacobi
+// preconditioner from the model's diagonal blocks): linear_solver.h.
 // Reference: Hindmarsh et al., "SUNDIALS: Suite of nonlinear and differential/algebraic
 // equation solvers", ACM TOMS 31 (2005) 363-396; Byrne & Hindmarsh, ACM TOMS 1 (1975)
 // 71-96 (the VODE / CVODE lineage).
@@ -33,7 +35,7 @@
 #include <optional>
 
 #include "methods/integrator_registry.h"
-#include "methods/sundials/support.h"
+#include "methods/sundials/integrator_base.h"
 
 namespace quadmr::sunwrap {
 
@@ -43,6 +45,7 @@ struct CvodeSettings {
   CvodeMethod method = CvodeMethod::kBdf;
   double rtol = 1e-12, atol = 1e-12;
   LinearSolverKind linear_solver = LinearSolverKind::kDense;
+  double dense_budget_bytes = kDefaultDenseBudgetBytes;
 };
 
 // Validates IntegratorOptions (keys method, rtol, atol, linear_solver); throws

@@ -1,0 +1,238 @@
+#include "models/swarm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/errors.h"
+
+namespace quadmr {
+
+namespace {
+constexpr int kN = Swarm::kVehicleDim;
+constexpr int kBlock = kN * kN;
+constexpr int kPos = 3;  // x, y, z: the columns a neighbour reaches
+
+// W = ceil(sqrt N), in integers (no rounding of sqrt at perfect squares).
+int GridWidth(int n) {
+  int w = static_cast<int>(std::sqrt(static_cast<double>(n)));
+  while (w * w < n) ++w;
+  while (w > 1 && (w - 1) * (w - 1) >= n) --w;
+  return w;
+}
+
+bool WholeNumber(double v) { return std::isfinite(v) && v == std::round(v); }
+}  // namespace
+
+std::string CheckSwarmParams(double N, double K, double k_c, double d) {
+  if (!WholeNumber(N) || N < 1 || N > kMaxSwarmVehicles)
+    return fmt::format("params.N: must be a whole number in [1, {}] (got {})", kMaxSwarmVehicles, N);
+  if (!WholeNumber(K) || K < 0 || std::fmod(K, 2.0) != 0 || K > 2.0 * kMaxSwarmVehicles)
+    return fmt::format("params.K: must be an even whole number >= 0 (got {})", K);
+  if (!std::isfinite(k_c) || k_c < 0) return fmt::format("params.k_c: must be >= 0 (got {})", k_c);
+  if (!std::isfinite(d)) return fmt::format("params.d: must be finite (got {})", d);
+  return {};
+}
+
+std::vector<std::string> SwarmStateNames(int vehicles) {
+  std::vector<std::string> names;
+  names.reserve(static_cast<size_t>(vehicles) * kN);
+  for (int i = 0; i < vehicles; ++i)
+    for (const auto& s : kQuadrotorStateNames) names.push_back(fmt::format("{}.{}", s, i));
+  return names;
+}
+
+Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& reference,
+             const SwarmParams& params)
+    : airframe_(af), gains_(gains), reference_(reference), params_(params) {
+  const std::string bad = CheckSwarmParams(params.N, params.K, params.k_c, params.d);
+  if (!bad.empty()) throw InputError(bad);
+  width_ = GridWidth(params.N);
+  BuildNeighbours();
+  BuildPattern();
+}
+
+void Swarm::BuildNeighbours() {
+  const int n = params_.N;
+  nbr_start_.assign(1, 0);
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> mine;
+    for (int k = 1; k <= params_.K / 2 && k < n; ++k)
+      for (int j : {(i + k) % n, ((i - k) % n + n) % n})
+        if (j != i) mine.push_back(j);
+    std::sort(mine.begin(), mine.end());
+    mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+    nbr_.insert(nbr_.end(), mine.begin(), mine.end());
+    nbr_start_.push_back(static_cast<int>(nbr_.size()));
+  }
+}
+
+std::vector<int> Swarm::Neighbours(int i) const {
+  return {nbr_.begin() + nbr_start_[static_cast<size_t>(i)],
+          nbr_.begin() + nbr_start_[static_cast<size_t>(i) + 1]};
+}
+
+// Column 12 j + c holds vehicle j's own rows of the single-vehicle pattern and, for a
+// position column (c < 3), the same rows of every vehicle that has j as neighbour (the
+// ring is symmetric: those are j's neighbours).  Slots are then looked up once.
+void Swarm::BuildPattern() {
+  const Eigen::Matrix<bool, 12, 12> own =
+      ClosedLoopQuadrotor(airframe_, gains_, reference_).JacobianPattern();
+  const int n = params_.N;
+  pattern_ = SparsityPattern{};
+  pattern_.n = dim();
+  for (int j = 0; j < n; ++j) {
+    std::vector<int> rows_from = Neighbours(j);
+    rows_from.push_back(j);
+    std::sort(rows_from.begin(), rows_from.end());
+    for (int c = 0; c < kN; ++c) {
+      for (int v : rows_from)
+        if (v == j || c < kPos)
+          for (int r = 0; r < kN; ++r)
+            if (own(r, c)) pattern_.row_index.push_back(kN * v + r);
+      pattern_.col_start.push_back(pattern_.nnz());
+    }
+  }
+  own_slots_.assign(static_cast<size_t>(n) * kBlock, -1);
+  nbr_slots_.assign(nbr_.size() * kN * kPos, -1);
+  for (int i = 0; i < n; ++i) {
+    for (int r = 0; r < kN; ++r)
+      for (int c = 0; c < kN; ++c)
+        own_slots_[static_cast<size_t>(kBlock * i + kN * r + c)] = pattern_.Find(kN * i + r, kN * i + c);
+    for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m)
+      for (int r = 0; r < kN; ++r)
+        for (int c = 0; c < kPos; ++c)
+          nbr_slots_[static_cast<size_t>(kN * kPos * m + kPos * r + c)] =
+              pattern_.Find(kN * i + r, kN * nbr_[static_cast<size_t>(m)] + c);
+  }
+}
+
+std::array<double, 3> Swarm::Offset(int i) const {
+  return {params_.d * (i % width_), params_.d * (i / width_), 0.0};
+}
+
+Swarm::State Swarm::InitialState() const {
+  State y0 = State::Zero(dim());
+  for (int i = 0; i < params_.N; ++i) {
+    const double a = std::sin(1.3 * i + 0.7), b = std::cos(2.1 * i + 0.3),
+                 c = std::sin(0.37 * i + 1.1);
+    const auto o = Offset(i);
+    auto yi = y0.segment<kN>(kN * i);
+    yi[kX] = o[0] + 0.5 * a;
+    yi[kY] = o[1] + 0.5 * b;
+    yi[kZ] = o[2] + 0.2 * c;
+    yi[kPhi] = 0.1 * b;
+    yi[kTheta] = -0.1 * a;
+    yi[kPsi] = 0.2 * c;
+  }
+  return y0;
+}
+
+// s_r,i = c(t) + o_i + k_c sum_j ((s_j - o_j) - (s_i - o_i))
+Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const {
+  Reference::Value ref = reference_.At(t);
+  const auto oi = Offset(i);
+  double sum[3] = {0, 0, 0};
+  for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
+    const int j = nbr_[static_cast<size_t>(m)];
+    const auto oj = Offset(j);
+    for (int a = 0; a < kPos; ++a) sum[a] += (y[kN * j + a] - oj[a]) - (y[kN * i + a] - oi[a]);
+  }
+  ref.x += oi[0] + params_.k_c * sum[0];
+  ref.y += oi[1] + params_.k_c * sum[1];
+  ref.z += oi[2] + params_.k_c * sum[2];
+  return ref;
+}
+
+ClosedLoopQuadrotor Swarm::Vehicle(double t, const State& y, int i) const {
+  const Reference::Value r = VehicleReference(t, y, i);
+  Reference fixed;
+  fixed.kind = Reference::Kind::kConstant;
+  fixed.x = r.x;
+  fixed.y = r.y;
+  fixed.z = r.z;
+  fixed.psi = r.psi;
+  return ClosedLoopQuadrotor(airframe_, gains_, fixed);
+}
+
+void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const {
+  for (int i = 0; i < params_.N; ++i) {
+    const ComponentMask mine = which.Block(kN * i, kN);
+    if (mine == 0) continue;
+    const QuadState yi = y.segment<kN>(kN * i);
+    QuadState fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
+    Vehicle(t, y, i).Evaluate(t, yi, ComponentSet(mine), fi);
+    dydt.segment<kN>(kN * i) = fi;
+  }
+}
+
+void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) const {
+  std::fill(values, values + pattern_.nnz(), 0.0);
+  for (int i = 0; i < params_.N; ++i) {
+    const QuadState yi = y.segment<kN>(kN * i);
+    QuadJacobian J;
+    Vehicle(t, y, i).EvaluateJacobian(t, yi, J);
+    const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
+    // Own block: J, its position columns times 1 + k_c |N(i)|.
+    const double own_scale = 1.0 + params_.k_c * (last - first);
+    const int* own = &own_slots_[static_cast<size_t>(kBlock * i)];
+    for (int r = 0; r < kN; ++r)
+      for (int c = 0; c < kN; ++c)
+        if (own[kN * r + c] >= 0) values[own[kN * r + c]] = (c < kPos ? own_scale : 1.0) * J(r, c);
+    // Each neighbour's position columns: -k_c J(:, x..z).
+    for (int m = first; m < last; ++m) {
+      const int* slots = &nbr_slots_[static_cast<size_t>(kN * kPos * m)];
+      for (int r = 0; r < kN; ++r)
+        for (int c = 0; c < kPos; ++c)
+          if (slots[kPos * r + c] >= 0) values[slots[kPos * r + c]] = -params_.k_c * J(r, c);
+    }
+  }
+}
+
+void Swarm::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  std::vector<double> values(static_cast<size_t>(pattern_.nnz()));
+  EvaluateJacobianValues(t, y, values.data());
+  jac.setZero(dim(), dim());
+  for (int j = 0; j < pattern_.n; ++j)
+    for (int k = pattern_.col_start[static_cast<size_t>(j)]; k < pattern_.col_start[static_cast<size_t>(j) + 1]; ++k)
+      jac(pattern_.row_index[static_cast<size_t>(k)], j) = values[static_cast<size_t>(k)];
+}
+
+Eigen::Matrix<bool, kDynamic, kDynamic> Swarm::JacobianPattern() const {
+  Eigen::Matrix<bool, kDynamic, kDynamic> p =
+      Eigen::Matrix<bool, kDynamic, kDynamic>::Constant(dim(), dim(), false);
+  for (int j = 0; j < pattern_.n; ++j)
+    for (int k = pattern_.col_start[static_cast<size_t>(j)]; k < pattern_.col_start[static_cast<size_t>(j) + 1]; ++k)
+      p(pattern_.row_index[static_cast<size_t>(k)], j) = true;
+  return p;
+}
+
+std::string Swarm::CheckState(double, const State& y) const {
+  for (int i = 0; i < params_.N; ++i) {
+    std::string reason = CheckQuadrotorState(y.segment<kN>(kN * i), /*closed_loop=*/true);
+    if (!reason.empty()) return fmt::format("vehicle {}: {}", i, reason);
+  }
+  return {};
+}
+
+SwarmSummary Swarm::Summarise(double t, const State& y) const {
+  SwarmSummary s{0, 0, 0, 0, 0, 0};
+  const Reference::Value c = reference_.At(t);
+  for (int i = 0; i < params_.N; ++i) {
+    const auto o = Offset(i);
+    const double* yi = y.data() + kN * i;
+    s.cx += yi[kX];
+    s.cy += yi[kY];
+    s.cz += yi[kZ];
+    const double ex = yi[kX] - o[0] - c.x, ey = yi[kY] - o[1] - c.y, ez = yi[kZ] - o[2] - c.z;
+    s.formation_error = std::max(s.formation_error, std::sqrt(ex * ex + ey * ey + ez * ez));
+    s.max_abs_phi = std::max(s.max_abs_phi, std::abs(yi[kPhi]));
+    s.max_abs_theta = std::max(s.max_abs_theta, std::abs(yi[kTheta]));
+  }
+  s.cx /= params_.N;
+  s.cy /= params_.N;
+  s.cz /= params_.N;
+  return s;
+}
+
+}  // namespace quadmr
