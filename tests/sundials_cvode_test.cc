@@ -173,7 +173,7 @@ TEST(Cvode, RejectsUnknownMethodsAndLinearSolvers) {
   EXPECT_EQ(message(CvodeOptions("RK45")),
             "integrator.method: unknown value 'RK45' (valid: BDF, Adams)");
   EXPECT_EQ(message(CvodeOptions("BDF", "lapack")),
-            "integrator.linear_solver: unknown value 'lapack' (valid: dense, klu)");
+            "integrator.linear_solver: unknown value 'lapack' (valid: dense, klu, gmres)");
   IntegratorOptions negative = CvodeOptions();
   negative.rtol = -1e-6;
   EXPECT_NE(message(negative).find("integrator.rtol: must be finite and > 0"), std::string::npos);
