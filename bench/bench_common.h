@@ -174,5 +174,6 @@ void RegisterRhsBenchmarks();         // rhs_bench.cc
 void RegisterIntegratorBenchmarks();  // integrator_bench.cc
 void RegisterOdeintBenchmarks();      // odeint_bench.cc
 void RegisterRawSundialsBenchmarks(); // raw_sundials_bench.cc
+void RegisterScaleBenchmarks();       // scale_bench.cc
 
 }  // namespace quadmr::bench

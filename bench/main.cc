@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
     RegisterIntegratorBenchmarks();
     RegisterOdeintBenchmarks();
     RegisterRawSundialsBenchmarks();
+    RegisterScaleBenchmarks();
   } catch (const std::exception& e) {
     fmt::print(stderr, "quadmr_bench: {}\n", e.what());
     return 1;

@@ -189,7 +189,18 @@ void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) con
   }
 }
 
+// The dense forms hold n^2 entries: refused past kMaxDenseVehicles (184 MB of doubles),
+// so that a study asking for them at N = 10,000 (115 GB) fails with a message instead
+// of exhausting memory.
+void Swarm::RequireDenseSize(const char* what) const {
+  if (params_.N > kMaxDenseVehicles)
+    throw InputError(fmt::format("swarm: the dense {} of {} vehicles ({} x {}) is refused above "
+                                 "N = {}; use the sparse Jacobian (linear_solver = klu or gmres)",
+                                 what, params_.N, dim(), dim(), kMaxDenseVehicles));
+}
+
 void Swarm::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  RequireDenseSize("Jacobian");
   std::vector<double> values(static_cast<size_t>(pattern_.nnz()));
   EvaluateJacobianValues(t, y, values.data());
   jac.setZero(dim(), dim());
@@ -199,6 +210,7 @@ void Swarm::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
 }
 
 Eigen::Matrix<bool, kDynamic, kDynamic> Swarm::JacobianPattern() const {
+  RequireDenseSize("Jacobian pattern");
   Eigen::Matrix<bool, kDynamic, kDynamic> p =
       Eigen::Matrix<bool, kDynamic, kDynamic>::Constant(dim(), dim(), false);
   for (int j = 0; j < pattern_.n; ++j)

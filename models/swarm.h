@@ -33,6 +33,7 @@ struct SwarmParams {
 };
 
 inline constexpr int kMaxSwarmVehicles = 1000000;
+inline constexpr int kMaxDenseVehicles = 400;  // dense Jacobian forms only up to here
 
 // Empty when the parameters are admissible, else a one-line message naming the field
 // ("params.K: must be an even whole number >= 0 (got 3)").
@@ -82,6 +83,7 @@ class Swarm final : public OdeSystem<kDynamic> {
 
  private:
   void BuildNeighbours();
+  void RequireDenseSize(const char* what) const;
   void BuildPattern();
   // The single vehicle i as ClosedLoopQuadrotor with its reference at (t, y).
   ClosedLoopQuadrotor Vehicle(double t, const State& y, int i) const;

@@ -189,7 +189,35 @@ def write_bench(root):
                {"results": [{"name": "scipy_RK45", "rtol": 1e-6, "time_s": 0.05, "nfev": 3000}]})
 
 
-WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_control, write_bench)
+SCALE_HEADER = ["N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s", "steps",
+                "us_per_vehicle_step", "ms_per_vehicle", "cpu_us_per_vehicle_step", "rhs_evals_per_vehicle",
+                "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb"]
+
+
+def scale_row(n, method, status, us_per_step, steps=1000, reason=""):
+    ms = us_per_step * steps / 1e3 if status == "ok" else float("nan")
+    return [n, method, method.split("/")[1] if "/" in method else "", status, reason,
+            ms * n / 1e3, ms * n / 1e3, 0.01, steps, us_per_step if status == "ok" else float("nan"), ms,
+            us_per_step if status == "ok" else float("nan"), 4 * steps, 100 * n, 100, 50.0]
+
+
+def write_scale(root):
+    """rk4 flat at 1 us per vehicle-step, klu flat, dense growing until refused at 10,000."""
+    rows = []
+    for n in (1, 10, 100, 1000, 10000):
+        rows.append(scale_row(n, "rk4", "ok", 1.0 + 0.01 * math.log10(n)))
+        rows.append(scale_row(n, "cvode/klu", "ok", 3.0, steps=200))
+        rows.append(scale_row(n, "cvode/gmres", "ok", 2.5 + 0.5 * math.log10(n), steps=200))
+        if n <= 100:
+            rows.append(scale_row(n, "cvode/dense", "ok", 2.0 * n, steps=200))
+        elif n < 10000:
+            rows.append(scale_row(n, "cvode/dense", "skipped", 0, reason="dense LU costs N^3"))
+        else:
+            rows.append(scale_row(n, "cvode/dense", "refused", 0, reason="the 120000 x 120000 Jacobian needs 1.15e+11 bytes"))
+    write_csv(os.path.join(root, "scale", "runs.csv"), SCALE_HEADER, rows)
+
+
+WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_control, write_scale, write_bench)
 
 
 def synthetic_results(root):

@@ -36,6 +36,8 @@ const std::vector<StudyInfo>& StudyCatalog() {
        RunStabilityStudy},
       {"control", "delayed 15 Hz pose, 40 Hz outer loop, multirate prediction (section 6)",
        control::ControlSettingsKeys(), RunControlStudy},
+      {"scale", "the swarm from 1 to 10,000 vehicles: cost per vehicle-step, dense / klu / gmres",
+       ScaleSettingsKeys(), RunScaleStudy},
   };
   return studies;
 }

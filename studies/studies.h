@@ -10,6 +10,7 @@ const std::vector<std::string>& WorstVariableSettingsKeys();
 const std::vector<std::string>& SpeedupSettingsKeys();
 const std::vector<std::string>& WorkPrecisionSettingsKeys();
 const std::vector<std::string>& StabilitySettingsKeys();
+const std::vector<std::string>& ScaleSettingsKeys();
 
 void RunEigenStudy(StudyContext& ctx);
 void RunTable2Study(StudyContext& ctx);
@@ -18,4 +19,5 @@ void RunSpeedupStudy(StudyContext& ctx);
 void RunWorkPrecisionStudy(StudyContext& ctx);
 void RunStabilityStudy(StudyContext& ctx);
 void RunControlStudy(StudyContext& ctx);
+void RunScaleStudy(StudyContext& ctx);
 }  // namespace quadmr

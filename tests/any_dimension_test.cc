@@ -14,6 +14,7 @@
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
 #include "linear3.h"
+#include "models/swarm.h"
 #include "simulation/problem.h"
 
 // Every heap allocation of this test executable is counted at malloc itself (Eigen's
@@ -170,6 +171,31 @@ TEST(AnyDimension, A160000StateModelStepsWithoutAllocating) {
     EXPECT_EQ(integrator->stats().steps_slow, 20);
     // Component 0 decays as exp(-t) (lambda_0 = 1, no upstream neighbour).
     EXPECT_NEAR(integrator->y()[0], std::exp(-0.02), 1e-4);
+  }
+}
+
+// The swarm of SPEC 1.7 at 1000 vehicles (12,000 states), every vehicle split by the
+// `paper` partition: the hand-written schemes step it without allocating.
+TEST(AnyDimension, ASwarmOfAThousandVehiclesStepsWithoutAllocating) {
+  const Swarm swarm(Airframe{}, CascadeGains{}, Reference{Reference::Kind::kConstant, 1, 1, 1, 0.5},
+                    SwarmParams{1000, 2, 0.2, 2.0});
+  Partition paper{"paper", swarm.dim(), {}};
+  for (int i = 0; i < swarm.vehicles(); ++i)
+    for (int c : {kVx, kVy, kQ, kR}) paper.fast.insert(12 * i + c);
+  const Eigen::VectorXd y0 = swarm.InitialState();
+  for (const char* name : {"rk4", "mr-euler-forward"}) {
+    SCOPED_TRACE(name);
+    IntegratorOptions o;
+    o.name = name;
+    if (std::string(name) == "rk4") o.h = 0.001;
+    else o.H = 0.004;
+    auto integrator = MakeIntegrator<kDynamic>(o, swarm, paper);
+    AllocationsToReach(*integrator, y0, 0.04);
+    [[maybe_unused]] const long steps = AllocationsToReach(*integrator, y0, 0.04);
+#ifdef QUADMR_COUNTS_ALLOCATIONS
+    EXPECT_EQ(steps, 0);
+#endif
+    EXPECT_TRUE(integrator->y().allFinite());
   }
 }
 

@@ -74,13 +74,16 @@ TEST(EndToEnd, QuickStudiesWriteEverySpecFileAndTheReportLinksOnlyExistingFigure
   ExpectColumns(results / "stability/rho.csv", {"strategy", "partition", "m", "H", "t", "rho"});
   ExpectColumns(results / "stability/hmax.csv", {"strategy", "partition", "m", "hmax"});
   ExpectColumns(results / "control/runs.csv", {"setting", "seed", "rmse_x", "iae_x"});
+  ExpectColumns(results / "scale/runs.csv",
+                {"N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s",
+                 "us_per_vehicle_step", "rhs_evals_per_vehicle", "jacobian_nnz", "peak_rss_mb"});
   for (const char* f :
        {"eigen/partitions.csv", "eigen/suggested.json", "table2/search.csv", "worst-variable/mae.csv",
         "worst-variable/trajectory.csv", "speedup/summary.json", "work-precision/pareto.csv",
         "stability/region.csv", "control/error_x.csv", "control/summary.json"})
     EXPECT_TRUE(std::filesystem::exists(results / f)) << f;
   for (const char* s : {"eigen", "table2", "worst-variable", "speedup", "work-precision",
-                        "stability", "control"}) {
+                        "stability", "control", "scale"}) {
     const std::string meta = Slurp(results / s / "meta.json");
     for (const char* key : {"\"git_hash\"", "\"sundials_version\"", "\"cpu\"", "\"date\"",
                             "\"wall_time_s\"", "\"compiler\""})

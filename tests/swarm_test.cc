@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/errors.h"
@@ -134,6 +135,15 @@ TEST(Swarm, BadParametersNameTheField) {
   EXPECT_TRUE(CheckSwarmParams(16, 2, 0.2, 2).empty());
   EXPECT_THROW(Swarm(Airframe{}, CascadeGains{}, StepReference(), SwarmParams{4, 1, 0.2, 2}),
                InputError);
+}
+
+TEST(Swarm, DenseJacobianFormsAreRefusedAtLargeNButTheSparseOneWorks) {
+  const Swarm s = MakeSwarm(kMaxDenseVehicles + 1, 2);
+  Eigen::MatrixXd jac;
+  EXPECT_THROW(s.EvaluateJacobian(0.0, s.InitialState(), jac), InputError);
+  std::vector<double> values(static_cast<size_t>(s.JacobianSparsity().nnz()));
+  s.EvaluateJacobianValues(0.0, s.InitialState(), values.data());
+  EXPECT_TRUE(std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); }));
 }
 
 TEST(Swarm, SummaryGivesCentroidFormationErrorAndTilt) {

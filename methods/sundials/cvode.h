@@ -26,10 +26,13 @@
 // may take its last step past the final output.  macro_step() = nullopt.
 //
 // Statistics: steps (slow = fast) from CVodeGetNumSteps; rhs_calls_full equals
-// CVodeGetNumRhsEvals plus CVodeGetNumLinRhsEvals (zero here: the Jacobian is
-// analytic, so no difference quotients); Jacobian evaluations (CountingRhs, equal to
-// CVodeGetNumJacEvals), linear setups, Newton iterations (= linear solves), their
-// convergence failures and error-test failures from CVODE.  Reset uses CVodeReInit.
+// CVodeGetNumRhsEvals plus CVodeGetNumLinRhsEvals (zero with dense and klu: the
+// Jacobian is analytic; with gmres one per Krylov iteration, the difference-quotient
+// J v); Jacobian evaluations (CountingRhs: equal to CVodeGetNumJacEvals with dense and
+// klu; with gmres the preconditioner set-ups that re-evaluate it), linear setups, Newton
+// iterations (= linear solves), their convergence failures and error-test failures
+// from CVODE, and gmres' Krylov iterations and preconditioner counts
+// (SundialsCounters).  Reset uses CVodeReInit.
 
 #include <memory>
 #include <optional>

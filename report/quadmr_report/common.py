@@ -27,6 +27,7 @@ RUN = OrderedDict([
     ("work-precision", "build/quadmr study work-precision"),
     ("stability", "build/quadmr study stability"),
     ("control", "build/quadmr study control"),
+    ("scale", "build/quadmr study scale"),
     ("bench", "bench/run_bench.sh"),
 ])
 

@@ -18,6 +18,7 @@ from .sections.differ import part_differ
 from .sections.eigen import part_eigenvalues, part_participation, part_partitions, part_suggested
 from .sections.findings import part_findings
 from .sections.overview import part_overview
+from .sections.scale import part_scale
 from .sections.speedup import part_speedup
 from .sections.stability import part_hmax, part_region, part_rho
 from .sections.table2 import part_table2, part_table2_search
@@ -49,6 +50,9 @@ SECTIONS = [
     ("control", "Control application (Figs. 5 and 6)",
      "SPEC 5's in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
      "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),
+    ("scale", "Scale: a swarm of N vehicles",
+     "The swarm of SPEC 1.7 from one vehicle to many: where dense stops, which solver is cheapest at each N, "
+     "and whether the cost per vehicle stays flat.", [part_scale]),
     ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
      "limit, and peers.", [part_bench]),
     ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix]),

@@ -1,0 +1,104 @@
+"""Section "Scale": the swarm of SPEC 1.7 from 1 to 10,000 vehicles (study `scale`)."""
+
+import math
+from collections import OrderedDict
+
+import numpy as np
+
+from ..common import to_float
+from ..markup import Raw, fmt, html_table, para
+from ..plotting import subplots
+
+# The methods whose cost per vehicle-step issue 15 expects flat from N = 10 on.
+FLAT_METHODS = ("rk4", "cvode/klu", "cvode/gmres")
+FLAT_TOLERANCE = 0.10
+
+
+def ok_rows(rows):
+    return [r for r in rows if r.get("status") == "ok" and math.isfinite(to_float(r.get("ms_per_vehicle")))]
+
+
+def cost_curves(rows):
+    """method -> (N ascending, ms per vehicle), from the rows that ran."""
+    curves = OrderedDict()
+    for r in ok_rows(rows):
+        curves.setdefault(r["method"], []).append((int(r["N"]), to_float(r["ms_per_vehicle"])))
+    return OrderedDict((m, tuple(np.array(v) for v in zip(*sorted(pts)))) for m, pts in curves.items())
+
+
+def cheapest_by_n(rows, methods=None):
+    """N -> (method, ms per vehicle) of the cheapest run at that N (among `methods` if given)."""
+    best = {}
+    for r in ok_rows(rows):
+        if methods is not None and r["method"] not in methods:
+            continue
+        n, cost = int(r["N"]), to_float(r["ms_per_vehicle"])
+        if n not in best or cost < best[n][1]:
+            best[n] = (r["method"], cost)
+    return OrderedDict(sorted(best.items()))
+
+
+def flatness(rows, method, n_min=10, column="us_per_vehicle_step"):
+    """(max / min of the cost per vehicle-step over N >= n_min, the Ns) or None with fewer than two."""
+    pts = sorted((int(r["N"]), to_float(r.get(column))) for r in ok_rows(rows)
+                 if r["method"] == method and int(r["N"]) >= n_min)
+    pts = [(n, c) for n, c in pts if math.isfinite(c) and c > 0]
+    if len(pts) < 2:
+        return None
+    costs = [c for _, c in pts]
+    return max(costs) / min(costs), [n for n, _ in pts]
+
+
+def dense_limit(rows):
+    """(largest N dense ran at, [(N, status, reason)] of the dense rows that did not run)."""
+    dense = [r for r in rows if r["method"] == "cvode/dense"]
+    ran = [int(r["N"]) for r in ok_rows(dense)]
+    stopped = sorted((int(r["N"]), r["status"], r.get("reason", "")) for r in dense if r["status"] != "ok")
+    return (max(ran) if ran else None), stopped
+
+
+def flat_sentence(method, result, what="cost per vehicle-step"):
+    if result is None:
+        return "%s: fewer than two sizes from N = 10 ran." % method
+    ratio, ns = result
+    verdict = ("flat within %d %%" % round(100 * FLAT_TOLERANCE) if ratio <= 1 + FLAT_TOLERANCE
+               else "not flat: it grows %s×" % fmt(ratio, 3))
+    return "%s: %s %s from N = %d to %d (max/min %s)." % (method, what, verdict, ns[0], ns[-1], fmt(ratio, 3))
+
+
+def part_scale(rep, sec):
+    tbl = rep.results.table("scale", "runs.csv").require("scale", "N", "method", "status", "ms_per_vehicle",
+                                                         "us_per_vehicle_step")
+    rows = list(tbl.rows())
+    fig, axs = subplots(w=6.4, h=4.2)
+    ax = axs[0][0]
+    for method, (ns, cost) in cost_curves(rows).items():
+        ax.loglog(ns, cost, "o-", label=method, lw=1.3, ms=4)
+    ax.set_xlabel("vehicles N")
+    ax.set_ylabel("wall time per vehicle [ms] (one run)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize="small")
+    sec.add(rep.figure(fig, "scale_cost_per_vehicle",
+                       "Cost per vehicle against N, log-log: a flat line is a cost per vehicle that does not "
+                       "grow with the swarm; dense rises as its LU grows as N^3 until it stops."))
+    limit, stopped = dense_limit(rows)
+    sec.add(para("Dense runs up to N = %s; %s" % (limit if limit is not None else "–", "; ".join(
+        "at N = %d it is %s (%s)" % (n, status, reason) for n, status, reason in stopped) or "it ran at every N.")))
+    best = cheapest_by_n(rows)
+    best_implicit = cheapest_by_n(rows, [m for m in {r["method"] for r in rows} if m.startswith("cvode/")])
+    sec.add(html_table(["N", "cheapest method", "ms per vehicle", "cheapest cvode solver", "ms per vehicle"],
+                       [[n, m, fmt(c), best_implicit.get(n, ("–", None))[0], fmt(best_implicit.get(n, ("", None))[1])]
+                        for n, (m, c) in best.items()]))
+    for method in FLAT_METHODS:
+        sec.add(para(flat_sentence(method, flatness(rows, method)) + " " + flat_sentence(
+            method, flatness(rows, method, column="cpu_us_per_vehicle_step"), "in CPU time").split(": ", 1)[1]))
+    multirate = [m for m in ("mr-euler-forward", "arkode-mri") if any(r["method"] == m for r in ok_rows(rows))]
+    if multirate and best:
+        n_max = max(best)
+        costs = {r["method"]: to_float(r["ms_per_vehicle"]) for r in ok_rows(rows) if int(r["N"]) == n_max}
+        if "rk4" in costs:
+            sec.add(para("At N = %d: %s." % (n_max, "; ".join(
+                "%s costs %s× rk4 per vehicle" % (m, fmt(costs[m] / costs["rk4"], 3)) for m in multirate if m in costs))))
+    sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy (SPEC 3): the methods run at the "
+                     "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
+                     "Jacobian non-zeros and peak memory: %s." % rep.raw_link("scale", "runs.csv")), "note"))

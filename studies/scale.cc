@@ -1,0 +1,203 @@
+// Study `scale` (SPEC 4.9): the swarm of SPEC 1.7 from one vehicle to many, for every
+// integrator that applies: rk4, arkode-erk (adaptive), mr-euler-forward and
+// arkode-mri on the `paper` partition of every vehicle, cvode with dense, klu and
+// gmres.  For each (N, method): wall and CPU time of one run, its set-up (problem,
+// pattern, integrator), cost per vehicle-step and per vehicle, RHS evaluations per
+// vehicle, the Jacobian's non-zeros and the process's peak memory (getrusage).  Dense
+// runs to N = dense_max_N (its cost grows as N^3); above it a row says why not, and
+// where its matrix would pass limits.max_dense_jacobian the refusal message is the row.
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <fmt/format.h>
+#include <optional>
+
+#include "core/errors.h"
+#include "methods/sundials/linear_solver.h"
+#include "models/swarm.h"
+#include "studies/studies.h"
+
+namespace quadmr {
+
+namespace {
+
+struct ScaleMethod {
+  std::string label, linear_solver;  // label: integrator name (+ "/" solver)
+  IntegratorOptions options;
+  std::string partition;             // a vehicle partition, lifted to every vehicle
+};
+
+struct ScaleSettings {
+  std::vector<int> N;
+  double t_final = 5.0, rtol = 1e-6, h = 1e-3, H = 4e-3;
+  int m = 4, dense_max_N = 200, refusal_probe_N = 10000;
+  std::vector<ScaleMethod> methods;
+};
+
+std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
+  auto opts = [](std::string name) {
+    IntegratorOptions o;
+    o.name = std::move(name);
+    return o;
+  };
+  std::vector<ScaleMethod> v;
+  IntegratorOptions rk4 = opts("rk4");
+  rk4.h = st.h;
+  v.push_back({"rk4", "", rk4, "none"});
+  IntegratorOptions erk = opts("arkode-erk");
+  erk.rtol = st.rtol;
+  erk.atol = st.rtol;
+  v.push_back({"arkode-erk", "", erk, "none"});
+  IntegratorOptions mr = opts("mr-euler-forward");
+  mr.H = st.H;
+  mr.m = st.m;
+  v.push_back({"mr-euler-forward", "", mr, "paper"});
+  IntegratorOptions mri = opts("arkode-mri");
+  mri.H = st.H;
+  mri.m = st.m;
+  v.push_back({"arkode-mri", "", mri, "paper"});
+  for (const char* ls : {"dense", "klu", "gmres"}) {
+    IntegratorOptions cv = opts("cvode");
+    cv.rtol = cv.atol = st.rtol;
+    cv.linear_solver = ls;
+    v.push_back({std::string("cvode/") + ls, ls, cv, "none"});
+  }
+  return v;
+}
+
+ScaleSettings ReadSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "scale", ScaleSettingsKeys());
+  ScaleSettings st;
+  st.N = s.Integers("N", ctx.quick ? std::vector<int>{1, 10, 100, 1000}
+                                   : std::vector<int>{1, 10, 100, 1000, 10000});
+  st.t_final = s.Number("t_final", ctx.quick ? 1.0 : 5.0);
+  st.rtol = s.Number("rtol", 1e-6);
+  st.h = s.Number("h", 1e-3);
+  st.H = s.Number("H", 4e-3);
+  st.m = s.Integer("m", 4);
+  st.dense_max_N = s.Integer("dense_max_N", ctx.quick ? 100 : 200);
+  for (int n : st.N) {
+    const std::string bad = CheckSwarmParams(n, 2, 0.2, 2.0);
+    if (!bad.empty()) throw InputError("scale.N: " + bad);
+  }
+  if (!(st.t_final > 0) || !(st.rtol > 0 && st.rtol < 1) || !(st.h > 0) || !(st.H > 0) || st.m < 1)
+    throw InputError("scale: t_final, rtol in (0, 1), h, H must be > 0 and m >= 1");
+  st.methods = ScaleMethods(st);
+  ctx.meta["settings"] = s.resolved();
+  return st;
+}
+
+// The swarm config of one N: the scenario `step` with the base config's limits.
+Config SwarmConfig(const StudyContext& ctx, const ScaleSettings& st, int n,
+                   const ScaleMethod& method) {
+  toml::table t;
+  if (const toml::node* limits = ctx.config.table.get("limits")) t.insert("limits", *limits);
+  t.insert("model", "swarm");
+  t.insert("t_final", st.t_final);
+  t.insert("output_dt", st.t_final);  // only the end point: the study measures cost
+  t.insert("partition", method.partition);
+  toml::table params;
+  params.insert("N", n);
+  t.insert("params", params);
+  return ParseConfig(ctx.registry, t);
+}
+
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+using Row = std::vector<CsvWriter::Cell>;
+const std::vector<std::string> kHeader = {
+    "N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s", "steps",
+    "us_per_vehicle_step", "ms_per_vehicle", "cpu_us_per_vehicle_step", "rhs_evals_per_vehicle",
+    "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb"};
+
+Row NotRunRow(int n, const ScaleMethod& m, const std::string& status, const std::string& reason) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {std::int64_t{n}, m.label, m.linear_solver, status, reason, nan, nan, nan,
+          std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb()};
+}
+
+// Dense only to dense_max_N; past the budget it is refused before any allocation.
+std::optional<Row> DenseGate(const ScaleSettings& st, const Config& config, int n,
+                             const ScaleMethod& m) {
+  if (m.linear_solver != "dense") return std::nullopt;
+  try {
+    sunwrap::RequireDenseWithinBudget(12 * n, config.limits.max_dense_jacobian);
+  } catch (const InputError& e) {
+    return NotRunRow(n, m, "refused", e.what());
+  }
+  if (n > st.dense_max_N)
+    return NotRunRow(n, m, "skipped",
+                     fmt::format("dense LU costs N^3: the study runs it to scale.dense_max_N = {}",
+                                 st.dense_max_N));
+  return std::nullopt;
+}
+
+Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMethod& m) {
+  const Config config = SwarmConfig(ctx, st, n, m);
+  if (auto gate = DenseGate(st, config, n, m)) return *gate;
+  const auto start = std::chrono::steady_clock::now();
+  const auto problem = BuildProblem(ctx.registry, config);
+  const Partition partition = ResolvePartition(ctx.registry, config);
+  const double span = problem->t_final() - problem->t0();
+  auto run = problem->Prepare(m.options, partition);
+  RequireRunSteps(config.limits, span, run->macro_step(), m.options);
+  const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
+  const double setup =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu0 = CpuSeconds();
+  const RunResult r = run->Run(grid, /*record=*/false);
+  const double cpu = CpuSeconds() - cpu0, wall = r.stats.wall_time_s;
+  const auto steps = std::max<std::int64_t>(r.stats.steps_fast, 1);
+  const double vehicle_steps = static_cast<double>(n) * static_cast<double>(steps);
+  const auto* typed = AsTyped<kDynamic>(*problem);
+  const std::int64_t nnz = typed ? typed->system().JacobianSparsity().nnz() : 0;
+  return {std::int64_t{n}, m.label, m.linear_solver, r.status.ok ? "ok" : "failed",
+          r.status.ok ? "" : r.status.reason, wall, cpu, setup, steps,
+          1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
+          r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
+          PeakRssMb()};
+}
+
+}  // namespace
+
+void RunScaleStudy(StudyContext& ctx) {
+  const ScaleSettings st = ReadSettings(ctx);
+  if (ctx.check_only) return;
+  CsvWriter csv(ctx.out_dir / "runs.csv", kHeader);
+  std::vector<int> ns = st.N;
+  // The dense refusal is a row even when the sweep stops below the size it happens at.
+  const bool probe = std::none_of(ns.begin(), ns.end(), [&](int n) { return n >= st.refusal_probe_N; });
+  std::int64_t done = 0, total = static_cast<std::int64_t>(ns.size() * st.methods.size());
+  for (int n : ns) {
+    ctx.progress.Stage("scale", fmt::format("N = {} vehicles ({} states)", n, 12 * n));
+    for (const auto& m : st.methods) {
+      csv.Row(MeasureOne(ctx, st, n, m));
+      ctx.progress.Tick(++done, total);
+    }
+  }
+  if (probe)
+    for (const auto& m : st.methods)
+      if (m.linear_solver == "dense")
+        csv.Row(*DenseGate(st, SwarmConfig(ctx, st, st.refusal_probe_N, m), st.refusal_probe_N, m));
+  ctx.meta["vehicle_states"] = 12;
+  ctx.meta["scenario"] = "step";
+  ctx.meta["dense_budget_bytes"] = ctx.config.limits.max_dense_jacobian;
+}
+
+const std::vector<std::string>& ScaleSettingsKeys() {
+  static const std::vector<std::string> keys = {"H", "N", "dense_max_N", "h", "m", "rtol", "t_final"};
+  return keys;
+}
+
+}  // namespace quadmr
