@@ -66,12 +66,6 @@ void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-IntegratorOptions Options(const std::string& name) {
-  IntegratorOptions o;
-  o.name = name;
-  return o;
-}
-
 }  // namespace
 
 void RegisterScaleBenchmarks() {
