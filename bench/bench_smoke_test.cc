@@ -86,6 +86,10 @@ class BenchSuite : public ::testing::Test {
     }
     for (const auto& [name, H, m] : RunCases()) names.push_back("BM_Run/" + name);
     names.insert(names.end(), {"BM_Peer/odeint_rk4_h0.001", "BM_Peer/odeint_dopri5_1e-8"});
+    // The swarm at N = 1000 (scale_bench.cc, study scale's companion).
+    names.insert(names.end(), {"BM_Swarm/rhs/1000", "BM_Swarm/rk4/1000",
+                               "BM_Swarm/mr-euler-forward/1000", "BM_Swarm/cvode_klu/1000",
+                               "BM_Swarm/cvode_gmres/1000"});
     for (const char* c :
          {"arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"}) {
       names.push_back(std::string("BM_RawSundials/") + c);

@@ -47,7 +47,13 @@ Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& ref
     : airframe_(af), gains_(gains), reference_(reference), params_(params) {
   const std::string bad = CheckSwarmParams(params.N, params.K, params.k_c, params.d);
   if (!bad.empty()) throw InputError(bad);
-  width_ = GridWidth(params.N);
+  const int width = GridWidth(params.N);
+  offsets_.resize(static_cast<size_t>(kPos) * params.N);
+  for (int i = 0; i < params.N; ++i) {
+    offsets_[static_cast<size_t>(kPos * i)] = params.d * (i % width);
+    offsets_[static_cast<size_t>(kPos * i + 1)] = params.d * (i / width);
+    offsets_[static_cast<size_t>(kPos * i + 2)] = 0.0;
+  }
   BuildNeighbours();
   BuildPattern();
 }
@@ -108,7 +114,8 @@ void Swarm::BuildPattern() {
 }
 
 std::array<double, 3> Swarm::Offset(int i) const {
-  return {params_.d * (i % width_), params_.d * (i / width_), 0.0};
+  const double* o = &offsets_[static_cast<size_t>(kPos * i)];
+  return {o[0], o[1], o[2]};
 }
 
 Swarm::State Swarm::InitialState() const {
@@ -130,12 +137,16 @@ Swarm::State Swarm::InitialState() const {
 
 // s_r,i = c(t) + o_i + k_c sum_j ((s_j - o_j) - (s_i - o_i))
 Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const {
-  Reference::Value ref = reference_.At(t);
-  const auto oi = Offset(i);
+  return VehicleReference(reference_.At(t), y, i);
+}
+
+Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State& y, int i) const {
+  Reference::Value ref = c;
+  const double* oi = &offsets_[static_cast<size_t>(kPos * i)];
   double sum[3] = {0, 0, 0};
   for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
     const int j = nbr_[static_cast<size_t>(m)];
-    const auto oj = Offset(j);
+    const double* oj = &offsets_[static_cast<size_t>(kPos * j)];
     for (int a = 0; a < kPos; ++a) sum[a] += (y[kN * j + a] - oj[a]) - (y[kN * i + a] - oi[a]);
   }
   ref.x += oi[0] + params_.k_c * sum[0];
@@ -144,8 +155,8 @@ Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const 
   return ref;
 }
 
-ClosedLoopQuadrotor Swarm::Vehicle(double t, const State& y, int i) const {
-  const Reference::Value r = VehicleReference(t, y, i);
+ClosedLoopQuadrotor Swarm::Vehicle(const Reference::Value& c, const State& y, int i) const {
+  const Reference::Value r = VehicleReference(c, y, i);
   Reference fixed;
   fixed.kind = Reference::Kind::kConstant;
   fixed.x = r.x;
@@ -156,22 +167,24 @@ ClosedLoopQuadrotor Swarm::Vehicle(double t, const State& y, int i) const {
 }
 
 void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const {
+  const Reference::Value c = reference_.At(t);  // c(t) once, not per vehicle
   for (int i = 0; i < params_.N; ++i) {
     const ComponentMask mine = which.Block(kN * i, kN);
     if (mine == 0) continue;
     const QuadState yi = y.segment<kN>(kN * i);
     QuadState fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
-    Vehicle(t, y, i).Evaluate(t, yi, ComponentSet(mine), fi);
+    Vehicle(c, y, i).Evaluate(t, yi, ComponentSet(mine), fi);
     dydt.segment<kN>(kN * i) = fi;
   }
 }
 
 void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) const {
   std::fill(values, values + pattern_.nnz(), 0.0);
+  const Reference::Value c = reference_.At(t);
   for (int i = 0; i < params_.N; ++i) {
     const QuadState yi = y.segment<kN>(kN * i);
     QuadJacobian J;
-    Vehicle(t, y, i).EvaluateJacobian(t, yi, J);
+    Vehicle(c, y, i).EvaluateJacobian(t, yi, J);
     const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
     // Own block: J, its position columns times 1 + k_c |N(i)|.
     const double own_scale = 1.0 + params_.k_c * (last - first);

@@ -79,20 +79,22 @@ class Swarm final : public OdeSystem<kDynamic> {
   State InitialState() const;
   // Vehicle i's reference at (t, y).
   Reference::Value VehicleReference(double t, const State& y, int i) const;
+  // The same with c(t) given (the RHS computes it once for all vehicles).
+  Reference::Value VehicleReference(const Reference::Value& c, const State& y, int i) const;
   SwarmSummary Summarise(double t, const State& y) const;
 
  private:
   void BuildNeighbours();
   void RequireDenseSize(const char* what) const;
   void BuildPattern();
-  // The single vehicle i as ClosedLoopQuadrotor with its reference at (t, y).
-  ClosedLoopQuadrotor Vehicle(double t, const State& y, int i) const;
+  // The single vehicle i as ClosedLoopQuadrotor with its reference at y, given c(t).
+  ClosedLoopQuadrotor Vehicle(const Reference::Value& c, const State& y, int i) const;
 
   Airframe airframe_;
   CascadeGains gains_;
   Reference reference_;
   SwarmParams params_;
-  int width_ = 1;                     // W = ceil(sqrt N) of the formation grid
+  std::vector<double> offsets_;       // o_i, three per vehicle
   std::vector<int> nbr_start_, nbr_;  // neighbours of i: nbr_[nbr_start_[i] .. nbr_start_[i+1])
   SparsityPattern pattern_;
   // Slot of own-block entry (r, c) of vehicle i at own_slots_[144 i + 12 r + c] (-1: not
