@@ -1,6 +1,7 @@
 // quadmr: the command-line front end (SPEC 6.1).
 //   quadmr list | simulate | study | report      (--help on each)
 
+#include <algorithm>
 #include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <spawn.h>
@@ -37,13 +38,25 @@ int List(const Registry& registry) {
   std::cout << "models:\n";
   for (const auto& name : registry.model_names()) {
     const ModelInfo& m = registry.model(name);
-    std::cout << "  " << m.name << ": " << m.description << "\n"
-              << "    states: " << Join(m.state_names) << "\n";
-    std::vector<std::string> params;
-    for (const auto& [k, v] : m.params)
-      params.push_back(m.uses_airframe ? k : fmt::format("{} = {}", k, v));
-    std::cout << "    params: " << Join(params) << (m.uses_airframe ? " (from the airframe)" : "")
-              << "\n";
+    std::cout << "  " << m.name << ": " << m.description << "\n";
+    if (m.block_state_names.empty())
+      std::cout << "    states: " << Join(m.state_names) << "\n";
+    else  // a block model (the swarm): one block's names, suffixed .i for block i
+      std::cout << "    states of each block i: " << Join(m.block_state_names, ".i, ") << ".i\n";
+    std::vector<std::string> airframe_params, params;
+    const NamedValues& airframe = registry.airframe(registry.airframe_names().front());
+    for (const auto& [k, v] : m.params) {
+      const bool from_airframe =
+          m.uses_airframe && std::any_of(airframe.begin(), airframe.end(),
+                                         [&](const auto& a) { return a.first == k; });
+      if (from_airframe) airframe_params.push_back(k);
+      else params.push_back(fmt::format("{} = {}", k, v));
+    }
+    for (const auto& [k, valid] : m.choice_params)
+      params.push_back(fmt::format("{} = \"{}\" (one of {})", k, valid.front(), Join(valid)));
+    if (!airframe_params.empty())
+      std::cout << "    params: " << Join(airframe_params) << " (from the airframe)\n";
+    if (!params.empty()) std::cout << "    params: " << Join(params) << "\n";
     if (!m.controller.empty()) {
       std::vector<std::string> gains;
       for (const auto& [k, v] : m.controller) gains.push_back(fmt::format("{} = {}", k, v));
