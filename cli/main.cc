@@ -145,7 +145,8 @@ int Simulate(const Registry& registry, const std::string& config_path,
   const double span = problem->t_final() - problem->t0();
   RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
   auto run = problem->Prepare(config.integrator, partition);
-  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator);
+  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
+                  ModelBlocks(registry, config));
   const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
   // Opened before the run, so that an unwritable path fails before the work.
   ResultFile out = out_path == "-" ? ResultFile::StandardOutput() : ResultFile(out_path);

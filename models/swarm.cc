@@ -55,7 +55,6 @@ Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& ref
     offsets_[static_cast<size_t>(kPos * i + 2)] = 0.0;
   }
   BuildNeighbours();
-  BuildPattern();
 }
 
 void Swarm::BuildNeighbours() {
@@ -81,7 +80,12 @@ std::vector<int> Swarm::Neighbours(int i) const {
 // Column 12 j + c holds vehicle j's own rows of the single-vehicle pattern and, for a
 // position column (c < 3), the same rows of every vehicle that has j as neighbour (the
 // ring is symmetric: those are j's neighbours).  Slots are then looked up once.
-void Swarm::BuildPattern() {
+const SparsityPattern& Swarm::Pattern() const {
+  std::call_once(pattern_once_, [this] { BuildPattern(); });
+  return pattern_;
+}
+
+void Swarm::BuildPattern() const {
   const Eigen::Matrix<bool, 12, 12> own =
       ClosedLoopQuadrotor(airframe_, gains_, reference_).JacobianPattern();
   const int n = params_.N;
@@ -179,7 +183,7 @@ void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State&
 }
 
 void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) const {
-  std::fill(values, values + pattern_.nnz(), 0.0);
+  std::fill(values, values + Pattern().nnz(), 0.0);
   const Reference::Value c = reference_.At(t);
   for (int i = 0; i < params_.N; ++i) {
     const QuadState yi = y.segment<kN>(kN * i);
@@ -214,21 +218,23 @@ void Swarm::RequireDenseSize(const char* what) const {
 
 void Swarm::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
   RequireDenseSize("Jacobian");
-  std::vector<double> values(static_cast<size_t>(pattern_.nnz()));
+  const SparsityPattern& pattern = Pattern();
+  std::vector<double> values(static_cast<size_t>(pattern.nnz()));
   EvaluateJacobianValues(t, y, values.data());
   jac.setZero(dim(), dim());
-  for (int j = 0; j < pattern_.n; ++j)
-    for (int k = pattern_.col_start[static_cast<size_t>(j)]; k < pattern_.col_start[static_cast<size_t>(j) + 1]; ++k)
-      jac(pattern_.row_index[static_cast<size_t>(k)], j) = values[static_cast<size_t>(k)];
+  for (int j = 0; j < pattern.n; ++j)
+    for (int k = pattern.col_start[static_cast<size_t>(j)]; k < pattern.col_start[static_cast<size_t>(j) + 1]; ++k)
+      jac(pattern.row_index[static_cast<size_t>(k)], j) = values[static_cast<size_t>(k)];
 }
 
 Eigen::Matrix<bool, kDynamic, kDynamic> Swarm::JacobianPattern() const {
   RequireDenseSize("Jacobian pattern");
   Eigen::Matrix<bool, kDynamic, kDynamic> p =
       Eigen::Matrix<bool, kDynamic, kDynamic>::Constant(dim(), dim(), false);
-  for (int j = 0; j < pattern_.n; ++j)
-    for (int k = pattern_.col_start[static_cast<size_t>(j)]; k < pattern_.col_start[static_cast<size_t>(j) + 1]; ++k)
-      p(pattern_.row_index[static_cast<size_t>(k)], j) = true;
+  const SparsityPattern& pattern = Pattern();
+  for (int j = 0; j < pattern.n; ++j)
+    for (int k = pattern.col_start[static_cast<size_t>(j)]; k < pattern.col_start[static_cast<size_t>(j) + 1]; ++k)
+      p(pattern.row_index[static_cast<size_t>(k)], j) = true;
   return p;
 }
 

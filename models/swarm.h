@@ -17,6 +17,7 @@
 // dense forms exist for small N (tests, the dense linear solver).
 
 #include <array>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -65,7 +66,7 @@ class Swarm final : public OdeSystem<kDynamic> {
   Eigen::Matrix<bool, kDynamic, kDynamic> JacobianPattern() const override;
 
   bool has_sparse_jacobian() const override { return true; }
-  SparsityPattern JacobianSparsity() const override { return pattern_; }
+  SparsityPattern JacobianSparsity() const override { return Pattern(); }
   void EvaluateJacobianValues(double t, const State& y, double* values) const override;
   int jacobian_block_size() const override { return kVehicleDim; }
   std::string CheckState(double t, const State& y) const override;
@@ -86,7 +87,10 @@ class Swarm final : public OdeSystem<kDynamic> {
  private:
   void BuildNeighbours();
   void RequireDenseSize(const char* what) const;
-  void BuildPattern();
+  // The pattern and its slot tables, built at the first Jacobian request: explicit
+  // methods never pay for them (at N = 1e6 they are about 1 GB).
+  const SparsityPattern& Pattern() const;
+  void BuildPattern() const;
   // The single vehicle i as ClosedLoopQuadrotor with its reference at y, given c(t).
   ClosedLoopQuadrotor Vehicle(const Reference::Value& c, const State& y, int i) const;
 
@@ -96,11 +100,12 @@ class Swarm final : public OdeSystem<kDynamic> {
   SwarmParams params_;
   std::vector<double> offsets_;       // o_i, three per vehicle
   std::vector<int> nbr_start_, nbr_;  // neighbours of i: nbr_[nbr_start_[i] .. nbr_start_[i+1])
-  SparsityPattern pattern_;
+  mutable std::once_flag pattern_once_;
+  mutable SparsityPattern pattern_;
   // Slot of own-block entry (r, c) of vehicle i at own_slots_[144 i + 12 r + c] (-1: not
   // structural); of neighbour entry m (in nbr_ order), row r, position column c at
   // nbr_slots_[36 m + 3 r + c].
-  std::vector<int> own_slots_, nbr_slots_;
+  mutable std::vector<int> own_slots_, nbr_slots_;
 };
 
 }  // namespace quadmr

@@ -490,6 +490,11 @@ Partition ResolvePartition(const Registry& registry, const Config& c) {
   return registry.partition(c.model, c.partition_name, c.params);
 }
 
+int ModelBlocks(const Registry& registry, const Config& c) {
+  const ModelInfo& info = registry.model(c.model);
+  return info.blocks ? info.blocks(ParamsWithDefaults(info, c.params)) : 1;
+}
+
 std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c) {
   const ModelInfo& info = registry.model(c.model);
   const ScenarioInfo& sc = registry.scenario(c.model, c.scenario);

@@ -101,5 +101,7 @@ Config WithOverrides(const Registry& registry, const Config& base,
 // The problem and partition the config describes.
 std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& config);
 Partition ResolvePartition(const Registry& registry, const Config& config);
+// The number of identical blocks of the config's model (the swarm's N; 1 for others).
+int ModelBlocks(const Registry& registry, const Config& config);
 
 }  // namespace quadmr

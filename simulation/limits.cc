@@ -78,16 +78,19 @@ Limits ReadLimits(const toml::table& root) {
 }
 
 void RequireRunSteps(const Limits& limits, double span, std::optional<double> macro_step,
-                     const IntegratorOptions& options) {
+                     const IntegratorOptions& options, int blocks) {
   if (!macro_step || !(*macro_step > 0)) return;
   const auto& parameters = FindIntegrator(options.name).parameters;
   const bool multirate =
       std::find(parameters.begin(), parameters.end(), "m") != parameters.end();
+  const double per_block = blocks > 1 ? static_cast<double>(blocks) : 1.0;
+  const std::string times_blocks = blocks > 1 ? " x params.N" : "";
   const double steps = span / *macro_step;
   if (multirate && options.m) {
-    limits.RequireSteps(steps * *options.m, "(t_final - t0) / H x m");
+    limits.RequireSteps(steps * *options.m * per_block, "(t_final - t0) / H x m" + times_blocks);
   } else {
-    limits.RequireSteps(steps, multirate ? "(t_final - t0) / H" : "(t_final - t0) / h");
+    limits.RequireSteps(steps * per_block,
+                        (multirate ? "(t_final - t0) / H" : "(t_final - t0) / h") + times_blocks);
   }
 }
 

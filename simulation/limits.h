@@ -39,8 +39,10 @@ Limits ReadLimits(const toml::table& root);
 // adaptive, unknown before the run, so not bounded here; SUNDIALS' own mxstep bounds
 // each output interval) and, for a multirate method, m fast steps per macro step.
 // Refused past limits.max_steps, naming the product.
+// A model of `blocks` identical blocks (the swarm's N vehicles) evaluates every block in
+// each step: the bound is on steps x blocks ("... x params.N").
 void RequireRunSteps(const Limits& limits, double span, std::optional<double> macro_step,
-                     const IntegratorOptions& options);
+                     const IntegratorOptions& options, int blocks = 1);
 
 // Rows (and their memory, `columns` doubles each, stored twice while a run records)
 // of an output grid over `span` every `output_dt` (<= 0: only the end point).

@@ -73,7 +73,8 @@ void CheckBaseRun(const Registry& registry, const Config& config) {
   const double span = problem->t_final() - problem->t0();
   RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
   const auto run = problem->Prepare(config.integrator, partition);
-  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator);
+  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
+                  ModelBlocks(registry, config));
   problem->Grid(problem->output_dt(), run->macro_step());
 }
 

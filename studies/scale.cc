@@ -151,7 +151,7 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
   const Partition partition = ResolvePartition(ctx.registry, config);
   const double span = problem->t_final() - problem->t0();
   auto run = problem->Prepare(m.options, partition);
-  RequireRunSteps(config.limits, span, run->macro_step(), m.options);
+  RequireRunSteps(config.limits, span, run->macro_step(), m.options, n);
   const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
   const double setup =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -146,6 +146,17 @@ TEST(Swarm, DenseJacobianFormsAreRefusedAtLargeNButTheSparseOneWorks) {
   EXPECT_TRUE(std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); }));
 }
 
+// SPEC 6.5: the work is bounded before it starts, and a swarm step evaluates every
+// vehicle, so the bound is on steps x N (5e4 rk4 steps x 1e5 vehicles = 5e9 > 1e9).
+TEST(Swarm, WorkBoundCountsEveryVehicleOfEveryStep) {
+  const auto r = testing::RunCli("simulate --set model=swarm --set params.N=100000 --set t_final=50 "
+                                 "--set output_dt=50 --out -");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("(t_final - t0) / h x params.N = 5e+09 steps > limits.max_steps"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(Swarm, SummaryGivesCentroidFormationErrorAndTilt) {
   const Swarm s = MakeSwarm(4, 2);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(s.dim());
