@@ -3,8 +3,10 @@
 quadmr_layer(quadmr_methods FOLDER methods
   SOURCES integrate.cc integrator_registry.cc run_record.cc
           sundials/arkode_erk.cc sundials/arkode_mri.cc sundials/arkode_mri_implicit.cc
-          sundials/cvode.cc sundials/support.cc
+          sundials/cvode.cc sundials/flags.cc sundials/holders.cc sundials/integrator_base.cc
+          sundials/linear_solver.cc sundials/tables.cc
   DEPENDS quadmr_core
   EXTERNAL SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
            SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-           SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
+           SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+           SUNDIALS::sunlinsolspgmr_shared)

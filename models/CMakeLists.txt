@@ -2,5 +2,5 @@
 # SPEC 1.6), the verification problems.
 # They know the system interface only, not the integrators.
 quadmr_layer(quadmr_models FOLDER models
-  SOURCES quadrotor.cc quadrotor_rotors.cc verification.cc
+  SOURCES quadrotor.cc quadrotor_rotors.cc swarm.cc verification.cc
   DEPENDS quadmr_core)

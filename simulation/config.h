@@ -62,6 +62,7 @@ struct Config {
   std::optional<double> t_final, output_dt;
   IntegratorOptions integrator;
   std::map<std::string, double> params, controller, initial, reference;
+  std::map<std::string, std::string> choices;  // [params] keys that take a name (swarm: vehicle)
   Limits limits;  // [limits], defaults when absent
   // The settings tables this config was checked against (kept for WithOverrides);
   // nullopt: any table beside the top level is accepted unchecked.
@@ -113,5 +114,7 @@ Config WithOverrides(const Registry& registry, const Config& base,
 // The problem and partition the config describes.
 std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& config);
 Partition ResolvePartition(const Registry& registry, const Config& config);
+// The number of identical blocks of the config's model (the swarm's N; 1 for others).
+int ModelBlocks(const Registry& registry, const Config& config);
 
 }  // namespace quadmr

@@ -19,6 +19,9 @@ struct Limits {
   double max_output_rows = 1e7;  // stored and written rows of one run
   double max_threads = 0;        // 0: 4 x the cores online (set by ReadLimits)
   double max_memory = 4.0 * 1024 * 1024 * 1024;  // bytes one run may hold
+  // Bytes of a dense Newton matrix (linear_solver = dense): past it dense is refused
+  // with the matrix size named, and klu or gmres named instead (SPEC 4.9).
+  double max_dense_jacobian = 2.0 * 1024 * 1024 * 1024;
 
   // Each throws InputError "WHAT = VALUE UNIT > limits.KEY = LIMIT" when value passes
   // the limit; `what` names the product, e.g. "(t_final - t0) / h".
@@ -36,8 +39,10 @@ Limits ReadLimits(const toml::table& root);
 // adaptive, unknown before the run, so not bounded here; SUNDIALS' own mxstep bounds
 // each output interval) and, for a multirate method, m fast steps per macro step.
 // Refused past limits.max_steps, naming the product.
+// A model of `blocks` identical blocks (the swarm's N vehicles) evaluates every block in
+// each step: the bound is on steps x blocks ("... x params.N").
 void RequireRunSteps(const Limits& limits, double span, std::optional<double> macro_step,
-                     const IntegratorOptions& options);
+                     const IntegratorOptions& options, int blocks = 1);
 
 // Rows (and their memory, `columns` doubles each, stored twice while a run records)
 // of an output grid over `span` every `output_dt` (<= 0: only the end point).

@@ -39,6 +39,8 @@ const std::vector<StudyInfo>& StudyCatalog() {
        CrossoverSettingsKeys(), RunCrossoverStudy},
       {"control", "delayed 15 Hz pose, 40 Hz outer loop, multirate prediction (section 6)",
        control::ControlSettingsKeys(), RunControlStudy},
+      {"scale", "the swarm from 1 to 10,000 vehicles: cost per vehicle-step, dense / klu / gmres",
+       ScaleSettingsKeys(), RunScaleStudy},
   };
   return studies;
 }
@@ -74,7 +76,8 @@ void CheckBaseRun(const Registry& registry, const Config& config) {
   const double span = problem->t_final() - problem->t0();
   RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
   const auto run = problem->Prepare(config.integrator, partition);
-  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator);
+  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
+                  ModelBlocks(registry, config));
   problem->Grid(problem->output_dt(), run->macro_step());
 }
 

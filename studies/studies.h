@@ -11,6 +11,7 @@ const std::vector<std::string>& SpeedupSettingsKeys();
 const std::vector<std::string>& WorkPrecisionSettingsKeys();
 const std::vector<std::string>& StabilitySettingsKeys();
 const std::vector<std::string>& CrossoverSettingsKeys();
+const std::vector<std::string>& ScaleSettingsKeys();
 
 void RunEigenStudy(StudyContext& ctx);
 void RunTable2Study(StudyContext& ctx);
@@ -20,4 +21,5 @@ void RunWorkPrecisionStudy(StudyContext& ctx);
 void RunStabilityStudy(StudyContext& ctx);
 void RunCrossoverStudy(StudyContext& ctx);
 void RunControlStudy(StudyContext& ctx);
+void RunScaleStudy(StudyContext& ctx);
 }  // namespace quadmr

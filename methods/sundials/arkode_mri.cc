@@ -80,6 +80,7 @@ ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
   s.inner_implicit = IsDirkTableName(s.inner_table);
   s.inner_order = LoadInnerTable("integrator.inner_table", s.inner_table)->q;
   s.linear_solver = ParseLinearSolver("integrator.linear_solver", o.linear_solver);
+  s.dense_budget_bytes = o.dense_budget_bytes;
   ParseNewtonTolerances(o, s);
   return s;
 }
@@ -153,12 +154,27 @@ void ArkodeMri<N>::CreateInnerStepper() {
 template <int N>
 void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
   const int n = this->dim();
-  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> pattern =
-      this->system().JacobianPattern().template cast<bool>();
-  for (int i = 0; i < n; ++i)
-    if (!this->partition().is_fast(i)) pattern.row(i).setConstant(false);
-  inner_linear_system_ = std::make_unique<NewtonLinearSystem>(settings_.linear_solver, pattern,
-                                                              this->y_vector(), this->ctx());
+  // The inner Newton matrix I - h a_ii J_F is assembled from the dense fast Jacobian
+  // (InnerJacobianCallback), so dense or klu; gmres would need its own preconditioner.
+  if (settings_.linear_solver == LinearSolverKind::kGmres)
+    throw InputError(
+        "integrator.linear_solver: gmres serves the slow Newton of implicit couplings; a DIRK "
+        "inner table takes dense or klu");
+  if (settings_.linear_solver == LinearSolverKind::kDense)
+    RequireDenseWithinBudget(n, settings_.dense_budget_bytes);
+  // J_F's structure: the model's, fast rows only.
+  const SparsityPattern full = this->system().JacobianSparsity();
+  SparsityPattern fast;
+  fast.n = n;
+  for (int j = 0; j < n; ++j) {
+    for (int k = full.col_start[static_cast<size_t>(j)]; k < full.col_start[static_cast<size_t>(j) + 1]; ++k)
+      if (this->partition().is_fast(full.row_index[static_cast<size_t>(k)]))
+        fast.row_index.push_back(full.row_index[static_cast<size_t>(k)]);
+    fast.col_start.push_back(fast.nnz());
+  }
+  inner_linear_system_ = std::make_unique<NewtonLinearSystem>(
+      settings_.linear_solver, std::move(fast), this->system().jacobian_block_size(),
+      this->y_vector(), this->ctx(), settings_.dense_budget_bytes);
   inner_y_.setZero(n);
   fast_jac_.setZero(n, n);
   CheckArkode(ARKStepSetLinearSolver(inner, inner_linear_system_->solver(),
@@ -191,11 +207,14 @@ void ArkodeMri<N>::CreateSlowStepper() {
   CheckArkode(MRIStepSetFixedStep(mem, settings_.H), "MRIStepSetFixedStep");
   CheckArkode(MRIStepSetMaxNumSteps(mem, -1), "MRIStepSetMaxNumSteps");
   if (settings_.kind == MriCouplingKind::kExplicit) return;
-  this->SetLinearSystem(settings_.linear_solver);
-  CheckArkode(MRIStepSetLinearSolver(mem, this->linear_system()->solver(),
-                                     this->linear_system()->matrix()),
-              "MRIStepSetLinearSolver");
-  CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
+  this->SetLinearSystem(settings_.linear_solver, settings_.dense_budget_bytes);
+  const NewtonLinearSystem& ls = *this->linear_system();
+  CheckArkode(MRIStepSetLinearSolver(mem, ls.solver(), ls.matrix()), "MRIStepSetLinearSolver");
+  if (ls.matrix_free())
+    CheckArkode(MRIStepSetPreconditioner(mem, &Base::PrecSetupCallback, &Base::PrecSolveCallback),
+                "MRIStepSetPreconditioner");
+  else
+    CheckArkode(MRIStepSetJacFn(mem, &Base::JacobianCallback), "MRIStepSetJacFn");
   CheckArkode(MRIStepSStolerances(mem, settings_.rtol, settings_.atol), "MRIStepSStolerances");
   // As for the inner stepper (SetUpInnerNewton): no retry at a fixed step.
   CheckArkode(MRIStepSetMaxNonlinIters(mem, kMaxNewtonIterations), "MRIStepSetMaxNonlinIters");
@@ -264,6 +283,16 @@ void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) co
     explicit_part_->Jacobian(t, y, g_jac_);
     jac -= g_jac_;
   }
+}
+
+template <int N>
+void ArkodeMri<N>::ImplicitJacobianValues(double t, const State& y, double* values) const {
+  if (settings_.kind == MriCouplingKind::kImex && explicit_part_ != nullptr)
+    throw SundialsError("arkode-mri: an IMEX split of a model with a sparse Jacobian is not supported");
+  this->rhs().JacobianValues(t, y, values);
+  const SparsityPattern& p = this->linear_system()->pattern();
+  for (int k = 0; k < p.nnz(); ++k)
+    if (this->partition().is_fast(p.row_index[static_cast<size_t>(k)])) values[k] = 0.0;
 }
 
 template <int N>

@@ -28,6 +28,7 @@ RUN = OrderedDict([
     ("stability", "build/quadmr study stability"),
     ("crossover", "build/quadmr study crossover"),
     ("control", "build/quadmr study control"),
+    ("scale", "build/quadmr study scale"),
     ("bench", "bench/run_bench.sh"),
 ])
 
