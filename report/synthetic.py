@@ -100,7 +100,10 @@ def write_speedup(root):
                for r in range(20)])
     write_json(os.path.join(root, "speedup", "summary.json"), {
         "saving_percent": 70.0, "e_pos_paper": 7.4e-4, "e_pos_rk4_exact": 1.4e-11, "multirate": "mr-euler-forward",
-        "configuration": {"h": 0.002, "H": 0.008, "m": 4},
+        "configuration": {"h": 0.002, "H": 0.008, "m": 4, "partition": "paper"},
+        "baseline": "rk4", "methods": {"rk4": {"mean_us": 1000.0, "rhs_components": 120000},
+                                       "mr-euler-forward": {"mean_us": 300.0, "rhs_components_slow": 5000,
+                                                            "rhs_components_fast": 10000}},
         "saving_percent_equal_accuracy": -140.0,
         "equal_accuracy": {"metric": "e_pos", "mr_error": 7.4e-4, "mr_time_us": 300.0, "rk4_h": 0.05,
                            "rk4_time_us": 125.0, "euler_h": 0.002, "euler_time_us": 450.0}})
@@ -183,6 +186,16 @@ def write_bench(root):
              "cpu_time": 0.8, "time_unit": "ms", "rhs_evals": 20000, "ns_per_rhs": 40.0, "overhead_ratio": 1.02},
             {"name": "BM_Peer/odeint_rk4_h0.001", "run_type": "iteration", "iterations": 1000, "real_time": 900.0,
              "cpu_time": 900.0, "time_unit": "us", "rhs_evals": 20000, "overhead_ratio": 1.1},
+            {"name": "BM_Rhs/slow/paper", "run_type": "iteration", "iterations": 1000000, "real_time": 38.0,
+             "cpu_time": 38.0, "time_unit": "ns", "components": 8, "component_fraction": 0.667, "cost_fraction": 0.95},
+            {"name": "BM_Rhs/fast/paper", "run_type": "iteration", "iterations": 1000000, "real_time": 32.0,
+             "cpu_time": 32.0, "time_unit": "ns", "components": 4, "component_fraction": 0.333, "cost_fraction": 0.8},
+            {"name": "BM_RhsHeld/slow/paper", "run_type": "iteration", "iterations": 1000000, "real_time": 20.0,
+             "cpu_time": 20.0, "time_unit": "ns", "components": 8, "component_fraction": 0.667, "cost_fraction": 0.5},
+            {"name": "BM_RhsHeld/fast/paper", "run_type": "iteration", "iterations": 1000000, "real_time": 10.0,
+             "cpu_time": 10.0, "time_unit": "ns", "components": 4, "component_fraction": 0.333, "cost_fraction": 0.25},
+            {"name": "BM_RhsHold/paper", "run_type": "iteration", "iterations": 1000000, "real_time": 30.0,
+             "cpu_time": 30.0, "time_unit": "ns", "cost_fraction": 0.75},
             {"name": "BM_Run/broken", "run_type": "iteration", "error_occurred": True,
              "error_message": "singular attitude"}]})
     write_json(os.path.join(root, "bench", "peers_scipy.json"),

@@ -143,7 +143,7 @@ def overhead_figure(rep, sec, rows):
     runs = [(n, e) for n, e in rows.items() if re.match(r"BM_(Run|Peer|RawSundials)/", n)
             and "overhead_ratio" in e and not e.get("error_occurred")]
     runs.sort(key=lambda r: natural_key(r[0].split("/", 1)[1]))
-    rhs = [(n, e) for n, e in rows.items() if re.match(r"BM_Rhs/(slow|fast)/", n)
+    rhs = [(n, e) for n, e in rows.items() if re.match(r"BM_Rhs(Held)?/(slow|fast)/", n)
            and "component_fraction" in e and "cost_fraction" in e]
     if runs or rhs:
         fig, axs = subplots(1, 2, w=5.6, h=max(3.6, 0.2 * len(runs) + 1.2))
@@ -167,24 +167,27 @@ def overhead_figure(rep, sec, rows):
         if rhs:
             colors = {"slow": "#2ca02c", "fast": "#d62728"}
             for n, e in rhs:
-                _, group, part = n.split("/")
+                kind, group, part = n.split("/")
+                held = kind == "BM_RhsHeld"
                 x, yv = to_float(e["component_fraction"]), to_float(e["cost_fraction"])
-                ax.plot(x, yv, "o", color=colors.get(group, "k"))
-                ax.annotate("%s %s" % (part, group), (x, yv), fontsize=7, xytext=(4, 2), textcoords="offset points")
+                ax.plot(x, yv, "s" if held else "o", color=colors.get(group, "k"), mfc="none" if held else None)
+                ax.annotate("%s %s%s" % (part, group, " held" if held else ""), (x, yv), fontsize=7,
+                            xytext=(4, 2), textcoords="offset points")
             ax.plot([0, 1], [0, 1], "k--", lw=1, label="cost in proportion to components")
             ax.set_xlim(-0.05, 1.15)
             ax.set_ylim(0, 1.15)
             ax.set_xlabel("share of the 12 components the group evaluates")
             ax.set_ylabel("cost of the group call / full RHS")
-            ax.set_title("the split RHS (BM_Rhs/slow|fast/<partition>)", fontsize="medium")
+            ax.set_title("the split RHS (BM_Rhs[Held]/slow|fast/<partition>)", fontsize="medium")
             ax.grid(alpha=0.3)
             ax.legend(fontsize="small", loc="lower right")
         else:
             ax.axis("off")
         sec.add(rep.figure(fig, "bench_overhead", "Left: every whole run against the RHS-evaluation limit "
                            "(log scale; dashed: the limit). Right: what one call of a partition's slow or fast "
-                           "group costs against the share of components it evaluates; points above the diagonal "
-                           "are why the multirate runs sit above their limit."))
+                           "group costs against the share of components it evaluates (open squares: the same call with the "
+                           "slow states held, SPEC 1.5, as mr-euler backward and forward make it); points above the "
+                           "diagonal are why the multirate runs sit above their limit."))
 
 
 def runs_figure(rep, sec, rows, peers):

@@ -10,7 +10,7 @@ import math
 
 from . import accuracy
 from .speedup import saving_words
-from ..markup import Raw, esc, fmt, para, tag
+from ..markup import Raw, esc, fmt, para, pct, tag
 
 
 def primary(f):
@@ -70,6 +70,7 @@ def partition_item(rep):
             if w:
                 s += " The worst variable of Fig. 3 is %s%s." % (w[0], " (that state)" if w[0] == fm["state"] else "")
         out.append(s)
+    out += first_step_items(rep, fm)
     scen, metric, _ = primary(f)
     pts = (f.get("wp_points") or {}).get((scen, metric))
     if pts:
@@ -82,6 +83,30 @@ def partition_item(rep):
     return out
 
 
+def first_step_items(rep, fm):
+    """Work-precision's runs whose global error is plain Euler's at the same step, whatever
+    the strategy and m (issue 12, point 5: the 2.19 of work-precision).  One sentence per
+    scenario, at the largest such H, with the other steps where it holds listed."""
+    out, part = [], rep.paper["partition"].get("name", "paper")
+    for scen, floors in sorted((rep.facts.get("wp_first_step") or {}).items()):
+        mine = sorted((x for x in floors if x[0] == part), key=lambda x: -x[1])
+        if not mine:
+            continue
+        _, H, err, n, lo, hi = mine[0]
+        s = ("At H = %s s all %d multirate Euler runs on `%s`%s (every strategy and m) have exactly plain "
+             "Euler's global error at h = %s s, %s (their e_pos: %s to %s): the error is made in the first slow "
+             "Euler step, before any fast substep counts, so m does not change it" % (
+                 fmt(H, 3), n, part, " (scenario %s)" % scen if scen and scen != "step" else "", fmt(H, 3),
+                 fmt(err, 3), pct(lo, 3), pct(hi, 3)))
+        if len(mine) > 1:
+            s += " (the same at H = %s s)" % ", ".join(fmt(x[1], 3) for x in mine[1:])
+        if fm and fm["state"] not in rep.paper["partition"]["fast"]:
+            s += ("; points.csv does not say in which state, and the fastest mode's state, %s, is slow in `%s` "
+                  "and starts from rest at its largest rate of change" % (fm["state"], part))
+        out.append(s + ".")
+    return out
+
+
 def speedup_item(rep):
     f = rep.facts
     if "speedup" not in f:
@@ -90,12 +115,17 @@ def speedup_item(rep):
     s = ("Fig. 4's multirate run saves %s %% of RK4's time at equal step (paper's figure: %s %%), at e_pos %s "
          "against RK4's far smaller error." % (fmt(saving, 3), fmt(rep.paper["speedup"]["saving_percent"]),
                                                fmt(e_pos, 2) if e_pos is not None else "–"))
-    eq = f.get("speedup_equal")
-    if eq:
-        s += " At equal accuracy (%s = %s) the multirate run %s." % (
-            eq[1], fmt(eq[2], 2), saving_words(eq[0]))
+    if f.get("speedup_gap"):
+        s += " " + f["speedup_gap"]
+    texts = f.get("speedup_equal_texts")
+    if texts:
+        s += " " + " ".join(texts)
+    elif f.get("speedup_equal"):
+        eq = f["speedup_equal"]
+        s += " At equal accuracy (%s = %s) the multirate run %s." % (eq[1], fmt(eq[2], 2), saving_words(eq[0]))
     else:
         s += " The saving at equal accuracy is not in speedup/summary.json (rerun the speedup study)."
+    s += " (Numbers: section Speed-up.)"
     return [s]
 
 

@@ -8,6 +8,18 @@ from ..common import finite, to_float
 from ..loading import find_key
 from ..markup import Raw, fmt, html_table, para, pct, tag
 from ..plotting import subplots
+from . import cost_model
+from .bench import bench_rows
+
+
+def bench_rows_or_none(rep):
+    """bench.json's rows (min over repetitions) for the cost model, or None without it."""
+    try:
+        data = rep.results.json("bench", "bench.json")
+    except Exception:  # the speed-up section stands without the bench
+        return None
+    entries = data.get("benchmarks", []) if isinstance(data, dict) else []
+    return bench_rows(entries) if entries else None
 
 
 def part_speedup(rep, sec):
@@ -53,6 +65,7 @@ def part_speedup(rep, sec):
              pct(e_pos, 3) if e_pos is not None else "–", "summary.json"]]
     sec.add(html_table(["quantity", "paper", "ours", "source"], rows))
     equal_accuracy(rep, sec, summary, saving, e_pos)
+    rep.facts["cost_model"] = cost_model.part_cost_model(rep, sec, summary, bench_rows_or_none(rep))
     if summary:
         sec.add(para(Raw("All of it: %s." % rep.raw_link("speedup", "summary.json")), "note"))
     rep.facts["speedup"] = (saving, e_pos)
@@ -107,10 +120,10 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
     gap = magnitude_gap(e_pos, rk4_err)
     cfg = summary.get("configuration") if isinstance(summary.get("configuration"), dict) else {}
     if gap is not None:
-        sec.add(para("Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is "
-                     "%s, RK4's at h = %s s is %s, %.0f orders of magnitude more accurate. Its saving says how "
-                     "much cheaper a less accurate run is, not which method to use." % (
-                         fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2), gap), "finding"))
+        rep.facts["speedup_gap"] = (
+            "Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is %s, RK4's "
+            "at h = %s s is %s, %.0f orders of magnitude more accurate. Its saving says how much cheaper a less "
+            "accurate run is, not which method to use." % (fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2), gap))
     rows, texts = [], []
     for key, s_key in (("equal_accuracy", "saving_percent_equal_accuracy"),
                        ("equal_accuracy_global", "saving_percent_equal_accuracy_global")):
@@ -127,5 +140,6 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
         return
     sec.add(tag("h3", "The same comparison at equal accuracy"),
             html_table(["run", "metric", "error", "time [µs]"], rows))
-    sec.add(para(" ".join(texts) + " The equal-step figure above says %s %%." % (
-        fmt(saving, 3) if saving is not None else "–"), "finding"))
+    rep.facts["speedup_equal_texts"] = texts
+    sec.add(para(Raw('What these numbers say is stated once, in <a href="#findings">What we found</a> '
+                     "(the paper's claims, checked)."), "note"))

@@ -244,6 +244,33 @@ def wp_failed(sec, tbl, sub, ok):
         sec.add(para("No failed points (all %d have status ok)." % len(sub), "note"))
 
 
+def first_step_floors(sub):
+    """Steps H at which every multirate Euler run on a partition (all strategies, all m) has
+    exactly plain Euler's global error at h = H: an error made before any fast substep
+    counts, in the first slow Euler step.  [(partition, H, error, runs, e_pos min, max)]."""
+    if not (sub.has("partition") and sub.has("parameter")):
+        return []
+    methods, parts = sub.text("method"), sub.text("partition")
+    par, err = sub.num("parameter"), sub.num("error")
+    e_pos = sub.num("e_pos") if sub.has("e_pos") else np.full(len(err), np.nan)
+    status = [x.lower() == "ok" for x in sub.text("status")]
+    out = []
+    for i in range(len(err)):
+        if methods[i] != "euler" or not status[i] or not np.isfinite(err[i]):
+            continue
+        for part in sorted(set(parts)):
+            if part == "none":
+                continue
+            idx = [j for j in range(len(err)) if methods[j].startswith("mr-euler") and parts[j] == part
+                   and abs(par[j] - par[i]) <= 1e-12 * par[i]]
+            ok = [j for j in idx if status[j] and np.isfinite(err[j])]
+            if len(ok) >= 2 and len(ok) == len(idx) and all(abs(err[j] - err[i]) <= 1e-9 * err[i] for j in ok):
+                ep = e_pos[ok]
+                out.append((part, float(par[i]), float(err[i]), len(ok), float(np.nanmin(ep)) if np.isfinite(ep).any()
+                            else math.nan, float(np.nanmax(ep)) if np.isfinite(ep).any() else math.nan))
+    return out
+
+
 def part_work_precision(rep, sec):
     tbl = rep.results.table("work-precision", "points.csv").require(
         "work-precision", "method", "error", "time_us", "rhs_evals", "status")
@@ -255,6 +282,7 @@ def part_work_precision(rep, sec):
     for scen, sidx in scenarios:
         sub = tbl.subset(sidx)
         scen = label_of(scen) if isinstance(scen, tuple) else scen
+        rep.facts.setdefault("wp_first_step", {})[scen] = first_step_floors(sub)
         status_ok = np.array([s.lower() == "ok" for s in sub.text("status")])
         title = " on scenario %s" % scen if scen else ""
         if scen:
