@@ -76,6 +76,12 @@ class BenchSuite : public ::testing::Test {
       names.push_back(std::string("BM_Rhs/slow/") + p);
       names.push_back(std::string("BM_Rhs/fast/") + p);
     }
+    // SPEC 1.5: the groups through the model's held-slow evaluator where it offers one.
+    for (const char* p : {"paper", "rates"}) {
+      names.push_back(std::string("BM_RhsHeld/slow/") + p);
+      names.push_back(std::string("BM_RhsHeld/fast/") + p);
+      names.push_back(std::string("BM_RhsHold/") + p);
+    }
     // Every hand-written integrator of the registry is stepped (selected by traits), and
     // each single-rate one other than rk4 also runs at the baseline's step.
     for (const auto& info : quadmr::IntegratorCatalog()) {
@@ -222,6 +228,9 @@ TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
   EXPECT_EQ(Counter("BM_Rhs/fast/paper", "components"), 4.0);
   EXPECT_EQ(Counter("BM_Rhs/slow/paper", "components"), 8.0);
   EXPECT_EQ(Counter("BM_Rhs/fast/none", "components"), 0.0);
+  EXPECT_EQ(Counter("BM_RhsHeld/fast/paper", "components"), 4.0);
+  // `attitude` holds nothing that depends on slow states only: no evaluator, no row.
+  EXPECT_EQ(Find("BM_RhsHeld/fast/attitude"), nullptr);
 }
 
 }  // namespace

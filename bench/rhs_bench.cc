@@ -9,6 +9,11 @@
 //   BM_Rhs/fast/<partition>     only its fast components
 //   BM_RhsPair/<partition>      slow then fast at the same state: what one full
 //                               evaluation costs when a split method needs both
+//   BM_RhsHeld/slow|fast/<p>    the same groups through the model's held-slow evaluator
+//                               (SPEC 1.5: what depends on the slow states only is
+//                               computed at Hold, once per macro step, not in the call)
+//   BM_RhsHold/<p>              one Hold, then one fast call through it; the Hold alone
+//                               is BM_RhsHold - BM_RhsHeld/fast
 //   BM_Jacobian                 the closed-loop analytic Jacobian (chain rule)
 //   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
 //                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
@@ -20,6 +25,8 @@
 // means cost_fraction = component_fraction.
 
 #include <fmt/format.h>
+
+#include <memory>
 
 #include "bench/bench_common.h"
 
@@ -50,6 +57,74 @@ void RhsPairBenchmark(benchmark::State& state, const Partition& p) {
   const int n = p.slow_count() + p.fast_count();
   state.counters["components"] = n;
   SetTimeOver(state, "pair_over_full", CalibratedRhsNs(AllComponents(kDim)));
+}
+
+// Calls through the model's held-slow evaluator (SPEC 1.5; core/ode_system.h), one
+// evaluator per representative state, each held at its state: BM_RhsHeld times the
+// calls alone; BM_RhsHold times a Hold followed by one fast call at the same state
+// (the call's output carries the chain, a Hold has none), so the Hold alone costs
+// BM_RhsHold - BM_RhsHeld/fast.
+class HeldCycler {
+ public:
+  HeldCycler(const QuadrotorCase& q, const Partition& p) : q_(q), fast_(p.fast.low()) {
+    for (size_t k = 0; k < q.states.size(); ++k) {
+      auto held = q.system().MakeHeldSlowEvaluator(p.slow());
+      if (!held) return;
+      held->Hold(q.times[k], q.states[k]);
+      held_.push_back(std::move(held));
+    }
+  }
+  bool ok() const { return !held_.empty(); }
+  void Evaluate(ComponentMask which) {
+    Chain();
+    held_[k_]->Evaluate(q_.times[k_], input_, which, dydt_);
+    Finish();
+  }
+  void HoldThenFast() {
+    Chain();
+    held_[k_]->Hold(q_.times[k_], input_);
+    held_[k_]->Evaluate(q_.times[k_], input_, fast_, dydt_);
+    Finish();
+  }
+
+ private:
+  // The chain of RhsCycler.  The held entries stay the held ones: 0.0 x a finite
+  // output is +-0.0 and x + (+-0.0) = x for x != 0 (the representative states, from
+  // t = 0.15 on, have no zero entry; were one to flip a zero's sign, only the timing
+  // would see it).
+  void Chain() { input_ = q_.states[k_] + 0.0 * dydt_; }
+  void Finish() {
+    benchmark::DoNotOptimize(dydt_);
+    benchmark::ClobberMemory();
+    if (++k_ == held_.size()) k_ = 0;
+  }
+  const QuadrotorCase& q_;
+  ComponentMask fast_;
+  std::vector<std::unique_ptr<HeldSlowEvaluator<kDim>>> held_;
+  std::size_t k_ = 0;
+  State input_ = State::Zero();
+  State dydt_ = State::Zero();
+};
+
+void HeldBenchmark(benchmark::State& state, const Partition& p, bool slow) {
+  HeldCycler cycler(Quadrotor(), p);
+  if (!cycler.ok()) {
+    state.SkipWithError("the model offers no held-slow evaluator for this partition");
+    return;
+  }
+  const ComponentMask which = slow ? p.slow().low() : p.fast.low();
+  for (auto _ : state) cycler.Evaluate(which);
+  SetSplitCounters(state, which);
+}
+
+void HoldBenchmark(benchmark::State& state, const Partition& p) {
+  HeldCycler cycler(Quadrotor(), p);
+  if (!cycler.ok()) {
+    state.SkipWithError("the model offers no held-slow evaluator for this partition");
+    return;
+  }
+  for (auto _ : state) cycler.HoldThenFast();
+  SetTimeOver(state, "cost_fraction", CalibratedRhsNs(AllComponents(kDim)));
 }
 
 void JacobianBenchmark(benchmark::State& state) {
@@ -165,6 +240,18 @@ void RegisterRhsBenchmarks() {
     const Partition p = q.partition(name);
     Register(fmt::format("BM_RhsPair/{}", name),
                                  [p](benchmark::State& s) { RhsPairBenchmark(s, p); });
+  }
+  // SPEC 1.5: the groups through the held-slow evaluator, for the partitions where the
+  // model offers one (mr-euler backward and forward use it).
+  for (const auto& name : q.partition_names()) {
+    const Partition p = q.partition(name);
+    if (p.fast_count() == 0 || p.slow_count() == 0 || !q.system().MakeHeldSlowEvaluator(p.slow()))
+      continue;
+    Register(fmt::format("BM_RhsHeld/slow/{}", name),
+             [p](benchmark::State& s) { HeldBenchmark(s, p, /*slow=*/true); });
+    Register(fmt::format("BM_RhsHeld/fast/{}", name),
+             [p](benchmark::State& s) { HeldBenchmark(s, p, /*slow=*/false); });
+    Register(fmt::format("BM_RhsHold/{}", name), [p](benchmark::State& s) { HoldBenchmark(s, p); });
   }
   Register("BM_Jacobian", JacobianBenchmark);
   const std::pair<const char*, Part> parts[] = {{"BM_RhsPart/trig", Part::kTrig},

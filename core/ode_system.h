@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,44 @@ class ImexExplicitPart {
   virtual void Jacobian(double t, const Vector<N>& y, Matrix<N>& jac) const = 0;
 };
 
+// Capability of a model (SPEC 1.5, "a group's evaluation costs what it computes"):
+// evaluations over a stretch of calls in which some states, the held ones, stay fixed.
+// Multirate Euler backward and forward keep the slow states at one value over their m
+// fast substeps (yS(n), resp. yS(n+1)); forward's next slow call starts from the same
+// value.  Such a scheme tells the evaluator once, by Hold, and evaluates through it;
+// the evaluator computes at Hold what depends on the held states only (the quadrotor:
+// the trigonometry of held angles, the thrust command, the tilt commands) and reuses
+// it in every call.  mr-euler-interp does not use it: its slow value moves.
+//
+// Contract, for a model implementing it:
+// - Evaluate(t, y, which, dydt) is bit for bit OdeSystem::Evaluate(t, y, which, dydt)
+//   for every y whose held entries are bitwise those of the last Hold, and any t: a
+//   held term that depends on t (a reference) is reused only when its inputs at t are
+//   those it was computed from, else recomputed.  The same code computes each term
+//   on both paths, so the equality is by construction (tests/models_test.cc checks it).
+// - Hold and Evaluate allocate nothing; the evaluator is made once, when an integrator
+//   is built, and belongs to that integrator (so two integrators on one model do not
+//   share a cache, and the model itself stays const and stateless).
+// - Calling Evaluate before the first Hold, or with held entries that differ from the
+//   held ones, is a caller's error (methods/multirate_euler.h compares the held entries
+//   bitwise and holds again when they changed).
+// A model implements it when some of its terms depend on few states: the 12-state
+// quadrotor (models/quadrotor.h) holds its angles' trigonometry, the thrust command and
+// the tilt commands where their inputs are all held.  A model with rotor dynamics would
+// hold, for its `rotors` partition, the whole controller and mixer: the four rotor
+// speed commands, leaving the fast call the four lags w_i' = (w_i,cmd - w_i) / tau_m.
+template <int N>
+class HeldSlowEvaluator {
+ public:
+  using State = Vector<N>;
+  virtual ~HeldSlowEvaluator() = default;
+  // The held entries of y (the components MakeHeldSlowEvaluator was given) are the
+  // held states from now on; t is the time of the next call.
+  virtual void Hold(double t, const State& y) = 0;
+  virtual void Evaluate(double t, const State& y, const ComponentSet& which,
+                        State& dydt) const = 0;
+};
+
 template <int N>
 class OdeSystem {
  public:
@@ -118,6 +157,15 @@ class OdeSystem {
 
   // The model's IMEX split, or nullptr when it has none (the default).
   virtual const ImexExplicitPart<N>* imex_explicit_part() const { return nullptr; }
+
+  // An evaluator for stretches of calls in which the components in `held` stay fixed
+  // (HeldSlowEvaluator above), or nullptr when the model has nothing to reuse there
+  // (the default: the scheme calls Evaluate, behaviour as without the hook).  Made once
+  // when an integrator is built; it may allocate then, never in Hold or Evaluate.
+  virtual std::unique_ptr<HeldSlowEvaluator<N>> MakeHeldSlowEvaluator(
+      const ComponentSet& /*held*/) const {
+    return nullptr;
+  }
 
   // Empty when y is admissible; otherwise why the model cannot be evaluated there
   // (non-finite entry, singular attitude, blow-up).  Integrators stop on it.

@@ -51,6 +51,18 @@ class CountingRhs {
     ++stats_.rhs_calls_fast;
     stats_.rhs_components_fast += n_fast_;
   }
+  // The same two calls through a model's held-slow evaluator (core/ode_system.h), for
+  // a scheme that has held the slow states: counted alike, the same values.
+  void Slow(double t, const State& y, State& dydt, const HeldSlowEvaluator<N>& held) const {
+    if (n_slow_ > 0) held.Evaluate(t, y, slow_, dydt);
+    ++stats_.rhs_calls_slow;
+    stats_.rhs_components_slow += n_slow_;
+  }
+  void Fast(double t, const State& y, State& dydt, const HeldSlowEvaluator<N>& held) const {
+    if (n_fast_ > 0) held.Evaluate(t, y, fast_, dydt);
+    ++stats_.rhs_calls_fast;
+    stats_.rhs_components_fast += n_fast_;
+  }
   void Jacobian(double t, const State& y, Matrix<N>& jac) const {
     system_.EvaluateJacobian(t, y, jac);
     ++stats_.jacobian_evals;

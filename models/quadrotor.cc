@@ -1,6 +1,9 @@
 #include "models/quadrotor.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <sstream>
 
 namespace quadmr {
@@ -164,35 +167,52 @@ Reference::Value Reference::At(double t) const {
   return {x, y, z, psi};
 }
 
+namespace {
+// u1 = m (g + a_z) / (c phi c theta),  a_z = kp_z (z_r - z) - kd_z vz
+double ThrustCommand(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                     const QuadState& y, const AttitudeTrig& tr) {
+  const double a_z = k.kp_z * (ref.z - y[kZ]) - k.kd_z * y[kVz];
+  return af.m * (af.g + a_z) / (tr.cphi * tr.ctheta);
+}
+
+// The tilt commands the controller asks for (bits kU2: phi_d, kU3: theta_d):
+//   a_x = kp_xy (x_r - x) - kd_xy vx,  a_y = kp_xy (y_r - y) - kd_xy vy
+//   theta_d = A tanh(((a_x c psi + a_y s psi)/g)/A),  phi_d = A tanh(((a_x s psi - a_y c psi)/g)/A)
+void TiltCommands(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                  const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
+                  double& phi_d, double& theta_d) {
+  const double a_x = k.kp_xy * (ref.x - y[kX]) - k.kd_xy * y[kVx];
+  const double a_y = k.kp_xy * (ref.y - y[kY]) - k.kd_xy * y[kVy];
+  const double A = k.alpha_max;
+  if (which_inputs & kU2) phi_d = A * std::tanh(((a_x * tr.spsi - a_y * tr.cpsi) / af.g) / A);
+  if (which_inputs & kU3) theta_d = A * std::tanh(((a_x * tr.cpsi + a_y * tr.spsi) / af.g) / A);
+}
+
+// u2 = k_rate (k_att (phi_d - phi) - p),  u3 = k_rate (k_att (theta_d - theta) - q),
+// u4 = k_rate (k_yaw (psi_r - psi) - r)
+void RateCommands(const CascadeGains& k, const Reference::Value& ref, const QuadState& y,
+                  double phi_d, double theta_d, unsigned which_inputs, QuadInput& u) {
+  if (which_inputs & kU2) u[1] = k.k_rate * (k.k_att * (phi_d - y[kPhi]) - y[kP]);
+  if (which_inputs & kU3) u[2] = k.k_rate * (k.k_att * (theta_d - y[kTheta]) - y[kQ]);
+  if (which_inputs & kU4) u[3] = k.k_rate * (k.k_yaw * (ref.psi - y[kPsi]) - y[kR]);
+}
+}  // namespace
+
 // SPEC 1.2:
 //   a_x = kp_xy (x_r - x) - kd_xy vx,  a_y likewise,  a_z = kp_z (z_r - z) - kd_z vz
 //   u1 = m (g + a_z) / (c phi c theta)
 //   theta_d = A tanh(((a_x c psi + a_y s psi)/g)/A),  phi_d = A tanh(((a_x s psi - a_y c psi)/g)/A)
 //   p_d = k_att (phi_d - phi), q_d = k_att (theta_d - theta), r_d = k_yaw (psi_r - psi)
 //   u2 = k_rate (p_d - p), u3 = k_rate (q_d - q), u4 = k_rate (r_d - r)
+// In three pieces (above), which the held-slow evaluator below calls too: each input is
+// computed by the same code on both paths.
 void CascadeControl(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
                     const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
                     QuadInput& u) {
-  if (which_inputs & kU1) {
-    const double a_z = k.kp_z * (ref.z - y[kZ]) - k.kd_z * y[kVz];
-    u[0] = af.m * (af.g + a_z) / (tr.cphi * tr.ctheta);
-  }
-  if (which_inputs & (kU2 | kU3)) {
-    const double a_x = k.kp_xy * (ref.x - y[kX]) - k.kd_xy * y[kVx];
-    const double a_y = k.kp_xy * (ref.y - y[kY]) - k.kd_xy * y[kVy];
-    const double A = k.alpha_max;
-    if (which_inputs & kU2) {
-      const double phi_d = A * std::tanh(((a_x * tr.spsi - a_y * tr.cpsi) / af.g) / A);
-      u[1] = k.k_rate * (k.k_att * (phi_d - y[kPhi]) - y[kP]);
-    }
-    if (which_inputs & kU3) {
-      const double theta_d = A * std::tanh(((a_x * tr.cpsi + a_y * tr.spsi) / af.g) / A);
-      u[2] = k.k_rate * (k.k_att * (theta_d - y[kTheta]) - y[kQ]);
-    }
-  }
-  if (which_inputs & kU4) {
-    u[3] = k.k_rate * (k.k_yaw * (ref.psi - y[kPsi]) - y[kR]);
-  }
+  if (which_inputs & kU1) u[0] = ThrustCommand(af, k, ref, y, tr);
+  double phi_d = 0.0, theta_d = 0.0;
+  if (which_inputs & (kU2 | kU3)) TiltCommands(af, k, ref, y, tr, which_inputs, phi_d, theta_d);
+  RateCommands(k, ref, y, phi_d, theta_d, which_inputs, u);
 }
 
 void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
@@ -248,6 +268,80 @@ void ClosedLoopQuadrotor::Evaluate(double t, const State& y, const ComponentSet&
   const unsigned need = InputsNeededBy(which);
   if (need) CascadeControl(airframe_, gains_, reference_.At(t), y, tr, need, u);
   QuadrotorDynamics(airframe_, y, tr, u, which, dydt);
+}
+
+namespace {
+bool SameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// SPEC 1.5 on the closed loop: what depends on held states only, computed at Hold.
+//   trigonometry   sin, cos of phi, theta, psi, tan theta    when all three angles are held
+//   thrust         u1 (z, vz, phi, theta; and z_r)           when those four are held
+//   tilt           phi_d, theta_d with their tanh             when x, y, vx, vy, psi are held
+//                  (a_x, a_y; and x_r, y_r)
+// A reference term is reused only while the reference at the call's t is bitwise the one
+// at Hold (scenario `step`: always; `circle`: z_r yes, x_r and y_r no).  `paper` holds
+// the trigonometry and the thrust; `rates` all three; `attitude` none (no evaluator).
+class HeldClosedLoop final : public HeldSlowEvaluator<12> {
+ public:
+  HeldClosedLoop(const ClosedLoopQuadrotor& sys, ComponentMask held)
+      : sys_(sys),
+        trig_(Covers(held, kAngleBits)),
+        thrust_(Covers(held, Bit(kZ) | Bit(kVz) | Bit(kPhi) | Bit(kTheta))),
+        tilt_(Covers(held, Bit(kX) | Bit(kY) | Bit(kVx) | Bit(kVy) | Bit(kPsi))) {}
+  static bool Covers(ComponentMask held, ComponentMask needed) { return (held & needed) == needed; }
+  bool holds_anything() const { return trig_ || thrust_ || tilt_; }
+
+  void Hold(double t, const QuadState& y) override {
+    ref_ = sys_.reference().At(t);
+    tr_ = AttitudeTrig(y);
+    if (thrust_) u1_ = ThrustCommand(sys_.airframe(), sys_.gains(), ref_, y, tr_);
+    if (tilt_) TiltCommands(sys_.airframe(), sys_.gains(), ref_, y, tr_, kU2 | kU3, phi_d_, theta_d_);
+  }
+
+  // ClosedLoopQuadrotor::Evaluate with the held terms reused.
+  void Evaluate(double t, const QuadState& y, const ComponentSet& which_set,
+                QuadState& dydt) const override {
+    const ComponentMask which = which_set.low();
+    std::optional<AttitudeTrig> own;
+    const AttitudeTrig& tr = trig_ ? tr_ : own.emplace(y);
+    QuadInput u;
+    const unsigned need = InputsNeededBy(which);
+    if (need) {
+      const Airframe& af = sys_.airframe();
+      const CascadeGains& k = sys_.gains();
+      const Reference::Value ref = sys_.reference().At(t);
+      if (need & kU1)
+        u[0] = thrust_ && SameBits(ref.z, ref_.z) ? u1_ : ThrustCommand(af, k, ref, y, tr);
+      double phi_d = 0.0, theta_d = 0.0;
+      if (need & (kU2 | kU3)) {
+        if (tilt_ && SameBits(ref.x, ref_.x) && SameBits(ref.y, ref_.y)) {
+          phi_d = phi_d_;
+          theta_d = theta_d_;
+        } else {
+          TiltCommands(af, k, ref, y, tr, need, phi_d, theta_d);
+        }
+      }
+      RateCommands(k, ref, y, phi_d, theta_d, need, u);
+    }
+    QuadrotorDynamics(sys_.airframe(), y, tr, u, which, dydt);
+  }
+
+ private:
+  const ClosedLoopQuadrotor& sys_;
+  bool trig_, thrust_, tilt_;
+  Reference::Value ref_{};
+  AttitudeTrig tr_{QuadState::Zero()};
+  double u1_ = 0.0, phi_d_ = 0.0, theta_d_ = 0.0;
+};
+}  // namespace
+
+std::unique_ptr<HeldSlowEvaluator<12>> ClosedLoopQuadrotor::MakeHeldSlowEvaluator(
+    const ComponentSet& held) const {
+  auto e = std::make_unique<HeldClosedLoop>(*this, held.low());
+  if (!e->holds_anything()) return nullptr;
+  return e;
 }
 
 QuadInput ClosedLoopQuadrotor::Control(double t, const State& y) const {

@@ -96,6 +96,12 @@ class ClosedLoopQuadrotor final : public OdeSystem<12> {
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Eigen::Matrix<bool, 12, 12> JacobianPattern() const override;
   std::string CheckState(double t, const State& y) const override;
+  // SPEC 1.5: an evaluator that computes once what depends on the `held` states only
+  // (the angles' trigonometry, the thrust command u1, the tilt commands phi_d, theta_d,
+  // each where all its inputs are held) and reuses it in every call; bit for bit
+  // Evaluate.  nullptr when no term has only held inputs (partition `attitude`).
+  std::unique_ptr<HeldSlowEvaluator<12>> MakeHeldSlowEvaluator(
+      const ComponentSet& held) const override;
   // The controller's output at (t, y), for studies and logging.
   QuadInput Control(double t, const State& y) const;
 

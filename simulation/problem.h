@@ -150,8 +150,29 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
   std::string CheckState(double t, const State& y) const override {
     return system_->CheckState(t, Vector<N>(y));
   }
+  // The model's held-slow evaluator (SPEC 1.5), seen through the same stack copies.
+  std::unique_ptr<HeldSlowEvaluator<kDynamic>> MakeHeldSlowEvaluator(
+      const ComponentSet& held) const override {
+    auto inner = system_->MakeHeldSlowEvaluator(held);
+    if (!inner) return nullptr;
+    return std::make_unique<HeldView>(std::move(inner));
+  }
 
  private:
+  class HeldView final : public HeldSlowEvaluator<kDynamic> {
+   public:
+    explicit HeldView(std::unique_ptr<HeldSlowEvaluator<N>> inner) : inner_(std::move(inner)) {}
+    void Hold(double t, const Eigen::VectorXd& y) override { inner_->Hold(t, Vector<N>(y)); }
+    void Evaluate(double t, const Eigen::VectorXd& y, const ComponentSet& which,
+                  Eigen::VectorXd& dydt) const override {
+      Vector<N> out = dydt;  // entries outside `which` stay as they are
+      inner_->Evaluate(t, Vector<N>(y), which, out);
+      dydt = out;
+    }
+
+   private:
+    std::unique_ptr<HeldSlowEvaluator<N>> inner_;
+  };
   class ExplicitPartView final : public ImexExplicitPart<kDynamic> {
    public:
     explicit ExplicitPartView(const ImexExplicitPart<N>& part) : part_(part) {}

@@ -14,6 +14,7 @@
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
 #include "linear3.h"
+#include "models/quadrotor.h"
 #include "simulation/problem.h"
 
 // Every heap allocation of this test executable is counted at malloc itself (Eigen's
@@ -170,6 +171,32 @@ TEST(AnyDimension, A160000StateModelStepsWithoutAllocating) {
     EXPECT_EQ(integrator->stats().steps_slow, 20);
     // Component 0 decays as exp(-t) (lambda_0 = 1, no upstream neighbour).
     EXPECT_NEAR(integrator->y()[0], std::exp(-0.02), 1e-4);
+  }
+}
+
+// SPEC 1.5's held slow states on the quadrotor (backward and forward hold once per macro
+// step through the model's evaluator): stepping still allocates nothing, counted at malloc.
+TEST(AnyDimension, HoldingTheSlowStatesAllocatesNothingPerStep) {
+  Reference step;
+  step.x = step.y = step.z = 1.0;
+  step.psi = 0.5;
+  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, step);
+  const Partition paper{"paper", 12, Bit(kVx) | Bit(kVy) | Bit(kQ) | Bit(kR)};
+  for (const char* name : {"mr-euler-backward", "mr-euler-forward"}) {
+    SCOPED_TRACE(name);
+    IntegratorOptions o;
+    o.name = name;
+    o.H = 0.004;
+    o.m = 4;
+    auto integrator = MakeIntegrator<12>(o, sys, paper);
+    QuadState y0 = QuadState::Zero();
+    integrator->Reset(0.0, y0);
+    [[maybe_unused]] const long before = g_allocations.load();
+    ASSERT_TRUE(integrator->AdvanceTo(1.0)) << integrator->status().reason;
+#ifdef QUADMR_COUNTS_ALLOCATIONS
+    EXPECT_EQ(g_allocations.load() - before, 0);
+#endif
+    EXPECT_EQ(integrator->stats().steps_slow, 250);
   }
 }
 

@@ -201,6 +201,56 @@ TEST(MultirateEuler, StrategiesDifferOnlyInTheSlowValueSeenByTheFastSteps) {
   }
 }
 
+// The model seen without its held-slow evaluator: every call is a plain Evaluate.
+class WithoutHeldEvaluator final : public OdeSystem<12> {
+ public:
+  explicit WithoutHeldEvaluator(const OdeSystem<12>& inner) : inner_(inner) {}
+  void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
+    inner_.Evaluate(t, y, which, dydt);
+  }
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override {
+    inner_.EvaluateJacobian(t, y, jac);
+  }
+  std::string CheckState(double t, const State& y) const override { return inner_.CheckState(t, y); }
+
+ private:
+  const OdeSystem<12>& inner_;
+};
+
+// SPEC 1.5: backward and forward hold the slow states once per macro step and reuse
+// what depends on them only; the trajectory is bit for bit that of plain calls, on
+// every partition, in a scenario with a constant and one with a moving reference.
+TEST(MultirateEuler, HeldSlowStatesGiveTheSameTrajectoryBitForBit) {
+  for (const char* scenario : {"step", "circle"}) {
+    auto problem = ProblemFor({std::string("scenario=") + scenario, "t_final=3.0"});
+    const auto& typed = *AsTyped<12>(*problem);
+    const WithoutHeldEvaluator plain(typed.system());
+    for (SlowCoupling c : {SlowCoupling::kBackward, SlowCoupling::kForward}) {
+      for (const auto& name : Reg().partition_names("quadrotor")) {
+        const Partition p = Reg().partition("quadrotor", name);
+        MultirateEuler<12> cached(typed.system(), p, c, 0.02, 4), reference(plain, p, c, 0.02, 4);
+        EXPECT_FALSE(reference.holds_slow_states());
+        if (name == "paper" || name == "rates") {
+          EXPECT_TRUE(cached.holds_slow_states()) << name;
+        }
+        cached.Reset(0.0, typed.y0());
+        reference.Reset(0.0, typed.y0());
+        for (int k = 1; k <= 150; ++k) {
+          ASSERT_TRUE(cached.AdvanceTo(0.02 * k));
+          ASSERT_TRUE(reference.AdvanceTo(0.02 * k));
+          ASSERT_TRUE((cached.y().array() == reference.y().array()).all())
+              << scenario << " " << cached.name() << " " << name << " t = " << 0.02 * k;
+        }
+        EXPECT_EQ(cached.stats().rhs_components(), reference.stats().rhs_components());
+      }
+    }
+  }
+  // interp's slow value moves across the substeps: it never holds.
+  const Partition paper = Reg().partition("quadrotor", "paper");
+  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, Reference{});
+  EXPECT_FALSE(MultirateEuler<12>(sys, paper, SlowCoupling::kInterp, 0.02, 4).holds_slow_states());
+}
+
 TEST(FixedStepIntegrator, SingularAttitudeEndsTheRunWithTimeStateAndReason) {
   // A large initial pitch rate carries theta through 90 degrees.
   auto problem = ProblemFor({"initial.theta=1.5", "initial.q=20.0", "t_final=1.0"});
@@ -232,8 +282,13 @@ TEST(FixedStepIntegrator, AllocatesNothingWhileStepping) {
   y0[kX] = 0.5;
   Rk4<12> rk4(sys, paper, 0.001);
   MultirateEuler<12> mr(sys, paper, SlowCoupling::kInterp, 0.004, 4);
+  // Backward and forward hold the slow states (SPEC 1.5): Hold allocates nothing either.
+  MultirateEuler<12> forward(sys, paper, SlowCoupling::kForward, 0.004, 4);
+  MultirateEuler<12> backward(sys, paper, SlowCoupling::kBackward, 0.004, 4);
+  ASSERT_TRUE(forward.holds_slow_states() && backward.holds_slow_states());
   ExplicitEuler<12> euler(sys, paper, 0.001);
-  for (Integrator<12>* integ : std::initializer_list<Integrator<12>*>{&rk4, &mr, &euler}) {
+  for (Integrator<12>* integ :
+       std::initializer_list<Integrator<12>*>{&rk4, &mr, &forward, &backward, &euler}) {
     integ->Reset(0.0, y0);
     const long before = g_allocations.load();
     ASSERT_TRUE(integ->AdvanceTo(2.0));

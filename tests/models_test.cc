@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
 #include <random>
 
 #include "models/quadrotor.h"
@@ -102,6 +104,57 @@ TEST(ClosedLoopQuadrotor, SplitEvaluationEqualsFullEvaluationBitForBit) {
     sys.Evaluate(0.2, y, p.fast, split);
     for (int i = 0; i < 12; ++i) EXPECT_EQ(full[i], split[i]) << name << " component " << i;
   }
+}
+
+// SPEC 1.5: a group costs what it computes.  Through the held-slow evaluator a call
+// reuses what depends on the held (slow) states only; the result is bit for bit the
+// plain evaluation's, for every group and every state that shares the held entries,
+// at other times too (the circle's reference moves, so its tilt commands are
+// recomputed; its z and yaw are constant, so the thrust command is reused).
+TEST(ClosedLoopQuadrotor, HeldSlowEvaluationEqualsPlainEvaluationBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  Reference circle;
+  circle.kind = Reference::Kind::kCircle;
+  circle.z = 1.0;
+  const ClosedLoopQuadrotor systems[] = {StepClosedLoop(),
+                                         ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, circle)};
+  const Registry reg = Registry::BuiltIn();
+  int evaluators = 0;
+  for (const ClosedLoopQuadrotor& sys : systems)
+    for (const auto& name : reg.partition_names("quadrotor")) {
+      const Partition p = reg.partition("quadrotor", name);
+      auto held = sys.MakeHeldSlowEvaluator(p.slow());
+      if (!held) continue;
+      ++evaluators;
+      const QuadState y = RandomState(rng);
+      held->Hold(0.2, y);
+      for (double t : {0.2, 0.25, 1.7}) {
+        QuadState other = y;  // the same slow entries, other fast ones
+        for (int i = 0; i < 12; ++i)
+          if (p.is_fast(i)) other[i] += jitter(rng);
+        for (const ComponentSet& which : {p.fast, p.slow(), p.all()}) {
+          QuadState plain = QuadState::Constant(-7.0), cached = QuadState::Constant(-7.0);
+          sys.Evaluate(t, other, which, plain);
+          held->Evaluate(t, other, which, cached);
+          for (int i = 0; i < 12; ++i)
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(plain[i]), std::bit_cast<std::uint64_t>(cached[i]))
+                << name << " t = " << t << " component " << i;
+        }
+      }
+    }
+  // paper and rates hold the attitude's trigonometry (and more) in both scenarios.
+  EXPECT_GE(evaluators, 4);
+}
+
+TEST(ClosedLoopQuadrotor, OffersNoHeldEvaluatorWhereNoTermDependsOnHeldStatesAlone) {
+  // `attitude` makes every angle fast: trigonometry, thrust and tilt commands all
+  // depend on a fast state, so there is nothing to reuse.
+  const ClosedLoopQuadrotor sys = StepClosedLoop();
+  const Partition attitude = Registry::BuiltIn().partition("quadrotor", "attitude");
+  EXPECT_EQ(sys.MakeHeldSlowEvaluator(attitude.slow()), nullptr);
+  EXPECT_NE(sys.MakeHeldSlowEvaluator(Registry::BuiltIn().partition("quadrotor", "paper").slow()),
+            nullptr);
 }
 
 TEST(ClosedLoopQuadrotor, GroupEvaluationWritesOnlyTheRequestedComponents) {
