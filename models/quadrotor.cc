@@ -47,23 +47,35 @@ AttitudeTrig::AttitudeTrig(const QuadState& y) {
 //   psi'   = (r c phi + q s phi) / c theta
 //   p' = [u2 + q r (Iyy - Izz)]/Ixx,  q' = [u3 + p r (Izz - Ixx)]/Iyy,
 //   r' = [u4 + p q (Ixx - Iyy)]/Izz
-void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,
-                       const QuadInput& u, ComponentMask which, QuadState& dydt) {
+namespace {
+// The thrust's share of vx', vy', vz', u1/m times the body z axis in the world frame:
+// it depends on u1 and the angles only, so a held evaluator can keep it (SPEC 1.5).
+struct ThrustAcceleration {
+  double x = 0.0, y = 0.0, z = 0.0;
+};
+ThrustAcceleration ThrustAccelerationOf(const Airframe& af, const AttitudeTrig& tr, double u1,
+                                        ComponentMask which) {
+  ThrustAcceleration a;
+  const double thrust_per_mass = u1 / af.m;
+  if (which & Bit(kVx)) a.x = thrust_per_mass * (tr.spsi * tr.sphi + tr.cpsi * tr.stheta * tr.cphi);
+  if (which & Bit(kVy)) a.y = thrust_per_mass * (tr.spsi * tr.stheta * tr.cphi - tr.cpsi * tr.sphi);
+  if (which & Bit(kVz)) a.z = thrust_per_mass * tr.ctheta * tr.cphi;
+  return a;
+}
+
+// Eq. (1) with the thrust's share given.
+void DynamicsWithThrust(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,
+                        const ThrustAcceleration& a, const QuadInput& u, ComponentMask which,
+                        QuadState& dydt) {
   if (which & kPositionBits) {
     if (which & Bit(kX)) dydt[kX] = y[kVx];
     if (which & Bit(kY)) dydt[kY] = y[kVy];
     if (which & Bit(kZ)) dydt[kZ] = y[kVz];
   }
   if (which & kThrustBits) {
-    const double thrust_per_mass = u[0] / af.m;
-    if (which & Bit(kVx))
-      dydt[kVx] = thrust_per_mass * (tr.spsi * tr.sphi + tr.cpsi * tr.stheta * tr.cphi) -
-                  af.cd * y[kVx];
-    if (which & Bit(kVy))
-      dydt[kVy] = thrust_per_mass * (tr.spsi * tr.stheta * tr.cphi - tr.cpsi * tr.sphi) -
-                  af.cd * y[kVy];
-    if (which & Bit(kVz))
-      dydt[kVz] = thrust_per_mass * tr.ctheta * tr.cphi - af.g - af.cd * y[kVz];
+    if (which & Bit(kVx)) dydt[kVx] = a.x - af.cd * y[kVx];
+    if (which & Bit(kVy)) dydt[kVy] = a.y - af.cd * y[kVy];
+    if (which & Bit(kVz)) dydt[kVz] = a.z - af.g - af.cd * y[kVz];
   }
   const double p = y[kP], q = y[kQ], r = y[kR];
   if (which & kAngleBits) {
@@ -75,6 +87,14 @@ void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTri
   if (which & Bit(kP)) dydt[kP] = (u[1] + q * r * (af.Iyy - af.Izz)) / af.Ixx;
   if (which & Bit(kQ)) dydt[kQ] = (u[2] + p * r * (af.Izz - af.Ixx)) / af.Iyy;
   if (which & Bit(kR)) dydt[kR] = (u[3] + p * q * (af.Ixx - af.Iyy)) / af.Izz;
+}
+}  // namespace
+
+void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,
+                       const QuadInput& u, ComponentMask which, QuadState& dydt) {
+  ThrustAcceleration a;
+  if (which & kThrustBits) a = ThrustAccelerationOf(af, tr, u[0], which);
+  DynamicsWithThrust(af, y, tr, a, u, which, dydt);
 }
 
 void QuadrotorDynamicsJacobians(const Airframe& af, const QuadState& y,
@@ -277,7 +297,8 @@ bool SameBits(double a, double b) {
 
 // SPEC 1.5 on the closed loop: what depends on held states only, computed at Hold.
 //   trigonometry   sin, cos of phi, theta, psi, tan theta    when all three angles are held
-//   thrust         u1 (z, vz, phi, theta; and z_r)           when those four are held
+//   thrust         u1 (z, vz, phi, theta; and z_r)           when those four are held,
+//                  and its share of vx', vy', vz'             when psi is held too
 //   tilt           phi_d, theta_d with their tanh             when x, y, vx, vy, psi are held
 //                  (a_x, a_y; and x_r, y_r)
 // A reference term is reused only while the reference at the call's t is bitwise the one
@@ -297,6 +318,7 @@ class HeldClosedLoop final : public HeldSlowEvaluator<12> {
     ref_ = sys_.reference().At(t);
     tr_ = AttitudeTrig(y);
     if (thrust_) u1_ = ThrustCommand(sys_.airframe(), sys_.gains(), ref_, y, tr_);
+    if (thrust_ && trig_) accel_ = ThrustAccelerationOf(sys_.airframe(), tr_, u1_, kThrustBits);
     if (tilt_) TiltCommands(sys_.airframe(), sys_.gains(), ref_, y, tr_, kU2 | kU3, phi_d_, theta_d_);
   }
 
@@ -307,13 +329,17 @@ class HeldClosedLoop final : public HeldSlowEvaluator<12> {
     std::optional<AttitudeTrig> own;
     const AttitudeTrig& tr = trig_ ? tr_ : own.emplace(y);
     QuadInput u;
+    ThrustAcceleration a;
     const unsigned need = InputsNeededBy(which);
     if (need) {
       const Airframe& af = sys_.airframe();
       const CascadeGains& k = sys_.gains();
       const Reference::Value ref = sys_.reference().At(t);
-      if (need & kU1)
-        u[0] = thrust_ && SameBits(ref.z, ref_.z) ? u1_ : ThrustCommand(af, k, ref, y, tr);
+      const bool same_u1 = thrust_ && SameBits(ref.z, ref_.z);
+      if (need & kU1) {
+        u[0] = same_u1 ? u1_ : ThrustCommand(af, k, ref, y, tr);
+        a = same_u1 && trig_ ? accel_ : ThrustAccelerationOf(af, tr, u[0], which);
+      }
       double phi_d = 0.0, theta_d = 0.0;
       if (need & (kU2 | kU3)) {
         if (tilt_ && SameBits(ref.x, ref_.x) && SameBits(ref.y, ref_.y)) {
@@ -325,7 +351,7 @@ class HeldClosedLoop final : public HeldSlowEvaluator<12> {
       }
       RateCommands(k, ref, y, phi_d, theta_d, need, u);
     }
-    QuadrotorDynamics(sys_.airframe(), y, tr, u, which, dydt);
+    DynamicsWithThrust(sys_.airframe(), y, tr, a, u, which, dydt);
   }
 
  private:
@@ -334,6 +360,7 @@ class HeldClosedLoop final : public HeldSlowEvaluator<12> {
   Reference::Value ref_{};
   AttitudeTrig tr_{QuadState::Zero()};
   double u1_ = 0.0, phi_d_ = 0.0, theta_d_ = 0.0;
+  ThrustAcceleration accel_;  // with trig_ and thrust_: u1/m times the body z axis
 };
 }  // namespace
 
