@@ -95,7 +95,10 @@ def part_cost_model(rep, sec, summary, bench_rows):
     slow_per_call, fast_per_call = n_slow / macro_steps, n_fast / (macro_steps * m)
     lines = predictions(c, m, slow_per_call, fast_per_call, m)  # RK4 at h = H/m: m steps per macro step
     rows = [[label, fmt(v, 3), "%s %%" % fmt(s, 3)] for label, v, s in lines]
-    rows.append(["measured (speed-up study, mean times)", "", "%s %%" % fmt(measured, 3)])
+    rows.append(["measured (speed-up study, mean wall times)", "", "%s %%" % fmt(measured, 3)])
+    bench_saving = bench_run_saving(bench_rows, h, m)
+    if bench_saving is not None:
+        rows.append(["measured (bench, min CPU time, the same run pair)", "", "%s %%" % fmt(bench_saving, 3)])
     sec.add(tag("h3", "Cost model per macro step"),
             para("Per macro step of H = %s s: one slow call and m = %d fast calls against RK4's %d steps of "
                  "h = %s s, 4 full evaluations each (%d in all). Group costs in full-RHS units from "
@@ -106,12 +109,28 @@ def part_cost_model(rep, sec, summary, bench_rows):
                      fmt(c["fast_held"], 2))),
             html_table(["model", "full RHS per macro step", "predicted saving against RK4"], rows))
     best = lines[-1]
-    if math.isfinite(measured):
-        gap = measured - best[2]
+    got = [(what, v) for what, v in (("the speed-up study", measured), ("the bench", bench_saving))
+           if v is not None and math.isfinite(v)]
+    if got:
+        above = [v > best[2] for _, v in got]
+        why = ("the model leaves out the integrator's own work per macro step" if not any(above) else
+               "the bench's chained call loops measure each call's full latency, which inside a run the processor "
+               "partly overlaps with the integrator's vector updates, and RK4's own overhead is not in the model "
+               "either" if all(above) else "the two measurements straddle it, which is the machine's noise")
         sec.add(para("The model with the group costs as measured (%s) predicts a saving of %s %% at equal step; "
-                     "the speed-up study measured %s %% (%s points %s), the component count bounds it at %s %%. "
-                     "What the model leaves out is the integrator's own work per macro step." % (
-                         best[0], fmt(best[2], 3), fmt(measured, 3), fmt(abs(gap), 2),
-                         "below" if gap < 0 else "above", fmt(lines[0][2], 3))))
+                     "measured: %s (%s); the component count bounds it at %s %%." % (
+                         best[0], fmt(best[2], 3),
+                         ", ".join("%s %s %%" % (what, fmt(v, 3)) for what, v in got), why, fmt(lines[0][2], 3))))
     return lines
+
+
+def bench_run_saving(rows, h, m):
+    """1 - (multirate run / RK4 run) in %, from the bench's Fig. 4 pair, or None."""
+    if not rows or not math.isfinite(h):
+        return None
+    mr = rows.get("BM_Run/mr-euler-forward_H%s_m%d" % (fmt(h * m, 3), m))
+    rk4 = rows.get("BM_Run/rk4_h%s" % fmt(h, 3))
+    if not mr or not rk4 or mr.get("error_occurred") or rk4.get("error_occurred"):
+        return None
+    return 100.0 * (1.0 - cpu_ns(mr) / cpu_ns(rk4))
 
