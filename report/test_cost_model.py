@@ -39,6 +39,31 @@ class CostModelTest(unittest.TestCase):
         self.assertAlmostEqual(s, 100 * (1 - v / 16))
 
 
+class TargetsTest(unittest.TestCase):
+    def sentence(self, mr_ns):
+        from quadmr_report.core import Section
+        from quadmr_report.markup import esc
+        rows = dict(CostModelTest.rows)
+        rows["BM_Run/mr-euler-forward_H0.004_m4"] = row("BM_Run/mr-euler-forward_H0.004_m4", mr_ns)
+        rows["BM_Run/rk4_h0.001"] = row("BM_Run/rk4_h0.001", 1.6e6)
+        sec = Section("speedup", "Speed-up")
+        c = cost_model.group_costs(rows, "paper")
+        cost_model.targets(sec, rows, c, 0.001, 4, 2.0, 1 / 3.0, "paper")
+        return "".join(esc(p) for p in sec.parts)
+
+    def test_a_run_at_1_5x_its_limit_misses_by_0_2_and_says_why(self):
+        # 1250 macro steps x 2 full RHS x 80 ns = 200 us is the limit.
+        text = self.sentence(300e3)
+        self.assertIn("1.5× its component limit (target &lt;= 1.3: missed by 0.2)", text)
+        self.assertIn("81.2 % (target &gt;= 80 %: met)", text)
+        self.assertIn("tanh per call", text)
+
+    def test_a_run_within_1_3x_meets_both(self):
+        text = self.sentence(240e3)
+        self.assertIn("target &lt;= 1.3: met", text)
+        self.assertNotIn("keeps it above", text)
+
+
 class FirstStepFloorTest(unittest.TestCase):
     def table(self, mr_error):
         cols = ["method", "partition", "parameter", "error", "e_pos", "status"]

@@ -108,6 +108,12 @@ def part_cost_model(rep, sec, summary, bench_rows):
                      fmt(c["slow"], 2), fmt(c["fast"], 2), fmt(c["hold"], 2), fmt(c["slow_held"], 2),
                      fmt(c["fast_held"], 2))),
             html_table(["model", "full RHS per macro step", "predicted saving against RK4"], rows))
+    sec.add(html_table(["group of `%s`" % partition, "share of the components", "cost / full RHS, plain call",
+                        "cost / full RHS, slow states held"],
+                       [["slow", fmt(slow_per_call / 12.0, 3), fmt(c["slow"], 2), fmt(c["slow_held"], 2)],
+                        ["fast", fmt(fast_per_call / 12.0, 3), fmt(c["fast"], 2), fmt(c["fast_held"], 2)],
+                        ["one Hold (per macro step)", "", "", fmt(c["hold"], 2)]]))
+    targets(sec, bench_rows, c, h, m, lines[0][1], fast_per_call / 12.0, partition)
     best = lines[-1]
     got = [(what, v) for what, v in (("the speed-up study", measured), ("the bench", bench_saving))
            if v is not None and math.isfinite(v)]
@@ -134,3 +140,25 @@ def bench_run_saving(rows, h, m):
         return None
     return 100.0 * (1.0 - cpu_ns(mr) / cpu_ns(rk4))
 
+
+
+def targets(sec, rows, c, h, m, limit_per_macro, fast_share, partition):
+    """Issue 14's bench targets on the Fig. 4 pair: met, or by how much missed and why."""
+    mr = rows.get("BM_Run/mr-euler-forward_H%s_m%d" % (fmt(h * m, 3), m)) if rows else None
+    rk4 = rows.get("BM_Run/rk4_h%s" % fmt(h, 3)) if rows else None
+    if not mr or not rk4 or not math.isfinite(h):
+        return
+    macro_steps = 5.0 / (h * m)  # scenario step, t = 0 to 5
+    ratio = cpu_ns(mr) / (macro_steps * limit_per_macro * c["full_ns"])
+    saving = 100.0 * (1.0 - cpu_ns(mr) / cpu_ns(rk4))
+    parts = ["the Fig. 4 run costs %s× its component limit (target <= 1.3: %s)" % (
+                 fmt(ratio, 3), "met" if ratio <= 1.3 else "missed by %s" % fmt(ratio - 1.3, 2)),
+             "its saving against RK4 is %s %% (target >= 80 %%: %s)" % (
+                 fmt(saving, 3), "met" if saving >= 80 else "missed by %s points" % fmt(80 - saving, 2))]
+    text = "Issue 14's bench targets, from the same bench run: " + "; ".join(parts) + "."
+    if ratio > 1.3 and c.get("fast_held") is not None:
+        text += (" What keeps it above: a fast call still costs %s of a full RHS with the slow states held, "
+                 "against its share %s: what is left in it depends on fast states%s." % (
+                     fmt(c["fast_held"], 2), fmt(fast_share, 3),
+                     " (q's tilt command reads vx and vy: a tanh per call)" if partition == "paper" else ""))
+    sec.add(para(text))
