@@ -113,9 +113,10 @@ def bench_ratio_rows(rows, peers):
                     "the limit charges a fast call its share of components; a split call costs more "
                     "(the figure on the right)"])
         if np.isfinite(sp).any():
-            out.append(["the same, each call charged what its group really costs", "split_ratio",
+            out.append(["the same, each call charged what its plain group call costs", "split_ratio",
                         "%s–%s" % (fmt(np.nanmin(sp), 3), fmt(np.nanmax(sp), 3)),
-                        "the integrator's own overhead"])
+                        "the integrator's own overhead for interp; below 1 for backward and forward, whose "
+                        "calls with the slow states held (SPEC 1.5) cost less than the plain group calls"])
     ratio("our RK4 against boost::odeint's", "BM_Run/rk4_h0.001", "BM_Peer/odeint_rk4_h0.001",
           "same RHS call and step, so the same accuracy; > 1 means ours is slower")
     for run in ("arkode-erk_rk4_h0.001", "arkode-mri_MIS_KW3_H0.004_m4", "cvode_1e-8"):
