@@ -88,11 +88,13 @@ ModelInfo QuadrotorModel() {
 
 // --- Quadrotor with rotor dynamics (SPEC 1.6) ---------------------------------------
 // The rotor parameters come with the airframe (bebop2 has them); an airframe without
-// them is refused naming the first missing one.
+// them is refused naming the first missing one.  (The model's registered value 0 is a
+// placeholder that lists the key; a value given in [params] was checked > 0, so a 0
+// here is one that neither the airframe nor the config gave.)
 RotorParams RotorParamsFrom(const ProblemSpec& s) {
   auto get = [&](const char* key) {
     auto it = s.params.find(key);
-    if (it == s.params.end())
+    if (it == s.params.end() || !(it->second > 0))
       throw InputError(fmt::format("params.{}: missing (airframe '{}' has no rotor parameters; "
                                    "set params.{} or use airframe bebop2)",
                                    key, s.airframe, key));
