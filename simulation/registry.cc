@@ -42,6 +42,16 @@ NamedValues CascadeControllerDefaults() {
 }
 
 // The scenarios of SPEC 1.3 (sorted), for the quadrotor and the quadrotor with rotors.
+// The partitions of SPEC 1.5 (name -> fast states), sorted by name.
+std::vector<std::pair<std::string, std::vector<std::string>>> QuadrotorPartitions() {
+  return {
+      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
+      {"none", {}},
+      {"paper", {"vx", "vy", "q", "r"}},
+      {"rates", {"p", "q", "r"}},
+  };
+}
+
 std::vector<ScenarioInfo> QuadrotorScenarios() {
   ScenarioInfo aggressive{"aggressive", "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
                           0.0, 5.0, 0.01, {}, {}};
@@ -66,13 +76,7 @@ ModelInfo QuadrotorModel() {
   m.uses_airframe = true;
   m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max"};
   m.controller = CascadeControllerDefaults();
-  // The partitions of SPEC 1.5, sorted by name.
-  m.partitions = {
-      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
-      {"none", {}},
-      {"paper", {"vx", "vy", "q", "r"}},
-      {"rates", {"p", "q", "r"}},
-  };
+  m.partitions = QuadrotorPartitions();
   m.default_partition = "paper";
 
   m.scenarios = QuadrotorScenarios();
@@ -116,14 +120,9 @@ ModelInfo RotorsModel() {
   m.controller = CascadeControllerDefaults();
   // SPEC 1.6: the rotors fast, with or without the body rates; the 12-state
   // partitions of SPEC 1.5 with the rotors slow.  Sorted by name.
-  m.partitions = {
-      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
-      {"none", {}},
-      {"paper", {"vx", "vy", "q", "r"}},
-      {"rates", {"p", "q", "r"}},
-      {"rotors", {"w1", "w2", "w3", "w4"}},
-      {"rotors+rates", {"w1", "w2", "w3", "w4", "p", "q", "r"}},
-  };
+  m.partitions = QuadrotorPartitions();
+  m.partitions.push_back({"rotors", {"w1", "w2", "w3", "w4"}});
+  m.partitions.push_back({"rotors+rates", {"w1", "w2", "w3", "w4", "p", "q", "r"}});
   m.default_partition = "rotors";
   m.scenarios = QuadrotorScenarios();
   m.default_scenario = "step";

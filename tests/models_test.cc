@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "simulation/registry.h"
 #include "models/verification.h"
+#include "step_reference.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -27,9 +28,7 @@ QuadState RandomState(std::mt19937_64& rng) {
 }
 
 ClosedLoopQuadrotor StepClosedLoop() {
-  Reference ref;
-  ref.x = 1; ref.y = 1; ref.z = 1; ref.psi = 0.5;
-  return ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, ref);
+  return ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, testing::StepReference());
 }
 
 template <int N>

@@ -14,6 +14,7 @@
 #include "simulation/problem.h"
 #include "simulation/registry.h"
 #include "studies/analysis/linearisation.h"
+#include "step_reference.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -21,11 +22,7 @@ namespace {
 
 using testing::CentralDifferences;
 
-Reference StepReference() {
-  Reference ref;
-  ref.x = 1; ref.y = 1; ref.z = 1; ref.psi = 0.5;
-  return ref;
-}
+using testing::StepReference;
 
 ClosedLoopQuadrotorRotors StepRotors(double tau_m = 0.02) {
   RotorParams rp;

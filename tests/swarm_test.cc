@@ -9,6 +9,7 @@
 
 #include "core/errors.h"
 #include "models/swarm.h"
+#include "step_reference.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -16,11 +17,7 @@ namespace {
 
 using testing::CentralDifferences;
 
-Reference StepReference() {
-  Reference ref;
-  ref.x = 1; ref.y = 1; ref.z = 1; ref.psi = 0.5;
-  return ref;
-}
+using testing::StepReference;
 
 Swarm MakeSwarm(int n, int k) {
   return Swarm(Airframe{}, CascadeGains{}, StepReference(), SwarmParams{n, k, 0.2, 2.0});
