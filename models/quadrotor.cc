@@ -187,7 +187,6 @@ Reference::Value Reference::At(double t) const {
   return {x, y, z, psi};
 }
 
-namespace {
 // u1 = m (g + a_z) / (c phi c theta),  a_z = kp_z (z_r - z) - kd_z vz
 double ThrustCommand(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
                      const QuadState& y, const AttitudeTrig& tr) {
@@ -216,7 +215,6 @@ void RateCommands(const CascadeGains& k, const Reference::Value& ref, const Quad
   if (which_inputs & kU3) u[2] = k.k_rate * (k.k_att * (theta_d - y[kTheta]) - y[kQ]);
   if (which_inputs & kU4) u[3] = k.k_rate * (k.k_yaw * (ref.psi - y[kPsi]) - y[kR]);
 }
-}  // namespace
 
 // SPEC 1.2:
 //   a_x = kp_xy (x_r - x) - kd_xy vx,  a_y likewise,  a_z = kp_z (z_r - z) - kd_z vz

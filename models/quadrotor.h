@@ -79,6 +79,18 @@ struct Reference {
 void CascadeControl(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
                     const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
                     QuadInput& u);
+// CascadeControl's three pieces, which it calls in this order; a held-slow evaluator
+// (SPEC 1.5) calls them too, so each input is computed by the same code on both paths.
+//   u1 = m (g + a_z) / (c phi c theta),  a_z = kp_z (z_r - z) - kd_z vz
+double ThrustCommand(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                     const QuadState& y, const AttitudeTrig& tr);
+//   phi_d (bit kU2 of which_inputs), theta_d (bit kU3) from a_x, a_y and psi
+void TiltCommands(const Airframe& af, const CascadeGains& k, const Reference::Value& ref,
+                  const QuadState& y, const AttitudeTrig& tr, unsigned which_inputs,
+                  double& phi_d, double& theta_d);
+//   u2, u3, u4 from the tilt commands, the angles and the rates
+void RateCommands(const CascadeGains& k, const Reference::Value& ref, const QuadState& y,
+                  double phi_d, double theta_d, unsigned which_inputs, QuadInput& u);
 // du/dy of the controller (4 x 12).
 void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
                             const Reference::Value& ref, const QuadState& y,

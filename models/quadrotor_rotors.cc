@@ -1,7 +1,10 @@
 #include "models/quadrotor_rotors.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 
 namespace quadmr {
 
@@ -69,38 +72,165 @@ double HoverRotorSpeed(const Airframe& af, const RotorParams& rp) {
   return std::sqrt(af.m * af.g / (4.0 * rp.kT));
 }
 
+// The terms a held evaluator computes at Hold (SPEC 1.5), each kept where all its inputs
+// are held states:
+//   trig      sin, cos of phi, theta, psi, tan theta       phi, theta, psi
+//   wrench    (u1..u4) of the rotors, eq. (1)'s input       w1..w4
+//   thrust    the command u1                                z, vz, phi, theta (and z_r)
+//   tilt      phi_d, theta_d                                x, y, vx, vy, psi (x_r, y_r)
+//   commands  w_i,cmd of the whole controller and mixer     every body state (ref)
+// A reference term is reused only while the reference at the call's t is bitwise the
+// one at Hold (scenario `step`: always; `circle`: z_r yes, x_r and y_r no).
+struct ClosedLoopQuadrotorRotors::Held {
+  bool trig = false, wrench = false, thrust = false, tilt = false, commands = false;
+  Reference::Value ref{};
+  AttitudeTrig tr{QuadState::Zero()};
+  QuadInput wrench_value = QuadInput::Zero();
+  double u1 = 0.0, phi_d = 0.0, theta_d = 0.0;
+  RotorSpeeds w_cmd = RotorSpeeds::Zero();
+};
+
+namespace {
+bool SameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool SameReference(const Reference::Value& a, const Reference::Value& b) {
+  return SameBits(a.x, b.x) && SameBits(a.y, b.y) && SameBits(a.z, b.z) && SameBits(a.psi, b.psi);
+}
+bool Covers(ComponentMask held, ComponentMask needed) { return (held & needed) == needed; }
+// The controller inputs the requested rotors' mixer rows read (T1c and T3c: u1, u3, u4;
+// T2c and T4c: u1, u2, u4).
+unsigned InputsOfRotors(ComponentMask which_rotors) {
+  unsigned need = 0;
+  if (which_rotors & 0x5u) need |= kU1 | kU3 | kU4;
+  if (which_rotors & 0xAu) need |= kU1 | kU2 | kU4;
+  return need;
+}
+}  // namespace
+
 void ClosedLoopQuadrotorRotors::Evaluate(double t, const State& y, const ComponentSet& which_set,
                                          State& dydt) const {
-  const ComponentMask which = which_set.low();  // a fixed-size model: one word
+  EvaluateWith(t, y, which_set.low(), nullptr, dydt);  // a fixed-size model: one word
+}
+
+void ClosedLoopQuadrotorRotors::EvaluateWith(double t, const State& y, ComponentMask which,
+                                             const Held* held, State& dydt) const {
   const ComponentMask body = which & kBodyBits;
   const ComponentMask rotors = (which >> kW1) & 0xFu;
   const QuadState yb = y.head<12>();
   const RotorSpeeds w = y.tail<4>();
-  const AttitudeTrig tr = (body & kTrigBits) || rotors ? AttitudeTrig(yb) : UnusedTrig();
+  std::optional<AttitudeTrig> own;
+  const bool reads_trig = (body & kTrigBits) || rotors;
+  const AttitudeTrig& tr = held && held->trig ? held->tr
+                           : reads_trig       ? own.emplace(yb)
+                                              : UnusedTrig();
   if (body) {
-    const QuadInput u = (body & kWrenchBits) ? RotorWrench(rotors_, w) : QuadInput::Zero();
+    QuadInput u = QuadInput::Zero();
+    if (body & kWrenchBits) u = held && held->wrench ? held->wrench_value : RotorWrench(rotors_, w);
     QuadState f = dydt.head<12>();  // entries outside `which` stay as they are
     QuadrotorDynamics(airframe_, yb, tr, u, body, f);
     dydt.head<12>() = f;
   }
-  if (rotors) EvaluateRotors(t, yb, tr, w, rotors, dydt);
+  if (rotors) EvaluateRotors(t, yb, tr, w, rotors, held, dydt);
 }
 
 // w_i' = (w_i,cmd - w_i) / tau_m, with only the commands the requested rotors' mixer
-// rows read (T1c and T3c: u1, u3, u4; T2c and T4c: u1, u2, u4).
+// rows read, or the held w_i,cmd when the controller's every input is held.
 void ClosedLoopQuadrotorRotors::EvaluateRotors(double t, const QuadState& body,
                                                const AttitudeTrig& tr, const RotorSpeeds& w,
-                                               ComponentMask which_rotors, State& dydt) const {
-  unsigned need = 0;
-  if (which_rotors & 0x5u) need |= kU1 | kU3 | kU4;
-  if (which_rotors & 0xAu) need |= kU1 | kU2 | kU4;
-  QuadInput command = QuadInput::Zero();
-  CascadeControl(airframe_, gains_, reference_.At(t), body, tr, need, command);
-  for (int i = 0; i < 4; ++i) {
-    if (!((which_rotors >> i) & 1u)) continue;
-    const double thrust = mixer_.row(i).dot(command);
-    dydt[kW1 + i] = (RotorSpeedCommand(rotors_, thrust) - w[i]) / rotors_.tau_m;
+                                               ComponentMask which_rotors, const Held* held,
+                                               State& dydt) const {
+  const Reference::Value ref = reference_.At(t);
+  RotorSpeeds w_cmd = RotorSpeeds::Zero();
+  if (held && held->commands && SameReference(ref, held->ref)) {
+    w_cmd = held->w_cmd;
+  } else {
+    QuadInput command = QuadInput::Zero();
+    Control(ref, body, tr, InputsOfRotors(which_rotors), held, command);
+    for (int i = 0; i < 4; ++i)
+      if ((which_rotors >> i) & 1u) w_cmd[i] = CommandedSpeed(i, command);
   }
+  for (int i = 0; i < 4; ++i)
+    if ((which_rotors >> i) & 1u) dydt[kW1 + i] = (w_cmd[i] - w[i]) / rotors_.tau_m;
+}
+
+// CascadeControl (SPEC 1.2), with the held thrust and tilt commands reused where the
+// reference they read is the one at Hold; the same three pieces compute every input.
+void ClosedLoopQuadrotorRotors::Control(const Reference::Value& ref, const QuadState& body,
+                                        const AttitudeTrig& tr, unsigned need, const Held* held,
+                                        QuadInput& command) const {
+  if (!held) {
+    CascadeControl(airframe_, gains_, ref, body, tr, need, command);
+    return;
+  }
+  if (need & kU1)
+    command[0] = held->thrust && SameBits(ref.z, held->ref.z)
+                     ? held->u1
+                     : ThrustCommand(airframe_, gains_, ref, body, tr);
+  double phi_d = 0.0, theta_d = 0.0;
+  if (need & (kU2 | kU3)) {
+    if (held->tilt && SameBits(ref.x, held->ref.x) && SameBits(ref.y, held->ref.y)) {
+      phi_d = held->phi_d;
+      theta_d = held->theta_d;
+    } else {
+      TiltCommands(airframe_, gains_, ref, body, tr, need, phi_d, theta_d);
+    }
+  }
+  RateCommands(gains_, ref, body, phi_d, theta_d, need, command);
+}
+
+// w_i,cmd = clamp(sqrt(max(T_ic, 0) / kT), 0, w_max), T_ic = Mixer_i . u_cmd.  The row's
+// zero entry meets the input it does not read (u2 for rotors 1, 3; u3 for 2, 4); that
+// input is zeroed, so the sum has the same bits whether or not another rotor's request
+// computed it (0 x u can be -0.0).
+double ClosedLoopQuadrotorRotors::CommandedSpeed(int i, const QuadInput& command) const {
+  QuadInput read = command;
+  read[i % 2 == 0 ? 1 : 2] = 0.0;
+  return RotorSpeedCommand(rotors_, mixer_.row(i).dot(read));
+}
+
+class ClosedLoopQuadrotorRotors::HeldEvaluator final : public HeldSlowEvaluator<16> {
+ public:
+  HeldEvaluator(const ClosedLoopQuadrotorRotors& sys, ComponentMask held) : sys_(sys) {
+    terms_.trig = Covers(held, Bit(kPhi) | Bit(kTheta) | Bit(kPsi));
+    terms_.wrench = Covers(held, Bit(kW1) | Bit(kW2) | Bit(kW3) | Bit(kW4));
+    terms_.thrust = Covers(held, Bit(kZ) | Bit(kVz) | Bit(kPhi) | Bit(kTheta));
+    terms_.tilt = Covers(held, Bit(kX) | Bit(kY) | Bit(kVx) | Bit(kVy) | Bit(kPsi));
+    terms_.commands = Covers(held, kBodyBits);
+  }
+  bool holds_anything() const {
+    return terms_.trig || terms_.wrench || terms_.thrust || terms_.tilt;
+  }
+
+  void Hold(double t, const State& y) override {
+    const QuadState yb = y.head<12>();
+    Held& h = terms_;
+    h.ref = sys_.reference_.At(t);
+    h.tr = AttitudeTrig(yb);
+    if (h.wrench) h.wrench_value = RotorWrench(sys_.rotors_, y.tail<4>());
+    if (h.thrust) h.u1 = ThrustCommand(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr);
+    if (h.tilt) TiltCommands(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr, kU2 | kU3, h.phi_d, h.theta_d);
+    if (h.commands) {
+      QuadInput command = QuadInput::Zero();
+      CascadeControl(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr, kU1 | kU2 | kU3 | kU4, command);
+      for (int i = 0; i < 4; ++i) h.w_cmd[i] = sys_.CommandedSpeed(i, command);
+    }
+  }
+
+  void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
+    sys_.EvaluateWith(t, y, which.low(), &terms_, dydt);
+  }
+
+ private:
+  const ClosedLoopQuadrotorRotors& sys_;
+  Held terms_;
+};
+
+std::unique_ptr<HeldSlowEvaluator<16>> ClosedLoopQuadrotorRotors::MakeHeldSlowEvaluator(
+    const ComponentSet& held) const {
+  auto e = std::make_unique<HeldEvaluator>(*this, held.low());
+  if (!e->holds_anything()) return nullptr;
+  return e;
 }
 
 // Chain rule through the mixer and the square root:

@@ -17,6 +17,7 @@
 // clockwise), 4 right (-y, anticlockwise).
 
 #include <array>
+#include <memory>
 #include <string_view>
 
 #include "models/quadrotor.h"
@@ -70,13 +71,31 @@ class ClosedLoopQuadrotorRotors final : public OdeSystem<16> {
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Eigen::Matrix<bool, 16, 16> JacobianPattern() const override;
   std::string CheckState(double t, const State& y) const override;
+  // SPEC 1.5: an evaluator that computes once what depends on the `held` states only and
+  // reuses it in every call, bit for bit Evaluate.  On `rotors` (every body state held)
+  // it holds the whole controller and mixer, the four w_i,cmd, so a rotor call is the
+  // four lags; elsewhere the angles' trigonometry, the thrust and tilt commands (as the
+  // 12-state model) and the rotors' wrench, each where all its inputs are held.  nullptr
+  // when no term has only held inputs.
+  std::unique_ptr<HeldSlowEvaluator<16>> MakeHeldSlowEvaluator(
+      const ComponentSet& held) const override;
 
   const Airframe& airframe() const { return airframe_; }
   const RotorParams& rotors() const { return rotors_; }
 
  private:
+  struct Held;  // the terms a held evaluator keeps (quadrotor_rotors.cc)
+  class HeldEvaluator;
+  // Evaluate, and the held evaluator's Evaluate with its terms: one code path, so the
+  // two agree bit for bit by construction.  held == nullptr: nothing held.
+  void EvaluateWith(double t, const State& y, ComponentMask which, const Held* held,
+                    State& dydt) const;
   void EvaluateRotors(double t, const QuadState& body, const AttitudeTrig& tr,
-                      const RotorSpeeds& w, ComponentMask which_rotors, State& dydt) const;
+                      const RotorSpeeds& w, ComponentMask which_rotors, const Held* held,
+                      State& dydt) const;
+  void Control(const Reference::Value& ref, const QuadState& body, const AttitudeTrig& tr,
+               unsigned need, const Held* held, QuadInput& command) const;
+  double CommandedSpeed(int i, const QuadInput& command) const;
 
   Airframe airframe_;
   RotorParams rotors_;

@@ -16,6 +16,7 @@
 #include "linear3.h"
 #include "models/swarm.h"
 #include "models/quadrotor.h"
+#include "models/quadrotor_rotors.h"
 #include "simulation/problem.h"
 
 // Every heap allocation of this test executable is counted at malloc itself (Eigen's
@@ -224,6 +225,39 @@ TEST(AnyDimension, HoldingTheSlowStatesAllocatesNothingPerStep) {
 #endif
     EXPECT_EQ(integrator->stats().steps_slow, 250);
   }
+}
+
+// The same on the rotor model (SPEC 1.6), stepped as a dynamic-size system through
+// DynamicSystemView, whose held view copies into fixed-size stack vectors: on `rotors`
+// (the whole controller held) and `rotors+rates` (trigonometry, thrust, tilt held).
+TEST(AnyDimension, HoldingTheSlowStatesOfTheRotorModelAllocatesNothingPerStep) {
+  Reference step;
+  step.x = step.y = step.z = 1.0;
+  step.psi = 0.5;
+  RotorParams rp;
+  rp.tau_m = 0.005;
+  const DynamicSystemView<16> sys(
+      std::make_shared<const ClosedLoopQuadrotorRotors>(Airframe{}, rp, CascadeGains{}, step));
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(16);
+  y0.tail<4>().setConstant(HoverRotorSpeed(Airframe{}, rp));
+  const Partition rotors{"rotors", 16, Bit(kW1) | Bit(kW2) | Bit(kW3) | Bit(kW4)};
+  const Partition rotors_rates{"rotors+rates", 16, rotors.fast.low() | Bit(kP) | Bit(kQ) | Bit(kR)};
+  for (const Partition& p : {rotors, rotors_rates})
+    for (const char* name : {"mr-euler-backward", "mr-euler-forward"}) {
+      SCOPED_TRACE(std::string(name) + " " + p.name);
+      IntegratorOptions o;
+      o.name = name;
+      o.H = 0.004;
+      o.m = 4;
+      auto integrator = MakeIntegrator<kDynamic>(o, sys, p);
+      integrator->Reset(0.0, y0);
+      [[maybe_unused]] const long before = g_allocations.load();
+      ASSERT_TRUE(integrator->AdvanceTo(1.0)) << integrator->status().reason;
+#ifdef QUADMR_COUNTS_ALLOCATIONS
+      EXPECT_EQ(g_allocations.load() - before, 0);
+#endif
+      EXPECT_EQ(integrator->stats().steps_slow, 250);
+    }
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "simulation/config.h"
 #include "core/errors.h"
 #include "models/quadrotor.h"
+#include "models/quadrotor_rotors.h"
 #include "simulation/registry.h"
 #include "models/verification.h"
 #include "test_util.h"
@@ -202,9 +203,12 @@ TEST(MultirateEuler, StrategiesDifferOnlyInTheSlowValueSeenByTheFastSteps) {
 }
 
 // The model seen without its held-slow evaluator: every call is a plain Evaluate.
-class WithoutHeldEvaluator final : public OdeSystem<12> {
+template <int N = 12>
+class WithoutHeldEvaluator final : public OdeSystem<N> {
  public:
-  explicit WithoutHeldEvaluator(const OdeSystem<12>& inner) : inner_(inner) {}
+  using typename OdeSystem<N>::State;
+  using typename OdeSystem<N>::Jacobian;
+  explicit WithoutHeldEvaluator(const OdeSystem<N>& inner) : inner_(inner) {}
   void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
     inner_.Evaluate(t, y, which, dydt);
   }
@@ -214,7 +218,7 @@ class WithoutHeldEvaluator final : public OdeSystem<12> {
   std::string CheckState(double t, const State& y) const override { return inner_.CheckState(t, y); }
 
  private:
-  const OdeSystem<12>& inner_;
+  const OdeSystem<N>& inner_;
 };
 
 // SPEC 1.5: backward and forward hold the slow states once per macro step and reuse
@@ -224,7 +228,7 @@ TEST(MultirateEuler, HeldSlowStatesGiveTheSameTrajectoryBitForBit) {
   for (const char* scenario : {"step", "circle"}) {
     auto problem = ProblemFor({std::string("scenario=") + scenario, "t_final=3.0"});
     const auto& typed = *AsTyped<12>(*problem);
-    const WithoutHeldEvaluator plain(typed.system());
+    const WithoutHeldEvaluator<> plain(typed.system());
     for (SlowCoupling c : {SlowCoupling::kBackward, SlowCoupling::kForward}) {
       for (const auto& name : Reg().partition_names("quadrotor")) {
         const Partition p = Reg().partition("quadrotor", name);
@@ -249,6 +253,43 @@ TEST(MultirateEuler, HeldSlowStatesGiveTheSameTrajectoryBitForBit) {
   const Partition paper = Reg().partition("quadrotor", "paper");
   const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, Reference{});
   EXPECT_FALSE(MultirateEuler<12>(sys, paper, SlowCoupling::kInterp, 0.02, 4).holds_slow_states());
+}
+
+// The same on the rotor model (SPEC 1.6), which the integrators step as a dynamic-size
+// system through DynamicSystemView (it forwards the hook): every partition, step and
+// circle, at the default tau_m (20 ms: the partitions with slow rotors step the lag
+// with H, stable at H / tau_m = 0.25).  On `rotors` the fast call is the lags.
+TEST(MultirateEuler, HeldSlowStatesOfTheRotorModelGiveTheSameTrajectoryBitForBit) {
+  for (const char* scenario : {"step", "circle"}) {
+    auto problem = ProblemFor({"model=quadrotor-rotors", std::string("scenario=") + scenario,
+                               "t_final=2.0"});
+    const auto* typed = AsTyped<16>(*problem);
+    ASSERT_NE(typed, nullptr);
+    const DynamicSystemView<16> cached_view(typed->shared_system());
+    const DynamicSystemView<16> plain_view(
+        std::make_shared<const WithoutHeldEvaluator<16>>(typed->system()));
+    const Eigen::VectorXd y0 = typed->y0();
+    for (SlowCoupling c : {SlowCoupling::kBackward, SlowCoupling::kForward}) {
+      for (const auto& name : Reg().partition_names("quadrotor-rotors")) {
+        const Partition p = Reg().partition("quadrotor-rotors", name);
+        MultirateEuler<kDynamic> cached(cached_view, p, c, 0.005, 8),
+            reference(plain_view, p, c, 0.005, 8);
+        EXPECT_FALSE(reference.holds_slow_states());
+        if (p.fast_count() > 0) {
+          EXPECT_TRUE(cached.holds_slow_states()) << name;
+        }
+        cached.Reset(0.0, y0);
+        reference.Reset(0.0, y0);
+        for (int k = 1; k <= 400; ++k) {
+          ASSERT_TRUE(cached.AdvanceTo(0.005 * k)) << cached.status().reason;
+          ASSERT_TRUE(reference.AdvanceTo(0.005 * k)) << reference.status().reason;
+          ASSERT_TRUE((cached.y().array() == reference.y().array()).all())
+              << scenario << " " << cached.name() << " " << name << " t = " << 0.005 * k;
+        }
+        EXPECT_EQ(cached.stats().rhs_components(), reference.stats().rhs_components());
+      }
+    }
+  }
 }
 
 TEST(FixedStepIntegrator, SingularAttitudeEndsTheRunWithTimeStateAndReason) {

@@ -6,6 +6,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <random>
 
 #include "core/errors.h"
@@ -138,6 +140,91 @@ TEST(QuadrotorRotors, SplitEvaluationEqualsFullEvaluationBitForBitForEveryPartit
     sys.Evaluate(0.2, y, p.fast, split);
     for (int i = 0; i < 16; ++i) EXPECT_EQ(full[i], split[i]) << name << " component " << i;
   }
+}
+
+// SPEC 1.5 on the rotor model: through the held-slow evaluator a call reuses what
+// depends on the held states only; the result is bit for bit the plain evaluation's,
+// for every partition, group and state sharing the held entries, at other times too
+// (the circle's x_r, y_r move, so its tilt and rotor commands are recomputed).
+TEST(QuadrotorRotors, HeldSlowEvaluationEqualsPlainEvaluationBitForBitForEveryPartition) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  Reference circle;
+  circle.kind = Reference::Kind::kCircle;
+  circle.z = 1.0;
+  const ClosedLoopQuadrotorRotors systems[] = {
+      StepRotors(), ClosedLoopQuadrotorRotors(Airframe{}, RotorParams{}, CascadeGains{}, circle)};
+  const Registry reg = Registry::BuiltIn();
+  int evaluators = 0;
+  for (const ClosedLoopQuadrotorRotors& sys : systems)
+    for (const auto& name : reg.partition_names("quadrotor-rotors")) {
+      const Partition p = reg.partition("quadrotor-rotors", name);
+      auto held = sys.MakeHeldSlowEvaluator(p.slow());
+      if (!held) continue;
+      ++evaluators;
+      const RotorsState y = RandomState(rng);
+      held->Hold(0.2, y);
+      for (double t : {0.2, 0.25, 1.7}) {
+        RotorsState other = y;  // the same slow entries, other fast ones
+        for (int i = 0; i < 16; ++i)
+          if (p.is_fast(i)) other[i] += (i >= kW1 ? 50.0 : 1.0) * jitter(rng);
+        for (const ComponentSet& which : {p.fast, p.slow(), p.all(), ComponentSet(Bit(kW2)),
+                                          ComponentSet(Bit(kW1) | Bit(kW3) | Bit(kQ))}) {
+          RotorsState plain = RotorsState::Constant(-7.0), cached = RotorsState::Constant(-7.0);
+          sys.Evaluate(t, other, which, plain);
+          held->Evaluate(t, other, which, cached);
+          for (int i = 0; i < 16; ++i)
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(plain[i]), std::bit_cast<std::uint64_t>(cached[i]))
+                << name << " t = " << t << " component " << i;
+        }
+      }
+    }
+  // Every partition holds something: the rotors' wrench where they are slow, the
+  // trigonometry (and more) where the angles are.  `none` has nothing fast, but an
+  // evaluator holding everything is still one.
+  EXPECT_EQ(evaluators, 2 * static_cast<int>(reg.partition_names("quadrotor-rotors").size()));
+}
+
+// On `rotors` every controller input is slow: the evaluator holds the four w_i,cmd and a
+// rotor call reads the rotor speeds only.  Seen by a caller's error (the contract's):
+// body entries changed behind the evaluator's back leave the rotor call unchanged, while
+// on `rotors+rates` (u2..u4 read p, q, r) a changed rate changes it.
+TEST(QuadrotorRotors, OnRotorsTheHeldRotorCallIsTheFourLagsOfHeldCommands) {
+  const ClosedLoopQuadrotorRotors sys = StepRotors(0.0005);
+  const Registry reg = Registry::BuiltIn();
+  // Near the step's reference (1, 1, 1, yaw 0.5), so that no w_i,cmd is clamped (a
+  // clamped command would not see the rates either).
+  RotorsState y;
+  const double hover = HoverRotorSpeed(Airframe{}, RotorParams{});
+  y << 0.9, 1.1, 0.95, 0.05, -0.05, 0.02, 0.02, -0.03, 0.45, 0.1, -0.1, 0.05, 1.01 * hover,
+      0.99 * hover, 1.02 * hover, 0.98 * hover;
+  RotorsState moved = y;
+  moved.head<12>().array() += 0.01;
+  const ComponentSet rotors = reg.partition("quadrotor-rotors", "rotors").fast;
+  auto held = sys.MakeHeldSlowEvaluator(reg.partition("quadrotor-rotors", "rotors").slow());
+  ASSERT_NE(held, nullptr);
+  held->Hold(0.0, y);
+  RotorsState at_hold = RotorsState::Zero(), after = RotorsState::Zero(), plain = RotorsState::Zero();
+  held->Evaluate(0.0, y, rotors, at_hold);
+  held->Evaluate(0.0, moved, rotors, after);
+  sys.Evaluate(0.0, moved, rotors, plain);
+  for (int i = kW1; i <= kW4; ++i) {
+    EXPECT_EQ(at_hold[i], after[i]) << i;
+    EXPECT_NE(plain[i], after[i]) << i;  // the plain call does read the body
+    // w_i' = (w_i,cmd - w_i) / tau_m with w_i,cmd from the controller at y.
+    RotorsState f = RotorsState::Zero();
+    sys.Evaluate(0.0, y, AllComponents(16), f);
+    EXPECT_EQ(after[i], f[i]);
+  }
+  const Partition rates = reg.partition("quadrotor-rotors", "rotors+rates");
+  auto partial = sys.MakeHeldSlowEvaluator(rates.slow());
+  ASSERT_NE(partial, nullptr);
+  partial->Hold(0.0, y);
+  RotorsState other_rate = y, a = RotorsState::Zero(), b = RotorsState::Zero();
+  other_rate[kR] += 0.5;
+  partial->Evaluate(0.0, y, rates.fast, a);
+  partial->Evaluate(0.0, other_rate, rates.fast, b);
+  for (int i = kW1; i <= kW4; ++i) EXPECT_NE(a[i], b[i]) << i;  // u4 reads r
 }
 
 TEST(QuadrotorRotors, GroupEvaluationWritesOnlyTheRequestedComponents) {
