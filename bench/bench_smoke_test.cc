@@ -82,6 +82,12 @@ class BenchSuite : public ::testing::Test {
       names.push_back(std::string("BM_RhsHeld/fast/") + p);
       names.push_back(std::string("BM_RhsHold/") + p);
     }
+    // The rotor model (SPEC 1.6): its full RHS and its groups, plain and held.
+    names.push_back("BM_RotorsRhs/full");
+    for (const char* p : {"rotors", "rotors+rates"})
+      for (const char* g : {"slow/", "fast/"})
+        for (const char* row : {"BM_RotorsRhs/", "BM_RotorsRhsHeld/"})
+          names.push_back(std::string(row) + g + p);
     // Every hand-written integrator of the registry is stepped (selected by traits), and
     // each single-rate one other than rk4 also runs at the baseline's step.
     for (const auto& info : quadmr::IntegratorCatalog()) {
@@ -235,6 +241,8 @@ TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
   EXPECT_EQ(Counter("BM_RhsHeld/fast/paper", "components"), 4.0);
   // `attitude` holds nothing that depends on slow states only: no evaluator, no row.
   EXPECT_EQ(Find("BM_RhsHeld/fast/attitude"), nullptr);
+  EXPECT_EQ(Counter("BM_RotorsRhsHeld/fast/rotors", "components"), 4.0);
+  EXPECT_EQ(Counter("BM_RotorsRhs/full", "components"), 16.0);
 }
 
 }  // namespace

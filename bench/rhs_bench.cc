@@ -15,6 +15,11 @@
 //   BM_RhsHold/<p>              one Hold, then one fast call through it; the Hold alone
 //                               is BM_RhsHold - BM_RhsHeld/fast
 //   BM_Jacobian                 the closed-loop analytic Jacobian (chain rule)
+//   BM_RotorsRhs/full           the rotor model's (SPEC 1.6) full RHS, 16 components,
+//                               timed against its own start-up calibration
+//   BM_RotorsRhs/slow|fast/<p>  its groups, p = rotors, rotors+rates; BM_RotorsRhsHeld
+//                               the same through its held-slow evaluator (on `rotors`
+//                               the fast call is the four lags of held commands)
 //   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
 //                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
 //                               controller's two), control (all four inputs, trig
@@ -26,9 +31,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <limits>
 #include <memory>
+#include <utility>
 
 #include "bench/bench_common.h"
+#include "models/quadrotor_rotors.h"
+#include "simulation/config.h"
 
 namespace quadmr::bench {
 
@@ -218,6 +228,115 @@ void PartBenchmark(benchmark::State& state, Part part) {
   SetTimeOver(state, "over_full_rhs", CalibratedRhsNs(AllComponents(kDim)));
 }
 
+// --- The rotor model (SPEC 1.6, scenario `step`, every default) -----------------------
+// Its own case, cycler and calibration: the shared ones are the 12-state quadrotor's.
+struct RotorsCase {
+  Registry registry = Registry::BuiltIn();
+  std::unique_ptr<Problem> problem;
+  const TypedProblem<kRotorsDim>* typed = nullptr;
+  std::vector<RotorsState> states;  // t = 0.15, 0.45, ..., 4.65 of RK4 h = 0.001
+  std::vector<double> times;
+  Partition partition(const std::string& name) const {
+    return registry.partition("quadrotor-rotors", name);
+  }
+};
+
+const RotorsCase& Rotors() {
+  static const RotorsCase& rotors = *[] {
+    auto* c = new RotorsCase;
+    c->problem = BuildProblem(c->registry, WithOverrides(c->registry,
+                                                         ParseConfig(c->registry, toml::table{}),
+                                                         {"model=quadrotor-rotors"}));
+    c->typed = AsTyped<kRotorsDim>(*c->problem);
+    IntegratorOptions rk4 = Options("rk4");
+    rk4.h = 0.001;
+    const RunResult run = c->problem->Simulate(rk4, c->partition("none"), 0.01);
+    for (int k = 0; k < 16; ++k) {
+      const auto row = static_cast<Eigen::Index>(15 + 30 * k);
+      c->states.emplace_back(run.y.row(row).transpose());
+      c->times.push_back(run.t[static_cast<size_t>(row)]);
+    }
+    return c;
+  }();
+  return rotors;
+}
+
+// RhsCycler's chained loop on the rotor model, plain or through held-slow evaluators
+// (one per representative state, held there; the chain's 0.0 x output keeps the held
+// entries, as in HeldCycler).
+class RotorsCycler {
+ public:
+  explicit RotorsCycler(const RotorsCase& c, const Partition* held = nullptr) : c_(c) {
+    if (held == nullptr) return;
+    for (size_t k = 0; k < c.states.size(); ++k) {
+      auto e = c.typed->system().MakeHeldSlowEvaluator(held->slow());
+      if (!e) return;
+      e->Hold(c.times[k], c.states[k]);
+      held_.push_back(std::move(e));
+    }
+  }
+  void Evaluate(ComponentMask which) {
+    input_ = c_.states[k_] + 0.0 * dydt_;
+    if (held_.empty()) c_.typed->system().Evaluate(c_.times[k_], input_, which, dydt_);
+    else held_[k_]->Evaluate(c_.times[k_], input_, which, dydt_);
+    benchmark::DoNotOptimize(dydt_);
+    benchmark::ClobberMemory();
+    if (++k_ == c_.states.size()) k_ = 0;
+  }
+
+ private:
+  const RotorsCase& c_;
+  std::vector<std::unique_ptr<HeldSlowEvaluator<kRotorsDim>>> held_;
+  std::size_t k_ = 0;
+  RotorsState input_ = RotorsState::Zero();
+  RotorsState dydt_ = RotorsState::Zero();
+};
+
+// One full rotor-model RHS in ns, the fastest of 100 batches of 20,000 chained calls
+// (~2 ms each), computed on first use outside any timed loop: the ratios' divisor.
+double RotorsFullNs() {
+  static const double ns = [] {
+    RotorsCycler cycler(Rotors());
+    constexpr int kCalls = 20000;
+    double best = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < 100; ++b) {
+      const double start = ThreadCpuSeconds();
+      for (int i = 0; i < kCalls; ++i) cycler.Evaluate(AllComponents(kRotorsDim));
+      best = std::min(best, (ThreadCpuSeconds() - start) * 1e9 / kCalls);
+    }
+    return best;
+  }();
+  return ns;
+}
+
+// A group of the rotor model, plain (held == false) or through its held-slow evaluator.
+void RotorsBenchmark(benchmark::State& state, const Partition& p, ComponentMask which, bool held) {
+  const double full_ns = RotorsFullNs();
+  RotorsCycler cycler(Rotors(), held ? &p : nullptr);
+  for (auto _ : state) cycler.Evaluate(which);
+  const int n = CountComponents(which);
+  state.counters["components"] = n;
+  state.counters["component_fraction"] = static_cast<double>(n) / kRotorsDim;
+  state.counters["calibrated_full_ns"] = full_ns;
+  SetTimeOver(state, "cost_fraction", full_ns);
+}
+
+void RegisterRotorsBenchmarks() {
+  const Partition none = Rotors().partition("none");
+  Register("BM_RotorsRhs/full", [none](benchmark::State& s) {
+    RotorsBenchmark(s, none, AllComponents(kRotorsDim), /*held=*/false);
+  });
+  for (const char* name : {"rotors", "rotors+rates"}) {
+    const Partition p = Rotors().partition(name);
+    for (const auto& [group, which] : {std::pair{"slow", p.slow().low()}, std::pair{"fast", p.fast.low()}}) {
+      Register(fmt::format("BM_RotorsRhs/{}/{}", group, name),
+               [p, which = which](benchmark::State& s) { RotorsBenchmark(s, p, which, false); });
+      Register(fmt::format("BM_RotorsRhsHeld/{}/{}", group, name),
+               [p, which = which](benchmark::State& s) { RotorsBenchmark(s, p, which, true); });
+    }
+  }
+}
+
 }  // namespace
 
 void RegisterRhsBenchmarks() {
@@ -262,6 +381,7 @@ void RegisterRhsBenchmarks() {
     Register(name, [part = part](benchmark::State& s) {
       PartBenchmark(s, part);
     });
+  RegisterRotorsBenchmarks();
 }
 
 }  // namespace quadmr::bench
