@@ -18,6 +18,7 @@
 #include "models/quadrotor.h"
 #include "models/quadrotor_rotors.h"
 #include "simulation/problem.h"
+#include "step_reference.h"
 
 // Every heap allocation of this test executable is counted at malloc itself (Eigen's
 // aligned allocations, operator new and SUNDIALS' all end there), so a test can assert
@@ -201,22 +202,19 @@ TEST(AnyDimension, ASwarmOfAThousandVehiclesStepsWithoutAllocating) {
   }
 }
 
-// SPEC 1.5's held slow states on the quadrotor (backward and forward hold once per macro
-// step through the model's evaluator): stepping still allocates nothing, counted at malloc.
-TEST(AnyDimension, HoldingTheSlowStatesAllocatesNothingPerStep) {
-  Reference step;
-  step.x = step.y = step.z = 1.0;
-  step.psi = 0.5;
-  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, step);
-  const Partition paper{"paper", 12, Bit(kVx) | Bit(kVy) | Bit(kQ) | Bit(kR)};
+// mr-euler backward and forward (which hold the slow states once per macro step through
+// the model's evaluator, SPEC 1.5) from y0 to t = 1 at H = 0.004, m = 4: no allocation
+// on the way, counted at malloc.
+template <int N>
+void ExpectHeldSteppingAllocatesNothing(const OdeSystem<N>& sys, const Partition& p,
+                                        const Vector<N>& y0) {
   for (const char* name : {"mr-euler-backward", "mr-euler-forward"}) {
-    SCOPED_TRACE(name);
+    SCOPED_TRACE(std::string(name) + " " + p.name);
     IntegratorOptions o;
     o.name = name;
     o.H = 0.004;
     o.m = 4;
-    auto integrator = MakeIntegrator<12>(o, sys, paper);
-    QuadState y0 = QuadState::Zero();
+    auto integrator = MakeIntegrator<N>(o, sys, p);
     integrator->Reset(0.0, y0);
     [[maybe_unused]] const long before = g_allocations.load();
     ASSERT_TRUE(integrator->AdvanceTo(1.0)) << integrator->status().reason;
@@ -227,37 +225,26 @@ TEST(AnyDimension, HoldingTheSlowStatesAllocatesNothingPerStep) {
   }
 }
 
+TEST(AnyDimension, HoldingTheSlowStatesAllocatesNothingPerStep) {
+  const ClosedLoopQuadrotor sys(Airframe{}, CascadeGains{}, testing::StepReference());
+  const Partition paper{"paper", 12, Bit(kVx) | Bit(kVy) | Bit(kQ) | Bit(kR)};
+  ExpectHeldSteppingAllocatesNothing<12>(sys, paper, QuadState::Zero());
+}
+
 // The same on the rotor model (SPEC 1.6), stepped as a dynamic-size system through
 // DynamicSystemView, whose held view copies into fixed-size stack vectors: on `rotors`
 // (the whole controller held) and `rotors+rates` (trigonometry, thrust, tilt held).
 TEST(AnyDimension, HoldingTheSlowStatesOfTheRotorModelAllocatesNothingPerStep) {
-  Reference step;
-  step.x = step.y = step.z = 1.0;
-  step.psi = 0.5;
   RotorParams rp;
   rp.tau_m = 0.005;
-  const DynamicSystemView<16> sys(
-      std::make_shared<const ClosedLoopQuadrotorRotors>(Airframe{}, rp, CascadeGains{}, step));
+  const DynamicSystemView<16> sys(std::make_shared<const ClosedLoopQuadrotorRotors>(
+      Airframe{}, rp, CascadeGains{}, testing::StepReference()));
   Eigen::VectorXd y0 = Eigen::VectorXd::Zero(16);
   y0.tail<4>().setConstant(HoverRotorSpeed(Airframe{}, rp));
   const Partition rotors{"rotors", 16, Bit(kW1) | Bit(kW2) | Bit(kW3) | Bit(kW4)};
   const Partition rotors_rates{"rotors+rates", 16, rotors.fast.low() | Bit(kP) | Bit(kQ) | Bit(kR)};
   for (const Partition& p : {rotors, rotors_rates})
-    for (const char* name : {"mr-euler-backward", "mr-euler-forward"}) {
-      SCOPED_TRACE(std::string(name) + " " + p.name);
-      IntegratorOptions o;
-      o.name = name;
-      o.H = 0.004;
-      o.m = 4;
-      auto integrator = MakeIntegrator<kDynamic>(o, sys, p);
-      integrator->Reset(0.0, y0);
-      [[maybe_unused]] const long before = g_allocations.load();
-      ASSERT_TRUE(integrator->AdvanceTo(1.0)) << integrator->status().reason;
-#ifdef QUADMR_COUNTS_ALLOCATIONS
-      EXPECT_EQ(g_allocations.load() - before, 0);
-#endif
-      EXPECT_EQ(integrator->stats().steps_slow, 250);
-    }
+    ExpectHeldSteppingAllocatesNothing<kDynamic>(sys, p, y0);
 }
 
 }  // namespace
