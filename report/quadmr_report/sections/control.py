@@ -359,8 +359,10 @@ TERMS = OrderedDict([
                    "delay; it acts as a lead term that adds damping to the P loop"),
     ("selection / test seeds", "each best Δt_m is chosen on the first half of the seeds and every comparison is "
                                "made on the other half, so a gain is not the best of many noisy means"),
-    ("interval", "the 95 % confidence interval of mean(with) − mean(without) (Welch), here as a change in percent "
-                 "of the no-model mean; a verdict is `tie` when it contains 0"),
+    ("interval", "the 95 % confidence interval of mean(with) − mean(without) (Welch); in the 'change' columns "
+                 "and sentences it is turned into the error's reduction in percent of the no-model mean, so "
+                 "positive means a lower error with the predictor and negative a higher one; a verdict is `tie` "
+                 "when the interval contains 0"),
     ("eq4=dt_m", "eq. (4)'s inputs held over the whole Δt_m instead of one control period (the literal reading)"),
     ("tilt / tilt-pd", "the real AR.Drone firmware interface (commands are tilt fractions), with the P loop "
                        "(tilt) or the PD loop (tilt-pd)"),
