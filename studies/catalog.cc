@@ -181,8 +181,9 @@ bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& co
     WriteResultFile(dir / "meta.json", MetaText(meta));
   }
   if (input_error) throw *input_error;
-  progress.Done(study.name, seconds);
-  return meta["status"] == "ok";
+  const bool ok = meta["status"] == "ok";
+  progress.Done(study.name, seconds, ok);
+  return ok;
 }
 
 void InterruptStudyInProgress(int signal_number) noexcept {

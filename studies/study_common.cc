@@ -32,9 +32,10 @@ void Progress::Tick(std::int64_t done, std::int64_t total) {
   if (done >= total) std::cerr << "\r\033[K" << std::flush;
 }
 
-void Progress::Done(const std::string& study, double seconds) {
+void Progress::Done(const std::string& study, double seconds, bool ok) {
   if (quiet_) return;
-  std::cerr << (tty_ ? "\r\033[K" : "") << fmt::format("[{}] done in {:.1f} s", study, seconds)
+  std::cerr << (tty_ ? "\r\033[K" : "")
+            << fmt::format("[{}] {} {:.1f} s", study, ok ? "done in" : "failed after", seconds)
             << std::endl;
 }
 

@@ -26,7 +26,8 @@ class Progress {
   void Stage(const std::string& study, const std::string& what);
   // done of total within the current stage.
   void Tick(std::int64_t done, std::int64_t total);
-  void Done(const std::string& study, double seconds);
+  // "done in X s", or "failed after X s" when the study failed (meta.json says why).
+  void Done(const std::string& study, double seconds, bool ok = true);
 
  private:
   bool quiet_;

@@ -21,30 +21,16 @@
 #include "core/errors.h"
 #include "simulation/registry.h"
 #include "models/verification.h"
+#include "kpr_setup.h"
 #include "test_util.h"
 
 namespace quadmr {
 namespace {
 
+using namespace kpr_setup;
 using sunwrap::ArkodeErk;
 using sunwrap::ArkodeMri;
 using sunwrap::SundialsCounters;
-
-// kpr with the example's defaults; fast = {v}.
-const KprSystem& Kpr() {
-  static const KprSystem kpr{KprParams{}};
-  return kpr;
-}
-Partition KprSplit() { return Partition{"split", 2, Bit(1)}; }
-
-IntegratorOptions Mri(const std::string& coupling, double H, int m) {
-  IntegratorOptions o;
-  o.name = "arkode-mri";
-  o.coupling = coupling;
-  o.H = H;
-  o.m = m;
-  return o;
-}
 
 // The run of ark_kpr_mri.c: outputs every 0.1 on (0, 5], and its error metric, the
 // RMS over those outputs of each component's error and of both together.
@@ -602,15 +588,6 @@ TEST(ArkodeMri, ResetRepeatsARunWithoutRecreatingSundialsObjects) {
     EXPECT_EQ(again.jacobian_evals, stats.jacobian_evals);
     EXPECT_EQ(again.steps_slow, 200);
   }
-}
-
-std::string InputErrorOf(const IntegratorOptions& o) {
-  try {
-    MakeIntegrator<2>(o, Kpr(), KprSplit());
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(ArkodeMri, RejectsUnknownCouplingsMissingStepAndToleranceOnExplicitCouplings) {

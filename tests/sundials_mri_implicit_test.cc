@@ -17,37 +17,14 @@
 #include "methods/sundials/arkode_mri.h"
 #include "methods/sundials/arkode_mri_implicit.h"
 #include "models/verification.h"
+#include "kpr_setup.h"
 #include "test_util.h"
 
 namespace quadmr {
 namespace {
 
+using namespace kpr_setup;
 using sunwrap::ArkodeMri;
-
-const KprSystem& Kpr() {
-  static const KprSystem kpr{KprParams{}};
-  return kpr;
-}
-Partition KprSplit() { return Partition{"split", 2, Bit(1)}; }
-
-IntegratorOptions Mri(const std::string& coupling, double H, int m, const std::string& inner) {
-  IntegratorOptions o;
-  o.name = "arkode-mri";
-  o.coupling = coupling;
-  o.H = H;
-  o.m = m;
-  o.inner_table = inner;
-  return o;
-}
-
-std::string InputErrorOf(const IntegratorOptions& o) {
-  try {
-    MakeIntegrator<2>(o, Kpr(), KprSplit());
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // SUNDIALS names a table NAME_stages_embeddingorder_order.
 TEST(DirkInnerTables, EveryTableLoadsAsAnImplicitTableOfItsNamedStagesAndOrder) {
