@@ -280,11 +280,15 @@ void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
 
 void ClosedLoopQuadrotor::Evaluate(double t, const State& y, const ComponentSet& which_set,
                                    State& dydt) const {
-  const ComponentMask which = which_set.low();  // a fixed-size model: one word
+  EvaluateAt(reference_.At(t), y, which_set.low(), dydt);  // a fixed-size model: one word
+}
+
+void ClosedLoopQuadrotor::EvaluateAt(const Reference::Value& ref, const QuadState& y,
+                                     ComponentMask which, QuadState& dydt) const {
   const AttitudeTrig tr(y);
   QuadInput u;
   const unsigned need = InputsNeededBy(which);
-  if (need) CascadeControl(airframe_, gains_, reference_.At(t), y, tr, need, u);
+  if (need) CascadeControl(airframe_, gains_, ref, y, tr, need, u);
   QuadrotorDynamics(airframe_, y, tr, u, which, dydt);
 }
 
@@ -376,12 +380,18 @@ QuadInput ClosedLoopQuadrotor::Control(double t, const State& y) const {
 }
 
 void ClosedLoopQuadrotor::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
-  const QuadInput u = Control(t, y);
+  JacobianAt(reference_.At(t), y, jac);
+}
+
+void ClosedLoopQuadrotor::JacobianAt(const Reference::Value& ref, const QuadState& y,
+                                     QuadJacobian& jac) const {
+  QuadInput u;
+  CascadeControl(airframe_, gains_, ref, y, AttitudeTrig(y), kU1 | kU2 | kU3 | kU4, u);
   QuadJacobian fy;
   QuadInputJacobian fu;
   QuadrotorDynamicsJacobians(airframe_, y, u, fy, fu);
   Eigen::Matrix<double, 4, 12> uy;
-  CascadeControlJacobian(airframe_, gains_, reference_.At(t), y, uy);
+  CascadeControlJacobian(airframe_, gains_, ref, y, uy);
   jac = fy + fu * uy;  // chain rule: d f(y, u(y))/dy
 }
 

@@ -116,6 +116,12 @@ class ClosedLoopQuadrotor final : public OdeSystem<12> {
       const ComponentSet& held) const override;
   // The controller's output at (t, y), for studies and logging.
   QuadInput Control(double t, const State& y) const;
+  // Evaluate and EvaluateJacobian with the reference value given instead of
+  // reference_.At(t): the swarm (SPEC 1.7) hands each vehicle its own reference
+  // through one vehicle object, without building a vehicle per call.
+  void EvaluateAt(const Reference::Value& ref, const QuadState& y, ComponentMask which,
+                  QuadState& dydt) const;
+  void JacobianAt(const Reference::Value& ref, const QuadState& y, QuadJacobian& jac) const;
 
   const Airframe& airframe() const { return airframe_; }
   const CascadeGains& gains() const { return gains_; }

@@ -110,10 +110,11 @@ unsigned InputsOfRotors(ComponentMask which_rotors) {
 
 void ClosedLoopQuadrotorRotors::Evaluate(double t, const State& y, const ComponentSet& which_set,
                                          State& dydt) const {
-  EvaluateWith(t, y, which_set.low(), nullptr, dydt);  // a fixed-size model: one word
+  EvaluateWith(t, nullptr, y, which_set.low(), nullptr, dydt);  // a fixed-size model: one word
 }
 
-void ClosedLoopQuadrotorRotors::EvaluateWith(double t, const State& y, ComponentMask which,
+void ClosedLoopQuadrotorRotors::EvaluateWith(double t, const Reference::Value* ref,
+                                             const State& y, ComponentMask which,
                                              const Held* held, State& dydt) const {
   const ComponentMask body = which & kBodyBits;
   const ComponentMask rotors = (which >> kW1) & 0xFu;
@@ -131,16 +132,15 @@ void ClosedLoopQuadrotorRotors::EvaluateWith(double t, const State& y, Component
     QuadrotorDynamics(airframe_, yb, tr, u, body, f);
     dydt.head<12>() = f;
   }
-  if (rotors) EvaluateRotors(t, yb, tr, w, rotors, held, dydt);
+  if (rotors) EvaluateRotors(ref ? *ref : reference_.At(t), yb, tr, w, rotors, held, dydt);
 }
 
 // w_i' = (w_i,cmd - w_i) / tau_m, with only the commands the requested rotors' mixer
 // rows read, or the held w_i,cmd when the controller's every input is held.
-void ClosedLoopQuadrotorRotors::EvaluateRotors(double t, const QuadState& body,
+void ClosedLoopQuadrotorRotors::EvaluateRotors(const Reference::Value& ref, const QuadState& body,
                                                const AttitudeTrig& tr, const RotorSpeeds& w,
                                                ComponentMask which_rotors, const Held* held,
                                                State& dydt) const {
-  const Reference::Value ref = reference_.At(t);
   RotorSpeeds w_cmd = RotorSpeeds::Zero();
   if (held && held->commands && SameReference(ref, held->ref)) {
     w_cmd = held->w_cmd;
@@ -218,7 +218,7 @@ class ClosedLoopQuadrotorRotors::HeldEvaluator final : public HeldSlowEvaluator<
   }
 
   void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
-    sys_.EvaluateWith(t, y, which.low(), &terms_, dydt);
+    sys_.EvaluateWith(t, nullptr, y, which.low(), &terms_, dydt);
   }
 
  private:
@@ -237,12 +237,16 @@ std::unique_ptr<HeldSlowEvaluator<16>> ClosedLoopQuadrotorRotors::MakeHeldSlowEv
 //   d f_body / d y_body = df/dy of eq. (1) at the rotors' wrench,  d f_body / d w = df/du du/dw
 //   d w_i' / d y_body = (1/tau_m) (d w_cmd / d T_ic) Mixer_i du_cmd/dy,  d w_i' / d w_i = -1/tau_m
 void ClosedLoopQuadrotorRotors::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  JacobianAt(reference_.At(t), y, jac);
+}
+
+void ClosedLoopQuadrotorRotors::JacobianAt(const Reference::Value& ref, const RotorsState& y,
+                                           Jacobian& jac) const {
   const QuadState yb = y.head<12>();
   const RotorSpeeds w = y.tail<4>();
   QuadJacobian fy;
   QuadInputJacobian fu;
   QuadrotorDynamicsJacobians(airframe_, yb, RotorWrench(rotors_, w), fy, fu);
-  const Reference::Value ref = reference_.At(t);
   QuadInput command;
   CascadeControl(airframe_, gains_, ref, yb, AttitudeTrig(yb), kU1 | kU2 | kU3 | kU4, command);
   Eigen::Matrix<double, 4, 12> uy;

@@ -80,6 +80,15 @@ class ClosedLoopQuadrotorRotors final : public OdeSystem<16> {
   std::unique_ptr<HeldSlowEvaluator<16>> MakeHeldSlowEvaluator(
       const ComponentSet& held) const override;
 
+  // Evaluate and EvaluateJacobian with the reference value given instead of
+  // reference_.At(t): the swarm (SPEC 1.7) hands each vehicle its own reference
+  // through one vehicle object, without building a vehicle per call.
+  void EvaluateAt(const Reference::Value& ref, const RotorsState& y, ComponentMask which,
+                  RotorsState& dydt) const {
+    EvaluateWith(0.0, &ref, y, which, nullptr, dydt);
+  }
+  void JacobianAt(const Reference::Value& ref, const RotorsState& y, Jacobian& jac) const;
+
   const Airframe& airframe() const { return airframe_; }
   const RotorParams& rotors() const { return rotors_; }
 
@@ -87,10 +96,11 @@ class ClosedLoopQuadrotorRotors final : public OdeSystem<16> {
   struct Held;  // the terms a held evaluator keeps (quadrotor_rotors.cc)
   class HeldEvaluator;
   // Evaluate, and the held evaluator's Evaluate with its terms: one code path, so the
-  // two agree bit for bit by construction.  held == nullptr: nothing held.
-  void EvaluateWith(double t, const State& y, ComponentMask which, const Held* held,
-                    State& dydt) const;
-  void EvaluateRotors(double t, const QuadState& body, const AttitudeTrig& tr,
+  // two agree bit for bit by construction.  held == nullptr: nothing held; ref ==
+  // nullptr: the reference at t.
+  void EvaluateWith(double t, const Reference::Value* ref, const State& y, ComponentMask which,
+                    const Held* held, State& dydt) const;
+  void EvaluateRotors(const Reference::Value& ref, const QuadState& body, const AttitudeTrig& tr,
                       const RotorSpeeds& w, ComponentMask which_rotors, const Held* held,
                       State& dydt) const;
   void Control(const Reference::Value& ref, const QuadState& body, const AttitudeTrig& tr,

@@ -9,8 +9,6 @@
 namespace quadmr {
 
 namespace {
-constexpr int kN = Swarm::kVehicleDim;
-constexpr int kBlock = kN * kN;
 constexpr int kPos = 3;  // x, y, z: the columns a neighbour reaches
 
 // W = ceil(sqrt N), in integers (no rounding of sqrt at perfect squares).
@@ -34,17 +32,28 @@ std::string CheckSwarmParams(double N, double K, double k_c, double d) {
   return {};
 }
 
-std::vector<std::string> SwarmStateNames(int vehicles) {
+std::vector<std::string> SwarmStateNames(int vehicles, SwarmVehicle vehicle) {
+  const bool rotors = vehicle == SwarmVehicle::kRotors;
   std::vector<std::string> names;
-  names.reserve(static_cast<size_t>(vehicles) * kN);
-  for (int i = 0; i < vehicles; ++i)
-    for (const auto& s : kQuadrotorStateNames) names.push_back(fmt::format("{}.{}", s, i));
+  names.reserve(static_cast<size_t>(vehicles) * (rotors ? kRotorsDim : kQuadrotorDim));
+  for (int i = 0; i < vehicles; ++i) {
+    if (rotors)
+      for (const auto& s : kRotorsStateNames) names.push_back(fmt::format("{}.{}", s, i));
+    else
+      for (const auto& s : kQuadrotorStateNames) names.push_back(fmt::format("{}.{}", s, i));
+  }
   return names;
 }
 
 Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& reference,
              const SwarmParams& params)
-    : airframe_(af), gains_(gains), reference_(reference), params_(params) {
+    : airframe_(af),
+      gains_(gains),
+      reference_(reference),
+      params_(params),
+      n_(params.vehicle == SwarmVehicle::kRotors ? kRotorsDim : kQuadrotorDim),
+      quad_(af, gains, reference),
+      rotor_quad_(af, params.rotors, gains, reference) {
   const std::string bad = CheckSwarmParams(params.N, params.K, params.k_c, params.d);
   if (!bad.empty()) throw InputError(bad);
   const int width = GridWidth(params.N);
@@ -86,8 +95,11 @@ const SparsityPattern& Swarm::Pattern() const {
 }
 
 void Swarm::BuildPattern() const {
-  const Eigen::Matrix<bool, 12, 12> own =
-      ClosedLoopQuadrotor(airframe_, gains_, reference_).JacobianPattern();
+  const int kN = n_, kBlock = n_ * n_;
+  const Eigen::Matrix<bool, kDynamic, kDynamic> own =
+      params_.vehicle == SwarmVehicle::kRotors
+          ? Eigen::Matrix<bool, kDynamic, kDynamic>(rotor_quad_.JacobianPattern())
+          : Eigen::Matrix<bool, kDynamic, kDynamic>(quad_.JacobianPattern());
   const int n = params_.N;
   pattern_ = SparsityPattern{};
   pattern_.n = dim();
@@ -123,18 +135,21 @@ std::array<double, 3> Swarm::Offset(int i) const {
 }
 
 Swarm::State Swarm::InitialState() const {
+  const int kN = n_;
   State y0 = State::Zero(dim());
+  const double hover = HoverRotorSpeed(airframe_, params_.rotors);
   for (int i = 0; i < params_.N; ++i) {
     const double a = std::sin(1.3 * i + 0.7), b = std::cos(2.1 * i + 0.3),
                  c = std::sin(0.37 * i + 1.1);
     const auto o = Offset(i);
-    auto yi = y0.segment<kN>(kN * i);
+    auto yi = y0.segment(kN * i, kN);
     yi[kX] = o[0] + 0.5 * a;
     yi[kY] = o[1] + 0.5 * b;
     yi[kZ] = o[2] + 0.2 * c;
     yi[kPhi] = 0.1 * b;
     yi[kTheta] = -0.1 * a;
     yi[kPsi] = 0.2 * c;
+    if (n_ == kRotorsDim) yi.tail<4>().setConstant(hover);  // rotors at hover
   }
   return y0;
 }
@@ -145,6 +160,7 @@ Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const 
 }
 
 Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State& y, int i) const {
+  const int kN = n_;
   Reference::Value ref = c;
   const double* oi = &offsets_[static_cast<size_t>(kPos * i)];
   double sum[3] = {0, 0, 0};
@@ -159,50 +175,70 @@ Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State&
   return ref;
 }
 
-ClosedLoopQuadrotor Swarm::Vehicle(const Reference::Value& c, const State& y, int i) const {
-  const Reference::Value r = VehicleReference(c, y, i);
-  Reference fixed;
-  fixed.kind = Reference::Kind::kConstant;
-  fixed.x = r.x;
-  fixed.y = r.y;
-  fixed.z = r.z;
-  fixed.psi = r.psi;
-  return ClosedLoopQuadrotor(airframe_, gains_, fixed);
-}
-
-void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const {
+// Vehicle i's components of `which`, through the one vehicle object with vehicle i's
+// reference; the vehicle's state and derivative are copied to fixed-size vectors (n
+// doubles each way) so that the vehicle's fixed-size code runs unchanged.
+template <class V>
+void Swarm::EvaluateVehicles(const V& vehicle, double t, const State& y, const ComponentSet& which,
+                             State& dydt) const {
+  using VState = typename V::State;
+  constexpr int kN = V::kDim;
   const Reference::Value c = reference_.At(t);  // c(t) once, not per vehicle
   for (int i = 0; i < params_.N; ++i) {
     const ComponentMask mine = which.Block(kN * i, kN);
     if (mine == 0) continue;
-    const QuadState yi = y.segment<kN>(kN * i);
-    QuadState fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
-    Vehicle(c, y, i).Evaluate(t, yi, ComponentSet(mine), fi);
+    const VState yi = y.segment<kN>(kN * i);
+    VState fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
+    vehicle.EvaluateAt(VehicleReference(c, y, i), yi, mine, fi);
     dydt.segment<kN>(kN * i) = fi;
+  }
+}
+
+void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const {
+  if (params_.vehicle == SwarmVehicle::kRotors)
+    EvaluateVehicles(rotor_quad_, t, y, which, dydt);
+  else
+    EvaluateVehicles(quad_, t, y, which, dydt);
+}
+
+template <class V>
+void Swarm::JacobianValuesOfVehicles(const V& vehicle, double t, const State& y,
+                                     double* values) const {
+  using VState = typename V::State;
+  constexpr int kN = V::kDim;
+  const Reference::Value c = reference_.At(t);
+  typename V::Jacobian J;
+  for (int i = 0; i < params_.N; ++i) {
+    const VState yi = y.segment<kN>(kN * i);
+    vehicle.JacobianAt(VehicleReference(c, y, i), yi, J);
+    ScatterVehicleJacobian(i, J.data(), values);
   }
 }
 
 void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) const {
   std::fill(values, values + Pattern().nnz(), 0.0);
-  const Reference::Value c = reference_.At(t);
-  for (int i = 0; i < params_.N; ++i) {
-    const QuadState yi = y.segment<kN>(kN * i);
-    QuadJacobian J;
-    Vehicle(c, y, i).EvaluateJacobian(t, yi, J);
-    const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
-    // Own block: J, its position columns times 1 + k_c |N(i)|.
-    const double own_scale = 1.0 + params_.k_c * (last - first);
-    const int* own = &own_slots_[static_cast<size_t>(kBlock * i)];
+  if (params_.vehicle == SwarmVehicle::kRotors)
+    JacobianValuesOfVehicles(rotor_quad_, t, y, values);
+  else
+    JacobianValuesOfVehicles(quad_, t, y, values);
+}
+
+// J is column-major n x n (Eigen's default): J(r, c) = J[r + n c].
+void Swarm::ScatterVehicleJacobian(int i, const double* J, double* values) const {
+  const int kN = n_;
+  const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
+  // Own block: J, its position columns times 1 + k_c |N(i)|.
+  const double own_scale = 1.0 + params_.k_c * (last - first);
+  const int* own = &own_slots_[static_cast<size_t>(kN) * kN * i];
+  for (int r = 0; r < kN; ++r)
+    for (int c = 0; c < kN; ++c)
+      if (own[kN * r + c] >= 0) values[own[kN * r + c]] = (c < kPos ? own_scale : 1.0) * J[r + kN * c];
+  // Each neighbour's position columns: -k_c J(:, x..z).
+  for (int m = first; m < last; ++m) {
+    const int* slots = &nbr_slots_[static_cast<size_t>(kN * kPos) * m];
     for (int r = 0; r < kN; ++r)
-      for (int c = 0; c < kN; ++c)
-        if (own[kN * r + c] >= 0) values[own[kN * r + c]] = (c < kPos ? own_scale : 1.0) * J(r, c);
-    // Each neighbour's position columns: -k_c J(:, x..z).
-    for (int m = first; m < last; ++m) {
-      const int* slots = &nbr_slots_[static_cast<size_t>(kN * kPos * m)];
-      for (int r = 0; r < kN; ++r)
-        for (int c = 0; c < kPos; ++c)
-          if (slots[kPos * r + c] >= 0) values[slots[kPos * r + c]] = -params_.k_c * J(r, c);
-    }
+      for (int c = 0; c < kPos; ++c)
+        if (slots[kPos * r + c] >= 0) values[slots[kPos * r + c]] = -params_.k_c * J[r + kN * c];
   }
 }
 
@@ -238,9 +274,12 @@ Eigen::Matrix<bool, kDynamic, kDynamic> Swarm::JacobianPattern() const {
   return p;
 }
 
-std::string Swarm::CheckState(double, const State& y) const {
+std::string Swarm::CheckState(double t, const State& y) const {
   for (int i = 0; i < params_.N; ++i) {
-    std::string reason = CheckQuadrotorState(y.segment<kN>(kN * i), /*closed_loop=*/true);
+    std::string reason = n_ == kRotorsDim
+                             ? rotor_quad_.CheckState(t, y.segment<kRotorsDim>(kRotorsDim * i))
+                             : CheckQuadrotorState(y.segment<kQuadrotorDim>(kQuadrotorDim * i),
+                                                   /*closed_loop=*/true);
     if (!reason.empty()) return fmt::format("vehicle {}: {}", i, reason);
   }
   return {};
@@ -251,7 +290,7 @@ SwarmSummary Swarm::Summarise(double t, const State& y) const {
   const Reference::Value c = reference_.At(t);
   for (int i = 0; i < params_.N; ++i) {
     const auto o = Offset(i);
-    const double* yi = y.data() + kN * i;
+    const double* yi = y.data() + static_cast<Eigen::Index>(n_) * i;
     s.cx += yi[kX];
     s.cy += yi[kY];
     s.cz += yi[kZ];

@@ -401,14 +401,15 @@ std::vector<std::string> ReadPartitionList(const toml::array& items) {
   return states;
 }
 
-void ReadPartition(const Registry& registry, const ModelInfo& info, const toml::table& table,
-                   Config& c) {
+void ReadPartition(const ModelInfo& info, const toml::table& table, Config& c) {
   const toml::node* p = table.get("partition");
   if (!p) {
     c.partition_name = info.default_partition;
   } else if (p->is_string()) {
     c.partition_name = p->as_string()->get();
-    registry.partition(c.model, c.partition_name);
+    std::vector<std::string> names;  // of `info`, which may be specialised
+    for (const auto& [name, _] : info.partitions) names.push_back(name);
+    if (!Contains(names, c.partition_name)) ThrowUnknownChoice("partition", c.partition_name, names);
   } else if (p->is_array()) {
     c.partition_is_list = true;
     c.partition_name = "custom";
@@ -491,7 +492,9 @@ Config ParseConfig(const Registry& registry, const toml::table& table,
     throw InputError("airframe: model '" + c.model + "' has no airframes");
   c.scenario = str("scenario", info.default_scenario);
   registry.scenario(c.model, c.scenario);
-  ReadPartition(registry, info, table, c);
+  // A choice parameter may change the model's block (the swarm's vehicle): its
+  // partitions are those of the specialised model.
+  ReadPartition(SpecialisedModel(info, ReadChoiceParams(table, info)), table, c);
 
   if (const toml::node* n = table.get("t_final")) c.t_final = ReadNumber(*n, "t_final");
   if (const toml::node* n = table.get("output_dt")) {
@@ -515,8 +518,9 @@ Config WithOverrides(const Registry& registry, const Config& base,
 
 Partition ResolvePartition(const Registry& registry, const Config& c) {
   if (c.partition_is_list)
-    return ModelPartition(registry.model(c.model), "custom", c.partition_states, c.params);
-  return registry.partition(c.model, c.partition_name, c.params);
+    return ModelPartition(SpecialisedModel(registry.model(c.model), c.choices), "custom",
+                          c.partition_states, c.params);
+  return registry.partition(c.model, c.partition_name, c.params, c.choices);
 }
 
 int ModelBlocks(const Registry& registry, const Config& c) {

@@ -204,7 +204,33 @@ SwarmParams SwarmParamsOf(const std::map<std::string, double>& p) {
   const std::string bad = CheckSwarmParams(Get(p, "N"), Get(p, "K"), Get(p, "k_c"), Get(p, "d"));
   if (!bad.empty()) throw InputError(bad);
   return SwarmParams{static_cast<int>(Get(p, "N")), static_cast<int>(Get(p, "K")), Get(p, "k_c"),
-                     Get(p, "d")};
+                     Get(p, "d"), SwarmVehicle::kQuadrotor, RotorParams{}};
+}
+
+bool RotorVehicle(const std::map<std::string, std::string>& choices) {
+  auto it = choices.find("vehicle");
+  return it != choices.end() && it->second == "rotors";
+}
+
+// The swarm of the spec's params and choices: with vehicle = rotors, the rotors of
+// SPEC 1.6 from the airframe (or [params]), as for quadrotor-rotors.
+SwarmParams SwarmParamsOf(const ProblemSpec& s) {
+  SwarmParams sp = SwarmParamsOf(s.params);
+  if (RotorVehicle(s.choices)) {
+    sp.vehicle = SwarmVehicle::kRotors;
+    sp.rotors = RotorParamsFrom(s);
+  }
+  return sp;
+}
+
+// vehicle = rotors: one block is the 16 states of SPEC 1.6 with its partitions (the
+// 12-state ones with the rotors slow, `rotors`, `rotors+rates`), `rotors` by default.
+void SpecialiseSwarm(const std::map<std::string, std::string>& choices, ModelInfo& info) {
+  if (!RotorVehicle(choices)) return;
+  const ModelInfo rotors = RotorsModel();
+  info.block_state_names = rotors.state_names;
+  info.partitions = rotors.partitions;
+  info.default_partition = rotors.default_partition;
 }
 
 // The summary of SPEC 1.7 (the default output above 16 vehicles).
@@ -229,25 +255,27 @@ ModelInfo SwarmModel() {
                   "vehicle-major state x.0 ... r.0, x.1 ...";
   const SwarmParams d;
   for (auto kv : NamedValues{{"N", d.N}, {"K", d.K}, {"k_c", d.k_c}, {"d", d.d}}) m.params.push_back(kv);
+  // The rotor parameters of SPEC 1.6 (vehicle = rotors; from the airframe, as there).
+  for (auto kv : NamedValues{{"l", 0}, {"kT", 0}, {"kQ", 0}, {"w_max", 0}, {"tau_m", 0}})
+    m.params.push_back(kv);
+  for (const char* k : {"l", "kT", "kQ", "w_max", "tau_m"}) m.positive.push_back(k);
   m.choice_params = {{"vehicle", {"quadrotor", "rotors"}}};
+  m.specialise = SpecialiseSwarm;
   m.block_state_names = m.state_names;
   m.state_names = SwarmStateNames(d.N);
   m.blocks = [](const std::map<std::string, double>& p) { return static_cast<int>(Get(p, "N")); };
   m.check_params = [](const std::map<std::string, double>& p) { SwarmParamsOf(p); };
   m.default_initial = [](const ProblemSpec& s) -> Eigen::VectorXd {
     return Swarm(AirframeFromParams(s.params), GainsFromMap(s.controller), s.reference,
-                 SwarmParamsOf(s.params))
+                 SwarmParamsOf(s))
         .InitialState();
   };
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
-    auto it = s.choices.find("vehicle");
-    if (it != s.choices.end() && it->second == "rotors")
-      throw InputError("params.vehicle: vehicle=rotors needs quadrotor-rotors (SPEC 1.6), "
-                       "not in this build; valid now: quadrotor");
     auto sys = std::make_shared<Swarm>(AirframeFromParams(s.params), GainsFromMap(s.controller),
-                                       s.reference, SwarmParamsOf(s.params));
+                                       s.reference, SwarmParamsOf(s));
     auto problem = std::make_unique<TypedProblem<kDynamic>>(
-        "swarm", SwarmStateNames(sys->vehicles()), sys, s.y0, s.t0, s.t_final, s.output_dt);
+        "swarm", SwarmStateNames(sys->vehicles(), sys->params().vehicle), sys, s.y0, s.t0,
+        s.t_final, s.output_dt);
     AttachSwarmSummary(*problem, sys);
     return problem;
   };
@@ -334,10 +362,26 @@ Partition Registry::partition(const std::string& model_name, const std::string& 
 
 Partition Registry::partition(const std::string& model_name, const std::string& name,
                               const std::map<std::string, double>& params) const {
-  const ModelInfo& m = model(model_name);
-  for (const auto& [pname, fast] : m.partitions)
+  return partition(model_name, name, params, {});
+}
+
+Partition Registry::partition(const std::string& model_name, const std::string& name,
+                              const std::map<std::string, double>& params,
+                              const std::map<std::string, std::string>& choices) const {
+  const ModelInfo m = SpecialisedModel(model(model_name), choices);
+  std::vector<std::string> names;
+  for (const auto& [pname, fast] : m.partitions) {
     if (pname == name) return ModelPartition(m, pname, fast, params);
-  ThrowUnknownChoice("partition", name, partition_names(model_name));
+    names.push_back(pname);
+  }
+  ThrowUnknownChoice("partition", name, names);
+}
+
+ModelInfo SpecialisedModel(const ModelInfo& info,
+                           const std::map<std::string, std::string>& choices) {
+  ModelInfo m = info;
+  if (m.specialise) m.specialise(choices, m);
+  return m;
 }
 
 std::map<std::string, double> ParamsWithDefaults(const ModelInfo& info,

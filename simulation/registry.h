@@ -88,7 +88,17 @@ struct ModelInfo {
   std::function<int(const std::map<std::string, double>&)> blocks;
   // Checks [params] beyond their type (the swarm's N and K); throws InputError.
   std::function<void(const std::map<std::string, double>&)> check_params;
+  // A block model whose block depends on a choice parameter (the swarm's `vehicle`):
+  // given the resolved choices, sets a copy of this info's block_state_names,
+  // partitions and default_partition to that choice's (SpecialisedModel).
+  std::function<void(const std::map<std::string, std::string>& choices, ModelInfo& info)>
+      specialise;
 };
+
+// `info` for these choices (a copy through ModelInfo::specialise; `info` itself when it
+// has none).
+ModelInfo SpecialisedModel(const ModelInfo& info,
+                           const std::map<std::string, std::string>& choices);
 
 class Registry {
  public:
@@ -107,6 +117,10 @@ class Registry {
   // number of blocks; `params` may omit keys, which take their defaults).
   Partition partition(const std::string& model, const std::string& name,
                       const std::map<std::string, double>& params) const;
+  // ... and with these choice parameters (the swarm's `vehicle`: its block's partitions).
+  Partition partition(const std::string& model, const std::string& name,
+                      const std::map<std::string, double>& params,
+                      const std::map<std::string, std::string>& choices) const;
   // Validates the state names; replaces a partition of the same name.
   void AddPartition(const std::string& model, const std::string& name,
                     const std::vector<std::string>& fast_states);

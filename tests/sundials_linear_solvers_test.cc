@@ -71,6 +71,23 @@ TEST(SwarmLinearSolvers, KluAndGmresAgreeWithDenseAtFiveVehicles) {
   EXPECT_LT(klu.matrix_nnz, 60 * 60 / 2);
 }
 
+// The swarm of SPEC 1.6 vehicles (16 states, rotor lag tau_m = 20 ms): the Newton
+// matrices of every solver come from the same sparse Jacobian of 16 x 16 blocks.
+TEST(SwarmLinearSolvers, KluAndGmresAgreeWithDenseOnRotorVehiclesAtFiveVehicles) {
+  const Built b({"model=swarm", "params.N=5", "params.vehicle=rotors"});
+  ASSERT_EQ(b.problem->dim(), 80);
+  const CvodeRun dense = RunCvode(b, LinearSolverKind::kDense);
+  const CvodeRun klu = RunCvode(b, LinearSolverKind::kKlu);
+  const CvodeRun gmres = RunCvode(b, LinearSolverKind::kGmres);
+  // Per state, relative to max(1, |y|): the rotor speeds are about 600 rad/s.
+  const Eigen::ArrayXd scale = dense.y.cwiseAbs().array().max(1.0);
+  EXPECT_LT(((klu.y - dense.y).cwiseAbs().array() / scale).maxCoeff(), 1e-6);
+  EXPECT_LT(((gmres.y - dense.y).cwiseAbs().array() / scale).maxCoeff(), 1e-5);
+  EXPECT_NEAR(static_cast<double>(klu.counters.steps), static_cast<double>(dense.counters.steps),
+              0.02 * static_cast<double>(dense.counters.steps) + 2);
+  EXPECT_LT(klu.matrix_nnz, 80 * 80 / 2);
+}
+
 TEST(SwarmLinearSolvers, CountersAreConsistentWithTheWorkDone) {
   const Built b({"model=swarm", "params.N=5"});
   const CvodeRun klu = RunCvode(b, LinearSolverKind::kKlu);

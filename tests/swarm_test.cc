@@ -9,6 +9,8 @@
 
 #include "core/errors.h"
 #include "models/swarm.h"
+#include "simulation/config.h"
+#include "simulation/registry.h"
 #include "step_reference.h"
 #include "test_util.h"
 
@@ -21,6 +23,12 @@ using testing::StepReference;
 
 Swarm MakeSwarm(int n, int k) {
   return Swarm(Airframe{}, CascadeGains{}, StepReference(), SwarmParams{n, k, 0.2, 2.0});
+}
+
+// The swarm of SPEC 1.7 with the 16-state vehicles of SPEC 1.6.
+Swarm MakeRotorSwarm(int n, int k) {
+  return Swarm(Airframe{}, CascadeGains{}, StepReference(),
+               SwarmParams{n, k, 0.2, 2.0, SwarmVehicle::kRotors, RotorParams{}});
 }
 
 Eigen::VectorXd Eval(const Swarm& s, double t, const Eigen::VectorXd& y) {
@@ -37,10 +45,10 @@ Eigen::VectorXd PerturbedState(const Swarm& s, std::mt19937_64& rng) {
   return y;
 }
 
-TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
-  std::mt19937_64 rng(5);
-  for (int k : {2, 4}) {
-    const Swarm s = MakeSwarm(5, k);
+// The sparse Jacobian of `s` against central differences at three perturbed states, and
+// nothing outside its pattern.
+void ExpectJacobianMatchesCentralDifferences(const Swarm& s, int k, std::mt19937_64& rng) {
+  {
     s.JacobianSparsity().Validate();
     for (int trial = 0; trial < 3; ++trial) {
       const Eigen::VectorXd y = PerturbedState(s, rng);
@@ -59,6 +67,101 @@ TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
           }
     }
   }
+}
+
+TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
+  std::mt19937_64 rng(5);
+  for (int k : {2, 4}) ExpectJacobianMatchesCentralDifferences(MakeSwarm(5, k), k, rng);
+}
+
+TEST(RotorSwarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
+  std::mt19937_64 rng(7);
+  for (int k : {2, 4}) ExpectJacobianMatchesCentralDifferences(MakeRotorSwarm(5, k), k, rng);
+}
+
+// 16 states per vehicle; the pattern is the single rotor vehicle's block and, for each
+// neighbour, the rows its position columns reach (all of its block's x, y, z rows).
+TEST(RotorSwarm, PatternHoldsSixteenStateBlocksAndNeighbourPositionColumns) {
+  const Swarm one = MakeRotorSwarm(1, 2);
+  const Swarm s = MakeRotorSwarm(7, 2);
+  EXPECT_EQ(s.vehicle_dim(), 16);
+  EXPECT_EQ(s.dim(), 7 * 16);
+  EXPECT_EQ(s.jacobian_block_size(), 16);
+  const ClosedLoopQuadrotorRotors single(Airframe{}, RotorParams{}, CascadeGains{}, StepReference());
+  const auto own = single.JacobianPattern();
+  int own_nnz = 0, position_nnz = 0;
+  for (int r = 0; r < 16; ++r)
+    for (int c = 0; c < 16; ++c) {
+      own_nnz += own(r, c);
+      if (c < 3) position_nnz += own(r, c);
+    }
+  EXPECT_EQ(one.JacobianSparsity().nnz(), own_nnz);
+  EXPECT_EQ(s.JacobianSparsity().nnz(), 7 * (own_nnz + 2 * position_nnz));
+}
+
+TEST(RotorSwarm, StateNamesAndInitialStateHaveRotorsAtHover) {
+  const auto names = SwarmStateNames(2, SwarmVehicle::kRotors);
+  ASSERT_EQ(names.size(), 32u);
+  EXPECT_EQ(names[12], "w1.0");
+  EXPECT_EQ(names[15], "w4.0");
+  EXPECT_EQ(names[16], "x.1");
+  const Swarm s = MakeRotorSwarm(3, 2);
+  const Swarm plain = MakeSwarm(3, 2);
+  const Eigen::VectorXd y = s.InitialState(), y12 = plain.InitialState();
+  const double hover = HoverRotorSpeed(Airframe{}, RotorParams{});
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(y.segment(16 * i, 12), y12.segment(12 * i, 12)) << "vehicle " << i;
+    for (int w = 12; w < 16; ++w) EXPECT_EQ(y[16 * i + w], hover);
+  }
+}
+
+// Without coupling, vehicle i is the single rotor closed loop with reference c + o_i.
+TEST(RotorSwarm, UncoupledVehicleEqualsTheSingleRotorClosedLoop) {
+  const Swarm s(Airframe{}, CascadeGains{}, StepReference(),
+                SwarmParams{4, 2, 0.0, 2.0, SwarmVehicle::kRotors, RotorParams{}});
+  std::mt19937_64 rng(3);
+  const Eigen::VectorXd y = PerturbedState(s, rng);
+  const Eigen::VectorXd f = Eval(s, 0.2, y);
+  for (int i = 0; i < 4; ++i) {
+    const auto o = s.Offset(i);
+    const Reference ref{Reference::Kind::kConstant, 1.0 + o[0], 1.0 + o[1], 1.0 + o[2], 0.5};
+    const ClosedLoopQuadrotorRotors single(Airframe{}, RotorParams{}, CascadeGains{}, ref);
+    RotorsState fi = RotorsState::Zero();
+    single.Evaluate(0.2, y.segment<16>(16 * i), ComponentSet::All(16), fi);
+    EXPECT_EQ(f.segment<16>(16 * i), fi) << "vehicle " << i;
+  }
+}
+
+// Through the registry: params.vehicle = rotors builds the 16-state swarm, its
+// partitions (rotors, and the 12-state ones with the rotors slow) lifted to every
+// vehicle; an unknown vehicle is one line listing the choices.
+TEST(RotorSwarm, RegistryBuildsItAndLiftsTheVehiclePartitions) {
+  const Registry registry = Registry::BuiltIn();
+  const Config c = ParseConfig(registry, LoadConfigTable(std::nullopt,
+      {"model=swarm", "params.N=3", "params.vehicle=rotors", "partition=rotors"}));
+  const auto problem = BuildProblem(registry, c);
+  EXPECT_EQ(problem->dim(), 48);
+  EXPECT_EQ(problem->state_names()[31], "w4.1");
+  const Partition p = ResolvePartition(registry, c);
+  ASSERT_EQ(p.dim, 48);
+  for (int i = 0; i < 48; ++i) EXPECT_EQ(p.is_fast(i), i % 16 >= 12) << i;
+  const Partition paper = registry.partition("swarm", "paper", c.params, c.choices);
+  EXPECT_TRUE(paper.is_fast(16 + kVx));
+  EXPECT_FALSE(paper.is_fast(16 + 12));
+  // The default partition of the rotor vehicle is `rotors`, as for quadrotor-rotors.
+  EXPECT_EQ(ParseConfig(registry, LoadConfigTable(std::nullopt,
+                {"model=swarm", "params.vehicle=rotors"})).partition_name, "rotors");
+  // `rotors` is no partition of the 12-state vehicle.
+  EXPECT_THROW(ParseConfig(registry, LoadConfigTable(std::nullopt,
+                   {"model=swarm", "partition=rotors"})), InputError);
+}
+
+TEST(RotorSwarm, UnknownVehicleIsOneLineListingTheChoices) {
+  const auto r = testing::RunCli("simulate --set model=swarm --set params.vehicle=hexa --out -");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("params.vehicle"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("quadrotor"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rotors"), std::string::npos) << r.output;
 }
 
 TEST(Swarm, NeighboursFormARingWithoutSelfOrRepeats) {

@@ -5,11 +5,18 @@ spec (not from the C++): N closed loops of eq. (1) + the cascade controller of S
 
 The vehicles are evaluated together as arrays (structure of arrays): Y has shape
 (N, 12), one row per vehicle, columns x y z vx vy vz phi theta psi p q r.
+
+RotorSwarm is the same swarm with the vehicles of SPEC 1.6 (`params.vehicle =
+"rotors"`, 16 states, w1..w4 after r): its vehicle equations are rotors_peer's
+(RotorQuadrotor's controller, eq. (1) at the rotors' wrench, mixer and lags),
+imported, not copied; only the formation reference is this file's.
 """
 
 import math
 
 import numpy as np
+
+import rotors_peer
 
 # SPEC 1.1, Table 1 (bebop2), and the controller defaults of SPEC 1.2.
 M, IXX, IYY, IZZ, CD, G = 0.4875, 0.00223, 0.00299, 0.00480, 0.1, 9.81
@@ -87,6 +94,29 @@ class Swarm:
         f[:, 9] = (u2 + q * r * (IYY - IZZ)) / IXX
         f[:, 10] = (u3 + p * r * (IZZ - IXX)) / IYY
         f[:, 11] = (u4 + p * q * (IXX - IYY)) / IZZ
+        return f
+
+
+class RotorSwarm(Swarm):
+    """SPEC 1.7 with the 16-state vehicles of SPEC 1.6: Y has shape (N, 16)."""
+
+    def __init__(self, n, k=2, k_c=0.2, d=2.0, reference=STEP_REFERENCE, psi_r=STEP_PSI):
+        super().__init__(n, k, k_c, d, reference, psi_r)
+        self.vehicle = rotors_peer.RotorQuadrotor(None)
+
+    def initial_state(self):
+        y = np.zeros((self.n, 16))
+        y[:, :12] = super().initial_state()
+        y[:, 12:] = self.vehicle.hover_speed()  # rotors at hover
+        return y
+
+    def rhs(self, y):
+        ref = self.references(y)
+        f = np.empty_like(y)
+        for i in range(self.n):
+            # rotors_peer's vehicle at this vehicle's reference s_r,i, psi_r.
+            self.vehicle.ref = (ref[i, 0], ref[i, 1], ref[i, 2], self.psi_r)
+            f[i] = self.vehicle(0.0, y[i])
         return f
 
 
