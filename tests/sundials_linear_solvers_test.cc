@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <string>
+#include <sunlinsol/sunlinsol_klu.h>
 #include <vector>
 
 #include "core/errors.h"
@@ -86,6 +88,30 @@ TEST(SwarmLinearSolvers, KluAndGmresAgreeWithDenseOnRotorVehiclesAtFiveVehicles)
   EXPECT_NEAR(static_cast<double>(klu.counters.steps), static_cast<double>(dense.counters.steps),
               0.02 * static_cast<double>(dense.counters.steps) + 2);
   EXPECT_LT(klu.matrix_nnz, 80 * 80 / 2);
+}
+
+// KLU factors the swarm's Newton matrix with AMD (not SUNDIALS' default COLAMD): its
+// L + U holds the same number of entries per vehicle at every N (the symbolic
+// factorisation is O(N), done once), and fewer than COLAMD's 206 per vehicle.
+TEST(SwarmLinearSolvers, KluFactorFillPerVehicleIsFlatInN) {
+  std::vector<double> fill;
+  for (int n : {100, 1000}) {  // below ~100 the ring's closure is a visible share
+    const Built b({"model=swarm", fmt::format("params.N={}", n)});
+    CvodeSettings s;
+    s.rtol = s.atol = 1e-6;
+    s.linear_solver = LinearSolverKind::kKlu;
+    Cvode<kDynamic> cvode(b.system(), Partition{"none", b.problem->dim(), 0}, s);
+    cvode.Reset(0.0, b.problem->initial_state());
+    ASSERT_TRUE(cvode.AdvanceTo(0.2)) << cvode.status().reason;
+    SUNLinearSolver klu = cvode.linear_system()->solver();
+    EXPECT_EQ(SUNLinSol_KLUGetCommon(klu)->ordering, 0);  // AMD
+    const sun_klu_numeric* numeric = SUNLinSol_KLUGetNumeric(klu);
+    fill.push_back(static_cast<double>(numeric->lnz + numeric->unz) / n);
+    // Refactored at each set-up, analysed once: one symbolic object, its fill fixed.
+    EXPECT_GT(cvode.sundials_counters().linear_setups, 1);
+  }
+  EXPECT_NEAR(fill[1], fill[0], 0.02 * fill[0]);
+  EXPECT_LT(fill[1], 180.0);
 }
 
 TEST(SwarmLinearSolvers, CountersAreConsistentWithTheWorkDone) {

@@ -16,6 +16,10 @@
 
 namespace quadmr::sunwrap {
 
+namespace {
+constexpr int kKluOrderingAmd = 0;  // KLU's `ordering`: 0 AMD, 1 COLAMD, 2 user
+}  // namespace
+
 std::vector<std::string> LinearSolverNames() { return {"dense", "klu", "gmres"}; }
 
 LinearSolverKind ParseLinearSolver(const std::string& field,
@@ -108,6 +112,12 @@ NewtonLinearSystem::NewtonLinearSystem(LinearSolverKind kind, SparsityPattern pa
       matrix_.reset(CheckCreated(SUNSparseMatrix(n_, n_, matrix_pattern_.nnz(), CSC_MAT, ctx),
                                  "SUNSparseMatrix"));
       solver_.reset(CheckCreated(SUNLinSol_KLU(y, matrix_.get(), ctx), "SUNLinSol_KLU"));
+      // AMD (KLU's own default) on the pattern of A + A^T, not SUNDIALS' default COLAMD:
+      // the Newton matrix is structurally near-symmetric (each vehicle's block and the
+      // symmetric ring coupling), and on the swarm AMD leaves 159 non-zeros of L + U per
+      // vehicle against COLAMD's 206, with refactor and solve about 2x cheaper at
+      // N = 10,000 (issue 15; measured with klu_l_analyze on I - 0.01 J).
+      CheckArkode(SUNLinSol_KLUSetOrdering(solver_.get(), kKluOrderingAmd), "SUNLinSol_KLUSetOrdering");
       return;
     case LinearSolverKind::kGmres:
       block_jacobi_.emplace(matrix_pattern_, block_size);
