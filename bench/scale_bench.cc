@@ -3,6 +3,12 @@
 //   BM_Swarm/rhs/1000                 one full RHS of the swarm; vehicle_over_single =
 //                                     (time / N) / the calibrated single-vehicle RHS:
 //                                     what the coupling and the flat state cost per vehicle
+//   BM_Swarm/rhs_vehicle_per_call/1000  the same RHS the way the swarm evaluated it
+//                                     before issue 15's item 3 (a ClosedLoopQuadrotor
+//                                     built per vehicle per call with its reference as a
+//                                     constant Reference), beside BM_Swarm/rhs in one run
+//   BM_Swarm/rhs_independent/1000     N single vehicles (built once) on the same states
+//                                     and references: the arithmetic without the swarm
 //   BM_Swarm/<method>/1000            a run over t in [0, 0.1] (rk4 h = 0.001,
 //                                     mr-euler-forward H = 0.004 m = 4 on `paper`, cvode
 //                                     rtol = 1e-6 with klu and gmres), set up once;
@@ -11,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "bench/bench_common.h"
+#include "models/swarm.h"
 #include "simulation/config.h"
 
 namespace quadmr::bench {
@@ -48,6 +55,58 @@ void SwarmRhsBenchmark(benchmark::State& state) {
   SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
 }
 
+// The swarm's RHS as it was: per vehicle, its reference, a ClosedLoopQuadrotor holding
+// it, and that vehicle's Evaluate on copies of its 12 states (bench only, for the ratio).
+void SwarmRhsVehiclePerCallBenchmark(benchmark::State& state) {
+  const SwarmCase c(SwarmSets("none"));
+  const auto& sys = dynamic_cast<const Swarm&>(AsTyped<kDynamic>(*c.problem)->system());
+  const Eigen::VectorXd y = c.problem->initial_state();
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(sys.dim());
+  const ComponentSet all = ComponentSet::All(sys.dim());
+  const Reference step{Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5};
+  for (auto _ : state) {
+    const Reference::Value cref = step.At(0.3);
+    for (int i = 0; i < sys.vehicles(); ++i) {
+      const ComponentMask mine = all.Block(12 * i, 12);
+      const Reference::Value r = sys.VehicleReference(cref, y, i);
+      const Reference fixed{Reference::Kind::kConstant, r.x, r.y, r.z, r.psi};
+      const QuadState yi = y.segment<12>(12 * i);
+      QuadState fi = f.segment<12>(12 * i);
+      ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, fixed).Evaluate(0.3, yi, ComponentSet(mine), fi);
+      f.segment<12>(12 * i) = fi;
+    }
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["vehicles"] = kVehicles;
+  SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
+}
+
+// N independent single vehicles on the swarm's states: each a ClosedLoopQuadrotor built
+// once with the reference vehicle i has at those states, called through the public
+// Evaluate.  The same arithmetic as the swarm's RHS without the flat state and the
+// coupling: BM_Swarm/rhs over this is what they cost per vehicle.
+void SwarmRhsIndependentBenchmark(benchmark::State& state) {
+  const SwarmCase c(SwarmSets("none"));
+  const auto& sys = dynamic_cast<const Swarm&>(AsTyped<kDynamic>(*c.problem)->system());
+  const Eigen::VectorXd y = c.problem->initial_state();
+  std::vector<ClosedLoopQuadrotor> vehicles;
+  std::vector<QuadState> states(static_cast<size_t>(sys.vehicles())), rates(states.size());
+  for (int i = 0; i < sys.vehicles(); ++i) {
+    const Reference::Value r = sys.VehicleReference(0.3, y, i);
+    vehicles.emplace_back(Airframe{}, CascadeGains{}, Reference{Reference::Kind::kConstant, r.x, r.y, r.z, r.psi});
+    states[static_cast<size_t>(i)] = y.segment<12>(12 * i);
+  }
+  const ComponentSet all = AllComponents(kDim);
+  for (auto _ : state) {
+    for (size_t i = 0; i < vehicles.size(); ++i) vehicles[i].Evaluate(0.3, states[i], all, rates[i]);
+    benchmark::DoNotOptimize(rates.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["vehicles"] = kVehicles;
+  SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
+}
+
 void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options,
                        const std::string& partition) {
   SwarmCase c(SwarmSets(partition));
@@ -70,6 +129,9 @@ void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options
 
 void RegisterScaleBenchmarks() {
   Register(fmt::format("BM_Swarm/rhs/{}", kVehicles), SwarmRhsBenchmark);
+  Register(fmt::format("BM_Swarm/rhs_vehicle_per_call/{}", kVehicles),
+           SwarmRhsVehiclePerCallBenchmark);
+  Register(fmt::format("BM_Swarm/rhs_independent/{}", kVehicles), SwarmRhsIndependentBenchmark);
   IntegratorOptions rk4 = Options("rk4");
   rk4.h = 1e-3;
   IntegratorOptions mr = Options("mr-euler-forward");

@@ -177,18 +177,23 @@ Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State&
 
 // Vehicle i's components of `which`, through the one vehicle object with vehicle i's
 // reference; the vehicle's state and derivative are copied to fixed-size vectors (n
-// doubles each way) so that the vehicle's fixed-size code runs unchanged.
+// doubles each way) so that the vehicle's fixed-size code runs unchanged.  A call for
+// every component (the single-rate integrators' only call) skips the per-vehicle mask
+// extraction and the copy-in of the derivative, which the vehicle overwrites in full.
 template <class V>
 void Swarm::EvaluateVehicles(const V& vehicle, double t, const State& y, const ComponentSet& which,
                              State& dydt) const {
   using VState = typename V::State;
   constexpr int kN = V::kDim;
+  constexpr ComponentMask kAll = AllComponents(kN);
   const Reference::Value c = reference_.At(t);  // c(t) once, not per vehicle
+  const bool every = which.count() == dim();
+  VState fi = VState::Zero();
   for (int i = 0; i < params_.N; ++i) {
-    const ComponentMask mine = which.Block(kN * i, kN);
+    const ComponentMask mine = every ? kAll : which.Block(kN * i, kN);
     if (mine == 0) continue;
     const VState yi = y.segment<kN>(kN * i);
-    VState fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
+    if (mine != kAll) fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
     vehicle.EvaluateAt(VehicleReference(c, y, i), yi, mine, fi);
     dydt.segment<kN>(kN * i) = fi;
   }
