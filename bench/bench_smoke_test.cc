@@ -99,7 +99,8 @@ class BenchSuite : public ::testing::Test {
     for (const auto& [name, H, m] : RunCases()) names.push_back("BM_Run/" + name);
     names.insert(names.end(), {"BM_Peer/odeint_rk4_h0.001", "BM_Peer/odeint_dopri5_1e-8"});
     // The swarm at N = 1000 (scale_bench.cc, study scale's companion).
-    names.insert(names.end(), {"BM_Swarm/rhs/1000", "BM_Swarm/rk4/1000",
+    names.insert(names.end(), {"BM_Swarm/rhs/1000", "BM_Swarm/rhs_vehicle_per_call/1000",
+                               "BM_Swarm/rhs_independent/1000", "BM_Swarm/rk4/1000",
                                "BM_Swarm/mr-euler-forward/1000", "BM_Swarm/cvode_klu/1000",
                                "BM_Swarm/cvode_gmres/1000"});
     for (const char* c :

@@ -258,6 +258,23 @@ def write_scale(root):
         else:
             rows.append(scale_row(n, "cvode/dense", "refused", 0, reason="the 120000 x 120000 Jacobian needs 1.15e+11 bytes"))
     write_csv(os.path.join(root, "scale", "runs.csv"), SCALE_HEADER, rows)
+    # The work-precision at N = 1000: rk4 fourth order over h, cvode/klu over rtol.
+    points = []
+    for h in (0.01, 0.005, 0.0025):
+        points.append(scale_precision_row("rk4", "h", h, 8e-6 * (h / 0.01) ** 4, 7.7e3 * 0.01 / h))
+    for tol in (1e-4, 1e-6, 1e-8):
+        points.append(scale_precision_row("cvode/klu", "rtol", tol, 17.0 * tol, 6e3 * (1e-4 / tol) ** 0.25))
+    write_csv(os.path.join(root, "scale", "precision.csv"), SCALE_PRECISION_HEADER, points)
+
+
+SCALE_PRECISION_HEADER = ["N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason",
+                          "error", "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals",
+                          "rhs_evals_per_vehicle", "steps", "jacobian_evals", "linear_setups", "linear_solves"]
+
+
+def scale_precision_row(method, parameter_name, parameter, error, time_us, n=1000):
+    return [n, method, "none", 1, parameter_name, parameter, "ok", "", error, error / 100, time_us, 0.05,
+            time_us / n / 100, 1000 * n, 1000, 100, 1, 10, 100]
 
 
 WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_crossover, write_control, write_scale, write_bench)

@@ -40,6 +40,20 @@ class ScaleTest(unittest.TestCase):
         self.assertEqual(stopped, [(10000, "refused", "needs 1.15e+11 bytes")])
 
 
+class ScalePrecisionTest(unittest.TestCase):
+    def test_cheapest_point_per_accuracy_target(self):
+        hdr = ["N", "method", "parameter_name", "parameter", "status", "error", "time_us"]
+        rs = [dict(zip(hdr, [str(v) for v in r])) for r in (
+            (1000, "rk4", "h", 0.01, "ok", 8e-6, 8000), (1000, "rk4", "h", 0.005, "ok", 5e-7, 16000),
+            (1000, "cvode/klu", "rtol", 1e-6, "ok", 2e-5, 10000), (1000, "cvode/klu", "rtol", 1e-8, "ok", 4e-7, 30000),
+            (1000, "arkode-erk", "rtol", 1e-4, "failed", 1e-9, 100))]
+        self.assertEqual(scale.cheapest_at(rs, 1e-3)[:3], ("rk4", "h", 0.01))
+        self.assertAlmostEqual(scale.cheapest_at(rs, 1e-3)[3], 0.008)  # ms per vehicle
+        self.assertEqual(scale.cheapest_at(rs, 1e-6)[0], "rk4")  # the failed point does not count
+        self.assertIsNone(scale.cheapest_at(rs, 1e-10))
+        self.assertIn("error ≤ 1e-06: rk4 at h = 0.005", scale.precision_sentence(rs, 1000))
+
+
 class ScalePageTest(PageCase):
     def test_the_section_draws_its_figure_and_names_the_refusal(self):
         page, err = self.build()
@@ -47,6 +61,8 @@ class ScalePageTest(PageCase):
         self.assertInPage("Dense runs up to N = 100", page)
         self.assertInPage("at N = 10000 it is refused", page)
         self.assertInPage("rk4: cost per vehicle-step flat within 10 %", page)
+        self.assertInPage("scale_work_precision.png", page)
+        self.assertInPage("At N = 1000, the cheapest run per accuracy", page)
 
 
 if __name__ == "__main__":

@@ -6,6 +6,12 @@
 // vehicle, the Jacobian's non-zeros and the process's peak memory (getrusage).  Dense
 // runs to N = dense_max_N (its cost grows as N^3); above it a row says why not, and
 // where its matrix would pass limits.max_dense_jacobian the refusal message is the row.
+// Files: runs.csv (the columns of kHeader below, one row per (N, method)) and
+// precision.csv (the work-precision at one N, studies/scale_precision.h: N, method,
+// partition, m, parameter_name, parameter, status, reason, error = SPEC 3's global state
+// error and e_pos against the reference, time_us = minimum wall time of the timed runs
+// with time_spread, us_per_vehicle_step, rhs_evals = component evaluations,
+// rhs_evals_per_vehicle, steps, jacobian_evals, linear_setups, linear_solves).
 
 #include <sys/resource.h>
 
@@ -16,6 +22,7 @@
 #include "core/errors.h"
 #include "methods/sundials/linear_solver.h"
 #include "models/swarm.h"
+#include "studies/scale_precision.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -173,6 +180,7 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
 
 void RunScaleStudy(StudyContext& ctx) {
   const ScaleSettings st = ReadSettings(ctx);
+  const ScalePrecisionSettings precision = ReadScalePrecisionSettings(ctx);
   if (ctx.check_only) return;
   CsvWriter csv(ctx.out_dir / "runs.csv", kHeader);
   std::vector<int> ns = st.N;
@@ -190,13 +198,19 @@ void RunScaleStudy(StudyContext& ctx) {
     for (const auto& m : st.methods)
       if (m.linear_solver == "dense")
         csv.Row(*DenseGate(st, SwarmConfig(ctx, st, st.refusal_probe_N, m), st.refusal_probe_N, m));
+  csv.Close();
+  RunScalePrecision(ctx, precision);  // precision.csv: the work-precision at one N
   ctx.meta["vehicle_states"] = 12;
   ctx.meta["scenario"] = "step";
   ctx.meta["dense_budget_bytes"] = ctx.config.limits.max_dense_jacobian;
 }
 
 const std::vector<std::string>& ScaleSettingsKeys() {
-  static const std::vector<std::string> keys = {"H", "N", "dense_max_N", "h", "m", "rtol", "t_final"};
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k = {"H", "N", "dense_max_N", "h", "m", "rtol", "t_final"};
+    for (const auto& p : ScalePrecisionKeys()) k.push_back(p);
+    return k;
+  }();
   return keys;
 }
 

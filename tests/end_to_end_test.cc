@@ -77,6 +77,9 @@ TEST(EndToEnd, QuickStudiesWriteEverySpecFileAndTheReportLinksOnlyExistingFigure
   ExpectColumns(results / "scale/runs.csv",
                 {"N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s",
                  "us_per_vehicle_step", "rhs_evals_per_vehicle", "jacobian_nnz", "peak_rss_mb"});
+  ExpectColumns(results / "scale/precision.csv",
+                {"N", "method", "parameter_name", "parameter", "status", "error", "e_pos", "time_us",
+                 "rhs_evals", "steps", "jacobian_evals", "linear_solves"});
   for (const char* f :
        {"eigen/partitions.csv", "eigen/suggested.json", "table2/search.csv", "worst-variable/mae.csv",
         "worst-variable/trajectory.csv", "speedup/summary.json", "work-precision/pareto.csv",

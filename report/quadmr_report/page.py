@@ -19,7 +19,7 @@ from .sections.differ import part_differ
 from .sections.eigen import part_eigenvalues, part_participation, part_partitions, part_suggested
 from .sections.findings import part_findings
 from .sections.overview import part_overview
-from .sections.scale import part_scale
+from .sections.scale import part_scale, part_scale_precision
 from .sections.speedup import part_speedup
 from .sections.stability import part_hmax, part_region, part_rho
 from .sections.table2 import part_table2, part_table2_search
@@ -57,7 +57,7 @@ SECTIONS = [
      "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),
     ("scale", "Scale: a swarm of N vehicles",
      "The swarm of SPEC 1.7 from one vehicle to many: where dense stops, which solver is cheapest at each N, "
-     "and whether the cost per vehicle stays flat.", [part_scale]),
+     "and whether the cost per vehicle stays flat.", [part_scale, part_scale_precision]),
     ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
      "limit, and peers.", [part_bench]),
     ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix]),

@@ -102,3 +102,68 @@ def part_scale(rep, sec):
     sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy (SPEC 3): the methods run at the "
                      "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
                      "Jacobian non-zeros and peak memory: %s." % rep.raw_link("scale", "runs.csv")), "note"))
+
+
+# Accuracy targets (SPEC 3's global state error) at which the cheapest run is named.
+PRECISION_TARGETS = (1e-3, 1e-6)
+
+
+def precision_curves(rows):
+    """method -> (ms per vehicle, global state error) from the points that ran, in sweep order (largest step
+    or tolerance first): a line joins neighbouring parameters even where timing noise reorders the costs."""
+    curves = OrderedDict()
+    for r in rows:
+        err, t_us, n = to_float(r.get("error")), to_float(r.get("time_us")), to_float(r.get("N"))
+        if r.get("status") == "ok" and math.isfinite(err) and math.isfinite(t_us) and err > 0 and n > 0:
+            curves.setdefault(r["method"], []).append((-to_float(r.get("parameter")), t_us / 1e3 / n, err))
+    return OrderedDict((m, tuple(np.array(v) for v in list(zip(*sorted(pts)))[1:])) for m, pts in curves.items())
+
+
+def cheapest_at(rows, target):
+    """(method, parameter_name, parameter, ms per vehicle) of the cheapest point with error <= target, or None."""
+    best = None
+    for r in rows:
+        err, t_us, n = to_float(r.get("error")), to_float(r.get("time_us")), to_float(r.get("N"))
+        if r.get("status") != "ok" or not (err <= target) or not math.isfinite(t_us) or not n > 0:
+            continue
+        cost = t_us / 1e3 / n
+        if best is None or cost < best[3]:
+            best = (r["method"], r.get("parameter_name", ""), to_float(r.get("parameter")), cost)
+    return best
+
+
+def precision_sentence(rows, n):
+    parts = []
+    for target in PRECISION_TARGETS:
+        best = cheapest_at(rows, target)
+        parts.append("error ≤ %s: %s" % (fmt(target, 2), "no run reached it" if best is None else
+                     "%s at %s = %s (%s ms per vehicle)" % (best[0], best[1], fmt(best[2], 3), fmt(best[3], 3))))
+    return "At N = %d, the cheapest run per accuracy (minimum wall time of its timed runs): %s." % (n, "; ".join(parts))
+
+
+def part_scale_precision(rep, sec):
+    tbl = rep.results.optional(rep.results.table, "scale", "precision.csv")
+    if tbl is None:
+        sec.add(para("The work-precision at N = 1000 is not in these results (scale/precision.csv is missing: "
+                     "the study ran before it wrote one).", "note"))
+        return
+    tbl.require("scale", "N", "method", "status", "error", "time_us")
+    rows = list(tbl.rows())
+    n = int(to_float(rows[0]["N"]))
+    fig, axs = subplots(w=6.4, h=4.2)
+    ax = axs[0][0]
+    for method, (cost, err) in precision_curves(rows).items():
+        ax.loglog(cost, err, "o-", label=method, lw=1.3, ms=4)
+    ax.set_xlabel("wall time per vehicle [ms] (minimum of the timed runs)")
+    ax.set_ylabel("global state error (SPEC 3)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize="small")
+    sec.add(rep.figure(fig, "scale_work_precision",
+                       "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
+                       "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))
+    sec.add(para(precision_sentence(rows, n)))
+    note = rep.results.meta("scale").get("precision_note")
+    if note:
+        sec.add(para("These results are from a quick run (%s)." % note, "note"))
+    sec.add(para(Raw("All points, with RHS evaluations, steps and the CVODE counters: %s." %
+                     rep.raw_link("scale", "precision.csv")), "note"))

@@ -1,0 +1,191 @@
+#include "studies/scale_precision.h"
+
+#include <fmt/format.h>
+#include <limits>
+
+#include "core/errors.h"
+#include "evaluation/metrics.h"
+#include "models/swarm.h"
+#include "output/csv.h"
+#include "simulation/config.h"
+#include "simulation/limits.h"
+#include "studies/runs/sweep.h"
+#include "studies/studies.h"
+#include "studies/study_common.h"
+
+namespace quadmr {
+
+namespace {
+
+// The swarm of N vehicles on scenario `step`, outputs every output_dt (the error's mesh),
+// with the base config's limits.
+Config PrecisionConfig(const StudyContext& ctx, const ScalePrecisionSettings& st) {
+  toml::table t;
+  if (const toml::node* limits = ctx.config.table.get("limits")) t.insert("limits", *limits);
+  t.insert("model", "swarm");
+  t.insert("t_final", st.t_final);
+  t.insert("output_dt", st.output_dt);
+  t.insert("partition", "none");
+  toml::table params;
+  params.insert("N", st.N);
+  t.insert("params", params);
+  return ParseConfig(ctx.registry, t);
+}
+
+IntegratorOptions Named(const char* name) {
+  IntegratorOptions o;
+  o.name = name;
+  return o;
+}
+
+// rk4 over h; mr-euler-forward on every vehicle's `paper` over H (m fixed); arkode-erk
+// and cvode (klu, gmres) over rtol = atol.  Dense is left out: at N = 1000 its LU is
+// what the cost study already shows does not scale.
+std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Partition& none,
+                                      const Partition& paper) {
+  std::vector<SweepLine> lines;
+  lines.push_back({"rk4", none, 1, "h", st.h, [](double h) {
+                     IntegratorOptions o = Named("rk4");
+                     o.h = h;
+                     return o;
+                   }});
+  lines.push_back({fmt::format("mr-euler-forward/m={}", st.m), paper, st.m, "H", st.H,
+                   [m = st.m](double H) {
+                     IntegratorOptions o = Named("mr-euler-forward");
+                     o.H = H;
+                     o.m = m;
+                     return o;
+                   }});
+  lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {
+                     IntegratorOptions o = Named("arkode-erk");
+                     o.rtol = o.atol = tol;
+                     return o;
+                   }});
+  for (const char* ls : {"klu", "gmres"})
+    lines.push_back({std::string("cvode/") + ls, none, 1, "rtol", st.rtol, [ls](double tol) {
+                       IntegratorOptions o = Named("cvode");
+                       o.rtol = o.atol = tol;
+                       o.linear_solver = ls;
+                       return o;
+                     }});
+  return lines;
+}
+
+// Every fixed-step point's work within the limits (steps x N), before any run.
+void RequirePrecisionWork(const Config& config, const ScalePrecisionSettings& st) {
+  const double span = st.t_final;
+  for (double h : st.h) RequireRunSteps(config.limits, span, h, Named("rk4"), st.N);
+  IntegratorOptions mr = Named("mr-euler-forward");
+  mr.m = st.m;
+  for (double H : st.H) RequireRunSteps(config.limits, span, H, mr, st.N);
+  RequireGridRows(config.limits, span, st.output_dt, 12 * st.N);
+}
+
+// A step must put every output time on its grid (output_dt / step whole).
+void RequireOnGrid(const char* key, const std::vector<double>& steps, double output_dt) {
+  for (double s : steps) {
+    const double k = output_dt / s;
+    if (!(s > 0) || std::abs(k - std::round(k)) > 1e-9 * k)
+      throw InputError(fmt::format("scale.{}: {} does not divide scale.precision_output_dt = {}",
+                                   key, s, output_dt));
+  }
+}
+
+const std::vector<std::string> kHeader = {
+    "N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason", "error",
+    "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals", "rhs_evals_per_vehicle",
+    "steps", "jacobian_evals", "linear_setups", "linear_solves"};
+
+std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int dim,
+                                          const SweepMeasurement& p) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool timed = !p.timing.samples_us.empty();
+  const double time_us = timed ? p.timing.min_us : nan;
+  const auto steps = std::max<std::int64_t>(p.stats.steps_fast, 1);
+  return {std::int64_t{st.N}, p.method, p.partition, std::int64_t{p.m}, p.parameter_name,
+          p.parameter, p.status, p.reason, p.error, p.e_pos, time_us,
+          timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : nan,
+          time_us / (static_cast<double>(st.N) * static_cast<double>(steps)),
+          static_cast<double>(p.stats.rhs_components()),
+          p.stats.full_rhs_equivalents(dim), std::int64_t{p.stats.steps_fast},
+          std::int64_t{p.stats.jacobian_evals}, std::int64_t{p.stats.linear_setups},
+          std::int64_t{p.stats.linear_solves}};
+}
+
+}  // namespace
+
+ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
+  StudySettings s(ctx.config, "scale", ScaleSettingsKeys());
+  ScalePrecisionSettings st;
+  st.N = s.Integer("precision_N", ctx.quick ? 100 : 1000);
+  st.t_final = s.Number("precision_t_final", ctx.quick ? 1.0 : 5.0);
+  st.output_dt = s.Number("precision_output_dt", ctx.quick ? 0.1 : 0.5);
+  st.reference_rtol = s.Number("precision_reference_rtol", 1e-12);
+  st.runs = s.Integer("precision_runs", ctx.quick ? 1 : 3);
+  st.m = s.Integer("precision_m", 4);
+  st.h = s.Numbers("precision_h", {0.01, 0.005, 0.0025});
+  st.H = s.Numbers("precision_H", {0.02, 0.01, 0.005});
+  st.rtol = s.Numbers("precision_rtol", ctx.quick ? std::vector<double>{1e-4, 1e-6}
+                                                  : std::vector<double>{1e-4, 1e-6, 1e-8});
+  const std::string bad = CheckSwarmParams(st.N, 2, 0.2, 2.0);
+  if (!bad.empty()) throw InputError("scale.precision_N: " + bad);
+  if (!(st.t_final > 0) || !(st.output_dt > 0) || st.output_dt > st.t_final || st.runs < 1 ||
+      st.m < 1 || !(st.reference_rtol > 0 && st.reference_rtol < 1))
+    throw InputError("scale: precision_t_final >= precision_output_dt > 0, precision_runs >= 1, "
+                     "precision_m >= 1 and precision_reference_rtol in (0, 1)");
+  for (double tol : st.rtol)
+    if (!(tol > 0 && tol < 1)) throw InputError(fmt::format("scale.precision_rtol: {} is not in (0, 1)", tol));
+  RequireOnGrid("precision_h", st.h, st.output_dt);
+  RequireOnGrid("precision_H", st.H, st.output_dt);
+  RequirePrecisionWork(PrecisionConfig(ctx, st), st);
+  ctx.meta["precision_settings"] = s.resolved();
+  return st;
+}
+
+void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
+  const Config config = PrecisionConfig(ctx, st);
+  const auto problem = BuildProblem(ctx.registry, config);
+  const Partition none = ResolvePartition(ctx.registry, config);
+  const Partition paper = ctx.registry.partition("swarm", "paper", config.params, config.choices);
+  ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: reference (cvode/klu, rtol {})",
+                                          st.N, st.reference_rtol));
+  IntegratorOptions ref = Named("cvode");
+  ref.rtol = ref.atol = st.reference_rtol;
+  ref.linear_solver = "klu";
+  const RunResult reference = problem->Simulate(ref, none, st.output_dt);
+  if (!reference.status.ok)
+    throw std::runtime_error("scale: the work-precision reference failed: " +
+                             reference.status.Describe(problem->state_names()));
+  SweepRunSettings run;
+  run.output_dt = st.output_dt;
+  run.runs = st.runs;
+  run.warmup = 0;  // each point's recorded run comes first and warms the caches
+  CsvWriter csv(ctx.out_dir / "precision.csv", kHeader);
+  const std::vector<SweepLine> lines = PrecisionLines(st, none, paper);
+  std::int64_t done = 0, total = 0;
+  for (const auto& line : lines) total += static_cast<std::int64_t>(line.values.size());
+  for (const auto& line : lines) {
+    ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: {}", st.N, line.method));
+    for (double v : line.values) {
+      csv.Row(PrecisionRow(st, problem->dim(), MeasureSweepPoint(*problem, run, line, v, reference.y)));
+      ctx.progress.Tick(++done, total);
+    }
+  }
+  ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",
+                                                st.reference_rtol);
+  ctx.meta["precision_N"] = st.N;
+  if (ctx.quick)
+    ctx.meta["precision_note"] = fmt::format(
+        "--quick: the work-precision runs at N = {} over t in [0, {}] with {} rtol values and "
+        "one timed run per point, not at N = 1000 over [0, 5]", st.N, st.t_final, st.rtol.size());
+}
+
+const std::vector<std::string>& ScalePrecisionKeys() {
+  static const std::vector<std::string> keys = {
+      "precision_H",    "precision_N",    "precision_h",       "precision_m",
+      "precision_output_dt", "precision_reference_rtol", "precision_rtol", "precision_runs",
+      "precision_t_final"};
+  return keys;
+}
+
+}  // namespace quadmr

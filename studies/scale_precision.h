@@ -1,0 +1,29 @@
+#pragma once
+// Study `scale`, part two (SPEC 4.9, issue 15): the work-precision of the swarm at one
+// size (N = 1000; --quick: N = 100 over a shorter span, so that CI can run it).  Per
+// integrator a short sweep of its step or tolerance (rk4 over h, mr-euler-forward on
+// `paper` over H with m = 4, arkode-erk and cvode with klu and gmres over rtol = atol),
+// each point's SPEC 3 global state error and e_pos against a tight reference (cvode with
+// klu at reference_rtol), its cost (minimum wall time of the timed runs, RHS component
+// evaluations) and its CVODE counters.  Written to precision.csv.
+
+#include "studies/study.h"
+
+namespace quadmr {
+
+struct ScalePrecisionSettings {
+  int N = 1000;
+  double t_final = 5.0, output_dt = 0.5, reference_rtol = 1e-12;
+  int runs = 3, m = 4;
+  std::vector<double> h, H, rtol;
+};
+
+// Reads [scale] precision_* keys and checks them (work bounded by the limits) before
+// any work; its resolved values go to meta.json as "precision_settings".
+ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx);
+// Runs the sweep and writes precision.csv.
+void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st);
+// The [scale] keys ReadScalePrecisionSettings reads.
+const std::vector<std::string>& ScalePrecisionKeys();
+
+}  // namespace quadmr
