@@ -100,7 +100,8 @@ class BenchSuite : public ::testing::Test {
     names.insert(names.end(), {"BM_Peer/odeint_rk4_h0.001", "BM_Peer/odeint_dopri5_1e-8"});
     // The swarm at N = 1000 (scale_bench.cc, study scale's companion).
     names.insert(names.end(), {"BM_Swarm/rhs/1000", "BM_Swarm/rhs_vehicle_per_call/1000",
-                               "BM_Swarm/rhs_independent/1000", "BM_Swarm/rk4/1000",
+                               "BM_Swarm/rhs_independent/1000", "BM_Swarm/rhs_soa/1000",
+                               "BM_Swarm/rk4/1000",
                                "BM_Swarm/mr-euler-forward/1000", "BM_Swarm/cvode_klu/1000",
                                "BM_Swarm/cvode_gmres/1000"});
     for (const char* c :

@@ -9,6 +9,10 @@
 //                                     constant Reference), beside BM_Swarm/rhs in one run
 //   BM_Swarm/rhs_independent/1000     N single vehicles (built once) on the same states
 //                                     and references: the arithmetic without the swarm
+//   BM_Swarm/rhs_soa/1000             stretch of issue 15: the same RHS evaluated for all
+//                                     vehicles at once in structure-of-arrays form (Eigen
+//                                     arrays, one per state), max_abs_diff against the
+//                                     swarm's own RHS
 //   BM_Swarm/<method>/1000            a run over t in [0, 0.1] (rk4 h = 0.001,
 //                                     mr-euler-forward H = 0.004 m = 4 on `paper`, cvode
 //                                     rtol = 1e-6 with klu and gmres), set up once;
@@ -107,6 +111,73 @@ void SwarmRhsIndependentBenchmark(benchmark::State& state) {
   SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
 }
 
+// Structure of arrays: column s of `soa` is state s of every vehicle.  The closed loop of
+// SPEC 1.1 + 1.2 written on whole columns (SPEC 1.2's controller, eq. (1)), so that the
+// arithmetic runs on arrays; Eigen 3.4 has no vectorised double sin, cos or tanh, so
+// those stay one libm call per element.
+struct SoaRhs {
+  Airframe af;
+  CascadeGains k;
+  Eigen::ArrayXXd soa, out;     // N x 12
+  Eigen::ArrayXXd ref;          // N x 3: s_r,i
+  Eigen::ArrayXd sphi, cphi, sth, cth, spsi, cpsi, u1, u2, u3, u4, ax, ay;
+  explicit SoaRhs(int n)
+      : soa(n, 12), out(n, 12), ref(n, 3), sphi(n), cphi(n), sth(n), cth(n), spsi(n), cpsi(n),
+        u1(n), u2(n), u3(n), u4(n), ax(n), ay(n) {}
+
+  void Evaluate(const Swarm& sys, const Reference::Value& c, const Eigen::VectorXd& y,
+                Eigen::VectorXd& f) {
+    const int n = sys.vehicles();
+    soa = Eigen::Map<const Eigen::MatrixXd>(y.data(), 12, n).transpose().array();
+    for (int i = 0; i < n; ++i) {
+      const Reference::Value r = sys.VehicleReference(c, y, i);
+      ref(i, 0) = r.x, ref(i, 1) = r.y, ref(i, 2) = r.z;
+    }
+    auto col = [&](int s) { return soa.col(s); };
+    sphi = col(kPhi).sin(), cphi = col(kPhi).cos(), sth = col(kTheta).sin();
+    cth = col(kTheta).cos(), spsi = col(kPsi).sin(), cpsi = col(kPsi).cos();
+    ax = k.kp_xy * (ref.col(0) - col(kX)) - k.kd_xy * col(kVx);
+    ay = k.kp_xy * (ref.col(1) - col(kY)) - k.kd_xy * col(kVy);
+    u1 = af.m * (af.g + k.kp_z * (ref.col(2) - col(kZ)) - k.kd_z * col(kVz)) / (cphi * cth);
+    const double A = k.alpha_max;
+    const Eigen::ArrayXd theta_d = A * ((ax * cpsi + ay * spsi) / af.g / A).tanh();
+    const Eigen::ArrayXd phi_d = A * ((ax * spsi - ay * cpsi) / af.g / A).tanh();
+    u2 = k.k_rate * (k.k_att * (phi_d - col(kPhi)) - col(kP));
+    u3 = k.k_rate * (k.k_att * (theta_d - col(kTheta)) - col(kQ));
+    u4 = k.k_rate * (k.k_yaw * (c.psi - col(kPsi)) - col(kR));
+    const Eigen::ArrayXd tth = sth / cth;
+    out.col(kX) = col(kVx), out.col(kY) = col(kVy), out.col(kZ) = col(kVz);
+    out.col(kVx) = u1 * (spsi * sphi + cpsi * sth * cphi) / af.m - af.cd * col(kVx);
+    out.col(kVy) = u1 * (spsi * sth * cphi - cpsi * sphi) / af.m - af.cd * col(kVy);
+    out.col(kVz) = u1 * cth * cphi / af.m - af.g - af.cd * col(kVz);
+    out.col(kPhi) = col(kP) + col(kR) * cphi * tth + col(kQ) * sphi * tth;
+    out.col(kTheta) = col(kQ) * cphi - col(kR) * sphi;
+    out.col(kPsi) = (col(kR) * cphi + col(kQ) * sphi) / cth;
+    out.col(kP) = (u2 + col(kQ) * col(kR) * (af.Iyy - af.Izz)) / af.Ixx;
+    out.col(kQ) = (u3 + col(kP) * col(kR) * (af.Izz - af.Ixx)) / af.Iyy;
+    out.col(kR) = (u4 + col(kP) * col(kQ) * (af.Ixx - af.Iyy)) / af.Izz;
+    Eigen::Map<Eigen::MatrixXd>(f.data(), 12, n) = out.matrix().transpose();
+  }
+};
+
+void SwarmRhsSoaBenchmark(benchmark::State& state) {
+  const SwarmCase c(SwarmSets("none"));
+  const auto& sys = dynamic_cast<const Swarm&>(AsTyped<kDynamic>(*c.problem)->system());
+  const Eigen::VectorXd y = c.problem->initial_state();
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(sys.dim()), g = f;
+  const Reference::Value cref = Reference{Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5}.At(0.3);
+  SoaRhs soa(sys.vehicles());
+  for (auto _ : state) {
+    soa.Evaluate(sys, cref, y, f);
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  sys.Evaluate(0.3, y, ComponentSet::All(sys.dim()), g);
+  state.counters["max_abs_diff"] = (f - g).cwiseAbs().maxCoeff();
+  state.counters["vehicles"] = kVehicles;
+  SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
+}
+
 void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options,
                        const std::string& partition) {
   SwarmCase c(SwarmSets(partition));
@@ -132,6 +203,7 @@ void RegisterScaleBenchmarks() {
   Register(fmt::format("BM_Swarm/rhs_vehicle_per_call/{}", kVehicles),
            SwarmRhsVehiclePerCallBenchmark);
   Register(fmt::format("BM_Swarm/rhs_independent/{}", kVehicles), SwarmRhsIndependentBenchmark);
+  Register(fmt::format("BM_Swarm/rhs_soa/{}", kVehicles), SwarmRhsSoaBenchmark);
   IntegratorOptions rk4 = Options("rk4");
   rk4.h = 1e-3;
   IntegratorOptions mr = Options("mr-euler-forward");
