@@ -35,6 +35,21 @@ std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
   return fmt::format("{}", fmt::join(v, sep));
 }
 
+// A model whose block follows a choice parameter (the swarm's vehicle): each other
+// choice's block states and partitions, as ModelInfo::specialise makes them.
+void ListChoiceVariants(const ModelInfo& m) {
+  if (!m.specialise) return;
+  for (const auto& [key, valid] : m.choice_params)
+    for (size_t k = 1; k < valid.size(); ++k) {
+      const ModelInfo v = SpecialisedModel(m, {{key, valid[k]}});
+      std::cout << "    with " << key << " = \"" << valid[k] << "\": states of each block i: "
+                << Join(v.block_state_names, ".i, ") << ".i; partitions (default "
+                << v.default_partition << "):\n";
+      for (const auto& [pname, fast] : v.partitions)
+        std::cout << "      " << pname << ": {" << Join(fast) << "}\n";
+    }
+}
+
 int List(const Registry& registry) {
   std::cout << "models:\n";
   for (const auto& name : registry.model_names()) {
@@ -66,6 +81,7 @@ int List(const Registry& registry) {
     std::cout << "    partitions (fast states; default " << m.default_partition << "):\n";
     for (const auto& [pname, fast] : m.partitions)
       std::cout << "      " << pname << ": {" << Join(fast) << "}\n";
+    ListChoiceVariants(m);
     std::cout << "    scenarios (default " << m.default_scenario << "):\n";
     for (const auto& s : m.scenarios)
       std::cout << fmt::format("      {}: {}; t in [{}, {}], output_dt {}\n", s.name,

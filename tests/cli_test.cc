@@ -136,7 +136,8 @@ TEST(CliList, ListsModelsPartitionsIntegratorsScenariosAndStudies) {
   const auto r = RunCli("list");
   ASSERT_EQ(r.exit_code, 0);
   for (const char* needle : {"quadrotor", "kpr", "linear2", "paper: {vx, vy, q, r}", "bebop2",
-                             "mr-euler-interp", "parameters: H, m", "circle", "stability"})
+                             "mr-euler-interp", "parameters: H, m", "circle", "stability",
+                             "with vehicle = \"rotors\": states of each block i: x.i"})
     EXPECT_NE(r.output.find(needle), std::string::npos) << needle;
 }
 
