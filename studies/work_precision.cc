@@ -53,6 +53,7 @@
 #include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/split.h"
 #include "studies/runs/sweep.h"
 #include "studies/studies.h"
 
@@ -489,30 +490,41 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   RequireSweepWithinLimits(ctx, st);
   RequireValidMriLines(ctx, st);
   if (ctx.check_only) return;
-  std::vector<Point> points;
-  std::int64_t total = 0, failed = 0;
-  for (const auto& line : st.lines) total += static_cast<std::int64_t>(line.values.size());
-  total *= static_cast<std::int64_t>(st.scenarios.size());
-  int dim = 0;
+  // The exact reference of every scenario, on every rank: each rank's points need them.
+  std::vector<std::unique_ptr<Problem>> problems;
+  std::vector<Eigen::MatrixXd> refs;
   for (const auto& scenario : st.scenarios) {
-    const auto problem =
-        BuildProblem(ctx.registry, WithOverrides(ctx.registry, ctx.config, {"scenario=" + scenario}));
-    dim = problem->dim();
+    problems.push_back(
+        BuildProblem(ctx.registry, WithOverrides(ctx.registry, ctx.config, {"scenario=" + scenario})));
     ctx.progress.Stage("work-precision", fmt::format("{}: exact reference (CVODE 1e-12)", scenario));
-    const RunResult ref = ExactReference(*problem, st.output_dt);
+    const RunResult ref = ExactReference(*problems.back(), st.output_dt);
     if (!ref.status.ok)
       throw std::runtime_error("the exact reference failed: " +
-                               ref.status.Describe(problem->state_names()));
-    ctx.progress.Stage("work-precision", fmt::format("{}: {} points", scenario, total / static_cast<std::int64_t>(st.scenarios.size())));
-    for (const auto& line : st.lines)
-      for (double v : line.values) {
-        Point p = MeasurePoint(*problem, st, line, v, ref.y);
-        p.scenario = scenario;
-        failed += p.status != "ok";
-        points.push_back(std::move(p));
-        ctx.progress.Tick(static_cast<std::int64_t>(points.size()), total);
-      }
+                               ref.status.Describe(problems.back()->state_names()));
+    refs.push_back(ref.y);
   }
+  const int dim = problems.front()->dim();
+  // Point j: scenario j / per_scenario, then the lines' values in order (the files'
+  // order, whatever the number of ranks).
+  std::vector<std::pair<const Line*, double>> cases;
+  for (const auto& line : st.lines)
+    for (double v : line.values) cases.emplace_back(&line, v);
+  const auto per_scenario = static_cast<std::int64_t>(cases.size());
+  const std::int64_t total = per_scenario * static_cast<std::int64_t>(st.scenarios.size());
+  ctx.progress.Stage("work-precision",
+                     fmt::format("{} points ({} on this rank)", total, parallel::LocalRuns(total).size()));
+  const std::vector<Point> points = parallel::SplitRuns<Point>(
+      total,
+      [&](std::int64_t j) {
+        const auto s = static_cast<size_t>(j / per_scenario);
+        const auto& [line, v] = cases[static_cast<size_t>(j % per_scenario)];
+        Point p = MeasurePoint(*problems[s], st, *line, v, refs[s]);
+        p.scenario = st.scenarios[s];
+        return p;
+      },
+      EncodeSweepMeasurement, DecodeSweepMeasurement, SplitFor("work-precision", ctx.progress));
+  std::int64_t failed = 0;
+  for (const auto& p : points) failed += p.status != "ok";
   WritePoints(ctx.out_dir / "points.csv", points, dim);
   WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
   ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");

@@ -2,9 +2,24 @@
 
 #include <limits>
 
+#include "studies/runs/split.h"
 #include "studies/runs/run_support.h"
 
 namespace quadmr {
+
+// Every field (the gather of SPEC 6.4 must not lose one).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TimingStats, samples_us, mean_us, std_us, min_us, median_us)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RunStats, steps_slow, steps_fast, rhs_calls_full, rhs_calls_slow,
+                                   rhs_calls_fast, rhs_components_slow, rhs_components_fast,
+                                   jacobian_evals, linear_setups, linear_solves,
+                                   error_test_failures, convergence_failures, wall_time_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SweepMeasurement, scenario, method, partition, parameter_name,
+                                   status, reason, m, parameter, error, e_pos, timing, stats)
+
+std::string EncodeSweepMeasurement(const SweepMeasurement& p) { return ToCbor(p); }
+SweepMeasurement DecodeSweepMeasurement(const std::string& bytes) {
+  return FromCbor<SweepMeasurement>(bytes);
+}
 
 SweepMeasurement MeasureSweepPoint(const Problem& problem, const SweepRunSettings& st,
                                    const SweepLine& line, double value,

@@ -51,3 +51,11 @@ CostPoint ToCostPoint(const SweepMeasurement& p, const std::string& metric,
                       const std::string& measure);
 
 }  // namespace quadmr
+
+namespace quadmr {
+
+// A point as bytes, every field bit for bit, for the split over MPI ranks (SPEC 6.4).
+std::string EncodeSweepMeasurement(const SweepMeasurement& p);
+SweepMeasurement DecodeSweepMeasurement(const std::string& bytes);
+
+}  // namespace quadmr
