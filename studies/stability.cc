@@ -24,6 +24,7 @@
 #include "studies/analysis/amplification.h"
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"
+#include "studies/runs/split.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -114,6 +115,42 @@ struct Writers {
         hmax_by_time(dir / "hmax_by_time.csv", {"strategy", "partition", "m", "t", "hmax"}) {}
 };
 
+// One independent run of the study (SPEC 6.4 splits them over the ranks): rho on an H
+// grid and hmax, at each of the linearisation points (quadrotor cells) or of the a
+// values (region cells); rho[point * grid + k].
+struct RhoCell {
+  std::vector<double> rho, hmax;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RhoCell, rho, hmax)
+
+// The cells' results in cell order, over the ranks; `jacobian(j, i)` is cell j's i-th
+// of `count` matrices, `scheme(j)` its strategy, partition and m.
+struct CellScheme {
+  const MultirateStrategy* strategy;
+  const Partition* partition;
+  int m;
+  size_t a_index = 0;  // region cells: which a
+};
+std::vector<RhoCell> ComputeCells(StudyContext& ctx, const StabilitySettings& st,
+                                  const std::vector<double>& grid, const std::vector<CellScheme>& cells,
+                                  size_t count,
+                                  const std::function<Eigen::MatrixXd(size_t, size_t)>& jacobian) {
+  return parallel::SplitRuns<RhoCell>(
+      static_cast<std::int64_t>(cells.size()),
+      [&](std::int64_t j) {
+        const CellScheme& c = cells[static_cast<size_t>(j)];
+        RhoCell r;
+        for (size_t i = 0; i < count; ++i) {
+          const Eigen::MatrixXd J = jacobian(static_cast<size_t>(j), i);
+          const auto rho = RhoOf(J, *c.partition, c.strategy->coupling, c.m);
+          for (double H : grid) r.rho.push_back(rho(H));
+          r.hmax.push_back(FindHmax(rho, st.scan).hmax);
+        }
+        return r;
+      },
+      ToCbor<RhoCell>, FromCbor<RhoCell>, SplitFor(kStudy, ctx.progress));
+}
+
 // rho on the H grid and hmax at every linearisation point, for every strategy,
 // partition and m; hmax.csv gets the minimum over the points.  `label` names the
 // partition in the files.  Returns hmax[partition label][m][strategy].
@@ -122,55 +159,61 @@ HmaxTable AnalysePoints(StudyContext& ctx, Writers& out, const StabilitySettings
                         const std::vector<LinearisationPoint>& points,
                         const std::vector<Partition>& partitions, const std::string& prefix) {
   const std::vector<double> grid = LogGrid(st.rho_h_min, st.scan.h_last, st.rho_points);
+  std::vector<CellScheme> cells;
+  for (const auto& strategy : MultirateStrategies())
+    for (const Partition& p : partitions)
+      for (int m : st.m) cells.push_back({&strategy, &p, m});
+  const auto computed = ComputeCells(ctx, st, grid, cells, points.size(),
+                                     [&](size_t, size_t i) { return points[i].J; });
   HmaxTable table;
-  const auto total =
-      static_cast<std::int64_t>(MultirateStrategies().size() * partitions.size() * st.m.size());
-  std::int64_t done = 0;
-  for (const auto& strategy : MultirateStrategies()) {
-    for (const Partition& p : partitions) {
-      const std::string label = prefix + p.name;
-      for (int m : st.m) {
-        double hmax = st.scan.h_last;
-        for (const auto& point : points) {
-          const auto rho = RhoOf(point.J, p, strategy.coupling, m);
-          for (double H : grid)
-            out.rho.Row({strategy.name, label, std::int64_t{m}, H, point.t, rho(H)});
-          const double h = FindHmax(rho, st.scan).hmax;
-          out.hmax_by_time.Row({strategy.name, label, std::int64_t{m}, point.t, h});
-          hmax = std::min(hmax, h);
-        }
-        out.hmax.Row({strategy.name, label, std::int64_t{m}, hmax});
-        table[label][m][strategy.name] = hmax;
-        ctx.progress.Tick(++done, total);
-      }
+  for (size_t j = 0; j < cells.size(); ++j) {
+    const CellScheme& c = cells[j];
+    const std::string& name = c.strategy->name;
+    const std::string label = prefix + c.partition->name;
+    double hmax = st.scan.h_last;
+    for (size_t i = 0; i < points.size(); ++i) {
+      for (size_t k = 0; k < grid.size(); ++k)
+        out.rho.Row({name, label, std::int64_t{c.m}, grid[k], points[i].t,
+                     computed[j].rho[i * grid.size() + k]});
+      const double h = computed[j].hmax[i];
+      out.hmax_by_time.Row({name, label, std::int64_t{c.m}, points[i].t, h});
+      hmax = std::min(hmax, h);
     }
+    out.hmax.Row({name, label, std::int64_t{c.m}, hmax});
+    table[label][c.m][name] = hmax;
   }
   return table;
 }
 
 // linear2 over the (H, a) plane with b, c, d fixed: rho at every grid point, and the
-// region's edge hmax(a) by the same search as hmax.csv.
+// region's edge hmax(a) by the same search as hmax.csv; one cell per (strategy, m, a).
 void WriteRegion(StudyContext& ctx, const StabilitySettings& st, const Partition& split) {
   CsvWriter region(ctx.out_dir / "region.csv", {"strategy", "m", "H", "a", "b", "c", "d", "rho"});
   CsvWriter edge(ctx.out_dir / "region_boundary.csv",
                  {"strategy", "m", "a", "b", "c", "d", "hmax"});
   const double b = st.linear2.at("b"), c = st.linear2.at("c"), d = st.linear2.at("d");
   const std::vector<double> hs = LogGrid(st.rho_h_min, st.scan.h_last, st.region_h_points);
-  const auto total = static_cast<std::int64_t>(MultirateStrategies().size() * st.m.size());
-  std::int64_t done = 0;
-  for (const auto& strategy : MultirateStrategies()) {
-    for (int m : st.m) {
-      for (int i = 0; i < st.region_a_points; ++i) {
-        const double a =
-            st.region_a_min + (st.region_a_max - st.region_a_min) * i / (st.region_a_points - 1);
-        Eigen::MatrixXd J(2, 2);
-        J << a, b, c, d;
-        const auto rho = RhoOf(J, split, strategy.coupling, m);
-        for (double H : hs) region.Row({strategy.name, std::int64_t{m}, H, a, b, c, d, rho(H)});
-        edge.Row({strategy.name, std::int64_t{m}, a, b, c, d, FindHmax(rho, st.scan).hmax});
-      }
-      ctx.progress.Tick(++done, total);
-    }
+  auto a_of = [&](size_t i) {
+    return st.region_a_min +
+           (st.region_a_max - st.region_a_min) * static_cast<double>(i) / (st.region_a_points - 1);
+  };
+  const auto na = static_cast<size_t>(st.region_a_points);
+  std::vector<CellScheme> cells;
+  for (const auto& strategy : MultirateStrategies())
+    for (int m : st.m)
+      for (size_t i = 0; i < na; ++i) cells.push_back({&strategy, &split, m, i});
+  const auto computed = ComputeCells(ctx, st, hs, cells, 1, [&](size_t j, size_t) {
+    Eigen::MatrixXd J(2, 2);
+    J << a_of(cells[j].a_index), b, c, d;
+    return J;
+  });
+  for (size_t j = 0; j < cells.size(); ++j) {
+    const std::string& name = cells[j].strategy->name;
+    const std::int64_t m = cells[j].m;
+    const double a = a_of(cells[j].a_index);
+    for (size_t k = 0; k < hs.size(); ++k)
+      region.Row({name, m, hs[k], a, b, c, d, computed[j].rho[k]});
+    edge.Row({name, m, a, b, c, d, computed[j].hmax[0]});
   }
 }
 

@@ -1,16 +1,8 @@
 #include "studies/control/runner.h"
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <exception>
-#include <mutex>
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <stdexcept>
-#include <thread>
 
-#include "parallel/ranks.h"
+#include "studies/runs/split.h"
 
 namespace quadmr::control {
 
@@ -35,88 +27,6 @@ struct Jobs {
   }
 };
 
-// Test hook (tests/mpi/): QUADMR_FAIL_CONTROL_RUN=j makes run j throw, as an
-// unexpected failure (std::bad_alloc, a bug) on one rank would; -1 when unset.
-std::int64_t InjectedFailure() {
-  static const std::int64_t run = [] {
-    const char* v = std::getenv("QUADMR_FAIL_CONTROL_RUN");
-    return v ? std::atoll(v) : -1LL;
-  }();
-  return run;
-}
-
-// Runs `jobs` (indices into all runs) on `threads` threads: one ExperimentResult or
-// one exception per job.
-void RunOnThreads(const std::vector<Setting>& settings, const Jobs& all,
-                  const std::vector<std::int64_t>& jobs, int first_seed, int threads,
-                  Progress& progress, std::vector<ExperimentResult>& results,
-                  std::vector<std::exception_ptr>& errors) {
-  const auto n = static_cast<std::int64_t>(jobs.size());
-  results.assign(jobs.size(), {});
-  errors.assign(jobs.size(), nullptr);
-  std::atomic<std::int64_t> next{0};
-  std::atomic<bool> stop{false};
-  std::int64_t done = 0;
-  std::mutex mutex;  // guards done and progress
-  auto worker = [&] {
-    for (std::int64_t k; !stop && (k = next++) < n;) {
-      const auto [i, seed] = all.SettingAndSeed(jobs[static_cast<size_t>(k)]);
-      try {
-        if (jobs[static_cast<size_t>(k)] == InjectedFailure())
-          throw std::runtime_error("injected failure (QUADMR_FAIL_CONTROL_RUN)");
-        results[static_cast<size_t>(k)] = RunExperiment(
-            settings[i].options, static_cast<std::uint64_t>(first_seed + seed), seed == 0);
-      } catch (...) {
-        errors[static_cast<size_t>(k)] = std::current_exception();
-        stop = true;  // the study fails: stop the others early
-      }
-      const std::lock_guard<std::mutex> lock(mutex);
-      progress.Tick(++done, n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-}
-
-std::string Message(const std::exception_ptr& error) {
-  try {
-    std::rethrow_exception(error);
-  } catch (const std::exception& e) {
-    return e.what();
-  } catch (...) {
-    return "unknown error";
-  }
-}
-
-// Under mpirun: this rank's results to every rank, in job order (SPEC 6.4). A failed
-// run still takes part (its message instead of its result); then every rank throws.
-std::vector<ExperimentResult> GatherOverRanks(std::int64_t total,
-                                              const std::vector<ExperimentResult>& mine,
-                                              const std::vector<std::exception_ptr>& errors) {
-  std::vector<parallel::RunOutcome> outcomes(mine.size());
-  for (size_t k = 0; k < mine.size(); ++k) {
-    if (errors[k]) {
-      outcomes[k].error = Message(errors[k]);
-      if (outcomes[k].error.empty()) outcomes[k].error = "a control run failed";
-    } else {
-      const auto bytes = nlohmann::json::to_cbor(nlohmann::json(mine[k]));
-      outcomes[k].bytes.assign(bytes.begin(), bytes.end());
-    }
-  }
-  const auto all = parallel::GatherRuns(total, outcomes);
-  std::vector<ExperimentResult> results(all.size());
-  for (size_t j = 0; j < all.size(); ++j) {
-    if (!all[j].error.empty())
-      throw std::runtime_error(fmt::format("control run {} (on rank {}): {}", j,
-                                           j % static_cast<size_t>(parallel::Size()),
-                                           all[j].error));
-    results[j] = nlohmann::json::from_cbor(all[j].bytes).get<ExperimentResult>();
-  }
-  return results;
-}
-
 }  // namespace
 
 std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting>& settings,
@@ -131,17 +41,15 @@ std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting
   }
   // Under mpirun each rank does its share (runs j = rank, rank + P, ...) on its
   // threads, the threads divided among the ranks of one machine (one run per core).
-  const std::vector<std::int64_t> jobs = parallel::LocalRuns(all.total());
-  const int local_threads = std::max(1, threads / parallel::LocalSize());
-  std::vector<ExperimentResult> mine;
-  std::vector<std::exception_ptr> errors;
-  RunOnThreads(settings, all, jobs, first_seed, local_threads, progress, mine, errors);
-  if (parallel::Size() > 1) {
-    mine = GatherOverRanks(all.total(), mine, errors);
-  } else {
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  std::vector<ExperimentResult> mine = parallel::SplitRuns<ExperimentResult>(
+      all.total(),
+      [&](std::int64_t job) {
+        const auto [i, seed] = all.SettingAndSeed(job);
+        return RunExperiment(settings[i].options, static_cast<std::uint64_t>(first_seed + seed),
+                             seed == 0);
+      },
+      ToCbor<ExperimentResult>, FromCbor<ExperimentResult>,
+      SplitFor("control", progress, parallel::ThreadsPerRank(threads)));
   for (std::int64_t j = 0; j < all.total(); ++j) {
     const auto [i, k] = all.SettingAndSeed(j);
     results[i][static_cast<size_t>(k)] = std::move(mine[static_cast<size_t>(j)]);
