@@ -24,11 +24,21 @@ import sys
 
 # Column or key names that hold a measured time (or something derived from one).
 # A saving is a timing unless it is counted in RHS evaluations (saving_percent_rhs).
-TIMING = re.compile(r"(^|_)(time|wall|seconds|tick|cpu)(_|$)|(^|_)us(_|$)|^saving_percent(?!.*_rhs$)")
+# Peak memory (rss) and a set-up time in seconds (setup_s, ms_per_vehicle) are measured
+# on the process too: a study split over MPI ranks measures them on another process.
+TIMING = re.compile(r"(^|_)(time|wall|seconds|tick|cpu|rss|ms)(_|$)|(^|_)us(_|$)|^setup_s$"
+                    r"|^saving_percent(?!.*_rhs$)")
 # Keys of meta.json that describe the build and the machine, not the results.
 PROVENANCE = {"build", "date", "git_hash", "machine", "hostname", "threads_used", "mpi_ranks"}
-# Files whose rows are selected by a measured time: rows with a time cost measure.
-TIME_SELECTED = {"pareto.csv": ("cost_measure", re.compile(r"time"))}
+# Files whose rows are selected by a measured time: rows with a time cost measure
+# (work-precision's Pareto front, crossover's bands and crossovers).
+TIME_COST = re.compile(r"time")
+TIME_SELECTED = {name: ("cost_measure", TIME_COST)
+                 for name in ("pareto.csv", "bands.csv", "crossover.csv")}
+# JSON keys whose value is a sentence built from time-selected rows (crossover's headline
+# is stated in wall time); JSON list items with a time cost measure are left out as the
+# CSV rows are.
+TIME_SENTENCES = {"headline"}
 
 
 def is_timing(name):
@@ -59,6 +69,11 @@ def drop_time_selected(name, header, rows):
     return [r for r in rows if not rule[1].search(r[col])]
 
 
+def drop_time_items(items):
+    return [x for x in items
+            if not (isinstance(x, dict) and TIME_COST.search(str(x.get("cost_measure", ""))))]
+
+
 def compare_csv(rel, path_a, path_b, rtol):
     head_a, rows_a = read_csv(path_a)
     head_b, rows_b = read_csv(path_b)
@@ -82,7 +97,7 @@ def compare_json(rel, a, b, rtol, where=""):
     if isinstance(a, dict) and isinstance(b, dict):
         out = []
         for k in sorted(set(a) | set(b)):
-            if k in PROVENANCE or is_timing(k):
+            if k in PROVENANCE or is_timing(k) or k in TIME_SENTENCES:
                 continue
             if k not in a or k not in b:
                 out.append(f"{rel}: {where}/{k} only in {'B' if k not in a else 'A'}")
@@ -90,6 +105,7 @@ def compare_json(rel, a, b, rtol, where=""):
                 out += compare_json(rel, a[k], b[k], rtol, f"{where}/{k}")
         return out
     if isinstance(a, list) and isinstance(b, list):
+        a, b = drop_time_items(a), drop_time_items(b)
         if len(a) != len(b):
             return [f"{rel}: {where}: {len(a)} items vs {len(b)}"]
         return [d for i, (x, y) in enumerate(zip(a, b))

@@ -56,6 +56,27 @@ class CompareResultsTest(unittest.TestCase):
         write(b, "s/meta.json", json.dumps({"saving_percent_rhs": 80, "status": "ok"}))
         self.assertEqual(len(cr.compare_folders(a, b)), 1)
 
+    def test_crossover_rows_and_headline_chosen_by_time_are_left_out(self):
+        head = "metric,cost_measure,verdict,factor\n"
+        a, b = self.folders(head + "error,time_us,tie,1.1\nerror,rhs_evals,multirate,2\n",
+                            head + "error,time_us,multirate,1.3\nerror,rhs_evals,multirate,2\n",
+                            name="c/bands.csv")
+        self.assertEqual(cr.compare_folders(a, b), [])
+        a, b = tempfile.mkdtemp(), tempfile.mkdtemp()
+        items = [{"cost_measure": "time_us", "factor": 1.1}, {"cost_measure": "rhs_evals", "factor": 2}]
+        write(a, "c/summary.json", json.dumps({"headline": "tie", "crossovers": items}))
+        items[0]["factor"] = 1.3
+        write(b, "c/summary.json", json.dumps({"headline": "wins", "crossovers": items}))
+        self.assertEqual(cr.compare_folders(a, b), [])
+        items[1]["factor"] = 3
+        write(b, "c/summary.json", json.dumps({"headline": "wins", "crossovers": items}))
+        self.assertEqual(len(cr.compare_folders(a, b)), 1)
+
+    def test_process_measurements_are_left_out(self):
+        a, b = self.folders("N,setup_s,ms_per_vehicle,peak_rss_mb,steps\n1,0.1,2,30,5\n",
+                            "N,setup_s,ms_per_vehicle,peak_rss_mb,steps\n1,0.2,3,40,5\n")
+        self.assertEqual(cr.compare_folders(a, b), [])
+
     def test_a_file_missing_on_one_side_is_a_difference(self):
         a, b = self.folders("x\n1\n", "x\n1\n")
         write(b, "s/extra.csv", "x\n1\n")

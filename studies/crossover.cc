@@ -43,6 +43,7 @@
 #include "studies/analysis/linearisation.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/split.h"
 #include "studies/runs/sweep.h"
 #include "studies/studies.h"
 
@@ -436,6 +437,65 @@ std::string Headline(const nlohmann::json& crossovers) {
   return s + ".";
 }
 
+// Per tau_m, on every rank: its problem, separation and exact reference (each rank's
+// points need every reference).
+struct TauSetup {
+  std::vector<TauResult> results;  // points still empty
+  std::vector<std::unique_ptr<Problem>> problems;
+  std::vector<Eigen::MatrixXd> refs;
+};
+
+TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) {
+  TauSetup out;
+  for (double tau : st.tau_m) {
+    out.problems.push_back(BuildProblem(ctx.registry, TauConfig(ctx, base, st, tau)));
+    const Problem& problem = *out.problems.back();
+    TauResult r;
+    r.tau = tau;
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
+    r.separation = MeasureSeparation(ctx.registry, problem, tau);
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: exact reference (CVODE 1e-12)", tau));
+    const RunResult ref = ExactReference(problem, st.output_dt);
+    if (!ref.status.ok)
+      throw std::runtime_error("the exact reference failed: " +
+                               ref.status.Describe(problem.state_names()));
+    out.refs.push_back(ref.y);
+    out.results.push_back(std::move(r));
+  }
+  return out;
+}
+
+// Every point of every tau_m, split over the ranks (SPEC 6.4): point j is tau_m
+// j / per_tau, then the lines' values in order. Returns the number of failed points.
+std::int64_t MeasurePoints(StudyContext& ctx, const Settings& st,
+                           const std::vector<SweepLine>& lines, std::int64_t per_tau,
+                           TauSetup& taus) {
+  std::vector<std::pair<const SweepLine*, double>> cases;
+  for (const auto& line : lines)
+    for (double v : line.values) cases.emplace_back(&line, v);
+  const SweepRunSettings run{st.output_dt, st.runs, st.warmup, true};
+  const auto total = static_cast<std::int64_t>(st.tau_m.size()) * per_tau;
+  ctx.progress.Stage(kStudy, fmt::format("{} points ({} on this rank)", total,
+                                         parallel::LocalRuns(total).size()));
+  std::vector<SweepMeasurement> points = parallel::SplitRuns<SweepMeasurement>(
+      total,
+      [&](std::int64_t j) {
+        const auto k = static_cast<size_t>(j / per_tau);
+        const auto& [line, v] = cases[static_cast<size_t>(j % per_tau)];
+        SweepMeasurement p = MeasureSweepPoint(*taus.problems[k], run, *line, v, taus.refs[k]);
+        p.scenario = st.scenario;
+        return p;
+      },
+      EncodeSweepMeasurement, DecodeSweepMeasurement, SplitFor(kStudy, ctx.progress));
+  std::int64_t failed = 0;
+  for (std::int64_t j = 0; j < total; ++j) {
+    auto& p = points[static_cast<size_t>(j)];
+    failed += p.status != "ok";
+    taus.results[static_cast<size_t>(j / per_tau)].points.push_back(std::move(p));
+  }
+  return failed;
+}
+
 }  // namespace
 
 void RunCrossoverStudy(StudyContext& ctx) {
@@ -456,31 +516,11 @@ void RunCrossoverStudy(StudyContext& ctx) {
   const auto multirate = [&](const SweepMeasurement& p) {
     return multirate_of.at({p.method, p.partition});
   };
-  std::vector<TauResult> results;
-  std::int64_t total = 0, failed = 0;
+  std::int64_t total = 0;  // points per tau_m
   for (const auto& l : lines) total += static_cast<std::int64_t>(l.values.size());
-  for (double tau : st.tau_m) {
-    const auto problem = BuildProblem(ctx.registry, TauConfig(ctx, base, st, tau));
-    TauResult r;
-    r.tau = tau;
-    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
-    r.separation = MeasureSeparation(ctx.registry, *problem, tau);
-    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: exact reference (CVODE 1e-12)", tau));
-    const RunResult ref = ExactReference(*problem, st.output_dt);
-    if (!ref.status.ok)
-      throw std::runtime_error("the exact reference failed: " +
-                               ref.status.Describe(problem->state_names()));
-    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: {} points", tau, total));
-    const SweepRunSettings run{st.output_dt, st.runs, st.warmup, true};
-    for (const auto& line : lines)
-      for (double v : line.values) {
-        r.points.push_back(MeasureSweepPoint(*problem, run, line, v, ref.y));
-        r.points.back().scenario = st.scenario;
-        failed += r.points.back().status != "ok";
-        ctx.progress.Tick(static_cast<std::int64_t>(r.points.size()), total);
-      }
-    results.push_back(std::move(r));
-  }
+  TauSetup taus = PrepareTaus(ctx, base, st);
+  const std::int64_t failed = MeasurePoints(ctx, st, lines, total, taus);
+  std::vector<TauResult>& results = taus.results;
   std::vector<double> targets;
   for (double t = 0.1; t >= st.lowest_decade * (1 - 1e-9); t /= 10) targets.push_back(t);
   WritePoints(ctx.out_dir / "points.csv", results, multirate);
