@@ -11,11 +11,13 @@
 
 #include <chrono>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <optional>
 
 #include "core/errors.h"
 #include "methods/sundials/linear_solver.h"
 #include "models/swarm.h"
+#include "studies/runs/split.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -178,14 +180,21 @@ void RunScaleStudy(StudyContext& ctx) {
   std::vector<int> ns = st.N;
   // The dense refusal is a row even when the sweep stops below the size it happens at.
   const bool probe = std::none_of(ns.begin(), ns.end(), [&](int n) { return n >= st.refusal_probe_N; });
-  std::int64_t done = 0, total = static_cast<std::int64_t>(ns.size() * st.methods.size());
-  for (int n : ns) {
-    ctx.progress.Stage("scale", fmt::format("N = {} vehicles ({} states)", n, 12 * n));
-    for (const auto& m : st.methods) {
-      csv.Row(MeasureOne(ctx, st, n, m));
-      ctx.progress.Tick(++done, total);
-    }
-  }
+  // Case j: N = ns[j / methods], then the methods in order; split over the ranks
+  // (SPEC 6.4), each timed on the rank that ran it, one run per core.
+  const auto per_n = static_cast<std::int64_t>(st.methods.size());
+  const auto total = static_cast<std::int64_t>(ns.size()) * per_n;
+  ctx.progress.Stage("scale", fmt::format("N in {{{}}}: {} cases ({} on this rank)",
+                                          fmt::join(ns, ", "), total,
+                                          parallel::LocalRuns(total).size()));
+  const auto rows = parallel::SplitRuns<Row>(
+      total,
+      [&](std::int64_t j) {
+        return MeasureOne(ctx, st, ns[static_cast<size_t>(j / per_n)],
+                          st.methods[static_cast<size_t>(j % per_n)]);
+      },
+      EncodeRow, DecodeRow, SplitFor("scale", ctx.progress));
+  for (const auto& row : rows) csv.Row(row);
   if (probe)
     for (const auto& m : st.methods)
       if (m.linear_solver == "dense")
