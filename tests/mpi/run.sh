@@ -5,6 +5,11 @@
 #                provenance), and meta.json records mpi_ranks = 2
 #   rank-fails   a run that throws on rank 1 (QUADMR_FAIL_CONTROL_RUN=1) ends the whole
 #                job with exit 1 and the run named, within a timeout: no hang
+#   study-NAME   `study NAME --quick` (work-precision, stability, crossover, scale) split
+#                over 2 ranks writes the serial run's files (compare_results: 0
+#                differences); stability also over 3 ranks (an uneven split, same order)
+#   split-fails  a work-precision point that throws on rank 1 fails the study as serially,
+#                the run named, within a timeout
 set -euo pipefail
 build=$(cd "$1" && pwd)
 case_name=$2
@@ -14,7 +19,39 @@ trap 'rm -rf "$out"' EXIT
 # Root in CI and containers needs --allow-run-as-root; 2 ranks on any machine.
 mpirun=(mpirun --allow-run-as-root --oversubscribe -np 2)
 
+# `study NAME --quick` serially and over NP ranks: the same files but for timing.
+same_study() {
+  local name=$1 np=$2
+  timeout 600 "$build/quadmr" study "$name" --quick --out "$out/serial" 2> "$out/serial.log" \
+    || { cat "$out/serial.log"; exit 1; }
+  timeout 600 mpirun --allow-run-as-root --oversubscribe -np "$np" "$build/quadmr" study "$name" \
+    --quick --out "$out/mpi$np" 2> "$out/mpi.log" || { cat "$out/mpi.log"; exit 1; }
+  /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/serial/$name" "$out/mpi$np/$name"
+  grep -q "\"mpi_ranks\": $np" "$out/mpi$np/$name/meta.json"
+  echo "mpi study-$name over $np ranks: ok"
+}
+
+# A point that throws (QUADMR_FAIL_WORK_PRECISION_RUN=1, on rank 1) fails the study:
+# exit 1, the run named, meta.json marked failed, no hang.
+split_fails() {
+  local status=0
+  QUADMR_FAIL_WORK_PRECISION_RUN=1 timeout 300 "${mpirun[@]}" -x QUADMR_FAIL_WORK_PRECISION_RUN \
+    "$build/quadmr" study work-precision --quick --out "$out/mpi" > "$out/log" 2>&1 || status=$?
+  cat "$out/log"
+  [ "$status" -ne 124 ] || { echo "mpi split-fails: hung (timeout)"; exit 1; }
+  [ "$status" -eq 1 ] || { echo "mpi split-fails: exit $status, expected 1"; exit 1; }
+  grep -q "work-precision run 1 (on rank 1): injected failure" "$out/log"
+  grep -q '"status": "failed"' "$out/mpi/work-precision/meta.json"
+  echo "mpi split-fails: ok"
+}
+
 case "$case_name" in
+  study-work-precision | study-crossover | study-scale) same_study "${case_name#study-}" 2 ;;
+  study-stability)
+    same_study stability 2
+    same_study stability 3
+    ;;
+  split-fails) split_fails ;;
   same-files)
     timeout 600 "$build/quadmr" study control --quick --out "$out/serial" 2> "$out/serial.log"
     timeout 600 "${mpirun[@]}" "$build/quadmr" study control --quick --out "$out/mpi" \
@@ -37,5 +74,5 @@ case "$case_name" in
     grep -q '"status": "failed"' "$out/mpi/control/meta.json"
     echo "mpi rank-fails: ok (exit $status)"
     ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails)" >&2; exit 2 ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, split-fails)" >&2; exit 2 ;;
 esac
