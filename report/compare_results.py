@@ -35,10 +35,10 @@ PROVENANCE = {"build", "date", "git_hash", "machine", "hostname", "threads_used"
 TIME_COST = re.compile(r"time")
 TIME_SELECTED = {name: ("cost_measure", TIME_COST)
                  for name in ("pareto.csv", "bands.csv", "crossover.csv")}
-# JSON keys whose value is a sentence built from time-selected rows (crossover's headline
-# is stated in wall time); JSON list items with a time cost measure are left out as the
-# CSV rows are.
-TIME_SENTENCES = {"headline"}
+# JSON keys whose value a measured time chose (crossover's headline is stated in wall
+# time, table2's fastest case within the threshold); JSON list items with a time cost
+# measure are left out as the CSV rows are.
+TIME_SENTENCES = {"headline", "fastest_within_threshold"}
 
 
 def is_timing(name):

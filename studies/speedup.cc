@@ -45,6 +45,7 @@
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/scenario_variants.h"
+#include "studies/runs/split.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -326,7 +327,29 @@ double NumberOrNan(const nlohmann::json& j) {
   return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
 
-// robustness.csv: the same comparison on seeded scenario variants.
+// One seed's row of robustness.csv: the whole comparison on its scenario variant.
+std::vector<CsvWriter::Cell> RobustnessRow(StudyContext& ctx, const SpeedupSettings& st, int seed) {
+  ctx.progress.Stage("speedup", fmt::format("robustness: scenario variant seed {}", seed));
+  const ScenarioVariant v =
+      MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
+  const auto problem = BuildProblem(ctx.registry, v.config);
+  const nlohmann::json s = MeasureSpeedup(ctx, *problem, st, nullptr).summary;
+  const auto &ea = s["equal_accuracy"], &eg = s["equal_accuracy_global"];
+  std::string note;
+  for (const auto* j : {&ea, &eg})
+    if ((*j)["note"].is_string())
+      note += (note.empty() ? "" : "; ") + (*j)["note"].get<std::string>();
+  return {std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
+          NumberOrNan(s["saving_percent"]), NumberOrNan(s["saving_percent_median"]),
+          NumberOrNan(s["saving_percent_equal_accuracy"]),
+          NumberOrNan(s["saving_percent_equal_accuracy_global"]),
+          NumberOrNan(ea["saving_percent_vs_euler_equal_accuracy"]),
+          NumberOrNan(eg["saving_percent_vs_euler_equal_accuracy"]),
+          NumberOrNan(s["e_pos_exact"]), NumberOrNan(s["global_error_exact"]),
+          NumberOrNan(ea["rk4_h_interpolated"]), NumberOrNan(eg["rk4_h_interpolated"]), note};
+}
+
+// robustness.csv: the same comparison on seeded scenario variants, split over the ranks.
 void RunRobustness(StudyContext& ctx, const SpeedupSettings& st) {
   CsvWriter csv(ctx.out_dir / "robustness.csv",
                 {"seed", "x0", "y0", "z0", "psi0", "x_r", "y_r", "z_r", "psi_r", "saving_percent",
@@ -335,26 +358,14 @@ void RunRobustness(StudyContext& ctx, const SpeedupSettings& st) {
                  "saving_percent_vs_euler_equal_accuracy_global", "e_pos_exact",
                  "global_error_exact", "rk4_h_interpolated", "rk4_h_interpolated_global",
                  "note"});
-  for (int seed : st.robustness_seeds) {
-    ctx.progress.Stage("speedup", fmt::format("robustness: scenario variant seed {}", seed));
-    const ScenarioVariant v =
-        MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
-    const auto problem = BuildProblem(ctx.registry, v.config);
-    const nlohmann::json s = MeasureSpeedup(ctx, *problem, st, nullptr).summary;
-    const auto &ea = s["equal_accuracy"], &eg = s["equal_accuracy_global"];
-    std::string note;
-    for (const auto* j : {&ea, &eg})
-      if ((*j)["note"].is_string())
-        note += (note.empty() ? "" : "; ") + (*j)["note"].get<std::string>();
-    csv.Row({std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
-             NumberOrNan(s["saving_percent"]), NumberOrNan(s["saving_percent_median"]),
-             NumberOrNan(s["saving_percent_equal_accuracy"]),
-             NumberOrNan(s["saving_percent_equal_accuracy_global"]),
-             NumberOrNan(ea["saving_percent_vs_euler_equal_accuracy"]),
-             NumberOrNan(eg["saving_percent_vs_euler_equal_accuracy"]),
-             NumberOrNan(s["e_pos_exact"]), NumberOrNan(s["global_error_exact"]),
-             NumberOrNan(ea["rk4_h_interpolated"]), NumberOrNan(eg["rk4_h_interpolated"]), note});
-  }
+  // One seed is one run of the split over the ranks (SPEC 6.4).
+  const auto rows = parallel::SplitRuns<std::vector<CsvWriter::Cell>>(
+      static_cast<std::int64_t>(st.robustness_seeds.size()),
+      [&](std::int64_t j) {
+        return RobustnessRow(ctx, st, st.robustness_seeds[static_cast<size_t>(j)]);
+      },
+      EncodeRow, DecodeRow, SplitFor("speedup", ctx.progress));
+  for (const auto& row : rows) csv.Row(row);
   ctx.meta["robustness"] = {
       {"seeds", st.robustness_seeds},
       {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "

@@ -37,6 +37,7 @@
 #include <limits>
 
 #include "studies/runs/scenario_variants.h"
+#include "studies/runs/split.h"
 #include "studies/runs/table2_rule.h"
 #include "studies/studies.h"
 
@@ -258,35 +259,51 @@ void RecordCases(StudyContext& ctx, const Table2Settings& t, const std::string& 
   }
 }
 
-// robustness.csv: the rule and its four cases (both sets) on seeded scenario variants.
+// One seed's rows of robustness.csv: the rule and its four cases (both sets) on the
+// seeded scenario variant.
+std::vector<std::vector<CsvWriter::Cell>> RobustnessRows(StudyContext& ctx, const Table2Settings& t,
+                                                          int seed) {
+  std::vector<std::vector<CsvWriter::Cell>> rows;
+  ctx.progress.Stage("table2", fmt::format("robustness: scenario variant seed {}", seed));
+  const ScenarioVariant v =
+      MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
+  SpanProblems problems(ctx.registry, v.config);
+  const References refs(problems.full(), /*with_exact=*/true);
+  for (const auto& [set_name, H_set] : {std::pair{"paper", &t.H_paper},
+                                        std::pair{"wide", &t.H_wide}})
+    for (const auto& strategy : t.strategies) {
+      const SearchResult sr = SearchLargestH(
+          [&problems](double H) -> const Problem& { return problems.ForStep(H); }, t.partition,
+          strategy, set_name, *H_set, t.m, t.threshold, refs);
+      const double H = sr.chosen_H;
+      const Problem& problem = problems.ForStep(H);
+      for (const auto& [h, m] : {std::pair{H, t.m}, std::pair{H, 2 * t.m},
+                                 std::pair{0.5 * H, t.m}, std::pair{0.5 * H, 2 * t.m}}) {
+        const CaseRow r = MeasureCase(problem, t, refs, strategy, h, m);
+        const bool timed = !r.timing.samples_us.empty();
+        rows.push_back({std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
+                        std::string(set_name), r.strategy, H,
+                        std::int64_t{sr.met_threshold ? 1 : 0}, r.H, std::int64_t{r.m},
+                        r.e_pos_paper, r.e_pos_exact, timed ? r.timing.median_us : kNan,
+                        timed ? r.timing.min_us : kNan,
+                        static_cast<std::int64_t>(r.timing.samples_us.size()), r.status,
+                        r.t_final});
+      }
+    }
+  return rows;
+}
+
+// robustness.csv: the seeds split over the ranks.
 void RunRobustness(StudyContext& ctx, const Table2Settings& t) {
   CsvWriter csv(ctx.out_dir / "robustness.csv", kRobustnessHeader);
-  for (int seed : t.robustness_seeds) {
-    ctx.progress.Stage("table2", fmt::format("robustness: scenario variant seed {}", seed));
-    const ScenarioVariant v =
-        MakeVariant(ctx.registry, ctx.config, static_cast<std::uint64_t>(seed), VariantScales{});
-    SpanProblems problems(ctx.registry, v.config);
-    const References refs(problems.full(), /*with_exact=*/true);
-    for (const auto& [set_name, H_set] : {std::pair{"paper", &t.H_paper},
-                                          std::pair{"wide", &t.H_wide}})
-      for (const auto& strategy : t.strategies) {
-        const SearchResult sr = SearchLargestH(
-            [&problems](double H) -> const Problem& { return problems.ForStep(H); }, t.partition,
-            strategy, set_name, *H_set, t.m, t.threshold, refs);
-        const double H = sr.chosen_H;
-        const Problem& problem = problems.ForStep(H);
-        for (const auto& [h, m] : {std::pair{H, t.m}, std::pair{H, 2 * t.m},
-                                   std::pair{0.5 * H, t.m}, std::pair{0.5 * H, 2 * t.m}}) {
-          const CaseRow r = MeasureCase(problem, t, refs, strategy, h, m);
-          const bool timed = !r.timing.samples_us.empty();
-          csv.Row({std::int64_t{seed}, v.x0, v.y0, v.z0, v.psi0, v.x_r, v.y_r, v.z_r, v.psi_r,
-                   std::string(set_name), r.strategy, H, std::int64_t{sr.met_threshold ? 1 : 0},
-                   r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
-                   timed ? r.timing.median_us : kNan, timed ? r.timing.min_us : kNan,
-                   static_cast<std::int64_t>(r.timing.samples_us.size()), r.status, r.t_final});
-        }
-      }
-  }
+  // One seed's block of rows is one run of the split over the ranks (SPEC 6.4).
+  using Rows = std::vector<std::vector<CsvWriter::Cell>>;
+  const auto blocks = parallel::SplitRuns<Rows>(
+      static_cast<std::int64_t>(t.robustness_seeds.size()),
+      [&](std::int64_t j) { return RobustnessRows(ctx, t, t.robustness_seeds[static_cast<size_t>(j)]); },
+      EncodeRows, DecodeRows, SplitFor("table2", ctx.progress));
+  for (const auto& block : blocks)
+    for (const auto& row : block) csv.Row(row);
   ctx.meta["robustness"] = {
       {"seeds", t.robustness_seeds},
       {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "

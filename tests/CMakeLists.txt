@@ -80,7 +80,8 @@ if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
     set_tests_properties(Mpi.ControlStudy.${case} PROPERTIES TIMEOUT 900 LABELS mpi)
   endforeach()
   # The other studies' splits (parallel/split_runs.h): serial files = split files.
-  foreach(case study-work-precision study-stability study-crossover study-scale split-fails)
+  foreach(case study-work-precision study-stability study-crossover study-scale study-table2
+               study-speedup split-fails)
     add_test(NAME Mpi.Split.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} ${case})
     set_tests_properties(Mpi.Split.${case} PROPERTIES TIMEOUT 600 LABELS mpi)

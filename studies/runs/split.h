@@ -36,5 +36,8 @@ T FromCbor(const std::string& bytes) {
 // A CSV row: each cell keeps its kind (double, integer, string).
 std::string EncodeRow(const std::vector<CsvWriter::Cell>& row);
 std::vector<CsvWriter::Cell> DecodeRow(const std::string& bytes);
+// Several rows (one run that writes a block of a file).
+std::string EncodeRows(const std::vector<std::vector<CsvWriter::Cell>>& rows);
+std::vector<std::vector<CsvWriter::Cell>> DecodeRows(const std::string& bytes);
 
 }  // namespace quadmr

@@ -5,9 +5,10 @@
 #                provenance), and meta.json records mpi_ranks = 2
 #   rank-fails   a run that throws on rank 1 (QUADMR_FAIL_CONTROL_RUN=1) ends the whole
 #                job with exit 1 and the run named, within a timeout: no hang
-#   study-NAME   `study NAME --quick` (work-precision, stability, crossover, scale) split
-#                over 2 ranks writes the serial run's files (compare_results: 0
-#                differences); stability also over 3 ranks (an uneven split, same order)
+#   study-NAME   `study NAME --quick` (work-precision, stability, crossover, scale, and
+#                the robustness seeds of table2 and speedup) split over 2 ranks writes
+#                the serial run's files (compare_results: 0 differences); stability
+#                also over 3 ranks (an uneven split, the same order)
 #   split-fails  a work-precision point that throws on rank 1 fails the study as serially,
 #                the run named, within a timeout
 set -euo pipefail
@@ -46,7 +47,9 @@ split_fails() {
 }
 
 case "$case_name" in
-  study-work-precision | study-crossover | study-scale) same_study "${case_name#study-}" 2 ;;
+  study-work-precision | study-crossover | study-scale | study-table2 | study-speedup)
+    same_study "${case_name#study-}" 2
+    ;;
   study-stability)
     same_study stability 2
     same_study stability 3
@@ -74,5 +77,5 @@ case "$case_name" in
     grep -q '"status": "failed"' "$out/mpi/control/meta.json"
     echo "mpi rank-fails: ok (exit $status)"
     ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, split-fails)" >&2; exit 2 ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails)" >&2; exit 2 ;;
 esac
