@@ -11,6 +11,7 @@
 
 #include "simulation/config.h"
 #include "studies/runs/run_support.h"
+#include "studies/runs/split.h"
 
 namespace quadmr {
 
@@ -27,6 +28,13 @@ double RmsError(const Problem& problem, const RunResult& run) {
                .squaredNorm();
   return std::sqrt(sum / static_cast<double>(run.t.size() - 1) / 2);
 }
+
+// One run's outcome: its RMS error (+inf when it failed) and status.
+struct KprPoint {
+  double error = 0;
+  std::string status;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(KprPoint, error, status)
 
 struct KprLine {
   std::string method;
@@ -119,13 +127,28 @@ std::vector<KprOrderRow> KprOrders(const Registry& registry, const KprOrderSetti
   for (auto& p : ReadPublishedKpr(settings.examples_dir))
     if (p.G == params["G"] && p.w == params["omega"] && p.e == params["e"])
       published.push_back(std::move(p));
+  // Every (line, h) is one run, split over the MPI ranks (SPEC 6.4); the observed
+  // orders, which pair neighbouring points, are taken afterwards in line order.
+  const std::vector<KprLine> lines = Lines(settings);
+  const size_t nh = settings.h.size();
+  const auto points = parallel::SplitRuns<KprPoint>(
+      static_cast<std::int64_t>(lines.size() * nh),
+      [&](std::int64_t j) {
+        const KprLine& line = lines[static_cast<size_t>(j) / nh];
+        const RunResult run = problem->Simulate(line.options(settings.h[static_cast<size_t>(j) % nh]),
+                                                split, problem->output_dt());
+        return KprPoint{RmsError(*problem, run),
+                        run.status.ok ? "ok" : run.status.Describe(problem->state_names())};
+      },
+      ToCbor<KprPoint>, FromCbor<KprPoint>, parallel::SplitOptions{"kpr-orders", 1, nullptr});
   std::vector<KprOrderRow> rows;
-  for (const auto& line : Lines(settings)) {
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const KprLine& line = lines[i];
     double prev_h = kNan, prev_e = kNan;
-    for (double h : settings.h) {
-      const RunResult run = problem->Simulate(line.options(h), split, problem->output_dt());
-      KprOrderRow r{line.method, h, line.m, RmsError(*problem, run), kNan,
-                    run.status.ok ? "ok" : run.status.Describe(problem->state_names()), {}, ""};
+    for (size_t k = 0; k < nh; ++k) {
+      const double h = settings.h[k];
+      const KprPoint& point = points[i * nh + k];
+      KprOrderRow r{line.method, h, line.m, point.error, kNan, point.status, {}, ""};
       if (std::isfinite(r.error) && std::isfinite(prev_e) && r.error > 0 && prev_e > 0)
         r.observed_order = std::log(prev_e / r.error) / std::log(prev_h / h);
       if (const PublishedKpr* p = Match(published, line, h))
