@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -40,6 +42,25 @@ std::string Describe(const std::exception_ptr& error) {
   }
 }
 
+// QUADMR_RUN_TIMES=PREFIX: each rank appends `what,run,rank,seconds` per run to
+// PREFIX.<rank>.csv, and `what,ranks,bytes,seconds` per gather (all ranks' encoded
+// bytes, the gather's wall time on this rank) to PREFIX.<rank>.gather.csv: the costs
+// behind bench/README's scaling model. Off by default.
+std::string RunTimesFile(const char* suffix) {
+  const char* prefix = std::getenv("QUADMR_RUN_TIMES");
+  if (prefix == nullptr || *prefix == '\0') return "";
+  return std::string(prefix) + "." + std::to_string(Rank()) + suffix;
+}
+
+void LogRunTimes(const std::string& what, const std::vector<double>& seconds) {
+  const std::string path = RunTimesFile(".csv");
+  if (path.empty()) return;
+  std::ofstream out(path, std::ios::app);
+  for (size_t k = 0; k < seconds.size(); ++k)
+    out << what << ',' << Rank() + static_cast<std::int64_t>(k) * Size() << ',' << Rank() << ','
+        << seconds[k] << '\n';
+}
+
 }  // namespace
 
 int ThreadsPerRank(int threads) { return std::max(1, threads / LocalSize()); }
@@ -50,6 +71,7 @@ std::vector<std::exception_ptr> RunLocally(std::int64_t n, const std::function<v
   started.assign(static_cast<size_t>(n), 0);
   const std::string hook = HookName(opts.what);
   const std::int64_t injected = InjectedFailure(hook);
+  std::vector<double> seconds(static_cast<size_t>(n), 0.0);
   std::atomic<std::int64_t> next{0};
   std::atomic<bool> stop{false};
   std::int64_t done = 0;
@@ -58,6 +80,7 @@ std::vector<std::exception_ptr> RunLocally(std::int64_t n, const std::function<v
     for (std::int64_t k; !stop && (k = next++) < n;) {
       const auto at = static_cast<size_t>(k);
       started[at] = 1;
+      const auto start = std::chrono::steady_clock::now();
       try {
         // Run k of this rank is run Rank() + k * Size() of the study (LocalRuns).
         if (Rank() + k * Size() == injected)
@@ -67,6 +90,7 @@ std::vector<std::exception_ptr> RunLocally(std::int64_t n, const std::function<v
         errors[at] = std::current_exception();
         stop = true;  // the study fails: do not start the rest
       }
+      seconds[at] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const std::lock_guard<std::mutex> lock(mutex);
       if (opts.tick) opts.tick(++done, n);
     }
@@ -75,6 +99,7 @@ std::vector<std::exception_ptr> RunLocally(std::int64_t n, const std::function<v
   for (int t = 1; t < opts.threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  LogRunTimes(opts.what, seconds);
   return errors;
 }
 
@@ -92,7 +117,15 @@ std::vector<std::string> GatherEncoded(std::int64_t total, std::vector<std::stri
     else if (!started[k]) mine[k].error = "Enot run: an earlier run on this rank failed";
     else mine[k].bytes = std::move(bytes[k]);
   }
+  const auto start = std::chrono::steady_clock::now();
   std::vector<RunOutcome> all = GatherRuns(total, mine);
+  if (const std::string path = RunTimesFile(".gather.csv"); !path.empty()) {
+    size_t bytes_total = 0;
+    for (const auto& o : all) bytes_total += o.bytes.size() + o.error.size();
+    std::ofstream(path, std::ios::app)
+        << opts.what << ',' << Size() << ',' << bytes_total << ','
+        << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << '\n';
+  }
   // The lowest-numbered failure is one that happened (a rank skips only runs after
   // its own failure), and the one the serial run would have stopped at.
   for (size_t j = 0; j < all.size(); ++j) {

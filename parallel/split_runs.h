@@ -18,7 +18,9 @@
 // failure of the lowest-numbered run, "<what> run j (on rank r): message" (an
 // InputError stays one, so the exit code is that of the serial run).  No rank waits
 // for ever.  Test hook: QUADMR_FAIL_<WHAT>_RUN=j (upper case, '-' as '_') makes run
-// j throw, as a bug or std::bad_alloc on one rank would.
+// j throw, as a bug or std::bad_alloc on one rank would.  QUADMR_RUN_TIMES=PREFIX logs
+// each run's wall time to PREFIX.<rank>.csv (what,run,rank,seconds), for the scaling
+// model in bench/README.md.
 
 #include <cstdint>
 #include <exception>

@@ -128,14 +128,17 @@ std::vector<KprOrderRow> KprOrders(const Registry& registry, const KprOrderSetti
     if (p.G == params["G"] && p.w == params["omega"] && p.e == params["e"])
       published.push_back(std::move(p));
   // Every (line, h) is one run, split over the MPI ranks (SPEC 6.4); the observed
-  // orders, which pair neighbouring points, are taken afterwards in line order.
+  // orders, which pair neighbouring points, are taken afterwards in line order.  Run j
+  // is h[j / lines] of line j % lines: neighbouring runs are other lines at the same
+  // h, so that round robin does not hand the smallest (costliest) h of every line to
+  // the same rank.
   const std::vector<KprLine> lines = Lines(settings);
-  const size_t nh = settings.h.size();
+  const size_t nh = settings.h.size(), nl = lines.size();
   const auto points = parallel::SplitRuns<KprPoint>(
-      static_cast<std::int64_t>(lines.size() * nh),
+      static_cast<std::int64_t>(nl * nh),
       [&](std::int64_t j) {
-        const KprLine& line = lines[static_cast<size_t>(j) / nh];
-        const RunResult run = problem->Simulate(line.options(settings.h[static_cast<size_t>(j) % nh]),
+        const KprLine& line = lines[static_cast<size_t>(j) % nl];
+        const RunResult run = problem->Simulate(line.options(settings.h[static_cast<size_t>(j) / nl]),
                                                 split, problem->output_dt());
         return KprPoint{RmsError(*problem, run),
                         run.status.ok ? "ok" : run.status.Describe(problem->state_names())};
@@ -147,7 +150,7 @@ std::vector<KprOrderRow> KprOrders(const Registry& registry, const KprOrderSetti
     double prev_h = kNan, prev_e = kNan;
     for (size_t k = 0; k < nh; ++k) {
       const double h = settings.h[k];
-      const KprPoint& point = points[i * nh + k];
+      const KprPoint& point = points[k * nl + i];
       KprOrderRow r{line.method, h, line.m, point.error, kNan, point.status, {}, ""};
       if (std::isfinite(r.error) && std::isfinite(prev_e) && r.error > 0 && prev_e > 0)
         r.observed_order = std::log(prev_e / r.error) / std::log(prev_h / h);
