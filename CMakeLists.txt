@@ -96,7 +96,7 @@ endif()
 # The layers, bottom first; each folder is one library that links only the layers
 # below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
 #   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
-#   parallel (MPI ranks) -> output
+#   core -> parallel (MPI ranks, the split of a study's runs) -> output
 #                                            (bench: evaluation, output)
 include(cmake/QuadmrLayer.cmake)
 set(QUADMR_LAYERS core parallel models methods simulation evaluation output studies)
