@@ -97,9 +97,13 @@ endif()
 # below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
 #   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
 #   parallel (MPI ranks) -> output
+#   simulation + parallel -> distributed (the swarm over MPI ranks; with MPI only) -> cli
 #                                            (bench: evaluation, output)
 include(cmake/QuadmrLayer.cmake)
 set(QUADMR_LAYERS core parallel models methods simulation evaluation output studies)
+if(QUADMR_MPI_TARGET)
+  list(APPEND QUADMR_LAYERS distributed)
+endif()
 foreach(layer ${QUADMR_LAYERS})
   add_subdirectory(${layer})
 endforeach()

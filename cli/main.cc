@@ -12,10 +12,13 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <iostream>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "simulation/problem.h"
@@ -27,6 +30,10 @@
 #include "studies/study_common.h"
 #include "output/result_file.h"
 #include "simulation/limits.h"
+#ifdef QUADMR_HAVE_DISTRIBUTED
+#include "distributed/distributed_swarm.h"
+#include "models/swarm.h"
+#endif
 
 namespace quadmr {
 namespace {
@@ -99,18 +106,23 @@ void RequireOutPath(const std::string& path, const char* what) {
 
 // (append, not operator+ on std::string: GCC 12 gives a false -Wrestrict on the
 // inlined concatenation.)
-void WriteTrajectory(ResultFile& out, const std::vector<std::string>& state_names,
-                     const RunResult& result) {
+void WriteTable(ResultFile& out, const std::vector<std::string>& columns,
+                const std::vector<double>& t, const Eigen::MatrixXd& rows) {
   std::string line = "t";
-  for (const auto& s : state_names) line.append(",").append(s);
+  for (const auto& s : columns) line.append(",").append(s);
   out.Write(line.append("\n"));
-  for (size_t k = 0; k < result.t.size(); ++k) {
-    line = FormatNumber(result.t[k]);
-    for (Eigen::Index i = 0; i < result.y.cols(); ++i)
-      line.append(",").append(FormatNumber(result.y(static_cast<Eigen::Index>(k), i)));
+  for (size_t k = 0; k < t.size(); ++k) {
+    line = FormatNumber(t[k]);
+    for (Eigen::Index i = 0; i < rows.cols(); ++i)
+      line.append(",").append(FormatNumber(rows(static_cast<Eigen::Index>(k), i)));
     out.Write(line.append("\n"));
   }
   out.Commit();
+}
+
+void WriteTrajectory(ResultFile& out, const std::vector<std::string>& state_names,
+                     const RunResult& result) {
+  WriteTable(out, state_names, result.t, result.y);
 }
 
 // The model's summary of each row (the swarm's centroid, formation error and tilt)
@@ -128,6 +140,73 @@ void WriteSummary(ResultFile& out, const Problem& problem, const RunResult& resu
   }
   out.Commit();
 }
+
+bool SummaryOutput(const Problem& problem, const std::string& output_kind) {
+  return problem.has_summary() &&
+         (output_kind == "summary" || (output_kind == "auto" && problem.summary_by_default()));
+}
+
+#ifdef QUADMR_HAVE_DISTRIBUTED
+// Rank 0 opens the output before the run; every rank learns whether it could, so that
+// no rank enters the run's collectives alone (0 ok, 1 bad input, 2 other failure).
+std::optional<ResultFile> OpenOnRoot(const std::string& out_path) {
+  std::optional<ResultFile> out;
+  std::exception_ptr error;
+  int code = 0;
+  if (parallel::IsRoot()) {
+    try {
+      if (out_path == "-") out.emplace(ResultFile::StandardOutput());
+      else out.emplace(out_path);
+    } catch (const InputError&) {
+      error = std::current_exception();
+      code = 1;
+    } catch (const std::exception&) {
+      error = std::current_exception();
+      code = 2;
+    }
+  }
+  code = distributed::BroadcastFromRoot(code);
+  if (error) std::rethrow_exception(error);
+  if (code == 1) throw InputError("--out: rank 0 could not open the output");
+  if (code == 2) throw std::runtime_error("--out: rank 0 could not open the output");
+  return out;
+}
+
+// simulate with model = swarm under mpirun -np P > 1 (SPEC 6.4): the vehicles in
+// blocks over the ranks; rank 0 writes the same CSV as a serial run.
+int SimulateDistributed(const Config& config, const Problem& problem,
+                        const std::string& out_path, const std::string& output_kind) {
+  const auto* typed = AsTyped<kDynamic>(problem);
+  const auto* swarm = typed ? dynamic_cast<const Swarm*>(&typed->system()) : nullptr;
+  if (swarm == nullptr) throw std::logic_error("simulate: model swarm is not a Swarm");
+  const int ranks = parallel::Size();
+  const std::optional<double> macro =
+      distributed::CheckDistributable(config.integrator, swarm->vehicles(), ranks);
+  const double span = problem.t_final() - problem.t0();
+  RequireRunSteps(config.limits, span, macro, config.integrator, swarm->vehicles());
+  const OutputGrid grid = problem.Grid(problem.output_dt(), macro);
+  const bool summary = SummaryOutput(problem, output_kind);
+  std::optional<ResultFile> out = OpenOnRoot(out_path);
+  const distributed::DistributedRun run = distributed::RunDistributedSwarm(
+      *swarm, problem.initial_state(), config.integrator, grid,
+      summary ? distributed::Rows::kSummary : distributed::Rows::kStates);
+  if (!parallel::IsRoot()) return run.ok ? 0 : 1;
+  WriteTable(*out, summary ? problem.summary_columns() : problem.state_names(), run.t, run.rows);
+  const distributed::DistributedStats& s = run.stats;
+  std::cerr << fmt::format(
+      "quadmr simulate: {} on swarm ({} vehicles on {} MPI ranks): {} rows, steps {}, rhs evals "
+      "{} (per rank), {:.3f} ms; halo exchange {:.3f} ms max / {:.3f} ms min over ranks, {} "
+      "exchanges of <= {} vehicles\n",
+      run.integrator, swarm->vehicles(), ranks, run.t.size(), s.steps, s.rhs_evals,
+      1e3 * s.wall_time_s, 1e3 * s.exchange_s, 1e3 * s.exchange_s_min, s.exchanges,
+      s.halo_vehicles);
+  if (!run.ok) {
+    std::cerr << "quadmr simulate: " << run.reason << " (rows up to the failure were written)\n";
+    return 1;
+  }
+  return 0;
+}
+#endif
 
 int Simulate(const Registry& registry, const std::string& config_path,
              const std::vector<std::string>& sets, const std::string& out_path,
@@ -148,6 +227,10 @@ int Simulate(const Registry& registry, const std::string& config_path,
   const Partition partition = ResolvePartition(registry, config);
   const double span = problem->t_final() - problem->t0();
   RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
+#ifdef QUADMR_HAVE_DISTRIBUTED
+  if (config.model == "swarm" && distributed::RunsDistributed(parallel::Size()))
+    return SimulateDistributed(config, *problem, out_path, output_kind);
+#endif
   auto run = problem->Prepare(config.integrator, partition);
   RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
                   ModelBlocks(registry, config));
@@ -155,9 +238,7 @@ int Simulate(const Registry& registry, const std::string& config_path,
   // Opened before the run, so that an unwritable path fails before the work.
   ResultFile out = out_path == "-" ? ResultFile::StandardOutput() : ResultFile(out_path);
   const RunResult result = run->Run(grid, /*record=*/true);
-  const bool summary = problem->has_summary() &&
-                       (output_kind == "summary" ||
-                        (output_kind == "auto" && problem->summary_by_default()));
+  const bool summary = SummaryOutput(*problem, output_kind);
   if (summary)
     WriteSummary(out, *problem, result);
   else

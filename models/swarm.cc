@@ -139,28 +139,15 @@ Swarm::State Swarm::InitialState() const {
   return y0;
 }
 
-// s_r,i = c(t) + o_i + k_c sum_j ((s_j - o_j) - (s_i - o_i))
 Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const {
   return VehicleReference(reference_.At(t), y, i);
 }
 
 Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State& y, int i) const {
-  Reference::Value ref = c;
-  const double* oi = &offsets_[static_cast<size_t>(kPos * i)];
-  double sum[3] = {0, 0, 0};
-  for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
-    const int j = nbr_[static_cast<size_t>(m)];
-    const double* oj = &offsets_[static_cast<size_t>(kPos * j)];
-    for (int a = 0; a < kPos; ++a) sum[a] += (y[kN * j + a] - oj[a]) - (y[kN * i + a] - oi[a]);
-  }
-  ref.x += oi[0] + params_.k_c * sum[0];
-  ref.y += oi[1] + params_.k_c * sum[1];
-  ref.z += oi[2] + params_.k_c * sum[2];
-  return ref;
+  return VehicleReferenceWith(c, i, [&y](int j) { return y.data() + kN * j; });
 }
 
-ClosedLoopQuadrotor Swarm::Vehicle(const Reference::Value& c, const State& y, int i) const {
-  const Reference::Value r = VehicleReference(c, y, i);
+ClosedLoopQuadrotor Swarm::VehicleAt(const Reference::Value& r) const {
   Reference fixed;
   fixed.kind = Reference::Kind::kConstant;
   fixed.x = r.x;
@@ -168,6 +155,14 @@ ClosedLoopQuadrotor Swarm::Vehicle(const Reference::Value& c, const State& y, in
   fixed.z = r.z;
   fixed.psi = r.psi;
   return ClosedLoopQuadrotor(airframe_, gains_, fixed);
+}
+
+ClosedLoopQuadrotor Swarm::Vehicle(const Reference::Value& c, const State& y, int i) const {
+  return VehicleAt(VehicleReference(c, y, i));
+}
+
+double Swarm::OwnPositionScale(int i) const {
+  return 1.0 + params_.k_c * (nbr_start_[static_cast<size_t>(i) + 1] - nbr_start_[static_cast<size_t>(i)]);
 }
 
 void Swarm::Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const {
@@ -191,7 +186,7 @@ void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) con
     Vehicle(c, y, i).EvaluateJacobian(t, yi, J);
     const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
     // Own block: J, its position columns times 1 + k_c |N(i)|.
-    const double own_scale = 1.0 + params_.k_c * (last - first);
+    const double own_scale = OwnPositionScale(i);
     const int* own = &own_slots_[static_cast<size_t>(kBlock * i)];
     for (int r = 0; r < kN; ++r)
       for (int c = 0; c < kN; ++c)
@@ -247,11 +242,19 @@ std::string Swarm::CheckState(double, const State& y) const {
 }
 
 SwarmSummary Swarm::Summarise(double t, const State& y) const {
+  SwarmSummary s = SummariseVehicles(reference_.At(t), y.data(), 0, params_.N);
+  s.cx /= params_.N;
+  s.cy /= params_.N;
+  s.cz /= params_.N;
+  return s;
+}
+
+SwarmSummary Swarm::SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
+                                      int last) const {
   SwarmSummary s{0, 0, 0, 0, 0, 0};
-  const Reference::Value c = reference_.At(t);
-  for (int i = 0; i < params_.N; ++i) {
+  for (int i = first; i < last; ++i) {
     const auto o = Offset(i);
-    const double* yi = y.data() + kN * i;
+    const double* yi = y_block + static_cast<size_t>(kN) * static_cast<size_t>(i - first);
     s.cx += yi[kX];
     s.cy += yi[kY];
     s.cz += yi[kZ];
@@ -260,9 +263,6 @@ SwarmSummary Swarm::Summarise(double t, const State& y) const {
     s.max_abs_phi = std::max(s.max_abs_phi, std::abs(yi[kPhi]));
     s.max_abs_theta = std::max(s.max_abs_theta, std::abs(yi[kTheta]));
   }
-  s.cx /= params_.N;
-  s.cy /= params_.N;
-  s.cz /= params_.N;
   return s;
 }
 

@@ -84,6 +84,23 @@ class Swarm final : public OdeSystem<kDynamic> {
   Reference::Value VehicleReference(const Reference::Value& c, const State& y, int i) const;
   SwarmSummary Summarise(double t, const State& y) const;
 
+  // --- The per-vehicle pieces on a state held elsewhere (a rank's block and its halo in
+  // the distributed swarm, SPEC 6.4); Evaluate and Summarise use the same ones.
+  const Reference& reference() const { return reference_; }
+  // Vehicle i's reference given c(t), with `position_of(j)` -> a pointer to vehicle j's
+  // x, y, z (called for i and its neighbours only).
+  template <class PositionOf>
+  Reference::Value VehicleReferenceWith(const Reference::Value& c, int i,
+                                        PositionOf position_of) const;
+  // The single vehicle as ClosedLoopQuadrotor at its reference (VehicleReference's value).
+  ClosedLoopQuadrotor VehicleAt(const Reference::Value& r) const;
+  // 1 + k_c |N(i)|: the factor of the position columns of vehicle i's own Jacobian block.
+  double OwnPositionScale(int i) const;
+  // Summarise over vehicles [first, last) of a block whose vehicle `first` starts at
+  // y_block[0], before the centroid's division by N: cx, cy, cz are sums.
+  SwarmSummary SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
+                                 int last) const;
+
  private:
   void BuildNeighbours();
   void RequireDenseSize(const char* what) const;
@@ -107,5 +124,25 @@ class Swarm final : public OdeSystem<kDynamic> {
   // nbr_slots_[36 m + 3 r + c].
   mutable std::vector<int> own_slots_, nbr_slots_;
 };
+
+// s_r,i = c(t) + o_i + k_c sum_{j in N(i)} ((s_j - o_j) - (s_i - o_i))
+template <class PositionOf>
+Reference::Value Swarm::VehicleReferenceWith(const Reference::Value& c, int i,
+                                             PositionOf position_of) const {
+  Reference::Value ref = c;
+  const double* oi = &offsets_[static_cast<size_t>(3 * i)];
+  const double* si = position_of(i);
+  double sum[3] = {0, 0, 0};
+  for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
+    const int j = nbr_[static_cast<size_t>(m)];
+    const double* oj = &offsets_[static_cast<size_t>(3 * j)];
+    const double* sj = position_of(j);
+    for (int a = 0; a < 3; ++a) sum[a] += (sj[a] - oj[a]) - (si[a] - oi[a]);
+  }
+  ref.x += oi[0] + params_.k_c * sum[0];
+  ref.y += oi[1] + params_.k_c * sum[1];
+  ref.z += oi[2] + params_.k_c * sum[2];
+  return ref;
+}
 
 }  // namespace quadmr

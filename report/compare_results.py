@@ -5,11 +5,13 @@ wall_time*, *_seconds, tick_us*, ...), provenance (build, date, git hash, machin
 the files whose rows are chosen by a timing (a Pareto front by time, a cheapest-by-time
 row) the rows whose cost measure is a time.
 
-    /usr/bin/python3 report/compare_results.py A B [--rtol 0]
+    /usr/bin/python3 report/compare_results.py A B [--rtol 0] [--atol 0]
 
 Exit 0 when equal, 1 with one line per difference (file, row, column, both values),
 2 on bad arguments.  Numbers are compared exactly by default (the studies are
-deterministic); --rtol allows a relative tolerance.  Used to check that a refactor
+deterministic); --rtol allows a relative tolerance and --atol an absolute one
+(|a - b| <= atol + rtol max(|a|, |b|): states that pass near zero, as the distributed
+swarm's adaptive runs against the serial ones).  Used to check that a refactor
 writes the same files with the same values (issue 11) and, later, that a study split
 over MPI ranks writes what the serial run writes (SPEC 6.4).
 """
@@ -35,14 +37,14 @@ def is_timing(name):
     return bool(TIMING.search(name))
 
 
-def same_number(a, b, rtol):
+def same_number(a, b, rtol, atol=0.0):
     try:
         x, y = float(a), float(b)
     except ValueError:
         return a == b
     if math.isnan(x) or math.isnan(y):
         return math.isnan(x) and math.isnan(y)
-    return x == y or abs(x - y) <= rtol * max(abs(x), abs(y))
+    return x == y or abs(x - y) <= atol + rtol * max(abs(x), abs(y))
 
 
 def read_csv(path):
@@ -59,7 +61,7 @@ def drop_time_selected(name, header, rows):
     return [r for r in rows if not rule[1].search(r[col])]
 
 
-def compare_csv(rel, path_a, path_b, rtol):
+def compare_csv(rel, path_a, path_b, rtol, atol=0.0):
     head_a, rows_a = read_csv(path_a)
     head_b, rows_b = read_csv(path_b)
     if head_a != head_b:
@@ -73,7 +75,7 @@ def compare_csv(rel, path_a, path_b, rtol):
     kept = [i for i, h in enumerate(head_a) if not is_timing(h)]
     for n, (ra, rb) in enumerate(zip(rows_a, rows_b), start=2):
         for i in kept:
-            if not same_number(ra[i], rb[i], rtol):
+            if not same_number(ra[i], rb[i], rtol, atol):
                 out.append(f"{rel}: line {n}, column {head_a[i]}: {ra[i]} vs {rb[i]}")
     return out
 
@@ -108,13 +110,13 @@ def result_files(root):
     return found
 
 
-def compare_folders(a, b, rtol=0.0):
+def compare_folders(a, b, rtol=0.0, atol=0.0):
     files_a, files_b = result_files(a), result_files(b)
     out = [f"{f}: only in {'A' if f in files_a else 'B'}" for f in sorted(files_a ^ files_b)]
     for rel in sorted(files_a & files_b):
         pa, pb = os.path.join(a, rel), os.path.join(b, rel)
         if rel.endswith(".csv"):
-            out += compare_csv(rel, pa, pb, rtol)
+            out += compare_csv(rel, pa, pb, rtol, atol)
         else:
             with open(pa) as fa, open(pb) as fb:
                 out += compare_json(rel, json.load(fa), json.load(fb), rtol)
@@ -126,12 +128,13 @@ def main(argv=None):
     parser.add_argument("a")
     parser.add_argument("b")
     parser.add_argument("--rtol", type=float, default=0.0)
+    parser.add_argument("--atol", type=float, default=0.0)
     args = parser.parse_args(argv)
     for d in (args.a, args.b):
         if not os.path.isdir(d):
             print(f"compare_results: not a results folder: {d}", file=sys.stderr)
             return 2
-    diffs = compare_folders(args.a, args.b, args.rtol)
+    diffs = compare_folders(args.a, args.b, args.rtol, args.atol)
     for d in diffs:
         print(d)
     n = len(result_files(args.a) | result_files(args.b))

@@ -34,6 +34,13 @@ class CompareResultsTest(unittest.TestCase):
         self.assertIn("column error", diffs[0])
         self.assertEqual(cr.compare_folders(a, b, rtol=1e-9), [])
 
+    def test_atol_admits_values_near_zero_that_rtol_alone_does_not(self):
+        a, b = self.folders("t,x.0\n0,1e-17\n", "t,x.0\n0,3e-17\n", name="s/swarm.csv")
+        self.assertEqual(len(cr.compare_folders(a, b, rtol=1e-12)), 1)
+        self.assertEqual(cr.compare_folders(a, b, rtol=1e-12, atol=1e-15), [])
+        a, b = self.folders("t,x.0\n0,1.0\n", "t,x.0\n0,1.001\n", name="s/swarm.csv")
+        self.assertEqual(len(cr.compare_folders(a, b, rtol=1e-6, atol=1e-6)), 1)
+
     def test_rows_selected_by_time_are_dropped_only_in_pareto(self):
         head = "cost_measure,method,cost\n"
         a, b = self.folders(head + "time_us,rk4,10\nrhs_evals,rk4,400\n",

@@ -79,4 +79,8 @@ if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} ${case})
     set_tests_properties(Mpi.ControlStudy.${case} PROPERTIES TIMEOUT 900 LABELS mpi)
   endforeach()
+  # The distributed swarm against the serial one (SPEC 6.4): 12 pairs of short runs.
+  add_test(NAME Mpi.Swarm.distributed
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} swarm)
+  set_tests_properties(Mpi.Swarm.distributed PROPERTIES TIMEOUT 300 LABELS mpi)
 endif()

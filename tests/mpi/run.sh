@@ -5,6 +5,7 @@
 #                provenance), and meta.json records mpi_ranks = 2
 #   rank-fails   a run that throws on rank 1 (QUADMR_FAIL_CONTROL_RUN=1) ends the whole
 #                job with exit 1 and the run named, within a timeout: no hang
+#   swarm        the distributed swarm equals the serial one (swarm_distributed below)
 set -euo pipefail
 build=$(cd "$1" && pwd)
 case_name=$2
@@ -13,6 +14,69 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 # Root in CI and containers needs --allow-run-as-root; 2 ranks on any machine.
 mpirun=(mpirun --allow-run-as-root --oversubscribe -np 2)
+
+# The distributed swarm (SPEC 6.4): `simulate --set model=swarm` serial and under
+# mpirun -np 2, for rk4, arkode-erk and cvode + gmres at N = 8 (every state) and N = 37
+# (uneven blocks 18 / 19; the summary, reduced over the ranks), K = 2 and 4, the CSVs
+# compared by report/compare_results.py within
+#   rk4            --rtol 1e-12 (SPEC 6.4's fixed-step bound; the states agree to the
+#                  bit, the centroid's sum runs in another order: --atol 1e-14)
+#   arkode-erk     its default rtol 1e-6, atol 1e-10: --rtol 1e-4 --atol 1e-6 (an
+#                  accept/reject decision the global norm's order flips moves the
+#                  trajectory by about the global error; measured 4e-6 relative)
+#   cvode + gmres  its default rtol = atol = 1e-12: --rtol 1e-9 --atol 1e-11
+# then a failure on rank 1 only (rk4, h = 0.25: vehicle 5 leaves the admissible
+# attitude at t = 0.5) ends the job with exit 1 and the serial rows, within a timeout;
+# and the refusals (exit 2, one line naming the valid choices).
+swarm_distributed() {
+  local n k name extra tol common
+  for n in 8 37; do
+    for k in 2 4; do
+      # (fd 3: mpirun reads standard input)
+      while IFS='|' read -r -u 3 name extra tol; do
+        common=(simulate --set model=swarm --set params.N=$n --set params.K=$k --set t_final=2
+                --set output_dt=0.1 --set integrator.name=$name $extra)
+        rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+        timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
+          { cat "$out/s.log"; exit 1; }
+        timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+          2> "$out/p.log" || { cat "$out/p.log"; exit 1; }
+        grep -q "on 2 MPI ranks" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+        # shellcheck disable=SC2086
+        /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" $tol ||
+          { echo "mpi swarm: N=$n K=$k $name $extra differs"; exit 1; }
+      done 3<<'RUNS'
+rk4||--rtol 1e-12 --atol 1e-14
+arkode-erk||--rtol 1e-4 --atol 1e-6
+cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
+RUNS
+    done
+  done
+  swarm_fails_and_refusals
+  echo "mpi swarm: ok"
+}
+
+swarm_fails_and_refusals() {
+  local common=(simulate --set model=swarm --set params.N=8 --set t_final=5 --set output_dt=0.25
+                --set integrator.h=0.25)
+  local status=0
+  rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+  "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> /dev/null || true
+  timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+    > "$out/p.log" 2>&1 || status=$?
+  [ "$status" -ne 124 ] || { echo "mpi swarm: a failure on one rank hung (timeout)"; exit 1; }
+  [ "$status" -ne 0 ] || { cat "$out/p.log"; echo "mpi swarm: exit 0 despite the failure"; exit 1; }
+  grep -q "failed at t = 0.5: vehicle 5: singular attitude" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+  /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" --rtol 1e-12
+  local refused
+  for refused in "integrator.name=euler|valid: arkode-erk, cvode, rk4" \
+                 "integrator.name=cvode|integrator.linear_solver: 'dense' does not run distributed"; do
+    status=0
+    timeout 120 "${mpirun[@]}" "$build/quadmr" simulate --set model=swarm --set "${refused%%|*}" \
+      --out "$out/p/x.csv" > "$out/p.log" 2>&1 || status=$?
+    [ "$status" -ne 0 ] && grep -q "${refused#*|}" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+  done
+}
 
 case "$case_name" in
   same-files)
@@ -37,5 +101,6 @@ case "$case_name" in
     grep -q '"status": "failed"' "$out/mpi/control/meta.json"
     echo "mpi rank-fails: ok (exit $status)"
     ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails)" >&2; exit 2 ;;
+  swarm) swarm_distributed ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, swarm)" >&2; exit 2 ;;
 esac

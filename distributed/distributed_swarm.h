@@ -1,0 +1,72 @@
+#pragma once
+// `quadmr simulate --set model=swarm` under mpirun -np P > 1 (SPEC 6.4): the vehicles
+// in contiguous blocks (rank r owns [N r / P, N (r + 1) / P)) on N_Vector_Parallel,
+// the neighbours' positions exchanged before every RHS evaluation (distributed/halo.h),
+// integrated by rk4, arkode-erk or cvode + gmres + block Jacobi (distributed/steppers.h).
+// Rank 0 receives what the output grid needs: every state (a gather per output row)
+// or the summary of SPEC 1.7 (sums and maxima reduced over the ranks).
+//
+// Agreement with the serial run: rk4 (and arkode-erk with h) to 1e-12 relative (the
+// same arithmetic per entry; only the centroid's sum runs in another order);
+// adaptive runs within their tolerance (global norms sum in another order, and the
+// preconditioner blocks keep the round-off entries the serial pattern drops).
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "methods/integrate.h"
+#include "methods/integrator_registry.h"
+#include "models/swarm.h"
+
+namespace quadmr::distributed {
+
+// The integrators that run distributed: arkode-erk, cvode, rk4.
+std::vector<std::string> DistributedIntegratorNames();
+
+// InputError, one line naming the field and the valid choices, unless `options` run
+// distributed (cvode only with linear_solver = gmres) and every rank gets a vehicle.
+// Validates the integrator's own options too.  The macro step (rk4, arkode-erk with
+// h) for the output grid, else nullopt.
+std::optional<double> CheckDistributable(const IntegratorOptions& options, int vehicles,
+                                         int ranks);
+
+enum class Rows { kStates, kSummary };
+
+struct DistributedStats {
+  long steps = 0;
+  long rhs_evals = 0;         // of the local block, the same count on every rank
+  long error_test_fails = 0;
+  long prec_setups = 0;
+  long linear_iterations = 0;
+  long exchanges = 0;         // halo exchanges per rank
+  int halo_vehicles = 0;      // max over ranks
+  double wall_time_s = 0.0;   // max over ranks of the time in the integrator
+  double exchange_s = 0.0;    // max over ranks of the time in the halo exchange
+  double exchange_s_min = 0.0;
+};
+
+struct DistributedRun {
+  std::string integrator;
+  bool ok = true;
+  std::string reason;        // on failure: "t = ..., vehicle i: ..." (every rank)
+  std::vector<double> t;     // on rank 0: the output times reached; elsewhere empty
+  Eigen::MatrixXd rows;      // on rank 0: states (12 N columns) or the 6 summary columns
+  DistributedStats stats;
+};
+
+// Whether simulate with model = swarm runs distributed: under mpirun with P > 1 ranks,
+// or with P = 1 when QUADMR_DISTRIBUTED_SWARM=1 is set (the weak-scaling baseline of
+// bench/README: the same code, without peers).
+bool RunsDistributed(int ranks);
+
+// Rank 0's value on every rank (MPI_Bcast): for an outcome only rank 0 knows.
+int BroadcastFromRoot(int value);
+
+// Collective: every rank calls it with the same arguments (y0 the whole initial state).
+DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0,
+                                   const IntegratorOptions& options, const OutputGrid& grid,
+                                   Rows rows);
+
+}  // namespace quadmr::distributed

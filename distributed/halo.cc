@@ -1,0 +1,94 @@
+#include "distributed/halo.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+
+namespace quadmr::distributed {
+
+namespace {
+constexpr int kN = Swarm::kVehicleDim;
+constexpr int kTag = 1617;
+
+// The rank whose block holds vehicle j.
+int Owner(const std::vector<int>& starts, int j) {
+  return static_cast<int>(std::upper_bound(starts.begin(), starts.end(), j) - starts.begin()) - 1;
+}
+
+void Check(int code, const char* what) {
+  if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+}
+}  // namespace
+
+std::vector<int> BlockStarts(int vehicles, int ranks) {
+  std::vector<int> starts(static_cast<size_t>(ranks) + 1);
+  for (int r = 0; r <= ranks; ++r)
+    starts[static_cast<size_t>(r)] =
+        static_cast<int>(static_cast<std::int64_t>(vehicles) * r / ranks);
+  return starts;
+}
+
+Halo::Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm)
+    : comm_(comm), first_(starts[static_cast<size_t>(rank)]),
+      last_(starts[static_cast<size_t>(rank) + 1]) {
+  for (int i = first_; i < last_; ++i)
+    for (int j : swarm.Neighbours(i))
+      if (j < first_ || j >= last_) ids_.push_back(j);
+  std::sort(ids_.begin(), ids_.end());
+  ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
+  values_.assign(3 * ids_.size(), 0.0);
+  // Owners grow with the index, so each peer's vehicles are one run of ids_.
+  for (int k = 0; k < static_cast<int>(ids_.size()); ++k) {
+    const int owner = Owner(starts, ids_[static_cast<size_t>(k)]);
+    if (peers_.empty() || peers_.back().rank != owner) peers_.push_back({owner, k, 0, 0, 0});
+    ++peers_.back().recv_count;
+  }
+  BuildSendLists(swarm, starts);
+  requests_.resize(2 * peers_.size());
+}
+
+// By the ring's symmetry the ranks I receive from are the ranks I send to; peer q gets
+// my vehicles with a neighbour in q's block, ascending (the order of q's ids_).
+void Halo::BuildSendLists(const Swarm& swarm, const std::vector<int>& starts) {
+  for (Peer& p : peers_) {
+    p.send_first = static_cast<int>(send_ids_.size());
+    const int q_first = starts[static_cast<size_t>(p.rank)];
+    const int q_last = starts[static_cast<size_t>(p.rank) + 1];
+    for (int j = first_; j < last_; ++j) {
+      const auto nbrs = swarm.Neighbours(j);
+      if (std::any_of(nbrs.begin(), nbrs.end(), [&](int i) { return i >= q_first && i < q_last; }))
+        send_ids_.push_back(j);
+    }
+    p.send_count = static_cast<int>(send_ids_.size()) - p.send_first;
+  }
+  send_values_.assign(3 * send_ids_.size(), 0.0);
+}
+
+void Halo::Exchange(const double* local) {
+  const double start = MPI_Wtime();
+  MPI_Request* req = requests_.data();
+  for (const Peer& p : peers_)
+    Check(MPI_Irecv(values_.data() + 3 * p.recv_first, 3 * p.recv_count, MPI_DOUBLE, p.rank,
+                    kTag, comm_, req++),
+          "MPI_Irecv");
+  for (size_t e = 0; e < send_ids_.size(); ++e) {
+    const double* s = local + static_cast<size_t>(kN) * static_cast<size_t>(send_ids_[e] - first_);
+    std::copy(s, s + 3, send_values_.data() + 3 * e);
+  }
+  for (const Peer& p : peers_)
+    Check(MPI_Isend(send_values_.data() + 3 * p.send_first, 3 * p.send_count, MPI_DOUBLE, p.rank,
+                    kTag, comm_, req++),
+          "MPI_Isend");
+  Check(MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE),
+        "MPI_Waitall");
+  seconds_ += MPI_Wtime() - start;
+  ++exchanges_;
+}
+
+const double* Halo::Position(int j, const double* local) const {
+  if (j >= first_ && j < last_) return local + static_cast<size_t>(kN) * static_cast<size_t>(j - first_);
+  const auto at = std::lower_bound(ids_.begin(), ids_.end(), j);
+  return values_.data() + 3 * static_cast<size_t>(at - ids_.begin());
+}
+
+}  // namespace quadmr::distributed

@@ -1,0 +1,68 @@
+#pragma once
+// The halo of one rank's block of a distributed swarm (SPEC 6.4): the x, y, z of the
+// vehicles in other ranks' blocks that a local vehicle's ring neighbourhood reaches,
+// exchanged with nonblocking point-to-point messages before every RHS evaluation.
+//
+// Rank r owns vehicles [N r / P, N (r + 1) / P).  The ring is symmetric (j in N(i) iff
+// i in N(j)), so rank q needs my vehicle j exactly when a neighbour of j lies in q's
+// block; both sides list those vehicles in increasing index order, so a message is
+// the bare positions, 3 doubles per vehicle, without indices.  Per exchange a rank
+// sends and receives at most K vehicles' positions per neighbouring rank (K/2 at
+// each end of its block), independent of N.
+
+#include <mpi.h>
+
+#include <vector>
+
+#include "models/swarm.h"
+
+namespace quadmr::distributed {
+
+// First vehicle of each rank's block and N at the end: starts[r] = N r / P.
+std::vector<int> BlockStarts(int vehicles, int ranks);
+
+class Halo {
+ public:
+  Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm);
+  Halo(const Halo&) = delete;
+  Halo& operator=(const Halo&) = delete;
+
+  // Posts the receives, packs and sends this rank's positions, waits for all
+  // (`local` holds the block's states, 12 per vehicle).  Timed with MPI_Wtime.
+  void Exchange(const double* local);
+  // Vehicle j's x, y, z: from `local` when j is in the block, else from the halo
+  // (j must be a neighbour of a local vehicle).
+  const double* Position(int j, const double* local) const;
+
+  int first() const { return first_; }
+  int last() const { return last_; }
+  int vehicles() const { return static_cast<int>(ids_.size()); }
+  int peers() const { return static_cast<int>(peers_.size()); }
+  long exchanges() const { return exchanges_; }
+  double seconds() const { return seconds_; }
+  void ResetTiming() {
+    exchanges_ = 0;
+    seconds_ = 0.0;
+  }
+
+ private:
+  struct Peer {
+    int rank;
+    int recv_first, recv_count;  // in ids_ / values_
+    int send_first, send_count;  // in send_ids_ / send_values_
+  };
+  void BuildSendLists(const Swarm& swarm, const std::vector<int>& starts);
+
+  MPI_Comm comm_;
+  int first_, last_;
+  std::vector<int> ids_;          // halo vehicles, ascending
+  std::vector<double> values_;    // their x, y, z
+  std::vector<int> send_ids_;     // local vehicles each peer needs, peer after peer
+  std::vector<double> send_values_;
+  std::vector<Peer> peers_;
+  std::vector<MPI_Request> requests_;
+  long exchanges_ = 0;
+  double seconds_ = 0.0;
+};
+
+}  // namespace quadmr::distributed
