@@ -196,10 +196,12 @@ int SimulateDistributed(const Config& config, const Problem& problem,
   std::cerr << fmt::format(
       "quadmr simulate: {} on swarm ({} vehicles on {} MPI ranks): {} rows, steps {}, rhs evals "
       "{} (per rank), {:.3f} ms; halo exchange {:.3f} ms max / {:.3f} ms min over ranks, {} "
-      "exchanges of <= {} vehicles\n",
+      "exchanges of <= {} vehicles; compute CPU {:.3f} ms max over ranks; newton/krylov "
+      "iterations {}/{}, preconditioner set-ups {}\n",
       run.integrator, swarm->vehicles(), ranks, run.t.size(), s.steps, s.rhs_evals,
       1e3 * s.wall_time_s, 1e3 * s.exchange_s, 1e3 * s.exchange_s_min, s.exchanges,
-      s.halo_vehicles);
+      s.halo_vehicles, 1e3 * s.compute_cpu_s, s.nonlinear_iterations, s.linear_iterations,
+      s.prec_setups);
   if (!run.ok) {
     std::cerr << "quadmr simulate: " << run.reason << " (rows up to the failure were written)\n";
     return 1;

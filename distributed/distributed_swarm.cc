@@ -107,7 +107,7 @@ double ReduceDouble(double v, MPI_Op op, MPI_Comm comm) {
   return out;
 }
 
-DistributedStats Stats(const Stepper& stepper, const LocalSwarm& local, double wall,
+DistributedStats Stats(const Stepper& stepper, const LocalSwarm& local, double wall, double cpu,
                        MPI_Comm comm) {
   const StepperCounts c = stepper.counts();
   DistributedStats s;
@@ -116,11 +116,13 @@ DistributedStats Stats(const Stepper& stepper, const LocalSwarm& local, double w
   s.error_test_fails = c.error_test_fails;
   s.prec_setups = c.prec_setups;
   s.linear_iterations = c.linear_iterations;
+  s.nonlinear_iterations = c.nonlinear_iterations;
   s.exchanges = local.halo().exchanges();
   s.halo_vehicles = static_cast<int>(ReduceDouble(local.halo().vehicles(), MPI_MAX, comm));
   s.wall_time_s = ReduceDouble(wall, MPI_MAX, comm);
   s.exchange_s = ReduceDouble(local.halo().seconds(), MPI_MAX, comm);
   s.exchange_s_min = ReduceDouble(local.halo().seconds(), MPI_MIN, comm);
+  s.compute_cpu_s = ReduceDouble(cpu - local.halo().cpu_seconds(), MPI_MAX, comm);
   return s;
 }
 
@@ -180,14 +182,15 @@ DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0
   stepper->Reset(grid.t0, y0_local);
   local.ResetCounts();
   recorder.Record(grid.t0, y0_local);
-  double wall = 0.0;
+  double wall = 0.0, cpu = 0.0;
   for (std::int64_t k = 1; k < grid.size(); ++k) {
     const double tk = grid.time(k);
     double t_fail = tk;
     std::string why;
-    const double start = MPI_Wtime();
+    const double start = MPI_Wtime(), cpu_start = ThreadCpuSeconds();
     const bool ok = stepper->AdvanceTo(tk, &t_fail, &why);
     wall += MPI_Wtime() - start;
+    cpu += ThreadCpuSeconds() - cpu_start;
     const Failure f = AgreeOnFailure(!ok, t_fail, why, comm, rank);
     if (f.failed) {
       run.ok = false;
@@ -196,7 +199,7 @@ DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0
     }
     recorder.Record(tk, stepper->y());
   }
-  run.stats = Stats(*stepper, local, wall, comm);
+  run.stats = Stats(*stepper, local, wall, cpu, comm);
   recorder.Into(run);
   return run;
 }

@@ -40,11 +40,15 @@ struct DistributedStats {
   long error_test_fails = 0;
   long prec_setups = 0;
   long linear_iterations = 0;
+  long nonlinear_iterations = 0;
   long exchanges = 0;         // halo exchanges per rank
   int halo_vehicles = 0;      // max over ranks
   double wall_time_s = 0.0;   // max over ranks of the time in the integrator
   double exchange_s = 0.0;    // max over ranks of the time in the halo exchange
   double exchange_s_min = 0.0;
+  // CPU time of the integrating thread outside the halo exchange, max over ranks: the
+  // compute (with cvode also the busy wait in the global reductions).
+  double compute_cpu_s = 0.0;
 };
 
 struct DistributedRun {

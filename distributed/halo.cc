@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
+#include <time.h>
 
 namespace quadmr::distributed {
 
@@ -19,6 +20,12 @@ void Check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
 }  // namespace
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::vector<int> BlockStarts(int vehicles, int ranks) {
   std::vector<int> starts(static_cast<size_t>(ranks) + 1);
@@ -65,7 +72,7 @@ void Halo::BuildSendLists(const Swarm& swarm, const std::vector<int>& starts) {
 }
 
 void Halo::Exchange(const double* local) {
-  const double start = MPI_Wtime();
+  const double start = MPI_Wtime(), cpu_start = ThreadCpuSeconds();
   MPI_Request* req = requests_.data();
   for (const Peer& p : peers_)
     Check(MPI_Irecv(values_.data() + 3 * p.recv_first, 3 * p.recv_count, MPI_DOUBLE, p.rank,
@@ -82,6 +89,7 @@ void Halo::Exchange(const double* local) {
   Check(MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE),
         "MPI_Waitall");
   seconds_ += MPI_Wtime() - start;
+  cpu_seconds_ += ThreadCpuSeconds() - cpu_start;
   ++exchanges_;
 }
 

@@ -18,6 +18,10 @@
 
 namespace quadmr::distributed {
 
+// This thread's CPU time (CLOCK_THREAD_CPUTIME_ID): on a shared machine a rank's
+// compute, unlike its wall time, does not grow while the rank waits to be scheduled.
+double ThreadCpuSeconds();
+
 // First vehicle of each rank's block and N at the end: starts[r] = N r / P.
 std::vector<int> BlockStarts(int vehicles, int ranks);
 
@@ -40,9 +44,11 @@ class Halo {
   int peers() const { return static_cast<int>(peers_.size()); }
   long exchanges() const { return exchanges_; }
   double seconds() const { return seconds_; }
+  double cpu_seconds() const { return cpu_seconds_; }
   void ResetTiming() {
     exchanges_ = 0;
     seconds_ = 0.0;
+    cpu_seconds_ = 0.0;
   }
 
  private:
@@ -63,6 +69,7 @@ class Halo {
   std::vector<MPI_Request> requests_;
   long exchanges_ = 0;
   double seconds_ = 0.0;
+  double cpu_seconds_ = 0.0;  // includes OpenMPI's busy wait for the messages
 };
 
 }  // namespace quadmr::distributed

@@ -169,5 +169,43 @@ TEST(Swarm, SummaryGivesCentroidFormationErrorAndTilt) {
   EXPECT_DOUBLE_EQ(sum.cx, (0 + 2 + 0.5 + 2) / 4.0 + 1.0);
 }
 
+// The pieces the distributed swarm (SPEC 6.4) evaluates a rank's block with: a vehicle's
+// RHS from VehicleReferenceWith (positions looked up elsewhere) + VehicleAt equals the
+// swarm's Evaluate bit for bit, the own block is the sparse Jacobian's diagonal block,
+// and the summary of two halves sums to the whole.
+TEST(Swarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
+  const Swarm s = MakeSwarm(9, 4);
+  const Eigen::VectorXd y = s.InitialState();
+  const double t = 0.3;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(s.dim());
+  s.Evaluate(t, y, ComponentSet::All(s.dim()), f);
+  const Eigen::MatrixXd J = [&] {
+    Eigen::MatrixXd j;
+    s.EvaluateJacobian(t, y, j);
+    return j;
+  }();
+  const Eigen::VectorXd copy = y;  // another array: the lookup must not depend on y's address
+  const Reference::Value c = s.reference().At(t);
+  for (int i = 0; i < 9; ++i) {
+    const auto position_of = [&copy](int j) { return copy.data() + 12 * j; };
+    const ClosedLoopQuadrotor v = s.VehicleAt(s.VehicleReferenceWith(c, i, position_of));
+    QuadState fi = QuadState::Zero();
+    v.Evaluate(t, QuadState(copy.segment<12>(12 * i)), ComponentSet::All(12), fi);
+    for (int k = 0; k < 12; ++k) EXPECT_EQ(fi[k], f[12 * i + k]) << "vehicle " << i;
+    QuadJacobian Ji;
+    v.EvaluateJacobian(t, QuadState(copy.segment<12>(12 * i)), Ji);
+    Ji.leftCols<3>() *= s.OwnPositionScale(i);
+    EXPECT_LT((Ji - J.block<12, 12>(12 * i, 12 * i)).cwiseAbs().maxCoeff(), 1e-15) << i;
+  }
+  EXPECT_DOUBLE_EQ(s.OwnPositionScale(0), 1.0 + 0.2 * 4);
+  const SwarmSummary whole = s.Summarise(t, y);
+  const SwarmSummary a = s.SummariseVehicles(c, y.data(), 0, 4);
+  const SwarmSummary b = s.SummariseVehicles(c, y.data() + 12 * 4, 4, 9);
+  EXPECT_NEAR((a.cx + b.cx) / 9, whole.cx, 1e-15);
+  EXPECT_NEAR((a.cz + b.cz) / 9, whole.cz, 1e-15);
+  EXPECT_EQ(std::max(a.formation_error, b.formation_error), whole.formation_error);
+  EXPECT_EQ(std::max(a.max_abs_phi, b.max_abs_phi), whole.max_abs_phi);
+}
+
 }  // namespace
 }  // namespace quadmr
