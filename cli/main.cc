@@ -183,9 +183,14 @@ int SimulateDistributed(const Config& config, const Problem& problem,
   const std::optional<double> macro =
       distributed::CheckDistributable(config.integrator, swarm->vehicles(), ranks);
   const double span = problem.t_final() - problem.t0();
-  RequireRunSteps(config.limits, span, macro, config.integrator, swarm->vehicles());
-  const OutputGrid grid = problem.Grid(problem.output_dt(), macro);
   const bool summary = SummaryOutput(problem, output_kind);
+  // Rank 0 keeps only the rows it writes (the summary's 6 columns, or every state), and
+  // each rank steps its own block: the bounds of SPEC 6.5 per process.
+  RequireGridRows(config.limits, span, problem.output_dt(),
+                  1 + (summary ? static_cast<int>(problem.summary_columns().size()) : problem.dim()));
+  const int block = (swarm->vehicles() + ranks - 1) / ranks;
+  RequireRunSteps(config.limits, span, macro, config.integrator, block);
+  const OutputGrid grid = problem.Grid(problem.output_dt(), macro);
   std::optional<ResultFile> out = OpenOnRoot(out_path);
   const distributed::DistributedRun run = distributed::RunDistributedSwarm(
       *swarm, problem.initial_state(), config.integrator, grid,
@@ -227,12 +232,12 @@ int Simulate(const Registry& registry, const std::string& config_path,
                              config.integrator.name);
   const auto problem = BuildProblem(registry, config);
   const Partition partition = ResolvePartition(registry, config);
-  const double span = problem->t_final() - problem->t0();
-  RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
 #ifdef QUADMR_HAVE_DISTRIBUTED
   if (config.model == "swarm" && distributed::RunsDistributed(parallel::Size()))
     return SimulateDistributed(config, *problem, out_path, output_kind);
 #endif
+  const double span = problem->t_final() - problem->t0();
+  RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
   auto run = problem->Prepare(config.integrator, partition);
   RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
                   ModelBlocks(registry, config));
