@@ -199,11 +199,12 @@ int SimulateDistributed(const Config& config, const Problem& problem,
   WriteTable(*out, summary ? problem.summary_columns() : problem.state_names(), run.t, run.rows);
   const distributed::DistributedStats& s = run.stats;
   std::cerr << fmt::format(
-      "quadmr simulate: {} on swarm ({} vehicles on {} MPI ranks): {} rows, steps {}, rhs evals "
+      "quadmr simulate: {} on swarm ({} vehicles on {} MPI rank{}): {} rows, steps {}, rhs evals "
       "{} (per rank), {:.3f} ms; halo exchange {:.3f} ms max / {:.3f} ms min over ranks, {} "
       "exchanges of <= {} vehicles; compute CPU {:.3f} ms max over ranks; newton/krylov "
       "iterations {}/{}, preconditioner set-ups {}\n",
-      run.integrator, swarm->vehicles(), ranks, run.t.size(), s.steps, s.rhs_evals,
+      run.integrator, swarm->vehicles(), ranks, ranks == 1 ? "" : "s", run.t.size(), s.steps,
+      s.rhs_evals,
       1e3 * s.wall_time_s, 1e3 * s.exchange_s, 1e3 * s.exchange_s_min, s.exchanges,
       s.halo_vehicles, 1e3 * s.compute_cpu_s, s.nonlinear_iterations, s.linear_iterations,
       s.prec_setups);
@@ -228,8 +229,9 @@ int Simulate(const Registry& registry, const std::string& config_path,
   // Study tables in the config are checked too (SPEC 6.5), though no study runs.
   CheckStudyInputs(registry, config, {}, /*quick=*/false);
   for (const auto& key : UnusedOptionKeys(config.integrator))
-    std::cerr << fmt::format("quadmr simulate: warning: integrator.{} is not used by {}\n", key,
-                             config.integrator.name);
+    if (parallel::IsRoot())  // (under mpirun every rank would say it)
+      std::cerr << fmt::format("quadmr simulate: warning: integrator.{} is not used by {}\n", key,
+                               config.integrator.name);
   const auto problem = BuildProblem(registry, config);
   const Partition partition = ResolvePartition(registry, config);
 #ifdef QUADMR_HAVE_DISTRIBUTED
