@@ -25,7 +25,7 @@ mpirun=(mpirun --allow-run-as-root --oversubscribe -np 2)
 #                  accept/reject decision the global norm's order flips moves the
 #                  trajectory by about the global error; measured 4e-6 relative)
 #   cvode + gmres  its default rtol = atol = 1e-12: --rtol 1e-9 --atol 1e-11
-# then a failure on rank 1 only (rk4, h = 0.25: vehicle 5 leaves the admissible
+# the same on 3 and 4 ranks (swarm_more_ranks); then a failure on rank 1 only (rk4, h = 0.25: vehicle 5 leaves the admissible
 # attitude at t = 0.5) ends the job with exit 1 and the serial rows, within a timeout;
 # and the refusals (exit 2, one line naming the valid choices).
 swarm_distributed() {
@@ -52,8 +52,26 @@ cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
 RUNS
     done
   done
+  swarm_more_ranks
   swarm_fails_and_refusals
   echo "mpi swarm: ok"
+}
+
+# With 2 ranks both ends of a block face the same peer: 3 ranks give each rank two
+# peers, and N = 5, K = 8 on 4 ranks a neighbourhood that reaches past the next rank.
+swarm_more_ranks() {
+  local np n k run
+  for run in "3 37 4" "4 5 8"; do
+    read -r np n k <<< "$run"
+    local common=(simulate --set model=swarm --set params.N=$n --set params.K=$k --set t_final=1
+                  --set output_dt=0.1 --output states)
+    rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+    "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" || { cat "$out/s.log"; exit 1; }
+    timeout 120 mpirun --allow-run-as-root --oversubscribe -np "$np" "$build/quadmr" "${common[@]}" \
+      --out "$out/p/swarm.csv" 2> "$out/p.log" < /dev/null || { cat "$out/p.log"; exit 1; }
+    /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" --rtol 1e-12 ||
+      { echo "mpi swarm: N=$n K=$k on $np ranks differs"; exit 1; }
+  done
 }
 
 swarm_fails_and_refusals() {
