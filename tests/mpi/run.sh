@@ -34,8 +34,9 @@ swarm_distributed() {
     for k in 2 4; do
       # (fd 3: mpirun reads standard input)
       while IFS='|' read -r -u 3 name extra tol; do
-        common=(simulate --set model=swarm --set params.N=$n --set params.K=$k --set t_final=2
-                --set output_dt=0.1 --set integrator.name=$name $extra)
+        # shellcheck disable=SC2206  # $extra: zero or more words, split on purpose
+        common=(simulate --set model=swarm --set "params.N=$n" --set "params.K=$k" --set t_final=2
+                --set output_dt=0.1 --set "integrator.name=$name" $extra)
         rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
         timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
           { cat "$out/s.log"; exit 1; }
@@ -63,7 +64,7 @@ swarm_more_ranks() {
   local np n k run
   for run in "3 37 4" "4 5 8"; do
     read -r np n k <<< "$run"
-    local common=(simulate --set model=swarm --set params.N=$n --set params.K=$k --set t_final=1
+    local common=(simulate --set model=swarm --set "params.N=$n" --set "params.K=$k" --set t_final=1
                   --set output_dt=0.1 --output states)
     rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
     "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" || { cat "$out/s.log"; exit 1; }
@@ -92,7 +93,10 @@ swarm_fails_and_refusals() {
     status=0
     timeout 120 "${mpirun[@]}" "$build/quadmr" simulate --set model=swarm --set "${refused%%|*}" \
       --out "$out/p/x.csv" > "$out/p.log" 2>&1 || status=$?
-    [ "$status" -ne 0 ] && grep -q "${refused#*|}" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+    if [ "$status" -ne 2 ] || ! grep -q "${refused#*|}" "$out/p.log"; then
+      cat "$out/p.log"
+      exit 1
+    fi
   done
 }
 
