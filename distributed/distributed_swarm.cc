@@ -18,8 +18,6 @@
 namespace quadmr::distributed {
 
 namespace {
-constexpr int kN = LocalSwarm::kN;
-
 struct Failure {
   bool failed = false;
   double t = 0.0;
@@ -52,13 +50,13 @@ class Recorder {
   Recorder(const LocalSwarm& local, Rows rows, const std::vector<int>& starts,
            std::int64_t grid_size, MPI_Comm comm, int rank)
       : local_(local), kind_(rows), comm_(comm), root_(rank == 0) {
-    const int ranks = static_cast<int>(starts.size()) - 1;
+    const int ranks = static_cast<int>(starts.size()) - 1, n = local.vehicle_dim();
     for (int r = 0; r < ranks && kind_ == Rows::kStates; ++r) {
-      counts_.push_back(kN * (starts[static_cast<size_t>(r) + 1] - starts[static_cast<size_t>(r)]));
-      displs_.push_back(kN * starts[static_cast<size_t>(r)]);
+      counts_.push_back(n * (starts[static_cast<size_t>(r) + 1] - starts[static_cast<size_t>(r)]));
+      displs_.push_back(n * starts[static_cast<size_t>(r)]);
     }
     if (!root_) return;
-    const int columns = kind_ == Rows::kStates ? kN * local.swarm().vehicles() : 6;
+    const int columns = kind_ == Rows::kStates ? n * local.swarm().vehicles() : 6;
     rows_.resize(static_cast<Eigen::Index>(grid_size), columns);
     if (kind_ == Rows::kStates) row_.resize(columns);
   }
@@ -175,7 +173,7 @@ DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0
   const std::vector<int> starts = BlockStarts(swarm.vehicles(), ranks);
   LocalSwarm local(swarm, starts, rank, comm);
   const std::unique_ptr<Stepper> stepper = MakeStepper(options, local, comm);
-  const double* y0_local = y0.data() + static_cast<size_t>(kN) * static_cast<size_t>(local.first());
+  const double* y0_local = y0.data() + static_cast<size_t>(local.vehicle_dim()) * static_cast<size_t>(local.first());
   Recorder recorder(local, rows, starts, grid.size(), comm, rank);
   DistributedRun run;
   run.integrator = stepper->name();

@@ -56,7 +56,7 @@ struct DistributedRun {
   bool ok = true;
   std::string reason;        // on failure: "t = ..., vehicle i: ..." (every rank)
   std::vector<double> t;     // on rank 0: the output times reached; elsewhere empty
-  Eigen::MatrixXd rows;      // on rank 0: states (12 N columns) or the 6 summary columns
+  Eigen::MatrixXd rows;      // on rank 0: states (n N columns, n = 12 or 16) or the 6 summary columns
   DistributedStats stats;
 };
 

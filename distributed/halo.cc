@@ -8,7 +8,6 @@
 namespace quadmr::distributed {
 
 namespace {
-constexpr int kN = Swarm::kVehicleDim;
 constexpr int kTag = 1617;
 
 // The rank whose block holds vehicle j.
@@ -36,7 +35,7 @@ std::vector<int> BlockStarts(int vehicles, int ranks) {
 }
 
 Halo::Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm)
-    : comm_(comm), first_(starts[static_cast<size_t>(rank)]),
+    : comm_(comm), n_(swarm.vehicle_dim()), first_(starts[static_cast<size_t>(rank)]),
       last_(starts[static_cast<size_t>(rank) + 1]) {
   for (int i = first_; i < last_; ++i)
     for (int j : swarm.Neighbours(i))
@@ -79,7 +78,7 @@ void Halo::Exchange(const double* local) {
                     kTag, comm_, req++),
           "MPI_Irecv");
   for (size_t e = 0; e < send_ids_.size(); ++e) {
-    const double* s = local + static_cast<size_t>(kN) * static_cast<size_t>(send_ids_[e] - first_);
+    const double* s = local + static_cast<size_t>(n_) * static_cast<size_t>(send_ids_[e] - first_);
     std::copy(s, s + 3, send_values_.data() + 3 * e);
   }
   for (const Peer& p : peers_)
@@ -94,7 +93,7 @@ void Halo::Exchange(const double* local) {
 }
 
 const double* Halo::Position(int j, const double* local) const {
-  if (j >= first_ && j < last_) return local + static_cast<size_t>(kN) * static_cast<size_t>(j - first_);
+  if (j >= first_ && j < last_) return local + static_cast<size_t>(n_) * static_cast<size_t>(j - first_);
   const auto at = std::lower_bound(ids_.begin(), ids_.end(), j);
   return values_.data() + 3 * static_cast<size_t>(at - ids_.begin());
 }

@@ -32,7 +32,7 @@ class Halo {
   Halo& operator=(const Halo&) = delete;
 
   // Posts the receives, packs and sends this rank's positions, waits for all
-  // (`local` holds the block's states, 12 per vehicle).  Timed with MPI_Wtime.
+  // (`local` holds the block's states, vehicle_dim() per vehicle).  Timed with MPI_Wtime.
   void Exchange(const double* local);
   // Vehicle j's x, y, z: from `local` when j is in the block, else from the halo
   // (j must be a neighbour of a local vehicle).
@@ -60,6 +60,7 @@ class Halo {
   void BuildSendLists(const Swarm& swarm, const std::vector<int>& starts);
 
   MPI_Comm comm_;
+  int n_;  // states per vehicle: the stride of `local`
   int first_, last_;
   std::vector<int> ids_;          // halo vehicles, ascending
   std::vector<double> values_;    // their x, y, z

@@ -1,8 +1,9 @@
 #pragma once
 // One rank's block of the swarm: the right-hand side, the own Jacobian blocks, the
 // state check and the summary of vehicles [first, last), each through the serial
-// swarm's per-vehicle code (Swarm::VehicleReferenceWith, VehicleAt, SummariseVehicles)
-// with the neighbours' positions from the local block or the halo.
+// swarm's per-vehicle code (Swarm::VehicleReferenceWith, EvaluateVehicleAt,
+// VehicleJacobianAt, CheckVehicle, SummariseVehicles) with the neighbours' positions
+// from the local block or the halo; n = 12 or 16 states per vehicle (SPEC 1.7).
 
 #include <mpi.h>
 
@@ -16,20 +17,20 @@ namespace quadmr::distributed {
 
 class LocalSwarm {
  public:
-  static constexpr int kN = Swarm::kVehicleDim;
   LocalSwarm(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm);
 
   const Swarm& swarm() const { return swarm_; }
   int first() const { return halo_.first(); }
   int last() const { return halo_.last(); }
-  int local_dim() const { return kN * (last() - first()); }
+  int vehicle_dim() const { return n_; }
+  int local_dim() const { return n_ * (last() - first()); }
   Halo& halo() { return halo_; }
   const Halo& halo() const { return halo_; }
 
   // f = the RHS of the local vehicles at (t, y), y and f of local_dim(); exchanges the
   // halo first.  Counted in rhs_evals().
   void Rhs(double t, const double* y, double* f);
-  // The own 12 x 12 blocks J_ii (position columns times 1 + k_c |N(i)|), column-major,
+  // The own n x n blocks J_ii (position columns times 1 + k_c |N(i)|), column-major,
   // one after another; exchanges the halo first (the reference needs it).
   void OwnBlocks(double t, const double* y, double* blocks);
   // The first local vehicle whose state is not admissible ("vehicle i: ...; state:
@@ -46,7 +47,7 @@ class LocalSwarm {
  private:
   const Swarm& swarm_;
   Halo halo_;
-  ComponentSet all_;
+  int n_;
   long rhs_evals_ = 0;
 };
 

@@ -25,7 +25,6 @@ namespace quadmr::distributed {
 namespace {
 
 using Vec = Eigen::VectorXd;
-constexpr int kN = LocalSwarm::kN;
 // As the serial wrappers: a bound on the steps of one output interval (adaptive).
 constexpr long kMaxStepsPerOutput = 1000000;
 
@@ -101,7 +100,7 @@ class SundialsStepper : public Stepper {
     if (SUNContext_Create(static_cast<void*>(&comm_), &ctx) != 0 || ctx == nullptr)
       throw sunwrap::SundialsError("SUNContext_Create failed");
     ctx_.reset(ctx);
-    const int global = LocalSwarm::kN * local.swarm().vehicles();
+    const int global = local.vehicle_dim() * local.swarm().vehicles();
     y_.reset(sunwrap::CheckCreated(N_VNew_Parallel(comm_, local.local_dim(), global, ctx_.get()),
                                    "N_VNew_Parallel"));
   }
@@ -234,13 +233,14 @@ class ArkStepper final : public SundialsStepper {
 namespace {
 
 // --- cvode + gmres + block Jacobi --------------------------------------------------------
-// The pattern of the local block-diagonal part: dense 12 x 12 blocks, so that the slot
-// order of BlockJacobi::Load is the blocks one after another, each column-major.
-SparsityPattern LocalBlockPattern(int vehicles) {
+// The pattern of the local block-diagonal part: dense n x n blocks (n = 12 or 16), so
+// that the slot order of BlockJacobi::Load is the blocks one after another, each
+// column-major.
+SparsityPattern LocalBlockPattern(int vehicles, int n) {
   SparsityPattern p;
-  p.n = kN * vehicles;
+  p.n = n * vehicles;
   for (int j = 0; j < p.n; ++j) {
-    for (int r = 0; r < kN; ++r) p.row_index.push_back(kN * (j / kN) + r);
+    for (int r = 0; r < n; ++r) p.row_index.push_back(n * (j / n) + r);
     p.col_start.push_back(p.nnz());
   }
   return p;
@@ -250,8 +250,9 @@ class CvodeStepper final : public SundialsStepper {
  public:
   CvodeStepper(LocalSwarm& local, MPI_Comm comm, const sunwrap::CvodeSettings& s)
       : SundialsStepper(local, comm),
-        blocks_(static_cast<size_t>(local.local_dim()) * kN, 0.0),
-        block_jacobi_(LocalBlockPattern(local.last() - local.first()), kN) {
+        blocks_(static_cast<size_t>(local.local_dim()) * static_cast<size_t>(local.vehicle_dim()), 0.0),
+        block_jacobi_(LocalBlockPattern(local.last() - local.first(), local.vehicle_dim()),
+                      local.vehicle_dim()) {
     mem_.reset(sunwrap::CheckCreated(
         CVodeCreate(s.method == sunwrap::CvodeMethod::kBdf ? CV_BDF : CV_ADAMS, ctx_.get()),
         "CVodeCreate"));
@@ -328,7 +329,7 @@ class CvodeStepper final : public SundialsStepper {
     return 0;
   }
 
-  std::vector<double> blocks_;  // J_ii of the local vehicles, 144 each
+  std::vector<double> blocks_;  // J_ii of the local vehicles, n^2 each
   sunwrap::BlockJacobi block_jacobi_;
   sunwrap::LinearSolverPtr solver_;  // declared before mem_: CVODE is freed first
   sunwrap::CvodePtr mem_;

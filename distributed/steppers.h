@@ -6,7 +6,7 @@
 //   arkode-erk  ERKStep (ARKStep for a table ERKStep mistakes for FSAL, as the serial
 //               wrapper), stop time at each output time, fixed h or rtol/atol;
 //   cvode       CVODE (BDF or Adams) + SPGMR, left-preconditioned by block Jacobi on
-//               the local vehicles' own 12 x 12 blocks (methods' BlockJacobi).
+//               the local vehicles' own n x n blocks (methods' BlockJacobi).
 // All on N_Vector_Parallel (the SUNDIALS ones) with the global norms and dot products
 // it reduces over the ranks.  Every rank takes the same branches: the RHS never
 // returns an error (a failure there fills NaN and is remembered, and the global norm

@@ -1,8 +1,10 @@
 #pragma once
 // The swarm of SPEC 1.7: N vehicles, each the closed loop of eq. (1) + the cascade
-// controller of SPEC 1.2 (ClosedLoopQuadrotor, called per vehicle, not copied), in one
-// flat vehicle-major state (vehicle i holds entries 12 i ... 12 i + 11, named
-// `x.i, y.i, ..., r.i`), coupled through a ring-graph formation reference:
+// controller of SPEC 1.2 (ClosedLoopQuadrotor, called per vehicle, not copied) or, with
+// `params.vehicle = "rotors"`, of SPEC 1.6 (ClosedLoopQuadrotorRotors), in one flat
+// vehicle-major state (vehicle i holds entries n i ... n i + n - 1, n = 12 or 16, named
+// `x.i, y.i, ..., r.i` and `w1.i, ..., w4.i`), coupled through a ring-graph formation
+// reference:
 //
 //   offset      o_i = d (i mod W, floor(i / W), 0),  W = ceil(sqrt N)
 //   neighbours  N(i) = {i +- 1, ..., i +- K/2} mod N, without i and without repeats
@@ -10,8 +12,8 @@
 //               psi_r,i = the scenario's psi_r,
 //
 // c(t) the scenario's position reference.  The Jacobian is sparse: vehicle i's own
-// 12 x 12 block (the single vehicle's closed-loop Jacobian J_i at reference s_r,i,
-// its position columns scaled by 1 + k_c |N(i)|) and, for each neighbour j, the 12 x 3
+// n x n block (the single vehicle's closed-loop Jacobian J_i at reference s_r,i,
+// its position columns scaled by 1 + k_c |N(i)|) and, for each neighbour j, the n x 3
 // block -k_c J_i(:, x..z) in j's position columns (s enters f_i only through s_r - s,
 // so df_i/ds_r = -J_i(:, x..z)).  It is supplied as a CSC pattern with values; the
 // dense forms exist for small N (tests, the dense linear solver).
@@ -23,14 +25,21 @@
 
 #include "core/ode_system.h"
 #include "models/quadrotor.h"
+#include "models/quadrotor_rotors.h"
 
 namespace quadmr {
+
+// The vehicle of SPEC 1.7: the 12-state closed loop (1.1 + 1.2) or the 16-state one
+// with rotors (1.6).
+enum class SwarmVehicle { kQuadrotor, kRotors };
 
 struct SwarmParams {
   int N = 16;         // vehicles
   int K = 2;          // ring neighbours (even)
   double k_c = 0.2;   // formation coupling gain
   double d = 2.0;     // m, formation spacing
+  SwarmVehicle vehicle = SwarmVehicle::kQuadrotor;
+  RotorParams rotors{};  // the vehicle's rotors (vehicle == kRotors only)
 };
 
 inline constexpr int kMaxSwarmVehicles = 1000000;
@@ -40,8 +49,10 @@ inline constexpr int kMaxDenseVehicles = 400;  // dense Jacobian forms only up t
 // ("params.K: must be an even whole number >= 0 (got 3)").
 std::string CheckSwarmParams(double N, double K, double k_c, double d);
 
-// The state names of a swarm of n vehicles: "x.0", ..., "r.0", "x.1", ...
-std::vector<std::string> SwarmStateNames(int vehicles);
+// The state names of a swarm of n vehicles: "x.0", ..., "r.0", "x.1", ... (with rotors
+// "x.0", ..., "r.0", "w1.0", ..., "w4.0", "x.1", ...).
+std::vector<std::string> SwarmStateNames(int vehicles,
+                                         SwarmVehicle vehicle = SwarmVehicle::kQuadrotor);
 
 // The summary row of SPEC 1.7 at one time.
 struct SwarmSummary {
@@ -52,13 +63,11 @@ struct SwarmSummary {
 
 class Swarm final : public OdeSystem<kDynamic> {
  public:
-  static constexpr int kVehicleDim = kQuadrotorDim;
-
   // `reference` gives c(t) (its position) and psi_r.  Throws InputError on bad params.
   Swarm(const Airframe& af, const CascadeGains& gains, const Reference& reference,
         const SwarmParams& params);
 
-  int dim() const override { return kVehicleDim * params_.N; }
+  int dim() const override { return n_ * params_.N; }
   void Evaluate(double t, const State& y, const ComponentSet& which,
                 State& dydt) const override;
   // Dense forms, scattered from the sparse values: small N only (n^2 doubles).
@@ -68,10 +77,11 @@ class Swarm final : public OdeSystem<kDynamic> {
   bool has_sparse_jacobian() const override { return true; }
   SparsityPattern JacobianSparsity() const override { return Pattern(); }
   void EvaluateJacobianValues(double t, const State& y, double* values) const override;
-  int jacobian_block_size() const override { return kVehicleDim; }
+  int jacobian_block_size() const override { return n_; }
   std::string CheckState(double t, const State& y) const override;
 
   int vehicles() const { return params_.N; }
+  int vehicle_dim() const { return n_; }  // n: 12, or 16 with rotors
   const SwarmParams& params() const { return params_; }
   // Neighbours of vehicle i, in increasing index order.
   std::vector<int> Neighbours(int i) const;
@@ -85,17 +95,24 @@ class Swarm final : public OdeSystem<kDynamic> {
   SwarmSummary Summarise(double t, const State& y) const;
 
   // --- The per-vehicle pieces on a state held elsewhere (a rank's block and its halo in
-  // the distributed swarm, SPEC 6.4); Evaluate and Summarise use the same ones.
+  // the distributed swarm, SPEC 6.4); Evaluate, the Jacobian values, CheckState and
+  // Summarise run the same ones, so both give the same numbers bit for bit.
   const Reference& reference() const { return reference_; }
   // Vehicle i's reference given c(t), with `position_of(j)` -> a pointer to vehicle j's
   // x, y, z (called for i and its neighbours only).
   template <class PositionOf>
   Reference::Value VehicleReferenceWith(const Reference::Value& c, int i,
                                         PositionOf position_of) const;
-  // The single vehicle as ClosedLoopQuadrotor at its reference (VehicleReference's value).
-  ClosedLoopQuadrotor VehicleAt(const Reference::Value& r) const;
+  // f_i = every component of one vehicle's closed loop at state y_i and reference r
+  // (VehicleReference's value); y_i and f_i hold vehicle_dim() doubles.
+  void EvaluateVehicleAt(const Reference::Value& r, const double* yi, double* fi) const;
+  // J_i, the single vehicle's n x n closed-loop Jacobian at (r, y_i), column-major and
+  // unscaled (the swarm's own block scales its position columns by OwnPositionScale).
+  void VehicleJacobianAt(const Reference::Value& r, const double* yi, double* J) const;
   // 1 + k_c |N(i)|: the factor of the position columns of vehicle i's own Jacobian block.
   double OwnPositionScale(int i) const;
+  // "" or why vehicle i's state y_i (vehicle_dim() doubles) is not admissible.
+  std::string CheckVehicle(double t, const double* yi) const;
   // Summarise over vehicles [first, last) of a block whose vehicle `first` starts at
   // y_block[0], before the centroid's division by N: cx, cy, cz are sums.
   SwarmSummary SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
@@ -108,20 +125,33 @@ class Swarm final : public OdeSystem<kDynamic> {
   // methods never pay for them (at N = 1e6 they are about 1 GB).
   const SparsityPattern& Pattern() const;
   void BuildPattern() const;
-  // The single vehicle i as ClosedLoopQuadrotor with its reference at y, given c(t).
-  ClosedLoopQuadrotor Vehicle(const Reference::Value& c, const State& y, int i) const;
+  // The per-vehicle loops, on the vehicle's closed loop V (ClosedLoopQuadrotor or
+  // ClosedLoopQuadrotorRotors) with vehicle i's reference handed to V::EvaluateAt.
+  template <class V>
+  void EvaluateVehicles(const V& vehicle, double t, const State& y, const ComponentSet& which,
+                        State& dydt) const;
+  template <class V>
+  void JacobianValuesOfVehicles(const V& vehicle, double t, const State& y,
+                                double* values) const;
+  // Vehicle i's Jacobian J_i scattered: own block (position columns scaled), -k_c J_i
+  // in each neighbour's position columns.
+  void ScatterVehicleJacobian(int i, const double* J, double* values) const;
 
   Airframe airframe_;
   CascadeGains gains_;
   Reference reference_;
   SwarmParams params_;
+  int n_;  // states per vehicle
+  // One vehicle, built once; its own reference is unused (EvaluateAt gets vehicle i's).
+  ClosedLoopQuadrotor quad_;
+  ClosedLoopQuadrotorRotors rotor_quad_;
   std::vector<double> offsets_;       // o_i, three per vehicle
   std::vector<int> nbr_start_, nbr_;  // neighbours of i: nbr_[nbr_start_[i] .. nbr_start_[i+1])
   mutable std::once_flag pattern_once_;
   mutable SparsityPattern pattern_;
-  // Slot of own-block entry (r, c) of vehicle i at own_slots_[144 i + 12 r + c] (-1: not
+  // Slot of own-block entry (r, c) of vehicle i at own_slots_[n^2 i + n r + c] (-1: not
   // structural); of neighbour entry m (in nbr_ order), row r, position column c at
-  // nbr_slots_[36 m + 3 r + c].
+  // nbr_slots_[3 n m + 3 r + c].
   mutable std::vector<int> own_slots_, nbr_slots_;
 };
 

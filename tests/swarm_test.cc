@@ -9,6 +9,8 @@
 
 #include "core/errors.h"
 #include "models/swarm.h"
+#include "simulation/config.h"
+#include "simulation/registry.h"
 #include "step_reference.h"
 #include "test_util.h"
 
@@ -21,6 +23,12 @@ using testing::StepReference;
 
 Swarm MakeSwarm(int n, int k) {
   return Swarm(Airframe{}, CascadeGains{}, StepReference(), SwarmParams{n, k, 0.2, 2.0});
+}
+
+// The swarm of SPEC 1.7 with the 16-state vehicles of SPEC 1.6.
+Swarm MakeRotorSwarm(int n, int k) {
+  return Swarm(Airframe{}, CascadeGains{}, StepReference(),
+               SwarmParams{n, k, 0.2, 2.0, SwarmVehicle::kRotors, RotorParams{}});
 }
 
 Eigen::VectorXd Eval(const Swarm& s, double t, const Eigen::VectorXd& y) {
@@ -37,10 +45,10 @@ Eigen::VectorXd PerturbedState(const Swarm& s, std::mt19937_64& rng) {
   return y;
 }
 
-TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
-  std::mt19937_64 rng(5);
-  for (int k : {2, 4}) {
-    const Swarm s = MakeSwarm(5, k);
+// The sparse Jacobian of `s` against central differences at three perturbed states, and
+// nothing outside its pattern.
+void ExpectJacobianMatchesCentralDifferences(const Swarm& s, int k, std::mt19937_64& rng) {
+  {
     s.JacobianSparsity().Validate();
     for (int trial = 0; trial < 3; ++trial) {
       const Eigen::VectorXd y = PerturbedState(s, rng);
@@ -59,6 +67,101 @@ TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
           }
     }
   }
+}
+
+TEST(Swarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
+  std::mt19937_64 rng(5);
+  for (int k : {2, 4}) ExpectJacobianMatchesCentralDifferences(MakeSwarm(5, k), k, rng);
+}
+
+TEST(RotorSwarm, SparseJacobianMatchesCentralDifferencesAtFiveVehicles) {
+  std::mt19937_64 rng(7);
+  for (int k : {2, 4}) ExpectJacobianMatchesCentralDifferences(MakeRotorSwarm(5, k), k, rng);
+}
+
+// 16 states per vehicle; the pattern is the single rotor vehicle's block and, for each
+// neighbour, the rows its position columns reach (all of its block's x, y, z rows).
+TEST(RotorSwarm, PatternHoldsSixteenStateBlocksAndNeighbourPositionColumns) {
+  const Swarm one = MakeRotorSwarm(1, 2);
+  const Swarm s = MakeRotorSwarm(7, 2);
+  EXPECT_EQ(s.vehicle_dim(), 16);
+  EXPECT_EQ(s.dim(), 7 * 16);
+  EXPECT_EQ(s.jacobian_block_size(), 16);
+  const ClosedLoopQuadrotorRotors single(Airframe{}, RotorParams{}, CascadeGains{}, StepReference());
+  const auto own = single.JacobianPattern();
+  int own_nnz = 0, position_nnz = 0;
+  for (int r = 0; r < 16; ++r)
+    for (int c = 0; c < 16; ++c) {
+      own_nnz += own(r, c);
+      if (c < 3) position_nnz += own(r, c);
+    }
+  EXPECT_EQ(one.JacobianSparsity().nnz(), own_nnz);
+  EXPECT_EQ(s.JacobianSparsity().nnz(), 7 * (own_nnz + 2 * position_nnz));
+}
+
+TEST(RotorSwarm, StateNamesAndInitialStateHaveRotorsAtHover) {
+  const auto names = SwarmStateNames(2, SwarmVehicle::kRotors);
+  ASSERT_EQ(names.size(), 32u);
+  EXPECT_EQ(names[12], "w1.0");
+  EXPECT_EQ(names[15], "w4.0");
+  EXPECT_EQ(names[16], "x.1");
+  const Swarm s = MakeRotorSwarm(3, 2);
+  const Swarm plain = MakeSwarm(3, 2);
+  const Eigen::VectorXd y = s.InitialState(), y12 = plain.InitialState();
+  const double hover = HoverRotorSpeed(Airframe{}, RotorParams{});
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(y.segment(16 * i, 12), y12.segment(12 * i, 12)) << "vehicle " << i;
+    for (int w = 12; w < 16; ++w) EXPECT_EQ(y[16 * i + w], hover);
+  }
+}
+
+// Without coupling, vehicle i is the single rotor closed loop with reference c + o_i.
+TEST(RotorSwarm, UncoupledVehicleEqualsTheSingleRotorClosedLoop) {
+  const Swarm s(Airframe{}, CascadeGains{}, StepReference(),
+                SwarmParams{4, 2, 0.0, 2.0, SwarmVehicle::kRotors, RotorParams{}});
+  std::mt19937_64 rng(3);
+  const Eigen::VectorXd y = PerturbedState(s, rng);
+  const Eigen::VectorXd f = Eval(s, 0.2, y);
+  for (int i = 0; i < 4; ++i) {
+    const auto o = s.Offset(i);
+    const Reference ref{Reference::Kind::kConstant, 1.0 + o[0], 1.0 + o[1], 1.0 + o[2], 0.5};
+    const ClosedLoopQuadrotorRotors single(Airframe{}, RotorParams{}, CascadeGains{}, ref);
+    RotorsState fi = RotorsState::Zero();
+    single.Evaluate(0.2, y.segment<16>(16 * i), ComponentSet::All(16), fi);
+    EXPECT_EQ(f.segment<16>(16 * i), fi) << "vehicle " << i;
+  }
+}
+
+// Through the registry: params.vehicle = rotors builds the 16-state swarm, its
+// partitions (rotors, and the 12-state ones with the rotors slow) lifted to every
+// vehicle; an unknown vehicle is one line listing the choices.
+TEST(RotorSwarm, RegistryBuildsItAndLiftsTheVehiclePartitions) {
+  const Registry registry = Registry::BuiltIn();
+  const Config c = ParseConfig(registry, LoadConfigTable(std::nullopt,
+      {"model=swarm", "params.N=3", "params.vehicle=rotors", "partition=rotors"}));
+  const auto problem = BuildProblem(registry, c);
+  EXPECT_EQ(problem->dim(), 48);
+  EXPECT_EQ(problem->state_names()[31], "w4.1");
+  const Partition p = ResolvePartition(registry, c);
+  ASSERT_EQ(p.dim, 48);
+  for (int i = 0; i < 48; ++i) EXPECT_EQ(p.is_fast(i), i % 16 >= 12) << i;
+  const Partition paper = registry.partition("swarm", "paper", c.params, c.choices);
+  EXPECT_TRUE(paper.is_fast(16 + kVx));
+  EXPECT_FALSE(paper.is_fast(16 + 12));
+  // The default partition of the rotor vehicle is `rotors`, as for quadrotor-rotors.
+  EXPECT_EQ(ParseConfig(registry, LoadConfigTable(std::nullopt,
+                {"model=swarm", "params.vehicle=rotors"})).partition_name, "rotors");
+  // `rotors` is no partition of the 12-state vehicle.
+  EXPECT_THROW(ParseConfig(registry, LoadConfigTable(std::nullopt,
+                   {"model=swarm", "partition=rotors"})), InputError);
+}
+
+TEST(RotorSwarm, UnknownVehicleIsOneLineListingTheChoices) {
+  const auto r = testing::RunCli("simulate --set model=swarm --set params.vehicle=hexa --out -");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("params.vehicle"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("quadrotor"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rotors"), std::string::npos) << r.output;
 }
 
 TEST(Swarm, NeighboursFormARingWithoutSelfOrRepeats) {
@@ -170,41 +273,57 @@ TEST(Swarm, SummaryGivesCentroidFormationErrorAndTilt) {
 }
 
 // The pieces the distributed swarm (SPEC 6.4) evaluates a rank's block with: a vehicle's
-// RHS from VehicleReferenceWith (positions looked up elsewhere) + VehicleAt equals the
-// swarm's Evaluate bit for bit, the own block is the sparse Jacobian's diagonal block,
-// and the summary of two halves sums to the whole.
-TEST(Swarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
-  const Swarm s = MakeSwarm(9, 4);
+// RHS from VehicleReferenceWith (positions looked up elsewhere) + EvaluateVehicleAt
+// equals the swarm's Evaluate bit for bit, VehicleJacobianAt scaled by OwnPositionScale
+// is the sparse Jacobian's diagonal block, CheckVehicle accepts the initial state, and
+// the summary of two halves sums to the whole; for the 12- and the 16-state vehicle.
+void ExpectPerVehiclePiecesEqualTheSwarm(const Swarm& s) {
+  const int n = s.vehicle_dim(), N = s.vehicles();
   const Eigen::VectorXd y = s.InitialState();
   const double t = 0.3;
   Eigen::VectorXd f = Eigen::VectorXd::Zero(s.dim());
   s.Evaluate(t, y, ComponentSet::All(s.dim()), f);
-  const Eigen::MatrixXd J = [&] {
-    Eigen::MatrixXd j;
-    s.EvaluateJacobian(t, y, j);
-    return j;
-  }();
+  Eigen::MatrixXd J;
+  s.EvaluateJacobian(t, y, J);
+  const Eigen::Matrix<bool, kDynamic, kDynamic> pattern = s.JacobianPattern();
   const Eigen::VectorXd copy = y;  // another array: the lookup must not depend on y's address
   const Reference::Value c = s.reference().At(t);
-  for (int i = 0; i < 9; ++i) {
-    const auto position_of = [&copy](int j) { return copy.data() + 12 * j; };
-    const ClosedLoopQuadrotor v = s.VehicleAt(s.VehicleReferenceWith(c, i, position_of));
-    QuadState fi = QuadState::Zero();
-    v.Evaluate(t, QuadState(copy.segment<12>(12 * i)), ComponentSet::All(12), fi);
-    for (int k = 0; k < 12; ++k) EXPECT_EQ(fi[k], f[12 * i + k]) << "vehicle " << i;
-    QuadJacobian Ji;
-    v.EvaluateJacobian(t, QuadState(copy.segment<12>(12 * i)), Ji);
+  Eigen::VectorXd fi(n);
+  Eigen::MatrixXd Ji(n, n);
+  for (int i = 0; i < N; ++i) {
+    const auto position_of = [&copy, n](int j) { return copy.data() + n * j; };
+    const Reference::Value r = s.VehicleReferenceWith(c, i, position_of);
+    s.EvaluateVehicleAt(r, copy.data() + n * i, fi.data());
+    for (int k = 0; k < n; ++k) EXPECT_EQ(fi[k], f[n * i + k]) << "vehicle " << i;
+    s.VehicleJacobianAt(r, copy.data() + n * i, Ji.data());
     Ji.leftCols<3>() *= s.OwnPositionScale(i);
-    EXPECT_LT((Ji - J.block<12, 12>(12 * i, 12 * i)).cwiseAbs().maxCoeff(), 1e-15) << i;
+    // Equal on the pattern; off it the sparse form drops round-off residues (2.8e-17 in
+    // dz'/dtheta at this state) that J_i may hold.
+    for (int r = 0; r < n; ++r)
+      for (int k = 0; k < n; ++k) {
+        if (pattern(n * i + r, n * i + k))
+          EXPECT_EQ(Ji(r, k), J(n * i + r, n * i + k)) << i << ": " << r << ", " << k;
+        else
+          EXPECT_LT(std::abs(Ji(r, k)), 1e-15) << i << ": " << r << ", " << k;
+      }
+    EXPECT_EQ(s.CheckVehicle(t, copy.data() + n * i), "") << i;
   }
   EXPECT_DOUBLE_EQ(s.OwnPositionScale(0), 1.0 + 0.2 * 4);
   const SwarmSummary whole = s.Summarise(t, y);
   const SwarmSummary a = s.SummariseVehicles(c, y.data(), 0, 4);
-  const SwarmSummary b = s.SummariseVehicles(c, y.data() + 12 * 4, 4, 9);
-  EXPECT_NEAR((a.cx + b.cx) / 9, whole.cx, 1e-15);
-  EXPECT_NEAR((a.cz + b.cz) / 9, whole.cz, 1e-15);
+  const SwarmSummary b = s.SummariseVehicles(c, y.data() + n * 4, 4, N);
+  EXPECT_NEAR((a.cx + b.cx) / N, whole.cx, 1e-15);
+  EXPECT_NEAR((a.cz + b.cz) / N, whole.cz, 1e-15);
   EXPECT_EQ(std::max(a.formation_error, b.formation_error), whole.formation_error);
   EXPECT_EQ(std::max(a.max_abs_phi, b.max_abs_phi), whole.max_abs_phi);
+}
+
+TEST(Swarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
+  ExpectPerVehiclePiecesEqualTheSwarm(MakeSwarm(9, 4));
+}
+
+TEST(RotorSwarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
+  ExpectPerVehiclePiecesEqualTheSwarm(MakeRotorSwarm(9, 4));
 }
 
 }  // namespace
