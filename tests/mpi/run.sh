@@ -53,9 +53,44 @@ cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
 RUNS
     done
   done
+  swarm_rotors
   swarm_more_ranks
   swarm_fails_and_refusals
   echo "mpi swarm: ok"
+}
+
+# The 16-state vehicle (params.vehicle = rotors, SPEC 1.6): serial and np 2 at N = 8,
+# K = 2 and 4; rk4 runs the serial swarm's arithmetic, so the CSVs are equal byte for
+# byte (cmp); cvode + gmres (16 x 16 block-Jacobi blocks) within the tolerance above.
+swarm_rotors() {
+  local k name extra tol common
+  for k in 2 4; do
+    while IFS='|' read -r -u 3 name extra tol; do
+      # shellcheck disable=SC2206  # $extra: zero or more words, split on purpose
+      common=(simulate --set model=swarm --set params.vehicle=rotors --set params.N=8
+              --set "params.K=$k" --set t_final=2 --set output_dt=0.1 --set "integrator.name=$name"
+              $extra)
+      rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+      timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
+        { cat "$out/s.log"; exit 1; }
+      timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+        2> "$out/p.log" < /dev/null || { cat "$out/p.log"; exit 1; }
+      grep -q "on 2 MPI ranks" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+      head -1 "$out/p/swarm.csv" | grep -q ',w4.7$' ||
+        { echo "mpi swarm: rotors K=$k $name: the header lacks w4.7"; exit 1; }
+      if [ "$name" = rk4 ]; then
+        cmp "$out/s/swarm.csv" "$out/p/swarm.csv" ||
+          { echo "mpi swarm: rotors K=$k rk4 is not bit-identical to the serial run"; exit 1; }
+      else
+        # shellcheck disable=SC2086
+        /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" $tol ||
+          { echo "mpi swarm: rotors K=$k $name $extra differs"; exit 1; }
+      fi
+    done 3<<'RUNS'
+rk4||
+cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
+RUNS
+  done
 }
 
 # With 2 ranks both ends of a block face the same peer: 3 ranks give each rank two
