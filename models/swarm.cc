@@ -154,25 +154,13 @@ Swarm::State Swarm::InitialState() const {
   return y0;
 }
 
-// s_r,i = c(t) + o_i + k_c sum_j ((s_j - o_j) - (s_i - o_i))
+// s_r,i: VehicleReferenceWith (swarm.h) on this state.
 Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const {
   return VehicleReference(reference_.At(t), y, i);
 }
 
 Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State& y, int i) const {
-  const int kN = n_;
-  Reference::Value ref = c;
-  const double* oi = &offsets_[static_cast<size_t>(kPos * i)];
-  double sum[3] = {0, 0, 0};
-  for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
-    const int j = nbr_[static_cast<size_t>(m)];
-    const double* oj = &offsets_[static_cast<size_t>(kPos * j)];
-    for (int a = 0; a < kPos; ++a) sum[a] += (y[kN * j + a] - oj[a]) - (y[kN * i + a] - oi[a]);
-  }
-  ref.x += oi[0] + params_.k_c * sum[0];
-  ref.y += oi[1] + params_.k_c * sum[1];
-  ref.z += oi[2] + params_.k_c * sum[2];
-  return ref;
+  return VehicleReferenceWith(c, i, [this, &y](int j) { return y.data() + static_cast<Eigen::Index>(n_) * j; });
 }
 
 // Vehicle i's components of `which`, through the one vehicle object with vehicle i's
@@ -228,12 +216,42 @@ void Swarm::EvaluateJacobianValues(double t, const State& y, double* values) con
     JacobianValuesOfVehicles(quad_, t, y, values);
 }
 
+// One vehicle through the same EvaluateAt / JacobianAt calls as EvaluateVehicles and
+// JacobianValuesOfVehicles (every component), on vectors of n doubles held elsewhere.
+void Swarm::EvaluateVehicleAt(const Reference::Value& r, const double* yi, double* fi) const {
+  if (n_ == kRotorsDim) {
+    RotorsState f;
+    rotor_quad_.EvaluateAt(r, Eigen::Map<const RotorsState>(yi), AllComponents(kRotorsDim), f);
+    Eigen::Map<RotorsState>{fi} = f;
+  } else {
+    QuadState f;
+    quad_.EvaluateAt(r, Eigen::Map<const QuadState>(yi), AllComponents(kQuadrotorDim), f);
+    Eigen::Map<QuadState>{fi} = f;
+  }
+}
+
+void Swarm::VehicleJacobianAt(const Reference::Value& r, const double* yi, double* J) const {
+  if (n_ == kRotorsDim) {
+    ClosedLoopQuadrotorRotors::Jacobian Ji;
+    rotor_quad_.JacobianAt(r, Eigen::Map<const RotorsState>(yi), Ji);
+    Eigen::Map<ClosedLoopQuadrotorRotors::Jacobian>{J} = Ji;
+  } else {
+    QuadJacobian Ji;
+    quad_.JacobianAt(r, Eigen::Map<const QuadState>(yi), Ji);
+    Eigen::Map<QuadJacobian>{J} = Ji;
+  }
+}
+
+double Swarm::OwnPositionScale(int i) const {
+  return 1.0 + params_.k_c * (nbr_start_[static_cast<size_t>(i) + 1] - nbr_start_[static_cast<size_t>(i)]);
+}
+
 // J is column-major n x n (Eigen's default): J(r, c) = J[r + n c].
 void Swarm::ScatterVehicleJacobian(int i, const double* J, double* values) const {
   const int kN = n_;
   const int first = nbr_start_[static_cast<size_t>(i)], last = nbr_start_[static_cast<size_t>(i) + 1];
   // Own block: J, its position columns times 1 + k_c |N(i)|.
-  const double own_scale = 1.0 + params_.k_c * (last - first);
+  const double own_scale = OwnPositionScale(i);
   const int* own = &own_slots_[static_cast<size_t>(kN) * kN * i];
   for (int r = 0; r < kN; ++r)
     for (int c = 0; c < kN; ++c)
@@ -279,23 +297,33 @@ Eigen::Matrix<bool, kDynamic, kDynamic> Swarm::JacobianPattern() const {
   return p;
 }
 
+std::string Swarm::CheckVehicle(double t, const double* yi) const {
+  return n_ == kRotorsDim ? rotor_quad_.CheckState(t, Eigen::Map<const RotorsState>(yi))
+                          : CheckQuadrotorState(Eigen::Map<const QuadState>(yi), /*closed_loop=*/true);
+}
+
 std::string Swarm::CheckState(double t, const State& y) const {
   for (int i = 0; i < params_.N; ++i) {
-    std::string reason = n_ == kRotorsDim
-                             ? rotor_quad_.CheckState(t, y.segment<kRotorsDim>(kRotorsDim * i))
-                             : CheckQuadrotorState(y.segment<kQuadrotorDim>(kQuadrotorDim * i),
-                                                   /*closed_loop=*/true);
+    std::string reason = CheckVehicle(t, y.data() + static_cast<Eigen::Index>(n_) * i);
     if (!reason.empty()) return fmt::format("vehicle {}: {}", i, reason);
   }
   return {};
 }
 
 SwarmSummary Swarm::Summarise(double t, const State& y) const {
+  SwarmSummary s = SummariseVehicles(reference_.At(t), y.data(), 0, params_.N);
+  s.cx /= params_.N;
+  s.cy /= params_.N;
+  s.cz /= params_.N;
+  return s;
+}
+
+SwarmSummary Swarm::SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
+                                      int last) const {
   SwarmSummary s{0, 0, 0, 0, 0, 0};
-  const Reference::Value c = reference_.At(t);
-  for (int i = 0; i < params_.N; ++i) {
+  for (int i = first; i < last; ++i) {
     const auto o = Offset(i);
-    const double* yi = y.data() + static_cast<Eigen::Index>(n_) * i;
+    const double* yi = y_block + static_cast<size_t>(n_) * static_cast<size_t>(i - first);
     s.cx += yi[kX];
     s.cy += yi[kY];
     s.cz += yi[kZ];
@@ -304,9 +332,6 @@ SwarmSummary Swarm::Summarise(double t, const State& y) const {
     s.max_abs_phi = std::max(s.max_abs_phi, std::abs(yi[kPhi]));
     s.max_abs_theta = std::max(s.max_abs_theta, std::abs(yi[kTheta]));
   }
-  s.cx /= params_.N;
-  s.cy /= params_.N;
-  s.cz /= params_.N;
   return s;
 }
 

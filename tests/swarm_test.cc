@@ -272,5 +272,59 @@ TEST(Swarm, SummaryGivesCentroidFormationErrorAndTilt) {
   EXPECT_DOUBLE_EQ(sum.cx, (0 + 2 + 0.5 + 2) / 4.0 + 1.0);
 }
 
+// The pieces the distributed swarm (SPEC 6.4) evaluates a rank's block with: a vehicle's
+// RHS from VehicleReferenceWith (positions looked up elsewhere) + EvaluateVehicleAt
+// equals the swarm's Evaluate bit for bit, VehicleJacobianAt scaled by OwnPositionScale
+// is the sparse Jacobian's diagonal block, CheckVehicle accepts the initial state, and
+// the summary of two halves sums to the whole; for the 12- and the 16-state vehicle.
+void ExpectPerVehiclePiecesEqualTheSwarm(const Swarm& s) {
+  const int n = s.vehicle_dim(), N = s.vehicles();
+  const Eigen::VectorXd y = s.InitialState();
+  const double t = 0.3;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(s.dim());
+  s.Evaluate(t, y, ComponentSet::All(s.dim()), f);
+  Eigen::MatrixXd J;
+  s.EvaluateJacobian(t, y, J);
+  const Eigen::Matrix<bool, kDynamic, kDynamic> pattern = s.JacobianPattern();
+  const Eigen::VectorXd copy = y;  // another array: the lookup must not depend on y's address
+  const Reference::Value c = s.reference().At(t);
+  Eigen::VectorXd fi(n);
+  Eigen::MatrixXd Ji(n, n);
+  for (int i = 0; i < N; ++i) {
+    const auto position_of = [&copy, n](int j) { return copy.data() + n * j; };
+    const Reference::Value r = s.VehicleReferenceWith(c, i, position_of);
+    s.EvaluateVehicleAt(r, copy.data() + n * i, fi.data());
+    for (int k = 0; k < n; ++k) EXPECT_EQ(fi[k], f[n * i + k]) << "vehicle " << i;
+    s.VehicleJacobianAt(r, copy.data() + n * i, Ji.data());
+    Ji.leftCols<3>() *= s.OwnPositionScale(i);
+    // Equal on the pattern; off it the sparse form drops round-off residues (2.8e-17 in
+    // dz'/dtheta at this state) that J_i may hold.
+    for (int r = 0; r < n; ++r)
+      for (int k = 0; k < n; ++k) {
+        if (pattern(n * i + r, n * i + k))
+          EXPECT_EQ(Ji(r, k), J(n * i + r, n * i + k)) << i << ": " << r << ", " << k;
+        else
+          EXPECT_LT(std::abs(Ji(r, k)), 1e-15) << i << ": " << r << ", " << k;
+      }
+    EXPECT_EQ(s.CheckVehicle(t, copy.data() + n * i), "") << i;
+  }
+  EXPECT_DOUBLE_EQ(s.OwnPositionScale(0), 1.0 + 0.2 * 4);
+  const SwarmSummary whole = s.Summarise(t, y);
+  const SwarmSummary a = s.SummariseVehicles(c, y.data(), 0, 4);
+  const SwarmSummary b = s.SummariseVehicles(c, y.data() + n * 4, 4, N);
+  EXPECT_NEAR((a.cx + b.cx) / N, whole.cx, 1e-15);
+  EXPECT_NEAR((a.cz + b.cz) / N, whole.cz, 1e-15);
+  EXPECT_EQ(std::max(a.formation_error, b.formation_error), whole.formation_error);
+  EXPECT_EQ(std::max(a.max_abs_phi, b.max_abs_phi), whole.max_abs_phi);
+}
+
+TEST(Swarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
+  ExpectPerVehiclePiecesEqualTheSwarm(MakeSwarm(9, 4));
+}
+
+TEST(RotorSwarm, PerVehiclePiecesOnAStateHeldElsewhereEqualTheSwarm) {
+  ExpectPerVehiclePiecesEqualTheSwarm(MakeRotorSwarm(9, 4));
+}
+
 }  // namespace
 }  // namespace quadmr

@@ -11,6 +11,7 @@
 #                also over 3 ranks (an uneven split, the same order)
 #   split-fails  a work-precision point that throws on rank 1 fails the study as serially,
 #                the run named, within a timeout
+#   swarm        the distributed swarm equals the serial one (swarm_distributed below)
 set -euo pipefail
 build=$(cd "$1" && pwd)
 case_name=$2
@@ -46,6 +47,126 @@ split_fails() {
   echo "mpi split-fails: ok"
 }
 
+# The distributed swarm (SPEC 6.4): `simulate --set model=swarm` serial and under
+# mpirun -np 2, for rk4, arkode-erk and cvode + gmres at N = 8 (every state) and N = 37
+# (uneven blocks 18 / 19; the summary, reduced over the ranks), K = 2 and 4, the CSVs
+# compared by report/compare_results.py within
+#   rk4            --rtol 1e-12 (SPEC 6.4's fixed-step bound; the states agree to the
+#                  bit, the centroid's sum runs in another order: --atol 1e-14)
+#   arkode-erk     its default rtol 1e-6, atol 1e-10: --rtol 1e-4 --atol 1e-6 (an
+#                  accept/reject decision the global norm's order flips moves the
+#                  trajectory by about the global error; measured 4e-6 relative)
+#   cvode + gmres  its default rtol = atol = 1e-12: --rtol 1e-9 --atol 1e-11
+# the same on 3 and 4 ranks (swarm_more_ranks); then a failure on rank 1 only (rk4, h = 0.25: vehicle 5 leaves the admissible
+# attitude at t = 0.5) ends the job with exit 1 and the serial rows, within a timeout;
+# and the refusals (exit 2, one line naming the valid choices).
+swarm_distributed() {
+  local n k name extra tol common
+  for n in 8 37; do
+    for k in 2 4; do
+      # (fd 3: mpirun reads standard input)
+      while IFS='|' read -r -u 3 name extra tol; do
+        # shellcheck disable=SC2206  # $extra: zero or more words, split on purpose
+        common=(simulate --set model=swarm --set "params.N=$n" --set "params.K=$k" --set t_final=2
+                --set output_dt=0.1 --set "integrator.name=$name" $extra)
+        rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+        timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
+          { cat "$out/s.log"; exit 1; }
+        timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+          2> "$out/p.log" || { cat "$out/p.log"; exit 1; }
+        grep -q "on 2 MPI ranks" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+        # shellcheck disable=SC2086
+        /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" $tol ||
+          { echo "mpi swarm: N=$n K=$k $name $extra differs"; exit 1; }
+      done 3<<'RUNS'
+rk4||--rtol 1e-12 --atol 1e-14
+arkode-erk||--rtol 1e-4 --atol 1e-6
+cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
+RUNS
+    done
+  done
+  swarm_rotors
+  swarm_more_ranks
+  swarm_fails_and_refusals
+  echo "mpi swarm: ok"
+}
+
+# The 16-state vehicle (params.vehicle = rotors, SPEC 1.6): serial and np 2 at N = 8,
+# K = 2 and 4; rk4 runs the serial swarm's arithmetic, so the CSVs are equal byte for
+# byte (cmp); cvode + gmres (16 x 16 block-Jacobi blocks) within the tolerance above.
+swarm_rotors() {
+  local k name extra tol common
+  for k in 2 4; do
+    while IFS='|' read -r -u 3 name extra tol; do
+      # shellcheck disable=SC2206  # $extra: zero or more words, split on purpose
+      common=(simulate --set model=swarm --set params.vehicle=rotors --set params.N=8
+              --set "params.K=$k" --set t_final=2 --set output_dt=0.1 --set "integrator.name=$name"
+              $extra)
+      rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+      timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
+        { cat "$out/s.log"; exit 1; }
+      timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+        2> "$out/p.log" < /dev/null || { cat "$out/p.log"; exit 1; }
+      grep -q "on 2 MPI ranks" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+      head -1 "$out/p/swarm.csv" | grep -q ',w4.7$' ||
+        { echo "mpi swarm: rotors K=$k $name: the header lacks w4.7"; exit 1; }
+      if [ "$name" = rk4 ]; then
+        cmp "$out/s/swarm.csv" "$out/p/swarm.csv" ||
+          { echo "mpi swarm: rotors K=$k rk4 is not bit-identical to the serial run"; exit 1; }
+      else
+        # shellcheck disable=SC2086
+        /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" $tol ||
+          { echo "mpi swarm: rotors K=$k $name $extra differs"; exit 1; }
+      fi
+    done 3<<'RUNS'
+rk4||
+cvode|--set integrator.linear_solver=gmres|--rtol 1e-9 --atol 1e-11
+RUNS
+  done
+}
+
+# With 2 ranks both ends of a block face the same peer: 3 ranks give each rank two
+# peers, and N = 5, K = 8 on 4 ranks a neighbourhood that reaches past the next rank.
+swarm_more_ranks() {
+  local np n k run
+  for run in "3 37 4" "4 5 8"; do
+    read -r np n k <<< "$run"
+    local common=(simulate --set model=swarm --set "params.N=$n" --set "params.K=$k" --set t_final=1
+                  --set output_dt=0.1 --output states)
+    rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+    "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" || { cat "$out/s.log"; exit 1; }
+    timeout 120 mpirun --allow-run-as-root --oversubscribe -np "$np" "$build/quadmr" "${common[@]}" \
+      --out "$out/p/swarm.csv" 2> "$out/p.log" < /dev/null || { cat "$out/p.log"; exit 1; }
+    /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" --rtol 1e-12 ||
+      { echo "mpi swarm: N=$n K=$k on $np ranks differs"; exit 1; }
+  done
+}
+
+swarm_fails_and_refusals() {
+  local common=(simulate --set model=swarm --set params.N=8 --set t_final=5 --set output_dt=0.25
+                --set integrator.h=0.25)
+  local status=0
+  rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+  "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> /dev/null || true
+  timeout 120 "${mpirun[@]}" "$build/quadmr" "${common[@]}" --out "$out/p/swarm.csv" \
+    > "$out/p.log" 2>&1 || status=$?
+  [ "$status" -ne 124 ] || { echo "mpi swarm: a failure on one rank hung (timeout)"; exit 1; }
+  [ "$status" -ne 0 ] || { cat "$out/p.log"; echo "mpi swarm: exit 0 despite the failure"; exit 1; }
+  grep -q "failed at t = 0.5: vehicle 5: singular attitude" "$out/p.log" || { cat "$out/p.log"; exit 1; }
+  /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" --rtol 1e-12
+  local refused
+  for refused in "integrator.name=euler|valid: arkode-erk, cvode, rk4" \
+                 "integrator.name=cvode|integrator.linear_solver: 'dense' does not run distributed"; do
+    status=0
+    timeout 120 "${mpirun[@]}" "$build/quadmr" simulate --set model=swarm --set "${refused%%|*}" \
+      --out "$out/p/x.csv" > "$out/p.log" 2>&1 || status=$?
+    if [ "$status" -ne 2 ] || ! grep -q "${refused#*|}" "$out/p.log"; then
+      cat "$out/p.log"
+      exit 1
+    fi
+  done
+}
+
 case "$case_name" in
   study-work-precision | study-crossover | study-scale | study-table2 | study-speedup)
     same_study "${case_name#study-}" 2
@@ -77,5 +198,6 @@ case "$case_name" in
     grep -q '"status": "failed"' "$out/mpi/control/meta.json"
     echo "mpi rank-fails: ok (exit $status)"
     ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails)" >&2; exit 2 ;;
+  swarm) swarm_distributed ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm)" >&2; exit 2 ;;
 esac
