@@ -269,6 +269,9 @@ int Simulate(const Registry& registry, const std::string& config_path,
   else
     WriteTrajectory(out, problem->state_names(), result);
   const RunStats& s = result.stats;
+  // Under mpirun a model that does not distribute runs whole on every rank (the same
+  // rows); rank 0 writes them and says so, once.
+  if (!parallel::IsRoot()) return result.status.ok ? 0 : 1;
   std::cerr << fmt::format(
       "quadmr simulate: {} on {} ({} partition): {} rows, steps slow/fast {}/{}, rhs components "
       "slow/fast {}/{}, {:.3f} ms\n",
