@@ -33,18 +33,18 @@ same_study() {
   echo "mpi study-$name over $np ranks: ok"
 }
 
-# A point that throws (QUADMR_FAIL_WORK_PRECISION_RUN=1, on rank 1) fails the study:
-# exit 1, the run named, meta.json marked failed, no hang.
-split_fails() {
-  local status=0
-  QUADMR_FAIL_WORK_PRECISION_RUN=1 timeout 300 "${mpirun[@]}" -x QUADMR_FAIL_WORK_PRECISION_RUN \
-    "$build/quadmr" study work-precision --quick --out "$out/mpi" > "$out/log" 2>&1 || status=$?
+# A study whose run 1 throws on rank 1 (the test hook QUADMR_FAIL_<STUDY>_RUN=1) fails
+# as serially: exit 1 within the timeout, the run and rank named, meta.json "failed".
+study_fails() {
+  local case=$1 study=$2 hook=$3 status=0
+  env "$hook=1" timeout 300 "${mpirun[@]}" -x "$hook" \
+    "$build/quadmr" study "$study" --quick --out "$out/mpi" > "$out/log" 2>&1 || status=$?
   cat "$out/log"
-  [ "$status" -ne 124 ] || { echo "mpi split-fails: hung (timeout)"; exit 1; }
-  [ "$status" -eq 1 ] || { echo "mpi split-fails: exit $status, expected 1"; exit 1; }
-  grep -q "work-precision run 1 (on rank 1): injected failure" "$out/log"
-  grep -q '"status": "failed"' "$out/mpi/work-precision/meta.json"
-  echo "mpi split-fails: ok"
+  [ "$status" -ne 124 ] || { echo "mpi $case: hung (timeout)"; exit 1; }
+  [ "$status" -eq 1 ] || { echo "mpi $case: exit $status, expected 1"; exit 1; }
+  grep -q "$study run 1 (on rank 1): injected failure" "$out/log"
+  grep -q '"status": "failed"' "$out/mpi/$study/meta.json"
+  echo "mpi $case: ok"
 }
 
 # The distributed swarm (SPEC 6.4): `simulate --set model=swarm` serial and under
@@ -175,7 +175,7 @@ case "$case_name" in
     same_study stability 2
     same_study stability 3
     ;;
-  split-fails) split_fails ;;
+  split-fails) study_fails split-fails work-precision QUADMR_FAIL_WORK_PRECISION_RUN ;;
   same-files)
     timeout 600 "$build/quadmr" study control --quick --out "$out/serial" 2> "$out/serial.log"
     timeout 600 "${mpirun[@]}" "$build/quadmr" study control --quick --out "$out/mpi" \
@@ -187,17 +187,7 @@ case "$case_name" in
     [ "$(grep -c 'results in' "$out/mpi.log")" = 1 ] || { cat "$out/mpi.log"; exit 1; }
     echo "mpi same-files: ok"
     ;;
-  rank-fails)
-    status=0
-    QUADMR_FAIL_CONTROL_RUN=1 timeout 300 "${mpirun[@]}" -x QUADMR_FAIL_CONTROL_RUN \
-      "$build/quadmr" study control --quick --out "$out/mpi" > "$out/log" 2>&1 || status=$?
-    cat "$out/log"
-    [ "$status" -ne 124 ] || { echo "mpi rank-fails: hung (timeout)"; exit 1; }
-    [ "$status" -ne 0 ] || { echo "mpi rank-fails: exit 0 despite the failed run"; exit 1; }
-    grep -q "control run 1 (on rank 1): injected failure" "$out/log"
-    grep -q '"status": "failed"' "$out/mpi/control/meta.json"
-    echo "mpi rank-fails: ok (exit $status)"
-    ;;
+  rank-fails) study_fails rank-fails control QUADMR_FAIL_CONTROL_RUN ;;
   swarm) swarm_distributed ;;
   *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm)" >&2; exit 2 ;;
 esac
