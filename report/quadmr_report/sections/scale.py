@@ -66,18 +66,24 @@ def flat_sentence(method, result, what="cost per vehicle-step"):
     return "%s: %s %s from N = %d to %d (max/min %s)." % (method, what, verdict, ns[0], ns[-1], fmt(ratio, 3))
 
 
+def loglog_figure(curves, xlabel, ylabel):
+    """One log-log line per method from {method: (xs, ys)}, the axes labelled."""
+    fig, axs = subplots(w=6.4, h=4.2)
+    ax = axs[0][0]
+    for method, (xs, ys) in curves.items():
+        ax.loglog(xs, ys, "o-", label=method, lw=1.3, ms=4)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize="small")
+    return fig
+
+
 def part_scale(rep, sec):
     tbl = rep.results.table("scale", "runs.csv").require("scale", "N", "method", "status", "ms_per_vehicle",
                                                          "us_per_vehicle_step")
     rows = list(tbl.rows())
-    fig, axs = subplots(w=6.4, h=4.2)
-    ax = axs[0][0]
-    for method, (ns, cost) in cost_curves(rows).items():
-        ax.loglog(ns, cost, "o-", label=method, lw=1.3, ms=4)
-    ax.set_xlabel("vehicles N")
-    ax.set_ylabel("wall time per vehicle [ms] (one run)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize="small")
+    fig = loglog_figure(cost_curves(rows), "vehicles N", "wall time per vehicle [ms] (one run)")
     sec.add(rep.figure(fig, "scale_cost_per_vehicle",
                        "Cost per vehicle against N, log-log: a flat line is a cost per vehicle that does not "
                        "grow with the swarm; dense rises as its LU grows as N^3 until it stops."))
@@ -150,14 +156,8 @@ def part_scale_precision(rep, sec):
     tbl.require("scale", "N", "method", "status", "error", "time_us")
     rows = list(tbl.rows())
     n = int(to_float(rows[0]["N"]))
-    fig, axs = subplots(w=6.4, h=4.2)
-    ax = axs[0][0]
-    for method, (cost, err) in precision_curves(rows).items():
-        ax.loglog(cost, err, "o-", label=method, lw=1.3, ms=4)
-    ax.set_xlabel("wall time per vehicle [ms] (minimum of the timed runs)")
-    ax.set_ylabel("global state error (SPEC 3)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize="small")
+    fig = loglog_figure(precision_curves(rows), "wall time per vehicle [ms] (minimum of the timed runs)",
+                        "global state error (SPEC 3)")
     sec.add(rep.figure(fig, "scale_work_precision",
                        "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
                        "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))
