@@ -16,6 +16,13 @@ option(QUADMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(QUADMR_WERROR "Treat warnings as errors" OFF)
 # The libFuzzer target on the config path (fuzz/; clang only; fuzz/run.sh sets it up).
 option(QUADMR_FUZZ "Build the config fuzzer (clang, libFuzzer + ASan + UBSan)" OFF)
+# The Python module quadmr (python/, SPEC 6.6; pybind11-dev). Off by default in the
+# sanitizer build: a sanitized extension needs the ASan runtime preloaded into python3.
+if(QUADMR_SANITIZE OR QUADMR_FUZZ)
+  option(QUADMR_PYTHON "Build the Python module quadmr (pybind11)" OFF)
+else()
+  option(QUADMR_PYTHON "Build the Python module quadmr (pybind11)" ON)
+endif()
 
 # Warnings on, kept at zero.
 set(QUADMR_WARNINGS -Wall -Wextra -Wpedantic)
@@ -117,6 +124,9 @@ endif()
 if(QUADMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(QUADMR_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Installation: the layer libraries with a CMake package config, so that a user's own

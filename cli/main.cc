@@ -26,6 +26,7 @@
 #include "core/errors.h"
 #include "parallel/ranks.h"
 #include "simulation/registry.h"
+#include "studies/commands.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
 #include "output/result_file.h"
@@ -242,24 +243,24 @@ int Simulate(const Registry& registry, const std::string& config_path,
   const Config config = LoadConfig(registry, config_path, sets);
   if (output_kind != "auto" && output_kind != "states" && output_kind != "summary")
     ThrowUnknownChoice("--output", output_kind, {"auto", "states", "summary"});
-  // Study tables in the config are checked too (SPEC 6.5), though no study runs.
-  CheckStudyInputs(registry, config, {}, /*quick=*/false);
+#ifdef QUADMR_HAVE_DISTRIBUTED
+  const bool distributed = config.model == "swarm" && distributed::RunsDistributed(parallel::Size());
+#else
+  const bool distributed = false;
+#endif
+  // Every check before any work (studies/commands.h, shared with the Python module).
+  SimulationSetup setup = SetUpSimulation(registry, config, /*prepare=*/!distributed);
   for (const auto& key : UnusedOptionKeys(config.integrator))
     if (parallel::IsRoot())  // (under mpirun every rank would say it)
       std::cerr << fmt::format("quadmr simulate: warning: integrator.{} is not used by {}\n", key,
                                config.integrator.name);
-  const auto problem = BuildProblem(registry, config);
-  const Partition partition = ResolvePartition(registry, config);
+  const auto& problem = setup.problem;
+  const Partition& partition = setup.partition;
 #ifdef QUADMR_HAVE_DISTRIBUTED
-  if (config.model == "swarm" && distributed::RunsDistributed(parallel::Size()))
-    return SimulateDistributed(config, *problem, out_path, output_kind);
+  if (distributed) return SimulateDistributed(config, *problem, out_path, output_kind);
 #endif
-  const double span = problem->t_final() - problem->t0();
-  RequireGridRows(config.limits, span, problem->output_dt(), problem->dim() + 1);
-  auto run = problem->Prepare(config.integrator, partition);
-  RequireRunSteps(config.limits, span, run->macro_step(), config.integrator,
-                  ModelBlocks(registry, config));
-  const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
+  auto& run = setup.run;
+  const OutputGrid& grid = setup.grid;
   // Opened before the run, so that an unwritable path fails before the work.
   ResultFile out = out_path == "-" ? ResultFile::StandardOutput() : ResultFile(out_path);
   const RunResult result = run->Run(grid, /*record=*/true);
@@ -285,28 +286,13 @@ int Simulate(const Registry& registry, const std::string& config_path,
   return 0;
 }
 
-std::vector<const StudyInfo*> StudiesNamed(const std::string& name) {
-  std::vector<const StudyInfo*> todo;
-  for (const auto& s : StudyCatalog())
-    if (name == "all" || s.name == name) todo.push_back(&s);
-  if (todo.empty()) {
-    auto valid = StudyNames();
-    valid.push_back("all");
-    ThrowUnknownChoice("study", name, valid);
-  }
-  return todo;
-}
-
 int Study(const Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
   RequireOutPath(out_dir, "a results directory");
   const std::vector<const StudyInfo*> todo = StudiesNamed(name);
   const Config config = LoadConfig(registry, config_path, sets);
-  CheckStudyInputs(registry, config, todo, quick);
   Progress progress;
-  std::vector<std::string> failed;
-  for (const StudyInfo* s : todo)
-    if (!RunStudy(*s, registry, config, out_dir, quick, progress)) failed.push_back(s->name);
+  const std::vector<std::string> failed = RunStudies(registry, config, todo, out_dir, quick, progress);
   if (parallel::IsRoot())
     std::cerr << fmt::format("quadmr study: results in {}\n",
                              EscapeControl(std::filesystem::absolute(out_dir).string()));

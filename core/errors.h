@@ -21,6 +21,14 @@ class WriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A model that could not evaluate itself at run time (a Python right-hand side that
+// raised, python/): not bad input and not a bug, but the run's numerical failure.
+// Integrator::AdvanceTo turns it into a failed status at the last good point.
+class ModelEvaluationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // `text` with every control character escaped (newline as \n, tab as \t, NUL as \0,
 // ESC and the others as \xHH), so that an echoed value can neither split a message
 // over two lines, cut it short, nor drive the terminal.

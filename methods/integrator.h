@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/errors.h"
 #include "methods/run_record.h"
 #include "core/ode_system.h"
 #include "core/partition.h"
@@ -106,7 +107,12 @@ class Integrator {
   bool AdvanceTo(double tout) {
     if (!status_.ok) return false;
     const auto start = std::chrono::steady_clock::now();
-    const bool ok = DoAdvanceTo(tout);
+    bool ok = false;
+    try {
+      ok = DoAdvanceTo(tout);
+    } catch (const ModelEvaluationError& e) {  // (the SUNDIALS wrappers catch it themselves)
+      ok = Fail(t_, y_, e.what());
+    }
     stats_.wall_time_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return ok;

@@ -16,6 +16,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test
   python3-matplotlib python3-numpy python3-scipy   # report/ and bench/peers/ only
+  pybind11-dev python3-pybind11 python3-dev python3-pytest   # the Python module (python/)
   chromium                 # the report's browser check (tests: Report.BrowserCheck)
   clang-14 libclang-rt-14-dev   # fuzz/run.sh: libFuzzer, ASan, UBSan
 )

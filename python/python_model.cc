@@ -1,0 +1,248 @@
+#include "python_model.h"
+
+#include <pybind11/numpy.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <limits>
+#include <set>
+
+#include "core/errors.h"
+#include "simulation/problem.h"
+
+namespace py = pybind11;
+
+namespace quadmr::python {
+namespace {
+
+// "ZeroDivisionError: division by zero", on one line (pybind11's what() appends the
+// traceback).  Called with the GIL held.
+std::string DescribePythonError(const py::error_already_set& e) {
+  std::string type = "exception";
+  std::string text;
+  try {
+    type = py::str(e.type().attr("__name__"));
+    text = py::str(e.value());
+  } catch (const py::error_already_set&) {  // a __str__ that raises: the type alone
+  }
+  return EscapeControl(text.empty() ? type : type + ": " + text);
+}
+
+// A new NumPy array (Fortran order: an n x n one is laid out as Eigen's matrix) and
+// its data.  The GIL must be held.
+py::object NewArray(std::vector<py::ssize_t> shape, bool writeable, double** data) {
+  py::array_t<double, py::array::f_style> a(shape);
+  *data = a.mutable_data();
+  if (!writeable) py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;  // (as a py::object)
+}
+
+class PythonSystem final : public OdeSystem<kDynamic> {
+ public:
+  PythonSystem(int n, std::shared_ptr<PythonCallbacks> callbacks)
+      : n_(n), callbacks_(std::move(callbacks)) {}
+  ~PythonSystem() override {
+    if (!Py_IsInitialized()) {  // the interpreter is gone (process exit): nothing to release
+      for (auto* a : {&y_, &out_, &jac_}) a->release();
+      return;
+    }
+    py::gil_scoped_acquire gil;
+    for (auto* a : {&y_, &out_, &jac_}) *a = py::object();
+  }
+
+  int dim() const override { return n_; }
+
+  void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
+    py::gil_scoped_acquire gil;
+    const double* f = CallRhs(t, y.data(), "rhs");
+    for (int i = 0; i < n_; ++i)
+      if (which.has(i)) dydt[i] = f[i];
+  }
+
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override {
+    py::gil_scoped_acquire gil;
+    jac.resize(n_, n_);
+    if (callbacks_->jacobian.is_none()) return CentralDifferences(t, y, jac);
+    Arrays();
+    if (!jac_) jac_ = NewArray({n_, n_}, /*writeable=*/true, &jac_data_);
+    CopyIn(y.data());
+    double* j = jac_data_;
+    std::fill(j, j + static_cast<size_t>(n_) * static_cast<size_t>(n_),
+              std::numeric_limits<double>::quiet_NaN());
+    Call(callbacks_->jacobian, "jacobian", t, jac_);
+    // Column-major like Eigen's matrix: J[i, j] is entry (i, j).
+    for (int k = 0; k < n_ * n_; ++k)
+      if (!std::isfinite(j[k]))
+        throw ModelEvaluationError(fmt::format(
+            "jacobian(t, y, J) left J[{}, {}] non-finite at t = {} (write every entry)", k % n_,
+            k / n_, t));
+    std::memcpy(jac.data(), j, sizeof(double) * static_cast<size_t>(n_) * static_cast<size_t>(n_));
+  }
+
+ private:
+  // The arrays handed to the callbacks, made at the first call, with the GIL held (a
+  // problem may be built in a thread without it: a study's).
+  void Arrays() const {
+    if (y_) return;
+    y_ = NewArray({n_}, /*writeable=*/false, &y_data_);
+    out_ = NewArray({n_}, /*writeable=*/true, &out_data_);
+  }
+  void CopyIn(const double* y) const {
+    // (y_ is read-only for the callback; this side writes its data.)
+    std::memcpy(y_data_, y, sizeof(double) * static_cast<size_t>(n_));
+  }
+  void Call(const py::object& fn, const char* what, double t, const py::object& out) const {
+    try {
+      fn(t, y_, out);
+    } catch (py::error_already_set& e) {
+      throw ModelEvaluationError(
+          fmt::format("{} raised {} at t = {}", what, DescribePythonError(e), t));
+    }
+  }
+  // rhs(t, y, out) at y; returns out's data.  out starts as NaN, so an entry the
+  // callback forgot to write is caught here, not taken as a derivative.
+  const double* CallRhs(double t, const double* y, const char* what) const {
+    Arrays();
+    CopyIn(y);
+    double* f = out_data_;
+    std::fill(f, f + n_, std::numeric_limits<double>::quiet_NaN());
+    Call(callbacks_->rhs, what, t, out_);
+    for (int i = 0; i < n_; ++i)
+      if (!std::isfinite(f[i]))
+        throw ModelEvaluationError(fmt::format(
+            "rhs(t, y, out) left out[{}] non-finite at t = {} (write every entry of out)", i, t));
+    return f;
+  }
+  // Without a jacobian callback: (f(y + h e_j) - f(y - h e_j)) / 2h per column, with
+  // h = eps^(1/3) max(1, |y_j|), the step that balances truncation and round-off.
+  void CentralDifferences(double t, const State& y, Jacobian& jac) const {
+    State yp = y;
+    Eigen::VectorXd fp(n_);
+    for (int j = 0; j < n_; ++j) {
+      const double h = std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(y[j]));
+      yp[j] = y[j] + h;
+      fp = Eigen::Map<const Eigen::VectorXd>(CallRhs(t, yp.data(), "rhs (for the Jacobian)"), n_);
+      yp[j] = y[j] - h;
+      const Eigen::Map<const Eigen::VectorXd> fm(CallRhs(t, yp.data(), "rhs (for the Jacobian)"), n_);
+      jac.col(j) = (fp - fm) / (2 * h);
+      yp[j] = y[j];
+    }
+  }
+
+  int n_;
+  std::shared_ptr<PythonCallbacks> callbacks_;
+  // Null until the first call (creating them needs the GIL).
+  mutable py::object y_, out_, jac_;
+  mutable double* y_data_ = nullptr;
+  mutable double* out_data_ = nullptr;
+  mutable double* jac_data_ = nullptr;
+};
+
+void RequireFinite(const std::string& field, double v) {
+  if (!std::isfinite(v)) throw InputError(fmt::format("{}: must be finite (got {})", field, v));
+}
+
+}  // namespace
+
+PythonCallbacks::~PythonCallbacks() {
+  if (!Py_IsInitialized()) {
+    for (auto* o : {&rhs, &jacobian, &exact}) o->release();
+    return;
+  }
+  py::gil_scoped_acquire gil;
+  rhs = py::object();
+  jacobian = py::object();
+  exact = py::object();
+}
+
+ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
+  const std::string field = "register_model";
+  if (spec.name.empty()) throw InputError(field + ": name must not be empty");
+  if (spec.states.empty()) throw InputError(field + " " + spec.name + ": states must not be empty");
+  std::set<std::string> seen;
+  for (const auto& s : spec.states) {
+    if (s.empty()) throw InputError(field + " " + spec.name + ": a state name is empty");
+    if (!seen.insert(s).second)
+      throw InputError(fmt::format("{} {}: state '{}' is listed twice", field, spec.name,
+                                   EscapeControl(s)));
+  }
+  ModelInfo m;
+  m.name = spec.name;
+  m.description = spec.description.empty() ? "a model defined in Python" : spec.description;
+  m.state_names = spec.states;
+  m.capabilities.exact_solution = !spec.callbacks->exact.is_none();
+  m.partitions = spec.partitions;
+  if (m.partitions.empty()) m.partitions = {{"none", {}}};
+  m.default_partition = spec.default_partition.empty() ? m.partitions.front().first
+                                                       : spec.default_partition;
+  std::vector<std::string> partition_names;
+  for (const auto& p : m.partitions) partition_names.push_back(p.first);
+  if (std::find(partition_names.begin(), partition_names.end(), m.default_partition) ==
+      partition_names.end())
+    ThrowUnknownChoice("default_partition", m.default_partition, partition_names);
+
+  if (spec.scenarios.empty())
+    throw InputError(field + " " + spec.name +
+                     ": scenarios must name at least one (its time span and initial state)");
+  std::vector<std::string> scenario_names;
+  for (const auto& s : spec.scenarios) {
+    const std::string f = "scenarios." + s.name;
+    RequireFinite(f + ".t0", s.t0);
+    RequireFinite(f + ".t_final", s.t_final);
+    if (!(s.t_final > s.t0))
+      throw InputError(fmt::format("{}.t_final: must be > t0 = {} (got {})", f, s.t0, s.t_final));
+    if (!(s.output_dt > 0) || !std::isfinite(s.output_dt))
+      throw InputError(fmt::format("{}.output_dt: must be finite and > 0 (got {})", f, s.output_dt));
+    for (const auto& [state, value] : s.initial) {
+      if (!seen.count(state)) ThrowUnknownChoice(f + ".initial", state, spec.states);
+      RequireFinite(f + ".initial." + state, value);
+    }
+    ScenarioInfo info;
+    info.name = s.name;
+    info.description = s.description;
+    info.t0 = s.t0;
+    info.t_final = s.t_final;
+    info.output_dt = s.output_dt;
+    info.initial = NamedValues(s.initial.begin(), s.initial.end());
+    m.scenarios.push_back(std::move(info));
+    scenario_names.push_back(s.name);
+  }
+  m.default_scenario = spec.default_scenario.empty() ? scenario_names.front() : spec.default_scenario;
+  if (std::find(scenario_names.begin(), scenario_names.end(), m.default_scenario) ==
+      scenario_names.end())
+    ThrowUnknownChoice("default_scenario", m.default_scenario, scenario_names);
+
+  const int n = static_cast<int>(spec.states.size());
+  m.build = [name = spec.name, states = spec.states, callbacks = spec.callbacks,
+             n](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto system = std::make_shared<PythonSystem>(n, callbacks);
+    TypedProblem<kDynamic>::ExactFn exact;
+    if (!callbacks->exact.is_none()) {
+      exact = [callbacks, n, t0 = s.t0, y0 = Eigen::VectorXd(s.y0)](double t) {
+        py::gil_scoped_acquire gil;
+        try {
+          const auto y0_array = py::array_t<double>(n, y0.data());
+          const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>(
+              callbacks->exact(t, t0, y0_array));
+          if (v.ndim() != 1 || v.shape(0) != n)
+            throw ModelEvaluationError(fmt::format(
+                "exact(t, t0, y0) returned an array of shape ({}) at t = {} (expected ({},))",
+                v.ndim() == 1 ? fmt::format("{},", v.shape(0)) : "not 1-d", t, n));
+          return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), n));
+        } catch (py::error_already_set& e) {
+          throw ModelEvaluationError(
+              fmt::format("exact raised {} at t = {}", DescribePythonError(e), t));
+        }
+      };
+    }
+    return std::make_unique<TypedProblem<kDynamic>>(name, states, system, s.y0, s.t0, s.t_final,
+                                                    s.output_dt, exact);
+  };
+  return m;
+}
+
+void AddPythonModel(Registry& registry, ModelInfo info) { registry.AddModel(std::move(info)); }
+
+}  // namespace quadmr::python

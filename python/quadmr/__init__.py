@@ -1,0 +1,152 @@
+"""quadmr from Python: models, integrators and studies, NumPy in and out (SPEC 6.6).
+
+A thin layer over the C++ library the ``quadmr`` command uses.  Settings are the TOML
+keys of the configuration (SPEC 6.2), given as keyword arguments or dicts, nested
+(``integrator={"name": "cvode", "rtol": 1e-8}``) or dotted as the CLI's ``--set``
+(``**{"integrator.rtol": 1e-8}``); they pass the same checks, and bad input raises
+``ValueError`` with the CLI's one-line message.
+
+    >>> import quadmr
+    >>> run = quadmr.simulate(model="linear2", integrator="rk4", t_final=1.0)
+    >>> run.status, run.y.shape
+    ('ok', (101, 2))
+"""
+
+import atexit as _atexit
+import collections.abc as _abc
+import pathlib as _pathlib
+
+from . import _core
+from ._core import Simulation, airframes, integrators, models, partitions, studies, unregister_model
+
+__all__ = ["Simulation", "advise", "airframes", "integrators", "models", "partitions",
+           "register_model", "simulate", "studies", "study", "unregister_model"]
+
+
+def _settings(settings, kwargs):
+    """One dict of settings from a positional dict and keyword arguments (kwargs last);
+    ``integrator="name"`` is short for ``integrator={"name": "name"}``."""
+    merged = {}
+    for source in (settings or {}), kwargs:
+        if not isinstance(source, _abc.Mapping):
+            raise TypeError(f"settings: expected a dict of TOML keys (got {type(source).__name__})")
+        for key, value in source.items():
+            if key == "integrator" and isinstance(value, str):
+                value = {"name": value}
+            if key in merged and isinstance(merged[key], dict) and isinstance(value, _abc.Mapping):
+                merged[key] = {**merged[key], **value}
+            else:
+                merged[key] = value
+    return merged
+
+
+def simulate(settings=None, /, *, config=None, sets=(), **kwargs):
+    """Integrate one configuration, as ``quadmr simulate`` does.
+
+    Keyword arguments are the TOML keys: ``model``, ``airframe``, ``scenario``,
+    ``partition`` (a name or a list of fast states), ``t_final``, ``output_dt``,
+    ``integrator`` (a name or a dict of ``name, h, H, m, rtol, atol, ...``), ``params``,
+    ``controller``, ``initial``, ``reference``, ``limits``, a study's table, or dotted
+    keys.  ``config`` is a TOML file read first, ``sets`` a list of ``KEY=VALUE`` strings
+    applied last (the CLI's ``--config`` and ``--set``).
+
+    Returns a ``Simulation``: ``t`` (1-d) and ``y`` (rows x states), read-only NumPy
+    views of the run's storage; ``state_names``; ``stats`` (steps, RHS calls and
+    component evaluations per group, wall time); ``status`` ("ok" or "failed"),
+    ``t_fail``, ``y_fail``, ``reason``, ``message``.  A numerical failure (a blow-up, a
+    singular attitude, an exception raised by a Python model) is a failed status with
+    the rows up to it, not an exception.  The GIL is released during the run.
+    """
+    return _core._simulate(_settings(settings, kwargs), None if config is None else str(config),
+                           [str(s) for s in sets])
+
+
+def study(name, out="results", quick=False, *, config=None, sets=(), progress=True,
+          settings=None, **kwargs):
+    """Run a study (or "all") as ``quadmr study NAME --out OUT [--quick]`` does and return
+    the results directory (a ``pathlib.Path``; the study's files are in ``OUT/NAME/``).
+
+    Settings as for ``simulate``, e.g. ``model="mine"`` or
+    ``**{"work-precision.scenarios": ["decay"]}``.  Progress goes to stderr unless
+    ``progress=False``.  A study that fails raises ``RuntimeError`` (its meta.json says
+    why), bad input ``ValueError``.  The GIL is released while it runs.
+    """
+    return _pathlib.Path(_core._study(str(name), _settings(settings, kwargs),
+                                      None if config is None else str(config),
+                                      [str(s) for s in sets], str(out), bool(quick),
+                                      bool(progress)))
+
+
+def advise(*args, **kwargs):
+    """``quadmr advise`` (SPEC 6.1) from Python, where this build has it."""
+    if hasattr(_core, "advise"):
+        return _core.advise(*args, **kwargs)
+    raise NotImplementedError("quadmr.advise: this build has no `quadmr advise` yet")
+
+
+def _scenario(name, spec, states):
+    if not isinstance(spec, _abc.Mapping):
+        raise TypeError(f"scenarios.{name}: expected a dict of t0, t_final, output_dt, initial, "
+                        f"description (got {type(spec).__name__})")
+    unknown = set(spec) - {"t0", "t_final", "output_dt", "initial", "description"}
+    if unknown:
+        raise ValueError(f"scenarios.{name}: unknown key '{sorted(unknown)[0]}' "
+                         "(valid: t0, t_final, output_dt, initial, description)")
+    initial = spec.get("initial", {})
+    if isinstance(initial, _abc.Mapping):
+        initial = [(str(k), float(v)) for k, v in initial.items()]
+    else:  # a full state vector, in state order
+        values = [float(v) for v in initial]
+        if len(values) != len(states):
+            raise ValueError(f"scenarios.{name}.initial: {len(values)} values for "
+                             f"{len(states)} states (give a dict to set some)")
+        initial = list(zip(states, values))
+    return (str(name), str(spec.get("description", "")), float(spec.get("t0", 0.0)),
+            float(spec.get("t_final", 1.0)), float(spec.get("output_dt", 0.01)), initial)
+
+
+def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=None, *,
+                   exact=None, description="", default_partition=None, default_scenario=None):
+    """Register a model defined in Python; it is then a model like the built-in ones,
+    for ``simulate`` under every integrator and for the studies that apply.
+
+    - ``states``: the state names, in order.
+    - ``rhs(t, y, out)``: writes dy/dt into ``out`` (a NumPy array; ``y`` is read-only).
+      Every entry must be written.  An exception raised there ends the run with status
+      failed, naming it.
+    - ``jacobian(t, y, J)``: writes df/dy into the n x n array ``J``; without it the
+      implicit methods use central differences of ``rhs``.
+    - ``partitions``: ``{name: [fast state names]}``, the first the default unless
+      ``default_partition`` says otherwise (default ``{"none": []}``).
+    - ``scenarios``: ``{name: {"t0", "t_final", "output_dt", "initial", "description"}}``;
+      ``initial`` a dict of state values (others 0) or a full vector (default: one
+      scenario "default" on [0, 1] from 0).
+    - ``exact(t, t0, y0)``: the analytic solution, if known (studies use it as reference).
+
+    Registering a name again replaces the earlier model; a built-in name is refused.
+    Returns the model's entry as ``models()`` shows it.
+    """
+    for what, fn in (("rhs", rhs), ("jacobian", jacobian), ("exact", exact)):
+        if fn is not None and not callable(fn):
+            raise TypeError(f"register_model: {what} must be callable (got {type(fn).__name__})")
+    if isinstance(states, str):
+        raise TypeError("register_model: states must be a list of names (got a str)")
+    states = [str(s) for s in states]
+    if partitions is None:
+        partitions = {"none": []}
+    if not isinstance(partitions, _abc.Mapping):
+        raise TypeError("register_model: partitions must be a dict {name: [fast states]}")
+    parts = [(str(k), [str(s) for s in v]) for k, v in partitions.items()]
+    if scenarios is None:
+        scenarios = {"default": {}}
+    if not isinstance(scenarios, _abc.Mapping):
+        raise TypeError("register_model: scenarios must be a dict {name: {t0, t_final, ...}}")
+    scens = [_scenario(k, v, states) for k, v in scenarios.items()]
+    _core._register_model(str(name), str(description), states, rhs,
+                          None if jacobian is None else jacobian, exact, parts,
+                          default_partition or "", scens, default_scenario or "")
+    return models()[str(name)]
+
+
+# The Python callbacks held by registered models are released while Python is alive.
+_atexit.register(_core._clear)
