@@ -36,4 +36,11 @@ mkdir -p "$OUT_DIR"
 /usr/bin/python3 "$ROOT/bench/peers/scipy_peer.py" \
   --bench-json "$OUT_DIR/bench.json" --out "$OUT_DIR/peers_scipy.json" \
   --quadmr "$BUILD_DIR/quadmr"
+# The per-call cost of a Python RHS against the C++ one (about 1 s), where the build
+# has the Python module.
+if grep -q '^QUADMR_PYTHON:BOOL=ON' "$BUILD_DIR/CMakeCache.txt"; then
+  cmake --build "$BUILD_DIR" -j"$(nproc)" --target quadmr_python
+  PYTHONPATH="$BUILD_DIR/python" /usr/bin/python3 "$ROOT/bench/python_overhead.py" \
+    --json "$OUT_DIR/python_overhead.json"
+fi
 echo "run_bench.sh: wrote $OUT_DIR/bench.json and $OUT_DIR/peers_scipy.json"

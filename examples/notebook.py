@@ -95,9 +95,14 @@ single = sweep("euler", "h", steps)
 multi = sweep("mr-euler-forward", "H", steps, m=4)
 target = 1e-3
 c_single, c_multi = cost_at(single, target), cost_at(multi, target)
-print(f"at e_pos = {target:g}: euler {c_single and round(c_single)} full RHS evaluations, "
-      f"mr-euler-forward (m = 4) {c_multi and round(c_multi)}"
-      + (f": {c_single / c_multi:.2f}x fewer" if c_single and c_multi else ""))
+print(f"at e_pos = {target:g}: euler needs {c_single and round(c_single)} full RHS evaluations, "
+      f"mr-euler-forward (m = 4) {c_multi and round(c_multi)}")
+if c_single and c_multi:  # SPEC 3: a factor within 10 % is a tie
+    factor = c_single / c_multi
+    print(f"  euler / mr-euler-forward = {factor:.2f}: " +
+          ("a tie" if abs(np.log(factor)) < np.log(1.1) else
+           "multirate is cheaper" if factor > 1 else "single rate is cheaper") +
+          " (RHS work; wall times on a loaded machine are noisy)")
 fig, ax = plt.subplots(figsize=(5, 3.5))
 for label, pts in (("euler", single), ("mr-euler-forward, m = 4", multi)):
     ax.loglog([p[1] for p in pts], [p[0] for p in pts], "o-", label=label)
@@ -135,9 +140,15 @@ results = quadmr.study("work-precision", out=OUT / "results", quick=True, progre
 with open(results / "work-precision" / "points.csv") as f:
     points = [r for r in csv.DictReader(f) if r["status"] == "ok"]
 fig, ax = plt.subplots(figsize=(6, 4))
-for method in sorted({r["method"] for r in points}):
-    pts = sorted((float(r["rhs_evals"]), float(r["error"])) for r in points if r["method"] == method)
-    ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", ms=3, label=method)
+methods = sorted({r["method"] for r in points})
+colors = plt.get_cmap("tab20")(np.linspace(0, 1, len(methods)))
+unstable = [r for r in points if float(r["error"]) > 1.0]
+for method, color in zip(methods, colors):
+    pts = sorted((float(r["rhs_evals"]), float(r["error"])) for r in points
+                 if r["method"] == method and float(r["error"]) <= 1.0)
+    ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", ms=3, color=color, label=method)
+print(f"work-precision: {len(points)} points ok, {len(unstable)} of them with error > 1 "
+      "(explicit steps past the oscillator's stability bound) left out of the figure")
 ax.set(xlabel="RHS component evaluations", ylabel="global state error",
        title="work-precision on driven-lag (Python rhs)")
 ax.legend(fontsize=6, ncol=2)

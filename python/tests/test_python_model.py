@@ -82,7 +82,7 @@ def test_cvode_reaches_its_tolerance_with_the_python_jacobian_or_without(linear3
         quadmr.unregister_model("linear3-nojac")
 
 
-def test_a_python_twin_of_linear2_gives_the_c_plus_plus_numbers():
+def test_a_python_twin_of_linear2_gives_the_c_plus_plus_numbers_to_the_bit():
     a, b, c, d = -20.0, 1.0, 1.0, -1.0
 
     def twin(t, y, out):
@@ -97,7 +97,8 @@ def test_a_python_twin_of_linear2_gives_the_c_plus_plus_numbers():
             cpp = quadmr.simulate(model="linear2", integrator=integrator)
             py = quadmr.simulate(model="linear2-py", integrator=integrator)
             assert py.stats["rhs_components_fast"] == cpp.stats["rhs_components_fast"]
-            np.testing.assert_allclose(py.y, cpp.y, rtol=1e-14, atol=1e-300)
+            # The same arithmetic in the same order, on the dynamic-size path: the same bits.
+            assert np.array_equal(py.y, cpp.y)
     finally:
         quadmr.unregister_model("linear2-py")
 
