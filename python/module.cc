@@ -25,6 +25,12 @@
 #include "simulation/registry.h"
 #include "studies/commands.h"
 #include "studies/study.h"
+// `quadmr advise` (issue 22) is bound where the build has it: this branch was written
+// beside it, so the binding below compiles only once studies/advise.h is there.
+#if __has_include("studies/advise.h")
+#include "studies/advise.h"
+#define QUADMR_PYTHON_ADVISE 1
+#endif
 
 namespace py = pybind11;
 
@@ -209,11 +215,78 @@ std::string Study(const std::string& name, const py::dict& settings,
 }
 
 // --- advise -----------------------------------------------------------------------------
-// `quadmr advise` (issue 22) is not in this build yet.  Its binding goes here: parse
-// the settings as above, call the C++ entry point the CLI's advise calls with the GIL
-// released, and return its results path; quadmr/__init__.py calls _core.advise when
-// it exists.
+// quadmr.advise(...): AdviseOptions from the arguments (the model's settings as --set
+// strings, quadmr/__init__.py flattens them), quadmr::Advise with the GIL released, the
+// Advice as a dict.  Without studies/advise.h the module has no `advise`, and
+// quadmr.advise raises NotImplementedError.
+#ifdef QUADMR_PYTHON_ADVISE
+py::dict CostDict(double value, double low, double high, bool has_interval) {
+  return py::dict(py::arg("value") = value, py::arg("low") = low, py::arg("high") = high,
+                  py::arg("has_interval") = has_interval);
+}
+
+py::dict AdviseCall(const std::string& model, double error, const std::string& metric,
+                    double budget_s, const std::vector<std::string>& sets, const std::string& out,
+                    bool progress) {
+  AdviseOptions options;
+  options.model = model;
+  options.error = error;
+  options.metric = metric;
+  options.budget_s = budget_s;
+  options.sets = sets;
+  options.out_dir = out;  // empty: no files
+  options.quiet = !progress;
+  const std::shared_ptr<const Registry> registry = Snapshot();
+  Advice advice;
+  {
+    py::gil_scoped_release released;
+    advice = Advise(*registry, options);
+  }
+  py::list lines;
+  for (const AdviceLine& l : advice.lines) {
+    const RankedLine& r = l.ranked;
+    py::dict d;
+    d["method"] = l.method;
+    d["label"] = l.label;
+    d["partition"] = l.partition;
+    d["multirate"] = l.multirate;
+    d["parameter_name"] = l.parameter_name;
+    d["parameter"] = r.line.parameter;
+    d["settings"] = l.settings;
+    d["points"] = l.points;
+    d["note"] = l.note;
+    d["reached"] = r.line.reached;
+    d["rank"] = r.rank;
+    d["verdict"] = r.verdict;
+    d["family"] = r.family;
+    d["cost"] = CostDict(r.line.cost.value, r.line.cost.low, r.line.cost.high,
+                         r.line.cost.has_interval);
+    d["factor"] = CostDict(r.factor.value, r.factor.low, r.factor.high, r.factor.has_interval);
+    lines.append(d);
+  }
+  py::dict d;
+  d["model"] = advice.model;
+  d["metric"] = advice.metric;
+  d["error"] = advice.error;
+  d["answer"] = advice.answer;
+  d["best"] = advice.best() ? py::object(py::str(advice.best()->label)) : py::object(py::none());
+  d["multirate_within_tie"] = advice.multirate_within_tie;
+  d["lines"] = lines;
+  d["left_out"] = advice.left_out;
+  d["elapsed_s"] = advice.elapsed_s;
+  d["timed_runs"] = advice.timed_runs;
+  d["out"] = out.empty() ? py::object(py::none())
+                         : py::object(py::str(std::filesystem::absolute(out).string()));
+  return d;
+}
+
+void BindAdvise(py::module_& m) {
+  m.def("advise", &AdviseCall, py::arg("model"), py::arg("error"), py::arg("metric"),
+        py::arg("budget"), py::arg("sets"), py::arg("out"), py::arg("progress"));
+}
+#else
 void BindAdvise(py::module_& /*m*/) {}
+#endif
 
 // --- The registries, as `quadmr list` shows them ----------------------------------------
 py::dict ModelsDict() {

@@ -14,6 +14,8 @@ keys of the configuration (SPEC 6.2), given as keyword arguments or dicts, neste
 
 import atexit as _atexit
 import collections.abc as _abc
+import json as _json
+import math as _math
 import pathlib as _pathlib
 
 from . import _core
@@ -77,11 +79,53 @@ def study(name, out="results", quick=False, *, config=None, sets=(), progress=Tr
                                       bool(progress)))
 
 
-def advise(*args, **kwargs):
-    """``quadmr advise`` (SPEC 6.1) from Python, where this build has it."""
-    if hasattr(_core, "advise"):
-        return _core.advise(*args, **kwargs)
-    raise NotImplementedError("quadmr.advise: this build has no `quadmr advise` yet")
+def _toml_value(v):
+    """A Python value as TOML text (as --set parses it): the inverse of the CLI's parse."""
+    if hasattr(v, "tolist") and not isinstance(v, str):
+        v = v.tolist()
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+    if isinstance(v, str):
+        return _json.dumps(v)  # JSON's escapes are TOML's basic string escapes
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, _abc.Mapping):
+        return "{" + ", ".join(f"{_json.dumps(str(k))} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    raise ValueError(f"cannot be a TOML value (got a Python {type(v).__name__})")
+
+
+def _set_strings(settings, prefix=""):
+    """Settings as the CLI's --set strings ("integrator.rtol=1e-08")."""
+    for key, value in settings.items():
+        if value is None:
+            continue
+        if isinstance(value, _abc.Mapping):
+            yield from _set_strings(value, f"{prefix}{key}.")
+        else:
+            yield f"{prefix}{key}={_toml_value(value)}"
+
+
+def advise(model, error, metric=None, budget=60.0, out=None, *, progress=True, sets=(),
+           settings=None, **kwargs):
+    """``quadmr advise`` (SPEC 4.10): the cheapest integrator for a registered model at a
+    target error, at equal accuracy.  ``metric`` "e_pos" or "global" (default: e_pos
+    where the model has position states); ``budget`` seconds for the whole run; the
+    model's settings as for ``simulate`` (e.g. ``params={"tau_m": 0.005}``); ``out`` a
+    results directory for advise/advice.csv and meta.json (default: no files).
+
+    Returns a dict: ``answer`` (the CLI's paragraph), ``best`` (the cheapest line's
+    label or None), ``lines`` (ranked, each with its cost and interval, factor, verdict,
+    settings and note), ``left_out``, ``multirate_within_tie``, ``elapsed_s``.
+    """
+    if not hasattr(_core, "advise"):
+        raise NotImplementedError("quadmr.advise: this build has no `quadmr advise` yet")
+    strings = list(_set_strings(_settings(settings, kwargs))) + [str(s) for s in sets]
+    return _core.advise(str(model), float(error), metric or "", float(budget), strings,
+                        "" if out is None else str(out), bool(progress))
 
 
 def _scenario(name, spec, states):

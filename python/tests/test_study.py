@@ -37,8 +37,18 @@ def test_bad_study_input_raises_with_the_clis_line(tmp_path, cli_available, args
     assert "quadmr: " + str(raised.value) == line
 
 
-def test_advise_is_there_or_says_it_is_not():
-    if hasattr(quadmr._core, "advise"):
-        pytest.skip("advise is bound: its own tests cover it")
-    with pytest.raises(NotImplementedError, match="no `quadmr advise`"):
-        quadmr.advise(model="quadrotor")
+def test_advise_is_bound_where_the_build_has_it(tmp_path, cli_available):
+    code, _, _ = run_cli("advise", "--help")
+    if code != 0:  # this build has no `quadmr advise`: neither has the module
+        assert not hasattr(quadmr._core, "advise")
+        with pytest.raises(NotImplementedError, match="no `quadmr advise`"):
+            quadmr.advise("kpr", 1e-3)
+        return
+    code, _, err = run_cli("advise", "--model", "nope", "--error", "1e-3", "--out", str(tmp_path))
+    assert code == 2
+    with pytest.raises(ValueError) as raised:
+        quadmr.advise("nope", 1e-3)
+    assert "quadmr: " + str(raised.value) == err.strip().splitlines()[-1]
+    advice = quadmr.advise("kpr", 1e-4, metric="global", budget=10, out=tmp_path, progress=False)
+    assert advice["answer"] and advice["lines"] and (tmp_path / "advise" / "advice.csv").exists()
+    assert advice["best"] is None or advice["best"] == advice["lines"][0]["label"]
