@@ -38,8 +38,8 @@ def test_bad_study_input_raises_with_the_clis_line(tmp_path, cli_available, args
 
 
 def test_advise_is_bound_where_the_build_has_it(tmp_path, cli_available):
-    code, _, _ = run_cli("advise", "--help")
-    if code != 0:  # this build has no `quadmr advise`: neither has the module
+    _, usage, _ = run_cli("--help")
+    if "\n  advise " not in usage:  # this build has no `quadmr advise`: neither has the module
         assert not hasattr(quadmr._core, "advise")
         with pytest.raises(NotImplementedError, match="no `quadmr advise`"):
             quadmr.advise("kpr", 1e-3)
