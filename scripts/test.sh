@@ -32,7 +32,9 @@ if [ "$sanitize" = 1 ]; then
   cmake --build build-asan -j "$jobs"
   echo "== tests under sanitizers =="
   # The report's Python tests and the install test (a consumer built without
-  # sanitizers) exercise no sanitized code; they ran above. The MPI tests ran above
+  # sanitizers) exercise no sanitized code; they ran above. The Python module is not
+  # built here (QUADMR_PYTHON is off with QUADMR_SANITIZE: a sanitized extension would
+  # need the ASan runtime preloaded into python3); its tests ran above. The MPI tests ran above
   # too: OpenMPI's runtime keeps allocations to exit, which LeakSanitizer reports.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE "python|install|mpi"
