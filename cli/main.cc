@@ -26,9 +26,9 @@
 #include "core/errors.h"
 #include "parallel/ranks.h"
 #include "simulation/registry.h"
-#include "studies/commands.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
+#include "studies/commands.h"
 #include "output/result_file.h"
 #include "simulation/limits.h"
 #ifdef QUADMR_HAVE_DISTRIBUTED
