@@ -59,7 +59,7 @@ def write_eigen(root):
 def write_table2(root):
     """Table 2 with e_pos = 2 H / m, so every error is known in closed form; the wide H set
     with failures above 0.19; single-rate rows at each case's e_pos."""
-    rows, search, single = [], [], []
+    rows, search, single, bracket = [], [], [], []
     for s, H in zip(STRATEGIES, (0.04, 0.1, 0.04)):
         for h, m in ((H, 2), (H, 4), (H / 2, 2), (H / 2, 4)):
             e = 2.0 * h / m
@@ -67,6 +67,9 @@ def write_table2(root):
             case = len(rows)
             for method, hh, cost in (("euler", h / 20, 900 * h), ("rk4", h, 40 * 0.04 / h)):
                 single.append([case, s, h, m, e, method, hh, e * 0.9, e * 0.9, cost, cost * 0.95, 3, 1000, "ok"])
+            # euler's next larger grid step, above the case's e_pos (error 1.1 e at 0.8 of the cost):
+            # interpolated at e, euler costs 900 h * 0.8^(log(1/0.9)/log(1.1/0.9)) ~ 0.89 x 900 h.
+            bracket.append([case, "euler", h / 19, e * 1.1, 900 * h * 0.8, 900 * h * 0.78, 3, "ok"])
         for hset, hs in (("paper", (0.1, 0.05, 0.04, 0.02, 0.01)), ("wide", (0.5, 0.2, 0.19, 0.15, 0.11, 0.1, 0.05))):
             for h in hs:
                 bad = h >= 0.2
@@ -81,6 +84,8 @@ def write_table2(root):
     write_csv(os.path.join(root, "table2", "single_rate.csv"),
               ["case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
                "time_us_median", "time_us_min", "runs", "rhs_evals", "status"], single)
+    write_csv(os.path.join(root, "table2", "single_rate_bracket.csv"),
+              ["case", "method", "h", "e_pos_paper", "time_us_median", "time_us_min", "runs", "status"], bracket)
 
 
 def write_worst_variable(root):

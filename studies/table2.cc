@@ -29,6 +29,13 @@
 // variant's values).  `strategy` is the paper's short name (interp, forward, backward); the
 // integrator is mr-euler-<strategy>.
 //
+// single_rate_bracket.csv `case,method,h,e_pos_paper,time_us_median,time_us_min,runs,status`:
+// for each matched step h = H / k with k > 1, the next larger step of the grid,
+// H / (k - 1), whose e_pos is above the case's, timed right after the matched one, so
+// the report interpolates the single-rate cost at the case's own e_pos between two
+// points that bracket it (SPEC 3: equal accuracy on both sides; with k = 1 the grid has
+// no coarser step and the case is "not reached" by that method).
+//
 // [table2] settings: strategies, m, H_paper, H_wide, threshold, runs, warmup, partition,
 // single_rate_methods, single_rate_h_min, robustness_seeds.
 
@@ -55,6 +62,9 @@ const std::vector<std::string> kTable2Header = {
 const std::vector<std::string> kSingleRateHeader = {
     "case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
     "time_us_median", "time_us_min", "runs", "rhs_evals", "status"};
+
+const std::vector<std::string> kSingleRateBracketHeader = {
+    "case", "method", "h", "e_pos_paper", "time_us_median", "time_us_min", "runs", "status"};
 
 const std::vector<std::string> kRobustnessHeader = {
     "seed", "x0", "y0", "z0", "psi0", "x_r", "y_r", "z_r", "psi_r", "set", "strategy",
@@ -173,7 +183,8 @@ void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& r
 
 // The single-rate rows of one case (issue 12), measured right after it.
 void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const References& refs,
-                       std::int64_t case_number, const CaseRow& c, CsvWriter& csv) {
+                       std::int64_t case_number, const CaseRow& c, CsvWriter& csv,
+                       CsvWriter& bracket) {
   for (const auto& method : t.single_rate_methods) {
     std::vector<CsvWriter::Cell> row = {case_number, c.strategy, c.H, std::int64_t{c.m},
                                         c.e_pos_paper, method};
@@ -199,12 +210,23 @@ void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const Re
             meas.timing.median_us, meas.timing.min_us,
             static_cast<std::int64_t>(meas.timing.samples_us.size()),
             meas.run.stats.rhs_components(), "ok"});
+    if (step.k <= 1) continue;  // h = H: no coarser step divides the case's mesh
+    // The step just above the target: LargestStepWithin tried it first and it missed.
+    const double coarser = c.H / (step.k - 1);
+    const Measured above =
+        Measure(problem, SingleStepOptions(method, coarser), single, c.H, t.runs, t.warmup);
+    const bool ran = above.run.status.ok && !above.timing.samples_us.empty();
+    bracket.Row({case_number, method, coarser,
+                 PositionErrorOrInf(above.run, refs.Paper(c.H, problem.t_final())),
+                 ran ? above.timing.median_us : kNan, ran ? above.timing.min_us : kNan,
+                 static_cast<std::int64_t>(above.timing.samples_us.size()),
+                 ran ? std::string("ok") : above.run.status.Describe(problem.state_names())});
   }
 }
 
 // Where the study writes what it found, beside the files.
 struct Table2Output {
-  CsvWriter search, single_rate;
+  CsvWriter search, single_rate, single_rate_bracket;
   nlohmann::json chosen = nlohmann::json::object();
   nlohmann::json fastest = nullptr;  // fastest paper-set row within the threshold
   std::int64_t cases = 0;            // paper-set cases so far (single_rate.csv's `case`)
@@ -238,7 +260,8 @@ std::vector<CaseRow> RunSet(StudyContext& ctx, const Table2Settings& t, SpanProb
     for (size_t i = 0; i < cases.size(); ++i) {
       rows.push_back(MeasureCase(problem, t, refs, strategy, cases[i].first, cases[i].second));
       if (set_name == "paper")
-        MeasureSingleRate(problem, t, refs, ++out.cases, rows.back(), out.single_rate);
+        MeasureSingleRate(problem, t, refs, ++out.cases, rows.back(), out.single_rate,
+                          out.single_rate_bracket);
       ctx.progress.Tick(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(cases.size()));
     }
   }
@@ -334,7 +357,8 @@ void RunTable2Study(StudyContext& ctx) {
   Table2Output out{
       CsvWriter(ctx.out_dir / "search.csv", {"strategy", "set", "H", "m", "e_pos", "e_pos_exact",
                                               "chosen", "status", "reason"}),
-      CsvWriter(ctx.out_dir / "single_rate.csv", kSingleRateHeader)};
+      CsvWriter(ctx.out_dir / "single_rate.csv", kSingleRateHeader),
+      CsvWriter(ctx.out_dir / "single_rate_bracket.csv", kSingleRateBracketHeader)};
   const std::vector<std::pair<std::string, const std::vector<double>*>> sets = {
       {"paper", &t.H_paper}, {"wide", &t.H_wide}};
   for (const auto& [set_name, H_set] : sets) {

@@ -11,12 +11,17 @@
 // (SearchLargestH; deterministic, five short runs), so either way it is the H
 // table2/search.csv marks.  [worst-variable] H = ... fixes it.
 //
+// The paper's own Fig. 3 is at its seventh test, H = 0.05 (setting paper_H): where our
+// rule picks another H, the same files are written for paper_H too (suffix _paper_H, meta
+// "paper_H"), so the report compares Fig. 3 with the paper at the paper's H.
+//
 // Both trajectories on the multirate run's own macro mesh t_n (output_dt = H).
 // Files: mae.csv `state,mae,ref_min,ref_max,mae_units,worst` (mae normalised by the
 // reference's min and max; mae_units the plain MAE in the state's units, since the
 // paper quotes 0.0108 rad/s for r), trajectory.csv `t,state,baseline,multirate`.
 
 #include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
 #include <fstream>
 
@@ -56,7 +61,8 @@ std::optional<double> ChosenHOfTable2(const StudyContext& ctx, const std::string
 }  // namespace
 
 const std::vector<std::string>& WorstVariableSettingsKeys() {
-  static const std::vector<std::string> keys = {"H", "H_set", "m", "partition", "strategy", "threshold"};
+  static const std::vector<std::string> keys = {"H", "H_set", "m", "paper_H", "partition", "strategy",
+                                                "threshold"};
   return keys;
 }
 
@@ -90,24 +96,25 @@ double TheTable2H(StudyContext& ctx, const Problem& problem, const References& r
 
 // mae.csv (every state), trajectory.csv (the worst one) and the worst state in meta.
 void WriteWorstVariable(StudyContext& ctx, const Problem& problem, const RunResult& run,
-                        const Eigen::MatrixXd& base) {
+                        const Eigen::MatrixXd& base, const std::string& suffix = "",
+                        const std::string& meta_key = "worst") {
   const Eigen::VectorXd mae = NormalisedMae(run.y, base);
   const Eigen::VectorXd mae_units = (run.y - base).cwiseAbs().colwise().mean().transpose();
   Eigen::Index worst = 0;
   mae.maxCoeff(&worst);
 
   const auto& names = problem.state_names();
-  CsvWriter mae_csv(ctx.out_dir / "mae.csv",
+  CsvWriter mae_csv(ctx.out_dir / ("mae" + suffix + ".csv"),
                     {"state", "mae", "ref_min", "ref_max", "mae_units", "worst"});
   for (Eigen::Index i = 0; i < mae.size(); ++i)
     mae_csv.Row({names[static_cast<size_t>(i)], mae[i], base.col(i).minCoeff(),
                  base.col(i).maxCoeff(), mae_units[i], std::int64_t{i == worst ? 1 : 0}});
 
-  CsvWriter traj(ctx.out_dir / "trajectory.csv", {"t", "state", "baseline", "multirate"});
+  CsvWriter traj(ctx.out_dir / ("trajectory" + suffix + ".csv"), {"t", "state", "baseline", "multirate"});
   for (Eigen::Index k = 0; k < run.y.rows(); ++k)
     traj.Row({run.t[static_cast<size_t>(k)], names[static_cast<size_t>(worst)], base(k, worst),
               run.y(k, worst)});
-  ctx.meta["worst"] = {{"state", names[static_cast<size_t>(worst)]},
+  ctx.meta[meta_key] = {{"state", names[static_cast<size_t>(worst)]},
                        {"mae", mae[worst]},
                        {"mae_units", mae_units[worst]},
                        {"e_pos_paper", MaxPositionRelativeError(run.y, base)}};
@@ -138,7 +145,9 @@ void RunWorstVariableStudy(StudyContext& ctx) {
     RequireTable2Set("worst-variable.H_set", H_set, *problem);
     threshold = s.Number("threshold", 0.1);
   }
-  const double H_min = H > 0 ? H : *std::min_element(H_set.begin(), H_set.end());
+  const double paper_H = s.Number("paper_H", 0.05);
+  RequireSampleable("worst-variable.paper_H", paper_H, *problem);
+  const double H_min = std::min(paper_H, H > 0 ? H : *std::min_element(H_set.begin(), H_set.end()));
   ctx.config.limits.RequireSteps((problem->t_final() - problem->t0()) / H_min * m,
                                  "(t_final - t0) / worst-variable.H x worst-variable.m");
   if (ctx.check_only) return;
@@ -161,6 +170,19 @@ void RunWorstVariableStudy(StudyContext& ctx) {
     throw std::runtime_error(fmt::format("the multirate run failed: {}",
                                          run.status.Describe(problem->state_names())));
   WriteWorstVariable(ctx, *problem, run, refs.Paper(H));
+  if (std::abs(paper_H - H) <= 1e-12 * paper_H) {
+    ctx.meta["paper_H"] = ctx.meta["worst"];
+    ctx.meta["paper_H"]["H"] = H;
+    return;
+  }
+  ctx.progress.Stage("worst-variable", fmt::format("{} at the paper's H = {} m = {}", integrator, paper_H, m));
+  const RunResult at_paper = problem->Simulate(MultirateOptions(integrator, paper_H, m), partition, paper_H);
+  if (!at_paper.status.ok) {
+    ctx.meta["paper_H"] = {{"H", paper_H}, {"status", at_paper.status.Describe(problem->state_names())}};
+    return;
+  }
+  WriteWorstVariable(ctx, *problem, at_paper, refs.Paper(paper_H), "_paper_H", "paper_H");
+  ctx.meta["paper_H"]["H"] = paper_H;
 }
 
 }  // namespace quadmr

@@ -4,6 +4,7 @@ section (and one line on stderr), never the end of the page."""
 import html
 import os
 import re
+import shutil
 import sys
 
 import matplotlib.pyplot as plt
@@ -31,7 +32,7 @@ class Section:
 
 
 class Report:
-    def __init__(self, results, out, paper, svg=False, strict=False):
+    def __init__(self, results, out, paper, svg=False, strict=False, appendix=()):
         self.results = results
         self.out = out
         self.paper = paper
@@ -41,6 +42,10 @@ class Report:
         self.facts = {}  # numbers each section found, compared with the paper at the end
         self._warned = set()
         self._names = set()
+        self.appendix_rules = [re.compile(p + "$") for p in appendix]
+        self.appendix_figures = {}  # section id -> figure fragments drawn on the appendix page
+        self.appendix_subsections = {}  # section id -> [(title, html)] moved there by the page
+        self.current = None  # the section whose parts are running
 
     def warn(self, line):
         if line not in self._warned:
@@ -57,6 +62,7 @@ class Report:
         return sec
 
     def attempt(self, sec, part):
+        self.current = sec
         try:
             part(self, sec)
         except ResultProblem as exc:
@@ -86,11 +92,25 @@ class Report:
             return {}
 
     def raw_link(self, study, name=""):
-        """A link to a results file (the page links raw data, it does not paste it)."""
-        path = self.results.path(study, name)
-        rel = os.path.relpath(os.path.abspath(path), os.path.abspath(self.out))
+        """A link to a results file (the page links raw data, it does not paste it).  The file
+        is copied to out/data/<study>/ and linked relative to the page, so the links still
+        work when out/ is copied elsewhere."""
+        src = self.results.path(study, name)
         label = "%s/%s" % (study, name) if name else study + "/"
-        return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel.replace(os.sep, "/")), esc(label)))
+        rel = "data/" + label
+        dest = os.path.join(self.out, "data", study, name)
+        try:
+            if os.path.isdir(src):
+                for f in sorted(os.listdir(src)):
+                    if os.path.isfile(os.path.join(src, f)):
+                        os.makedirs(dest, exist_ok=True)
+                        shutil.copy2(os.path.join(src, f), os.path.join(dest, f))
+            elif os.path.isfile(src):
+                os.makedirs(os.path.dirname(dest), exist_ok=True)
+                shutil.copy2(src, dest)
+        except OSError as exc:
+            self.warn("could not copy %s beside the page (%s)" % (src, exc))
+        return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel), esc(label)))
 
     def figure(self, fig, name, caption):
         base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
@@ -104,5 +124,10 @@ class Report:
             fig.savefig(os.path.join(self.out, stem + ".svg"), bbox_inches="tight")
             link = ' (<a href="%s.svg">SVG</a>)' % stem
         plt.close(fig)
-        return Raw('<figure><img src="%s.png" alt="%s"><figcaption>%s%s</figcaption></figure>'
-                   % (stem, esc(caption), esc(caption), link))
+        html_fig = Raw('<figure id="fig-%s"><img src="%s.png" alt="%s" loading="lazy"><figcaption>%s%s</figcaption>'
+                       '</figure>' % (stem, stem, esc(caption), esc(caption), link))
+        if any(r.match(stem) for r in self.appendix_rules):
+            sid = self.current.sid if self.current is not None else "other"
+            self.appendix_figures.setdefault(sid, []).append(html_fig)
+            return Raw("")
+        return html_fig

@@ -2,6 +2,7 @@
 
 import argparse
 import datetime
+import html
 import json
 import os
 import re
@@ -11,6 +12,7 @@ from .common import HERE
 from .core import Report
 from .loading import Results
 from .markup import esc
+from .sections.advice import part_advice
 from .sections.appendix import part_appendix
 from .sections.bench import part_bench
 from .sections.control import part_control_extras, part_control_main, part_control_ttest
@@ -26,6 +28,19 @@ from .sections.table2 import part_table2, part_table2_search
 from .sections.work_precision import part_pareto_file, part_work_precision
 from .sections.worst_variable import part_mae, part_trajectory
 
+
+# Figures that do not earn their place on the main page (issue 22) go to the appendix page,
+# matched by the name a section gives them: single-seed error traces, sweeps, per-run bars,
+# the per-family control boxes of the predictor and eq. 4 families, and the by-RHS and
+# second-scenario work-precision grids (the main page keeps wall time on scenario step).
+APPENDIX_PAGE = "appendix.html"
+APPENDIX_FIGURES = (r"control_predictor", r"control_eq4", r"control_sweep_.*", r"control_error_.*",
+                    r"bench_runs", r"work_precision_.*_rhs_evals", r"work_precision_(?!step_|all_).*")
+
+# Whole subsections (by section id and <h3> title) that go to the appendix page: the control
+# study's per-family sweeps (latency, rate, missions, loops, vehicles, ...) behind its answer;
+# the main page keeps the answer, the paper's sweep, the test, the predictors and their cost.
+APPENDIX_SUBSECTIONS = (("control", r"Settings (?!predictors\b).*"),)
 
 SECTIONS = [
     ("overview", "Results folder", "", [part_overview]),
@@ -91,8 +106,25 @@ def with_subsection_ids(sid, body):
     return re.sub(r"<h3>(.*?)</h3>", name, body), subs
 
 
-def render_section(s):
+def split_appendix(rep, sid, body):
+    """Move the subsections APPENDIX_SUBSECTIONS names to the appendix page; returns the rest."""
+    rules = [re.compile(t) for i, t in APPENDIX_SUBSECTIONS if i == sid]
+    if not rules:
+        return body
+    keep = []
+    for chunk in re.split(r"(?=<h3>)", body):
+        m = re.match(r"<h3>(.*?)</h3>", chunk)
+        if m and any(r.match(html.unescape(m.group(1))) for r in rules):
+            rep.appendix_subsections.setdefault(sid, []).append((html.unescape(m.group(1)), chunk))
+        else:
+            keep.append(chunk)
+    return "".join(keep)
+
+
+def render_section(s, rep=None):
     body = "".join(esc(p) for p in s.parts)
+    if rep is not None:
+        body = split_appendix(rep, s.sid, body)
     body, subs = with_subsection_ids(s.sid, body)
     if not s.parts:  # a heading with nothing under it reads as a bug
         body = '<p class="missing">Nothing to show: this section produced no content.</p>'
@@ -101,35 +133,77 @@ def render_section(s):
     return '<section><h2 id="%s">%s</h2>%s</section>' % (s.sid, esc(s.title), body), toc
 
 
+ANSWER = ("advice", "findings")  # above the contents: the answer first
+
+
+def appendix_note(rep, sid):
+    n = len(rep.appendix_figures.get(sid, []))
+    subs = [t for t, _ in rep.appendix_subsections.get(sid, [])]
+    if not n and not subs:
+        return ""
+    what = []
+    if subs:
+        what.append("the subsections %s" % ", ".join(subs))
+    if n:
+        what.append("%d more figure%s (details, single seeds, sweeps)" % (n, "" if n == 1 else "s"))
+    return '<p class=note>On the <a href="%s#%s">appendix page</a>: %s.</p>' % (
+        APPENDIX_PAGE, sid, esc(" and ".join(what)))
+
+
+def page_html(title, css, head, body):
+    return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
+            "<meta name=viewport content=\"width=device-width, initial-scale=1\"><title>%s</title>"
+            "<style>%s</style></head><body>%s%s</body></html>\n" % (esc(title), css, head, body))
+
+
 def render(rep):
     by_id = {s.sid: s for s in rep.sections}
     # The answer first (STYLE.md, SciMLBenchmarks pages), the evidence after, bookkeeping last.
-    order = ["findings"] + [sid for sid, *_ in SECTIONS if sid not in ("overview", "appendix")]
+    order = list(ANSWER) + [sid for sid, *_ in SECTIONS if sid not in ("overview", "appendix")]
     order += ["differ", "overview", "appendix"]
-    rendered = [render_section(by_id[i]) for i in order if i in by_id]
-    toc = "".join(t for _, t in rendered)
-    # The answer opens the page, above the contents; the evidence follows the contents.
-    first = 1 if rendered and "findings" in by_id else 0
-    answer = "".join(b for b, _ in rendered[:first])
-    body = "".join(b for b, _ in rendered[first:])
+    rendered = []
+    for i in order:
+        if i in by_id:
+            b, t = render_section(by_id[i], rep)
+            note = appendix_note(rep, i)
+            rendered.append((i, b[:-len("</section>")] + note + "</section>" if note else b, t))
+    toc = "".join(t for sid, _, t in rendered if sid not in ANSWER)
+    answer = "".join(b for sid, b, _ in rendered if sid in ANSWER)
+    body = "".join(b for sid, b, _ in rendered if sid not in ANSWER)
     title = rep.paper["source"]["title"]
-    return ("<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
-            "<meta name=viewport content=\"width=device-width, initial-scale=1\"><title>quadmr report</title>"
-            "<style>%s</style></head><body><h1>quadmr: %s, reproduced</h1>"
-            "<p class=note>Generated %s from <code>%s</code>. Paper values are the paper's published numbers "
-            "(report/paper_data.json), labelled as the paper's; everything else is computed from the results "
-            "files.</p>%s<nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s</body></html>\n" % (
-                CSS, esc(title), datetime.datetime.now().isoformat(timespec="seconds"),
-                esc(os.path.abspath(rep.results.root)), answer, toc, body))
+    appendix_link = (' Further figures: <a href="%s">appendix page</a>.' % APPENDIX_PAGE
+                     if rep.appendix_figures or rep.appendix_subsections else "")
+    head = ("<h1>quadmr: %s, reproduced</h1><p class=note>Generated %s. Paper values are the paper's "
+            "published numbers, labelled as the paper's; everything else is computed from the results "
+            "files, which are linked beside each section.%s</p>" % (
+                esc(title), datetime.datetime.now().isoformat(timespec="seconds"), appendix_link))
+    return page_html("quadmr report", CSS, head, "%s<nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s" % (
+        answer, toc, body))
+
+
+def render_appendix(rep):
+    """The figures that do not earn a place on the main page, by section, with their captions."""
+    titles = {s.sid: s.title for s in rep.sections}
+    parts = []
+    for sid in [s.sid for s in rep.sections]:
+        subs = "".join(chunk for _, chunk in rep.appendix_subsections.get(sid, []))
+        figs = "".join(esc(f) for f in rep.appendix_figures.get(sid, []))
+        if subs or figs:
+            parts.append('<section><h2 id="%s">%s</h2>%s%s</section>' % (esc(sid), esc(titles.get(sid, sid)), subs, figs))
+    head = ('<h1>quadmr report: appendix figures</h1><p class=note>Figures moved off the <a href="index.html">main '
+            'page</a>: single-seed traces, parameter sweeps and per-run details behind its findings.</p>')
+    return page_html("quadmr report: appendix", CSS, head, "".join(parts))
 
 
 def build(results_dir, out_dir, svg=False, strict=False):
     with open(os.path.join(HERE, "paper_data.json")) as f:
         paper = json.load(f)
     os.makedirs(out_dir, exist_ok=True)
-    rep = Report(Results(results_dir), out_dir, paper, svg, strict)
+    rep = Report(Results(results_dir), out_dir, paper, svg, strict, appendix=APPENDIX_FIGURES)
     if not os.path.isdir(results_dir):
         rep.warn("results folder %s does not exist: run `build/quadmr study all --out %s`" % (results_dir, results_dir))
+    rep.section("advice", "Use this when", "The recommended integrator per model and accuracy, at equal "
+                "accuracy, generated from the results; the sections below hold the evidence.", [part_advice])
     for sid, title, intro, parts in SECTIONS:
         rep.section(sid, title, intro, parts)
     rep.section("findings", "What we found", "The answers, each generated from a number in the sections "
@@ -140,6 +214,12 @@ def build(results_dir, out_dir, svg=False, strict=False):
     path = os.path.join(out_dir, "index.html")
     with open(path, "w", encoding="utf-8") as f:
         f.write(render(rep))
+    appendix = os.path.join(out_dir, APPENDIX_PAGE)
+    if rep.appendix_figures or rep.appendix_subsections:
+        with open(appendix, "w", encoding="utf-8") as f:
+            f.write(render_appendix(rep))
+    elif os.path.exists(appendix):
+        os.remove(appendix)
     return path, rep
 
 

@@ -8,25 +8,56 @@ import math
 
 import numpy as np
 
+from .. import equal
 from ..common import natural_key, to_float
 from ..markup import Raw, fmt, html_table, para
-from ..plotting import marker_cycle, outside_legend, subplots
+from ..plotting import marker_cycle, method_style, outside_legend, subplots
 
 STUDY = "crossover"
 # The headline's comparison: SPEC 3's global state error and wall time.
 HEADLINE_METRIC, HEADLINE_MEASURE = "error", "time_us"
 
 
+SWEPT = "swept point"
+
+
+def judge(d):
+    """The band's verdict by SPEC 3's rule (equal.verdict), whatever the study wrote: a side
+    whose cost is a swept point (older results: its coarsest run, more accurate than the
+    band) is not a cost at equal accuracy, so that band has no factor and no winner; a
+    factor with an interval wins only when the whole interval lies beyond 1.1, one without
+    beyond 1.2 (its `interval` is then False)."""
+    f, lo, hi = d["factor"], d.get("factor_ci95_low", math.nan), d.get("factor_ci95_high", math.nan)
+    d["interval"] = math.isfinite(lo) and math.isfinite(hi)
+    swept = [k for k in ("best_single_basis", "best_multirate_basis") if d.get(k) == SWEPT]
+    if swept:
+        d.update(factor=math.nan, factor_ci95_low=math.nan, factor_ci95_high=math.nan,
+                 verdict="not at equal accuracy", swept=True)
+        return d
+    if d["verdict"] in ("unreached", equal.NOT_REACHED):
+        d["verdict"] = equal.NOT_REACHED
+        return d
+    if not (math.isfinite(f) and f > 0):
+        return d  # one kind alone reaches the band: the study's verdict names it
+    if f >= 1:
+        v = equal.verdict(f, lo if d["interval"] else None)
+        d["verdict"] = "multirate" if v == "winner" else "tie"
+    else:
+        v = equal.verdict(1 / f, 1 / hi if d["interval"] else None)
+        d["verdict"] = "single-rate" if v == "winner" else "tie"
+    return d
+
+
 def band_rows(tbl, metric, measure):
-    """bands.csv rows of one metric and cost measure as dicts with numbers parsed."""
+    """bands.csv rows of one metric and cost measure as dicts with numbers parsed, judged."""
     out = []
     for r in tbl.rows():
         if r["metric"] != metric or r["cost_measure"] != measure:
             continue
         d = dict(r)
-        for k in ("tau_m", "separation", "error_target", "factor", "tie_band"):
+        for k in ("tau_m", "separation", "error_target", "factor", "tie_band", "factor_ci95_low", "factor_ci95_high"):
             d[k] = to_float(r.get(k))
-        out.append(d)
+        out.append(judge(d))
     return out
 
 
@@ -94,7 +125,7 @@ def speedup_figure(rep, rows, metric, measure):
         ax.plot(x, y, label="error %s" % fmt(target, 1), **marker_cycle(i))
         drawn += 1
     ax.axhline(1.0, color="k", lw=0.8)
-    ax.axhspan(1 / 1.2, 1.2, color="#bbbbbb", alpha=0.3, label="tie band (20 %)")
+    ax.axhspan(1 / 1.1, 1.1, color="#bbbbbb", alpha=0.3, label="tie: a win needs the whole interval beyond 1.1")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("scale separation |λ_fast| / |λ_slow|")
@@ -126,7 +157,7 @@ def panels_figure(rep, points, metric, measure):
             if not idx:
                 continue
             idx.sort(key=lambda j: cost[j])
-            style = marker_cycle(i)
+            style = method_style(key)
             ax.plot(cost[idx], err[idx], ls="-" if multirate[idx[0]] else "--", ms=4,
                     label=key if k == 0 else None, **style)
         ax.set_xscale("log")
@@ -162,8 +193,16 @@ def part_crossover(rep, sec):
               "%s %s" % (r.get("best_single", ""), fmt(to_float(r.get("best_single_cost")), 3)),
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(to_float(r.get("best_multirate_cost")), 3)),
-              fmt(r["factor"], 3)] for r in rows if r["verdict"] != "unreached"]
+              equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
+                                r.get("factor_ci95_high") if r.get("interval") else None)]
+             for r in rows if r["verdict"] != equal.NOT_REACHED]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
-                        "best multirate (µs)", "factor"], table))
+                        "best multirate (µs)", "factor single / multirate [95 % interval]"], table))
+    swept = sum(1 for r in rows if r.get("swept"))
+    if swept:
+        sec.add(para("%d of %d bands are “not at equal accuracy”: the study priced one side at a swept point more "
+                     "accurate than the band (results from before SPEC 3's equal accuracy on both sides), so they have "
+                     "no factor and no winner; “Use this when” recomputes every band from points.csv." % (
+                         swept, len(rows)), "note"))
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),
                                                 rep.raw_link(STUDY, "summary.json"))), "note"))

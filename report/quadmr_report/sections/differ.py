@@ -79,10 +79,10 @@ def differ_figures(f, paper, row):
         bound = paper["speedup"]["e_pos_below"]
         row("Fig. 4: e_pos of the multirate run", "< %s" % pct(bound, 0), pct(sp[1]),
             "within the paper's bound." if to_float(sp[1]) < bound else "above the paper's bound.", "speedup")
-    w = f.get("worst")
+    w = f.get("worst_paper_H") or f.get("worst")
     pw = paper["worst_variable"]
-    row("Fig. 3: worst state (MAE)", "%s (%s)" % (pw["state"], fmt(pw["mae"])),
-        None if not w else "%s (%s)" % (w[0], fmt(w[1])),
+    row("Fig. 3: worst state (MAE)%s" % (" at H = %s s" % fmt(w[2]) if w and len(w) > 2 else ""),
+        "%s (%s)" % (pw["state"], fmt(pw["mae"])), None if not w else "%s (%s)" % (w[0], fmt(w[1])),
         "the same state." if w and w[0] == pw["state"] else "another state: our controller shapes the "
         "trajectory differently, and a normalised MAE depends on each state's range.", "worst-variable")
     g = f.get("eigen_gap")

@@ -8,7 +8,10 @@ below hold the numbers behind it.
 
 import math
 
-from . import accuracy
+from ..common import to_float
+
+from . import accuracy, advice
+from .. import equal
 from .speedup import saving_words
 from ..markup import Raw, esc, fmt, para, pct, tag
 
@@ -25,14 +28,35 @@ def primary(f):
 
 
 def recommendation_items(f):
-    scen, metric, verdicts = primary(f)
-    if not verdicts:
+    """The 12-state model's rows of "Use this when" as sentences: SPEC 3's rule over both
+    metrics (a band is reached only at e_pos and global error <= E), so a run with e_pos
+    1e-1 and a global error of 2 is not recommended at 1e-1."""
+    rows = [r for r in f.get("advice", []) if r["model"] == "quadrotor"]
+    if not rows:
         return []
-    items = [accuracy.band_sentence(b, metric) for b in accuracy.bands(verdicts)]
-    where = "scenario %s, " % scen if scen and scen != "all" else ""
-    intro = ("Which integrator to use (%scheapest by wall time at equal accuracy in %s; two costs within "
-             "max(20 %%, the measured spread) are a tie; the runner-up is the best method of another family):"
-             % (where, accuracy.METRIC_NAMES[metric]))
+    items = []
+    for rs in advice.merged(rows):
+        r = rs[0]
+        band = "error ≤ %s" % fmt(r["error_target"], 1) if len(rs) == 1 else "error from %s to %s" % (
+            fmt(r["error_target"], 1), fmt(rs[-1]["error_target"], 1))
+        if r["verdict"] == equal.NOT_REACHED:
+            items.append("%s: no method's sweep reaches it in both metrics." % band)
+            continue
+        who = advice.label((r["method"], r.get("partition", "")))
+        fs = "; ".join(equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
+                       for x in rs if x.get("runner_up"))
+        if not r.get("runner_up"):
+            items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")))
+        elif r["verdict"] == "winner":
+            items.append("%s: use %s (%s), cheaper than the best other family, %s, by %s." % (
+                band, who, r.get("settings", ""), advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
+        else:
+            items.append("%s: %s and %s tie (%s); either will do." % (
+                band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
+    intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time at equal accuracy in "
+             "e_pos and the global state error at once; a winner only when the factor's whole 95 %% interval lies "
+             "beyond 1.1, beyond 1.2 without an interval; the runner-up is the best method of another family):"
+             % rows[0]["context"])
     return [(intro, items)]
 
 
@@ -129,19 +153,116 @@ def speedup_item(rep):
     return [s]
 
 
+def predictor_means(settings, group):
+    """{variant: mean rmse_x} of one predictors group of control/summary.json: 'mr-euler-forward'
+    (its best dt_m), 'rk4', 'euler', 'kinematic' (each at its best dt_m), 'no-model', 'replay'."""
+    out = {}
+    for name, v in settings.items():
+        if not name.startswith(group + "/") or not isinstance(v, dict):
+            continue
+        rest = name[len(group) + 1:]
+        mean = to_float((v.get("rmse_x") or {}).get("mean"))
+        if not math.isfinite(mean):
+            continue
+        head = rest.split("/")[0]
+        key = ("no-model" if rest == "no-model" else "replay" if "replay" in rest else
+               "mr-euler-forward" if head.startswith("dt_m=") else head)
+        out[key] = min(out.get(key, math.inf), mean)
+    return out
+
+
 def control_item(rep):
-    f = rep.facts
-    if "control_rmse" not in f or not math.isfinite(f["control_rmse"][0]):
+    """One line on what the control gain is owed to, from control/summary.json: the control
+    study's own headline when it writes one, else the predictors family's means."""
+    summary = rep.results.optional(rep.results.json, "control", "summary.json")
+    if not isinstance(summary, dict):
         return []
-    pc = rep.paper["control"]
-    return ["Control: the multirate predictor at %s lowers the x error's RMSE by %s %% and its IAE by %s %% "
-            "(the paper's: %s %% and %s %% at Δt_m = %s s)." % (
-                f.get("control_best"), fmt(f["control_rmse"][0], 3), fmt(f.get("control_iae", (None,))[0], 3),
-                fmt(pc["rmse"]["improvement_percent"]), fmt(pc["iae"]["improvement_percent"]), fmt(pc["best_dt_m"]))]
+    for key in ("headline", "attribution_headline"):
+        if isinstance(summary.get(key), str) and summary[key]:
+            return ["Control: " + summary[key]]
+    att = summary.get("attribution")
+    if isinstance(att, dict) and isinstance(att.get("sentence"), str):
+        return ["Control: " + att["sentence"]]
+    settings = summary.get("settings") if isinstance(summary.get("settings"), dict) else {}
+    groups = sorted({n.split("/")[0] for n in settings if n.startswith("predictors=") and ":p:" in n})
+    group = next((g for g in groups if g.endswith(":0.1")), groups[0] if groups else None)
+    if group is None:
+        return []
+    means = predictor_means(settings, group)
+    base, mr = means.get("no-model"), means.get("mr-euler-forward")
+    if not (base and mr):
+        return []
+    gain = lambda v: 100.0 * (1.0 - v / base)  # noqa: E731  (percent lower RMSE than no-model; + is better)
+    s = ("Control, what the gain is owed to (%s, %s runs per setting): the paper's multirate predictor lowers the x "
+         "error's RMSE by %s %% against no model" % (group.split("=", 1)[1], summary.get("runs_per_setting", "?"),
+                                                   fmt(gain(mr), 3)))
+    alt = [(k, gain(means[k]) - gain(mr)) for k in ("rk4", "euler") if k in means]
+    if alt:
+        s += "; rk4 or euler in its place change that by at most %s points" % fmt(max(abs(d) for _, d in alt), 2)
+    if "kinematic" in means and gain(mr) > 0:
+        s += "; kinematic extrapolation without any model keeps %s %% of the gain" % fmt(
+            100 * gain(means["kinematic"]) / gain(mr), 3)
+    pd_group = group.replace(":p:", ":pd:")
+    pd = predictor_means(settings, pd_group).get("no-model")
+    if pd:
+        s += ("; a PD loop without a model reaches RMSE %s against the P loop with the predictor's %s" % (
+            fmt(pd, 4), fmt(mr, 4)))
+    return [s + ". So the gain is the prediction's lead, not the multirate integrator."
+            if alt and max(abs(d) for _, d in alt) < 1.0 else s + "."]
 
 
 def ul(items):
     return Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items))
+
+
+def table2_item(rep):
+    t = rep.facts.get("table2")
+    eq = [v for v in rep.facts.get("table2_equal", []) if v["method"] == "euler"]
+    if not t and not eq:
+        return []
+    s = "Table 2: "
+    pc = (t or {}).get("paper_chosen")
+    if pc:
+        s += "the paper chose its seventh test (%s, H = %s, m = %s); " % (pc["strategy"], fmt(pc["H"]), pc["m"])
+    if eq and any(v["has_bracket"] for v in eq):
+        n = {k: sum(1 for v in eq if v["verdict"] == k) for k in ("single", "tie", "multirate", equal.NOT_REACHED)}
+        s += ("at each case's own e_pos, plain Euler at equal accuracy is faster than the multirate case in %d of %d "
+              "cases, ties in %d and is slower in %d%s." % (
+                  n["single"], len(eq), n["tie"], n["multirate"],
+                  " (%d not compared: no coarser Euler step brackets the case)" % n[equal.NOT_REACHED]
+                  if n[equal.NOT_REACHED] else ""))
+    elif eq:
+        s += "plain Euler is not compared at equal accuracy (these results lack its bracketing step)."
+    else:
+        s = s.rstrip("; ") + "."
+    return [s]
+
+
+def crossover_item(rep):
+    s = rep.facts.get("crossover")
+    return ["Crossover (rotor model): " + s] if s else []
+
+
+def scale_item(rep):
+    g = rep.facts.get("scale_growth") or {}
+    if not g:
+        return []
+    parts = ["%s %s× from N = %d to %d" % (m, fmt(x["growth"], 3), x["ns"][0], x["ns"][-1]) for m, x in g.items()]
+    s = "Scale (swarm): cost per vehicle-step changes by " + ", ".join(parts)
+    rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["verdict"] != equal.NOT_REACHED]
+    if rows:
+        r = rows[0]
+        s += ("; at equal accuracy (%s, error ≤ %s) the cheapest is %s%s" % (
+            r["context"], fmt(r["error_target"], 1), advice.label((r["method"], r.get("partition", ""))),
+            " by %s over %s" % (equal.factor_text(r["factor"], r.get("factor_ci95_low"), r.get("factor_ci95_high")),
+                                r["runner_up"]) if r.get("runner_up") else " (no other method reaches it)"))
+        if r["verdict"] == "tie":
+            s += ", a tie"
+    return [s + "."]
+
+
+def stability_items(f):
+    return [f[k][1] for k in ("claim_hmax", "claim_region") if k in f]
 
 
 def part_findings(rep, sec):
@@ -152,19 +273,23 @@ def part_findings(rep, sec):
         sec.add(tag("h3", "Which integrator, at which accuracy"), para(intro), ul(items))
     if not recs:
         absent.append("work-precision")
+    lines = (table2_item(rep) + speedup_item(rep) + stability_items(f) + crossover_item(rep) + scale_item(rep)
+             + control_item(rep))
+    if lines:
+        sec.add(tag("h3", "What the studies say"), ul(lines))
     part = partition_item(rep)
     if part:
         sec.add(tag("h3", "The partition"), ul(part))
     else:
         absent.append("eigen")
-    claims = [f[k][1] for k in ("claim_hmax", "claim_region") if k in f]
-    others = speedup_item(rep) + claims + control_item(rep)
-    others += ["Benchmark: %s: %s (%s)." % (row[0], row[2], row[1]) for row in f.get("bench_ratios", [])[:3]]
-    if others:
-        sec.add(tag("h3", "The paper's claims, checked"), ul(others))
-    for key, study in (("claim_hmax", "stability"), ("speedup", "speedup"), ("control_rmse", "control"),
-                       ("bench_ratios", "bench")):
+    bench = ["Benchmark: %s: %s (%s)." % (row[0], row[2], row[1]) for row in f.get("bench_ratios", [])[:3]]
+    if bench:
+        sec.add(tag("h3", "Benchmarks"), ul(bench))
+    for key, study in (("table2", "table2"), ("claim_hmax", "stability"), ("speedup", "speedup"),
+                       ("crossover", "crossover"), ("scale_growth", "scale"), ("bench_ratios", "bench")):
         if key not in f:
             absent.append(study)
+    if not control_item(rep):
+        absent.append("control")
     if absent:
         sec.add(para("Not summarised (no results): %s." % ", ".join(absent), "note"))

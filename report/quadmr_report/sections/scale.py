@@ -6,8 +6,9 @@ from collections import OrderedDict
 import numpy as np
 
 from ..common import to_float
-from ..markup import Raw, fmt, html_table, para
-from ..plotting import subplots
+from .. import equal
+from ..markup import Raw, esc, fmt, html_table, para
+from ..plotting import method_style, outside_legend, subplots
 
 # The methods whose cost per vehicle-step issue 15 expects flat from N = 10 on.
 FLAT_METHODS = ("rk4", "cvode/klu", "cvode/gmres")
@@ -39,14 +40,17 @@ def cheapest_by_n(rows, methods=None):
 
 
 def flatness(rows, method, n_min=10, column="us_per_vehicle_step"):
-    """(max / min of the cost per vehicle-step over N >= n_min, the Ns) or None with fewer than two."""
+    """The cost per vehicle-step of `method` over N >= n_min: dict(growth = cost at the
+    largest N / cost at the smallest, spread = max / min, ns) or None with fewer than two
+    sizes.  Growth is what "grows" means (below 1 it shrinks); spread is how far from flat."""
     pts = sorted((int(r["N"]), to_float(r.get(column))) for r in ok_rows(rows)
                  if r["method"] == method and int(r["N"]) >= n_min)
     pts = [(n, c) for n, c in pts if math.isfinite(c) and c > 0]
     if len(pts) < 2:
         return None
     costs = [c for _, c in pts]
-    return max(costs) / min(costs), [n for n, _ in pts]
+    return dict(growth=costs[-1] / costs[0], spread=max(costs) / min(costs), ns=[n for n, _ in pts],
+                first=costs[0], last=costs[-1])
 
 
 def dense_limit(rows):
@@ -60,10 +64,13 @@ def dense_limit(rows):
 def flat_sentence(method, result, what="cost per vehicle-step"):
     if result is None:
         return "%s: fewer than two sizes from N = 10 ran." % method
-    ratio, ns = result
-    verdict = ("flat within %d %%" % round(100 * FLAT_TOLERANCE) if ratio <= 1 + FLAT_TOLERANCE
-               else "not flat: it grows %s×" % fmt(ratio, 3))
-    return "%s: %s %s from N = %d to %d (max/min %s)." % (method, what, verdict, ns[0], ns[-1], fmt(ratio, 3))
+    g, spread, ns = result["growth"], result["spread"], result["ns"]
+    change = ("grows %s×" % fmt(g, 3) if g > 1 else "shrinks to %s× (%s %% less)" % (fmt(g, 3), fmt(100 * (1 - g), 2))
+              if g < 1 else "is unchanged")
+    verdict = ("flat within %d %% (max/min %s)" % (round(100 * FLAT_TOLERANCE), fmt(spread, 3))
+               if spread <= 1 + FLAT_TOLERANCE else "not flat (max/min %s)" % fmt(spread, 3))
+    return "%s: from N = %d to %d its %s %s (%s to %s µs); %s." % (
+        method, ns[0], ns[-1], what, change, fmt(result["first"], 3), fmt(result["last"], 3), verdict)
 
 
 def loglog_figure(curves, xlabel, ylabel):
@@ -71,11 +78,11 @@ def loglog_figure(curves, xlabel, ylabel):
     fig, axs = subplots(w=6.4, h=4.2)
     ax = axs[0][0]
     for method, (xs, ys) in curves.items():
-        ax.loglog(xs, ys, "o-", label=method, lw=1.3, ms=4)
+        ax.loglog(xs, ys, "-", label=method, lw=1.3, ms=4, **method_style(method))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize="small")
+    outside_legend(ax)  # beside the axes: the lines cross the whole plot
     return fig
 
 
@@ -91,19 +98,26 @@ def part_scale(rep, sec):
     sec.add(para("Dense runs up to N = %s; %s" % (limit if limit is not None else "–", "; ".join(
         "at N = %d it is %s (%s)" % (n, status, reason) for n, status, reason in stopped) or "it ran at every N.")))
     best = cheapest_by_n(rows)
-    best_implicit = cheapest_by_n(rows, [m for m in {r["method"] for r in rows} if m.startswith("cvode/")])
-    sec.add(html_table(["N", "cheapest method", "ms per vehicle", "cheapest cvode solver", "ms per vehicle"],
-                       [[n, m, fmt(c), best_implicit.get(n, ("–", None))[0], fmt(best_implicit.get(n, ("", None))[1])]
-                        for n, (m, c) in best.items()]))
+    # No "cheapest method" per N here: these runs are at the study's fixed h, H and rtol, so their
+    # errors differ by orders of magnitude; which method is cheapest is answered at equal accuracy
+    # from precision.csv below (and in "Use this when").
+    items = []
     for method in FLAT_METHODS:
-        sec.add(para(flat_sentence(method, flatness(rows, method)) + " " + flat_sentence(
-            method, flatness(rows, method, column="cpu_us_per_vehicle_step"), "in CPU time").split(": ", 1)[1]))
+        fl = flatness(rows, method)
+        if fl is not None:
+            rep.facts.setdefault("scale_growth", {})[method] = fl
+        wall = flat_sentence(method, fl)
+        cpu = flatness(rows, method, column="cpu_us_per_vehicle_step")
+        if cpu is not None:
+            wall += " In CPU time: %s×." % fmt(cpu["growth"], 3)
+        items.append(wall)
+    sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items)))
     multirate = [m for m in ("mr-euler-forward", "arkode-mri") if any(r["method"] == m for r in ok_rows(rows))]
     if multirate and best:
         n_max = max(best)
         costs = {r["method"]: to_float(r["ms_per_vehicle"]) for r in ok_rows(rows) if int(r["N"]) == n_max}
         if "rk4" in costs:
-            sec.add(para("At N = %d: %s." % (n_max, "; ".join(
+            sec.add(para("At N = %d, at the study's fixed steps (not at equal accuracy): %s." % (n_max, "; ".join(
                 "%s costs %s× rk4 per vehicle" % (m, fmt(costs[m] / costs["rk4"], 3)) for m in multirate if m in costs))))
     sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy (SPEC 3): the methods run at the "
                      "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
@@ -125,26 +139,26 @@ def precision_curves(rows):
     return OrderedDict((m, tuple(np.array(v) for v in list(zip(*sorted(pts)))[1:])) for m, pts in curves.items())
 
 
-def cheapest_at(rows, target):
-    """(method, parameter_name, parameter, ms per vehicle) of the cheapest point with error <= target, or None."""
-    best = None
-    for r in rows:
-        err, t_us, n = to_float(r.get("error")), to_float(r.get("time_us")), to_float(r.get("N"))
-        if r.get("status") != "ok" or not (err <= target) or not math.isfinite(t_us) or not n > 0:
-            continue
-        cost = t_us / 1e3 / n
-        if best is None or cost < best[3]:
-            best = (r["method"], r.get("parameter_name", ""), to_float(r.get("parameter")), cost)
-    return best
-
-
-def precision_sentence(rows, n):
+def precision_sentence(rep, n):
+    """The swarm's rows of "Use this when" (the same rule, at equal accuracy) as one sentence."""
+    rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["context"] == "N = %s" % fmt(n)]
     parts = []
-    for target in PRECISION_TARGETS:
-        best = cheapest_at(rows, target)
-        parts.append("error ≤ %s: %s" % (fmt(target, 2), "no run reached it" if best is None else
-                     "%s at %s = %s (%s ms per vehicle)" % (best[0], best[1], fmt(best[2], 3), fmt(best[3], 3))))
-    return "At N = %d, the cheapest run per accuracy (minimum wall time of its timed runs): %s." % (n, "; ".join(parts))
+    for r in rows:
+        if r["verdict"] == equal.NOT_REACHED:
+            continue
+        who = r["method"] + ("" if r.get("partition") in ("", "none") else " on %s" % r["partition"])
+        if r.get("runner_up"):
+            how = ("%s over %s" % (equal.factor_text(r["factor"], r.get("factor_ci95_low"), r.get("factor_ci95_high")),
+                                   r["runner_up"]))
+            parts.append("error ≤ %s: %s (%s), %s" % (fmt(r["error_target"], 1), who if r["verdict"] == "winner"
+                                                        else "tie, cheapest by median " + who, r.get("settings", ""), how))
+        else:
+            parts.append("error ≤ %s: %s (%s), the only method reaching it" % (fmt(r["error_target"], 1), who,
+                                                                               r.get("settings", "")))
+    if not parts:
+        return "At N = %d no accuracy band is reached by a method's own bracketing points." % n
+    return ("At N = %d, the cheapest method at equal accuracy (median time interpolated between each method's own "
+            "points; SPEC 3's tie rule): %s." % (n, "; ".join(parts)))
 
 
 def part_scale_precision(rep, sec):
@@ -161,7 +175,7 @@ def part_scale_precision(rep, sec):
     sec.add(rep.figure(fig, "scale_work_precision",
                        "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
                        "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))
-    sec.add(para(precision_sentence(rows, n)))
+    sec.add(para(precision_sentence(rep, n), "finding"))
     note = rep.results.meta("scale").get("precision_note")
     if note:
         sec.add(para("These results are from a quick run (%s)." % note, "note"))

@@ -7,10 +7,9 @@ import numpy as np
 
 from ..common import HMAX_CEILING, finite, label_of, natural_key, strategy_key, to_float
 from ..markup import Raw, fmt, html_table, para, pct, table_html, tag
-from ..plotting import facet_axes, log_if_wide, marker_cycle, subplots
+from ..plotting import STRATEGY_COLORS, facet_axes, log_if_wide, marker_cycle, subplots
 
 
-STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
 M_STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1))]
 
 

@@ -3,13 +3,12 @@ single-rate methods at the same accuracy, and the H search with its failures."""
 
 import numpy as np
 
-from .. import stats
+from .. import equal, stats
 from ..common import E_POS_LIMIT, label_of, natural_key, strategy_key, to_float
 from ..loading import ResultProblem
 from ..markup import Raw, fmt, html_table, para, pct, tag
-from ..plotting import marker_cycle, outside_legend, subplots
+from ..plotting import STRATEGY_COLORS, marker_cycle, outside_legend, subplots
 
-STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
 
 
 def err_cell(e):
@@ -35,7 +34,7 @@ def table2_rows(paper, ours):
         entries += [(None, o) for o in left]
         entries.sort(key=lambda e: (-to_float((e[1] or e[0])["H"]), to_float((e[1] or e[0])["m"])))
         for p, o in entries:
-            cells = [p["case"] if p else "", s]
+            cells = [p["case"] if p else "", o.get("_case", "") if o else "", s]
             cells += [fmt(p["H"]), p["m"], err_cell(p["e_pos"]), fmt(p["time_us"])] if p else [""] * 4
             if o:
                 cells += [fmt(o["H"]), o["m"], err_cell(o["e_pos_paper"]), err_cell(o.get("e_pos_exact", "")),
@@ -96,10 +95,13 @@ def by_strategy(rows, key="strategy"):
 def part_table2(rep, sec):
     tbl = rep.results.table("table2", "table2.csv").require(
         "table2", "strategy", "H", "m", "e_pos_paper", "time_us_mean")
-    ours = by_strategy(tbl.rows())
+    flat_rows = list(tbl.rows())
+    for i, r in enumerate(flat_rows):  # our case = the row of table2.csv, as single_rate.csv numbers it
+        r["_case"] = i + 1
+    ours = by_strategy(flat_rows)
     paper = by_strategy(rep.paper["table2"]["rows"])
     rows, pairs = table2_rows(paper, ours)
-    sec.add(html_table(["case", "strategy", "paper H [s]", "paper m", "paper e_pos", "paper time [µs]",
+    sec.add(html_table(["paper case", "our case", "strategy", "paper H [s]", "paper m", "paper e_pos", "paper time [µs]",
                         "our H [s]", "our m", "our e_pos (RK4 ref.)", "our e_pos (CVODE ref.)",
                         "our time [µs] mean ± std", "our time [µs] median", "RHS slow", "RHS fast"],
                        rows, cls="wide"))
@@ -108,7 +110,12 @@ def part_table2(rep, sec):
                  "times were measured on %s; ours on this machine." % rep.paper["machine"]["cpu"], "note"))
     single = single_rate(rep, sec)
     if single:
-        sec.add(para(single_rate_sentence([r for rs in ours.values() for r in rs], single), "finding"))
+        bracket = rep.results.optional(rep.results.table, "table2", "single_rate_bracket.csv")
+        verdicts = equal_accuracy_verdicts(flat_rows, single, list(bracket.rows()) if bracket is not None else None)
+        rep.facts["table2_equal"] = verdicts
+        sec.add(para(equal_accuracy_sentence(verdicts, "euler"), "finding"))
+        if any(v["method"] == "rk4" for v in verdicts):
+            sec.add(para(equal_accuracy_sentence(verdicts, "rk4"), "note"))
     sec.add(table2_figure(rep, ours, paper, single))
     facts = table2_facts(rep, ours, pairs)
     sec.add(para(doubling_sentence(facts), "finding"))
@@ -139,6 +146,7 @@ def table2_facts(rep, ours, pairs):
     f = dict(chosen={s: to_float(rs[0]["H"]) for s, rs in ours.items() if rs},
              best=fastest_within(flat, "e_pos_paper", "time_us_mean"),
              paper_best=fastest_within(paper_rows, "e_pos", "time_us"),
+             paper_chosen=next((r for r in paper_rows if r["case"] == rep.paper["table2"].get("chosen_case")), None),
              doubling=doubling_ratios(flat, "e_pos_paper", "time_us_mean"),
              paper_doubling=doubling_ratios(paper_rows, "e_pos", "time_us"),
              time_ratio=float(np.median(ratios)) if ratios else None, paired=len(ratios))
@@ -160,15 +168,20 @@ def doubling_sentence(f):
 
 
 def best_sentence(f):
-    b, r, pb = f["best"], f.get("runner"), f["paper_best"]
+    b, r, pb, pc = f["best"], f.get("runner"), f["paper_best"], f.get("paper_chosen")
     text = ""
-    if pb:
-        text = "By its own rule (fastest case with e_pos < 10 %%) the paper's answer is case %s: %s, H = %s, m = %s " \
-               "(%s, %s µs). " % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]), fmt(pb["time_us"]))
+    if pc:
+        text = ("The paper chose its seventh test, case %s: %s, H = %s, m = %s (%s, %s µs), as the best trade-off "
+                "between error and time. " % (pc["case"], pc["strategy"], fmt(pc["H"]), pc["m"], pct(pc["e_pos"]),
+                                              fmt(pc["time_us"])))
+    if pb and (not pc or pb["case"] != pc["case"]):
+        text += "The strict rule (fastest case with e_pos < 10 %%) would pick its case %s: %s, H = %s, m = %s " \
+                "(%s, %s µs). " % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]), fmt(pb["time_us"]))
     if b is None:
         return text + "None of our rows is within 10 %."
-    text += "Ours: %s, H = %s, m = %s (%s, %s µs)" % (
-        strategy_key(b["strategy"]), fmt(b["H"]), b["m"], pct(b["e_pos_paper"]), fmt(b["time_us_mean"]))
+    text += "Ours by the strict rule: our case %s, %s, H = %s, m = %s (%s, %s µs)" % (
+        b.get("_case", "?"), strategy_key(b["strategy"]), fmt(b["H"]), b["m"], pct(b["e_pos_paper"]),
+        fmt(b["time_us_mean"]))
     if r is not None:
         spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (b, r)]
         v = stats.cost_verdict(to_float(b["time_us_mean"]), to_float(r["time_us_mean"]), *spread)
@@ -191,39 +204,71 @@ def single_rate(rep, sec):
               r["method"], fmt(r["h"]), pct(r["e_pos_paper"]), fmt(r["time_us_median"]), fmt(r.get("rhs_evals", "")),
               r.get("status", "")] for r in rows]
     sec.add(tag("h3", "Single-rate methods at the same accuracy"),
-            html_table(["case", "strategy", "H [s]", "m", "case's e_pos", "method", "h [s]", "e_pos", "time [µs] median",
+            html_table(["our case", "strategy", "H [s]", "m", "case's e_pos", "method", "h [s]", "e_pos", "time [µs] median",
                         "RHS evals", "status"], cells, cls="wide"))
     sec.add(para(Raw("Each case's e_pos matched by euler and rk4 at the largest step of a grid with e_pos no "
                      "larger, timed side by side (%s)." % rep.raw_link("table2", "single_rate.csv")), "note"))
     return [r for r in rows if r.get("status", "ok") == "ok"]
 
 
-def single_rate_sentence(flat, single):
-    """Multirate case against the cheapest single-rate run at its e_pos, counted with the tie rule."""
-    counts, example = {"a": 0, "tie": 0, "b": 0}, None
-    for case in sorted(set(r["case"] for r in single), key=to_float):
-        rows = [r for r in single if r["case"] == case]
-        best = min(rows, key=lambda r: to_float(r["time_us_median"]))
-        mr = next((o for o in flat if strategy_key(o["strategy"]) == strategy_key(best.get("strategy", ""))
-                   and same(o["H"], best.get("H")) and same(o["m"], best.get("m"))), None)
-        if mr is None:
+def equal_accuracy_verdicts(cases, single, bracket):
+    """Each case against each single-rate method at the case's own e_pos (SPEC 3): the
+    method's median time interpolated log-log between its grid step at or below the target
+    (single_rate.csv) and the next larger step above it (single_rate_bracket.csv).  Without
+    that bracket the method is "not reached" for the case: its matched step is more accurate
+    than the case and is never taken as its cost."""
+    above = {}
+    for r in bracket or []:
+        if r.get("status", "ok") == "ok":
+            above[(str(r["case"]), r["method"])] = r
+    out = []
+    for r in single:
+        case = next((c for c in cases if str(c.get("_case")) == str(r["case"])), None)
+        if case is None:
             continue
-        v = stats.cost_verdict(to_float(best["time_us_median"]), to_float(mr.get("time_us_median", mr["time_us_mean"])))
-        counts[v] += 1
-        if example is None or (v == "a" and example[0] != "a"):
-            example = (v, case, best, mr)
-    n = sum(counts.values())
-    if not n:
-        return "No single-rate row matches a case of table2.csv."
-    text = ("At each case's own e_pos, the cheapest single-rate run (euler or rk4) is faster than the multirate "
-            "case in %d of %d cases beyond the tie rule, ties in %d and is slower in %d" % (counts["a"], n, counts["tie"],
-                                                                                          counts["b"]))
-    if example:
-        _, case, best, mr = example
-        text += "; e.g. case %s (%s, H = %s, m = %s, e_pos %s, %s µs): %s at h = %s reaches e_pos %s in %s µs" % (
-            case, strategy_key(mr["strategy"]), fmt(mr["H"]), mr["m"], pct(mr["e_pos_paper"]),
-            fmt(mr.get("time_us_median", mr["time_us_mean"]), 3), best["method"], fmt(best["h"]),
-            pct(best["e_pos_paper"]), fmt(best["time_us_median"], 3))
+        target = to_float(case["e_pos_paper"])
+        mr_time = to_float(case.get("time_us_median", case["time_us_mean"]))
+        v = dict(case=r["case"], method=r["method"], strategy=strategy_key(case["strategy"]), H=case["H"],
+                 m=case["m"], e_pos=target, mr_time=mr_time, cost=None, verdict=equal.NOT_REACHED,
+                 has_bracket=bracket is not None)
+        b = above.get((str(r["case"]), r["method"]))
+        if b is not None:
+            pts = [equal.point(to_float(x["e_pos_paper"]), to_float(x["time_us_median"]), parameter=to_float(x["h"]))
+                   for x in (r, b)]
+            c = equal.cost_at(pts, target)
+            if c is not None and mr_time > 0:
+                cheap, dear = sorted([c.value, mr_time])
+                f = dear / cheap
+                v.update(cost=c.value, h=c.parameter, factor=f,
+                         verdict=("single" if c.value < mr_time else "multirate")
+                         if equal.verdict(f) == "winner" else "tie")
+        out.append(v)
+    return out
+
+
+def equal_accuracy_sentence(verdicts, method):
+    """Counts of `method` against the multirate cases at each case's own e_pos, by SPEC 3's rule."""
+    vs = [v for v in verdicts if v["method"] == method]
+    if not vs:
+        return "No %s rows in table2/single_rate.csv." % method
+    if not any(v["has_bracket"] for v in vs):
+        return ("At each case's own e_pos %s is not compared: these results have only its grid step at or below "
+                "each case's error (a bound, not a cost at equal accuracy); rerun `build/quadmr study table2` for "
+                "the bracketing step (single_rate_bracket.csv)." % method)
+    n = {k: sum(1 for v in vs if v["verdict"] == k) for k in ("single", "tie", "multirate", equal.NOT_REACHED)}
+    text = ("At each case's own e_pos, plain %s at equal accuracy (its median time interpolated log-log between its two "
+            "grid steps that bracket the case's e_pos) is faster than the multirate case in %d of %d cases, ties in %d "
+            "(within the 20 %% band; these times carry no interval) and is slower in %d" % (
+                method, n["single"], len(vs), n["tie"], n["multirate"]))
+    if n[equal.NOT_REACHED]:
+        text += "; %d case%s not compared (no grid step of %s above the case's e_pos: h = H already meets it)" % (
+            n[equal.NOT_REACHED], "" if n[equal.NOT_REACHED] == 1 else "s", method)
+    comp = [v for v in vs if v["cost"] is not None]
+    if comp:
+        e = max(comp, key=lambda v: v["mr_time"] / v["cost"])
+        text += ("; e.g. our case %s (%s, H = %s, m = %s, e_pos %s, %s µs): %s at h ≈ %s s needs %s µs" % (
+            e["case"], e["strategy"], fmt(e["H"]), e["m"], pct(e["e_pos"]), fmt(e["mr_time"], 3), method,
+            fmt(e["h"], 3), fmt(e["cost"], 3)))
     return text + "."
 
 

@@ -11,6 +11,7 @@ from . import accuracy
 from ..common import finite, label_of, natural_key, strategy_key, to_float
 from ..loading import Table
 from ..markup import Raw, details, esc, para, table_html, tag
+from ..plotting import STRATEGY_COLORS, method_style
 
 
 def wp_base(method):
@@ -26,7 +27,6 @@ def wp_overview_key(method):
 
 
 M_MARKERS = {1: "o", 2: "o", 4: "s", 8: "^", 16: "D", 32: "v"}
-STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
 
 
 def wp_draw_curve(ax, cost, err, param, idx, ok, label, **style):
@@ -71,14 +71,9 @@ class WpData:
         return out
 
 
-# Colours for the overview's non-mr-euler curves, avoiding the three strategy colours.
-OTHER_COLORS = [plt.get_cmap("tab10").colors[k] for k in (3, 4, 5, 6, 7, 8, 9)] + ["k"]
-
-
 def wp_overview(ax, d, idx):
     """Single-rate methods as curves; each multirate family as its lower envelope."""
     keys = sorted(set(wp_overview_key(d.methods[i]) for i in idx), key=natural_key)
-    n_other = 0
     for key in keys:
         members = np.array([i for i in idx if wp_overview_key(d.methods[i]) == key], dtype=int)
         if key.startswith("mr-euler") or key.startswith("arkode-mri/"):
@@ -86,16 +81,10 @@ def wp_overview(ax, d, idx):
             if not len(pooled):
                 continue
             f = pooled[stats.pareto(d.cost[pooled], d.err[pooled])]
-            if key.startswith("mr-euler"):
-                color = STRATEGY_COLORS.get(strategy_key(key), "k")
-            else:
-                color, n_other = OTHER_COLORS[n_other % len(OTHER_COLORS)], n_other + 1
-            ax.step(d.cost[f], d.err[f], "-", where="post", lw=1.6, color=color,
+            ax.step(d.cost[f], d.err[f], "-", where="post", lw=1.6, color=method_style(key)["color"],
                     label="%s (envelope)" % key)
         else:
-            color, n_other = OTHER_COLORS[n_other % len(OTHER_COLORS)], n_other + 1
-            wp_draw_curve(ax, d.cost, d.err, d.param, members, d.ok, key, lw=1.2, ms=3,
-                          color=color, marker="s")
+            wp_draw_curve(ax, d.cost, d.err, d.param, members, d.ok, key, lw=1.2, ms=3, **method_style(key))
     return ax.get_legend_handles_labels()
 
 

@@ -1,0 +1,189 @@
+"""SPEC 3's rule, in one place: costs at equal accuracy on both sides, factors with their
+95 % intervals, and the verdict.  Every verdict of the page that compares two methods at
+an accuracy comes from `verdict()` here.
+
+- A *line* is one method with fixed settings on one partition, swept over one parameter
+  (h, H or rtol).  Its cost at an error E is interpolated log-log between two of its own
+  ok points whose errors bracket E (one above E, one at or below), consecutive in the
+  sweep.  A line that does not bracket E is "not reached" at E: a swept point more
+  accurate than E is never its cost at E (it would be a bound, not a cost).
+- A timed point's cost is the median of its repetitions with a 95 % interval when the
+  results carry one (`time_us_ci95_low/high`, issue 22's columns); older results have the
+  minimum or the median alone, and such a cost is marked as lacking an interval.
+- The factor between two lines is cost(dearer) / cost(cheaper) with the conservative
+  interval [low(dearer) / high(cheaper), high(dearer) / low(cheaper)].
+- A verdict names a winner only when the whole interval lies beyond 1.1; without an
+  interval, when the factor lies beyond 1.2 (SPEC 3's 20 % band).  Otherwise "tie".
+"""
+
+import math
+
+import numpy as np
+
+from .common import to_float
+
+WIN_BEYOND = 1.1          # the factor interval's low end must exceed this
+WIN_BEYOND_NO_CI = 1.2    # without an interval, the factor itself must exceed this
+NOT_REACHED = "not reached"
+
+
+class Cost:
+    """A line's cost at one error: value (median), its interval (None without one), the
+    interpolated parameter and the two swept parameters it lies between."""
+
+    def __init__(self, value, low=None, high=None, parameter=math.nan, between=(math.nan, math.nan)):
+        self.value, self.low, self.high = value, low, high
+        self.parameter, self.between = parameter, between
+
+    @property
+    def has_interval(self):
+        return self.low is not None and self.high is not None
+
+    def __repr__(self):
+        return "Cost(%g, %s, %s)" % (self.value, self.low, self.high)
+
+
+def point(err, cost, low=None, high=None, parameter=math.nan, order=math.nan):
+    """One ok swept point of a line; `order` is its place in the sweep (the parameter)."""
+    return dict(err=float(err), cost=float(cost), low=low, high=high, parameter=float(parameter),
+                order=float(order if math.isfinite(to_float(order)) else parameter))
+
+
+def _usable(p):
+    return math.isfinite(p["err"]) and p["err"] > 0 and math.isfinite(p["cost"]) and p["cost"] > 0
+
+
+def _lerp_log(a, b, w):
+    return math.exp((1 - w) * math.log(a) + w * math.log(b))
+
+
+def cost_at(points, target):
+    """The line's Cost at error `target`, or None when its sweep does not bracket it.
+
+    Neighbours in sweep order whose errors bracket the target (one above, one at or below)
+    are interpolated log-log; where the curve is not monotone and several pairs bracket it,
+    the cheapest interpolation is the line's cost (the cheapest way this line reaches E)."""
+    pts = sorted((p for p in points if _usable(p)), key=lambda p: p["order"])
+    if not (math.isfinite(target) and target > 0):
+        return None
+    best = None
+    for a, b in zip(pts, pts[1:]):
+        hi, lo = (a, b) if a["err"] > b["err"] else (b, a)
+        if not (hi["err"] > target >= lo["err"]):
+            continue
+        w = (math.log(target) - math.log(hi["err"])) / (math.log(lo["err"]) - math.log(hi["err"]))
+        value = _lerp_log(hi["cost"], lo["cost"], w)
+        low = high = None
+        if all(p.get(k) is not None and to_float(p.get(k)) > 0 for p in (hi, lo) for k in ("low", "high")):
+            low, high = _lerp_log(hi["low"], lo["low"], w), _lerp_log(hi["high"], lo["high"], w)
+        par = (_lerp_log(hi["parameter"], lo["parameter"], w)
+               if hi["parameter"] > 0 and lo["parameter"] > 0 else math.nan)
+        c = Cost(value, low, high, par, (hi["parameter"], lo["parameter"]))
+        if best is None or c.value < best.value:
+            best = c
+    return best
+
+
+def factor(cheaper, dearer):
+    """(factor, low, high): dearer / cheaper with the conservative interval, or low = high
+    = None when either cost lacks an interval."""
+    f = dearer.value / cheaper.value
+    if cheaper.has_interval and dearer.has_interval and cheaper.high > 0 and cheaper.low > 0:
+        return f, dearer.low / cheaper.high, dearer.high / cheaper.low
+    return f, None, None
+
+
+def verdict(f, low=None, high=None):
+    """'winner' only when the whole interval lies beyond 1.1 (beyond 1.2 without one), else
+    'tie'.  f is the dearer / cheaper factor (>= 1 by medians)."""
+    if f is None or not math.isfinite(f):
+        return NOT_REACHED
+    if low is not None and math.isfinite(low):
+        return "winner" if low > WIN_BEYOND else "tie"
+    return "winner" if f > WIN_BEYOND_NO_CI else "tie"
+
+
+def factor_text(f, low=None, high=None, digits=3):
+    """'2.31× [1.9, 2.8]' or '2.31× (no interval)'."""
+    if f is None or not math.isfinite(f):
+        return "–"
+    s = "%.*g×" % (digits, f)
+    if low is not None and high is not None and math.isfinite(low) and math.isfinite(high):
+        return s + " [%.*g, %.*g]" % (digits, low, digits, high)
+    return s + " (no interval)"
+
+
+def rank(lines, target):
+    """Lines at one target error: ([(key, Cost)] reached, cheapest first; [key] not reached).
+    `lines` maps a key to its list of points."""
+    reached, missed = [], []
+    for key, pts in lines.items():
+        c = cost_at(pts, target)
+        (reached.append((key, c)) if c is not None else missed.append(key))
+    reached.sort(key=lambda kc: kc[1].value)
+    return reached, missed
+
+
+def compare(reached, same_group=lambda a, b: False):
+    """The cheapest line against the cheapest line of another group (another family):
+    dict(best, runner, factor, low, high, verdict); runner None when no other group reaches
+    the target (then the verdict is 'winner', alone).  None when nothing is reached."""
+    if not reached:
+        return None
+    best = reached[0]
+    runner = next((kc for kc in reached[1:] if not same_group(best[0], kc[0])), None)
+    if runner is None:
+        return dict(best=best, runner=None, factor=math.nan, low=None, high=None, verdict="alone")
+    f, lo, hi = factor(best[1], runner[1])
+    return dict(best=best, runner=runner, factor=f, low=lo, high=hi, verdict=verdict(f, lo, hi))
+
+
+def decade_targets(errors, first=-1, last=-8):
+    """Decades 10^first .. down to the decade of the most accurate error (not below 10^last)."""
+    e = [x for x in errors if math.isfinite(x) and x > 0]
+    if not e:
+        return []
+    lo = max(last, int(math.floor(math.log10(min(e)))))
+    return [10.0 ** k for k in range(first, lo - 1, -1)]
+
+
+def timed_cost_columns(tbl):
+    """(value column, low column, high column) of a points table's wall time: the median with
+    its interval when present, else the median alone, else the minimum (no interval)."""
+    value = "time_us_median" if tbl.has("time_us_median") else "time_us"
+    if value == "time_us_median" and tbl.has("time_us_ci95_low", "time_us_ci95_high"):
+        return value, "time_us_ci95_low", "time_us_ci95_high"
+    return value, None, None
+
+
+def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
+    """Points of a results table grouped into lines: {key: [point]} (or, with `per`,
+    {value of per: {key: [point]}}).  With several metrics a point's error is the largest
+    of them (SPEC 3's rule over both metrics: a run is at error E only when it is there in
+    e_pos and in the global state error), and a point missing one of them is left out.
+    measure 'time_us' uses the timed columns (with the interval when present); any other
+    column is a deterministic count (low = high = the count)."""
+    if measure == "time_us":
+        vcol, lcol, hcol = timed_cost_columns(tbl)
+    else:
+        vcol, lcol, hcol = measure, measure, measure
+    val = tbl.num(vcol)
+    low = tbl.num(lcol) if lcol else None
+    high = tbl.num(hcol) if hcol else None
+    par = tbl.num("parameter") if tbl.has("parameter") else np.full(len(tbl), math.nan)
+    status = tbl.text("status") if tbl.has("status") else ["ok"] * len(tbl)
+    cols = [tbl.text(c) if tbl.has(c) else [""] * len(tbl) for c in key_cols]
+    groups = tbl.text(per) if per else [""] * len(tbl)
+    errs = [tbl.num(m) for m in metrics]
+    out = {}
+    for i in range(len(tbl)):
+        e = [x[i] for x in errs]
+        if status[i].lower() != "ok" or not all(math.isfinite(x) and x > 0 for x in e):
+            continue
+        if not (math.isfinite(val[i]) and val[i] > 0):
+            continue
+        lo = float(low[i]) if low is not None and math.isfinite(low[i]) else None
+        hi = float(high[i]) if high is not None and math.isfinite(high[i]) else None
+        key = tuple(c[i] for c in cols)
+        out.setdefault(groups[i], {}).setdefault(key, []).append(point(max(e), val[i], lo, hi, par[i]))
+    return out if per else out.get("", {})

@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""The page opens with "Use this when" (issue 22): generated from the results, written to
+results/advice.csv, every verdict by SPEC 3's rule; the page is small, links its data
+relative to itself, and moves the figures that do not earn their place to the appendix."""
+
+import csv
+import os
+import re
+import shutil
+import unittest
+
+from quadmr_report import equal
+from quadmr_report.plotting import METHOD_STYLES, method_style
+from reportcase import BuiltPageCase, PageCase, images
+from synthetic import WP_HEADER, write_csv
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class AdvicePageTest(BuiltPageCase):
+    def test_the_page_opens_with_use_this_when_then_what_we_found_then_the_contents(self):
+        page = self.page
+        a, f, c = (page.index(s) for s in ('<h2 id="advice">Use this when', '<h2 id="findings">',
+                                            "<nav><h2>Contents"))
+        self.assertLess(a, f)
+        self.assertLess(f, c)
+        self.assertInPage("12-state model (quadrotor)", page)
+        self.assertInPage("rotors (tau_m", page)
+        self.assertInPage("swarm (swarm): N = 1000", page)
+
+    def test_advice_csv_is_written_to_the_results_and_beside_the_page(self):
+        rows = read_csv(os.path.join(self.results, "advice.csv"))
+        self.assertEqual(rows, read_csv(os.path.join(self.out, "data", "advice.csv")))
+        self.assertEqual({r["model"] for r in rows}, {"quadrotor", "quadrotor-rotors", "swarm"})
+        for r in rows:
+            self.assertIn(r["verdict"], ("winner", "tie", equal.NOT_REACHED))
+            self.assertIn(r["basis"], ("interpolated", equal.NOT_REACHED))
+        # synthetic scale: rk4 err = 8e-6 (h / 0.01)^4, cost 77 / h; klu err = 17 rtol. At 1e-6 rk4 is
+        # interpolated between h = 0.005 (5e-7) and 0.01 (8e-6): h = 0.01 (1/8)^(1/4) = 0.00595, 12.95 ms.
+        r = next(r for r in rows if r["model"] == "swarm" and float(r["error_target"]) == 1e-6)
+        self.assertEqual(r["method"], "rk4")
+        self.assertAlmostEqual(float(r["parameter"]), 0.01 * 0.125 ** 0.25, places=4)
+        self.assertAlmostEqual(float(r["cost"]), 77.0 / (0.01 * 0.125 ** 0.25), delta=1.0)
+        self.assertEqual(r["interval"], "no")
+
+    def test_a_factor_never_uses_a_swept_point_as_a_bound(self):
+        # Every cost in advice.csv is the interpolation between two of the method's own points
+        # that bracket the target: recompute it from points.csv.
+        rows = read_csv(os.path.join(self.results, "advice.csv"))
+        pts = read_csv(os.path.join(self.results, "scale", "precision.csv"))
+        for r in rows:
+            if r["model"] != "swarm" or r["verdict"] == equal.NOT_REACHED:
+                continue
+            mine = sorted((float(p["parameter"]), max(float(p["error"]), float(p["e_pos"])), float(p["time_us"]))
+                          for p in pts if p["method"] == r["method"])
+            target = float(r["error_target"])
+            self.assertTrue(any(e > target for _, e, _ in mine), r)  # a looser point brackets it
+            below = [(e, c) for _, e, c in mine if e <= target]
+            self.assertTrue(below, r)
+            for e, c in below:  # a more accurate run's cost is never the cost at the target
+                self.assertNotAlmostEqual(float(r["cost"]), c, places=3, msg="the cost at %s is a swept point" % target)
+
+
+class SweptPointTest(PageCase):
+    def test_a_method_whose_sweep_is_more_accurate_than_the_band_is_not_reached_there(self):
+        # rk4's coarsest run is cheap and far more accurate than 1e-1; mr-euler brackets 1e-1.
+        pts = [["rk4", "none", h, 1e-5 * h, 1e-6 * h, 1.0 / h, 4 / h, "ok"] for h in (0.01, 0.005)]
+        pts += [["mr-euler-forward/m=2", "paper", H, 2 * H, 2 * H, 30.0 / H, 2 / H, "ok"] for H in (0.1, 0.02)]
+        write_csv(os.path.join(self.results, "work-precision", "points.csv"), WP_HEADER, pts)
+        page, _ = self.build()
+        rows = [r for r in read_csv(os.path.join(self.results, "advice.csv")) if r["model"] == "quadrotor"]
+        r = next(r for r in rows if float(r["error_target"]) == 0.1)
+        self.assertEqual(r["method"], "mr-euler-forward/m=2")
+        self.assertEqual(r["runner_up"], "")  # rk4 is not reached at 1e-1: its 100 us run is no bound
+        self.assertEqual(r["note"], "no other family reaches it")
+        self.assertAlmostEqual(float(r["cost"]), 30.0 / 0.05, places=3)
+
+
+class PageBudgetTest(BuiltPageCase):
+    def test_the_main_page_stays_under_150_kb_of_html_and_2_5_mb_of_images(self):
+        self.assertLess(len(self.page.encode()), 150 * 1024)
+        total = sum(os.path.getsize(p) for p in images(self.page, self.out))
+        self.assertLess(total, 2.5 * 1024 * 1024)
+
+    def test_no_template_text_no_raw_dumps_no_internal_references(self):
+        text = re.sub(r"<[^>]+>", " ", self.page)
+        for bad in ("1 of 1 values", "issue 1", "issue 2", "(issue", "TODO", "XXX"):
+            self.assertNotIn(bad, text)
+        # No table wider than 16 columns (the 30-column bench dump).
+        for table in re.findall(r"<table.*?</table>", self.page, re.S):
+            head = re.search(r"<thead><tr>(.*?)</tr>", table, re.S)
+            if head:
+                self.assertLessEqual(head.group(1).count("<th"), 16)
+
+    def test_figures_that_do_not_earn_their_place_are_on_the_appendix_page(self):
+        with open(os.path.join(self.out, "appendix.html"), encoding="utf-8") as f:
+            appendix = f.read()
+        for name in ("control_error_latency", "bench_runs"):
+            self.assertIn(name + ".png", appendix)
+            self.assertNotIn(name + ".png", self.page)
+        self.assertInPage('href="appendix.html#control"', self.page)
+        for img in images(appendix, self.out):
+            self.assertTrue(os.path.isfile(img), img)
+
+    def test_links_to_data_still_work_when_the_output_folder_is_copied_elsewhere(self):
+        moved = os.path.join(self.tmp, "elsewhere", "copy")
+        shutil.copytree(self.out, moved)
+        shutil.rmtree(self.results)  # nothing may point back into the results folder
+        for page in ("index.html", "appendix.html"):
+            with open(os.path.join(moved, page), encoding="utf-8") as f:
+                html = f.read()
+            links = [h for h in re.findall(r'(?:href|src)="([^"#]+)', html) if not h.startswith("http")]
+            self.assertTrue(links)
+            for h in links:
+                self.assertTrue(os.path.exists(os.path.join(moved, h)), "%s: broken link %s" % (page, h))
+
+
+class StyleMapTest(unittest.TestCase):
+    def test_one_colour_and_marker_per_method_in_every_figure(self):
+        self.assertEqual(method_style("mr-euler-forward/m=4"), method_style("mr-euler-forward/m=2"))
+        self.assertEqual(method_style("arkode-mri/MIS_KW3"), method_style("arkode-mri"))
+        self.assertEqual(method_style("cvode/klu"), METHOD_STYLES["cvode/klu"])
+        self.assertEqual(method_style("some-new-method"), method_style("some-new-method"))
+        pairs = {(s["color"], s["marker"]) for s in METHOD_STYLES.values()}
+        self.assertEqual(len(pairs), len(METHOD_STYLES) - 1)  # cvode and cvode/dense are one method
+
+
+if __name__ == "__main__":
+    unittest.main()
