@@ -100,15 +100,23 @@ class CompletePageTest(BuiltPageCase):
 
     def test_table2_labels_the_papers_answer_by_its_own_rule_and_pairs_only_at_the_same_H(self):
         page = self.page
-        # Paper case 6 (forward, H = 0.1, m = 4, 8.73 %, 215.5 us) is the fastest under 10 %.
-        self.assertInPage("the paper&#x27;s answer is case 6: forward, H = 0.1, m = 4 (8.73 %, 215.5 µs)", page)
+        # The paper chose its seventh test; by the strict rule its case 6 would be fastest under 10 %.
+        self.assertInPage("The paper chose its seventh test, case 7: forward, H = 0.05, m = 2 (6.89 %, 251.9 µs)", page)
+        self.assertInPage("The strict rule (fastest case with e_pos &lt; 10 %) would pick its case 6: forward, H = 0.1, "
+                          "m = 4 (8.73 %, 215.5 µs)", page)
+        # Case numbers: the paper's in one column, ours (the row of table2.csv) in another, the same in every table.
+        self.assertInPage("<th>paper case</th><th>our case</th>", page)
+        self.assertInPage("<th>our case</th><th>strategy</th><th>H [s]</th>", page)
         # Our interp rows are at H = 0.04 like the paper's; a shifted H would not share a line.
         self.assertInPage("Doubling m from 2 to 4 at the same H multiplies the time by 1 to 1 here; the paper&#x27;s "
                           "Table 2 gives 1.46 to 1.69", page)
         self.assertInPage("the smallest H that fails is 0.2 s", page)
         self.assertInPage("Single-rate methods at the same accuracy", page)
-        # synthetic euler costs 900 H us against the case's 12 / H us: faster in every case.
-        self.assertInPage("is faster than the multirate case in 12 of 12 cases beyond the tie rule", page)
+        # synthetic euler, interpolated between its two bracketing steps at the case's e_pos, costs
+        # ~0.89 x 900 H us against the case's 12 / H us: faster in every case, beyond the tie rule.
+        self.assertInPage("plain euler at equal accuracy (its median time interpolated log-log between its two grid "
+                          "steps that bracket the case&#x27;s e_pos) is faster than the multirate case in 12 of 12 "
+                          "cases, ties in 0", page)
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
         page = self.page

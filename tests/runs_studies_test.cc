@@ -327,6 +327,31 @@ TEST(WorstVariableQuick, WritesMaeOfEveryStateAndTheWorstTrajectory) {
   ASSERT_FALSE(traj.rows.empty());
   EXPECT_EQ(traj.rows.front()[1], worst);
   EXPECT_EQ(traj.rows.back()[0], "5");
+
+  // The paper's Fig. 3 is at its seventh test, H = 0.05: where the rule picks another H, the
+  // same files at paper_H, with their MAE recomputable from trajectory_paper_H.csv's worst state.
+  nlohmann::json meta;
+  std::ifstream(dir.file("worst-variable/meta.json")) >> meta;
+  const auto& st = meta["settings"];
+  ASSERT_TRUE(st.contains("paper_H"));
+  EXPECT_EQ(st["paper_H"]["H"].get<double>(), 0.05);
+  if (st["configuration"]["H"].get<double>() != 0.05) {
+    const auto mae_p = ReadCsv(dir.file("worst-variable/mae_paper_H.csv"));
+    ASSERT_EQ(mae_p.rows.size(), 12u);
+    const auto traj_p = ReadCsv(dir.file("worst-variable/trajectory_paper_H.csv"));
+    ASSERT_FALSE(traj_p.rows.empty());
+    EXPECT_EQ(traj_p.rows.front()[1], st["paper_H"]["state"].get<std::string>());
+    EXPECT_NEAR(std::stod(traj_p.rows[1][0]) - std::stod(traj_p.rows[0][0]), 0.05, 1e-12);
+    // Max-min normalised MAE of the worst state, from the trajectory file.
+    double lo = 1e300, hi = -1e300, sum = 0;
+    for (const auto& row : traj_p.rows) {
+      lo = std::min(lo, std::stod(row[2]));
+      hi = std::max(hi, std::stod(row[2]));
+    }
+    for (const auto& row : traj_p.rows)
+      sum += std::abs(std::stod(row[3]) - std::stod(row[2])) / (hi - lo);
+    EXPECT_NEAR(sum / static_cast<double>(traj_p.rows.size()), st["paper_H"]["mae"].get<double>(), 1e-9);
+  }
 }
 
 TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {

@@ -197,6 +197,37 @@ TEST_F(Table2Quick, SingleRateRowsAreTheLargestStepOfTheirGridWithinTheCaseError
   }
 }
 
+// single_rate_bracket.csv: beside each matched step h = H / k with k > 1, the next larger step
+// H / (k - 1) with an e_pos above the case's, so the two bracket the case's e_pos (SPEC 3).
+TEST_F(Table2Quick, SingleRateBracketHoldsTheNextLargerStepAboveTheCaseError) {
+  const Csv bracket = ReadCsv(dir_->file("table2/single_rate_bracket.csv"));
+  EXPECT_EQ(bracket.header, (std::vector<std::string>{"case", "method", "h", "e_pos_paper",
+                                                      "time_us_median", "time_us_min", "runs",
+                                                      "status"}));
+  std::map<std::pair<std::string, std::string>, std::vector<std::string>> by_case;
+  for (const auto& row : bracket.rows) by_case[{row[0], row[1]}] = row;
+  size_t expected = 0;
+  for (const auto& row : single_.rows) {
+    const double H = std::stod(row[2]), h = std::stod(row[6]), target = std::stod(row[4]);
+    const long k = std::lround(H / h);
+    const auto it = by_case.find({row[0], row[5]});
+    if (k == 1) {
+      EXPECT_EQ(it, by_case.end()) << "h = H has no coarser grid step, case " << row[0];
+      continue;
+    }
+    ++expected;
+    ASSERT_NE(it, by_case.end()) << row[5] << " case " << row[0];
+    const auto& b = it->second;
+    EXPECT_NEAR(std::stod(b[2]), H / static_cast<double>(k - 1), 1e-12)
+        << row[5] << " case " << row[0];
+    ASSERT_EQ(b[7], "ok");
+    EXPECT_GT(std::stod(b[3]), target) << "above the case's e_pos";
+    EXPECT_GT(std::stod(b[4]), 0.0);
+    EXPECT_EQ(b[6], row[11]) << "timed with the case's repetitions";
+  }
+  EXPECT_EQ(bracket.rows.size(), expected);
+}
+
 TEST_F(Table2Quick, RobustnessRunsTheRuleAndItsFourCasesOnEachSeededVariant) {
   const auto rob = ReadCsv(dir_->file("table2/robustness.csv"));
   for (const char* col : {"seed", "x0", "psi_r", "set", "strategy", "chosen_H", "met_threshold",

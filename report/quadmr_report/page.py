@@ -45,7 +45,7 @@ APPENDIX_SUBSECTIONS = (("control", r"Settings (?!predictors\b).*"),)
 SECTIONS = [
     ("overview", "Results folder", "", [part_overview]),
     ("table2", "Table 2: multirate Euler against RK4",
-     "The paper's rule (SPEC 4.2): for each strategy at m = 2 the largest H with e_pos < 10 %, then (H, 2), "
+     "The paper's rule: for each strategy at m = 2 the largest H with e_pos < 10 %, then (H, 2), "
      "(H, 4), (H/2, 2), (H/2, 4). Errors against RK4 at h = 0.001 (the paper's reference) and against CVODE "
      "at 1e-12.", [part_table2, part_table2_search]),
     ("eigen", "Eigen-analysis and partitions (Fig. 2)",
@@ -58,20 +58,20 @@ SECTIONS = [
      "RK4 at h = 0.001 against mr-euler-forward with fast step 0.001 and m = 4.", [part_speedup]),
     ("work-precision", "Work-precision (beyond the paper)",
      "Which integrator is cheapest at the accuracy you need: every integrator over a sweep of steps or "
-     "tolerances, its error against the exact reference (CVODE at 1e-12; e_pos and the global state error, SPEC 3) "
+     "tolerances, its error against the exact reference (CVODE at 1e-12; e_pos and the global state error) "
      "against wall time and RHS evaluations.", [part_work_precision, part_pareto_file]),
     ("stability", "Stability (beyond the paper)",
      "Spectral radius of one macro step of each multirate strategy on the linearised closed loop; the paper "
      "claims forward has the largest stability region.", [part_rho, part_hmax, part_region]),
     ("crossover", "Where multirate pays (quadrotor with rotor dynamics)",
-     "SPEC 4.8: on quadrotor-rotors, as the rotor time constant tau_m shrinks from 0.05 s to 0.5 ms and "
+     "On quadrotor-rotors, as the rotor time constant tau_m shrinks from 0.05 s to 0.5 ms and "
      "the scale separation grows, the cheapest single-rate and multirate methods at equal accuracy (errors "
-     "against CVODE at 1e-12, SPEC 3's tie rule).", [part_crossover]),
+     "against CVODE at 1e-12; a winner only beyond the tie rule).", [part_crossover]),
     ("control", "Control application (Figs. 5 and 6)",
-     "SPEC 5's in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
+     "An in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
      "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),
     ("scale", "Scale: a swarm of N vehicles",
-     "The swarm of SPEC 1.7 from one vehicle to many: where dense stops, which solver is cheapest at each N, "
+     "The swarm of quadrotors from one vehicle to many: where dense stops, which solver is cheapest at equal accuracy, "
      "and whether the cost per vehicle stays flat.", [part_scale, part_scale_precision]),
     ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
      "limit, and peers.", [part_bench]),

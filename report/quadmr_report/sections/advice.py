@@ -279,7 +279,7 @@ def part_advice(rep, sec):
         "".join("<th>%s</th>" % esc(h) for h in heads), "".join(body))))
     no_ci = any(r.get("interval") == "no" for r in shown if r.get("runner_up"))
     sec.add(para(Raw(
-        "Cost: wall time at equal accuracy on both sides (SPEC 3): each method's median time interpolated "
+        "Cost: wall time at equal accuracy on both sides: each method's median time interpolated "
         "log-log between two of its own runs that bracket the error, in both e_pos and the global state error "
         "(the dearer binds); a method whose sweep does not bracket it is not reached there, never bounded by a "
         "more accurate run. A winner is named only when the whole 95 %% interval of the factor lies beyond "

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..common import natural_key, to_float
 from ..loading import ResultProblem
-from ..markup import Raw, fmt, html_table, para, tag
+from ..markup import details, Raw, fmt, html_table, para, tag
 from ..plotting import subplots
 
 
@@ -32,17 +32,16 @@ def time_us(entry):
 
 
 def benchmark_table(entries):
-    counters = list(OrderedDict((k, 0) for e in entries for k, v in e.items()
-                                if k not in GB_KEYS and isinstance(v, (int, float))))
+    """Name, CPU time and iterations of each benchmark, folded: the counters (a column each,
+    thirty of them) stay in the linked JSON, not pasted on the page."""
     rows, classes = [], []
     for e in entries:
         failed = e.get("error_occurred")
-        rows.append([e.get("name", ""), fmt(e.get("real_time")), fmt(e.get("cpu_time")), e.get("time_unit", ""),
-                     fmt(e.get("iterations"))] + [fmt(e.get(k)) for k in counters]
-                    + [e.get("error_message", "failed") if failed else ""])
+        rows.append([e.get("name", ""), "%s %s" % (fmt(e.get("cpu_time")), e.get("time_unit", "")) if not failed else "",
+                     fmt(e.get("iterations")), e.get("error_message", "failed") if failed else ""])
         classes.append("failed" if failed else None)
-    return html_table(["benchmark", "real_time", "cpu_time", "time_unit", "iterations"] + counters + ["error"],
-                      rows, row_classes=classes, cls="wide")
+    return details("every benchmark's CPU time (%d rows; counters in the JSON file)" % len(entries),
+                   html_table(["benchmark", "CPU time", "iterations", "error"], rows, row_classes=classes))
 
 
 def peer_entries(obj):

@@ -19,6 +19,8 @@ HEADLINE_METRIC, HEADLINE_MEASURE = "error", "time_us"
 
 
 SWEPT = "swept point"
+AXIS_LABELS = {"time_us": "wall time per run [µs]", "rhs_evals": "RHS component evaluations",
+               "error": "global state error [-]", "e_pos": "e_pos, max position rel. error [-]"}
 
 
 def judge(d):
@@ -163,8 +165,8 @@ def panels_figure(rep, points, metric, measure):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title("tau_m = %s s" % fmt(t, 3), fontsize="medium")
-        ax.set_xlabel(measure)
-        ax.set_ylabel(metric)
+        ax.set_xlabel(AXIS_LABELS.get(measure, measure))
+        ax.set_ylabel(AXIS_LABELS.get(metric, metric))
         ax.grid(alpha=0.3, which="both")
     for k in range(len(taus), nrows * ncols):
         axs[k // ncols][k % ncols].axis("off")
@@ -201,7 +203,7 @@ def part_crossover(rep, sec):
     swept = sum(1 for r in rows if r.get("swept"))
     if swept:
         sec.add(para("%d of %d bands are “not at equal accuracy”: the study priced one side at a swept point more "
-                     "accurate than the band (results from before SPEC 3's equal accuracy on both sides), so they have "
+                     "accurate than the band (results from an older version of the study), so they have "
                      "no factor and no winner; “Use this when” recomputes every band from points.csv." % (
                          swept, len(rows)), "note"))
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),

@@ -1,9 +1,12 @@
 """Section "Eigen-analysis and partitions" (paper Fig. 2)."""
 
+from collections import OrderedDict
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 from ..common import STATES, finite, natural_key
+from ..loading import Table
 from ..markup import Raw, fmt, html_table, para, table_html, tag
 from ..plotting import subplots
 
@@ -128,11 +131,22 @@ def fastest_mode_fact(rep, tbl, eig):
     rep.facts["fastest_mode"] = dict(re=float(lam[modes[0]][0]), state=state, t=t0)
 
 
+# The columns the comparison needs (the file has ~30; the page links it whole instead of pasting it).
+PARTITION_COLUMNS = ("fast_states", "fast", "n_fast", "coupling_sf_mean", "coupling_fs_mean", "gap_ratio_mean",
+                     "gap", "saving_m_2", "saving_m_4", "saving_percent")
+MAX_COLUMNS = 10
+
+
 def part_partitions(rep, sec):
     tbl = rep.results.table("eigen", "partitions.csv")
     first = tbl.columns[0]
     classes = ["hl" if v in ("paper", "suggested") else None for v in tbl.text(first)]
-    sec.add(tag("h3", "Partitions compared"), table_html(tbl, row_classes=classes))
+    if len(tbl.columns) > MAX_COLUMNS:
+        cols = [first] + [c for c in PARTITION_COLUMNS if tbl.has(c) and c != first]
+        tbl = Table(cols, OrderedDict((c, tbl.text(c)) for c in cols), tbl.name)
+    sec.add(tag("h3", "Partitions compared"), table_html(tbl, row_classes=classes),
+            para(Raw("Every column (coupling, norms, gaps, savings): %s." % rep.raw_link("eigen", "partitions.csv")),
+                 "note"))
 
 
 def fast_list(obj):

@@ -185,7 +185,9 @@ def control_item(rep):
         return ["Control: " + att["sentence"]]
     settings = summary.get("settings") if isinstance(summary.get("settings"), dict) else {}
     groups = sorted({n.split("/")[0] for n in settings if n.startswith("predictors=") and ":p:" in n})
-    group = next((g for g in groups if g.endswith(":0.1")), groups[0] if groups else None)
+    # The paper's case first: the step mission, P loop, 0.1 s latency.
+    group = next((g for g in groups if g.endswith(":0.1") and "step" in g),
+                 next((g for g in groups if g.endswith(":0.1")), groups[0] if groups else None))
     if group is None:
         return []
     means = predictor_means(settings, group)
@@ -193,22 +195,24 @@ def control_item(rep):
     if not (base and mr):
         return []
     gain = lambda v: 100.0 * (1.0 - v / base)  # noqa: E731  (percent lower RMSE than no-model; + is better)
-    s = ("Control, what the gain is owed to (%s, %s runs per setting): the paper's multirate predictor lowers the x "
+    g = gain(mr)
+    s = ("Control, what the gain is owed to (%s, %s runs per setting): the paper's multirate predictor %s the x "
          "error's RMSE by %s %% against no model" % (group.split("=", 1)[1], summary.get("runs_per_setting", "?"),
-                                                   fmt(gain(mr), 3)))
+                                                   "lowers" if g >= 0 else "raises", fmt(abs(g), 3)))
     alt = [(k, gain(means[k]) - gain(mr)) for k in ("rk4", "euler") if k in means]
     if alt:
         s += "; rk4 or euler in its place change that by at most %s points" % fmt(max(abs(d) for _, d in alt), 2)
-    if "kinematic" in means and gain(mr) > 0:
+    if "kinematic" in means and g > 0:
         s += "; kinematic extrapolation without any model keeps %s %% of the gain" % fmt(
-            100 * gain(means["kinematic"]) / gain(mr), 3)
+            100 * gain(means["kinematic"]) / g, 3)
     pd_group = group.replace(":p:", ":pd:")
     pd = predictor_means(settings, pd_group).get("no-model")
     if pd:
         s += ("; a PD loop without a model reaches RMSE %s against the P loop with the predictor's %s" % (
             fmt(pd, 4), fmt(mr, 4)))
-    return [s + ". So the gain is the prediction's lead, not the multirate integrator."
-            if alt and max(abs(d) for _, d in alt) < 1.0 else s + "."]
+    kin = 100 * gain(means["kinematic"]) / g if "kinematic" in means and g > 0 else None
+    owed = g > 0 and alt and max(abs(d) for _, d in alt) < 1.0 and kin is not None and kin >= 80
+    return [s + (". So the gain comes from predicting ahead, not from the multirate integrator." if owed else ".")]
 
 
 def ul(items):
@@ -247,8 +251,9 @@ def scale_item(rep):
     g = rep.facts.get("scale_growth") or {}
     if not g:
         return []
-    parts = ["%s %s× from N = %d to %d" % (m, fmt(x["growth"], 3), x["ns"][0], x["ns"][-1]) for m, x in g.items()]
-    s = "Scale (swarm): cost per vehicle-step changes by " + ", ".join(parts)
+    parts = ["%s %s %s× from N = %d to %d" % (m, "grows" if x["growth"] > 1 else "shrinks to", fmt(x["growth"], 3),
+                                             x["ns"][0], x["ns"][-1]) for m, x in g.items()]
+    s = "Scale (swarm), cost per vehicle-step at the study's fixed settings: " + ", ".join(parts)
     rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["verdict"] != equal.NOT_REACHED]
     if rows:
         r = rows[0]

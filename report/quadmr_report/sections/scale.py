@@ -119,7 +119,7 @@ def part_scale(rep, sec):
         if "rk4" in costs:
             sec.add(para("At N = %d, at the study's fixed steps (not at equal accuracy): %s." % (n_max, "; ".join(
                 "%s costs %s× rk4 per vehicle" % (m, fmt(costs[m] / costs["rk4"], 3)) for m in multirate if m in costs))))
-    sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy (SPEC 3): the methods run at the "
+    sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy: the methods run at the "
                      "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
                      "Jacobian non-zeros and peak memory: %s." % rep.raw_link("scale", "runs.csv")), "note"))
 
@@ -158,7 +158,7 @@ def precision_sentence(rep, n):
     if not parts:
         return "At N = %d no accuracy band is reached by a method's own bracketing points." % n
     return ("At N = %d, the cheapest method at equal accuracy (median time interpolated between each method's own "
-            "points; SPEC 3's tie rule): %s." % (n, "; ".join(parts)))
+            "points; a winner only beyond the tie rule): %s." % (n, "; ".join(parts)))
 
 
 def part_scale_precision(rep, sec):
@@ -171,7 +171,7 @@ def part_scale_precision(rep, sec):
     rows = list(tbl.rows())
     n = int(to_float(rows[0]["N"]))
     fig = loglog_figure(precision_curves(rows), "wall time per vehicle [ms] (minimum of the timed runs)",
-                        "global state error (SPEC 3)")
+                        "global state error (scaled max norm) [-]")
     sec.add(rep.figure(fig, "scale_work_precision",
                        "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
                        "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))

@@ -6,8 +6,8 @@ import numpy as np
 from .. import equal, stats
 from ..common import E_POS_LIMIT, label_of, natural_key, strategy_key, to_float
 from ..loading import ResultProblem
-from ..markup import Raw, fmt, html_table, para, pct, tag
-from ..plotting import STRATEGY_COLORS, marker_cycle, outside_legend, subplots
+from ..markup import Raw, details, fmt, html_table, para, pct, tag
+from ..plotting import STRATEGY_COLORS, method_style, marker_cycle, outside_legend, subplots
 
 
 
@@ -65,10 +65,10 @@ def table2_figure(rep, ours, paper, single):
             ax.plot([r["time_us"] for r in sel], [100 * r["e_pos"] for r in sel], marker, mfc="none", ls="none",
                     color=STRATEGY_COLORS.get(s, "k"), ms=8, label="paper: %s, m = %d (their machine)" % (s, m))
     methods = sorted(set(r["method"] for r in single or []))
-    for i, method in enumerate(methods):  # one key entry per method: the steps are in the table above
+    for method in methods:  # one key entry per method: the steps are in the table above
         sel = [r for r in single if r["method"] == method]
         ax.plot([to_float(r["time_us_median"]) for r in sel], [100 * to_float(r["e_pos_paper"]) for r in sel],
-                "s^Dv"[i % 4], color="k", ms=6, ls="none",
+                ms=6, ls="none", **method_style(method),
                 label="ours, single-rate %s at each case's e_pos (median time)" % method)
     ax.axhline(100 * E_POS_LIMIT, color="r", ls="--", lw=1, label="10 % budget")
     ax.set_xscale("log")
@@ -79,7 +79,7 @@ def table2_figure(rep, ours, paper, single):
     outside_legend(ax)
     return rep.figure(fig, "table2", "Table 2 as error against time, log-log: lower left is better. Filled: "
                       "ours (each strategy's H to the left of its H/2); hollow: the paper's (another machine, so read its times as ratios only)%s."
-                      % ("; black: single-rate euler and rk4 at the largest step matching a case's e_pos"
+                      % ("; single-rate euler and rk4 (their own colours) at the largest step matching a case's e_pos"
                          if single else ""))
 
 
@@ -105,7 +105,7 @@ def part_table2(rep, sec):
                         "our H [s]", "our m", "our e_pos (RK4 ref.)", "our e_pos (CVODE ref.)",
                         "our time [µs] mean ± std", "our time [µs] median", "RHS slow", "RHS fast"],
                        rows, cls="wide"))
-    sec.add(para("e_pos is the maximum position relative error (SPEC 3); red marks e_pos ≥ 10 %%, the paper's "
+    sec.add(para("e_pos is the maximum position relative error; red marks e_pos ≥ 10 %%, the paper's "
                  "budget. A paper case and our row share a line only at the same strategy, H and m. The paper's "
                  "times were measured on %s; ours on this machine." % rep.paper["machine"]["cpu"], "note"))
     single = single_rate(rep, sec)
@@ -196,7 +196,7 @@ def single_rate(rep, sec):
     """table2/single_rate.csv: euler and rk4 at the largest step matching each case's e_pos."""
     tbl = rep.results.optional(rep.results.table, "table2", "single_rate.csv")
     if tbl is None or not tbl.has("case", "method", "h", "e_pos_paper", "time_us_median"):
-        sec.add(para("No table2/single_rate.csv (the study predates issue 12): the single-rate methods at the "
+        sec.add(para("No table2/single_rate.csv (results from an older version of the study): the single-rate methods at the "
                      "same e_pos are not shown.", "note"))
         return []
     rows = tbl.rows()
@@ -204,8 +204,9 @@ def single_rate(rep, sec):
               r["method"], fmt(r["h"]), pct(r["e_pos_paper"]), fmt(r["time_us_median"]), fmt(r.get("rhs_evals", "")),
               r.get("status", "")] for r in rows]
     sec.add(tag("h3", "Single-rate methods at the same accuracy"),
-            html_table(["our case", "strategy", "H [s]", "m", "case's e_pos", "method", "h [s]", "e_pos", "time [µs] median",
-                        "RHS evals", "status"], cells, cls="wide"))
+            details("the %d single-rate runs, one per case and method" % len(cells), html_table(
+                ["our case", "strategy", "H [s]", "m", "case's e_pos", "method", "h [s]", "e_pos", "time [µs] median",
+                 "RHS evals", "status"], cells, cls="wide")))
     sec.add(para(Raw("Each case's e_pos matched by euler and rk4 at the largest step of a grid with e_pos no "
                      "larger, timed side by side (%s)." % rep.raw_link("table2", "single_rate.csv")), "note"))
     return [r for r in rows if r.get("status", "ok") == "ok"]

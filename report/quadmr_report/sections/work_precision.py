@@ -265,7 +265,7 @@ def part_work_precision(rep, sec):
         "work-precision", "method", "error", "time_us", "rhs_evals", "status")
     metrics = wp_metrics(tbl)
     if "e_pos" not in metrics:
-        sec.add(para("points.csv has no e_pos column (the study predates issue 12): work-precision is drawn "
+        sec.add(para("points.csv has no e_pos column (results from an older version of the study): work-precision is drawn "
                      "in the global state error only, a different metric from Table 2's and Fig. 4's.", "note"))
     scenarios = tbl.groups(["scenario"]) if tbl.has("scenario") else [((""), np.arange(len(tbl)))]
     for scen, sidx in scenarios:
