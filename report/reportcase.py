@@ -1,5 +1,6 @@
 """The base of the tests that build the whole page from a synthetic results folder."""
 
+import atexit
 import contextlib
 import io
 import os
@@ -53,26 +54,33 @@ class PageCase(unittest.TestCase):
             self.assertGreater(os.path.getsize(img), 0, img)
 
 
+_BUILT = {}
+
+
+def _built_page():
+    """The complete synthetic page, built once per test process and shared by every
+    BuiltPageCase (a full build costs seconds to minutes on a busy machine)."""
+    if not _BUILT:
+        tmp = tempfile.mkdtemp(prefix="quadmr_report_")
+        atexit.register(shutil.rmtree, tmp, True)
+        results, out = os.path.join(tmp, "results"), os.path.join(tmp, "out")
+        synthetic_results(results)
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            path, _ = page.build(results, out, svg=False, strict=True)
+        with open(path, encoding="utf-8") as f:
+            _BUILT.update(tmp=tmp, results=results, out=out, page=f.read(), err=err.getvalue())
+    return _BUILT
+
+
 class BuiltPageCase(unittest.TestCase):
-    """One page built once from the complete synthetic results, for tests that only read it
-    (each full build costs seconds; the suite runs under ctest's timeout on a busy machine)."""
+    """The page built once from the complete synthetic results, for tests that only read it
+    (they must not change its files)."""
 
     @classmethod
     def setUpClass(cls):
-        cls.tmp = tempfile.mkdtemp(prefix="quadmr_report_")
-        cls.results = os.path.join(cls.tmp, "results")
-        cls.out = os.path.join(cls.tmp, "out")
-        synthetic_results(cls.results)
-        err = io.StringIO()
-        with contextlib.redirect_stderr(err):
-            path, _ = page.build(cls.results, cls.out, svg=False, strict=True)
-        with open(path, encoding="utf-8") as f:
-            cls.page = f.read()
-        cls.err = err.getvalue()
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.tmp)
+        b = _built_page()
+        cls.tmp, cls.results, cls.out, cls.page, cls.err = b["tmp"], b["results"], b["out"], b["page"], b["err"]
 
     assertInPage = PageCase.assertInPage
     assertNotInPage = PageCase.assertNotInPage

@@ -10,6 +10,8 @@ import shutil
 import unittest
 
 from quadmr_report import equal
+from quadmr_report.loading import Table
+from quadmr_report.sections import advice
 from quadmr_report.plotting import METHOD_STYLES, method_style
 from reportcase import BuiltPageCase, PageCase, images
 from synthetic import WP_HEADER, write_csv
@@ -64,6 +66,49 @@ class AdvicePageTest(BuiltPageCase):
                 self.assertNotAlmostEqual(float(r["cost"]), c, places=3, msg="the cost at %s is a swept point" % target)
 
 
+class AdviceRowTest(unittest.TestCase):
+    """band_row on a points table with issue 22's interval columns, without building a page."""
+
+    def context(self, with_ci=True):
+        cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
+                "time_us_ci95_low", "time_us_ci95_high", "status", "multirate", "parameter_name"]
+        rows = []
+        for h in (0.02, 0.002):  # rk4: err = 1e2 h^2 (4e-2, 4e-4), median 1 / h, +-5 %
+            rows.append([0.001, "rk4", "none", h, 100 * h * h, h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"])
+        for H in (0.02, 0.002):  # mr-euler: the same errors at a third of the cost, +-5 %
+            rows.append([0.001, "mr-euler-forward/m=16", "rotors", H, 100 * H * H, H * H, 0.3 / H, 1 / (3 * H),
+                         0.95 / (3 * H), 1.05 / (3 * H), "ok", 1, "H"])
+        if not with_ci:
+            cols, rows = cols[:8] + cols[10:], [r[:8] + r[10:] for r in rows]
+        tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
+        (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
+        return ctx
+
+    def test_the_factor_carries_the_conservative_interval_and_multirate_pays(self):
+        r = advice.band_row(self.context(), 1e-2)
+        self.assertEqual(r["method"], "mr-euler-forward/m=16")
+        self.assertEqual(r["runner_up"], "rk4")
+        self.assertAlmostEqual(r["factor"], 3.0)
+        self.assertAlmostEqual(r["factor_ci95_low"], 3.0 * 0.95 / 1.05)
+        self.assertAlmostEqual(r["factor_ci95_high"], 3.0 * 1.05 / 0.95)
+        self.assertEqual((r["verdict"], r["interval"], r["multirate"]), ("winner", "yes", 1))
+        self.assertTrue(r["multirate_pays"].startswith("yes: 3× [2.71, 3.32] over rk4"), r["multirate_pays"])
+        self.assertAlmostEqual(r["parameter"], 0.01)  # the step at which both lines have error 1e-2
+        self.assertEqual(r["settings"], "H ≈ 0.01 s")
+
+    def test_without_the_interval_columns_the_median_alone_is_used_and_said_so(self):
+        r = advice.band_row(self.context(with_ci=False), 1e-2)
+        self.assertAlmostEqual(r["factor"], 3.0)
+        self.assertIsNone(r.get("factor_ci95_low"))
+        self.assertEqual((r["verdict"], r["interval"]), ("winner", "no"))
+        self.assertIn("(no interval)", r["multirate_pays"])
+
+    def test_a_band_beyond_both_sweeps_is_not_reached(self):
+        r = advice.band_row(self.context(), 1e-6)
+        self.assertEqual(r["verdict"], equal.NOT_REACHED)
+        self.assertEqual(r["not_reached"], 2)
+
+
 class SweptPointTest(PageCase):
     def test_a_method_whose_sweep_is_more_accurate_than_the_band_is_not_reached_there(self):
         # rk4's coarsest run is cheap and far more accurate than 1e-1; mr-euler brackets 1e-1.
@@ -108,14 +153,21 @@ class PageBudgetTest(BuiltPageCase):
     def test_links_to_data_still_work_when_the_output_folder_is_copied_elsewhere(self):
         moved = os.path.join(self.tmp, "elsewhere", "copy")
         shutil.copytree(self.out, moved)
-        shutil.rmtree(self.results)  # nothing may point back into the results folder
-        for page in ("index.html", "appendix.html"):
-            with open(os.path.join(moved, page), encoding="utf-8") as f:
-                html = f.read()
-            links = [h for h in re.findall(r'(?:href|src)="([^"#]+)', html) if not h.startswith("http")]
-            self.assertTrue(links)
-            for h in links:
-                self.assertTrue(os.path.exists(os.path.join(moved, h)), "%s: broken link %s" % (page, h))
+        try:
+            every = []
+            for page in ("index.html", "appendix.html"):
+                with open(os.path.join(moved, page), encoding="utf-8") as f:
+                    html = f.read()
+                links = [h for h in re.findall(r'(?:href|src)="([^"#]+)', html) if not h.startswith("http")]
+                every += links
+                for h in links:
+                    # Inside the copy, never back into the results folder or an absolute path.
+                    self.assertFalse(h.startswith(("/", "..")), "%s: %s leaves the page's folder" % (page, h))
+                    self.assertTrue(os.path.exists(os.path.join(moved, h)), "%s: broken link %s" % (page, h))
+            self.assertIn("data/control/summary.json", every)
+            self.assertIn("data/advice.csv", every)
+        finally:
+            shutil.rmtree(os.path.dirname(moved))
 
 
 class StyleMapTest(unittest.TestCase):

@@ -34,15 +34,18 @@ class FindingsTest(PageCase):
     def test_a_strict_multirate_win_is_recommended_with_its_factor(self):
         text = self.found(0.5, 0.3)
         self.assertIn("Which integrator, at which accuracy", text)
-        self.assertIn("e_pos from 1e-1 down to 1e-4: use mr-euler (2.0× cheaper than the best other family), "
-                      "e.g. mr-euler-forward/m=2 on rates.", text)
+        # rk4's and mr-euler's errors are 2 h^2, from 0.02 down: 1e-1 is reached by no sweep.
+        self.assertIn("error ≤ 0.1: no method&#x27;s sweep reaches it in both metrics.", text)
+        self.assertIn("error from 0.01 to 0.0001: use mr-euler-forward/m=2 on rates (parameter ≈ 0.0707), cheaper than "
+                      "the best other family, rk4, by 2× (no interval).", text)
         self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 0.1 %) in 0 and is beaten in 0", text)
         self.assertIn("3 cases left out", text)  # partition none at m = 1, 2, 4
         self.assertIn("Largest hmax, case by case: paper: forward at m = 1 (0.13 s), 2 (0.13 s) and 4 (0.13 s)", text)
 
     def test_a_tie_is_said_as_a_tie(self):
         text = self.found(0.9, 0.0)
-        self.assertIn("e_pos from 1e-1 down to 1e-4: mr-euler and rk4 tie", text)
+        self.assertIn("error from 0.01 to 0.0001: mr-euler-forward/m=2 on rates and rk4 tie (1.11× (no interval)); "
+                      "either will do.", text)
         self.assertNotIn("use mr-euler", text)
         self.assertIn("Largest hmax, case by case: paper: a tie at m = 1, 2 and 4", text)
         self.assertIn("does not hold by hmax: forward is strictly largest in 0 of 6 cases, ties (within 0.1 %) in 6",
@@ -50,7 +53,7 @@ class FindingsTest(PageCase):
 
     def test_the_cheapest_partition_changes_with_the_data(self):
         text = self.found(0.5, 0.3)
-        self.assertIn("Cheapest multirate partition at equal accuracy (any strategy and m): e_pos ≤ 1e-1: rates", text)
+        self.assertIn("Cheapest multirate partition at equal accuracy (any strategy and m): e_pos = 1e-2: rates", text)
 
 
 if __name__ == "__main__":

@@ -86,7 +86,7 @@ class CompletePageTest(BuiltPageCase):
         self.assertNotInPage('class="missing"', page)
         self.assertEqual(err, "")
         for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
-                     "failed: blow-up", "e_pos ≤ 1e-2", "global error ≤ 1e-2", "Forward has the largest stability region",
+                     "failed: blow-up", "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
                      "Settings latency", "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
             self.assertInPage(text, page)
         # Table 2 errors are fractions in the CSV and percent on the page.

@@ -10,7 +10,7 @@ import math
 
 from ..common import to_float
 
-from . import accuracy, advice
+from . import accuracy, advice, scale
 from .. import equal
 from .speedup import saving_words
 from ..markup import Raw, esc, fmt, para, pct, tag
@@ -43,8 +43,9 @@ def recommendation_items(f):
             items.append("%s: no method's sweep reaches it in both metrics." % band)
             continue
         who = advice.label((r["method"], r.get("partition", "")))
-        fs = "; ".join(equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
-                       for x in rs if x.get("runner_up"))
+        fl = [equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
+              for x in rs if x.get("runner_up")]
+        fs = fl[0] if len(set(fl)) == 1 else "%s to %s" % (fl[0], fl[-1]) if fl else ""
         if not r.get("runner_up"):
             items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")))
         elif r["verdict"] == "winner":
@@ -251,8 +252,8 @@ def scale_item(rep):
     g = rep.facts.get("scale_growth") or {}
     if not g:
         return []
-    parts = ["%s %s %s× from N = %d to %d" % (m, "grows" if x["growth"] > 1 else "shrinks to", fmt(x["growth"], 3),
-                                             x["ns"][0], x["ns"][-1]) for m, x in g.items()]
+    parts = ["%s %s from N = %d to %d" % (m, scale.growth_words(x["growth"]), x["ns"][0], x["ns"][-1])
+             for m, x in g.items()]
     s = "Scale (swarm), cost per vehicle-step at the study's fixed settings: " + ", ".join(parts)
     rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["verdict"] != equal.NOT_REACHED]
     if rows:

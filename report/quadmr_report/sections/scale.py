@@ -61,12 +61,18 @@ def dense_limit(rows):
     return (max(ran) if ran else None), stopped
 
 
+def growth_words(g):
+    """'grows 1.18×', 'shrinks to 0.97× (3 % less)', 'is unchanged' (to three digits)."""
+    if fmt(g, 3) == "1":
+        return "is unchanged (1×)"
+    return "grows %s×" % fmt(g, 3) if g > 1 else "shrinks to %s× (%s %% less)" % (fmt(g, 3), fmt(100 * (1 - g), 2))
+
+
 def flat_sentence(method, result, what="cost per vehicle-step"):
     if result is None:
         return "%s: fewer than two sizes from N = 10 ran." % method
     g, spread, ns = result["growth"], result["spread"], result["ns"]
-    change = ("grows %s×" % fmt(g, 3) if g > 1 else "shrinks to %s× (%s %% less)" % (fmt(g, 3), fmt(100 * (1 - g), 2))
-              if g < 1 else "is unchanged")
+    change = growth_words(g)
     verdict = ("flat within %d %% (max/min %s)" % (round(100 * FLAT_TOLERANCE), fmt(spread, 3))
                if spread <= 1 + FLAT_TOLERANCE else "not flat (max/min %s)" % fmt(spread, 3))
     return "%s: from N = %d to %d its %s %s (%s to %s µs); %s." % (

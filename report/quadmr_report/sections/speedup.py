@@ -6,6 +6,7 @@ import numpy as np
 
 from ..common import finite, to_float
 from ..loading import find_key
+from .. import equal
 from ..markup import Raw, fmt, html_table, para, pct, tag
 from ..plotting import subplots
 from . import cost_model
@@ -103,9 +104,19 @@ def equal_accuracy_rows(rep, eq):
 
 
 def equal_accuracy_sentence(eq, s_eq, metric, mr_time):
-    text = ("At equal accuracy (%s = %s) the multirate run %s (read on RK4's work-precision curve)" % (
-        metric, fmt(eq.get("mr_error"), 3), saving_words(s_eq)) + (
-        ", extrapolated beyond RK4's sweep" if eq.get("extrapolated") else "") + ".")
+    if not math.isfinite(to_float(s_eq)) or eq.get("verdict") == equal.NOT_REACHED:
+        text = ("At equal accuracy (%s = %s) there is no comparison: RK4's sweep does not bracket that error "
+                "(not reached)." % (metric, fmt(eq.get("mr_error"), 3)))
+    else:
+        text = ("At equal accuracy (%s = %s) the multirate run %s (read on RK4's work-precision curve)" % (
+            metric, fmt(eq.get("mr_error"), 3), saving_words(s_eq)) + (
+            ", extrapolated beyond RK4's sweep" if eq.get("extrapolated") else ""))
+        if math.isfinite(to_float(eq.get("factor"))):
+            lo, hi = to_float(eq.get("factor_ci95_low")), to_float(eq.get("factor_ci95_high"))
+            text += "; factor %s%s" % (equal.factor_text(to_float(eq["factor"]), lo if math.isfinite(lo) else None,
+                                                         hi if math.isfinite(hi) else None),
+                                       ", a tie" if eq.get("verdict") == "tie" else "")
+        text += "."
     e_t = to_float(pick(eq, "euler_time_us", "euler_time_us_interpolated"))
     if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
         text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (

@@ -109,7 +109,8 @@ def wp_mri_panel(ax, d, idx):
             wp_draw_curve(ax, d.cost, d.err, d.param, rows, d.ok,
                           "%s on %s" % (coupling.split("/", 1)[-1], pt), lw=1.0, ms=3.5,
                           color=colors[i_p % 10], marker="os^vD"[i_c % 5], ls=["-", "--", ":"][i_c % 3])
-    ax.legend(fontsize=8, loc="lower left", frameon=True, framealpha=0.85)
+    # Below the panel (always the last one, on the last row), so the key covers no point.
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, frameon=False)
 
 
 def wp_keys(key_ax, d, overview_handles):
