@@ -6,7 +6,7 @@ import unittest
 
 import numpy as np
 
-from quadmr_report import stats
+from quadmr_report import equal, stats
 
 
 class StatisticsTest(unittest.TestCase):
@@ -39,14 +39,18 @@ class StatisticsTest(unittest.TestCase):
 
 
 class TieRuleTest(unittest.TestCase):
-    def test_within_20_percent_is_a_tie(self):
-        self.assertEqual(stats.cost_verdict(100.0, 119.0), "tie")
-        self.assertEqual(stats.cost_verdict(100.0, 121.0), "a")
-        self.assertEqual(stats.cost_verdict(121.0, 100.0), "b")
+    """Table 2's mean times: the mean with its 95 % interval, judged by equal's rule."""
 
-    def test_a_larger_spread_widens_the_tie(self):
-        self.assertEqual(stats.cost_verdict(100.0, 140.0, 0.05, 0.45), "tie")
-        self.assertEqual(stats.cost_verdict(100.0, 150.0, 0.05, 0.45), "a")
+    def test_without_an_interval_within_20_percent_is_a_tie(self):
+        self.assertEqual(equal.verdict_of(equal.mean_cost(100.0), equal.mean_cost(119.0)), "tie")
+        self.assertEqual(equal.verdict_of(equal.mean_cost(100.0), equal.mean_cost(121.0)), "a")
+        self.assertEqual(equal.verdict_of(equal.mean_cost(121.0), equal.mean_cost(100.0)), "b")
+
+    def test_the_interval_of_the_means_decides(self):
+        # 10 runs, std 5 %: half-width 1.96 * 5 / sqrt(10) = 3.1; 100 against 118: [1.11, 1.25] -> a win.
+        self.assertEqual(equal.verdict_of(equal.mean_cost(100.0, 5.0, 10), equal.mean_cost(118.0, 5.9, 10)), "a")
+        # std 20 %: the interval reaches below 1.1 -> a tie, though the factor is 1.3.
+        self.assertEqual(equal.verdict_of(equal.mean_cost(100.0, 20.0, 10), equal.mean_cost(130.0, 26.0, 10)), "tie")
 
 
 class EqualAccuracyTest(unittest.TestCase):

@@ -103,6 +103,27 @@ def verdict(f, low=None, high=None):
     return "winner" if f > WIN_BEYOND_NO_CI else "tie"
 
 
+def mean_cost(mean, std=None, n=None):
+    """A cost given as mean, std over n runs (Table 2's times): the mean with its 95 % interval
+    mean +- 1.96 std / sqrt(n) (normal approximation), or without an interval when std or n
+    is missing."""
+    mean, std, n = to_float(mean), to_float(std), to_float(n)
+    if math.isfinite(std) and math.isfinite(n) and n >= 2 and std >= 0:
+        half = 1.96 * std / math.sqrt(n)
+        if mean - half > 0:
+            return Cost(mean, mean - half, mean + half)
+    return Cost(mean)
+
+
+def verdict_of(a, b):
+    """'a' (a is cheaper by the rule), 'b', or 'tie', for two Costs."""
+    cheap, dear = (a, b) if a.value <= b.value else (b, a)
+    if not cheap.value > 0:
+        return "tie"
+    v = verdict(*factor(cheap, dear))
+    return "tie" if v != "winner" else ("a" if cheap is a else "b")
+
+
 def factor_text(f, low=None, high=None, digits=3):
     """'2.31× [1.9, 2.8]' or '2.31× (no interval)'."""
     if f is None or not math.isfinite(f):

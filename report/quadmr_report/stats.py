@@ -1,5 +1,5 @@
-"""The statistics the page quotes: Welch's test (scipy.stats), Pareto fronts, and
-SPEC 3's tie rule for comparing two costs."""
+"""The statistics the page quotes: Welch's test (scipy.stats), Pareto fronts, method
+families.  SPEC 3's tie rule is in `equal`."""
 
 import math
 
@@ -34,25 +34,6 @@ def pareto(cost, err):
             front.append(i)
             best = err[i]
     return np.array(front, dtype=int)
-
-
-# SPEC 3: two costs within the larger of 20 % and their measured run-to-run spread are a tie.
-TIE_FRACTION = 0.20
-
-
-def tie_tolerance(*spreads):
-    """The relative difference below which two costs tie: 20 % or the larger spread."""
-    finite_spreads = [s for s in spreads if s is not None and math.isfinite(s)]
-    return max([TIE_FRACTION] + finite_spreads)
-
-
-def cost_verdict(a, b, spread_a=0.0, spread_b=0.0):
-    """'tie', 'a' (a is cheaper beyond the tie rule) or 'b'.  The difference is taken
-    relative to the cheaper cost, so 'within 20 %' means the dearer is < 1.2x the cheaper."""
-    lo, hi = min(a, b), max(a, b)
-    if not lo > 0 or hi / lo - 1.0 <= tie_tolerance(spread_a, spread_b):
-        return "tie"
-    return "a" if a < b else "b"
 
 
 def cost_at_error(errors, costs, target):

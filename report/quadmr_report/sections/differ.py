@@ -2,7 +2,7 @@
 
 import math
 
-from .. import stats
+from .. import equal
 from ..common import RUN, STRATEGIES, strategy_key, to_float
 from ..markup import fmt, html_table, pct
 from ..sections.control import dt_m_of
@@ -55,9 +55,10 @@ def best_comment(t2, pb):
     if strategy_key(best["strategy"]) == pb["strategy"]:
         return "the same strategy as the paper."
     if runner is not None and strategy_key(runner["strategy"]) == pb["strategy"]:
-        spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (best, runner)]
-        if stats.cost_verdict(to_float(best["time_us_mean"]), to_float(runner["time_us_mean"]), *spread) == "tie":
-            return ("a tie: our fastest %s row and the paper's strategy (%s) are within max(20 %%, the spread), "
+        if equal.verdict_of(*[equal.mean_cost(x["time_us_mean"], x.get("time_us_std"), x.get("runs"))
+                              for x in (best, runner)]) == "tie":
+            return ("a tie: our fastest %s row and the paper's strategy (%s) are within the tie rule (the "
+                    "interval of the factor reaches below 1.1), "
                     "so the ranking is not resolved." % (strategy_key(best["strategy"]), pb["strategy"]))
     return "the strategy ranking differs beyond the tie rule; see the Table 2 section."
 

@@ -183,11 +183,11 @@ def best_sentence(f):
         b.get("_case", "?"), strategy_key(b["strategy"]), fmt(b["H"]), b["m"], pct(b["e_pos_paper"]),
         fmt(b["time_us_mean"]))
     if r is not None:
-        spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (b, r)]
-        v = stats.cost_verdict(to_float(b["time_us_mean"]), to_float(r["time_us_mean"]), *spread)
+        v = equal.verdict_of(*[equal.mean_cost(x["time_us_mean"], x.get("time_us_std"), x.get("runs"))
+                               for x in (b, r)])
         text += ("; the fastest other strategy, %s at H = %s, m = %s (%s, %s µs), is %s" % (
             strategy_key(r["strategy"]), fmt(r["H"]), r["m"], pct(r["e_pos_paper"]), fmt(r["time_us_mean"]),
-            "a tie (within max(20 %, the spread)), so the strategy ranking is not resolved by these times"
+            "a tie (the 95 % interval of the factor of the mean times reaches below 1.1), so the strategy ranking is not resolved by these times"
             if v == "tie" else "slower beyond the tie rule"))
     return text + "."
 
