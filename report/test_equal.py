@@ -122,6 +122,8 @@ class CrossoverBandTest(unittest.TestCase):
             d = crossover.judge(band(factor=2.02, basis=basis))
             self.assertEqual(d["verdict"], "not at equal accuracy")
             self.assertTrue(math.isnan(d["factor"]))
+            side = "best_single_cost" if basis[0] == "swept point" else "best_multirate_cost"
+            self.assertEqual(d[side], "swept point")
         # ... and the headline cannot quote it.
         rows = [crossover.judge(band(factor=3.34, basis=("swept point", "interpolated")))]
         self.assertNotIn("3.34", crossover.headline(rows))

@@ -35,6 +35,8 @@ def judge(d):
     if swept:
         d.update(factor=math.nan, factor_ci95_low=math.nan, factor_ci95_high=math.nan,
                  verdict="not at equal accuracy", swept=True)
+        for k in swept:  # a swept point's cost is a bound, not the cost at the band: not printed
+            d[k.replace("_basis", "_cost")] = "swept point"
         return d
     if d["verdict"] in ("unreached", equal.NOT_REACHED):
         d["verdict"] = equal.NOT_REACHED
@@ -192,9 +194,9 @@ def part_crossover(rep, sec):
     if points is not None and points.has("tau_m", "method", "partition", "status", "error", "time_us"):
         sec.add(panels_figure(rep, points, HEADLINE_METRIC, HEADLINE_MEASURE))
     table = [[fmt(r["tau_m"], 3), fmt(r["separation"], 3), fmt(r["error_target"], 1), r["verdict"],
-              "%s %s" % (r.get("best_single", ""), fmt(to_float(r.get("best_single_cost")), 3)),
+              "%s %s" % (r.get("best_single", ""), fmt(r.get("best_single_cost"), 3)),
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
-                            fmt(to_float(r.get("best_multirate_cost")), 3)),
+                            fmt(r.get("best_multirate_cost"), 3)),
               equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
                                 r.get("factor_ci95_high") if r.get("interval") else None)]
              for r in rows if r["verdict"] != equal.NOT_REACHED]

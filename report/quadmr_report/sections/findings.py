@@ -244,8 +244,24 @@ def table2_item(rep):
 
 
 def crossover_item(rep):
-    s = rep.facts.get("crossover")
-    return ["Crossover (rotor model): " + s] if s else []
+    """Where multirate pays on the rotor model, from the rows of "Use this when" (both metrics,
+    every tau_m), then the crossover study's own headline (its bands, global error)."""
+    rows = [r for r in rep.facts.get("advice", []) if r["model"] == "quadrotor-rotors"
+            and r["verdict"] != equal.NOT_REACHED]
+    head = rep.facts.get("crossover")
+    if not rows and not head:
+        return []
+    s = "Crossover (rotor model): "
+    if rows:
+        kinds = [(r, (r.get("multirate_pays") or "").split(":")[0]) for r in rows]
+        yes = [r for r, k in kinds if k == "yes"]
+        s += ("multirate pays in %d of %d reached (tau_m, accuracy) bands, ties in %d and does not pay in %d" % (
+            len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
+        if yes:
+            s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
+                                     for r in yes[:3])
+        s += ". "
+    return [s + (head or "")]
 
 
 def scale_item(rep):
