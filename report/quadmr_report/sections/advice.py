@@ -116,7 +116,7 @@ def pays(ctx, reached):
     if not mr:
         return dict(multirate_pays="no: no multirate method reaches it")
     if not sr:
-        return dict(multirate_pays="yes: no single-rate method reaches it", multirate_best=label(mr[0][0]))
+        return dict(multirate_pays="only multirate: no single-rate sweep brackets it", multirate_best=label(mr[0][0]))
     (mk, mc), (sk, sc) = mr[0], sr[0]
     if mc.value <= sc.value:
         f, lo, hi = equal.factor(mc, sc)
@@ -241,7 +241,7 @@ def display_row(rs):
     else:
         verdict = "the only family reaching it"
     texts = [x.get("multirate_pays", "") for x in rs]
-    pays_text = texts[0] if len(set(texts)) == 1 else "%s at every band of the row (factors per band in advice.csv)" % (
+    pays_text = texts[0] if len(set(texts)) == 1 else "%s, at every band of the row (per band: advice.csv)" % (
         texts[0].split(":")[0])
     return [band_text(rs), Raw("<b>%s</b>" % esc(name)), sets, verdict, pays_text.replace(" (no interval)", "†")]
 

@@ -255,8 +255,11 @@ def crossover_item(rep):
     if rows:
         kinds = [(r, (r.get("multirate_pays") or "").split(":")[0]) for r in rows]
         yes = [r for r, k in kinds if k == "yes"]
+        only = sum(1 for _, k in kinds if k == "only multirate")
         s += ("multirate pays in %d of %d reached (tau_m, accuracy) bands, ties in %d and does not pay in %d" % (
             len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
+        if only:
+            s += "; in %d only a multirate sweep reaches the band (no single-rate sweep brackets it)" % only
         if yes:
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
