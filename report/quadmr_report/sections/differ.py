@@ -26,7 +26,7 @@ def differ_table2(f, paper, row):
         same = ours is not None and abs(ours - chosen_paper[s]) < 1e-12
         row("Table 2: chosen H, %s" % s, "%s s" % fmt(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
             "the same H." if same else "a different H: the paper's cascade controller gains are not published, "
-            "SPEC 1.2 substitutes one, so the trajectory and the error budget differ.", "table2")
+            "we substitute a reference cascade controller, so the trajectory and the error budget differ.", "table2")
     pb, best = (t2["paper_best"], t2["best"]) if t2 else (None, None)
     row("Table 2: best configuration (fastest case with e_pos < 10 %, each table by its own rule)",
         "case %s: %s, H = %s, m = %s: %s, %s µs" % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]),
@@ -73,7 +73,7 @@ def differ_figures(f, paper, row):
         "4 full RK4 stages), so it reflects our RHS cost split and the paper's unknown implementation.", "speedup")
     eq = f.get("speedup_equal")
     if eq:
-        row("Fig. 4 at equal accuracy (%s = %s, SPEC 3)" % (eq[1], fmt(eq[2], 2)), "not reported",
+        row("Fig. 4 at equal accuracy (%s = %s)" % (eq[1], fmt(eq[2], 2)), "not reported",
             "the multirate run %s" % saving_words(eq[0]), "the answer to 'which is cheaper'; the paper's figure "
             "compares runs orders of magnitude apart in accuracy.", "speedup")
     if sp and sp[1] is not None:
@@ -90,7 +90,8 @@ def differ_figures(f, paper, row):
     row("Fig. 2: time-scale gap on the real axis", "≈ %s units" % fmt(paper["eigen"]["gap_real_axis"]),
         None if not g else "%s units (median; %s to %s along the trajectory)" % (fmt(g[1], 3), fmt(g[0], 3), fmt(g[2], 3)),
         "similar." if g and abs(g[1] - paper["eigen"]["gap_real_axis"]) < 2 else
-        "a different gap: the spectrum is that of SPEC 1.2's closed loop, not the paper's unpublished one.", "eigen")
+        "a different gap: the spectrum is that of our reference controller's closed loop, not the paper's "
+        "unpublished one.", "eigen")
     sug = f.get("suggested")
     row("Partition: fast states", "{%s} (heuristic)" % ", ".join(paper["partition"]["fast"]),
         None if sug is None else "{%s} (suggested by the eigen-analysis)" % ", ".join(sug),
@@ -108,7 +109,8 @@ def differ_control(f, paper, row):
     best = f.get("control_best")
     row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best,
         "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
-        "different: our vehicle, sensor latency and noise are SPEC 5's stand-ins for Gazebo and ORB-SLAM2.", "control")
+        "different: our vehicle, sensor latency and noise are in-process stand-ins for Gazebo and ORB-SLAM2.",
+        "control")
     paper_setting = f.get("control_paper_setting", {})
     for key in ("rmse", "iae"):
         c = f.get("control_" + key)
