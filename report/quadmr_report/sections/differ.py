@@ -2,7 +2,7 @@
 
 import math
 
-from .. import stats
+from .. import equal
 from ..common import RUN, STRATEGIES, strategy_key, to_float
 from ..markup import fmt, html_table, pct
 from ..sections.control import dt_m_of
@@ -26,7 +26,7 @@ def differ_table2(f, paper, row):
         same = ours is not None and abs(ours - chosen_paper[s]) < 1e-12
         row("Table 2: chosen H, %s" % s, "%s s" % fmt(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
             "the same H." if same else "a different H: the paper's cascade controller gains are not published, "
-            "SPEC 1.2 substitutes one, so the trajectory and the error budget differ.", "table2")
+            "we substitute a reference cascade controller, so the trajectory and the error budget differ.", "table2")
     pb, best = (t2["paper_best"], t2["best"]) if t2 else (None, None)
     row("Table 2: best configuration (fastest case with e_pos < 10 %, each table by its own rule)",
         "case %s: %s, H = %s, m = %s: %s, %s µs" % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]),
@@ -55,9 +55,10 @@ def best_comment(t2, pb):
     if strategy_key(best["strategy"]) == pb["strategy"]:
         return "the same strategy as the paper."
     if runner is not None and strategy_key(runner["strategy"]) == pb["strategy"]:
-        spread = [to_float(x.get("time_us_std", 0)) / to_float(x["time_us_mean"]) for x in (best, runner)]
-        if stats.cost_verdict(to_float(best["time_us_mean"]), to_float(runner["time_us_mean"]), *spread) == "tie":
-            return ("a tie: our fastest %s row and the paper's strategy (%s) are within max(20 %%, the spread), "
+        if equal.verdict_of(*[equal.mean_cost(x["time_us_mean"], x.get("time_us_std"), x.get("runs"))
+                              for x in (best, runner)]) == "tie":
+            return ("a tie: our fastest %s row and the paper's strategy (%s) are within the tie rule (the "
+                    "interval of the factor reaches below 1.1), "
                     "so the ranking is not resolved." % (strategy_key(best["strategy"]), pb["strategy"]))
     return "the strategy ranking differs beyond the tie rule; see the Table 2 section."
 
@@ -72,24 +73,25 @@ def differ_figures(f, paper, row):
         "4 full RK4 stages), so it reflects our RHS cost split and the paper's unknown implementation.", "speedup")
     eq = f.get("speedup_equal")
     if eq:
-        row("Fig. 4 at equal accuracy (%s = %s, SPEC 3)" % (eq[1], fmt(eq[2], 2)), "not reported",
+        row("Fig. 4 at equal accuracy (%s = %s)" % (eq[1], fmt(eq[2], 2)), "not reported",
             "the multirate run %s" % saving_words(eq[0]), "the answer to 'which is cheaper'; the paper's figure "
             "compares runs orders of magnitude apart in accuracy.", "speedup")
     if sp and sp[1] is not None:
         bound = paper["speedup"]["e_pos_below"]
         row("Fig. 4: e_pos of the multirate run", "< %s" % pct(bound, 0), pct(sp[1]),
             "within the paper's bound." if to_float(sp[1]) < bound else "above the paper's bound.", "speedup")
-    w = f.get("worst")
+    w = f.get("worst_paper_H") or f.get("worst")
     pw = paper["worst_variable"]
-    row("Fig. 3: worst state (MAE)", "%s (%s)" % (pw["state"], fmt(pw["mae"])),
-        None if not w else "%s (%s)" % (w[0], fmt(w[1])),
+    row("Fig. 3: worst state (MAE)%s" % (" at H = %s s" % fmt(w[2]) if w and len(w) > 2 else ""),
+        "%s (%s)" % (pw["state"], fmt(pw["mae"])), None if not w else "%s (%s)" % (w[0], fmt(w[1])),
         "the same state." if w and w[0] == pw["state"] else "another state: our controller shapes the "
         "trajectory differently, and a normalised MAE depends on each state's range.", "worst-variable")
     g = f.get("eigen_gap")
     row("Fig. 2: time-scale gap on the real axis", "≈ %s units" % fmt(paper["eigen"]["gap_real_axis"]),
         None if not g else "%s units (median; %s to %s along the trajectory)" % (fmt(g[1], 3), fmt(g[0], 3), fmt(g[2], 3)),
         "similar." if g and abs(g[1] - paper["eigen"]["gap_real_axis"]) < 2 else
-        "a different gap: the spectrum is that of SPEC 1.2's closed loop, not the paper's unpublished one.", "eigen")
+        "a different gap: the spectrum is that of our reference controller's closed loop, not the paper's "
+        "unpublished one.", "eigen")
     sug = f.get("suggested")
     row("Partition: fast states", "{%s} (heuristic)" % ", ".join(paper["partition"]["fast"]),
         None if sug is None else "{%s} (suggested by the eigen-analysis)" % ", ".join(sug),
@@ -107,7 +109,8 @@ def differ_control(f, paper, row):
     best = f.get("control_best")
     row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best,
         "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
-        "different: our vehicle, sensor latency and noise are SPEC 5's stand-ins for Gazebo and ORB-SLAM2.", "control")
+        "different: our vehicle, sensor latency and noise are in-process stand-ins for Gazebo and ORB-SLAM2.",
+        "control")
     paper_setting = f.get("control_paper_setting", {})
     for key in ("rmse", "iae"):
         c = f.get("control_" + key)
