@@ -184,6 +184,8 @@ void RunControlStudy(StudyContext& ctx) {
   WriteErrorTraces(ctx.out_dir / "error_x.csv", settings, results);
   nlohmann::json summary = control::BuildSummary(settings, results, s.first_seed);
   summary["runs_per_setting"] = s.seeds;
+  summary["predictors_runs_per_setting"] = s.predictor_seeds;  // the predictors family's own
+  summary["cost_runs_per_setting"] = s.cost_seeds;
   if (!cost.empty()) {
     const auto rows = control::CostRows(cost, cost_results);
     WriteCost(ctx.out_dir / "predictor_cost.csv", rows);

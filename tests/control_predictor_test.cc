@@ -1,14 +1,17 @@
 // The predictors of issue 13 beside the paper's: kinematic extrapolation, the same
 // eq. (4) prediction with rk4 and euler in place of mr-euler-forward, the scatter draws,
-// the zero-latency sensor, and the shadow that measures the integration error.
+// the zero-latency sensor, the shadow that measures the integration error, and why the
+// replay predictor's error under the sensor's noise exceeds the raw measurement's.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "simulation/registry.h"
 #include "studies/control/experiment.h"
 #include "studies/control/measured_state.h"
 #include "studies/control/pose_sensor.h"
+#include "studies/control/replay_predictor.h"
 
 namespace quadmr::control {
 namespace {
@@ -167,6 +170,98 @@ TEST(ControlExperiment, IntegrationErrorSeparatesTheIntegratorFromTheModel) {
   EXPECT_GT(rk4.rhs_per_tick, mr.rhs_per_tick);
   o.reference_H = 0.0;
   EXPECT_TRUE(std::isnan(RunExperiment(o, 2).integration_error));
+}
+
+// Issue 22: under the default noise the replay predictor's prediction error (0.06 m at
+// 0.1 s latency) is worse than the raw measurement's (0.045 m).  Is the replay wrong?
+// With the noise off and the model exact (the vehicle flies the nominal airframe) it
+// must put the estimate far closer to the true state than the delayed measurement:
+// only the divided-difference lag of the velocity and the integrator's error remain.
+// At 0.3 s the commands it replays matter too (without them, 0.027 m instead of
+// 0.0075 m).  Angle noise alone (positions exact) must leave that nearly intact, and
+// position noise must be what breaks it (the next test says by how much).
+TEST(ReplayPredictor, WithoutPositionNoiseItIsFarCloserToTheTruthThanTheDelayedMeasurement) {
+  ExperimentOptions o;
+  o.partition = Registry::BuiltIn().partition("quadrotor", "paper");
+  o.t_final = 5.0;  // the step at 1 s and the move toward it
+  o.hold_timeout = 0.7;
+  o.sensor.noise_position = 0.0;
+  o.sensor.noise_angle = 0.0;
+  auto error = [&](PredictorKind kind) {
+    o.predictor = kind;
+    const ExperimentResult r = RunExperiment(o, 4);
+    EXPECT_EQ(r.status, "ok") << r.reason;
+    EXPECT_EQ(r.predictor_failures, 0);
+    return r.prediction_error;
+  };
+  for (const auto& [latency, bound] : {std::pair{0.1, 0.1}, std::pair{0.3, 0.06}}) {
+    o.sensor.latency = latency;
+    const double raw = error(PredictorKind::kNone), replay = error(PredictorKind::kReplay);
+    EXPECT_GT(raw, 0.02) << latency;  // the vehicle moves ~1 m/s for a while: the delay shows
+    EXPECT_LT(replay, bound * raw) << latency;
+  }
+  o.sensor.latency = 0.1;
+  o.sensor.noise_angle = 0.005;
+  const double with_angle_noise = error(PredictorKind::kReplay);
+  EXPECT_LT(with_angle_noise, 0.2 * error(PredictorKind::kNone));
+  o.sensor.noise_position = 0.01;
+  EXPECT_GT(error(PredictorKind::kReplay), 5.0 * with_angle_noise);
+}
+
+// Why position noise costs the replay predictor more than the raw measurement: the
+// measured velocity is a divided difference of two noisy positions Delta = 1/15 s apart,
+// v = v_true + (n_k - n_k-1) / Delta, and the replay carries it from the stamp over
+// T = latency + the wait for the tick, so per axis its position error is
+//   e = n_k + (n_k - n_k-1) T / Delta,  E e^2 = sigma^2 ((1 + r)^2 + r^2),  r = T / Delta,
+// about 3.6 sigma at r = 2, against sigma for the delayed measurement.  A vehicle at
+// hover, noisy poses, the replay's error against this formula per measurement: the
+// same up to the onboard loops' braking of the velocity error over T (well under 20 %).
+TEST(ReplayPredictor, UnderPositionNoiseItsErrorIsTheDividedDifferenceCarriedOverTheDelay) {
+  const Partition paper = Registry::BuiltIn().partition("quadrotor", "paper");
+  ReplayPredictor replay(Airframe{}, OnboardGains{}, VehicleInterface::kTum, paper,
+                         ReplayPredictorOptions{}, kH, 0.025, 0.3);
+  MeasuredState ms(DerivativeOptions{}, kH);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const Eigen::Vector3d truth(0.5, -0.2, 1.0);  // at rest, level: hover at zero command
+  const std::int64_t every = 67, latency = 100, tick = 25;
+  std::array<double, 3> previous{};
+  double sq_replay = 0, sq_formula = 0, sq_raw = 0;
+  int n = 0;
+  for (std::int64_t k = 0, t = 0; k < 400; ++k) {
+    PoseMeasurement m;
+    m.stamp = k * every;
+    std::array<double, 3> e{};
+    for (int i = 0; i < 3; ++i) {
+      e[static_cast<size_t>(i)] = noise(rng);
+      m.pose[static_cast<size_t>(i)] = truth[i] + e[static_cast<size_t>(i)];
+    }
+    const std::int64_t at = ((m.stamp + latency + tick - 1) / tick) * tick;  // the tick it reaches
+    for (; t < at; t += tick) replay.OnCommand(t, Command{});
+    ms.Add(m);
+    replay.OnMeasurement(at, ms);
+    replay.OnCommand(at, Command{});
+    t = at + tick;
+    if (k > 0) {
+      const double r = static_cast<double>(at - m.stamp) / static_cast<double>(every);
+      for (int i = 0; i < 3; ++i) {
+        const double ek = e[static_cast<size_t>(i)], ek1 = previous[static_cast<size_t>(i)];
+        const double formula = ek + (ek - ek1) * r;
+        sq_formula += formula * formula;
+        sq_raw += ek * ek;
+        const double d = replay.estimate()[kX + i] - truth[i];
+        sq_replay += d * d;
+      }
+      ++n;
+    }
+    previous = e;
+  }
+  EXPECT_EQ(replay.failures(), 0);
+  const double rms_replay = std::sqrt(sq_replay / n), rms_formula = std::sqrt(sq_formula / n),
+               rms_raw = std::sqrt(sq_raw / n);
+  EXPECT_GT(rms_replay, 2.5 * rms_raw);  // worse than the measurement, as observed
+  EXPECT_GT(rms_replay, 0.8 * rms_formula);
+  EXPECT_LT(rms_replay, 1.02 * rms_formula);  // the loops only brake, never add
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 
 TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   const StudyRun run =
-      RunTinyStudy({"control.seeds=4", "control.t_final=3.0", "control.dt_m=[0.1, 0.2]",
+      RunTinyStudy({"control.seeds=4", "control.t_final=3.0", "control.dt_m=[0.05, 0.1, 0.2]",
                     "control.extras=[\"latency\"]", "control.latencies=[0.2]",
                     "control.wide_dt_m=[0.2]"});  // nothing above 0.2: no widening here
   std::ifstream runs(run.dir / "runs.csv");
@@ -69,9 +69,11 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   }
   EXPECT_EQ(seeds, (std::set<int>{0, 1, 2, 3}));
   const std::set<std::string> expected = {"no-model",
+                                          "dt_m=0.05",
                                           "dt_m=0.10",
                                           "dt_m=0.20",
                                           "latency=0.2/no-model",
+                                          "latency=0.2/dt_m=0.05",
                                           "latency=0.2/dt_m=0.10",
                                           "latency=0.2/dt_m=0.20",
                                           "latency=0.2/predictor=replay"};
@@ -85,8 +87,12 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
   // The best setting is the paper-sweep setting of lowest mean RMSE on the selection
   // seeds; the comparison uses the test seeds only.
   const std::string best = run.summary["best_setting"];
-  const double m1 = control::Mean(rmse_sel["dt_m=0.10"]), m2 = control::Mean(rmse_sel["dt_m=0.20"]);
-  EXPECT_EQ(best, m1 <= m2 ? "dt_m=0.10" : "dt_m=0.20");
+  const std::vector<std::pair<double, std::string>> sweep = {
+      {0.05, "dt_m=0.05"}, {0.1, "dt_m=0.10"}, {0.2, "dt_m=0.20"}};
+  std::string lowest = sweep[0].second;
+  for (const auto& [d, name] : sweep)
+    if (control::Mean(rmse_sel[name]) < control::Mean(rmse_sel[lowest])) lowest = name;
+  EXPECT_EQ(best, lowest);
   for (const auto& [key, values] : {std::pair{"rmse", &rmse}, std::pair{"iae", &iae}}) {
     const control::WelchComparison c =
         control::WelchOneSided((*values)["no-model"], (*values)[best]);
@@ -102,7 +108,42 @@ TEST(ControlStudy, SummaryStandsARecomputationFromRunsCsv) {
     EXPECT_EQ(s["ci95_high"].get<double>(), c.ci95_high) << key;
     EXPECT_LT(s["ci95_low"].get<double>(), s["diff_mean"].get<double>()) << key;
     EXPECT_EQ(s["p_text"].get<std::string>(), control::FormatP(c.p)) << key;
+    // One sign convention: reduction > 0 = lower with the model; its interval is
+    // diff_mean's over the no-model mean, the bounds swapped.
+    EXPECT_EQ(s["reduction_percent"].get<double>(), c.improvement_percent) << key;
+    EXPECT_DOUBLE_EQ(s["reduction_ci95_low"].get<double>(), -100.0 * c.ci95_high / c.without_mean);
+    EXPECT_DOUBLE_EQ(s["reduction_ci95_high"].get<double>(), -100.0 * c.ci95_low / c.without_mean);
+    EXPECT_DOUBLE_EQ(s["p_two_sided"].get<double>(), 2.0 * std::min(c.p, 1.0 - c.p)) << key;
   }
+  EXPECT_TRUE(run.summary["convention"].is_string());
+  // The plateau: every other Delta t_m against the best on the test seeds (Welch); a tie
+  // when the 95 % interval contains 0; the run of ties around the best along Delta t_m.
+  const auto& plateau = run.summary["plateau"];
+  EXPECT_EQ(plateau["best_setting"], best);
+  std::vector<bool> tie;
+  size_t at = 0;
+  for (size_t k = 0; k < sweep.size(); ++k) {
+    if (sweep[k].second == best) {
+      at = k;
+      tie.push_back(true);
+      continue;
+    }
+    const control::WelchComparison c = control::WelchOneSided(rmse[best], rmse[sweep[k].second]);
+    tie.push_back(!(c.ci95_high < 0) && !(c.ci95_low > 0));
+    bool found = false;
+    for (const auto& m : plateau["candidates"])
+      if (m["setting"] == sweep[k].second) {
+        found = true;
+        EXPECT_EQ(m["tie"].get<bool>(), tie.back()) << sweep[k].second;
+        EXPECT_EQ(m["diff_mean"].get<double>(), c.diff_mean) << sweep[k].second;
+      }
+    EXPECT_TRUE(found) << sweep[k].second;
+  }
+  size_t lo = at, hi = at;
+  while (lo > 0 && tie[lo - 1]) --lo;
+  while (hi + 1 < sweep.size() && tie[hi + 1]) ++hi;
+  EXPECT_EQ(plateau["dt_m_low"].get<double>(), sweep[lo].first);
+  EXPECT_EQ(plateau["dt_m_high"].get<double>(), sweep[hi].first);
   // error_x.csv: e_x(t) of one seed for every setting, long format.
   std::ifstream err(run.dir / "error_x.csv");
   std::getline(err, line);
@@ -121,7 +162,7 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
   const StudyRun run = RunTinyStudy(
       {"control.seeds=4", "control.t_final=2.0", "control.dt_m=[0.1]",
        "control.extras=[\"predictors\", \"cost\"]", "control.predictor_latencies=[0.0]",
-       "control.predictor_missions=[\"step\"]", "control.predictor_loops=[\"p\"]",
+       "control.predictor_missions=[\"step\"]", "control.predictor_loops=[\"p\", \"pd\"]",
        "control.predictor_dt_m=[0.1]", "control.cost_H=[0.005, 0.025]", "control.cost_seeds=1",
        "control.predictor_seeds=6"});
   const std::string g = "predictors=step:p:0";
@@ -136,8 +177,10 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
   EXPECT_EQ(run.summary["settings"][g + "/no-model"]["runs"], 6);
   EXPECT_EQ(group["selection_seeds"], nlohmann::json({0, 1, 2}));
   EXPECT_EQ(group["test_seeds"], nlohmann::json({3, 4, 5}));
+  EXPECT_EQ(group["runs_per_setting"], 6);
+  EXPECT_EQ(run.summary["predictors_runs_per_setting"], 6);
   EXPECT_EQ(group["phase_lead"], true);
-  ASSERT_EQ(run.summary["phase_lead"].size(), 1u);
+  ASSERT_EQ(run.summary["phase_lead"].size(), 2u);  // the p and the pd cell
   EXPECT_EQ(run.summary["phase_lead"][0]["group"], g);
   EXPECT_EQ(run.summary["phase_lead"][0]["comparison"], group["comparison"]);
   EXPECT_EQ(group["tags"]["mission"], "step");
@@ -160,6 +203,39 @@ TEST(ControlStudy, PredictorsFamilyAndCostRunsWriteWhatTheyPromise) {
     EXPECT_EQ(rows[std::string(p) + "/latency"], 1) << p;
   for (const char* p : {"mr-euler-forward", "rk4", "euler"})
     EXPECT_EQ(rows[std::string(p) + "/H"], 2) << p;
+  for (const char* p : {"none", "mr-euler-forward", "rk4", "euler", "kinematic", "replay"})
+    EXPECT_EQ(rows[std::string(p) + "/noise-free"], 1) << p;
+
+  // Attribution: both cells ran every predictor; each gap is the predictor's reduction
+  // less mr-euler-forward's, as the group says; PD without a model against the P cell's
+  // best, on the P cell's test seeds, recomputed from runs.csv.
+  const auto& attribution = run.summary["attribution"];
+  ASSERT_EQ(attribution["cells"].size(), 2u);
+  for (const auto& cell : attribution["cells"]) {
+    const auto& per = run.summary["groups"][cell["group"] == g ? 0 : 1]["predictors"];
+    auto reduction = [&](const char* p) {
+      return per[p]["comparison"]["rmse"]["reduction_percent"].get<double>();
+    };
+    EXPECT_DOUBLE_EQ(cell["rk4"]["gap_points"].get<double>(),
+                     reduction("rk4") - reduction("mr-euler-forward"));
+    EXPECT_TRUE(cell["euler"]["vs_mr_euler_forward"].contains("verdict"));
+  }
+  std::map<std::string, std::vector<double>> test_rmse;
+  std::ifstream runs(run.dir / "runs.csv");
+  std::getline(runs, line);
+  while (std::getline(runs, line)) {
+    const auto cells = SplitCsvLine(line);
+    if (std::stoi(cells[1]) >= 3) test_rmse[cells[0]].push_back(std::stod(cells[2]));
+  }
+  const auto& pd = attribution["pd_without_model_vs_p_with_predictor"]["cells"];
+  ASSERT_EQ(pd.size(), 1u);
+  const auto& c = pd[0]["comparison"];
+  EXPECT_EQ(c["without_setting"], group["best_setting"]);
+  EXPECT_EQ(c["with_setting"], "predictors=step:pd:0/no-model");
+  const control::WelchComparison w = control::WelchOneSided(
+      test_rmse[group["best_setting"].get<std::string>()], test_rmse["predictors=step:pd:0/no-model"]);
+  EXPECT_EQ(c["diff_mean"].get<double>(), w.diff_mean);
+  EXPECT_EQ(c["p"].get<double>(), w.p);
   EXPECT_TRUE(run.summary["predictor_cost"]["rk4"]["integration_error"].contains("rhs_per_tick"));
   std::filesystem::remove_all(run.dir);
 }

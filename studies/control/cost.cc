@@ -71,7 +71,9 @@ std::vector<CostRow> CostRows(const std::vector<Setting>& settings,
     CostRow r;
     r.setting = s.name;
     r.predictor = PredictorLabel(s.options);
-    r.sweep = s.group.rfind("cost:H=", 0) == 0 ? "H" : "latency";
+    r.sweep = s.group.rfind("cost:H=", 0) == 0          ? "H"
+              : s.group.rfind("cost:noise=0", 0) == 0 ? "noise-free"
+                                                      : "latency";
     const bool model = s.options.predictor == PredictorKind::kPaper;
     r.H = model                                           ? s.options.paper.H
           : s.options.predictor == PredictorKind::kReplay ? s.options.replay.H

@@ -3,7 +3,9 @@
 // against rk4 at equal prediction error (issue 13, SPEC 3's rule applied to the
 // predictor): control/predictor_cost.csv and summary.json `predictor_cost`.
 //
-// One row per cost setting (ControlStudySettings::CostSettings), over its seeds:
+// One row per cost setting (ControlStudySettings::CostSettings), over its seeds; `sweep`
+// is "latency" (every predictor at each latency), "noise-free" (every predictor at the
+// cost latency with the sensor's noise off) or "H" (the step sweep):
 //   tick_us_median  median over the runs of each run's median predictor call per tick
 //   tick_us_mean    the least disturbed run's mean call (measurement ticks included,
 //                   the slowest 1 % of ticks left out): the minimum over the runs, as
@@ -32,7 +34,7 @@
 namespace quadmr::control {
 
 struct CostRow {
-  std::string setting, predictor, sweep;  // sweep: "latency" or "H"
+  std::string setting, predictor, sweep;  // sweep: "latency", "noise-free" or "H"
   double H = 0, latency = 0, dt_m = 0;
   int runs = 0;
   double tick_us_median = 0, tick_us_mean = 0, tick_share = 0, rhs_per_tick = 0;

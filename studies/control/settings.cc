@@ -142,7 +142,7 @@ const std::vector<Key> kKeys = {
     {"predictor_missions",
      [](R r, K k) { r.Strs(k, r.s.predictor_missions = {"step", "figure-eight"}); }},
     {"predictor_partition", [](R r, K k) { r.Str(k, r.raw.partition); }},
-    {"predictor_seeds", [](R r, K k) { r.Int(k, r.s.predictor_seeds = r.Pick(12, 6)); }},
+    {"predictor_seeds", [](R r, K k) { r.Int(k, r.s.predictor_seeds = r.Pick(20, 6)); }},
     {"rate", [](R r, K k) { r.Num(k, r.s.base.sensor.rate); }},
     {"rates", [](R r, K k) { r.Grid(k, r.s.rates, kRates); }},
     {"reference_H", [](R r, K k) { r.Num(k, r.s.reference_H); }},
@@ -571,6 +571,18 @@ std::vector<Setting> ControlStudySettings::CostSettings() const {
     b.sensor.latency = latency;
     FitHoldTimeout(b);
     AllPredictors("cost:latency=" + ValueName(latency), b, {base.paper.dt_m}, {}, out);
+  }
+  // Every predictor at the cost latency with the sensor's noise off: what remains of the
+  // prediction error is the delay, the model and the divided-difference lag, so a
+  // predictor that is right about the vehicle (replay) is far below the delayed
+  // measurement here, and any excess under noise is the noise it carries forward.
+  {
+    ExperimentOptions b = common;
+    b.sensor.latency = cost_latency;
+    b.sensor.noise_position = 0.0;
+    b.sensor.noise_angle = 0.0;
+    FitHoldTimeout(b);
+    AllPredictors("cost:noise=0", b, {base.paper.dt_m}, {}, out);
   }
   // The model predictors over a sweep of H at one latency: error against cost.
   for (double H : cost_H) {

@@ -26,7 +26,8 @@
 //     scatter=step/<variant>           the same variants with the start, the step and the
 //                                      vehicle's initial offset drawn from the seed
 //   not in runs.csv: the cost runs (predictor_cost.csv): every predictor at H = 0.005 s
-//   and each latency, and the model predictors over a sweep of H at one latency.
+//   and each latency, every predictor at cost_latency with the sensor's noise off
+//   (cost:noise=0), and the model predictors over a sweep of H at one latency.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -68,8 +69,9 @@ struct ControlStudySettings {
   std::vector<double> predictor_dt_m, predictor_latencies;
   std::vector<std::string> predictor_missions, predictor_loops;
   // Runs per setting of the predictors family (its 20 cells x 30 settings are most of
-  // the study; common random numbers keep its intervals narrow with fewer seeds).
-  int predictor_seeds = 12;
+  // the study, so fewer than `seeds`; common random numbers keep its intervals narrow).
+  // 20 (10 select + 10 test) by default, 6 in --quick; the page states the counts.
+  int predictor_seeds = 20;
   // The cost runs: seeds per point, the H sweep, the latency of the sweep.
   int cost_seeds = 6;
   std::vector<double> cost_H;

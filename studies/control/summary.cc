@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "studies/control/attribution.h"
+
 namespace quadmr::control {
 
 namespace {
@@ -32,15 +34,30 @@ nlohmann::json Paired(const std::vector<ExperimentResult>& without,
   return {{"diff_mean", p.mean}, {"ci95_low", p.ci95_low}, {"ci95_high", p.ci95_high}, {"n", p.n}};
 }
 
-nlohmann::json Compare(const std::vector<ExperimentResult>& without,
-                       const std::vector<ExperimentResult>& with, const std::vector<size_t>& test) {
+}  // namespace
+
+nlohmann::json CompareRuns(const std::vector<ExperimentResult>& without,
+                           const std::vector<ExperimentResult>& with,
+                           const std::vector<size_t>& test) {
   auto welch = [&](bool iae) {
     nlohmann::json j = ComparisonJson(
         WelchOneSided(OkValues(without, iae, 0, &test), OkValues(with, iae, 0, &test)));
-    j["paired"] = Paired(without, with, test, iae);
+    nlohmann::json paired = Paired(without, with, test, iae);
+    const double to_reduction = -100.0 / j["without_mean"].get<double>();
+    paired["reduction_percent"] = paired["diff_mean"].get<double>() * to_reduction;
+    paired["reduction_ci95_low"] = paired["ci95_high"].get<double>() * to_reduction;
+    paired["reduction_ci95_high"] = paired["ci95_low"].get<double>() * to_reduction;
+    j["paired"] = std::move(paired);
     return j;
   };
   return {{"rmse", welch(false)}, {"iae", welch(true)}};
+}
+
+namespace {
+
+nlohmann::json Compare(const std::vector<ExperimentResult>& without,
+                       const std::vector<ExperimentResult>& with, const std::vector<size_t>& test) {
+  return CompareRuns(without, with, test);
 }
 
 bool HasDtm(const Setting& s) {
@@ -87,6 +104,76 @@ Best BestOf(const std::vector<Setting>& settings, const Results& results,
     best.edge = d == hi ? "upper" : d == lo ? "lower" : "";
   }
   return best;
+}
+
+// The settings of a sweep that the test seeds cannot tell from its best (SPEC 3's tie
+// rule on the error): every candidate of BestOf's sweep against the best, Welch's 95 %
+// interval of mean RMSE(candidate) - mean RMSE(best) on the test seeds; a candidate
+// whose interval contains 0 ties with the best.  The plateau is the run of ties around
+// the best along Delta t_m (dt_m_low .. dt_m_high); `contiguous` says whether every tie
+// lies inside it.
+nlohmann::json Plateau(const std::vector<Setting>& settings, const Results& results,
+                       const std::vector<std::string>& groups, const std::string& label, long best,
+                       const std::vector<size_t>& test) {
+  struct Candidate {
+    double dt_m;
+    long index;
+    std::string verdict;
+  };
+  std::vector<Candidate> sweep;
+  nlohmann::json members = nlohmann::json::array();
+  const std::vector<double> at_best = OkValues(results[best], false, 0, &test);
+  for (size_t i = 0; i < settings.size(); ++i) {
+    const Setting& s = settings[i];
+    if (std::find(groups.begin(), groups.end(), s.group) == groups.end() ||
+        PredictorLabel(s.options) != label || !HasDtm(s))
+      continue;
+    if (static_cast<long>(i) == best) {
+      sweep.push_back({s.options.paper.dt_m, best, "best"});
+      continue;
+    }
+    nlohmann::json c = ComparisonJson(WelchOneSided(at_best, OkValues(results[i], false, 0, &test)));
+    const std::string verdict = c["verdict"];
+    sweep.push_back({s.options.paper.dt_m, static_cast<long>(i), verdict});
+    members.push_back({{"setting", s.name},
+                       {"dt_m", s.options.paper.dt_m},
+                       {"verdict", verdict == "tie" ? "tie" : verdict + " than the best"},
+                       {"tie", verdict == "tie"},
+                       {"rmse_mean", c["with_mean"]},
+                       {"diff_mean", c["diff_mean"]},
+                       {"ci95_low", c["ci95_low"]},
+                       {"ci95_high", c["ci95_high"]},
+                       {"p_two_sided", c["p_two_sided"]}});
+  }
+  std::sort(sweep.begin(), sweep.end(),
+            [](const Candidate& a, const Candidate& b) { return a.dt_m < b.dt_m; });
+  size_t lo = 0;
+  while (lo < sweep.size() && sweep[lo].index != best) ++lo;
+  if (lo == sweep.size()) return nullptr;
+  size_t hi = lo;
+  while (lo > 0 && sweep[lo - 1].verdict == "tie") --lo;
+  while (hi + 1 < sweep.size() && sweep[hi + 1].verdict == "tie") ++hi;
+  nlohmann::json dt_m = nlohmann::json::array();
+  bool contiguous = true;
+  for (size_t k = 0; k < sweep.size(); ++k) {
+    const bool inside = k >= lo && k <= hi;
+    if (inside) dt_m.push_back(sweep[k].dt_m);
+    if (!inside && sweep[k].verdict == "tie") contiguous = false;
+  }
+  nlohmann::json j;
+  j["rule"] =
+      "a Delta t_m ties with the best when the 95 % interval (Welch) of mean rmse_x(it) - "
+      "mean rmse_x(best) on the test seeds contains 0; the plateau is the run of ties around "
+      "the best along Delta t_m";
+  j["best_setting"] = settings[best].name;
+  j["best_dt_m"] = settings[best].options.paper.dt_m;
+  j["dt_m"] = dt_m;
+  j["dt_m_low"] = sweep[lo].dt_m;
+  j["dt_m_high"] = sweep[hi].dt_m;
+  j["at_sweep_edge"] = lo == 0 || hi + 1 == sweep.size();
+  j["contiguous"] = contiguous;
+  j["candidates"] = members;
+  return j;
 }
 
 // Mean over all seeds of a per-run measure of the predictor.
@@ -153,6 +240,7 @@ nlohmann::json GroupJson(const std::vector<Setting>& settings, const Results& re
   const SeedSplit split = SplitSeeds(GroupRuns(settings, results, g, base));
   gj["selection_seeds"] = Seeds(split.selection, first_seed);
   gj["test_seeds"] = Seeds(split.test, first_seed);
+  gj["runs_per_setting"] = GroupRuns(settings, results, g, base);
   gj["baseline_setting"] = settings[base].name;
   const Best paper = BestOf(settings, results, {g}, "mr-euler-forward", split.selection);
   if (paper.index >= 0) {
@@ -161,6 +249,7 @@ nlohmann::json GroupJson(const std::vector<Setting>& settings, const Results& re
     gj["best_at_edge"] = paper.at_edge;
     gj["best_edge"] = paper.edge;
     gj["comparison"] = Compare(results[base], results[paper.index], split.test);
+    gj["plateau"] = Plateau(settings, results, {g}, "mr-euler-forward", paper.index, split.test);
   }
   nlohmann::json per = nlohmann::json::object();
   for (const char* label : {"mr-euler-forward", "rk4", "euler", "kinematic", "replay"}) {
@@ -198,6 +287,7 @@ void MainJson(const std::vector<Setting>& settings, const Results& results, cons
   j["best_at_edge"] = best.at_edge;
   j["best_edge"] = best.edge;
   j["comparison"] = Compare(results[baseline], results[best.index], split.test);
+  j["plateau"] = Plateau(settings, results, {""}, "mr-euler-forward", best.index, split.test);
   const long paper = Find(settings, "dt_m=0.15");
   if (paper >= 0)
     j["paper_setting_comparison"] = {
@@ -211,7 +301,9 @@ void MainJson(const std::vector<Setting>& settings, const Results& results, cons
                        {"best_dt_m", settings[wide.index].options.paper.dt_m},
                        {"best_at_edge", wide.at_edge},
                        {"best_edge", wide.edge},
-                       {"comparison", Compare(results[baseline], results[wide.index], split.test)}};
+                       {"comparison", Compare(results[baseline], results[wide.index], split.test)},
+                       {"plateau", Plateau(settings, results, {"", "sweep=wide"}, "mr-euler-forward",
+                                           wide.index, split.test)}};
 }
 
 }  // namespace
@@ -273,7 +365,14 @@ std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae
 
 nlohmann::json ComparisonJson(const WelchComparison& c) {
   const char* verdict = c.ci95_high < 0 ? "lower" : c.ci95_low > 0 ? "higher" : "tie";
+  // The one sign convention of the page (kReductionConvention): the reduction of the
+  // error by the `with` side, in percent of the `without` mean, and its 95 % interval.
+  const double to_reduction = -100.0 / c.without_mean;
   return {{"without_mean", c.without_mean},
+          {"reduction_percent", c.improvement_percent},
+          {"reduction_ci95_low", c.ci95_high * to_reduction},
+          {"reduction_ci95_high", c.ci95_low * to_reduction},
+          {"p_two_sided", std::isnan(c.p) ? c.p : 2.0 * std::min(c.p, 1.0 - c.p)},
           {"with_mean", c.with_mean},
           {"improvement_percent", c.improvement_percent},
           {"t", c.t},
@@ -304,6 +403,7 @@ nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results&
       "IAE = int |e| dt (trapezoidal rule)";
   const int seeds = results.empty() ? 0 : static_cast<int>(results.front().size());
   const SeedSplit split = SplitSeeds(seeds);
+  j["convention"] = kReductionConvention;
   j["selection"] =
       "every best setting (lowest mean RMSE of e_x over its sweep) is chosen on "
       "selection_seeds; every comparison uses test_seeds only";
@@ -337,6 +437,7 @@ nlohmann::json BuildSummary(const std::vector<Setting>& settings, const Results&
                       {"best_setting", g["best_setting"]},
                       {"comparison", g["comparison"]}});
   j["phase_lead"] = lead;
+  j["attribution"] = Attribution(settings, results, j, first_seed);
   return j;
 }
 

@@ -16,6 +16,9 @@
 // best Delta t_m and comparison, and `phase_lead` true where the latency is 0 (no
 // delay to compensate: a gain there is added damping, not prediction), those cells
 // again in the top-level `phase_lead` list.
+// `plateau` (main sweep, wide_sweep, each group's paper predictor): the Delta t_m the test
+// seeds cannot tell from the best (Plateau in summary.cc).  `attribution` (attribution.h):
+// what of the gain is the multirate integrator's.
 // Only runs with status `ok` enter the statistics (the others are counted).
 
 #include <nlohmann/json.hpp>
@@ -39,6 +42,25 @@ SeedSplit SplitSeeds(int seeds);
 // among the runs `subset` (all when null).
 std::vector<double> OkValues(const std::vector<ExperimentResult>& runs, bool iae, int axis = 0,
                              const std::vector<size_t>* subset = nullptr);
+
+// The one sign convention of every comparison (summary.json `convention`, and the page's):
+// reduction_percent = 100 (without_mean - with_mean) / without_mean, positive = a lower
+// error with the `with` side, its 95 % interval reduction_ci95_low .. reduction_ci95_high
+// (Welch's interval of diff_mean over the without mean).  diff_mean = with_mean -
+// without_mean keeps its own sign (negative = lower), as SPEC 6.3 names it;
+// improvement_percent equals reduction_percent.
+inline constexpr const char* kReductionConvention =
+    "reduction_percent = 100 (without_mean - with_mean) / without_mean: positive = lower "
+    "error with the `with` side (the predictor, or the setting named); reduction_ci95_low .. "
+    "reduction_ci95_high its 95 % interval (Welch's interval of diff_mean over without_mean); "
+    "improvement_percent is the same number; diff_mean = with_mean - without_mean (negative = "
+    "lower); p one-sided (H1: with lower), p_two_sided for ties";
+
+// The rmse and iae comparisons (Welch, one-sided, and paired by seed) of `with` against
+// `without` on the runs `test`.
+nlohmann::json CompareRuns(const std::vector<ExperimentResult>& without,
+                           const std::vector<ExperimentResult>& with,
+                           const std::vector<size_t>& test);
 
 // The comparison's numbers, p_text (FormatP) and a verdict read from the 95 % interval
 // of mean_with - mean_without: "lower" (interval below 0), "higher" (above) or "tie".
