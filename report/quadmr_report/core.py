@@ -41,6 +41,10 @@ class Report:
         self.facts = {}  # numbers each section found, compared with the paper at the end
         self._warned = set()
         self._names = set()
+        # Figures a section marks as appendix material (figure(..., appendix=True)):
+        # (section id, figure html), shown by the appendix, not in the section.
+        self.appendix_figures = []
+        self._current = None
 
     def warn(self, line):
         if line not in self._warned:
@@ -51,8 +55,10 @@ class Report:
         sec = Section(sid, title)
         if intro:
             sec.add(para(intro))
+        self._current = sid
         for part in parts:
             self.attempt(sec, part)
+        self._current = None
         self.sections.append(sec)
         return sec
 
@@ -92,7 +98,9 @@ class Report:
         label = "%s/%s" % (study, name) if name else study + "/"
         return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel.replace(os.sep, "/")), esc(label)))
 
-    def figure(self, fig, name, caption):
+    def figure(self, fig, name, caption, appendix=False):
+        """The figure saved beside the page; its HTML, or with appendix=True an empty
+        fragment, the figure going to the appendix under its section's name."""
         base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
         stem, n = base, 2
         while stem in self._names:
@@ -104,5 +112,9 @@ class Report:
             fig.savefig(os.path.join(self.out, stem + ".svg"), bbox_inches="tight")
             link = ' (<a href="%s.svg">SVG</a>)' % stem
         plt.close(fig)
-        return Raw('<figure><img src="%s.png" alt="%s"><figcaption>%s%s</figcaption></figure>'
-                   % (stem, esc(caption), esc(caption), link))
+        html_ = Raw('<figure><img src="%s.png" alt="%s"><figcaption>%s%s</figcaption></figure>'
+                    % (stem, esc(caption), esc(caption), link))
+        if appendix:
+            self.appendix_figures.append((self._current, html_))
+            return Raw("")
+        return html_

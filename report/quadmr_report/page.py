@@ -11,7 +11,7 @@ from .common import HERE
 from .core import Report
 from .loading import Results
 from .markup import esc
-from .sections.appendix import part_appendix
+from .sections.appendix import part_appendix, part_appendix_figures
 from .sections.bench import part_bench
 from .sections.control import part_control_extras, part_control_main, part_control_ttest
 from .sections.crossover import part_crossover
@@ -60,7 +60,7 @@ SECTIONS = [
      "and whether the cost per vehicle stays flat.", [part_scale, part_scale_precision]),
     ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
      "limit, and peers.", [part_bench]),
-    ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix]),
+    ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix, part_appendix_figures]),
 ]
 
 CSS = """

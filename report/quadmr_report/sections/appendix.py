@@ -29,3 +29,18 @@ def part_appendix(rep, sec):
     sec.add(tag("h3", "Commands to reproduce"), Raw("<pre>%s</pre>" % esc("\n".join(cmds))))
     sec.add(para("The paper's numbers come from report/paper_data.json (machine: %s, %s %s)." % (
         rep.paper["machine"]["cpu"], rep.paper["machine"]["memory"], rep.paper["machine"]["kind"]), "note"))
+
+
+def part_appendix_figures(rep, sec):
+    """The figures the sections marked as appendix material (rep.figure(..., appendix=True)),
+    under the section they come from."""
+    if not rep.appendix_figures:
+        return
+    titles = {s.sid: s.title for s in rep.sections}
+    sec.add(tag("h3", "Figures moved here from the sections"))
+    last = None
+    for sid, fragment in rep.appendix_figures:
+        if sid != last:
+            sec.add(para("From %s:" % titles.get(sid, sid), "note"))
+            last = sid
+        sec.add(fragment)

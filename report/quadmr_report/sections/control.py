@@ -72,9 +72,11 @@ class ControlRuns:
         return "no-model" if "no-model" in self.index and setting != "no-model" else None
 
 
-def settings_table(runs, settings):
-    """Per setting: runs, not-ok runs, mean ± std of every metric, and the change of
-    rmse_x and iae_x against the setting's own no-model reference."""
+def settings_table(runs, settings, versus=None):
+    """Per setting: runs, not-ok runs, mean ± std of every metric, and the reduction of
+    rmse_x and iae_x against the setting's own no-model reference (the page's one
+    convention: positive = lower error with the setting), over all its seeds; `versus`
+    {setting: text} adds a column (the plateau's verdict against the best)."""
     # The two measures of SPEC 5; every other column is in runs.csv, linked beside the table.
     metrics = [c for c, _ in CONTROL_METRICS if runs.tbl.has(c)]
     rows = []
@@ -87,11 +89,14 @@ def settings_table(runs, settings):
         ref = runs.reference(s)
         cells.append(ref or "")
         for c in ("rmse_x", "iae_x"):
-            cells.append("%+.2f %%" % (100 * (runs.values(s, c).mean() / runs.values(ref, c).mean() - 1))
+            cells.append("%+.2f %%" % (100 * (1 - runs.values(s, c).mean() / runs.values(ref, c).mean()))
                          if ref else "")
+        if versus is not None:
+            cells.append(versus.get(s, ""))
         rows.append(cells)
     return html_table(["setting", "runs", "not ok"] + ["%s mean ± std" % c for c in metrics]
-                      + ["compared with", "Δ rmse_x", "Δ iae_x"], rows, cls="wide")
+                      + ["compared with", "reduction of rmse_x (all seeds)", "reduction of iae_x (all seeds)"]
+                      + (["against the best (test seeds)"] if versus is not None else []), rows, cls="wide")
 
 
 # The swept quantities with a unit (SPEC 5): pose latency in seconds, pose rate in Hz.
@@ -107,7 +112,7 @@ def rest_label(rest):
 CONTROL_METRICS = (("rmse_x", "RMSE of e_x [m]"), ("iae_x", "IAE of e_x [m s]"))
 
 
-def error_plot(rep, series, settings, name, caption, best=None):
+def error_plot(rep, series, settings, name, caption, best=None, appendix=False):
     fig, ax = subplots(w=8.0, h=3.8)
     ax = ax[0][0]
     for i, s in enumerate(settings):
@@ -120,7 +125,7 @@ def error_plot(rep, series, settings, name, caption, best=None):
     ax.set_ylabel("e_x = x_r − x [m]")
     ax.grid(alpha=0.3)
     outside_legend(ax)
-    return rep.figure(fig, name, caption)
+    return rep.figure(fig, name, caption, appendix=appendix)
 
 
 def boxes(rep, runs, settings, name, caption, highlight=()):
@@ -139,12 +144,31 @@ def part_control_main(rep, sec):
     means = {s: runs.values(s, "rmse_x").mean() for s in settings if s != "no-model"}
     best = summary.get("best_setting") or (min(means, key=means.get) if means else None)
     rep.facts["control_best"] = best
+    plateau = summary.get("plateau")
+    if plateau_range(plateau):
+        rep.facts["control_plateau"] = plateau_range(plateau)
+    head = headline(summary)
+    if head:
+        rep.facts["control_headline"] = head
+        sec.add(para("Answer: " + head, "finding"))
+    sec.add(para(CONVENTION, "note"))
     part_control_answer(rep, sec, summary)
     sec.add(tag("h3", "The paper's Δt_m sweep"))
     terms = TermNotes(rep).note(["no-model", "Δt_m", "mr-euler-forward"])
     if terms is not None:
         sec.add(terms)
-    sec.add(settings_table(runs, settings))
+    versus = None
+    if summary.get("plateau"):
+        versus = {c["setting"]: c["verdict"] + " (%s)" % p_text(c.get("p_two_sided"))
+                  for c in summary["plateau"].get("candidates", [])}
+        versus[summary["plateau"].get("best_setting")] = "best (selection seeds)"
+    n, sel, test = seed_counts(summary)
+    if n:
+        sec.add(para("The paper's sweep ran on %s." % seeds_text(summary), "note"))
+    sec.add(settings_table(runs, settings, versus))
+    text = plateau_text(summary.get("plateau"))
+    if text:
+        sec.add(para(text, "finding"))
     sec.add(boxes(rep, runs, settings, "control_fig6", "Fig. 6: RMSE and IAE of the x error per setting "
                   "(box: quartiles, green triangle: mean, dots: runs); orange: no-model and the best setting.",
                   highlight=("no-model", best)))
@@ -157,10 +181,11 @@ def part_control_main(rep, sec):
 
 
 def ttest_row(label, c, again, paper):
-    imp, lo, hi = change(c) if c else (math.nan,) * 3
+    imp, lo, hi = reduction(c) if c else (math.nan,) * 3
+    neg = lambda k: -to_float(c.get(k))  # without − with: positive = lower with the model
     return [label, fmt(c.get("without_mean")), fmt(c.get("with_mean")),
-            "%s %%" % fmt(c.get("improvement_percent"), 4) if "improvement_percent" in c else "–",
-            "%s [%s, %s]" % (fmt(c.get("diff_mean")), fmt(c.get("ci95_low")), fmt(c.get("ci95_high")))
+            "%+.2f %%" % imp if not math.isnan(imp) else "–",
+            "%s [%s, %s]" % (fmt(neg("diff_mean")), fmt(neg("ci95_high")), fmt(neg("ci95_low")))
             if "diff_mean" in c else "–",
             "%+.1f %% .. %+.1f %%" % (lo, hi) if not math.isnan(lo) else "–",
             fmt(c.get("t")), fmt(c.get("dof")), p_text(c.get("p")) if "p" in c else "–",
@@ -214,24 +239,26 @@ def part_control_ttest(rep, sec):
     terms = TermNotes(rep).note(["selection / test seeds", "interval"])
     if terms is not None:
         sec.add(terms)
-    sec.add(html_table(["setting, measure", "without model (mean)", "with model (mean)", "improvement",
-                        "with − without [95 % interval]", "change [95 % interval]", "t", "dof", "p",
-                        "recomputed t / dof / p from runs.csv (test seeds)", "paper improvement",
+    sec.add(html_table(["setting, measure", "without model (mean)", "with model (mean)", "reduction",
+                        "without − with [95 % interval]", "reduction [95 % interval]", "t", "dof", "p",
+                        "recomputed t / dof / p from runs.csv (test seeds)", "paper's reduction",
                         "paper confidence"], rows, cls="wide"))
     seeds = ""
     if summary.get("selection_seeds") is not None:
         seeds = " Best Δt_m chosen on seeds %s; tested on seeds %s (disjoint)." % (
             ", ".join(str(s) for s in summary["selection_seeds"]), ", ".join(str(s) for s in summary["test_seeds"]))
     edge = ""
+    w = summary.get("wide_sweep", {})
     if summary.get("best_at_edge"):
-        w = summary.get("wide_sweep", {})
         edge = (" The best Δt_m sits at the edge of the paper's sweep; over it and the wider sweep (sweep=wide) "
                 "together the best is %s, %s." % (
                     w.get("best_setting", "?"), "again at the edge" if w.get("best_at_edge") else
-                    "inside the sweep: an optimum, not the grid's edge"))
+                    "inside the sweep"))
+    if w.get("plateau"):
+        edge += " Over both sweeps: " + plateau_text(w["plateau"])
     sec.add(para("Paper: best Δt_m = %s s, %d runs per setting. H1: the error with the model is lower. The "
                  "recomputed column repeats the test from runs.csv with scipy (t < 0 when the model lowers the "
-                 "error). A p below 1e-16 is printed as a bound: no finite sample gives 100 %% confidence.%s%s"
+                 "error; the paper's improvement is a reduction in the same sense). A p below 1e-16 is printed as a bound: no finite sample gives 100 %% confidence.%s%s"
                  % (fmt(rep.paper["control"]["best_dt_m"]), rep.paper["control"]["runs_per_setting"], seeds, edge),
                  "note"))
     if summary:
@@ -241,6 +268,10 @@ def spread_pick(values, count=4):
     if len(values) <= count:
         return list(values)
     return [values[round(i * (len(values) - 1) / (count - 1))] for i in range(count)]
+
+
+# Figures that do not earn their place on the page (issue 22): the appendix shows them.
+APPENDIX_FAMILIES = ("predictor", "eq4", "sweep")
 
 
 def family_boxes(rep, runs, fam, by_value, name):
@@ -259,7 +290,8 @@ def family_boxes(rep, runs, fam, by_value, name):
     return rep.figure(fig, name, "RMSE and IAE of e_x for the `%s` settings, one row per %s (box: quartiles, "
                       "green triangle: mean, dots: the seeds)%s." % (
                           fam, fam, "; orange: without the model" if has_ref else
-                          "; this family has no run without the model, so nothing is highlighted"))
+                          "; this family has no run without the model, so nothing is highlighted"),
+                      appendix=fam in APPENDIX_FAMILIES)
 
 
 def family_errors(rep, series, fam, by_value, name):
@@ -285,7 +317,8 @@ def family_errors(rep, series, fam, by_value, name):
     axs[0][0].set_ylabel("e_x = x_r − x [m]")
     outside_legend(axs[0][-1])
     shown = "" if len(values) == len(by_value) else " (%d of its %d values)" % (len(values), len(by_value))
-    return rep.figure(fig, name, "x error of one seed for the `%s` settings%s." % (fam, shown))
+    # One seed's trace: the boxes and tables carry the evidence, so these go to the appendix.
+    return rep.figure(fig, name, "x error of one seed for the `%s` settings%s." % (fam, shown), appendix=True)
 
 
 def part_control_extras(rep, sec):
@@ -335,11 +368,17 @@ def part_control_extras(rep, sec):
                                % fam))
         else:
             sec.add(family_boxes(rep, runs, fam, by_value, "control_" + fam))
-        fig = family_errors(rep, series, fam, by_value, "control_error_" + fam)
-        if fig is not None:
-            sec.add(fig)
+            if fam in APPENDIX_FAMILIES:
+                sec.add(para(Raw("Its box plot is in the <a href=\"#appendix\">appendix</a>; the numbers are "
+                                 "below."), "note"))
+        family_errors(rep, series, fam, by_value, "control_error_" + fam)  # to the appendix
         sec.add(details("the `%s` settings as numbers (%d; every column: control/runs.csv)" % (fam, len(names)),
                         settings_table(runs, names)))
+    moved = sum(1 for sid, _ in rep.appendix_figures if sid == sec.sid)
+    if moved:
+        sec.add(para(Raw("%d figures of this section (the x error of one seed per family, and the box plots of the "
+                         "families %s) are in the <a href=\"#appendix\">appendix</a>." % (
+                             moved, ", ".join(APPENDIX_FAMILIES))), "note"))
 
 
 # ------------------------------------------------------------ issue 13: what the model adds
@@ -359,10 +398,8 @@ TERMS = OrderedDict([
                    "delay; it acts as a lead term that adds damping to the P loop"),
     ("selection / test seeds", "each best Δt_m is chosen on the first half of the seeds and every comparison is "
                                "made on the other half, so a gain is not the best of many noisy means"),
-    ("interval", "the 95 % confidence interval of mean(with) − mean(without) (Welch); in the 'change' columns "
-                 "and sentences it is turned into the error's reduction in percent of the no-model mean, so "
-                 "positive means a lower error with the predictor and negative a higher one; a verdict is `tie` "
-                 "when the interval contains 0"),
+    ("interval", "the 95 % confidence interval (Welch) of the error's reduction; a verdict is `tie` when the "
+                 "interval contains 0: the difference is inside the noise"),
     ("eq4=dt_m", "eq. (4)'s inputs held over the whole Δt_m instead of one control period (the literal reading)"),
     ("tilt / tilt-pd", "the real AR.Drone firmware interface (commands are tilt fractions), with the P loop "
                        "(tilt) or the PD loop (tilt-pd)"),
@@ -394,21 +431,146 @@ def p_text(p):
     return "p < 1e-16" if v < 1e-16 else "p = %.3g" % v
 
 
-def change(c):
-    """A comparison as (improvement %, low, high) of the error's change, positive = lower
-    error with the predictor; the interval is diff_mean's over the no-model mean."""
+def reduction(c):
+    """A comparison as (reduction %, low, high): the page's one convention (summary.json
+    `convention`), positive = lower error with the predictor (the `with` side); the
+    interval is diff_mean's over the no-model mean (reduction_ci95_* where the study
+    wrote them)."""
+    if "reduction_percent" in c:
+        return tuple(to_float(c.get(k)) for k in ("reduction_percent", "reduction_ci95_low", "reduction_ci95_high"))
     w = to_float(c.get("without_mean"))
     imp = to_float(c.get("improvement_percent"))
     lo, hi = to_float(c.get("ci95_low")), to_float(c.get("ci95_high"))
     return imp, -100 * hi / w, -100 * lo / w
 
 
-def change_text(c):
-    imp, lo, hi = change(c)
+def reduction_text(c):
+    imp, lo, hi = reduction(c)
     if math.isnan(imp):
         return "–"
     word = {"lower": "lower", "higher": "higher", "tie": "tie"}.get(c.get("verdict"), "?")
     return "%+.1f %% [%+.1f, %+.1f] %s, %s" % (imp, lo, hi, word, p_text(c.get("p")))
+
+
+# ------------------------------------------------------------ issue 22: the answer, from the data
+
+CONVENTION = ("Convention (every table, figure and sentence of this section): a change is the reduction of the "
+              "error in percent of the no-model mean (or of the side named first), positive = lower error with "
+              "the predictor (or the side named second), negative = higher; [a, b] is its 95 % interval (Welch) on "
+              "the test seeds, and a difference whose interval contains 0 is a tie: inside the noise, no winner.")
+
+
+def verdict_words(c, lower="lowers", higher="raises", tie="ties with"):
+    return {"lower": lower, "higher": higher, "tie": tie}.get(c.get("verdict"), "compares with")
+
+
+def interval_text(c):
+    """'−0.3 % [−2.1, +1.5], p = 0.35 (two-sided)' in the page's convention."""
+    r, lo, hi = reduction(c)
+    p = to_float(c.get("p_two_sided"))
+    return "%+.2f %% [%+.2f, %+.2f]%s" % (r, lo, hi, "" if math.isnan(p) else ", %s two-sided" % p_text(p))
+
+
+def seed_counts(g):
+    """(runs per setting, selection seeds, test seeds) of a group or of the summary."""
+    sel, test = g.get("selection_seeds") or [], g.get("test_seeds") or []
+    return g.get("runs_per_setting") or len(sel) + len(test), len(sel), len(test)
+
+
+def seeds_text(g):
+    n, sel, test = seed_counts(g)
+    seeds = g.get("selection_seeds") or []
+    tseeds = g.get("test_seeds") or []
+    span = lambda v: ("%d–%d" % (v[0], v[-1]) if len(v) > 1 else str(v[0])) if v else "?"
+    return "%d seeds per setting: the best Δt_m is chosen on %d (seeds %s) and tested on the other %d (seeds %s)" % (
+        n, sel, span(seeds), test, span(tseeds))
+
+
+def plateau_range(p):
+    if not p:
+        return None
+    lo, hi = to_float(p.get("dt_m_low")), to_float(p.get("dt_m_high"))
+    return (lo, hi) if not (math.isnan(lo) or math.isnan(hi)) else None
+
+
+def plateau_text(p):
+    """The Δt_m that the test seeds cannot tell from the best (summary.json `plateau`)."""
+    rng = plateau_range(p)
+    if rng is None:
+        return ""
+    ties = [c for c in p.get("candidates", []) if c.get("tie")]
+    inside = [c for c in ties if rng[0] <= to_float(c.get("dt_m")) <= rng[1]]
+    if rng[0] == rng[1]:
+        text = ("No other Δt_m ties with the best %s s on the test seeds (every 95 %% interval of the RMSE "
+                "difference excludes 0): the optimum is a point of this grid." % fmt(p.get("best_dt_m")))
+    else:
+        text = ("On the test seeds Δt_m = %s to %s s cannot be told from the best %s s (the 95 %% interval of the "
+                "RMSE difference contains 0: %s): the optimum is a plateau, %s–%s s, not a point." % (
+                    fmt(rng[0]), fmt(rng[1]), fmt(p.get("best_dt_m")),
+                    ", ".join("%s s %s" % (fmt(c.get("dt_m")), p_text(c.get("p_two_sided"))) for c in inside),
+                    fmt(rng[0]), fmt(rng[1])))
+    if p.get("at_sweep_edge"):
+        text += " It reaches the edge of the sweep, so it may extend beyond it."
+    if not p.get("contiguous", True):
+        text += (" Outside it, %s also tie(s) with the best, separated by a Δt_m that does not."
+                 % ", ".join(fmt(c.get("dt_m")) + " s" for c in ties if c not in inside))
+    return text
+
+
+def headline(summary):
+    """What the control study answers, each clause from summary.json (`comparison`,
+    `plateau`, `attribution`); None without the attribution."""
+    a = summary.get("attribution")
+    comp = summary.get("comparison", {}).get("rmse")
+    if not a or not comp:
+        return None
+    out = []
+    rng = plateau_range(summary.get("plateau"))  # the paper's sweep, whose best `comparison` tests
+    where = "the plateau %s–%s s" % (fmt(rng[0]), fmt(rng[1])) if rng and rng[0] != rng[1] else \
+        "%s s" % fmt(summary.get("best_dt_m"))
+    n, _, test = seed_counts(summary)
+    out.append("On the paper's experiment the paper's predictor (best Δt_m: %s) %s the RMSE of e_x against no model: "
+               "%s (%d test seeds of %d)." % (where, verdict_words(comp), interval_text(comp), test, n))
+    ig = a.get("integrators", {})
+    t = ig.get("vs_mr_euler_forward", {})
+    integrators_tie = bool(t.get("comparisons")) and t.get("tie") == t.get("comparisons")
+    if t.get("comparisons"):
+        if integrators_tie:
+            out.append("rk4 or euler in place of mr-euler-forward (same model, inputs and step) moves that reduction "
+                       "by at most %.2f percentage points over %d cells, and ties with mr-euler-forward in all %d "
+                       "direct comparisons: none of the gain is the multirate integrator's."
+                       % (to_float(ig.get("max_gap_points")), ig.get("cells", 0), t["comparisons"]))
+        else:
+            out.append("rk4 or euler in place of mr-euler-forward moves the reduction by at most %.2f percentage "
+                       "points over %d cells; against mr-euler-forward directly they tie in %d, are lower in %d "
+                       "and higher in %d of %d comparisons." % (
+                           to_float(ig.get("max_gap_points")), ig.get("cells", 0), t.get("tie", 0), t.get("lower", 0),
+                           t.get("higher", 0), t["comparisons"]))
+    k = a.get("kinematic", {})
+    kt = k.get("vs_mr_euler_forward", {})
+    if k.get("cells_where_mr_euler_forward_lowers"):
+        out.append("A kinematic extrapolation, which uses no model, keeps %.0f %% of the predictor's reduction "
+                   "(median over the %d cells where the predictor lowers the RMSE; %.0f %% to %.0f %%) and ties "
+                   "with the predictor in %d of %d cells." % (
+                       100 * to_float(k.get("share_median")), k["cells_where_mr_euler_forward_lowers"],
+                       100 * to_float(k.get("share_min")), 100 * to_float(k.get("share_max")),
+                       kt.get("tie", 0), kt.get("comparisons", 0)))
+    pd = a.get("pd_without_model_vs_p_with_predictor", {})
+    main = pd.get("paper_experiment")
+    pd_tie = False
+    if main:
+        pd_tie = main.get("verdict") == "tie"
+        out.append("A PD outer loop without any model %s the P loop with the predictor: RMSE %s m against %s m, "
+                   "reduction by the PD loop %s%s." % (
+                       verdict_words(main, "beats", "loses to", "ties with"), fmt(main.get("with_mean"), 4),
+                       fmt(main.get("without_mean"), 4), interval_text(main),
+                       "" if not pd.get("cells_tally", {}).get("comparisons") else
+                       "; in the predictors family's cells PD without a model ties in %(tie)d, has the lower error "
+                       "in %(lower)d and the higher in %(higher)d of %(comparisons)d" % pd["cells_tally"]))
+    if integrators_tie and pd_tie and comp.get("verdict") == "lower":
+        out.append("So the gain is lead (damping) that the P loop lacks, not prediction by the multirate model: a "
+                   "derivative term gives the same.")
+    return " ".join(out)
 
 
 class TermNotes:
@@ -439,10 +601,10 @@ def family_takeaway(summary, fam):
     parts = []
     for metric in ("rmse", "iae"):
         verdicts = [g[key][metric].get("verdict") for g in gs]
-        imps = [(change(g[key][metric])[0], g["group"].split("=", 1)[1]) for g in gs]
+        imps = [(reduction(g[key][metric])[0], g["group"].split("=", 1)[1]) for g in gs]
         lo, hi = min(imps), max(imps)
         rng = "%+.1f %% (%s)" % lo if lo == hi else "%+.1f %% (%s) to %+.1f %% (%s)" % (lo + hi)
-        parts.append("%s lower at %d, tie at %d, higher at %d of %d values, change %s" % (
+        parts.append("%s lower at %d, tie at %d, higher at %d of %d values, reduction %s" % (
             metric.upper(), verdicts.count("lower"), verdicts.count("tie"), verdicts.count("higher"), len(gs), rng))
     tail = ""
     for g in gs:
@@ -470,7 +632,7 @@ def cells(summary):
 
 
 def gain_figure(rep, table):
-    """RMSE (top) and IAE (bottom) change of each predictor against no-model, by latency,
+    """RMSE (top) and IAE (bottom) reduction of each predictor against no-model, by latency,
     one column per mission and loop, with the 95 % intervals."""
     keys = list(table)
     fig, axs = subplots(2, len(keys), w=3.4, h=3.0)
@@ -478,7 +640,7 @@ def gain_figure(rep, table):
         for r, metric in enumerate(("rmse", "iae")):
             ax = axs[r][j]
             for k, p in enumerate(PREDICTORS):
-                pts = [(lat + (k - 2) * 0.004, change(g["predictors"][p]["comparison"][metric]))
+                pts = [(lat + (k - 2) * 0.004, reduction(g["predictors"][p]["comparison"][metric]))
                        for lat, g in table[key] if p in g.get("predictors", {})]
                 if not pts:
                     continue
@@ -491,10 +653,10 @@ def gain_figure(rep, table):
             ax.set_title("%s, %s loop" % key, fontsize="medium")
             ax.set_xlabel("sensor latency [s]")
             ax.grid(alpha=0.3)
-    axs[0][0].set_ylabel("RMSE of e_x: change [%]\n(> 0: lower with the predictor)")
-    axs[1][0].set_ylabel("IAE of e_x: change [%]\n(> 0: lower with the predictor)")
+    axs[0][0].set_ylabel("RMSE of e_x: reduction [%]\n(> 0: lower with the predictor)")
+    axs[1][0].set_ylabel("IAE of e_x: reduction [%]\n(> 0: lower with the predictor)")
     outside_legend(axs[0][-1])
-    return rep.figure(fig, "control_predictors_gain", "Change of the x error against no-model for each predictor "
+    return rep.figure(fig, "control_predictors_gain", "Reduction of the x error against no-model for each predictor "
                       "(its best Δt_m on the selection seeds, tested on the test seeds), by sensor latency; bars: "
                       "95 % intervals; shaded: zero latency, where a gain is phase lead. Read: the lines of "
                       "mr-euler-forward, rk4 and euler lie on top of each other.")
@@ -509,12 +671,14 @@ def gains_table(table):
                 if not e:
                     continue
                 dtm = e.get("best_dt_m")
+                rng = plateau_range(g.get("plateau")) if p == "mr-euler-forward" else None
                 rows.append(["%s / %s" % (mission, loop), fmt(lat), p,
-                             "–" if dtm is None else fmt(dtm) + (" (edge)" if e.get("best_at_edge") else ""),
-                             change_text(e["comparison"]["rmse"]), change_text(e["comparison"]["iae"]),
+                             "–" if dtm is None else fmt(dtm) + (" (edge)" if e.get("best_at_edge") else "")
+                             + (" (ties: %s–%s)" % (fmt(rng[0]), fmt(rng[1])) if rng and rng[0] != rng[1] else ""),
+                             reduction_text(e["comparison"]["rmse"]), reduction_text(e["comparison"]["iae"]),
                              fmt(e.get("prediction_error_mean"), 3)])
     return html_table(["mission / loop", "latency [s]", "predictor", "best Δt_m [s]",
-                       "RMSE change [95 % interval]", "IAE change [95 % interval]", "prediction error [m]"],
+                       "RMSE reduction [95 % interval]", "IAE reduction [95 % interval]", "prediction error [m]"],
                       rows, cls="wide")
 
 
@@ -528,10 +692,11 @@ def cost_rows(rep):
                 for r in csv.DictReader(f)]
 
 
-def cost_at(rows, predictor, latency=None, H=None):
+def cost_at(rows, predictor, latency=None, H=None, sweep=None):
     for r in rows:
         if r["predictor"] == predictor and (latency is None or (r["sweep"] == "latency" and r["latency"] == latency)) \
-                and (H is None or (r["sweep"] == "H" and abs(r["H"] - H) < 1e-12)):
+                and (H is None or (r["sweep"] == "H" and abs(r["H"] - H) < 1e-12)) \
+                and (sweep is None or r["sweep"] == sweep):
             return r
     return None
 
@@ -549,15 +714,14 @@ def answer_integrators(table):
             pr = g.get("predictors", {})
             if "mr-euler-forward" not in pr:
                 continue
-            base = change(pr["mr-euler-forward"]["comparison"]["rmse"])[0]
+            base = reduction(pr["mr-euler-forward"]["comparison"]["rmse"])[0]
             for p in ("rk4", "euler"):
                 if p in pr:
-                    gaps.append(abs(change(pr[p]["comparison"]["rmse"])[0] - base))
+                    gaps.append(abs(reduction(pr[p]["comparison"]["rmse"])[0] - base))
     if not gaps:
         return None
-    return ("With rk4 or euler in place of mr-euler-forward (same model, inputs and step) the RMSE change "
-            "stays within %.2f percentage points of the paper's predictor in all %d cells: the whole gain "
-            "survives, and none of it comes from the multirate integrator." % (max(gaps), len(gaps) // 2))
+    return ("With rk4 or euler in place of mr-euler-forward (same model, inputs and step) the RMSE reduction "
+            "stays within %.2f percentage points of the paper's predictor in all %d cells." % (max(gaps), len(gaps) // 2))
 
 
 def answer_kinematic(table):
@@ -570,7 +734,7 @@ def answer_kinematic(table):
                 c = pr["mr-euler-forward"]["comparison"]["rmse"]
                 if c.get("verdict") == "lower":
                     n += 1
-                    shares.append(change(pr["kinematic"]["comparison"]["rmse"])[0] / change(c)[0])
+                    shares.append(reduction(pr["kinematic"]["comparison"]["rmse"])[0] / reduction(c)[0])
     if not shares:
         return "The paper's predictor lowers the RMSE in none of the cells, so there is no gain to share."
     return ("Where the paper's predictor lowers the RMSE (%d cells), the kinematic extrapolation, which uses no "
@@ -584,9 +748,9 @@ def answer_phase_lead(table):
         for lat, g in items:
             e = g.get("predictors", {}).get("mr-euler-forward")
             if lat == 0 and e:
-                out.append("%s / %s: RMSE %s, IAE %s" % (mission, loop, change_text(e["comparison"]["rmse"]),
-                                                         change_text(e["comparison"]["iae"])))
-    return ("At zero latency (phase lead) the paper's predictor changes the error by: %s." % "; ".join(out)) \
+                out.append("%s / %s: RMSE %s, IAE %s" % (mission, loop, reduction_text(e["comparison"]["rmse"]),
+                                                         reduction_text(e["comparison"]["iae"])))
+    return ("At zero latency (phase lead) the paper's predictor reduces the error by: %s." % "; ".join(out)) \
         if out else None
 
 
@@ -599,8 +763,8 @@ def answer_where(table):
             lats = [fmt(lat) for lat, c in v if c.get("verdict") == w]
             return "%s at %s s" % (w, ", ".join(lats)) if lats else None
         said = [x for x in (at("lower"), at("tie"), at("higher")) if x]
-        out.append("%s / %s loop: %s (RMSE change %s %%)" % (mission, loop, "; ".join(said),
-                                                            spread([change(c)[0] for _, c in v])))
+        out.append("%s / %s loop: %s (RMSE reduction %s %%)" % (mission, loop, "; ".join(said),
+                                                            spread([reduction(c)[0] for _, c in v])))
     return "Where it helps or hurts: " + "; ".join(out) + "." if out else None
 
 
@@ -620,6 +784,33 @@ def answer_why(rows):
                  "prediction error, which the model (eq. (4)'s inputs against a vehicle with its own loops) and "
                  "the sensor set." % (fmt(sweep["integration_error"], 2),
                                       mr["prediction_error"] / sweep["integration_error"]))
+    return text
+
+
+def answer_replay(rows, summary):
+    """Why the replay predictor's prediction error exceeds the raw measurement's under the
+    sensor's noise (issue 22): the noise-free cost runs and the low-passed velocities."""
+    quiet = {p: cost_at(rows, p, sweep="noise-free") for p in ("none", "replay", "mr-euler-forward")}
+    noisy = {p: cost_at(rows, p, latency=quiet["none"]["latency"]) if quiet["none"] else None
+             for p in ("none", "replay")}
+    if not (quiet["none"] and quiet["replay"] and noisy["none"] and noisy["replay"]):
+        return None
+    q = lambda p, k="prediction_error": fmt(quiet[p][k], 2) if quiet[p] else "–"
+    text = ("The replay predictor's error (%s m at %s s latency, above the raw measurement's %s m) is not a bug: "
+            "with the sensor's noise off it is at %s m against %s m for the raw measurement (the paper's predictor: "
+            "%s m), so the replay itself follows the vehicle. Under noise it carries the measured velocity over the "
+            "delay, and that velocity, a divided difference of two noisy positions one sample apart, is off by %s m/s "
+            "(RMS, the raw measurement's velocity error): per axis its error is the position noise times "
+            "√((1 + r)² + r²), r = delay / sample interval, while the raw measurement's is the noise alone plus the "
+            "motion during the delay." % (
+                fmt(noisy["replay"]["prediction_error"], 2), fmt(noisy["replay"]["latency"]),
+                fmt(noisy["none"]["prediction_error"], 2), q("replay"), q("none"), q("mr-euler-forward"),
+                fmt(noisy["none"]["prediction_error_v"], 2)))
+    st = summary.get("settings", {})
+    fr, fn = st.get("derivative=filtered/predictor=replay", {}), st.get("derivative=filtered/no-model", {})
+    if fr.get("prediction_error_mean") is not None and fn.get("prediction_error_mean") is not None:
+        text += (" With low-passed velocities (derivative=filtered) the replay predictor is at %s m against %s m."
+                 % (fmt(fr["prediction_error_mean"], 2), fmt(fn["prediction_error_mean"], 2)))
     return text
 
 
@@ -651,8 +842,9 @@ def part_control_answer(rep, sec, summary):
     if not table:
         return
     rows = cost_rows(rep)
-    items = [answer_integrators(table), answer_kinematic(table), answer_phase_lead(table), answer_where(table),
-             answer_why(rows), answer_cost(rep, rows, summary)]
+    # The integrators' and the kinematic share are in the answer above the section's first table.
+    items = [answer_phase_lead(table), answer_where(table), answer_why(rows), answer_replay(rows, summary),
+             answer_cost(rep, rows, summary)]
     sec.add(tag("h3", "Does the multirate model help, and why?"))
     terms = TermNotes(rep).note(["Δt_m", "mr-euler-forward", "rk4", "euler", "kinematic", "replay", "phase lead",
                                  "selection / test seeds", "interval"])
@@ -737,8 +929,15 @@ def part_predictors(rep, sec, summary):
     said = [x for x in (answer_integrators(table), answer_kinematic(table), answer_where(table)) if x]
     if said:
         sec.add(para("Takeaway (`predictors`): " + " ".join(said), "finding"))
+    groups = [g for items in table.values() for _, g in items]
+    counts = sorted({seed_counts(g) for g in groups})
+    if counts:
+        sec.add(para("Seeds: every setting of this family ran on %s%s; the paper's sweep and the other families "
+                     "ran on %s seeds per setting." % (
+                         seeds_text(groups[0]), "" if len(counts) == 1 else " (the cells differ: %s)" % ", ".join(
+                             "%d = %d + %d" % c for c in counts), fmt(summary.get("runs_per_setting"))), "note"))
     sec.add(gain_figure(rep, table))
-    sec.add(details("the predictors family as numbers (best Δt_m, change [95 % interval], p)", gains_table(table)))
+    sec.add(details("the predictors family as numbers (best Δt_m, reduction [95 % interval], p)", gains_table(table)))
     rows = cost_rows(rep)
     if rows:
         sec.add(tag("h3", "What each predictor costs per control tick"))
@@ -766,23 +965,31 @@ def scatter_sentence(summary):
     pr = gs[0].get("predictors", {}) if gs else {}
     if not pr:
         return None
-    return para("With the start, the step and the initial state drawn from the seed as well, the RMSE changes by: "
-                + "; ".join("%s %s" % (p, change_text(pr[p]["comparison"]["rmse"])) for p in PREDICTORS if p in pr)
+    return para("With the start, the step and the initial state drawn from the seed as well, the RMSE reduction is: "
+                + "; ".join("%s %s" % (p, reduction_text(pr[p]["comparison"]["rmse"])) for p in PREDICTORS if p in pr)
                 + ". Paired by seed (each seed flies the same draws in every setting) the mr-euler-forward "
-                "difference is %s m [%s, %s]." % tuple(
-                    fmt(pr.get("mr-euler-forward", {}).get("comparison", {}).get("rmse", {}).get("paired", {}).get(k), 3)
-                    for k in ("diff_mean", "ci95_low", "ci95_high")), "finding")
+                "reduction is %s." % paired_text(pr.get("mr-euler-forward", {}).get("comparison", {}).get("rmse", {})),
+                "finding")
+
+
+def paired_text(c):
+    """The paired-by-seed reduction of a comparison, in the page's convention."""
+    w, pd_ = to_float(c.get("without_mean")), c.get("paired", {})
+    vals = [-100 * to_float(pd_.get(k)) / w for k in ("diff_mean", "ci95_high", "ci95_low")]
+    if any(math.isnan(v) for v in vals):
+        return "–"
+    return "%+.2f %% [%+.2f, %+.2f]" % tuple(vals)
 
 
 def scatter_figure(rep, pr):
-    """Each predictor's RMSE and IAE change in the scatter family: Welch's interval
+    """Each predictor's RMSE and IAE reduction in the scatter family: Welch's interval
     (unpaired, SPEC 5) beside the paired one (the same seed flies the same draws)."""
     names = [p for p in PREDICTORS if p in pr]
     fig, axs = subplots(1, 2, w=4.4, h=3.2)
     for ax, metric in zip(axs[0], ("rmse", "iae")):
         for k, p in enumerate(names):
             c = pr[p]["comparison"][metric]
-            imp, lo, hi = change(c)
+            imp, lo, hi = reduction(c)
             w = to_float(c.get("without_mean"))
             pd_ = c.get("paired", {})
             plo, phi = -100 * to_float(pd_.get("ci95_high")) / w, -100 * to_float(pd_.get("ci95_low")) / w
@@ -794,11 +1001,11 @@ def scatter_figure(rep, pr):
                         marker=style["marker"], mfc="white", label="paired by seed" if k == 0 else None)
         ax.axhline(0, color="k", lw=0.7)
         ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
-        ax.set_ylabel("%s of e_x: change [%%]\n(> 0: lower with the predictor)" % metric.upper())
+        ax.set_ylabel("%s of e_x: reduction [%%]\n(> 0: lower with the predictor)" % metric.upper())
         ax.grid(axis="y", alpha=0.3)
     outside_legend(axs[0][1])
     return rep.figure(fig, "control_scatter", "Start, step and initial state drawn from the seed: each predictor's "
-                      "change of the x error against no-model (best Δt_m on the selection seeds), with Welch's 95 % "
+                      "reduction of the x error against no-model (best Δt_m on the selection seeds), with Welch's 95 % "
                       "interval (filled) and the interval of the per-seed differences (open). Read: the step's size "
                       "varies by seed, which widens Welch's interval; paired by seed the comparison is sharp.")
 

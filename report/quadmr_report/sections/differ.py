@@ -105,18 +105,22 @@ def differ_figures(f, paper, row):
 def differ_control(f, paper, row):
     pc = paper["control"]
     best = f.get("control_best")
-    row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best,
+    plateau = f.get("control_plateau")
+    inside = plateau and plateau[0] - 1e-9 <= pc["best_dt_m"] <= plateau[1] + 1e-9
+    row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best + (
+        " (ties with the best: %s–%s s)" % (fmt(plateau[0]), fmt(plateau[1])) if plateau and plateau[0] != plateau[1] else ""),
         "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
+        "inside our plateau: a tie with our best." if inside else
         "different: our vehicle, sensor latency and noise are SPEC 5's stand-ins for Gazebo and ORB-SLAM2.", "control")
     paper_setting = f.get("control_paper_setting", {})
     for key in ("rmse", "iae"):
         c = f.get("control_" + key)
         if c is None or math.isnan(c[0]):
-            row("Control: %s improvement" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
+            row("Control: %s reduction" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
         else:
             # The paper quotes 1 - p as a "confidence"; we give the p-value itself.
             p_value = ("p = %s" % fmt(c[1], 3)) if c[1] >= 1e-16 else "p < 1e-16"
-            row("Control: %s improvement at our best Δt_m" % key.upper(),
+            row("Control: %s reduction at our best Δt_m (positive = lower with the predictor)" % key.upper(),
                 "%s %% (confidence %s %%)" % (fmt(pc[key]["improvement_percent"]),
                                               fmt(pc[key]["confidence_percent"])),
                 "%s %% (%s)" % (fmt(c[0], 4), p_value if not math.isnan(c[1]) else "no p-value"),
@@ -125,7 +129,7 @@ def differ_control(f, paper, row):
                 "which our simulated sensor sets.", "control")
         if key in paper_setting:  # like with like: the paper's own Δt_m
             ours, p_text = paper_setting[key]
-            row("Control: %s improvement at the paper's Δt_m = %s s" % (key.upper(), fmt(pc["best_dt_m"])),
+            row("Control: %s reduction at the paper's Δt_m = %s s" % (key.upper(), fmt(pc["best_dt_m"])),
                 "%s %%" % fmt(pc[key]["improvement_percent"]), "%s %% (%s)" % (fmt(ours, 4), p_text),
                 "the same setting as the paper's best, tested on the test seeds.", "control")
 

@@ -131,6 +131,8 @@ def speedup_item(rep):
 
 def control_item(rep):
     f = rep.facts
+    if f.get("control_headline"):  # the attribution, from control/summary.json (section Control)
+        return ["Control: " + f["control_headline"]]
     if "control_rmse" not in f or not math.isfinite(f["control_rmse"][0]):
         return []
     pc = rep.paper["control"]
