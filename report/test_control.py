@@ -59,7 +59,7 @@ class Headline(unittest.TestCase):
         self.assertIn("lowers the RMSE of e_x against no model: +5.97 % [+5.10, +6.90]", text)
         self.assertIn("best Δt_m: the plateau 0.25–0.3 s", text)
         self.assertIn("at most 0.12 percentage points over 13 cells", text)
-        self.assertIn("ties with mr-euler-forward in all 26 direct comparisons: none of the gain is the "
+        self.assertIn("and ties with mr-euler-forward in all 26 direct comparisons: none of the gain is the "
                       "multirate integrator's", text)
         self.assertIn("keeps 100 % of the predictor's reduction", text)
         self.assertIn("A PD outer loop without any model ties with the P loop with the predictor: RMSE 0.2289 m "

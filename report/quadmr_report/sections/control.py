@@ -537,7 +537,8 @@ def headline(summary):
     if t.get("comparisons"):
         if integrators_tie:
             out.append("rk4 or euler in place of mr-euler-forward (same model, inputs and step) moves that reduction "
-                       "by at most %.2f percentage points over %d cells, and ties with mr-euler-forward in all %d "
+                       "by at most %.2f percentage points over %d cells (the predictors and scatter families), and "
+                       "ties with mr-euler-forward in all %d "
                        "direct comparisons: none of the gain is the multirate integrator's."
                        % (to_float(ig.get("max_gap_points")), ig.get("cells", 0), t["comparisons"]))
         else:
