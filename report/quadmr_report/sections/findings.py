@@ -136,8 +136,10 @@ def control_item(rep):
     if "control_rmse" not in f or not math.isfinite(f["control_rmse"][0]):
         return []
     pc = rep.paper["control"]
-    return ["Control: the multirate predictor at %s lowers the x error's RMSE by %s %% and its IAE by %s %% "
-            "(the paper's: %s %% and %s %% at Δt_m = %s s)." % (
+    # Without summary.json's attribution (an older study) nothing says whose gain it is.
+    return ["Control: the paper's predictor at %s reduces the x error's RMSE by %s %% and its IAE by %s %% "
+            "(the paper's: %s %% and %s %% at Δt_m = %s s); rerun the control study for what of it is the "
+            "multirate integrator's." % (
                 f.get("control_best"), fmt(f["control_rmse"][0], 3), fmt(f.get("control_iae", (None,))[0], 3),
                 fmt(pc["rmse"]["improvement_percent"]), fmt(pc["iae"]["improvement_percent"]), fmt(pc["best_dt_m"]))]
 
