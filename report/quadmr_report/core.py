@@ -112,7 +112,9 @@ class Report:
             self.warn("could not copy %s beside the page (%s)" % (src, exc))
         return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel), esc(label)))
 
-    def figure(self, fig, name, caption):
+    def figure(self, fig, name, caption, appendix=False):
+        """The figure saved beside the page; its HTML, or with appendix=True an empty
+        fragment, the figure going to the appendix under its section's name."""
         base = re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
         stem, n = base, 2
         while stem in self._names:
@@ -126,7 +128,7 @@ class Report:
         plt.close(fig)
         html_fig = Raw('<figure id="fig-%s"><img src="%s.png" alt="%s" loading="lazy"><figcaption>%s%s</figcaption>'
                        '</figure>' % (stem, stem, esc(caption), esc(caption), link))
-        if any(r.match(stem) for r in self.appendix_rules):
+        if appendix or any(r.match(stem) for r in self.appendix_rules):
             sid = self.current.sid if self.current is not None else "other"
             self.appendix_figures.setdefault(sid, []).append(html_fig)
             return Raw("")

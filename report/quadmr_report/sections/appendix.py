@@ -29,3 +29,4 @@ def part_appendix(rep, sec):
     sec.add(tag("h3", "Commands to reproduce"), Raw("<pre>%s</pre>" % esc("\n".join(cmds))))
     sec.add(para("The paper's numbers come from report/paper_data.json (machine: %s, %s %s)." % (
         rep.paper["machine"]["cpu"], rep.paper["machine"]["memory"], rep.paper["machine"]["kind"]), "note"))
+

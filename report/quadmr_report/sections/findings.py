@@ -175,6 +175,8 @@ def predictor_means(settings, group):
 def control_item(rep):
     """One line on what the control gain is owed to, from control/summary.json: the control
     study's own headline when it writes one, else the predictors family's means."""
+    if rep.facts.get("control_headline"):  # the attribution, from the Control section
+        return ["Control: " + rep.facts["control_headline"]]
     summary = rep.results.optional(rep.results.json, "control", "summary.json")
     if not isinstance(summary, dict):
         return []
