@@ -129,10 +129,12 @@ class ControlPage(PageCase):
         # section, in the appendix.
         self.assertNotIn("control_error_latency.png", sec)
         self.assertNotIn('src="control_predictor.png"', sec)
-        appendix = re.search(r'<h2 id="appendix">(.*?)</section>', page, re.S).group(1)
+        # The appendix page (appendix.html beside the page) holds them, under the section.
+        with open(os.path.join(self.out, "appendix.html"), encoding="utf-8") as f:
+            appendix = re.search(r'<h2 id="control">(.*?)</section>', f.read(), re.S).group(1)
         self.assertIn("control_error_latency.png", appendix)
         self.assertIn('src="control_predictor.png"', appendix)
-        self.assertIn("From Control application", appendix)
+        self.assertIn("appendix.html", sec)
         findings = re.search(r'<h2 id="findings">(.*?)</section>', page, re.S).group(1)
         self.assertIn("Control: On the paper", findings)
 
