@@ -88,6 +88,15 @@ int List(const Registry& registry) {
     std::cout << "    partitions (fast states; default " << m.default_partition << "):\n";
     for (const auto& [pname, fast] : m.partitions)
       std::cout << "      " << pname << ": {" << Join(fast) << "}\n";
+    if (!m.splits.empty()) {  // additive splits f = fS + fF (core/additive_split.h)
+      std::vector<std::string> takers;
+      for (const auto& i : IntegratorCatalog())
+        if (i.traits.additive_split) takers.push_back(i.name);
+      std::cout << "    additive splits (partition = \"split:NAME\"; taken by " << Join(takers)
+                << "):\n";
+      for (const auto& [sname, what] : m.splits)
+        std::cout << "      split:" << sname << ": " << what << "\n";
+    }
     ListChoiceVariants(m);
     std::cout << "    scenarios (default " << m.default_scenario << "):\n";
     for (const auto& s : m.scenarios)

@@ -152,6 +152,9 @@ class HeldSlowEvaluator {
 };
 
 template <int N>
+class AdditiveSplit;  // core/additive_split.h
+
+template <int N>
 class OdeSystem {
  public:
   static constexpr int kDim = N;
@@ -198,6 +201,10 @@ class OdeSystem {
 
   // The model's IMEX split, or nullptr when it has none (the default).
   virtual const ImexExplicitPart<N>* imex_explicit_part() const { return nullptr; }
+
+  // The model's additive splits f = fS + fF over the whole state, each named
+  // (core/additive_split.h; partition "split:NAME"), owned by the model.  Default: none.
+  virtual std::vector<const AdditiveSplit<N>*> additive_splits() const { return {}; }
 
   // An evaluator for stretches of calls in which the components in `held` stay fixed
   // (HeldSlowEvaluator above), or nullptr when the model has nothing to reuse there

@@ -11,13 +11,17 @@
 #include <string>
 
 #include "methods/run_record.h"
+#include "core/additive_split.h"
+#include "core/errors.h"
 #include "core/ode_system.h"
 #include "core/partition.h"
 
 namespace quadmr {
 
 // The one place where RHS evaluations are counted, for hand-written schemes and
-// SUNDIALS wrappers alike.
+// SUNDIALS wrappers alike.  On an additive-split partition ("split:NAME",
+// core/additive_split.h) Slow and Fast evaluate the split's fS and fF over the whole
+// state (every entry written), counted as slow and fast calls of dim components each.
 template <int N>
 class CountingRhs {
  public:
@@ -29,7 +33,20 @@ class CountingRhs {
         slow_(partition.slow()),
         n_fast_(partition.fast_count()),
         n_slow_(partition.slow_count()),
-        stats_(stats) {}
+        stats_(stats) {
+    if (partition.is_additive_split()) {
+      split_ = FindAdditiveSplit(system, partition.split);
+      if (split_ == nullptr) {
+        const std::vector<std::string> names = AdditiveSplitNames(system);
+        std::string valid;
+        for (const auto& n : names) valid += (valid.empty() ? "" : ", ") + std::string(kSplitPrefix) + n;
+        throw InputError("partition: the model has no additive split '" + partition.split +
+                         "' (valid: " + (valid.empty() ? "none, the model registers no split" : valid) +
+                         ")");
+      }
+      n_fast_ = n_slow_ = partition.dim;
+    }
+  }
 
   void Full(double t, const State& y, State& dydt) const {
     system_.Evaluate(t, y, all_, dydt);
@@ -41,18 +58,21 @@ class CountingRhs {
   // empty group still counts as a call (SUNDIALS counts it too) but evaluates nothing:
   // the model would otherwise compute its shared terms (trig, controller) for no entry.
   void Slow(double t, const State& y, State& dydt) const {
-    if (n_slow_ > 0) system_.Evaluate(t, y, slow_, dydt);
+    if (split_ != nullptr) split_->Slow(t, y, dydt);
+    else if (n_slow_ > 0) system_.Evaluate(t, y, slow_, dydt);
     ++stats_.rhs_calls_slow;
     stats_.rhs_components_slow += n_slow_;
   }
   // Only the fast components; slow entries of dydt are left as they are.
   void Fast(double t, const State& y, State& dydt) const {
-    if (n_fast_ > 0) system_.Evaluate(t, y, fast_, dydt);
+    if (split_ != nullptr) split_->Fast(t, y, dydt);
+    else if (n_fast_ > 0) system_.Evaluate(t, y, fast_, dydt);
     ++stats_.rhs_calls_fast;
     stats_.rhs_components_fast += n_fast_;
   }
   // The same two calls through a model's held-slow evaluator (core/ode_system.h), for
-  // a scheme that has held the slow states: counted alike, the same values.
+  // a scheme that has held the slow states: counted alike, the same values.  (Only
+  // component-based schemes hold slow states, and they refuse a split.)
   void Slow(double t, const State& y, State& dydt, const HeldSlowEvaluator<N>& held) const {
     if (n_slow_ > 0) held.Evaluate(t, y, slow_, dydt);
     ++stats_.rhs_calls_slow;
@@ -75,6 +95,13 @@ class CountingRhs {
   const OdeSystem<N>& system() const { return system_; }
   const ComponentSet& fast_set() const { return fast_; }
   const ComponentSet& slow_set() const { return slow_; }
+  // The additive split of a "split:NAME" partition (owned by the model), else nullptr.
+  const AdditiveSplit<N>* additive_split() const { return split_; }
+  // d fF/dy of the split (counted as a Jacobian evaluation); the split must supply it.
+  void FastJacobian(double t, const State& y, Matrix<N>& jac) const {
+    split_->FastJacobian(t, y, jac);
+    ++stats_.jacobian_evals;
+  }
 
  private:
   const OdeSystem<N>& system_;
@@ -82,6 +109,7 @@ class CountingRhs {
   ComponentSet all_, fast_, slow_;
   int n_fast_, n_slow_;
   RunStats& stats_;
+  const AdditiveSplit<N>* split_ = nullptr;
 };
 
 template <int N>

@@ -116,7 +116,8 @@ const std::vector<Entry>& Entries() {
           "(order 4); implicit/IMEX coupling or DIRK inner table: linear_solver = dense, "
           "Newton rtol = max(H^q, 1e-10), atol = 1e-11 (q >= 4: max(H^q, 1e-14), 1e-14; q "
           "the coupling's or the inner table's order)",
-          {.order = 3, .fixed_step = true, .multirate = true, .implicit = true}},
+          {.order = 3, .fixed_step = true, .multirate = true, .implicit = true,
+           .additive_split = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeMri)},
         {{"cvode",
           "SUNDIALS CVODE: BDF or Adams, variable order and step, Newton with the analytic "
@@ -198,11 +199,27 @@ std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o) {
   return unused;
 }
 
+std::string AdditiveSplitRefusal(const std::string& integrator, const Partition& p) {
+  return fmt::format(
+      "partition: '{}' is an additive split (fS + fF over the whole state) and {} is "
+      "component-based: it needs each state wholly fast or slow (choose a partition of fast "
+      "states, or an integrator that takes splits: {})",
+      p.name, integrator, [] {
+        std::string names;
+        for (const auto& e : Entries())
+          if (e.info.traits.additive_split) names += (names.empty() ? "" : ", ") + e.info.name;
+        return names;
+      }());
+}
+
 template <int N>
 std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& o, const OdeSystem<N>& s,
                                               const Partition& p) {
   static_assert(kHasIntegrators<N>);
-  return FindEntry(o.name).template factory<N>()(o, s, p);
+  const Entry& e = FindEntry(o.name);
+  if (p.is_additive_split() && e.info.traits.multirate && !e.info.traits.additive_split)
+    throw InputError(AdditiveSplitRefusal(o.name, p));
+  return e.template factory<N>()(o, s, p);
 }
 template std::unique_ptr<Integrator<2>> MakeIntegrator<2>(const IntegratorOptions&,
                                                           const OdeSystem<2>&, const Partition&);

@@ -39,6 +39,10 @@ struct IntegratorTraits {
   bool multirate = false;     // uses the partition: slow and fast groups at two rates
   bool implicit = false;      // can solve Newton systems with the model's Jacobian
   bool hand_written = false;  // methods/ itself (not a SUNDIALS wrapper)
+  // Takes a model's additive split (partition "split:NAME", core/additive_split.h) as
+  // its slow and fast functions.  A multirate integrator without it is component-based
+  // and refuses a split (MakeIntegrator); a single-rate one evaluates f = fS + fF.
+  bool additive_split = false;
 };
 
 struct IntegratorInfo {
@@ -66,12 +70,17 @@ template <int N>
 inline constexpr bool kHasIntegrators = N == 2 || N == 12 || N == kDynamic;
 
 // Validates the options (positive steps, m >= 1, known tables...) and builds the
-// integrator bound to (system, partition).  Throws InputError on bad options.
+// integrator bound to (system, partition).  Throws InputError on bad options, and on
+// an additive-split partition for a component-based multirate integrator
+// (AdditiveSplitRefusal).
 // Defined for the N of kHasIntegrators.
 template <int N>
 std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& options,
                                               const OdeSystem<N>& system,
                                               const Partition& partition);
+
+// The one-line refusal of partition "split:NAME" by a component-based integrator.
+std::string AdditiveSplitRefusal(const std::string& integrator, const Partition& partition);
 
 // Shared validation helpers ("integrator.h: must be finite and > 0 (got -1)").
 double RequirePositive(const std::string& field, std::optional<double> value,

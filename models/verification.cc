@@ -74,4 +74,87 @@ Linear2System::State Linear2System::Exact(double t, double t0, const State& y0) 
   return e * y0;
 }
 
+// --- brusselator ----------------------------------------------------------------------
+
+BrusselatorSystem::BrusselatorSystem(const BrusselatorParams& p)
+    : p_(p),
+      example_(
+          "example", "ark_brusselator_mri.c's: fF = (b - w)/eps in w' alone, fS the rest",
+          // fs of the example
+          [a = p.a](double, const Vector<3>& y, Vector<3>& fs) {
+            const double u = y[0], v = y[1], w = y[2];
+            fs[0] = a - (w + 1.0) * u + v * u * u;
+            fs[1] = w * u - v * u * u;
+            fs[2] = -w * u;
+          },
+          // ff of the example
+          [b = p.b, eps = p.eps](double, const Vector<3>& y, Vector<3>& ff) {
+            ff[0] = 0.0;
+            ff[1] = 0.0;
+            ff[2] = (b - y[2]) / eps;
+          },
+          [eps = p.eps](double, const Vector<3>&, Matrix<3>& jac) {
+            jac.setZero();
+            jac(2, 2) = -1.0 / eps;
+          }) {}
+
+void BrusselatorSystem::Evaluate(double, const State& y, const ComponentSet& which_set,
+                                 State& dydt) const {
+  const ComponentMask which = which_set.low();
+  const double u = y[0], v = y[1], w = y[2];
+  // Each term as the example's fs and ff compute it, w' as fS + fF in that order, so
+  // that f is bitwise fS + fF.
+  if (which & Bit(0)) dydt[0] = p_.a - (w + 1.0) * u + v * u * u;
+  if (which & Bit(1)) dydt[1] = w * u - v * u * u;
+  if (which & Bit(2)) dydt[2] = -w * u + (p_.b - w) / p_.eps;
+}
+
+void BrusselatorSystem::EvaluateJacobian(double, const State& y, Jacobian& jac) const {
+  const double u = y[0], v = y[1], w = y[2];
+  jac << -(w + 1.0) + 2.0 * u * v, u * u, -u,  //
+      w - 2.0 * u * v, -u * u, u,              //
+      -w, 0.0, -1.0 / p_.eps - u;
+}
+
+// --- two-way coupling -------------------------------------------------------------------
+
+TwoWayCoupleSystem::TwoWayCoupleSystem(const TwoWayCoupleParams& p)
+    : p_(p),
+      example_(
+          "example", "ark_twowaycouple_mri.c's: fF = (c v, -c u, u), fS = (w, 0, -w)",
+          [](double, const Vector<3>& y, Vector<3>& fs) {
+            fs[0] = y[2];
+            fs[1] = 0.0;
+            fs[2] = -y[2];
+          },
+          [c = p.c](double, const Vector<3>& y, Vector<3>& ff) {
+            ff[0] = c * y[1];
+            ff[1] = -c * y[0];
+            ff[2] = y[0];
+          },
+          [c = p.c](double, const Vector<3>&, Matrix<3>& jac) {
+            jac << 0.0, c, 0.0, -c, 0.0, 0.0, 1.0, 0.0, 0.0;
+          }) {}
+
+void TwoWayCoupleSystem::Evaluate(double, const State& y, const ComponentSet& which_set,
+                                  State& dydt) const {
+  const ComponentMask which = which_set.low();
+  if (which & Bit(0)) dydt[0] = p_.c * y[1] + y[2];
+  if (which & Bit(1)) dydt[1] = -p_.c * y[0];
+  if (which & Bit(2)) dydt[2] = -y[2] + y[0];
+}
+
+Matrix<3> TwoWayCoupleSystem::A() const {
+  Matrix<3> a;
+  a << 0.0, p_.c, 1.0, -p_.c, 0.0, 0.0, 1.0, 0.0, -1.0;
+  return a;
+}
+
+void TwoWayCoupleSystem::EvaluateJacobian(double, const State&, Jacobian& jac) const { jac = A(); }
+
+TwoWayCoupleSystem::State TwoWayCoupleSystem::Exact(double t, double t0, const State& y0) const {
+  const Matrix<3> e = (A() * (t - t0)).exp();
+  return e * y0;
+}
+
 }  // namespace quadmr

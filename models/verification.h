@@ -4,6 +4,7 @@
 #include <array>
 #include <string_view>
 
+#include "core/additive_split.h"
 #include "core/ode_system.h"
 
 namespace quadmr {
@@ -69,6 +70,63 @@ class Linear2System final : public OdeSystem<2> {
 
  private:
   Linear2Params p_;
+};
+
+// --- SUNDIALS' MRI examples written as additive splits (SPEC 1.4, issue 28) ----------
+// Both are the examples' problems exactly, with the example's fS and fF as the
+// additive split `example` (partition "split:example"), which no component partition
+// reproduces: the brusselator's w' and the two-way coupling's u' have terms in both.
+
+// ark_brusselator_mri.c (a = 1, b = 3.5, eps = 1e-2; y0 = (1.2, 3.1, 3), t in [0, 2]):
+//   u' = a - (w + 1) u + v u^2
+//   v' = w u - v u^2
+//   w' = (b - w)/eps - w u
+// split `example`: fF = (0, 0, (b - w)/eps), fS = the rest (the example's ff and fs).
+struct BrusselatorParams {
+  double a = 1.0, b = 3.5, eps = 1.0e-2;
+};
+
+inline constexpr std::array<std::string_view, 3> kBrusselatorStateNames = {"u", "v", "w"};
+
+class BrusselatorSystem final : public OdeSystem<3> {
+ public:
+  explicit BrusselatorSystem(const BrusselatorParams& p);
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  std::vector<const AdditiveSplit<3>*> additive_splits() const override { return {&example_}; }
+  const BrusselatorParams& params() const { return p_; }
+
+ private:
+  BrusselatorParams p_;
+  FunctionSplit<3> example_;
+};
+
+// ark_twowaycouple_mri.c (y0 = (9001/10001, -1e5/10001, 1000), t in [0, 2]; its header
+// comment says v(0) = -1e-5/10001, its code and output -1e5/10001 = -9.999):
+//   u' = c v + w,   v' = -c u,   w' = -w + u          (c = 100)
+// split `example`: fF = (c v, -c u, u), fS = (w, 0, -w) (the example's ff and fs).
+// Linear, y' = A y: solved exactly by the matrix exponential.
+struct TwoWayCoupleParams {
+  double c = 100.0;
+};
+
+inline constexpr std::array<std::string_view, 3> kTwoWayCoupleStateNames = {"u", "v", "w"};
+
+class TwoWayCoupleSystem final : public OdeSystem<3> {
+ public:
+  explicit TwoWayCoupleSystem(const TwoWayCoupleParams& p);
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  std::vector<const AdditiveSplit<3>*> additive_splits() const override { return {&example_}; }
+  Matrix<3> A() const;
+  // exp(A (t - t0)) y0
+  State Exact(double t, double t0, const State& y0) const;
+
+ private:
+  TwoWayCoupleParams p_;
+  FunctionSplit<3> example_;
 };
 
 }  // namespace quadmr

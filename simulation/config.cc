@@ -407,8 +407,7 @@ void ReadPartition(const ModelInfo& info, const toml::table& table, Config& c) {
     c.partition_name = info.default_partition;
   } else if (p->is_string()) {
     c.partition_name = p->as_string()->get();
-    std::vector<std::string> names;  // of `info`, which may be specialised
-    for (const auto& [name, _] : info.partitions) names.push_back(name);
+    const std::vector<std::string> names = AllPartitionNames(info);  // of `info`, maybe specialised
     if (!Contains(names, c.partition_name)) ThrowUnknownChoice("partition", c.partition_name, names);
   } else if (p->is_array()) {
     c.partition_is_list = true;

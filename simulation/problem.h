@@ -56,6 +56,20 @@ class Problem {
   virtual std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
                                                const Partition& partition) const = 0;
 
+  // The model's additive splits (core/additive_split.h; partition "split:NAME").
+  virtual std::vector<std::string> additive_split_names() const = 0;
+  // fS and fF of the split `name` at (t, y), and dfF/dy where the split supplies it;
+  // std::nullopt for a name the model does not have.
+  struct SplitValues {
+    Eigen::VectorXd slow, fast;
+    std::optional<Eigen::MatrixXd> fast_jacobian;
+  };
+  virtual std::optional<SplitValues> EvaluateSplit(const std::string& name, double t,
+                                                   const Eigen::VectorXd& y) const = 0;
+  // CheckAdditiveSplitAt (core/additive_split.h) for split `name` at (t, y): "" or why not.
+  virtual std::string CheckSplitAt(const std::string& name, double t,
+                                   const Eigen::VectorXd& y) const = 0;
+
   // The output grid of this problem for a run with the given macro step.
   OutputGrid Grid(double output_dt, std::optional<double> macro_step) const {
     return MakeOutputGrid(t0_, t_final_, output_dt, macro_step);
@@ -129,6 +143,30 @@ class TypedProblem final : public Problem {
   }
   std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
                                        const Partition& partition) const override;
+  std::vector<std::string> additive_split_names() const override {
+    return AdditiveSplitNames(*system_);
+  }
+  std::optional<SplitValues> EvaluateSplit(const std::string& name, double t,
+                                           const Eigen::VectorXd& y) const override {
+    const AdditiveSplit<N>* split = FindAdditiveSplit(*system_, name);
+    if (split == nullptr) return std::nullopt;
+    State fs = State::Zero(dim()), ff = State::Zero(dim());
+    split->Slow(t, State(y), fs);
+    split->Fast(t, State(y), ff);
+    SplitValues v{fs, ff, std::nullopt};
+    if (split->has_fast_jacobian()) {
+      Matrix<N> j = Matrix<N>::Zero(dim(), dim());
+      split->FastJacobian(t, State(y), j);
+      v.fast_jacobian = Eigen::MatrixXd(j);
+    }
+    return v;
+  }
+  std::string CheckSplitAt(const std::string& name, double t,
+                           const Eigen::VectorXd& y) const override {
+    const AdditiveSplit<N>* split = FindAdditiveSplit(*system_, name);
+    if (split == nullptr) return "split:" + name + ": the model has no such additive split";
+    return CheckAdditiveSplitAt<N>(*system_, *split, t, State(y));
+  }
 
  private:
   std::shared_ptr<const OdeSystem<N>> system_;
@@ -146,7 +184,10 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
       : system_(std::move(system)),
         explicit_part_(system_->imex_explicit_part() ? std::optional<ExplicitPartView>(
                                                            *system_->imex_explicit_part())
-                                                     : std::nullopt) {}
+                                                     : std::nullopt) {
+    for (const AdditiveSplit<N>* s : system_->additive_splits())
+      if (s != nullptr) splits_.push_back(std::make_unique<SplitView>(*s));
+  }
   int dim() const override { return N; }
   void Evaluate(double t, const State& y, const ComponentSet& which, State& dydt) const override {
     Vector<N> out = dydt;  // entries outside `which` stay as they are
@@ -166,6 +207,11 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
   }
   std::string CheckState(double t, const State& y) const override {
     return system_->CheckState(t, Vector<N>(y));
+  }
+  std::vector<const AdditiveSplit<kDynamic>*> additive_splits() const override {
+    std::vector<const AdditiveSplit<kDynamic>*> v;
+    for (const auto& s : splits_) v.push_back(s.get());
+    return v;
   }
   // The model's held-slow evaluator (SPEC 1.5), seen through the same stack copies.
   std::unique_ptr<HeldSlowEvaluator<kDynamic>> MakeHeldSlowEvaluator(
@@ -208,8 +254,35 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
    private:
     const ImexExplicitPart<N>& part_;
   };
+  // An additive split seen through stack copies, as the system.
+  class SplitView final : public AdditiveSplit<kDynamic> {
+   public:
+    explicit SplitView(const AdditiveSplit<N>& split) : split_(split) {}
+    std::string name() const override { return split_.name(); }
+    std::string description() const override { return split_.description(); }
+    void Slow(double t, const Eigen::VectorXd& y, Eigen::VectorXd& fs) const override {
+      Vector<N> out = fs;
+      split_.Slow(t, Vector<N>(y), out);
+      fs = out;
+    }
+    void Fast(double t, const Eigen::VectorXd& y, Eigen::VectorXd& ff) const override {
+      Vector<N> out = ff;
+      split_.Fast(t, Vector<N>(y), out);
+      ff = out;
+    }
+    bool has_fast_jacobian() const override { return split_.has_fast_jacobian(); }
+    void FastJacobian(double t, const Eigen::VectorXd& y, Eigen::MatrixXd& jac) const override {
+      Matrix<N> j;
+      split_.FastJacobian(t, Vector<N>(y), j);
+      jac = j;
+    }
+
+   private:
+    const AdditiveSplit<N>& split_;
+  };
   std::shared_ptr<const OdeSystem<N>> system_;
   std::optional<ExplicitPartView> explicit_part_;
+  std::vector<std::unique_ptr<SplitView>> splits_;
 };
 
 // An integrator prepared for one problem: runs it over output grids, recording the

@@ -199,6 +199,57 @@ ModelInfo Linear2Model() {
   return m;
 }
 
+// --- SUNDIALS' MRI examples with their additive splits (SPEC 1.4) ------------------
+ModelInfo BrusselatorModel() {
+  ModelInfo m;
+  m.name = "brusselator";
+  m.description = "SUNDIALS ark_brusselator_mri.c (stiff w relaxing to b at rate 1/eps)";
+  m.state_names = StringsOf(kBrusselatorStateNames);
+  const BrusselatorParams d;
+  m.params = {{"a", d.a}, {"b", d.b}, {"eps", d.eps}};
+  m.positive = {"eps"};
+  m.partitions = {{"none", {}}, {"w", {"w"}}};
+  m.splits = {{"example", "as ark_brusselator_mri.c: fF = (b - w)/eps in w', fS the rest"}};
+  m.default_partition = "w";
+  m.scenarios = {{"example", "y0 = (1.2, 3.1, 3), t in [0, 2], outputs every 0.1 as the example",
+                  0.0, 2.0, 0.1, {{"u", 1.2}, {"v", 3.1}, {"w", 3.0}}, {}}};
+  m.default_scenario = "example";
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<BrusselatorSystem>(
+        BrusselatorParams{Get(s.params, "a"), Get(s.params, "b"), Get(s.params, "eps")});
+    return std::make_unique<TypedProblem<3>>("brusselator", StringsOf(kBrusselatorStateNames),
+                                             sys, Vector<3>(s.y0), s.t0, s.t_final, s.output_dt);
+  };
+  return m;
+}
+
+ModelInfo TwoWayCoupleModel() {
+  ModelInfo m;
+  m.name = "twowaycouple";
+  m.capabilities = {.exact_solution = true};
+  m.description = "SUNDIALS ark_twowaycouple_mri.c: u' = c v + w, v' = -c u, w' = u - w; exact";
+  m.state_names = StringsOf(kTwoWayCoupleStateNames);
+  m.params = {{"c", TwoWayCoupleParams{}.c}};
+  m.partitions = {{"none", {}}, {"uv", {"u", "v"}}};
+  m.splits = {{"example", "as ark_twowaycouple_mri.c: fF = (c v, -c u, u), fS = (w, 0, -w)"}};
+  m.default_partition = "uv";
+  m.scenarios = {{"example",
+                  "y0 = (9001/10001, -1e5/10001, 1000), t in [0, 2], outputs every 0.1 as the "
+                  "example",
+                  0.0, 2.0, 0.1, {{"u", 9001.0 / 10001.0}, {"v", -1.0e5 / 10001.0}, {"w", 1000.0}},
+                  {}}};
+  m.default_scenario = "example";
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<TwoWayCoupleSystem>(TwoWayCoupleParams{Get(s.params, "c")});
+    const Vector<3> y0(s.y0);
+    const double t0 = s.t0;
+    return std::make_unique<TypedProblem<3>>(
+        "twowaycouple", StringsOf(kTwoWayCoupleStateNames), sys, y0, s.t0, s.t_final,
+        s.output_dt, [sys, y0, t0](double t) { return sys->Exact(t, t0, y0); });
+  };
+  return m;
+}
+
 // --- Swarm (SPEC 1.7) -----------------------------------------------------------------
 SwarmParams SwarmParamsOf(const std::map<std::string, double>& p) {
   const std::string bad = CheckSwarmParams(Get(p, "N"), Get(p, "K"), Get(p, "k_c"), Get(p, "d"));
@@ -300,11 +351,13 @@ Registry Registry::BuiltIn() {
                            {"l", rotors.l}, {"kT", rotors.kT}, {"kQ", rotors.kQ},
                            {"w_max", rotors.w_max}, {"tau_m", rotors.tau_m}});
   // Models (sorted).
+  r.AddModel(BrusselatorModel());
   r.AddModel(KprModel());
   r.AddModel(Linear2Model());
   r.AddModel(QuadrotorModel());
   r.AddModel(RotorsModel());
   r.AddModel(SwarmModel());
+  r.AddModel(TwoWayCoupleModel());
   return r;
 }
 
@@ -369,12 +422,25 @@ Partition Registry::partition(const std::string& model_name, const std::string& 
                               const std::map<std::string, double>& params,
                               const std::map<std::string, std::string>& choices) const {
   const ModelInfo m = SpecialisedModel(model(model_name), choices);
-  std::vector<std::string> names;
-  for (const auto& [pname, fast] : m.partitions) {
+  for (const auto& [pname, fast] : m.partitions)
     if (pname == name) return ModelPartition(m, pname, fast, params);
-    names.push_back(pname);
-  }
-  ThrowUnknownChoice("partition", name, names);
+  for (const auto& [sname, _] : m.splits)
+    if (name == std::string(kSplitPrefix) + sname)
+      return AdditiveSplitPartition(sname, static_cast<int>(m.state_names.size()));
+  ThrowUnknownChoice("partition", name, AllPartitionNames(m));
+}
+
+std::vector<std::string> SplitPartitionNames(const ModelInfo& info) {
+  std::vector<std::string> names;
+  for (const auto& [name, _] : info.splits) names.push_back(std::string(kSplitPrefix) + name);
+  return names;
+}
+
+std::vector<std::string> AllPartitionNames(const ModelInfo& info) {
+  std::vector<std::string> names;
+  for (const auto& [name, _] : info.partitions) names.push_back(name);
+  for (auto& n : SplitPartitionNames(info)) names.push_back(std::move(n));
+  return names;
 }
 
 ModelInfo SpecialisedModel(const ModelInfo& info,

@@ -68,6 +68,10 @@ struct ModelInfo {
   // saturation): the config refuses anything else up front.
   std::vector<std::string> positive;
   std::vector<std::pair<std::string, std::vector<std::string>>> partitions;  // name -> fast
+  // Additive splits f = fS + fF (name -> one-line description): the names of the built
+  // system's OdeSystem::additive_splits(), selected as partition "split:NAME"
+  // (core/additive_split.h; CheckAdditiveSplits verifies both lists agree).
+  std::vector<std::pair<std::string, std::string>> splits;
   std::string default_partition;
   std::vector<ScenarioInfo> scenarios;
   std::string default_scenario;
@@ -146,6 +150,10 @@ Partition ModelPartition(const ModelInfo& info, const std::string& name,
                          const std::vector<std::string>& fast_states,
                          const std::map<std::string, double>& params,
                          const std::string& field = "partition");
+// The model's additive splits as partition names: "split:NAME" for each of info.splits.
+std::vector<std::string> SplitPartitionNames(const ModelInfo& info);
+// The model's partition names and its split partition names (what `partition` takes).
+std::vector<std::string> AllPartitionNames(const ModelInfo& info);
 // The model's [params] defaults overridden by `params`.
 std::map<std::string, double> ParamsWithDefaults(const ModelInfo& info,
                                                  const std::map<std::string, double>& params);

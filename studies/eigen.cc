@@ -6,7 +6,11 @@
 //
 // Files (SPEC 6.3): eigenvalues.csv, participation.csv, partitions.csv,
 // suggested.json; also gap.csv (largest gap of the spectrum per time), fastness.csv
-// (per state) and partitions_by_time.csv (the per-time values partitions.csv sums up).
+// (per state) and partitions_by_time.csv (the per-time values partitions.csv sums up);
+// for a model with additive splits, splits.csv (per time and split: the norms and
+// fastest rates of J_S = df/dy - dfF/dy and J_F = dfF/dy, their ratio and the
+// normalised commutator ||J_S J_F - J_F J_S|| / (||J_S|| ||J_F||),
+// studies/analysis/split_coupling.h) and meta "splits" (their means).
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -18,6 +22,7 @@
 
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"
+#include "studies/analysis/split_coupling.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -188,6 +193,37 @@ void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
   WriteResultFile(dir / "suggested.json", j.dump(2) + "\n");
 }
 
+// splits.csv: for each additive split of the model (core/additive_split.h), how it
+// divides the Jacobian along the trajectory (studies/analysis/split_coupling.h).
+void WriteSplits(const std::filesystem::path& dir, const Problem& problem,
+                 const std::vector<LinearisationPoint>& points, nlohmann::json& meta) {
+  const std::vector<std::string> splits = problem.additive_split_names();
+  if (splits.empty()) return;
+  CsvWriter csv(dir / "splits.csv", {"t", "split", "norm_slow", "norm_fast", "rate_slow",
+                                     "rate_fast", "scale_ratio", "commutator",
+                                     "fast_jacobian"});
+  for (const auto& name : splits) {
+    Series ratio, commutator, rate_fast, rate_slow;
+    bool analytic = false;
+    for (const auto& p : points) {
+      const SplitCoupling c = MeasureSplit(problem, name, p.t, p.y, p.J);
+      analytic = c.analytic_fast_jacobian;
+      csv.Row({p.t, std::string(kSplitPrefix) + name, c.norm_slow, c.norm_fast, c.rate_slow,
+               c.rate_fast, c.scale_ratio, c.commutator,
+               std::string(analytic ? "analytic" : "finite differences")});
+      ratio.Add(c.scale_ratio);
+      commutator.Add(c.commutator);
+      rate_fast.Add(c.rate_fast);
+      rate_slow.Add(c.rate_slow);
+    }
+    meta["splits"][std::string(kSplitPrefix) + name] = {
+        {"scale_ratio_mean", ratio.Mean()},   {"scale_ratio_min", ratio.Min()},
+        {"commutator_mean", commutator.Mean()}, {"commutator_max", commutator.Max()},
+        {"rate_fast_mean", rate_fast.Mean()}, {"rate_slow_mean", rate_slow.Mean()},
+        {"fast_jacobian", analytic ? "analytic" : "finite differences"}};
+  }
+}
+
 }  // namespace
 
 void RunEigenStudy(StudyContext& ctx) {
@@ -224,6 +260,7 @@ void RunEigenStudy(StudyContext& ctx) {
   ctx.progress.Stage(kStudy, "partitions: coupling, spectral gap, predicted saving");
   WritePartitions(ctx.out_dir, StudyPartitions(ctx.registry, ctx.config, suggested), points, modes, names,
                   ctx.meta);
+  WriteSplits(ctx.out_dir, *problem, points, ctx.meta);  // additive splits, if any
 }
 
 }  // namespace quadmr

@@ -12,7 +12,8 @@
 //
 // Lines (method names identify the method): rk4, euler (over h); mr-euler-<strategy>/m=<m>
 // on every registered partition (over H); arkode-erk/<table> (over rtol);
-// arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m; with
+// arkode-mri/<coupling> on the partitions of mri_partitions (default: those with fast
+// states and the model's additive splits "split:NAME"; over H, fixed m; with
 // /<inner table> when mri_inner_table or the entry "COUPLING/INNER_TABLE" of
 // mri_couplings chooses one, e.g. a DIRK table for a stiff fast group);
 // cvode/<method> (over rtol).  A failed point keeps its status and reason.
@@ -220,6 +221,9 @@ Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
   std::vector<std::string> mri_default;
   for (const auto& p : w.partitions)
     if (p.fast != 0) mri_default.push_back(p.name);
+  // ... and on the model's additive splits ("split:NAME", core/additive_split.h).
+  for (auto& name : SplitPartitionNames(ctx.registry.model(ctx.config.model)))
+    mri_default.push_back(std::move(name));
   w.mri_partitions = s.Strings("mri_partitions", mri_default);
   return w;
 }

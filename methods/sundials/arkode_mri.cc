@@ -103,6 +103,8 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   this->has_inner_stepper_ = true;
   g_work_.setZero(this->dim());  // g_jac_: sized by the first Jacobian call
   constexpr auto kSlow = Base::Group::kSlow;
+  split_ = this->rhs().additive_split();
+  if (split_ != nullptr) RequireSplitSupports(system, partition);
   switch (settings_.kind) {
     case MriCouplingKind::kExplicit:
       fse_ = &Base::template RhsCallback<kSlow>;
@@ -125,6 +127,32 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   }
   CreateInnerStepper();
   CreateSlowStepper();
+}
+
+// An additive split (partition "split:NAME"): fS and fF go to MRIStep as they are.
+// What needs more than the two functions is refused in one line: an IMEX coupling
+// (fS would need its own fSE + fSI split), and Newton on dfS/dy = df/dy - dfF/dy or on
+// dfF/dy (an implicit coupling, a DIRK inner table) without the split's fast Jacobian
+// or on a model with a sparse Jacobian.
+template <int N>
+void ArkodeMri<N>::RequireSplitSupports(const OdeSystem<N>& system, const Partition& partition) {
+  if (settings_.kind == MriCouplingKind::kImex)
+    throw InputError(ImexRefusal(
+        settings_, fmt::format("partition '{}' is an additive split, whose fS has no explicit "
+                               "and implicit parts",
+                               partition.name)));
+  const bool newton = settings_.kind == MriCouplingKind::kImplicit || settings_.inner_implicit;
+  if (!newton) return;
+  const char* what = settings_.inner_implicit ? "integrator.inner_table" : "integrator.coupling";
+  const std::string& value =
+      settings_.inner_implicit ? settings_.inner_table : settings_.coupling;
+  if (!split_->has_fast_jacobian() || system.has_sparse_jacobian())
+    throw InputError(fmt::format(
+        "{}: {} is implicit and needs the Jacobian of the split's {} function; partition "
+        "'{}' {} (take an explicit coupling and inner table)",
+        what, value, settings_.inner_implicit ? "fast" : "slow", partition.name,
+        system.has_sparse_jacobian() ? "belongs to a model with a sparse Jacobian"
+                                     : "supplies no fast Jacobian dfF/dy"));
 }
 
 template <int N>
@@ -162,13 +190,14 @@ void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
         "inner table takes dense or klu");
   if (settings_.linear_solver == LinearSolverKind::kDense)
     RequireDenseWithinBudget(n, settings_.dense_budget_bytes);
-  // J_F's structure: the model's, fast rows only.
-  const SparsityPattern full = this->system().JacobianSparsity();
+  // J_F's structure: the model's, fast rows only (an additive split's: dense).
+  const SparsityPattern full =
+      split_ != nullptr ? SparsityPattern::Dense(n) : this->system().JacobianSparsity();
   SparsityPattern fast;
   fast.n = n;
   for (int j = 0; j < n; ++j) {
     for (int k = full.col_start[static_cast<size_t>(j)]; k < full.col_start[static_cast<size_t>(j) + 1]; ++k)
-      if (this->partition().is_fast(full.row_index[static_cast<size_t>(k)]))
+      if (split_ != nullptr || this->partition().is_fast(full.row_index[static_cast<size_t>(k)]))
         fast.row_index.push_back(full.row_index[static_cast<size_t>(k)]);
     fast.col_start.push_back(fast.nnz());
   }
@@ -228,9 +257,13 @@ int ArkodeMri<N>::InnerJacobianCallback(realtype t, N_Vector y, N_Vector, SUNMat
   auto* self = static_cast<ArkodeMri*>(static_cast<Base*>(self_data));
   try {
     self->inner_y_ = AsEigen<N>(y);
-    self->rhs().Jacobian(t, self->inner_y_, self->fast_jac_);
-    for (int i = 0; i < self->dim(); ++i)
-      if (!self->partition().is_fast(i)) self->fast_jac_.row(i).setZero();
+    if (self->split_ != nullptr) {
+      self->rhs().FastJacobian(t, self->inner_y_, self->fast_jac_);
+    } else {
+      self->rhs().Jacobian(t, self->inner_y_, self->fast_jac_);
+      for (int i = 0; i < self->dim(); ++i)
+        if (!self->partition().is_fast(i)) self->fast_jac_.row(i).setZero();
+    }
     if (!self->fast_jac_.allFinite())
       return self->RecordFailure(t, self->inner_y_,
                                  fmt::format("non-finite fast Jacobian at t = {}", t));
@@ -276,6 +309,12 @@ int ArkodeMri<N>::ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, vo
 template <int N>
 void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const {
   this->rhs().Jacobian(t, y, jac);
+  if (split_ != nullptr) {  // dfS/dy = df/dy - dfF/dy
+    if (g_jac_.rows() != this->dim()) g_jac_.setZero(this->dim(), this->dim());
+    split_->FastJacobian(t, y, g_jac_);
+    jac -= g_jac_;
+    return;
+  }
   for (int i = 0; i < this->dim(); ++i)
     if (this->partition().is_fast(i)) jac.row(i).setZero();
   if (settings_.kind == MriCouplingKind::kImex && explicit_part_ != nullptr) {
@@ -298,6 +337,7 @@ void ArkodeMri<N>::ImplicitJacobianValues(double t, const State& y, double* valu
 template <int N>
 Eigen::Matrix<bool, N, N> ArkodeMri<N>::ImplicitJacobianPattern() const {
   Eigen::Matrix<bool, N, N> pattern = this->system().JacobianPattern();
+  if (split_ != nullptr) pattern.setConstant(true);  // fS's and fF's may differ from f's
   for (int i = 0; i < this->dim(); ++i)
     if (this->partition().is_fast(i)) pattern.row(i).setConstant(false);
   return pattern;

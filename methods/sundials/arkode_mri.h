@@ -7,6 +7,12 @@
 // The component partition becomes an additive split (SPEC 2):
 //   fS = f with the fast entries zeroed (CountingRhs::Slow: only slow components),
 //   fF = f with the slow entries zeroed (CountingRhs::Fast: only fast components).
+// A model's own additive split (partition "split:NAME", core/additive_split.h) goes
+// to MRIStep as it is: its fS is MRIStep's fse (explicit coupling) or fsi (implicit:
+// Newton on df/dy - dfF/dy), its fF the inner ARKStep's fe (explicit table) or fi
+// (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian, and IMEX
+// couplings are refused on a split (its fS has no fSE + fSI parts).  This reproduces
+// SUNDIALS' ark_brusselator_mri and ark_twowaycouple_mri (tests/split_test.cc).
 //
 // Couplings (`coupling`, default MIS_KW3), spelled as SUNDIALS 6.4.1 spells them with
 // or without the ARKODE_ prefix:
@@ -163,6 +169,7 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   ARKRhsFn InnerFi() const {
     return settings_.inner_implicit ? &Base::template RhsCallback<Base::Group::kFast> : nullptr;
   }
+  void RequireSplitSupports(const OdeSystem<N>& system, const Partition& partition);
   void CreateInnerStepper();
   void CreateSlowStepper();
   // Implicit inner table: Newton on J_F = the fast rows of df/dy.
@@ -177,6 +184,7 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   ArkodeMriSettings settings_;
   ErrorLog inner_error_log_;  // the inner ARKStep's last error, joined to MRIStep's
   const ImexExplicitPart<N>* explicit_part_ = nullptr;  // owned by the model
+  const AdditiveSplit<N>* split_ = nullptr;             // partition "split:NAME"
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
   mutable Matrix<N> g_jac_;

@@ -6,3 +6,6 @@ set(CMAKE_CXX_STANDARD 20)
 find_package(quadmr 0.1 REQUIRED)
 add_executable(consumer consumer.cc)
 target_link_libraries(consumer PRIVATE quadmr::studies)
+# A user's model with an additive split (issue 28) under arkode-mri.
+add_executable(split_consumer split_consumer.cc)
+target_link_libraries(split_consumer PRIVATE quadmr::studies)

@@ -9,3 +9,4 @@ cmake --install "$build_dir" --prefix "$tmp/prefix" > /dev/null
 cmake -S "$src_dir" -B "$tmp/build" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$tmp/build" -j 2 > /dev/null
 "$tmp/build/consumer"
+"$tmp/build/split_consumer"

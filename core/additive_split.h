@@ -1,0 +1,153 @@
+#pragma once
+// Capability of a model (SPEC 1.4, issue 28): additive splits f = fS + fF over the
+// whole state, as a SUNDIALS user writes a multirate problem for MRIStep.  Unlike a
+// component partition (SPEC 1.5: each state wholly fast or wholly slow), both
+// functions are full-length: ark_brusselator_mri.c puts only (b - w)/eps in fF and
+// keeps the rest of w' in fS; ark_twowaycouple_mri.c splits u' = 100 v + w between
+// the two.  A model may register any number of named splits; `partition =
+// "split:NAME"` selects one.
+//
+// Who takes a split (methods/integrator_registry.h, IntegratorTraits::additive_split):
+//   arkode-mri       fS -> MRIStep's slow function, fF -> the inner ARKStep's
+//   single-rate ones evaluate f = fS + fF as the model's full RHS (the split is moot)
+//   mr-euler family  refuses (its fast substeps update the fast states only)
+// The helpers writing arkode-imex and mri-adaptive take a split through
+// FindAdditiveSplit(system, partition.split) (or CountingRhs, methods/integrator.h,
+// whose Slow / Fast calls evaluate fS / fF of a split partition).
+//
+// Counting (CountingRhs): a call of fS counts as one slow call, a call of fF as one
+// fast call; each covers the whole state (dim components), since a split's functions
+// are whole-state functions.
+//
+// The relation to the IMEX split (ImexExplicitPart, kpr's fSE): that one splits the
+// slow function of a component partition further, fS = fSE + fSI, for IMEX MRI
+// couplings: a third function, not a second pair over the whole state, so it stays
+// its own capability.
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/ode_system.h"
+#include "core/partition.h"
+
+namespace quadmr {
+
+template <int N>
+class AdditiveSplit {
+ public:
+  using State = Vector<N>;
+  virtual ~AdditiveSplit() = default;
+  // The split's name: partition "split:<name>".
+  virtual std::string name() const = 0;
+  // One line for `quadmr list`.
+  virtual std::string description() const { return {}; }
+  // fS(t, y), fF(t, y): every entry written.  They must allocate nothing.
+  virtual void Slow(double t, const State& y, State& fs) const = 0;
+  virtual void Fast(double t, const State& y, State& ff) const = 0;
+  // dfF/dy, where the split supplies it (an implicit inner stepper on fF, an implicit
+  // slow coupling on dfS/dy = df/dy - dfF/dy, the eigen study's coupling norms).
+  virtual bool has_fast_jacobian() const { return false; }
+  virtual void FastJacobian(double /*t*/, const State& /*y*/, Matrix<N>& /*jac*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no fast Jacobian");
+  }
+};
+
+// A split made of callables (a user's program, or a model that keeps fS and fF as
+// lambdas over its parameters).  `fast_jacobian` may be empty.
+template <int N>
+class FunctionSplit final : public AdditiveSplit<N> {
+ public:
+  using State = Vector<N>;
+  using Fn = std::function<void(double, const State&, State&)>;
+  using JacobianFn = std::function<void(double, const State&, Matrix<N>&)>;
+  FunctionSplit(std::string name, std::string description, Fn slow, Fn fast,
+                JacobianFn fast_jacobian = {})
+      : name_(std::move(name)), description_(std::move(description)), slow_(std::move(slow)),
+        fast_(std::move(fast)), fast_jacobian_(std::move(fast_jacobian)) {}
+  std::string name() const override { return name_; }
+  std::string description() const override { return description_; }
+  void Slow(double t, const State& y, State& fs) const override { slow_(t, y, fs); }
+  void Fast(double t, const State& y, State& ff) const override { fast_(t, y, ff); }
+  bool has_fast_jacobian() const override { return static_cast<bool>(fast_jacobian_); }
+  void FastJacobian(double t, const State& y, Matrix<N>& jac) const override {
+    if (!fast_jacobian_) AdditiveSplit<N>::FastJacobian(t, y, jac);
+    fast_jacobian_(t, y, jac);
+  }
+
+ private:
+  std::string name_, description_;
+  Fn slow_, fast_;
+  JacobianFn fast_jacobian_;
+};
+
+// The split of that name among the model's, or nullptr.
+template <int N>
+const AdditiveSplit<N>* FindAdditiveSplit(const OdeSystem<N>& system, const std::string& name) {
+  for (const AdditiveSplit<N>* s : system.additive_splits())
+    if (s != nullptr && s->name() == name) return s;
+  return nullptr;
+}
+
+template <int N>
+std::vector<std::string> AdditiveSplitNames(const OdeSystem<N>& system) {
+  std::vector<std::string> names;
+  for (const AdditiveSplit<N>* s : system.additive_splits())
+    if (s != nullptr) names.push_back(s->name());
+  return names;
+}
+
+// Where fS + fF = f fails at (t, y): "" when every entry agrees to `rtol` relative
+// to max(1, |f_i|, |fS_i|, |fF_i|) (round-off of the sum: a split that moves a term
+// between the two is exact up to cancellation), else one line naming the component,
+// the three values and the split; the same for dfF/dy against central differences of
+// fF when the split supplies it (relative 1e-5).  The contract tests and CheckModel
+// call it at every scenario's initial state and a state off it.
+template <int N>
+std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
+                                 double t, const Vector<N>& y, double rtol = 1e-12);
+
+// --- implementation -------------------------------------------------------------------
+
+template <int N>
+std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
+                                 double t, const Vector<N>& y, double rtol) {
+  const int n = system.dim();
+  Vector<N> f = Vector<N>::Zero(n), fs = Vector<N>::Constant(n, 0.0),
+            ff = Vector<N>::Constant(n, 0.0);
+  system.Evaluate(t, y, ComponentSet::All(n), f);
+  split.Slow(t, y, fs);
+  split.Fast(t, y, ff);
+  for (int i = 0; i < n; ++i) {
+    const double scale = std::max({1.0, std::abs(f[i]), std::abs(fs[i]), std::abs(ff[i])});
+    if (!(std::abs(fs[i] + ff[i] - f[i]) <= rtol * scale))
+      return "split:" + split.name() + ": fS + fF != f in component " + std::to_string(i) +
+             " at t = " + std::to_string(t) + " (fS = " + std::to_string(fs[i]) +
+             ", fF = " + std::to_string(ff[i]) + ", f = " + std::to_string(f[i]) + ")";
+  }
+  if (!split.has_fast_jacobian()) return {};
+  Matrix<N> jac = Matrix<N>::Zero(n, n);
+  split.FastJacobian(t, y, jac);
+  Vector<N> fp = Vector<N>::Zero(n), fm = Vector<N>::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const double step = 1e-6 * std::max(1.0, std::abs(y[j]));
+    Vector<N> yp = y, ym = y;
+    yp[j] += step;
+    ym[j] -= step;
+    split.Fast(t, yp, fp);
+    split.Fast(t, ym, fm);
+    for (int i = 0; i < n; ++i) {
+      const double fd = (fp[i] - fm[i]) / (2 * step);
+      if (!(std::abs(jac(i, j) - fd) <= 1e-5 * std::max(1.0, std::abs(fd))))
+        return "split:" + split.name() + ": dfF/dy(" + std::to_string(i) + ", " +
+               std::to_string(j) + ") = " + std::to_string(jac(i, j)) +
+               " but central differences give " + std::to_string(fd);
+    }
+  }
+  return {};
+}
+
+}  // namespace quadmr
