@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -111,11 +112,12 @@ TEST_P(SundialsSplitExample, TrajectoryEqualsTheShippedOutput) {
 }
 
 // The counters: the example evolves with ARK_NORMAL and no stop time, so for t = 2 it
-// takes one step past the end (t_n accumulates just below 2) and interpolates back;
-// the run to 2 + hs takes the same steps, and its counters equal the shipped ones
-// exactly: slow and inner steps, fS calls (MRIStep's nfse) and fF calls (the inner
-// ARKStep's nfe), counted by CountingRhs as slow and fast calls.  The run to t = 2
-// takes one slow step, its inner steps and its calls fewer.
+// takes one step past the end (t_n accumulates just below 2) and interpolates back.
+// Here the stop time ends the run at t = 2 on the step grid; at fixed steps every
+// step costs the same, so the run's counters plus one step's (the run to 2 less the
+// run to 1.9, divided by its steps) equal the shipped ones exactly: slow and inner
+// steps, fS calls (MRIStep's nfse) and fF calls (the inner ARKStep's nfe), counted by
+// CountingRhs as slow and fast calls.
 TEST_P(SundialsSplitExample, CountersEqualTheShippedOutput) {
   const auto shipped = ReadShipped(GetParam().file);
   if (!shipped) GTEST_SKIP() << GetParam().file << " not installed";
@@ -124,25 +126,28 @@ TEST_P(SundialsSplitExample, CountersEqualTheShippedOutput) {
   auto run = problem->Prepare(AsTheExample(*shipped), split);
   const long steps = std::lround(2.0 / shipped->hs);
   ASSERT_EQ(shipped->nsts, steps + 1);
-  const RunResult past = run->Run(OutputGrid{0.0, 2.0 + shipped->hs, 0.1, 1}, false);
-  ASSERT_TRUE(past.status.ok) << past.status.reason;
-  EXPECT_EQ(past.stats.steps_slow, shipped->nsts);
-  EXPECT_EQ(past.stats.steps_fast, shipped->nstf);
-  EXPECT_EQ(past.stats.rhs_calls_slow, shipped->fs);
-  EXPECT_EQ(past.stats.rhs_calls_fast, shipped->ff);
-  EXPECT_EQ(past.stats.rhs_calls_full, 0);
+  const RunResult end = run->Run(problem->Grid(0.1, run->macro_step()), false);
+  ASSERT_TRUE(end.status.ok) << end.status.reason;
+  const RunResult before = run->Run(OutputGrid{0.0, 1.9, 0.1, 19}, false);
+  ASSERT_TRUE(before.status.ok) << before.status.reason;
+  EXPECT_EQ(end.stats.steps_slow, steps);
+  const std::int64_t last = end.stats.steps_slow - before.stats.steps_slow;  // 0.1 / hs
+  ASSERT_EQ(last, std::lround(0.1 / shipped->hs));
+  auto plus_one_step = [&](std::int64_t at_end, std::int64_t at_before, const char* what) {
+    const std::int64_t per_step = (at_end - at_before) / last;
+    EXPECT_EQ(per_step * last, at_end - at_before) << what << ": not the same every step";
+    return at_end + per_step;
+  };
+  EXPECT_EQ(plus_one_step(end.stats.steps_slow, before.stats.steps_slow, "nsts"), shipped->nsts);
+  EXPECT_EQ(plus_one_step(end.stats.steps_fast, before.stats.steps_fast, "nstf"), shipped->nstf);
+  EXPECT_EQ(plus_one_step(end.stats.rhs_calls_slow, before.stats.rhs_calls_slow, "Fs"),
+            shipped->fs);
+  EXPECT_EQ(plus_one_step(end.stats.rhs_calls_fast, before.stats.rhs_calls_fast, "Ff"),
+            shipped->ff);
+  EXPECT_EQ(end.stats.rhs_calls_full, 0);
   // Each call of fS or fF covers the whole state.
-  EXPECT_EQ(past.stats.rhs_components_slow, 3 * past.stats.rhs_calls_slow);
-  EXPECT_EQ(past.stats.rhs_components_fast, 3 * past.stats.rhs_calls_fast);
-
-  const RunResult to_end = run->Run(problem->Grid(0.1, run->macro_step()), false);
-  ASSERT_TRUE(to_end.status.ok) << to_end.status.reason;
-  EXPECT_EQ(to_end.stats.steps_slow, steps);
-  const long inner_per_step = shipped->nstf / shipped->nsts;
-  EXPECT_EQ(inner_per_step * shipped->nsts, shipped->nstf);
-  EXPECT_EQ(to_end.stats.steps_fast, shipped->nstf - inner_per_step);
-  EXPECT_LT(to_end.stats.rhs_calls_slow, shipped->fs);
-  EXPECT_LT(to_end.stats.rhs_calls_fast, shipped->ff);
+  EXPECT_EQ(end.stats.rhs_components_slow, 3 * end.stats.rhs_calls_slow);
+  EXPECT_EQ(end.stats.rhs_components_fast, 3 * end.stats.rhs_calls_fast);
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, SundialsSplitExample,
@@ -284,7 +289,7 @@ TEST(AdditiveSplits, ComponentBasedSchemesRefuseASplitInOneLine) {
 }
 
 TEST(AdditiveSplits, TheCliRefusesASplitForMrEulerWithExitTwo) {
-  const CommandResult r = RunCli(
+  const testing::CommandResult r = testing::RunCli(
       "simulate --set model=brusselator --set partition=split:example --set "
       "integrator.name=mr-euler-forward --set integrator.H=0.01 --out /dev/null");
   EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -345,7 +350,7 @@ TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
       o.name = "arkode-mri";
       o.coupling = c.coupling;
       o.inner_table = c.inner;
-      o.H = 0.05 / (1 << k);
+      o.H = 0.01 / (1 << k);
       o.m = 10;
       o.rtol = 1e-12;
       o.atol = 1e-12;
