@@ -194,7 +194,6 @@ TEST(AdditiveSplits, EveryRegisteredModelPassesTheCheck) {
   const Registry registry = Registry::BuiltIn();
   int with_splits = 0;
   for (const auto& model : registry.model_names()) {
-    if (model == "swarm") continue;  // no splits; its build at the default N is slow-ish
     for (const auto& failure : CheckAdditiveSplits(registry, model)) ADD_FAILURE() << failure;
     with_splits += registry.model(model).splits.empty() ? 0 : 1;
   }

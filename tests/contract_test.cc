@@ -5,7 +5,8 @@
 //   - statistics are consistent with the work done;
 //   - a bad option gives a one-line error naming the field;
 //   - every model's Jacobian matches central finite differences;
-//   - slow + fast evaluation equals the full RHS for every registered partition.
+//   - slow + fast evaluation equals the full RHS for every registered partition;
+//   - every additive split's fS + fF equals the full RHS (CheckAdditiveSplits).
 
 #include <gtest/gtest.h>
 
@@ -16,6 +17,7 @@
 
 #include "core/errors.h"
 #include "methods/integrator_registry.h"
+#include "simulation/additive_splits.h"
 #include "simulation/config.h"
 #include "linear3.h"
 #include "simulation/problem.h"
@@ -268,6 +270,12 @@ TEST_P(EveryModel, ArkodeMriWithImplicitPartsConvergesOrIsRefusedWithAReason) {
           << "errors " << error[0] << ", " << error[1];
     }
   }
+}
+
+// Every additive split (core/additive_split.h) sums to the full RHS at the model's
+// scenarios, and the entry lists the system's splits (CheckAdditiveSplits).
+TEST_P(EveryModel, AdditiveSplitsSumToTheFullRhs) {
+  for (const auto& failure : CheckAdditiveSplits(registry, GetParam())) ADD_FAILURE() << failure;
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryModel,
