@@ -87,15 +87,23 @@ int main() {
   cvode.rtol = cvode.atol = 1e-10;
   const auto ref = problem->Simulate(cvode, registry.partition("forced-relaxation", "none"), 0.1);
   const double error = (mri.y - ref.y).cwiseAbs().maxCoeff();
-  if (!ref.status.ok || !(error < 1e-4)) return 1;
+  if (!ref.status.ok || !(error < 1e-3)) return 1;
+  // Halving H (m kept) shrinks the error: by 4.1 here, second order rather than MIS_KW3's
+  // third (the stiff relaxation, h / eps = 0.5, reduces it); ask for a factor 3.
+  quadmr::IntegratorOptions half = config.integrator;
+  half.H = 0.005;
+  const auto fine = problem->Simulate(half, split, 0.1);
+  const double fine_error = (fine.y - ref.y).cwiseAbs().maxCoeff();
+  if (!fine.status.ok || !(fine_error < error / 3)) return 1;
   quadmr::IntegratorOptions mr;
   mr.name = "mr-euler-backward";
   try {
     problem->Prepare(mr, split);
     return 1;
   } catch (const quadmr::InputError& e) {
-    std::cout << "split consumer ok: arkode-mri on split:stiff, error " << error
-              << " against cvode; mr-euler refuses: " << e.what() << "\n";
+    std::cout << "split consumer ok: arkode-mri on split:stiff, error " << error << " (H = 0.01), "
+              << fine_error << " (H = 0.005) against cvode; mr-euler refuses: " << e.what()
+              << "\n";
   }
   return 0;
 }
