@@ -11,9 +11,20 @@
 //   arkode-mri       fS -> MRIStep's slow function, fF -> the inner ARKStep's
 //   single-rate ones evaluate f = fS + fF as the model's full RHS (the split is moot)
 //   mr-euler family  refuses (its fast substeps update the fast states only)
-// The helpers writing arkode-imex and mri-adaptive take a split through
-// FindAdditiveSplit(system, partition.split) (or CountingRhs, methods/integrator.h,
-// whose Slow / Fast calls evaluate fS / fF of a split partition).
+// How an integrator takes a split (arkode-imex and mri-adaptive are wired this way):
+//   1. its registry entry sets IntegratorTraits::additive_split = true (otherwise
+//      MakeIntegrator refuses a split for a multirate integrator, AdditiveSplitRefusal);
+//   2. it evaluates through CountingRhs (methods/integrator.h) as for a component
+//      partition: on partition "split:NAME" rhs().Slow(t, y, out) is fS and
+//      rhs().Fast(t, y, out) is fF, every entry written, counted as slow / fast calls
+//      (a SUNDIALS wrapper: RhsCallback<Group::kSlow> / <Group::kFast>);
+//   3. rhs().additive_split() is the split (nullptr for a component partition), and
+//      Newton on the fast part takes rhs().FastJacobian(t, y, jac) = dfF/dy (counted),
+//      on the slow part df/dy - dfF/dy, when split->has_fast_jacobian(); without it, or
+//      for an IMEX-in-fS coupling, refuse in one line as arkode-mri does
+//      (ArkodeMri::RequireSplitSupports).  arkode-imex: fe = fS, fi = fF (the split's
+//      fast function is its implicit part where that is stiff).
+// FindAdditiveSplit(system, name) finds a split outside an integrator.
 //
 // Counting (CountingRhs): a call of fS counts as one slow call, a call of fF as one
 // fast call; each covers the whole state (dim components), since a split's functions
