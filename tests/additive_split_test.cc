@@ -21,6 +21,7 @@
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
+#include "studies/analysis/split_coupling.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -370,6 +371,36 @@ TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("is an additive split"), std::string::npos) << e.what();
   }
+}
+
+// The eigen study's split coupling (studies/analysis/split_coupling.h) on the linear
+// two-way coupling, where it is known in closed form: J_F = [0 c 0; -c 0 0; 1 0 0]
+// (eigenvalues +-c i, 0: rate c = 100; ||J_F||_2 = sqrt(c^2 + 1)), J_S = [0 0 1;
+// 0 0 0; 0 0 -1] (rate 1, ||J_S||_2 = sqrt 2), scale ratio c; the commutator
+// J_S J_F - J_F J_S = [1 0 0; 0 0 c; -1 0 -1] has ||.||_2^2 = the largest eigenvalue
+// of [2 1; 1 c^2 + 1].  On the brusselator, rate_fast = ||J_F|| = 1/eps = 100.
+TEST(AdditiveSplits, TheEigenStudysCouplingIsTheClosedFormOne) {
+  const Registry registry = Registry::BuiltIn();
+  const auto twoway = Build(registry, {"model=twowaycouple"});
+  const Eigen::VectorXd y = twoway->initial_state();
+  const SplitCoupling c = MeasureSplit(*twoway, "example", 0.0, y, twoway->Jacobian(0.0, y));
+  EXPECT_TRUE(c.analytic_fast_jacobian);
+  EXPECT_NEAR(c.rate_fast, 100.0, 1e-9);
+  EXPECT_NEAR(c.rate_slow, 1.0, 1e-12);
+  EXPECT_NEAR(c.scale_ratio, 100.0, 1e-9);
+  const double cc = 100.0 * 100.0;
+  EXPECT_NEAR(c.norm_fast, std::sqrt(cc + 1.0), 1e-9);
+  EXPECT_NEAR(c.norm_slow, std::sqrt(2.0), 1e-12);
+  const double commutator_norm =
+      std::sqrt((cc + 3.0 + std::sqrt((cc - 1.0) * (cc - 1.0) + 4.0)) / 2.0);
+  EXPECT_NEAR(c.commutator, commutator_norm / (std::sqrt(cc + 1.0) * std::sqrt(2.0)), 1e-9);
+  const auto bruss = Build(registry, {"model=brusselator"});
+  const Eigen::VectorXd yb = bruss->initial_state();
+  const SplitCoupling b = MeasureSplit(*bruss, "example", 0.0, yb, bruss->Jacobian(0.0, yb));
+  EXPECT_NEAR(b.rate_fast, 100.0, 1e-9);
+  EXPECT_NEAR(b.norm_fast, 100.0, 1e-9);
+  EXPECT_THROW(MeasureSplit(*bruss, "nope", 0.0, yb, bruss->Jacobian(0.0, yb)),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -110,7 +110,7 @@ TEST_P(CliBadInput, ExitsNonZeroWithOneLineNamingTheField) {
 INSTANTIATE_TEST_SUITE_P(
     EveryKind, CliBadInput,
     ::testing::Values(
-        BadInput{"UnknownModel", "--set model=hexa", "model: unknown value 'hexa' (valid: kpr, linear2, quadrotor"},
+        BadInput{"UnknownModel", "--set model=hexa", "model: unknown value 'hexa' (valid: brusselator, kpr, linear2, quadrotor"},
         BadInput{"UnknownAirframe", "--set airframe=mavic", "airframe: unknown value 'mavic' (valid: "},
         BadInput{"UnknownScenario", "--set scenario=loop", "scenario: unknown value 'loop' (valid: aggressive, circle, step)"},
         BadInput{"UnknownPartition", "--set partition=fastest", "partition: unknown value 'fastest' (valid: attitude, none, paper, rates)"},
