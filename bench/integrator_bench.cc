@@ -91,15 +91,29 @@ std::vector<Case> RunCases() {
   dopri.table = "ARKODE_DORMAND_PRINCE_7_4_5";
   dopri.rtol = dopri.atol = 1e-8;
   cases.push_back({"arkode-erk_DORMAND_PRINCE_7_4_5_1e-8", dopri, "none"});
+  // Single-rate IMEX (ARKStep ARK324L2SA, the paper partition's fast group implicit)
+  // beside cvode at the same tolerance.
+  IntegratorOptions imex = Options("arkode-imex");
+  imex.table = "ARK324L2SA";
+  imex.rtol = imex.atol = 1e-8;
+  cases.push_back({"arkode-imex_ARK324L2SA_1e-8", imex, "paper"});
+  // The exponential fast step (phi1 of the fast Jacobian block once per macro step)
+  // beside the explicit Fig. 4 case.
+  IntegratorOptions exponential = Multirate("mr-euler-forward", 0.004, 4);
+  exponential.fast_step = "exponential";
+  cases.push_back({"mr-euler-forward_H0.004_m4_exponential", exponential, "paper"});
   return cases;
 }
 
 std::vector<Case> StepCases() {
   std::vector<Case> cases = HandWrittenCases();
-  for (const Case& c : RunCases())
+  for (const Case& c : RunCases()) {
     if (c.name == "arkode-erk_rk4_h0.001" || c.name == "arkode-mri_MIS_KW3_H0.004_m4" ||
-        c.name == "cvode_1e-8")
+        c.name == "cvode_1e-8" || c.name == "arkode-imex_ARK324L2SA_1e-8")
       cases.push_back({c.options.name, c.options, c.partition});
+    if (c.name == "mr-euler-forward_H0.004_m4_exponential")  // beside mr-euler-forward
+      cases.push_back({"mr-euler-forward_exponential", c.options, c.partition});
+  }
   return cases;
 }
 

@@ -2,7 +2,7 @@
 # registry.  They know the system interface only, not the models.
 quadmr_layer(quadmr_methods FOLDER methods
   SOURCES integrate.cc integrator_registry.cc run_record.cc
-          sundials/arkode_erk.cc sundials/arkode_mri.cc sundials/arkode_mri_implicit.cc
+          sundials/arkode_erk.cc sundials/arkode_imex.cc sundials/arkode_mri.cc sundials/arkode_mri_implicit.cc
           sundials/cvode.cc sundials/flags.cc sundials/holders.cc sundials/integrator_base.cc
           sundials/linear_solver.cc sundials/tables.cc
   DEPENDS quadmr_core

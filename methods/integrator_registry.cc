@@ -9,6 +9,7 @@
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
 #include "methods/sundials/arkode_erk.h"
+#include "methods/sundials/arkode_imex.h"
 #include "methods/sundials/arkode_mri.h"
 #include "methods/sundials/cvode.h"
 #include "core/errors.h"
@@ -28,6 +29,7 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("inner_table", o.inner_table.has_value());
   add("linear_solver", o.linear_solver.has_value());
   add("method", o.method.has_value());
+  add("fast_step", o.fast_step.has_value());
   return keys;
 }
 
@@ -46,6 +48,18 @@ int RequireFactor(const std::string& field, std::optional<int> value, int fallba
   const int m = value.value_or(fallback);
   if (m < 1) throw InputError(fmt::format("{}: multirate factor must be >= 1 (got {})", field, m));
   return m;
+}
+
+std::string ParseFastStep(const IntegratorOptions& o) {
+  if (!o.fast_step) return "explicit";
+  if (!FindIntegrator(o.name).takes("fast_step"))
+    throw InputError(fmt::format(
+        "integrator.fast_step: only the mr-euler family takes it (mr-euler-backward, "
+        "mr-euler-forward, mr-euler-interp), not {}",
+        o.name));
+  if (*o.fast_step != "explicit" && *o.fast_step != "exponential")
+    ThrowUnknownChoice("integrator.fast_step", *o.fast_step, {"explicit", "exponential"});
+  return *o.fast_step;
 }
 
 namespace {
@@ -80,8 +94,9 @@ std::unique_ptr<Integrator<N>> MakeFixedStep(const IntegratorOptions& o, const O
 template <int N, SlowCoupling C>
 std::unique_ptr<Integrator<N>> MakeMultirateEuler(const IntegratorOptions& o,
                                                   const OdeSystem<N>& s, const Partition& p) {
-  return std::make_unique<MultirateEuler<N>>(s, p, C, RequirePositive("integrator.H", o.H, 0.01),
-                                             RequireFactor("integrator.m", o.m, 2));
+  return std::make_unique<MultirateEuler<N>>(
+      s, p, C, RequirePositive("integrator.H", o.H, 0.01), RequireFactor("integrator.m", o.m, 2),
+      ParseFastStep(o) == "exponential" ? FastStep::kExponential : FastStep::kExplicit);
 }
 
 #define QUADMR_FACTORIES(...) &__VA_ARGS__<2>, &__VA_ARGS__<12>, &__VA_ARGS__<kDynamic>
@@ -106,6 +121,18 @@ const std::vector<Entry>& Entries() {
           "fixed (h given): table = rk4",
           {.order = 4, .fixed_step = true, .adaptive = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeErk)},
+        {{"arkode-imex",
+          "SUNDIALS ARKODE ARKStep: additive Runge-Kutta pair by name (ARK324L2SA, "
+          "ARK436L2SA, ARK437L2SA, ARK548L2SA, ARK548L2SAb), the partition's fast group (or "
+          "the model's IMEX split) implicit with Newton on its rows of the analytic "
+          "Jacobian, the rest explicit; fixed step when h is given, else adaptive",
+          {"table", "h", "rtol", "atol", "linear_solver"},
+          "table = ARK324L2SA, linear_solver = dense; adaptive: rtol = 1e-6, atol = 1e-10; "
+          "fixed (h given): Newton rtol = max(h^q, 1e-10), atol = 1e-11 (q >= 4: max(h^q, "
+          "1e-14), 1e-14)",
+          {.order = 3, .fixed_step = true, .adaptive = true, .implicit = true,
+           .additive = true}},
+         QUADMR_FACTORIES(sunwrap::MakeArkodeImex)},
         {{"arkode-mri",
           "SUNDIALS ARKODE MRIStep: multirate infinitesimal coupling (explicit, implicit or "
           "IMEX) at fixed slow step H, ARKStep inner stepper at h = H/m on the partition's "
@@ -132,18 +159,19 @@ const std::vector<Entry>& Entries() {
           "h = 0.001", {.order = 2, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(Heun)},
         {{"mr-euler-backward",
-          "multirate explicit Euler, slow value held at t_n (SPEC 2)", {"H", "m"},
-          "H = 0.01, m = 2",
+          "multirate explicit Euler, slow value held at t_n (SPEC 2)", {"H", "m", "fast_step"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kBackward)},
         {{"mr-euler-forward",
-          "multirate explicit Euler, slow value already advanced to t_n + H", {"H", "m"},
-          "H = 0.01, m = 2",
+          "multirate explicit Euler, slow value already advanced to t_n + H",
+          {"H", "m", "fast_step"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kForward)},
         {{"mr-euler-interp",
-          "multirate explicit Euler, slow value linearly interpolated", {"H", "m"},
-          "H = 0.01, m = 2",
+          "multirate explicit Euler, slow value linearly interpolated", {"H", "m", "fast_step"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kInterp)},
         {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h"},
@@ -202,6 +230,7 @@ template <int N>
 std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& o, const OdeSystem<N>& s,
                                               const Partition& p) {
   static_assert(kHasIntegrators<N>);
+  ParseFastStep(o);  // refused on an integrator without it, before anything is built
   return FindEntry(o.name).template factory<N>()(o, s, p);
 }
 template std::unique_ptr<Integrator<2>> MakeIntegrator<2>(const IntegratorOptions&,

@@ -19,6 +19,8 @@ struct IntegratorOptions {
   std::optional<double> h, H, rtol, atol;
   std::optional<int> m;
   std::optional<std::string> table, coupling, inner_table, linear_solver, method;
+  // mr-euler family: "explicit" (default) or "exponential" fast substeps (SPEC 2).
+  std::optional<std::string> fast_step;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;
@@ -39,6 +41,9 @@ struct IntegratorTraits {
   bool multirate = false;     // uses the partition: slow and fast groups at two rates
   bool implicit = false;      // can solve Newton systems with the model's Jacobian
   bool hand_written = false;  // methods/ itself (not a SUNDIALS wrapper)
+  // Evaluates the partition's groups as an additive split f = fS + fF at one rate
+  // (arkode-imex: fF implicit, fS explicit); single-rate, so not `multirate`.
+  bool additive = false;
 };
 
 struct IntegratorInfo {
@@ -77,5 +82,8 @@ std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& options,
 double RequirePositive(const std::string& field, std::optional<double> value,
                        std::optional<double> fallback = std::nullopt);
 int RequireFactor(const std::string& field, std::optional<int> value, int fallback);
+// integrator.fast_step: "explicit" (unset) or "exponential"; InputError for any other
+// value, or when the integrator is not of the mr-euler family.
+std::string ParseFastStep(const IntegratorOptions& o);
 
 }  // namespace quadmr

@@ -2,9 +2,13 @@
 #include <bit>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "core/errors.h"
 #include "methods/integrator.h"
+#include "methods/phi1.h"
 
 namespace quadmr {
 
@@ -14,6 +18,16 @@ enum class SlowCoupling {
   kForward,   // slow value already advanced to t_n + H
   kInterp,    // slow value linearly interpolated between t_n and t_n + H
 };
+
+// The fast substep (SPEC 2, `fast_step`).
+enum class FastStep {
+  kExplicit,     // yF += h fF
+  kExponential,  // yF += h phi1(h J_FF) fF, J_FF at the start of the macro step
+};
+
+// The exponential fast step keeps h phi1(h J_FF) as a dense matrix of the fast group;
+// beyond this many fast states it is refused (its cost per macro step grows as n_F^3).
+inline constexpr int kMaxExponentialFastStates = 512;
 
 // Multirate explicit Euler, slowest first (SPEC 2).  Slow step H, factor m, h = H/m:
 //   yS(n+1) = yS(n) + H fS(t_n, yS(n), yF(n))
@@ -32,16 +46,43 @@ enum class SlowCoupling {
 // HeldSlowEvaluator (core/ode_system.h), these two hold the slow states once per macro
 // step and make all m + 1 calls through it, so what depends on the slow states only
 // is computed once (SPEC 1.5); the result is bit for bit that of plain calls.
+//
+// fast_step = exponential (exponential Euler on the fast group; Hochbruck & Ostermann,
+// "Exponential integrators", Acta Numerica 19 (2010) 209-286, section 2.1):
+//   yF(n,k+1) = yF(n,k) + h phi1(h J_FF) fF(t_n + k h, yS~(k), yF(n,k)),
+//   phi1(z) = (e^z - 1) / z,  J_FF = dfF/dyF at (t_n, y(n)), the analytic Jacobian's
+//   fast block, evaluated once per macro step (one Jacobian evaluation; phi1 by
+//   methods/phi1.h into work space sized at construction).
+// Where fF is linear in yF with an input held over the substep, fF = J_FF (yF - yF*),
+// the update is the exact solution of the substep: yF* + e^{h J_FF} (yF - yF*)
+// (the rotor lag of SPEC 1.6 on `rotors`: w_cmd + (w - w_cmd) e^{-h / tau_m}).  With
+// a dissipative J_FF (eigenvalues in the left half plane) |e^{h lambda}| < 1 for every
+// h, so the fast substeps are stable at any H/m; as h -> 0, h phi1(h J) = h I + O(h^2),
+// and the scheme tends to the explicit one (their difference per macro step is O(h H)).
 template <int N>
 class MultirateEuler final : public FixedStepIntegrator<N> {
  public:
   using typename Integrator<N>::State;
   MultirateEuler(const OdeSystem<N>& system, const Partition& partition, SlowCoupling coupling,
-                 double H, int m)
+                 double H, int m, FastStep fast_step = FastStep::kExplicit)
       : FixedStepIntegrator<N>(system, partition, H),
-        coupling_(coupling), H_(H), m_(m), h_(H / m) {
+        coupling_(coupling), fast_step_(fast_step), H_(H), m_(m), h_(H / m) {
     for (int i = 0; i < this->dim(); ++i)
       (partition.is_fast(i) ? fast_index_ : slow_index_).push_back(i);
+    if (fast_step_ == FastStep::kExponential) {
+      const int nf = static_cast<int>(fast_index_.size());
+      if (nf > kMaxExponentialFastStates)
+        throw InputError(
+            "integrator.fast_step: exponential keeps a dense " + std::to_string(nf) + " x " +
+            std::to_string(nf) + " phi1 matrix of the fast group; at most " +
+            std::to_string(kMaxExponentialFastStates) + " fast states (use fast_step = explicit)");
+      jac_.setZero(this->dim(), this->dim());
+      z_.setZero(nf, nf);
+      phi_.setZero(nf, nf);
+      ff_.setZero(nf);
+      dff_.setZero(nf);
+      phi1_.emplace(nf);
+    }
     // The buffers' entries outside the evaluated group are never written, so they
     // stay zero and y += H fS touches only the slow group.
     for (State* v : {&f_slow_, &f_fast_, &y_slow_start_, &w_, &held_}) v->setZero(this->dim());
@@ -57,6 +98,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
     return "mr-euler";
   }
   int factor() const { return m_; }
+  FastStep fast_step() const { return fast_step_; }
   // Whether the model's held-slow evaluator is in use (backward and forward on a model
   // that offers one).
   bool holds_slow_states() const { return held_slow_ != nullptr; }
@@ -64,6 +106,8 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
  private:
   void DoStep(double t, State& y) override {
     const auto& f = this->rhs();
+    // The exponential step's h phi1(h J_FF), J_FF at the start of the macro step.
+    if (fast_step_ == FastStep::kExponential && !fast_index_.empty()) UpdatePhi(t, y);
     // Slow step from (t_n, yS(n), yF(n)); forward holds yS(n) already (last step's
     // yS(n+1)), so it holds again only after a Reset.
     if (held_slow_) {
@@ -79,13 +123,21 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
       for (int i : slow_index_) w_[i] = y[i];
       if (held_slow_) HoldSlow(t, w_);
     }
+    const bool exponential = fast_step_ == FastStep::kExponential && !fast_index_.empty();
     for (int k = 0; k < m_; ++k) {
       if (coupling_ == SlowCoupling::kInterp) SetInterpolatedSlowValues(k, y);
       if (held_slow_) f.Fast(t + k * h_, w_, f_fast_, *held_slow_);
       else f.Fast(t + k * h_, w_, f_fast_);
       // Fast entries only: adding h 0 to a slow entry would turn -0.0 into +0.0, and
       // the held states must stay bitwise what was held.
-      for (int i : fast_index_) w_[i] += h_ * f_fast_[i];
+      if (exponential) {
+        const int nf = static_cast<int>(fast_index_.size());
+        for (int a = 0; a < nf; ++a) ff_[a] = f_fast_[fast_index_[static_cast<size_t>(a)]];
+        dff_.noalias() = phi_ * ff_;  // h phi1(h J_FF) fF
+        for (int a = 0; a < nf; ++a) w_[fast_index_[static_cast<size_t>(a)]] += dff_[a];
+      } else {
+        for (int i : fast_index_) w_[i] += h_ * f_fast_[i];
+      }
     }
     for (int i : fast_index_) y[i] = w_[i];  // y = [yS(n+1), yF(n, m)]
     auto& s = this->mutable_stats();
@@ -105,6 +157,17 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
     has_held_ = true;
   }
 
+  // phi_ = h phi1(h J_FF) with J_FF the fast block of df/dy at (t, y).
+  void UpdatePhi(double t, const State& y) {
+    this->rhs().Jacobian(t, y, jac_);
+    const int nf = static_cast<int>(fast_index_.size());
+    for (int b = 0; b < nf; ++b)
+      for (int a = 0; a < nf; ++a)
+        z_(a, b) = h_ * jac_(fast_index_[static_cast<size_t>(a)], fast_index_[static_cast<size_t>(b)]);
+    phi1_->Compute(z_, phi_);
+    phi_ *= h_;
+  }
+
   // yS~(k) = yS(n) + (k/m) (yS(n+1) - yS(n)) into the slow entries of w_; y holds yS(n+1).
   void SetInterpolatedSlowValues(int k, const State& y) {
     const double theta = static_cast<double>(k) / m_;
@@ -112,6 +175,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   }
 
   SlowCoupling coupling_;
+  FastStep fast_step_;
   double H_;
   int m_;
   double h_;
@@ -121,6 +185,12 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   std::unique_ptr<HeldSlowEvaluator<N>> held_slow_;  // null: plain calls
   State held_;            // the slow entries last held
   bool has_held_ = false;
+  // Exponential fast step: the Jacobian, h J_FF, h phi1(h J_FF), fF gathered, its
+  // update, and phi1's work space (all sized at construction).
+  Matrix<N> jac_;
+  Eigen::MatrixXd z_, phi_;
+  Eigen::VectorXd ff_, dff_;
+  std::optional<Phi1> phi1_;
 };
 
 }  // namespace quadmr

@@ -25,6 +25,9 @@
 // rotor speeds is above 1/2 (eigen study's MeasurePartition on `rotors`), separation =
 // slowest fast decay rate / fastest slow decay rate, its median over the times.
 //
+// Failed points: failures.csv (each with its reason and the step bound it crossed) and
+// failure_groups.csv (counted per reason and bound), studies/runs/crossover_failures.h.
+//
 // Files: points.csv (tau_m + the columns of work-precision/points.csv), separation.csv,
 // bands.csv (per tau_m, metric, cost measure and band), crossover.csv (per metric, cost
 // measure and band: the first tau_m where multirate wins), summary.json (the same with
@@ -42,6 +45,7 @@
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"
 #include "studies/runs/crossover_bands.h"
+#include "studies/runs/crossover_failures.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/split.h"
 #include "studies/runs/sweep.h"
@@ -56,8 +60,9 @@ constexpr const char* kModel = "quadrotor-rotors";
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 const std::vector<std::string>& MethodKeys() {
-  static const std::vector<std::string> keys = {"coupling", "inner_table", "linear_solver", "m",
-                                                "method",   "partition",   "table"};
+  static const std::vector<std::string> keys = {"coupling", "fast_step", "inner_table",
+                                                "linear_solver", "m", "method", "partition",
+                                                "table"};
   return keys;
 }
 
@@ -71,14 +76,24 @@ struct MethodSpec {
   std::string sweep;  // "h", "H" or "rtol"
 };
 
+// The default method list, one entry per line family (easy to extend: one push_back).
 std::vector<std::string> DefaultMethods(bool quick) {
   std::vector<std::string> v = {"euler", "rk4", "arkode-erk", "cvode"};
+  // Single-rate IMEX: the rotor lag implicit, the rest explicit, adaptive (SPEC 2).
+  v.push_back("arkode-imex partition=rotors");
   const std::vector<std::string> parts =
       quick ? std::vector<std::string>{"rotors"} : std::vector<std::string>{"rotors", "rotors+rates"};
   const std::vector<int> ms = quick ? std::vector<int>{16} : std::vector<int>{4, 16};
   for (const auto& strategy : StrategyNames())
     for (const auto& p : parts)
       for (int m : ms) v.push_back(fmt::format("mr-euler-{} partition={} m={}", strategy, p, m));
+  // Exponential fast substeps (phi1 of the fast Jacobian block): stable at any H/m on
+  // the rotor lag, so one small m suffices; --quick: forward on rotors only.
+  for (const auto& strategy : StrategyNames())
+    for (const auto& p : parts) {
+      if (quick && strategy != "forward") continue;
+      v.push_back(fmt::format("mr-euler-{} partition={} m=2 fast_step=exponential", strategy, p));
+    }
   for (const auto& p : {"rotors", "rotors+rates"}) {
     if (quick && std::string(p) != "rotors") continue;
     v.push_back(fmt::format("arkode-mri partition={} m=16", p));
@@ -106,6 +121,7 @@ void SetKey(MethodSpec& s, const std::string& field, const std::string& key,
   else if (key == "table") s.base.table = value;
   else if (key == "method") s.base.method = value;
   else if (key == "linear_solver") s.base.linear_solver = value;
+  else if (key == "fast_step") s.base.fast_step = value;
   else ThrowUnknownChoice(field + " key", key, MethodKeys());
   if (key != "partition") s.label += "/" + (key == "m" ? "m=" + value : value);
 }
@@ -163,8 +179,11 @@ Settings ReadSettings(StudyContext& ctx, const Registry& registry) {
   StudySettings s(ctx.config, kStudy, CrossoverSettingsKeys());
   const bool q = ctx.quick;
   Settings st;
+  // SPEC 4.8: 0.072 s (RotorPy's Crazyflie), 0.05 s (PX4 SIH), 1e-4 s (Flightmare); the
+  // others span the range.
   st.tau_m = s.Numbers("tau_m", q ? std::vector<double>{0.02, 0.002, 0.0005}
-                                  : std::vector<double>{0.05, 0.02, 0.005, 0.002, 0.001, 0.0005});
+                                  : std::vector<double>{0.072, 0.05, 0.02, 0.005, 0.002, 0.001,
+                                                        0.0005, 0.0001});
   if (st.tau_m.empty()) throw InputError("crossover.tau_m: give at least one value");
   for (double t : st.tau_m) RequirePositive("crossover.tau_m", t);
   st.h = s.Numbers("h", q ? std::vector<double>{0.001, 0.0005, 0.0002}
@@ -437,6 +456,79 @@ std::string Headline(const nlohmann::json& crossovers) {
   return s + ".";
 }
 
+// failures.csv: every failed point with its reason and the bound it crossed
+// (runs/crossover_failures.h); failure_groups.csv: the points counted per (reason,
+// bound), with the tau_m values and the range of step / bound.  Returns the groups.
+nlohmann::json WriteFailures(const std::filesystem::path& dir, const std::vector<TauResult>& results,
+                             const std::vector<MethodSpec>& methods) {
+  CsvWriter csv(dir / "failures.csv",
+                {"tau_m", "method", "partition", "parameter_name", "parameter", "m", "reason",
+                 "bound", "bound_value", "step", "step_over_bound", "status_reason"});
+  struct Group {
+    std::int64_t points = 0;
+    std::vector<double> taus;
+    std::vector<std::string> methods;
+    double min_ratio = kNan, max_ratio = kNan;
+  };
+  std::map<std::pair<std::string, std::string>, Group> groups;
+  for (const auto& r : results) {
+    const double slow_rate = [&] {
+      std::vector<double> v = r.separation.fastest_slow;
+      if (v.empty()) return kNan;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    }();
+    for (const auto& p : r.points) {
+      if (p.status == "ok") continue;
+      const MethodSpec* spec = nullptr;
+      for (const auto& m : methods)
+        if (m.label == p.method && m.partition == p.partition) spec = &m;
+      FailureContext c;
+      if (spec) {
+        c.integrator = spec->base.name;
+        c.inner_table = spec->base.inner_table.value_or("");
+        c.table = spec->base.table.value_or("");
+        c.fast_step = spec->base.fast_step.value_or("");
+      }
+      c.parameter_name = p.parameter_name;
+      c.parameter = p.parameter;
+      c.m = p.m;
+      c.tau_m = r.tau;
+      c.fastest_slow_rate = slow_rate;
+      c.status_reason = p.reason;
+      const FailureExplanation e = ExplainFailure(c);
+      const double ratio = e.step / e.bound_value;
+      csv.Row({r.tau, p.method, p.partition, p.parameter_name, p.parameter, std::int64_t{p.m},
+               e.reason, e.bound, e.bound_value, e.step, ratio, p.reason});
+      Group& g = groups[{e.reason, e.bound}];
+      ++g.points;
+      if (std::find(g.taus.begin(), g.taus.end(), r.tau) == g.taus.end()) g.taus.push_back(r.tau);
+      const std::string who = p.method + " on " + p.partition;
+      if (std::find(g.methods.begin(), g.methods.end(), who) == g.methods.end())
+        g.methods.push_back(who);
+      if (std::isfinite(ratio)) {
+        if (!(ratio >= g.min_ratio)) g.min_ratio = ratio;
+        if (!(ratio <= g.max_ratio)) g.max_ratio = ratio;
+      }
+    }
+  }
+  CsvWriter grouped(dir / "failure_groups.csv",
+                    {"reason", "bound", "points", "tau_m_values", "methods",
+                     "min_step_over_bound", "max_step_over_bound"});
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [key, g] : groups) {
+    std::string taus, who;
+    for (double t : g.taus) taus += (taus.empty() ? "" : " ") + fmt::format("{}", t);
+    for (const auto& m : g.methods) who += (who.empty() ? "" : "; ") + m;
+    grouped.Row({key.first, key.second, g.points, taus, who, g.min_ratio, g.max_ratio});
+    out.push_back({{"reason", key.first}, {"bound", key.second}, {"points", g.points},
+                   {"tau_m", g.taus}, {"methods", g.methods},
+                   {"min_step_over_bound", std::isfinite(g.min_ratio) ? nlohmann::json(g.min_ratio) : nullptr},
+                   {"max_step_over_bound", std::isfinite(g.max_ratio) ? nlohmann::json(g.max_ratio) : nullptr}});
+  }
+  return out;
+}
+
 // Per tau_m, on every rank: its problem, separation and exact reference (each rank's
 // points need every reference).
 struct TauSetup {
@@ -535,6 +627,7 @@ void RunCrossoverStudy(StudyContext& ctx) {
         {{"tau_m", r.tau}, {"separation_median", r.separation.Median()}});
   summary["crossovers"] = crossovers;
   summary["headline"] = Headline(crossovers);
+  summary["failures"] = WriteFailures(ctx.out_dir, results, st.methods);
   summary["tie_rule"] = "tie when max(cost) / min(cost) - 1 <= max(0.2, run-to-run spread)";
   WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
   ctx.meta["points"] = total * static_cast<std::int64_t>(st.tau_m.size());

@@ -95,8 +95,9 @@ TEST_P(EveryIntegrator, StatisticsAreConsistentWithTheWorkDone) {
   ASSERT_TRUE(r.status.ok) << r.status.reason;
   const RunStats& s = r.stats;
   // Components counted per call and group: full calls count all 3, group calls theirs.
-  const bool split = i.traits.multirate;
+  // Multirate and additive (IMEX) methods evaluate the groups on their own
   // (partition first-fast: one fast component, two slow).
+  const bool split = i.traits.multirate || i.traits.additive;
   EXPECT_EQ(s.rhs_components_fast, s.rhs_calls_full + s.rhs_calls_fast);
   EXPECT_EQ(s.rhs_components_slow, (s.rhs_calls_full + s.rhs_calls_slow) * 2);
   EXPECT_GT(s.steps_slow, 0);

@@ -18,6 +18,10 @@ constexpr int kDefaultFactor = 4;
 constexpr const char* kDefaultCoupling = "ARKODE_MIS_KW3";
 // Newton iterations per implicit stage, slow and inner (SUNDIALS' default: 3).
 constexpr int kMaxNewtonIterations = 10;
+// A DIRK inner stepper on a stiff fast group (SetUpInnerNewton): 30 iterations, and a
+// correction may grow 100-fold before the iteration counts as diverging (SUNDIALS: 2.3).
+constexpr int kMaxInnerNewtonIterations = 30;
+constexpr double kInnerNewtonRDiv = 100.0;
 
 MriCouplingKind KindOf(const MRIStepCouplingMem& c) {
   if (c.W != nullptr && c.G != nullptr) return MriCouplingKind::kImex;
@@ -181,15 +185,24 @@ void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
                                      inner_linear_system_->matrix()),
               "ARKStepSetLinearSolver");
   CheckArkode(ARKStepSetJacFn(inner, &InnerJacobianCallback), "ARKStepSetJacFn");
-  // At a fixed step a Newton failure cannot be retried with a smaller step, so the
-  // iteration cap is the only thing between a slowly converging stage and a failed
-  // run: SUNDIALS' 3 (sized for adaptive stepping, which retries) ends the closed-loop
-  // quadrotor's first stages (the step command's transient).  Divergence is still
-  // caught by SUNDIALS' rate test; the cap only bounds the work.
-  CheckArkode(ARKStepSetMaxNonlinIters(inner, kMaxNewtonIterations),
-              "ARKStepSetMaxNonlinIters");
   CheckArkode(ARKStepSStolerances(inner, settings_.inner_rtol, settings_.inner_atol),
               "ARKStepSStolerances");
+  // At a fixed step a Newton failure cannot be retried with a smaller step, so the
+  // iteration budget is the only thing between a slowly converging stage and a failed
+  // run.  SUNDIALS' 3 iterations (sized for adaptive stepping, which retries) end the
+  // closed-loop quadrotor's first stages (the step command's transient).  And the inner stages of a stiff fast group at a large h (the rotor lag with the rates,
+  // `rotors+rates`, h / tau_m up to 33 in the crossover study): the iteration matrix
+  // is I - h a_ii J_F at the stage's predictor (the stage start), and across one stage
+  // the rotor speeds jump by up to half their value, so the rotor-to-rate coupling
+  // d p'/d w = 2 l kT w / Ixx in J_F changes by O(1).  The modified Newton iteration then
+  // contracts only after a few corrections that grow: SUNDIALS' divergence test (a
+  // correction 2.3 times the last) or 10 iterations end it, and with a fixed step
+  // that is a failed run (ARK_INNERSTEP_FAIL at H = 0.05, 0.02 on `rotors+rates`).  A
+  // larger budget lets the iteration reach SUNDIALS' own convergence test, which alone
+  // decides that a stage has converged, so accuracy is as before.
+  CheckArkode(ARKStepSetMaxNonlinIters(inner, kMaxInnerNewtonIterations),
+              "ARKStepSetMaxNonlinIters");
+  CheckArkode(ARKStepSetNonlinRDiv(inner, kInnerNewtonRDiv), "ARKStepSetNonlinRDiv");
 }
 
 template <int N>

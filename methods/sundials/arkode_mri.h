@@ -62,10 +62,17 @@
 // (with an implicit coupling too they set both levels), else ark_kpr_mri.c's choice
 // for its DIRK fast stepper (solve type 2) with the inner table's order p in place of
 // q (DefaultNewtonTolerances(H, p)).  At most 10 Newton
-// iterations per stage instead of SUNDIALS' 3: a fixed step cannot retry a failed
-// solve with a smaller step, and with 3 the closed-loop quadrotor's first stages
-// (the step command's transient) fail at the example's tolerances (atol = 1e-11);
-// where 3 suffice (ark_kpr_mri.c) nothing changes.  The other Newton settings are
+// iterations per slow stage and 30 per inner stage instead of SUNDIALS' 3, and for the
+// inner stages a divergence test that allows a correction to grow 100-fold (SUNDIALS:
+// 2.3): a fixed step cannot retry a failed solve with a smaller step.  With 3 the
+// closed-loop quadrotor's first stages (the step command's transient) fail at the
+// example's tolerances (atol = 1e-11); with 10 and 2.3 the stiff rotor lag with the
+// rates (`rotors+rates`, h / tau_m up to 33) failed with ARK_INNERSTEP_FAIL at
+// H = 0.05 and 0.02: the iteration matrix is taken at the stage start, the rotor
+// speeds move by up to half their value within the stage, the rotor-to-rate entries
+// of J_F (2 l kT w / Ixx) with them, and the modified Newton iteration contracts only
+// after corrections that first grow.  SUNDIALS' convergence test still decides when a
+// stage has converged; where 3 suffice (ark_kpr_mri.c) nothing changes.  The other Newton settings are
 // SUNDIALS' defaults, as in the example (trivial predictor, convergence coefficient
 // 0.1, divergence when a correction grows by 2.3, Jacobian refreshed every 20 steps
 // or when h a_ii changes by 20 %).  A Newton failure at a fixed step is a failed run.

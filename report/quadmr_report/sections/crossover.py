@@ -165,5 +165,36 @@ def part_crossover(rep, sec):
               fmt(r["factor"], 3)] for r in rows if r["verdict"] != "unreached"]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
                         "best multirate (µs)", "factor"], table))
+    part_failures(rep, sec)
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),
                                                 rep.raw_link(STUDY, "summary.json"))), "note"))
+
+
+def failure_rows(tbl):
+    """failure_groups.csv as dicts, most points first."""
+    rows = [dict(r) for r in tbl.rows()]
+    for r in rows:
+        r["points"] = int(to_float(r.get("points")) or 0)
+    return sorted(rows, key=lambda r: -r["points"])
+
+
+def part_failures(rep, sec):
+    """The failed points grouped by reason and by the step bound they crossed (SPEC 4.8),
+    with the range of step / bound: a ratio above 1 says the bound explains the failure."""
+    groups = rep.results.optional(rep.results.table, STUDY, "failure_groups.csv")
+    if groups is None or not groups.has("reason", "bound", "points"):
+        return
+    rows = failure_rows(groups)
+    total = sum(r["points"] for r in rows)
+    bound = sum(r["points"] for r in rows if r.get("bound", "none") != "none")
+    sec.add(para("%d swept points failed; %d of them crossed a step bound (an explicit step above "
+                 "its real-axis stability limit on the rotor lag, c tau_m, or on the fastest slow mode, "
+                 "c / |lambda_S|; c = 2 for explicit Euler, 2.51 for RK3, 2.79 for RK4). "
+                 "The rest failed without crossing one, for the reason given." % (total, bound)))
+    table = [[r["reason"], r["bound"], str(r["points"]), r.get("tau_m_values", ""),
+              fmt(to_float(r.get("min_step_over_bound")), 3) + " - " +
+              fmt(to_float(r.get("max_step_over_bound")), 3),
+              r.get("methods", "")] for r in rows]
+    sec.add(html_table(["reason", "bound crossed", "points", "tau_m [s]", "step / bound",
+                        "methods"], table))
+    sec.add(para(Raw("Every failed point: %s." % rep.raw_link(STUDY, "failures.csv")), "note"))

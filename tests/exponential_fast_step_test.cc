@@ -1,0 +1,215 @@
+// fast_step = "exponential" of the mr-euler family (SPEC 2): phi1 itself against its
+// series and the scalar closed form; on the rotor lag of quadrotor-rotors (SPEC 1.6,
+// partition `rotors`, input held by the held-slow evaluator of SPEC 1.5) exact to
+// rounding against w_cmd + (w - w_cmd) exp(-h / tau_m); stable at H/m far above the
+// explicit limit 2 tau_m where the explicit substeps diverge; and equal to the
+// explicit scheme as h -> 0, their difference shrinking at order 1.  The option is
+// validated in one line and refused for other integrators.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "core/errors.h"
+#include "methods/integrator_registry.h"
+#include "methods/multirate_euler.h"
+#include "methods/phi1.h"
+#include "models/quadrotor_rotors.h"
+#include "simulation/config.h"
+#include "simulation/problem.h"
+#include "simulation/registry.h"
+#include "step_reference.h"
+
+namespace quadmr {
+namespace {
+
+using Sys = DynamicSystemView<16>;
+
+std::shared_ptr<const Sys> Rotors(double tau_m) {
+  RotorParams rp;
+  rp.tau_m = tau_m;
+  return std::make_shared<const Sys>(std::make_shared<const ClosedLoopQuadrotorRotors>(
+      Airframe{}, rp, CascadeGains{}, testing::StepReference()));
+}
+
+// Near the step's reference, rotors off hover, no command clamped.
+Eigen::VectorXd NearReference() {
+  Eigen::VectorXd y(16);
+  const double hover = HoverRotorSpeed(Airframe{}, RotorParams{});
+  y << 0.9, 1.1, 0.95, 0.05, -0.05, 0.02, 0.02, -0.03, 0.45, 0.1, -0.1, 0.05, 1.01 * hover,
+      0.99 * hover, 1.02 * hover, 0.98 * hover;
+  return y;
+}
+
+Eigen::VectorXd Hover() {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(16);
+  y.tail<4>().setConstant(HoverRotorSpeed(Airframe{}, RotorParams{}));
+  return y;
+}
+
+const Partition& RotorsPartition() {
+  static const Partition p = Registry::BuiltIn().partition("quadrotor-rotors", "rotors");
+  return p;
+}
+
+IntegratorOptions MrEuler(const std::string& strategy, double H, int m, const char* fast_step) {
+  IntegratorOptions o;
+  o.name = "mr-euler-" + strategy;
+  o.H = H;
+  o.m = m;
+  o.fast_step = fast_step;
+  return o;
+}
+
+TEST(Phi1, MatchesTheScalarClosedFormAndTheSeriesOfANonNormalMatrix) {
+  Phi1 phi(1);
+  for (double z : {-1e-8, -0.3, -5.0, -40.0, -700.0, 2.0}) {
+    Eigen::MatrixXd out(1, 1);
+    phi.Compute(Eigen::MatrixXd::Constant(1, 1, z), out);
+    const double exact = std::expm1(z) / z;
+    EXPECT_NEAR(out(0, 0), exact, 1e-14 * std::abs(exact)) << z;
+  }
+  // A Jordan block: phi1([[a, 1], [0, a]]) = [[phi1(a), phi1'(a)], [0, phi1(a)]],
+  // phi1'(a) = (e^a (a - 1) + 1) / a^2.
+  Phi1 two(2);
+  const double a = -3.0;
+  Eigen::MatrixXd z(2, 2), out(2, 2);
+  z << a, 1.0, 0.0, a;
+  two.Compute(z, out);
+  EXPECT_NEAR(out(0, 0), std::expm1(a) / a, 1e-15);
+  EXPECT_NEAR(out(0, 1), (std::exp(a) * (a - 1) + 1) / (a * a), 1e-15);
+  EXPECT_NEAR(out(1, 0), 0.0, 1e-16);
+  // The singular zero matrix: phi1(0) = I.
+  two.Compute(Eigen::MatrixXd::Zero(2, 2), out);
+  EXPECT_NEAR((out - Eigen::MatrixXd::Identity(2, 2)).norm(), 0.0, 1e-15);
+}
+
+// One macro step of mr-euler-backward (held slow states: the four commands are held,
+// SPEC 1.5) at h = H/m = 10 tau_m: each substep is the exact lag solution, so after m
+// of them w = w_cmd + (w0 - w_cmd) exp(-H / tau_m), to rounding.
+TEST(ExponentialFastStep, IsExactToRoundingForTheHeldRotorLag) {
+  const double tau = 0.0005, H = 0.02;
+  const int m = 4;
+  const auto sys = Rotors(tau);
+  const Eigen::VectorXd y0 = NearReference();
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(16);
+  sys->Evaluate(0.0, y0, AllComponents(16), f);
+  for (const char* strategy : {"backward", "forward"}) {
+    SCOPED_TRACE(strategy);
+    auto integrator = MakeIntegrator<kDynamic>(MrEuler(strategy, H, m, "exponential"), *sys,
+                                               RotorsPartition());
+    integrator->Reset(0.0, y0);
+    ASSERT_TRUE(integrator->AdvanceTo(H)) << integrator->status().reason;
+    const Eigen::VectorXd& y = integrator->y();
+    // The commands the fast group sees: backward at yS(n), forward at yS(n+1).
+    Eigen::VectorXd slow = y0;
+    if (std::string(strategy) == "forward") slow.head<12>() = y.head<12>();
+    Eigen::VectorXd fs = Eigen::VectorXd::Zero(16);
+    sys->Evaluate(0.0, slow, AllComponents(16), fs);
+    for (int i = kW1; i <= kW4; ++i) {
+      const double w_cmd = y0[i] + tau * fs[i];  // w' = (w_cmd - w) / tau
+      const double exact = w_cmd + (y0[i] - w_cmd) * std::exp(-H / tau);
+      EXPECT_NEAR(y[i], exact, 4e-16 * std::abs(exact) * m) << i;
+    }
+    EXPECT_EQ(integrator->stats().jacobian_evals, 1);  // once per macro step
+    EXPECT_EQ(integrator->stats().steps_fast, m);
+  }
+}
+
+// tau_m = 0.5 ms, H = 0.01, m = 2: h = 5 ms = 10 tau_m, five times the explicit limit
+// 2 tau_m.  Explicit substeps blow up; exponential ones stay within 1e-2 (relative
+// position) of CVODE at 1e-10 over two seconds of the step scenario.
+TEST(ExponentialFastStep, IsStableFarAboveTheExplicitLimitWhereExplicitDiverges) {
+  const double tau = 0.0005, H = 0.01;
+  const int m = 2;
+  ASSERT_GT(H / m, 2 * tau);
+  const auto sys = Rotors(tau);
+  const Eigen::VectorXd y0 = Hover();
+  auto explicit_run = MakeIntegrator<kDynamic>(MrEuler("forward", H, m, "explicit"), *sys,
+                                               RotorsPartition());
+  explicit_run->Reset(0.0, y0);
+  EXPECT_FALSE(explicit_run->AdvanceTo(2.0));
+  IntegratorOptions ref_options;
+  ref_options.name = "cvode";
+  ref_options.rtol = ref_options.atol = 1e-10;
+  auto reference = MakeIntegrator<kDynamic>(ref_options, *sys, Partition{"none", 16, 0});
+  reference->Reset(0.0, y0);
+  for (const char* strategy : {"backward", "forward", "interp"}) {
+    SCOPED_TRACE(strategy);
+    auto run = MakeIntegrator<kDynamic>(MrEuler(strategy, H, m, "exponential"), *sys,
+                                        RotorsPartition());
+    run->Reset(0.0, y0);
+    reference->Reset(0.0, y0);
+    double worst = 0.0;
+    for (int k = 1; k <= 20; ++k) {
+      ASSERT_TRUE(run->AdvanceTo(0.1 * k)) << run->status().reason;
+      ASSERT_TRUE(reference->AdvanceTo(0.1 * k));
+      worst = std::max(worst, (run->y().head<3>() - reference->y().head<3>()).norm());
+    }
+    EXPECT_LT(worst / std::sqrt(3.0), 1e-2);  // |s_ref| reaches sqrt(3)
+  }
+}
+
+// tau_m = 20 ms (no stiffness), m = 2: the exponential and the explicit runs differ by
+// O(h) at t = 0.5 for H = 2, 1, 0.5 ms (per substep h phi1(h J) f - h f = h^2 J f / 2 + O(h^3)); halving H
+// halves the difference.
+TEST(ExponentialFastStep, TendsToTheExplicitSchemeAsTheStepShrinks) {
+  const auto sys = Rotors(0.02);
+  const Eigen::VectorXd y0 = NearReference();
+  for (const char* strategy : {"backward", "forward", "interp"}) {
+    SCOPED_TRACE(strategy);
+    double diff[3];
+    for (int k = 0; k < 3; ++k) {
+      const double H = 0.002 / (1 << k);
+      Eigen::VectorXd end[2];
+      int j = 0;
+      for (const char* fast : {"explicit", "exponential"}) {
+        auto run = MakeIntegrator<kDynamic>(MrEuler(strategy, H, 2, fast), *sys, RotorsPartition());
+        run->Reset(0.0, y0);
+        ASSERT_TRUE(run->AdvanceTo(0.5)) << run->status().reason;
+        end[j++] = run->y();
+      }
+      diff[k] = (end[0] - end[1]).cwiseAbs().maxCoeff();
+      ASSERT_GT(diff[k], 0.0);
+    }
+    for (int k = 0; k < 2; ++k)
+      EXPECT_NEAR(std::log2(diff[k] / diff[k + 1]), 1.0, 0.15) << k << ": " << diff[k] << ", " << diff[k + 1];
+  }
+}
+
+TEST(ExponentialFastStep, BadValueOrAnotherIntegratorIsAOneLineErrorNamingTheField) {
+  const auto sys = Rotors(0.02);
+  auto message = [&](const IntegratorOptions& o) -> std::string {
+    try {
+      MakeIntegrator<kDynamic>(o, *sys, RotorsPartition());
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string bad = message(MrEuler("forward", 0.01, 2, "implicit"));
+  EXPECT_NE(bad.find("integrator.fast_step: unknown value 'implicit'"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("exponential"), std::string::npos) << bad;
+  EXPECT_EQ(bad.find('\n'), std::string::npos);
+  IntegratorOptions rk4;
+  rk4.name = "rk4";
+  rk4.fast_step = "exponential";
+  const std::string other = message(rk4);
+  EXPECT_NE(other.find("integrator.fast_step: only the mr-euler family"), std::string::npos)
+      << other;
+  EXPECT_NE(other.find("not rk4"), std::string::npos) << other;
+  // In a configuration too, before any work.
+  const Registry reg = Registry::BuiltIn();
+  EXPECT_THROW(ParseConfig(reg, LoadConfigTable(std::nullopt,
+                                                {"model=quadrotor-rotors", "integrator.name=cvode",
+                                                 "integrator.fast_step=exponential"})),
+               InputError);
+  const Config ok = ParseConfig(
+      reg, LoadConfigTable(std::nullopt, {"model=quadrotor-rotors", "integrator.name=mr-euler-interp",
+                                          "integrator.fast_step=exponential"}));
+  EXPECT_EQ(ok.integrator.fast_step, "exponential");
+}
+
+}  // namespace
+}  // namespace quadmr
