@@ -290,11 +290,25 @@ struct Separation {
   }
 };
 
-Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau) {
+// Linearised along the exact reference (CVODE at 1e-12, its rows every output_dt; the
+// whole seconds are on that grid): the paper's RK4 at h = 1e-3 is unstable on the rotor
+// lag from tau_m < 0.36 ms on (tau_m = 1e-4, Flightmare's, blows up), CVODE is not.
+Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau,
+                             const Eigen::MatrixXd& reference, double output_dt) {
   Separation sep;
   sep.tau = tau;
   const Partition rotors = registry.partition(kModel, "rotors");
-  for (const auto& point : LineariseAlongReference(problem, WholeSecondTimes(problem), "crossover")) {
+  std::vector<LinearisationPoint> points;
+  for (double t : WholeSecondTimes(problem)) {
+    const auto row = static_cast<Eigen::Index>(std::llround((t - problem.t0()) / output_dt));
+    if (row < 0 || row >= reference.rows()) continue;
+    LinearisationPoint p;
+    p.t = t;
+    p.y = reference.row(row).transpose();
+    p.J = problem.Jacobian(t, p.y);
+    points.push_back(std::move(p));
+  }
+  for (const auto& point : points) {
     const ModalAnalysis modes = AnalyseModes(point.J);
     const PartitionMetrics pm = MeasurePartition(point.J, modes, rotors);
     std::vector<double> rates;
@@ -544,13 +558,13 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
     const Problem& problem = *out.problems.back();
     TauResult r;
     r.tau = tau;
-    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
-    r.separation = MeasureSeparation(ctx.registry, problem, tau);
     ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: exact reference (CVODE 1e-12)", tau));
     const RunResult ref = ExactReference(problem, st.output_dt);
     if (!ref.status.ok)
       throw std::runtime_error("the exact reference failed: " +
                                ref.status.Describe(problem.state_names()));
+    ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
+    r.separation = MeasureSeparation(ctx.registry, problem, tau, ref.y, st.output_dt);
     out.refs.push_back(ref.y);
     out.results.push_back(std::move(r));
   }

@@ -207,13 +207,14 @@ TEST(AnyDimension, ASwarmOfAThousandVehiclesStepsWithoutAllocating) {
 // on the way, counted at malloc.
 template <int N>
 void ExpectHeldSteppingAllocatesNothing(const OdeSystem<N>& sys, const Partition& p,
-                                        const Vector<N>& y0) {
+                                        const Vector<N>& y0, const char* fast_step = "explicit") {
   for (const char* name : {"mr-euler-backward", "mr-euler-forward"}) {
-    SCOPED_TRACE(std::string(name) + " " + p.name);
+    SCOPED_TRACE(std::string(name) + " " + p.name + " " + fast_step);
     IntegratorOptions o;
     o.name = name;
     o.H = 0.004;
     o.m = 4;
+    o.fast_step = fast_step;
     auto integrator = MakeIntegrator<N>(o, sys, p);
     integrator->Reset(0.0, y0);
     [[maybe_unused]] const long before = g_allocations.load();
@@ -245,6 +246,25 @@ TEST(AnyDimension, HoldingTheSlowStatesOfTheRotorModelAllocatesNothingPerStep) {
   const Partition rotors_rates{"rotors+rates", 16, rotors.fast.low() | Bit(kP) | Bit(kQ) | Bit(kR)};
   for (const Partition& p : {rotors, rotors_rates})
     ExpectHeldSteppingAllocatesNothing<kDynamic>(sys, p, y0);
+}
+
+// The exponential fast step (a Jacobian and phi1 of its fast block every macro step,
+// methods/phi1.h) allocates nothing per step either: on the 12-state quadrotor's
+// `paper` partition and on the rotor model's `rotors` and `rotors+rates`.
+TEST(AnyDimension, TheExponentialFastStepAllocatesNothingPerStep) {
+  const ClosedLoopQuadrotor quad(Airframe{}, CascadeGains{}, testing::StepReference());
+  const Partition paper{"paper", 12, Bit(kVx) | Bit(kVy) | Bit(kQ) | Bit(kR)};
+  ExpectHeldSteppingAllocatesNothing<12>(quad, paper, QuadState::Zero(), "exponential");
+  RotorParams rp;
+  rp.tau_m = 0.005;
+  const DynamicSystemView<16> sys(std::make_shared<const ClosedLoopQuadrotorRotors>(
+      Airframe{}, rp, CascadeGains{}, testing::StepReference()));
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(16);
+  y0.tail<4>().setConstant(HoverRotorSpeed(Airframe{}, rp));
+  const Partition rotors{"rotors", 16, Bit(kW1) | Bit(kW2) | Bit(kW3) | Bit(kW4)};
+  const Partition rotors_rates{"rotors+rates", 16, rotors.fast.low() | Bit(kP) | Bit(kQ) | Bit(kR)};
+  for (const Partition& p : {rotors, rotors_rates})
+    ExpectHeldSteppingAllocatesNothing<kDynamic>(sys, p, y0, "exponential");
 }
 
 }  // namespace
