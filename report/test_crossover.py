@@ -7,7 +7,7 @@ import unittest
 
 from quadmr_report.sections import crossover
 from reportcase import PageCase
-from synthetic import write_crossover
+from synthetic import write_crossover, write_csv
 
 
 def row(tau, sep, target, verdict, factor, single="rk4"):
@@ -62,6 +62,21 @@ class CrossoverSectionTest(PageCase):
         write_crossover(self.results, win_from=0.0)
         sec = self.section(self.build()[0])
         self.assertIn("Multirate does not pay here", sec)
+
+    def test_failed_points_are_tabled_by_reason_and_bound(self):
+        import os
+        write_csv(os.path.join(self.results, "crossover", "failure_groups.csv"),
+                  ["reason", "bound", "points", "tau_m_values", "methods", "min_step_over_bound",
+                   "max_step_over_bound"],
+                  [["state blew up", "explicit fast substep H/m above the rotor lag's stability limit "
+                    "2 tau_m (explicit Euler)", 7, "0.0005 0.0001", "mr-euler-forward/m=4 on rotors", 1.25, 25],
+                   ["inner stepper failed (ARK_INNERSTEP_FAIL)", "none", 2, "0.0001", "arkode-mri", "nan", "nan"]])
+        sec = self.section(self.build()[0])
+        self.assertIn("9 swept points failed; 7 of them crossed a step bound", sec)
+        self.assertIn("stability limit 2 tau_m", sec)
+        self.assertIn("ARK_INNERSTEP_FAIL", sec)
+        # Most points first.
+        self.assertLess(sec.index("state blew up"), sec.index("inner stepper failed"))
 
 
 if __name__ == "__main__":
