@@ -19,6 +19,8 @@ struct IntegratorOptions {
   std::optional<double> h, H, rtol, atol;
   std::optional<int> m;
   std::optional<std::string> table, coupling, inner_table, linear_solver, method;
+  // mr-euler family: "explicit" (default) or "exponential" fast substeps (SPEC 2).
+  std::optional<std::string> fast_step;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;
@@ -43,6 +45,9 @@ struct IntegratorTraits {
   // its slow and fast functions.  A multirate integrator without it is component-based
   // and refuses a split (MakeIntegrator); a single-rate one evaluates f = fS + fF.
   bool additive_split = false;
+  // Evaluates the partition's groups as an additive split f = fS + fF at one rate
+  // (arkode-imex: fF implicit, fS explicit); single-rate, so not `multirate`.
+  bool additive = false;
 };
 
 struct IntegratorInfo {
@@ -86,5 +91,8 @@ std::string AdditiveSplitRefusal(const std::string& integrator, const Partition&
 double RequirePositive(const std::string& field, std::optional<double> value,
                        std::optional<double> fallback = std::nullopt);
 int RequireFactor(const std::string& field, std::optional<int> value, int fallback);
+// integrator.fast_step: "explicit" (unset) or "exponential"; InputError for any other
+// value, or when the integrator is not of the mr-euler family.
+std::string ParseFastStep(const IntegratorOptions& o);
 
 }  // namespace quadmr
