@@ -91,6 +91,10 @@ std::vector<Case> RunCases() {
   dopri.table = "ARKODE_DORMAND_PRINCE_7_4_5";
   dopri.rtol = dopri.atol = 1e-8;
   cases.push_back({"arkode-erk_DORMAND_PRINCE_7_4_5_1e-8", dopri, "none"});
+  // The adaptive multirate method at the same nominal tolerance, on the paper's split.
+  IntegratorOptions mra = Options("mri-adaptive");
+  mra.rtol = mra.atol = 1e-8;
+  cases.push_back({"mri-adaptive_ERK33a_1e-8", mra, "paper"});
   return cases;
 }
 

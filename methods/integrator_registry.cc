@@ -6,6 +6,7 @@
 
 #include "methods/explicit_euler.h"
 #include "methods/heun.h"
+#include "methods/mri_adaptive.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
 #include "methods/sundials/arkode_erk.h"
@@ -28,6 +29,8 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("inner_table", o.inner_table.has_value());
   add("linear_solver", o.linear_solver.has_value());
   add("method", o.method.has_value());
+  add("inner", o.inner.has_value());
+  add("controller", o.controller.has_value());
   return keys;
 }
 
@@ -146,6 +149,18 @@ const std::vector<Entry>& Entries() {
           "H = 0.01, m = 2",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kInterp)},
+        {{"mri-adaptive",
+          "hand-written explicit MRI-GARK (ERK22b, ERK33a, ERK45a as published with SUNDIALS "
+          "7.2) with the embedded slow error estimate: slow step by the decoupled I controller "
+          "from rtol/atol, fast group by an adaptive embedded explicit pair (or m fixed inner "
+          "steps H/m); controller = off with H: fixed slow step (equals arkode-mri)",
+          {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
+          "coupling = ERK33a, rtol = 1e-6, atol = 1e-10, inner = erk, inner_table = bs32 "
+          "(order <= 3) or dp54 (order 4), controller = decoupled; H given: controller = off, "
+          "m = 4, inner_table = rk3 (order <= 3) or rk4",
+          {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
+           .hand_written = true}},
+         QUADMR_FACTORIES(MakeMriAdaptive)},
         {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h"},
           "h = 0.001", {.order = 4, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(Rk4)},

@@ -19,6 +19,8 @@ struct IntegratorOptions {
   std::optional<double> h, H, rtol, atol;
   std::optional<int> m;
   std::optional<std::string> table, coupling, inner_table, linear_solver, method;
+  // mri-adaptive: the inner method kind and the slow step controller.
+  std::optional<std::string> inner, controller;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;

@@ -15,6 +15,10 @@ struct RunStats {
   // step as both: its one step advances every component.
   std::int64_t steps_slow = 0;
   std::int64_t steps_fast = 0;
+  // Rejected steps of each level, for the methods that control both (mri-adaptive);
+  // steps_slow and steps_fast count accepted ones.
+  std::int64_t steps_slow_rejected = 0;
+  std::int64_t steps_fast_rejected = 0;
   // RHS calls by kind and component evaluations by group (SPEC 1.5: the split RHS
   // must save work, so what is counted is components actually evaluated).
   std::int64_t rhs_calls_full = 0;

@@ -55,8 +55,8 @@ const std::vector<std::string> kTopLevelKeys = {
     "airframe", "controller", "initial", "integrator", "limits", "model", "output_dt",
     "params",   "partition",  "reference", "scenario", "t_final"};
 const std::vector<std::string> kIntegratorKeys = {
-    "atol", "coupling", "h", "H", "inner_table", "linear_solver", "m", "method", "name",
-    "rtol", "table"};
+    "atol", "controller", "coupling", "h", "H", "inner", "inner_table", "linear_solver", "m",
+    "method", "name", "rtol", "table"};
 const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
@@ -126,6 +126,8 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "inner_table") o.inner_table = ReadString(value, field);
     else if (k == "linear_solver") o.linear_solver = ReadString(value, field);
     else if (k == "method") o.method = ReadString(value, field);
+    else if (k == "inner") o.inner = ReadString(value, field);
+    else if (k == "controller") o.controller = ReadString(value, field);
     else ThrowUnknownChoice("integrator", k, kIntegratorKeys);
   }
   FindIntegrator(o.name);  // unknown name: error listing the valid ones

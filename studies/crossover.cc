@@ -8,8 +8,8 @@
 //
 // Methods ([crossover] methods): a list of entries "NAME key=value ...", NAME an
 // integrator, keys partition (default none), m, coupling, inner_table, table, method,
-// linear_solver.  A multirate integrator is swept over H (keeping m), an adaptive one
-// over rtol = atol, any other over h.  A new method (an implicit inner stepper for
+// linear_solver.  An adaptive integrator is swept over rtol = atol, a multirate one over
+// H (keeping m), any other over h.  A new method (an implicit inner stepper for
 // arkode-mri) is one more entry.  Multirate = a multirate integrator on a partition
 // with fast states; everything else is single-rate.
 //
@@ -89,6 +89,7 @@ std::vector<std::string> DefaultMethods(bool quick) {
       v.push_back(fmt::format("arkode-mri partition={} m={} inner_table=ARKODE_ESDIRK324L2SA_4_2_3",
                               p, m));
   }
+  v.push_back("mri-adaptive partition=rotors");  // adaptive slow and fast steps (issue 21)
   return v;
 }
 
@@ -126,8 +127,9 @@ MethodSpec ParseMethod(const Registry& registry, const std::string& entry) {
     SetKey(s, field, token.substr(0, eq), token.substr(eq + 1));
   }
   registry.partition(kModel, s.partition);  // unknown: lists the valid ones
-  if (info.traits.multirate) s.sweep = "H";
-  else if (info.traits.adaptive) s.sweep = "rtol";
+  // Adaptive first: an adaptive multirate method (mri-adaptive) is swept over rtol too.
+  if (info.traits.adaptive) s.sweep = "rtol";
+  else if (info.traits.multirate) s.sweep = "H";
   else s.sweep = "h";
   if (s.sweep != "H" && s.m != 1)
     throw InputError(fmt::format("{}: m is for multirate methods ('{}')", field, entry));

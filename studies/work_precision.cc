@@ -15,7 +15,10 @@
 // arkode-mri/<coupling> on the partitions of mri_partitions (over H, fixed m; with
 // /<inner table> when mri_inner_table or the entry "COUPLING/INNER_TABLE" of
 // mri_couplings chooses one, e.g. a DIRK table for a stiff fast group);
-// cvode/<method> (over rtol).  A failed point keeps its status and reason.
+// cvode/<method> (over rtol); the hand-written adaptive multirate methods (traits
+// hand_written, adaptive, multirate: mri-adaptive) as <name>/<coupling> for the couplings
+// of adaptive_mr_couplings on the partitions of mri_partitions (over rtol = atol,
+// adaptive_mr_rtol).  A failed point keeps its status and reason.
 //
 // e_pos: SPEC 3's max position relative error against the same exact reference on the
 // same output grid (the method's own output mesh), so that the curves can be drawn in
@@ -151,7 +154,8 @@ void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
 // The fixed keys, then one step sweep per registered single-rate method (`heun_h`).
 const std::vector<std::string>& WorkPrecisionSettingsKeys() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k = {"cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
+    std::vector<std::string> k = {"adaptive_mr_couplings", "adaptive_mr_rtol",
+                                   "cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
                                    "kpr_examples_dir", "kpr_h", "kpr_m", "lowest_decade",
                                    "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
                                    "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
@@ -169,7 +173,8 @@ namespace {
 // The sweeps of [work-precision] with their defaults (--quick: two points each).
 struct Sweeps {
   std::vector<std::vector<double>> single_h;  // per SingleRateFixedStepMethods()
-  std::vector<double> mr_H, erk_rtol, mri_H, cvode_rtol;
+  std::vector<double> mr_H, erk_rtol, mri_H, cvode_rtol, adaptive_mr_rtol;
+  std::vector<std::string> adaptive_mr_couplings;
   std::vector<int> mr_m;
   int mri_m = 4;
   std::vector<std::string> strategies, erk_tables, mri_couplings, cvode_methods, mri_partitions;
@@ -211,6 +216,9 @@ Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
   w.mri_m = s.Integer("mri_m", 4);
   w.mri_inner =
       s.Has("mri_inner_table") ? std::optional(s.String("mri_inner_table", "")) : std::nullopt;
+  w.adaptive_mr_rtol =
+      s.Numbers("adaptive_mr_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
+  w.adaptive_mr_couplings = s.Strings("adaptive_mr_couplings", {"ERK33a", "ERK45a"});
   w.cvode_methods = s.Strings("cvode_methods", {"BDF"});
   w.cvode_rtol = s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
   // Partitions: every registered one for the multirate Euler lines; MRIStep on all but
@@ -304,6 +312,35 @@ void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition&
     add("cvode/" + method, single, 1, "rtol", w.cvode_rtol, tolerance("cvode", "method", method));
 }
 
+// The hand-written adaptive multirate methods, chosen by their traits, per coupling
+// and partition over rtol = atol.
+void AddAdaptiveMultirateLines(const StudyContext& ctx, const Sweeps& w, const AddLine& add) {
+  for (const auto& info : IntegratorCatalog()) {
+    const IntegratorTraits& t = info.traits;
+    if (!(t.hand_written && t.adaptive && t.multirate)) continue;
+    const std::vector<std::string> couplings =
+        info.takes("coupling") ? w.adaptive_mr_couplings : std::vector<std::string>{""};
+    for (const auto& coupling : couplings)
+      for (const auto& pname : w.mri_partitions) {
+        std::string method = info.name;
+        if (!coupling.empty()) method.append("/").append(coupling);
+        const auto known = std::find_if(w.partitions.begin(), w.partitions.end(),
+                                        [&](const Partition& q) { return q.name == pname; });
+        add(method,
+            known != w.partitions.end() ? *known
+                                        : ctx.registry.partition(ctx.config.model, pname),
+            0, "rtol",
+            w.adaptive_mr_rtol, [name = info.name, coupling](double rtol) {
+              IntegratorOptions o;
+              o.name = name;
+              if (!coupling.empty()) o.coupling = coupling;
+              o.rtol = o.atol = rtol;
+              return o;
+            });
+      }
+  }
+}
+
 Settings ReadSettings(StudyContext& ctx) {
   StudySettings s(ctx.config, "work-precision", WorkPrecisionSettingsKeys());
   Settings st;
@@ -322,6 +359,7 @@ Settings ReadSettings(StudyContext& ctx) {
   };
   AddHandWrittenLines(w, single, add);
   AddSundialsLines(ctx, w, single, add);
+  AddAdaptiveMultirateLines(ctx, w, add);
   return st;
 }
 

@@ -9,7 +9,8 @@ namespace quadmr {
 
 // Every field (the gather of SPEC 6.4 must not lose one).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TimingStats, samples_us, mean_us, std_us, min_us, median_us)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RunStats, steps_slow, steps_fast, rhs_calls_full, rhs_calls_slow,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(RunStats, steps_slow, steps_fast, steps_slow_rejected,
+                                   steps_fast_rejected, rhs_calls_full, rhs_calls_slow,
                                    rhs_calls_fast, rhs_components_slow, rhs_components_fast,
                                    jacobian_evals, linear_setups, linear_solves,
                                    error_test_failures, convergence_failures, wall_time_s)

@@ -1,0 +1,150 @@
+#pragma once
+// `mri-adaptive` (SPEC 2): a hand-written explicit MRI-GARK method with an embedded slow
+// error estimate, an adaptive slow step and an adaptive inner (fast) method.
+//
+// Split.  The component partition becomes an additive split, as for arkode-mri:
+//   fS = f with the fast entries zeroed (CountingRhs::Slow: only slow components),
+//   fF = f with the slow entries zeroed (CountingRhs::Fast: only fast components).
+//
+// Slow method: an explicit MRI-GARK coupling (Sandu, "A class of multirate
+// infinitesimal GARK methods", SIAM J. Numer. Anal. 57 (2019) 2300-2327) with s stages,
+// abscissae c_0 = 0 <= ... <= c_{s-1} = 1 and coupling matrices W^k (tables in
+// methods/mri_adaptive_tables.h; coefficients as published with SUNDIALS 7.2):
+//   z_0 = y_n,  F_j = fS(t_n + c_j H, z_j),
+//   stage i = 1 .. s-1, dc_i = c_i - c_{i-1} > 0: solve on [t_n + c_{i-1} H, t_n + c_i H]
+//     v' = fF(t, v) + r_i(t),  v(t_n + c_{i-1} H) = z_{i-1},  z_i = v(t_n + c_i H),
+//     r_i(t) = sum_k theta^k R_{i,k},  R_{i,k} = (1/dc_i) sum_{j<i} W^k_ij F_j,
+//     theta = (t - t_n - c_{i-1} H) / (dc_i H) in [0, 1]
+//   (MRIStep 6.4.1's inner forcing, mriStep_ComputeInnerForcing: the polynomial in the
+//   normalised time that the inner ARKStep adds to fF);
+//   stage i with dc_i = 0: z_i = z_{i-1} + H sum_{j<i} (sum_k W^k_ij / (k + 1)) F_j
+//   (MRIStep's explicit "no fast" stage: the exact integral of the same polynomial);
+//   y_{n+1} = z_{s-1}  (order q: ERK22b 2, ERK33a 3, ERK45a 4).
+// Embedding: row s of W taken as a stage from z_{s-2} over [c_{s-2}, 1], giving y^_{n+1}
+// (order p = q - 1); it costs one more fast solve over the last stage interval (none for
+// ERK22b, whose embedding is z_1).  The slow error estimate is
+//   e = || y_{n+1} - y^_{n+1} ||,  || x || = sqrt( (1/n) sum_i (x_i / (rtol |y_n,i| + atol))^2 )
+// (the weighted RMS norm of SUNDIALS, weights from the step's start).
+//
+// Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
+// infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984): `controller`
+//   decoupled: the slow step by an I controller on e, H' = H min(10, max(0.2, 0.85 e^(-1/(p+1)))),
+//     accepted when e <= 1 (no growth right after a rejection); the fast method keeps
+//     its own control at the same rtol/atol.  The two levels do not exchange anything.
+//   off: fixed slow step H (`H`; output times on its grid), no estimate computed.
+// The first slow step comes from Hairer, Norsett & Wanner's starting-step estimate on fS
+// (Solving ODEs I, II.4), at most the distance to the first output.
+//
+// Fast method (`inner` = erk): an explicit Runge-Kutta table (`inner_table`) on
+// v' = fF + r_i.  Adaptive (no `m`): an embedded pair, bs32 (Bogacki-Shampine 3(2)) or
+// dp54 (Dormand-Prince 5(4)), both FSAL within a stage interval, with an I controller
+// h' = h min(5, max(0.2, 0.9 e_f^(-1/(p_f+1)))) on the weighted RMS norm of the fast
+// components only (the slow components follow the forcing polynomial, which every table
+// integrates exactly), rtol/atol as the slow level; the last step is shortened into the
+// stage end, and the step size carries over from one stage to the next.
+// Fixed (`m` given): steps h = H/m from each stage start, the last one shortened into
+// the stage end, ceil(dc_i m) steps per stage: with control off this is what MRIStep
+// 6.4.1 does with an ARKStep inner stepper at fixed step H/m, so (coupling, H, m,
+// inner_table) reproduce arkode-mri to rounding (tests/mri_adaptive_test.cc).
+// There is no implicit or exponential fast option yet: a stiff fast group makes the
+// explicit inner method take steps at its stability bound (the adaptive control finds
+// it), which is correct but costly.
+//
+// Counters: steps_slow / steps_slow_rejected, steps_fast / steps_fast_rejected (accepted
+// and rejected steps of each level), error_test_failures = both rejections; slow calls
+// are s - 1 per attempted step (F_0 .. F_{s-2}; F_0 is kept across a rejection), fast
+// calls one per inner stage (FSAL saves one per accepted adaptive step).
+// Nothing is allocated per step: every vector is sized at construction.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "methods/integrator.h"
+#include "methods/integrator_registry.h"
+#include "methods/mri_adaptive_tables.h"
+
+namespace quadmr {
+
+enum class MriController { kDecoupled, kOff };
+
+struct MriAdaptiveSettings {
+  const MriGarkCoupling* coupling = nullptr;
+  const InnerRkTable* inner = nullptr;
+  MriController controller = MriController::kDecoupled;
+  double H = 0.0;  // controller off: the fixed slow step
+  int m = 0;       // > 0: fixed inner steps h = H/m; 0: adaptive inner method
+  double rtol = 1e-6, atol = 1e-10;
+  // Tests only: advance with the embedded solution instead of y_{n+1}, to measure the
+  // embedding's order at a fixed step.
+  bool propagate_embedding = false;
+};
+
+// Validates IntegratorOptions (coupling, H, m, rtol, atol, inner, inner_table,
+// controller); throws InputError with a one-line message naming the field and the valid
+// choices.
+MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& options);
+
+template <int N>
+class MriAdaptive final : public Integrator<N> {
+ public:
+  using typename Integrator<N>::State;
+  MriAdaptive(const OdeSystem<N>& system, const Partition& partition,
+              const MriAdaptiveSettings& settings);
+  std::optional<double> macro_step() const override {
+    if (settings_.controller == MriController::kOff) return settings_.H;
+    return std::nullopt;
+  }
+  std::string name() const override { return "mri-adaptive"; }
+  const MriAdaptiveSettings& settings() const { return settings_; }
+
+ private:
+  void DoReset(double t0, const State& y0) override;
+  bool DoAdvanceTo(double tout) override;
+  bool AdvanceFixed(double tout);
+  bool AdvanceAdaptive(double tout);
+
+  // One slow step from (t, y) of size H into y_new_; with `estimate` also the
+  // embedded solution and err = its weighted RMS distance.  False on an inner failure
+  // (reason_ says why).
+  bool SlowStep(double t, double H, const State& y, bool estimate, double& err);
+  // Row `row` of the coupling taken as a stage from `start` over [t + ca H, t + cb H]
+  // into `out`, with the slow RHS values F_0 .. F_{ncols-1}.
+  bool Stage(int row, int ncols, double t, double H, double ca, double cb, const State& start,
+             State& out);
+  // The fast ODE v' = fF + r on [ta, tb] in place (forcing R_ in normalised time over
+  // [ta, tb]).
+  bool FastSolve(double ta, double tb, double H, State& v);
+  // One explicit RK step of the inner table from (tk, v) of size h into v_new_, with
+  // the embedded error estimate (weighted RMS over the fast components) when `estimate`.
+  double InnerStep(double tk, double h, double ta, double span, const State& v, bool estimate);
+  void Forced(double t, double ta, double span, const State& v, State& k);
+  double InitialSlowStep(double t, const State& y, double tout);
+  double SlowNorm(const State& x, const State& scale_from) const;
+
+  MriAdaptiveSettings settings_;
+  const MriGarkCoupling& cp_;
+  const InnerRkTable& tab_;
+  std::vector<int> fast_index_;
+  // Work space (sized once).
+  std::vector<State> F_, z_, K_;
+  std::vector<State> R_;  // forcing coefficients, one per coupling matrix
+  State y_new_, y_hat_, v_new_, v_err_, stage_, f_fast_, w_;
+  std::string reason_;
+  double t0_ = 0.0;
+  std::int64_t n_ = 0;      // fixed mode: steps taken since Reset
+  double H_next_ = 0.0;     // adaptive: the proposed slow step (0: not yet estimated)
+  double h_fast_ = 0.0;     // adaptive inner: the proposed fast step (0: none yet)
+  bool have_F0_ = false;    // F_[0] holds fS at the current (t, y)
+  bool k0_valid_ = false;   // K_[0] holds the forced fF at the inner step's start
+};
+
+// The registry's factory (integrator_registry.cc).
+template <int N>
+std::unique_ptr<Integrator<N>> MakeMriAdaptive(const IntegratorOptions& options,
+                                               const OdeSystem<N>& system,
+                                               const Partition& partition) {
+  return std::make_unique<MriAdaptive<N>>(system, partition, ParseMriAdaptive(options));
+}
+
+}  // namespace quadmr

@@ -1,0 +1,210 @@
+#include "methods/mri_adaptive_tables.h"
+
+namespace quadmr {
+
+namespace {
+
+// ERK22b: the MIS coupling of the Heun-Euler pair (c = 0, 1; a21 = 1; b = 1/2, 1/2;
+// embedding d = 1, 0), as SUNDIALS 7.2 builds it (MRIStepCoupling_MIStoMRI): padded with
+// a stage at c = 1 since A's last row is not b, rows A_i - A_{i-1}, the padded row
+// b - A_last, the embedding row d - A_last = 0.  So z_1 is the fast solution forced by
+// fS(y_n) (multirate Euler, order 1, the embedding), and y_{n+1} = z_1 + H/2 (fS_1 - fS_0).
+MriGarkCoupling Erk22b() {
+  MriGarkCoupling m;
+  m.name = "ERK22b";
+  m.order = 2;
+  m.embedding_order = 1;
+  m.stages = 3;
+  m.nmat = 1;
+  m.c = {0.0, 1.0, 1.0};
+  m.W[0][1][0] = 1.0;
+  m.W[0][2][0] = -0.5;
+  m.W[0][2][1] = 0.5;
+  // m.W[0][3][*] = 0: the embedding is z_1.
+  return m;
+}
+
+MriGarkCoupling Erk33a() {
+  MriGarkCoupling m;
+  m.name = "ERK33a";
+  m.order = 3;
+  m.embedding_order = 2;
+  m.stages = 4;
+  m.nmat = 2;
+  m.c = {0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0};
+  auto& W0 = m.W[0];
+  auto& W1 = m.W[1];
+  W0[1][0] = 1.0 / 3.0;
+  W0[2][0] = -1.0 / 3.0;
+  W0[2][1] = 2.0 / 3.0;
+  W0[3][1] = -2.0 / 3.0;
+  W0[3][2] = 1.0;
+  W0[4][0] = 1.0 / 12.0;
+  W0[4][1] = -1.0 / 3.0;
+  W0[4][2] = 7.0 / 12.0;
+  W1[3][0] = 0.5;
+  W1[3][2] = -0.5;
+  return m;
+}
+
+MriGarkCoupling Erk45a() {
+  MriGarkCoupling m;
+  m.name = "ERK45a";
+  m.order = 4;
+  m.embedding_order = 3;
+  m.stages = 6;
+  m.nmat = 2;
+  m.c = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0};
+  auto& W0 = m.W[0];
+  auto& W1 = m.W[1];
+  W0[1][0] = 0.2;
+  W0[2][0] = -53.0 / 16.0;
+  W0[2][1] = 281.0 / 80.0;
+  W0[3][0] = -36562993.0 / 71394880.0;
+  W0[3][1] = 34903117.0 / 17848720.0;
+  W0[3][2] = -88770499.0 / 71394880.0;
+  W0[4][0] = -7631593.0 / 71394880.0;
+  W0[4][1] = -166232021.0 / 35697440.0;
+  W0[4][2] = 6068517.0 / 1519040.0;
+  W0[4][3] = 8644289.0 / 8924360.0;
+  W0[5][0] = 277061.0 / 303808.0;
+  W0[5][1] = -209323.0 / 1139280.0;
+  W0[5][2] = -1360217.0 / 1139280.0;
+  W0[5][3] = -148789.0 / 56964.0;
+  W0[5][4] = 147889.0 / 45120.0;
+  W0[6][0] = -88227.0 / 47470.0;
+  W0[6][1] = 756870829.0 / 340217490.0;
+  W0[6][2] = -713704111.0 / 1360869960.0;
+  W0[6][3] = -31967827.0 / 340217490.0;
+  W0[6][4] = 129673.0 / 286680.0;
+  W1[2][0] = 503.0 / 80.0;
+  W1[2][1] = -503.0 / 80.0;
+  W1[3][0] = -1365537.0 / 35697440.0;
+  W1[3][1] = 4963773.0 / 7139488.0;
+  W1[3][2] = -1465833.0 / 2231090.0;
+  W1[4][0] = 66974357.0 / 35697440.0;
+  W1[4][1] = 21445367.0 / 7139488.0;
+  W1[4][2] = -3.0;
+  W1[4][3] = -8388609.0 / 4462180.0;
+  W1[5][0] = -18227.0 / 7520.0;
+  W1[5][1] = 2.0;
+  W1[5][2] = 1.0;
+  W1[5][3] = 5.0;
+  W1[5][4] = -41933.0 / 7520.0;
+  W1[6][0] = 6213.0 / 1880.0;
+  W1[6][1] = -6213.0 / 1880.0;
+  return m;
+}
+
+// Kutta's third-order method (SPEC 1.4's `rk3`, the table ark_kpr_mri.c builds).
+InnerRkTable Rk3() {
+  InnerRkTable t;
+  t.name = "rk3";
+  t.order = 3;
+  t.stages = 3;
+  t.c = {0.0, 0.5, 1.0};
+  t.A[1][0] = 0.5;
+  t.A[2][0] = -1.0;
+  t.A[2][1] = 2.0;
+  t.b = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0};
+  return t;
+}
+
+// The classic fourth-order method (`rk4`).
+InnerRkTable Rk4() {
+  InnerRkTable t;
+  t.name = "rk4";
+  t.order = 4;
+  t.stages = 4;
+  t.c = {0.0, 0.5, 0.5, 1.0};
+  t.A[1][0] = 0.5;
+  t.A[2][1] = 0.5;
+  t.A[3][2] = 1.0;
+  t.b = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  return t;
+}
+
+// Bogacki & Shampine's 3(2) pair (Appl. Math. Lett. 2 (1989) 321-325), FSAL; SUNDIALS'
+// ARKODE_BOGACKI_SHAMPINE_4_2_3.
+InnerRkTable Bs32() {
+  InnerRkTable t;
+  t.name = "bs32";
+  t.order = 3;
+  t.embedding_order = 2;
+  t.stages = 4;
+  t.fsal = true;
+  t.c = {0.0, 0.5, 0.75, 1.0};
+  t.A[1][0] = 0.5;
+  t.A[2][1] = 0.75;
+  t.A[3][0] = 2.0 / 9.0;
+  t.A[3][1] = 1.0 / 3.0;
+  t.A[3][2] = 4.0 / 9.0;
+  t.b = {2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0};
+  t.bhat = {7.0 / 24.0, 0.25, 1.0 / 3.0, 0.125};
+  return t;
+}
+
+// Dormand & Prince's 5(4) pair (J. Comput. Appl. Math. 6 (1980) 19-26), FSAL; SUNDIALS'
+// ARKODE_DORMAND_PRINCE_7_4_5.
+InnerRkTable Dp54() {
+  InnerRkTable t;
+  t.name = "dp54";
+  t.order = 5;
+  t.embedding_order = 4;
+  t.stages = 7;
+  t.fsal = true;
+  t.c = {0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0};
+  t.A[1][0] = 0.2;
+  t.A[2][0] = 3.0 / 40.0;
+  t.A[2][1] = 9.0 / 40.0;
+  t.A[3][0] = 44.0 / 45.0;
+  t.A[3][1] = -56.0 / 15.0;
+  t.A[3][2] = 32.0 / 9.0;
+  t.A[4][0] = 19372.0 / 6561.0;
+  t.A[4][1] = -25360.0 / 2187.0;
+  t.A[4][2] = 64448.0 / 6561.0;
+  t.A[4][3] = -212.0 / 729.0;
+  t.A[5][0] = 9017.0 / 3168.0;
+  t.A[5][1] = -355.0 / 33.0;
+  t.A[5][2] = 46732.0 / 5247.0;
+  t.A[5][3] = 49.0 / 176.0;
+  t.A[5][4] = -5103.0 / 18656.0;
+  t.b = {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0};
+  for (int j = 0; j < 6; ++j) t.A[6][j] = t.b[j];
+  t.bhat = {5179.0 / 57600.0,     0.0,           7571.0 / 16695.0, 393.0 / 640.0,
+            -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0};
+  return t;
+}
+
+std::string StripPrefix(std::string s) {
+  for (const char* prefix : {"ARKODE_", "MRI_GARK_"})
+    if (s.rfind(prefix, 0) == 0) s = s.substr(std::string(prefix).size());
+  return s;
+}
+
+}  // namespace
+
+const std::vector<MriGarkCoupling>& MriGarkCouplings() {
+  static const std::vector<MriGarkCoupling> couplings = {Erk22b(), Erk33a(), Erk45a()};
+  return couplings;
+}
+
+const std::vector<InnerRkTable>& InnerRkTables() {
+  static const std::vector<InnerRkTable> tables = {Rk3(), Rk4(), Bs32(), Dp54()};
+  return tables;
+}
+
+const MriGarkCoupling* FindMriGarkCoupling(const std::string& name) {
+  const std::string bare = StripPrefix(name);
+  for (const auto& c : MriGarkCouplings())
+    if (c.name == bare) return &c;
+  return nullptr;
+}
+
+const InnerRkTable* FindInnerRkTable(const std::string& name) {
+  for (const auto& t : InnerRkTables())
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+}  // namespace quadmr

@@ -1,0 +1,60 @@
+#pragma once
+// The coefficient tables of `mri-adaptive` (methods/mri_adaptive.h): the explicit
+// MRI-GARK couplings with their embeddings, and the inner explicit Runge-Kutta tables.
+// Plain data, checked by tests/mri_adaptive_test.cc against SUNDIALS 6.4.1 (the method
+// rows of ERK33a and ERK45a; ERK22b's rows against MRIStepCoupling_MIStoMRI of the
+// Heun-Euler table; the inner tables against ARKodeButcherTable_LoadERK).
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace quadmr {
+
+// An explicit MRI-GARK coupling (Sandu, "A class of multirate infinitesimal GARK
+// methods", SIAM J. Numer. Anal. 57 (2019) 2300-2327), in SUNDIALS' layout: s stages
+// with abscissae 0 = c_0 <= c_1 <= ... <= c_{s-1} = 1, and nmat coupling matrices W^k
+// of s + 1 rows: rows 1 .. s-1 give the method's stages, row s the embedding
+// (SUNDIALS 7.2's convention: the embedding is the coupling's last row).  Stage i
+// (1 <= i <= s-1) solves the fast ODE on [t_n + c_{i-1} H, t_n + c_i H]
+//   v' = fF(t, v) + (1 / dc_i) sum_{j < i} gamma_ij(theta) fS(t_n + c_j H, z_j),
+//   gamma_ij(theta) = sum_k W^k_ij theta^k,  theta = (t - t_n - c_{i-1} H) / (dc_i H),
+// dc_i = c_i - c_{i-1}, from v = z_{i-1}; z_i is its end value.  A stage with dc_i = 0
+// is an explicit slow update z_i = z_{i-1} + H sum_j (sum_k W^k_ij / (k + 1)) fS_j.
+// y_{n+1} = z_{s-1}.  The embedding is row s taken like a stage from z_{s-2} over
+// [c_{s-2}, 1] (SUNDIALS 7.2, mriStepCoupling_GetStageType: its dc is c_{s-1} -
+// c_{s-2}).  Coefficients as published with SUNDIALS 7.2 (src/arkode/
+// arkode_mri_tables.def); ERK45a's embedding as corrected in Sandu, arXiv:1808.02759.
+struct MriGarkCoupling {
+  static constexpr int kMaxStages = 6;
+  std::string name;  // "ERK22b", "ERK33a", "ERK45a"
+  int order = 0;            // q, of y_{n+1}
+  int embedding_order = 0;  // p, of the embedded solution
+  int stages = 0;           // s
+  int nmat = 0;
+  std::array<double, kMaxStages> c{};
+  // W[k][i][j], i = 0 .. s (row s: the embedding), j = 0 .. s-1.
+  std::array<std::array<std::array<double, kMaxStages>, kMaxStages + 1>, 2> W{};
+};
+
+// An explicit Runge-Kutta table for the fast ODE, with an embedding where it has one.
+struct InnerRkTable {
+  static constexpr int kMaxStages = 7;
+  std::string name;          // "rk3", "rk4", "bs32", "dp54"
+  int order = 0;             // of b
+  int embedding_order = 0;   // of bhat; 0: no embedding (fixed step only)
+  int stages = 0;
+  bool fsal = false;  // last stage at c = 1 with A's last row = b: reused as the next first
+  std::array<double, kMaxStages> c{}, b{}, bhat{};
+  std::array<std::array<double, kMaxStages>, kMaxStages> A{};
+};
+
+// The couplings and inner tables by name, in a fixed order.
+const std::vector<MriGarkCoupling>& MriGarkCouplings();
+const std::vector<InnerRkTable>& InnerRkTables();
+// Looks a coupling up by its name, with or without SUNDIALS' prefixes (ARKODE_,
+// MRI_GARK_); nullptr when unknown.
+const MriGarkCoupling* FindMriGarkCoupling(const std::string& name);
+const InnerRkTable* FindInnerRkTable(const std::string& name);
+
+}  // namespace quadmr

@@ -1,0 +1,287 @@
+// mri-adaptive (methods/mri_adaptive.h), verified three ways (issue 21):
+//   - its tables: the method rows equal SUNDIALS 6.4.1's couplings (ERK33a, ERK45a
+//     loaded; ERK22b built from the Heun-Euler table), every row is consistent, the
+//     inner pairs equal SUNDIALS' ERK tables;
+//   - control off, same H, m and tables: it reproduces arkode-mri (MRIStep 6.4.1) on kpr
+//     to 1e-12 relative;
+//   - observed orders on kpr: 2, 3, 4 for the method rows, 1, 2, 3 for the embeddings;
+//   - adaptive: the error follows the tolerance (slope of log error against log tol)
+//     from 1e-3 to 1e-8 on kpr and quadrotor-rotors; counters and bad options.
+
+#include <gtest/gtest.h>
+
+#include <arkode/arkode_butcher_erk.h>
+#include <arkode/arkode_mristep.h>
+#include <cmath>
+#include <vector>
+
+#include "kpr_setup.h"
+#include "methods/mri_adaptive.h"
+#include "simulation/config.h"
+#include "simulation/problem.h"
+#include "simulation/registry.h"
+
+namespace quadmr {
+namespace {
+
+using kpr_setup::Kpr;
+using kpr_setup::KprSplit;
+
+void ExpectMethodRowsEqual(const MriGarkCoupling& ours, MRIStepCoupling theirs) {
+  ASSERT_NE(theirs, nullptr);
+  ASSERT_EQ(ours.stages, theirs->stages) << ours.name;
+  ASSERT_LE(theirs->nmat, ours.nmat) << ours.name;
+  EXPECT_EQ(ours.order, theirs->q) << ours.name;
+  for (int i = 0; i < ours.stages; ++i) {
+    EXPECT_NEAR(ours.c[i], theirs->c[i], 1e-15) << ours.name << " c" << i;
+    for (int k = 0; k < ours.nmat; ++k)
+      for (int j = 0; j < ours.stages; ++j) {
+        const double w = k < theirs->nmat ? theirs->W[k][i][j] : 0.0;
+        EXPECT_NEAR(ours.W[k][i][j], w, 1e-15 * std::max(1.0, std::abs(w)))
+            << ours.name << " W" << k << "[" << i << "][" << j << "]";
+      }
+  }
+  MRIStepCoupling_Free(theirs);
+}
+
+TEST(MriAdaptiveTables, MethodRowsEqualSundials641Couplings) {
+  ExpectMethodRowsEqual(*FindMriGarkCoupling("ERK33a"),
+                        MRIStepCoupling_LoadTable(ARKODE_MRI_GARK_ERK33a));
+  ExpectMethodRowsEqual(*FindMriGarkCoupling("ERK45a"),
+                        MRIStepCoupling_LoadTable(ARKODE_MRI_GARK_ERK45a));
+  // ERK22b is not in 6.4.1: SUNDIALS 7.2 builds it from the Heun-Euler table.
+  ARKodeButcherTable heun = ARKodeButcherTable_LoadERK(ARKODE_HEUN_EULER_2_1_2);
+  ExpectMethodRowsEqual(*FindMriGarkCoupling("ERK22b"), MRIStepCoupling_MIStoMRI(heun, 2, 1));
+  ARKodeButcherTable_Free(heun);
+}
+
+// Every row (stages and the embedding) advances the slow part by its interval:
+// sum_j sum_k W^k_ij / (k + 1) = dc_i (the embedding's dc is 1 - c_{s-2}).
+TEST(MriAdaptiveTables, EveryRowIsConsistent) {
+  for (const auto& cp : MriGarkCouplings()) {
+    for (int i = 1; i <= cp.stages; ++i) {
+      double sum = 0.0;
+      for (int k = 0; k < cp.nmat; ++k)
+        for (int j = 0; j < cp.stages; ++j) sum += cp.W[k][i][j] / (k + 1);
+      const double dc = i < cp.stages ? cp.c[i] - cp.c[i - 1] : 1.0 - cp.c[cp.stages - 2];
+      EXPECT_NEAR(sum, dc, 1e-14) << cp.name << " row " << i;
+      // An explicit row uses the stages before it only (the embedding: up to s-2).
+      const int last = i < cp.stages ? i - 1 : cp.stages - 2;
+      for (int k = 0; k < cp.nmat; ++k)
+        for (int j = last + 1; j < cp.stages; ++j)
+          EXPECT_EQ(cp.W[k][i][j], 0.0) << cp.name << " row " << i << " col " << j;
+    }
+  }
+  EXPECT_EQ(FindMriGarkCoupling("ARKODE_MRI_GARK_ERK45a"), FindMriGarkCoupling("ERK45a"));
+  EXPECT_EQ(FindMriGarkCoupling("ERK99"), nullptr);
+}
+
+TEST(MriAdaptiveTables, InnerPairsEqualSundialsErkTables) {
+  const std::pair<const char*, int> pairs[] = {{"bs32", ARKODE_BOGACKI_SHAMPINE_4_2_3},
+                                               {"dp54", ARKODE_DORMAND_PRINCE_7_4_5}};
+  for (const auto& [name, id] : pairs) {
+    const InnerRkTable& t = *FindInnerRkTable(name);
+    ARKodeButcherTable b = ARKodeButcherTable_LoadERK(static_cast<ARKODE_ERKTableID>(id));
+    ASSERT_EQ(t.stages, b->stages) << name;
+    EXPECT_EQ(t.order, b->q) << name;
+    EXPECT_EQ(t.embedding_order, b->p) << name;
+    for (int i = 0; i < t.stages; ++i) {
+      EXPECT_NEAR(t.c[i], b->c[i], 1e-15) << name;
+      EXPECT_NEAR(t.b[i], b->b[i], 1e-15) << name;
+      EXPECT_NEAR(t.bhat[i], b->d[i], 1e-15) << name;
+      for (int j = 0; j < t.stages; ++j) EXPECT_NEAR(t.A[i][j], b->A[i][j], 1e-14) << name;
+    }
+    ARKodeButcherTable_Free(b);
+  }
+}
+
+IntegratorOptions Fixed(const std::string& coupling, double H, int m, const std::string& inner) {
+  IntegratorOptions o;
+  o.name = "mri-adaptive";
+  o.coupling = coupling;
+  o.H = H;
+  o.m = m;
+  o.inner_table = inner;
+  return o;
+}
+
+// Runs kpr from its exact initial state to each of `times`; the states reached.
+std::vector<Vector<2>> RunKpr(Integrator<2>& integrator, const std::vector<double>& times) {
+  integrator.Reset(0.0, Kpr().Exact(0.0));
+  std::vector<Vector<2>> out;
+  for (double t : times) {
+    EXPECT_TRUE(integrator.AdvanceTo(t)) << integrator.status().reason;
+    out.push_back(integrator.y());
+  }
+  return out;
+}
+
+std::vector<double> Grid(double dt, int n) {
+  std::vector<double> t;
+  for (int k = 1; k <= n; ++k) t.push_back(k * dt);
+  return t;
+}
+
+double MaxError(const std::vector<Vector<2>>& y, const std::vector<double>& times) {
+  double e = 0.0;
+  for (size_t k = 0; k < y.size(); ++k)
+    e = std::max(e, (y[k] - Kpr().Exact(times[k])).cwiseAbs().maxCoeff());
+  return e;
+}
+
+// Control off, the same H, m and inner table: MRIStep 6.4.1 to rounding.  m = 10 makes
+// ERK33a's inner stepper shorten its last step in each stage interval (dc m = 10/3).
+TEST(MriAdaptive, ControlOffReproducesArkodeMri641OnKpr) {
+  struct Case { const char* coupling; const char* inner; };
+  for (const Case c : {Case{"ERK33a", "rk3"}, Case{"ERK45a", "rk4"}}) {
+    const double H = 0.01;
+    const int m = 10;
+    auto ours = MakeIntegrator<2>(Fixed(c.coupling, H, m, c.inner), Kpr(), KprSplit());
+    auto theirs = MakeIntegrator<2>(
+        kpr_setup::Mri(std::string("MRI_GARK_") + c.coupling, H, m, c.inner), Kpr(), KprSplit());
+    const std::vector<double> times = Grid(0.1, 20);  // t in [0, 2]
+    const auto a = RunKpr(*ours, times);
+    const auto b = RunKpr(*theirs, times);
+    double worst = 0.0;
+    for (size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k] - b[k]).norm() / b[k].norm());
+    EXPECT_LT(worst, 1e-12) << c.coupling;
+    EXPECT_GT(MaxError(b, times), 1e3 * worst) << "agreement far inside the method error";
+    EXPECT_EQ(ours->stats().steps_slow, theirs->stats().steps_slow) << c.coupling;
+    EXPECT_EQ(ours->stats().steps_fast, theirs->stats().steps_fast) << c.coupling;
+    EXPECT_EQ(ours->stats().steps_slow_rejected, 0);
+  }
+}
+
+// Error at t = 1 over a halving of H (m fixed, so h = H/m halves too; the inner table's
+// order is >= the coupling's), with the method rows and with the embedding propagated.
+double KprFixedError(const MriGarkCoupling& cp, double H, bool embedding) {
+  MriAdaptiveSettings s;
+  s.coupling = &cp;
+  s.inner = FindInnerRkTable("rk4");
+  s.controller = MriController::kOff;
+  s.H = H;
+  s.m = 5;
+  s.propagate_embedding = embedding;
+  MriAdaptive<2> integrator(Kpr(), KprSplit(), s);
+  const std::vector<double> times = Grid(0.1, 10);
+  return MaxError(RunKpr(integrator, times), times);
+}
+
+TEST(MriAdaptive, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
+  for (const auto& cp : MriGarkCouplings()) {
+    for (bool embedding : {false, true}) {
+      // kpr's slow part is stiff (G = -100): the embeddings reach their asymptotic
+      // order only below H ~ 0.002 (at H = 0.01 ERK33a's looks like 2.5, ERK45a's 3.7).
+      const double e1 = KprFixedError(cp, 0.00125, embedding);
+      const double e2 = KprFixedError(cp, 0.000625, embedding);
+      const double order = std::log2(e1 / e2);
+      const int expected = embedding ? cp.embedding_order : cp.order;
+      EXPECT_NEAR(order, expected, 0.3)
+          << cp.name << (embedding ? " embedding" : "") << ": errors " << e1 << ", " << e2;
+    }
+  }
+}
+
+// Least-squares slope of log error against log tol.
+double Slope(const std::vector<double>& tol, const std::vector<double>& err) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(tol.size());
+  for (size_t k = 0; k < tol.size(); ++k) {
+    const double x = std::log10(tol[k]), y = std::log10(err[k]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+const std::vector<double> kTolerances = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
+
+TEST(MriAdaptive, ErrorIsProportionalToToleranceOnKpr) {
+  for (const auto& cp : MriGarkCouplings()) {
+    std::vector<double> err;
+    for (double tol : kTolerances) {
+      IntegratorOptions o;
+      o.name = "mri-adaptive";
+      o.coupling = cp.name;
+      o.rtol = o.atol = tol;
+      auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+      const std::vector<double> times = Grid(0.1, 20);
+      err.push_back(MaxError(RunKpr(*integrator, times), times));
+      const RunStats& s = integrator->stats();
+      EXPECT_GT(s.steps_fast, s.steps_slow) << cp.name;
+      EXPECT_EQ(s.error_test_failures, s.steps_slow_rejected + s.steps_fast_rejected);
+    }
+    const double slope = Slope(kTolerances, err);
+    EXPECT_GT(slope, 0.75) << cp.name;
+    EXPECT_LT(slope, 1.25) << cp.name;
+    for (size_t k = 0; k < err.size(); ++k)
+      EXPECT_LT(err[k], 100 * kTolerances[k]) << cp.name << " tol " << kTolerances[k];
+  }
+}
+
+TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
+  const Registry reg = Registry::BuiltIn();
+  const Config c = ParseConfig(reg, LoadConfigTable(std::nullopt, {"model=quadrotor-rotors",
+                                                                   "t_final=1"}));
+  const auto problem = BuildProblem(reg, c);
+  const Partition rotors = reg.partition("quadrotor-rotors", "rotors");
+  IntegratorOptions ref;
+  ref.name = "cvode";
+  ref.rtol = ref.atol = 1e-12;
+  const RunResult exact = problem->Simulate(ref, rotors, 0.1);
+  ASSERT_TRUE(exact.status.ok) << exact.status.reason;
+  const Eigen::ArrayXd scale = exact.y.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-3;
+  std::vector<double> err;
+  for (double tol : kTolerances) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.rtol = o.atol = tol;
+    const RunResult r = problem->Simulate(o, rotors, 0.1);
+    ASSERT_TRUE(r.status.ok) << r.status.reason;
+    ASSERT_EQ(r.y.rows(), exact.y.rows());
+    double e = 0.0;
+    for (Eigen::Index k = 0; k < r.y.rows(); ++k)
+      e = std::max(e, ((r.y.row(k) - exact.y.row(k)).transpose().array() / scale).abs().maxCoeff());
+    err.push_back(e);
+  }
+  const double slope = Slope(kTolerances, err);
+  EXPECT_GT(slope, 0.75);
+  EXPECT_LT(slope, 1.25);
+}
+
+TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
+  auto error_of = [](IntegratorOptions o) {
+    o.name = "mri-adaptive";
+    return kpr_setup::InputErrorOf(o);
+  };
+  IntegratorOptions o;
+  o.coupling = "ERK99";
+  EXPECT_NE(error_of(o).find("integrator.coupling: unknown value 'ERK99'"), std::string::npos)
+      << error_of(o);
+  EXPECT_NE(error_of(o).find("ERK45a"), std::string::npos);
+  o = {};
+  o.controller = "pid";
+  EXPECT_NE(error_of(o).find("integrator.controller"), std::string::npos) << error_of(o);
+  EXPECT_NE(error_of(o).find("decoupled"), std::string::npos) << error_of(o);
+  o = {};
+  o.inner = "dirk";
+  EXPECT_NE(error_of(o).find("integrator.inner"), std::string::npos) << error_of(o);
+  o = {};
+  o.inner_table = "rk4";  // adaptive inner needs an embedding
+  EXPECT_NE(error_of(o).find("integrator.inner_table: rk4 has no embedded"), std::string::npos)
+      << error_of(o);
+  o = {};
+  o.controller = "off";
+  EXPECT_NE(error_of(o).find("integrator.H: required"), std::string::npos) << error_of(o);
+  o = {};
+  o.H = 0.01;
+  o.rtol = 1e-6;
+  EXPECT_NE(error_of(o).find("integrator.rtol"), std::string::npos) << error_of(o);
+  o = {};
+  o.controller = "decoupled";
+  o.H = 0.01;
+  EXPECT_NE(error_of(o).find("integrator.H"), std::string::npos) << error_of(o);
+  for (const auto& e : {error_of(o)}) EXPECT_EQ(e.find('\n'), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quadmr
