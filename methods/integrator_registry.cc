@@ -155,9 +155,10 @@ const std::vector<Entry>& Entries() {
           "from rtol/atol, fast group by an adaptive embedded explicit pair (or m fixed inner "
           "steps H/m); controller = off with H: fixed slow step (equals arkode-mri)",
           {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
-          "coupling = ERK33a, rtol = 1e-6, atol = 1e-10, inner = erk, inner_table = bs32 "
-          "(order <= 3) or dp54 (order 4), controller = decoupled; H given: controller = off, "
-          "m = 4, inner_table = rk3 (order <= 3) or rk4",
+          "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, inner = erk, "
+          "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or off); "
+          "H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any of rk3, "
+          "rk4, bs32, dp54 with m)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},

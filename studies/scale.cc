@@ -1,7 +1,7 @@
 // Study `scale` (SPEC 4.9): the swarm of SPEC 1.7 from one vehicle to many, for every
-// integrator that applies: rk4, arkode-erk (adaptive), mr-euler-forward and
-// arkode-mri on the `paper` partition of every vehicle, cvode with dense, klu and
-// gmres.  For each (N, method): wall and CPU time of one run, its set-up (problem,
+// integrator that applies: rk4, arkode-erk (adaptive), mr-euler-forward, arkode-mri
+// and mri-adaptive (adaptive, at rtol) on the `paper` partition of every vehicle, cvode
+// with dense, klu and gmres.  For each (N, method): wall and CPU time of one run, its set-up (problem,
 // pattern, integrator), cost per vehicle-step and per vehicle, RHS evaluations per
 // vehicle, the Jacobian's non-zeros and the process's peak memory (getrusage).  Dense
 // runs to N = dense_max_N (its cost grows as N^3); above it a row says why not, and
@@ -66,6 +66,9 @@ std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
   mri.H = st.H;
   mri.m = st.m;
   v.push_back({"arkode-mri", "", mri, "paper"});
+  IntegratorOptions mra = opts("mri-adaptive");
+  mra.rtol = mra.atol = st.rtol;
+  v.push_back({"mri-adaptive", "", mra, "paper"});
   for (const char* ls : {"dense", "klu", "gmres"}) {
     IntegratorOptions cv = opts("cvode");
     cv.rtol = cv.atol = st.rtol;

@@ -38,8 +38,8 @@ IntegratorOptions Named(const char* name) {
   return o;
 }
 
-// rk4 over h; mr-euler-forward on every vehicle's `paper` over H (m fixed); arkode-erk
-// and cvode (klu, gmres) over rtol = atol.  Dense is left out: at N = 1000 its LU is
+// rk4 over h; mr-euler-forward on every vehicle's `paper` over H (m fixed); arkode-erk,
+// mri-adaptive (on `paper`) and cvode (klu, gmres) over rtol = atol.  Dense is left out: at N = 1000 its LU is
 // what the cost study already shows does not scale.
 std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Partition& none,
                                       const Partition& paper) {
@@ -58,6 +58,11 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                    }});
   lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {
                      IntegratorOptions o = Named("arkode-erk");
+                     o.rtol = o.atol = tol;
+                     return o;
+                   }});
+  lines.push_back({"mri-adaptive", paper, 1, "rtol", st.rtol, [](double tol) {
+                     IntegratorOptions o = Named("mri-adaptive");
                      o.rtol = o.atol = tol;
                      return o;
                    }});

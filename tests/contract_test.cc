@@ -105,8 +105,8 @@ TEST_P(EveryIntegrator, StatisticsAreConsistentWithTheWorkDone) {
   }
   if (i.traits.fixed_step && i.traits.hand_written) {
     EXPECT_EQ(s.steps_slow, 20);  // t in [0, 1] at H = 0.05
-    if (split) {
-      EXPECT_EQ(s.steps_fast, 20 * 2);  // m = 2 by default
+    if (split && !i.traits.adaptive) {
+      EXPECT_EQ(s.steps_fast, 20 * 2);  // m = 2 by default (mr-euler)
     }
   }
   EXPECT_GE(s.steps_fast, s.steps_slow);
