@@ -153,11 +153,11 @@ TEST(AnyDimension, A160000StateModelStepsWithoutAllocating) {
   for (int i = 1; i < kN; i += 2) half.fast.insert(i);
   const Eigen::VectorXd y0 = Eigen::VectorXd::LinSpaced(kN, 1.0, 2.0);
   for (const char* name : {"euler", "rk4", "mr-euler-backward", "mr-euler-forward",
-                           "mr-euler-interp", "arkode-erk"}) {
+                           "mr-euler-interp", "arkode-erk", "mri-adaptive"}) {
     SCOPED_TRACE(name);
     IntegratorOptions o;
     o.name = name;
-    if (std::string(name).rfind("mr-", 0) == 0) o.H = 0.001;
+    if (std::string(name).rfind("mr", 0) == 0) o.H = 0.001;  // mri-adaptive: control off
     else o.h = 0.001;
     auto integrator = MakeIntegrator<kDynamic>(o, chain, half);
     // 10 steps and 20 steps cost the same allocations: none is made per step (after a
@@ -186,11 +186,12 @@ TEST(AnyDimension, ASwarmOfAThousandVehiclesStepsWithoutAllocating) {
   for (int i = 0; i < swarm.vehicles(); ++i)
     for (int c : {kVx, kVy, kQ, kR}) paper.fast.insert(12 * i + c);
   const Eigen::VectorXd y0 = swarm.InitialState();
-  for (const char* name : {"rk4", "mr-euler-forward"}) {
+  for (const char* name : {"rk4", "mr-euler-forward", "mri-adaptive"}) {
     SCOPED_TRACE(name);
     IntegratorOptions o;
     o.name = name;
     if (std::string(name) == "rk4") o.h = 0.001;
+    else if (std::string(name) == "mri-adaptive") o.rtol = o.atol = 1e-6;  // both levels adaptive
     else o.H = 0.004;
     auto integrator = MakeIntegrator<kDynamic>(o, swarm, paper);
     AllocationsToReach(*integrator, y0, 0.04);
