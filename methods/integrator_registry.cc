@@ -156,7 +156,7 @@ const std::vector<Entry>& Entries() {
           "steps H/m); controller = off with H: fixed slow step (equals arkode-mri)",
           {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
           "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, inner = erk, "
-          "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or off); "
+          "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or htol: the fast tolerance adapted too; off); "
           "H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any of rk3, "
           "rk4, bs32, dp54 with m)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,

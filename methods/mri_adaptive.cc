@@ -51,8 +51,9 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   if (inner != "erk") ThrowUnknownChoice("integrator.inner", inner, {"erk"});
   if (o.controller) {
     if (*o.controller == "decoupled") s.controller = MriController::kDecoupled;
+    else if (*o.controller == "htol") s.controller = MriController::kHtol;
     else if (*o.controller == "off") s.controller = MriController::kOff;
-    else ThrowUnknownChoice("integrator.controller", *o.controller, {"decoupled", "off"});
+    else ThrowUnknownChoice("integrator.controller", *o.controller, {"decoupled", "htol", "off"});
   } else {
     s.controller = o.H ? MriController::kOff : MriController::kDecoupled;
   }
@@ -63,8 +64,8 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   } else if (o.H) {
     RequirePositive("integrator.H", o.H);
     throw InputError(
-        "integrator.H: a fixed slow step needs controller = off (controller = decoupled "
-        "chooses the slow step itself from rtol/atol)");
+        "integrator.H: a fixed slow step needs controller = off (controller = decoupled or "
+        "htol chooses the slow step itself from rtol/atol)");
   }
   if (o.m) s.m = RequireFactor("integrator.m", o.m, 1);
   else if (s.controller == MriController::kOff) s.m = kDefaultFixedFactor;
@@ -118,6 +119,7 @@ void MriAdaptive<N>::DoReset(double t0, const State&) {
   h_fast_ = 0.0;
   have_F0_ = false;
   k0_valid_ = false;
+  tolfac_ = 1.0;
 }
 
 template <int N>
@@ -169,6 +171,7 @@ bool MriAdaptive<N>::AdvanceAdaptive(double tout) {
     const double H = to_end ? tout - t : H_next_;
     double err = 0.0;
     if (!SlowStep(t, H, this->y(), true, err)) return this->Fail(t, this->y(), reason_);
+    if (settings_.controller == MriController::kHtol) UpdateToleranceFactor();
     if (err <= 1.0) {
       const double t_next = to_end ? tout : t + H;
       if (settings_.propagate_embedding) y_new_ = y_hat_;
@@ -196,6 +199,18 @@ bool MriAdaptive<N>::AdvanceAdaptive(double tout) {
     }
   }
   return true;
+}
+
+// HTol: the fast error accumulated over the slow attempt, in units of the slow
+// tolerance, steers the fast tolerance factor (I controller of order 0, bias 1.5).
+template <int N>
+void MriAdaptive<N>::UpdateToleranceFactor() {
+  constexpr double kBias = 1.5, kMaxRelativeChange = 20.0, kMinFactor = 1e-5, kMaxFactor = 1.0;
+  const double dsm = tolfac_ * fast_err_sum_;
+  double next = dsm > 0.0 && std::isfinite(dsm) ? tolfac_ / (kBias * dsm)
+                                                 : tolfac_ * kMaxRelativeChange;
+  next = std::clamp(next, tolfac_ / kMaxRelativeChange, tolfac_ * kMaxRelativeChange);
+  tolfac_ = std::clamp(next, kMinFactor, kMaxFactor);
 }
 
 // Hairer, Norsett & Wanner's starting step (Solving ODEs I, II.4) on fS, order q.
@@ -232,6 +247,8 @@ template <int N>
 bool MriAdaptive<N>::SlowStep(double t, double H, const State& y, bool estimate, double& err) {
   const auto& f = this->rhs();
   const int s = cp_.stages;
+  fast_err_sum_ = 0.0;
+  accumulate_ = true;
   z_[0] = y;
   if (!have_F0_) {
     f.Slow(t, y, F_[0]);
@@ -247,6 +264,7 @@ bool MriAdaptive<N>::SlowStep(double t, double H, const State& y, bool estimate,
   }
   y_new_ = z_[static_cast<size_t>(s - 1)];
   if (!estimate) return true;
+  accumulate_ = false;  // the embedding's fast solve is not part of y_{n+1}
   if (!Stage(s, s - 1, t, H, cp_.c[static_cast<size_t>(s - 2)], cp_.c[static_cast<size_t>(s - 1)],
              z_[static_cast<size_t>(s - 2)], y_hat_))
     return false;
@@ -329,7 +347,7 @@ double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, co
     double e = 0.0;
     for (int j = 0; j < S; ++j)
       e += (tab_.b[static_cast<size_t>(j)] - tab_.bhat[static_cast<size_t>(j)]) * K_[static_cast<size_t>(j)][i];
-    e *= h / (settings_.rtol * std::abs(v[i]) + settings_.atol);
+    e *= h / (tolfac_ * (settings_.rtol * std::abs(v[i]) + settings_.atol));
     sum += e * e;
   }
   return std::sqrt(sum / static_cast<double>(fast_index_.size()));
@@ -378,6 +396,7 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
                                        rejections > 0 ? 1.0 : kFastMaxGrowth);
       h_fast_ = to_end && factor >= 1.0 ? std::max(h_fast_, h * factor) : h * factor;
       ++stats.steps_fast;
+      if (accumulate_) fast_err_sum_ += err;
       rejections = 0;
       if (++steps > kMaxInnerSteps) {
         reason_ = fmt::format("more than {} inner steps in one stage interval at t = {}",

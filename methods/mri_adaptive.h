@@ -31,6 +31,14 @@
 //   decoupled: the slow step by an I controller on e, H' = H min(10, max(0.2, 0.85 e^(-1/(p+1)))),
 //     accepted when e <= 1 (no growth right after a rejection); the fast method keeps
 //     its own control at the same rtol/atol.  The two levels do not exchange anything.
+//   htol: as decoupled for H, and the fast tolerances are tolfac * (rtol, atol) with
+//     the factor adapted after every slow attempt from the fast error accumulated over
+//     it, dsm = tolfac * sum of the accepted inner steps' estimates (in the fast norm),
+//     i.e. in units of the slow tolerance: tolfac' = tolfac / (1.5 dsm) (an I
+//     controller of order 0: the fast error is proportional to its tolerance), kept
+//     within [tolfac / 20, 20 tolfac] and [1e-5, 1] (SUNDIALS 7.2's MRIHTol defaults,
+//     sunadaptcontroller_mrihtol.c).  Acceptance is on the slow estimate alone; tolfac
+//     starts at 1 (the decoupled choice) at every Reset.
 //   off: fixed slow step H (`H`; output times on its grid), no estimate computed.
 // The first slow step comes from Hairer, Norsett & Wanner's starting-step estimate on fS
 // (Solving ODEs I, II.4), at most the distance to the first output.
@@ -66,7 +74,7 @@
 
 namespace quadmr {
 
-enum class MriController { kDecoupled, kOff };
+enum class MriController { kDecoupled, kHtol, kOff };
 
 struct MriAdaptiveSettings {
   const MriGarkCoupling* coupling = nullptr;
@@ -97,6 +105,8 @@ class MriAdaptive final : public Integrator<N> {
   }
   std::string name() const override { return "mri-adaptive"; }
   const MriAdaptiveSettings& settings() const { return settings_; }
+  // The fast tolerance factor (htol; 1 otherwise).
+  double tolerance_factor() const { return tolfac_; }
 
  private:
   void DoReset(double t0, const State& y0) override;
@@ -120,6 +130,7 @@ class MriAdaptive final : public Integrator<N> {
   double InnerStep(double tk, double h, double ta, double span, const State& v, bool estimate);
   void Forced(double t, double ta, double span, const State& v, State& k);
   double InitialSlowStep(double t, const State& y, double tout);
+  void UpdateToleranceFactor();
   double SlowNorm(const State& x, const State& scale_from) const;
 
   MriAdaptiveSettings settings_;
@@ -137,6 +148,9 @@ class MriAdaptive final : public Integrator<N> {
   double h_fast_ = 0.0;     // adaptive inner: the proposed fast step (0: none yet)
   bool have_F0_ = false;    // F_[0] holds fS at the current (t, y)
   bool k0_valid_ = false;   // K_[0] holds the forced fF at the inner step's start
+  double tolfac_ = 1.0;     // fast tolerances = tolfac_ * (rtol, atol)
+  double fast_err_sum_ = 0.0;  // accepted inner estimates of the current slow attempt
+  bool accumulate_ = true;     // false during the embedding's extra fast solve
 };
 
 // The registry's factory (integrator_registry.cc).

@@ -195,27 +195,43 @@ double Slope(const std::vector<double>& tol, const std::vector<double>& err) {
 
 const std::vector<double> kTolerances = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
 
+// Both controllers; htol also moves the fast tolerance factor (below 1 where the fast
+// error accumulated over a slow step's inner steps exceeds the slow tolerance, as with
+// bs32; dp54's few inner steps leave it at its maximum 1).
 TEST(MriAdaptive, ErrorIsProportionalToToleranceOnKpr) {
-  for (const auto& cp : MriGarkCouplings()) {
-    std::vector<double> err;
-    for (double tol : kTolerances) {
-      IntegratorOptions o;
-      o.name = "mri-adaptive";
-      o.coupling = cp.name;
-      o.rtol = o.atol = tol;
-      auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
-      const std::vector<double> times = Grid(0.1, 20);
-      err.push_back(MaxError(RunKpr(*integrator, times), times));
-      const RunStats& s = integrator->stats();
-      EXPECT_GT(s.steps_fast, s.steps_slow) << cp.name;
-      EXPECT_EQ(s.error_test_failures, s.steps_slow_rejected + s.steps_fast_rejected);
+  bool htol_tightened = false;
+  for (const char* controller : {"decoupled", "htol"})
+    for (const auto& cp : MriGarkCouplings()) {
+      SCOPED_TRACE(std::string(controller) + " " + cp.name);
+      std::vector<double> err;
+      for (double tol : kTolerances) {
+        IntegratorOptions o;
+        o.name = "mri-adaptive";
+        o.coupling = cp.name;
+        o.controller = controller;
+        o.rtol = o.atol = tol;
+        auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+        const std::vector<double> times = Grid(0.1, 20);
+        err.push_back(MaxError(RunKpr(*integrator, times), times));
+        const RunStats& s = integrator->stats();
+        EXPECT_GT(s.steps_fast, s.steps_slow);
+        EXPECT_EQ(s.error_test_failures, s.steps_slow_rejected + s.steps_fast_rejected);
+        const double factor = dynamic_cast<const MriAdaptive<2>&>(*integrator).tolerance_factor();
+        if (std::string(controller) == "htol") {
+          EXPECT_LE(factor, 1.0);
+          EXPECT_GE(factor, 1e-5);
+          htol_tightened = htol_tightened || factor < 0.5;
+        } else {
+          EXPECT_EQ(factor, 1.0);
+        }
+      }
+      const double slope = Slope(kTolerances, err);
+      EXPECT_GT(slope, 0.75);
+      EXPECT_LT(slope, 1.25);
+      for (size_t k = 0; k < err.size(); ++k)
+        EXPECT_LT(err[k], 100 * kTolerances[k]) << "tol " << kTolerances[k];
     }
-    const double slope = Slope(kTolerances, err);
-    EXPECT_GT(slope, 0.75) << cp.name;
-    EXPECT_LT(slope, 1.25) << cp.name;
-    for (size_t k = 0; k < err.size(); ++k)
-      EXPECT_LT(err[k], 100 * kTolerances[k]) << cp.name << " tol " << kTolerances[k];
-  }
+  EXPECT_TRUE(htol_tightened);
 }
 
 TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
@@ -230,10 +246,13 @@ TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
   const RunResult exact = problem->Simulate(ref, rotors, 0.1);
   ASSERT_TRUE(exact.status.ok) << exact.status.reason;
   const Eigen::ArrayXd scale = exact.y.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-3;
+  for (const char* controller : {"decoupled", "htol"}) {
+  SCOPED_TRACE(controller);
   std::vector<double> err;
   for (double tol : kTolerances) {
     IntegratorOptions o;
     o.name = "mri-adaptive";
+    o.controller = controller;
     o.rtol = o.atol = tol;
     const RunResult r = problem->Simulate(o, rotors, 0.1);
     ASSERT_TRUE(r.status.ok) << r.status.reason;
@@ -246,6 +265,7 @@ TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
   const double slope = Slope(kTolerances, err);
   EXPECT_GT(slope, 0.75);
   EXPECT_LT(slope, 1.25);
+  }
 }
 
 TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
