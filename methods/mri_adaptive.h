@@ -59,9 +59,10 @@
 // it), which is correct but costly.
 //
 // Counters: steps_slow / steps_slow_rejected, steps_fast / steps_fast_rejected (accepted
-// and rejected steps of each level), error_test_failures = both rejections; slow calls
-// are s - 1 per attempted step (F_0 .. F_{s-2}; F_0 is kept across a rejection), fast
-// calls one per inner stage (FSAL saves one per accepted adaptive step).
+// and rejected steps of each level), error_test_failures = both rejections; slow calls:
+// F_0 once per accepted step (kept across a rejection) and F_1 .. F_{s-2} per attempt
+// (plus two for the starting-step estimate); fast calls one per inner stage (FSAL
+// saves one per accepted adaptive step).
 // Nothing is allocated per step: every vector is sized at construction.
 
 #include <optional>
