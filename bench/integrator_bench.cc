@@ -102,6 +102,10 @@ std::vector<Case> RunCases() {
   IntegratorOptions exponential = Multirate("mr-euler-forward", 0.004, 4);
   exponential.fast_step = "exponential";
   cases.push_back({"mr-euler-forward_H0.004_m4_exponential", exponential, "paper"});
+  // The adaptive multirate method at the same nominal tolerance, on the paper's split.
+  IntegratorOptions mra = Options("mri-adaptive");
+  mra.rtol = mra.atol = 1e-8;
+  cases.push_back({"mri-adaptive_ERK33a_1e-8", mra, "paper"});
   return cases;
 }
 
