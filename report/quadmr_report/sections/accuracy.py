@@ -23,7 +23,7 @@ METRIC_SHORT = {"e_pos": "e_pos", "error": "global error"}
 
 def point_label(method, partition):
     """'rk4', 'mr-euler-forward/m=2 on paper': single-rate names need no partition."""
-    if partition in ("", "none") and not method.startswith(("mr-euler", "arkode-mri")):
+    if partition in ("", "none") and not method.startswith(("mr-euler", "arkode-mri", "mri-adaptive")):
         return method
     return "%s on %s" % (method, partition)
 
@@ -125,7 +125,7 @@ def verdict_sentence(v, metric, unit):
 def partition_ranking(points, k):
     """The multirate partitions by their cheapest line at error 10^k (any strategy and m),
     each line's cost interpolated on its own points (SPEC 3): [(partition, entry)], cheapest first."""
-    mr = [p for p in points if p["family"] in ("mr-euler", "arkode-mri") and p["partition"] not in ("", "none")]
+    mr = [p for p in points if p["family"] in ("mr-euler", "arkode-mri", "mri-adaptive") and p["partition"] not in ("", "none")]
     reached, _ = equal.rank(lines_of(mr), 10.0 ** k)
     best = {}
     for (method, part), c in reached:

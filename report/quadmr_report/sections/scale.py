@@ -118,7 +118,7 @@ def part_scale(rep, sec):
             wall += " In CPU time: %s×." % fmt(cpu["growth"], 3)
         items.append(wall)
     sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(i) for i in items)))
-    multirate = [m for m in ("mr-euler-forward", "arkode-mri") if any(r["method"] == m for r in ok_rows(rows))]
+    multirate = [m for m in ("mr-euler-forward", "arkode-mri", "mri-adaptive") if any(r["method"] == m for r in ok_rows(rows))]
     if multirate and best:
         n_max = max(best)
         costs = {r["method"]: to_float(r["ms_per_vehicle"]) for r in ok_rows(rows) if int(r["N"]) == n_max}
