@@ -13,12 +13,16 @@
 // arkode-mri) is one more entry.  Multirate = a multirate integrator on a partition
 // with fast states; everything else is single-rate.
 //
-// Equal accuracy: a line's cost at a band's error target is read off its curve by
-// log-log interpolation between the two swept points that bracket the target
-// (studies/runs/equal_accuracy.h, never extrapolated); when its whole sweep lies below
-// the target, the cheapest swept point (an upper bound of its cost there).  Both metrics
-// (`error` = SPEC 3's global state error, `e_pos`) and both cost measures (`time_us`,
-// the minimum of the timed runs; `rhs_evals`, component evaluations).
+// Equal accuracy on both sides (SPEC 3, studies/runs/crossover_bands.h): a line's cost
+// at a band's error target is interpolated log-log between two of its own points that
+// bracket the target; a sweep short of the loosest band on its loose side is extended
+// (coarser fixed steps up to the stability limit, tolerances up to 1e-1); a line that
+// still does not bracket the band is "not reached" there (never its more accurate
+// coarsest point).  Timed costs are medians of interleaved repetitions (5 by default,
+// 3 in --quick) with a 95 % interval; the factor carries its interval and a winner is
+// named only when the whole interval lies beyond 1.1 (1.2 for RHS counts).  Both
+// metrics (`error` = SPEC 3's global state error, `e_pos`) and both cost measures
+// (`time_us`, `rhs_evals` = component evaluations).
 //
 // Separation per tau_m: at the whole seconds of the scenario (as the eigen study), the
 // closed-loop Jacobian's modes; with the fast modes those whose participation in the
@@ -185,7 +189,7 @@ Settings ReadSettings(StudyContext& ctx, const Registry& registry) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("crossover.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", q ? 1 : 3);
+  st.runs = s.Integer("runs", q ? 3 : 5);
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("crossover.runs: must be >= 1 (and crossover.warmup >= 0)");
@@ -312,7 +316,8 @@ void WritePoints(const std::filesystem::path& path, const std::vector<TauResult>
                  const std::function<bool(const SweepMeasurement&)>& multirate) {
   CsvWriter csv(path, {"tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us",
                        "rhs_evals", "status", "multirate", "m", "parameter_name",
-                       "time_us_median", "steps_slow", "steps_fast", "runs", "reason"});
+                       "time_us_median", "steps_slow", "steps_fast", "runs", "reason",
+                       "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level", "extended"});
   for (const auto& r : results)
     for (const auto& p : r.points) {
       const bool timed = !p.timing.samples_us.empty();
@@ -320,7 +325,9 @@ void WritePoints(const std::filesystem::path& path, const std::vector<TauResult>
                timed ? p.timing.min_us : kNan, p.stats.rhs_components(), p.status,
                std::int64_t{multirate(p) ? 1 : 0}, std::int64_t{p.m}, p.parameter_name,
                timed ? p.timing.median_us : kNan, p.stats.steps_slow, p.stats.steps_fast,
-               static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason});
+               static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
+               timed ? p.timing.ci95_low_us : kNan, timed ? p.timing.ci95_high_us : kNan,
+               timed ? p.timing.ci_level : kNan, std::int64_t{p.extended ? 1 : 0}});
     }
 }
 
@@ -339,7 +346,7 @@ void WriteSeparation(const std::filesystem::path& path, const std::vector<TauRes
 // verdict says whether that is a win or a tie.
 const LineAtTarget& CheaperOf(const BandVerdict& b, const LineAtTarget& none) {
   if (!b.single || !b.multirate) return b.single ? *b.single : b.multirate ? *b.multirate : none;
-  return b.multirate->cost < b.single->cost ? *b.multirate : *b.single;
+  return b.multirate->cost.value < b.single->cost.value ? *b.multirate : *b.single;
 }
 
 // One bands.csv row per (tau_m, metric, measure, band); returns the verdicts by
@@ -353,21 +360,26 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "cheapest", "cheapest_partition", "best_single", "best_single_partition",
                        "best_single_cost", "best_single_basis", "best_multirate",
                        "best_multirate_partition", "best_multirate_cost", "best_multirate_basis",
-                       "factor", "tie_band"});
+                       "factor", "tie_band", "best_single_cost_ci95_low",
+                       "best_single_cost_ci95_high", "best_single_parameter",
+                       "best_multirate_cost_ci95_low", "best_multirate_cost_ci95_high",
+                       "best_multirate_parameter", "factor_ci95_low", "factor_ci95_high", "winner"});
   Verdicts all;
   for (const auto& r : results)
     for (const auto& metric : Metrics())
       for (const auto& measure : Measures()) {
         auto bands = CompareAtBands(r.points, multirate, metric, measure, targets);
         for (const auto& b : bands) {
-          const LineAtTarget none{};
+          LineAtTarget none{};
+          none.basis = "not reached";
           const LineAtTarget& s = b.single ? *b.single : none;
           const LineAtTarget& m = b.multirate ? *b.multirate : none;
           const LineAtTarget& cheapest = CheaperOf(b, none);
           csv.Row({r.tau, r.separation.Median(), metric, measure, b.target, b.verdict,
-                   cheapest.method, cheapest.partition, s.method, s.partition,
-                   b.single ? s.cost : kNan, s.basis, m.method, m.partition,
-                   b.multirate ? m.cost : kNan, m.basis, b.factor, b.tie_band});
+                   cheapest.method, cheapest.partition, s.method, s.partition, s.cost.value,
+                   s.basis, m.method, m.partition, m.cost.value, m.basis, b.factor.value,
+                   b.tie_band, s.cost.low, s.cost.high, s.parameter, m.cost.low, m.cost.high,
+                   m.parameter, b.factor.low, b.factor.high, b.verdict});
         }
         all[{metric, measure}].push_back(std::move(bands));
       }
@@ -380,7 +392,8 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
 nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<TauResult>& results,
                           const Verdicts& verdicts, const std::vector<double>& targets) {
   CsvWriter csv(path, {"metric", "cost_measure", "error_target", "tau_m", "separation", "factor",
-                       "wins_at_every_smaller_tau_m", "best_factor", "best_factor_tau_m"});
+                       "wins_at_every_smaller_tau_m", "best_factor", "best_factor_tau_m",
+                       "factor_ci95_low", "factor_ci95_high"});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [key, per_tau] : verdicts)
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -389,24 +402,28 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       double best = kNan, best_tau = kNan;
       for (size_t k = 0; k < per_tau.size(); ++k) {
         const BandVerdict& v = per_tau[k][b];
-        const bool win = v.verdict == "multirate" && std::isfinite(v.factor);
+        const bool win = v.verdict == "multirate" && std::isfinite(v.factor.value);
         if (win && !first) first = k;
         if (first && !win) holds = false;
         // (best starts as nan, which every finite factor replaces)
-        if (std::isfinite(v.factor) && !(v.factor <= best)) {
-          best = v.factor;
+        if (std::isfinite(v.factor.value) && !(v.factor.value <= best)) {
+          best = v.factor.value;
           best_tau = results[k].tau;
         }
       }
       const double tau = first ? results[*first].tau : kNan;
       const double sep = first ? results[*first].separation.Median() : kNan;
-      const double factor = first ? per_tau[*first][b].factor : kNan;
+      const double factor = first ? per_tau[*first][b].factor.value : kNan;
+      const double f_low = first ? per_tau[*first][b].factor.low : kNan;
+      const double f_high = first ? per_tau[*first][b].factor.high : kNan;
       csv.Row({key.first, key.second, targets[b], tau, sep, factor,
-               std::int64_t{first && holds ? 1 : 0}, best, best_tau});
+               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high});
       out.push_back({{"metric", key.first}, {"cost_measure", key.second},
                      {"error_target", targets[b]}, {"tau_m", first ? nlohmann::json(tau) : nullptr},
                      {"separation", first ? nlohmann::json(sep) : nullptr},
                      {"factor", first ? nlohmann::json(factor) : nullptr},
+                     {"factor_ci95_low", first ? nlohmann::json(f_low) : nullptr},
+                     {"factor_ci95_high", first ? nlohmann::json(f_high) : nullptr},
                      {"wins_at_every_smaller_tau_m", first && holds},
                      {"best_factor", std::isfinite(best) ? nlohmann::json(best) : nullptr},
                      {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr}});
@@ -422,11 +439,12 @@ std::string Headline(const nlohmann::json& crossovers) {
     if (c["metric"] != "error" || c["cost_measure"] != "time_us" || c["tau_m"].is_null()) continue;
     const bool holds = c["wins_at_every_smaller_tau_m"].get<bool>();
     wins.push_back(fmt::format("at error {:.0e} {} tau_m = {} s (separation {:.0f}){}, "
-                               "{:.2f}x there, best {:.2f}x",
+                               "{:.2f}x there (95 % interval {:.2f} to {:.2f}), best {:.2f}x",
                                c["error_target"].get<double>(), holds ? "from" : "first at",
                                c["tau_m"].get<double>(), c["separation"].get<double>(),
                                holds ? " on" : " but not at every smaller tau_m",
-                               c["factor"].get<double>(), c["best_factor"].get<double>()));
+                               c["factor"].get<double>(), c["factor_ci95_low"].get<double>(),
+                               c["factor_ci95_high"].get<double>(), c["best_factor"].get<double>()));
   }
   if (wins.empty())
     return "At equal accuracy (global state error, wall time) no multirate method beats the best "
@@ -465,33 +483,34 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
   return out;
 }
 
-// Every point of every tau_m, split over the ranks (SPEC 6.4): point j is tau_m
-// j / per_tau, then the lines' values in order. Returns the number of failed points.
+// Every point of every tau_m, split over the ranks (SPEC 6.4), in two phases.  First
+// the recorded runs (errors, counts): the lines' values, then the sweep extension's
+// rounds (ExtendSweeps: a line whose loose end does not reach the loosest band gets
+// coarser steps up to its stability limit, or tolerances up to 1e-1), each round split
+// over the ranks by point.  Then the timing, split by tau_m: on one rank every ok point
+// of a tau_m is timed in interleaved rounds (SPEC 3), so that the factors between its
+// lines see the same machine.  Returns the number of failed points.
 std::int64_t MeasurePoints(StudyContext& ctx, const Settings& st,
-                           const std::vector<SweepLine>& lines, std::int64_t per_tau,
-                           TauSetup& taus) {
-  std::vector<std::pair<const SweepLine*, double>> cases;
-  for (const auto& line : lines)
-    for (double v : line.values) cases.emplace_back(&line, v);
-  const SweepRunSettings run{st.output_dt, st.runs, st.warmup, true};
-  const auto total = static_cast<std::int64_t>(st.tau_m.size()) * per_tau;
-  ctx.progress.Stage(kStudy, fmt::format("{} points ({} on this rank)", total,
-                                         parallel::LocalRuns(total).size()));
-  std::vector<SweepMeasurement> points = parallel::SplitRuns<SweepMeasurement>(
-      total,
-      [&](std::int64_t j) {
-        const auto k = static_cast<size_t>(j / per_tau);
-        const auto& [line, v] = cases[static_cast<size_t>(j % per_tau)];
-        SweepMeasurement p = MeasureSweepPoint(*taus.problems[k], run, *line, v, taus.refs[k]);
-        p.scenario = st.scenario;
-        return p;
-      },
-      EncodeSweepMeasurement, DecodeSweepMeasurement, SplitFor(kStudy, ctx.progress));
+                           const std::vector<SweepLine>& lines, TauSetup& taus,
+                           double loosest_target) {
+  std::vector<SweepCase> cases;
+  for (size_t k = 0; k < st.tau_m.size(); ++k)
+    for (const auto& line : lines)
+      for (double v : line.values) cases.push_back({k, &line, v, false});
+  std::vector<const Problem*> problems;
+  std::vector<const Eigen::MatrixXd*> exact;
+  for (size_t k = 0; k < st.tau_m.size(); ++k)
+    problems.push_back(taus.problems[k].get()), exact.push_back(&taus.refs[k]);
+  std::vector<SweepCase> all;
+  std::vector<SweepMeasurement> points =
+      MeasureSweepsOverRanks(kStudy, ctx.progress, problems, exact, cases,
+                             {st.output_dt, st.runs, st.warmup, true}, loosest_target, &all);
   std::int64_t failed = 0;
-  for (std::int64_t j = 0; j < total; ++j) {
-    auto& p = points[static_cast<size_t>(j)];
-    failed += p.status != "ok";
-    taus.results[static_cast<size_t>(j / per_tau)].points.push_back(std::move(p));
+  for (size_t i = 0; i < all.size(); ++i) {
+    const size_t k = all[i].group;
+    points[i].scenario = st.scenario;
+    failed += points[i].status != "ok";
+    taus.results[k].points.push_back(std::move(points[i]));
   }
   return failed;
 }
@@ -516,13 +535,14 @@ void RunCrossoverStudy(StudyContext& ctx) {
   const auto multirate = [&](const SweepMeasurement& p) {
     return multirate_of.at({p.method, p.partition});
   };
-  std::int64_t total = 0;  // points per tau_m
-  for (const auto& l : lines) total += static_cast<std::int64_t>(l.values.size());
-  TauSetup taus = PrepareTaus(ctx, base, st);
-  const std::int64_t failed = MeasurePoints(ctx, st, lines, total, taus);
-  std::vector<TauResult>& results = taus.results;
   std::vector<double> targets;
   for (double t = 0.1; t >= st.lowest_decade * (1 - 1e-9); t /= 10) targets.push_back(t);
+  TauSetup taus = PrepareTaus(ctx, base, st);
+  const std::int64_t failed = MeasurePoints(ctx, st, lines, taus, targets.front());
+  std::vector<TauResult>& results = taus.results;
+  std::int64_t total = 0, extended = 0;
+  for (const auto& r : results)
+    for (const auto& p : r.points) ++total, extended += p.extended;
   WritePoints(ctx.out_dir / "points.csv", results, multirate);
   WriteSeparation(ctx.out_dir / "separation.csv", results);
   const Verdicts verdicts = WriteBands(ctx.out_dir / "bands.csv", results, multirate, targets);
@@ -535,9 +555,15 @@ void RunCrossoverStudy(StudyContext& ctx) {
         {{"tau_m", r.tau}, {"separation_median", r.separation.Median()}});
   summary["crossovers"] = crossovers;
   summary["headline"] = Headline(crossovers);
-  summary["tie_rule"] = "tie when max(cost) / min(cost) - 1 <= max(0.2, run-to-run spread)";
+  summary["tie_rule"] =
+      "costs at equal accuracy: interpolated log-log between two of a line's own points that "
+      "bracket the band (else 'not reached'); time = median of interleaved repetitions with a "
+      "distribution-free 95 % interval of the median; factor interval = [low / high, high / "
+      "low]; a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
+      "factor above 1.2), else tie";
   WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
-  ctx.meta["points"] = total * static_cast<std::int64_t>(st.tau_m.size());
+  ctx.meta["points"] = total;
+  ctx.meta["extended_points"] = extended;
   ctx.meta["failed_points"] = failed;
   ctx.meta["headline"] = summary["headline"];
   if (ctx.config.model != kModel) ctx.meta["note"] = "run on quadrotor-rotors with its defaults";

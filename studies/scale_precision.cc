@@ -1,6 +1,7 @@
 #include "studies/scale_precision.h"
 
 #include <fmt/format.h>
+#include <cmath>
 #include <limits>
 
 #include "core/errors.h"
@@ -9,6 +10,7 @@
 #include "output/csv.h"
 #include "simulation/config.h"
 #include "simulation/limits.h"
+#include "studies/runs/crossover_bands.h"
 #include "studies/runs/sweep.h"
 #include "studies/studies.h"
 #include "studies/study_common.h"
@@ -94,7 +96,8 @@ void RequireOnGrid(const char* key, const std::vector<double>& steps, double out
 const std::vector<std::string> kHeader = {
     "N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason", "error",
     "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals", "rhs_evals_per_vehicle",
-    "steps", "jacobian_evals", "linear_setups", "linear_solves"};
+    "steps", "jacobian_evals", "linear_setups", "linear_solves", "time_us_median",
+    "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level"};
 
 std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int dim,
                                           const SweepMeasurement& p) {
@@ -109,7 +112,33 @@ std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int 
           static_cast<double>(p.stats.rhs_components()),
           p.stats.full_rhs_equivalents(dim), std::int64_t{p.stats.steps_fast},
           std::int64_t{p.stats.jacobian_evals}, std::int64_t{p.stats.linear_setups},
-          std::int64_t{p.stats.linear_solves}};
+          std::int64_t{p.stats.linear_solves}, timed ? p.timing.median_us : nan,
+          timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
+          timed ? p.timing.ci_level : nan};
+}
+
+// precision_bands.csv: per metric, cost measure and decade 1e-1 .. 1e-8, every line's
+// cost at equal accuracy (SPEC 3, crossover_bands.h) ranked with its verdict.
+void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecisionSettings& st,
+                         const std::vector<SweepMeasurement>& points) {
+  CsvWriter csv(path, {"N", "metric", "cost_measure", "error_target", "method", "partition",
+                       "parameter_name", "parameter", "basis", "cost", "cost_ci95_low",
+                       "cost_ci95_high", "rank", "factor", "factor_ci95_low", "factor_ci95_high",
+                       "verdict"});
+  std::vector<const SweepMeasurement*> all;
+  for (const auto& p : points) all.push_back(&p);
+  for (const std::string metric : {"error", "e_pos"})
+    for (const std::string measure : {"time_us", "rhs_evals"})
+      for (int k = 1; k <= 8; ++k) {
+        const double target = std::pow(10.0, -k);
+        for (const RankedLine& r : WithVerdicts(RankAtTarget(all, metric, measure, target))) {
+          const LineAtTarget& l = r.line;
+          csv.Row({std::int64_t{st.N}, metric, measure, target, l.method, l.partition,
+                   l.parameter_name, l.parameter, l.basis, l.cost.value, l.cost.low, l.cost.high,
+                   r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
+                   r.factor.value, r.factor.low, r.factor.high, r.verdict});
+        }
+      }
 }
 
 }  // namespace
@@ -121,7 +150,7 @@ ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
   st.t_final = s.Number("precision_t_final", ctx.quick ? 1.0 : 5.0);
   st.output_dt = s.Number("precision_output_dt", ctx.quick ? 0.1 : 0.5);
   st.reference_rtol = s.Number("precision_reference_rtol", 1e-12);
-  st.runs = s.Integer("precision_runs", ctx.quick ? 1 : 3);
+  st.runs = s.Integer("precision_runs", ctx.quick ? 3 : 5);
   st.m = s.Integer("precision_m", 4);
   st.h = s.Numbers("precision_h", {0.01, 0.005, 0.0025});
   st.H = s.Numbers("precision_H", {0.02, 0.01, 0.005});
@@ -159,25 +188,46 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   SweepRunSettings run;
   run.output_dt = st.output_dt;
   run.runs = st.runs;
-  run.warmup = 0;  // each point's recorded run comes first and warms the caches
+  run.warmup = 1;
   CsvWriter csv(ctx.out_dir / "precision.csv", kHeader);
   const std::vector<SweepLine> lines = PrecisionLines(st, none, paper);
-  std::int64_t done = 0, total = 0;
-  for (const auto& line : lines) total += static_cast<std::int64_t>(line.values.size());
-  for (const auto& line : lines) {
-    ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: {}", st.N, line.method));
-    for (double v : line.values) {
-      csv.Row(PrecisionRow(st, problem->dim(), MeasureSweepPoint(*problem, run, line, v, reference.y)));
-      ctx.progress.Tick(++done, total);
+  // Recorded runs (with SPEC 3's extension of a sweep short of 1e-1 on its loose side),
+  // then every ok point timed in interleaved rounds.
+  std::vector<SweepCase> cases;
+  for (const auto& line : lines)
+    for (double v : line.values) cases.push_back({0, &line, v, false});
+  SweepRunSettings record = run;
+  record.runs = record.warmup = 0;
+  std::int64_t done = 0;
+  const auto measure = [&](const std::vector<SweepCase>& batch) {
+    ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: {} points{}", st.N,
+                                            batch.size(),
+                                            batch.front().extended ? " (sweep extension)" : ""));
+    std::vector<SweepMeasurement> out;
+    for (const SweepCase& c : batch) {
+      out.push_back(MeasureSweepPoint(*problem, record, *c.line, c.value, reference.y));
+      ctx.progress.Tick(++done, static_cast<std::int64_t>(batch.size()));
     }
+    done = 0;
+    return out;
+  };
+  std::vector<SweepCase> all;
+  std::vector<SweepMeasurement> points = ExtendSweeps(cases, 0.1, st.output_dt, measure, 6, &all);
+  ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: timing, {} interleaved rounds",
+                                          st.N, st.runs));
+  std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);
+  for (size_t i = 0; i < points.size(); ++i) {
+    points[i].timing = std::move(timing[i]);
+    csv.Row(PrecisionRow(st, problem->dim(), points[i]));
   }
+  WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points);
   ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",
                                                 st.reference_rtol);
   ctx.meta["precision_N"] = st.N;
   if (ctx.quick)
     ctx.meta["precision_note"] = fmt::format(
         "--quick: the work-precision runs at N = {} over t in [0, {}] with {} rtol values and "
-        "one timed run per point, not at N = 1000 over [0, 5]", st.N, st.t_final, st.rtol.size());
+        "3 interleaved timed runs per point, not at N = 1000 over [0, 5]", st.N, st.t_final, st.rtol.size());
 }
 
 const std::vector<std::string>& ScalePrecisionKeys() {

@@ -222,14 +222,17 @@ std::vector<SweepPoint> Curve(const std::vector<SweepRow>& rows, bool global) {
   std::vector<SweepPoint> curve;
   for (const auto& r : rows)
     if (r.status == "ok" && !r.timing.samples_us.empty())
-      curve.push_back({r.h, global ? r.global_error : r.e_pos, r.timing.median_us});
+      curve.push_back({r.h, global ? r.global_error : r.e_pos, r.timing.median_us,
+                       r.timing.ci95_low_us, r.timing.ci95_high_us});
   return curve;
 }
 
 // equal_accuracy / equal_accuracy_global of summary.json.
-nlohmann::json EqualAccuracyJson(bool global, double mr_error, double mr_time_us,
+nlohmann::json EqualAccuracyJson(bool global, double mr_error, const TimingStats& mr,
                                  const std::vector<SweepRow>& rk4,
                                  const std::vector<SweepRow>& euler) {
+  const double mr_time_us = mr.median_us;
+  const Cost mr_cost{mr.median_us, mr.ci95_low_us, mr.ci95_high_us, mr.samples_us.size() >= 2};
   nlohmann::json j = {{"metric", global ? "global_error" : "e_pos"},
                       {"reference", "exact (CVODE BDF, rtol = atol = 1e-12), own macro mesh"},
                       {"mr_error", mr_error}, {"mr_time_us_median", mr_time_us},
@@ -242,6 +245,22 @@ nlohmann::json EqualAccuracyJson(bool global, double mr_error, double mr_time_us
     j[n + "_time_us_interpolated"] = OrNull(ea.cost);
     j["saving_percent_vs_" + n + "_equal_accuracy"] =
         ea.cost ? nlohmann::json(SavingPercent(mr_time_us, *ea.cost)) : nullptr;
+    // SPEC 3: the factor baseline / multirate with its interval, the saving's interval
+    // from it (saving = 100 (1 - 1 / factor)), and the verdict by the tie rule.
+    if (ea.cost) {
+      const Cost base{*ea.cost, *ea.cost_low, *ea.cost_high, mr_cost.has_interval};
+      const Factor f = CostFactor(base, mr_cost);
+      j[n + "_factor"] = f.value;
+      j[n + "_factor_ci95"] = {f.low, f.high};
+      j["saving_percent_vs_" + n + "_equal_accuracy_ci95"] = {100 * (1 - 1 / f.low),
+                                                              100 * (1 - 1 / f.high)};
+      const std::string v = Verdict(mr_cost, base);
+      j[n + "_verdict"] = v == "a" ? "multirate" : v == "b" ? n : "tie";
+    } else {
+      j[n + "_factor"] = j[n + "_factor_ci95"] = nullptr;
+      j["saving_percent_vs_" + n + "_equal_accuracy_ci95"] = nullptr;
+      j[n + "_verdict"] = "not reached";
+    }
     j[n + "_points"] = PointsJson(*rows);
     if (!ea.note.empty()) note += (note.empty() ? "" : "; ") + n + ": " + ea.note;
   }
@@ -309,15 +328,20 @@ SpeedupResult MeasureSpeedup(StudyContext& ctx, const Problem& problem, const Sp
   const auto rk4 = MeasureSweep(problem, "rk4", st.rk4_h, exact.y, st.sweep_fine_dt, st);
   const auto euler = MeasureSweep(problem, "euler", st.euler_h, exact.y, st.sweep_fine_dt, st);
 
-  const double mr_median = Summarise(methods[1].samples).median_us;
+  const TimingStats mr_timing = Summarise(methods[1].samples);
   summary["equal_accuracy"] =
-      EqualAccuracyJson(false, summary["e_pos_exact"].get<double>(), mr_median, rk4, euler);
+      EqualAccuracyJson(false, summary["e_pos_exact"].get<double>(), mr_timing, rk4, euler);
   summary["equal_accuracy_global"] =
-      EqualAccuracyJson(true, summary["global_error_exact"].get<double>(), mr_median, rk4, euler);
+      EqualAccuracyJson(true, summary["global_error_exact"].get<double>(), mr_timing, rk4, euler);
   summary["saving_percent_equal_accuracy"] =
       summary["equal_accuracy"]["saving_percent_vs_rk4_equal_accuracy"];
   summary["saving_percent_equal_accuracy_global"] =
       summary["equal_accuracy_global"]["saving_percent_vs_rk4_equal_accuracy"];
+  for (const char* key : {"equal_accuracy", "equal_accuracy_global"}) {
+    const std::string k(key);
+    summary["saving_percent_" + k + "_ci95"] = summary[k]["saving_percent_vs_rk4_equal_accuracy_ci95"];
+    summary["verdict_" + k] = summary[k]["rk4_verdict"];
+  }
   std::vector<SweepRow> all = rk4;
   all.insert(all.end(), euler.begin(), euler.end());
   return {summary, all};

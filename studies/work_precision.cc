@@ -48,9 +48,11 @@
 #include <fmt/format.h>
 #include <functional>
 #include <limits>
+#include <set>
 
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/runs/kpr_orders.h"
+#include "studies/runs/crossover_bands.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/split.h"
@@ -139,7 +141,7 @@ void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("work-precision.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", ctx.quick ? 1 : 5);
+  st.runs = s.Integer("runs", ctx.quick ? 3 : 5);
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
@@ -325,17 +327,12 @@ Settings ReadSettings(StudyContext& ctx) {
   return st;
 }
 
-Point MeasurePoint(const Problem& problem, const Settings& st, const Line& line, double value,
-                   const Eigen::MatrixXd& exact) {
-  return MeasureSweepPoint(problem, {st.output_dt, st.runs, st.warmup, st.position}, line, value,
-                           exact);
-}
-
 void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
   CsvWriter csv(path, {"method", "partition", "parameter", "error", "e_pos", "time_us",
                        "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
                        "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
-                       "reason"});
+                       "reason", "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
+                       "extended"});
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : points) {
     const bool timed = !p.timing.samples_us.empty();
@@ -343,7 +340,9 @@ void WritePoints(const std::filesystem::path& path, const std::vector<Point>& po
              p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
              timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
              p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
-             static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason});
+             static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
+             timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
+             timed ? p.timing.ci_level : nan, std::int64_t{p.extended ? 1 : 0}});
   }
 }
 
@@ -354,31 +353,79 @@ class ParetoBlock {
               std::string metric, std::string measure)
       : csv_(csv), points_(std::move(points)), scenario_(std::move(scenario)),
         metric_(std::move(metric)), measure_(std::move(measure)) {
-    for (const Point* p : points_) cost_points_.push_back(ToCostPoint(*p));
+    for (const Point* p : points_) cost_points_.push_back(quadmr::ToCostPoint(*p, metric_, measure_));
   }
 
   void WriteFront() {
-    for (size_t i : ParetoFront(cost_points_)) Row("front", kNan, i, nullptr);
+    for (size_t i : ParetoFront(cost_points_)) {
+      const Point& p = *points_[i];
+      const Cost c = PointCost(p, measure_);
+      csv_.Row({scenario_, measure_, "front", kNan, p.method, p.partition, p.parameter,
+                cost_points_[i].error, cost_points_[i].cost,
+                p.timing.samples_us.empty() ? kNan : p.timing.median_us, p.stats.rhs_components(),
+                "", "", kNan, kNan, kNan, kNan, metric_, "", kNan, "", c.low, c.high, "swept",
+                kNan, kNan, kNan, kNan});
+    }
   }
 
-  // The decade rows; returns them for meta.json.
+  // The decade rows (SPEC 3: every line's cost interpolated at the decade from two of
+  // its own bracketing points); returns them for meta.json.
   nlohmann::json WriteCheapest(double lowest_decade) {
     nlohmann::json meta = nlohmann::json::array();
-    for (const auto& c : CheapestPerDecade(cost_points_, lowest_decade)) {
-      if (!c.best) {
-        csv_.Row({scenario_, measure_, "unreached", c.target, "", "", kNan, kNan, kNan, kNan,
-                  kNan, "", "", kNan, kNan, kNan, kNan, metric_, "", kNan,
-                  Join(c.short_families)});
-        meta.push_back({{"error_target", c.target}, {"reached", false}});
+    double min_error = std::numeric_limits<double>::infinity();
+    for (const auto& c : cost_points_)
+      if (std::isfinite(c.cost) && c.error > 0) min_error = std::min(min_error, c.error);
+    if (!std::isfinite(min_error)) return meta;
+    const int k_low = std::min(static_cast<int>(std::ceil(std::log10(min_error) - 1e-12)),
+                               static_cast<int>(std::round(std::log10(lowest_decade))));
+    for (int k = -1; k >= k_low; --k) {
+      const double target = std::pow(10.0, k);
+      const std::vector<LineAtTarget> ranked = RankAtTarget(points_, metric_, measure_, target);
+      std::set<std::string> present, reaching;
+      for (const auto& l : ranked) {
+        present.insert(MethodFamily(l.method, l.partition));
+        if (l.reached) reaching.insert(MethodFamily(l.method, l.partition));
+      }
+      std::vector<std::string> short_families;
+      std::set_difference(present.begin(), present.end(), reaching.begin(), reaching.end(),
+                          std::back_inserter(short_families));
+      if (ranked.empty() || !ranked.front().reached) {
+        csv_.Row({scenario_, measure_, "unreached", target, "", "", kNan, kNan, kNan, kNan, kNan,
+                  "", "", kNan, kNan, kNan, kNan, metric_, "", kNan, Join(short_families), kNan,
+                  kNan, "not reached", kNan, kNan, kNan, kNan});
+        meta.push_back({{"error_target", target}, {"reached", false}});
         continue;
       }
-      Row("cheapest", c.target, *c.best, &c);
-      const Point& b = *points_[*c.best];
-      meta.push_back({{"error_target", c.target}, {"reached", true}, {"method", b.method},
-                      {"partition", b.partition}, {"parameter", b.parameter},
-                      {"error", cost_points_[*c.best].error}, {"cost", cost_points_[*c.best].cost},
-                      {"verdict", c.verdict},
-                      {"factor_over_runner_up", c.runner_up ? Factor(c) : kNan}});
+      const LineAtTarget& best = ranked.front();
+      const std::string family = MethodFamily(best.method, best.partition);
+      const LineAtTarget* runner = nullptr;
+      for (const auto& l : ranked)
+        if (l.reached && MethodFamily(l.method, l.partition) != family) {
+          runner = &l;
+          break;
+        }
+      Factor f;
+      std::string verdict = "win";
+      if (runner) {
+        f = CostFactor(runner->cost, best.cost);
+        if (!Wins(f)) verdict = "tie";
+      }
+      const double band = (runner ? WinThreshold(f) : measure_ == "time_us" ? kWinFactor
+                                                                             : kWinFactorWithoutInterval) - 1;
+      csv_.Row({scenario_, measure_, "cheapest", target, best.method, best.partition,
+                best.parameter, target, best.cost.value, OtherMeasure(best, "time_us", target),
+                OtherMeasure(best, "rhs_evals", target), runner ? runner->method : "",
+                runner ? runner->partition : "", runner ? runner->parameter : kNan,
+                runner ? target : kNan, runner ? runner->cost.value : kNan, f.value, metric_,
+                verdict, band, Join(short_families), best.cost.low, best.cost.high, best.basis,
+                runner ? runner->cost.low : kNan, runner ? runner->cost.high : kNan, f.low,
+                f.high});
+      meta.push_back({{"error_target", target}, {"reached", true}, {"method", best.method},
+                      {"partition", best.partition}, {"parameter", best.parameter},
+                      {"error", target}, {"cost", best.cost.value},
+                      {"cost_ci95", {best.cost.low, best.cost.high}}, {"verdict", verdict},
+                      {"factor_over_runner_up", runner ? f.value : kNan},
+                      {"factor_ci95", {runner ? f.low : kNan, runner ? f.high : kNan}}});
     }
     return meta;
   }
@@ -386,37 +433,17 @@ class ParetoBlock {
  private:
   static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-  CostPoint ToCostPoint(const Point& p) const {
-    return quadmr::ToCostPoint(p, metric_, measure_);
-  }
-  double Factor(const Cheapest& c) const {
-    return cost_points_[*c.runner_up].cost / cost_points_[*c.best].cost;
+  // The same line's cost in `measure` at the target (time and count of one row).
+  double OtherMeasure(const LineAtTarget& l, const std::string& measure, double target) const {
+    std::vector<const Point*> line;
+    for (const Point* p : points_)
+      if (p->method == l.method && p->partition == l.partition) line.push_back(p);
+    return CostAtTarget(line, metric_, measure, target).cost.value;
   }
   static std::string Join(const std::vector<std::string>& v) {
     std::string out;
     for (const auto& s : v) out += (out.empty() ? "" : ";") + s;
     return out;
-  }
-
-  // A front row (c = nullptr) or a cheapest row with its runner-up and verdict.
-  void Row(const std::string& kind, double target, size_t i, const Cheapest* c) {
-    const Point& p = *points_[i];
-    std::vector<CsvWriter::Cell> cells = {
-        scenario_, measure_, kind, target, p.method, p.partition, p.parameter,
-        cost_points_[i].error, cost_points_[i].cost,
-        p.timing.samples_us.empty() ? kNan : p.timing.min_us, p.stats.rhs_components()};
-    if (c && c->runner_up) {
-      const Point& r = *points_[*c->runner_up];
-      cells.insert(cells.end(), {r.method, r.partition, r.parameter,
-                                 cost_points_[*c->runner_up].error,
-                                 cost_points_[*c->runner_up].cost, Factor(*c)});
-    } else {
-      cells.insert(cells.end(), {std::string(), std::string(), kNan, kNan, kNan, kNan});
-    }
-    cells.insert(cells.end(), {metric_, c ? c->verdict : std::string(),
-                               c ? c->tie_band : kNan,
-                               c ? Join(c->short_families) : std::string()});
-    csv_.Row(cells);
   }
 
   CsvWriter& csv_;
@@ -431,7 +458,9 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
                        "parameter", "error", "cost", "time_us", "rhs_evals", "runner_up",
                        "runner_up_partition", "runner_up_parameter", "runner_up_error",
                        "runner_up_cost", "factor", "metric", "verdict", "tie_band",
-                       "short_families"});
+                       "short_families", "cost_ci95_low", "cost_ci95_high", "basis",
+                       "runner_up_cost_ci95_low", "runner_up_cost_ci95_high", "factor_ci95_low",
+                       "factor_ci95_high"});
   for (const auto& scenario : st.scenarios) {
     std::vector<const Point*> sub;
     for (const auto& p : points)
@@ -444,8 +473,11 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
       }
   }
   meta["tie_rule"] =
-      "tie when max(cost) / min(cost) - 1 <= max(0.2, spread of either point); spread = "
-      "(median - min) / min of the timed runs, 0 for RHS counts; the runner-up is of another "
+      "costs at the decade interpolated log-log between two of each line's own points that "
+      "bracket it (a line that does not bracket it is not reached there); time = median of "
+      "interleaved repetitions with a distribution-free 95 % interval; factor = runner-up / "
+      "cheapest with interval [low / high, high / low]; 'win' only when the whole interval lies "
+      "above 1.1 (RHS counts: the factor above 1.2), else 'tie'; the runner-up is of another "
       "family (rk4, euler, heun, arkode-erk, cvode, mr-euler, arkode-mri; mr-euler on a "
       "partition without fast states counts as euler)";
 }
@@ -504,25 +536,22 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
     refs.push_back(ref.y);
   }
   const int dim = problems.front()->dim();
-  // Point j: scenario j / per_scenario, then the lines' values in order (the files'
-  // order, whatever the number of ranks).
-  std::vector<std::pair<const Line*, double>> cases;
-  for (const auto& line : st.lines)
-    for (double v : line.values) cases.emplace_back(&line, v);
-  const auto per_scenario = static_cast<std::int64_t>(cases.size());
-  const std::int64_t total = per_scenario * static_cast<std::int64_t>(st.scenarios.size());
-  ctx.progress.Stage("work-precision",
-                     fmt::format("{} points ({} on this rank)", total, parallel::LocalRuns(total).size()));
-  const std::vector<Point> points = parallel::SplitRuns<Point>(
-      total,
-      [&](std::int64_t j) {
-        const auto s = static_cast<size_t>(j / per_scenario);
-        const auto& [line, v] = cases[static_cast<size_t>(j % per_scenario)];
-        Point p = MeasurePoint(*problems[s], st, *line, v, refs[s]);
-        p.scenario = st.scenarios[s];
-        return p;
-      },
-      EncodeSweepMeasurement, DecodeSweepMeasurement, SplitFor("work-precision", ctx.progress));
+  // Points: per scenario the lines' values in order, then the sweep extension's (the
+  // files' order, whatever the number of ranks); timed per scenario in interleaved rounds.
+  std::vector<SweepCase> cases;
+  std::vector<const Problem*> groups;
+  std::vector<const Eigen::MatrixXd*> exact;
+  for (size_t s = 0; s < st.scenarios.size(); ++s) {
+    groups.push_back(problems[s].get());
+    exact.push_back(&refs[s]);
+    for (const auto& line : st.lines)
+      for (double v : line.values) cases.push_back({s, &line, v, false});
+  }
+  std::vector<SweepCase> all;
+  std::vector<Point> points = MeasureSweepsOverRanks(
+      "work-precision", ctx.progress, groups, exact, cases,
+      {st.output_dt, st.runs, st.warmup, st.position}, /*loosest_target=*/0.1, &all);
+  for (size_t i = 0; i < points.size(); ++i) points[i].scenario = st.scenarios[all[i].group];
   std::int64_t failed = 0;
   for (const auto& p : points) failed += p.status != "ok";
   WritePoints(ctx.out_dir / "points.csv", points, dim);

@@ -37,46 +37,67 @@ TEST(CrossoverBands, CostAtTargetIsInterpolatedLogLogBetweenTheBracketingPoints)
   const std::vector<SweepMeasurement> pts = {Pt("rk4", "none", 0.01, 1e-2, 100),
                                              Pt("rk4", "none", 0.001, 1e-4, 10000)};
   const auto c = CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-3);
-  ASSERT_TRUE(c);
-  EXPECT_NEAR(c->cost, 1000.0, 1e-9);
-  EXPECT_EQ(c->basis, "interpolated");
-  // Below the whole sweep: its cheapest point stands in; above it: nothing.
-  EXPECT_EQ(CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-1)->basis, "swept point");
-  EXPECT_FALSE(CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-6));
+  ASSERT_TRUE(c.reached);
+  EXPECT_NEAR(c.cost.value, 1000.0, 1e-9);
+  EXPECT_NEAR(c.parameter, std::sqrt(0.01 * 0.001), 1e-12);
+  EXPECT_EQ(c.basis, "interpolated");
+  // Looser than the whole sweep (its coarsest point is 10x more accurate than 1e-1) and
+  // tighter than it: not reached.  The coarsest point never stands in for the band.
+  const auto loose = CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-1);
+  EXPECT_FALSE(loose.reached);
+  EXPECT_EQ(loose.basis, "not reached");
+  EXPECT_FALSE(std::isfinite(loose.cost.value));
+  EXPECT_FALSE(CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-6).reached);
 }
 
-// A timed point: cost = minimum of its runs, spread = (median - min) / min.
-SweepMeasurement Timed(double parameter, double error, double min_us, double median_us) {
-  SweepMeasurement p = Pt("rk4", "none", parameter, error, 1);
-  p.timing.samples_us = {min_us, median_us, median_us};
-  p.timing.min_us = min_us;
-  p.timing.median_us = median_us;
+TEST(CrossoverBands, WithinTwentyPercentOfCountsIsATieAndBeyondItAWin) {
+  const std::vector<SweepMeasurement> pts = {
+      Pt("euler", "none", 0.01, 1e-2, 1000),   Pt("euler", "none", 0.001, 1e-3, 10000),
+      Pt("mr", "rotors", 0.02, 2e-2, 450),      Pt("mr", "rotors", 0.01, 1e-2, 900),
+      Pt("mr", "rotors", 0.001, 1e-3, 5000)};
+  const auto bands = CompareAtBands(pts, MultirateIfPartitioned, "error", "rhs_evals",
+                                    {2e-2, 1e-2, 1e-3, 1e-4});
+  ASSERT_EQ(bands.size(), 4u);
+  // 2e-2: euler's sweep (coarsest error 1e-2) does not reach it; multirate alone does.
+  EXPECT_EQ(bands[0].verdict, "multirate");
+  EXPECT_FALSE(bands[0].single.has_value());
+  EXPECT_FALSE(std::isfinite(bands[0].factor.value));
+  EXPECT_EQ(bands[1].verdict, "tie");  // 1000 against 900: 11 % < 20 % (counts: no interval)
+  EXPECT_NEAR(bands[1].factor.value, 1000.0 / 900.0, 1e-12);
+  EXPECT_NEAR(bands[1].tie_band, 0.2, 1e-12);
+  EXPECT_EQ(bands[2].verdict, "multirate");  // 10000 against 5000
+  EXPECT_NEAR(bands[2].factor.value, 2.0, 1e-12);
+  EXPECT_EQ(bands[3].verdict, "not reached");
+}
+
+// A timed point: samples given, summarised as the study does (median, MedianCi95).
+SweepMeasurement Timed(const std::string& method, const std::string& partition, double parameter,
+                       double error, std::vector<double> samples) {
+  SweepMeasurement p = Pt(method, partition, parameter, error, 1);
+  p.timing = Summarise(std::move(samples));
   return p;
 }
 
-TEST(CrossoverBands, TheTieBandWidensOnlyToTheSpreadOfThePointsInterpolatedBetween) {
-  // A preempted run far from the target (spread 3 at h = 0.0001) does not widen the band
-  // at 1e-3, which lies between the first two points (spreads 0.1 and 0.3).
-  const std::vector<SweepMeasurement> pts = {Timed(0.01, 1e-2, 100, 110), Timed(0.001, 1e-4, 1000, 1300),
-                                             Timed(0.0001, 1e-8, 10000, 40000)};
-  const auto c = CostAtTarget({&pts[0], &pts[1], &pts[2]}, "error", "time_us", 1e-3);
-  ASSERT_TRUE(c);
-  EXPECT_NEAR(c->spread, 0.3, 1e-12);
-  EXPECT_NEAR(CostAtTarget({&pts[0], &pts[1], &pts[2]}, "error", "time_us", 1e-6)->spread, 3.0, 1e-12);
-}
-
-TEST(CrossoverBands, WithinTwentyPercentIsATieAndBeyondItAWin) {
-  const std::vector<SweepMeasurement> pts = {
-      Pt("euler", "none", 0.01, 1e-2, 1000),   Pt("euler", "none", 0.001, 1e-3, 10000),
-      Pt("mr", "rotors", 0.01, 1e-2, 900),     Pt("mr", "rotors", 0.001, 1e-3, 5000)};
-  const auto bands = CompareAtBands(pts, MultirateIfPartitioned, "error", "rhs_evals",
-                                    {1e-2, 1e-3, 1e-4});
-  ASSERT_EQ(bands.size(), 3u);
-  EXPECT_EQ(bands[0].verdict, "tie");  // 1000 against 900: 11 % < 20 %
-  EXPECT_NEAR(bands[0].factor, 1000.0 / 900.0, 1e-12);
-  EXPECT_EQ(bands[1].verdict, "multirate");  // 10000 against 5000
-  EXPECT_NEAR(bands[1].factor, 2.0, 1e-12);
-  EXPECT_EQ(bands[2].verdict, "unreached");
+TEST(CrossoverBands, ATimedWinNeedsTheWholeFactorIntervalAboveOnePointOne) {
+  // Multirate's medians are 1.5x cheaper in both cases; with tight repetitions the
+  // interval [low/high] stays above 1.1 (a win), with one slow run in each it does not.
+  const auto band = [](double spread) {
+    const std::vector<SweepMeasurement> pts = {
+        Timed("rk4", "none", 0.01, 1e-2, {150, 150, 150, 150, 150 * spread}),
+        Timed("rk4", "none", 0.001, 1e-4, {1500, 1500, 1500, 1500, 1500 * spread}),
+        Timed("mr", "rotors", 0.01, 1e-2, {100, 100, 100, 100, 100 * spread}),
+        Timed("mr", "rotors", 0.001, 1e-4, {1000, 1000, 1000, 1000, 1000 * spread})};
+    return CompareAtBands(pts, MultirateIfPartitioned, "error", "time_us", {1e-3}).front();
+  };
+  const BandVerdict tight = band(1.02), loose = band(1.5);
+  EXPECT_NEAR(tight.factor.value, 1.5, 1e-9);
+  EXPECT_NEAR(tight.factor.low, 1.5 / 1.02, 1e-9);  // [min, max] of n = 5
+  EXPECT_EQ(tight.verdict, "multirate");
+  EXPECT_NEAR(loose.factor.value, 1.5, 1e-9);
+  EXPECT_NEAR(loose.factor.low, 1.0, 1e-9);
+  EXPECT_NEAR(loose.factor.high, 2.25, 1e-9);
+  EXPECT_EQ(loose.verdict, "tie");
+  EXPECT_NEAR(loose.tie_band, 0.1, 1e-12);
 }
 
 TEST(CrossoverStudy, AnUnknownMethodKeyIsAnInputErrorListingTheValidKeys) {
@@ -93,7 +114,17 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
                 "crossover.methods=[\"euler\", \"rk4\", \"mr-euler-forward partition=rotors m=16\"]"});
   ASSERT_TRUE(run.ok);
   const auto points = ReadCsv(run.file("points.csv"));
-  EXPECT_EQ(points.rows.size(), 2u * 6u);  // 2 tau_m x 3 lines x 2 values
+  // 2 tau_m x 3 lines x 2 values, plus the sweep extension's coarser points (they
+  // reach 1e-1 or the stability limit on the loose side).
+  const int extended = points.column("extended");
+  size_t swept = 0;
+  for (const auto& row : points.rows) swept += row[static_cast<size_t>(extended)] == "0";
+  EXPECT_EQ(swept, 2u * 6u);
+  EXPECT_GT(points.rows.size(), swept);
+  const int runs = points.column("runs");
+  for (const auto& row : points.rows)
+    if (row[static_cast<size_t>(points.column("status"))] == "ok")
+      EXPECT_EQ(row[static_cast<size_t>(runs)], "3");  // --quick's interleaved repetitions
   const auto sep = ReadCsv(run.file("separation.csv"));
   ASSERT_EQ(sep.rows.size(), 2u * 6u);  // t = 0 ... 5 per tau_m
   const int tau = sep.column("tau_m"), ratio = sep.column("separation");

@@ -150,75 +150,13 @@ TEST(Pareto, FrontKeepsPointsNoOtherBeatsInBothCostAndError) {
   EXPECT_EQ(ParetoFront(p), (std::vector<size_t>{0, 1, 3}));
 }
 
-TEST(Pareto, CheapestPerDecadeStartsAt1eMinus1AndNamesTheRunnerUpOfAnotherFamily) {
-  // Costs 3x apart: wins, not ties.
-  const std::vector<CostPoint> p = {{"rk4", 1, 5e-2}, {"rk4", 2, 5e-4}, {"euler", 6, 5e-3},
-                                    {"euler", 30, 5e-5}, {"cvode/BDF", 0.5, 0.5}};
-  const auto c = CheapestPerDecade(p, /*lowest_decade=*/1e-6);
-  ASSERT_EQ(c.size(), 6u);  // 1e-1 .. 1e-6: nothing above 1e-1 (cvode's 0.5 is no decade)
-  EXPECT_DOUBLE_EQ(c[0].target, 0.1);
-  EXPECT_EQ(c[0].best, 0u);
-  EXPECT_EQ(c[0].runner_up, 2u);
-  EXPECT_EQ(c[0].verdict, "win");
-  EXPECT_EQ(c[0].short_families, (std::vector<std::string>{"cvode"}));
-  EXPECT_EQ(c[2].best, 1u);  // <= 1e-3: rk4 at cost 2, euler's 5e-5 point 15x dearer
-  EXPECT_EQ(c[2].runner_up, 3u);
-  EXPECT_EQ(c[2].verdict, "win");
-  EXPECT_EQ(c[2].short_families, (std::vector<std::string>{"cvode"}));
-  EXPECT_EQ(c[3].best, 3u);  // <= 1e-4: only euler reaches it
-  EXPECT_EQ(c[3].verdict, "win");
-  EXPECT_EQ(c[3].short_families, (std::vector<std::string>{"cvode", "rk4"}));
-  // 1e-5 and 1e-6: no point reaches them; kept, marked, with every family short.
-  for (size_t i : {4u, 5u}) {
-    EXPECT_FALSE(c[i].best.has_value()) << i;
-    EXPECT_EQ(c[i].verdict, "");
-    EXPECT_EQ(c[i].short_families.size(), 3u);
-  }
-}
-
-TEST(Pareto, FifteenPercentApartIsATieThreeTimesIsAWinAndSpreadWidensTheBand) {
-  EXPECT_TRUE(IsTie(100, 0, 115, 0));
-  EXPECT_TRUE(IsTie(115, 0, 100, 0));  // symmetric
-  EXPECT_FALSE(IsTie(100, 0, 300, 0));
-  EXPECT_FALSE(IsTie(100, 0, 125, 0));   // 25 % > 20 %
-  EXPECT_TRUE(IsTie(100, 0.3, 125, 0));  // ... within a 30 % run-to-run spread
-  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.1), 0.2);
-  EXPECT_DOUBLE_EQ(TieBand(0.05, 0.4), 0.4);
-  EXPECT_DOUBLE_EQ(RelativeSpread(100, 130), 0.3);
-
-  const std::vector<CostPoint> tie = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 115, 9e-4}};
-  const auto t = CheapestPerDecade(tie, 1e-3);
-  ASSERT_EQ(t.size(), 3u);
-  EXPECT_EQ(t[2].verdict, "tie");
-  EXPECT_EQ(t[2].best, 0u);
-  EXPECT_EQ(t[2].runner_up, 1u);
-  const std::vector<CostPoint> win = {{"rk4", 100, 9e-4}, {"arkode-erk/X", 300, 9e-4}};
-  EXPECT_EQ(CheapestPerDecade(win, 1e-3)[2].verdict, "win");
-  // A 25 % gap is a win by the 20 % rule, a tie when a point's spread is 30 %.
-  std::vector<CostPoint> spread = {{"rk4", 100, 9e-4}, {"cvode/BDF", 125, 9e-4}};
-  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "win");
-  spread[1].spread = 0.3;
-  EXPECT_EQ(CheapestPerDecade(spread, 1e-3)[2].verdict, "tie");
-  EXPECT_DOUBLE_EQ(CheapestPerDecade(spread, 1e-3)[2].tie_band, 0.3);
-}
-
-TEST(Pareto, RunnerUpOfTheSameFamilyIsSkipped) {
+TEST(Pareto, MethodFamiliesGroupTheSettingsOfOneMethod) {
   EXPECT_EQ(MethodFamily("mr-euler-forward/m=4"), "mr-euler");
   EXPECT_EQ(MethodFamily("mr-euler-interp/m=2"), "mr-euler");
   EXPECT_EQ(MethodFamily("arkode-mri/MIS_KW3"), "arkode-mri");
   EXPECT_EQ(MethodFamily("arkode-erk/DORMAND_PRINCE_7_4_5"), "arkode-erk");
   EXPECT_EQ(MethodFamily("cvode/BDF"), "cvode");
   EXPECT_EQ(MethodFamily("rk4"), "rk4");
-  // Another mr-euler strategy 5 % dearer is not the runner-up (it would make a tie);
-  // rk4 at 3x is, and the verdict is a win.
-  const std::vector<CostPoint> p = {{"mr-euler-forward/m=4", 10, 9e-3},
-                                    {"mr-euler-interp/m=2", 10.5, 9e-3},
-                                    {"rk4", 30, 9e-3}};
-  const auto c = CheapestPerDecade(p, 1e-2);
-  ASSERT_EQ(c.size(), 2u);
-  EXPECT_EQ(c[1].best, 0u);
-  EXPECT_EQ(c[1].runner_up, 2u);
-  EXPECT_EQ(c[1].verdict, "win");
 }
 
 // --- equal accuracy (SPEC 3) --------------------------------------------------------

@@ -5,94 +5,127 @@
 #include <limits>
 #include <map>
 
-#include "studies/runs/equal_accuracy.h"
+#include "studies/runs/pareto.h"
 
 namespace quadmr {
 
-namespace {
-
-struct Usable {
-  double parameter, error, cost, spread;
-};
-
-// The spread of the two points InterpolateAtError interpolates between: the first
-// consecutive pair, by decreasing parameter, whose errors bracket the target (its rule).
-double BracketSpread(std::vector<Usable> curve, double target) {
-  std::sort(curve.begin(), curve.end(),
-            [](const Usable& a, const Usable& b) { return a.parameter > b.parameter; });
-  for (size_t i = 0; i + 1 < curve.size(); ++i) {
-    const double lo = std::min(curve[i].error, curve[i + 1].error);
-    const double hi = std::max(curve[i].error, curve[i + 1].error);
-    if (target >= lo && target <= hi) return std::max(curve[i].spread, curve[i + 1].spread);
+Cost PointCost(const SweepMeasurement& p, const std::string& measure) {
+  Cost c;
+  if (p.status != "ok") return c;
+  if (measure == "time_us") {
+    if (p.timing.samples_us.empty()) return c;
+    c.value = p.timing.median_us;
+    c.has_interval = p.timing.samples_us.size() >= 2;
+    c.low = c.has_interval ? p.timing.ci95_low_us : c.value;
+    c.high = c.has_interval ? p.timing.ci95_high_us : c.value;
+  } else {
+    c.value = c.low = c.high = static_cast<double>(p.stats.rhs_components());
   }
-  return 0.0;
+  return c;
 }
 
-}  // namespace
-
-std::optional<LineAtTarget> CostAtTarget(const std::vector<const SweepMeasurement*>& line,
-                                         const std::string& metric, const std::string& measure,
-                                         double target) {
-  if (line.empty()) return std::nullopt;
-  std::vector<Usable> usable;
-  std::optional<Usable> cheapest_below;
-  for (const SweepMeasurement* p : line) {
-    const CostPoint c = ToCostPoint(*p, metric, measure);
-    if (p->status != "ok" || !std::isfinite(c.cost) || !(c.cost > 0) || !std::isfinite(c.error) ||
-        !(c.error > 0))
-      continue;
-    usable.push_back({p->parameter, c.error, c.cost, c.spread});
-    if (c.error <= target && (!cheapest_below || c.cost < cheapest_below->cost))
-      cheapest_below = usable.back();
-  }
-  std::vector<SweepPoint> curve;
-  for (const Usable& u : usable) curve.push_back({u.parameter, u.error, u.cost});
-  LineAtTarget out{line.front()->method, line.front()->partition, 0, 0, "", 0};
-  const EqualAccuracy ea = InterpolateAtError(curve, target);
-  if (ea.cost && (!cheapest_below || *ea.cost <= cheapest_below->cost)) {
-    out.cost = *ea.cost;
-    out.parameter = *ea.h;
-    out.spread = BracketSpread(usable, target);
-    out.basis = "interpolated";
+LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
+                          const std::string& metric, const std::string& measure, double target) {
+  LineAtTarget out;
+  out.basis = "not reached";
+  if (line.empty()) {
+    out.note = "no points";
     return out;
   }
-  if (!cheapest_below) return std::nullopt;
-  out.cost = cheapest_below->cost;
-  out.parameter = cheapest_below->parameter;
-  out.spread = cheapest_below->spread;
-  out.basis = "swept point";
+  out.method = line.front()->method;
+  out.partition = line.front()->partition;
+  out.parameter_name = line.front()->parameter_name;
+  std::vector<SweepPoint> curve;
+  bool interval = true;
+  for (const SweepMeasurement* p : line) {
+    const Cost c = PointCost(*p, measure);
+    const double error = metric == "e_pos" ? p->e_pos : p->error;
+    if (!std::isfinite(c.value)) continue;
+    curve.push_back({p->parameter, error, c.value, c.low, c.high});
+    interval = interval && c.has_interval;
+  }
+  const EqualAccuracy ea = InterpolateAtError(curve, target);
+  if (!ea.cost) {
+    out.note = ea.note;
+    return out;
+  }
+  out.reached = true;
+  out.basis = "interpolated";
+  out.parameter = *ea.h;
+  out.cost = {*ea.cost, *ea.cost_low, *ea.cost_high, interval};
   return out;
 }
 
-namespace {
-// The cheaper of two candidates (either may be absent).
-void KeepCheaper(std::optional<LineAtTarget>& best, const std::optional<LineAtTarget>& c) {
-  if (c && (!best || c->cost < best->cost)) best = c;
+std::vector<LineAtTarget> RankAtTarget(const std::vector<const SweepMeasurement*>& points,
+                                       const std::string& metric, const std::string& measure,
+                                       double target) {
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, std::vector<const SweepMeasurement*>> lines;
+  for (const SweepMeasurement* p : points) {
+    const auto key = std::make_pair(p->method, p->partition);
+    if (!lines.count(key)) order.push_back(key);
+    lines[key].push_back(p);
+  }
+  std::vector<LineAtTarget> out;
+  for (const auto& key : order) out.push_back(CostAtTarget(lines[key], metric, measure, target));
+  std::stable_sort(out.begin(), out.end(), [](const LineAtTarget& a, const LineAtTarget& b) {
+    if (a.reached != b.reached) return a.reached;
+    return a.reached && a.cost.value < b.cost.value;
+  });
+  return out;
 }
-}  // namespace
+
+std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked) {
+  std::vector<RankedLine> out;
+  for (const auto& l : ranked)
+    out.push_back({l, 0, {}, l.reached ? "" : "not reached", MethodFamily(l.method, l.partition)});
+  if (out.empty() || !out.front().line.reached) return out;
+  RankedLine& best = out.front();
+  int rank = 0;
+  for (auto& r : out) {
+    if (!r.line.reached) continue;
+    r.rank = ++rank;
+    if (rank == 1) continue;
+    r.factor = CostFactor(r.line.cost, best.line.cost);
+    r.verdict = Wins(r.factor) ? "slower" : "tie";
+  }
+  best.verdict = "winner";
+  for (const auto& r : out)
+    if (r.line.reached && r.family != best.family) {
+      best.factor = r.factor;
+      if (!Wins(best.factor)) best.verdict = "tie";
+      break;
+    }
+  return out;
+}
 
 std::vector<BandVerdict> CompareAtBands(
     const std::vector<SweepMeasurement>& points,
     const std::function<bool(const SweepMeasurement&)>& is_multirate, const std::string& metric,
     const std::string& measure, const std::vector<double>& targets) {
-  std::map<std::pair<std::string, std::string>, std::vector<const SweepMeasurement*>> lines;
-  for (const auto& p : points) lines[{p.method, p.partition}].push_back(&p);
+  std::vector<const SweepMeasurement*> all;
+  std::map<std::pair<std::string, std::string>, bool> multirate;
+  for (const auto& p : points) {
+    all.push_back(&p);
+    multirate[{p.method, p.partition}] = is_multirate(p);
+  }
   std::vector<BandVerdict> out;
   for (double target : targets) {
     BandVerdict v;
     v.target = target;
-    for (const auto& [key, line] : lines)
-      KeepCheaper(is_multirate(*line.front()) ? v.multirate : v.single,
-                  CostAtTarget(line, metric, measure, target));
-    v.factor = std::numeric_limits<double>::quiet_NaN();
-    v.tie_band = TieBand(v.single ? v.single->spread : 0, v.multirate ? v.multirate->spread : 0);
+    for (const LineAtTarget& l : RankAtTarget(all, metric, measure, target)) {
+      if (!l.reached) continue;
+      auto& slot = multirate.at({l.method, l.partition}) ? v.multirate : v.single;
+      if (!slot) slot = l;  // ranked: the first of each kind is its cheapest
+    }
     if (v.single && v.multirate) {
-      v.factor = v.single->cost / v.multirate->cost;
-      if (v.factor - 1 > v.tie_band) v.verdict = "multirate";
-      else if (1 / v.factor - 1 > v.tie_band) v.verdict = "single-rate";
-      else v.verdict = "tie";
+      v.factor = CostFactor(v.single->cost, v.multirate->cost);
+      v.tie_band = WinThreshold(v.factor) - 1;
+      const std::string who = Verdict(v.multirate->cost, v.single->cost);
+      v.verdict = who == "a" ? "multirate" : who == "b" ? "single-rate" : "tie";
     } else {
-      v.verdict = v.multirate ? "multirate" : v.single ? "single-rate" : "unreached";
+      v.tie_band = (measure == "time_us" ? kWinFactor : kWinFactorWithoutInterval) - 1;
+      v.verdict = v.multirate ? "multirate" : v.single ? "single-rate" : "not reached";
     }
     out.push_back(std::move(v));
   }

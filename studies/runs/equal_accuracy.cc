@@ -11,6 +11,9 @@ bool Usable(const SweepPoint& p) {
   return std::isfinite(p.h) && p.h > 0 && std::isfinite(p.error) && p.error > 0 &&
          std::isfinite(p.cost) && p.cost > 0;
 }
+// The interval's end, or the cost itself when there is none.
+double End(double end, double cost) { return std::isfinite(end) && end > 0 ? end : cost; }
+double LogLerp(double a, double b, double w) { return std::exp(std::log(a) + w * std::log(b / a)); }
 }  // namespace
 
 EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
@@ -32,17 +35,43 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
     if (target < lo || target > hi) continue;
     // Equal errors at both ends (a flat stretch at the target): the larger step.
     const double w = hi == lo ? 0.0 : std::log(target / a.error) / std::log(b.error / a.error);
-    out.h = std::exp(std::log(a.h) + w * std::log(b.h / a.h));
-    out.cost = std::exp(std::log(a.cost) + w * std::log(b.cost / a.cost));
+    out.h = LogLerp(a.h, b.h, w);
+    out.cost = LogLerp(a.cost, b.cost, w);
+    out.cost_low = LogLerp(End(a.cost_low, a.cost), End(b.cost_low, b.cost), w);
+    out.cost_high = LogLerp(End(a.cost_high, a.cost), End(b.cost_high, b.cost), w);
     return out;
   }
   double lo = curve.front().error, hi = lo;
   for (const auto& p : curve) lo = std::min(lo, p.error), hi = std::max(hi, p.error);
   out.note = fmt::format(
-      "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (h from {} to {}); not "
-      "extrapolated",
+      "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {}); "
+      "not reached, not extrapolated",
       target, lo, hi, curve.back().h, curve.front().h);
   return out;
+}
+
+Factor CostFactor(const Cost& dearer, const Cost& cheaper) {
+  Factor f;
+  f.value = dearer.value / cheaper.value;
+  f.has_interval = dearer.has_interval && cheaper.has_interval;
+  f.low = End(dearer.low, dearer.value) / End(cheaper.high, cheaper.value);
+  f.high = End(dearer.high, dearer.value) / End(cheaper.low, cheaper.value);
+  return f;
+}
+
+double WinThreshold(const Factor& f) {
+  return f.has_interval ? kWinFactor : kWinFactorWithoutInterval;
+}
+
+bool Wins(const Factor& f) {
+  if (!std::isfinite(f.value)) return false;
+  return f.has_interval ? f.low > kWinFactor : f.value > kWinFactorWithoutInterval;
+}
+
+std::string Verdict(const Cost& a, const Cost& b) {
+  if (Wins(CostFactor(b, a))) return "a";
+  if (Wins(CostFactor(a, b))) return "b";
+  return "tie";
 }
 
 }  // namespace quadmr

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@ struct SweepMeasurement {
   double parameter = 0, error = 0, e_pos = 0;
   TimingStats timing;
   RunStats stats;
+  bool extended = false;  // added by the sweep extension (ExtendSweeps)
 };
 
 struct SweepRunSettings {
@@ -46,9 +48,65 @@ SweepMeasurement MeasureSweepPoint(const Problem& problem, const SweepRunSetting
                                    const Eigen::MatrixXd& exact);
 
 // The point as a work-precision cost point in `metric` ("error" or "e_pos") and cost
-// `measure` ("time_us": minimum of the timed runs, with their spread; "rhs_evals").
+// `measure` ("time_us": median of the timed runs; "rhs_evals").
 CostPoint ToCostPoint(const SweepMeasurement& p, const std::string& metric,
                       const std::string& measure);
+
+// One point of a sweep to measure: a line's value on problem `group` (a tau_m, a
+// scenario).
+struct SweepCase {
+  size_t group = 0;
+  const SweepLine* line = nullptr;
+  double value = 0;
+  bool extended = false;
+};
+
+// SPEC 3's interleaved repetitions over a set of points of one problem: each case is
+// prepared, warmed up `settings.warmup` times, and then `settings.runs` rounds time
+// every ok point once (TimeInterleaved).  `points[i]` is case i's recorded point
+// (MeasureSweepPoint with runs = 0); the result is its timing (empty for a failed one).
+std::vector<TimingStats> TimeSweepPoints(const Problem& problem, const SweepRunSettings& settings,
+                                         const std::vector<SweepCase>& cases,
+                                         const std::vector<SweepMeasurement>& points);
+
+// Recorded runs of every case, then their interleaved timing: the serial form of the
+// two phases (scale's precision sweep, `quadmr advise`).
+std::vector<SweepMeasurement> MeasureSweepGroup(const Problem& problem,
+                                                const SweepRunSettings& settings,
+                                                const std::vector<SweepCase>& cases,
+                                                const Eigen::MatrixXd& exact);
+
+// SPEC 3's sweep extension on the loose side.  A line needs one when its loosest (largest)
+// swept value ran ok with errors (global, and e_pos when finite) all below
+// `loosest_target`: the band cannot be bracketed from it.  The next value is the
+// smallest output_dt / k (k = 2^a 5^b, so that it divides the output grid) at least 1.5
+// times the loosest step, up to output_dt itself (a fixed step beyond its stability limit fails, and stops it), or ten
+// times the tolerance, up to 1e-1.  nullopt: no extension needed or none possible.
+std::optional<double> NextLooserValue(const std::string& parameter_name,
+                                      const std::vector<const SweepMeasurement*>& line_points,
+                                      double loosest_target, double output_dt);
+
+// Measures `cases` with `measure` (any split over ranks inside; points in case order),
+// then extends, round by round, every (group, line) that NextLooserValue says needs it,
+// until none does or `max_rounds` rounds ran.  Returns every point: the cases' first,
+// then each round's (extended = true).
+std::vector<SweepMeasurement> ExtendSweeps(
+    std::vector<SweepCase> cases, double loosest_target, double output_dt,
+    const std::function<std::vector<SweepMeasurement>(const std::vector<SweepCase>&)>& measure,
+    int max_rounds = 8, std::vector<SweepCase>* all_cases = nullptr);
+
+class Progress;
+
+// The two phases of a study's sweep over MPI ranks (SPEC 6.4) with SPEC 3's rules: the
+// recorded runs of `cases` split by point (test hook and failures name `what`), the
+// sweep extension's rounds likewise when loosest_target > 0, then the timing split by
+// group: on one rank every ok point of a group (a tau_m, a scenario) is timed in
+// `settings.runs` interleaved rounds.  problems[g] and exact[g] are group g's.  Returns
+// every point (cases' order, then the extension's), and the cases they came from.
+std::vector<SweepMeasurement> MeasureSweepsOverRanks(
+    const std::string& what, Progress& progress, const std::vector<const Problem*>& problems,
+    const std::vector<const Eigen::MatrixXd*>& exact, const std::vector<SweepCase>& cases,
+    const SweepRunSettings& settings, double loosest_target, std::vector<SweepCase>* all_cases);
 
 }  // namespace quadmr
 
@@ -57,5 +115,8 @@ namespace quadmr {
 // A point as bytes, every field bit for bit, for the split over MPI ranks (SPEC 6.4).
 std::string EncodeSweepMeasurement(const SweepMeasurement& p);
 SweepMeasurement DecodeSweepMeasurement(const std::string& bytes);
+// The timings of one group's points (TimeSweepPoints), likewise.
+std::string EncodeTimings(const std::vector<TimingStats>& t);
+std::vector<TimingStats> DecodeTimings(const std::string& bytes);
 
 }  // namespace quadmr
