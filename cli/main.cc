@@ -1,5 +1,5 @@
 // quadmr: the command-line front end (SPEC 6.1).
-//   quadmr list | simulate | study | report      (--help on each)
+//   quadmr list | simulate | study | report | advise      (--help on each)
 
 #include <algorithm>
 #include <CLI/CLI.hpp>
@@ -26,6 +26,7 @@
 #include "core/errors.h"
 #include "parallel/ranks.h"
 #include "simulation/registry.h"
+#include "studies/advise.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
 #include "output/result_file.h"
@@ -317,6 +318,20 @@ int Study(const Registry& registry, const std::string& name, const std::string& 
   return 0;
 }
 
+// `quadmr advise`: the answer on stdout, the files in DIR/advise/.
+int Advise(const Registry& registry, AdviseOptions options, const std::string& out_dir) {
+  RequireOutPath(out_dir, "a results directory");
+  options.out_dir = out_dir;
+  const Advice advice = quadmr::Advise(registry, options);
+  if (parallel::IsRoot()) {
+    std::cout << advice.answer << "\n";
+    std::cerr << fmt::format("quadmr advise: {:.1f} s of a {:g} s budget; results in {}\n",
+                             advice.elapsed_s, options.budget_s,
+                             EscapeControl(std::filesystem::absolute(out_dir).string()));
+  }
+  return 0;
+}
+
 // The report generator as a child process with an argument vector: no shell, so no
 // path can run a command (SPEC 6.5).
 int Report(const std::string& results, const std::string& out) {
@@ -404,6 +419,21 @@ int main(int argc, char** argv) {
   study->add_option("--out", study_out, "results directory")->capture_default_str();
   study->add_flag("--quick", quick, "shorter sweeps and fewer repetitions (tests, CI)");
 
+  AdviseOptions advise_options;
+  std::string advise_out = "results";
+  auto* advise = app.add_subcommand(
+      "advise", "the cheapest integrator for a model at a target error, at equal accuracy");
+  advise->add_option("--model", advise_options.model, "a registered model (quadmr list)")
+      ->required();
+  advise->add_option("--error", advise_options.error, "target error (a fraction)")->required();
+  advise->add_option("--metric", advise_options.metric,
+                     "e_pos | global (default: e_pos where the model has position states)");
+  advise->add_option("--budget", advise_options.budget_s, "seconds for the whole run")
+      ->capture_default_str();
+  advise->add_option("--set", advise_options.sets, "override KEY=VALUE of the model's config");
+  advise->add_option("--out", advise_out, "results directory (writes DIR/advise/)")
+      ->capture_default_str();
+
   std::string results_dir = "results", report_out = "report/out";
   auto* report = app.add_subcommand("report", "turn a results directory into an HTML report");
   report->add_option("--results", results_dir, "results directory")->capture_default_str();
@@ -416,13 +446,15 @@ int main(int argc, char** argv) {
     return ParseError(app, e);
   }
   try {
-    if (app.got_subcommand(sim) || app.got_subcommand(study)) HandleInterruptsInOneThread();
+    if (app.got_subcommand(sim) || app.got_subcommand(study) || app.got_subcommand(advise))
+      HandleInterruptsInOneThread();
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
     if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path, output_kind);
     if (app.got_subcommand(study))
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);
+    if (app.got_subcommand(advise)) return Advise(registry, advise_options, advise_out);
   } catch (const InputError& e) {
     // (Every rank meets the same error; rank 0 says it.)
     if (parallel::IsRoot()) std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";

@@ -1,0 +1,416 @@
+#include "studies/advise.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/errors.h"
+#include "evaluation/references.h"
+#include "methods/integrator_registry.h"
+#include "output/csv.h"
+#include "simulation/config.h"
+#include "studies/study.h"
+
+namespace quadmr {
+
+namespace {
+
+constexpr const char* kName = "advise";
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+// Shares of the budget: the sweeps may use up to this fraction (the reference counts
+// in it); the timing gets the rest, less a margin for writing the files.
+constexpr double kSweepShare = 0.6, kMargin = 0.05;
+constexpr int kRounds = 5, kMaxRounds = 15, kMultirateMs[] = {4, 16};
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void CheckOptions(const Registry& registry, const AdviseOptions& o) {
+  if (o.model.empty()) throw InputError("--model: give a registered model");
+  const ModelInfo& info = registry.model(o.model);  // unknown: lists the valid ones
+  if (!(std::isfinite(o.error) && o.error > 0 && o.error < 10))
+    throw InputError(fmt::format("--error: must be a number in (0, 10) (got {})", o.error));
+  if (!o.metric.empty() && o.metric != "e_pos" && o.metric != "global")
+    ThrowUnknownChoice("--metric", o.metric, {"e_pos", "global"});
+  if (o.metric == "e_pos" && !info.capabilities.position)
+    throw InputError(fmt::format("--metric: e_pos needs position states x, y, z; model '{}' has "
+                                 "none (valid: global)", o.model));
+  if (!(std::isfinite(o.budget_s) && o.budget_s >= 1 && o.budget_s <= 86400))
+    throw InputError(fmt::format("--budget: must be seconds in [1, 86400] (got {})", o.budget_s));
+}
+
+// A line of the advice: one integrator with fixed settings on one partition.
+struct Candidate {
+  SweepLine line;
+  std::string integrator;
+  bool multirate = false;
+  std::vector<double> ladder;  // loose to tight
+  size_t next = 0;
+  std::vector<SweepMeasurement> points;
+  std::string note;
+  bool done = false;
+};
+
+// Loose to tight: fixed steps output_dt / k, k = 1, 2, 5, 10, 20, 50, ... (on the output
+// grid, 2-2.5x apart) down to 1e-6 s; tolerances 1e-1 ... 1e-10.
+std::vector<double> Ladder(const std::string& parameter_name, double output_dt) {
+  std::vector<double> v;
+  if (parameter_name == "rtol") {
+    for (int k = 1; k <= 10; ++k) v.push_back(std::pow(10.0, -k));
+    return v;
+  }
+  for (double decade = 1; output_dt / decade >= 1e-6; decade *= 10)
+    for (double k : {1.0, 2.0, 5.0})
+      if (output_dt / (decade * k) >= 1e-6) v.push_back(output_dt / (decade * k));
+  return v;
+}
+
+IntegratorOptions OptionsAt(const std::string& name, const std::string& parameter_name, int m,
+                            double v) {
+  IntegratorOptions o;
+  o.name = name;
+  if (parameter_name == "rtol") o.rtol = o.atol = v;
+  else if (parameter_name == "H") o.H = v, o.m = m;
+  else o.h = v;
+  return o;
+}
+
+// The lines by traits; integrators that do not take the model go to `left_out`.
+std::vector<Candidate> Candidates(const Registry& registry, const Config& config,
+                                  const Problem& problem, double output_dt,
+                                  std::vector<std::string>& left_out) {
+  const ModelInfo& info = registry.model(config.model);
+  std::vector<Partition> fast_partitions;
+  for (const auto& [pname, fast] : info.partitions) {
+    const Partition p = registry.partition(config.model, pname, config.params, config.choices);
+    if (!p.fast.empty()) fast_partitions.push_back(p);
+  }
+  const Partition none{"none", problem.dim(), {}};
+  std::vector<Candidate> out;
+  for (const IntegratorInfo& integrator : IntegratorCatalog()) {
+    const auto& t = integrator.traits;
+    std::vector<std::pair<Partition, int>> variants;  // partition, m
+    std::string pname;
+    if (t.multirate) {
+      pname = t.fixed_step ? "H" : "rtol";
+      for (const auto& p : fast_partitions) {
+        if (t.fixed_step && integrator.takes("m")) {
+          for (int m : kMultirateMs) variants.emplace_back(p, m);
+        } else {
+          variants.emplace_back(p, 1);
+        }
+      }
+    } else if (t.adaptive || t.fixed_step) {
+      pname = t.adaptive ? "rtol" : "h";
+      variants.emplace_back(none, 1);
+    }
+    for (const auto& [partition, m] : variants) {
+      Candidate c;
+      c.integrator = integrator.name;
+      c.multirate = t.multirate;
+      c.line.method = integrator.name + (pname == "H" ? fmt::format("/m={}", m) : "");
+      c.line.partition = partition;
+      c.line.m = m;
+      c.line.parameter_name = pname;
+      const std::string name = integrator.name;
+      c.line.options = [name, pname, m](double v) { return OptionsAt(name, pname, m, v); };
+      c.ladder = Ladder(pname, output_dt);
+      c.line.values = c.ladder;
+      try {
+        problem.Prepare(c.line.options(c.ladder.front()), partition);
+      } catch (const std::exception& e) {
+        left_out.push_back(fmt::format("{} on {}: {}", c.line.method, partition.name, e.what()));
+        continue;
+      }
+      out.push_back(std::move(c));
+    }
+  }
+  return out;
+}
+
+double ErrorOf(const SweepMeasurement& p, bool e_pos) { return e_pos ? p.e_pos : p.error; }
+
+// The usable (ok, finite error) points by decreasing parameter and the index pair of the
+// first consecutive two that bracket the target (InterpolateAtError's rule).
+std::optional<std::pair<size_t, size_t>> Bracket(const std::vector<SweepMeasurement>& points,
+                                                 bool e_pos, double target) {
+  std::vector<size_t> order;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double e = ErrorOf(points[i], e_pos);
+    if (points[i].status == "ok" && std::isfinite(e) && e > 0) order.push_back(i);
+  }
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return points[a].parameter > points[b].parameter; });
+  for (size_t k = 0; k + 1 < order.size(); ++k) {
+    const double a = ErrorOf(points[order[k]], e_pos), b = ErrorOf(points[order[k + 1]], e_pos);
+    if (target >= std::min(a, b) && target <= std::max(a, b))
+      return std::make_pair(order[k], order[k + 1]);
+  }
+  return std::nullopt;
+}
+
+// Round-robin over the lines: each takes its next tighter value until it brackets the
+// target, runs out of values, or its next point would pass the deadline.
+void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::MatrixXd& exact,
+           const SweepRunSettings& record, bool e_pos, double target, Clock::time_point start,
+           double deadline_s, Progress& progress) {
+  std::int64_t done = 0;
+  for (int round = 1;; ++round) {
+    std::int64_t active = 0;
+    for (const auto& c : lines) active += !c.done;
+    if (active == 0) return;
+    progress.Stage(kName, fmt::format("sweep round {}: {} line(s) still short of error {:.3g}",
+                                      round, active, target));
+    std::int64_t k = 0;
+    for (Candidate& c : lines) {
+      if (c.done) continue;
+      progress.Tick(++k, active);
+      if (c.next >= c.ladder.size()) {
+        c.done = true;
+        c.note = fmt::format("its tightest value ({} = {:.3g}) does not reach the target",
+                             c.line.parameter_name, c.ladder.back());
+        continue;
+      }
+      const double v = c.ladder[c.next];
+      // Predicted time of the next point from the last one: a fixed step's cost goes
+      // as 1 / step, a tolerance 10x tighter costs up to about 3x more.
+      double predicted = 0;
+      if (!c.points.empty()) {
+        const SweepMeasurement& last = c.points.back();
+        const double t = std::max(last.stats.wall_time_s, 1e-6);
+        predicted = c.line.parameter_name == "rtol" ? 3 * t : t * last.parameter / v;
+      }
+      if (Since(start) + predicted > deadline_s) {
+        c.done = true;
+        c.note = fmt::format("not run beyond {} = {:.3g}: the next point would take about {:.2g} s, "
+                             "past the budget", c.line.parameter_name,
+                             c.points.empty() ? v : c.points.back().parameter, predicted);
+        continue;
+      }
+      ++c.next;
+      c.points.push_back(MeasureSweepPoint(problem, record, c.line, v, exact));
+      ++done;
+      const SweepMeasurement& p = c.points.back();
+      const double e = ErrorOf(p, e_pos);
+      if (p.status == "ok" && std::isfinite(e) && e <= target) {
+        c.done = true;
+        if (!Bracket(c.points, e_pos, target))
+          c.note = fmt::format("its loosest point ({} = {:.3g}) is already more accurate than the "
+                               "target: not reached there (SPEC 3: never a swept point as the cost)",
+                               c.line.parameter_name, c.ladder.front());
+      }
+    }
+  }
+}
+
+std::string SettingsAt(const Candidate& c, double parameter) {
+  if (!std::isfinite(parameter)) return "";
+  if (c.line.parameter_name == "rtol") return fmt::format("rtol=atol={:.3g}", parameter);
+  if (c.line.parameter_name == "H") return fmt::format("H={:.4g} m={}", parameter, c.line.m);
+  return fmt::format("h={:.4g}", parameter);
+}
+
+std::string Answer(const Advice& a) {
+  const AdviceLine* best = a.best();
+  const std::string at = fmt::format("{} at {} = {:.3g}", a.model, a.metric, a.error);
+  if (!best)
+    return fmt::format("{}: no integrator reached the target within the sweeps and the budget "
+                       "(see the notes).", at);
+  const Cost& c = best->ranked.line.cost;
+  std::string s = fmt::format(
+      "{}: use {}{} with {} ({:.4g} us, 95 % interval {:.4g} to {:.4g}).", at, best->label,
+      best->multirate ? " on partition " + best->partition : "", best->settings, c.value, c.low,
+      c.high);
+  const AdviceLine* runner = nullptr;
+  for (const auto& l : a.lines)
+    if (l.ranked.line.reached && l.ranked.family != best->ranked.family) {
+      runner = &l;
+      break;
+    }
+  if (runner) {
+    const Factor& f = best->ranked.factor;
+    s += fmt::format(" It is {:.3g}x (95 % interval {:.3g} to {:.3g}) cheaper than the runner-up {}{}: "
+                     "{}.", f.value, f.low, f.high, runner->label,
+                     runner->multirate ? " on " + runner->partition : "",
+                     best->ranked.verdict == "winner" ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule");
+  } else {
+    s += " No integrator of another family reaches the target.";
+  }
+  s += a.multirate_within_tie ? " A multirate method is the cheapest or within a tie of it."
+                              : " No multirate method is within a tie of it.";
+  return s;
+}
+
+void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
+  CsvWriter csv(path, {"model", "metric", "error_target", "cost_measure", "rank", "method",
+                       "settings", "partition", "multirate", "parameter_name", "parameter",
+                       "basis", "cost", "cost_ci95_low", "cost_ci95_high", "factor",
+                       "factor_ci95_low", "factor_ci95_high", "verdict", "multirate_within_tie",
+                       "points", "note"});
+  for (const AdviceLine& l : a.lines) {
+    const RankedLine& r = l.ranked;
+    csv.Row({a.model, a.metric, a.error, "time_us",
+             r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
+             l.label, l.settings, l.partition, std::int64_t{l.multirate ? 1 : 0},
+             l.parameter_name, r.line.parameter, r.line.basis, r.line.cost.value,
+             r.line.cost.low, r.line.cost.high, r.factor.value, r.factor.low, r.factor.high,
+             r.verdict, std::int64_t{a.multirate_within_tie ? 1 : 0}, std::int64_t{l.points},
+             l.note});
+  }
+}
+
+Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& config,
+               Progress& progress, nlohmann::json& meta) {
+  const auto start = Clock::now();
+  Advice a;
+  a.model = o.model;
+  a.error = o.error;
+  const bool position = registry.model(o.model).capabilities.position;
+  a.metric = o.metric.empty() ? (position ? "e_pos" : "global") : o.metric;
+  const bool e_pos = a.metric == "e_pos";
+  const auto problem = BuildProblem(registry, config);
+  const double span = problem->t_final() - problem->t0();
+  // The error's grid: 0.1 s (or the span's nearest whole division), as the studies use.
+  const double output_dt = span >= 0.1 ? span / std::round(span / 0.1) : span;
+  std::vector<Candidate> lines = Candidates(registry, config, *problem, output_dt, a.left_out);
+  progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12)",
+                                    lines.size()));
+  const RunResult ref = ExactReference(*problem, output_dt);
+  if (!ref.status.ok)
+    throw std::runtime_error("the exact reference failed: " +
+                             ref.status.Describe(problem->state_names()));
+  const SweepRunSettings record{output_dt, 0, 0, position};
+  Sweep(lines, *problem, ref.y, record, e_pos, o.error, start, kSweepShare * o.budget_s, progress);
+
+  // Timing: each line's bracketing pair, interleaved; as many rounds as the rest allows.
+  std::vector<SweepCase> cases;
+  std::vector<SweepMeasurement> to_time;
+  std::vector<std::pair<size_t, size_t>> where;  // (line, point)
+  double per_round = 0;
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (const auto b = Bracket(lines[i].points, e_pos, o.error))
+      for (size_t j : {b->first, b->second}) {
+        cases.push_back({0, &lines[i].line, lines[i].points[j].parameter, false});
+        to_time.push_back(lines[i].points[j]);
+        where.emplace_back(i, j);
+        per_round += lines[i].points[j].stats.wall_time_s;
+      }
+  const double rest = (1 - kMargin) * o.budget_s - Since(start);
+  // At least kRounds where they fit; more (up to kMaxRounds, in half of the rest) narrow
+  // the intervals of the medians; fewer (and no warm-up) when the budget is short.
+  int rounds = kRounds, warmup = 1;
+  while (rounds < kMaxRounds && (rounds + 1 + warmup) * per_round * 1.2 <= 0.5 * rest) ++rounds;
+  while (rounds > 0 && (rounds + warmup) * per_round * 1.2 > rest) {
+    if (warmup) warmup = 0;
+    else --rounds;
+  }
+  a.timed_runs = rounds;
+  if (!cases.empty() && rounds > 0) {
+    progress.Stage(kName, fmt::format("timing {} bracketing points: {} interleaved rounds",
+                                      cases.size(), rounds));
+    const std::vector<TimingStats> t =
+        TimeSweepPoints(*problem, {output_dt, rounds, warmup, position}, cases, to_time);
+    for (size_t k = 0; k < where.size(); ++k)
+      lines[where[k].first].points[where[k].second].timing = t[k];
+  }
+
+  std::vector<const SweepMeasurement*> all;
+  for (const auto& c : lines)
+    for (const auto& p : c.points) all.push_back(&p);
+  const std::string metric = e_pos ? "e_pos" : "error";
+  for (RankedLine& r : WithVerdicts(RankAtTarget(all, metric, "time_us", o.error))) {
+    const Candidate* c = nullptr;
+    for (const auto& l : lines)
+      if (l.line.method == r.line.method && l.line.partition.name == r.line.partition) c = &l;
+    AdviceLine l;
+    l.method = c->integrator;
+    l.label = c->line.method;
+    l.partition = c->line.partition.name;
+    l.multirate = c->multirate;
+    l.parameter_name = c->line.parameter_name;
+    l.settings = SettingsAt(*c, r.line.parameter);
+    l.points = static_cast<int>(c->points.size());
+    l.note = c->note;
+    if (!r.line.reached && l.note.empty()) l.note = r.line.note;
+    if (r.line.reached && rounds < kRounds)
+      l.note = fmt::format("{} timed round(s) only (the budget)", rounds);
+    l.ranked = std::move(r);
+    a.lines.push_back(std::move(l));
+  }
+  // Lines with no point at all (the budget ran out first) are in `lines` too.
+  for (const auto& c : lines)
+    if (c.points.empty()) {
+      AdviceLine l;
+      l.method = c.integrator;
+      l.label = c.line.method;
+      l.partition = c.line.partition.name;
+      l.multirate = c.multirate;
+      l.parameter_name = c.line.parameter_name;
+      l.ranked.verdict = "not reached";
+      l.ranked.line.basis = "not run";
+      l.note = c.note.empty() ? "not run (the budget)" : c.note;
+      a.lines.push_back(std::move(l));
+    }
+  if (const AdviceLine* best = a.best()) {
+    a.multirate_within_tie = best->multirate;
+    for (const auto& l : a.lines)
+      if (l.multirate && l.ranked.verdict == "tie") a.multirate_within_tie = true;
+  }
+  a.elapsed_s = Since(start);
+  a.answer = Answer(a);
+  std::int64_t points = 0, not_run = 0;
+  for (const auto& c : lines) {
+    points += static_cast<std::int64_t>(c.points.size());
+    not_run += c.note.find("not run") != std::string::npos;
+  }
+  meta["model"] = a.model;
+  meta["metric"] = a.metric;
+  meta["error_target"] = a.error;
+  meta["budget_s"] = o.budget_s;
+  meta["elapsed_s"] = a.elapsed_s;
+  meta["output_dt"] = output_dt;
+  meta["points"] = points;
+  meta["lines"] = lines.size();
+  meta["lines_stopped_by_budget"] = not_run;
+  meta["timed_rounds"] = rounds;
+  meta["left_out"] = a.left_out;
+  meta["multirate_within_tie"] = a.multirate_within_tie;
+  meta["answer"] = a.answer;
+  meta["rule"] =
+      "SPEC 3: cost at the target interpolated log-log between a line's two bracketing points "
+      "(median of interleaved runs, distribution-free 95 % interval of the median); not reached "
+      "otherwise; winner only when the whole factor interval over the runner-up of another "
+      "family lies above 1.1";
+  return a;
+}
+
+}  // namespace
+
+Advice Advise(const Registry& registry, const AdviseOptions& o) {
+  CheckOptions(registry, o);
+  std::vector<std::string> sets = o.sets;
+  sets.push_back("model=" + o.model);
+  const Config config = ParseStudyConfig(registry, LoadConfigTable(std::nullopt, sets));
+  BuildProblem(registry, config);  // a bad --set fails here, before any work
+  Progress progress(o.quiet);
+  if (o.out_dir.empty()) {
+    nlohmann::json meta;
+    return Compute(registry, o, config, progress, meta);
+  }
+  Advice advice;
+  const StudyInfo study{kName, "the cheapest integrator at a target error (SPEC 4.10)", {},
+                        [&](StudyContext& ctx) {
+                          advice = Compute(registry, o, config, ctx.progress, ctx.meta);
+                          WriteAdviceCsv(ctx.out_dir / "advice.csv", advice);
+                        }};
+  if (!RunStudy(study, registry, config, o.out_dir, false, progress))
+    throw std::runtime_error("advise failed (see " + (o.out_dir / kName / "meta.json").string() + ")");
+  return advice;
+}
+
+}  // namespace quadmr

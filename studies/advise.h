@@ -1,0 +1,81 @@
+#pragma once
+// `quadmr advise` and quadmr::Advise (SPEC 4.10): which integrator to use for one
+// registered model (built-in or registered by a user's program) at a target error.
+//
+// Lines: every integrator of the catalog, chosen by its traits, so that a new one is
+// picked up without an edit here: a multirate one on every partition of the model with
+// fast states (over H at m = 4 when it runs on a fixed step, else over rtol = atol), a
+// single-rate one over rtol = atol when it is adaptive, else over h.  An integrator that
+// does not take the model with its default options (e.g. an implicit one on a model
+// without a Jacobian) is left out with the reason.
+//
+// Bounded sweeps: each line walks from its loose end (h or H = output_dt, rtol = 1e-1)
+// to tighter values (h on the output grid, 2-2.5x per step; rtol by 10x) until its
+// error is below the target, round-robin over the lines, so that every line gets its
+// bracketing pair before any gets more; a point whose predicted time would pass the
+// sweep's share of the budget is not run (the line's note says so).  Then only each
+// line's two bracketing points are timed, in interleaved rounds (at least 5, up to 15
+// when half the budget's rest allows them; fewer when it does not: the note says so).
+//
+// The answer at equal accuracy (SPEC 3, studies/runs/crossover_bands.h): each line's
+// cost interpolated log-log between its two bracketing points (median of the runs, with
+// the distribution-free 95 % interval); a line that does not bracket the target is "not
+// reached".  The cheapest line, its factor over the runner-up of another family with
+// interval, the verdict (winner only when the whole interval lies above 1.1, else tie),
+// and whether a multirate line is the cheapest or within a tie of it.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simulation/registry.h"
+#include "studies/runs/crossover_bands.h"
+
+namespace quadmr {
+
+struct AdviseOptions {
+  std::string model;             // a registered model
+  double error = 1e-3;           // target error in `metric`
+  std::string metric;            // "e_pos" | "global"; empty: e_pos with position states
+  double budget_s = 60;          // the whole run, reference included
+  // The model's configuration as `quadmr simulate` takes it (--set KEY=VALUE), e.g.
+  // params.tau_m=0.005; model is set from `model`.
+  std::vector<std::string> sets;
+  // DIR: writes DIR/advise/advice.csv and meta.json; empty: no files.
+  std::filesystem::path out_dir;
+  bool quiet = false;            // no progress on stderr
+};
+
+struct AdviceLine {
+  std::string method;     // the integrator's name
+  std::string label;      // method with its fixed settings ("mr-euler-forward/m=4")
+  std::string partition;
+  bool multirate = false;
+  std::string parameter_name;  // h, H or rtol
+  RankedLine ranked;           // cost at the target, rank, factor, verdict
+  std::string settings;        // "H=0.0123 m=4" at the interpolated parameter
+  int points = 0;              // swept points
+  std::string note;            // why not reached / not run
+};
+
+struct Advice {
+  std::string model, metric;  // metric as given ("e_pos" or "global")
+  double error = 0;
+  std::vector<AdviceLine> lines;  // ranked: reached ones by cost, then the others
+  std::vector<std::string> left_out;  // integrators that do not take the model, with why
+  bool multirate_within_tie = false;
+  double elapsed_s = 0;
+  int timed_runs = 0;  // interleaved rounds of the bracketing points
+  std::string answer;  // the recommendation in one paragraph
+  // The cheapest line, nullptr when no line reaches the target.
+  const AdviceLine* best() const {
+    return !lines.empty() && lines.front().ranked.rank == 1 ? &lines.front() : nullptr;
+  }
+};
+
+// Checks the options (one InputError naming the field and the valid choices, before any
+// work), runs the sweeps and returns the answer; with out_dir, writes the files.
+Advice Advise(const Registry& registry, const AdviseOptions& options);
+
+}  // namespace quadmr
