@@ -187,8 +187,8 @@ void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::M
       }
       if (Since(start) + predicted > deadline_s) {
         c.done = true;
-        c.note = fmt::format("not run beyond {} = {:.3g}: the next point would take about {:.2g} s, "
-                             "past the budget", c.line.parameter_name,
+        c.note = fmt::format("not run beyond {} = {:.3g}: the next point would take about {:.2g} s "
+                             "(past the budget)", c.line.parameter_name,
                              c.points.empty() ? v : c.points.back().parameter, predicted);
         continue;
       }

@@ -122,9 +122,11 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
   EXPECT_EQ(swept, 2u * 6u);
   EXPECT_GT(points.rows.size(), swept);
   const int runs = points.column("runs");
-  for (const auto& row : points.rows)
-    if (row[static_cast<size_t>(points.column("status"))] == "ok")
+  for (const auto& row : points.rows) {
+    if (row[static_cast<size_t>(points.column("status"))] == "ok") {
       EXPECT_EQ(row[static_cast<size_t>(runs)], "3");  // --quick's interleaved repetitions
+    }
+  }
   const auto sep = ReadCsv(run.file("separation.csv"));
   ASSERT_EQ(sep.rows.size(), 2u * 6u);  // t = 0 ... 5 per tau_m
   const int tau = sep.column("tau_m"), ratio = sep.column("separation");
@@ -137,6 +139,12 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
   }
   const auto bands = ReadCsv(run.file("bands.csv"));
   EXPECT_EQ(bands.rows.size(), 2u * 2u * 2u * 8u);  // tau_m x metric x measure x 1e-1..1e-8
+  // SPEC 3: a line's cost is interpolated or the line is not reached, never a swept point.
+  for (const char* basis : {"best_single_basis", "best_multirate_basis"})
+    for (const auto& row : bands.rows) {
+      const std::string b = row[static_cast<size_t>(bands.column(basis))];
+      EXPECT_TRUE(b == "interpolated" || b == "not reached") << b;
+    }
   std::ifstream in(run.file("summary.json"));
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_FALSE(summary["headline"].get<std::string>().empty());

@@ -392,8 +392,15 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     const std::string v = row[static_cast<size_t>(verdict)];
     EXPECT_TRUE(v == "win" || v == "tie") << v;
     if (row[static_cast<size_t>(runner)].empty()) continue;
+    // SPEC 3: a win only when the factor's whole interval lies above 1.1 (counts, which
+    // have none: the factor above 1.2); tie_band says which threshold applied.
     const double f = std::stod(row[static_cast<size_t>(factor)]);
-    EXPECT_EQ(v, f - 1 <= std::stod(row[static_cast<size_t>(band)]) ? "tie" : "win") << f;
+    const double low = std::stod(row[static_cast<size_t>(pareto.column("factor_ci95_low"))]);
+    const double threshold = 1 + std::stod(row[static_cast<size_t>(band)]);
+    const bool timed = row[1] == "time_us" && threshold < 1.15;
+    EXPECT_EQ(v, (timed ? low : f) > threshold ? "win" : "tie") << f << " " << low;
+    EXPECT_LE(low, f);
+    EXPECT_EQ(row[static_cast<size_t>(pareto.column("basis"))], "interpolated");
     EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)], row[static_cast<size_t>(runner) + 1]),
               MethodFamily(row[4], row[5]));
   }
@@ -438,8 +445,9 @@ TEST(WorkPrecision, RunsArkodeMriLinesWithADirkInnerTableByName) {
   ASSERT_TRUE(run.ok);
   const auto pts = ReadCsv(run.file("points.csv"));
   std::map<std::string, std::vector<double>> errors;
+  const int extended = pts.column("extended");
   for (const auto& row : pts.rows)
-    if (row[0].starts_with("arkode-mri/")) {
+    if (row[0].starts_with("arkode-mri/") && row[static_cast<size_t>(extended)] == "0") {
       EXPECT_EQ(row[7], "ok") << row[0];
       errors[row[0]].push_back(std::stod(row[3]));
     }

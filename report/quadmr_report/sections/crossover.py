@@ -162,7 +162,7 @@ def part_crossover(rep, sec):
               "%s %s" % (r.get("best_single", ""), fmt(to_float(r.get("best_single_cost")), 3)),
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(to_float(r.get("best_multirate_cost")), 3)),
-              fmt(r["factor"], 3)] for r in rows if r["verdict"] != "unreached"]
+              fmt(r["factor"], 3)] for r in rows if r["verdict"] not in ("unreached", "not reached")]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
                         "best multirate (µs)", "factor"], table))
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),

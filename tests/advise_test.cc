@@ -1,0 +1,150 @@
+// `quadmr advise` and quadmr::Advise (SPEC 4.10): a user's model registered in the
+// program, the answer at equal accuracy from SPEC 3's rule, the budget, the files, and
+// the CLI's bad input (one line, exit 2).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "studies/advise.h"
+#include "test_util.h"
+
+namespace quadmr {
+namespace {
+
+using testing::ReadCsv;
+using testing::RunCli;
+using testing::TempDir;
+
+// A user's model: a fast damped oscillator driving a slow lag (no position states).
+class DrivenLag final : public OdeSystem<3> {
+ public:
+  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
+    if (which.has(0)) dydt[0] = y[1];
+    if (which.has(1)) dydt[1] = -100 * y[0] - 2 * y[1];
+    if (which.has(2)) dydt[2] = (y[0] - y[2]) / 2;
+  }
+  void EvaluateJacobian(double, const State&, Jacobian& jac) const override {
+    jac << 0, 1, 0, -100, -2, 0, 0.5, 0, -0.5;
+  }
+};
+
+ModelInfo DrivenLagModel() {
+  ModelInfo m;
+  m.name = "driven-lag";
+  m.description = "damped oscillator driving a slow lag (a user's model)";
+  m.state_names = {"x", "v", "w"};
+  m.partitions = {{"none", {}}, {"oscillator", {"x", "v"}}};
+  m.default_partition = "oscillator";
+  m.scenarios = {{"kick", "from x = 1 at rest, t in [0, 2]", 0.0, 2.0, 0.01, {{"x", 1.0}}, {}}};
+  m.default_scenario = "kick";
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    return std::make_unique<TypedProblem<3>>("driven-lag", std::vector<std::string>{"x", "v", "w"},
+                                             std::make_shared<DrivenLag>(), Vector<3>(s.y0), s.t0,
+                                             s.t_final, s.output_dt);
+  };
+  return m;
+}
+
+TEST(Advise, AUsersModelGetsTheCheapestIntegratorAtEqualAccuracyWithItsInterval) {
+  Registry registry = Registry::BuiltIn();
+  registry.AddModel(DrivenLagModel());
+  TempDir dir;
+  AdviseOptions o;
+  o.model = "driven-lag";
+  o.error = 1e-3;
+  o.budget_s = 10;
+  o.out_dir = dir.path();
+  o.quiet = true;
+  const Advice a = Advise(registry, o);
+  EXPECT_EQ(a.metric, "global");  // no position states
+  const AdviceLine* best = a.best();
+  ASSERT_NE(best, nullptr) << a.answer;
+  EXPECT_NE(a.answer.find("use " + best->label), std::string::npos) << a.answer;
+  // Its cost is interpolated between two of its own points bracketing the target and
+  // lies in its interval; every other reached line costs at least as much (median).
+  EXPECT_EQ(best->ranked.line.basis, "interpolated");
+  EXPECT_LE(best->ranked.line.cost.low, best->ranked.line.cost.value);
+  EXPECT_GE(best->ranked.line.cost.high, best->ranked.line.cost.value);
+  bool multirate_line = false, reached_other = false;
+  for (const auto& l : a.lines) {
+    multirate_line = multirate_line || (l.multirate && l.partition == "oscillator");
+    if (&l == best || !l.ranked.line.reached) continue;
+    reached_other = true;
+    EXPECT_GE(l.ranked.line.cost.value, best->ranked.line.cost.value);
+    EXPECT_TRUE(l.ranked.verdict == "tie" || l.ranked.verdict == "slower") << l.ranked.verdict;
+  }
+  EXPECT_TRUE(multirate_line);  // multirate integrators on the model's partition, by traits
+  EXPECT_TRUE(reached_other);
+  // The verdict follows the rule: a winner only with the factor interval above 1.1.
+  if (best->ranked.verdict == "winner" && std::isfinite(best->ranked.factor.value)) {
+    EXPECT_GT(best->ranked.factor.low, 1.1);
+  }
+  EXPECT_GE(a.timed_runs, 5);
+  // The files: one row per line, and meta.json like every study.
+  const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
+  EXPECT_EQ(csv.rows.size(), a.lines.size());
+  EXPECT_EQ(csv.rows.front()[static_cast<size_t>(csv.column("rank"))], "1");
+  std::ifstream in(dir.path() / "advise" / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in);
+  EXPECT_EQ(meta["status"], "ok");
+  EXPECT_EQ(meta["settings"]["answer"], a.answer);
+}
+
+TEST(AdviseCli, QuadrotorRotorsEndsWithinAShortBudgetWithARecommendation) {
+  TempDir dir;
+  const auto r = RunCli("advise --model quadrotor-rotors --error 1e-3 --budget 8 --out " +
+                        dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("quadrotor-rotors at e_pos = 0.001: use "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[advise] sweep round 1"), std::string::npos) << r.output;  // progress
+  std::ifstream in(dir.path() / "advise" / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in);
+  EXPECT_EQ(meta["status"], "ok");
+  // The budget bounds the plan (a point predicted past it is not started); the slack is
+  // for one point already running on a loaded machine.
+  EXPECT_LT(meta["settings"]["elapsed_s"].get<double>(), 8 + 5.0);
+  const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
+  ASSERT_FALSE(csv.rows.empty());
+  EXPECT_EQ(csv.rows.front()[static_cast<size_t>(csv.column("basis"))], "interpolated");
+  for (const auto& row : csv.rows) {
+    const std::string basis = row[static_cast<size_t>(csv.column("basis"))];
+    EXPECT_TRUE(basis == "interpolated" || basis == "not reached" || basis == "not run") << basis;
+  }
+}
+
+TEST(AdviseCli, ATightTargetOnATinyBudgetStopsCleanlyAndSaysWhatWasNotRun) {
+  TempDir dir;
+  const auto r = RunCli("advise --model quadrotor-rotors --error 1e-7 --budget 2 --out " +
+                        dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
+  int stopped = 0;
+  for (const auto& row : csv.rows)
+    stopped += row[static_cast<size_t>(csv.column("note"))].find("past the budget") != std::string::npos;
+  EXPECT_GT(stopped, 0);
+}
+
+TEST(AdviseCli, BadInputIsOneLineNamingTheFieldWithExitTwo) {
+  for (const auto& [args, field] : std::vector<std::pair<std::string, std::string>>{
+           {"--model nope --error 1e-3", "nope"},
+           {"--model quadrotor --error -1", "--error"},
+           {"--model quadrotor --error 1e-3 --metric foo", "e_pos, global"},
+           {"--model linear2 --error 1e-3 --metric e_pos", "--metric"},
+           {"--model quadrotor --error 1e-3 --budget 0", "--budget"}}) {
+    TempDir dir;
+    const auto r = RunCli("advise " + args + " --out " + dir.path().string());
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(field), std::string::npos) << args << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << args << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "advise")) << args;
+  }
+  const auto help = RunCli("advise --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--budget"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quadmr
