@@ -4,8 +4,12 @@
 // integrator a short sweep of its step or tolerance (rk4 over h, mr-euler-forward on
 // `paper` over H with m = 4, arkode-erk and cvode with klu and gmres over rtol = atol),
 // each point's SPEC 3 global state error and e_pos against a tight reference (cvode with
-// klu at reference_rtol), its cost (minimum wall time of the timed runs, RHS component
-// evaluations) and its CVODE counters.  Written to precision.csv.
+// klu at reference_rtol), its cost (wall time: minimum, and the median of interleaved
+// runs with its 95 % interval; RHS component evaluations) and its CVODE counters, in
+// precision.csv.  A sweep short of 1e-1 on its loose side is extended (SPEC 3).
+// precision_bands.csv: at each decade 1e-1 .. 1e-8, every line's cost at equal accuracy
+// (interpolated on its own bracketing points, else "not reached"), ranked, with the
+// factor's interval and the verdict (studies/runs/crossover_bands.h).
 
 #include "studies/study.h"
 

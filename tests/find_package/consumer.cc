@@ -10,6 +10,7 @@
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
+#include "studies/advise.h"
 #include "studies/study.h"
 
 namespace {
@@ -94,10 +95,24 @@ int CheckOwnModel(quadmr::Registry& registry) {
   return 0;
 }
 
+// quadmr::Advise on the user's model (SPEC 4.10): the cheapest integrator at 1e-3.
+int CheckAdvise(const quadmr::Registry& registry) {
+  quadmr::AdviseOptions o;
+  o.model = "driven-lag";
+  o.error = 1e-3;
+  o.budget_s = 5;
+  o.quiet = true;
+  const quadmr::Advice advice = quadmr::Advise(registry, o);
+  if (!advice.best()) return 1;
+  std::cout << "consumer ok: " << advice.answer << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main() {
   quadmr::Registry registry = quadmr::Registry::BuiltIn();
   if (CheckQuadrotorPartition(registry) != 0) return 1;
-  return CheckOwnModel(registry);
+  if (CheckOwnModel(registry) != 0) return 1;
+  return CheckAdvise(registry);
 }
