@@ -96,10 +96,13 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
     const auto& t = integrator.traits;
     std::vector<std::pair<Partition, int>> variants;  // partition, m
     std::string pname;
+    // An adaptive method is swept over its tolerance (what its users set), a fixed-step
+    // one over its (macro) step.  (When an additive single-rate trait exists, e.g.
+    // arkode-imex's, such an integrator belongs with the partition loop too.)
     if (t.multirate) {
-      pname = t.fixed_step ? "H" : "rtol";
+      pname = t.adaptive ? "rtol" : "H";
       for (const auto& p : fast_partitions) {
-        if (t.fixed_step && integrator.takes("m")) {
+        if (pname == "H" && integrator.takes("m")) {
           for (int m : kMultirateMs) variants.emplace_back(p, m);
         } else {
           variants.emplace_back(p, 1);
@@ -200,9 +203,13 @@ void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::M
       if (p.status == "ok" && std::isfinite(e) && e <= target) {
         c.done = true;
         if (!Bracket(c.points, e_pos, target))
-          c.note = fmt::format("its loosest point ({} = {:.3g}) is already more accurate than the "
-                               "target: not reached there (SPEC 3: never a swept point as the cost)",
-                               c.line.parameter_name, c.ladder.front());
+          c.note = c.points.size() == 1
+                       ? fmt::format("its loosest point ({} = {:.3g}) is already more accurate "
+                                     "than the target: not reached (SPEC 3: a swept point is "
+                                     "never the cost)", c.line.parameter_name, v)
+                       : fmt::format("the looser points failed (beyond the stability limit) and "
+                                     "the first stable one ({} = {:.3g}) is already more accurate "
+                                     "than the target: not reached", c.line.parameter_name, v);
       }
     }
   }

@@ -4,7 +4,7 @@
 //
 // Lines: every integrator of the catalog, chosen by its traits, so that a new one is
 // picked up without an edit here: a multirate one on every partition of the model with
-// fast states (over H at m = 4 when it runs on a fixed step, else over rtol = atol), a
+// fast states (over rtol = atol when it is adaptive, else over H at m = 4 and 16), a
 // single-rate one over rtol = atol when it is adaptive, else over h.  An integrator that
 // does not take the model with its default options (e.g. an implicit one on a model
 // without a Jacobian) is left out with the reason.
