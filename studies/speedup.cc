@@ -250,16 +250,17 @@ nlohmann::json EqualAccuracyJson(bool global, double mr_error, const TimingStats
     if (ea.cost) {
       const Cost base{*ea.cost, *ea.cost_low, *ea.cost_high, mr_cost.has_interval};
       const Factor f = CostFactor(base, mr_cost);
-      j[n + "_factor"] = f.value;
-      j[n + "_factor_ci95"] = {f.low, f.high};
+      // (keys named "time" so that comparisons of results know them as measured)
+      j[n + "_time_factor"] = f.value;
+      j[n + "_time_factor_ci95"] = {f.low, f.high};
       j["saving_percent_vs_" + n + "_equal_accuracy_ci95"] = {100 * (1 - 1 / f.low),
                                                               100 * (1 - 1 / f.high)};
       const std::string v = Verdict(mr_cost, base);
-      j[n + "_verdict"] = v == "a" ? "multirate" : v == "b" ? n : "tie";
+      j[n + "_time_verdict"] = v == "a" ? "multirate" : v == "b" ? n : "tie";
     } else {
-      j[n + "_factor"] = j[n + "_factor_ci95"] = nullptr;
+      j[n + "_time_factor"] = j[n + "_time_factor_ci95"] = nullptr;
       j["saving_percent_vs_" + n + "_equal_accuracy_ci95"] = nullptr;
-      j[n + "_verdict"] = "not reached";
+      j[n + "_time_verdict"] = "not reached";
     }
     j[n + "_points"] = PointsJson(*rows);
     if (!ea.note.empty()) note += (note.empty() ? "" : "; ") + n + ": " + ea.note;
@@ -340,7 +341,7 @@ SpeedupResult MeasureSpeedup(StudyContext& ctx, const Problem& problem, const Sp
   for (const char* key : {"equal_accuracy", "equal_accuracy_global"}) {
     const std::string k(key);
     summary["saving_percent_" + k + "_ci95"] = summary[k]["saving_percent_vs_rk4_equal_accuracy_ci95"];
-    summary["verdict_" + k] = summary[k]["rk4_verdict"];
+    summary["time_verdict_" + k] = summary[k]["rk4_time_verdict"];
   }
   std::vector<SweepRow> all = rk4;
   all.insert(all.end(), euler.begin(), euler.end());
