@@ -13,6 +13,7 @@
 #include "output/csv.h"
 #include "simulation/config.h"
 #include "studies/study.h"
+#include "studies/study_common.h"
 
 namespace quadmr {
 
@@ -30,18 +31,20 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void CheckOptions(const Registry& registry, const AdviseOptions& o) {
-  if (o.model.empty()) throw InputError("--model: give a registered model");
+// `field`: "--" for the CLI's options, "advise." for the study's settings.
+void CheckOptions(const Registry& registry, const AdviseOptions& o, const std::string& field) {
+  if (o.model.empty()) throw InputError(field + "model: give a registered model");
   const ModelInfo& info = registry.model(o.model);  // unknown: lists the valid ones
   if (!(std::isfinite(o.error) && o.error > 0 && o.error < 10))
-    throw InputError(fmt::format("--error: must be a number in (0, 10) (got {})", o.error));
+    throw InputError(fmt::format("{}error: must be a number in (0, 10) (got {})", field, o.error));
   if (!o.metric.empty() && o.metric != "e_pos" && o.metric != "global")
-    ThrowUnknownChoice("--metric", o.metric, {"e_pos", "global"});
+    ThrowUnknownChoice(field + "metric", o.metric, {"e_pos", "global"});
   if (o.metric == "e_pos" && !info.capabilities.position)
-    throw InputError(fmt::format("--metric: e_pos needs position states x, y, z; model '{}' has "
-                                 "none (valid: global)", o.model));
+    throw InputError(fmt::format("{}metric: e_pos needs position states x, y, z; model '{}' has "
+                                 "none (valid: global)", field, o.model));
   if (!(std::isfinite(o.budget_s) && o.budget_s >= 1 && o.budget_s <= 86400))
-    throw InputError(fmt::format("--budget: must be seconds in [1, 86400] (got {})", o.budget_s));
+    throw InputError(fmt::format("{}budget: must be seconds in [1, 86400] (got {})", field,
+                                 o.budget_s));
 }
 
 // A line of the advice: one integrator with fixed settings on one partition.
@@ -398,8 +401,33 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
 
 }  // namespace
 
+const std::vector<std::string>& AdviseSettingsKeys() {
+  static const std::vector<std::string> keys = {"budget", "error", "metric", "model"};
+  return keys;
+}
+
+void RunAdviseStudy(StudyContext& ctx) {
+  StudySettings s(ctx.config, kName, AdviseSettingsKeys());
+  AdviseOptions o;
+  o.model = s.String("model", ctx.config.model);
+  o.error = s.Number("error", 1e-3);
+  o.metric = s.String("metric", "");
+  o.budget_s = s.Number("budget", ctx.quick ? 10 : 60);
+  CheckOptions(ctx.registry, o, "advise.");
+  // The config's own model keeps its params and scenario; another one runs with its
+  // defaults.
+  const Config config = o.model == ctx.config.model
+                            ? ctx.config
+                            : ParseStudyConfig(ctx.registry,
+                                               LoadConfigTable(std::nullopt, {"model=" + o.model}));
+  if (ctx.check_only) return;
+  ctx.meta["resolved"] = s.resolved();
+  const Advice advice = Compute(ctx.registry, o, config, ctx.progress, ctx.meta);
+  WriteAdviceCsv(ctx.out_dir / "advice.csv", advice);
+}
+
 Advice Advise(const Registry& registry, const AdviseOptions& o) {
-  CheckOptions(registry, o);
+  CheckOptions(registry, o, "--");
   std::vector<std::string> sets = o.sets;
   sets.push_back("model=" + o.model);
   const Config config = ParseStudyConfig(registry, LoadConfigTable(std::nullopt, sets));

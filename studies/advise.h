@@ -78,4 +78,11 @@ struct Advice {
 // work), runs the sweeps and returns the answer; with out_dir, writes the files.
 Advice Advise(const Registry& registry, const AdviseOptions& options);
 
+// The same as study `advise` of `quadmr study` (and `all`): [advise] model (default the
+// config's model, with the config's params), error (1e-3), metric, budget (60 s;
+// --quick 10 s); writes DIR/advise/advice.csv.
+struct StudyContext;
+void RunAdviseStudy(StudyContext& ctx);
+const std::vector<std::string>& AdviseSettingsKeys();
+
 }  // namespace quadmr

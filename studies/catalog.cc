@@ -10,6 +10,7 @@
 #include "output/result_file.h"
 #include "parallel/ranks.h"
 #include "studies/control/settings.h"
+#include "studies/advise.h"
 #include "studies/study.h"
 #include "studies/studies.h"
 
@@ -41,6 +42,8 @@ const std::vector<StudyInfo>& StudyCatalog() {
        control::ControlSettingsKeys(), RunControlStudy},
       {"scale", "the swarm from 1 to 10,000 vehicles: cost per vehicle-step, dense / klu / gmres",
        ScaleSettingsKeys(), RunScaleStudy},
+      {"advise", "the cheapest integrator at a target error, at equal accuracy (4.10)",
+       AdviseSettingsKeys(), RunAdviseStudy},
   };
   return studies;
 }

@@ -146,5 +146,20 @@ TEST(AdviseCli, BadInputIsOneLineNamingTheFieldWithExitTwo) {
   EXPECT_NE(help.output.find("--budget"), std::string::npos);
 }
 
+TEST(AdviseStudy, StudyAdviseReadsItsTableAndNamesItsSettingsInErrors) {
+  TempDir dir;
+  const auto r = RunCli("study advise --quick --set advise.model=linear2 --set advise.error=1e-4 "
+                        "--set advise.budget=3 --out " + dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
+  ASSERT_FALSE(csv.rows.empty());
+  EXPECT_EQ(csv.rows.front()[static_cast<size_t>(csv.column("model"))], "linear2");
+  EXPECT_EQ(csv.rows.front()[static_cast<size_t>(csv.column("metric"))], "global");
+  const auto bad = RunCli("study advise --set advise.metric=foo --out " + dir.path().string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("advise.metric: unknown value 'foo' (valid: e_pos, global)"),
+            std::string::npos) << bad.output;
+}
+
 }  // namespace
 }  // namespace quadmr
