@@ -100,9 +100,9 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
     std::vector<std::pair<Partition, int>> variants;  // partition, m
     std::string pname;
     // An adaptive method is swept over its tolerance (what its users set), a fixed-step
-    // one over its (macro) step.  (When an additive single-rate trait exists, e.g.
-    // arkode-imex's, such an integrator belongs with the partition loop too.)
-    if (t.multirate) {
+    // one over its (macro) step.  An additive single-rate one (arkode-imex: the fast
+    // group implicit) runs over the partitions too, and stays single-rate in the verdict.
+    if (t.multirate || t.additive) {
       pname = t.adaptive ? "rtol" : "H";
       for (const auto& p : fast_partitions) {
         if (pname == "H" && integrator.takes("m")) {
