@@ -189,7 +189,7 @@ const std::vector<Entry>& Entries() {
           "H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any of rk3, "
           "rk4, bs32, dp54 with m)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
-           .hand_written = true}},
+           .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},
         {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h"},
           "h = 0.001", {.order = 4, .fixed_step = true, .hand_written = true}},

@@ -100,8 +100,9 @@ MriAdaptive<N>::MriAdaptive(const OdeSystem<N>& system, const Partition& partiti
       cp_(*settings.coupling),
       tab_(*settings.inner) {
   const int n = this->dim();
+  // On an additive split fF acts on the whole state, so the inner error norm does too.
   for (int i = 0; i < n; ++i)
-    if (partition.is_fast(i)) fast_index_.push_back(i);
+    if (partition.is_additive_split() || partition.is_fast(i)) fast_index_.push_back(i);
   // F_ and f_fast_ are written only on one group's entries (CountingRhs), so the other
   // entries stay zero: F_j is fS with zero fast entries, f_fast_ is fF with zero slow ones.
   F_.assign(static_cast<size_t>(cp_.stages), State::Zero(n));

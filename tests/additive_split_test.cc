@@ -324,6 +324,42 @@ TEST(AdditiveSplits, ASingleRateMethodRunsTheFullRhsOnASplit) {
   EXPECT_EQ(a.stats.rhs_calls_full, b.stats.rhs_calls_full);
 }
 
+// mri-adaptive takes a split as arkode-mri does: control off, the same coupling, H, m
+// and inner table, it is MRIStep 6.4.1 on the brusselator's split:example to rounding;
+// adaptive, it meets its tolerance against CVODE at 1e-12.
+TEST(AdditiveSplits, MriAdaptiveOnASplitEqualsArkodeMriAndMeetsItsTolerance) {
+  const Registry registry = Registry::BuiltIn();
+  const auto problem = Build(registry, {"model=brusselator"});
+  const Partition split = registry.partition("brusselator", "split:example");
+  IntegratorOptions ours, theirs;
+  ours.name = "mri-adaptive";
+  ours.coupling = "ERK33a";
+  theirs.name = "arkode-mri";
+  theirs.coupling = "MRI_GARK_ERK33a";
+  for (IntegratorOptions* o : {&ours, &theirs}) {
+    o->H = 0.025;
+    o->m = 25;
+    o->inner_table = "rk3";
+  }
+  const RunResult a = problem->Simulate(ours, split, 0.5);
+  const RunResult b = problem->Simulate(theirs, split, 0.5);
+  ASSERT_TRUE(a.status.ok && b.status.ok) << a.status.reason << " / " << b.status.reason;
+  EXPECT_LT((a.y - b.y).cwiseAbs().maxCoeff() / b.y.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(a.stats.steps_slow, b.stats.steps_slow);
+
+  IntegratorOptions cvode, adaptive;
+  cvode.name = "cvode";
+  cvode.rtol = cvode.atol = 1e-12;
+  adaptive.name = "mri-adaptive";
+  adaptive.rtol = adaptive.atol = 1e-6;
+  const RunResult exact = problem->Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+  const RunResult r = problem->Simulate(adaptive, split, 0.5);
+  ASSERT_TRUE(r.status.ok) << r.status.reason;
+  const double error = (r.y - exact.y).cwiseAbs().maxCoeff();
+  EXPECT_LT(error, 1e-3);  // the global error of a 1e-6 local tolerance over [0, 2]
+  EXPECT_GT(r.stats.rhs_calls_fast, r.stats.rhs_calls_slow);  // fF on the inner steps
+}
+
 // Implicit MRI on a split: an implicit slow coupling (Newton on dfS/dy = df/dy -
 // dfF/dy) and a DIRK inner table (Newton on dfF/dy) converge at their order against
 // CVODE at 1e-12; an IMEX coupling is refused (the split's fS has no fSE + fSI).
