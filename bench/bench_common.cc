@@ -139,6 +139,14 @@ void SetTimeOver(benchmark::State& state, const char* name, double divisor) {
       1e-9 * divisor, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+void SetTimePer(benchmark::State& state, const char* name, double count) {
+  if (!(count > 0)) return;
+  // count x iterations / seconds, inverted: seconds per unit (no scale: the console's
+  // SI prefix then reads ns, us, ms and the "s" it appends is the true unit).
+  state.counters[name] = benchmark::Counter(
+      count, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void SetRunCounters(benchmark::State& state, const RunStats& s, const Partition& partition) {
   const double evals = s.full_rhs_equivalents(kDim);
   const double full_ns = CalibratedRhsNs(AllComponents(kDim));
@@ -147,7 +155,7 @@ void SetRunCounters(benchmark::State& state, const RunStats& s, const Partition&
       static_cast<double>(s.rhs_calls_slow) * CalibratedRhsNs(partition.slow()) +
       static_cast<double>(s.rhs_calls_fast) * CalibratedRhsNs(partition.fast);
   state.counters["rhs_evals"] = evals;
-  SetTimeOver(state, "ns_per_rhs", evals);
+  SetTimePer(state, "time_per_rhs", evals);
   SetTimeOver(state, "overhead_ratio", evals * full_ns);
   SetTimeOver(state, "split_ratio", split_limit_ns);
   state.counters["steps"] = static_cast<double>(s.steps_slow);
@@ -162,7 +170,7 @@ void SetPeerCounters(benchmark::State& state, std::int64_t full_evals, std::int6
   const double evals = static_cast<double>(full_evals);
   const double full_ns = CalibratedRhsNs(AllComponents(kDim));
   state.counters["rhs_evals"] = evals;
-  SetTimeOver(state, "ns_per_rhs", evals);
+  SetTimePer(state, "time_per_rhs", evals);
   SetTimeOver(state, "overhead_ratio", evals * full_ns);
   SetTimeOver(state, "split_ratio", evals * full_ns);
   state.counters["steps"] = static_cast<double>(steps);

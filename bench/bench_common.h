@@ -119,7 +119,7 @@ double ThreadCpuSeconds();
 
 // Counters of a run whose last RunStats is `s` (per iteration = per run):
 //   rhs_evals       full-RHS equivalents, rhs_components / 12
-//   ns_per_rhs      run time / rhs_evals
+//   time_per_rhs    run time / rhs_evals, in seconds
 //   overhead_ratio  run time / (rhs_evals x calibrated full RHS time); the limit is 1
 //   split_ratio     run time / (sum over calls of the calibrated time of the group that
 //                   call evaluated): the integrator's own overhead once the split RHS
@@ -131,10 +131,15 @@ double ThreadCpuSeconds();
 void SetRunCounters(benchmark::State& state, const RunStats& s, const Partition& partition);
 // The same for a peer that counts only full evaluations.
 void SetPeerCounters(benchmark::State& state, std::int64_t full_evals, std::int64_t steps);
-// Sets counters[name] = (time per iteration in ns) / divisor: ns per something when
-// the divisor is a count, a ratio when it is a time in ns.  A Google Benchmark rate
-// counter, inverted, so it divides exactly the time the benchmark reports.
+// Sets counters[name] = (time per iteration) / divisor, a ratio when the divisor is a
+// time in ns.  A Google Benchmark rate counter, inverted, so it divides exactly the
+// time the benchmark reports (the console appends "s" to every inverted rate; the
+// value is the dimensionless ratio).
 void SetTimeOver(benchmark::State& state, const char* name, double divisor);
+// Sets counters[name] = time per iteration / count in seconds: the time of one step,
+// one RHS evaluation, ...  The console prints it with its unit (245.5ns, 1.2us), the
+// JSON in seconds.
+void SetTimePer(benchmark::State& state, const char* name, double count);
 
 // Options of SPEC 6.2 for an integrator by name.
 IntegratorOptions Options(const std::string& name);

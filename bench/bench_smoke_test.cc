@@ -183,7 +183,7 @@ TEST_F(BenchSuite, EveryRunCarriesItsWorkAndOverheadCounters) {
         name.rfind("BM_RawSundials/", 0) != 0)
       continue;
     ++runs;
-    for (const char* counter : {"rhs_evals", "ns_per_rhs", "overhead_ratio", "split_ratio", "steps"}) {
+    for (const char* counter : {"rhs_evals", "time_per_rhs", "overhead_ratio", "split_ratio", "steps"}) {
       ASSERT_TRUE(b.contains(counter)) << name << " has no " << counter;
       const double v = b[counter].get<double>();
       EXPECT_TRUE(std::isfinite(v) && v > 0) << name << "." << counter << " = " << v;
@@ -234,7 +234,8 @@ TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
     // The context rounds the calibrated time to 1e-3 ns.
     EXPECT_NEAR(b->at("overhead_ratio").get<double>(), t / (evals * full_ns), 1e-3 * t / (evals * full_ns))
         << name;
-    EXPECT_NEAR(b->at("ns_per_rhs").get<double>(), t / evals, 1e-9 * t / evals) << name;
+    // Seconds per evaluation (cpu_time is in ns).
+    EXPECT_NEAR(b->at("time_per_rhs").get<double>(), 1e-9 * t / evals, 1e-18 * t / evals) << name;
   }
   // The split components really are fewer: BM_Rhs/fast/paper evaluates 4 of 12.
   EXPECT_EQ(Counter("BM_Rhs/fast/paper", "components"), 4.0);

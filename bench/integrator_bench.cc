@@ -11,7 +11,7 @@
 //   BM_Step/<name>      one step through the public interface, AdvanceTo(t + H) (the
 //                       adaptive cvode: AdvanceTo(t + the mean step of a whole run)),
 //                       restarting at t0 when t_final is reached, so the states stay
-//                       those of the trajectory.  Counters steps_per_call, ns_per_step.
+//                       those of the trajectory.  Counters steps_per_call, time_per_step (s).
 // Cases whose integrator is not in the registry (the SUNDIALS ones before they land)
 // are not registered.
 
@@ -165,7 +165,7 @@ void StepBenchmark(benchmark::State& state, const Case& c) {
   }
   const double per_call = static_cast<double>(steps) / static_cast<double>(state.iterations());
   state.counters["steps_per_call"] = per_call;
-  SetTimeOver(state, "ns_per_step", per_call);
+  SetTimePer(state, "time_per_step", per_call);
 }
 
 }  // namespace

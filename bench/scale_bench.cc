@@ -16,7 +16,7 @@
 //   BM_Swarm/<method>/1000            a run over t in [0, 0.1] (rk4 h = 0.001,
 //                                     mr-euler-forward H = 0.004 m = 4 on `paper`, cvode
 //                                     rtol = 1e-6 with klu and gmres), set up once;
-//                                     us_per_vehicle_step = time / (N x steps)
+//                                     time_per_vehicle_step = time / (N x steps), s
 
 #include <fmt/format.h>
 
@@ -191,9 +191,7 @@ void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options
     steps = std::max<std::int64_t>(r.stats.steps_fast, 1);
   }
   state.counters["steps"] = static_cast<double>(steps);
-  state.counters["us_per_vehicle_step"] = benchmark::Counter(
-      static_cast<double>(kVehicles) * static_cast<double>(steps) / 1e6,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  SetTimePer(state, "time_per_vehicle_step", static_cast<double>(kVehicles) * static_cast<double>(steps));
 }
 
 }  // namespace

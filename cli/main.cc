@@ -24,6 +24,7 @@
 #include "simulation/problem.h"
 #include "simulation/config.h"
 #include "core/errors.h"
+#include "evaluation/check_model.h"
 #include "parallel/ranks.h"
 #include "simulation/registry.h"
 #include "studies/study.h"
@@ -66,19 +67,26 @@ int List(const Registry& registry) {
       std::cout << "    states: " << Join(m.state_names) << "\n";
     else  // a block model (the swarm): one block's names, suffixed .i for block i
       std::cout << "    states of each block i: " << Join(m.block_state_names, ".i, ") << ".i\n";
+    // Effective values: a model with airframes takes them from its default airframe
+    // (the config's default), so those are shown as they apply, with its name.
     std::vector<std::string> airframe_params, params;
-    const NamedValues& airframe = registry.airframe(registry.airframe_names().front());
+    const Config defaults = ParseConfig(registry, toml::table{{"model", name}});
+    const NamedValues* airframe = m.uses_airframe ? &registry.airframe(defaults.airframe) : nullptr;
+    auto from_airframe = [&](const std::string& key) -> std::optional<double> {
+      if (airframe)
+        for (const auto& [k, v] : *airframe)
+          if (k == key) return v;
+      return std::nullopt;
+    };
     for (const auto& [k, v] : m.params) {
-      const bool from_airframe =
-          m.uses_airframe && std::any_of(airframe.begin(), airframe.end(),
-                                         [&](const auto& a) { return a.first == k; });
-      if (from_airframe) airframe_params.push_back(k);
+      if (const auto a = from_airframe(k)) airframe_params.push_back(fmt::format("{} = {}", k, *a));
       else params.push_back(fmt::format("{} = {}", k, v));
     }
     for (const auto& [k, valid] : m.choice_params)
       params.push_back(fmt::format("{} = \"{}\" (one of {})", k, valid.front(), Join(valid)));
     if (!airframe_params.empty())
-      std::cout << "    params: " << Join(airframe_params) << " (from the airframe)\n";
+      std::cout << "    params (from airframe " << defaults.airframe << ", the default): "
+                << Join(airframe_params) << "\n";
     if (!params.empty()) std::cout << "    params: " << Join(params) << "\n";
     if (!m.controller.empty()) {
       std::vector<std::string> gains;
@@ -408,6 +416,10 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "turn a results directory into an HTML report");
   report->add_option("--results", results_dir, "results directory")->capture_default_str();
   report->add_option("--out", report_out, "output directory")->capture_default_str();
+  std::string check_model_name;
+  auto* check_model = app.add_subcommand(
+      "check-model", "the contract checks of a registered model (Jacobian, partitions, pattern, IMEX)");
+  check_model->add_option("name", check_model_name, "model name (see quadmr list)")->required();
   app.footer("Exit codes: 0 ok, 1 numerical or I/O failure, 2 bad input, 130/143 SIGINT/SIGTERM.");
 
   try {
@@ -423,6 +435,11 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(study))
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);
+    if (app.got_subcommand(check_model)) {  // exit 1 when a check fails
+      const ModelCheckReport r = CheckModel(registry, check_model_name);
+      std::cout << FormatModelChecks(r);
+      return r.passed() ? 0 : 1;
+    }
   } catch (const InputError& e) {
     // (Every rank meets the same error; rank 0 says it.)
     if (parallel::IsRoot()) std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
@@ -532,6 +533,7 @@ std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c)
   const ModelInfo& info = registry.model(c.model);
   const ScenarioInfo& sc = registry.scenario(c.model, c.scenario);
   ProblemSpec s;
+  s.model = c.model;
   s.airframe = c.airframe;
   s.scenario = c.scenario;
   // Defaults, then (for a model with airframes) the airframe's values, then [params].
@@ -547,9 +549,9 @@ std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c)
   if (!(s.t_final > s.t0))
     throw InputError(fmt::format("t_final: must be > t0 = {} (got {})", s.t0, s.t_final));
   s.output_dt = c.output_dt.value_or(sc.output_dt);
-  s.reference = sc.reference;
+  s.reference = sc.reference.value_or(Reference{});
   if (!c.reference.empty()) {
-    const Reference::Value r0 = sc.reference.At(sc.t0);
+    const Reference::Value r0 = s.reference.At(sc.t0);
     Reference constant;
     constant.kind = Reference::Kind::kConstant;
     auto pick = [&](const char* key, double fallback) {
@@ -562,12 +564,23 @@ std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c)
     constant.psi = pick("psi", r0.psi);
     s.reference = constant;
   }
+  s.state_names = ModelStateNames(SpecialisedModel(info, c.choices), c.params);
   s.y0 = info.default_initial ? info.default_initial(s) : ScenarioInitialState(info, sc);
+  if (s.y0.size() != static_cast<Eigen::Index>(s.state_names.size()))
+    throw InputError(fmt::format("models.{}.default_initial: {} values for {} states", c.model,
+                                 s.y0.size(), s.state_names.size()));
   for (const auto& [state, value] : c.initial) {
     auto it = std::find(info.state_names.begin(), info.state_names.end(), state);
     s.y0[it - info.state_names.begin()] = value;
   }
-  return info.build(s);
+  std::unique_ptr<Problem> problem = info.build(s);
+  if (!problem) throw InputError(fmt::format("models.{}.build: the factory returned no problem", c.model));
+  if (problem->state_names() != s.state_names)
+    throw InputError(fmt::format("models.{}.state_names: ({}), but the factory's problem has "
+                                 "({}); build it with TypedProblem<N>(spec, system)",
+                                 c.model, fmt::join(s.state_names, ", "),
+                                 fmt::join(problem->state_names(), ", ")));
+  return problem;
 }
 
 }  // namespace quadmr

@@ -14,6 +14,7 @@
 
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
+#include "simulation/registry.h"
 
 namespace quadmr {
 
@@ -50,11 +51,16 @@ class Problem {
   virtual Eigen::VectorXd Rhs(double t, const Eigen::VectorXd& y) const = 0;
   virtual Eigen::MatrixXd Jacobian(double t, const Eigen::VectorXd& y) const = 0;
   virtual std::string CheckState(double t, const Eigen::VectorXd& y) const = 0;
-  // Analytic solution where the model has one (kpr, linear2).
+  // Analytic solution where the model has one (kpr, linear2): that is the capability,
+  // there is no separate flag.
   virtual std::optional<Eigen::VectorXd> Exact(double t) const = 0;
+  bool has_exact_solution() const { return Exact(t0_).has_value(); }
 
   virtual std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
                                                const Partition& partition) const = 0;
+  // The model's system on run-time vectors (itself for kDynamic, else through
+  // DynamicSystemView): its pattern, sparse values and IMEX part, for CheckModel.
+  virtual std::shared_ptr<const OdeSystem<kDynamic>> DynamicSystem() const = 0;
 
   // The output grid of this problem for a run with the given macro step.
   OutputGrid Grid(double output_dt, std::optional<double> macro_step) const {
@@ -93,6 +99,11 @@ class Problem {
   bool summary_by_default_ = false;
 };
 
+// Throws InputError unless the factory's system fits the spec: `fixed_dim` (N, or
+// kDynamic), the system's dim() and the initial state's size all equal the number of
+// state names.
+void CheckSystemDimension(const ProblemSpec& spec, int fixed_dim, int system_dim);
+
 // The one implementation of Problem, for a system of dimension N.
 template <int N>
 class TypedProblem final : public Problem {
@@ -104,6 +115,14 @@ class TypedProblem final : public Problem {
                double t_final, double output_dt, ExactFn exact = {})
       : Problem(std::move(model), std::move(state_names), t0, t_final, output_dt),
         system_(std::move(system)), y0_(y0), exact_(std::move(exact)) {}
+  // The factory's constructor (ModelInfo::build): model name, state names (declared
+  // once, in ModelInfo::state_names), initial state and time span from the resolved
+  // spec; a system of another dimension is refused in one line before any use.
+  //   return std::make_unique<TypedProblem<3>>(spec, system, exact);
+  TypedProblem(const ProblemSpec& spec, std::shared_ptr<const OdeSystem<N>> system,
+               ExactFn exact = {})
+      : Problem(spec.model, spec.state_names, spec.t0, spec.t_final, spec.output_dt),
+        system_(std::move(system)), y0_(Checked(spec, system_.get())), exact_(std::move(exact)) {}
 
   const OdeSystem<N>& system() const { return *system_; }
   std::shared_ptr<const OdeSystem<N>> shared_system() const { return system_; }
@@ -129,8 +148,13 @@ class TypedProblem final : public Problem {
   }
   std::unique_ptr<PreparedRun> Prepare(const IntegratorOptions& options,
                                        const Partition& partition) const override;
+  std::shared_ptr<const OdeSystem<kDynamic>> DynamicSystem() const override;
 
  private:
+  static State Checked(const ProblemSpec& spec, const OdeSystem<N>* system) {
+    CheckSystemDimension(spec, N, system ? system->dim() : -1);
+    return State(spec.y0);
+  }
   std::shared_ptr<const OdeSystem<N>> system_;
   State y0_;
   ExactFn exact_;
@@ -262,6 +286,12 @@ std::unique_ptr<PreparedRun> TypedProblem<N>::Prepare(const IntegratorOptions& o
         std::make_shared<const DynamicSystemView<N>>(system_), Eigen::VectorXd(y0_), options,
         partition);
   }
+}
+
+template <int N>
+std::shared_ptr<const OdeSystem<kDynamic>> TypedProblem<N>::DynamicSystem() const {
+  if constexpr (N == kDynamic) return system_;
+  else return std::make_shared<const DynamicSystemView<N>>(system_);
 }
 
 // The typed view of a problem, or nullptr when its dimension is not N.

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <fmt/format.h>
 
-#include "simulation/problem.h"
+#include <fmt/ranges.h>
+
 #include "core/errors.h"
+#include "simulation/config.h"
+#include "simulation/problem.h"
 #include "models/quadrotor_rotors.h"
 #include "models/swarm.h"
 #include "models/verification.h"
@@ -24,10 +27,14 @@ double Get(const std::map<std::string, double>& m, const std::string& key) {
   return it->second;
 }
 
+// AddModel has checked the names; an unknown one is still refused, never written past
+// the end.
 Eigen::VectorXd ListedInitial(const ModelInfo& info, const ScenarioInfo& sc) {
   Eigen::VectorXd y0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(info.state_names.size()));
   for (const auto& [state, value] : sc.initial) {
     auto it = std::find(info.state_names.begin(), info.state_names.end(), state);
+    if (it == info.state_names.end())
+      ThrowUnknownChoice("scenarios." + sc.name + ".initial", state, info.state_names);
     y0[it - info.state_names.begin()] = value;
   }
   return y0;
@@ -42,27 +49,21 @@ NamedValues CascadeControllerDefaults() {
 }
 
 // The scenarios of SPEC 1.3 (sorted), for the quadrotor and the quadrotor with rotors.
-// The partitions of SPEC 1.5 (name -> fast states), sorted by name.
-std::vector<std::pair<std::string, std::vector<std::string>>> QuadrotorPartitions() {
-  return {
-      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
-      {"none", {}},
-      {"paper", {"vx", "vy", "q", "r"}},
-      {"rates", {"p", "q", "r"}},
-  };
-}
-
 std::vector<ScenarioInfo> QuadrotorScenarios() {
-  ScenarioInfo aggressive{"aggressive", "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
-                          0.0, 5.0, 0.01, {}, {}};
-  aggressive.reference = {Reference::Kind::kConstant, 4.0, -3.0, 2.0, 1.2};
-  ScenarioInfo circle{"circle", "circle R = 1 m, w = 1 rad/s at z = 1, from (1, 0, 1)",
-                      0.0, 10.0, 0.01, {{"x", 1.0}, {"z", 1.0}}, {}};
-  circle.reference = {Reference::Kind::kCircle, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0};
-  ScenarioInfo step{"step", "from rest at 0 to s_r = (1, 1, 1), psi_r = 0.5 rad (the paper's tables)",
-                    0.0, 5.0, 0.01, {}, {}};
-  step.reference = {Reference::Kind::kConstant, 1.0, 1.0, 1.0, 0.5};
-  return {aggressive, circle, step};
+  using K = Reference::Kind;
+  return {
+      {.name = "aggressive",
+       .description = "step to (4, -3, 2), psi_r = 1.2 rad: tilt saturates",
+       .reference = Reference{.kind = K::kConstant, .x = 4.0, .y = -3.0, .z = 2.0, .psi = 1.2}},
+      {.name = "circle",
+       .description = "circle R = 1 m, w = 1 rad/s at z = 1, from (1, 0, 1)",
+       .t_final = 10.0,
+       .initial = {{"x", 1.0}, {"z", 1.0}},
+       .reference = Reference{.kind = K::kCircle, .z = 1.0, .radius = 1.0, .omega = 1.0}},
+      {.name = "step",
+       .description = "from rest at 0 to s_r = (1, 1, 1), psi_r = 0.5 rad (the paper's tables)",
+       .reference = Reference{.kind = K::kConstant, .x = 1.0, .y = 1.0, .z = 1.0, .psi = 0.5}},
+  };
 }
 
 // --- Quadrotor (eq. 1 + SPEC 1.2 controller) --------------------------------------
@@ -76,7 +77,14 @@ ModelInfo QuadrotorModel() {
   m.uses_airframe = true;
   m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max"};
   m.controller = CascadeControllerDefaults();
-  m.partitions = QuadrotorPartitions();
+  // The partitions of SPEC 1.5 (name -> fast states), sorted by name.  A partition of
+  // the quadrotor is one entry here (the swarm's quadrotor vehicles take these).
+  m.partitions = {
+      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
+      {"none", {}},
+      {"paper", {"vx", "vy", "q", "r"}},
+      {"rates", {"p", "q", "r"}},
+  };
   m.default_partition = "paper";
 
   m.scenarios = QuadrotorScenarios();
@@ -84,8 +92,7 @@ ModelInfo QuadrotorModel() {
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<ClosedLoopQuadrotor>(AirframeFromParams(s.params),
                                                      GainsFromMap(s.controller), s.reference);
-    return std::make_unique<TypedProblem<12>>("quadrotor", StringsOf(kQuadrotorStateNames), sys,
-                                              QuadState(s.y0), s.t0, s.t_final, s.output_dt);
+    return std::make_unique<TypedProblem<12>>(s, sys);
   };
   return m;
 }
@@ -119,10 +126,16 @@ ModelInfo RotorsModel() {
   m.positive = {"m", "Ixx", "Iyy", "Izz", "alpha_max", "l", "kT", "kQ", "w_max", "tau_m"};
   m.controller = CascadeControllerDefaults();
   // SPEC 1.6: the rotors fast, with or without the body rates; the 12-state
-  // partitions of SPEC 1.5 with the rotors slow.  Sorted by name.
-  m.partitions = QuadrotorPartitions();
-  m.partitions.push_back({"rotors", {"w1", "w2", "w3", "w4"}});
-  m.partitions.push_back({"rotors+rates", {"w1", "w2", "w3", "w4", "p", "q", "r"}});
+  // partitions of SPEC 1.5 with the rotors slow.  Sorted by name.  A partition of
+  // quadrotor-rotors is one entry here (the swarm's rotor vehicles take these).
+  m.partitions = {
+      {"attitude", {"phi", "theta", "psi", "p", "q", "r"}},
+      {"none", {}},
+      {"paper", {"vx", "vy", "q", "r"}},
+      {"rates", {"p", "q", "r"}},
+      {"rotors", {"w1", "w2", "w3", "w4"}},
+      {"rotors+rates", {"w1", "w2", "w3", "w4", "p", "q", "r"}},
+  };
   m.default_partition = "rotors";
   m.scenarios = QuadrotorScenarios();
   m.default_scenario = "step";
@@ -137,9 +150,7 @@ ModelInfo RotorsModel() {
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<ClosedLoopQuadrotorRotors>(
         AirframeFromParams(s.params), RotorParamsFrom(s), GainsFromMap(s.controller), s.reference);
-    return std::make_unique<TypedProblem<16>>("quadrotor-rotors", StringsOf(kRotorsStateNames),
-                                              sys, RotorsState(s.y0), s.t0, s.t_final,
-                                              s.output_dt);
+    return std::make_unique<TypedProblem<16>>(s, sys);
   };
   return m;
 }
@@ -148,15 +159,16 @@ ModelInfo RotorsModel() {
 ModelInfo KprModel() {
   ModelInfo m;
   m.name = "kpr";
-  m.capabilities = {.exact_solution = true, .imex_split = true};
+  m.capabilities = {.imex_split = true};
   m.description = "Kvaerno-Prothero-Robinson multirate test problem (SUNDIALS ark_kpr_mri.c)";
   m.state_names = StringsOf(kKprStateNames);
   const KprParams d;
   m.params = {{"G", d.G}, {"e", d.e}, {"omega", d.omega}};
   m.partitions = {{"none", {}}, {"split", {"v"}}};
   m.default_partition = "split";
-  m.scenarios = {{"kpr", "t in [0, 5], outputs every 0.1 as the SUNDIALS example", 0.0, 5.0, 0.1,
-                  {}, {}}};
+  m.scenarios = {{.name = "kpr",
+                  .description = "t in [0, 5], outputs every 0.1 as the SUNDIALS example",
+                  .output_dt = 0.1}};
   m.default_scenario = "kpr";
   auto params_of = [](const ProblemSpec& s) {
     return KprParams{Get(s.params, "G"), Get(s.params, "e"), Get(s.params, "omega")};
@@ -166,9 +178,7 @@ ModelInfo KprModel() {
   };
   m.build = [params_of](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<KprSystem>(params_of(s));
-    return std::make_unique<TypedProblem<2>>(
-        "kpr", StringsOf(kKprStateNames), sys, Vector<2>(s.y0), s.t0, s.t_final, s.output_dt,
-        [sys](double t) { return sys->Exact(t); });
+    return std::make_unique<TypedProblem<2>>(s, sys, [sys](double t) { return sys->Exact(t); });
   };
   return m;
 }
@@ -177,24 +187,21 @@ ModelInfo KprModel() {
 ModelInfo Linear2Model() {
   ModelInfo m;
   m.name = "linear2";
-  m.capabilities = {.exact_solution = true};
   m.description = "x' = a x + b z, z' = c x + d z; exact by the matrix exponential";
   m.state_names = StringsOf(kLinear2StateNames);
   const Linear2Params d;
   m.params = {{"a", d.a}, {"b", d.b}, {"c", d.c}, {"d", d.d}};
   m.partitions = {{"none", {}}, {"split", {"x"}}};
   m.default_partition = "split";
-  m.scenarios = {{"decay", "from (x, z) = (1, 1), t in [0, 5]", 0.0, 5.0, 0.01,
-                  {{"x", 1.0}, {"z", 1.0}}, {}}};
+  m.scenarios = {{.name = "decay",
+                  .description = "from (x, z) = (1, 1), t in [0, 5]",
+                  .initial = {{"x", 1.0}, {"z", 1.0}}}};
   m.default_scenario = "decay";
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<Linear2System>(Linear2Params{
         Get(s.params, "a"), Get(s.params, "b"), Get(s.params, "c"), Get(s.params, "d")});
-    const Vector<2> y0(s.y0);
-    const double t0 = s.t0;
     return std::make_unique<TypedProblem<2>>(
-        "linear2", StringsOf(kLinear2StateNames), sys, y0, s.t0, s.t_final, s.output_dt,
-        [sys, y0, t0](double t) { return sys->Exact(t, t0, y0); });
+        s, sys, [sys, y0 = Vector<2>(s.y0), t0 = s.t0](double t) { return sys->Exact(t, t0, y0); });
   };
   return m;
 }
@@ -273,9 +280,7 @@ ModelInfo SwarmModel() {
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<Swarm>(AirframeFromParams(s.params), GainsFromMap(s.controller),
                                        s.reference, SwarmParamsOf(s));
-    auto problem = std::make_unique<TypedProblem<kDynamic>>(
-        "swarm", SwarmStateNames(sys->vehicles(), sys->params().vehicle), sys, s.y0, s.t0,
-        s.t_final, s.output_dt);
+    auto problem = std::make_unique<TypedProblem<kDynamic>>(s, sys);
     AttachSwarmSummary(*problem, sys);
     return problem;
   };
@@ -308,14 +313,115 @@ Registry Registry::BuiltIn() {
   return r;
 }
 
+namespace {
+
+template <class Items, class NameOf>
+std::vector<std::string> NamesOf(const Items& items, NameOf name_of) {
+  std::vector<std::string> v;
+  for (const auto& item : items) v.push_back(name_of(item));
+  return v;
+}
+
+// The first name listed twice, or "".
+std::string Duplicate(std::vector<std::string> names) {
+  std::sort(names.begin(), names.end());
+  auto it = std::adjacent_find(names.begin(), names.end());
+  return it == names.end() ? "" : *it;
+}
+
+bool Contains(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+// Everything AddModel checks without running the model's code.
+void ValidateModelInfo(const ModelInfo& info, const std::vector<std::string>& registered) {
+  const std::string f = "models." + info.name + ".";
+  if (info.name.empty()) throw InputError("models.name: empty (a model needs a name)");
+  if (Contains(registered, info.name))
+    throw InputError(fmt::format("models.name: '{}' is already registered (registered: {})",
+                                 info.name, fmt::join(registered, ", ")));
+  const bool block = !info.block_state_names.empty();
+  const std::vector<std::string>& names = block ? info.block_state_names : info.state_names;
+  const std::string names_field = block ? "block_state_names" : "state_names";
+  if (names.empty()) throw InputError(f + names_field + ": empty (a model needs states)");
+  if (const std::string d = Duplicate(names); !d.empty())
+    throw InputError(fmt::format("{}{}: '{}' listed twice", f, names_field, d));
+  if (block && !info.blocks)
+    throw InputError(f + "blocks: missing (a model with block_state_names needs the number "
+                         "of blocks)");
+  if (!info.build)
+    throw InputError(f + "build: missing (the factory that makes the Problem, e.g. "
+                         "std::make_unique<TypedProblem<N>>(spec, system))");
+
+  const std::vector<std::string> parts = NamesOf(info.partitions, [](auto& p) { return p.first; });
+  if (const std::string d = Duplicate(parts); !d.empty())
+    throw InputError(fmt::format("{}partitions: '{}' listed twice", f, d));
+  for (const auto& [pname, fast] : info.partitions)
+    MakePartition(pname, fast, names, f + "partitions." + pname);
+  if (!Contains(parts, info.default_partition))
+    ThrowUnknownChoice(f + "default_partition", info.default_partition, parts);
+
+  const std::vector<std::string> scenarios = NamesOf(info.scenarios, [](auto& sc) { return sc.name; });
+  if (const std::string d = Duplicate(scenarios); !d.empty())
+    throw InputError(fmt::format("{}scenarios: '{}' listed twice", f, d));
+  for (const ScenarioInfo& sc : info.scenarios) {
+    const std::string g = f + "scenarios." + sc.name + ".";
+    for (const auto& [state, value] : sc.initial)
+      if (!Contains(names, state)) ThrowUnknownChoice(g + "initial", state, names);
+    if (!(sc.t_final > sc.t0))
+      throw InputError(fmt::format("{}t_final: must be > t0 = {} (got {})", g, sc.t0, sc.t_final));
+    if (!(sc.output_dt > 0))
+      throw InputError(fmt::format("{}output_dt: must be > 0 (got {})", g, sc.output_dt));
+    if (info.capabilities.reference && !sc.reference)
+      throw InputError(g + "reference: missing (the model has capability reference)");
+    if (!info.capabilities.reference && sc.reference)
+      throw InputError(g + "reference: given, but the model has no capability reference "
+                           "(set capabilities.reference = true)");
+  }
+  if (!Contains(scenarios, info.default_scenario))
+    ThrowUnknownChoice(f + "default_scenario", info.default_scenario, scenarios);
+
+  std::vector<std::string> keys = NamesOf(info.params, [](auto& p) { return p.first; });
+  if (const std::string d = Duplicate(keys); !d.empty())
+    throw InputError(fmt::format("{}params: '{}' listed twice", f, d));
+  for (const auto& [k, v] : info.controller) keys.push_back(k);
+  for (const std::string& k : info.positive)
+    if (!Contains(keys, k)) ThrowUnknownChoice(f + "positive", k, keys);
+  for (const auto& [key, valid] : info.choice_params)
+    if (valid.empty())
+      throw InputError(fmt::format("{}choice_params.{}: no valid names", f, key));
+}
+
+}  // namespace
+
+std::vector<std::string> ModelStateNames(const ModelInfo& info,
+                                         const std::map<std::string, double>& params) {
+  if (info.block_state_names.empty()) return info.state_names;
+  const int blocks = info.blocks(ParamsWithDefaults(info, params));
+  std::vector<std::string> names;
+  for (int b = 0; b < blocks; ++b)
+    for (const auto& n : info.block_state_names) names.push_back(fmt::format("{}.{}", n, b));
+  return names;
+}
+
 void Registry::AddModel(ModelInfo info) {
-  for (auto& p : info.partitions)  // validate
-    MakePartition(p.first, p.second,
-                  info.block_state_names.empty() ? info.state_names : info.block_state_names,
-                  "partitions." + p.first);
-  auto it = std::lower_bound(models_.begin(), models_.end(), info.name,
+  ValidateModelInfo(info, model_names());
+  const std::string name = info.name;
+  auto it = std::lower_bound(models_.begin(), models_.end(), name,
                              [](const ModelInfo& m, const std::string& n) { return m.name < n; });
   models_.insert(it, std::move(info));
+  // A trial build at the defaults runs the model's own code (default_initial,
+  // check_params, build) and checks the built problem's states against state_names.
+  try {
+    const Config config = ParseConfig(*this, toml::table{{"model", name}});
+    BuildProblem(*this, config);
+  } catch (const std::exception& e) {
+    models_.erase(std::find_if(models_.begin(), models_.end(),
+                               [&](const ModelInfo& m) { return m.name == name; }));
+    const std::string what = e.what();
+    throw InputError(what.starts_with("models.") ? what
+                                                 : fmt::format("models.{}: at the defaults: {}", name, what));
+  }
 }
 
 void Registry::AddAirframe(const std::string& name, NamedValues params) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,18 +23,28 @@ class Problem;
 
 using NamedValues = std::vector<std::pair<std::string, double>>;
 
-struct ScenarioInfo {
-  std::string name;
-  std::string description;
+// A scenario, written with designated initializers (fields not named keep these
+// defaults):  {.name = "kick", .description = "...", .t_final = 2.0,
+//              .initial = {{"x", 1.0}}}
+struct ScenarioInfo {  // (every field has a default: -Wextra asks for none to be named)
+  std::string name = {};
+  std::string description = {};
   double t0 = 0.0;
   double t_final = 5.0;
   double output_dt = 0.01;
-  NamedValues initial;  // states not listed start at 0 (kpr: at its exact solution)
-  Reference reference;  // quadrotor only
+  NamedValues initial = {};  // states not listed start at 0 (kpr: at its exact solution)
+  // The reference to follow: exactly the scenarios of a model with capability
+  // `reference` (the quadrotors, the swarm) have one; AddModel checks both ways.
+  std::optional<Reference> reference = {};
 };
 
 // Everything a model's factory needs, resolved from registry defaults and config.
 struct ProblemSpec {
+  std::string model;
+  // The model's state names for these [params] and choices (a block model's, lifted to
+  // every block): TypedProblem(spec, system) takes them from here, so a model declares
+  // them once, in ModelInfo::state_names.
+  std::vector<std::string> state_names;
   std::string airframe;
   std::string scenario;
   std::map<std::string, double> params;      // every model parameter
@@ -45,11 +56,11 @@ struct ProblemSpec {
 };
 
 // What a model provides, as data: studies and tests select models by these, never by
-// name.
+// name.  (An analytic solution is no flag: it is the ExactFn given to TypedProblem,
+// Problem::has_exact_solution().)
 struct ModelCapabilities {
   bool position = false;         // states 0, 1, 2 are x, y, z (e_pos, Table 2, Fig. 3, 4)
-  bool reference = false;        // follows a [reference] (x, y, z, psi)
-  bool exact_solution = false;   // Problem::Exact (analytic solution)
+  bool reference = false;        // follows a [reference] (x, y, z, psi); every scenario has one
   bool sparse_jacobian = false;  // a JacobianPattern worth a sparse solver
   bool imex_split = false;       // OdeSystem::imex_explicit_part (IMEX couplings)
 };
@@ -128,6 +139,14 @@ class Registry {
   std::vector<std::string> scenario_names(const std::string& model) const;
   const ScenarioInfo& scenario(const std::string& model, const std::string& name) const;
 
+  // Validates `info` completely before accepting it, each mistake one InputError line
+  // naming the field and the valid choices: a new, non-empty name; distinct state
+  // names; every state named in partitions and scenarios, every key in `positive`, a
+  // model's parameter; default_partition and default_scenario among its own; scenario
+  // times (t_final > t0, output_dt > 0) and a reference exactly where the capability
+  // says; a factory; and a trial build at the defaults whose states are `state_names`
+  // (this also runs default_initial and check_params).  On a mistake the registry is
+  // unchanged.
   void AddModel(ModelInfo info);
   void AddAirframe(const std::string& name, NamedValues params);
 
@@ -149,6 +168,10 @@ Partition ModelPartition(const ModelInfo& info, const std::string& name,
 // The model's [params] defaults overridden by `params`.
 std::map<std::string, double> ParamsWithDefaults(const ModelInfo& info,
                                                  const std::map<std::string, double>& params);
+// The model's state names for these [params] (defaults where omitted): a block model's
+// one-block names lifted to every block as name.i (block-major), else state_names.
+std::vector<std::string> ModelStateNames(const ModelInfo& info,
+                                         const std::map<std::string, double>& params);
 // The scenario's listed initial values, zero elsewhere.
 Eigen::VectorXd ScenarioInitialState(const ModelInfo& info, const ScenarioInfo& sc);
 

@@ -24,6 +24,7 @@
 #include "studies/control/runner.h"
 #include "studies/control/settings.h"
 #include "studies/control/summary.h"
+#include "studies/runs/run_support.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -155,6 +156,7 @@ nlohmann::json FilesJson() {
 }  // namespace
 
 void RunControlStudy(StudyContext& ctx) {
+  RequireAirframe(ctx.registry, ctx.config, "control");
   const control::ControlStudySettings s =
       control::ParseControlSettings(ctx.registry, ctx.config, ctx.quick);
   ctx.meta["resolved"] = s.ToJson();

@@ -280,7 +280,7 @@ Separation MeasureSeparation(const Registry& registry, const Problem& problem, d
     const PartitionMetrics pm = MeasurePartition(point.J, modes, rotors);
     std::vector<double> rates;
     for (Eigen::Index i = 0; i < modes.eigenvalues.size(); ++i)
-      rates.push_back(std::abs(modes.eigenvalues[i].real()));
+      rates.push_back(std::abs(modes.eigenvalues[i]));  // |lambda| (SPEC 4.1)
     sep.t.push_back(point.t);
     sep.fastest.push_back(*std::max_element(rates.begin(), rates.end()));
     sep.slowest_fast.push_back(pm.slowest_fast_rate);

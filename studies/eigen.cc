@@ -67,7 +67,7 @@ void WriteSpectra(const std::filesystem::path& dir, const std::vector<Linearisat
     std::vector<double> rates;
     for (Eigen::Index i = 0; i < a.eigenvalues.size(); ++i) {
       eig.Row({t, std::int64_t{i}, a.eigenvalues[i].real(), a.eigenvalues[i].imag()});
-      rates.push_back(std::abs(a.eigenvalues[i].real()));
+      rates.push_back(std::abs(a.eigenvalues[i]));  // |lambda| (SPEC 4.1)
       for (Eigen::Index k = 0; k < a.participation.rows(); ++k)
         part.Row({t, std::int64_t{i}, state_names[static_cast<size_t>(k)], a.participation(k, i)});
     }
@@ -163,22 +163,20 @@ void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
   j["name"] = kSuggestedPartitionName;
   j["model"] = model;  // readers check it (ReadSuggestedPartition)
   j["fast_states"] = s.fast_states;
-  j["rule"] =
-      "fastness of state k = sum_i p_ki |Re lambda_i| / sum_i p_ki (participation-weighted "
-      "decay rate of the modes it takes part in), averaged over the analysis times; the fast "
-      "states are those above the largest ratio gap of the sorted scores (threshold: geometric "
-      "mean of the two scores at the gap)";
+  j["rule"] = kSuggestionRule;
+  j["ranking"] = "modulus";  // modes ranked by |lambda| (SPEC 4.1)
   j["fastness_mean"] = scores;
   j["gap"] = {{"below", s.gap.lower},
               {"above", s.gap.upper},
               {"ratio", s.gap.ratio},
+              {"ratio_floored", s.gap.floored},
               {"threshold", s.threshold}};
   j["fit"] = FitOf(partition, points, modes);
   const Partition by_modes =
       MakePartition("by-mode-share", s.mode_share_fast_states, state_names, "eigen");
   j["second_opinion"] = {
       {"rule",
-       "at each time the modes above the largest ratio gap of |Re lambda| are fast; share of "
+       "at each time the modes above the largest ratio gap of |lambda| are fast; share of "
        "state k = sum over fast modes of p_ki / sum over all modes of p_ki, averaged over the "
        "analysis times; fast states: share > 1/2 (not registered, for comparison)"},
       {"fast_states", s.mode_share_fast_states},

@@ -242,8 +242,28 @@ const std::vector<std::string>& StabilitySettingsKeys() {
   return keys;
 }
 
+// The model's part costs, per amplification matrix, n columns of m fast steps of n
+// components each (n^2 m), for every grid point and hmax search (about 64 more) of
+// every strategy, partition and time: refused up front past limits.max_steps (the
+// swarm's 16 vehicles, 192 states, are 60x past it; N = 1 is the 12-state vehicle).
+void RequireModelWork(StudyContext& ctx, const StabilitySettings& st) {
+  if (ctx.config.model == "linear2") return;
+  const auto problem = BuildProblem(ctx.registry, ctx.config);
+  const double n = problem->dim();
+  const double times = st.times.empty() ? WholeSecondTimes(*problem).size() : st.times.size();
+  const double partitions = StudyPartitions(ctx.registry, ctx.config).size() + 1.0;  // + suggested
+  const double m_max = *std::max_element(st.m.begin(), st.m.end());
+  ctx.config.limits.RequireSteps(
+      n * n * m_max * (st.rho_points + 64.0) * static_cast<double>(MultirateStrategies().size()) *
+          partitions * times,
+      fmt::format("stability on model '{}' ({} states): states^2 x max(stability.m) x "
+                  "(rho_points + 64) x strategies x partitions x times",
+                  ctx.config.model, problem->dim()));
+}
+
 void RunStabilityStudy(StudyContext& ctx) {
   const StabilitySettings st = ReadSettings(ctx);
+  RequireModelWork(ctx, st);
   if (ctx.check_only) return;
   Writers out(ctx.out_dir);
   nlohmann::json largest = nlohmann::json::object();

@@ -17,7 +17,14 @@ foreach(source ${QUADMR_TEST_SOURCES})
   if(uses_cli)
     add_dependencies(${name} quadmr)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The contract checks of every integrator and model (and the registration checks):
+  # named contract.* and labelled, so `ctest -L contract` or `-R contract` selects them.
+  if(name MATCHES "^(contract|registry|check_model)_test$")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "contract."
+                         PROPERTIES TIMEOUT 600 LABELS contract)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
 
 # A user's program finds the installed package and registers a partition.

@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "simulation/registry.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -91,6 +92,14 @@ struct BadInput {
 
 class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
+// "(valid: a, b, c)" of the registry's names, so that a model, scenario or partition
+// added in registry.cc changes no expectation here.
+std::string Valid(const std::vector<std::string>& names) {
+  std::string out = "(valid: ";
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out + ")";
+}
+
 TEST_P(CliBadInput, ExitsNonZeroWithOneLineNamingTheField) {
   TempDir dir;
   {
@@ -110,10 +119,13 @@ TEST_P(CliBadInput, ExitsNonZeroWithOneLineNamingTheField) {
 INSTANTIATE_TEST_SUITE_P(
     EveryKind, CliBadInput,
     ::testing::Values(
-        BadInput{"UnknownModel", "--set model=hexa", "model: unknown value 'hexa' (valid: kpr, linear2, quadrotor"},
+        BadInput{"UnknownModel", "--set model=hexa",
+                 "model: unknown value 'hexa' " + Valid(Registry::BuiltIn().model_names())},
         BadInput{"UnknownAirframe", "--set airframe=mavic", "airframe: unknown value 'mavic' (valid: "},
-        BadInput{"UnknownScenario", "--set scenario=loop", "scenario: unknown value 'loop' (valid: aggressive, circle, step)"},
-        BadInput{"UnknownPartition", "--set partition=fastest", "partition: unknown value 'fastest' (valid: attitude, none, paper, rates)"},
+        BadInput{"UnknownScenario", "--set scenario=loop",
+                 "scenario: unknown value 'loop' " + Valid(Registry::BuiltIn().scenario_names("quadrotor"))},
+        BadInput{"UnknownPartition", "--set partition=fastest",
+                 "partition: unknown value 'fastest' " + Valid(Registry::BuiltIn().partition_names("quadrotor"))},
         BadInput{"UnknownIntegrator", "--set integrator.name=rk5", "integrator.name: unknown value 'rk5' (valid: "},
         BadInput{"UnknownStateInPartition", "--set partition=[vx,omega]", "partition: unknown value 'omega' (valid: x, y, z, vx"},
         BadInput{"UnknownStateInInitial", "--set initial.w=1.0", "initial: unknown value 'w' (valid: x, y, z, vx"},

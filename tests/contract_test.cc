@@ -4,8 +4,8 @@
 //   - the measured order on a problem with an analytic solution is the declared one;
 //   - statistics are consistent with the work done;
 //   - a bad option gives a one-line error naming the field;
-//   - every model's Jacobian matches central finite differences;
-//   - slow + fast evaluation equals the full RHS for every registered partition.
+//   - every model passes quadmr::CheckModel (finite RHS, Jacobian against central
+//     differences, pattern, slow + fast = full for every partition, IMEX part).
 
 #include <gtest/gtest.h>
 
@@ -15,6 +15,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/errors.h"
+#include "evaluation/check_model.h"
 #include "methods/integrator_registry.h"
 #include "simulation/config.h"
 #include "linear3.h"
@@ -154,46 +155,38 @@ class EveryModel : public ::testing::TestWithParam<std::string> {
   Eigen::VectorXd y;
 };
 
-TEST_P(EveryModel, JacobianMatchesCentralFiniteDifferences) {
-  const double t = 0.3;
-  const Eigen::MatrixXd jac = problem->Jacobian(t, y);
-  const Eigen::Index n = y.size();
-  ASSERT_EQ(jac.rows(), n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double step = 1e-6 * std::max(1.0, std::abs(y[j]));
-    Eigen::VectorXd yp = y, ym = y;
-    yp[j] += step;
-    ym[j] -= step;
-    const Eigen::VectorXd fd = (problem->Rhs(t, yp) - problem->Rhs(t, ym)) / (2 * step);
-    for (Eigen::Index i = 0; i < n; ++i)
-      EXPECT_NEAR(jac(i, j), fd[i], 1e-5 * std::max(1.0, std::abs(fd[i])))
-          << problem->state_names()[static_cast<size_t>(i)] << " / "
-          << problem->state_names()[static_cast<size_t>(j)];
-  }
+// The model checks are quadmr::CheckModel's (evaluation/check_model.h), the function
+// `quadmr check-model` and a user's program run: one test per check, so a failure
+// names it.  (CheckModel's own tests break a model on purpose: tests/check_model_test.cc.)
+void ExpectCheckPasses(const Registry& registry, const std::string& model, const std::string& check) {
+  const ModelCheckReport report = CheckModel(registry, model);
+  const ModelCheck& c = report.check(check);
+  EXPECT_EQ(c.result, ModelCheck::Result::kPass) << FormatModelChecks(report);
 }
 
-// The groups are evaluated as the integrators evaluate them (CountingRhs): with m = 1,
-// mr-euler-backward is explicit Euler (SPEC 2), y1 = y0 + H (fS + fF), so one step of
-// it equals one step of euler bit for bit exactly when slow + fast = the full RHS.
+TEST_P(EveryModel, RhsIsFiniteAtEveryScenario) { ExpectCheckPasses(registry, GetParam(), "rhs"); }
+
+TEST_P(EveryModel, JacobianMatchesCentralFiniteDifferences) {
+  ExpectCheckPasses(registry, GetParam(), "jacobian");
+}
+
+TEST_P(EveryModel, JacobianPatternCoversTheJacobian) {
+  ExpectCheckPasses(registry, GetParam(), "pattern");
+}
+
+// With m = 1, mr-euler-backward is explicit Euler, so one step of it equals one step
+// of euler bit for bit exactly when slow + fast = the full RHS (CheckPartitions).
 TEST_P(EveryModel, SlowPlusFastEqualsTheFullRhsForEveryPartition) {
-  for (const auto& name : registry.partition_names(GetParam())) {
-    SCOPED_TRACE(name);
-    const Partition p = registry.partition(GetParam(), name);
-    IntegratorOptions euler;
-    euler.name = "mr-euler-backward";
-    euler.H = 1e-3;
-    euler.m = 1;
-    const auto run = problem->Prepare(euler, p);
-    IntegratorOptions plain;
-    plain.name = "euler";
-    plain.h = 1e-3;
-    const auto reference = problem->Prepare(plain, Partition{"none", problem->dim(), 0});
-    const OutputGrid grid = MakeOutputGrid(problem->t0(), problem->t0() + 1e-3, 1e-3, 1e-3);
-    const RunResult a = run->Run(grid, true), b = reference->Run(grid, true);
-    ASSERT_TRUE(a.status.ok && b.status.ok);
-    EXPECT_EQ(a.y.row(1), b.y.row(1));  // bit for bit
-    EXPECT_EQ(a.stats.rhs_components(), problem->dim());
-  }
+  ExpectCheckPasses(registry, GetParam(), "partitions");
+}
+
+TEST_P(EveryModel, ImexExplicitPartIsConsistentWhereThereIsOne) {
+  const ModelCheckReport report = CheckModel(registry, GetParam());
+  const ModelCheck& c = report.check("imex");
+  EXPECT_EQ(c.result, registry.model(GetParam()).capabilities.imex_split ? ModelCheck::Result::kPass
+                                                                         : ModelCheck::Result::kSkip)
+      << FormatModelChecks(report);
+  EXPECT_TRUE(report.passed()) << FormatModelChecks(report);
 }
 
 // arkode-mri with implicit parts (an implicit slow coupling, a DIRK inner table with

@@ -59,8 +59,8 @@ TEST(EigenStudy, QuickRunWritesTheFilesOfSpec63) {
   EXPECT_EQ(part.rows.size(), per_time.size() * 12 * 12);
   std::set<std::string> states;
   for (const auto& r : part.rows) states.insert(r[2]);
-  EXPECT_EQ(states, (std::set<std::string>{"x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi",
-                                           "p", "q", "r"}));
+  const auto& names_of_states = run.registry.model("quadrotor").state_names;
+  EXPECT_EQ(states, std::set<std::string>(names_of_states.begin(), names_of_states.end()));
 
   const auto partitions = ReadCsv(run.file("partitions.csv"));
   ASSERT_GE(partitions.column("partition"), 0);
@@ -69,7 +69,11 @@ TEST(EigenStudy, QuickRunWritesTheFilesOfSpec63) {
   ASSERT_GE(partitions.column("saving_m4"), 0);
   std::set<std::string> names;
   for (const auto& r : partitions.rows) names.insert(r[0]);
-  EXPECT_EQ(names, (std::set<std::string>{"attitude", "none", "paper", "rates", "suggested"}));
+  // Every registered partition (taken from the registry: a new one lands in one place)
+  // and the suggestion.
+  std::set<std::string> expected_names{"suggested"};
+  for (const auto& name : run.registry.partition_names("quadrotor")) expected_names.insert(name);
+  EXPECT_EQ(names, expected_names);
   // The paper's partition: 4 fast of 12, m = 4 -> 1 - (8/4 + 4)/12 = 1/2.
   for (const auto& r : partitions.rows) {
     if (r[0] == "paper") {
@@ -201,6 +205,43 @@ TEST(SuggestPartition, TakesTheStatesAboveTheLargestGapInFastness) {
   EXPECT_GT(s.gap.ratio, 20.0);
   EXPECT_GT(s.threshold, s.gap.lower);
   EXPECT_LT(s.threshold, s.gap.upper);
+}
+
+// SUNDIALS' ark_onewaycouple_mri (tests/onewaycouple.h): u, v rotate at +/-50i, w
+// decays at -1.  Ranked by |Re lambda| the rotation would count as slow (rate 0) and
+// {w} as fast, with a gap of 1 / round-off; ranked by |lambda| (SPEC 4.1) u and v are
+// fast at exactly 50 against w's 1, a gap of 50.
+TEST(SuggestPartition, RanksModesByModulusSoAFastRotationIsFast) {
+  Eigen::MatrixXd J(3, 3);
+  J << 0, -50, 0, 50, 0, 0, 1, 1, -1;
+  const ModalAnalysis a = AnalyseModes(J);
+  EXPECT_NEAR(a.fastness[0], 50.0, 1e-9);
+  EXPECT_NEAR(a.fastness[1], 50.0, 1e-9);
+  EXPECT_NEAR(a.fastness[2], 1.0, 1e-9);
+  const SuggestedPartition s = SuggestPartition({a}, {"u", "v", "w"});
+  EXPECT_EQ(s.fast_states, (std::vector<std::string>{"u", "v"}));
+  EXPECT_EQ(s.mode_share_fast_states, (std::vector<std::string>{"u", "v"}));
+  EXPECT_NEAR(s.gap.ratio, 50.0, 1e-8);
+  EXPECT_FALSE(s.gap.floored);
+  EXPECT_NEAR(s.threshold, std::sqrt(50.0), 1e-9);
+  const PartitionMetrics m = MeasurePartition(J, a, Partition{"rotation", 3, Bit(0) | Bit(1)});
+  EXPECT_EQ(m.fast_modes, 2);
+  EXPECT_NEAR(m.slowest_fast_rate, 50.0, 1e-9);
+  EXPECT_NEAR(m.fastest_slow_rate, 1.0, 1e-9);
+}
+
+// A rate at round-off (an undamped mode's real part, 1e-16) is no denominator: the
+// ratio is bounded by upper / (kGapFloor x largest) and says it was floored.
+TEST(LargestRatioGap, GuardsANearZeroDenominator) {
+  const RatioGap g = LargestRatioGap({3e-16, 2.0, 4.0});
+  EXPECT_EQ(g.split, 1);
+  EXPECT_TRUE(g.floored);
+  EXPECT_DOUBLE_EQ(g.ratio, 2.0 / (kGapFloor * 4.0));
+  const RatioGap plain = LargestRatioGap({1.0, 2.0, 50.0});
+  EXPECT_FALSE(plain.floored);
+  EXPECT_DOUBLE_EQ(plain.ratio, 25.0);
+  EXPECT_DOUBLE_EQ(LargestRatioGap({0.0, 0.0}).ratio, 1.0);
+  EXPECT_EQ(LargestRatioGap({0.0, 0.0}).split, 2);
 }
 
 }  // namespace

@@ -222,7 +222,9 @@ TEST(Registry, UnknownNamesListTheValidChoices) {
     reg.partition("quadrotor", "fastest");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("attitude, none, paper, rates"), std::string::npos);
+    std::string valid;
+    for (const auto& name : reg.partition_names("quadrotor")) valid += (valid.empty() ? "" : ", ") + name;
+    EXPECT_NE(std::string(e.what()).find("(valid: " + valid + ")"), std::string::npos) << e.what();
   }
   EXPECT_THROW(reg.model("hexacopter"), InputError);
   EXPECT_THROW(reg.AddPartition("quadrotor", "bad", {"vx", "omega"}), InputError);

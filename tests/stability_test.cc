@@ -18,6 +18,7 @@
 #include "studies/analysis/linearisation.h"
 #include "studies/studies.h"
 #include "studies/study.h"
+#include "onewaycouple.h"
 #include "study_run.h"
 
 namespace quadmr {
@@ -159,10 +160,13 @@ TEST(StabilityStudy, QuickRunWritesTheFilesOfSpec63) {
   }
   EXPECT_EQ(strategies,
             (std::set<std::string>{"mr-euler-backward", "mr-euler-forward", "mr-euler-interp"}));
-  EXPECT_EQ(partitions, (std::set<std::string>{"attitude", "none", "paper", "rates", "suggested",
-                                               "linear2:none", "linear2:split"}));
+  // The registry's partitions of the quadrotor and of linear2, and the suggestion.
+  std::set<std::string> expected{"suggested"};
+  for (const auto& name : run.registry.partition_names("quadrotor")) expected.insert(name);
+  for (const auto& name : run.registry.partition_names("linear2")) expected.insert("linear2:" + name);
+  EXPECT_EQ(partitions, expected);
   EXPECT_EQ(ms, (std::set<int>{1, 2, 4, 8}));
-  EXPECT_EQ(hmax.rows.size(), 3u * 7u * 4u);
+  EXPECT_EQ(hmax.rows.size(), MultirateStrategies().size() * expected.size() * 4u);
 
   const auto region = ReadCsv(run.file("region.csv"));
   EXPECT_EQ(region.header,
@@ -291,6 +295,65 @@ TEST(StabilityStudy, UnknownSettingIsAnInputErrorListingTheValidKeys) {
   ASSERT_FALSE(what.empty());
   EXPECT_NE(what.find("'mm'"), std::string::npos) << what;
   EXPECT_NE(what.find("region_a"), std::string::npos) << what;
+}
+
+// Any dimension runs the same scheme (issue 23): the quadrotor's Jacobian with a 13th,
+// decoupled slow state goes through the run-time-size path, and its 12 x 12 block is
+// the fixed-size path's matrix; a 3-state one equals the closed form.
+TEST(Amplification, AnyDimensionIsTheSameSchemeAsTheFixedSizes) {
+  Registry registry = Registry::BuiltIn();
+  const Eigen::MatrixXd J12 = QuadrotorPoints({1.0}).front().J;
+  Eigen::MatrixXd J13 = Eigen::MatrixXd::Zero(13, 13);
+  J13.topLeftCorner(12, 12) = J12;
+  J13(12, 12) = -3.0;
+  const Partition paper = registry.partition("quadrotor", "paper");
+  const Partition paper13{"paper", 13, paper.fast};
+  Eigen::MatrixXd J3(3, 3);
+  J3 << -0.5, -50, 0, 50, -0.5, 0, 1, 1, -1;  // a damped onewaycouple
+  const Partition rotation{"rotation", 3, Bit(0) | Bit(1)};
+  for (const auto& s : MultirateStrategies())
+    for (int m : {1, 4})
+      for (double H : {1e-3, 0.05}) {
+        const Eigen::MatrixXd fixed = AmplificationByScheme(J12, paper, s.coupling, H, m);
+        const Eigen::MatrixXd dynamic = AmplificationByScheme(J13, paper13, s.coupling, H, m);
+        EXPECT_LT((dynamic.topLeftCorner(12, 12) - fixed).norm(), 1e-14 * fixed.norm())
+            << s.name << " m=" << m << " H=" << H;
+        EXPECT_NEAR(dynamic(12, 12), 1.0 - 3.0 * H, 1e-15);
+        const Eigen::MatrixXd closed = AmplificationClosedForm(J3, rotation, s.coupling, H, m);
+        EXPECT_LT((AmplificationByScheme(J3, rotation, s.coupling, H, m) - closed).norm(),
+                  1e-13 * closed.norm());
+      }
+}
+
+// A user's 3-state model (tests/onewaycouple.h) through the study: its rows are there,
+// and each hmax is tiny as it must be: explicit Euler on the rotation's +/-50i has
+// |1 + 50 i h| = 1 + 1250 h^2 + ... > 1 for every step, whichever states are fast, so
+// hmax is only where that excess sinks below the scan's slack 1e-12 (h ~ 3e-8).  The
+// suggestion is the rotation (modes ranked by |lambda|).
+TEST(StabilityStudy, RunsOnAUsersThreeStateModel) {
+  Registry registry = Registry::BuiltIn();
+  registry.AddModel(quadmr::testing::OneWayCoupleModel());
+  const Config config = ParseConfig(registry, toml::table{{"model", "onewaycouple"}});
+  quadmr::testing::TempDir dir;
+  Progress quiet(/*quiet=*/true);
+  ASSERT_TRUE(RunStudy(StudyRun::Find("stability"), registry, config, dir.path(), true, quiet));
+  std::set<std::string> partitions;
+  for (const auto& r : ReadCsv((dir.path() / "stability" / "hmax.csv").string()).rows) {
+    if (r[1].starts_with("linear2:")) continue;
+    partitions.insert(r[1]);
+    EXPECT_LT(std::stod(r[3]), 1e-6) << r[0] << " " << r[1] << " m=" << r[2];
+  }
+  EXPECT_EQ(partitions, (std::set<std::string>{"none", "rotation", "suggested"}));
+  nlohmann::json meta;
+  std::ifstream(dir.path() / "stability" / "meta.json") >> meta;
+  EXPECT_EQ(meta["partitions"]["suggested"], (std::vector<std::string>{"u", "v"}));
+}
+
+TEST(StabilityStudy, TheSwarmIsRefusedUpFrontNamingTheLimit) {
+  const std::string what = quadmr::testing::StudyInputError(RunStabilityStudy, {"model=swarm"});
+  EXPECT_NE(what.find("stability on model 'swarm' (192 states)"), std::string::npos) << what;
+  EXPECT_NE(what.find("limits.max_steps"), std::string::npos) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
 }
 
 }  // namespace

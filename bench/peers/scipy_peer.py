@@ -299,7 +299,7 @@ def main(argv=None):
         if name in bench:
             b = bench[name]
             cpp[name] = {k: b[k] for k in ("cpu_time", "real_time", "time_unit", "rhs_evals",
-                                           "global_error", "ns_per_rhs") if k in b}
+                                           "global_error", "time_per_rhs") if k in b}
     # Time ratios: the adaptive runs against odeint's dopri5 (the accuracy they are
     # matched to), the Python RK4 loop against our RK4 at the same step.
     comparison = {}

@@ -1,6 +1,5 @@
 #include "studies/analysis/amplification.h"
 
-#include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -25,12 +24,13 @@ Eigen::MatrixXd AmplificationBySchemeN(const Eigen::MatrixXd& A, const Partition
                                        SlowCoupling coupling, double H, int m) {
   const FrozenLinearSystem<N> system{Matrix<N>(A)};
   MultirateEuler<N> scheme(system, partition, coupling, H, m);
-  Eigen::MatrixXd M(N, N);
-  for (int j = 0; j < N; ++j) {
+  const auto n = A.rows();
+  Eigen::MatrixXd M(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
     bool done = false;
     // Powers of two keep the scaling exact; 2^-990 still leaves room below overflow.
     for (int k = 0; k <= 990 && !done; k += 30) {
-      scheme.Reset(0.0, std::ldexp(1.0, -k) * Vector<N>::Unit(j));
+      scheme.Reset(0.0, std::ldexp(1.0, -k) * Vector<N>::Unit(n, j));
       if (scheme.AdvanceTo(H)) {
         M.col(j) = std::ldexp(1.0, k) * scheme.y();
         done = true;
@@ -54,8 +54,8 @@ Eigen::MatrixXd AmplificationByScheme(const Eigen::MatrixXd& A, const Partition&
       return AmplificationBySchemeN<12>(A, partition, coupling, H, m);
     case 16:  // quadrotor-rotors
       return AmplificationBySchemeN<16>(A, partition, coupling, H, m);
-    default:
-      throw std::logic_error(fmt::format("AmplificationByScheme: no scheme of size {}", A.rows()));
+    default:  // any other model (a user's, the swarm): the same scheme on run-time vectors
+      return AmplificationBySchemeN<kDynamic>(A, partition, coupling, H, m);
   }
 }
 

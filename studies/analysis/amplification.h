@@ -41,9 +41,10 @@ class FrozenLinearSystem final : public OdeSystem<N> {
   using typename OdeSystem<N>::State;
   using typename OdeSystem<N>::Jacobian;
   explicit FrozenLinearSystem(const Matrix<N>& a) : a_(a) {}
+  int dim() const override { return static_cast<int>(a_.rows()); }
   void Evaluate(double /*t*/, const State& y, const ComponentSet& which,
                 State& dydt) const override {
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < dim(); ++i)
       if (which.has(i)) dydt[i] = a_.row(i).dot(y);
   }
   void EvaluateJacobian(double /*t*/, const State& /*y*/, Jacobian& jac) const override {
@@ -64,7 +65,8 @@ const std::vector<MultirateStrategy>& MultirateStrategies();
 // M by running quadmr::MultirateEuler on y' = A y from each unit vector over one
 // macro step.  Where a column would exceed the integrators' blow-up bound (huge H),
 // the unit vector is scaled by 2^-k first and the result by 2^k, which is exact for a
-// linear map in floating point.  A of size 2, 12 or 16 (the dimensions of the models).
+// linear map in floating point.  Any size: 2, 12 and 16 (the built-in models) on
+// fixed-size vectors, any other on run-time ones (kDynamic), the same scheme.
 Eigen::MatrixXd AmplificationByScheme(const Eigen::MatrixXd& A, const Partition& partition,
                                       SlowCoupling coupling, double H, int m);
 // M from the block formulas above, any size.

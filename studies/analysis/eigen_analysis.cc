@@ -61,7 +61,7 @@ ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
     out.participation.col(i) /= out.participation.col(i).sum();
   }
   out.fastness.resize(n);
-  const Eigen::VectorXd rates = out.eigenvalues.real().cwiseAbs();
+  const Eigen::VectorXd rates = out.eigenvalues.cwiseAbs();  // |l|: SPEC 4.1's ranking
   for (Eigen::Index k = 0; k < n; ++k)
     out.fastness[k] = out.participation.row(k).dot(rates) / out.participation.row(k).sum();
   return out;
@@ -73,13 +73,14 @@ RatioGap LargestRatioGap(std::vector<double> values) {
   gap.split = static_cast<int>(values.size());
   if (values.empty()) return gap;
   gap.lower = gap.upper = values.back();
-  // A zero rate has an infinite gap to anything above it.
+  // A rate below the floor is zero to round-off: its ratio to the next is a bound,
+  // upper / floor, never a division by (nearly) zero.
+  const double floor = kGapFloor * values.back();
   for (size_t i = 0; i + 1 < values.size(); ++i) {
-    const double ratio =
-        values[i] > 0 ? values[i + 1] / values[i] : (values[i + 1] > 0 ? INFINITY : 1.0);
-    if (ratio > gap.ratio) {
-      gap = {static_cast<int>(i + 1), values[i], values[i + 1], ratio};
-    }
+    if (!(values[i + 1] > floor)) continue;  // both below the floor: no gap
+    const bool floored = !(values[i] > floor);
+    const double ratio = values[i + 1] / (floored ? floor : values[i]);
+    if (ratio > gap.ratio) gap = {static_cast<int>(i + 1), values[i], values[i + 1], ratio, floored};
   }
   return gap;
 }
@@ -93,7 +94,7 @@ PartitionMetrics MeasurePartition(const Eigen::MatrixXd& J, const ModalAnalysis&
   for (Eigen::Index i = 0; i < n; ++i) {
     double share = 0;
     for (int k : F) share += modes.participation(k, i);
-    const double rate = std::abs(modes.eigenvalues[i].real());
+    const double rate = std::abs(modes.eigenvalues[i]);
     if (share > 0.5) {
       ++m.fast_modes;
       slowest_fast = std::min(slowest_fast, rate);
@@ -126,13 +127,13 @@ SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
   for (const auto& a : along) s.scores += a.fastness;
   s.scores /= static_cast<double>(along.size());
   s.gap = LargestRatioGap({s.scores.data(), s.scores.data() + s.scores.size()});
-  s.threshold = std::sqrt(s.gap.lower * s.gap.upper);
+  s.threshold = std::sqrt(std::max(s.gap.lower, s.gap.upper / s.gap.ratio) * s.gap.upper);
   for (Eigen::Index k = 0; k < s.scores.size(); ++k)
     if (s.scores[k] > s.threshold) s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
 
   s.fast_mode_share = Eigen::VectorXd::Zero(s.scores.size());
   for (const auto& a : along) {
-    const Eigen::VectorXd rates = a.eigenvalues.real().cwiseAbs();
+    const Eigen::VectorXd rates = a.eigenvalues.cwiseAbs();
     const RatioGap gap = LargestRatioGap({rates.data(), rates.data() + rates.size()});
     const Eigen::VectorXd fast_mode = (rates.array() >= gap.upper).cast<double>();
     s.fast_mode_share +=

@@ -25,8 +25,9 @@ struct ModalAnalysis {
   Eigen::VectorXcd eigenvalues;
   // participation(k, i): share of state k in mode i; every column sums to 1.
   Eigen::MatrixXd participation;
-  // Per state k: sum_i p_ki |Re l_i| / sum_i p_ki, the decay rate (1/s) of the modes
-  // the state takes part in, weighted by how much it takes part.
+  // Per state k: sum_i p_ki |l_i| / sum_i p_ki, the rate (1/s, the modulus |l|, so an
+  // undamped oscillation at +/-50i is as fast as a decay at -50) of the modes the state
+  // takes part in, weighted by how much it takes part.
   Eigen::VectorXd fastness;
   // 2-norm condition number of R: large means near-defective J and participation
   // factors to be read with care.
@@ -35,12 +36,16 @@ struct ModalAnalysis {
 ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J);
 
 // A split of positive rates sorted ascending at their largest ratio: everything above
-// `upper` is on the fast side.
+// `upper` is on the fast side.  A ratio's denominator is at least kGapFloor times the
+// largest value: a rate below that is zero to round-off (a pure oscillation's real
+// part, 1e-15), and dividing by it would report a gap of 1e16 that is no gap.
+inline constexpr double kGapFloor = 1e-9;
 struct RatioGap {
   int split = 0;       // number of values on the slow side
   double lower = 0.0;  // largest value on the slow side
   double upper = 0.0;  // smallest value on the fast side
-  double ratio = 1.0;  // upper / lower (the gap; 1 when there is only one value)
+  double ratio = 1.0;  // upper / max(lower, floor) (the gap; 1 when there is only one value)
+  bool floored = false;  // lower was below the floor: ratio is upper / floor, a bound
 };
 RatioGap LargestRatioGap(std::vector<double> values);
 
@@ -55,8 +60,8 @@ struct PartitionMetrics {
   // rescaled against the slow ones (J_SF -> J_SF / s, J_FS -> s J_FS).
   double coupling_product;
   int fast_modes = 0;        // modes whose participation in the fast states is > 1/2
-  double slowest_fast_rate;  // min |Re l| over those modes
-  double fastest_slow_rate;  // max |Re l| over the other modes
+  double slowest_fast_rate;  // min |l| over those modes
+  double fastest_slow_rate;  // max |l| over the other modes
 };
 PartitionMetrics MeasurePartition(const Eigen::MatrixXd& J, const ModalAnalysis& modes,
                                   const Partition& partition);
@@ -67,14 +72,16 @@ PartitionMetrics MeasurePartition(const Eigen::MatrixXd& J, const ModalAnalysis&
 double PredictedSaving(const Partition& partition, int m);
 
 // The suggestion: states whose time-averaged fastness lies above the largest ratio gap
-// of the sorted scores (threshold: the geometric mean of the two scores at the gap).
+// of the sorted scores (threshold: the geometric mean of the two scores at the gap, the
+// lower one floored as in LargestRatioGap).  kSuggestionRule says so in words
+// (suggested.json's "rule").
 struct SuggestedPartition {
   std::vector<std::string> fast_states;  // in state order
   Eigen::VectorXd scores;                // time-averaged fastness per state
   RatioGap gap;
   double threshold = 0.0;
   // A second opinion by modes rather than states, reported beside the suggestion: at
-  // each time the modes above the largest ratio gap of the spectrum's |Re l| are the
+  // each time the modes above the largest ratio gap of the spectrum's |l| are the
   // fast ones; a state's share is its participation in them over its participation
   // in all modes, averaged over time; states with share > 1/2.
   Eigen::VectorXd fast_mode_share;
@@ -93,6 +100,12 @@ std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem
 SuggestedPartition SuggestForConfig(const Registry& registry, const Config& config, bool quick);
 
 inline constexpr const char* kSuggestedPartitionName = "suggested";
+inline constexpr const char* kSuggestionRule =
+    "modulus: fastness of state k = sum_i p_ki |lambda_i| / sum_i p_ki (participation-weighted "
+    "|lambda| of the modes it takes part in, so an oscillation at +/-50i is fast), averaged over "
+    "the analysis times; the fast states are those above the largest ratio gap of the sorted "
+    "scores (threshold: geometric mean of the two scores at the gap; a ratio's denominator is at "
+    "least 1e-9 x the largest score)";
 
 // The `suggested` partition as the eigen study wrote it to
 // results_dir/eigen/suggested.json, when that file is there and was written for the

@@ -136,15 +136,25 @@ IntegratorOptions SingleStepOptions(const std::string& integrator, double h) {
   return o;
 }
 
-void RequirePosition(const Registry& registry, const Config& config, const std::string& study) {
-  if (registry.model(config.model).capabilities.position) return;
-  std::vector<std::string> with_position;
+void RequireCapability(const Registry& registry, const Config& config, const std::string& study,
+                       const std::string& needs, const std::function<bool(const ModelInfo&)>& has) {
+  if (has(registry.model(config.model))) return;
+  std::vector<std::string> with;
   for (const auto& name : registry.model_names())
-    if (registry.model(name).capabilities.position) with_position.push_back(name);
-  throw InputError(fmt::format(
-      "model: study {} measures positions (e_pos) and needs a model with x, y, z states "
-      "(got '{}'; valid: {})",
-      study, config.model, fmt::join(with_position, ", ")));
+    if (has(registry.model(name))) with.push_back(name);
+  throw InputError(fmt::format("model: study {} {} (got '{}'; valid: {})", study, needs,
+                               config.model, fmt::join(with, ", ")));
+}
+
+void RequirePosition(const Registry& registry, const Config& config, const std::string& study) {
+  RequireCapability(registry, config, study,
+                    "measures positions (e_pos) and needs a model with x, y, z states",
+                    [](const ModelInfo& m) { return m.capabilities.position; });
+}
+
+void RequireAirframe(const Registry& registry, const Config& config, const std::string& study) {
+  RequireCapability(registry, config, study, "flies an airframe and needs a model that has one",
+                    [](const ModelInfo& m) { return m.uses_airframe; });
 }
 
 Partition StudyPartition(const StudyContext& ctx, const std::optional<std::string>& name) {

@@ -5,6 +5,7 @@
 // multirate strategies.
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -91,6 +92,13 @@ IntegratorOptions SingleStepOptions(const std::string& integrator, double h);
 // Studies that measure positions (e_pos) need a model with the `position` capability;
 // InputError naming the models that have it otherwise.
 void RequirePosition(const Registry& registry, const Config& config, const std::string& study);
+// The same for any capability: `has` says whether a model has it, `needs` what the
+// study does with it ("flies an airframe").  One line: the study, the capability, the
+// model given and the models that have it.
+void RequireCapability(const Registry& registry, const Config& config, const std::string& study,
+                       const std::string& needs, const std::function<bool(const ModelInfo&)>& has);
+// Studies that fly an airframe (control: SPEC 5's vehicle and its mismatches).
+void RequireAirframe(const Registry& registry, const Config& config, const std::string& study);
 
 // The settings' `partition` key when given (a registered name), else the config's
 // partition.

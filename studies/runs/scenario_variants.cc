@@ -19,7 +19,7 @@ ScenarioVariant MakeVariant(const Registry& registry, const Config& base, std::u
     const auto it = std::find(names.begin(), names.end(), name);
     return y0[it - names.begin()];
   };
-  const Reference::Value r0 = registry.scenario(base.model, base.scenario).reference.At(
+  const Reference::Value r0 = registry.scenario(base.model, base.scenario).reference.value_or(Reference{}).At(
       problem->t0());
   auto reference = [&](const char* key, double scenario_value) {
     const auto it = base.reference.find(key);

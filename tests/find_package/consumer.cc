@@ -1,12 +1,15 @@
 // A user's own program against the installed package: registers a partition of the
 // quadrotor and a model of its own (3 states, any dimension works), integrates both,
-// and runs a study on the new model (SPEC 1.5; README "Extending").
+// and runs a study on the new model (SPEC 1.5; README "Extending"); then a 3-state
+// oscillatory model with an analytic solution through CheckModel and the studies that
+// apply (onewaycouple.cc, issue 23).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
+#include "onewaycouple.h"
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
@@ -40,13 +43,14 @@ quadmr::ModelInfo DrivenLagModel() {
   m.params = {{"k", 100.0}, {"c", 2.0}, {"tau", 2.0}};
   m.partitions = {{"none", {}}, {"oscillator", {"x", "v"}}};
   m.default_partition = "oscillator";
-  m.scenarios = {{"kick", "from x = 1 at rest, t in [0, 2]", 0.0, 2.0, 0.01, {{"x", 1.0}}, {}}};
+  m.scenarios = {{.name = "kick",
+                  .description = "from x = 1 at rest, t in [0, 2]",
+                  .t_final = 2.0,
+                  .initial = {{"x", 1.0}}}};
   m.default_scenario = "kick";
   m.build = [](const quadmr::ProblemSpec& s) -> std::unique_ptr<quadmr::Problem> {
     auto sys = std::make_shared<DrivenLag>(s.params.at("k"), s.params.at("c"), s.params.at("tau"));
-    return std::make_unique<quadmr::TypedProblem<3>>("driven-lag", std::vector<std::string>{"x", "v", "w"},
-                                                     sys, quadmr::Vector<3>(s.y0), s.t0,
-                                                     s.t_final, s.output_dt);
+    return std::make_unique<quadmr::TypedProblem<3>>(s, sys);  // names, y0, span from s
   };
   return m;
 }
@@ -99,5 +103,6 @@ int CheckOwnModel(quadmr::Registry& registry) {
 int main() {
   quadmr::Registry registry = quadmr::Registry::BuiltIn();
   if (CheckQuadrotorPartition(registry) != 0) return 1;
-  return CheckOwnModel(registry);
+  if (CheckOwnModel(registry) != 0) return 1;
+  return CheckOneWayCouple(registry) ? 0 : 1;
 }
