@@ -245,7 +245,8 @@ const std::vector<std::string>& StabilitySettingsKeys() {
 // The model's part costs, per amplification matrix, n columns of m fast steps of n
 // components each (n^2 m), for every grid point and hmax search (about 64 more) of
 // every strategy, partition and time: refused up front past limits.max_steps (the
-// swarm's 16 vehicles, 192 states, are 60x past it; N = 1 is the 12-state vehicle).
+// swarm's default 16 vehicles, 192 states, are 2.3x past it with --quick; a smaller
+// params.N runs, N = 1 being the 12-state vehicle).
 void RequireModelWork(StudyContext& ctx, const StabilitySettings& st) {
   if (ctx.config.model == "linear2") return;
   const auto problem = BuildProblem(ctx.registry, ctx.config);

@@ -19,6 +19,7 @@ namespace {
 using testing::OneWayCouple;
 using testing::OneWayCoupleModel;
 using Result = ModelCheck::Result;
+using quadmr::testing::RunCli;
 
 // OneWayCouple with one fault, chosen by `fault`.
 enum class Fault { kJacobian, kPattern, kSplit, kNonFinite };
