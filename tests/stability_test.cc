@@ -346,7 +346,7 @@ TEST(StabilityStudy, RunsOnAUsersThreeStateModel) {
   EXPECT_EQ(partitions, (std::set<std::string>{"none", "rotation", "suggested"}));
   nlohmann::json meta;
   std::ifstream(dir.path() / "stability" / "meta.json") >> meta;
-  EXPECT_EQ(meta["partitions"]["suggested"], (std::vector<std::string>{"u", "v"}));
+  EXPECT_EQ(meta["settings"]["partitions"]["suggested"], (std::vector<std::string>{"u", "v"}));
 }
 
 TEST(StabilityStudy, TheSwarmIsRefusedUpFrontNamingTheLimit) {
