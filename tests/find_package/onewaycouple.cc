@@ -82,22 +82,28 @@ bool CheckOneWayCouple(quadmr::Registry& registry) {
   std::cout << quadmr::FormatModelChecks(report);
   if (!report.passed()) return Fail("CheckModel");
 
-  // arkode-mri on the rotation against the analytic solution.
-  const quadmr::Config config = quadmr::ParseConfig(
-      registry, quadmr::LoadConfigTable(std::nullopt, {"model=onewaycouple", "integrator.name=arkode-mri",
-                                                       "integrator.H=0.001"}));
-  const auto problem = quadmr::BuildProblem(registry, config);
-  if (!problem->has_exact_solution()) return Fail("no exact solution");
-  const auto run = problem->Simulate(config.integrator, quadmr::ResolvePartition(registry, config), 0.1);
-  if (!run.status.ok || run.y.rows() != 11) return Fail("arkode-mri run: " + run.status.reason);
-  double error = 0;
-  for (Eigen::Index k = 0; k < run.y.rows(); ++k)
-    error = std::max(error, (run.y.row(k).transpose() - *problem->Exact(run.t[static_cast<size_t>(k)]))
-                                .cwiseAbs()
-                                .maxCoeff());
-  if (!(error < 1e-6)) return Fail("arkode-mri error " + std::to_string(error) + " against the exact solution");
-  std::cout << "consumer ok: onewaycouple arkode-mri H = 0.001, max error against the exact solution "
-            << error << "\n";
+  // arkode-mri on the rotation against the analytic solution, at H and H / 2: the error
+  // is small and falls at the method's order (3 for the default coupling).
+  auto max_error = [&](const char* H) {
+    const quadmr::Config config = quadmr::ParseConfig(
+        registry, quadmr::LoadConfigTable(std::nullopt, {"model=onewaycouple", "integrator.name=arkode-mri",
+                                                         std::string("integrator.H=") + H}));
+    const auto problem = quadmr::BuildProblem(registry, config);
+    if (!problem->has_exact_solution()) return -1.0;
+    const auto run = problem->Simulate(config.integrator, quadmr::ResolvePartition(registry, config), 0.1);
+    if (!run.status.ok || run.y.rows() != 11) return -1.0;
+    double error = 0;
+    for (Eigen::Index k = 0; k < run.y.rows(); ++k)
+      error = std::max(error, (run.y.row(k).transpose() - *problem->Exact(run.t[static_cast<size_t>(k)]))
+                                  .cwiseAbs()
+                                  .maxCoeff());
+    return error;
+  };
+  const double coarse = max_error("0.002"), fine = max_error("0.001");
+  const double order = std::log2(coarse / fine);
+  std::cout << "consumer ok: onewaycouple arkode-mri max error against the exact solution " << coarse
+            << " at H = 0.002, " << fine << " at H = 0.001 (order " << order << ")\n";
+  if (!(fine > 0 && fine < 1e-5 && order > 2.5)) return Fail("arkode-mri against the exact solution");
 
   // The studies that apply to a model without positions.
   const auto dir = std::filesystem::temp_directory_path() / "quadmr_consumer_onewaycouple";
