@@ -134,7 +134,7 @@ const std::vector<Entry>& Entries() {
           "fixed (h given): Newton rtol = max(h^q, 1e-10), atol = 1e-11 (q >= 4: max(h^q, "
           "1e-14), 1e-14)",
           {.order = 3, .fixed_step = true, .adaptive = true, .implicit = true,
-           .additive = true}},
+           .additive_split = true, .additive = true}},
          QUADMR_FACTORIES(sunwrap::MakeArkodeImex)},
         {{"arkode-mri",
           "SUNDIALS ARKODE MRIStep: multirate infinitesimal coupling (explicit, implicit or "

@@ -289,6 +289,17 @@ void BindAdvise(py::module_& /*m*/) {}
 #endif
 
 // --- The registries, as `quadmr list` shows them ----------------------------------------
+// The exact solution is the problem's capability itself (Problem::has_exact_solution):
+// the model built at its defaults says whether it has one.
+bool HasExactSolution(const Registry& registry, const std::string& model) {
+  try {
+    return BuildProblem(registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=" + model})))
+        ->has_exact_solution();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 py::dict ModelsDict() {
   const std::shared_ptr<const Registry> registry = Snapshot();
   py::dict out;
@@ -334,7 +345,7 @@ py::dict ModelsDict() {
     d["default_scenario"] = m.default_scenario;
     const ModelCapabilities& c = m.capabilities;
     d["capabilities"] = py::dict(py::arg("position") = c.position, py::arg("reference") = c.reference,
-                                 py::arg("exact_solution") = c.exact_solution,
+                                 py::arg("exact_solution") = HasExactSolution(*registry, name),
                                  py::arg("sparse_jacobian") = c.sparse_jacobian,
                                  py::arg("imex_split") = c.imex_split);
     d["python"] = Models().python_models.count(name) > 0;

@@ -172,7 +172,6 @@ ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
   m.name = spec.name;
   m.description = spec.description.empty() ? "a model defined in Python" : spec.description;
   m.state_names = spec.states;
-  m.capabilities.exact_solution = !spec.callbacks->exact.is_none();
   m.partitions = spec.partitions;
   if (m.partitions.empty()) m.partitions = {{"none", {}}};
   m.default_partition = spec.default_partition.empty() ? m.partitions.front().first

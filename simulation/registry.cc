@@ -218,14 +218,17 @@ ModelInfo BrusselatorModel() {
   m.partitions = {{"none", {}}, {"w", {"w"}}};
   m.splits = {{"example", "as ark_brusselator_mri.c: fF = (b - w)/eps in w', fS the rest"}};
   m.default_partition = "w";
-  m.scenarios = {{"example", "y0 = (1.2, 3.1, 3), t in [0, 2], outputs every 0.1 as the example",
-                  0.0, 2.0, 0.1, {{"u", 1.2}, {"v", 3.1}, {"w", 3.0}}, {}}};
+  m.scenarios = {{.name = "example",
+                  .description = "y0 = (1.2, 3.1, 3), t in [0, 2], outputs every 0.1 as the example",
+                  .t0 = 0.0,
+                  .t_final = 2.0,
+                  .output_dt = 0.1,
+                  .initial = {{"u", 1.2}, {"v", 3.1}, {"w", 3.0}}}};
   m.default_scenario = "example";
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<BrusselatorSystem>(
         BrusselatorParams{Get(s.params, "a"), Get(s.params, "b"), Get(s.params, "eps")});
-    return std::make_unique<TypedProblem<3>>("brusselator", StringsOf(kBrusselatorStateNames),
-                                             sys, Vector<3>(s.y0), s.t0, s.t_final, s.output_dt);
+    return std::make_unique<TypedProblem<3>>(s, sys);
   };
   return m;
 }
@@ -233,26 +236,26 @@ ModelInfo BrusselatorModel() {
 ModelInfo TwoWayCoupleModel() {
   ModelInfo m;
   m.name = "twowaycouple";
-  m.capabilities = {.exact_solution = true};
   m.description = "SUNDIALS ark_twowaycouple_mri.c: u' = c v + w, v' = -c u, w' = u - w; exact";
   m.state_names = StringsOf(kTwoWayCoupleStateNames);
   m.params = {{"c", TwoWayCoupleParams{}.c}};
   m.partitions = {{"none", {}}, {"uv", {"u", "v"}}};
   m.splits = {{"example", "as ark_twowaycouple_mri.c: fF = (c v, -c u, u), fS = (w, 0, -w)"}};
   m.default_partition = "uv";
-  m.scenarios = {{"example",
-                  "y0 = (9001/10001, -1e5/10001, 1000), t in [0, 2], outputs every 0.1 as the "
-                  "example",
-                  0.0, 2.0, 0.1, {{"u", 9001.0 / 10001.0}, {"v", -1.0e5 / 10001.0}, {"w", 1000.0}},
-                  {}}};
+  m.scenarios = {{.name = "example",
+                  .description = "y0 = (9001/10001, -1e5/10001, 1000), t in [0, 2], outputs "
+                                 "every 0.1 as the example",
+                  .t0 = 0.0,
+                  .t_final = 2.0,
+                  .output_dt = 0.1,
+                  .initial = {{"u", 9001.0 / 10001.0}, {"v", -1.0e5 / 10001.0}, {"w", 1000.0}}}};
   m.default_scenario = "example";
   m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
     auto sys = std::make_shared<TwoWayCoupleSystem>(TwoWayCoupleParams{Get(s.params, "c")});
     const Vector<3> y0(s.y0);
     const double t0 = s.t0;
     return std::make_unique<TypedProblem<3>>(
-        "twowaycouple", StringsOf(kTwoWayCoupleStateNames), sys, y0, s.t0, s.t_final,
-        s.output_dt, [sys, y0, t0](double t) { return sys->Exact(t, t0, y0); });
+        s, sys, [sys, y0, t0](double t) { return sys->Exact(t, t0, y0); });
   };
   return m;
 }

@@ -360,6 +360,40 @@ TEST(AdditiveSplits, MriAdaptiveOnASplitEqualsArkodeMriAndMeetsItsTolerance) {
   EXPECT_GT(r.stats.rhs_calls_fast, r.stats.rhs_calls_slow);  // fF on the inner steps
 }
 
+// arkode-imex takes a split as its authors write it: fE = fS explicit, fI = fF implicit
+// with Newton on dfF/dy.  At fixed steps ARK324L2SA converges at order 3 against CVODE
+// at 1e-12; a linear solver other than dense is refused in one line.
+TEST(AdditiveSplits, ArkodeImexOnASplitConvergesAtItsOrder) {
+  const Registry registry = Registry::BuiltIn();
+  const auto problem = Build(registry, {"model=brusselator"});
+  const Partition split = registry.partition("brusselator", "split:example");
+  IntegratorOptions cvode;
+  cvode.name = "cvode";
+  cvode.rtol = cvode.atol = 1e-12;
+  const RunResult exact = problem->Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+  std::vector<double> errors;
+  for (double h : {0.01, 0.005}) {
+    IntegratorOptions o;
+    o.name = "arkode-imex";
+    o.h = h;
+    const RunResult r = problem->Simulate(o, split, 0.5);
+    ASSERT_TRUE(r.status.ok) << r.status.reason;
+    EXPECT_GT(r.stats.rhs_calls_fast, 0);
+    EXPECT_GT(r.stats.rhs_calls_slow, 0);
+    errors.push_back((r.y - exact.y).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(std::log2(errors[0] / errors[1]), 2.5) << errors[0] << " " << errors[1];
+  IntegratorOptions klu;
+  klu.name = "arkode-imex";
+  klu.linear_solver = "klu";
+  try {
+    problem->Prepare(klu, split);
+    ADD_FAILURE() << "klu accepted on a split";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("integrator.linear_solver"), std::string::npos) << e.what();
+  }
+}
+
 // Implicit MRI on a split: an implicit slow coupling (Newton on dfS/dy = df/dy -
 // dfF/dy) and a DIRK inner table (Newton on dfF/dy) converge at their order against
 // CVODE at 1e-12; an IMEX coupling is refused (the split's fS has no fSE + fSI).

@@ -76,8 +76,21 @@ ArkodeImex<N>::ArkodeImex(const OdeSystem<N>& system, const Partition& partition
     : SundialsIntegrator<N>(system, partition), settings_(settings) {
   g_work_.setZero(this->dim());
   y_in_.setZero(this->dim());
-  explicit_part_ = system.imex_explicit_part();
-  if (explicit_part_ != nullptr) {
+  explicit_part_ = partition.is_additive_split() ? nullptr : system.imex_explicit_part();
+  if (partition.is_additive_split()) {
+    // An additive split (core/additive_split.h): fE = fS, fI = fF over the whole state,
+    // Newton on the split's dfF/dy (dense: the split supplies no sparse values).
+    const AdditiveSplit<N>* split = this->rhs().additive_split();
+    if (!split->has_fast_jacobian())
+      throw InputError("partition: arkode-imex on '" + partition.name +
+                       "' needs the split's fast Jacobian dfF/dy, which the model does not supply");
+    if (settings_.linear_solver != LinearSolverKind::kDense)
+      throw InputError("integrator.linear_solver: arkode-imex on an additive split takes only "
+                       "dense (the split's dfF/dy is dense)");
+    fe_ = &Base::template RhsCallback<Base::Group::kSlow>;
+    fi_ = &Base::template RhsCallback<Base::Group::kFast>;
+    implicit_ = true;
+  } else if (explicit_part_ != nullptr) {
     if (system.has_sparse_jacobian())
       throw InputError("integrator.name: arkode-imex on a model's IMEX split needs a dense "
                        "Jacobian (this model's is sparse)");
@@ -161,6 +174,10 @@ int ArkodeImex<N>::SplitImplicitCallback(realtype t, N_Vector y, N_Vector ydot, 
 
 template <int N>
 void ArkodeImex<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const {
+  if (this->partition().is_additive_split()) {
+    this->rhs().FastJacobian(t, y, jac);
+    return;
+  }
   this->rhs().Jacobian(t, y, jac);
   if (explicit_part_ != nullptr) {
     if (g_jac_.rows() != this->dim()) g_jac_.setZero(this->dim(), this->dim());
@@ -176,6 +193,7 @@ template <int N>
 Eigen::Matrix<bool, N, N> ArkodeImex<N>::ImplicitJacobianPattern() const {
   Eigen::Matrix<bool, N, N> pattern = this->system().JacobianPattern();
   if (explicit_part_ != nullptr) return pattern;
+  if (this->partition().is_additive_split()) return pattern.setConstant(true);
   for (int i = 0; i < this->dim(); ++i)
     if (!this->partition().is_fast(i)) pattern.row(i).setConstant(false);
   return pattern;
