@@ -414,8 +414,9 @@ void ValidateModelInfo(const ModelInfo& info, const std::vector<std::string>& re
     throw InputError(fmt::format("{}partitions: '{}' listed twice", f, d));
   for (const auto& [pname, fast] : info.partitions)
     MakePartition(pname, fast, names, f + "partitions." + pname);
-  if (!Contains(parts, info.default_partition))
-    ThrowUnknownChoice(f + "default_partition", info.default_partition, parts);
+  // The default may be a component partition or one of the model's additive splits.
+  if (const std::vector<std::string> all = AllPartitionNames(info); !Contains(all, info.default_partition))
+    ThrowUnknownChoice(f + "default_partition", info.default_partition, all);
 
   const std::vector<std::string> scenarios = NamesOf(info.scenarios, [](auto& sc) { return sc.name; });
   if (const std::string d = Duplicate(scenarios); !d.empty())

@@ -1,5 +1,7 @@
 """models(), integrators(), partitions(), studies(): what `quadmr list` shows."""
 
+import re
+
 import pytest
 
 import quadmr
@@ -42,7 +44,8 @@ def test_integrators_with_parameters_and_traits(listing):
 
 def test_partitions_of_a_model_and_an_unknown_model():
     assert quadmr.partitions("quadrotor")["paper"] == ["vx", "vy", "q", "r"]
-    with pytest.raises(ValueError, match=r"^model: unknown value 'nope' \(valid: kpr, linear2"):
+    valid = ", ".join(sorted(quadmr.models()))  # the registry's names, not a list kept here
+    with pytest.raises(ValueError, match=r"^model: unknown value 'nope' \(valid: %s\)$" % re.escape(valid)):
         quadmr.partitions("nope")
 
 
