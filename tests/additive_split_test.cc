@@ -324,6 +324,15 @@ TEST(AdditiveSplits, ASingleRateMethodRunsTheFullRhsOnASplit) {
   EXPECT_EQ(a.stats.rhs_calls_full, b.stats.rhs_calls_full);
 }
 
+// The brusselator over [0, 0.5] by CVODE at 1e-12 on the full RHS: the reference of
+// the convergence tests on its split.
+static RunResult BrusselatorReference(const Registry& registry, const Problem& problem) {
+  IntegratorOptions cvode;
+  cvode.name = "cvode";
+  cvode.rtol = cvode.atol = 1e-12;
+  return problem.Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+}
+
 // mri-adaptive takes a split as arkode-mri does: control off, the same coupling, H, m
 // and inner table, it is MRIStep 6.4.1 on the brusselator's split:example to rounding;
 // adaptive, it meets its tolerance against CVODE at 1e-12.
@@ -347,12 +356,10 @@ TEST(AdditiveSplits, MriAdaptiveOnASplitEqualsArkodeMriAndMeetsItsTolerance) {
   EXPECT_LT((a.y - b.y).cwiseAbs().maxCoeff() / b.y.cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_EQ(a.stats.steps_slow, b.stats.steps_slow);
 
-  IntegratorOptions cvode, adaptive;
-  cvode.name = "cvode";
-  cvode.rtol = cvode.atol = 1e-12;
+  IntegratorOptions adaptive;
   adaptive.name = "mri-adaptive";
   adaptive.rtol = adaptive.atol = 1e-6;
-  const RunResult exact = problem->Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+  const RunResult exact = BrusselatorReference(registry, *problem);
   const RunResult r = problem->Simulate(adaptive, split, 0.5);
   ASSERT_TRUE(r.status.ok) << r.status.reason;
   const double error = (r.y - exact.y).cwiseAbs().maxCoeff();
@@ -367,10 +374,7 @@ TEST(AdditiveSplits, ArkodeImexOnASplitConvergesAtItsOrder) {
   const Registry registry = Registry::BuiltIn();
   const auto problem = Build(registry, {"model=brusselator"});
   const Partition split = registry.partition("brusselator", "split:example");
-  IntegratorOptions cvode;
-  cvode.name = "cvode";
-  cvode.rtol = cvode.atol = 1e-12;
-  const RunResult exact = problem->Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+  const RunResult exact = BrusselatorReference(registry, *problem);
   std::vector<double> errors;
   for (double h : {0.01, 0.005}) {
     IntegratorOptions o;
@@ -401,10 +405,7 @@ TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
   const Registry registry = Registry::BuiltIn();
   const auto problem = Build(registry, {"model=brusselator"});
   const Partition split = registry.partition("brusselator", "split:example");
-  IntegratorOptions cvode;
-  cvode.name = "cvode";
-  cvode.rtol = cvode.atol = 1e-12;
-  const RunResult exact = problem->Simulate(cvode, registry.partition("brusselator", "none"), 0.5);
+  const RunResult exact = BrusselatorReference(registry, *problem);
   ASSERT_TRUE(exact.status.ok) << exact.status.reason;
   struct Case {
     const char* coupling;
