@@ -9,6 +9,10 @@ import shutil
 import tempfile
 import unittest
 
+import matplotlib.figure
+import matplotlib.image
+import numpy as np
+
 from quadmr_report import page
 from synthetic import synthetic_results
 
@@ -20,8 +24,38 @@ def images(page, out):
 
 
 
+def _tiny_png():
+    buf = io.BytesIO()
+    matplotlib.image.imsave(buf, np.zeros((1, 1)), format="png")
+    return buf.getvalue()
+
+
+# A 1x1 PNG: what a figure is saved as in tests that read the page's text, not its pixels.
+TINY_PNG = _tiny_png()
+
+
+@contextlib.contextmanager
+def placeholder_figures():
+    """Figures are drawn (their code runs) but saved as a tiny placeholder: rendering is
+    ~90 % of a page build, and these tests read text.  The complete page (BuiltPageCase)
+    and the browser check keep real figures."""
+    real = matplotlib.figure.Figure.savefig
+
+    def save(fig, fname, *args, **kwargs):
+        with open(fname, "wb") as f:
+            f.write(TINY_PNG)
+    matplotlib.figure.Figure.savefig = save
+    try:
+        yield
+    finally:
+        matplotlib.figure.Figure.savefig = real
+
+
 class PageCase(unittest.TestCase):
-    """A fresh synthetic results folder per test, and helpers to build and read the page."""
+    """A fresh synthetic results folder per test, and helpers to build and read the page
+    (figures saved as placeholders unless real_figures)."""
+
+    real_figures = False
 
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix="quadmr_report_")
@@ -32,9 +66,19 @@ class PageCase(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.tmp)
 
+    def touch_meta(self):
+        """meta.json newer than every file, as after a run: a test that rewrites a study's
+        file after setUp has not made it stale (the report checks, SPEC 6.5)."""
+        for study in os.listdir(self.results):
+            meta = os.path.join(self.results, study, "meta.json")
+            if os.path.isfile(meta):
+                os.utime(meta)
+
     def build(self, strict=True):
+        self.touch_meta()
         err = io.StringIO()
-        with contextlib.redirect_stderr(err):
+        figures = contextlib.nullcontext() if self.real_figures else placeholder_figures()
+        with contextlib.redirect_stderr(err), figures:
             path, _ = page.build(self.results, self.out, svg=False, strict=strict)
         with open(path, encoding="utf-8") as f:
             return f.read(), err.getvalue()

@@ -282,7 +282,9 @@ def scale_precision_row(method, parameter_name, parameter, error, time_us, n=100
             time_us / n / 100, 1000 * n, 1000, 100, 1, 10, 100]
 
 
-WRITERS = (write_meta, write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability, write_crossover, write_control, write_scale, write_bench)
+# meta.json last, as a study writes it (SPEC 6.5): the report takes a file newer than it as stale.
+WRITERS = (write_eigen, write_table2, write_worst_variable, write_speedup, write_work_precision, write_stability,
+           write_crossover, write_control, write_scale, write_bench, write_meta)
 
 
 def synthetic_results(root):

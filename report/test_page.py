@@ -53,7 +53,7 @@ class PageTest(PageCase):
 
     def test_unreadable_file_is_a_message_not_a_traceback(self):
         with open(os.path.join(self.results, "work-precision", "points.csv"), "w") as f:
-            f.write("method,error\nrk4\n")
+            f.write("method,error\nrk4,0.1\n")
         with open(os.path.join(self.results, "speedup", "summary.json"), "w") as f:
             f.write("{not json")
         page, err = self.build(strict=False)

@@ -13,6 +13,71 @@ from .common import RUN
 from .loading import ResultProblem
 from .markup import Raw, esc, para
 
+# The sections that state answers from other sections' numbers: they never see a number
+# from a withheld study or from a section that read damaged rows (issue 26).
+ANSWER_SECTIONS = ("advice", "findings", "differ")
+# Temporaries being written (figures, pages): removed when a signal ends the report.
+PENDING = set()
+
+
+def one_line(text, limit=300):
+    """A message on one line and of bounded length (a note, a line on stderr)."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[:limit] + "... (%d more)" % (len(text) - limit)
+
+
+def replace_atomically(path, write):
+    """write(file) into a temporary beside `path`, renamed to `path` when complete
+    (SPEC 6.5): a signal or a full disk leaves the old file or none, never half a file."""
+    tmp = os.path.join(os.path.dirname(path) or ".", ".%s.partial-%d" % (os.path.basename(path), os.getpid()))
+    PENDING.add(tmp)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        PENDING.discard(tmp)
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+class Facts(dict):
+    """The numbers each section found.  A fact set by a section that read a withheld study
+    or damaged rows is kept for that section but hidden from the answer sections."""
+
+    def __init__(self, rep):
+        super().__init__()
+        self.rep = rep
+        self.origin = {}
+
+    def _note(self, key):
+        if key not in self.origin and self.rep.current is not None:
+            self.origin[key] = self.rep.current.sid
+
+    def _hidden(self, key):
+        cur = self.rep.current
+        return (cur is not None and cur.sid in ANSWER_SECTIONS and self.origin.get(key) != cur.sid
+                and self.origin.get(key) in self.rep.tainted)
+
+    def __setitem__(self, key, value):
+        self._note(key)
+        super().__setitem__(key, value)
+
+    def setdefault(self, key, default=None):
+        if not dict.__contains__(self, key):
+            self[key] = default
+        return self[key]
+
+    def __getitem__(self, key):
+        if self._hidden(key):
+            raise KeyError(key)
+        return super().__getitem__(key)
+
+    def get(self, key, default=None):
+        return default if self._hidden(key) or not dict.__contains__(self, key) else dict.__getitem__(self, key)
+
+    def __contains__(self, key):
+        return dict.__contains__(self, key) and not self._hidden(key)
+
 
 class Section:
     def __init__(self, sid, title):
@@ -39,7 +104,8 @@ class Report:
         self.svg = svg
         self.strict = strict
         self.sections = []
-        self.facts = {}  # numbers each section found, compared with the paper at the end
+        self.facts = Facts(self)  # numbers each section found, compared with the paper at the end
+        self.tainted = {}  # section id -> why its facts are hidden from the answer sections
         self._warned = set()
         self._names = set()
         self.appendix_rules = [re.compile(p + "$") for p in appendix]
@@ -48,6 +114,7 @@ class Report:
         self.current = None  # the section whose parts are running
 
     def warn(self, line):
+        line = one_line(line)
         if line not in self._warned:
             self._warned.add(line)
             print("make_report: " + line, file=sys.stderr)
@@ -56,10 +123,48 @@ class Report:
         sec = Section(sid, title)
         if intro:
             sec.add(para(intro))
-        for part in parts:
-            self.attempt(sec, part)
+        res = self.results
+        res.reader, res.answer = sid, sid in ANSWER_SECTIONS
+        try:
+            for part in parts:
+                self.attempt(sec, part)
+        finally:
+            res.reader, res.answer = None, False
+        sec.parts[:0] = self.data_notes(sec)
         self.sections.append(sec)
         return sec
+
+    def data_notes(self, sec):
+        """The notes at the top of a section on the data it used: a study whose meta.json
+        does not vouch for its files, damaged rows left out, studies withheld here."""
+        res, notes = self.results, []
+        studies = [sec.sid] if sec.sid in RUN else []
+        studies += sorted(s for s in res.read_by.get(sec.sid, ()) if s not in studies)
+        if sec.sid in ANSWER_SECTIONS:
+            left = [(s, res.withheld(s)) for s in studies if res.withheld(s)]
+            left += [(sid, why) for sid, why in self.tainted.items() if sid not in dict(left)]
+            if left:
+                notes.append(para("Left out of this section: " + "; ".join(
+                    "%s (%s)" % (s, why) for s, why in left) + ". Those sections show what is wrong.", "missing"))
+            return notes
+        for s in studies:
+            why = res.status(s)
+            if why:
+                self.tainted.setdefault(sec.sid, "results/%s: %s" % (s, why))
+                notes.append(para(one_line(
+                    "%s: %s. Its numbers are withheld from \u201cUse this when\u201d and \u201cWhat we found\u201d; "
+                    "the figures and tables below show the files as they are, for inspection only. Rerun `%s`." % (
+                        "This study" if s == sec.sid else "results/" + s, why, RUN.get(s, "build/quadmr study " + s)),
+                    600), "missing"))
+            for name, items in res.damage.get(s, {}).items():
+                self.tainted.setdefault(sec.sid, "results/%s/%s has damaged values" % (s, name))
+                shown = "; ".join("%s %s" % (w, r) for w, r in items[:5])
+                more = " and %d more" % (len(items) - 5) if len(items) > 5 else ""
+                noun = ("value" if name.endswith(".json") else "row") + ("" if len(items) == 1 else "s")
+                notes.append(para(one_line("results/%s/%s: %d damaged %s left out of this page (%s%s); the "
+                                           "numbers of this section are not used in \u201cWhat we found\u201d." % (
+                                               s, name, len(items), noun, shown, more), 600), "missing"))
+        return notes
 
     def attempt(self, sec, part):
         self.current = sec
@@ -70,7 +175,7 @@ class Report:
         except Exception as exc:  # a malformed file must not cost the whole page
             if self.strict:
                 raise
-            msg = "could not draw %s (%s: %s)" % (part.__name__.replace("part_", ""), type(exc).__name__, exc)
+            msg = "could not draw %s (%s: %s)" % (part.__name__.replace("part_", ""), type(exc).__name__, one_line(exc, 200))
             if sec.sid in RUN:
                 msg += "; check results/%s or rerun `%s`" % (sec.sid, RUN[sec.sid])
             sec.problem(msg)
@@ -79,7 +184,7 @@ class Report:
             plt.close("all")
 
     def problem(self, sec, exc):
-        sec.problem(exc.advice())
+        sec.problem(one_line(exc.advice(), 600))
         self.warn(exc.advice())
 
     def json_or_note(self, sec, study, name):
@@ -120,10 +225,12 @@ class Report:
         while stem in self._names:
             stem, n = "%s_%d" % (base, n), n + 1
         self._names.add(stem)
-        fig.savefig(os.path.join(self.out, stem + ".png"), dpi=110, bbox_inches="tight")
+        replace_atomically(os.path.join(self.out, stem + ".png"),
+                           lambda tmp: fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight"))
         link = ""
         if self.svg:
-            fig.savefig(os.path.join(self.out, stem + ".svg"), bbox_inches="tight")
+            replace_atomically(os.path.join(self.out, stem + ".svg"),
+                               lambda tmp: fig.savefig(tmp, format="svg", bbox_inches="tight"))
             link = ' (<a href="%s.svg">SVG</a>)' % stem
         plt.close(fig)
         html_fig = Raw('<figure id="fig-%s"><img src="%s.png" alt="%s" loading="lazy"><figcaption>%s%s</figcaption>'

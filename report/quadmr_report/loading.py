@@ -2,8 +2,11 @@
 missing or unusable file becomes (shown in the page in place of the part)."""
 
 import csv
+import io
 import json
+import math
 import os
+import re
 from collections import OrderedDict
 
 import numpy as np
@@ -23,36 +26,162 @@ class ResultProblem(Exception):
         return "%s: run `%s`, then rebuild the report." % (self.message, RUN.get(self.study, "build/quadmr study " + self.study))
 
 
+# Checked data (issue 26): a row whose numbers cannot be trusted is left out of the table
+# and listed as damaged; the sections see only the rows that passed.  A damaged row is one
+# that is cut (fewer or more fields than the header, or the file's last row without its
+# newline: every writer ends its rows with one, SPEC 6.5), repeats the header, holds a word
+# in a numeric column, or a non-finite or empty value in a column that must be finite.
+#
+# A column is numeric when this table names it below or when most of its cells are numbers.
+# The columns that must be finite are named per file (SPEC 6.3 and what the sections
+# compute with); the writers put nan/inf in others (a band not reached, a coupling of the
+# partition none), which stay as they are.  In a file with a `status` column a row whose
+# status is not ok may hold non-finite values: that is how a failed run is written.
+FINITE = {
+    "eigen/eigenvalues.csv": "*", "eigen/participation.csv": ("t", "mode", "factor"),
+    "eigen/gap.csv": ("t",),
+    "table2/table2.csv": "*", "table2/table2_wide.csv": "*",
+    "table2/search.csv": ("H", "m", "e_pos", "e_pos_paper", "e_pos_exact"),
+    "table2/single_rate.csv": ("case", "H", "m", "h", "e_pos_paper", "time_us_median"),
+    "table2/single_rate_bracket.csv": ("case", "h", "e_pos_paper", "time_us_median"),
+    "worst-variable/mae.csv": "*", "worst-variable/mae_paper_H.csv": "*",
+    "worst-variable/trajectory.csv": "*", "worst-variable/trajectory_paper_H.csv": "*",
+    "speedup/runs.csv": "*", "speedup/sweep.csv": ("h", "e_pos", "global_error", "time_us_median"),
+    "work-precision/points.csv": ("parameter", "error", "e_pos", "time_us", "time_us_median", "rhs_evals"),
+    "stability/rho.csv": ("m", "H", "t", "rho"), "stability/hmax.csv": ("m", "hmax"),
+    "stability/hmax_by_time.csv": ("m", "t", "hmax"), "stability/region.csv": ("m", "H", "a", "b", "c", "d", "rho"),
+    "control/runs.csv": ("seed", "rmse_x", "iae_x", "rmse_y", "iae_y", "rmse_z", "iae_z", "rmse_psi", "iae_psi"),
+    "control/error_x.csv": ("t", "e_x"),
+    "crossover/points.csv": ("tau_m", "parameter", "error", "e_pos", "time_us", "time_us_median", "rhs_evals"),
+    "crossover/bands.csv": ("tau_m", "separation", "error_target"),
+    "crossover/separation.csv": ("tau_m", "t", "separation"),
+    "scale/runs.csv": ("N", "wall_s", "us_per_vehicle_step", "ms_per_vehicle", "rhs_evals_per_vehicle"),
+    "scale/precision.csv": ("N", "parameter", "error", "e_pos", "time_us", "time_us_median", "rhs_evals"),
+}
+# Columns where +inf is a value, not damage: rho of a step that blows up (SPEC 6.3).
+PLUS_INF = {"stability/rho.csv": ("rho",), "stability/region.csv": ("rho",)}
+# Text columns that may hold numbers (names, flags, reasons).
+TEXT_COLUMNS = {"strategy", "partition", "method", "status", "reason", "setting", "state", "scenario",
+                "set", "chosen", "note", "verdict", "metric", "cost_measure", "basis", "kind", "name",
+                "label", "model", "context", "class", "multirate", "interval", "parameter_name",
+                "settings", "predictor", "sweep", "worst", "extended", "suggested_fast", "met_threshold",
+                "linear_solver", "mode_label", "fast", "fast_states", "family", "variant", "group",
+                "methods", "bound", "tau_m_values", "status_reason", "published_file", "runner_up",
+                "runner_up_partition", "best_single", "best_multirate", "cheapest", "cheapest_partition"}
+FLAG_WORDS = {"true", "false", "yes", "no", ""}
+OK_STATUS = {"ok", ""}
+
+
+def _parses(v):
+    try:
+        float(v)
+        return True
+    except ValueError:
+        return False
+
+
+def _short(v, n=40):
+    v = str(v)
+    return v if len(v) <= n else v[:n] + "... (%d more)" % (len(v) - n)
+
+
 class Table:
     """A CSV file held column by column: stability/rho.csv can have ~10^6 rows, too many
-    for a dict per row.  Values stay text until a caller asks for numbers."""
+    for a dict per row.  Values stay text until a caller asks for numbers.  `damaged` lists
+    (line, reason) of the rows left out."""
 
-    def __init__(self, columns, data, name=""):
+    def __init__(self, columns, data, name="", damaged=()):
         self.columns = columns
         self.data = data
         self.name = name
+        self.damaged = list(damaged)
         self._num = {}
         self._numeric = {}
 
     @classmethod
     def read(cls, path, name):
-        with open(path, newline="") as f:
-            reader = csv.reader(f, skipinitialspace=True)
-            columns = [c.strip() for c in next(reader, [])]
-            if not columns:
-                raise ValueError("empty file")
-            data = OrderedDict((c, []) for c in columns)
-            # Appending cell by cell beats building row lists and transposing on 10^6 rows.
-            appends = [v.append for v in data.values()]
-            n = len(columns)
-            for row in reader:
-                if len(row) != n:
-                    if not row:
-                        continue
-                    row = (row + [""] * n)[:n]
-                for add, v in zip(appends, row):
-                    add(v)
-        return cls(columns, data, name)
+        with open(path, newline="", encoding="utf-8", errors="replace") as f:
+            text = f.read()
+        return cls.parse(text, name)
+
+    @classmethod
+    def parse(cls, text, name):
+        """The table of a CSV text, its damaged rows left out (see FINITE above)."""
+        if "\0" in text:
+            text = text.replace("\0", "\ufffd")  # the csv module refuses NUL outright
+        ends = text.endswith(("\n", "\r"))
+        reader = csv.reader(io.StringIO(text), skipinitialspace=True)
+        columns = [c.strip() for c in next(reader, [])]
+        if not columns or columns == [""]:
+            raise ValueError("empty file or empty header")
+        if len(set(columns)) != len(columns):
+            dup = sorted({c for c in columns if columns.count(c) > 1})
+            raise ValueError("the header names %s twice" % ", ".join(dup))
+        n = len(columns)
+        rows, lines, damaged = [], [], []
+        last = None
+        for row in reader:
+            last = reader.line_num
+            if not row:
+                continue
+            row = [c.strip() for c in row]
+            if row == columns:
+                damaged.append((reader.line_num, "repeats the header"))
+            elif len(row) != n:
+                damaged.append((reader.line_num, "has %d fields, the header %d" % (len(row), n)))
+            else:
+                rows.append(row)
+                lines.append(reader.line_num)
+        if rows and not ends and lines[-1] == last:
+            damaged.append((lines.pop(), "is cut: the file ends inside it (no newline after the last row)"))
+            rows.pop()
+        elif not ends and damaged and damaged[-1][0] == last and "fields" in damaged[-1][1]:
+            damaged[-1] = (last, damaged[-1][1] + ", and the file ends inside it")
+        bad = cls._check(columns, rows, lines, name)
+        damaged += [(ln, why) for ln, why in bad.items()]
+        damaged.sort()
+        keep = [i for i, ln in enumerate(lines) if ln not in bad]
+        data = OrderedDict((c, [rows[i][j] for i in keep]) for j, c in enumerate(columns))
+        return cls(columns, data, name, damaged)
+
+    @staticmethod
+    def _check(columns, rows, lines, name):
+        """{line: reason} of the rows with a bad number."""
+        bad = {}
+        if not rows:
+            return bad
+        finite = FINITE.get(name, ())
+        plus_inf = PLUS_INF.get(name, ())
+        status = columns.index("status") if "status" in columns else None
+        for j, c in enumerate(columns):
+            if c in TEXT_COLUMNS:
+                continue
+            cells = [r[j] for r in rows]
+            must = finite == "*" or c in finite
+            try:
+                vals = np.array(cells, dtype=float)  # the fast path: every cell a number
+                words = ()
+            except ValueError:
+                parsed = [_parses(v) for v in cells]
+                n_words = sum(1 for v, ok in zip(cells, parsed) if not ok and v.lower() not in FLAG_WORDS)
+                if not must and (not any(parsed) or sum(parsed) < 4 * n_words):
+                    continue  # not 80 % numbers: a text column (lists, names) with some numbers
+                words = [i for i, (v, ok) in enumerate(zip(cells, parsed))
+                         if not ok and (must or v.lower() not in FLAG_WORDS)]
+                vals = np.array([float(v) if ok else np.nan for v, ok in zip(cells, parsed)])
+            for i in words:
+                what = "is empty" if cells[i] == "" else "= '%s' is not a number" % _short(cells[i])
+                bad.setdefault(lines[i], "%s %s" % (c, what))
+            if not must:
+                continue
+            nonfinite = ~np.isfinite(vals)
+            if c in plus_inf:
+                nonfinite &= ~(vals == np.inf)
+            for i in np.flatnonzero(nonfinite):
+                if i in words or (status is not None and rows[i][status].lower() not in OK_STATUS):
+                    continue  # a failed run's row: its values are what the run reached
+                bad.setdefault(lines[i], "%s = '%s' is not a finite number" % (c, _short(cells[i])))
+        return bad
 
     def __len__(self):
         return len(self.data[self.columns[0]]) if self.columns else 0
@@ -110,18 +239,71 @@ class Table:
         return self
 
 
+# JSON keys whose value is a number when the writer wrote one (null stands for its nan):
+# a string or a boolean there is damage, as is NaN or Infinity anywhere (no writer of
+# ours spells them: nlohmann::json writes null).
+NUMERIC_KEY = re.compile(r"^(p|t|dof|h|H|m|N|mean|median|factor|real_time|cpu_time|iterations|wall_time_s)$"
+                         r"|(_percent|percent_.*|_mean|_median|_us|_us_.*|_low|_high|_h|_h_interpolated|"
+                         r"_factor|_ratio|_error|_time_s)$|^(e_pos|saving_percent|improvement|reduction)")
+
+
+def scrub_json(obj, path=""):
+    """Damaged values removed from a JSON value, in place; returns [(path, reason)]."""
+    found = []
+    if isinstance(obj, dict):
+        for k in list(obj):
+            v = obj[k]
+            where = "%s.%s" % (path, k) if path else str(k)
+            if isinstance(v, (dict, list)):
+                found += scrub_json(v, where)
+            elif isinstance(v, float) and not math.isfinite(v):
+                found.append((where, "%s is not a finite number" % v))
+                del obj[k]
+            elif isinstance(v, (str, bool)) and NUMERIC_KEY.search(str(k)):
+                found.append((where, "= %s is not a number" % _short(json.dumps(v))))
+                del obj[k]
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            where = "%s[%d]" % (path, i)
+            if isinstance(v, (dict, list)):
+                found += scrub_json(v, where)
+            elif isinstance(v, float) and not math.isfinite(v):
+                found.append((where, "%s is not a finite number" % v))
+                obj[i] = None
+    return found
+
+
 class Results:
-    """The results folder; a missing or unreadable file raises ResultProblem."""
+    """The results folder; a missing or unreadable file raises ResultProblem.
+
+    Besides the files it keeps what the report must say about them: the damaged rows and
+    values of each study (`damage`), a study's status when its meta.json does not vouch for
+    its files (`status`), and which studies the answer sections may not use (`withheld`)."""
+
+    # A file written more than this long after its study's meta.json was not written by
+    # that run (SPEC 6.5: meta.json is written last); the margin allows for a copy (cp -r).
+    STALE_S = 5.0
 
     def __init__(self, root):
         self.root = root
+        self.damage = OrderedDict()  # study -> OrderedDict(file name -> [(where, reason)])
+        self._status = {}
+        self.reader = None  # the section reading, set by Report
+        self.answer = False  # True while an answer section reads: withheld studies raise
+        self.read_by = {}  # section id -> set of studies it read
 
     def path(self, study, name=""):
         return os.path.join(self.root, study, name)
 
     def _locate(self, study, name):
+        if self.reader is not None:
+            self.read_by.setdefault(self.reader, set()).add(study)
         if not os.path.isdir(self.path(study)):
             raise ResultProblem(study, "the study `%s` has no results (%s is missing)" % (study, self.path(study)))
+        if self.answer:
+            why = self.withheld(study)
+            if why:
+                raise Withheld(study, why)
         path = self.path(study, name)
         if not os.path.isfile(path):
             failed = self.failure(study)
@@ -144,31 +326,100 @@ class Results:
         status = str(meta.get("status", "ok"))
         if status.lower() == "ok":
             return ""
-        return "status %s, %s" % (status, meta.get("error") or meta.get("reason") or "no reason given")
+        return "status %s, %s" % (status, meta.get("error") or meta.get("reason") or meta.get("signal")
+                                  or "no reason given")
+
+    def status(self, study):
+        """'' when meta.json vouches for the study's files, else why not (one sentence):
+        missing, not a file, not JSON, a status other than ok, or files written after it."""
+        if study in self._status:
+            return self._status[study]
+        why = ""
+        folder, meta = self.path(study), self.path(study, "meta.json")
+        if study == "bench" or not os.path.isdir(folder):
+            pass  # bench/run_bench.sh writes no meta.json; a missing folder has its own note
+        elif os.path.isdir(meta):
+            why = "its meta.json is a directory, not the file a finished run writes"
+        elif not os.path.isfile(meta):
+            why = "it has no meta.json (a study writes it last: the run did not finish, or the files are not from a run)"
+        else:
+            try:
+                with open(meta, encoding="utf-8") as f:
+                    obj = json.load(f)
+                if not isinstance(obj, dict):
+                    raise ValueError("not a JSON object")
+            except (OSError, ValueError) as exc:
+                why = "its meta.json cannot be read (%s)" % _short(exc, 120)
+            else:
+                status = str(obj.get("status", "ok"))
+                if status.lower() != "ok":
+                    reason = obj.get("error") or obj.get("reason") or obj.get("signal")
+                    why = "its meta.json says status \"%s\"%s: the files beside it may be partial or from an earlier run" % (
+                        _short(status), " (%s)" % _short(reason, 160) if reason else "")
+                else:
+                    t_meta = os.path.getmtime(meta)
+                    newer = sorted(f for f in os.listdir(folder) if f != "meta.json"
+                                   and os.path.isfile(os.path.join(folder, f))
+                                   and os.path.getmtime(os.path.join(folder, f)) > t_meta + self.STALE_S)
+                    if newer:
+                        why = "%s %s written after its meta.json (which a run writes last), so not by that run" % (
+                            ", ".join(newer[:5]) + (" and %d more" % (len(newer) - 5) if len(newer) > 5 else ""),
+                            "was" if len(newer) == 1 else "were")
+        self._status[study] = why
+        return why
+
+    def withheld(self, study):
+        """Why the answer sections may not use the study's numbers, or ''."""
+        why = self.status(study)
+        if why:
+            return why
+        if self.damage.get(study):
+            names = ["results/%s/%s" % (study, n) for n in self.damage[study]]
+            return "%s %s damaged values" % (", ".join(names), "has" if len(names) == 1 else "have")
+        return ""
+
+    def _record(self, study, name, items):
+        if items:
+            self.damage.setdefault(study, OrderedDict())[name] = list(items)
 
     def table(self, study, name):
         path = self._locate(study, name)
         try:
             tbl = Table.read(path, "%s/%s" % (study, name))
-        except (OSError, ValueError, csv.Error) as exc:
-            raise ResultProblem(study, "%s cannot be read (%s)" % (path, exc))
+        except (OSError, ValueError, csv.Error, UnicodeError) as exc:
+            raise ResultProblem(study, "%s cannot be read (%s)" % (path, _short(exc, 160)))
+        self._record(study, name, [("line %d" % ln, why) for ln, why in tbl.damaged])
+        if self.answer and tbl.damaged:
+            raise Withheld(study, self.withheld(study))
         if not len(tbl):
-            raise ResultProblem(study, "%s has no rows" % path)
+            raise ResultProblem(study, "%s has no rows%s" % (path, " that are not damaged" if tbl.damaged else ""))
         return tbl
 
     def json(self, study, name):
         path = self._locate(study, name)
         try:
-            with open(path) as f:
-                return json.load(f)
-        except (OSError, ValueError) as exc:
-            raise ResultProblem(study, "%s cannot be read (%s)" % (path, exc))
+            with open(path, encoding="utf-8") as f:
+                obj = json.load(f)
+        except (OSError, ValueError, RecursionError) as exc:
+            self._record(study, name, [("the file", "cannot be read (%s)" % _short(exc, 120))])
+            raise ResultProblem(study, "%s cannot be read (%s)" % (path, _short(exc, 160)))
+        self._record(study, name, scrub_json(obj))
+        if self.answer and self.damage.get(study, {}).get(name):
+            raise Withheld(study, self.withheld(study))
+        return obj
 
     def optional(self, loader, study, name):
         try:
             return loader(study, name)
-        except ResultProblem:
+        except ResultProblem:  # Withheld too: the section's top note says why
             return None
+
+
+class Withheld(ResultProblem):
+    """An answer section asked for a study whose numbers are withheld."""
+
+    def advice(self):
+        return "%s is left out here: %s (see its section)." % (self.study, self.message)
 
 
 def find_key(obj, names):

@@ -6,10 +6,12 @@ import html
 import json
 import os
 import re
+import signal
 import sys
+import tempfile
 
 from .common import HERE
-from .core import Report
+from .core import PENDING, Report, one_line, replace_atomically
 from .loading import Results
 from .markup import esc
 from .sections.advice import part_advice
@@ -164,7 +166,16 @@ def render(rep):
     rendered = []
     for i in order:
         if i in by_id:
-            b, t = render_section(by_id[i], rep)
+            try:
+                b, t = render_section(by_id[i], rep)
+            except Exception as exc:  # one section's HTML must not cost the page
+                if rep.strict:
+                    raise
+                s = by_id[i]
+                msg = one_line("could not render this section (%s: %s)" % (type(exc).__name__, exc), 300)
+                rep.warn("%s: %s" % (s.sid, msg))
+                b = '<section><h2 id="%s">%s</h2><p class="missing">%s</p></section>' % (s.sid, esc(s.title), esc(msg))
+                t = '<li><a href="#%s">%s</a></li>' % (s.sid, esc(s.title))
             note = appendix_note(rep, i)
             rendered.append((i, b[:-len("</section>")] + note + "</section>" if note else b, t))
     toc = "".join(t for sid, _, t in rendered if sid not in ANSWER)
@@ -195,10 +206,35 @@ def render_appendix(rep):
     return page_html("quadmr report: appendix", CSS, head, "".join(parts))
 
 
+def write_text(path, text):
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+    replace_atomically(path, write)
+
+
+class BadOut(Exception):
+    """--out cannot hold the page: one line naming --out (not the results)."""
+
+
+def check_out(out_dir):
+    """The output folder exists (created) and takes a file, checked before any work."""
+    if not out_dir:
+        raise BadOut("--out: must name a folder (got an empty path)")
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise BadOut("--out %s: is not a folder" % out_dir)
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out_dir, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise BadOut("--out %s: cannot write there (%s)" % (out_dir, exc.strerror or exc))
+
+
 def build(results_dir, out_dir, svg=False, strict=False):
     with open(os.path.join(HERE, "paper_data.json")) as f:
         paper = json.load(f)
-    os.makedirs(out_dir, exist_ok=True)
+    check_out(out_dir)
     rep = Report(Results(results_dir), out_dir, paper, svg, strict, appendix=APPENDIX_FIGURES)
     if not os.path.isdir(results_dir):
         rep.warn("results folder %s does not exist: run `build/quadmr study all --out %s`" % (results_dir, results_dir))
@@ -212,18 +248,48 @@ def build(results_dir, out_dir, svg=False, strict=False):
                 "Each row compares one published number with ours; the comment is generated from the numbers.",
                 [part_differ])
     path = os.path.join(out_dir, "index.html")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write(render(rep))
+    # Each page under a temporary name, renamed when complete (SPEC 6.5).
+    write_text(path, render(rep))
     appendix = os.path.join(out_dir, APPENDIX_PAGE)
     if rep.appendix_figures or rep.appendix_subsections:
-        with open(appendix, "w", encoding="utf-8") as f:
-            f.write(render_appendix(rep))
+        write_text(appendix, render_appendix(rep))
     elif os.path.exists(appendix):
         os.remove(appendix)
     return path, rep
 
 
+# SIGINT ends the report with 130, SIGTERM with 143; SIGHUP and SIGQUIT like SIGTERM.
+SIGNALS = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGHUP: 143, signal.SIGQUIT: 143}
+
+
+def on_signal(signum, frame):
+    """Remove the temporaries being written and end at once: no traceback, and the old
+    page (or none) stays, never half of a new one.  os._exit, not an exception: the
+    sections catch exceptions to turn them into notes."""
+    for tmp in list(PENDING):
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+    name = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM", signal.SIGHUP: "SIGHUP"}.get(signum, "SIGQUIT")
+    msg = "make_report: interrupted (%s); the page was not written\n" % name
+    try:
+        os.write(2, msg.encode())
+    except OSError:
+        pass
+    os._exit(SIGNALS.get(signum, 143))
+
+
+def handle_signals():
+    # A parent may have blocked them (a C++ program that waits for signals in a thread):
+    # unblock, or the report would ignore SIGTERM until it ends.
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, list(SIGNALS))
+    for s in SIGNALS:
+        signal.signal(s, on_signal)
+
+
 def main(argv=None):
+    handle_signals()
     ap = argparse.ArgumentParser(description="Build the quadmr HTML report from a results folder.")
     ap.add_argument("--results", default="results", help="results folder (default: results)")
     ap.add_argument("--out", default=os.path.join("report", "out"), help="output folder (default: report/out)")
@@ -232,8 +298,16 @@ def main(argv=None):
     args = ap.parse_args(argv)
     try:
         path, _ = build(args.results, args.out, args.svg, args.strict)
+    except BadOut as exc:
+        print("make_report: %s" % one_line(exc), file=sys.stderr)
+        return 2
     except OSError as exc:
-        print("make_report: %s" % exc, file=sys.stderr)
+        print("make_report: %s" % one_line(exc), file=sys.stderr)
+        return 1
+    except Exception as exc:  # never a traceback for a user (--strict is for the tests)
+        if args.strict:
+            raise
+        print("make_report: internal error (%s: %s)" % (type(exc).__name__, one_line(exc, 200)), file=sys.stderr)
         return 1
     print("report written to %s" % path)
     return 0
