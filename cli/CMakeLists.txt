@@ -1,4 +1,4 @@
-add_executable(quadmr main.cc)
+add_executable(quadmr main.cc child_process.cc)
 target_compile_options(quadmr PRIVATE ${QUADMR_WARNINGS})
 target_compile_definitions(quadmr PRIVATE QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(quadmr PRIVATE quadmr_studies CLI11::CLI11)

@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "child_process.h"
 #include "simulation/problem.h"
 #include "simulation/config.h"
 #include "core/errors.h"
@@ -336,24 +337,18 @@ int Advise(const Registry& registry, AdviseOptions options, const std::string& o
 }
 
 // The report generator as a child process with an argument vector: no shell, so no
-// path can run a command (SPEC 6.5).
+// path can run a command (SPEC 6.5).  A signal to quadmr is forwarded to it and quadmr
+// waits for it to end (cli/child_process.h): 130/143, and no page written afterwards.
 int Report(const std::string& results, const std::string& out) {
   if (!std::filesystem::is_directory(results))
     throw InputError(fmt::format("--results: no results directory '{}'", EscapeControl(results)));
   RequireOutPath(out, "a report directory");
-  const std::string python = "/usr/bin/python3";
   const std::string script = std::string(QUADMR_SOURCE_DIR) + "/report/make_report.py";
-  std::vector<std::string> args = {python, script, "--results", results, "--out", out};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (const int error = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ))
-    throw std::runtime_error(fmt::format("report: cannot run {}: {}", python, std::strerror(error)));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error("report: waitpid failed");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  try {
+    return RunChildForwardingSignals({"/usr/bin/python3", script, "--results", results, "--out", out});
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("report: {}", e.what()));
+  }
 }
 
 // SIGINT and SIGTERM are blocked in every thread (the mask is inherited by threads

@@ -1,0 +1,203 @@
+#!/usr/bin/python3
+"""A seeded mutation loop over the report's loaders (issue 26; Debian has no Python
+fuzzer): random damage to the synthetic results' CSV and JSON files, a few thousand
+cases.  No exception but ResultProblem escapes a loader, and every damaged value (as
+loading.py defines damage) is flagged on its line or key."""
+
+import json
+import os
+import random
+import shutil
+import string
+import tempfile
+import unittest
+
+import numpy as np
+
+from quadmr_report.loading import FINITE, NUMERIC_KEY, PLUS_INF, TEXT_COLUMNS, ResultProblem, Results, Table
+from synthetic import synthetic_results
+
+SEED = 26
+CSV_CASES = 2400
+JSON_CASES = 600
+BAD_NUMBERS = ["nan", "NaN", "inf", "-inf", "1e999", "", "eighty", "0x1F", "1.2.3", "--1", "1,5", "n/a"]
+
+
+def numeric_columns(tbl):
+    """Columns every cell of which is a finite number in the clean file."""
+    out = []
+    for c in tbl.columns:
+        try:
+            if c not in TEXT_COLUMNS and np.isfinite(np.array(tbl.text(c), dtype=float)).all():
+                out.append(c)
+        except ValueError:
+            pass
+    return out
+
+
+class Corpus:
+    def __init__(self, root):
+        self.csv, self.json = {}, {}
+        for study in sorted(os.listdir(root)):
+            for f in sorted(os.listdir(os.path.join(root, study))):
+                path = os.path.join(root, study, f)
+                with open(path, newline="") as fh:
+                    text = fh.read()
+                name = "%s/%s" % (study, f)
+                if f.endswith(".csv") and len(text) < 100000:
+                    tbl = Table.parse(text, name)
+                    assert not tbl.damaged, (name, tbl.damaged)  # the clean corpus is clean
+                    self.csv[name] = (text, tbl)
+                elif f.endswith(".json") and f != "meta.json":
+                    self.json[name] = text
+
+
+def checked_columns(name, tbl):
+    """The columns where a bad number must be flagged: FINITE's for the file, and every
+    numeric column of a file with enough rows to tell a numeric column from a text one."""
+    fin = FINITE.get(name, ())
+    nums = numeric_columns(tbl)
+    must = [c for c in nums if fin == "*" or c in fin]
+    words = nums if len(tbl) >= 5 else must
+    return must, words
+
+
+class MutationTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="quadmr_mutation_")
+        synthetic_results(os.path.join(cls.tmp, "clean"))
+        cls.corpus = Corpus(os.path.join(cls.tmp, "clean"))
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, True)
+
+    def load(self, name, text, kind):
+        """Results.table / .json on the text; ResultProblem is the only exception allowed."""
+        study, f = name.split("/")
+        folder = os.path.join(self.tmp, "m", study)
+        os.makedirs(folder, exist_ok=True)
+        with open(os.path.join(folder, f), "w", newline="", encoding="utf-8", errors="surrogatepass") as fh:
+            fh.write(text)
+        res = Results(os.path.join(self.tmp, "m"))
+        try:
+            got = res.table(study, f) if kind == "csv" else res.json(study, f)
+        except ResultProblem:
+            got = None
+        return got, res.damage.get(study, {}).get(f, [])
+
+    def test_csv_damage_is_flagged_on_its_line(self):
+        rng = random.Random(SEED)
+        names = sorted(self.corpus.csv)
+        counts = {}
+        for case in range(CSV_CASES):
+            name = rng.choice(names)
+            text, tbl = self.corpus.csv[name]
+            lines = text.splitlines(True)
+            eol = "\r\n" if lines[0].endswith("\r\n") else "\n"
+            kind = rng.choice(["finite", "word", "cut", "header", "fields", "garbage"])
+            rows = len(lines) - 1
+            i = rng.randrange(1, rows + 1)  # a data line (0 is the header)
+            cells = lines[i].rstrip("\r\n").split(",")
+            expect = None
+            must, words = checked_columns(name, tbl)
+            status = tbl.columns.index("status") if "status" in tbl.columns else None
+            if kind == "finite":
+                if not must or (status is not None and cells[status] not in ("ok", "")):
+                    continue
+                col, bad = rng.choice(must), rng.choice(BAD_NUMBERS)
+                if col in PLUS_INF.get(name, ()) and bad in ("inf", "1e999"):
+                    bad = "nan"  # +inf is a value of rho (a step that blows up)
+                cells[tbl.columns.index(col)] = bad
+                lines[i], expect = ",".join(cells) + eol, i + 1
+            elif kind == "word":
+                if not words:
+                    continue
+                cells[tbl.columns.index(rng.choice(words))] = "".join(rng.choice(string.ascii_letters) for _ in range(5))
+                lines[i], expect = ",".join(cells) + eol, i + 1
+            elif kind == "header":
+                lines.insert(i, lines[0])
+                expect = i + 1
+            elif kind == "fields":
+                lines[i] = ",".join(cells + ["x"] if rng.random() < 0.5 or len(cells) < 2 else cells[:-1]) + eol
+                expect = i + 1
+            elif kind == "cut":
+                start = len(lines[0])
+                cut = rng.randrange(start + 1, len(text))
+                mutated = text[:cut]
+                if not mutated.endswith(("\n", "\r")):
+                    expect = mutated.count("\n") + 1
+                lines = [mutated]
+            else:  # a few random characters anywhere: only no exception but ResultProblem
+                chars = list(text)
+                for _ in range(rng.randint(1, 3)):
+                    pos = rng.randrange(len(chars))
+                    op = rng.random()
+                    junk = rng.choice(['"', "\0", ",", "\n", "\ufeff", "é", "\\", "'", "\r", "nan", "\udcff"])
+                    if op < 0.4:
+                        chars.insert(pos, junk)
+                    elif op < 0.7:
+                        del chars[pos]
+                    else:
+                        chars[pos] = junk
+                lines = ["".join(chars)]
+            mutated = "".join(lines)
+            got, damage = self.load(name, mutated, "csv")
+            counts[kind] = counts.get(kind, 0) + 1
+            if expect is not None:
+                flagged = [int(w.split()[1]) for w, _ in damage]
+                self.assertIn(expect, flagged, "case %d (%s) %s: line %d not flagged; damage %s" % (
+                    case, kind, name, expect, damage))
+                if got is not None:
+                    self.assertEqual(len(got) + len(damage), mutated.count("\n") + (not mutated.endswith("\n")) - 1,
+                                     "case %d: rows kept + damaged != data lines" % case)
+        self.assertGreater(sum(counts.values()), CSV_CASES * 0.8, counts)
+
+    def test_json_damage_is_flagged_at_its_key(self):
+        rng = random.Random(SEED + 1)
+        names = sorted(self.corpus.json)
+        for case in range(JSON_CASES):
+            name = rng.choice(names)
+            obj = json.loads(self.corpus.json[name])
+            leaves = []
+
+            def walk(o, path):
+                if isinstance(o, dict):
+                    for k, v in o.items():
+                        walk(v, "%s.%s" % (path, k) if path else k)
+                elif isinstance(o, list):
+                    for j, v in enumerate(o):
+                        walk(v, "%s[%d]" % (path, j))
+                elif isinstance(o, (int, float)) and not isinstance(o, bool):
+                    leaves.append(path)
+            walk(obj, "")
+            kind = rng.choice(["nonfinite", "string", "garbage"])
+            expect = None
+            if kind != "garbage" and leaves:
+                path = rng.choice(leaves)
+                key = path.rsplit(".", 1)[-1]
+                if kind == "string" and ("[" in key or not NUMERIC_KEY.search(key)):
+                    continue
+                value = rng.choice([float("nan"), float("inf"), -float("inf")]) if kind == "nonfinite" else \
+                    rng.choice(["eighty", "", "1e3", True])
+                target, parts = obj, path.replace("[", ".[").split(".")
+                for p in parts[:-1]:
+                    target = target[int(p[1:-1])] if p.startswith("[") else target[p]
+                last = parts[-1]
+                if last.startswith("["):
+                    target[int(last[1:-1])] = value
+                else:
+                    target[last] = value
+                text, expect = json.dumps(obj), path
+            else:
+                text = self.corpus.json[name]
+                pos = rng.randrange(len(text))
+                text = rng.choice([text[:pos], text[:pos] + rng.choice(["NaN", "}", '"', "\0", "[" * 5000]) + text[pos:]])
+            got, damage = self.load(name, text, "json")
+            if expect is not None:
+                self.assertIn(expect, [w for w, _ in damage], "case %d %s: %s" % (case, name, damage))
+
+
+if __name__ == "__main__":
+    unittest.main()
