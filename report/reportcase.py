@@ -69,7 +69,7 @@ class PageCase(unittest.TestCase):
     def touch_meta(self):
         """meta.json newer than every file, as after a run: a test that rewrites a study's
         file after setUp has not made it stale (the report checks, SPEC 6.5)."""
-        for study in os.listdir(self.results):
+        for study in os.listdir(self.results) if os.path.isdir(self.results) else ():
             meta = os.path.join(self.results, study, "meta.json")
             if os.path.isfile(meta):
                 os.utime(meta)

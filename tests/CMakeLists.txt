@@ -36,7 +36,9 @@ set_tests_properties(InstalledPackage.UserProgramRegistersAModelAndRunsAStudyOnI
 # The report generator's own tests (Python, Debian's matplotlib).
 add_test(NAME Report.PythonUnitTests
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/report -p "test_*.py")
-set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python)
+# QUADMR_CLI: test_signals.py also signals `quadmr report` (it forwards to the report).
+set_tests_properties(Report.PythonUnitTests PROPERTIES TIMEOUT 600 LABELS python
+                     ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>")
 
 # quadrotor-rotors (SPEC 1.6) against its independent numpy/scipy implementation
 # (bench/peers/rotors_peer.py): trajectories to 1e-8, eigenvalues along the trajectory.

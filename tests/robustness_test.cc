@@ -114,6 +114,12 @@ const std::vector<Reproducer>& Reproducers() {
       {"study all --quick --set stability.rho_points=1", 2, "stability.rho_points"},
       // No shell.
       {"report --results \"x'; touch INJECTED; echo '\"", 2, "--results: no results directory"},
+      // The report's --out, not its results, is named (issue 26; the damaged-results,
+      // meta.json and signal cases need files and are in report/test_damage.py,
+      // test_mutation.py and test_signals.py).
+      {"report --results . --out /sys/quadmr-report", 2,
+       "make_report: --out /sys/quadmr-report: cannot write there"},
+      {"report --results . --out /dev/null", 2, "make_report: --out /dev/null: is not a folder"},
   };
   return table;
 }

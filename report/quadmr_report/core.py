@@ -107,6 +107,7 @@ class Report:
         self.facts = Facts(self)  # numbers each section found, compared with the paper at the end
         self.tainted = {}  # section id -> why its facts are hidden from the answer sections
         self._warned = set()
+        self._warned_studies = set()  # studies stderr has had a line about
         self._names = set()
         self.appendix_rules = [re.compile(p + "$") for p in appendix]
         self.appendix_figures = {}  # section id -> figure fragments drawn on the appendix page
@@ -130,7 +131,13 @@ class Report:
                 self.attempt(sec, part)
         finally:
             res.reader, res.answer = None, False
-        sec.parts[:0] = self.data_notes(sec)
+        try:
+            sec.parts[:0] = self.data_notes(sec)
+        except Exception as exc:  # the notes must not cost the page either
+            if self.strict:
+                raise
+            sec.parts.insert(0, para("could not check the data of this section (%s: %s)" % (
+                type(exc).__name__, one_line(exc, 200)), "missing"))
         self.sections.append(sec)
         return sec
 
@@ -156,6 +163,9 @@ class Report:
                     "the figures and tables below show the files as they are, for inspection only. Rerun `%s`." % (
                         "This study" if s == sec.sid else "results/" + s, why, RUN.get(s, "build/quadmr study " + s)),
                     600), "missing"))
+                if s not in self._warned_studies:
+                    self._warned_studies.add(s)
+                    self.warn("results/%s: %s; its numbers are left out of the findings" % (s, why))
             for name, items in res.damage.get(s, {}).items():
                 self.tainted.setdefault(sec.sid, "results/%s/%s has damaged values" % (s, name))
                 shown = "; ".join("%s %s" % (w, r) for w, r in items[:5])
@@ -164,6 +174,7 @@ class Report:
                 notes.append(para(one_line("results/%s/%s: %d damaged %s left out of this page (%s%s); the "
                                            "numbers of this section are not used in \u201cWhat we found\u201d." % (
                                                s, name, len(items), noun, shown, more), 600), "missing"))
+                self.warn("results/%s/%s: %d damaged %s left out (%s%s)" % (s, name, len(items), noun, shown, more))
         return notes
 
     def attempt(self, sec, part):
@@ -186,6 +197,7 @@ class Report:
     def problem(self, sec, exc):
         sec.problem(one_line(exc.advice(), 600))
         self.warn(exc.advice())
+        self._warned_studies.add(exc.study)
 
     def json_or_note(self, sec, study, name):
         """A JSON file the part can do without: {} and a note when it is missing."""
@@ -209,10 +221,11 @@ class Report:
                 for f in sorted(os.listdir(src)):
                     if os.path.isfile(os.path.join(src, f)):
                         os.makedirs(dest, exist_ok=True)
-                        shutil.copy2(os.path.join(src, f), os.path.join(dest, f))
+                        replace_atomically(os.path.join(dest, f),
+                                           lambda tmp, f=f: shutil.copy2(os.path.join(src, f), tmp))
             elif os.path.isfile(src):
                 os.makedirs(os.path.dirname(dest), exist_ok=True)
-                shutil.copy2(src, dest)
+                replace_atomically(dest, lambda tmp: shutil.copy2(src, tmp))
         except OSError as exc:
             self.warn("could not copy %s beside the page (%s)" % (src, exc))
         return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel), esc(label)))
