@@ -118,59 +118,74 @@ class Table:
             dup = sorted({c for c in columns if columns.count(c) > 1})
             raise ValueError("the header names %s twice" % ", ".join(dup))
         n = len(columns)
-        rows, lines, damaged = [], [], []
-        last = None
+        data = OrderedDict((c, []) for c in columns)
+        # Appending cell by cell beats building row lists and transposing on 10^6 rows.
+        appends = [v.append for v in data.values()]
+        lines, damaged, last = [], [], None
+        first = columns[0]
         for row in reader:
             last = reader.line_num
-            if not row:
+            if len(row) == n and row[0].strip() != first:
+                for add, v in zip(appends, row):
+                    add(v)
+                lines.append(last)
+            elif not row:
                 continue
-            row = [c.strip() for c in row]
-            if row == columns:
-                damaged.append((reader.line_num, "repeats the header"))
+            elif [c.strip() for c in row] == columns:
+                damaged.append((last, "repeats the header"))
             elif len(row) != n:
-                damaged.append((reader.line_num, "has %d fields, the header %d" % (len(row), n)))
-            else:
-                rows.append(row)
-                lines.append(reader.line_num)
-        if rows and not ends and lines[-1] == last:
+                damaged.append((last, "has %d fields, the header %d" % (len(row), n)))
+            else:  # a row whose first cell is the first column's name, the rest not the header
+                for add, v in zip(appends, row):
+                    add(v)
+                lines.append(last)
+        if lines and not ends and lines[-1] == last:
             damaged.append((lines.pop(), "is cut: the file ends inside it (no newline after the last row)"))
-            rows.pop()
+            for v in data.values():
+                v.pop()
         elif not ends and damaged and damaged[-1][0] == last and "fields" in damaged[-1][1]:
             damaged[-1] = (last, damaged[-1][1] + ", and the file ends inside it")
-        bad = cls._check(columns, rows, lines, name)
-        damaged += [(ln, why) for ln, why in bad.items()]
+        nums = {}
+        bad = cls._check(columns, data, lines, name, nums)
+        if bad:
+            damaged += list(bad.items())
+            keep = [i for i, ln in enumerate(lines) if ln not in bad]
+            data = OrderedDict((c, [v[i] for i in keep]) for c, v in data.items())
+            nums = {c: v[keep] for c, v in nums.items()}
         damaged.sort()
-        keep = [i for i, ln in enumerate(lines) if ln not in bad]
-        data = OrderedDict((c, [rows[i][j] for i in keep]) for j, c in enumerate(columns))
-        return cls(columns, data, name, damaged)
+        tbl = cls(columns, data, name, damaged)
+        tbl._num.update(nums)  # parsed once: what num() would compute
+        return tbl
 
     @staticmethod
-    def _check(columns, rows, lines, name):
-        """{line: reason} of the rows with a bad number."""
+    def _check(columns, data, lines, name, nums):
+        """{line: reason} of the rows with a bad number; the numeric columns' values into
+        `nums` (nan where a cell is not a number)."""
         bad = {}
-        if not rows:
+        if not lines:
             return bad
         finite = FINITE.get(name, ())
         plus_inf = PLUS_INF.get(name, ())
-        status = columns.index("status") if "status" in columns else None
-        for j, c in enumerate(columns):
+        status = data.get("status")
+        for c in columns:
             if c in TEXT_COLUMNS:
                 continue
-            cells = [r[j] for r in rows]
+            cells = data[c]
             must = finite == "*" or c in finite
             try:
                 vals = np.array(cells, dtype=float)  # the fast path: every cell a number
                 words = ()
             except ValueError:
                 parsed = [_parses(v) for v in cells]
-                n_words = sum(1 for v, ok in zip(cells, parsed) if not ok and v.lower() not in FLAG_WORDS)
+                n_words = sum(1 for v, ok in zip(cells, parsed) if not ok and v.strip().lower() not in FLAG_WORDS)
                 if not must and (not any(parsed) or sum(parsed) < 4 * n_words):
                     continue  # not 80 % numbers: a text column (lists, names) with some numbers
-                words = [i for i, (v, ok) in enumerate(zip(cells, parsed))
-                         if not ok and (must or v.lower() not in FLAG_WORDS)]
+                words = {i for i, (v, ok) in enumerate(zip(cells, parsed))
+                         if not ok and (must or v.strip().lower() not in FLAG_WORDS)}
                 vals = np.array([float(v) if ok else np.nan for v, ok in zip(cells, parsed)])
-            for i in words:
-                what = "is empty" if cells[i] == "" else "= '%s' is not a number" % _short(cells[i])
+            nums[c] = vals
+            for i in sorted(words):
+                what = "is empty" if cells[i].strip() == "" else "= '%s' is not a number" % _short(cells[i])
                 bad.setdefault(lines[i], "%s %s" % (c, what))
             if not must:
                 continue
@@ -178,7 +193,7 @@ class Table:
             if c in plus_inf:
                 nonfinite &= ~(vals == np.inf)
             for i in np.flatnonzero(nonfinite):
-                if i in words or (status is not None and rows[i][status].lower() not in OK_STATUS):
+                if i in words or (status is not None and status[i].strip().lower() not in OK_STATUS):
                     continue  # a failed run's row: its values are what the run reached
                 bad.setdefault(lines[i], "%s = '%s' is not a finite number" % (c, _short(cells[i])))
         return bad
