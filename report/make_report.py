@@ -8,7 +8,19 @@ package beside this file.
 """
 
 import os
+import signal
 import sys
+
+
+def _quiet_exit(signum, frame):
+    # A signal while numpy/matplotlib load (a second or more): nothing written yet, so
+    # end at once, without a KeyboardInterrupt traceback; page.main installs the real handler.
+    os._exit(130 if signum == signal.SIGINT else 143)
+
+
+for _s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT):
+    signal.signal(_s, _quiet_exit)
+signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 

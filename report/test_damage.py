@@ -140,6 +140,10 @@ class StatusTest(PageCase):
                          "participation.csv was written after its meta.json (which a run writes last), so not by "
                          "that run")
         self.assertEqual(self.status("bench"), "")  # bench/run_bench.sh writes none
+        # A file meta.json lists (the control study lists its files) that is not there.
+        write_json(os.path.join(self.results, "control", "meta.json"),
+                   {"status": "ok", "settings": {"files": {"runs.csv": "setting,...", "gone.csv": "a,b"}}})
+        self.assertEqual(self.status("control"), "its meta.json lists gone.csv, which is missing")
 
 
 class DamagedPageTest(PageCase):

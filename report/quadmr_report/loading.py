@@ -372,11 +372,17 @@ class Results:
                     why = "its meta.json says status \"%s\"%s: the files beside it may be partial or from an earlier run" % (
                         _short(status), " (%s)" % _short(reason, 160) if reason else "")
                 else:
+                    listed = (obj.get("settings") or {}).get("files") if isinstance(obj.get("settings"), dict) else None
+                    lost = sorted(f for f in listed if not os.path.isfile(os.path.join(folder, str(f)))) \
+                        if isinstance(listed, dict) else []
                     t_meta = os.path.getmtime(meta)
                     newer = sorted(f for f in os.listdir(folder) if f != "meta.json"
                                    and os.path.isfile(os.path.join(folder, f))
                                    and os.path.getmtime(os.path.join(folder, f)) > t_meta + self.STALE_S)
-                    if newer:
+                    if lost:
+                        why = "its meta.json lists %s, which %s missing" % (", ".join(map(str, lost[:5])),
+                                                                           "is" if len(lost) == 1 else "are")
+                    elif newer:
                         why = "%s %s written after its meta.json (which a run writes last), so not by that run" % (
                             ", ".join(newer[:5]) + (" and %d more" % (len(newer) - 5) if len(newer) > 5 else ""),
                             "was" if len(newer) == 1 else "were")
