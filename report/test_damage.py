@@ -256,6 +256,8 @@ class DamagedPageTest(PageCase):
             self.assertIn("Its numbers are withheld from", got[0])
             self.assertIn("<figure", section(page_html, study) if study != "scale" else "<figure")
         self.assertNotPageHasNumbersOf(page_html, expect)
+        self.assertIn("Left out of this section: ", text(section(page_html, "differ")))
+        self.assertIn("it has no meta.json", text(section(page_html, "overview")))
         advice = text(section(page_html, "advice"))
         self.assertNotIn("12-state model", advice)
         self.assertNotIn("swarm (swarm)", advice)

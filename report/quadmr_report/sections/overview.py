@@ -16,7 +16,7 @@ def part_overview(rep, sec):
             rows.append([study, tag("span", "missing", "bad"), "", "", code])
             continue
         meta = rep.results.meta(study)
-        failed = rep.results.failure(study)
+        failed = rep.results.status(study)  # also a missing, unreadable or older meta.json (issue 26)
         wall = find_key(meta, ("wall_time_s", "wall_time", "wall_s", "elapsed_s"))
         rows.append([study, tag("span", failed, "bad") if failed else "ok", ", ".join(sorted(os.listdir(folder))),
                      fmt(wall) if wall is not None else "", code])
