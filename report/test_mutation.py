@@ -193,7 +193,8 @@ class MutationTest(unittest.TestCase):
             else:
                 text = self.corpus.json[name]
                 pos = rng.randrange(len(text))
-                text = rng.choice([text[:pos], text[:pos] + rng.choice(["NaN", "}", '"', "\0", "[" * 5000]) + text[pos:]])
+                text = rng.choice([text[:pos], text[:pos] + rng.choice(["NaN", "}", '"', "\0", "[" * 5000]) + text[pos:],
+                                   '{"a": %s1%s}' % ("[" * 980, "]" * 980)])  # parses, deeper than the stack
             got, damage = self.load(name, text, "json")
             if expect is not None:
                 self.assertIn(expect, [w for w, _ in damage], "case %d %s: %s" % (case, name, damage))

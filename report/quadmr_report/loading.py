@@ -421,10 +421,11 @@ class Results:
         try:
             with open(path, encoding="utf-8") as f:
                 obj = json.load(f)
-        except (OSError, ValueError, RecursionError) as exc:
+            found = scrub_json(obj)
+        except (OSError, ValueError, RecursionError) as exc:  # (nested too deep for Python)
             self._record(study, name, [("the file", "cannot be read (%s)" % _short(exc, 120))])
-            raise ResultProblem(study, "%s cannot be read (%s)" % (path, _short(exc, 160)))
-        self._record(study, name, scrub_json(obj))
+            raise ResultProblem(study, "%s cannot be read (%s)" % (path, _short(exc, 160) or type(exc).__name__))
+        self._record(study, name, found)
         if self.answer and self.damage.get(study, {}).get(name):
             raise Withheld(study, self.withheld(study))
         return obj
