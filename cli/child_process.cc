@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
+#include <iterator>
 #include <chrono>
 #include <cstring>
 #include <ctime>
@@ -17,6 +19,51 @@ extern char** environ;
 
 namespace quadmr {
 namespace {
+
+// Handlers, not a blocked mask: under mpirun OpenMPI has threads of its own, and a
+// process-directed signal goes to any thread that does not block it.  A handler runs
+// whichever thread takes the signal; kill() is async-signal-safe.
+volatile sig_atomic_t g_child = 0;     // the child's pid once started
+volatile sig_atomic_t g_received = 0;  // the signal forwarded (SIGINT or SIGTERM), or 0
+
+extern "C" void ForwardToChild(int signal_number) {
+  const int forward = signal_number == SIGINT ? SIGINT : SIGTERM;
+  if (g_received == 0) g_received = forward;
+  if (g_child > 0) kill(static_cast<pid_t>(g_child), forward);
+}
+
+constexpr int kForwarded[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
+// The forwarding handlers for the life of the object, the previous actions restored.
+class ForwardingHandlers {
+ public:
+  // A signal quadmr was started ignoring (nohup, a background job's SIGINT) stays
+  // ignored, by quadmr and by the child.
+  ForwardingHandlers() {
+    struct sigaction action {};
+    action.sa_handler = ForwardToChild;
+    sigemptyset(&action.sa_mask);
+    sigemptyset(&defaults_);
+    sigaddset(&defaults_, SIGPIPE);
+    for (size_t i = 0; i < std::size(kForwarded); ++i) {
+      sigaction(kForwarded[i], nullptr, &old_[i]);
+      if (old_[i].sa_handler == SIG_IGN) continue;
+      sigaction(kForwarded[i], &action, nullptr);
+      sigaddset(&defaults_, kForwarded[i]);
+    }
+  }
+  // The signals the child starts with at their default action.
+  const sigset_t& defaults() const { return defaults_; }
+  ~ForwardingHandlers() {
+    for (size_t i = 0; i < std::size(kForwarded); ++i) sigaction(kForwarded[i], &old_[i], nullptr);
+  }
+  ForwardingHandlers(const ForwardingHandlers&) = delete;
+  ForwardingHandlers& operator=(const ForwardingHandlers&) = delete;
+
+ private:
+  struct sigaction old_[std::size(kForwarded)];
+  sigset_t defaults_;
+};
 
 // posix_spawnattr_t released on every path.
 class SpawnAttributes {
@@ -31,37 +78,20 @@ class SpawnAttributes {
   posix_spawnattr_t attr_;
 };
 
-// The calling thread's signal mask for the life of the object.
-class BlockedSignals {
- public:
-  explicit BlockedSignals(const sigset_t& set) { pthread_sigmask(SIG_BLOCK, &set, &old_); }
-  ~BlockedSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
-  BlockedSignals(const BlockedSignals&) = delete;
-  BlockedSignals& operator=(const BlockedSignals&) = delete;
-
- private:
-  sigset_t old_;
-};
-
 }  // namespace
 
 int RunChildForwardingSignals(const std::vector<std::string>& args, double grace_s) {
-  // The signals are blocked and taken with sigtimedwait (SIGCHLD wakes the loop when
-  // the child ends): the waiting is ordinary code, not a signal handler.
-  sigset_t waited;
-  sigemptyset(&waited);
-  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGCHLD}) sigaddset(&waited, s);
-  const BlockedSignals blocked(waited);
+  g_child = 0;
+  g_received = 0;
+  const ForwardingHandlers handlers;
 
-  // The child starts with nothing blocked and the default actions: it inherits neither
-  // this mask nor a mask some other thread set (a blocked SIGTERM would be ignored).
+  // The child starts with nothing blocked and the default actions: it inherits no mask
+  // some thread of quadmr set (a blocked SIGTERM would be ignored).
   SpawnAttributes attr;
-  sigset_t none, defaults;
+  sigset_t none;
   sigemptyset(&none);
-  sigemptyset(&defaults);
-  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) sigaddset(&defaults, s);
   posix_spawnattr_setsigmask(attr.get(), &none);
-  posix_spawnattr_setsigdefault(attr.get(), &defaults);
+  posix_spawnattr_setsigdefault(attr.get(), &handlers.defaults());
   posix_spawnattr_setflags(attr.get(), POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
 
   std::vector<std::string> copy = args;
@@ -71,33 +101,31 @@ int RunChildForwardingSignals(const std::vector<std::string>& args, double grace
   pid_t pid = 0;
   if (const int error = posix_spawn(&pid, argv[0], nullptr, attr.get(), argv.data(), environ))
     throw std::runtime_error(fmt::format("cannot run {}: {}", args[0], std::strerror(error)));
+  g_child = pid;
+  if (g_received != 0) kill(pid, g_received);  // a signal while it was being started
 
-  int received = 0;  // the first ending signal quadmr got (SIGINT or SIGTERM)
+  // Polled, so that the grace period can be timed; 20 ms is nothing beside the report.
   std::chrono::steady_clock::time_point forwarded_at;
-  bool killed = false;
+  bool timing = false, killed = false;
   int status = 0;
   for (;;) {
     const pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
     if (done < 0 && errno != EINTR) throw std::runtime_error("waitpid failed for the report");
-    // SIGCHLD ends the wait at once; the timeout is a backstop (and times the grace).
-    const timespec tick{0, 100'000'000};
-    const int s = sigtimedwait(&waited, nullptr, &tick);
-    if (s == SIGINT || s == SIGTERM || s == SIGHUP || s == SIGQUIT) {
-      const int forward = s == SIGINT ? SIGINT : SIGTERM;
-      if (received == 0) {
-        received = forward;
-        forwarded_at = std::chrono::steady_clock::now();
-      }
-      kill(pid, forward);  // (the child is not reaped yet: its pid is still its own)
+    if (g_received != 0 && !timing) {
+      timing = true;
+      forwarded_at = std::chrono::steady_clock::now();
     }
-    if (received != 0 && !killed &&
+    if (timing && !killed &&
         std::chrono::steady_clock::now() - forwarded_at > std::chrono::duration<double>(grace_s)) {
-      kill(pid, SIGKILL);
+      kill(pid, SIGKILL);  // the report did not end: it must not write after quadmr
       killed = true;
     }
+    const timespec tick{0, 20'000'000};
+    nanosleep(&tick, nullptr);
   }
-  if (received != 0) return 128 + received;
+  g_child = 0;
+  if (g_received != 0) return 128 + g_received;
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return 1;
