@@ -189,6 +189,8 @@ class DamagedPageTest(PageCase):
 
         page_html, err = self.build(strict=False)
         self.assertNotIn("Traceback", err)
+        self.assertNotIn("could not draw", page_html)  # the rows left, every figure drawn
+        self.assertIn("<figure", section(page_html, "stability"))
         expect = {
             "eigen": "results/eigen/eigenvalues.csv: 1 damaged row left out of this page (line 2 re = 'nan' is "
                      "not a finite number)",
