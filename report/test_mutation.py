@@ -4,6 +4,8 @@ fuzzer): random damage to the synthetic results' CSV and JSON files, a few thous
 cases.  No exception but ResultProblem escapes a loader, and every damaged value (as
 loading.py defines damage) is flagged on its line or key."""
 
+import csv
+import io
 import json
 import os
 import random
@@ -21,6 +23,12 @@ SEED = 26
 CSV_CASES = 2400
 JSON_CASES = 600
 BAD_NUMBERS = ["nan", "NaN", "inf", "-inf", "1e999", "", "eighty", "0x1F", "1.2.3", "--1", "1,5", "n/a"]
+
+
+def join(cells, eol):
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator=eol).writerow(cells)
+    return buf.getvalue()
 
 
 def numeric_columns(tbl):
@@ -99,7 +107,7 @@ class MutationTest(unittest.TestCase):
             kind = rng.choice(["finite", "word", "cut", "header", "fields", "garbage"])
             rows = len(lines) - 1
             i = rng.randrange(1, rows + 1)  # a data line (0 is the header)
-            cells = lines[i].rstrip("\r\n").split(",")
+            cells = next(csv.reader([lines[i].rstrip("\r\n")]))
             expect = None
             must, words = checked_columns(name, tbl)
             status = tbl.columns.index("status") if "status" in tbl.columns else None
@@ -110,17 +118,17 @@ class MutationTest(unittest.TestCase):
                 if col in PLUS_INF.get(name, ()) and bad in ("inf", "1e999"):
                     bad = "nan"  # +inf is a value of rho (a step that blows up)
                 cells[tbl.columns.index(col)] = bad
-                lines[i], expect = ",".join(cells) + eol, i + 1
+                lines[i], expect = join(cells, eol), i + 1
             elif kind == "word":
                 if not words:
                     continue
                 cells[tbl.columns.index(rng.choice(words))] = "".join(rng.choice(string.ascii_letters) for _ in range(5))
-                lines[i], expect = ",".join(cells) + eol, i + 1
+                lines[i], expect = join(cells, eol), i + 1
             elif kind == "header":
                 lines.insert(i, lines[0])
                 expect = i + 1
             elif kind == "fields":
-                lines[i] = ",".join(cells + ["x"] if rng.random() < 0.5 or len(cells) < 2 else cells[:-1]) + eol
+                lines[i] = join(cells + ["x"] if rng.random() < 0.5 or len(cells) < 2 else cells[:-1], eol)
                 expect = i + 1
             elif kind == "cut":
                 start = len(lines[0])
@@ -165,31 +173,30 @@ class MutationTest(unittest.TestCase):
             def walk(o, path):
                 if isinstance(o, dict):
                     for k, v in o.items():
-                        walk(v, "%s.%s" % (path, k) if path else k)
+                        walk(v, path + (k,))
                 elif isinstance(o, list):
                     for j, v in enumerate(o):
-                        walk(v, "%s[%d]" % (path, j))
+                        walk(v, path + (j,))
                 elif isinstance(o, (int, float)) and not isinstance(o, bool):
                     leaves.append(path)
-            walk(obj, "")
+            walk(obj, ())
             kind = rng.choice(["nonfinite", "string", "garbage"])
             expect = None
             if kind != "garbage" and leaves:
                 path = rng.choice(leaves)
-                key = path.rsplit(".", 1)[-1]
-                if kind == "string" and ("[" in key or not NUMERIC_KEY.search(key)):
+                key = path[-1]
+                if kind == "string" and (isinstance(key, int) or not NUMERIC_KEY.search(key)):
                     continue
                 value = rng.choice([float("nan"), float("inf"), -float("inf")]) if kind == "nonfinite" else \
                     rng.choice(["eighty", "", "1e3", True])
-                target, parts = obj, path.replace("[", ".[").split(".")
-                for p in parts[:-1]:
-                    target = target[int(p[1:-1])] if p.startswith("[") else target[p]
-                last = parts[-1]
-                if last.startswith("["):
-                    target[int(last[1:-1])] = value
-                else:
-                    target[last] = value
-                text, expect = json.dumps(obj), path
+                target = obj
+                for p in path[:-1]:
+                    target = target[p]
+                target[key] = value
+                where = ""
+                for p in path:  # as scrub_json names it
+                    where = "%s[%d]" % (where, p) if isinstance(p, int) else ("%s.%s" % (where, p) if where else p)
+                text, expect = json.dumps(obj), where
             else:
                 text = self.corpus.json[name]
                 pos = rng.randrange(len(text))
