@@ -94,6 +94,12 @@ class TableCheckTest(unittest.TestCase):
         tbl = self.parse(body + "0.05,9,error,time_us,0.01,tie,twice\n", "crossover/bands.csv", header)
         self.assertEqual(dict(tbl.damaged), {10: "factor = 'twice' is not a number"})
 
+    def test_a_byte_order_mark_and_a_doubled_column_name(self):
+        self.assertEqual(Table.parse("\ufefft,index,re,im\n0,0,-14,0\n", "eigen/eigenvalues.csv").columns,
+                         ["t", "index", "re", "im"])
+        with self.assertRaisesRegex(ValueError, "the header names re twice"):
+            Table.parse("t,re,re\n0,1,2\n", "eigen/eigenvalues.csv")
+
     def test_rho_may_be_infinite_not_nan(self):
         header = "strategy,partition,m,H,t,rho"
         tbl = self.parse("forward,paper,2,0.1,0,0.5\nforward,paper,2,1.9,0,inf\nforward,paper,2,2,0,nan\n",

@@ -107,6 +107,8 @@ class Table:
     @classmethod
     def parse(cls, text, name):
         """The table of a CSV text, its damaged rows left out (see FINITE above)."""
+        if text.startswith("\ufeff"):  # a byte-order mark (a spreadsheet's save) is not part of a name
+            text = text[1:]
         if "\0" in text:
             text = text.replace("\0", "\ufffd")  # the csv module refuses NUL outright
         ends = text.endswith(("\n", "\r"))
