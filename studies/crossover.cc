@@ -296,24 +296,14 @@ struct Separation {
   }
 };
 
-// Linearised along the exact reference (CVODE at 1e-12, its rows every output_dt; the
-// whole seconds are on that grid): the paper's RK4 at h = 1e-3 is unstable on the rotor
-// lag from tau_m < 0.36 ms on (tau_m = 1e-4, Flightmare's, blows up), CVODE is not.
-Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau,
-                             const Eigen::MatrixXd& reference, double output_dt) {
+// Linearised along the exact reference (SPEC 4.1, studies/analysis/linearisation.h:
+// CVODE at 1e-12, as the eigen study), so Flightmare's tau_m = 1e-4 works too.
+Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau) {
   Separation sep;
   sep.tau = tau;
   const Partition rotors = registry.partition(kModel, "rotors");
-  std::vector<LinearisationPoint> points;
-  for (double t : WholeSecondTimes(problem)) {
-    const auto row = static_cast<Eigen::Index>(std::llround((t - problem.t0()) / output_dt));
-    if (row < 0 || row >= reference.rows()) continue;
-    LinearisationPoint p;
-    p.t = t;
-    p.y = reference.row(row).transpose();
-    p.J = problem.Jacobian(t, p.y);
-    points.push_back(std::move(p));
-  }
+  const std::vector<LinearisationPoint> points =
+      LineariseAlongReference(problem, WholeSecondTimes(problem), "crossover.scenario");
   for (const auto& point : points) {
     const ModalAnalysis modes = AnalyseModes(point.J);
     const PartitionMetrics pm = MeasurePartition(point.J, modes, rotors);
@@ -584,7 +574,7 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
       throw std::runtime_error("the exact reference failed: " +
                                ref.status.Describe(problem.state_names()));
     ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
-    r.separation = MeasureSeparation(ctx.registry, problem, tau, ref.y, st.output_dt);
+    r.separation = MeasureSeparation(ctx.registry, problem, tau);
     out.refs.push_back(ref.y);
     out.results.push_back(std::move(r));
   }

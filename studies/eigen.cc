@@ -233,7 +233,8 @@ void RunEigenStudy(StudyContext& ctx) {
   if (ctx.check_only) return;
 
   ctx.progress.Stage(kStudy,
-                     fmt::format("reference trajectory (rk4, h = {}) and Jacobians at {} times",
+                     fmt::format("reference trajectory (cvode, rtol = atol = 1e-12, every {} s) "
+                                 "and Jacobians at {} times",
                                  kLinearisationReferenceStep, times.size()));
   const auto points = LineariseAlongReference(*problem, times, "eigen.times");
 

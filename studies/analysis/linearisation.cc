@@ -27,11 +27,11 @@ std::vector<LinearisationPoint> LineariseAlongReference(const Problem& problem,
           "{}: time {} is not on the reference grid (multiples of {} s from t0)", field, t, h));
     rows.push_back(row);
   }
-  // The whole trajectory at the reference step, then rows picked by index: the state
-  // at t is the reference's own mesh value, with no interpolation.
-  const RunResult ref = PaperReference(problem, h);
+  // The whole trajectory on the grid, then rows picked by index: the state at t is the
+  // reference's own output at t.
+  const RunResult ref = ExactReference(problem, h);
   if (!ref.status.ok)
-    throw std::runtime_error("reference run (rk4, h = 0.001) " +
+    throw std::runtime_error("reference run (cvode, rtol = atol = 1e-12) " +
                              ref.status.Describe(problem.state_names()));
   std::vector<LinearisationPoint> points;
   points.reserve(times.size());

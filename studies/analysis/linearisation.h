@@ -1,8 +1,11 @@
 #pragma once
 // Linearisation of a scenario's closed loop along its trajectory: the reference run
-// (RK4, h = 0.001, as SPEC 3's `paper` reference) sampled at chosen times, with the
-// analytic Jacobian df/dy there.  Shared by the eigen and stability studies so both
-// analyse the very same matrices.
+// (SPEC 4.1: CVODE BDF at rtol = atol = 1e-12, SPEC 3's `exact` reference) sampled at
+// chosen times, with the analytic Jacobian df/dy there.  Shared by the eigen and
+// stability studies (and the crossover's separation) so all analyse the very same
+// matrices.  Not the paper's RK4 at h = 0.001: on the rotor lag (lambda = -1/tau_m) it
+// is unstable below tau_m = h / 2.79 = 0.36 ms (RK4's real-axis limit) and blows up at
+// Flightmare's 1e-4 s, where CVODE is not troubled.
 
 #include <Eigen/Core>
 #include <string>
@@ -18,7 +21,8 @@ struct LinearisationPoint {
   Eigen::MatrixXd J;  // closed-loop Jacobian df/dy at (t, y)
 };
 
-// Step of the reference run; linearisation times must lie on its grid.
+// The reference's output grid; linearisation times must lie on it (the state at t is
+// CVODE's value at that output time, no interpolation afterwards).
 inline constexpr double kLinearisationReferenceStep = 0.001;
 
 // The reference trajectory at each of `times` (each within [t0, t_final] and a
