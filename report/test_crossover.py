@@ -1,13 +1,26 @@
 #!/usr/bin/python3
 """Section "Where multirate pays": the headline is generated from bands.csv (a win from a
-separation on, or that multirate never pays), and the section draws its figures."""
+separation on, or that multirate never pays), issue 21's targets are stated against the
+measurement (met, a tie, missed by how much and why), the published vehicles get their
+advice per band, and the section draws its figures.  The section is built alone from a
+crossover-only results folder (a whole page per test would cost seconds each)."""
 
+import json
+import math
+import os
 import re
+import shutil
+import tempfile
 import unittest
 
+from quadmr_report import page
+from quadmr_report.core import Report, Section
+from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
-from reportcase import PageCase
-from synthetic import write_crossover, write_csv
+from reportcase import HERE
+from synthetic import write_crossover, write_csv, write_json
+
+NAN = float("nan")
 
 
 def row(tau, sep, target, verdict, factor, single="rk4"):
@@ -44,34 +57,196 @@ class HeadlineTest(unittest.TestCase):
         self.assertIn("no comparison at equal accuracy", s)
 
 
-class CrossoverSectionTest(PageCase):
-    def section(self, page):
-        m = re.search(r'<h2 id="crossover">(.*?)</section>', page, re.S)
-        self.assertIsNotNone(m, "no crossover section")
-        return m.group(1)
+def band(tau, target, verdict, factor, lo=NAN, hi=NAN, single="cvode", mr="mri-adaptive", sep=139.0,
+         s_par=1e-3, m_par=1e-3):
+    """One judged e_pos band row, as band_rows() returns it."""
+    d = {"tau_m": tau, "separation": sep, "error_target": target, "verdict": verdict, "factor": factor,
+         "factor_ci95_low": lo, "factor_ci95_high": hi, "best_single": single, "best_single_partition": "none",
+         "best_single_cost": 300.0, "best_single_parameter": s_par, "best_multirate": mr,
+         "best_multirate_partition": "rotors" if mr else "", "best_multirate_cost": 300.0 / factor if mr and factor
+         else NAN, "best_multirate_parameter": m_par, "best_single_basis": "interpolated",
+         "best_multirate_basis": "interpolated"}
+    return crossover.judge(d)
 
-    def test_section_has_the_headline_and_its_figures(self):
-        page, _ = self.build()
-        sec = self.section(page)
+
+class Rows:
+    """A stand-in for a results table: rows() only."""
+
+    def __init__(self, rows):
+        self._rows = rows
+
+    def rows(self):
+        return self._rows
+
+
+def point(tau, method, partition, parameter, time_us, slow, fast, multirate, name="rtol"):
+    return {"tau_m": str(tau), "method": method, "partition": partition, "parameter": str(parameter),
+            "parameter_name": name, "time_us_median": str(time_us), "steps_slow": str(slow),
+            "steps_fast": str(fast), "status": "ok", "multirate": str(multirate)}
+
+
+class TargetTest(unittest.TestCase):
+    def status(self, row, lead=1.0):
+        return crossover.target_status(row, lead)
+
+    def test_a_win_by_the_rule_meets_the_target(self):
+        st, text = self.status(band(5e-4, 1e-2, "multirate", 2.0, 1.5, 2.5))
+        self.assertEqual(st, crossover.MET)
+        self.assertEqual(text, "met: multirate wins by 2× [1.5, 2.5]")
+
+    def test_a_tie_is_undecided_with_the_medians_said(self):
+        st, text = self.status(band(5e-4, 1e-3, "single-rate", 0.5, 0.2, 1.3))
+        self.assertEqual(st, crossover.TIE)  # judged again: the interval reaches above 1/1.1
+        self.assertIn("undecided: a tie by SPEC 3's rule", text)
+        self.assertIn("by the medians missed by 2×", text)
+        self.assertNotIn("noisy", text)
+        st, text = self.status(band(5e-4, 1e-3, "tie", 0.05, 0.03, 3.2))
+        self.assertIn("its ends are 107× apart: the repeated timings were noisy", text)
+
+    def test_a_loss_misses_the_target_by_the_factor(self):
+        st, text = self.status(band(5e-4, 1e-5, "single-rate", 0.25, 0.2, 0.3))
+        self.assertEqual(st, crossover.MISSED)
+        self.assertEqual(text, "missed by 4×: the best single-rate method wins")
+
+    def test_a_lead_is_missed_by_a_smaller_win_by_a_tie_and_by_a_loss(self):
+        st, text = self.status(band(5e-3, 1e-3, "multirate", 1.3, 1.2, 1.4), 1.5)
+        self.assertEqual((st, text), (crossover.MISSED, "missed by 1.15×: multirate wins, but by less than the "
+                                                        "1.5× asked"))
+        st, text = self.status(band(5e-3, 1e-3, "tie", 1.0, 0.8, 1.2), 1.5)
+        self.assertEqual((st, text), (crossover.MISSED, "missed by 1.5× (medians): a tie is no 1.5× lead"))
+        st, text = self.status(band(5e-3, 1e-3, "single-rate", 0.5, 0.4, 0.6), 1.5)
+        self.assertEqual((st, text), (crossover.MISSED, "missed by 3×: the best single-rate method wins"))
+        st, _ = self.status(band(5e-3, 1e-3, "multirate", 1.6, 1.5, 1.7), 1.5)
+        self.assertEqual(st, crossover.MET)
+
+    def test_a_band_one_kind_alone_reaches_and_an_unswept_tau_m(self):
+        self.assertEqual(self.status(band(5e-4, 1e-5, "single-rate", NAN, mr="")),
+                         (crossover.MISSED, "missed: no multirate method reaches the band"))
+        self.assertEqual(self.status(band(5e-4, 1e-5, "multirate", NAN, single=""))[0], crossover.MET)
+        self.assertEqual(self.status(None)[0], crossover.UNMEASURED)
+
+    def test_items_state_target_measured_verdict_and_the_reasons_in_the_data(self):
+        rows = [band(5e-4, 1e-2, "multirate", 2.0, 1.5, 2.5, mr="mr-euler-forward/m=2/exponential"),
+                band(5e-4, 1e-3, "tie", 1.0, 0.8, 1.2),
+                band(5e-4, 1e-5, "single-rate", 0.1, 0.08, 0.12, s_par=1e-5, m_par=1e-5)]
+        points = [point(5e-4, "cvode", "none", 1e-5, 1000, 200, 200, 0),
+                  point(5e-4, "mri-adaptive", "rotors", 1e-1, 9000, 100, 6000, 1),
+                  point(5e-4, "mri-adaptive", "rotors", 1e-3, 9500, 150, 6100, 1),
+                  point(5e-4, "mri-adaptive", "rotors", 1e-5, 10000, 180, 6500, 1),
+                  point(5e-4, "mr-euler-forward/m=2/exponential", "rotors", 0.02, 750, 250, 500, 1, "H")]
+        failures = [{"tau_m": "0.0005", "bound": "explicit fast substep H/m above the rotor lag's stability "
+                     "limit 2 tau_m (explicit Euler)"}] * 3
+        items = crossover.target_items(rows, crossover.Evidence(Rows(points), Rows(failures)))
+        self.assertEqual([s for s, _ in items], [crossover.MET, crossover.TIE, crossover.MISSED, crossover.UNMEASURED])
+        met, tie, missed, unswept = [t for _, t in items]
+        self.assertTrue(met.startswith("tau_m = 0.5 ms (separation 139), e_pos ≤ 0.01: target: the best multirate "
+                                       "method costs no more than the best single-rate one, CVODE and arkode-imex "
+                                       "included; measured: best multirate mr-euler-forward/m=2/exponential on rotors "
+                                       "150 µs, best single-rate cvode 300 µs, factor single / multirate 2× [1.5, 2.5], "
+                                       "SPEC 3's verdict: win; met"), met)
+        self.assertNotIn("Why", met)
+        self.assertIn("SPEC 3's verdict: tie; undecided", tie)
+        self.assertIn("SPEC 3's verdict: loss; missed by 10×: the best single-rate method wins. Why: an adaptive "
+                      "single-rate implicit method (cvode) is the right tool here", missed)
+        self.assertIn("cvode takes 200 steps at 5 µs each (rtol = 1e-05) and mri-adaptive on rotors takes 180 slow "
+                      "steps (6500 fast) at 55.6 µs per slow step", missed)
+        self.assertIn("3 of the 4 multirate points at this tau_m failed past the stability bound of an explicit fast "
+                      "substep (explicit fast substep H/m above the rotor lag's stability limit 2 tau_m", missed)
+        self.assertIn("flat at its three loosest tolerances (6000 to 6500 fast steps): the fast step is held by the "
+                      "rotor lag's stability", missed)
+        self.assertIn("an exponential macro step (phi1 of the fast block, first order) costs 3 µs on rotors against "
+                      "5 µs per step of cvode", missed)
+        self.assertEqual(unswept, "tau_m = 5 ms, e_pos ≤ 0.001: target: the best multirate method leads the best "
+                                  "single-rate one by 1.5×; not measured: this tau_m is not in these results.")
+
+
+class VehicleTest(unittest.TestCase):
+    def test_each_band_says_which_integrator_and_a_swept_out_vehicle_says_so(self):
+        rows = [band(0.072, 1e-1, "multirate", 3.0, 2.0, 4.0, mr="mr-euler-forward/m=4", sep=1.9),
+                band(0.072, 1e-2, "multirate", 2.0, 1.5, 2.5, mr="mr-euler-forward/m=4", sep=1.9),
+                band(0.072, 1e-3, "tie", 0.95, 0.8, 1.2, single="rk4", sep=1.9),
+                band(0.072, 1e-4, "single-rate", 0.5, 0.4, 0.6, sep=1.9),
+                band(0.072, 1e-5, "not reached", NAN, sep=1.9),
+                band(0.05, 1e-2, "single-rate", NAN, mr="", sep=2.5)]
+        cf, sih, fm = crossover.vehicle_items(rows)
+        self.assertEqual(cf, "For a vehicle like RotorPy's Crazyflie (tau_m = 0.072 s, separation 1.9): at e_pos from "
+                             "0.1 to 0.01 use mr-euler-forward/m=4 on rotors (wins over cvode, single / multirate: "
+                             "3× [2, 4] … 2× [1.5, 2.5]); at e_pos ≤ 0.001 use rk4 or mri-adaptive on rotors (a tie, "
+                             "single / multirate: 0.95× [0.8, 1.2]); at e_pos ≤ 0.0001 use cvode (wins over "
+                             "mri-adaptive on rotors, multirate / single: 2× [1.67, 2.5]).")
+        self.assertEqual(sih, "For a vehicle like PX4 SIH (tau_m = 0.05 s, separation 2.5): at e_pos ≤ 0.01 use cvode "
+                              "(the only kind reaching it).")
+        self.assertEqual(fm, "For a vehicle like Flightmare (tau_m = 0.0001 s): not in these results (tau_m swept: "
+                             "0.072, 0.05 s).")
+
+
+class FindingsLineTest(unittest.TestCase):
+    def test_what_we_found_counts_the_targets(self):
+        from quadmr_report.sections import findings
+
+        class Rep:
+            facts = {"crossover": "Multirate does not pay here.",
+                     "crossover_targets": [(crossover.MISSED, ""), (crossover.TIE, ""), (crossover.MISSED, "")]}
+        line, = findings.crossover_item(Rep())
+        self.assertEqual(line, "Crossover (rotor model): Multirate does not pay here. Issue 21's targets (tau_m = 0.5 "
+                               "and 5 ms, e_pos, wall time): 2 missed, 1 undecided (a tie) of 3 (section “Where "
+                               "multirate pays”).")
+
+
+class CrossoverSectionTest(unittest.TestCase):
+    """The section alone, from a results folder with the crossover's files only."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="quadmr_crossover_")
+        self.results, self.out = os.path.join(self.tmp, "results"), os.path.join(self.tmp, "out")
+        write_crossover(self.results)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp)
+
+    def section(self):
+        os.makedirs(self.out, exist_ok=True)
+        with open(os.path.join(HERE, "paper_data.json")) as f:
+            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
+        sec = Section("crossover", "Where multirate pays")
+        rep.attempt(sec, crossover.part_crossover)
+        self.rep = rep
+        return page.render_section(sec)[0]
+
+    def test_section_has_the_headline_the_targets_and_its_figures(self):
+        sec = self.section()
         self.assertIn("Multirate pays", sec)
         self.assertIn("separation 5 (tau_m = 0.002 s)", sec)
         self.assertEqual(len(re.findall(r"<img ", sec)), 2)
-        self.assertImagesExist(page)
+        for img in re.findall(r'<img src="([^"]+)"', sec):
+            self.assertGreater(os.path.getsize(os.path.join(self.out, img)), 0)
+        # The synthetic bands: e_pos 1e-2 at tau_m = 0.5 ms, multirate twice as cheap (no interval).
+        self.assertIn("tau_m = 0.5 ms (separation 20), e_pos ≤ 0.01: target:", sec)
+        self.assertIn("factor single / multirate 2× (no interval), SPEC 3&#x27;s verdict: win; met: multirate wins", sec)
+        self.assertIn("e_pos ≤ 0.001: target: the best multirate method costs no more than the best single-rate one, "
+                      "CVODE and arkode-imex included; not measured: the band is not in these results", sec)
+        self.assertIn("Of 4 targets: 1 met, 3 not measured.", sec)
+        self.assertIn("For a vehicle like PX4 SIH (tau_m = 0.05 s, separation 0.2): at e_pos ≤ 0.01 use "
+                      "mr-euler-forward/m=16 on rotors or rk4 (a tie", sec)
+        self.assertNotIn("quick run", sec)
+        self.assertEqual(len(self.rep.facts["crossover_targets"]), 4)
+
+    def test_a_quick_run_says_so(self):
+        write_json(os.path.join(self.results, "crossover", "meta.json"), {"status": "ok", "quick": True})
+        self.assertIn("These results are from a quick run (--quick", self.section())
 
     def test_without_a_win_the_headline_says_so(self):
         write_crossover(self.results, win_from=0.0)
-        sec = self.section(self.build()[0])
-        self.assertIn("Multirate does not pay here", sec)
+        self.assertIn("Multirate does not pay here", self.section())
 
     def test_failed_points_are_tabled_by_reason_and_bound(self):
-        import os
         write_csv(os.path.join(self.results, "crossover", "failure_groups.csv"),
                   ["reason", "bound", "points", "tau_m_values", "methods", "min_step_over_bound",
                    "max_step_over_bound"],
                   [["state blew up", "explicit fast substep H/m above the rotor lag's stability limit "
                     "2 tau_m (explicit Euler)", 7, "0.0005 0.0001", "mr-euler-forward/m=4 on rotors", 1.25, 25],
                    ["inner stepper failed (ARK_INNERSTEP_FAIL)", "none", 2, "0.0001", "arkode-mri", "nan", "nan"]])
-        sec = self.section(self.build()[0])
+        sec = self.section()
         self.assertIn("9 swept points failed; 7 of them crossed a step bound", sec)
         self.assertIn("stability limit 2 tau_m", sec)
         self.assertIn("ARK_INNERSTEP_FAIL", sec)

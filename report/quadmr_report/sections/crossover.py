@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import equal
 from ..common import natural_key, to_float
-from ..markup import Raw, fmt, html_table, para
+from ..markup import Raw, esc, fmt, html_table, para, tag
 from ..plotting import marker_cycle, method_style, outside_legend, subplots
 
 STUDY = "crossover"
@@ -114,6 +114,276 @@ def headline(rows):
         ". Elsewhere it ties or loses."
 
 
+# Issue 21's targets, measured in e_pos and wall time at equal accuracy (SPEC 3): (tau_m [s],
+# e_pos band, the factor best single-rate cost / best multirate cost the target asks for;
+# 1 = "the best multirate method costs no more than the best single-rate one").
+TARGET_METRIC, TARGET_MEASURE = "e_pos", "time_us"
+TARGETS = ((0.0005, 1e-2, 1.0), (0.0005, 1e-3, 1.0), (0.0005, 1e-5, 1.0), (0.005, 1e-3, 1.5))
+# SPEC 4.8's published simulators' motor constants.
+VEHICLES = (("RotorPy's Crazyflie", 0.072), ("PX4 SIH", 0.05), ("Flightmare", 1e-4))
+# Single-rate methods that treat the rotor lag implicitly with adaptive steps.
+IMPLICIT_ADAPTIVE = ("cvode", "arkode-imex")
+MET, TIE, MISSED, UNMEASURED = "met", "undecided (a tie)", "missed", "not measured"
+
+
+def same_tau(a, b):
+    return math.isfinite(a) and math.isfinite(b) and math.isclose(a, b, rel_tol=1e-6)
+
+
+def who(method, partition):
+    return method if partition in ("", "none", None) else "%s on %s" % (method, partition)
+
+
+def ms(tau):
+    return "%s ms" % fmt(1e3 * tau, 3)
+
+
+def judged_factor(r):
+    """The factor single / multirate with its interval as text ('0.43× [0.4, 0.5]')."""
+    return equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
+                             r.get("factor_ci95_high") if r.get("interval") else None)
+
+
+def inverse_factor(r):
+    """multirate / single-rate (how much cheaper single-rate is) with the interval inverted."""
+    f, lo, hi = r["factor"], r.get("factor_ci95_low"), r.get("factor_ci95_high")
+    if r.get("interval") and lo and hi:
+        return equal.factor_text(1 / f, 1 / hi, 1 / lo)
+    return equal.factor_text(1 / f)
+
+
+class Evidence:
+    """points.csv and failures.csv of the crossover, for the reasons behind a verdict."""
+
+    def __init__(self, points=None, failures=None):
+        self.points = [dict(r) for r in points.rows()] if points is not None else []
+        self.failures = [dict(r) for r in failures.rows()] if failures is not None else []
+
+    def runs(self, tau, method, partition):
+        return [r for r in self.points if same_tau(to_float(r.get("tau_m")), tau) and r.get("method") == method
+                and r.get("partition", "none") == partition and r.get("status") == "ok"]
+
+    def nearest(self, tau, method, partition, parameter):
+        """The ok run of a line nearest (in log) to the interpolated parameter: its steps and time."""
+        runs = [r for r in self.runs(tau, method, partition) if to_float(r.get("parameter")) > 0]
+        if not runs or not (to_float(parameter) > 0):
+            return None
+        r = min(runs, key=lambda r: abs(math.log(to_float(r["parameter"]) / to_float(parameter))))
+        t = to_float(r.get("time_us_median", r.get("time_us")))
+        slow = to_float(r.get("steps_slow"))
+        return dict(parameter=to_float(r["parameter"]), name=r.get("parameter_name", ""), time=t, slow=slow,
+                    fast=to_float(r.get("steps_fast")), per_step=t / slow if slow > 0 else math.nan)
+
+    def substep_failures(self, tau):
+        """(failed multirate points past an explicit fast-substep bound, multirate points, bounds)."""
+        fails = [f for f in self.failures if same_tau(to_float(f.get("tau_m")), tau)
+                 and f.get("bound", "").startswith("explicit fast substep")]
+        mr = [r for r in self.points if same_tau(to_float(r.get("tau_m")), tau) and to_float(r.get("multirate")) == 1]
+        return len(fails), len(mr), sorted({f["bound"] for f in fails})
+
+    def exponential_step_cost(self, tau):
+        """{partition: median cost of one macro step} of the exponential mr-euler lines."""
+        by = {}
+        for r in self.points:
+            if not (same_tau(to_float(r.get("tau_m")), tau) and "exponential" in r.get("method", "")
+                    and r.get("status") == "ok" and to_float(r.get("steps_slow")) > 0):
+                continue
+            c = to_float(r.get("time_us_median", r.get("time_us"))) / to_float(r.get("steps_slow"))
+            if math.isfinite(c):
+                by.setdefault(r.get("partition", "none"), []).append(c)
+        return {p: float(np.median(c)) for p, c in sorted(by.items())}
+
+    def fast_steps(self, tau, method, partition):
+        """[(parameter, slow steps, fast steps)] of a line's ok runs, loosest first."""
+        runs = [(to_float(r.get("parameter")), to_float(r.get("steps_slow")), to_float(r.get("steps_fast")))
+                for r in self.runs(tau, method, partition)]
+        return sorted((x for x in runs if all(math.isfinite(v) and v > 0 for v in x)), key=lambda x: -x[0])
+
+
+def reasons(r, ev):
+    """Why the best single-rate method wins or ties at this band, from the data: its steps
+    and cost per step against the best multirate line's, the explicit-substep bound the
+    multirate lines failed at, the exponential step's cost per macro step."""
+    out, tau = [], r["tau_m"]
+    single, mr = r.get("best_single", ""), r.get("best_multirate", "")
+    s = ev.nearest(tau, single, r.get("best_single_partition", "none"), r.get("best_single_parameter")) if single else None
+    m = ev.nearest(tau, mr, r.get("best_multirate_partition", "none"), r.get("best_multirate_parameter")) if mr else None
+    if single.split("/")[0] in IMPLICIT_ADAPTIVE:
+        out.append("an adaptive single-rate implicit method (%s) is the right tool here" % single)
+    if s and m and s["slow"] > 0 and m["slow"] > 0:
+        t = ("at the runs nearest the band, %s takes %s steps at %s µs each (%s = %s) and %s takes %s slow steps"
+             % (single, fmt(s["slow"]), fmt(s["per_step"], 3), s["name"], fmt(s["parameter"], 3),
+                who(mr, r.get("best_multirate_partition")), fmt(m["slow"])))
+        if math.isfinite(m["fast"]) and m["fast"] != m["slow"]:
+            t += " (%s fast)" % fmt(m["fast"])
+        t += " at %s µs per slow step (%s = %s)" % (fmt(m["per_step"], 3), m["name"], fmt(m["parameter"], 3))
+        out.append(t)
+    failed, total, bounds = ev.substep_failures(tau)
+    if failed:
+        out.append("%d of the %d multirate points at this tau_m failed past the stability bound of an explicit "
+                   "fast substep (%s)" % (failed, total, "; ".join(bounds)))
+    if m and r.get("best_multirate_partition") and m["name"] == "rtol":
+        out += inner_steps(ev.fast_steps(tau, mr, r["best_multirate_partition"]), who(mr, r["best_multirate_partition"]))
+    c = ev.exponential_step_cost(tau)
+    if c and s and math.isfinite(s["per_step"]):
+        out.append("an exponential macro step (phi1 of the fast block, first order) costs %s against %s µs per "
+                   "step of %s" % (", ".join("%s µs on %s" % (fmt(v, 3), p) for p, v in c.items()),
+                                   fmt(s["per_step"], 3), single))
+    return out
+
+
+def inner_steps(runs, name):
+    """An adaptive multirate line's fast steps over its tolerance sweep: flat at the loose end
+    (within 1.5× over its three loosest tolerances) says the fast steps are set by stability."""
+    if len(runs) < 3:
+        return []
+    fast = [f for _, _, f in runs]
+    slow = [s for _, s, _ in runs]
+    t = ("over its sweep (rtol %s to %s) the fast steps of %s go from %s to %s, its slow steps from %s to %s"
+         % (fmt(runs[0][0], 3), fmt(runs[-1][0], 3), name, fmt(fast[0]), fmt(fast[-1]), fmt(slow[0]), fmt(slow[-1])))
+    loose = fast[:3]
+    if max(loose) <= 1.5 * min(loose):
+        t += ("; flat at its three loosest tolerances (%s to %s fast steps): the fast step is held by the rotor "
+              "lag's stability, not by the tolerance" % (fmt(min(loose)), fmt(max(loose))))
+    return [t]
+
+
+def target_status(r, lead, swept=False):
+    """(status, text) of one target from its judged band row (None: not in the results;
+    swept: its tau_m is, the band is not)."""
+    if r is None:
+        return UNMEASURED, ("not measured: the band is not in these results" if swept else
+                            "not measured: this tau_m is not in these results")
+    v, f = r["verdict"], r["factor"]
+    if v == equal.NOT_REACHED:
+        return UNMEASURED, "not measured: no method reaches the band"
+    if r.get("swept"):
+        return UNMEASURED, "not measured: the band is not at equal accuracy (older results)"
+    if not math.isfinite(f):
+        if v == "multirate":
+            return MET, "met: only a multirate method reaches the band"
+        return MISSED, "missed: no multirate method reaches the band"
+    if v == "multirate":
+        if f >= lead:
+            return MET, "met: multirate wins by %s" % judged_factor(r)
+        return MISSED, "missed by %s×: multirate wins, but by less than the %s× asked" % (fmt(lead / f, 3), fmt(lead))
+    if v == "tie":
+        if lead > 1:
+            return MISSED, "missed by %s× (medians): a tie is no %s× lead" % (fmt(lead / f, 3), fmt(lead))
+        by = "the medians favour multirate" if f >= 1 else "by the medians missed by %s×" % fmt(1 / f, 3)
+        text = "undecided: a tie by SPEC 3's rule, the 95 %% interval reaching from below 1.1 to above 1/1.1 (%s)" % by
+        lo, hi = r.get("factor_ci95_low"), r.get("factor_ci95_high")
+        if r.get("interval") and lo and hi and hi / lo > 10:
+            text += "; its ends are %s× apart: the repeated timings were noisy" % fmt(hi / lo, 3)
+        return TIE, text
+    return MISSED, "missed by %s×: the best single-rate method wins" % fmt(lead / f, 3)
+
+
+def target_items(rows, ev):
+    """Issue 21's targets, each 'target: ..., measured: ..., met / missed by ...': [(status, text)]."""
+    items = []
+    for tau, band, lead in TARGETS:
+        r = next((x for x in rows if same_tau(x["tau_m"], tau) and math.isclose(x["error_target"], band)), None)
+        sep = next((x["separation"] for x in rows if same_tau(x["tau_m"], tau)), math.nan)
+        head = "tau_m = %s%s, e_pos ≤ %s" % (ms(tau), " (separation %s)" % fmt(sep, 3) if math.isfinite(sep) else "",
+                                             fmt(band, 1))
+        ask = ("the best multirate method costs no more than the best single-rate one, CVODE and arkode-imex "
+               "included" if lead == 1 else "the best multirate method leads the best single-rate one by %s×" % fmt(lead))
+        status, verdict = target_status(r, lead, math.isfinite(sep))
+        if r is None or status == UNMEASURED and r["verdict"] == equal.NOT_REACHED:
+            items.append((status, "%s: target: %s; %s." % (head, ask, verdict)))
+            continue
+        got = []
+        if r.get("best_multirate"):
+            got.append("best multirate %s %s µs" % (who(r["best_multirate"], r.get("best_multirate_partition")),
+                                                     fmt(r.get("best_multirate_cost"), 3)))
+        else:
+            got.append("no multirate method reaches it")
+        if r.get("best_single"):
+            got.append("best single-rate %s %s µs" % (r["best_single"], fmt(r.get("best_single_cost"), 3)))
+        if math.isfinite(r["factor"]):
+            got.append("factor single / multirate %s, SPEC 3's verdict: %s" % (
+                judged_factor(r), {"multirate": "win", "single-rate": "loss"}.get(r["verdict"], r["verdict"])))
+        text = "%s: target: %s; measured: %s; %s." % (head, ask, ", ".join(got), verdict)
+        if status != MET:
+            why = reasons(r, ev)
+            if why:
+                text += " Why: " + "; ".join(why) + "."
+        items.append((status, text))
+    return items
+
+
+def vehicle_items(rows):
+    """'For a vehicle like ..., use ...' per accuracy band (e_pos, wall time), from the bands;
+    consecutive bands with the same answer as one, with the first and last factor."""
+    taus = sorted({r["tau_m"] for r in rows}, reverse=True)
+    out = []
+    for name, tau in VEHICLES:
+        mine = sorted((r for r in rows if same_tau(r["tau_m"], tau) and r["verdict"] != equal.NOT_REACHED
+                       and not r.get("swept")), key=lambda r: -r["error_target"])
+        head = "For a vehicle like %s (tau_m = %s s" % (name, fmt(tau, 3))
+        if not mine:
+            out.append("%s): not in these results (tau_m swept: %s s)." % (
+                head, ", ".join(fmt(t, 3) for t in taus) or "none"))
+            continue
+        groups = []
+        for r in mine:
+            key, words, factor = use_text(r)
+            if groups and groups[-1][0] == key:
+                groups[-1][1].append(r)
+                groups[-1][3].append(factor)
+            else:
+                groups.append((key, [r], words, [factor]))
+        parts = []
+        for _, rs, words, factors in groups:
+            a, b = rs[0]["error_target"], rs[-1]["error_target"]
+            band = "e_pos ≤ %s" % fmt(a, 1) if a == b else "e_pos from %s to %s" % (fmt(a, 1), fmt(b, 1))
+            fs = [f for f in factors if f]
+            ftext = "" if not fs else ": %s" % (fs[0] if len(fs) == 1 else "%s … %s" % (fs[0], fs[-1]))
+            parts.append("at %s %s%s)" % (band, words, ftext))
+        out.append("%s, separation %s): %s." % (head, fmt(mine[0]["separation"], 3), "; ".join(parts)))
+    return out
+
+
+def use_text(r):
+    """(grouping key, 'use X (wins over Y', its factor text) for one judged band."""
+    mr = who(r.get("best_multirate", ""), r.get("best_multirate_partition")) if r.get("best_multirate") else ""
+    single = r.get("best_single", "")
+    v = r["verdict"]
+    if not math.isfinite(r["factor"]):
+        alone = mr if v == "multirate" else single
+        return (v, alone), "use %s (the only kind reaching it" % alone, ""
+    if v == "multirate":
+        return (v, mr, single), "use %s (wins over %s, single / multirate" % (mr, single), judged_factor(r)
+    if v == "single-rate":
+        return (v, single, mr), "use %s (wins over %s, multirate / single" % (single, mr), inverse_factor(r)
+    first, second = (mr, single) if r["factor"] >= 1 else (single, mr)
+    return (v, first, second), "use %s or %s (a tie, single / multirate" % (first, second), judged_factor(r)
+
+
+def part_targets(rep, sec, bands):
+    """Issue 21's targets against the measurement, and the advice per published vehicle."""
+    rows = band_rows(bands, TARGET_METRIC, TARGET_MEASURE)
+    ev = Evidence(rep.results.optional(rep.results.table, STUDY, "points.csv"),
+                  rep.results.optional(rep.results.table, STUDY, "failures.csv"))
+    sec.add(tag("h3", "Issue 21's targets (e_pos, wall time, at equal accuracy)"))
+    meta = rep.results.meta(STUDY)
+    if meta.get("quick"):
+        sec.add(para("These results are from a quick run (--quick: shorter sweeps, fewer methods, 3 repetitions, "
+                     "tau_m %s s): the targets are measured by the full run (`quadmr study crossover`)." % ", ".join(
+                         fmt(t, 3) for t in sorted({r["tau_m"] for r in rows}, reverse=True)), "note"))
+    items = target_items(rows, ev)
+    rep.facts["crossover_targets"] = items
+    sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(t) for _, t in items)))
+    counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, TIE, MISSED, UNMEASURED)}
+    sec.add(para("Of %d targets: %s." % (len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)),
+                 "finding"))
+    vehicles = vehicle_items(rows)
+    rep.facts["crossover_vehicles"] = vehicles
+    sec.add(tag("h3", "Which integrator for a published vehicle"), Raw("<ul>%s</ul>" % "".join(
+        "<li>%s</li>" % esc(t) for t in vehicles)))
+
+
 def speedup_figure(rep, rows, metric, measure):
     """Factor (best single-rate cost / best multirate cost) against separation, a curve per band."""
     fig, ax = subplots(w=6.0, h=4.0)
@@ -186,6 +456,7 @@ def part_crossover(rep, sec):
     sentence = headline(rows)
     rep.facts["crossover"] = sentence
     sec.add(para(sentence, "finding"))
+    part_targets(rep, sec, bands)
     fig, _ = speedup_figure(rep, rows, HEADLINE_METRIC, HEADLINE_MEASURE)
     sec.add(fig)
     for metric, measure in (("e_pos", "time_us"), ("error", "rhs_evals")):

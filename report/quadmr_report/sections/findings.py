@@ -266,7 +266,15 @@ def crossover_item(rep):
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
         s += ". "
-    return [s + (head or "")]
+    s += head or ""
+    targets = rep.facts.get("crossover_targets")
+    if targets:
+        counts = {}
+        for status, _ in targets:
+            counts[status] = counts.get(status, 0) + 1
+        s += " Issue 21's targets (tau_m = 0.5 and 5 ms, e_pos, wall time): %s of %d (section “Where multirate pays”)." % (
+            ", ".join("%d %s" % (n, k) for k, n in counts.items()), len(targets))
+    return [s]
 
 
 def scale_item(rep):
