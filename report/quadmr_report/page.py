@@ -64,7 +64,7 @@ SECTIONS = [
      "Spectral radius of one macro step of each multirate strategy on the linearised closed loop; the paper "
      "claims forward has the largest stability region.", [part_rho, part_hmax, part_region]),
     ("crossover", "Where multirate pays (quadrotor with rotor dynamics)",
-     "On quadrotor-rotors, as the rotor time constant tau_m shrinks from 0.05 s to 0.5 ms and "
+     "On quadrotor-rotors, as the rotor time constant tau_m shrinks (SPEC 4.8: 0.072 s to 0.1 ms) and "
      "the scale separation grows, the cheapest single-rate and multirate methods at equal accuracy (errors "
      "against CVODE at 1e-12; a winner only beyond the tie rule).", [part_crossover]),
     ("control", "Control application (Figs. 5 and 6)",
