@@ -156,6 +156,13 @@ class TargetTest(unittest.TestCase):
                       "rotor lag's stability", missed)
         self.assertIn("an exponential macro step (phi1 of the fast block, first order) costs 3 µs on rotors against "
                       "5 µs per step of cvode", missed)
+        # A tie the medians give to multirate does not call the single-rate method the right tool.
+        tie_mr = crossover.reasons(band(5e-4, 1e-3, "tie", 1.05, 0.8, 1.3), crossover.Evidence())
+        self.assertFalse(any("right tool" in x for x in tie_mr), tie_mr)
+        euler = crossover.reasons(band(5e-3, 1e-3, "single-rate", 0.44, 0.4, 0.5, single="euler", s_par=0.005),
+                                  crossover.Evidence())
+        self.assertEqual(euler, ["the explicit single-rate step (euler, h ≈ 0.005 s, h / tau_m = 1) is inside its "
+                                 "stability bound on the rotor lag (2 tau_m): the lag does not force a small step"])
         self.assertEqual(unswept, "tau_m = 5 ms, e_pos ≤ 0.001: target: the best multirate method leads the best "
                                   "single-rate one by 1.5×; not measured: this tau_m is not in these results.")
 

@@ -123,6 +123,9 @@ TARGETS = ((0.0005, 1e-2, 1.0), (0.0005, 1e-3, 1.0), (0.0005, 1e-5, 1.0), (0.005
 VEHICLES = (("RotorPy's Crazyflie", 0.072), ("PX4 SIH", 0.05), ("Flightmare", 1e-4))
 # Single-rate methods that treat the rotor lag implicitly with adaptive steps.
 IMPLICIT_ADAPTIVE = ("cvode", "arkode-imex")
+# Fixed-step explicit single-rate methods and their real-axis stability bound h < c tau_m on
+# the rotor lag (c = 2 for Euler, 2.79 for RK4, as in the failure table).
+EXPLICIT_BOUND = {"euler": 2.0, "rk4": 2.7853}
 MET, TIE, MISSED, UNMEASURED = "met", "undecided (a tie)", "missed", "not measured"
 
 
@@ -208,8 +211,15 @@ def reasons(r, ev):
     single, mr = r.get("best_single", ""), r.get("best_multirate", "")
     s = ev.nearest(tau, single, r.get("best_single_partition", "none"), r.get("best_single_parameter")) if single else None
     m = ev.nearest(tau, mr, r.get("best_multirate_partition", "none"), r.get("best_multirate_parameter")) if mr else None
-    if single.split("/")[0] in IMPLICIT_ADAPTIVE:
+    base = single.split("/")[0]
+    cheaper_single = not (r["factor"] >= 1)  # by the medians (or multirate does not reach the band)
+    if base in IMPLICIT_ADAPTIVE and cheaper_single:
         out.append("an adaptive single-rate implicit method (%s) is the right tool here" % single)
+    h = to_float(r.get("best_single_parameter"))
+    if base in EXPLICIT_BOUND and cheaper_single and h > 0:
+        out.append("the explicit single-rate step (%s, h ≈ %s s, h / tau_m = %s) is inside its stability bound on the "
+                   "rotor lag (%s tau_m): the lag does not force a small step" % (
+                       single, fmt(h, 3), fmt(h / tau, 3), fmt(EXPLICIT_BOUND[base], 3)))
     if s and m and s["slow"] > 0 and m["slow"] > 0:
         t = ("at the runs nearest the band, %s takes %s steps at %s µs each (%s = %s) and %s takes %s slow steps"
              % (single, fmt(s["slow"]), fmt(s["per_step"], 3), s["name"], fmt(s["parameter"], 3),
