@@ -302,6 +302,17 @@ TEST(QuadrotorRotors, AtHalfAMillisecondRotorModesNear2000AndTheNextNear14) {
   }
 }
 
+// Flightmare's tau_m = 1e-4 s (SPEC 4.8): the linearisation runs along CVODE at 1e-12
+// (SPEC 4.1).  Along the paper's RK4 at h = 0.001 it could not: h / tau_m = 10 is beyond
+// RK4's real-axis limit 2.79, and that run blows up at t = 0.002 s.
+TEST(QuadrotorRotors, AtFlightmaresTenthOfAMillisecondRotorModesNear10000) {
+  for (const std::vector<double>& r : DecayRates(0.0001)) {
+    for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(r[i], 1e4, 100.0) << i;
+    EXPECT_NEAR(r[4], 14.0, 1.0);
+    EXPECT_GT(r[3] / r[4], 650.0);
+  }
+}
+
 TEST(QuadrotorRotors, AtTwentyMillisecondsThereIsNoGap) {
   // The rotor lag (1/tau_m = 50 1/s) mixes with the body's modes: no ratio between
   // consecutive decay rates of the fast modes comes near the 140 of tau_m = 0.5 ms.
