@@ -390,7 +390,9 @@ def part_targets(rep, sec, bands):
                  "finding"))
     vehicles = vehicle_items(rows)
     rep.facts["crossover_vehicles"] = vehicles
-    sec.add(tag("h3", "Which integrator for a published vehicle"), Raw("<ul>%s</ul>" % "".join(
+    sec.add(tag("h3", "Which integrator for a published vehicle"), para(
+        "In e_pos and wall time, the target's metric; “Use this when” asks e_pos and the global state error at "
+        "once, so its answer can be another method.", "note"), Raw("<ul>%s</ul>" % "".join(
         "<li>%s</li>" % esc(t) for t in vehicles)))
 
 
