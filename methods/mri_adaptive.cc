@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 
 #include "core/errors.h"
@@ -25,12 +26,19 @@ std::vector<std::string> CouplingNames() {
   return v;
 }
 
-std::vector<std::string> InnerTableNames(bool embedded_only) {
+std::vector<std::string> InnerTableNames(bool embedded_only, bool implicit) {
   std::vector<std::string> v;
   for (const auto& t : InnerRkTables())
-    if (!embedded_only || t.embedding_order > 0) v.push_back(t.name);
+    if ((!embedded_only || t.embedding_order > 0) && t.implicit == implicit) v.push_back(t.name);
   return v;
 }
+
+// inner = dirk: ARKODE's Newton constants (arkode_impl.h: crdown, rdiv, maxcor, msbp,
+// dgmax) and its step cut after a convergence failure (etacf).
+constexpr double kNewtonCoef = 0.1, kRateDown = 0.3, kDivergence = 2.3;
+constexpr int kMaxNewtonIters = 3, kMaxNewtonItersFixed = 10, kJacobianAge = 20;
+constexpr double kRefactorChange = 0.2, kConvergenceCut = 0.25;
+constexpr double kFixedNewtonRtol = 1e-10, kFixedNewtonAtol = 1e-12;
 
 // A controller's step factor from a weighted error e (1 = the tolerance).
 double StepFactor(double err, int embedding_order, double safety, double min_shrink,
@@ -48,7 +56,8 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   s.coupling = FindMriGarkCoupling(coupling);
   if (s.coupling == nullptr) ThrowUnknownChoice("integrator.coupling", coupling, CouplingNames());
   const std::string inner = o.inner.value_or("erk");
-  if (inner != "erk") ThrowUnknownChoice("integrator.inner", inner, {"erk"});
+  if (inner != "erk" && inner != "dirk") ThrowUnknownChoice("integrator.inner", inner, {"erk", "dirk"});
+  const bool implicit = inner == "dirk";
   if (o.controller) {
     if (*o.controller == "decoupled") s.controller = MriController::kDecoupled;
     else if (*o.controller == "htol") s.controller = MriController::kHtol;
@@ -80,15 +89,18 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   s.rtol = o.rtol.value_or(s.rtol);
   s.atol = o.atol.value_or(s.atol);
   const bool low_order = s.coupling->order <= 3;
-  const std::string table =
-      o.inner_table.value_or(s.m > 0 ? (low_order ? "rk3" : "rk4") : (low_order ? "bs32" : "dp54"));
+  const std::string table = o.inner_table.value_or(
+      implicit ? (low_order ? "esdirk32" : "esdirk43")
+               : (s.m > 0 ? (low_order ? "rk3" : "rk4") : (low_order ? "bs32" : "dp54")));
   s.inner = FindInnerRkTable(table);
-  if (s.inner == nullptr) ThrowUnknownChoice("integrator.inner_table", table, InnerTableNames(false));
+  if (s.inner == nullptr || s.inner->implicit != implicit)
+    ThrowUnknownChoice(fmt::format("integrator.inner_table (inner = {})", inner), table,
+                       InnerTableNames(false, implicit));
   if (s.m == 0 && s.inner->embedding_order == 0)
     throw InputError(fmt::format(
         "integrator.inner_table: {} has no embedded error estimate, so it cannot control the "
         "adaptive inner step; valid here: {} (or give m for fixed inner steps H/m)",
-        table, fmt::join(InnerTableNames(true), ", ")));
+        table, fmt::join(InnerTableNames(true, implicit), ", ")));
   return s;
 }
 
@@ -110,6 +122,28 @@ MriAdaptive<N>::MriAdaptive(const OdeSystem<N>& system, const Partition& partiti
   K_.assign(static_cast<size_t>(tab_.stages), State::Zero(n));
   R_.assign(static_cast<size_t>(cp_.nmat), State::Zero(n));
   for (State* v : {&y_new_, &y_hat_, &v_new_, &v_err_, &stage_, &f_fast_, &w_}) v->setZero(n);
+  implicit_ = tab_.implicit;
+  if (implicit_) {
+    const int nf = static_cast<int>(fast_index_.size());
+    if (nf > kMaxDirkFastStates)
+      throw InputError(fmt::format(
+          "integrator.inner: dirk keeps a dense {0} x {0} Newton matrix of the fast group; at "
+          "most {1} fast states (use inner = erk)", nf, kMaxDirkFastStates));
+    if (partition.is_additive_split() && !this->rhs().additive_split()->has_fast_jacobian())
+      throw InputError(fmt::format(
+          "integrator.inner: dirk needs dfF/dy, and the additive split '{}' supplies none (use "
+          "inner = erk, or a component partition)", partition.name));
+    for (int i = 0; i < n; ++i)
+      if (!(partition.is_additive_split() || partition.is_fast(i))) other_index_.push_back(i);
+    jac_.setZero(n, n);
+    jff_.setZero(nf, nf);
+    newton_.setZero(nf, nf);
+    lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(nf);
+    res_.setZero(nf);
+    delta_.setZero(nf);
+    r_now_.setZero(n);
+    predictor_.setZero(n);
+  }
 }
 
 template <int N>
@@ -121,6 +155,9 @@ void MriAdaptive<N>::DoReset(double t0, const State&) {
   have_F0_ = false;
   k0_valid_ = false;
   tolfac_ = 1.0;
+  lu_hg_ = 0.0;
+  have_jac_ = jac_fresh_ = newton_failed_ = false;
+  steps_since_jac_ = 0;
 }
 
 template <int N>
@@ -315,11 +352,116 @@ void MriAdaptive<N>::Forced(double t, double ta, double span, const State& v, St
 }
 
 template <int N>
+void MriAdaptive<N>::Forcing(double t, double ta, double span, State& r) const {
+  const double theta = (t - ta) / span;
+  r = R_[0];
+  double power = 1.0;
+  for (int j = 1; j < cp_.nmat; ++j) {
+    power *= theta;
+    r += power * R_[static_cast<size_t>(j)];
+  }
+}
+
+template <int N>
+void MriAdaptive<N>::RefreshJacobian(double t, const State& v) {
+  if (this->rhs().additive_split() != nullptr) this->rhs().FastJacobian(t, v, jac_);
+  else this->rhs().Jacobian(t, v, jac_);
+  const int nf = static_cast<int>(fast_index_.size());
+  for (int b = 0; b < nf; ++b)
+    for (int a = 0; a < nf; ++a)
+      jff_(a, b) = jac_(fast_index_[static_cast<size_t>(a)], fast_index_[static_cast<size_t>(b)]);
+  have_jac_ = jac_fresh_ = true;
+  steps_since_jac_ = 0;
+  lu_hg_ = 0.0;  // refactor with the new J_FF
+}
+
+template <int N>
+void MriAdaptive<N>::Factor(double hg) {
+  newton_ = -hg * jff_;
+  newton_.diagonal().array() += 1.0;
+  lu_.compute(newton_);
+  lu_hg_ = hg;
+  ++this->mutable_stats().linear_setups;
+}
+
+// Weighted RMS over the fast entries: the inner tolerances (adaptive) or the fixed
+// steps' tight Newton tolerances, weights from the inner step's start.
+template <int N>
+double MriAdaptive<N>::NewtonNorm(const Eigen::VectorXd& d, const State& v) const {
+  const bool fixed = settings_.m > 0;
+  const double rtol = fixed ? kFixedNewtonRtol : tolfac_ * settings_.rtol;
+  const double atol = fixed ? kFixedNewtonAtol : tolfac_ * settings_.atol;
+  double sum = 0.0;
+  for (Eigen::Index a = 0; a < d.size(); ++a) {
+    const double e = d[a] / (rtol * std::abs(v[fast_index_[static_cast<size_t>(a)]]) + atol);
+    sum += e * e;
+  }
+  return d.size() == 0 ? 0.0 : std::sqrt(sum / static_cast<double>(d.size()));
+}
+
+template <int N>
+bool MriAdaptive<N>::ImplicitStage(int i, double ti, double h, double ta, double span,
+                                   const State& v) {
+  auto& stats = this->mutable_stats();
+  const auto ui = static_cast<size_t>(i);
+  const double hg = h * tab_.A[ui][ui];
+  const int nf = static_cast<int>(fast_index_.size());
+  const int max_iters = settings_.m > 0 ? kMaxNewtonItersFixed : kMaxNewtonIters;
+  Forcing(ti, ta, span, r_now_);
+  // Predictor: the previous stage's derivative; the entries outside the fast group are
+  // exact (g = r there).
+  predictor_ = stage_ + hg * K_[ui - 1];
+  for (int j : other_index_) predictor_[j] = stage_[j] + hg * r_now_[j];
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (lu_hg_ == 0.0 || std::abs(hg / lu_hg_ - 1.0) > kRefactorChange) Factor(hg);
+    w_ = predictor_;  // the iterate Y
+    double crate = 1.0, del_prev = 0.0;
+    bool converged = false;
+    for (int it = 0; it < max_iters; ++it) {
+      this->rhs().Fast(ti, w_, f_fast_);
+      for (int a = 0; a < nf; ++a) {
+        const int j = fast_index_[static_cast<size_t>(a)];
+        res_[a] = -(w_[j] - stage_[j] - hg * (f_fast_[j] + r_now_[j]));
+      }
+      delta_ = lu_.solve(res_);
+      ++stats.linear_solves;
+      for (int a = 0; a < nf; ++a) w_[fast_index_[static_cast<size_t>(a)]] += delta_[a];
+      const double del = NewtonNorm(delta_, v);
+      if (!std::isfinite(del)) break;
+      if (it > 0) {
+        crate = std::max(kRateDown * crate, del / del_prev);
+        if (del > kDivergence * del_prev) break;
+      }
+      if (del * std::min(1.0, crate) <= kNewtonCoef) {
+        converged = true;
+        break;
+      }
+      del_prev = del;
+    }
+    if (converged) {
+      K_[ui] = (w_ - stage_) / hg;
+      stage_ = w_;
+      return true;
+    }
+    // A stale J_FF first: refresh it at the step's start and try once more.
+    if (jac_fresh_) break;
+    RefreshJacobian(ti - tab_.c[ui] * h, v);
+  }
+  newton_failed_ = true;
+  return false;
+}
+
+template <int N>
 double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, const State& v,
                                  bool estimate) {
   const int S = tab_.stages;
+  newton_failed_ = false;
+  if (implicit_) {
+    jac_fresh_ = false;
+    if (!have_jac_ || steps_since_jac_ >= kJacobianAge) RefreshJacobian(tk, v);
+  }
   if (!k0_valid_) {
-    Forced(tk, ta, span, v, K_[0]);
+    Forced(tk, ta, span, v, K_[0]);  // the tables' first stage is explicit (A_00 = 0)
     k0_valid_ = true;
   }
   for (int i = 1; i < S; ++i) {
@@ -329,7 +471,12 @@ double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, co
       const double a = tab_.A[ui][static_cast<size_t>(j)];
       if (a != 0.0) stage_ += (h * a) * K_[static_cast<size_t>(j)];
     }
-    Forced(tk + tab_.c[ui] * h, ta, span, stage_, K_[ui]);
+    if (implicit_ && tab_.A[ui][ui] != 0.0) {
+      if (!ImplicitStage(i, tk + tab_.c[ui] * h, h, ta, span, v))
+        return std::numeric_limits<double>::infinity();
+    } else {
+      Forced(tk + tab_.c[ui] * h, ta, span, stage_, K_[ui]);
+    }
   }
   if (tab_.fsal) {
     v_new_ = stage_;  // the last stage is the solution (A's last row = b)
@@ -369,6 +516,15 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
       const double hk = k + 1 < steps ? h : tb - tk;
       k0_valid_ = false;
       InnerStep(tk, hk, ta, span, v, false);
+      if (newton_failed_) {
+        stats.steps_fast += k;
+        ++stats.convergence_failures;
+        reason_ = fmt::format("Newton did not converge in the inner step at t = {} (fixed "
+                              "inner step h = {:.3g}, {} iterations)",
+                              tk, hk, kMaxNewtonItersFixed);
+        return false;
+      }
+      if (implicit_) ++steps_since_jac_;
       v = v_new_;
     }
     stats.steps_fast += steps;
@@ -388,7 +544,19 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
     const bool to_end = t + 1.01 * h_fast_ >= tb;
     const double h = to_end ? tb - t : h_fast_;
     const double err = InnerStep(t, h, ta, span, v, true);
+    if (newton_failed_) {
+      // Newton failed with a fresh J_FF: a convergence failure, h / 4 (K_[0] stays).
+      ++stats.convergence_failures;
+      h_fast_ = kConvergenceCut * h;
+      if (++rejections > kMaxRejections || h_fast_ < 1e-14 * std::max(1.0, std::abs(t))) {
+        reason_ = fmt::format("inner Newton failed at t = {}: {} failures in a row, h = {:.3g}",
+                              t, rejections, h);
+        return false;
+      }
+      continue;
+    }
     if (err <= 1.0 && v_new_.allFinite()) {
+      if (implicit_) ++steps_since_jac_;
       t = to_end ? tb : t + h;
       v = v_new_;
       if (tab_.fsal) std::swap(K_[0], K_[static_cast<size_t>(tab_.stages - 1)]);

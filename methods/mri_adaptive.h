@@ -54,17 +54,40 @@
 // the stage end, ceil(dc_i m) steps per stage: with control off this is what MRIStep
 // 6.4.1 does with an ARKStep inner stepper at fixed step H/m, so (coupling, H, m,
 // inner_table) reproduce arkode-mri to rounding (tests/mri_adaptive_test.cc).
-// There is no implicit or exponential fast option yet: a stiff fast group makes the
-// explicit inner method take steps at its stability bound (the adaptive control finds
-// it), which is correct but costly.
+// Fast method (`inner` = dirk), for a stiff fast group: a diagonally implicit table
+// (`inner_table` esdirk32: Kennedy & Carpenter's ESDIRK 3(2) of ARK3(2)4L[2]SA; esdirk43:
+// the ESDIRK 4(3) of ARK4(3)6L[2]SA; both L-stable and stiffly accurate, first stage
+// explicit, so FSAL as above) on v' = g(t, v) = fF(t, v) + r(t), adaptive with the same I
+// controller or fixed (m), exactly as erk otherwise.  A stage with A_ii = gamma != 0:
+//   Y_i = b_i + h gamma g(t_k + c_i h, Y_i),  b_i = v + h sum_{j<i} A_ij K_j,
+//   K_i = (Y_i - b_i) / (h gamma)
+// (Shampine's choice for stiff problems: no extra evaluation, no amplified Newton error).
+// On a component partition fF is zero on the slow entries, so their Y_i = b_i + h gamma
+// r(t_i) is explicit; the fast entries are found by modified Newton,
+//   (I - h gamma J_FF) d = -(Y_F - b_F - h gamma g_F(t_i, Y)),  Y_F += d,
+// J_FF the fast block of the model's analytic Jacobian (on an additive split: dfF/dy
+// of the split over the whole state), dense (at most kMaxDirkFastStates fast states).
+// Convergence as ARKODE's Newton: del = || d || in the fast norm, rate
+// crate = max(0.3 crate, del / del_prev), converged when del min(1, crate) <= 0.1,
+// divergence when del > 2.3 del_prev, at most 3 iterations (10 with fixed steps, whose
+// Newton norm is rtol = 1e-10, atol = 1e-12 so that its error stays below the method's).
+// J_FF is refreshed every 20 accepted inner steps and after a failed Newton solve
+// (then the step is retried with the new J_FF, and with h / 4 if it fails again:
+// a convergence failure); I - h gamma J_FF is refactored when h gamma has moved by
+// more than 20 % (ARKODE's msbp and dgmax).  With a dissipative J_FF the step is
+// stable for any h (L-stable), so the inner step follows accuracy, not the 2 tau_m
+// bound of the explicit tables on the rotor lag.
 //
 // Counters: steps_slow / steps_slow_rejected, steps_fast / steps_fast_rejected (accepted
 // and rejected steps of each level), error_test_failures = both rejections; slow calls:
 // F_0 once per accepted step (kept across a rejection) and F_1 .. F_{s-2} per attempt
 // (plus two for the starting-step estimate); fast calls one per inner stage (FSAL
-// saves one per accepted adaptive step).
+// saves one per accepted adaptive step), dirk: one per Newton iteration.  dirk also
+// counts jacobian_evals, linear_setups (LU factorisations), linear_solves (Newton
+// iterations, as SUNDIALS' nonlinear iterations) and convergence_failures.
 // Nothing is allocated per step: every vector is sized at construction.
 
+#include <Eigen/Dense>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,9 +100,12 @@ namespace quadmr {
 
 enum class MriController { kDecoupled, kHtol, kOff };
 
+// inner = dirk keeps I - h gamma J_FF dense; beyond this many fast states it is refused.
+inline constexpr int kMaxDirkFastStates = 512;
+
 struct MriAdaptiveSettings {
   const MriGarkCoupling* coupling = nullptr;
-  const InnerRkTable* inner = nullptr;
+  const InnerRkTable* inner = nullptr;  // explicit: inner = erk; implicit: inner = dirk
   MriController controller = MriController::kDecoupled;
   double H = 0.0;  // controller off: the fixed slow step
   int m = 0;       // > 0: fixed inner steps h = H/m; 0: adaptive inner method
@@ -130,6 +156,14 @@ class MriAdaptive final : public Integrator<N> {
   // the embedded error estimate (weighted RMS over the fast components) when `estimate`.
   double InnerStep(double tk, double h, double ta, double span, const State& v, bool estimate);
   void Forced(double t, double ta, double span, const State& v, State& k);
+  // r(t) = sum_k theta^k R_k into `r`.
+  void Forcing(double t, double ta, double span, State& r) const;
+  // DIRK stage i (A_ii != 0) at t_i: stage_ holds b_i on entry and Y_i on return, K_[i]
+  // its derivative.  False when Newton does not converge (newton_failed_ set).
+  bool ImplicitStage(int i, double ti, double h, double ta, double span, const State& v);
+  void RefreshJacobian(double t, const State& v);
+  void Factor(double hg);
+  double NewtonNorm(const Eigen::VectorXd& d, const State& v) const;
   double InitialSlowStep(double t, const State& y, double tout);
   void UpdateToleranceFactor();
   double SlowNorm(const State& x, const State& scale_from) const;
@@ -152,6 +186,21 @@ class MriAdaptive final : public Integrator<N> {
   double tolfac_ = 1.0;     // fast tolerances = tolfac_ * (rtol, atol)
   double fast_err_sum_ = 0.0;  // accepted inner estimates of the current slow attempt
   bool accumulate_ = true;     // false during the embedding's extra fast solve
+  // inner = dirk: the Jacobian, its fast block, the Newton matrix and its LU, the
+  // residual and update on the fast entries (sized at construction), the entries
+  // outside the fast group, and the Newton bookkeeping.
+  bool implicit_ = false;
+  std::vector<int> other_index_;
+  Matrix<N> jac_;
+  Eigen::MatrixXd jff_, newton_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  Eigen::VectorXd res_, delta_;
+  State r_now_, predictor_;
+  double lu_hg_ = 0.0;        // h gamma of the factorisation (0: none)
+  bool have_jac_ = false;
+  bool jac_fresh_ = false;    // J_FF evaluated at the current inner step's start
+  int steps_since_jac_ = 0;
+  bool newton_failed_ = false;
 };
 
 // The registry's factory (integrator_registry.cc).

@@ -176,6 +176,52 @@ InnerRkTable Dp54() {
   return t;
 }
 
+// Kennedy & Carpenter's ESDIRK 3(2) of ARK3(2)4L[2]SA (Appl. Numer. Math. 44 (2003)
+// 139-181): L-stable, stiffly accurate (A's last row = b, so the solution is the last
+// stage and its derivative the next step's first, explicit, stage), gamma = 0.4358665...;
+// SUNDIALS 6.4.1's ARKODE_ARK324L2SA_DIRK_4_2_3 to the last digit.
+InnerRkTable Esdirk32() {
+  InnerRkTable t;
+  t.name = "esdirk32";
+  t.order = 3;
+  t.embedding_order = 2;
+  t.stages = 4;
+  t.fsal = true;
+  t.implicit = true;
+  const double g = 0.435866521508459;
+  t.c = {0.0, 0.87173304301691801, 0.59999999999999998, 1.0};
+  t.A[1] = {g, g};
+  t.A[2] = {0.25764824606642722, -0.093514767574886248, g};
+  t.A[3] = {0.18764102434672383, -0.59529747357695495, 0.97178992772177208, g};
+  t.b = t.A[3];
+  t.bhat = {0.21474028622338914, -0.4851622638849391, 0.86872500252038753, 0.40169697514116243};
+  return t;
+}
+
+// The ESDIRK 4(3) of Kennedy & Carpenter's ARK4(3)6L[2]SA (same paper): L-stable,
+// stiffly accurate, gamma = 1/4; SUNDIALS 6.4.1's ARKODE_ARK436L2SA_DIRK_6_3_4.
+InnerRkTable Esdirk43() {
+  InnerRkTable t;
+  t.name = "esdirk43";
+  t.order = 4;
+  t.embedding_order = 3;
+  t.stages = 6;
+  t.fsal = true;
+  t.implicit = true;
+  t.c = {0.0, 0.5, 0.33200000000000002, 0.62, 0.84999999999999998, 1.0};
+  t.A[1] = {0.25, 0.25};
+  t.A[2] = {0.13777600000000001, -0.055775999999999999, 0.25};
+  t.A[3] = {0.14463686602698217, -0.22393190761334475, 0.44929504158636258, 0.25};
+  t.A[4] = {0.098258783283564771, -0.59154424281967044, 0.81012105382829958,
+            0.28316440570780599,  0.25};
+  t.A[5] = {0.15791629516167136, 0.0, 0.18675894052400077, 0.68056529530933463,
+            -0.27524053099500667, 0.25};
+  t.b = t.A[5];
+  t.bhat = {0.15471180076321217, 0.0,  0.18920519166068023, 0.70204537122892186,
+            -0.31918739906357912, 0.27322503541076487};
+  return t;
+}
+
 std::string StripPrefix(std::string s) {
   for (const char* prefix : {"ARKODE_", "MRI_GARK_"})
     if (s.rfind(prefix, 0) == 0) s = s.substr(std::string(prefix).size());
@@ -190,7 +236,8 @@ const std::vector<MriGarkCoupling>& MriGarkCouplings() {
 }
 
 const std::vector<InnerRkTable>& InnerRkTables() {
-  static const std::vector<InnerRkTable> tables = {Rk3(), Rk4(), Bs32(), Dp54()};
+  static const std::vector<InnerRkTable> tables = {Rk3(), Rk4(), Bs32(), Dp54(),
+                                                   Esdirk32(), Esdirk43()};
   return tables;
 }
 

@@ -3,7 +3,8 @@
 // MRI-GARK couplings with their embeddings, and the inner explicit Runge-Kutta tables.
 // Plain data, checked by tests/mri_adaptive_test.cc against SUNDIALS 6.4.1 (the method
 // rows of ERK33a and ERK45a; ERK22b's rows against MRIStepCoupling_MIStoMRI of the
-// Heun-Euler table; the inner tables against ARKodeButcherTable_LoadERK).
+// Heun-Euler table; the inner tables against ARKodeButcherTable_LoadERK and
+// ARKodeButcherTable_LoadDIRK).
 
 #include <array>
 #include <string>
@@ -37,14 +38,17 @@ struct MriGarkCoupling {
   std::array<std::array<std::array<double, kMaxStages>, kMaxStages + 1>, 2> W{};
 };
 
-// An explicit Runge-Kutta table for the fast ODE, with an embedding where it has one.
+// A Runge-Kutta table for the fast ODE, with an embedding where it has one: explicit
+// (A strictly lower triangular) or diagonally implicit (`implicit`: A lower triangular,
+// a stage with A_ii != 0 is solved by Newton; methods/mri_adaptive.h, inner = dirk).
 struct InnerRkTable {
   static constexpr int kMaxStages = 7;
-  std::string name;          // "rk3", "rk4", "bs32", "dp54"
+  std::string name;          // "rk3", "rk4", "bs32", "dp54"; implicit: "esdirk32", "esdirk43"
   int order = 0;             // of b
   int embedding_order = 0;   // of bhat; 0: no embedding (fixed step only)
   int stages = 0;
   bool fsal = false;  // last stage at c = 1 with A's last row = b: reused as the next first
+  bool implicit = false;  // a DIRK table (A_ii read); else explicit
   std::array<double, kMaxStages> c{}, b{}, bhat{};
   std::array<std::array<double, kMaxStages>, kMaxStages> A{};
 };

@@ -10,9 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include <arkode/arkode_butcher_dirk.h>
 #include <arkode/arkode_butcher_erk.h>
 #include <arkode/arkode_mristep.h>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "kpr_setup.h"
@@ -91,6 +93,31 @@ TEST(MriAdaptiveTables, InnerPairsEqualSundialsErkTables) {
       EXPECT_NEAR(t.bhat[i], b->d[i], 1e-15) << name;
       for (int j = 0; j < t.stages; ++j) EXPECT_NEAR(t.A[i][j], b->A[i][j], 1e-14) << name;
     }
+    ARKodeButcherTable_Free(b);
+  }
+}
+
+TEST(MriAdaptiveTables, ImplicitInnerPairsEqualSundialsDirkTables) {
+  const std::pair<const char*, int> pairs[] = {{"esdirk32", ARKODE_ARK324L2SA_DIRK_4_2_3},
+                                               {"esdirk43", ARKODE_ARK436L2SA_DIRK_6_3_4}};
+  for (const auto& [name, id] : pairs) {
+    const InnerRkTable& t = *FindInnerRkTable(name);
+    ARKodeButcherTable b = ARKodeButcherTable_LoadDIRK(static_cast<ARKODE_DIRKTableID>(id));
+    ASSERT_TRUE(t.implicit) << name;
+    ASSERT_EQ(t.stages, b->stages) << name;
+    EXPECT_EQ(t.order, b->q) << name;
+    EXPECT_EQ(t.embedding_order, b->p) << name;
+    for (int i = 0; i < t.stages; ++i) {
+      EXPECT_EQ(t.c[i], b->c[i]) << name;
+      EXPECT_EQ(t.b[i], b->b[i]) << name;
+      EXPECT_EQ(t.bhat[i], b->d[i]) << name;
+      for (int j = 0; j < t.stages; ++j) EXPECT_EQ(t.A[i][j], b->A[i][j]) << name;
+    }
+    // What the driver relies on: an explicit first stage and a stiffly accurate last
+    // row, so FSAL holds.
+    EXPECT_EQ(t.A[0][0], 0.0) << name;
+    EXPECT_EQ(t.c[t.stages - 1], 1.0) << name;
+    EXPECT_TRUE(t.fsal) << name;
     ARKodeButcherTable_Free(b);
   }
 }
@@ -268,6 +295,168 @@ TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
   }
 }
 
+// --- inner = dirk: the implicit inner method for a stiff fast group ------------------
+
+// Error at t = 1 of ERK45a (order 4) at control off with m fixed inner steps of an
+// implicit table: with the inner error dominant the observed order is the table's.
+double KprDirkFixedError(const char* coupling, const char* table, double H, int m) {
+  MriAdaptiveSettings s;
+  s.coupling = FindMriGarkCoupling(coupling);
+  s.inner = FindInnerRkTable(table);
+  s.controller = MriController::kOff;
+  s.H = H;
+  s.m = m;
+  MriAdaptive<2> integrator(Kpr(), KprSplit(), s);
+  const std::vector<double> times = Grid(0.1, 10);
+  const double e = MaxError(RunKpr(integrator, times), times);
+  const RunStats& st = integrator.stats();
+  EXPECT_GT(st.jacobian_evals, 0);
+  EXPECT_GT(st.linear_setups, 0);
+  EXPECT_GE(st.linear_solves, st.steps_fast) << "at least one Newton iteration per step";
+  EXPECT_EQ(st.convergence_failures, 0);
+  return e;
+}
+
+TEST(MriAdaptiveDirk, ObservedOrderOfTheImplicitInnerTablesOnKpr) {
+  struct Case { const char* coupling; const char* table; int m; int order; };
+  for (const Case c : {Case{"ERK45a", "esdirk32", 1, 3}, Case{"ERK45a", "esdirk43", 1, 4}}) {
+    const double e1 = KprDirkFixedError(c.coupling, c.table, 0.005, c.m);
+    const double e2 = KprDirkFixedError(c.coupling, c.table, 0.0025, c.m);
+    EXPECT_NEAR(std::log2(e1 / e2), c.order, 0.3)
+        << c.coupling << " / " << c.table << ": errors " << e1 << ", " << e2;
+  }
+}
+
+TEST(MriAdaptiveDirk, ErrorIsProportionalToToleranceOnKpr) {
+  for (const char* coupling : {"ERK33a", "ERK45a"}) {
+    SCOPED_TRACE(coupling);
+    std::vector<double> err;
+    for (double tol : kTolerances) {
+      IntegratorOptions o;
+      o.name = "mri-adaptive";
+      o.coupling = coupling;
+      o.inner = "dirk";
+      o.rtol = o.atol = tol;
+      auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+      const std::vector<double> times = Grid(0.1, 20);
+      err.push_back(MaxError(RunKpr(*integrator, times), times));
+      const RunStats& s = integrator->stats();
+      EXPECT_GT(s.steps_fast, s.steps_slow);
+      EXPECT_GT(s.linear_solves, 0);
+      EXPECT_EQ(s.error_test_failures, s.steps_slow_rejected + s.steps_fast_rejected);
+    }
+    const double slope = Slope(kTolerances, err);
+    EXPECT_GT(slope, 0.75);
+    EXPECT_LT(slope, 1.25);
+    for (size_t k = 0; k < err.size(); ++k)
+      EXPECT_LT(err[k], 100 * kTolerances[k]) << "tol " << kTolerances[k];
+  }
+}
+
+// quadrotor-rotors with a stiff rotor lag (tau_m = 0.5 ms, separation ~140): the CVODE
+// reference, and the scaled max error of a run against it on the 0.1 s grid.
+struct StiffRotors {
+  static constexpr double kTau = 0.0005;
+  Registry reg = Registry::BuiltIn();
+  std::unique_ptr<Problem> problem = BuildProblem(
+      reg, ParseConfig(reg, LoadConfigTable(std::nullopt, {"model=quadrotor-rotors", "t_final=1",
+                                                           "params.tau_m=0.0005"})));
+  Partition rotors = reg.partition("quadrotor-rotors", "rotors");
+  RunResult exact = [this] {
+    IntegratorOptions ref;
+    ref.name = "cvode";
+    ref.rtol = ref.atol = 1e-12;
+    return problem->Simulate(ref, rotors, 0.1);
+  }();
+  double Error(const RunResult& r) const {
+    const Eigen::ArrayXd scale =
+        exact.y.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-3;
+    double e = 0.0;
+    for (Eigen::Index k = 0; k < r.y.rows(); ++k)
+      e = std::max(e, ((r.y.row(k) - exact.y.row(k)).transpose().array() / scale).abs().maxCoeff());
+    return e;
+  }
+};
+
+// Fixed inner steps H = 0.01, m = 2, so one step per ERK33a stage, h = H/3 = 6.7 tau_m: outside the explicit tables' stability
+// interval on the rotor lag (|h lambda| = 10 > 2.5), inside the L-stable ESDIRK's.
+TEST(MriAdaptiveDirk, StableWithFixedInnerStepsTenTimesTauOnStiffRotors) {
+  StiffRotors sr;
+  ASSERT_TRUE(sr.exact.status.ok) << sr.exact.status.reason;
+  auto fixed = [&](const char* inner) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.inner = inner;
+    o.H = 0.01;
+    o.m = 2;
+    return sr.problem->Simulate(o, sr.rotors, 0.1);
+  };
+  const RunResult erk = fixed("erk"), dirk = fixed("dirk");
+  // The explicit inner method blows up (or is far off).
+  EXPECT_TRUE(!erk.status.ok || sr.Error(erk) > 1.0) << sr.Error(erk);
+  ASSERT_TRUE(dirk.status.ok) << dirk.status.reason;
+  EXPECT_LT(sr.Error(dirk), 3e-2);  // measured 0.015: one inner step per stage
+  // 100 slow steps of ERK33a's 3 stage intervals, one inner step each (ceil(m dc) = 1).
+  EXPECT_EQ(dirk.stats.steps_fast, 100 * 3);
+}
+
+// Adaptive at rtol = atol = 1e-3: the dirk inner steps follow accuracy, far above the
+// explicit bound h < ~2.5 tau_m, and the explicit pair needs several times more steps
+// (measured: 109 against 1430, mean dirk step 24 tau_m; at 1e-6 953 against 1894, the
+// dirk step then set by accuracy at 2.8 tau_m).
+TEST(MriAdaptiveDirk, AdaptiveInnerStepsFarAboveTauOnStiffRotors) {
+  StiffRotors sr;
+  ASSERT_TRUE(sr.exact.status.ok) << sr.exact.status.reason;
+  auto adaptive = [&](const char* inner) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.inner = inner;
+    o.rtol = o.atol = 1e-3;
+    return sr.problem->Simulate(o, sr.rotors, 0.1);
+  };
+  const RunResult erk = adaptive("erk"), dirk = adaptive("dirk");
+  ASSERT_TRUE(erk.status.ok) << erk.status.reason;
+  ASSERT_TRUE(dirk.status.ok) << dirk.status.reason;
+  // ERK33a's inner solves cover 4/3 of the span per slow step (the embedding's third).
+  const double mean_h = (4.0 / 3.0) * 1.0 / static_cast<double>(dirk.stats.steps_fast);
+  EXPECT_GT(mean_h, 10 * StiffRotors::kTau) << dirk.stats.steps_fast << " inner steps";
+  EXPECT_GT(erk.stats.steps_fast, 5 * dirk.stats.steps_fast);
+  EXPECT_LT(sr.Error(dirk), 1e-2);
+  EXPECT_LE(sr.Error(dirk), sr.Error(erk));
+  EXPECT_GT(dirk.stats.jacobian_evals, 0);
+  EXPECT_GE(dirk.stats.linear_solves, dirk.stats.steps_fast);
+  std::printf("stiff rotors, tol 1e-3: erk %lld inner steps (%lld rejected), error %.3g; "
+              "dirk %lld (%lld rejected, %lld Newton iterations, %lld Jacobians, %lld "
+              "convergence failures), error %.3g; slow steps %lld / %lld\n",
+              static_cast<long long>(erk.stats.steps_fast),
+              static_cast<long long>(erk.stats.steps_fast_rejected), sr.Error(erk),
+              static_cast<long long>(dirk.stats.steps_fast),
+              static_cast<long long>(dirk.stats.steps_fast_rejected),
+              static_cast<long long>(dirk.stats.linear_solves),
+              static_cast<long long>(dirk.stats.jacobian_evals),
+              static_cast<long long>(dirk.stats.convergence_failures), sr.Error(dirk),
+              static_cast<long long>(erk.stats.steps_slow),
+              static_cast<long long>(dirk.stats.steps_slow));
+}
+
+TEST(MriAdaptiveDirk, ErrorIsProportionalToToleranceOnStiffRotors) {
+  StiffRotors sr;
+  ASSERT_TRUE(sr.exact.status.ok) << sr.exact.status.reason;
+  std::vector<double> err;
+  for (double tol : kTolerances) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.inner = "dirk";
+    o.rtol = o.atol = tol;
+    const RunResult r = sr.problem->Simulate(o, sr.rotors, 0.1);
+    ASSERT_TRUE(r.status.ok) << r.status.reason;
+    err.push_back(sr.Error(r));
+  }
+  const double slope = Slope(kTolerances, err);
+  EXPECT_GT(slope, 0.75) << ::testing::PrintToString(err);
+  EXPECT_LT(slope, 1.25) << ::testing::PrintToString(err);
+}
+
 TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
   auto error_of = [](IntegratorOptions o) {
     o.name = "mri-adaptive";
@@ -283,8 +472,21 @@ TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
   EXPECT_NE(error_of(o).find("integrator.controller"), std::string::npos) << error_of(o);
   EXPECT_NE(error_of(o).find("decoupled"), std::string::npos) << error_of(o);
   o = {};
+  o.inner = "exp";
+  EXPECT_NE(error_of(o).find("integrator.inner: unknown value 'exp'"), std::string::npos)
+      << error_of(o);
+  EXPECT_NE(error_of(o).find("dirk"), std::string::npos) << error_of(o);
+  o = {};
   o.inner = "dirk";
-  EXPECT_NE(error_of(o).find("integrator.inner"), std::string::npos) << error_of(o);
+  o.inner_table = "bs32";  // an explicit table for the implicit inner method
+  EXPECT_NE(error_of(o).find("integrator.inner_table (inner = dirk): unknown value 'bs32'"),
+            std::string::npos)
+      << error_of(o);
+  EXPECT_NE(error_of(o).find("esdirk32"), std::string::npos) << error_of(o);
+  o = {};
+  o.inner_table = "esdirk32";  // an implicit table needs inner = dirk
+  EXPECT_NE(error_of(o).find("integrator.inner_table (inner = erk)"), std::string::npos)
+      << error_of(o);
   o = {};
   o.inner_table = "rk4";  // adaptive inner needs an embedding
   EXPECT_NE(error_of(o).find("integrator.inner_table: rk4 has no embedded"), std::string::npos)
