@@ -181,13 +181,16 @@ const std::vector<Entry>& Entries() {
         {{"mri-adaptive",
           "hand-written explicit MRI-GARK (ERK22b, ERK33a, ERK45a as published with SUNDIALS "
           "7.2) with the embedded slow error estimate: slow step by the decoupled I controller "
-          "from rtol/atol, fast group by an adaptive embedded explicit pair (or m fixed inner "
-          "steps H/m); controller = off with H: fixed slow step (equals arkode-mri)",
+          "from rtol/atol, fast group by an adaptive embedded explicit pair (inner = erk) or, "
+          "for a stiff fast group, an L-stable ESDIRK pair with Newton on the fast block of "
+          "the analytic Jacobian (inner = dirk, dense), or m fixed inner steps H/m; "
+          "controller = off with H: fixed slow step (equals arkode-mri)",
           {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
           "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, inner = erk, "
           "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or htol: the fast tolerance adapted too; off); "
           "H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any of rk3, "
-          "rk4, bs32, dp54 with m)",
+          "rk4, bs32, dp54 with m); inner = dirk: inner_table = esdirk32 (order <= 3) or "
+          "esdirk43 (order 4), Newton as ARKODE's (3 iterations, J_FF every 20 steps)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},

@@ -64,7 +64,7 @@ constexpr const char* kModel = "quadrotor-rotors";
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 const std::vector<std::string>& MethodKeys() {
-  static const std::vector<std::string> keys = {"coupling", "fast_step", "inner_table",
+  static const std::vector<std::string> keys = {"coupling", "fast_step", "inner", "inner_table",
                                                 "linear_solver", "m", "method", "partition",
                                                 "table"};
   return keys;
@@ -109,6 +109,9 @@ std::vector<std::string> DefaultMethods(bool quick) {
                               p, m));
   }
   v.push_back("mri-adaptive partition=rotors");  // adaptive slow and fast steps (issue 21)
+  // Its implicit inner method (ESDIRK, Newton on the fast Jacobian block): the inner
+  // step follows accuracy, not the explicit bound ~2 tau_m on the rotor lag.
+  for (const auto& p : parts) v.push_back(fmt::format("mri-adaptive partition={} inner=dirk", p));
   return v;
 }
 
@@ -123,6 +126,7 @@ void SetKey(MethodSpec& s, const std::string& field, const std::string& key,
     s.m = static_cast<int>(m);
   } else if (key == "coupling") s.base.coupling = value;
   else if (key == "inner_table") s.base.inner_table = value;
+  else if (key == "inner") s.base.inner = value;
   else if (key == "table") s.base.table = value;
   else if (key == "method") s.base.method = value;
   else if (key == "linear_solver") s.base.linear_solver = value;

@@ -141,6 +141,46 @@ INSTANTIATE_TEST_SUITE_P(Registry, EveryIntegrator, ::testing::ValuesIn(Integrat
                            return n;
                          });
 
+// Integrator variants that are options of a registered name, not names of their own, keep
+// the same contract: mri-adaptive's implicit inner method (inner = dirk) on linear3.
+TEST(IntegratorVariant, MriAdaptiveDirkInnerKeepsTheContract) {
+  Linear3Problem lp;
+  auto fixed = [](double H) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.inner = "dirk";
+    o.H = H;
+    return o;
+  };
+  // Order: ERK33a with esdirk32 (both 3).
+  const RunResult coarse = lp.problem.Simulate(fixed(0.04), lp.partition, 0.2);
+  const RunResult fine = lp.problem.Simulate(fixed(0.02), lp.partition, 0.2);
+  ASSERT_TRUE(coarse.status.ok && fine.status.ok) << coarse.status.reason << fine.status.reason;
+  EXPECT_NEAR(std::log2(MaxError(lp, coarse) / MaxError(lp, fine)), 3.0, 0.3)
+      << "errors " << MaxError(lp, coarse) << ", " << MaxError(lp, fine);
+  // Statistics: the groups counted as for every multirate method; Newton counted.
+  const RunStats& s = fine.stats;
+  EXPECT_EQ(s.rhs_components_fast, s.rhs_calls_full + s.rhs_calls_fast);
+  EXPECT_EQ(s.rhs_components_slow, (s.rhs_calls_full + s.rhs_calls_slow) * 2);
+  EXPECT_EQ(s.steps_slow, 50);  // t in [0, 1] at H = 0.02
+  EXPECT_GE(s.steps_fast, s.steps_slow);
+  EXPECT_GT(s.jacobian_evals, 0);
+  EXPECT_GE(s.linear_solves, s.steps_fast);
+  // Adaptive: four decades of tolerance buy at least two of error.
+  auto at = [&](double tol) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.inner = "dirk";
+    o.rtol = o.atol = tol;
+    const RunResult r = lp.problem.Simulate(o, lp.partition, 0.2);
+    EXPECT_TRUE(r.status.ok) << r.status.reason;
+    return MaxError(lp, r);
+  };
+  const double loose = at(1e-5), tight = at(1e-9);
+  EXPECT_LT(loose, 1e-3);
+  EXPECT_LT(tight, loose / 100);
+}
+
 // --- every registered model ---------------------------------------------------------
 
 class EveryModel : public ::testing::TestWithParam<std::string> {
@@ -263,6 +303,59 @@ TEST_P(EveryModel, ArkodeMriWithImplicitPartsConvergesOrIsRefusedWithAReason) {
       EXPECT_GT(std::log2(error[0] / error[1]), c.order - 0.5)
           << "errors " << error[0] << ", " << error[1];
     }
+  }
+}
+
+// mri-adaptive with the implicit inner method (inner = dirk, Newton on the fast
+// Jacobian block) on every registered partition with a fast group: at control off
+// (ERK33a, esdirk32, m = 4) its error against CVODE over ten slow steps shrinks at
+// order 3 when H halves (unless both already sit below 1e-9), and adaptive at 1e-6
+// it runs; a split without dfF/dy is refused up front with a one-line reason.
+TEST_P(EveryModel, MriAdaptiveWithTheImplicitInnerMethodConvergesOrIsRefused) {
+  IntegratorOptions reference;
+  reference.name = "cvode";
+  reference.rtol = reference.atol = 1e-12;
+  const double H = 0.004, t0 = problem->t0();
+  const OutputGrid grid = MakeOutputGrid(t0, t0 + 10 * H, 5 * H, H / 2);
+  const RunResult exact =
+      problem->Prepare(reference, Partition{"none", problem->dim(), 0})->Run(grid);
+  ASSERT_TRUE(exact.status.ok) << exact.status.reason;
+  const double scale = std::max(1.0, exact.y.cwiseAbs().maxCoeff());
+  for (const auto& name : registry.partition_names(GetParam())) {
+    const Partition p = registry.partition(GetParam(), name);
+    if (p.fast_count() == 0 && !p.is_additive_split()) continue;
+    SCOPED_TRACE(name);
+    auto options = [](std::optional<double> step) {
+      IntegratorOptions o;
+      o.name = "mri-adaptive";
+      o.inner = "dirk";
+      if (step) o.H = *step;
+      else o.rtol = o.atol = 1e-6;
+      return o;
+    };
+    std::unique_ptr<PreparedRun> run;
+    try {
+      run = problem->Prepare(options(H), p);
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_TRUE(p.is_additive_split()) << msg;
+      EXPECT_NE(msg.find("supplies none"), std::string::npos) << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+      continue;
+    }
+    double error[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const RunResult r = problem->Prepare(options(H / (1 << k)), p)->Run(grid);
+      ASSERT_TRUE(r.status.ok) << r.status.reason;
+      ASSERT_EQ(r.y.rows(), exact.y.rows());
+      error[k] = (r.y - exact.y).cwiseAbs().maxCoeff() / scale;
+      EXPECT_GT(r.stats.jacobian_evals, 0);
+      EXPECT_GT(r.stats.linear_solves, 0);
+    }
+    const RunResult adaptive = problem->Prepare(options(std::nullopt), p)->Run(grid);
+    EXPECT_TRUE(adaptive.status.ok) << adaptive.status.reason;
+    if (error[0] < 1e-9 && error[1] < 1e-9) continue;
+    EXPECT_GT(std::log2(error[0] / error[1]), 2.5) << "errors " << error[0] << ", " << error[1];
   }
 }
 
