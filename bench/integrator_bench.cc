@@ -106,6 +106,10 @@ std::vector<Case> RunCases() {
   IntegratorOptions mra = Options("mri-adaptive");
   mra.rtol = mra.atol = 1e-8;
   cases.push_back({"mri-adaptive_ERK33a_1e-8", mra, "paper"});
+  // Its implicit inner method (ESDIRK 3(2), Newton on the fast Jacobian block) beside it.
+  IntegratorOptions mra_dirk = mra;
+  mra_dirk.inner = "dirk";
+  cases.push_back({"mri-adaptive_ERK33a_dirk_1e-8", mra_dirk, "paper"});
   return cases;
 }
 
