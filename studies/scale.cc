@@ -1,7 +1,8 @@
 // Study `scale` (SPEC 4.9): the swarm of SPEC 1.7 from one vehicle to many, for every
 // integrator that applies: rk4, arkode-erk (adaptive), mr-euler-forward, arkode-mri
 // and mri-adaptive (adaptive, at rtol) on the `paper` partition of every vehicle, cvode
-// with dense, klu and gmres.  For each (N, method): wall and CPU time of one run, its set-up (problem,
+// with dense, klu and gmres, and arkode-imex (the `paper` fast group of every vehicle
+// implicit, selected by its traits) with the same three solvers.  For each (N, method): wall and CPU time of one run, its set-up (problem,
 // pattern, integrator), cost per vehicle-step and per vehicle, RHS evaluations per
 // vehicle, the Jacobian's non-zeros and the process's peak memory (getrusage).  Dense
 // runs to N = dense_max_N (its cost grows as N^3); above it a row says why not, and
@@ -74,6 +75,19 @@ std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
     cv.rtol = cv.atol = st.rtol;
     cv.linear_solver = ls;
     v.push_back({std::string("cvode/") + ls, ls, cv, "none"});
+  }
+  // The single-rate additive (IMEX) methods, by their traits (arkode-imex): the `paper`
+  // fast group of every vehicle implicit, with the same three linear solvers as cvode.
+  for (const auto& info : IntegratorCatalog()) {
+    if (!(info.traits.additive && info.traits.adaptive && !info.traits.multirate &&
+          info.takes("linear_solver")))
+      continue;
+    for (const char* ls : {"dense", "klu", "gmres"}) {
+      IntegratorOptions o = opts(info.name);
+      o.rtol = o.atol = st.rtol;
+      o.linear_solver = ls;
+      v.push_back({info.name + "/" + ls, ls, o, "paper"});
+    }
   }
   return v;
 }

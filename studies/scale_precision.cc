@@ -41,7 +41,8 @@ IntegratorOptions Named(const char* name) {
 }
 
 // rk4 over h; mr-euler-forward on every vehicle's `paper` over H (m fixed); arkode-erk,
-// mri-adaptive (on `paper`) and cvode (klu, gmres) over rtol = atol.  Dense is left out: at N = 1000 its LU is
+// mri-adaptive (on `paper`) and cvode (klu, gmres) over rtol = atol; arkode-imex (klu,
+// gmres; on `paper`) over precision_imex_rtol.  Dense is left out: at N = 1000 its LU is
 // what the cost study already shows does not scale.
 std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Partition& none,
                                       const Partition& paper) {
@@ -75,6 +76,22 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                        o.linear_solver = ls;
                        return o;
                      }});
+  // The single-rate additive (IMEX) methods by their traits (arkode-imex), `paper` fast
+  // group implicit, klu and gmres as cvode, over their own tolerances (precision_imex_rtol).
+  for (const auto& info : IntegratorCatalog()) {
+    if (!(info.traits.additive && info.traits.adaptive && !info.traits.multirate &&
+          info.takes("linear_solver")))
+      continue;
+    for (const char* ls : {"klu", "gmres"})
+      lines.push_back({info.name + "/" + ls, paper, 1, "rtol", st.imex_rtol,
+                       [name = info.name, ls](double tol) {
+                         IntegratorOptions o;
+                         o.name = name;
+                         o.rtol = o.atol = tol;
+                         o.linear_solver = ls;
+                         return o;
+                       }});
+  }
   return lines;
 }
 
@@ -161,6 +178,7 @@ ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
   st.H = s.Numbers("precision_H", {0.02, 0.01, 0.005});
   st.rtol = s.Numbers("precision_rtol", ctx.quick ? std::vector<double>{1e-4, 1e-6}
                                                   : std::vector<double>{1e-4, 1e-6, 1e-8});
+  st.imex_rtol = s.Numbers("precision_imex_rtol", st.rtol);
   const std::string bad = CheckSwarmParams(st.N, 2, 0.2, 2.0);
   if (!bad.empty()) throw InputError("scale.precision_N: " + bad);
   if (!(st.t_final > 0) || !(st.output_dt > 0) || st.output_dt > st.t_final || st.runs < 1 ||
@@ -169,6 +187,9 @@ ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
                      "precision_m >= 1 and precision_reference_rtol in (0, 1)");
   for (double tol : st.rtol)
     if (!(tol > 0 && tol < 1)) throw InputError(fmt::format("scale.precision_rtol: {} is not in (0, 1)", tol));
+  for (double tol : st.imex_rtol)
+    if (!(tol > 0 && tol < 1))
+      throw InputError(fmt::format("scale.precision_imex_rtol: {} is not in (0, 1)", tol));
   RequireOnGrid("precision_h", st.h, st.output_dt);
   RequireOnGrid("precision_H", st.H, st.output_dt);
   RequirePrecisionWork(PrecisionConfig(ctx, st), st);
@@ -237,7 +258,7 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
 
 const std::vector<std::string>& ScalePrecisionKeys() {
   static const std::vector<std::string> keys = {
-      "precision_H",    "precision_N",    "precision_h",       "precision_m",
+      "precision_H",    "precision_N",    "precision_h",       "precision_imex_rtol", "precision_m",
       "precision_output_dt", "precision_reference_rtol", "precision_rtol", "precision_runs",
       "precision_t_final"};
   return keys;

@@ -2,7 +2,8 @@
 // Study `scale`, part two (SPEC 4.9, issue 15): the work-precision of the swarm at one
 // size (N = 1000; --quick: N = 100 over a shorter span, so that CI can run it).  Per
 // integrator a short sweep of its step or tolerance (rk4 over h, mr-euler-forward on
-// `paper` over H with m = 4, arkode-erk and cvode with klu and gmres over rtol = atol),
+// `paper` over H with m = 4, arkode-erk and cvode with klu and gmres over rtol = atol,
+// arkode-imex on `paper` with klu and gmres over precision_imex_rtol),
 // each point's SPEC 3 global state error and e_pos against a tight reference (cvode with
 // klu at reference_rtol), its cost (wall time: minimum, and the median of interleaved
 // runs with its 95 % interval; RHS component evaluations) and its CVODE counters, in
@@ -20,6 +21,7 @@ struct ScalePrecisionSettings {
   double t_final = 5.0, output_dt = 0.5, reference_rtol = 1e-12;
   int runs = 3, m = 4;
   std::vector<double> h, H, rtol;
+  std::vector<double> imex_rtol;  // arkode-imex's own sweep (default: rtol's)
 };
 
 // Reads [scale] precision_* keys and checks them (work bounded by the limits) before

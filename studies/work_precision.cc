@@ -19,7 +19,11 @@
 // cvode/<method> (over rtol); the hand-written adaptive multirate methods (traits
 // hand_written, adaptive, multirate: mri-adaptive) as <name>/<coupling> for the couplings
 // of adaptive_mr_couplings on the partitions of mri_partitions (over rtol = atol,
-// adaptive_mr_rtol).  A failed point keeps its status and reason.
+// adaptive_mr_rtol), with "/dirk" for the implicit inner method (adaptive_mr_inner);
+// the single-rate additive methods (traits additive, adaptive, not multirate:
+// arkode-imex) as <name>/<table> for the tables of imex_tables on the partitions of
+// imex_partitions (default: mri_partitions'), over rtol = atol (imex_rtol).  A failed
+// point keeps its status and reason.
 //
 // e_pos: SPEC 3's max position relative error against the same exact reference on the
 // same output grid (the method's own output mesh), so that the curves can be drawn in
@@ -157,8 +161,10 @@ void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
 // The fixed keys, then one step sweep per registered single-rate method (`heun_h`).
 const std::vector<std::string>& WorkPrecisionSettingsKeys() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k = {"adaptive_mr_couplings", "adaptive_mr_rtol",
-                                   "cvode_methods", "cvode_rtol", "erk_rtol", "erk_tables",
+    std::vector<std::string> k = {"adaptive_mr_couplings", "adaptive_mr_inner",
+                                   "adaptive_mr_rtol", "cvode_methods", "cvode_rtol",
+                                   "erk_rtol", "erk_tables", "imex_partitions", "imex_rtol",
+                                   "imex_tables",
                                    "kpr_examples_dir", "kpr_h", "kpr_m", "lowest_decade",
                                    "mr_H", "mr_m", "mr_strategies", "mri_H", "mri_couplings",
                                    "mri_inner_table", "mri_m", "mri_partitions", "output_dt",
@@ -176,8 +182,8 @@ namespace {
 // The sweeps of [work-precision] with their defaults (--quick: two points each).
 struct Sweeps {
   std::vector<std::vector<double>> single_h;  // per SingleRateFixedStepMethods()
-  std::vector<double> mr_H, erk_rtol, mri_H, cvode_rtol, adaptive_mr_rtol;
-  std::vector<std::string> adaptive_mr_couplings;
+  std::vector<double> mr_H, erk_rtol, mri_H, cvode_rtol, adaptive_mr_rtol, imex_rtol;
+  std::vector<std::string> adaptive_mr_couplings, adaptive_mr_inner, imex_tables, imex_partitions;
   std::vector<int> mr_m;
   int mri_m = 4;
   std::vector<std::string> strategies, erk_tables, mri_couplings, cvode_methods, mri_partitions;
@@ -222,6 +228,10 @@ Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
   w.adaptive_mr_rtol =
       s.Numbers("adaptive_mr_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
   w.adaptive_mr_couplings = s.Strings("adaptive_mr_couplings", {"ERK33a", "ERK45a"});
+  // The inner methods of mri-adaptive: the explicit pair, and the implicit one (dirk).
+  w.adaptive_mr_inner = s.Strings("adaptive_mr_inner", {"erk", "dirk"});
+  w.imex_tables = s.Strings("imex_tables", {"ARK324L2SA", "ARK436L2SA"});
+  w.imex_rtol = s.Numbers("imex_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
   w.cvode_methods = s.Strings("cvode_methods", {"BDF"});
   w.cvode_rtol = s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
   // Partitions: every registered one for the multirate Euler lines; MRIStep on all but
@@ -235,6 +245,8 @@ Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
   for (auto& name : SplitPartitionNames(ctx.registry.model(ctx.config.model)))
     mri_default.push_back(std::move(name));
   w.mri_partitions = s.Strings("mri_partitions", mri_default);
+  // arkode-imex: the fast group implicit, so the same partitions as MRIStep.
+  w.imex_partitions = s.Strings("imex_partitions", mri_default);
   return w;
 }
 
@@ -326,20 +338,54 @@ void AddAdaptiveMultirateLines(const StudyContext& ctx, const Sweeps& w, const A
     if (!(t.hand_written && t.adaptive && t.multirate)) continue;
     const std::vector<std::string> couplings =
         info.takes("coupling") ? w.adaptive_mr_couplings : std::vector<std::string>{""};
+    const std::vector<std::string> inners =
+        info.takes("inner") ? w.adaptive_mr_inner : std::vector<std::string>{"erk"};
     for (const auto& coupling : couplings)
+      for (const auto& inner : inners)
       for (const auto& pname : w.mri_partitions) {
         std::string method = info.name;
         if (!coupling.empty()) method.append("/").append(coupling);
+        // The default inner method keeps the line's name; another is appended.
+        if (inner != "erk") method.append("/").append(inner);
         const auto known = std::find_if(w.partitions.begin(), w.partitions.end(),
                                         [&](const Partition& q) { return q.name == pname; });
         add(method,
             known != w.partitions.end() ? *known
                                         : ctx.registry.partition(ctx.config.model, pname),
             0, "rtol",
-            w.adaptive_mr_rtol, [name = info.name, coupling](double rtol) {
+            w.adaptive_mr_rtol, [name = info.name, coupling, inner](double rtol) {
               IntegratorOptions o;
               o.name = name;
               if (!coupling.empty()) o.coupling = coupling;
+              if (inner != "erk") o.inner = inner;
+              o.rtol = o.atol = rtol;
+              return o;
+            });
+      }
+  }
+}
+
+// The single-rate additive (IMEX) methods, chosen by their traits (arkode-imex): per
+// table and partition (the fast group implicit) over rtol = atol (imex_rtol).
+void AddImexLines(const StudyContext& ctx, const Sweeps& w, const AddLine& add) {
+  for (const auto& info : IntegratorCatalog()) {
+    const IntegratorTraits& t = info.traits;
+    if (!(t.additive && t.adaptive && !t.multirate && !t.hand_written)) continue;
+    const std::vector<std::string> tables =
+        info.takes("table") ? w.imex_tables : std::vector<std::string>{""};
+    for (const auto& table : tables)
+      for (const auto& pname : w.imex_partitions) {
+        std::string method = info.name;
+        if (!table.empty()) method.append("/").append(WithoutArkodePrefix(table));
+        const auto known = std::find_if(w.partitions.begin(), w.partitions.end(),
+                                        [&](const Partition& q) { return q.name == pname; });
+        add(method,
+            known != w.partitions.end() ? *known
+                                        : ctx.registry.partition(ctx.config.model, pname),
+            0, "rtol", w.imex_rtol, [name = info.name, table](double rtol) {
+              IntegratorOptions o;
+              o.name = name;
+              if (!table.empty()) o.table = table;
               o.rtol = o.atol = rtol;
               return o;
             });
@@ -366,6 +412,7 @@ Settings ReadSettings(StudyContext& ctx) {
   AddHandWrittenLines(w, single, add);
   AddSundialsLines(ctx, w, single, add);
   AddAdaptiveMultirateLines(ctx, w, add);
+  AddImexLines(ctx, w, add);
   return st;
 }
 
