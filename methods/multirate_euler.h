@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "methods/integrator.h"
+#include "methods/integrator_registry.h"
 #include "methods/phi1.h"
 
 namespace quadmr {
@@ -67,6 +68,10 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
                  double H, int m, FastStep fast_step = FastStep::kExplicit)
       : FixedStepIntegrator<N>(system, partition, H),
         coupling_(coupling), fast_step_(fast_step), H_(H), m_(m), h_(H / m) {
+    // Component-based: each state wholly fast or slow.  Refused here, not only in
+    // MakeIntegrator, so that a direct construction cannot take a split either (on one,
+    // is_fast() is false for every state and fS = f with the fast part left out).
+    if (partition.is_additive_split()) throw InputError(AdditiveSplitRefusal(Name(coupling), partition));
     for (int i = 0; i < this->dim(); ++i)
       (partition.is_fast(i) ? fast_index_ : slow_index_).push_back(i);
     if (fast_step_ == FastStep::kExponential) {
@@ -89,8 +94,9 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
     if (coupling != SlowCoupling::kInterp && !slow_index_.empty())
       held_slow_ = system.MakeHeldSlowEvaluator(partition.slow());
   }
-  std::string name() const override {
-    switch (coupling_) {
+  std::string name() const override { return Name(coupling_); }
+  static std::string Name(SlowCoupling coupling) {
+    switch (coupling) {
       case SlowCoupling::kBackward: return "mr-euler-backward";
       case SlowCoupling::kForward: return "mr-euler-forward";
       case SlowCoupling::kInterp: return "mr-euler-interp";

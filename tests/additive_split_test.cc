@@ -17,6 +17,7 @@
 
 #include "core/additive_split.h"
 #include "core/errors.h"
+#include "methods/multirate_euler.h"
 #include "simulation/additive_splits.h"
 #include "simulation/config.h"
 #include "simulation/problem.h"
@@ -286,6 +287,25 @@ TEST(AdditiveSplits, ComponentBasedSchemesRefuseASplitInOneLine) {
     }
   }
   EXPECT_GE(refused, 3);  // mr-euler-backward, -forward, -interp
+}
+
+// The refusal sits in MultirateEuler's constructor, so a direct construction (a user's
+// program, not through MakeIntegrator) cannot take a split either.
+TEST(AdditiveSplits, ConstructingMultirateEulerDirectlyOnASplitIsRefused) {
+  const Registry registry = Registry::BuiltIn();
+  const auto problem = Build(registry, {"model=brusselator"});
+  const Partition split = registry.partition("brusselator", "split:example");
+  const auto system = problem->DynamicSystem();
+  for (const SlowCoupling c : {SlowCoupling::kBackward, SlowCoupling::kForward, SlowCoupling::kInterp}) {
+    try {
+      MultirateEuler<kDynamic> mr(*system, split, c, 0.01, 2);
+      ADD_FAILURE() << mr.name() << " constructed on an additive split";
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("'split:example'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(MultirateEuler<kDynamic>::Name(c) + " is component-based"), std::string::npos) << msg;
+    }
+  }
 }
 
 TEST(AdditiveSplits, TheCliRefusesASplitForMrEulerWithExitTwo) {
