@@ -21,7 +21,8 @@
 // of adaptive_mr_couplings on the partitions of mri_partitions (over rtol = atol,
 // adaptive_mr_rtol), with "/dirk" for the implicit inner method (adaptive_mr_inner);
 // the single-rate additive methods (traits additive, adaptive, not multirate:
-// arkode-imex) as <name>/<table> for the tables of imex_tables on the partitions of
+// arkode-imex) as <name>/<table> for the tables of imex_tables (ARK324L2SA, ARK436L2SA;
+// --quick: the first) on the partitions of
 // imex_partitions (default: mri_partitions'), over rtol = atol (imex_rtol).  A failed
 // point keeps its status and reason.
 //
@@ -230,7 +231,8 @@ Sweeps ReadSweeps(StudyContext& ctx, StudySettings& s) {
   w.adaptive_mr_couplings = s.Strings("adaptive_mr_couplings", {"ERK33a", "ERK45a"});
   // The inner methods of mri-adaptive: the explicit pair, and the implicit one (dirk).
   w.adaptive_mr_inner = s.Strings("adaptive_mr_inner", {"erk", "dirk"});
-  w.imex_tables = s.Strings("imex_tables", {"ARK324L2SA", "ARK436L2SA"});
+  w.imex_tables = s.Strings("imex_tables", q ? std::vector<std::string>{"ARK324L2SA"}
+                                             : std::vector<std::string>{"ARK324L2SA", "ARK436L2SA"});
   w.imex_rtol = s.Numbers("imex_rtol", q ? std::vector<double>{1e-4, 1e-7} : Decades(3, 10));
   w.cvode_methods = s.Strings("cvode_methods", {"BDF"});
   w.cvode_rtol = s.Numbers("cvode_rtol", q ? std::vector<double>{1e-4, 1e-8} : Decades(3, 10));
