@@ -151,6 +151,8 @@ py::dict StatsDict(const RunStats& s, int dim) {
   py::dict d;
   d["steps_slow"] = s.steps_slow;
   d["steps_fast"] = s.steps_fast;
+  d["steps_slow_rejected"] = s.steps_slow_rejected;
+  d["steps_fast_rejected"] = s.steps_fast_rejected;
   d["rhs_calls_full"] = s.rhs_calls_full;
   d["rhs_calls_slow"] = s.rhs_calls_slow;
   d["rhs_calls_fast"] = s.rhs_calls_fast;
