@@ -122,7 +122,8 @@ MriAdaptive<N>::MriAdaptive(const OdeSystem<N>& system, const Partition& partiti
   K_.assign(static_cast<size_t>(tab_.stages), State::Zero(n));
   R_.assign(static_cast<size_t>(cp_.nmat), State::Zero(n));
   for (State* v : {&y_new_, &y_hat_, &v_new_, &v_err_, &stage_, &f_fast_, &w_}) v->setZero(n);
-  implicit_ = tab_.implicit;
+  // With no fast state (partition `none`) there is nothing for Newton to solve.
+  implicit_ = tab_.implicit && !fast_index_.empty();
   if (implicit_) {
     const int nf = static_cast<int>(fast_index_.size());
     if (nf > kMaxDirkFastStates)
@@ -476,6 +477,9 @@ double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, co
         return std::numeric_limits<double>::infinity();
     } else {
       Forced(tk + tab_.c[ui] * h, ta, span, stage_, K_[ui]);
+      // An implicit table without fast states: g = r(t) does not depend on v, so the
+      // stage is explicit, Y_i = b_i + h A_ii r(t_i) (no Newton, no Jacobian).
+      if (tab_.A[ui][ui] != 0.0) stage_ += (h * tab_.A[ui][ui]) * K_[ui];
     }
   }
   if (tab_.fsal) {

@@ -327,6 +327,29 @@ TEST(MriAdaptiveDirk, ObservedOrderOfTheImplicitInnerTablesOnKpr) {
   }
 }
 
+// Without fast states the inner solves only integrate the forcing polynomial, which
+// every table does exactly: dirk equals erk to rounding, with no Newton and no Jacobian.
+TEST(MriAdaptiveDirk, WithoutFastStatesItIsTheExplicitInnerMethod) {
+  const Partition none{"none", 2, 0};
+  for (const char* coupling : {"ERK33a", "ERK45a"}) {
+    MriAdaptiveSettings s;
+    s.coupling = FindMriGarkCoupling(coupling);
+    s.controller = MriController::kOff;
+    s.H = 0.001;
+    s.m = 2;
+    s.inner = FindInnerRkTable("rk4");
+    MriAdaptive<2> erk(Kpr(), none, s);
+    s.inner = FindInnerRkTable("esdirk43");
+    MriAdaptive<2> dirk(Kpr(), none, s);
+    const std::vector<double> times = Grid(0.1, 5);
+    const auto a = RunKpr(erk, times), b = RunKpr(dirk, times);
+    for (size_t k = 0; k < a.size(); ++k)
+      EXPECT_LT((a[k] - b[k]).norm(), 1e-13 * a[k].norm()) << coupling << " t = " << times[k];
+    EXPECT_EQ(dirk.stats().jacobian_evals, 0);
+    EXPECT_EQ(dirk.stats().linear_solves, 0);
+  }
+}
+
 TEST(MriAdaptiveDirk, ErrorIsProportionalToToleranceOnKpr) {
   for (const char* coupling : {"ERK33a", "ERK45a"}) {
     SCOPED_TRACE(coupling);
