@@ -76,7 +76,8 @@
 // a convergence failure); I - h gamma J_FF is refactored when h gamma has moved by
 // more than 20 % (ARKODE's msbp and dgmax).  With a dissipative J_FF the step is
 // stable for any h (L-stable), so the inner step follows accuracy, not the 2 tau_m
-// bound of the explicit tables on the rotor lag.
+// bound of the explicit tables on the rotor lag.  Without fast states (partition
+// `none`) g = r(t) does not depend on v and every stage is explicit (no Newton).
 //
 // Counters: steps_slow / steps_slow_rejected, steps_fast / steps_fast_rejected (accepted
 // and rejected steps of each level), error_test_failures = both rejections; slow calls:
