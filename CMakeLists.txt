@@ -67,6 +67,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(SUNDIALS 6 REQUIRED)
+# Google Highway: the swarm's batched path (vector sin, cos, tanh; run-time dispatch).
+find_package(hwy REQUIRED)
 # MPI for studies split over ranks (SPEC 6.4); OpenMPI, as Debian's SUNDIALS uses.
 option(QUADMR_MPI "Split studies over MPI ranks under mpirun (needs libopenmpi-dev)" ON)
 set(QUADMR_MPI_TARGET "")

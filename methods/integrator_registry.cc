@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "methods/batched_integrators.h"
 #include "methods/explicit_euler.h"
 #include "methods/heun.h"
 #include "methods/mri_adaptive.h"
@@ -33,6 +34,7 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("fast_step", o.fast_step.has_value());
   add("inner", o.inner.has_value());
   add("controller", o.controller.has_value());
+  add("path", o.path.has_value());
   return keys;
 }
 
@@ -63,6 +65,17 @@ std::string ParseFastStep(const IntegratorOptions& o) {
   if (*o.fast_step != "explicit" && *o.fast_step != "exponential")
     ThrowUnknownChoice("integrator.fast_step", *o.fast_step, {"explicit", "exponential"});
   return *o.fast_step;
+}
+
+std::string ParsePath(const IntegratorOptions& o) {
+  if (!o.path) return "scalar";
+  if (*o.path != "scalar" && *o.path != "batched")
+    ThrowUnknownChoice("integrator.path", *o.path, {"scalar", "batched"});
+  if (*o.path == "batched" && !FindIntegrator(o.name).takes("path"))
+    throw InputError(fmt::format(
+        "integrator.path: only euler, heun, rk4 and the mr-euler family have a batched path, "
+        "not {}", o.name));
+  return *o.path;
 }
 
 namespace {
@@ -156,26 +169,30 @@ const std::vector<Entry>& Entries() {
           "method = BDF, rtol = 1e-12, atol = 1e-12, linear_solver = dense",
           {.order = 0, .adaptive = true, .implicit = true}},
          QUADMR_FACTORIES(sunwrap::MakeCvode)},
-        {{"euler", "explicit Euler, order 1, fixed step", {"h"}, "h = 0.001",
+        {{"euler", "explicit Euler, order 1, fixed step", {"h", "path"},
+          "h = 0.001, path = scalar (or batched: the swarm's vector path)",
           {.order = 1, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(ExplicitEuler)},
-        {{"heun", "Heun's method (explicit trapezoidal rule), order 2, fixed step", {"h"},
-          "h = 0.001", {.order = 2, .fixed_step = true, .hand_written = true}},
+        {{"heun", "Heun's method (explicit trapezoidal rule), order 2, fixed step", {"h", "path"},
+          "h = 0.001, path = scalar (or batched: the swarm's vector path)", {.order = 2, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(Heun)},
         {{"mr-euler-backward",
-          "multirate explicit Euler, slow value held at t_n (SPEC 2)", {"H", "m", "fast_step"},
-          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
+          "multirate explicit Euler, slow value held at t_n (SPEC 2)", {"H", "m", "fast_step", "path"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block), "
+          "path = scalar (or batched: the swarm's vector path, explicit fast steps)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kBackward)},
         {{"mr-euler-forward",
           "multirate explicit Euler, slow value already advanced to t_n + H",
-          {"H", "m", "fast_step"},
-          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
+          {"H", "m", "fast_step", "path"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block), "
+          "path = scalar (or batched: the swarm's vector path, explicit fast steps)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kForward)},
         {{"mr-euler-interp",
-          "multirate explicit Euler, slow value linearly interpolated", {"H", "m", "fast_step"},
-          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block)",
+          "multirate explicit Euler, slow value linearly interpolated", {"H", "m", "fast_step", "path"},
+          "H = 0.01, m = 2, fast_step = explicit (or exponential: phi1 of the fast Jacobian block), "
+          "path = scalar (or batched: the swarm's vector path, explicit fast steps)",
           kMultirateEulerTraits},
          QUADMR_MULTIRATE_EULER(kInterp)},
         {{"mri-adaptive",
@@ -191,8 +208,8 @@ const std::vector<Entry>& Entries() {
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},
-        {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h"},
-          "h = 0.001", {.order = 4, .fixed_step = true, .hand_written = true}},
+        {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h", "path"},
+          "h = 0.001, path = scalar (or batched: the swarm's vector path)", {.order = 4, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(Rk4)},
     };
     std::sort(e.begin(), e.end(),
@@ -256,12 +273,47 @@ std::string AdditiveSplitRefusal(const std::string& integrator, const Partition&
       }());
 }
 
+namespace {
+// integrator.path = batched: the model's batched path (core/batched_system.h), with the
+// defaults of the scalar factories.
+template <int N>
+std::unique_ptr<Integrator<N>> MakeBatched(const IntegratorOptions& o, const OdeSystem<N>& s,
+                                           const Partition& p) {
+  const BatchedSystem* batch = nullptr;
+  if constexpr (N == kDynamic) batch = dynamic_cast<const BatchedSystem*>(&s);
+  if (batch == nullptr)
+    throw InputError("integrator.path: batched needs a model with a batched path (swarm); "
+                     "this one has the scalar path only (use path = scalar)");
+  if constexpr (N == kDynamic) {
+    if (ParseFastStep(o) == "exponential")
+      throw InputError("integrator.path: batched has explicit fast steps only (fast_step = "
+                       "explicit, or path = scalar)");
+    const std::string& name = o.name;
+    if (name == "euler" || name == "heun" || name == "rk4") {
+      const BatchedScheme scheme = name == "euler" ? BatchedScheme::kEuler
+                                   : name == "heun" ? BatchedScheme::kHeun
+                                                    : BatchedScheme::kRk4;
+      return std::make_unique<BatchedFixedStep>(s, *batch, p, scheme,
+                                                RequirePositive("integrator.h", o.h, 0.001));
+    }
+    const SlowCoupling c = name == "mr-euler-backward" ? SlowCoupling::kBackward
+                           : name == "mr-euler-forward" ? SlowCoupling::kForward
+                                                        : SlowCoupling::kInterp;
+    return std::make_unique<BatchedFixedStep>(
+        s, *batch, p, BatchedScheme::kMultirateEuler, RequirePositive("integrator.H", o.H, 0.01),
+        RequireFactor("integrator.m", o.m, 2), c);
+  }
+  return nullptr;
+}
+}  // namespace
+
 template <int N>
 std::unique_ptr<Integrator<N>> MakeIntegrator(const IntegratorOptions& o, const OdeSystem<N>& s,
                                               const Partition& p) {
   static_assert(kHasIntegrators<N>);
   ParseFastStep(o);  // refused on an integrator without it, before anything is built
   const Entry& e = FindEntry(o.name);
+  if (ParsePath(o) == "batched") return MakeBatched(o, s, p);
   // A component-based scheme (multirate, or single-rate on the two groups) without the
   // additive_split trait needs each state wholly fast or slow.
   if (p.is_additive_split() && (e.info.traits.multirate || e.info.traits.additive) &&

@@ -23,6 +23,9 @@ struct IntegratorOptions {
   std::optional<std::string> fast_step;
   // mri-adaptive: the inner method kind and the slow step controller.
   std::optional<std::string> inner, controller;
+  // euler, heun, rk4, mr-euler family: "scalar" (default, the reference) or "batched"
+  // (a model's vector path over all its items, methods/batched_integrators.h: the swarm).
+  std::optional<std::string> path;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;
@@ -96,5 +99,8 @@ int RequireFactor(const std::string& field, std::optional<int> value, int fallba
 // integrator.fast_step: "explicit" (unset) or "exponential"; InputError for any other
 // value, or when the integrator is not of the mr-euler family.
 std::string ParseFastStep(const IntegratorOptions& o);
+// integrator.path: "scalar" (unset) or "batched"; InputError for any other value, or
+// when the integrator has no batched form.
+std::string ParsePath(const IntegratorOptions& o);
 
 }  // namespace quadmr

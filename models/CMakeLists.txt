@@ -2,5 +2,6 @@
 # SPEC 1.6), the verification problems.
 # They know the system interface only, not the integrators.
 quadmr_layer(quadmr_models FOLDER models
-  SOURCES quadrotor.cc quadrotor_rotors.cc swarm.cc verification.cc
-  DEPENDS quadmr_core)
+  SOURCES quadrotor.cc quadrotor_rotors.cc swarm.cc swarm_batched.cc verification.cc
+  DEPENDS quadmr_core
+  EXTERNAL hwy::hwy)

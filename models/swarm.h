@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "core/batched_system.h"
 #include "core/ode_system.h"
 #include "models/quadrotor.h"
 #include "models/quadrotor_rotors.h"
@@ -61,7 +62,10 @@ struct SwarmSummary {
   double max_abs_phi, max_abs_theta;
 };
 
-class Swarm final : public OdeSystem<kDynamic> {
+// It also offers the batched path (core/batched_system.h, models/swarm_batched.cc): all
+// vehicles at once in blocks of 8, sin, cos and tanh through Highway, dispatched at run
+// time; the scalar Evaluate above stays the reference.
+class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
  public:
   // `reference` gives c(t) (its position) and psi_r.  Throws InputError on bad params.
   Swarm(const Airframe& af, const CascadeGains& gains, const Reference& reference,
@@ -117,6 +121,22 @@ class Swarm final : public OdeSystem<kDynamic> {
   // y_block[0], before the centroid's division by N: cx, cy, cz are sums.
   SwarmSummary SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
                                  int last) const;
+
+  // --- The batched path (core/batched_system.h; models/swarm_batched.cc).
+  int batch_items() const override { return params_.N; }
+  int item_dim() const override { return n_; }
+  int lanes() const override;
+  void ToBlocks(const double* flat, double* soa) const override;
+  void FromBlocks(const double* soa, double* flat) const override;
+  std::unique_ptr<BatchedEvaluator> MakeBatchedEvaluator(ComponentMask held) const override;
+  bool QuickCheckBlocks(const double* soa) const override;
+  std::string batched_path() const override;
+  // s_r,i of every vehicle from a state in block layout, into rows x, y, z of
+  // `ref_rows` (row a of vehicle i at ref_rows[a stride + i]; padding gets vehicle 0's).
+  void BlockReferences(const Reference::Value& c, const double* soa, double* ref_rows,
+                       std::size_t stride) const;
+  const Airframe& airframe() const { return airframe_; }
+  const CascadeGains& gains() const { return gains_; }
 
  private:
   void BuildNeighbours();

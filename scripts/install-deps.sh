@@ -11,6 +11,7 @@ packages=(
   libopenmpi-dev openmpi-bin   # studies split over ranks under mpirun (SPEC 6.4)
   libsuitesparse-dev       # KLU behind SUNDIALS' sparse linear solver
   libeigen3-dev
+  libhwy-dev               # Google Highway: the swarm's batched path (vector sin/cos/tanh, run-time dispatch)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev

@@ -57,7 +57,7 @@ const std::vector<std::string> kTopLevelKeys = {
     "params",   "partition",  "reference", "scenario", "t_final"};
 const std::vector<std::string> kIntegratorKeys = {
     "atol", "controller", "coupling", "fast_step", "h", "H", "inner", "inner_table",
-    "linear_solver", "m", "method", "name", "rtol", "table"};
+    "linear_solver", "m", "method", "name", "path", "rtol", "table"};
 const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
@@ -130,11 +130,13 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "fast_step") o.fast_step = ReadString(value, field);
     else if (k == "inner") o.inner = ReadString(value, field);
     else if (k == "controller") o.controller = ReadString(value, field);
+    else if (k == "path") o.path = ReadString(value, field);
     else ThrowUnknownChoice("integrator", k, kIntegratorKeys);
   }
   FindIntegrator(o.name);  // unknown name: error listing the valid ones
   CheckIntegratorRanges(o);
   ParseFastStep(o);
+  ParsePath(o);
   return o;
 }
 
