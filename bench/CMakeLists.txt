@@ -4,8 +4,14 @@
 find_package(benchmark REQUIRED)
 
 file(GLOB QUADMR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
-add_executable(quadmr_bench main.cc bench_common.cc ${QUADMR_BENCH_SOURCES})
+add_executable(quadmr_bench main.cc bench_common.cc vector_math_isa.cc ${QUADMR_BENCH_SOURCES})
 target_compile_options(quadmr_bench PRIVATE ${QUADMR_WARNINGS})
+# The vector-maths comparison's SLEEF and libmvec calls need AVX2 / AVX-512 types in
+# their one file; they run only where __builtin_cpu_supports finds those sets.
+set_source_files_properties(vector_math_isa.cc PROPERTIES
+                            COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq")
+find_library(QUADMR_SLEEF_LIBRARY sleef REQUIRED)
+target_link_libraries(quadmr_bench PRIVATE ${QUADMR_SLEEF_LIBRARY} mvec)
 quadmr_layer_include_dir(bench bench_include)
 target_include_directories(quadmr_bench PRIVATE ${bench_include})
 # quadmr_studies: the build description (studies/build_info.h) and the SPEC 3 metrics.

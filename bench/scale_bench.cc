@@ -13,14 +13,29 @@
 //                                     vehicles at once in structure-of-arrays form (Eigen
 //                                     arrays, one per state), max_abs_diff against the
 //                                     swarm's own RHS
+//   BM_Swarm/rhs_batched/1000         issue 24: the same RHS on the batched path (vehicles
+//                                     in blocks of 8, Highway sin/cos/tanh, dispatched at
+//                                     run time) on block-layout states; time_per_vehicle,
+//                                     bound_ns_per_vehicle (vector_math.h: measured
+//                                     vector-maths and division / flop throughput times
+//                                     the operation count), over_bound = time / bound,
+//                                     scalar_over_batched = the scalar RHS's time over
+//                                     this one, both timed alternately in this benchmark
+//                                     (fastest of 30 each), and max_rel_diff against it
 //   BM_Swarm/<method>/1000            a run over t in [0, 0.1] (rk4 h = 0.001,
 //                                     mr-euler-forward H = 0.004 m = 4 on `paper`, cvode
 //                                     rtol = 1e-6 with klu and gmres), set up once;
 //                                     time_per_vehicle_step = time / (N x steps), s
+//   BM_Swarm/<method>/<path>/<N>      issue 24: euler, heun, rk4 (h = 0.001, `none`) and
+//                                     the mr-euler family (H = 0.004, m = 4, `paper`) on
+//                                     the scalar and the batched path at N = 1000 (t in
+//                                     [0, 0.1]) and N = 10,000 ([0, 0.02]);
+//                                     time_per_vehicle_step as above (CPU time)
 
 #include <fmt/format.h>
 
 #include "bench/bench_common.h"
+#include "bench/vector_math.h"
 #include "models/swarm.h"
 #include "simulation/config.h"
 
@@ -39,9 +54,10 @@ struct SwarmCase {
         problem(BuildProblem(registry, config)) {}
 };
 
-std::vector<std::string> SwarmSets(const std::string& partition) {
-  return {"model=swarm", fmt::format("params.N={}", kVehicles), "t_final=0.1", "output_dt=0.1",
-          "partition=" + partition};
+std::vector<std::string> SwarmSets(const std::string& partition, int vehicles = kVehicles,
+                                   double t_final = 0.1) {
+  return {"model=swarm", fmt::format("params.N={}", vehicles), fmt::format("t_final={}", t_final),
+          fmt::format("output_dt={}", t_final), "partition=" + partition};
 }
 
 void SwarmRhsBenchmark(benchmark::State& state) {
@@ -178,9 +194,49 @@ void SwarmRhsSoaBenchmark(benchmark::State& state) {
   SetTimeOver(state, "vehicle_over_single", kVehicles * CalibratedRhsNs(AllComponents(kDim)));
 }
 
+// The batched RHS (every component) on block-layout states, with the scalar one timed
+// alternately beside it for the ratio in one run, and the lower bound.
+void SwarmRhsBatchedBenchmark(benchmark::State& state) {
+  const SwarmCase c(SwarmSets("none"));
+  const auto& sys = dynamic_cast<const Swarm&>(AsTyped<kDynamic>(*c.problem)->system());
+  const Eigen::VectorXd y = c.problem->initial_state();
+  std::vector<double> yb(sys.batch_size()), fb(sys.batch_size());
+  sys.ToBlocks(y.data(), yb.data());
+  auto eval = sys.MakeBatchedEvaluator(0);
+  const ComponentMask all = AllComponents(sys.vehicle_dim());
+  const ComponentSet every = ComponentSet::All(sys.dim());
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(sys.dim()), g = f;
+  double scalar = 1e30, batched = 1e30;
+  for (int round = 0; round < 30; ++round) {
+    double t0 = ThreadCpuSeconds();
+    sys.Evaluate(0.3, y, every, g);
+    scalar = std::min(scalar, ThreadCpuSeconds() - t0);
+    t0 = ThreadCpuSeconds();
+    eval->Evaluate(0.3, yb.data(), all, fb.data());
+    batched = std::min(batched, ThreadCpuSeconds() - t0);
+  }
+  for (auto _ : state) {
+    eval->Evaluate(0.3, yb.data(), all, fb.data());
+    benchmark::DoNotOptimize(fb.data());
+    benchmark::ClobberMemory();
+  }
+  sys.FromBlocks(fb.data(), f.data());
+  state.counters["max_rel_diff"] =
+      ((f - g).array().abs() / g.array().abs().max(1.0)).maxCoeff();
+  state.counters["scalar_over_batched"] = scalar / batched;
+  const RhsBound& bound = SwarmRhsBound();
+  state.counters["bound_ns_per_vehicle"] = bound.total_ns;
+  state.counters["bound_math_ns"] = bound.math_ns;
+  state.counters["vehicles"] = kVehicles;
+  SetTimePer(state, "time_per_vehicle", kVehicles);
+  SetTimeOver(state, "over_bound", kVehicles * bound.total_ns);
+  state.SetLabel(sys.batched_path());
+}
+
 void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options,
-                       const std::string& partition) {
-  SwarmCase c(SwarmSets(partition));
+                       const std::string& partition, int vehicles = kVehicles,
+                       double t_final = 0.1) {
+  SwarmCase c(SwarmSets(partition, vehicles, t_final));
   const Partition p = ResolvePartition(c.registry, c.config);
   auto run = c.problem->Prepare(options, p);
   const OutputGrid grid = c.problem->Grid(c.problem->output_dt(), run->macro_step());
@@ -191,13 +247,15 @@ void SwarmRunBenchmark(benchmark::State& state, const IntegratorOptions& options
     steps = std::max<std::int64_t>(r.stats.steps_fast, 1);
   }
   state.counters["steps"] = static_cast<double>(steps);
-  SetTimePer(state, "time_per_vehicle_step", static_cast<double>(kVehicles) * static_cast<double>(steps));
+  SetTimePer(state, "time_per_vehicle_step", static_cast<double>(vehicles) * static_cast<double>(steps));
 }
 
 }  // namespace
 
 void RegisterScaleBenchmarks() {
+  RegisterVectorMathBenchmarks();
   Register(fmt::format("BM_Swarm/rhs/{}", kVehicles), SwarmRhsBenchmark);
+  Register(fmt::format("BM_Swarm/rhs_batched/{}", kVehicles), SwarmRhsBatchedBenchmark);
   Register(fmt::format("BM_Swarm/rhs_vehicle_per_call/{}", kVehicles),
            SwarmRhsVehiclePerCallBenchmark);
   Register(fmt::format("BM_Swarm/rhs_independent/{}", kVehicles), SwarmRhsIndependentBenchmark);
@@ -211,6 +269,22 @@ void RegisterScaleBenchmarks() {
            [rk4](benchmark::State& s) { SwarmRunBenchmark(s, rk4, "none"); });
   Register(fmt::format("BM_Swarm/mr-euler-forward/{}", kVehicles),
            [mr](benchmark::State& s) { SwarmRunBenchmark(s, mr, "paper"); });
+  // Issue 24: every scheme with a batched form on both paths, N = 1000 and 10,000.
+  for (const char* name : {"euler", "heun", "rk4", "mr-euler-backward", "mr-euler-forward",
+                           "mr-euler-interp"}) {
+    IntegratorOptions o = Options(name);
+    const bool multirate = std::string(name).rfind("mr-", 0) == 0;
+    if (multirate) o.H = 4e-3, o.m = 4;
+    else o.h = 1e-3;
+    for (const char* path : {"scalar", "batched"})
+      for (int n : {1000, 10000}) {
+        o.path = path;
+        const double span = n == 1000 ? 0.1 : 0.02;
+        Register(fmt::format("BM_Swarm/{}/{}/{}", name, path, n), [o, multirate, n, span](benchmark::State& s) {
+          SwarmRunBenchmark(s, o, multirate ? "paper" : "none", n, span);
+        });
+      }
+  }
   for (const char* ls : {"klu", "gmres"}) {
     IntegratorOptions cv = Options("cvode");
     cv.rtol = cv.atol = 1e-6;

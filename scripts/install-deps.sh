@@ -14,6 +14,7 @@ packages=(
   libhwy-dev               # Google Highway: the swarm's batched path (vector sin/cos/tanh, run-time dispatch)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  libsleef-dev             # bench only: SLEEF in the vector-maths comparison (bench/README.md)
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test
   python3-matplotlib python3-numpy python3-scipy   # report/ and bench/peers/ only
