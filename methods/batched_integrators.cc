@@ -18,11 +18,17 @@ QUADMR_VECTOR_CLONES void AddScaled(std::size_t n, const double* x, double a, co
                                     double* out) {
   for (std::size_t i = 0; i < n; ++i) out[i] = x[i] + a * k[i];
 }
-// out = y + h6 (k1 + 2 k2 + 2 k3 + k4), rk4.h's combination
-QUADMR_VECTOR_CLONES void Rk4Combine(std::size_t n, const double* y, double h6, const double* k1,
-                                     const double* k2, const double* k3, const double* k4,
-                                     double* out) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+// rk4's stage update in one pass: acc = (first ? y : acc) + a k, stage = y + c k.  rk4
+// accumulates y + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4 stage by stage, so one k array and
+// four state arrays are live (not seven): at N = 10,000 the step's arrays then fit
+// the 2 MB L2 of this machine better (measured: bench/README.md).  The sum's order
+// differs from rk4.h's y + h/6 (k1 + 2 k2 + 2 k3 + k4) by rounding only.
+QUADMR_VECTOR_CLONES void Rk4Stage(std::size_t n, bool first, const double* y, double a,
+                                   const double* k, double c, double* acc, double* stage) {
+  if (first)
+    for (std::size_t i = 0; i < n; ++i) acc[i] = y[i] + a * k[i], stage[i] = y[i] + c * k[i];
+  else
+    for (std::size_t i = 0; i < n; ++i) acc[i] += a * k[i], stage[i] = y[i] + c * k[i];
 }
 // out = y + h2 (k1 + k2), heun.h's combination
 QUADMR_VECTOR_CLONES void HeunCombine(std::size_t n, const double* y, double h2, const double* k1,
@@ -80,7 +86,7 @@ BatchedFixedStep::BatchedFixedStep(const OdeSystem<kDynamic>& system, const Batc
   eval_ = batch.MakeBatchedEvaluator(hold_ ? slow_ : 0);
   hold_ = hold_ && eval_->holds_anything();
   const std::size_t size = batch.batch_size();
-  for (auto* v : {&cur_, &next_, &k1_, &k2_, &k3_, &k4_, &stage_, &held_}) v->assign(size, 0.0);
+  for (auto* v : {&cur_, &next_, &k1_, &k2_, &stage_, &held_}) v->assign(size, 0.0);
   flat_.setZero(system.dim());
 }
 
@@ -172,15 +178,17 @@ void BatchedFixedStep::Step(double t) {
       HeunCombine(n, y, 0.5 * H_, k1_.data(), k2_.data(), out);
       break;
     case BatchedScheme::kRk4: {
-      const double half = 0.5 * H_;
-      Full(t, y, k1_.data());
-      AddScaled(n, y, half, k1_.data(), stage_.data());
-      Full(t + half, stage_.data(), k2_.data());
-      AddScaled(n, y, half, k2_.data(), stage_.data());
-      Full(t + half, stage_.data(), k3_.data());
-      AddScaled(n, y, H_, k3_.data(), stage_.data());
-      Full(t + H_, stage_.data(), k4_.data());
-      Rk4Combine(n, y, H_ / 6.0, k1_.data(), k2_.data(), k3_.data(), k4_.data(), out);
+      const double half = 0.5 * H_, h6 = H_ / 6.0, h3 = H_ / 3.0;
+      double* k = k1_.data();
+      double* stage = stage_.data();
+      Full(t, y, k);
+      Rk4Stage(n, true, y, h6, k, half, out, stage);
+      Full(t + half, stage, k);
+      Rk4Stage(n, false, y, h3, k, half, out, stage);
+      Full(t + half, stage, k);
+      Rk4Stage(n, false, y, h3, k, H_, out, stage);
+      Full(t + H_, stage, k);
+      AddScaled(n, out, h6, k, out);
       break;
     }
     case BatchedScheme::kMultirateEuler:

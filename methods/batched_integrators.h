@@ -65,7 +65,7 @@ class BatchedFixedStep final : public Integrator<kDynamic> {
   std::vector<std::pair<std::size_t, std::size_t>> slow_runs_, fast_runs_;
   bool hold_ = false;
   std::unique_ptr<BatchedEvaluator> eval_;
-  std::vector<double> cur_, next_, k1_, k2_, k3_, k4_, stage_, held_;
+  std::vector<double> cur_, next_, k1_, k2_, stage_, held_;
   bool has_held_ = false;
   State flat_;
   double t0_ = 0.0;

@@ -18,6 +18,19 @@ def rows(*raw):
 
 
 class ScaleTest(unittest.TestCase):
+    def test_both_paths_are_paired_by_method_and_n_where_the_data_has_both(self):
+        # Issue 24: runs.csv's column `path`; the scalar run of a batched method is "<method>/scalar".
+        raw = [scale_row(1000, "rk4", "ok", 0.12) + ["batched"], scale_row(1000, "rk4/scalar", "ok", 0.36) + ["scalar"],
+               scale_row(10, "rk4", "ok", 0.2) + ["batched"], scale_row(1000, "cvode/klu", "ok", 1.8) + [""],
+               scale_row(1000, "mr-euler-forward", "ok", 0.02) + ["batched"]]
+        rs = [dict(zip(HEADER + ["path"], [str(v) for v in r])) for r in raw]
+        pairs = scale.path_pairs(rs)
+        self.assertEqual(len(pairs), 1)  # rk4 at N = 10 and mr-euler-forward lack a scalar row
+        method, n, batched, scalar = pairs[0]
+        self.assertEqual((method, n), ("rk4", 1000))
+        self.assertAlmostEqual(scalar / batched, 3.0)
+        self.assertEqual(scale.path_pairs(rows(scale_row(10, "rk4", "ok", 1.0))), [])  # no column: nothing
+
     def test_growth_is_the_last_size_over_the_first_and_flatness_is_the_spread(self):
         rs = rows(scale_row(1, "rk4", "ok", 5.0), scale_row(10, "rk4", "ok", 1.0), scale_row(1000, "rk4", "ok", 1.08),
                   scale_row(10, "cvode/gmres", "ok", 1.0), scale_row(1000, "cvode/gmres", "ok", 1.5))

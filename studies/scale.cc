@@ -12,6 +12,11 @@
 // error and e_pos against the reference, time_us = minimum wall time of the timed runs
 // with time_spread, us_per_vehicle_step, rhs_evals = component evaluations,
 // rhs_evals_per_vehicle, steps, jacobian_evals, linear_setups, linear_solves).
+// rk4 and mr-euler-forward run on the swarm's batched path (issue 24: vehicles in
+// blocks of 8, vector sin/cos/tanh, methods/batched_integrators.h), and again on the
+// scalar path as "rk4/scalar" and "mr-euler-forward/scalar" for the comparison; the
+// runs.csv column `path` says which ran (empty for the methods without a batched form),
+// meta.json's `paths` names the batched path's library and instruction set.
 
 #include <sys/resource.h>
 
@@ -32,9 +37,10 @@ namespace quadmr {
 namespace {
 
 struct ScaleMethod {
-  std::string label, linear_solver;  // label: integrator name (+ "/" solver)
+  std::string label, linear_solver;  // label: integrator name (+ "/" solver or "/scalar")
   IntegratorOptions options;
   std::string partition;             // a vehicle partition, lifted to every vehicle
+  std::string path;                  // "batched", "scalar" or "" (no batched form)
 };
 
 struct ScaleSettings {
@@ -51,29 +57,36 @@ std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
     return o;
   };
   std::vector<ScaleMethod> v;
+  // The batched path where a method has one, and the scalar one beside it.
+  auto both = [&v](const std::string& label, IntegratorOptions o, const std::string& partition) {
+    o.path = "batched";
+    v.push_back({label, "", o, partition, "batched"});
+    o.path = "scalar";
+    v.push_back({label + "/scalar", "", o, partition, "scalar"});
+  };
   IntegratorOptions rk4 = opts("rk4");
   rk4.h = st.h;
-  v.push_back({"rk4", "", rk4, "none"});
+  both("rk4", rk4, "none");
   IntegratorOptions erk = opts("arkode-erk");
   erk.rtol = st.rtol;
   erk.atol = st.rtol;
-  v.push_back({"arkode-erk", "", erk, "none"});
+  v.push_back({"arkode-erk", "", erk, "none", ""});
   IntegratorOptions mr = opts("mr-euler-forward");
   mr.H = st.H;
   mr.m = st.m;
-  v.push_back({"mr-euler-forward", "", mr, "paper"});
+  both("mr-euler-forward", mr, "paper");
   IntegratorOptions mri = opts("arkode-mri");
   mri.H = st.H;
   mri.m = st.m;
-  v.push_back({"arkode-mri", "", mri, "paper"});
+  v.push_back({"arkode-mri", "", mri, "paper", ""});
   IntegratorOptions mra = opts("mri-adaptive");
   mra.rtol = mra.atol = st.rtol;
-  v.push_back({"mri-adaptive", "", mra, "paper"});
+  v.push_back({"mri-adaptive", "", mra, "paper", ""});
   for (const char* ls : {"dense", "klu", "gmres"}) {
     IntegratorOptions cv = opts("cvode");
     cv.rtol = cv.atol = st.rtol;
     cv.linear_solver = ls;
-    v.push_back({std::string("cvode/") + ls, ls, cv, "none"});
+    v.push_back({std::string("cvode/") + ls, ls, cv, "none", ""});
   }
   return v;
 }
@@ -131,12 +144,12 @@ using Row = std::vector<CsvWriter::Cell>;
 const std::vector<std::string> kHeader = {
     "N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s", "steps",
     "us_per_vehicle_step", "ms_per_vehicle", "cpu_us_per_vehicle_step", "rhs_evals_per_vehicle",
-    "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb"};
+    "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb", "path"};
 
 Row NotRunRow(int n, const ScaleMethod& m, const std::string& status, const std::string& reason) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   return {std::int64_t{n}, m.label, m.linear_solver, status, reason, nan, nan, nan,
-          std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb()};
+          std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb(), m.path};
 }
 
 // Dense only to dense_max_N; past the budget it is refused before any allocation.
@@ -178,7 +191,7 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
           r.status.ok ? "" : r.status.reason, wall, cpu, setup, steps,
           1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
           r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
-          PeakRssMb()};
+          PeakRssMb(), m.path};
 }
 
 }  // namespace
@@ -212,6 +225,19 @@ void RunScaleStudy(StudyContext& ctx) {
         csv.Row(*DenseGate(st, SwarmConfig(ctx, st, st.refusal_probe_N, m), st.refusal_probe_N, m));
   csv.Close();
   RunScalePrecision(ctx, precision);  // precision.csv: the work-precision at one N
+  // Which path each method ran on; the batched one's library and instruction set are
+  // chosen at run time, so they are recorded as this machine ran them.
+  nlohmann::json paths = nlohmann::json::object();
+  for (const auto& m : st.methods) paths[m.label] = m.path.empty() ? "scalar (no batched form)" : m.path;
+  ctx.meta["paths"] = paths;
+  {
+    const Config one = SwarmConfig(ctx, st, 1, st.methods.front());
+    const auto problem = BuildProblem(ctx.registry, one);
+    const auto* typed = AsTyped<kDynamic>(*problem);
+    const auto* batch = typed ? dynamic_cast<const BatchedSystem*>(&typed->system()) : nullptr;
+    ctx.meta["batched_path"] = batch ? batch->batched_path() : "none";
+  }
+  ctx.meta["precision_path"] = "rk4 and mr-euler-forward batched, the others scalar";
   ctx.meta["vehicle_states"] = 12;
   ctx.meta["scenario"] = "step";
   ctx.meta["dense_budget_bytes"] = ctx.config.limits.max_dense_jacobian;

@@ -49,6 +49,7 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
   lines.push_back({"rk4", none, 1, "h", st.h, [](double h) {
                      IntegratorOptions o = Named("rk4");
                      o.h = h;
+                     o.path = "batched";  // the swarm's vector path (issue 24)
                      return o;
                    }});
   lines.push_back({fmt::format("mr-euler-forward/m={}", st.m), paper, st.m, "H", st.H,
@@ -56,6 +57,7 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                      IntegratorOptions o = Named("mr-euler-forward");
                      o.H = H;
                      o.m = m;
+                     o.path = "batched";
                      return o;
                    }});
   lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {

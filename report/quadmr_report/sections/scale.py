@@ -125,9 +125,42 @@ def part_scale(rep, sec):
         if "rk4" in costs:
             sec.add(para("At N = %d, at the study's fixed steps (not at equal accuracy): %s." % (n_max, "; ".join(
                 "%s costs %s× rk4 per vehicle" % (m, fmt(costs[m] / costs["rk4"], 3)) for m in multirate if m in costs))))
+    part_scale_paths(rep, sec, rows)
     sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy: the methods run at the "
                      "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
                      "Jacobian non-zeros and peak memory: %s." % rep.raw_link("scale", "runs.csv")), "note"))
+
+
+def path_pairs(rows):
+    """[(method, N, batched CPU µs per vehicle-step, scalar one)] where runs.csv has both paths of a method
+    (column `path`; the scalar row is labelled "<method>/scalar"), in method then N order."""
+    cost = {}
+    for r in ok_rows(rows):
+        path = r.get("path", "")
+        if path in ("batched", "scalar"):
+            base = r["method"][:-len("/scalar")] if path == "scalar" and r["method"].endswith("/scalar") else r["method"]
+            cost[(base, int(r["N"]), path)] = to_float(r.get("cpu_us_per_vehicle_step"))
+    pairs = []
+    for (method, n, path), c in sorted(cost.items()):
+        other = cost.get((method, n, "scalar"))
+        if path == "batched" and other is not None and c > 0 and math.isfinite(c) and math.isfinite(other):
+            pairs.append((method, n, c, other))
+    return pairs
+
+
+def part_scale_paths(rep, sec, rows):
+    """Both paths side by side where the data has both (issue 24's batched swarm)."""
+    pairs = path_pairs(rows)
+    if not pairs:
+        return
+    meta = rep.results.meta("scale")
+    settings = meta.get("settings", {}) if isinstance(meta.get("settings"), dict) else {}
+    which = settings.get("batched_path") or meta.get("batched_path") or "batched"
+    body = [[m, fmt(n), fmt(b, 3), fmt(s, 3), fmt(s / b, 3)] for m, n, b, s in pairs]
+    sec.add(para("Batched against scalar evaluation of the same integrator (CPU µs per vehicle-step, one run "
+                 "each, this machine; the batched path ran as: %s). The batched path evaluates 8 vehicles per "
+                 "vector block, so at N below 8 it pays for empty lanes." % which))
+    sec.add(html_table(["method", "N", "batched", "scalar", "scalar / batched"], body))
 
 
 # Accuracy targets (SPEC 3's global state error) at which the cheapest run is named.
