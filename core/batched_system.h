@@ -20,6 +20,20 @@
 
 namespace quadmr {
 
+// A Runge-Kutta stage's update fused into the evaluation, so that f never goes to
+// memory (at N = 10,000 the step's arrays do not fit in cache, and the separate update
+// pass cost as much as the RHS; bench/README.md):
+//   acc = (first ? base : acc) + a f,   stage = base + c f  (stage == nullptr: skipped)
+// stage, acc and base must not be the state evaluated.
+struct StageUpdate {
+  const double* base = nullptr;
+  double a = 0.0;
+  double* acc = nullptr;
+  bool first = false;
+  double c = 0.0;
+  double* stage = nullptr;
+};
+
 // Evaluation work space and, optionally, the held-slow terms of SPEC 1.5 per item.
 // One per integrator (it holds scratch), not shared between threads.
 class BatchedEvaluator {
@@ -28,6 +42,9 @@ class BatchedEvaluator {
   // f = the components `which` of every item at (t, y), both in block layout; entries
   // outside `which` stay as they are.
   virtual void Evaluate(double t, const double* y, ComponentMask which, double* f) = 0;
+  // Every component of every item at (t, y), f applied as `update` says instead of
+  // stored (without Hold's terms).
+  virtual void EvaluateUpdate(double t, const double* y, const StageUpdate& update) = 0;
   // SPEC 1.5: the held components (MakeBatchedEvaluator's `held`) of y are those of
   // every later Evaluate until the next Hold; what depends on them only is computed here
   // once per item.  The results are those of Evaluate without Hold to rounding of the

@@ -18,23 +18,6 @@ QUADMR_VECTOR_CLONES void AddScaled(std::size_t n, const double* x, double a, co
                                     double* out) {
   for (std::size_t i = 0; i < n; ++i) out[i] = x[i] + a * k[i];
 }
-// rk4's stage update in one pass: acc = (first ? y : acc) + a k, stage = y + c k.  rk4
-// accumulates y + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4 stage by stage, so one k array and
-// four state arrays are live (not seven): at N = 10,000 the step's arrays then fit
-// the 2 MB L2 of this machine better (measured: bench/README.md).  The sum's order
-// differs from rk4.h's y + h/6 (k1 + 2 k2 + 2 k3 + k4) by rounding only.
-QUADMR_VECTOR_CLONES void Rk4Stage(std::size_t n, bool first, const double* y, double a,
-                                   const double* k, double c, double* acc, double* stage) {
-  if (first)
-    for (std::size_t i = 0; i < n; ++i) acc[i] = y[i] + a * k[i], stage[i] = y[i] + c * k[i];
-  else
-    for (std::size_t i = 0; i < n; ++i) acc[i] += a * k[i], stage[i] = y[i] + c * k[i];
-}
-// out = y + h2 (k1 + k2), heun.h's combination
-QUADMR_VECTOR_CLONES void HeunCombine(std::size_t n, const double* y, double h2, const double* k1,
-                                      const double* k2, double* out) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = y[i] + h2 * (k1[i] + k2[i]);
-}
 // out = a + theta (b - a), the interpolated slow value
 QUADMR_VECTOR_CLONES void Lerp(std::size_t n, const double* a, double theta, const double* b,
                                double* out) {
@@ -144,8 +127,8 @@ bool BatchedFixedStep::DoAdvanceTo(double tout) {
   return true;
 }
 
-void BatchedFixedStep::Full(double t, const double* y, double* f) {
-  eval_->Evaluate(t, y, all_, f);
+void BatchedFixedStep::FullUpdate(double t, const double* y, const StageUpdate& update) {
+  eval_->EvaluateUpdate(t, y, update);
   auto& s = mutable_stats();
   ++s.rhs_calls_full;
   s.rhs_components_slow += n_slow_;
@@ -163,32 +146,29 @@ void BatchedFixedStep::Fast(double t, const double* y, double* f) {
 }
 
 void BatchedFixedStep::Step(double t) {
-  const std::size_t n = cur_.size();
   const double* y = cur_.data();
   double* out = next_.data();
   switch (scheme_) {
-    case BatchedScheme::kEuler:
-      Full(t, y, k1_.data());
-      AddScaled(n, y, H_, k1_.data(), out);
+    // The stages with their updates fused into the evaluation (StageUpdate): f never
+    // goes to memory.  out accumulates y + sum_i h b_i k_i stage by stage; the sums' order
+    // differs from the scalar schemes' y + h (b . k) by rounding only.
+    case BatchedScheme::kEuler:  // out = y + h k1
+      FullUpdate(t, y, {y, H_, out, true, 0.0, nullptr});
       break;
-    case BatchedScheme::kHeun:
-      Full(t, y, k1_.data());
-      AddScaled(n, y, H_, k1_.data(), stage_.data());
-      Full(t + H_, stage_.data(), k2_.data());
-      HeunCombine(n, y, 0.5 * H_, k1_.data(), k2_.data(), out);
+    case BatchedScheme::kHeun: {  // out = y + h/2 k1 + h/2 k2, stage = y + h k1
+      double* s1 = stage_.data();
+      FullUpdate(t, y, {y, 0.5 * H_, out, true, H_, s1});
+      FullUpdate(t + H_, s1, {y, 0.5 * H_, out, false, 0.0, nullptr});
       break;
-    case BatchedScheme::kRk4: {
+    }
+    case BatchedScheme::kRk4: {  // out = y + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4
       const double half = 0.5 * H_, h6 = H_ / 6.0, h3 = H_ / 3.0;
-      double* k = k1_.data();
-      double* stage = stage_.data();
-      Full(t, y, k);
-      Rk4Stage(n, true, y, h6, k, half, out, stage);
-      Full(t + half, stage, k);
-      Rk4Stage(n, false, y, h3, k, half, out, stage);
-      Full(t + half, stage, k);
-      Rk4Stage(n, false, y, h3, k, H_, out, stage);
-      Full(t + H_, stage, k);
-      AddScaled(n, out, h6, k, out);
+      double* s1 = stage_.data();
+      double* s2 = k2_.data();
+      FullUpdate(t, y, {y, h6, out, true, half, s1});
+      FullUpdate(t + half, s1, {y, h3, out, false, half, s2});
+      FullUpdate(t + half, s2, {y, h3, out, false, H_, s1});
+      FullUpdate(t + H_, s1, {y, h6, out, false, 0.0, nullptr});
       break;
     }
     case BatchedScheme::kMultirateEuler:

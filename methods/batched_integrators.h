@@ -48,7 +48,7 @@ class BatchedFixedStep final : public Integrator<kDynamic> {
   bool DoAdvanceTo(double tout) override;
   void Step(double t);  // cur_ -> next_
   void StepMultirate(double t);
-  void Full(double t, const double* y, double* f);
+  void FullUpdate(double t, const double* y, const StageUpdate& update);
   void Slow(double t, const double* y, double* f);
   void Fast(double t, const double* y, double* f);
   void HoldSlow(double t, const double* y);
@@ -65,6 +65,8 @@ class BatchedFixedStep final : public Integrator<kDynamic> {
   std::vector<std::pair<std::size_t, std::size_t>> slow_runs_, fast_runs_;
   bool hold_ = false;
   std::unique_ptr<BatchedEvaluator> eval_;
+  // cur_ -> next_ per step; stage_, k2_: rk4's two stage states (heun: stage_), the
+  // mr-euler's substep state and fF; k1_: its fS.
   std::vector<double> cur_, next_, k1_, k2_, stage_, held_;
   bool has_held_ = false;
   State flat_;

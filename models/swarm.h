@@ -132,9 +132,10 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   bool QuickCheckBlocks(const double* soa) const override;
   std::string batched_path() const override;
   // s_r,i of every vehicle from a state in block layout, into rows x, y, z of
-  // `ref_rows` (row a of vehicle i at ref_rows[a stride + i]; padding gets vehicle 0's).
+  // `ref_rows` (row a of vehicle i at ref_rows[a stride + i]; padding gets vehicle 0's);
+  // `scratch` is the caller's work space (3 stride doubles).
   void BlockReferences(const Reference::Value& c, const double* soa, double* ref_rows,
-                       std::size_t stride) const;
+                       std::size_t stride, std::vector<double>& scratch) const;
   const Airframe& airframe() const { return airframe_; }
   const CascadeGains& gains() const { return gains_; }
 

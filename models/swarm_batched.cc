@@ -42,8 +42,24 @@ struct Group {
   double* f;
   double* rows;     // row 0 of the group; row r at rows + r stride
   std::size_t stride;
+  // The fused stage update (a.fused): the group's base, acc, stage (or nullptr).
+  const KernelArgs* fuse = nullptr;
+  const double* base = nullptr;
+  double* acc = nullptr;
+  double* stage = nullptr;
   V Y(int s) const { return hn::LoadU(d, y + static_cast<std::size_t>(s) * kLanes); }
-  void F(int s, V v) const { hn::StoreU(v, d, f + static_cast<std::size_t>(s) * kLanes); }
+  void F(int s, V v) const {
+    const std::size_t o = static_cast<std::size_t>(s) * kLanes;
+    if (fuse == nullptr) {
+      hn::StoreU(v, d, f + o);
+      return;
+    }
+    // acc = (first ? base : acc) + a f,  stage = base + c f
+    const V b = hn::LoadU(d, base + o);
+    const V av = hn::Set(d, fuse->a_coef) * v;
+    hn::StoreU((fuse->first ? b : hn::LoadU(d, acc + o)) + av, d, acc + o);
+    if (stage != nullptr) hn::StoreU(b + hn::Set(d, fuse->c_coef) * v, d, stage + o);
+  }
   V R(int r) const { return hn::LoadU(d, rows + static_cast<std::size_t>(r) * stride); }
   void W(int r, V v) const { hn::StoreU(v, d, rows + static_cast<std::size_t>(r) * stride); }
 };
@@ -205,7 +221,14 @@ HWY_INLINE void ForEachGroup(const KernelArgs& a, Body body) {
     for (std::size_t j = 0; j < kLanes; j += L) {
       const std::size_t state0 = static_cast<std::size_t>(b) * static_cast<std::size_t>(a.n) * kLanes + j;
       const std::size_t row0 = static_cast<std::size_t>(b) * kLanes + j;
-      body(Group{d, a.y + state0, a.f ? a.f + state0 : nullptr, a.rows + row0, a.stride});
+      Group g{d, a.y + state0, a.f ? a.f + state0 : nullptr, a.rows + row0, a.stride};
+      if (a.fused) {
+        g.fuse = &a;
+        g.base = a.base + state0;
+        g.acc = a.acc + state0;
+        g.stage = a.stage ? a.stage + state0 : nullptr;
+      }
+      body(g);
     }
 }
 
@@ -386,16 +409,32 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     int ref = kHeldRefX;
     if (!same_ref) {
       ref = batched::kRefX;
-      swarm_.BlockReferences(c, y, rows_.data() + static_cast<std::size_t>(ref) * stride_, stride_);
+      swarm_.BlockReferences(c, y, rows_.data() + static_cast<std::size_t>(ref) * stride_, stride_, rel_);
     }
     HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, ref);
+  }
+
+  void EvaluateUpdate(double t, const double* y, const StageUpdate& u) override {
+    batched::KernelArgs a = Args(y, nullptr, AllComponents(swarm_.vehicle_dim()));
+    const Reference::Value c = swarm_.reference().At(t);
+    a.psi_r = c.psi;
+    a.fused = true;
+    a.first = u.first;
+    a.base = u.base;
+    a.acc = u.acc;
+    a.stage = u.stage;
+    a.a_coef = u.a;
+    a.c_coef = u.c;
+    swarm_.BlockReferences(c, y, rows_.data() + static_cast<std::size_t>(batched::kRefX) * stride_, stride_,
+                           rel_);
+    HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
   }
 
   void Hold(double t, const double* y) override {
     if (!holds_anything()) return;
     held_c_ = swarm_.reference().At(t);
     swarm_.BlockReferences(held_c_, y, rows_.data() + static_cast<std::size_t>(kHeldRefX) * stride_,
-                           stride_);
+                           stride_, rel_);
     batched::KernelArgs a = Args(y, nullptr, 0);
     a.psi_r = held_c_.psi;
     a.use = terms_;
@@ -430,23 +469,32 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
   Reference::Value held_c_{};
   std::size_t stride_ = 0;
   std::vector<double> rows_;  // batched::Row rows, then the held references
+  std::vector<double> rel_;   // BlockReferences' s_j - o_j
 };
 
 // s_r,i of VehicleReferenceWith, the same operations in the same order, reading the
 // positions from block layout; padding lanes get vehicle 0's.
+// Each s_j - o_j is computed once per vehicle (into `rel`, the caller's scratch); the sums
+// then are VehicleReferenceWith's operations on the same values, so the references are
+// bitwise the scalar path's.
 void Swarm::BlockReferences(const Reference::Value& c, const double* soa, double* ref_rows,
-                            std::size_t stride) const {
+                            std::size_t stride, std::vector<double>& rel) const {
   const int n = n_;
   const int N = params_.N;
-  auto pos = [&](int j, int a) { return soa[BlockIndex(j, a, n)]; };
+  rel.resize(3 * stride);
+  for (int i = 0; i < N; ++i)
+    for (int a = 0; a < 3; ++a)
+      rel[static_cast<std::size_t>(a) * stride + static_cast<std::size_t>(i)] =
+          soa[BlockIndex(i, a, n)] - offsets_[static_cast<size_t>(3 * i + a)];
   for (int i = 0; i < N; ++i) {
     const double* oi = &offsets_[static_cast<size_t>(3 * i)];
-    const double si[3] = {pos(i, 0), pos(i, 1), pos(i, 2)};
     double sum[3] = {0, 0, 0};
     for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
-      const int j = nbr_[static_cast<size_t>(m)];
-      const double* oj = &offsets_[static_cast<size_t>(3 * j)];
-      for (int a = 0; a < 3; ++a) sum[a] += (pos(j, a) - oj[a]) - (si[a] - oi[a]);
+      const auto j = static_cast<std::size_t>(nbr_[static_cast<size_t>(m)]);
+      for (int a = 0; a < 3; ++a) {
+        const double* ra = rel.data() + static_cast<std::size_t>(a) * stride;
+        sum[a] += ra[j] - ra[static_cast<std::size_t>(i)];
+      }
     }
     double r[3] = {c.x, c.y, c.z};
     r[0] += oi[0] + params_.k_c * sum[0];

@@ -44,6 +44,12 @@ struct KernelArgs {
   CascadeGains k;
   RotorParams rp;
   double mixer[4][4] = {};    // MixerMatrix(rp), row-major
+  // Fused stage update (core/batched_system.h, StageUpdate) instead of storing f.
+  bool fused = false, first = false;
+  const double* base = nullptr;
+  double* acc = nullptr;
+  double* stage = nullptr;
+  double a_coef = 0.0, c_coef = 0.0;
 };
 
 }  // namespace quadmr::batched
