@@ -227,6 +227,8 @@ void SwarmRhsBatchedBenchmark(benchmark::State& state) {
   const RhsBound& bound = SwarmRhsBound();
   state.counters["bound_ns_per_vehicle"] = bound.total_ns;
   state.counters["bound_math_ns"] = bound.math_ns;
+  state.counters["div_ns_per_element"] = bound.div_ns;
+  state.counters["flop_ns_per_element"] = bound.flop_ns;
   state.counters["vehicles"] = kVehicles;
   SetTimePer(state, "time_per_vehicle", kVehicles);
   SetTimeOver(state, "over_bound", kVehicles * bound.total_ns);

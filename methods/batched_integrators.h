@@ -7,6 +7,8 @@
 //   euler  y+ = y + h f(t, y)
 //   heun   k1 = f(t, y), k2 = f(t + h, y + h k1), y+ = y + (h/2) (k1 + k2)
 //   rk4    k1..k4 of rk4.h, y+ = y + (h/6) (k1 + 2 k2 + 2 k3 + k4)
+// (each stage's update fused into its evaluation, core/batched_system.h StageUpdate: y+
+// is accumulated as y + h/6 k1 + h/3 k2 + ..., the same sum in another order)
 //   mr-euler (H, m, h = H/m; slow first):
 //     yS+ = yS + H fS(t, yS, yF);  yF(k+1) = yF(k) + h fF(t + k h, yS~(k), yF(k))
 //     yS~ = yS (backward), yS+ (forward), yS + (k/m)(yS+ - yS) (interp)
