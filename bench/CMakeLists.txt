@@ -4,7 +4,7 @@
 find_package(benchmark REQUIRED)
 
 file(GLOB QUADMR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
-add_executable(quadmr_bench main.cc bench_common.cc ${QUADMR_BENCH_SOURCES})
+add_executable(quadmr_bench main.cc bench_common.cc unit_reporter.cc ${QUADMR_BENCH_SOURCES})
 target_compile_options(quadmr_bench PRIVATE ${QUADMR_WARNINGS})
 quadmr_layer_include_dir(bench bench_include)
 target_include_directories(quadmr_bench PRIVATE ${bench_include})

@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 
+#include "bench/unit_reporter.h"
 #include "simulation/config.h"
 #include "evaluation/metrics.h"
 
@@ -134,13 +135,16 @@ void Calibrate(double seconds_per_mask) {
 
 void SetTimeOver(benchmark::State& state, const char* name, double divisor) {
   if (!(divisor > 0)) return;
-  // Rate counter: 1e-9 divisor x iterations / seconds, inverted: ns per iteration / divisor.
+  // Rate counter: 1e-9 divisor x iterations / seconds, inverted: ns per iteration /
+  // divisor.  Only the arithmetic is Google Benchmark's: the value is a plain ratio
+  // (UnitConsoleReporter prints it without a unit).
   state.counters[name] = benchmark::Counter(
       1e-9 * divisor, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void SetTimePer(benchmark::State& state, const char* name, double count) {
   if (!(count > 0)) return;
+  MarkTimeCounter(name);
   // count x iterations / seconds, inverted: seconds per unit (no scale: the console's
   // SI prefix then reads ns, us, ms and the "s" it appends is the true unit).
   state.counters[name] = benchmark::Counter(

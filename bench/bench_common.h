@@ -126,19 +126,19 @@ double ThreadCpuSeconds();
 //                   is charged at what it really costs (equals overhead_ratio for
 //                   single-rate methods, whose every call is a full one)
 //   steps, steps_fast, rhs_calls, jacobian_evals, linear_solves
-// The time-based ones are Google Benchmark rate counters (inverted), so they divide
-// by exactly the time the benchmark reports.
+// The time-based ones are computed by Google Benchmark as inverted rates, so they
+// divide by exactly the time it reports (per repetition); the console prints them in
+// their units through UnitConsoleReporter (unit_reporter.h), the JSON as plain numbers.
 void SetRunCounters(benchmark::State& state, const RunStats& s, const Partition& partition);
 // The same for a peer that counts only full evaluations.
 void SetPeerCounters(benchmark::State& state, std::int64_t full_evals, std::int64_t steps);
-// Sets counters[name] = (time per iteration) / divisor, a ratio when the divisor is a
-// time in ns.  A Google Benchmark rate counter, inverted, so it divides exactly the
-// time the benchmark reports (the console appends "s" to every inverted rate; the
-// value is the dimensionless ratio).
+// Sets counters[name] = (time per iteration) / divisor, a dimensionless ratio when the
+// divisor is a time in ns.  Computed by Google Benchmark as an inverted rate, so it
+// divides exactly the time the benchmark reports; printed as a plain number.
 void SetTimeOver(benchmark::State& state, const char* name, double divisor);
 // Sets counters[name] = time per iteration / count in seconds: the time of one step,
 // one RHS evaluation, ...  The console prints it with its unit (245.5ns, 1.2us), the
-// JSON in seconds.
+// JSON in seconds (the name is recorded as a time counter for UnitConsoleReporter).
 void SetTimePer(benchmark::State& state, const char* name, double count);
 
 // Options of SPEC 6.2 for an integrator by name.

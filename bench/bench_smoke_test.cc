@@ -14,6 +14,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <vector>
@@ -246,6 +248,34 @@ TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
   EXPECT_EQ(Find("BM_RhsHeld/fast/attitude"), nullptr);
   EXPECT_EQ(Counter("BM_RotorsRhsHeld/fast/rotors", "components"), 4.0);
   EXPECT_EQ(Counter("BM_RotorsRhs/full", "components"), 16.0);
+}
+
+// The console (stdout) prints every counter in its unit (issue 23): a ratio or an error
+// as a plain number, a time with its unit, a count in full.
+TEST_F(BenchSuite, ConsolePrintsEveryCounterInItsUnit) {
+  std::ifstream in(*dir_ / "stdout.txt");
+  ASSERT_TRUE(in);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string out = text.str();
+  const auto value_of = [&](const std::string& row, const std::string& counter) {
+    const std::regex re("\\n" + std::regex_replace(row, std::regex("[.+]"), "\\$&") +
+                        " [^\\n]* " + counter + "=([^ \\n]*)");
+    std::smatch m;
+    return std::regex_search(out, m, re) ? m[1].str() : std::string("<missing>");
+  };
+  const std::regex plain("-?[0-9]+(\\.[0-9]+)?(e[-+][0-9]+)?");
+  const std::regex time("[0-9]+(\\.[0-9]+)?(ns|us|ms|s)");
+  for (const char* c : {"overhead_ratio", "split_ratio", "final_error", "global_error"})
+    EXPECT_TRUE(std::regex_match(value_of("BM_Run/rk4_h0.001", c), plain))
+        << c << "=" << value_of("BM_Run/rk4_h0.001", c);
+  EXPECT_EQ(value_of("BM_Run/rk4_h0.001", "rhs_evals"), "20000");
+  EXPECT_TRUE(std::regex_match(value_of("BM_Run/rk4_h0.001", "time_per_rhs"), time))
+      << value_of("BM_Run/rk4_h0.001", "time_per_rhs");
+  EXPECT_TRUE(std::regex_match(value_of("BM_Rhs/fast/paper", "cost_fraction"), plain))
+      << value_of("BM_Rhs/fast/paper", "cost_fraction");
+  EXPECT_TRUE(std::regex_match(value_of("BM_Step/rk4", "time_per_step"), time))
+      << value_of("BM_Step/rk4", "time_per_step");
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "bench/bench_common.h"
+#include "bench/unit_reporter.h"
 #include "output/provenance.h"
 
 namespace quadmr::bench {
@@ -32,6 +33,15 @@ double TakeCalibrationSeconds(int* argc, char** argv) {
   }
   *argc = out;
   return seconds;
+}
+
+// True unless --benchmark_format asks for json or csv on the console.
+bool ConsoleFormat(int argc, char** argv) {
+  constexpr const char* kFormat = "--benchmark_format=";
+  for (int i = 1; i < argc; ++i)
+    if (std::strncmp(argv[i], kFormat, std::strlen(kFormat)) == 0)
+      return std::strcmp(argv[i] + std::strlen(kFormat), "console") == 0;
+  return true;
 }
 
 std::string ContextValue(const nlohmann::json& v) {
@@ -65,6 +75,7 @@ void AddContext() {
 int main(int argc, char** argv) {
   using namespace quadmr::bench;
   const double calibration_s = TakeCalibrationSeconds(&argc, argv);
+  const bool console = ConsoleFormat(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   try {
@@ -79,7 +90,14 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "quadmr_bench: {}\n", e.what());
     return 1;
   }
-  benchmark::RunSpecifiedBenchmarks();
+  // The console with every counter in its unit (unit_reporter.h); json and csv as
+  // Google Benchmark writes them.
+  if (console) {
+    UnitConsoleReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+  } else {
+    benchmark::RunSpecifiedBenchmarks();
+  }
   benchmark::Shutdown();
   return 0;
 }
