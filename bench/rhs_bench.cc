@@ -3,6 +3,9 @@
 //   BM_Rhs/full                 f(t, y), all 12 components (the unit of every overhead
 //                               ratio; counter calibrated_ns is the start-up value the
 //                               ratios divide by)
+//   BM_Rhs/harness              the chained loop alone, no model call; harness_call
+//                               with a virtual call of a model that writes nothing:
+//                               the harness's share of every BM_Rhs/* (issue 27)
 //   BM_Rhs/full_throughput      the same, unchained (RhsCycler): how much faster the
 //                               evaluations go when the processor may overlap them
 //   BM_Rhs/slow/<partition>     only the partition's slow components
@@ -55,6 +58,39 @@ void RhsBenchmark(benchmark::State& state, ComponentMask which, bool chained = t
   RhsCycler cycler(Quadrotor(), chained);
   for (auto _ : state) cycler.Evaluate(which);
   SetSplitCounters(state, which);
+}
+
+// The harness's own cost (issue 27), for subtracting from BM_Rhs/*: the same chained
+// loop (RhsCycler: next state, 0.0 x the last output, DoNotOptimize, ClobberMemory) with
+// no model call (harness) and with a virtual OdeSystem::Evaluate of a model that writes
+// nothing (harness_call): what an empty group would cost if the model did no work.
+class EmptySystem final : public OdeSystem<kDim> {
+ public:
+  void Evaluate(double, const State&, const ComponentSet&, State&) const override;
+  void EvaluateJacobian(double, const State&, Jacobian& jac) const override { jac.setZero(); }
+};
+// Out of line and called through the base class, so that the call stays a call.
+[[gnu::noinline]] void EmptySystem::Evaluate(double, const State&, const ComponentSet&,
+                                             State&) const {}
+
+void HarnessBenchmark(benchmark::State& state, bool call) {
+  const QuadrotorCase& q = Quadrotor();
+  static const EmptySystem empty_system;
+  const OdeSystem<kDim>& empty = empty_system;
+  benchmark::DoNotOptimize(&empty);
+  const ComponentSet none_group;
+  State input = State::Zero(), dydt = State::Zero();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    input = q.states[k] + 0.0 * dydt;
+    if (call) empty.Evaluate(q.times[k], input, none_group, dydt);
+    else dydt = input;  // the output the next input depends on
+    benchmark::DoNotOptimize(dydt);
+    benchmark::ClobberMemory();
+    if (++k == q.states.size()) k = 0;
+  }
+  state.counters["components"] = 0;
+  SetTimeOver(state, "cost_fraction", CalibratedRhsNs(AllComponents(kDim)));
 }
 
 void RhsPairBenchmark(benchmark::State& state, const Partition& p) {
@@ -345,6 +381,8 @@ void RegisterRhsBenchmarks() {
     RhsBenchmark(state, AllComponents(kDim));
     state.counters["calibrated_ns"] = CalibratedRhsNs(AllComponents(kDim));
   });
+  Register("BM_Rhs/harness", [](benchmark::State& s) { HarnessBenchmark(s, /*call=*/false); });
+  Register("BM_Rhs/harness_call", [](benchmark::State& s) { HarnessBenchmark(s, /*call=*/true); });
   Register("BM_Rhs/full_throughput", [](benchmark::State& state) {
     RhsBenchmark(state, AllComponents(kDim), /*chained=*/false);
   });

@@ -4,6 +4,7 @@
 # 3 repetitions in random order, 0.1 s each), then the scipy peer, and writes
 #   results/bench/bench.json        Google Benchmark JSON with the build context
 #   results/bench/peers_scipy.json  scipy solve_ivp at matched accuracy
+#   results/bench/component_bound.json  the component-bound table (also printed)
 #
 #   bench/run_bench.sh [extra quadmr_bench flags, e.g. --benchmark_filter=BM_Run]
 # Environment: BUILD_DIR (default build), OUT_DIR (default results/bench),
@@ -33,6 +34,10 @@ mkdir -p "$OUT_DIR"
   --benchmark_display_aggregates_only=true \
   --benchmark_out="$OUT_DIR/bench.json" --benchmark_out_format=json \
   "$@"
+# The component-bound table and the RK4-against-odeint ratio of issue 27 (from this
+# run's min rows; also as JSON for the report).
+/usr/bin/python3 "$ROOT/bench/component_bound.py" "$OUT_DIR/bench.json" \
+  --json "$OUT_DIR/component_bound.json"
 /usr/bin/python3 "$ROOT/bench/peers/scipy_peer.py" \
   --bench-json "$OUT_DIR/bench.json" --out "$OUT_DIR/peers_scipy.json" \
   --quadmr "$BUILD_DIR/quadmr"

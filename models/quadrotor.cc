@@ -26,15 +26,31 @@ unsigned InputsNeededBy(ComponentMask which) {
 }
 }  // namespace
 
-AttitudeTrig::AttitudeTrig(const QuadState& y) {
-  // sincos pairs: the compiler fuses sin/cos of the same argument (-O2, glibc).
-  sphi = std::sin(y[kPhi]);
-  cphi = std::cos(y[kPhi]);
-  stheta = std::sin(y[kTheta]);
-  ctheta = std::cos(y[kTheta]);
-  spsi = std::sin(y[kPsi]);
-  cpsi = std::cos(y[kPsi]);
-  ttheta = stheta / ctheta;
+void AttitudeTrig::Fill(const QuadState& y, unsigned angles) {
+  // glibc's sincos, one call per angle, as GCC made of the sin/cos pairs this code had
+  // before (so the bits are those of every earlier result); written out because the
+  // compiler does not fuse the pairs inside these conditions.
+  if (angles & kTrigPhi) ::sincos(y[kPhi], &sphi, &cphi);
+  if (angles & kTrigTheta) {
+    ::sincos(y[kTheta], &stheta, &ctheta);
+    ttheta = stheta / ctheta;
+  }
+  if (angles & kTrigPsi) ::sincos(y[kPsi], &spsi, &cpsi);
+}
+
+unsigned TrigAnglesOfDynamics(ComponentMask which) {
+  unsigned angles = 0;
+  if (which & (Bit(kVx) | Bit(kVy))) angles |= kTrigAll;
+  if (which & (Bit(kVz) | Bit(kPhi) | Bit(kPsi))) angles |= kTrigPhi | kTrigTheta;
+  if (which & Bit(kTheta)) angles |= kTrigPhi;
+  return angles;
+}
+
+unsigned TrigAnglesOfInputs(unsigned which_inputs) {
+  unsigned angles = 0;
+  if (which_inputs & kU1) angles |= kTrigPhi | kTrigTheta;  // 1 / (c phi c theta)
+  if (which_inputs & (kU2 | kU3)) angles |= kTrigPsi;       // a_x, a_y rotated by psi
+  return angles;
 }
 
 // Eq. (1):
@@ -280,14 +296,19 @@ void CascadeControlJacobian(const Airframe& af, const CascadeGains& k,
 
 void ClosedLoopQuadrotor::Evaluate(double t, const State& y, const ComponentSet& which_set,
                                    State& dydt) const {
-  EvaluateAt(reference_.At(t), y, which_set.low(), dydt);  // a fixed-size model: one word
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
+  if (!which) return;  // an empty group costs the call (issue 27)
+  // The reference is read by the controller only.
+  EvaluateAt(InputsNeededBy(which) ? reference_.At(t) : Reference::Value{}, y, which, dydt);
 }
 
-void ClosedLoopQuadrotor::EvaluateAt(const Reference::Value& ref, const QuadState& y,
+// Flattened: eq. (1)'s pieces and the controller's inlined into the one call (the
+// calls between them were a tenth of a group evaluation in perf; issue 27).
+[[gnu::flatten]] void ClosedLoopQuadrotor::EvaluateAt(const Reference::Value& ref, const QuadState& y,
                                      ComponentMask which, QuadState& dydt) const {
-  const AttitudeTrig tr(y);
   QuadInput u;
   const unsigned need = InputsNeededBy(which);
+  const AttitudeTrig tr(y, TrigAnglesOfDynamics(which) | TrigAnglesOfInputs(need));
   if (need) CascadeControl(airframe_, gains_, ref, y, tr, need, u);
   QuadrotorDynamics(airframe_, y, tr, u, which, dydt);
 }
@@ -298,71 +319,90 @@ bool SameBits(double a, double b) {
 }
 
 // SPEC 1.5 on the closed loop: what depends on held states only, computed at Hold.
-//   trigonometry   sin, cos of phi, theta, psi, tan theta    when all three angles are held
+//   trigonometry   sin, cos of each held angle (tan theta with theta)
 //   thrust         u1 (z, vz, phi, theta; and z_r)           when those four are held,
 //                  and its share of vx', vy', vz'             when psi is held too
 //   tilt           phi_d, theta_d with their tanh             when x, y, vx, vy, psi are held
 //                  (a_x, a_y; and x_r, y_r)
-// A reference term is reused only while the reference at the call's t is bitwise the one
-// at Hold (scenario `step`: always; `circle`: z_r yes, x_r and y_r no).  `paper` holds
-// the trigonometry and the thrust; `rates` all three; `attitude` none (no evaluator).
+// A call computes only the trigonometry of the angles it still reads that are not held
+// (issue 27).  A reference term is reused only while the reference at the call's t is
+// bitwise the one at Hold (scenario `step`: always; `circle`: z_r yes, x_r and y_r no).
+// `paper` holds the trigonometry and the thrust; `rates` all three; `attitude` none (no
+// evaluator).
 class HeldClosedLoop final : public HeldSlowEvaluator<12> {
  public:
   HeldClosedLoop(const ClosedLoopQuadrotor& sys, ComponentMask held)
       : sys_(sys),
-        trig_(Covers(held, kAngleBits)),
+        angles_(((held & Bit(kPhi)) ? kTrigPhi : 0u) | ((held & Bit(kTheta)) ? kTrigTheta : 0u) |
+                ((held & Bit(kPsi)) ? kTrigPsi : 0u)),
         thrust_(Covers(held, Bit(kZ) | Bit(kVz) | Bit(kPhi) | Bit(kTheta))),
+        accel_held_(thrust_ && angles_ == kTrigAll),
         tilt_(Covers(held, Bit(kX) | Bit(kY) | Bit(kVx) | Bit(kVy) | Bit(kPsi))) {}
   static bool Covers(ComponentMask held, ComponentMask needed) { return (held & needed) == needed; }
-  bool holds_anything() const { return trig_ || thrust_ || tilt_; }
+  // Only the whole trigonometry counts as worth an evaluator (one angle's pair alone
+  // would not pay for the Hold): the partitions with an evaluator stay those of before.
+  bool holds_anything() const { return angles_ == kTrigAll || thrust_ || tilt_; }
 
   void Hold(double t, const QuadState& y) override {
     ref_ = sys_.reference().At(t);
-    tr_ = AttitudeTrig(y);
+    tr_ = AttitudeTrig(y, angles_);  // thrust needs phi, theta held; tilt psi
     if (thrust_) u1_ = ThrustCommand(sys_.airframe(), sys_.gains(), ref_, y, tr_);
-    if (thrust_ && trig_) accel_ = ThrustAccelerationOf(sys_.airframe(), tr_, u1_, kThrustBits);
+    if (accel_held_) accel_ = ThrustAccelerationOf(sys_.airframe(), tr_, u1_, kThrustBits);
     if (tilt_) TiltCommands(sys_.airframe(), sys_.gains(), ref_, y, tr_, kU2 | kU3, phi_d_, theta_d_);
   }
 
-  // ClosedLoopQuadrotor::Evaluate with the held terms reused.
-  void Evaluate(double t, const QuadState& y, const ComponentSet& which_set,
-                QuadState& dydt) const override {
+  // ClosedLoopQuadrotor::Evaluate with the held terms reused (flattened as EvaluateAt).
+  [[gnu::flatten]] void Evaluate(double t, const QuadState& y, const ComponentSet& which_set,
+                                 QuadState& dydt) const override {
     const ComponentMask which = which_set.low();
-    std::optional<AttitudeTrig> own;
-    const AttitudeTrig& tr = trig_ ? tr_ : own.emplace(y);
+    if (!which) return;
     QuadInput u;
     ThrustAcceleration a;
     const unsigned need = InputsNeededBy(which);
-    if (need) {
-      const Airframe& af = sys_.airframe();
-      const CascadeGains& k = sys_.gains();
-      const Reference::Value ref = sys_.reference().At(t);
-      const bool same_u1 = thrust_ && SameBits(ref.z, ref_.z);
-      if (need & kU1) {
-        u[0] = same_u1 ? u1_ : ThrustCommand(af, k, ref, y, tr);
-        a = same_u1 && trig_ ? accel_ : ThrustAccelerationOf(af, tr, u[0], which);
-      }
-      double phi_d = 0.0, theta_d = 0.0;
-      if (need & (kU2 | kU3)) {
-        if (tilt_ && SameBits(ref.x, ref_.x) && SameBits(ref.y, ref_.y)) {
-          phi_d = phi_d_;
-          theta_d = theta_d_;
-        } else {
-          TiltCommands(af, k, ref, y, tr, need, phi_d, theta_d);
-        }
-      }
-      RateCommands(k, ref, y, phi_d, theta_d, need, u);
+    if (!need) {  // positions, angles: eq. (1) with the held trigonometry
+      AttitudeTrig tr = tr_;
+      tr.Fill(y, TrigAnglesOfDynamics(which) & ~angles_);
+      DynamicsWithThrust(sys_.airframe(), y, tr, a, u, which, dydt);
+      return;
     }
-    DynamicsWithThrust(sys_.airframe(), y, tr, a, u, which, dydt);
+    const Airframe& af = sys_.airframe();
+    const CascadeGains& k = sys_.gains();
+    const Reference::Value ref = sys_.reference().At(t);
+    const bool same_u1 = thrust_ && SameBits(ref.z, ref_.z);
+    const bool same_accel = same_u1 && accel_held_;
+    const bool same_tilt = tilt_ && SameBits(ref.x, ref_.x) && SameBits(ref.y, ref_.y);
+    // The angles this call still reads: eq. (1)'s (the thrust's share of vx', vy', vz'
+    // held or not) and the controller's inputs that are not held.
+    unsigned angles = TrigAnglesOfDynamics(same_accel ? which & ~kThrustBits : which);
+    if ((need & kU1) && !same_u1) angles |= TrigAnglesOfInputs(kU1);
+    if ((need & (kU2 | kU3)) && !same_tilt) angles |= TrigAnglesOfInputs(kU2 | kU3);
+    AttitudeTrig tr = tr_;
+    tr.Fill(y, angles & ~angles_);
+    if (need & kU1) {
+      u[0] = same_u1 ? u1_ : ThrustCommand(af, k, ref, y, tr);
+      a = same_accel ? accel_ : ThrustAccelerationOf(af, tr, u[0], which);
+    }
+    double phi_d = 0.0, theta_d = 0.0;
+    if (need & (kU2 | kU3)) {
+      if (same_tilt) {
+        phi_d = phi_d_;
+        theta_d = theta_d_;
+      } else {
+        TiltCommands(af, k, ref, y, tr, need, phi_d, theta_d);
+      }
+    }
+    RateCommands(k, ref, y, phi_d, theta_d, need, u);
+    DynamicsWithThrust(af, y, tr, a, u, which, dydt);
   }
 
  private:
   const ClosedLoopQuadrotor& sys_;
-  bool trig_, thrust_, tilt_;
+  unsigned angles_;  // kTrig* bits of the held angles
+  bool thrust_, accel_held_, tilt_;
   Reference::Value ref_{};
-  AttitudeTrig tr_{QuadState::Zero()};
+  AttitudeTrig tr_{QuadState::Zero(), 0u};
   double u1_ = 0.0, phi_d_ = 0.0, theta_d_ = 0.0;
-  ThrustAcceleration accel_;  // with trig_ and thrust_: u1/m times the body z axis
+  ThrustAcceleration accel_;  // with accel_held_: u1/m times the body z axis
 };
 }  // namespace
 

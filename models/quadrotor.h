@@ -36,11 +36,27 @@ struct Airframe {
 };
 
 // Sines and cosines of the Euler angles, computed once per evaluation and shared by
-// the dynamics and the controller.
+// the dynamics and the controller.  A group evaluation computes only the angles its
+// components read (issue 27: the three sincos were half the cost of any group call,
+// an empty one included); the pairs of the others are left at 0 and never read.
+inline constexpr unsigned kTrigPhi = 1u;    // sphi, cphi
+inline constexpr unsigned kTrigTheta = 2u;  // stheta, ctheta, ttheta
+inline constexpr unsigned kTrigPsi = 4u;    // spsi, cpsi
+inline constexpr unsigned kTrigAll = kTrigPhi | kTrigTheta | kTrigPsi;
 struct AttitudeTrig {
-  double sphi, cphi, stheta, ctheta, spsi, cpsi, ttheta;
-  explicit AttitudeTrig(const QuadState& y);
+  double sphi = 0.0, cphi = 0.0, stheta = 0.0, ctheta = 0.0, spsi = 0.0, cpsi = 0.0,
+         ttheta = 0.0;
+  explicit AttitudeTrig(const QuadState& y) : AttitudeTrig(y, kTrigAll) {}
+  // Only the angles in `angles` (kTrig* bits).
+  AttitudeTrig(const QuadState& y, unsigned angles) { Fill(y, angles); }
+  // Computes the pairs of `angles` from y; the others stay as they are.
+  void Fill(const QuadState& y, unsigned angles);
 };
+// The angles whose trigonometry eq. (1) reads for the components in `which` (vx', vy':
+// all three; vz', phi', psi': phi and theta; theta': phi) and the controller for the
+// inputs in `which_inputs` (bit j = u_{j+1}; u1: phi, theta; u2, u3: psi; u4: none).
+unsigned TrigAnglesOfDynamics(ComponentMask which);
+unsigned TrigAnglesOfInputs(unsigned which_inputs);
 
 // Eq. (1) for the components in `which`.  Other entries of dydt stay untouched.
 void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,

@@ -10,10 +10,7 @@ namespace quadmr {
 
 namespace {
 constexpr ComponentMask kBodyBits = AllComponents(kQuadrotorDim);
-// Body components that read the attitude's sines and cosines (eq. 1) ...
-constexpr ComponentMask kTrigBits = Bit(kVx) | Bit(kVy) | Bit(kVz) | Bit(kPhi) |
-                                    Bit(kTheta) | Bit(kPsi);
-// ... and those that read the wrench.
+// Body components that read the wrench.
 constexpr ComponentMask kWrenchBits = Bit(kVx) | Bit(kVy) | Bit(kVz) | Bit(kP) | Bit(kQ) |
                                       Bit(kR);
 // CascadeControl's request bits: bit j is u_{j+1}.
@@ -121,9 +118,11 @@ void ClosedLoopQuadrotorRotors::EvaluateWith(double t, const Reference::Value* r
   const QuadState yb = y.head<12>();
   const RotorSpeeds w = y.tail<4>();
   std::optional<AttitudeTrig> own;
-  const bool reads_trig = (body & kTrigBits) || rotors;
+  // Eq. (1)'s angles for the body group; the rotor commands read all three (u1 and the
+  // tilt commands).
+  const unsigned angles = TrigAnglesOfDynamics(body) | (rotors ? kTrigAll : 0u);
   const AttitudeTrig& tr = held && held->trig ? held->tr
-                           : reads_trig       ? own.emplace(yb)
+                           : angles           ? own.emplace(yb, angles)
                                               : UnusedTrig();
   if (body) {
     QuadInput u = QuadInput::Zero();

@@ -146,6 +146,56 @@ TEST(ClosedLoopQuadrotor, HeldSlowEvaluationEqualsPlainEvaluationBitForBit) {
   EXPECT_GE(evaluators, 4);
 }
 
+// Issue 27: a group evaluation computes only the trigonometry and the controller inputs
+// its components read.  A user's partition may be any set of states, so every one of
+// the 4096 groups is checked: each entry is bit for bit the full evaluation's (and the
+// entries outside the group stay untouched); and, holding every one of the 4096 sets
+// of states that yields an evaluator, its calls equal the plain ones bit for bit.
+TEST(ClosedLoopQuadrotor, EveryGroupAndEveryHeldSetEqualsTheFullEvaluationBitForBit) {
+  std::mt19937_64 rng(27);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  Reference circle;
+  circle.kind = Reference::Kind::kCircle;
+  circle.z = 1.0;
+  const ClosedLoopQuadrotor systems[] = {StepClosedLoop(),
+                                         ClosedLoopQuadrotor(Airframe{}, CascadeGains{}, circle)};
+  const auto same = [](double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
+  int mismatches = 0, evaluators = 0;
+  for (const ClosedLoopQuadrotor& sys : systems) {
+    const QuadState y = RandomState(rng);
+    QuadState full = QuadState::Zero();
+    sys.Evaluate(0.3, y, AllComponents(12), full);
+    for (ComponentMask group = 0; group < (1u << 12); ++group) {
+      QuadState out = QuadState::Constant(-7.0);
+      sys.Evaluate(0.3, y, ComponentSet(group), out);
+      for (int i = 0; i < 12; ++i)
+        if (!same(out[i], ((group >> i) & 1u) ? full[i] : -7.0)) ++mismatches;
+    }
+    for (ComponentMask held_set = 1; held_set + 1 < (1u << 12); ++held_set) {
+      auto held = sys.MakeHeldSlowEvaluator(ComponentSet(held_set));
+      if (!held) continue;
+      ++evaluators;
+      held->Hold(0.3, y);
+      QuadState other = y;  // the same held entries, other free ones
+      for (int i = 0; i < 12; ++i)
+        if (!((held_set >> i) & 1u)) other[i] += jitter(rng);
+      const ComponentMask free_set = AllComponents(12) & ~held_set;
+      for (double t : {0.3, 1.1})
+        for (ComponentMask which : {free_set, held_set, AllComponents(12)}) {
+          QuadState plain = QuadState::Constant(-7.0), cached = QuadState::Constant(-7.0);
+          sys.Evaluate(t, other, ComponentSet(which), plain);
+          held->Evaluate(t, other, ComponentSet(which), cached);
+          for (int i = 0; i < 12; ++i)
+            if (!same(plain[i], cached[i])) ++mismatches;
+        }
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(evaluators, 100);
+}
+
 TEST(ClosedLoopQuadrotor, OffersNoHeldEvaluatorWhereNoTermDependsOnHeldStatesAlone) {
   // `attitude` makes every angle fast: trigonometry, thrust and tilt commands all
   // depend on a fast state, so there is nothing to reuse.

@@ -139,6 +139,51 @@ TEST(QuadrotorRotors, SplitEvaluationEqualsFullEvaluationBitForBitForEveryPartit
   }
 }
 
+// Issue 27: a group evaluation computes only the trigonometry its components read.  Any
+// set of states may be a user's group: each of the 65536 is checked against the full
+// evaluation bit for bit (entries outside the group untouched), and 2000 random held
+// sets against plain calls.
+TEST(QuadrotorRotors, EveryGroupAndRandomHeldSetsEqualTheFullEvaluationBitForBit) {
+  std::mt19937_64 rng(27);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::uniform_int_distribution<ComponentMask> mask(1, (1u << 16) - 2);
+  const ClosedLoopQuadrotorRotors sys = StepRotors();
+  const auto same = [](double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
+  const RotorsState y = RandomState(rng);
+  RotorsState full = RotorsState::Zero();
+  sys.Evaluate(0.3, y, AllComponents(16), full);
+  int mismatches = 0;
+  for (ComponentMask group = 0; group < (1u << 16); ++group) {
+    RotorsState out = RotorsState::Constant(-7.0);
+    sys.Evaluate(0.3, y, ComponentSet(group), out);
+    for (int i = 0; i < 16; ++i)
+      if (!same(out[i], ((group >> i) & 1u) ? full[i] : -7.0)) ++mismatches;
+  }
+  int evaluators = 0;
+  for (int n = 0; n < 2000; ++n) {
+    const ComponentMask held_set = mask(rng);
+    auto held = sys.MakeHeldSlowEvaluator(ComponentSet(held_set));
+    if (!held) continue;
+    ++evaluators;
+    held->Hold(0.3, y);
+    RotorsState other = y;
+    for (int i = 0; i < 16; ++i)
+      if (!((held_set >> i) & 1u)) other[i] += (i >= kW1 ? 50.0 : 1.0) * jitter(rng);
+    const ComponentMask free_set = AllComponents(16) & ~held_set;
+    for (ComponentMask which : {free_set, held_set, AllComponents(16)}) {
+      RotorsState plain = RotorsState::Constant(-7.0), cached = RotorsState::Constant(-7.0);
+      sys.Evaluate(0.3, other, ComponentSet(which), plain);
+      held->Evaluate(0.3, other, ComponentSet(which), cached);
+      for (int i = 0; i < 16; ++i)
+        if (!same(plain[i], cached[i])) ++mismatches;
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(evaluators, 100);
+}
+
 // SPEC 1.5 on the rotor model: through the held-slow evaluator a call reuses what
 // depends on the held states only; the result is bit for bit the plain evaluation's,
 // for every partition, group and state sharing the held entries, at other times too
