@@ -306,7 +306,7 @@ void ClosedLoopQuadrotor::Evaluate(double t, const State& y, const ComponentSet&
 // calls between them were a tenth of a group evaluation in perf; issue 27).
 [[gnu::flatten]] void ClosedLoopQuadrotor::EvaluateAt(const Reference::Value& ref, const QuadState& y,
                                      ComponentMask which, QuadState& dydt) const {
-  QuadInput u;
+  QuadInput u = QuadInput::Zero();  // only the requested inputs are read
   const unsigned need = InputsNeededBy(which);
   const AttitudeTrig tr(y, TrigAnglesOfDynamics(which) | TrigAnglesOfInputs(need));
   if (need) CascadeControl(airframe_, gains_, ref, y, tr, need, u);
@@ -356,7 +356,7 @@ class HeldClosedLoop final : public HeldSlowEvaluator<12> {
                                  QuadState& dydt) const override {
     const ComponentMask which = which_set.low();
     if (!which) return;
-    QuadInput u;
+    QuadInput u = QuadInput::Zero();  // only the requested inputs are read
     ThrustAcceleration a;
     const unsigned need = InputsNeededBy(which);
     if (!need) {  // positions, angles: eq. (1) with the held trigonometry
@@ -414,7 +414,7 @@ std::unique_ptr<HeldSlowEvaluator<12>> ClosedLoopQuadrotor::MakeHeldSlowEvaluato
 }
 
 QuadInput ClosedLoopQuadrotor::Control(double t, const State& y) const {
-  QuadInput u;
+  QuadInput u = QuadInput::Zero();  // only the requested inputs are read
   CascadeControl(airframe_, gains_, reference_.At(t), y, AttitudeTrig(y), kU1 | kU2 | kU3 | kU4, u);
   return u;
 }
@@ -425,7 +425,7 @@ void ClosedLoopQuadrotor::EvaluateJacobian(double t, const State& y, Jacobian& j
 
 void ClosedLoopQuadrotor::JacobianAt(const Reference::Value& ref, const QuadState& y,
                                      QuadJacobian& jac) const {
-  QuadInput u;
+  QuadInput u = QuadInput::Zero();  // only the requested inputs are read
   CascadeControl(airframe_, gains_, ref, y, AttitudeTrig(y), kU1 | kU2 | kU3 | kU4, u);
   QuadJacobian fy;
   QuadInputJacobian fu;
