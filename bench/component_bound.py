@@ -8,6 +8,7 @@ For each multirate Euler run on `paper` (H, m; N = 5 / H macro steps):
             call through the held-slow evaluator; BM_Rhs/slow|fast/paper for interp)
   limit   = rhs_evals x BM_Rhs/full (the component count: 8/12 + m 4/12 of a full
             RHS per macro step)
+  time / limit  the issue's ratio (overhead_ratio against the calibrated RHS)
   time / bound  what the integrator adds to its RHS calls
   bound / limit what the partition's coupling adds: groups that cost more than their
             share of the components (on `paper` every fast call needs theta_d's tanh,
@@ -109,13 +110,14 @@ def print_table(t, out=sys.stdout):
           " one tanh %.1f ns)" % (t["full_rhs_ns"], t["harness_call_ns"], t["tanh_ns"]), file=out)
     print("groups on paper: held slow %.1f, held fast %.1f, Hold %.1f; plain slow %.1f, plain fast %.1f ns"
           % (g["held_slow"], g["held_fast"], g["hold"], g["plain_slow"], g["plain_fast"]), file=out)
-    head = ("run", "time", "bound", "time/bound", "limit", "bound/limit", "tanh/time")
+    head = ("run", "time", "bound", "time/bound", "limit", "time/limit", "bound/limit", "tanh/time")
     print("| %s |" % " | ".join(head), file=out)
     print("|---|" + "---:|" * (len(head) - 1), file=out)
     for r in t["multirate"]:
-        print("| %s | %s | %s | %.2f | %s | %.2f | %.2f |" % (
+        print("| %s | %s | %s | %.2f | %s | %.2f | %.2f | %.2f |" % (
             r["run"], fmt_time(r["time_ns"]), fmt_time(r["bound_ns"]), r["time_over_bound"],
-            fmt_time(r["limit_ns"]), r["bound_over_limit"], r["tanh_share_of_time"]), file=out)
+            fmt_time(r["limit_ns"]), r["time_over_limit"], r["bound_over_limit"],
+            r["tanh_share_of_time"]), file=out)
     print("RK4 loops against 20,000 x BM_Rhs/full:", file=out)
     for r in t["rk4"]:
         print("  %-36s %s  %.3f" % (r["run"], fmt_time(r["time_ns"]), r["over_rhs_limit"]), file=out)

@@ -19,17 +19,24 @@ class Rk4 final : public FixedStepIntegrator<N> {
   std::string name() const override { return "rk4"; }
 
  private:
+  // The vector operations as plain loops over the entries, with the operations in the
+  // order the Eigen expressions had (bit for bit the same: IEEE, no contraction), so
+  // that the fixed-size step is four RHS calls and these loops (issue 27: GCC had left
+  // the final update's Eigen kernel out of line, one call per packet).
   void DoStep(double t, State& y) override {
     const auto& f = this->rhs();
     const double half = 0.5 * h_;
+    const double sixth = h_ / 6.0;
+    const int n = N == kDynamic ? this->dim() : N;
     f.Full(t, y, k1_);
-    stage_ = y + half * k1_;
+    for (int i = 0; i < n; ++i) stage_[i] = y[i] + half * k1_[i];
     f.Full(t + half, stage_, k2_);
-    stage_ = y + half * k2_;
+    for (int i = 0; i < n; ++i) stage_[i] = y[i] + half * k2_[i];
     f.Full(t + half, stage_, k3_);
-    stage_ = y + h_ * k3_;
+    for (int i = 0; i < n; ++i) stage_[i] = y[i] + h_ * k3_[i];
     f.Full(t + h_, stage_, k4_);
-    y += (h_ / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    for (int i = 0; i < n; ++i)
+      y[i] += sixth * (((k1_[i] + 2.0 * k2_[i]) + 2.0 * k3_[i]) + k4_[i]);
     ++this->mutable_stats().steps_slow;
     ++this->mutable_stats().steps_fast;
   }
