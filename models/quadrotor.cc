@@ -456,6 +456,11 @@ Eigen::Matrix<bool, 12, 12> ClosedLoopQuadrotor::JacobianPattern() const {
 }
 
 std::string ClosedLoopQuadrotor::CheckState(double, const State& y) const {
+  // The usual case inline (integrators call this after every step; issue 27): finite and
+  // bounded (NaN fails the comparison) with both tilt angles well inside (-pi/2, pi/2),
+  // as CheckQuadrotorState's own fast path; anything else goes there for the reason.
+  if ((y.array().abs() <= 1e8).all() && std::abs(y[kTheta]) < 1.5 && std::abs(y[kPhi]) < 1.5)
+    return {};
   return CheckQuadrotorState(y, /*closed_loop=*/true);
 }
 
