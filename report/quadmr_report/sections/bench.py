@@ -215,6 +215,39 @@ def runs_figure(rep, sec, rows, peers):
                            "above, each at matched accuracy or the same step, compare two of them."))
 
 
+MR_RUN = re.compile(r"^BM_Run/mr-euler-(backward|forward|interp)_H([0-9.]+)_m([0-9]+)$")
+
+
+def component_bound_rows(rows, span=5.0):
+    """Issue 27's table (bench/component_bound.py, bench/README.md): each multirate Euler
+    run on `paper` against bound = N (Hold + slow + m fast group costs of this run;
+    held groups for backward and forward, plain for interp) and limit = rhs_evals x
+    BM_Rhs/full; the tanh share is N m (BM_RhsPart/tanh / 2) over the run's time."""
+    def ns(name):
+        e = rows.get(name)
+        return cpu_us(e) * 1e3 if e and not e.get("error_occurred") else math.nan
+    full, tanh = ns("BM_Rhs/full"), ns("BM_RhsPart/tanh") / 2.0
+    held_fast, held_slow = ns("BM_RhsHeld/fast/paper"), ns("BM_RhsHeld/slow/paper")
+    hold = ns("BM_RhsHold/paper") - held_fast
+    out = []
+    for name in sorted(rows, key=natural_key):
+        m = MR_RUN.match(name)
+        if not m or "rhs_evals" not in rows[name]:
+            continue
+        coupling, H, factor = m.group(1), float(m.group(2)), int(m.group(3))
+        steps = round(span / H)
+        if coupling == "interp":
+            per_step = ns("BM_Rhs/slow/paper") + factor * ns("BM_Rhs/fast/paper")
+        else:
+            per_step = hold + held_slow + factor * held_fast
+        time, bound = ns(name), steps * per_step
+        limit = to_float(rows[name]["rhs_evals"]) * full
+        out.append([name[len("BM_Run/"):], fmt(time / 1e3, 3), fmt(bound / 1e3, 3), fmt(time / bound, 3),
+                    fmt(limit / 1e3, 3), fmt(time / limit, 3), fmt(bound / limit, 3),
+                    fmt(steps * factor * tanh / time, 2)])
+    return out
+
+
 def part_bench(rep, sec):
     data = rep.results.json("bench", "bench.json")
     entries = data.get("benchmarks", []) if isinstance(data, dict) else []
@@ -241,6 +274,17 @@ def part_bench(rep, sec):
     if ratios:
         sec.add(tag("h3", "Side-by-side ratios"),
                 html_table(["question", "benchmarks", "ratio", "note"], ratios))
+
+    bound = component_bound_rows(rows)
+    if bound:
+        sec.add(tag("h3", "Multirate runs against their component bound"),
+                para("bound = N macro steps x (Hold + one slow + m fast calls at their groups' costs in "
+                     "this run); limit = rhs_evals x BM_Rhs/full (each call at its share of the "
+                     "components). time/bound is what the integrator adds; bound/limit what the "
+                     "partition's coupling adds: on paper every fast call needs a tanh (q's tilt "
+                     "command reads the fast vx, vy), whose share of the run is the last column."),
+                html_table(["run", "time (µs)", "bound (µs)", "time/bound", "limit (µs)", "time/limit",
+                            "bound/limit", "tanh/time"], bound))
 
     overhead_figure(rep, sec, rows)
     runs_figure(rep, sec, rows, peers)
