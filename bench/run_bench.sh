@@ -48,4 +48,4 @@ if grep -q '^QUADMR_PYTHON:BOOL=ON' "$BUILD_DIR/CMakeCache.txt"; then
   PYTHONPATH="$BUILD_DIR/python" /usr/bin/python3 "$ROOT/bench/python_overhead.py" \
     --json "$OUT_DIR/python_overhead.json"
 fi
-echo "run_bench.sh: wrote $OUT_DIR/bench.json and $OUT_DIR/peers_scipy.json"
+echo "run_bench.sh: wrote $OUT_DIR/bench.json, $OUT_DIR/component_bound.json and $OUT_DIR/peers_scipy.json"
