@@ -4,7 +4,7 @@
 find_package(benchmark REQUIRED)
 
 file(GLOB QUADMR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
-add_executable(quadmr_bench main.cc bench_common.cc vector_math_isa.cc ${QUADMR_BENCH_SOURCES})
+add_executable(quadmr_bench main.cc bench_common.cc unit_reporter.cc vector_math_isa.cc ${QUADMR_BENCH_SOURCES})
 target_compile_options(quadmr_bench PRIVATE ${QUADMR_WARNINGS})
 # The vector-maths comparison's SLEEF and libmvec calls need AVX2 / AVX-512 types in
 # their one file; they run only where __builtin_cpu_supports finds those sets.
