@@ -99,7 +99,7 @@ std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
       IntegratorOptions o = opts(info.name);
       o.rtol = o.atol = st.rtol;
       o.linear_solver = ls;
-      v.push_back({info.name + "/" + ls, ls, o, "paper"});
+      v.push_back({info.name + "/" + ls, ls, o, "paper", ""});
     }
   }
   return v;
