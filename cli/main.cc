@@ -19,6 +19,7 @@
 #include <iostream>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 
 #include "simulation/problem.h"
@@ -307,6 +308,9 @@ int Simulate(const Registry& registry, const std::string& config_path,
 int Study(const Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
   RequireOutPath(out_dir, "a results directory");
+  if (std::filesystem::exists(out_dir) && !std::filesystem::is_directory(out_dir))
+    throw InputError(fmt::format("--out {}: is a file, not a results directory",
+                                 EscapeControl(out_dir)));
   const std::vector<const StudyInfo*> todo = StudiesNamed(name);
   const Config config = LoadConfig(registry, config_path, sets);
   Progress progress;
@@ -356,28 +360,41 @@ int Report(const std::string& results, const std::string& out) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
-// SIGINT and SIGTERM are blocked in every thread (the mask is inherited by threads
-// created later, so this runs first) and taken by one thread that waits for them:
-// the interrupt path then runs as ordinary code, not in a signal handler.  It marks
-// the study in progress "interrupted", removes the temporaries of unfinished files
-// and ends the process with 128 + the signal (130, 143).
+// SIGINT, SIGTERM, SIGHUP (the terminal closed) and SIGQUIT are blocked in every
+// thread and taken by one thread that waits for them: the interrupt path then runs as
+// ordinary code, not in a signal handler.  It marks the study in progress
+// "interrupted", removes the temporaries of unfinished files and ends the process with
+// 128 + the signal (130, 143; 129, 131).  The mask is inherited by threads created
+// later, so this runs first, before MPI_Init: OpenMPI starts its own threads there, and
+// a signal that reached one of them unblocked would end the rank by its default action
+// with no status written (issue 26: SIGTERM under mpirun left no meta.json).
 void HandleInterruptsInOneThread() {
   sigset_t signals;
   sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
+  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&signals, s);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::thread([signals] {
     int signal_number = 0;
     if (sigwait(&signals, &signal_number) != 0) return;
     InterruptStudyInProgress(signal_number);
     AbandonPendingResultFiles();
-    const char* message = signal_number == SIGINT ? "quadmr: interrupted (SIGINT)\n"
-                                                  : "quadmr: interrupted (SIGTERM)\n";
+    const char* message = signal_number == SIGINT    ? "quadmr: interrupted (SIGINT)\n"
+                          : signal_number == SIGTERM ? "quadmr: interrupted (SIGTERM)\n"
+                          : signal_number == SIGHUP  ? "quadmr: interrupted (SIGHUP)\n"
+                                                     : "quadmr: interrupted (SIGQUIT)\n";
+    // (Under mpirun every rank that is signalled says it; rank 0 writes the status.)
     if (::write(STDERR_FILENO, message, std::strlen(message)) < 0) {
     }
     std::_Exit(128 + signal_number);
   }).detach();
+}
+
+// The subcommands that do work and so take the signals above; known from argv before
+// MPI_Init and before CLI11 parses (the subcommand is the first argument).
+bool RunsWork(int argc, char** argv) {
+  if (argc < 2) return false;
+  const std::string_view command = argv[1];
+  return command == "simulate" || command == "study" || command == "advise";
 }
 
 }  // namespace
@@ -393,6 +410,7 @@ int ParseError(CLI::App& app, const CLI::ParseError& e) {
 
 int main(int argc, char** argv) {
   using namespace quadmr;
+  if (RunsWork(argc, argv)) HandleInterruptsInOneThread();  // before MPI's threads start
   // Under mpirun, MPI for the whole run (SPEC 6.4); without it, nothing.
   const parallel::MpiSession mpi(&argc, &argv);
   CLI::App app{"quadmr: multirate integration methods for quadrotor simulation"};
@@ -445,7 +463,7 @@ int main(int argc, char** argv) {
   auto* check_model = app.add_subcommand(
       "check-model", "the contract checks of a registered model (Jacobian, partitions, pattern, IMEX)");
   check_model->add_option("name", check_model_name, "model name (see quadmr list)")->required();
-  app.footer("Exit codes: 0 ok, 1 numerical or I/O failure, 2 bad input, 130/143 SIGINT/SIGTERM.");
+  app.footer("Exit codes: 0 ok, 1 numerical or I/O failure, 2 bad input, 130/143 SIGINT/SIGTERM (129/131 SIGHUP/SIGQUIT).");
 
   try {
     app.parse(argc, argv);
@@ -453,8 +471,6 @@ int main(int argc, char** argv) {
     return ParseError(app, e);
   }
   try {
-    if (app.got_subcommand(sim) || app.got_subcommand(study) || app.got_subcommand(advise))
-      HandleInterruptsInOneThread();
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
     if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path, output_kind);

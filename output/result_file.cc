@@ -1,6 +1,7 @@
 #include "output/result_file.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -173,6 +174,32 @@ void AbandonPendingResultFiles() noexcept {
   PendingMutex().lock();
   for (const auto& file : Pending()) ::unlink(file.c_str());
   Pending().clear();
+}
+
+void LockResultsDirectory(const std::filesystem::path& dir) {
+  if (!parallel::IsRoot()) return;
+  const std::string shown = EscapeControl(dir.string());
+  std::error_code error;
+  if (std::filesystem::exists(dir, error) && !std::filesystem::is_directory(dir, error))
+    throw InputError(fmt::format("--out {}: is a file, not a results directory", shown));
+  std::filesystem::create_directories(dir, error);
+  if (error)
+    throw InputError(fmt::format("--out {}: cannot create the results directory ({})", shown,
+                                 error.message()));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0)
+    throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
+                                 std::strerror(errno)));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int why = errno;
+    ::close(fd);
+    if (why == EWOULDBLOCK)
+      throw InputError(fmt::format("--out {}: another quadmr run is writing into it (locked); "
+                                   "wait for it to end or choose another --out", shown));
+    throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
+                                 std::strerror(why)));
+  }
+  // fd stays open: the lock lasts as long as the process.
 }
 
 }  // namespace quadmr

@@ -55,4 +55,12 @@ void WriteResultFile(const std::filesystem::path& path, std::string_view content
 // ends the process right after (SPEC 6.5: files complete or absent).
 void AbandonPendingResultFiles() noexcept;
 
+// A results folder for this process alone (SPEC 6.5, issue 26): `dir` created if
+// absent and held under an exclusive flock(2) until the process ends (the descriptor
+// is kept open on purpose; the kernel releases the lock on exit, also on a signal or a
+// crash).  A second run into the same folder is InputError "--out DIR: another quadmr
+// run is writing into it"; a path that is a file is InputError too, not a raw
+// filesystem error.  Under mpirun only rank 0 writes, so only rank 0 locks.
+void LockResultsDirectory(const std::filesystem::path& dir);
+
 }  // namespace quadmr

@@ -196,8 +196,11 @@ void InterruptStudyInProgress(int signal_number) noexcept {
   try {
     nlohmann::json meta = p.meta;
     meta["status"] = "interrupted";
-    meta["signal"] = signal_number == SIGINT ? "SIGINT" : signal_number == SIGTERM ? "SIGTERM"
-                                                                                   : "other";
+    meta["signal"] = signal_number == SIGINT    ? "SIGINT"
+                     : signal_number == SIGTERM ? "SIGTERM"
+                     : signal_number == SIGHUP  ? "SIGHUP"
+                     : signal_number == SIGQUIT ? "SIGQUIT"
+                                                : "other";
     meta["wall_time_s"] = SecondsSince(p.start);
     WriteResultFile(p.dir / "meta.json", MetaText(meta));
   } catch (...) {

@@ -1,6 +1,7 @@
 #include "studies/commands.h"
 
 #include "core/errors.h"
+#include "output/result_file.h"
 #include "simulation/limits.h"
 
 namespace quadmr {
@@ -38,6 +39,8 @@ std::vector<std::string> RunStudies(const Registry& registry, const Config& conf
                                     const std::filesystem::path& results_dir, bool quick,
                                     Progress& progress) {
   CheckStudyInputs(registry, config, todo, quick);
+  // One run per results folder (issue 26): a second one is refused before it writes.
+  LockResultsDirectory(results_dir);
   std::vector<std::string> failed;
   for (const StudyInfo* s : todo)
     if (!RunStudy(*s, registry, config, results_dir, quick, progress)) failed.push_back(s->name);
