@@ -421,7 +421,8 @@ int main(int argc, char** argv) {
   std::string config_path, out_path = "-";
   std::vector<std::string> sets;
   auto* sim = app.add_subcommand("simulate", "integrate one configuration and write a CSV");
-  sim->add_option("--config", config_path, "TOML configuration file (a regular file)");
+  auto* sim_config =
+      sim->add_option("--config", config_path, "TOML configuration file (a regular file)");
   sim->add_option("--set", sets, "override KEY=VALUE (VALUE parsed as TOML; a.b=v is [a] b = v)");
   sim->add_option("--out", out_path, "output CSV (header t,<states>); - for stdout")
       ->capture_default_str();
@@ -435,7 +436,8 @@ int main(int argc, char** argv) {
   bool quick = false;
   auto* study = app.add_subcommand("study", "run a study (or all) and write DIR/NAME/");
   study->add_option("name", study_name, "study name or 'all'")->required();
-  study->add_option("--config", config_path, "TOML configuration file (a regular file)");
+  auto* study_config =
+      study->add_option("--config", config_path, "TOML configuration file (a regular file)");
   study->add_option("--set", sets, "override KEY=VALUE");
   study->add_option("--out", study_out, "results directory")->capture_default_str();
   study->add_flag("--quick", quick, "shorter sweeps and fewer repetitions (tests, CI)");
@@ -471,6 +473,9 @@ int main(int argc, char** argv) {
     return ParseError(app, e);
   }
   try {
+    // `--config ''` is a mistake, not "no config" (issue 26).
+    if ((sim_config->count() > 0 || study_config->count() > 0) && config_path.empty())
+      ReadConfigFile(config_path);  // (InputError: the empty path named)
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
     if (app.got_subcommand(sim)) return Simulate(registry, config_path, sets, out_path, output_kind);

@@ -20,9 +20,18 @@ std::string EscapeControl(std::string_view text) {
   return out;
 }
 
+std::string EchoValue(std::string_view text) {
+  constexpr size_t kShown = 200;
+  if (text.size() <= kShown) return EscapeControl(text);
+  // (Cut on a UTF-8 character boundary: never half a character.)
+  size_t cut = kShown;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return fmt::format("{} ... ({} more)", EscapeControl(text.substr(0, cut)), text.size() - cut);
+}
+
 std::string UnknownChoiceMessage(const std::string& field, const std::string& value,
                                  const std::vector<std::string>& valid) {
-  return fmt::format("{}: unknown value '{}' (valid: {})", field, EscapeControl(value),
+  return fmt::format("{}: unknown value '{}' (valid: {})", field, EchoValue(value),
                      fmt::join(valid, ", "));
 }
 

@@ -34,6 +34,10 @@ class ModelEvaluationError : public std::runtime_error {
 // over two lines, cut it short, nor drive the terminal.
 std::string EscapeControl(std::string_view text);
 
+// A value echoed in a message: escaped as EscapeControl does and cut after its first
+// 200 characters with " ... (N more)" (issue 26: a 10 MB string was echoed whole).
+std::string EchoValue(std::string_view text);
+
 // "field: unknown value 'x' (valid: a, b, c)"
 std::string UnknownChoiceMessage(const std::string& field, const std::string& value,
                                  const std::vector<std::string>& valid);

@@ -26,7 +26,8 @@ std::string CheckSwarmParams(double N, double K, double k_c, double d) {
   if (!WholeNumber(N) || N < 1 || N > kMaxSwarmVehicles)
     return fmt::format("params.N: must be a whole number in [1, {}] (got {})", kMaxSwarmVehicles, N);
   if (!WholeNumber(K) || K < 0 || std::fmod(K, 2.0) != 0 || K > 2.0 * kMaxSwarmVehicles)
-    return fmt::format("params.K: must be an even whole number >= 0 (got {})", K);
+    return fmt::format("params.K: must be an even whole number in [0, {}] (got {})",
+                       2 * kMaxSwarmVehicles, K);
   if (!std::isfinite(k_c) || k_c < 0) return fmt::format("params.k_c: must be >= 0 (got {})", k_c);
   if (!std::isfinite(d)) return fmt::format("params.d: must be finite (got {})", d);
   return {};

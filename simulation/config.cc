@@ -6,7 +6,9 @@
 #include <fmt/ranges.h>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cstring>
 
@@ -22,6 +24,15 @@ std::string TypeName(const toml::node& n) {
 }
 }  // namespace
 
+namespace {
+// The readers' default bound 1000000000 as 1e9, every other bound as it is.
+std::string FormatBound(int v) {
+  if (v == 1000000000) return "1e9";
+  if (v == -1000000000) return "-1e9";
+  return std::to_string(v);
+}
+}  // namespace
+
 double ReadNumber(const toml::node& n, const std::string& field) {
   std::optional<double> v;
   if (n.is_floating_point()) v = n.as_floating_point()->get();
@@ -31,12 +42,15 @@ double ReadNumber(const toml::node& n, const std::string& field) {
   return *v;
 }
 
-int ReadInteger(const toml::node& n, const std::string& field) {
+int ReadInteger(const toml::node& n, const std::string& field, int min, int max) {
   const double v = ReadNumber(n, field);
   if (v != std::round(v))
     throw InputError(fmt::format("{}: must be a whole number (got {})", field, v));
-  if (std::abs(v) > 1e9)
-    throw InputError(fmt::format("{}: must be a whole number in [-1e9, 1e9] (got {})", field, v));
+  // (Compared as doubles: 2147483648 or 1e300 never wraps; the range stated is the
+  // one that applies to this field.)
+  if (v < min || v > max)
+    throw InputError(fmt::format("{}: must be a whole number in [{}, {}] (got {})", field,
+                                 FormatBound(min), FormatBound(max), v));
   return static_cast<int>(v);
 }
 
@@ -46,7 +60,7 @@ std::string ReadString(const toml::node& n, const std::string& field) {
   // A name never holds a control character; refusing them here keeps every name
   // echoed later (file names, CSV cells, messages) on one line.
   if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
-    throw InputError(fmt::format("{}: contains a control character (got '{}')", field, EscapeControl(s)));
+    throw InputError(fmt::format("{}: contains a control character (got '{}')", field, EchoValue(s)));
   return s;
 }
 
@@ -119,7 +133,7 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     if (k == "name") o.name = ReadString(value, field);
     else if (k == "h") o.h = ReadNumber(value, field);
     else if (k == "H") o.H = ReadNumber(value, field);
-    else if (k == "m") o.m = ReadInteger(value, field);
+    else if (k == "m") o.m = ReadInteger(value, field, 1);
     else if (k == "rtol") o.rtol = ReadNumber(value, field);
     else if (k == "atol") o.atol = ReadNumber(value, field);
     else if (k == "table") o.table = ReadString(value, field);
@@ -170,14 +184,14 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
                                           const std::string& value) {
   if (HasControlCharacter(value))
     throw InputError(fmt::format("--set {}: the value contains a control character (got '{}')",
-                                 key, EscapeControl(value)));
+                                 key, EchoValue(value)));
   try {
     holder = ParseTomlAsciiOnly("v = " + value, "--set " + key);
     if (holder.size() == 1) return holder["v"];
   } catch (const toml::parse_error&) {
   }
   if (LooksNumeric(value))
-    throw InputError(fmt::format("{}: must be a finite number (got '{}')", key, value));
+    throw InputError(fmt::format("{}: must be a finite number (got '{}')", key, EchoValue(value)));
   holder = toml::table{};
   const std::string& trimmed = value;
   if (trimmed.size() >= 2 && trimmed.front() == '[' && trimmed.back() == ']') {
@@ -188,11 +202,11 @@ toml::node_view<toml::node> ParseSetValue(toml::table& holder, const std::string
       item.erase(0, item.find_first_not_of(" \t\"'"));
       item.erase(item.find_last_not_of(" \t\"'") + 1);
       if (item.empty())
-        throw InputError(fmt::format("{}: empty item in the list '{}'", key, value));
+        throw InputError(fmt::format("{}: empty item in the list '{}'", key, EchoValue(value)));
       arr.push_back(item);
     }
     if (!trimmed.empty() && trimmed[trimmed.size() - 2] == ',')
-      throw InputError(fmt::format("{}: empty item in the list '{}'", key, value));
+      throw InputError(fmt::format("{}: empty item in the list '{}'", key, EchoValue(value)));
     holder.insert("v", std::move(arr));
   } else {
     holder.insert("v", value);
@@ -340,21 +354,45 @@ toml::table ParseConfigText(const std::string& text, const std::string& source) 
 
 toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes) {
   const std::string shown = EscapeControl(path);
+  if (path.empty())
+    throw InputError("--config: empty path (name a TOML file, or leave --config out for the "
+                     "defaults)");
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0)
     throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
   if (!S_ISREG(info.st_mode))
     throw InputError(fmt::format("config {}: not a regular file", shown));
-  if (static_cast<std::uintmax_t>(info.st_size) > max_bytes)
-    throw InputError(fmt::format("config {}: {} bytes, more than the {} a config may have",
-                                 shown, info.st_size, max_bytes));
-  std::ifstream in(path, std::ios::binary);
+  const auto too_large = [&](std::uintmax_t bytes) {
+    return InputError(fmt::format("config {}: {} bytes, more than the {} a config may have",
+                                  shown, bytes, max_bytes));
+  };
+  if (static_cast<std::uintmax_t>(info.st_size) > max_bytes) throw too_large(info.st_size);
+  // Read to the real end, not to st_size: a /proc file says 0 bytes and has content
+  // (issue 26: /proc/cpuinfo was read as empty). read(2) sets errno on every failure,
+  // so the message never says "Success".
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
   std::string text;
-  if (in) {
-    text.resize(static_cast<size_t>(info.st_size));
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(error)));
+    }
+    if (got == 0) break;
+    text.append(buffer, static_cast<size_t>(got));
+    if (text.size() > max_bytes) {
+      ::close(fd);
+      throw too_large(text.size());
+    }
   }
-  if (!in) throw InputError(fmt::format("config {}: cannot read ({})", shown, std::strerror(errno)));
+  ::close(fd);
+  // A UTF-8 byte order mark (some Windows editors write one) is not content.
+  if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);
   return ParseConfigText(text, path);
 }
 
@@ -435,6 +473,17 @@ void RequirePositiveEntries(const ModelInfo& info, const std::map<std::string, d
       throw InputError(fmt::format("{}.{}: must be > 0 (got {})", section, k, v));
 }
 
+// Gravity, in every model that has a `g` (the quadrotors, the swarm): the models hover
+// against it (thrust = m g), so g <= 0 turns the scenarios upside down and a huge g
+// overflows the thrust (1e308 gave inf states, not an error).  The bound (0, 100] m/s^2
+// holds every planet of the solar system (Jupiter: 24.8) with margin.
+void RequirePhysicalGravity(const std::map<std::string, double>& params) {
+  const auto it = params.find("g");
+  if (it != params.end() && !(it->second > 0 && it->second <= 100))
+    throw InputError(fmt::format("params.g: must be in (0, 100] m/s^2, a gravity the vehicle "
+                                 "hovers against (got {})", it->second));
+}
+
 // The [params] keys that take a name (ModelInfo::choice_params): a string among the
 // valid names, the first by default.
 std::map<std::string, std::string> ReadChoiceParams(const toml::table& root, const ModelInfo& info) {
@@ -467,6 +516,7 @@ void ReadModelTables(const toml::table& table, const ModelInfo& info, Config& c)
   c.choices = ReadChoiceParams(table, info);
   c.controller = ReadNumberTable(table, "controller", Keys(info.controller));
   RequirePositiveEntries(info, c.params, "params");
+  RequirePhysicalGravity(c.params);
   RequirePositiveEntries(info, c.controller, "controller");
   if (info.check_params) info.check_params(ParamsWithDefaults(info, c.params));
   if (!info.block_state_names.empty() && table.get("initial"))

@@ -25,7 +25,9 @@ namespace quadmr {
 // expected (a finite number, a whole number, a string).  The config and the studies'
 // own tables read through these, so one value gets one message wherever it sits.
 double ReadNumber(const toml::node& n, const std::string& field);
-int ReadInteger(const toml::node& n, const std::string& field);
+// A whole number in [min, max] (the field's own range, stated in the message).
+int ReadInteger(const toml::node& n, const std::string& field, int min = -1000000000,
+                int max = 1000000000);
 std::string ReadString(const toml::node& n, const std::string& field);
 
 // A value that may be one item or an array of them, each read with `read(node, field)`;

@@ -96,6 +96,11 @@ void RequireRunSteps(const Limits& limits, double span, std::optional<double> ma
 
 void RequireGridRows(const Limits& limits, double span, double output_dt, int columns) {
   const double rows = output_dt > 0 ? span / output_dt + 1 : 2;
+  // (A denormal output_dt makes the quotient overflow: "inf rows" named nothing useful.)
+  if (!std::isfinite(rows))
+    throw InputError(fmt::format("output_dt: must be > 0 and at least (t_final - t0) / "
+                                 "limits.max_output_rows = {:.3g} (got {:.3g})",
+                                 span / limits.max_output_rows, output_dt));
   limits.RequireRows(rows, "(t_final - t0) / output_dt + 1");
   limits.RequireMemory(rows * columns * 8.0 * 2.0,
                        fmt::format("{:.3g} rows x {} columns x 8 bytes x 2", rows, columns));

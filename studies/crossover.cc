@@ -38,6 +38,7 @@
 // the headline's data and sentence).
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -147,6 +148,12 @@ MethodSpec ParseMethod(const Registry& registry, const std::string& entry) {
     SetKey(s, field, token.substr(0, eq), token.substr(eq + 1));
   }
   registry.partition(kModel, s.partition);  // unknown: lists the valid ones
+  // A key the method does not take would be silently ignored (issue 26:
+  // "rk4 linear_solver=klu"): refused, with the keys the method takes.
+  if (const auto unused = UnusedOptionKeys(s.base); !unused.empty())
+    throw InputError(fmt::format("{}: {} does not take {} in '{}' (its parameters: {})", field,
+                                 s.base.name, fmt::join(unused, ", "), EchoValue(entry),
+                                 fmt::join(info.parameters, ", ")));
   // Adaptive first: an adaptive multirate method (mri-adaptive) is swept over rtol too.
   if (info.traits.adaptive) s.sweep = "rtol";
   else if (info.traits.multirate) s.sweep = "H";

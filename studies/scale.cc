@@ -78,11 +78,48 @@ std::vector<ScaleMethod> ScaleMethods(const ScaleSettings& st) {
   return v;
 }
 
+// Each value named with what it must be (issue 26: one message for five fields).
+void CheckScaleValues(const ScaleSettings& st) {
+  const auto positive = [](const char* field, double v) {
+    if (!(v > 0)) throw InputError(fmt::format("scale.{}: must be > 0 (got {})", field, v));
+  };
+  positive("t_final", st.t_final);
+  positive("h", st.h);
+  positive("H", st.H);
+  if (!(st.rtol > 0 && st.rtol < 1))
+    throw InputError(fmt::format("scale.rtol: must be in (0, 1) (got {})", st.rtol));
+  if (st.m < 1) throw InputError(fmt::format("scale.m: must be >= 1 (got {})", st.m));
+  for (size_t i = 0; i < st.N.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (st.N[i] == st.N[j])
+        throw InputError(fmt::format("scale.N: {} listed twice", st.N[i]));
+}
+
+// SPEC 6.5: the sweep's fixed-step work bounded before it starts, in doubles (no
+// overflow): every vehicle of every N steps t_final / h (x m for a multirate method);
+// the adaptive methods' steps are not known before they run.
+void RequireScaleWithinLimits(const Limits& limits, const ScaleSettings& st) {
+  double vehicle_steps = 0, largest = 0;
+  for (int n : st.N) {
+    largest = std::max(largest, static_cast<double>(n));
+    for (const auto& m : st.methods) {
+      if (m.options.h) vehicle_steps += st.t_final / *m.options.h * n;
+      else if (m.options.H) vehicle_steps += st.t_final / *m.options.H * m.options.m.value_or(1) * n;
+    }
+  }
+  limits.RequireSteps(vehicle_steps,
+                      "sum over scale.N and the fixed-step methods of scale.t_final / h (or / H "
+                      "x m) x N");
+  // One run holds the state and a few work vectors of the largest N (12 states each).
+  limits.RequireMemory(largest * 12 * 8 * 16, "max(scale.N) x 12 states x 8 bytes x 16 vectors");
+}
+
 ScaleSettings ReadSettings(StudyContext& ctx) {
   StudySettings s(ctx.config, "scale", ScaleSettingsKeys());
   ScaleSettings st;
   st.N = s.Integers("N", ctx.quick ? std::vector<int>{1, 10, 100, 1000}
-                                   : std::vector<int>{1, 10, 100, 1000, 10000});
+                                   : std::vector<int>{1, 10, 100, 1000, 10000},
+                    1, kMaxSwarmVehicles);
   st.t_final = s.Number("t_final", ctx.quick ? 1.0 : 5.0);
   st.rtol = s.Number("rtol", 1e-6);
   st.h = s.Number("h", 1e-3);
@@ -93,9 +130,9 @@ ScaleSettings ReadSettings(StudyContext& ctx) {
     const std::string bad = CheckSwarmParams(n, 2, 0.2, 2.0);
     if (!bad.empty()) throw InputError("scale.N: " + bad);
   }
-  if (!(st.t_final > 0) || !(st.rtol > 0 && st.rtol < 1) || !(st.h > 0) || !(st.H > 0) || st.m < 1)
-    throw InputError("scale: t_final, rtol in (0, 1), h, H must be > 0 and m >= 1");
+  CheckScaleValues(st);
   st.methods = ScaleMethods(st);
+  RequireScaleWithinLimits(ctx.config.limits, st);
   ctx.meta["settings"] = s.resolved();
   return st;
 }
@@ -158,6 +195,9 @@ std::optional<Row> DenseGate(const ScaleSettings& st, const Config& config, int 
 Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMethod& m) {
   const Config config = SwarmConfig(ctx, st, n, m);
   if (auto gate = DenseGate(st, config, n, m)) return *gate;
+  // A large swarm's case takes seconds to minutes: a line before each (issue 26: no
+  // progress for 60 s at N = 1e6).
+  if (n >= 1000) ctx.progress.Stage("scale", fmt::format("N = {}: {}", n, m.label));
   const auto start = std::chrono::steady_clock::now();
   const auto problem = BuildProblem(ctx.registry, config);
   const Partition partition = ResolvePartition(ctx.registry, config);

@@ -15,6 +15,7 @@
 // `strategy,m,a,b,c,d,hmax`: the edge of that region, hmax as a function of a.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -245,12 +246,26 @@ const std::vector<std::string>& StabilitySettingsKeys() {
 // The model's part costs, per amplification matrix, n columns of m fast steps of n
 // components each (n^2 m), for every grid point and hmax search (about 64 more) of
 // every strategy, partition and time: refused up front past limits.max_steps (the
-// swarm's default 16 vehicles, 192 states, are 2.3x past it with --quick; a smaller
-// params.N runs, N = 1 being the 12-state vehicle).
+// swarm, made of blocks, is refused before this by RequireSingleBlockModel).
+// The study linearises one vehicle's closed loop and lifts its partitions' strategies
+// onto it; a model of identical blocks (the swarm) ended in an internal error (issue 26:
+// std::bad_alloc at N = 2, eigen.dt named at N = 16), so it is bad input, up front.
+void RequireSingleBlockModel(const StudyContext& ctx) {
+  if (ctx.registry.model(ctx.config.model).block_state_names.empty()) return;
+  std::vector<std::string> valid;
+  for (const auto& name : ctx.registry.model_names())
+    if (ctx.registry.model(name).block_state_names.empty()) valid.push_back(name);
+  throw InputError(fmt::format("stability: needs a model with one block of states (valid: {}); "
+                               "model '{}' is made of identical blocks",
+                               fmt::join(valid, ", "), ctx.config.model));
+}
+
 void RequireModelWork(StudyContext& ctx, const StabilitySettings& st) {
   if (ctx.config.model == "linear2") return;
+  RequireSingleBlockModel(ctx);
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   const double n = problem->dim();
+  RequireTimesInSpan(st.times, *problem, "stability.times");
   const double times = st.times.empty() ? WholeSecondTimes(*problem).size() : st.times.size();
   const double partitions = StudyPartitions(ctx.registry, ctx.config).size() + 1.0;  // + suggested
   const double m_max = *std::max_element(st.m.begin(), st.m.end());

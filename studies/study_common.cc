@@ -58,6 +58,26 @@ const toml::node* StudySettings::Find(const std::string& key) const {
   return table_ ? table_->get(key) : nullptr;
 }
 
+namespace {
+// A list a study sweeps: a value given twice would run (and write) the same case twice
+// (issue 26: stability.m = [2, 2], crossover.methods).
+template <class T>
+void RequireNoDuplicates(const std::vector<T>& values, const std::string& field) {
+  for (size_t i = 0; i < values.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (values[i] == values[j])
+        throw InputError(fmt::format("{}: {} listed twice", field, EchoValue(fmt::format("{}", values[i]))));
+}
+}  // namespace
+
+void RequireTimesInSpan(const std::vector<double>& times, const Problem& problem,
+                        const std::string& field) {
+  for (double t : times)
+    if (!(t >= problem.t0() && t <= problem.t_final()))
+      throw InputError(fmt::format("{}: {} lies outside the run [t0, t_final] = [{}, {}]", field,
+                                   t, problem.t0(), problem.t_final()));
+}
+
 bool StudySettings::Has(const std::string& key) const { return Find(key) != nullptr; }
 
 // The values come through the config's readers (models/config.h), so a study key gets
@@ -69,9 +89,9 @@ double StudySettings::Number(const std::string& key, double fallback) {
   return v;
 }
 
-int StudySettings::Integer(const std::string& key, int fallback) {
+int StudySettings::Integer(const std::string& key, int fallback, int min, int max) {
   const toml::node* n = Find(key);
-  const int v = n ? ReadInteger(*n, Field(key)) : fallback;
+  const int v = n ? ReadInteger(*n, Field(key), min, max) : fallback;
   resolved_[key] = v;
   return v;
 }
@@ -79,13 +99,19 @@ int StudySettings::Integer(const std::string& key, int fallback) {
 std::vector<double> StudySettings::Numbers(const std::string& key, std::vector<double> fallback) {
   const toml::node* n = Find(key);
   std::vector<double> v = n ? ReadOneOrMany(*n, Field(key), ReadNumber) : std::move(fallback);
+  if (n) RequireNoDuplicates(v, Field(key));
   resolved_[key] = v;
   return v;
 }
 
-std::vector<int> StudySettings::Integers(const std::string& key, std::vector<int> fallback) {
+std::vector<int> StudySettings::Integers(const std::string& key, std::vector<int> fallback,
+                                         int min, int max) {
   const toml::node* n = Find(key);
-  std::vector<int> v = n ? ReadOneOrMany(*n, Field(key), ReadInteger) : std::move(fallback);
+  const auto read = [min, max](const toml::node& item, const std::string& field) {
+    return ReadInteger(item, field, min, max);
+  };
+  std::vector<int> v = n ? ReadOneOrMany(*n, Field(key), read) : std::move(fallback);
+  if (n) RequireNoDuplicates(v, Field(key));
   resolved_[key] = v;
   return v;
 }
@@ -101,6 +127,7 @@ std::vector<std::string> StudySettings::Strings(const std::string& key,
                                                 std::vector<std::string> fallback) {
   const toml::node* n = Find(key);
   std::vector<std::string> v = n ? ReadOneOrMany(*n, Field(key), ReadString) : std::move(fallback);
+  if (n) RequireNoDuplicates(v, Field(key));
   resolved_[key] = v;
   return v;
 }

@@ -45,10 +45,13 @@ class StudySettings {
   StudySettings(const Config& config, std::string study, std::vector<std::string> valid);
   bool Has(const std::string& key) const;
   double Number(const std::string& key, double fallback);
-  int Integer(const std::string& key, int fallback);
+  // Whole numbers in [min, max], the range the message states (issue 26: seeds, m and
+  // N are not "[-1e9, 1e9]").
+  int Integer(const std::string& key, int fallback, int min = -1000000000, int max = 1000000000);
   // An array of numbers (a single number is a one-element list).
   std::vector<double> Numbers(const std::string& key, std::vector<double> fallback);
-  std::vector<int> Integers(const std::string& key, std::vector<int> fallback);
+  std::vector<int> Integers(const std::string& key, std::vector<int> fallback,
+                            int min = -1000000000, int max = 1000000000);
   std::string String(const std::string& key, std::string fallback);
   // An array of strings (a single string is a one-element list).
   std::vector<std::string> Strings(const std::string& key, std::vector<std::string> fallback);
@@ -61,6 +64,11 @@ class StudySettings {
   std::string study_;
   nlohmann::json resolved_ = nlohmann::json::object();
 };
+
+// Linearisation times must be times of the run (issue 26: eigen.times = [-1] or [99]
+// were accepted): InputError naming `field` and the span otherwise.
+void RequireTimesInSpan(const std::vector<double>& times, const Problem& problem,
+                        const std::string& field);
 
 // The partitions a study covers: every one registered for the config's model (sorted
 // by name, `none` included), plus the config's own list of fast states as `custom`.

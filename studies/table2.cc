@@ -117,6 +117,10 @@ Table2Settings ReadSettings(StudyContext& ctx, const Problem& problem) {
   RequireTable2Set("table2.H_paper", t.H_paper, problem);
   RequireTable2Set("table2.H_wide", t.H_wide, problem, /*whole_span_only=*/false);
   t.threshold = s.Number("threshold", 0.1);
+  // An e_pos bound (a fraction, 0.1 = 10 %): <= 0 is met by no H (issue 26).
+  if (!(t.threshold > 0 && t.threshold <= 1))
+    throw InputError(fmt::format("table2.threshold: must be in (0, 1], a relative position "
+                                 "error (got {})", t.threshold));
   t.runs = s.Integer("runs", ctx.quick ? 2 : 10);
   t.warmup = s.Integer("warmup", 1);
   if (t.runs < 1 || t.warmup < 0)

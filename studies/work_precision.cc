@@ -249,6 +249,13 @@ void CheckSweeps(const Sweeps& w, double output_dt) {
       RequireWholeMultiple("work-precision." + field, v, output_dt, "work-precision.output_dt =");
   for (int m : w.mr_m)
     if (m < 1) throw InputError(fmt::format("work-precision.mr_m: must be >= 1 (got {})", m));
+  // Tolerances (rtol = atol) of the adaptive lines: in (0, 1) as integrator.rtol.
+  for (const auto& [field, values] :
+       {std::pair{"cvode_rtol", &w.cvode_rtol}, std::pair{"erk_rtol", &w.erk_rtol},
+        std::pair{"adaptive_mr_rtol", &w.adaptive_mr_rtol}})
+    for (double v : *values)
+      if (!(v > 0 && v < 1))
+        throw InputError(fmt::format("work-precision.{}: must be in (0, 1) (got {})", field, v));
 }
 
 using AddLine = std::function<void(std::string method, Partition p, int m, std::string pname,
@@ -543,18 +550,40 @@ void RequireSweepWithinLimits(const StudyContext& ctx, const Settings& st) {
 }
 }  // namespace
 
-// The arkode-mri lines' coupling and inner table names (and whether the model can take
-// an IMEX coupling) are known only to the integrator: build each line's first point
-// once, before any work, so a bad name is an error naming the setting.
-void RequireValidMriLines(const StudyContext& ctx, const Settings& st) {
+// The [work-precision] key a line comes from, for a message naming what the user wrote
+// (issue 26: "integrator.method" for cvode_methods).
+std::string LineKey(const std::string& method) {
+  const auto starts = [&](const char* p) { return method.rfind(p, 0) == 0; };
+  if (starts("cvode/")) return "cvode_methods";
+  if (starts("arkode-erk/")) return "erk_tables";
+  if (starts("arkode-mri/")) return "mri_couplings";
+  if (starts("mr-euler")) return "mr_strategies";
+  if (method.find('/') != std::string::npos) return "adaptive_mr_couplings";
+  std::string key = method + "_h";
+  std::replace(key.begin(), key.end(), '-', '_');
+  return key;
+}
+
+// Names (a cvode method, an ERK table, an MRI coupling and inner table) and whether the
+// model takes an IMEX coupling are known only to the integrator: build each line's
+// first point once, before any work, so a bad name is an error naming the setting
+// ("work-precision.cvode_methods: unknown value 'RK' ...", not "integrator.method").
+void RequireValidLines(const StudyContext& ctx, const Settings& st) {
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   for (const auto& line : st.lines) {
-    if (!line.method.starts_with("arkode-mri/") || line.values.empty()) continue;
+    if (line.values.empty()) continue;
     try {
       problem->Prepare(line.options(line.values.front()), line.partition);
     } catch (const InputError& e) {
-      throw InputError(fmt::format("work-precision.mri_couplings ({} on partition {}): {}",
-                                   line.method, line.partition.name, e.what()));
+      std::string why = e.what();
+      const std::string key = LineKey(line.method);
+      // "integrator.method: unknown value ..." -> "unknown value ...": the field is ours
+      // (an MRI entry names two, coupling and inner table, so it keeps which one).
+      if (key != "mri_couplings" && why.rfind("integrator.", 0) == 0 &&
+          why.find(": ") != std::string::npos)
+        why = why.substr(why.find(": ") + 2);
+      throw InputError(fmt::format("work-precision.{} ({} on partition {}): {}",
+                                   key, line.method, line.partition.name, why));
     }
   }
 }
@@ -562,7 +591,7 @@ void RequireValidMriLines(const StudyContext& ctx, const Settings& st) {
 void RunWorkPrecisionStudy(StudyContext& ctx) {
   const Settings st = ReadSettings(ctx);
   RequireSweepWithinLimits(ctx, st);
-  RequireValidMriLines(ctx, st);
+  RequireValidLines(ctx, st);
   if (ctx.check_only) return;
   // The exact reference of every scenario, on every rank: each rank's points need them.
   std::vector<std::unique_ptr<Problem>> problems;

@@ -93,6 +93,10 @@ if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} ${case})
     set_tests_properties(Mpi.Split.${case} PROPERTIES TIMEOUT 600 LABELS mpi)
   endforeach()
+  # A signal to mpirun or to one rank ends every rank, "interrupted" (issue 26).
+  add_test(NAME Mpi.Signal.interrupted
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} signal)
+  set_tests_properties(Mpi.Signal.interrupted PROPERTIES TIMEOUT 300 LABELS mpi)
   # The distributed swarm against the serial one (SPEC 6.4): 12 pairs of short runs.
   add_test(NAME Mpi.Swarm.distributed
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} swarm)

@@ -133,7 +133,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownIntegratorKey", "--set integrator.step=0.1", "integrator: unknown value 'step' (valid: "},
         BadInput{"NegativeStep", "--set integrator.h=-0.001", "integrator.h: must be finite and > 0 (got -0.001)"},
         BadInput{"ZeroStep", "--set integrator.name=mr-euler-forward --set integrator.H=0", "integrator.H: must be finite and > 0 (got 0)"},
-        BadInput{"FactorBelowOne", "--set integrator.name=mr-euler-forward --set integrator.m=0", "integrator.m: multirate factor must be >= 1 (got 0)"},
+        BadInput{"FactorBelowOne", "--set integrator.name=mr-euler-forward --set integrator.m=0", "integrator.m: must be a whole number in [1, 1e9] (got 0)"},
         BadInput{"FractionalFactor", "--set integrator.name=mr-euler-forward --set integrator.m=2.5", "integrator.m: must be a whole number (got 2.5)"},
         BadInput{"NotANumber", "--set integrator.h=nan", "integrator.h: must be a finite number"},
         BadInput{"Infinite", "--set t_final=inf", "t_final: must be a finite number"},

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "core/errors.h"
+#include "methods/run_record.h"
 #include "simulation/config.h"
 #include "test_util.h"
 
@@ -116,6 +118,86 @@ const std::vector<Reproducer>& Reproducers() {
       {"report --results \"x'; touch INJECTED; echo '\"", 2, "--results: no results directory"},
   };
   return table;
+}
+
+// The reproducers of issue 26 (classes 2, 3 and 5): work bounded before it starts,
+// every table validated before any study runs (also of a study not run), messages
+// naming the field the user wrote with its true range.
+const std::vector<Reproducer>& ReproducersOfIssue26() {
+  static const std::vector<Reproducer> table = {
+      // The control study's work and the scale study's N.
+      {"study control --quick --set control.predictor_seeds=1000000000", 2,
+       "control.predictor_seeds for the predictors family) + "},
+      {"study control --quick --set control.cost_seeds=1000000000", 2,
+       "x control.t_final / control.vehicle_h = "},
+      {"study control --quick --set \"control.dt_m=[$(seq -s, 0.005 0.005 10)]\"", 2,
+       "runs) x control.t_final / control.vehicle_h = "},
+      {"study scale --quick --set 'scale.N=[1000000]'", 2,
+       "sum over scale.N and the fixed-step methods of scale.t_final / h (or / H x m) x N = "},
+      // Late checks: a table of a study that is not run, in simulate and a study.
+      {"study eigen --quick --set 'work-precision.cvode_methods=[RK]'", 2,
+       "work-precision.cvode_methods (cvode/RK on partition none): unknown value 'RK'"},
+      {"study eigen --quick --set 'work-precision.erk_tables=[FOO]'", 2,
+       "work-precision.erk_tables (arkode-erk/FOO on partition none): "},
+      {"study eigen --quick --set 'stability.times=[99]'", 2,
+       "stability.times: 99 lies outside the run [t0, t_final] = [0, 5]"},
+      {"study table2 --quick --set 'eigen.times=[99]'", 2, "eigen.times: 99 lies outside the run"},
+      {"simulate --set 'eigen.times=[-1]'", 2, "eigen.times: -1 lies outside the run"},
+      {"simulate --set 'work-precision.cvode_rtol=[-1]'", 2,
+       "work-precision.cvode_rtol: must be in (0, 1) (got -1)"},
+      {"simulate --set 'work-precision.cvode_rtol=[1]'", 2,
+       "work-precision.cvode_rtol: must be in (0, 1) (got 1)"},
+      {"simulate --set table2.threshold=-0.1", 2, "table2.threshold: must be in (0, 1]"},
+      {"simulate --set control.step_time=100", 2,
+       "control.step_time: must be in [0, control.t_final = 15)"},
+      {"simulate --set control.dropout=1", 2,
+       "control.dropout: must be in [0, 1) (1 drops every measurement)"},
+      {"simulate --set 'stability.m=[2,2]'", 2, "stability.m: 2 listed twice"},
+      {"simulate --set 'crossover.methods=[rk4,rk4]'", 2, "crossover.methods: rk4 listed twice"},
+      {"simulate --set 'crossover.methods=[\"rk4 linear_solver=klu\"]'", 2,
+       "crossover.methods: rk4 does not take linear_solver in 'rk4 linear_solver=klu'"},
+      {"simulate --set integrator.name=arkode-mri --set integrator.H=0.01 "
+       "--set integrator.coupling=MIS_KW3 --set integrator.linear_solver=klu", 2,
+       "integrator.linear_solver: coupling ARKODE_MIS_KW3 and inner table rk3 are explicit"},
+      {"simulate --set params.g=1e308", 2, "params.g: must be in (0, 100] m/s^2"},
+      {"simulate --set params.g=0", 2, "params.g: must be in (0, 100] m/s^2"},
+      {"study eigen --set params.g=-9.81", 2, "params.g: must be in (0, 100] m/s^2"},
+      {"simulate --config ''", 2, "--config: empty path"},
+      {"study eigen --config ''", 2, "--config: empty path"},
+      {"simulate --config /proc/cpuinfo", 2, "config /proc/cpuinfo:1:"},
+      // Messages: the field written and its true range, values cut at 200 characters.
+      {"simulate --set integrator.name=mr-euler-forward --set integrator.m=3000000000", 2,
+       "integrator.m: must be a whole number in [1, 1e9] (got 3000000000)"},
+      {"study control --quick --set control.seeds=3000000000", 2,
+       "control.seeds: must be a whole number in [4, 1e9]"},
+      {"study scale --quick --set 'scale.N=[3000000000]'", 2,
+       "scale.N: must be a whole number in [1, 1000000]"},
+      {"simulate --set model=swarm --set params.K=2147483648", 2,
+       "params.K: must be an even whole number in [0, 2000000] (got 2147483648)"},
+      {"simulate --set \"scenario=$(printf '%0300d' 0)\"", 2, "... (100 more)"},
+      {"simulate --set output_dt=1e-320", 2, "output_dt: must be > 0 and at least"},
+      {"study scale --quick --set scale.t_final=-1", 2, "scale.t_final: must be > 0 (got -1)"},
+      {"study scale --quick --set scale.rtol=1", 2, "scale.rtol: must be in (0, 1) (got 1)"},
+      {"simulate --set 'control.mismatch_airframes=[foo]'", 2,
+       "control.mismatch_airframes[]: unknown value 'foo'"},
+      {"study eigen --out /etc/passwd", 2, "--out /etc/passwd: is a file, not a results directory"},
+      {"study stability --quick --set model=swarm --set params.N=2", 2,
+       "stability: needs a model with one block of states"},
+      {"simulate --set model=swarm --set params.N=2 --set stability.m=2", 2,
+       "stability: needs a model with one block of states"},
+      {"study all --quick --set 'work-precision.cvode_methods=[RK]'", 2,
+       "work-precision.cvode_methods (cvode/RK"},
+  };
+  return table;
+}
+
+TEST(Robustness, EveryReproducerOfIssue26EndsWithItsExitCodeAndOneLine) {
+  TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  for (const auto& r : ReproducersOfIssue26()) ExpectOneLine(r, RunCli(r.args));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "results"));  // refused before any study
+  std::filesystem::current_path(cwd);
 }
 
 TEST(Robustness, EveryReproducerOfIssue17EndsWithItsExitCodeAndOneLine) {
@@ -254,6 +336,88 @@ TEST(RobustnessSignals, SigintDuringSimulateIsExit130AndLeavesNoPartialFile) {
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.csv")));
   EXPECT_TRUE(Partials(dir.path()).empty());
+}
+
+// SIGHUP (the terminal closed) and SIGQUIT end a study as SIGTERM does (issue 26):
+// 128 + the signal, meta.json "interrupted" with the signal named, no temporary left.
+TEST(RobustnessSignals, SighupAndSigquitMarkTheStudyInterrupted) {
+  for (const auto& [signal_number, name] : {std::pair{SIGHUP, "SIGHUP"}, {SIGQUIT, "SIGQUIT"}}) {
+    TempDir dir;
+    const auto study = dir.path() / "stability";
+    const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"));
+    // Signalled once the study runs (its folder exists, locked, meta.json not yet there).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!std::filesystem::exists(study) && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(std::filesystem::exists(study));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << name;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + signal_number) << name;
+    EXPECT_EQ(Status(study / "meta.json"), "interrupted") << name;
+    std::ifstream meta(study / "meta.json");
+    EXPECT_EQ(nlohmann::json::parse(meta).value("signal", ""), name);
+    EXPECT_TRUE(Partials(study).empty()) << name;
+  }
+}
+
+// Two runs into one --out (issue 26): the second is refused in one line while the first
+// holds the folder's lock, and the lock goes with the first process.
+TEST(RobustnessFiles, ASecondRunIntoTheSameOutIsRefusedWhileTheFirstRuns) {
+  TempDir dir;
+  const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!std::filesystem::exists(dir.path() / "stability") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto second = RunCli("study eigen --quick --out " + dir.path().string());
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  EXPECT_EQ(Lines(second.output), 1) << second.output;
+  EXPECT_NE(second.output.find("another quadmr run is writing into it (locked)"),
+            std::string::npos) << second.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "eigen"));
+  // The first ended: its lock with it.
+  EXPECT_EQ(RunCli("study eigen --quick --out " + dir.path().string()).exit_code, 0);
+}
+
+// A UTF-8 byte order mark is not content (issue 26: "non-ASCII character at 1:1").
+TEST(RobustnessInput, AUtf8ByteOrderMarkIsAccepted) {
+  TempDir dir;
+  std::ofstream(dir.file("c.toml")) << "\xEF\xBB\xBFt_final = 1.0\n";
+  const auto r = RunCli("simulate --config " + dir.file("c.toml") + " --out " + dir.file("o.csv"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream csv(dir.file("o.csv"));
+  std::string last, line;
+  while (std::getline(csv, line)) last = line;
+  EXPECT_EQ(last.substr(0, 2), "1,") << last;  // t_final = 1 was read
+}
+
+// A failed run's status names at most the 10 largest state components (issue 26: a
+// swarm's 120,000 states on one 1.5 MB line), non-finite ones first, in state order.
+TEST(RobustnessMessages, AFailureNamesAtMostTheTenLargestStates) {
+  RunStatus status;
+  status.ok = false;
+  status.t_fail = 0.5;
+  status.reason = "the state is not finite";
+  status.y_fail = Eigen::VectorXd::LinSpaced(120000, 0.0, 1.0);
+  status.y_fail[7] = std::numeric_limits<double>::infinity();
+  std::vector<std::string> names;
+  for (int i = 0; i < 120000; ++i) names.push_back(std::string("s").append(std::to_string(i)));
+  const std::string text = status.Describe(names);
+  EXPECT_LT(text.size(), 400u) << text.size();
+  EXPECT_NE(text.find("the 10 largest of 120000 states: s7=inf s119991="), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("s119999=1"), std::string::npos) << text;
+  EXPECT_EQ(text.find("s119990="), std::string::npos) << text;
+  // Few states: every one, as before.
+  status.y_fail = Eigen::VectorXd::Constant(3, 2.0);
+  EXPECT_EQ(status.Describe({"a", "b", "c"}),
+            "failed at t = 0.5: the state is not finite; state: a=2 b=2 c=2");
 }
 
 TEST(RobustnessInput, ANulInAConfigStringIsEscapedNotACutMessage) {

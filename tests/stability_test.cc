@@ -349,11 +349,16 @@ TEST(StabilityStudy, RunsOnAUsersThreeStateModel) {
   EXPECT_EQ(meta["settings"]["partitions"]["suggested"], (std::vector<std::string>{"u", "v"}));
 }
 
-TEST(StabilityStudy, TheSwarmIsRefusedUpFrontNamingTheLimit) {
-  const std::string what = quadmr::testing::StudyInputError(RunStabilityStudy, {"model=swarm"});
-  EXPECT_NE(what.find("stability on model 'swarm' (192 states)"), std::string::npos) << what;
-  EXPECT_NE(what.find("limits.max_steps"), std::string::npos) << what;
-  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+// A model of blocks is bad input up front (issue 26: N = 2 ended in std::bad_alloc).
+TEST(StabilityStudy, TheSwarmIsRefusedUpFrontNamingWhatTheStudyNeeds) {
+  for (const char* n : {"params.N=2", "params.N=16"}) {
+    const std::string what =
+        quadmr::testing::StudyInputError(RunStabilityStudy, {"model=swarm", n});
+    EXPECT_NE(what.find("stability: needs a model with one block of states (valid: "),
+              std::string::npos) << what;
+    EXPECT_NE(what.find("model 'swarm' is made of identical blocks"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
 }
 
 }  // namespace

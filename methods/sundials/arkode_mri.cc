@@ -84,6 +84,14 @@ ArkodeMriSettings ParseArkodeMri(const IntegratorOptions& o) {
   s.inner_implicit = IsDirkTableName(s.inner_table);
   s.inner_order = LoadInnerTable("integrator.inner_table", s.inner_table)->q;
   s.linear_solver = ParseLinearSolver("integrator.linear_solver", o.linear_solver);
+  // An explicit coupling with an explicit inner table solves no Newton system: a
+  // linear_solver given there would be silently ignored (issue 26), so it is refused.
+  if (o.linear_solver && s.kind == MriCouplingKind::kExplicit && !s.inner_implicit)
+    throw InputError(fmt::format(
+        "integrator.linear_solver: coupling {} and inner table {} are explicit, so there is "
+        "no Newton system to solve (remove linear_solver, or choose an implicit coupling or a "
+        "DIRK inner table)",
+        s.coupling, s.inner_table));
   s.dense_budget_bytes = o.dense_budget_bytes;
   ParseNewtonTolerances(o, s);
   return s;

@@ -152,6 +152,7 @@ std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem
   std::vector<double> times;
   if (settings.Has("times")) {
     times = settings.Numbers("times", {});
+    RequireTimesInSpan(times, problem, "eigen.times");
     std::sort(times.begin(), times.end());
     times.erase(std::unique(times.begin(), times.end()), times.end());
   } else {

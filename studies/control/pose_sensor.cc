@@ -18,7 +18,9 @@ void ValidatePoseSensorOptions(const PoseSensorOptions& o, const std::string& pr
   require(o.jitter >= 0 && o.jitter < 1.0 / o.rate, "jitter", o.jitter, ">= 0 and below 1/rate");
   require(o.noise_position >= 0, "noise_position", o.noise_position, ">= 0");
   require(o.noise_angle >= 0, "noise_angle", o.noise_angle, ">= 0");
-  require(o.dropout >= 0 && o.dropout <= 1, "dropout", o.dropout, "in [0, 1]");
+  // (At 1 no measurement ever arrives: the controller only holds.)
+  require(o.dropout >= 0 && o.dropout < 1, "dropout", o.dropout,
+          "in [0, 1) (1 drops every measurement)");
   require(o.outage_start >= 0, "outage_start", o.outage_start, ">= 0");
   require(o.outage_duration >= 0, "outage_duration", o.outage_duration, ">= 0");
 }

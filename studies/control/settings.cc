@@ -59,7 +59,11 @@ struct Reader {
   ControlStudySettings& s;
   Raw& raw;
   void Num(const std::string& k, double& v) { v = r.Number(k, v); }
-  void Int(const std::string& k, int& v) { v = r.Integer(k, v); }
+  // Counts with their true lower bound in the range message (CheckCounts says why).
+  void Int(const std::string& k, int& v) {
+    const int min = k == "seeds" || k == "predictor_seeds" ? 4 : k == "first_seed" ? 0 : 1;
+    v = r.Integer(k, v, min);
+  }
   void Str(const std::string& k, std::string& v) { v = r.String(k, v); }
   void Strs(const std::string& k, std::vector<std::string>& v) { v = r.Strings(k, v); }
   void Grid(const std::string& k, std::vector<double>& v, const Thinned& d) {
@@ -315,6 +319,54 @@ void CheckLists(const ControlStudySettings& s) {
     if (l != "p" && l != "pd") ThrowUnknownChoice(Field("predictor_loops") + "[]", l, {"p", "pd"});
 }
 
+// The airframe names of [control] are checked as its fields (issue 26: a bad
+// mismatch_airframes entry was reported as "airframe: unknown value").
+void CheckAirframeNames(const Registry& registry, const Raw& raw) {
+  const std::vector<std::string> valid = registry.airframe_names();
+  const auto known = [&](const std::string& n) {
+    return std::find(valid.begin(), valid.end(), n) != valid.end();
+  };
+  std::vector<std::string> seen;
+  for (const auto& name : raw.mismatch) {
+    if (!known(name)) ThrowUnknownChoice(Field("mismatch_airframes") + "[]", name, valid);
+    if (std::find(seen.begin(), seen.end(), name) != seen.end())
+      throw InputError(fmt::format("{}: '{}' listed twice", Field("mismatch_airframes"), name));
+    seen.push_back(name);
+  }
+  if (!raw.vehicle_airframe.empty() && !known(raw.vehicle_airframe))
+    ThrowUnknownChoice(Field("vehicle_airframe"), raw.vehicle_airframe, valid);
+}
+
+// Settings that validate one by one but mean nothing in the run (issue 26): a step
+// after the run's end never happens, so every setting would track a constant
+// reference (a value listed twice is refused by StudySettings).
+void CheckMeaning(const ControlStudySettings& s) {
+  const Mission& mi = s.base.mission;
+  if (!(mi.step_time >= 0 && mi.step_time < s.base.t_final))
+    throw InputError(fmt::format("{}: must be in [0, control.t_final = {}) so that the step "
+                                 "happens within the run (got {})",
+                                 Field("step_time"), s.base.t_final, mi.step_time));
+}
+
+// SPEC 6.5: the work bounded before it starts. Every setting runs its seeds (the
+// predictors family its own count, the cost runs cost_seeds), each run at least
+// t_final / vehicle_h vehicle steps: the product against limits.max_steps, counted in
+// doubles so that no count overflows.
+void RequireRunsWithinLimits(const Limits& limits, const ControlStudySettings& s,
+                             const std::vector<Setting>& main, const std::vector<Setting>& extra,
+                             const std::vector<Setting>& cost) {
+  double runs = static_cast<double>(main.size()) * s.seeds;
+  for (const auto& x : extra) runs += x.seeds > 0 ? x.seeds : s.seeds;
+  runs += static_cast<double>(cost.size()) * s.cost_seeds;
+  const double steps_per_run = s.base.vehicle_h > 0 ? s.base.t_final / s.base.vehicle_h : 1.0;
+  limits.RequireSteps(
+      runs * steps_per_run,
+      fmt::format("control runs ({} settings x control.seeds + {} beyond the paper x their "
+                  "seeds (control.predictor_seeds for the predictors family) + {} x "
+                  "control.cost_seeds = {:.3g} runs) x control.t_final / control.vehicle_h",
+                  main.size(), extra.size(), cost.size(), runs));
+}
+
 }  // namespace
 
 const std::vector<std::string>& ControlSettingsKeys() {
@@ -343,12 +395,17 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   if (s.base.vehicle_h > 0)
     config.limits.RequireSteps(s.seeds * s.base.t_final / s.base.vehicle_h,
                                "control.seeds x control.t_final / control.vehicle_h");
+  CheckAirframeNames(registry, raw);
   ResolveChoices(registry, config, raw, s);
   CheckLists(s);
+  CheckMeaning(s);
   s.table_values = r.resolved();
+  const std::vector<Setting> main = s.MainSettings(), extra = s.ExtraSettings(),
+                             cost = s.CostSettings();
+  RequireRunsWithinLimits(config.limits, s, main, extra, cost);
   // Every setting is validated up front, so that a bad value fails before any run.
-  for (const auto& list : {s.MainSettings(), s.ExtraSettings(), s.CostSettings()})
-    for (const auto& setting : list) ValidateExperimentOptions(setting.options, kPrefix);
+  for (const auto* list : {&main, &extra, &cost})
+    for (const auto& setting : *list) ValidateExperimentOptions(setting.options, kPrefix);
   return s;
 }
 

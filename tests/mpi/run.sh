@@ -167,7 +167,36 @@ swarm_fails_and_refusals() {
   done
 }
 
+# A signal under mpirun (issue 26): SIGTERM to mpirun (OpenMPI forwards SIGTERM to every
+# rank; SIGINT to mpirun arrives as SIGTERM too), and SIGTERM to rank 1 alone (mpirun then
+# ends the others): each time the study in progress ends "interrupted", written by rank 0,
+# within a timeout, and a rerun first removes the old meta.json.
+signal_ends_every_rank() {
+  local target
+  for target in mpirun rank1; do
+    rm -rf "$out/sig"
+    timeout 120 "${mpirun[@]}" "$build/quadmr" study stability --out "$out/sig" \
+      2> "$out/sig.log" &
+    local runner=$!
+    local waited=0
+    until [ -d "$out/sig/stability" ] || [ $waited -ge 600 ]; do sleep 0.1; waited=$((waited + 1)); done
+    sleep 0.5
+    local mpirun_pid ranks
+    mpirun_pid=$(pgrep -P "$runner" -x mpirun)
+    ranks=($(pgrep -P "$mpirun_pid" -x quadmr))
+    [ ${#ranks[@]} = 2 ] || { echo "mpi signal: expected 2 ranks, found ${ranks[*]}"; exit 1; }
+    if [ "$target" = mpirun ]; then kill -TERM "$mpirun_pid"; else kill -TERM "${ranks[1]}"; fi
+    wait "$runner" || true
+    grep -q '"status": "interrupted"' "$out/sig/stability/meta.json" \
+      || { echo "mpi signal ($target): no interrupted meta.json"; cat "$out/sig.log"; exit 1; }
+    grep -q 'quadmr: interrupted (SIGTERM)' "$out/sig.log" \
+      || { echo "mpi signal ($target): no message"; cat "$out/sig.log"; exit 1; }
+    echo "mpi signal to $target: interrupted"
+  done
+}
+
 case "$case_name" in
+  signal) signal_ends_every_rank ;;
   study-work-precision | study-crossover | study-scale | study-table2 | study-speedup)
     same_study "${case_name#study-}" 2
     ;;
@@ -189,5 +218,5 @@ case "$case_name" in
     ;;
   rank-fails) study_fails rank-fails control QUADMR_FAIL_CONTROL_RUN ;;
   swarm) swarm_distributed ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm)" >&2; exit 2 ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: signal, same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm)" >&2; exit 2 ;;
 esac
