@@ -186,6 +186,14 @@ void LockResultsDirectory(const std::filesystem::path& dir) {
   if (error)
     throw InputError(fmt::format("--out {}: cannot create the results directory ({})", shown,
                                  error.message()));
+  // flock belongs to an open file description: a second open in this process (the
+  // Python module runs study after study into one folder) would conflict with the
+  // first, so a folder this process holds already is held once.
+  static std::mutex mutex;
+  static std::set<std::string> held;
+  const std::lock_guard lock(mutex);
+  const std::string key = std::filesystem::weakly_canonical(dir, error).string();
+  if (held.count(key) != 0) return;
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0)
     throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
@@ -199,6 +207,7 @@ void LockResultsDirectory(const std::filesystem::path& dir) {
     throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
                                  std::strerror(why)));
   }
+  held.insert(key);
   // fd stays open: the lock lasts as long as the process.
 }
 
