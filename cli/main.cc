@@ -404,7 +404,7 @@ bool RunsWork(int argc, char** argv) {
 // bad input; --help is not an error.
 int ParseError(CLI::App& app, const CLI::ParseError& e) {
   if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
-  std::cerr << "quadmr: " << quadmr::EscapeControl(e.what()) << " (see --help)\n";
+  std::cerr << "quadmr: " << quadmr::EchoValue(e.what()) << " (see --help)\n";
   return 2;
 }
 

@@ -223,12 +223,12 @@ std::vector<std::string> SplitSetKey(const std::string& kv, const std::string& k
     part.erase(part.find_last_not_of(" \t") + 1);
     if (part.empty())
       throw InputError(fmt::format("--set: expected KEY=VALUE with no empty component in KEY "
-                                   "(got '{}')", EscapeControl(kv)));
+                                   "(got '{}')", EchoValue(kv)));
     parts.push_back(part);
   }
   if (parts.empty() || key.back() == '.')
     throw InputError(fmt::format("--set: expected KEY=VALUE with a non-empty KEY (got '{}')",
-                                 EscapeControl(kv)));
+                                 EchoValue(kv)));
   return parts;
 }
 
@@ -237,13 +237,13 @@ std::vector<std::string> SplitSetKey(const std::string& kv, const std::string& k
 void ApplySet(toml::table& table, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos)
-    throw InputError("--set: expected KEY=VALUE (got '" + EscapeControl(kv) + "')");
+    throw InputError("--set: expected KEY=VALUE (got '" + EchoValue(kv) + "')");
   std::string key = kv.substr(0, eq);
   key.erase(0, key.find_first_not_of(" \t"));
   key.erase(key.find_last_not_of(" \t") + 1);
   if (HasControlCharacter(key) || key.empty())
     throw InputError(fmt::format("--set: expected KEY=VALUE with a non-empty KEY of printable "
-                                 "characters (got '{}')", EscapeControl(kv)));
+                                 "characters (got '{}')", EchoValue(kv)));
   std::string value = kv.substr(eq + 1);
   value.erase(0, value.find_first_not_of(" \t"));
   const std::vector<std::string> parts = SplitSetKey(kv, key);

@@ -176,6 +176,8 @@ const std::vector<Reproducer>& ReproducersOfIssue26() {
        "params.K: must be an even whole number in [0, 2000000] (got 2147483648)"},
       {"simulate --set \"scenario=$(printf '%0300d' 0)\"", 2, "... (100 more)"},
       {"simulate --set output_dt=1e-320", 2, "output_dt: must be > 0 and at least"},
+      {"simulate --set \"$(printf '%0300d' 0)\"", 2, "--set: expected KEY=VALUE (got '000"},
+      {"simulate --set \"$(printf '%0300d' 0)\"", 2, "0 ... (100 more)')"},
       {"study scale --quick --set scale.t_final=-1", 2, "scale.t_final: must be > 0 (got -1)"},
       {"study scale --quick --set scale.rtol=1", 2, "scale.rtol: must be in (0, 1) (got 1)"},
       {"simulate --set 'control.mismatch_airframes=[foo]'", 2,
