@@ -160,7 +160,7 @@ TEST_F(BenchSuite, ContextNamesTheBuildTheMachineAndTheCalibration) {
   const json& c = (*doc_)["context"];
   for (const char* key : {"git_hash", "compiler", "cxx_flags", "build_type", "sundials_version",
                           "cpu", "rhs_full_ns_calibrated", "rhs_fast_ns_calibrated.paper",
-                          "rhs_slow_ns_calibrated.paper", "overhead_ratio"}) {
+                          "rhs_slow_ns_calibrated.paper", "overhead_ratio_definition"}) {
     ASSERT_TRUE(c.contains(key)) << key;
     EXPECT_FALSE(c[key].get<std::string>().empty()) << key;
   }

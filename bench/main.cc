@@ -64,7 +64,7 @@ void AddContext() {
                                 fmt::format("{:.3f}", CalibratedRhsNs(p.fast.low())));
   }
   benchmark::AddCustomContext(
-      "overhead_ratio",
+      "overhead_ratio_definition",
       "run cpu time / (rhs_evals x rhs_full_ns_calibrated); rhs_evals = RHS components "
       "evaluated / 12; the calibration times the BM_Rhs/full loop at start-up");
 }
