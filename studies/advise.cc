@@ -11,6 +11,7 @@
 #include "evaluation/references.h"
 #include "methods/integrator_registry.h"
 #include "output/csv.h"
+#include "output/result_file.h"
 #include "simulation/config.h"
 #include "studies/study.h"
 #include "studies/study_common.h"
@@ -437,6 +438,9 @@ Advice Advise(const Registry& registry, const AdviseOptions& o) {
     nlohmann::json meta;
     return Compute(registry, o, config, progress, meta);
   }
+  // One run per results folder, as for `study` (issue 26): a second advise or study
+  // into the same --out is refused before it writes.
+  LockResultsDirectory(o.out_dir);
   Advice advice;
   const StudyInfo study{kName, "the cheapest integrator at a target error (SPEC 4.10)", {},
                         [&](StudyContext& ctx) {

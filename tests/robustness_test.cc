@@ -381,6 +381,7 @@ TEST(RobustnessFiles, ASecondRunIntoTheSameOutIsRefusedWhileTheFirstRuns) {
          std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const auto second = RunCli("study eigen --quick --out " + dir.path().string());
+  const auto advise = RunCli("advise --model linear2 --error 1e-3 --out " + dir.path().string());
   ASSERT_EQ(kill(pid, SIGTERM), 0);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
@@ -389,6 +390,11 @@ TEST(RobustnessFiles, ASecondRunIntoTheSameOutIsRefusedWhileTheFirstRuns) {
   EXPECT_NE(second.output.find("another quadmr run is writing into it (locked)"),
             std::string::npos) << second.output;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "eigen"));
+  // advise --out takes the same lock.
+  EXPECT_EQ(advise.exit_code, 2) << advise.output;
+  EXPECT_EQ(Lines(advise.output), 1) << advise.output;
+  EXPECT_NE(advise.output.find("(locked)"), std::string::npos) << advise.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "advise"));
   // The first ended: its lock with it.
   EXPECT_EQ(RunCli("study eigen --quick --out " + dir.path().string()).exit_code, 0);
 }
