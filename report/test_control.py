@@ -141,8 +141,10 @@ class ControlPage(PageCase):
 
 class AppendixFigure(unittest.TestCase):
     def test_an_appendix_figure_is_saved_and_collected_not_returned(self):
+        import shutil
         import tempfile
         out = tempfile.mkdtemp(prefix="quadmr_appendix_")
+        self.addCleanup(shutil.rmtree, out, ignore_errors=True)
         rep = Report(Results(out), out, {}, False, True)
 
         def part(r, sec):

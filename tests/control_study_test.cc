@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -14,11 +15,16 @@
 #include "simulation/config.h"
 #include "studies/control/statistics.h"
 #include "studies/studies.h"
+#include "test_util.h"
 
 namespace quadmr {
 namespace {
 
 struct StudyRun {
+  // Owned by the run: each test (a process of its own under ctest -j) gets a fresh
+  // random directory, removed when the run goes. A name from gtest's random_seed() was
+  // time-based, and two tests started in the same millisecond removed each other's files.
+  std::shared_ptr<testing::TempDir> temp;
   std::filesystem::path dir;
   nlohmann::json summary;
 };
@@ -26,15 +32,12 @@ struct StudyRun {
 StudyRun RunTinyStudy(const std::vector<std::string>& sets) {
   Registry registry = Registry::BuiltIn();
   const Config config = ParseConfig(registry, LoadConfigTable(std::nullopt, sets));
-  const auto dir =
-      std::filesystem::temp_directory_path() /
-      ("quadmr_control_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  auto temp = std::make_shared<testing::TempDir>();
+  const std::filesystem::path dir = temp->path();
   Progress progress(/*quiet=*/true);
   StudyContext ctx{registry, config, dir, dir.parent_path(), /*quick=*/true, progress};
   RunControlStudy(ctx);
-  StudyRun run{dir, nlohmann::json::parse(std::ifstream(dir / "summary.json"))};
+  StudyRun run{temp, dir, nlohmann::json::parse(std::ifstream(dir / "summary.json"))};
   return run;
 }
 
