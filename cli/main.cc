@@ -270,10 +270,6 @@ int Simulate(const Registry& registry, const std::string& config_path,
 #endif
   // Every check before any work (studies/commands.h, shared with the Python module).
   SimulationSetup setup = SetUpSimulation(registry, config, /*prepare=*/!distributed);
-  for (const auto& key : UnusedOptionKeys(config.integrator))
-    if (parallel::IsRoot())  // (under mpirun every rank would say it)
-      std::cerr << fmt::format("quadmr simulate: warning: integrator.{} is not used by {}\n", key,
-                               config.integrator.name);
   const auto& problem = setup.problem;
   const Partition& partition = setup.partition;
 #ifdef QUADMR_HAVE_DISTRIBUTED

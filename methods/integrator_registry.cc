@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "methods/batched_integrators.h"
 #include "methods/explicit_euler.h"
@@ -261,6 +262,39 @@ std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o) {
   for (const auto& k : SetOptionKeys(o))
     if (std::find(used.begin(), used.end(), k) == used.end()) unused.push_back(k);
   return unused;
+}
+
+std::string WhyUnused(const IntegratorInfo& info, const std::string& key) {
+  const IntegratorTraits& t = info.traits;
+  const std::string& name = info.name;
+  if ((key == "h" || key == "H" || key == "m") && t.adaptive && !t.fixed_step)
+    return fmt::format("{} is adaptive: rtol and atol set its steps", name);
+  if ((key == "rtol" || key == "atol") && !t.adaptive)
+    return fmt::format("{} has a fixed step: {} sets it", name, t.multirate ? "H (with m)" : "h");
+  if ((key == "H" || key == "m") && !t.multirate)
+    return fmt::format("{} is single-rate: H and m are the slow step and ratio of a multirate "
+                       "method; its step is h", name);
+  if (key == "h" && t.multirate)
+    return fmt::format("{} is multirate: its steps are H (slow) and H/m (fast)", name);
+  if (key == "linear_solver" && !t.implicit)
+    return fmt::format("{} is explicit: it solves no linear systems", name);
+  std::vector<std::string> takers;
+  for (const auto& e : Entries())
+    if (e.info.takes(key)) takers.push_back(e.info.name);
+  return fmt::format("only {} take{} it", fmt::join(takers, ", "), takers.size() == 1 ? "s" : "");
+}
+
+void RefuseUnusedOptionKeys(const IntegratorOptions& o) {
+  const auto unused = UnusedOptionKeys(o);
+  if (unused.empty()) return;
+  const IntegratorInfo& info = FindIntegrator(o.name);
+  std::string also;
+  if (unused.size() > 1)
+    also = fmt::format("; also unused: {}",
+                       fmt::join(std::vector<std::string>(unused.begin() + 1, unused.end()), ", "));
+  throw InputError(fmt::format("integrator.{}: not used by {} ({}); its parameters: {}{}",
+                               unused.front(), o.name, WhyUnused(info, unused.front()),
+                               fmt::join(info.parameters, ", "), also));
 }
 
 std::string AdditiveSplitRefusal(const std::string& integrator, const Partition& p) {

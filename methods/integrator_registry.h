@@ -70,8 +70,18 @@ const std::vector<IntegratorInfo>& IntegratorCatalog();
 std::vector<std::string> IntegratorNames();
 const IntegratorInfo& FindIntegrator(const std::string& name);  // throws InputError
 
-// Set keys the chosen integrator ignores (the CLI warns about them, one line each).
+// Set keys the chosen integrator ignores.
 std::vector<std::string> UnusedOptionKeys(const IntegratorOptions& o);
+
+// Why `info`'s method ignores `key` (a key it does not take), in a few words from its
+// traits: "cvode is adaptive: rtol and atol set its steps", "rk4 is explicit: it solves
+// no linear systems", else which methods take it.
+std::string WhyUnused(const IntegratorInfo& info, const std::string& key);
+
+// Refuses a set key the chosen integrator would ignore (issue 26: an ignored option is
+// a silent wrong answer), one line naming the field, why, and the method's parameters.
+// Called by every command that runs one integrator (simulate, the Python module).
+void RefuseUnusedOptionKeys(const IntegratorOptions& o);
 
 // The state dimensions with a fixed-size fast path (Eigen vectors of compile-time size:
 // kpr and linear2, the quadrotor); every other dimension runs on kDynamic.  A model of

@@ -174,11 +174,6 @@ std::unique_ptr<Simulation> Simulate(const py::dict& settings,
   const std::shared_ptr<const Registry> registry = Snapshot();
   const Config config = ParseSettings(*registry, settings, config_file, sets);
   SimulationSetup setup = SetUpSimulation(*registry, config);
-  for (const auto& key : UnusedOptionKeys(config.integrator))
-    if (PyErr_WarnEx(PyExc_UserWarning,
-                     fmt::format("integrator.{} is not used by {}", key, config.integrator.name).c_str(),
-                     1) != 0)
-      throw py::error_already_set();  // warnings turned into errors
   auto sim = std::make_unique<Simulation>();
   {
     py::gil_scoped_release released;

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/errors.h"
+#include "methods/integrator_registry.h"
 #include "output/result_file.h"
 #include "parallel/ranks.h"
 #include "studies/control/settings.h"
@@ -74,6 +75,8 @@ namespace {
 // a reference over its span): built, its integrator set up on its partition, and
 // its grid and steps within the limits.
 void CheckBaseRun(const Registry& registry, const Config& config) {
+  // A key its integrator ignores is refused (issue 26), in simulate and every study.
+  RefuseUnusedOptionKeys(config.integrator);
   const auto problem = BuildProblem(registry, config);
   const Partition partition = ResolvePartition(registry, config);
   const double span = problem->t_final() - problem->t0();

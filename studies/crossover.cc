@@ -155,9 +155,9 @@ MethodSpec ParseMethod(const Registry& registry, const std::string& entry) {
   // A key the method does not take would be silently ignored (issue 26:
   // "rk4 linear_solver=klu"): refused, with the keys the method takes.
   if (const auto unused = UnusedOptionKeys(s.base); !unused.empty())
-    throw InputError(fmt::format("{}: {} does not take {} in '{}' (its parameters: {})", field,
-                                 s.base.name, fmt::join(unused, ", "), EchoValue(entry),
-                                 fmt::join(info.parameters, ", ")));
+    throw InputError(fmt::format("{}: {} does not take {} in '{}' ({}; its parameters: {})",
+                                 field, s.base.name, fmt::join(unused, ", "), EchoValue(entry),
+                                 WhyUnused(info, unused.front()), fmt::join(info.parameters, ", ")));
   // Adaptive first: an adaptive multirate method (mri-adaptive) is swept over rtol too.
   if (info.traits.adaptive) s.sweep = "rtol";
   else if (info.traits.multirate) s.sweep = "H";

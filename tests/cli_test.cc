@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 
 #include "simulation/registry.h"
@@ -49,15 +51,36 @@ TEST(CliSimulate, ConfigFileAndSetOverridesCombine) {
   EXPECT_NE(r.output.find("steps slow/fast 20/80"), std::string::npos) << r.output;
 }
 
-TEST(CliSimulate, AKeyTheIntegratorDoesNotUseIsAOneLineWarning) {
+TEST(CliSimulate, AKeyTheIntegratorDoesNotUseIsRefusedNamingWhy) {
+  // Issue 26: an option the method ignores would be a silent wrong answer; refused in one
+  // line before any work, naming the field, why, and what the method takes.
   TempDir dir;
-  const auto r = RunCli(
-      "simulate --set integrator.name=mr-euler-backward --set integrator.h=0.01 --set t_final=0.1 "
-      "--out " + dir.file("o.csv"));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("warning: integrator.h is not used by mr-euler-backward"),
-            std::string::npos)
-      << r.output;
+  struct Case {
+    const char* sets;
+    const char* message;
+  };
+  for (const Case& c : {
+           Case{"--set integrator.name=mr-euler-backward --set integrator.h=0.01",
+                "integrator.h: not used by mr-euler-backward (mr-euler-backward is multirate: its "
+                "steps are H (slow) and H/m (fast)); its parameters: H, m, fast_step, path"},
+           Case{"--set integrator.name=rk4 --set integrator.linear_solver=klu",
+                "integrator.linear_solver: not used by rk4 (rk4 is explicit: it solves no linear "
+                "systems)"},
+           Case{"--set integrator.name=cvode --set integrator.h=0.001 --set integrator.m=2",
+                "integrator.h: not used by cvode (cvode is adaptive: rtol and atol set its steps); "
+                "its parameters: method, rtol, atol, linear_solver; also unused: m"},
+           Case{"--set integrator.name=euler --set integrator.rtol=1e-6",
+                "integrator.rtol: not used by euler (euler has a fixed step: h sets it)"},
+           Case{"--set integrator.name=heun --set integrator.coupling=ERK33a",
+                "integrator.coupling: not used by heun (only arkode-mri, mri-adaptive take it)"},
+       }) {
+    const std::string out = dir.file("o.csv");
+    const auto r = RunCli(std::string("simulate ") + c.sets + " --set t_final=0.1 --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "refused before any work: " << c.sets;
+  }
 }
 
 TEST(CliSimulate, RunsTheVerificationModelsWithTheirDefaultPartitions) {

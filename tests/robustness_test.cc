@@ -171,6 +171,15 @@ const std::vector<Reproducer>& ReproducersOfIssue26() {
       {"simulate --config ''", 2, "--config: empty path"},
       {"study eigen --config ''", 2, "--config: empty path"},
       {"simulate --config /proc/cpuinfo", 2, "config /proc/cpuinfo:1:"},
+      // read(2) fails on /proc/self/mem at offset 0: the message names errno's cause, never
+      // "Success" (a stream's failbit without errno said that).
+      {"simulate --config /proc/self/mem", 2,
+       "config /proc/self/mem: cannot read (Input/output error)"},
+      // Options the chosen method ignores are refused, naming why (simulate and studies).
+      {"simulate --set integrator.linear_solver=klu", 2,
+       "integrator.linear_solver: not used by rk4 (rk4 is explicit: it solves no linear systems)"},
+      {"study eigen --quick --set integrator.name=cvode --set integrator.h=0.01", 2,
+       "integrator.h: not used by cvode (cvode is adaptive: rtol and atol set its steps)"},
       // Messages: the field written and its true range, values cut at 200 characters.
       {"simulate --set integrator.name=mr-euler-forward --set integrator.m=3000000000", 2,
        "integrator.m: must be a whole number in [1, 1e9] (got 3000000000)"},

@@ -115,8 +115,9 @@ def test_a_config_file_then_keywords_then_sets(tmp_path):
     assert run.model == "linear2" and list(run.t) == [0.0, 0.5, 1.0]
 
 
-def test_an_unused_integrator_key_warns_as_the_cli_does():
-    with pytest.warns(UserWarning, match="integrator.h is not used by mr-euler-forward"):
+def test_an_unused_integrator_key_is_refused_as_the_cli_does():
+    with pytest.raises(ValueError, match=r"integrator\.h: not used by mr-euler-forward "
+                                         r"\(mr-euler-forward is multirate"):
         quadmr.simulate(model="linear2", integrator=dict(name="mr-euler-forward", H=0.01, h=0.001),
                         t_final=0.1)
 
