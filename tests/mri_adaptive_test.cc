@@ -480,6 +480,148 @@ TEST(MriAdaptiveDirk, ErrorIsProportionalToToleranceOnStiffRotors) {
   EXPECT_LT(slope, 1.25) << ::testing::PrintToString(err);
 }
 
+// --- ERK45a on a stiff fast group (the documented limitation, README) ----------------
+//
+// quadrotor-rotors at rotor lag tau_m, t in [0, 1].  Its scaled error as StiffRotors.
+struct Rotors {
+  explicit Rotors(double tau)
+      : problem(BuildProblem(reg, ParseConfig(reg, LoadConfigTable(std::nullopt, {
+                                                       "model=quadrotor-rotors", "t_final=1",
+                                                       "params.tau_m=" + std::to_string(tau)})))) {}
+  Registry reg = Registry::BuiltIn();
+  std::unique_ptr<Problem> problem;
+  Partition rotors = reg.partition("quadrotor-rotors", "rotors");
+};
+
+MriAdaptiveSettings FixedDp54(const char* coupling, double H, double h, bool embedding) {
+  MriAdaptiveSettings s;
+  s.coupling = FindMriGarkCoupling(coupling);
+  s.inner = FindInnerRkTable("dp54");
+  s.controller = MriController::kOff;
+  s.H = H;
+  s.m = static_cast<int>(std::lround(H / h));
+  s.propagate_embedding = embedding;
+  return s;
+}
+
+// The coefficients and the embedding are right on this model when its fast group is
+// not stiff (tau_m = 20 ms): at fixed H, with the inner error far below the slow one
+// (dp54 at h = 0.1 ms), ERK45a converges with order 4 and its embedding with order 3
+// (measured 4.07 and 3.10), as on kpr.  So the miss on stiff rotors below is not a
+// wrong coefficient.
+TEST(MriAdaptive, Erk45aOrdersOnNonStiffRotors) {
+  const Rotors r(0.02);
+  IntegratorOptions ref;
+  ref.name = "cvode";
+  ref.rtol = ref.atol = 1e-12;
+  const RunResult exact = r.problem->Simulate(ref, r.rotors, 0.1);
+  ASSERT_TRUE(exact.status.ok) << exact.status.reason;
+  const Eigen::ArrayXd scale = exact.y.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-3;
+  const auto sys = r.problem->DynamicSystem();
+  auto error = [&](double H, bool embedding) {
+    MriAdaptive<kDynamic> it(*sys, r.rotors, FixedDp54("ERK45a", H, 1e-4, embedding));
+    it.Reset(0.0, r.problem->initial_state());
+    double e = 0.0;
+    for (Eigen::Index k = 1; k < exact.y.rows(); ++k) {
+      EXPECT_TRUE(it.AdvanceTo(exact.t[k])) << it.status().reason;
+      e = std::max(e, ((it.y() - exact.y.row(k).transpose()).array() / scale).abs().maxCoeff());
+    }
+    return e;
+  };
+  for (bool embedding : {false, true}) {
+    const double e1 = error(0.005, embedding), e2 = error(0.0025, embedding);
+    EXPECT_NEAR(std::log2(e1 / e2), embedding ? 3 : 4, 0.3)
+        << (embedding ? "embedding" : "method") << ": errors " << e1 << ", " << e2;
+  }
+}
+
+// Why ERK45a misses its tolerance on a stiff fast group (tau_m = 0.5 ms): one slow step
+// H = 2 ms (4 tau_m) from the exact state.  The true local error of y_{n+1} sits in the
+// rotor speeds (the fast group at the step's end, set by the last stage's forcing), and
+// ERK45a's embedding carries nearly the same fast error, so y_{n+1} - y^_{n+1} sees a
+// small part of it: measured true / estimate 27 at t = 0.3 and 11 at t = 0.7, with the
+// slow components' estimate above their true error.  ERK33a's estimate follows its true
+// error (0.8 - 1.4).  The inner method is not the cause: dp54 at h = H / 2000 gives the
+// same numbers as at H / 20.  If this test fails because ERK45a's estimate became
+// reliable, update the limitation in README and methods/mri_adaptive.h.
+TEST(MriAdaptive, Erk45aEmbeddingMissesTheStiffFastGroupsError) {
+  const Rotors r(0.0005);
+  const auto sys = r.problem->DynamicSystem();
+  IntegratorOptions ref;
+  ref.name = "cvode";
+  ref.rtol = 1e-13;
+  ref.atol = 1e-14;
+  auto cvode = MakeIntegrator<kDynamic>(ref, *sys, r.rotors);
+  const double H = 0.002, tol = 1e-8;
+  // Weighted RMS with weights tol (|y_n| + 1), over the entries [from, from + n).
+  auto norm = [&](const Eigen::VectorXd& e, const Eigen::VectorXd& y, int from, int n) {
+    const Eigen::ArrayXd w = tol * (y.segment(from, n).array().abs() + 1.0);
+    return std::sqrt((e.segment(from, n).array() / w).square().mean());
+  };
+  for (double t0 : {0.3, 0.7}) {
+    cvode->Reset(0.0, r.problem->initial_state());
+    ASSERT_TRUE(cvode->AdvanceTo(t0));
+    const Eigen::VectorXd y0 = cvode->y();
+    ASSERT_TRUE(cvode->AdvanceTo(t0 + H));
+    const Eigen::VectorXd exact = cvode->y();
+    for (const char* coupling : {"ERK33a", "ERK45a"}) {
+      Eigen::VectorXd y[2];
+      for (bool embedding : {false, true}) {
+        MriAdaptive<kDynamic> it(*sys, r.rotors, FixedDp54(coupling, H, H / 20, embedding));
+        it.Reset(t0, y0);
+        ASSERT_TRUE(it.AdvanceTo(t0 + H)) << it.status().reason;
+        y[embedding] = it.y();
+      }
+      const Eigen::VectorXd truth = y[0] - exact, estimate = y[0] - y[1];
+      const int n = static_cast<int>(y0.size());
+      const double ratio = norm(truth, y0, 0, n) / norm(estimate, y0, 0, n);
+      SCOPED_TRACE(::testing::Message() << coupling << " t0 = " << t0 << ": true / estimate "
+                                        << ratio);
+      if (std::string(coupling) == "ERK33a") {
+        EXPECT_GT(ratio, 0.5);
+        EXPECT_LT(ratio, 2.0);
+      } else {
+        EXPECT_GT(ratio, 5.0);
+        // The missed part is the fast group's (w1..w4, the last four states).
+        EXPECT_GT(norm(truth, y0, n - 4, 4), 5.0 * norm(estimate, y0, n - 4, 4));
+        EXPECT_LT(norm(truth, y0, 0, n - 4), norm(estimate, y0, 0, n - 4));
+      }
+    }
+  }
+}
+
+// The same at the adaptive level, in SPEC 3's error on t in [0, 1]: ERK33a's error
+// stays within a fixed factor of the tolerance from 1e-6 to 1e-9; ERK45a's is several
+// times further off, for both inner methods (measured error / tol at 1e-6 and 1e-9:
+// erk: ERK33a 15, 22, ERK45a 51, 93; dirk: ERK33a 6.8, 10, ERK45a 55, 96; over t in
+// [0, 5] ERK45a's grows to 460 at 1e-10, README).
+TEST(MriAdaptive, Erk45aMissesItsToleranceOnStiffRotors) {
+  StiffRotors sr;
+  ASSERT_TRUE(sr.exact.status.ok) << sr.exact.status.reason;
+  for (const char* inner : {"erk", "dirk"}) {
+    auto ratio = [&](const char* coupling, double tol) {
+      IntegratorOptions o;
+      o.name = "mri-adaptive";
+      o.coupling = coupling;
+      o.inner = inner;
+      o.rtol = o.atol = tol;
+      const RunResult r = sr.problem->Simulate(o, sr.rotors, 0.1);
+      EXPECT_TRUE(r.status.ok) << r.status.reason;
+      return sr.Error(r) / tol;
+    };
+    SCOPED_TRACE(inner);
+    const double a6 = ratio("ERK33a", 1e-6), a9 = ratio("ERK33a", 1e-9);
+    const double b6 = ratio("ERK45a", 1e-6), b9 = ratio("ERK45a", 1e-9);
+    std::printf("stiff rotors, %s: error / tol at 1e-6, 1e-9: ERK33a %.3g, %.3g; ERK45a %.3g, %.3g\n",
+                inner, a6, a9, b6, b9);
+    EXPECT_LT(std::max(a6, a9), 50.0);
+    EXPECT_LT(a9 / a6, 5.0);
+    EXPECT_GT(b6, 3.0 * a6);
+    EXPECT_GT(b9, 3.0 * a9);
+    EXPECT_GT(b9, 50.0);
+  }
+}
+
 TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
   auto error_of = [](IntegratorOptions o) {
     o.name = "mri-adaptive";
