@@ -201,7 +201,8 @@ const std::vector<Entry>& Entries() {
           "from rtol/atol, fast group by an adaptive embedded explicit pair (inner = erk) or, "
           "for a stiff fast group, an L-stable ESDIRK pair with Newton on the fast block of "
           "the analytic Jacobian (inner = dirk, dense), or m fixed inner steps H/m; "
-          "controller = off with H: fixed slow step (equals arkode-mri)",
+          "controller = off with H: fixed slow step (equals arkode-mri); ERK45a's estimate misses "
+          "the error of a stiff fast group (error up to ~500x rtol there; use ERK33a, README)",
           {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
           "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, inner = erk, "
           "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or htol: the fast tolerance adapted too; off); "

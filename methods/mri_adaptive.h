@@ -25,6 +25,24 @@
 // ERK22b, whose embedding is z_1).  The slow error estimate is
 //   e = || y_{n+1} - y^_{n+1} ||,  || x || = sqrt( (1/n) sum_i (x_i / (rtol |y_n,i| + atol))^2 )
 // (the weighted RMS norm of SUNDIALS, weights from the step's start).
+// Limitation (measured, tests/mri_adaptive_test.cc Erk45a*): on a fast group that is
+// stiff relative to the stage intervals (quadrotor-rotors at tau_m = 0.5 ms, H of a few
+// tau_m and up) ERK45a's estimate misses most of its local error: its global error over
+// rtol grows from 12 at rtol 1e-4 to 490 at 1e-10 (ERK33a's 7 to 35, as on non-stiff
+// problems; README).  Not a transcription error: the method rows equal SUNDIALS 6.4.1's,
+// the embedding row SUNDIALS 7.x's arkode_mri_tables.def, and both converge with orders
+// 4 and 3 on kpr and on the non-stiff rotors (tau_m = 20 ms).  The cause is the
+// embedding's design.  A stiff fast state w' = (h(x) - w) / tau lags its quasi-steady
+// value by tau dh/dt, so at a stage's end its error is tau h'(x) times the error of the
+// slow path's end slope, the forcing's end value r(theta = 1), not its integral.  For
+// F_j = F(t_n + c_j H), ERK45a's last method row and its embedding row both end at
+// F - 0.60 H F' + O(H^2) (the true slope is F + H F'), so y_{n+1} and y^_{n+1} carry the
+// same O(tau H) error in the fast group and their difference sees only O(tau H^2) of it
+// (one step of H = 4 tau_m from the exact state: true / estimate 11 to 27, the missed
+// part all in the rotor speeds).  ERK33a's two rows end at F + H F' / 3 and
+// F + 5 H F' / 6, so its difference sees the O(tau H) term (true / estimate 0.8 to 1.4).
+// Use ERK33a (the default) on a stiff fast group; ERK45a's points in the studies stand
+// at their measured error, not at their tolerance.
 //
 // Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
 // infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984): `controller`
