@@ -612,8 +612,8 @@ TEST(MriAdaptive, Erk45aMissesItsToleranceOnStiffRotors) {
     SCOPED_TRACE(inner);
     const double a6 = ratio("ERK33a", 1e-6), a9 = ratio("ERK33a", 1e-9);
     const double b6 = ratio("ERK45a", 1e-6), b9 = ratio("ERK45a", 1e-9);
-    std::printf("stiff rotors, %s: error / tol at 1e-6, 1e-9: ERK33a %.3g, %.3g; ERK45a %.3g, %.3g\n",
-                inner, a6, a9, b6, b9);
+    std::printf("stiff rotors, %s: error / tol at 1e-6, 1e-9: ERK33a %.3g, %.3g; "
+                "ERK45a %.3g, %.3g\n", inner, a6, a9, b6, b9);
     EXPECT_LT(std::max(a6, a9), 50.0);
     EXPECT_LT(a9 / a6, 5.0);
     EXPECT_GT(b6, 3.0 * a6);
