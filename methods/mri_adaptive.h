@@ -41,8 +41,14 @@
 // (one step of H = 4 tau_m from the exact state: true / estimate 11 to 27, the missed
 // part all in the rotor speeds).  ERK33a's two rows end at F + H F' / 3 and
 // F + 5 H F' / 6, so its difference sees the O(tau H) term (true / estimate 0.8 to 1.4).
-// Use ERK33a (the default) on a stiff fast group; ERK45a's points in the studies stand
-// at their measured error, not at their tolerance.
+// Tried and not adopted: an extra check that solves the last interval again with the
+// forcing's end value moved to fS(t_{n+1}, y_{n+1}) (same integral) and compares the
+// fast entries.  It makes ERK45a follow rtol on the stiff rotors (error / rtol 11 to
+// 28) but then ERK45a needs ERK33a's slow steps (9562 against 2582 at 1e-10: the true
+// local error is O(tau H) there, order reduction), and it cuts the non-stiff rotors'
+// steps 2.4x for nothing.  So on a stiff fast group ERK45a has no gain over ERK33a:
+// use ERK33a (the default) there; ERK45a's points in the studies stand at their
+// measured error, not at their tolerance.
 //
 // Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
 // infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984): `controller`
