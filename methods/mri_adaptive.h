@@ -45,8 +45,9 @@
 // forcing's end value moved to fS(t_{n+1}, y_{n+1}) (same integral) and compares the
 // fast entries.  It makes ERK45a follow rtol on the stiff rotors (error / rtol 11 to
 // 28) but then ERK45a needs ERK33a's slow steps (9562 against 2582 at 1e-10: the true
-// local error is O(tau H) there, order reduction), and it cuts the non-stiff rotors'
-// steps 2.4x for nothing.  So on a stiff fast group ERK45a has no gain over ERK33a:
+// local error is O(tau H) there, order reduction), and on the non-stiff rotors, where
+// the embedding was right, it takes 2.4x more slow steps (error / rtol 12 -> 2.7).  So
+// on a stiff fast group ERK45a has no gain over ERK33a:
 // use ERK33a (the default) there; ERK45a's points in the studies stand at their
 // measured error, not at their tolerance.
 //
