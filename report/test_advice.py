@@ -7,6 +7,7 @@ import csv
 import os
 import re
 import shutil
+import tempfile
 import unittest
 
 from quadmr_report import equal
@@ -178,6 +179,29 @@ class StyleMapTest(unittest.TestCase):
         self.assertEqual(method_style("some-new-method"), method_style("some-new-method"))
         pairs = {(s["color"], s["marker"]) for s in METHOD_STYLES.values()}
         self.assertEqual(len(pairs), len(METHOD_STYLES) - 1)  # cvode and cvode/dense are one method
+
+
+class AdviceCsvFileTest(unittest.TestCase):
+    def test_advice_csv_is_replaced_whole_or_not_at_all(self):
+        # SPEC 6.5: written under a temporary name and renamed; a write that fails half-way
+        # (here a cell that cannot be written) leaves the previous file as it was, no temporary.
+        folder = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, folder)
+        path = os.path.join(folder, "advice.csv")
+        advice.write_csv(path, [{"model": "quadrotor", "verdict": "winner"}])
+        with open(path) as f:
+            before = f.read()
+        self.assertIn("quadrotor", before)
+
+        class Unwritable:
+            def __str__(self):
+                raise OSError("No space left on device")
+
+        with self.assertRaises(OSError):
+            advice.write_csv(path, [{"model": "swarm"}, {"model": Unwritable()}])
+        with open(path) as f:
+            self.assertEqual(f.read(), before)
+        self.assertEqual(os.listdir(folder), ["advice.csv"])
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import os
 
 from .. import equal, stats
 from ..common import to_float
+from ..core import replace_atomically
 from ..markup import Raw, esc, fmt, html_table, para, tag
 
 METRICS = ("e_pos", "error")
@@ -189,13 +190,18 @@ def advice_rows(rep):
 
 
 def write_csv(path, rows):
+    """advice.csv under a temporary name, renamed when complete (SPEC 6.5): a signal or a
+    full disk leaves the old file or none."""
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_COLUMNS)
-        for r in rows:
-            w.writerow(["" if r.get(c) is None else ("%.6g" % r[c] if isinstance(r.get(c), float) else r[c])
-                        for c in CSV_COLUMNS])
+
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(CSV_COLUMNS)
+            for r in rows:
+                w.writerow(["" if r.get(c) is None else ("%.6g" % r[c] if isinstance(r.get(c), float) else r[c])
+                            for c in CSV_COLUMNS])
+    replace_atomically(path, write)
 
 
 def merged(rows):
