@@ -362,7 +362,8 @@ int Report(const std::string& results, const std::string& out) {
 // 128 + the signal (130, 143; 129, 131).  The mask is inherited by threads created
 // later, so this runs first, before MPI_Init: OpenMPI starts its own threads there, and
 // a signal that reached one of them unblocked would end the rank by its default action
-// with no status written (issue 26: SIGTERM under mpirun left no meta.json).
+// with no status written (issue 26: SIGTERM under mpirun left no meta.json).  Under
+// mpirun the other ranks wait for rank 0 to end before they do (LetRootEndFirst).
 void HandleInterruptsInOneThread() {
   sigset_t signals;
   sigemptyset(&signals);
@@ -380,6 +381,9 @@ void HandleInterruptsInOneThread() {
     // (Under mpirun every rank that is signalled says it; rank 0 writes the status.)
     if (::write(STDERR_FILENO, message, std::strlen(message)) < 0) {
     }
+    // Another rank ends after rank 0, which it signals too: mpirun kills every rank
+    // as soon as the first one exits (parallel/ranks.h).
+    parallel::LetRootEndFirst(signal_number, /*timeout_s=*/5.0);
     std::_Exit(128 + signal_number);
   }).detach();
 }

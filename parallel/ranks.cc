@@ -1,7 +1,17 @@
 #include "parallel/ranks.h"
 
+#include <poll.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <csignal>
+
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #ifdef QUADMR_HAVE_MPI
@@ -21,6 +31,10 @@ World& TheWorld() {
   static World w;
   return w;
 }
+
+// Rank 0's process id on a rank other than 0 on rank 0's machine, else 0 (written
+// once by MpiSession, read by LetRootEndFirst from the signal thread).
+std::atomic<int> root_pid_here{0};
 
 int EnvInt(const char* name, int fallback) {
   const char* v = std::getenv(name);
@@ -81,6 +95,17 @@ MpiSession::MpiSession([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv
   w.initialised = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &w.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &w.size);
+  // Rank 0's process id and host name to every rank (for LetRootEndFirst).
+  struct {
+    std::int64_t pid;
+    char host[256];
+  } root{}, here{};
+  here.pid = static_cast<std::int64_t>(::getpid());
+  if (::gethostname(here.host, sizeof here.host - 1) != 0) here.host[0] = '\0';
+  if (w.rank == 0) root = here;
+  Check(MPI_Bcast(&root, static_cast<int>(sizeof root), MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  if (w.rank != 0 && here.host[0] != '\0' && std::strcmp(root.host, here.host) == 0)
+    root_pid_here.store(static_cast<int>(root.pid), std::memory_order_release);
 #endif
 }
 
@@ -88,6 +113,27 @@ MpiSession::~MpiSession() {
 #ifdef QUADMR_HAVE_MPI
   if (TheWorld().initialised) MPI_Finalize();
 #endif
+}
+
+void LetRootEndFirst(int signal_number, double timeout_s) noexcept {
+  const int pid = root_pid_here.load(std::memory_order_acquire);
+  if (pid <= 0) return;
+  // A pidfd names this process, not whatever reuses its id later; it polls readable
+  // once rank 0 has exited.  (By syscall: glibc 2.36's <sys/pidfd.h> lacks extern "C".)
+  const int fd = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
+  if (fd < 0) return;  // ended already
+  ::syscall(SYS_pidfd_send_signal, fd, signal_number, nullptr, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) break;
+    pollfd ended{fd, POLLIN, 0};
+    const int n = ::poll(&ended, 1, static_cast<int>(left));
+    if (n < 0 && errno == EINTR) continue;
+    break;  // ended, timed out or failed
+  }
+  ::close(fd);
 }
 
 std::vector<std::int64_t> LocalRuns(std::int64_t total) {

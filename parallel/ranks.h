@@ -22,7 +22,8 @@ inline bool IsRoot() { return Rank() == 0; }
 int LocalSize();
 
 // Initialises MPI when the process was started by mpirun (OpenMPI sets
-// OMPI_COMM_WORLD_SIZE), finalises it on destruction. One, in main.
+// OMPI_COMM_WORLD_SIZE), finalises it on destruction. One, in main.  Rank 0 tells the
+// other ranks its machine and process id, for LetRootEndFirst.
 class MpiSession {
  public:
   MpiSession(int* argc, char*** argv);
@@ -30,6 +31,18 @@ class MpiSession {
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 };
+
+// The signal path of a rank other than 0 (issue 26), before it ends: rank 0 writes the
+// "interrupted" status, and it must not be outrun.  OpenMPI's mpirun, on SIGINT or
+// SIGTERM, sends SIGTERM to every rank and then sleeps one second before SIGKILL, but
+// the first rank that exits ends that sleep (its SIGCHLD interrupts it): a rank 1 that
+// exits at once gets rank 0 killed a few milliseconds after its SIGTERM, before it has
+// written meta.json.  So when rank 0 runs on this machine, this rank sends it
+// `signal_number` (a signal to rank 1 alone then ends the job through rank 0 too) and
+// waits until rank 0 has ended, at most `timeout_s`.  On rank 0, without MPI, before
+// MpiSession has exchanged the process ids, or with rank 0 on another machine: returns
+// at once.  Safe from the thread that takes the signals, in parallel with the others.
+void LetRootEndFirst(int signal_number, double timeout_s) noexcept;
 
 // The runs of this rank when `total` independent runs are split over the ranks:
 // j = Rank(), Rank() + Size(), ... below total (round robin, so neighbouring runs of
