@@ -168,30 +168,61 @@ swarm_fails_and_refusals() {
 }
 
 # A signal under mpirun (issue 26): SIGTERM to mpirun (OpenMPI forwards SIGTERM to every
-# rank; SIGINT to mpirun arrives as SIGTERM too), and SIGTERM to rank 1 alone (mpirun then
-# ends the others): each time the study in progress ends "interrupted", written by rank 0,
-# within a timeout, and a rerun first removes the old meta.json.
+# rank; SIGINT to mpirun arrives as SIGTERM too), to rank 1 alone and to rank 0 alone:
+# each time the study in progress ends "interrupted", written by rank 0, every rank has
+# ended, within a timeout, and a rerun first removes the old meta.json.  (SIGTERM to
+# mpirun once failed 1 in 10 under load: mpirun's second before SIGKILL ends at the first
+# rank's exit, and rank 1 ended before rank 0 had written; parallel/ranks.h.)
+# The state of process $1 (/proc/PID/stat) unless it has ended (gone, or a zombie).
+runs() {
+  local state
+  state=$(awk '{print $3}' "/proc/$1/stat" 2> /dev/null) || true
+  [ -z "$state" ] || [ "$state" = Z ] || echo "$state"
+}
+
 signal_ends_every_rank() {
   local target
-  for target in mpirun rank1; do
-    rm -rf "$out/sig"
+  for target in mpirun rank1 rank0; do
+    rm -rf "$out/sig" "$out/sig.log"
     timeout 120 "${mpirun[@]}" "$build/quadmr" study stability --out "$out/sig" \
       2> "$out/sig.log" &
     local runner=$!
+    # The study is in progress (its meta.json removed, the interrupt armed) once rank 0
+    # has said "start"; the full study runs for about 10 s, the signal comes at once.
     local waited=0
-    until [ -d "$out/sig/stability" ] || [ $waited -ge 600 ]; do sleep 0.1; waited=$((waited + 1)); done
-    sleep 0.5
-    local mpirun_pid ranks
+    until grep -q '^\[stability\] start' "$out/sig.log" 2> /dev/null || [ $waited -ge 600 ]; do
+      sleep 0.1
+      waited=$((waited + 1))
+    done
+    local mpirun_pid rank0="" rank1="" pid status=0
     mpirun_pid=$(pgrep -P "$runner" -x mpirun)
-    ranks=($(pgrep -P "$mpirun_pid" -x quadmr))
-    [ ${#ranks[@]} = 2 ] || { echo "mpi signal: expected 2 ranks, found ${ranks[*]}"; exit 1; }
-    if [ "$target" = mpirun ]; then kill -TERM "$mpirun_pid"; else kill -TERM "${ranks[1]}"; fi
-    wait "$runner" || true
+    # Ranks by their OpenMPI rank, not by process id order.
+    for pid in $(pgrep -P "$mpirun_pid" -x quadmr); do
+      case "$(tr '\0' '\n' < "/proc/$pid/environ" | grep '^OMPI_COMM_WORLD_RANK=')" in
+        *=0) rank0=$pid ;;
+        *=1) rank1=$pid ;;
+      esac
+    done
+    [ -n "$rank0" ] && [ -n "$rank1" ] || { echo "mpi signal: ranks 0 and 1 not found"; exit 1; }
+    case "$target" in
+      mpirun) kill -TERM "$mpirun_pid" ;;
+      rank1) kill -TERM "$rank1" ;;
+      rank0) kill -TERM "$rank0" ;;
+    esac
+    wait "$runner" || status=$?
+    [ "$status" -ne 124 ] || { echo "mpi signal ($target): hung (timeout)"; exit 1; }
+    # (A rank mpirun killed as it left may take a moment to end; an ended one may wait
+    # as a zombie to be reaped by init.)
+    for pid in "$rank0" "$rank1"; do
+      waited=0
+      while [ -n "$(runs "$pid")" ] && [ $waited -lt 50 ]; do sleep 0.1; waited=$((waited + 1)); done
+      [ -z "$(runs "$pid")" ] || { echo "mpi signal ($target): rank $pid still runs: $(runs "$pid")"; exit 1; }
+    done
     grep -q '"status": "interrupted"' "$out/sig/stability/meta.json" \
       || { echo "mpi signal ($target): no interrupted meta.json"; cat "$out/sig.log"; exit 1; }
     grep -q 'quadmr: interrupted (SIGTERM)' "$out/sig.log" \
       || { echo "mpi signal ($target): no message"; cat "$out/sig.log"; exit 1; }
-    echo "mpi signal to $target: interrupted"
+    echo "mpi signal to $target: interrupted (mpirun exit $status)"
   done
 }
 
