@@ -100,10 +100,111 @@ TEST(EqualAccuracy, ACoarsestPointMoreAccurateThanTheTargetIsNeverItsCost) {
   EXPECT_EQ(ranked[0].rank, 1);
   EXPECT_EQ(ranked[0].verdict, "winner");
   EXPECT_EQ(ranked[1].line.method, "rk4");
-  EXPECT_EQ(ranked[1].verdict, "not reached");
+  // Not ranked, but said: its loosest point is more accurate and cheaper than euler at 1e-2.
+  EXPECT_EQ(ranked[1].verdict, kVerdictDominates);
   EXPECT_EQ(ranked[1].rank, 0);
   // Had the swept point stood in (cost 10), rk4 would rank first: it must not.
   EXPECT_GT(ranked[0].line.cost.value, 10);
+}
+
+TEST(EqualAccuracy, TheTwoKindsOfNotReachedAreTold) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Loose side: the loosest usable point (h = 0.1, error 1e-4) is already more accurate
+  // than 1e-2; a looser point (h = 0.2) failed.  Not reached, and the point is kept aside,
+  // never as the cost.
+  const std::vector<SweepPoint> accurate = {{0.2, nan, nan}, {0.1, 1e-4, 50, 45, 55}, {0.01, 1e-6, 500}};
+  const EqualAccuracy a = InterpolateAtError(accurate, 1e-2);
+  EXPECT_FALSE(a.cost);
+  EXPECT_EQ(a.miss, kMissMoreAccurate);
+  ASSERT_TRUE(a.loosest);
+  EXPECT_EQ(a.loosest->h, 0.1);
+  EXPECT_EQ(a.loosest->error, 1e-4);
+  EXPECT_EQ(a.loosest->cost, 50);
+  EXPECT_EQ(a.unusable_looser, 1);
+  EXPECT_NE(a.note.find("more accurate"), std::string::npos) << a.note;
+  // One usable point, more accurate: the same kind.
+  EXPECT_EQ(InterpolateAtError({{0.1, 1e-4, 50}}, 1e-2).miss, kMissMoreAccurate);
+  // Tight side: never that accurate; no loosest point is reported.
+  const EqualAccuracy n = InterpolateAtError({{0.1, 1e-1, 5}, {0.01, 5e-2, 50}}, 1e-3);
+  EXPECT_FALSE(n.cost);
+  EXPECT_EQ(n.miss, kMissNeverAccurate);
+  EXPECT_FALSE(n.loosest);
+  // Every point failed.
+  EXPECT_EQ(InterpolateAtError({{0.1, nan, nan}, {0.01, 1e-3, nan}}, 1e-2).miss, kMissNoPoints);
+  // Bracketed: no kind.
+  EXPECT_TRUE(InterpolateAtError(accurate, 1e-5).miss.empty());
+}
+
+TEST(EqualAccuracy, AMoreAccurateLoosestPointDominatesOnlyBeyondTheTieRule) {
+  const Cost other{200, 190, 210, true};
+  EXPECT_TRUE(Dominates({50, 45, 55, true}, other));     // 190 / 55 = 3.5 > 1.1
+  EXPECT_FALSE(Dominates({180, 170, 190, true}, other));  // 190 / 190 = 1: a tie
+  EXPECT_FALSE(Dominates({250, 240, 260, true}, other));  // dearer
+  EXPECT_FALSE(Dominates({}, other));                     // untimed
+  // Counts (no interval): beyond 1.2.
+  EXPECT_TRUE(Dominates({100, 100, 100, false}, {130, 130, 130, false}));
+  EXPECT_FALSE(Dominates({100, 100, 100, false}, {115, 115, 115, false}));
+}
+
+// Synthetic work-precision curves like the crossover's at tau_m = 0.5 ms: an adaptive
+// multirate line whose loosest tolerance is already 100x more accurate than the band.
+TEST(EqualAccuracy, ABandWhereANotReachedLineIsMoreAccurateAndCheaperSaysSo) {
+  const auto band = [](double mr_loosest_cost) {
+    std::vector<SweepMeasurement> pts = {
+        Pt("cvode/BDF", 1e-1, 1e-1, 100), Pt("cvode/BDF", 1e-3, 1e-3, 400),
+        Pt("mri-adaptive/dirk", 1e-1, 1e-4, mr_loosest_cost),
+        Pt("mri-adaptive/dirk", 1e-2, 1e-5, 4 * mr_loosest_cost),
+        // never as accurate as the band: the other kind of "not reached"
+        Pt("mr-euler-forward/m=16", 0.05, 0.5, 20), Pt("mr-euler-forward/m=16", 0.02, 0.2, 50)};
+    for (auto& p : pts)
+      if (p.method != "cvode/BDF") p.partition = "rotors";
+    return CompareAtBands(pts, [](const SweepMeasurement& p) { return p.partition != "none"; },
+                          "error", "rhs_evals", {1e-2});
+  };
+  // cvode at 1e-2: 200 (half-way in log between 100 and 400); mri-adaptive's loosest
+  // point costs 50 at error 1e-4: 4x cheaper and more accurate.
+  const BandVerdict dom = band(50).front();
+  EXPECT_FALSE(dom.multirate.has_value());  // no multirate line reaches the band
+  ASSERT_TRUE(dom.single.has_value());
+  EXPECT_NEAR(dom.single->cost.value, 200, 1e-9);
+  EXPECT_EQ(dom.equal_accuracy_verdict, "single-rate");
+  EXPECT_EQ(dom.dominates, "multirate");
+  EXPECT_EQ(dom.verdict, std::string("multirate ") + kVerdictDominates);
+  ASSERT_TRUE(dom.dominant.has_value());
+  EXPECT_EQ(dom.dominant->method, "mri-adaptive/dirk");
+  EXPECT_FALSE(dom.dominant->reached);
+  EXPECT_FALSE(std::isfinite(dom.dominant->cost.value));  // no cost at the band
+  EXPECT_EQ(dom.dominant->loosest_parameter, 1e-1);
+  EXPECT_EQ(dom.dominant->loosest_error, 1e-4);
+  EXPECT_NEAR(dom.dominance.value, 4.0, 1e-9);
+  EXPECT_FALSE(std::isfinite(dom.factor.value));  // no factor at equal accuracy
+  // Its loosest point at 180 (cvode 200 / 180 = 1.11 < 1.2): more accurate, not cheaper
+  // by the rule; the band stays single-rate and nothing dominates.
+  const BandVerdict no = band(180).front();
+  EXPECT_EQ(no.verdict, "single-rate");
+  EXPECT_TRUE(no.dominates.empty());
+  EXPECT_FALSE(no.dominant.has_value());
+
+  // The ranking (advise, scale) tells the kinds apart per line.
+  std::vector<SweepMeasurement> pts = {Pt("cvode/BDF", 1e-1, 1e-1, 100), Pt("cvode/BDF", 1e-3, 1e-3, 400),
+                                       Pt("mri-adaptive/dirk", 1e-1, 1e-4, 50),
+                                       Pt("mri-adaptive/dirk", 1e-2, 1e-5, 200),
+                                       Pt("euler", 0.05, 0.5, 20), Pt("euler", 0.02, 0.2, 50)};
+  std::vector<const SweepMeasurement*> all;
+  for (const auto& p : pts) all.push_back(&p);
+  const auto ranked = WithVerdicts(RankAtTarget(all, "error", "rhs_evals", 1e-2));
+  ASSERT_EQ(ranked.size(), 3u);
+  EXPECT_EQ(ranked[0].line.method, "cvode/BDF");
+  EXPECT_EQ(ranked[0].rank, 1);
+  EXPECT_EQ(ranked[1].line.method, "mri-adaptive/dirk");
+  EXPECT_EQ(ranked[1].rank, 0);  // never ranked with a made-up cost
+  EXPECT_EQ(ranked[1].verdict, kVerdictDominates);
+  EXPECT_EQ(ranked[1].line.miss, kMissMoreAccurate);
+  EXPECT_NEAR(ranked[1].dominance.value, 4.0, 1e-9);
+  EXPECT_EQ(ranked[2].line.method, "euler");
+  EXPECT_EQ(ranked[2].verdict, "not reached");
+  EXPECT_EQ(ranked[2].line.miss, kMissNeverAccurate);
+  EXPECT_FALSE(std::isfinite(ranked[2].line.loosest_cost.value));
 }
 
 TEST(EqualAccuracy, RankedLinesNameTheRunnerUpOfAnotherFamily) {

@@ -36,17 +36,27 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
   out.partition = line.front()->partition;
   out.parameter_name = line.front()->parameter_name;
   std::vector<SweepPoint> curve;
+  std::vector<Cost> costs;  // per curve point
   bool interval = true;
   for (const SweepMeasurement* p : line) {
     const Cost c = PointCost(*p, measure);
     const double error = metric == "e_pos" ? p->e_pos : p->error;
-    if (!std::isfinite(c.value)) continue;
+    // A failed or untimed point stays in the curve, unusable (nan cost): it counts as a
+    // looser point that failed when the line is more accurate at its loosest.
     curve.push_back({p->parameter, error, c.value, c.low, c.high});
-    interval = interval && c.has_interval;
+    costs.push_back(c);
+    if (std::isfinite(c.value)) interval = interval && c.has_interval;
   }
   const EqualAccuracy ea = InterpolateAtError(curve, target);
   if (!ea.cost) {
     out.note = ea.note;
+    out.miss = ea.miss;
+    if (ea.loosest) {
+      out.loosest_parameter = ea.loosest->h;
+      out.loosest_error = ea.loosest->error;
+      for (size_t i = 0; i < curve.size(); ++i)
+        if (curve[i].h == ea.loosest->h && curve[i].error == ea.loosest->error) out.loosest_cost = costs[i];
+    }
     return out;
   }
   out.reached = true;
@@ -78,7 +88,7 @@ std::vector<LineAtTarget> RankAtTarget(const std::vector<const SweepMeasurement*
 std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked) {
   std::vector<RankedLine> out;
   for (const auto& l : ranked)
-    out.push_back({l, 0, {}, l.reached ? "" : "not reached", MethodFamily(l.method, l.partition)});
+    out.push_back({l, 0, {}, l.reached ? "" : "not reached", MethodFamily(l.method, l.partition), {}});
   if (out.empty() || !out.front().line.reached) return out;
   RankedLine& best = out.front();
   int rank = 0;
@@ -95,6 +105,14 @@ std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked) {
       best.factor = r.factor;
       if (!Wins(best.factor)) best.verdict = "tie";
       break;
+    }
+  // A line more accurate at its loosest than the target and cheaper there than rank 1 at
+  // the target: said so, never a rank or a factor at equal accuracy.
+  for (auto& r : out)
+    if (!r.line.reached && r.line.miss == kMissMoreAccurate &&
+        Dominates(r.line.loosest_cost, best.line.cost)) {
+      r.verdict = kVerdictDominates;
+      r.dominance = CostFactor(best.line.cost, r.line.loosest_cost);
     }
   return out;
 }
@@ -113,7 +131,8 @@ std::vector<BandVerdict> CompareAtBands(
   for (double target : targets) {
     BandVerdict v;
     v.target = target;
-    for (const LineAtTarget& l : RankAtTarget(all, metric, measure, target)) {
+    const std::vector<LineAtTarget> ranked = RankAtTarget(all, metric, measure, target);
+    for (const LineAtTarget& l : ranked) {
       if (!l.reached) continue;
       auto& slot = multirate.at({l.method, l.partition}) ? v.multirate : v.single;
       if (!slot) slot = l;  // ranked: the first of each kind is its cheapest
@@ -126,6 +145,33 @@ std::vector<BandVerdict> CompareAtBands(
     } else {
       v.tie_band = (measure == "time_us" ? kWinFactor : kWinFactorWithoutInterval) - 1;
       v.verdict = v.multirate ? "multirate" : v.single ? "single-rate" : "not reached";
+    }
+    v.equal_accuracy_verdict = v.verdict;
+    // Lines more accurate at their loosest than the target that dominate the other kind's
+    // cheapest cost at the target; the cheapest of each kind.
+    std::optional<LineAtTarget> dom_multirate, dom_single;
+    for (const LineAtTarget& l : ranked) {
+      if (l.reached || l.miss != kMissMoreAccurate) continue;
+      const bool mr = multirate.at({l.method, l.partition});
+      const auto& other = mr ? v.single : v.multirate;
+      auto& slot = mr ? dom_multirate : dom_single;
+      if (other && Dominates(l.loosest_cost, other->cost) &&
+          (!slot || l.loosest_cost.value < slot->loosest_cost.value))
+        slot = l;
+    }
+    if (dom_multirate || dom_single) {
+      const auto factor_of = [&](const std::optional<LineAtTarget>& d, const std::optional<LineAtTarget>& other) {
+        return d ? CostFactor(other->cost, d->loosest_cost) : Factor{};
+      };
+      const Factor fm = factor_of(dom_multirate, v.single), fs = factor_of(dom_single, v.multirate);
+      const bool mr = dom_multirate && (!dom_single || fm.value >= fs.value);
+      v.dominant = mr ? dom_multirate : dom_single;
+      v.dominates = mr ? "multirate" : "single-rate";
+      v.dominance = mr ? fm : fs;
+      if (dom_multirate && dom_single)
+        v.verdict = "not reached (both kinds more accurate and cheaper at their loosest)";
+      else if (v.equal_accuracy_verdict != v.dominates)
+        v.verdict = v.dominates + " " + kVerdictDominates;
     }
     out.push_back(std::move(v));
   }

@@ -25,7 +25,20 @@ struct LineAtTarget {
   double parameter = std::numeric_limits<double>::quiet_NaN();  // interpolated step/tolerance
   std::string basis;  // "interpolated" or "not reached"
   std::string note;   // why not reached
+  std::string miss;   // the kind of "not reached" (equal_accuracy.h kMiss*), empty when reached
+  // miss == kMissMoreAccurate: its loosest ok point, more accurate than the target (never
+  // its cost there, SPEC 3; kept to show whether it dominates).
+  double loosest_parameter = std::numeric_limits<double>::quiet_NaN();
+  double loosest_error = std::numeric_limits<double>::quiet_NaN();
+  Cost loosest_cost;
 };
+
+// The verdict of a line (WithVerdicts) or a band (CompareAtBands) where a line is not
+// reached only because its loosest point is already more accurate than the target, and
+// that point is cheaper than the other side's cost at the target by SPEC 3's win rule
+// (Dominates): more accurate and cheaper at once, but no cost at the target, so no
+// factor at equal accuracy.
+inline constexpr const char* kVerdictDominates = "not reached (more accurate and cheaper at its loosest)";
 
 // A point's cost in `measure`: "time_us" the median of its timed runs with MedianCi95's
 // interval (none with fewer than two runs), "rhs_evals" the component count (no
@@ -48,13 +61,16 @@ std::vector<LineAtTarget> RankAtTarget(const std::vector<const SweepMeasurement*
 // reaching line of another family (MethodFamily: a method with other settings is not a
 // rival).  Rank 1's factor = runner-up / it, verdict "winner" (Wins, or no runner-up) or
 // "tie"; another reaching line's factor = it / rank 1, verdict "tie" (rank 1 does not
-// win over it) or "slower"; a line not reaching the target: rank 0, "not reached".
+// win over it) or "slower"; a line not reaching the target: rank 0, "not reached", or
+// kVerdictDominates when its loosest point (more accurate than the target) dominates rank
+// 1's cost at the target (`dominance` = rank 1's cost / that point's cost, with interval).
 struct RankedLine {
   LineAtTarget line;
   int rank = 0;
   Factor factor;
   std::string verdict;
   std::string family;
+  Factor dominance;  // kVerdictDominates only
 };
 std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked);
 
@@ -64,7 +80,18 @@ struct BandVerdict {
   Factor factor;        // single cost / multirate cost (nan unless both reach)
   double tie_band = 0;  // WinThreshold - 1 (0.1 with intervals, 0.2 without)
   // "multirate" (wins by SPEC 3's rule, or the only kind reaching the band),
-  // "single-rate" (likewise), "tie", or "not reached".
+  // "single-rate" (likewise), "tie", or "not reached": the comparison at equal accuracy.
+  std::string equal_accuracy_verdict;
+  // A line of one kind that is not reached at the target because its loosest point is
+  // already more accurate, and whose cost there is below the other kind's cheapest cost
+  // at the target by the win rule (Dominates); the cheapest such line of either kind.
+  std::optional<LineAtTarget> dominant;
+  std::string dominates;  // its kind, "multirate" or "single-rate"; empty: none
+  Factor dominance;       // the other kind's cost at the target / the dominant's loosest cost
+  // equal_accuracy_verdict, unless a dominant line says otherwise: then "<kind> " +
+  // kVerdictDominates (when its kind does not already win at equal accuracy), or "not
+  // reached (both kinds more accurate and cheaper at their loosest)" when lines of both
+  // kinds dominate the other kind's cost.
   std::string verdict;
 };
 

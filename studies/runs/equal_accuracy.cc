@@ -20,15 +20,42 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
   EqualAccuracy out;
   if (!std::isfinite(target) || !(target > 0)) {
     out.note = fmt::format("the target error {} is not a positive finite number", target);
+    out.miss = kMissBadTarget;
     return out;
   }
+  // Points of a larger step than the loosest usable one that are unusable (failed runs).
+  double loosest_h = 0;
+  for (const auto& p : curve)
+    if (Usable(p)) loosest_h = std::max(loosest_h, p.h);
+  for (const auto& p : curve)
+    if (!Usable(p) && std::isfinite(p.h) && p.h > loosest_h) ++out.unusable_looser;
   curve.erase(std::remove_if(curve.begin(), curve.end(), [](const auto& p) { return !Usable(p); }),
               curve.end());
+  std::sort(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.h > b.h; });
+  // Not bracketed: every usable error is on one side of the target (consecutive points
+  // on both sides would bracket it).  Below it all: the loosest point is more accurate.
+  const bool all_below = !curve.empty() && std::all_of(curve.begin(), curve.end(), [&](const auto& p) {
+    return p.error < target;
+  });
+  const auto more_accurate = [&](std::string note) {
+    out.miss = kMissMoreAccurate;
+    out.loosest = curve.front();
+    out.note = fmt::format(
+        "{}: even its loosest usable point (parameter {}, error {:.3g}) is more accurate than "
+        "{:.3g}{}; not reached, that point is never its cost there",
+        note, curve.front().h, curve.front().error, target,
+        out.unusable_looser ? fmt::format(" ({} looser point(s) unusable: failed or untimed)", out.unusable_looser) : "");
+  };
   if (curve.size() < 2) {
-    out.note = fmt::format("the sweep has {} usable point(s); two are needed", curve.size());
+    const std::string note = fmt::format("the sweep has {} usable point(s); two are needed", curve.size());
+    if (all_below) {
+      more_accurate(note);
+    } else {
+      out.note = note;
+      out.miss = curve.empty() ? kMissNoPoints : kMissNeverAccurate;
+    }
     return out;
   }
-  std::sort(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.h > b.h; });
   for (size_t i = 0; i + 1 < curve.size(); ++i) {
     const SweepPoint &a = curve[i], &b = curve[i + 1];
     const double lo = std::min(a.error, b.error), hi = std::max(a.error, b.error);
@@ -43,10 +70,15 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
   }
   double lo = curve.front().error, hi = lo;
   for (const auto& p : curve) lo = std::min(lo, p.error), hi = std::max(hi, p.error);
-  out.note = fmt::format(
-      "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {}); "
-      "not reached, not extrapolated",
+  const std::string range = fmt::format(
+      "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {})",
       target, lo, hi, curve.back().h, curve.front().h);
+  if (all_below) {
+    more_accurate(range);
+  } else {
+    out.miss = kMissNeverAccurate;
+    out.note = range + "; never that accurate: not reached, not extrapolated";
+  }
   return out;
 }
 
@@ -72,6 +104,11 @@ std::string Verdict(const Cost& a, const Cost& b) {
   if (Wins(CostFactor(b, a))) return "a";
   if (Wins(CostFactor(a, b))) return "b";
   return "tie";
+}
+
+bool Dominates(const Cost& loosest, const Cost& other_at_target) {
+  return std::isfinite(loosest.value) && loosest.value > 0 &&
+         std::isfinite(other_at_target.value) && Wins(CostFactor(other_at_target, loosest));
 }
 
 }  // namespace quadmr

@@ -29,11 +29,25 @@ struct SweepPoint {
   double cost_high = std::numeric_limits<double>::quiet_NaN();
 };
 
+// Why a curve has no cost at E (SPEC 3's two kinds of "not reached"): its loosest usable
+// point is already more accurate than E (the sweep, extended to its loose limit, cannot
+// get as inaccurate as E: a point that may dominate, never its cost at E), or no usable
+// point is as accurate as E (its points fail, or it never gets that accurate).
+inline constexpr const char* kMissMoreAccurate = "more accurate at its loosest";
+inline constexpr const char* kMissNeverAccurate = "never that accurate";
+inline constexpr const char* kMissNoPoints = "no usable points";  // every point failed / untimed
+inline constexpr const char* kMissBadTarget = "bad target";
+
 struct EqualAccuracy {
   std::optional<double> h;     // the step at which the curve has the target error
   std::optional<double> cost;  // the curve's cost there
   std::optional<double> cost_low, cost_high;  // its interval (interpolated alike)
   std::string note;            // why there is no value (empty when there is one)
+  std::string miss;            // kMiss*: the kind of "not reached" (empty when reached)
+  // kMissMoreAccurate: the usable point of the largest step (more accurate than E), and
+  // how many points of larger steps were unusable (failed: the stability limit).
+  std::optional<SweepPoint> loosest;
+  int unusable_looser = 0;
 };
 
 // Interpolates log(h), log(cost) and the log of the interval's ends linearly in
@@ -77,5 +91,14 @@ double WinThreshold(const Factor& f);
 bool Wins(const Factor& f);
 // "a" when a is the winner over b, "b" when b wins, "tie" otherwise (factor b / a).
 std::string Verdict(const Cost& a, const Cost& b);
+
+// A line not reached at E because its loosest point is already more accurate than E
+// (kMissMoreAccurate) dominates another line there when that point's cost is below the
+// other's interpolated cost at E by SPEC 3's win rule (Wins(CostFactor(other, loosest))):
+// more accurate and cheaper at once.  Its cost at E stays unknown (never that point), so
+// the factor other / loosest is a measured ratio at two different errors, not a saving
+// at equal accuracy; callers report it as "not reached (more accurate and cheaper at its
+// loosest)", never as a win at E.
+bool Dominates(const Cost& loosest, const Cost& other_at_target);
 
 }  // namespace quadmr
