@@ -399,13 +399,36 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "factor", "tie_band", "best_single_cost_ci95_low",
                        "best_single_cost_ci95_high", "best_single_parameter",
                        "best_multirate_cost_ci95_low", "best_multirate_cost_ci95_high",
-                       "best_multirate_parameter", "factor_ci95_low", "factor_ci95_high", "winner"});
+                       "best_multirate_parameter", "factor_ci95_low", "factor_ci95_high", "winner",
+                       // Appended (SPEC 6.3: old columns keep their names): the verdict at
+                       // equal accuracy alone, a line that dominates while not reached
+                       // (more accurate and cheaper at its loosest point), and every line
+                       // not reached only because its loosest point is more accurate.
+                       "equal_accuracy_verdict", "dominates", "dominant", "dominant_partition",
+                       "dominant_parameter", "dominant_error", "dominant_cost",
+                       "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
+                       "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+                       "more_accurate_at_loosest"});
   Verdicts all;
   for (const auto& r : results)
     for (const auto& metric : Metrics())
       for (const auto& measure : Measures()) {
         auto bands = CompareAtBands(r.points, multirate, metric, measure, targets);
+        std::map<std::pair<std::string, std::string>, std::vector<const SweepMeasurement*>> lines;
+        for (const auto& p : r.points) lines[{p.method, p.partition}].push_back(&p);
         for (const auto& b : bands) {
+          // "label on partition (parameter = v, error e, cost c)" per line that is more
+          // accurate than the band at its loosest point (not reached, SPEC 3).
+          std::string loose;
+          for (const auto& [key, line] : lines) {
+            const LineAtTarget l = CostAtTarget(line, metric, measure, b.target);
+            if (l.reached || l.miss != kMissMoreAccurate) continue;
+            loose += fmt::format("{}{}{} ({} = {:.3g}, {} {:.3g}, cost {:.4g})", loose.empty() ? "" : "; ",
+                                 l.method, l.partition == "none" ? "" : " on " + l.partition,
+                                 l.parameter_name, l.loosest_parameter, metric, l.loosest_error,
+                                 l.loosest_cost.value);
+          }
+          const LineAtTarget d = b.dominant ? *b.dominant : LineAtTarget{};
           LineAtTarget none{};
           none.basis = "not reached";
           const LineAtTarget& s = b.single ? *b.single : none;
@@ -415,7 +438,10 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                    cheapest.method, cheapest.partition, s.method, s.partition, s.cost.value,
                    s.basis, m.method, m.partition, m.cost.value, m.basis, b.factor.value,
                    b.tie_band, s.cost.low, s.cost.high, s.parameter, m.cost.low, m.cost.high,
-                   m.parameter, b.factor.low, b.factor.high, b.verdict});
+                   m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
+                   b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
+                   d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
+                   b.dominance.low, b.dominance.high, loose});
         }
         all[{metric, measure}].push_back(std::move(bands));
       }
@@ -429,15 +455,25 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
                           const Verdicts& verdicts, const std::vector<double>& targets) {
   CsvWriter csv(path, {"metric", "cost_measure", "error_target", "tau_m", "separation", "factor",
                        "wins_at_every_smaller_tau_m", "best_factor", "best_factor_tau_m",
-                       "factor_ci95_low", "factor_ci95_high"});
+                       "factor_ci95_low", "factor_ci95_high",
+                       // appended: the tau_m where a multirate line, not reached, is more
+                       // accurate and cheaper at its loosest point than the best single-rate
+                       // cost at the band (not a win at equal accuracy), space-separated
+                       "multirate_dominates_tau_m"});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [key, per_tau] : verdicts)
     for (size_t b = 0; b < targets.size(); ++b) {
       std::optional<size_t> first;
       bool holds = true;
       double best = kNan, best_tau = kNan;
+      std::vector<double> dominates;
+      std::string dominates_text;
       for (size_t k = 0; k < per_tau.size(); ++k) {
         const BandVerdict& v = per_tau[k][b];
+        if (v.dominates == "multirate" && v.verdict != "multirate") {
+          dominates.push_back(results[k].tau);
+          dominates_text += fmt::format("{}{}", dominates_text.empty() ? "" : " ", results[k].tau);
+        }
         const bool win = v.verdict == "multirate" && std::isfinite(v.factor.value);
         if (win && !first) first = k;
         if (first && !win) holds = false;
@@ -453,7 +489,7 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       const double f_low = first ? per_tau[*first][b].factor.low : kNan;
       const double f_high = first ? per_tau[*first][b].factor.high : kNan;
       csv.Row({key.first, key.second, targets[b], tau, sep, factor,
-               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high});
+               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high, dominates_text});
       out.push_back({{"metric", key.first}, {"cost_measure", key.second},
                      {"error_target", targets[b]}, {"tau_m", first ? nlohmann::json(tau) : nullptr},
                      {"separation", first ? nlohmann::json(sep) : nullptr},
@@ -462,7 +498,8 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
                      {"factor_ci95_high", first ? nlohmann::json(f_high) : nullptr},
                      {"wins_at_every_smaller_tau_m", first && holds},
                      {"best_factor", std::isfinite(best) ? nlohmann::json(best) : nullptr},
-                     {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr}});
+                     {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr},
+                     {"multirate_dominates_tau_m", dominates}});
     }
   return out;
 }
@@ -482,13 +519,29 @@ std::string Headline(const nlohmann::json& crossovers) {
                                c["factor"].get<double>(), c["factor_ci95_low"].get<double>(),
                                c["factor_ci95_high"].get<double>(), c["best_factor"].get<double>()));
   }
+  // Bands where a multirate line is not reached only because even its loosest setting is
+  // more accurate, and is cheaper there than the best single-rate cost at the band.
+  std::string dominated;
+  for (const auto& c : crossovers) {
+    if (c["metric"] != "error" || c["cost_measure"] != "time_us" ||
+        c["multirate_dominates_tau_m"].empty())
+      continue;
+    std::vector<std::string> taus;
+    for (const auto& t : c["multirate_dominates_tau_m"]) taus.push_back(fmt::format("{}", t.get<double>()));
+    dominated += fmt::format("{}at error {:.0e} at tau_m = {} s", dominated.empty() ? "" : "; ",
+                             c["error_target"].get<double>(), fmt::join(taus, ", "));
+  }
+  if (!dominated.empty())
+    dominated = " A multirate method is not reached but its loosest setting is already more "
+                "accurate and cheaper (by SPEC 3's rule) than the best single-rate method at the "
+                "band " + dominated + " (bands.csv `dominates`; no factor at equal accuracy).";
   if (wins.empty())
     return "At equal accuracy (global state error, wall time) no multirate method beats the best "
-           "single-rate method by more than a tie at any tau_m swept.";
+           "single-rate method by more than a tie at any tau_m swept." + dominated;
   std::string s = "At equal accuracy (global state error, wall time) multirate beats every "
                   "single-rate method by more than a tie ";
   for (size_t i = 0; i < wins.size(); ++i) s += (i ? "; " : "") + wins[i];
-  return s + ".";
+  return s + "." + dominated;
 }
 
 // failures.csv: every failed point with its reason and the bound it crossed
@@ -667,7 +720,9 @@ void RunCrossoverStudy(StudyContext& ctx) {
   summary["failures"] = WriteFailures(ctx.out_dir, results, st.methods);
   summary["tie_rule"] =
       "costs at equal accuracy: interpolated log-log between two of a line's own points that "
-      "bracket the band (else 'not reached'); time = median of interleaved repetitions with a "
+      "bracket the band (else 'not reached'; a line whose loosest point is already more "
+      "accurate than the band and cheaper than the other kind's cost there by the same rule "
+      "'not reached (more accurate and cheaper at its loosest)', column dominates); time = median of interleaved repetitions with a "
       "distribution-free 95 % interval of the median; factor interval = [low / high, high / "
       "low]; a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
       "factor above 1.2), else tie";
