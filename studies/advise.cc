@@ -161,6 +161,20 @@ std::optional<std::pair<size_t, size_t>> Bracket(const std::vector<SweepMeasurem
   return std::nullopt;
 }
 
+// The loosest ok point (largest parameter) when every ok point is more accurate than the
+// target (the line is not reached there, SPEC 3), else nothing.
+std::optional<size_t> LoosestIfMoreAccurate(const std::vector<SweepMeasurement>& points, bool e_pos,
+                                            double target) {
+  std::optional<size_t> loosest;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double e = ErrorOf(points[i], e_pos);
+    if (points[i].status != "ok" || !std::isfinite(e) || !(e > 0)) continue;
+    if (!(e < target)) return std::nullopt;
+    if (!loosest || points[i].parameter > points[*loosest].parameter) loosest = i;
+  }
+  return loosest;
+}
+
 // Round-robin over the lines: each takes its next tighter value until it brackets the
 // target, runs out of values, or its next point would pass the deadline.
 void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::MatrixXd& exact,
@@ -229,9 +243,20 @@ std::string SettingsAt(const Candidate& c, double parameter) {
 std::string Answer(const Advice& a) {
   const AdviceLine* best = a.best();
   const std::string at = fmt::format("{} at {} = {:.3g}", a.model, a.metric, a.error);
-  if (!best)
-    return fmt::format("{}: no integrator reached the target within the sweeps and the budget "
-                       "(see the notes).", at);
+  if (!best) {
+    std::string s = fmt::format("{}: no integrator reached the target within the sweeps and the "
+                                "budget (see the notes).", at);
+    // Lines whose loosest setting is already more accurate: no cost at the target, and no
+    // line to compare with, but worth saying.
+    for (const auto& l : a.lines)
+      if (l.ranked.line.miss == kMissMoreAccurate)
+        s += fmt::format(" {}{} is not reached because even its loosest setting ({} = {:.3g}) "
+                         "is more accurate ({} {:.3g}, {:.4g} us).", l.label,
+                         l.multirate ? " on partition " + l.partition : "", l.parameter_name,
+                         l.ranked.line.loosest_parameter, a.metric, l.ranked.line.loosest_error,
+                         l.ranked.line.loosest_cost.value);
+    return s;
+  }
   const Cost& c = best->ranked.line.cost;
   std::string s = fmt::format(
       "{}: use {}{} with {} ({:.4g} us, 95 % interval {:.4g} to {:.4g}).", at, best->label,
@@ -254,6 +279,21 @@ std::string Answer(const Advice& a) {
   }
   s += a.multirate_within_tie ? " A multirate method is the cheapest or within a tie of it."
                               : " No multirate method is within a tie of it.";
+  // Lines not reached because even their loosest setting is more accurate than the
+  // target, yet cheaper there than the advice's cost at the target: said, not ranked.
+  for (const auto& l : a.lines) {
+    const RankedLine& r = l.ranked;
+    if (r.verdict != kVerdictDominates) continue;
+    const Cost& lc = r.line.loosest_cost;
+    s += fmt::format(
+        " {}{} is not reached at the target, but even its loosest setting ({} = {:.3g}) is "
+        "more accurate ({} {:.3g}) and cheaper ({:.4g} us, 95 % interval {:.4g} to {:.4g}; "
+        "{:.3g}x, 95 % interval {:.3g} to {:.3g}, below the cost above): it dominates, though "
+        "it has no cost at the target.",
+        l.label, l.multirate ? " on partition " + l.partition : "", l.parameter_name,
+        r.line.loosest_parameter, a.metric, r.line.loosest_error, lc.value, lc.low, lc.high,
+        r.dominance.value, r.dominance.low, r.dominance.high);
+  }
   return s;
 }
 
@@ -262,7 +302,16 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        "settings", "partition", "multirate", "parameter_name", "parameter",
                        "basis", "cost", "cost_ci95_low", "cost_ci95_high", "factor",
                        "factor_ci95_low", "factor_ci95_high", "verdict", "multirate_within_tie",
-                       "points", "note"});
+                       "points", "note",
+                       // Appended (old columns keep their names): why a line is not reached
+                       // (more accurate at its loosest / never that accurate / no usable
+                       // points), its loosest point when that is more accurate than the
+                       // target (never its cost there), and rank 1's cost at the target over
+                       // that point's cost when it dominates (verdict "not reached (more
+                       // accurate and cheaper at its loosest)").
+                       "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
+                       "loosest_cost_ci95_low", "loosest_cost_ci95_high", "dominance_factor",
+                       "dominance_factor_ci95_low", "dominance_factor_ci95_high"});
   for (const AdviceLine& l : a.lines) {
     const RankedLine& r = l.ranked;
     csv.Row({a.model, a.metric, a.error, "time_us",
@@ -271,7 +320,9 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
              l.parameter_name, r.line.parameter, r.line.basis, r.line.cost.value,
              r.line.cost.low, r.line.cost.high, r.factor.value, r.factor.low, r.factor.high,
              r.verdict, std::int64_t{a.multirate_within_tie ? 1 : 0}, std::int64_t{l.points},
-             l.note});
+             l.note, r.line.miss, r.line.loosest_parameter, r.line.loosest_error,
+             r.line.loosest_cost.value, r.line.loosest_cost.low, r.line.loosest_cost.high,
+             r.dominance.value, r.dominance.low, r.dominance.high});
   }
 }
 
@@ -303,14 +354,23 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   std::vector<SweepMeasurement> to_time;
   std::vector<std::pair<size_t, size_t>> where;  // (line, point)
   double per_round = 0;
-  for (size_t i = 0; i < lines.size(); ++i)
-    if (const auto b = Bracket(lines[i].points, e_pos, o.error))
-      for (size_t j : {b->first, b->second}) {
+  for (size_t i = 0; i < lines.size(); ++i) {
+    std::vector<size_t> timed;
+    if (const auto b = Bracket(lines[i].points, e_pos, o.error)) {
+      timed = {b->first, b->second};
+    } else if (const auto j = LoosestIfMoreAccurate(lines[i].points, e_pos, o.error)) {
+      // Not reached: its loosest ok point is already more accurate than the target.  It
+      // is timed too, never as its cost at the target (SPEC 3), but to tell whether it is
+      // more accurate and cheaper than the cheapest line at the target.
+      timed = {*j};
+    }
+    for (size_t j : timed) {
         cases.push_back({0, &lines[i].line, lines[i].points[j].parameter, false});
         to_time.push_back(lines[i].points[j]);
         where.emplace_back(i, j);
         per_round += lines[i].points[j].stats.wall_time_s;
-      }
+    }
+  }
   const double rest = (1 - kMargin) * o.budget_s - Since(start);
   // At least kRounds where they fit; more (up to kMaxRounds, in half of the rest) narrow
   // the intervals of the medians; fewer (and no warm-up) when the budget is short.
@@ -348,6 +408,10 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
     l.points = static_cast<int>(c->points.size());
     l.note = c->note;
     if (!r.line.reached && l.note.empty()) l.note = r.line.note;
+    if (r.verdict == kVerdictDominates)
+      l.note += fmt::format("{}more accurate and {:.3g}x cheaper at its loosest point than the "
+                            "cheapest line at the target", l.note.empty() ? "" : "; ",
+                            r.dominance.value);
     if (r.line.reached && rounds < kRounds)
       l.note = fmt::format("{} timed round(s) only (the budget)", rounds);
     l.ranked = std::move(r);

@@ -129,8 +129,17 @@ TEST(EqualAccuracy, TheTwoKindsOfNotReachedAreTold) {
   EXPECT_FALSE(n.cost);
   EXPECT_EQ(n.miss, kMissNeverAccurate);
   EXPECT_FALSE(n.loosest);
-  // Every point failed.
-  EXPECT_EQ(InterpolateAtError({{0.1, nan, nan}, {0.01, 1e-3, nan}}, 1e-2).miss, kMissNoPoints);
+  // Every point failed (no error); errors on both sides without costs (untimed).
+  EXPECT_EQ(InterpolateAtError({{0.1, nan, nan}, {0.01, nan, nan}}, 1e-2).miss, kMissNoPoints);
+  EXPECT_EQ(InterpolateAtError({{0.1, 1e-1, nan}, {0.01, 1e-3, nan}}, 1e-2).miss, kMissNoPoints);
+  // The kind goes by the errors: an untimed point more accurate than the target is the
+  // loosest, without a cost (so it can dominate nothing).
+  const EqualAccuracy u = InterpolateAtError({{0.1, nan, nan}, {0.01, 1e-3, nan}}, 1e-2);
+  EXPECT_EQ(u.miss, kMissMoreAccurate);
+  ASSERT_TRUE(u.loosest);
+  EXPECT_EQ(u.loosest->h, 0.01);
+  EXPECT_EQ(u.unusable_looser, 1);
+  EXPECT_FALSE(Dominates({u.loosest->cost, nan, nan, false}, {200, 200, 200, false}));
   // Bracketed: no kind.
   EXPECT_TRUE(InterpolateAtError(accurate, 1e-5).miss.empty());
 }

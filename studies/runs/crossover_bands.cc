@@ -40,9 +40,10 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
   bool interval = true;
   for (const SweepMeasurement* p : line) {
     const Cost c = PointCost(*p, measure);
-    const double error = metric == "e_pos" ? p->e_pos : p->error;
-    // A failed or untimed point stays in the curve, unusable (nan cost): it counts as a
-    // looser point that failed when the line is more accurate at its loosest.
+    // A failed point stays in the curve without an error (it counts as a looser point that
+    // failed when the line is more accurate at its loosest); an untimed one keeps its error.
+    const double error = p->status != "ok" ? std::numeric_limits<double>::quiet_NaN()
+                         : metric == "e_pos" ? p->e_pos : p->error;
     curve.push_back({p->parameter, error, c.value, c.low, c.high});
     costs.push_back(c);
     if (std::isfinite(c.value)) interval = interval && c.has_interval;

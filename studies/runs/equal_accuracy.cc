@@ -11,6 +11,9 @@ bool Usable(const SweepPoint& p) {
   return std::isfinite(p.h) && p.h > 0 && std::isfinite(p.error) && p.error > 0 &&
          std::isfinite(p.cost) && p.cost > 0;
 }
+bool HasError(const SweepPoint& p) {
+  return std::isfinite(p.h) && p.h > 0 && std::isfinite(p.error) && p.error > 0;
+}
 // The interval's end, or the cost itself when there is none.
 double End(double end, double cost) { return std::isfinite(end) && end > 0 ? end : cost; }
 double LogLerp(double a, double b, double w) { return std::exp(std::log(a) + w * std::log(b / a)); }
@@ -23,40 +26,16 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
     out.miss = kMissBadTarget;
     return out;
   }
-  // Points of a larger step than the loosest usable one that are unusable (failed runs).
-  double loosest_h = 0;
+  std::sort(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.h > b.h; });
+  // The kind of "not reached" goes by the errors of the points that have one (a point
+  // without a usable cost, e.g. untimed, still tells how accurate the line gets there).
+  std::vector<SweepPoint> measured;
   for (const auto& p : curve)
-    if (Usable(p)) loosest_h = std::max(loosest_h, p.h);
-  for (const auto& p : curve)
-    if (!Usable(p) && std::isfinite(p.h) && p.h > loosest_h) ++out.unusable_looser;
+    if (HasError(p)) measured.push_back(p);
+  const std::vector<SweepPoint> all = curve;
   curve.erase(std::remove_if(curve.begin(), curve.end(), [](const auto& p) { return !Usable(p); }),
               curve.end());
-  std::sort(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.h > b.h; });
-  // Not bracketed: every usable error is on one side of the target (consecutive points
-  // on both sides would bracket it).  Below it all: the loosest point is more accurate.
-  const bool all_below = !curve.empty() && std::all_of(curve.begin(), curve.end(), [&](const auto& p) {
-    return p.error < target;
-  });
-  const auto more_accurate = [&](std::string note) {
-    out.miss = kMissMoreAccurate;
-    out.loosest = curve.front();
-    out.note = fmt::format(
-        "{}: even its loosest usable point (parameter {}, error {:.3g}) is more accurate than "
-        "{:.3g}{}; not reached, that point is never its cost there",
-        note, curve.front().h, curve.front().error, target,
-        out.unusable_looser ? fmt::format(" ({} looser point(s) unusable: failed or untimed)", out.unusable_looser) : "");
-  };
-  if (curve.size() < 2) {
-    const std::string note = fmt::format("the sweep has {} usable point(s); two are needed", curve.size());
-    if (all_below) {
-      more_accurate(note);
-    } else {
-      out.note = note;
-      out.miss = curve.empty() ? kMissNoPoints : kMissNeverAccurate;
-    }
-    return out;
-  }
-  for (size_t i = 0; i + 1 < curve.size(); ++i) {
+  for (size_t i = 0; curve.size() >= 2 && i + 1 < curve.size(); ++i) {
     const SweepPoint &a = curve[i], &b = curve[i + 1];
     const double lo = std::min(a.error, b.error), hi = std::max(a.error, b.error);
     if (target < lo || target > hi) continue;
@@ -68,16 +47,39 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
     out.cost_high = LogLerp(End(a.cost_high, a.cost), End(b.cost_high, b.cost), w);
     return out;
   }
-  double lo = curve.front().error, hi = lo;
-  for (const auto& p : curve) lo = std::min(lo, p.error), hi = std::max(hi, p.error);
-  const std::string range = fmt::format(
-      "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {})",
-      target, lo, hi, curve.back().h, curve.front().h);
-  if (all_below) {
-    more_accurate(range);
+  std::string range;
+  if (curve.size() < 2) {
+    range = fmt::format("the sweep has {} usable point(s); two are needed", curve.size());
   } else {
+    double lo = curve.front().error, hi = lo;
+    for (const auto& p : curve) lo = std::min(lo, p.error), hi = std::max(hi, p.error);
+    range = fmt::format(
+        "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {})",
+        target, lo, hi, curve.back().h, curve.front().h);
+  }
+  const bool all_below = !measured.empty() && std::all_of(measured.begin(), measured.end(),
+                                                          [&](const auto& p) { return p.error < target; });
+  const bool all_above = !measured.empty() && std::all_of(measured.begin(), measured.end(),
+                                                          [&](const auto& p) { return p.error > target; });
+  if (all_below) {
+    // Even the loosest point with an error is more accurate than the target; the points
+    // of larger steps have none (failed: past the stability limit, or not run).
+    out.miss = kMissMoreAccurate;
+    out.loosest = measured.front();
+    for (const auto& p : all) out.unusable_looser += p.h > measured.front().h;
+    out.note = fmt::format(
+        "{}: even its loosest point (parameter {}, error {:.3g}) is more accurate than {:.3g}{}; "
+        "not reached, that point is never its cost there",
+        range, measured.front().h, measured.front().error, target,
+        out.unusable_looser ? fmt::format(" ({} looser point(s) failed)", out.unusable_looser) : "");
+  } else if (all_above) {
     out.miss = kMissNeverAccurate;
     out.note = range + "; never that accurate: not reached, not extrapolated";
+  } else {
+    // No errors at all (every point failed), or errors on both sides without two usable
+    // costs to interpolate (untimed points).
+    out.miss = kMissNoPoints;
+    out.note = range + "; not reached, not extrapolated";
   }
   return out;
 }

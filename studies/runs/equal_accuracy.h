@@ -29,13 +29,15 @@ struct SweepPoint {
   double cost_high = std::numeric_limits<double>::quiet_NaN();
 };
 
-// Why a curve has no cost at E (SPEC 3's two kinds of "not reached"): its loosest usable
-// point is already more accurate than E (the sweep, extended to its loose limit, cannot
-// get as inaccurate as E: a point that may dominate, never its cost at E), or no usable
-// point is as accurate as E (its points fail, or it never gets that accurate).
+// Why a curve has no cost at E (SPEC 3's two kinds of "not reached"), judged by the errors
+// of the points that have one (finite h and error; a cost is not needed): every one is
+// more accurate than E, so even the loosest is (the sweep, extended to its loose limit,
+// does not get as inaccurate as E: a point that may dominate, never its cost at E); or
+// every one is less accurate (it never gets that accurate); or there is no such point
+// (every run failed), or too few usable costs to interpolate (untimed points).
 inline constexpr const char* kMissMoreAccurate = "more accurate at its loosest";
 inline constexpr const char* kMissNeverAccurate = "never that accurate";
-inline constexpr const char* kMissNoPoints = "no usable points";  // every point failed / untimed
+inline constexpr const char* kMissNoPoints = "no usable points";
 inline constexpr const char* kMissBadTarget = "bad target";
 
 struct EqualAccuracy {
@@ -44,8 +46,9 @@ struct EqualAccuracy {
   std::optional<double> cost_low, cost_high;  // its interval (interpolated alike)
   std::string note;            // why there is no value (empty when there is one)
   std::string miss;            // kMiss*: the kind of "not reached" (empty when reached)
-  // kMissMoreAccurate: the usable point of the largest step (more accurate than E), and
-  // how many points of larger steps were unusable (failed: the stability limit).
+  // kMissMoreAccurate: the point with an error of the largest step (more accurate than E;
+  // its cost may be nan: untimed), and how many points of larger steps have no error
+  // (failed: past the stability limit).
   std::optional<SweepPoint> loosest;
   int unusable_looser = 0;
 };
