@@ -18,7 +18,11 @@
 // bracket the target; a sweep short of the loosest band on its loose side is extended
 // (coarser fixed steps up to the stability limit, tolerances up to 1e-1); a line that
 // still does not bracket the band is "not reached" there (never its more accurate
-// coarsest point).  Timed costs are medians of interleaved repetitions (5 by default,
+// coarsest point).  When it is not reached because even its loosest setting is more
+// accurate than the band, and that point is cheaper than the other kind's cost at the
+// band by the same rule, the band says so (bands.csv `dominates`, `dominant_*`, verdict
+// "<kind> not reached (more accurate and cheaper at its loosest)"; `equal_accuracy_verdict`
+// keeps the verdict at equal accuracy, which alone counts as a win).  Timed costs are medians of interleaved repetitions (5 by default,
 // 3 in --quick) with a 95 % interval; the factor carries its interval and a winner is
 // named only when the whole interval lies beyond 1.1 (1.2 for RHS counts).  Both
 // metrics (`error` = SPEC 3's global state error, `e_pos`) and both cost measures
@@ -470,11 +474,13 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       std::string dominates_text;
       for (size_t k = 0; k < per_tau.size(); ++k) {
         const BandVerdict& v = per_tau[k][b];
-        if (v.dominates == "multirate" && v.verdict != "multirate") {
+        if (v.dominates == "multirate" && v.equal_accuracy_verdict != "multirate") {
           dominates.push_back(results[k].tau);
           dominates_text += fmt::format("{}{}", dominates_text.empty() ? "" : " ", results[k].tau);
         }
-        const bool win = v.verdict == "multirate" && std::isfinite(v.factor.value);
+        // A win at equal accuracy (SPEC 3); a line that dominates without reaching the band
+        // is listed apart (multirate_dominates_tau_m), never counted as a win.
+        const bool win = v.equal_accuracy_verdict == "multirate" && std::isfinite(v.factor.value);
         if (win && !first) first = k;
         if (first && !win) holds = false;
         // (best starts as nan, which every finite factor replaces)
