@@ -264,6 +264,15 @@ py::dict AdviseCall(const std::string& model, double error, const std::string& m
     d["cost"] = CostDict(r.line.cost.value, r.line.cost.low, r.line.cost.high,
                          r.line.cost.has_interval);
     d["factor"] = CostDict(r.factor.value, r.factor.low, r.factor.high, r.factor.has_interval);
+    // Why not reached; when even its loosest point is more accurate than the target, that
+    // point (never its cost at the target) and, when it dominates, rank 1's cost / its cost.
+    d["not_reached_kind"] = r.line.miss;
+    d["loosest_parameter"] = r.line.loosest_parameter;
+    d["loosest_error"] = r.line.loosest_error;
+    d["loosest_cost"] = CostDict(r.line.loosest_cost.value, r.line.loosest_cost.low,
+                                 r.line.loosest_cost.high, r.line.loosest_cost.has_interval);
+    d["dominance"] = CostDict(r.dominance.value, r.dominance.low, r.dominance.high,
+                              r.dominance.has_interval);
     lines.append(d);
   }
   py::dict d;
