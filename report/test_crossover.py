@@ -5,6 +5,7 @@ measurement (met, a tie, missed by how much and why), the published vehicles get
 advice per band, and the section draws its figures.  The section is built alone from a
 crossover-only results folder (a whole page per test would cost seconds each)."""
 
+import csv
 import json
 import math
 import os
@@ -13,7 +14,7 @@ import shutil
 import tempfile
 import unittest
 
-from quadmr_report import page
+from quadmr_report import equal, page
 from quadmr_report.core import Report, Section
 from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
@@ -167,6 +168,84 @@ class TargetTest(unittest.TestCase):
                                   "single-rate one by 1.5×; not measured: this tau_m is not in these results.")
 
 
+def dominated(verdict, d_factor, d_lo, d_hi, kind="multirate", factor=0.36, lo=0.07, hi=0.54, target=1e-2,
+              equal_accuracy="single-rate"):
+    """The crossover's e_pos band at tau_m = 0.5 ms where mri-adaptive/dirk, not reached (its
+    loosest tolerance 1e-1 is already at e_pos 2.7e-4), costs 179 µs against cvode's 297 µs."""
+    d = {"tau_m": 5e-4, "separation": 139.0, "metric": "e_pos", "error_target": target, "verdict": verdict,
+         "equal_accuracy_verdict": equal_accuracy, "factor": factor, "factor_ci95_low": lo, "factor_ci95_high": hi,
+         "best_single": "cvode", "best_single_partition": "none", "best_single_cost": 297.0,
+         "best_single_parameter": 1e-2, "best_multirate": "mr-euler-forward/m=2/exponential",
+         "best_multirate_partition": "rotors", "best_multirate_cost": 826.0, "best_multirate_parameter": 0.02,
+         "best_single_basis": "interpolated", "best_multirate_basis": "interpolated",
+         "dominates": kind, "dominant": "mri-adaptive/dirk", "dominant_partition": "rotors",
+         "dominant_parameter_name": "rtol", "dominant_parameter": 0.1, "dominant_error": 2.7e-4,
+         "dominant_cost": 179.0, "dominant_cost_ci95_low": 177.0, "dominant_cost_ci95_high": 186.0,
+         "dominance_factor": d_factor, "dominance_factor_ci95_low": d_lo, "dominance_factor_ci95_high": d_hi}
+    return crossover.judge(d)
+
+
+class DominanceTest(unittest.TestCase):
+    """A line not reached at the band because even its loosest setting is more accurate, and
+    cheaper there than the other kind at the band: said, never a win with a factor at the band."""
+
+    VERDICT = "multirate not reached (more accurate and cheaper at its loosest)"
+    TEXT = ("mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos 0.00027 at 179 µs [177, 186], "
+            "1.66× [1.58, 2.4] below the best single-rate cvode at the band; not reached there (more accurate), so "
+            "no factor at equal accuracy")
+
+    def test_the_verdict_and_the_target_say_more_accurate_and_cheaper_not_a_win(self):
+        r = dominated(self.VERDICT, 1.66, 1.58, 2.4)
+        self.assertEqual(r["verdict"], self.VERDICT)
+        self.assertEqual(r["equal_accuracy_verdict"], "single-rate")  # judged again from the factor
+        self.assertEqual(crossover.dominant_text(r), self.TEXT)
+        st, text = crossover.target_status(r, 1.0)
+        self.assertEqual(st, crossover.DOMINATES)
+        self.assertEqual(text, "more accurate and cheaper, not at equal accuracy: " + self.TEXT)
+        # A 1.5× lead asked: 1.66× is enough; 1.3× would miss it by 1.15×.
+        self.assertEqual(crossover.target_status(r, 1.5)[0], crossover.DOMINATES)
+        st, text = crossover.target_status(dominated(self.VERDICT, 1.3, 1.2, 1.4), 1.5)
+        self.assertEqual(st, crossover.MISSED)
+        self.assertTrue(text.startswith("missed by 1.15×: mri-adaptive/dirk on rotors at its loosest"), text)
+        # The reasons no longer call cvode the right tool there.
+        self.assertFalse(any("right tool" in x for x in crossover.reasons(r, crossover.Evidence())))
+        # The headline counts no win, and says what dominates.
+        s = crossover.headline([r])
+        self.assertIn("Multirate does not pay here", s)
+        self.assertIn(" Not at equal accuracy, and not counted above: at tau_m = 0.0005 s (separation 139), error "
+                      "0.01, " + self.TEXT + ".", s)
+        key, words, factor = crossover.use_text(r)
+        self.assertEqual(words, "use mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1: more accurate "
+                                "than the band and cheaper than cvode at it, not reached, so not at equal accuracy; "
+                                "cvode / it")
+        self.assertEqual(factor, "1.66× [1.58, 2.4]")
+
+    def test_inside_the_tie_or_without_the_columns_nothing_dominates(self):
+        # The study's columns are judged again: a factor interval reaching below 1.1 is a tie.
+        r = dominated(self.VERDICT, 1.2, 1.05, 1.4)
+        self.assertEqual(r["verdict"], "single-rate")
+        self.assertEqual(r["dominant_kind"], "")
+        self.assertEqual(crossover.target_status(r, 1.0)[0], crossover.MISSED)
+        self.assertEqual(crossover.dominance_sentence([r]), "")
+        # Older results (no dominance columns): the verdict at equal accuracy alone.
+        old = band(5e-4, 1e-2, "single-rate", 0.36, 0.07, 0.2)
+        self.assertEqual((old["verdict"], old["dominant_kind"]), ("single-rate", ""))
+
+    def test_a_multirate_win_at_equal_accuracy_stays_a_win(self):
+        r = dominated("multirate", 2.0, 1.8, 2.2, factor=1.5, lo=1.3, hi=1.7, equal_accuracy="multirate")
+        self.assertEqual(r["verdict"], "multirate")
+        self.assertEqual(crossover.target_status(r, 1.0), (crossover.MET, "met: multirate wins by 1.5× [1.3, 1.7]"))
+        self.assertEqual(crossover.dominance_sentence([r]), "")
+
+    def test_a_single_rate_line_that_dominates_misses_the_target(self):
+        r = dominated("single-rate " + equal.DOMINATES, 3.0, 2.5, 3.5, kind="single-rate", factor=1.5, lo=1.3,
+                      hi=1.7, equal_accuracy="multirate")
+        self.assertEqual(r["verdict"], "single-rate " + equal.DOMINATES)
+        st, text = crossover.target_status(r, 1.0)
+        self.assertEqual(st, crossover.MISSED)
+        self.assertIn("below the best multirate mr-euler-forward/m=2/exponential on rotors at the band", text)
+
+
 class VehicleTest(unittest.TestCase):
     def test_each_band_says_which_integrator_and_a_swept_out_vehicle_says_so(self):
         rows = [band(0.072, 1e-1, "multirate", 3.0, 2.0, 4.0, mr="mr-euler-forward/m=4", sep=1.9),
@@ -241,6 +320,36 @@ class CrossoverSectionTest(unittest.TestCase):
     def test_a_quick_run_says_so(self):
         write_json(os.path.join(self.results, "crossover", "meta.json"), {"status": "ok", "quick": True})
         self.assertIn("These results are from a quick run (--quick", self.section())
+
+    def test_a_band_a_line_dominates_is_read_from_bands_csv_without_damage(self):
+        path = os.path.join(self.results, "crossover", "bands.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        extra = ["equal_accuracy_verdict", "dominates", "dominant", "dominant_partition", "dominant_parameter",
+                 "dominant_error", "dominant_cost", "dominant_cost_ci95_low", "dominant_cost_ci95_high",
+                 "dominance_factor", "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+                 "more_accurate_at_loosest", "dominant_parameter_name"]
+        head, body = rows[0] + extra, []
+        for r in rows[1:]:
+            d = dict(zip(rows[0], r))
+            if d["tau_m"] == "0.0005" and d["metric"] == "e_pos" and d["error_target"] == "0.0001":
+                d["verdict"] = "multirate " + equal.DOMINATES
+                body.append(r + ["single-rate", "multirate", "mri-adaptive/dirk",
+                                 "rotors", "0.1", "2.7e-05", "2000", "1900", "2100", "2.5", "2.3", "2.7",
+                                 "mri-adaptive/dirk on rotors (rtol = 0.1, e_pos 2.7e-05, cost 2000)", "rtol"])
+                body[-1][rows[0].index("verdict")] = d["verdict"]
+            else:
+                body.append(r + ["", "", "", "", "nan", "nan", "nan", "nan", "nan", "nan", "nan", "nan", "", ""])
+        write_csv(path, head, body)
+        self.assertEqual(Results(self.results).table("crossover", "bands.csv").damaged, [])
+        sec = self.section()
+        # e_pos, wall time: not a win (the headline counts none at 1e-4), but said.
+        self.assertIn("In e_pos and time_us: Multirate pays: it beats the best single-rate method by more than a tie "
+                      "at error 0.01 from separation 5 (tau_m = 0.002 s) on, by 2× there and up to 2×. Elsewhere it "
+                      "ties or loses. Not at equal accuracy, and not counted above: at tau_m = 0.0005 s (separation "
+                      "20), error 0.0001, mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos "
+                      "2.7e-05 at 2000 µs [1900, 2100], 2.5× [2.3, 2.7] below the best single-rate rk4 at the band; "
+                      "not reached there (more accurate), so no factor at equal accuracy.", sec)
 
     def test_without_a_win_the_headline_says_so(self):
         write_crossover(self.results, win_from=0.0)

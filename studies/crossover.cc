@@ -412,7 +412,7 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "dominant_parameter", "dominant_error", "dominant_cost",
                        "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
                        "dominance_factor_ci95_low", "dominance_factor_ci95_high",
-                       "more_accurate_at_loosest"});
+                       "more_accurate_at_loosest", "dominant_parameter_name"});
   Verdicts all;
   for (const auto& r : results)
     for (const auto& metric : Metrics())
@@ -445,7 +445,7 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                    m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
                    b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
                    d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
-                   b.dominance.low, b.dominance.high, loose});
+                   b.dominance.low, b.dominance.high, loose, d.parameter_name});
         }
         all[{metric, measure}].push_back(std::move(bands));
       }

@@ -14,6 +14,12 @@ an accuracy comes from `verdict()` here.
   interval [low(dearer) / high(cheaper), high(dearer) / low(cheaper)].
 - A verdict names a winner only when the whole interval lies beyond 1.1; without an
   interval, when the factor lies beyond 1.2 (SPEC 3's 20 % band).  Otherwise "tie".
+- "Not reached" has two kinds: even the line's loosest point is more accurate than E (its
+  sweep, extended to its loose limit, does not get as inaccurate as E), or it never gets as
+  accurate as E.  In the first kind that point is still no cost at E, but when it is
+  cheaper than the other side's cost at E by the same rule the line *dominates* there:
+  more accurate and cheaper at once, said as DOMINATES with the ratio of the two measured
+  costs (at two different errors, so no saving at equal accuracy).
 """
 
 import math
@@ -25,6 +31,8 @@ from .common import to_float
 WIN_BEYOND = 1.1          # the factor interval's low end must exceed this
 WIN_BEYOND_NO_CI = 1.2    # without an interval, the factor itself must exceed this
 NOT_REACHED = "not reached"
+DOMINATES = "not reached (more accurate and cheaper at its loosest)"
+MORE_ACCURATE = "more accurate at its loosest"  # the study's not_reached_kind
 
 
 class Cost:
@@ -82,6 +90,30 @@ def cost_at(points, target):
         if best is None or c.value < best.value:
             best = c
     return best
+
+
+def loosest_more_accurate(points, target):
+    """The line's loosest usable point (largest parameter) when every usable point is more
+    accurate than `target` (not reached there, the first kind), else None."""
+    pts = [p for p in points if _usable(p)]
+    if not pts or not (math.isfinite(target) and target > 0) or not all(p["err"] < target for p in pts):
+        return None
+    return max(pts, key=lambda p: p["order"])
+
+
+def point_cost(p):
+    """A swept point's own cost (never a cost at another error)."""
+    return Cost(p["cost"], p.get("low"), p.get("high"), p["parameter"], (p["parameter"], p["parameter"]))
+
+
+def dominance(loosest, other):
+    """(factor, low, high) = other's cost at E / the loosest point's cost (a Cost each), when
+    that point dominates by SPEC 3's rule (whole interval beyond 1.1, or the factor beyond
+    1.2 without one); None otherwise."""
+    if loosest is None or other is None or not (loosest.value > 0 and math.isfinite(other.value)):
+        return None
+    f, lo, hi = factor(loosest, other)
+    return (f, lo, hi) if verdict(f, lo, hi) == "winner" else None
 
 
 def factor(cheaper, dearer):

@@ -67,7 +67,10 @@ TEXT_COLUMNS = {"strategy", "partition", "method", "status", "reason", "setting"
                 "settings", "predictor", "sweep", "worst", "extended", "suggested_fast", "met_threshold",
                 "linear_solver", "mode_label", "fast", "fast_states", "family", "variant", "group",
                 "methods", "bound", "tau_m_values", "status_reason", "published_file", "runner_up",
-                "runner_up_partition", "best_single", "best_multirate", "cheapest", "cheapest_partition"}
+                "runner_up_partition", "best_single", "best_multirate", "cheapest", "cheapest_partition",
+                "equal_accuracy_verdict", "dominates", "dominant", "dominant_partition",
+                "more_accurate_at_loosest", "not_reached_kind", "winner", "dominant_settings",
+                "dominant_parameter_name"}
 FLAG_WORDS = {"true", "false", "yes", "no", ""}
 OK_STATUS = {"ok", ""}
 

@@ -38,18 +38,75 @@ def judge(d):
         for k in swept:  # a swept point's cost is a bound, not the cost at the band: not printed
             d[k.replace("_basis", "_cost")] = "swept point"
         return d
-    if d["verdict"] in ("unreached", equal.NOT_REACHED):
-        d["verdict"] = equal.NOT_REACHED
-        return d
+    study = d["verdict"]
+    d["verdict"] = equal_accuracy_verdict(d, d.get("equal_accuracy_verdict") or study)
+    d["equal_accuracy_verdict"] = d["verdict"]
+    return judge_dominance(d, study)
+
+
+def equal_accuracy_verdict(d, written):
+    """The verdict between the lines that reach the band (SPEC 3's rule on the factor)."""
+    f, lo, hi = d["factor"], d.get("factor_ci95_low", math.nan), d.get("factor_ci95_high", math.nan)
+    if written in ("unreached", equal.NOT_REACHED):
+        return equal.NOT_REACHED
     if not (math.isfinite(f) and f > 0):
-        return d  # one kind alone reaches the band: the study's verdict names it
+        return written  # one kind alone reaches the band: the study's verdict names it
     if f >= 1:
         v = equal.verdict(f, lo if d["interval"] else None)
-        d["verdict"] = "multirate" if v == "winner" else "tie"
-    else:
-        v = equal.verdict(1 / f, 1 / hi if d["interval"] else None)
-        d["verdict"] = "single-rate" if v == "winner" else "tie"
+        return "multirate" if v == "winner" else "tie"
+    v = equal.verdict(1 / f, 1 / hi if d["interval"] else None)
+    return "single-rate" if v == "winner" else "tie"
+
+
+def judge_dominance(d, study):
+    """A line not reached at the band because even its loosest setting is more accurate,
+    cheaper there than the other kind's cost at the band by SPEC 3's rule (the study's
+    `dominates` columns, re-checked here): `dominant_kind` names its kind, and unless that
+    kind already wins at equal accuracy the verdict says "<kind> not reached (more accurate
+    and cheaper at its loosest)", never a win with a factor at the band."""
+    d["dominant_kind"] = ""
+    kind = d.get("dominates", "")
+    f = to_float(d.get("dominance_factor"))
+    lo, hi = to_float(d.get("dominance_factor_ci95_low")), to_float(d.get("dominance_factor_ci95_high"))
+    interval = math.isfinite(lo) and math.isfinite(hi)
+    if kind not in ("multirate", "single-rate") or not math.isfinite(f) or not d.get("dominant"):
+        return d
+    if equal.verdict(f, lo if interval else None) != "winner":
+        return d  # inside the tie: no dominance
+    d["dominant_kind"] = kind
+    if study.startswith("not reached (both"):
+        d["verdict"] = study
+    elif d["verdict"] != kind:
+        d["verdict"] = "%s %s" % (kind, equal.DOMINATES)
     return d
+
+
+def dominates(r, kind=None):
+    """True when a line of `kind` (any with None) dominates the band (judge_dominance)."""
+    k = r.get("dominant_kind", "")
+    return bool(k) and (kind is None or k == kind)
+
+
+def dominant_text(r):
+    """'mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos 0.00027 at 179 µs
+    [170, 190], 2.03× [1.5, 2.5] below the best single-rate cvode/BDF at the band; not reached
+    there (more accurate), so no factor at equal accuracy'."""
+    kind = r.get("dominant_kind", "")
+    other = r.get("best_single", "") if kind == "multirate" else who(r.get("best_multirate", ""),
+                                                                        r.get("best_multirate_partition"))
+    lo, hi = to_float(r.get("dominance_factor_ci95_low")), to_float(r.get("dominance_factor_ci95_high"))
+    clo, chi = to_float(r.get("dominant_cost_ci95_low")), to_float(r.get("dominant_cost_ci95_high"))
+    cost = "%s µs" % fmt(to_float(r.get("dominant_cost")), 3)
+    if math.isfinite(clo) and math.isfinite(chi) and clo != chi:
+        cost += " [%s, %s]" % (fmt(clo, 3), fmt(chi, 3))
+    name = r.get("dominant_parameter_name") or "parameter"
+    return ("%s at its loosest setting (%s = %s): %s %s at %s, %s below the best %s %s at the band; not reached "
+            "there (more accurate), so no factor at equal accuracy" % (
+                who(r.get("dominant", ""), r.get("dominant_partition")), name, fmt(to_float(r.get("dominant_parameter")), 3),
+                r.get("metric", "error"), fmt(to_float(r.get("dominant_error")), 3), cost,
+                equal.factor_text(to_float(r.get("dominance_factor")), lo if math.isfinite(lo) else None,
+                                  hi if math.isfinite(hi) else None),
+                "single-rate" if kind == "multirate" else "multirate", other))
 
 
 def band_rows(tbl, metric, measure):
@@ -59,7 +116,10 @@ def band_rows(tbl, metric, measure):
         if r["metric"] != metric or r["cost_measure"] != measure:
             continue
         d = dict(r)
-        for k in ("tau_m", "separation", "error_target", "factor", "tie_band", "factor_ci95_low", "factor_ci95_high"):
+        for k in ("tau_m", "separation", "error_target", "factor", "tie_band", "factor_ci95_low", "factor_ci95_high",
+                  "dominant_parameter", "dominant_error", "dominant_cost", "dominant_cost_ci95_low",
+                  "dominant_cost_ci95_high", "dominance_factor", "dominance_factor_ci95_low",
+                  "dominance_factor_ci95_high"):
             d[k] = to_float(r.get(k))
         out.append(judge(d))
     return out
@@ -67,9 +127,27 @@ def band_rows(tbl, metric, measure):
 
 def headline(rows):
     """One sentence from the bands of one metric and measure: from which separation on
-    and at which accuracies multirate wins and by how much, or that it does not."""
+    and at which accuracies multirate wins and by how much, or that it does not; then the
+    bands where a multirate line is not reached only because even its loosest setting is
+    more accurate, and is cheaper there than the best single-rate cost at the band."""
     if not rows:
         return "The crossover study has no bands to judge."
+    return headline_at_equal_accuracy(rows) + dominance_sentence(rows)
+
+
+def dominance_sentence(rows):
+    """' Not at equal accuracy: at tau_m = 0.5 ms, error 0.01, mri-adaptive/dirk on rotors ...' or ''."""
+    dom = [r for r in rows if dominates(r, "multirate") and r.get("equal_accuracy_verdict") != "multirate"]
+    if not dom:
+        return ""
+    dom.sort(key=lambda r: (-r["tau_m"], -r["error_target"]))
+    return (" Not at equal accuracy, and not counted above: %s." % "; ".join(
+        "at tau_m = %s s (separation %s), error %s, %s" % (fmt(r["tau_m"], 3), fmt(r["separation"], 3),
+                                                           fmt(r["error_target"], 1), dominant_text(r))
+        for r in dom))
+
+
+def headline_at_equal_accuracy(rows):
     taus = sorted({r["tau_m"] for r in rows}, reverse=True)  # least separated first
     sep = {r["tau_m"]: r["separation"] for r in rows}
     wins = []
@@ -127,6 +205,9 @@ IMPLICIT_ADAPTIVE = ("cvode", "arkode-imex")
 # the rotor lag (c = 2 for Euler, 2.79 for RK4, as in the failure table).
 EXPLICIT_BOUND = {"euler": 2.0, "rk4": 2.7853}
 MET, TIE, MISSED, UNMEASURED = "met", "undecided (a tie)", "missed", "not measured"
+# A multirate line not reached at the band (even its loosest setting is more accurate) that
+# costs less there than the best single-rate method at the band, by the lead asked.
+DOMINATES = "more accurate and cheaper at its loosest (not at equal accuracy)"
 
 
 def same_tau(a, b):
@@ -212,7 +293,9 @@ def reasons(r, ev):
     s = ev.nearest(tau, single, r.get("best_single_partition", "none"), r.get("best_single_parameter")) if single else None
     m = ev.nearest(tau, mr, r.get("best_multirate_partition", "none"), r.get("best_multirate_parameter")) if mr else None
     base = single.split("/")[0]
-    cheaper_single = not (r["factor"] >= 1)  # by the medians (or multirate does not reach the band)
+    # by the medians (or multirate does not reach the band), unless a multirate line not
+    # reached there is more accurate and cheaper at its loosest setting
+    cheaper_single = not (r["factor"] >= 1) and not dominates(r, "multirate")
     if base in IMPLICIT_ADAPTIVE and cheaper_single:
         out.append("an adaptive single-rate implicit method (%s) is the right tool here" % single)
     h = to_float(r.get("best_single_parameter"))
@@ -269,6 +352,14 @@ def target_status(r, lead, swept=False):
         return UNMEASURED, "not measured: no method reaches the band"
     if r.get("swept"):
         return UNMEASURED, "not measured: the band is not at equal accuracy (older results)"
+    if dominates(r, "multirate") and v != "multirate":
+        d = to_float(r.get("dominance_factor"))
+        if d >= lead:
+            return DOMINATES, ("more accurate and cheaper, not at equal accuracy: %s" % dominant_text(r))
+        return MISSED, ("missed by %s×: %s, by less than the %s× asked" % (fmt(lead / d, 3), dominant_text(r),
+                                                                           fmt(lead)))
+    if dominates(r, "single-rate"):
+        return MISSED, "missed: %s" % dominant_text(r)
     if not math.isfinite(f):
         if v == "multirate":
             return MET, "met: only a multirate method reaches the band"
@@ -312,8 +403,9 @@ def target_items(rows, ev):
         if r.get("best_single"):
             got.append("best single-rate %s %s µs" % (r["best_single"], fmt(r.get("best_single_cost"), 3)))
         if math.isfinite(r["factor"]):
+            ea = r.get("equal_accuracy_verdict", r["verdict"])
             got.append("factor single / multirate %s, SPEC 3's verdict: %s" % (
-                judged_factor(r), {"multirate": "win", "single-rate": "loss"}.get(r["verdict"], r["verdict"])))
+                judged_factor(r), {"multirate": "win", "single-rate": "loss"}.get(ea, ea)))
         text = "%s: target: %s; measured: %s; %s." % (head, ask, ", ".join(got), verdict)
         if status != MET:
             why = reasons(r, ev)
@@ -360,6 +452,16 @@ def use_text(r):
     mr = who(r.get("best_multirate", ""), r.get("best_multirate_partition")) if r.get("best_multirate") else ""
     single = r.get("best_single", "")
     v = r["verdict"]
+    if dominates(r) and r.get("dominant_kind") != r.get("equal_accuracy_verdict"):
+        dom = who(r.get("dominant", ""), r.get("dominant_partition"))
+        lo, hi = to_float(r.get("dominance_factor_ci95_low")), to_float(r.get("dominance_factor_ci95_high"))
+        ftext = equal.factor_text(to_float(r.get("dominance_factor")), lo if math.isfinite(lo) else None,
+                                  hi if math.isfinite(hi) else None)
+        other = single if r["dominant_kind"] == "multirate" else mr
+        return (("dominates", dom, other), "use %s at its loosest setting (%s = %s: more accurate than the band and "
+                "cheaper than %s at it, not reached, so not at equal accuracy; %s / it" % (
+                    dom, r.get("dominant_parameter_name") or "parameter", fmt(to_float(r.get("dominant_parameter")), 3),
+                    other, other), ftext)
     if not math.isfinite(r["factor"]):
         alone = mr if v == "multirate" else single
         return (v, alone), "use %s (the only kind reaching it" % alone, ""
@@ -385,7 +487,7 @@ def part_targets(rep, sec, bands):
     items = target_items(rows, ev)
     rep.facts["crossover_targets"] = items
     sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(t) for _, t in items)))
-    counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, TIE, MISSED, UNMEASURED)}
+    counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, DOMINATES, TIE, MISSED, UNMEASURED)}
     sec.add(para("Of %d targets: %s." % (len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)),
                  "finding"))
     vehicles = vehicle_items(rows)
@@ -410,6 +512,14 @@ def speedup_figure(rep, rows, metric, measure):
         x, y = zip(*pts)
         ax.plot(x, y, label="error %s" % fmt(target, 1), **marker_cycle(i))
         drawn += 1
+    # A multirate line more accurate and cheaper at its loosest than the best single-rate
+    # line at the band: the ratio of the two measured costs (not a factor at equal accuracy).
+    dom = [(r["separation"], to_float(r.get("dominance_factor"))) for r in rows
+           if dominates(r, "multirate") and r["separation"] > 0 and r.get("equal_accuracy_verdict") != "multirate"]
+    if dom:
+        x, y = zip(*dom)
+        ax.plot(x, y, ls="none", marker="^", mfc="none", mec="k", ms=8,
+                label="multirate not reached, more accurate and cheaper at its loosest (single / its cost)")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(1 / 1.1, 1.1, color="#bbbbbb", alpha=0.3, label="tie: a win needs the whole interval beyond 1.1")
     ax.set_xscale("log")
@@ -421,7 +531,10 @@ def speedup_figure(rep, rows, metric, measure):
     return rep.figure(fig, "crossover_speedup_%s_%s" % (metric, measure),
                       "Speed-up of the best multirate method over the best single-rate one at equal accuracy "
                       "(%s, cost in %s), one curve per accuracy band: above the grey band multirate wins, "
-                      "below it single-rate wins. Bands that only one kind reaches are not drawn." % (metric, measure)), drawn
+                      "below it single-rate wins. Bands that only one kind reaches are not drawn. Open triangles: a multirate "
+                      "line not reached at the band (even its loosest setting is more accurate) that costs less there "
+                      "than the best single-rate line at the band; its ratio is of two costs at two errors." % (
+                          metric, measure)), drawn
 
 
 def panels_figure(rep, points, metric, measure):
@@ -481,10 +594,19 @@ def part_crossover(rep, sec):
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(r.get("best_multirate_cost"), 3)),
               equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
-                                r.get("factor_ci95_high") if r.get("interval") else None)]
+                                r.get("factor_ci95_high") if r.get("interval") else None),
+              dominant_text(r) if dominates(r) else ""]
              for r in rows if r["verdict"] != equal.NOT_REACHED]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
-                        "best multirate (µs)", "factor single / multirate [95 % interval]"], table))
+                        "best multirate (µs)", "factor single / multirate [95 % interval]",
+                        "not reached, more accurate and cheaper at its loosest"], table))
+    ndom = sum(1 for r in rows if dominates(r) and r.get("dominant_kind") != r.get("equal_accuracy_verdict"))
+    if ndom:
+        sec.add(para("In %d of %d bands a line is not reached because even its loosest setting (tolerance 1e-1, or "
+                     "the largest stable step) is more accurate than the band, and that setting costs less than the "
+                     "best line of the other kind at the band by SPEC 3's rule: the verdict says so. SPEC 3 never "
+                     "uses that setting as the line's cost at the band, so there is no factor at equal accuracy; the "
+                     "ratio shown is of two measured costs at two errors." % (ndom, len(rows)), "note"))
     swept = sum(1 for r in rows if r.get("swept"))
     if swept:
         sec.add(para("%d of %d bands are “not at equal accuracy”: the study priced one side at a swept point more "
