@@ -103,6 +103,38 @@ class AdviceRowTest(unittest.TestCase):
         self.assertEqual((r["verdict"], r["interval"]), ("winner", "no"))
         self.assertIn("(no interval)", r["multirate_pays"])
 
+    def test_a_multirate_line_more_accurate_and_cheaper_at_its_loosest_is_said_not_ranked(self):
+        # rk4 as above (1e-2 at h = 0.01: 100 µs [95, 105]); mri-adaptive's loosest tolerance 1e-1 is
+        # already at error 3e-4 and costs 40 µs [38, 42]; a tighter one 1e-5 at 80 µs.
+        cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
+                "time_us_ci95_low", "time_us_ci95_high", "status", "multirate", "parameter_name"]
+        rows = [[0.001, "rk4", "none", h, 100 * h * h, h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"]
+                for h in (0.02, 0.002)]
+        rows += [[0.001, "mri-adaptive/dirk", "rotors", 1e-1, 3e-4, 1e-4, 38, 40, 38, 42, "ok", 1, "rtol"],
+                 [0.001, "mri-adaptive/dirk", "rotors", 1e-5, 1e-5, 1e-6, 75, 80, 76, 84, "ok", 1, "rtol"]]
+        tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
+        (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
+        r = advice.band_row(ctx, 1e-2)
+        self.assertEqual((r["method"], r["verdict"]), ("rk4", "winner"))  # alone at equal accuracy
+        self.assertAlmostEqual(r["cost"], 100.0)
+        self.assertEqual((r["dominant"], r["dominant_partition"], r["dominant_settings"]),
+                         ("mri-adaptive/dirk", "rotors", "rtol = 0.1"))
+        self.assertAlmostEqual(r["dominance_factor"], 2.5)
+        self.assertAlmostEqual(r["dominance_factor_ci95_low"], 95.0 / 42)
+        self.assertEqual(r["multirate_pays"], "dominates: mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) "
+                                              "is more accurate (error 0.0003) and 2.5× [2.26, 2.76] cheaper than rk4 "
+                                              "at this error, but not reached there (no factor at equal accuracy)")
+        cells = advice.display_row([r])
+        self.assertIn("mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) is more accurate (error 0.0003) "
+                      "and 2.5× [2.26, 2.76] cheaper, but not reached at this error (so not ranked)", cells[3])
+        # Its loosest run at 95 µs [90, 100]: inside the tie (95 / 100 < 1.1), nothing dominates.
+        tbl.data["time_us_median"][2], tbl.data["time_us_ci95_low"][2], tbl.data["time_us_ci95_high"][2] = "95", "90", "100"
+        tbl._num.clear()
+        (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
+        r = advice.band_row(ctx, 1e-2)
+        self.assertIsNone(r.get("dominant"))
+        self.assertEqual(r["multirate_pays"], "no: no multirate method reaches it")
+
     def test_a_band_beyond_both_sweeps_is_not_reached(self):
         r = advice.band_row(self.context(), 1e-6)
         self.assertEqual(r["verdict"], equal.NOT_REACHED)
@@ -122,6 +154,11 @@ class SweptPointTest(PageCase):
         self.assertEqual(r["runner_up"], "")  # rk4 is not reached at 1e-1: its 100 us run is no bound
         self.assertEqual(r["note"], "no other family reaches it")
         self.assertAlmostEqual(float(r["cost"]), 30.0 / 0.05, places=3)
+        # ... but its loosest run (error 1e-7 at 100 µs) is more accurate and 6x cheaper: said, not ranked.
+        self.assertEqual((r["dominant"], r["dominant_settings"]), ("rk4", "parameter = 0.01"))  # no parameter_name column
+        self.assertAlmostEqual(float(r["dominance_factor"]), 6.0, places=4)
+        self.assertInPage("rk4 at its loosest run (parameter = 0.01) is more accurate (error 1e-07) and 6×† cheaper, "
+                          "but not reached at this error (so not ranked)", page)
 
 
 class PageBudgetTest(BuiltPageCase):

@@ -26,7 +26,13 @@ CSV_COLUMNS = ["model", "context", "class", "metric", "error_target", "cost_meas
                "settings", "parameter_name", "parameter", "basis", "cost", "cost_ci95_low", "cost_ci95_high",
                "runner_up", "runner_up_partition", "runner_up_cost", "factor", "factor_ci95_low",
                "factor_ci95_high", "interval", "verdict", "multirate", "multirate_pays", "multirate_best",
-               "multirate_factor", "multirate_factor_ci95_low", "multirate_factor_ci95_high", "not_reached", "note"]
+               "multirate_factor", "multirate_factor_ci95_low", "multirate_factor_ci95_high", "not_reached", "note",
+               # Appended: a line not reached at E because even its loosest run is more accurate,
+               # whose cost is below the recommended line's cost at E by SPEC 3's rule (not ranked:
+               # that run is never its cost at E); the factor = recommended cost / its cost.
+               "dominant", "dominant_partition", "dominant_settings", "dominant_error", "dominant_cost",
+               "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
+               "dominance_factor_ci95_low", "dominance_factor_ci95_high"]
 
 
 def tau_class(tau):
@@ -80,6 +86,40 @@ class Context:
         return equal.decade_targets(errs)
 
 
+def dominant(ctx, keys, target, other):
+    """Of the lines `keys` (not reached at target), the one whose loosest run is more accurate
+    than target and cheaper than the Cost `other` by SPEC 3's rule, the cheapest such:
+    (key, run, (factor, low, high)) or None."""
+    best = None
+    for k in keys:
+        p = equal.loosest_more_accurate(ctx.lines[k], target)
+        d = equal.dominance(equal.point_cost(p), other) if p is not None else None
+        if d and (best is None or p["cost"] < best[1]["cost"]):
+            best = (k, p, d)
+    return best
+
+
+def dominant_fields(ctx, dom):
+    k, p, (f, lo, hi) = dom
+    pname = ctx.pnames.get(k, "")
+    return dict(dominant=k[0], dominant_partition=k[1],
+                dominant_settings=("%s = %s%s" % (pname or "parameter", fmt(p["parameter"], 3),
+                                                  " s" if pname in ("h", "H") else "")),
+                dominant_error=p["err"], dominant_cost=p["cost"], dominant_cost_ci95_low=p.get("low"),
+                dominant_cost_ci95_high=p.get("high"), dominance_factor=f, dominance_factor_ci95_low=lo,
+                dominance_factor_ci95_high=hi)
+
+
+def dominant_words(r):
+    """'mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) is more accurate (error 0.00027) and 1.66×
+    [1.58, 2.4] cheaper, but not reached at this error (so not ranked)'."""
+    return ("%s at its loosest run (%s) is more accurate (error %s) and %s cheaper, but not reached at this "
+            "error (so not ranked)" % (label((r["dominant"], r.get("dominant_partition", ""))),
+                                       r.get("dominant_settings", ""), fmt(r.get("dominant_error"), 3),
+                                       short_factor(r.get("dominance_factor"), r.get("dominance_factor_ci95_low"),
+                                                    r.get("dominance_factor_ci95_high"))))
+
+
 def band_row(ctx, target):
     """The advice at error <= target: a dict with the CSV columns (numbers as floats)."""
     reached, missed = equal.rank(ctx.lines, target)
@@ -101,13 +141,33 @@ def band_row(ctx, target):
         rk, rc = cmp["runner"]
         row.update(runner_up=rk[0], runner_up_partition=rk[1], runner_up_cost=rc.value, factor=cmp["factor"],
                    factor_ci95_low=cmp["low"], factor_ci95_high=cmp["high"])
-    row.update(pays(ctx, reached))
+    dom = dominant(ctx, missed, target, c)
+    if dom is not None:
+        row.update(dominant_fields(ctx, dom))
+    row.update(pays(ctx, reached, missed, target))
     return row
 
 
-def pays(ctx, reached):
+def pays(ctx, reached, missed=(), target=math.nan):
     """Whether multirate pays at this accuracy: the best multirate line against the best
-    single-rate one, by the same rule."""
+    single-rate one, by the same rule; unless multirate wins so, a multirate line not reached
+    there whose loosest run is more accurate and cheaper than the best single-rate line is
+    said ("dominates: ..."), not ranked."""
+    out = pays_at_equal_accuracy(ctx, reached)
+    sr = [kc for kc in reached if not ctx.multirate(kc[0])]
+    if sr and not out["multirate_pays"].startswith("yes"):
+        dom = dominant(ctx, [k for k in missed if ctx.multirate(k)], target, sr[0][1])
+        if dom is not None:
+            k, p, (f, lo, hi) = dom
+            r = dominant_fields(ctx, dom)
+            out["multirate_pays"] = ("dominates: %s at its loosest run (%s) is more accurate (error %s) and %s cheaper "
+                                     "than %s at this error, but not reached there (no factor at equal accuracy)" % (
+                                         label(k), r["dominant_settings"], fmt(p["err"], 3),
+                                         short_factor(f, lo, hi), label(sr[0][0])))
+    return out
+
+
+def pays_at_equal_accuracy(ctx, reached):
     mr = [kc for kc in reached if ctx.multirate(kc[0])]
     sr = [kc for kc in reached if not ctx.multirate(kc[0])]
     has_mr = any(ctx.multirate(k) for k in ctx.lines)
@@ -204,7 +264,7 @@ def merged(rows):
     out = []
     for r in rows:
         key = (r["context"], r.get("method"), r.get("partition"), r["verdict"], r.get("runner_up"),
-               (r.get("multirate_pays") or "").split(":")[0])
+               (r.get("multirate_pays") or "").split(":")[0], r.get("dominant"))
         if out and out[-1][0] == key and r["verdict"] != equal.NOT_REACHED:
             out[-1][1].append(r)
         else:
@@ -240,6 +300,10 @@ def display_row(rs):
             label((r["runner_up"], r.get("runner_up_partition", ""))), ftext)
     else:
         verdict = "the only family reaching it"
+    doms = [x for x in rs if x.get("dominant")]
+    if doms:
+        verdict += "; " + "; ".join("at ≤ %s %s" % (fmt(x["error_target"], 1), dominant_words(x)) if len(rs) > 1
+                                    else dominant_words(x) for x in doms)
     texts = [x.get("multirate_pays", "") for x in rs]
     pays_text = texts[0] if len(set(texts)) == 1 else "%s, at every band of the row (per band: advice.csv)" % (
         texts[0].split(":")[0])

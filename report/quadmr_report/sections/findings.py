@@ -262,6 +262,10 @@ def crossover_item(rep):
             len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
         if only:
             s += "; in %d only a multirate sweep reaches the band (no single-rate sweep brackets it)" % only
+        dom = sum(1 for _, k in kinds if k == "dominates")
+        if dom:
+            s += ("; in %d a multirate method not reached there is more accurate and cheaper at its loosest run "
+                  "(not at equal accuracy)" % dom)
         if yes:
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
