@@ -148,7 +148,12 @@ void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecision
   CsvWriter csv(path, {"N", "metric", "cost_measure", "error_target", "method", "partition",
                        "parameter_name", "parameter", "basis", "cost", "cost_ci95_low",
                        "cost_ci95_high", "rank", "factor", "factor_ci95_low", "factor_ci95_high",
-                       "verdict"});
+                       "verdict",
+                       // appended: the kind of "not reached", the loosest point when it is
+                       // already more accurate (never the cost), rank 1 / its cost when it
+                       // dominates (verdict "not reached (more accurate and cheaper ...)")
+                       "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
+                       "dominance_factor", "dominance_factor_ci95_low", "dominance_factor_ci95_high"});
   std::vector<const SweepMeasurement*> all;
   for (const auto& p : points) all.push_back(&p);
   for (const std::string metric : {"error", "e_pos"})
@@ -160,7 +165,9 @@ void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecision
           csv.Row({std::int64_t{st.N}, metric, measure, target, l.method, l.partition,
                    l.parameter_name, l.parameter, l.basis, l.cost.value, l.cost.low, l.cost.high,
                    r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
-                   r.factor.value, r.factor.low, r.factor.high, r.verdict});
+                   r.factor.value, r.factor.low, r.factor.high, r.verdict, l.miss,
+                   l.loosest_parameter, l.loosest_error, l.loosest_cost.value, r.dominance.value,
+                   r.dominance.low, r.dominance.high});
         }
       }
 }
