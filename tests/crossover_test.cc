@@ -145,6 +145,30 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
       const std::string b = row[static_cast<size_t>(bands.column(basis))];
       EXPECT_TRUE(b == "interpolated" || b == "not reached") << b;
     }
+  // A band's verdict is the one at equal accuracy unless a line not reached there is more
+  // accurate and cheaper at its loosest point: then the dominant's columns say so, and the
+  // point's cost is below the other kind's cost at the band (never its cost there).
+  const size_t verdict = static_cast<size_t>(bands.column("verdict"));
+  const size_t ea = static_cast<size_t>(bands.column("equal_accuracy_verdict"));
+  const size_t dominates = static_cast<size_t>(bands.column("dominates"));
+  for (const auto& row : bands.rows) {
+    if (row[dominates].empty()) {
+      EXPECT_EQ(row[verdict], row[ea]);
+      continue;
+    }
+    const bool mr = row[dominates] == "multirate";
+    const double other = std::stod(row[static_cast<size_t>(
+        bands.column(mr ? "best_single_cost" : "best_multirate_cost"))]);
+    const double cost = std::stod(row[static_cast<size_t>(bands.column("dominant_cost"))]);
+    EXPECT_LT(cost, other);
+    EXPECT_NEAR(std::stod(row[static_cast<size_t>(bands.column("dominance_factor"))]), other / cost,
+                1e-6 * other / cost);
+    EXPECT_LT(std::stod(row[static_cast<size_t>(bands.column("dominant_error"))]),
+              std::stod(row[static_cast<size_t>(bands.column("error_target"))]));
+    if (row[verdict] != row[ea]) {
+      EXPECT_NE(row[verdict].find("more accurate and cheaper"), std::string::npos) << row[verdict];
+    }
+  }
   std::ifstream in(run.file("summary.json"));
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_FALSE(summary["headline"].get<std::string>().empty());
