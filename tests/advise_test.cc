@@ -113,6 +113,21 @@ TEST(AdviseCli, QuadrotorRotorsEndsWithinAShortBudgetWithARecommendation) {
     const std::string basis = row[static_cast<size_t>(csv.column("basis"))];
     EXPECT_TRUE(basis == "interpolated" || basis == "not reached" || basis == "not run") << basis;
   }
+  // A line not reached because even its loosest point is more accurate: that point's error
+  // is below the target, and it dominates only when its cost is below rank 1's by the rule.
+  const double best = std::stod(csv.rows.front()[static_cast<size_t>(csv.column("cost"))]);
+  for (const auto& row : csv.rows) {
+    const auto cell = [&](const char* c) { return row[static_cast<size_t>(csv.column(c))]; };
+    if (cell("not_reached_kind") != kMissMoreAccurate) {
+      EXPECT_NE(cell("verdict"), kVerdictDominates);
+      continue;
+    }
+    EXPECT_LT(std::stod(cell("loosest_error")), 1e-3) << cell("method");
+    if (cell("verdict") == kVerdictDominates) {
+      EXPECT_GT(std::stod(cell("dominance_factor_ci95_low")), 1.1);
+      EXPECT_LT(std::stod(cell("loosest_cost")), best);
+    }
+  }
 }
 
 TEST(AdviseCli, ATightTargetOnATinyBudgetStopsCleanlyAndSaysWhatWasNotRun) {
