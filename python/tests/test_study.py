@@ -52,3 +52,10 @@ def test_advise_is_bound_where_the_build_has_it(tmp_path, cli_available):
     advice = quadmr.advise("kpr", 1e-4, metric="global", budget=10, out=tmp_path, progress=False)
     assert advice["answer"] and advice["lines"] and (tmp_path / "advise" / "advice.csv").exists()
     assert advice["best"] is None or advice["best"] == advice["lines"][0]["label"]
+    # A line not reached says which kind (more accurate at its loosest / never that accurate / ...).
+    for line in advice["lines"]:
+        if line["reached"]:
+            assert line["not_reached_kind"] == ""
+        elif line["not_reached_kind"] == "":
+            assert line["verdict"] == "not reached"  # a line the budget left unrun
+        assert set(line["dominance"]) == set(line["factor"])
