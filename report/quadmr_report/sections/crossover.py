@@ -370,7 +370,11 @@ def target_status(r, lead, swept=False):
         return MISSED, "missed by %s×: multirate wins, but by less than the %s× asked" % (fmt(lead / f, 3), fmt(lead))
     if v == "tie":
         if lead > 1:
-            return MISSED, "missed by %s× (medians): a tie is no %s× lead" % (fmt(lead / f, 3), fmt(lead))
+            if f < lead:
+                return MISSED, "missed by %s× (medians): a tie is no %s× lead" % (fmt(lead / f, 3), fmt(lead))
+            # The medians give the lead, the interval does not: undecided, not "missed by < 1×".
+            return TIE, ("undecided: the medians lead by %s× (%s× asked), but the 95 %% interval %s reaches below "
+                         "1.1: a tie by SPEC 3's rule" % (fmt(f, 3), fmt(lead), judged_factor(r)))
         by = "the medians favour multirate" if f >= 1 else "by the medians missed by %s×" % fmt(1 / f, 3)
         text = "undecided: a tie by SPEC 3's rule, the 95 %% interval reaching from below 1.1 to above 1/1.1 (%s)" % by
         lo, hi = r.get("factor_ci95_low"), r.get("factor_ci95_high")
