@@ -115,6 +115,24 @@ class TableCheckTest(unittest.TestCase):
                                  "comparison.rmse.p": "inf is not a finite number"})
         self.assertEqual(obj, {"multirate": "mr-euler-forward", "comparison": {"rmse": {"p_text": "p = 0.01", "t": -4}}})
 
+    def test_google_benchmarks_cv_of_a_zero_counter_is_not_damage(self):
+        # With repetitions, Google Benchmark's cv aggregate of a counter that is 0 in every
+        # repetition is 0/0 = NaN (the full main job's bench.json); a NaN cv whose mean is
+        # not 0, or a NaN in a mean, is damage.
+        obj = json.loads(
+            '{"benchmarks": ['
+            '{"name": "BM_Run/euler_mean", "run_name": "BM_Run/euler", "run_type": "aggregate",'
+            ' "aggregate_name": "mean", "real_time": 400.0, "jacobian_evals": 0.0, "rhs_evals": 5.0,'
+            ' "linear_solves": NaN},'
+            '{"name": "BM_Run/euler_cv", "run_name": "BM_Run/euler", "run_type": "aggregate",'
+            ' "aggregate_name": "cv", "real_time": 0.05, "jacobian_evals": NaN, "rhs_evals": NaN,'
+            ' "linear_solves": NaN}]}')
+        found = dict(scrub_json(obj))
+        self.assertEqual(found, {"benchmarks[0].linear_solves": "nan is not a finite number",
+                                 "benchmarks[1].rhs_evals": "nan is not a finite number",
+                                 "benchmarks[1].linear_solves": "nan is not a finite number"})
+        self.assertIsNone(obj["benchmarks"][1]["jacobian_evals"])
+
 
 class StatusTest(PageCase):
     """Results.status: every way meta.json may fail to vouch for a study's files."""

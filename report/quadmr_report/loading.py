@@ -267,9 +267,31 @@ NUMERIC_KEY = re.compile(r"^(p|t|dof|h|H|m|N|mean|median|factor|real_time|cpu_ti
                          r"_factor|_ratio|_error|_time_s)$|^(e_pos|saving_percent|improvement|reduction)")
 
 
+def _zero_counter_cvs(obj):
+    """Google Benchmark's own nan, set to None (our nan) in place: with repetitions it
+    writes a `cv` aggregate, stddev / mean, for every counter, and a counter that is 0 in
+    every repetition (jacobian_evals of an explicit method) has cv = 0/0 = NaN.  That is a
+    value, not damage, when the same run's `mean` aggregate holds 0 for it; any other
+    non-finite value stays for scrub_json to report."""
+    runs = obj.get("benchmarks") if isinstance(obj, dict) else None
+    if not isinstance(runs, list):
+        return
+    means = {b.get("run_name"): b for b in runs
+             if isinstance(b, dict) and b.get("run_type") == "aggregate" and b.get("aggregate_name") == "mean"}
+    for b in runs:
+        if not (isinstance(b, dict) and b.get("run_type") == "aggregate" and b.get("aggregate_name") == "cv"):
+            continue
+        mean = means.get(b.get("run_name"), {})
+        for k, v in b.items():
+            if isinstance(v, float) and math.isnan(v) and mean.get(k) == 0:
+                b[k] = None
+
+
 def scrub_json(obj, path=""):
     """Damaged values removed from a JSON value, in place; returns [(path, reason)]."""
     found = []
+    if not path:
+        _zero_counter_cvs(obj)
     if isinstance(obj, dict):
         for k in list(obj):
             v = obj[k]
