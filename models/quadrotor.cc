@@ -16,6 +16,8 @@ constexpr ComponentMask kAngleBits = Bit(kPhi) | Bit(kTheta) | Bit(kPsi);
 // Bits of `which_inputs` in CascadeControl.
 constexpr unsigned kU1 = 1u, kU2 = 2u, kU3 = 4u, kU4 = 8u;
 
+}  // namespace
+
 unsigned InputsNeededBy(ComponentMask which) {
   unsigned need = 0;
   if (which & kThrustBits) need |= kU1;
@@ -24,7 +26,6 @@ unsigned InputsNeededBy(ComponentMask which) {
   if (which & Bit(kR)) need |= kU4;
   return need;
 }
-}  // namespace
 
 void AttitudeTrig::Fill(const QuadState& y, unsigned angles) {
   // glibc's sincos, one call per angle, as GCC made of the sin/cos pairs this code had

@@ -57,6 +57,10 @@ struct AttitudeTrig {
 // inputs in `which_inputs` (bit j = u_{j+1}; u1: phi, theta; u2, u3: psi; u4: none).
 unsigned TrigAnglesOfDynamics(ComponentMask which);
 unsigned TrigAnglesOfInputs(unsigned which_inputs);
+// The controller inputs (bits as `which_inputs`) that eq. (1) reads for the components
+// in `which`: u1 for vx', vy', vz'; u2, u3, u4 for p', q', r' (the swarm's batched
+// kernel calls it too).
+unsigned InputsNeededBy(ComponentMask which);
 
 // Eq. (1) for the components in `which`.  Other entries of dydt stay untouched.
 void QuadrotorDynamics(const Airframe& af, const QuadState& y, const AttitudeTrig& tr,

@@ -181,14 +181,6 @@ HWY_INLINE V CommandedSpeed(const KernelArgs& a, int i, V u1, V u2, V u3, V u4) 
   return hn::Min(hn::Max(w, hn::Zero(d)), hn::Set(d, a.rp.w_max));
 }
 
-unsigned InputsNeededBy(ComponentMask which) {
-  unsigned need = 0;
-  if (which & kThrustBits) need |= kU1;
-  if (which & Bit(kP)) need |= kU2;
-  if (which & Bit(kQ)) need |= kU3;
-  if (which & Bit(kR)) need |= kU4;
-  return need;
-}
 unsigned InputsOfRotors(unsigned rotors) {
   unsigned need = 0;
   if (rotors & 0x5u) need |= kU1 | kU3 | kU4;
