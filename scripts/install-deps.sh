@@ -7,6 +7,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake git pkg-config
+  ccache                   # compiler cache: the second build of the same sources reuses objects (scripts/compiler-cache.sh)
   libsundials-dev          # ARKODE (ERKStep, ARKStep, MRIStep), CVODE, SUNLinSol_KLU
   libopenmpi-dev openmpi-bin   # studies split over ranks under mpirun (SPEC 6.4)
   libsuitesparse-dev       # KLU behind SUNDIALS' sparse linear solver

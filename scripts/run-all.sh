@@ -32,6 +32,7 @@ stage_done() {
 }
 
 bash scripts/install-deps.sh
+source scripts/compiler-cache.sh
 stage_done "install"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 # Only what the job runs; scripts/test.sh builds the tests into the same tree.

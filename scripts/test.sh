@@ -17,6 +17,7 @@ for arg in "$@"; do
 done
 
 bash scripts/install-deps.sh
+source scripts/compiler-cache.sh
 jobs=$(nproc)
 
 echo "== build (Release, -Werror) =="
