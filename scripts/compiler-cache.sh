@@ -1,8 +1,7 @@
 # Sourced by scripts/test.sh, scripts/run-all.sh and fuzz/run.sh after the install:
 # compiles go through ccache (Debian's ccache, in scripts/install-deps.sh), so a second
-# build of the same sources (the Release and sanitizer trees of .ci/run, a clean clone
-# after a first one, the main job after the tests) reuses the objects instead of
-# compiling them again.  Paths are hashed relative to the repository root
+# build of the same sources with the same flags (a clean clone after a first one, CI
+# after a session's check) reuses the objects instead of compiling them again.  Paths are hashed relative to the repository root
 # (CCACHE_BASEDIR), so two clones of the same commit share their objects.  CMake reads
 # CMAKE_<LANG>_COMPILER_LAUNCHER from the environment when a build tree is first
 # configured.  QUADMR_NO_CCACHE=1 turns it off (e.g. to time a cold build).
