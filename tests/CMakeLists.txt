@@ -3,9 +3,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB QUADMR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+set(QUADMR_TEST_BINARIES "")
 foreach(source ${QUADMR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
+  list(APPEND QUADMR_TEST_BINARIES $<TARGET_FILE:${name}>)
   target_compile_options(${name} PRIVATE ${QUADMR_WARNINGS})
   target_compile_definitions(${name} PRIVATE
       QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,6 +28,12 @@ foreach(source ${QUADMR_TEST_SOURCES})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+# Every parameterised case is listed by its own name and its parameter prints as text
+# (a PrintTo), not as gtest's index and byte dump (issue 35).
+add_test(NAME TestNames.EveryParameterisedCaseIsNamedAndPrintable
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/names/check.sh ${QUADMR_TEST_BINARIES})
+set_tests_properties(TestNames.EveryParameterisedCaseIsNamedAndPrintable PROPERTIES TIMEOUT 120)
 
 # A user's program finds the installed package and registers a partition.
 add_test(NAME InstalledPackage.UserProgramRegistersAModelAndRunsAStudyOnIt

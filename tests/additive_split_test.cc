@@ -156,7 +156,7 @@ INSTANTIATE_TEST_SUITE_P(Examples, SundialsSplitExample,
                          ::testing::Values(ExampleCase{"brusselator", "ark_brusselator_mri.out"},
                                            ExampleCase{"twowaycouple",
                                                        "ark_twowaycouple_mri.out"}),
-                         [](const auto& info) { return std::string(info.param.model); });
+                         [](const auto& info) { return testing::CaseName(info.param.model); });
 
 // Why the split matters: the shipped brusselator state carries MIS_KW3's own error
 // (about 1e-4 against a converged solution), which only the same split reproduces;

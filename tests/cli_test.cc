@@ -112,6 +112,8 @@ struct BadInput {
   std::string args;
   std::string message;  // what the one line must contain
 };
+// gtest prints a parameter it cannot print as its bytes ("96-byte object <40-DA ...>").
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name << ": simulate " << c.args; }
 
 class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
@@ -165,7 +167,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"SpanNotAMultipleOfOutput", "--set output_dt=0.03", "output_dt: t_final - t0 = 5 is not a whole multiple of output_dt = 0.03"},
         BadInput{"MalformedToml", "--config BAD_TOML", "malformed TOML"},
         BadInput{"SetWithoutEquals", "--set integrator.h", "--set: expected KEY=VALUE"}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& info) { return testing::CaseName(info.param.name); });
 
 TEST(CliList, ListsModelsPartitionsIntegratorsScenariosAndStudies) {
   const auto r = RunCli("list");

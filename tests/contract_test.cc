@@ -21,6 +21,7 @@
 #include "simulation/additive_splits.h"
 #include "simulation/config.h"
 #include "linear3.h"
+#include "test_util.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
 
@@ -135,11 +136,7 @@ TEST_P(EveryIntegrator, ANegativeStepOrToleranceIsAOneLineErrorNamingTheField) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryIntegrator, ::testing::ValuesIn(IntegratorNames()),
-                         [](const auto& p) {
-                           std::string n = p.param;
-                           std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
-                         });
+                         [](const auto& p) { return testing::CaseName(p.param); });
 
 // Integrator variants that are options of a registered name, not names of their own, keep
 // the same contract: mri-adaptive's implicit inner method (inner = dirk) on linear3.
@@ -367,11 +364,7 @@ TEST_P(EveryModel, AdditiveSplitsSumToTheFullRhs) {
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryModel,
                          ::testing::ValuesIn(Registry::BuiltIn().model_names()),
-                         [](const auto& p) {
-                           std::string n = p.param;
-                           std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
-                         });
+                         [](const auto& p) { return testing::CaseName(p.param); });
 
 }  // namespace
 }  // namespace quadmr

@@ -163,10 +163,7 @@ TEST_P(MultirateStrategy, CountsEightSlowAndFourMFastComponentsPerMacroStepOnPap
 INSTANTIATE_TEST_SUITE_P(AllStrategies, MultirateStrategy,
                          ::testing::Values("mr-euler-backward", "mr-euler-forward",
                                            "mr-euler-interp"),
-                         [](const auto& info) {
-                           std::string s = info.param.substr(9);
-                           return s;
-                         });
+                         [](const auto& info) { return testing::CaseName(info.param.substr(9)); });
 
 TEST(MultirateEulerBackward, WithFactorOneEqualsExplicitEulerBitForBit) {
   auto problem = ProblemFor({"t_final=2.0"});

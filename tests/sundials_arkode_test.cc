@@ -174,12 +174,7 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleCase{"ark_kpr_mri_7_0.001.out", "MRI_GARK_ESDIRK34a", "rk3"},
                       ExampleCase{"ark_kpr_mri_8_0.001.out", "IMEX_MRI_GARK3b", "rk3"},
                       ExampleCase{"ark_kpr_mri_9_0.001.out", "IMEX_MRI_GARK4", "rk4"}),
-    [](const auto& info) {
-      std::string name = info.param.file;
-      for (char& ch : name)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      return name;
-    });
+    [](const auto& info) { return testing::CaseName(info.param.file); });
 
 // Solve type 2 of the example: no slow part, the whole problem on the DIRK fast
 // stepper (its hand-built ESDIRK-3-3, our `esdirk3`) at hf = hs/100, Newton on the full
@@ -277,7 +272,7 @@ INSTANTIATE_TEST_SUITE_P(Couplings, KprOrder,
                                            OrderCase{"IMEX_MRI_GARK3a", 3, 0.005, 10, 0, 0},
                                            OrderCase{"IMEX_MRI_GARK3b", 3, 0.005, 10, 0, 0},
                                            OrderCase{"IMEX_MRI_GARK4", 4, 0.01, 10, 0, 0}),
-                         [](const auto& info) { return std::string(info.param.coupling); });
+                         [](const auto& info) { return testing::CaseName(info.param.coupling); });
 
 // ---------------------------------------------------------------------------------
 // The closed-loop quadrotor through the registry and a config, as the CLI builds it.

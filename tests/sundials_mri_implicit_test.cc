@@ -136,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(Tables, DirkInnerOrder,
                                            InnerOrderCase{"esdirk3", 3},
                                            InnerOrderCase{"ARKODE_ESDIRK324L2SA_4_2_3", 3},
                                            InnerOrderCase{"ARKODE_KVAERNO_4_2_3", 3}),
-                         [](const auto& info) { return std::string(info.param.table); });
+                         [](const auto& info) { return testing::CaseName(info.param.table); });
 
 // linear2 with a stiff fast x (a = -2000) weakly coupled to a slow z: at h = H/m =
 // 0.0025, h a = -5 lies outside rk3's real stability interval (about [-2.5, 0]), so

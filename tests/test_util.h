@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,15 @@
 #include <vector>
 
 namespace quadmr::testing {
+
+// A parameterised case's name as gtest accepts it ([A-Za-z0-9_], not empty): the case's
+// own name with every other character made '_', so that ctest and a failure report say
+// "EveryKind/CliBadInput.X/NegativeStep", not the parameter's index and byte dump.
+inline std::string CaseName(std::string name) {
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name.empty() ? std::string("unnamed") : name;
+}
 
 struct CommandResult {
   int exit_code = -1;
