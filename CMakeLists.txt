@@ -106,10 +106,11 @@ endif()
 # below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
 #   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
 #   core -> parallel (MPI ranks, the split of a study's runs) -> output
+#   simulation + parallel -> control (the control application of SPEC 5) -> studies
 #   simulation + parallel -> distributed (the swarm over MPI ranks; with MPI only) -> cli
 #                                            (bench: evaluation, output)
 include(cmake/QuadmrLayer.cmake)
-set(QUADMR_LAYERS core parallel models methods simulation evaluation output studies)
+set(QUADMR_LAYERS core parallel models methods simulation evaluation output control studies)
 if(QUADMR_MPI_TARGET)
   list(APPEND QUADMR_LAYERS distributed)
 endif()

@@ -10,7 +10,7 @@
 #include "methods/integrator_registry.h"
 #include "output/result_file.h"
 #include "parallel/ranks.h"
-#include "studies/control/settings.h"
+#include "studies/control_settings.h"
 #include "studies/advise.h"
 #include "studies/study.h"
 #include "studies/studies.h"

@@ -13,17 +13,19 @@
 //   predictor_cost.csv  predictor,sweep,latency,H,dt_m,tick_us_median,tick_us_mean,
 //                tick_share,rhs_per_tick,prediction_error,prediction_error_v,
 //                integration_error,runs,setting  (cost.h; the cost runs, not in runs.csv)
-// The units live in studies/control/ (vehicle, pose sensor, measured state, outer loop,
-// predictors, mission, experiment, runner, statistics, summary, cost, settings).
+// The application lives in control/, a layer of its own (vehicle, pose sensor, measured
+// state, outer loop, predictors, mission, experiment, runner, statistics, summary, cost,
+// settings); this study reads its [control] table (control_settings.h), runs it and
+// writes its files.
 
 #include <fmt/format.h>
 
 #include <chrono>
 
-#include "studies/control/cost.h"
-#include "studies/control/runner.h"
-#include "studies/control/settings.h"
-#include "studies/control/summary.h"
+#include "control/cost.h"
+#include "control/runner.h"
+#include "control/summary.h"
+#include "studies/control_settings.h"
 #include "studies/runs/run_support.h"
 #include "studies/studies.h"
 
@@ -115,7 +117,9 @@ double RunStage(StudyContext& ctx, const std::string& what, const std::vector<Se
   ctx.progress.Stage("control", fmt::format("{}: {} settings, {} runs on {} thread(s)", what,
                                             list.size(), runs, threads));
   const auto start = std::chrono::steady_clock::now();
-  for (auto& r : control::RunSettings(list, seeds, first_seed, threads, ctx.progress))
+  for (auto& r : control::RunSettings(
+           list, seeds, first_seed, threads,
+           [&ctx](std::int64_t done, std::int64_t n) { ctx.progress.Tick(done, n); }))
     into.push_back(std::move(r));
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -150,7 +154,7 @@ nlohmann::json FilesJson() {
            "predictor,sweep,latency,H,dt_m,tick_us_median,tick_us_mean,tick_share,rhs_per_tick,"
            "prediction_error,prediction_error_v,integration_error,runs,setting (the cost runs, "
            "on one thread, seeds first_seed .. first_seed + cost_seeds - 1)"},
-          {"summary.json", "see studies/control/summary.h and cost.h"}};
+          {"summary.json", "see control/summary.h and cost.h"}};
 }
 
 }  // namespace

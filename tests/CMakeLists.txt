@@ -60,7 +60,8 @@ set_tests_properties(RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpe
 # The layering check (cmake/QuadmrLayer.cmake): a library sees only the layers it links.
 # Probes built on demand: one lower-layer file with a wrong include (must fail, naming
 # the header) per boundary, and a control with a right include (must build).
-foreach(probe models_include_methods models_include_core methods_include_simulation)
+foreach(probe models_include_methods models_include_core methods_include_simulation
+              control_include_studies)
   add_library(layering_${probe} OBJECT EXCLUDE_FROM_ALL layering/${probe}.cc)
   string(REGEX MATCH "^[a-z]+" layer ${probe})
   target_link_libraries(layering_${probe} PRIVATE quadmr_${layer})
@@ -73,11 +74,16 @@ add_test(NAME Layering.MethodIncludingASimulationHeaderFailsTheBuild
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_methods_include_simulation)
 set_tests_properties(Layering.MethodIncludingASimulationHeaderFailsTheBuild PROPERTIES
     PASS_REGULAR_EXPRESSION "simulation/problem.h: No such file or directory")
+add_test(NAME Layering.ControlIncludingAStudiesHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_control_include_studies)
+set_tests_properties(Layering.ControlIncludingAStudiesHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
 add_test(NAME Layering.ModelIncludingACoreHeaderBuilds
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_core)
-# The three probes share the build tree: run them one at a time.
+# The probes share the build tree: run them one at a time.
 set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild
                      Layering.MethodIncludingASimulationHeaderFailsTheBuild
+                     Layering.ControlIncludingAStudiesHeaderFailsTheBuild
                      Layering.ModelIncludingACoreHeaderBuilds PROPERTIES
                      RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)
 

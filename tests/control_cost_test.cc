@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "studies/control/cost.h"
+#include "control/cost.h"
 
 namespace quadmr::control {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "simulation/registry.h"
-#include "studies/control/experiment.h"
+#include "control/experiment.h"
 
 namespace quadmr::control {
 namespace {

@@ -8,10 +8,10 @@
 #include <random>
 
 #include "simulation/registry.h"
-#include "studies/control/experiment.h"
-#include "studies/control/measured_state.h"
-#include "studies/control/pose_sensor.h"
-#include "studies/control/replay_predictor.h"
+#include "control/experiment.h"
+#include "control/measured_state.h"
+#include "control/pose_sensor.h"
+#include "control/replay_predictor.h"
 
 namespace quadmr::control {
 namespace {

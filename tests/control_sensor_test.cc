@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "studies/control/measured_state.h"
-#include "studies/control/pose_sensor.h"
+#include "control/measured_state.h"
+#include "control/pose_sensor.h"
 
 namespace quadmr::control {
 namespace {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "studies/control/statistics.h"
+#include "control/statistics.h"
 
 namespace quadmr::control {
 namespace {

@@ -13,7 +13,7 @@
 
 #include "core/errors.h"
 #include "simulation/config.h"
-#include "studies/control/statistics.h"
+#include "control/statistics.h"
 #include "studies/studies.h"
 #include "test_util.h"
 

@@ -7,8 +7,8 @@
 #include <numbers>
 
 #include "methods/rk4.h"
-#include "studies/control/outer_loop.h"
-#include "studies/control/vehicle.h"
+#include "control/outer_loop.h"
+#include "control/vehicle.h"
 
 namespace quadmr::control {
 namespace {

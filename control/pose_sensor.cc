@@ -1,4 +1,4 @@
-#include "studies/control/pose_sensor.h"
+#include "control/pose_sensor.h"
 
 #include <fmt/format.h>
 

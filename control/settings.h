@@ -1,6 +1,7 @@
 #pragma once
-// The settings of `quadmr study control`: the [control] table resolved into the base
-// experiment and the list of named settings the study runs (SPEC 5, 6.3, issue 7).
+// The settings of the control application: the base experiment and the list of named
+// settings it runs (SPEC 5, 6.3, issue 7), as `quadmr study control` reads them from
+// the [control] table (studies/control_settings.h).
 //
 // Setting names (runs.csv `setting`):
 //   the paper's sweep:        no-model, dt_m=0.05, ..., dt_m=0.30 (the paper's predictor)
@@ -36,7 +37,7 @@
 
 #include "simulation/config.h"
 #include "simulation/registry.h"
-#include "studies/control/experiment.h"
+#include "control/experiment.h"
 
 namespace quadmr::control {
 
@@ -88,13 +89,13 @@ struct ControlStudySettings {
   nlohmann::json ToJson() const;              // resolved settings for meta.json
 };
 
-// Reads ctx.config.table["control"]; unknown keys and bad values throw InputError
-// naming the field (and for unknown keys the valid ones).  --quick lowers the default
-// number of seeds to 6 and thins the sweeps (same code path).
-ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
-                                          bool quick);
-// The keys of [control] (for the study catalog).
-const std::vector<std::string>& ControlSettingsKeys();
+// The families beyond the paper (ControlStudySettings::extras), in run order.
+const std::vector<std::string>& ExtraFamilies();
+
+// A [control] field's name in messages: "control.<key>".  (Read by the study,
+// studies/control_settings.h; checked here too, where a family resolves a name.)
+inline constexpr const char* kControlPrefix = "control.";
+std::string ControlField(const std::string& key);
 
 // "dt_m=0.15": at least two decimals (dt_m=0.10), more when needed (dt_m=0.125).
 std::string DtmName(double dt_m);

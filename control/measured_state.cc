@@ -1,4 +1,4 @@
-#include "studies/control/measured_state.h"
+#include "control/measured_state.h"
 
 #include <cmath>
 #include <numbers>

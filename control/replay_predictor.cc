@@ -1,11 +1,11 @@
-#include "studies/control/replay_predictor.h"
+#include "control/replay_predictor.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
 #include "core/errors.h"
-#include "studies/control/grid.h"
+#include "control/grid.h"
 
 namespace quadmr::control {
 

@@ -1,9 +1,9 @@
-#include "studies/control/outer_loop.h"
+#include "control/outer_loop.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "studies/control/measured_state.h"
+#include "control/measured_state.h"
 
 namespace quadmr::control {
 

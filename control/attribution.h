@@ -20,8 +20,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "studies/control/experiment.h"
-#include "studies/control/settings.h"
+#include "control/experiment.h"
+#include "control/settings.h"
 
 namespace quadmr::control {
 

@@ -1,10 +1,10 @@
-#include "studies/control/cost.h"
+#include "control/cost.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "studies/control/statistics.h"
+#include "control/statistics.h"
 
 namespace quadmr::control {
 

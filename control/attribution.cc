@@ -1,11 +1,11 @@
-#include "studies/control/attribution.h"
+#include "control/attribution.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "studies/control/summary.h"
+#include "control/summary.h"
 
 namespace quadmr::control {
 

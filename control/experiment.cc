@@ -1,4 +1,4 @@
-#include "studies/control/experiment.h"
+#include "control/experiment.h"
 
 #include <fmt/format.h>
 
@@ -11,8 +11,8 @@
 
 #include "core/errors.h"
 #include "methods/rk4.h"
-#include "studies/control/grid.h"
-#include "studies/control/measured_state.h"
+#include "control/grid.h"
+#include "control/measured_state.h"
 
 namespace quadmr::control {
 

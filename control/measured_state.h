@@ -10,7 +10,7 @@
 // measurement the derivatives are zero (the vehicle starts at rest).
 
 #include "models/quadrotor.h"
-#include "studies/control/pose_sensor.h"
+#include "control/pose_sensor.h"
 
 namespace quadmr::control {
 

@@ -11,8 +11,8 @@
 
 #include "methods/run_record.h"
 #include "models/quadrotor.h"
-#include "studies/control/measured_state.h"
-#include "studies/control/vehicle.h"
+#include "control/measured_state.h"
+#include "control/vehicle.h"
 
 namespace quadmr::control {
 

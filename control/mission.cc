@@ -1,4 +1,4 @@
-#include "studies/control/mission.h"
+#include "control/mission.h"
 
 #include <algorithm>
 #include <cmath>

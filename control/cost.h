@@ -28,8 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "studies/control/experiment.h"
-#include "studies/control/settings.h"
+#include "control/experiment.h"
+#include "control/settings.h"
 
 namespace quadmr::control {
 

@@ -12,7 +12,7 @@
 // Positive cmd_roll means "toward +y_b" (the vehicle turns it into a negative roll).
 
 #include "models/quadrotor.h"
-#include "studies/control/vehicle.h"
+#include "control/vehicle.h"
 
 namespace quadmr::control {
 

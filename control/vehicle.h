@@ -24,7 +24,7 @@
 #include <string>
 
 #include "models/quadrotor.h"
-#include "studies/control/choice.h"
+#include "control/choice.h"
 
 namespace quadmr::control {
 

@@ -11,8 +11,8 @@
 
 #include <string>
 
-#include "studies/control/choice.h"
-#include "studies/control/outer_loop.h"
+#include "control/choice.h"
+#include "control/outer_loop.h"
 
 namespace quadmr::control {
 

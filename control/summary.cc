@@ -1,10 +1,10 @@
-#include "studies/control/summary.h"
+#include "control/summary.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "studies/control/attribution.h"
+#include "control/attribution.h"
 
 namespace quadmr::control {
 

@@ -25,8 +25,8 @@
 
 #include "core/partition.h"
 #include "methods/integrator.h"
-#include "studies/control/choice.h"
-#include "studies/control/predictor.h"
+#include "control/choice.h"
+#include "control/predictor.h"
 
 namespace quadmr::control {
 

@@ -1,4 +1,4 @@
-#include "studies/control/vehicle.h"
+#include "control/vehicle.h"
 
 #include <algorithm>
 

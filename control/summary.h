@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "studies/control/experiment.h"
-#include "studies/control/settings.h"
-#include "studies/control/statistics.h"
+#include "control/experiment.h"
+#include "control/settings.h"
+#include "control/statistics.h"
 
 namespace quadmr::control {
 

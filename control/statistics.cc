@@ -1,4 +1,4 @@
-#include "studies/control/statistics.h"
+#include "control/statistics.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "studies/control/paper_predictor.h"
+#include "control/paper_predictor.h"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 #include "methods/explicit_euler.h"
 #include "methods/multirate_euler.h"
 #include "methods/rk4.h"
-#include "studies/control/grid.h"
+#include "control/grid.h"
 
 namespace quadmr::control {
 

@@ -21,12 +21,12 @@
 #include <vector>
 
 #include "core/partition.h"
-#include "studies/control/mission.h"
-#include "studies/control/outer_loop.h"
-#include "studies/control/paper_predictor.h"
-#include "studies/control/pose_sensor.h"
-#include "studies/control/replay_predictor.h"
-#include "studies/control/vehicle.h"
+#include "control/mission.h"
+#include "control/outer_loop.h"
+#include "control/paper_predictor.h"
+#include "control/pose_sensor.h"
+#include "control/replay_predictor.h"
+#include "control/vehicle.h"
 
 namespace quadmr::control {
 

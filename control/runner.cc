@@ -1,8 +1,9 @@
-#include "studies/control/runner.h"
+#include "control/runner.h"
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
-#include "studies/runs/split.h"
+#include "parallel/split_runs.h"
 
 namespace quadmr::control {
 
@@ -29,9 +30,9 @@ struct Jobs {
 
 }  // namespace
 
-std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting>& settings,
-                                                       int seeds, int first_seed, int threads,
-                                                       Progress& progress) {
+std::vector<std::vector<ExperimentResult>> RunSettings(
+    const std::vector<Setting>& settings, int seeds, int first_seed, int threads,
+    const std::function<void(std::int64_t, std::int64_t)>& tick) {
   std::vector<std::vector<ExperimentResult>> results(settings.size());
   Jobs all{std::vector<std::int64_t>(settings.size() + 1, 0)};
   for (size_t i = 0; i < settings.size(); ++i) {
@@ -48,8 +49,12 @@ std::vector<std::vector<ExperimentResult>> RunSettings(const std::vector<Setting
         return RunExperiment(settings[i].options, static_cast<std::uint64_t>(first_seed + seed),
                              seed == 0);
       },
-      ToCbor<ExperimentResult>, FromCbor<ExperimentResult>,
-      SplitFor("control", progress, parallel::ThreadsPerRank(threads)));
+      [](const ExperimentResult& r) {
+        const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(nlohmann::json(r));
+        return std::string(bytes.begin(), bytes.end());
+      },
+      [](const std::string& bytes) { return nlohmann::json::from_cbor(bytes).get<ExperimentResult>(); },
+      parallel::SplitOptions{"control", parallel::ThreadsPerRank(threads), tick});
   for (std::int64_t j = 0; j < all.total(); ++j) {
     const auto [i, k] = all.SettingAndSeed(j);
     results[i][static_cast<size_t>(k)] = std::move(mine[static_cast<size_t>(j)]);

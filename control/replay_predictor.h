@@ -15,7 +15,7 @@
 
 #include "methods/multirate_euler.h"
 #include "core/partition.h"
-#include "studies/control/predictor.h"
+#include "control/predictor.h"
 
 namespace quadmr::control {
 
