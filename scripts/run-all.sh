@@ -67,7 +67,7 @@ else
 fi
 echo "== studies on $how =="
 "${launch[@]}" study all --out "$results" $quick < /dev/null || status=1
-stage_done "studies ($how)"
+stage_done "studies, $how"
 echo "== benchmarks =="
 # --quick: one repetition at a short minimum time.
 if [ -n "$quick" ]; then bench_env="MIN_TIME=0.02 REPETITIONS=1"; else bench_env=""; fi
