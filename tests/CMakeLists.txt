@@ -3,9 +3,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB QUADMR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+set(QUADMR_TEST_BINARIES "")
 foreach(source ${QUADMR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
+  list(APPEND QUADMR_TEST_BINARIES $<TARGET_FILE:${name}>)
   target_compile_options(${name} PRIVATE ${QUADMR_WARNINGS})
   target_compile_definitions(${name} PRIVATE
       QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,6 +28,12 @@ foreach(source ${QUADMR_TEST_SOURCES})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+# Every parameterised case is listed by its own name and its parameter prints as text
+# (a PrintTo), not as gtest's index and byte dump (issue 35).
+add_test(NAME TestNames.EveryParameterisedCaseIsNamedAndPrintable
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/names/check.sh ${QUADMR_TEST_BINARIES})
+set_tests_properties(TestNames.EveryParameterisedCaseIsNamedAndPrintable PROPERTIES TIMEOUT 120)
 
 # A user's program finds the installed package and registers a partition.
 add_test(NAME InstalledPackage.UserProgramRegistersAModelAndRunsAStudyOnIt
@@ -52,7 +60,8 @@ set_tests_properties(RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpe
 # The layering check (cmake/QuadmrLayer.cmake): a library sees only the layers it links.
 # Probes built on demand: one lower-layer file with a wrong include (must fail, naming
 # the header) per boundary, and a control with a right include (must build).
-foreach(probe models_include_methods models_include_core methods_include_simulation)
+foreach(probe models_include_methods models_include_core methods_include_simulation
+              control_include_studies)
   add_library(layering_${probe} OBJECT EXCLUDE_FROM_ALL layering/${probe}.cc)
   string(REGEX MATCH "^[a-z]+" layer ${probe})
   target_link_libraries(layering_${probe} PRIVATE quadmr_${layer})
@@ -65,11 +74,16 @@ add_test(NAME Layering.MethodIncludingASimulationHeaderFailsTheBuild
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_methods_include_simulation)
 set_tests_properties(Layering.MethodIncludingASimulationHeaderFailsTheBuild PROPERTIES
     PASS_REGULAR_EXPRESSION "simulation/problem.h: No such file or directory")
+add_test(NAME Layering.ControlIncludingAStudiesHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_control_include_studies)
+set_tests_properties(Layering.ControlIncludingAStudiesHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
 add_test(NAME Layering.ModelIncludingACoreHeaderBuilds
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_core)
-# The three probes share the build tree: run them one at a time.
+# The probes share the build tree: run them one at a time.
 set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild
                      Layering.MethodIncludingASimulationHeaderFailsTheBuild
+                     Layering.ControlIncludingAStudiesHeaderFailsTheBuild
                      Layering.ModelIncludingACoreHeaderBuilds PROPERTIES
                      RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)
 
