@@ -27,6 +27,7 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("m", o.m.has_value());
   add("rtol", o.rtol.has_value());
   add("atol", o.atol.has_value());
+  add("fast_rtol", o.fast_rtol.has_value());
   add("table", o.table.has_value());
   add("coupling", o.coupling.has_value());
   add("inner_table", o.inner_table.has_value());
@@ -198,18 +199,24 @@ const std::vector<Entry>& Entries() {
          QUADMR_MULTIRATE_EULER(kInterp)},
         {{"mri-adaptive",
           "hand-written explicit MRI-GARK (ERK22b, ERK33a, ERK45a as published with SUNDIALS "
-          "7.2) with the embedded slow error estimate: slow step by the decoupled I controller "
-          "from rtol/atol, fast group by an adaptive embedded explicit pair (inner = erk) or, "
-          "for a stiff fast group, an L-stable ESDIRK pair with Newton on the fast block of "
-          "the analytic Jacobian (inner = dirk, dense), or m fixed inner steps H/m; "
-          "controller = off with H: fixed slow step (equals arkode-mri); ERK45a's estimate misses "
-          "the error of a stiff fast group (error up to ~500x rtol there; use ERK33a, README)",
-          {"coupling", "rtol", "atol", "inner", "inner_table", "controller", "H", "m"},
-          "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, inner = erk, "
-          "inner_table = bs32 (order <= 3) or dp54 (order 4), controller = decoupled (or htol: the fast tolerance adapted too; off); "
-          "H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any of rk3, "
-          "rk4, bs32, dp54 with m); inner = dirk: inner_table = esdirk32 (order <= 3) or "
-          "esdirk43 (order 4), Newton as ARKODE's (3 iterations, J_FF every 20 steps)",
+          "7.2) with the embedded slow error estimate, run as SUNDIALS 7.3+ MRIStep runs it: "
+          "slow step by the decoupled I controller (or htol: MRIHTol of 7.5.0) from rtol/atol, "
+          "fast group by SUNDIALS' default ERK pair of the coupling's order with its ERKStep "
+          "controller (inner = erk) or, for a stiff fast group, an L-stable ESDIRK pair with "
+          "Newton on the fast block of the analytic Jacobian (inner = dirk, dense), or m fixed "
+          "inner steps H/m; a failed inner solve cuts H by 4 and retries (up to 10 times); "
+          "controller = off with H: fixed slow step (equals arkode-mri); ERK45a's estimate "
+          "misses the error of a stiff fast group (error up to ~500x rtol there; use ERK33a, README)",
+          {"coupling", "rtol", "atol", "fast_rtol", "inner", "inner_table", "controller", "H", "m"},
+          "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, fast_rtol = rtol, "
+          "inner = erk, inner_table = SUNDIALS 7's default ERK of the coupling's order: ralston21 "
+          "(order 2), bs32 (3), ss43 (4) (or dp54), controller = decoupled (slow: safety 0.9, "
+          "growth 20, first step x1e4, cut >= 0.1, 0.3 after 2 failures, 7 failures; inner: "
+          "safety 0.99, growth 25, the rest as slow; or htol: the fast tolerance adapted too; "
+          "off); H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any "
+          "of rk3, rk4, ralston21, bs32, ss43, dp54 with m); inner = dirk: inner_table = "
+          "esdirk32 (order <= 3) or esdirk43 (order 4), Newton as ARKODE's (3 iterations, J_FF "
+          "every 20 steps)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},

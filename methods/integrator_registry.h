@@ -17,6 +17,9 @@ namespace quadmr {
 struct IntegratorOptions {
   std::string name = "rk4";
   std::optional<double> h, H, rtol, atol;
+  // mri-adaptive: the fast level's relative tolerance (default rtol), as SUNDIALS' MRI
+  // examples give the inner integrator its own.
+  std::optional<double> fast_rtol;
   std::optional<int> m;
   std::optional<std::string> table, coupling, inner_table, linear_solver, method;
   // mr-euler family: "explicit" (default) or "exponential" fast substeps (SPEC 2).
@@ -29,6 +32,10 @@ struct IntegratorOptions {
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;
+  // Not a key of [integrator]: limits.max_steps, for the adaptive methods that count
+  // their own steps as they go (mri-adaptive: slow and fast attempts); past it the run
+  // stops with a failure status naming the limit.
+  double max_steps = 1e9;
 };
 
 // Keys of IntegratorOptions that are set (excluding name).

@@ -13,12 +13,35 @@ namespace {
 
 constexpr const char* kDefaultCoupling = "ERK33a";
 constexpr int kDefaultFixedFactor = 4;  // as arkode-mri
-// Slow I controller (Fish & Reynolds' decoupled controller, slow level).
-constexpr double kSlowSafety = 0.85, kSlowMaxGrowth = 10.0, kSlowMinShrink = 0.2;
-// Inner I controller.
-constexpr double kFastSafety = 0.9, kFastMaxGrowth = 5.0, kFastMinShrink = 0.2;
-constexpr int kMaxRejections = 30;  // in a row, either level: then the run fails
-constexpr std::int64_t kMaxInnerSteps = 10'000'000;  // per stage interval
+// Step control as SUNDIALS 7.3+ runs an MRIStep with an ERKStep inner stepper and I
+// controllers (SUNAdaptController_I: k1 = 1, error bias 1, sunadaptcontroller_
+// soderlind.c), read from arkode_adapt.c / arkode_adapt_impl.h (arkAdapt), arkode.c
+// (arkCheckTemporalError, arkCheckConvergence, arkHin) and erkStep_SetDefaults:
+//   eta = clamp(safety (bias e)^(-1/(p+1)), min_cut, etamax),  h' = eta h,
+//   etamax = first_growth on a level's first step, 1 right after an error-test failure,
+//   growth otherwise; from the small_nef-th failure in a row eta <= cut_after_failures;
+//   max_failures failures in a row: the level fails.
+struct StepControl {
+  double safety, growth, first_growth, min_cut, cut_after_failures;
+  int small_nef, max_failures;
+};
+// Slow level: ARKODE's defaults (SAFETY 0.9, GROWTH 20, ETAMX1 1e4, ETAMIN 0.1, ETAMXF
+// 0.3, SMALL_NEF 2, MAXNEF 7); MRIStep keeps them.
+constexpr StepControl kSlowControl{0.9, 20.0, 1e4, 0.1, 0.3, 2, 7};
+// Inner ERK: erkStep_SetDefaults' safety 0.99, growth 25 (etamxf 0.3), the rest ARKODE's.
+constexpr StepControl kFastControl{0.99, 25.0, 1e4, 0.1, 0.3, 2, 7};
+// inner = dirk keeps the controller it was built and measured with (safety 0.9,
+// growth 5, no first-step growth, cut >= 0.2, 30 rejections in a row).
+constexpr StepControl kDirkControl{0.9, 5.0, 5.0, 0.2, 1.0, 1 << 30, 31};
+constexpr double kErrorBias = 1.0;  // SUNAdaptController_I's default
+// An inner failure is recoverable (arkCheckConvergence): the slow step is cut by
+// ETACF = 0.25 and retried, at most MAXNCF = 10 times in a row.
+constexpr double kInnerFailureCut = 0.25;
+constexpr int kMaxInnerFailures = 10;
+constexpr int kMaxRejections = 30;  // dirk's Newton failures in a row
+// Inner steps of one stage solve (ark_test_kpr_mriadapt's ARKodeSetMaxNumSteps on the
+// inner stepper): past it the solve fails, which the slow level retries with H / 4.
+constexpr std::int64_t kMaxInnerSteps = 1'000'000;
 
 std::vector<std::string> CouplingNames() {
   std::vector<std::string> v;
@@ -46,6 +69,57 @@ double StepFactor(double err, int embedding_order, double safety, double min_shr
   if (!std::isfinite(err)) return min_shrink;
   if (err <= 0.0) return max_growth;
   return std::clamp(safety * std::pow(err, -1.0 / (embedding_order + 1)), min_shrink, max_growth);
+}
+
+// SUNDIALS' step factor (see StepControl) from the weighted error of an attempt.
+double Eta(double err, int embedding_order, const StepControl& c, double etamax) {
+  return StepFactor(kErrorBias * err, embedding_order, c.safety, c.min_cut, etamax);
+}
+
+// ARKODE's first step (arkode.c arkHin, arkUpperBoundH0, arkYddNorm; H0_LBFACTOR 100,
+// H0_UBFACTOR 0.1, H0_BIAS 0.5, H0_ITERS 4) from (t0, y0) with f0 = f(t0, y0) toward
+// tout; `tol` holds rtol |y0_i| + atol_i, `rhs(t, y, f)` the ODE's full RHS:
+//   hub = min(0.1 |tout - t0|, 1 / max_i |f0_i| / (0.1 |y0_i| + tol_i)),
+//   hlb = 100 u max(|t0|, |tout|),  hg = sqrt(hlb hub),
+//   repeat (<= 4): ydd = || (f(t0 + hg, y0 + hg f0) - f0) / hg ||_WRMS,
+//     hnew = sqrt(2 / ydd) if ydd hub^2 > 2 else sqrt(hg hub); stop when hnew / hg is
+//     in (1/2, 2) (or fall back to hg when it grows past 2 after the first pass),
+//   h0 = clamp(hnew / 2, hlb, hub).
+template <class State, class Rhs>
+double ArkodeInitialStep(double t0, double tout, const State& y0, const State& f0,
+                         const State& tol, Rhs&& rhs, State& y_work, State& f_work) {
+  const double tdist = std::abs(tout - t0);
+  const double tround = std::numeric_limits<double>::epsilon() * std::max(std::abs(t0), std::abs(tout));
+  if (tdist < 2.0 * tround) return tdist;
+  const double hlb = 100.0 * tround;
+  double hub_inv = 0.0;
+  for (Eigen::Index i = 0; i < y0.size(); ++i)
+    hub_inv = std::max(hub_inv, std::abs(f0[i]) / (0.1 * std::abs(y0[i]) + tol[i]));
+  double hub = 0.1 * tdist;
+  if (hub * hub_inv > 1.0) hub = 1.0 / hub_inv;
+  double hg = std::sqrt(hlb * hub);
+  if (hub < hlb) return hg;
+  double hnew = hg;
+  for (int pass = 1; pass <= 4; ++pass) {
+    y_work = y0 + hg * f0;
+    rhs(t0 + hg, y_work, f_work);
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < y0.size(); ++i) {
+      const double d = (f_work[i] - f0[i]) / hg / tol[i];
+      sum += d * d;
+    }
+    const double ydd = std::sqrt(sum / static_cast<double>(y0.size()));
+    hnew = ydd * hub * hub > 2.0 ? std::sqrt(2.0 / ydd) : std::sqrt(hg * hub);
+    if (pass == 4) break;
+    const double hrat = hnew / hg;
+    if (hrat > 0.5 && hrat < 2.0) break;
+    if (pass > 1 && hrat > 2.0) {
+      hnew = hg;
+      break;
+    }
+    hg = hnew;
+  }
+  return std::clamp(0.5 * hnew, hlb, hub);
 }
 
 }  // namespace
@@ -81,17 +155,25 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   if (o.rtol && !(std::isfinite(*o.rtol) && *o.rtol > 0.0 && *o.rtol < 1.0))
     throw InputError(fmt::format("integrator.rtol: must be in (0, 1) (got {})", *o.rtol));
   if (o.atol) RequirePositive("integrator.atol", o.atol);
-  if (s.controller == MriController::kOff && s.m > 0 && (o.rtol || o.atol))
+  if (o.fast_rtol && !(std::isfinite(*o.fast_rtol) && *o.fast_rtol > 0.0 && *o.fast_rtol < 1.0))
+    throw InputError(fmt::format("integrator.fast_rtol: must be in (0, 1) (got {})", *o.fast_rtol));
+  if (s.controller == MriController::kOff && s.m > 0 && (o.rtol || o.atol || o.fast_rtol))
     throw InputError(fmt::format(
         "integrator.{}: tolerances on a fixed-step run (controller = off with fixed inner "
         "steps m: nothing is controlled; leave out H for the adaptive method)",
-        o.rtol ? "rtol" : "atol"));
+        o.rtol ? "rtol" : (o.atol ? "atol" : "fast_rtol")));
   s.rtol = o.rtol.value_or(s.rtol);
   s.atol = o.atol.value_or(s.atol);
+  s.fast_rtol = o.fast_rtol.value_or(s.rtol);
+  s.max_steps = o.max_steps;
   const bool low_order = s.coupling->order <= 3;
+  // Adaptive erk: SUNDIALS 7.x's default ERK table of the coupling's order (ERKStep
+  // with ARKodeSetOrder(q), as ark_test_kpr_mriadapt runs it): ralston21, bs32, ss43.
+  const char* adaptive_erk = s.coupling->order <= 2 ? "ralston21"
+                             : s.coupling->order == 3 ? "bs32" : "ss43";
   const std::string table = o.inner_table.value_or(
       implicit ? (low_order ? "esdirk32" : "esdirk43")
-               : (s.m > 0 ? (low_order ? "rk3" : "rk4") : (low_order ? "bs32" : "dp54")));
+               : (s.m > 0 ? (low_order ? "rk3" : "rk4") : adaptive_erk));
   s.inner = FindInnerRkTable(table);
   if (s.inner == nullptr || s.inner->implicit != implicit)
     ThrowUnknownChoice(fmt::format("integrator.inner_table (inner = {})", inner), table,
@@ -156,6 +238,9 @@ void MriAdaptive<N>::DoReset(double t0, const State&) {
   have_F0_ = false;
   k0_valid_ = false;
   tolfac_ = 1.0;
+  slow_etamax_ = kSlowControl.first_growth;
+  fatal_ = false;
+  inner_failures_ = 0;
   lu_hg_ = 0.0;
   have_jac_ = jac_fresh_ = newton_failed_ = false;
   steps_since_jac_ = 0;
@@ -196,79 +281,134 @@ bool MriAdaptive<N>::AdvanceFixed(double tout) {
   return true;
 }
 
+// The slow level as ARKODE's step loop (arkode.c): an attempt whose inner solve fails
+// is cut by kInnerFailureCut and retried (arkCheckConvergence), one whose estimate
+// exceeds 1 is rejected with the controller's cut (arkCheckTemporalError).
 template <int N>
 bool MriAdaptive<N>::AdvanceAdaptive(double tout) {
   const int p = cp_.embedding_order;
   auto& stats = this->mutable_stats();
-  bool last_rejected = false;
-  int rejections = 0;
+  int error_failures = 0, inner_failures = 0;
   while (this->t() < tout) {
     const double t = this->t();
-    if (H_next_ <= 0.0) H_next_ = InitialSlowStep(t, this->y(), tout);
+    if (H_next_ <= 0.0) {
+      H_next_ = InitialSlowStep(t, this->y(), tout);
+      slow_etamax_ = kSlowControl.first_growth;
+    }
     // Land on tout exactly; stretch by up to 1 % rather than leave a sliver.
     const bool to_end = t + 1.01 * H_next_ >= tout;
     const double H = to_end ? tout - t : H_next_;
     double err = 0.0;
-    if (!SlowStep(t, H, this->y(), true, err)) return this->Fail(t, this->y(), reason_);
+    if (!SlowStep(t, H, this->y(), true, err)) {
+      if (fatal_) return this->Fail(t, this->y(), reason_);
+      ++inner_failures_;
+      ++stats.convergence_failures;
+      slow_etamax_ = 1.0;
+      if (++inner_failures >= kMaxInnerFailures)
+        return this->Fail(t, this->y(),
+                          fmt::format("the inner solve failed {} times in a row (SUNDIALS' "
+                                      "MAXNCF) down to H = {:.3g}; last: {}",
+                                      inner_failures, H, reason_));
+      H_next_ = kInnerFailureCut * H;
+      continue;
+    }
     if (settings_.controller == MriController::kHtol) UpdateToleranceFactor();
     if (err <= 1.0) {
       const double t_next = to_end ? tout : t + H;
       if (settings_.propagate_embedding) y_new_ = y_hat_;
       std::string reason = this->system().CheckState(t_next, y_new_);
       if (!reason.empty()) return this->Fail(t_next, y_new_, std::move(reason));
-      double factor = StepFactor(err, p, kSlowSafety, kSlowMinShrink, kSlowMaxGrowth);
-      if (last_rejected) factor = std::min(factor, 1.0);
+      const double factor = Eta(err, p, kSlowControl, slow_etamax_);
       // A step cut short to reach tout does not shrink the next proposal.
       H_next_ = to_end && factor >= 1.0 ? std::max(H_next_, H * factor) : H * factor;
+      slow_etamax_ = kSlowControl.growth;
       ++stats.steps_slow;
       have_F0_ = false;
-      last_rejected = false;
-      rejections = 0;
+      error_failures = inner_failures = 0;
       this->set_point(t_next, y_new_);
     } else {
       ++stats.steps_slow_rejected;
       ++stats.error_test_failures;
-      last_rejected = true;
-      H_next_ = H * StepFactor(err, p, kSlowSafety, kSlowMinShrink, 1.0);
-      if (++rejections > kMaxRejections || H_next_ < 1e-14 * std::max(1.0, std::abs(t)))
+      slow_etamax_ = 1.0;
+      if (++error_failures >= kSlowControl.max_failures)
         return this->Fail(t, this->y(),
-                          fmt::format("slow step control failed: {} rejections in a row, "
-                                      "error estimate {:.3g} at H = {:.3g}",
-                                      rejections, err, H));
+                          fmt::format("slow step control failed: {} error test failures in a "
+                                      "row (SUNDIALS' MAXNEF), error estimate {:.3g} at H = {:.3g}",
+                                      error_failures, err, H));
+      double factor = Eta(err, p, kSlowControl, 1.0);
+      if (error_failures >= kSlowControl.small_nef)
+        factor = std::min(factor, kSlowControl.cut_after_failures);
+      H_next_ = H * factor;
+      if (H_next_ < 1e-14 * std::max(1.0, std::abs(t)))
+        return this->Fail(t, this->y(),
+                          fmt::format("slow step control failed: H = {:.3g} at the roundoff of t "
+                                      "(error estimate {:.3g})", H_next_, err));
     }
   }
   return true;
 }
 
-// HTol: the fast error accumulated over the slow attempt, in units of the slow
-// tolerance, steers the fast tolerance factor (I controller of order 0, bias 1.5).
+// Past limits.max_steps (slow and fast attempts of the run) the run stops: a failure
+// the slow level may not retry.
+template <int N>
+bool MriAdaptive<N>::WithinStepLimit(double t) {
+  const auto& st = this->stats();
+  const double attempts = static_cast<double>(st.steps_slow + st.steps_slow_rejected +
+                                              st.steps_fast + st.steps_fast_rejected);
+  if (attempts < settings_.max_steps) return true;
+  fatal_ = true;
+  reason_ = fmt::format("limits.max_steps = {:.3g} reached at t = {} ({} fast and {} slow "
+                        "step attempts; raise [limits] max_steps or loosen the tolerances)",
+                        settings_.max_steps, t, st.steps_fast + st.steps_fast_rejected,
+                        st.steps_slow + st.steps_slow_rejected);
+  return false;
+}
+
+// HTol (SUNAdaptController_MRIHTol as SUNDIALS 7.5.0 has it, sunadaptcontroller_
+// mrihtol.c, with an I controller for the tolerance): the fast error of the slow
+// attempt, accumulated as ARKODE's default ARK_ACCUMERROR_MAX (the largest accepted
+// inner estimate) and put in units of the slow tolerance (times the inner rtol over the
+// slow one, ARKodeGetAccumulatedError's scaling), dsm = tolfac (fast_rtol / rtol) max_k e_k,
+// steers the factor as an order-0 I controller, tolfac' = tolfac / (bias dsm) (bias 1),
+// kept within [tolfac / 20, 20 tolfac] and [1e-5, 1] (inner_max_relch, inner_min_tolfac,
+// inner_max_tolfac defaults).
 template <int N>
 void MriAdaptive<N>::UpdateToleranceFactor() {
-  constexpr double kBias = 1.5, kMaxRelativeChange = 20.0, kMinFactor = 1e-5, kMaxFactor = 1.0;
-  const double dsm = tolfac_ * fast_err_sum_;
-  double next = dsm > 0.0 && std::isfinite(dsm) ? tolfac_ / (kBias * dsm)
+  constexpr double kMaxRelativeChange = 20.0, kMinFactor = 1e-5, kMaxFactor = 1.0;
+  const double dsm = tolfac_ * (settings_.fast_rtol / settings_.rtol) * fast_err_max_;
+  double next = dsm > 0.0 && std::isfinite(dsm) ? tolfac_ / (kErrorBias * std::max(dsm, 1e-10))
                                                  : tolfac_ * kMaxRelativeChange;
   next = std::clamp(next, tolfac_ / kMaxRelativeChange, tolfac_ * kMaxRelativeChange);
   tolfac_ = std::clamp(next, kMinFactor, kMaxFactor);
 }
 
-// Hairer, Norsett & Wanner's starting step (Solving ODEs I, II.4) on fS, order q.
+// ARKODE's first slow step (arkHin on MRIStep's full RHS fS + fF, rtol/atol).
 template <int N>
 double MriAdaptive<N>::InitialSlowStep(double t, const State& y, double tout) {
   const auto& f = this->rhs();
   f.Slow(t, y, F_[0]);
   have_F0_ = true;
-  const double d0 = SlowNorm(y, y), d1 = SlowNorm(F_[0], y);
-  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-  h0 = std::min(h0, tout - t);
-  stage_ = y + h0 * F_[0];
-  f.Slow(t + h0, stage_, y_hat_);
-  v_err_ = y_hat_ - F_[0];
-  const double d2 = SlowNorm(v_err_, y) / h0;
-  const double dmax = std::max(d1, d2);
-  const double h1 = dmax <= 1e-15 ? std::max(1e-6, 1e-3 * h0)
-                                  : std::pow(0.01 / dmax, 1.0 / cp_.order);
-  return std::min({100.0 * h0, h1, tout - t});
+  // F_ is zero on the fast entries and f_fast_ on the slow ones (component partition);
+  // on an additive split both cover the state and add.
+  f.Fast(t, y, f_fast_);
+  v_new_ = F_[0] + f_fast_;
+  for (int i = 0; i < this->dim(); ++i) w_[i] = settings_.rtol * std::abs(y[i]) + settings_.atol;
+  auto full = [&](double tt, const State& yy, State& out) {
+    out.setZero();  // Slow writes the slow entries only
+    f.Slow(tt, yy, out);
+    f.Fast(tt, yy, f_fast_);
+    out += f_fast_;
+  };
+  return std::min(ArkodeInitialStep(t, tout, y, v_new_, w_, full, stage_, y_hat_), tout - t);
+}
+
+// ARKODE's first inner step (arkHin on the forced fast ODE, the inner tolerances).
+template <int N>
+double MriAdaptive<N>::InitialFastStep(double ta, double tb, double span, const State& v) {
+  for (int i = 0; i < this->dim(); ++i)
+    w_[i] = tolfac_ * (settings_.fast_rtol * std::abs(v[i]) + settings_.atol);
+  auto forced = [&](double tt, const State& vv, State& out) { Forced(tt, ta, span, vv, out); };
+  return ArkodeInitialStep(ta, tb, v, K_[0], w_, forced, stage_, v_err_);
 }
 
 template <int N>
@@ -287,6 +427,7 @@ bool MriAdaptive<N>::SlowStep(double t, double H, const State& y, bool estimate,
   const auto& f = this->rhs();
   const int s = cp_.stages;
   fast_err_sum_ = 0.0;
+  fast_err_max_ = 0.0;
   accumulate_ = true;
   z_[0] = y;
   if (!have_F0_) {
@@ -390,7 +531,7 @@ void MriAdaptive<N>::Factor(double hg) {
 template <int N>
 double MriAdaptive<N>::NewtonNorm(const Eigen::VectorXd& d, const State& v) const {
   const bool fixed = settings_.m > 0;
-  const double rtol = fixed ? kFixedNewtonRtol : tolfac_ * settings_.rtol;
+  const double rtol = fixed ? kFixedNewtonRtol : tolfac_ * settings_.fast_rtol;
   const double atol = fixed ? kFixedNewtonAtol : tolfac_ * settings_.atol;
   double sum = 0.0;
   for (Eigen::Index a = 0; a < d.size(); ++a) {
@@ -492,17 +633,25 @@ double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, co
     }
   }
   if (!estimate) return 0.0;
-  // Weighted RMS of h sum_j (b_j - bhat_j) K_j over the fast components.
-  if (fast_index_.empty()) return 0.0;
-  double sum = 0.0;
-  for (int i : fast_index_) {
+  // Weighted RMS of h sum_j (b_j - bhat_j) K_j, over the whole state for erk (the inner
+  // ERKStep's norm: its state is the full vector, the slow entries following the
+  // forcing), over the fast components for dirk (as it was built and measured).
+  const double rtol = tolfac_ * settings_.fast_rtol, atol = tolfac_ * settings_.atol;
+  auto term = [&](int i) {
     double e = 0.0;
     for (int j = 0; j < S; ++j)
       e += (tab_.b[static_cast<size_t>(j)] - tab_.bhat[static_cast<size_t>(j)]) * K_[static_cast<size_t>(j)][i];
-    e *= h / (tolfac_ * (settings_.rtol * std::abs(v[i]) + settings_.atol));
-    sum += e * e;
+    e *= h / (rtol * std::abs(v[i]) + atol);
+    return e * e;
+  };
+  double sum = 0.0;
+  if (implicit_) {
+    for (int i : fast_index_) sum += term(i);
+    return std::sqrt(sum / static_cast<double>(fast_index_.size()));
   }
-  return std::sqrt(sum / static_cast<double>(fast_index_.size()));
+  const int n = this->dim();
+  for (int i = 0; i < n; ++i) sum += term(i);
+  return std::sqrt(sum / n);
 }
 
 template <int N>
@@ -513,6 +662,7 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
   if (settings_.m > 0) {
     // Fixed steps h = H/m from ta, the last one shortened into tb (as ARKStep at a
     // fixed step with a stop time).
+    if (!WithinStepLimit(ta)) return false;
     const double h = H / settings_.m;
     const auto steps = static_cast<std::int64_t>(std::ceil(span / h * (1.0 - 1e-12)));
     for (std::int64_t k = 0; k < steps; ++k) {
@@ -538,13 +688,24 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
     }
     return true;
   }
-  // Adaptive: the I controller on the embedded estimate; the proposal carries over.
+  // Adaptive.  erk: as SUNDIALS' inner ERKStep, reset at every stage solve (ARKodeReset):
+  // a fresh first step (arkHin), first-step growth, kFastControl.  dirk: the proposal
+  // carries over from the previous solve, kDirkControl.
   const int p = tab_.embedding_order;
+  const StepControl& control = implicit_ ? kDirkControl : kFastControl;
   double t = ta;
-  if (h_fast_ <= 0.0) h_fast_ = 0.1 * span;
+  double etamax = control.first_growth;
+  if (!implicit_) {
+    Forced(ta, ta, span, v, K_[0]);
+    k0_valid_ = true;
+    h_fast_ = InitialFastStep(ta, tb, span, v);
+  } else if (h_fast_ <= 0.0) {
+    h_fast_ = 0.1 * span;
+  }
   int rejections = 0;
   std::int64_t steps = 0;
   while (t < tb) {
+    if (!WithinStepLimit(t)) return false;
     const bool to_end = t + 1.01 * h_fast_ >= tb;
     const double h = to_end ? tb - t : h_fast_;
     const double err = InnerStep(t, h, ta, span, v, true);
@@ -565,11 +726,14 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
       v = v_new_;
       if (tab_.fsal) std::swap(K_[0], K_[static_cast<size_t>(tab_.stages - 1)]);
       else k0_valid_ = false;
-      const double factor = StepFactor(err, p, kFastSafety, kFastMinShrink,
-                                       rejections > 0 ? 1.0 : kFastMaxGrowth);
+      const double factor = Eta(err, p, control, etamax);
+      etamax = control.growth;
       h_fast_ = to_end && factor >= 1.0 ? std::max(h_fast_, h * factor) : h * factor;
       ++stats.steps_fast;
-      if (accumulate_) fast_err_sum_ += err;
+      if (accumulate_) {
+        fast_err_sum_ += err;
+        fast_err_max_ = std::max(fast_err_max_, err);
+      }
       rejections = 0;
       if (++steps > kMaxInnerSteps) {
         reason_ = fmt::format("more than {} inner steps in one stage interval at t = {}",
@@ -579,11 +743,19 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
     } else {
       ++stats.steps_fast_rejected;
       ++stats.error_test_failures;
-      h_fast_ = h * StepFactor(std::isfinite(err) ? err : 1e10, p, kFastSafety, kFastMinShrink, 1.0);
-      if (++rejections > kMaxRejections || h_fast_ < 1e-14 * std::max(1.0, std::abs(t))) {
-        reason_ = fmt::format("inner step control failed at t = {}: {} rejections in a row, "
-                              "error estimate {:.3g} at h = {:.3g}",
+      etamax = 1.0;
+      if (++rejections >= control.max_failures) {
+        reason_ = fmt::format("inner step control failed at t = {}: {} error test failures in "
+                              "a row, error estimate {:.3g} at h = {:.3g}",
                               t, rejections, err, h);
+        return false;
+      }
+      double factor = Eta(std::isfinite(err) ? err : 1e10, p, control, 1.0);
+      if (rejections >= control.small_nef) factor = std::min(factor, control.cut_after_failures);
+      h_fast_ = h * factor;
+      if (h_fast_ < 1e-14 * std::max(1.0, std::abs(t))) {
+        reason_ = fmt::format("inner step h = {:.3g} at the roundoff of t = {} (error "
+                              "estimate {:.3g})", h_fast_, t, err);
         return false;
       }
     }

@@ -52,29 +52,35 @@
 // measured error, not at their tolerance.
 //
 // Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
-// infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984): `controller`
-//   decoupled: the slow step by an I controller on e, H' = H min(10, max(0.2, 0.85 e^(-1/(p+1)))),
-//     accepted when e <= 1 (no growth right after a rejection); the fast method keeps
-//     its own control at the same rtol/atol.  The two levels do not exchange anything.
-//   htol: as decoupled for H, and the fast tolerances are tolfac * (rtol, atol) with
-//     the factor adapted after every slow attempt from the fast error accumulated over
-//     it, dsm = tolfac * sum of the accepted inner steps' estimates (in the fast norm),
-//     i.e. in units of the slow tolerance: tolfac' = tolfac / (1.5 dsm) (an I
-//     controller of order 0: the fast error is proportional to its tolerance), kept
-//     within [tolfac / 20, 20 tolfac] and [1e-5, 1] (SUNDIALS 7.2's MRIHTol defaults,
-//     sunadaptcontroller_mrihtol.c).  Acceptance is on the slow estimate alone; tolfac
-//     starts at 1 (the decoupled choice) at every Reset.
+// infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984), as SUNDIALS 7.3+
+// MRIStep runs it (issue 33; constants in mri_adaptive.cc, from arkode_adapt_impl.h,
+// arkode.c, erkStep_SetDefaults): `controller`
+//   decoupled: the slow step by an I controller on e,
+//     H' = H clamp(0.9 e^(-1/(p+1)), 0.1, etamax), etamax = 1e4 on the first step, 1
+//     right after a rejection, 20 otherwise; accepted when e <= 1; from the second
+//     rejection in a row H' <= 0.3 H, the seventh ends the run.  The fast method keeps
+//     its own control at fast_rtol/atol.  The two levels do not exchange anything.
+//   htol: as decoupled for H, and the fast tolerances are tolfac * (fast_rtol, atol)
+//     (SUNAdaptController_MRIHTol of SUNDIALS 7.5.0 with I controllers, bias 1): after
+//     every slow attempt dsm = tolfac (fast_rtol / rtol) max_k e_k over its accepted
+//     inner estimates (ARKODE's default maximum accumulation, in units of the slow
+//     tolerance), tolfac' = tolfac / dsm, kept within [tolfac / 20, 20 tolfac] and
+//     [1e-5, 1].  Acceptance is on the slow estimate alone; tolfac starts at 1 at Reset.
 //   off: fixed slow step H (`H`; output times on its grid), no estimate computed.
-// The first slow step comes from Hairer, Norsett & Wanner's starting-step estimate on fS
-// (Solving ODEs I, II.4), at most the distance to the first output.
+// The first slow step is ARKODE's estimate (arkHin) on the full RHS, at most the
+// distance to the first output.  An inner solve that fails (too many rejections or
+// inner steps, a step at roundoff, a non-finite state) is recoverable: the attempt is
+// cut to H / 4 and retried, ten failures in a row end the run (arkCheckConvergence).
+// limits.max_steps (settings.max_steps) bounds the slow plus fast attempts of a run.
 //
 // Fast method (`inner` = erk): an explicit Runge-Kutta table (`inner_table`) on
-// v' = fF + r_i.  Adaptive (no `m`): an embedded pair, bs32 (Bogacki-Shampine 3(2)) or
-// dp54 (Dormand-Prince 5(4)), both FSAL within a stage interval, with an I controller
-// h' = h min(5, max(0.2, 0.9 e_f^(-1/(p_f+1)))) on the weighted RMS norm of the fast
-// components only (the slow components follow the forcing polynomial, which every table
-// integrates exactly), rtol/atol as the slow level; the last step is shortened into the
-// stage end, and the step size carries over from one stage to the next.
+// v' = fF + r_i.  Adaptive (no `m`): an embedded FSAL pair, by default SUNDIALS 7's
+// ERKStep default of the coupling's order (ralston21, bs32, ss43; or dp54), as a
+// fresh ERKStep per stage interval: ARKODE's initial step estimate, then
+// h' = h clamp(0.99 e_f^(-1/(p_f+1)), 0.1, etamax) with etamax 1e4 on the first step, 1
+// after a rejection, 25 otherwise (<= 0.3 from the second rejection in a row, seven end
+// the solve), e_f the weighted RMS over the whole state at tolfac (fast_rtol, atol);
+// the last step is shortened into the stage end.
 // Fixed (`m` given): steps h = H/m from each stage start, the last one shortened into
 // the stage end, ceil(dc_i m) steps per stage: with control off this is what MRIStep
 // 6.4.1 does with an ARKStep inner stepper at fixed step H/m, so (coupling, H, m,
@@ -136,6 +142,8 @@ struct MriAdaptiveSettings {
   double H = 0.0;  // controller off: the fixed slow step
   int m = 0;       // > 0: fixed inner steps h = H/m; 0: adaptive inner method
   double rtol = 1e-6, atol = 1e-10;
+  double fast_rtol = 1e-6;  // the fast level's rtol (`fast_rtol`, default rtol)
+  double max_steps = 1e9;   // limits.max_steps: slow plus fast step attempts of a run
   // Tests only: advance with the embedded solution instead of y_{n+1}, to measure the
   // embedding's order at a fixed step.
   bool propagate_embedding = false;
@@ -160,6 +168,9 @@ class MriAdaptive final : public Integrator<N> {
   const MriAdaptiveSettings& settings() const { return settings_; }
   // The fast tolerance factor (htol; 1 otherwise).
   double tolerance_factor() const { return tolfac_; }
+  // Slow step attempts given up because the inner solve failed (then retried with
+  // H / 4, as SUNDIALS' MRIStep; also counted in stats().convergence_failures).
+  std::int64_t inner_failures() const { return inner_failures_; }
 
  private:
   void DoReset(double t0, const State& y0) override;
@@ -191,6 +202,11 @@ class MriAdaptive final : public Integrator<N> {
   void Factor(double hg);
   double NewtonNorm(const Eigen::VectorXd& d, const State& v) const;
   double InitialSlowStep(double t, const State& y, double tout);
+  // ARKODE's first inner step (arkHin) on the forced fast ODE over [ta, tb] from v
+  // (K_[0] holds its derivative there).
+  double InitialFastStep(double ta, double tb, double span, const State& v);
+  // Stops the run (not recoverable) when the run's step attempts pass limits.max_steps.
+  bool WithinStepLimit(double t);
   void UpdateToleranceFactor();
   double SlowNorm(const State& x, const State& scale_from) const;
 
@@ -211,6 +227,10 @@ class MriAdaptive final : public Integrator<N> {
   bool k0_valid_ = false;   // K_[0] holds the forced fF at the inner step's start
   double tolfac_ = 1.0;     // fast tolerances = tolfac_ * (rtol, atol)
   double fast_err_sum_ = 0.0;  // accepted inner estimates of the current slow attempt
+  double fast_err_max_ = 0.0;  // their maximum (SUNDIALS' ARK_ACCUMERROR_MAX, htol)
+  double slow_etamax_ = 0.0;   // the slow step's growth bound for the next update
+  bool fatal_ = false;         // the last failure may not be retried (max_steps)
+  std::int64_t inner_failures_ = 0;
   bool accumulate_ = true;     // false during the embedding's extra fast solve
   // inner = dirk: the Jacobian, its fast block, the Newton matrix and its LU, the
   // residual and update on the fast entries (sized at construction), the entries

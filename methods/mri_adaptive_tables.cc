@@ -144,6 +144,50 @@ InnerRkTable Bs32() {
   return t;
 }
 
+// SUNDIALS 7.x's default order-2 ERK table (ERKSTEP_DEFAULT_2 = ARKODE_RALSTON_3_1_2,
+// arkode_butcher_erk.def; Ralston, Math. Comp. 16 (1962) 431-437): Ralston's 2-stage
+// method made FSAL by a third stage at c = 1 (A's last row = b), with the embedding
+// d = (5/37, 2/3, 22/111) of order 1.
+InnerRkTable Ralston21() {
+  InnerRkTable t;
+  t.name = "ralston21";
+  t.order = 2;
+  t.embedding_order = 1;
+  t.stages = 3;
+  t.fsal = true;
+  t.c = {0.0, 2.0 / 3.0, 1.0};
+  t.A[1][0] = 2.0 / 3.0;
+  t.A[2][0] = 0.25;
+  t.A[2][1] = 0.75;
+  t.b = {0.25, 0.75, 0.0};
+  t.bhat = {5.0 / 37.0, 2.0 / 3.0, 22.0 / 111.0};
+  return t;
+}
+
+// SUNDIALS 7.x's default order-4 ERK table (ERKSTEP_DEFAULT_4 =
+// ARKODE_SOFRONIOU_SPALETTA_5_3_4; Sofroniou & Spaletta, Optim. Methods Softw. 19
+// (2004) 381-400): 4 stages and a fifth at c = 1 for the FSAL embedding of order 3.
+InnerRkTable Ss43() {
+  InnerRkTable t;
+  t.name = "ss43";
+  t.order = 4;
+  t.embedding_order = 3;
+  t.stages = 5;
+  t.fsal = true;
+  t.c = {0.0, 0.4, 0.6, 1.0, 1.0};
+  t.A[1][0] = 0.4;
+  t.A[2][0] = -3.0 / 20.0;
+  t.A[2][1] = 0.75;
+  t.A[3][0] = 19.0 / 44.0;
+  t.A[3][1] = -15.0 / 44.0;
+  t.A[3][2] = 10.0 / 11.0;
+  t.b = {11.0 / 72.0, 25.0 / 72.0, 25.0 / 72.0, 11.0 / 72.0, 0.0};
+  for (int j = 0; j < 4; ++j) t.A[4][j] = t.b[j];
+  t.bhat = {1251515.0 / 8970912.0, 3710105.0 / 8970912.0, 2519695.0 / 8970912.0,
+            61105.0 / 8970912.0, 119041.0 / 747576.0};
+  return t;
+}
+
 // Dormand & Prince's 5(4) pair (J. Comput. Appl. Math. 6 (1980) 19-26), FSAL; SUNDIALS'
 // ARKODE_DORMAND_PRINCE_7_4_5.
 InnerRkTable Dp54() {
@@ -236,8 +280,8 @@ const std::vector<MriGarkCoupling>& MriGarkCouplings() {
 }
 
 const std::vector<InnerRkTable>& InnerRkTables() {
-  static const std::vector<InnerRkTable> tables = {Rk3(), Rk4(), Bs32(), Dp54(),
-                                                   Esdirk32(), Esdirk43()};
+  static const std::vector<InnerRkTable> tables = {
+      Rk3(), Rk4(), Ralston21(), Bs32(), Ss43(), Dp54(), Esdirk32(), Esdirk43()};
   return tables;
 }
 

@@ -4,7 +4,8 @@
 // Plain data, checked by tests/mri_adaptive_test.cc against SUNDIALS 6.4.1 (the method
 // rows of ERK33a and ERK45a; ERK22b's rows against MRIStepCoupling_MIStoMRI of the
 // Heun-Euler table; the inner tables against ARKodeButcherTable_LoadERK and
-// ARKodeButcherTable_LoadDIRK).
+// ARKodeButcherTable_LoadDIRK; ralston21 and ss43, SUNDIALS 7.x's default order-2 and
+// order-4 ERK tables, are not in 6.4.1: their order conditions are checked instead).
 
 #include <array>
 #include <string>
@@ -43,7 +44,7 @@ struct MriGarkCoupling {
 // a stage with A_ii != 0 is solved by Newton; methods/mri_adaptive.h, inner = dirk).
 struct InnerRkTable {
   static constexpr int kMaxStages = 7;
-  std::string name;          // "rk3", "rk4", "bs32", "dp54"; implicit: "esdirk32", "esdirk43"
+  std::string name;  // "rk3", "rk4", "ralston21", "bs32", "ss43", "dp54"; implicit: "esdirk32", "esdirk43"
   int order = 0;             // of b
   int embedding_order = 0;   // of bhat; 0: no embedding (fixed step only)
   int stages = 0;

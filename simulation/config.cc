@@ -70,8 +70,8 @@ const std::vector<std::string> kTopLevelKeys = {
     "airframe", "controller", "initial", "integrator", "limits", "model", "output_dt",
     "params",   "partition",  "reference", "scenario", "t_final"};
 const std::vector<std::string> kIntegratorKeys = {
-    "atol", "controller", "coupling", "fast_step", "h", "H", "inner", "inner_table",
-    "linear_solver", "m", "method", "name", "path", "rtol", "table"};
+    "atol", "controller", "coupling", "fast_rtol", "fast_step", "h", "H", "inner",
+    "inner_table", "linear_solver", "m", "method", "name", "path", "rtol", "table"};
 const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
@@ -136,6 +136,7 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "m") o.m = ReadInteger(value, field, 1);
     else if (k == "rtol") o.rtol = ReadNumber(value, field);
     else if (k == "atol") o.atol = ReadNumber(value, field);
+    else if (k == "fast_rtol") o.fast_rtol = ReadNumber(value, field);
     else if (k == "table") o.table = ReadString(value, field);
     else if (k == "coupling") o.coupling = ReadString(value, field);
     else if (k == "inner_table") o.inner_table = ReadString(value, field);
@@ -559,6 +560,7 @@ Config ParseConfig(const Registry& registry, const toml::table& table,
   }
   c.integrator = ReadIntegrator(table);
   c.integrator.dense_budget_bytes = c.limits.max_dense_jacobian;
+  c.integrator.max_steps = c.limits.max_steps;
   ReadModelTables(table, info, c);
   c.reference = ReadNumberTable(table, "reference",
                                 info.capabilities.reference ? kReferenceKeys : std::vector<std::string>{});

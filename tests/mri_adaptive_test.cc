@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
 #include <arkode/arkode_butcher_dirk.h>
 #include <arkode/arkode_butcher_erk.h>
 #include <arkode/arkode_mristep.h>
@@ -94,6 +97,81 @@ TEST(MriAdaptiveTables, InnerPairsEqualSundialsErkTables) {
       for (int j = 0; j < t.stages; ++j) EXPECT_NEAR(t.A[i][j], b->A[i][j], 1e-14) << name;
     }
     ARKodeButcherTable_Free(b);
+  }
+}
+
+// SUNDIALS 7.x's default order-2 and order-4 ERK tables (ralston21 = ARKODE_RALSTON_3_1_2,
+// ss43 = ARKODE_SOFRONIOU_SPALETTA_5_3_4) are not in 6.4.1: their Butcher order
+// conditions, to the order and no further, with FSAL rows.
+TEST(MriAdaptiveTables, Sundials7DefaultErkTablesHaveTheirOrders) {
+  // Residuals of the conditions of order 1..4 for weights w over a table.
+  auto residuals = [](const InnerRkTable& t, const std::array<double, InnerRkTable::kMaxStages>& w,
+                      int order) {
+    const int S = t.stages;
+    std::vector<double> c(S), Ac(S, 0.0), Ac2(S, 0.0), AAc(S, 0.0);
+    for (int i = 0; i < S; ++i) c[i] = t.c[i];
+    for (int i = 0; i < S; ++i)
+      for (int j = 0; j < S; ++j) Ac[i] += t.A[i][j] * c[j], Ac2[i] += t.A[i][j] * c[j] * c[j];
+    for (int i = 0; i < S; ++i)
+      for (int j = 0; j < S; ++j) AAc[i] += t.A[i][j] * Ac[j];
+    auto sum = [&](auto term, double exact) {
+      double v = 0.0;
+      for (int i = 0; i < S; ++i) v += w[i] * term(i);
+      return std::abs(v - exact);
+    };
+    std::vector<double> r;
+    r.push_back(sum([](int) { return 1.0; }, 1.0));
+    if (order >= 2) r.push_back(sum([&](int i) { return c[i]; }, 0.5));
+    if (order >= 3) {
+      r.push_back(sum([&](int i) { return c[i] * c[i]; }, 1.0 / 3.0));
+      r.push_back(sum([&](int i) { return Ac[i]; }, 1.0 / 6.0));
+    }
+    if (order >= 4) {
+      r.push_back(sum([&](int i) { return c[i] * c[i] * c[i]; }, 0.25));
+      r.push_back(sum([&](int i) { return c[i] * Ac[i]; }, 0.125));
+      r.push_back(sum([&](int i) { return Ac2[i]; }, 1.0 / 12.0));
+      r.push_back(sum([&](int i) { return AAc[i]; }, 1.0 / 24.0));
+    }
+    return r;
+  };
+  auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  for (const char* name : {"ralston21", "ss43"}) {
+    const InnerRkTable& t = *FindInnerRkTable(name);
+    ASSERT_FALSE(t.implicit) << name;
+    for (int i = 0; i < t.stages; ++i) {
+      double row = 0.0;
+      for (int j = 0; j < i; ++j) row += t.A[i][j];
+      EXPECT_NEAR(row, t.c[i], 1e-15) << name << " row " << i;
+      for (int j = i; j < t.stages; ++j) EXPECT_EQ(t.A[i][j], 0.0) << name;
+    }
+    EXPECT_TRUE(t.fsal) << name;
+    for (int j = 0; j < t.stages; ++j) EXPECT_EQ(t.A[t.stages - 1][j], t.b[j]) << name;
+    EXPECT_LT(max_of(residuals(t, t.b, t.order)), 1e-15) << name;
+    EXPECT_LT(max_of(residuals(t, t.bhat, t.embedding_order)), 1e-15) << name << " embedding";
+    EXPECT_GT(max_of(residuals(t, t.bhat, t.embedding_order + 1)), 1e-3) << name << " embedding";
+    if (t.order < 4) {
+      EXPECT_GT(max_of(residuals(t, t.b, t.order + 1)), 1e-3) << name;
+    }
+  }
+  EXPECT_EQ(FindInnerRkTable("ralston21")->order, 2);
+  EXPECT_EQ(FindInnerRkTable("ss43")->order, 4);
+}
+
+// The adaptive inner table by the coupling's order, as SUNDIALS 7.x's ERKStep with
+// ARKodeSetOrder(q); fast_rtol defaults to rtol.
+TEST(MriAdaptiveTables, AdaptiveInnerDefaultsAreSundials7ErkDefaultsByOrder) {
+  const std::pair<const char*, const char*> expected[] = {
+      {"ERK22b", "ralston21"}, {"ERK33a", "bs32"}, {"ERK45a", "ss43"}};
+  for (const auto& [coupling, table] : expected) {
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.coupling = coupling;
+    o.rtol = 1e-5;
+    const MriAdaptiveSettings s = ParseMriAdaptive(o);
+    EXPECT_EQ(s.inner->name, table) << coupling;
+    EXPECT_EQ(s.fast_rtol, 1e-5) << coupling;
+    o.fast_rtol = 1e-7;
+    EXPECT_EQ(ParseMriAdaptive(o).fast_rtol, 1e-7) << coupling;
   }
 }
 
@@ -222,9 +300,11 @@ double Slope(const std::vector<double>& tol, const std::vector<double>& err) {
 
 const std::vector<double> kTolerances = {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
 
-// Both controllers; htol also moves the fast tolerance factor (below 1 where the fast
-// error accumulated over a slow step's inner steps exceeds the slow tolerance, as with
-// bs32; dp54's few inner steps leave it at its maximum 1).
+// Both controllers; htol also moves the fast tolerance factor.  Since issue 33 it is
+// MRIHTol with SUNDIALS' defaults (the fast error accumulated as the maximum inner
+// estimate, bias 1): on kpr that never asks for a tighter fast tolerance, so the factor
+// stays above 1/2 (before, the sum of the inner estimates with bias 1.5 tightened it
+// below 1/2 with bs32; the issue found SUNDIALS leaves it as it is).
 TEST(MriAdaptive, ErrorIsProportionalToToleranceOnKpr) {
   bool htol_tightened = false;
   for (const char* controller : {"decoupled", "htol"})
@@ -258,7 +338,7 @@ TEST(MriAdaptive, ErrorIsProportionalToToleranceOnKpr) {
       for (size_t k = 0; k < err.size(); ++k)
         EXPECT_LT(err[k], 100 * kTolerances[k]) << "tol " << kTolerances[k];
     }
-  EXPECT_TRUE(htol_tightened);
+  EXPECT_FALSE(htol_tightened);
 }
 
 TEST(MriAdaptive, ErrorIsProportionalToToleranceOnQuadrotorRotors) {
@@ -668,6 +748,34 @@ TEST(MriAdaptive, BadOptionsAreOneLineErrorsNamingTheFieldAndChoices) {
   o.H = 0.01;
   EXPECT_NE(error_of(o).find("integrator.H"), std::string::npos) << error_of(o);
   for (const auto& e : {error_of(o)}) EXPECT_EQ(e.find('\n'), std::string::npos);
+  o = {};
+  o.fast_rtol = 2.0;
+  EXPECT_NE(error_of(o).find("integrator.fast_rtol: must be in (0, 1)"), std::string::npos)
+      << error_of(o);
+}
+
+// Issue 37 item 7: limits.max_steps counts the inner steps too; a run that would pass it
+// stops with a failure status naming the limit (before: 5.3e6 fast steps per 0.01 s at
+// tau_m = 1e-9 went unbounded).
+TEST(MriAdaptive, MaxStepsCountsTheFastStepsAndStopsTheRun) {
+  IntegratorOptions o;
+  o.name = "mri-adaptive";
+  o.rtol = o.atol = 1e-8;
+  o.max_steps = 2000;
+  auto integrator = MakeIntegrator<2>(o, Kpr(), KprSplit());
+  integrator->Reset(0.0, Kpr().Exact(0.0));
+  EXPECT_FALSE(integrator->AdvanceTo(2.0));
+  const RunStats& s = integrator->stats();
+  EXPECT_NE(integrator->status().reason.find("limits.max_steps = 2e+03 reached"), std::string::npos)
+      << integrator->status().reason;
+  EXPECT_EQ(s.steps_slow + s.steps_slow_rejected + s.steps_fast + s.steps_fast_rejected, 2000);
+  EXPECT_GT(s.steps_fast, 10 * s.steps_slow) << "the fast steps are what is counted";
+  EXPECT_LT(integrator->t(), 2.0);
+  // The same run without the limit finishes.
+  o.max_steps = 1e9;
+  auto free_run = MakeIntegrator<2>(o, Kpr(), KprSplit());
+  free_run->Reset(0.0, Kpr().Exact(0.0));
+  EXPECT_TRUE(free_run->AdvanceTo(2.0)) << free_run->status().reason;
 }
 
 }  // namespace
