@@ -54,6 +54,56 @@ KprSystem::State KprSystem::Exact(double t) const {
   return State(std::sqrt(1.0 + f.r), f.v_true);
 }
 
+namespace {
+struct KprChirpForcing {
+  double r, rdot, s, sdot;
+};
+KprChirpForcing ChirpForcing(const KprChirpParams& p, double t) {
+  const double d = t - 2.0, E = std::exp(-d * d);
+  const double phase = p.omega * t * (1.0 + E);
+  return {std::cos(t), -std::sin(t), std::cos(phase),
+          -std::sin(phase) * p.omega * (1.0 + E * (1.0 - 2.0 * t * d))};
+}
+}  // namespace
+
+void KprChirpSystem::Evaluate(double t, const State& y, const ComponentSet& which_set,
+                              State& dydt) const {
+  const ComponentMask which = which_set.low();  // a fixed-size model: one word
+  const KprChirpForcing f = ChirpForcing(p_, t);
+  const double u = y[0], v = y[1];
+  const double a = (-2.0 + u * u - f.r) / (2.0 * u);
+  const double b = (-2.0 + v * v - f.s) / (2.0 * v);
+  if (which & Bit(0)) dydt[0] = p_.G * a + p_.e * b + f.rdot / (2.0 * u);
+  if (which & Bit(1)) dydt[1] = p_.e * a - b + f.sdot / (2.0 * v);
+}
+
+void KprChirpSystem::EvaluateJacobian(double t, const State& y, Jacobian& jac) const {
+  // da/du = 1 - (u^2 - r - 2)/(2u^2), db/dv = 1 - (v^2 - s - 2)/(2v^2), as the example's Jn.
+  const KprChirpForcing f = ChirpForcing(p_, t);
+  const double u = y[0], v = y[1];
+  const double da = 1.0 - (u * u - f.r - 2.0) / (2.0 * u * u);
+  const double db = 1.0 - (v * v - f.s - 2.0) / (2.0 * v * v);
+  jac(0, 0) = p_.G * da - f.rdot / (2.0 * u * u);
+  jac(0, 1) = p_.e * db;
+  jac(1, 0) = p_.e * da;
+  jac(1, 1) = -db - f.sdot / (2.0 * v * v);
+}
+
+void KprChirpExplicitPart::Evaluate(double t, const Vector<2>& y, Vector<2>& g) const {
+  g[0] = -std::sin(t) / (2.0 * y[0]);
+  g[1] = 0.0;
+}
+
+void KprChirpExplicitPart::Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const {
+  jac.setZero();
+  jac(0, 0) = std::sin(t) / (2.0 * y[0] * y[0]);
+}
+
+KprChirpSystem::State KprChirpSystem::Exact(double t) const {
+  const KprChirpForcing f = ChirpForcing(p_, t);
+  return State(std::sqrt(2.0 + f.r), std::sqrt(2.0 + f.s));
+}
+
 void Linear2System::Evaluate(double, const State& y, const ComponentSet& which_set,
                              State& dydt) const {
   const ComponentMask which = which_set.low();  // a fixed-size model: one word

@@ -48,6 +48,48 @@ class KprSystem final : public OdeSystem<2> {
   KprExplicitPart explicit_part_;
 };
 
+// The KPR adaptivity test of SUNDIALS' MRI-adaptivity work, exactly as
+// test/unit_tests/arkode/CXX_serial/ark_test_kpr_mriadapt.cpp (SUNDIALS 7.2+):
+//   r = cos t,  s = cos(omega t (1 + exp(-(t - 2)^2)))  (a chirp: the fast frequency
+//   rises to 2 omega around t = 2),
+//   a = (-2 + u^2 - r)/(2u),  b = (-2 + v^2 - s)/(2v),
+//   slow: u' = G a + e b + r'(t)/(2u)
+//   fast: v' = e a - b + s'(t)/(2v),
+//   s'(t) = -omega sin(omega t (1 + E)) (1 + E (1 - 2 t (t - 2))),  E = exp(-(t - 2)^2).
+// Analytic solution u = sqrt(2 + r), v = sqrt(2 + s) (a = b = 0 on it).  The example
+// runs t in [0, 5] with G = -100 and e = 5 (its script's es = ef = 5), omega = 50 and
+// 500.  States (u, v), fast = {v}.
+struct KprChirpParams {
+  double G = -100.0;
+  double e = 5.0;
+  double omega = 50.0;
+};
+
+inline constexpr std::array<std::string_view, 2> kKprChirpStateNames = {"u", "v"};
+
+// The example's fse = r'(t)/(2u): the explicit part of its IMEX split.
+class KprChirpExplicitPart final : public ImexExplicitPart<2> {
+ public:
+  ComponentSet components() const override { return Bit(0); }
+  void Evaluate(double t, const Vector<2>& y, Vector<2>& g) const override;
+  void Jacobian(double t, const Vector<2>& y, Matrix<2>& jac) const override;
+};
+
+class KprChirpSystem final : public OdeSystem<2> {
+ public:
+  explicit KprChirpSystem(const KprChirpParams& p) : p_(p) {}
+  const ImexExplicitPart<2>* imex_explicit_part() const override { return &explicit_part_; }
+  void Evaluate(double t, const State& y, const ComponentSet& which,
+                State& dydt) const override;
+  void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
+  State Exact(double t) const;
+  const KprChirpParams& params() const { return p_; }
+
+ private:
+  KprChirpParams p_;
+  KprChirpExplicitPart explicit_part_;
+};
+
 // Linear 2x2 test problem x' = a x + b z, z' = c x + d z (fast = {x}), solved exactly
 // by the matrix exponential.  Defaults give a stiff-ish fast x (a = -20) weakly
 // coupled to a slow z (d = -1).

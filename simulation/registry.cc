@@ -183,6 +183,35 @@ ModelInfo KprModel() {
   return m;
 }
 
+// --- The KPR adaptivity test of SUNDIALS (ark_test_kpr_mriadapt.cpp) ---------------
+ModelInfo KprChirpModel() {
+  ModelInfo m;
+  m.name = "kpr-chirp";
+  m.capabilities = {.imex_split = true};
+  m.description = "KPR with a chirped fast forcing, SUNDIALS' MRI-adaptivity test "
+                  "(ark_test_kpr_mriadapt.cpp); exact";
+  m.state_names = StringsOf(kKprChirpStateNames);
+  const KprChirpParams d;
+  m.params = {{"G", d.G}, {"e", d.e}, {"omega", d.omega}};
+  m.partitions = {{"none", {}}, {"split", {"v"}}};
+  m.default_partition = "split";
+  m.scenarios = {{.name = "chirp",
+                  .description = "t in [0, 5], outputs every 0.25 as the SUNDIALS test",
+                  .output_dt = 0.25}};
+  m.default_scenario = "chirp";
+  auto params_of = [](const ProblemSpec& s) {
+    return KprChirpParams{Get(s.params, "G"), Get(s.params, "e"), Get(s.params, "omega")};
+  };
+  m.default_initial = [params_of](const ProblemSpec& s) -> Eigen::VectorXd {
+    return KprChirpSystem(params_of(s)).Exact(s.t0);
+  };
+  m.build = [params_of](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    auto sys = std::make_shared<KprChirpSystem>(params_of(s));
+    return std::make_unique<TypedProblem<2>>(s, sys, [sys](double t) { return sys->Exact(t); });
+  };
+  return m;
+}
+
 // --- linear2 ------------------------------------------------------------------------
 ModelInfo Linear2Model() {
   ModelInfo m;
@@ -361,6 +390,7 @@ Registry Registry::BuiltIn() {
   // Models (sorted).
   r.AddModel(BrusselatorModel());
   r.AddModel(KprModel());
+  r.AddModel(KprChirpModel());
   r.AddModel(Linear2Model());
   r.AddModel(QuadrotorModel());
   r.AddModel(RotorsModel());
