@@ -89,7 +89,7 @@ ResultFile::ResultFile(std::filesystem::path path) : path_(std::move(path)) {
   struct stat info {};
   const bool special = ::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode);
   if (special && S_ISDIR(info.st_mode))
-    throw WriteError(fmt::format("cannot write {}: is a directory", path_.string()));
+    throw WriteError(fmt::format("cannot write {}: is a directory", EchoValue(path_.string())));
   const std::lock_guard lock(PendingMutex());
   if (special) {
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
@@ -121,7 +121,7 @@ void ResultFile::Discard() noexcept {
 }
 
 void ResultFile::Fail(int error) {
-  const std::string message = fmt::format("cannot write {}: {}", path_.string(), std::strerror(error));
+  const std::string message = fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error));
   Discard();
   throw WriteError(message);
 }
@@ -149,7 +149,7 @@ void ResultFile::Commit() {
     const std::lock_guard lock(PendingMutex());
     if (!temporary_.empty()) ::unlink(temporary_.c_str());
     Pending().erase(temporary_.string());
-    throw WriteError(fmt::format("cannot write {}: {}", path_.string(), std::strerror(error)));
+    throw WriteError(fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error)));
   }
   fd_ = -1;
   if (temporary_.empty()) return;
@@ -158,7 +158,7 @@ void ResultFile::Commit() {
   if (::rename(temporary_.c_str(), path_.c_str()) != 0) {
     const int error = errno;
     ::unlink(temporary_.c_str());
-    throw WriteError(fmt::format("cannot write {}: {}", path_.string(), std::strerror(error)));
+    throw WriteError(fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error)));
   }
 }
 
@@ -178,7 +178,7 @@ void AbandonPendingResultFiles() noexcept {
 
 void LockResultsDirectory(const std::filesystem::path& dir) {
   if (!parallel::IsRoot()) return;
-  const std::string shown = EscapeControl(dir.string());
+  const std::string shown = EchoValue(dir.string());
   std::error_code error;
   if (std::filesystem::exists(dir, error) && !std::filesystem::is_directory(dir, error))
     throw InputError(fmt::format("--out {}: is a file, not a results directory", shown));

@@ -339,7 +339,7 @@ toml::table ParseTomlAsciiOnly(const std::string& text, std::string_view source)
 }
 
 toml::table ParseConfigText(const std::string& text, const std::string& source) {
-  const std::string shown = EscapeControl(source);
+  const std::string shown = EchoValue(source);
   try {
     return ParseTomlAsciiOnly(text, source);
   } catch (const toml::parse_error& e) {
@@ -355,7 +355,7 @@ toml::table ParseConfigText(const std::string& text, const std::string& source) 
 }
 
 toml::table ReadConfigFile(const std::string& path, std::uintmax_t max_bytes) {
-  const std::string shown = EscapeControl(path);
+  const std::string shown = EchoValue(path);
   if (path.empty())
     throw InputError("--config: empty path (name a TOML file, or leave --config out for the "
                      "defaults)");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <string>
 
 #include "core/errors.h"
 
@@ -19,11 +20,20 @@ double CoresOnline() {
 
 // Doubles, not integers, throughout: a product like 1e300 / 1e-12 must compare with a
 // limit without overflowing (SPEC 6.5: whole-number checks never overflow).
+// Shown with 3 significant digits, unless that makes the two look equal (issue 37:
+// "1e+07 rows > limits.max_output_rows = 1e+07" for 10000001): then, whole numbers, both
+// as integers.
+bool WholeNumber(double v) { return std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15; }
+
 void Require(double value, const std::string& what, const char* unit, const char* key,
              double limit) {
-  if (!(value <= limit))  // also refuses NaN
-    throw InputError(fmt::format("{} = {:.3g} {} > limits.{} = {:.3g}", what, value, unit, key,
+  if (value <= limit) return;  // (NaN is refused too)
+  if (WholeNumber(value) && WholeNumber(limit) &&
+      fmt::format("{:.3g}", value) == fmt::format("{:.3g}", limit))
+    throw InputError(fmt::format("{} = {:.0f} {} > limits.{} = {:.0f}", what, value, unit, key,
                                  limit));
+  throw InputError(fmt::format("{} = {:.3g} {} > limits.{} = {:.3g}", what, value, unit, key,
+                               limit));
 }
 
 }  // namespace

@@ -485,18 +485,45 @@ void RunAdviseStudy(StudyContext& ctx) {
                             ? ctx.config
                             : ParseStudyConfig(ctx.registry,
                                                LoadConfigTable(std::nullopt, {"model=" + o.model}));
+  // Another model's base run is checked as the config's own is (its grid, steps, limits).
+  if (o.model != ctx.config.model) CheckStudyInputs(ctx.registry, config, {}, ctx.quick);
   if (ctx.check_only) return;
   ctx.meta["resolved"] = s.resolved();
   const Advice advice = Compute(ctx.registry, o, config, ctx.progress, ctx.meta);
   WriteAdviceCsv(ctx.out_dir / "advice.csv", advice);
 }
 
+// The model's configuration from --set, checked as simulate and study check theirs
+// (issue 37): a `model` other than --model's and any integrator key (advise chooses the
+// integrators itself, so they would be ignored) are refused; then the base run, the
+// [limits] and every study table present (CheckStudyInputs, which also checks an
+// [advise] table by advise's own rules), before any work.
+Config AdviseConfig(const Registry& registry, const AdviseOptions& o) {
+  toml::table table = LoadConfigTable(std::nullopt, o.sets);
+  if (const toml::node* model = table.get("model")) {
+    const std::optional<std::string> name = model->value<std::string>();
+    if (!name || *name != o.model)
+      throw InputError(fmt::format(
+          "--set model: advise runs the model of --model ('{}'), not '{}' (give the model once, "
+          "as --model)", EchoValue(o.model),
+          name ? EchoValue(*name) : std::string("a non-string value")));
+  }
+  if (const toml::node* integrator = table.get("integrator")) {
+    std::string key = "integrator";
+    if (const toml::table* t = integrator->as_table(); t && !t->empty())
+      key += "." + std::string(t->begin()->first.str());
+    throw InputError(fmt::format("{}: not used by advise (it sweeps every integrator of the "
+                                 "catalog itself; remove the key)", EchoValue(key)));
+  }
+  table.insert_or_assign("model", o.model);
+  const Config config = ParseStudyConfig(registry, table);
+  CheckStudyInputs(registry, config, {}, /*quick=*/false);
+  return config;
+}
+
 Advice Advise(const Registry& registry, const AdviseOptions& o) {
   CheckOptions(registry, o, "--");
-  std::vector<std::string> sets = o.sets;
-  sets.push_back("model=" + o.model);
-  const Config config = ParseStudyConfig(registry, LoadConfigTable(std::nullopt, sets));
-  BuildProblem(registry, config);  // a bad --set fails here, before any work
+  const Config config = AdviseConfig(registry, o);
   Progress progress(o.quiet);
   if (o.out_dir.empty()) {
     nlohmann::json meta;

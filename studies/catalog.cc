@@ -87,10 +87,32 @@ void CheckBaseRun(const Registry& registry, const Config& config) {
   problem->Grid(problem->output_dt(), run->macro_step());
 }
 
+// The studies that run a model of their own, whatever the config's (the crossover over
+// tau_m of the rotors' model, the swarm's scaling, the control application's quadrotor).
+struct OwnModel {
+  const char* study;
+  const char* model;
+};
+constexpr OwnModel kOwnModels[] = {
+    {"crossover", "quadrotor-rotors"}, {"scale", "swarm"}, {"control", "quadrotor"}};
+
+// A study run by name with a `model` the config sets and it does not run is refused
+// (issue 37: `study crossover --set model=brusselator` ran quadrotor-rotors with exit 0).
+// `study all` runs them anyway, each noting the model it ran.
+void RefuseModelNotRun(const Config& config, const std::vector<const StudyInfo*>& todo) {
+  if (todo.size() != 1 || !config.table.get("model")) return;
+  for (const OwnModel& own : kOwnModels)
+    if (todo.front()->name == own.study && config.model != own.model)
+      throw InputError(fmt::format("model: study {} runs model {} only (got '{}'; leave model "
+                                   "out, or set it to {})", own.study, own.model,
+                                   EchoValue(config.model), own.model));
+}
+
 }  // namespace
 
 void CheckStudyInputs(const Registry& registry, const Config& config,
                       const std::vector<const StudyInfo*>& todo, bool quick) {
+  RefuseModelNotRun(config, todo);
   CheckBaseRun(registry, config);
   for (const auto& study : StudyCatalog()) {
     const bool runs = std::find(todo.begin(), todo.end(), &study) != todo.end();

@@ -208,6 +208,69 @@ const std::vector<Reproducer>& ReproducersOfIssue26() {
   return table;
 }
 
+// The reproducers of issue 37 that need no file: advise checked as simulate and study
+// are (the base run, [limits], unused keys, its own table, --out), a study refusing a
+// model it does not run, and messages that cut echoed input and print integer limits
+// as integers.  All are refused before any work.
+const std::vector<Reproducer>& ReproducersOfIssue37() {
+  static const std::vector<Reproducer> table = {
+      {"advise --model quadrotor --error 1e-3 --set model=kpr", 2,
+       "--set model: advise runs the model of --model ('quadrotor'), not 'kpr'"},
+      {"advise --model quadrotor --error 1e-3 --set integrator.name=rk4", 2,
+       "integrator.name: not used by advise"},
+      {"advise --model quadrotor --error 1e-3 --set integrator.h=5", 2,
+       "integrator.h: not used by advise"},
+      {"advise --model quadrotor --error 1e-3 --set advise.error=-1", 2,
+       "advise.error: must be a number in (0, 10) (got -1)"},
+      {"advise --model quadrotor --error 1e-3 --set advise.budget=0", 2,
+       "advise.budget: must be seconds in [1, 86400] (got 0)"},
+      {"advise --model quadrotor --error 1e-3 --set t_final=1e12", 2,
+       "(t_final - t0) / output_dt + 1 = 1e+14 rows > limits.max_output_rows = 1e+07"},
+      {"advise --model quadrotor --error 1e-3 --set t_final=1e6", 2,
+       "rows > limits.max_output_rows = 1e+07"},
+      {"advise --model quadrotor --error 1e-3 --set limits.max_steps=0", 2,
+       "limits.max_steps: must be in [1, 1e15]"},
+      {"advise --model quadrotor --error 1e-3 --set stablity.m=1", 2,
+       "config key: unknown value 'stablity'"},
+      {"study advise --quick --set t_final=1e12", 2, "rows > limits.max_output_rows = 1e+07"},
+      {"study advise --quick --set advise.model=linear2 --set advise.error=0", 2,
+       "advise.error: must be a number in (0, 10) (got 0)"},
+      {"advise --model quadrotor --error ''", 2, "--error: empty (give a target error, e.g. 1e-3)"},
+      {"advise --model quadrotor --error 1e-3 --out /etc/passwd", 2,
+       "--out /etc/passwd: is a file, not a results directory"},
+      {"advise --model quadrotor --error 1e-3 --out ''", 2,
+       "--out: must name a results directory (got an empty path)"},
+      {"study crossover --quick --set model=brusselator", 2,
+       "model: study crossover runs model quadrotor-rotors only (got 'brusselator'"},
+      {"study scale --quick --set model=kpr", 2, "model: study scale runs model swarm only"},
+      {"study control --quick --set model=linear2", 2, "model: study control runs model quadrotor only"},
+      {"simulate --set t_final=100000", 2,
+       "(t_final - t0) / output_dt + 1 = 10000001 rows > limits.max_output_rows = 10000000"},
+      {"simulate --set limits.max_steps=1e8 --set integrator.h=4.99999e-8", 2,
+       "steps > limits.max_steps = 1e+08"},
+      {"simulate --config \"$(printf '%03000d' 0).toml\"", 2, "0 ... (2805 more): cannot read"},
+      {"simulate --out \"$(printf '%03000d' 0)/x.csv\"", 1, "0 ... (2806 more): File name too long"},
+      {"study eigen --out \"$(printf '%03000d' 0)\"", 1, "0 ... (2800 more): File name too long"},
+      {"advise --model linear2 --error 1e-3 --out \"$(printf '%03000d' 0)\"", 1,
+       "0 ... (2800 more): File name too long"},
+      {"report --results \"$(printf '%03000d' 0)\"", 1, "0 ... (2800 more): File name too long"},
+  };
+  return table;
+}
+
+TEST(Robustness, EveryReproducerOfIssue37EndsWithItsExitCodeAndOneLine) {
+  TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  for (const auto& r : ReproducersOfIssue37()) {
+    const auto got = RunCli(r.args);
+    ExpectOneLine(r, got);
+    EXPECT_LT(got.output.size(), 600u) << r.args;  // no echo of 3000 characters
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "results"));  // refused before any study
+  std::filesystem::current_path(cwd);
+}
+
 TEST(Robustness, EveryReproducerOfIssue26EndsWithItsExitCodeAndOneLine) {
   TempDir dir;
   const auto cwd = std::filesystem::current_path();
