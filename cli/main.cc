@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -42,6 +43,25 @@
 
 namespace quadmr {
 namespace {
+
+// The end of the run is one lock (EndOfRun) shared by the main thread and the signal
+// thread: whichever takes it first ends the process.  A signal taken before the main
+// thread has its answer therefore always ends with 128 + the signal, never with the
+// answer and exit 0 (issue 37: an early SIGINT into advise printed "no integrator
+// reached the target" with exit 0).
+std::mutex& EndOfRun() {
+  static std::mutex m;
+  return m;
+}
+
+// The main thread's end: once it holds the lock, a later signal waits for the exit.
+// When the signal thread took it first, this blocks until that thread ends the process.
+int EndRun(int exit_code) {
+  static bool ended = false;  // (only the main thread calls this)
+  if (!ended) EndOfRun().lock();  // never unlocked: the process ends right after
+  ended = true;
+  return exit_code;
+}
 
 std::string Join(const std::vector<std::string>& v, const char* sep = ", ") {
   return fmt::format("{}", fmt::join(v, sep));
@@ -139,6 +159,13 @@ Config LoadConfig(const Registry& registry, const std::string& path,
 
 void RequireOutPath(const std::string& path, const char* what) {
   if (path.empty()) throw InputError(fmt::format("--out: must name {} (got an empty path)", what));
+}
+
+// study and advise write DIR/NAME/: DIR must be a folder or not yet exist.
+void RequireResultsDirectory(const std::string& path) {
+  RequireOutPath(path, "a results directory");
+  if (std::filesystem::exists(path) && !std::filesystem::is_directory(path))
+    throw InputError(fmt::format("--out {}: is a file, not a results directory", EchoValue(path)));
 }
 
 // (append, not operator+ on std::string: GCC 12 gives a false -Wrestrict on the
@@ -259,7 +286,7 @@ int Simulate(const Registry& registry, const std::string& config_path,
   RequireOutPath(out_path, "a CSV file or - for standard output");
   if (out_path != "-" && std::filesystem::is_directory(out_path))
     throw InputError(fmt::format("--out {}: is a directory; simulate writes one CSV file (name "
-                                 "a file, or - for standard output)", EscapeControl(out_path)));
+                                 "a file, or - for standard output)", EchoValue(out_path)));
   const Config config = LoadConfig(registry, config_path, sets);
   if (output_kind != "auto" && output_kind != "states" && output_kind != "summary")
     ThrowUnknownChoice("--output", output_kind, {"auto", "states", "summary"});
@@ -304,17 +331,14 @@ int Simulate(const Registry& registry, const std::string& config_path,
 
 int Study(const Registry& registry, const std::string& name, const std::string& config_path,
           const std::vector<std::string>& sets, const std::string& out_dir, bool quick) {
-  RequireOutPath(out_dir, "a results directory");
-  if (std::filesystem::exists(out_dir) && !std::filesystem::is_directory(out_dir))
-    throw InputError(fmt::format("--out {}: is a file, not a results directory",
-                                 EscapeControl(out_dir)));
+  RequireResultsDirectory(out_dir);
   const std::vector<const StudyInfo*> todo = StudiesNamed(name);
   const Config config = LoadConfig(registry, config_path, sets);
   Progress progress;
   const std::vector<std::string> failed = RunStudies(registry, config, todo, out_dir, quick, progress);
   if (parallel::IsRoot())
     std::cerr << fmt::format("quadmr study: results in {}\n",
-                             EscapeControl(std::filesystem::absolute(out_dir).string()));
+                             EchoValue(std::filesystem::absolute(out_dir).string()));
   if (!failed.empty()) {
     if (parallel::IsRoot()) std::cerr << "quadmr study: failed: " << Join(failed) << "\n";
     return 1;
@@ -324,14 +348,15 @@ int Study(const Registry& registry, const std::string& name, const std::string& 
 
 // `quadmr advise`: the answer on stdout, the files in DIR/advise/.
 int Advise(const Registry& registry, AdviseOptions options, const std::string& out_dir) {
-  RequireOutPath(out_dir, "a results directory");
+  RequireResultsDirectory(out_dir);
   options.out_dir = out_dir;
   const Advice advice = quadmr::Advise(registry, options);
+  EndRun(0);  // the answer is printed only when no signal came first
   if (parallel::IsRoot()) {
     std::cout << advice.answer << "\n";
     std::cerr << fmt::format("quadmr advise: {:.1f} s of a {:g} s budget; results in {}\n",
                              advice.elapsed_s, options.budget_s,
-                             EscapeControl(std::filesystem::absolute(out_dir).string()));
+                             EchoValue(std::filesystem::absolute(out_dir).string()));
   }
   return 0;
 }
@@ -341,7 +366,7 @@ int Advise(const Registry& registry, AdviseOptions options, const std::string& o
 // waits for it to end (cli/child_process.h): 130/143, and no page written afterwards.
 int Report(const std::string& results, const std::string& out) {
   if (!std::filesystem::is_directory(results))
-    throw InputError(fmt::format("--results: no results directory '{}'", EscapeControl(results)));
+    throw InputError(fmt::format("--results: no results directory '{}'", EchoValue(results)));
   RequireOutPath(out, "a report directory");
   const std::string script = std::string(QUADMR_SOURCE_DIR) + "/report/make_report.py";
   try {
@@ -361,6 +386,14 @@ int Report(const std::string& results, const std::string& out) {
 // with no status written (issue 26: SIGTERM under mpirun left no meta.json).  Under
 // mpirun the other ranks wait for rank 0 to end before they do (LetRootEndFirst).
 void HandleInterruptsInOneThread() {
+  // A SIGINT or SIGTERM ignored by inheritance (a script's background job, nohup's
+  // parent) would be discarded before sigwait sees it, so the run could not be stopped:
+  // back to the default, which sigwait below replaces.  (An ignored SIGHUP stays
+  // ignored: that is what nohup asks for.)
+  for (const int s : {SIGINT, SIGTERM}) {
+    struct sigaction old {};
+    if (sigaction(s, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) std::signal(s, SIG_DFL);
+  }
   sigset_t signals;
   sigemptyset(&signals);
   for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&signals, s);
@@ -368,6 +401,7 @@ void HandleInterruptsInOneThread() {
   std::thread([signals] {
     int signal_number = 0;
     if (sigwait(&signals, &signal_number) != 0) return;
+    EndOfRun().lock();  // (blocks for good once the main thread is ending)
     InterruptStudyInProgress(signal_number);
     AbandonPendingResultFiles();
     const char* message = signal_number == SIGINT    ? "quadmr: interrupted (SIGINT)\n"
@@ -403,7 +437,7 @@ int ParseError(CLI::App& app, const CLI::ParseError& e) {
   return 2;
 }
 
-int main(int argc, char** argv) {
+int RunCommand(int argc, char** argv) {
   using namespace quadmr;
   if (RunsWork(argc, argv)) HandleInterruptsInOneThread();  // before MPI's threads start
   // Under mpirun, MPI for the whole run (SPEC 6.4); without it, nothing.
@@ -443,7 +477,14 @@ int main(int argc, char** argv) {
       "advise", "the cheapest integrator for a model at a target error, at equal accuracy");
   advise->add_option("--model", advise_options.model, "a registered model (quadmr list)")
       ->required();
-  advise->add_option("--error", advise_options.error, "target error (a fraction)")->required();
+  advise->add_option("--error", advise_options.error, "target error (a fraction)")
+      ->required()
+      ->check(CLI::Validator(
+          [](const std::string& v) {  // (CLI11 reads an empty value as 0)
+            return v.empty() ? std::string("empty (give a target error, e.g. 1e-3)")
+                             : std::string();
+          },
+          "", "non-empty"));
   advise->add_option("--metric", advise_options.metric,
                      "e_pos | global (default: e_pos where the model has position states)");
   advise->add_option("--budget", advise_options.budget_s, "seconds for the whole run")
@@ -487,9 +528,18 @@ int main(int argc, char** argv) {
     // (Every rank meets the same error; rank 0 says it.)
     if (parallel::IsRoot()) std::cerr << "quadmr: " << EscapeControl(e.what()) << "\n";
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Its what() holds the whole path (issue 37: a 3000-character --out echoed whole):
+    // the path cut at 200 characters, and the system's reason.
+    if (parallel::IsRoot())
+      std::cerr << "quadmr: error: " << EchoValue(e.path1().string()) << ": " << e.code().message()
+                << "\n";
+    return 1;
   } catch (const std::exception& e) {
     if (parallel::IsRoot()) std::cerr << "quadmr: error: " << EscapeControl(e.what()) << "\n";
     return 1;
   }
   return 0;
 }
+
+int main(int argc, char** argv) { return quadmr::EndRun(RunCommand(argc, argv)); }

@@ -358,10 +358,15 @@ TEST(RobustnessFiles, AStudyOnAFullDiskLeavesNoOkAndNoIncompleteFile) {
     EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
 }
 
-// Starts `quadmr ARGS...` with its output into `log`; returns its pid.
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+// Starts `quadmr ARGS...` with its output into `log`; returns its pid.  With
+// `ignoring`, SIGINT and SIGTERM start ignored, as in a script's background job.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log, bool ignoring = false) {
   const pid_t pid = fork();
   if (pid == 0) {
+    if (ignoring) {
+      signal(SIGINT, SIG_IGN);
+      signal(SIGTERM, SIG_IGN);
+    }
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
@@ -441,6 +446,63 @@ TEST(RobustnessSignals, SighupAndSigquitMarkTheStudyInterrupted) {
     EXPECT_EQ(nlohmann::json::parse(meta).value("signal", ""), name);
     EXPECT_TRUE(Partials(study).empty()) << name;
   }
+}
+
+// An inherited SIG_IGN (issue 37: a script's background job) no longer hides SIGINT or
+// SIGTERM: the study ends with 130/143 and is marked interrupted.
+TEST(RobustnessSignals, AnInheritedSigIgnDoesNotHideTheSignal) {
+  for (const int signal_number : {SIGTERM, SIGINT}) {
+    TempDir dir;
+    const auto study = dir.path() / "stability";
+    const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"),
+                            /*ignoring=*/true);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!std::filesystem::exists(study) && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(std::filesystem::exists(study));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << signal_number;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + signal_number);
+    EXPECT_EQ(Status(study / "meta.json"), "interrupted");
+  }
+}
+
+// A signal at any time into advise (issue 37: 4-15 ms in gave exit 0, status ok and "no
+// integrator reached the target"): ended by the signal (before main, its default action)
+// or with 128 + the signal, never an answer on stdout, never a meta.json saying ok.
+TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
+  int k = 0;
+  for (const int delay_ms : {0, 5, 10, 20, 40, 80, 160}) {
+    const int signal_number = ++k % 2 ? SIGINT : SIGTERM;
+    TempDir dir;
+    const pid_t pid = Spawn({"advise", "--model", "linear2", "--error", "1e-3", "--budget", "1",
+                             "--out", dir.path().string()}, dir.file("log"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const bool by_signal = WIFSIGNALED(status) && WTERMSIG(status) == signal_number;
+    const bool exited = WIFEXITED(status) && WEXITSTATUS(status) == 128 + signal_number;
+    std::ifstream log(dir.file("log"));
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_TRUE(by_signal || exited) << delay_ms << " ms: status " << status << "\n" << text;
+    EXPECT_EQ(text.find("linear2 at global"), std::string::npos) << delay_ms << " ms\n" << text;
+    EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok") << delay_ms << " ms";
+  }
+}
+
+// advise --out on a full disk: exit 1 naming the file, no "ok" left (issue 37: rc 0).
+TEST(RobustnessFiles, AdviseOnAFullDiskIsExitOneNamingTheFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "3000");
+  const auto r = RunCli("advise --model linear2 --error 1e-3 --budget 1 --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("advise/advice.csv: No space left on device"), std::string::npos)
+      << r.output;
+  EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok");
 }
 
 // Two runs into one --out (issue 26): the second is refused in one line while the first
