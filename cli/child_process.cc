@@ -24,12 +24,13 @@ namespace {
 // process-directed signal goes to any thread that does not block it.  A handler runs
 // whichever thread takes the signal; kill() is async-signal-safe.
 volatile sig_atomic_t g_child = 0;     // the child's pid once started
-volatile sig_atomic_t g_received = 0;  // the signal forwarded (SIGINT or SIGTERM), or 0
+volatile sig_atomic_t g_received = 0;  // the signal forwarded, or 0
 
+// The signal itself goes to the child, so each ends with its own code (130, 143, 129,
+// 131; issue 37: SIGHUP and SIGQUIT were forwarded as SIGTERM and ended with 143).
 extern "C" void ForwardToChild(int signal_number) {
-  const int forward = signal_number == SIGINT ? SIGINT : SIGTERM;
-  if (g_received == 0) g_received = forward;
-  if (g_child > 0) kill(static_cast<pid_t>(g_child), forward);
+  if (g_received == 0) g_received = signal_number;
+  if (g_child > 0) kill(static_cast<pid_t>(g_child), signal_number);
 }
 
 constexpr int kForwarded[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};

@@ -15,7 +15,7 @@ import sys
 def _quiet_exit(signum, frame):
     # A signal while numpy/matplotlib load (a second or more): nothing written yet, so
     # end at once, without a KeyboardInterrupt traceback; page.main installs the real handler.
-    os._exit(130 if signum == signal.SIGINT else 143)
+    os._exit(128 + signum)  # 130, 143, 129 (SIGHUP), 131 (SIGQUIT), as quadmr (SPEC 6.5)
 
 
 for _s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT):

@@ -169,6 +169,39 @@ class StatusTest(PageCase):
                    {"status": "ok", "settings": {"files": {"runs.csv": "setting,...", "gone.csv": "a,b"}}})
         self.assertEqual(self.status("control"), "its meta.json lists gone.csv, which is missing")
 
+    def test_a_duplicate_key_in_meta_json_does_not_vouch(self):
+        # Issue 37: two "status" keys vouched for the study by the last one.
+        meta = os.path.join(self.results, "crossover", "meta.json")
+        with open(meta, "w") as f:
+            f.write('{"study": "crossover", "status": "failed", "status": "ok"}\n')
+        self.assertEqual(self.status("crossover"), 'its meta.json cannot be read (the key "status" appears '
+                                                   'twice in one object)')
+        self.assertEqual(Results(self.results).meta("crossover"), {})
+        # A duplicate in a results JSON file is damage of that file too.
+        with open(os.path.join(self.results, "crossover", "summary.json"), "w") as f:
+            f.write('{"a": 1, "a": 2}\n')
+        res = Results(self.results)
+        with self.assertRaises(Exception):
+            res.json("crossover", "summary.json")
+        self.assertIn("appears twice", str(res.damage["crossover"]["summary.json"]))
+
+
+class UnwrittenFileTest(PageCase):
+    def test_a_file_the_report_cannot_write_is_exit_one_naming_it(self):
+        # Issue 37: on a full disk results/advice.csv was not written and the exit code was 0.
+        # A folder in its place refuses the rename even to root.
+        os.mkdir(os.path.join(self.results, "advice.csv"))
+        self.touch_meta()
+        err, outs = io.StringIO(), io.StringIO()
+        from reportcase import placeholder_figures
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(outs), placeholder_figures():
+            code = page.main(["--results", self.results, "--out", self.out])
+        self.assertEqual(code, 1, err.getvalue())
+        self.assertIn("report written to", outs.getvalue())  # the page itself is there
+        last = err.getvalue().strip().splitlines()[-1]
+        self.assertTrue(last.startswith("make_report: 1 file(s) could not be written: %s" % os.path.join(
+            self.results, "advice.csv")), last)
+
 
 class DamagedPageTest(PageCase):
     """Each kind of damage in its own study of one results folder, one page: the note at the

@@ -207,5 +207,97 @@ class MutationTest(unittest.TestCase):
                 self.assertIn(expect, [w for w, _ in damage], "case %d %s: %s" % (case, name, damage))
 
 
+# The damage to a row behind "What we found" (issue 37): the crossover's headline rows
+# (bands.csv, error and time_us, verdict multirate: the "Multirate pays ... by 2x" sentence).
+FINDING_DAMAGE = [("factor", ""), ("factor", "1e999"), ("factor", "-2.0"), ("factor", "0"), ("factor", "1e300"),
+                  ("factor", "eighty"), ("tau_m", "-0.002"), ("tau_m", "0"), ("best_multirate_cost", "-500"),
+                  ("extra", "x"), ("comma", None)]
+FINDING_CASES = 8  # reports built (two sections each); every kind is checked on the table
+
+
+class FindingsMutationTest(unittest.TestCase):
+    """A damaged row behind a finding removes the sentence it fed, with the note."""
+
+    SENTENCE = "Multirate pays: it beats the best single-rate method"
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="quadmr_findings_mutation_")
+        cls.clean = os.path.join(cls.tmp, "clean")
+        synthetic_results(cls.clean)
+        with open(os.path.join(cls.clean, "crossover", "bands.csv"), newline="") as f:
+            cls.text = f.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, True)
+
+    def mutate(self, rng, kind, value):
+        lines = self.text.splitlines(True)
+        header = next(csv.reader([lines[0]]))
+        behind = [i for i, ln in enumerate(lines[1:], 1)
+                  if ",error,time_us," in ln and ",multirate," in ln]
+        i = rng.choice(behind)
+        cells = next(csv.reader([lines[i].rstrip("\n")]))
+        if kind == "extra":
+            cells.append(value)
+        elif kind == "comma":  # a comma decimal: one field more
+            cells[header.index("factor")] = cells[header.index("factor")].replace(".", ",")
+        else:
+            cells[header.index(kind)] = value
+        lines[i] = join(cells, "\n")
+        return "".join(lines), i + 1
+
+    def test_every_kind_of_damage_flags_its_row(self):
+        rng = random.Random(SEED + 37)
+        for kind, value in FINDING_DAMAGE:
+            text, line = self.mutate(rng, kind, value)
+            tbl = Table.parse(text, "crossover/bands.csv")
+            self.assertIn(line, [ln for ln, _ in tbl.damaged], (kind, value, tbl.damaged))
+
+    def test_a_damaged_row_behind_the_findings_removes_its_sentence(self):
+        import re
+        from reportcase import placeholder_figures
+        from quadmr_report import page
+        from quadmr_report.core import Report
+        from quadmr_report.sections.findings import part_findings
+        with open(os.path.join(page.HERE, "paper_data.json")) as f:
+            paper = json.load(f)
+
+        def findings_and_crossover(results):
+            """The two sections alone (the whole page takes seconds): the crossover's, which
+            leaves the finding in rep.facts, and "What we found"."""
+            for study in os.listdir(results):  # meta.json newer than the files (not stale)
+                meta = os.path.join(results, study, "meta.json")
+                if os.path.isfile(meta):
+                    os.utime(meta)
+            rep = Report(Results(results), os.path.join(self.tmp, "out"), paper)
+            os.makedirs(rep.out, exist_ok=True)
+            with placeholder_figures():
+                rep.section(*next(s for s in page.SECTIONS if s[0] == "crossover"))
+                rep.section("findings", "What we found", "", [part_findings])
+
+            def text(sec):
+                return " ".join(re.sub(r"<[^>]+>", " ", page.render_section(sec)[0]).split())
+            by_id = {sec.sid: sec for sec in rep.sections}
+            return text(by_id["findings"]), text(by_id["crossover"])
+
+        found, _ = findings_and_crossover(self.clean)
+        self.assertIn(self.SENTENCE, found)  # the clean page has it: its absence below means something
+        rng = random.Random(SEED + 38)
+        for case in range(FINDING_CASES):
+            kind, value = rng.choice(FINDING_DAMAGE)
+            text, line = self.mutate(rng, kind, value)
+            results = os.path.join(self.tmp, "case%d" % case)
+            shutil.copytree(self.clean, results)
+            with open(os.path.join(results, "crossover", "bands.csv"), "w", newline="") as f:
+                f.write(text)
+            found, crossover = findings_and_crossover(results)
+            self.assertNotIn(self.SENTENCE, found, (case, kind, value))
+            self.assertIn("results/crossover/bands.csv: 1 damaged row left out of this page (line %d" % line,
+                          crossover, (case, kind, value))
+            shutil.rmtree(results)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -57,7 +57,9 @@ class SignalTest(unittest.TestCase):
         self.assertEqual(left, [])
 
     def test_sigterm_and_sigint_end_the_report_within_a_second(self):
-        for signum, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
+        # 128 + the signal, SIGHUP and SIGQUIT too (issue 37: they ended with 143, "SIGTERM").
+        for signum, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130), (signal.SIGHUP, 129),
+                             (signal.SIGQUIT, 131)):
             out = os.path.join(self.tmp, "out_%d" % signum)
             # At work: the first results file is copied beside the page (data/).
             rc, seconds, err = self.interrupt(
@@ -73,7 +75,7 @@ class SignalTest(unittest.TestCase):
 
     @unittest.skipUnless(os.environ.get("QUADMR_CLI"), "QUADMR_CLI (the built quadmr) not set")
     def test_quadmr_report_forwards_the_signal_and_waits_for_the_report(self):
-        for signum, code in ((signal.SIGTERM, 143), (signal.SIGHUP, 143)):
+        for signum, code in ((signal.SIGTERM, 143), (signal.SIGHUP, 129)):
             out = os.path.join(self.tmp, "cli_%d" % signum)
             rc, seconds, err = self.interrupt(
                 [os.environ["QUADMR_CLI"], "report", "--results", self.results, "--out", out],

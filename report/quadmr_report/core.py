@@ -113,6 +113,13 @@ class Report:
         self.appendix_figures = {}  # section id -> figure fragments drawn on the appendix page
         self.appendix_subsections = {}  # section id -> [(title, html)] moved there by the page
         self.current = None  # the section whose parts are running
+        self.unwritten = []  # files that could not be written ("path (why)")
+
+    def unwritable(self, path, exc):
+        """A file the report could not write: said, and the exit code is 1 (issue 37: a
+        full disk left results/advice.csv unwritten with exit 0)."""
+        self.unwritten.append("%s (%s)" % (path, getattr(exc, "strerror", None) or exc))
+        self.warn("could not write %s (%s)" % (path, exc))
 
     def warn(self, line):
         line = one_line(line)
@@ -186,6 +193,9 @@ class Report:
         except Exception as exc:  # a malformed file must not cost the whole page
             if self.strict:
                 raise
+            if isinstance(exc, OSError):  # a figure or a copy the disk refused: the exit code says so
+                self.unwritten.append("%s (%s)" % (exc.filename or "a file of section " + sec.sid,
+                                                   exc.strerror or exc))
             msg = "could not draw %s (%s: %s)" % (part.__name__.replace("part_", ""), type(exc).__name__, one_line(exc, 200))
             if sec.sid in RUN:
                 msg += "; check results/%s or rerun `%s`" % (sec.sid, RUN[sec.sid])
@@ -227,7 +237,7 @@ class Report:
                 os.makedirs(os.path.dirname(dest), exist_ok=True)
                 replace_atomically(dest, lambda tmp: shutil.copy2(src, tmp))
         except OSError as exc:
-            self.warn("could not copy %s beside the page (%s)" % (src, exc))
+            self.unwritable(dest, exc)
         return Raw('<a href="%s"><code>%s</code></a>' % (html.escape(rel), esc(label)))
 
     def figure(self, fig, name, caption, appendix=False):

@@ -14,6 +14,22 @@ import numpy as np
 from .common import RUN, to_float
 
 
+def _no_duplicate_keys(pairs):
+    """object_pairs_hook: a key twice in one object is damage, not its last value (issue 37:
+    a meta.json with two "status" keys vouched for its study by the last one)."""
+    obj = {}
+    for k, v in pairs:
+        if k in obj:
+            raise ValueError("the key %s appears twice in one object" % json.dumps(k)[:80])
+        obj[k] = v
+    return obj
+
+
+def load_json(f):
+    """json.load, refusing duplicate keys (ValueError)."""
+    return json.load(f, object_pairs_hook=_no_duplicate_keys)
+
+
 class ResultProblem(Exception):
     """A results file is missing or unusable; the page shows `message` in place of the part."""
 
@@ -57,6 +73,22 @@ FINITE = {
     "crossover/separation.csv": ("tau_m", "t", "separation"),
     "scale/runs.csv": ("N", "wall_s", "us_per_vehicle_step", "ms_per_vehicle", "rhs_evals_per_vehicle"),
     "scale/precision.csv": ("N", "parameter", "error", "e_pos", "time_us", "time_us_median", "rhs_evals"),
+}
+# Columns whose numbers must be positive and plausible where the writer put a number
+# (issue 37: a factor of -1.53 or 1e300, or a tau_m of -0.002, reached "What we found"):
+# (lowest, highest) with the lowest excluded; "nan" (a band not reached) stays a value, an
+# empty cell, inf or a number outside the range is a damaged row.  A cost factor is a
+# ratio of two measured costs: beyond 1e9 it is not a measurement.
+_FACTOR = (0.0, 1e9)
+_COST = (0.0, 1e15)
+POSITIVE = {
+    "crossover/bands.csv": {"tau_m": (0.0, 1e3), "separation": (0.0, 1e15), "error_target": (0.0, 1e3),
+                            "factor": _FACTOR, "factor_ci95_low": _FACTOR, "factor_ci95_high": _FACTOR,
+                            "dominance_factor": _FACTOR, "dominance_factor_ci95_low": _FACTOR,
+                            "dominance_factor_ci95_high": _FACTOR, "best_single_cost": _COST,
+                            "best_multirate_cost": _COST},
+    "crossover/points.csv": {"tau_m": (0.0, 1e3)},
+    "crossover/separation.csv": {"tau_m": (0.0, 1e3)},
 }
 # Columns where +inf is a value, not damage: rho of a step that blows up (SPEC 6.3).
 PLUS_INF = {"stability/rho.csv": ("rho",), "stability/region.csv": ("rho",)}
@@ -171,6 +203,7 @@ class Table:
             return bad
         finite = FINITE.get(name, ())
         plus_inf = PLUS_INF.get(name, ())
+        positive = POSITIVE.get(name, {})
         status = data.get("status")
         for c in columns:
             if c in TEXT_COLUMNS:
@@ -192,6 +225,15 @@ class Table:
             for i in sorted(words):
                 what = "is empty" if cells[i].strip() == "" else "= '%s' is not a number" % _short(cells[i])
                 bad.setdefault(lines[i], "%s %s" % (c, what))
+            if c in positive:
+                low, high = positive[c]
+                for i, (v, x) in enumerate(zip(cells, vals)):
+                    if i in words or (status is not None and status[i].strip().lower() not in OK_STATUS):
+                        continue
+                    if v.strip() == "":
+                        bad.setdefault(lines[i], "%s is empty" % c)
+                    elif not math.isnan(x) and not (low < x <= high):
+                        bad.setdefault(lines[i], "%s = '%s' is not a number in (%g, %g]" % (c, _short(v), low, high))
             if not must:
                 continue
             nonfinite = ~np.isfinite(vals)
@@ -357,7 +399,7 @@ class Results:
     def meta(self, study):
         try:
             with open(self.path(study, "meta.json")) as f:
-                meta = json.load(f)
+                meta = load_json(f)
             return meta if isinstance(meta, dict) else {}
         except (OSError, ValueError):
             return {}
@@ -387,7 +429,7 @@ class Results:
         else:
             try:
                 with open(meta, encoding="utf-8") as f:
-                    obj = json.load(f)
+                    obj = load_json(f)
                 if not isinstance(obj, dict):
                     raise ValueError("not a JSON object")
             except (OSError, ValueError) as exc:
@@ -447,7 +489,7 @@ class Results:
         path = self._locate(study, name)
         try:
             with open(path, encoding="utf-8") as f:
-                obj = json.load(f)
+                obj = load_json(f)
             found = scrub_json(obj)
         except (OSError, ValueError, RecursionError) as exc:  # (nested too deep for Python)
             self._record(study, name, [("the file", "cannot be read (%s)" % _short(exc, 120))])

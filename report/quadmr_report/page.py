@@ -258,8 +258,9 @@ def build(results_dir, out_dir, svg=False, strict=False):
     return path, rep
 
 
-# SIGINT ends the report with 130, SIGTERM with 143; SIGHUP and SIGQUIT like SIGTERM.
-SIGNALS = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGHUP: 143, signal.SIGQUIT: 143}
+# 128 + the signal, as quadmr itself (SPEC 6.5): SIGINT 130, SIGTERM 143, SIGHUP 129,
+# SIGQUIT 131 (issue 37: SIGHUP and SIGQUIT ended with 143 and "SIGTERM").
+SIGNALS = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGHUP: 129, signal.SIGQUIT: 131}
 
 
 def on_signal(signum, frame):
@@ -271,7 +272,7 @@ def on_signal(signum, frame):
             os.remove(tmp)
         except OSError:
             pass
-    name = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM", signal.SIGHUP: "SIGHUP"}.get(signum, "SIGQUIT")
+    name = signal.Signals(signum).name if signum in SIGNALS else "signal %d" % signum
     msg = "make_report: interrupted (%s); the page was not written\n" % name
     try:
         os.write(2, msg.encode())
@@ -297,7 +298,7 @@ def main(argv=None):
     ap.add_argument("--strict", action="store_true", help="raise on unexpected errors instead of noting them (for tests)")
     args = ap.parse_args(argv)
     try:
-        path, _ = build(args.results, args.out, args.svg, args.strict)
+        path, rep = build(args.results, args.out, args.svg, args.strict)
     except BadOut as exc:
         print("make_report: %s" % one_line(exc), file=sys.stderr)
         return 2
@@ -310,6 +311,10 @@ def main(argv=None):
         print("make_report: internal error (%s: %s)" % (type(exc).__name__, one_line(exc, 200)), file=sys.stderr)
         return 1
     print("report written to %s" % path)
+    if rep.unwritten:  # the page is there, but not every file it writes (exit 1, SPEC 6.5)
+        print("make_report: %d file(s) could not be written: %s" % (
+            len(rep.unwritten), one_line("; ".join(rep.unwritten), 400)), file=sys.stderr)
+        return 1
     return 0
 
 

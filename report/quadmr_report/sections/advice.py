@@ -330,7 +330,7 @@ def part_advice(rep, sec):
     try:
         write_csv(path, rows)
     except OSError as exc:  # a read-only results folder: the page still has the table
-        rep.warn("could not write %s (%s)" % (path, exc))
+        rep.unwritable(path, exc)
     write_csv(os.path.join(rep.out, "data", "advice.csv"), rows)
     if not rows:
         sec.problem("No study with accuracy data (work-precision, crossover, scale) is in these results: run "
