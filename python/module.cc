@@ -70,7 +70,17 @@ void Append(toml::array& array, py::handle value, const std::string& field) {
   if (py::hasattr(value, "tolist") && !py::isinstance<py::str>(value))
     return Append(array, value.attr("tolist")(), field);
   if (py::isinstance<py::bool_>(value)) array.push_back(value.cast<bool>());
-  else if (py::isinstance<py::int_>(value)) array.push_back(value.cast<std::int64_t>());
+  else if (py::isinstance<py::int_>(value)) {
+    // An int past 64 bits is named by its field, not "Unable to cast" (issue 37).
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    if (overflow != 0) {
+      const std::string digits = py::str(value);
+      throw InputError(fmt::format("{}: must be a number in [-2^63, 2^63) (got {})", field,
+                                   EchoValue(digits)));
+    }
+    array.push_back(static_cast<std::int64_t>(v));
+  }
   else if (py::isinstance<py::float_>(value)) array.push_back(value.cast<double>());
   else if (py::isinstance<py::str>(value)) array.push_back(value.cast<std::string>());
   else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
@@ -450,6 +460,9 @@ void RegisterModel(const std::string& name, const std::string& description,
 
 void UnregisterModel(const std::string& name) {
   auto& models = Models();
+  if (std::find(models.built_in.begin(), models.built_in.end(), name) != models.built_in.end())
+    throw InputError(fmt::format("unregister_model: '{}' is a built-in model (only models "
+                                 "registered from Python can be removed)", EchoValue(name)));
   if (models.python_models.erase(name) == 0) {
     std::vector<std::string> valid;
     for (const auto& [n, info] : models.python_models) valid.push_back(n);

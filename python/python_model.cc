@@ -140,6 +140,19 @@ class PythonSystem final : public OdeSystem<kDynamic> {
   mutable double* jac_data_ = nullptr;
 };
 
+// Names go into CSV headers, --set keys and one-line messages: no control character, no
+// comma, quote or '=' (issue 37: a newline in a state name was accepted).
+void RequireName(const std::string& field, const std::string& name) {
+  for (const char c : name) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f)
+      throw InputError(field + ": contains a control character");
+    if (c == ',' || c == '"' || c == '=')
+      throw InputError(fmt::format("{}: contains '{}' (names go into CSV headers and KEY=VALUE "
+                                   "settings)", field, c));
+  }
+}
+
 void RequireFinite(const std::string& field, double v) {
   if (!std::isfinite(v)) throw InputError(fmt::format("{}: must be finite (got {})", field, v));
 }
@@ -161,12 +174,30 @@ ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
   const std::string field = "register_model";
   if (spec.name.empty()) throw InputError(field + ": name must not be empty");
   if (spec.states.empty()) throw InputError(field + " " + spec.name + ": states must not be empty");
+  RequireName(field + " " + EchoValue(spec.name) + ": name", spec.name);
   std::set<std::string> seen;
   for (const auto& s : spec.states) {
     if (s.empty()) throw InputError(field + " " + spec.name + ": a state name is empty");
+    RequireName(fmt::format("{} {}: state '{}'", field, spec.name, EchoValue(s)), s);
+    // The CSV's first column and the config's time keys are t (issue 37).
+    if (s == "t")
+      throw InputError(fmt::format("{} {}: state 't' collides with the time column t (choose "
+                                   "another name)", field, spec.name));
     if (!seen.insert(s).second)
       throw InputError(fmt::format("{} {}: state '{}' is listed twice", field, spec.name,
-                                   EscapeControl(s)));
+                                   EchoValue(s)));
+  }
+  for (const auto& [pname, fast] : spec.partitions) {
+    const std::string f = fmt::format("{} {}: partitions.{}", field, spec.name, EchoValue(pname));
+    RequireName(f, pname);
+    // "split:NAME" names a model's additive split (SPEC 1.5), never a partition.
+    if (pname.find(':') != std::string::npos)
+      throw InputError(f + ": a partition name cannot contain ':' (split:NAME names an "
+                           "additive split)");
+    std::set<std::string> listed;
+    for (const auto& s : fast)
+      if (!listed.insert(s).second)
+        throw InputError(fmt::format("{}: state '{}' listed twice", f, EchoValue(s)));
   }
   ModelInfo m;
   m.name = spec.name;
@@ -194,6 +225,10 @@ ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
       throw InputError(fmt::format("{}.t_final: must be > t0 = {} (got {})", f, s.t0, s.t_final));
     if (!(s.output_dt > 0) || !std::isfinite(s.output_dt))
       throw InputError(fmt::format("{}.output_dt: must be finite and > 0 (got {})", f, s.output_dt));
+    // (Else every default run of the model is refused: no row after t0.)
+    if (s.output_dt > s.t_final - s.t0)
+      throw InputError(fmt::format("{}.output_dt: must be <= t_final - t0 = {} (got {})", f,
+                                   s.t_final - s.t0, s.output_dt));
     for (const auto& [state, value] : s.initial) {
       if (!seen.count(state)) ThrowUnknownChoice(f + ".initial", state, spec.states);
       RequireFinite(f + ".initial." + state, value);

@@ -16,6 +16,7 @@ import atexit as _atexit
 import collections.abc as _abc
 import json as _json
 import math as _math
+import os as _os
 import pathlib as _pathlib
 
 from . import _core
@@ -42,6 +43,49 @@ def _settings(settings, kwargs):
     return merged
 
 
+def _type_name(v):
+    return type(v).__name__
+
+
+def _sets(sets, what):
+    """The --set strings of a call: a list or tuple of "KEY=VALUE" strings (a lone string
+    would be iterated per character)."""
+    if isinstance(sets, (str, bytes)) or not isinstance(sets, (list, tuple)):
+        raise TypeError(f"{what}: sets must be a list of 'KEY=VALUE' strings (got a {_type_name(sets)}"
+                        + (f" {sets!r:.200}; write [{sets!r:.200}])" if isinstance(sets, str) else ")"))
+    for item in sets:
+        if not isinstance(item, str):
+            raise TypeError(f"{what}: sets must hold 'KEY=VALUE' strings (got a {_type_name(item)})")
+    return list(sets)
+
+
+def _path(value, what, field):
+    """A path argument: a str or os.PathLike (None is not a folder named "None")."""
+    if isinstance(value, bool) or not isinstance(value, (str, _os.PathLike)):
+        raise TypeError(f"{what}: {field} must be a path (a str or pathlib.Path; got "
+                        f"{_type_name(value)} {value!r:.200})")
+    return _os.fspath(value)
+
+
+def _flag(value, what, field):
+    if not isinstance(value, bool):
+        raise TypeError(f"{what}: {field} must be True or False (got {_type_name(value)} {value!r:.200})")
+    return value
+
+
+def _real(value, what, field):
+    """A real number (int or float, NumPy scalars too; not a bool, str or None)."""
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        value = value.item()
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"{what}: {field} must be a number (got {_type_name(value)} {value!r:.200})")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{what}: {field} must be a finite number (got an integer of "
+                         f"{len(str(abs(value)))} digits)") from None
+
+
 def simulate(settings=None, /, *, config=None, sets=(), **kwargs):
     """Integrate one configuration, as ``quadmr simulate`` does.
 
@@ -59,8 +103,9 @@ def simulate(settings=None, /, *, config=None, sets=(), **kwargs):
     singular attitude, an exception raised by a Python model) is a failed status with
     the rows up to it, not an exception.  The GIL is released during the run.
     """
-    return _core._simulate(_settings(settings, kwargs), None if config is None else str(config),
-                           [str(s) for s in sets])
+    return _core._simulate(_settings(settings, kwargs),
+                           None if config is None else _path(config, "simulate", "config"),
+                           _sets(sets, "simulate"))
 
 
 def study(name, out="results", quick=False, *, config=None, sets=(), progress=True,
@@ -73,10 +118,13 @@ def study(name, out="results", quick=False, *, config=None, sets=(), progress=Tr
     ``progress=False``.  A study that fails raises ``RuntimeError`` (its meta.json says
     why), bad input ``ValueError``.  The GIL is released while it runs.
     """
-    return _pathlib.Path(_core._study(str(name), _settings(settings, kwargs),
-                                      None if config is None else str(config),
-                                      [str(s) for s in sets], str(out), bool(quick),
-                                      bool(progress)))
+    if not isinstance(name, str):
+        raise TypeError(f"study: name must be a study's name, a str (got {_type_name(name)})")
+    return _pathlib.Path(_core._study(name, _settings(settings, kwargs),
+                                      None if config is None else _path(config, "study", "config"),
+                                      _sets(sets, "study"), _path(out, "study", "out"),
+                                      _flag(quick, "study", "quick"),
+                                      _flag(progress, "study", "progress")))
 
 
 def _toml_value(v):
@@ -123,9 +171,17 @@ def advise(model, error, metric=None, budget=60.0, out=None, *, progress=True, s
     """
     if not hasattr(_core, "advise"):
         raise NotImplementedError("quadmr.advise: this build has no `quadmr advise` yet")
-    strings = list(_set_strings(_settings(settings, kwargs))) + [str(s) for s in sets]
-    return _core.advise(str(model), float(error), metric or "", float(budget), strings,
-                        "" if out is None else str(out), bool(progress))
+    if not isinstance(model, str):
+        raise TypeError(f"advise: model must be a registered model's name, a str (got {_type_name(model)})")
+    error = _real(error, "advise", "error")
+    budget = _real(budget, "advise", "budget")
+    if metric is not None and not isinstance(metric, str):
+        raise TypeError(f"advise: metric must be 'e_pos', 'global' or None (got {_type_name(metric)} "
+                        f"{metric!r:.200})")
+    strings = list(_set_strings(_settings(settings, kwargs))) + _sets(sets, "advise")
+    return _core.advise(model, error, metric or "", budget, strings,
+                        "" if out is None else _path(out, "advise", "out"),
+                        _flag(progress, "advise", "progress"))
 
 
 def _scenario(name, spec, states):
@@ -136,17 +192,19 @@ def _scenario(name, spec, states):
     if unknown:
         raise ValueError(f"scenarios.{name}: unknown key '{sorted(unknown)[0]}' "
                          "(valid: t0, t_final, output_dt, initial, description)")
+    f = f"register_model: scenarios.{name}"
     initial = spec.get("initial", {})
     if isinstance(initial, _abc.Mapping):
-        initial = [(str(k), float(v)) for k, v in initial.items()]
+        initial = [(str(k), _real(v, f + ".initial", str(k))) for k, v in initial.items()]
     else:  # a full state vector, in state order
-        values = [float(v) for v in initial]
+        values = [_real(v, f + ".initial", f"[{i}]") for i, v in enumerate(initial)]
         if len(values) != len(states):
             raise ValueError(f"scenarios.{name}.initial: {len(values)} values for "
                              f"{len(states)} states (give a dict to set some)")
         initial = list(zip(states, values))
-    return (str(name), str(spec.get("description", "")), float(spec.get("t0", 0.0)),
-            float(spec.get("t_final", 1.0)), float(spec.get("output_dt", 0.01)), initial)
+    return (str(name), str(spec.get("description", "")), _real(spec.get("t0", 0.0), f, "t0"),
+            _real(spec.get("t_final", 1.0), f, "t_final"),
+            _real(spec.get("output_dt", 0.01), f, "output_dt"), initial)
 
 
 def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=None, *,
@@ -170,17 +228,29 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
     Registering a name again replaces the earlier model; a built-in name is refused.
     Returns the model's entry as ``models()`` shows it.
     """
-    for what, fn in (("rhs", rhs), ("jacobian", jacobian), ("exact", exact)):
+    if not callable(rhs):  # (None too: every run would fail at t = 0)
+        raise TypeError(f"register_model: rhs must be callable, rhs(t, y, out) (got {_type_name(rhs)})")
+    for what, fn in (("jacobian", jacobian), ("exact", exact)):
         if fn is not None and not callable(fn):
             raise TypeError(f"register_model: {what} must be callable (got {type(fn).__name__})")
-    if isinstance(states, str):
-        raise TypeError("register_model: states must be a list of names (got a str)")
-    states = [str(s) for s in states]
+    if not isinstance(name, str):
+        raise TypeError(f"register_model: name must be a str (got {_type_name(name)})")
+    if isinstance(states, (str, bytes)) or not isinstance(states, _abc.Iterable):
+        raise TypeError(f"register_model: states must be a list of names (got a {_type_name(states)})")
+    states = list(states)
+    for s in states:
+        if not isinstance(s, str):
+            raise TypeError(f"register_model: states must be names, str (got {_type_name(s)} {s!r:.200})")
     if partitions is None:
         partitions = {"none": []}
     if not isinstance(partitions, _abc.Mapping):
         raise TypeError("register_model: partitions must be a dict {name: [fast states]}")
-    parts = [(str(k), [str(s) for s in v]) for k, v in partitions.items()]
+    parts = []
+    for k, v in partitions.items():
+        if isinstance(v, (str, bytes)) or not isinstance(v, (list, tuple)):
+            raise TypeError(f"register_model: partitions.{str(k):.200} must be a list of fast state "
+                            f"names (got a {_type_name(v)}" + (f"; write [{v!r:.200}])" if isinstance(v, str) else ")"))
+        parts.append((str(k), [str(s) for s in v]))
     if scenarios is None:
         scenarios = {"default": {}}
     if not isinstance(scenarios, _abc.Mapping):
