@@ -326,6 +326,39 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
   }
 }
 
+// The exact reference (CVODE at 1e-12 over the whole span) is advise's first work and
+// counts in its budget (issue 37: a swarm of 1000 vehicles spent 150 s of a 5 s budget
+// on it before any sweep).  A probe, the same reference over the first 1/kProbeParts of
+// the span, predicts its time (conservatively: the probe holds CVODE's start-up); a
+// reference predicted past the budget is refused before it starts, saying so.  Returns
+// the prediction (0 when the probe cannot be set up, e.g. a span not divisible so).
+constexpr double kProbeParts = 50;
+double RequireReferenceWithinBudget(const Registry& registry, const Config& config,
+                                    const Problem& problem, const AdviseOptions& o) {
+  const double span = problem.t_final() - problem.t0();
+  const double probe = span / kProbeParts;
+  std::unique_ptr<Problem> short_problem;
+  try {
+    toml::table t = config.table;
+    t.insert_or_assign("t_final", problem.t0() + probe);
+    t.insert_or_assign("output_dt", probe);
+    short_problem = BuildProblem(registry, ParseStudyConfig(registry, t));
+  } catch (const std::exception&) {
+    return 0;
+  }
+  const auto start = Clock::now();
+  const RunResult r = ExactReference(*short_problem, short_problem->t_final() - short_problem->t0());
+  const double probe_s = Since(start);
+  const double predicted = probe_s * kProbeParts;
+  if (r.status.ok && predicted > o.budget_s)
+    throw InputError(fmt::format(
+        "budget: the exact reference (CVODE at rtol = atol = 1e-12 over t in [{}, {}]) would take "
+        "about {:.3g} s ({:.3g} s over its first {:.3g} s), past the budget of {:g} s; give a larger "
+        "budget or a shorter t_final", problem.t0(), problem.t_final(), predicted, probe_s, probe,
+        o.budget_s));
+  return predicted;
+}
+
 Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& config,
                Progress& progress, nlohmann::json& meta) {
   const auto start = Clock::now();
@@ -340,9 +373,14 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   // The error's grid: 0.1 s (or the span's nearest whole division), as the studies use.
   const double output_dt = span >= 0.1 ? span / std::round(span / 0.1) : span;
   std::vector<Candidate> lines = Candidates(registry, config, *problem, output_dt, a.left_out);
-  progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12)",
+  progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12): probe",
                                     lines.size()));
+  const double predicted = RequireReferenceWithinBudget(registry, config, *problem, o);
+  progress.Stage(kName, fmt::format("exact reference (CVODE 1e-12), predicted {:.2g} s", predicted));
+  const auto reference_start = Clock::now();
   const RunResult ref = ExactReference(*problem, output_dt);
+  meta["reference_s"] = Since(reference_start);
+  meta["reference_predicted_s"] = predicted;
   if (!ref.status.ok)
     throw std::runtime_error("the exact reference failed: " +
                              ref.status.Describe(problem->state_names()));

@@ -494,6 +494,19 @@ TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
   }
 }
 
+// advise's budget covers its exact reference (issue 37: the swarm's reference ran 31 s
+// of a 3 s budget): a probe over 1/50 of the span predicts it, and a reference past the
+// budget is refused before it starts, in one line naming the budget.
+TEST(RobustnessWork, AdviseRefusesAReferencePastItsBudget) {
+  TempDir dir;
+  const auto r = RunCli("advise --model swarm --set params.N=30 --error 1e-3 --budget 1 --out " +
+                        dir.path().string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("quadmr: budget: the exact reference (CVODE at rtol = atol = 1e-12 over t "
+                          "in [0, 5]) would take about "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("past the budget of 1 s"), std::string::npos) << r.output;
+}
+
 // advise --out on a full disk: exit 1 naming the file, no "ok" left (issue 37: rc 0).
 TEST(RobustnessFiles, AdviseOnAFullDiskIsExitOneNamingTheFile) {
   TempDir dir;
