@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "core/errors.h"
@@ -333,6 +334,11 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
 // reference predicted past the budget is refused before it starts, saying so.  Returns
 // the prediction (0 when the probe cannot be set up, e.g. a span not divisible so).
 constexpr double kProbeParts = 50;
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 double RequireReferenceWithinBudget(const Registry& registry, const Config& config,
                                     const Problem& problem, const AdviseOptions& o) {
   const double span = problem.t_final() - problem.t0();
@@ -346,15 +352,19 @@ double RequireReferenceWithinBudget(const Registry& registry, const Config& conf
   } catch (const std::exception&) {
     return 0;
   }
-  const auto start = Clock::now();
+  // CPU time of this thread, not wall time: a probe descheduled on a loaded machine
+  // must not predict a long reference (x 50); and a probe under kMinProbe says nothing
+  // beyond its start-up, so it refuses nothing.
+  const double start = ThreadCpuSeconds();
   const RunResult r = ExactReference(*short_problem, short_problem->t_final() - short_problem->t0());
-  const double probe_s = Since(start);
+  const double probe_s = ThreadCpuSeconds() - start;
   const double predicted = probe_s * kProbeParts;
-  if (r.status.ok && predicted > o.budget_s)
+  constexpr double kMinProbe = 0.01;
+  if (r.status.ok && probe_s >= kMinProbe && predicted > o.budget_s)
     throw InputError(fmt::format(
         "budget: the exact reference (CVODE at rtol = atol = 1e-12 over t in [{}, {}]) would take "
-        "about {:.3g} s ({:.3g} s over its first {:.3g} s), past the budget of {:g} s; give a larger "
-        "budget or a shorter t_final", problem.t0(), problem.t_final(), predicted, probe_s, probe,
+        "about {:.3g} s ({:.3g} s of CPU over its first {:.3g} s), past the budget of {:g} s; give "
+        "a larger budget or a shorter t_final", problem.t0(), problem.t_final(), predicted, probe_s, probe,
         o.budget_s));
   return predicted;
 }
