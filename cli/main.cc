@@ -50,8 +50,9 @@ namespace {
 // answer and exit 0 (issue 37: an early SIGINT into advise printed "no integrator
 // reached the target" with exit 0).
 std::mutex& EndOfRun() {
-  static std::mutex m;
-  return m;
+  // Never destroyed: it is still locked when the process exits.
+  static std::mutex* m = new std::mutex;
+  return *m;
 }
 
 // The main thread's end: once it holds the lock, a later signal waits for the exit.
