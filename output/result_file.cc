@@ -176,8 +176,33 @@ void AbandonPendingResultFiles() noexcept {
   Pending().clear();
 }
 
-void LockResultsDirectory(const std::filesystem::path& dir) {
-  if (!parallel::IsRoot()) return;
+namespace {
+// The folders this process holds under flock, and those a run of this process is
+// writing into now (busy).
+struct HeldDirectories {
+  std::mutex mutex;
+  std::set<std::string> held, busy;
+};
+HeldDirectories& Held() {
+  static HeldDirectories* h = new HeldDirectories;  // (used until the process ends)
+  return *h;
+}
+
+InputError Locked(const std::string& shown) {
+  return InputError(fmt::format("--out {}: another quadmr run is writing into it (locked); "
+                                "wait for it to end or choose another --out", shown));
+}
+}  // namespace
+
+ResultsDirectoryLock::~ResultsDirectoryLock() {
+  if (key_.empty()) return;
+  HeldDirectories& h = Held();
+  const std::lock_guard lock(h.mutex);
+  h.busy.erase(key_);
+}
+
+ResultsDirectoryLock LockResultsDirectory(const std::filesystem::path& dir) {
+  if (!parallel::IsRoot()) return ResultsDirectoryLock("");
   const std::string shown = EchoValue(dir.string());
   std::error_code error;
   if (std::filesystem::exists(dir, error) && !std::filesystem::is_directory(dir, error))
@@ -188,27 +213,29 @@ void LockResultsDirectory(const std::filesystem::path& dir) {
                                  error.message()));
   // flock belongs to an open file description: a second open in this process (the
   // Python module runs study after study into one folder) would conflict with the
-  // first, so a folder this process holds already is held once.
-  static std::mutex mutex;
-  static std::set<std::string> held;
-  const std::lock_guard lock(mutex);
-  const std::string key = std::filesystem::weakly_canonical(dir, error).string();
-  if (held.count(key) != 0) return;
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0)
-    throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
-                                 std::strerror(errno)));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int why = errno;
-    ::close(fd);
-    if (why == EWOULDBLOCK)
-      throw InputError(fmt::format("--out {}: another quadmr run is writing into it (locked); "
-                                   "wait for it to end or choose another --out", shown));
-    throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
-                                 std::strerror(why)));
+  // first, so a folder this process holds already is held once; between the threads
+  // of the process, `busy` keeps runs apart.
+  HeldDirectories& h = Held();
+  const std::lock_guard lock(h.mutex);
+  std::string key = std::filesystem::weakly_canonical(dir, error).string();
+  if (h.busy.count(key) != 0) throw Locked(shown);
+  if (h.held.count(key) == 0) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0)
+      throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
+                                   std::strerror(errno)));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int why = errno;
+      ::close(fd);
+      if (why == EWOULDBLOCK) throw Locked(shown);
+      throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
+                                   std::strerror(why)));
+    }
+    h.held.insert(key);
+    // fd stays open: the lock lasts as long as the process.
   }
-  held.insert(key);
-  // fd stays open: the lock lasts as long as the process.
+  h.busy.insert(key);
+  return ResultsDirectoryLock(std::move(key));
 }
 
 }  // namespace quadmr

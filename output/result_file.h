@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace quadmr {
 
@@ -61,6 +62,23 @@ void AbandonPendingResultFiles() noexcept;
 // crash).  A second run into the same folder is InputError "--out DIR: another quadmr
 // run is writing into it"; a path that is a file is InputError too, not a raw
 // filesystem error.  Under mpirun only rank 0 writes, so only rank 0 locks.
-void LockResultsDirectory(const std::filesystem::path& dir);
+// Within the process the folder is busy while the returned object lives (issue 37: two
+// Python threads ran a study into one folder): a run in another thread is refused the
+// same way, a later run after this one ends takes it again.
+class ResultsDirectoryLock {
+ public:
+  explicit ResultsDirectoryLock(std::string key) : key_(std::move(key)) {}
+  ~ResultsDirectoryLock();
+  ResultsDirectoryLock(ResultsDirectoryLock&& other) noexcept : key_(std::move(other.key_)) {
+    other.key_.clear();
+  }
+  ResultsDirectoryLock(const ResultsDirectoryLock&) = delete;
+  ResultsDirectoryLock& operator=(const ResultsDirectoryLock&) = delete;
+  ResultsDirectoryLock& operator=(ResultsDirectoryLock&&) = delete;
+
+ private:
+  std::string key_;  // empty: nothing held (not rank 0, or moved from)
+};
+[[nodiscard]] ResultsDirectoryLock LockResultsDirectory(const std::filesystem::path& dir);
 
 }  // namespace quadmr

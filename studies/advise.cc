@@ -579,7 +579,7 @@ Advice Advise(const Registry& registry, const AdviseOptions& o) {
   }
   // One run per results folder, as for `study` (issue 26): a second advise or study
   // into the same --out is refused before it writes.
-  LockResultsDirectory(o.out_dir);
+  const ResultsDirectoryLock lock = LockResultsDirectory(o.out_dir);
   Advice advice;
   const StudyInfo study{kName, "the cheapest integrator at a target error (SPEC 4.10)", {},
                         [&](StudyContext& ctx) {

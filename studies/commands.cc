@@ -40,7 +40,7 @@ std::vector<std::string> RunStudies(const Registry& registry, const Config& conf
                                     Progress& progress) {
   CheckStudyInputs(registry, config, todo, quick);
   // One run per results folder (issue 26): a second one is refused before it writes.
-  LockResultsDirectory(results_dir);
+  const ResultsDirectoryLock lock = LockResultsDirectory(results_dir);
   std::vector<std::string> failed;
   for (const StudyInfo* s : todo)
     if (!RunStudy(*s, registry, config, results_dir, quick, progress)) failed.push_back(s->name);

@@ -88,3 +88,30 @@ def test_a_python_model_runs_in_two_threads_at_once():
             np.testing.assert_allclose(r.y[-1], [np.exp(-1.0), np.exp(-2.0)], rtol=1e-6)
     finally:
         quadmr.unregister_model("decay-threads")
+
+
+def test_two_threads_studying_into_one_folder_are_kept_apart(tmp_path):
+    # Issue 37: the folder lock held between processes only; a thread's study into a
+    # folder another thread of this process is writing into is refused like a second
+    # process's, and the folder is free again once the first ends.
+    results = []
+    start = threading.Barrier(2)
+
+    def run():
+        start.wait()
+        try:
+            quadmr.study("stability", out=tmp_path, quick=True, progress=False)
+            results.append("ok")
+        except ValueError as e:
+            results.append(str(e))
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results.count("ok") == 1, results
+    refused = [r for r in results if r != "ok"]
+    assert "another quadmr run is writing into it (locked)" in refused[0], results
+    # The first ended: the folder is this process's again.
+    assert quadmr.study("eigen", out=tmp_path, quick=True, progress=False) == tmp_path
