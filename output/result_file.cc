@@ -89,7 +89,7 @@ ResultFile::ResultFile(std::filesystem::path path) : path_(std::move(path)) {
   struct stat info {};
   const bool special = ::stat(path_.c_str(), &info) == 0 && !S_ISREG(info.st_mode);
   if (special && S_ISDIR(info.st_mode))
-    throw WriteError(fmt::format("cannot write {}: is a directory", path_.string()));
+    throw WriteError(fmt::format("cannot write {}: is a directory", EchoValue(path_.string())));
   const std::lock_guard lock(PendingMutex());
   if (special) {
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
@@ -121,7 +121,7 @@ void ResultFile::Discard() noexcept {
 }
 
 void ResultFile::Fail(int error) {
-  const std::string message = fmt::format("cannot write {}: {}", path_.string(), std::strerror(error));
+  const std::string message = fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error));
   Discard();
   throw WriteError(message);
 }
@@ -149,7 +149,7 @@ void ResultFile::Commit() {
     const std::lock_guard lock(PendingMutex());
     if (!temporary_.empty()) ::unlink(temporary_.c_str());
     Pending().erase(temporary_.string());
-    throw WriteError(fmt::format("cannot write {}: {}", path_.string(), std::strerror(error)));
+    throw WriteError(fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error)));
   }
   fd_ = -1;
   if (temporary_.empty()) return;
@@ -158,7 +158,7 @@ void ResultFile::Commit() {
   if (::rename(temporary_.c_str(), path_.c_str()) != 0) {
     const int error = errno;
     ::unlink(temporary_.c_str());
-    throw WriteError(fmt::format("cannot write {}: {}", path_.string(), std::strerror(error)));
+    throw WriteError(fmt::format("cannot write {}: {}", EchoValue(path_.string()), std::strerror(error)));
   }
 }
 
@@ -176,9 +176,34 @@ void AbandonPendingResultFiles() noexcept {
   Pending().clear();
 }
 
-void LockResultsDirectory(const std::filesystem::path& dir) {
-  if (!parallel::IsRoot()) return;
-  const std::string shown = EscapeControl(dir.string());
+namespace {
+// The folders this process holds under flock, and those a run of this process is
+// writing into now (busy).
+struct HeldDirectories {
+  std::mutex mutex;
+  std::set<std::string> held, busy;
+};
+HeldDirectories& Held() {
+  static HeldDirectories* h = new HeldDirectories;  // (used until the process ends)
+  return *h;
+}
+
+InputError Locked(const std::string& shown) {
+  return InputError(fmt::format("--out {}: another quadmr run is writing into it (locked); "
+                                "wait for it to end or choose another --out", shown));
+}
+}  // namespace
+
+ResultsDirectoryLock::~ResultsDirectoryLock() {
+  if (key_.empty()) return;
+  HeldDirectories& h = Held();
+  const std::lock_guard lock(h.mutex);
+  h.busy.erase(key_);
+}
+
+ResultsDirectoryLock LockResultsDirectory(const std::filesystem::path& dir) {
+  if (!parallel::IsRoot()) return ResultsDirectoryLock("");
+  const std::string shown = EchoValue(dir.string());
   std::error_code error;
   if (std::filesystem::exists(dir, error) && !std::filesystem::is_directory(dir, error))
     throw InputError(fmt::format("--out {}: is a file, not a results directory", shown));
@@ -188,27 +213,29 @@ void LockResultsDirectory(const std::filesystem::path& dir) {
                                  error.message()));
   // flock belongs to an open file description: a second open in this process (the
   // Python module runs study after study into one folder) would conflict with the
-  // first, so a folder this process holds already is held once.
-  static std::mutex mutex;
-  static std::set<std::string> held;
-  const std::lock_guard lock(mutex);
-  const std::string key = std::filesystem::weakly_canonical(dir, error).string();
-  if (held.count(key) != 0) return;
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0)
-    throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
-                                 std::strerror(errno)));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int why = errno;
-    ::close(fd);
-    if (why == EWOULDBLOCK)
-      throw InputError(fmt::format("--out {}: another quadmr run is writing into it (locked); "
-                                   "wait for it to end or choose another --out", shown));
-    throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
-                                 std::strerror(why)));
+  // first, so a folder this process holds already is held once; between the threads
+  // of the process, `busy` keeps runs apart.
+  HeldDirectories& h = Held();
+  const std::lock_guard lock(h.mutex);
+  std::string key = std::filesystem::weakly_canonical(dir, error).string();
+  if (h.busy.count(key) != 0) throw Locked(shown);
+  if (h.held.count(key) == 0) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0)
+      throw InputError(fmt::format("--out {}: cannot open the results directory ({})", shown,
+                                   std::strerror(errno)));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int why = errno;
+      ::close(fd);
+      if (why == EWOULDBLOCK) throw Locked(shown);
+      throw InputError(fmt::format("--out {}: cannot lock the results directory ({})", shown,
+                                   std::strerror(why)));
+    }
+    h.held.insert(key);
+    // fd stays open: the lock lasts as long as the process.
   }
-  held.insert(key);
-  // fd stays open: the lock lasts as long as the process.
+  h.busy.insert(key);
+  return ResultsDirectoryLock(std::move(key));
 }
 
 }  // namespace quadmr

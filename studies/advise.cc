@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "core/errors.h"
@@ -326,6 +327,48 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
   }
 }
 
+// The exact reference (CVODE at 1e-12 over the whole span) is advise's first work and
+// counts in its budget (issue 37: a swarm of 1000 vehicles spent 150 s of a 5 s budget
+// on it before any sweep).  A probe, the same reference over the first 1/kProbeParts of
+// the span, predicts its time (conservatively: the probe holds CVODE's start-up); a
+// reference predicted past the budget is refused before it starts, saying so.  Returns
+// the prediction (0 when the probe cannot be set up, e.g. a span not divisible so).
+constexpr double kProbeParts = 50;
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+double RequireReferenceWithinBudget(const Registry& registry, const Config& config,
+                                    const Problem& problem, const AdviseOptions& o) {
+  const double span = problem.t_final() - problem.t0();
+  const double probe = span / kProbeParts;
+  std::unique_ptr<Problem> short_problem;
+  try {
+    toml::table t = config.table;
+    t.insert_or_assign("t_final", problem.t0() + probe);
+    t.insert_or_assign("output_dt", probe);
+    short_problem = BuildProblem(registry, ParseStudyConfig(registry, t));
+  } catch (const std::exception&) {
+    return 0;
+  }
+  // CPU time of this thread, not wall time: a probe descheduled on a loaded machine
+  // must not predict a long reference (x 50); and a probe under kMinProbe says nothing
+  // beyond its start-up, so it refuses nothing.
+  const double start = ThreadCpuSeconds();
+  const RunResult r = ExactReference(*short_problem, short_problem->t_final() - short_problem->t0());
+  const double probe_s = ThreadCpuSeconds() - start;
+  const double predicted = probe_s * kProbeParts;
+  constexpr double kMinProbe = 0.01;
+  if (r.status.ok && probe_s >= kMinProbe && predicted > o.budget_s)
+    throw InputError(fmt::format(
+        "budget: the exact reference (CVODE at rtol = atol = 1e-12 over t in [{}, {}]) would take "
+        "about {:.3g} s ({:.3g} s of CPU over its first {:.3g} s), past the budget of {:g} s; give "
+        "a larger budget or a shorter t_final", problem.t0(), problem.t_final(), predicted, probe_s, probe,
+        o.budget_s));
+  return predicted;
+}
+
 Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& config,
                Progress& progress, nlohmann::json& meta) {
   const auto start = Clock::now();
@@ -340,9 +383,14 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   // The error's grid: 0.1 s (or the span's nearest whole division), as the studies use.
   const double output_dt = span >= 0.1 ? span / std::round(span / 0.1) : span;
   std::vector<Candidate> lines = Candidates(registry, config, *problem, output_dt, a.left_out);
-  progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12)",
+  progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12): probe",
                                     lines.size()));
+  const double predicted = RequireReferenceWithinBudget(registry, config, *problem, o);
+  progress.Stage(kName, fmt::format("exact reference (CVODE 1e-12), predicted {:.2g} s", predicted));
+  const auto reference_start = Clock::now();
   const RunResult ref = ExactReference(*problem, output_dt);
+  meta["reference_s"] = Since(reference_start);
+  meta["reference_predicted_s"] = predicted;
   if (!ref.status.ok)
     throw std::runtime_error("the exact reference failed: " +
                              ref.status.Describe(problem->state_names()));
@@ -485,18 +533,45 @@ void RunAdviseStudy(StudyContext& ctx) {
                             ? ctx.config
                             : ParseStudyConfig(ctx.registry,
                                                LoadConfigTable(std::nullopt, {"model=" + o.model}));
+  // Another model's base run is checked as the config's own is (its grid, steps, limits).
+  if (o.model != ctx.config.model) CheckStudyInputs(ctx.registry, config, {}, ctx.quick);
   if (ctx.check_only) return;
   ctx.meta["resolved"] = s.resolved();
   const Advice advice = Compute(ctx.registry, o, config, ctx.progress, ctx.meta);
   WriteAdviceCsv(ctx.out_dir / "advice.csv", advice);
 }
 
+// The model's configuration from --set, checked as simulate and study check theirs
+// (issue 37): a `model` other than --model's and any integrator key (advise chooses the
+// integrators itself, so they would be ignored) are refused; then the base run, the
+// [limits] and every study table present (CheckStudyInputs, which also checks an
+// [advise] table by advise's own rules), before any work.
+Config AdviseConfig(const Registry& registry, const AdviseOptions& o) {
+  toml::table table = LoadConfigTable(std::nullopt, o.sets);
+  if (const toml::node* model = table.get("model")) {
+    const std::optional<std::string> name = model->value<std::string>();
+    if (!name || *name != o.model)
+      throw InputError(fmt::format(
+          "--set model: advise runs the model of --model ('{}'), not '{}' (give the model once, "
+          "as --model)", EchoValue(o.model),
+          name ? EchoValue(*name) : std::string("a non-string value")));
+  }
+  if (const toml::node* integrator = table.get("integrator")) {
+    std::string key = "integrator";
+    if (const toml::table* t = integrator->as_table(); t && !t->empty())
+      key += "." + std::string(t->begin()->first.str());
+    throw InputError(fmt::format("{}: not used by advise (it sweeps every integrator of the "
+                                 "catalog itself; remove the key)", EchoValue(key)));
+  }
+  table.insert_or_assign("model", o.model);
+  const Config config = ParseStudyConfig(registry, table);
+  CheckStudyInputs(registry, config, {}, /*quick=*/false);
+  return config;
+}
+
 Advice Advise(const Registry& registry, const AdviseOptions& o) {
   CheckOptions(registry, o, "--");
-  std::vector<std::string> sets = o.sets;
-  sets.push_back("model=" + o.model);
-  const Config config = ParseStudyConfig(registry, LoadConfigTable(std::nullopt, sets));
-  BuildProblem(registry, config);  // a bad --set fails here, before any work
+  const Config config = AdviseConfig(registry, o);
   Progress progress(o.quiet);
   if (o.out_dir.empty()) {
     nlohmann::json meta;
@@ -504,7 +579,7 @@ Advice Advise(const Registry& registry, const AdviseOptions& o) {
   }
   // One run per results folder, as for `study` (issue 26): a second advise or study
   // into the same --out is refused before it writes.
-  LockResultsDirectory(o.out_dir);
+  const ResultsDirectoryLock lock = LockResultsDirectory(o.out_dir);
   Advice advice;
   const StudyInfo study{kName, "the cheapest integrator at a target error (SPEC 4.10)", {},
                         [&](StudyContext& ctx) {

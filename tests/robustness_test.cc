@@ -208,6 +208,69 @@ const std::vector<Reproducer>& ReproducersOfIssue26() {
   return table;
 }
 
+// The reproducers of issue 37 that need no file: advise checked as simulate and study
+// are (the base run, [limits], unused keys, its own table, --out), a study refusing a
+// model it does not run, and messages that cut echoed input and print integer limits
+// as integers.  All are refused before any work.
+const std::vector<Reproducer>& ReproducersOfIssue37() {
+  static const std::vector<Reproducer> table = {
+      {"advise --model quadrotor --error 1e-3 --set model=kpr", 2,
+       "--set model: advise runs the model of --model ('quadrotor'), not 'kpr'"},
+      {"advise --model quadrotor --error 1e-3 --set integrator.name=rk4", 2,
+       "integrator.name: not used by advise"},
+      {"advise --model quadrotor --error 1e-3 --set integrator.h=5", 2,
+       "integrator.h: not used by advise"},
+      {"advise --model quadrotor --error 1e-3 --set advise.error=-1", 2,
+       "advise.error: must be a number in (0, 10) (got -1)"},
+      {"advise --model quadrotor --error 1e-3 --set advise.budget=0", 2,
+       "advise.budget: must be seconds in [1, 86400] (got 0)"},
+      {"advise --model quadrotor --error 1e-3 --set t_final=1e12", 2,
+       "(t_final - t0) / output_dt + 1 = 1e+14 rows > limits.max_output_rows = 1e+07"},
+      {"advise --model quadrotor --error 1e-3 --set t_final=1e6", 2,
+       "rows > limits.max_output_rows = 1e+07"},
+      {"advise --model quadrotor --error 1e-3 --set limits.max_steps=0", 2,
+       "limits.max_steps: must be in [1, 1e15]"},
+      {"advise --model quadrotor --error 1e-3 --set stablity.m=1", 2,
+       "config key: unknown value 'stablity'"},
+      {"study advise --quick --set t_final=1e12", 2, "rows > limits.max_output_rows = 1e+07"},
+      {"study advise --quick --set advise.model=linear2 --set advise.error=0", 2,
+       "advise.error: must be a number in (0, 10) (got 0)"},
+      {"advise --model quadrotor --error ''", 2, "--error: empty (give a target error, e.g. 1e-3)"},
+      {"advise --model quadrotor --error 1e-3 --out /etc/passwd", 2,
+       "--out /etc/passwd: is a file, not a results directory"},
+      {"advise --model quadrotor --error 1e-3 --out ''", 2,
+       "--out: must name a results directory (got an empty path)"},
+      {"study crossover --quick --set model=brusselator", 2,
+       "model: study crossover runs model quadrotor-rotors only (got 'brusselator'"},
+      {"study scale --quick --set model=kpr", 2, "model: study scale runs model swarm only"},
+      {"study control --quick --set model=linear2", 2, "model: study control runs model quadrotor only"},
+      {"simulate --set t_final=100000", 2,
+       "(t_final - t0) / output_dt + 1 = 10000001 rows > limits.max_output_rows = 10000000"},
+      {"simulate --set limits.max_steps=1e8 --set integrator.h=4.99999e-8", 2,
+       "steps > limits.max_steps = 1e+08"},
+      {"simulate --config \"$(printf '%03000d' 0).toml\"", 2, "0 ... (2805 more): cannot read"},
+      {"simulate --out \"$(printf '%03000d' 0)/x.csv\"", 1, "0 ... (2806 more): File name too long"},
+      {"study eigen --out \"$(printf '%03000d' 0)\"", 1, "0 ... (2800 more): File name too long"},
+      {"advise --model linear2 --error 1e-3 --out \"$(printf '%03000d' 0)\"", 1,
+       "0 ... (2800 more): File name too long"},
+      {"report --results \"$(printf '%03000d' 0)\"", 1, "0 ... (2800 more): File name too long"},
+  };
+  return table;
+}
+
+TEST(Robustness, EveryReproducerOfIssue37EndsWithItsExitCodeAndOneLine) {
+  TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  for (const auto& r : ReproducersOfIssue37()) {
+    const auto got = RunCli(r.args);
+    ExpectOneLine(r, got);
+    EXPECT_LT(got.output.size(), 600u) << r.args;  // no echo of 3000 characters
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "results"));  // refused before any study
+  std::filesystem::current_path(cwd);
+}
+
 TEST(Robustness, EveryReproducerOfIssue26EndsWithItsExitCodeAndOneLine) {
   TempDir dir;
   const auto cwd = std::filesystem::current_path();
@@ -295,10 +358,15 @@ TEST(RobustnessFiles, AStudyOnAFullDiskLeavesNoOkAndNoIncompleteFile) {
     EXPECT_TRUE(EndsWithNewline(e.path())) << e.path();
 }
 
-// Starts `quadmr ARGS...` with its output into `log`; returns its pid.
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+// Starts `quadmr ARGS...` with its output into `log`; returns its pid.  With
+// `ignoring`, SIGINT and SIGTERM start ignored, as in a script's background job.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log, bool ignoring = false) {
   const pid_t pid = fork();
   if (pid == 0) {
+    if (ignoring) {
+      signal(SIGINT, SIG_IGN);
+      signal(SIGTERM, SIG_IGN);
+    }
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
@@ -378,6 +446,76 @@ TEST(RobustnessSignals, SighupAndSigquitMarkTheStudyInterrupted) {
     EXPECT_EQ(nlohmann::json::parse(meta).value("signal", ""), name);
     EXPECT_TRUE(Partials(study).empty()) << name;
   }
+}
+
+// An inherited SIG_IGN (issue 37: a script's background job) no longer hides SIGINT or
+// SIGTERM: the study ends with 130/143 and is marked interrupted.
+TEST(RobustnessSignals, AnInheritedSigIgnDoesNotHideTheSignal) {
+  for (const int signal_number : {SIGTERM, SIGINT}) {
+    TempDir dir;
+    const auto study = dir.path() / "stability";
+    const pid_t pid = Spawn({"study", "stability", "--out", dir.path().string()}, dir.file("log"),
+                            /*ignoring=*/true);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!std::filesystem::exists(study) && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(std::filesystem::exists(study));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << signal_number;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + signal_number);
+    EXPECT_EQ(Status(study / "meta.json"), "interrupted");
+  }
+}
+
+// A signal at any time into advise (issue 37: 4-15 ms in gave exit 0, status ok and "no
+// integrator reached the target"): ended by the signal (before main, its default action)
+// or with 128 + the signal, never an answer on stdout, never a meta.json saying ok.
+TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
+  int k = 0;
+  for (const int delay_ms : {0, 5, 10, 20, 40, 80, 160}) {
+    const int signal_number = ++k % 2 ? SIGINT : SIGTERM;
+    TempDir dir;
+    const pid_t pid = Spawn({"advise", "--model", "linear2", "--error", "1e-3", "--budget", "1",
+                             "--out", dir.path().string()}, dir.file("log"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const bool by_signal = WIFSIGNALED(status) && WTERMSIG(status) == signal_number;
+    const bool exited = WIFEXITED(status) && WEXITSTATUS(status) == 128 + signal_number;
+    std::ifstream log(dir.file("log"));
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_TRUE(by_signal || exited) << delay_ms << " ms: status " << status << "\n" << text;
+    EXPECT_EQ(text.find("linear2 at global"), std::string::npos) << delay_ms << " ms\n" << text;
+    EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok") << delay_ms << " ms";
+  }
+}
+
+// advise's budget covers its exact reference (issue 37: the swarm's reference ran 31 s
+// of a 3 s budget): a probe over 1/50 of the span predicts it, and a reference past the
+// budget is refused before it starts, in one line naming the budget.
+TEST(RobustnessWork, AdviseRefusesAReferencePastItsBudget) {
+  TempDir dir;
+  const auto r = RunCli("advise --model swarm --set params.N=30 --error 1e-3 --budget 1 --out " +
+                        dir.path().string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("quadmr: budget: the exact reference (CVODE at rtol = atol = 1e-12 over t "
+                          "in [0, 5]) would take about "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("past the budget of 1 s"), std::string::npos) << r.output;
+}
+
+// advise --out on a full disk: exit 1 naming the file, no "ok" left (issue 37: rc 0).
+TEST(RobustnessFiles, AdviseOnAFullDiskIsExitOneNamingTheFile) {
+  TempDir dir;
+  const ScopedEnv full("QUADMR_FAIL_WRITE_AFTER_BYTES", "3000");
+  const auto r = RunCli("advise --model linear2 --error 1e-3 --budget 1 --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("advise/advice.csv: No space left on device"), std::string::npos)
+      << r.output;
+  EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok");
 }
 
 // Two runs into one --out (issue 26): the second is refused in one line while the first
