@@ -6,6 +6,7 @@
 #include <fmt/ranges.h>
 
 #include "methods/batched_integrators.h"
+#include "methods/esdirk.h"
 #include "methods/explicit_euler.h"
 #include "methods/heun.h"
 #include "methods/mri_adaptive.h"
@@ -170,6 +171,26 @@ const std::vector<Entry>& Entries() {
           "method = BDF, rtol = 1e-12, atol = 1e-12, linear_solver = dense",
           {.order = 0, .adaptive = true, .implicit = true}},
          QUADMR_FACTORIES(sunwrap::MakeCvode)},
+        {{"erk-adaptive",
+          "hand-written adaptive explicit Runge-Kutta on the whole state: mri-adaptive's inner "
+          "embedded pair (bs32, dp54) and I controller with rtol/atol, the same code; the "
+          "same-code single-rate baseline of mri-adaptive (inner = erk); fixed step when h is given",
+          {"table", "rtol", "atol", "h"},
+          "table = bs32 (or dp54; with h also rk3, rk4), rtol = 1e-6, atol = 1e-10",
+          {.order = 3, .fixed_step = true, .adaptive = true, .hand_written = true}},
+         QUADMR_FACTORIES(MakeErkAdaptive)},
+        {{"esdirk",
+          "hand-written adaptive ESDIRK on the whole state: mri-adaptive's inner dirk method "
+          "(the implicit tables of ARK324L2SA, ARK436L2SA; Newton on the analytic Jacobian with "
+          "its reuse, dense LU, I controller), the same code; the same-code single-rate "
+          "baseline of mri-adaptive (inner = dirk); fixed step when h is given",
+          {"table", "rtol", "atol", "h", "linear_solver"},
+          "table = esdirk32 (or esdirk43; also by SUNDIALS' names ARK324L2SA, ARK436L2SA), "
+          "rtol = 1e-6, atol = 1e-10, linear_solver = dense (the only one); h given: Newton "
+          "rtol = 1e-10, atol = 1e-12, 10 iterations",
+          {.order = 3, .fixed_step = true, .adaptive = true, .implicit = true,
+           .hand_written = true}},
+         QUADMR_FACTORIES(MakeEsdirk)},
         {{"euler", "explicit Euler, order 1, fixed step", {"h", "path"},
           "h = 0.001, path = scalar (or batched: the swarm's vector path)",
           {.order = 1, .fixed_step = true, .hand_written = true}},

@@ -167,7 +167,20 @@ bool MriAdaptive<N>::DoAdvanceTo(double tout) {
   if (!(tout > this->t()))
     return this->Fail(this->t(), this->y(),
                       fmt::format("output time {} is before the current time {}", tout, this->t()));
+  if (settings_.single_rate) return AdvanceSingleRate(tout);
   return settings_.controller == MriController::kOff ? AdvanceFixed(tout) : AdvanceAdaptive(tout);
+}
+
+// settings_.single_rate: the inner method over [t, tout] on v' = fF(t, v) (the forcing
+// R_ stays zero: no slow stage ever sets it), the whole state fast.
+template <int N>
+bool MriAdaptive<N>::AdvanceSingleRate(double tout) {
+  y_hat_ = this->y();
+  if (!FastSolve(this->t(), tout, settings_.H, y_hat_)) return this->Fail(this->t(), this->y(), reason_);
+  std::string reason = this->system().CheckState(tout, y_hat_);
+  if (!reason.empty()) return this->Fail(tout, y_hat_, std::move(reason));
+  this->set_point(tout, y_hat_);
+  return true;
 }
 
 // Control off: t_n = t0 + n H (multiplied, never accumulated), as FixedStepIntegrator.

@@ -139,6 +139,10 @@ struct MriAdaptiveSettings {
   // Tests only: advance with the embedded solution instead of y_{n+1}, to measure the
   // embedding's order at a fixed step.
   bool propagate_embedding = false;
+  // The single-rate baselines esdirk and erk-adaptive (methods/esdirk.h): no slow level,
+  // the inner method alone over [t, tout] with zero forcing, on a partition whose fast
+  // group is the whole state (adaptive, or fixed steps h = H / m with controller off).
+  bool single_rate = false;
 };
 
 // Validates IntegratorOptions (coupling, H, m, rtol, atol, inner, inner_table,
@@ -166,6 +170,7 @@ class MriAdaptive final : public Integrator<N> {
   bool DoAdvanceTo(double tout) override;
   bool AdvanceFixed(double tout);
   bool AdvanceAdaptive(double tout);
+  bool AdvanceSingleRate(double tout);
 
   // One slow step from (t, y) of size H into y_new_; with `estimate` also the
   // embedded solution and err = its weighted RMS distance.  False on an inner failure
