@@ -240,6 +240,53 @@ std::string SettingsAt(const Candidate& c, double parameter) {
   return fmt::format("h={:.4g}", parameter);
 }
 
+// The same-code single-rate baseline (methods/esdirk.h): mri-adaptive's implicit inner
+// method alone on the whole state.  A win over CVODE may be SUNDIALS' per-step overhead;
+// the factor over esdirk says whether it survives against the same code (issue 32).
+constexpr const char* kSameCodeBaseline = "esdirk";
+
+const AdviceLine* SameCodeBaseline(const Advice& a) {
+  for (const auto& l : a.lines)
+    if (l.method == kSameCodeBaseline) return &l;
+  return nullptr;
+}
+
+// The baseline's cost at the target over `l`'s (nan when either does not reach it).
+Factor FactorOverSameCodeBaseline(const Advice& a, const AdviceLine& l) {
+  const AdviceLine* base = SameCodeBaseline(a);
+  if (base == nullptr || !base->ranked.line.reached || !l.ranked.line.reached) return {};
+  return CostFactor(base->ranked.line.cost, l.ranked.line.cost);
+}
+
+std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
+  const AdviceLine* base = SameCodeBaseline(a);
+  if (base == nullptr) return "";
+  if (base == &best) {
+    std::string s =
+        fmt::format(" It is itself the same-code single-rate baseline ({}).", kSameCodeBaseline);
+    // The cheapest multirate line that reaches the target, against it.
+    for (const auto& l : a.lines)
+      if (l.multirate && l.ranked.line.reached) {
+        const Factor f = FactorOverSameCodeBaseline(a, l);
+        s += fmt::format(" The cheapest multirate line, {} on partition {} ({:.4g} us with {}), "
+                         "is {:.3g}x (95 % interval {:.3g} to {:.3g}) of its cost.",
+                         l.label, l.partition, l.ranked.line.cost.value, l.settings, 1 / f.value,
+                         1 / f.high, 1 / f.low);
+        break;
+      }
+    return s;
+  }
+  if (!base->ranked.line.reached)
+    return fmt::format(" The same-code single-rate baseline {} does not reach the target{}.",
+                       kSameCodeBaseline, base->note.empty() ? "" : " (" + base->note + ")");
+  const Factor f = FactorOverSameCodeBaseline(a, best);
+  return fmt::format(
+      " Over the same-code single-rate baseline {} (mri-adaptive's ESDIRK on the whole "
+      "state, {:.4g} us with {}): {:.3g}x (95 % interval {:.3g} to {:.3g}) cheaper, {}.",
+      kSameCodeBaseline, base->ranked.line.cost.value, base->settings, f.value, f.low, f.high,
+      Wins(f) ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule");
+}
+
 std::string Answer(const Advice& a) {
   const AdviceLine* best = a.best();
   const std::string at = fmt::format("{} at {} = {:.3g}", a.model, a.metric, a.error);
@@ -279,6 +326,7 @@ std::string Answer(const Advice& a) {
   }
   s += a.multirate_within_tie ? " A multirate method is the cheapest or within a tie of it."
                               : " No multirate method is within a tie of it.";
+  s += SameCodeSentence(a, *best);
   // Lines not reached because even their loosest setting is more accurate than the
   // target, yet cheaper there than the advice's cost at the target: said, not ranked.
   for (const auto& l : a.lines) {
@@ -311,9 +359,14 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        // accurate and cheaper at its loosest)").
                        "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
                        "loosest_cost_ci95_low", "loosest_cost_ci95_high", "dominance_factor",
-                       "dominance_factor_ci95_low", "dominance_factor_ci95_high"});
+                       "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+                       // Appended: the same-code baseline esdirk's cost at the target over
+                       // this line's (both reached; else empty).
+                       "factor_over_esdirk", "factor_over_esdirk_ci95_low",
+                       "factor_over_esdirk_ci95_high"});
   for (const AdviceLine& l : a.lines) {
     const RankedLine& r = l.ranked;
+    const Factor over_esdirk = FactorOverSameCodeBaseline(a, l);
     csv.Row({a.model, a.metric, a.error, "time_us",
              r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
              l.label, l.settings, l.partition, std::int64_t{l.multirate ? 1 : 0},
@@ -322,7 +375,8 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
              r.verdict, std::int64_t{a.multirate_within_tie ? 1 : 0}, std::int64_t{l.points},
              l.note, r.line.miss, r.line.loosest_parameter, r.line.loosest_error,
              r.line.loosest_cost.value, r.line.loosest_cost.low, r.line.loosest_cost.high,
-             r.dominance.value, r.dominance.low, r.dominance.high});
+             r.dominance.value, r.dominance.low, r.dominance.high, over_esdirk.value,
+             over_esdirk.low, over_esdirk.high});
   }
 }
 

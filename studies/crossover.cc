@@ -88,6 +88,10 @@ struct MethodSpec {
 // The default method list, one entry per line family (easy to extend: one push_back).
 std::vector<std::string> DefaultMethods(bool quick) {
   std::vector<std::string> v = {"euler", "rk4", "arkode-erk", "cvode"};
+  // The same-code single-rate baselines (methods/esdirk.h): mri-adaptive's inner methods
+  // alone on the whole state, so that a multirate win is told from SUNDIALS' overhead.
+  v.push_back("esdirk");
+  v.push_back("erk-adaptive");
   // Single-rate IMEX: the rotor lag implicit, the rest explicit, adaptive (SPEC 2).
   v.push_back("arkode-imex partition=rotors");
   const std::vector<std::string> parts =

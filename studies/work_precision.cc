@@ -23,8 +23,11 @@
 // the single-rate additive methods (traits additive, adaptive, not multirate:
 // arkode-imex) as <name>/<table> for the tables of imex_tables (ARK324L2SA, ARK436L2SA;
 // --quick: the first) on the partitions of
-// imex_partitions (default: mri_partitions'), over rtol = atol (imex_rtol).  A failed
-// point keeps its status and reason.
+// imex_partitions (default: mri_partitions'), over rtol = atol (imex_rtol); the
+// hand-written adaptive single-rate methods (traits hand_written, adaptive, not
+// multirate: the same-code baselines esdirk, erk-adaptive) on the whole state over
+// rtol = atol at mri-adaptive's tolerances (adaptive_mr_rtol).  A failed point keeps its
+// status and reason.
 //
 // e_pos: SPEC 3's max position relative error against the same exact reference on the
 // same output grid (the method's own output mesh), so that the curves can be drawn in
@@ -104,7 +107,8 @@ struct Settings {
 std::vector<const IntegratorInfo*> SingleRateFixedStepMethods() {
   std::vector<const IntegratorInfo*> out;
   for (const auto& info : IntegratorCatalog())
-    if (info.traits.hand_written && info.traits.fixed_step && !info.traits.multirate)
+    if (info.traits.hand_written && info.traits.fixed_step && !info.traits.multirate &&
+        !info.traits.adaptive)  // (the adaptive ones: AddSameCodeBaselineLines, over rtol)
       out.push_back(&info);
   return out;
 }
@@ -374,6 +378,21 @@ void AddAdaptiveMultirateLines(const StudyContext& ctx, const Sweeps& w, const A
   }
 }
 
+// The same-code single-rate baselines (esdirk, erk-adaptive; methods/esdirk.h), chosen by
+// their traits, over mri-adaptive's tolerances so that the two compare point by point.
+void AddSameCodeBaselineLines(const Sweeps& w, const Partition& single, const AddLine& add) {
+  for (const auto& info : IntegratorCatalog()) {
+    const IntegratorTraits& t = info.traits;
+    if (!(t.hand_written && t.adaptive && !t.multirate)) continue;
+    add(info.name, single, 1, "rtol", w.adaptive_mr_rtol, [name = info.name](double rtol) {
+      IntegratorOptions o;
+      o.name = name;
+      o.rtol = o.atol = rtol;
+      return o;
+    });
+  }
+}
+
 // The single-rate additive (IMEX) methods, chosen by their traits (arkode-imex): per
 // table and partition (the fast group implicit) over rtol = atol (imex_rtol).
 void AddImexLines(const StudyContext& ctx, const Sweeps& w, const AddLine& add) {
@@ -422,6 +441,7 @@ Settings ReadSettings(StudyContext& ctx) {
   AddSundialsLines(ctx, w, single, add);
   AddAdaptiveMultirateLines(ctx, w, add);
   AddImexLines(ctx, w, add);
+  AddSameCodeBaselineLines(w, single, add);
   return st;
 }
 
