@@ -7,6 +7,7 @@
 
 #include "core/errors.h"
 #include "simulation/config.h"
+#include "simulation/indexed_names.h"
 #include "simulation/problem.h"
 #include "models/quadrotor_rotors.h"
 #include "models/swarm.h"
@@ -418,6 +419,9 @@ void ValidateModelInfo(const ModelInfo& info, const std::vector<std::string>& re
   if (const std::vector<std::string> all = AllPartitionNames(info); !Contains(all, info.default_partition))
     ThrowUnknownChoice(f + "default_partition", info.default_partition, all);
 
+  if (const std::string d = Duplicate(NamesOf(info.splits, [](auto& s) { return s.first; })); !d.empty())
+    throw InputError(fmt::format("{}splits: '{}' listed twice", f, d));
+
   const std::vector<std::string> scenarios = NamesOf(info.scenarios, [](auto& sc) { return sc.name; });
   if (const std::string d = Duplicate(scenarios); !d.empty())
     throw InputError(fmt::format("{}scenarios: '{}' listed twice", f, d));
@@ -461,6 +465,48 @@ std::vector<std::string> ModelStateNames(const ModelInfo& info,
   return names;
 }
 
+namespace {
+
+// What the entry declares against what its trial build has, one line each: the
+// additive splits by name (a listed split the system lacks would only fail when a run
+// selects it; an unlisted one could never be selected), and the capabilities a
+// solver is chosen by (sparse_jacobian: the sparse linear solvers; imex_split: the
+// IMEX couplings).
+void CheckDeclaredAgainstSystem(const ModelInfo& info, const Problem& problem) {
+  const std::string f = "models." + info.name + ".";
+  const std::vector<std::string> built = problem.additive_split_names();
+  const std::vector<std::string> listed = NamesOf(info.splits, [](auto& s) { return s.first; });
+  const std::string system_splits = built.empty() ? "none" : fmt::format("{}", fmt::join(built, ", "));
+  for (const std::string& name : listed)
+    if (!Contains(built, name))
+      throw InputError(fmt::format("{}splits: '{}' is not an additive split of the built system "
+                                   "(its additive_splits(): {})",
+                                   f, name, system_splits));
+  for (const std::string& name : built)
+    if (!Contains(listed, name))
+      throw InputError(fmt::format("{}splits: the built system's additive split '{}' is not listed "
+                                   "(list every name of its additive_splits(): {})",
+                                   f, name, system_splits));
+  // The sparse flag of a dynamic-size system (a PDE's, the swarm's) as the system says
+  // it; a fixed-size system is seen through DynamicSystemView, which does not forward
+  // the flag, so its declaration is taken as given.
+  const auto system = problem.DynamicSystem();
+  const TypedProblem<kDynamic>* dynamic = AsTyped<kDynamic>(problem);
+  const bool sparse =
+      dynamic ? dynamic->system().has_sparse_jacobian() : info.capabilities.sparse_jacobian;
+  auto check = [&](const char* capability, bool declared, bool has, const char* what) {
+    if (declared != has)
+      throw InputError(fmt::format("{}capabilities.{}: declared {} but the built system's {} is {} "
+                                   "(set capabilities.{} = {})",
+                                   f, capability, declared, what, has, capability, has));
+  };
+  check("sparse_jacobian", info.capabilities.sparse_jacobian, sparse, "has_sparse_jacobian()");
+  check("imex_split", info.capabilities.imex_split, system->imex_explicit_part() != nullptr,
+        "imex_explicit_part() != nullptr");
+}
+
+}  // namespace
+
 void Registry::AddModel(ModelInfo info) {
   ValidateModelInfo(info, model_names());
   const std::string name = info.name;
@@ -471,7 +517,8 @@ void Registry::AddModel(ModelInfo info) {
   // check_params, build) and checks the built problem's states against state_names.
   try {
     const Config config = ParseConfig(*this, toml::table{{"model", name}});
-    BuildProblem(*this, config);
+    const auto problem = BuildProblem(*this, config);
+    CheckDeclaredAgainstSystem(model(name), *problem);
   } catch (const std::exception& e) {
     models_.erase(std::find_if(models_.begin(), models_.end(),
                                [&](const ModelInfo& m) { return m.name == name; }));
@@ -624,6 +671,16 @@ CascadeGains GainsFromMap(const std::map<std::string, double>& k) {
   };
   return CascadeGains{g("kp_xy"), g("kd_xy"), g("kp_z"),   g("kd_z"),
                       g("k_att"), g("k_yaw"), g("k_rate"), g("alpha_max")};
+}
+
+std::vector<std::string> IndexedNames(const std::string& prefix, int first, int end) {
+  if (prefix.empty()) throw InputError("IndexedNames: empty prefix (a name needs letters)");
+  if (end < first)
+    throw InputError(fmt::format("IndexedNames: end = {} is below first = {}", end, first));
+  std::vector<std::string> names;
+  names.reserve(static_cast<size_t>(end - first));
+  for (int i = first; i < end; ++i) names.push_back(prefix + std::to_string(i));
+  return names;
 }
 
 // Used by config.cc when a model has no default_initial.

@@ -202,7 +202,8 @@ TEST(AdditiveSplits, EveryRegisteredModelPassesTheCheck) {
   EXPECT_GE(with_splits, 2);
 }
 
-// A wrong split (fF forgets a term) and a split the entry does not list are found.
+// A wrong split (fF forgets a term) is found by the check; a split the entry lists
+// under another name is refused at registration.
 class WrongSplit final : public OdeSystem<3> {
  public:
   explicit WrongSplit(bool wrong) : wrong_(wrong) {}
@@ -242,7 +243,7 @@ ModelInfo WrongSplitModel(bool wrong, const std::string& listed) {
   return m;
 }
 
-TEST(AdditiveSplits, TheCheckFindsAWrongSplitAndAnUnlistedOne) {
+TEST(AdditiveSplits, TheCheckFindsAWrongSplitAndRegistrationAnUnlistedOne) {
   {
     Registry registry = Registry::BuiltIn();
     registry.AddModel(WrongSplitModel(false, "mine"));
@@ -256,11 +257,16 @@ TEST(AdditiveSplits, TheCheckFindsAWrongSplitAndAnUnlistedOne) {
     EXPECT_NE(failures[0].find("fS + fF != f in component 2"), std::string::npos) << failures[0];
   }
   {
+    // A split the entry lists by another name is refused at registration (issue 36).
     Registry registry = Registry::BuiltIn();
-    registry.AddModel(WrongSplitModel(false, "other"));
-    const auto failures = CheckAdditiveSplits(registry, "wrong-split");
-    ASSERT_FALSE(failures.empty());
-    EXPECT_NE(failures[0].find("not the entry's [other]"), std::string::npos) << failures[0];
+    try {
+      registry.AddModel(WrongSplitModel(false, "other"));
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("models.wrong-split.splits: 'other' is not an additive split"),
+                std::string::npos)
+          << e.what();
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include "core/errors.h"
 #include "onewaycouple.h"
 #include "simulation/config.h"
+#include "simulation/indexed_names.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
 
@@ -154,6 +155,98 @@ TEST(AddModel, RefusesAFactoryThatThrowsAtTheDefaults) {
     throw std::runtime_error("no such file: table.csv");
   };
   ExpectRefused(m, {"models.onewaycouple: at the defaults: no such file: table.csv"});
+}
+
+// Issue 36: what the entry declares is checked against the system its trial build
+// makes: the additive splits by name both ways, and the capabilities a solver is
+// chosen by (sparse_jacobian, imex_split) both ways.
+ModelInfo BuiltInCopy(const std::string& name) {
+  ModelInfo m = Registry::BuiltIn().model(name);
+  m.name = name + "-copy";
+  return m;
+}
+
+TEST(AddModel, RefusesASplitNameTheSystemDoesNotHave) {
+  ModelInfo m = OneWayCoupleModel();
+  m.splits = {{"rotation", "fF the rotation"}};
+  ExpectRefused(m, {"models.onewaycouple.splits", "'rotation' is not an additive split of the built system",
+                    "(its additive_splits(): none)"});
+  m = BuiltInCopy("brusselator");
+  m.splits.push_back({"other", ""});
+  ExpectRefused(m, {"models.brusselator-copy.splits", "'other'", "(its additive_splits(): example)"});
+  m = BuiltInCopy("brusselator");
+  m.splits.push_back(m.splits[0]);
+  ExpectRefused(m, {"models.brusselator-copy.splits: 'example' listed twice"});
+}
+
+TEST(AddModel, RefusesASplitOfTheSystemTheEntryDoesNotList) {
+  ModelInfo m = BuiltInCopy("twowaycouple");
+  m.splits.clear();
+  ExpectRefused(m, {"models.twowaycouple-copy.splits",
+                    "the built system's additive split 'example' is not listed"});
+}
+
+// A dense system of any dimension (TypedProblem<kDynamic>): y' = -y on two states.
+class DynamicDecay final : public OdeSystem<kDynamic> {
+ public:
+  int dim() const override { return 2; }
+  void Evaluate(double, const State& y, const ComponentSet& which, State& dydt) const override {
+    for (int i = 0; i < 2; ++i)
+      if (which.has(i)) dydt[i] = -y[i];
+  }
+  void EvaluateJacobian(double, const State&, Jacobian& jac) const override {
+    jac = -Eigen::MatrixXd::Identity(2, 2);
+  }
+};
+
+TEST(AddModel, RefusesASparseCapabilityTheSystemDoesNotHaveAndASparseSystemNotDeclared) {
+  ModelInfo m = OneWayCoupleModel();
+  m.name = "decay";
+  m.state_names = {"a", "b"};
+  m.partitions = {{"none", {}}};
+  m.default_partition = "none";
+  m.scenarios[0].initial = {{"a", 1.0}};
+  m.build = [](const ProblemSpec& s) -> std::unique_ptr<Problem> {
+    return std::make_unique<TypedProblem<kDynamic>>(s, std::make_shared<DynamicDecay>());
+  };
+  {
+    Registry registry = Registry::BuiltIn();
+    EXPECT_NO_THROW(registry.AddModel(m));  // as declared: dense
+  }
+  m.capabilities.sparse_jacobian = true;
+  ExpectRefused(m, {"models.decay.capabilities.sparse_jacobian: declared true",
+                    "has_sparse_jacobian() is false"});
+  m = BuiltInCopy("swarm");
+  m.capabilities.sparse_jacobian = false;
+  ExpectRefused(m, {"models.swarm-copy.capabilities.sparse_jacobian: declared false",
+                    "has_sparse_jacobian() is true", "set capabilities.sparse_jacobian = true"});
+}
+
+TEST(AddModel, RefusesAnImexCapabilityThatDisagreesWithTheSystem) {
+  ModelInfo m = OneWayCoupleModel();
+  m.capabilities.imex_split = true;
+  ExpectRefused(m, {"models.onewaycouple.capabilities.imex_split: declared true"});
+  m = BuiltInCopy("kpr");
+  m.capabilities.imex_split = false;
+  ExpectRefused(m, {"models.kpr-copy.capabilities.imex_split: declared false"});
+}
+
+TEST(AddModel, AcceptsCopiesOfTheBuiltInsAsDeclared) {
+  // The checks above refuse only the broken field: the built-ins' own declarations pass.
+  Registry registry = Registry::BuiltIn();
+  for (const char* name : {"brusselator", "kpr", "swarm", "twowaycouple"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NO_THROW(registry.AddModel(BuiltInCopy(name)));
+  }
+}
+
+// State names in bulk (issue 36): an array name with an index range.
+TEST(IndexedNames, NamesAnIndexRangeAndRefusesAnEmptyOne) {
+  EXPECT_EQ(IndexedNames("u", 0, 3), (std::vector<std::string>{"u0", "u1", "u2"}));
+  EXPECT_EQ(IndexedNames("T", 998, 1001), (std::vector<std::string>{"T998", "T999", "T1000"}));
+  EXPECT_TRUE(IndexedNames("u", 5, 5).empty());
+  EXPECT_THROW(IndexedNames("u", 5, 4), InputError);
+  EXPECT_THROW(IndexedNames("", 0, 4), InputError);
 }
 
 TEST(AddModel, EveryBuiltInModelDeclaresItsStatesOnce) {
