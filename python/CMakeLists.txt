@@ -28,9 +28,14 @@ add_custom_command(TARGET quadmr_python POST_BUILD
 set(QUADMR_PYTHON_INSTALL_DIR
     "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where cmake --install puts the quadmr package, relative to the prefix")
+# OPTIONAL: installed only when built.  scripts/run-all.sh builds only quadmr and
+# quadmr_bench, and `cmake --install` after it installs the libraries without the
+# module (issue 36).  __init__.py is taken from the build tree, where the module's
+# build puts it, so a half package (no _core) is never installed.
 install(TARGETS quadmr_python LIBRARY DESTINATION ${QUADMR_PYTHON_INSTALL_DIR}/quadmr
-        COMPONENT python)
-install(FILES quadmr/__init__.py DESTINATION ${QUADMR_PYTHON_INSTALL_DIR}/quadmr COMPONENT python)
+        COMPONENT python OPTIONAL)
+install(FILES ${QUADMR_PYTHON_DIR}/quadmr/__init__.py DESTINATION ${QUADMR_PYTHON_INSTALL_DIR}/quadmr
+        COMPONENT python OPTIONAL)
 
 if(QUADMR_BUILD_TESTS)
   # pytest, one ctest per test file (they run in parallel under ctest -j).

@@ -89,6 +89,8 @@ int CheckOwnModel(quadmr::Registry& registry) {
     if (study.name == "work-precision" &&
         !quadmr::RunStudy(study, registry, config, dir, /*quick=*/true, quiet))
       return 1;
+  // kpr's orders are for the built-in models, not a user's (issue 36).
+  if (std::filesystem::exists(dir / "work-precision" / "kpr_orders.csv")) return 1;
   std::ifstream points(dir / "work-precision" / "points.csv");
   int rows = 0;
   for (std::string line; std::getline(points, line);) ++rows;
