@@ -176,6 +176,8 @@ void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
               {"ratio", s.gap.ratio},
               {"ratio_floored", s.gap.floored},
               {"threshold", s.threshold}};
+  j["separated"] = s.separated;  // false: no gap >= kMinSeparation, no state suggested fast
+  if (!s.note.empty()) j["note"] = s.note;
   j["fit"] = FitOf(partition, points, modes);
   const Partition by_modes =
       MakePartition("by-mode-share", s.mode_share_fast_states, state_names, "eigen");
@@ -255,6 +257,10 @@ void RunEigenStudy(StudyContext& ctx) {
       MakePartition(kSuggestedPartitionName, suggestion.fast_states, names, "eigen");
   WriteSuggestion(ctx.out_dir, ctx.config.model, suggestion, modes, points, suggested, names);
   ctx.meta["suggested"] = suggestion.fast_states;
+  if (!suggestion.note.empty()) {
+    ctx.meta["suggestion_note"] = suggestion.note;
+    ctx.progress.Stage(kStudy, suggestion.note);
+  }
 
   ctx.progress.Stage(kStudy, "partitions: coupling, spectral gap, predicted saving");
   WritePartitions(ctx.out_dir, StudyPartitions(ctx.registry, ctx.config, suggested), points, modes, names,

@@ -4,13 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <complex>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 
 #include "core/errors.h"
+#include "simulation/indexed_names.h"
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/analysis/linearisation.h"
 #include "studies/studies.h"
@@ -228,6 +232,87 @@ TEST(SuggestPartition, RanksModesByModulusSoAFastRotationIsFast) {
   EXPECT_EQ(m.fast_modes, 2);
   EXPECT_NEAR(m.slowest_fast_rate, 50.0, 1e-9);
   EXPECT_NEAR(m.fastest_slow_rate, 1.0, 1e-9);
+}
+
+// Issue 36: AnalyseModes works on the real form of the Schur decomposition (one real
+// LU, a real SVD).  Against the complex computation it replaced (L = R^-1 of the
+// normalised complex eigenvectors, the 2-norm condition number by a complex Jacobi
+// SVD), on a non-normal matrix with complex pairs, a real mode and a double eigenvalue
+// pair: the same participation and condition number to round-off.
+TEST(ModalAnalysis, RealFormAgreesWithTheComplexEigenvectorComputation) {
+  Eigen::MatrixXd J(6, 6);
+  J << -1.0, 40.0, 0.3, 0.0, 2.0, 0.1,   //
+      -40.0, -1.0, 0.0, 0.5, 0.0, 0.0,   //
+      0.2, 0.0, -7.0, 3.0, 0.0, 1.0,     //
+      0.0, -0.1, -3.0, -7.0, 0.4, 0.0,   //
+      1.0, 0.0, 0.0, 0.0, -300.0, 5.0,   //
+      0.0, 0.3, 0.0, 0.2, 0.0, -0.5;
+  const ModalAnalysis a = AnalyseModes(J);
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(J);
+  const Eigen::VectorXcd values = solver.eigenvalues();
+  const Eigen::MatrixXcd R = solver.eigenvectors();
+  const Eigen::MatrixXcd L = R.inverse();
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(R).singularValues();
+  EXPECT_NEAR(a.eigenvector_condition / (sv(0) / sv(5)), 1.0, 1e-12);
+  int pairs = 0;
+  for (Eigen::Index j = 0; j < 6; ++j) {
+    pairs += values[j].imag() > 0;
+    // Mode j of the solver is mode i of the analysis (sorted by real, then imaginary part).
+    Eigen::Index i = 0;
+    while (std::abs(a.eigenvalues[i] - values[j]) > 1e-12 * std::abs(values[j])) ++i;
+    Eigen::VectorXd p(6);
+    for (Eigen::Index k = 0; k < 6; ++k) p[k] = std::abs(L(j, k) * R(k, j));
+    p /= p.sum();
+    EXPECT_LT((a.participation.col(i) - p).cwiseAbs().maxCoeff(), 1e-13) << "mode " << values[j];
+  }
+  EXPECT_EQ(pairs, 2);  // the rotation at +/-40i and the pair at -7 +/- 3i
+}
+
+// The discrete 1-D Laplacian of a reaction-diffusion model (tests/find_package/
+// pde_consumer.cc at n = 120): eigenvalues -k - 4c sin^2(j pi / (2 (n + 1))); every
+// state's fastness runs into its neighbours' (no gap of kMinSeparation = 1.5), so no state is suggested
+// fast and the suggestion says there is no separation.
+TEST(SuggestPartition, SaysThereIsNoSeparationOnADiffusionGrid) {
+  const int n = 120;
+  const double c = 0.01 * (n + 1.0) * (n + 1.0), k = 1.0;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    J(i, i) = -2 * c - k;
+    if (i > 0) J(i, i - 1) = c;
+    if (i + 1 < n) J(i, i + 1) = c;
+  }
+  const ModalAnalysis a = AnalyseModes(J);
+  for (int j = 1; j <= n; ++j) {
+    const double s = std::sin(j * std::numbers::pi / (2.0 * (n + 1)));
+    EXPECT_NEAR(a.eigenvalues[n - j].real(), -k - 4 * c * s * s, 1e-9 * 4 * c) << j;
+  }
+  // Symmetric: SelfAdjointEigenSolver, the same participation as the complex computation.
+  EXPECT_EQ(a.eigenvector_condition, 1.0);
+  {
+    Eigen::EigenSolver<Eigen::MatrixXd> solver(J);
+    const Eigen::MatrixXcd R = solver.eigenvectors();
+    const Eigen::MatrixXcd L = R.inverse();
+    for (Eigen::Index j = 0; j < n; j += 17) {
+      Eigen::Index i = 0;
+      while (std::abs(a.eigenvalues[i] - solver.eigenvalues()[j]) > 1e-9 * 4 * c) ++i;
+      Eigen::VectorXd p(n);
+      for (Eigen::Index k = 0; k < n; ++k) p[k] = std::abs(L(j, k) * R(k, j));
+      p /= p.sum();
+      EXPECT_LT((a.participation.col(i) - p).cwiseAbs().maxCoeff(), 1e-12) << "mode " << j;
+    }
+  }
+  const SuggestedPartition s = SuggestPartition({a}, IndexedNames("u", 0, n));
+  EXPECT_FALSE(s.separated);
+  EXPECT_LT(s.gap.ratio, kMinSeparation);
+  EXPECT_TRUE(s.fast_states.empty());
+  EXPECT_NE(s.note.find("no separation"), std::string::npos) << s.note;
+  // Two decoupled time scales are still separated (and say nothing).
+  Eigen::MatrixXd two = Eigen::MatrixXd::Zero(2, 2);
+  two << -1.0, 0.0, 0.1, -50.0;
+  const SuggestedPartition t = SuggestPartition({AnalyseModes(two)}, {"slow", "fast"});
+  EXPECT_TRUE(t.separated);
+  EXPECT_TRUE(t.note.empty());
+  EXPECT_EQ(t.fast_states, (std::vector<std::string>{"fast"}));
 }
 
 // A rate at round-off (an undamped mode's real part, 1e-16) is no denominator: the

@@ -5,6 +5,8 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <fmt/format.h>
 #include <fstream>
 #include <limits>
 #include <numeric>
@@ -24,18 +26,95 @@ std::vector<int> Indices(const Partition& p, bool fast) {
   return idx;
 }
 
+// The largest singular value, by divide and conquer without singular vectors (Eigen's
+// BDCSVD: bidiagonalisation, O(m n^2), instead of one-sided Jacobi sweeps; below 16
+// columns it runs the same JacobiSVD as before).
 double SpectralNorm(const Eigen::MatrixXd& block) {
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(block).singularValues()(0);
+  return Eigen::BDCSVD<Eigen::MatrixXd>(block).singularValues()(0);
 }
-}  // namespace
 
-ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
+// EigenSolver's own test for a real eigenvalue in eigenvectors() (a complex pair
+// otherwise, on columns j and j + 1 of the real form), so that the pairing below is
+// the one the solver's complex eigenvectors use.
+bool RealMode(const std::complex<double>& value, Eigen::Index j, Eigen::Index n) {
+  return Eigen::internal::isMuchSmallerThan(value.imag(), value.real(),
+                                            2 * std::numeric_limits<double>::epsilon()) ||
+         j + 1 == n;
+}
+
+// GeneralModes: everything from the real form J V = V D of the real Schur decomposition (EigenSolver:
+// Hessenberg reduction, Francis double-shift QR, back substitution; V real, D block
+// diagonal with a 2 x 2 block [[p, z], [-z, p]] per complex pair p +/- i z), never a
+// complex matrix of size n (issue 36: the complex inverse and the complex Jacobi SVD
+// per mode were most of the study's time at n = 1001).
+//   Right eigenvectors: r_j = V_j for a real mode; for a pair (j, j + 1), r = a +/- i b
+//   with a = V_j, b = V_j+1.  So R = V T with T = [[1, 1], [i, -i]] per pair, and the
+//   left eigenvectors (rows of L = R^-1 = T^-1 V^-1, T^-1 = [[1, -i], [1, i]] / 2) are
+//   l_j = w_j for a real mode and l = (w_j -/+ i w_j+1) / 2 for a pair, w_j the rows of
+//   W = V^-1 (one real LU).  Participation |L_ik R_ki| does not change when the columns
+//   of R are scaled (L's rows scale inversely), so the unnormalised R and L give it.
+//   Condition number: with the columns of R normalised (as EigenSolver::eigenvectors()
+//   gives them), R = V S Q with Q unitary (Q = T / sqrt 2 per pair) and S real diagonal
+//   (1 / ||V_j|| for a real mode; sqrt 2 / sqrt(||a||^2 + ||b||^2) for both columns of a
+//   pair), so R's singular values are those of the real V S.
+
+// The modes in the eigensolver's order: eigenvalues, participation (column j: mode j,
+// unnormalised) and the condition number of the normalised eigenvectors.
+struct RawModes {
+  Eigen::VectorXcd values;
+  Eigen::MatrixXd participation;
+  double condition = 1.0;
+};
+
+// A symmetric J (a diffusion operator, a gradient system): SelfAdjointEigenSolver
+// (tridiagonalisation and implicit QR, several times cheaper than the real Schur form);
+// the eigenvectors are orthonormal, so L = V^T, p_ki = V_ki^2 and the condition number
+// is 1.
+RawModes SymmetricModes(const Eigen::MatrixXd& J) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(J);
+  if (solver.info() != Eigen::Success)
+    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  return {solver.eigenvalues().cast<std::complex<double>>(),
+          solver.eigenvectors().cwiseAbs2(), 1.0};
+}
+
+RawModes GeneralModes(const Eigen::MatrixXd& J) {
   const Eigen::Index n = J.rows();
   Eigen::EigenSolver<Eigen::MatrixXd> solver(J, /*computeEigenvectors=*/true);
   if (solver.info() != Eigen::Success)
     throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
-  const Eigen::VectorXcd values = solver.eigenvalues();
-  const Eigen::MatrixXcd vectors = solver.eigenvectors();
+  RawModes raw;
+  raw.values = solver.eigenvalues();
+  const Eigen::VectorXcd& values = raw.values;
+  const Eigen::MatrixXd& V = solver.pseudoEigenvectors();
+  const Eigen::MatrixXd W = V.partialPivLu().inverse();
+  Eigen::MatrixXd& participation = raw.participation;
+  participation.resize(n, n);
+  Eigen::VectorXd scale(n);  // the column scaling S
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (RealMode(values[j], j, n)) {
+      participation.col(j) = (W.row(j).transpose().cwiseProduct(V.col(j))).cwiseAbs();
+      scale[j] = 1.0 / V.col(j).norm();
+      continue;
+    }
+    // |l_jk r_kj| = |w_jk - i w_j+1,k| |a_k + i b_k| / 2, the same for the conjugate.
+    for (Eigen::Index k = 0; k < n; ++k)
+      participation(k, j) = std::hypot(W(j, k), W(j + 1, k)) * std::hypot(V(k, j), V(k, j + 1)) / 2;
+    participation.col(j + 1) = participation.col(j);
+    scale[j] = scale[j + 1] = std::sqrt(2.0) / std::hypot(V.col(j).norm(), V.col(j + 1).norm());
+    ++j;
+  }
+  const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(V * scale.asDiagonal()).singularValues();
+  raw.condition = sv(0) / sv(n - 1);
+  return raw;
+}
+
+}  // namespace
+
+ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
+  const Eigen::Index n = J.rows();
+  const RawModes raw = J == J.transpose() ? SymmetricModes(J) : GeneralModes(J);
+  const Eigen::VectorXcd& values = raw.values;
 
   std::vector<Eigen::Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
@@ -46,20 +125,13 @@ ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
 
   ModalAnalysis out;
   out.eigenvalues.resize(n);
-  Eigen::MatrixXcd R(n, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    out.eigenvalues[i] = values[order[static_cast<size_t>(i)]];
-    R.col(i) = vectors.col(order[static_cast<size_t>(i)]);
-  }
-  const Eigen::MatrixXcd L = R.partialPivLu().inverse();  // rows: left eigenvectors, L R = I
-  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(R).singularValues();
-  out.eigenvector_condition = sv(0) / sv(n - 1);
-
   out.participation.resize(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index k = 0; k < n; ++k) out.participation(k, i) = std::abs(L(i, k) * R(k, i));
-    out.participation.col(i) /= out.participation.col(i).sum();
+    const Eigen::Index j = order[static_cast<size_t>(i)];
+    out.eigenvalues[i] = values[j];
+    out.participation.col(i) = raw.participation.col(j) / raw.participation.col(j).sum();
   }
+  out.eigenvector_condition = raw.condition;
   out.fastness.resize(n);
   const Eigen::VectorXd rates = out.eigenvalues.cwiseAbs();  // |l|: SPEC 4.1's ranking
   for (Eigen::Index k = 0; k < n; ++k)
@@ -128,7 +200,19 @@ SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
   s.scores /= static_cast<double>(along.size());
   s.gap = LargestRatioGap({s.scores.data(), s.scores.data() + s.scores.size()});
   s.threshold = std::sqrt(std::max(s.gap.lower, s.gap.upper / s.gap.ratio) * s.gap.upper);
-  for (Eigen::Index k = 0; k < s.scores.size(); ++k)
+  s.separated = s.gap.ratio >= kMinSeparation;
+  if (!s.separated) {
+    s.note = fmt::format(
+        "no separation: the largest ratio gap of the states' fastness is {:.6g} (< {}), between "
+        "{:.6g} and {:.6g} 1/s; no state is suggested fast",
+        s.gap.ratio, kMinSeparation, s.gap.lower, s.gap.upper);
+  } else if (s.gap.floored) {
+    s.note = fmt::format(
+        "the slow side holds {} state(s) at fastness ~0 (below 1e-9 x the largest: constant "
+        "states, e.g. boundary values); the gap sets them apart rather than two time scales",
+        s.gap.split);
+  }
+  for (Eigen::Index k = 0; s.separated && k < s.scores.size(); ++k)
     if (s.scores[k] > s.threshold) s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
 
   s.fast_mode_share = Eigen::VectorXd::Zero(s.scores.size());

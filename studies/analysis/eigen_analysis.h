@@ -86,7 +86,19 @@ struct SuggestedPartition {
   // in all modes, averaged over time; states with share > 1/2.
   Eigen::VectorXd fast_mode_share;
   std::vector<std::string> mode_share_fast_states;
+  // False when the largest ratio gap of the scores is below kMinSeparation: the states'
+  // time scales run into each other (a 1-D diffusion's 1000 states: 1.00002), so no
+  // state is suggested fast (fast_states empty, the partition `none`) and `note` says
+  // why.  `note` also says when the gap's slow side is floored (states at rate ~0,
+  // e.g. constant boundary values: the gap sets them apart, not two time scales).
+  bool separated = true;
+  std::string note;
 };
+// The smallest gap ratio that counts as a separation of time scales: a fast side less
+// than 1.5 times faster than the slow side is none for any multirate factor m >= 2.
+// (The quadrotor's suggestion sits at a ratio of 1.99, quadrotor-rotors' at 1.93; a
+// 1-D diffusion grid's largest ratio is 1 + O(1/n).)
+inline constexpr double kMinSeparation = 1.5;
 SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along_trajectory,
                                     const std::vector<std::string>& state_names);
 
