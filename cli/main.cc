@@ -33,6 +33,7 @@
 #include "studies/study.h"
 #include "studies/study_common.h"
 #include "studies/commands.h"
+#include "studies/settings_help.h"
 #include "output/result_file.h"
 #include "simulation/limits.h"
 #ifdef QUADMR_HAVE_DISTRIBUTED
@@ -436,6 +437,8 @@ int main(int argc, char** argv) {
   study->add_option("--set", sets, "override KEY=VALUE");
   study->add_option("--out", study_out, "results directory")->capture_default_str();
   study->add_flag("--quick", quick, "shorter sweeps and fewer repetitions (tests, CI)");
+  // `quadmr study NAME --help`: NAME's settings from the catalog (parsed before help).
+  study->footer([&study_name] { return StudySettingsHelp(study_name); });
 
   AdviseOptions advise_options;
   std::string advise_out = "results";

@@ -1,5 +1,6 @@
 // Study `work-precision` (beyond the paper, SPEC 4.5): every integrator over a sweep of
-// steps or tolerances on the scenarios `step` and `aggressive`; error against cost.
+// steps or tolerances on the scenarios `step` and `aggressive` (a model without them:
+// its own default scenario); error against cost.
 //
 // Error: SPEC 3's global state error (max over the output grid of the max-norm of the
 // error scaled per component by max_t |y_ref,i| + 1e-3) against the exact reference
@@ -45,7 +46,8 @@
 // reaches the decade.  short_families lists (';'-separated) the families whose sweep
 // stops short of the decade; a decade no point reaches is a kind = unreached row.
 // The `error` column holds the row's metric.
-// kpr_orders.csv `method,h,error,observed_order` then m, status, published_error,
+// kpr_orders.csv (the built-in models only, not a user's) `method,h,error,observed_order`
+// then m, status, published_error,
 // published_file: convergence on kpr against its analytic solution (runs/kpr_orders.h;
 // error = ark_kpr_mri.c's RMS total error; h = the slow step of a multirate method,
 // fast step h / m) for euler, rk4, mr-euler-<strategy>/m=kpr_m and arkode-mri/<coupling>/
@@ -94,6 +96,7 @@ struct Settings {
   double output_dt = 0.1;
   double lowest_decade = 1e-10;  // the cheapest-per-decade summary goes down to it
   KprOrderSettings kpr;
+  bool kpr_orders = true;  // RunsKprOrders
   int runs = 5, warmup = 1;
   bool position = true;  // the model has x, y, z (else e_pos is nan: only the global error)
   std::vector<Line> lines;
@@ -141,10 +144,35 @@ void WriteKprOrders(const std::filesystem::path& path, const std::vector<KprOrde
              r.published_file});
 }
 
+// The scenarios by default: SPEC 4.5's `step` and `aggressive` where the model has
+// them (the quadrotors); on a model with neither (kpr, a user's model) the config's
+// scenario, which is the model's default one unless `scenario` was set (issue 36).
+std::vector<std::string> DefaultScenarios(const Registry& registry, const Config& config) {
+  const std::vector<std::string> names = registry.scenario_names(config.model);
+  std::vector<std::string> out;
+  for (const char* sc : {"step", "aggressive"})
+    if (std::find(names.begin(), names.end(), sc) != names.end()) out.push_back(sc);
+  if (out.empty()) out.push_back(config.scenario);
+  return out;
+}
+
+// kpr's orders (runs/kpr_orders.h) check the integrators against ark_kpr_mri.c's
+// published errors: run on kpr itself and on the other built-in models (the main job's
+// work-precision, which runs on the quadrotor, has always carried them), never on a
+// model a user registered, about which they say nothing (issue 36).
+bool RunsKprOrders(const std::string& model) {
+  static const std::vector<std::string> built_in = Registry::BuiltIn().model_names();
+  return std::find(built_in.begin(), built_in.end(), model) != built_in.end();
+}
+
 // Scenarios, output grid, repetitions, the decade summary's floor and kpr's orders.
 void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
-  st.scenarios = s.Strings("scenarios", {"step", "aggressive"});
-  for (const auto& sc : st.scenarios) ctx.registry.scenario(ctx.config.model, sc);
+  st.scenarios = s.Strings("scenarios", DefaultScenarios(ctx.registry, ctx.config));
+  const std::vector<std::string> valid = ctx.registry.scenario_names(ctx.config.model);
+  for (const auto& sc : st.scenarios)
+    if (std::find(valid.begin(), valid.end(), sc) == valid.end())
+      ThrowUnknownChoice("work-precision.scenarios", sc, valid);
+  st.kpr_orders = RunsKprOrders(ctx.config.model);
   st.output_dt = s.Number("output_dt", 0.1);
   st.lowest_decade = s.Number("lowest_decade", 1e-10);
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
@@ -676,16 +704,21 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   for (const auto& p : points) failed += p.status != "ok";
   WritePoints(ctx.out_dir / "points.csv", points, dim);
   WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
-  ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");
-  const std::vector<KprOrderRow> kpr = KprOrders(ctx.registry, st.kpr);
-  WriteKprOrders(ctx.out_dir / "kpr_orders.csv", kpr);
-  std::int64_t matched = 0;
-  for (const auto& r : kpr) matched += r.published_error.has_value();
-  ctx.meta["kpr_orders"] = {{"h", st.kpr.h}, {"m", st.kpr.m},
-                            {"examples_dir", st.kpr.examples_dir.string()},
-                            {"published_matches", matched},
-                            {"error", "RMS over t = 0.1 ... 5 of both components (ark_kpr_mri.c's "
-                                      "total error)"}};
+  if (st.kpr_orders) {
+    ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");
+    const std::vector<KprOrderRow> kpr = KprOrders(ctx.registry, st.kpr);
+    WriteKprOrders(ctx.out_dir / "kpr_orders.csv", kpr);
+    std::int64_t matched = 0;
+    for (const auto& r : kpr) matched += r.published_error.has_value();
+    ctx.meta["kpr_orders"] = {{"h", st.kpr.h}, {"m", st.kpr.m},
+                              {"examples_dir", st.kpr.examples_dir.string()},
+                              {"published_matches", matched},
+                              {"error", "RMS over t = 0.1 ... 5 of both components (ark_kpr_mri.c's "
+                                        "total error)"}};
+  } else {
+    ctx.meta["kpr_orders"] = "not run: a model registered by the user (kpr's orders say nothing "
+                             "about it)";
+  }
   ctx.meta["points"] = points.size();
   ctx.meta["failed_points"] = failed;
   ctx.meta["output_dt"] = st.output_dt;

@@ -17,6 +17,7 @@
 #include "studies/runs/run_support.h"
 #include "studies/runs/scenario_variants.h"
 #include "studies/studies.h"
+#include "studies/study.h"
 #include "studies/study_common.h"
 #include "study_run.h"
 #include "test_util.h"
@@ -455,6 +456,27 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     ASSERT_TRUE(last_order.count(method)) << method;
     EXPECT_NEAR(last_order[method], order, 0.3) << method;
   }
+}
+
+// Issue 36: on a model without SPEC 4.5's scenarios the study takes the model's own
+// default scenario (its inputs pass the check), and a scenario named in the settings
+// that the model lacks is refused naming the key.
+TEST(WorkPrecision, DefaultsToTheModelsOwnScenarioAndNamesTheKeyOfAnUnknownOne) {
+  const Registry registry = Registry::BuiltIn();
+  const StudyInfo* wp = nullptr;
+  for (const auto& s : StudyCatalog())
+    if (s.name == "work-precision") wp = &s;
+  ASSERT_NE(wp, nullptr);
+  const Config config =
+      ParseStudyConfig(registry, LoadConfigTable(std::nullopt, {"model=twowaycouple"}));
+  EXPECT_NO_THROW(CheckStudyInputs(registry, config, {wp}, /*quick=*/true));
+  TempDir dir;
+  const auto r = RunCli("study work-precision --quick --set model=twowaycouple "
+                        "--set 'work-precision.scenarios=[\"step\"]' --out " + dir.path().string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("work-precision.scenarios: unknown value 'step' (valid: example)"),
+            std::string::npos)
+      << r.output;
 }
 
 // arkode-mri lines by name with an inner table ("COUPLING/INNER_TABLE"): a DIRK inner
