@@ -176,6 +176,19 @@ class OdeSystem {
   // Analytic df/dy.
   virtual void EvaluateJacobian(double t, const State& y, Jacobian& jac) const = 0;
 
+  // The block of df/dy on the components `block`, rows and columns alike, in increasing
+  // component order, into `jac` (|block| x |block|, sized by the caller): J_FF, what
+  // the exponential fast step of the mr-euler family needs (SPEC 2), without the rest
+  // of the Jacobian.  Its values are EvaluateJacobian's, bit for bit.  Returns false
+  // when the model does not offer the block (the default); the caller then evaluates the
+  // whole Jacobian and reads the block out of it (CountingRhs::JacobianBlock,
+  // methods/integrator.h).  A model offers it where the block costs much less than the
+  // whole (quadrotor-rotors: its rotor speeds' block, the diagonal -1/tau_m).
+  virtual bool EvaluateJacobianBlock(double /*t*/, const State& /*y*/, const ComponentSet& /*block*/,
+                                     Eigen::MatrixXd& /*jac*/) const {
+    return false;
+  }
+
   // Structural non-zeros of df/dy (true where an entry can be non-zero), as a dense
   // boolean matrix: for the small models only.  Default: dense.
   virtual Eigen::Matrix<bool, N, N> JacobianPattern() const {

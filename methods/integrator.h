@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "methods/run_record.h"
@@ -18,6 +19,14 @@
 #include "core/partition.h"
 
 namespace quadmr {
+
+// out(a, b) = jac(index[a], index[b]): a block of a whole Jacobian (out sized by the caller).
+template <int N>
+void GatherBlock(const Matrix<N>& jac, const std::vector<int>& index, Eigen::MatrixXd& out) {
+  const auto n = static_cast<int>(index.size());
+  for (int b = 0; b < n; ++b)
+    for (int a = 0; a < n; ++a) out(a, b) = jac(index[static_cast<size_t>(a)], index[static_cast<size_t>(b)]);
+}
 
 // The one place where RHS evaluations are counted, for hand-written schemes and
 // SUNDIALS wrappers alike.  On an additive-split partition ("split:NAME",
@@ -86,6 +95,18 @@ class CountingRhs {
   }
   void Jacobian(double t, const State& y, Matrix<N>& jac) const {
     system_.EvaluateJacobian(t, y, jac);
+    ++stats_.jacobian_evals;
+  }
+  // The block of df/dy on the components `block` (listed increasing in `index`), rows and
+  // columns, into `out` (|block| x |block|): the model's own block where it offers one
+  // (OdeSystem::EvaluateJacobianBlock), else the whole Jacobian into `work` (dim x dim)
+  // and the block read out of it.  One Jacobian evaluation either way.
+  void JacobianBlock(double t, const State& y, const ComponentSet& block, const std::vector<int>& index,
+                     Matrix<N>& work, Eigen::MatrixXd& out) const {
+    if (!system_.EvaluateJacobianBlock(t, y, block, out)) {
+      system_.EvaluateJacobian(t, y, work);
+      GatherBlock<N>(work, index, out);
+    }
     ++stats_.jacobian_evals;
   }
   // The Jacobian as values in the slots of the model's JacobianSparsity() (any dimension).

@@ -26,9 +26,22 @@ enum class FastStep {
   kExponential,  // yF += h phi1(h J_FF) fF, J_FF at the start of the macro step
 };
 
-// The exponential fast step keeps h phi1(h J_FF) as a dense matrix of the fast group;
-// beyond this many fast states it is refused (its cost per macro step grows as n_F^3).
+// The exponential fast step keeps h phi1(h J_FF) per block of the fast group (dense
+// where the block is); beyond this many fast states it is refused (a dense block's cost
+// per macro step grows as n_F^3).
 inline constexpr int kMaxExponentialFastStates = 512;
+
+// How the exponential fast step gets h phi1(h J_FF).
+enum class FastPhi1Path {
+  // J_FF alone (the model's Jacobian block where it offers one, core/ode_system.h),
+  // phi1 per block of J_FF's pattern (methods/phi1.h, StructuredPhi1), reused while
+  // h J_FF is bitwise unchanged.
+  kStructured,
+  // The whole Jacobian, the dense phi1 of the whole fast block at every macro step: the
+  // first implementation, kept as the reference (tests, bench) the structured one equals
+  // to rounding.
+  kDenseReference,
+};
 
 // Multirate explicit Euler, slowest first (SPEC 2).  Slow step H, factor m, h = H/m:
 //   yS(n+1) = yS(n) + H fS(t_n, yS(n), yF(n))
@@ -52,8 +65,14 @@ inline constexpr int kMaxExponentialFastStates = 512;
 // "Exponential integrators", Acta Numerica 19 (2010) 209-286, section 2.1):
 //   yF(n,k+1) = yF(n,k) + h phi1(h J_FF) fF(t_n + k h, yS~(k), yF(n,k)),
 //   phi1(z) = (e^z - 1) / z,  J_FF = dfF/dyF at (t_n, y(n)), the analytic Jacobian's
-//   fast block, evaluated once per macro step (one Jacobian evaluation; phi1 by
-//   methods/phi1.h into work space sized at construction).
+//   fast block, evaluated once per macro step (one Jacobian evaluation, of the block
+//   alone where the model offers it) and h phi1(h J_FF) computed once per macro step and
+//   applied in all m substeps (h and J_FF do not change within it).  phi1 is taken per
+//   block of J_FF's sparsity pattern (methods/phi1.h, StructuredPhi1): elementwise,
+//   expm1(z)/z, for a diagonal J_FF (the rotor lags), per block for a block-diagonal
+//   one, the dense Pade scaling and squaring only on a block that is dense; and it is
+//   reused while h J_FF is bitwise that of the last macro step.  Work space is sized at
+//   construction.
 // Where fF is linear in yF with an input held over the substep, fF = J_FF (yF - yF*),
 // the update is the exact solution of the substep: yF* + e^{h J_FF} (yF - yF*)
 // (the rotor lag of SPEC 1.6 on `rotors`: w_cmd + (w - w_cmd) e^{-h / tau_m}).  With
@@ -65,9 +84,10 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
  public:
   using typename Integrator<N>::State;
   MultirateEuler(const OdeSystem<N>& system, const Partition& partition, SlowCoupling coupling,
-                 double H, int m, FastStep fast_step = FastStep::kExplicit)
+                 double H, int m, FastStep fast_step = FastStep::kExplicit,
+                 FastPhi1Path phi1_path = FastPhi1Path::kStructured)
       : FixedStepIntegrator<N>(system, partition, H),
-        coupling_(coupling), fast_step_(fast_step), H_(H), m_(m), h_(H / m) {
+        coupling_(coupling), fast_step_(fast_step), phi1_path_(phi1_path), H_(H), m_(m), h_(H / m) {
     // Component-based: each state wholly fast or slow.  Refused here, not only in
     // MakeIntegrator, so that a direct construction cannot take a split either (on one,
     // is_fast() is false for every state and fS = f with the fast part left out).
@@ -82,11 +102,11 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
             std::to_string(nf) + " phi1 matrix of the fast group; at most " +
             std::to_string(kMaxExponentialFastStates) + " fast states (use fast_step = explicit)");
       jac_.setZero(this->dim(), this->dim());
-      z_.setZero(nf, nf);
-      phi_.setZero(nf, nf);
+      jac_ff_.setZero(nf, nf);
       ff_.setZero(nf);
       dff_.setZero(nf);
-      phi1_.emplace(nf);
+      phi1_.emplace(FastBlockPattern(system), phi1_path == FastPhi1Path::kDenseReference,
+                    /*reuse=*/phi1_path == FastPhi1Path::kStructured);
     }
     // The buffers' entries outside the evaluated group are never written, so they
     // stay zero and y += H fS touches only the slow group.
@@ -108,6 +128,9 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   // Whether the model's held-slow evaluator is in use (backward and forward on a model
   // that offers one).
   bool holds_slow_states() const { return held_slow_ != nullptr; }
+  // The exponential step's phi1 (its structure, how often it was evaluated); nullptr for
+  // explicit fast steps.
+  const StructuredPhi1* fast_phi1() const { return phi1_ ? &*phi1_ : nullptr; }
 
  private:
   void DoStep(double t, State& y) override {
@@ -139,7 +162,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
       if (exponential) {
         const int nf = static_cast<int>(fast_index_.size());
         for (int a = 0; a < nf; ++a) ff_[a] = f_fast_[fast_index_[static_cast<size_t>(a)]];
-        dff_.noalias() = phi_ * ff_;  // h phi1(h J_FF) fF
+        phi1_->Apply(ff_, dff_);  // h phi1(h J_FF) fF
         for (int a = 0; a < nf; ++a) w_[fast_index_[static_cast<size_t>(a)]] += dff_[a];
       } else {
         for (int i : fast_index_) w_[i] += h_ * f_fast_[i];
@@ -163,15 +186,32 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
     has_held_ = true;
   }
 
-  // phi_ = h phi1(h J_FF) with J_FF the fast block of df/dy at (t, y).
+  // h phi1(h J_FF) with J_FF the fast block of df/dy at (t, y).
   void UpdatePhi(double t, const State& y) {
-    this->rhs().Jacobian(t, y, jac_);
+    if (phi1_path_ == FastPhi1Path::kStructured) {
+      this->rhs().JacobianBlock(t, y, this->rhs().fast_set(), fast_index_, jac_, jac_ff_);
+    } else {
+      this->rhs().Jacobian(t, y, jac_);
+      GatherBlock<N>(jac_, fast_index_, jac_ff_);
+    }
+    phi1_->Compute(jac_ff_, h_);
+  }
+
+  // The pattern of J_FF, from the model's Jacobian pattern (at any dimension).
+  StructuredPhi1::Pattern FastBlockPattern(const OdeSystem<N>& system) const {
     const int nf = static_cast<int>(fast_index_.size());
-    for (int b = 0; b < nf; ++b)
-      for (int a = 0; a < nf; ++a)
-        z_(a, b) = h_ * jac_(fast_index_[static_cast<size_t>(a)], fast_index_[static_cast<size_t>(b)]);
-    phi1_->Compute(z_, phi_);
-    phi_ *= h_;
+    std::vector<int> local(static_cast<size_t>(this->dim()), -1);
+    for (int a = 0; a < nf; ++a) local[static_cast<size_t>(fast_index_[static_cast<size_t>(a)])] = a;
+    const SparsityPattern sparsity = system.JacobianSparsity();
+    StructuredPhi1::Pattern pattern = StructuredPhi1::Pattern::Constant(nf, nf, false);
+    for (int b = 0; b < nf; ++b) {
+      const auto j = static_cast<size_t>(fast_index_[static_cast<size_t>(b)]);
+      for (int k = sparsity.col_start[j]; k < sparsity.col_start[j + 1]; ++k) {
+        const int a = local[static_cast<size_t>(sparsity.row_index[static_cast<size_t>(k)])];
+        if (a >= 0) pattern(a, b) = true;
+      }
+    }
+    return pattern;
   }
 
   // yS~(k) = yS(n) + (k/m) (yS(n+1) - yS(n)) into the slow entries of w_; y holds yS(n+1).
@@ -182,6 +222,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
 
   SlowCoupling coupling_;
   FastStep fast_step_;
+  FastPhi1Path phi1_path_;
   double H_;
   int m_;
   double h_;
@@ -191,12 +232,13 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   std::unique_ptr<HeldSlowEvaluator<N>> held_slow_;  // null: plain calls
   State held_;            // the slow entries last held
   bool has_held_ = false;
-  // Exponential fast step: the Jacobian, h J_FF, h phi1(h J_FF), fF gathered, its
-  // update, and phi1's work space (all sized at construction).
+  // Exponential fast step: the whole Jacobian (where the model offers no fast block, and
+  // on the reference path), J_FF, fF gathered, its update h phi1(h J_FF) fF, and phi1
+  // with its work space (all sized at construction).
   Matrix<N> jac_;
-  Eigen::MatrixXd z_, phi_;
+  Eigen::MatrixXd jac_ff_;
   Eigen::VectorXd ff_, dff_;
-  std::optional<Phi1> phi1_;
+  std::optional<StructuredPhi1> phi1_;
 };
 
 }  // namespace quadmr

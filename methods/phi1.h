@@ -17,7 +17,11 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
 
 namespace quadmr {
 
@@ -67,6 +71,152 @@ class Phi1 {
   int n_;
   Eigen::MatrixXd m_, a2_, a4_, a6_, u_, v_, t_, r_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+};
+
+// phi1(z) = (e^z - 1) / z of a scalar, phi1(0) = 1.  expm1 is accurate to an ulp or
+// so at every z (no cancellation as z -> 0, where e^z - 1 in two steps loses all
+// digits), and the quotient adds half an ulp: phi1(z) = 1 + z/2 + z^2/6 + ... is met to
+// about 2 ulps near 0, and -1/z (1 - e^z) for large negative z without overflow.
+inline double Phi1Scalar(double z) { return z == 0.0 ? 1.0 : std::expm1(z) / z; }
+
+// h phi1(h J) of an n x n matrix J of known sparsity, computed per block: the
+// exponential fast step's matrix (methods/multirate_euler.h).  The pattern (true where
+// an entry of J can be non-zero) splits the indices into the connected components of
+// its graph (i ~ j when J_ij or J_ji can be non-zero); after the permutation that groups
+// them J is block diagonal, and so is every function of it:
+//   phi1(h J) = P blockdiag(phi1(h J_11), ..., phi1(h J_kk)) P^T,
+// the same matrix as the dense phi1 of the whole, mathematically.  A block of one index
+// takes Phi1Scalar (a diagonal J: phi1 elementwise), a larger block the dense Pade
+// scaling and squaring of Phi1 at its own size; only a J whose pattern is connected
+// pays the dense phi1 of the whole.  Compute reuses the last result when h and the
+// blocks' entries are bitwise those it was computed from (a fast group linear in its own
+// states has a constant J_FF: the rotor lags' -1/tau_m), so the result is bitwise what a
+// recomputation gives.  Work space is sized at construction; Compute and Apply allocate
+// nothing.
+class StructuredPhi1 {
+ public:
+  enum class Structure { kDiagonal, kBlockDiagonal, kDense };
+  using Pattern = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>;
+
+  // `pattern` is n x n.  dense = true: one block of all n indices whatever the pattern,
+  // and reuse = false: phi1 evaluated at every Compute (together: the dense path of the
+  // first implementation, kept as the reference the structured one is tested and
+  // benchmarked against).
+  explicit StructuredPhi1(const Pattern& pattern, bool dense = false, bool reuse = true)
+      : n_(static_cast<int>(pattern.rows())), reuse_(reuse) {
+    std::vector<int> root(static_cast<size_t>(n_));
+    std::iota(root.begin(), root.end(), 0);
+    auto find = [&](int i) {
+      while (root[static_cast<size_t>(i)] != i) i = root[static_cast<size_t>(i)] = root[static_cast<size_t>(root[static_cast<size_t>(i)])];
+      return i;
+    };
+    for (int j = 0; j < n_; ++j)
+      for (int i = 0; i < n_; ++i)
+        if (dense || pattern(i, j)) root[static_cast<size_t>(find(i))] = find(j);
+    std::vector<std::vector<int>> groups(static_cast<size_t>(n_));
+    for (int i = 0; i < n_; ++i) groups[static_cast<size_t>(find(i))].push_back(i);  // increasing
+    std::sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) {
+      return !a.empty() && (b.empty() || a.front() < b.front());
+    });
+    for (auto& g : groups) {
+      if (g.empty()) continue;
+      if (g.size() == 1) {
+        scalar_.push_back(g.front());
+        continue;
+      }
+      const int b = static_cast<int>(g.size());
+      blocks_.push_back(Block{std::move(g), Phi1(b), Eigen::MatrixXd::Zero(b, b),
+                              Eigen::MatrixXd::Zero(b, b), Eigen::MatrixXd::Zero(b, b),
+                              Eigen::VectorXd::Zero(b), Eigen::VectorXd::Zero(b)});
+    }
+    scalar_phi_.setZero(static_cast<Eigen::Index>(scalar_.size()));
+    scalar_last_.setZero(static_cast<Eigen::Index>(scalar_.size()));
+  }
+
+  int size() const { return n_; }
+  Structure structure() const {
+    if (blocks_.empty()) return Structure::kDiagonal;
+    if (blocks_.size() == 1 && scalar_.empty()) return Structure::kDense;
+    return Structure::kBlockDiagonal;
+  }
+  // The blocks of more than one index (each its indices, increasing) and the number of
+  // one-index blocks.
+  std::vector<std::vector<int>> blocks() const {
+    std::vector<std::vector<int>> out;
+    for (const Block& b : blocks_) out.push_back(b.index);
+    return out;
+  }
+  int scalar_count() const { return static_cast<int>(scalar_.size()); }
+  // How many Compute calls evaluated phi1 (the others reused the last result).
+  long evaluations() const { return evaluations_; }
+
+  // h phi1(h J) for the n x n matrix J; only the entries inside the blocks are read.
+  template <typename Derived>
+  void Compute(const Eigen::MatrixBase<Derived>& jac, double h) {
+    if (reuse_ && valid_ && SameBits(h, h_) && SameEntries(jac)) return;
+    valid_ = true;
+    h_ = h;
+    ++evaluations_;
+    for (size_t a = 0; a < scalar_.size(); ++a) {
+      const int i = scalar_[a];
+      const auto e = static_cast<Eigen::Index>(a);
+      scalar_last_[e] = jac(i, i);
+      scalar_phi_[e] = h * Phi1Scalar(h * jac(i, i));
+    }
+    for (Block& b : blocks_) {
+      const int nb = static_cast<int>(b.index.size());
+      for (int c = 0; c < nb; ++c)
+        for (int r = 0; r < nb; ++r) b.last(r, c) = jac(b.index[static_cast<size_t>(r)], b.index[static_cast<size_t>(c)]);
+      b.z = h * b.last;
+      b.phi1.Compute(b.z, b.phi);
+      b.phi *= h;
+    }
+  }
+
+  // out = h phi1(h J) f for n-vectors f and out (distinct), with the last Compute's J, h.
+  template <typename In, typename Out>
+  void Apply(const Eigen::MatrixBase<In>& f, Eigen::MatrixBase<Out>& out) {
+    for (size_t a = 0; a < scalar_.size(); ++a)
+      out[scalar_[a]] = scalar_phi_[static_cast<Eigen::Index>(a)] * f[scalar_[a]];
+    for (Block& b : blocks_) {
+      const int nb = static_cast<int>(b.index.size());
+      for (int r = 0; r < nb; ++r) b.f[r] = f[b.index[static_cast<size_t>(r)]];
+      b.out.noalias() = b.phi * b.f;
+      for (int r = 0; r < nb; ++r) out[b.index[static_cast<size_t>(r)]] = b.out[r];
+    }
+  }
+
+ private:
+  struct Block {
+    std::vector<int> index;
+    Phi1 phi1;
+    Eigen::MatrixXd last, z, phi;  // J's block as last computed, h J, h phi1(h J)
+    Eigen::VectorXd f, out;
+  };
+  static bool SameBits(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  }
+  template <typename Derived>
+  bool SameEntries(const Eigen::MatrixBase<Derived>& jac) const {
+    for (size_t a = 0; a < scalar_.size(); ++a)
+      if (!SameBits(jac(scalar_[a], scalar_[a]), scalar_last_[static_cast<Eigen::Index>(a)])) return false;
+    for (const Block& b : blocks_) {
+      const int nb = static_cast<int>(b.index.size());
+      for (int c = 0; c < nb; ++c)
+        for (int r = 0; r < nb; ++r)
+          if (!SameBits(jac(b.index[static_cast<size_t>(r)], b.index[static_cast<size_t>(c)]), b.last(r, c))) return false;
+    }
+    return true;
+  }
+
+  int n_;
+  bool reuse_;
+  std::vector<int> scalar_;                    // the one-index blocks
+  Eigen::VectorXd scalar_phi_, scalar_last_;   // their h phi1(h J_ii), J_ii as last computed
+  std::vector<Block> blocks_;
+  bool valid_ = false;
+  double h_ = 0.0;
+  long evaluations_ = 0;
 };
 
 }  // namespace quadmr

@@ -263,6 +263,15 @@ void ClosedLoopQuadrotorRotors::JacobianAt(const Reference::Value& ref, const Ro
   }
 }
 
+bool ClosedLoopQuadrotorRotors::EvaluateJacobianBlock(double, const State&, const ComponentSet& block,
+                                                      Eigen::MatrixXd& jac) const {
+  if ((block.low() & kBodyBits) != 0) return false;  // body rows: the whole chain rule
+  jac.setZero();
+  // The value JacobianAt writes, bit for bit.
+  for (int k = 0; k < jac.rows(); ++k) jac(k, k) = -1.0 / rotors_.tau_m;
+  return true;
+}
+
 Eigen::Matrix<bool, 16, 16> ClosedLoopQuadrotorRotors::JacobianPattern() const {
   // Sparsity at a generic state (every entry non-zero, rotors near hover so that no
   // clamp is active): the entries of the analytic Jacobian not identically zero.

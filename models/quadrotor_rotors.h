@@ -70,6 +70,10 @@ class ClosedLoopQuadrotorRotors final : public OdeSystem<16> {
                 State& dydt) const override;
   void EvaluateJacobian(double t, const State& y, Jacobian& jac) const override;
   Eigen::Matrix<bool, 16, 16> JacobianPattern() const override;
+  // A block of rotor speeds only (`rotors`' fast group): d w_i'/d w_j = -delta_ij / tau_m,
+  // since w_i,cmd reads the body states and the reference only; no other block offered.
+  bool EvaluateJacobianBlock(double t, const State& y, const ComponentSet& block,
+                             Eigen::MatrixXd& jac) const override;
   std::string CheckState(double t, const State& y) const override;
   // SPEC 1.5: an evaluator that computes once what depends on the `held` states only and
   // reuses it in every call, bit for bit Evaluate.  On `rotors` (every body state held)

@@ -223,6 +223,10 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
     system_->EvaluateJacobian(t, Vector<N>(y), j);
     jac = j;
   }
+  bool EvaluateJacobianBlock(double t, const State& y, const ComponentSet& block,
+                             Eigen::MatrixXd& jac) const override {
+    return system_->EvaluateJacobianBlock(t, Vector<N>(y), block, jac);
+  }
   Eigen::Matrix<bool, kDynamic, kDynamic> JacobianPattern() const override {
     return system_->JacobianPattern();
   }

@@ -3,13 +3,18 @@
 // partition `rotors`, input held by the held-slow evaluator of SPEC 1.5) exact to
 // rounding against w_cmd + (w - w_cmd) exp(-h / tau_m); stable at H/m far above the
 // explicit limit 2 tau_m where the explicit substeps diverge; and equal to the
-// explicit scheme as h -> 0, their difference shrinking at order 1.  The option is
-// validated in one line and refused for other integrators.
+// explicit scheme as h -> 0, their difference shrinking at order 1.  phi1 elementwise
+// near 0 and for large negative z; a block-diagonal J taking the per-block path and
+// agreeing with the dense phi1; on the rotor model the structured path (the model's
+// J_FF alone, diagonal, phi1 computed once) equal to the dense reference.  The option
+// is validated in one line and refused for other integrators.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "core/errors.h"
 #include "methods/integrator_registry.h"
@@ -176,6 +181,101 @@ TEST(ExponentialFastStep, TendsToTheExplicitSchemeAsTheStepShrinks) {
     for (int k = 0; k < 2; ++k)
       EXPECT_NEAR(std::log2(diff[k] / diff[k + 1]), 1.0, 0.15) << k << ": " << diff[k] << ", " << diff[k + 1];
   }
+}
+
+// phi1 elementwise (the diagonal path): z = 0 exactly 1; near 0 the series
+// 1 + z/2 + z^2/6 + z^3/24 to 2 ulps, where (e^z - 1)/z in two steps has lost digits;
+// for large negative z, -(1 - e^z)/z = -1/z to an ulp (e^z < 2e-22 there); and the
+// dense Pade path of one state agrees.
+TEST(Phi1Scalar, IsAccurateNearZeroAndForLargeNegativeArguments) {
+  EXPECT_EQ(Phi1Scalar(0.0), 1.0);
+  for (double z : {1e-300, -1e-300, 1e-12, -1e-12, 3e-8, -3e-8, 1e-5, -1e-5}) {
+    const double series = 1.0 + z / 2 + z * z / 6 + z * z * z / 24;
+    EXPECT_NEAR(Phi1Scalar(z), series, 4.5e-16) << z;
+  }
+  EXPECT_GT(std::abs((std::exp(1e-12) - 1.0) / 1e-12 - 1.0), 1e-6);  // the naive form's loss
+  for (double z : {-50.0, -1e3, -1e8, -1e300}) EXPECT_NEAR(Phi1Scalar(z), -1.0 / z, 2.3e-16 / std::abs(z)) << z;
+  Phi1 dense(1);
+  Eigen::MatrixXd out(1, 1);
+  for (double z : {-1e-9, -0.3, -20.0, -700.0}) {
+    dense.Compute(Eigen::MatrixXd::Constant(1, 1, z), out);
+    EXPECT_NEAR(Phi1Scalar(z), out(0, 0), 1e-14 * out(0, 0)) << z;
+  }
+}
+
+// A block-diagonal, not diagonal, 5 x 5 J (after a permutation): blocks {0, 3} (coupled
+// both ways, stiff) and {2, 4} (one way: a Jordan-like non-normal block), state 1 alone.
+// The structured phi1 finds them, takes the per-block path and gives the dense phi1 of
+// the whole to 1e-13; it reuses its result only while h J is bitwise unchanged.
+TEST(StructuredPhi1, TakesThePerBlockPathOnABlockDiagonalMatrixAndAgreesWithTheDenseOne) {
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(5, 5);
+  jac(0, 0) = -2000.0, jac(0, 3) = 300.0, jac(3, 0) = -150.0, jac(3, 3) = -800.0;
+  jac(1, 1) = -40.0;
+  jac(2, 2) = -500.0, jac(2, 4) = 900.0, jac(4, 4) = -450.0;
+  const StructuredPhi1::Pattern pattern = (jac.array() != 0.0).matrix();
+  StructuredPhi1 structured(pattern), dense(pattern, /*dense=*/true, /*reuse=*/false);
+  EXPECT_EQ(structured.structure(), StructuredPhi1::Structure::kBlockDiagonal);
+  EXPECT_EQ(structured.blocks(), (std::vector<std::vector<int>>{{0, 3}, {2, 4}}));
+  EXPECT_EQ(structured.scalar_count(), 1);
+  EXPECT_EQ(dense.structure(), StructuredPhi1::Structure::kDense);
+  const double h = 0.005;
+  structured.Compute(jac, h);
+  dense.Compute(jac, h);
+  Eigen::MatrixXd a(5, 5), b(5, 5);  // h phi1(h J), column by column
+  for (int j = 0; j < 5; ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Unit(5, j), out_s(5), out_d(5);
+    structured.Apply(e, out_s);
+    dense.Apply(e, out_d);
+    a.col(j) = out_s;
+    b.col(j) = out_d;
+  }
+  EXPECT_LT((a - b).norm(), 1e-13 * b.norm()) << a << "\n\n" << b;
+  EXPECT_NE(a(2, 4), 0.0);  // the block's coupling is kept
+  EXPECT_NEAR(a(1, 1), h * std::expm1(-40.0 * h) / (-40.0 * h), 1e-18);
+  structured.Compute(jac, h);
+  EXPECT_EQ(structured.evaluations(), 1);  // the same h J: reused
+  jac(2, 4) = 901.0;
+  structured.Compute(jac, h);
+  EXPECT_EQ(structured.evaluations(), 2);
+}
+
+// On quadrotor-rotors at tau_m = 0.5 ms, partition `rotors`, mr-euler-forward m = 2,
+// H = 0.02 (issue 32's case): J_FF is the diagonal -1/tau_m, which the model gives
+// without the rest of the Jacobian (bitwise the whole Jacobian's block); the
+// structured path (elementwise phi1, computed once and reused) gives the dense
+// reference's trajectory to 1e-13 (relative to max(|y_i|, 1)) over 1 s, with one Jacobian evaluation per
+// macro step on both.
+TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceOnTheRotorModel) {
+  const double tau = 0.0005, H = 0.02;
+  const auto sys = Rotors(tau);
+  const Eigen::VectorXd y0 = NearReference();
+  Eigen::MatrixXd whole(16, 16), block(4, 4);
+  sys->EvaluateJacobian(0.1, y0, whole);
+  ASSERT_TRUE(sys->EvaluateJacobianBlock(0.1, y0, RotorsPartition().fast, block));
+  EXPECT_TRUE(block == whole.bottomRightCorner(4, 4)) << block << "\n\n" << whole.bottomRightCorner(4, 4);
+  Eigen::MatrixXd with_body(5, 5);
+  EXPECT_FALSE(sys->EvaluateJacobianBlock(0.1, y0, RotorsPartition().fast | ComponentSet(Bit(kZ)), with_body));
+
+  MultirateEuler<kDynamic> structured(*sys, RotorsPartition(), SlowCoupling::kForward, H, 2,
+                                      FastStep::kExponential, FastPhi1Path::kStructured);
+  MultirateEuler<kDynamic> dense(*sys, RotorsPartition(), SlowCoupling::kForward, H, 2,
+                                 FastStep::kExponential, FastPhi1Path::kDenseReference);
+  EXPECT_EQ(structured.fast_phi1()->structure(), StructuredPhi1::Structure::kDiagonal);
+  EXPECT_EQ(dense.fast_phi1()->structure(), StructuredPhi1::Structure::kDense);
+  structured.Reset(0.0, y0);
+  dense.Reset(0.0, y0);
+  double worst = 0.0;
+  for (int k = 1; k <= 10; ++k) {
+    ASSERT_TRUE(structured.AdvanceTo(0.1 * k)) << structured.status().reason;
+    ASSERT_TRUE(dense.AdvanceTo(0.1 * k)) << dense.status().reason;
+    worst = std::max(worst, ((structured.y() - dense.y()).array().abs() /
+                             dense.y().array().abs().max(1.0)).maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_EQ(structured.stats().jacobian_evals, 50);
+  EXPECT_EQ(dense.stats().jacobian_evals, 50);
+  EXPECT_EQ(structured.fast_phi1()->evaluations(), 1);  // h J_FF constant: computed once
+  EXPECT_EQ(dense.fast_phi1()->evaluations(), 50);
 }
 
 TEST(ExponentialFastStep, BadValueOrAnotherIntegratorIsAOneLineErrorNamingTheField) {
