@@ -90,6 +90,9 @@ class BenchSuite : public ::testing::Test {
       for (const char* g : {"slow/", "fast/"})
         for (const char* row : {"BM_RotorsRhs/", "BM_RotorsRhsHeld/"})
           names.push_back(std::string(row) + g + p);
+    // Issue 32's exponential fast step, structured beside the dense reference.
+    for (const char* path : {"structured", "dense_reference", "explicit_tau20ms"})
+      names.push_back(std::string("BM_RotorsExpStep/") + path);
     // Every hand-written integrator of the registry is stepped (selected by traits), and
     // each single-rate one other than rk4 also runs at the baseline's step.
     for (const auto& info : quadmr::IntegratorCatalog()) {
@@ -208,6 +211,13 @@ TEST_F(BenchSuite, CountsTheRhsWorkEachSchemeMustDo) {
     EXPECT_EQ(Counter("BM_Run/" + name, "steps"), steps) << name;
   }
   EXPECT_EQ(Counter("BM_Peer/odeint_rk4_h0.001", "rhs_evals"), 20000.0);
+  // The exponential step: one Jacobian evaluation per macro step (250 in 5 s); phi1 of
+  // the constant diagonal J_FF once on the structured path, every macro step on the
+  // dense reference.
+  for (const char* path : {"structured", "dense_reference"})
+    EXPECT_EQ(Counter(std::string("BM_RotorsExpStep/") + path, "jacobian_evals"), 250.0) << path;
+  EXPECT_EQ(Counter("BM_RotorsExpStep/structured", "phi1_evals"), 1.0);
+  EXPECT_EQ(Counter("BM_RotorsExpStep/dense_reference", "phi1_evals"), 250.0);
   // ERKStep with the RK4 table: four evaluations per step, and ARKODE's one at t0.
   EXPECT_EQ(Counter("BM_RawSundials/arkode-erk_rk4_h0.001", "rhs_evals"), 20001.0);
   // Without the wrapper, SUNDIALS does the same work as with it.

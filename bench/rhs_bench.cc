@@ -23,6 +23,15 @@
 //   BM_RotorsRhs/slow|fast/<p>  its groups, p = rotors, rotors+rates; BM_RotorsRhsHeld
 //                               the same through its held-slow evaluator (on `rotors`
 //                               the fast call is the four lags of held commands)
+//   BM_RotorsExpStep/<path>     mr-euler-forward, m = 2, fast_step = exponential on
+//                               `rotors` at H = 0.02, tau_m = 0.5 ms (issue 32): a
+//                               run of 0..5 s; time_per_macro_step and
+//                               rhs_per_macro_step (that time / the rotor model's full
+//                               RHS of the same run).  structured: the method's path;
+//                               dense_reference: the first implementation (whole
+//                               Jacobian, dense phi1 at every macro step), side by side;
+//                               explicit_tau20ms: the explicit fast step at tau_m = 20 ms
+//                               (stable there), the scheme's cost without phi1
 //   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
 //                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
 //                               controller's two), control (all four inputs, trig
@@ -40,6 +49,7 @@
 #include <utility>
 
 #include "bench/bench_common.h"
+#include "methods/multirate_euler.h"
 #include "models/quadrotor_rotors.h"
 #include "simulation/config.h"
 
@@ -357,7 +367,48 @@ void RotorsBenchmark(benchmark::State& state, const Partition& p, ComponentMask 
   SetTimeOver(state, "cost_fraction", full_ns);
 }
 
+// One run of issue 32's exponential case, 0..5 s (250 macro steps), per iteration.
+void RotorsExponentialStepBenchmark(benchmark::State& state, const std::string& tau_m, FastStep fast,
+                                    FastPhi1Path path) {
+  const double full_ns = RotorsFullNs();
+  const Registry& registry = Rotors().registry;
+  const std::unique_ptr<Problem> problem = BuildProblem(
+      registry, WithOverrides(registry, ParseConfig(registry, toml::table{}),
+                              {"model=quadrotor-rotors", "params.tau_m=" + tau_m}));
+  const auto system = problem->DynamicSystem();
+  const double H = 0.02, t_final = 5.0;
+  MultirateEuler<kDynamic> run(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2,
+                               fast, path);
+  const Eigen::VectorXd y0 = problem->initial_state();
+  for (auto _ : state) {
+    run.Reset(0.0, y0);
+    if (!run.AdvanceTo(t_final)) state.SkipWithError(run.status().reason.c_str());
+    benchmark::DoNotOptimize(run.y().data());
+  }
+  const double macro_steps = t_final / H;
+  SetTimePer(state, "time_per_macro_step", macro_steps);
+  state.counters["calibrated_full_ns"] = full_ns;
+  SetTimeOver(state, "rhs_per_macro_step", full_ns * macro_steps);
+  state.counters["jacobian_evals"] = static_cast<double>(run.stats().jacobian_evals);
+  // phi1's evaluations in one run of a fresh integrator (the timed one reuses its last
+  // result across runs too, while h J_FF is bitwise unchanged).
+  MultirateEuler<kDynamic> fresh(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2,
+                                 fast, path);
+  fresh.Reset(0.0, y0);
+  fresh.AdvanceTo(t_final);
+  state.counters["phi1_evals"] = fresh.fast_phi1() ? static_cast<double>(fresh.fast_phi1()->evaluations()) : 0.0;
+}
+
 void RegisterRotorsBenchmarks() {
+  Register("BM_RotorsExpStep/structured", [](benchmark::State& s) {
+    RotorsExponentialStepBenchmark(s, "0.0005", FastStep::kExponential, FastPhi1Path::kStructured);
+  });
+  Register("BM_RotorsExpStep/dense_reference", [](benchmark::State& s) {
+    RotorsExponentialStepBenchmark(s, "0.0005", FastStep::kExponential, FastPhi1Path::kDenseReference);
+  });
+  Register("BM_RotorsExpStep/explicit_tau20ms", [](benchmark::State& s) {
+    RotorsExponentialStepBenchmark(s, "0.02", FastStep::kExplicit, FastPhi1Path::kStructured);
+  });
   const Partition none = Rotors().partition("none");
   Register("BM_RotorsRhs/full", [none](benchmark::State& s) {
     RotorsBenchmark(s, none, AllComponents(kRotorsDim), /*held=*/false);
