@@ -24,7 +24,9 @@
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
+#include "allocation_counter.h"
 #include "step_reference.h"
+
 
 namespace quadmr {
 namespace {
@@ -276,6 +278,27 @@ TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceOnTheRotorModel) 
   EXPECT_EQ(dense.stats().jacobian_evals, 50);
   EXPECT_EQ(structured.fast_phi1()->evaluations(), 1);  // h J_FF constant: computed once
   EXPECT_EQ(dense.fast_phi1()->evaluations(), 50);
+}
+
+// SPEC 2: no allocation per step, on both paths, with a diagonal J_FF (`rotors`: the
+// model's block, elementwise phi1) and a dense one (`rotors+rates`: the rates read the
+// rotors' wrench and the rotor commands the rates, so J_FF is connected; the whole
+// Jacobian and the Pade path).
+TEST(ExponentialFastStep, AllocatesNothingWhileStepping) {
+  const auto sys = Rotors(0.0005);
+  const Partition rates = Registry::BuiltIn().partition("quadrotor-rotors", "rotors+rates");
+  for (const Partition* p : {&RotorsPartition(), &rates})
+    for (FastPhi1Path path : {FastPhi1Path::kStructured, FastPhi1Path::kDenseReference}) {
+      MultirateEuler<kDynamic> run(*sys, *p, SlowCoupling::kForward, 0.01, 2, FastStep::kExponential, path);
+      EXPECT_EQ(run.fast_phi1()->structure(), p == &rates || path == FastPhi1Path::kDenseReference
+                                                  ? StructuredPhi1::Structure::kDense
+                                                  : StructuredPhi1::Structure::kDiagonal)
+          << p->name;
+      run.Reset(0.0, Hover());
+      const long before = g_allocations.load();
+      ASSERT_TRUE(run.AdvanceTo(0.5)) << p->name << ": " << run.status().reason;
+      EXPECT_EQ(g_allocations.load() - before, 0) << p->name;
+    }
 }
 
 TEST(ExponentialFastStep, BadValueOrAnotherIntegratorIsAOneLineErrorNamingTheField) {

@@ -20,21 +20,8 @@
 #include "models/verification.h"
 #include "test_util.h"
 
-// Counts every global allocation, so a test can assert that stepping allocates nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-// GCC 12 sees malloc/free through the replaced operators and warns wrongly.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+// g_allocations: every global allocation, so a test can assert that stepping allocates nothing.
+#include "allocation_counter.h"
 
 namespace quadmr {
 namespace {
