@@ -12,7 +12,9 @@
 // Item-level groups are a ComponentMask over the item's n components; the same group
 // applies to every item (a vehicle partition of the swarm).
 
+#include <array>
 #include <cstddef>
+#include <vector>
 #include <memory>
 #include <string>
 
@@ -53,6 +55,28 @@ class BatchedEvaluator {
   virtual bool holds_anything() const = 0;
 };
 
+// Items coupled to their neighbours through three of their components only (the
+// swarm's positions, SPEC 1.7), for a method that steps items at their own rates
+// (mr-fleet, methods/mr_fleet.h): it must supply the neighbours' coupled components at
+// times between their steps (from dense output), and evaluate a subset of the items.
+struct ItemCoupling {
+  // Neighbours of item i: neighbours[start[i] .. start[i + 1]).
+  std::vector<int> start, neighbours;
+  std::array<int, 3> coupled{};     // the components a neighbour reads (x, y, z)
+  std::array<int, 3> derivative{};  // the components that are their time derivatives (vx, vy, vz)
+};
+
+class GatheredEvaluator {
+ public:
+  virtual ~GatheredEvaluator() = default;
+  // f at time t of the `count` items items[0 .. count), item items[k] in lane k of the
+  // compact block-layout state y (ceil(count / W) blocks; padding lanes finite) and of
+  // f; the coupled components of every item and of its neighbours are read from
+  // coupled[3 j + a] (j the item's index, a = 0, 1, 2), not from y.
+  virtual void Evaluate(double t, const int* items, int count, const double* y,
+                        const double* coupled, double* f) = 0;
+};
+
 class BatchedSystem {
  public:
   virtual ~BatchedSystem() = default;
@@ -76,6 +100,9 @@ class BatchedSystem {
   virtual bool QuickCheckBlocks(const double* soa) const = 0;
   // Which code ran: the library and the instruction set chosen at run time.
   virtual std::string batched_path() const = 0;
+  // The coupling structure and the gathered evaluation (nullptr: not offered).
+  virtual const ItemCoupling* item_coupling() const { return nullptr; }
+  virtual std::unique_ptr<GatheredEvaluator> MakeGatheredEvaluator() const { return nullptr; }
 };
 
 }  // namespace quadmr

@@ -15,9 +15,16 @@ void LocalSwarm::Rhs(double t, const double* y, double* f) {
   ++rhs_evals_;
   const Reference::Value c = swarm_.reference().At(t);
   const auto position_of = [this, y](int j) { return halo_.Position(j, y); };
+  // The fleet of SPEC 1.8: c_i(t) per vehicle and the disturbance on vx', vy', vz', as
+  // Swarm::Evaluate adds them (VehicleC returns c and Disturbance 0 without a fleet).
+  const bool fleet = swarm_.fleet();
+  const Swarm::DisturbanceClock clock = Swarm::ClockAt(t);
   for (int i = first(); i < last(); ++i) {
     const auto offset = static_cast<size_t>(n_) * static_cast<size_t>(i - first());
-    swarm_.EvaluateVehicleAt(swarm_.VehicleReferenceWith(c, i, position_of), y + offset, f + offset);
+    swarm_.EvaluateVehicleAt(swarm_.VehicleReferenceWith(swarm_.VehicleC(t, c, i), i, position_of),
+                             y + offset, f + offset);
+    if (fleet)
+      for (int s : {kVx, kVy, kVz}) f[offset + static_cast<size_t>(s)] += swarm_.Disturbance(clock, i);
   }
 }
 
@@ -31,7 +38,8 @@ void LocalSwarm::OwnBlocks(double t, const double* y, double* blocks) {
   for (int i = first(); i < last(); ++i) {
     const auto offset = static_cast<size_t>(n_) * static_cast<size_t>(i - first());
     double* J = blocks + offset * static_cast<size_t>(n_);
-    swarm_.VehicleJacobianAt(swarm_.VehicleReferenceWith(c, i, position_of), y + offset, J);
+    swarm_.VehicleJacobianAt(swarm_.VehicleReferenceWith(swarm_.VehicleC(t, c, i), i, position_of),
+                             y + offset, J);
     const double scale = swarm_.OwnPositionScale(i);
     for (int k = 0; k < 3 * n_; ++k) J[k] *= scale;
   }
@@ -57,7 +65,7 @@ std::string LocalSwarm::CheckState(const double* y) const {
 }
 
 SwarmSummary LocalSwarm::Summary(double t, const double* y) const {
-  return swarm_.SummariseVehicles(swarm_.reference().At(t), y, first(), last());
+  return swarm_.SummariseVehicles(t, swarm_.reference().At(t), y, first(), last());
 }
 
 }  // namespace quadmr::distributed

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 
 #include "core/errors.h"
@@ -20,7 +21,59 @@ int GridWidth(int n) {
 }
 
 bool WholeNumber(double v) { return std::isfinite(v) && v == std::round(v); }
+
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : x_(seed) {}
+  // In [0, 1): the top 53 bits, exact in a double.
+  double Uniform() { return static_cast<double>(SplitMix64Next(x_) >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t x_;
+};
+
+constexpr double kDisturbanceAmplitude = 0.05;                   // m/s^2
+constexpr std::array<double, 3> kDisturbanceOmega = {0.7, 1.9, 3.1};  // rad/s
+constexpr double kTwoPi = 6.283185307179586;
 }  // namespace
+
+// splitmix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators",
+// OOPSLA 2014): a 64-bit counter through a fixed mixing function.
+std::uint64_t SplitMix64Next(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::string CheckFleetParams(double active, double seed) {
+  if (!std::isfinite(active) || active < 0.0 || active > 1.0)
+    return fmt::format("params.active: must be in [0, 1] (got {})", active);
+  if (!WholeNumber(seed) || seed < 0 || seed >= 0x1.0p53)
+    return fmt::format("params.seed: must be a whole number in [0, 2^53) (got {})", seed);
+  return {};
+}
+
+int FleetActiveCount(double active, int N) {
+  const double x = active * N;
+  const double whole = std::round(x);
+  return static_cast<int>(std::abs(x - whole) <= 1e-9 * std::max(1.0, x) ? whole : std::ceil(x));
+}
+
+FleetDraws DrawFleet(int N, int active_count, std::uint64_t seed, double t0, double span) {
+  SplitMix64 rng(seed);
+  FleetDraws d;
+  d.permutation.resize(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) d.permutation[static_cast<size_t>(i)] = i;
+  for (int i = N - 1; i >= 1; --i) {
+    const int j = std::min(i, static_cast<int>(rng.Uniform() * (i + 1)));
+    std::swap(d.permutation[static_cast<size_t>(i)], d.permutation[static_cast<size_t>(j)]);
+  }
+  for (int r = 0; r < active_count; ++r) d.start.push_back(t0 + rng.Uniform() * (0.5 * span));
+  d.phase.resize(static_cast<size_t>(3) * N);
+  for (auto& p : d.phase) p = kTwoPi * rng.Uniform();
+  return d;
+}
 
 std::string CheckSwarmParams(double N, double K, double k_c, double d) {
   if (!WholeNumber(N) || N < 1 || N > kMaxSwarmVehicles)
@@ -57,6 +110,8 @@ Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& ref
       rotor_quad_(af, params.rotors, gains, reference) {
   const std::string bad = CheckSwarmParams(params.N, params.K, params.k_c, params.d);
   if (!bad.empty()) throw InputError(bad);
+  if (const std::string fleet_bad = CheckFleetParams(params.active, params.seed); !fleet_bad.empty())
+    throw InputError(fleet_bad);
   const int width = GridWidth(params.N);
   offsets_.resize(static_cast<size_t>(kPos) * params.N);
   for (int i = 0; i < params.N; ++i) {
@@ -65,6 +120,59 @@ Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& ref
     offsets_[static_cast<size_t>(kPos * i + 2)] = 0.0;
   }
   BuildNeighbours();
+  BuildFleet();
+}
+
+void Swarm::BuildFleet() {
+  if (!fleet()) return;
+  if (!std::isfinite(params_.span) || !(params_.span > 0.0) || !std::isfinite(params_.t0))
+    throw InputError(fmt::format("params.active: the fleet needs the scenario's time span "
+                                 "(t0 = {}, span = {})", params_.t0, params_.span));
+  const int N = params_.N;
+  const int count = FleetActiveCount(params_.active, N);
+  const FleetDraws d = DrawFleet(N, count, static_cast<std::uint64_t>(params_.seed), params_.t0,
+                                 params_.span);
+  start_.assign(static_cast<size_t>(N), std::numeric_limits<double>::infinity());
+  for (int r = 0; r < count; ++r)
+    start_[static_cast<size_t>(d.permutation[static_cast<size_t>(r)])] = d.start[static_cast<size_t>(r)];
+  active_.assign(d.permutation.begin(), d.permutation.begin() + count);
+  std::sort(active_.begin(), active_.end());
+  cos_phase_.resize(d.phase.size());
+  sin_phase_.resize(d.phase.size());
+  for (size_t k = 0; k < d.phase.size(); ++k) {
+    cos_phase_[k] = std::cos(d.phase[k]);
+    sin_phase_[k] = std::sin(d.phase[k]);
+  }
+}
+
+double Swarm::StartTime(int i) const {
+  return fleet() ? start_[static_cast<size_t>(i)] : std::numeric_limits<double>::infinity();
+}
+
+Reference::Value Swarm::VehicleC(double t, const Reference::Value& c, int i) const {
+  if (!fleet()) return c;
+  const double ti = start_[static_cast<size_t>(i)];
+  if (t >= ti) return reference_.At(params_.t0 + (t - ti));
+  return Reference::Value{0.0, 0.0, 0.0, 0.0};
+}
+
+Swarm::DisturbanceClock Swarm::ClockAt(double t) {
+  DisturbanceClock clock{};
+  for (int k = 0; k < 3; ++k) {
+    clock.s[k] = std::sin(kDisturbanceOmega[static_cast<size_t>(k)] * t);
+    clock.c[k] = std::cos(kDisturbanceOmega[static_cast<size_t>(k)] * t);
+  }
+  return clock;
+}
+
+// 0.05 sum_k sin(w_k t + phi_ik) = 0.05 sum_k (sin(w_k t) cos phi_ik + cos(w_k t) sin phi_ik)
+double Swarm::Disturbance(const DisturbanceClock& clock, int i) const {
+  if (!fleet()) return 0.0;
+  const double* cp = &cos_phase_[static_cast<size_t>(3 * i)];
+  const double* sp = &sin_phase_[static_cast<size_t>(3 * i)];
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) sum += clock.s[k] * cp[k] + clock.c[k] * sp[k];
+  return kDisturbanceAmplitude * sum;
 }
 
 void Swarm::BuildNeighbours() {
@@ -80,6 +188,10 @@ void Swarm::BuildNeighbours() {
     nbr_.insert(nbr_.end(), mine.begin(), mine.end());
     nbr_start_.push_back(static_cast<int>(nbr_.size()));
   }
+  coupling_.start = nbr_start_;
+  coupling_.neighbours = nbr_;
+  coupling_.coupled = {kX, kY, kZ};
+  coupling_.derivative = {kVx, kVy, kVz};
 }
 
 std::vector<int> Swarm::Neighbours(int i) const {
@@ -139,6 +251,17 @@ Swarm::State Swarm::InitialState() const {
   const int kN = n_;
   State y0 = State::Zero(dim());
   const double hover = HoverRotorSpeed(airframe_, params_.rotors);
+  if (fleet()) {  // SPEC 1.8: at the slots, in hover
+    for (int i = 0; i < params_.N; ++i) {
+      const auto o = Offset(i);
+      auto yi = y0.segment(kN * i, kN);
+      yi[kX] = o[0];
+      yi[kY] = o[1];
+      yi[kZ] = o[2];
+      if (n_ == kRotorsDim) yi.tail<4>().setConstant(hover);
+    }
+    return y0;
+  }
   for (int i = 0; i < params_.N; ++i) {
     const double a = std::sin(1.3 * i + 0.7), b = std::cos(2.1 * i + 0.3),
                  c = std::sin(0.37 * i + 1.1);
@@ -157,7 +280,7 @@ Swarm::State Swarm::InitialState() const {
 
 // s_r,i: VehicleReferenceWith (swarm.h) on this state.
 Reference::Value Swarm::VehicleReference(double t, const State& y, int i) const {
-  return VehicleReference(reference_.At(t), y, i);
+  return VehicleReference(VehicleC(t, reference_.At(t), i), y, i);
 }
 
 Reference::Value Swarm::VehicleReference(const Reference::Value& c, const State& y, int i) const {
@@ -177,13 +300,20 @@ void Swarm::EvaluateVehicles(const V& vehicle, double t, const State& y, const C
   constexpr ComponentMask kAll = AllComponents(kN);
   const Reference::Value c = reference_.At(t);  // c(t) once, not per vehicle
   const bool every = which.count() == dim();
+  const bool fleet_on = fleet();
+  const DisturbanceClock clock = fleet_on ? ClockAt(t) : DisturbanceClock{};
   VState fi = VState::Zero();
   for (int i = 0; i < params_.N; ++i) {
     const ComponentMask mine = every ? kAll : which.Block(kN * i, kN);
     if (mine == 0) continue;
     const VState yi = y.segment<kN>(kN * i);
     if (mine != kAll) fi = dydt.segment<kN>(kN * i);  // entries outside `mine` stay as they are
-    vehicle.EvaluateAt(VehicleReference(c, y, i), yi, mine, fi);
+    vehicle.EvaluateAt(VehicleReference(fleet_on ? VehicleC(t, c, i) : c, y, i), yi, mine, fi);
+    if (fleet_on) {
+      const double dist = Disturbance(clock, i);
+      for (int s : {kVx, kVy, kVz})
+        if (mine & Bit(s)) fi[s] += dist;
+    }
     dydt.segment<kN>(kN * i) = fi;
   }
 }
@@ -204,7 +334,7 @@ void Swarm::JacobianValuesOfVehicles(const V& vehicle, double t, const State& y,
   typename V::Jacobian J;
   for (int i = 0; i < params_.N; ++i) {
     const VState yi = y.segment<kN>(kN * i);
-    vehicle.JacobianAt(VehicleReference(c, y, i), yi, J);
+    vehicle.JacobianAt(VehicleReference(VehicleC(t, c, i), y, i), yi, J);
     ScatterVehicleJacobian(i, J.data(), values);
   }
 }
@@ -312,18 +442,19 @@ std::string Swarm::CheckState(double t, const State& y) const {
 }
 
 SwarmSummary Swarm::Summarise(double t, const State& y) const {
-  SwarmSummary s = SummariseVehicles(reference_.At(t), y.data(), 0, params_.N);
+  SwarmSummary s = SummariseVehicles(t, reference_.At(t), y.data(), 0, params_.N);
   s.cx /= params_.N;
   s.cy /= params_.N;
   s.cz /= params_.N;
   return s;
 }
 
-SwarmSummary Swarm::SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
-                                      int last) const {
+SwarmSummary Swarm::SummariseVehicles(double t, const Reference::Value& c_all, const double* y_block,
+                                      int first, int last) const {
   SwarmSummary s{0, 0, 0, 0, 0, 0};
   for (int i = first; i < last; ++i) {
     const auto o = Offset(i);
+    const Reference::Value c = VehicleC(t, c_all, i);
     const double* yi = y_block + static_cast<size_t>(n_) * static_cast<size_t>(i - first);
     s.cx += yi[kX];
     s.cy += yi[kY];

@@ -17,8 +17,29 @@
 // block -k_c J_i(:, x..z) in j's position columns (s enters f_i only through s_r - s,
 // so df_i/ds_r = -J_i(:, x..z)).  It is supplied as a CSC pattern with values; the
 // dense forms exist for small N (tests, the dense linear solver).
+//
+// The fleet of SPEC 1.8 (`params.active` > 0; 0 is the swarm above, bit for bit): a
+// seeded set of ceil(active N) vehicles flies the scenario's manoeuvre from its slot,
+// each from its own start time t_i; the rest hover at their slots.  Vehicle i's
+// reference is that of 1.7 with c(t) replaced by its own c_i(t):
+//   c_i(t) = c(t0 + t - t_i)  (x, y, z and psi)  for an active vehicle at t >= t_i,
+//   c_i(t) = (0, 0, 0), psi 0                    otherwise (its slot, in hover),
+// so the coupling term still reaches every vehicle; and every vehicle's vx', vy', vz'
+// get the disturbance
+//   d_i(t) = 0.05 sum_{k=1..3} sin(w_k t + phi_ik),  w = (0.7, 1.9, 3.1) rad/s,
+// evaluated as 0.05 sum_k (sin(w_k t) cos phi_ik + cos(w_k t) sin phi_ik) (the trig of
+// w_k t once per call, not per vehicle; the same expression on both paths).  One phase
+// per vehicle and k, the same d_i on the three axes (SPEC 1.8 as written).  The
+// initial state: every vehicle at its slot in hover.  The seeded draws (FleetDraws):
+// one splitmix64 stream (Steele, Lea, Flood 2014; the generator of Java's
+// SplittableRandom) started at `seed`, u = (z >> 11) 2^-53 in [0, 1), read in this
+// order: a Fisher-Yates shuffle of 0..N-1 (i = N-1 down to 1, swap i with
+// floor(u (i + 1))), whose first ceil(active N) entries are the active set; then t_i =
+// t0 + u T/2 for the active vehicles in that order; then phi_ik = 2 pi u for i = 0..N-1,
+// k = 1..3.  Integer and IEEE double arithmetic only: the same on every machine.
 
 #include <array>
+#include <cstdint>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -41,7 +62,30 @@ struct SwarmParams {
   double d = 2.0;     // m, formation spacing
   SwarmVehicle vehicle = SwarmVehicle::kQuadrotor;
   RotorParams rotors{};  // the vehicle's rotors (vehicle == kRotors only)
+  // SPEC 1.8: the active fraction (0: the swarm of 1.7), the seed of its draws, and the
+  // scenario's start t0 and span T (needed when active > 0: t_i in [t0, t0 + T/2]).
+  double active = 0.0;
+  double seed = 1.0;  // a whole number in [0, 2^53)
+  double t0 = 0.0, span = 0.0;
 };
+
+// Empty when the fleet parameters are admissible, else a one-line message naming the
+// field ("params.active: must be in [0, 1] (got 2)").
+std::string CheckFleetParams(double active, double seed);
+
+// The seeded draws of SPEC 1.8 (the generator above): the permutation, the start times
+// of its first `active_count` entries, and the phases phi_ik (3 per vehicle).
+struct FleetDraws {
+  std::vector<int> permutation;
+  std::vector<double> start;   // t_i of permutation[0 .. active_count)
+  std::vector<double> phase;   // phi_ik at 3 i + k
+};
+// One output of splitmix64, advancing `state`.
+std::uint64_t SplitMix64Next(std::uint64_t& state);
+FleetDraws DrawFleet(int N, int active_count, std::uint64_t seed, double t0, double span);
+// ceil(active N), with active N rounded to whole numbers first where it is within 1e-9
+// of one (0.1 * 1000 is 100.00000000000001 in doubles).
+int FleetActiveCount(double active, int N);
 
 inline constexpr int kMaxSwarmVehicles = 1000000;
 inline constexpr int kMaxDenseVehicles = 400;  // dense Jacobian forms only up to here
@@ -98,6 +142,22 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   Reference::Value VehicleReference(const Reference::Value& c, const State& y, int i) const;
   SwarmSummary Summarise(double t, const State& y) const;
 
+  // --- The fleet of SPEC 1.8 (all trivial when active = 0).
+  bool fleet() const { return params_.active > 0.0; }
+  // The active vehicles in increasing index order, and vehicle i's start time (+inf
+  // for a calm one).
+  const std::vector<int>& active_vehicles() const { return active_; }
+  double StartTime(int i) const;
+  // c_i(t) above (c = c(t), the scenario's reference at t; returned as is without a fleet).
+  Reference::Value VehicleC(double t, const Reference::Value& c, int i) const;
+  // sin and cos of w_k t, the per-call part of the disturbance.
+  struct DisturbanceClock {
+    double s[3], c[3];
+  };
+  static DisturbanceClock ClockAt(double t);
+  // d_i(t) from the clock (0 without a fleet).
+  double Disturbance(const DisturbanceClock& clock, int i) const;
+
   // --- The per-vehicle pieces on a state held elsewhere (a rank's block and its halo in
   // the distributed swarm, SPEC 6.4); Evaluate, the Jacobian values, CheckState and
   // Summarise run the same ones, so both give the same numbers bit for bit.
@@ -119,7 +179,8 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   std::string CheckVehicle(double t, const double* yi) const;
   // Summarise over vehicles [first, last) of a block whose vehicle `first` starts at
   // y_block[0], before the centroid's division by N: cx, cy, cz are sums.
-  SwarmSummary SummariseVehicles(const Reference::Value& c, const double* y_block, int first,
+  // In a fleet the formation error is |s_i - o_i - c_i(t)| (VehicleC).
+  SwarmSummary SummariseVehicles(double t, const Reference::Value& c, const double* y_block, int first,
                                  int last) const;
 
   // --- The batched path (core/batched_system.h; models/swarm_batched.cc).
@@ -134,8 +195,16 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   // s_r,i of every vehicle from a state in block layout, into rows x, y, z of
   // `ref_rows` (row a of vehicle i at ref_rows[a stride + i]; padding gets vehicle 0's);
   // `scratch` is the caller's work space (3 stride doubles).
-  void BlockReferences(const Reference::Value& c, const double* soa, double* ref_rows,
+  // In a fleet (SPEC 1.8) c is replaced by VehicleC(t, c, i) and a fourth row gets
+  // vehicle i's psi_r.
+  void BlockReferences(double t, const Reference::Value& c, const double* soa, double* ref_rows,
                        std::size_t stride, std::vector<double>& scratch) const;
+  // d_i(t) of items[0 .. count) (nullptr: vehicles 0 .. count) into row, padded to stride.
+  void DisturbanceRow(double t, const int* items, int count, double* row, std::size_t stride) const;
+  // mr-fleet's view (core/batched_system.h): the ring, coupled through x, y, z whose
+  // derivatives are vx, vy, vz; the gathered evaluation of a subset of the vehicles.
+  const ItemCoupling* item_coupling() const override { return &coupling_; }
+  std::unique_ptr<GatheredEvaluator> MakeGatheredEvaluator() const override;
   const Airframe& airframe() const { return airframe_; }
   const CascadeGains& gains() const { return gains_; }
 
@@ -146,6 +215,7 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   // methods never pay for them (at N = 1e6 they are about 1 GB).
   const SparsityPattern& Pattern() const;
   void BuildPattern() const;
+  void BuildFleet();
   // The per-vehicle loops, on the vehicle's closed loop V (ClosedLoopQuadrotor or
   // ClosedLoopQuadrotorRotors) with vehicle i's reference handed to V::EvaluateAt.
   template <class V>
@@ -168,6 +238,10 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   ClosedLoopQuadrotorRotors rotor_quad_;
   std::vector<double> offsets_;       // o_i, three per vehicle
   std::vector<int> nbr_start_, nbr_;  // neighbours of i: nbr_[nbr_start_[i] .. nbr_start_[i+1])
+  // SPEC 1.8: the active set, t_i per vehicle (+inf: calm), cos and sin of phi_ik.
+  std::vector<int> active_;
+  std::vector<double> start_, cos_phase_, sin_phase_;
+  ItemCoupling coupling_;
   mutable std::once_flag pattern_once_;
   mutable SparsityPattern pattern_;
   // Slot of own-block entry (r, c) of vehicle i at own_slots_[n^2 i + n r + c] (-1: not

@@ -132,9 +132,11 @@ HWY_INLINE void Dynamics(const KernelArgs& a, const Group& g, const Trig& t, V a
   if (which & Bit(kY)) g.F(kY, g.Y(kVy));
   if (which & Bit(kZ)) g.F(kZ, g.Y(kVz));
   const V cd = hn::Set(d, a.af.cd);
-  if (which & Bit(kVx)) g.F(kVx, ax - cd * g.Y(kVx));
-  if (which & Bit(kVy)) g.F(kVy, ay - cd * g.Y(kVy));
-  if (which & Bit(kVz)) g.F(kVz, az - hn::Set(d, a.af.g) - cd * g.Y(kVz));
+  // The fleet's disturbance (SPEC 1.8) after the scalar path's sum: (ax - cd vx) + d_i.
+  const auto disturbed = [&](V v) { return a.disturbance ? v + g.R(kDist) : v; };
+  if (which & Bit(kVx)) g.F(kVx, disturbed(ax - cd * g.Y(kVx)));
+  if (which & Bit(kVy)) g.F(kVy, disturbed(ay - cd * g.Y(kVy)));
+  if (which & Bit(kVz)) g.F(kVz, disturbed(az - hn::Set(d, a.af.g) - cd * g.Y(kVz)));
   const V p = g.Y(kP), q = g.Y(kQ), r = g.Y(kR);
   if (which & Bit(kPhi)) g.F(kPhi, p + r * t.cphi * t.tth + q * t.sphi * t.tth);
   if (which & Bit(kTheta)) g.F(kTheta, q * t.cphi - r * t.sphi);
@@ -147,13 +149,14 @@ HWY_INLINE void Dynamics(const KernelArgs& a, const Group& g, const Trig& t, V a
 
 // RateCommands: u2 = k_rate (k_att (phi_d - phi) - p), u3 likewise with theta, q,
 //   u4 = k_rate (k_yaw (psi_r - psi) - r)
-HWY_INLINE void RatesOf(const KernelArgs& a, const Group& g, unsigned need, V phi_d, V theta_d,
-                        V& u2, V& u3, V& u4) {
+HWY_INLINE void RatesOf(const KernelArgs& a, const Group& g, int ref, unsigned need, V phi_d,
+                        V theta_d, V& u2, V& u3, V& u4) {
   const D d;
   const V kr = hn::Set(d, a.k.k_rate), ka = hn::Set(d, a.k.k_att);
   if (need & kU2) u2 = kr * (ka * (phi_d - g.Y(kPhi)) - g.Y(kP));
   if (need & kU3) u3 = kr * (ka * (theta_d - g.Y(kTheta)) - g.Y(kQ));
-  if (need & kU4) u4 = kr * (hn::Set(d, a.k.k_yaw) * (hn::Set(d, a.psi_r) - g.Y(kPsi)) - g.Y(kR));
+  const V psi_r = a.psi_row ? g.R(ref + 3) : hn::Set(d, a.psi_r);
+  if (need & kU4) u4 = kr * (hn::Set(d, a.k.k_yaw) * (psi_r - g.Y(kPsi)) - g.Y(kR));
 }
 
 // RotorWrench: T_i = kT w_i^2, u1 = sum T_i, u2 = l (T2 - T4), u3 = l (T3 - T1),
@@ -202,7 +205,7 @@ HWY_INLINE void ControlOf(const KernelArgs& a, const Group& g, const Trig& t, in
       TiltOf(a, g, t, ref, phi_d, theta_d);
     }
   }
-  RatesOf(a, g, need, phi_d, theta_d, u2, u3, u4);
+  RatesOf(a, g, ref, need, phi_d, theta_d, u2, u3, u4);
 }
 
 template <class Body>
@@ -383,7 +386,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     terms_.commands = n == kRotorsDim && Covers(held, AllComponents(kQuadrotorDim));
     positions_held_ = Covers(held, kPositionBits);
     stride_ = static_cast<std::size_t>(swarm.batch_blocks()) * kLanes;
-    rows_.assign(static_cast<std::size_t>(kHeldRefX + 3) * stride_, 0.0);
+    rows_.assign(static_cast<std::size_t>(kHeldRefX + 4) * stride_, 0.0);
   }
   bool holds_anything() const override {
     return terms_.trig || terms_.thrust || terms_.tilt || terms_.wrench;
@@ -392,8 +395,11 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
   void Evaluate(double t, const double* y, ComponentMask which, double* f) override {
     batched::KernelArgs a = Args(y, f, which);
     const Reference::Value c = swarm_.reference().At(t);
-    const bool same_ref = has_hold_ && positions_held_ && SameReference(c, held_c_);
+    // A fleet's references are c_i(t): the same as at Hold when t is.
+    const bool same_ref = has_hold_ && positions_held_ &&
+                          (swarm_.fleet() ? SameBits(t, held_t_) : SameReference(c, held_c_));
     a.psi_r = c.psi;
+    Disturb(t, a);
     if (has_hold_) {
       a.use = terms_;
       if (!same_ref) a.use.thrust = a.use.accel = a.use.tilt = a.use.commands = false;
@@ -401,7 +407,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     int ref = kHeldRefX;
     if (!same_ref) {
       ref = batched::kRefX;
-      swarm_.BlockReferences(c, y, rows_.data() + static_cast<std::size_t>(ref) * stride_, stride_, rel_);
+      swarm_.BlockReferences(t, c, y, rows_.data() + static_cast<std::size_t>(ref) * stride_, stride_, rel_);
     }
     HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, ref);
   }
@@ -410,6 +416,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     batched::KernelArgs a = Args(y, nullptr, AllComponents(swarm_.vehicle_dim()));
     const Reference::Value c = swarm_.reference().At(t);
     a.psi_r = c.psi;
+    Disturb(t, a);
     a.fused = true;
     a.first = u.first;
     a.base = u.base;
@@ -417,7 +424,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     a.stage = u.stage;
     a.a_coef = u.a;
     a.c_coef = u.c;
-    swarm_.BlockReferences(c, y, rows_.data() + static_cast<std::size_t>(batched::kRefX) * stride_, stride_,
+    swarm_.BlockReferences(t, c, y, rows_.data() + static_cast<std::size_t>(batched::kRefX) * stride_, stride_,
                            rel_);
     HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
   }
@@ -425,10 +432,12 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
   void Hold(double t, const double* y) override {
     if (!holds_anything()) return;
     held_c_ = swarm_.reference().At(t);
-    swarm_.BlockReferences(held_c_, y, rows_.data() + static_cast<std::size_t>(kHeldRefX) * stride_,
+    held_t_ = t;
+    swarm_.BlockReferences(t, held_c_, y, rows_.data() + static_cast<std::size_t>(kHeldRefX) * stride_,
                            stride_, rel_);
     batched::KernelArgs a = Args(y, nullptr, 0);
     a.psi_r = held_c_.psi;
+    a.psi_row = swarm_.fleet();
     a.use = terms_;
     HWY_DYNAMIC_DISPATCH(batched::HoldBlocks)(a, kHeldRefX);
     has_hold_ = true;
@@ -436,6 +445,13 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
 
  private:
   static constexpr int kHeldRefX = batched::kRows;  // the held references, after the rows
+
+  // A fleet (SPEC 1.8): psi_r per vehicle and d_i(t) in row kDist.
+  void Disturb(double t, batched::KernelArgs& a) {
+    if (!swarm_.fleet()) return;
+    a.psi_row = a.disturbance = true;
+    swarm_.DisturbanceRow(t, nullptr, swarm_.vehicles(), rows_.data() + batched::kDist * stride_, stride_);
+  }
 
   batched::KernelArgs Args(const double* y, double* f, ComponentMask which) {
     batched::KernelArgs a;
@@ -459,6 +475,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
   batched::HeldTerms terms_;
   bool positions_held_ = false, has_hold_ = false;
   Reference::Value held_c_{};
+  double held_t_ = 0.0;
   std::size_t stride_ = 0;
   std::vector<double> rows_;  // batched::Row rows, then the held references
   std::vector<double> rel_;   // BlockReferences' s_j - o_j
@@ -469,8 +486,9 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
 // Each s_j - o_j is computed once per vehicle (into `rel`, the caller's scratch); the sums
 // then are VehicleReferenceWith's operations on the same values, so the references are
 // bitwise the scalar path's.
-void Swarm::BlockReferences(const Reference::Value& c, const double* soa, double* ref_rows,
+void Swarm::BlockReferences(double t, const Reference::Value& c_all, const double* soa, double* ref_rows,
                             std::size_t stride, std::vector<double>& rel) const {
+  const bool fleet_on = fleet();
   const int n = n_;
   const int N = params_.N;
   rel.resize(3 * stride);
@@ -488,14 +506,85 @@ void Swarm::BlockReferences(const Reference::Value& c, const double* soa, double
         sum[a] += ra[j] - ra[static_cast<std::size_t>(i)];
       }
     }
-    double r[3] = {c.x, c.y, c.z};
+    const Reference::Value c = fleet_on ? VehicleC(t, c_all, i) : c_all;
+    double r[4] = {c.x, c.y, c.z, c.psi};
     r[0] += oi[0] + params_.k_c * sum[0];
     r[1] += oi[1] + params_.k_c * sum[1];
     r[2] += oi[2] + params_.k_c * sum[2];
-    for (int a = 0; a < 3; ++a) ref_rows[static_cast<std::size_t>(a) * stride + static_cast<std::size_t>(i)] = r[a];
+    for (int a = 0; a < (fleet_on ? 4 : 3); ++a)
+      ref_rows[static_cast<std::size_t>(a) * stride + static_cast<std::size_t>(i)] = r[a];
   }
   for (std::size_t i = static_cast<std::size_t>(N); i < stride; ++i)
-    for (int a = 0; a < 3; ++a) ref_rows[static_cast<std::size_t>(a) * stride + i] = ref_rows[static_cast<std::size_t>(a) * stride];
+    for (int a = 0; a < (fleet_on ? 4 : 3); ++a)
+      ref_rows[static_cast<std::size_t>(a) * stride + i] = ref_rows[static_cast<std::size_t>(a) * stride];
+}
+
+// d_i(t) of items[0 .. count) (items == nullptr: 0 .. count) into row[0 .. count), the
+// padding up to stride with lane 0's.
+void Swarm::DisturbanceRow(double t, const int* items, int count, double* row, std::size_t stride) const {
+  const DisturbanceClock clock = ClockAt(t);
+  for (int k = 0; k < count; ++k)
+    row[static_cast<std::size_t>(k)] = Disturbance(clock, items ? items[k] : k);
+  for (std::size_t k = static_cast<std::size_t>(count); k < stride; ++k) row[k] = row[0];
+}
+
+// The gathered evaluation of core/batched_system.h: s_r,i from the given positions
+// through VehicleReferenceWith (the scalar path's operations: the same references bit
+// for bit), then the block kernel on the compact state, psi_r and d_i per lane.
+class SwarmGatheredEvaluator final : public GatheredEvaluator {
+ public:
+  explicit SwarmGatheredEvaluator(const Swarm& swarm) : swarm_(swarm) {
+    stride_ = static_cast<std::size_t>(swarm.batch_blocks()) * kLanes;
+    rows_.assign(static_cast<std::size_t>(batched::kRows) * stride_, 0.0);
+    const Eigen::Matrix4d mix = MixerMatrix(swarm.params().rotors);
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) mixer_[r][c] = mix(r, c);
+  }
+  void Evaluate(double t, const int* items, int count, const double* y, const double* coupled,
+                double* f) override {
+    if (count <= 0) return;
+    const Reference::Value c = swarm_.reference().At(t);
+    const auto blocks = (count + kLanes - 1) / kLanes;
+    const std::size_t stride = static_cast<std::size_t>(blocks) * kLanes;
+    const auto position_of = [coupled](int j) { return coupled + static_cast<std::size_t>(3 * j); };
+    double* ref = rows_.data();
+    for (int k = 0; k < count; ++k) {
+      const int i = items[k];
+      const Reference::Value r = swarm_.VehicleReferenceWith(swarm_.VehicleC(t, c, i), i, position_of);
+      const double v[4] = {r.x, r.y, r.z, r.psi};
+      for (int a = 0; a < 4; ++a) ref[static_cast<std::size_t>(a) * stride + static_cast<std::size_t>(k)] = v[a];
+    }
+    for (std::size_t k = static_cast<std::size_t>(count); k < stride; ++k)
+      for (int a = 0; a < 4; ++a) ref[static_cast<std::size_t>(a) * stride + k] = ref[static_cast<std::size_t>(a) * stride];
+    batched::KernelArgs a;
+    a.y = y;
+    a.f = f;
+    a.rows = rows_.data();
+    a.stride = stride;
+    a.blocks = blocks;
+    a.n = swarm_.vehicle_dim();
+    a.which = AllComponents(swarm_.vehicle_dim());
+    a.af = swarm_.airframe();
+    a.k = swarm_.gains();
+    a.rp = swarm_.params().rotors;
+    for (int r = 0; r < 4; ++r)
+      for (int q = 0; q < 4; ++q) a.mixer[r][q] = mixer_[r][q];
+    a.psi_r = c.psi;
+    a.psi_row = true;
+    a.disturbance = swarm_.fleet();
+    if (a.disturbance) swarm_.DisturbanceRow(t, items, count, rows_.data() + batched::kDist * stride, stride);
+    HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
+  }
+
+ private:
+  const Swarm& swarm_;
+  std::size_t stride_ = 0;
+  std::vector<double> rows_;
+  double mixer_[4][4] = {};
+};
+
+std::unique_ptr<GatheredEvaluator> Swarm::MakeGatheredEvaluator() const {
+  return std::make_unique<SwarmGatheredEvaluator>(*this);
 }
 
 void Swarm::ToBlocks(const double* flat, double* soa) const {

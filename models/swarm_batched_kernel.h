@@ -15,12 +15,13 @@ inline constexpr int kLanes = 8;  // W: vehicles per block (one AVX-512 vector o
 // Rows of the per-vehicle work arrays (row r of vehicle v at rows[r * stride + v], v in
 // block order b W + l): the vehicle references and the held terms of SPEC 1.5.
 enum Row : int {
-  kRefX = 0, kRefY, kRefZ,
+  kRefX = 0, kRefY, kRefZ, kRefPsi,               // kRefPsi: read with psi_row only
   kSphi, kCphi, kSth, kCth, kSpsi, kCpsi, kTth,   // trig
   kU1, kAccX, kAccY, kAccZ,                       // thrust command, its acceleration
   kPhiD, kThetaD,                                 // tilt commands
   kWr1, kWr2, kWr3, kWr4,                         // the rotors' wrench u1..u4
   kWc1, kWc2, kWc3, kWc4,                         // w_i,cmd
+  kDist,                                          // the fleet's disturbance (SPEC 1.8)
   kRows
 };
 
@@ -39,6 +40,9 @@ struct KernelArgs {
   int n = 12;                 // 12 or 16
   ComponentMask which = 0;
   double psi_r = 0.0;
+  // SPEC 1.8: psi_r per vehicle (row ref + 3, kRefPsi) instead of psi_r, and the
+  // disturbance row kDist added to vx', vy', vz'.  Both off: the swarm of 1.7 bit for bit.
+  bool psi_row = false, disturbance = false;
   HeldTerms use;              // Evaluate: the held terms to reuse; Hold: those to compute
   Airframe af;
   CascadeGains k;

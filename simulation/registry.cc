@@ -264,8 +264,13 @@ ModelInfo TwoWayCoupleModel() {
 SwarmParams SwarmParamsOf(const std::map<std::string, double>& p) {
   const std::string bad = CheckSwarmParams(Get(p, "N"), Get(p, "K"), Get(p, "k_c"), Get(p, "d"));
   if (!bad.empty()) throw InputError(bad);
-  return SwarmParams{static_cast<int>(Get(p, "N")), static_cast<int>(Get(p, "K")), Get(p, "k_c"),
-                     Get(p, "d"), SwarmVehicle::kQuadrotor, RotorParams{}};
+  if (const std::string fleet = CheckFleetParams(Get(p, "active"), Get(p, "seed")); !fleet.empty())
+    throw InputError(fleet);
+  SwarmParams sp{static_cast<int>(Get(p, "N")), static_cast<int>(Get(p, "K")), Get(p, "k_c"),
+                 Get(p, "d"), SwarmVehicle::kQuadrotor, RotorParams{}};
+  sp.active = Get(p, "active");  // SPEC 1.8
+  sp.seed = Get(p, "seed");
+  return sp;
 }
 
 bool RotorVehicle(const std::map<std::string, std::string>& choices) {
@@ -277,6 +282,8 @@ bool RotorVehicle(const std::map<std::string, std::string>& choices) {
 // SPEC 1.6 from the airframe (or [params]), as for quadrotor-rotors.
 SwarmParams SwarmParamsOf(const ProblemSpec& s) {
   SwarmParams sp = SwarmParamsOf(s.params);
+  sp.t0 = s.t0;  // the fleet's start times lie in [t0, t0 + T/2] (SPEC 1.8)
+  sp.span = s.t_final - s.t0;
   if (RotorVehicle(s.choices)) {
     sp.vehicle = SwarmVehicle::kRotors;
     sp.rotors = RotorParamsFrom(s);
@@ -315,7 +322,9 @@ ModelInfo SwarmModel() {
   m.description = "N closed-loop quadrotors in a ring-coupled formation (SPEC 1.7), "
                   "vehicle-major state x.0 ... r.0, x.1 ...";
   const SwarmParams d;
-  for (auto kv : NamedValues{{"N", d.N}, {"K", d.K}, {"k_c", d.k_c}, {"d", d.d}}) m.params.push_back(kv);
+  for (auto kv : NamedValues{{"N", d.N}, {"K", d.K}, {"k_c", d.k_c}, {"d", d.d},
+                             {"active", d.active}, {"seed", d.seed}})
+    m.params.push_back(kv);
   // The rotor parameters of SPEC 1.6 (vehicle = rotors; from the airframe, as there).
   for (auto kv : NamedValues{{"l", 0}, {"kT", 0}, {"kQ", 0}, {"w_max", 0}, {"tau_m", 0}})
     m.params.push_back(kv);

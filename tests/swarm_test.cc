@@ -310,8 +310,8 @@ void ExpectPerVehiclePiecesEqualTheSwarm(const Swarm& s) {
   }
   EXPECT_DOUBLE_EQ(s.OwnPositionScale(0), 1.0 + 0.2 * 4);
   const SwarmSummary whole = s.Summarise(t, y);
-  const SwarmSummary a = s.SummariseVehicles(c, y.data(), 0, 4);
-  const SwarmSummary b = s.SummariseVehicles(c, y.data() + n * 4, 4, N);
+  const SwarmSummary a = s.SummariseVehicles(t, c, y.data(), 0, 4);
+  const SwarmSummary b = s.SummariseVehicles(t, c, y.data() + n * 4, 4, N);
   EXPECT_NEAR((a.cx + b.cx) / N, whole.cx, 1e-15);
   EXPECT_NEAR((a.cz + b.cz) / N, whole.cz, 1e-15);
   EXPECT_EQ(std::max(a.formation_error, b.formation_error), whole.formation_error);
