@@ -1,7 +1,7 @@
 # The integrators (hand-written, and the SUNDIALS wrappers in sundials/) and their
 # registry.  They know the system interface only, not the models.
 quadmr_layer(quadmr_methods FOLDER methods
-  SOURCES batched_integrators.cc integrate.cc integrator_registry.cc mri_adaptive.cc mri_adaptive_tables.cc
+  SOURCES batched_integrators.cc integrate.cc integrator_registry.cc mr_fleet.cc mri_adaptive.cc mri_adaptive_tables.cc
           run_record.cc
           sundials/arkode_erk.cc sundials/arkode_imex.cc sundials/arkode_mri.cc sundials/arkode_mri_implicit.cc
           sundials/cvode.cc sundials/flags.cc sundials/holders.cc sundials/integrator_base.cc

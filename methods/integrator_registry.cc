@@ -7,6 +7,7 @@
 
 #include "methods/batched_integrators.h"
 #include "methods/explicit_euler.h"
+#include "methods/mr_fleet.h"
 #include "methods/heun.h"
 #include "methods/mri_adaptive.h"
 #include "methods/multirate_euler.h"
@@ -36,6 +37,7 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("inner", o.inner.has_value());
   add("controller", o.controller.has_value());
   add("path", o.path.has_value());
+  add("max_classes", o.max_classes.has_value());
   return keys;
 }
 
@@ -122,6 +124,27 @@ std::unique_ptr<Integrator<N>> MakeMultirateEuler(const IntegratorOptions& o,
 #define QUADMR_MULTIRATE_EULER(C)                                                      \
   &MakeMultirateEuler<2, SlowCoupling::C>, &MakeMultirateEuler<12, SlowCoupling::C>, \
       &MakeMultirateEuler<kDynamic, SlowCoupling::C>
+
+// --- mr-fleet (SPEC 2, issue 34): the swarm's batched items only.
+template <int N>
+std::unique_ptr<Integrator<N>> MakeMrFleet(const IntegratorOptions& o, const OdeSystem<N>& s,
+                                           const Partition& p) {
+  const BatchedSystem* batch = nullptr;
+  if constexpr (N == kDynamic) batch = dynamic_cast<const BatchedSystem*>(&s);
+  if (batch == nullptr || batch->item_coupling() == nullptr)
+    throw InputError("integrator.name: mr-fleet needs a fleet of coupled vehicles on the batched "
+                     "path (model = swarm): it steps each vehicle at its own rate; this model "
+                     "is one system");
+  if constexpr (N == kDynamic) {
+    MrFleetOptions m;
+    if (o.table) m.table = *o.table;
+    m.rtol = RequirePositive("integrator.rtol", o.rtol, m.rtol);
+    m.atol = RequirePositive("integrator.atol", o.atol, m.atol);
+    m.max_classes = o.max_classes.value_or(m.max_classes);
+    return std::make_unique<MrFleet>(s, *batch, p, m);
+  }
+  return nullptr;
+}
 
 constexpr IntegratorTraits kMultirateEulerTraits{
     .order = 1, .fixed_step = true, .multirate = true, .hand_written = true};
@@ -213,6 +236,18 @@ const std::vector<Entry>& Entries() {
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},
+        // mr-fleet (issue 34): a separate block, other entries are added by others.
+        {{"mr-fleet",
+          "multirate by vehicle for fleets (SPEC 1.8), on the swarm's batched path: an "
+          "embedded pair (bs32, dp54) whose trial step over H gives each vehicle its step "
+          "class H/2^k, the macro step H from the calm vehicles' error control, neighbours "
+          "between their step points from Hermite cubics; the swarm only (the partition is "
+          "not used)",
+          {"table", "rtol", "atol", "max_classes"},
+          "table = bs32, rtol = 1e-6, atol = 1e-10, max_classes = 4 (steps H ... H/8)",
+          {.order = 3, .adaptive = true, .multirate = true, .hand_written = true,
+           .batched_items = true}},
+         QUADMR_FACTORIES(MakeMrFleet)},
         {{"rk4", "classic fourth-order Runge-Kutta, fixed step (the paper's baseline)", {"h", "path"},
           "h = 0.001, path = scalar (or batched: the swarm's vector path)", {.order = 4, .fixed_step = true, .hand_written = true}},
          QUADMR_FIXED_STEP(Rk4)},

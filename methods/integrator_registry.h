@@ -26,6 +26,8 @@ struct IntegratorOptions {
   // euler, heun, rk4, mr-euler family: "scalar" (default, the reference) or "batched"
   // (a model's vector path over all its items, methods/batched_integrators.h: the swarm).
   std::optional<std::string> path;
+  // mr-fleet: the number of step classes H, H/2, ..., H/2^(max_classes - 1).
+  std::optional<int> max_classes;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from
   // limits.max_dense_jacobian; linear_solver = dense past it is refused.
   double dense_budget_bytes = 2.0 * 1024 * 1024 * 1024;
@@ -53,6 +55,10 @@ struct IntegratorTraits {
   // Evaluates the partition's groups as an additive split f = fS + fF at one rate
   // (arkode-imex: fF implicit, fS explicit); single-rate, so not `multirate`.
   bool additive = false;
+  // Needs a model of coupled batched items (core/batched_system.h ItemCoupling: the
+  // swarm) and refuses every other model (mr-fleet); loops over the catalog that run
+  // every model skip it.
+  bool batched_items = false;
 };
 
 struct IntegratorInfo {

@@ -33,6 +33,10 @@ struct RunStats {
   std::int64_t error_test_failures = 0;
   std::int64_t convergence_failures = 0;
   double wall_time_s = 0.0;
+  // Methods that step items at their own rates (mr-fleet, SPEC 1.8): accepted steps per
+  // item, and the number of (item, macro step) pairs in each step class H / 2^k.
+  std::vector<std::int64_t> item_steps;
+  std::vector<std::int64_t> class_histogram;
 
   std::int64_t rhs_components() const { return rhs_components_slow + rhs_components_fast; }
   // Work in units of full RHS evaluations: components / dimension.

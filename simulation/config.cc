@@ -71,7 +71,7 @@ const std::vector<std::string> kTopLevelKeys = {
     "params",   "partition",  "reference", "scenario", "t_final"};
 const std::vector<std::string> kIntegratorKeys = {
     "atol", "controller", "coupling", "fast_step", "h", "H", "inner", "inner_table",
-    "linear_solver", "m", "method", "name", "path", "rtol", "table"};
+    "linear_solver", "m", "max_classes", "method", "name", "path", "rtol", "table"};
 const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
@@ -134,6 +134,7 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "h") o.h = ReadNumber(value, field);
     else if (k == "H") o.H = ReadNumber(value, field);
     else if (k == "m") o.m = ReadInteger(value, field, 1);
+    else if (k == "max_classes") o.max_classes = ReadInteger(value, field, 1);
     else if (k == "rtol") o.rtol = ReadNumber(value, field);
     else if (k == "atol") o.atol = ReadNumber(value, field);
     else if (k == "table") o.table = ReadString(value, field);

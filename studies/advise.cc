@@ -98,6 +98,7 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
   std::vector<Candidate> out;
   for (const IntegratorInfo& integrator : IntegratorCatalog()) {
     const auto& t = integrator.traits;
+    if (t.batched_items) continue;  // mr-fleet: the swarm only, not these single vehicles
     std::vector<std::pair<Partition, int>> variants;  // partition, m
     std::string pname;
     // An adaptive method is swept over its tolerance (what its users set), a fixed-step

@@ -344,7 +344,7 @@ void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition&
 void AddAdaptiveMultirateLines(const StudyContext& ctx, const Sweeps& w, const AddLine& add) {
   for (const auto& info : IntegratorCatalog()) {
     const IntegratorTraits& t = info.traits;
-    if (!(t.hand_written && t.adaptive && t.multirate)) continue;
+    if (!(t.hand_written && t.adaptive && t.multirate) || t.batched_items) continue;
     const std::vector<std::string> couplings =
         info.takes("coupling") ? w.adaptive_mr_couplings : std::vector<std::string>{""};
     const std::vector<std::string> inners =

@@ -105,6 +105,7 @@ TEST(AnyDimension, AThreeStateModelRunsUnderEveryRegisteredIntegrator) {
   ASSERT_GT(IntegratorCatalog().size(), 5u);
   for (const IntegratorInfo& info : IntegratorCatalog()) {
     SCOPED_TRACE(info.name);
+    if (info.traits.batched_items) continue;  // mr-fleet: the swarm only (mr_fleet_test.cc)
     const RunResult r = problem.Simulate(FineOptions(info), partition, 0.1);
     ASSERT_TRUE(r.status.ok) << r.status.reason;
     ASSERT_EQ(r.y.rows(), 11);

@@ -57,6 +57,11 @@ double MaxError(const Linear3Problem& lp, const RunResult& r) {
 
 class EveryIntegrator : public ::testing::TestWithParam<std::string> {
  protected:
+  // mr-fleet runs on the swarm's batched items only: its contract (order, counters, bad
+  // options) is tested there, tests/mr_fleet_test.cc.
+  void SetUp() override {
+    if (info().traits.batched_items) GTEST_SKIP() << GetParam() << " needs the swarm";
+  }
   const IntegratorInfo& info() const { return FindIntegrator(GetParam()); }
   Linear3Problem lp;
 };

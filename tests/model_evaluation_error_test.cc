@@ -54,6 +54,7 @@ TEST(ModelEvaluationError, EndsTheRunFailedUnderEveryIntegratorWithTheRowsBefore
   const Partition partition = MakePartition("v", {"v"}, {"u", "v"});
   for (const IntegratorInfo& info : IntegratorCatalog()) {
     SCOPED_TRACE(info.name);
+    if (info.traits.batched_items) continue;  // mr-fleet: the swarm only (mr_fleet_test.cc)
     auto run = failing.Prepare(OptionsFor(info), partition);
     const RunResult r = run->Run(failing.Grid(0.1, run->macro_step()), true);
     ASSERT_FALSE(r.status.ok);

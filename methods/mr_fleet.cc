@@ -1,0 +1,448 @@
+#include "methods/mr_fleet.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <fmt/format.h>
+
+#include "core/errors.h"
+
+namespace quadmr {
+
+namespace {
+constexpr double kSafety = 0.9, kFacMin = 0.2, kFacMax = 5.0;
+constexpr std::int64_t kMaxMacroSteps = 10000000;
+
+const ItemCoupling& CouplingOf(const BatchedSystem& batch) {
+  const ItemCoupling* c = batch.item_coupling();
+  if (c == nullptr)
+    throw InputError("integrator.name: mr-fleet needs a model of coupled batched items (model = "
+                     "swarm): it steps each vehicle at its own rate and reads its neighbours "
+                     "from dense output");
+  return *c;
+}
+
+InnerRkTable PairOf(const std::string& name) {
+  const InnerRkTable* t = FindInnerRkTable(name);
+  if (t == nullptr || t->implicit || t->embedding_order == 0)
+    ThrowUnknownChoice("integrator.table", name, {"bs32", "dp54"});
+  return *t;
+}
+
+// Hermite cubic on [0, 1] from (s0, s0') and (s1, s1'), the derivatives scaled by the
+// interval h: s(theta) = h00 s0 + h10 h v0 + h01 s1 + h11 h v1.
+double Hermite(double theta, double h, double s0, double v0, double s1, double v1) {
+  const double u = 1.0 - theta;
+  const double h00 = (1.0 + 2.0 * theta) * u * u, h10 = theta * u * u;
+  const double h01 = theta * theta * (3.0 - 2.0 * theta), h11 = -theta * theta * u;
+  return h00 * s0 + h10 * h * v0 + h01 * s1 + h11 * h * v1;
+}
+}  // namespace
+
+MrFleet::MrFleet(const OdeSystem<kDynamic>& system, const BatchedSystem& batch,
+                 const Partition& partition, const MrFleetOptions& options)
+    : Integrator<kDynamic>(system, partition),
+      batch_(batch),
+      coupling_(CouplingOf(batch)),
+      options_(options),
+      table_(PairOf(options.table)),
+      n_(batch.item_dim()),
+      N_(batch.batch_items()),
+      W_(batch.lanes()),
+      p_(table_.embedding_order + 1) {
+  if (partition.is_additive_split())
+    throw InputError("partition: mr-fleet takes no additive split (its fast vehicles come from "
+                     "their error estimates; use partition = none)");
+  if (!std::isfinite(options.rtol) || !(options.rtol > 0))
+    throw InputError(fmt::format("integrator.rtol: must be finite and > 0 (got {})", options.rtol));
+  if (!std::isfinite(options.atol) || !(options.atol > 0))
+    throw InputError(fmt::format("integrator.atol: must be finite and > 0 (got {})", options.atol));
+  if (options.max_classes < 1 || options.max_classes > kMrFleetMaxClasses)
+    throw InputError(fmt::format("integrator.max_classes: must be a whole number in [1, {}] (got {})",
+                                 kMrFleetMaxClasses, options.max_classes));
+  if (options.fixed_H && (!std::isfinite(*options.fixed_H) || !(*options.fixed_H > 0)))
+    throw InputError("integrator.H: must be finite and > 0");
+  if (!options.fixed_classes.empty()) {
+    if (static_cast<int>(options.fixed_classes.size()) != N_ || !options.fixed_H)
+      throw InputError("mr-fleet: fixed classes need one class per vehicle and a fixed H");
+    for (int k : options.fixed_classes)
+      if (k < 0 || k >= options.max_classes)
+        throw InputError(fmt::format("mr-fleet: a fixed class must be in [0, {}] (got {})",
+                                     options.max_classes - 1, k));
+  }
+  gathered_ = batch.MakeGatheredEvaluator();
+  if (!gathered_) throw InputError("integrator.name: mr-fleet needs the model's gathered evaluation (model = swarm)");
+  eval_ = batch.MakeBatchedEvaluator(0);
+  const std::size_t size = batch.batch_size();
+  const int s = table_.stages;
+  for (auto* v : {&y_, &y1_, &stage_, &cy_, &cstage_}) v->assign(size, 0.0);
+  k_.assign(static_cast<std::size_t>(s), std::vector<double>(size, 0.0));
+  ck_.assign(static_cast<std::size_t>(s), std::vector<double>(size, 0.0));
+  const auto items = static_cast<std::size_t>(batch.batch_blocks()) * static_cast<std::size_t>(W_);
+  err_.assign(items, 0.0);
+  err_acc_.assign(items, 0.0);
+  class_.assign(static_cast<std::size_t>(N_), 0);
+  level_.assign(static_cast<std::size_t>(N_), 0);
+  mark_.assign(static_cast<std::size_t>(N_), 0);
+  members_.reserve(static_cast<std::size_t>(N_));
+  needed_.reserve(static_cast<std::size_t>(N_));
+  coupled_.assign(3 * static_cast<std::size_t>(N_), 0.0);
+  sub_err_.assign(static_cast<std::size_t>(N_), 0.0);
+  // Finest class: 2^(K-1) + 1 nodes of 6 doubles per vehicle (K = 4: 432 bytes).
+  node_stride_ = 6 * ((std::size_t{1} << (options.max_classes - 1)) + 1);
+  nodes_.assign(node_stride_ * static_cast<std::size_t>(N_), 0.0);
+  flat_.setZero(system.dim());
+}
+
+std::size_t MrFleet::Index(int item, int comp) const {
+  return (static_cast<std::size_t>(item / W_) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(comp)) *
+             static_cast<std::size_t>(W_) +
+         static_cast<std::size_t>(item % W_);
+}
+
+void MrFleet::DoReset(double t0, const State& y0) {
+  batch_.ToBlocks(y0.data(), y_.data());
+  t0_ = t0;
+  n_fixed_ = 0;
+  k0_valid_ = false;
+  // The first macro step: 0.1 rtol^(1/p) (bs32 at rtol 1e-6: 1e-3); the controller
+  // corrects it within a few steps.
+  H_ = options_.fixed_H.value_or(0.1 * std::pow(options_.rtol, 1.0 / p_));
+  auto& s = mutable_stats();
+  s.item_steps.assign(static_cast<std::size_t>(N_), 0);
+  s.class_histogram.assign(static_cast<std::size_t>(options_.max_classes), 0);
+}
+
+// Stage j of the trial: z_j = y + H sum_{l<j} A_jl k_l, k_j = f(t + c_j H, z_j) for every
+// item; y+ = z_{s-1} (FSAL) or y + H sum b_l k_l; item i's estimate
+// e_i = sqrt(1/n sum_c (H sum_l (b_l - bhat_l) k_l,c / (atol + rtol max(|y_c|, |y+_c|)))^2).
+void MrFleet::Trial(double t, double H) {
+  const int s = table_.stages;
+  const std::size_t size = y_.size();
+  const ComponentMask all = AllComponents(n_);
+  auto& st = mutable_stats();
+  auto count = [&] {
+    ++st.rhs_calls_slow;
+    st.rhs_components_slow += static_cast<std::int64_t>(N_) * n_;
+  };
+  if (!k0_valid_) {
+    eval_->Evaluate(t, y_.data(), all, k_[0].data());
+    count();
+    k0_valid_ = true;
+  }
+  for (int j = 1; j < s; ++j) {
+    double* z = stage_.data();
+    std::memcpy(z, y_.data(), size * sizeof(double));
+    for (int l = 0; l < j; ++l) {
+      const double a = H * table_.A[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)];
+      if (a == 0.0) continue;
+      const double* k = k_[static_cast<std::size_t>(l)].data();
+      for (std::size_t q = 0; q < size; ++q) z[q] += a * k[q];
+    }
+    eval_->Evaluate(t + table_.c[static_cast<std::size_t>(j)] * H, z, all, k_[static_cast<std::size_t>(j)].data());
+    count();
+  }
+  if (table_.fsal) {
+    std::memcpy(y1_.data(), stage_.data(), size * sizeof(double));
+  } else {
+    std::memcpy(y1_.data(), y_.data(), size * sizeof(double));
+    for (int l = 0; l < s; ++l) {
+      const double b = H * table_.b[static_cast<std::size_t>(l)];
+      const double* k = k_[static_cast<std::size_t>(l)].data();
+      for (std::size_t q = 0; q < size; ++q) y1_[q] += b * k[q];
+    }
+  }
+  std::fill(err_acc_.begin(), err_acc_.end(), 0.0);
+  const auto W = static_cast<std::size_t>(W_);
+  for (std::size_t blk = 0; blk < static_cast<std::size_t>(batch_.batch_blocks()); ++blk)
+    for (int c = 0; c < n_; ++c)
+      for (std::size_t l = 0; l < W; ++l) {
+        const std::size_t q = (blk * static_cast<std::size_t>(n_) + static_cast<std::size_t>(c)) * W + l;
+        double e = 0.0;
+        for (int j = 0; j < s; ++j)
+          e += (table_.b[static_cast<std::size_t>(j)] - table_.bhat[static_cast<std::size_t>(j)]) *
+               k_[static_cast<std::size_t>(j)][q];
+        e *= H;
+        const double w = options_.atol + options_.rtol * std::max(std::abs(y_[q]), std::abs(y1_[q]));
+        err_acc_[blk * W + l] += (e / w) * (e / w);
+      }
+  for (int i = 0; i < N_; ++i) err_[static_cast<std::size_t>(i)] = std::sqrt(err_acc_[static_cast<std::size_t>(i)] / n_);
+}
+
+double MrFleet::Coupled(int j, int a, double t, double H, double tau) const {
+  const int m = level_[static_cast<std::size_t>(j)];
+  const int cs = coupling_.coupled[static_cast<std::size_t>(a)], cd = coupling_.derivative[static_cast<std::size_t>(a)];
+  if (m == 0) {
+    const std::size_t is = Index(j, cs), id = Index(j, cd);
+    return Hermite((tau - t) / H, H, y_[is], y_[id], y1_[is], y1_[id]);
+  }
+  const int pieces = 1 << m;
+  const double h = H / pieces;
+  const double x = (tau - t) / h;
+  const int p = std::clamp(static_cast<int>(std::floor(x)), 0, pieces - 1);
+  const double* node = nodes_.data() + node_stride_ * static_cast<std::size_t>(j) + 6 * static_cast<std::size_t>(p);
+  return Hermite(x - p, h, node[a], node[3 + a], node[6 + a], node[9 + a]);
+}
+
+// Class k's items, gathered (lane m = the m-th member), 2^k steps of the pair at H / 2^k,
+// each with its own estimate (as the trial's, per substep).  A member whose substeps miss
+// the tolerance (an estimate that does not scale as h^p: a set point's jump inside the
+// step) moves to class k + 1 and is stepped again there; in the finest class it rejects
+// the macro step: false, with its estimate in `e_fail`.
+bool MrFleet::Refine(double t, double H, int k, double& e_fail) {
+  members_.clear();
+  for (int i = 0; i < N_; ++i)
+    if (class_[static_cast<std::size_t>(i)] == k) members_.push_back(i);
+  const int count = static_cast<int>(members_.size());
+  if (count == 0) return true;
+  const int blocks = (count + W_ - 1) / W_;
+  const std::size_t csize = static_cast<std::size_t>(blocks) * static_cast<std::size_t>(n_) * static_cast<std::size_t>(W_);
+  const auto cindex = [&](int m, int c) {
+    return (static_cast<std::size_t>(m / W_) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(c)) *
+               static_cast<std::size_t>(W_) +
+           static_cast<std::size_t>(m % W_);
+  };
+  // Gather (padding lanes: the first member, finite and never read back).
+  for (int m = 0; m < blocks * W_; ++m) {
+    const int i = members_[static_cast<std::size_t>(m < count ? m : 0)];
+    for (int c = 0; c < n_; ++c) cy_[cindex(m, c)] = y_[Index(i, c)];
+  }
+  // The neighbours outside the class: read from their dense output.
+  ++mark_id_;
+  for (int i : members_) mark_[static_cast<std::size_t>(i)] = mark_id_;
+  needed_.clear();
+  for (int i : members_)
+    for (int q = coupling_.start[static_cast<std::size_t>(i)]; q < coupling_.start[static_cast<std::size_t>(i) + 1]; ++q) {
+      const int j = coupling_.neighbours[static_cast<std::size_t>(q)];
+      if (mark_[static_cast<std::size_t>(j)] == mark_id_) continue;
+      mark_[static_cast<std::size_t>(j)] = mark_id_;
+      needed_.push_back(j);
+    }
+  const auto write_node = [&](int m, int node) {
+    double* out = nodes_.data() + node_stride_ * static_cast<std::size_t>(members_[static_cast<std::size_t>(m)]) + 6 * static_cast<std::size_t>(node);
+    for (int a = 0; a < 3; ++a) {
+      out[a] = cy_[cindex(m, coupling_.coupled[static_cast<std::size_t>(a)])];
+      out[3 + a] = cy_[cindex(m, coupling_.derivative[static_cast<std::size_t>(a)])];
+    }
+  };
+  for (int m = 0; m < count; ++m) write_node(m, 0);
+  const int s = table_.stages, steps = 1 << k;
+  const double h = H / steps;
+  auto& st = mutable_stats();
+  bool k0_from_fsal = false;
+  for (int sub = 0; sub < steps; ++sub) {
+    const double ts = t + sub * h;
+    for (int j = 0; j < s; ++j) {
+      if (j == 0 && k0_from_fsal) {
+        ck_[0].swap(ck_[static_cast<std::size_t>(s - 1)]);
+        continue;
+      }
+      const double* z = cy_.data();
+      if (j > 0) {
+        double* zs = cstage_.data();
+        std::memcpy(zs, cy_.data(), csize * sizeof(double));
+        for (int l = 0; l < j; ++l) {
+          const double a = h * table_.A[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)];
+          if (a == 0.0) continue;
+          const double* kl = ck_[static_cast<std::size_t>(l)].data();
+          for (std::size_t q = 0; q < csize; ++q) zs[q] += a * kl[q];
+        }
+        z = zs;
+      }
+      const double tau = ts + table_.c[static_cast<std::size_t>(j)] * h;
+      for (int m = 0; m < count; ++m) {
+        const auto i = static_cast<std::size_t>(members_[static_cast<std::size_t>(m)]);
+        for (int a = 0; a < 3; ++a) coupled_[3 * i + static_cast<std::size_t>(a)] = z[cindex(m, coupling_.coupled[static_cast<std::size_t>(a)])];
+      }
+      for (int nb : needed_)
+        for (int a = 0; a < 3; ++a) coupled_[3 * static_cast<std::size_t>(nb) + static_cast<std::size_t>(a)] = Coupled(nb, a, t, H, tau);
+      gathered_->Evaluate(tau, members_.data(), count, z, coupled_.data(), ck_[static_cast<std::size_t>(j)].data());
+      ++st.rhs_calls_fast;
+      st.rhs_components_fast += static_cast<std::int64_t>(count) * n_;
+    }
+    // The substep's estimate per member, weights from the old and new values.
+    if (sub == 0) std::fill(sub_err_.begin(), sub_err_.begin() + count, 0.0);
+    for (int m = 0; m < count; ++m) {
+      double acc = 0.0;
+      for (int c = 0; c < n_; ++c) {
+        const std::size_t q = cindex(m, c);
+        double e = 0.0;
+        for (int j = 0; j < s; ++j)
+          e += (table_.b[static_cast<std::size_t>(j)] - table_.bhat[static_cast<std::size_t>(j)]) * ck_[static_cast<std::size_t>(j)][q];
+        e *= h;
+        const double y_new = table_.fsal ? cstage_[q] : cy_[q];
+        const double w = options_.atol + options_.rtol * std::max(std::abs(cy_[q]), std::abs(y_new));
+        acc += (e / w) * (e / w);
+      }
+      sub_err_[static_cast<std::size_t>(m)] = std::max(sub_err_[static_cast<std::size_t>(m)], std::sqrt(acc / n_));
+    }
+    if (table_.fsal) {
+      std::memcpy(cy_.data(), cstage_.data(), csize * sizeof(double));
+    } else {
+      for (int l = 0; l < s; ++l) {
+        const double b = h * table_.b[static_cast<std::size_t>(l)];
+        const double* kl = ck_[static_cast<std::size_t>(l)].data();
+        for (std::size_t q = 0; q < csize; ++q) cy_[q] += b * kl[q];
+      }
+    }
+    k0_from_fsal = table_.fsal;
+    for (int m = 0; m < count; ++m) write_node(m, sub + 1);
+  }
+  // Scatter into the step's result; from now on the class is read from its nodes.  A
+  // member that missed the tolerance keeps level 0 (its trial) and goes one class down.
+  const bool control = !options_.fixed_H.has_value();
+  for (int m = 0; m < count; ++m) {
+    const int i = members_[static_cast<std::size_t>(m)];
+    const double e = sub_err_[static_cast<std::size_t>(m)];
+    if (control && !(e <= 1.0)) {
+      if (k + 1 >= options_.max_classes) {
+        e_fail = std::isfinite(e) ? e : 1e10;
+        return false;
+      }
+      class_[static_cast<std::size_t>(i)] = k + 1;
+      continue;
+    }
+    for (int c = 0; c < n_; ++c) y1_[Index(i, c)] = cy_[cindex(m, c)];
+    level_[static_cast<std::size_t>(i)] = k;
+  }
+  return true;
+}
+
+bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
+  Trial(t, H);
+  const int K = options_.max_classes;
+  const bool fixed = options_.fixed_H.has_value();
+  auto& st = mutable_stats();
+  double worst = 0.0;
+  for (int i = 0; i < N_; ++i) {
+    int k = 0;
+    double e = err_[static_cast<std::size_t>(i)];
+    if (fixed) {
+      k = options_.fixed_classes.empty() ? 0 : options_.fixed_classes[static_cast<std::size_t>(i)];
+    } else {
+      const double shrink = std::pow(2.0, -p_);
+      while (k < K - 1 && !(e <= 1.0)) {
+        e *= shrink;
+        ++k;
+      }
+      worst = std::max(worst, e);
+      if (std::isnan(e)) worst = e;
+    }
+    class_[static_cast<std::size_t>(i)] = k;
+  }
+  if (!fixed && !(worst <= 1.0)) {  // some vehicle fits no class: a smaller H
+    const double fac = std::isfinite(worst) ? kSafety * std::pow(worst, -1.0 / p_) : kFacMin;
+    H_next = H * std::clamp(fac, kFacMin, 1.0);
+    ++st.steps_slow_rejected;
+    ++st.error_test_failures;
+    return false;
+  }
+  // The macro controller on the calm vehicles (class 0); the calmest when none is.
+  double e0 = -1.0, e_min = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < N_; ++i) {
+    const double e = err_[static_cast<std::size_t>(i)];
+    e_min = std::min(e_min, e);
+    if (class_[static_cast<std::size_t>(i)] == 0) e0 = std::max(e0, e);
+    level_[static_cast<std::size_t>(i)] = 0;
+  }
+  if (e0 < 0.0) e0 = e_min;
+  const double fac = e0 > 0.0 ? kSafety * std::pow(e0, -1.0 / p_) : kFacMax;
+  H_next = H * std::clamp(fac, kFacMin, after_reject ? 1.0 : kFacMax);
+  for (int k = 1; k < K; ++k) {
+    double e_fail = 0.0;
+    if (!Refine(t, H, k, e_fail)) {  // the finest class missed: a smaller H
+      H_next = H * std::clamp(kSafety * std::pow(e_fail, -1.0 / p_), kFacMin, 1.0);
+      ++st.steps_slow_rejected;
+      ++st.error_test_failures;
+      return false;
+    }
+  }
+  int finest = 0;
+  for (int i = 0; i < N_; ++i) {
+    const int k = class_[static_cast<std::size_t>(i)];
+    finest = std::max(finest, k);
+    ++st.class_histogram[static_cast<std::size_t>(k)];
+    st.item_steps[static_cast<std::size_t>(i)] += std::int64_t{1} << k;
+  }
+  // f(t + H, y+) of the trial is the next step's first stage only if nobody was refined.
+  if (finest == 0 && table_.fsal) {
+    k_[0].swap(k_[static_cast<std::size_t>(table_.stages - 1)]);
+    k0_valid_ = true;
+  } else {
+    k0_valid_ = false;
+  }
+  ++st.steps_slow;
+  st.steps_fast += std::int64_t{1} << finest;
+  return true;
+}
+
+// The state after a step: the blocks' quick test, then the model's verdict.
+bool MrFleet::CheckAfterStep(double t_prev, double t_next) {
+  if (batch_.QuickCheckBlocks(y1_.data())) return true;
+  batch_.FromBlocks(y1_.data(), flat_.data());
+  std::string reason = system().CheckState(t_next, flat_);
+  if (reason.empty()) return true;
+  const State bad = flat_;
+  batch_.FromBlocks(y_.data(), flat_.data());
+  set_point(t_prev, flat_);  // the last good point
+  return Fail(t_next, bad, std::move(reason));
+}
+
+// A failure at t with the state there (the blocks are the last good point).
+bool MrFleet::FailAt(double t, std::string reason) {
+  batch_.FromBlocks(y_.data(), flat_.data());
+  set_point(t, flat_);
+  return Fail(t, flat_, std::move(reason));
+}
+
+bool MrFleet::DoAdvanceTo(double tout) {
+  if (options_.fixed_H) {  // the grid t0 + n H, as the fixed-step integrators
+    const double H = *options_.fixed_H;
+    const double steps = (tout - t0_) / H;
+    const auto target = static_cast<std::int64_t>(std::llround(steps));
+    if (std::abs(steps - static_cast<double>(target)) > 1e-9 * std::max(1.0, steps))
+      return Fail(t(), y(), fmt::format("output time {} is not on the macro step grid (H = {})", tout, H));
+    double unused = 0.0;
+    while (n_fixed_ < target) {
+      MacroStep(t0_ + static_cast<double>(n_fixed_) * H, H, false, unused);
+      const double t_next = t0_ + static_cast<double>(n_fixed_ + 1) * H;
+      if (!CheckAfterStep(t_next - H, t_next)) return false;
+      y_.swap(y1_);
+      ++n_fixed_;
+    }
+    batch_.FromBlocks(y_.data(), flat_.data());
+    set_point(t0_ + static_cast<double>(n_fixed_) * H, flat_);
+    return true;
+  }
+  double t = this->t();
+  while (t < tout) {
+    if (mutable_stats().steps_slow + mutable_stats().steps_slow_rejected > kMaxMacroSteps)
+      return FailAt(t, fmt::format("mr-fleet: more than {} macro steps before t = {}", kMaxMacroSteps, tout));
+    double h = H_;
+    bool clipped = false;
+    if (t + h >= tout || tout - (t + h) < 1e-10 * h) {
+      h = tout - t;
+      clipped = true;
+    }
+    double h_next = h;
+    bool after_reject = false;
+    while (!MacroStep(t, h, after_reject, h_next)) {
+      if (!(h_next > 1e-14 * std::max(1.0, std::abs(t))))
+        return FailAt(t, fmt::format("mr-fleet: macro step {} too small at t = {}", h_next, t));
+      h = h_next;
+      clipped = false;
+      after_reject = true;
+    }
+    const double t_next = clipped ? tout : t + h;
+    if (!CheckAfterStep(t, t_next)) return false;
+    y_.swap(y1_);
+    t = t_next;
+    H_ = clipped ? std::max(h_next, H_) : h_next;
+  }
+  batch_.FromBlocks(y_.data(), flat_.data());
+  set_point(t, flat_);
+  return true;
+}
+
+}  // namespace quadmr

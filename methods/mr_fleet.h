@@ -1,0 +1,119 @@
+#pragma once
+// mr-fleet (SPEC 2, issue 34): multirate by vehicle for fleets (SPEC 1.8), hand-written
+// on the batched path (core/batched_system.h: a model of coupled items with a gathered
+// evaluation; the swarm).  An explicit embedded Runge-Kutta pair (bs32 or dp54 of
+// methods/mri_adaptive_tables.h: c, A, b, bhat) with, per macro step [t, t + H]:
+//
+//  1. Trial: one step of the pair over H for every item at once (the batched RHS of all
+//     items, neighbours from the same stages: the global single-rate step).  Item i's
+//     error estimate e_i = WRMS over its n components of h sum_j (b_j - bhat_j) k_j,
+//     weights 1 / (atol + rtol max(|y_i|, |y_i+|)) (SUNDIALS' norm, per item).
+//  2. Classes: item i goes to the least k in 0 .. max_classes - 1 with
+//     e_i 2^(-k p) <= 1, p = the embedding's order + 1 (the estimate's order in h):
+//     the step H / 2^k its own estimate predicts to pass.  When some item fits no class
+//     the macro step is rejected and H shrinks to fit the worst one in the finest class.
+//  3. Class 0 (the calm items) keeps the trial result: the step of the coupled system's
+//     RK method, whose estimate they passed.  H for the next macro step comes from them
+//     alone (e_0 = max over class 0; the least e_i when class 0 is empty):
+//       H+ = H min(5, max(0.2, 0.9 e_0^(-1/p)))   (after a rejection at most H).
+//  4. Classes k = 1, 2, ... in increasing order (slowest first): the items of class k,
+//     gathered into compact blocks so that the SIMD lanes stay full, take 2^k steps of
+//     the pair at h = H / 2^k together (FSAL within the class where the table has it).
+//     A neighbour in the same class is read from the same stage; any other neighbour's
+//     coupled components (the swarm's positions) come from a Hermite cubic in its
+//     coupled components and their derivatives (the velocities) at its step points:
+//     a coarser class's own steps (class 0: the trial step), a finer class's trial step
+//     (it has not moved yet).  The interpolation error is O(h^4) in the neighbour's step.
+//     Each substep has its own estimate: an item that misses the tolerance there (its
+//     error not scaling as h^p, e.g. a set point's jump inside the step) moves to class
+//     k + 1 and is stepped again; in the finest class it rejects the macro step (H
+//     shrinks by its estimate).  Same-class neighbours keep the values they saw.
+//
+// With max_classes = 1 it is the single-rate adaptive pair on the whole fleet with the
+// controller above and the norm max_i e_i: the same-code baseline with one global step.
+// Accuracy: class 0 is exact to the pair's order; a refined item sees its neighbours to
+// the Hermite cubic's O(h^4) and a finer neighbour only through its trial step, so with
+// several classes the order is min(q, 3) at most (measured in tests/mr_fleet_test.cc).
+// No allocation per step: every array is sized at construction for the worst case.
+//
+// Counters: steps_slow = accepted macro steps, steps_fast = the sum over macro steps of
+// 2^(finest class present); RHS components: the trial's in the slow group, the refined
+// classes' in the fast group (components actually evaluated; the trial work of a
+// refined item is counted, it is spent).  RunStats::item_steps[i] = vehicle i's accepted
+// steps (2^k per macro step in class k), class_histogram[k] = (vehicle, macro step)
+// pairs in class k.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/batched_system.h"
+#include "methods/integrator.h"
+#include "methods/mri_adaptive_tables.h"
+
+namespace quadmr {
+
+struct MrFleetOptions {
+  std::string table = "bs32";  // bs32 or dp54
+  double rtol = 1e-6, atol = 1e-10;
+  int max_classes = 4;  // classes 0 .. max_classes - 1, steps H .. H / 2^(max_classes - 1)
+  // Not keys of [integrator] (tests): a fixed macro step H with the classes given per
+  // item (empty: all class 0) instead of chosen: the step control off.
+  std::optional<double> fixed_H;
+  std::vector<int> fixed_classes;
+};
+
+inline constexpr int kMrFleetMaxClasses = 12;
+
+class MrFleet final : public Integrator<kDynamic> {
+ public:
+  // Throws InputError on bad options, or when the model has no coupled batched items.
+  MrFleet(const OdeSystem<kDynamic>& system, const BatchedSystem& batch, const Partition& partition,
+          const MrFleetOptions& options);
+  std::optional<double> macro_step() const override { return options_.fixed_H; }
+  std::string name() const override { return "mr-fleet"; }
+  std::string path() const { return batch_.batched_path(); }
+
+ private:
+  void DoReset(double t0, const State& y0) override;
+  bool DoAdvanceTo(double tout) override;
+  // One attempt at [t, t + H]: false when rejected (H then shrunk).
+  bool MacroStep(double t, double H, bool after_reject, double& H_next);
+  void Trial(double t, double H);
+  bool Refine(double t, double H, int k, double& e_fail);
+  // Item j's coupled component a at time tau in [t, t + H] (Hermite cubic).
+  double Coupled(int j, int a, double t, double H, double tau) const;
+  bool CheckAfterStep(double t_prev, double t_next);
+  bool FailAt(double t, std::string reason);
+  std::size_t Index(int item, int comp) const;
+
+  const BatchedSystem& batch_;
+  const ItemCoupling& coupling_;
+  MrFleetOptions options_;
+  InnerRkTable table_;
+  int n_, N_, W_, p_;  // item dim, items, lanes, estimate order (embedding order + 1)
+  std::unique_ptr<BatchedEvaluator> eval_;
+  std::unique_ptr<GatheredEvaluator> gathered_;
+  // Full block layout: y_ (t), y1_ (t + H: trial, then refined), stage_, k_[stage].
+  std::vector<double> y_, y1_, stage_;
+  std::vector<std::vector<double>> k_;
+  bool k0_valid_ = false;  // k_[0] = f(t, y_) (FSAL from the last step)
+  // Compact block layout of one class: cy_, cstage_, ck_[stage].
+  std::vector<double> cy_, cstage_;
+  std::vector<std::vector<double>> ck_;
+  // Per item: error estimate, class, its dense-output level (0: y_ and y1_; k: nodes_),
+  // the nodes (coupled components and derivatives, 6 per node, 2^k + 1 nodes).
+  std::vector<double> err_, err_acc_, sub_err_;
+  std::vector<int> class_, level_;
+  std::vector<double> nodes_;
+  std::size_t node_stride_ = 0;
+  std::vector<int> members_, needed_, mark_;
+  std::vector<double> coupled_;  // 3 per item: positions as seen at one stage time
+  int mark_id_ = 0;
+  double H_ = 0.0, t0_ = 0.0;
+  std::int64_t n_fixed_ = 0;
+  State flat_;
+};
+
+}  // namespace quadmr
