@@ -30,6 +30,18 @@ InnerRkTable PairOf(const std::string& name) {
   return *t;
 }
 
+// out = base + h sum_{l < count} coef_l k_l over `size` doubles (a stage state, or y+).
+void StageSum(std::size_t size, const double* base, double h, const double* coef, int count,
+              const std::vector<std::vector<double>>& k, double* out) {
+  if (out != base) std::memcpy(out, base, size * sizeof(double));
+  for (int l = 0; l < count; ++l) {
+    const double a = h * coef[l];
+    if (a == 0.0) continue;
+    const double* kl = k[static_cast<std::size_t>(l)].data();
+    for (std::size_t q = 0; q < size; ++q) out[q] += a * kl[q];
+  }
+}
+
 // Hermite cubic on [0, 1] from (s0, s0') and (s1, s1'), the derivatives scaled by the
 // interval h: s(theta) = h00 s0 + h10 h v0 + h01 s1 + h11 h v1.
 double Hermite(double theta, double h, double s0, double v0, double s1, double v1) {
@@ -133,25 +145,14 @@ void MrFleet::Trial(double t, double H) {
   }
   for (int j = 1; j < s; ++j) {
     double* z = stage_.data();
-    std::memcpy(z, y_.data(), size * sizeof(double));
-    for (int l = 0; l < j; ++l) {
-      const double a = H * table_.A[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)];
-      if (a == 0.0) continue;
-      const double* k = k_[static_cast<std::size_t>(l)].data();
-      for (std::size_t q = 0; q < size; ++q) z[q] += a * k[q];
-    }
+    StageSum(size, y_.data(), H, table_.A[static_cast<std::size_t>(j)].data(), j, k_, z);
     eval_->Evaluate(t + table_.c[static_cast<std::size_t>(j)] * H, z, all, k_[static_cast<std::size_t>(j)].data());
     count();
   }
   if (table_.fsal) {
     std::memcpy(y1_.data(), stage_.data(), size * sizeof(double));
   } else {
-    std::memcpy(y1_.data(), y_.data(), size * sizeof(double));
-    for (int l = 0; l < s; ++l) {
-      const double b = H * table_.b[static_cast<std::size_t>(l)];
-      const double* k = k_[static_cast<std::size_t>(l)].data();
-      for (std::size_t q = 0; q < size; ++q) y1_[q] += b * k[q];
-    }
+    StageSum(size, y_.data(), H, table_.b.data(), s, k_, y1_.data());
   }
   std::fill(err_acc_.begin(), err_acc_.end(), 0.0);
   const auto W = static_cast<std::size_t>(W_);
@@ -240,15 +241,8 @@ bool MrFleet::Refine(double t, double H, int k, double& e_fail) {
       }
       const double* z = cy_.data();
       if (j > 0) {
-        double* zs = cstage_.data();
-        std::memcpy(zs, cy_.data(), csize * sizeof(double));
-        for (int l = 0; l < j; ++l) {
-          const double a = h * table_.A[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)];
-          if (a == 0.0) continue;
-          const double* kl = ck_[static_cast<std::size_t>(l)].data();
-          for (std::size_t q = 0; q < csize; ++q) zs[q] += a * kl[q];
-        }
-        z = zs;
+        StageSum(csize, cy_.data(), h, table_.A[static_cast<std::size_t>(j)].data(), j, ck_, cstage_.data());
+        z = cstage_.data();
       }
       const double tau = ts + table_.c[static_cast<std::size_t>(j)] * h;
       for (int m = 0; m < count; ++m) {
@@ -280,11 +274,7 @@ bool MrFleet::Refine(double t, double H, int k, double& e_fail) {
     if (table_.fsal) {
       std::memcpy(cy_.data(), cstage_.data(), csize * sizeof(double));
     } else {
-      for (int l = 0; l < s; ++l) {
-        const double b = h * table_.b[static_cast<std::size_t>(l)];
-        const double* kl = ck_[static_cast<std::size_t>(l)].data();
-        for (std::size_t q = 0; q < csize; ++q) cy_[q] += b * kl[q];
-      }
+      StageSum(csize, cy_.data(), h, table_.b.data(), s, ck_, cy_.data());
     }
     k0_from_fsal = table_.fsal;
     for (int m = 0; m < count; ++m) write_node(m, sub + 1);
