@@ -5,9 +5,9 @@
 // and the outputs every 0.1 s of |s_i - s_ref,i|_2 in metres, against scalar rk4 at
 // h <= 5e-4 with its steps landing on every start time t_i (checked against h <= 1e-3).
 // One run per point on a loaded machine: the RHS counts are exact, the wall times noisy.
-// Build by hand against a configured build/ (see the lead's report for the command):
-//   c++ -O2 -std=c++20 -I tests -I build/layers/... fleet_measure.cc ... -lgtest_main
-// Run: FLEET_N=1000 ./fleet_measure
+// To run: copy it to tests/fleet_measure_test.cc (tests/CMakeLists.txt builds every
+// *_test.cc), build that target and run it with FLEET_N=1000 (about 6 minutes here, 3 of
+// them the references); do not leave it there, it is far beyond the CI budget.
 #include <gtest/gtest.h>
 #include <chrono>
 #include <cmath>
