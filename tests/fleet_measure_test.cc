@@ -1,13 +1,14 @@
-// Issue 34 item 3, a first measurement (not a study, not built by CMake): N = 1000, the
+// Issue 34 item 3, a first measurement (not a study; built with the tests, never run by
+// ctest, since the test is DISABLED_): N = 1000, the
 // step scenario over 5 s, active 0.01 / 0.1 / 1 (seed 1); batched rk4 (h = 0.1/k), the
 // adaptive bs32 pair with one global step (mr-fleet, max_classes = 1) and mr-fleet
 // (max_classes = 4), rtol 1e-1 .. 1e-4 with atol = 1e-3 rtol; e_pos = max over vehicles
 // and the outputs every 0.1 s of |s_i - s_ref,i|_2 in metres, against scalar rk4 at
 // h <= 5e-4 with its steps landing on every start time t_i (checked against h <= 1e-3).
 // One run per point on a loaded machine: the RHS counts are exact, the wall times noisy.
-// To run: copy it to tests/fleet_measure_test.cc (tests/CMakeLists.txt builds every
-// *_test.cc), build that target and run it with FLEET_N=1000 (about 6 minutes here, 3 of
-// them the references); do not leave it there, it is far beyond the CI budget.
+// To run: FLEET_N=1000 build/tests/fleet_measure_test --gtest_also_run_disabled_tests
+// (about 6 minutes here, 3 of them the references; far beyond the CI budget, hence
+// disabled).
 #include <gtest/gtest.h>
 #include <chrono>
 #include <cmath>
@@ -42,7 +43,7 @@ template <class I> std::pair<Traj, double> RunTimed(I& in, const Swarm& s, const
   for (double t : outs) { if (!in.AdvanceTo(t)) { std::printf("failed %s\n", in.status().reason.c_str()); break; } r.push_back(in.y()); }
   return {r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
 }
-TEST(Measure, Fleet) {
+TEST(FleetMeasure, DISABLED_CostToReachEpos1em3) {
   const int N = std::getenv("FLEET_N") ? std::atoi(std::getenv("FLEET_N")) : 1000;
   std::vector<double> outs; for (int k = 1; k <= 50; ++k) outs.push_back(0.1 * k);
   for (double active : {0.01, 0.1, 1.0}) {
