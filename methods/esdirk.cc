@@ -35,6 +35,9 @@ void ParseSteps(const IntegratorOptions& o, MriAdaptiveSettings& s) {
   }
   s.rtol = o.rtol.value_or(s.rtol);
   s.atol = o.atol.value_or(s.atol);
+  // The whole state is the fast level, whose norms read fast_rtol: the one tolerance.
+  s.fast_rtol = s.rtol;
+  s.max_steps = o.max_steps;
 }
 
 const InnerRkTable& Table(const std::string& name, const std::vector<std::string>& valid) {

@@ -17,11 +17,14 @@
 //                 iterations, ARKODE's convergence test (mri_adaptive.h, "inner = dirk").
 //   erk-adaptive  the explicit inner pairs: Bogacki-Shampine 3(2) (`table` bs32, the
 //                 default) or Dormand-Prince 5(4) (dp54), FSAL.
-// Adaptive (no h): the inner I controller h' = h min(5, max(0.2, 0.9 e^(-1/(p+1)))) on
-// the weighted RMS norm of the embedded estimate over all states, e <= 1 accepted, with
-// rtol / atol (default 1e-6 / 1e-10); the first step 0.1 (tout - t0), the last step of
-// each output interval shortened (or stretched by up to 1 %) into tout, the proposal
-// carried over.  Fixed (`h` given): steps h from each output time (on the h grid),
+// Adaptive (no h): mri-adaptive's inner I controller on the weighted RMS norm of the
+// embedded estimate over all states, e <= 1 accepted, with rtol / atol (default 1e-6 /
+// 1e-10; rtol is also the inner level's fast_rtol).  esdirk: its DIRK control
+// h' = h min(5, max(0.2, 0.9 e^(-1/(p+1)))), the first step 0.1 (tout - t0);
+// erk-adaptive: ERKStep's defaults (safety 0.99, growth 25, first-step growth 1e4, cut
+// at least to 0.1, 7 error test failures end the run) with ARKODE's first-step estimate
+// (arkHin) once at the start.  The last step of each output interval is shortened (or
+// stretched by up to 1 %) into tout, and the proposal carries over to the next.  Fixed (`h` given): steps h from each output time (on the h grid),
 // Newton to rtol 1e-10, atol 1e-12 with at most 10 iterations, so that the result
 // equals ARKStep with the same table to rounding (tests/single_rate_baselines_test.cc);
 // erk-adaptive also takes rk3 and rk4 there.
@@ -33,7 +36,8 @@
 // (rhs_calls_full; components split by the run's partition as CountingRhs::Full does);
 // esdirk also jacobian_evals, linear_setups (LU factorisations), linear_solves (Newton
 // iterations) and convergence_failures.  RHS calls per step: erk-adaptive S - 1 per
-// accepted step (FSAL; one more after each output time), S per rejected or fixed step;
+// accepted step (FSAL; one more after each output time, and the first step estimate's
+// calls at the start), S per rejected or fixed step;
 // esdirk one for the explicit first stage (FSAL alike) and one per Newton iteration.
 
 #include <memory>

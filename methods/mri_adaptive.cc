@@ -711,7 +711,13 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
   if (!implicit_) {
     Forced(ta, ta, span, v, K_[0]);
     k0_valid_ = true;
-    h_fast_ = InitialFastStep(ta, tb, span, v);
+    if (settings_.single_rate && h_fast_ > 0.0) {
+      // Single-rate (erk-adaptive): one solve per output interval continues the last,
+      // as ERKStep does across output times (no reset, no first-step estimate).
+      etamax = control.growth;
+    } else {
+      h_fast_ = InitialFastStep(ta, tb, span, v);
+    }
   } else if (h_fast_ <= 0.0) {
     h_fast_ = 0.1 * span;
   }
