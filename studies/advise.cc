@@ -144,10 +144,13 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
 
 double ErrorOf(const SweepMeasurement& p, bool e_pos) { return e_pos ? p.e_pos : p.error; }
 
-// The usable (ok, finite error) points by decreasing parameter and the index pair of the
-// first consecutive two that bracket the target (InterpolateAtError's rule).
-std::optional<std::pair<size_t, size_t>> Bracket(const std::vector<SweepMeasurement>& points,
-                                                 bool e_pos, double target) {
+// The points that decide a line's cost to reach error <= the target (SPEC 3,
+// InterpolateAtError), by index: of its usable (ok, finite error) points by decreasing
+// parameter, the first with error <= the target and, when there is one, the point just
+// looser (error above the target: the other end of the interpolation when it is the
+// cheaper).  The sweep runs from loose to tight and stops at the first point as accurate
+// as the target, so the looser points are the cheaper ones; only these are timed.
+std::vector<size_t> Deciding(const std::vector<SweepMeasurement>& points, bool e_pos, double target) {
   std::vector<size_t> order;
   for (size_t i = 0; i < points.size(); ++i) {
     const double e = ErrorOf(points[i], e_pos);
@@ -155,26 +158,10 @@ std::optional<std::pair<size_t, size_t>> Bracket(const std::vector<SweepMeasurem
   }
   std::sort(order.begin(), order.end(),
             [&](size_t a, size_t b) { return points[a].parameter > points[b].parameter; });
-  for (size_t k = 0; k + 1 < order.size(); ++k) {
-    const double a = ErrorOf(points[order[k]], e_pos), b = ErrorOf(points[order[k + 1]], e_pos);
-    if (target >= std::min(a, b) && target <= std::max(a, b))
-      return std::make_pair(order[k], order[k + 1]);
-  }
-  return std::nullopt;
-}
-
-// The loosest ok point (largest parameter) when every ok point is more accurate than the
-// target (the line is not reached there, SPEC 3), else nothing.
-std::optional<size_t> LoosestIfMoreAccurate(const std::vector<SweepMeasurement>& points, bool e_pos,
-                                            double target) {
-  std::optional<size_t> loosest;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const double e = ErrorOf(points[i], e_pos);
-    if (points[i].status != "ok" || !std::isfinite(e) || !(e > 0)) continue;
-    if (!(e < target)) return std::nullopt;
-    if (!loosest || points[i].parameter > points[*loosest].parameter) loosest = i;
-  }
-  return loosest;
+  for (size_t k = 0; k < order.size(); ++k)
+    if (ErrorOf(points[order[k]], e_pos) <= target)
+      return k == 0 ? std::vector<size_t>{order[k]} : std::vector<size_t>{order[k - 1], order[k]};
+  return {};
 }
 
 // Round-robin over the lines: each takes its next tighter value until it brackets the
@@ -222,14 +209,15 @@ void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::M
       const double e = ErrorOf(p, e_pos);
       if (p.status == "ok" && std::isfinite(e) && e <= target) {
         c.done = true;
-        if (!Bracket(c.points, e_pos, target))
+        if (Deciding(c.points, e_pos, target).size() == 1)
           c.note = c.points.size() == 1
                        ? fmt::format("its loosest point ({} = {:.3g}) is already more accurate "
-                                     "than the target: not reached (SPEC 3: a swept point is "
-                                     "never the cost)", c.line.parameter_name, v)
+                                     "than the target: it reaches the target there, at that "
+                                     "point's cost (SPEC 3)", c.line.parameter_name, v)
                        : fmt::format("the looser points failed (beyond the stability limit) and "
                                      "the first stable one ({} = {:.3g}) is already more accurate "
-                                     "than the target: not reached", c.line.parameter_name, v);
+                                     "than the target: it reaches the target there, at that "
+                                     "point's cost", c.line.parameter_name, v);
       }
     }
   }
@@ -295,15 +283,6 @@ std::string Answer(const Advice& a) {
   if (!best) {
     std::string s = fmt::format("{}: no integrator reached the target within the sweeps and the "
                                 "budget (see the notes).", at);
-    // Lines whose loosest setting is already more accurate: no cost at the target, and no
-    // line to compare with, but worth saying.
-    for (const auto& l : a.lines)
-      if (l.ranked.line.miss == kMissMoreAccurate)
-        s += fmt::format(" {}{} is not reached because even its loosest setting ({} = {:.3g}) "
-                         "is more accurate ({} {:.3g}, {:.4g} us).", l.label,
-                         l.multirate ? " on partition " + l.partition : "", l.parameter_name,
-                         l.ranked.line.loosest_parameter, a.metric, l.ranked.line.loosest_error,
-                         l.ranked.line.loosest_cost.value);
     return s;
   }
   const Cost& c = best->ranked.line.cost;
@@ -329,21 +308,13 @@ std::string Answer(const Advice& a) {
   s += a.multirate_within_tie ? " A multirate method is the cheapest or within a tie of it."
                               : " No multirate method is within a tie of it.";
   s += SameCodeSentence(a, *best);
-  // Lines not reached because even their loosest setting is more accurate than the
-  // target, yet cheaper there than the advice's cost at the target: said, not ranked.
-  for (const auto& l : a.lines) {
-    const RankedLine& r = l.ranked;
-    if (r.verdict != kVerdictDominates) continue;
-    const Cost& lc = r.line.loosest_cost;
-    s += fmt::format(
-        " {}{} is not reached at the target, but even its loosest setting ({} = {:.3g}) is "
-        "more accurate ({} {:.3g}) and cheaper ({:.4g} us, 95 % interval {:.4g} to {:.4g}; "
-        "{:.3g}x, 95 % interval {:.3g} to {:.3g}, below the cost above): it dominates, though "
-        "it has no cost at the target.",
-        l.label, l.multirate ? " on partition " + l.partition : "", l.parameter_name,
-        r.line.loosest_parameter, a.metric, r.line.loosest_error, lc.value, lc.low, lc.high,
-        r.dominance.value, r.dominance.low, r.dominance.high);
-  }
+  // The advice reached at a point already more accurate than the target (its own cost).
+  if (best->ranked.line.more_accurate)
+    s += fmt::format(" It reaches the target at a run already more accurate than it ({} {:.3g} at "
+                     "{} = {:.3g}): that run's cost is its cost to reach error <= {:.3g}{}.",
+                     a.metric, best->ranked.line.loosest_error, best->parameter_name,
+                     best->ranked.line.loosest_parameter, a.error,
+                     std::isfinite(best->ranked.dominance.value) ? ", more accurate and cheaper than the runner-up" : "");
   return s;
 }
 
@@ -354,11 +325,10 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        "factor_ci95_low", "factor_ci95_high", "verdict", "multirate_within_tie",
                        "points", "note",
                        // Appended (old columns keep their names): why a line is not reached
-                       // (more accurate at its loosest / never that accurate / no usable
-                       // points), its loosest point when that is more accurate than the
-                       // target (never its cost there), and rank 1's cost at the target over
-                       // that point's cost when it dominates (verdict "not reached (more
-                       // accurate and cheaper at its loosest)").
+                       // (never that accurate / no usable points), the run at which it
+                       // reaches the target when that run is more accurate than the target
+                       // (its cost is the line's cost there, basis "run"), and rank 1's
+                       // factor when rank 1 is such a run and wins (it dominates).
                        "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
                        "loosest_cost_ci95_low", "loosest_cost_ci95_high", "dominance_factor",
                        "dominance_factor_ci95_low", "dominance_factor_ci95_high",
@@ -452,22 +422,13 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   const SweepRunSettings record{output_dt, 0, 0, position};
   Sweep(lines, *problem, ref.y, record, e_pos, o.error, start, kSweepShare * o.budget_s, progress);
 
-  // Timing: each line's bracketing pair, interleaved; as many rounds as the rest allows.
+  // Timing: each line's deciding points, interleaved; as many rounds as the rest allows.
   std::vector<SweepCase> cases;
   std::vector<SweepMeasurement> to_time;
   std::vector<std::pair<size_t, size_t>> where;  // (line, point)
   double per_round = 0;
   for (size_t i = 0; i < lines.size(); ++i) {
-    std::vector<size_t> timed;
-    if (const auto b = Bracket(lines[i].points, e_pos, o.error)) {
-      timed = {b->first, b->second};
-    } else if (const auto j = LoosestIfMoreAccurate(lines[i].points, e_pos, o.error)) {
-      // Not reached: its loosest ok point is already more accurate than the target.  It
-      // is timed too, never as its cost at the target (SPEC 3), but to tell whether it is
-      // more accurate and cheaper than the cheapest line at the target.
-      timed = {*j};
-    }
-    for (size_t j : timed) {
+    for (size_t j : Deciding(lines[i].points, e_pos, o.error)) {
         cases.push_back({0, &lines[i].line, lines[i].points[j].parameter, false});
         to_time.push_back(lines[i].points[j]);
         where.emplace_back(i, j);
@@ -511,9 +472,9 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
     l.points = static_cast<int>(c->points.size());
     l.note = c->note;
     if (!r.line.reached && l.note.empty()) l.note = r.line.note;
-    if (r.verdict == kVerdictDominates)
-      l.note += fmt::format("{}more accurate and {:.3g}x cheaper at its loosest point than the "
-                            "cheapest line at the target", l.note.empty() ? "" : "; ",
+    if (std::isfinite(r.dominance.value))
+      l.note += fmt::format("{}reaches the target at a point more accurate than it, {:.3g}x cheaper "
+                            "than the runner-up's cost to reach it", l.note.empty() ? "" : "; ",
                             r.dominance.value);
     if (r.line.reached && rounds < kRounds)
       l.note = fmt::format("{} timed round(s) only (the budget)", rounds);

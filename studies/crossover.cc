@@ -14,15 +14,14 @@
 // with fast states; everything else is single-rate.
 //
 // Equal accuracy on both sides (SPEC 3, studies/runs/crossover_bands.h): a line's cost
-// at a band's error target is interpolated log-log between two of its own points that
-// bracket the target; a sweep short of the loosest band on its loose side is extended
-// (coarser fixed steps up to the stability limit, tolerances up to 1e-1); a line that
-// still does not bracket the band is "not reached" there (never its more accurate
-// coarsest point).  When it is not reached because even its loosest setting is more
-// accurate than the band, and that point is cheaper than the other kind's cost at the
-// band by the same rule, the band says so (bands.csv `dominates`, `dominant_*`, verdict
-// "<kind> not reached (more accurate and cheaper at its loosest)"; `equal_accuracy_verdict`
-// keeps the verdict at equal accuracy, which alone counts as a win).  Timed costs are medians of interleaved repetitions (5 by default,
+// at a band's error target is its cost to reach error <= the target (its lower envelope,
+// interpolated log-log between the two envelope runs that bracket the target, or the
+// cheapest envelope run's own cost when that run is already as accurate); a sweep short
+// of the loosest band on its loose side is extended (coarser fixed steps up to the
+// stability limit, tolerances up to 1e-1); a line none of whose runs is as accurate as
+// the band is "not reached" there.  When the winner reaches the band at a run more
+// accurate than it, it dominates (bands.csv `dominates`, `dominant_*`: that run), a win
+// with its factor like any other (`verdict` = `equal_accuracy_verdict`).  Timed costs are medians of interleaved repetitions (5 by default,
 // 3 in --quick) with a 95 % interval; the factor carries its interval and a winner is
 // named only when the whole interval lies beyond 1.1 (1.2 for RHS counts).  Both
 // metrics (`error` = SPEC 3's global state error, `e_pos`) and both cost measures
@@ -409,9 +408,9 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "best_multirate_cost_ci95_low", "best_multirate_cost_ci95_high",
                        "best_multirate_parameter", "factor_ci95_low", "factor_ci95_high", "winner",
                        // Appended (SPEC 6.3: old columns keep their names): the verdict at
-                       // equal accuracy alone, a line that dominates while not reached
-                       // (more accurate and cheaper at its loosest point), and every line
-                       // not reached only because its loosest point is more accurate.
+                       // equal accuracy (= verdict), the winner when it reaches the band at
+                       // a run more accurate than the band (it dominates: that run), and
+                       // every line reached at such a run (more_accurate_at_loosest).
                        "equal_accuracy_verdict", "dominates", "dominant", "dominant_partition",
                        "dominant_parameter", "dominant_error", "dominant_cost",
                        "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
@@ -425,12 +424,12 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
         std::map<std::pair<std::string, std::string>, std::vector<const SweepMeasurement*>> lines;
         for (const auto& p : r.points) lines[{p.method, p.partition}].push_back(&p);
         for (const auto& b : bands) {
-          // "label on partition (parameter = v, error e, cost c)" per line that is more
-          // accurate than the band at its loosest point (not reached, SPEC 3).
+          // "label on partition (parameter = v, error e, cost c)" per line that reaches the
+          // band at a run more accurate than the band (that run's cost is its cost there).
           std::string loose;
           for (const auto& [key, line] : lines) {
             const LineAtTarget l = CostAtTarget(line, metric, measure, b.target);
-            if (l.reached || l.miss != kMissMoreAccurate) continue;
+            if (!l.reached || !l.more_accurate) continue;
             loose += fmt::format("{}{}{} ({} = {:.3g}, {} {:.3g}, cost {:.4g})", loose.empty() ? "" : "; ",
                                  l.method, l.partition == "none" ? "" : " on " + l.partition,
                                  l.parameter_name, l.loosest_parameter, metric, l.loosest_error,
@@ -464,9 +463,9 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
   CsvWriter csv(path, {"metric", "cost_measure", "error_target", "tau_m", "separation", "factor",
                        "wins_at_every_smaller_tau_m", "best_factor", "best_factor_tau_m",
                        "factor_ci95_low", "factor_ci95_high",
-                       // appended: the tau_m where a multirate line, not reached, is more
-                       // accurate and cheaper at its loosest point than the best single-rate
-                       // cost at the band (not a win at equal accuracy), space-separated
+                       // appended: the tau_m where multirate wins the band at a run more
+                       // accurate than the band (it dominates; a win, counted above too),
+                       // space-separated
                        "multirate_dominates_tau_m"});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [key, per_tau] : verdicts)
@@ -478,12 +477,11 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       std::string dominates_text;
       for (size_t k = 0; k < per_tau.size(); ++k) {
         const BandVerdict& v = per_tau[k][b];
-        if (v.dominates == "multirate" && v.equal_accuracy_verdict != "multirate") {
+        if (v.dominates == "multirate") {
           dominates.push_back(results[k].tau);
           dominates_text += fmt::format("{}{}", dominates_text.empty() ? "" : " ", results[k].tau);
         }
-        // A win at equal accuracy (SPEC 3); a line that dominates without reaching the band
-        // is listed apart (multirate_dominates_tau_m), never counted as a win.
+        // A win at equal accuracy (SPEC 3), a dominating line's included.
         const bool win = v.equal_accuracy_verdict == "multirate" && std::isfinite(v.factor.value);
         if (win && !first) first = k;
         if (first && !win) holds = false;
@@ -529,8 +527,7 @@ std::string Headline(const nlohmann::json& crossovers) {
                                c["factor"].get<double>(), c["factor_ci95_low"].get<double>(),
                                c["factor_ci95_high"].get<double>(), c["best_factor"].get<double>()));
   }
-  // Bands where a multirate line is not reached only because even its loosest setting is
-  // more accurate, and is cheaper there than the best single-rate cost at the band.
+  // Bands where multirate wins at a run more accurate than the band (it dominates).
   std::string dominated;
   for (const auto& c : crossovers) {
     if (c["metric"] != "error" || c["cost_measure"] != "time_us" ||
@@ -542,9 +539,9 @@ std::string Headline(const nlohmann::json& crossovers) {
                              c["error_target"].get<double>(), fmt::join(taus, ", "));
   }
   if (!dominated.empty())
-    dominated = " A multirate method is not reached but its loosest setting is already more "
-                "accurate and cheaper (by SPEC 3's rule) than the best single-rate method at the "
-                "band " + dominated + " (bands.csv `dominates`; no factor at equal accuracy).";
+    dominated = " There multirate wins at a run already more accurate than the band, cheaper "
+                "(by SPEC 3's rule) than the best single-rate method's cost to reach it, " +
+                dominated + " (bands.csv `dominates`).";
   if (wins.empty())
     return "At equal accuracy (global state error, wall time) no multirate method beats the best "
            "single-rate method by more than a tie at any tau_m swept." + dominated;
@@ -729,10 +726,11 @@ void RunCrossoverStudy(StudyContext& ctx) {
   summary["headline"] = Headline(crossovers);
   summary["failures"] = WriteFailures(ctx.out_dir, results, st.methods);
   summary["tie_rule"] =
-      "costs at equal accuracy: interpolated log-log between two of a line's own points that "
-      "bracket the band (else 'not reached'; a line whose loosest point is already more "
-      "accurate than the band and cheaper than the other kind's cost there by the same rule "
-      "'not reached (more accurate and cheaper at its loosest)', column dominates); time = median of interleaved repetitions with a "
+      "costs at equal accuracy, the cost to reach error <= the band on both sides: each line's "
+      "lower envelope, interpolated log-log between the two envelope runs that bracket the "
+      "band, or the cheapest envelope run's own cost when it is already as accurate ('not "
+      "reached' only when no run is; a winner at a run more accurate than the band: column "
+      "dominates); time = median of interleaved repetitions with a "
       "distribution-free 95 % interval of the median; factor interval = [low / high, high / "
       "low]; a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
       "factor above 1.2), else tie";

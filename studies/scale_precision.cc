@@ -149,9 +149,9 @@ void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecision
                        "parameter_name", "parameter", "basis", "cost", "cost_ci95_low",
                        "cost_ci95_high", "rank", "factor", "factor_ci95_low", "factor_ci95_high",
                        "verdict",
-                       // appended: the kind of "not reached", the loosest point when it is
-                       // already more accurate (never the cost), rank 1 / its cost when it
-                       // dominates (verdict "not reached (more accurate and cheaper ...)")
+                       // appended: the kind of "not reached", the run at which the line
+                       // reaches the band when it is more accurate than the band (its cost
+                       // is the line's), rank 1's factor when rank 1 is such a run and wins
                        "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
                        "dominance_factor", "dominance_factor_ci95_low", "dominance_factor_ci95_high"});
   std::vector<const SweepMeasurement*> all;

@@ -108,24 +108,52 @@ TEST(AdviseCli, QuadrotorRotorsEndsWithinAShortBudgetWithARecommendation) {
   EXPECT_LT(meta["settings"]["elapsed_s"].get<double>(), 8 + 5.0);
   const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
   ASSERT_FALSE(csv.rows.empty());
-  EXPECT_EQ(csv.rows.front()[static_cast<size_t>(csv.column("basis"))], "interpolated");
+  // Every row by SPEC 3's rule, the cost to reach error <= the target: a reached line's
+  // cost is interpolated or a run's own (then that run's error is <= the target); a line is
+  // not reached only when no run is that accurate (or the runs that are have no cost, or
+  // were not run); rank 1 is the cheapest reached line, and a line reached at a run more
+  // accurate than the target is ranked like any other: never "not reached", never a loss
+  // to a dearer line.
+  const auto cell = [&](const std::vector<std::string>& row, const char* c) {
+    return row[static_cast<size_t>(csv.column(c))];
+  };
+  const std::string first = cell(csv.rows.front(), "basis");
+  EXPECT_TRUE(first == kBasisInterpolated || first == kBasisRun) << first;
+  const double best = std::stod(cell(csv.rows.front(), "cost"));
+  EXPECT_EQ(cell(csv.rows.front(), "rank"), "1");
+  int previous_rank = 0;
   for (const auto& row : csv.rows) {
-    const std::string basis = row[static_cast<size_t>(csv.column("basis"))];
-    EXPECT_TRUE(basis == "interpolated" || basis == "not reached" || basis == "not run") << basis;
-  }
-  // A line not reached because even its loosest point is more accurate: that point's error
-  // is below the target, and it dominates only when its cost is below rank 1's by the rule.
-  const double best = std::stod(csv.rows.front()[static_cast<size_t>(csv.column("cost"))]);
-  for (const auto& row : csv.rows) {
-    const auto cell = [&](const char* c) { return row[static_cast<size_t>(csv.column(c))]; };
-    if (cell("not_reached_kind") != kMissMoreAccurate) {
-      EXPECT_NE(cell("verdict"), kVerdictDominates);
+    const std::string basis = cell(row, "basis"), verdict = cell(row, "verdict");
+    EXPECT_TRUE(basis == kBasisInterpolated || basis == kBasisRun || basis == "not reached" ||
+                basis == "not run") << basis;
+    if (basis == "not reached" || basis == "not run") {
+      EXPECT_EQ(verdict, "not reached");
+      EXPECT_TRUE(cell(row, "rank").empty());
+      const std::string kind = cell(row, "not_reached_kind");
+      EXPECT_TRUE(kind.empty() || kind == kMissNeverAccurate || kind == kMissNoPoints) << kind;
+      EXPECT_TRUE(cell(row, "loosest_error").empty() || cell(row, "loosest_error") == "nan");
       continue;
     }
-    EXPECT_LT(std::stod(cell("loosest_error")), 1e-3) << cell("method");
-    if (cell("verdict") == kVerdictDominates) {
-      EXPECT_GT(std::stod(cell("dominance_factor_ci95_low")), 1.1);
-      EXPECT_LT(std::stod(cell("loosest_cost")), best);
+    const int rank = std::stoi(cell(row, "rank"));
+    EXPECT_EQ(rank, previous_rank + 1) << cell(row, "method");  // ranked by cost, none skipped
+    previous_rank = rank;
+    const double cost = std::stod(cell(row, "cost"));
+    EXPECT_GE(cost, best);
+    EXPECT_TRUE(verdict == "winner" || verdict == "tie" || verdict == "slower") << verdict;
+    if (rank > 1) {
+      // "slower" only beyond the tie rule: its factor over rank 1.
+      EXPECT_NEAR(std::stod(cell(row, "factor")), cost / best, 1e-9 * cost / best);
+    }
+    if (!cell(row, "loosest_error").empty() && cell(row, "loosest_error") != "nan") {
+      // Reached at a run more accurate than the target: that run's cost is the line's.
+      EXPECT_EQ(basis, kBasisRun);
+      EXPECT_LT(std::stod(cell(row, "loosest_error")), 1e-3) << cell(row, "method");
+      EXPECT_EQ(std::stod(cell(row, "loosest_cost")), cost);
+    }
+    if (std::isfinite(std::stod(cell(row, "dominance_factor")))) {
+      EXPECT_EQ(rank, 1);
+      EXPECT_EQ(verdict, "winner");
+      EXPECT_EQ(basis, kBasisRun);
     }
   }
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "studies/runs/crossover_bands.h"
@@ -41,13 +42,21 @@ TEST(CrossoverBands, CostAtTargetIsInterpolatedLogLogBetweenTheBracketingPoints)
   EXPECT_NEAR(c.cost.value, 1000.0, 1e-9);
   EXPECT_NEAR(c.parameter, std::sqrt(0.01 * 0.001), 1e-12);
   EXPECT_EQ(c.basis, "interpolated");
-  // Looser than the whole sweep (its coarsest point is 10x more accurate than 1e-1) and
-  // tighter than it: not reached.  The coarsest point never stands in for the band.
+  // Looser than the whole sweep (its coarsest point is 10x more accurate than 1e-1): the
+  // cost to reach error <= 1e-1 is that point's own (SPEC 3), said so.  Tighter than the
+  // whole sweep: not reached, never extrapolated.
   const auto loose = CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-1);
-  EXPECT_FALSE(loose.reached);
-  EXPECT_EQ(loose.basis, "not reached");
-  EXPECT_FALSE(std::isfinite(loose.cost.value));
-  EXPECT_FALSE(CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-6).reached);
+  EXPECT_TRUE(loose.reached);
+  EXPECT_EQ(loose.basis, kBasisRun);
+  EXPECT_EQ(loose.cost.value, 100);
+  EXPECT_EQ(loose.parameter, 0.01);
+  EXPECT_TRUE(loose.more_accurate);
+  EXPECT_EQ(loose.loosest_error, 1e-2);
+  const auto tight = CostAtTarget({&pts[0], &pts[1]}, "error", "rhs_evals", 1e-6);
+  EXPECT_FALSE(tight.reached);
+  EXPECT_EQ(tight.basis, "not reached");
+  EXPECT_EQ(tight.miss, kMissNeverAccurate);
+  EXPECT_FALSE(std::isfinite(tight.cost.value));
 }
 
 TEST(CrossoverBands, WithinTwentyPercentOfCountsIsATieAndBeyondItAWin) {
@@ -58,10 +67,14 @@ TEST(CrossoverBands, WithinTwentyPercentOfCountsIsATieAndBeyondItAWin) {
   const auto bands = CompareAtBands(pts, MultirateIfPartitioned, "error", "rhs_evals",
                                     {2e-2, 1e-2, 1e-3, 1e-4});
   ASSERT_EQ(bands.size(), 4u);
-  // 2e-2: euler's sweep (coarsest error 1e-2) does not reach it; multirate alone does.
+  // 2e-2: euler's coarsest run (error 1e-2, 1000) is already more accurate: that is its
+  // cost to reach it; multirate's run at exactly 2e-2 costs 450: a win by 2.2x.
   EXPECT_EQ(bands[0].verdict, "multirate");
-  EXPECT_FALSE(bands[0].single.has_value());
-  EXPECT_FALSE(std::isfinite(bands[0].factor.value));
+  ASSERT_TRUE(bands[0].single.has_value());
+  EXPECT_EQ(bands[0].single->cost.value, 1000);
+  EXPECT_EQ(bands[0].multirate->cost.value, 450);
+  EXPECT_NEAR(bands[0].factor.value, 1000.0 / 450.0, 1e-12);
+  EXPECT_TRUE(bands[0].dominates.empty());  // the winner's run is exactly at the band
   EXPECT_EQ(bands[1].verdict, "tie");  // 1000 against 900: 11 % < 20 % (counts: no interval)
   EXPECT_NEAR(bands[1].factor.value, 1000.0 / 900.0, 1e-12);
   EXPECT_NEAR(bands[1].tie_band, 0.2, 1e-12);
@@ -139,36 +152,70 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
   }
   const auto bands = ReadCsv(run.file("bands.csv"));
   EXPECT_EQ(bands.rows.size(), 2u * 2u * 2u * 8u);  // tau_m x metric x measure x 1e-1..1e-8
-  // SPEC 3: a line's cost is interpolated or the line is not reached, never a swept point.
+  // SPEC 3: a line's cost is interpolated between two envelope runs or a run's own cost
+  // (error <= the band), or the line is not reached.
   for (const char* basis : {"best_single_basis", "best_multirate_basis"})
     for (const auto& row : bands.rows) {
       const std::string b = row[static_cast<size_t>(bands.column(basis))];
-      EXPECT_TRUE(b == "interpolated" || b == "not reached") << b;
+      EXPECT_TRUE(b == kBasisInterpolated || b == kBasisRun || b == "not reached") << b;
     }
-  // A band's verdict is the one at equal accuracy unless a line not reached there is more
-  // accurate and cheaper at its loosest point: then the dominant's columns say so, and the
-  // point's cost is below the other kind's cost at the band (never its cost there).
-  const size_t verdict = static_cast<size_t>(bands.column("verdict"));
-  const size_t ea = static_cast<size_t>(bands.column("equal_accuracy_verdict"));
-  const size_t dominates = static_cast<size_t>(bands.column("dominates"));
+  // Every row against the runs of points.csv: the cheapest ok run of each kind with error
+  // <= the band, in the band's metric and measure.  A kind that has such a run is reached;
+  // its cost at the band is never dearer than that run; and when that run is cheaper than
+  // the other kind's cost at the band (or the other kind is not reached), the band is
+  // never the other kind's win nor "not reached" (a dominating line wins with its factor).
+  const auto cell = [](const testing::Csv& csv, const std::vector<std::string>& row, const char* c) {
+    return row[static_cast<size_t>(csv.column(c))];
+  };
+  const auto number = [](const std::string& v) { return v.empty() ? std::nan("") : std::stod(v); };
+  int checked = 0, dominated_rows = 0;
   for (const auto& row : bands.rows) {
-    if (row[dominates].empty()) {
-      EXPECT_EQ(row[verdict], row[ea]);
-      continue;
+    const double tau = std::stod(cell(bands, row, "tau_m"));
+    const double target = std::stod(cell(bands, row, "error_target"));
+    const std::string metric = cell(bands, row, "metric"), measure = cell(bands, row, "cost_measure");
+    double cheapest[2] = {std::nan(""), std::nan("")};  // [single-rate, multirate]
+    for (const auto& p : points.rows) {
+      if (std::stod(cell(points, p, "tau_m")) != tau || cell(points, p, "status") != "ok") continue;
+      const double e = number(cell(points, p, metric == "e_pos" ? "e_pos" : "error"));
+      const double c = number(cell(points, p, measure == "time_us" ? "time_us_median" : "rhs_evals"));
+      if (!(e <= target) || !(c > 0)) continue;
+      const int k = cell(points, p, "multirate") == "1";
+      if (!(cheapest[k] <= c)) cheapest[k] = c;
     }
-    const bool mr = row[dominates] == "multirate";
-    const double other = std::stod(row[static_cast<size_t>(
-        bands.column(mr ? "best_single_cost" : "best_multirate_cost"))]);
-    const double cost = std::stod(row[static_cast<size_t>(bands.column("dominant_cost"))]);
-    EXPECT_LT(cost, other);
-    EXPECT_NEAR(std::stod(row[static_cast<size_t>(bands.column("dominance_factor"))]), other / cost,
-                1e-6 * other / cost);
-    EXPECT_LT(std::stod(row[static_cast<size_t>(bands.column("dominant_error"))]),
-              std::stod(row[static_cast<size_t>(bands.column("error_target"))]));
-    if (row[verdict] != row[ea]) {
-      EXPECT_NE(row[verdict].find("more accurate and cheaper"), std::string::npos) << row[verdict];
+    const std::string verdict = cell(bands, row, "verdict");
+    EXPECT_EQ(verdict, cell(bands, row, "equal_accuracy_verdict"));
+    const double at[2] = {number(cell(bands, row, "best_single_cost")),
+                          number(cell(bands, row, "best_multirate_cost"))};
+    const char* kinds[2] = {"single-rate", "multirate"};
+    for (int k = 0; k < 2; ++k) {
+      if (!std::isfinite(cheapest[k])) {
+        EXPECT_FALSE(std::isfinite(at[k])) << tau << " " << metric << " " << measure << " " << target;
+        continue;
+      }
+      ++checked;
+      ASSERT_TRUE(std::isfinite(at[k])) << kinds[k] << " has a run with error <= " << target
+                                        << " but is not reached: tau_m " << tau << " " << metric;
+      EXPECT_LE(at[k], cheapest[k] * (1 + 1e-9)) << kinds[k] << " " << tau << " " << metric << " " << target;
+      if (!(cheapest[k] < at[1 - k]) && std::isfinite(at[1 - k])) continue;
+      EXPECT_NE(verdict, kinds[1 - k]) << kinds[k] << " reaches " << target << " at " << cheapest[k]
+                                       << ", cheaper than " << at[1 - k] << " (tau_m " << tau << ", "
+                                       << metric << ", " << measure << ")";
+      EXPECT_NE(verdict, "not reached");
     }
+    // The dominance columns: the winner, reached at a run more accurate than the band.
+    const std::string dominates = cell(bands, row, "dominates");
+    if (dominates.empty()) continue;
+    ++dominated_rows;
+    EXPECT_EQ(dominates, verdict);
+    const bool mr = dominates == "multirate";
+    const double other = at[mr ? 0 : 1], cost = number(cell(bands, row, "dominant_cost"));
+    EXPECT_NEAR(cost, at[mr ? 1 : 0], 1e-9 * cost);
+    EXPECT_NEAR(number(cell(bands, row, "dominance_factor")), other / cost, 1e-6 * other / cost);
+    EXPECT_LT(number(cell(bands, row, "dominant_error")), target);
   }
+  EXPECT_GT(checked, 0);
+  std::cout << "bands.csv: " << checked << " (row, kind) pairs with a run <= the band checked, "
+            << dominated_rows << " row(s) won at a run more accurate than the band\n";
   std::ifstream in(run.file("summary.json"));
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_FALSE(summary["headline"].get<std::string>().empty());

@@ -1,7 +1,8 @@
-// SPEC 3's equal accuracy on both sides: the median's distribution-free 95 % interval,
-// interpolation of a cost and its interval between a line's own bracketing points, the
-// factor interval and the 1.1 rule, the ranking with verdicts, and the sweep extension
-// on the loose side.
+// SPEC 3's equal accuracy on both sides, the cost to reach error <= E: the median's
+// distribution-free 95 % interval, a line's lower envelope, its cost interpolated between
+// the two envelope runs that bracket E or a cheaper run's own cost and interval, "not
+// reached" only when no run is that accurate, the factor interval and the 1.1 rule, the
+// ranking with verdicts, and the sweep extension on the loose side.
 
 #include <gtest/gtest.h>
 
@@ -87,114 +88,157 @@ SweepMeasurement Pt(const std::string& method, double parameter, double error, d
   return p;
 }
 
-TEST(EqualAccuracy, ACoarsestPointMoreAccurateThanTheTargetIsNeverItsCost) {
-  // rk4's coarsest point (error 1e-4, cost 10) is 100x more accurate than 1e-2: it is no
-  // bound for rk4's cost at 1e-2.  euler brackets 1e-2 and wins there alone.
+TEST(EqualAccuracy, ALineMoreAccurateAtItsLoosestReachesTheTargetAtThatRunsCost) {
+  // rk4's loosest run (error 1e-4, cost 10) is already more accurate than 1e-2: its cost
+  // to reach error <= 1e-2 is 10 (SPEC 3), and it beats euler, whose cost at 1e-2 is
+  // interpolated between (5e-2, 10) and (5e-3, 100): 10 * 10^(log 5 / log 10) = 50.
   const std::vector<SweepMeasurement> pts = {Pt("rk4", 0.01, 1e-4, 10), Pt("rk4", 0.005, 1e-5, 20),
                                              Pt("euler", 0.01, 5e-2, 10), Pt("euler", 0.001, 5e-3, 100)};
   std::vector<const SweepMeasurement*> all;
   for (const auto& p : pts) all.push_back(&p);
   const auto ranked = WithVerdicts(RankAtTarget(all, "error", "rhs_evals", 1e-2));
   ASSERT_EQ(ranked.size(), 2u);
-  EXPECT_EQ(ranked[0].line.method, "euler");
+  EXPECT_EQ(ranked[0].line.method, "rk4");
   EXPECT_EQ(ranked[0].rank, 1);
   EXPECT_EQ(ranked[0].verdict, "winner");
-  EXPECT_EQ(ranked[1].line.method, "rk4");
-  // Not ranked, but said: its loosest point is more accurate and cheaper than euler at 1e-2.
-  EXPECT_EQ(ranked[1].verdict, kVerdictDominates);
-  EXPECT_EQ(ranked[1].rank, 0);
-  // Had the swept point stood in (cost 10), rk4 would rank first: it must not.
-  EXPECT_GT(ranked[0].line.cost.value, 10);
+  EXPECT_EQ(ranked[0].line.basis, kBasisRun);
+  EXPECT_TRUE(ranked[0].line.more_accurate);
+  EXPECT_EQ(ranked[0].line.cost.value, 10);
+  EXPECT_EQ(ranked[0].line.parameter, 0.01);
+  EXPECT_EQ(ranked[0].line.loosest_error, 1e-4);
+  EXPECT_NEAR(ranked[0].factor.value, 5.0, 1e-9);     // a win with its factor
+  EXPECT_NEAR(ranked[0].dominance.value, 5.0, 1e-9);  // and it dominates: more accurate too
+  EXPECT_EQ(ranked[1].line.method, "euler");
+  EXPECT_EQ(ranked[1].rank, 2);
+  EXPECT_EQ(ranked[1].verdict, "slower");
+  EXPECT_EQ(ranked[1].line.basis, kBasisInterpolated);
+  EXPECT_NEAR(ranked[1].line.cost.value, 50.0, 1e-9);
+  EXPECT_FALSE(ranked[1].line.more_accurate);
+  EXPECT_FALSE(std::isfinite(ranked[1].dominance.value));
 }
 
-TEST(EqualAccuracy, TheTwoKindsOfNotReachedAreTold) {
+TEST(EqualAccuracy, NotReachedOnlyWhenNoRunIsAtLeastAsAccurate) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  // Loose side: the loosest usable point (h = 0.1, error 1e-4) is already more accurate
-  // than 1e-2; a looser point (h = 0.2) failed.  Not reached, and the point is kept aside,
-  // never as the cost.
+  // The loosest usable run (h = 0.1, error 1e-4, cost 50 in [45, 55]) is already more
+  // accurate than 1e-2; a looser run (h = 0.2) failed.  Reached at that run's own cost
+  // and interval (never interpolated toward a cost that does not exist).
   const std::vector<SweepPoint> accurate = {{0.2, nan, nan}, {0.1, 1e-4, 50, 45, 55}, {0.01, 1e-6, 500}};
   const EqualAccuracy a = InterpolateAtError(accurate, 1e-2);
-  EXPECT_FALSE(a.cost);
-  EXPECT_EQ(a.miss, kMissMoreAccurate);
-  ASSERT_TRUE(a.loosest);
-  EXPECT_EQ(a.loosest->h, 0.1);
-  EXPECT_EQ(a.loosest->error, 1e-4);
-  EXPECT_EQ(a.loosest->cost, 50);
+  ASSERT_TRUE(a.cost);
+  EXPECT_TRUE(a.miss.empty());
+  EXPECT_EQ(*a.cost, 50);
+  EXPECT_EQ(*a.cost_low, 45);
+  EXPECT_EQ(*a.cost_high, 55);
+  EXPECT_EQ(*a.h, 0.1);
+  ASSERT_TRUE(a.run);
+  EXPECT_EQ(a.run->error, 1e-4);
+  EXPECT_TRUE(a.more_accurate);
   EXPECT_EQ(a.unusable_looser, 1);
-  EXPECT_NE(a.note.find("more accurate"), std::string::npos) << a.note;
-  // One usable point, more accurate: the same kind.
-  EXPECT_EQ(InterpolateAtError({{0.1, 1e-4, 50}}, 1e-2).miss, kMissMoreAccurate);
-  // Tight side: never that accurate; no loosest point is reported.
+  // One usable run, more accurate: reached there; a run exactly at the target: its own
+  // cost, not "more accurate".
+  EXPECT_EQ(*InterpolateAtError({{0.1, 1e-4, 50}}, 1e-2).cost, 50);
+  const EqualAccuracy exact = InterpolateAtError({{0.2, 1e-1, 5}, {0.1, 1e-2, 50}, {0.05, 1e-3, 500}}, 1e-2);
+  ASSERT_TRUE(exact.cost);
+  EXPECT_EQ(*exact.cost, 50);
+  EXPECT_FALSE(exact.more_accurate);
+  // Tight side: never that accurate.
   const EqualAccuracy n = InterpolateAtError({{0.1, 1e-1, 5}, {0.01, 5e-2, 50}}, 1e-3);
   EXPECT_FALSE(n.cost);
   EXPECT_EQ(n.miss, kMissNeverAccurate);
-  EXPECT_FALSE(n.loosest);
-  // Every point failed (no error); errors on both sides without costs (untimed).
+  EXPECT_FALSE(n.run);
+  // Every run failed (no error); the runs with error <= E untimed: no usable points.
   EXPECT_EQ(InterpolateAtError({{0.1, nan, nan}, {0.01, nan, nan}}, 1e-2).miss, kMissNoPoints);
   EXPECT_EQ(InterpolateAtError({{0.1, 1e-1, nan}, {0.01, 1e-3, nan}}, 1e-2).miss, kMissNoPoints);
-  // The kind goes by the errors: an untimed point more accurate than the target is the
-  // loosest, without a cost (so it can dominate nothing).
-  const EqualAccuracy u = InterpolateAtError({{0.1, nan, nan}, {0.01, 1e-3, nan}}, 1e-2);
-  EXPECT_EQ(u.miss, kMissMoreAccurate);
-  ASSERT_TRUE(u.loosest);
-  EXPECT_EQ(u.loosest->h, 0.01);
-  EXPECT_EQ(u.unusable_looser, 1);
-  EXPECT_FALSE(Dominates({u.loosest->cost, nan, nan, false}, {200, 200, 200, false}));
-  // Bracketed: no kind.
-  EXPECT_TRUE(InterpolateAtError(accurate, 1e-5).miss.empty());
+  EXPECT_EQ(InterpolateAtError({{0.1, 1e-1, 5}, {0.01, 1e-3, nan}}, 1e-2).miss, kMissNoPoints);
+  EXPECT_EQ(InterpolateAtError({{0.1, 1e-1, 5}}, -1).miss, kMissBadTarget);
+  // Bracketed by two envelope runs: interpolated, the interval's ends alike (an end
+  // without an interval counts as the cost itself).
+  const EqualAccuracy i = InterpolateAtError(accurate, 1e-5);
+  ASSERT_TRUE(i.cost);
+  EXPECT_FALSE(i.run);
+  EXPECT_NEAR(*i.cost, std::sqrt(50.0 * 500), 1e-9);
+  EXPECT_NEAR(*i.cost_low, std::sqrt(45.0 * 500), 1e-9);
+  EXPECT_NEAR(*i.cost_high, std::sqrt(55.0 * 500), 1e-9);
+  EXPECT_NEAR(*i.h, std::sqrt(0.1 * 0.01), 1e-12);
 }
 
-TEST(EqualAccuracy, AMoreAccurateLoosestPointDominatesOnlyBeyondTheTieRule) {
-  const Cost other{200, 190, 210, true};
-  EXPECT_TRUE(Dominates({50, 45, 55, true}, other));     // 190 / 55 = 3.5 > 1.1
-  EXPECT_FALSE(Dominates({180, 170, 190, true}, other));  // 190 / 190 = 1: a tie
-  EXPECT_FALSE(Dominates({250, 240, 260, true}, other));  // dearer
-  EXPECT_FALSE(Dominates({}, other));                     // untimed
-  // Counts (no interval): beyond 1.2.
-  EXPECT_TRUE(Dominates({100, 100, 100, false}, {130, 130, 130, false}));
-  EXPECT_FALSE(Dominates({100, 100, 100, false}, {115, 115, 115, false}));
+TEST(EqualAccuracy, ANonMonotoneLineIsReducedToItsLowerEnvelope) {
+  // (h, error, cost): B is dominated by A (A more accurate and cheaper), D by C.  The
+  // envelope is A (10, 5e-2), C (100, 1e-3), E (400, 1e-4); at 1e-2 the cost lies
+  // between A and C.  The old pairing by step (B, C) would have given 43.
+  const std::vector<SweepPoint> line = {{0.2, 5e-2, 10}, {0.1, 8e-2, 20}, {0.05, 1e-3, 100},
+                                        {0.04, 2e-3, 120}, {0.02, 1e-4, 400}};
+  const double w = std::log(1e-2 / 5e-2) / std::log(1e-3 / 5e-2);
+  const EqualAccuracy at = InterpolateAtError(line, 1e-2);
+  ASSERT_TRUE(at.cost);
+  EXPECT_NEAR(*at.cost, 10 * std::pow(10.0, w), 1e-9);  // 25.8
+  EXPECT_NEAR(*at.h, 0.2 * std::pow(0.25, w), 1e-12);
+  EXPECT_LT(*at.cost, 26);
+  // At 1.5e-3 (between C and D's errors) D is no bracket: dropped, so A and C again.
+  const double w2 = std::log(1.5e-3 / 5e-2) / std::log(1e-3 / 5e-2);
+  EXPECT_NEAR(*InterpolateAtError(line, 1.5e-3).cost, 10 * std::pow(10.0, w2), 1e-9);
+  // Order of the runs does not matter.
+  std::vector<SweepPoint> shuffled = {line[3], line[0], line[4], line[2], line[1]};
+  EXPECT_NEAR(*InterpolateAtError(shuffled, 1e-2).cost, *at.cost, 1e-12);
+  // A run more accurate and cheaper than a looser one (e.g. an adaptive method rejecting
+  // steps at a loose tolerance): the looser one is dropped, and the line reaches 1e-2 at
+  // the cheaper run's own cost, 30, not at an interpolation toward the dearer run (40.5).
+  const EqualAccuracy cheaper = InterpolateAtError({{0.2, 5e-2, 50}, {0.1, 1e-3, 30}}, 1e-2);
+  ASSERT_TRUE(cheaper.cost);
+  EXPECT_EQ(*cheaper.cost, 30);
+  EXPECT_EQ(*cheaper.h, 0.1);
+  EXPECT_TRUE(cheaper.more_accurate);
+  // Equal costs: the more accurate run is kept; equal errors: the cheaper.
+  EXPECT_EQ(*InterpolateAtError({{0.2, 5e-2, 30}, {0.1, 1e-3, 30}}, 1e-2).h, 0.1);
+  EXPECT_EQ(*InterpolateAtError({{0.2, 1e-3, 30}, {0.1, 1e-3, 60}}, 1e-2).cost, 30);
 }
 
 // Synthetic work-precision curves like the crossover's at tau_m = 0.5 ms: an adaptive
 // multirate line whose loosest tolerance is already 100x more accurate than the band.
-TEST(EqualAccuracy, ABandWhereANotReachedLineIsMoreAccurateAndCheaperSaysSo) {
+TEST(EqualAccuracy, ABandWhereALineIsMoreAccurateAndCheaperAtItsLoosestIsItsWin) {
   const auto band = [](double mr_loosest_cost) {
     std::vector<SweepMeasurement> pts = {
         Pt("cvode/BDF", 1e-1, 1e-1, 100), Pt("cvode/BDF", 1e-3, 1e-3, 400),
         Pt("mri-adaptive/dirk", 1e-1, 1e-4, mr_loosest_cost),
         Pt("mri-adaptive/dirk", 1e-2, 1e-5, 4 * mr_loosest_cost),
-        // never as accurate as the band: the other kind of "not reached"
+        // never as accurate as the band: not reached
         Pt("mr-euler-forward/m=16", 0.05, 0.5, 20), Pt("mr-euler-forward/m=16", 0.02, 0.2, 50)};
     for (auto& p : pts)
       if (p.method != "cvode/BDF") p.partition = "rotors";
     return CompareAtBands(pts, [](const SweepMeasurement& p) { return p.partition != "none"; },
                           "error", "rhs_evals", {1e-2});
   };
-  // cvode at 1e-2: 200 (half-way in log between 100 and 400); mri-adaptive's loosest
-  // point costs 50 at error 1e-4: 4x cheaper and more accurate.
+  // cvode at 1e-2: 200 (half-way in log between 100 and 400); mri-adaptive reaches 1e-2 at
+  // its loosest run, 50 at error 1e-4: 4x cheaper (and more accurate), a multirate win.
   const BandVerdict dom = band(50).front();
-  EXPECT_FALSE(dom.multirate.has_value());  // no multirate line reaches the band
+  ASSERT_TRUE(dom.multirate.has_value());
   ASSERT_TRUE(dom.single.has_value());
+  EXPECT_EQ(dom.multirate->method, "mri-adaptive/dirk");
+  EXPECT_EQ(dom.multirate->cost.value, 50);
+  EXPECT_EQ(dom.multirate->basis, kBasisRun);
   EXPECT_NEAR(dom.single->cost.value, 200, 1e-9);
-  EXPECT_EQ(dom.equal_accuracy_verdict, "single-rate");
+  EXPECT_NEAR(dom.factor.value, 4.0, 1e-9);
+  EXPECT_EQ(dom.equal_accuracy_verdict, "multirate");
+  EXPECT_EQ(dom.verdict, "multirate");
   EXPECT_EQ(dom.dominates, "multirate");
-  EXPECT_EQ(dom.verdict, std::string("multirate ") + kVerdictDominates);
   ASSERT_TRUE(dom.dominant.has_value());
   EXPECT_EQ(dom.dominant->method, "mri-adaptive/dirk");
-  EXPECT_FALSE(dom.dominant->reached);
-  EXPECT_FALSE(std::isfinite(dom.dominant->cost.value));  // no cost at the band
   EXPECT_EQ(dom.dominant->loosest_parameter, 1e-1);
   EXPECT_EQ(dom.dominant->loosest_error, 1e-4);
   EXPECT_NEAR(dom.dominance.value, 4.0, 1e-9);
-  EXPECT_FALSE(std::isfinite(dom.factor.value));  // no factor at equal accuracy
-  // Its loosest point at 180 (cvode 200 / 180 = 1.11 < 1.2): more accurate, not cheaper
-  // by the rule; the band stays single-rate and nothing dominates.
+  // At 180 (cvode 200 / 180 = 1.11 < 1.2 without intervals): a tie, nothing dominates.
   const BandVerdict no = band(180).front();
-  EXPECT_EQ(no.verdict, "single-rate");
+  EXPECT_EQ(no.verdict, "tie");
+  EXPECT_EQ(no.equal_accuracy_verdict, "tie");
   EXPECT_TRUE(no.dominates.empty());
   EXPECT_FALSE(no.dominant.has_value());
+  // At 300: dearer than cvode by 1.5, a single-rate win (it is reached, just dearer).
+  const BandVerdict loss = band(300).front();
+  EXPECT_EQ(loss.verdict, "single-rate");
+  EXPECT_NEAR(loss.factor.value, 200.0 / 300, 1e-9);
+  EXPECT_TRUE(loss.dominates.empty());
 
-  // The ranking (advise, scale) tells the kinds apart per line.
+  // The ranking (advise, scale): the dominating line ranks first with its factor.
   std::vector<SweepMeasurement> pts = {Pt("cvode/BDF", 1e-1, 1e-1, 100), Pt("cvode/BDF", 1e-3, 1e-3, 400),
                                        Pt("mri-adaptive/dirk", 1e-1, 1e-4, 50),
                                        Pt("mri-adaptive/dirk", 1e-2, 1e-5, 200),
@@ -203,13 +247,14 @@ TEST(EqualAccuracy, ABandWhereANotReachedLineIsMoreAccurateAndCheaperSaysSo) {
   for (const auto& p : pts) all.push_back(&p);
   const auto ranked = WithVerdicts(RankAtTarget(all, "error", "rhs_evals", 1e-2));
   ASSERT_EQ(ranked.size(), 3u);
-  EXPECT_EQ(ranked[0].line.method, "cvode/BDF");
+  EXPECT_EQ(ranked[0].line.method, "mri-adaptive/dirk");
   EXPECT_EQ(ranked[0].rank, 1);
-  EXPECT_EQ(ranked[1].line.method, "mri-adaptive/dirk");
-  EXPECT_EQ(ranked[1].rank, 0);  // never ranked with a made-up cost
-  EXPECT_EQ(ranked[1].verdict, kVerdictDominates);
-  EXPECT_EQ(ranked[1].line.miss, kMissMoreAccurate);
-  EXPECT_NEAR(ranked[1].dominance.value, 4.0, 1e-9);
+  EXPECT_EQ(ranked[0].verdict, "winner");
+  EXPECT_NEAR(ranked[0].factor.value, 4.0, 1e-9);
+  EXPECT_NEAR(ranked[0].dominance.value, 4.0, 1e-9);
+  EXPECT_EQ(ranked[1].line.method, "cvode/BDF");
+  EXPECT_EQ(ranked[1].rank, 2);
+  EXPECT_EQ(ranked[1].verdict, "slower");
   EXPECT_EQ(ranked[2].line.method, "euler");
   EXPECT_EQ(ranked[2].verdict, "not reached");
   EXPECT_EQ(ranked[2].line.miss, kMissNeverAccurate);

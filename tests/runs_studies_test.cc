@@ -11,6 +11,7 @@
 #include <set>
 
 #include "simulation/config.h"
+#include "studies/runs/crossover_bands.h"
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/kpr_orders.h"
 #include "studies/runs/pareto.h"
@@ -177,18 +178,23 @@ TEST(EqualAccuracy, LogLogInterpolationIsExactOnAPowerLaw) {
   EXPECT_NEAR(*InterpolateAtError(curve, 3 * std::pow(0.02, 4)).cost, 100, 1e-9);
 }
 
-TEST(EqualAccuracy, OutsideTheSweepThereIsNoValueAndANoteSaysWhy) {
+TEST(EqualAccuracy, TighterThanTheSweepThereIsNoValueAndANoteSaysWhy) {
   std::vector<SweepPoint> curve = {{0.1, 1e-2, 10}, {0.01, 1e-6, 100}};
-  for (double target : {1e-7, 0.5}) {
-    const EqualAccuracy ea = InterpolateAtError(curve, target);
-    EXPECT_FALSE(ea.h.has_value());
-    EXPECT_FALSE(ea.cost.has_value());
-    EXPECT_NE(ea.note.find("outside the sweep"), std::string::npos) << ea.note;
-  }
+  const EqualAccuracy ea = InterpolateAtError(curve, 1e-7);
+  EXPECT_FALSE(ea.h.has_value());
+  EXPECT_FALSE(ea.cost.has_value());
+  EXPECT_EQ(ea.miss, kMissNeverAccurate);
+  EXPECT_NE(ea.note.find("never that accurate"), std::string::npos) << ea.note;
+  // Looser than the sweep: the loosest run is already as accurate, its cost is the cost to
+  // reach error <= 0.5 (SPEC 3's revised rule, no longer "not reached").
+  const EqualAccuracy loose = InterpolateAtError(curve, 0.5);
+  ASSERT_TRUE(loose.cost.has_value());
+  EXPECT_EQ(*loose.cost, 10);
+  EXPECT_EQ(*loose.h, 0.1);
   curve.push_back({0.001, std::numeric_limits<double>::infinity(), 1000});  // failed: skipped
   EXPECT_TRUE(InterpolateAtError(curve, 1e-4).cost.has_value());
-  EXPECT_NE(InterpolateAtError({{0.1, 1e-2, 10}}, 1e-2).note.find("two are needed"),
-            std::string::npos);
+  // One run exactly at the target: its cost.
+  EXPECT_EQ(*InterpolateAtError({{0.1, 1e-2, 10}}, 1e-2).cost, 10);
 }
 
 // --- seeded scenario variants (robustness) -------------------------------------------
@@ -426,7 +432,9 @@ TEST(WorkPrecisionQuick, WritesEveryPointWithStatusAndAParetoSummary) {
     const bool timed = row[1] == "time_us" && threshold < 1.15;
     EXPECT_EQ(v, (timed ? low : f) > threshold ? "win" : "tie") << f << " " << low;
     EXPECT_LE(low, f);
-    EXPECT_EQ(row[static_cast<size_t>(pareto.column("basis"))], "interpolated");
+    // interpolated between two envelope runs, or a run's own cost (its error <= target)
+    const std::string basis = row[static_cast<size_t>(pareto.column("basis"))];
+    EXPECT_TRUE(basis == kBasisInterpolated || basis == kBasisRun) << basis;
     EXPECT_NE(MethodFamily(row[static_cast<size_t>(runner)], row[static_cast<size_t>(runner) + 1]),
               MethodFamily(row[4], row[5]));
   }

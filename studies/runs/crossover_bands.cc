@@ -40,8 +40,9 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
   bool interval = true;
   for (const SweepMeasurement* p : line) {
     const Cost c = PointCost(*p, measure);
-    // A failed point stays in the curve without an error (it counts as a looser point that
-    // failed when the line is more accurate at its loosest); an untimed one keeps its error.
+    // A failed point stays in the curve without an error (it counts as a looser run that
+    // failed when the line is reached at a run more accurate than the target); an untimed
+    // one keeps its error.
     const double error = p->status != "ok" ? std::numeric_limits<double>::quiet_NaN()
                          : metric == "e_pos" ? p->e_pos : p->error;
     curve.push_back({p->parameter, error, c.value, c.low, c.high});
@@ -52,17 +53,25 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
   if (!ea.cost) {
     out.note = ea.note;
     out.miss = ea.miss;
-    if (ea.loosest) {
-      out.loosest_parameter = ea.loosest->h;
-      out.loosest_error = ea.loosest->error;
-      for (size_t i = 0; i < curve.size(); ++i)
-        if (curve[i].h == ea.loosest->h && curve[i].error == ea.loosest->error) out.loosest_cost = costs[i];
-    }
     return out;
   }
   out.reached = true;
-  out.basis = "interpolated";
   out.parameter = *ea.h;
+  if (ea.run) {
+    // A run's own cost (with its own interval, or none).
+    out.basis = kBasisRun;
+    for (size_t i = 0; i < curve.size(); ++i)
+      if (curve[i].h == ea.run->h && curve[i].error == ea.run->error && curve[i].cost == ea.run->cost)
+        out.cost = costs[i];
+    out.more_accurate = ea.more_accurate;
+    if (ea.more_accurate) {
+      out.loosest_parameter = ea.run->h;
+      out.loosest_error = ea.run->error;
+      out.loosest_cost = out.cost;
+    }
+    return out;
+  }
+  out.basis = kBasisInterpolated;
   out.cost = {*ea.cost, *ea.cost_low, *ea.cost_high, interval};
   return out;
 }
@@ -107,14 +116,9 @@ std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked) {
       if (!Wins(best.factor)) best.verdict = "tie";
       break;
     }
-  // A line more accurate at its loosest than the target and cheaper there than rank 1 at
-  // the target: said so, never a rank or a factor at equal accuracy.
-  for (auto& r : out)
-    if (!r.line.reached && r.line.miss == kMissMoreAccurate &&
-        Dominates(r.line.loosest_cost, best.line.cost)) {
-      r.verdict = kVerdictDominates;
-      r.dominance = CostFactor(best.line.cost, r.line.loosest_cost);
-    }
+  // Rank 1 reached at a run more accurate than the target, and winning: it dominates.
+  if (best.line.more_accurate && best.verdict == "winner" && std::isfinite(best.factor.value))
+    best.dominance = best.factor;
   return out;
 }
 
@@ -148,31 +152,15 @@ std::vector<BandVerdict> CompareAtBands(
       v.verdict = v.multirate ? "multirate" : v.single ? "single-rate" : "not reached";
     }
     v.equal_accuracy_verdict = v.verdict;
-    // Lines more accurate at their loosest than the target that dominate the other kind's
-    // cheapest cost at the target; the cheapest of each kind.
-    std::optional<LineAtTarget> dom_multirate, dom_single;
-    for (const LineAtTarget& l : ranked) {
-      if (l.reached || l.miss != kMissMoreAccurate) continue;
-      const bool mr = multirate.at({l.method, l.partition});
-      const auto& other = mr ? v.single : v.multirate;
-      auto& slot = mr ? dom_multirate : dom_single;
-      if (other && Dominates(l.loosest_cost, other->cost) &&
-          (!slot || l.loosest_cost.value < slot->loosest_cost.value))
-        slot = l;
-    }
-    if (dom_multirate || dom_single) {
-      const auto factor_of = [&](const std::optional<LineAtTarget>& d, const std::optional<LineAtTarget>& other) {
-        return d ? CostFactor(other->cost, d->loosest_cost) : Factor{};
-      };
-      const Factor fm = factor_of(dom_multirate, v.single), fs = factor_of(dom_single, v.multirate);
-      const bool mr = dom_multirate && (!dom_single || fm.value >= fs.value);
-      v.dominant = mr ? dom_multirate : dom_single;
-      v.dominates = mr ? "multirate" : "single-rate";
-      v.dominance = mr ? fm : fs;
-      if (dom_multirate && dom_single)
-        v.verdict = "not reached (both kinds more accurate and cheaper at their loosest)";
-      else if (v.equal_accuracy_verdict != v.dominates)
-        v.verdict = v.dominates + " " + kVerdictDominates;
+    // The winner reached at a run more accurate than the target: it dominates.
+    if (v.single && v.multirate && (v.verdict == "multirate" || v.verdict == "single-rate")) {
+      const bool mr = v.verdict == "multirate";
+      const LineAtTarget& w = mr ? *v.multirate : *v.single;
+      if (w.more_accurate) {
+        v.dominant = w;
+        v.dominates = v.verdict;
+        v.dominance = mr ? v.factor : CostFactor(v.multirate->cost, v.single->cost);
+      }
     }
     out.push_back(std::move(v));
   }

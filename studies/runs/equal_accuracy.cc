@@ -26,61 +26,70 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
     out.miss = kMissBadTarget;
     return out;
   }
-  std::sort(curve.begin(), curve.end(), [](const auto& a, const auto& b) { return a.h > b.h; });
-  // The kind of "not reached" goes by the errors of the points that have one (a point
-  // without a usable cost, e.g. untimed, still tells how accurate the line gets there).
-  std::vector<SweepPoint> measured;
-  for (const auto& p : curve)
+  // The kind of "not reached" goes by the runs that have an error (a run without a usable
+  // cost, e.g. untimed, still tells how accurate the line gets).
+  std::vector<SweepPoint> measured, usable;
+  for (const auto& p : curve) {
     if (HasError(p)) measured.push_back(p);
-  const std::vector<SweepPoint> all = curve;
-  curve.erase(std::remove_if(curve.begin(), curve.end(), [](const auto& p) { return !Usable(p); }),
-              curve.end());
-  for (size_t i = 0; curve.size() >= 2 && i + 1 < curve.size(); ++i) {
-    const SweepPoint &a = curve[i], &b = curve[i + 1];
-    const double lo = std::min(a.error, b.error), hi = std::max(a.error, b.error);
-    if (target < lo || target > hi) continue;
-    // Equal errors at both ends (a flat stretch at the target): the larger step.
-    const double w = hi == lo ? 0.0 : std::log(target / a.error) / std::log(b.error / a.error);
-    out.h = LogLerp(a.h, b.h, w);
-    out.cost = LogLerp(a.cost, b.cost, w);
-    out.cost_low = LogLerp(End(a.cost_low, a.cost), End(b.cost_low, b.cost), w);
-    out.cost_high = LogLerp(End(a.cost_high, a.cost), End(b.cost_high, b.cost), w);
+    if (Usable(p)) usable.push_back(p);
+  }
+  const auto range = [&] {
+    if (measured.empty()) return std::string("no run has an error (every run failed)");
+    double lo = measured.front().error, hi = lo, hlo = measured.front().h, hhi = hlo;
+    for (const auto& p : measured)
+      lo = std::min(lo, p.error), hi = std::max(hi, p.error), hlo = std::min(hlo, p.h),
+      hhi = std::max(hhi, p.h);
+    return fmt::format("error {:.3g} against the runs' range [{:.3g}, {:.3g}] (parameter from {} to {})",
+                       target, lo, hi, hlo, hhi);
+  };
+  if (measured.empty()) {
+    out.miss = kMissNoPoints;
+    out.note = range() + "; not reached";
     return out;
   }
-  std::string range;
-  if (curve.size() < 2) {
-    range = fmt::format("the sweep has {} usable point(s); two are needed", curve.size());
-  } else {
-    double lo = curve.front().error, hi = lo;
-    for (const auto& p : curve) lo = std::min(lo, p.error), hi = std::max(hi, p.error);
-    range = fmt::format(
-        "error {:.3g} lies outside the sweep's range [{:.3g}, {:.3g}] (parameter from {} to {})",
-        target, lo, hi, curve.back().h, curve.front().h);
-  }
-  const bool all_below = !measured.empty() && std::all_of(measured.begin(), measured.end(),
-                                                          [&](const auto& p) { return p.error < target; });
-  const bool all_above = !measured.empty() && std::all_of(measured.begin(), measured.end(),
-                                                          [&](const auto& p) { return p.error > target; });
-  if (all_below) {
-    // Even the loosest point with an error is more accurate than the target; the points
-    // of larger steps have none (failed: past the stability limit, or not run).
-    out.miss = kMissMoreAccurate;
-    out.loosest = measured.front();
-    for (const auto& p : all) out.unusable_looser += p.h > measured.front().h;
-    out.note = fmt::format(
-        "{}: even its loosest point (parameter {}, error {:.3g}) is more accurate than {:.3g}{}; "
-        "not reached, that point is never its cost there",
-        range, measured.front().h, measured.front().error, target,
-        out.unusable_looser ? fmt::format(" ({} looser point(s) failed)", out.unusable_looser) : "");
-  } else if (all_above) {
+  if (std::none_of(measured.begin(), measured.end(), [&](const auto& p) { return p.error <= target; })) {
     out.miss = kMissNeverAccurate;
-    out.note = range + "; never that accurate: not reached, not extrapolated";
-  } else {
-    // No errors at all (every point failed), or errors on both sides without two usable
-    // costs to interpolate (untimed points).
-    out.miss = kMissNoPoints;
-    out.note = range + "; not reached, not extrapolated";
+    out.note = range() + "; never that accurate: not reached, not extrapolated";
+    return out;
   }
+  // The lower envelope: by increasing cost (equal costs: the more accurate first, then the
+  // larger step), a run is kept only when it is strictly more accurate than every cheaper
+  // (or equally cheap) run kept before it.
+  std::sort(usable.begin(), usable.end(), [](const auto& a, const auto& b) {
+    if (a.cost != b.cost) return a.cost < b.cost;
+    if (a.error != b.error) return a.error < b.error;
+    return a.h > b.h;
+  });
+  std::vector<SweepPoint> envelope;
+  for (const auto& p : usable)
+    if (envelope.empty() || p.error < envelope.back().error) envelope.push_back(p);
+  const auto first = std::find_if(envelope.begin(), envelope.end(),
+                                  [&](const auto& p) { return p.error <= target; });
+  if (first == envelope.end()) {
+    out.miss = kMissNoPoints;
+    out.note = range() + "; the runs with error <= the target have no usable cost: not reached";
+    return out;
+  }
+  const SweepPoint& b = *first;
+  if (first == envelope.begin() || b.error == target) {
+    // The cheapest run with error <= E is the cheapest of the envelope (or has exactly E):
+    // its own cost, step and interval.
+    out.h = b.h;
+    out.cost = b.cost;
+    out.cost_low = End(b.cost_low, b.cost);
+    out.cost_high = End(b.cost_high, b.cost);
+    out.run = b;
+    out.more_accurate = b.error < target;
+    for (const auto& p : curve) out.unusable_looser += p.h > b.h && !HasError(p);
+    return out;
+  }
+  // Between the previous envelope run (cheaper, error > E) and b (error < E).
+  const SweepPoint& a = *(first - 1);
+  const double w = std::log(target / a.error) / std::log(b.error / a.error);
+  out.h = LogLerp(a.h, b.h, w);
+  out.cost = LogLerp(a.cost, b.cost, w);
+  out.cost_low = LogLerp(End(a.cost_low, a.cost), End(b.cost_low, b.cost), w);
+  out.cost_high = LogLerp(End(a.cost_high, a.cost), End(b.cost_high, b.cost), w);
   return out;
 }
 
@@ -106,11 +115,6 @@ std::string Verdict(const Cost& a, const Cost& b) {
   if (Wins(CostFactor(b, a))) return "a";
   if (Wins(CostFactor(a, b))) return "b";
   return "tie";
-}
-
-bool Dominates(const Cost& loosest, const Cost& other_at_target) {
-  return std::isfinite(loosest.value) && loosest.value > 0 &&
-         std::isfinite(other_at_target.value) && Wins(CostFactor(other_at_target, loosest));
 }
 
 }  // namespace quadmr

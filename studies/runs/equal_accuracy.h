@@ -1,16 +1,25 @@
 #pragma once
-// SPEC 3's comparison at equal accuracy, on both sides.
+// SPEC 3's comparison at equal accuracy, on both sides: the cost to reach error <= E.
 //
-// A method's cost at an error E is read off its own work-precision curve (a sweep of
-// its step or tolerance) by log-log interpolation between two of its own points whose
-// errors bracket E.  Never extrapolated, and never a swept point standing in for E: a
-// point more accurate than E costs more than E needs, so a curve that does not bracket
-// E is "not reached" there (a sweep short on its loose side is extended first,
-// studies/runs/sweep.h).  Timed costs are medians with a 95 % interval
-// (evaluation/timing.h, MedianCi95); the interval is interpolated with the same weight.
-// A factor between two methods carries the conservative interval of the ratio, and a
-// verdict names a winner only when that whole interval lies beyond 1.1 (beyond 1.2 when
-// there is no interval: counts, or a single timed run); otherwise it is a tie.
+// A line (one method with fixed options, swept over its step or tolerance) is first
+// reduced to its lower envelope: a run is dropped when another run of the line is at
+// least as accurate and no dearer, one of the two strictly.  Sorted by cost, the
+// envelope's errors decrease strictly.  The line's cost at E is then
+//   - the cheapest envelope run's own cost, when that run already has error <= E (a
+//     run more accurate than E that costs less than any way to exactly E: the line
+//     reaches E there, and dominates every line dearer at E);
+//   - else the log-log interpolation between the two consecutive envelope runs a, b
+//     that bracket E (e_a > E >= e_b, c_a < c_b):
+//       w = log(E / e_a) / log(e_b / e_a),   log c = log c_a + w log(c_b / c_a),
+//     and log h alike; this is never dearer than b, the cheapest run with error <= E.
+// Never extrapolated: a line is "not reached" at E only when none of its runs has error
+// <= E ("never that accurate"), or when the runs that do have no usable cost ("no
+// usable points": failed, untimed).  Timed costs are medians with a 95 % interval
+// (evaluation/timing.h, MedianCi95): a run's own interval when the cost is a run's, the
+// ends interpolated with the same weight otherwise.  A factor between two methods
+// carries the conservative interval of the ratio, and a verdict names a winner only
+// when that whole interval lies beyond 1.1 (beyond 1.2 when there is no interval:
+// counts, or a single timed run); otherwise it is a tie.
 
 #include <limits>
 #include <optional>
@@ -29,34 +38,32 @@ struct SweepPoint {
   double cost_high = std::numeric_limits<double>::quiet_NaN();
 };
 
-// Why a curve has no cost at E (SPEC 3's two kinds of "not reached"), judged by the errors
-// of the points that have one (finite h and error; a cost is not needed): every one is
-// more accurate than E, so even the loosest is (the sweep, extended to its loose limit,
-// does not get as inaccurate as E: a point that may dominate, never its cost at E); or
-// every one is less accurate (it never gets that accurate); or there is no such point
-// (every run failed), or too few usable costs to interpolate (untimed points).
-inline constexpr const char* kMissMoreAccurate = "more accurate at its loosest";
+// Why a curve has no cost at E (SPEC 3's "not reached"): none of its runs with an error
+// (finite h and error; a cost is not needed) is as accurate as E (it never gets that
+// accurate), or there is no such run (every run failed), or the runs with error <= E have
+// no usable cost (untimed).  A line whose every run is more accurate than E is no miss:
+// it reaches E at its cheapest run.
 inline constexpr const char* kMissNeverAccurate = "never that accurate";
 inline constexpr const char* kMissNoPoints = "no usable points";
 inline constexpr const char* kMissBadTarget = "bad target";
 
 struct EqualAccuracy {
-  std::optional<double> h;     // the step at which the curve has the target error
-  std::optional<double> cost;  // the curve's cost there
-  std::optional<double> cost_low, cost_high;  // its interval (interpolated alike)
+  std::optional<double> h;     // the step at which the curve has its cost at the target
+  std::optional<double> cost;  // the curve's cost at the target (to reach error <= E)
+  std::optional<double> cost_low, cost_high;  // its interval (a run's own, or interpolated)
   std::string note;            // why there is no value (empty when there is one)
   std::string miss;            // kMiss*: the kind of "not reached" (empty when reached)
-  // kMissMoreAccurate: the point with an error of the largest step (more accurate than E;
-  // its cost may be nan: untimed), and how many points of larger steps have no error
-  // (failed: past the stability limit).
-  std::optional<SweepPoint> loosest;
+  // Reached at a run's own cost (the cheapest envelope run, whose error is <= E): that
+  // run.  Its error below E means the line reaches E at a run more accurate than E.
+  std::optional<SweepPoint> run;
+  // With `run`: how many runs of larger steps have no error (failed: past the stability
+  // limit), i.e. why the line gets no looser.
   int unusable_looser = 0;
+  // `run` has error < E: the line reaches E at a run more accurate than E.
+  bool more_accurate = false;
 };
 
-// Interpolates log(h), log(cost) and the log of the interval's ends linearly in
-// log(error) between two consecutive usable points (by decreasing h) whose errors
-// bracket `target`.  When several pairs bracket it (a curve that is not monotone), the
-// pair with the largest steps (the cheapest way to that accuracy) is used.
+// The line's cost to reach error <= target, by the rule above.
 EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target);
 
 // 100 (1 - cost / baseline_cost): the saving of a method over the baseline.
@@ -94,14 +101,5 @@ double WinThreshold(const Factor& f);
 bool Wins(const Factor& f);
 // "a" when a is the winner over b, "b" when b wins, "tie" otherwise (factor b / a).
 std::string Verdict(const Cost& a, const Cost& b);
-
-// A line not reached at E because its loosest point is already more accurate than E
-// (kMissMoreAccurate) dominates another line there when that point's cost is below the
-// other's interpolated cost at E by SPEC 3's win rule (Wins(CostFactor(other, loosest))):
-// more accurate and cheaper at once.  Its cost at E stays unknown (never that point), so
-// the factor other / loosest is a measured ratio at two different errors, not a saving
-// at equal accuracy; callers report it as "not reached (more accurate and cheaper at its
-// loosest)", never as a win at E.
-bool Dominates(const Cost& loosest, const Cost& other_at_target);
 
 }  // namespace quadmr
