@@ -40,7 +40,7 @@ class AdvicePageTest(BuiltPageCase):
         self.assertEqual({r["model"] for r in rows}, {"quadrotor", "quadrotor-rotors", "swarm"})
         for r in rows:
             self.assertIn(r["verdict"], ("winner", "tie", equal.NOT_REACHED))
-            self.assertIn(r["basis"], ("interpolated", equal.NOT_REACHED))
+            self.assertIn(r["basis"], ("interpolated", "run", equal.NOT_REACHED))
         # synthetic scale: rk4 err = 8e-6 (h / 0.01)^4, cost 77 / h; klu err = 17 rtol. At 1e-6 rk4 is
         # interpolated between h = 0.005 (5e-7) and 0.01 (8e-6): h = 0.01 (1/8)^(1/4) = 0.00595, 12.95 ms.
         r = next(r for r in rows if r["model"] == "swarm" and float(r["error_target"]) == 1e-6)
@@ -49,22 +49,29 @@ class AdvicePageTest(BuiltPageCase):
         self.assertAlmostEqual(float(r["cost"]), 77.0 / (0.01 * 0.125 ** 0.25), delta=1.0)
         self.assertEqual(r["interval"], "no")
 
-    def test_a_factor_never_uses_a_swept_point_as_a_bound(self):
-        # Every cost in advice.csv is the interpolation between two of the method's own points
-        # that bracket the target: recompute it from points.csv.
+    def test_every_cost_is_the_cost_to_reach_error_at_most_e_recomputed_from_the_points(self):
+        # SPEC 3: a cost in advice.csv is never dearer than the method's cheapest run with error
+        # <= the target (in both metrics); it is that run's own cost (basis "run") when no
+        # cheaper, looser run brackets the target, else an interpolation strictly below it.
         rows = read_csv(os.path.join(self.results, "advice.csv"))
         pts = read_csv(os.path.join(self.results, "scale", "precision.csv"))
+        checked = 0
         for r in rows:
             if r["model"] != "swarm" or r["verdict"] == equal.NOT_REACHED:
                 continue
-            mine = sorted((float(p["parameter"]), max(float(p["error"]), float(p["e_pos"])), float(p["time_us"]))
-                          for p in pts if p["method"] == r["method"])
-            target = float(r["error_target"])
-            self.assertTrue(any(e > target for _, e, _ in mine), r)  # a looser point brackets it
-            below = [(e, c) for _, e, c in mine if e <= target]
-            self.assertTrue(below, r)
-            for e, c in below:  # a more accurate run's cost is never the cost at the target
-                self.assertNotAlmostEqual(float(r["cost"]), c, places=3, msg="the cost at %s is a swept point" % target)
+            mine = [(max(float(p["error"]), float(p["e_pos"])), float(p["time_us"]))
+                    for p in pts if p["method"] == r["method"]]
+            target, cost = float(r["error_target"]), float(r["cost"])
+            adequate = min(c for e, c in mine if e <= target)
+            if r["basis"] == "run":
+                self.assertAlmostEqual(cost, adequate, places=6, msg=r)
+                self.assertFalse(any(e > target and c < adequate for e, c in mine), r)
+            else:
+                self.assertEqual(r["basis"], "interpolated")
+                self.assertLess(cost, adequate, r)
+                self.assertTrue(any(e > target and c < adequate for e, c in mine), r)
+            checked += 1
+        self.assertGreater(checked, 0)
 
 
 class AdviceRowTest(unittest.TestCase):
@@ -104,7 +111,7 @@ class AdviceRowTest(unittest.TestCase):
         self.assertEqual((r["verdict"], r["interval"]), ("winner", "no"))
         self.assertIn("(no interval)", r["multirate_pays"])
 
-    def test_a_multirate_line_more_accurate_and_cheaper_at_its_loosest_is_said_not_ranked(self):
+    def test_a_multirate_line_more_accurate_and_cheaper_at_its_loosest_wins_with_its_factor(self):
         # rk4 as above (1e-2 at h = 0.01: 100 µs [95, 105]); mri-adaptive's loosest tolerance 1e-1 is
         # already at error 3e-4 and costs 40 µs [38, 42]; a tighter one 1e-5 at 80 µs.
         cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
@@ -116,25 +123,33 @@ class AdviceRowTest(unittest.TestCase):
         tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
         (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
         r = advice.band_row(ctx, 1e-2)
-        self.assertEqual((r["method"], r["verdict"]), ("rk4", "winner"))  # alone at equal accuracy
-        self.assertAlmostEqual(r["cost"], 100.0)
+        # Its cost to reach error <= 1e-2 is its loosest run's, 40 µs: it wins over rk4 by 2.5x.
+        self.assertEqual((r["method"], r["verdict"], r["basis"]), ("mri-adaptive/dirk", "winner", "run"))
+        self.assertAlmostEqual(r["cost"], 40.0)
+        self.assertEqual(r["settings"], "rtol = 0.1")
+        self.assertEqual(r["runner_up"], "rk4")
+        self.assertAlmostEqual(r["factor"], 2.5)
+        self.assertAlmostEqual(r["factor_ci95_low"], 95.0 / 42)
         self.assertEqual((r["dominant"], r["dominant_partition"], r["dominant_settings"]),
                          ("mri-adaptive/dirk", "rotors", "rtol = 0.1"))
+        self.assertAlmostEqual(r["dominant_error"], 3e-4)
         self.assertAlmostEqual(r["dominance_factor"], 2.5)
         self.assertAlmostEqual(r["dominance_factor_ci95_low"], 95.0 / 42)
-        self.assertEqual(r["multirate_pays"], "dominates: mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) "
-                                              "is more accurate (error 0.0003) and 2.5× [2.26, 2.76] cheaper than rk4 "
-                                              "at this error, but not reached there (no factor at equal accuracy)")
+        self.assertEqual(r["multirate_pays"], "yes: 2.5× [2.26, 2.76] over rk4")
         cells = advice.display_row([r])
-        self.assertIn("mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) is more accurate (error 0.0003) "
-                      "and 2.5× [2.26, 2.76] cheaper, but not reached at this error (so not ranked)", cells[3])
-        # Its loosest run at 95 µs [90, 100]: inside the tie (95 / 100 < 1.1), nothing dominates.
+        self.assertIn("wins over rk4: 2.5× [2.26, 2.76]; it reaches this error at a run more accurate than it "
+                      "(rtol = 0.1: error 0.0003), more accurate and 2.5× [2.26, 2.76] cheaper than the runner-up",
+                      cells[3])
+        # Its loosest run at 95 µs [90, 100] (the tighter one at 120): still rank 1 by the
+        # median, but inside the tie (95 / 100 < 1.1): a tie, and nothing dominates.
         tbl.data["time_us_median"][2], tbl.data["time_us_ci95_low"][2], tbl.data["time_us_ci95_high"][2] = "95", "90", "100"
+        tbl.data["time_us_median"][3], tbl.data["time_us_ci95_low"][3], tbl.data["time_us_ci95_high"][3] = "120", "115", "125"
         tbl._num.clear()
         (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
         r = advice.band_row(ctx, 1e-2)
+        self.assertEqual((r["method"], r["verdict"]), ("mri-adaptive/dirk", "tie"))
         self.assertIsNone(r.get("dominant"))
-        self.assertEqual(r["multirate_pays"], "no: no multirate method reaches it")
+        self.assertTrue(r["multirate_pays"].startswith("tie: "), r["multirate_pays"])
 
     def test_a_band_beyond_both_sweeps_is_not_reached(self):
         r = advice.band_row(self.context(), 1e-6)
@@ -143,7 +158,7 @@ class AdviceRowTest(unittest.TestCase):
 
 
 class SweptPointTest(PageCase):
-    def test_a_method_whose_sweep_is_more_accurate_than_the_band_is_not_reached_there(self):
+    def test_a_method_whose_sweep_is_more_accurate_than_the_band_reaches_it_at_its_loosest_run(self):
         # rk4's coarsest run is cheap and far more accurate than 1e-1; mr-euler brackets 1e-1.
         pts = [["rk4", "none", h, 1e-5 * h, 1e-6 * h, 1.0 / h, 4 / h, "ok"] for h in (0.01, 0.005)]
         pts += [["mr-euler-forward/m=2", "paper", H, 2 * H, 2 * H, 30.0 / H, 2 / H, "ok"] for H in (0.1, 0.02)]
@@ -151,15 +166,17 @@ class SweptPointTest(PageCase):
         page, _ = self.build()
         rows = [r for r in read_csv(os.path.join(self.results, "advice.csv")) if r["model"] == "quadrotor"]
         r = next(r for r in rows if float(r["error_target"]) == 0.1)
-        self.assertEqual(r["method"], "mr-euler-forward/m=2")
-        self.assertEqual(r["runner_up"], "")  # rk4 is not reached at 1e-1: its 100 us run is no bound
-        self.assertEqual(r["note"], "no other family reaches it")
-        self.assertAlmostEqual(float(r["cost"]), 30.0 / 0.05, places=3)
-        # ... but its loosest run (error 1e-7 at 100 µs) is more accurate and 6x cheaper: said, not ranked.
+        # SPEC 3: rk4's cost to reach error <= 1e-1 is its loosest run's (100 µs at error 1e-7), 6x
+        # below mr-euler's 600 µs (interpolated): rk4 wins with its factor, and dominates.
+        self.assertEqual((r["method"], r["basis"], r["verdict"]), ("rk4", "run", "winner"))
+        self.assertAlmostEqual(float(r["cost"]), 100.0, places=3)
+        self.assertEqual(r["runner_up"], "mr-euler-forward/m=2")
+        self.assertAlmostEqual(float(r["runner_up_cost"]), 30.0 / 0.05, places=3)
+        self.assertAlmostEqual(float(r["factor"]), 6.0, places=4)
         self.assertEqual((r["dominant"], r["dominant_settings"]), ("rk4", "parameter = 0.01"))  # no parameter_name column
         self.assertAlmostEqual(float(r["dominance_factor"]), 6.0, places=4)
-        self.assertInPage("rk4 at its loosest run (parameter = 0.01) is more accurate (error 1e-07) and 6×† cheaper, "
-                          "but not reached at this error (so not ranked)", page)
+        self.assertInPage("it reaches this error at a run more accurate than it (parameter = 0.01: error 1e-07), more "
+                          "accurate and 6×† cheaper than the runner-up", page)
 
 
 class PageBudgetTest(BuiltPageCase):

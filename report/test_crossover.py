@@ -173,16 +173,18 @@ class TargetTest(unittest.TestCase):
                                   "single-rate one by 1.5×; not measured: this tau_m is not in these results.")
 
 
-def dominated(verdict, d_factor, d_lo, d_hi, kind="multirate", factor=0.36, lo=0.07, hi=0.54, target=1e-2,
-              equal_accuracy="single-rate"):
-    """The crossover's e_pos band at tau_m = 0.5 ms where mri-adaptive/dirk, not reached (its
-    loosest tolerance 1e-1 is already at e_pos 2.7e-4), costs 179 µs against cvode's 297 µs."""
+def dominated(verdict, d_factor, d_lo, d_hi, kind="multirate", factor=1.66, lo=1.58, hi=2.4, target=1e-2,
+              equal_accuracy=None, mr="mri-adaptive/dirk", mr_cost=179.0):
+    """The crossover's e_pos band at tau_m = 0.5 ms where mri-adaptive/dirk's loosest tolerance
+    1e-1 is already at e_pos 2.7e-4 and costs 179 µs against cvode's 297 µs: SPEC 3's cost to
+    reach error <= 0.01 is that run's, so the study writes a multirate win at 1.66x and the
+    dominance columns (the winner at a run more accurate than the band)."""
     d = {"tau_m": 5e-4, "separation": 139.0, "metric": "e_pos", "error_target": target, "verdict": verdict,
-         "equal_accuracy_verdict": equal_accuracy, "factor": factor, "factor_ci95_low": lo, "factor_ci95_high": hi,
-         "best_single": "cvode", "best_single_partition": "none", "best_single_cost": 297.0,
-         "best_single_parameter": 1e-2, "best_multirate": "mr-euler-forward/m=2/exponential",
-         "best_multirate_partition": "rotors", "best_multirate_cost": 826.0, "best_multirate_parameter": 0.02,
-         "best_single_basis": "interpolated", "best_multirate_basis": "interpolated",
+         "equal_accuracy_verdict": equal_accuracy or verdict, "factor": factor, "factor_ci95_low": lo,
+         "factor_ci95_high": hi, "best_single": "cvode", "best_single_partition": "none", "best_single_cost": 297.0,
+         "best_single_parameter": 1e-2, "best_multirate": mr,
+         "best_multirate_partition": "rotors", "best_multirate_cost": mr_cost, "best_multirate_parameter": 0.1,
+         "best_single_basis": "interpolated", "best_multirate_basis": "run",
          "dominates": kind, "dominant": "mri-adaptive/dirk", "dominant_partition": "rotors",
          "dominant_parameter_name": "rtol", "dominant_parameter": 0.1, "dominant_error": 2.7e-4,
          "dominant_cost": 179.0, "dominant_cost_ci95_low": 177.0, "dominant_cost_ci95_high": 186.0,
@@ -191,64 +193,64 @@ def dominated(verdict, d_factor, d_lo, d_hi, kind="multirate", factor=0.36, lo=0
 
 
 class DominanceTest(unittest.TestCase):
-    """A line not reached at the band because even its loosest setting is more accurate, and
-    cheaper there than the other kind at the band: said, never a win with a factor at the band."""
+    """A line that reaches the band at a run already more accurate than it, cheaper than the
+    other kind's cost to reach the band (SPEC 3's revised rule): a win with its factor, and
+    said that it dominates; never a loss or a not-reached."""
 
-    VERDICT = "multirate not reached (more accurate and cheaper at its loosest)"
-    TEXT = ("mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos 0.00027 at 179 µs [177, 186], "
-            "1.66× [1.58, 2.4] below the best single-rate cvode at the band; not reached there (more accurate), so "
-            "no factor at equal accuracy")
+    TEXT = ("mri-adaptive/dirk on rotors reaches the band at a run more accurate than it (rtol = 0.1: e_pos 0.00027 "
+            "at 179 µs [177, 186]), 1.66× [1.58, 2.4] cheaper than the best single-rate cvode's cost to reach it")
 
-    def test_the_verdict_and_the_target_say_more_accurate_and_cheaper_not_a_win(self):
-        r = dominated(self.VERDICT, 1.66, 1.58, 2.4)
-        self.assertEqual(r["verdict"], self.VERDICT)
-        self.assertEqual(r["equal_accuracy_verdict"], "single-rate")  # judged again from the factor
+    def test_a_dominating_line_wins_with_its_factor(self):
+        r = dominated("multirate", 1.66, 1.58, 2.4)
+        self.assertEqual(r["verdict"], "multirate")
+        self.assertEqual(r["equal_accuracy_verdict"], "multirate")  # judged again from the factor
+        self.assertEqual(r["dominant_kind"], "multirate")
         self.assertEqual(crossover.dominant_text(r), self.TEXT)
-        st, text = crossover.target_status(r, 1.0)
-        self.assertEqual(st, crossover.DOMINATES)
-        self.assertEqual(text, "more accurate and cheaper, not at equal accuracy: " + self.TEXT)
-        # A 1.5× lead asked: 1.66× is enough; 1.3× would miss it by 1.15×.
-        self.assertEqual(crossover.target_status(r, 1.5)[0], crossover.DOMINATES)
-        st, text = crossover.target_status(dominated(self.VERDICT, 1.3, 1.2, 1.4), 1.5)
-        self.assertEqual(st, crossover.MISSED)
-        self.assertTrue(text.startswith("missed by 1.15×: mri-adaptive/dirk on rotors at its loosest"), text)
-        # The reasons no longer call cvode the right tool there.
+        self.assertEqual(crossover.target_status(r, 1.0), (crossover.MET, "met: multirate wins by 1.66× [1.58, 2.4]"))
+        # A 2x lead asked: 1.66x misses it, as any win would.
+        self.assertEqual(crossover.target_status(r, 2.0)[0], crossover.MISSED)
         self.assertFalse(any("right tool" in x for x in crossover.reasons(r, crossover.Evidence())))
-        # The headline counts no win, and says what dominates.
+        # The headline counts the win, and says that it is at a more accurate run.
         s = crossover.headline([r])
-        self.assertIn("Multirate does not pay here", s)
-        self.assertIn(" Not at equal accuracy, and not counted above: at tau_m = 0.0005 s (separation 139), error "
-                      "0.01, " + self.TEXT + ".", s)
+        self.assertNotIn("Multirate does not pay here", s)
+        self.assertIn(" Won at a run already more accurate than the band (counted above): at tau_m = 0.0005 s "
+                      "(separation 139), error 0.01, " + self.TEXT + ".", s)
         key, words, factor = crossover.use_text(r)
-        self.assertEqual(words, "use mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1: more accurate "
-                                "than the band and cheaper than cvode at it, not reached, so not at equal accuracy; "
-                                "cvode / it")
+        self.assertEqual(words, "use mri-adaptive/dirk on rotors (wins over cvode, single / multirate")
         self.assertEqual(factor, "1.66× [1.58, 2.4]")
 
     def test_inside_the_tie_or_without_the_columns_nothing_dominates(self):
-        # The study's columns are judged again: a factor interval reaching below 1.1 is a tie.
-        r = dominated(self.VERDICT, 1.2, 1.05, 1.4)
-        self.assertEqual(r["verdict"], "single-rate")
+        # The study's factor is judged again: an interval reaching below 1.1 is a tie, and a
+        # tie has no dominating line.
+        r = dominated("multirate", 1.2, 1.05, 1.4, factor=1.2, lo=1.05, hi=1.4)
+        self.assertEqual(r["verdict"], "tie")
         self.assertEqual(r["dominant_kind"], "")
-        self.assertEqual(crossover.target_status(r, 1.0)[0], crossover.MISSED)
         self.assertEqual(crossover.dominance_sentence([r]), "")
         # Older results (no dominance columns): the verdict at equal accuracy alone.
         old = band(5e-4, 1e-2, "single-rate", 0.36, 0.07, 0.2)
         self.assertEqual((old["verdict"], old["dominant_kind"]), ("single-rate", ""))
+        # Results of the old rule (a line more accurate at its loosest was "not reached"):
+        # the verdict at equal accuracy they wrote, and no dominance claimed.
+        prior = dominated("multirate not reached (more accurate and cheaper at its loosest)", 1.66, 1.58, 2.4,
+                          factor=0.36, lo=0.07, hi=0.54, equal_accuracy="single-rate",
+                          mr="mr-euler-forward/m=2/exponential", mr_cost=826.0)
+        self.assertEqual((prior["verdict"], prior["dominant_kind"]), ("single-rate", ""))
 
-    def test_a_multirate_win_at_equal_accuracy_stays_a_win(self):
-        r = dominated("multirate", 2.0, 1.8, 2.2, factor=1.5, lo=1.3, hi=1.7, equal_accuracy="multirate")
+    def test_a_multirate_win_at_an_interpolated_cost_does_not_dominate(self):
+        r = dominated("multirate", 1.5, 1.3, 1.7, kind="", factor=1.5, lo=1.3, hi=1.7)
         self.assertEqual(r["verdict"], "multirate")
         self.assertEqual(crossover.target_status(r, 1.0), (crossover.MET, "met: multirate wins by 1.5× [1.3, 1.7]"))
         self.assertEqual(crossover.dominance_sentence([r]), "")
 
-    def test_a_single_rate_line_that_dominates_misses_the_target(self):
-        r = dominated("single-rate " + equal.DOMINATES, 3.0, 2.5, 3.5, kind="single-rate", factor=1.5, lo=1.3,
-                      hi=1.7, equal_accuracy="multirate")
-        self.assertEqual(r["verdict"], "single-rate " + equal.DOMINATES)
+    def test_a_single_rate_line_that_dominates_is_a_single_rate_win(self):
+        r = dominated("single-rate", 1.5, 1.3, 1.7, kind="single-rate", factor=1 / 1.5, lo=1 / 1.7, hi=1 / 1.3,
+                      mr="mr-euler-forward/m=2/exponential", mr_cost=445.5)
+        self.assertEqual(r["verdict"], "single-rate")
+        self.assertEqual(r["dominant_kind"], "single-rate")
         st, text = crossover.target_status(r, 1.0)
         self.assertEqual(st, crossover.MISSED)
-        self.assertIn("below the best multirate mr-euler-forward/m=2/exponential on rotors at the band", text)
+        self.assertIn("cheaper than the best multirate mr-euler-forward/m=2/exponential on rotors's cost to reach it",
+                      crossover.dominant_text(r))
 
 
 class VehicleTest(unittest.TestCase):
@@ -338,23 +340,30 @@ class CrossoverSectionTest(unittest.TestCase):
         for r in rows[1:]:
             d = dict(zip(rows[0], r))
             if d["tau_m"] == "0.0005" and d["metric"] == "e_pos" and d["error_target"] == "0.0001":
-                d["verdict"] = "multirate " + equal.DOMINATES
-                body.append(r + ["single-rate", "multirate", "mri-adaptive/dirk",
+                # The multirate side reaches 1e-4 at its loosest run (e_pos 2.7e-5, 2000 µs),
+                # 2.5x cheaper than rk4's cost to reach it: the study's win, dominating.
+                r = list(r)
+                r[rows[0].index("verdict")] = "multirate"
+                r[rows[0].index("best_multirate")] = "mri-adaptive/dirk"
+                r[rows[0].index("best_multirate_cost")] = "2000"
+                r[rows[0].index("best_multirate_basis")] = "run"
+                r[rows[0].index("best_multirate_partition")] = "rotors"
+                self.assertEqual(float(r[rows[0].index("best_single_cost")]), 5000.0)
+                r[rows[0].index("factor")] = "2.5"  # 5000 / 2000, without an interval in these files
+                body.append(r + ["multirate", "multirate", "mri-adaptive/dirk",
                                  "rotors", "0.1", "2.7e-05", "2000", "1900", "2100", "2.5", "2.3", "2.7",
                                  "mri-adaptive/dirk on rotors (rtol = 0.1, e_pos 2.7e-05, cost 2000)", "rtol"])
-                body[-1][rows[0].index("verdict")] = d["verdict"]
             else:
                 body.append(r + ["", "", "", "", "nan", "nan", "nan", "nan", "nan", "nan", "nan", "nan", "", ""])
         write_csv(path, head, body)
         self.assertEqual(Results(self.results).table("crossover", "bands.csv").damaged, [])
         sec = self.section()
-        # e_pos, wall time: not a win (the headline counts none at 1e-4), but said.
-        self.assertIn("In e_pos and time_us: Multirate pays: it beats the best single-rate method by more than a tie "
-                      "at error 0.01 from separation 5 (tau_m = 0.002 s) on, by 2× there and up to 2×. Elsewhere it "
-                      "ties or loses. Not at equal accuracy, and not counted above: at tau_m = 0.0005 s (separation "
-                      "20), error 0.0001, mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos "
-                      "2.7e-05 at 2000 µs [1900, 2100], 2.5× [2.3, 2.7] below the best single-rate rk4 at the band; "
-                      "not reached there (more accurate), so no factor at equal accuracy.", sec)
+        # e_pos, wall time: a win at 1e-4 with its factor, said to be at a more accurate run.
+        self.assertIn("Won at a run already more accurate than the band (counted above): at tau_m = 0.0005 s "
+                      "(separation 20), error 0.0001, mri-adaptive/dirk on rotors reaches the band at a run more "
+                      "accurate than it (rtol = 0.1: e_pos 2.7e-05 at 2000 µs [1900, 2100]), 2.5× [2.3, 2.7] "
+                      "cheaper than the best single-rate rk4&#x27;s cost to reach it.", sec)
+        self.assertIn("at error 0.0001 from separation 20 (tau_m = 0.0005 s) on, by 2.5× there", sec)  # a win
 
     def test_without_a_win_the_headline_says_so(self):
         write_crossover(self.results, win_from=0.0)

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""SPEC 3's rule as the report applies it (quadmr_report.equal): costs at equal accuracy on
-both sides, never a swept point as a bound, factor intervals, and the tie rule."""
+"""SPEC 3's rule as the report applies it (quadmr_report.equal): the cost to reach error <= E
+on both sides (the lower envelope, a cheaper adequate run's own cost), "not reached" only
+when no run is that accurate, factor intervals, and the tie rule."""
 
 import math
 import unittest
@@ -29,22 +30,61 @@ class CostAtTest(unittest.TestCase):
         self.assertEqual(c.between, (0.02, 0.005))
         self.assertFalse(c.has_interval)
 
-    def test_a_sweep_more_accurate_than_the_target_is_not_reached_not_bounded(self):
-        # Every point is far below 1e-1: its coarsest run (the cheapest) is NOT the cost at 1e-1.
-        pts = power_line((0.01, 0.005), 4)
+    def test_a_sweep_more_accurate_than_the_target_reaches_it_at_its_cheapest_run(self):
+        # Every point is far below 1e-1: its coarsest run (the cheapest, cost 100) is its cost
+        # to reach error <= 1e-1 (SPEC 3), with that run's own interval and setting.
+        pts = power_line((0.01, 0.005), 4, spread=0.1)
         self.assertLess(max(p["err"] for p in pts), 1e-1)
-        self.assertIsNone(equal.cost_at(pts, 1e-1))
-        # Nor on the tight side.
+        c = equal.cost_at(pts, 1e-1)
+        self.assertAlmostEqual(c.value, 100.0, places=9)
+        self.assertAlmostEqual(c.low, 90.0, places=9)
+        self.assertAlmostEqual(c.high, 110.0, places=9)
+        self.assertEqual(c.parameter, 0.01)
+        self.assertAlmostEqual(c.run_err, 1e-7, places=20)
+        self.assertTrue(c.more_accurate_than(1e-1))
+        # Not reached only on the tight side (no run that accurate).
         self.assertIsNone(equal.cost_at(pts, 1e-12))
+
+    def test_a_non_monotone_line_is_reduced_to_its_lower_envelope(self):
+        # (err, cost): B (8e-2, 20) is dominated by A (5e-2, 10), D (2e-3, 120) by C (1e-3, 100).
+        pts = [equal.point(5e-2, 10, parameter=0.2), equal.point(8e-2, 20, parameter=0.1),
+               equal.point(1e-3, 100, parameter=0.05), equal.point(2e-3, 120, parameter=0.04),
+               equal.point(1e-4, 400, parameter=0.02)]
+        self.assertEqual([p["cost"] for p in equal.envelope(pts)], [10, 100, 400])
+        w = math.log(1e-2 / 5e-2) / math.log(1e-3 / 5e-2)
+        c = equal.cost_at(pts, 1e-2)
+        self.assertAlmostEqual(c.value, 10 * 10 ** w, places=9)  # 25.8, not the (B, C) pair's 43
+        self.assertEqual(c.between, (0.2, 0.05))
+        self.assertFalse(math.isfinite(c.run_err))
+        # A run more accurate and cheaper than a looser one: its own cost (30), not 40.5.
+        cheaper = equal.cost_at([equal.point(5e-2, 50, parameter=0.2), equal.point(1e-3, 30, parameter=0.1)], 1e-2)
+        self.assertEqual(cheaper.value, 30)
+        self.assertEqual(cheaper.parameter, 0.1)
+        # The C++ rule's numbers (tests/equal_accuracy_test.cc) and the same at 1.5e-3.
+        w2 = math.log(1.5e-3 / 5e-2) / math.log(1e-3 / 5e-2)
+        self.assertAlmostEqual(equal.cost_at(pts, 1.5e-3).value, 10 * 10 ** w2, places=9)
+
+    def test_a_dominating_run_wins_with_its_factor(self):
+        run = equal.cost_at([equal.point(1e-4, 50, 45, 55, parameter=0.1)], 1e-2)
+        other = equal.Cost(200, 190, 210)
+        f, lo, hi = equal.dominance(run, other, 1e-2)
+        self.assertAlmostEqual(f, 4.0)
+        self.assertAlmostEqual(lo, 190 / 55)
+        self.assertIsNone(equal.dominance(run, equal.Cost(58, 55, 60), 1e-2))  # a tie: no dominance
+        self.assertIsNone(equal.dominance(run, other, 1e-4))  # not more accurate than 1e-4 (equal)
+        interp = equal.cost_at(power_line((0.05, 0.02, 0.005), 2), 1e-3)
+        self.assertIsNone(equal.dominance(interp, other, 1e-3))  # interpolated: at E, not beyond
 
     def test_the_interval_is_interpolated_with_the_same_weight(self):
         c = equal.cost_at(power_line((0.05, 0.02, 0.005), 2, spread=0.1), 1e-3)
         self.assertAlmostEqual(c.low, 90.0, places=9)
         self.assertAlmostEqual(c.high, 110.0, places=9)
 
-    def test_a_point_exactly_at_the_target_needs_a_looser_neighbour(self):
-        pts = power_line((0.01, 0.005), 2)  # errors 1e-3 and 2.5e-4
-        self.assertIsNone(equal.cost_at(pts, 1e-3))  # nothing above 1e-3
+    def test_a_point_exactly_at_the_target_is_its_own_cost(self):
+        pts = power_line((0.01, 0.005), 2)  # errors 1e-3 and 2.5e-4: nothing above 1e-3
+        c = equal.cost_at(pts, 1e-3)
+        self.assertAlmostEqual(c.value, 100.0, places=9)
+        self.assertFalse(c.more_accurate_than(1e-3 * (1 - 1e-12)))
         pts = power_line((0.02, 0.01, 0.005), 2)
         self.assertAlmostEqual(equal.cost_at(pts, 1e-3).value, 100.0, places=9)
 

@@ -96,16 +96,23 @@ struct Csv {
   }
 };
 
-// Plain CSV without quoted commas (what the project writes for numbers).
+// CSV as CsvWriter writes it: a cell holding a comma or a quote is quoted, its quotes
+// doubled (output/csv.cc); no cell holds a newline.
 inline Csv ReadCsv(const std::string& path) {
   Csv csv;
   std::ifstream in(path);
   std::string line;
   auto split = [](const std::string& s) {
-    std::vector<std::string> cells;
-    std::stringstream ss(s);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    if (!s.empty() && s.back() == ',') cells.emplace_back();
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const char c = s[i];
+      if (quoted && c == '"' && i + 1 < s.size() && s[i + 1] == '"') cells.back() += '"', ++i;
+      else if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) cells.emplace_back();
+      else cells.back() += c;
+    }
+    if (s.empty()) cells.clear();
     return cells;
   };
   if (std::getline(in, line)) csv.header = split(line);

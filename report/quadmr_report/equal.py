@@ -3,10 +3,14 @@
 an accuracy comes from `verdict()` here.
 
 - A *line* is one method with fixed settings on one partition, swept over one parameter
-  (h, H or rtol).  Its cost at an error E is interpolated log-log between two of its own
-  ok points whose errors bracket E (one above E, one at or below), consecutive in the
-  sweep.  A line that does not bracket E is "not reached" at E: a swept point more
-  accurate than E is never its cost at E (it would be a bound, not a cost).
+  (h, H or rtol).  Its cost at an error E is its cost to reach error <= E, the same on
+  both sides (SPEC 3): its ok points are reduced to their lower envelope (a point is
+  dropped when another is at least as accurate and no dearer, one of them strictly);
+  sorted by cost the envelope's errors decrease; the first envelope point with error <= E
+  is its cost when it is the cheapest of the envelope (a point more accurate than E: the
+  line reaches E there), else the cost is interpolated log-log between it and the
+  envelope point before it (error above E).  A line is "not reached" at E only when none
+  of its points has error <= E.
 - A timed point's cost is the median of its repetitions with a 95 % interval when the
   results carry one (`time_us_ci95_low/high`, issue 22's columns); older results have the
   minimum or the median alone, and such a cost is marked as lacking an interval.
@@ -14,12 +18,8 @@ an accuracy comes from `verdict()` here.
   interval [low(dearer) / high(cheaper), high(dearer) / low(cheaper)].
 - A verdict names a winner only when the whole interval lies beyond 1.1; without an
   interval, when the factor lies beyond 1.2 (SPEC 3's 20 % band).  Otherwise "tie".
-- "Not reached" has two kinds: even the line's loosest point is more accurate than E (its
-  sweep, extended to its loose limit, does not get as inaccurate as E), or it never gets as
-  accurate as E.  In the first kind that point is still no cost at E, but when it is
-  cheaper than the other side's cost at E by the same rule the line *dominates* there:
-  more accurate and cheaper at once, said as DOMINATES with the ratio of the two measured
-  costs (at two different errors, so no saving at equal accuracy).
+- A line whose cost at E is a point more accurate than E (Cost.run_err < E) and that
+  wins there *dominates*: more accurate and cheaper at once, a win with its factor.
 """
 
 import math
@@ -31,17 +31,21 @@ from .common import to_float
 WIN_BEYOND = 1.1          # the factor interval's low end must exceed this
 WIN_BEYOND_NO_CI = 1.2    # without an interval, the factor itself must exceed this
 NOT_REACHED = "not reached"
-DOMINATES = "not reached (more accurate and cheaper at its loosest)"
-MORE_ACCURATE = "more accurate at its loosest"  # the study's not_reached_kind
 
 
 class Cost:
     """A line's cost at one error: value (median), its interval (None without one), the
-    interpolated parameter and the two swept parameters it lies between."""
+    interpolated parameter and the two swept parameters it lies between; run_err is the
+    error of the point whose own cost it is (nan when interpolated)."""
 
-    def __init__(self, value, low=None, high=None, parameter=math.nan, between=(math.nan, math.nan)):
+    def __init__(self, value, low=None, high=None, parameter=math.nan, between=(math.nan, math.nan),
+                 run_err=math.nan):
         self.value, self.low, self.high = value, low, high
-        self.parameter, self.between = parameter, between
+        self.parameter, self.between, self.run_err = parameter, between, run_err
+
+    def more_accurate_than(self, target):
+        """True when this cost is a point's own and that point is more accurate than target."""
+        return math.isfinite(self.run_err) and self.run_err < target
 
     @property
     def has_interval(self):
@@ -65,54 +69,58 @@ def _lerp_log(a, b, w):
     return math.exp((1 - w) * math.log(a) + w * math.log(b))
 
 
-def cost_at(points, target):
-    """The line's Cost at error `target`, or None when its sweep does not bracket it.
+def envelope(points):
+    """The lower envelope of a line's usable points, by increasing cost (errors then
+    decrease strictly): a point is dropped when another is at least as accurate and no
+    dearer, one of them strictly (equal costs: the more accurate, then the larger order)."""
+    pts = sorted((p for p in points if _usable(p)), key=lambda p: (p["cost"], p["err"], -p["order"]))
+    out = []
+    for p in pts:
+        if not out or p["err"] < out[-1]["err"]:
+            out.append(p)
+    return out
 
-    Neighbours in sweep order whose errors bracket the target (one above, one at or below)
-    are interpolated log-log; where the curve is not monotone and several pairs bracket it,
-    the cheapest interpolation is the line's cost (the cheapest way this line reaches E)."""
-    pts = sorted((p for p in points if _usable(p)), key=lambda p: p["order"])
+
+def cost_at(points, target):
+    """The line's Cost to reach error <= `target` (SPEC 3, the module's rule), or None when
+    no usable point is that accurate."""
     if not (math.isfinite(target) and target > 0):
         return None
-    best = None
-    for a, b in zip(pts, pts[1:]):
-        hi, lo = (a, b) if a["err"] > b["err"] else (b, a)
-        if not (hi["err"] > target >= lo["err"]):
-            continue
-        w = (math.log(target) - math.log(hi["err"])) / (math.log(lo["err"]) - math.log(hi["err"]))
-        value = _lerp_log(hi["cost"], lo["cost"], w)
-        low = high = None
-        if all(p.get(k) is not None and to_float(p.get(k)) > 0 for p in (hi, lo) for k in ("low", "high")):
-            low, high = _lerp_log(hi["low"], lo["low"], w), _lerp_log(hi["high"], lo["high"], w)
-        par = (_lerp_log(hi["parameter"], lo["parameter"], w)
-               if hi["parameter"] > 0 and lo["parameter"] > 0 else math.nan)
-        c = Cost(value, low, high, par, (hi["parameter"], lo["parameter"]))
-        if best is None or c.value < best.value:
-            best = c
-    return best
-
-
-def loosest_more_accurate(points, target):
-    """The line's loosest usable point (largest parameter) when every usable point is more
-    accurate than `target` (not reached there, the first kind), else None."""
-    pts = [p for p in points if _usable(p)]
-    if not pts or not (math.isfinite(target) and target > 0) or not all(p["err"] < target for p in pts):
+    env = envelope(points)
+    i = next((k for k, p in enumerate(env) if p["err"] <= target), None)
+    if i is None:
         return None
-    return max(pts, key=lambda p: p["order"])
+    lo = env[i]
+    if i == 0 or lo["err"] == target:
+        return point_cost(lo)
+    hi = env[i - 1]
+    w = (math.log(target) - math.log(hi["err"])) / (math.log(lo["err"]) - math.log(hi["err"]))
+    value = _lerp_log(hi["cost"], lo["cost"], w)
+    low = high = None
+    if all(p.get(k) is not None and to_float(p.get(k)) > 0 for p in (hi, lo) for k in ("low", "high")):
+        low, high = _lerp_log(hi["low"], lo["low"], w), _lerp_log(hi["high"], lo["high"], w)
+    par = (_lerp_log(hi["parameter"], lo["parameter"], w)
+           if hi["parameter"] > 0 and lo["parameter"] > 0 else math.nan)
+    return Cost(value, low, high, par, (hi["parameter"], lo["parameter"]))
 
 
 def point_cost(p):
-    """A swept point's own cost (never a cost at another error)."""
-    return Cost(p["cost"], p.get("low"), p.get("high"), p["parameter"], (p["parameter"], p["parameter"]))
+    """A swept point's own cost (with its own interval), its error as run_err."""
+    low, high = p.get("low"), p.get("high")
+    if not (low is not None and high is not None and to_float(low) > 0 and to_float(high) > 0):
+        low = high = None
+    return Cost(p["cost"], low, high, p["parameter"], (p["parameter"], p["parameter"]), run_err=p["err"])
 
 
-def dominance(loosest, other):
-    """(factor, low, high) = other's cost at E / the loosest point's cost (a Cost each), when
-    that point dominates by SPEC 3's rule (whole interval beyond 1.1, or the factor beyond
-    1.2 without one); None otherwise."""
-    if loosest is None or other is None or not (loosest.value > 0 and math.isfinite(other.value)):
+def dominance(cost, other, target):
+    """(factor, low, high) = other's cost at E / `cost` (a Cost each), when `cost` is a
+    point's own, more accurate than E, and wins by SPEC 3's rule (whole interval beyond
+    1.1, or the factor beyond 1.2 without one): it dominates.  None otherwise."""
+    if cost is None or other is None or not cost.more_accurate_than(target):
         return None
-    f, lo, hi = factor(loosest, other)
+    if not (cost.value > 0 and math.isfinite(other.value)):
+        return None
+    f, lo, hi = factor(cost, other)
     return (f, lo, hi) if verdict(f, lo, hi) == "winner" else None
 
 

@@ -28,9 +28,9 @@ CSV_COLUMNS = ["model", "context", "class", "metric", "error_target", "cost_meas
                "runner_up", "runner_up_partition", "runner_up_cost", "factor", "factor_ci95_low",
                "factor_ci95_high", "interval", "verdict", "multirate", "multirate_pays", "multirate_best",
                "multirate_factor", "multirate_factor_ci95_low", "multirate_factor_ci95_high", "not_reached", "note",
-               # Appended: a line not reached at E because even its loosest run is more accurate,
-               # whose cost is below the recommended line's cost at E by SPEC 3's rule (not ranked:
-               # that run is never its cost at E); the factor = recommended cost / its cost.
+               # Appended: the recommended line when it reaches E at a run already more accurate than
+               # E (SPEC 3: that run's cost is its cost to reach error <= E) and wins there: it
+               # dominates; the factor = the runner-up's cost at E / that run's cost.
                "dominant", "dominant_partition", "dominant_settings", "dominant_error", "dominant_cost",
                "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
                "dominance_factor_ci95_low", "dominance_factor_ci95_high"]
@@ -58,11 +58,13 @@ def label(key):
 
 
 def settings(key, cost, pname):
-    """'h ≈ 0.0123 s' from the interpolated parameter (the equal-accuracy setting)."""
+    """'h ≈ 0.0123 s' from the interpolated parameter (the equal-accuracy setting), or
+    'h = 0.1 s' when the cost is a run's own (the setting that was run)."""
     unit = " s" if pname in ("h", "H") else ""
     if not math.isfinite(cost.parameter):
         return ""
-    return "%s ≈ %s%s" % (pname or "parameter", fmt(cost.parameter, 3), unit)
+    return "%s %s %s%s" % (pname or "parameter", "=" if math.isfinite(cost.run_err) else "≈",
+                           fmt(cost.parameter, 3), unit)
 
 
 def cost_text(c):
@@ -87,38 +89,31 @@ class Context:
         return equal.decade_targets(errs)
 
 
-def dominant(ctx, keys, target, other):
-    """Of the lines `keys` (not reached at target), the one whose loosest run is more accurate
-    than target and cheaper than the Cost `other` by SPEC 3's rule, the cheapest such:
-    (key, run, (factor, low, high)) or None."""
-    best = None
-    for k in keys:
-        p = equal.loosest_more_accurate(ctx.lines[k], target)
-        d = equal.dominance(equal.point_cost(p), other) if p is not None else None
-        if d and (best is None or p["cost"] < best[1]["cost"]):
-            best = (k, p, d)
-    return best
+def dominant(key, cost, target, other):
+    """The line `key` when its Cost at target is a run more accurate than target that wins
+    over the Cost `other` by SPEC 3's rule: (key, cost, (factor, low, high)), else None."""
+    d = equal.dominance(cost, other, target)
+    return (key, cost, d) if d else None
 
 
 def dominant_fields(ctx, dom):
-    k, p, (f, lo, hi) = dom
+    k, c, (f, lo, hi) = dom
     pname = ctx.pnames.get(k, "")
     return dict(dominant=k[0], dominant_partition=k[1],
-                dominant_settings=("%s = %s%s" % (pname or "parameter", fmt(p["parameter"], 3),
+                dominant_settings=("%s = %s%s" % (pname or "parameter", fmt(c.parameter, 3),
                                                   " s" if pname in ("h", "H") else "")),
-                dominant_error=p["err"], dominant_cost=p["cost"], dominant_cost_ci95_low=p.get("low"),
-                dominant_cost_ci95_high=p.get("high"), dominance_factor=f, dominance_factor_ci95_low=lo,
+                dominant_error=c.run_err, dominant_cost=c.value, dominant_cost_ci95_low=c.low,
+                dominant_cost_ci95_high=c.high, dominance_factor=f, dominance_factor_ci95_low=lo,
                 dominance_factor_ci95_high=hi)
 
 
 def dominant_words(r):
-    """'mri-adaptive/dirk on rotors at its loosest run (rtol = 0.1) is more accurate (error 0.00027) and 1.66×
-    [1.58, 2.4] cheaper, but not reached at this error (so not ranked)'."""
-    return ("%s at its loosest run (%s) is more accurate (error %s) and %s cheaper, but not reached at this "
-            "error (so not ranked)" % (label((r["dominant"], r.get("dominant_partition", ""))),
-                                       r.get("dominant_settings", ""), fmt(r.get("dominant_error"), 3),
-                                       short_factor(r.get("dominance_factor"), r.get("dominance_factor_ci95_low"),
-                                                    r.get("dominance_factor_ci95_high"))))
+    """'it reaches this error at a run more accurate than it (rtol = 0.1: error 0.00027), more accurate and
+    1.66× [1.58, 2.4] cheaper than the runner-up'."""
+    return ("it reaches this error at a run more accurate than it (%s: error %s), more accurate and %s cheaper "
+            "than the runner-up" % (r.get("dominant_settings", ""), fmt(r.get("dominant_error"), 3),
+                                    short_factor(r.get("dominance_factor"), r.get("dominance_factor_ci95_low"),
+                                                 r.get("dominance_factor_ci95_high"))))
 
 
 def band_row(ctx, target):
@@ -133,7 +128,8 @@ def band_row(ctx, target):
         return row
     key, c = cmp["best"]
     row.update(method=key[0], partition=key[1], settings=settings(key, c, ctx.pnames.get(key, "")),
-               parameter_name=ctx.pnames.get(key, ""), parameter=c.parameter, basis="interpolated",
+               parameter_name=ctx.pnames.get(key, ""), parameter=c.parameter,
+               basis="run" if math.isfinite(c.run_err) else "interpolated",
                cost=c.value, cost_ci95_low=c.low, cost_ci95_high=c.high, multirate=int(ctx.multirate(key)),
                verdict="winner" if cmp["verdict"] == "alone" else cmp["verdict"],
                interval="yes" if cmp["low"] is not None else "no",
@@ -142,30 +138,18 @@ def band_row(ctx, target):
         rk, rc = cmp["runner"]
         row.update(runner_up=rk[0], runner_up_partition=rk[1], runner_up_cost=rc.value, factor=cmp["factor"],
                    factor_ci95_low=cmp["low"], factor_ci95_high=cmp["high"])
-    dom = dominant(ctx, missed, target, c)
-    if dom is not None:
-        row.update(dominant_fields(ctx, dom))
-    row.update(pays(ctx, reached, missed, target))
+        dom = dominant(key, c, target, rc)
+        if dom is not None:
+            row.update(dominant_fields(ctx, dom))
+    row.update(pays(ctx, reached))
     return row
 
 
-def pays(ctx, reached, missed=(), target=math.nan):
+def pays(ctx, reached):
     """Whether multirate pays at this accuracy: the best multirate line against the best
-    single-rate one, by the same rule; unless multirate wins so, a multirate line not reached
-    there whose loosest run is more accurate and cheaper than the best single-rate line is
-    said ("dominates: ..."), not ranked."""
-    out = pays_at_equal_accuracy(ctx, reached)
-    sr = [kc for kc in reached if not ctx.multirate(kc[0])]
-    if sr and not out["multirate_pays"].startswith("yes"):
-        dom = dominant(ctx, [k for k in missed if ctx.multirate(k)], target, sr[0][1])
-        if dom is not None:
-            k, p, (f, lo, hi) = dom
-            r = dominant_fields(ctx, dom)
-            out["multirate_pays"] = ("dominates: %s at its loosest run (%s) is more accurate (error %s) and %s cheaper "
-                                     "than %s at this error, but not reached there (no factor at equal accuracy)" % (
-                                         label(k), r["dominant_settings"], fmt(p["err"], 3),
-                                         short_factor(f, lo, hi), label(sr[0][0])))
-    return out
+    single-rate one, by the same rule (a line reaching E at a run more accurate than E is
+    ranked by that run's cost, SPEC 3, so a dominating line wins with its factor)."""
+    return pays_at_equal_accuracy(ctx, reached)
 
 
 def pays_at_equal_accuracy(ctx, reached):
@@ -177,7 +161,7 @@ def pays_at_equal_accuracy(ctx, reached):
     if not mr:
         return dict(multirate_pays="no: no multirate method reaches it")
     if not sr:
-        return dict(multirate_pays="only multirate: no single-rate sweep brackets it", multirate_best=label(mr[0][0]))
+        return dict(multirate_pays="only multirate: no single-rate run is that accurate", multirate_best=label(mr[0][0]))
     (mk, mc), (sk, sc) = mr[0], sr[0]
     if mc.value <= sc.value:
         f, lo, hi = equal.factor(mc, sc)

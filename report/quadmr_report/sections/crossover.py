@@ -59,25 +59,18 @@ def equal_accuracy_verdict(d, written):
 
 
 def judge_dominance(d, study):
-    """A line not reached at the band because even its loosest setting is more accurate,
-    cheaper there than the other kind's cost at the band by SPEC 3's rule (the study's
-    `dominates` columns, re-checked here): `dominant_kind` names its kind, and unless that
-    kind already wins at equal accuracy the verdict says "<kind> not reached (more accurate
-    and cheaper at its loosest)", never a win with a factor at the band."""
+    """The band's winner when it reaches the band at a run more accurate than the band (SPEC
+    3: the cost to reach error <= E is that run's own cost when no cheaper way to E exists;
+    the study's `dominates` columns, re-checked here): more accurate and cheaper than the
+    other kind's cost at the band, so it dominates.  It is a win with its factor like any
+    other (the verdict stays the one at equal accuracy); `dominant_kind` names its kind."""
     d["dominant_kind"] = ""
     kind = d.get("dominates", "")
-    f = to_float(d.get("dominance_factor"))
-    lo, hi = to_float(d.get("dominance_factor_ci95_low")), to_float(d.get("dominance_factor_ci95_high"))
-    interval = math.isfinite(lo) and math.isfinite(hi)
-    if kind not in ("multirate", "single-rate") or not math.isfinite(f) or not d.get("dominant"):
+    if kind not in ("multirate", "single-rate") or not d.get("dominant") or d["verdict"] != kind:
         return d
-    if equal.verdict(f, lo if interval else None) != "winner":
-        return d  # inside the tie: no dominance
+    if not (to_float(d.get("dominant_error")) < to_float(d.get("error_target"))):
+        return d
     d["dominant_kind"] = kind
-    if study.startswith("not reached (both"):
-        d["verdict"] = study
-    elif d["verdict"] != kind:
-        d["verdict"] = "%s %s" % (kind, equal.DOMINATES)
     return d
 
 
@@ -88,9 +81,8 @@ def dominates(r, kind=None):
 
 
 def dominant_text(r):
-    """'mri-adaptive/dirk on rotors at its loosest setting (rtol = 0.1): e_pos 0.00027 at 179 µs
-    [170, 190], 2.03× [1.5, 2.5] below the best single-rate cvode/BDF at the band; not reached
-    there (more accurate), so no factor at equal accuracy'."""
+    """'mri-adaptive/dirk on rotors reaches the band at a run more accurate than it (rtol = 0.1: e_pos 0.00027
+    at 179 µs [170, 190]), 2.03× [1.5, 2.5] cheaper than the best single-rate cvode/BDF's cost to reach it'."""
     kind = r.get("dominant_kind", "")
     other = r.get("best_single", "") if kind == "multirate" else who(r.get("best_multirate", ""),
                                                                         r.get("best_multirate_partition"))
@@ -100,8 +92,8 @@ def dominant_text(r):
     if math.isfinite(clo) and math.isfinite(chi) and clo != chi:
         cost += " [%s, %s]" % (fmt(clo, 3), fmt(chi, 3))
     name = r.get("dominant_parameter_name") or "parameter"
-    return ("%s at its loosest setting (%s = %s): %s %s at %s, %s below the best %s %s at the band; not reached "
-            "there (more accurate), so no factor at equal accuracy" % (
+    return ("%s reaches the band at a run more accurate than it (%s = %s: %s %s at %s), %s cheaper than the best "
+            "%s %s's cost to reach it" % (
                 who(r.get("dominant", ""), r.get("dominant_partition")), name, fmt(to_float(r.get("dominant_parameter")), 3),
                 r.get("metric", "error"), fmt(to_float(r.get("dominant_error")), 3), cost,
                 equal.factor_text(to_float(r.get("dominance_factor")), lo if math.isfinite(lo) else None,
@@ -128,20 +120,19 @@ def band_rows(tbl, metric, measure):
 def headline(rows):
     """One sentence from the bands of one metric and measure: from which separation on
     and at which accuracies multirate wins and by how much, or that it does not; then the
-    bands where a multirate line is not reached only because even its loosest setting is
-    more accurate, and is cheaper there than the best single-rate cost at the band."""
+    bands where multirate wins at a run already more accurate than the band (it dominates)."""
     if not rows:
         return "The crossover study has no bands to judge."
     return headline_at_equal_accuracy(rows) + dominance_sentence(rows)
 
 
 def dominance_sentence(rows):
-    """' Not at equal accuracy: at tau_m = 0.5 ms, error 0.01, mri-adaptive/dirk on rotors ...' or ''."""
-    dom = [r for r in rows if dominates(r, "multirate") and r.get("equal_accuracy_verdict") != "multirate"]
+    """' Won at a run more accurate than the band: at tau_m = 0.5 ms, error 0.01, mri-adaptive/dirk ...' or ''."""
+    dom = [r for r in rows if dominates(r, "multirate")]
     if not dom:
         return ""
     dom.sort(key=lambda r: (-r["tau_m"], -r["error_target"]))
-    return (" Not at equal accuracy, and not counted above: %s." % "; ".join(
+    return (" Won at a run already more accurate than the band (counted above): %s." % "; ".join(
         "at tau_m = %s s (separation %s), error %s, %s" % (fmt(r["tau_m"], 3), fmt(r["separation"], 3),
                                                            fmt(r["error_target"], 1), dominant_text(r))
         for r in dom))
@@ -205,9 +196,6 @@ IMPLICIT_ADAPTIVE = ("cvode", "arkode-imex")
 # the rotor lag (c = 2 for Euler, 2.79 for RK4, as in the failure table).
 EXPLICIT_BOUND = {"euler": 2.0, "rk4": 2.7853}
 MET, TIE, MISSED, UNMEASURED = "met", "undecided (a tie)", "missed", "not measured"
-# A multirate line not reached at the band (even its loosest setting is more accurate) that
-# costs less there than the best single-rate method at the band, by the lead asked.
-DOMINATES = "more accurate and cheaper at its loosest (not at equal accuracy)"
 
 
 def same_tau(a, b):
@@ -293,9 +281,8 @@ def reasons(r, ev):
     s = ev.nearest(tau, single, r.get("best_single_partition", "none"), r.get("best_single_parameter")) if single else None
     m = ev.nearest(tau, mr, r.get("best_multirate_partition", "none"), r.get("best_multirate_parameter")) if mr else None
     base = single.split("/")[0]
-    # by the medians (or multirate does not reach the band), unless a multirate line not
-    # reached there is more accurate and cheaper at its loosest setting
-    cheaper_single = not (r["factor"] >= 1) and not dominates(r, "multirate")
+    # by the medians (or multirate does not reach the band)
+    cheaper_single = not (r["factor"] >= 1)
     if base in IMPLICIT_ADAPTIVE and cheaper_single:
         out.append("an adaptive single-rate implicit method (%s) is the right tool here" % single)
     h = to_float(r.get("best_single_parameter"))
@@ -352,14 +339,6 @@ def target_status(r, lead, swept=False):
         return UNMEASURED, "not measured: no method reaches the band"
     if r.get("swept"):
         return UNMEASURED, "not measured: the band is not at equal accuracy (older results)"
-    if dominates(r, "multirate") and v != "multirate":
-        d = to_float(r.get("dominance_factor"))
-        if d >= lead:
-            return DOMINATES, ("more accurate and cheaper, not at equal accuracy: %s" % dominant_text(r))
-        return MISSED, ("missed by %s×: %s, by less than the %s× asked" % (fmt(lead / d, 3), dominant_text(r),
-                                                                           fmt(lead)))
-    if dominates(r, "single-rate"):
-        return MISSED, "missed: %s" % dominant_text(r)
     if not math.isfinite(f):
         if v == "multirate":
             return MET, "met: only a multirate method reaches the band"
@@ -456,16 +435,6 @@ def use_text(r):
     mr = who(r.get("best_multirate", ""), r.get("best_multirate_partition")) if r.get("best_multirate") else ""
     single = r.get("best_single", "")
     v = r["verdict"]
-    if dominates(r) and r.get("dominant_kind") != r.get("equal_accuracy_verdict"):
-        dom = who(r.get("dominant", ""), r.get("dominant_partition"))
-        lo, hi = to_float(r.get("dominance_factor_ci95_low")), to_float(r.get("dominance_factor_ci95_high"))
-        ftext = equal.factor_text(to_float(r.get("dominance_factor")), lo if math.isfinite(lo) else None,
-                                  hi if math.isfinite(hi) else None)
-        other = single if r["dominant_kind"] == "multirate" else mr
-        return (("dominates", dom, other), "use %s at its loosest setting (%s = %s: more accurate than the band and "
-                "cheaper than %s at it, not reached, so not at equal accuracy; %s / it" % (
-                    dom, r.get("dominant_parameter_name") or "parameter", fmt(to_float(r.get("dominant_parameter")), 3),
-                    other, other), ftext)
     if not math.isfinite(r["factor"]):
         alone = mr if v == "multirate" else single
         return (v, alone), "use %s (the only kind reaching it" % alone, ""
@@ -491,7 +460,7 @@ def part_targets(rep, sec, bands):
     items = target_items(rows, ev)
     rep.facts["crossover_targets"] = items
     sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(t) for _, t in items)))
-    counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, DOMINATES, TIE, MISSED, UNMEASURED)}
+    counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, TIE, MISSED, UNMEASURED)}
     sec.add(para("Of %d targets: %s." % (len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)),
                  "finding"))
     vehicles = vehicle_items(rows)
@@ -516,14 +485,13 @@ def speedup_figure(rep, rows, metric, measure):
         x, y = zip(*pts)
         ax.plot(x, y, label="error %s" % fmt(target, 1), **marker_cycle(i))
         drawn += 1
-    # A multirate line more accurate and cheaper at its loosest than the best single-rate
-    # line at the band: the ratio of the two measured costs (not a factor at equal accuracy).
+    # Bands multirate wins at a run already more accurate than the band (it dominates).
     dom = [(r["separation"], to_float(r.get("dominance_factor"))) for r in rows
-           if dominates(r, "multirate") and r["separation"] > 0 and r.get("equal_accuracy_verdict") != "multirate"]
+           if dominates(r, "multirate") and r["separation"] > 0]
     if dom:
         x, y = zip(*dom)
         ax.plot(x, y, ls="none", marker="^", mfc="none", mec="k", ms=8,
-                label="multirate not reached, more accurate and cheaper at its loosest (single / its cost)")
+                label="multirate wins at a run more accurate than the band")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(1 / 1.1, 1.1, color="#bbbbbb", alpha=0.3, label="tie: a win needs the whole interval beyond 1.1")
     ax.set_xscale("log")
@@ -535,9 +503,9 @@ def speedup_figure(rep, rows, metric, measure):
     return rep.figure(fig, "crossover_speedup_%s_%s" % (metric, measure),
                       "Speed-up of the best multirate method over the best single-rate one at equal accuracy "
                       "(%s, cost in %s), one curve per accuracy band: above the grey band multirate wins, "
-                      "below it single-rate wins. Bands that only one kind reaches are not drawn. Open triangles: a multirate "
-                      "line not reached at the band (even its loosest setting is more accurate) that costs less there "
-                      "than the best single-rate line at the band; its ratio is of two costs at two errors." % (
+                      "below it single-rate wins. Bands that only one kind reaches are not drawn. Open triangles: bands "
+                      "multirate wins at a run already more accurate than the band (its cost to reach error <= the "
+                      "band, SPEC 3)." % (
                           metric, measure)), drawn
 
 
@@ -603,14 +571,12 @@ def part_crossover(rep, sec):
              for r in rows if r["verdict"] != equal.NOT_REACHED]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
                         "best multirate (µs)", "factor single / multirate [95 % interval]",
-                        "not reached, more accurate and cheaper at its loosest"], table))
-    ndom = sum(1 for r in rows if dominates(r) and r.get("dominant_kind") != r.get("equal_accuracy_verdict"))
+                        "won at a run more accurate than the band"], table))
+    ndom = sum(1 for r in rows if dominates(r))
     if ndom:
-        sec.add(para("In %d of %d bands a line is not reached because even its loosest setting (tolerance 1e-1, or "
-                     "the largest stable step) is more accurate than the band, and that setting costs less than the "
-                     "best line of the other kind at the band by SPEC 3's rule: the verdict says so. SPEC 3 never "
-                     "uses that setting as the line's cost at the band, so there is no factor at equal accuracy; the "
-                     "ratio shown is of two measured costs at two errors." % (ndom, len(rows)), "note"))
+        sec.add(para("In %d of %d bands the winner reaches the band at a run already more accurate than it (tolerance "
+                     "1e-1, or the largest stable step): by SPEC 3 that run's cost is its cost to reach error <= the "
+                     "band, so it wins with its factor, more accurate and cheaper at once." % (ndom, len(rows)), "note"))
     swept = sum(1 for r in rows if r.get("swept"))
     if swept:
         sec.add(para("%d of %d bands are “not at equal accuracy”: the study priced one side at a swept point more "

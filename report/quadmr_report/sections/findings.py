@@ -261,11 +261,11 @@ def crossover_item(rep):
         s += ("multirate pays in %d of %d reached (tau_m, accuracy) bands, ties in %d and does not pay in %d" % (
             len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
         if only:
-            s += "; in %d only a multirate sweep reaches the band (no single-rate sweep brackets it)" % only
-        dom = sum(1 for _, k in kinds if k == "dominates")
+            s += "; in %d only a multirate sweep reaches the band (no single-rate run is that accurate)" % only
+        dom = sum(1 for r in yes if r.get("dominant") and r.get("dominant") == r.get("method"))
         if dom:
-            s += ("; in %d a multirate method not reached there is more accurate and cheaper at its loosest run "
-                  "(not at equal accuracy)" % dom)
+            s += ("; in %d of these the multirate method reaches the band at a run already more accurate than it "
+                  "(SPEC 3: its cost to reach error <= the band), more accurate and cheaper at once" % dom)
         if yes:
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
