@@ -34,8 +34,10 @@ class FindingsTest(PageCase):
     def test_a_strict_multirate_win_is_recommended_with_its_factor(self):
         text = self.found(0.5, 0.3)
         self.assertIn("Which integrator, at which accuracy", text)
-        # rk4's and mr-euler's errors are 2 h^2, from 0.02 down: 1e-1 is reached by no sweep.
-        self.assertIn("error ≤ 0.1: no method&#x27;s sweep reaches it in both metrics.", text)
+        # Every run of rk4 and mr-euler is already at error <= 1e-1: SPEC 3's cost to reach it is
+        # each line's loosest run (the setting as run, "="), and mr-euler wins there by the same 2x.
+        self.assertIn("error ≤ 0.1: use mr-euler-forward/m=2 on rates (parameter = 0.1), cheaper than the best other "
+                      "family, rk4, by 2× (no interval).", text)
         self.assertIn("error from 0.01 to 0.0001: use mr-euler-forward/m=2 on rates (parameter ≈ 0.0707), cheaper than "
                       "the best other family, rk4, by 2× (no interval).", text)
         self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 0.1 %) in 0 and is beaten in 0", text)
@@ -44,7 +46,8 @@ class FindingsTest(PageCase):
 
     def test_a_tie_is_said_as_a_tie(self):
         text = self.found(0.9, 0.0)
-        self.assertIn("error from 0.01 to 0.0001: mr-euler-forward/m=2 on rates and rk4 tie (1.11× (no interval)); "
+        # from 0.1 on: each line reaches 1e-1 at its loosest run (SPEC 3's revised rule)
+        self.assertIn("error from 0.1 to 0.0001: mr-euler-forward/m=2 on rates and rk4 tie (1.11× (no interval)); "
                       "either will do.", text)
         self.assertNotIn("use mr-euler", text)
         self.assertIn("Largest hmax, case by case: paper: a tie at m = 1, 2 and 4", text)
@@ -53,7 +56,8 @@ class FindingsTest(PageCase):
 
     def test_the_cheapest_partition_changes_with_the_data(self):
         text = self.found(0.5, 0.3)
-        self.assertIn("Cheapest multirate partition at equal accuracy (any strategy and m): e_pos = 1e-2: rates", text)
+        self.assertIn("Cheapest multirate partition at equal accuracy (any strategy and m): e_pos = 1e-1: rates "
+                      "(mr-euler-forward/m=2, 50 µs); e_pos = 1e-2: rates", text)
 
 
 if __name__ == "__main__":
