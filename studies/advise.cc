@@ -164,8 +164,8 @@ std::vector<size_t> Deciding(const std::vector<SweepMeasurement>& points, bool e
   return {};
 }
 
-// Round-robin over the lines: each takes its next tighter value until it brackets the
-// target, runs out of values, or its next point would pass the deadline.
+// Round-robin over the lines: each takes its next tighter value until it reaches the
+// target (a point with error <= it), runs out of values, or its next point would pass the deadline.
 void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::MatrixXd& exact,
            const SweepRunSettings& record, bool e_pos, double target, Clock::time_point start,
            double deadline_s, Progress& progress) {
@@ -446,7 +446,7 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   }
   a.timed_runs = rounds;
   if (!cases.empty() && rounds > 0) {
-    progress.Stage(kName, fmt::format("timing {} bracketing points: {} interleaved rounds",
+    progress.Stage(kName, fmt::format("timing {} deciding points: {} interleaved rounds",
                                       cases.size(), rounds));
     const std::vector<TimingStats> t =
         TimeSweepPoints(*problem, {output_dt, rounds, warmup, position}, cases, to_time);
@@ -521,9 +521,10 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   meta["multirate_within_tie"] = a.multirate_within_tie;
   meta["answer"] = a.answer;
   meta["rule"] =
-      "SPEC 3: cost at the target interpolated log-log between a line's two bracketing points "
-      "(median of interleaved runs, distribution-free 95 % interval of the median); not reached "
-      "otherwise; winner only when the whole factor interval over the runner-up of another "
+      "SPEC 3: the cost to reach error <= the target, on each line's lower envelope: "
+      "interpolated log-log between the two runs that bracket the target, or the cheapest run's "
+      "own cost when it is already as accurate (median of interleaved runs, distribution-free "
+      "95 % interval of the median); not reached only when no run is that accurate; winner only when the whole factor interval over the runner-up of another "
       "family lies above 1.1";
   return a;
 }

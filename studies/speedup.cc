@@ -6,8 +6,9 @@
 // SPEC 3 asks for the saving at equal accuracy beside the paper's equal-step figure:
 // in the same study run, rk4 and euler are swept over their step (rk4_h, euler_h; each
 // point timed with the same runs and warm-up) and the multirate run's error is located
-// on each work-precision curve by log-log interpolation between the two swept steps
-// that bracket it (runs/equal_accuracy.h), never extrapolated.  Errors are against the
+// on each work-precision curve as the cost to reach error <= it (runs/equal_accuracy.h:
+// the lower envelope, interpolated log-log between the two swept steps that bracket it,
+// or a cheaper run's own cost when that run is already as accurate), never extrapolated.  Errors are against the
 // exact reference (CVODE, 1e-12; the paper reference is RK4 at h = 0.001 itself), each
 // run on its own macro mesh (SPEC 3), in both metrics: e_pos and the global state error.
 // Times at equal accuracy are medians (the multirate one of its interleaved runs).

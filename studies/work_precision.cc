@@ -619,8 +619,9 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
       }
   }
   meta["tie_rule"] =
-      "costs at the decade interpolated log-log between two of each line's own points that "
-      "bracket it (a line that does not bracket it is not reached there); time = median of "
+      "costs to reach error <= the decade on each line's lower envelope: interpolated log-log "
+      "between the two runs that bracket it, or the cheapest run's own cost when it is already "
+      "as accurate (not reached only when no run is); time = median of "
       "interleaved repetitions with a distribution-free 95 % interval; factor = runner-up / "
       "cheapest with interval [low / high, high / low]; 'win' only when the whole interval lies "
       "above 1.1 (RHS counts: the factor above 1.2), else 'tie'; the runner-up is of another "

@@ -333,10 +333,11 @@ def part_advice(rep, sec):
         "".join("<th>%s</th>" % esc(h) for h in heads), "".join(body))))
     no_ci = any(r.get("interval") == "no" for r in shown if r.get("runner_up"))
     sec.add(para(Raw(
-        "Cost: wall time at equal accuracy on both sides: each method's median time interpolated "
-        "log-log between two of its own runs that bracket the error, in both e_pos and the global state error "
-        "(the dearer binds); a method whose sweep does not bracket it is not reached there, never bounded by a "
-        "more accurate run. A winner is named only when the whole 95 %% interval of the factor lies beyond "
+        "Cost: wall time at equal accuracy on both sides, the cost to reach error ≤ E: each method's median time "
+        "on the lower envelope of its runs, interpolated log-log between the two runs that bracket the error, or "
+        "the cheapest run's own time when that run is already as accurate (“=” in the settings), in both e_pos "
+        "and the global state error (the dearer binds); a method none of whose runs is that accurate is not "
+        "reached there. A winner is named only when the whole 95 %% interval of the factor lies beyond "
         "1.1%s; otherwise it is a tie. Errors against CVODE at 1e-12. Every band: %s." % (
             "; † marks a factor without an interval (results without repeated timings), which must lie beyond 1.2"
             if no_ci else "", data_link(rep, "advice.csv"))), "note"))

@@ -195,9 +195,9 @@ def precision_sentence(rep, n):
             parts.append("error ≤ %s: %s (%s), the only method reaching it" % (fmt(r["error_target"], 1), who,
                                                                                r.get("settings", "")))
     if not parts:
-        return "At N = %d no accuracy band is reached by a method's own bracketing points." % n
-    return ("At N = %d, the cheapest method at equal accuracy (median time interpolated between each method's own "
-            "points; a winner only beyond the tie rule): %s." % (n, "; ".join(parts)))
+        return "At N = %d no accuracy band is reached by any method's runs." % n
+    return ("At N = %d, the cheapest method at equal accuracy (median time to reach error ≤ the band on each "
+            "method's own runs; a winner only beyond the tie rule): %s." % (n, "; ".join(parts)))
 
 
 def part_scale_precision(rep, sec):

@@ -105,7 +105,7 @@ def equal_accuracy_rows(rep, eq):
 
 def equal_accuracy_sentence(eq, s_eq, metric, mr_time):
     if not math.isfinite(to_float(s_eq)) or eq.get("verdict") == equal.NOT_REACHED:
-        text = ("At equal accuracy (%s = %s) there is no comparison: RK4's sweep does not bracket that error "
+        text = ("At equal accuracy (%s = %s) there is no comparison: no run of RK4's sweep is that accurate "
                 "(not reached)." % (metric, fmt(eq.get("mr_error"), 3)))
     else:
         text = ("At equal accuracy (%s = %s) the multirate run %s (read on RK4's work-precision curve)" % (
