@@ -53,12 +53,16 @@ class DecadeVerdictTest(unittest.TestCase):
         self.assertEqual(v["runner"]["method"], "rk4")
         self.assertEqual(v["verdict"], "win")
 
-    def test_a_method_more_accurate_than_the_decade_is_not_reached_not_its_cheapest_run(self):
-        # rk4's two runs are both far below 1e-2 and cheap: they bound nothing at 1e-2.
+    def test_a_method_more_accurate_than_the_decade_reaches_it_at_its_cheapest_run(self):
+        # SPEC 3's cost to reach error <= E: rk4's two runs are both far below 1e-2, so its
+        # cost there is its cheapest run's (2.5 at e 1e-4), and it beats euler's 100.
         pts = line("rk4", 5.0, lo_err=1e-6, hi_err=1e-4) + line("euler", 100.0)
         v = accuracy.decade_verdict(pts, -2)
-        self.assertEqual(v["win"]["method"], "euler")
-        self.assertEqual(v["verdict"], "alone")
+        self.assertEqual(v["win"]["method"], "rk4")
+        self.assertAlmostEqual(v["win"]["cost"], 2.5)
+        self.assertEqual(v["runner"]["method"], "euler")
+        self.assertEqual(v["verdict"], "win")
+        self.assertAlmostEqual(v["ratio"], 40.0)
 
     def test_a_sweep_that_stops_short_is_named(self):
         # euler is far cheaper but its finest step only reaches 3e-2: it is not compared at 1e-2.

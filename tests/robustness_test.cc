@@ -474,24 +474,35 @@ TEST(RobustnessSignals, AnInheritedSigIgnDoesNotHideTheSignal) {
 // integrator reached the target"): ended by the signal (before main, its default action)
 // or with 128 + the signal, never an answer on stdout, never a meta.json saying ok.
 TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
-  int k = 0;
-  for (const int delay_ms : {0, 5, 10, 20, 40, 80, 160}) {
+  int k = 0, signalled_while_running = 0;
+  const std::vector<int> delays_ms = {0, 5, 10, 20, 40, 80, 160};
+  for (const int delay_ms : delays_ms) {
     const int signal_number = ++k % 2 ? SIGINT : SIGTERM;
     TempDir dir;
-    const pid_t pid = Spawn({"advise", "--model", "linear2", "--error", "1e-3", "--budget", "1",
+    // kpr: about 0.5 s of advise on an idle machine, past the longest delay.
+    const pid_t pid = Spawn({"advise", "--model", "kpr", "--error", "1e-3", "--budget", "1",
                              "--out", dir.path().string()}, dir.file("log"));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-    ASSERT_EQ(kill(pid, signal_number), 0);
     int status = 0;
+    // A run that already ended before the signal (a fast machine) answered legitimately:
+    // not this test's case, but it must have ended well.
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << delay_ms << " ms: " << status;
+      continue;
+    }
+    ASSERT_EQ(kill(pid, signal_number), 0);
+    ++signalled_while_running;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     const bool by_signal = WIFSIGNALED(status) && WTERMSIG(status) == signal_number;
     const bool exited = WIFEXITED(status) && WEXITSTATUS(status) == 128 + signal_number;
     std::ifstream log(dir.file("log"));
     const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     EXPECT_TRUE(by_signal || exited) << delay_ms << " ms: status " << status << "\n" << text;
-    EXPECT_EQ(text.find("linear2 at global"), std::string::npos) << delay_ms << " ms\n" << text;
+    EXPECT_EQ(text.find("kpr at global"), std::string::npos) << delay_ms << " ms\n" << text;
     EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok") << delay_ms << " ms";
   }
+  // Most delays must find advise still running, or the test says nothing.
+  EXPECT_GE(signalled_while_running, 5) << "advise on kpr ended before most signals";
 }
 
 // advise's budget covers its exact reference (issue 37: the swarm's reference ran 31 s

@@ -292,7 +292,13 @@ TEST(SingleRateBaselines, ErrorIsProportionalToToleranceAndCountersAddUp) {
         EXPECT_GT(s.jacobian_evals, 0);
         EXPECT_GE(s.linear_setups, s.jacobian_evals);
       } else {
-        EXPECT_EQ(s.rhs_calls_full, outputs + (c.table.stages - 1) * attempts);
+        // One call per output interval (K_0 at its start), S - 1 per attempt (FSAL),
+        // and ARKODE's first-step estimate (arkHin) once at the start: at most
+        // H0_ITERS = 4 calls, none again at later output times (the step carries over).
+        const std::int64_t first_step_calls =
+            s.rhs_calls_full - (outputs + (c.table.stages - 1) * attempts);
+        EXPECT_GE(first_step_calls, 0);
+        EXPECT_LE(first_step_calls, 4);
         EXPECT_EQ(s.jacobian_evals + s.linear_solves + s.linear_setups, 0);
       }
       EXPECT_LT(err.back(), 100 * tol) << "tol " << tol;

@@ -65,8 +65,9 @@ def lines_of(points):
 
 
 def decade_verdict(points, k):
-    """The verdict at error 10^k by SPEC 3's rule (equal): each method's cost interpolated
-    between two of its own points that bracket 10^k, the cheapest against the cheapest of
+    """The verdict at error 10^k by SPEC 3's rule (equal): each method's cost to reach error
+    <= 10^k on its own lower envelope (interpolated between the two runs that bracket it, or
+    a cheaper run already that accurate), the cheapest against the cheapest of
     another family; the methods of another family that are not reached there and whose
     sweep stops short of it on the tight side while being cheaper are named."""
     target = 10.0 ** k
