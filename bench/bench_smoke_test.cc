@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -156,6 +157,26 @@ TEST_F(BenchSuite, RunsAndWritesGoogleBenchmarkJson) {
   ASSERT_NE(doc_, nullptr) << "bench.json missing or not JSON";
   EXPECT_TRUE(doc_->contains("context"));
   EXPECT_TRUE(doc_->contains("benchmarks"));
+}
+
+// No object of bench.json holds a key twice (the report refuses such a file as damaged:
+// the build's "date" once collided with Google Benchmark's own in "context").
+TEST_F(BenchSuite, NoObjectHoldsAKeyTwice) {
+  std::ifstream in(*dir_ / "bench.json");
+  ASSERT_TRUE(in);
+  std::vector<std::set<std::string>> open_objects;
+  std::vector<std::string> duplicates;
+  json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
+    if (event == json::parse_event_t::object_end && !open_objects.empty()) open_objects.pop_back();
+    if (event == json::parse_event_t::key && !open_objects.empty() &&
+        !open_objects.back().insert(parsed.get<std::string>()).second)
+      duplicates.push_back(parsed.get<std::string>());
+    return true;
+  };
+  const json parsed = json::parse(in, check);
+  EXPECT_TRUE(parsed.contains("context"));
+  EXPECT_TRUE(duplicates.empty()) << "duplicate key: " << duplicates.front();
 }
 
 TEST_F(BenchSuite, ContextNamesTheBuildTheMachineAndTheCalibration) {

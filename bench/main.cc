@@ -50,8 +50,13 @@ std::string ContextValue(const nlohmann::json& v) {
 
 void AddContext() {
   const nlohmann::json info = BuildAndMachineInfo();
-  for (const auto& [key, value] : info.items())
+  for (const auto& [key, value] : info.items()) {
+    // Google Benchmark writes its own "date" (the run's start) into the same context
+    // object: a second one would be a duplicate JSON key, which the report refuses as
+    // damage (and a JSON reader keeps only one of).
+    if (key == "date") continue;
     benchmark::AddCustomContext(key, ContextValue(value));
+  }
   const QuadrotorCase& q = Quadrotor();
   benchmark::AddCustomContext("problem", "quadrotor, scenario step, t in [0, 5], defaults of SPEC 1");
   benchmark::AddCustomContext("rhs_full_ns_calibrated",
