@@ -105,12 +105,15 @@ endif()
 # The layers, bottom first; each folder is one library that links only the layers
 # below it (cmake/QuadmrLayer.cmake), so an include that runs back fails the build:
 #   core -> models, methods -> simulation -> evaluation, output -> studies -> cli
+#   evaluation + output -> comparison (SPEC 3's rule: sweep, equal accuracy, bands) -> studies
+#   evaluation + output -> analysis (linearisation, eigen analysis, amplification) -> studies
 #   core -> parallel (MPI ranks, the split of a study's runs) -> output
 #   simulation + parallel -> control (the control application of SPEC 5) -> studies
 #   simulation + parallel -> distributed (the swarm over MPI ranks; with MPI only) -> cli
 #                                            (bench: evaluation, output)
 include(cmake/QuadmrLayer.cmake)
-set(QUADMR_LAYERS core parallel models methods simulation evaluation output control studies)
+set(QUADMR_LAYERS core parallel models methods simulation evaluation output analysis comparison
+                  control studies)
 if(QUADMR_MPI_TARGET)
   list(APPEND QUADMR_LAYERS distributed)
 endif()

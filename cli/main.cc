@@ -32,7 +32,7 @@
 #include "simulation/registry.h"
 #include "studies/advise.h"
 #include "studies/study.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 #include "studies/commands.h"
 #include "studies/settings_help.h"
 #include "output/result_file.h"

@@ -15,7 +15,7 @@
 #include "output/result_file.h"
 #include "simulation/config.h"
 #include "studies/study.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 

@@ -17,7 +17,7 @@
 // line's two bracketing points are timed, in interleaved rounds (at least 5, up to 15
 // when half the budget's rest allows them; fewer when it does not: the note says so).
 //
-// The answer at equal accuracy (SPEC 3, studies/runs/crossover_bands.h): each line's
+// The answer at equal accuracy (SPEC 3, comparison/crossover_bands.h): each line's
 // cost interpolated log-log between its two bracketing points (median of the runs, with
 // the distribution-free 95 % interval); a line that does not bracket the target is "not
 // reached".  The cheapest line, its factor over the runner-up of another family with
@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "simulation/registry.h"
-#include "studies/runs/crossover_bands.h"
+#include "comparison/crossover_bands.h"
 
 namespace quadmr {
 

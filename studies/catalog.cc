@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 
+#include "analysis/eigen_analysis.h"
 #include "core/errors.h"
 #include "methods/integrator_registry.h"
 #include "output/result_file.h"
@@ -232,6 +233,14 @@ void InterruptStudyInProgress(int signal_number) noexcept {
     // The disk may be full as well: the study stays without meta.json, which no
     // reader takes for "ok".
   }
+}
+
+// Here, not in comparison/ (run_support.h): it reads the studies' StudyContext.
+Partition StudyPartition(const StudyContext& ctx, const std::optional<std::string>& name) {
+  if (name == kSuggestedPartitionName)
+    return SuggestedPartitionFor(ctx.results_dir, ctx.registry, ctx.config, ctx.quick);
+  if (name) return ctx.registry.partition(ctx.config.model, *name);
+  return ResolvePartition(ctx.registry, ctx.config);
 }
 
 }  // namespace quadmr

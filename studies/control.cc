@@ -26,7 +26,7 @@
 #include "control/runner.h"
 #include "control/summary.h"
 #include "studies/control_settings.h"
-#include "studies/runs/run_support.h"
+#include "comparison/run_support.h"
 #include "studies/studies.h"
 
 namespace quadmr {

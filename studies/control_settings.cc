@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "core/errors.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr::control {
 

@@ -1,5 +1,5 @@
 // Study `crossover` (SPEC 4.8, where multirate pays): on `quadrotor-rotors`, for each
-// rotor time constant tau_m, the work-precision sweep of SPEC 4.5 (studies/runs/sweep.h,
+// rotor time constant tau_m, the work-precision sweep of SPEC 4.5 (comparison/sweep.h,
 // the same points, references and errors as the work-precision study) over a list of
 // methods; at each accuracy band the cheapest single-rate and the cheapest multirate
 // method at equal accuracy, the factor between them and SPEC 3's tie rule; the scale
@@ -13,7 +13,7 @@
 // arkode-mri) is one more entry.  Multirate = a multirate integrator on a partition
 // with fast states; everything else is single-rate.
 //
-// Equal accuracy on both sides (SPEC 3, studies/runs/crossover_bands.h): a line's cost
+// Equal accuracy on both sides (SPEC 3, comparison/crossover_bands.h): a line's cost
 // at a band's error target is its cost to reach error <= the target (its lower envelope,
 // interpolated log-log between the two envelope runs that bracket the target, or the
 // cheapest envelope run's own cost when that run is already as accurate); a sweep short
@@ -33,7 +33,7 @@
 // slowest fast decay rate / fastest slow decay rate, its median over the times.
 //
 // Failed points: failures.csv (each with its reason and the step bound it crossed) and
-// failure_groups.csv (counted per reason and bound), studies/runs/crossover_failures.h.
+// failure_groups.csv (counted per reason and bound), comparison/crossover_failures.h.
 //
 // Files: points.csv (tau_m + the columns of work-precision/points.csv), separation.csv,
 // bands.csv (per tau_m, metric, cost measure and band), crossover.csv (per metric, cost
@@ -50,13 +50,14 @@
 #include <map>
 #include <sstream>
 
-#include "studies/analysis/eigen_analysis.h"
-#include "studies/analysis/linearisation.h"
-#include "studies/runs/crossover_bands.h"
-#include "studies/runs/crossover_failures.h"
-#include "studies/runs/run_support.h"
-#include "studies/runs/split.h"
-#include "studies/runs/sweep.h"
+#include "analysis/eigen_analysis.h"
+#include "analysis/linearisation.h"
+#include "comparison/crossover_bands.h"
+#include "comparison/crossover_failures.h"
+#include "comparison/run_support.h"
+#include "comparison/split.h"
+#include "comparison/sweep.h"
+#include "evaluation/references.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -314,7 +315,7 @@ struct Separation {
   }
 };
 
-// Linearised along the exact reference (SPEC 4.1, studies/analysis/linearisation.h:
+// Linearised along the exact reference (SPEC 4.1, analysis/linearisation.h:
 // CVODE at 1e-12, as the eigen study), so Flightmare's tau_m = 1e-4 works too.
 Separation MeasureSeparation(const Registry& registry, const Problem& problem, double tau) {
   Separation sep;
@@ -552,7 +553,7 @@ std::string Headline(const nlohmann::json& crossovers) {
 }
 
 // failures.csv: every failed point with its reason and the bound it crossed
-// (runs/crossover_failures.h); failure_groups.csv: the points counted per (reason,
+// (comparison/crossover_failures.h); failure_groups.csv: the points counted per (reason,
 // bound), with the tau_m values and the range of step / bound.  Returns the groups.
 nlohmann::json WriteFailures(const std::filesystem::path& dir, const std::vector<TauResult>& results,
                              const std::vector<MethodSpec>& methods) {

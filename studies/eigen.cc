@@ -10,7 +10,7 @@
 // for a model with additive splits, splits.csv (per time and split: the norms and
 // fastest rates of J_S = df/dy - dfF/dy and J_F = dfF/dy, their ratio and the
 // normalised commutator ||J_S J_F - J_F J_S|| / (||J_S|| ||J_F||),
-// studies/analysis/split_coupling.h) and meta "splits" (their means).
+// analysis/split_coupling.h) and meta "splits" (their means).
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -20,9 +20,9 @@
 #include <limits>
 #include <numeric>
 
-#include "studies/analysis/eigen_analysis.h"
-#include "studies/analysis/linearisation.h"
-#include "studies/analysis/split_coupling.h"
+#include "analysis/eigen_analysis.h"
+#include "analysis/linearisation.h"
+#include "analysis/split_coupling.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -194,7 +194,7 @@ void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
 }
 
 // splits.csv: for each additive split of the model (core/additive_split.h), how it
-// divides the Jacobian along the trajectory (studies/analysis/split_coupling.h).
+// divides the Jacobian along the trajectory (analysis/split_coupling.h).
 void WriteSplits(const std::filesystem::path& dir, const Problem& problem,
                  const std::vector<LinearisationPoint>& points, nlohmann::json& meta) {
   const std::vector<std::string> splits = problem.additive_split_names();

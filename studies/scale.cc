@@ -29,7 +29,7 @@
 #include "core/errors.h"
 #include "methods/sundials/linear_solver.h"
 #include "models/swarm.h"
-#include "studies/runs/split.h"
+#include "comparison/split.h"
 #include "studies/scale_precision.h"
 #include "studies/studies.h"
 

@@ -10,10 +10,10 @@
 #include "output/csv.h"
 #include "simulation/config.h"
 #include "simulation/limits.h"
-#include "studies/runs/crossover_bands.h"
-#include "studies/runs/sweep.h"
+#include "comparison/crossover_bands.h"
+#include "comparison/sweep.h"
 #include "studies/studies.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 

@@ -10,7 +10,7 @@
 // precision.csv.  A sweep short of 1e-1 on its loose side is extended (SPEC 3).
 // precision_bands.csv: at each decade 1e-1 .. 1e-8, every line's cost at equal accuracy
 // (its cost to reach error <= the decade, SPEC 3, else "not reached"), ranked, with the
-// factor's interval and the verdict (studies/runs/crossover_bands.h).
+// factor's interval and the verdict (comparison/crossover_bands.h).
 
 #include "studies/study.h"
 

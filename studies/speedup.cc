@@ -6,7 +6,7 @@
 // SPEC 3 asks for the saving at equal accuracy beside the paper's equal-step figure:
 // in the same study run, rk4 and euler are swept over their step (rk4_h, euler_h; each
 // point timed with the same runs and warm-up) and the multirate run's error is located
-// on each work-precision curve as the cost to reach error <= it (runs/equal_accuracy.h:
+// on each work-precision curve as the cost to reach error <= it (comparison/equal_accuracy.h:
 // the lower envelope, interpolated log-log between the two swept steps that bracket it,
 // or a cheaper run's own cost when that run is already as accurate), never extrapolated.  Errors are against the
 // exact reference (CVODE, 1e-12; the paper reference is RK4 at h = 0.001 itself), each
@@ -30,7 +30,7 @@
 // saving_percent_median,saving_percent_equal_accuracy,saving_percent_equal_accuracy_global,
 // saving_percent_vs_euler_equal_accuracy,saving_percent_vs_euler_equal_accuracy_global,
 // e_pos_exact,global_error_exact,rk4_h_interpolated,rk4_h_interpolated_global,note`: the
-// whole comparison on seeded scenario variants (runs/scenario_variants.h: initial
+// whole comparison on seeded scenario variants (comparison/scenario_variants.h: initial
 // position +- 0.5 m and yaw +- 0.3 rad, reference position +- 1 m and yaw +- 0.5 rad,
 // uniform; seeds robustness_seeds), NaN where summary.json has null (note says why).
 //
@@ -43,10 +43,12 @@
 #include <limits>
 #include <numeric>
 
-#include "studies/runs/equal_accuracy.h"
-#include "studies/runs/run_support.h"
-#include "studies/runs/scenario_variants.h"
-#include "studies/runs/split.h"
+#include "comparison/equal_accuracy.h"
+#include "comparison/run_support.h"
+#include "comparison/scenario_variants.h"
+#include "comparison/split.h"
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -396,7 +398,7 @@ void RunRobustness(StudyContext& ctx, const SpeedupSettings& st) {
       {"seeds", st.robustness_seeds},
       {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "
                   "x_r, y_r, z_r += U(-1, 1) m, psi_r += U(-0.5, 0.5) rad around the scenario's; "
-                  "mt19937_64(seed), top 53 bits per draw (runs/scenario_variants.h)"},
+                  "mt19937_64(seed), top 53 bits per draw (comparison/scenario_variants.h)"},
       {"rows", "per seed the whole comparison of summary.json (same runs, sweeps, rules)"}};
 }
 

@@ -22,10 +22,10 @@
 #include <map>
 
 #include "core/errors.h"
-#include "studies/analysis/amplification.h"
-#include "studies/analysis/eigen_analysis.h"
-#include "studies/analysis/linearisation.h"
-#include "studies/runs/split.h"
+#include "analysis/amplification.h"
+#include "analysis/eigen_analysis.h"
+#include "analysis/linearisation.h"
+#include "comparison/split.h"
 #include "studies/studies.h"
 
 namespace quadmr {

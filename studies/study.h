@@ -5,12 +5,13 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "simulation/config.h"
 #include "simulation/registry.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 
@@ -61,6 +62,12 @@ void CheckStudyInputs(const Registry& registry, const Config& config,
 // (bad input found only while running) is rethrown after meta.json records it.
 bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& config,
               const std::filesystem::path& results_dir, bool quick, Progress& progress);
+
+// The settings' `partition` key when given (a registered name), else the config's
+// partition.
+// `suggested` is the eigen study's, read from the results folder (computed here when
+// the eigen study did not run there).
+Partition StudyPartition(const StudyContext& ctx, const std::optional<std::string>& name);
 
 // For the signal path: writes meta.json of the study in progress (if any) with
 // "status": "interrupted" and the signal, and holds every later meta.json back (the

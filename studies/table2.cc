@@ -24,7 +24,7 @@
 // `case_failed`), robustness.csv `seed,x0,y0,z0,psi0,x_r,y_r,z_r,psi_r,set,strategy,
 // chosen_H,met_threshold,H,m,e_pos_paper,e_pos_exact,time_us_median,time_us_min,runs,
 // status,t_final`: the rule (both sets) and its four cases on seeded scenario variants
-// (runs/scenario_variants.h: initial position +- 0.5 m and yaw +- 0.3 rad, reference
+// (comparison/scenario_variants.h: initial position +- 0.5 m and yaw +- 0.3 rad, reference
 // position +- 1 m and yaw +- 0.5 rad, uniform; seeds robustness_seeds; x0 ... psi_r the
 // variant's values).  `strategy` is the paper's short name (interp, forward, backward); the
 // integrator is mr-euler-<strategy>.
@@ -43,9 +43,9 @@
 #include <fmt/format.h>
 #include <limits>
 
-#include "studies/runs/scenario_variants.h"
-#include "studies/runs/split.h"
-#include "studies/runs/table2_rule.h"
+#include "comparison/scenario_variants.h"
+#include "comparison/split.h"
+#include "comparison/table2_rule.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -335,7 +335,7 @@ void RunRobustness(StudyContext& ctx, const Table2Settings& t) {
       {"seeds", t.robustness_seeds},
       {"variant", "initial x, y, z += U(-0.5, 0.5) m, psi += U(-0.3, 0.3) rad; constant reference "
                   "x_r, y_r, z_r += U(-1, 1) m, psi_r += U(-0.5, 0.5) rad around the scenario's; "
-                  "mt19937_64(seed), top 53 bits per draw (runs/scenario_variants.h)"},
+                  "mt19937_64(seed), top 53 bits per draw (comparison/scenario_variants.h)"},
       {"rows", "per seed, set and strategy: the rule's H (chosen_H, met_threshold) and its four "
                "cases with e_pos and the median and minimum time of the same runs as table2.csv"}};
 }

@@ -51,7 +51,7 @@
 // The `error` column holds the row's metric.
 // kpr_orders.csv (the built-in models only, not a user's) `method,h,error,observed_order`
 // then m, status, published_error,
-// published_file: convergence on kpr against its analytic solution (runs/kpr_orders.h;
+// published_file: convergence on kpr against its analytic solution (comparison/kpr_orders.h;
 // error = ark_kpr_mri.c's RMS total error; h = the slow step of a multirate method,
 // fast step h / m) for euler, rk4, mr-euler-<strategy>/m=kpr_m and arkode-mri/<coupling>/
 // <inner table> (MIS_KW3/rk3, MRI_GARK_ERK33a/rk3, MRI_GARK_ERK45a/rk4 and /rk3), with
@@ -64,20 +64,21 @@
 #include <limits>
 #include <set>
 
-#include "studies/analysis/eigen_analysis.h"
-#include "studies/runs/kpr_orders.h"
-#include "studies/runs/crossover_bands.h"
-#include "studies/runs/pareto.h"
-#include "studies/runs/run_support.h"
-#include "studies/runs/split.h"
-#include "studies/runs/sweep.h"
+#include "analysis/eigen_analysis.h"
+#include "comparison/kpr_orders.h"
+#include "comparison/crossover_bands.h"
+#include "comparison/pareto.h"
+#include "comparison/run_support.h"
+#include "comparison/split.h"
+#include "comparison/sweep.h"
+#include "evaluation/references.h"
 #include "studies/studies.h"
 
 namespace quadmr {
 
 namespace {
 
-// One curve of the plot and one of its points (studies/runs/sweep.h, shared with the
+// One curve of the plot and one of its points (comparison/sweep.h, shared with the
 // crossover study).
 using Line = SweepLine;
 using Point = SweepMeasurement;
@@ -160,7 +161,7 @@ std::vector<std::string> DefaultScenarios(const Registry& registry, const Config
   return out;
 }
 
-// kpr's orders (runs/kpr_orders.h) check the integrators against ark_kpr_mri.c's
+// kpr's orders (comparison/kpr_orders.h) check the integrators against ark_kpr_mri.c's
 // published errors: run on kpr itself and on the other built-in models (the main job's
 // work-precision, which runs on the quadrotor, has always carried them), never on a
 // model a user registered, about which they say nothing (issue 36).

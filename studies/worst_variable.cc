@@ -25,7 +25,8 @@
 #include <fmt/format.h>
 #include <fstream>
 
-#include "studies/runs/table2_rule.h"
+#include "comparison/table2_rule.h"
+#include "evaluation/metrics.h"
 #include "studies/studies.h"
 
 namespace quadmr {

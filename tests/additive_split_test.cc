@@ -22,7 +22,7 @@
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
-#include "studies/analysis/split_coupling.h"
+#include "analysis/split_coupling.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -470,7 +470,7 @@ TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
   }
 }
 
-// The eigen study's split coupling (studies/analysis/split_coupling.h) on the linear
+// The eigen study's split coupling (analysis/split_coupling.h) on the linear
 // two-way coupling, where it is known in closed form: J_F = [0 c 0; -c 0 0; 1 0 0]
 // (eigenvalues +-c i, 0: rate c = 100; ||J_F||_2 = sqrt(c^2 + 1)), J_S = [0 0 1;
 // 0 0 0; 0 0 -1] (rate 1, ||J_S||_2 = sqrt 2), scale ratio c; the commutator

@@ -1,4 +1,4 @@
-// The crossover study's failed points explained (SPEC 4.8, studies/runs/
+// The crossover study's failed points explained (SPEC 4.8, comparison/
 // crossover_failures.h): the reason class and the step bound of each kind of method,
 // and a small study run whose explicit fast substeps cross 2 tau_m: failures.csv names
 // that bound with its value for every failed point, failure_groups.csv counts them,
@@ -10,7 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "studies/runs/crossover_failures.h"
+#include "comparison/crossover_failures.h"
 #include "study_run.h"
 
 namespace quadmr {

@@ -8,7 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "studies/runs/crossover_bands.h"
+#include "comparison/crossover_bands.h"
 #include "studies/studies.h"
 #include "study_run.h"
 

@@ -15,8 +15,8 @@
 
 #include "core/errors.h"
 #include "simulation/indexed_names.h"
-#include "studies/analysis/eigen_analysis.h"
-#include "studies/analysis/linearisation.h"
+#include "analysis/eigen_analysis.h"
+#include "analysis/linearisation.h"
 #include "studies/studies.h"
 #include "studies/study.h"
 #include "study_run.h"

@@ -10,9 +10,9 @@
 #include <limits>
 
 #include "evaluation/timing.h"
-#include "studies/runs/crossover_bands.h"
-#include "studies/runs/equal_accuracy.h"
-#include "studies/runs/sweep.h"
+#include "comparison/crossover_bands.h"
+#include "comparison/equal_accuracy.h"
+#include "comparison/sweep.h"
 
 namespace quadmr {
 namespace {

@@ -15,7 +15,7 @@
 #include "simulation/config.h"
 #include "simulation/problem.h"
 #include "simulation/registry.h"
-#include "studies/analysis/linearisation.h"
+#include "analysis/linearisation.h"
 #include "step_reference.h"
 #include "test_util.h"
 

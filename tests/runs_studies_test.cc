@@ -10,16 +10,18 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
 #include "simulation/config.h"
-#include "studies/runs/crossover_bands.h"
-#include "studies/runs/equal_accuracy.h"
-#include "studies/runs/kpr_orders.h"
-#include "studies/runs/pareto.h"
-#include "studies/runs/run_support.h"
-#include "studies/runs/scenario_variants.h"
+#include "comparison/crossover_bands.h"
+#include "comparison/equal_accuracy.h"
+#include "comparison/kpr_orders.h"
+#include "comparison/pareto.h"
+#include "comparison/run_support.h"
+#include "comparison/scenario_variants.h"
 #include "studies/studies.h"
 #include "studies/study.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 #include "study_run.h"
 #include "test_util.h"
 

@@ -12,8 +12,8 @@
 
 #include "core/errors.h"
 #include "parallel/split_runs.h"
-#include "studies/runs/split.h"
-#include "studies/runs/sweep.h"
+#include "comparison/split.h"
+#include "comparison/sweep.h"
 
 namespace quadmr {
 namespace {

@@ -14,8 +14,8 @@
 
 #include "methods/multirate_euler.h"
 #include "core/errors.h"
-#include "studies/analysis/amplification.h"
-#include "studies/analysis/linearisation.h"
+#include "analysis/amplification.h"
+#include "analysis/linearisation.h"
 #include "studies/studies.h"
 #include "studies/study.h"
 #include "onewaycouple.h"

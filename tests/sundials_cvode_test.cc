@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluation/references.h"
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
 #include "methods/sundials/cvode.h"
@@ -14,7 +15,7 @@
 #include "core/errors.h"
 #include "simulation/registry.h"
 #include "models/verification.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 namespace {

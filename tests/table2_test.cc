@@ -11,7 +11,8 @@
 #include <map>
 #include <set>
 
-#include "studies/study_common.h"
+#include "evaluation/metrics.h"
+#include "output/study_common.h"
 #include "test_util.h"
 
 namespace quadmr {

@@ -13,7 +13,7 @@
 
 #include "evaluation/timing.h"
 #include "simulation/problem.h"
-#include "studies/runs/pareto.h"
+#include "comparison/pareto.h"
 
 namespace quadmr {
 

@@ -1,4 +1,4 @@
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "studies/analysis/eigen_analysis.h"
+#include "analysis/eigen_analysis.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -11,8 +11,8 @@
 #include <limits>
 #include <numeric>
 
-#include "studies/analysis/linearisation.h"
-#include "studies/study_common.h"
+#include "analysis/linearisation.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 

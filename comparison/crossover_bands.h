@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "studies/runs/equal_accuracy.h"
-#include "studies/runs/sweep.h"
+#include "comparison/equal_accuracy.h"
+#include "comparison/sweep.h"
 
 namespace quadmr {
 

@@ -1,11 +1,11 @@
-#include "studies/runs/crossover_bands.h"
+#include "comparison/crossover_bands.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 
-#include "studies/runs/pareto.h"
+#include "comparison/pareto.h"
 
 namespace quadmr {
 

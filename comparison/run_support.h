@@ -12,8 +12,9 @@
 
 #include "simulation/problem.h"
 #include "core/errors.h"
-#include "studies/study.h"
-#include "studies/study_common.h"
+#include "evaluation/timing.h"
+#include "output/study_common.h"
+#include "simulation/registry.h"
 
 namespace quadmr {
 
@@ -99,11 +100,5 @@ void RequireCapability(const Registry& registry, const Config& config, const std
                        const std::string& needs, const std::function<bool(const ModelInfo&)>& has);
 // Studies that fly an airframe (control: SPEC 5's vehicle and its mismatches).
 void RequireAirframe(const Registry& registry, const Config& config, const std::string& study);
-
-// The settings' `partition` key when given (a registered name), else the config's
-// partition.
-// `suggested` is the eigen study's, read from the results folder (computed here when
-// the eigen study did not run there).
-Partition StudyPartition(const StudyContext& ctx, const std::optional<std::string>& name);
 
 }  // namespace quadmr

@@ -1,4 +1,4 @@
-#include "studies/runs/table2_rule.h"
+#include "comparison/table2_rule.h"
 
 #include <algorithm>
 #include <cmath>

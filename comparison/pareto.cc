@@ -1,4 +1,4 @@
-#include "studies/runs/pareto.h"
+#include "comparison/pareto.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "studies/analysis/amplification.h"
+#include "analysis/amplification.h"
 
 
 #include <Eigen/Eigenvalues>

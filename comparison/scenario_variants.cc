@@ -1,4 +1,4 @@
-#include "studies/runs/scenario_variants.h"
+#include "comparison/scenario_variants.h"
 
 #include <algorithm>
 #include <random>

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "studies/runs/run_support.h"
+#include "comparison/run_support.h"
 
 namespace quadmr {
 

@@ -1,4 +1,4 @@
-#include "studies/runs/sweep.h"
+#include "comparison/sweep.h"
 
 #include <cmath>
 #include <limits>
@@ -7,9 +7,9 @@
 
 #include <fmt/format.h>
 
-#include "studies/runs/split.h"
-#include "studies/study_common.h"
-#include "studies/runs/run_support.h"
+#include "comparison/split.h"
+#include "output/study_common.h"
+#include "comparison/run_support.h"
 
 namespace quadmr {
 

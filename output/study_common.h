@@ -1,16 +1,14 @@
 #pragma once
 // What the studies share among themselves: progress on stderr, a study's settings
-// table, the partitions a study covers.  The shared evaluation (metrics, references,
-// timing) and output (CSV, provenance) layers are included for every study.
+// table, the partitions a study covers.  The output layer's CSV and provenance are
+// included for every study (the evaluation layer's metrics, references and timing
+// sit beside this layer, not below it: a study includes them itself).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "evaluation/metrics.h"
-#include "evaluation/references.h"
-#include "evaluation/timing.h"
 #include "output/csv.h"
 #include "output/provenance.h"
 #include "simulation/config.h"

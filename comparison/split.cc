@@ -1,4 +1,4 @@
-#include "studies/runs/split.h"
+#include "comparison/split.h"
 
 #include <stdexcept>
 

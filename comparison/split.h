@@ -10,7 +10,7 @@
 
 #include "output/csv.h"
 #include "parallel/split_runs.h"
-#include "studies/study_common.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 

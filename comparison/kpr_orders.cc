@@ -1,4 +1,4 @@
-#include "studies/runs/kpr_orders.h"
+#include "comparison/kpr_orders.h"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "simulation/config.h"
-#include "studies/runs/run_support.h"
-#include "studies/runs/split.h"
+#include "comparison/run_support.h"
+#include "comparison/split.h"
 
 namespace quadmr {
 

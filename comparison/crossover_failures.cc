@@ -1,4 +1,4 @@
-#include "studies/runs/crossover_failures.h"
+#include "comparison/crossover_failures.h"
 
 #include <fmt/format.h>
 

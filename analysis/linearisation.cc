@@ -1,4 +1,4 @@
-#include "studies/analysis/linearisation.h"
+#include "analysis/linearisation.h"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,8 @@
 #include <stdexcept>
 
 #include "core/errors.h"
-#include "studies/study_common.h"
+#include "evaluation/references.h"
+#include "output/study_common.h"
 
 namespace quadmr {
 

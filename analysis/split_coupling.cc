@@ -1,4 +1,4 @@
-#include "studies/analysis/split_coupling.h"
+#include "analysis/split_coupling.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>

@@ -1,4 +1,4 @@
-#include "studies/runs/equal_accuracy.h"
+#include "comparison/equal_accuracy.h"
 
 #include <algorithm>
 #include <cmath>

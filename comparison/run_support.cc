@@ -1,6 +1,4 @@
-#include "studies/runs/run_support.h"
-
-#include "studies/analysis/eigen_analysis.h"
+#include "comparison/run_support.h"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -9,6 +7,8 @@
 #include <stdexcept>
 
 #include "core/errors.h"
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
 
 namespace quadmr {
 
@@ -155,13 +155,6 @@ void RequirePosition(const Registry& registry, const Config& config, const std::
 void RequireAirframe(const Registry& registry, const Config& config, const std::string& study) {
   RequireCapability(registry, config, study, "flies an airframe and needs a model that has one",
                     [](const ModelInfo& m) { return m.uses_airframe; });
-}
-
-Partition StudyPartition(const StudyContext& ctx, const std::optional<std::string>& name) {
-  if (name == kSuggestedPartitionName)
-    return SuggestedPartitionFor(ctx.results_dir, ctx.registry, ctx.config, ctx.quick);
-  if (name) return ctx.registry.partition(ctx.config.model, *name);
-  return ResolvePartition(ctx.registry, ctx.config);
 }
 
 }  // namespace quadmr
