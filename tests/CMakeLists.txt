@@ -61,7 +61,8 @@ set_tests_properties(RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpe
 # Probes built on demand: one lower-layer file with a wrong include (must fail, naming
 # the header) per boundary, and a control with a right include (must build).
 foreach(probe models_include_methods models_include_core methods_include_simulation
-              control_include_studies)
+              control_include_studies comparison_include_studies analysis_include_studies
+              evaluation_include_comparison)
   add_library(layering_${probe} OBJECT EXCLUDE_FROM_ALL layering/${probe}.cc)
   string(REGEX MATCH "^[a-z]+" layer ${probe})
   target_link_libraries(layering_${probe} PRIVATE quadmr_${layer})
@@ -78,12 +79,27 @@ add_test(NAME Layering.ControlIncludingAStudiesHeaderFailsTheBuild
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_control_include_studies)
 set_tests_properties(Layering.ControlIncludingAStudiesHeaderFailsTheBuild PROPERTIES
     PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
+add_test(NAME Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_comparison_include_studies)
+set_tests_properties(Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
+add_test(NAME Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_analysis_include_studies)
+set_tests_properties(Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
+add_test(NAME Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_evaluation_include_comparison)
+set_tests_properties(Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild PROPERTIES
+    PASS_REGULAR_EXPRESSION "comparison/equal_accuracy.h: No such file or directory")
 add_test(NAME Layering.ModelIncludingACoreHeaderBuilds
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_core)
 # The probes share the build tree: run them one at a time.
 set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild
                      Layering.MethodIncludingASimulationHeaderFailsTheBuild
                      Layering.ControlIncludingAStudiesHeaderFailsTheBuild
+                     Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild
+                     Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild
+                     Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild
                      Layering.ModelIncludingACoreHeaderBuilds PROPERTIES
                      RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)
 
