@@ -1,3 +1,6 @@
+// Study `advise` and `quadmr advise` (SPEC 4.10): which integrator is cheapest for one
+// model at a target error, at equal accuracy; writes advice.csv and meta.json (the
+// lines, the sweeps and the verdict: advise.h).
 #include "studies/advise.h"
 
 #include <fmt/format.h>

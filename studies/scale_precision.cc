@@ -1,3 +1,6 @@
+// Study `scale`, part two (scale_precision.h): the swarm's work-precision at one N, how
+// cheaply each integrator reaches each accuracy decade; writes precision.csv and
+// precision_bands.csv.
 #include "studies/scale_precision.h"
 
 #include <fmt/format.h>
