@@ -59,49 +59,36 @@ set_tests_properties(RotorsPeer.QuadmrAgreesWithAnIndependentImplementationOfSpe
 
 # The layering check (cmake/QuadmrLayer.cmake): a library sees only the layers it links.
 # Probes built on demand: one lower-layer file with a wrong include (must fail, naming
-# the header) per boundary, and a control with a right include (must build).
-foreach(probe models_include_methods models_include_core methods_include_simulation
-              control_include_studies comparison_include_studies analysis_include_studies
-              evaluation_include_comparison)
+# the header) per boundary, and a control with a right include (must build).  The probe
+# <layer>_include_<what>.cc builds against quadmr_<layer> alone.
+# quadmr_layering_probe(<test> <probe> [<the header the build must fail on>])
+function(quadmr_layering_probe test probe)
   add_library(layering_${probe} OBJECT EXCLUDE_FROM_ALL layering/${probe}.cc)
   string(REGEX MATCH "^[a-z]+" layer ${probe})
   target_link_libraries(layering_${probe} PRIVATE quadmr_${layer})
-endforeach()
-add_test(NAME Layering.ModelIncludingAMethodHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_methods)
-set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "methods/integrator.h: No such file or directory")
-add_test(NAME Layering.MethodIncludingASimulationHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_methods_include_simulation)
-set_tests_properties(Layering.MethodIncludingASimulationHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "simulation/problem.h: No such file or directory")
-add_test(NAME Layering.ControlIncludingAStudiesHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_control_include_studies)
-set_tests_properties(Layering.ControlIncludingAStudiesHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
-add_test(NAME Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_comparison_include_studies)
-set_tests_properties(Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
-add_test(NAME Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_analysis_include_studies)
-set_tests_properties(Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "studies/study.h: No such file or directory")
-add_test(NAME Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_evaluation_include_comparison)
-set_tests_properties(Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild PROPERTIES
-    PASS_REGULAR_EXPRESSION "comparison/equal_accuracy.h: No such file or directory")
-add_test(NAME Layering.ModelIncludingACoreHeaderBuilds
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_models_include_core)
-# The probes share the build tree: run them one at a time.
-set_tests_properties(Layering.ModelIncludingAMethodHeaderFailsTheBuild
-                     Layering.MethodIncludingASimulationHeaderFailsTheBuild
-                     Layering.ControlIncludingAStudiesHeaderFailsTheBuild
-                     Layering.ComparisonIncludingAStudiesHeaderFailsTheBuild
-                     Layering.AnalysisIncludingAStudiesHeaderFailsTheBuild
-                     Layering.EvaluationIncludingAComparisonHeaderFailsTheBuild
-                     Layering.ModelIncludingACoreHeaderBuilds PROPERTIES
-                     RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)
+  add_test(NAME Layering.${test}
+           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target layering_${probe})
+  if(ARGN)
+    set_tests_properties(Layering.${test} PROPERTIES
+                         PASS_REGULAR_EXPRESSION "${ARGN}: No such file or directory")
+  endif()
+  # The probes share the build tree: run them one at a time.
+  set_tests_properties(Layering.${test} PROPERTIES
+                       RESOURCE_LOCK layering_probes TIMEOUT 300 LABELS layering)
+endfunction()
+quadmr_layering_probe(ModelIncludingAMethodHeaderFailsTheBuild models_include_methods
+                      methods/integrator.h)
+quadmr_layering_probe(MethodIncludingASimulationHeaderFailsTheBuild methods_include_simulation
+                      simulation/problem.h)
+quadmr_layering_probe(ControlIncludingAStudiesHeaderFailsTheBuild control_include_studies
+                      studies/study.h)
+quadmr_layering_probe(ComparisonIncludingAStudiesHeaderFailsTheBuild comparison_include_studies
+                      studies/study.h)
+quadmr_layering_probe(AnalysisIncludingAStudiesHeaderFailsTheBuild analysis_include_studies
+                      studies/study.h)
+quadmr_layering_probe(EvaluationIncludingAComparisonHeaderFailsTheBuild
+                      evaluation_include_comparison comparison/equal_accuracy.h)
+quadmr_layering_probe(ModelIncludingACoreHeaderBuilds models_include_core)
 
 # The page in headless chromium at 1280 px: no broken image, no sideways scroll, no empty
 # section.  Reported as skipped (not passed) when chromium is not installed.
