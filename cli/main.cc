@@ -1,5 +1,5 @@
 // quadmr: the command-line front end (SPEC 6.1).
-//   quadmr list | simulate | study | report | advise      (--help on each)
+//   quadmr list | simulate | study | report | advise | control | check-model  (--help on each)
 
 #include <algorithm>
 #include <CLI/CLI.hpp>
@@ -34,6 +34,10 @@
 #include "studies/study.h"
 #include "studies/study_common.h"
 #include "studies/commands.h"
+#include "studies/control_settings.h"
+#include "control/application.h"
+#include "control/predictor_registry.h"
+#include "control/vehicle_model.h"
 #include "studies/settings_help.h"
 #include "output/result_file.h"
 #include "simulation/limits.h"
@@ -363,6 +367,45 @@ int Advise(const Registry& registry, AdviseOptions options, const std::string& o
   return 0;
 }
 
+// `quadmr control`: one experiment of the control application (control/application.h)
+// written to DIR; exit 1 when a run failed numerically (its row says why).
+int Control(const Registry& registry, const std::string& config_path,
+            const std::vector<std::string>& sets, const std::string& out_dir) {
+  RequireResultsDirectory(out_dir);
+  toml::table table =
+      LoadConfigTable(config_path.empty() ? std::nullopt : std::optional<std::string>(config_path), sets);
+  const control::ControlRunOptions options = control::ParseControlRun(registry, std::move(table));
+  const control::ControlRun run = control::RunControl(options);
+  control::WriteControlRun(run, out_dir);
+  EndRun(0);  // the answer is printed only when no signal came first
+  if (parallel::IsRoot())
+    std::cerr << fmt::format(
+        "quadmr control: predictor {} on model {}: {} runs ({} failed), mean rmse_x {:.6g} m, "
+        "iae_x {:.6g} m s; results in {}\n",
+        control::PredictorLabel(run.setting.options), run.setting.options.vehicle_model,
+        run.runs.size(), run.failed, run.rmse_mean[0], run.iae_mean[0],
+        EchoValue(std::filesystem::absolute(out_dir).string()));
+  return run.failed > 0 ? 1 : 0;
+}
+
+// `quadmr control --help`: its settings, the predictors and the vehicle models.
+std::string ControlHelp(const Registry& registry) {
+  std::string text =
+      "Settings (--set KEY=VALUE or a --config file; a [control] key also at the top level):\n"
+      "  model = NAME      the vehicle model (" + Join(control::VehicleModelNames()) +
+      "; a registered model with SPEC's 12 states first)\n"
+      "  airframe = NAME   the vehicle's and the predictors' airframe (" +
+      Join(registry.airframe_names()) + "); params.KEY overrides a value\n"
+      "  predictor = NAME  (default mr-euler-forward), one of:\n";
+  for (const auto& p : control::PredictorCatalog())
+    text += "    " + p.name + ": " + p.description + "\n";
+  text += "  dt_m = S          Delta t_m of the predictors that extrapolate over it (0.15)\n"
+          "  seeds = N         runs (default 6)\n"
+          "  [control] keys:   " + Join(control::ControlSettingsKeys()) + "\n"
+          "Writes DIR/runs.csv, DIR/error_x.csv, DIR/summary.json.";
+  return text;
+}
+
 // The report generator as a child process with an argument vector: no shell, so no
 // path can run a command (SPEC 6.5).  A signal to quadmr is forwarded to it and quadmr
 // waits for it to end (cli/child_process.h): 130/143, and no page written afterwards.
@@ -425,7 +468,8 @@ void HandleInterruptsInOneThread() {
 bool RunsWork(int argc, char** argv) {
   if (argc < 2) return false;
   const std::string_view command = argv[1];
-  return command == "simulate" || command == "study" || command == "advise";
+  return command == "simulate" || command == "study" || command == "advise" ||
+         command == "control";
 }
 
 }  // namespace
@@ -497,6 +541,17 @@ int RunCommand(int argc, char** argv) {
   advise->add_option("--out", advise_out, "results directory (writes DIR/advise/)")
       ->capture_default_str();
 
+  std::string control_out = "results/control-run";
+  auto* control_cmd = app.add_subcommand(
+      "control", "run one experiment of the control application (a vehicle model, a predictor, "
+                 "seeds) and write DIR/");
+  auto* control_config =
+      control_cmd->add_option("--config", config_path, "TOML configuration file (a regular file)");
+  control_cmd->add_option("--set", sets, "override KEY=VALUE (see the settings below)");
+  control_cmd->add_option("--out", control_out, "results directory (runs.csv, error_x.csv, summary.json)")
+      ->capture_default_str();
+  control_cmd->footer([] { return ControlHelp(Registry::BuiltIn()); });
+
   std::string results_dir = "results", report_out = "report/out";
   auto* report = app.add_subcommand("report", "turn a results directory into an HTML report");
   report->add_option("--results", results_dir, "results directory")->capture_default_str();
@@ -514,7 +569,8 @@ int RunCommand(int argc, char** argv) {
   }
   try {
     // `--config ''` is a mistake, not "no config" (issue 26).
-    if ((sim_config->count() > 0 || study_config->count() > 0) && config_path.empty())
+    if ((sim_config->count() > 0 || study_config->count() > 0 || control_config->count() > 0) &&
+        config_path.empty())
       ReadConfigFile(config_path);  // (InputError: the empty path named)
     Registry registry = Registry::BuiltIn();
     if (app.got_subcommand("list")) return List(registry);
@@ -522,6 +578,7 @@ int RunCommand(int argc, char** argv) {
     if (app.got_subcommand(study))
       return Study(registry, study_name, config_path, sets, study_out, quick);
     if (app.got_subcommand(report)) return Report(results_dir, report_out);
+    if (app.got_subcommand(control_cmd)) return Control(registry, config_path, sets, control_out);
     if (app.got_subcommand(advise)) return Advise(registry, advise_options, advise_out);
     if (app.got_subcommand(check_model)) {  // exit 1 when a check fails
       const ModelCheckReport r = CheckModel(registry, check_model_name);

@@ -13,6 +13,8 @@
 #include "methods/rk4.h"
 #include "control/grid.h"
 #include "control/measured_state.h"
+#include "control/predictor_registry.h"
+#include "control/vehicle_model.h"
 
 namespace quadmr::control {
 
@@ -54,28 +56,6 @@ double TrimmedMean(std::vector<double> v) {
   return sum / static_cast<double>(keep);
 }
 
-std::unique_ptr<Predictor> MakePredictor(const ExperimentOptions& o) {
-  switch (o.predictor) {
-    case PredictorKind::kNone:
-      return std::make_unique<NoModelPredictor>();
-    case PredictorKind::kPaper: {
-      PaperPredictorOptions p = o.paper;
-      p.dt_c = o.dt_c;
-      return std::make_unique<PaperPredictor>(o.nominal_airframe, o.onboard, o.partition, p);
-    }
-    case PredictorKind::kKinematic:
-      return std::make_unique<KinematicPredictor>(o.paper.dt_m, o.dt_c);
-    case PredictorKind::kReplay: {
-      // A measurement is used at most latency + jitter + one control period after its
-      // sample; one more period of margin.
-      const double max_age = o.sensor.latency + o.sensor.jitter + 2.0 * o.dt_c;
-      return std::make_unique<ReplayPredictor>(o.nominal_airframe, o.onboard, o.interface,
-                                               o.partition, o.replay, o.vehicle_h, o.dt_c, max_age);
-    }
-  }
-  throw std::logic_error("unknown predictor kind");
-}
-
 // e = reference - state per axis (x, y, z, psi; yaw wrapped).
 std::array<double, 4> Errors(const ReferencePose& r, const QuadState& y) {
   return {r.x - y[kX], r.y - y[kY], r.z - y[kZ], WrapAngle(r.psi - y[kPsi])};
@@ -106,6 +86,16 @@ void ValidateExperimentOptions(const ExperimentOptions& o, const std::string& pr
     throw InputError(fmt::format(
         "{}alpha_max in (0, 1.5) rad, vxy_max, vz_max, omega_max > 0 required (got {}, {}, {}, {})",
         prefix, k.alpha_max, k.vxy_max, k.vz_max, k.omega_max));
+  const std::vector<std::string>& vehicles = VehicleModelNames();
+  if (std::find(vehicles.begin(), vehicles.end(), o.vehicle_model) == vehicles.end())
+    ThrowUnknownChoice(prefix + "model", o.vehicle_model, vehicles);
+  if (o.vehicle_model == "quadrotor-rotors") {
+    const RotorParams& r = o.vehicle_rotors;
+    if (!(r.l > 0 && r.kT > 0 && r.kQ > 0 && r.w_max > 0 && r.tau_m > 0))
+      throw InputError(fmt::format(
+          "{}vehicle rotors: l, kT, kQ, w_max, tau_m must be > 0 (got {}, {}, {}, {}, {})", prefix,
+          r.l, r.kT, r.kQ, r.w_max, r.tau_m));
+  }
   if (o.partition.dim != kQuadrotorDim)
     throw InputError(fmt::format("{}partition: must be a quadrotor partition", prefix));
   if (o.predictor == PredictorKind::kPaper || o.predictor == PredictorKind::kKinematic) {
@@ -149,15 +139,38 @@ ExperimentOptions ScatteredOptions(const ExperimentOptions& o, std::uint64_t see
 
 namespace {
 
+// The vehicle of each model (control/vehicle_model.h), its initial state from the
+// body's 12 and its state names (for failure descriptions).
+template <class Vehicle>
+Vehicle BuildVehicle(const ExperimentOptions& o);
+template <>
+OnboardVehicle BuildVehicle<OnboardVehicle>(const ExperimentOptions& o) {
+  return OnboardVehicle(o.vehicle_airframe, o.onboard, o.interface);
+}
+template <>
+OnboardRotorsVehicle BuildVehicle<OnboardRotorsVehicle>(const ExperimentOptions& o) {
+  return OnboardRotorsVehicle(o.vehicle_airframe, o.onboard, o.interface, o.vehicle_rotors);
+}
+QuadState InitialState(const OnboardVehicle&, const QuadState& body) { return body; }
+RotorsState InitialState(const OnboardRotorsVehicle& v, const QuadState& body) {
+  return v.Initial(body);
+}
+std::vector<std::string> VehicleStateNames(int dim) {
+  if (dim == kRotorsDim) return {kRotorsStateNames.begin(), kRotorsStateNames.end()};
+  return StateNameList();
+}
+
 // One run, split by event: the vehicle step and error integrals, the control tick, and
-// the predictor's own measures (time, prediction and integration error).
+// the predictor's own measures (time, prediction and integration error).  The errors,
+// the sensor and the predictors see the vehicle's first 12 states (the rigid body).
+template <class Vehicle, int N>
 class Flight {
  public:
   Flight(const ExperimentOptions& o, std::uint64_t seed, bool record_trace)
       : o_(o),
         h_(o.vehicle_h),
-        vehicle_(o.vehicle_airframe, o.onboard, o.interface),
-        rk4_(vehicle_, Partition{"none", kQuadrotorDim, 0}, h_),
+        vehicle_(BuildVehicle<Vehicle>(o)),
+        rk4_(vehicle_, Partition{"none", N, 0}, h_),
         sensor_(o.sensor, h_, o.dt_c, seed),
         measured_(o.derivative, h_),
         predictor_(MakePredictor(o)),
@@ -170,7 +183,7 @@ class Flight {
     y0[kVx] = o.start_velocity[0];
     y0[kVy] = o.start_velocity[1];
     y0[kPsi] = o.mission.psi0;
-    rk4_.Reset(0.0, y0);
+    rk4_.Reset(0.0, InitialState(vehicle_, y0));
     const std::int64_t n_final = std::llround(o.t_final / h_);
     if (record_trace) {
       result_.trace_t.reserve(static_cast<size_t>(n_final / std::llround(o.trace_dt / h_) + 1));
@@ -197,8 +210,8 @@ class Flight {
 
   const ExperimentOptions& o_;
   double h_;
-  OnboardVehicle vehicle_;
-  Rk4<12> rk4_;
+  Vehicle vehicle_;
+  Rk4<N> rk4_;
   PoseSensor sensor_;
   MeasuredState measured_;
   std::unique_ptr<Predictor> predictor_, shadow_;
@@ -210,7 +223,8 @@ class Flight {
   double pred_sq_ = 0, pred_sq_v_ = 0, shadow_sq_ = 0;
 };
 
-ExperimentResult Flight::Run() {
+template <class Vehicle, int N>
+ExperimentResult Flight<Vehicle, N>::Run() {
   const std::int64_t n_final = std::llround(o_.t_final / h_);
   const std::int64_t tick_every = std::llround(o_.dt_c / h_);
   for (std::int64_t n = 0; n <= n_final; ++n) {
@@ -218,7 +232,7 @@ ExperimentResult Flight::Run() {
       Fail();
       break;
     }
-    const QuadState& y = rk4_.y();
+    const QuadState y = rk4_.y().template head<12>();
     Accumulate(n, y);
     if (n == sensor_.next_sample_step()) sensor_.Sample(n, y);
     if (n % tick_every == 0 && n != n_final) Tick(n, y);
@@ -227,14 +241,16 @@ ExperimentResult Flight::Run() {
   return std::move(result_);
 }
 
-void Flight::Fail() {
+template <class Vehicle, int N>
+void Flight<Vehicle, N>::Fail() {
   result_.status = "failed";
-  result_.reason = "vehicle: " + rk4_.status().Describe(StateNameList());
+  result_.reason = "vehicle: " + rk4_.status().Describe(VehicleStateNames(N));
   result_.rmse.fill(std::numeric_limits<double>::quiet_NaN());
   result_.iae.fill(std::numeric_limits<double>::quiet_NaN());
 }
 
-void Flight::Accumulate(std::int64_t n, const QuadState& y) {
+template <class Vehicle, int N>
+void Flight<Vehicle, N>::Accumulate(std::int64_t n, const QuadState& y) {
   const double t = static_cast<double>(n) * h_;
   const std::array<double, 4> e = Errors(o_.mission.At(t), y);
   if (n > 0)
@@ -249,7 +265,8 @@ void Flight::Accumulate(std::int64_t n, const QuadState& y) {
   }
 }
 
-void Flight::Tick(std::int64_t n, const QuadState& y) {
+template <class Vehicle, int N>
+void Flight<Vehicle, N>::Tick(std::int64_t n, const QuadState& y) {
   bool fresh = false;
   PoseMeasurement m;
   while (sensor_.Deliver(n, m)) {
@@ -273,7 +290,8 @@ void Flight::Tick(std::int64_t n, const QuadState& y) {
 
 // The predictor's call is what an onboard computer would pay per tick, so only it is
 // timed; the errors are taken against the true state at the tick.
-void Flight::Predict(std::int64_t n, bool fresh, const QuadState& y) {
+template <class Vehicle, int N>
+void Flight<Vehicle, N>::Predict(std::int64_t n, bool fresh, const QuadState& y) {
   const auto start = std::chrono::steady_clock::now();
   if (fresh)
     predictor_->OnMeasurement(n, measured_);
@@ -293,7 +311,8 @@ void Flight::Predict(std::int64_t n, bool fresh, const QuadState& y) {
   }
 }
 
-void Flight::Finish() {
+template <class Vehicle, int N>
+void Flight<Vehicle, N>::Finish() {
   ExperimentResult& r = result_;
   if (r.status == "ok")
     for (size_t i = 0; i < 4; ++i) {
@@ -329,7 +348,9 @@ void Flight::Finish() {
 ExperimentResult RunExperiment(const ExperimentOptions& options, std::uint64_t seed,
                                bool record_trace) {
   const ExperimentOptions o = ScatteredOptions(options, seed);
-  return Flight(o, seed, record_trace).Run();
+  if (o.vehicle_model == "quadrotor-rotors")
+    return Flight<OnboardRotorsVehicle, kRotorsDim>(o, seed, record_trace).Run();
+  return Flight<OnboardVehicle, kQuadrotorDim>(o, seed, record_trace).Run();
 }
 
 }  // namespace quadmr::control

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/partition.h"
+#include "models/quadrotor_rotors.h"
 #include "control/mission.h"
 #include "control/outer_loop.h"
 #include "control/paper_predictor.h"
@@ -51,6 +52,11 @@ struct ScatterOptions {
 };
 
 struct ExperimentOptions {
+  // The registered model the vehicle flies (control/vehicle_model.h: quadrotor or
+  // quadrotor-rotors, SPEC's 12 states first); its airframe is vehicle_airframe, and
+  // quadrotor-rotors' rotors are vehicle_rotors.
+  std::string vehicle_model = "quadrotor";
+  RotorParams vehicle_rotors;
   double t_final = 15.0;      // s
   double vehicle_h = 0.001;   // s, RK4 step of the vehicle
   double dt_c = 0.025;        // s, control period (40 Hz)
@@ -108,6 +114,9 @@ struct ExperimentResult {
   std::vector<double> trace_t, trace_e_x;  // filled when asked for
 };
 
+// One run on one seed.  The predictor is o.predictor (control/predictor_registry.h
+// names them), the vehicle o.vehicle_model; RunControl (control/application.h) runs
+// and writes a whole experiment over seeds.
 ExperimentResult RunExperiment(const ExperimentOptions& o, std::uint64_t seed,
                                bool record_trace = false);
 

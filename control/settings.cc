@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "control/predictor_registry.h"
 
 namespace quadmr::control {
 
@@ -35,7 +36,7 @@ std::vector<Setting> PredictorVariants(const std::string& group, const Experimen
   std::vector<Setting> out;
   if (no_model) {
     Setting s{prefix + "no-model", group, base};
-    s.options.predictor = PredictorKind::kNone;
+    SelectPredictor(s.options, "none");
     out.push_back(s);
   }
   for (double d : dt_m) {
@@ -46,7 +47,7 @@ std::vector<Setting> PredictorVariants(const std::string& group, const Experimen
   }
   if (replay) {
     Setting s{prefix + "predictor=replay", group, base};
-    s.options.predictor = PredictorKind::kReplay;
+    SelectPredictor(s.options, "replay");
     out.push_back(s);
   }
   return out;
@@ -98,23 +99,22 @@ void AllPredictors(const std::string& group, const ExperimentOptions& b,
                    std::vector<Setting>& out) {
   const size_t first = out.size();
   Append(out, PredictorVariants(group, b, grid, true, false));
-  for (auto integrator : {PredictorIntegrator::kRk4, PredictorIntegrator::kEuler}) {
+  for (const char* predictor : {"rk4", "euler"}) {
     ExperimentOptions o = b;
-    o.paper.integrator = integrator;
+    SelectPredictor(o, predictor);  // (PredictorVariants keeps its integrator)
     for (Setting& v : PredictorVariants(group, o, grid, false, false)) {
-      v.name = group + "/" + ChoiceName(kPredictorIntegrators, integrator) + "/" +
-               v.name.substr(group.size() + 1);
+      v.name = group + "/" + predictor + "/" + v.name.substr(group.size() + 1);
       out.push_back(std::move(v));
     }
   }
   for (double d : grid) {
     Setting k{group + "/kinematic/" + DtmName(d), group, b};
-    k.options.predictor = PredictorKind::kKinematic;
+    SelectPredictor(k.options, "kinematic");
     k.options.paper.dt_m = d;
     out.push_back(std::move(k));
   }
   Setting replay{group + "/predictor=replay", group, b};
-  replay.options.predictor = PredictorKind::kReplay;
+  SelectPredictor(replay.options, "replay");
   out.push_back(std::move(replay));
   for (size_t i = first; i < out.size(); ++i) out[i].tags = tags;
 }
@@ -122,7 +122,7 @@ void AllPredictors(const std::string& group, const ExperimentOptions& b,
 void PredictorFamily(const ControlStudySettings&, const ExperimentOptions& common,
                      std::vector<Setting>& out) {
   Setting replay{"predictor=replay", "predictor=replay", common};
-  replay.options.predictor = PredictorKind::kReplay;
+  SelectPredictor(replay.options, "replay");
   out.push_back(replay);
 }
 
@@ -315,8 +315,7 @@ std::vector<Setting> ControlStudySettings::CostSettings() const {
     FitHoldTimeout(b);
     for (auto integrator : kPredictorIntegrators) {
       Setting v{"cost:H=" + ValueName(H) + "/" + integrator.first, "cost:H=" + ValueName(H), b};
-      v.options.predictor = PredictorKind::kPaper;
-      v.options.paper.integrator = integrator.second;
+      SelectPredictor(v.options, integrator.first);
       out.push_back(std::move(v));
     }
   }
@@ -324,19 +323,7 @@ std::vector<Setting> ControlStudySettings::CostSettings() const {
   return out;
 }
 
-std::string PredictorLabel(const ExperimentOptions& o) {
-  switch (o.predictor) {
-    case PredictorKind::kNone:
-      return "none";
-    case PredictorKind::kPaper:
-      return ChoiceName(kPredictorIntegrators, o.paper.integrator);
-    case PredictorKind::kReplay:
-      return "replay";
-    case PredictorKind::kKinematic:
-      return "kinematic";
-  }
-  return "?";
-}
+std::string PredictorLabel(const ExperimentOptions& o) { return PredictorOf(o).name; }
 
 nlohmann::json ControlStudySettings::ToJson() const {
   // Every [control] value used (given or default) is in `control_table`; here is what

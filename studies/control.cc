@@ -22,6 +22,7 @@
 
 #include <chrono>
 
+#include "control/application.h"
 #include "control/cost.h"
 #include "control/runner.h"
 #include "control/summary.h"
@@ -36,68 +37,6 @@ namespace {
 using control::ExperimentResult;
 using control::Setting;
 using Results = std::vector<std::vector<ExperimentResult>>;
-
-void WriteRuns(const std::filesystem::path& path, const std::vector<Setting>& settings,
-               const Results& results, int first_seed) {
-  CsvWriter csv(path, {"setting",
-                       "seed",
-                       "rmse_x",
-                       "iae_x",
-                       "rmse_y",
-                       "iae_y",
-                       "rmse_z",
-                       "iae_z",
-                       "rmse_psi",
-                       "iae_psi",
-                       "status",
-                       "held_s",
-                       "measurements",
-                       "dropped",
-                       "predictor_failures",
-                       "reason",
-                       "predictor",
-                       "tick_us_median",
-                       "tick_us_mean",
-                       "rhs_per_tick",
-                       "prediction_error",
-                       "prediction_error_v"});
-  for (size_t i = 0; i < settings.size(); ++i)
-    for (size_t k = 0; k < results[i].size(); ++k) {
-      const ExperimentResult& r = results[i][k];
-      csv.Row({settings[i].name,
-               static_cast<std::int64_t>(first_seed + static_cast<int>(k)),
-               r.rmse[0],
-               r.iae[0],
-               r.rmse[1],
-               r.iae[1],
-               r.rmse[2],
-               r.iae[2],
-               r.rmse[3],
-               r.iae[3],
-               r.status,
-               r.held_s,
-               r.measurements,
-               r.dropped,
-               r.predictor_failures,
-               r.reason,
-               control::PredictorLabel(settings[i].options),
-               r.tick_us_median,
-               r.tick_us_mean,
-               r.rhs_per_tick,
-               r.prediction_error,
-               r.prediction_error_v});
-    }
-}
-
-void WriteErrorTraces(const std::filesystem::path& path, const std::vector<Setting>& settings,
-                      const Results& results) {
-  CsvWriter csv(path, {"setting", "t", "e_x"});
-  for (size_t i = 0; i < settings.size(); ++i) {
-    const ExperimentResult& r = results[i].front();
-    for (size_t n = 0; n < r.trace_t.size(); ++n)
-      csv.Row({settings[i].name, r.trace_t[n], r.trace_e_x[n]});
-  }
-}
 
 void WriteCost(const std::filesystem::path& path, const std::vector<control::CostRow>& rows) {
   CsvWriter csv(path, {"predictor", "sweep", "latency", "H", "dt_m", "tick_us_median",
@@ -186,8 +125,8 @@ void RunControlStudy(StudyContext& ctx) {
         RunStage(ctx, "predictor cost", cost, s.cost_seeds, s.first_seed, 1, cost_results);
 
   ctx.progress.Stage("control", "writing runs.csv, error_x.csv, predictor_cost.csv, summary.json");
-  WriteRuns(ctx.out_dir / "runs.csv", settings, results, s.first_seed);
-  WriteErrorTraces(ctx.out_dir / "error_x.csv", settings, results);
+  control::WriteRunsCsv(ctx.out_dir / "runs.csv", settings, results, s.first_seed);
+  control::WriteErrorTraces(ctx.out_dir / "error_x.csv", settings, results);
   nlohmann::json summary = control::BuildSummary(settings, results, s.first_seed);
   summary["runs_per_setting"] = s.seeds;
   summary["predictors_runs_per_setting"] = s.predictor_seeds;  // the predictors family's own

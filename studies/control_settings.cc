@@ -9,10 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "core/errors.h"
+#include "studies/study.h"
 #include "studies/study_common.h"
+#include "control/predictor_registry.h"
+#include "control/vehicle_model.h"
 
 namespace quadmr::control {
 
@@ -348,6 +352,129 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   for (const auto* list : {&main, &extra, &cost})
     for (const auto& setting : *list) ValidateExperimentOptions(setting.options, kControlPrefix);
   return s;
+}
+
+namespace {
+
+// The top-level keys of a config that stay there (simulate's); every other top-level
+// key of a control-run table is a [control] key.
+const std::vector<std::string> kRunConfigKeys = {"airframe", "limits", "model", "params"};
+
+// A value as a message shows it: a string quoted, a number as it is, else its type.
+std::string NodeText(const toml::node& node) {
+  if (const auto* v = node.as_string()) return "'" + v->get() + "'";
+  if (const auto v = node.value<double>(); v && node.is_number()) return fmt::format("{}", *v);
+  if (node.is_boolean()) return "a boolean";
+  if (node.is_array()) return "an array";
+  if (node.is_table()) return "a table";
+  return "a value of another type";
+}
+
+// Takes `key` out of the top level or [control] (the top level wins when both have it).
+std::optional<toml::node_view<toml::node>> Take(toml::table& table, toml::table& control,
+                                                const std::string& key, toml::table& kept) {
+  for (toml::table* t : {&control, &table}) {
+    if (auto* node = t->get(key)) {
+      kept.insert_or_assign(key, *node);
+      t->erase(key);
+    }
+  }
+  if (kept.contains(key)) return kept[key];
+  return std::nullopt;
+}
+
+int TakeCount(toml::table& table, toml::table& control, const std::string& key, int fallback,
+              int min, toml::table& kept) {
+  const auto node = Take(table, control, key, kept);
+  if (!node) return fallback;
+  const std::optional<std::int64_t> v = node->value_exact<std::int64_t>();
+  if (!v || *v < min || *v > 1000000)
+    throw InputError(fmt::format("{}: must be an integer in [{}, 1000000] (got {})", key, min,
+                                 EchoValue(NodeText(*node->node()))));
+  return static_cast<int>(*v);
+}
+
+RotorParams VehicleRotors(const Registry& registry, const Config& config) {
+  std::map<std::string, double> p;
+  for (const auto& [k, v] : registry.airframe(config.airframe)) p[k] = v;
+  for (const auto& [k, v] : config.params) p[k] = v;
+  auto get = [&](const char* key) {
+    const auto it = p.find(key);
+    if (it == p.end())
+      throw InputError(fmt::format("params.{}: the vehicle model quadrotor-rotors needs it and "
+                                   "airframe '{}' has none (set params.{} or use airframe bebop2)",
+                                   key, config.airframe, key));
+    return it->second;
+  };
+  return RotorParams{get("l"), get("kT"), get("kQ"), get("w_max"), get("tau_m")};
+}
+
+}  // namespace
+
+const std::vector<std::string>& ControlRunKeys() {
+  static const std::vector<std::string> keys = {"airframe", "dt_m",   "limits", "model",
+                                                "params",   "predictor", "seeds"};
+  return keys;
+}
+
+ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
+  if (table.contains("control") && !table["control"].is_table())
+    throw InputError("control: must be a table of the control application's settings");
+  toml::table control = table.contains("control") ? *table["control"].as_table() : toml::table{};
+  table.erase("control");
+  toml::table kept;  // the application's own keys, for summary.json
+  ControlRunOptions o;
+  const auto predictor = Take(table, control, "predictor", kept);
+  std::string predictor_name = "mr-euler-forward";
+  if (predictor) {
+    const auto name = predictor->value_exact<std::string>();
+    if (!name) throw InputError(UnknownChoiceMessage("predictor", EchoValue(NodeText(*predictor->node())), PredictorNames()));
+    predictor_name = *name;
+  }
+  FindPredictor(predictor_name, "predictor");
+  o.seeds = TakeCount(table, control, "seeds", 6, 1, kept);
+  std::optional<double> dt_m;
+  if (const auto node = Take(table, control, "dt_m", kept)) {
+    dt_m = node->value<double>();
+    if (!node->is_number() || !dt_m || !std::isfinite(*dt_m))
+      throw InputError(fmt::format("dt_m: must be a number of seconds, Delta t_m (got {})",
+                                   EchoValue(NodeText(*node->node()))));
+  }
+  // Every other top-level key is the experiment's: into [control].
+  std::vector<std::string> moved;
+  for (const auto& [k, v] : table)
+    if (std::find(kRunConfigKeys.begin(), kRunConfigKeys.end(), std::string(k.str())) ==
+        kRunConfigKeys.end())
+      moved.emplace_back(k.str());
+  for (const auto& k : moved) {
+    control.insert_or_assign(k, *table.get(k));
+    table.erase(k);
+  }
+  table.insert_or_assign("control", control);
+  const Config config = ParseStudyConfig(registry, table);
+  CheckVehicleModel(registry, config.model, "model");
+  // The study's parse of [control] (the same keys, checks and defaults); its seeds
+  // (>= 4 for the study's halves) are not this run's, which come from `seeds` above.
+  ControlStudySettings s = ParseControlSettings(registry, config, /*quick=*/false);
+  o.setting.options = s.base;
+  ExperimentOptions& e = o.setting.options;
+  e.vehicle_model = config.model;
+  if (config.model == "quadrotor-rotors") e.vehicle_rotors = VehicleRotors(registry, config);
+  SelectPredictor(e, predictor_name, "predictor");
+  if (dt_m) e.paper.dt_m = *dt_m;
+  o.setting.name = predictor_name;
+  o.first_seed = s.first_seed;
+  o.threads = s.threads;
+  config.limits.RequireSteps(static_cast<double>(o.seeds) * e.t_final / e.vehicle_h,
+                             "seeds x control.t_final / control.vehicle_h");
+  ValidateExperimentOptions(e, kControlPrefix);
+  o.settings_json = {{"model", config.model},
+                     {"airframe", config.airframe},
+                     {"predictor", predictor_name},
+                     {"dt_m", e.paper.dt_m},
+                     {"seeds", o.seeds},
+                     {"control", s.table_values}};
+  return o;
 }
 
 }  // namespace quadmr::control
