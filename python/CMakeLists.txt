@@ -10,7 +10,7 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 set(QUADMR_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
 # No LTO (pybind11's default when unset): the layers are not built with it either.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
-pybind11_add_module(quadmr_python MODULE module.cc python_model.cc)
+pybind11_add_module(quadmr_python MODULE module.cc python_model.cc control_binding.cc)
 target_compile_options(quadmr_python PRIVATE ${QUADMR_WARNINGS})
 target_include_directories(quadmr_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The module sits above every layer, as the CLI does.

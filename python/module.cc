@@ -20,6 +20,7 @@
 
 #include "core/errors.h"
 #include "methods/integrator_registry.h"
+#include "control_binding.h"
 #include "python_model.h"
 #include "simulation/config.h"
 #include "simulation/registry.h"
@@ -551,4 +552,5 @@ PYBIND11_MODULE(_core, m) {
     Rebuild();
   });
   BindAdvise(m);
+  BindControl(m, [] { return Snapshot(); });
 }

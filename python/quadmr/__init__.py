@@ -20,9 +20,9 @@ import os as _os
 import pathlib as _pathlib
 
 from . import _core
-from ._core import Simulation, airframes, integrators, models, partitions, studies, unregister_model
+from ._core import Simulation, airframes, integrators, models, partitions, predictors, studies, unregister_model
 
-__all__ = ["Simulation", "advise", "airframes", "integrators", "models", "partitions",
+__all__ = ["Simulation", "advise", "airframes", "control", "integrators", "models", "partitions", "predictors",
            "register_model", "simulate", "studies", "study", "unregister_model"]
 
 
@@ -264,3 +264,22 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
 
 # The Python callbacks held by registered models are released while Python is alive.
 _atexit.register(_core._clear)
+
+
+def control(settings=None, /, *, out=None, config=None, sets=(), **kwargs):
+    """``quadmr control`` (SPEC 5, control/application.h): one experiment of the control
+    application over seeds.  Settings as the CLI's (``quadmr control --help``):
+    ``model`` (the vehicle: "quadrotor" or "quadrotor-rotors"), ``predictor`` (a name of
+    ``predictors()``; default "mr-euler-forward"), ``dt_m``, ``seeds``, and any key of
+    the study's [control] table (``latency``, ``t_final``, ``mission`` ...); ``out`` a
+    results directory for runs.csv, error_x.csv and summary.json (default: no files).
+
+    Returns a dict: summary.json's content (``model``, ``predictor``, ``runs``,
+    ``failed``, ``mean`` RMSE and IAE per axis, ``settings``), ``rows`` (one per seed:
+    status, rmse_x ... iae_psi, prediction_error, rhs_per_tick ...) and ``t``, ``e_x``
+    (e_x(t) of the first seed).  Bad settings raise ValueError with the CLI's line.
+    """
+    strings = list(_set_strings(_settings(settings, kwargs))) + _sets(sets, "control")
+    text = _core._control(None if config is None else _path(config, "control", "config"), strings,
+                          None if out is None else _path(out, "control", "out"))
+    return _json.loads(text)
