@@ -323,8 +323,13 @@ const std::vector<std::string>& ControlSettingsKeys() {
   return names;
 }
 
-ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
-                                          bool quick) {
+namespace {
+
+// [control] read, checked and resolved.  `study`: the study runs every setting, so its
+// whole work is bounded and every setting validated here; the control application
+// (ParseControlRun) runs one setting and bounds that itself.
+ControlStudySettings ReadControlTable(const Registry& registry, const Config& config, bool quick,
+                                      bool study) {
   StudySettings r(config, "control", ControlSettingsKeys());
   ControlStudySettings s;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -337,7 +342,7 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   CheckCounts(s);
   // Work bounded before it starts (SPEC 6.5): threads, and the vehicle's steps.
   config.limits.RequireThreads(s.threads, ControlField("threads"));
-  if (s.base.vehicle_h > 0)
+  if (study && s.base.vehicle_h > 0)
     config.limits.RequireSteps(s.seeds * s.base.t_final / s.base.vehicle_h,
                                "control.seeds x control.t_final / control.vehicle_h");
   CheckAirframeNames(registry, raw);
@@ -345,6 +350,7 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   CheckLists(s);
   CheckMeaning(s);
   s.table_values = r.resolved();
+  if (!study) return s;
   const std::vector<Setting> main = s.MainSettings(), extra = s.ExtraSettings(),
                              cost = s.CostSettings();
   RequireRunsWithinLimits(config.limits, s, main, extra, cost);
@@ -352,6 +358,13 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
   for (const auto* list : {&main, &extra, &cost})
     for (const auto& setting : *list) ValidateExperimentOptions(setting.options, kControlPrefix);
   return s;
+}
+
+}  // namespace
+
+ControlStudySettings ParseControlSettings(const Registry& registry, const Config& config,
+                                          bool quick) {
+  return ReadControlTable(registry, config, quick, /*study=*/true);
 }
 
 namespace {
@@ -453,9 +466,9 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
   table.insert_or_assign("control", control);
   const Config config = ParseStudyConfig(registry, table);
   CheckVehicleModel(registry, config.model, "model");
-  // The study's parse of [control] (the same keys, checks and defaults); its seeds
+  // The study's reading of [control] (the same keys, checks and defaults); its seeds
   // (>= 4 for the study's halves) are not this run's, which come from `seeds` above.
-  ControlStudySettings s = ParseControlSettings(registry, config, /*quick=*/false);
+  ControlStudySettings s = ReadControlTable(registry, config, /*quick=*/false, /*study=*/false);
   o.setting.options = s.base;
   ExperimentOptions& e = o.setting.options;
   e.vehicle_model = config.model;
@@ -468,12 +481,22 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
   config.limits.RequireSteps(static_cast<double>(o.seeds) * e.t_final / e.vehicle_h,
                              "seeds x control.t_final / control.vehicle_h");
   ValidateExperimentOptions(e, kControlPrefix);
+  // The [control] values the experiment uses: the study's sweeps, families and counts
+  // are read (and checked) but not this run's.
+  nlohmann::json used = s.table_values;
+  for (const char* study_only :
+       {"cost_H", "cost_latency", "cost_seeds", "dt_m", "extras", "extras_trace_dt", "latencies",
+        "mismatch_airframes", "missions", "predictor_dt_m", "predictor_latencies",
+        "predictor_loops", "predictor_missions", "predictor_seeds", "rates", "reference_H",
+        "scatter_height", "scatter_offset", "scatter_position", "scatter_step_max",
+        "scatter_step_min", "scatter_velocity", "scatter_yaw", "seeds", "wide_dt_m"})
+    used.erase(study_only);
   o.settings_json = {{"model", config.model},
                      {"airframe", config.airframe},
                      {"predictor", predictor_name},
                      {"dt_m", e.paper.dt_m},
                      {"seeds", o.seeds},
-                     {"control", s.table_values}};
+                     {"control", used}};
   return o;
 }
 

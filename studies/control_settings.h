@@ -30,7 +30,7 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
 //   any key of [control]                  the experiment (latency, rate, t_final,
 //                                         mission, controller, vehicle, ...), at the top
 //                                         level or in [control]; its study-only keys
-//                                         (the sweeps, extras) are read and unused
+//                                         (the sweeps, extras) are read, checked, unused
 // Every value is checked before any run (InputError naming the field).
 ControlRunOptions ParseControlRun(const Registry& registry, toml::table table);
 // The keys ParseControlRun takes at the top level beside [control]'s.

@@ -3,6 +3,14 @@
 // `quadmr control`'s files and bad input.  Short spans (3 to 4 s, two seeds).
 
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -199,6 +207,32 @@ TEST(ControlCli, HelpListsThePredictorsTheVehicleModelsAndTheSettings) {
   EXPECT_NE(r.output.find("quadrotor, quadrotor-rotors"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("latency"), std::string::npos);
   EXPECT_NE(r.output.find("--set"), std::string::npos);
+}
+
+TEST(ControlCli, SigintWhileRunningIsExit130AndWritesNoFile) {
+  // 40 seeds of 300 s: some seconds of work, signalled after one.
+  TempDir dir;
+  const std::string out = dir.file("run");
+  std::vector<std::string> args = {QUADMR_CLI, "control", "--set", "t_final=300", "--set",
+                                   "seeds=40", "--out", out};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file("log").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, QUADMR_CLI, &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(std::filesystem::exists(out + "/runs.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
 }
 
 }  // namespace
