@@ -401,7 +401,8 @@ std::string ControlHelp(const Registry& registry) {
     text += "    " + p.name + ": " + p.description + "\n";
   text += "  dt_m = S          Delta t_m of the predictors that extrapolate over it (0.15)\n"
           "  seeds = N         runs (default 6)\n"
-          "  [control] keys:   " + Join(control::ControlSettingsKeys()) + "\n"
+          "  the experiment:   " + Join(control::ControlRunExperimentKeys()) + "\n"
+          "                    (keys of the study's [control] table; its sweep and family keys are checked, unused)\n"
           "Writes DIR/runs.csv, DIR/error_x.csv, DIR/summary.json.";
   return text;
 }

@@ -424,6 +424,23 @@ RotorParams VehicleRotors(const Registry& registry, const Config& config) {
 
 }  // namespace
 
+const std::vector<std::string>& ControlRunExperimentKeys() {
+  // The study's sweeps, families, their counts and ranges: not one experiment's.
+  static const std::vector<std::string> study_only = {
+      "cost_H", "cost_latency", "cost_seeds", "dt_m", "extras", "extras_trace_dt", "latencies",
+      "mismatch_airframes", "missions", "predictor_dt_m", "predictor_latencies",
+      "predictor_loops", "predictor_missions", "predictor_seeds", "rates", "reference_H",
+      "scatter_height", "scatter_offset", "scatter_position", "scatter_step_max",
+      "scatter_step_min", "scatter_velocity", "scatter_yaw", "seeds", "wide_dt_m"};
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> v;
+    for (const auto& k : ControlSettingsKeys())
+      if (std::find(study_only.begin(), study_only.end(), k) == study_only.end()) v.push_back(k);
+    return v;
+  }();
+  return keys;
+}
+
 const std::vector<std::string>& ControlRunKeys() {
   static const std::vector<std::string> keys = {"airframe", "dt_m",   "limits", "model",
                                                 "params",   "predictor", "seeds"};
@@ -483,14 +500,9 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
   ValidateExperimentOptions(e, kControlPrefix);
   // The [control] values the experiment uses: the study's sweeps, families and counts
   // are read (and checked) but not this run's.
-  nlohmann::json used = s.table_values;
-  for (const char* study_only :
-       {"cost_H", "cost_latency", "cost_seeds", "dt_m", "extras", "extras_trace_dt", "latencies",
-        "mismatch_airframes", "missions", "predictor_dt_m", "predictor_latencies",
-        "predictor_loops", "predictor_missions", "predictor_seeds", "rates", "reference_H",
-        "scatter_height", "scatter_offset", "scatter_position", "scatter_step_max",
-        "scatter_step_min", "scatter_velocity", "scatter_yaw", "seeds", "wide_dt_m"})
-    used.erase(study_only);
+  nlohmann::json used = nlohmann::json::object();
+  for (const auto& key : ControlRunExperimentKeys())
+    if (s.table_values.contains(key)) used[key] = s.table_values[key];
   o.settings_json = {{"model", config.model},
                      {"airframe", config.airframe},
                      {"predictor", predictor_name},

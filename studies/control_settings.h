@@ -33,6 +33,8 @@ ControlStudySettings ParseControlSettings(const Registry& registry, const Config
 //                                         (the sweeps, extras) are read, checked, unused
 // Every value is checked before any run (InputError naming the field).
 ControlRunOptions ParseControlRun(const Registry& registry, toml::table table);
+// The keys of [control] one experiment uses (the study's sweeps and families left out).
+const std::vector<std::string>& ControlRunExperimentKeys();
 // The keys ParseControlRun takes at the top level beside [control]'s.
 const std::vector<std::string>& ControlRunKeys();
 
