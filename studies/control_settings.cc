@@ -509,6 +509,11 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
                      {"dt_m", e.paper.dt_m},
                      {"seeds", o.seeds},
                      {"control", used}};
+  if (config.model == "quadrotor-rotors") {
+    const RotorParams& r = e.vehicle_rotors;
+    o.settings_json["vehicle_rotors"] = {
+        {"l", r.l}, {"kT", r.kT}, {"kQ", r.kQ}, {"w_max", r.w_max}, {"tau_m", r.tau_m}};
+  }
   return o;
 }
 

@@ -149,7 +149,8 @@ TEST(ControlApplication, EveryPredictorRunsOnTheRotorsVehicleAndTheModelOnesPred
 TEST(ControlCli, WritesRunsErrorTraceAndSummaryForAnotherModelAndPredictor) {
   TempDir dir;
   const auto r = RunCli("control --set model=quadrotor-rotors --set predictor=replay "
-                        "--set t_final=3 --set seeds=2 --out " + dir.file("run"));
+                        "--set params.tau_m=0.01 --set t_final=3 --set seeds=2 --out " +
+                        dir.file("run"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("quadmr control: predictor replay on model quadrotor-rotors: 2 runs (0 "
                           "failed)"),
@@ -170,6 +171,8 @@ TEST(ControlCli, WritesRunsErrorTraceAndSummaryForAnotherModelAndPredictor) {
   EXPECT_EQ(s["model"], "quadrotor-rotors");
   EXPECT_EQ(s["runs"], 2);
   EXPECT_EQ(s["settings"]["control"]["t_final"], 3.0);
+  EXPECT_EQ(s["settings"]["vehicle_rotors"]["tau_m"], 0.01);  // params.tau_m reaches the rotors
+  EXPECT_FALSE(s["settings"]["control"].contains("latencies"));  // a study sweep, not this run's
 }
 
 TEST(ControlCli, BadInputIsOneLineExitTwoAndNoFiles) {
