@@ -48,6 +48,12 @@ class AdvicePageTest(BuiltPageCase):
         self.assertAlmostEqual(float(r["parameter"]), 0.01 * 0.125 ** 0.25, places=4)
         self.assertAlmostEqual(float(r["cost"]), 77.0 / (0.01 * 0.125 ** 0.25), delta=1.0)
         self.assertEqual(r["interval"], "no")
+        # Its confirmation (issue 32): the run at h = 0.005 that reaches 1e-6 (5e-7 at 77 / h).
+        self.assertEqual(float(r["confirmed_parameter"]), 0.005)
+        self.assertAlmostEqual(float(r["confirmed_error"]), 5e-7, places=12)
+        self.assertAlmostEqual(float(r["confirmed_cost"]), 77.0 / 0.005, delta=1.0)
+        self.assertEqual(r["runnable_settings"], "h = 0.005 s")
+        self.assertIn("run: h = 0.005 s", self.page)
 
     def test_every_cost_is_the_cost_to_reach_error_at_most_e_recomputed_from_the_points(self):
         # SPEC 3: a cost in advice.csv is never dearer than the method's cheapest run with error
@@ -91,6 +97,46 @@ class AdviceRowTest(unittest.TestCase):
         tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
         (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
         return ctx
+
+    def test_the_recommendation_is_a_run_setting_with_its_measured_error_cost_and_command(self):
+        # Issue 32, item 6: beside the interpolated H (between 0.02 and 0.002), the setting that was
+        # run and reaches 1e-2: H = 0.002 (error max(4e-4, 4e-6) = 4e-4, median 1 / (3 H) = 166.7 us,
+        # [0.95, 1.05] of it), on the 0.1 s grid, with the command that runs it.
+        cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
+                "time_us_ci95_low", "time_us_ci95_high", "status", "multirate", "parameter_name"]
+        rows = []
+        for H in (0.02, 0.002):
+            rows.append([0.001, "mr-euler-forward/m=16", "rotors", H, 100 * H * H, H * H, 0.3 / H, 1 / (3 * H),
+                         0.95 / (3 * H), 1.05 / (3 * H), "ok", 1, "H"])
+        for rtol in (1e-2, 1e-5):  # cvode: err = rtol, 10x dearer; its label holds an option
+            rows.append([0.001, "cvode/BDF", "none", rtol, rtol, rtol, 1e4, 1e4 / rtol ** 0.1, 0.9e4 / rtol ** 0.1, 1.1e4 / rtol ** 0.1, "ok", 0,
+                         "rtol"])
+        tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
+        (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m",
+                                      output_dt=0.1, sets_of=lambda v: ["params.tau_m=%s" % v])
+        r = advice.band_row(ctx, 1e-2)
+        self.assertEqual(r["method"], "mr-euler-forward/m=16")
+        self.assertEqual(r["basis"], "interpolated")
+        self.assertTrue(0.002 < r["parameter"] < 0.02)
+        self.assertEqual(r["runnable_settings"], "H = 0.002 s")
+        self.assertEqual(r["confirmed_parameter"], 0.002)
+        self.assertAlmostEqual(r["confirmed_error"], 4e-4)
+        self.assertAlmostEqual(r["confirmed_cost"], 1 / 0.006)
+        self.assertAlmostEqual(r["confirmed_cost_ci95_low"], 0.95 / 0.006)
+        self.assertGreater(r["confirmed_cost"], r["cost"])  # the run reaching E, dearer than interpolated
+        self.assertEqual(r["confirmed_status"], "study run")
+        n = 0.1 / r["confirmed_parameter"]
+        self.assertAlmostEqual(n, round(n), delta=1e-9)
+        self.assertEqual(r["command"], "quadmr simulate --set model=quadrotor-rotors --set params.tau_m=0.001 "
+                         "--set output_dt=0.1 --set partition=rotors --set integrator.name=mr-euler-forward "
+                         "--set integrator.H=0.002 --set integrator.m=16 --out advice_run.csv")
+        # A line whose label holds an option the command cannot name gets no command, and says so.
+        cvode = advice.confirmation(ctx, ("cvode/BDF", "none"), 1e-3)
+        self.assertEqual(cvode["runnable_settings"], "rtol = atol = 1e-05")
+        self.assertEqual(cvode["command"], "")
+        self.assertIn("no command", cvode["confirmed_note"])
+        # A band no run of the line reaches: no setting to run.
+        self.assertEqual(advice.confirmation(ctx, ("cvode/BDF", "none"), 1e-7)["confirmed_status"], "failed")
 
     def test_the_factor_carries_the_conservative_interval_and_multirate_pays(self):
         r = advice.band_row(self.context(), 1e-2)

@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <functional>
 #include <limits>
 
 #include "core/errors.h"
@@ -318,6 +320,181 @@ std::string Answer(const Advice& a) {
   return s;
 }
 
+// --- The recommendation, runnable as printed and confirmed by a run (issue 32) --------
+
+// A number as the shortest text that reads back to it, always a TOML float ("0.0125",
+// "1e-05", "1.0"), so that the printed command runs the very value measured.
+std::string TomlFloat(double v) {
+  std::string s = fmt::format("{}", v);
+  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
+  return s;
+}
+
+// SPEC 6.2: output_dt a whole multiple of the step.  The largest output_dt / k with
+// k = 2^a 5^b (a decimal that prints exactly: 0.1 / 8 = 0.0125) not above `h`: 2x apart
+// at most, and never looser than the interpolated step, so it is at least as accurate.
+double RunnableStep(double h, double output_dt) {
+  const double k_min = std::max(1.0, output_dt / h * (1 - 1e-9));
+  double k = std::numeric_limits<double>::infinity();
+  for (double p2 = 1; p2 < 2 * k_min; p2 *= 2)
+    for (double p5 = p2;; p5 *= 5)
+      if (p5 >= k_min) {
+        k = std::min(k, p5);
+        break;
+      }
+  return std::stod(fmt::format("{:.12g}", output_dt / k));
+}
+
+// A tolerance rounded down to two significant digits (tighter, as the step is).
+double RunnableTolerance(double rtol) {
+  const double e = std::floor(std::log10(rtol));
+  const double mantissa = std::floor(rtol / std::pow(10.0, e) * 10 * (1 + 1e-12)) / 10;
+  return std::stod(fmt::format("{:.1f}e{}", mantissa, static_cast<int>(e)));
+}
+
+double RunnableValue(const std::string& parameter_name, double v, double output_dt) {
+  return parameter_name == "rtol" ? RunnableTolerance(v) : RunnableStep(v, output_dt);
+}
+
+std::string RunnableSettings(const Candidate& c, double v) {
+  if (c.line.parameter_name == "rtol") return "rtol=atol=" + TomlFloat(v);
+  if (c.line.parameter_name == "H") return fmt::format("H={} m={}", TomlFloat(v), c.line.m);
+  return "h=" + TomlFloat(v);
+}
+
+// A word for a POSIX shell: as is when it holds no special character, else single-quoted.
+std::string ShellWord(const std::string& w) {
+  const bool plain = !w.empty() && std::all_of(w.begin(), w.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || std::string("._=+-/,:@").find(ch) != std::string::npos;
+  });
+  if (plain) return w;
+  std::string q = "'";
+  for (char ch : w) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+// `quadmr simulate` with the model's configuration as advise ran it (the user's --set,
+// advise's output grid) and the line's integrator at `v`.
+std::string SimulateCommand(const AdviseOptions& o, const ModelInfo& info, const Candidate& c,
+                            double v, double output_dt) {
+  std::vector<std::string> sets = {"model=" + o.model};
+  for (const std::string& set : o.sets)
+    if (!set.starts_with("model=") && !set.starts_with("output_dt=")) sets.push_back(set);
+  sets.push_back("output_dt=" + TomlFloat(output_dt));
+  // A single-rate line runs on "none" (built by advise); name it where the model has it.
+  bool named = c.line.partition.name != "none";
+  for (const auto& [pname, fast] : info.partitions) named = named || pname == "none";
+  if (named) sets.push_back("partition=" + c.line.partition.name);
+  sets.push_back("integrator.name=" + c.integrator);
+  if (c.line.parameter_name == "rtol") {
+    sets.push_back("integrator.rtol=" + TomlFloat(v));
+    sets.push_back("integrator.atol=" + TomlFloat(v));
+  } else if (c.line.parameter_name == "H") {
+    sets.push_back("integrator.H=" + TomlFloat(v));
+    sets.push_back(fmt::format("integrator.m={}", c.line.m));
+  } else {
+    sets.push_back("integrator.h=" + TomlFloat(v));
+  }
+  std::string cmd = "quadmr simulate";
+  for (const std::string& set : sets) cmd += " --set " + ShellWord(set);
+  return cmd + " --out advice_run.csv";
+}
+
+// The recommended line `l` (of candidate `c`) run once more at its runnable setting:
+// one recorded run (its error), then up to `st.runs` interleaved timed runs, as many as
+// `rest_s` seconds allow (its own share of the budget: a run predicted past it is not
+// started, and the status says so).
+ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& problem,
+                     const Eigen::MatrixXd& exact, const SweepRunSettings& st, bool e_pos,
+                     double target, double rest_s, const std::string& metric,
+                     const std::function<std::string(double)>& command) {
+  const auto start = Clock::now();
+  ConfirmedRun r;
+  r.parameter = RunnableValue(l.parameter_name, l.ranked.line.parameter, st.output_dt);
+  r.settings = RunnableSettings(c, r.parameter);
+  r.command = command(r.parameter);
+  // Predicted from the line's cost at the target, with a margin for a loaded machine.
+  const double one_run_s = 1.5e-6 * l.ranked.line.cost.value;
+  if (!(std::isfinite(one_run_s) && one_run_s < rest_s)) {
+    r.status = "not run";
+    r.note = fmt::format("not run: one run would take about {:.2g} s (past the budget)", one_run_s);
+    return r;
+  }
+  SweepRunSettings record = st;
+  record.runs = record.warmup = 0;
+  std::vector<SweepMeasurement> points = {
+      MeasureSweepPoint(problem, record, c.line, r.parameter, exact)};
+  const double measured_s = std::max(points[0].stats.wall_time_s, 1e-7);
+  const double left = rest_s - Since(start);
+  SweepRunSettings timed = st;
+  timed.warmup = 0;
+  timed.runs = std::min(st.runs, static_cast<int>(std::floor(left / (1.5 * measured_s))));
+  if (points[0].status == "ok" && timed.runs >= 1)
+    points[0].timing =
+        TimeSweepPoints(problem, timed, {{0, &c.line, r.parameter, false}}, points)[0];
+  const SweepMeasurement& p = points[0];
+  r.error = ErrorOf(p, e_pos);
+  r.cost = PointCost(p, "time_us");
+  r.runs = static_cast<int>(p.timing.samples_us.size());
+  if (p.status == "ok" && r.error <= target) {
+    r.status = "confirmed";
+    if (r.runs == 0) r.note = "no timed run (the budget): its cost is not measured";
+    return r;
+  }
+  // Missed (or failed): the nearest measured run of the line that reaches the target.
+  const std::string missed =
+      p.status == "ok" ? fmt::format("{} measured {:.3g} > {:.3g}", metric, r.error, target)
+                       : "the run failed: " + p.reason;
+  const std::vector<size_t> deciding = Deciding(c.points, e_pos, target);
+  if (deciding.empty()) {
+    r.status = "failed";
+    r.note = fmt::format("the runnable setting {} missed the target ({}), and no measured run "
+                         "of the line reaches it", r.settings, missed);
+    return r;
+  }
+  const SweepMeasurement& f = c.points[deciding.back()];
+  r.note = fmt::format("the runnable setting {} missed the target ({}); the nearest measured run "
+                       "that reaches it is the advice", r.settings, missed);
+  r.status = "fallback";
+  r.parameter = RunnableValue(l.parameter_name, f.parameter, st.output_dt);
+  r.settings = RunnableSettings(c, r.parameter);
+  r.command = command(r.parameter);
+  r.error = ErrorOf(f, e_pos);
+  r.cost = PointCost(f, "time_us");
+  r.runs = static_cast<int>(f.timing.samples_us.size());
+  return r;
+}
+
+// The confirmation in the answer: the runnable setting, its measured error and cost
+// beside the interpolated ones, and the command.
+std::string ConfirmationSentence(const Advice& a) {
+  const AdviceLine* best = a.best();
+  if (!best || best->confirmed.status.empty()) return "";
+  const ConfirmedRun& r = best->confirmed;
+  const Cost& interpolated = best->ranked.line.cost;
+  const std::string cost =
+      !std::isfinite(r.cost.value)
+          ? std::string("cost not measured")
+          : r.cost.has_interval
+                ? fmt::format("{:.4g} us (95 % interval {:.4g} to {:.4g}, {} timed runs)",
+                              r.cost.value, r.cost.low, r.cost.high, r.runs)
+                : fmt::format("{:.4g} us ({} timed run)", r.cost.value, r.runs);
+  if (r.status == "not run")
+    return fmt::format(" Runnable as printed: {} (not confirmed: {}). Run it: {}", r.settings,
+                       r.note, r.command);
+  if (r.status == "failed")
+    return fmt::format(" Not confirmed: {}.", r.note);
+  const std::string head =
+      r.status == "confirmed"
+          ? fmt::format(" Runnable as printed: {}, run once more: {} {:.3g} (target {:.3g}) in {}, "
+                        "against the interpolated {:.4g} us: confirmed.", r.settings, a.metric,
+                        r.error, a.error, cost, interpolated.value)
+          : fmt::format(" Not confirmed: {}: {}, {} {:.3g} in {} (the interpolated cost was "
+                        "{:.4g} us).", r.note, r.settings, a.metric, r.error, cost,
+                        interpolated.value);
+  return head + " Run it: " + r.command;
+}
+
 void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
   CsvWriter csv(path, {"model", "metric", "error_target", "cost_measure", "rank", "method",
                        "settings", "partition", "multirate", "parameter_name", "parameter",
@@ -335,7 +512,13 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        // Appended: the same-code baseline esdirk's cost at the target over
                        // this line's (both reached; else empty).
                        "factor_over_esdirk", "factor_over_esdirk_ci95_low",
-                       "factor_over_esdirk_ci95_high"});
+                       "factor_over_esdirk_ci95_high",
+                       // Appended (issue 32): rank 1's setting runnable as printed, run
+                       // once more (ConfirmedRun): its measured error and cost, the
+                       // status, and the command line that runs it; empty on other rows.
+                       "runnable_settings", "confirmed_parameter", "confirmed_error",
+                       "confirmed_cost", "confirmed_cost_ci95_low", "confirmed_cost_ci95_high",
+                       "confirmed_runs", "confirmed_status", "confirmed_note", "command"});
   for (const AdviceLine& l : a.lines) {
     const RankedLine& r = l.ranked;
     const Factor over_esdirk = FactorOverSameCodeBaseline(a, l);
@@ -348,7 +531,10 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
              l.note, r.line.miss, r.line.loosest_parameter, r.line.loosest_error,
              r.line.loosest_cost.value, r.line.loosest_cost.low, r.line.loosest_cost.high,
              r.dominance.value, r.dominance.low, r.dominance.high, over_esdirk.value,
-             over_esdirk.low, over_esdirk.high});
+             over_esdirk.low, over_esdirk.high, l.confirmed.settings, l.confirmed.parameter,
+             l.confirmed.error, l.confirmed.cost.value, l.confirmed.cost.low,
+             l.confirmed.cost.high, std::int64_t{l.confirmed.runs}, l.confirmed.status,
+             l.confirmed.note, l.confirmed.command});
   }
 }
 
@@ -500,8 +686,21 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
     for (const auto& l : a.lines)
       if (l.multirate && l.ranked.verdict == "tie") a.multirate_within_tie = true;
   }
+  if (AdviceLine* best = a.lines.empty() || a.lines.front().ranked.rank != 1 ? nullptr : &a.lines.front()) {
+    const Candidate* c = nullptr;
+    for (const auto& l : lines)
+      if (l.line.method == best->label && l.line.partition.name == best->partition) c = &l;
+    progress.Stage(kName, "the recommendation, runnable as printed: one more run");
+    const ModelInfo& info = registry.model(o.model);
+    best->confirmed = Confirm(
+        *c, *best, *problem, ref.y, {output_dt, std::max(rounds, 1), 0, position}, e_pos, o.error,
+        (1 - kMargin) * o.budget_s - Since(start), a.metric,
+        [&](double v) { return SimulateCommand(o, info, *c, v, output_dt); });
+    meta["confirmed_status"] = best->confirmed.status;
+    meta["command"] = best->confirmed.command;
+  }
   a.elapsed_s = Since(start);
-  a.answer = Answer(a);
+  a.answer = Answer(a) + ConfirmationSentence(a);
   std::int64_t points = 0, not_run = 0;
   for (const auto& c : lines) {
     points += static_cast<std::int64_t>(c.points.size());

@@ -23,8 +23,13 @@
 // reached".  The cheapest line, its factor over the runner-up of another family with
 // interval, the verdict (winner only when the whole interval lies above 1.1, else tie),
 // and whether a multirate line is the cheapest or within a tie of it.
+//
+// The recommendation is runnable as printed and confirmed by one more run (ConfirmedRun):
+// its measured error and cost stand beside the interpolated ones, with the command line
+// that runs it (advice.csv: runnable_settings, confirmed_*, command).
 
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +52,28 @@ struct AdviseOptions {
   bool quiet = false;            // no progress on stderr
 };
 
+// The recommendation run once more (issue 32, item 6).  Its setting is runnable as
+// printed: a fixed (macro) step h = output_dt / k (k = 2^a 5^b, the largest such step not
+// above the interpolated one, so output_dt is a whole multiple of it: SPEC 6.2), or a
+// tolerance rounded down to two significant digits.  It is measured as the sweeps'
+// points are (its error against the same exact reference, its wall time the median of
+// interleaved timed runs); when it misses the target (or fails), the advice falls back
+// to the nearest measured run of the line that reaches it (a point of the sweep, on the
+// output grid) and says so.  `command` runs it: `quadmr simulate --set ...`.
+struct ConfirmedRun {
+  // "confirmed" (the runnable setting reaches the target), "fallback" (it missed; the
+  // nearest measured run reaching the target is the advice), "failed" (it missed and no
+  // measured run reaches it), "not run" (the budget); empty: no recommendation.
+  std::string status;
+  std::string settings;  // runnable as printed ("h=0.0125", "H=0.05 m=4", "rtol=atol=0.0003")
+  double parameter = std::numeric_limits<double>::quiet_NaN();
+  double error = std::numeric_limits<double>::quiet_NaN();  // measured, in the advice's metric
+  Cost cost;      // measured wall time (us): median of the timed runs with its interval
+  int runs = 0;   // its timed runs
+  std::string command;  // quadmr simulate --set ... --out advice_run.csv
+  std::string note;     // what missed, and the fallback
+};
+
 struct AdviceLine {
   std::string method;     // the integrator's name
   std::string label;      // method with its fixed settings ("mr-euler-forward/m=4")
@@ -57,6 +84,7 @@ struct AdviceLine {
   std::string settings;        // "H=0.0123 m=4" at the interpolated parameter
   int points = 0;              // swept points
   std::string note;            // why not reached / not run
+  ConfirmedRun confirmed;      // rank 1 only (the recommendation), else empty
 };
 
 struct Advice {

@@ -16,9 +16,9 @@
 // Equal accuracy on both sides (SPEC 3, studies/runs/crossover_bands.h): a line's cost
 // at a band's error target is its cost to reach error <= the target (its lower envelope,
 // interpolated log-log between the two envelope runs that bracket the target, or the
-// cheapest envelope run's own cost when that run is already as accurate); a sweep short
-// of the loosest band on its loose side is extended (coarser fixed steps up to the
-// stability limit, tolerances up to 1e-1); a line none of whose runs is as accurate as
+// cheapest envelope run's own cost when that run is already as accurate); every sweep
+// is extended on its loose side to its limit (coarser fixed steps up to the stability
+// limit or output_dt, tolerances up to 1; studies/runs/sweep.h); a line none of whose runs is as accurate as
 // the band is "not reached" there.  When the winner reaches the band at a run more
 // accurate than it, it dominates (bands.csv `dominates`, `dominant_*`: that run), a win
 // with its factor like any other (`verdict` = `equal_accuracy_verdict`).  Timed costs are medians of interleaved repetitions (5 by default,
@@ -654,8 +654,8 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
 
 // Every point of every tau_m, split over the ranks (SPEC 6.4), in two phases.  First
 // the recorded runs (errors, counts): the lines' values, then the sweep extension's
-// rounds (ExtendSweeps: a line whose loose end does not reach the loosest band gets
-// coarser steps up to its stability limit, or tolerances up to 1e-1), each round split
+// rounds (ExtendSweeps: every line gets coarser steps up to its stability limit or
+// output_dt, or tolerances up to 1), each round split
 // over the ranks by point.  Then the timing, split by tau_m: on one rank every ok point
 // of a tau_m is timed in interleaved rounds (SPEC 3), so that the factors between its
 // lines see the same machine.  Returns the number of failed points.
@@ -673,7 +673,8 @@ std::int64_t MeasurePoints(StudyContext& ctx, const Settings& st,
   std::vector<SweepCase> all;
   std::vector<SweepMeasurement> points =
       MeasureSweepsOverRanks(kStudy, ctx.progress, problems, exact, cases,
-                             {st.output_dt, st.runs, st.warmup, true}, loosest_target, &all);
+                             {st.output_dt, st.runs, st.warmup, true, ExtensionRounds(ctx.quick)},
+                             /*extend=*/loosest_target > 0, &all);
   std::int64_t failed = 0;
   for (size_t i = 0; i < all.size(); ++i) {
     const size_t k = all[i].group;

@@ -226,7 +226,7 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   run.warmup = 1;
   CsvWriter csv(ctx.out_dir / "precision.csv", kHeader);
   const std::vector<SweepLine> lines = PrecisionLines(st, none, paper);
-  // Recorded runs (with SPEC 3's extension of a sweep short of 1e-1 on its loose side),
+  // Recorded runs (with SPEC 3's extension of every sweep to its limit on its loose side),
   // then every ok point timed in interleaved rounds.
   std::vector<SweepCase> cases;
   for (const auto& line : lines)
@@ -247,7 +247,8 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
     return out;
   };
   std::vector<SweepCase> all;
-  std::vector<SweepMeasurement> points = ExtendSweeps(cases, 0.1, st.output_dt, measure, 6, &all);
+  std::vector<SweepMeasurement> points = ExtendSweeps(cases, st.output_dt, measure,
+                                                      ExtensionRounds(ctx.quick), &all);
   ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: timing, {} interleaved rounds",
                                           st.N, st.runs));
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);

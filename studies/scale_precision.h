@@ -7,7 +7,7 @@
 // each point's SPEC 3 global state error and e_pos against a tight reference (cvode with
 // klu at reference_rtol), its cost (wall time: minimum, and the median of interleaved
 // runs with its 95 % interval; RHS component evaluations) and its CVODE counters, in
-// precision.csv.  A sweep short of 1e-1 on its loose side is extended (SPEC 3).
+// precision.csv.  Every sweep is extended on its loose side to its limit (SPEC 3).
 // precision_bands.csv: at each decade 1e-1 .. 1e-8, every line's cost at equal accuracy
 // (its cost to reach error <= the decade, SPEC 3, else "not reached"), ranked, with the
 // factor's interval and the verdict (studies/runs/crossover_bands.h).

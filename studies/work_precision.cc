@@ -719,7 +719,8 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   std::vector<SweepCase> all;
   std::vector<Point> points = MeasureSweepsOverRanks(
       "work-precision", ctx.progress, groups, exact, cases,
-      {st.output_dt, st.runs, st.warmup, st.position}, /*loosest_target=*/0.1, &all);
+      {st.output_dt, st.runs, st.warmup, st.position, ExtensionRounds(ctx.quick)},
+      /*extend=*/true, &all);
   for (size_t i = 0; i < points.size(); ++i) points[i].scenario = st.scenarios[all[i].group];
   std::int64_t failed = 0;
   for (const auto& p : points) failed += p.status != "ok";

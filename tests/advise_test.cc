@@ -8,7 +8,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
+#include "simulation/config.h"
 #include "studies/advise.h"
+#include "studies/study.h"
 #include "test_util.h"
 
 namespace quadmr {
@@ -168,6 +172,64 @@ TEST(AdviseCli, ATightTargetOnATinyBudgetStopsCleanlyAndSaysWhatWasNotRun) {
   for (const auto& row : csv.rows)
     stopped += row[static_cast<size_t>(csv.column("note"))].find("past the budget") != std::string::npos;
   EXPECT_GT(stopped, 0);
+}
+
+TEST(AdviseCli, KprsRecommendationIsRunnableAsPrintedAndItsCommandGivesTheConfirmedError) {
+  // Issue 32, item 6: the advice is a setting runnable as printed (a step that divides
+  // output_dt, SPEC 6.2, or a tolerance), run once more by advise; the printed command,
+  // run as a user would paste it, gives the confirmed error to rounding.
+  TempDir dir;
+  const auto r = RunCli("advise --model kpr --error 1e-3 --budget 6 --set t_final=1 --out " +
+                        dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto csv = ReadCsv((dir.path() / "advise" / "advice.csv").string());
+  ASSERT_FALSE(csv.rows.empty());
+  const auto& best = csv.rows.front();
+  const auto cell = [&](const char* c) { return best[static_cast<size_t>(csv.column(c))]; };
+  ASSERT_EQ(cell("rank"), "1") << r.output;
+  const std::string status = cell("confirmed_status");
+  ASSERT_TRUE(status == "confirmed" || status == "fallback") << status << ": " << cell("confirmed_note");
+  const double error = std::stod(cell("confirmed_error"));
+  EXPECT_LE(error, 1e-3);  // confirmed or fallen back: a measured run that reaches the target
+  EXPECT_GT(std::stod(cell("confirmed_cost")), 0);
+  std::ifstream in(dir.path() / "advise" / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in);
+  const double output_dt = meta["settings"]["output_dt"].get<double>();
+  const double value = std::stod(cell("confirmed_parameter"));
+  if (cell("parameter_name") != "rtol") {
+    const double n = output_dt / value;
+    EXPECT_NEAR(n, std::round(n), 1e-9) << "h = " << value << ", output_dt = " << output_dt;
+    EXPECT_LE(value, output_dt * (1 + 1e-12));
+  }
+  // The other rows carry no confirmation (one recommendation).
+  for (size_t i = 1; i < csv.rows.size(); ++i)
+    EXPECT_TRUE(csv.rows[i][static_cast<size_t>(csv.column("command"))].empty());
+  // The command is printed in the answer and in advice.csv, the same.
+  const std::string command = cell("command");
+  ASSERT_TRUE(command.starts_with("quadmr simulate ")) << command;
+  EXPECT_NE(r.output.find("Run it: " + command), std::string::npos) << r.output;
+  const std::string tail = " --out advice_run.csv";
+  ASSERT_TRUE(command.ends_with(tail)) << command;
+  const std::string out = (dir.path() / "advice_run.csv").string();
+  const auto run = RunCli(command.substr(std::string("quadmr ").size(),
+                                         command.size() - tail.size() - 7) + " --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << command << "\n" << run.output;
+  // Its error against CVODE at 1e-12 on the same grid (the metric advise used: kpr has
+  // no position states, so the global state error).
+  EXPECT_EQ(cell("metric"), "global");
+  const auto traj = ReadCsv(out);
+  const Registry registry = Registry::BuiltIn();
+  const Config config = ParseStudyConfig(
+      registry, LoadConfigTable(std::nullopt, {"model=kpr", "t_final=1"}));
+  const auto problem = BuildProblem(registry, config);
+  const RunResult ref = ExactReference(*problem, output_dt);
+  ASSERT_TRUE(ref.status.ok);
+  ASSERT_EQ(traj.rows.size(), static_cast<size_t>(ref.y.rows()));
+  Eigen::MatrixXd y(ref.y.rows(), ref.y.cols());
+  for (Eigen::Index i = 0; i < y.rows(); ++i)
+    for (Eigen::Index j = 0; j < y.cols(); ++j)
+      y(i, j) = std::stod(traj.rows[static_cast<size_t>(i)][static_cast<size_t>(j + 1)]);
+  EXPECT_NEAR(GlobalStateError(y, ref.y), error, 1e-9 * error + 1e-15) << command;
 }
 
 TEST(AdviseCli, BadInputIsOneLineNamingTheFieldWithExitTwo) {

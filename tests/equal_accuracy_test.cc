@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <limits>
 
@@ -280,13 +282,15 @@ TEST(EqualAccuracy, RankedLinesNameTheRunnerUpOfAnotherFamily) {
   EXPECT_EQ(ranked[2].verdict, "slower");
 }
 
-TEST(SweepExtension, FixedStepsGrowOnTheOutputGridUntilTheBandOrTheStabilityLimit) {
-  // error = 2 h on a grid of output_dt = 0.1; unstable (failed) above h = 0.03.
+TEST(SweepExtension, EverySweepGoesToItsLimitOnTheOutputGrid) {
+  // error = 2 h on a grid of output_dt = 0.1; unstable (failed) above h = 0.03; a line
+  // blowing up (error >= 1 without failing) above h = 0.015.
   SweepLine fixed{"euler", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
   SweepLine unstable{"rk4", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
+  SweepLine blowing{"heun", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
   SweepLine tol{"cvode/BDF", {"none", 2, 0}, 1, "rtol", {1e-6, 1e-5}, nullptr};
   std::vector<SweepCase> cases;
-  for (const SweepLine* l : {&fixed, &unstable, &tol})
+  for (const SweepLine* l : {&fixed, &unstable, &blowing, &tol})
     for (double v : l->values) cases.push_back({0, l, v, false});
   int calls = 0;
   const auto measure = [&](const std::vector<SweepCase>& batch) {
@@ -299,36 +303,52 @@ TEST(SweepExtension, FixedStepsGrowOnTheOutputGridUntilTheBandOrTheStabilityLimi
       p.parameter_name = c.line->parameter_name;
       p.parameter = c.value;
       p.status = c.line == &unstable && c.value > 0.03 ? "failed" : "ok";
-      p.error = c.line == &tol ? c.value : 2 * c.value;
+      p.error = c.line == &tol ? c.value : c.line == &blowing && c.value > 0.015 ? 5.0 : 2 * c.value;
       p.e_pos = std::numeric_limits<double>::quiet_NaN();
       out.push_back(p);
     }
     return out;
   };
   std::vector<SweepCase> all;
-  const auto points = ExtendSweeps(cases, 0.1, 0.1, measure, 8, &all);
+  const auto points = ExtendSweeps(cases, 0.1, measure, 8, &all);
   ASSERT_EQ(points.size(), all.size());
-  std::vector<double> euler, rk4, cvode;
+  std::map<const SweepLine*, std::vector<double>> ext;
+  std::map<const SweepLine*, std::vector<std::string>> status;
   for (size_t i = 0; i < points.size(); ++i) {
     if (!points[i].extended) continue;
-    (all[i].line == &fixed ? euler : all[i].line == &unstable ? rk4 : cvode).push_back(points[i].parameter);
+    ext[all[i].line].push_back(points[i].parameter);
+    status[all[i].line].push_back(points[i].status);
   }
-  // 0.005 -> 0.01 -> 0.02 -> 0.05 (error 0.1 reaches the band): steps of the 0.1 grid.
-  EXPECT_EQ(euler, (std::vector<double>{0.01, 0.02, 0.05}));
-  // The same ladder, stopped by the failure at 0.05 (the stability limit).
-  EXPECT_EQ(rk4, (std::vector<double>{0.01, 0.02, 0.05}));
-  EXPECT_EQ(points.back().status, "ok");
-  // Tolerances x10 up to 1e-1, where they stop.
-  ASSERT_EQ(cvode.size(), 4u);
-  EXPECT_NEAR(cvode.back(), 0.1, 1e-15);
-  EXPECT_EQ(calls, 5);  // the sweep, then 4 rounds
-  // Nothing to extend: a line already reaching the band, or whose loosest point failed.
-  std::vector<SweepMeasurement> reached = {measure({{0, &fixed, 0.05, false}})};
-  std::vector<const SweepMeasurement*> r = {&reached[0]};
-  EXPECT_FALSE(NextLooserValue("h", r, 0.1, 0.1).has_value());
-  reached[0].status = "failed";
-  reached[0].error = 1e-3;
-  EXPECT_FALSE(NextLooserValue("h", r, 0.1, 0.1).has_value());
+  // 0.005 -> 0.01 -> 0.02 -> 0.05 -> 0.1 (output_dt: the limit of SPEC 6.2), past the
+  // band (error 0.1 at h = 0.05): steps of the 0.1 grid, each at least 1.5x the last.
+  EXPECT_EQ(ext[&fixed], (std::vector<double>{0.01, 0.02, 0.05, 0.1}));
+  // The same ladder, stopped by the failure at 0.05 (the stability limit), kept as a
+  // failed point.
+  EXPECT_EQ(ext[&unstable], (std::vector<double>{0.01, 0.02, 0.05}));
+  EXPECT_EQ(status[&unstable].back(), "failed");
+  // Stopped by the blow-up at 0.02 (error 5), which is kept.
+  EXPECT_EQ(ext[&blowing], (std::vector<double>{0.01, 0.02}));
+  // Tolerances x10 up to rtol = 1, where they stop.
+  ASSERT_EQ(ext[&tol].size(), 5u);
+  EXPECT_NEAR(ext[&tol].back(), 1.0, 1e-15);
+  EXPECT_EQ(calls, 6);  // the sweep, then 5 rounds
+  // --quick's bound: 3 rounds, so at most 3 looser points per line.
+  calls = 0;
+  const auto quick = ExtendSweeps(cases, 0.1, measure, ExtensionRounds(true), nullptr);
+  EXPECT_EQ(calls, 4);
+  EXPECT_LE(quick.size(), cases.size() + 3 * 4);
+  // Nothing to extend: a line at output_dt, whose loosest point failed, or blew up.
+  std::vector<SweepMeasurement> at_limit = {measure({{0, &fixed, 0.1, false}})};
+  std::vector<const SweepMeasurement*> r = {&at_limit[0]};
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+  at_limit[0].parameter = 0.05;
+  EXPECT_NEAR(NextLooserValue("h", r, 0.1).value(), 0.1, 1e-15);
+  at_limit[0].status = "failed";
+  at_limit[0].error = 1e-3;
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+  at_limit[0].status = "ok";
+  at_limit[0].error = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
 }
 
 }  // namespace

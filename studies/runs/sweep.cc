@@ -115,27 +115,23 @@ std::vector<SweepMeasurement> MeasureSweepGroup(const Problem& problem, const Sw
 
 std::optional<double> NextLooserValue(const std::string& parameter_name,
                                       const std::vector<const SweepMeasurement*>& line,
-                                      double loosest_target, double output_dt) {
+                                      double output_dt) {
   const SweepMeasurement* loosest = nullptr;
   for (const SweepMeasurement* p : line)
     if (!loosest || p->parameter > loosest->parameter) loosest = p;
   if (!loosest || loosest->status != "ok") return std::nullopt;  // beyond the stability limit
-  // Reached on the loose side when some ok point is at least as inaccurate as the target
-  // in every metric it has (e_pos is nan without position states).
-  bool short_error = true, short_e_pos = std::isfinite(loosest->e_pos);
-  for (const SweepMeasurement* p : line) {
-    if (p->status != "ok") continue;
-    if (p->error >= loosest_target) short_error = false;
-    if (std::isfinite(p->e_pos) && p->e_pos >= loosest_target) short_e_pos = false;
-  }
-  if (!short_error && !short_e_pos) return std::nullopt;
+  // Blown up: an ok run whose every metric is nan, infinite or at least 1 (100 % error)
+  // is as loose as a sweep can usefully go (e_pos is nan without position states).
+  const auto usable = [](double e) { return std::isfinite(e) && e < kBlowUpError; };
+  if (!usable(loosest->error) && !usable(loosest->e_pos)) return std::nullopt;
   const double v = loosest->parameter;
   if (parameter_name == "rtol") {
-    if (v >= 0.1 * (1 - 1e-9)) return std::nullopt;
-    return std::min(0.1, 10 * v);
+    if (v >= kLoosestRtol * (1 - 1e-9)) return std::nullopt;
+    return std::min(kLoosestRtol, 10 * v);
   }
   // Fixed steps: output_dt / k with k = 2^a 5^b (0.1, 0.05, 0.025, 0.02, 0.01, ... for
-  // output_dt = 0.1), the largest such k with output_dt / k >= 1.5 v.
+  // output_dt = 0.1), the largest such k with output_dt / k >= 1.5 v, up to output_dt
+  // itself (SPEC 6.2: the output interval is a whole multiple of the step).
   if (v >= output_dt * (1 - 1e-9)) return std::nullopt;
   const double k_max = output_dt / (1.5 * v) * (1 + 1e-9);
   double k = 1;
@@ -145,7 +141,7 @@ std::optional<double> NextLooserValue(const std::string& parameter_name,
 }
 
 std::vector<SweepMeasurement> ExtendSweeps(
-    std::vector<SweepCase> cases, double loosest_target, double output_dt,
+    std::vector<SweepCase> cases, double output_dt,
     const std::function<std::vector<SweepMeasurement>(const std::vector<SweepCase>&)>& measure,
     int max_rounds, std::vector<SweepCase>* all_cases) {
   std::vector<SweepMeasurement> points = measure(cases);
@@ -161,8 +157,7 @@ std::vector<SweepMeasurement> ExtendSweeps(
     }
     std::vector<SweepCase> next;
     for (const auto& key : order)
-      if (const auto v = NextLooserValue(key.second->parameter_name, lines[key], loosest_target,
-                                         output_dt))
+      if (const auto v = NextLooserValue(key.second->parameter_name, lines[key], output_dt))
         next.push_back({key.first, key.second, *v, true});
     if (next.empty()) break;
     std::vector<SweepMeasurement> more = measure(next);
@@ -178,7 +173,7 @@ std::vector<SweepMeasurement> ExtendSweeps(
 std::vector<SweepMeasurement> MeasureSweepsOverRanks(
     const std::string& what, Progress& progress, const std::vector<const Problem*>& problems,
     const std::vector<const Eigen::MatrixXd*>& exact, const std::vector<SweepCase>& cases,
-    const SweepRunSettings& st, double loosest_target, std::vector<SweepCase>* all_cases) {
+    const SweepRunSettings& st, bool extend, std::vector<SweepCase>* all_cases) {
   SweepRunSettings record = st;
   record.runs = record.warmup = 0;
   const auto measure = [&](const std::vector<SweepCase>& batch) {
@@ -199,8 +194,8 @@ std::vector<SweepMeasurement> MeasureSweepsOverRanks(
   };
   std::vector<SweepCase> all;
   std::vector<SweepMeasurement> points;
-  if (loosest_target > 0) {
-    points = ExtendSweeps(cases, loosest_target, st.output_dt, measure, 8, &all);
+  if (extend) {
+    points = ExtendSweeps(cases, st.output_dt, measure, st.extension_rounds, &all);
   } else {
     points = measure(cases);
     all = cases;

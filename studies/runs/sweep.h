@@ -39,6 +39,8 @@ struct SweepRunSettings {
   double output_dt = 0.1;
   int runs = 5, warmup = 1;
   bool position = true;  // the model has x, y, z (else e_pos is nan)
+  // Rounds of the sweep extension (ExtendSweeps): one looser point per line and round.
+  int extension_rounds = 8;
 };
 
 // One point: a failed run keeps its status and reason (errors +inf); a set-up failure
@@ -76,22 +78,29 @@ std::vector<SweepMeasurement> MeasureSweepGroup(const Problem& problem,
                                                 const std::vector<SweepCase>& cases,
                                                 const Eigen::MatrixXd& exact);
 
-// SPEC 3's sweep extension on the loose side.  A line needs one when its loosest (largest)
-// swept value ran ok with errors (global, and e_pos when finite) all below
-// `loosest_target`: the band cannot be bracketed from it.  The next value is the
-// smallest output_dt / k (k = 2^a 5^b, so that it divides the output grid) at least 1.5
-// times the loosest step, up to output_dt itself (a fixed step beyond its stability limit fails, and stops it), or ten
-// times the tolerance, up to 1e-1.  nullopt: no extension needed or none possible.
+// SPEC 3's sweep extension on the loose side (issue 32): every sweep goes to its limit.
+// A line is extended while its loosest (largest) swept value ran ok and has not blown up
+// (some metric finite and below kBlowUpError): the next value is the smallest
+// output_dt / k (k = 2^a 5^b, so that it divides the output grid, SPEC 6.2) at least
+// 1.5 times the loosest step, up to output_dt itself, or ten times the tolerance, up to
+// kLoosestRtol = 1.  A fixed step beyond its stability limit fails (a failed point, kept
+// with its status and reason), and that stops the line.  nullopt: at the limit, failed
+// or blown up.
+inline constexpr double kLoosestRtol = 1.0;
+// --quick keeps the extension short: at most 3 looser points per line.
+inline int ExtensionRounds(bool quick) { return quick ? 3 : 8; }
+inline constexpr double kBlowUpError = 1.0;
 std::optional<double> NextLooserValue(const std::string& parameter_name,
                                       const std::vector<const SweepMeasurement*>& line_points,
-                                      double loosest_target, double output_dt);
+                                      double output_dt);
 
 // Measures `cases` with `measure` (any split over ranks inside; points in case order),
 // then extends, round by round, every (group, line) that NextLooserValue says needs it,
-// until none does or `max_rounds` rounds ran.  Returns every point: the cases' first,
-// then each round's (extended = true).
+// until none does or `max_rounds` rounds ran (SweepRunSettings::extension_rounds: 8 in
+// full runs, 3 in --quick).  Returns every point: the cases' first, then each round's
+// (extended = true).
 std::vector<SweepMeasurement> ExtendSweeps(
-    std::vector<SweepCase> cases, double loosest_target, double output_dt,
+    std::vector<SweepCase> cases, double output_dt,
     const std::function<std::vector<SweepMeasurement>(const std::vector<SweepCase>&)>& measure,
     int max_rounds = 8, std::vector<SweepCase>* all_cases = nullptr);
 
@@ -99,14 +108,14 @@ class Progress;
 
 // The two phases of a study's sweep over MPI ranks (SPEC 6.4) with SPEC 3's rules: the
 // recorded runs of `cases` split by point (test hook and failures name `what`), the
-// sweep extension's rounds likewise when loosest_target > 0, then the timing split by
+// sweep extension's rounds likewise when `extend` (settings.extension_rounds), then the timing split by
 // group: on one rank every ok point of a group (a tau_m, a scenario) is timed in
 // `settings.runs` interleaved rounds.  problems[g] and exact[g] are group g's.  Returns
 // every point (cases' order, then the extension's), and the cases they came from.
 std::vector<SweepMeasurement> MeasureSweepsOverRanks(
     const std::string& what, Progress& progress, const std::vector<const Problem*>& problems,
     const std::vector<const Eigen::MatrixXd*>& exact, const std::vector<SweepCase>& cases,
-    const SweepRunSettings& settings, double loosest_target, std::vector<SweepCase>* all_cases);
+    const SweepRunSettings& settings, bool extend, std::vector<SweepCase>* all_cases);
 
 }  // namespace quadmr
 

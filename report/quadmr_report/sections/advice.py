@@ -33,7 +33,15 @@ CSV_COLUMNS = ["model", "context", "class", "metric", "error_target", "cost_meas
                # dominates; the factor = the runner-up's cost at E / that run's cost.
                "dominant", "dominant_partition", "dominant_settings", "dominant_error", "dominant_cost",
                "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
-               "dominance_factor_ci95_low", "dominance_factor_ci95_high"]
+               "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+               # Appended (issue 32): the recommendation as a setting that was run, the same columns
+               # as `quadmr advise`'s advice.csv.  The report runs nothing: its confirmation is the
+               # recommended line's cheapest study run with error <= E (in every metric), whose
+               # step or tolerance is on the study's output grid (SPEC 6.2), so runnable as printed;
+               # its measured error and cost stand beside the interpolated ones.
+               "runnable_settings", "confirmed_parameter", "confirmed_error", "confirmed_cost",
+               "confirmed_cost_ci95_low", "confirmed_cost_ci95_high", "confirmed_runs", "confirmed_status",
+               "confirmed_note", "command"]
 
 
 def tau_class(tau):
@@ -77,9 +85,11 @@ class Context:
     """One model setting whose lines are compared: the 12-state model on a scenario, the rotor
     model at one tau_m, the swarm at one N."""
 
-    def __init__(self, model, context, klass, lines, pnames, mr_flags, metrics):
+    def __init__(self, model, context, klass, lines, pnames, mr_flags, metrics, output_dt=math.nan, sets=()):
         self.model, self.context, self.klass = model, context, klass
         self.lines, self.pnames, self.mr_flags, self.metrics = lines, pnames, mr_flags, metrics
+        # The study's output grid and the `--set`s that give `quadmr simulate` this context.
+        self.output_dt, self.sets = output_dt, tuple(sets)
 
     def multirate(self, key):
         return is_multirate(key[0], key[1], self.mr_flags.get(key))
@@ -142,7 +152,75 @@ def band_row(ctx, target):
         if dom is not None:
             row.update(dominant_fields(ctx, dom))
     row.update(pays(ctx, reached))
+    row.update(confirmation(ctx, key, target))
     return row
+
+
+def toml_float(v):
+    """The shortest text that reads back to v, always a TOML float."""
+    t = repr(float(v))
+    return t if any(ch in t for ch in ".eEni") else t + ".0"
+
+
+def runnable_settings(pname, v):
+    if pname == "rtol":
+        return "rtol = atol = %s" % toml_float(v)
+    return "%s = %s s" % (pname or "parameter", toml_float(v))
+
+
+def simulate_command(ctx, key, pname, v):
+    """`quadmr simulate --set ...` for the run, from the study's settings (meta.json): '' when the
+    line's label holds options the command cannot name (e.g. cvode/BDF) or the study's output grid
+    is unknown.  A --config file the study ran with is not repeated."""
+    method, partition = key[0], key[1]
+    parts = method.split("/")
+    name, m = parts[0], None
+    for extra in parts[1:]:
+        if extra.startswith("m=") and extra[2:].isdigit():
+            m = int(extra[2:])
+        else:
+            return ""
+    if not math.isfinite(ctx.output_dt or math.nan) or not math.isfinite(v):
+        return ""
+    sets = ["model=%s" % ctx.model] + list(ctx.sets) + ["output_dt=%s" % toml_float(ctx.output_dt)]
+    if partition:
+        sets.append("partition=%s" % partition)
+    sets.append("integrator.name=%s" % name)
+    if pname == "rtol":
+        sets += ["integrator.rtol=%s" % toml_float(v), "integrator.atol=%s" % toml_float(v)]
+    elif pname in ("h", "H"):
+        sets.append("integrator.%s=%s" % (pname, toml_float(v)))
+        if m is not None:
+            sets.append("integrator.m=%d" % m)
+    else:
+        return ""
+    return "quadmr simulate " + " ".join("--set %s" % x for x in sets) + " --out advice_run.csv"
+
+
+def confirmation(ctx, key, target):
+    """The recommended line's cheapest run with error <= target (its error the largest over the
+    study's metrics): a setting that was run, on the study's grid, with its measured error and
+    cost.  With an interpolated cost it is the bracket's accurate end (dearer than the interpolated
+    cost, never cheaper); with a run's own cost it is that run."""
+    pts = [p for p in ctx.lines.get(key, []) if p["err"] <= target and math.isfinite(p["cost"])]
+    if not pts:
+        return dict(confirmed_status="failed", confirmed_note="no run of the line reaches it")
+    p = min(pts, key=lambda q: (q["cost"], q["err"]))
+    pname = ctx.pnames.get(key, "")
+    grid = ctx.output_dt if ctx.output_dt and math.isfinite(ctx.output_dt) else math.nan
+    on_grid = pname == "rtol" or not math.isfinite(grid) or (
+        p["parameter"] > 0 and abs(grid / p["parameter"] - round(grid / p["parameter"])) <= 1e-9 * grid / p["parameter"])
+    cmd = simulate_command(ctx, key, pname, p["parameter"])
+    note = "the study's run at this setting (not run again by the report)"
+    if not on_grid:
+        note += "; output_dt %s is not a whole multiple of it" % fmt(grid, 3)
+    if not cmd:
+        note += "; no command: the line's label holds options `quadmr simulate` takes in other keys" \
+            if "/" in key[0] and not key[0].split("/", 1)[1].startswith("m=") else "; no command: the study's output grid is unknown"
+    return dict(runnable_settings=runnable_settings(pname, p["parameter"]), confirmed_parameter=p["parameter"],
+                confirmed_error=p["err"], confirmed_cost=p["cost"], confirmed_cost_ci95_low=p["low"],
+                confirmed_cost_ci95_high=p["high"], confirmed_status="study run" if on_grid else "off the grid",
+                confirmed_note=note, command=cmd)
 
 
 def pays(ctx, reached):
@@ -178,7 +256,7 @@ def pays_at_equal_accuracy(ctx, reached):
                 multirate_factor_ci95_low=lo, multirate_factor_ci95_high=hi)
 
 
-def contexts_from(tbl, model, klass_of, per, metrics_wanted=METRICS):
+def contexts_from(tbl, model, klass_of, per, metrics_wanted=METRICS, output_dt=math.nan, sets_of=lambda v: ()):
     """Contexts from a points table: one per value of `per` (scenario, tau_m, N)."""
     metrics = [m for m in metrics_wanted if tbl.has(m)]
     if not metrics or not tbl.has("method", "status"):
@@ -196,8 +274,17 @@ def contexts_from(tbl, model, klass_of, per, metrics_wanted=METRICS):
     out = []
     for value, lines in by.items():
         name, klass = klass_of(value)
-        out.append(Context(model, name, klass, lines, pnames, flags, metrics))
+        out.append(Context(model, name, klass, lines, pnames, flags, metrics, output_dt, sets_of(value)))
     return out
+
+
+def study_grid(rep, study, key="output_dt"):
+    """A study's output grid and its resolved settings from meta.json (nan, {} when absent)."""
+    meta = rep.results.meta(study)
+    top = meta.get("settings") if isinstance(meta.get("settings"), dict) else {}
+    resolved = top.get("settings") if isinstance(top.get("settings"), dict) else {}
+    v = to_float(top.get(key, resolved.get(key, math.nan)))
+    return (v if math.isfinite(v) and v > 0 else math.nan), resolved
 
 
 def all_contexts(rep):
@@ -211,16 +298,26 @@ def all_contexts(rep):
             wp = wp.subset([i for i, s in enumerate(scen) if s == first])
         else:
             first = ""
+        dt, _ = study_grid(rep, "work-precision")
         out += contexts_from(wp, "quadrotor", lambda v: ("12 states%s" % (", scenario %s" % first if first else ""),
-                                                           "12-state model"), None)
+                                                           "12-state model"), None, output_dt=dt,
+                             sets_of=lambda v: ["scenario=%s" % first] if first else [])
     cx = res.optional(res.table, "crossover", "points.csv")
     if cx is not None and cx.has("tau_m"):
+        dt, resolved = study_grid(rep, "crossover")
+        scen = resolved.get("scenario")
         ctxs = contexts_from(cx, "quadrotor-rotors", lambda v: ("tau_m = %s s" % fmt(to_float(v), 3),
-                                                                 tau_class(to_float(v))), "tau_m")
+                                                                 tau_class(to_float(v))), "tau_m", output_dt=dt,
+                             sets_of=lambda v: (["scenario=%s" % scen] if isinstance(scen, str) else []) +
+                             ["params.tau_m=%s" % toml_float(to_float(v))])
         out += sorted(ctxs, key=lambda c: -to_float(c.context.split("=")[1].split()[0]))
     sc = res.optional(res.table, "scale", "precision.csv")
     if sc is not None and sc.has("N"):
-        ctxs = contexts_from(sc, "swarm", lambda v: ("N = %s" % fmt(to_float(v)), "swarm"), "N")
+        dt, resolved = study_grid(rep, "scale", "precision_output_dt")
+        t_final = to_float(resolved.get("precision_t_final", math.nan))
+        ctxs = contexts_from(sc, "swarm", lambda v: ("N = %s" % fmt(to_float(v)), "swarm"), "N", output_dt=dt,
+                             sets_of=lambda v: ["params.N=%d" % int(to_float(v))] +
+                             (["t_final=%s" % toml_float(t_final)] if math.isfinite(t_final) else []))
         out += sorted(ctxs, key=lambda c: to_float(c.context.split("=")[1]))
     return out
 
@@ -297,6 +394,11 @@ def display_row(rs):
     texts = [x.get("multirate_pays", "") for x in rs]
     pays_text = texts[0] if len(set(texts)) == 1 else "%s, at every band of the row (per band: advice.csv)" % (
         texts[0].split(":")[0])
+    ran = rs[-1]
+    if ran.get("runnable_settings"):
+        # The setting that was run at the row's tightest band, with its measured error and cost.
+        sets += "; run: %s → error %s, %s µs" % (ran["runnable_settings"], fmt(ran.get("confirmed_error"), 3),
+                                                 fmt(ran.get("confirmed_cost"), 3))
     return [band_text(rs), Raw("<b>%s</b>" % esc(name)), sets, verdict, pays_text.replace(" (no interval)", "†")]
 
 
