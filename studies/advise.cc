@@ -64,10 +64,12 @@ struct Candidate {
 };
 
 // Loose to tight: fixed steps output_dt / k, k = 1, 2, 5, 10, 20, 50, ... (on the output
-// grid, 2-2.5x apart) down to 1e-6 s; tolerances 1e-1 ... 1e-10.
+// grid, 2-2.5x apart) down to 1e-6 s; tolerances from the sweeps' loosest (kLoosestRtol
+// = 0.5, issue 32: every sweep to its limit), then 1e-1 ... 1e-10.
 std::vector<double> Ladder(const std::string& parameter_name, double output_dt) {
   std::vector<double> v;
   if (parameter_name == "rtol") {
+    v.push_back(kLoosestRtol);
     for (int k = 1; k <= 10; ++k) v.push_back(std::pow(10.0, -k));
     return v;
   }
@@ -410,7 +412,10 @@ ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& pro
                      const std::function<std::string(double)>& command) {
   const auto start = Clock::now();
   ConfirmedRun r;
-  r.parameter = RunnableValue(l.parameter_name, l.ranked.line.parameter, st.output_dt);
+  // The interpolated setting (a run's own where the basis is a run).
+  const double at = std::isfinite(l.ranked.line.parameter) ? l.ranked.line.parameter
+                                                           : l.ranked.line.loosest_parameter;
+  r.parameter = RunnableValue(l.parameter_name, at, st.output_dt);
   r.settings = RunnableSettings(c, r.parameter);
   r.command = command(r.parameter);
   // Predicted from the line's cost at the target, with a margin for a loaded machine.

@@ -9,7 +9,7 @@
 // does not take the model with its default options (e.g. an implicit one on a model
 // without a Jacobian) is left out with the reason.
 //
-// Bounded sweeps: each line walks from its loose end (h or H = output_dt, rtol = 1e-1)
+// Bounded sweeps: each line walks from its loose end (h or H = output_dt, rtol = 0.5)
 // to tighter values (h on the output grid, 2-2.5x per step; rtol by 10x) until its
 // error is below the target, round-robin over the lines, so that every line gets its
 // bracketing pair before any gets more; a point whose predicted time would pass the

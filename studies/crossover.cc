@@ -18,7 +18,7 @@
 // interpolated log-log between the two envelope runs that bracket the target, or the
 // cheapest envelope run's own cost when that run is already as accurate); every sweep
 // is extended on its loose side to its limit (coarser fixed steps up to the stability
-// limit or output_dt, tolerances up to 1; studies/runs/sweep.h); a line none of whose runs is as accurate as
+// limit or output_dt, tolerances up to 0.5; studies/runs/sweep.h); a line none of whose runs is as accurate as
 // the band is "not reached" there.  When the winner reaches the band at a run more
 // accurate than it, it dominates (bands.csv `dominates`, `dominant_*`: that run), a win
 // with its factor like any other (`verdict` = `equal_accuracy_verdict`).  Timed costs are medians of interleaved repetitions (5 by default,
@@ -655,7 +655,7 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
 // Every point of every tau_m, split over the ranks (SPEC 6.4), in two phases.  First
 // the recorded runs (errors, counts): the lines' values, then the sweep extension's
 // rounds (ExtendSweeps: every line gets coarser steps up to its stability limit or
-// output_dt, or tolerances up to 1), each round split
+// output_dt, or tolerances up to 0.5), each round split
 // over the ranks by point.  Then the timing, split by tau_m: on one rank every ok point
 // of a tau_m is timed in interleaved rounds (SPEC 3), so that the factors between its
 // lines see the same machine.  Returns the number of failed points.

@@ -247,8 +247,9 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
     return out;
   };
   std::vector<SweepCase> all;
-  std::vector<SweepMeasurement> points = ExtendSweeps(cases, st.output_dt, measure,
-                                                      ExtensionRounds(ctx.quick), &all);
+  std::vector<SweepMeasurement> points = ExtendSweeps(
+      cases, st.output_dt, measure, ExtensionRounds(ctx.quick), &all,
+      [&](size_t) { return problem->t_final() - problem->t0(); });
   ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: timing, {} interleaved rounds",
                                           st.N, st.runs));
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);

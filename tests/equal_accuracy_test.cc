@@ -6,15 +6,19 @@
 
 #include <gtest/gtest.h>
 
-#include <map>
-
 #include <cmath>
 #include <limits>
+#include <map>
 
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
 #include "evaluation/timing.h"
+#include "simulation/config.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/equal_accuracy.h"
+#include "studies/runs/run_support.h"
 #include "studies/runs/sweep.h"
+#include "studies/study.h"
 
 namespace quadmr {
 namespace {
@@ -328,10 +332,25 @@ TEST(SweepExtension, EverySweepGoesToItsLimitOnTheOutputGrid) {
   EXPECT_EQ(status[&unstable].back(), "failed");
   // Stopped by the blow-up at 0.02 (error 5), which is kept.
   EXPECT_EQ(ext[&blowing], (std::vector<double>{0.01, 0.02}));
-  // Tolerances x10 up to rtol = 1, where they stop.
+  // Tolerances x10 up to 0.1, then 0.5 (rtol must be < 1), where they stop.
   ASSERT_EQ(ext[&tol].size(), 5u);
-  EXPECT_NEAR(ext[&tol].back(), 1.0, 1e-15);
+  EXPECT_NEAR(ext[&tol][3], 0.1, 1e-15);
+  EXPECT_NEAR(ext[&tol].back(), 0.5, 1e-15);
   EXPECT_EQ(calls, 6);  // the sweep, then 5 rounds
+  // With the span known (1 s: 10 output intervals), fixed steps go on beyond output_dt
+  // on their own mesh, h = j output_dt with j dividing 10: 0.2, then 0.5, where the error
+  // 2 h = 1 is a blow-up that stops it short of the span.
+  std::vector<SweepCase> beyond_all;
+  const auto beyond = ExtendSweeps(cases, 0.1, measure, 8, &beyond_all, [](size_t) { return 1.0; });
+  std::vector<double> euler_beyond;
+  for (size_t i = 0; i < beyond.size(); ++i)
+    if (beyond[i].extended && beyond_all[i].line == &fixed) euler_beyond.push_back(beyond[i].parameter);
+  EXPECT_EQ(euler_beyond, (std::vector<double>{0.01, 0.02, 0.05, 0.1, 0.2, 0.5}));
+  EXPECT_EQ(CoarseStride("h", 0.2, 0.1), 2);
+  EXPECT_EQ(CoarseStride("H", 0.5, 0.1), 5);
+  EXPECT_EQ(CoarseStride("h", 0.1, 0.1), 1);
+  EXPECT_EQ(CoarseStride("h", 0.15, 0.1), 1);  // not a whole multiple: never proposed
+  EXPECT_EQ(CoarseStride("rtol", 0.5, 0.1), 1);
   // --quick's bound: 3 rounds, so at most 3 looser points per line.
   calls = 0;
   const auto quick = ExtendSweeps(cases, 0.1, measure, ExtensionRounds(true), nullptr);
@@ -349,6 +368,34 @@ TEST(SweepExtension, EverySweepGoesToItsLimitOnTheOutputGrid) {
   at_limit[0].status = "ok";
   at_limit[0].error = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+}
+
+TEST(SweepExtension, AStepBeyondTheOutputIntervalIsMeasuredOnItsOwnMesh) {
+  // rk4 at h = 0.2 on the 12-state quadrotor's 0.1 s grid (stable there, issue 32): run
+  // with output_dt = 0.2 (SPEC 6.2) and its errors against every 2nd row of the 0.1 s
+  // reference, the same as against a reference made on its own 0.2 s mesh (CVODE at
+  // 1e-12: agreement to its tolerance).
+  const Registry registry = Registry::BuiltIn();
+  const auto problem = BuildProblem(
+      registry, ParseStudyConfig(registry, LoadConfigTable(std::nullopt, {"model=quadrotor", "t_final=2"})));
+  const RunResult fine = ExactReference(*problem, 0.1), coarse = ExactReference(*problem, 0.2);
+  ASSERT_TRUE(fine.status.ok && coarse.status.ok);
+  SweepLine rk4{"rk4", {"none", problem->dim(), {}}, 1, "h", {0.2}, [](double h) {
+                  IntegratorOptions o;
+                  o.name = "rk4";
+                  o.h = h;
+                  return o;
+                }};
+  const SweepMeasurement p = MeasureSweepPoint(*problem, {0.1, 0, 0, true}, rk4, 0.2, fine.y);
+  ASSERT_EQ(p.status, "ok") << p.reason;
+  const Measured direct = Measure(*problem, rk4.options(0.2), rk4.partition, 0.2, 0, 0);
+  ASSERT_EQ(direct.run.y.rows(), 11);
+  const double expected = GlobalStateError(direct.run.y, coarse.y);
+  EXPECT_GT(p.error, 1e-8);
+  EXPECT_NEAR(p.error, expected, 1e-6 * expected);
+  const double e_pos = MaxPositionRelativeError(direct.run.y, coarse.y);
+  EXPECT_NEAR(p.e_pos, e_pos, 1e-6 * e_pos);
+  EXPECT_EQ(p.stats.steps_slow, 10);  // 2 s at h = 0.2
 }
 
 }  // namespace

@@ -34,6 +34,12 @@ std::vector<TimingStats> DecodeTimings(const std::string& bytes) {
   return FromCbor<std::vector<TimingStats>>(bytes);
 }
 
+int CoarseStride(const std::string& parameter_name, double value, double output_dt) {
+  if (parameter_name == "rtol" || !(value > output_dt * (1 + 1e-9))) return 1;
+  const double j = std::round(value / output_dt);
+  return std::abs(value / output_dt - j) <= 1e-9 * j ? static_cast<int>(j) : 1;
+}
+
 SweepMeasurement MeasureSweepPoint(const Problem& problem, const SweepRunSettings& st,
                                    const SweepLine& line, double value,
                                    const Eigen::MatrixXd& exact) {
@@ -45,11 +51,23 @@ SweepMeasurement MeasureSweepPoint(const Problem& problem, const SweepRunSetting
   p.parameter = value;
   const IntegratorOptions options = line.options(value);
   try {
-    const Measured meas = Measure(problem, options, line.partition, st.output_dt, st.runs, st.warmup);
+    // A step beyond the output interval (the sweep extension's h = j output_dt, j
+    // dividing the span's intervals) runs on its own mesh, output_dt = h (SPEC 6.2), and
+    // its errors are taken there (SPEC 3: on the method's own macro mesh), against every
+    // j-th row of the reference.
+    const int every = CoarseStride(line.parameter_name, value, st.output_dt);
+    const double output_dt = every > 1 ? value : st.output_dt;
+    const Measured meas = Measure(problem, options, line.partition, output_dt, st.runs, st.warmup);
+    Eigen::MatrixXd coarse;
+    if (every > 1) {
+      coarse.resize((exact.rows() - 1) / every + 1, exact.cols());
+      for (Eigen::Index i = 0; i < coarse.rows(); ++i) coarse.row(i) = exact.row(i * every);
+    }
+    const Eigen::MatrixXd& reference = every > 1 ? coarse : exact;
     p.timing = meas.timing;
     p.stats = meas.run.stats;
-    p.error = StateErrorOrInf(meas.run, exact);
-    p.e_pos = st.position ? PositionErrorOrInf(meas.run, exact)
+    p.error = StateErrorOrInf(meas.run, reference);
+    p.e_pos = st.position ? PositionErrorOrInf(meas.run, reference)
                           : std::numeric_limits<double>::quiet_NaN();
     p.status = meas.run.status.ok ? "ok" : "failed";
     if (!meas.run.status.ok) p.reason = meas.run.status.Describe(problem.state_names());
@@ -115,7 +133,7 @@ std::vector<SweepMeasurement> MeasureSweepGroup(const Problem& problem, const Sw
 
 std::optional<double> NextLooserValue(const std::string& parameter_name,
                                       const std::vector<const SweepMeasurement*>& line,
-                                      double output_dt) {
+                                      double output_dt, double span) {
   const SweepMeasurement* loosest = nullptr;
   for (const SweepMeasurement* p : line)
     if (!loosest || p->parameter > loosest->parameter) loosest = p;
@@ -132,7 +150,15 @@ std::optional<double> NextLooserValue(const std::string& parameter_name,
   // Fixed steps: output_dt / k with k = 2^a 5^b (0.1, 0.05, 0.025, 0.02, 0.01, ... for
   // output_dt = 0.1), the largest such k with output_dt / k >= 1.5 v, up to output_dt
   // itself (SPEC 6.2: the output interval is a whole multiple of the step).
-  if (v >= output_dt * (1 - 1e-9)) return std::nullopt;
+  if (v >= output_dt * (1 - 1e-9)) {
+    // Beyond the output interval: h = j output_dt with j dividing the span's N intervals
+    // (0.2, 0.5, 1, ... for output_dt = 0.1 over 5 s), the smallest at least 1.5 v.
+    const double n = std::round(span / output_dt);
+    if (!(span > 0) || std::abs(span / output_dt - n) > 1e-9 * n) return std::nullopt;
+    for (double j = 2; j <= n; ++j)
+      if (std::fmod(n, j) == 0 && j * output_dt >= 1.5 * v * (1 - 1e-9)) return j * output_dt;
+    return std::nullopt;
+  }
   const double k_max = output_dt / (1.5 * v) * (1 + 1e-9);
   double k = 1;
   for (double p2 = 1; p2 <= k_max; p2 *= 2)
@@ -143,7 +169,8 @@ std::optional<double> NextLooserValue(const std::string& parameter_name,
 std::vector<SweepMeasurement> ExtendSweeps(
     std::vector<SweepCase> cases, double output_dt,
     const std::function<std::vector<SweepMeasurement>(const std::vector<SweepCase>&)>& measure,
-    int max_rounds, std::vector<SweepCase>* all_cases) {
+    int max_rounds, std::vector<SweepCase>* all_cases,
+    const std::function<double(size_t)>& span_of) {
   std::vector<SweepMeasurement> points = measure(cases);
   std::vector<SweepCase> done = cases;
   for (int round = 0; round < max_rounds; ++round) {
@@ -157,7 +184,8 @@ std::vector<SweepMeasurement> ExtendSweeps(
     }
     std::vector<SweepCase> next;
     for (const auto& key : order)
-      if (const auto v = NextLooserValue(key.second->parameter_name, lines[key], output_dt))
+      if (const auto v = NextLooserValue(key.second->parameter_name, lines[key], output_dt,
+                                         span_of ? span_of(key.first) : 0.0))
         next.push_back({key.first, key.second, *v, true});
     if (next.empty()) break;
     std::vector<SweepMeasurement> more = measure(next);
@@ -195,7 +223,8 @@ std::vector<SweepMeasurement> MeasureSweepsOverRanks(
   std::vector<SweepCase> all;
   std::vector<SweepMeasurement> points;
   if (extend) {
-    points = ExtendSweeps(cases, st.output_dt, measure, st.extension_rounds, &all);
+    points = ExtendSweeps(cases, st.output_dt, measure, st.extension_rounds, &all,
+                          [&](size_t g) { return problems[g]->t_final() - problems[g]->t0(); });
   } else {
     points = measure(cases);
     all = cases;

@@ -78,21 +78,30 @@ std::vector<SweepMeasurement> MeasureSweepGroup(const Problem& problem,
                                                 const std::vector<SweepCase>& cases,
                                                 const Eigen::MatrixXd& exact);
 
+// A fixed step beyond the output interval, h = j output_dt (j > 1 whole): j, the stride
+// of its own mesh in the common grid (MeasureSweepPoint runs it with output_dt = h and
+// takes its errors on every j-th row of the reference); else 1.
+int CoarseStride(const std::string& parameter_name, double value, double output_dt);
+
 // SPEC 3's sweep extension on the loose side (issue 32): every sweep goes to its limit.
 // A line is extended while its loosest (largest) swept value ran ok and has not blown up
 // (some metric finite and below kBlowUpError): the next value is the smallest
 // output_dt / k (k = 2^a 5^b, so that it divides the output grid, SPEC 6.2) at least
-// 1.5 times the loosest step, up to output_dt itself, or ten times the tolerance, up to
-// kLoosestRtol = 1.  A fixed step beyond its stability limit fails (a failed point, kept
+// 1.5 times the loosest step, up to output_dt; then, when `span` (t_final - t0, 0: not
+// known) is a whole number N of output intervals, the smallest j output_dt (j dividing N)
+// at least 1.5 times it, up to the span, run on its own mesh (CoarseStride); or ten
+// times the tolerance, up to
+// kLoosestRtol = 0.5 (the options refuse rtol >= 1: must be in (0, 1); 0.5 is the
+// loosest of the 1-2-5 ladder below it).  A fixed step beyond its stability limit fails (a failed point, kept
 // with its status and reason), and that stops the line.  nullopt: at the limit, failed
 // or blown up.
-inline constexpr double kLoosestRtol = 1.0;
+inline constexpr double kLoosestRtol = 0.5;
 // --quick keeps the extension short: at most 3 looser points per line.
 inline int ExtensionRounds(bool quick) { return quick ? 3 : 8; }
 inline constexpr double kBlowUpError = 1.0;
 std::optional<double> NextLooserValue(const std::string& parameter_name,
                                       const std::vector<const SweepMeasurement*>& line_points,
-                                      double output_dt);
+                                      double output_dt, double span = 0);
 
 // Measures `cases` with `measure` (any split over ranks inside; points in case order),
 // then extends, round by round, every (group, line) that NextLooserValue says needs it,
@@ -102,7 +111,8 @@ std::optional<double> NextLooserValue(const std::string& parameter_name,
 std::vector<SweepMeasurement> ExtendSweeps(
     std::vector<SweepCase> cases, double output_dt,
     const std::function<std::vector<SweepMeasurement>(const std::vector<SweepCase>&)>& measure,
-    int max_rounds = 8, std::vector<SweepCase>* all_cases = nullptr);
+    int max_rounds = 8, std::vector<SweepCase>* all_cases = nullptr,
+    const std::function<double(size_t group)>& span_of = nullptr);
 
 class Progress;
 
