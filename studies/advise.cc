@@ -63,16 +63,29 @@ struct Candidate {
   bool done = false;
 };
 
-// Loose to tight: fixed steps output_dt / k, k = 1, 2, 5, 10, 20, 50, ... (on the output
-// grid, 2-2.5x apart) down to 1e-6 s; tolerances from the sweeps' loosest (kLoosestRtol
-// = 0.5, issue 32: every sweep to its limit), then 1e-1 ... 1e-10.
-std::vector<double> Ladder(const std::string& parameter_name, double output_dt) {
+// Fixed steps beyond the output interval (issue 32: every sweep to its limit), largest
+// first: j output_dt with j > 1 dividing the span's N output intervals, each run on its
+// own mesh (MeasureSweepPoint, CoarseStride); none when the span is not N whole intervals.
+std::vector<double> StepsBeyondOutputDt(double output_dt, double span) {
+  std::vector<double> v;
+  const double n = std::round(span / output_dt);
+  if (!(n >= 2) || std::abs(span / output_dt - n) > 1e-9 * n) return v;
+  for (double j = n; j >= 2; --j)
+    if (std::fmod(n, j) == 0) v.push_back(j * output_dt);
+  return v;
+}
+
+// Loose to tight: fixed steps from the span down (StepsBeyondOutputDt), then output_dt / k,
+// k = 1, 2, 5, 10, 20, 50, ... (on the output grid, 2-2.5x apart) down to 1e-6 s;
+// tolerances from the sweeps' loosest (kLoosestRtol = 0.5), then 1e-1 ... 1e-10.
+std::vector<double> Ladder(const std::string& parameter_name, double output_dt, double span) {
   std::vector<double> v;
   if (parameter_name == "rtol") {
     v.push_back(kLoosestRtol);
     for (int k = 1; k <= 10; ++k) v.push_back(std::pow(10.0, -k));
     return v;
   }
+  v = StepsBeyondOutputDt(output_dt, span);
   for (double decade = 1; output_dt / decade >= 1e-6; decade *= 10)
     for (double k : {1.0, 2.0, 5.0})
       if (output_dt / (decade * k) >= 1e-6) v.push_back(output_dt / (decade * k));
@@ -132,7 +145,7 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
       c.line.parameter_name = pname;
       const std::string name = integrator.name;
       c.line.options = [name, pname, m](double v) { return OptionsAt(name, pname, m, v); };
-      c.ladder = Ladder(pname, output_dt);
+      c.ladder = Ladder(pname, output_dt, problem.t_final() - problem.t0());
       c.line.values = c.ladder;
       try {
         problem.Prepare(c.line.options(c.ladder.front()), partition);
@@ -335,7 +348,13 @@ std::string TomlFloat(double v) {
 // SPEC 6.2: output_dt a whole multiple of the step.  The largest output_dt / k with
 // k = 2^a 5^b (a decimal that prints exactly: 0.1 / 8 = 0.0125) not above `h`: 2x apart
 // at most, and never looser than the interpolated step, so it is at least as accurate.
-double RunnableStep(double h, double output_dt) {
+double RunnableStep(double h, double output_dt, double span) {
+  // Beyond the output interval: the largest j output_dt (j dividing the span's intervals)
+  // not above h, run with output_dt = h.
+  double beyond = 0;
+  for (double v : StepsBeyondOutputDt(output_dt, span))
+    if (v <= h * (1 + 1e-9)) beyond = std::max(beyond, v);
+  if (beyond > 0) return std::stod(fmt::format("{:.12g}", beyond));
   const double k_min = std::max(1.0, output_dt / h * (1 - 1e-9));
   double k = std::numeric_limits<double>::infinity();
   for (double p2 = 1; p2 < 2 * k_min; p2 *= 2)
@@ -354,8 +373,9 @@ double RunnableTolerance(double rtol) {
   return std::stod(fmt::format("{:.1f}e{}", mantissa, static_cast<int>(e)));
 }
 
-double RunnableValue(const std::string& parameter_name, double v, double output_dt) {
-  return parameter_name == "rtol" ? RunnableTolerance(v) : RunnableStep(v, output_dt);
+double RunnableValue(const std::string& parameter_name, double v, double output_dt,
+                     double span) {
+  return parameter_name == "rtol" ? RunnableTolerance(v) : RunnableStep(v, output_dt, span);
 }
 
 std::string RunnableSettings(const Candidate& c, double v) {
@@ -382,7 +402,9 @@ std::string SimulateCommand(const AdviseOptions& o, const ModelInfo& info, const
   std::vector<std::string> sets = {"model=" + o.model};
   for (const std::string& set : o.sets)
     if (!set.starts_with("model=") && !set.starts_with("output_dt=")) sets.push_back(set);
-  sets.push_back("output_dt=" + TomlFloat(output_dt));
+  // A step beyond the output interval runs on its own mesh (SPEC 6.2), as advise ran it.
+  const bool own_mesh = c.line.parameter_name != "rtol" && v > output_dt * (1 + 1e-9);
+  sets.push_back("output_dt=" + TomlFloat(own_mesh ? v : output_dt));
   // A single-rate line runs on "none" (built by advise); name it where the model has it.
   bool named = c.line.partition.name != "none";
   for (const auto& [pname, fast] : info.partitions) named = named || pname == "none";
@@ -415,7 +437,8 @@ ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& pro
   // The interpolated setting (a run's own where the basis is a run).
   const double at = std::isfinite(l.ranked.line.parameter) ? l.ranked.line.parameter
                                                            : l.ranked.line.loosest_parameter;
-  r.parameter = RunnableValue(l.parameter_name, at, st.output_dt);
+  const double span = problem.t_final() - problem.t0();
+  r.parameter = RunnableValue(l.parameter_name, at, st.output_dt, span);
   r.settings = RunnableSettings(c, r.parameter);
   r.command = command(r.parameter);
   // Predicted from the line's cost at the target, with a margin for a loaded machine.
@@ -461,7 +484,7 @@ ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& pro
   r.note = fmt::format("the runnable setting {} missed the target ({}); the nearest measured run "
                        "that reaches it is the advice", r.settings, missed);
   r.status = "fallback";
-  r.parameter = RunnableValue(l.parameter_name, f.parameter, st.output_dt);
+  r.parameter = RunnableValue(l.parameter_name, f.parameter, st.output_dt, span);
   r.settings = RunnableSettings(c, r.parameter);
   r.command = command(r.parameter);
   r.error = ErrorOf(f, e_pos);

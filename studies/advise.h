@@ -9,7 +9,8 @@
 // does not take the model with its default options (e.g. an implicit one on a model
 // without a Jacobian) is left out with the reason.
 //
-// Bounded sweeps: each line walks from its loose end (h or H = output_dt, rtol = 0.5)
+// Bounded sweeps: each line walks from its loose end (h or H = the span, then its
+// divisors j output_dt, each run on its own mesh, then output_dt; rtol = 0.5)
 // to tighter values (h on the output grid, 2-2.5x per step; rtol by 10x) until its
 // error is below the target, round-robin over the lines, so that every line gets its
 // bracketing pair before any gets more; a point whose predicted time would pass the
@@ -54,7 +55,8 @@ struct AdviseOptions {
 
 // The recommendation run once more (issue 32, item 6).  Its setting is runnable as
 // printed: a fixed (macro) step h = output_dt / k (k = 2^a 5^b, the largest such step not
-// above the interpolated one, so output_dt is a whole multiple of it: SPEC 6.2), or a
+// above the interpolated one, so output_dt is a whole multiple of it: SPEC 6.2; above
+// output_dt, the largest j output_dt dividing the span, with output_dt = h), or a
 // tolerance rounded down to two significant digits.  It is measured as the sweeps'
 // points are (its error against the same exact reference, its wall time the median of
 // interleaved timed runs); when it misses the target (or fails), the advice falls back

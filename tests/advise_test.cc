@@ -192,20 +192,24 @@ TEST(AdviseCli, KprsRecommendationIsRunnableAsPrintedAndItsCommandGivesTheConfir
   const double error = std::stod(cell("confirmed_error"));
   EXPECT_LE(error, 1e-3);  // confirmed or fallen back: a measured run that reaches the target
   EXPECT_GT(std::stod(cell("confirmed_cost")), 0);
+  // The command is printed in the answer and in advice.csv, the same.
+  const std::string command = cell("command");
+  // Its output grid: advise's (meta.json), or the step's own mesh for a step beyond it.
   std::ifstream in(dir.path() / "advise" / "meta.json");
   const nlohmann::json meta = nlohmann::json::parse(in);
-  const double output_dt = meta["settings"]["output_dt"].get<double>();
+  const double grid = meta["settings"]["output_dt"].get<double>();
+  const size_t at = command.find("--set output_dt=");
+  ASSERT_NE(at, std::string::npos) << command;
+  const double output_dt = std::stod(command.substr(at + 16));
   const double value = std::stod(cell("confirmed_parameter"));
   if (cell("parameter_name") != "rtol") {
     const double n = output_dt / value;
     EXPECT_NEAR(n, std::round(n), 1e-9) << "h = " << value << ", output_dt = " << output_dt;
-    EXPECT_LE(value, output_dt * (1 + 1e-12));
+    EXPECT_TRUE(output_dt == grid || output_dt == value) << command;
   }
   // The other rows carry no confirmation (one recommendation).
   for (size_t i = 1; i < csv.rows.size(); ++i)
     EXPECT_TRUE(csv.rows[i][static_cast<size_t>(csv.column("command"))].empty());
-  // The command is printed in the answer and in advice.csv, the same.
-  const std::string command = cell("command");
   ASSERT_TRUE(command.starts_with("quadmr simulate ")) << command;
   EXPECT_NE(r.output.find("Run it: " + command), std::string::npos) << r.output;
   const std::string tail = " --out advice_run.csv";
