@@ -8,11 +8,17 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 
+#include "evaluation/metrics.h"
+#include "evaluation/references.h"
 #include "evaluation/timing.h"
 #include "comparison/crossover_bands.h"
 #include "comparison/equal_accuracy.h"
 #include "comparison/sweep.h"
+#include "simulation/config.h"
+#include "comparison/run_support.h"
+#include "studies/study.h"
 
 namespace quadmr {
 namespace {
@@ -280,13 +286,15 @@ TEST(EqualAccuracy, RankedLinesNameTheRunnerUpOfAnotherFamily) {
   EXPECT_EQ(ranked[2].verdict, "slower");
 }
 
-TEST(SweepExtension, FixedStepsGrowOnTheOutputGridUntilTheBandOrTheStabilityLimit) {
-  // error = 2 h on a grid of output_dt = 0.1; unstable (failed) above h = 0.03.
+TEST(SweepExtension, EverySweepGoesToItsLimitOnTheOutputGrid) {
+  // error = 2 h on a grid of output_dt = 0.1; unstable (failed) above h = 0.03; a line
+  // blowing up (error >= 1 without failing) above h = 0.015.
   SweepLine fixed{"euler", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
   SweepLine unstable{"rk4", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
+  SweepLine blowing{"heun", {"none", 2, 0}, 1, "h", {0.002, 0.005}, nullptr};
   SweepLine tol{"cvode/BDF", {"none", 2, 0}, 1, "rtol", {1e-6, 1e-5}, nullptr};
   std::vector<SweepCase> cases;
-  for (const SweepLine* l : {&fixed, &unstable, &tol})
+  for (const SweepLine* l : {&fixed, &unstable, &blowing, &tol})
     for (double v : l->values) cases.push_back({0, l, v, false});
   int calls = 0;
   const auto measure = [&](const std::vector<SweepCase>& batch) {
@@ -299,36 +307,95 @@ TEST(SweepExtension, FixedStepsGrowOnTheOutputGridUntilTheBandOrTheStabilityLimi
       p.parameter_name = c.line->parameter_name;
       p.parameter = c.value;
       p.status = c.line == &unstable && c.value > 0.03 ? "failed" : "ok";
-      p.error = c.line == &tol ? c.value : 2 * c.value;
+      p.error = c.line == &tol ? c.value : c.line == &blowing && c.value > 0.015 ? 5.0 : 2 * c.value;
       p.e_pos = std::numeric_limits<double>::quiet_NaN();
       out.push_back(p);
     }
     return out;
   };
   std::vector<SweepCase> all;
-  const auto points = ExtendSweeps(cases, 0.1, 0.1, measure, 8, &all);
+  const auto points = ExtendSweeps(cases, 0.1, measure, 8, &all);
   ASSERT_EQ(points.size(), all.size());
-  std::vector<double> euler, rk4, cvode;
+  std::map<const SweepLine*, std::vector<double>> ext;
+  std::map<const SweepLine*, std::vector<std::string>> status;
   for (size_t i = 0; i < points.size(); ++i) {
     if (!points[i].extended) continue;
-    (all[i].line == &fixed ? euler : all[i].line == &unstable ? rk4 : cvode).push_back(points[i].parameter);
+    ext[all[i].line].push_back(points[i].parameter);
+    status[all[i].line].push_back(points[i].status);
   }
-  // 0.005 -> 0.01 -> 0.02 -> 0.05 (error 0.1 reaches the band): steps of the 0.1 grid.
-  EXPECT_EQ(euler, (std::vector<double>{0.01, 0.02, 0.05}));
-  // The same ladder, stopped by the failure at 0.05 (the stability limit).
-  EXPECT_EQ(rk4, (std::vector<double>{0.01, 0.02, 0.05}));
-  EXPECT_EQ(points.back().status, "ok");
-  // Tolerances x10 up to 1e-1, where they stop.
-  ASSERT_EQ(cvode.size(), 4u);
-  EXPECT_NEAR(cvode.back(), 0.1, 1e-15);
-  EXPECT_EQ(calls, 5);  // the sweep, then 4 rounds
-  // Nothing to extend: a line already reaching the band, or whose loosest point failed.
-  std::vector<SweepMeasurement> reached = {measure({{0, &fixed, 0.05, false}})};
-  std::vector<const SweepMeasurement*> r = {&reached[0]};
-  EXPECT_FALSE(NextLooserValue("h", r, 0.1, 0.1).has_value());
-  reached[0].status = "failed";
-  reached[0].error = 1e-3;
-  EXPECT_FALSE(NextLooserValue("h", r, 0.1, 0.1).has_value());
+  // 0.005 -> 0.01 -> 0.02 -> 0.05 -> 0.1 (output_dt: the limit of SPEC 6.2), past the
+  // band (error 0.1 at h = 0.05): steps of the 0.1 grid, each at least 1.5x the last.
+  EXPECT_EQ(ext[&fixed], (std::vector<double>{0.01, 0.02, 0.05, 0.1}));
+  // The same ladder, stopped by the failure at 0.05 (the stability limit), kept as a
+  // failed point.
+  EXPECT_EQ(ext[&unstable], (std::vector<double>{0.01, 0.02, 0.05}));
+  EXPECT_EQ(status[&unstable].back(), "failed");
+  // Stopped by the blow-up at 0.02 (error 5), which is kept.
+  EXPECT_EQ(ext[&blowing], (std::vector<double>{0.01, 0.02}));
+  // Tolerances x10 up to 0.1, then 0.5 (rtol must be < 1), where they stop.
+  ASSERT_EQ(ext[&tol].size(), 5u);
+  EXPECT_NEAR(ext[&tol][3], 0.1, 1e-15);
+  EXPECT_NEAR(ext[&tol].back(), 0.5, 1e-15);
+  EXPECT_EQ(calls, 6);  // the sweep, then 5 rounds
+  // With the span known (1 s: 10 output intervals), fixed steps go on beyond output_dt
+  // on their own mesh, h = j output_dt with j dividing 10: 0.2, then 0.5, where the error
+  // 2 h = 1 is a blow-up that stops it short of the span.
+  std::vector<SweepCase> beyond_all;
+  const auto beyond = ExtendSweeps(cases, 0.1, measure, 8, &beyond_all, [](size_t) { return 1.0; });
+  std::vector<double> euler_beyond;
+  for (size_t i = 0; i < beyond.size(); ++i)
+    if (beyond[i].extended && beyond_all[i].line == &fixed) euler_beyond.push_back(beyond[i].parameter);
+  EXPECT_EQ(euler_beyond, (std::vector<double>{0.01, 0.02, 0.05, 0.1, 0.2, 0.5}));
+  EXPECT_EQ(CoarseStride("h", 0.2, 0.1), 2);
+  EXPECT_EQ(CoarseStride("H", 0.5, 0.1), 5);
+  EXPECT_EQ(CoarseStride("h", 0.1, 0.1), 1);
+  EXPECT_EQ(CoarseStride("h", 0.15, 0.1), 1);  // not a whole multiple: never proposed
+  EXPECT_EQ(CoarseStride("rtol", 0.5, 0.1), 1);
+  // --quick's bound: 3 rounds, so at most 3 looser points per line.
+  calls = 0;
+  const auto quick = ExtendSweeps(cases, 0.1, measure, ExtensionRounds(true), nullptr);
+  EXPECT_EQ(calls, 4);
+  EXPECT_LE(quick.size(), cases.size() + 3 * 4);
+  // Nothing to extend: a line at output_dt, whose loosest point failed, or blew up.
+  std::vector<SweepMeasurement> at_limit = {measure({{0, &fixed, 0.1, false}})};
+  std::vector<const SweepMeasurement*> r = {&at_limit[0]};
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+  at_limit[0].parameter = 0.05;
+  EXPECT_NEAR(NextLooserValue("h", r, 0.1).value(), 0.1, 1e-15);
+  at_limit[0].status = "failed";
+  at_limit[0].error = 1e-3;
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+  at_limit[0].status = "ok";
+  at_limit[0].error = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(NextLooserValue("h", r, 0.1).has_value());
+}
+
+TEST(SweepExtension, AStepBeyondTheOutputIntervalIsMeasuredOnItsOwnMesh) {
+  // rk4 at h = 0.2 on the 12-state quadrotor's 0.1 s grid (stable there, issue 32): run
+  // with output_dt = 0.2 (SPEC 6.2) and its errors against every 2nd row of the 0.1 s
+  // reference, the same as against a reference made on its own 0.2 s mesh (CVODE at
+  // 1e-12: agreement to its tolerance).
+  const Registry registry = Registry::BuiltIn();
+  const auto problem = BuildProblem(
+      registry, ParseStudyConfig(registry, LoadConfigTable(std::nullopt, {"model=quadrotor", "t_final=2"})));
+  const RunResult fine = ExactReference(*problem, 0.1), coarse = ExactReference(*problem, 0.2);
+  ASSERT_TRUE(fine.status.ok && coarse.status.ok);
+  SweepLine rk4{"rk4", {"none", problem->dim(), {}}, 1, "h", {0.2}, [](double h) {
+                  IntegratorOptions o;
+                  o.name = "rk4";
+                  o.h = h;
+                  return o;
+                }};
+  const SweepMeasurement p = MeasureSweepPoint(*problem, {0.1, 0, 0, true}, rk4, 0.2, fine.y);
+  ASSERT_EQ(p.status, "ok") << p.reason;
+  const Measured direct = Measure(*problem, rk4.options(0.2), rk4.partition, 0.2, 0, 0);
+  ASSERT_EQ(direct.run.y.rows(), 11);
+  const double expected = GlobalStateError(direct.run.y, coarse.y);
+  EXPECT_GT(p.error, 1e-8);
+  EXPECT_NEAR(p.error, expected, 1e-6 * expected);
+  const double e_pos = MaxPositionRelativeError(direct.run.y, coarse.y);
+  EXPECT_NEAR(p.e_pos, e_pos, 1e-6 * e_pos);
+  EXPECT_EQ(p.stats.steps_slow, 10);  // 2 s at h = 0.2
 }
 
 }  // namespace
