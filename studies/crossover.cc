@@ -54,6 +54,7 @@
 #include "studies/analysis/linearisation.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/crossover_failures.h"
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/split.h"
 #include "studies/runs/sweep.h"
@@ -343,6 +344,10 @@ Separation MeasureSeparation(const Registry& registry, const Problem& problem, d
 struct TauResult {
   double tau = 0;
   Separation separation;
+  // One full RHS evaluation on this tau_m's reference states, timed in the same run
+  // (runs/cost_columns.h): the overhead per step is wall time beyond RHS equivalents x it.
+  double rhs_time_us = kNan;
+  int dim = 0;
   std::vector<SweepMeasurement> points;
 };
 
@@ -357,20 +362,31 @@ const std::vector<std::string>& Measures() {
 
 void WritePoints(const std::filesystem::path& path, const std::vector<TauResult>& results,
                  const std::function<bool(const SweepMeasurement&)>& multirate) {
-  CsvWriter csv(path, {"tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us",
+  std::vector<std::string> header = {"tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us",
                        "rhs_evals", "status", "multirate", "m", "parameter_name",
                        "time_us_median", "steps_slow", "steps_fast", "runs", "reason",
-                       "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level", "extended"});
+                       "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level", "extended"};
+  // Appended (SPEC 6.3): the cost beyond wall time (runs/cost_columns.h), with the
+  // overhead per step against the median wall time, and the tau_m's RHS time.
+  for (auto name : CostColumnNames()) header.push_back(std::move(name));
+  header.push_back("rhs_time_us");
+  CsvWriter csv(path, header);
   for (const auto& r : results)
     for (const auto& p : r.points) {
       const bool timed = !p.timing.samples_us.empty();
-      csv.Row({r.tau, p.method, p.partition, p.parameter, p.error, p.e_pos,
-               timed ? p.timing.min_us : kNan, p.stats.rhs_components(), p.status,
-               std::int64_t{multirate(p) ? 1 : 0}, std::int64_t{p.m}, p.parameter_name,
-               timed ? p.timing.median_us : kNan, p.stats.steps_slow, p.stats.steps_fast,
-               static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
-               timed ? p.timing.ci95_low_us : kNan, timed ? p.timing.ci95_high_us : kNan,
-               timed ? p.timing.ci_level : kNan, std::int64_t{p.extended ? 1 : 0}});
+      std::vector<CsvWriter::Cell> row = {
+          r.tau, p.method, p.partition, p.parameter, p.error, p.e_pos,
+          timed ? p.timing.min_us : kNan, p.stats.rhs_components(), p.status,
+          std::int64_t{multirate(p) ? 1 : 0}, std::int64_t{p.m}, p.parameter_name,
+          timed ? p.timing.median_us : kNan, p.stats.steps_slow, p.stats.steps_fast,
+          static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
+          timed ? p.timing.ci95_low_us : kNan, timed ? p.timing.ci95_high_us : kNan,
+          timed ? p.timing.ci_level : kNan, std::int64_t{p.extended ? 1 : 0}};
+      const std::vector<CsvWriter::Cell> cost = CostCells(
+          CostOfRun(p.stats, r.dim, timed ? p.timing.median_us : kNan, r.rhs_time_us));
+      row.insert(row.end(), cost.begin(), cost.end());
+      row.emplace_back(std::in_place_type<double>, r.rhs_time_us);
+      csv.Row(row);
     }
 }
 
@@ -396,10 +412,34 @@ const LineAtTarget& CheaperOf(const BandVerdict& b, const LineAtTarget& none) {
 // (metric, measure), one vector per tau_m, for the crossover.
 using Verdicts = std::map<std::pair<std::string, std::string>, std::vector<std::vector<BandVerdict>>>;
 
+// The groups a band's best multirate line is compared with besides the best single-rate
+// line: the same-code baselines (esdirk, erk-adaptive) and CVODE.
+struct BaselineGroups {
+  std::function<bool(const SweepMeasurement&)> same_code, cvode;
+};
+
+// The appended cells of one baseline comparison: line, partition, cost with interval,
+// factor with interval, verdict ("multirate", "same-code" / "cvode", "tie", "not reached").
+void AppendBaseline(std::vector<CsvWriter::Cell>& row, const BaselineVerdict& v,
+                    const std::string& name) {
+  const LineAtTarget none{};
+  const LineAtTarget& l = v.baseline ? *v.baseline : none;
+  row.insert(row.end(), {l.method, l.partition, l.cost.value, l.cost.low, l.cost.high,
+                         v.factor.value, v.factor.low, v.factor.high,
+                         v.verdict == "baseline" ? name : v.verdict});
+}
+
+std::vector<std::string> BaselineColumns(const std::string& who) {
+  return {who + "_baseline", who + "_baseline_partition", who + "_baseline_cost",
+          who + "_baseline_cost_ci95_low", who + "_baseline_cost_ci95_high",
+          "factor_over_" + who, "factor_over_" + who + "_ci95_low",
+          "factor_over_" + who + "_ci95_high", "verdict_over_" + who};
+}
+
 Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResult>& results,
                     const std::function<bool(const SweepMeasurement&)>& multirate,
-                    const std::vector<double>& targets) {
-  CsvWriter csv(path, {"tau_m", "separation", "metric", "cost_measure", "error_target", "verdict",
+                    const BaselineGroups& baselines, const std::vector<double>& targets) {
+  std::vector<std::string> header = {"tau_m", "separation", "metric", "cost_measure", "error_target", "verdict",
                        "cheapest", "cheapest_partition", "best_single", "best_single_partition",
                        "best_single_cost", "best_single_basis", "best_multirate",
                        "best_multirate_partition", "best_multirate_cost", "best_multirate_basis",
@@ -415,7 +455,12 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "dominant_parameter", "dominant_error", "dominant_cost",
                        "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
                        "dominance_factor_ci95_low", "dominance_factor_ci95_high",
-                       "more_accurate_at_loosest", "dominant_parameter_name"});
+                       "more_accurate_at_loosest", "dominant_parameter_name"};
+  // Appended: the best multirate line against the same-code baselines (esdirk,
+  // erk-adaptive: is a win the method's or SUNDIALS' overhead?) and against CVODE.
+  for (const char* who : {"same_code", "cvode"})
+    for (auto c : BaselineColumns(who)) header.push_back(std::move(c));
+  CsvWriter csv(path, header);
   Verdicts all;
   for (const auto& r : results)
     for (const auto& metric : Metrics())
@@ -441,14 +486,22 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
           const LineAtTarget& s = b.single ? *b.single : none;
           const LineAtTarget& m = b.multirate ? *b.multirate : none;
           const LineAtTarget& cheapest = CheaperOf(b, none);
-          csv.Row({r.tau, r.separation.Median(), metric, measure, b.target, b.verdict,
-                   cheapest.method, cheapest.partition, s.method, s.partition, s.cost.value,
-                   s.basis, m.method, m.partition, m.cost.value, m.basis, b.factor.value,
-                   b.tie_band, s.cost.low, s.cost.high, s.parameter, m.cost.low, m.cost.high,
-                   m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
-                   b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
-                   d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
-                   b.dominance.low, b.dominance.high, loose, d.parameter_name});
+          std::vector<CsvWriter::Cell> row = {
+              r.tau, r.separation.Median(), metric, measure, b.target, b.verdict,
+              cheapest.method, cheapest.partition, s.method, s.partition, s.cost.value,
+              s.basis, m.method, m.partition, m.cost.value, m.basis, b.factor.value,
+              b.tie_band, s.cost.low, s.cost.high, s.parameter, m.cost.low, m.cost.high,
+              m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
+              b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
+              d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
+              b.dominance.low, b.dominance.high, loose, d.parameter_name};
+          AppendBaseline(row, CompareWithBaseline(r.points, baselines.same_code, b.multirate,
+                                                  metric, measure, b.target),
+                         "same-code");
+          AppendBaseline(row, CompareWithBaseline(r.points, baselines.cvode, b.multirate, metric,
+                                                  measure, b.target),
+                         "cvode");
+          csv.Row(row);
         }
         all[{metric, measure}].push_back(std::move(bands));
       }
@@ -646,6 +699,8 @@ TauSetup PrepareTaus(StudyContext& ctx, const Config& base, const Settings& st) 
                                ref.status.Describe(problem.state_names()));
     ctx.progress.Stage(kStudy, fmt::format("tau_m = {} s: eigen-analysis (separation)", tau));
     r.separation = MeasureSeparation(ctx.registry, problem, tau);
+    r.dim = problem.dim();
+    r.rhs_time_us = MeasureRhsTimeUs(problem, ref.t, ref.y);
     out.refs.push_back(ref.y);
     out.results.push_back(std::move(r));
   }
@@ -704,6 +759,16 @@ void RunCrossoverStudy(StudyContext& ctx) {
   const auto multirate = [&](const SweepMeasurement& p) {
     return multirate_of.at({p.method, p.partition});
   };
+  // The same-code baselines: the hand-written adaptive single-rate integrators (traits,
+  // so a new one counts without an edit here); CVODE by name.
+  std::map<std::string, std::string> integrator_of;
+  for (const MethodSpec& m : st.methods) integrator_of[m.label] = m.base.name;
+  const BaselineGroups baselines{
+      [&](const SweepMeasurement& p) {
+        const IntegratorTraits& t = FindIntegrator(integrator_of.at(p.method)).traits;
+        return t.hand_written && t.adaptive && !t.multirate;
+      },
+      [&](const SweepMeasurement& p) { return integrator_of.at(p.method) == "cvode"; }};
   std::vector<double> targets;
   for (double t = 0.1; t >= st.lowest_decade * (1 - 1e-9); t /= 10) targets.push_back(t);
   TauSetup taus = PrepareTaus(ctx, base, st);
@@ -714,14 +779,16 @@ void RunCrossoverStudy(StudyContext& ctx) {
     for (const auto& p : r.points) ++total, extended += p.extended;
   WritePoints(ctx.out_dir / "points.csv", results, multirate);
   WriteSeparation(ctx.out_dir / "separation.csv", results);
-  const Verdicts verdicts = WriteBands(ctx.out_dir / "bands.csv", results, multirate, targets);
+  const Verdicts verdicts = WriteBands(ctx.out_dir / "bands.csv", results, multirate, baselines, targets);
   const nlohmann::json crossovers = Crossovers(ctx.out_dir / "crossover.csv", results, verdicts, targets);
   nlohmann::json summary;
   summary["model"] = kModel;
   summary["scenario"] = st.scenario;
-  for (const auto& r : results)
+  for (const auto& r : results) {
     summary["separation"].push_back(
         {{"tau_m", r.tau}, {"separation_median", r.separation.Median()}});
+    summary["rhs_time_us"].push_back({{"tau_m", r.tau}, {"rhs_time_us", r.rhs_time_us}});
+  }
   summary["crossovers"] = crossovers;
   summary["headline"] = Headline(crossovers);
   summary["failures"] = WriteFailures(ctx.out_dir, results, st.methods);
@@ -739,6 +806,7 @@ void RunCrossoverStudy(StudyContext& ctx) {
   ctx.meta["extended_points"] = extended;
   ctx.meta["failed_points"] = failed;
   ctx.meta["headline"] = summary["headline"];
+  ctx.meta["rhs_time_us"] = summary["rhs_time_us"];
   if (ctx.config.model != kModel) ctx.meta["note"] = "run on quadrotor-rotors with its defaults";
 }
 

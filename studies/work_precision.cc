@@ -66,6 +66,7 @@
 
 #include "studies/analysis/eigen_analysis.h"
 #include "studies/runs/kpr_orders.h"
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/pareto.h"
 #include "studies/runs/run_support.h"
@@ -473,22 +474,38 @@ Settings ReadSettings(StudyContext& ctx) {
   return st;
 }
 
-void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
-  CsvWriter csv(path, {"method", "partition", "parameter", "error", "e_pos", "time_us",
-                       "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
-                       "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
-                       "reason", "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
-                       "extended"});
+// rhs_time_us: per scenario, one full RHS evaluation timed in the same run.
+void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim,
+                 const std::map<std::string, double>& rhs_time_us) {
+  std::vector<std::string> header = {
+      "method", "partition", "parameter", "error", "e_pos", "time_us",
+      "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
+      "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
+      "reason", "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
+      "extended"};
+  // Appended (SPEC 6.3): the rest of the cost beyond wall time (runs/cost_columns.h;
+  // the two columns this file had keep their place) and the scenario's RHS time.
+  const std::vector<std::string> had = {"rhs_full_equivalents", "jacobian_evals"};
+  for (auto name : CostColumnNames(had)) header.push_back(std::move(name));
+  header.push_back("rhs_time_us");
+  CsvWriter csv(path, header);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : points) {
     const bool timed = !p.timing.samples_us.empty();
-    csv.Row({p.method, p.partition, p.parameter, p.error, p.e_pos, timed ? p.timing.min_us : nan,
-             p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
-             timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
-             p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
-             static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
-             timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
-             timed ? p.timing.ci_level : nan, std::int64_t{p.extended ? 1 : 0}});
+    std::vector<CsvWriter::Cell> row = {
+        p.method, p.partition, p.parameter, p.error, p.e_pos, timed ? p.timing.min_us : nan,
+        p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
+        timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
+        p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
+        static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
+        timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
+        timed ? p.timing.ci_level : nan, std::int64_t{p.extended ? 1 : 0}};
+    const double rhs_us = rhs_time_us.count(p.scenario) ? rhs_time_us.at(p.scenario) : nan;
+    const std::vector<CsvWriter::Cell> cost =
+        CostCells(CostOfRun(p.stats, dim, timed ? p.timing.median_us : nan, rhs_us), had);
+    row.insert(row.end(), cost.begin(), cost.end());
+    row.emplace_back(std::in_place_type<double>, rhs_us);
+    csv.Row(row);
   }
 }
 
@@ -694,6 +711,7 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   // The exact reference of every scenario, on every rank: each rank's points need them.
   std::vector<std::unique_ptr<Problem>> problems;
   std::vector<Eigen::MatrixXd> refs;
+  std::map<std::string, double> rhs_time_us;  // per scenario (runs/cost_columns.h)
   for (const auto& scenario : st.scenarios) {
     problems.push_back(
         BuildProblem(ctx.registry, WithOverrides(ctx.registry, ctx.config, {"scenario=" + scenario})));
@@ -703,6 +721,7 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
       throw std::runtime_error("the exact reference failed: " +
                                ref.status.Describe(problems.back()->state_names()));
     refs.push_back(ref.y);
+    rhs_time_us[scenario] = MeasureRhsTimeUs(*problems.back(), ref.t, ref.y);
   }
   const int dim = problems.front()->dim();
   // Points: per scenario the lines' values in order, then the sweep extension's (the
@@ -723,7 +742,8 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   for (size_t i = 0; i < points.size(); ++i) points[i].scenario = st.scenarios[all[i].group];
   std::int64_t failed = 0;
   for (const auto& p : points) failed += p.status != "ok";
-  WritePoints(ctx.out_dir / "points.csv", points, dim);
+  WritePoints(ctx.out_dir / "points.csv", points, dim, rhs_time_us);
+  ctx.meta["rhs_time_us"] = rhs_time_us;
   WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
   if (st.kpr_orders) {
     ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");

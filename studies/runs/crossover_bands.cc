@@ -122,6 +122,27 @@ std::vector<RankedLine> WithVerdicts(const std::vector<LineAtTarget>& ranked) {
   return out;
 }
 
+BaselineVerdict CompareWithBaseline(
+    const std::vector<SweepMeasurement>& points,
+    const std::function<bool(const SweepMeasurement&)>& in_group,
+    const std::optional<LineAtTarget>& multirate, const std::string& metric,
+    const std::string& measure, double target) {
+  std::vector<const SweepMeasurement*> group;
+  for (const auto& p : points)
+    if (in_group(p)) group.push_back(&p);
+  BaselineVerdict v;
+  const std::vector<LineAtTarget> ranked = RankAtTarget(group, metric, measure, target);
+  if (!ranked.empty() && ranked.front().reached) v.baseline = ranked.front();
+  if (v.baseline && multirate) {
+    v.factor = CostFactor(v.baseline->cost, multirate->cost);
+    const std::string who = Verdict(multirate->cost, v.baseline->cost);
+    v.verdict = who == "a" ? "multirate" : who == "b" ? "baseline" : "tie";
+  } else {
+    v.verdict = multirate ? "multirate" : v.baseline ? "baseline" : "not reached";
+  }
+  return v;
+}
+
 std::vector<BandVerdict> CompareAtBands(
     const std::vector<SweepMeasurement>& points,
     const std::function<bool(const SweepMeasurement&)>& is_multirate, const std::string& metric,

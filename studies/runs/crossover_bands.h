@@ -91,6 +91,24 @@ struct BandVerdict {
   std::string verdict;
 };
 
+// The best multirate line of a band against a named group of single-rate lines (the
+// same-code baselines esdirk / erk-adaptive, or CVODE): is a multirate win a win over
+// the method or over an implementation?  The group's cheapest line reaching the target
+// (never a factor against a line another of the group beats), factor = its cost / the
+// multirate line's, with interval, and SPEC 3's verdict: "multirate" (the whole interval
+// beyond the threshold, or only the multirate line reaches the target), "baseline"
+// (likewise the other way), "tie", or "not reached" (neither).
+struct BaselineVerdict {
+  std::optional<LineAtTarget> baseline;
+  Factor factor;
+  std::string verdict;
+};
+BaselineVerdict CompareWithBaseline(
+    const std::vector<SweepMeasurement>& points,
+    const std::function<bool(const SweepMeasurement&)>& in_group,
+    const std::optional<LineAtTarget>& multirate, const std::string& metric,
+    const std::string& measure, double target);
+
 // Per target, over the points of one sweep (lines = distinct (method, partition)).
 std::vector<BandVerdict> CompareAtBands(
     const std::vector<SweepMeasurement>& points,
