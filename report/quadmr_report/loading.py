@@ -86,7 +86,9 @@ POSITIVE = {
                             "factor": _FACTOR, "factor_ci95_low": _FACTOR, "factor_ci95_high": _FACTOR,
                             "dominance_factor": _FACTOR, "dominance_factor_ci95_low": _FACTOR,
                             "dominance_factor_ci95_high": _FACTOR, "best_single_cost": _COST,
-                            "best_multirate_cost": _COST},
+                            "best_multirate_cost": _COST,
+                            **{k % who: _FACTOR for who in ("same_code", "cvode")
+                               for k in ("factor_over_%s", "factor_over_%s_ci95_low", "factor_over_%s_ci95_high")}},
     "crossover/points.csv": {"tau_m": (0.0, 1e3)},
     "crossover/separation.csv": {"tau_m": (0.0, 1e3)},
 }
@@ -102,7 +104,8 @@ TEXT_COLUMNS = {"strategy", "partition", "method", "status", "reason", "setting"
                 "runner_up_partition", "best_single", "best_multirate", "cheapest", "cheapest_partition",
                 "equal_accuracy_verdict", "dominates", "dominant", "dominant_partition",
                 "more_accurate_at_loosest", "not_reached_kind", "winner", "dominant_settings",
-                "dominant_parameter_name"}
+                "dominant_parameter_name", "same_code_baseline", "same_code_baseline_partition",
+                "verdict_over_same_code", "cvode_baseline", "cvode_baseline_partition", "verdict_over_cvode"}
 FLAG_WORDS = {"true", "false", "yes", "no", ""}
 OK_STATUS = {"ok", ""}
 

@@ -583,6 +583,7 @@ def part_crossover(rep, sec):
                      "accurate than the band (results from an older version of the study), so they have "
                      "no factor and no winner; “Use this when” recomputes every band from points.csv." % (
                          swept, len(rows)), "note"))
+    part_same_code(rep, sec, bands)
     part_failures(rep, sec)
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),
                                                 rep.raw_link(STUDY, "summary.json"))), "note"))
@@ -594,6 +595,136 @@ def failure_rows(tbl):
     for r in rows:
         r["points"] = int(to_float(r.get("points")) or 0)
     return sorted(rows, key=lambda r: -r["points"])
+
+
+# The best multirate line against the single-rate lines of the same code (esdirk,
+# erk-adaptive: mri-adaptive's inner methods alone on the whole state) and against CVODE:
+# bands.csv's `*_over_same_code` and `*_over_cvode` columns (absent in older results).
+BASELINES = (("same_code", "the same-code baseline (esdirk / erk-adaptive)"), ("cvode", "CVODE"))
+MEASURE_WORDS = {"time_us": "wall time", "rhs_evals": "RHS equivalents"}
+# The target table: at tau_m = 0.5 and 5 ms, e_pos 1e-2 ... 1e-5, over CVODE and esdirk.
+TABLE_TAUS, TABLE_BANDS, TABLE_METRIC = (0.0005, 0.005), (1e-2, 1e-3, 1e-4, 1e-5), "e_pos"
+
+
+def has_baselines(bands):
+    return bands.has(*["verdict_over_%s" % who for who, _ in BASELINES])
+
+
+def baseline_verdict(r, who):
+    """SPEC 3's verdict of the best multirate line over the `who` baseline, recomputed from the
+    factor and its interval (equal.verdict): 'multirate', 'baseline', 'tie' or 'not reached'
+    (as the study's: one side alone reaching the band wins it)."""
+    f = to_float(r.get("factor_over_%s" % who))
+    lo, hi = to_float(r.get("factor_over_%s_ci95_low" % who)), to_float(r.get("factor_over_%s_ci95_high" % who))
+    interval = math.isfinite(lo) and math.isfinite(hi) and r.get("cost_measure") == "time_us"
+    if not (math.isfinite(f) and f > 0):
+        written = r.get("verdict_over_%s" % who, "")
+        return "baseline" if written in ("same-code", "cvode") else written or equal.NOT_REACHED
+    if f >= 1:
+        return "multirate" if equal.verdict(f, lo if interval else None) == "winner" else "tie"
+    return "baseline" if equal.verdict(1 / f, 1 / hi if interval else None) == "winner" else "tie"
+
+
+def baseline_factor_text(r, who):
+    """'esdirk: 2.1× [1.8, 2.4]' (multirate's factor over the group's cheapest line), or '–'."""
+    f = to_float(r.get("factor_over_%s" % who))
+    if not math.isfinite(f):
+        return "–" if not r.get("%s_baseline" % who) else "%s: multirate not reached" % r["%s_baseline" % who]
+    lo, hi = to_float(r.get("factor_over_%s_ci95_low" % who)), to_float(r.get("factor_over_%s_ci95_high" % who))
+    timed = r.get("cost_measure") == "time_us"
+    v = baseline_verdict(r, who)
+    return "%s: %s%s" % (r.get("%s_baseline" % who, ""),
+                         equal.factor_text(f, lo if timed else None, hi if timed else None),
+                         "" if v == "multirate" else " (%s)" % ("a tie" if v == "tie" else "it wins"))
+
+
+def survival_counts(rows, who):
+    """Of the bands a multirate line wins over the best single-rate line: how many it wins over
+    the `who` baseline too (`survive`), ties with it, loses to it, and where no run of the
+    baseline is that accurate (`unreached`)."""
+    wins = [r for r in rows if r["verdict"] == "multirate"]
+    out = {"wins": len(wins), "survive": 0, "tie": 0, "lost": 0, "unreached": 0}
+    for r in wins:
+        if not r.get("%s_baseline" % who):
+            out["unreached"] += 1
+            continue
+        v = baseline_verdict(r, who)
+        out[{"multirate": "survive", "tie": "tie", "baseline": "lost"}.get(v, "unreached")] += 1
+    return out
+
+
+def same_code_sentence(bands, metric):
+    """Does a multirate win survive against the same-code baseline, in wall time and in RHS
+    equivalents: '' when the results have no such columns."""
+    if not has_baselines(bands):
+        return ""
+    parts = []
+    for measure in ("time_us", "rhs_evals"):
+        c = survival_counts(band_rows(bands, metric, measure), "same_code")
+        if not c["wins"]:
+            parts.append("in %s multirate wins no band over the best single-rate line" % MEASURE_WORDS[measure])
+            continue
+        parts.append("in %s multirate wins %d bands over the best single-rate line and of these %d over the "
+                     "same-code baseline too%s%s%s" % (
+                         MEASURE_WORDS[measure], c["wins"], c["survive"],
+                         ", %d a tie with it" % c["tie"] if c["tie"] else "",
+                         ", %d lost to it" % c["lost"] if c["lost"] else "",
+                         ", %d where no same-code run is that accurate" % c["unreached"] if c["unreached"] else ""))
+    return ("Against the same-code baselines (esdirk, erk-adaptive: the inner methods of mri-adaptive alone on the "
+            "whole state, so a win over them is the method's, not an implementation's; %s, SPEC 3's rule): %s." % (
+                metric, "; ".join(parts)))
+
+
+def target_table_rows(bands):
+    """The target table's rows from bands.csv: per tau_m in TABLE_TAUS and e_pos band in
+    TABLE_BANDS, the best multirate line and its factor over CVODE and over the same-code
+    baseline, with intervals, in wall time and in RHS equivalents.  [] without the columns."""
+    if not has_baselines(bands):
+        return []
+    by = {}
+    for measure in ("time_us", "rhs_evals"):
+        for r in band_rows(bands, TABLE_METRIC, measure):
+            by[(r["tau_m"], r["error_target"], measure)] = r
+    def find(tau, band, measure):
+        return next((r for (t, b, m), r in by.items()
+                     if math.isclose(t, tau) and math.isclose(b, band) and m == measure), {})
+
+    out = []
+    for tau in TABLE_TAUS:
+        for band in TABLE_BANDS:
+            t, c = find(tau, band, "time_us"), find(tau, band, "rhs_evals")
+            if not t and not c:
+                continue
+            out.append([fmt(tau, 3), fmt(band, 1),
+                        who(t.get("best_multirate", ""), t.get("best_multirate_partition")) or "not reached",
+                        baseline_factor_text(t, "cvode") if t else "–",
+                        baseline_factor_text(t, "same_code") if t else "–",
+                        who(c.get("best_multirate", ""), c.get("best_multirate_partition")) or "not reached",
+                        baseline_factor_text(c, "cvode") if c else "–",
+                        baseline_factor_text(c, "same_code") if c else "–"])
+    return out
+
+
+def part_same_code(rep, sec, bands):
+    """The crossover's answer against the same-code baselines and CVODE, in both measures."""
+    if not has_baselines(bands):
+        sec.add(para("These results have no comparison with the same-code baselines (bands.csv without "
+                     "`verdict_over_same_code`: an older version of the study).", "note"))
+        return
+    sec.add(tag("h3", "Against the same-code baseline and CVODE, in wall time and in RHS equivalents"))
+    sentence = same_code_sentence(bands, HEADLINE_METRIC)
+    rep.facts["crossover_same_code"] = sentence
+    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, TABLE_METRIC)))
+    rows = target_table_rows(bands)
+    if rows:
+        sec.add(para("Our targets: the factor of the best multirate line (cheapest at the band in that measure) over "
+                     "CVODE and over the cheaper same-code baseline (esdirk or erk-adaptive, named), at tau_m = 0.5 and "
+                     "5 ms, e_pos bands 1e-2 to 1e-5; factor = the baseline's cost to reach error <= the band / the "
+                     "multirate line's, with its 95 %% interval in wall time (counts have none). RHS equivalents: "
+                     "component evaluations / 16 (Jacobian evaluations, factorisations and solves are counted "
+                     "separately in %s)." % rep.raw_link(STUDY, "points.csv")), html_table(
+            ["tau_m [s]", "e_pos band", "best multirate (wall time)", "over CVODE", "over same-code",
+             "best multirate (RHS eq.)", "over CVODE", "over same-code"], rows))
 
 
 def part_failures(rep, sec):

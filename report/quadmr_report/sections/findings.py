@@ -271,6 +271,11 @@ def crossover_item(rep):
                                      for r in yes[:3])
         s += ". "
     s += head or ""
+    # Does a multirate win in wall time survive against the same-code baseline (and in RHS
+    # equivalents)?  The crossover section's sentence from bands.csv.
+    same_code = rep.facts.get("crossover_same_code")
+    if same_code:
+        s += " " + same_code
     targets = rep.facts.get("crossover_targets")
     if targets:
         counts = {}

@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""The crossover's answer against the same-code baselines (esdirk / erk-adaptive) and CVODE,
+in wall time and in RHS equivalents, from bands.csv's `*_over_same_code` / `*_over_cvode`
+columns: the sentence counts the multirate wins that survive, a tie or a loss against the
+baseline is never counted as surviving, and the target table (tau_m = 0.5 and 5 ms, e_pos
+1e-2 ... 1e-5) shows every factor with its interval.  Built from a synthetic bands.csv,
+without figures."""
+
+import json
+import os
+import shutil
+import tempfile
+import unittest
+
+from quadmr_report import page
+from quadmr_report.core import Report, Section
+from quadmr_report.loading import Results
+from quadmr_report.sections import crossover
+from reportcase import HERE
+from synthetic import write_csv
+
+NAN = float("nan")
+HEADER = ["tau_m", "separation", "metric", "cost_measure", "error_target", "verdict", "best_single",
+          "best_single_partition", "best_single_cost", "best_single_basis", "best_multirate",
+          "best_multirate_partition", "best_multirate_cost", "best_multirate_basis", "factor", "tie_band",
+          "factor_ci95_low", "factor_ci95_high", "equal_accuracy_verdict"]
+BASE = ["baseline", "baseline_partition", "baseline_cost", "baseline_cost_ci95_low", "baseline_cost_ci95_high"]
+HEADER_BASELINES = HEADER + [
+    c for who in ("same_code", "cvode") for c in
+    ["%s_%s" % (who, b) for b in BASE] + ["factor_over_%s" % who, "factor_over_%s_ci95_low" % who,
+                                           "factor_over_%s_ci95_high" % who, "verdict_over_%s" % who]]
+
+
+def band(tau, metric, measure, target, mr_cost, single_cost, same_code, cvode):
+    """One bands.csv row: multirate mri-adaptive/dirk at mr_cost, the best single-rate line at
+    single_cost; same_code = (name, cost, low, high) or None (not reached), cvode alike."""
+    timed = measure == "time_us"
+    f = single_cost / mr_cost
+    v = "multirate" if (f / 1.2 if timed else f) > (1.1 if timed else 1.2) else "tie"
+    row = [tau, 1 / (100 * tau), metric, measure, target, v, "cvode", "none", single_cost, "interpolated",
+           "mri-adaptive/dirk", "rotors", mr_cost, "interpolated", f, 0.1 if timed else 0.2,
+           f / 1.2 if timed else NAN, f * 1.2 if timed else NAN, v]
+    for b in (same_code, cvode):
+        if b is None:
+            row += ["", "", NAN, NAN, NAN, NAN, NAN, NAN, "multirate"]
+            continue
+        name, cost, low, high = b
+        fb = cost / mr_cost
+        lo, hi = (low / (mr_cost * 1.1), high / (mr_cost / 1.1)) if timed else (NAN, NAN)
+        wins = (lo > 1.1) if timed else fb > 1.2
+        row += [name, "none", cost, low, high, fb, lo, hi, "multirate" if wins else "tie"]
+    return row
+
+
+class SameCodeTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="quadmr_same_code_")
+        self.results, self.out = os.path.join(self.tmp, "results"), os.path.join(self.tmp, "out")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp)
+
+    def write(self, rows, header=HEADER_BASELINES):
+        write_csv(os.path.join(self.results, "crossover", "bands.csv"), header, rows)
+        return Results(self.results).table("crossover", "bands.csv")
+
+    def synthetic(self):
+        """At both tau_m and every e_pos band (and the global error): multirate 100 µs, CVODE 300 µs
+        (a 3x win, interval [2.5, 3.6]); esdirk 110 µs at tau_m = 0.5 ms (a tie: 1.1x) and 250 µs at
+        5 ms (a win); in RHS equivalents CVODE 1000 evaluations against multirate's 2000 (a
+        loss) and esdirk 8000 (a 4x win); at 1e-5 no esdirk run is that accurate."""
+        rows = []
+        for tau in (0.0005, 0.005):
+            for metric in ("error", "e_pos"):
+                for target in (1e-2, 1e-3, 1e-4, 1e-5):
+                    es = None if target == 1e-5 else ("esdirk", 110.0 if tau == 0.0005 else 250.0, 105.0, 115.0)
+                    if es and tau == 0.005:
+                        es = ("esdirk", 250.0, 240.0, 260.0)
+                    rows.append(band(tau, metric, "time_us", target, 100.0, 300.0, es, ("cvode", 300.0, 290.0, 310.0)))
+                    es_n = None if target == 1e-5 else ("esdirk", 8000.0, 8000.0, 8000.0)
+                    rows.append(band(tau, metric, "rhs_evals", target, 2000.0, 1000.0, es_n,
+                                     ("cvode", 1000.0, 1000.0, 1000.0)))
+        return self.write(rows)
+
+    def test_a_win_over_the_best_single_rate_line_survives_only_where_it_wins_over_the_baseline(self):
+        bands = self.synthetic()
+        s = crossover.same_code_sentence(bands, "e_pos")
+        # Wall time: 8 wins (2 tau_m x 4 bands); at 0.5 ms a tie with esdirk (3 bands), at 5 ms
+        # a win (3 bands), 1e-5 at both tau_m without an esdirk run that accurate (2).
+        self.assertIn("in wall time multirate wins 8 bands over the best single-rate line and of these 3 over the "
+                      "same-code baseline too, 3 a tie with it, 2 where no same-code run is that accurate", s)
+        # RHS equivalents: CVODE is cheaper than multirate: no win to survive.
+        self.assertIn("in RHS equivalents multirate wins no band over the best single-rate line", s)
+        self.assertIn("e_pos", s)
+
+    def test_the_target_table_has_every_factor_with_its_interval_in_both_measures(self):
+        rows = crossover.target_table_rows(self.synthetic())
+        self.assertEqual(len(rows), 8)  # 2 tau_m x 4 bands
+        first = rows[0]  # tau_m = 0.5 ms, e_pos 0.01
+        self.assertEqual(first[:3], ["0.0005", "0.01", "mri-adaptive/dirk on rotors"])
+        self.assertIn("cvode: 3×", first[3])                   # wall time over CVODE, a win
+        self.assertIn("[", first[3])                           # with its interval
+        self.assertIn("esdirk: 1.1×", first[4])
+        self.assertIn("(a tie)", first[4])                     # 1.1x with interval [0.95, 1.27]
+        self.assertIn("cvode: 0.5× (no interval) (it wins)", first[6])  # RHS equivalents: CVODE cheaper
+        self.assertIn("esdirk: 4× (no interval)", first[7])
+        self.assertNotIn("(a tie)", first[7])
+        at_5ms = rows[4]
+        self.assertEqual(at_5ms[:2], ["0.005", "0.01"])
+        self.assertIn("esdirk: 2.5×", at_5ms[4])
+        self.assertNotIn("tie", at_5ms[4])
+        self.assertEqual(rows[3][4], "–")  # 1e-5: no esdirk run that accurate
+
+    def test_the_section_shows_the_sentence_and_the_table_and_the_findings_repeat_it(self):
+        bands = self.synthetic()
+        os.makedirs(self.out, exist_ok=True)
+        with open(os.path.join(HERE, "paper_data.json")) as f:
+            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
+        sec = Section("crossover", "Where multirate pays")
+        rep.attempt(sec, lambda r, s: crossover.part_same_code(r, s, bands))
+        html = page.render_section(sec)[0]
+        self.assertIn("Against the same-code baseline and CVODE, in wall time and in RHS equivalents", html)
+        self.assertIn("mri-adaptive/dirk on rotors", html)
+        self.assertIn("esdirk: 2.5×", html)
+        self.assertIn("in wall time multirate wins 8 bands", rep.facts["crossover_same_code"])
+
+    def test_results_without_the_columns_say_so_and_have_no_table(self):
+        bands = self.write([band(0.0005, "e_pos", "time_us", 1e-2, 100.0, 300.0, None, None)[:len(HEADER)]],
+                           header=HEADER)
+        self.assertEqual(crossover.same_code_sentence(bands, "e_pos"), "")
+        self.assertEqual(crossover.target_table_rows(bands), [])
+
+
+if __name__ == "__main__":
+    unittest.main()
