@@ -29,6 +29,7 @@
 #include "core/errors.h"
 #include "methods/sundials/linear_solver.h"
 #include "models/swarm.h"
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/split.h"
 #include "studies/scale_precision.h"
 #include "studies/studies.h"
@@ -192,15 +193,33 @@ double PeakRssMb() {
 }
 
 using Row = std::vector<CsvWriter::Cell>;
-const std::vector<std::string> kHeader = {
-    "N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s", "steps",
-    "us_per_vehicle_step", "ms_per_vehicle", "cpu_us_per_vehicle_step", "rhs_evals_per_vehicle",
-    "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb", "path"};
+// runs.csv's `steps` counts fast steps and stays; the rest of the cost beyond wall time
+// (runs/cost_columns.h, overhead per accepted macro step) and the RHS time are appended.
+const std::vector<std::string> kCostColumnsHad = {"steps"};
+const std::vector<std::string> kHeader = [] {
+  std::vector<std::string> h = {
+      "N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s", "setup_s", "steps",
+      "us_per_vehicle_step", "ms_per_vehicle", "cpu_us_per_vehicle_step", "rhs_evals_per_vehicle",
+      "jacobian_nnz", "nnz_per_vehicle", "peak_rss_mb", "path"};
+  for (auto c : CostColumnNames(kCostColumnsHad)) h.push_back(std::move(c));
+  h.push_back("rhs_time_us");
+  return h;
+}();
+
+void AppendCost(Row& row, const CostBeyondWallTime& c, double rhs_time_us) {
+  const Row cost = CostCells(c, kCostColumnsHad);
+  row.insert(row.end(), cost.begin(), cost.end());
+  row.emplace_back(std::in_place_type<double>, rhs_time_us);
+}
 
 Row NotRunRow(int n, const ScaleMethod& m, const std::string& status, const std::string& reason) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  return {std::int64_t{n}, m.label, m.linear_solver, status, reason, nan, nan, nan,
-          std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb(), m.path};
+  Row row = {std::int64_t{n}, m.label, m.linear_solver, status, reason, nan, nan, nan,
+             std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb(), m.path};
+  CostBeyondWallTime none;
+  none.rhs_full_equivalents = none.overhead_us_per_step = nan;
+  AppendCost(row, none, nan);
+  return row;
 }
 
 // Dense only to dense_max_N; past the budget it is refused before any allocation.
@@ -241,11 +260,17 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
   const double vehicle_steps = static_cast<double>(n) * static_cast<double>(steps);
   const auto* typed = AsTyped<kDynamic>(*problem);
   const std::int64_t nnz = typed ? typed->system().JacobianSparsity().nnz() : 0;
-  return {std::int64_t{n}, m.label, m.linear_solver, r.status.ok ? "ok" : "failed",
-          r.status.ok ? "" : r.status.reason, wall, cpu, setup, steps,
-          1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
-          r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
-          PeakRssMb(), m.path};
+  Row row = {std::int64_t{n}, m.label, m.linear_solver, r.status.ok ? "ok" : "failed",
+             r.status.ok ? "" : r.status.reason, wall, cpu, setup, steps,
+             1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
+             r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
+             PeakRssMb(), m.path};
+  // One full RHS of this swarm at its initial state, timed beside the run.
+  const Eigen::VectorXd y0 = problem->initial_state();
+  const double rhs_us = MeasureRhsTimeUs(*problem, {problem->t0()}, y0.transpose());
+  AppendCost(row, CostOfRun(r.stats, problem->dim(), r.status.ok ? 1e6 * wall : std::nan(""), rhs_us),
+             rhs_us);
+  return row;
 }
 
 }  // namespace

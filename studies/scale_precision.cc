@@ -10,6 +10,7 @@
 #include "output/csv.h"
 #include "simulation/config.h"
 #include "simulation/limits.h"
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/sweep.h"
 #include "studies/studies.h"
@@ -117,28 +118,45 @@ void RequireOnGrid(const char* key, const std::vector<double>& steps, double out
   }
 }
 
-const std::vector<std::string> kHeader = {
-    "N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason", "error",
-    "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals", "rhs_evals_per_vehicle",
-    "steps", "jacobian_evals", "linear_setups", "linear_solves", "time_us_median",
-    "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level"};
+// Columns precision.csv had before the cost beyond wall time (runs/cost_columns.h) was
+// appended: those are not repeated (its `steps` counts fast steps; the appended overhead
+// is per accepted macro step, steps_slow, as in every study).
+const std::vector<std::string> kCostColumnsHad = {"steps", "jacobian_evals", "linear_setups",
+                                                  "linear_solves"};
+
+const std::vector<std::string> kHeader = [] {
+  std::vector<std::string> h = {
+      "N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason", "error",
+      "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals", "rhs_evals_per_vehicle",
+      "steps", "jacobian_evals", "linear_setups", "linear_solves", "time_us_median",
+      "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level"};
+  for (auto c : CostColumnNames(kCostColumnsHad)) h.push_back(std::move(c));
+  h.push_back("rhs_time_us");
+  return h;
+}();
 
 std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int dim,
-                                          const SweepMeasurement& p) {
+                                          const SweepMeasurement& p, double rhs_time_us) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const bool timed = !p.timing.samples_us.empty();
   const double time_us = timed ? p.timing.min_us : nan;
   const auto steps = std::max<std::int64_t>(p.stats.steps_fast, 1);
-  return {std::int64_t{st.N}, p.method, p.partition, std::int64_t{p.m}, p.parameter_name,
-          p.parameter, p.status, p.reason, p.error, p.e_pos, time_us,
-          timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : nan,
-          time_us / (static_cast<double>(st.N) * static_cast<double>(steps)),
-          static_cast<double>(p.stats.rhs_components()),
-          p.stats.full_rhs_equivalents(dim), std::int64_t{p.stats.steps_fast},
-          std::int64_t{p.stats.jacobian_evals}, std::int64_t{p.stats.linear_setups},
-          std::int64_t{p.stats.linear_solves}, timed ? p.timing.median_us : nan,
-          timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
-          timed ? p.timing.ci_level : nan};
+  std::vector<CsvWriter::Cell> row = {
+      std::int64_t{st.N}, p.method, p.partition, std::int64_t{p.m}, p.parameter_name,
+      p.parameter, p.status, p.reason, p.error, p.e_pos, time_us,
+      timed ? RelativeSpread(p.timing.min_us, p.timing.median_us) : nan,
+      time_us / (static_cast<double>(st.N) * static_cast<double>(steps)),
+      static_cast<double>(p.stats.rhs_components()),
+      p.stats.full_rhs_equivalents(dim), std::int64_t{p.stats.steps_fast},
+      std::int64_t{p.stats.jacobian_evals}, std::int64_t{p.stats.linear_setups},
+      std::int64_t{p.stats.linear_solves}, timed ? p.timing.median_us : nan,
+      timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
+      timed ? p.timing.ci_level : nan};
+  const std::vector<CsvWriter::Cell> cost = CostCells(
+      CostOfRun(p.stats, dim, timed ? p.timing.median_us : nan, rhs_time_us), kCostColumnsHad);
+  row.insert(row.end(), cost.begin(), cost.end());
+  row.emplace_back(std::in_place_type<double>, rhs_time_us);
+  return row;
 }
 
 // precision_bands.csv: per metric, cost measure and decade 1e-1 .. 1e-8, every line's
@@ -220,6 +238,9 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   if (!reference.status.ok)
     throw std::runtime_error("scale: the work-precision reference failed: " +
                              reference.status.Describe(problem->state_names()));
+  // One full RHS of the swarm on the reference's states, timed in the same run.
+  const double rhs_time_us = MeasureRhsTimeUs(*problem, reference.t, reference.y);
+  ctx.meta["precision_rhs_time_us"] = rhs_time_us;
   SweepRunSettings run;
   run.output_dt = st.output_dt;
   run.runs = st.runs;
@@ -253,7 +274,7 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);
   for (size_t i = 0; i < points.size(); ++i) {
     points[i].timing = std::move(timing[i]);
-    csv.Row(PrecisionRow(st, problem->dim(), points[i]));
+    csv.Row(PrecisionRow(st, problem->dim(), points[i], rhs_time_us));
   }
   WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points);
   ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",

@@ -43,6 +43,7 @@
 #include <limits>
 #include <numeric>
 
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/scenario_variants.h"
@@ -201,13 +202,25 @@ nlohmann::json OrNull(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nullptr;
 }
 
-void WriteSweep(const std::filesystem::path& path, const std::vector<SweepRow>& rows) {
-  CsvWriter csv(path, {"method", "h", "e_pos", "global_error", "time_us_median", "time_us_min",
-                       "runs", "rhs_evals", "status"});
-  for (const auto& r : rows)
-    csv.Row({r.method, r.h, r.e_pos, r.global_error, Median(r), Min(r),
-             static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components(),
-             r.status});
+// Appended (SPEC 6.3): the cost beyond wall time (runs/cost_columns.h, against the
+// median) and the RHS time measured in the same run.
+void WriteSweep(const std::filesystem::path& path, const std::vector<SweepRow>& rows, int dim,
+                double rhs_time_us) {
+  std::vector<std::string> header = {"method", "h", "e_pos", "global_error", "time_us_median",
+                                     "time_us_min", "runs", "rhs_evals", "status"};
+  for (auto c : CostColumnNames()) header.push_back(std::move(c));
+  header.push_back("rhs_time_us");
+  CsvWriter csv(path, header);
+  for (const auto& r : rows) {
+    std::vector<CsvWriter::Cell> row = {
+        r.method, r.h, r.e_pos, r.global_error, Median(r), Min(r),
+        static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components(), r.status};
+    const std::vector<CsvWriter::Cell> cost =
+        CostCells(CostOfRun(r.stats, dim, Median(r), rhs_time_us));
+    row.insert(row.end(), cost.begin(), cost.end());
+    row.emplace_back(std::in_place_type<double>, rhs_time_us);
+    csv.Row(row);
+  }
 }
 
 nlohmann::json PointsJson(const std::vector<SweepRow>& rows) {
@@ -346,6 +359,8 @@ SpeedupResult MeasureSpeedup(StudyContext& ctx, const Problem& problem, const Sp
   }
   std::vector<SweepRow> all = rk4;
   all.insert(all.end(), euler.begin(), euler.end());
+  // One full RHS on the exact reference's states, timed in the same run.
+  summary["rhs_time_us"] = MeasureRhsTimeUs(problem, exact.t, exact.y);
   return {summary, all};
 }
 
@@ -419,7 +434,7 @@ void RunSpeedupStudy(StudyContext& ctx) {
   ctx.progress.Stage("speedup", "references, interleaved runs, rk4 and euler sweeps");
   CsvWriter runs_csv(ctx.out_dir / "runs.csv", {"method", "run", "time_us"});
   const SpeedupResult r = MeasureSpeedup(ctx, *problem, st, &runs_csv);
-  WriteSweep(ctx.out_dir / "sweep.csv", r.sweep);
+  WriteSweep(ctx.out_dir / "sweep.csv", r.sweep, problem->dim(), r.summary["rhs_time_us"].get<double>());
   WriteResultFile(ctx.out_dir / "summary.json", r.summary.dump(2) + "\n");
   ctx.meta["summary"] = r.summary;
   ctx.meta["sweep_note"] =

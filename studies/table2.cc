@@ -43,6 +43,7 @@
 #include <fmt/format.h>
 #include <limits>
 
+#include "studies/runs/cost_columns.h"
 #include "studies/runs/scenario_variants.h"
 #include "studies/runs/split.h"
 #include "studies/runs/table2_rule.h"
@@ -55,13 +56,28 @@ namespace {
 // SPEC 6.3's columns, then the median and minimum of the same runs (the paper's rule
 // asks for the mean of 10 runs, which one preempted run on a shared machine can double)
 // and the end of the span the case ran on.
-const std::vector<std::string> kTable2Header = {
-    "strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std",
-    "runs", "rhs_slow", "rhs_fast", "time_us_median", "time_us_min", "t_final"};
+// Appended to both (SPEC 6.3): the cost beyond wall time (runs/cost_columns.h, against
+// the median) and the RHS time measured in the same run.
+std::vector<std::string> WithCostColumns(std::vector<std::string> h) {
+  for (auto c : CostColumnNames()) h.push_back(std::move(c));
+  h.push_back("rhs_time_us");
+  return h;
+}
 
-const std::vector<std::string> kSingleRateHeader = {
+const std::vector<std::string> kTable2Header = WithCostColumns({
+    "strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std",
+    "runs", "rhs_slow", "rhs_fast", "time_us_median", "time_us_min", "t_final"});
+
+const std::vector<std::string> kSingleRateHeader = WithCostColumns({
     "case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
-    "time_us_median", "time_us_min", "runs", "rhs_evals", "status"};
+    "time_us_median", "time_us_min", "runs", "rhs_evals", "status"});
+
+void AppendCost(std::vector<CsvWriter::Cell>& row, const RunStats& stats, int dim, double wall_us,
+                double rhs_time_us) {
+  const std::vector<CsvWriter::Cell> cost = CostCells(CostOfRun(stats, dim, wall_us, rhs_time_us));
+  row.insert(row.end(), cost.begin(), cost.end());
+  row.emplace_back(std::in_place_type<double>, rhs_time_us);
+}
 
 const std::vector<std::string> kSingleRateBracketHeader = {
     "case", "method", "h", "e_pos_paper", "time_us_median", "time_us_min", "runs", "status"};
@@ -173,37 +189,42 @@ CaseRow MeasureCase(const Problem& problem, const Table2Settings& t, const Refer
           problem.t_final()};
 }
 
-void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& rows) {
+void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& rows, int dim,
+                double rhs_time_us) {
   CsvWriter csv(path, kTable2Header);
   for (const auto& r : rows) {
     const bool timed = !r.timing.samples_us.empty();
-    csv.Row({r.strategy, r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
-             timed ? r.timing.mean_us : kNan, timed ? r.timing.std_us : kNan,
-             static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components_slow,
-             r.stats.rhs_components_fast, timed ? r.timing.median_us : kNan,
-             timed ? r.timing.min_us : kNan, r.t_final});
+    std::vector<CsvWriter::Cell> row = {
+        r.strategy, r.H, std::int64_t{r.m}, r.e_pos_paper, r.e_pos_exact,
+        timed ? r.timing.mean_us : kNan, timed ? r.timing.std_us : kNan,
+        static_cast<std::int64_t>(r.timing.samples_us.size()), r.stats.rhs_components_slow,
+        r.stats.rhs_components_fast, timed ? r.timing.median_us : kNan,
+        timed ? r.timing.min_us : kNan, r.t_final};
+    AppendCost(row, r.stats, dim, timed ? r.timing.median_us : kNan, rhs_time_us);
+    csv.Row(row);
   }
 }
 
 // The single-rate rows of one case (issue 12), measured right after it.
 void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const References& refs,
                        std::int64_t case_number, const CaseRow& c, CsvWriter& csv,
-                       CsvWriter& bracket) {
+                       CsvWriter& bracket, double rhs_time_us) {
   for (const auto& method : t.single_rate_methods) {
     std::vector<CsvWriter::Cell> row = {case_number, c.strategy, c.H, std::int64_t{c.m},
                                         c.e_pos_paper, method};
-    auto finish = [&](std::vector<CsvWriter::Cell> rest) {
+    auto finish = [&](std::vector<CsvWriter::Cell> rest, const RunStats& stats, double wall_us) {
       row.insert(row.end(), rest.begin(), rest.end());
+      AppendCost(row, stats, problem.dim(), wall_us, rhs_time_us);
       csv.Row(row);
     };
     if (c.status != "ok") {
-      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "case_failed"});
+      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "case_failed"}, {}, kNan);
       continue;
     }
     const MatchedStep step =
         LargestStepWithin(problem, method, c.H, c.e_pos_paper, t.single_rate_h_min, refs);
     if (!step.found) {
-      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "not_reached"});
+      finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "not_reached"}, {}, kNan);
       continue;
     }
     const Partition single{"none", problem.dim(), 0};
@@ -213,7 +234,8 @@ void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const Re
             PositionErrorOrInf(meas.run, refs.Exact(c.H, problem.t_final())),
             meas.timing.median_us, meas.timing.min_us,
             static_cast<std::int64_t>(meas.timing.samples_us.size()),
-            meas.run.stats.rhs_components(), "ok"});
+            meas.run.stats.rhs_components(), "ok"},
+           meas.run.stats, meas.timing.samples_us.empty() ? kNan : meas.timing.median_us);
     if (step.k <= 1) continue;  // h = H: no coarser step divides the case's mesh
     // The step just above the target: LargestStepWithin tried it first and it missed.
     const double coarser = c.H / (step.k - 1);
@@ -234,6 +256,7 @@ struct Table2Output {
   nlohmann::json chosen = nlohmann::json::object();
   nlohmann::json fastest = nullptr;  // fastest paper-set row within the threshold
   std::int64_t cases = 0;            // paper-set cases so far (single_rate.csv's `case`)
+  double rhs_time_us = kNan;         // one full RHS, timed in this run (runs/cost_columns.h)
 };
 
 // One set: the rule per strategy, then its four cases (and, for the paper set, the
@@ -265,7 +288,7 @@ std::vector<CaseRow> RunSet(StudyContext& ctx, const Table2Settings& t, SpanProb
       rows.push_back(MeasureCase(problem, t, refs, strategy, cases[i].first, cases[i].second));
       if (set_name == "paper")
         MeasureSingleRate(problem, t, refs, ++out.cases, rows.back(), out.single_rate,
-                          out.single_rate_bracket);
+                          out.single_rate_bracket, out.rhs_time_us);
       ctx.progress.Tick(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(cases.size()));
     }
   }
@@ -363,12 +386,18 @@ void RunTable2Study(StudyContext& ctx) {
                                               "chosen", "status", "reason"}),
       CsvWriter(ctx.out_dir / "single_rate.csv", kSingleRateHeader),
       CsvWriter(ctx.out_dir / "single_rate_bracket.csv", kSingleRateBracketHeader)};
+  // One full RHS on the scenario's states (CVODE 1e-12 at output_dt 0.1), timed here.
+  {
+    const RunResult exact = ExactReference(problems.full(), 0.1);
+    if (exact.status.ok) out.rhs_time_us = MeasureRhsTimeUs(problems.full(), exact.t, exact.y);
+    ctx.meta["rhs_time_us"] = out.rhs_time_us;
+  }
   const std::vector<std::pair<std::string, const std::vector<double>*>> sets = {
       {"paper", &t.H_paper}, {"wide", &t.H_wide}};
   for (const auto& [set_name, H_set] : sets) {
     const std::vector<CaseRow> rows = RunSet(ctx, t, problems, refs, set_name, *H_set, out);
     WriteCases(ctx.out_dir / (set_name == "paper" ? "table2.csv" : "table2_" + set_name + ".csv"),
-               rows);
+               rows, problems.full().dim(), out.rhs_time_us);
     RecordCases(ctx, t, set_name, rows, out);
   }
   RunRobustness(ctx, t);

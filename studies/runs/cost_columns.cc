@@ -80,11 +80,13 @@ double MeasureRhsTimeUs(const Problem& problem, const std::vector<double>& times
       sink = sink + f[0];
     }
   };
-  // Passes per repetition: enough for ~2 ms, from one untimed-in-effect warm-up pass.
+  // Many short windows (about 0.1 ms each), the median per call: on a shared machine a
+  // window that the scheduler interrupts is an outlier the median leaves out (windows of
+  // 2 ms were interrupted about as often as not at a load of 14 on 2 cores).
   const auto w0 = Clock::now();
   pass();
   const double one = std::chrono::duration<double>(Clock::now() - w0).count();
-  const long passes = std::clamp(static_cast<long>(2e-3 / std::max(one, 1e-9)), 1L, 100000L);
+  const long passes = std::clamp(static_cast<long>(1e-4 / std::max(one, 1e-9)), 1L, 100000L);
   std::vector<double> per_call_us;
   for (int r = 0; r < repetitions; ++r) {
     const auto a = Clock::now();

@@ -41,9 +41,9 @@ std::vector<CsvWriter::Cell> CostCells(const CostBeyondWallTime& c,
 // The time of one full RHS evaluation of `problem` (us), on the rows of `states` at the
 // times `t` (e.g. the exact reference's output rows: the scenario's states), through the
 // model's system with preallocated vectors (no allocation per call, as inside an
-// integrator): `repetitions` timed passes of at least ~2 ms each over every row, the
-// median per call.
+// integrator): `repetitions` timed windows of about 0.1 ms, each over every row at
+// least once, the median per call.
 double MeasureRhsTimeUs(const Problem& problem, const std::vector<double>& t,
-                        const Eigen::MatrixXd& states, int repetitions = 5);
+                        const Eigen::MatrixXd& states, int repetitions = 31);
 
 }  // namespace quadmr
