@@ -102,7 +102,7 @@ class SameCodeTest(unittest.TestCase):
         self.assertIn("[", first[3])                           # with its interval
         self.assertIn("esdirk: 1.1×", first[4])
         self.assertIn("(a tie)", first[4])                     # 1.1x with interval [0.95, 1.27]
-        self.assertIn("cvode: 0.5× (no interval) (it wins)", first[6])  # RHS equivalents: CVODE cheaper
+        self.assertIn("cvode: 0.5× (no interval) (cvode wins)", first[6])  # RHS equivalents: CVODE cheaper
         self.assertIn("esdirk: 4× (no interval)", first[7])
         self.assertNotIn("(a tie)", first[7])
         at_5ms = rows[4]

@@ -330,9 +330,13 @@ TEST(SpeedupQuick, WritesInterleavedRunsAndASummaryWithTheSaving) {
     EXPECT_GE(robust.column(col), 0) << col;
   EXPECT_NE(robust.rows[0][1], robust.rows[1][1]) << "two seeds, two initial states";
   const auto sweep = ReadCsv(dir.file("speedup/sweep.csv"));
+  // SPEC 6.3's columns, then the appended cost beyond wall time (runs/cost_columns.h).
   EXPECT_EQ(sweep.header, (std::vector<std::string>{"method", "h", "e_pos", "global_error",
                                                     "time_us_median", "time_us_min", "runs",
-                                                    "rhs_evals", "status"}));
+                                                    "rhs_evals", "status", "rhs_full_equivalents",
+                                                    "jacobian_evals", "linear_setups",
+                                                    "linear_solves", "steps", "rejected_steps",
+                                                    "overhead_us_per_step", "rhs_time_us"}));
   ASSERT_TRUE(s.contains("saving_percent_equal_accuracy"));
   ASSERT_TRUE(s.contains("saving_percent_equal_accuracy_global"));
   for (const char* key : {"equal_accuracy", "equal_accuracy_global"}) {

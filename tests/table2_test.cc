@@ -54,9 +54,22 @@ TEST_F(Table2Quick, WritesTwelveRowsWithTheSpecColumnsThenMedianAndMin) {
   const std::vector<std::string> header = {"strategy", "H", "m", "e_pos_paper", "e_pos_exact",
                                            "time_us_mean", "time_us_std", "runs", "rhs_slow",
                                            "rhs_fast", "time_us_median", "time_us_min",
-                                           "t_final"};
+                                           "t_final",
+                                           // appended: the cost beyond wall time
+                                           "rhs_full_equivalents", "jacobian_evals",
+                                           "linear_setups", "linear_solves", "steps",
+                                           "rejected_steps", "overhead_us_per_step",
+                                           "rhs_time_us"};
   EXPECT_EQ(table_.header, header);
   ASSERT_EQ(table_.rows.size(), 12u);
+  // The appended counts agree with the old columns: RHS equivalents = (slow + fast
+  // components) / 12 states, and a macro step per H over the case's span.
+  for (const auto& row : table_.rows) {
+    const auto at = [&](const char* c) { return std::stod(row[static_cast<size_t>(table_.column(c))]); };
+    EXPECT_DOUBLE_EQ(at("rhs_full_equivalents"), (at("rhs_slow") + at("rhs_fast")) / 12);
+    EXPECT_NEAR(at("steps"), std::round(at("t_final") / at("H")), 1.0);
+    EXPECT_GT(at("rhs_time_us"), 0.0);
+  }
   for (const auto& row : table_.rows) {
     EXPECT_EQ(row[7], "2") << "--quick times 2 runs";
     // Of two runs the median is their mean, and the minimum is at most it.
@@ -167,7 +180,10 @@ TEST_F(Table2Quick, SingleRateRowsAreTheLargestStepOfTheirGridWithinTheCaseError
   EXPECT_EQ(single_.header,
             (std::vector<std::string>{"case", "strategy", "H", "m", "target_e_pos", "method", "h",
                                       "e_pos_paper", "e_pos_exact", "time_us_median",
-                                      "time_us_min", "runs", "rhs_evals", "status"}));
+                                      "time_us_min", "runs", "rhs_evals", "status",
+                                      "rhs_full_equivalents", "jacobian_evals", "linear_setups",
+                                      "linear_solves", "steps", "rejected_steps",
+                                      "overhead_us_per_step", "rhs_time_us"}));
   ASSERT_EQ(single_.rows.size(), 24u);  // 12 cases x {euler, rk4}
   std::map<std::string, Eigen::MatrixXd> rk4_by_H;
   for (const auto& row : single_.rows) {

@@ -635,7 +635,7 @@ def baseline_factor_text(r, who):
     v = baseline_verdict(r, who)
     return "%s: %s%s" % (r.get("%s_baseline" % who, ""),
                          equal.factor_text(f, lo if timed else None, hi if timed else None),
-                         "" if v == "multirate" else " (%s)" % ("a tie" if v == "tie" else "it wins"))
+                         "" if v == "multirate" else " (%s)" % ("a tie" if v == "tie" else "%s wins" % r.get("%s_baseline" % who, "")))
 
 
 def survival_counts(rows, who):
