@@ -265,10 +265,14 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
              1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
              r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
              PeakRssMb(), m.path};
-  // One full RHS of this swarm at its initial state, timed beside the run.
+  // One full RHS of this swarm at its initial state, timed beside the run (the scalar
+  // model's RHS: a run on the batched path evaluates another, so it gets no overhead).
   const Eigen::VectorXd y0 = problem->initial_state();
   const double rhs_us = MeasureRhsTimeUs(*problem, {problem->t0()}, y0.transpose());
-  AppendCost(row, CostOfRun(r.stats, problem->dim(), r.status.ok ? 1e6 * wall : std::nan(""), rhs_us),
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  AppendCost(row,
+             CostOfRun(r.stats, problem->dim(), r.status.ok ? 1e6 * wall : nan,
+                       m.path == "batched" ? nan : rhs_us),
              rhs_us);
   return row;
 }

@@ -135,8 +135,11 @@ const std::vector<std::string> kHeader = [] {
   return h;
 }();
 
+// batched: the run evaluates the swarm's batched RHS, which rhs_time_us (the scalar
+// model's) does not time: no overhead is computed for it (nan).
 std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int dim,
-                                          const SweepMeasurement& p, double rhs_time_us) {
+                                          const SweepMeasurement& p, double rhs_time_us,
+                                          bool batched) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const bool timed = !p.timing.samples_us.empty();
   const double time_us = timed ? p.timing.min_us : nan;
@@ -153,7 +156,8 @@ std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int 
       timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
       timed ? p.timing.ci_level : nan};
   const std::vector<CsvWriter::Cell> cost = CostCells(
-      CostOfRun(p.stats, dim, timed ? p.timing.median_us : nan, rhs_time_us), kCostColumnsHad);
+      CostOfRun(p.stats, dim, timed ? p.timing.median_us : nan, batched ? nan : rhs_time_us),
+      kCostColumnsHad);
   row.insert(row.end(), cost.begin(), cost.end());
   row.emplace_back(std::in_place_type<double>, rhs_time_us);
   return row;
@@ -274,7 +278,9 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);
   for (size_t i = 0; i < points.size(); ++i) {
     points[i].timing = std::move(timing[i]);
-    csv.Row(PrecisionRow(st, problem->dim(), points[i], rhs_time_us));
+    const SweepLine& line = *all[i].line;
+    const bool batched = line.options(all[i].value).path.value_or("") == "batched";
+    csv.Row(PrecisionRow(st, problem->dim(), points[i], rhs_time_us, batched));
   }
   WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points);
   ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",
