@@ -124,6 +124,19 @@ class SameCodeTest(unittest.TestCase):
         self.assertIn("esdirk: 2.5×", html)
         self.assertIn("in wall time multirate wins 8 bands", rep.facts["crossover_same_code"])
 
+    def test_what_we_found_repeats_whether_a_multirate_win_survives(self):
+        from quadmr_report.sections import findings
+
+        sentence = crossover.same_code_sentence(self.synthetic(), "error")
+
+        class Rep:
+            facts = {"crossover": "Multirate pays.", "crossover_same_code": sentence}
+        line, = findings.crossover_item(Rep())
+        self.assertTrue(line.startswith("Crossover (rotor model): Multirate pays. Against the same-code baselines"), line)
+        self.assertIn("in wall time multirate wins 8 bands over the best single-rate line and of these 3 over the "
+                      "same-code baseline too", line)
+        self.assertIn("in RHS equivalents multirate wins no band", line)
+
     def test_results_without_the_columns_say_so_and_have_no_table(self):
         bands = self.write([band(0.0005, "e_pos", "time_us", 1e-2, 100.0, 300.0, None, None)[:len(HEADER)]],
                            header=HEADER)
