@@ -653,9 +653,9 @@ def survival_counts(rows, who):
     return out
 
 
-def same_code_sentence(bands, metric):
+def same_code_sentence(bands, metric, preamble=True):
     """Does a multirate win survive against the same-code baseline, in wall time and in RHS
-    equivalents: '' when the results have no such columns."""
+    equivalents: '' when the results have no such columns.  preamble=False: 'In e_pos: ...'."""
     if not has_baselines(bands):
         return ""
     parts = []
@@ -670,6 +670,8 @@ def same_code_sentence(bands, metric):
                          ", %d a tie with it" % c["tie"] if c["tie"] else "",
                          ", %d lost to it" % c["lost"] if c["lost"] else "",
                          ", %d where no same-code run is that accurate" % c["unreached"] if c["unreached"] else ""))
+    if not preamble:
+        return "In %s: %s." % (metric, "; ".join(parts))
     return ("Against the same-code baselines (esdirk, erk-adaptive: the inner methods of mri-adaptive alone on the "
             "whole state, so a win over them is the method's, not an implementation's; %s, SPEC 3's rule): %s." % (
                 metric, "; ".join(parts)))
@@ -714,15 +716,16 @@ def part_same_code(rep, sec, bands):
     sec.add(tag("h3", "Against the same-code baseline and CVODE, in wall time and in RHS equivalents"))
     sentence = same_code_sentence(bands, HEADLINE_METRIC)
     rep.facts["crossover_same_code"] = sentence
-    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, TABLE_METRIC)))
+    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, TABLE_METRIC, preamble=False)))
     rows = target_table_rows(bands)
     if rows:
-        sec.add(para("Our targets: the factor of the best multirate line (cheapest at the band in that measure) over "
-                     "CVODE and over the cheaper same-code baseline (esdirk or erk-adaptive, named), at tau_m = 0.5 and "
-                     "5 ms, e_pos bands 1e-2 to 1e-5; factor = the baseline's cost to reach error <= the band / the "
-                     "multirate line's, with its 95 %% interval in wall time (counts have none). RHS equivalents: "
-                     "component evaluations / 16 (Jacobian evaluations, factorisations and solves are counted "
-                     "separately in %s)." % rep.raw_link(STUDY, "points.csv")), html_table(
+        sec.add(para(Raw(esc(
+            "Our targets: the factor of the best multirate line (cheapest at the band in that measure) over "
+            "CVODE and over the cheaper same-code baseline (esdirk or erk-adaptive, named), at tau_m = 0.5 and "
+            "5 ms, e_pos bands 1e-2 to 1e-5; factor = the baseline's cost to reach error ≤ the band / the "
+            "multirate line's, with its 95 % interval in wall time (counts have none). RHS equivalents: "
+            "component evaluations / 16 (Jacobian evaluations, factorisations and solves are counted "
+            "separately in ") + rep.raw_link(STUDY, "points.csv") + ").")), html_table(
             ["tau_m [s]", "e_pos band", "best multirate (wall time)", "over CVODE", "over same-code",
              "best multirate (RHS eq.)", "over CVODE", "over same-code"], rows))
 
