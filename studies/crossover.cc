@@ -436,9 +436,18 @@ std::vector<std::string> BaselineColumns(const std::string& who) {
           "factor_over_" + who + "_ci95_high", "verdict_over_" + who};
 }
 
+// summary.json's `same_code`: per (metric, measure), of the bands multirate wins over the
+// best single-rate line, how many it also wins over the same-code baseline, ties with it,
+// loses to it, or where no same-code run is that accurate.
+struct Survival {
+  std::int64_t wins = 0, survive = 0, tie = 0, lost = 0, unreached = 0;
+};
+using Survivals = std::map<std::pair<std::string, std::string>, Survival>;
+
 Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResult>& results,
                     const std::function<bool(const SweepMeasurement&)>& multirate,
-                    const BaselineGroups& baselines, const std::vector<double>& targets) {
+                    const BaselineGroups& baselines, const std::vector<double>& targets,
+                    Survivals& survivals) {
   std::vector<std::string> header = {"tau_m", "separation", "metric", "cost_measure", "error_target", "verdict",
                        "cheapest", "cheapest_partition", "best_single", "best_single_partition",
                        "best_single_cost", "best_single_basis", "best_multirate",
@@ -495,9 +504,17 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
               b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
               d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
               b.dominance.low, b.dominance.high, loose, d.parameter_name};
-          AppendBaseline(row, CompareWithBaseline(r.points, baselines.same_code, b.multirate,
-                                                  metric, measure, b.target),
-                         "same-code");
+          const BaselineVerdict same = CompareWithBaseline(r.points, baselines.same_code,
+                                                           b.multirate, metric, measure, b.target);
+          if (b.verdict == "multirate") {
+            Survival& sv = survivals[{metric, measure}];
+            ++sv.wins;
+            if (!same.baseline) ++sv.unreached;
+            else if (same.verdict == "multirate") ++sv.survive;
+            else if (same.verdict == "tie") ++sv.tie;
+            else ++sv.lost;
+          }
+          AppendBaseline(row, same, "same-code");
           AppendBaseline(row, CompareWithBaseline(r.points, baselines.cvode, b.multirate, metric,
                                                   measure, b.target),
                          "cvode");
@@ -779,7 +796,9 @@ void RunCrossoverStudy(StudyContext& ctx) {
     for (const auto& p : r.points) ++total, extended += p.extended;
   WritePoints(ctx.out_dir / "points.csv", results, multirate);
   WriteSeparation(ctx.out_dir / "separation.csv", results);
-  const Verdicts verdicts = WriteBands(ctx.out_dir / "bands.csv", results, multirate, baselines, targets);
+  Survivals survivals;
+  const Verdicts verdicts =
+      WriteBands(ctx.out_dir / "bands.csv", results, multirate, baselines, targets, survivals);
   const nlohmann::json crossovers = Crossovers(ctx.out_dir / "crossover.csv", results, verdicts, targets);
   nlohmann::json summary;
   summary["model"] = kModel;
@@ -790,6 +809,17 @@ void RunCrossoverStudy(StudyContext& ctx) {
     summary["rhs_time_us"].push_back({{"tau_m", r.tau}, {"rhs_time_us", r.rhs_time_us}});
   }
   summary["crossovers"] = crossovers;
+  // Does a multirate win survive against the same-code baseline (bands.csv
+  // verdict_over_same_code), in both metrics and both cost measures?
+  summary["same_code"] = nlohmann::json::array();
+  for (const auto& metric : Metrics())
+    for (const auto& measure : Measures()) {
+      const Survival sv = survivals.count({metric, measure}) ? survivals.at({metric, measure}) : Survival{};
+      summary["same_code"].push_back(
+          {{"metric", metric}, {"cost_measure", measure}, {"multirate_wins", sv.wins},
+           {"also_over_same_code", sv.survive}, {"tie_with_same_code", sv.tie},
+           {"lost_to_same_code", sv.lost}, {"same_code_not_reached", sv.unreached}});
+    }
   summary["headline"] = Headline(crossovers);
   summary["failures"] = WriteFailures(ctx.out_dir, results, st.methods);
   summary["tie_rule"] =

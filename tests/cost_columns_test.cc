@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "studies/runs/cost_columns.h"
 #include "studies/runs/crossover_bands.h"
@@ -97,7 +99,10 @@ TEST(CostColumns, CrossoverPointsAndBandsCarryTheCostBeyondWallTime) {
                {"crossover.tau_m=[0.005]", "crossover.h=[0.001, 0.0005]",
                 "crossover.H=[0.01, 0.005]", "crossover.rtol=[1e-4, 1e-6]",
                 "crossover.methods=[\"rk4\", \"cvode\", \"esdirk\", \"erk-adaptive\", "
-                "\"mri-adaptive partition=rotors inner=dirk\"]"});
+                "\"mri-adaptive partition=rotors inner=dirk\", "
+                // (wins the loose e_pos bands in wall time in most runs, so that the
+                // survival counts below usually have a win to count)
+                "\"mr-euler-forward partition=rotors m=2 fast_step=exponential\"]"});
   ASSERT_TRUE(run.ok);
   const auto points = ReadCsv(run.file("points.csv"));
   const auto cell = [](const testing::Csv& csv, const std::vector<std::string>& row, const char* c) {
@@ -173,6 +178,26 @@ TEST(CostColumns, CrossoverPointsAndBandsCarryTheCostBeyondWallTime) {
     }
   }
   EXPECT_GT(compared, 10);
+  // summary.json's `same_code` counts the bands.csv rows: per metric and measure, the
+  // multirate wins over the best single-rate line split by their verdict over the baseline.
+  std::ifstream in(run.file("summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  ASSERT_EQ(summary["same_code"].size(), 4u);
+  for (const auto& s : summary["same_code"]) {
+    int wins = 0, survive = 0;
+    for (const auto& b : bands.rows)
+      if (cell(bands, b, "metric") == s["metric"].get<std::string>() &&
+          cell(bands, b, "cost_measure") == s["cost_measure"].get<std::string>() &&
+          cell(bands, b, "verdict") == "multirate") {
+        ++wins;
+        survive += cell(bands, b, "verdict_over_same_code") == "multirate" &&
+                   !cell(bands, b, "same_code_baseline").empty();
+      }
+    EXPECT_EQ(s["multirate_wins"].get<int>(), wins);
+    EXPECT_EQ(s["also_over_same_code"].get<int>(), survive);
+    EXPECT_EQ(wins, s["also_over_same_code"].get<int>() + s["tie_with_same_code"].get<int>() +
+                        s["lost_to_same_code"].get<int>() + s["same_code_not_reached"].get<int>());
+  }
 }
 
 }  // namespace
