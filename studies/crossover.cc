@@ -35,10 +35,14 @@
 // Failed points: failures.csv (each with its reason and the step bound it crossed) and
 // failure_groups.csv (counted per reason and bound), studies/runs/crossover_failures.h.
 //
-// Files: points.csv (tau_m + the columns of work-precision/points.csv), separation.csv,
-// bands.csv (per tau_m, metric, cost measure and band), crossover.csv (per metric, cost
-// measure and band: the first tau_m where multirate wins), summary.json (the same with
-// the headline's data and sentence).
+// Files: points.csv (tau_m + the columns of work-precision/points.csv, then the cost
+// beyond wall time of runs/cost_columns.h and the tau_m's rhs_time_us), separation.csv,
+// bands.csv (per tau_m, metric, cost measure and band; appended: the best multirate line
+// against the same-code baseline, esdirk / erk-adaptive, and against CVODE, factor with
+// interval and verdict), crossover.csv (per metric, cost measure and band: the first tau_m
+// where multirate wins), summary.json (the same with the headline's data and sentence,
+// rhs_time_us per tau_m, and same_code: how many multirate wins survive against the
+// same-code baseline).
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

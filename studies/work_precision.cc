@@ -37,7 +37,10 @@
 // Files: points.csv `method,partition,parameter,error,e_pos,time_us,rhs_evals,status`
 // (SPEC 6.3) then scenario, m, parameter_name, time_us_median, rhs_full_equivalents,
 // steps_slow, steps_fast, jacobian_evals (CVODE's Newton iterations use the analytic
-// Jacobian, which the RHS count does not include), runs, reason.
+// Jacobian, which the RHS count does not include), runs, reason, the timing's interval,
+// extended, then the rest of the cost beyond wall time (runs/cost_columns.h: linear_setups,
+// linear_solves, steps, rejected_steps, overhead_us_per_step) and the scenario's
+// rhs_time_us (also in meta.json).
 // pareto.csv, per scenario, metric (`error` = global state error, `e_pos`) and cost
 // measure (time_us = minimum of the runs, rhs_evals): the Pareto front (kind = front)
 // and, for each decade 1e-1, 1e-2, ... (none above 1e-1) down to lowest_decade, the
