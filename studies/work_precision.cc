@@ -37,7 +37,10 @@
 // Files: points.csv `method,partition,parameter,error,e_pos,time_us,rhs_evals,status`
 // (SPEC 6.3) then scenario, m, parameter_name, time_us_median, rhs_full_equivalents,
 // steps_slow, steps_fast, jacobian_evals (CVODE's Newton iterations use the analytic
-// Jacobian, which the RHS count does not include), runs, reason.
+// Jacobian, which the RHS count does not include), runs, reason, the timing's interval,
+// extended, then the rest of the cost beyond wall time (runs/cost_columns.h: linear_setups,
+// linear_solves, steps, rejected_steps, overhead_us_per_step) and the scenario's
+// rhs_time_us (also in meta.json).
 // pareto.csv, per scenario, metric (`error` = global state error, `e_pos`) and cost
 // measure (time_us = minimum of the runs, rhs_evals): the Pareto front (kind = front)
 // and, for each decade 1e-1, 1e-2, ... (none above 1e-1) down to lowest_decade, the
@@ -72,6 +75,7 @@
 #include "comparison/split.h"
 #include "comparison/sweep.h"
 #include "evaluation/references.h"
+#include "comparison/cost_columns.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -474,22 +478,38 @@ Settings ReadSettings(StudyContext& ctx) {
   return st;
 }
 
-void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim) {
-  CsvWriter csv(path, {"method", "partition", "parameter", "error", "e_pos", "time_us",
-                       "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
-                       "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
-                       "reason", "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
-                       "extended"});
+// rhs_time_us: per scenario, one full RHS evaluation timed in the same run.
+void WritePoints(const std::filesystem::path& path, const std::vector<Point>& points, int dim,
+                 const std::map<std::string, double>& rhs_time_us) {
+  std::vector<std::string> header = {
+      "method", "partition", "parameter", "error", "e_pos", "time_us",
+      "rhs_evals", "status", "scenario", "m", "parameter_name", "time_us_median",
+      "rhs_full_equivalents", "steps_slow", "steps_fast", "jacobian_evals", "runs",
+      "reason", "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
+      "extended"};
+  // Appended (SPEC 6.3): the rest of the cost beyond wall time (runs/cost_columns.h;
+  // the two columns this file had keep their place) and the scenario's RHS time.
+  const std::vector<std::string> had = {"rhs_full_equivalents", "jacobian_evals"};
+  for (auto name : CostColumnNames(had)) header.push_back(std::move(name));
+  header.push_back("rhs_time_us");
+  CsvWriter csv(path, header);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : points) {
     const bool timed = !p.timing.samples_us.empty();
-    csv.Row({p.method, p.partition, p.parameter, p.error, p.e_pos, timed ? p.timing.min_us : nan,
-             p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
-             timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
-             p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
-             static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
-             timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
-             timed ? p.timing.ci_level : nan, std::int64_t{p.extended ? 1 : 0}});
+    std::vector<CsvWriter::Cell> row = {
+        p.method, p.partition, p.parameter, p.error, p.e_pos, timed ? p.timing.min_us : nan,
+        p.stats.rhs_components(), p.status, p.scenario, std::int64_t{p.m}, p.parameter_name,
+        timed ? p.timing.median_us : nan, p.stats.full_rhs_equivalents(dim),
+        p.stats.steps_slow, p.stats.steps_fast, p.stats.jacobian_evals,
+        static_cast<std::int64_t>(p.timing.samples_us.size()), p.reason,
+        timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
+        timed ? p.timing.ci_level : nan, std::int64_t{p.extended ? 1 : 0}};
+    const double rhs_us = rhs_time_us.count(p.scenario) ? rhs_time_us.at(p.scenario) : nan;
+    const std::vector<CsvWriter::Cell> cost =
+        CostCells(CostOfRun(p.stats, dim, timed ? p.timing.median_us : nan, rhs_us), had);
+    row.insert(row.end(), cost.begin(), cost.end());
+    row.emplace_back(std::in_place_type<double>, rhs_us);
+    csv.Row(row);
   }
 }
 
@@ -695,6 +715,7 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   // The exact reference of every scenario, on every rank: each rank's points need them.
   std::vector<std::unique_ptr<Problem>> problems;
   std::vector<Eigen::MatrixXd> refs;
+  std::map<std::string, double> rhs_time_us;  // per scenario (runs/cost_columns.h)
   for (const auto& scenario : st.scenarios) {
     problems.push_back(
         BuildProblem(ctx.registry, WithOverrides(ctx.registry, ctx.config, {"scenario=" + scenario})));
@@ -704,6 +725,7 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
       throw std::runtime_error("the exact reference failed: " +
                                ref.status.Describe(problems.back()->state_names()));
     refs.push_back(ref.y);
+    rhs_time_us[scenario] = MeasureRhsTimeUs(*problems.back(), ref.t, ref.y);
   }
   const int dim = problems.front()->dim();
   // Points: per scenario the lines' values in order, then the sweep extension's (the
@@ -725,7 +747,8 @@ void RunWorkPrecisionStudy(StudyContext& ctx) {
   for (size_t i = 0; i < points.size(); ++i) points[i].scenario = st.scenarios[all[i].group];
   std::int64_t failed = 0;
   for (const auto& p : points) failed += p.status != "ok";
-  WritePoints(ctx.out_dir / "points.csv", points, dim);
+  WritePoints(ctx.out_dir / "points.csv", points, dim, rhs_time_us);
+  ctx.meta["rhs_time_us"] = rhs_time_us;
   WritePareto(ctx.out_dir / "pareto.csv", points, st, ctx.meta);
   if (st.kpr_orders) {
     ctx.progress.Stage("work-precision", "kpr: convergence orders against the analytic solution");
