@@ -8,8 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "studies/runs/cost_columns.h"
-#include "studies/runs/crossover_bands.h"
+#include "comparison/cost_columns.h"
+#include "comparison/crossover_bands.h"
 #include "studies/studies.h"
 #include "study_run.h"
 
