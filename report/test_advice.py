@@ -41,9 +41,12 @@ class AdvicePageTest(BuiltPageCase):
         for r in rows:
             self.assertIn(r["verdict"], ("winner", "tie", equal.NOT_REACHED))
             self.assertIn(r["basis"], ("interpolated", "run", equal.NOT_REACHED))
-        # synthetic scale: rk4 err = 8e-6 (h / 0.01)^4, cost 77 / h; klu err = 17 rtol. At 1e-6 rk4 is
-        # interpolated between h = 0.005 (5e-7) and 0.01 (8e-6): h = 0.01 (1/8)^(1/4) = 0.00595, 12.95 ms.
-        r = next(r for r in rows if r["model"] == "swarm" and float(r["error_target"]) == 1e-6)
+        # One metric per verdict, advise's: e_pos wherever the study wrote it.
+        self.assertEqual({r["metric"] for r in rows}, {"e_pos"})
+        # synthetic scale: rk4 e_pos = 8e-8 (h / 0.01)^4 (a hundredth of its global error), cost 77 / h;
+        # klu e_pos = 0.17 rtol. At e_pos 1e-8 rk4 is interpolated between h = 0.005 (5e-9) and 0.01
+        # (8e-8): h = 0.01 (1/8)^(1/4) = 0.00595, 12.95 ms.
+        r = next(r for r in rows if r["model"] == "swarm" and float(r["error_target"]) == 1e-8)
         self.assertEqual(r["method"], "rk4")
         self.assertAlmostEqual(float(r["parameter"]), 0.01 * 0.125 ** 0.25, places=4)
         self.assertAlmostEqual(float(r["cost"]), 77.0 / (0.01 * 0.125 ** 0.25), delta=1.0)
@@ -51,7 +54,7 @@ class AdvicePageTest(BuiltPageCase):
 
     def test_every_cost_is_the_cost_to_reach_error_at_most_e_recomputed_from_the_points(self):
         # SPEC 3: a cost in advice.csv is never dearer than the method's cheapest run with error
-        # <= the target (in both metrics); it is that run's own cost (basis "run") when no
+        # <= the target (in the row's metric); it is that run's own cost (basis "run") when no
         # cheaper, looser run brackets the target, else an interpolation strictly below it.
         rows = read_csv(os.path.join(self.results, "advice.csv"))
         pts = read_csv(os.path.join(self.results, "scale", "precision.csv"))
@@ -59,7 +62,7 @@ class AdvicePageTest(BuiltPageCase):
         for r in rows:
             if r["model"] != "swarm" or r["verdict"] == equal.NOT_REACHED:
                 continue
-            mine = [(max(float(p["error"]), float(p["e_pos"])), float(p["time_us"]))
+            mine = [(float(p[r["metric"]]), float(p["time_us"]))
                     for p in pts if p["method"] == r["method"]]
             target, cost = float(r["error_target"]), float(r["cost"])
             adequate = min(c for e, c in mine if e <= target)
@@ -81,10 +84,10 @@ class AdviceRowTest(unittest.TestCase):
         cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
                 "time_us_ci95_low", "time_us_ci95_high", "status", "multirate", "parameter_name"]
         rows = []
-        for h in (0.02, 0.002):  # rk4: err = 1e2 h^2 (4e-2, 4e-4), median 1 / h, +-5 %
-            rows.append([0.001, "rk4", "none", h, 100 * h * h, h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"])
+        for h in (0.02, 0.002):  # rk4: e_pos = 1e2 h^2 (4e-2, 4e-4), median 1 / h, +-5 %
+            rows.append([0.001, "rk4", "none", h, h * h, 100 * h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"])
         for H in (0.02, 0.002):  # mr-euler: the same errors at a third of the cost, +-5 %
-            rows.append([0.001, "mr-euler-forward/m=16", "rotors", H, 100 * H * H, H * H, 0.3 / H, 1 / (3 * H),
+            rows.append([0.001, "mr-euler-forward/m=16", "rotors", H, H * H, 100 * H * H, 0.3 / H, 1 / (3 * H),
                          0.95 / (3 * H), 1.05 / (3 * H), "ok", 1, "H"])
         if not with_ci:
             cols, rows = cols[:8] + cols[10:], [r[:8] + r[10:] for r in rows]
@@ -116,10 +119,10 @@ class AdviceRowTest(unittest.TestCase):
         # already at error 3e-4 and costs 40 µs [38, 42]; a tighter one 1e-5 at 80 µs.
         cols = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "time_us_median",
                 "time_us_ci95_low", "time_us_ci95_high", "status", "multirate", "parameter_name"]
-        rows = [[0.001, "rk4", "none", h, 100 * h * h, h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"]
+        rows = [[0.001, "rk4", "none", h, h * h, 100 * h * h, 0.9 / h, 1 / h, 0.95 / h, 1.05 / h, "ok", 0, "h"]
                 for h in (0.02, 0.002)]
-        rows += [[0.001, "mri-adaptive/dirk", "rotors", 1e-1, 3e-4, 1e-4, 38, 40, 38, 42, "ok", 1, "rtol"],
-                 [0.001, "mri-adaptive/dirk", "rotors", 1e-5, 1e-5, 1e-6, 75, 80, 76, 84, "ok", 1, "rtol"]]
+        rows += [[0.001, "mri-adaptive/dirk", "rotors", 1e-1, 1e-4, 3e-4, 38, 40, 38, 42, "ok", 1, "rtol"],
+                 [0.001, "mri-adaptive/dirk", "rotors", 1e-5, 1e-6, 1e-5, 75, 80, 76, 84, "ok", 1, "rtol"]]
         tbl = Table(cols, {c: [str(r[i]) for r in rows] for i, c in enumerate(cols)})
         (ctx,) = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = %s s" % v, "fast"), "tau_m")
         r = advice.band_row(ctx, 1e-2)
@@ -157,10 +160,60 @@ class AdviceRowTest(unittest.TestCase):
         self.assertEqual(r["not_reached"], 2)
 
 
+class AdviceAgreementTest(unittest.TestCase):
+    """results/advice.csv and `quadmr advise` agree for the same inputs (issue 32): the report's
+    band_row on tests/data/advice_points.csv gives the numbers equal_accuracy_test.cc's
+    AdviceAgreement asserts for advise's ranking (RankAtTarget, WithVerdicts) of the same file."""
+
+    def test_the_report_ranks_the_stored_points_as_advise_does(self):
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "data", "advice_points.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        cols, body = rows[0], rows[1:]
+        tbl = Table(cols, {c: [r[i] for r in body] for i, c in enumerate(cols)})
+        (ctx,) = advice.contexts_from(tbl, "quadrotor", lambda v: ("12 states", "12-state model"), None)
+        self.assertEqual(ctx.metrics, ["e_pos"])  # advise's metric: the model has position states
+        r = advice.band_row(ctx, 1e-3)
+        q = 2 ** 0.25
+        self.assertEqual((r["metric"], r["method"], r["runner_up"], r["verdict"]), ("e_pos", "rk4", "esdirk", "winner"))
+        self.assertAlmostEqual(r["cost"], 10 * q, places=9)
+        self.assertAlmostEqual(r["parameter"], 0.1 * 0.5 ** 0.25, places=12)
+        self.assertAlmostEqual(r["runner_up_cost"], 30.0)
+        self.assertAlmostEqual(r["factor"], 30 / (10 * q), places=9)
+        self.assertAlmostEqual(r["factor_ci95_low"], 29 / (10.5 * q), places=9)
+        self.assertAlmostEqual(r["factor_ci95_high"], 31 / (9.5 * q), places=9)
+        self.assertEqual(r["cost_ci_level"], 0.96875)
+        self.assertEqual(r["factor_ci_level"], 0.953125)
+        self.assertEqual(r["near_threshold"], 0)
+
+
+class CoverageTest(unittest.TestCase):
+    """SPEC 3's ci_level in the report: the min-max of n runs covers 1 - 2 * 0.5^n, a factor
+    the union bound; a verdict's bound within 5 % of 1.1 is near the threshold."""
+
+    def test_levels_and_the_near_threshold_flag(self):
+        self.assertEqual(1 - 2 * 0.5 ** 5, 0.9375)
+        self.assertEqual(1 - 2 * 0.5 ** 7, 0.984375)
+        self.assertEqual(equal.combined_level(0.9375, 0.9375), 0.875)
+        self.assertEqual(equal.combined_level(0.984375, 0.984375), 0.96875)
+        self.assertIsNone(equal.combined_level(0.9375, None))
+        a = equal.Cost(10.0, 9.0, 11.0, level=0.984375)
+        b = equal.Cost(30.0, 28.0, 32.0, level=0.984375)
+        self.assertEqual(equal.factor_level(a, b), 0.96875)
+        self.assertIsNone(equal.factor_level(a, equal.Cost(30.0)))
+        self.assertTrue(equal.near_threshold(1.5, 1.12))
+        self.assertFalse(equal.near_threshold(1.5, 1.3))
+        self.assertTrue(equal.near_threshold(1.5, 1.06))
+        self.assertFalse(equal.near_threshold(1.5, 1.04))
+        self.assertTrue(equal.near_threshold(1.22))   # without an interval: against 1.2
+        self.assertFalse(equal.near_threshold(1.3))
+        self.assertFalse(equal.near_threshold(None))
+
+
 class SweptPointTest(PageCase):
     def test_a_method_whose_sweep_is_more_accurate_than_the_band_reaches_it_at_its_loosest_run(self):
         # rk4's coarsest run is cheap and far more accurate than 1e-1; mr-euler brackets 1e-1.
-        pts = [["rk4", "none", h, 1e-5 * h, 1e-6 * h, 1.0 / h, 4 / h, "ok"] for h in (0.01, 0.005)]
+        pts = [["rk4", "none", h, 1e-6 * h, 1e-5 * h, 1.0 / h, 4 / h, "ok"] for h in (0.01, 0.005)]
         pts += [["mr-euler-forward/m=2", "paper", H, 2 * H, 2 * H, 30.0 / H, 2 / H, "ok"] for H in (0.1, 0.02)]
         write_csv(os.path.join(self.results, "work-precision", "points.csv"), WP_HEADER, pts)
         page, _ = self.build()

@@ -36,9 +36,9 @@ class FindingsTest(PageCase):
         self.assertIn("Which integrator, at which accuracy", text)
         # Every run of rk4 and mr-euler is already at error <= 1e-1: SPEC 3's cost to reach it is
         # each line's loosest run (the setting as run, "="), and mr-euler wins there by the same 2x.
-        self.assertIn("error ≤ 0.1: use mr-euler-forward/m=2 on rates (parameter = 0.1), cheaper than the best other "
+        self.assertIn("e_pos ≤ 0.1: use mr-euler-forward/m=2 on rates (parameter = 0.1), cheaper than the best other "
                       "family, rk4, by 2× (no interval).", text)
-        self.assertIn("error from 0.01 to 0.0001: use mr-euler-forward/m=2 on rates (parameter ≈ 0.0707), cheaper than "
+        self.assertIn("e_pos from 0.01 to 0.0001: use mr-euler-forward/m=2 on rates (parameter ≈ 0.0707), cheaper than "
                       "the best other family, rk4, by 2× (no interval).", text)
         self.assertIn("forward is strictly largest in 6 of 6 cases, ties (within 0.1 %) in 0 and is beaten in 0", text)
         self.assertIn("3 cases left out", text)  # partition none at m = 1, 2, 4
@@ -47,7 +47,7 @@ class FindingsTest(PageCase):
     def test_a_tie_is_said_as_a_tie(self):
         text = self.found(0.9, 0.0)
         # from 0.1 on: each line reaches 1e-1 at its loosest run (SPEC 3's revised rule)
-        self.assertIn("error from 0.1 to 0.0001: mr-euler-forward/m=2 on rates and rk4 tie (1.11× (no interval)); "
+        self.assertIn("e_pos from 0.1 to 0.0001: mr-euler-forward/m=2 on rates and rk4 tie (1.11× (no interval)); "
                       "either will do.", text)
         self.assertNotIn("use mr-euler", text)
         self.assertIn("Largest hmax, case by case: paper: a tie at m = 1, 2 and 4", text)

@@ -4,7 +4,9 @@ whether the cost per vehicle-step is flat, read from small inputs."""
 
 import unittest
 
-from quadmr_report.sections import scale
+from quadmr_report import equal
+from quadmr_report.loading import Table
+from quadmr_report.sections import advice, scale
 from synthetic import scale_row
 from reportcase import PageCase
 
@@ -15,6 +17,38 @@ HEADER = ["N", "method", "linear_solver", "status", "reason", "wall_s", "cpu_s",
 
 def rows(*raw):
     return [dict(zip(HEADER, [str(v) for v in r])) for r in raw]
+
+
+class LikeWithLikeTest(unittest.TestCase):
+    """Issue 32: the swarm's verdicts set batched against batched and scalar against scalar."""
+
+    def test_the_swarm_is_compared_within_each_evaluation_path(self):
+        cols = ["N", "method", "partition", "parameter_name", "parameter", "status", "error", "e_pos", "time_us",
+                "time_us_median", "path"]
+        body = []
+        for h in (0.01, 0.005):  # rk4: e_pos 1e-4 (h / 0.01)^4; batched 1 ms / h, scalar 3 ms / h
+            body.append([1000, "rk4", "none", "h", h, "ok", 1e-3 * (h / 0.01) ** 4, 1e-4 * (h / 0.01) ** 4, 1 / h,
+                         1 / h, "batched"])
+            body.append([1000, "rk4/scalar", "none", "h", h, "ok", 1e-3 * (h / 0.01) ** 4, 1e-4 * (h / 0.01) ** 4,
+                         3 / h, 3 / h, "scalar"])
+        for tol in (1e-3, 1e-5):  # arkode-erk: e_pos 0.1 rtol at 200 us (rtol 1e-3) and 400 us (1e-5)
+            body.append([1000, "arkode-erk", "none", "rtol", tol, "ok", tol, 0.1 * tol, 200 if tol > 1e-4 else 400,
+                         200 if tol > 1e-4 else 400, "scalar"])
+        tbl = Table(cols, {c: [str(r[i]) for r in body] for i, c in enumerate(cols)})
+        ctxs = advice.swarm_contexts(tbl)
+        self.assertEqual([c.context for c in ctxs], ["N = 1000, batched path", "N = 1000, scalar path"])
+        batched, scalar = (advice.band_row(c, 1e-4) for c in ctxs)
+        # Batched: rk4 alone (no batched rival), never set against scalar SUNDIALS code.
+        self.assertEqual((batched["method"], batched.get("runner_up"), batched["note"]),
+                         ("rk4", None, "no other family reaches it"))
+        # Scalar: arkode-erk at rtol 1e-3 (e_pos 1e-4, 200 us) against rk4/scalar at h = 0.01 (300 us);
+        # batched rk4 (100 us) would have beaten both, unlike with unlike.
+        self.assertEqual((scalar["method"], scalar["runner_up"]), ("arkode-erk", "rk4/scalar"))
+        self.assertAlmostEqual(scalar["factor"], 1.5)
+        self.assertNotEqual(scalar["verdict"], equal.NOT_REACHED)
+        # Old results without the column: one context per N, as before.
+        old = Table(cols[:-1], {c: [str(r[i]) for r in body] for i, c in enumerate(cols[:-1])})
+        self.assertEqual([c.context for c in advice.swarm_contexts(old)], ["N = 1000"])
 
 
 class ScaleTest(unittest.TestCase):

@@ -26,7 +26,7 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 // Shares of the budget: the sweeps may use up to this fraction (the reference counts
 // in it); the timing gets the rest, less a margin for writing the files.
 constexpr double kSweepShare = 0.6, kMargin = 0.05;
-constexpr int kRounds = 5, kMaxRounds = 15, kMultirateMs[] = {4, 16};
+constexpr int kRounds = 7, kMaxRounds = 15, kMultirateMs[] = {4, 16};
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) {
@@ -242,6 +242,22 @@ const AdviceLine* SameCodeBaseline(const Advice& a) {
 }
 
 // The baseline's cost at the target over `l`'s (nan when either does not reach it).
+// "interval 1.2 to 1.5, coverage 96.9 %": an interval with its coverage (SPEC 3's
+// ci_level; the min-max of 7 runs covers 98.4 % of the median, a factor of two such
+// costs at least 96.9 %), "coverage unknown" when it has none.
+std::string IntervalText(double low, double high, double level, int digits = 3) {
+  const std::string ends = fmt::format("interval {:.{}g} to {:.{}g}", low, digits, high, digits);
+  return std::isfinite(level) ? fmt::format("{}, coverage {:.3g} %", ends, 100 * level)
+                              : ends + ", coverage unknown";
+}
+
+// " (near the threshold: ...)" for a verdict whose bound lies within 5 % of it.
+std::string NearThresholdText(const Factor& f) {
+  if (!NearThreshold(f)) return "";
+  return fmt::format(" (near the threshold: the bound {:.3g} lies within 5 % of {:.3g})",
+                     f.has_interval ? f.low : f.value, WinThreshold(f));
+}
+
 Factor FactorOverSameCodeBaseline(const Advice& a, const AdviceLine& l) {
   const AdviceLine* base = SameCodeBaseline(a);
   if (base == nullptr || !base->ranked.line.reached || !l.ranked.line.reached) return {};
@@ -259,9 +275,9 @@ std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
       if (l.multirate && l.ranked.line.reached) {
         const Factor f = FactorOverSameCodeBaseline(a, l);
         s += fmt::format(" The cheapest multirate line, {} on partition {} ({:.4g} us with {}), "
-                         "is {:.3g}x (95 % interval {:.3g} to {:.3g}) of its cost.",
+                         "is {:.3g}x ({}) of its cost.",
                          l.label, l.partition, l.ranked.line.cost.value, l.settings, 1 / f.value,
-                         1 / f.high, 1 / f.low);
+                         IntervalText(1 / f.high, 1 / f.low, f.level));
         break;
       }
     return s;
@@ -272,9 +288,10 @@ std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
   const Factor f = FactorOverSameCodeBaseline(a, best);
   return fmt::format(
       " Over the same-code single-rate baseline {} (mri-adaptive's ESDIRK on the whole "
-      "state, {:.4g} us with {}): {:.3g}x (95 % interval {:.3g} to {:.3g}) cheaper, {}.",
-      kSameCodeBaseline, base->ranked.line.cost.value, base->settings, f.value, f.low, f.high,
-      Wins(f) ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule");
+      "state, {:.4g} us with {}): {:.3g}x ({}) cheaper, {}{}.",
+      kSameCodeBaseline, base->ranked.line.cost.value, base->settings, f.value,
+      IntervalText(f.low, f.high, f.level), Wins(f) ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule",
+      NearThresholdText(f));
 }
 
 std::string Answer(const Advice& a) {
@@ -287,9 +304,9 @@ std::string Answer(const Advice& a) {
   }
   const Cost& c = best->ranked.line.cost;
   std::string s = fmt::format(
-      "{}: use {}{} with {} ({:.4g} us, 95 % interval {:.4g} to {:.4g}).", at, best->label,
-      best->multirate ? " on partition " + best->partition : "", best->settings, c.value, c.low,
-      c.high);
+      "{}: use {}{} with {} ({:.4g} us, {}).", at, best->label,
+      best->multirate ? " on partition " + best->partition : "", best->settings, c.value,
+      IntervalText(c.low, c.high, c.level, 4));
   const AdviceLine* runner = nullptr;
   for (const auto& l : a.lines)
     if (l.ranked.line.reached && l.ranked.family != best->ranked.family) {
@@ -298,10 +315,11 @@ std::string Answer(const Advice& a) {
     }
   if (runner) {
     const Factor& f = best->ranked.factor;
-    s += fmt::format(" It is {:.3g}x (95 % interval {:.3g} to {:.3g}) cheaper than the runner-up {}{}: "
-                     "{}.", f.value, f.low, f.high, runner->label,
-                     runner->multirate ? " on " + runner->partition : "",
-                     best->ranked.verdict == "winner" ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule");
+    s += fmt::format(" It is {:.3g}x ({}) cheaper than the runner-up {}{} in {}: {}{}.", f.value,
+                     IntervalText(f.low, f.high, f.level), runner->label,
+                     runner->multirate ? " on " + runner->partition : "", a.metric,
+                     best->ranked.verdict == "winner" ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule",
+                     NearThresholdText(f));
   } else {
     s += " No integrator of another family reaches the target.";
   }
@@ -335,7 +353,12 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        // Appended: the same-code baseline esdirk's cost at the target over
                        // this line's (both reached; else empty).
                        "factor_over_esdirk", "factor_over_esdirk_ci95_low",
-                       "factor_over_esdirk_ci95_high"});
+                       "factor_over_esdirk_ci95_high",
+                       // Appended (issue 32): each interval's coverage (SPEC 3's ci_level)
+                       // and whether the verdict's bound lies within 5 % of its threshold.
+                       "cost_ci_level", "factor_ci_level", "loosest_cost_ci_level",
+                       "dominance_factor_ci_level", "factor_over_esdirk_ci_level",
+                       "near_threshold"});
   for (const AdviceLine& l : a.lines) {
     const RankedLine& r = l.ranked;
     const Factor over_esdirk = FactorOverSameCodeBaseline(a, l);
@@ -348,7 +371,9 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
              l.note, r.line.miss, r.line.loosest_parameter, r.line.loosest_error,
              r.line.loosest_cost.value, r.line.loosest_cost.low, r.line.loosest_cost.high,
              r.dominance.value, r.dominance.low, r.dominance.high, over_esdirk.value,
-             over_esdirk.low, over_esdirk.high});
+             over_esdirk.low, over_esdirk.high, r.line.cost.level, r.factor.level,
+             r.line.loosest_cost.level, r.dominance.level, over_esdirk.level,
+             std::int64_t{NearThreshold(r.factor) ? 1 : 0}});
   }
 }
 
@@ -524,7 +549,7 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
       "SPEC 3: the cost to reach error <= the target, on each line's lower envelope: "
       "interpolated log-log between the two runs that bracket the target, or the cheapest run's "
       "own cost when it is already as accurate (median of interleaved runs, distribution-free "
-      "95 % interval of the median); not reached only when no run is that accurate; winner only when the whole factor interval over the runner-up of another "
+      "interval of the median with its coverage ci_level, a factor's by the union bound); not reached only when no run is that accurate; winner only when the whole factor interval over the runner-up of another "
       "family lies above 1.1";
   return a;
 }

@@ -14,12 +14,12 @@
 // error is below the target, round-robin over the lines, so that every line gets its
 // bracketing pair before any gets more; a point whose predicted time would pass the
 // sweep's share of the budget is not run (the line's note says so).  Then only each
-// line's two bracketing points are timed, in interleaved rounds (at least 5, up to 15
+// line's two bracketing points are timed, in interleaved rounds (at least 7, up to 15
 // when half the budget's rest allows them; fewer when it does not: the note says so).
 //
 // The answer at equal accuracy (SPEC 3, studies/runs/crossover_bands.h): each line's
 // cost interpolated log-log between its two bracketing points (median of the runs, with
-// the distribution-free 95 % interval); a line that does not bracket the target is "not
+// the distribution-free interval and its coverage); a line that does not bracket the target is "not
 // reached".  The cheapest line, its factor over the runner-up of another family with
 // interval, the verdict (winner only when the whole interval lies above 1.1, else tie),
 // and whether a multirate line is the cheapest or within a tie of it.

@@ -228,7 +228,7 @@ Settings ReadSettings(StudyContext& ctx, const Registry& registry) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("crossover.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", q ? 3 : 5);
+  st.runs = s.Integer("runs", q ? 3 : 7);  // SPEC 3: >= 7 in full runs (98.4 %)
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("crossover.runs: must be >= 1 (and crossover.warmup >= 0)");
@@ -415,7 +415,13 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "dominant_parameter", "dominant_error", "dominant_cost",
                        "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
                        "dominance_factor_ci95_low", "dominance_factor_ci95_high",
-                       "more_accurate_at_loosest", "dominant_parameter_name"});
+                       "more_accurate_at_loosest", "dominant_parameter_name",
+                       // Appended (issue 32): the coverage of each interval above (SPEC 3's
+                       // ci_level, equal_accuracy.h CombinedLevel) and whether the verdict's
+                       // deciding bound lies within 5 % of its threshold (NearThreshold).
+                       "best_single_cost_ci_level", "best_multirate_cost_ci_level",
+                       "factor_ci_level", "dominant_cost_ci_level", "dominance_factor_ci_level",
+                       "near_threshold"});
   Verdicts all;
   for (const auto& r : results)
     for (const auto& metric : Metrics())
@@ -448,7 +454,9 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                    m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
                    b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
                    d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
-                   b.dominance.low, b.dominance.high, loose, d.parameter_name});
+                   b.dominance.low, b.dominance.high, loose, d.parameter_name, s.cost.level,
+                   m.cost.level, b.factor.level, d.loosest_cost.level, b.dominance.level,
+                   std::int64_t{NearThreshold(b.factor) ? 1 : 0}});
         }
         all[{metric, measure}].push_back(std::move(bands));
       }

@@ -1,8 +1,10 @@
 #include "studies/scale_precision.h"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "core/errors.h"
 #include "evaluation/metrics.h"
@@ -61,6 +63,14 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                      o.path = "batched";
                      return o;
                    }});
+  // rk4 on the scalar path too (issue 32: like with like), so that the scalar competitors
+  // (SUNDIALS, mri-adaptive) meet a fixed-step explicit line of their own path.
+  lines.push_back({"rk4/scalar", none, 1, "h", st.h, [](double h) {
+                     IntegratorOptions o = Named("rk4");
+                     o.h = h;
+                     o.path = "scalar";
+                     return o;
+                   }});
   lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {
                      IntegratorOptions o = Named("arkode-erk");
                      o.rtol = o.atol = tol;
@@ -101,6 +111,11 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
 void RequirePrecisionWork(const Config& config, const ScalePrecisionSettings& st) {
   const double span = st.t_final;
   for (double h : st.h) RequireRunSteps(config.limits, span, h, Named("rk4"), st.N);
+  // rk4/scalar's sweep and the reference check (rk4 at the smallest h / 8).
+  for (double h : st.h) RequireRunSteps(config.limits, span, h, Named("rk4"), st.N);
+  if (!st.h.empty())
+    RequireRunSteps(config.limits, span, *std::min_element(st.h.begin(), st.h.end()) / 8,
+                    Named("rk4"), st.N);
   IntegratorOptions mr = Named("mr-euler-forward");
   mr.m = st.m;
   for (double H : st.H) RequireRunSteps(config.limits, span, H, mr, st.N);
@@ -121,10 +136,20 @@ const std::vector<std::string> kHeader = {
     "N", "method", "partition", "m", "parameter_name", "parameter", "status", "reason", "error",
     "e_pos", "time_us", "time_spread", "us_per_vehicle_step", "rhs_evals", "rhs_evals_per_vehicle",
     "steps", "jacobian_evals", "linear_setups", "linear_solves", "time_us_median",
-    "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level"};
+    "time_us_ci95_low", "time_us_ci95_high", "time_us_ci_level",
+    // appended (issue 32): the evaluation path, "batched" (vehicles in SIMD blocks) or
+    // "scalar"; verdicts compare lines of one path only
+    "path"};
+
+// A line's path: its options' (IntegratorOptions::path), "scalar" when it has none.
+std::string LinePath(const SweepLine& line) {
+  const std::string path =
+      line.values.empty() ? "" : line.options(line.values.front()).path.value_or("");
+  return path.empty() ? "scalar" : path;
+}
 
 std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int dim,
-                                          const SweepMeasurement& p) {
+                                          const SweepMeasurement& p, const std::string& path) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const bool timed = !p.timing.samples_us.empty();
   const double time_us = timed ? p.timing.min_us : nan;
@@ -138,13 +163,14 @@ std::vector<CsvWriter::Cell> PrecisionRow(const ScalePrecisionSettings& st, int 
           std::int64_t{p.stats.jacobian_evals}, std::int64_t{p.stats.linear_setups},
           std::int64_t{p.stats.linear_solves}, timed ? p.timing.median_us : nan,
           timed ? p.timing.ci95_low_us : nan, timed ? p.timing.ci95_high_us : nan,
-          timed ? p.timing.ci_level : nan};
+          timed ? p.timing.ci_level : nan, path};
 }
 
 // precision_bands.csv: per metric, cost measure and decade 1e-1 .. 1e-8, every line's
 // cost at equal accuracy (SPEC 3, crossover_bands.h) ranked with its verdict.
 void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecisionSettings& st,
-                         const std::vector<SweepMeasurement>& points) {
+                         const std::vector<SweepMeasurement>& points,
+                         const std::map<std::string, std::string>& path_of) {
   CsvWriter csv(path, {"N", "metric", "cost_measure", "error_target", "method", "partition",
                        "parameter_name", "parameter", "basis", "cost", "cost_ci95_low",
                        "cost_ci95_high", "rank", "factor", "factor_ci95_low", "factor_ci95_high",
@@ -153,23 +179,35 @@ void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecision
                        // reaches the band when it is more accurate than the band (its cost
                        // is the line's), rank 1's factor when rank 1 is such a run and wins
                        "not_reached_kind", "loosest_parameter", "loosest_error", "loosest_cost",
-                       "dominance_factor", "dominance_factor_ci95_low", "dominance_factor_ci95_high"});
-  std::vector<const SweepMeasurement*> all;
-  for (const auto& p : points) all.push_back(&p);
-  for (const std::string metric : {"error", "e_pos"})
-    for (const std::string measure : {"time_us", "rhs_evals"})
-      for (int k = 1; k <= 8; ++k) {
-        const double target = std::pow(10.0, -k);
-        for (const RankedLine& r : WithVerdicts(RankAtTarget(all, metric, measure, target))) {
-          const LineAtTarget& l = r.line;
-          csv.Row({std::int64_t{st.N}, metric, measure, target, l.method, l.partition,
-                   l.parameter_name, l.parameter, l.basis, l.cost.value, l.cost.low, l.cost.high,
-                   r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
-                   r.factor.value, r.factor.low, r.factor.high, r.verdict, l.miss,
-                   l.loosest_parameter, l.loosest_error, l.loosest_cost.value, r.dominance.value,
-                   r.dominance.low, r.dominance.high});
+                       "dominance_factor", "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+                       // appended (issue 32): the intervals' coverage (SPEC 3's ci_level),
+                       // the verdict's bound within 5 % of its threshold
+                       "cost_ci_level", "factor_ci_level", "dominance_factor_ci_level",
+                       "near_threshold",
+                       // appended (issue 32): the path; lines are ranked within their path
+                       // (batched against batched, scalar against scalar), never across
+                       "path"});
+  for (const std::string lane : {"batched", "scalar"}) {
+    std::vector<const SweepMeasurement*> all;
+    for (const auto& p : points)
+      if (path_of.at(p.method) == lane) all.push_back(&p);
+    if (all.empty()) continue;
+    for (const std::string metric : {"error", "e_pos"})
+      for (const std::string measure : {"time_us", "rhs_evals"})
+        for (int k = 1; k <= 8; ++k) {
+          const double target = std::pow(10.0, -k);
+          for (const RankedLine& r : WithVerdicts(RankAtTarget(all, metric, measure, target))) {
+            const LineAtTarget& l = r.line;
+            csv.Row({std::int64_t{st.N}, metric, measure, target, l.method, l.partition,
+                     l.parameter_name, l.parameter, l.basis, l.cost.value, l.cost.low, l.cost.high,
+                     r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
+                     r.factor.value, r.factor.low, r.factor.high, r.verdict, l.miss,
+                     l.loosest_parameter, l.loosest_error, l.loosest_cost.value, r.dominance.value,
+                     r.dominance.low, r.dominance.high, l.cost.level, r.factor.level,
+                     r.dominance.level, std::int64_t{NearThreshold(r.factor) ? 1 : 0}, lane});
+          }
         }
-      }
+  }
 }
 
 }  // namespace
@@ -181,7 +219,7 @@ ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
   st.t_final = s.Number("precision_t_final", ctx.quick ? 1.0 : 5.0);
   st.output_dt = s.Number("precision_output_dt", ctx.quick ? 0.1 : 0.5);
   st.reference_rtol = s.Number("precision_reference_rtol", 1e-12);
-  st.runs = s.Integer("precision_runs", ctx.quick ? 3 : 5);
+  st.runs = s.Integer("precision_runs", ctx.quick ? 3 : 7);  // SPEC 3: >= 7 in full runs
   st.m = s.Integer("precision_m", 4);
   st.h = s.Numbers("precision_h", {0.01, 0.005, 0.0025});
   st.H = s.Numbers("precision_H", {0.02, 0.01, 0.005});
@@ -251,18 +289,44 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
   ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: timing, {} interleaved rounds",
                                           st.N, st.runs));
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);
+  std::map<std::string, std::string> path_of;
+  for (const auto& line : lines) path_of[line.method] = LinePath(line);
   for (size_t i = 0; i < points.size(); ++i) {
     points[i].timing = std::move(timing[i]);
-    csv.Row(PrecisionRow(st, problem->dim(), points[i]));
+    csv.Row(PrecisionRow(st, problem->dim(), points[i], path_of.at(points[i].method)));
   }
-  WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points);
+  WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points, path_of);
   ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",
                                                 st.reference_rtol);
+  // The reference checked by an independent one (issue 32: a reference none of the
+  // competitors): rk4 on the batched path at the smallest swept h / 8, its global state
+  // error and e_pos against CVODE's; both far below the tightest band they judge means
+  // the two agree, and neither's own error decides a verdict.
+  if (!st.h.empty()) {
+    const double h_check = *std::min_element(st.h.begin(), st.h.end()) / 8;
+    ctx.progress.Stage("scale", fmt::format("work-precision at N = {}: reference check (rk4 "
+                                            "batched, h = {})", st.N, h_check));
+    const SweepLine check{"rk4", none, 1, "h", {h_check}, [](double h) {
+                            IntegratorOptions o = Named("rk4");
+                            o.h = h;
+                            o.path = "batched";
+                            return o;
+                          }};
+    const SweepMeasurement c = MeasureSweepPoint(*problem, record, check, h_check, reference.y);
+    ctx.meta["precision_reference_check"] = {
+        {"method", "rk4, path batched"}, {"h", h_check}, {"status", c.status},
+        {"error_against_reference", c.error}, {"e_pos_against_reference", c.e_pos},
+        {"note", "the difference between the two references in SPEC 3's global state error and "
+                 "in e_pos: a verdict at a band far above it does not depend on the reference"}};
+  }
+  ctx.meta["precision_paths"] = "verdicts (precision_bands.csv) rank lines within one path: "
+                                "rk4 and mr-euler-forward batched; rk4/scalar, arkode-erk, "
+                                "mri-adaptive, cvode and arkode-imex scalar";
   ctx.meta["precision_N"] = st.N;
   if (ctx.quick)
     ctx.meta["precision_note"] = fmt::format(
         "--quick: the work-precision runs at N = {} over t in [0, {}] with {} rtol values and "
-        "3 interleaved timed runs per point, not at N = 1000 over [0, 5]", st.N, st.t_final, st.rtol.size());
+        "3 interleaved timed runs per point (7 in full runs), not at N = 1000 over [0, 5]", st.N, st.t_final, st.rtol.size());
 }
 
 const std::vector<std::string>& ScalePrecisionKeys() {

@@ -19,7 +19,7 @@ namespace quadmr {
 struct ScalePrecisionSettings {
   int N = 1000;
   double t_final = 5.0, output_dt = 0.5, reference_rtol = 1e-12;
-  int runs = 3, m = 4;
+  int runs = 7, m = 4;
   std::vector<double> h, H, rtol;
   std::vector<double> imex_rtol;  // arkode-imex's own sweep (default: rtol's)
 };

@@ -224,7 +224,7 @@ std::vector<SweepPoint> Curve(const std::vector<SweepRow>& rows, bool global) {
   for (const auto& r : rows)
     if (r.status == "ok" && !r.timing.samples_us.empty())
       curve.push_back({r.h, global ? r.global_error : r.e_pos, r.timing.median_us,
-                       r.timing.ci95_low_us, r.timing.ci95_high_us});
+                       r.timing.ci95_low_us, r.timing.ci95_high_us, r.timing.ci_level});
   return curve;
 }
 
@@ -233,7 +233,8 @@ nlohmann::json EqualAccuracyJson(bool global, double mr_error, const TimingStats
                                  const std::vector<SweepRow>& rk4,
                                  const std::vector<SweepRow>& euler) {
   const double mr_time_us = mr.median_us;
-  const Cost mr_cost{mr.median_us, mr.ci95_low_us, mr.ci95_high_us, mr.samples_us.size() >= 2};
+  const Cost mr_cost{mr.median_us, mr.ci95_low_us, mr.ci95_high_us, mr.samples_us.size() >= 2,
+                     mr.ci_level};
   nlohmann::json j = {{"metric", global ? "global_error" : "e_pos"},
                       {"reference", "exact (CVODE BDF, rtol = atol = 1e-12), own macro mesh"},
                       {"mr_error", mr_error}, {"mr_time_us_median", mr_time_us},
@@ -249,11 +250,13 @@ nlohmann::json EqualAccuracyJson(bool global, double mr_error, const TimingStats
     // SPEC 3: the factor baseline / multirate with its interval, the saving's interval
     // from it (saving = 100 (1 - 1 / factor)), and the verdict by the tie rule.
     if (ea.cost) {
-      const Cost base{*ea.cost, *ea.cost_low, *ea.cost_high, mr_cost.has_interval};
+      const Cost base{*ea.cost, *ea.cost_low, *ea.cost_high, mr_cost.has_interval, ea.cost_level};
       const Factor f = CostFactor(base, mr_cost);
       // (keys named "time" so that comparisons of results know them as measured)
       j[n + "_time_factor"] = f.value;
       j[n + "_time_factor_ci95"] = {f.low, f.high};
+      j[n + "_time_factor_ci_level"] = f.level;  // its coverage (SPEC 3, CombinedLevel)
+      j[n + "_time_near_threshold"] = NearThreshold(f);
       j["saving_percent_vs_" + n + "_equal_accuracy_ci95"] = {100 * (1 - 1 / f.low),
                                                               100 * (1 - 1 / f.high)};
       const std::string v = Verdict(mr_cost, base);

@@ -100,7 +100,7 @@ struct Settings {
   double lowest_decade = 1e-10;  // the cheapest-per-decade summary goes down to it
   KprOrderSettings kpr;
   bool kpr_orders = true;  // RunsKprOrders
-  int runs = 5, warmup = 1;
+  int runs = 7, warmup = 1;
   bool position = true;  // the model has x, y, z (else e_pos is nan: only the global error)
   std::vector<Line> lines;
 };
@@ -182,7 +182,7 @@ void ReadCommonSettings(StudyContext& ctx, StudySettings& s, Settings& st) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("work-precision.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", ctx.quick ? 3 : 5);
+  st.runs = s.Integer("runs", ctx.quick ? 3 : 7);  // SPEC 3: >= 7 in full runs (98.4 %)
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("work-precision.runs: must be >= 1 (and work-precision.warmup >= 0)");
@@ -565,13 +565,16 @@ class ParetoBlock {
                 runner ? target : kNan, runner ? runner->cost.value : kNan, f.value, metric_,
                 verdict, band, Join(short_families), best.cost.low, best.cost.high, best.basis,
                 runner ? runner->cost.low : kNan, runner ? runner->cost.high : kNan, f.low,
-                f.high});
+                f.high, best.cost.level, runner ? runner->cost.level : kNan, f.level,
+                std::int64_t{runner && NearThreshold(f) ? 1 : 0}});
       meta.push_back({{"error_target", target}, {"reached", true}, {"method", best.method},
                       {"partition", best.partition}, {"parameter", best.parameter},
                       {"error", target}, {"cost", best.cost.value},
                       {"cost_ci95", {best.cost.low, best.cost.high}}, {"verdict", verdict},
                       {"factor_over_runner_up", runner ? f.value : kNan},
-                      {"factor_ci95", {runner ? f.low : kNan, runner ? f.high : kNan}}});
+                      {"factor_ci95", {runner ? f.low : kNan, runner ? f.high : kNan}},
+                      {"factor_ci_level", runner ? f.level : kNan},
+                      {"near_threshold", runner && NearThreshold(f)}});
     }
     return meta;
   }
@@ -606,7 +609,11 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
                        "runner_up_cost", "factor", "metric", "verdict", "tie_band",
                        "short_families", "cost_ci95_low", "cost_ci95_high", "basis",
                        "runner_up_cost_ci95_low", "runner_up_cost_ci95_high", "factor_ci95_low",
-                       "factor_ci95_high"});
+                       "factor_ci95_high",
+                       // Appended (issue 32): the intervals' coverage (SPEC 3's ci_level) and
+                       // whether the verdict's bound lies within 5 % of its threshold.
+                       "cost_ci_level", "runner_up_cost_ci_level", "factor_ci_level",
+                       "near_threshold"});
   for (const auto& scenario : st.scenarios) {
     std::vector<const Point*> sub;
     for (const auto& p : points)

@@ -13,6 +13,7 @@
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/equal_accuracy.h"
 #include "studies/runs/sweep.h"
+#include "test_util.h"
 
 namespace quadmr {
 namespace {
@@ -44,6 +45,118 @@ TEST(MedianCi95, OrderStatisticsWithTheBinomialCoverage) {
   EXPECT_EQ(s.min_us, 10);
   EXPECT_EQ(s.ci95_low_us, 10);
   EXPECT_EQ(s.ci95_high_us, 30);
+}
+
+// SPEC 3's ci_level (issue 32): the min-max of n runs covers 1 - 2 * 0.5^n of the median,
+// 93.75 % for the 5 runs full runs used to take, 98.4375 % for the 7 they take now; a
+// factor of two such costs (or an interpolation between two runs) covers at least
+// 1 - (1 - a) - (1 - b) by the union bound: 87.5 % at 5 runs a side, 96.875 % at 7.
+TEST(CiLevel, TheMinMaxOfNRunsAndAFactorStateTheirCoverage) {
+  EXPECT_EQ(MedianCi95({5, 1, 4, 2, 3}).level, 0.9375);
+  const MedianInterval seven = MedianCi95({7, 1, 6, 2, 5, 3, 4});
+  EXPECT_EQ(seven.low, 1);  // k = 2 covers only 1 - 2 * 8 / 128 = 0.875: [min, max]
+  EXPECT_EQ(seven.high, 7);
+  EXPECT_EQ(seven.level, 0.984375);
+  EXPECT_EQ(CombinedLevel(0.9375, 0.9375), 0.875);
+  EXPECT_EQ(CombinedLevel(0.984375, 0.984375), 0.96875);
+  EXPECT_TRUE(std::isnan(CombinedLevel(0.9375, std::numeric_limits<double>::quiet_NaN())));
+  // Through the studies' path: two timed points of 7 runs each, their costs and factor.
+  SweepMeasurement a, b;
+  a.status = b.status = "ok";
+  a.timing = Summarise({10, 11, 12, 13, 14, 15, 16});
+  b.timing = Summarise({30, 31, 32, 33, 34, 35, 36});
+  const Cost ca = PointCost(a, "time_us"), cb = PointCost(b, "time_us");
+  EXPECT_EQ(ca.level, 0.984375);
+  const Factor f = CostFactor(cb, ca);
+  EXPECT_NEAR(f.value, 33.0 / 13, 1e-12);
+  EXPECT_EQ(f.level, 0.96875);
+  EXPECT_EQ(PointCost(a, "rhs_evals").level, 1);  // a count is exact
+  // An interpolated cost: the union bound over its two bracketing runs (5 runs each).
+  const std::vector<SweepPoint> curve = {{0.01, 1e-2, 100, 80, 150, 0.9375},
+                                         {0.001, 1e-4, 10000, 9000, 12000, 0.9375}};
+  EXPECT_EQ(InterpolateAtError(curve, 1e-3).cost_level, 0.875);
+  EXPECT_EQ(InterpolateAtError(curve, 1e-2).cost_level, 0.9375);  // a run's own
+}
+
+// A verdict near the threshold: the deciding bound within 5 % of 1.1 (of 1.2 without an
+// interval).
+TEST(NearThreshold, TheBoundWithinFivePercentOfTheThresholdIsFlagged) {
+  const auto with = [](double low) {
+    Factor f;
+    f.value = 1.5;
+    f.low = low;
+    f.high = 2;
+    f.has_interval = true;
+    return f;
+  };
+  EXPECT_TRUE(NearThreshold(with(1.12)));   // a win by 2 %: flagged
+  EXPECT_FALSE(NearThreshold(with(1.3)));   // a clear win
+  EXPECT_TRUE(NearThreshold(with(1.06)));   // a tie 3.6 % short of 1.1
+  EXPECT_FALSE(NearThreshold(with(1.04)));  // 5.5 % short
+  EXPECT_TRUE(NearThreshold(with(1.15)));
+  EXPECT_FALSE(NearThreshold(with(1.16)));
+  Factor bare;  // no interval: the factor itself against 1.2
+  bare.value = 1.22;
+  EXPECT_TRUE(NearThreshold(bare));
+  bare.value = 1.3;
+  EXPECT_FALSE(NearThreshold(bare));
+  EXPECT_FALSE(NearThreshold(Factor{}));  // no factor
+}
+
+// Issue 32: results/advice.csv (the report) and `quadmr advise` give the same answer for
+// the same points.  advise's code path (RankAtTarget and WithVerdicts in its one metric,
+// e_pos) on the stored points of tests/data/advice_points.csv; report/test_advice.py runs
+// the report's band_row on the same file and asserts the same numbers.  The points are
+// chosen so that the old table's rule (a point at E only when e_pos and the global error
+// both are) disagrees: it scored this band a tie (rk4 26.4 us against esdirk's 30).
+TEST(AdviceAgreement, AdvisesRankingOfTheStoredPointsMatchesTheReports) {
+  const testing::Csv csv =
+      testing::ReadCsv(std::string(QUADMR_SOURCE_DIR) + "/tests/data/advice_points.csv");
+  ASSERT_EQ(csv.rows.size(), 5u);
+  const auto cell = [&](const std::vector<std::string>& row, const char* name) {
+    const int c = csv.column(name);
+    EXPECT_GE(c, 0) << name;
+    return row.at(static_cast<size_t>(c));
+  };
+  std::vector<SweepMeasurement> points;
+  for (const auto& row : csv.rows) {
+    SweepMeasurement p;
+    p.method = cell(row, "method");
+    p.partition = cell(row, "partition");
+    p.parameter_name = cell(row, "parameter_name");
+    p.status = cell(row, "status");
+    p.parameter = std::stod(cell(row, "parameter"));
+    p.error = std::stod(cell(row, "error"));
+    p.e_pos = std::stod(cell(row, "e_pos"));
+    p.timing.samples_us.assign(7, 0.0);  // 7 timed rounds: the columns hold their summary
+    p.timing.median_us = std::stod(cell(row, "time_us_median"));
+    p.timing.ci95_low_us = std::stod(cell(row, "time_us_ci95_low"));
+    p.timing.ci95_high_us = std::stod(cell(row, "time_us_ci95_high"));
+    p.timing.ci_level = std::stod(cell(row, "time_us_ci_level"));
+    points.push_back(p);
+  }
+  std::vector<const SweepMeasurement*> all;
+  for (const auto& p : points) all.push_back(&p);
+  const std::vector<RankedLine> ranked = WithVerdicts(RankAtTarget(all, "e_pos", "time_us", 1e-3));
+  ASSERT_EQ(ranked.size(), 2u);
+  const RankedLine& best = ranked[0];
+  // rk4 interpolated between h = 0.1 (e_pos 2e-3, 10 us) and 0.05 (1.25e-4, 20 us):
+  // w = log(0.5) / log(0.0625) = 1/4, 10 * 2^(1/4) = 11.89 us; esdirk at its loosest run
+  // (e_pos 5e-4 <= 1e-3): 30 us; factor 30 / 11.89 = 2.52 [29 / 12.49, 31 / 11.30].
+  EXPECT_EQ(best.line.method, "rk4");
+  EXPECT_EQ(best.verdict, "winner");
+  EXPECT_NEAR(best.line.cost.value, 10 * std::pow(2.0, 0.25), 1e-9);
+  EXPECT_NEAR(best.line.parameter, 0.1 * std::pow(0.5, 0.25), 1e-12);
+  EXPECT_NEAR(best.factor.value, 30 / (10 * std::pow(2.0, 0.25)), 1e-9);
+  EXPECT_NEAR(best.factor.low, 29 / (10.5 * std::pow(2.0, 0.25)), 1e-9);
+  EXPECT_NEAR(best.factor.high, 31 / (9.5 * std::pow(2.0, 0.25)), 1e-9);
+  // Coverage: rk4's interpolated cost 1 - 2/128 = 0.96875, the factor 1 - 2/128 - 1/128.
+  EXPECT_EQ(best.line.cost.level, 0.96875);
+  EXPECT_EQ(best.factor.level, 0.953125);
+  EXPECT_FALSE(NearThreshold(best.factor));
+  EXPECT_EQ(ranked[1].line.method, "esdirk");
+  EXPECT_EQ(ranked[1].line.basis, kBasisRun);
+  EXPECT_EQ(ranked[1].line.cost.value, 30);
 }
 
 TEST(EqualAccuracy, TheIntervalIsInterpolatedWithTheCostsWeight) {

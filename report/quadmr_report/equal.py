@@ -18,6 +18,12 @@ an accuracy comes from `verdict()` here.
   interval [low(dearer) / high(cheaper), high(dearer) / low(cheaper)].
 - A verdict names a winner only when the whole interval lies beyond 1.1; without an
   interval, when the factor lies beyond 1.2 (SPEC 3's 20 % band).  Otherwise "tie".
+- Every interval states its coverage (SPEC 3's ci_level): a run's `time_us_ci_level`
+  (the min-max of n runs covers 1 - 2 * 0.5^n of the median: 93.75 % at 5, 98.4 % at 7);
+  an interpolated cost's or a factor's by the union bound over the intervals it is built
+  from, 1 - sum(1 - level) (`combined_level`, the C++ CombinedLevel).  A verdict whose
+  deciding bound lies within 5 % of its threshold is "near the threshold"
+  (`near_threshold`).
 - A line whose cost at E is a point more accurate than E (Cost.run_err < E) and that
   wins there *dominates*: more accurate and cheaper at once, a win with its factor.
 """
@@ -30,6 +36,7 @@ from .common import to_float
 
 WIN_BEYOND = 1.1          # the factor interval's low end must exceed this
 WIN_BEYOND_NO_CI = 1.2    # without an interval, the factor itself must exceed this
+NEAR_THRESHOLD = 0.05     # a deciding bound within 5 % of its threshold is "near the threshold"
 NOT_REACHED = "not reached"
 
 
@@ -39,9 +46,10 @@ class Cost:
     error of the point whose own cost it is (nan when interpolated)."""
 
     def __init__(self, value, low=None, high=None, parameter=math.nan, between=(math.nan, math.nan),
-                 run_err=math.nan):
+                 run_err=math.nan, level=None):
         self.value, self.low, self.high = value, low, high
         self.parameter, self.between, self.run_err = parameter, between, run_err
+        self.level = level  # the interval's coverage (None: unknown or no interval)
 
     def more_accurate_than(self, target):
         """True when this cost is a point's own and that point is more accurate than target."""
@@ -55,10 +63,33 @@ class Cost:
         return "Cost(%g, %s, %s)" % (self.value, self.low, self.high)
 
 
-def point(err, cost, low=None, high=None, parameter=math.nan, order=math.nan):
-    """One ok swept point of a line; `order` is its place in the sweep (the parameter)."""
+def point(err, cost, low=None, high=None, parameter=math.nan, order=math.nan, level=None):
+    """One ok swept point of a line; `order` is its place in the sweep (the parameter);
+    `level` the coverage of [low, high] (None: unknown)."""
     return dict(err=float(err), cost=float(cost), low=low, high=high, parameter=float(parameter),
-                order=float(order if math.isfinite(to_float(order)) else parameter))
+                order=float(order if math.isfinite(to_float(order)) else parameter), level=level)
+
+
+def combined_level(*levels):
+    """The coverage of an interval built from intervals of these coverages (a factor's, an
+    interpolation's): it holds whenever they all do, so by the union bound it covers with
+    probability at least 1 - sum(1 - level), whatever their dependence.  Two costs of 5
+    runs each (0.9375): 0.875; of 7 (0.984375): 0.96875.  None when any is unknown."""
+    lv = [to_float(x) for x in levels]
+    if not lv or not all(math.isfinite(x) for x in lv):
+        return None
+    return max(0.0, 1.0 - sum(1.0 - x for x in lv))
+
+
+def near_threshold(f, low=None):
+    """True when the verdict's deciding bound (the interval's low end, or the factor itself
+    without one) lies within 5 % of its threshold (1.1, or 1.2 without an interval):
+    a low end of 1.12 is near 1.1, 1.3 is not."""
+    lo = to_float(low) if low is not None else math.nan
+    bound, threshold = (lo, WIN_BEYOND) if math.isfinite(lo) else (to_float(f), WIN_BEYOND_NO_CI)
+    if f is None or not math.isfinite(bound):
+        return False
+    return abs(bound / threshold - 1) <= NEAR_THRESHOLD + 1e-12
 
 
 def _usable(p):
@@ -96,20 +127,23 @@ def cost_at(points, target):
     hi = env[i - 1]
     w = (math.log(target) - math.log(hi["err"])) / (math.log(lo["err"]) - math.log(hi["err"]))
     value = _lerp_log(hi["cost"], lo["cost"], w)
-    low = high = None
+    low = high = level = None
     if all(p.get(k) is not None and to_float(p.get(k)) > 0 for p in (hi, lo) for k in ("low", "high")):
         low, high = _lerp_log(hi["low"], lo["low"], w), _lerp_log(hi["high"], lo["high"], w)
+        level = combined_level(hi.get("level"), lo.get("level"))
     par = (_lerp_log(hi["parameter"], lo["parameter"], w)
            if hi["parameter"] > 0 and lo["parameter"] > 0 else math.nan)
-    return Cost(value, low, high, par, (hi["parameter"], lo["parameter"]))
+    return Cost(value, low, high, par, (hi["parameter"], lo["parameter"]), level=level)
 
 
 def point_cost(p):
     """A swept point's own cost (with its own interval), its error as run_err."""
     low, high = p.get("low"), p.get("high")
+    level = p.get("level")
     if not (low is not None and high is not None and to_float(low) > 0 and to_float(high) > 0):
-        low = high = None
-    return Cost(p["cost"], low, high, p["parameter"], (p["parameter"], p["parameter"]), run_err=p["err"])
+        low = high = level = None
+    return Cost(p["cost"], low, high, p["parameter"], (p["parameter"], p["parameter"]), run_err=p["err"],
+                level=level)
 
 
 def dominance(cost, other, target):
@@ -131,6 +165,13 @@ def factor(cheaper, dearer):
     if cheaper.has_interval and dearer.has_interval and cheaper.high > 0 and cheaper.low > 0:
         return f, dearer.low / cheaper.high, dearer.high / cheaper.low
     return f, None, None
+
+
+def factor_level(cheaper, dearer):
+    """The coverage of `factor(cheaper, dearer)`'s interval (None without one)."""
+    if not (cheaper.has_interval and dearer.has_interval):
+        return None
+    return combined_level(cheaper.level, dearer.level)
 
 
 def verdict(f, low=None, high=None):
@@ -217,6 +258,11 @@ def timed_cost_columns(tbl):
     return value, None, None
 
 
+def timed_level_column(tbl):
+    """The points table's column with each timed interval's coverage, or None."""
+    return "time_us_ci_level" if tbl.has("time_us_ci_level", "time_us_ci95_low") else None
+
+
 def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
     """Points of a results table grouped into lines: {key: [point]} (or, with `per`,
     {value of per: {key: [point]}}).  With several metrics a point's error is the largest
@@ -226,9 +272,12 @@ def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
     column is a deterministic count (low = high = the count)."""
     if measure == "time_us":
         vcol, lcol, hcol = timed_cost_columns(tbl)
+        lvcol = timed_level_column(tbl) if lcol else None
     else:
         vcol, lcol, hcol = measure, measure, measure
+        lvcol = None
     val = tbl.num(vcol)
+    lev = tbl.num(lvcol) if lvcol else None
     low = tbl.num(lcol) if lcol else None
     high = tbl.num(hcol) if hcol else None
     par = tbl.num("parameter") if tbl.has("parameter") else np.full(len(tbl), math.nan)
@@ -245,6 +294,10 @@ def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
             continue
         lo = float(low[i]) if low is not None and math.isfinite(low[i]) else None
         hi = float(high[i]) if high is not None and math.isfinite(high[i]) else None
+        # A count is exact (coverage 1); a timed interval's coverage from its column.
+        lv = 1.0 if measure != "time_us" else (float(lev[i]) if lev is not None and math.isfinite(lev[i])
+                                               else None)
         key = tuple(c[i] for c in cols)
-        out.setdefault(groups[i], {}).setdefault(key, []).append(point(max(e), val[i], lo, hi, par[i]))
+        out.setdefault(groups[i], {}).setdefault(key, []).append(point(max(e), val[i], lo, hi, par[i],
+                                                                       level=lv))
     return out if per else out.get("", {})

@@ -18,8 +18,10 @@ Cost PointCost(const SweepMeasurement& p, const std::string& measure) {
     c.has_interval = p.timing.samples_us.size() >= 2;
     c.low = c.has_interval ? p.timing.ci95_low_us : c.value;
     c.high = c.has_interval ? p.timing.ci95_high_us : c.value;
+    if (c.has_interval) c.level = p.timing.ci_level;
   } else {
     c.value = c.low = c.high = static_cast<double>(p.stats.rhs_components());
+    c.level = 1;  // a count: exact
   }
   return c;
 }
@@ -45,7 +47,7 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
     // one keeps its error.
     const double error = p->status != "ok" ? std::numeric_limits<double>::quiet_NaN()
                          : metric == "e_pos" ? p->e_pos : p->error;
-    curve.push_back({p->parameter, error, c.value, c.low, c.high});
+    curve.push_back({p->parameter, error, c.value, c.low, c.high, c.level});
     costs.push_back(c);
     if (std::isfinite(c.value)) interval = interval && c.has_interval;
   }
@@ -72,7 +74,8 @@ LineAtTarget CostAtTarget(const std::vector<const SweepMeasurement*>& line,
     return out;
   }
   out.basis = kBasisInterpolated;
-  out.cost = {*ea.cost, *ea.cost_low, *ea.cost_high, interval};
+  out.cost = {*ea.cost, *ea.cost_low, *ea.cost_high, interval,
+              interval ? ea.cost_level : std::numeric_limits<double>::quiet_NaN()};
   return out;
 }
 

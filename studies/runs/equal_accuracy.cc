@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 
 namespace quadmr {
 
@@ -78,6 +79,7 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
     out.cost = b.cost;
     out.cost_low = End(b.cost_low, b.cost);
     out.cost_high = End(b.cost_high, b.cost);
+    out.cost_level = b.cost_level;
     out.run = b;
     out.more_accurate = b.error < target;
     for (const auto& p : curve) out.unusable_looser += p.h > b.h && !HasError(p);
@@ -90,6 +92,9 @@ EqualAccuracy InterpolateAtError(std::vector<SweepPoint> curve, double target) {
   out.cost = LogLerp(a.cost, b.cost, w);
   out.cost_low = LogLerp(End(a.cost_low, a.cost), End(b.cost_low, b.cost), w);
   out.cost_high = LogLerp(End(a.cost_high, a.cost), End(b.cost_high, b.cost), w);
+  // When both runs' intervals hold, the interpolated ends bracket the interpolated
+  // median (LogLerp is monotone in each end): the union bound over the two.
+  out.cost_level = CombinedLevel(a.cost_level, b.cost_level);
   return out;
 }
 
@@ -99,7 +104,20 @@ Factor CostFactor(const Cost& dearer, const Cost& cheaper) {
   f.has_interval = dearer.has_interval && cheaper.has_interval;
   f.low = End(dearer.low, dearer.value) / End(cheaper.high, cheaper.value);
   f.high = End(dearer.high, dearer.value) / End(cheaper.low, cheaper.value);
+  f.level = f.has_interval ? CombinedLevel(dearer.level, cheaper.level)
+                           : std::numeric_limits<double>::quiet_NaN();
   return f;
+}
+
+double CombinedLevel(double a, double b) {
+  if (!std::isfinite(a) || !std::isfinite(b)) return std::numeric_limits<double>::quiet_NaN();
+  return std::max(0.0, 1.0 - (1.0 - a) - (1.0 - b));
+}
+
+bool NearThreshold(const Factor& f) {
+  const double bound = f.has_interval ? f.low : f.value;
+  if (!std::isfinite(bound)) return false;
+  return std::abs(bound / WinThreshold(f) - 1.0) <= kNearThresholdFraction;
 }
 
 double WinThreshold(const Factor& f) {

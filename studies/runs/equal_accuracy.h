@@ -36,6 +36,9 @@ struct SweepPoint {
   // The cost's 95 % interval; nan (the default): none, i.e. [cost, cost].
   double cost_low = std::numeric_limits<double>::quiet_NaN();
   double cost_high = std::numeric_limits<double>::quiet_NaN();
+  // The coverage of [cost_low, cost_high] (TimingStats::ci_level; 1 for an exact count);
+  // nan: unknown.
+  double cost_level = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Why a curve has no cost at E (SPEC 3's "not reached"): none of its runs with an error
@@ -51,6 +54,9 @@ struct EqualAccuracy {
   std::optional<double> h;     // the step at which the curve has its cost at the target
   std::optional<double> cost;  // the curve's cost at the target (to reach error <= E)
   std::optional<double> cost_low, cost_high;  // its interval (a run's own, or interpolated)
+  // The interval's coverage: the run's own, or for an interpolated one the union bound
+  // over the two bracketing runs (CombinedLevel); nan when unknown.
+  double cost_level = std::numeric_limits<double>::quiet_NaN();
   std::string note;            // why there is no value (empty when there is one)
   std::string miss;            // kMiss*: the kind of "not reached" (empty when reached)
   // Reached at a run's own cost (the cheapest envelope run, whose error is <= E): that
@@ -77,7 +83,17 @@ struct Cost {
   double low = std::numeric_limits<double>::quiet_NaN();
   double high = std::numeric_limits<double>::quiet_NaN();
   bool has_interval = false;  // a timed median of >= 2 repetitions
+  // The coverage of [low, high] (SPEC 3's ci_level: 1 - 2^(1-n) for the min-max of n
+  // runs, MedianCi95); 1 for an exact count; nan when unknown or without an interval.
+  double level = std::numeric_limits<double>::quiet_NaN();
 };
+
+// The coverage of an interval built from intervals of coverage a and b (a factor's, or
+// an interpolation between two runs'): by the union bound, it holds whenever both do,
+// so it covers with probability at least 1 - (1 - a) - (1 - b), whatever the dependence
+// between the runs (interleaved rounds share a machine's slow spells).  At 5 runs a side
+// (0.9375 each) a factor covers >= 0.875; at 7 (0.984375) >= 0.96875.  nan when either is.
+double CombinedLevel(double a, double b);
 
 // SPEC 3's thresholds: a win needs the whole factor interval beyond 1.1, or the factor
 // itself beyond 1.2 where there is no interval.
@@ -91,6 +107,7 @@ struct Factor {
   double low = std::numeric_limits<double>::quiet_NaN();
   double high = std::numeric_limits<double>::quiet_NaN();
   bool has_interval = false;  // both costs have one
+  double level = std::numeric_limits<double>::quiet_NaN();  // CombinedLevel of the costs'
 };
 Factor CostFactor(const Cost& dearer, const Cost& cheaper);
 
@@ -99,6 +116,14 @@ double WinThreshold(const Factor& f);
 // True when `cheaper` (the denominator of f) wins: f.low > 1.1 (with an interval) or
 // f.value > 1.2 (without).  False is a tie (or a loss when f < 1).
 bool Wins(const Factor& f);
+// A verdict near the threshold (issue 32): the bound that decides it, the factor's
+// interval's low end (the factor itself without an interval), lies within 5 % of the
+// threshold (1.1, or 1.2 without an interval): |bound / threshold - 1| <= 0.05, e.g. a
+// low end of 1.12 against 1.1 is near it, 1.3 is not.  Such a win (or tie) would flip
+// with a few percent of noise, and the page says so.
+inline constexpr double kNearThresholdFraction = 0.05;
+bool NearThreshold(const Factor& f);
+
 // "a" when a is the winner over b, "b" when b wins, "tie" otherwise (factor b / a).
 std::string Verdict(const Cost& a, const Cost& b);
 

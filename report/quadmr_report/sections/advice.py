@@ -4,9 +4,14 @@ of accuracy: the recommended integrator with its settings, its factor (with inte
 the best method of another family, and whether multirate pays.  The same rows go to
 results/advice.csv.  Every verdict is SPEC 3's rule from `equal`.
 
-Accuracy here is "error <= E in every metric the study wrote" (e_pos and the global state
-error): a method at e_pos 1e-1 with a global error of 2 has not reached 1e-1 (issue 22,
-point 3), so its cost at E is the dearer of its two equal-accuracy costs.
+One metric per verdict, named (issue 32, SPEC 3 and 4.10): the same as `quadmr advise`'s,
+e_pos where the study wrote it (every built-in model has position states), else the global
+state error; the `metric` column and the table's heading say which.  The same stored
+points give the same answer here and in advise (studies/advise.cc: RankAtTarget and
+WithVerdicts in that metric; test_advice.py and equal_accuracy_test.cc check both on
+tests/data/advice_points.csv).  The table used to require error <= E in e_pos and in the
+global error at once (a point's larger error): not advise's rule, so the two disagreed
+on the 12-state model at 1e-3.
 """
 
 import csv
@@ -18,7 +23,8 @@ from ..common import to_float
 from ..core import replace_atomically
 from ..markup import Raw, esc, fmt, html_table, para, tag
 
-METRICS = ("e_pos", "error")
+METRICS = ("e_pos", "error")  # in order of preference: the first the table has decides
+METRIC_WORDS = {"e_pos": "e_pos", "error": "the global state error"}
 # tau_m classes of SPEC 4.8's list: slow rotors (RotorPy's Crazyflie 0.072 s, PX4 SIH 0.05 s),
 # the middle of the range, fast ones (Flightmare's 1e-4 s).
 TAU_CLASSES = ((0.02, "slow rotors (tau_m ≥ 20 ms)"), (0.001, "medium rotors (1 ms ≤ tau_m < 20 ms)"),
@@ -33,7 +39,12 @@ CSV_COLUMNS = ["model", "context", "class", "metric", "error_target", "cost_meas
                # dominates; the factor = the runner-up's cost at E / that run's cost.
                "dominant", "dominant_partition", "dominant_settings", "dominant_error", "dominant_cost",
                "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
-               "dominance_factor_ci95_low", "dominance_factor_ci95_high"]
+               "dominance_factor_ci95_low", "dominance_factor_ci95_high",
+               # Appended (issue 32): each interval's coverage (SPEC 3's ci_level; a factor's and
+               # an interpolated cost's by the union bound) and whether the verdict's deciding
+               # bound lies within 5 % of its threshold (1.1, or 1.2 without an interval).
+               "cost_ci_level", "factor_ci_level", "multirate_factor_ci_level", "dominant_cost_ci_level",
+               "dominance_factor_ci_level", "near_threshold"]
 
 
 def tau_class(tau):
@@ -69,7 +80,8 @@ def settings(key, cost, pname):
 
 def cost_text(c):
     if c.has_interval:
-        return "%s µs [%s, %s]" % (fmt(c.value, 3), fmt(c.low, 3), fmt(c.high, 3))
+        cov = " (%s %%)" % fmt(100 * c.level, 3) if c.level is not None else ""
+        return "%s µs [%s, %s]%s" % (fmt(c.value, 3), fmt(c.low, 3), fmt(c.high, 3), cov)
     return "%s µs (no interval)" % fmt(c.value, 3)
 
 
@@ -104,7 +116,7 @@ def dominant_fields(ctx, dom):
                                                   " s" if pname in ("h", "H") else "")),
                 dominant_error=c.run_err, dominant_cost=c.value, dominant_cost_ci95_low=c.low,
                 dominant_cost_ci95_high=c.high, dominance_factor=f, dominance_factor_ci95_low=lo,
-                dominance_factor_ci95_high=hi)
+                dominance_factor_ci95_high=hi, dominant_cost_ci_level=c.level)
 
 
 def dominant_words(r):
@@ -134,13 +146,17 @@ def band_row(ctx, target):
                verdict="winner" if cmp["verdict"] == "alone" else cmp["verdict"],
                interval="yes" if cmp["low"] is not None else "no",
                note="no other family reaches it" if cmp["verdict"] == "alone" else "")
+    row.update(cost_ci_level=c.level if c.has_interval else None)
     if cmp["runner"] is not None:
         rk, rc = cmp["runner"]
         row.update(runner_up=rk[0], runner_up_partition=rk[1], runner_up_cost=rc.value, factor=cmp["factor"],
-                   factor_ci95_low=cmp["low"], factor_ci95_high=cmp["high"])
+                   factor_ci95_low=cmp["low"], factor_ci95_high=cmp["high"],
+                   factor_ci_level=equal.factor_level(c, rc),
+                   near_threshold=int(equal.near_threshold(cmp["factor"], cmp["low"])))
         dom = dominant(key, c, target, rc)
         if dom is not None:
             row.update(dominant_fields(ctx, dom))
+            row.update(dominance_factor_ci_level=equal.factor_level(c, rc))
     row.update(pays(ctx, reached))
     return row
 
@@ -163,6 +179,7 @@ def pays_at_equal_accuracy(ctx, reached):
     if not sr:
         return dict(multirate_pays="only multirate: no single-rate run is that accurate", multirate_best=label(mr[0][0]))
     (mk, mc), (sk, sc) = mr[0], sr[0]
+    level = equal.factor_level(mc, sc)
     if mc.value <= sc.value:
         f, lo, hi = equal.factor(mc, sc)
         v = equal.verdict(f, lo, hi)
@@ -175,12 +192,24 @@ def pays_at_equal_accuracy(ctx, reached):
             label(sk), equal.factor_text(f, lo, hi))
         f, lo, hi = 1 / f, (1 / hi if hi else None), (1 / lo if lo else None)
     return dict(multirate_pays=text, multirate_best=label(mk), multirate_factor=f,
-                multirate_factor_ci95_low=lo, multirate_factor_ci95_high=hi)
+                multirate_factor_ci95_low=lo, multirate_factor_ci95_high=hi, multirate_factor_ci_level=level)
+
+
+def advise_metric(tbl, metrics_wanted=METRICS):
+    """The one metric of the comparison, by advise's rule: e_pos when the table has finite
+    e_pos values (the model has position states), else the global state error; None when
+    it has neither."""
+    for m in metrics_wanted:
+        if tbl.has(m) and any(math.isfinite(x) and x > 0 for x in tbl.num(m)):
+            return m
+    return None
 
 
 def contexts_from(tbl, model, klass_of, per, metrics_wanted=METRICS):
-    """Contexts from a points table: one per value of `per` (scenario, tau_m, N)."""
-    metrics = [m for m in metrics_wanted if tbl.has(m)]
+    """Contexts from a points table: one per value of `per` (scenario, tau_m, N), in one
+    metric (advise_metric)."""
+    metric = advise_metric(tbl, metrics_wanted)
+    metrics = [metric] if metric else []
     if not metrics or not tbl.has("method", "status"):
         return []
     by = equal.lines_from(tbl, ["method", "partition"], metrics, per=per) if per else \
@@ -220,9 +249,22 @@ def all_contexts(rep):
         out += sorted(ctxs, key=lambda c: -to_float(c.context.split("=")[1].split()[0]))
     sc = res.optional(res.table, "scale", "precision.csv")
     if sc is not None and sc.has("N"):
-        ctxs = contexts_from(sc, "swarm", lambda v: ("N = %s" % fmt(to_float(v)), "swarm"), "N")
-        out += sorted(ctxs, key=lambda c: to_float(c.context.split("=")[1]))
+        out += swarm_contexts(sc)
     return out
+
+
+def swarm_contexts(sc):
+    """The swarm's contexts, one per (N, path) when precision.csv says which path each line
+    ran on (issue 32: batched against batched, scalar against scalar; never rk4 on the SIMD
+    path against scalar SUNDIALS code), else one per N."""
+    paths = sorted(set(sc.text("path"))) if sc.has("path") else [""]
+    keyed = []
+    for path in paths:
+        sub = sc.subset([i for i, x in enumerate(sc.text("path")) if x == path]) if path else sc
+        for c in contexts_from(sub, "swarm", lambda v, path=path: (
+                ("N = %s, %s path" % (fmt(to_float(v)), path)) if path else "N = %s" % fmt(to_float(v)), "swarm"), "N"):
+            keyed.append(((to_float(c.context.split("=")[1].split(",")[0]), path), c))
+    return [c for _, c in sorted(keyed, key=lambda kc: kc[0])]
 
 
 def advice_rows(rep):
@@ -288,6 +330,8 @@ def display_row(rs):
         ftext = fs[0] if len(fs) == 1 else "%s … %s" % (fs[0], fs[-1])
         verdict = ("wins over %s: %s" if r["verdict"] == "winner" else "tie with %s: %s") % (
             label((r["runner_up"], r.get("runner_up_partition", ""))), ftext)
+        if any(x.get("near_threshold") for x in rs):
+            verdict += " (near the threshold)"
     else:
         verdict = "the only family reaching it"
     doms = [x for x in rs if x.get("dominant")]
@@ -327,20 +371,37 @@ def part_advice(rep, sec):
         body.append('<tr class="hl"><th colspan=%d>%s</th></tr>' % (ncols, esc(head)))
         for rs in merged(ctx_rows):
             body.append("<tr>%s</tr>" % "".join("<td>%s</td>" % esc(c) for c in display_row(rs)))
-    heads = ["error ≤ (e_pos and global)", "use", "settings at that error", "factor over the best other family "
-             "[95 % interval]", "does multirate pay?"]
+    used = sorted({r["metric"] for r in shown if r.get("metric")})
+    heads = ["error ≤ (in %s)" % " or ".join(METRIC_WORDS.get(m, m) for m in used), "use", "settings at that error", "factor over the best other family "
+             "[interval]", "does multirate pay?"]
     sec.add(Raw('<table class="advice"><thead><tr>%s</tr></thead><tbody>%s</tbody></table>' % (
         "".join("<th>%s</th>" % esc(h) for h in heads), "".join(body))))
     no_ci = any(r.get("interval") == "no" for r in shown if r.get("runner_up"))
     sec.add(para(Raw(
         "Cost: wall time at equal accuracy on both sides, the cost to reach error ≤ E: each method's median time "
         "on the lower envelope of its runs, interpolated log-log between the two runs that bracket the error, or "
-        "the cheapest run's own time when that run is already as accurate (“=” in the settings), in both e_pos "
-        "and the global state error (the dearer binds); a method none of whose runs is that accurate is not "
-        "reached there. A winner is named only when the whole 95 %% interval of the factor lies beyond "
-        "1.1%s; otherwise it is a tie. Errors against CVODE at 1e-12. Every band: %s." % (
+        "the cheapest run's own time when that run is already as accurate (“=” in the settings), in one "
+        "metric, the same as <code>quadmr advise</code>'s: e_pos where the model has position states, else the "
+        "global state error (the heading names it); a method none of whose runs is that accurate is not "
+        "reached there. A winner is named only when the whole interval of the factor lies beyond "
+        "1.1%s; otherwise it is a tie. %s Errors against CVODE at 1e-12. Every band: %s." % (
             "; † marks a factor without an interval (results without repeated timings), which must lie beyond 1.2"
-            if no_ci else "", data_link(rep, "advice.csv"))), "note"))
+            if no_ci else "", coverage_words(shown), data_link(rep, "advice.csv"))), "note"))
+
+
+def coverage_words(rows):
+    """What the intervals cover (SPEC 3's ci_level), and the verdicts near the threshold."""
+    levels = [r["factor_ci_level"] for r in rows if r.get("runner_up") and r.get("factor_ci_level") is not None]
+    near = sum(1 for r in rows if r.get("near_threshold"))
+    out = ""
+    if levels:
+        out = ("A factor's interval covers at least %s of its true value (the union bound over the "
+               "min-max intervals of the runs it is built from: the min-max of n runs covers 1 - 2·0.5^n of "
+               "the median, 98.4 %% for 7).") % span([100 * x for x in levels], 3, " %")
+    if near:
+        out += (" %d band%s marked “near the threshold”: the deciding bound lies within 5 %% of 1.1, and a few "
+                "percent of noise would flip the verdict." % (near, " is" if near == 1 else "s are"))
+    return out
 
 
 def trim(rows):

@@ -28,19 +28,19 @@ def primary(f):
 
 
 def recommendation_items(f):
-    """The 12-state model's rows of "Use this when" as sentences: SPEC 3's rule over both
-    metrics (a band is reached only at e_pos and global error <= E), so a run with e_pos
-    1e-1 and a global error of 2 is not recommended at 1e-1."""
+    """The 12-state model's rows of "Use this when" as sentences: SPEC 3's rule in the rows'
+    one metric (advise's: e_pos), named in every sentence."""
     rows = [r for r in f.get("advice", []) if r["model"] == "quadrotor"]
     if not rows:
         return []
     items = []
     for rs in advice.merged(rows):
         r = rs[0]
-        band = "error ≤ %s" % fmt(r["error_target"], 1) if len(rs) == 1 else "error from %s to %s" % (
-            fmt(r["error_target"], 1), fmt(rs[-1]["error_target"], 1))
+        metric = r.get("metric") or "error"
+        band = "%s ≤ %s" % (metric, fmt(r["error_target"], 1)) if len(rs) == 1 else "%s from %s to %s" % (
+            metric, fmt(r["error_target"], 1), fmt(rs[-1]["error_target"], 1))
         if r["verdict"] == equal.NOT_REACHED:
-            items.append("%s: no method's sweep reaches it in both metrics." % band)
+            items.append("%s: no method's sweep reaches it." % band)
             continue
         who = advice.label((r["method"], r.get("partition", "")))
         fl = [equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
@@ -55,9 +55,9 @@ def recommendation_items(f):
             items.append("%s: %s and %s tie (%s); either will do." % (
                 band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
     intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time at equal accuracy in "
-             "e_pos and the global state error at once; a winner only when the factor's whole 95 %% interval lies "
+             "%s, as quadmr advise ranks; a winner only when the factor's whole interval lies "
              "beyond 1.1, beyond 1.2 without an interval; the runner-up is the best method of another family):"
-             % rows[0]["context"])
+             % (rows[0]["context"], advice.METRIC_WORDS.get(rows[0].get("metric"), rows[0].get("metric") or "error")))
     return [(intro, items)]
 
 
@@ -246,7 +246,7 @@ def table2_item(rep):
 
 
 def crossover_item(rep):
-    """Where multirate pays on the rotor model, from the rows of "Use this when" (both metrics,
+    """Where multirate pays on the rotor model, from the rows of "Use this when" (in e_pos,
     every tau_m), then the crossover study's own headline (its bands, global error)."""
     rows = [r for r in rep.facts.get("advice", []) if r["model"] == "quadrotor-rotors"
             and r["verdict"] != equal.NOT_REACHED]
@@ -258,8 +258,8 @@ def crossover_item(rep):
         kinds = [(r, (r.get("multirate_pays") or "").split(":")[0]) for r in rows]
         yes = [r for r, k in kinds if k == "yes"]
         only = sum(1 for _, k in kinds if k == "only multirate")
-        s += ("multirate pays in %d of %d reached (tau_m, accuracy) bands, ties in %d and does not pay in %d" % (
-            len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
+        s += ("in %s, multirate pays in %d of %d reached (tau_m, accuracy) bands, ties in %d and does not pay in %d" % (
+            " and ".join(sorted({r.get("metric") or "error" for r in rows})), len(yes), len(rows), sum(1 for _, k in kinds if k == "tie"), sum(1 for _, k in kinds if k == "no")))
         if only:
             s += "; in %d only a multirate sweep reaches the band (no single-rate run is that accurate)" % only
         dom = sum(1 for r in yes if r.get("dominant") and r.get("dominant") == r.get("method"))
@@ -291,8 +291,8 @@ def scale_item(rep):
     rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["verdict"] != equal.NOT_REACHED]
     if rows:
         r = rows[0]
-        s += ("; at equal accuracy (%s, error ≤ %s) the cheapest is %s%s" % (
-            r["context"], fmt(r["error_target"], 1), advice.label((r["method"], r.get("partition", ""))),
+        s += ("; at equal accuracy (%s, %s ≤ %s) the cheapest is %s%s" % (
+            r["context"], r.get("metric") or "error", fmt(r["error_target"], 1), advice.label((r["method"], r.get("partition", ""))),
             " by %s over %s" % (equal.factor_text(r["factor"], r.get("factor_ci95_low"), r.get("factor_ci95_high")),
                                 r["runner_up"]) if r.get("runner_up") else " (no other method reaches it)"))
         if r["verdict"] == "tie":

@@ -121,10 +121,19 @@ def part_scale(rep, sec):
     multirate = [m for m in ("mr-euler-forward", "arkode-mri", "mri-adaptive") if any(r["method"] == m for r in ok_rows(rows))]
     if multirate and best:
         n_max = max(best)
-        costs = {r["method"]: to_float(r["ms_per_vehicle"]) for r in ok_rows(rows) if int(r["N"]) == n_max}
-        if "rk4" in costs:
-            sec.add(para("At N = %d, at the study's fixed steps (not at equal accuracy): %s." % (n_max, "; ".join(
-                "%s costs %s× rk4 per vehicle" % (m, fmt(costs[m] / costs["rk4"], 3)) for m in multirate if m in costs))))
+        at_max = [r for r in ok_rows(rows) if int(r["N"]) == n_max]
+        costs = {r["method"]: to_float(r["ms_per_vehicle"]) for r in at_max}
+        paths = {r["method"]: r.get("path", "") for r in at_max}
+        # Like with like (issue 32): a method against rk4 on its own path (rk4 batched, rk4/scalar).
+        def baseline(m):
+            if paths.get(m) in ("scalar", "") and "rk4/scalar" in costs and paths.get("rk4") == "batched":
+                return "rk4/scalar"
+            return "rk4"
+        said = ["%s costs %s× %s per vehicle" % (m, fmt(costs[m] / costs[baseline(m)], 3), baseline(m))
+                for m in multirate if m in costs and baseline(m) in costs]
+        if said:
+            sec.add(para("At N = %d, at the study's fixed steps (not at equal accuracy), each against rk4 on its own "
+                         "evaluation path: %s." % (n_max, "; ".join(said))))
     part_scale_paths(rep, sec, rows)
     sec.add(para(Raw("The cost is of one run at each N, not at equal accuracy: the methods run at the "
                      "study's fixed h, H and rtol. All rows, with set-up, CPU time, RHS evaluations per vehicle, "
@@ -179,25 +188,62 @@ def precision_curves(rows):
 
 
 def precision_sentence(rep, n):
-    """The swarm's rows of "Use this when" (the same rule, at equal accuracy) as one sentence."""
-    rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm" and r["context"] == "N = %s" % fmt(n)]
-    parts = []
+    """The swarm's rows of "Use this when" (the same rule, at equal accuracy) as one sentence per
+    evaluation path: the rows compare lines of one path only (batched against batched, scalar
+    against scalar), and every verdict names its path and metric."""
+    base = "N = %s" % fmt(n)
+    rows = [r for r in rep.facts.get("advice", []) if r["model"] == "swarm"
+            and (r["context"] == base or r["context"].startswith(base + ","))]
+    by_path = OrderedDict()
     for r in rows:
-        if r["verdict"] == equal.NOT_REACHED:
+        by_path.setdefault(r["context"][len(base):].strip(", ") or "", []).append(r)
+    sentences = []
+    for path, rs in by_path.items():
+        parts = []
+        for r in rs:
+            if r["verdict"] == equal.NOT_REACHED:
+                continue
+            who = r["method"] + ("" if r.get("partition") in ("", "none") else " on %s" % r["partition"])
+            band = "%s ≤ %s" % (r.get("metric") or "error", fmt(r["error_target"], 1))
+            if r.get("runner_up"):
+                how = ("%s over %s" % (equal.factor_text(r["factor"], r.get("factor_ci95_low"),
+                                                         r.get("factor_ci95_high")), r["runner_up"]))
+                if r.get("near_threshold"):
+                    how += " (near the threshold)"
+                parts.append("%s: %s (%s), %s" % (band, who if r["verdict"] == "winner"
+                                                  else "tie, cheapest by median " + who, r.get("settings", ""), how))
+            else:
+                parts.append("%s: %s (%s), the only method of this path reaching it" % (band, who,
+                                                                                        r.get("settings", "")))
+        where = " on the %s" % path if path else ""
+        if not parts:
+            sentences.append("At N = %d%s no accuracy band is reached by any method's runs." % (n, where))
             continue
-        who = r["method"] + ("" if r.get("partition") in ("", "none") else " on %s" % r["partition"])
-        if r.get("runner_up"):
-            how = ("%s over %s" % (equal.factor_text(r["factor"], r.get("factor_ci95_low"), r.get("factor_ci95_high")),
-                                   r["runner_up"]))
-            parts.append("error ≤ %s: %s (%s), %s" % (fmt(r["error_target"], 1), who if r["verdict"] == "winner"
-                                                        else "tie, cheapest by median " + who, r.get("settings", ""), how))
-        else:
-            parts.append("error ≤ %s: %s (%s), the only method reaching it" % (fmt(r["error_target"], 1), who,
-                                                                               r.get("settings", "")))
-    if not parts:
+        sentences.append("At N = %d%s, the cheapest method at equal accuracy (median time to reach error ≤ the band "
+                         "on each method's own runs; a winner only beyond the tie rule): %s." % (n, where, "; ".join(parts)))
+    if not sentences:
         return "At N = %d no accuracy band is reached by any method's runs." % n
-    return ("At N = %d, the cheapest method at equal accuracy (median time to reach error ≤ the band on each "
-            "method's own runs; a winner only beyond the tie rule): %s." % (n, "; ".join(parts)))
+    if len(by_path) > 1:
+        sentences.append("Each path is compared within itself: the batched path evaluates 8 vehicles per SIMD block, "
+                         "so a batched method against a scalar one would measure the evaluation, not the method.")
+    return " ".join(sentences)
+
+
+def reference_check_sentence(meta):
+    """The work-precision reference checked against an independent one (issue 32)."""
+    c = meta.get("precision_reference_check")
+    if not isinstance(c, dict):
+        return ""
+    err, epos = to_float(c.get("error_against_reference")), to_float(c.get("e_pos_against_reference"))
+    if not (math.isfinite(err) and math.isfinite(epos)):
+        return "The reference check (%s) did not run to the end: %s." % (c.get("method", "rk4"), c.get("status", ""))
+    worst = max(err, epos)
+    judged = ("at least 10× below every band judged (down to 1e-8): no verdict depends on which reference"
+              if worst <= 1e-9 else "so a band within 10× of that difference may depend on which reference is used")
+    return ("The reference (%s) checked against an independent one, %s at h = %s: they differ by %s in the global "
+            "state error and %s in e_pos, %s." % (
+                meta.get("precision_reference", "cvode at 1e-12"), c.get("method", "rk4"), fmt(to_float(c.get("h")), 3),
+                fmt(err, 3), fmt(epos, 3), judged))
 
 
 def part_scale_precision(rep, sec):
@@ -215,6 +261,9 @@ def part_scale_precision(rep, sec):
                        "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
                        "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))
     sec.add(para(precision_sentence(rep, n), "finding"))
+    check = reference_check_sentence(rep.results.meta("scale"))
+    if check:
+        sec.add(para(check, "note"))
     note = rep.results.meta("scale").get("precision_note")
     if note:
         sec.add(para("These results are from a quick run (%s)." % note, "note"))
