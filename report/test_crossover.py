@@ -118,7 +118,7 @@ class TargetTest(unittest.TestCase):
         # Medians beyond the lead, interval inside the tie: undecided, never "missed by 0.59×".
         st, text = self.status(band(5e-3, 1e-3, "tie", 2.56, 0.78, 9.06), 1.5)
         self.assertEqual((st, text), (crossover.TIE, "undecided: the medians lead by 2.56× (1.5× asked), but the "
-                                                     "95 % interval 2.56× [0.78, 9.06] reaches below 1.1: a tie by "
+                                                     "interval 2.56× [0.78, 9.06] reaches below 1.1: a tie by "
                                                      "SPEC 3's rule"))
         st, text = self.status(band(5e-3, 1e-3, "single-rate", 0.5, 0.4, 0.6), 1.5)
         self.assertEqual((st, text), (crossover.MISSED, "missed by 3×: the best single-rate method wins"))

@@ -528,7 +528,7 @@ std::string Headline(const nlohmann::json& crossovers) {
     if (c["metric"] != "error" || c["cost_measure"] != "time_us" || c["tau_m"].is_null()) continue;
     const bool holds = c["wins_at_every_smaller_tau_m"].get<bool>();
     wins.push_back(fmt::format("at error {:.0e} {} tau_m = {} s (separation {:.0f}){}, "
-                               "{:.2f}x there (95 % interval {:.2f} to {:.2f}), best {:.2f}x",
+                               "{:.2f}x there (interval {:.2f} to {:.2f}), best {:.2f}x",
                                c["error_target"].get<double>(), holds ? "from" : "first at",
                                c["tau_m"].get<double>(), c["separation"].get<double>(),
                                holds ? " on" : " but not at every smaller tau_m",
@@ -739,8 +739,10 @@ void RunCrossoverStudy(StudyContext& ctx) {
       "band, or the cheapest envelope run's own cost when it is already as accurate ('not "
       "reached' only when no run is; a winner at a run more accurate than the band: column "
       "dominates); time = median of interleaved repetitions with a "
-      "distribution-free 95 % interval of the median; factor interval = [low / high, high / "
-      "low]; a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
+      "distribution-free interval of the median (coverage in the *_ci_level columns: "
+      "1 - 2^(1-n) for the min-max of n runs, 98.4 % at 7), factor interval = [low / high, "
+      "high / low] (coverage by the union bound); near_threshold = 1 where the deciding bound "
+      "lies within 5 % of 1.1 (1.2 without an interval); a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
       "factor above 1.2), else tie";
   WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
   ctx.meta["points"] = total;

@@ -629,8 +629,10 @@ void WritePareto(const std::filesystem::path& path, const std::vector<Point>& po
       "costs to reach error <= the decade on each line's lower envelope: interpolated log-log "
       "between the two runs that bracket it, or the cheapest run's own cost when it is already "
       "as accurate (not reached only when no run is); time = median of "
-      "interleaved repetitions with a distribution-free 95 % interval; factor = runner-up / "
-      "cheapest with interval [low / high, high / low]; 'win' only when the whole interval lies "
+      "interleaved repetitions with a distribution-free interval (coverage: cost_ci_level, "
+      "1 - 2^(1-n) for the min-max of n runs); factor = runner-up / cheapest with interval "
+      "[low / high, high / low] (coverage factor_ci_level, by the union bound; near_threshold "
+      "where its bound lies within 5 % of 1.1); 'win' only when the whole interval lies "
       "above 1.1 (RHS counts: the factor above 1.2), else 'tie'; the runner-up is of another "
       "family (rk4, euler, heun, arkode-erk, cvode, mr-euler, arkode-mri; mr-euler on a "
       "partition without fast states counts as euler)";

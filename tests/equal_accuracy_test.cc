@@ -1,8 +1,9 @@
 // SPEC 3's equal accuracy on both sides, the cost to reach error <= E: the median's
-// distribution-free 95 % interval, a line's lower envelope, its cost interpolated between
-// the two envelope runs that bracket E or a cheaper run's own cost and interval, "not
-// reached" only when no run is that accurate, the factor interval and the 1.1 rule, the
-// ranking with verdicts, and the sweep extension on the loose side.
+// distribution-free interval and its coverage (ci_level), a line's lower envelope, its
+// cost interpolated between the two envelope runs that bracket E or a cheaper run's own
+// cost and interval, "not reached" only when no run is that accurate, the factor interval
+// and the 1.1 rule (near the threshold within 5 %), the ranking with verdicts, the same
+// answer as the report's on stored points, and the sweep extension on the loose side.
 
 #include <gtest/gtest.h>
 

@@ -211,9 +211,23 @@ def ms(tau):
 
 
 def judged_factor(r):
-    """The factor single / multirate with its interval as text ('0.43× [0.4, 0.5]')."""
-    return equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
+    """The factor single / multirate with its interval as text ('0.43× [0.4, 0.5]'), its
+    coverage where bands.csv has it (factor_ci_level) and "near the threshold" where the
+    deciding bound lies within 5 % of it (near_threshold, issue 32)."""
+    text = equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
                              r.get("factor_ci95_high") if r.get("interval") else None)
+    return text + interval_notes(r)
+
+
+def interval_notes(r):
+    """' (coverage 96.9 %, near the threshold)' from a bands row's appended columns."""
+    notes = []
+    level = to_float(r.get("factor_ci_level"))
+    if r.get("interval") and math.isfinite(level):
+        notes.append("coverage %s %%" % fmt(100 * level, 3))
+    if to_float(r.get("near_threshold")) == 1:
+        notes.append("near the threshold")
+    return " (%s)" % ", ".join(notes) if notes else ""
 
 
 def inverse_factor(r):
@@ -352,10 +366,10 @@ def target_status(r, lead, swept=False):
             if f < lead:
                 return MISSED, "missed by %s× (medians): a tie is no %s× lead" % (fmt(lead / f, 3), fmt(lead))
             # The medians give the lead, the interval does not: undecided, not "missed by < 1×".
-            return TIE, ("undecided: the medians lead by %s× (%s× asked), but the 95 %% interval %s reaches below "
+            return TIE, ("undecided: the medians lead by %s× (%s× asked), but the interval %s reaches below "
                          "1.1: a tie by SPEC 3's rule" % (fmt(f, 3), fmt(lead), judged_factor(r)))
         by = "the medians favour multirate" if f >= 1 else "by the medians missed by %s×" % fmt(1 / f, 3)
-        text = "undecided: a tie by SPEC 3's rule, the 95 %% interval reaching from below 1.1 to above 1/1.1 (%s)" % by
+        text = "undecided: a tie by SPEC 3's rule, the interval reaching from below 1.1 to above 1/1.1 (%s)" % by
         lo, hi = r.get("factor_ci95_low"), r.get("factor_ci95_high")
         if r.get("interval") and lo and hi and hi / lo > 10:
             text += "; its ends are %s× apart: the repeated timings were noisy" % fmt(hi / lo, 3)
@@ -565,12 +579,11 @@ def part_crossover(rep, sec):
               "%s %s" % (r.get("best_single", ""), fmt(r.get("best_single_cost"), 3)),
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(r.get("best_multirate_cost"), 3)),
-              equal.factor_text(r["factor"], r.get("factor_ci95_low") if r.get("interval") else None,
-                                r.get("factor_ci95_high") if r.get("interval") else None),
+              judged_factor(r),
               dominant_text(r) if dominates(r) else ""]
              for r in rows if r["verdict"] != equal.NOT_REACHED]
     sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
-                        "best multirate (µs)", "factor single / multirate [95 % interval]",
+                        "best multirate (µs)", "factor single / multirate [interval] (coverage)",
                         "won at a run more accurate than the band"], table))
     ndom = sum(1 for r in rows if dominates(r))
     if ndom:
