@@ -510,7 +510,7 @@ class ParetoBlock {
                 cost_points_[i].error, cost_points_[i].cost,
                 p.timing.samples_us.empty() ? kNan : p.timing.median_us, p.stats.rhs_components(),
                 "", "", kNan, kNan, kNan, kNan, metric_, "", kNan, "", c.low, c.high, "swept",
-                kNan, kNan, kNan, kNan});
+                kNan, kNan, kNan, kNan, c.level, kNan, kNan, std::int64_t{0}});
     }
   }
 
@@ -538,7 +538,7 @@ class ParetoBlock {
       if (ranked.empty() || !ranked.front().reached) {
         csv_.Row({scenario_, measure_, "unreached", target, "", "", kNan, kNan, kNan, kNan, kNan,
                   "", "", kNan, kNan, kNan, kNan, metric_, "", kNan, Join(short_families), kNan,
-                  kNan, "not reached", kNan, kNan, kNan, kNan});
+                  kNan, "not reached", kNan, kNan, kNan, kNan, kNan, kNan, kNan, std::int64_t{0}});
         meta.push_back({{"error_target", target}, {"reached", false}});
         continue;
       }
