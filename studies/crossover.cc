@@ -474,7 +474,11 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
                        // appended: the tau_m where multirate wins the band at a run more
                        // accurate than the band (it dominates; a win, counted above too),
                        // space-separated
-                       "multirate_dominates_tau_m"});
+                       "multirate_dominates_tau_m",
+                       // appended (issue 32): the factor interval's coverage (SPEC 3's
+                       // ci_level, by the union bound) and whether its bound lies within 5 %
+                       // of the threshold
+                       "factor_ci_level", "near_threshold"});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [key, per_tau] : verdicts)
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -504,14 +508,19 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       const double factor = first ? per_tau[*first][b].factor.value : kNan;
       const double f_low = first ? per_tau[*first][b].factor.low : kNan;
       const double f_high = first ? per_tau[*first][b].factor.high : kNan;
+      const double f_level = first ? per_tau[*first][b].factor.level : kNan;
+      const bool near = first && NearThreshold(per_tau[*first][b].factor);
       csv.Row({key.first, key.second, targets[b], tau, sep, factor,
-               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high, dominates_text});
+               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high, dominates_text,
+               f_level, std::int64_t{near ? 1 : 0}});
       out.push_back({{"metric", key.first}, {"cost_measure", key.second},
                      {"error_target", targets[b]}, {"tau_m", first ? nlohmann::json(tau) : nullptr},
                      {"separation", first ? nlohmann::json(sep) : nullptr},
                      {"factor", first ? nlohmann::json(factor) : nullptr},
                      {"factor_ci95_low", first ? nlohmann::json(f_low) : nullptr},
                      {"factor_ci95_high", first ? nlohmann::json(f_high) : nullptr},
+                     {"factor_ci_level", first && std::isfinite(f_level) ? nlohmann::json(f_level) : nullptr},
+                     {"near_threshold", near},
                      {"wins_at_every_smaller_tau_m", first && holds},
                      {"best_factor", std::isfinite(best) ? nlohmann::json(best) : nullptr},
                      {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr},

@@ -266,8 +266,10 @@ def timed_level_column(tbl):
 def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
     """Points of a results table grouped into lines: {key: [point]} (or, with `per`,
     {value of per: {key: [point]}}).  With several metrics a point's error is the largest
-    of them (SPEC 3's rule over both metrics: a run is at error E only when it is there in
-    e_pos and in the global state error), and a point missing one of them is left out.
+    of them (a run is at error E only when it is there in every metric), and a point
+    missing one of them is left out; "Use this when" passes one metric (advise's) since
+    issue 32, and this per-point maximum is not SPEC 3's "both metrics, the dearer binds"
+    (the larger of two lines' costs), which no verdict of the page claims now.
     measure 'time_us' uses the timed columns (with the interval when present); any other
     column is a deterministic count (low = high = the count)."""
     if measure == "time_us":
