@@ -291,7 +291,7 @@ void RunScaleStudy(StudyContext& ctx) {
     const auto* batch = typed ? dynamic_cast<const BatchedSystem*>(&typed->system()) : nullptr;
     ctx.meta["batched_path"] = batch ? batch->batched_path() : "none";
   }
-  ctx.meta["precision_path"] = "rk4 and mr-euler-forward batched, the others scalar";
+  ctx.meta["precision_path"] = "rk4 and mr-euler-forward batched, rk4/scalar and the others scalar";
   ctx.meta["vehicle_states"] = 12;
   ctx.meta["scenario"] = "step";
   ctx.meta["dense_budget_bytes"] = ctx.config.limits.max_dense_jacobian;

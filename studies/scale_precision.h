@@ -5,12 +5,16 @@
 // `paper` over H with m = 4, arkode-erk and cvode with klu and gmres over rtol = atol,
 // arkode-imex on `paper` with klu and gmres over precision_imex_rtol),
 // each point's SPEC 3 global state error and e_pos against a tight reference (cvode with
-// klu at reference_rtol), its cost (wall time: minimum, and the median of interleaved
-// runs with its 95 % interval; RHS component evaluations) and its CVODE counters, in
-// precision.csv.  A sweep short of 1e-1 on its loose side is extended (SPEC 3).
-// precision_bands.csv: at each decade 1e-1 .. 1e-8, every line's cost at equal accuracy
-// (its cost to reach error <= the decade, SPEC 3, else "not reached"), ranked, with the
-// factor's interval and the verdict (studies/runs/crossover_bands.h).
+// klu at reference_rtol, checked against rk4 on the batched path at the smallest h / 8:
+// meta.json precision_reference_check), its cost (wall time: minimum, and the median of
+// 7 interleaved runs, 3 in --quick, with its interval and coverage; RHS component
+// evaluations) and its CVODE counters, and its evaluation path (`batched`: rk4 and
+// mr-euler-forward; `scalar`: rk4/scalar and the rest), in precision.csv.  A sweep short
+// of 1e-1 on its loose side is extended (SPEC 3).  precision_bands.csv: per path (issue
+// 32: batched against batched, scalar against scalar) and decade 1e-1 .. 1e-8, every
+// line's cost at equal accuracy (its cost to reach error <= the decade, SPEC 3, else "not
+// reached"), ranked, with the factor's interval, its coverage and the verdict
+// (studies/runs/crossover_bands.h).
 
 #include "studies/study.h"
 

@@ -564,7 +564,9 @@ def part_crossover(rep, sec):
     bands = rep.results.table(STUDY, "bands.csv").require(
         STUDY, "tau_m", "separation", "metric", "cost_measure", "error_target", "verdict", "factor")
     rows = band_rows(bands, HEADLINE_METRIC, HEADLINE_MEASURE)
-    sentence = headline(rows)
+    # One metric per verdict, named (issue 32): the headline is in the global state error,
+    # the paragraphs after it say theirs.
+    sentence = "In the global state error and wall time: " + headline(rows)
     rep.facts["crossover"] = sentence
     sec.add(para(sentence, "finding"))
     part_targets(rep, sec, bands)
