@@ -110,8 +110,8 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
 // Every fixed-step point's work within the limits (steps x N), before any run.
 void RequirePrecisionWork(const Config& config, const ScalePrecisionSettings& st) {
   const double span = st.t_final;
-  for (double h : st.h) RequireRunSteps(config.limits, span, h, Named("rk4"), st.N);
-  // rk4/scalar's sweep and the reference check (rk4 at the smallest h / 8).
+  // rk4's sweep (rk4/scalar runs the same steps) and the reference check: rk4 at the
+  // smallest h / 8.
   for (double h : st.h) RequireRunSteps(config.limits, span, h, Named("rk4"), st.N);
   if (!st.h.empty())
     RequireRunSteps(config.limits, span, *std::min_element(st.h.begin(), st.h.end()) / 8,
