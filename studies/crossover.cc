@@ -234,7 +234,7 @@ Settings ReadSettings(StudyContext& ctx, const Registry& registry) {
   if (!(st.lowest_decade > 0 && st.lowest_decade <= 0.1))
     throw InputError(fmt::format("crossover.lowest_decade: must be in (0, 0.1] (got {})",
                                  st.lowest_decade));
-  st.runs = s.Integer("runs", q ? 3 : 5);
+  st.runs = s.Integer("runs", q ? 3 : 7);  // SPEC 3: >= 7 in full runs (98.4 %)
   st.warmup = s.Integer("warmup", 1);
   if (st.runs < 1 || st.warmup < 0)
     throw InputError("crossover.runs: must be >= 1 (and crossover.warmup >= 0)");
@@ -469,7 +469,13 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
                        "dominant_parameter", "dominant_error", "dominant_cost",
                        "dominant_cost_ci95_low", "dominant_cost_ci95_high", "dominance_factor",
                        "dominance_factor_ci95_low", "dominance_factor_ci95_high",
-                       "more_accurate_at_loosest", "dominant_parameter_name"};
+                       "more_accurate_at_loosest", "dominant_parameter_name",
+                       // Appended (issue 32): the coverage of each interval above (SPEC 3's
+                       // ci_level, equal_accuracy.h CombinedLevel) and whether the verdict's
+                       // deciding bound lies within 5 % of its threshold (NearThreshold).
+                       "best_single_cost_ci_level", "best_multirate_cost_ci_level",
+                       "factor_ci_level", "dominant_cost_ci_level", "dominance_factor_ci_level",
+                       "near_threshold"};
   // Appended: the best multirate line against the same-code baselines (esdirk,
   // erk-adaptive: is a win the method's or SUNDIALS' overhead?) and against CVODE.
   for (const char* who : {"same_code", "cvode"})
@@ -508,7 +514,9 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
               m.parameter, b.factor.low, b.factor.high, b.verdict, b.equal_accuracy_verdict,
               b.dominates, d.method, d.partition, d.loosest_parameter, d.loosest_error,
               d.loosest_cost.value, d.loosest_cost.low, d.loosest_cost.high, b.dominance.value,
-              b.dominance.low, b.dominance.high, loose, d.parameter_name};
+              b.dominance.low, b.dominance.high, loose, d.parameter_name, s.cost.level,
+              m.cost.level, b.factor.level, d.loosest_cost.level, b.dominance.level,
+              std::int64_t{NearThreshold(b.factor) ? 1 : 0}};
           const BaselineVerdict same = CompareWithBaseline(r.points, baselines.same_code,
                                                            b.multirate, metric, measure, b.target);
           if (b.verdict == "multirate") {
@@ -541,7 +549,11 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
                        // appended: the tau_m where multirate wins the band at a run more
                        // accurate than the band (it dominates; a win, counted above too),
                        // space-separated
-                       "multirate_dominates_tau_m"});
+                       "multirate_dominates_tau_m",
+                       // appended (issue 32): the factor interval's coverage (SPEC 3's
+                       // ci_level, by the union bound) and whether its bound lies within 5 %
+                       // of the threshold
+                       "factor_ci_level", "near_threshold"});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [key, per_tau] : verdicts)
     for (size_t b = 0; b < targets.size(); ++b) {
@@ -571,14 +583,19 @@ nlohmann::json Crossovers(const std::filesystem::path& path, const std::vector<T
       const double factor = first ? per_tau[*first][b].factor.value : kNan;
       const double f_low = first ? per_tau[*first][b].factor.low : kNan;
       const double f_high = first ? per_tau[*first][b].factor.high : kNan;
+      const double f_level = first ? per_tau[*first][b].factor.level : kNan;
+      const bool near = first && NearThreshold(per_tau[*first][b].factor);
       csv.Row({key.first, key.second, targets[b], tau, sep, factor,
-               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high, dominates_text});
+               std::int64_t{first && holds ? 1 : 0}, best, best_tau, f_low, f_high, dominates_text,
+               f_level, std::int64_t{near ? 1 : 0}});
       out.push_back({{"metric", key.first}, {"cost_measure", key.second},
                      {"error_target", targets[b]}, {"tau_m", first ? nlohmann::json(tau) : nullptr},
                      {"separation", first ? nlohmann::json(sep) : nullptr},
                      {"factor", first ? nlohmann::json(factor) : nullptr},
                      {"factor_ci95_low", first ? nlohmann::json(f_low) : nullptr},
                      {"factor_ci95_high", first ? nlohmann::json(f_high) : nullptr},
+                     {"factor_ci_level", first && std::isfinite(f_level) ? nlohmann::json(f_level) : nullptr},
+                     {"near_threshold", near},
                      {"wins_at_every_smaller_tau_m", first && holds},
                      {"best_factor", std::isfinite(best) ? nlohmann::json(best) : nullptr},
                      {"best_factor_tau_m", std::isfinite(best) ? nlohmann::json(best_tau) : nullptr},
@@ -595,7 +612,7 @@ std::string Headline(const nlohmann::json& crossovers) {
     if (c["metric"] != "error" || c["cost_measure"] != "time_us" || c["tau_m"].is_null()) continue;
     const bool holds = c["wins_at_every_smaller_tau_m"].get<bool>();
     wins.push_back(fmt::format("at error {:.0e} {} tau_m = {} s (separation {:.0f}){}, "
-                               "{:.2f}x there (95 % interval {:.2f} to {:.2f}), best {:.2f}x",
+                               "{:.2f}x there (interval {:.2f} to {:.2f}), best {:.2f}x",
                                c["error_target"].get<double>(), holds ? "from" : "first at",
                                c["tau_m"].get<double>(), c["separation"].get<double>(),
                                holds ? " on" : " but not at every smaller tau_m",
@@ -834,8 +851,10 @@ void RunCrossoverStudy(StudyContext& ctx) {
       "band, or the cheapest envelope run's own cost when it is already as accurate ('not "
       "reached' only when no run is; a winner at a run more accurate than the band: column "
       "dominates); time = median of interleaved repetitions with a "
-      "distribution-free 95 % interval of the median; factor interval = [low / high, high / "
-      "low]; a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
+      "distribution-free interval of the median (coverage in the *_ci_level columns: "
+      "1 - 2^(1-n) for the min-max of n runs, 98.4 % at 7), factor interval = [low / high, "
+      "high / low] (coverage by the union bound); near_threshold = 1 where the deciding bound "
+      "lies within 5 % of 1.1 (1.2 without an interval); a winner only when the whole factor interval lies above 1.1 (RHS counts: the "
       "factor above 1.2), else tie";
   WriteResultFile(ctx.out_dir / "summary.json", summary.dump(2) + "\n");
   ctx.meta["points"] = total;
