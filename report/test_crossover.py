@@ -281,7 +281,7 @@ class FindingsLineTest(unittest.TestCase):
             facts = {"crossover": "Multirate does not pay here.",
                      "crossover_targets": [(crossover.MISSED, ""), (crossover.TIE, ""), (crossover.MISSED, "")]}
         line, = findings.crossover_item(Rep())
-        self.assertEqual(line, "Crossover (rotor model): Multirate does not pay here. Issue 21's targets (tau_m = 0.5 "
+        self.assertEqual(line, "Crossover (rotor model): Multirate does not pay here. Our targets (tau_m = 0.5 "
                                "and 5 ms, e_pos, wall time): 2 missed, 1 undecided (a tie) of 3 (section “Where "
                                "multirate pays”).")
 

@@ -18,6 +18,9 @@ HMAX_CEILING = 2.0
 # SPEC 4.2: the paper's error budget for choosing H.
 E_POS_LIMIT = 0.10
 
+# The control application's section is on a page of its own beside index.html.
+CONTROL_PAGE = "control.html"
+
 # How to produce each study's folder; the page quotes these when something is missing.
 RUN = OrderedDict([
     ("eigen", "build/quadmr study eigen"),

@@ -112,6 +112,7 @@ class Report:
         self.appendix_rules = [re.compile(p + "$") for p in appendix]
         self.appendix_figures = {}  # section id -> figure fragments drawn on the appendix page
         self.appendix_subsections = {}  # section id -> [(title, html)] moved there by the page
+        self.own_pages = {}  # file name -> html of a section on a page of its own (page.OWN_PAGES)
         self.current = None  # the section whose parts are running
         self.unwritten = []  # files that could not be written ("path (why)")
 

@@ -10,7 +10,7 @@ import signal
 import sys
 import tempfile
 
-from .common import HERE
+from .common import CONTROL_PAGE, HERE
 from .core import PENDING, Report, one_line, replace_atomically
 from .loading import Results
 from .markup import esc
@@ -40,9 +40,19 @@ APPENDIX_FIGURES = (r"control_predictor", r"control_eq4", r"control_sweep_.*", r
                     r"bench_runs", r"work_precision_.*_rhs_evals", r"work_precision_(?!step_|all_).*")
 
 # Whole subsections (by section id and <h3> title) that go to the appendix page: the control
-# study's per-family sweeps (latency, rate, missions, loops, vehicles, ...) behind its answer;
-# the main page keeps the answer, the paper's sweep, the test, the predictors and their cost.
-APPENDIX_SUBSECTIONS = (("control", r"Settings (?!predictors\b).*"),)
+# study's per-family sweeps (latency, rate, missions, loops, vehicles, ...) behind its answer
+# (its own page keeps the answer, the paper's sweep, the test, the predictors and their cost);
+# the benchmark table, one row per benchmark (128 in a full run), behind the bench ratios.
+APPENDIX_SUBSECTIONS = (("control", r"Settings (?!predictors\b).*"),
+                        ("bench", r"bench/bench\.json, one row per benchmark.*"))
+
+# Sections on a page of their own, linked from the main page's contents and findings: the
+# control application does not bear on the choice of integrator.
+OWN_PAGES = {"control": CONTROL_PAGE}
+
+# The main page's budget (kept by test_budget.py on the stored results).
+MAIN_HTML_BUDGET = 150 * 1024
+MAIN_IMAGES_BUDGET = 2.5 * 1024 * 1024
 
 SECTIONS = [
     ("overview", "Results folder", "", [part_overview]),
@@ -159,6 +169,7 @@ def page_html(title, css, head, body):
 
 
 def render(rep):
+    """The main page; the sections of OWN_PAGES go to rep.own_pages ({file name: html})."""
     by_id = {s.sid: s for s in rep.sections}
     # The answer first (STYLE.md, SciMLBenchmarks pages), the evidence after, bookkeeping last.
     order = list(ANSWER) + [sid for sid, *_ in SECTIONS if sid not in ("overview", "appendix")]
@@ -178,18 +189,32 @@ def render(rep):
                 t = '<li><a href="#%s">%s</a></li>' % (s.sid, esc(s.title))
             note = appendix_note(rep, i)
             rendered.append((i, b[:-len("</section>")] + note + "</section>" if note else b, t))
-    toc = "".join(t for sid, _, t in rendered if sid not in ANSWER)
+    rep.own_pages = {OWN_PAGES[sid]: render_own_page(rep, by_id[sid], b) for sid, b, _ in rendered if sid in OWN_PAGES}
+    toc = "".join(own_page_entry(by_id[sid]) if sid in OWN_PAGES else t for sid, _, t in rendered if sid not in ANSWER)
     answer = "".join(b for sid, b, _ in rendered if sid in ANSWER)
-    body = "".join(b for sid, b, _ in rendered if sid not in ANSWER)
+    body = "".join(b for sid, b, _ in rendered if sid not in ANSWER and sid not in OWN_PAGES)
     title = rep.paper["source"]["title"]
-    appendix_link = (' Further figures: <a href="%s">appendix page</a>.' % APPENDIX_PAGE
+    appendix_link = (' Further figures and tables: <a href="%s">appendix page</a>.' % APPENDIX_PAGE
                      if rep.appendix_figures or rep.appendix_subsections else "")
+    appendix_link += "".join(' %s: <a href="%s">a page of its own</a>.' % (esc(by_id[sid].title), name)
+                             for sid, name in OWN_PAGES.items() if name in rep.own_pages)
     head = ("<h1>quadmr: %s, reproduced</h1><p class=note>Generated %s. Paper values are the paper's "
             "published numbers, labelled as the paper's; everything else is computed from the results "
             "files, which are linked beside each section.%s</p>" % (
                 esc(title), datetime.datetime.now().isoformat(timespec="seconds"), appendix_link))
     return page_html("quadmr report", CSS, head, "%s<nav><h2>Contents</h2><ul class=toc>%s</ul></nav>%s" % (
         answer, toc, body))
+
+
+def own_page_entry(s):
+    """The contents' entry of a section on a page of its own."""
+    return '<li><a href="%s">%s</a> (a page of its own)</li>' % (OWN_PAGES[s.sid], esc(s.title))
+
+
+def render_own_page(rep, s, body):
+    head = ('<h1>quadmr report: %s</h1><p class=note>A page of its own, linked from the <a href="index.html">main '
+            'page</a>\'s findings: it does not bear on the choice of integrator.</p>' % esc(s.title))
+    return page_html("quadmr report: %s" % s.title, CSS, head, body)
 
 
 def render_appendix(rep):
@@ -201,8 +226,9 @@ def render_appendix(rep):
         figs = "".join(esc(f) for f in rep.appendix_figures.get(sid, []))
         if subs or figs:
             parts.append('<section><h2 id="%s">%s</h2>%s%s</section>' % (esc(sid), esc(titles.get(sid, sid)), subs, figs))
-    head = ('<h1>quadmr report: appendix figures</h1><p class=note>Figures moved off the <a href="index.html">main '
-            'page</a>: single-seed traces, parameter sweeps and per-run details behind its findings.</p>')
+    head = ('<h1>quadmr report: appendix</h1><p class=note>Figures and tables moved off the <a href="index.html">main '
+            'page</a>: single-seed traces, parameter sweeps, per-run details and the full benchmark table behind its '
+            'findings.</p>')
     return page_html("quadmr report: appendix", CSS, head, "".join(parts))
 
 
@@ -250,6 +276,11 @@ def build(results_dir, out_dir, svg=False, strict=False):
     path = os.path.join(out_dir, "index.html")
     # Each page under a temporary name, renamed when complete (SPEC 6.5).
     write_text(path, render(rep))
+    for sid, name in OWN_PAGES.items():
+        if name in rep.own_pages:
+            write_text(os.path.join(out_dir, name), rep.own_pages[name])
+        elif os.path.exists(os.path.join(out_dir, name)):
+            os.remove(os.path.join(out_dir, name))
     appendix = os.path.join(out_dir, APPENDIX_PAGE)
     if rep.appendix_figures or rep.appendix_subsections:
         write_text(appendix, render_appendix(rep))

@@ -155,7 +155,7 @@ def targets(sec, rows, c, h, m, limit_per_macro, fast_share, partition):
                  fmt(ratio, 3), "met" if ratio <= 1.3 else "missed by %s" % fmt(ratio - 1.3, 2)),
              "its saving against RK4 is %s %% (target >= 80 %%: %s)" % (
                  fmt(saving, 3), "met" if saving >= 80 else "missed by %s points" % fmt(80 - saving, 2))]
-    text = "Issue 14's bench targets, from the same bench run: " + "; ".join(parts) + "."
+    text = "Our bench targets, from the same bench run: " + "; ".join(parts) + "."
     if ratio > 1.3 and c.get("fast_held") is not None:
         text += (" What keeps it above: a fast call still costs %s of a full RHS with the slow states held, "
                  "against its share %s: what is left in it depends on fast states%s." % (

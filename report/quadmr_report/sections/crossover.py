@@ -451,7 +451,7 @@ def part_targets(rep, sec, bands):
     rows = band_rows(bands, TARGET_METRIC, TARGET_MEASURE)
     ev = Evidence(rep.results.optional(rep.results.table, STUDY, "points.csv"),
                   rep.results.optional(rep.results.table, STUDY, "failures.csv"))
-    sec.add(tag("h3", "Issue 21's targets (e_pos, wall time, at equal accuracy)"))
+    sec.add(tag("h3", "Our targets (e_pos, wall time, at equal accuracy)"))
     meta = rep.results.meta(STUDY)
     if meta.get("quick"):
         sec.add(para("These results are from a quick run (--quick: shorter sweeps, fewer methods, 3 repetitions, "

@@ -8,7 +8,7 @@ below hold the numbers behind it.
 
 import math
 
-from ..common import to_float
+from ..common import CONTROL_PAGE, to_float
 
 from . import accuracy, advice, scale
 from .. import equal
@@ -276,7 +276,7 @@ def crossover_item(rep):
         counts = {}
         for status, _ in targets:
             counts[status] = counts.get(status, 0) + 1
-        s += " Issue 21's targets (tau_m = 0.5 and 5 ms, e_pos, wall time): %s of %d (section “Where multirate pays”)." % (
+        s += " Our targets (tau_m = 0.5 and 5 ms, e_pos, wall time): %s of %d (section “Where multirate pays”)." % (
             ", ".join("%d %s" % (n, k) for k, n in counts.items()), len(targets))
     return [s]
 
@@ -313,7 +313,7 @@ def part_findings(rep, sec):
     if not recs:
         absent.append("work-precision")
     lines = (table2_item(rep) + speedup_item(rep) + stability_items(f) + crossover_item(rep) + scale_item(rep)
-             + control_item(rep))
+             + [Raw('%s (<a href="%s">the control page</a>)' % (esc(c), CONTROL_PAGE)) for c in control_item(rep)])
     if lines:
         sec.add(tag("h3", "What the studies say"), ul(lines))
     part = partition_item(rep)

@@ -146,7 +146,7 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
         texts.append(equal_accuracy_sentence(eq, s_eq, metric, mr_time))
         rep.facts.setdefault("speedup_equal", (s_eq, metric, to_float(eq.get("mr_error"))))
     if not rows:
-        sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (the study predates issue 12): "
+        sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (results from an older version of the study): "
                      "the saving at equal accuracy is not shown; rerun `build/quadmr study speedup`.", "note"))
         return
     sec.add(tag("h3", "The same comparison at equal accuracy"),
