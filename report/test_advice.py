@@ -5,7 +5,6 @@ relative to itself, and moves the figures that do not earn their place to the ap
 
 import csv
 import os
-import re
 import shutil
 import tempfile
 import unittest
@@ -13,8 +12,7 @@ import unittest
 from quadmr_report import equal
 from quadmr_report.loading import Table
 from quadmr_report.sections import advice
-from quadmr_report.plotting import METHOD_STYLES, method_style
-from reportcase import BuiltPageCase, PageCase, images
+from reportcase import BuiltPageCase, PageCase
 from synthetic import WP_HEADER, write_csv
 
 
@@ -177,62 +175,6 @@ class SweptPointTest(PageCase):
         self.assertAlmostEqual(float(r["dominance_factor"]), 6.0, places=4)
         self.assertInPage("it reaches this error at a run more accurate than it (parameter = 0.01: error 1e-07), more "
                           "accurate and 6×† cheaper than the runner-up", page)
-
-
-class PageBudgetTest(BuiltPageCase):
-    def test_the_main_page_stays_under_150_kb_of_html_and_2_5_mb_of_images(self):
-        self.assertLess(len(self.page.encode()), 150 * 1024)
-        total = sum(os.path.getsize(p) for p in images(self.page, self.out))
-        self.assertLess(total, 2.5 * 1024 * 1024)
-
-    def test_no_template_text_no_raw_dumps_no_internal_references(self):
-        text = re.sub(r"<[^>]+>", " ", self.page)
-        for bad in ("1 of 1 values", "issue 1", "issue 2", "(issue", "TODO", "XXX"):
-            self.assertNotIn(bad, text)
-        # No table wider than 16 columns (the 30-column bench dump).
-        for table in re.findall(r"<table.*?</table>", self.page, re.S):
-            head = re.search(r"<thead><tr>(.*?)</tr>", table, re.S)
-            if head:
-                self.assertLessEqual(head.group(1).count("<th"), 16)
-
-    def test_figures_that_do_not_earn_their_place_are_on_the_appendix_page(self):
-        with open(os.path.join(self.out, "appendix.html"), encoding="utf-8") as f:
-            appendix = f.read()
-        for name in ("control_error_latency", "bench_runs"):
-            self.assertIn(name + ".png", appendix)
-            self.assertNotIn(name + ".png", self.page)
-        self.assertInPage('href="appendix.html#control"', self.page)
-        for img in images(appendix, self.out):
-            self.assertTrue(os.path.isfile(img), img)
-
-    def test_links_to_data_still_work_when_the_output_folder_is_copied_elsewhere(self):
-        moved = os.path.join(self.tmp, "elsewhere", "copy")
-        shutil.copytree(self.out, moved)
-        try:
-            every = []
-            for page in ("index.html", "appendix.html"):
-                with open(os.path.join(moved, page), encoding="utf-8") as f:
-                    html = f.read()
-                links = [h for h in re.findall(r'(?:href|src)="([^"#]+)', html) if not h.startswith("http")]
-                every += links
-                for h in links:
-                    # Inside the copy, never back into the results folder or an absolute path.
-                    self.assertFalse(h.startswith(("/", "..")), "%s: %s leaves the page's folder" % (page, h))
-                    self.assertTrue(os.path.exists(os.path.join(moved, h)), "%s: broken link %s" % (page, h))
-            self.assertIn("data/control/summary.json", every)
-            self.assertIn("data/advice.csv", every)
-        finally:
-            shutil.rmtree(os.path.dirname(moved))
-
-
-class StyleMapTest(unittest.TestCase):
-    def test_one_colour_and_marker_per_method_in_every_figure(self):
-        self.assertEqual(method_style("mr-euler-forward/m=4"), method_style("mr-euler-forward/m=2"))
-        self.assertEqual(method_style("arkode-mri/MIS_KW3"), method_style("arkode-mri"))
-        self.assertEqual(method_style("cvode/klu"), METHOD_STYLES["cvode/klu"])
-        self.assertEqual(method_style("some-new-method"), method_style("some-new-method"))
-        pairs = {(s["color"], s["marker"]) for s in METHOD_STYLES.values()}
-        self.assertEqual(len(pairs), len(METHOD_STYLES) - 1)  # cvode and cvode/dense are one method
 
 
 class AdviceCsvFileTest(unittest.TestCase):

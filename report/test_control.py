@@ -118,7 +118,9 @@ class ControlPage(PageCase):
         s.update(best_setting="dt_m=0.15", best_dt_m=0.15)
         write_json(path, s)
         page, _ = self.build()
-        sec = re.search(r'<h2 id="control">(.*?)</section>', page, re.S).group(1)
+        with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:  # its own page
+            sec = re.search(r'<h2 id="control">(.*?)</section>', f.read(), re.S).group(1)
+        self.assertNotInPage('<h2 id="control">', page)
         self.assertIn("Answer: On the paper&#x27;s experiment", sec)
         self.assertIn("positive = lower error with the predictor", sec)
         self.assertIn("reduction of rmse_x (all seeds)", sec)
@@ -137,6 +139,7 @@ class ControlPage(PageCase):
         self.assertIn("appendix.html", sec)
         findings = re.search(r'<h2 id="findings">(.*?)</section>', page, re.S).group(1)
         self.assertIn("Control: On the paper", findings)
+        self.assertIn('(<a href="control.html">the control page</a>)', findings)
 
 
 class AppendixFigure(unittest.TestCase):

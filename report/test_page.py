@@ -30,7 +30,12 @@ class PageTest(PageCase):
         with open(os.path.join(self.out, "index.html"), encoding="utf-8") as f:
             page = f.read()
         self.assertInPage("build/quadmr study control", page)
-        self.assertInPage('class="missing"', page)
+        self.assertInPage('<td>control</td><td><span class="bad">missing</span>', page)  # the overview's row
+        # The control section is on its own page, which says what is missing there.
+        with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:
+            own = f.read()
+        self.assertInPage('class="missing"', own)
+        self.assertInPage("build/quadmr study control", own)
         self.assertImagesExist(page)
         self.assertInPage("table2.png", page)
 
@@ -87,8 +92,10 @@ class CompletePageTest(BuiltPageCase):
         self.assertEqual(err, "")
         for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
                      "failed: blow-up", "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
-                     "Settings latency", "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
+                     "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
             self.assertInPage(text, page)
+        with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:
+            self.assertInPage("Settings latency", f.read())  # the control section's own page
         # Table 2 errors are fractions in the CSV and percent on the page.
         self.assertInPage("9.47 %", page)
 
@@ -128,7 +135,7 @@ class CompletePageTest(BuiltPageCase):
     def test_the_page_is_small_and_links_raw_files(self):
         page = self.page
         self.assertLess(len(page.encode()), 200 * 1024)
-        self.assertInPage('control/summary.json</code></a>', page)
+        self.assertInPage('data/advice.csv', page)
         self.assertNotInPage('class="kv"', page)  # no JSON pasted as nested tables
         self.assertInPage('<nav><h2>Contents</h2>', page)
         self.assertInPage('<a href="#stability-1">', page)  # subsections in the contents

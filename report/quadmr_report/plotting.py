@@ -11,48 +11,89 @@ def subplots(nrows=1, ncols=1, w=5.2, h=3.6, **kw):
                         layout="constrained", **kw)
 
 
-# One colour and marker per method in every figure of the page (issue 22): the strategies
-# keep the colours Table 2 and the stability plots always had; every other method has its
-# own.  Names are matched on their base ('mr-euler-forward/m=2' -> forward,
-# 'arkode-mri/MIS_KW3' -> arkode-mri, 'cvode/klu' has its own entry).
+# One colour and marker per line in every figure of the page: a line's style is a function of
+# its full name alone ("method" or "method partition", e.g. 'mr-euler-interp/m=2 rotors'),
+# never of its position in a list, so the same line looks the same in every figure.
+#   colour: the family's hue (the strategies keep the colours Table 2 and the stability plots
+#           always had), a darker or lighter shade per partition;
+#   marker: the family's own for the plain method, else one per variant (m=4, /dirk, /scalar).
+# Distinct lines of the stored results get distinct (colour, marker) pairs (test_styles.py).
 STRATEGY_COLORS = {"interp": "#1f77b4", "forward": "#ff7f0e", "backward": "#2ca02c"}
-METHOD_STYLES = {
-    "mr-euler-interp": dict(color=STRATEGY_COLORS["interp"], marker="o"),
-    "mr-euler-forward": dict(color=STRATEGY_COLORS["forward"], marker="o"),
-    "mr-euler-backward": dict(color=STRATEGY_COLORS["backward"], marker="o"),
-    "euler": dict(color="#d62728", marker="v"),
-    "heun": dict(color="#e377c2", marker="<"),
-    "rk4": dict(color="#000000", marker="s"),
-    "arkode-erk": dict(color="#9467bd", marker="D"),
-    "arkode-dirk": dict(color="#8c564b", marker="P"),
-    "arkode-imex": dict(color="#bcbd22", marker="X"),
-    "arkode-mri": dict(color="#17becf", marker="^"),
-    "mri-adaptive": dict(color="#0b5d66", marker="*"),
-    "cvode": dict(color="#7f7f7f", marker="h"),
-    "cvode/dense": dict(color="#7f7f7f", marker="h"),
-    "cvode/klu": dict(color="#4d4d4d", marker="p"),
-    "cvode/gmres": dict(color="#a6a6a6", marker="H"),
+FAMILY_STYLES = {  # longest prefix first when matched
+    "mr-euler-interp": ("#1f77b4", "8"),
+    "mr-euler-forward": ("#ff7f0e", "8"),
+    "mr-euler-backward": ("#2ca02c", "8"),
+    "euler": ("#d62728", "v"),
+    "heun": ("#e377c2", "<"),
+    "rk4": ("#000000", "s"),
+    "arkode-erk": ("#9467bd", "D"),
+    "arkode-dirk": ("#8c564b", "P"),
+    "arkode-imex": ("#bcbd22", "X"),
+    "arkode-mri": ("#17becf", "^"),
+    "mri-adaptive": ("#0b5d66", "*"),
+    "esdirk": ("#8c6d31", "H"),
+    "erk-adaptive": ("#7b4173", "d"),
+    "cvode": ("#7f7f7f", "h"),
+    "cvode/klu": ("#4d4d4d", "p"),
+    "cvode/gmres": ("#a6a6a6", "H"),
 }
-_EXTRA_COLORS = ["#393b79", "#637939", "#8c6d31", "#843c39", "#7b4173", "#3182bd", "#e6550d", "#31a354"]
+# Variants by the rest of the method's name: m first (the markers the mr-euler panels have
+# always used), then the inner methods, tables and paths.
+VARIANT_MARKERS = {
+    "m=1": "v", "m=2": "o", "m=4": "s", "m=8": "^", "m=16": "D", "m=32": "p",
+    "m=2/exponential": "P", "m=4/exponential": "X", "m=8/exponential": "<", "m=16/exponential": ">",
+    "dirk": "X", "ERK33a": "<", "ERK33a/dirk": ">", "ERK45a": "v", "ERK45a/dirk": "^",
+    "scalar": "x", "dense": "8", "klu": "p", "gmres": "H", "BDF": "d",
+    "MIS_KW3": "<", "MRI_GARK_ERK45a": ">", "BOGACKI_SHAMPINE_4_2_3": "<", "DORMAND_PRINCE_7_4_5": ">",
+    "ARK324L2SA": "X", "m=16/ARKODE_ESDIRK324L2SA_4_2_3": "p", "m=4/ARKODE_ESDIRK324L2SA_4_2_3": "P",
+}
+_MARKERS = "os^vDP*Xh<>pHd"
+# Partitions as shades of the family's hue: 0 keeps it, < 0 darkens, > 0 lightens.
+# Each partition its own shade.
+PARTITION_SHADES = {"": 0.0, "none": 0.0, "paper": -0.3, "attitude": 0.4, "rates": -0.55, "suggested": 0.6,
+                    "rotors": 0.25, "rotors+rates": -0.4}
+_EXTRA_SHADES = (0.25, -0.6, 0.6, -0.15, 0.15)
 
 
-def method_style(method):
-    """The colour and marker of a method, the same in every figure; an unknown name gets a
-    fixed one derived from its text (not from its position in a list, which would change
-    from figure to figure)."""
-    name = str(method)
-    if name in METHOD_STYLES:
-        return dict(METHOD_STYLES[name])
-    base = name.split(" ")[0].split("/")[0]
-    for key in (name.split(" ")[0], base):
-        if key in METHOD_STYLES:
-            return dict(METHOD_STYLES[key])
-    if base.startswith("mr-euler"):
-        for s, c in STRATEGY_COLORS.items():
-            if s in base:
-                return dict(color=c, marker="o")
-    h = sum(ord(ch) * (i + 1) for i, ch in enumerate(base))
-    return dict(color=_EXTRA_COLORS[h % len(_EXTRA_COLORS)], marker="os^vDP*Xh<>"[h % 11])
+def _family(method):
+    keys = [k for k in FAMILY_STYLES if method == k or method.startswith(k + "/")]
+    return max(keys, key=len) if keys else None
+
+
+def _stable_hash(text):
+    return sum(ord(ch) * (i + 1) for i, ch in enumerate(text))
+
+
+def _shade(color, amount):
+    rgb = [int(color[i:i + 2], 16) / 255.0 for i in (1, 3, 5)]
+    target = 1.0 if amount > 0 else 0.0
+    rgb = [c + abs(amount) * (target - c) for c in rgb]
+    return "#%02x%02x%02x" % tuple(int(round(255 * c)) for c in rgb)
+
+
+def is_method(name):
+    """True when a line's name starts with a registered integrator's name."""
+    return _family(str(name).replace(" on ", " ").partition(" ")[0]) is not None
+
+
+def method_style(name):
+    """The colour and marker of a line, from its full name alone ('method' or 'method
+    partition'; 'method on partition' too): the same in every figure."""
+    text = str(name).replace(" on ", " ")
+    method, _, partition = text.partition(" ")
+    partition = partition.strip()
+    fam = _family(method)
+    if fam is None:  # an unregistered name: a fixed style from its text
+        h = _stable_hash(method)
+        color, marker = "#%06x" % (0x202020 + (h * 2654435761) % 0xC0C0C0), _MARKERS[h % len(_MARKERS)]
+        variant = ""
+    else:
+        color, marker = FAMILY_STYLES[fam]
+        variant = method[len(fam) + 1:]
+    if variant:
+        marker = VARIANT_MARKERS.get(variant, _MARKERS[_stable_hash(variant) % len(_MARKERS)])
+    shade = PARTITION_SHADES.get(partition, _EXTRA_SHADES[_stable_hash(partition) % len(_EXTRA_SHADES)])
+    return dict(color=_shade(color, shade) if shade else color, marker=marker)
 
 
 def marker_cycle(i):

@@ -12,7 +12,7 @@ from ..common import finite, natural_key, to_float
 from ..loading import ResultProblem, series_from
 from ..markup import details, esc, fmt, html_table, para, pct, Raw, tag
 from .. import stats
-from ..plotting import boxplot, marker_cycle, outside_legend, subplots
+from ..plotting import boxplot, marker_cycle, method_style, outside_legend, subplots
 
 
 MAIN_SETTING = re.compile(r"^(no-model|dt_m=[-+0-9.eE]+)$")
@@ -418,9 +418,10 @@ FAMILY_TERMS = {"predictor": ["replay"], "eq4": ["eq4=dt_m"], "vehicle": ["tilt 
                 "predictors": ["rk4", "euler", "kinematic", "replay", "phase lead"], "scatter": ["scatter"]}
 
 PREDICTORS = ("mr-euler-forward", "rk4", "euler", "kinematic", "replay")
-PREDICTOR_STYLE = {"mr-euler-forward": dict(color="#d62728", marker="o"), "rk4": dict(color="#1f77b4", marker="s"),
-                   "euler": dict(color="#2ca02c", marker="^"), "kinematic": dict(color="#9467bd", marker="D"),
-                   "replay": dict(color="#7f7f7f", marker="v")}
+# The integrators as in every other figure (plotting.method_style); the two predictors
+# without a model in colours and markers no integrator has.
+PREDICTOR_STYLE = dict({p: method_style(p) for p in ("mr-euler-forward", "rk4", "euler")},
+                       kinematic=dict(color="#c49c94", marker="D"), replay=dict(color="#7f7f7f", marker="8"))
 
 
 def p_text(p):

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..common import HMAX_CEILING, finite, label_of, natural_key, strategy_key, to_float
 from ..markup import Raw, fmt, html_table, para, pct, table_html, tag
-from ..plotting import STRATEGY_COLORS, facet_axes, log_if_wide, marker_cycle, subplots
+from ..plotting import STRATEGY_COLORS, facet_axes, is_method, log_if_wide, marker_cycle, method_style, subplots
 
 
 M_STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1))]
@@ -199,7 +199,7 @@ def part_hmax(rep, sec):
             for j, (s, idx) in enumerate(sorted(sub.groups(["strategy"]), key=lambda g: natural_key(g[0]))):
                 m, h = sub.num("m")[idx], sub.num("hmax")[idx]
                 o = np.argsort(m)
-                ax.plot(m[o], h[o], "-", label=s[0], **marker_cycle(j))
+                ax.plot(m[o], h[o], "-", label=s[0], **(method_style(s[0]) if is_method(s[0]) else marker_cycle(j)))
             ax.set_xscale("log", base=2)
             ticks = np.unique(finite(sub.num("m")))
             ax.set_xticks(ticks, [fmt(t) for t in ticks])

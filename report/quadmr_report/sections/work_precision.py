@@ -8,10 +8,10 @@ import numpy as np
 
 from .. import stats
 from . import accuracy
-from ..common import finite, label_of, natural_key, strategy_key, to_float
+from ..common import finite, label_of, natural_key, to_float
 from ..loading import Table
 from ..markup import Raw, details, esc, para, table_html, tag
-from ..plotting import STRATEGY_COLORS, method_style
+from ..plotting import STRATEGY_COLORS, VARIANT_MARKERS, method_style
 
 
 def wp_base(method):
@@ -26,7 +26,7 @@ def wp_overview_key(method):
     return base if base.startswith("mr-euler") else method
 
 
-M_MARKERS = {1: "o", 2: "o", 4: "s", 8: "^", 16: "D", 32: "v"}
+M_MARKERS = {m: VARIANT_MARKERS["m=%d" % m] for m in (1, 2, 4, 8, 16, 32)}  # as method_style
 
 
 def wp_draw_curve(ax, cost, err, param, idx, ok, label, **style):
@@ -92,15 +92,12 @@ def wp_mr_panel(ax, d, idx):
     """The method name "mr-euler-<strategy>/m=<m>" holds m: one curve per name."""
     for key, members in sorted(d.sub.subset(idx).groups(["method"]), key=lambda g: natural_key(g[0])):
         rows = idx[members]
-        mval = to_float(d.ms[rows[0]])
         wp_draw_curve(ax, d.cost, d.err, d.param, rows, d.ok, None, lw=1.0, ms=3.5,
-                      color=STRATEGY_COLORS.get(strategy_key(key[0]), "k"),
-                      marker=M_MARKERS.get(int(mval) if math.isfinite(mval) else 1, "*"))
+                      **method_style("%s %s" % (key[0], d.parts[rows[0]])))
 
 
 def wp_mri_panel(ax, d, idx):
-    """arkode-mri: colour = partition, line and marker = coupling."""
-    colors = plt.get_cmap("tab10").colors
+    """arkode-mri: each (coupling, partition) line in its style of every figure; line = coupling."""
     pnames = sorted(set(d.parts[i] for i in idx))
     couplings = sorted(set(d.methods[i] for i in idx))
     for i_c, coupling in enumerate(couplings):
@@ -108,7 +105,7 @@ def wp_mri_panel(ax, d, idx):
             rows = np.array([i for i in idx if d.methods[i] == coupling and d.parts[i] == pt], dtype=int)
             wp_draw_curve(ax, d.cost, d.err, d.param, rows, d.ok,
                           "%s on %s" % (coupling.split("/", 1)[-1], pt), lw=1.0, ms=3.5,
-                          color=colors[i_p % 10], marker="os^vD"[i_c % 5], ls=["-", "--", ":"][i_c % 3])
+                          ls=["-", "--", ":"][i_c % 3], **method_style("%s %s" % (coupling, pt)))
     # Below the panel (always the last one, on the last row), so the key covers no point.
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, frameon=False)
 
@@ -120,7 +117,8 @@ def wp_keys(key_ax, d, overview_handles):
                           fontsize=8, title_fontsize=8.5, frameon=False)
     key_ax.add_artist(first)
     mr_ms = sorted(set(int(to_float(d.ms[i])) for i in d.mr if math.isfinite(to_float(d.ms[i]))))
-    proxies = [Line2D([], [], color=c, lw=1.5, label=st) for st, c in STRATEGY_COLORS.items()]
+    # Colour: the strategy, a shade per partition (the panel's title); as in every figure.
+    proxies = [Line2D([], [], color=c, lw=1.5, label="%s (shaded by partition)" % st) for st, c in STRATEGY_COLORS.items()]
     proxies += [Line2D([], [], color="0.4", ls="", marker=M_MARKERS.get(m, "*"), label="m = %d" % m)
                 for m in mr_ms]
     proxies += [Line2D([], [], color="0.82", ls="", marker=".", label="every point of the scenario"),

@@ -8,7 +8,7 @@ import numpy as np
 from ..common import STATES, UNITS, finite, strategy_key, to_float
 from ..loading import series_from
 from ..markup import fmt, html_table, para
-from ..plotting import marker_cycle, subplots
+from ..plotting import is_method, marker_cycle, method_style, subplots
 
 
 def read_mae(tbl):
@@ -108,8 +108,8 @@ def part_trajectory(rep, sec):
     ax = axs[0][0]
     for i, (name, (t, y)) in enumerate(series.items()):
         base = re.search(r"base|rk4|ref", name, re.I)
-        ax.plot(t, y, "-" if base else "--", lw=1.6 if base else 1.3, marker=".", label=name,
-                color=marker_cycle(i)["color"])
+        style = method_style(name) if is_method(name) else dict(color=marker_cycle(i)["color"], marker=".")
+        ax.plot(t, y, "-" if base else "--", lw=1.6 if base else 1.3, ms=3, label=name, **style)
     ax.set_ylabel("%s [%s]" % (state, UNITS.get(state, "-")) if state else "value")
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
