@@ -32,6 +32,19 @@ class ClaimTest(unittest.TestCase):
         self.assertEqual(sorted(c["excluded"]), [("linear2:none", "2"), ("none", "2")])
         self.assertEqual(len(c["tie"]), 1)
 
+    def test_a_partition_under_two_names_counts_once(self):
+        # `suggested` with attitude's fast states: 2 partitions x 2 m are 2 cases, not 4.
+        sets = {"attitude": frozenset("phi theta psi p q r".split()), "paper": frozenset("vx vy q r".split()),
+                "suggested": frozenset("r q p psi theta phi".split())}
+        alias = stability.same_partitions(["attitude", "paper", "suggested"], sets)
+        self.assertEqual(alias, {"suggested": "attitude"})
+        g = groups(0.2, 0.1, partitions=("attitude", "suggested"), ms=("2", "4"))
+        c = stability.claim_counts(g, NAMES, 0.01, alias=alias)
+        self.assertEqual(sorted(c["win"]), [("attitude", "2"), ("attitude", "4")])
+        self.assertEqual(len(stability.claim_counts(g, NAMES, 0.01)["win"]), 4)  # without: counted twice
+        # A different fast set is a case of its own.
+        self.assertEqual(stability.same_partitions(["attitude", "paper"], sets), {})
+
     def test_at_m_1_interp_counts_as_backward(self):
         # interp larger than forward at m = 1 does not count: it is backward's formula there.
         g = {("paper", "1"): {"forward": 0.2, "interp": 0.3, "backward": 0.1}}

@@ -89,13 +89,48 @@ def distinct(vals, m):
     return vals
 
 
-def claim_counts(groups, names, tol, absolute=False):
+def fast_sets(rep):
+    """{partition: frozenset of its fast states} from eigen/partitions.csv and suggested.json."""
+    out = {}
+    tbl = rep.results.optional(rep.results.table, "eigen", "partitions.csv")
+    if tbl is not None and tbl.has("partition", "fast_states"):
+        for r in tbl.rows():
+            out[r["partition"]] = frozenset(r["fast_states"].split())
+    sug = rep.results.optional(rep.results.json, "eigen", "suggested.json")
+    if isinstance(sug, dict) and isinstance(sug.get("fast_states"), list):
+        out.setdefault("suggested", frozenset(str(s) for s in sug["fast_states"]))
+    return out
+
+
+def same_partitions(partitions, sets):
+    """{partition: the earlier partition with the same fast states} among `partitions` (in
+    order): one partition under two names is one case (the eigen-analysis' `suggested` can
+    be a registered partition's fast set)."""
+    first, alias = {}, {}
+    for p in partitions:
+        s = sets.get(p)
+        if s is None:
+            continue
+        if s in first:
+            alias[p] = first[s]
+        else:
+            first[s] = p
+    return alias
+
+
+def claim_counts(groups, names, tol, absolute=False, alias=None):
     """groups: {case key: {strategy: value}}.  Forward's strict wins, ties (within tol,
     relative, or absolute when asked) and losses, the cases left out by construction,
-    and each case's leader."""
+    and each case's leader; a case whose partition is another's under a second name
+    (alias: {name: the other}) counts once, under the other."""
     out = dict(win=[], tie=[], loss=[], excluded=[], leader={})
     m_of = dict(zip(names, range(len(names)))).get("m")
+    p_of = dict(zip(names, range(len(names)))).get("partition")
     for key, vals in groups.items():
+        if alias and p_of is not None and key[p_of] in alias:
+            twin = key[:p_of] + (alias[key[p_of]],) + key[p_of + 1:]
+            if twin in groups:
+                continue
         vals = distinct(vals, key[m_of] if m_of is not None else None)
         if "forward" not in vals or len(vals) < 2:
             continue
@@ -176,8 +211,13 @@ def part_hmax(rep, sec):
     sec.add(para("hmax is the supremum of H with ρ ≤ 1 on all of (0, H], searched over (0, %s] s; for the "
                  "quadrotor the minimum over the linearisation times. Bold: the largest in the row."
                  % fmt(HMAX_CEILING), "note"))
-    counts = claim_counts(groups, by, HMAX_TIE)
+    alias = same_partitions([r["partition"] for r in tbl.rows()], fast_sets(rep)) if "partition" in by else {}
+    alias = {a: b for a, b in alias.items() if a != b}
+    counts = claim_counts(groups, by, HMAX_TIE, alias=alias)
     sentence = claim_sentence(counts, "hmax", by, "(within %s %%)" % fmt(100 * HMAX_TIE))
+    if alias:
+        sentence += " " + " ".join("Partition %s has %s's fast states: its cases are %s's and count once." % (
+            a, b, b) for a, b in sorted(alias.items()))
     # The verdict and the real leaders are stated once, in What we found; here the evidence.
     sec.add(para(Raw('Verdict on the paper\'s claim by hmax, and which strategy really leads: '
                      '<a href="#findings">What we found</a>.'), "note"))
