@@ -471,42 +471,68 @@ def part_targets(rep, sec, bands):
         "<li>%s</li>" % esc(t) for t in vehicles)))
 
 
+def _yerr(f, lo, hi):
+    """Error-bar lengths below and above f from an interval (0, 0 without one)."""
+    ok = math.isfinite(lo) and math.isfinite(hi) and lo <= f <= hi
+    return (f - lo, hi - f) if ok else (0.0, 0.0)
+
+
+METRIC_NAMES = {"error": "global state error", "e_pos": "e_pos", "time_us": "wall time", "rhs_evals": "RHS evaluations"}
+
+
 def speedup_figure(rep, rows, metric, measure):
-    """Factor (best single-rate cost / best multirate cost) against separation, a curve per band."""
+    """Factor (best single-rate cost / best multirate cost) against separation, a curve per
+    band, with its interval as error bars; the bands multirate dominates as open triangles."""
     fig, ax = subplots(w=6.0, h=4.0)
     ax = ax[0][0]
     targets = sorted({r["error_target"] for r in rows}, reverse=True)
-    drawn = 0
+    drawn = bars = 0
     for i, target in enumerate(targets):
-        pts = sorted((r["separation"], r["factor"]) for r in rows
-                     if r["error_target"] == target and math.isfinite(r["factor"]) and r["separation"] > 0)
+        pts = sorted((r["separation"], r["factor"]) + _yerr(r["factor"], to_float(r.get("factor_ci95_low")),
+                                                             to_float(r.get("factor_ci95_high")))
+                     for r in rows if r["error_target"] == target and math.isfinite(r["factor"]) and r["separation"] > 0)
         if not pts:
             continue
-        x, y = zip(*pts)
-        ax.plot(x, y, label="error %s" % fmt(target, 1), **marker_cycle(i))
+        x, y, lo, hi = zip(*pts)
+        bars += sum(1 for a, b in zip(lo, hi) if a or b)
+        ax.errorbar(x, y, yerr=[lo, hi], capsize=3, label="%s ≤ %s" % (METRIC_NAMES.get(metric, metric), fmt(target, 1)),
+                    **marker_cycle(i))
         drawn += 1
     # Bands multirate wins at a run already more accurate than the band (it dominates).
-    dom = [(r["separation"], to_float(r.get("dominance_factor"))) for r in rows
-           if dominates(r, "multirate") and r["separation"] > 0]
+    dom = [(r["separation"], to_float(r.get("dominance_factor"))) + _yerr(
+        to_float(r.get("dominance_factor")), to_float(r.get("dominance_factor_ci95_low")),
+        to_float(r.get("dominance_factor_ci95_high"))) for r in rows if dominates(r, "multirate") and r["separation"] > 0]
+    dom = [d for d in dom if math.isfinite(d[1])]
     if dom:
-        x, y = zip(*dom)
-        ax.plot(x, y, ls="none", marker="^", mfc="none", mec="k", ms=8,
-                label="multirate wins at a run more accurate than the band")
+        x, y, lo, hi = zip(*dom)
+        ax.errorbar(x, y, yerr=[lo, hi], ls="none", marker="^", mfc="none", mec="k", ecolor="k", ms=8, capsize=3,
+                    label="multirate wins at a run more accurate than the band")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(1 / 1.1, 1.1, color="#bbbbbb", alpha=0.3, label="tie: a win needs the whole interval beyond 1.1")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("scale separation |λ_fast| / |λ_slow|")
-    ax.set_ylabel("best single-rate cost / best multirate cost")
+    ax.set_ylabel("best single-rate / best multirate %s\nat equal %s" % (
+        METRIC_NAMES.get(measure, measure), METRIC_NAMES.get(metric, metric)))
     ax.grid(alpha=0.3, which="both")
     outside_legend(ax)
-    return rep.figure(fig, "crossover_speedup_%s_%s" % (metric, measure),
-                      "Speed-up of the best multirate method over the best single-rate one at equal accuracy "
-                      "(%s, cost in %s), one curve per accuracy band: above the grey band multirate wins, "
-                      "below it single-rate wins. Bands that only one kind reaches are not drawn. Open triangles: bands "
-                      "multirate wins at a run already more accurate than the band (its cost to reach error <= the "
-                      "band, SPEC 3)." % (
-                          metric, measure)), drawn
+    level = next((to_float(r.get("factor_ci_level")) for r in rows if math.isfinite(to_float(r.get("factor_ci_level")))),
+                 math.nan)
+    caption = ("Speed-up of the best multirate method over the best single-rate one at equal accuracy in the %s "
+               "(cost: %s), one curve per accuracy band, circles at each tau_m's separation: above the grey band "
+               "multirate wins, below it single-rate wins. " % (METRIC_NAMES.get(metric, metric),
+                                                                 METRIC_NAMES.get(measure, measure)))
+    caption += ("Error bars: the factor's %s (%d of the points have one; a point without is a factor "
+                "without repeated timings). " % ("%s %% interval" % fmt(100 * level, 3) if math.isfinite(level) else
+                                               "interval as the study wrote it (factor_ci95_low, factor_ci95_high)",
+                                               bars) if bars else
+                "No factor has an interval (results without repeated timings): no error bars. ")
+    caption += "Bands that only one kind reaches are not drawn."
+    if dom:
+        caption += (" Open triangles: the %d band%s multirate wins at a run already more accurate than the band "
+                    "(its cost to reach error ≤ the band, SPEC 3), with that factor's interval." % (
+                        len(dom), "" if len(dom) == 1 else "s"))
+    return rep.figure(fig, "crossover_speedup_%s_%s" % (metric, measure), caption), drawn
 
 
 def panels_figure(rep, points, metric, measure):
