@@ -56,14 +56,14 @@ def summary(pd_verdict="tie", integrator_ties=26):
 class Headline(unittest.TestCase):
     def test_says_tie_where_the_interval_holds_zero_and_quotes_the_numbers(self):
         text = control.headline(summary())
-        self.assertIn("lowers the RMSE of e_x against no model: +5.97 % [+5.10, +6.90]", text)
+        self.assertIn("lowers the RMSE of e_x against no model: +5.97 % [+5.1, +6.9]", text)
         self.assertIn("best Δt_m: the plateau 0.25–0.3 s", text)
         self.assertIn("at most 0.12 percentage points over 13 cells", text)
         self.assertIn("and ties with mr-euler-forward in all 26 direct comparisons: none of the gain is the "
                       "multirate integrator's", text)
         self.assertIn("keeps 100 % of the predictor's reduction", text)
-        self.assertIn("A PD outer loop without any model ties with the P loop with the predictor: RMSE 0.2289 m "
-                      "against 0.2282 m, reduction by the PD loop -0.31 % [-1.20, +0.60], p = 0.35 two-sided", text)
+        self.assertIn("A PD outer loop without any model ties with the P loop with the predictor: RMSE 0.229 m "
+                      "against 0.228 m, reduction by the PD loop -0.307 % [-1.2, +0.6], p = 0.35 two-sided", text)
         self.assertIn("a derivative term gives the same", text)
         self.assertIn("(15 test seeds of 30)", text)
 

@@ -152,19 +152,20 @@ class TargetTest(unittest.TestCase):
                                        "SPEC 3's verdict: win; met"), met)
         self.assertNotIn("Why", met)
         self.assertIn("SPEC 3's verdict: tie; undecided", tie)
-        self.assertIn("SPEC 3's verdict: loss; missed by 10×: the best single-rate method wins. Why: an adaptive "
-                      "single-rate implicit method (cvode) is the right tool here", missed)
+        self.assertIn("SPEC 3's verdict: loss; missed by 10×: the best single-rate method wins. Why: the best "
+                      "single-rate line is an adaptive implicit method (cvode)", missed)
         self.assertIn("cvode takes 200 steps at 5 µs each (rtol = 1e-05) and mri-adaptive on rotors takes 180 slow "
                       "steps (6500 fast) at 55.6 µs per slow step", missed)
         self.assertIn("3 of the 4 multirate points at this tau_m failed past the stability bound of an explicit fast "
                       "substep (explicit fast substep H/m above the rotor lag's stability limit 2 tau_m", missed)
-        self.assertIn("flat at its three loosest tolerances (6000 to 6500 fast steps): the fast step is held by the "
-                      "rotor lag's stability", missed)
+        self.assertIn("flat at its three loosest tolerances (6000 to 6500 fast steps): there the tolerance does not "
+                      "set the fast step", missed)
+        self.assertNotIn("held by", missed)  # the cause is not in the data
         self.assertIn("an exponential macro step (phi1 of the fast block, first order) costs 3 µs on rotors against "
                       "5 µs per step of cvode", missed)
         # A tie the medians give to multirate does not call the single-rate method the right tool.
         tie_mr = crossover.reasons(band(5e-4, 1e-3, "tie", 1.05, 0.8, 1.3), crossover.Evidence())
-        self.assertFalse(any("right tool" in x for x in tie_mr), tie_mr)
+        self.assertFalse(any("adaptive implicit method" in x for x in tie_mr), tie_mr)
         euler = crossover.reasons(band(5e-3, 1e-3, "single-rate", 0.44, 0.4, 0.5, single="euler", s_par=0.005),
                                   crossover.Evidence())
         self.assertEqual(euler, ["the explicit single-rate step (euler, h ≈ 0.005 s, h / tau_m = 1) is inside its "
@@ -209,7 +210,7 @@ class DominanceTest(unittest.TestCase):
         self.assertEqual(crossover.target_status(r, 1.0), (crossover.MET, "met: multirate wins by 1.66× [1.58, 2.4]"))
         # A 2x lead asked: 1.66x misses it, as any win would.
         self.assertEqual(crossover.target_status(r, 2.0)[0], crossover.MISSED)
-        self.assertFalse(any("right tool" in x for x in crossover.reasons(r, crossover.Evidence())))
+        self.assertFalse(any("adaptive implicit method" in x for x in crossover.reasons(r, crossover.Evidence())))
         # The headline counts the win, and says that it is at a more accurate run.
         s = crossover.headline([r])
         self.assertNotIn("Multirate does not pay here", s)

@@ -130,7 +130,7 @@ class CompletePageTest(BuiltPageCase):
         self.assertInPage("the multirate run&#x27;s e_pos is 0.00074, RK4&#x27;s at h = 0.002 s is 1.4e-11, 8 orders "
                           "of magnitude more accurate", page)
         self.assertInPage("At equal accuracy (e_pos = 0.00074) the multirate run takes 2.4× RK4&#x27;s time", page)
-        self.assertInPage("Plain Euler reaches the same e_pos in 450 µs, 1.50× the multirate run&#x27;s time.", page)
+        self.assertInPage("Plain Euler reaches the same e_pos in 450 µs, 1.5× the multirate run&#x27;s time.", page)
 
     def test_the_page_is_small_and_links_raw_files(self):
         page = self.page

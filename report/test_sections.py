@@ -18,7 +18,7 @@ class WorstVariableTest(unittest.TestCase):
 
     def test_an_overshoot_is_stated_with_its_factor_and_unit(self):
         s = worst_variable.overshoot_sentence(self.series(1.2), "p")
-        self.assertEqual(s, "The multirate p overshoots: its largest |p| is 1.2 rad/s at t = 0.1 s, 3.0× the "
+        self.assertEqual(s, "The multirate p overshoots: its largest |p| is 1.2 rad/s at t = 0.1 s, 3× the "
                             "baseline's 0.4 rad/s.")
 
     def test_no_overshoot_says_so(self):

@@ -15,7 +15,14 @@ def esc(text):
     return text if isinstance(text, Raw) else html.escape(str(text))
 
 
-def fmt(x, digits=4):
+# Every number on the page goes through fmt (and pct, for fractions shown as percent):
+# three significant digits unless a caller states fewer (an accuracy band, 1e-2); integers
+# (counts, steps) whole; the paper's published numbers are quoted as published.
+SIGNIFICANT = 3
+
+
+def fmt(x, digits=SIGNIFICANT):
+    """A number as text with `digits` significant digits; integers whole; '–' for none."""
     if x is None or x == "":
         return "–"
     if isinstance(x, bool):
@@ -30,9 +37,31 @@ def fmt(x, digits=4):
     return "%.*g" % (digits, v)
 
 
-def pct(frac, digits=2):
+def signed(x, digits=SIGNIFICANT):
+    """fmt with its sign always written ('+5.97', '-0.31'): a change, a reduction."""
+    v = to_float(x)
+    return ("+" if v > 0 else "") + fmt(x, digits)
+
+
+def pct(frac, digits=SIGNIFICANT):
+    """A fraction as percent, `digits` significant digits (0.0947 -> '9.47 %')."""
     v = to_float(frac)
-    return "–" if math.isnan(v) else "%.*f %%" % (digits, 100 * v)
+    return "–" if math.isnan(v) else "%s %%" % fmt(100 * v, digits)
+
+
+# The paper's published numbers are quoted as published (report/paper_data.json), not rounded.
+PUBLISHED = 12
+
+
+def published(x):
+    """A number of the paper's, as the paper prints it (12.27, 251.9)."""
+    return fmt(x, PUBLISHED)
+
+
+def published_pct(frac):
+    """A fraction of the paper's as percent, as the paper prints it (0.1227 -> '12.27 %')."""
+    v = to_float(frac)
+    return "–" if math.isnan(v) else "%s %%" % fmt(round(100 * v, 10), PUBLISHED)
 
 
 def tag(name, inner, cls=None):
@@ -93,5 +122,6 @@ def confidence(p):
         return "–"
     if p < 1e-16:
         return "p < 1e-16"
-    text = pct(1 - p, 2)
+    # Two decimals (99.99 %), not significant digits: at three, 99.99 % would read 100 %.
+    text = "%.2f %%" % (100 * (1 - p))
     return text if text != "100.00 %" else "p = %s" % fmt(p, 2)

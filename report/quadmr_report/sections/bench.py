@@ -186,8 +186,9 @@ def overhead_figure(rep, sec, rows):
         sec.add(rep.figure(fig, "bench_overhead", "Left: every whole run against the RHS-evaluation limit "
                            "(log scale; dashed: the limit). Right: what one call of a partition's slow or fast "
                            "group costs against the share of components it evaluates (open squares: the same call with the "
-                           "slow states held, SPEC 1.5, as mr-euler backward and forward make it); points above the "
-                           "diagonal are why the multirate runs sit above their limit."))
+                           "slow states held, SPEC 1.5, as mr-euler backward and forward make it); a point above the "
+                           "diagonal costs more than its share of the components (the table above splits what the "
+                           "integrator and the coupling add)."))
 
 
 def runs_figure(rep, sec, rows, peers):

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..common import finite, natural_key, to_float
 from ..loading import ResultProblem, series_from
-from ..markup import details, esc, fmt, html_table, para, pct, Raw, tag
+from ..markup import details, esc, fmt, html_table, para, pct, Raw, signed, tag
 from .. import stats
 from ..plotting import boxplot, marker_cycle, method_style, outside_legend, subplots
 
@@ -89,7 +89,7 @@ def settings_table(runs, settings, versus=None):
         ref = runs.reference(s)
         cells.append(ref or "")
         for c in ("rmse_x", "iae_x"):
-            cells.append("%+.2f %%" % (100 * (1 - runs.values(s, c).mean() / runs.values(ref, c).mean()))
+            cells.append("%s %%" % signed(100 * (1 - runs.values(s, c).mean() / runs.values(ref, c).mean()))
                          if ref else "")
         if versus is not None:
             cells.append(versus.get(s, ""))
@@ -184,10 +184,10 @@ def ttest_row(label, c, again, paper):
     imp, lo, hi = reduction(c) if c else (math.nan,) * 3
     neg = lambda k: -to_float(c.get(k))  # without − with: positive = lower with the model
     return [label, fmt(c.get("without_mean")), fmt(c.get("with_mean")),
-            "%+.2f %%" % imp if not math.isnan(imp) else "–",
+            "%s %%" % signed(imp) if not math.isnan(imp) else "–",
             "%s [%s, %s]" % (fmt(neg("diff_mean")), fmt(neg("ci95_high")), fmt(neg("ci95_low")))
             if "diff_mean" in c else "–",
-            "%+.1f %% .. %+.1f %%" % (lo, hi) if not math.isnan(lo) else "–",
+            "%s %% .. %s %%" % (signed(lo), signed(hi)) if not math.isnan(lo) else "–",
             fmt(c.get("t")), fmt(c.get("dof")), p_text(c.get("p")) if "p" in c else "–",
             " / ".join([fmt(again[0]), fmt(again[1]), p_text(again[2])]) if again else "–",
             "%s %%" % fmt(paper["improvement_percent"]) if paper else "",
@@ -429,7 +429,7 @@ def p_text(p):
     v = to_float(p)
     if math.isnan(v):
         return "p = n/a"
-    return "p < 1e-16" if v < 1e-16 else "p = %.3g" % v
+    return "p < 1e-16" if v < 1e-16 else "p = %s" % fmt(v)
 
 
 def reduction(c):
@@ -450,7 +450,7 @@ def reduction_text(c):
     if math.isnan(imp):
         return "–"
     word = {"lower": "lower", "higher": "higher", "tie": "tie"}.get(c.get("verdict"), "?")
-    return "%+.1f %% [%+.1f, %+.1f] %s, %s" % (imp, lo, hi, word, p_text(c.get("p")))
+    return "%s %% [%s, %s] %s, %s" % (signed(imp), signed(lo), signed(hi), word, p_text(c.get("p")))
 
 
 # ------------------------------------------------------------ issue 22: the answer, from the data
@@ -469,7 +469,7 @@ def interval_text(c):
     """'−0.3 % [−2.1, +1.5], p = 0.35 (two-sided)' in the page's convention."""
     r, lo, hi = reduction(c)
     p = to_float(c.get("p_two_sided"))
-    return "%+.2f %% [%+.2f, %+.2f]%s" % (r, lo, hi, "" if math.isnan(p) else ", %s two-sided" % p_text(p))
+    return "%s %% [%s, %s]%s" % (signed(r), signed(lo), signed(hi), "" if math.isnan(p) else ", %s two-sided" % p_text(p))
 
 
 def seed_counts(g):
@@ -538,24 +538,24 @@ def headline(summary):
     if t.get("comparisons"):
         if integrators_tie:
             out.append("rk4 or euler in place of mr-euler-forward (same model, inputs and step) moves that reduction "
-                       "by at most %.2f percentage points over %d cells (the predictors and scatter families), and "
+                       "by at most %s percentage points over %d cells (the predictors and scatter families), and "
                        "ties with mr-euler-forward in all %d "
                        "direct comparisons: none of the gain is the multirate integrator's."
-                       % (to_float(ig.get("max_gap_points")), ig.get("cells", 0), t["comparisons"]))
+                       % (fmt(to_float(ig.get("max_gap_points"))), ig.get("cells", 0), t["comparisons"]))
         else:
-            out.append("rk4 or euler in place of mr-euler-forward moves the reduction by at most %.2f percentage "
+            out.append("rk4 or euler in place of mr-euler-forward moves the reduction by at most %s percentage "
                        "points over %d cells; against mr-euler-forward directly they tie in %d, are lower in %d "
                        "and higher in %d of %d comparisons." % (
-                           to_float(ig.get("max_gap_points")), ig.get("cells", 0), t.get("tie", 0), t.get("lower", 0),
+                           fmt(to_float(ig.get("max_gap_points"))), ig.get("cells", 0), t.get("tie", 0), t.get("lower", 0),
                            t.get("higher", 0), t["comparisons"]))
     k = a.get("kinematic", {})
     kt = k.get("vs_mr_euler_forward", {})
     if k.get("cells_where_mr_euler_forward_lowers"):
-        out.append("A kinematic extrapolation, which uses no model, keeps %.0f %% of the predictor's reduction "
-                   "(median over the %d cells where the predictor lowers the RMSE; %.0f %% to %.0f %%) and ties "
+        out.append("A kinematic extrapolation, which uses no model, keeps %s of the predictor's reduction "
+                   "(median over the %d cells where the predictor lowers the RMSE; %s to %s) and ties "
                    "with the predictor in %d of %d cells." % (
-                       100 * to_float(k.get("share_median")), k["cells_where_mr_euler_forward_lowers"],
-                       100 * to_float(k.get("share_min")), 100 * to_float(k.get("share_max")),
+                       pct(k.get("share_median")), k["cells_where_mr_euler_forward_lowers"],
+                       pct(k.get("share_min")), pct(k.get("share_max")),
                        kt.get("tie", 0), kt.get("comparisons", 0)))
     pd = a.get("pd_without_model_vs_p_with_predictor", {})
     main = pd.get("paper_experiment")
@@ -564,8 +564,8 @@ def headline(summary):
         pd_tie = main.get("verdict") == "tie"
         out.append("A PD outer loop without any model %s the P loop with the predictor: RMSE %s m against %s m, "
                    "reduction by the PD loop %s%s." % (
-                       verdict_words(main, "beats", "loses to", "ties with"), fmt(main.get("with_mean"), 4),
-                       fmt(main.get("without_mean"), 4), interval_text(main),
+                       verdict_words(main, "beats", "loses to", "ties with"), fmt(main.get("with_mean")),
+                       fmt(main.get("without_mean")), interval_text(main),
                        "" if not pd.get("cells_tally", {}).get("comparisons") else
                        "; in the predictors family's cells PD without a model ties in %(tie)d, has the lower error "
                        "in %(lower)d and the higher in %(higher)d of %(comparisons)d" % pd["cells_tally"]))
@@ -605,7 +605,8 @@ def family_takeaway(summary, fam):
         verdicts = [g[key][metric].get("verdict") for g in gs]
         imps = [(reduction(g[key][metric])[0], g["group"].split("=", 1)[1]) for g in gs]
         lo, hi = min(imps), max(imps)
-        rng = "%+.1f %% (%s)" % lo if lo == hi else "%+.1f %% (%s) to %+.1f %% (%s)" % (lo + hi)
+        rng = ("%s %% (%s)" % (signed(lo[0]), lo[1]) if lo == hi else
+               "%s %% (%s) to %s %% (%s)" % (signed(lo[0]), lo[1], signed(hi[0]), hi[1]))
         parts.append("%s lower at %d, tie at %d, higher at %d of %d values, reduction %s" % (
             metric.upper(), verdicts.count("lower"), verdicts.count("tie"), verdicts.count("higher"), len(gs), rng))
     tail = ""
@@ -705,7 +706,7 @@ def cost_at(rows, predictor, latency=None, H=None, sweep=None):
 
 def spread(values):
     v = sorted(values)
-    return "%+.1f to %+.1f" % (v[0], v[-1]) if v else "–"
+    return "%s to %s" % (signed(v[0]), signed(v[-1])) if v else "–"
 
 
 def answer_integrators(table):
@@ -723,7 +724,7 @@ def answer_integrators(table):
     if not gaps:
         return None
     return ("With rk4 or euler in place of mr-euler-forward (same model, inputs and step) the RMSE reduction "
-            "stays within %.2f percentage points of the paper's predictor in all %d cells." % (max(gaps), len(gaps) // 2))
+            "stays within %s percentage points of the paper's predictor in all %d cells." % (fmt(max(gaps)), len(gaps) // 2))
 
 
 def answer_kinematic(table):
@@ -740,8 +741,8 @@ def answer_kinematic(table):
     if not shares:
         return "The paper's predictor lowers the RMSE in none of the cells, so there is no gain to share."
     return ("Where the paper's predictor lowers the RMSE (%d cells), the kinematic extrapolation, which uses no "
-            "model, keeps %.0f %% of that gain (median; %.0f %% to %.0f %%)." % (
-                n, 100 * float(np.median(shares)), 100 * min(shares), 100 * max(shares)))
+            "model, keeps %s of that gain (median; %s to %s)." % (
+                n, pct(float(np.median(shares))), pct(min(shares)), pct(max(shares))))
 
 
 def answer_phase_lead(table):
@@ -782,10 +783,10 @@ def answer_why(rows):
                 fmt(mr["prediction_error"], 3), fmt(none["prediction_error"], 3),
                 fmt((cost_at(rows, "replay", latency=0.1) or {}).get("prediction_error"), 3)))
     if sweep and to_float(sweep.get("integration_error")) > 0:
-        text += (" The integrator's own error (against rk4 at a tiny step) is %s m, %.0f times smaller than the "
+        text += (" The integrator's own error (against rk4 at a tiny step) is %s m, %s times smaller than the "
                  "prediction error, which the model (eq. (4)'s inputs against a vehicle with its own loops) and "
                  "the sensor set." % (fmt(sweep["integration_error"], 2),
-                                      mr["prediction_error"] / sweep["integration_error"]))
+                                      fmt(mr["prediction_error"] / sweep["integration_error"])))
     return text
 
 
@@ -835,7 +836,7 @@ def answer_cost(rep, rows, summary):
             "error%s." % (
                 fmt(mr["tick_us_mean"], 3), pct(mr["tick_share"], 3), fmt(mr["tick_us_median"], 3),
                 fmt(rk4["tick_us_mean"], 3), pct(rk4["tick_share"], 3), fmt(rk4["tick_us_median"], 3),
-                pct(step, 0), pct(equal, 0), why))
+                pct(step), pct(equal), why))
 
 
 def part_control_answer(rep, sec, summary):
@@ -876,7 +877,7 @@ def cost_caption(rows):
     if pe:
         right = (" Right: against the true state every step and integrator gives %s to %s m, beside the raw "
                  "measurement's (no-model, dashed) and the replay predictor's (dotted) at the same latency."
-                 % (fmt(min(pe), 4), fmt(max(pe), 4)))
+                 % (fmt(min(pe)), fmt(max(pe))))
     return ("The predictor's error against its work per control tick as its step H (labels, s) is swept at the cost "
             "runs' latency." + left + right)
 
@@ -912,8 +913,8 @@ def cost_figure(rep, rows):
 
 def cost_table(rows):
     body = [[r["predictor"], r["sweep"], fmt(r["latency"]), fmt(r["H"]), fmt(r["dt_m"]), fmt(r["tick_us_median"], 3),
-             fmt(r["tick_us_mean"], 3), pct(r["tick_share"], 4), fmt(r["rhs_per_tick"], 4),
-             fmt(r["prediction_error"], 4), fmt(r["integration_error"], 3), fmt(r["runs"])] for r in rows]
+             fmt(r["tick_us_mean"], 3), pct(r["tick_share"]), fmt(r["rhs_per_tick"]),
+             fmt(r["prediction_error"]), fmt(r["integration_error"], 3), fmt(r["runs"])] for r in rows]
     return html_table(["predictor", "sweep", "latency [s]", "H [s]", "Δt_m [s]", "µs per tick (median)",
                        "µs per tick (mean)", "share of 25 ms", "RHS components per tick", "prediction error [m]",
                        "integration error [m]", "runs"], body, cls="wide")
@@ -980,7 +981,7 @@ def paired_text(c):
     vals = [-100 * to_float(pd_.get(k)) / w for k in ("diff_mean", "ci95_high", "ci95_low")]
     if any(math.isnan(v) for v in vals):
         return "–"
-    return "%+.2f %% [%+.2f, %+.2f]" % tuple(vals)
+    return "%s %% [%s, %s]" % tuple(signed(v) for v in vals)
 
 
 def scatter_figure(rep, pr):

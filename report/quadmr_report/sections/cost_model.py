@@ -119,10 +119,9 @@ def part_cost_model(rep, sec, summary, bench_rows):
            if v is not None and math.isfinite(v)]
     if got:
         above = [v > best[2] for _, v in got]
-        why = ("the model leaves out the integrator's own work per macro step" if not any(above) else
-               "the bench's chained call loops measure each call's full latency, which inside a run the processor "
-               "partly overlaps with the integrator's vector updates, and RK4's own overhead is not in the model "
-               "either" if all(above) else "the two measurements straddle it, which is the machine's noise")
+        # Said as the numbers show it: why a measurement differs from the model is not measured.
+        why = ("both below the model's saving" if not any(above) else "both above the model's saving"
+               if all(above) else "the two measurements on either side of the model's saving")
         sec.add(para("The model with the group costs as measured (%s) predicts a saving of %s %% at equal step; "
                      "measured: %s (%s); the component count bounds it at %s %%." % (
                          best[0], fmt(best[2], 3),

@@ -284,9 +284,9 @@ def reasons(r, ev):
     # by the medians (or multirate does not reach the band)
     cheaper_single = not (r["factor"] >= 1)
     if base in IMPLICIT_ADAPTIVE and cheaper_single:
-        out.append("an adaptive single-rate implicit method (%s) is the right tool here" % single)
+        out.append("the best single-rate line is an adaptive implicit method (%s)" % single)
     h = to_float(r.get("best_single_parameter"))
-    if base in EXPLICIT_BOUND and cheaper_single and h > 0:
+    if base in EXPLICIT_BOUND and cheaper_single and 0 < h / tau <= EXPLICIT_BOUND[base]:
         out.append("the explicit single-rate step (%s, h ≈ %s s, h / tau_m = %s) is inside its stability bound on the "
                    "rotor lag (%s tau_m): the lag does not force a small step" % (
                        single, fmt(h, 3), fmt(h / tau, 3), fmt(EXPLICIT_BOUND[base], 3)))
@@ -314,7 +314,9 @@ def reasons(r, ev):
 
 def inner_steps(runs, name):
     """An adaptive multirate line's fast steps over its tolerance sweep: flat at the loose end
-    (within 1.5× over its three loosest tolerances) says the fast steps are set by stability."""
+    (within 1.5× over its three loosest tolerances) says the tolerance does not set them there.
+    What does is not in the data (a stability bound would be for an explicit inner method;
+    /dirk's is implicit), so the page says only what the counts show."""
     if len(runs) < 3:
         return []
     fast = [f for _, _, f in runs]
@@ -323,8 +325,8 @@ def inner_steps(runs, name):
          % (fmt(runs[0][0], 3), fmt(runs[-1][0], 3), name, fmt(fast[0]), fmt(fast[-1]), fmt(slow[0]), fmt(slow[-1])))
     loose = fast[:3]
     if max(loose) <= 1.5 * min(loose):
-        t += ("; flat at its three loosest tolerances (%s to %s fast steps): the fast step is held by the rotor "
-              "lag's stability, not by the tolerance" % (fmt(min(loose)), fmt(max(loose))))
+        t += ("; flat at its three loosest tolerances (%s to %s fast steps): there the tolerance does not set "
+              "the fast step" % (fmt(min(loose)), fmt(max(loose))))
     return [t]
 
 
@@ -600,8 +602,8 @@ def part_crossover(rep, sec):
                         "won at a run more accurate than the band"], table))
     ndom = sum(1 for r in rows if dominates(r))
     if ndom:
-        sec.add(para("In %d of %d bands the winner reaches the band at a run already more accurate than it (tolerance "
-                     "1e-1, or the largest stable step): by SPEC 3 that run's cost is its cost to reach error <= the "
+        sec.add(para("In %d of %d bands the winner reaches the band at a run already more accurate than it (the last "
+                     "column names the run): by SPEC 3 that run's cost is its cost to reach error <= the "
                      "band, so it wins with its factor, more accurate and cheaper at once." % (ndom, len(rows)), "note"))
     swept = sum(1 for r in rows if r.get("swept"))
     if swept:

@@ -4,7 +4,7 @@ import math
 
 from .. import equal
 from ..common import RUN, STRATEGIES, strategy_key, to_float
-from ..markup import fmt, html_table, pct
+from ..markup import fmt, html_table, pct, published, published_pct
 from ..sections.control import dt_m_of
 from ..sections.speedup import saving_words
 
@@ -24,13 +24,13 @@ def differ_table2(f, paper, row):
     for s in STRATEGIES:
         ours = t2["chosen"].get(s) if t2 else None
         same = ours is not None and abs(ours - chosen_paper[s]) < 1e-12
-        row("Table 2: chosen H, %s" % s, "%s s" % fmt(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
+        row("Table 2: chosen H, %s" % s, "%s s" % published(chosen_paper[s]), None if ours is None else "%s s" % fmt(ours),
             "the same H." if same else "a different H: the paper's cascade controller gains are not published, "
             "we substitute a reference cascade controller, so the trajectory and the error budget differ.", "table2")
     pb, best = (t2["paper_best"], t2["best"]) if t2 else (None, None)
     row("Table 2: best configuration (fastest case with e_pos < 10 %, each table by its own rule)",
-        "case %s: %s, H = %s, m = %s: %s, %s µs" % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]),
-                                                   fmt(pb["time_us"])) if pb else "–",
+        "case %s: %s, H = %s, m = %s: %s, %s µs" % (pb["case"], pb["strategy"], published(pb["H"]), pb["m"],
+                                                   published_pct(pb["e_pos"]), published(pb["time_us"])) if pb else "–",
         None if not t2 else ("%s, H = %s, m = %s: %s, %s µs" % (strategy_key(best["strategy"]), fmt(best["H"]), best["m"],
                                                                  pct(best["e_pos_paper"]), fmt(best["time_us_mean"]))
                              if best else "no row within 10 %"), best_comment(t2, pb), "table2")
@@ -42,7 +42,7 @@ def differ_table2(f, paper, row):
     ratio = t2["time_ratio"] if t2 else None
     row("Table 2 execution time, ours as a multiple of the paper's (median over the cases at the same H and m)",
         "their times, on %s" % paper["machine"]["cpu"],
-        None if ratio is None else "%.2f× theirs (%d cases)" % (ratio, t2["paired"]),
+        None if ratio is None else "%s× theirs (%d cases)" % (fmt(ratio), t2["paired"]),
         "times depend on the machine, the compiler and the controller inside the RHS; compare ratios within one table.",
         "table2")
 
@@ -66,7 +66,7 @@ def best_comment(t2, pb):
 def differ_figures(f, paper, row):
     sp = f.get("speedup")
     saving = sp[0] if sp else None
-    row("Fig. 4: saving of multirate against RK4 at equal step (accuracies differ)", "%s %%" % fmt(paper["speedup"]["saving_percent"]),
+    row("Fig. 4: saving of multirate against RK4 at equal step (accuracies differ)", "%s %%" % published(paper["speedup"]["saving_percent"]),
         None if saving is None else "%s %%" % fmt(saving, 3),
         "close to the paper." if saving is not None and abs(saving - paper["speedup"]["saving_percent"]) < 5 else
         "different: the saving is bounded by the RHS evaluations saved (4 fast + 8 slow/m components against "
@@ -78,16 +78,16 @@ def differ_figures(f, paper, row):
             "compares runs orders of magnitude apart in accuracy.", "speedup")
     if sp and sp[1] is not None:
         bound = paper["speedup"]["e_pos_below"]
-        row("Fig. 4: e_pos of the multirate run", "< %s" % pct(bound, 0), pct(sp[1]),
+        row("Fig. 4: e_pos of the multirate run", "< %s" % published_pct(bound), pct(sp[1]),
             "within the paper's bound." if to_float(sp[1]) < bound else "above the paper's bound.", "speedup")
     w = f.get("worst_paper_H") or f.get("worst")
     pw = paper["worst_variable"]
     row("Fig. 3: worst state (MAE)%s" % (" at H = %s s" % fmt(w[2]) if w and len(w) > 2 else ""),
-        "%s (%s)" % (pw["state"], fmt(pw["mae"])), None if not w else "%s (%s)" % (w[0], fmt(w[1])),
+        "%s (%s)" % (pw["state"], published(pw["mae"])), None if not w else "%s (%s)" % (w[0], fmt(w[1])),
         "the same state." if w and w[0] == pw["state"] else "another state: our controller shapes the "
         "trajectory differently, and a normalised MAE depends on each state's range.", "worst-variable")
     g = f.get("eigen_gap")
-    row("Fig. 2: time-scale gap on the real axis", "≈ %s units" % fmt(paper["eigen"]["gap_real_axis"]),
+    row("Fig. 2: time-scale gap on the real axis", "≈ %s units" % published(paper["eigen"]["gap_real_axis"]),
         None if not g else "%s units (median; %s to %s along the trajectory)" % (fmt(g[1], 3), fmt(g[0], 3), fmt(g[2], 3)),
         "similar." if g and abs(g[1] - paper["eigen"]["gap_real_axis"]) < 2 else
         "a different gap: the spectrum is that of our reference controller's closed loop, not the paper's "
@@ -109,7 +109,7 @@ def differ_control(f, paper, row):
     best = f.get("control_best")
     plateau = f.get("control_plateau")
     inside = plateau and plateau[0] - 1e-9 <= pc["best_dt_m"] <= plateau[1] + 1e-9
-    row("Control: best Δt_m", "%s s" % fmt(pc["best_dt_m"]), None if not best else best + (
+    row("Control: best Δt_m", "%s s" % published(pc["best_dt_m"]), None if not best else best + (
         " (ties with the best: %s–%s s)" % (fmt(plateau[0]), fmt(plateau[1])) if plateau and plateau[0] != plateau[1] else ""),
         "the same." if best and abs(dt_m_of(best) - pc["best_dt_m"]) < 1e-9 else
         "inside our plateau: a tie with our best." if inside else
@@ -118,21 +118,20 @@ def differ_control(f, paper, row):
     for key in ("rmse", "iae"):
         c = f.get("control_" + key)
         if c is None or math.isnan(c[0]):
-            row("Control: %s reduction" % key.upper(), "%s %%" % fmt(pc[key]["improvement_percent"]), None, "", "control")
+            row("Control: %s reduction" % key.upper(), "%s %%" % published(pc[key]["improvement_percent"]), None, "", "control")
         else:
             # The paper quotes 1 - p as a "confidence"; we give the p-value itself.
             p_value = ("p = %s" % fmt(c[1], 3)) if c[1] >= 1e-16 else "p < 1e-16"
             row("Control: %s reduction at our best Δt_m (positive = lower with the predictor)" % key.upper(),
-                "%s %% (confidence %s %%)" % (fmt(pc[key]["improvement_percent"]),
-                                              fmt(pc[key]["confidence_percent"])),
-                "%s %% (%s)" % (fmt(c[0], 4), p_value if not math.isnan(c[1]) else "no p-value"),
-                "larger than the paper's." if c[0] > pc[key]["improvement_percent"] else
-                "smaller than the paper's: the gain depends on how much latency and sampling cost the P loop, "
-                "which our simulated sensor sets.", "control")
+                "%s %% (confidence %s %%)" % (published(pc[key]["improvement_percent"]),
+                                              published(pc[key]["confidence_percent"])),
+                "%s %% (%s)" % (fmt(c[0]), p_value if not math.isnan(c[1]) else "no p-value"),
+                "larger than the paper's." if c[0] > pc[key]["improvement_percent"] else "smaller than the paper's.",
+                "control")
         if key in paper_setting:  # like with like: the paper's own Δt_m
             ours, p_text = paper_setting[key]
-            row("Control: %s reduction at the paper's Δt_m = %s s" % (key.upper(), fmt(pc["best_dt_m"])),
-                "%s %%" % fmt(pc[key]["improvement_percent"]), "%s %% (%s)" % (fmt(ours, 4), p_text),
+            row("Control: %s reduction at the paper's Δt_m = %s s" % (key.upper(), published(pc["best_dt_m"])),
+                "%s %%" % published(pc[key]["improvement_percent"]), "%s %% (%s)" % (fmt(ours), p_text),
                 "the same setting as the paper's best, tested on the test seeds.", "control")
 
 

@@ -119,15 +119,15 @@ def first_step_items(rep, fm):
             continue
         _, H, err, n, lo, hi = mine[0]
         s = ("At H = %s s all %d multirate Euler runs on `%s`%s (every strategy and m) have exactly plain "
-             "Euler's global error at h = %s s, %s (their e_pos: %s to %s): the error is made in the first slow "
-             "Euler step, before any fast substep counts, so m does not change it" % (
+             "Euler's global error at h = %s s, %s (their e_pos: %s to %s): neither the strategy nor m changes "
+             "it" % (
                  fmt(H, 3), n, part, " (scenario %s)" % scen if scen and scen != "step" else "", fmt(H, 3),
                  fmt(err, 3), pct(lo, 3), pct(hi, 3)))
         if len(mine) > 1:
             s += " (the same at H = %s s)" % ", ".join(fmt(x[1], 3) for x in mine[1:])
         if fm and fm["state"] not in rep.paper["partition"]["fast"]:
-            s += ("; points.csv does not say in which state, and the fastest mode's state, %s, is slow in `%s` "
-                  "and starts from rest at its largest rate of change" % (fm["state"], part))
+            s += ("; points.csv does not say in which state; the fastest mode's state, %s, is slow in `%s`" % (
+                fm["state"], part))
         out.append(s + ".")
     return out
 
@@ -212,7 +212,7 @@ def control_item(rep):
     pd = predictor_means(settings, pd_group).get("no-model")
     if pd:
         s += ("; a PD loop without a model reaches RMSE %s against the P loop with the predictor's %s" % (
-            fmt(pd, 4), fmt(mr, 4)))
+            fmt(pd), fmt(mr)))
     kin = 100 * gain(means["kinematic"]) / g if "kinematic" in means and g > 0 else None
     owed = g > 0 and alt and max(abs(d) for _, d in alt) < 1.0 and kin is not None and kin >= 80
     return [s + (". So the gain comes from predicting ahead, not from the multirate integrator." if owed else ".")]

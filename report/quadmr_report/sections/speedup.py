@@ -85,7 +85,7 @@ def pick(d, *keys):
 
 def saving_words(s, whom="RK4's"):
     """A saving in percent as words: a negative saving is a cost factor, not '-3000 %'."""
-    return ("saves %s %% of %s time" % (fmt(s, 3), whom)) if s > 0 else ("takes %.1f× %s time" % (1 - s / 100.0, whom))
+    return ("saves %s %% of %s time" % (fmt(s, 3), whom)) if s > 0 else ("takes %s× %s time" % (fmt(1 - s / 100.0), whom))
 
 
 def equal_accuracy_rows(rep, eq):
@@ -93,13 +93,13 @@ def equal_accuracy_rows(rep, eq):
     metric = eq.get("metric", "e_pos")
     mr_time = to_float(pick(eq, "mr_time_us", "mr_time_us_median"))
     rows = [["%s, the multirate run" % rep.facts.get("speedup_method", "mr-euler-forward"), metric,
-             fmt(eq.get("mr_error"), 3), fmt(mr_time, 4)]]
+             fmt(eq.get("mr_error"), 3), fmt(mr_time)]]
     for name in ("rk4", "euler"):
         h = pick(eq, name + "_h", name + "_h_interpolated")
         tm = to_float(pick(eq, name + "_time_us", name + "_time_us_interpolated"))
         if h is not None:
             rows.append(["%s at h = %s s (interpolated on its curve)" % (name, fmt(h, 3)), metric,
-                         fmt(eq.get("mr_error"), 3), fmt(tm, 4)])
+                         fmt(eq.get("mr_error"), 3), fmt(tm)])
     return rows, metric, mr_time
 
 
@@ -119,8 +119,8 @@ def equal_accuracy_sentence(eq, s_eq, metric, mr_time):
         text += "."
     e_t = to_float(pick(eq, "euler_time_us", "euler_time_us_interpolated"))
     if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
-        text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (
-            metric, fmt(e_t, 3), e_t / mr_time)
+        text += " Plain Euler reaches the same %s in %s µs, %s× the multirate run's time." % (
+            metric, fmt(e_t, 3), fmt(e_t / mr_time))
     return text
 
 
@@ -133,8 +133,9 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
     if gap is not None:
         rep.facts["speedup_gap"] = (
             "Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is %s, RK4's "
-            "at h = %s s is %s, %.0f orders of magnitude more accurate. Its saving says how much cheaper a less "
-            "accurate run is, not which method to use." % (fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2), gap))
+            "at h = %s s is %s, %s orders of magnitude more accurate. Its saving says how much cheaper a less "
+            "accurate run is, not which method to use." % (fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2),
+                                                           fmt(round(gap))))
     rows, texts = [], []
     for key, s_key in (("equal_accuracy", "saving_percent_equal_accuracy"),
                        ("equal_accuracy_global", "saving_percent_equal_accuracy_global")):

@@ -6,13 +6,14 @@ import numpy as np
 from .. import equal, stats
 from ..common import E_POS_LIMIT, label_of, natural_key, strategy_key, to_float
 from ..loading import ResultProblem
-from ..markup import Raw, details, fmt, html_table, para, pct, tag
+from ..markup import Raw, details, fmt, html_table, para, pct, published, published_pct, tag
 from ..plotting import STRATEGY_COLORS, method_style, marker_cycle, outside_legend, subplots
 
 
 
-def err_cell(e):
-    return tag("span", pct(e), "bad") if to_float(e) >= E_POS_LIMIT else pct(e)
+def err_cell(e, as_published=False):
+    text = published_pct(e) if as_published else pct(e)
+    return tag("span", text, "bad") if to_float(e) >= E_POS_LIMIT else text
 
 
 def same(a, b):
@@ -35,7 +36,7 @@ def table2_rows(paper, ours):
         entries.sort(key=lambda e: (-to_float((e[1] or e[0])["H"]), to_float((e[1] or e[0])["m"])))
         for p, o in entries:
             cells = [p["case"] if p else "", o.get("_case", "") if o else "", s]
-            cells += [fmt(p["H"]), p["m"], err_cell(p["e_pos"]), fmt(p["time_us"])] if p else [""] * 4
+            cells += [published(p["H"]), p["m"], err_cell(p["e_pos"], True), published(p["time_us"])] if p else [""] * 4
             if o:
                 cells += [fmt(o["H"]), o["m"], err_cell(o["e_pos_paper"]), err_cell(o.get("e_pos_exact", "")),
                           "%s ± %s" % (fmt(o["time_us_mean"]), fmt(o.get("time_us_std", ""), 2)),
@@ -172,11 +173,12 @@ def best_sentence(f):
     text = ""
     if pc:
         text = ("The paper chose its seventh test, case %s: %s, H = %s, m = %s (%s, %s µs), as the best trade-off "
-                "between error and time. " % (pc["case"], pc["strategy"], fmt(pc["H"]), pc["m"], pct(pc["e_pos"]),
-                                              fmt(pc["time_us"])))
+                "between error and time. " % (pc["case"], pc["strategy"], published(pc["H"]), pc["m"],
+                                              published_pct(pc["e_pos"]), published(pc["time_us"])))
     if pb and (not pc or pb["case"] != pc["case"]):
         text += "The strict rule (fastest case with e_pos < 10 %%) would pick its case %s: %s, H = %s, m = %s " \
-                "(%s, %s µs). " % (pb["case"], pb["strategy"], fmt(pb["H"]), pb["m"], pct(pb["e_pos"]), fmt(pb["time_us"]))
+                "(%s, %s µs). " % (pb["case"], pb["strategy"], published(pb["H"]), pb["m"], published_pct(pb["e_pos"]),
+                                   published(pb["time_us"]))
     if b is None:
         return text + "None of our rows is within 10 %."
     text += "Ours by the strict rule: our case %s, %s, H = %s, m = %s (%s, %s µs)" % (

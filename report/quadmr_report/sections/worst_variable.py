@@ -92,8 +92,8 @@ def overshoot_sentence(series, state):
     unit = UNITS.get(state, "")
     if ratio <= 1.05:
         return "The %s curve's largest |%s| (%s %s) does not exceed the %s's." % (other[0], state, fmt(abs(oy[ko]), 3), unit, base[0])
-    return ("The %s %s overshoots: its largest |%s| is %s %s at t = %s s, %.1f× the %s's %s %s." % (
-        other[0], state, state, fmt(abs(oy[ko]), 3), unit, fmt(ot[ko], 3), ratio, base[0], fmt(abs(by[kb]), 3), unit))
+    return ("The %s %s overshoots: its largest |%s| is %s %s at t = %s s, %s× the %s's %s %s." % (
+        other[0], state, state, fmt(abs(oy[ko]), 3), unit, fmt(ot[ko], 3), fmt(ratio), base[0], fmt(abs(by[kb]), 3), unit))
 
 
 def part_trajectory(rep, sec):
