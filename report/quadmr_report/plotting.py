@@ -1,5 +1,7 @@
 """matplotlib helpers shared by the sections."""
 
+import colorsys
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -48,6 +50,9 @@ VARIANT_MARKERS = {
     "ARK324L2SA": "X", "m=16/ARKODE_ESDIRK324L2SA_4_2_3": "p", "m=4/ARKODE_ESDIRK324L2SA_4_2_3": "P",
 }
 _MARKERS = "os^vDP*Xh<>pHd"
+# Variants of one family that share a figure also differ in hue (degrees on the colour
+# wheel), so the mri-adaptive and the cvode variants do not read as one teal or one grey.
+VARIANT_HUES = {"dirk": 35, "ERK33a": -30, "ERK33a/dirk": 20, "ERK45a": 60, "ERK45a/dirk": -55}
 # Partitions as shades of the family's hue: 0 keeps it, < 0 darkens, > 0 lightens.
 # Each partition its own shade.
 PARTITION_SHADES = {"": 0.0, "none": 0.0, "paper": -0.3, "attitude": 0.4, "rates": -0.55, "suggested": 0.6,
@@ -62,6 +67,13 @@ def _family(method):
 
 def _stable_hash(text):
     return sum(ord(ch) * (i + 1) for i, ch in enumerate(text))
+
+
+def _turn(color, degrees):
+    rgb = [int(color[i:i + 2], 16) / 255.0 for i in (1, 3, 5)]
+    h, s, v = colorsys.rgb_to_hsv(*rgb)
+    rgb = colorsys.hsv_to_rgb((h + degrees / 360.0) % 1.0, s, v)
+    return "#%02x%02x%02x" % tuple(int(round(255 * c)) for c in rgb)
 
 
 def _shade(color, amount):
@@ -92,6 +104,8 @@ def method_style(name):
         variant = method[len(fam) + 1:]
     if variant:
         marker = VARIANT_MARKERS.get(variant, _MARKERS[_stable_hash(variant) % len(_MARKERS)])
+        if variant in VARIANT_HUES:
+            color = _turn(color, VARIANT_HUES[variant])
     shade = PARTITION_SHADES.get(partition, _EXTRA_SHADES[_stable_hash(partition) % len(_EXTRA_SHADES)])
     return dict(color=_shade(color, shade) if shade else color, marker=marker)
 

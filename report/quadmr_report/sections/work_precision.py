@@ -76,7 +76,9 @@ def wp_overview(ax, d, idx):
     keys = sorted(set(wp_overview_key(d.methods[i]) for i in idx), key=natural_key)
     for key in keys:
         members = np.array([i for i in idx if wp_overview_key(d.methods[i]) == key], dtype=int)
-        if key.startswith("mr-euler") or key.startswith("arkode-mri/"):
+        # A method run on several partitions is one family here: its envelope, not a zigzag
+        # through the partitions' runs.
+        if key.startswith("mr-euler") or key.startswith("arkode-mri/") or len({d.parts[i] for i in members}) > 1:
             pooled = members[d.ok[members] & np.isfinite(d.cost[members])]
             if not len(pooled):
                 continue
@@ -113,9 +115,6 @@ def wp_mri_panel(ax, d, idx):
 def wp_keys(key_ax, d, overview_handles):
     """The spare cell holds the keys, so no legend hides a curve."""
     from matplotlib.lines import Line2D
-    first = key_ax.legend(*overview_handles, title="overview panel", loc="upper center",
-                          fontsize=8, title_fontsize=8.5, frameon=False)
-    key_ax.add_artist(first)
     mr_ms = sorted(set(int(to_float(d.ms[i])) for i in d.mr if math.isfinite(to_float(d.ms[i]))))
     # Colour: the strategy, a shade per partition (the panel's title); as in every figure.
     proxies = [Line2D([], [], color=c, lw=1.5, label="%s (shaded by partition)" % st) for st, c in STRATEGY_COLORS.items()]
@@ -124,9 +123,12 @@ def wp_keys(key_ax, d, overview_handles):
     proxies += [Line2D([], [], color="0.82", ls="", marker=".", label="every point of the scenario"),
                 Line2D([], [], color="r", ls="", marker="x", label="failed (blow-up or singular "
                        "attitude), on the top edge")]
-    # Below the cell, so the two keys never overlap however long the overview's list is.
-    key_ax.legend(handles=proxies, title="mr-euler panels", loc="upper center", bbox_to_anchor=(0.5, 0.0),
-                  fontsize=8, title_fontsize=8.5, frameon=False, ncol=2)
+    # One key, the overview's entries then the mr-euler panels' (a heading entry between):
+    # two legends overlapped once the overview's list grew.
+    handles, labels = overview_handles
+    heading = Line2D([], [], ls="", label="mr-euler panels:")
+    key_ax.legend(handles=list(handles) + [heading] + proxies, labels=list(labels) + [h.get_label() for h in [heading] + proxies],
+                  title="overview panel", loc="upper center", fontsize=8, title_fontsize=8.5, frameon=False, ncol=2)
 
 
 def slope_guides(ax, cost, err):
