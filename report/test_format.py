@@ -40,6 +40,8 @@ class FormatTest(unittest.TestCase):
                 for i, line in enumerate(f, 1):
                     if re.search(r"%[+]?\.\d+[fg]", line) and "writerow" not in line and "names.update" not in line:
                         bad.append("%s:%d: %s" % (name, i, line.strip()))
+                    if re.search(r"\bpct\([^()]*(\([^()]*\))*[^()]*, [0-2]\)", line):  # '7e+01 %'
+                        bad.append("%s:%d: %s" % (name, i, line.strip()))
         self.assertEqual(bad, [])
 
 

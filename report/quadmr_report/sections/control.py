@@ -952,8 +952,8 @@ def part_predictors(rep, sec, summary):
                 s = pc.get(other, {}).get(err, {}).get("rhs_per_tick", {})
                 if s:
                     lines.append("against %s at equal %s: %s (%s), at equal step: %s" % (
-                        other, err.replace("_", " "), pct(s.get("equal_error_saving"), 0),
-                        s.get("equal_error_kind"), pct(s.get("equal_step_saving"), 0)))
+                        other, err.replace("_", " "), pct(s.get("equal_error_saving")),
+                        s.get("equal_error_kind"), pct(s.get("equal_step_saving"))))
         if lines:
             sec.add(para("Saving of mr-euler-forward in RHS evaluations per tick (SPEC 3: interpolated on the other's "
                          "H sweep; at_most / at_least: no step brackets the error, a bound): " + "; ".join(lines) + ".",

@@ -7,7 +7,7 @@ import numpy as np
 from ..common import finite, to_float
 from ..loading import find_key
 from .. import equal
-from ..markup import Raw, fmt, html_table, para, pct, tag
+from ..markup import Raw, fmt, html_table, para, pct, published, published_pct, tag
 from ..plotting import subplots
 from . import cost_model
 from .bench import bench_rows
@@ -60,9 +60,9 @@ def part_speedup(rep, sec):
                         for (m, v), mu, sd in zip(stats, means, stds)]))
 
     e_pos = summary.get("e_pos_paper", find_key(summary, ("e_pos", "e_pos_paper", "e_pos_multirate")))
-    rows = [["saving in execution time at equal step", "%s %%" % fmt(p["saving_percent"]),
+    rows = [["saving in execution time at equal step", "%s %%" % published(p["saving_percent"]),
              "%s %%" % fmt(saving, 3) if saving is not None else "–", how],
-            ["e_pos of the multirate run", "< %s" % pct(p["e_pos_below"], 0),
+            ["e_pos of the multirate run", "< %s" % published_pct(p["e_pos_below"]),
              pct(e_pos, 3) if e_pos is not None else "–", "summary.json"]]
     sec.add(html_table(["quantity", "paper", "ours", "source"], rows))
     equal_accuracy(rep, sec, summary, saving, e_pos)
