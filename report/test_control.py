@@ -56,14 +56,14 @@ def summary(pd_verdict="tie", integrator_ties=26):
 class Headline(unittest.TestCase):
     def test_says_tie_where_the_interval_holds_zero_and_quotes_the_numbers(self):
         text = control.headline(summary())
-        self.assertIn("lowers the RMSE of e_x against no model: +5.97 % [+5.10, +6.90]", text)
+        self.assertIn("lowers the RMSE of e_x against no model: +5.97 % [+5.1, +6.9]", text)
         self.assertIn("best Δt_m: the plateau 0.25–0.3 s", text)
         self.assertIn("at most 0.12 percentage points over 13 cells", text)
         self.assertIn("and ties with mr-euler-forward in all 26 direct comparisons: none of the gain is the "
                       "multirate integrator's", text)
         self.assertIn("keeps 100 % of the predictor's reduction", text)
-        self.assertIn("A PD outer loop without any model ties with the P loop with the predictor: RMSE 0.2289 m "
-                      "against 0.2282 m, reduction by the PD loop -0.31 % [-1.20, +0.60], p = 0.35 two-sided", text)
+        self.assertIn("A PD outer loop without any model ties with the P loop with the predictor: RMSE 0.229 m "
+                      "against 0.228 m, reduction by the PD loop -0.307 % [-1.2, +0.6], p = 0.35 two-sided", text)
         self.assertIn("a derivative term gives the same", text)
         self.assertIn("(15 test seeds of 30)", text)
 
@@ -118,7 +118,9 @@ class ControlPage(PageCase):
         s.update(best_setting="dt_m=0.15", best_dt_m=0.15)
         write_json(path, s)
         page, _ = self.build()
-        sec = re.search(r'<h2 id="control">(.*?)</section>', page, re.S).group(1)
+        with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:  # its own page
+            sec = re.search(r'<h2 id="control">(.*?)</section>', f.read(), re.S).group(1)
+        self.assertNotInPage('<h2 id="control">', page)
         self.assertIn("Answer: On the paper&#x27;s experiment", sec)
         self.assertIn("positive = lower error with the predictor", sec)
         self.assertIn("reduction of rmse_x (all seeds)", sec)
@@ -137,6 +139,7 @@ class ControlPage(PageCase):
         self.assertIn("appendix.html", sec)
         findings = re.search(r'<h2 id="findings">(.*?)</section>', page, re.S).group(1)
         self.assertIn("Control: On the paper", findings)
+        self.assertIn('(<a href="control.html">the control page</a>)', findings)
 
 
 class AppendixFigure(unittest.TestCase):

@@ -7,7 +7,7 @@ import numpy as np
 from ..common import finite, to_float
 from ..loading import find_key
 from .. import equal
-from ..markup import Raw, fmt, html_table, para, pct, tag
+from ..markup import Raw, fmt, html_table, para, pct, published, published_pct, tag
 from ..plotting import subplots
 from . import cost_model
 from .bench import bench_rows
@@ -60,9 +60,9 @@ def part_speedup(rep, sec):
                         for (m, v), mu, sd in zip(stats, means, stds)]))
 
     e_pos = summary.get("e_pos_paper", find_key(summary, ("e_pos", "e_pos_paper", "e_pos_multirate")))
-    rows = [["saving in execution time at equal step", "%s %%" % fmt(p["saving_percent"]),
+    rows = [["saving in execution time at equal step", "%s %%" % published(p["saving_percent"]),
              "%s %%" % fmt(saving, 3) if saving is not None else "–", how],
-            ["e_pos of the multirate run", "< %s" % pct(p["e_pos_below"], 0),
+            ["e_pos of the multirate run", "< %s" % published_pct(p["e_pos_below"]),
              pct(e_pos, 3) if e_pos is not None else "–", "summary.json"]]
     sec.add(html_table(["quantity", "paper", "ours", "source"], rows))
     equal_accuracy(rep, sec, summary, saving, e_pos)
@@ -85,7 +85,7 @@ def pick(d, *keys):
 
 def saving_words(s, whom="RK4's"):
     """A saving in percent as words: a negative saving is a cost factor, not '-3000 %'."""
-    return ("saves %s %% of %s time" % (fmt(s, 3), whom)) if s > 0 else ("takes %.1f× %s time" % (1 - s / 100.0, whom))
+    return ("saves %s %% of %s time" % (fmt(s, 3), whom)) if s > 0 else ("takes %s× %s time" % (fmt(1 - s / 100.0), whom))
 
 
 def equal_accuracy_rows(rep, eq):
@@ -93,13 +93,13 @@ def equal_accuracy_rows(rep, eq):
     metric = eq.get("metric", "e_pos")
     mr_time = to_float(pick(eq, "mr_time_us", "mr_time_us_median"))
     rows = [["%s, the multirate run" % rep.facts.get("speedup_method", "mr-euler-forward"), metric,
-             fmt(eq.get("mr_error"), 3), fmt(mr_time, 4)]]
+             fmt(eq.get("mr_error"), 3), fmt(mr_time)]]
     for name in ("rk4", "euler"):
         h = pick(eq, name + "_h", name + "_h_interpolated")
         tm = to_float(pick(eq, name + "_time_us", name + "_time_us_interpolated"))
         if h is not None:
             rows.append(["%s at h = %s s (interpolated on its curve)" % (name, fmt(h, 3)), metric,
-                         fmt(eq.get("mr_error"), 3), fmt(tm, 4)])
+                         fmt(eq.get("mr_error"), 3), fmt(tm)])
     return rows, metric, mr_time
 
 
@@ -119,8 +119,8 @@ def equal_accuracy_sentence(eq, s_eq, metric, mr_time):
         text += "."
     e_t = to_float(pick(eq, "euler_time_us", "euler_time_us_interpolated"))
     if math.isfinite(e_t) and math.isfinite(mr_time) and mr_time > 0:
-        text += " Plain Euler reaches the same %s in %s µs, %.2f× the multirate run's time." % (
-            metric, fmt(e_t, 3), e_t / mr_time)
+        text += " Plain Euler reaches the same %s in %s µs, %s× the multirate run's time." % (
+            metric, fmt(e_t, 3), fmt(e_t / mr_time))
     return text
 
 
@@ -133,8 +133,9 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
     if gap is not None:
         rep.facts["speedup_gap"] = (
             "Fig. 4 compares runs at equal step, not at equal accuracy: the multirate run's e_pos is %s, RK4's "
-            "at h = %s s is %s, %.0f orders of magnitude more accurate. Its saving says how much cheaper a less "
-            "accurate run is, not which method to use." % (fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2), gap))
+            "at h = %s s is %s, %s orders of magnitude more accurate. Its saving says how much cheaper a less "
+            "accurate run is, not which method to use." % (fmt(e_pos, 2), fmt(cfg.get("h", "?")), fmt(rk4_err, 2),
+                                                           fmt(round(gap))))
     rows, texts = [], []
     for key, s_key in (("equal_accuracy", "saving_percent_equal_accuracy"),
                        ("equal_accuracy_global", "saving_percent_equal_accuracy_global")):
@@ -146,7 +147,7 @@ def equal_accuracy(rep, sec, summary, saving, e_pos):
         texts.append(equal_accuracy_sentence(eq, s_eq, metric, mr_time))
         rep.facts.setdefault("speedup_equal", (s_eq, metric, to_float(eq.get("mr_error"))))
     if not rows:
-        sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (the study predates issue 12): "
+        sec.add(para("speedup/summary.json has no saving_percent_equal_accuracy (results from an older version of the study): "
                      "the saving at equal accuracy is not shown; rerun `build/quadmr study speedup`.", "note"))
         return
     sec.add(tag("h3", "The same comparison at equal accuracy"),
