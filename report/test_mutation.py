@@ -207,6 +207,43 @@ class MutationTest(unittest.TestCase):
                 self.assertIn(expect, [w for w, _ in damage], "case %d %s: %s" % (case, name, damage))
 
 
+    def test_a_key_twice_in_one_object_is_damage_of_the_file(self):
+        # Issue 37: a JSON object holding a key twice was read by its last value.  Each JSON
+        # file of the corpus, a key of a random object of it given again with another value:
+        # the file is refused whole (the damage says so), never read by either value.
+        rng = random.Random(SEED + 2)
+        names = sorted(self.corpus.json)
+        self.assertGreater(len(names), 0)
+        for name in names:
+            obj = json.loads(self.corpus.json[name])
+            objects = []
+
+            def walk(o):
+                if isinstance(o, dict):
+                    if o:
+                        objects.append(o)
+                    for v in o.values():
+                        walk(v)
+                elif isinstance(o, list):
+                    for v in o:
+                        walk(v)
+            walk(obj)
+            if not objects:
+                continue
+            target = rng.choice(objects)
+            key = rng.choice(sorted(target))
+            marker = "__duplicate_%d__" % rng.randrange(10 ** 6)
+            target[key] = marker
+            text = json.dumps(obj)
+            at = text.index(json.dumps(marker))
+            # The key again, just before its own entry: {"k": 1, "k": "__duplicate__"}.
+            start = text.rindex(json.dumps(key) + ":", 0, at)
+            text = text[:start] + json.dumps(key) + ": 1, " + text[start:]
+            got, damage = self.load(name, text, "json")
+            self.assertIsNone(got, (name, key))
+            self.assertIn("appears twice", str(damage), (name, key, damage))
+
+
 # The damage to a row behind "What we found" (issue 37): the crossover's headline rows
 # (bands.csv, error and time_us, verdict multirate: the "Multirate pays ... by 2x" sentence).
 FINDING_DAMAGE = [("factor", ""), ("factor", "1e999"), ("factor", "-2.0"), ("factor", "0"), ("factor", "1e300"),
