@@ -15,6 +15,7 @@
 #include "methods/run_record.h"
 #include "core/additive_split.h"
 #include "core/errors.h"
+#include "core/interrupt.h"
 #include "core/ode_system.h"
 #include "core/partition.h"
 
@@ -59,6 +60,7 @@ class CountingRhs {
   }
 
   void Full(double t, const State& y, State& dydt) const {
+    PollStop();  // a stop request or the deadline (core/interrupt.h)
     system_.Evaluate(t, y, all_, dydt);
     ++stats_.rhs_calls_full;
     stats_.rhs_components_slow += n_slow_;
@@ -68,6 +70,7 @@ class CountingRhs {
   // empty group still counts as a call (SUNDIALS counts it too) but evaluates nothing:
   // the model would otherwise compute its shared terms (trig, controller) for no entry.
   void Slow(double t, const State& y, State& dydt) const {
+    PollStop();  // a stop request or the deadline (core/interrupt.h)
     if (split_ != nullptr) split_->Slow(t, y, dydt);
     else if (n_slow_ > 0) system_.Evaluate(t, y, slow_, dydt);
     ++stats_.rhs_calls_slow;
@@ -75,6 +78,7 @@ class CountingRhs {
   }
   // Only the fast components; slow entries of dydt are left as they are.
   void Fast(double t, const State& y, State& dydt) const {
+    PollStop();  // a stop request or the deadline (core/interrupt.h)
     if (split_ != nullptr) split_->Fast(t, y, dydt);
     else if (n_fast_ > 0) system_.Evaluate(t, y, fast_, dydt);
     ++stats_.rhs_calls_fast;
@@ -84,11 +88,13 @@ class CountingRhs {
   // a scheme that has held the slow states: counted alike, the same values.  (Only
   // component-based schemes hold slow states, and they refuse a split.)
   void Slow(double t, const State& y, State& dydt, const HeldSlowEvaluator<N>& held) const {
+    PollStop();  // a stop request or the deadline (core/interrupt.h)
     if (n_slow_ > 0) held.Evaluate(t, y, slow_, dydt);
     ++stats_.rhs_calls_slow;
     stats_.rhs_components_slow += n_slow_;
   }
   void Fast(double t, const State& y, State& dydt, const HeldSlowEvaluator<N>& held) const {
+    PollStop();  // a stop request or the deadline (core/interrupt.h)
     if (n_fast_ > 0) held.Evaluate(t, y, fast_, dydt);
     ++stats_.rhs_calls_fast;
     stats_.rhs_components_fast += n_fast_;
@@ -164,6 +170,9 @@ class Integrator {
     }
     stats_.wall_time_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // A run stopped by a request or its deadline (core/interrupt.h) is no numerical
+    // failure: thrown past the catches that keep failed runs as results.
+    if (!ok) ThrowIfStopPending();
     return ok;
   }
 

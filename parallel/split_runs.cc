@@ -1,5 +1,7 @@
 #include "parallel/split_runs.h"
 
+#include "core/interrupt.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -100,6 +102,8 @@ std::vector<std::exception_ptr> RunLocally(std::int64_t n, const std::function<v
   worker();
   for (auto& t : pool) t.join();
   LogRunTimes(opts.what, seconds);
+  // A run stopped by request (core/interrupt.h) stops the study, not just that run.
+  if (StopRequested()) throw RunStopped{RunStopped::Why::kInterrupted};
   return errors;
 }
 

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/interrupt.h"
 #include "methods/integrator_registry.h"
 #include "python_model.h"
 #include "simulation/config.h"
@@ -178,6 +180,73 @@ py::dict StatsDict(const RunStats& s, int dim) {
   return d;
 }
 
+// --- Ctrl-C during a run (issue 37) ---------------------------------------------------
+// A run holds no GIL, so Python's own SIGINT handler only notes the signal, and the
+// KeyboardInterrupt would come when the whole run has ended.  For the run's time a
+// C-level handler replaces it that requests the stop (core/interrupt.h: an atomic
+// store, async-signal-safe); the run stops at its next RHS evaluation, the study in
+// progress writes meta.json "interrupted", and once Python's handler is back the
+// interrupt is handed to it (PyErr_SetInterrupt), so KeyboardInterrupt is raised as for
+// any Ctrl-C.  Python takes signals in its main thread only: from another thread (or
+// with SIGINT ignored or at its default, as Python was told) the handler is left as it is.
+class SigintStopsRun {
+ public:
+  SigintStopsRun() {  // with the GIL held
+    const py::module_ threading = py::module_::import("threading");
+    if (!threading.attr("current_thread")().is(threading.attr("main_thread")())) return;
+    if (sigaction(SIGINT, nullptr, &previous_) != 0) return;
+    if (previous_.sa_handler == SIG_IGN || previous_.sa_handler == SIG_DFL) return;
+    struct sigaction stop {};
+    stop.sa_handler = [](int) { RequestStop(); };
+    sigemptyset(&stop.sa_mask);
+    stop.sa_flags = SA_RESTART | SA_ONSTACK;
+    ClearStopRequest();  // (only the main thread's run clears it: it alone raises it)
+    installed_ = owner_ = sigaction(SIGINT, &stop, nullptr) == 0;
+  }
+  ~SigintStopsRun() { Restore(); }
+  SigintStopsRun(const SigintStopsRun&) = delete;
+  SigintStopsRun& operator=(const SigintStopsRun&) = delete;
+
+  // Python's handler back; then, if Ctrl-C came during the run, KeyboardInterrupt (or
+  // whatever Python's SIGINT handler raises) as error_already_set.
+  // `stopped`: the run threw RunStopped (it has no result, whoever cleared the request).
+  void RaiseIfInterrupted(bool stopped) {
+    Restore();
+    if (!StopRequested() && !stopped) return;
+    if (owner_ && StopRequested()) {
+      ClearStopRequest();
+      PyErr_SetInterrupt();
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+    // Another thread's run, stopped by the main thread's Ctrl-C (the request is
+    // process-wide), or a handler that raised nothing: the run has no result.
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+
+ private:
+  void Restore() {
+    if (installed_) sigaction(SIGINT, &previous_, nullptr);
+    installed_ = false;
+  }
+  struct sigaction previous_ {};
+  bool installed_ = false, owner_ = false;
+};
+
+// Runs `work` with the GIL released and Ctrl-C stopping it (above).
+template <class Work>
+void RunInterruptibly(Work&& work) {
+  SigintStopsRun sigint;
+  bool stopped = false;
+  try {
+    py::gil_scoped_release released;
+    work();
+  } catch (const RunStopped&) {
+    stopped = true;
+  }
+  sigint.RaiseIfInterrupted(stopped);
+}
+
 std::unique_ptr<Simulation> Simulate(const py::dict& settings,
                                      const std::optional<std::string>& config_file,
                                      const std::vector<std::string>& sets) {
@@ -185,10 +254,7 @@ std::unique_ptr<Simulation> Simulate(const py::dict& settings,
   const Config config = ParseSettings(*registry, settings, config_file, sets);
   SimulationSetup setup = SetUpSimulation(*registry, config);
   auto sim = std::make_unique<Simulation>();
-  {
-    py::gil_scoped_release released;
-    sim->result = setup.run->Run(setup.grid, /*record=*/true);
-  }
+  RunInterruptibly([&] { sim->result = setup.run->Run(setup.grid, /*record=*/true); });
   sim->model = config.model;
   sim->partition = setup.partition.name;
   sim->state_names = setup.problem->state_names();
@@ -206,11 +272,10 @@ std::string Study(const std::string& name, const py::dict& settings,
   const std::vector<const StudyInfo*> todo = StudiesNamed(name);
   const Config config = ParseSettings(*registry, settings, config_file, sets);
   std::vector<std::string> failed;
-  {
-    py::gil_scoped_release released;
+  RunInterruptibly([&] {
     Progress bar(/*quiet=*/!progress);
     failed = RunStudies(*registry, config, todo, out, quick, bar);
-  }
+  });
   const std::string dir = std::filesystem::absolute(out).string();
   if (!failed.empty()) {
     std::string list;
@@ -245,10 +310,7 @@ py::dict AdviseCall(const std::string& model, double error, const std::string& m
   options.quiet = !progress;
   const std::shared_ptr<const Registry> registry = Snapshot();
   Advice advice;
-  {
-    py::gil_scoped_release released;
-    advice = Advise(*registry, options);
-  }
+  RunInterruptibly([&] { advice = Advise(*registry, options); });
   py::list lines;
   for (const AdviceLine& l : advice.lines) {
     const RankedLine& r = l.ranked;
@@ -291,6 +353,7 @@ py::dict AdviseCall(const std::string& model, double error, const std::string& m
   d["left_out"] = advice.left_out;
   d["elapsed_s"] = advice.elapsed_s;
   d["timed_runs"] = advice.timed_runs;
+  d["cut_by_budget"] = advice.cut_by_budget;
   d["out"] = out.empty() ? py::object(py::none())
                          : py::object(py::str(std::filesystem::absolute(out).string()));
   return d;

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "core/errors.h"
+#include "core/interrupt.h"
 #include "methods/integrator_registry.h"
 #include "output/result_file.h"
 #include "parallel/ranks.h"
@@ -169,6 +170,17 @@ std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx
   try {
     study.run(ctx);
     meta["status"] = "ok";
+  } catch (const RunStopped& stopped) {
+    // A stop request (the Python module's Ctrl-C): RunStudy rethrows it once meta.json
+    // is written.  A deadline is advise's, which catches its own; one that got here is a
+    // failure, not an answer.
+    if (stopped.interrupted()) {
+      meta["status"] = "interrupted";
+      meta["signal"] = "SIGINT";
+    } else {
+      meta["status"] = "failed";
+      meta["error"] = "a run was cut at its deadline (the budget)";
+    }
   } catch (const InputError& e) {
     meta["status"] = "failed";
     meta["error"] = e.what();
@@ -178,6 +190,12 @@ std::optional<InputError> RunAndRecord(const StudyInfo& study, StudyContext& ctx
     meta["error"] = e.what();
     if (parallel::IsRoot())
       std::cerr << "quadmr study " << study.name << ": " << EscapeControl(e.what()) << "\n";
+  }
+  // A stop request taken by a run that was then kept as failed (a catch that keeps
+  // results), or that came after the last run: interrupted all the same.
+  if (StopRequested() && meta["status"] != "interrupted") {
+    meta["status"] = "interrupted";
+    meta["signal"] = "SIGINT";
   }
   return std::nullopt;
 }
@@ -207,6 +225,10 @@ bool RunStudy(const StudyInfo& study, const Registry& registry, const Config& co
     const std::lock_guard lock(p.mutex);
     p.active = false;
     WriteResultFile(dir / "meta.json", MetaText(meta));
+  }
+  if (meta["status"] == "interrupted") {
+    progress.Done(study.name, seconds, false);
+    throw RunStopped{RunStopped::Why::kInterrupted};
   }
   if (input_error) throw *input_error;
   const bool ok = meta["status"] == "ok";
