@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/errors.h"
+#include "core/interrupt.h"
 #include "evaluation/references.h"
 #include "methods/integrator_registry.h"
 #include "output/csv.h"
@@ -168,8 +169,14 @@ std::vector<size_t> Deciding(const std::vector<SweepMeasurement>& points, bool e
 // target (a point with error <= it), runs out of values, or its next point would pass the deadline.
 void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::MatrixXd& exact,
            const SweepRunSettings& record, bool e_pos, double target, Clock::time_point start,
-           double deadline_s, Progress& progress) {
+           double deadline_s, Progress& progress, std::vector<std::string>& cut) {
   std::int64_t done = 0;
+  // Every point runs under the sweeps' deadline (core/interrupt.h): the prediction below
+  // refuses a point expected to pass it, and a point that passes it all the same (a
+  // line's first point, which has nothing to predict from, or a wrong prediction) is
+  // cut there, noted and not kept (issue 37).
+  const ScopedDeadline sweeps_end(start + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(deadline_s)));
   for (int round = 1;; ++round) {
     std::int64_t active = 0;
     for (const auto& c : lines) active += !c.done;
@@ -203,7 +210,29 @@ void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::M
         continue;
       }
       ++c.next;
-      c.points.push_back(MeasureSweepPoint(problem, record, c.line, v, exact));
+      // One point may take the rest of the sweeps' time shared by the lines still to
+      // run in this round (itself included), so that one slow line (its first point
+      // has nothing to predict from) cannot take every other line's time.
+      const double share = (deadline_s - Since(start)) / static_cast<double>(active - k + 1);
+      try {
+        const ScopedDeadline point_end(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                          std::chrono::duration<double>(share)));
+        c.points.push_back(MeasureSweepPoint(problem, record, c.line, v, exact));
+        // Stopped in a set-up (kept as a failed point by MeasureSweepPoint): cut as well.
+        if (c.points.back().status != "ok" && DeadlinePassed()) {
+          c.points.pop_back();
+          throw RunStopped{RunStopped::Why::kDeadline};
+        }
+      } catch (const RunStopped& stopped) {
+        if (stopped.interrupted()) throw;
+        c.done = true;
+        c.note = fmt::format("not run beyond {} = {:.3g}: that run was cut after {:.2g} s, its share "
+                             "of the sweeps' part of the budget ({:.3g} s)",
+                             c.line.parameter_name, v, share, deadline_s);
+        cut.push_back(fmt::format("{} on {} at {} = {:.3g} (sweep)", c.line.method,
+                                  c.line.partition.name, c.line.parameter_name, v));
+        continue;
+      }
       ++done;
       const SweepMeasurement& p = c.points.back();
       const double e = ErrorOf(p, e_pos);
@@ -277,7 +306,19 @@ std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
       Wins(f) ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule");
 }
 
-std::string Answer(const Advice& a) {
+// The runs the budget cut (issue 37), said after the answer.
+std::string CutSentence(const Advice& a) {
+  if (a.cut_by_budget.empty()) return "";
+  std::string list;
+  for (const auto& c : a.cut_by_budget) list += (list.empty() ? "" : "; ") + c;
+  return fmt::format(" The budget cut {} run(s) before they ended: {} (see the notes).",
+                     a.cut_by_budget.size(), list);
+}
+
+std::string AnswerWithoutCuts(const Advice& a);
+std::string Answer(const Advice& a) { return AnswerWithoutCuts(a) + CutSentence(a); }
+
+std::string AnswerWithoutCuts(const Advice& a) {
   const AdviceLine* best = a.best();
   const std::string at = fmt::format("{} at {} = {:.3g}", a.model, a.metric, a.error);
   if (!best) {
@@ -410,17 +451,35 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   std::vector<Candidate> lines = Candidates(registry, config, *problem, output_dt, a.left_out);
   progress.Stage(kName, fmt::format("{} line(s) by traits; exact reference (CVODE 1e-12): probe",
                                     lines.size()));
-  const double predicted = RequireReferenceWithinBudget(registry, config, *problem, o);
-  progress.Stage(kName, fmt::format("exact reference (CVODE 1e-12), predicted {:.2g} s", predicted));
-  const auto reference_start = Clock::now();
-  const RunResult ref = ExactReference(*problem, output_dt);
+  // The probe and the reference are cut where the sweeps' share of the budget ends: no
+  // sweep could run after it (core/interrupt.h; issue 37).
+  double predicted = 0;
+  RunResult ref;
+  auto reference_start = Clock::now();
+  try {
+    const ScopedDeadline reference_end(
+        start + std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(kSweepShare * o.budget_s)));
+    predicted = RequireReferenceWithinBudget(registry, config, *problem, o);
+    progress.Stage(kName, fmt::format("exact reference (CVODE 1e-12), predicted {:.2g} s", predicted));
+    reference_start = Clock::now();
+    ref = ExactReference(*problem, output_dt);
+  } catch (const RunStopped& stopped) {
+    if (stopped.interrupted()) throw;
+    throw InputError(fmt::format(
+        "budget: the exact reference (CVODE at rtol = atol = 1e-12 over t in [{}, {}]) was cut "
+        "after {:.3g} s, at the sweeps' share ({:g} %) of the budget of {:g} s; give a larger "
+        "budget or a shorter t_final", problem->t0(), problem->t_final(), Since(start),
+        100 * kSweepShare, o.budget_s));
+  }
   meta["reference_s"] = Since(reference_start);
   meta["reference_predicted_s"] = predicted;
   if (!ref.status.ok)
     throw std::runtime_error("the exact reference failed: " +
                              ref.status.Describe(problem->state_names()));
   const SweepRunSettings record{output_dt, 0, 0, position};
-  Sweep(lines, *problem, ref.y, record, e_pos, o.error, start, kSweepShare * o.budget_s, progress);
+  Sweep(lines, *problem, ref.y, record, e_pos, o.error, start, kSweepShare * o.budget_s, progress,
+        a.cut_by_budget);
 
   // Timing: each line's deciding points, interleaved; as many rounds as the rest allows.
   std::vector<SweepCase> cases;
@@ -444,15 +503,27 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
     if (warmup) warmup = 0;
     else --rounds;
   }
-  a.timed_runs = rounds;
   if (!cases.empty() && rounds > 0) {
     progress.Stage(kName, fmt::format("timing {} deciding points: {} interleaved rounds",
                                       cases.size(), rounds));
-    const std::vector<TimingStats> t =
-        TimeSweepPoints(*problem, {output_dt, rounds, warmup, position}, cases, to_time);
-    for (size_t k = 0; k < where.size(); ++k)
-      lines[where[k].first].points[where[k].second].timing = t[k];
+    // Cut at the budget less the margin, as the sweeps are at theirs: then no line is
+    // timed (the rounds' medians would mix cut and whole rounds) and each says so.
+    try {
+      const ScopedDeadline timing_end(start + std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>((1 - kMargin) * o.budget_s)));
+      const std::vector<TimingStats> t =
+          TimeSweepPoints(*problem, {output_dt, rounds, warmup, position}, cases, to_time);
+      for (size_t k = 0; k < where.size(); ++k)
+        lines[where[k].first].points[where[k].second].timing = t[k];
+    } catch (const RunStopped& stopped) {
+      if (stopped.interrupted()) throw;
+      for (auto& [i, j] : where) lines[i].points[j].timing = TimingStats{};
+      a.cut_by_budget.push_back(fmt::format("the timing of {} deciding point(s), {} round(s)",
+                                            cases.size(), rounds));
+      rounds = 0;
+    }
   }
+  a.timed_runs = rounds;
 
   std::vector<const SweepMeasurement*> all;
   for (const auto& c : lines)
@@ -516,6 +587,7 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
   meta["points"] = points;
   meta["lines"] = lines.size();
   meta["lines_stopped_by_budget"] = not_run;
+  meta["runs_cut_by_budget"] = a.cut_by_budget;
   meta["timed_rounds"] = rounds;
   meta["left_out"] = a.left_out;
   meta["multirate_within_tie"] = a.multirate_within_tie;

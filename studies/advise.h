@@ -67,6 +67,9 @@ struct Advice {
   bool multirate_within_tie = false;
   double elapsed_s = 0;
   int timed_runs = 0;  // interleaved rounds of the bracketing points
+  // Runs stopped at the budget's deadline (core/interrupt.h), each named: a sweep point
+  // ("erk on full at rtol = 0.1 (sweep)") or the timing rounds; said in the answer.
+  std::vector<std::string> cut_by_budget;
   std::string answer;  // the recommendation in one paragraph
   // The cheapest line, nullptr when no line reaches the target.
   const AdviceLine* best() const {

@@ -244,6 +244,11 @@ const std::vector<Reproducer>& ReproducersOfIssue37() {
        "model: study crossover runs model quadrotor-rotors only (got 'brusselator'"},
       {"study scale --quick --set model=kpr", 2, "model: study scale runs model swarm only"},
       {"study control --quick --set model=linear2", 2, "model: study control runs model quadrotor only"},
+      {"simulate --set integrator.name=cvode --set integrator.rtol=1e-300", 2,
+       "integrator.rtol: must be >= 1e-15 (got 1e-300; a tighter relative tolerance is below "
+       "round-off, about 1e-16)"},
+      {"simulate --set integrator.name=mri-adaptive --set integrator.fast_rtol=1e-17", 2,
+       "integrator.fast_rtol: must be >= 1e-15 (got 1e-17"},
       {"simulate --set t_final=100000", 2,
        "(t_final - t0) / output_dt + 1 = 10000001 rows > limits.max_output_rows = 10000000"},
       {"simulate --set limits.max_steps=1e8 --set integrator.h=4.99999e-8", 2,
@@ -473,15 +478,18 @@ TEST(RobustnessSignals, AnInheritedSigIgnDoesNotHideTheSignal) {
 // A signal at any time into advise (issue 37: 4-15 ms in gave exit 0, status ok and "no
 // integrator reached the target"): ended by the signal (before main, its default action)
 // or with 128 + the signal, never an answer on stdout, never a meta.json saying ok.
-TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
+// Signals to `args` after each delay (SIGINT and SIGTERM in turn): each run still going
+// ends by the signal (130/143 or the signal itself), prints no answer and leaves no
+// meta.json "ok"; a run that ended before its signal must have ended well.  Returns how
+// many delays found it running.
+int SignalEarlyAndExpectNoAnswer(const std::vector<std::string>& args, const std::vector<int>& delays_ms) {
   int k = 0, signalled_while_running = 0;
-  const std::vector<int> delays_ms = {0, 5, 10, 20, 40, 80, 160};
   for (const int delay_ms : delays_ms) {
     const int signal_number = ++k % 2 ? SIGINT : SIGTERM;
     TempDir dir;
-    // kpr: about 0.5 s of advise on an idle machine, past the longest delay.
-    const pid_t pid = Spawn({"advise", "--model", "kpr", "--error", "1e-3", "--budget", "1",
-                             "--out", dir.path().string()}, dir.file("log"));
+    std::vector<std::string> argv = args;
+    argv.insert(argv.end(), {"--out", dir.path().string()});
+    const pid_t pid = Spawn(argv, dir.file("log"));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     int status = 0;
     // A run that already ended before the signal (a fast machine) answered legitimately:
@@ -490,32 +498,122 @@ TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
       EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << delay_ms << " ms: " << status;
       continue;
     }
-    ASSERT_EQ(kill(pid, signal_number), 0);
+    EXPECT_EQ(kill(pid, signal_number), 0);
     ++signalled_while_running;
-    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_EQ(waitpid(pid, &status, 0), pid);
     const bool by_signal = WIFSIGNALED(status) && WTERMSIG(status) == signal_number;
     const bool exited = WIFEXITED(status) && WEXITSTATUS(status) == 128 + signal_number;
     std::ifstream log(dir.file("log"));
     const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     EXPECT_TRUE(by_signal || exited) << delay_ms << " ms: status " << status << "\n" << text;
     EXPECT_EQ(text.find("kpr at global"), std::string::npos) << delay_ms << " ms\n" << text;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "advise" / "advice.csv")) << delay_ms << " ms";
     EXPECT_NE(Status(dir.path() / "advise" / "meta.json"), "ok") << delay_ms << " ms";
   }
+  return signalled_while_running;
+}
+
+TEST(RobustnessSignals, AnEarlySignalToAdviseIsNeverAnAnswer) {
+  // kpr: about 0.5 s of advise on an idle machine, past the longest delay.
+  const int running = SignalEarlyAndExpectNoAnswer(
+      {"advise", "--model", "kpr", "--error", "1e-3", "--budget", "1"}, {0, 5, 10, 20, 40, 80, 160});
   // Most delays must find advise still running, or the test says nothing.
-  EXPECT_GE(signalled_while_running, 5) << "advise on kpr ended before most signals";
+  EXPECT_GE(running, 5) << "advise on kpr ended before most signals";
+}
+
+// The same for `study advise` (issue 37: SIGINT or SIGTERM 4-15 ms into it ended with rc 0
+// and the answer "no integrator reached the target").
+TEST(RobustnessSignals, AnEarlySignalToStudyAdviseIsNeverAnAnswer) {
+  const int running = SignalEarlyAndExpectNoAnswer(
+      {"study", "advise", "--quick", "--set", "advise.model=kpr", "--set", "advise.budget=1"},
+      {0, 4, 8, 15, 40});
+  EXPECT_GE(running, 3) << "study advise on kpr ended before most signals";
+}
+
+// Issue 37: a SIGTERM 2 s into `study work-precision --quick --set model=brusselator`
+// exited 2 instead of 143.  The signal once the study is at work: 143 (or the signal
+// itself) and meta.json "interrupted".
+TEST(RobustnessSignals, SigtermDuringAStudyOnAnotherModelIs143) {
+  TempDir dir;
+  const pid_t pid = Spawn({"study", "work-precision", "--quick", "--set", "model=brusselator",
+                           "--out", dir.path().string()}, dir.file("log"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int status = 0;
+  bool ended = false;
+  while (!std::filesystem::exists(dir.path() / "work-precision") &&
+         std::chrono::steady_clock::now() < deadline && !ended)
+    if (waitpid(pid, &status, WNOHANG) == pid) ended = true;
+    else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::ifstream early(dir.file("log"));
+  const std::string early_text((std::istreambuf_iterator<char>(early)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(ended) << "ended before it started work: status " << status << "\n" << early_text;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  std::ifstream log(dir.file("log"));
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE((WIFEXITED(status) && WEXITSTATUS(status) == 143) ||
+              (WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM))
+      << "status " << status << "\n" << text;
+  EXPECT_EQ(Status(dir.path() / "work-precision" / "meta.json"), "interrupted") << text;
 }
 
 // advise's budget covers its exact reference (issue 37: the swarm's reference ran 31 s
 // of a 3 s budget): a probe over 1/50 of the span predicts it, and a reference past the
-// budget is refused before it starts, in one line naming the budget.
+// budget is refused before it starts, in one line naming the budget; a reference that
+// passes the prediction is cut where the sweeps' share of the budget ends.  N = 100: its
+// reference alone (CVODE at 1e-12 as simulate runs it) takes 36 s here (N = 60: 5.6 s),
+// so that no plausible machine finishes it within the 0.6 s: either way the answer is a refusal naming the budget,
+// never a slow run.  (The cut acts between RHS evaluations, so it waits for a dense
+// factorization in progress: about 1 s here at N = 100.)
 TEST(RobustnessWork, AdviseRefusesAReferencePastItsBudget) {
   TempDir dir;
-  const auto r = RunCli("advise --model swarm --set params.N=30 --error 1e-3 --budget 1 --out " +
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = RunCli("advise --model swarm --set params.N=100 --error 1e-3 --budget 1 --out " +
                         dir.path().string());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("quadmr: budget: the exact reference (CVODE at rtol = atol = 1e-12 over t "
-                          "in [0, 5]) would take about "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("past the budget of 1 s"), std::string::npos) << r.output;
+                          "in [0, 5]) "), std::string::npos) << r.output;
+  const bool refused = r.output.find("would take about") != std::string::npos &&
+                       r.output.find("past the budget of 1 s") != std::string::npos;
+  const bool cut = r.output.find("was cut after") != std::string::npos &&
+                   r.output.find("of the budget of 1 s") != std::string::npos;
+  EXPECT_TRUE(refused || cut) << r.output;
+  // Generous: the budget is 1 s; the bound only catches a reference run to its end.
+  EXPECT_LT(seconds, 10.0) << r.output;
+}
+
+// advise's budget covers every run it starts (issue 37 item 7: at tau_m = 1e-9 advise
+// took 14.3 s of a 5 s budget): a point, a line's first one included (it has nothing to
+// predict its time from), is cut at its share of the sweeps' part of the budget, and
+// advise says which runs it cut, in its answer, in meta.json and in the line's note in
+// advice.csv.  At tau_m =
+// 1e-9 the explicit lines' loosest points take millions of steps (mri-adaptive's inner
+// erk about 5e6 per 0.01 s), far more than any machine runs in 3 s, while CVODE's
+// reference is cheap: the cut does not depend on the machine's speed.
+TEST(RobustnessWork, AdviseCutsARunPastItsBudgetAndSaysWhichItCut) {
+  TempDir dir;
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = RunCli("advise --model quadrotor-rotors --set params.tau_m=1e-9 --error 1e-3 "
+                        "--budget 5 --out " + dir.path().string());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Generous (5 s budget; 14.3 s before the fix): a cut must not wait for a run's end.
+  EXPECT_LT(seconds, 12.0) << r.output;
+  EXPECT_NE(r.output.find("The budget cut "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" (sweep)"), std::string::npos) << r.output;
+  std::ifstream meta_file(dir.path() / "advise" / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(meta_file);
+  EXPECT_EQ(meta["status"], "ok");
+  ASSERT_TRUE(meta["settings"].contains("runs_cut_by_budget")) << meta.dump();
+  EXPECT_GE(meta["settings"]["runs_cut_by_budget"].size(), 1u) << meta.dump();
+  std::ifstream csv(dir.path() / "advise" / "advice.csv");
+  const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("that run was cut after "), std::string::npos) << text;
+  EXPECT_NE(text.find("its share of the sweeps' part of the budget (3 s)"), std::string::npos) << text;
 }
 
 // advise --out on a full disk: exit 1 naming the file, no "ok" left (issue 37: rc 0).
