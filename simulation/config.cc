@@ -150,6 +150,13 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "path") o.path = ReadString(value, field);
     else ThrowUnknownChoice("integrator", k, kIntegratorKeys);
   }
+  // Below 1e-15 a relative tolerance asks for less than round-off: the integrators would
+  // run it as about 1e-16 without a word (issue 37: rtol = 1e-300 ran so).
+  for (const auto& [field, v] : {std::pair{"integrator.rtol", o.rtol},
+                                 std::pair{"integrator.fast_rtol", o.fast_rtol}})
+    if (v && *v > 0 && *v < 1e-15)
+      throw InputError(fmt::format("{}: must be >= 1e-15 (got {:g}; a tighter relative "
+                                   "tolerance is below round-off, about 1e-16)", field, *v));
   FindIntegrator(o.name);  // unknown name: error listing the valid ones
   CheckIntegratorRanges(o);
   ParseFastStep(o);

@@ -22,6 +22,17 @@ SundialsIntegrator<N>::SundialsIntegrator(const OdeSystem<N>& system, const Part
 template <int N>
 void SundialsIntegrator<N>::SetLinearSystem(LinearSolverKind kind, double dense_budget_bytes) {
   if (kind == LinearSolverKind::kDense) RequireDenseWithinBudget(this->dim(), dense_budget_bytes);
+  // A model without a sparse Jacobian is evaluated into a dense n x n matrix whatever the
+  // solver (EvaluateJacobianInto): the dense limit holds for klu and gmres too (issue 37:
+  // a Python model of 40000 states with klu ended in MemoryError after 14 s).
+  const double n = this->dim();
+  if (kind != LinearSolverKind::kDense && !this->system().has_sparse_jacobian() &&
+      8.0 * n * n > dense_budget_bytes)
+    throw InputError(fmt::format(
+        "integrator.linear_solver = {}: the model has no sparse Jacobian, so its {} x {} "
+        "Jacobian is evaluated dense, {:.3g} bytes > limits.max_dense_jacobian = {:.3g}; give "
+        "the model a sparse Jacobian or use an explicit integrator",
+        LinearSolverName(kind), this->dim(), this->dim(), 8.0 * n * n, dense_budget_bytes));
   linear_system_ = std::make_unique<NewtonLinearSystem>(
       kind, ImplicitJacobianSparsity(), this->system().jacobian_block_size(), y_.get(), ctx_.get(),
       dense_budget_bytes);

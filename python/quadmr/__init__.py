@@ -40,6 +40,14 @@ def _settings(settings, kwargs):
                 merged[key] = {**merged[key], **value}
             else:
                 merged[key] = value
+    # A key given both nested and dotted (integrator="rk4" with "integrator.name": "cvode",
+    # issue 37: cvode ran without a word): one value must win silently, so refused.
+    for key, value in merged.items():
+        if "." in key and not isinstance(value, _abc.Mapping):
+            head, _, tail = key.partition(".")
+            if isinstance(merged.get(head), _abc.Mapping) and tail in merged[head]:
+                raise ValueError(f"{key}: given twice, as {head}={merged[head]!r:.200} and as "
+                                 f"{key}={value!r:.200}; give it once")
     return merged
 
 
@@ -207,6 +215,35 @@ def _scenario(name, spec, states):
             _real(spec.get("output_dt", 0.01), f, "output_dt"), initial)
 
 
+def _check_exact(exact, states, scenario):
+    """exact(t, t0, y0) on a scenario: one finite value per state at t0 (equal to y0 there)
+    and at t_final (issue 37: a wrong-shaped, NaN or raising exact passed without a note)."""
+    import numpy as np
+    name, _, t0, t_final, _, initial = scenario
+    y0 = np.zeros(len(states))
+    index = {s: i for i, s in enumerate(states)}
+    for state, value in initial:
+        if state in index:  # (an unknown state is the registry's to name)
+            y0[index[state]] = value
+    where = f"register_model: exact (scenario {name})"
+    for t in (t0, t_final):
+        try:
+            got = np.asarray(exact(t, t0, y0.copy()), dtype=float)
+        except Exception as e:
+            raise ValueError(f"{where}: exact(t, t0, y0) raised {type(e).__name__}: "
+                             f"{str(e):.200} at t = {t!r}") from None
+        if got.shape != (len(states),):
+            raise ValueError(f"{where}: exact(t, t0, y0) returned shape {got.shape} at t = {t!r} "
+                             f"(expected ({len(states)},), one value per state)")
+        if not np.all(np.isfinite(got)):
+            raise ValueError(f"{where}: exact(t, t0, y0) is not finite at t = {t!r} "
+                             f"(state {states[int(np.argmin(np.isfinite(got)))]})")
+        if t == t0 and not np.allclose(got, y0, rtol=1e-9, atol=1e-12):
+            k = int(np.argmax(np.abs(got - y0)))
+            raise ValueError(f"{where}: exact(t0, t0, y0) must be y0; state {states[k]} is "
+                             f"{got[k]!r}, y0 has {y0[k]!r}")
+
+
 def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=None, *,
                    exact=None, description="", default_partition=None, default_scenario=None):
     """Register a model defined in Python; it is then a model like the built-in ones,
@@ -223,7 +260,11 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
     - ``scenarios``: ``{name: {"t0", "t_final", "output_dt", "initial", "description"}}``;
       ``initial`` a dict of state values (others 0) or a full vector (default: one
       scenario "default" on [0, 1] from 0).
-    - ``exact(t, t0, y0)``: the analytic solution, if known (studies use it as reference).
+    - ``exact(t, t0, y0)``: the analytic solution, if known: checked at registration on
+      every scenario (an array of one finite value per state, equal to ``y0`` at ``t0``
+      and finite at ``t_final``; else ValueError naming ``exact``) and listed as the
+      capability ``exact_solution``.  The studies' references are CVODE's at 1e-12: no
+      study reads it (issue 37).
 
     Registering a name again replaces the earlier model; a built-in name is refused.
     Returns the model's entry as ``models()`` shows it.
@@ -256,6 +297,9 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
     if not isinstance(scenarios, _abc.Mapping):
         raise TypeError("register_model: scenarios must be a dict {name: {t0, t_final, ...}}")
     scens = [_scenario(k, v, states) for k, v in scenarios.items()]
+    if exact is not None:
+        for scen in scens:
+            _check_exact(exact, states, scen)
     _core._register_model(str(name), str(description), states, rhs,
                           None if jacobian is None else jacobian, exact, parts,
                           default_partition or "", scens, default_scenario or "")

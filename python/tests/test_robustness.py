@@ -67,6 +67,29 @@ CASES = [
      "rows > limits.max_output_rows = 1e+07"),
     ("advise with advise.budget=0", lambda: quadmr.advise("linear2", 1e-3, advise={"budget": 0}), ValueError,
      "advise.budget: must be seconds in [1, 86400] (got 0)"),
+    # Issue 37, "Python models and keys": exact= checked at registration (it passed
+    # wrong-shaped, NaN or raising), a key given nested and dotted refused.
+    ("exact of the wrong shape", register(exact=lambda t, t0, y0: [0.0, 0.0, 0.0]), ValueError,
+     "register_model: exact (scenario default): exact(t, t0, y0) returned shape (3,) at t = 0.0 "
+     "(expected (2,), one value per state)"),
+    ("exact returning NaN", register(exact=lambda t, t0, y0: y0 * float("nan")), ValueError,
+     "register_model: exact (scenario default): exact(t, t0, y0) is not finite at t = 0.0 (state a)"),
+    ("exact that raises", register(exact=lambda t, t0, y0: 1 / 0), ValueError,
+     "register_model: exact (scenario default): exact(t, t0, y0) raised ZeroDivisionError"),
+    ("exact not y0 at t0", register(exact=lambda t, t0, y0: y0 + 1.0), ValueError,
+     "register_model: exact (scenario default): exact(t0, t0, y0) must be y0; state a is 1.0"),
+    ("integrator given as a name and as integrator.name",
+     lambda: quadmr.simulate(model="linear2", integrator="rk4", **{"integrator.name": "cvode"}), ValueError,
+     "integrator.name: given twice, as integrator={'name': 'rk4'} and as integrator.name='cvode'; give it once"),
+    # The README's example (issue 37: "scenario: unknown value step" without the field):
+    # the study runs on kpr with kpr's scenario (the README test runs a quick study so), and
+    # a scenario kpr does not have is named with its key.
+    ("work-precision on kpr with the quadrotor's scenario",
+     lambda: quadmr.study("work-precision", out="x", quick=True, model="kpr",
+                          **{"work-precision.scenarios": ["step"]}), ValueError,
+     "work-precision.scenarios: unknown value 'step'"),
+    ("rtol=1e-300", lambda: quadmr.simulate(model="kpr", integrator={"name": "cvode", "rtol": 1e-300}),
+     ValueError, "integrator.rtol: must be >= 1e-15 (got 1e-300"),
     ("advise with error=-1", lambda: quadmr.advise("linear2", -1.0), ValueError,
      "error: must be a number in (0, 10) (got -1)"),
 ]
@@ -93,3 +116,33 @@ def test_a_valid_registration_still_runs():
         assert abs(run.y[-1, 0] - 0.36787944117144233) < 1e-9  # exp(-1)
     finally:
         quadmr.unregister_model("issue37-ok")
+
+
+def test_mri_adaptive_uses_m_without_h_as_its_fixed_inner_steps():
+    # Issue 37: "mri-adaptive takes m without H and ignores it".  m alone keeps the adaptive
+    # slow step and takes m fixed inner steps per slow stage: the fast steps per slow step
+    # grow with m (here 4.4 at m = 2, 13 at m = 8, 34 with the adaptive inner erk).
+    per_slow = {}
+    for m in (2, 8):
+        s = quadmr.simulate(model="kpr", integrator={"name": "mri-adaptive", "m": m}).stats
+        per_slow[m] = s["steps_fast"] / s["steps_slow"]
+    assert per_slow[8] > 2.5 * per_slow[2], per_slow
+
+
+@pytest.mark.parametrize("solver", ["klu", "gmres"])
+def test_a_python_models_dense_jacobian_is_held_to_the_dense_limit_under_klu_and_gmres(solver):
+    # Issue 37: a Python model has no sparse Jacobian, so klu and gmres evaluate it dense
+    # too; at n = 40000 (12.8 GB > limits.max_dense_jacobian = 2 GiB) that ended in
+    # MemoryError after 14 s.  Now one ValueError naming the solver and the limit.
+    n = 40000
+    quadmr.register_model("issue37-big", [f"s{i}" for i in range(n)], rhs)
+    try:
+        with pytest.raises(ValueError) as info:
+            quadmr.simulate(model="issue37-big", integrator={"name": "cvode", "linear_solver": solver},
+                            t_final=0.1)
+        message = str(info.value)
+        assert (f"integrator.linear_solver = {solver}: the model has no sparse Jacobian, so its "
+                f"40000 x 40000 Jacobian is evaluated dense, 1.28e+10 bytes > "
+                f"limits.max_dense_jacobian = 2.15e+09") in message, message
+    finally:
+        quadmr.unregister_model("issue37-big")
