@@ -52,6 +52,9 @@ def test_advise_is_bound_where_the_build_has_it(tmp_path, cli_available):
     advice = quadmr.advise("kpr", 1e-4, metric="global", budget=10, out=tmp_path, progress=False)
     assert advice["answer"] and advice["lines"] and (tmp_path / "advise" / "advice.csv").exists()
     assert advice["best"] is None or advice["best"] == advice["lines"][0]["label"]
+    # The runs the budget cut (issue 37), named in the answer when there are any.
+    assert isinstance(advice["cut_by_budget"], list)
+    assert ("The budget cut" in advice["answer"]) == bool(advice["cut_by_budget"])
     # A line not reached says which kind (never that accurate / no usable points).
     for line in advice["lines"]:
         if line["reached"]:
