@@ -47,6 +47,7 @@
 #include "comparison/split.h"
 #include "comparison/table2_rule.h"
 #include "comparison/cost_columns.h"
+#include "evaluation/references.h"
 #include "studies/studies.h"
 
 namespace quadmr {
