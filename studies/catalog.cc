@@ -43,6 +43,9 @@ const std::vector<StudyInfo>& StudyCatalog() {
        control::ControlSettingsKeys(), RunControlStudy},
       {"scale", "the swarm from 1 to 10,000 vehicles: cost per vehicle-step, dense / klu / gmres",
        ScaleSettingsKeys(), RunScaleStudy},
+      {"fleet", "fleets where few vehicles manoeuvre (SPEC 1.8): mr-fleet against the batched "
+                "single-rate lines at equal accuracy, 10^2 to 10^5 vehicles (issue 34)",
+       FleetSettingsKeys(), RunFleetStudy},
       {"advise", "the cheapest integrator at a target error, at equal accuracy (4.10)",
        AdviseSettingsKeys(), RunAdviseStudy},
   };
@@ -94,7 +97,8 @@ struct OwnModel {
   const char* model;
 };
 constexpr OwnModel kOwnModels[] = {
-    {"crossover", "quadrotor-rotors"}, {"scale", "swarm"}, {"control", "quadrotor"}};
+    {"crossover", "quadrotor-rotors"}, {"scale", "swarm"}, {"control", "quadrotor"},
+    {"fleet", "swarm"}};
 
 // A study run by name with a `model` the config sets and it does not run is refused
 // (issue 37: `study crossover --set model=brusselator` ran quadrotor-rotors with exit 0).

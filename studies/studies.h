@@ -12,6 +12,7 @@ const std::vector<std::string>& WorkPrecisionSettingsKeys();
 const std::vector<std::string>& StabilitySettingsKeys();
 const std::vector<std::string>& CrossoverSettingsKeys();
 const std::vector<std::string>& ScaleSettingsKeys();
+const std::vector<std::string>& FleetSettingsKeys();  // issue 34 (studies/fleet.cc)
 
 void RunEigenStudy(StudyContext& ctx);
 void RunTable2Study(StudyContext& ctx);
@@ -22,4 +23,5 @@ void RunStabilityStudy(StudyContext& ctx);
 void RunCrossoverStudy(StudyContext& ctx);
 void RunControlStudy(StudyContext& ctx);
 void RunScaleStudy(StudyContext& ctx);
+void RunFleetStudy(StudyContext& ctx);
 }  // namespace quadmr
