@@ -15,10 +15,11 @@
 //                              fast (a fixed partition), over rtol } (10^3; --quick 10^2)
 // (mri-adaptive is left out at active = 1: every vehicle active leaves no slow group).
 // Every sweep is extended on its loose side as SPEC 3 asks (studies/runs/sweep.h).
-// Errors against a reference that is none of the competitors: rk4 on the batched path
-// at fleet.reference_h (5e-4, 10 to 40 times finer than the rk4 line), whose own error
-// is estimated against the same at 2 reference_h (meta.json `reference_error`).
-// Metrics, per vehicle i, e_i = max over the output times of |s_i - s_ref,i|_2 in metres
+// Errors against a reference that is none of the competitors: classic rk4 written out
+// here on the batched RHS in steps <= fleet.reference_h (5e-4, 10 to 40 times finer than
+// the rk4 line) that land on every start time (SegmentedRk4), whose own error is
+// estimated against the same at 2 reference_h (meta.json `reference_error`).
+// Span fleet.t_final = 1 s (--quick 0.5 s): start times in [0, T/2].  Metrics, per vehicle i, e_i = max over the output times of |s_i - s_ref,i|_2 in metres
 // (absolute: a slot offset is no scale for a vehicle's error); e_pos_max = max_i e_i,
 // e_pos_mean = the mean over the vehicles.  Verdicts at equal accuracy by SPEC 3
 // (studies/runs/crossover_bands.h over equal_accuracy.h, the one rule): bands.csv ranks
@@ -26,8 +27,10 @@
 // time with its interval, RHS component evaluations), verdicts.csv the best multirate
 // line (mr-fleet, mri-adaptive) against the best single-rate line.
 // costs.csv, at every N (also 10^5, where no sweep runs): the batched lines at one
-// setting (fleet.cost_h, fleet.cost_rtol), wall and CPU time (medians of fleet.runs
-// runs after one warm-up), cost per vehicle-step and per vehicle and simulated second,
+// setting (fleet.cost_h, fleet.cost_rtol; euler, heun and rk4 at the first active
+// fraction only, their kernel's cost does not depend on it), wall and CPU time (medians
+// of fleet.cost_runs runs after one warm-up, end point only), cost per vehicle-step and
+// per vehicle and simulated second,
 // the process's peak memory so far (getrusage, monotone) and mr-fleet's class histogram.
 // The (N, active) groups split over MPI ranks (SPEC 6.4), each timed on its rank.
 
@@ -43,6 +46,7 @@
 #include "core/errors.h"
 #include "models/swarm.h"
 #include "output/csv.h"
+#include "methods/integrate.h"
 #include "studies/runs/crossover_bands.h"
 #include "studies/runs/run_support.h"
 #include "studies/runs/split.h"
@@ -58,14 +62,14 @@ using Row = std::vector<CsvWriter::Cell>;
 struct FleetSettings {
   std::vector<int> N;
   std::vector<double> active;
-  int seed = 1, runs = 5, sweep_max_N = 10000, solver_max_N = 1000;
-  double t_final = 2.0, output_dt = 0.1, reference_h = 5e-4, cost_h = 0.01, cost_rtol = 1e-3;
+  int seed = 1, runs = 7, cost_runs = 3, sweep_max_N = 10000, solver_max_N = 1000;
+  double t_final = 1.0, output_dt = 0.1, reference_h = 5e-4, cost_h = 0.02, cost_rtol = 1e-3;
   std::vector<double> euler_h, heun_h, rk4_h, rtol, solver_rtol;
 };
 
 const std::vector<std::string>& Keys() {
   static const std::vector<std::string> k = {
-      "N",     "active",       "cost_h",    "cost_rtol", "euler_h",     "heun_h",
+      "N",     "active",       "cost_h",    "cost_rtol", "cost_runs", "euler_h",     "heun_h",
       "output_dt", "reference_h", "rk4_h", "rtol",      "runs",        "seed",
       "solver_max_N", "solver_rtol", "sweep_max_N", "t_final"};
   return k;
@@ -95,15 +99,16 @@ FleetSettings ReadSettings(StudyContext& ctx) {
                     1, kMaxSwarmVehicles);
   st.active = s.Numbers("active", {0.01, 0.1, 1.0});
   st.seed = s.Integer("seed", 1, 0, 1000000000);
-  st.t_final = s.Number("t_final", ctx.quick ? 1.0 : 2.0);
+  st.t_final = s.Number("t_final", ctx.quick ? 0.5 : 1.0);
   st.output_dt = s.Number("output_dt", 0.1);
-  st.runs = s.Integer("runs", ctx.quick ? 3 : 5, 1, 1000);
+  st.runs = s.Integer("runs", ctx.quick ? 3 : 7, 1, 1000);  // SPEC 3: >= 7 (3 in --quick)
+  st.cost_runs = s.Integer("cost_runs", 3, 1, 1000);
   st.sweep_max_N = s.Integer("sweep_max_N", ctx.quick ? 1000 : 10000, 0, kMaxSwarmVehicles);
   st.solver_max_N = s.Integer("solver_max_N", ctx.quick ? 100 : 1000, 0, kMaxSwarmVehicles);
   st.reference_h = s.Number("reference_h", 5e-4);
-  st.cost_h = s.Number("cost_h", 0.01);
+  st.cost_h = s.Number("cost_h", 0.02);
   st.cost_rtol = s.Number("cost_rtol", 1e-3);
-  st.euler_h = s.Numbers("euler_h", {0.004, 0.002, 0.001});
+  st.euler_h = s.Numbers("euler_h", {0.005, 0.0025, 0.00125});
   st.heun_h = s.Numbers("heun_h", {0.01, 0.005, 0.0025});
   st.rk4_h = s.Numbers("rk4_h", {0.02, 0.01, 0.005});
   st.rtol = s.Numbers("rtol", {1e-2, 1e-3, 1e-4, 1e-5});
@@ -134,16 +139,19 @@ FleetSettings ReadSettings(StudyContext& ctx) {
     largest = std::max(largest, static_cast<double>(n));
     const double groups = static_cast<double>(st.active.size()) * n;
     if (n <= st.sweep_max_N) {
-      double steps = 1.5 * st.t_final / st.reference_h;
+      // The references at h and 2 h: a step per start time each, beyond t_final / h.
+      double steps = 1.5 * st.t_final / st.reference_h + 2 * (st.active.empty() ? 0 : 1) * n;
       for (const auto* hs : {&st.euler_h, &st.heun_h, &st.rk4_h})
         for (double h : *hs) steps += reps * st.t_final / h;
       work += groups * steps;
     }
-    work += groups * 3 * (st.runs + 1) * st.t_final / st.cost_h;
+    // The fixed-step cost rows run at the first active fraction only (their kernel does
+    // not depend on it); the adaptive ones are not bounded before they run.
+    work += static_cast<double>(n) * 3 * (st.cost_runs + 1) * st.t_final / st.cost_h;
   }
   ctx.config.limits.RequireSteps(
-      work, "sum over fleet.N and fleet.active of N x (fixed-step sweeps x (runs + 2) + the "
-            "references + the cost rows) x t_final / h");
+      work, "sum over fleet.N (and fleet.active) of N x (fixed-step sweeps x (runs + 2) + the "
+            "references + the cost rows x (cost_runs + 1)) x t_final / h");
   // The largest sweep holds a few trajectories of its N on the output grid.
   const double sweep_n = std::min<double>(largest, st.sweep_max_N);
   ctx.config.limits.RequireMemory(4 * sweep_n * 12 * 8 * (st.t_final / st.output_dt + 1),
@@ -225,6 +233,61 @@ std::vector<SweepLine> Lines(const FleetSettings& st, const Swarm& swarm, int n,
   return v;
 }
 
+// The reference: classic rk4 written here on the swarm's batched RHS (block layout), in
+// steps <= h that land on every output time and on every start time t_i, where an active
+// vehicle's set point jumps (a step across a jump loses the method's order: fixed-step rk4
+// at 1e-3 and 5e-4 differ by 1.5e-4 m on 8 vehicles).  A segment ending at a jump ends
+// one ulp before it, so its last stage sees the set point before the jump; the next
+// starts at the jump.  Rows at `times` (a run's output times), columns in state order.
+Eigen::MatrixXd SegmentedRk4(const Swarm& s, const std::vector<double>& times, double h) {
+  const int n = s.vehicle_dim();
+  const std::size_t size = s.batch_size();
+  auto eval = s.MakeBatchedEvaluator(0);
+  std::vector<double> y(size), z(size), acc(size), k(size);
+  const Eigen::VectorXd y0 = s.InitialState();
+  s.ToBlocks(y0.data(), y.data());
+  std::vector<std::pair<double, double>> breaks;  // (segment end, next segment start)
+  for (double t : times) breaks.push_back({t, t});
+  const double t0 = times.front(), t_end = times.back();
+  for (int i : s.active_vehicles()) {
+    const double ti = s.StartTime(i);
+    if (ti > t0 && ti < t_end) breaks.push_back({std::nextafter(ti, -INFINITY), ti});
+  }
+  std::sort(breaks.begin(), breaks.end());
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), s.dim());
+  Eigen::VectorXd flat(s.dim());
+  const auto f = [&](double t, const std::vector<double>& at) {
+    eval->Evaluate(t, at.data(), AllComponents(n), k.data());
+  };
+  double t = t0;
+  Eigen::Index row = 0;
+  for (const auto& [end, next] : breaks) {
+    if (end > t) {
+      const double steps = std::ceil((end - t) / h * (1 - 1e-12));
+      const double dt = (end - t) / steps;
+      for (double j = 0; j < steps; ++j) {
+        const double tj = t + j * dt;
+        // k1 .. k4 of rk4.h: acc accumulates y + dt/6 (k1 + 2 k2 + 2 k3 + k4).
+        f(tj, y);
+        for (std::size_t q = 0; q < size; ++q) acc[q] = y[q] + dt / 6 * k[q], z[q] = y[q] + dt / 2 * k[q];
+        f(tj + dt / 2, z);
+        for (std::size_t q = 0; q < size; ++q) acc[q] += dt / 3 * k[q], z[q] = y[q] + dt / 2 * k[q];
+        f(tj + dt / 2, z);
+        for (std::size_t q = 0; q < size; ++q) acc[q] += dt / 3 * k[q], z[q] = y[q] + dt * k[q];
+        f(tj + dt, z);
+        for (std::size_t q = 0; q < size; ++q) y[q] = acc[q] + dt / 6 * k[q];
+      }
+    }
+    t = next;
+    while (row < out.rows() && times[static_cast<size_t>(row)] <= t) {
+      s.FromBlocks(y.data(), flat.data());
+      out.row(row++) = flat.transpose();
+    }
+  }
+  if (!out.allFinite()) throw std::runtime_error("fleet: the reference (segmented rk4) is not finite");
+  return out;
+}
+
 // Per vehicle the max over the output rows of |s_i - s_ref,i|_2; +inf past a failure.
 std::vector<double> VehicleErrors(const Eigen::MatrixXd& y, const Eigen::MatrixXd& ref, int n,
                                   int nv) {
@@ -284,7 +347,7 @@ const std::vector<std::string> kPointsHeader = {
     "N", "active", "method", "partition", "parameter_name", "parameter", "status", "reason",
     "e_pos_max", "e_pos_mean", "time_us", "time_us_median", "time_us_ci95_low",
     "time_us_ci95_high", "time_us_ci_level", "rhs_evals", "rhs_evals_per_vehicle", "steps",
-    "steps_rejected", "vehicle_steps", "us_per_vehicle_step", "extended"};
+    "steps_rejected", "vehicle_steps", "us_per_vehicle_step", "extended", "multirate"};
 
 double VehicleSteps(const RunStats& s, int n) {
   if (!s.item_steps.empty()) {
@@ -293,6 +356,11 @@ double VehicleSteps(const RunStats& s, int n) {
     return sum;
   }
   return static_cast<double>(n) * static_cast<double>(std::max<std::int64_t>(s.steps_fast, 1));
+}
+
+bool IsMultirate(const SweepMeasurement& p) {
+  const std::string family = MethodFamily(p.method, p.partition);
+  return family == "mr-fleet" || family == "mri-adaptive";
 }
 
 Row PointRow(int n, double active, int dim, const SweepMeasurement& p) {
@@ -306,7 +374,8 @@ Row PointRow(int n, double active, int dim, const SweepMeasurement& p) {
           static_cast<double>(p.stats.rhs_components()), p.stats.full_rhs_equivalents(dim),
           std::int64_t{p.stats.steps_slow > 0 ? p.stats.steps_slow : p.stats.steps_fast},
           std::int64_t{p.stats.steps_slow_rejected}, vs,
-          timed ? p.timing.median_us / vs : nan, std::int64_t{p.extended ? 1 : 0}};
+          timed ? p.timing.median_us / vs : nan, std::int64_t{p.extended ? 1 : 0},
+          std::int64_t{IsMultirate(p) ? 1 : 0}};
 }
 
 const std::vector<std::string> kBandsHeader = {
@@ -324,11 +393,6 @@ struct Metric {
 };
 constexpr Metric kMetrics[] = {{"e_pos_max", "e_pos"}, {"e_pos_mean", "error"}};
 constexpr int kBandDecades = 6;  // 1e-1 .. 1e-6 m
-
-bool IsMultirate(const SweepMeasurement& p) {
-  const std::string family = MethodFamily(p.method, p.partition);
-  return family == "mr-fleet" || family == "mri-adaptive";
-}
 
 void BandRows(int n, double active, const std::vector<SweepMeasurement>& points,
               std::vector<Row>& out) {
@@ -393,18 +457,18 @@ void CostRows(const StudyContext& ctx, const FleetSettings& st, int n, double ac
     double parameter;
     IntegratorOptions options;
   };
-  const std::vector<Case> cases = {
-      {"euler", "h", st.cost_h, Fixed("euler", st.cost_h)},
-      {"heun", "h", st.cost_h, Fixed("heun", st.cost_h)},
-      {"rk4", "h", st.cost_h, Fixed("rk4", st.cost_h)},
-      {"erk-global/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 1)},
-      {"mr-fleet/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 4)}};
+  std::vector<Case> cases;
+  if (active == st.active.front())  // the fixed-step kernels' cost does not depend on it
+    for (const char* name : {"euler", "heun", "rk4"})
+      cases.push_back({name, "h", st.cost_h, Fixed(name, st.cost_h)});
+  cases.push_back({"erk-global/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 1)});
+  cases.push_back({"mr-fleet/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 4)});
   for (const Case& c : cases) {
     auto run = problem->Prepare(c.options, none);
     const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
     RunResult r = run->Run(grid, /*record=*/false);  // warm-up
     std::vector<double> wall, cpu;
-    for (int k = 0; k < st.runs && r.status.ok; ++k) {
+    for (int k = 0; k < st.cost_runs && r.status.ok; ++k) {
       const double c0 = CpuSeconds();
       const auto t0 = std::chrono::steady_clock::now();
       r = run->Run(grid, /*record=*/false);
@@ -437,15 +501,15 @@ std::vector<Row> RunGroup(StudyContext& ctx, const FleetSettings& st, int n, dou
     const auto problem = BuildProblem(ctx.registry, config);
     const Swarm& swarm = SwarmOf(*problem);
     const int nv = swarm.vehicle_dim();
-    const Partition none{"none", problem->dim(), ComponentSet{}};
-    ctx.progress.Stage("fleet", label + ": reference (batched rk4, h = " +
-                                    fmt::format("{}", st.reference_h) + ")");
-    const RunResult ref = problem->Simulate(Fixed("rk4", st.reference_h), none, st.output_dt);
-    const RunResult ref2 = problem->Simulate(Fixed("rk4", 2 * st.reference_h), none, st.output_dt);
-    if (!ref.status.ok || !ref2.status.ok)
-      throw std::runtime_error("fleet: the reference failed at " + label + ": " +
-                               (ref.status.ok ? ref2 : ref).status.Describe(problem->state_names()));
-    const Errors ref_err = Summarise(VehicleErrors(ref2.y, ref.y, n, nv));
+    ctx.progress.Stage("fleet", label + ": reference (rk4 on the batched RHS, steps <= " +
+                                    fmt::format("{}", st.reference_h) + " landing on every start time)");
+    // The output times of a run (the rows of its y: t0, t0 + output_dt, ..., t_final).
+    const OutputGrid grid = problem->Grid(st.output_dt, st.reference_h);
+    std::vector<double> times;
+    for (std::int64_t k = 0; k < grid.size(); ++k) times.push_back(grid.time(k));
+    const Eigen::MatrixXd ref = SegmentedRk4(swarm, times, st.reference_h);
+    const Eigen::MatrixXd ref2 = SegmentedRk4(swarm, times, 2 * st.reference_h);
+    const Errors ref_err = Summarise(VehicleErrors(ref2, ref, n, nv));
     out.push_back({std::string("meta"), std::int64_t{n}, active, ref_err.max, ref_err.mean,
                    static_cast<double>(swarm.active_vehicles().size())});
     const std::vector<SweepLine> lines = Lines(st, swarm, n, active);
@@ -457,7 +521,7 @@ std::vector<Row> RunGroup(StudyContext& ctx, const FleetSettings& st, int n, dou
                                               batch.front().extended ? " (sweep extension)" : ""));
       std::vector<SweepMeasurement> v;
       for (const SweepCase& c : batch) {
-        v.push_back(MeasurePoint(*problem, *c.line, c.value, ref.y, n, nv, st.output_dt));
+        v.push_back(MeasurePoint(*problem, *c.line, c.value, ref, n, nv, st.output_dt));
         v.back().extended = c.extended;
       }
       return v;
@@ -521,7 +585,9 @@ void RunFleetStudy(StudyContext& ctx) {
   ctx.meta["scenario"] = "step (the swarm's default), SPEC 1.8 with params.active and params.seed";
   ctx.meta["metric"] = "per vehicle e_i = max over the output times of |s_i - s_ref,i|_2 in metres; "
                        "e_pos_max = max_i e_i, e_pos_mean = mean_i e_i";
-  ctx.meta["reference"] = fmt::format("rk4 on the batched path at h = {}", st.reference_h);
+  ctx.meta["reference"] = fmt::format("classic rk4 on the batched RHS in steps <= {} landing on every "
+                                      "output and start time (studies/fleet.cc SegmentedRk4)",
+                                      st.reference_h);
   ctx.meta["reference_error"] = reference;  // rk4 at 2 reference_h against the reference
   ctx.meta["reference_error_note"] = "rk4 at 2 reference_h against the reference: an upper "
                                      "estimate of the reference's own error";

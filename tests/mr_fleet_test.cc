@@ -211,6 +211,35 @@ TEST(MrFleet, WithOneClassItIsTheGlobalAdaptivePairTo1e12) {
   }
 }
 
+// Fixed H with every vehicle in class 0 (the step control off, mr_fleet.h) is the pair's
+// fixed-step Runge-Kutta method on the whole fleet: the same values as SUNDIALS' ERKStep
+// at h = H with the same table (scalar path; the batched RHS differs by rounding only),
+// to 1e-12 relative, for dp54 and bs32 (issue 34: fixed classes against a single-rate run).
+TEST(MrFleet, FixedClassZeroEqualsSundialsErkStepAtTheSameStepTo1e12) {
+  const Swarm s = Fleet(6, 0.5, 1.0);
+  const std::vector<double> outs = {0.5, 1.0};
+  for (const auto& [table, sundials] : {std::pair<const char*, const char*>{"dp54", "ARKODE_DORMAND_PRINCE_7_4_5"},
+                                        {"bs32", "ARKODE_BOGACKI_SHAMPINE_4_2_3"}}) {
+    MrFleetOptions o;
+    o.table = table;
+    o.max_classes = 3;
+    o.fixed_H = 0.01;  // fixed_classes empty: every vehicle in class 0
+    RunStats st;
+    const auto fleet = RunFleet(s, o, 0.0, s.InitialState(), outs, &st);
+    EXPECT_EQ(st.steps_slow, 100) << table;
+    IntegratorOptions e;
+    e.name = "arkode-erk";
+    e.table = sundials;
+    e.h = 0.01;
+    auto erk = MakeIntegrator<kDynamic>(e, s, None(s));
+    erk->Reset(0.0, s.InitialState());
+    for (size_t k = 0; k < outs.size(); ++k) {
+      ASSERT_TRUE(erk->AdvanceTo(outs[k])) << table;
+      EXPECT_LT(MaxRel(fleet[k], erk->y()), 1e-12) << table << " t = " << outs[k];
+    }
+  }
+}
+
 // Fixed H, classes fixed: all in class 0 is bs32 (order 3); the active vehicles in class
 // 2 (steps H/4, their neighbours from Hermite cubics) keeps order 3 (mr_fleet.h).  From
 // t = 1, after every start time (t_i <= T/2 = 1), from a perturbed state so every
