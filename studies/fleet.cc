@@ -18,7 +18,7 @@
 // Errors against a reference that is none of the competitors: classic rk4 written out
 // here on the batched RHS in steps <= fleet.reference_h (5e-4, 10 to 40 times finer than
 // the rk4 line) that land on every start time (SegmentedRk4), whose own error is
-// estimated against the same at 2 reference_h (meta.json `reference_error`).
+// estimated against the same at 2 reference_h for N <= 1000 (meta.json `reference_error`).
 // Span fleet.t_final = 1 s (--quick 0.5 s): start times in [0, T/2].  Metrics, per vehicle i, e_i = max over the output times of |s_i - s_ref,i|_2 in metres
 // (absolute: a slot offset is no scale for a vehicle's error); e_pos_max = max_i e_i,
 // e_pos_mean = the mean over the vehicles.  Verdicts at equal accuracy by SPEC 3
@@ -58,6 +58,10 @@ namespace quadmr {
 namespace {
 
 using Row = std::vector<CsvWriter::Cell>;
+
+// The reference's own error (against the same at 2 reference_h) is a per-vehicle
+// property: checked up to this N, where it costs seconds, not beyond.
+constexpr int kReferenceCheckMaxN = 1000;
 
 struct FleetSettings {
   std::vector<int> N;
@@ -108,7 +112,7 @@ FleetSettings ReadSettings(StudyContext& ctx) {
   st.reference_h = s.Number("reference_h", 5e-4);
   st.cost_h = s.Number("cost_h", 0.02);
   st.cost_rtol = s.Number("cost_rtol", 1e-3);
-  st.euler_h = s.Numbers("euler_h", {0.005, 0.0025, 0.00125});
+  st.euler_h = s.Numbers("euler_h", {0.01, 0.005, 0.0025});
   st.heun_h = s.Numbers("heun_h", {0.01, 0.005, 0.0025});
   st.rk4_h = s.Numbers("rk4_h", {0.02, 0.01, 0.005});
   st.rtol = s.Numbers("rtol", {1e-2, 1e-3, 1e-4, 1e-5});
@@ -139,11 +143,15 @@ FleetSettings ReadSettings(StudyContext& ctx) {
     largest = std::max(largest, static_cast<double>(n));
     const double groups = static_cast<double>(st.active.size()) * n;
     if (n <= st.sweep_max_N) {
-      // The references at h and 2 h: a step per start time each, beyond t_final / h.
-      double steps = 1.5 * st.t_final / st.reference_h + 2 * (st.active.empty() ? 0 : 1) * n;
+      // The reference: a step per start time beyond t_final / h (with its check at 2 h
+      // up to kReferenceCheckMaxN).
+      const double check = n <= kReferenceCheckMaxN ? 1.5 : 1.0;
+      double steps = check * st.t_final / st.reference_h;
       for (const auto* hs : {&st.euler_h, &st.heun_h, &st.rk4_h})
         for (double h : *hs) steps += reps * st.t_final / h;
       work += groups * steps;
+      const double references = n <= kReferenceCheckMaxN ? 2 : 1;
+      for (double a : st.active) work += references * n * std::ceil(a * n);
     }
     // The fixed-step cost rows run at the first active fraction only (their kernel does
     // not depend on it); the adaptive ones are not bounded before they run.
@@ -508,10 +516,12 @@ std::vector<Row> RunGroup(StudyContext& ctx, const FleetSettings& st, int n, dou
     std::vector<double> times;
     for (std::int64_t k = 0; k < grid.size(); ++k) times.push_back(grid.time(k));
     const Eigen::MatrixXd ref = SegmentedRk4(swarm, times, st.reference_h);
-    const Eigen::MatrixXd ref2 = SegmentedRk4(swarm, times, 2 * st.reference_h);
-    const Errors ref_err = Summarise(VehicleErrors(ref2, ref, n, nv));
-    out.push_back({std::string("meta"), std::int64_t{n}, active, ref_err.max, ref_err.mean,
-                   static_cast<double>(swarm.active_vehicles().size())});
+    if (n <= kReferenceCheckMaxN) {
+      const Eigen::MatrixXd ref2 = SegmentedRk4(swarm, times, 2 * st.reference_h);
+      const Errors ref_err = Summarise(VehicleErrors(ref2, ref, n, nv));
+      out.push_back({std::string("meta"), std::int64_t{n}, active, ref_err.max, ref_err.mean,
+                     static_cast<double>(swarm.active_vehicles().size())});
+    }
     const std::vector<SweepLine> lines = Lines(st, swarm, n, active);
     std::vector<SweepCase> cases;
     for (const auto& line : lines)

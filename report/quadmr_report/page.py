@@ -22,6 +22,7 @@ from .sections.crossover import part_crossover
 from .sections.differ import part_differ
 from .sections.eigen import part_eigenvalues, part_participation, part_partitions, part_suggested
 from .sections.findings import part_findings
+from .sections.fleet import part_fleet
 from .sections.overview import part_overview
 from .sections.scale import part_scale, part_scale_precision
 from .sections.speedup import part_speedup
@@ -75,6 +76,10 @@ SECTIONS = [
     ("scale", "Scale: a swarm of N vehicles",
      "The swarm of quadrotors from one vehicle to many: where dense stops, which solver is cheapest at equal accuracy, "
      "and whether the cost per vehicle stays flat.", [part_scale, part_scale_precision]),
+    ("fleet", "Fleets: few vehicles manoeuvre",
+     "The swarm where a fraction of the vehicles fly a manoeuvre and the rest hover (SPEC 1.8): mr-fleet, a "
+     "multirate method by vehicle, against the batched single-rate lines at equal accuracy, and the batched "
+     "kernels' cost per vehicle-step from 10^2 to 10^5 vehicles.", [part_fleet]),
     ("bench", "Benchmarks", "Google Benchmark results: per-call costs, overhead against the RHS-evaluation "
      "limit, and peers.", [part_bench]),
     ("appendix", "Appendix: configuration, versions, machine", "", [part_appendix]),

@@ -222,6 +222,8 @@ def all_contexts(rep):
     if sc is not None and sc.has("N"):
         ctxs = contexts_from(sc, "swarm", lambda v: ("N = %s" % fmt(to_float(v)), "swarm"), "N")
         out += sorted(ctxs, key=lambda c: to_float(c.context.split("=")[1]))
+    from .fleet import fleet_contexts  # the fleet study's rows (issue 34), one per active fraction
+    out += fleet_contexts(rep)
     return out
 
 
