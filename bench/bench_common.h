@@ -180,5 +180,6 @@ void RegisterIntegratorBenchmarks();  // integrator_bench.cc
 void RegisterOdeintBenchmarks();      // odeint_bench.cc
 void RegisterRawSundialsBenchmarks(); // raw_sundials_bench.cc
 void RegisterScaleBenchmarks();       // scale_bench.cc
+void RegisterFleetBenchmarks();       // fleet_bench.cc (issue 34)
 
 }  // namespace quadmr::bench

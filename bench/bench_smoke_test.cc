@@ -281,6 +281,33 @@ TEST_F(BenchSuite, RatiosAreTheDocumentedArithmeticOnTheReportedTime) {
   EXPECT_EQ(Counter("BM_RotorsRhs/full", "components"), 16.0);
 }
 
+// The fleet entries (fleet_bench.cc, issue 34): each ran, rk4 steps every vehicle 0.04 /
+// 0.02 = 2 times, mr-fleet's class shares add up to 1, its overhead over the batched rk4
+// kernel per vehicle RHS is a finite positive ratio; with one class (erk-global) all in
+// class 0.
+TEST_F(BenchSuite, FleetEntriesCarryTheirCounters) {
+  ASSERT_NE(doc_, nullptr);
+  for (const char* active : {"0.01", "0.1", "1"}) {
+    for (const char* method : {"mr-fleet", "erk-global", "rk4"}) {
+      const std::string name = std::string("BM_Fleet/") + method + "/" + active + "/10000";
+      const json* b = Find(name);
+      ASSERT_NE(b, nullptr) << name << " missing";
+      EXPECT_FALSE(b->value("error_occurred", false)) << name << ": " << b->value("error_message", "");
+      EXPECT_GT(Counter(name, "time_per_vehicle_step"), 0.0) << name;
+      EXPECT_GT(Counter(name, "time_per_vehicle_rhs"), 0.0) << name;
+    }
+    const std::string rk4 = std::string("BM_Fleet/rk4/") + active + "/10000";
+    EXPECT_EQ(Counter(rk4, "vehicle_steps_per_vehicle"), 2.0);
+    const std::string fleet = std::string("BM_Fleet/mr-fleet/") + active + "/10000";
+    double share = 0;
+    for (int k = 0; k < 4; ++k) share += Counter(fleet, ("class_" + std::to_string(k)).c_str());
+    EXPECT_NEAR(share, 1.0, 1e-12) << fleet;
+    const double over = Counter(fleet, "over_rk4_per_rhs");
+    EXPECT_TRUE(std::isfinite(over) && over > 0) << fleet;
+    EXPECT_EQ(Counter(std::string("BM_Fleet/erk-global/") + active + "/10000", "class_0"), 1.0);
+  }
+}
+
 // The console (stdout) prints every counter in its unit (issue 23): a ratio or an error
 // as a plain number, a time with its unit, a count in full.
 TEST_F(BenchSuite, ConsolePrintsEveryCounterInItsUnit) {

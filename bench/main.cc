@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
     RegisterOdeintBenchmarks();
     RegisterRawSundialsBenchmarks();
     RegisterScaleBenchmarks();
+    RegisterFleetBenchmarks();
   } catch (const std::exception& e) {
     fmt::print(stderr, "quadmr_bench: {}\n", e.what());
     return 1;
