@@ -11,7 +11,8 @@
 //                                      and the refined classes), over_rk4_per_rhs = that
 //                                      over the batched rk4 kernel's time per vehicle RHS
 //                                      (rk4 at h = 0.02 on the same fleet, timed
-//                                      alternately after the loop, fastest of 3 each):
+//                                      alternately after the loop, fastest of 3 CPU
+//                                      times each):
 //                                      mr-fleet's overhead per RHS over the plain kernel;
 //                                      class_k = the share of (vehicle, macro step) pairs
 //                                      in class k
@@ -25,7 +26,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 
 #include "bench/bench_common.h"
 #include "simulation/config.h"
@@ -74,13 +75,20 @@ double VehicleSteps(const RunStats& s) {
 }
 double VehicleRhs(const RunStats& s) { return static_cast<double>(s.rhs_components()) / 12.0; }
 
-// Fastest of `reps` wall times of run->Run, and its last result.
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Fastest of `reps` CPU times of run->Run (CPU, not wall: on a shared machine the wall
+// time of a run is mostly waiting), and its last result.
 double Fastest(PreparedRun& run, const OutputGrid& grid, int reps, RunResult& last) {
   double best = 1e300;
   for (int k = 0; k < reps; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = CpuSeconds();
     last = run.Run(grid, /*record=*/false);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best = std::min(best, CpuSeconds() - t0);
   }
   return best;
 }
@@ -105,7 +113,7 @@ void FleetRunBenchmark(benchmark::State& state, const IntegratorOptions& options
   for (size_t k = 0; k < st.class_histogram.size(); ++k)
     state.counters[fmt::format("class_{}", k)] = static_cast<double>(st.class_histogram[k]) / std::max(pairs, 1.0);
   if (versus_rk4) {
-    // The plain kernel beside it, alternately, fastest of 3 each (wall time).
+    // The plain kernel beside it, alternately, fastest of 3 each (CPU time).
     auto rk4 = c.problem->Prepare(BatchedRk4(), p);
     const OutputGrid rk4_grid = c.problem->Grid(c.problem->output_dt(), rk4->macro_step());
     RunResult a, b;
