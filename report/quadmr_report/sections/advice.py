@@ -348,6 +348,8 @@ def all_contexts(rep):
         out += swarm_contexts(sc, output_dt=dt,
                               sets_of=lambda v: ["params.N=%d" % int(to_float(v))] +
                               (["t_final=%s" % toml_float(t_final)] if math.isfinite(t_final) else []))
+    from .fleet import fleet_contexts  # the fleet study's rows (issue 34), one per active fraction
+    out += fleet_contexts(rep)
     return out
 
 
