@@ -40,7 +40,9 @@ class AdvicePageTest(BuiltPageCase):
             self.assertIn(r["verdict"], ("winner", "tie", equal.NOT_REACHED))
             self.assertIn(r["basis"], ("interpolated", "run", equal.NOT_REACHED))
         # One metric per verdict, advise's: e_pos wherever the study wrote it.
-        self.assertEqual({r["metric"] for r in rows}, {"e_pos"})
+        self.assertEqual({r["metric"] for r in rows if not r["context"].startswith("fleet")}, {"e_pos"})
+        # the fleet's rows: e_pos max over vehicles, the first of its two metrics (advise_metric)
+        self.assertEqual({r["metric"] for r in rows if r["context"].startswith("fleet")}, {"e_pos_max"})
         # synthetic scale: rk4 e_pos = 8e-8 (h / 0.01)^4 (a hundredth of its global error), cost 77 / h;
         # klu e_pos = 0.17 rtol. At e_pos 1e-8 rk4 is interpolated between h = 0.005 (5e-9) and 0.01
         # (8e-8): h = 0.01 (1/8)^(1/4) = 0.00595, 12.95 ms.
@@ -64,7 +66,7 @@ class AdvicePageTest(BuiltPageCase):
         pts = read_csv(os.path.join(self.results, "scale", "precision.csv"))
         checked = 0
         for r in rows:
-            if r["model"] != "swarm" or r["verdict"] == equal.NOT_REACHED:
+            if r["model"] != "swarm" or r["context"].startswith("fleet") or r["verdict"] == equal.NOT_REACHED:
                 continue
             mine = [(float(p[r["metric"]]), float(p["time_us"]))
                     for p in pts if p["method"] == r["method"]]

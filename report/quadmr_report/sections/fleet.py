@@ -118,7 +118,7 @@ def part_fleet(rep, sec):
                         "factor [95 % interval]", "verdict (e_pos max)", "verdict (mean e_pos)"], body))
     checks = target_checks(vrows)
     rep.facts["fleet_targets"] = [(a, g, met) for a, g, _, met in checks]
-    sec.add(Raw("<p>Issue 34's targets (N = %d, e_pos %s m, wall time):</p><ul>%s</ul>" % (
+    sec.add(Raw("<p>Our targets (N = %d, e_pos %s m, wall time):</p><ul>%s</ul>" % (
         TARGET_N, fmt(TARGET_ERROR, 1), "".join("<li>%s</li>" % esc(target_sentence(*c)) for c in checks))))
     costs = rep.results.optional(rep.results.table, "fleet", "costs.csv")
     if costs is not None and costs.has("N", "method", "ns_per_vehicle_step"):
@@ -160,7 +160,8 @@ def part_fleet(rep, sec):
 
 def fleet_contexts(rep):
     """'Use this when' contexts, one per active fraction at the largest N of fleet/points.csv
-    (both metrics: e_pos max and mean over vehicles; the dearer binds).  [] without it."""
+    in one metric, advise's rule (advise_metric): e_pos max over vehicles, the mean only
+    where the points have no max.  [] without it."""
     from .advice import contexts_from  # advice imports this module's function lazily too
     res = rep.results
     pts = res.optional(res.table, "fleet", "points.csv")
