@@ -537,7 +537,10 @@ std::vector<Row> RunGroup(StudyContext& ctx, const FleetSettings& st, int n, dou
       return v;
     };
     std::vector<SweepCase> all;
-    std::vector<SweepMeasurement> points = ExtendSweeps(cases, 0.1, st.output_dt, measure, 4, &all);
+    // Every line to its loose limit (SPEC 3), in at most 4 rounds (3 in --quick): a round
+    // at N = 10^4 costs as much as a line's sweep.
+    std::vector<SweepMeasurement> points =
+        ExtendSweeps(cases, st.output_dt, measure, ctx.quick ? ExtensionRounds(true) : 4, &all);
     ctx.progress.Stage("fleet", fmt::format("{}: timing, {} interleaved rounds", label, st.runs));
     SweepRunSettings timing;
     timing.output_dt = st.output_dt;
