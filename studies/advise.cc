@@ -566,8 +566,9 @@ std::string ConfirmationSentence(const Advice& a) {
       !std::isfinite(r.cost.value)
           ? std::string("cost not measured")
           : r.cost.has_interval
-                ? fmt::format("{:.4g} us (95 % interval {:.4g} to {:.4g}, {} timed runs)",
-                              r.cost.value, r.cost.low, r.cost.high, r.runs)
+                ? fmt::format("{:.4g} us (interval {:.4g} to {:.4g}, coverage {:.3g} %, {} timed "
+                              "runs)",
+                              r.cost.value, r.cost.low, r.cost.high, 100 * r.cost.level, r.runs)
                 : fmt::format("{:.4g} us ({} timed run)", r.cost.value, r.runs);
   if (r.status == "not run")
     return fmt::format(" Runnable as printed: {} (not confirmed: {}). Run it: {}", r.settings,

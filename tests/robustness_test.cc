@@ -561,15 +561,15 @@ TEST(RobustnessSignals, SigtermDuringAStudyOnAnotherModelIs143) {
 // advise's budget covers its exact reference (issue 37: the swarm's reference ran 31 s
 // of a 3 s budget): a probe over 1/50 of the span predicts it, and a reference past the
 // budget is refused before it starts, in one line naming the budget; a reference that
-// passes the prediction is cut where the sweeps' share of the budget ends.  N = 100: its
-// reference alone (CVODE at 1e-12 as simulate runs it) takes 36 s here (N = 60: 5.6 s),
-// so that no plausible machine finishes it within the 0.6 s: either way the answer is a refusal naming the budget,
-// never a slow run.  (The cut acts between RHS evaluations, so it waits for a dense
-// factorization in progress: about 1 s here at N = 100.)
+// passes the prediction is cut where the sweeps' share of the budget ends.  N = 1000: its
+// reference (CVODE at 1e-12, Newton through KLU as the swarm's Jacobian is sparse) is
+// predicted at about 12 s here (N = 100 now takes well under the budget), so that no
+// plausible machine finishes it within the 0.6 s: either way the answer is a refusal
+// naming the budget, never a slow run.
 TEST(RobustnessWork, AdviseRefusesAReferencePastItsBudget) {
   TempDir dir;
   const auto start = std::chrono::steady_clock::now();
-  const auto r = RunCli("advise --model swarm --set params.N=100 --error 1e-3 --budget 1 --out " +
+  const auto r = RunCli("advise --model swarm --set params.N=1000 --error 1e-3 --budget 1 --out " +
                         dir.path().string());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
