@@ -3,7 +3,7 @@
 // start times, the rest hovering under a small disturbance), N in fleet.N (default
 // 10^2 .. 10^5; --quick 10^2, 10^3), active in fleet.active (0.01, 0.1, 1).
 //
-// Per (N, active) with N <= fleet.sweep_max_N (10^4; --quick 10^3), a work-precision
+// Per (N, active) with N <= fleet.sweep_max_N (10^4; --quick 10^2: the quick form must fit the end-to-end test under the sanitizers), a work-precision
 // sweep of the lines
 //   euler, heun, rk4           batched (the swarm's vector path), over h
 //   erk-global/bs32            the adaptive bs32 pair with ONE global step on the batched
@@ -107,7 +107,7 @@ FleetSettings ReadSettings(StudyContext& ctx) {
   st.output_dt = s.Number("output_dt", 0.1);
   st.runs = s.Integer("runs", ctx.quick ? 3 : 7, 1, 1000);  // SPEC 3: >= 7 (3 in --quick)
   st.cost_runs = s.Integer("cost_runs", 3, 1, 1000);
-  st.sweep_max_N = s.Integer("sweep_max_N", ctx.quick ? 1000 : 10000, 0, kMaxSwarmVehicles);
+  st.sweep_max_N = s.Integer("sweep_max_N", ctx.quick ? 100 : 10000, 0, kMaxSwarmVehicles);
   st.solver_max_N = s.Integer("solver_max_N", ctx.quick ? 100 : 1000, 0, kMaxSwarmVehicles);
   st.reference_h = s.Number("reference_h", 5e-4);
   st.cost_h = s.Number("cost_h", 0.02);

@@ -125,7 +125,7 @@ const std::map<std::string, Lines>& Descriptions() {
         {"t_final", "span in s (default 1, quick 0.5)"},
         {"output_dt", "output grid of the errors in s (default 0.1)"},
         {"runs", "interleaved timed rounds per point (default 7, quick 3)"},
-        {"sweep_max_N", "largest N with a work-precision sweep (default 10000, quick 1000)"},
+        {"sweep_max_N", "largest N with a work-precision sweep (default 10000, quick 100)"},
         {"solver_max_N", "largest N with cvode and mri-adaptive (default 1000, quick 100)"},
         {"reference_h", "largest step of the rk4 reference (default 5e-4)"},
         {"euler_h", "euler's step sweep (default [0.01, 0.005, 0.0025])"},
