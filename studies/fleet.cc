@@ -34,7 +34,6 @@
 // the process's peak memory so far (getrusage, monotone) and mr-fleet's class histogram.
 // The (N, active) groups split over MPI ranks (SPEC 6.4), each timed on its rank.
 
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -51,6 +50,7 @@
 #include "comparison/run_support.h"
 #include "comparison/split.h"
 #include "comparison/sweep.h"
+#include "studies/process_usage.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -431,17 +431,6 @@ void BandRows(int n, double active, const std::vector<SweepMeasurement>& points,
     }
 }
 
-double CpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double PeakRssMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
-}
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t k = v.size() / 2;
@@ -477,11 +466,11 @@ void CostRows(const StudyContext& ctx, const FleetSettings& st, int n, double ac
     RunResult r = run->Run(grid, /*record=*/false);  // warm-up
     std::vector<double> wall, cpu;
     for (int k = 0; k < st.cost_runs && r.status.ok; ++k) {
-      const double c0 = CpuSeconds();
+      const double c0 = ProcessCpuSeconds();
       const auto t0 = std::chrono::steady_clock::now();
       r = run->Run(grid, /*record=*/false);
       wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      cpu.push_back(CpuSeconds() - c0);
+      cpu.push_back(ProcessCpuSeconds() - c0);
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double w = wall.empty() ? nan : Median(wall), u = cpu.empty() ? nan : Median(cpu);
@@ -496,7 +485,7 @@ void CostRows(const StudyContext& ctx, const FleetSettings& st, int n, double ac
                    std::int64_t{static_cast<std::int64_t>(wall.size())},
                    std::int64_t{r.stats.steps_slow > 0 ? r.stats.steps_slow : r.stats.steps_fast},
                    vs, 1e9 * w / vs, 1e9 * u / vs, 1e6 * w / (n * st.t_final),
-                   r.stats.full_rhs_equivalents(problem->dim()), PeakRssMb(), hist});
+                   r.stats.full_rhs_equivalents(problem->dim()), ProcessPeakRssMb(), hist});
   }
 }
 

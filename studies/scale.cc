@@ -19,7 +19,6 @@
 // runs.csv column `path` says which ran (empty for the methods without a batched form),
 // meta.json's `paths` names the batched path's library and instruction set.
 
-#include <sys/resource.h>
 
 #include <chrono>
 #include <fmt/format.h>
@@ -32,6 +31,7 @@
 #include "comparison/split.h"
 #include "comparison/cost_columns.h"
 #include "studies/scale_precision.h"
+#include "studies/process_usage.h"
 #include "studies/studies.h"
 
 namespace quadmr {
@@ -180,17 +180,6 @@ Config SwarmConfig(const StudyContext& ctx, const ScaleSettings& st, int n,
   return ParseConfig(ctx.registry, t);
 }
 
-double CpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double PeakRssMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 using Row = std::vector<CsvWriter::Cell>;
 // runs.csv's `steps` counts fast steps and stays; the rest of the cost beyond wall time
@@ -215,7 +204,7 @@ void AppendCost(Row& row, const CostBeyondWallTime& c, double rhs_time_us) {
 Row NotRunRow(int n, const ScaleMethod& m, const std::string& status, const std::string& reason) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   Row row = {std::int64_t{n}, m.label, m.linear_solver, status, reason, nan, nan, nan,
-             std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, PeakRssMb(), m.path};
+             std::int64_t{0}, nan, nan, nan, nan, std::int64_t{0}, nan, ProcessPeakRssMb(), m.path};
   CostBeyondWallTime none;
   none.rhs_full_equivalents = none.overhead_us_per_step = nan;
   AppendCost(row, none, nan);
@@ -253,9 +242,9 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
   const OutputGrid grid = problem->Grid(problem->output_dt(), run->macro_step());
   const double setup =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double cpu0 = CpuSeconds();
+  const double cpu0 = ProcessCpuSeconds();
   const RunResult r = run->Run(grid, /*record=*/false);
-  const double cpu = CpuSeconds() - cpu0, wall = r.stats.wall_time_s;
+  const double cpu = ProcessCpuSeconds() - cpu0, wall = r.stats.wall_time_s;
   const auto steps = std::max<std::int64_t>(r.stats.steps_fast, 1);
   const double vehicle_steps = static_cast<double>(n) * static_cast<double>(steps);
   const auto* typed = AsTyped<kDynamic>(*problem);
@@ -264,7 +253,7 @@ Row MeasureOne(StudyContext& ctx, const ScaleSettings& st, int n, const ScaleMet
              r.status.ok ? "" : r.status.reason, wall, cpu, setup, steps,
              1e6 * wall / vehicle_steps, 1e3 * wall / n, 1e6 * cpu / vehicle_steps,
              r.stats.full_rhs_equivalents(problem->dim()), nnz, static_cast<double>(nnz) / n,
-             PeakRssMb(), m.path};
+             ProcessPeakRssMb(), m.path};
   // One full RHS of this swarm at its initial state, timed beside the run (the scalar
   // model's RHS: a run on the batched path evaluates another, so it gets no overhead).
   const Eigen::VectorXd y0 = problem->initial_state();
