@@ -34,7 +34,7 @@
 #include "studies/study.h"
 #include "output/study_common.h"
 #include "studies/commands.h"
-#include "studies/control_settings.h"
+#include "control/control_table.h"
 #include "control/application.h"
 #include "control/predictor_registry.h"
 #include "control/vehicle_model.h"

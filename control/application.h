@@ -3,7 +3,7 @@
 // one setting (a vehicle model, a predictor, the sensor, the mission, the loops) over
 // a number of seeds - run and written.  `quadmr control` (cli/) and Python's
 // quadmr.control() read their settings into a ControlRunOptions
-// (studies/control_settings.h ParseControlRun) and call these; `quadmr study control`
+// (control/control_table.h ParseControlRun) and call these; `quadmr study control`
 // runs many settings through the same RunSettings and writes the same runs.csv.
 //
 //   ControlRunOptions o;                       // the paper's experiment, no predictor

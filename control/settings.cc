@@ -332,6 +332,8 @@ nlohmann::json ControlStudySettings::ToJson() const {
   j["control_table"] = table_values;
   j["seeds"] = seeds;
   j["threads"] = threads;
+  j["vehicle_model"] = base.vehicle_model;
+  if (!vehicle_note.empty()) j["vehicle_note"] = vehicle_note;
   j["vehicle_airframe"] = AirframeJson(base.vehicle_airframe);
   j["nominal_airframe"] = AirframeJson(base.nominal_airframe);
   j["vehicle_integrator"] = "rk4";

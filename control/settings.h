@@ -1,7 +1,7 @@
 #pragma once
 // The settings of the control application: the base experiment and the list of named
 // settings it runs (SPEC 5, 6.3, issue 7), as `quadmr study control` reads them from
-// the [control] table (studies/control_settings.h).
+// the [control] table (control/control_table.h).
 //
 // Setting names (runs.csv `setting`):
 //   the paper's sweep:        no-model, dt_m=0.05, ..., dt_m=0.30 (the paper's predictor)
@@ -82,6 +82,9 @@ struct ControlStudySettings {
   // Vehicle airframes (registry names) flown against the nominal predictors.
   std::vector<std::pair<std::string, Airframe>> mismatches;
   nlohmann::json table_values;  // every [control] value read, given or default
+  // Why the vehicle is not the config's model (empty when it is): a model the control
+  // application has no onboard vehicle for (control/vehicle_model.h) is not flown.
+  std::string vehicle_note;
 
   std::vector<Setting> MainSettings() const;
   std::vector<Setting> ExtraSettings() const;
@@ -93,7 +96,7 @@ struct ControlStudySettings {
 const std::vector<std::string>& ExtraFamilies();
 
 // A [control] field's name in messages: "control.<key>".  (Read by the study,
-// studies/control_settings.h; checked here too, where a family resolves a name.)
+// control/control_table.h; checked here too, where a family resolves a name.)
 inline constexpr const char* kControlPrefix = "control.";
 std::string ControlField(const std::string& key);
 

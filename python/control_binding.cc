@@ -8,7 +8,7 @@
 
 #include "core/errors.h"
 #include "simulation/config.h"
-#include "studies/control_settings.h"
+#include "control/control_table.h"
 #include "control/application.h"
 #include "control/predictor_registry.h"
 

@@ -12,7 +12,8 @@
 #include "methods/integrator_registry.h"
 #include "output/result_file.h"
 #include "parallel/ranks.h"
-#include "studies/control_settings.h"
+#include "control/control_table.h"
+#include "control/vehicle_model.h"
 #include "studies/advise.h"
 #include "studies/study.h"
 #include "studies/studies.h"
@@ -93,20 +94,29 @@ void CheckBaseRun(const Registry& registry, const Config& config) {
 }
 
 // The studies that run a model of their own, whatever the config's (the crossover over
-// tau_m of the rotors' model, the swarm's scaling, the control application's quadrotor).
+// tau_m of the rotors' model, the swarm's scaling and fleets); the control study flies
+// the config's model when it is a vehicle model (control/vehicle_model.h), else quadrotor.
 struct OwnModel {
   const char* study;
   const char* model;
 };
 constexpr OwnModel kOwnModels[] = {
-    {"crossover", "quadrotor-rotors"}, {"scale", "swarm"}, {"control", "quadrotor"},
-    {"fleet", "swarm"}};
+    {"crossover", "quadrotor-rotors"}, {"scale", "swarm"}, {"fleet", "swarm"}};
 
 // A study run by name with a `model` the config sets and it does not run is refused
 // (issue 37: `study crossover --set model=brusselator` ran quadrotor-rotors with exit 0).
 // `study all` runs them anyway, each noting the model it ran.
 void RefuseModelNotRun(const Config& config, const std::vector<const StudyInfo*>& todo) {
   if (todo.size() != 1 || !config.table.get("model")) return;
+  // The control study flies any model the control application has a vehicle for.
+  if (todo.front()->name == "control") {
+    const auto& vehicles = control::VehicleModelNames();
+    if (std::find(vehicles.begin(), vehicles.end(), config.model) == vehicles.end())
+      throw InputError(fmt::format("model: study control runs the vehicle models {} only (got "
+                                   "'{}'; leave model out, or set it to one of them)",
+                                   fmt::join(vehicles, ", "), EchoValue(config.model)));
+    return;
+  }
   for (const OwnModel& own : kOwnModels)
     if (todo.front()->name == own.study && config.model != own.model)
       throw InputError(fmt::format("model: study {} runs model {} only (got '{}'; leave model "

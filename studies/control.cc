@@ -15,7 +15,7 @@
 //                integration_error,runs,setting  (cost.h; the cost runs, not in runs.csv)
 // The application lives in control/, a layer of its own (vehicle, pose sensor, measured
 // state, outer loop, predictors, mission, experiment, runner, statistics, summary, cost,
-// settings); this study reads its [control] table (control_settings.h), runs it and
+// settings); this study reads its [control] table (control/control_table.h), runs it and
 // writes its files.
 
 #include <fmt/format.h>
@@ -26,7 +26,7 @@
 #include "control/cost.h"
 #include "control/runner.h"
 #include "control/summary.h"
-#include "studies/control_settings.h"
+#include "control/control_table.h"
 #include "comparison/run_support.h"
 #include "studies/studies.h"
 

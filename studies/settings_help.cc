@@ -169,7 +169,7 @@ std::vector<std::pair<std::string, std::string>> StudySettingsDescriptions(const
       std::replace(method.begin(), method.end(), '_', '-');
       line = "step sweep of " + method + " (default rk4's, first-order methods euler's)";
     } else if (study == "control") {
-      line = "see control/settings.h (the settings families) and studies/control_settings.h";
+      line = "see control/settings.h (the settings families) and control/control_table.h";
     }
     out.emplace_back(key, line);
   }

@@ -272,6 +272,53 @@ TEST(ControlStudy, ASweepWhoseBestIsItsLargestValueIsWidened) {
   std::filesystem::remove_all(run.dir);
 }
 
+// The study flies the config's model when the control application has a vehicle for
+// it: quadrotor-rotors' runs differ from the quadrotor's with the same seeds (the rotor
+// lag is in the loop), and the resolved settings name it.  A model without an onboard
+// vehicle (swarm, as `study all --set model=swarm` passes it) leaves the quadrotor flying,
+// with a note naming the model and the vehicle models.
+nlohmann::json ResolvedControlSettings(const std::vector<std::string>& sets) {
+  Registry registry = Registry::BuiltIn();
+  const Config config = ParseConfig(registry, LoadConfigTable(std::nullopt, sets));
+  Progress progress(/*quiet=*/true);
+  StudyContext ctx{registry, config, {}, {}, /*quick=*/true, progress};
+  ctx.check_only = true;
+  RunControlStudy(ctx);
+  return ctx.meta["resolved"];
+}
+
+TEST(ControlStudy, FliesTheConfigsVehicleModelAndNotesAModelWithoutOne) {
+  const std::vector<std::string> tiny = {"control.seeds=4", "control.t_final=2.0",
+                                         "control.dt_m=[0.1]", "control.extras=none"};
+  auto with = [&](const std::string& model) {
+    std::vector<std::string> sets = tiny;
+    sets.push_back("model=" + model);
+    return sets;
+  };
+  EXPECT_EQ(ResolvedControlSettings(with("quadrotor-rotors"))["vehicle_model"],
+            "quadrotor-rotors");
+  const nlohmann::json on_swarm = ResolvedControlSettings(with("swarm"));
+  EXPECT_EQ(on_swarm["vehicle_model"], "quadrotor");
+  const std::string note = on_swarm.value("vehicle_note", "");
+  EXPECT_NE(note.find("'swarm'"), std::string::npos) << note;
+  EXPECT_NE(note.find("quadrotor-rotors"), std::string::npos) << note;
+
+  const StudyRun rotors = RunTinyStudy(with("quadrotor-rotors"));
+  const StudyRun rigid = RunTinyStudy(with("quadrotor"));
+  auto first_rmse = [](const StudyRun& run) {
+    std::ifstream runs(run.dir / "runs.csv");
+    std::string line;
+    std::getline(runs, line);
+    std::getline(runs, line);
+    const auto cells = SplitCsvLine(line);
+    EXPECT_EQ(cells[10], "ok") << line;
+    return std::stod(cells[2]);
+  };
+  const double rmse_rotors = first_rmse(rotors), rmse_rigid = first_rmse(rigid);
+  EXPECT_GT(rmse_rotors, 0.0);
+  EXPECT_NE(rmse_rotors, rmse_rigid);
+}
+
 TEST(ControlStudy, BadNewSettingsNameTheFieldAndTheChoices) {
   for (const auto& [set, field, choice] :
        {std::tuple{"control.predictor_loops=[\"pid\"]", "control.predictor_loops", "pd"},

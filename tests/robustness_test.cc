@@ -243,7 +243,9 @@ const std::vector<Reproducer>& ReproducersOfIssue37() {
       {"study crossover --quick --set model=brusselator", 2,
        "model: study crossover runs model quadrotor-rotors only (got 'brusselator'"},
       {"study scale --quick --set model=kpr", 2, "model: study scale runs model swarm only"},
-      {"study control --quick --set model=linear2", 2, "model: study control runs model quadrotor only"},
+      {"study control --quick --set model=linear2", 2,
+       "model: study control runs the vehicle models quadrotor, quadrotor-rotors only (got "
+       "'linear2'"},
       {"simulate --set integrator.name=cvode --set integrator.rtol=1e-300", 2,
        "integrator.rtol: must be >= 1e-15 (got 1e-300; a tighter relative tolerance is below "
        "round-off, about 1e-16)"},

@@ -1,8 +1,11 @@
-// `quadmr study control`'s settings: the [control] table read and checked (SPEC 6.2,
-// 6.5) into the control application's settings (control/settings.h), every value
-// given or default, the work bounded by the limits before any run.
+// The control application's [control] table (`quadmr study control`, `quadmr control`,
+// Python's quadmr.control) read and checked (SPEC 6.2, 6.5) into the control
+// application's settings (control/settings.h), every value given or default, the work
+// bounded by the limits before any run.  It sits in control/, not studies/: the
+// application's own entry points read it too, and a layer below the studies cannot
+// reach up to their catalog.
 
-#include "studies/control_settings.h"
+#include "control/control_table.h"
 
 #include <fmt/format.h>
 
@@ -14,7 +17,6 @@
 
 #include "core/errors.h"
 #include "output/study_common.h"
-#include "studies/study.h"
 #include "control/predictor_registry.h"
 #include "control/vehicle_model.h"
 
@@ -325,6 +327,22 @@ const std::vector<std::string>& ControlSettingsKeys() {
 
 namespace {
 
+// SPEC 1.6's rotor parameters of the vehicle: the airframe's, overridden by [params].
+RotorParams VehicleRotors(const Registry& registry, const Config& config) {
+  std::map<std::string, double> p;
+  for (const auto& [k, v] : registry.airframe(config.airframe)) p[k] = v;
+  for (const auto& [k, v] : config.params) p[k] = v;
+  auto get = [&](const char* key) {
+    const auto it = p.find(key);
+    if (it == p.end())
+      throw InputError(fmt::format("params.{}: the vehicle model quadrotor-rotors needs it and "
+                                   "airframe '{}' has none (set params.{} or use airframe bebop2)",
+                                   key, config.airframe, key));
+    return it->second;
+  };
+  return RotorParams{get("l"), get("kT"), get("kQ"), get("w_max"), get("tau_m")};
+}
+
 // [control] read, checked and resolved.  `study`: the study runs every setting, so its
 // whole work is bounded and every setting validated here; the control application
 // (ParseControlRun) runs one setting and bounds that itself.
@@ -351,6 +369,21 @@ ControlStudySettings ReadControlTable(const Registry& registry, const Config& co
   CheckMeaning(s);
   s.table_values = r.resolved();
   if (!study) return s;
+  // The study flies the config's model when the application has an onboard vehicle for
+  // it (quadrotor-rotors: SPEC 1.6's rotors under the onboard loops).  Any other model
+  // with an airframe (`study all --set model=swarm`) leaves the default quadrotor flying,
+  // and the study says so, rather than failing the other studies' run.
+  const auto& vehicles = VehicleModelNames();
+  if (std::find(vehicles.begin(), vehicles.end(), config.model) != vehicles.end()) {
+    CheckVehicleModel(registry, config.model, "model");
+    s.base.vehicle_model = config.model;
+    if (config.model == "quadrotor-rotors") s.base.vehicle_rotors = VehicleRotors(registry, config);
+  } else {
+    s.vehicle_note = fmt::format(
+        "model '{}' has no onboard vehicle in the control application (vehicle models: {}); "
+        "the study flies {}",
+        config.model, fmt::join(vehicles, ", "), s.base.vehicle_model);
+  }
   const std::vector<Setting> main = s.MainSettings(), extra = s.ExtraSettings(),
                              cost = s.CostSettings();
   RequireRunsWithinLimits(config.limits, s, main, extra, cost);
@@ -407,20 +440,6 @@ int TakeCount(toml::table& table, toml::table& control, const std::string& key, 
   return static_cast<int>(*v);
 }
 
-RotorParams VehicleRotors(const Registry& registry, const Config& config) {
-  std::map<std::string, double> p;
-  for (const auto& [k, v] : registry.airframe(config.airframe)) p[k] = v;
-  for (const auto& [k, v] : config.params) p[k] = v;
-  auto get = [&](const char* key) {
-    const auto it = p.find(key);
-    if (it == p.end())
-      throw InputError(fmt::format("params.{}: the vehicle model quadrotor-rotors needs it and "
-                                   "airframe '{}' has none (set params.{} or use airframe bebop2)",
-                                   key, config.airframe, key));
-    return it->second;
-  };
-  return RotorParams{get("l"), get("kT"), get("kQ"), get("w_max"), get("tau_m")};
-}
 
 }  // namespace
 
@@ -481,7 +500,13 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
     table.erase(k);
   }
   table.insert_or_assign("control", control);
-  const Config config = ParseStudyConfig(registry, table);
+  // The experiment's config holds only the top level and [control] (every other key
+  // went into [control] above), so [control]'s keys are the one settings table it is
+  // checked against.
+  std::vector<std::string> control_keys = ControlSettingsKeys();
+  std::sort(control_keys.begin(), control_keys.end());
+  const Config config =
+      ParseConfig(registry, table, SettingsTables{{"control", std::move(control_keys)}});
   CheckVehicleModel(registry, config.model, "model");
   // The study's reading of [control] (the same keys, checks and defaults); its seeds
   // (>= 4 for the study's halves) are not this run's, which come from `seeds` above.

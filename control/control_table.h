@@ -1,5 +1,6 @@
 #pragma once
-// `quadmr study control`'s [control] table (SPEC 6.2): read and checked into the
+// The control application's [control] table (SPEC 6.2), as `quadmr study control`,
+// `quadmr control` and Python's quadmr.control take it: read and checked into the
 // control application's settings (control/settings.h) before any run.
 
 #include <string>
