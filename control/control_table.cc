@@ -466,7 +466,11 @@ const std::vector<std::string>& ControlRunKeys() {
   return keys;
 }
 
-ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
+namespace {
+
+// ParseControlRun's work; `moved` receives the top-level keys it read as [control]'s.
+ControlRunOptions ReadControlRun(const Registry& registry, toml::table table,
+                                 std::vector<std::string>& moved) {
   if (table.contains("control") && !table["control"].is_table())
     throw InputError("control: must be a table of the control application's settings");
   toml::table control = table.contains("control") ? *table["control"].as_table() : toml::table{};
@@ -490,7 +494,6 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
                                    EchoValue(NodeText(*node->node()))));
   }
   // Every other top-level key is the experiment's: into [control].
-  std::vector<std::string> moved;
   for (const auto& [k, v] : table)
     if (std::find(kRunConfigKeys.begin(), kRunConfigKeys.end(), std::string(k.str())) ==
         kRunConfigKeys.end())
@@ -540,6 +543,27 @@ ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
         {"l", r.l}, {"kT", r.kT}, {"kQ", r.kQ}, {"w_max", r.w_max}, {"tau_m", r.tau_m}};
   }
   return o;
+}
+
+}  // namespace
+
+ControlRunOptions ParseControlRun(const Registry& registry, toml::table table) {
+  std::vector<std::string> moved;
+  try {
+    return ReadControlRun(registry, std::move(table), moved);
+  } catch (const InputError& e) {
+    // A key typed at the top level was read as [control]'s: its message names it as the
+    // user typed it (`latency: ...`, not `control.latency: ...`).
+    const std::string what = e.what();
+    const std::string prefix = "control.";
+    if (what.rfind(prefix, 0) == 0) {
+      const std::size_t end = what.find_first_of(":.[ ", prefix.size());
+      const std::string key = what.substr(prefix.size(), end - prefix.size());
+      if (std::find(moved.begin(), moved.end(), key) != moved.end())
+        throw InputError(what.substr(prefix.size()));
+    }
+    throw;
+  }
 }
 
 }  // namespace quadmr::control

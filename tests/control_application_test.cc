@@ -187,7 +187,9 @@ TEST(ControlCli, BadInputIsOneLineExitTwoAndNoFiles) {
            Case{"--set model=hexa", "model: unknown value 'hexa' (valid: "},
            Case{"--set seeds=0", "seeds: must be an integer in [1, 1000000] (got 0)"},
            Case{"--set dt_m=fast", "dt_m: must be a number of seconds, Delta t_m (got 'fast')"},
-           Case{"--set latency=-0.1", "control.latency"},
+           // A key typed at the top level is named as typed; under control., as that.
+           Case{"--set latency=-0.1", "quadmr: latency: "},
+           Case{"--set control.latency=-0.1", "quadmr: control.latency: "},
            Case{"--set control.rate=0", "control.rate"},
            Case{"--set predictor=mr-euler-forward --set dt_m=0.013",
                 "control.dt_m: must be a positive multiple of"},
