@@ -41,6 +41,7 @@
 #include "studies/settings_help.h"
 #include "output/result_file.h"
 #include "simulation/limits.h"
+#include "simulation/swarm_spec.h"
 #ifdef QUADMR_HAVE_DISTRIBUTED
 #include "distributed/distributed_swarm.h"
 #include "models/swarm.h"
@@ -243,41 +244,56 @@ std::optional<ResultFile> OpenOnRoot(const std::string& out_path) {
 }
 
 // simulate with model = swarm under mpirun -np P > 1 (SPEC 6.4): the vehicles in
-// blocks over the ranks; rank 0 writes the same CSV as a serial run.
-int SimulateDistributed(const Config& config, const Problem& problem,
+// blocks over the ranks, each rank building only its block (never the whole problem:
+// no Problem, no whole state, no state names but on rank 0 for a states CSV); rank 0
+// writes the same CSV as a serial run.
+int SimulateDistributed(const Registry& registry, const Config& config,
                         const std::string& out_path, const std::string& output_kind) {
-  const auto* typed = AsTyped<kDynamic>(problem);
-  const auto* swarm = typed ? dynamic_cast<const Swarm*>(&typed->system()) : nullptr;
-  if (swarm == nullptr) throw std::logic_error("simulate: model swarm is not a Swarm");
+  const ProblemSpec spec = ResolveProblemSpec(registry, config);
+  const distributed::SwarmSetup setup{AirframeFromParams(spec.params), GainsFromMap(spec.controller),
+                                      spec.reference, SwarmParamsFromSpec(spec)};
+  const int vehicles = setup.params.N;
+  const int n = setup.params.vehicle == SwarmVehicle::kRotors ? kRotorsDim : kQuadrotorDim;
   const int ranks = parallel::Size();
   const std::optional<double> macro =
-      distributed::CheckDistributable(config.integrator, swarm->vehicles(), ranks);
-  const double span = problem.t_final() - problem.t0();
-  const bool summary = SummaryOutput(problem, output_kind);
+      distributed::CheckDistributable(config.integrator, vehicles, ranks);
+  const double span = spec.t_final - spec.t0;
+  const bool summary = output_kind == "summary" ||
+                       (output_kind == "auto" && SwarmSummaryByDefault(vehicles));
+  const std::vector<std::string> summary_columns = SwarmSummaryColumns();
   // Rank 0 keeps only the rows it writes (the summary's 6 columns, or every state), and
   // each rank steps its own block: the bounds of SPEC 6.5 per process.
-  RequireGridRows(config.limits, span, problem.output_dt(),
-                  1 + (summary ? static_cast<int>(problem.summary_columns().size()) : problem.dim()));
-  const int block = (swarm->vehicles() + ranks - 1) / ranks;
+  RequireGridRows(config.limits, span, spec.output_dt,
+                  1 + (summary ? static_cast<int>(summary_columns.size()) : n * vehicles));
+  const int block = (vehicles + ranks - 1) / ranks;
   RequireRunSteps(config.limits, span, macro, config.integrator, block);
-  const OutputGrid grid = problem.Grid(problem.output_dt(), macro);
+  const OutputGrid grid = MakeOutputGrid(spec.t0, spec.t_final, spec.output_dt, macro);
   std::optional<ResultFile> out = OpenOnRoot(out_path);
   const distributed::DistributedRun run = distributed::RunDistributedSwarm(
-      *swarm, problem.initial_state(), config.integrator, grid,
+      setup, config.integrator, grid,
       summary ? distributed::Rows::kSummary : distributed::Rows::kStates);
   if (!parallel::IsRoot()) return run.ok ? 0 : 1;
-  WriteTable(*out, summary ? problem.summary_columns() : problem.state_names(), run.t, run.rows);
+  WriteTable(*out, summary ? summary_columns : SwarmStateNames(vehicles, setup.params.vehicle),
+             run.t, run.rows);
   const distributed::DistributedStats& s = run.stats;
   std::cerr << fmt::format(
       "quadmr simulate: {} on swarm ({} vehicles on {} MPI rank{}): {} rows, steps {}, rhs evals "
       "{} (per rank), {:.3f} ms; halo exchange {:.3f} ms max / {:.3f} ms min over ranks, {} "
       "exchanges of <= {} vehicles; compute CPU {:.3f} ms max over ranks; newton/krylov "
       "iterations {}/{}, preconditioner set-ups {}\n",
-      run.integrator, swarm->vehicles(), ranks, ranks == 1 ? "" : "s", run.t.size(), s.steps,
+      run.integrator, vehicles, ranks, ranks == 1 ? "" : "s", run.t.size(), s.steps,
       s.rhs_evals,
       1e3 * s.wall_time_s, 1e3 * s.exchange_s, 1e3 * s.exchange_s_min, s.exchanges,
       s.halo_vehicles, 1e3 * s.compute_cpu_s, s.nonlinear_iterations, s.linear_iterations,
       s.prec_setups);
+  // What each rank held (issue 34): its block's states and the vehicles it keeps data
+  // of, the set-up, the peak memory and the halo's bytes.
+  std::cerr << fmt::format(
+      "quadmr simulate: block states per rank {} (of {}), held vehicles per rank {}; set-up "
+      "{:.3f} s; peak memory {:.1f} MB max / {:.1f} MB min over ranks; halo {} bytes per "
+      "exchange (all ranks)\n",
+      fmt::join(s.rank_states, " "), n * vehicles, fmt::join(s.rank_held_vehicles, " "), s.setup_s,
+      s.peak_rss_mb, s.peak_rss_mb_min, s.halo_bytes_per_exchange);
   if (!run.ok) {
     std::cerr << "quadmr simulate: " << run.reason << " (rows up to the failure were written)\n";
     return 1;
@@ -301,13 +317,19 @@ int Simulate(const Registry& registry, const std::string& config_path,
 #else
   const bool distributed = false;
 #endif
+#ifdef QUADMR_HAVE_DISTRIBUTED
+  // The distributed swarm builds no Problem (each rank only its block): simulate's
+  // other checks, then the run.
+  if (distributed) {
+    CheckStudyInputs(registry, config, {}, /*quick=*/false);
+    ResolvePartition(registry, config);
+    return SimulateDistributed(registry, config, out_path, output_kind);
+  }
+#endif
   // Every check before any work (studies/commands.h, shared with the Python module).
-  SimulationSetup setup = SetUpSimulation(registry, config, /*prepare=*/!distributed);
+  SimulationSetup setup = SetUpSimulation(registry, config);
   const auto& problem = setup.problem;
   const Partition& partition = setup.partition;
-#ifdef QUADMR_HAVE_DISTRIBUTED
-  if (distributed) return SimulateDistributed(config, *problem, out_path, output_kind);
-#endif
   auto& run = setup.run;
   const OutputGrid& grid = setup.grid;
   // Opened before the run, so that an unwritable path fails before the work.

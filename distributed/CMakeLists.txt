@@ -3,7 +3,7 @@
 # simulation (the Swarm, the integrator options, the output grid) and parallel (the
 # ranks); only cli uses it.  Built only where MPI was found.
 quadmr_layer(quadmr_distributed FOLDER distributed
-  SOURCES halo.cc local_swarm.cc steppers.cc distributed_swarm.cc
+  SOURCES block_swarm.cc halo.cc local_swarm.cc steppers.cc distributed_swarm.cc
   DEPENDS quadmr_simulation quadmr_parallel
   EXTERNAL ${QUADMR_MPI_TARGET} SUNDIALS::nvecparallel_shared)
 # The C API from C++: without the deprecated C++ bindings that mpi.h would pull in.

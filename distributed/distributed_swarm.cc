@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <limits>
+#include <sys/resource.h>
 
 #include "core/errors.h"
 #include "distributed/local_swarm.h"
@@ -105,6 +106,19 @@ double ReduceDouble(double v, MPI_Op op, MPI_Comm comm) {
   return out;
 }
 
+// Rank 0 gets every rank's value.
+std::vector<long> GatherLong(long v, MPI_Comm comm, int rank, int ranks) {
+  std::vector<long> all(rank == 0 ? static_cast<size_t>(ranks) : 0);
+  MPI_Gather(&v, 1, MPI_LONG, all.data(), 1, MPI_LONG, 0, comm);
+  return all;
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss in KiB on Linux
+}
+
 DistributedStats Stats(const Stepper& stepper, const LocalSwarm& local, double wall, double cpu,
                        MPI_Comm comm) {
   const StepperCounts c = stepper.counts();
@@ -121,6 +135,16 @@ DistributedStats Stats(const Stepper& stepper, const LocalSwarm& local, double w
   s.exchange_s = ReduceDouble(local.halo().seconds(), MPI_MAX, comm);
   s.exchange_s_min = ReduceDouble(local.halo().seconds(), MPI_MIN, comm);
   s.compute_cpu_s = ReduceDouble(cpu - local.halo().cpu_seconds(), MPI_MAX, comm);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  s.rank_states = GatherLong(local.local_dim(), comm, rank, ranks);
+  s.rank_held_vehicles = GatherLong(local.swarm().held_vehicles(), comm, rank, ranks);
+  s.halo_bytes_per_exchange =
+      static_cast<long>(ReduceDouble(static_cast<double>(local.halo().bytes_sent()), MPI_SUM, comm));
+  const double rss = PeakRssMb();
+  s.peak_rss_mb = ReduceDouble(rss, MPI_MAX, comm);
+  s.peak_rss_mb_min = ReduceDouble(rss, MPI_MIN, comm);
   return s;
 }
 
@@ -154,6 +178,7 @@ std::optional<double> CheckDistributable(const IntegratorOptions& o, int vehicle
     throw InputError(fmt::format("params.N: {} vehicles on {} MPI ranks; a distributed swarm "
                                  "needs at least one vehicle per rank (N >= {})",
                                  vehicles, ranks, ranks));
+  ParsePath(o);  // batched: rk4 only (the others have no batched path)
   if (o.name == "rk4") return RequirePositive("integrator.h", o.h, 0.001);
   if (o.name == "arkode-erk") return sunwrap::ParseArkodeErk(o).h;
   const sunwrap::CvodeSettings s = sunwrap::ParseCvode(o);
@@ -163,21 +188,24 @@ std::optional<double> CheckDistributable(const IntegratorOptions& o, int vehicle
   return std::nullopt;
 }
 
-DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0,
-                                   const IntegratorOptions& options, const OutputGrid& grid,
-                                   Rows rows) {
+DistributedRun RunDistributedSwarm(const SwarmSetup& setup, const IntegratorOptions& options,
+                                   const OutputGrid& grid, Rows rows) {
   const MPI_Comm comm = MPI_COMM_WORLD;
   int rank = 0, ranks = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &ranks);
-  const std::vector<int> starts = BlockStarts(swarm.vehicles(), ranks);
-  LocalSwarm local(swarm, starts, rank, comm);
+  const double setup_start = MPI_Wtime();
+  const std::vector<int> starts = BlockStarts(setup.params.N, ranks);
+  const BlockSwarm block(setup, starts[static_cast<size_t>(rank)], starts[static_cast<size_t>(rank) + 1]);
+  LocalSwarm local(block, starts, rank, comm);
   const std::unique_ptr<Stepper> stepper = MakeStepper(options, local, comm);
-  const double* y0_local = y0.data() + static_cast<size_t>(local.vehicle_dim()) * static_cast<size_t>(local.first());
+  const std::vector<double> y0 = block.InitialState();
+  const double* y0_local = y0.data();
   Recorder recorder(local, rows, starts, grid.size(), comm, rank);
   DistributedRun run;
   run.integrator = stepper->name();
   stepper->Reset(grid.t0, y0_local);
+  const double setup_s = MPI_Wtime() - setup_start;
   local.ResetCounts();
   recorder.Record(grid.t0, y0_local);
   double wall = 0.0, cpu = 0.0;
@@ -198,6 +226,7 @@ DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0
     recorder.Record(tk, stepper->y());
   }
   run.stats = Stats(*stepper, local, wall, cpu, comm);
+  run.stats.setup_s = ReduceDouble(setup_s, MPI_MAX, comm);
   recorder.Into(run);
   return run;
 }

@@ -2,7 +2,10 @@
 // `quadmr simulate --set model=swarm` under mpirun -np P > 1 (SPEC 6.4): the vehicles
 // in contiguous blocks (rank r owns [N r / P, N (r + 1) / P)) on N_Vector_Parallel,
 // the neighbours' positions exchanged before every RHS evaluation (distributed/halo.h),
-// integrated by rk4, arkode-erk or cvode + gmres + block Jacobi (distributed/steppers.h).
+// integrated by rk4 (with integrator.path = batched on the swarm's vector kernels),
+// arkode-erk or cvode + gmres + block Jacobi (distributed/steppers.h).  Each rank
+// builds only its block (distributed/block_swarm.h): its vehicles' states, slots,
+// neighbour lists and fleet data and the halo's ids, never the whole swarm (issue 34).
 // Rank 0 receives what the output grid needs: every state (a gather per output row)
 // or the summary of SPEC 1.7 (sums and maxima reduced over the ranks).
 //
@@ -18,7 +21,7 @@
 
 #include "methods/integrate.h"
 #include "methods/integrator_registry.h"
-#include "models/swarm.h"
+#include "distributed/block_swarm.h"
 
 namespace quadmr::distributed {
 
@@ -49,6 +52,12 @@ struct DistributedStats {
   // CPU time of the integrating thread outside the halo exchange, max over ranks: the
   // compute (with cvode also the busy wait in the global reductions).
   double compute_cpu_s = 0.0;
+  // The block each rank holds (on rank 0: one entry per rank): its state's doubles and
+  // the vehicles it keeps per-vehicle data of (its own and the halo's).
+  std::vector<long> rank_states, rank_held_vehicles;
+  long halo_bytes_per_exchange = 0;  // sent, summed over the ranks
+  double setup_s = 0.0;              // max over ranks: the block, the halo, the stepper
+  double peak_rss_mb = 0.0, peak_rss_mb_min = 0.0;  // max and min over ranks (getrusage)
 };
 
 struct DistributedRun {
@@ -68,9 +77,9 @@ bool RunsDistributed(int ranks);
 // Rank 0's value on every rank (MPI_Bcast): for an outcome only rank 0 knows.
 int BroadcastFromRoot(int value);
 
-// Collective: every rank calls it with the same arguments (y0 the whole initial state).
-DistributedRun RunDistributedSwarm(const Swarm& swarm, const Eigen::VectorXd& y0,
-                                   const IntegratorOptions& options, const OutputGrid& grid,
-                                   Rows rows);
+// Collective: every rank calls it with the same arguments; each builds its own block
+// and its initial state (SPEC 1.7 / 1.8).
+DistributedRun RunDistributedSwarm(const SwarmSetup& setup, const IntegratorOptions& options,
+                                   const OutputGrid& grid, Rows rows);
 
 }  // namespace quadmr::distributed

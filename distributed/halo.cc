@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <time.h>
 
+#include "models/swarm_block_kernel.h"
+
 namespace quadmr::distributed {
 
 namespace {
@@ -34,14 +36,11 @@ std::vector<int> BlockStarts(int vehicles, int ranks) {
   return starts;
 }
 
-Halo::Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm)
-    : comm_(comm), n_(swarm.vehicle_dim()), first_(starts[static_cast<size_t>(rank)]),
-      last_(starts[static_cast<size_t>(rank) + 1]) {
-  for (int i = first_; i < last_; ++i)
-    for (int j : swarm.Neighbours(i))
-      if (j < first_ || j >= last_) ids_.push_back(j);
-  std::sort(ids_.begin(), ids_.end());
-  ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
+Halo::Halo(const BlockSwarm& block, const std::vector<int>& starts, int rank, MPI_Comm comm)
+    : comm_(comm), n_(block.vehicle_dim()), first_(starts[static_cast<size_t>(rank)]),
+      last_(starts[static_cast<size_t>(rank) + 1]), ids_(block.halo_ids()) {
+  if (block.first() != first_ || block.last() != last_)
+    throw std::logic_error("Halo: the block is not this rank's");
   values_.assign(3 * ids_.size(), 0.0);
   // Owners grow with the index, so each peer's vehicles are one run of ids_.
   for (int k = 0; k < static_cast<int>(ids_.size()); ++k) {
@@ -49,13 +48,13 @@ Halo::Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Com
     if (peers_.empty() || peers_.back().rank != owner) peers_.push_back({owner, k, 0, 0, 0});
     ++peers_.back().recv_count;
   }
-  BuildSendLists(swarm, starts);
+  BuildSendLists(block, starts);
   requests_.resize(2 * peers_.size());
 }
 
 // By the ring's symmetry the ranks I receive from are the ranks I send to; peer q gets
 // my vehicles with a neighbour in q's block, ascending (the order of q's ids_).
-void Halo::BuildSendLists(const Swarm& swarm, const std::vector<int>& starts) {
+void Halo::BuildSendLists(const BlockSwarm& swarm, const std::vector<int>& starts) {
   for (Peer& p : peers_) {
     p.send_first = static_cast<int>(send_ids_.size());
     const int q_first = starts[static_cast<size_t>(p.rank)];
@@ -71,16 +70,29 @@ void Halo::BuildSendLists(const Swarm& swarm, const std::vector<int>& starts) {
 }
 
 void Halo::Exchange(const double* local) {
+  ExchangeWith([&](int j, int a) { return local[static_cast<size_t>(n_) * static_cast<size_t>(j - first_) + static_cast<size_t>(a)]; });
+}
+
+// Vehicle k of the block, component a, in block layout: (k / W) n W + a W + k mod W.
+void Halo::ExchangeBlocks(const double* soa) {
+  constexpr int kW = kSwarmBlockLanes;
+  ExchangeWith([&](int j, int a) {
+    const int k = j - first_;
+    return soa[(static_cast<size_t>(k / kW) * static_cast<size_t>(n_) + static_cast<size_t>(a)) * kW +
+               static_cast<size_t>(k % kW)];
+  });
+}
+
+template <class Pack>
+void Halo::ExchangeWith(Pack pack) {
   const double start = MPI_Wtime(), cpu_start = ThreadCpuSeconds();
   MPI_Request* req = requests_.data();
   for (const Peer& p : peers_)
     Check(MPI_Irecv(values_.data() + 3 * p.recv_first, 3 * p.recv_count, MPI_DOUBLE, p.rank,
                     kTag, comm_, req++),
           "MPI_Irecv");
-  for (size_t e = 0; e < send_ids_.size(); ++e) {
-    const double* s = local + static_cast<size_t>(n_) * static_cast<size_t>(send_ids_[e] - first_);
-    std::copy(s, s + 3, send_values_.data() + 3 * e);
-  }
+  for (size_t e = 0; e < send_ids_.size(); ++e)
+    for (int a = 0; a < 3; ++a) send_values_[3 * e + static_cast<size_t>(a)] = pack(send_ids_[e], a);
   for (const Peer& p : peers_)
     Check(MPI_Isend(send_values_.data() + 3 * p.send_first, 3 * p.send_count, MPI_DOUBLE, p.rank,
                     kTag, comm_, req++),

@@ -14,7 +14,7 @@
 
 #include <vector>
 
-#include "models/swarm.h"
+#include "distributed/block_swarm.h"
 
 namespace quadmr::distributed {
 
@@ -27,13 +27,20 @@ std::vector<int> BlockStarts(int vehicles, int ranks);
 
 class Halo {
  public:
-  Halo(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm);
+  // The halo of `block` (its halo_ids), the blocks starting at `starts`.
+  Halo(const BlockSwarm& block, const std::vector<int>& starts, int rank, MPI_Comm comm);
   Halo(const Halo&) = delete;
   Halo& operator=(const Halo&) = delete;
 
   // Posts the receives, packs and sends this rank's positions, waits for all
   // (`local` holds the block's states, vehicle_dim() per vehicle).  Timed with MPI_Wtime.
   void Exchange(const double* local);
+  // The same from the block in block layout (core/batched_system.h, W vehicles per block).
+  void ExchangeBlocks(const double* soa);
+  // x, y, z of halo vehicle h (halo_ids' order).
+  const double* HaloPosition(int h) const { return values_.data() + 3 * static_cast<size_t>(h); }
+  // Bytes this rank sends per exchange (the positions; MPI's envelopes not counted).
+  long bytes_sent() const { return static_cast<long>(sizeof(double) * send_values_.size()); }
   // Vehicle j's x, y, z: from `local` when j is in the block, else from the halo
   // (j must be a neighbour of a local vehicle).
   const double* Position(int j, const double* local) const;
@@ -57,7 +64,10 @@ class Halo {
     int recv_first, recv_count;  // in ids_ / values_
     int send_first, send_count;  // in send_ids_ / send_values_
   };
-  void BuildSendLists(const Swarm& swarm, const std::vector<int>& starts);
+  void BuildSendLists(const BlockSwarm& block, const std::vector<int>& starts);
+  // Packs send_values_ (pos(e, a): the a-th position of send_ids_[e]), then exchanges.
+  template <class Pack>
+  void ExchangeWith(Pack pack);
 
   MPI_Comm comm_;
   int n_;  // states per vehicle: the stride of `local`

@@ -4,7 +4,7 @@
 
 namespace quadmr::distributed {
 
-LocalSwarm::LocalSwarm(const Swarm& swarm, const std::vector<int>& starts, int rank,
+LocalSwarm::LocalSwarm(const BlockSwarm& swarm, const std::vector<int>& starts, int rank,
                        MPI_Comm comm)
     : swarm_(swarm), halo_(swarm, starts, rank, comm), n_(swarm.vehicle_dim()) {}
 
@@ -65,7 +65,7 @@ std::string LocalSwarm::CheckState(const double* y) const {
 }
 
 SwarmSummary LocalSwarm::Summary(double t, const double* y) const {
-  return swarm_.SummariseVehicles(t, swarm_.reference().At(t), y, first(), last());
+  return swarm_.Summarise(t, swarm_.reference().At(t), y);
 }
 
 }  // namespace quadmr::distributed

@@ -1,9 +1,9 @@
 #pragma once
 // One rank's block of the swarm: the right-hand side, the own Jacobian blocks, the
 // state check and the summary of vehicles [first, last), each through the serial
-// swarm's per-vehicle code (Swarm::VehicleReferenceWith, EvaluateVehicleAt,
-// VehicleJacobianAt, CheckVehicle, SummariseVehicles) with the neighbours' positions
-// from the local block or the halo; n = 12 or 16 states per vehicle (SPEC 1.7).
+// swarm's per-vehicle code (distributed/block_swarm.h: the block's data, the Swarm's
+// formulas) with the neighbours' positions from the local block or the halo; n = 12 or
+// 16 states per vehicle (SPEC 1.7).
 
 #include <mpi.h>
 
@@ -17,9 +17,9 @@ namespace quadmr::distributed {
 
 class LocalSwarm {
  public:
-  LocalSwarm(const Swarm& swarm, const std::vector<int>& starts, int rank, MPI_Comm comm);
+  LocalSwarm(const BlockSwarm& block, const std::vector<int>& starts, int rank, MPI_Comm comm);
 
-  const Swarm& swarm() const { return swarm_; }
+  const BlockSwarm& swarm() const { return swarm_; }
   int first() const { return halo_.first(); }
   int last() const { return halo_.last(); }
   int vehicle_dim() const { return n_; }
@@ -39,13 +39,15 @@ class LocalSwarm {
   // Sums and maxima of the summary over the local vehicles (SummariseVehicles).
   SwarmSummary Summary(double t, const double* y) const;
   long rhs_evals() const { return rhs_evals_; }
+  // For a right-hand side evaluated elsewhere (the batched block, distributed/steppers.cc).
+  void CountRhs() { ++rhs_evals_; }
   void ResetCounts() {
     rhs_evals_ = 0;
     halo_.ResetTiming();
   }
 
  private:
-  const Swarm& swarm_;
+  const BlockSwarm& swarm_;
   Halo halo_;
   int n_;
   long rhs_evals_ = 0;

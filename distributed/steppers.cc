@@ -19,6 +19,7 @@
 #include "methods/sundials/holders.h"
 #include "methods/sundials/linear_solver.h"
 #include "methods/sundials/tables.h"
+#include "models/swarm_block_kernel.h"
 
 namespace quadmr::distributed {
 
@@ -85,6 +86,143 @@ bool Rk4Stepper::AdvanceTo(double tout, double* t_fail, std::string* why) {
     *why = std::move(reason);
     ok = false;
   }
+  if (!ok) failed_ = true;
+  return ok && !failed_;
+}
+
+// --- rk4 on the batched path (integrator.path = batched) ---------------------------------
+// The block in block layout (core/batched_system.h), each stage through the swarm's
+// vector kernel (models/swarm_block_kernel.h) with its update fused, as
+// BatchedFixedStep's rk4 (methods/batched_integrators.cc):
+//   out = y + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4,
+// the references as Swarm::BlockReferences computes them (rel = s - o once per vehicle,
+// then the same sums), the halo's positions exchanged before every stage.  So the block
+// is the serial batched run's, bit for bit.
+class BatchedRk4Stepper final : public Stepper {
+ public:
+  BatchedRk4Stepper(LocalSwarm& local, double h)
+      : local_(local), block_(local.swarm()), h_(h),
+        kernel_(block_.setup().airframe, block_.setup().gains, block_.params().rotors,
+                block_.vehicle_dim(), block_.count()) {
+    const size_t size = kernel_.stride() * static_cast<size_t>(block_.vehicle_dim());
+    for (std::vector<double>* v : {&cur_, &next_, &s1_, &s2_}) v->assign(size, 0.0);
+    flat_.assign(static_cast<size_t>(local.local_dim()), 0.0);
+    rel_.assign(3 * static_cast<size_t>(block_.held_vehicles()), 0.0);
+  }
+  void Reset(double t0, const double* y0) override {
+    t0_ = t0;
+    n_ = 0;
+    counts_ = {};
+    failed_ = false;
+    // The padding lanes get vehicle 0's state (Swarm::ToBlocks).
+    const int n = block_.vehicle_dim();
+    for (size_t k = 0; k < kernel_.stride(); ++k) {
+      const size_t v = k < static_cast<size_t>(block_.count()) ? k : 0;
+      for (int s = 0; s < n; ++s) cur_[Index(k, s)] = y0[static_cast<size_t>(n) * v + static_cast<size_t>(s)];
+    }
+    std::copy(y0, y0 + local_.local_dim(), flat_.begin());
+  }
+  bool AdvanceTo(double tout, double* t_fail, std::string* why) override;
+  const double* y() const override { return flat_.data(); }
+  StepperCounts counts() const override { return counts_; }
+  std::string name() const override { return "rk4 (batched)"; }
+
+ private:
+  size_t Index(size_t k, int s) const {
+    return ((k / kSwarmBlockLanes) * static_cast<size_t>(block_.vehicle_dim()) + static_cast<size_t>(s)) *
+               kSwarmBlockLanes + k % kSwarmBlockLanes;
+  }
+  void ToFlat(const std::vector<double>& soa) {
+    const int n = block_.vehicle_dim();
+    for (size_t k = 0; k < static_cast<size_t>(block_.count()); ++k)
+      for (int s = 0; s < n; ++s) flat_[static_cast<size_t>(n) * k + static_cast<size_t>(s)] = soa[Index(k, s)];
+  }
+  // One stage: the halo, the references and the fleet's rows, then the kernel.
+  void Stage(double t, const double* y, const StageUpdate& update) {
+    local_.halo().ExchangeBlocks(y);
+    local_.CountRhs();
+    const Reference::Value c = block_.reference().At(t);
+    const int count = block_.count(), held = block_.held_vehicles();
+    const auto slots = static_cast<size_t>(held);
+    for (int k = 0; k < count; ++k)
+      for (int a = 0; a < 3; ++a)
+        rel_[static_cast<size_t>(a) * slots + static_cast<size_t>(k)] =
+            y[Index(static_cast<size_t>(k), a)] - block_.SlotOffset(k)[a];
+    for (int h = count; h < held; ++h)
+      for (int a = 0; a < 3; ++a)
+        rel_[static_cast<size_t>(a) * slots + static_cast<size_t>(h)] =
+            local_.halo().HaloPosition(h - count)[a] - block_.SlotOffset(h)[a];
+    const bool fleet = block_.fleet();
+    double* rows[4] = {kernel_.reference_row(0), kernel_.reference_row(1), kernel_.reference_row(2),
+                       kernel_.reference_row(3)};
+    for (int k = 0; k < count; ++k) {
+      const int i = block_.first() + k;
+      const double* oi = block_.SlotOffset(k);
+      const int* nbr = block_.neighbour_slots(i);
+      double sum[3] = {0, 0, 0};
+      for (int m = 0; m < block_.neighbour_count(i); ++m)
+        for (int a = 0; a < 3; ++a) {
+          const double* ra = rel_.data() + static_cast<size_t>(a) * slots;
+          sum[a] += ra[nbr[m]] - ra[k];
+        }
+      const Reference::Value ci = fleet ? block_.VehicleC(t, c, i) : c;
+      double r[4] = {ci.x, ci.y, ci.z, ci.psi};
+      r[0] += oi[0] + block_.params().k_c * sum[0];
+      r[1] += oi[1] + block_.params().k_c * sum[1];
+      r[2] += oi[2] + block_.params().k_c * sum[2];
+      for (int a = 0; a < (fleet ? 4 : 3); ++a) rows[a][k] = r[a];
+    }
+    for (size_t k = static_cast<size_t>(count); k < kernel_.stride(); ++k)
+      for (int a = 0; a < (fleet ? 4 : 3); ++a) rows[a][k] = rows[a][0];
+    if (fleet) {
+      const Swarm::DisturbanceClock clock = Swarm::ClockAt(t);
+      double* row = kernel_.disturbance_row();
+      for (int k = 0; k < count; ++k) row[k] = block_.Disturbance(clock, block_.first() + k);
+      for (size_t k = static_cast<size_t>(count); k < kernel_.stride(); ++k) row[k] = row[0];
+    }
+    kernel_.EvaluateUpdate(y, c.psi, fleet, fleet, update);
+  }
+  void Step(double t) {
+    const double half = 0.5 * h_, h6 = h_ / 6.0, h3 = h_ / 3.0;
+    const double* y = cur_.data();
+    double* out = next_.data();
+    Stage(t, y, {y, h6, out, true, half, s1_.data()});
+    Stage(t + half, s1_.data(), {y, h3, out, false, half, s2_.data()});
+    Stage(t + half, s2_.data(), {y, h3, out, false, h_, s1_.data()});
+    Stage(t + h_, s1_.data(), {y, h6, out, false, 0.0, nullptr});
+    ++counts_.steps;
+  }
+
+  LocalSwarm& local_;
+  const BlockSwarm& block_;
+  double h_, t0_ = 0.0;
+  std::int64_t n_ = 0;
+  SwarmBlockKernel kernel_;
+  std::vector<double> cur_, next_, s1_, s2_, flat_, rel_;
+  StepperCounts counts_;
+  bool failed_ = false;
+};
+
+// Rk4Stepper::AdvanceTo's loop (every rank takes every step); the quick check on the
+// blocks, the exact one (LocalSwarm::CheckState, for the verdict and the message) when
+// it fails; the flat block written at tout.
+bool BatchedRk4Stepper::AdvanceTo(double tout, double* t_fail, std::string* why) {
+  const auto target = static_cast<std::int64_t>(std::llround((tout - t0_) / h_));
+  bool ok = true;
+  while (n_ < target) {
+    Step(t0_ + static_cast<double>(n_) * h_);
+    ++n_;
+    cur_.swap(next_);
+    if (failed_ || !ok || QuickCheckSwarmBlocks(cur_.data(), kernel_.blocks(), block_.vehicle_dim()))
+      continue;
+    ToFlat(cur_);
+    std::string reason = local_.CheckState(flat_.data());
+    if (reason.empty()) continue;
+    *t_fail = t0_ + static_cast<double>(n_) * h_;
+    *why = std::move(reason);
+    ok = false;
+  }
+  ToFlat(cur_);
   if (!ok) failed_ = true;
   return ok && !failed_;
 }
@@ -341,6 +479,8 @@ class CvodeStepper final : public SundialsStepper {
 
 std::unique_ptr<Stepper> MakeStepper(const IntegratorOptions& options, LocalSwarm& local,
                                      MPI_Comm comm) {
+  if (options.name == "rk4" && ParsePath(options) == "batched")
+    return std::make_unique<BatchedRk4Stepper>(local, RequirePositive("integrator.h", options.h, 0.001));
   if (options.name == "rk4")
     return std::make_unique<Rk4Stepper>(local, RequirePositive("integrator.h", options.h, 0.001));
   if (options.name == "arkode-erk")

@@ -86,6 +86,22 @@ std::string CheckSwarmParams(double N, double K, double k_c, double d) {
   return {};
 }
 
+int SwarmGridWidth(int N) { return GridWidth(N); }
+
+std::array<double, 3> SwarmSlotOffset(double d, int width, int i) {
+  return {d * (i % width), d * (i / width), 0.0};
+}
+
+std::vector<int> RingNeighbours(int i, int n, int K) {
+  std::vector<int> mine;
+  for (int k = 1; k <= K / 2 && k < n; ++k)
+    for (int j : {(i + k) % n, ((i - k) % n + n) % n})
+      if (j != i) mine.push_back(j);
+  std::sort(mine.begin(), mine.end());
+  mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+  return mine;
+}
+
 std::vector<std::string> SwarmStateNames(int vehicles, SwarmVehicle vehicle) {
   const bool rotors = vehicle == SwarmVehicle::kRotors;
   std::vector<std::string> names;
@@ -115,9 +131,8 @@ Swarm::Swarm(const Airframe& af, const CascadeGains& gains, const Reference& ref
   const int width = GridWidth(params.N);
   offsets_.resize(static_cast<size_t>(kPos) * params.N);
   for (int i = 0; i < params.N; ++i) {
-    offsets_[static_cast<size_t>(kPos * i)] = params.d * (i % width);
-    offsets_[static_cast<size_t>(kPos * i + 1)] = params.d * (i / width);
-    offsets_[static_cast<size_t>(kPos * i + 2)] = 0.0;
+    const std::array<double, 3> o = SwarmSlotOffset(params.d, width, i);
+    std::copy(o.begin(), o.end(), offsets_.begin() + kPos * i);
   }
   BuildNeighbours();
   BuildFleet();
@@ -151,8 +166,11 @@ double Swarm::StartTime(int i) const {
 
 Reference::Value Swarm::VehicleC(double t, const Reference::Value& c, int i) const {
   if (!fleet()) return c;
-  const double ti = start_[static_cast<size_t>(i)];
-  if (t >= ti) return reference_.At(params_.t0 + (t - ti));
+  return FleetC(reference_, params_.t0, start_[static_cast<size_t>(i)], t);
+}
+
+Reference::Value Swarm::FleetC(const Reference& reference, double t0, double ti, double t) {
+  if (t >= ti) return reference.At(t0 + (t - ti));
   return Reference::Value{0.0, 0.0, 0.0, 0.0};
 }
 
@@ -168,8 +186,11 @@ Swarm::DisturbanceClock Swarm::ClockAt(double t) {
 // 0.05 sum_k sin(w_k t + phi_ik) = 0.05 sum_k (sin(w_k t) cos phi_ik + cos(w_k t) sin phi_ik)
 double Swarm::Disturbance(const DisturbanceClock& clock, int i) const {
   if (!fleet()) return 0.0;
-  const double* cp = &cos_phase_[static_cast<size_t>(3 * i)];
-  const double* sp = &sin_phase_[static_cast<size_t>(3 * i)];
+  return DisturbanceFrom(clock, &cos_phase_[static_cast<size_t>(3 * i)],
+                         &sin_phase_[static_cast<size_t>(3 * i)]);
+}
+
+double Swarm::DisturbanceFrom(const DisturbanceClock& clock, const double* cp, const double* sp) {
   double sum = 0.0;
   for (int k = 0; k < 3; ++k) sum += clock.s[k] * cp[k] + clock.c[k] * sp[k];
   return kDisturbanceAmplitude * sum;
@@ -179,12 +200,7 @@ void Swarm::BuildNeighbours() {
   const int n = params_.N;
   nbr_start_.assign(1, 0);
   for (int i = 0; i < n; ++i) {
-    std::vector<int> mine;
-    for (int k = 1; k <= params_.K / 2 && k < n; ++k)
-      for (int j : {(i + k) % n, ((i - k) % n + n) % n})
-        if (j != i) mine.push_back(j);
-    std::sort(mine.begin(), mine.end());
-    mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+    const std::vector<int> mine = RingNeighbours(i, n, params_.K);
     nbr_.insert(nbr_.end(), mine.begin(), mine.end());
     nbr_start_.push_back(static_cast<int>(nbr_.size()));
   }
@@ -248,34 +264,31 @@ std::array<double, 3> Swarm::Offset(int i) const {
 }
 
 Swarm::State Swarm::InitialState() const {
-  const int kN = n_;
   State y0 = State::Zero(dim());
   const double hover = HoverRotorSpeed(airframe_, params_.rotors);
-  if (fleet()) {  // SPEC 1.8: at the slots, in hover
-    for (int i = 0; i < params_.N; ++i) {
-      const auto o = Offset(i);
-      auto yi = y0.segment(kN * i, kN);
-      yi[kX] = o[0];
-      yi[kY] = o[1];
-      yi[kZ] = o[2];
-      if (n_ == kRotorsDim) yi.tail<4>().setConstant(hover);
-    }
-    return y0;
-  }
-  for (int i = 0; i < params_.N; ++i) {
-    const double a = std::sin(1.3 * i + 0.7), b = std::cos(2.1 * i + 0.3),
-                 c = std::sin(0.37 * i + 1.1);
-    const auto o = Offset(i);
-    auto yi = y0.segment(kN * i, kN);
-    yi[kX] = o[0] + 0.5 * a;
-    yi[kY] = o[1] + 0.5 * b;
-    yi[kZ] = o[2] + 0.2 * c;
-    yi[kPhi] = 0.1 * b;
-    yi[kTheta] = -0.1 * a;
-    yi[kPsi] = 0.2 * c;
-    if (n_ == kRotorsDim) yi.tail<4>().setConstant(hover);  // rotors at hover
-  }
+  for (int i = 0; i < params_.N; ++i)
+    InitialVehicleState(fleet(), n_, hover, Offset(i), i, y0.data() + static_cast<Eigen::Index>(n_) * i);
   return y0;
+}
+
+// yi holds n zeros on entry.
+void Swarm::InitialVehicleState(bool fleet, int n, double hover, const std::array<double, 3>& o,
+                                int i, double* yi) {
+  if (n == kRotorsDim)
+    for (int k = kW1; k < kW1 + 4; ++k) yi[k] = hover;  // rotors at hover
+  if (fleet) {  // SPEC 1.8: at the slots, in hover
+    yi[kX] = o[0];
+    yi[kY] = o[1];
+    yi[kZ] = o[2];
+    return;
+  }
+  const double a = std::sin(1.3 * i + 0.7), b = std::cos(2.1 * i + 0.3), c = std::sin(0.37 * i + 1.1);
+  yi[kX] = o[0] + 0.5 * a;
+  yi[kY] = o[1] + 0.5 * b;
+  yi[kZ] = o[2] + 0.2 * c;
+  yi[kPhi] = 0.1 * b;
+  yi[kTheta] = -0.1 * a;
+  yi[kPsi] = 0.2 * c;
 }
 
 // s_r,i: VehicleReferenceWith (swarm.h) on this state.
@@ -452,19 +465,21 @@ SwarmSummary Swarm::Summarise(double t, const State& y) const {
 SwarmSummary Swarm::SummariseVehicles(double t, const Reference::Value& c_all, const double* y_block,
                                       int first, int last) const {
   SwarmSummary s{0, 0, 0, 0, 0, 0};
-  for (int i = first; i < last; ++i) {
-    const auto o = Offset(i);
-    const Reference::Value c = VehicleC(t, c_all, i);
-    const double* yi = y_block + static_cast<size_t>(n_) * static_cast<size_t>(i - first);
-    s.cx += yi[kX];
-    s.cy += yi[kY];
-    s.cz += yi[kZ];
-    const double ex = yi[kX] - o[0] - c.x, ey = yi[kY] - o[1] - c.y, ez = yi[kZ] - o[2] - c.z;
-    s.formation_error = std::max(s.formation_error, std::sqrt(ex * ex + ey * ey + ez * ez));
-    s.max_abs_phi = std::max(s.max_abs_phi, std::abs(yi[kPhi]));
-    s.max_abs_theta = std::max(s.max_abs_theta, std::abs(yi[kTheta]));
-  }
+  for (int i = first; i < last; ++i)
+    AddToSummary(y_block + static_cast<size_t>(n_) * static_cast<size_t>(i - first), Offset(i),
+                 VehicleC(t, c_all, i), s);
   return s;
+}
+
+void Swarm::AddToSummary(const double* yi, const std::array<double, 3>& o, const Reference::Value& c,
+                         SwarmSummary& s) {
+  s.cx += yi[kX];
+  s.cy += yi[kY];
+  s.cz += yi[kZ];
+  const double ex = yi[kX] - o[0] - c.x, ey = yi[kY] - o[1] - c.y, ez = yi[kZ] - o[2] - c.z;
+  s.formation_error = std::max(s.formation_error, std::sqrt(ex * ex + ey * ey + ez * ez));
+  s.max_abs_phi = std::max(s.max_abs_phi, std::abs(yi[kPhi]));
+  s.max_abs_theta = std::max(s.max_abs_theta, std::abs(yi[kTheta]));
 }
 
 }  // namespace quadmr

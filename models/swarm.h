@@ -94,6 +94,16 @@ inline constexpr int kMaxDenseVehicles = 400;  // dense Jacobian forms only up t
 // ("params.K: must be an even whole number >= 0 (got 3)").
 std::string CheckSwarmParams(double N, double K, double k_c, double d);
 
+// The pieces of SPEC 1.7 by vehicle index, for a swarm held in parts (a rank's block in
+// the distributed swarm, SPEC 6.4; distributed/block_swarm.h): the Swarm builds its
+// tables from these, so both give the same numbers bit for bit.
+// W = ceil(sqrt N), in integers.
+int SwarmGridWidth(int N);
+// o_i = d (i mod W, floor(i / W), 0).
+std::array<double, 3> SwarmSlotOffset(double d, int width, int i);
+// N(i) = {i +- 1, ..., i +- K/2} mod N without i and repeats, ascending.
+std::vector<int> RingNeighbours(int i, int N, int K);
+
 // The state names of a swarm of n vehicles: "x.0", ..., "r.0", "x.1", ... (with rotors
 // "x.0", ..., "r.0", "w1.0", ..., "w4.0", "x.1", ...).
 std::vector<std::string> SwarmStateNames(int vehicles,
@@ -183,6 +193,25 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   SwarmSummary SummariseVehicles(double t, const Reference::Value& c, const double* y_block, int first,
                                  int last) const;
 
+  // --- The same per-vehicle formulas on data held elsewhere (distributed/block_swarm.h).
+  // s_r,i from c (c_i(t) in a fleet): neighbours nbr[0 .. count), ascending; offset_of(j)
+  // and position_of(j) give o_j and s_j (anything indexable by 0, 1, 2).
+  template <class OffsetOf, class PositionOf>
+  static Reference::Value FormationReference(const Reference::Value& c, double k_c, int i,
+                                             const int* nbr, int count, OffsetOf offset_of,
+                                             PositionOf position_of);
+  // c_i(t) of an active vehicle with start time ti (+inf: calm) in a scenario from t0.
+  static Reference::Value FleetC(const Reference& reference, double t0, double ti, double t);
+  // d_i(t) from the clock and vehicle i's cos phi_ik, sin phi_ik (3 each).
+  static double DisturbanceFrom(const DisturbanceClock& clock, const double* cos_phase,
+                                const double* sin_phase);
+  // Vehicle i's state y_i (n doubles) at its slot o_i (SPEC 1.7, or 1.8's hover at the slot).
+  static void InitialVehicleState(bool fleet, int n, double hover_rotor_speed,
+                                  const std::array<double, 3>& o, int i, double* yi);
+  // Vehicle y_i (slot o_i, reference c_i) into the sums and maxima of the summary.
+  static void AddToSummary(const double* yi, const std::array<double, 3>& o,
+                           const Reference::Value& c, SwarmSummary& s);
+
   // --- The batched path (core/batched_system.h; models/swarm_batched.cc).
   int batch_items() const override { return params_.N; }
   int item_dim() const override { return n_; }
@@ -251,23 +280,33 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
 };
 
 // s_r,i = c(t) + o_i + k_c sum_{j in N(i)} ((s_j - o_j) - (s_i - o_i))
+template <class OffsetOf, class PositionOf>
+Reference::Value Swarm::FormationReference(const Reference::Value& c, double k_c, int i,
+                                           const int* nbr, int count, OffsetOf offset_of,
+                                           PositionOf position_of) {
+  Reference::Value ref = c;
+  const auto oi = offset_of(i);
+  const auto si = position_of(i);
+  double sum[3] = {0, 0, 0};
+  for (int m = 0; m < count; ++m) {
+    const int j = nbr[m];
+    const auto oj = offset_of(j);
+    const auto sj = position_of(j);
+    for (int a = 0; a < 3; ++a) sum[a] += (sj[a] - oj[a]) - (si[a] - oi[a]);
+  }
+  ref.x += oi[0] + k_c * sum[0];
+  ref.y += oi[1] + k_c * sum[1];
+  ref.z += oi[2] + k_c * sum[2];
+  return ref;
+}
+
 template <class PositionOf>
 Reference::Value Swarm::VehicleReferenceWith(const Reference::Value& c, int i,
                                              PositionOf position_of) const {
-  Reference::Value ref = c;
-  const double* oi = &offsets_[static_cast<size_t>(3 * i)];
-  const double* si = position_of(i);
-  double sum[3] = {0, 0, 0};
-  for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
-    const int j = nbr_[static_cast<size_t>(m)];
-    const double* oj = &offsets_[static_cast<size_t>(3 * j)];
-    const double* sj = position_of(j);
-    for (int a = 0; a < 3; ++a) sum[a] += (sj[a] - oj[a]) - (si[a] - oi[a]);
-  }
-  ref.x += oi[0] + params_.k_c * sum[0];
-  ref.y += oi[1] + params_.k_c * sum[1];
-  ref.z += oi[2] + params_.k_c * sum[2];
-  return ref;
+  const int first = nbr_start_[static_cast<size_t>(i)];
+  return FormationReference(
+      c, params_.k_c, i, nbr_.data() + first, nbr_start_[static_cast<size_t>(i) + 1] - first,
+      [this](int j) { return &offsets_[static_cast<size_t>(3 * j)]; }, position_of);
 }
 
 }  // namespace quadmr

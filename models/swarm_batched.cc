@@ -338,6 +338,7 @@ HWY_AFTER_NAMESPACE();
 #include <fmt/format.h>
 
 #include "models/swarm.h"
+#include "models/swarm_block_kernel.h"
 
 namespace quadmr {
 namespace batched {
@@ -609,11 +610,14 @@ std::unique_ptr<BatchedEvaluator> Swarm::MakeBatchedEvaluator(ComponentMask held
 // CheckState's fast path on every entry (|y| <= 1e8, NaN fails) and the tilt angles
 // inside 1.5 rad; anything else goes to CheckState for the verdict.
 bool Swarm::QuickCheckBlocks(const double* soa) const {
-  const std::size_t size = batch_size();
+  return QuickCheckSwarmBlocks(soa, batch_blocks(), n_);
+}
+
+bool QuickCheckSwarmBlocks(const double* soa, int blocks, int n) {
+  const std::size_t size = static_cast<std::size_t>(blocks) * static_cast<std::size_t>(n) * kLanes;
   bool ok = true;
   for (std::size_t k = 0; k < size; ++k) ok &= std::abs(soa[k]) <= 1e8;
-  const int n = n_;
-  for (int b = 0; b < batch_blocks(); ++b)
+  for (int b = 0; b < blocks; ++b)
     for (int s : {static_cast<int>(kPhi), static_cast<int>(kTheta)})
       for (int l = 0; l < kLanes; ++l)
         ok &= std::abs(soa[(static_cast<std::size_t>(b) * static_cast<std::size_t>(n) + static_cast<std::size_t>(s)) * kLanes + static_cast<std::size_t>(l)]) < 1.5;
@@ -621,6 +625,49 @@ bool Swarm::QuickCheckBlocks(const double* soa) const {
 }
 
 int Swarm::lanes() const { return kLanes; }
+
+static_assert(kSwarmBlockLanes == kLanes);
+
+SwarmBlockKernel::SwarmBlockKernel(const Airframe& af, const CascadeGains& gains,
+                                   const RotorParams& rotors, int n, int vehicles)
+    : af_(af), gains_(gains), rotors_(rotors), n_(n), blocks_((vehicles + kLanes - 1) / kLanes),
+      stride_(static_cast<std::size_t>(blocks_) * kLanes),
+      rows_(static_cast<std::size_t>(batched::kRows) * stride_, 0.0) {}
+
+double* SwarmBlockKernel::reference_row(int a) {
+  return rows_.data() + static_cast<std::size_t>(batched::kRefX + a) * stride_;
+}
+
+double* SwarmBlockKernel::disturbance_row() { return rows_.data() + batched::kDist * stride_; }
+
+// SwarmBatchedEvaluator::EvaluateUpdate's kernel call.
+void SwarmBlockKernel::EvaluateUpdate(const double* y, double psi_r, bool psi_row, bool disturbance,
+                                      const StageUpdate& u) {
+  batched::KernelArgs a;
+  a.y = y;
+  a.rows = rows_.data();
+  a.stride = stride_;
+  a.blocks = blocks_;
+  a.n = n_;
+  a.which = AllComponents(n_);
+  a.af = af_;
+  a.k = gains_;
+  a.rp = rotors_;
+  const Eigen::Matrix4d mix = MixerMatrix(rotors_);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) a.mixer[r][c] = mix(r, c);
+  a.psi_r = psi_r;
+  a.psi_row = psi_row;
+  a.disturbance = disturbance;
+  a.fused = true;
+  a.first = u.first;
+  a.base = u.base;
+  a.acc = u.acc;
+  a.stage = u.stage;
+  a.a_coef = u.a;
+  a.c_coef = u.c;
+  HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
+}
 
 std::string Swarm::batched_path() const {
   const std::int64_t target = HWY_DYNAMIC_DISPATCH(batched::ChosenTarget)();

@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "core/errors.h"
+#include "simulation/swarm_spec.h"
 
 namespace quadmr {
 
@@ -595,7 +596,7 @@ int ModelBlocks(const Registry& registry, const Config& c) {
   return info.blocks ? info.blocks(ParamsWithDefaults(info, c.params)) : 1;
 }
 
-std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c) {
+ProblemSpec ResolveProblemSpec(const Registry& registry, const Config& c) {
   const ModelInfo& info = registry.model(c.model);
   const ScenarioInfo& sc = registry.scenario(c.model, c.scenario);
   ProblemSpec s;
@@ -630,6 +631,13 @@ std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c)
     constant.psi = pick("psi", r0.psi);
     s.reference = constant;
   }
+  return s;
+}
+
+std::unique_ptr<Problem> BuildProblem(const Registry& registry, const Config& c) {
+  const ModelInfo& info = registry.model(c.model);
+  const ScenarioInfo& sc = registry.scenario(c.model, c.scenario);
+  ProblemSpec s = ResolveProblemSpec(registry, c);
   s.state_names = ModelStateNames(SpecialisedModel(info, c.choices), c.params);
   s.y0 = info.default_initial ? info.default_initial(s) : ScenarioInitialState(info, sc);
   if (s.y0.size() != static_cast<Eigen::Index>(s.state_names.size()))

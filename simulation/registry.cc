@@ -9,6 +9,7 @@
 #include "simulation/config.h"
 #include "simulation/indexed_names.h"
 #include "simulation/problem.h"
+#include "simulation/swarm_spec.h"
 #include "models/quadrotor_rotors.h"
 #include "models/swarm.h"
 #include "models/verification.h"
@@ -334,15 +335,14 @@ void SpecialiseSwarm(const std::map<std::string, std::string>& choices, ModelInf
 // The summary of SPEC 1.7 (the default output above 16 vehicles).
 void AttachSwarmSummary(Problem& problem, std::shared_ptr<const Swarm> sys) {
   problem.set_summary(
-      {"centroid_x", "centroid_y", "centroid_z", "formation_error", "max_abs_phi",
-       "max_abs_theta"},
+      SwarmSummaryColumns(),
       [sys](double t, const Eigen::VectorXd& y) {
         const SwarmSummary s = sys->Summarise(t, y);
         Eigen::VectorXd row(6);
         row << s.cx, s.cy, s.cz, s.formation_error, s.max_abs_phi, s.max_abs_theta;
         return row;
       },
-      /*by_default=*/sys->vehicles() > 16);
+      /*by_default=*/SwarmSummaryByDefault(sys->vehicles()));
 }
 
 ModelInfo SwarmModel() {
@@ -381,6 +381,14 @@ ModelInfo SwarmModel() {
 }
 
 }  // namespace
+
+SwarmParams SwarmParamsFromSpec(const ProblemSpec& spec) { return SwarmParamsOf(spec); }
+
+std::vector<std::string> SwarmSummaryColumns() {
+  return {"centroid_x", "centroid_y", "centroid_z", "formation_error", "max_abs_phi", "max_abs_theta"};
+}
+
+bool SwarmSummaryByDefault(int vehicles) { return vehicles > 16; }
 
 Registry Registry::BuiltIn() {
   Registry r;

@@ -120,4 +120,9 @@ if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
   add_test(NAME Mpi.Swarm.distributed
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} swarm)
   set_tests_properties(Mpi.Swarm.distributed PROPERTIES TIMEOUT 300 LABELS mpi)
+  # Each rank builds only its block; batched rk4 on it equals the serial batched run
+  # (issue 34 item 4): 64 vehicles on 2 and 3 ranks, the fleet and the rotors.
+  add_test(NAME Mpi.Swarm.block
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} swarm-block)
+  set_tests_properties(Mpi.Swarm.block PROPERTIES TIMEOUT 300 LABELS mpi)
 endif()

@@ -12,6 +12,8 @@
 #   split-fails  a work-precision point that throws on rank 1 fails the study as serially,
 #                the run named, within a timeout
 #   swarm        the distributed swarm equals the serial one (swarm_distributed below)
+#   swarm-block  each rank holds only its block; batched rk4 on it equals the serial
+#                batched run (swarm_block below)
 set -euo pipefail
 build=$(cd "$1" && pwd)
 case_name=$2
@@ -226,6 +228,49 @@ signal_ends_every_rank() {
   done
 }
 
+# Issue 34 item 4: the distributed swarm builds on each rank only its block and, with
+# integrator.path = batched, steps it with rk4 on the swarm's vector kernels.  N = 64,
+# K = 2 and 4, rk4 h = 0.01 to t = 1 (every state, every 0.1 s): the np 2 and np 3
+# CSVs equal the serial batched run's to 1e-12 relative (compare_results --rtol 1e-12
+# --atol 0) and byte for byte (cmp: the same operations on the same numbers), for the
+# swarm, the fleet (params.active = 0.25) and the 16-state vehicle; and each rank's
+# state is its block: n N_r doubles (N_r = 32 on 2 ranks, 21 21 22 on 3), with N_r + K
+# vehicles' data held (its own and the halo's), from the run record on standard error.
+swarm_block() {
+  local np k extra states common
+  for k in 2 4; do
+    while IFS='|' read -r -u 3 np extra states; do
+      # shellcheck disable=SC2206  # $extra: zero or more words, split on purpose
+      common=(simulate --set model=swarm --set params.N=64 --set "params.K=$k" --set t_final=1
+              --set output_dt=0.1 --set integrator.name=rk4 --set integrator.h=0.01
+              --set integrator.path=batched --output states $extra)
+      rm -rf "$out/s" "$out/p" && mkdir -p "$out/s" "$out/p"
+      timeout 120 "$build/quadmr" "${common[@]}" --out "$out/s/swarm.csv" 2> "$out/s.log" ||
+        { cat "$out/s.log"; exit 1; }
+      timeout 120 mpirun --allow-run-as-root --oversubscribe -np "$np" "$build/quadmr" "${common[@]}" \
+        --out "$out/p/swarm.csv" 2> "$out/p.log" < /dev/null || { cat "$out/p.log"; exit 1; }
+      grep -q "rk4 (batched) on swarm (64 vehicles on $np MPI ranks)" "$out/p.log" ||
+        { cat "$out/p.log"; echo "mpi swarm-block: not the batched rk4 on $np ranks"; exit 1; }
+      /usr/bin/python3 "$source_dir/report/compare_results.py" "$out/s" "$out/p" --rtol 1e-12 --atol 0 ||
+        { echo "mpi swarm-block: np $np K=$k $extra differs from the serial batched run"; exit 1; }
+      cmp "$out/s/swarm.csv" "$out/p/swarm.csv" ||
+        { echo "mpi swarm-block: np $np K=$k $extra is not byte-identical"; exit 1; }
+      local n=12
+      case "$extra" in *rotors*) n=16 ;; esac
+      local want_states="" want_held="" r
+      for r in $states; do want_states+="$((n * r)) "; want_held+="$((r + k)) "; done
+      grep -q "block states per rank ${want_states% } (of $((n * 64))), held vehicles per rank ${want_held% };" \
+        "$out/p.log" || { cat "$out/p.log"; echo "mpi swarm-block: np $np K=$k: blocks not ${want_states% }"; exit 1; }
+    done 3<<'RUNS'
+2||32 32
+3||21 21 22
+2|--set params.active=0.25|32 32
+2|--set params.vehicle=rotors|32 32
+RUNS
+  done
+  echo "mpi swarm-block: ok"
+}
+
 case "$case_name" in
   signal) signal_ends_every_rank ;;
   study-work-precision | study-crossover | study-scale | study-table2 | study-speedup)
@@ -249,5 +294,6 @@ case "$case_name" in
     ;;
   rank-fails) study_fails rank-fails control QUADMR_FAIL_CONTROL_RUN ;;
   swarm) swarm_distributed ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: signal, same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm)" >&2; exit 2 ;;
+  swarm-block) swarm_block ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: signal, same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm, swarm-block)" >&2; exit 2 ;;
 esac
