@@ -321,8 +321,14 @@ int Simulate(const Registry& registry, const std::string& config_path,
   // The distributed swarm builds no Problem (each rank only its block): simulate's
   // other checks, then the run.
   if (distributed) {
-    CheckStudyInputs(registry, config, {}, /*quick=*/false);
-    ResolvePartition(registry, config);
+    // simulate's checks (the integrator prepared on the serial problem, the partition,
+    // the study tables) on a swarm of one vehicle: on N they would build the whole
+    // problem (at N = 10^6 over 1 GB per rank, the names, the state, the partition's
+    // 6 N indices).  The N-dependent bounds are checked with N in SimulateDistributed.
+    Config one_vehicle = config;
+    one_vehicle.params["N"] = 1;
+    CheckStudyInputs(registry, one_vehicle, {}, /*quick=*/false);
+    ResolvePartition(registry, one_vehicle);
     return SimulateDistributed(registry, config, out_path, output_kind);
   }
 #endif

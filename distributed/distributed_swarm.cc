@@ -199,15 +199,13 @@ DistributedRun RunDistributedSwarm(const SwarmSetup& setup, const IntegratorOpti
   const BlockSwarm block(setup, starts[static_cast<size_t>(rank)], starts[static_cast<size_t>(rank) + 1]);
   LocalSwarm local(block, starts, rank, comm);
   const std::unique_ptr<Stepper> stepper = MakeStepper(options, local, comm);
-  const std::vector<double> y0 = block.InitialState();
-  const double* y0_local = y0.data();
+  stepper->Reset(grid.t0, block.InitialState().data());  // the stepper keeps its copy
   Recorder recorder(local, rows, starts, grid.size(), comm, rank);
   DistributedRun run;
   run.integrator = stepper->name();
-  stepper->Reset(grid.t0, y0_local);
   const double setup_s = MPI_Wtime() - setup_start;
   local.ResetCounts();
-  recorder.Record(grid.t0, y0_local);
+  recorder.Record(grid.t0, stepper->y());
   double wall = 0.0, cpu = 0.0;
   for (std::int64_t k = 1; k < grid.size(); ++k) {
     const double tk = grid.time(k);
