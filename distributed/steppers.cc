@@ -30,6 +30,30 @@ using Vec = Eigen::VectorXd;
 constexpr long kMaxStepsPerOutput = 1000000;
 
 // --- rk4 -------------------------------------------------------------------------------
+// The fixed-step loop of both rk4 steppers: t_n = t0 + n h (multiplied, never
+// accumulated), as FixedStepIntegrator; the output grid was checked against h
+// (MakeOutputGrid) before the run.  step(t) takes one step from t; check() gives "" or
+// why the new state is not admissible.  Every rank takes every step (the halo needs
+// them): after this rank's first failure it keeps stepping without checking.
+template <class StepFn, class CheckFn>
+bool AdvanceFixed(double t0, double h, double tout, std::int64_t& n, bool& failed, StepFn step,
+                  CheckFn check, double* t_fail, std::string* why) {
+  const auto target = static_cast<std::int64_t>(std::llround((tout - t0) / h));
+  bool ok = true;
+  while (n < target) {
+    step(t0 + static_cast<double>(n) * h);
+    ++n;
+    if (failed || !ok) continue;
+    std::string reason = check();
+    if (reason.empty()) continue;
+    *t_fail = t0 + static_cast<double>(n) * h;
+    *why = std::move(reason);
+    ok = false;
+  }
+  if (!ok) failed = true;
+  return ok && !failed;
+}
+
 // k1 = f(t, y), k2 = f(t + h/2, y + h/2 k1), k3 = f(t + h/2, y + h/2 k2),
 // k4 = f(t + h, y + h k3),  y_{n+1} = y_n + h/6 (k1 + 2 k2 + 2 k3 + k4): methods/rk4.h,
 // the same expressions entry by entry, so the local block matches the serial run.
@@ -71,23 +95,10 @@ class Rk4Stepper final : public Stepper {
   bool failed_ = false;  // this rank's first failure was reported; keep stepping
 };
 
-// t_n = t0 + n h (multiplied, never accumulated), as FixedStepIntegrator; the output
-// grid was checked against h (MakeOutputGrid) before the run.
 bool Rk4Stepper::AdvanceTo(double tout, double* t_fail, std::string* why) {
-  const auto target = static_cast<std::int64_t>(std::llround((tout - t0_) / h_));
-  bool ok = true;
-  while (n_ < target) {
-    Step(t0_ + static_cast<double>(n_) * h_);
-    ++n_;
-    if (failed_ || !ok) continue;  // every rank takes every step: the halo needs them
-    std::string reason = local_.CheckState(y_.data());
-    if (reason.empty()) continue;
-    *t_fail = t0_ + static_cast<double>(n_) * h_;
-    *why = std::move(reason);
-    ok = false;
-  }
-  if (!ok) failed_ = true;
-  return ok && !failed_;
+  return AdvanceFixed(
+      t0_, h_, tout, n_, failed_, [this](double t) { Step(t); },
+      [this] { return local_.CheckState(y_.data()); }, t_fail, why);
 }
 
 // --- rk4 on the batched path (integrator.path = batched) ---------------------------------
@@ -203,28 +214,23 @@ class BatchedRk4Stepper final : public Stepper {
   bool failed_ = false;
 };
 
-// Rk4Stepper::AdvanceTo's loop (every rank takes every step); the quick check on the
-// blocks, the exact one (LocalSwarm::CheckState, for the verdict and the message) when
-// it fails; the flat block written at tout.
+// AdvanceFixed with the quick check on the blocks, the exact one (LocalSwarm::CheckState,
+// for the verdict and the message) when it fails; the flat block written at tout.
 bool BatchedRk4Stepper::AdvanceTo(double tout, double* t_fail, std::string* why) {
-  const auto target = static_cast<std::int64_t>(std::llround((tout - t0_) / h_));
-  bool ok = true;
-  while (n_ < target) {
-    Step(t0_ + static_cast<double>(n_) * h_);
-    ++n_;
-    cur_.swap(next_);
-    if (failed_ || !ok || QuickCheckSwarmBlocks(cur_.data(), kernel_.blocks(), block_.vehicle_dim()))
-      continue;
-    ToFlat(cur_);
-    std::string reason = local_.CheckState(flat_.data());
-    if (reason.empty()) continue;
-    *t_fail = t0_ + static_cast<double>(n_) * h_;
-    *why = std::move(reason);
-    ok = false;
-  }
+  const bool ok = AdvanceFixed(
+      t0_, h_, tout, n_, failed_,
+      [this](double t) {
+        Step(t);
+        cur_.swap(next_);
+      },
+      [this] {
+        if (QuickCheckSwarmBlocks(cur_.data(), kernel_.blocks(), block_.vehicle_dim())) return std::string();
+        ToFlat(cur_);
+        return local_.CheckState(flat_.data());
+      },
+      t_fail, why);
   ToFlat(cur_);
-  if (!ok) failed_ = true;
-  return ok && !failed_;
+  return ok;
 }
 
 // --- SUNDIALS on N_Vector_Parallel ------------------------------------------------------

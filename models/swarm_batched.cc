@@ -350,6 +350,17 @@ HWY_EXPORT(ChosenTarget);
 namespace {
 using batched::kLanes;
 
+// The fused stage update of core/batched_system.h into the kernel's arguments.
+void FuseUpdate(const StageUpdate& u, batched::KernelArgs& a) {
+  a.fused = true;
+  a.first = u.first;
+  a.base = u.base;
+  a.acc = u.acc;
+  a.stage = u.stage;
+  a.a_coef = u.a;
+  a.c_coef = u.c;
+}
+
 bool SameBits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
@@ -418,13 +429,7 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
     const Reference::Value c = swarm_.reference().At(t);
     a.psi_r = c.psi;
     Disturb(t, a);
-    a.fused = true;
-    a.first = u.first;
-    a.base = u.base;
-    a.acc = u.acc;
-    a.stage = u.stage;
-    a.a_coef = u.a;
-    a.c_coef = u.c;
+    FuseUpdate(u, a);
     swarm_.BlockReferences(t, c, y, rows_.data() + static_cast<std::size_t>(batched::kRefX) * stride_, stride_,
                            rel_);
     HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
@@ -659,13 +664,7 @@ void SwarmBlockKernel::EvaluateUpdate(const double* y, double psi_r, bool psi_ro
   a.psi_r = psi_r;
   a.psi_row = psi_row;
   a.disturbance = disturbance;
-  a.fused = true;
-  a.first = u.first;
-  a.base = u.base;
-  a.acc = u.acc;
-  a.stage = u.stage;
-  a.a_coef = u.a;
-  a.c_coef = u.c;
+  FuseUpdate(u, a);
   HWY_DYNAMIC_DISPATCH(batched::EvaluateBlocks)(a, batched::kRefX);
 }
 
