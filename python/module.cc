@@ -341,6 +341,30 @@ py::dict AdviseCall(const std::string& model, double error, const std::string& m
                                  r.line.loosest_cost.high, r.line.loosest_cost.has_interval);
     d["dominance"] = CostDict(r.dominance.value, r.dominance.low, r.dominance.high,
                               r.dominance.has_interval);
+    // The same-code baseline esdirk's cost over this line's, in wall time (with interval)
+    // and in full-RHS equivalents; the ranking in full-RHS equivalents (issue 32 item 2).
+    const Factor wall = FactorOverSameCodeBaseline(advice, l);
+    d["factor_over_esdirk"] = CostDict(wall.value, wall.low, wall.high, wall.has_interval);
+    const RankedLine& rr = l.ranked_rhs;
+    d["rhs_equivalents"] = rr.line.cost.value;
+    d["rhs_parameter"] = rr.line.parameter;
+    d["rhs_basis"] = rr.line.basis;
+    d["rhs_rank"] = rr.rank;
+    d["rhs_factor"] = rr.factor.value;
+    d["rhs_verdict"] = rr.verdict;
+    d["rhs_factor_over_esdirk"] = FactorOverSameCodeBaseline(advice, l, true).value;
+    // Rank 1's setting runnable as printed, run once more (the CLI's advice.csv columns
+    // of the same names); empty strings and nan on the other lines.
+    const ConfirmedRun& c = l.confirmed;
+    d["runnable_settings"] = c.settings;
+    d["confirmed_parameter"] = c.parameter;
+    d["confirmed_error"] = c.error;
+    d["confirmed_cost"] = CostDict(c.cost.value, c.cost.low, c.cost.high, c.cost.has_interval);
+    d["confirmed_runs"] = c.runs;
+    d["confirmed_status"] = c.status;
+    d["confirmed_note"] = c.note;
+    d["confirmed_rhs_equivalents"] = c.rhs_equivalents;
+    d["command"] = c.command;
     lines.append(d);
   }
   py::dict d;
@@ -349,6 +373,12 @@ py::dict AdviseCall(const std::string& model, double error, const std::string& m
   d["error"] = advice.error;
   d["answer"] = advice.answer;
   d["best"] = advice.best() ? py::object(py::str(advice.best()->label)) : py::object(py::none());
+  d["best_in_rhs"] = advice.best_in_rhs() ? py::object(py::str(advice.best_in_rhs()->label))
+                                           : py::object(py::none());
+  // The recommendation's confirmation (also on its line): status and the command that runs it.
+  d["confirmed_status"] = advice.best() ? advice.best()->confirmed.status : std::string();
+  d["command"] = advice.best() ? py::object(py::str(advice.best()->confirmed.command))
+                               : py::object(py::none());
   d["multirate_within_tie"] = advice.multirate_within_tie;
   d["lines"] = lines;
   d["left_out"] = advice.left_out;

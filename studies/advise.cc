@@ -307,10 +307,79 @@ std::string NearThresholdText(const Factor& f) {
                      f.has_interval ? f.low : f.value, WinThreshold(f));
 }
 
-Factor FactorOverSameCodeBaseline(const Advice& a, const AdviceLine& l) {
+}  // namespace
+
+Factor FactorOverSameCodeBaseline(const Advice& a, const AdviceLine& l, bool rhs) {
   const AdviceLine* base = SameCodeBaseline(a);
-  if (base == nullptr || !base->ranked.line.reached || !l.ranked.line.reached) return {};
-  return CostFactor(base->ranked.line.cost, l.ranked.line.cost);
+  if (base == nullptr) return {};
+  const RankedLine& b = rhs ? base->ranked_rhs : base->ranked;
+  const RankedLine& r = rhs ? l.ranked_rhs : l.ranked;
+  if (!b.line.reached || !r.line.reached) return {};
+  return CostFactor(b.line.cost, r.line.cost);
+}
+
+namespace {
+
+// A factor over a baseline in words, by SPEC 3's rule (Wins: the whole interval above
+// 1.1, or a count's factor above 1.2): "a win", "a loss" (the baseline wins), "a tie".
+std::string FactorVerdictText(const Factor& f) {
+  if (Wins(f)) return "a win by SPEC 3's rule";
+  Factor inverse;
+  inverse.value = 1 / f.value;
+  inverse.low = 1 / f.high;
+  inverse.high = 1 / f.low;
+  inverse.has_interval = f.has_interval;
+  inverse.level = f.level;
+  if (Wins(inverse)) return "a loss by SPEC 3's rule";
+  return "a tie by SPEC 3's rule";
+}
+
+// The verdict in full-RHS equivalents (issue 32 item 2): the recommendation's cost at the
+// target in that measure, the cheapest line in it when another one is, and the
+// recommendation's factor over the same-code baseline esdirk in it.
+std::string RhsSentence(const Advice& a) {
+  const AdviceLine* best = a.best();
+  if (best == nullptr) return "";
+  const RankedLine& r = best->ranked_rhs;
+  if (!r.line.reached)
+    return fmt::format(" In full-RHS equivalents {} does not reach the target.", best->label);
+  std::string s = fmt::format(
+      " In full-RHS equivalents (RHS components / {}, a count: a win needs a factor above "
+      "{:.3g}), {} costs {:.4g} at the target", a.dim, WinThreshold(Factor{}), best->label,
+      r.line.cost.value);
+  const AdviceLine* cheapest = a.best_in_rhs();
+  if (cheapest == best) {
+    s += fmt::format(", the fewest of every line ({}x fewer than the runner-up, {})",
+                     fmt::format("{:.3g}", r.factor.value), r.verdict == "winner" ? "a win" : "a tie");
+  } else if (cheapest != nullptr) {
+    s += fmt::format(" (rank {}); the fewest are {}{}'s, {:.4g} ({:.3g}x fewer)", r.rank,
+                     cheapest->label, cheapest->multirate ? " on " + cheapest->partition : "",
+                     cheapest->ranked_rhs.line.cost.value,
+                     r.line.cost.value / cheapest->ranked_rhs.line.cost.value);
+  }
+  const AdviceLine* base = SameCodeBaseline(a);
+  if (base == nullptr) return s + ".";
+  if (base == best) {
+    // The cheapest multirate line in this measure, against it.
+    const AdviceLine* multirate = nullptr;
+    for (const auto& l : a.lines)
+      if (l.multirate && l.ranked_rhs.line.reached &&
+          (multirate == nullptr ||
+           l.ranked_rhs.line.cost.value < multirate->ranked_rhs.line.cost.value))
+        multirate = &l;
+    if (multirate == nullptr) return s + "; no multirate line reaches the target in it.";
+    const Factor f = FactorOverSameCodeBaseline(a, *multirate, true);
+    return s + fmt::format("; the cheapest multirate line in it, {} on {}, takes {:.4g}, {:.3g}x "
+                           "{}'s: {} for {}.", multirate->label, multirate->partition,
+                           multirate->ranked_rhs.line.cost.value, 1 / f.value, kSameCodeBaseline,
+                           FactorVerdictText(f), f.value >= 1 ? "the multirate line" : kSameCodeBaseline);
+  }
+  if (!base->ranked_rhs.line.reached)
+    return s + fmt::format("; {} does not reach the target.", kSameCodeBaseline);
+  const Factor f = FactorOverSameCodeBaseline(a, *best, true);
+  return s + fmt::format("; over {} ({:.4g}): {:.3g}x fewer, {}{}.", kSameCodeBaseline,
+                         base->ranked_rhs.line.cost.value, f.value, FactorVerdictText(f),
+                         NearThresholdText(f));
 }
 
 std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
@@ -337,10 +406,9 @@ std::string SameCodeSentence(const Advice& a, const AdviceLine& best) {
   const Factor f = FactorOverSameCodeBaseline(a, best);
   return fmt::format(
       " Over the same-code single-rate baseline {} (mri-adaptive's ESDIRK on the whole "
-      "state, {:.4g} us with {}): {:.3g}x ({}) cheaper, {}{}.",
+      "state, {:.4g} us with {}): in wall time {:.3g}x ({}) cheaper, {}{}.",
       kSameCodeBaseline, base->ranked.line.cost.value, base->settings, f.value,
-      IntervalText(f.low, f.high, f.level), Wins(f) ? "a win by SPEC 3's rule" : "a tie by SPEC 3's rule",
-      NearThresholdText(f));
+      IntervalText(f.low, f.high, f.level), FactorVerdictText(f), NearThresholdText(f));
 }
 
 // The runs the budget cut (issue 37), said after the answer.
@@ -387,6 +455,7 @@ std::string AnswerWithoutCuts(const Advice& a) {
   s += a.multirate_within_tie ? " A multirate method is the cheapest or within a tie of it."
                               : " No multirate method is within a tie of it.";
   s += SameCodeSentence(a, *best);
+  s += RhsSentence(a);
   // The advice reached at a point already more accurate than the target (its own cost).
   if (best->ranked.line.more_accurate)
     s += fmt::format(" It reaches the target at a run already more accurate than it ({} {:.3g} at "
@@ -525,6 +594,7 @@ ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& pro
   const SweepMeasurement& p = points[0];
   r.error = ErrorOf(p, e_pos);
   r.cost = PointCost(p, "time_us");
+  r.rhs_equivalents = p.status == "ok" ? p.stats.full_rhs_equivalents(problem.dim()) : kNan;
   r.runs = static_cast<int>(p.timing.samples_us.size());
   if (p.status == "ok" && r.error <= target) {
     r.status = "confirmed";
@@ -551,6 +621,7 @@ ConfirmedRun Confirm(const Candidate& c, const AdviceLine& l, const Problem& pro
   r.command = command(r.parameter);
   r.error = ErrorOf(f, e_pos);
   r.cost = PointCost(f, "time_us");
+  r.rhs_equivalents = f.stats.full_rhs_equivalents(problem.dim());
   r.runs = static_cast<int>(f.timing.samples_us.size());
   return r;
 }
@@ -614,10 +685,18 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
                        // and whether the verdict's bound lies within 5 % of its threshold.
                        "cost_ci_level", "factor_ci_level", "loosest_cost_ci_level",
                        "dominance_factor_ci_level", "factor_over_esdirk_ci_level",
-                       "near_threshold"});
+                       "near_threshold",
+                       // Appended (issue 32 item 2): the same ranking in full-RHS
+                       // equivalents (RHS components / the state dimension; a count, no
+                       // interval): the cost at the target, its parameter and basis, rank,
+                       // factor, verdict, esdirk's over it, and the confirmed run's count.
+                       "rhs_equivalents", "rhs_parameter", "rhs_basis", "rhs_rank",
+                       "rhs_factor", "rhs_verdict", "rhs_factor_over_esdirk",
+                       "confirmed_rhs_equivalents"});
   for (const AdviceLine& l : a.lines) {
     const RankedLine& r = l.ranked;
     const Factor over_esdirk = FactorOverSameCodeBaseline(a, l);
+    const RankedLine& rr = l.ranked_rhs;
     csv.Row({a.model, a.metric, a.error, "time_us",
              r.rank ? CsvWriter::Cell(std::int64_t{r.rank}) : CsvWriter::Cell(std::string()),
              l.label, l.settings, l.partition, std::int64_t{l.multirate ? 1 : 0},
@@ -633,7 +712,11 @@ void WriteAdviceCsv(const std::filesystem::path& path, const Advice& a) {
              l.confirmed.note, l.confirmed.command,
              r.line.cost.level, r.factor.level,
              r.line.loosest_cost.level, r.dominance.level, over_esdirk.level,
-             std::int64_t{NearThreshold(r.factor) ? 1 : 0}});
+             std::int64_t{NearThreshold(r.factor) ? 1 : 0}, rr.line.cost.value,
+             rr.line.parameter, rr.line.basis,
+             rr.rank ? CsvWriter::Cell(std::int64_t{rr.rank}) : CsvWriter::Cell(std::string()),
+             rr.factor.value, rr.verdict, FactorOverSameCodeBaseline(a, l, true).value,
+             l.confirmed.rhs_equivalents});
   }
 }
 
@@ -794,7 +877,20 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
     if (r.line.reached && rounds < kRounds)
       l.note = fmt::format("{} timed round(s) only (the budget)", rounds);
     l.ranked = std::move(r);
+    l.swept = c->points;
     a.lines.push_back(std::move(l));
+  }
+  // The same rule in full-RHS equivalents (issue 32 item 2), over every swept point (a
+  // count needs no timing): components / dim, so the factors are the count's.
+  a.dim = problem->dim();
+  for (RankedLine& r : WithVerdicts(RankAtTarget(all, metric, "rhs_evals", o.error))) {
+    for (Cost* c : {&r.line.cost, &r.line.loosest_cost}) {
+      c->value /= a.dim;
+      c->low /= a.dim;
+      c->high /= a.dim;
+    }
+    for (AdviceLine& l : a.lines)
+      if (l.label == r.line.method && l.partition == r.line.partition) l.ranked_rhs = r;
   }
   // Lines with no point at all (the budget ran out first) are in `lines` too.
   for (const auto& c : lines)
@@ -827,6 +923,9 @@ Advice Compute(const Registry& registry, const AdviseOptions& o, const Config& c
         [&](double v) { return SimulateCommand(o, info, *c, v, output_dt); });
     meta["confirmed_status"] = best->confirmed.status;
     meta["command"] = best->confirmed.command;
+    const Factor wall = FactorOverSameCodeBaseline(a, *best), rhs = FactorOverSameCodeBaseline(a, *best, true);
+    meta["factor_over_esdirk"] = {{"time_us", std::isfinite(wall.value) ? nlohmann::json(wall.value) : nlohmann::json()},
+                                  {"rhs_equivalents", std::isfinite(rhs.value) ? nlohmann::json(rhs.value) : nlohmann::json()}};
   }
   a.elapsed_s = Since(start);
   a.answer = Answer(a) + ConfirmationSentence(a);

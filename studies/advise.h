@@ -72,6 +72,7 @@ struct ConfirmedRun {
   double error = std::numeric_limits<double>::quiet_NaN();  // measured, in the advice's metric
   Cost cost;      // measured wall time (us): median of the timed runs with its interval
   int runs = 0;   // its timed runs
+  double rhs_equivalents = std::numeric_limits<double>::quiet_NaN();  // its full-RHS equivalents
   std::string command;  // quadmr simulate --set ... --out advice_run.csv
   std::string note;     // what missed, and the fallback
 };
@@ -87,6 +88,12 @@ struct AdviceLine {
   int points = 0;              // swept points
   std::string note;            // why not reached / not run
   ConfirmedRun confirmed;      // rank 1 only (the recommendation), else empty
+  // The same ranking in full-RHS equivalents (issue 32 item 2): the line's cost to reach
+  // the target in RHS components / the state dimension, interpolated log-log on the same
+  // rule over all its swept points (a count: exact, no interval, so a win needs a factor
+  // above 1.2), its rank, factor and verdict in that measure.
+  RankedLine ranked_rhs;
+  std::vector<SweepMeasurement> swept;  // the line's points (its error, counters, timing)
 };
 
 struct Advice {
@@ -101,15 +108,28 @@ struct Advice {
   // ("erk on full at rtol = 0.1 (sweep)") or the timing rounds; said in the answer.
   std::vector<std::string> cut_by_budget;
   std::string answer;  // the recommendation in one paragraph
+  int dim = 0;         // the state dimension (full-RHS equivalents = components / dim)
   // The cheapest line, nullptr when no line reaches the target.
   const AdviceLine* best() const {
     return !lines.empty() && lines.front().ranked.rank == 1 ? &lines.front() : nullptr;
+  }
+  // The cheapest line in full-RHS equivalents (it may differ from best()), or nullptr.
+  const AdviceLine* best_in_rhs() const {
+    for (const auto& l : lines)
+      if (l.ranked_rhs.rank == 1) return &l;
+    return nullptr;
   }
 };
 
 // Checks the options (one InputError naming the field and the valid choices, before any
 // work), runs the sweeps and returns the answer; with out_dir, writes the files.
 Advice Advise(const Registry& registry, const AdviseOptions& options);
+
+// The same-code single-rate baseline (`esdirk`: mri-adaptive's ESDIRK on the whole state)
+// at the target over line `l`, in wall time (`rhs` false) or in full-RHS equivalents
+// (`rhs` true): its cost / l's, with interval; nan when either does not reach the target
+// or the advice has no esdirk line.
+Factor FactorOverSameCodeBaseline(const Advice& a, const AdviceLine& l, bool rhs = false);
 
 // The same as study `advise` of `quadmr study` (and `all`): [advise] model (default the
 // config's model, with the config's params), error (1e-3), metric, budget (60 s;

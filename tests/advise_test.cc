@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -52,6 +53,34 @@ ModelInfo DrivenLagModel() {
   return m;
 }
 
+// SPEC 3's cost to reach error <= `target`, written out here from a line's own points
+// (not through comparison/): the lower envelope of its ok runs (by increasing cost, each
+// more accurate than every cheaper one), the cheapest envelope run with error <= target
+// and the envelope run just cheaper, interpolated log-log (log cost linear in log error);
+// that run's own cost when no cheaper envelope run exists.  nan: not reached.
+double OwnCostToReach(const std::vector<SweepMeasurement>& points, double target, bool e_pos,
+                      double per_unit) {
+  std::vector<std::pair<double, double>> runs;  // (cost, error)
+  for (const auto& p : points) {
+    const double e = e_pos ? p.e_pos : p.error;
+    if (p.status == "ok" && std::isfinite(e) && e > 0)
+      runs.emplace_back(static_cast<double>(p.stats.rhs_components()) / per_unit, e);
+  }
+  std::sort(runs.begin(), runs.end());
+  std::vector<std::pair<double, double>> envelope;
+  for (const auto& r : runs)
+    if (envelope.empty() || r.second < envelope.back().second) envelope.push_back(r);
+  for (size_t k = 0; k < envelope.size(); ++k) {
+    if (envelope[k].second > target) continue;
+    if (k == 0) return envelope[k].first;
+    const auto [c0, e0] = envelope[k - 1];
+    const auto [c1, e1] = envelope[k];
+    const double s = (std::log(target) - std::log(e0)) / (std::log(e1) - std::log(e0));
+    return std::exp(std::log(c0) + s * (std::log(c1) - std::log(c0)));
+  }
+  return std::nan("");
+}
+
 TEST(Advise, AUsersModelGetsTheCheapestIntegratorAtEqualAccuracyWithItsInterval) {
   Registry registry = Registry::BuiltIn();
   registry.AddModel(DrivenLagModel());
@@ -69,7 +98,11 @@ TEST(Advise, AUsersModelGetsTheCheapestIntegratorAtEqualAccuracyWithItsInterval)
   EXPECT_NE(a.answer.find("use " + best->label), std::string::npos) << a.answer;
   // Its cost is interpolated between two of its own points bracketing the target and
   // lies in its interval; every other reached line costs at least as much (median).
-  EXPECT_EQ(best->ranked.line.basis, "interpolated");
+  // (Or, when the cheapest in wall time is a line whose first adequate run is already
+  // more accurate than the target, that run's own cost: which line is cheapest in wall
+  // time can change with the machine's load.)
+  EXPECT_TRUE(best->ranked.line.basis == kBasisInterpolated || best->ranked.line.basis == kBasisRun)
+      << best->ranked.line.basis;
   EXPECT_LE(best->ranked.line.cost.low, best->ranked.line.cost.value);
   EXPECT_GE(best->ranked.line.cost.high, best->ranked.line.cost.value);
   bool multirate_line = false, reached_other = false;
@@ -95,6 +128,46 @@ TEST(Advise, AUsersModelGetsTheCheapestIntegratorAtEqualAccuracyWithItsInterval)
   const nlohmann::json meta = nlohmann::json::parse(in);
   EXPECT_EQ(meta["status"], "ok");
   EXPECT_EQ(meta["settings"]["answer"], a.answer);
+
+  // Issue 32 item 2: the verdict in full-RHS equivalents as well.  Each line's cost at the
+  // target in that measure is SPEC 3's, recomputed here from its own swept points
+  // (components / the dimension 3), and esdirk's factor over every line is the ratio of
+  // the two so computed; the CSV carries the same numbers and the answer says them.
+  EXPECT_EQ(a.dim, 3);
+  const AdviceLine* esdirk = nullptr;
+  for (const auto& l : a.lines)
+    if (l.method == "esdirk") esdirk = &l;
+  ASSERT_NE(esdirk, nullptr);
+  ASSERT_TRUE(esdirk->ranked_rhs.line.reached) << esdirk->note;
+  const double esdirk_rhs = OwnCostToReach(esdirk->swept, o.error, false, 3);
+  EXPECT_NEAR(esdirk->ranked_rhs.line.cost.value, esdirk_rhs, 1e-9 * esdirk_rhs);
+  int compared = 0;
+  for (const auto& l : a.lines) {
+    const double own = OwnCostToReach(l.swept, o.error, false, 3);
+    EXPECT_EQ(l.ranked_rhs.line.reached, std::isfinite(own)) << l.label;
+    if (!std::isfinite(own)) continue;
+    EXPECT_NEAR(l.ranked_rhs.line.cost.value, own, 1e-9 * own) << l.label;
+    const Factor f = FactorOverSameCodeBaseline(a, l, /*rhs=*/true);
+    EXPECT_NEAR(f.value, esdirk_rhs / own, 1e-9 * esdirk_rhs / own) << l.label;
+    compared += &l != esdirk;
+  }
+  EXPECT_GE(compared, 3);
+  ASSERT_NE(a.best_in_rhs(), nullptr);
+  for (const auto& l : a.lines) {
+    if (l.ranked_rhs.line.reached) {
+      EXPECT_GE(l.ranked_rhs.line.cost.value, a.best_in_rhs()->ranked_rhs.line.cost.value);
+    }
+  }
+  const size_t rank_column = static_cast<size_t>(csv.column("rhs_factor_over_esdirk"));
+  const double csv_factor = std::stod(csv.rows.front()[rank_column]);
+  EXPECT_NEAR(csv_factor, FactorOverSameCodeBaseline(a, *best, true).value, 1e-6 * csv_factor);
+  EXPECT_NEAR(std::stod(csv.rows.front()[static_cast<size_t>(csv.column("rhs_equivalents"))]),
+              best->ranked_rhs.line.cost.value, 1e-6 * best->ranked_rhs.line.cost.value);
+  EXPECT_NE(a.answer.find("In full-RHS equivalents (RHS components / 3"), std::string::npos)
+      << a.answer;
+  if (best->confirmed.status == "confirmed" || best->confirmed.status == "fallback") {
+    EXPECT_GT(best->confirmed.rhs_equivalents, 0);
+  }
 }
 
 TEST(AdviseCli, QuadrotorRotorsEndsWithinAShortBudgetWithARecommendation) {

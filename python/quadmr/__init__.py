@@ -175,7 +175,12 @@ def advise(model, error, metric=None, budget=60.0, out=None, *, progress=True, s
 
     Returns a dict: ``answer`` (the CLI's paragraph), ``best`` (the cheapest line's
     label or None), ``lines`` (ranked, each with its cost and interval, factor, verdict,
-    settings and note), ``left_out``, ``multirate_within_tie``, ``elapsed_s``.
+    settings and note, the same ranking in full-RHS equivalents ``rhs_*``, the factor of
+    the same-code baseline esdirk over it in both measures ``factor_over_esdirk`` and
+    ``rhs_factor_over_esdirk``, and on rank 1 its runnable setting run once more:
+    ``runnable_settings``, ``confirmed_*``, ``command``), ``best_in_rhs``,
+    ``confirmed_status`` and ``command`` (the recommendation's), ``left_out``,
+    ``multirate_within_tie``, ``elapsed_s``.
     """
     if not hasattr(_core, "advise"):
         raise NotImplementedError("quadmr.advise: this build has no `quadmr advise` yet")
