@@ -122,8 +122,9 @@ class CompletePageTest(BuiltPageCase):
         # synthetic euler, interpolated between its two bracketing steps at the case's e_pos, costs
         # ~0.89 x 900 H us against the case's 12 / H us: faster in every case, beyond the tie rule.
         self.assertInPage("plain euler at equal accuracy (its median time interpolated log-log between its two grid "
-                          "steps that bracket the case&#x27;s e_pos) is faster than the multirate case in 12 of 12 "
-                          "cases, ties in 0", page)
+                          "steps that bracket the case&#x27;s e_pos, or its matched run&#x27;s own time where no "
+                          "looser stable step misses it: the grid goes on above H to the stability limit) is faster "
+                          "than the multirate case in 12 of 12 cases, ties in 0", page)
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
         page = self.page

@@ -14,6 +14,13 @@
 // against the paper reference is <= the case's; each timed right after its case with
 // the same runs and warm-up.
 //
+// Every sweep to its limit (issue 32 item 4): when h = H already meets a case's e_pos,
+// the grid goes on above H, h = j H (j dividing the span's macro steps, each on its own
+// mesh n h), until a run fails or blows up (ExtendSingleRate); the matched step is then
+// the largest ok step meeting the target and the bracket the smallest larger ok step
+// missing it (single_rate_extension.csv `case,method,H,target_e_pos,h,e_pos_paper,
+// status,meets_target,matched,reason` keeps every such step).
+//
 // Files: table2.csv (paper set, 12 rows: SPEC 6.3's columns then time_us_median,
 // time_us_min, t_final), table2_wide.csv (wide set, same columns), search.csv
 // `strategy,set,H,m,e_pos,e_pos_exact,chosen,status,reason` (every H tried in both sets,
@@ -40,11 +47,14 @@
 // single_rate_methods, single_rate_h_min, robustness_seeds.
 
 #include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <optional>
 
 #include "comparison/scenario_variants.h"
 #include "comparison/split.h"
+#include "comparison/sweep.h"
 #include "comparison/table2_rule.h"
 #include "comparison/cost_columns.h"
 #include "evaluation/references.h"
@@ -82,6 +92,13 @@ void AppendCost(std::vector<CsvWriter::Cell>& row, const RunStats& stats, int di
 
 const std::vector<std::string> kSingleRateBracketHeader = {
     "case", "method", "h", "e_pos_paper", "time_us_median", "time_us_min", "runs", "status"};
+
+// The loose side of the single-rate grid (ExtendSingleRate): every step tried above a
+// case's H, its e_pos on its own mesh, ok or failed (with the reason), whether it meets
+// the case's e_pos, and whether it is the matched step of single_rate.csv.
+const std::vector<std::string> kSingleRateExtensionHeader = {
+    "case", "method", "H", "target_e_pos", "h", "e_pos_paper", "status", "meets_target",
+    "matched", "reason"};
 
 const std::vector<std::string> kRobustnessHeader = {
     "seed", "x0", "y0", "z0", "psi0", "x_r", "y_r", "z_r", "psi_r", "set", "strategy",
@@ -206,10 +223,52 @@ void WriteCases(const std::filesystem::path& path, const std::vector<CaseRow>& r
   }
 }
 
+// Every sweep to its limit (issue 32 item 4, comparison/sweep.h NextLooserValue): when
+// h = H already meets the case's e_pos, the single-rate method's grid goes on above the
+// case's step, h = j H with j dividing the span's N macro steps (0.2, 0.5, 1, ... for
+// H = 0.1 over 5 s), each run on its own mesh n h (output_dt = h, its e_pos against the
+// paper reference there: the only points a step h can be compared on), until a run
+// fails (beyond the stability limit) or blows up (e_pos >= 1).  Always the full number
+// of rounds (ExtensionRounds(false)): each looser run costs less than the h = H run
+// already made.  Untimed; single_rate_extension.csv keeps every point with its status.
+struct ExtensionPoint {
+  double h = 0, e_pos = 0;
+  std::string status, reason;  // "ok" or "failed" (with the run's reason)
+};
+
+std::vector<ExtensionPoint> ExtendSingleRate(const Problem& problem, const std::string& method,
+                                             double H, double e_pos_at_H,
+                                             const References& refs) {
+  const Partition single{"none", problem.dim(), 0};
+  std::vector<SweepMeasurement> line(1);
+  line[0].parameter = H;
+  line[0].status = "ok";
+  line[0].e_pos = line[0].error = e_pos_at_H;
+  std::vector<ExtensionPoint> out;
+  for (int round = 0; round < ExtensionRounds(false); ++round) {
+    std::vector<const SweepMeasurement*> points;
+    for (const auto& p : line) points.push_back(&p);
+    const std::optional<double> next =
+        NextLooserValue("h", points, H, problem.t_final() - problem.t0());
+    if (!next) break;
+    const RunResult run = problem.Simulate(SingleStepOptions(method, *next), single, *next);
+    ExtensionPoint e{*next, PositionErrorOrInf(run, refs.Paper(*next, problem.t_final())),
+                     run.status.ok ? "ok" : "failed",
+                     run.status.ok ? "" : run.status.Describe(problem.state_names())};
+    SweepMeasurement p;
+    p.parameter = e.h;
+    p.status = e.status;
+    p.e_pos = p.error = e.e_pos;
+    line.push_back(p);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 // The single-rate rows of one case (issue 12), measured right after it.
 void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const References& refs,
                        std::int64_t case_number, const CaseRow& c, CsvWriter& csv,
-                       CsvWriter& bracket, double rhs_time_us) {
+                       CsvWriter& bracket, CsvWriter& extension, double rhs_time_us) {
   for (const auto& method : t.single_rate_methods) {
     std::vector<CsvWriter::Cell> row = {case_number, c.strategy, c.H, std::int64_t{c.m},
                                         c.e_pos_paper, method};
@@ -228,23 +287,44 @@ void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const Re
       finish({kNan, kNan, kNan, kNan, kNan, std::int64_t{0}, std::int64_t{0}, "not_reached"}, {}, kNan);
       continue;
     }
+    // h = H meets the target: the grid goes on above H to the method's limit.  The
+    // matched step is then the largest ok step meeting the target (the cheapest run at
+    // least as accurate as the case, SPEC 3), and the bracket the smallest larger ok step
+    // that misses it; when none misses (the next looser ones fail), the matched run's own
+    // cost is the method's cost at the case's e_pos.
+    double h = step.h, e_pos_h = step.e_pos_paper;
+    double coarser = step.k > 1 ? c.H / (step.k - 1) : kNan;
+    if (step.k == 1) {
+      const std::vector<ExtensionPoint> ext = ExtendSingleRate(problem, method, c.H, step.e_pos_paper, refs);
+      for (const auto& e : ext)
+        if (e.status == "ok" && e.e_pos <= c.e_pos_paper && e.h > h) h = e.h, e_pos_h = e.e_pos;
+      for (const auto& e : ext)
+        if (e.status == "ok" && e.h > h && e.e_pos > c.e_pos_paper && !(e.h >= coarser)) coarser = e.h;
+      for (const auto& e : ext)
+        extension.Row({case_number, method, c.H, c.e_pos_paper, e.h, e.e_pos, e.status,
+                       std::int64_t{e.status == "ok" && e.e_pos <= c.e_pos_paper ? 1 : 0},
+                       std::int64_t{e.h == h ? 1 : 0}, e.reason});
+    }
+    // A step above H runs on its own mesh n h (its errors there), as in the extension.
+    const auto mesh = [&](double step_h) { return std::max(step_h, c.H); };
     const Partition single{"none", problem.dim(), 0};
     const Measured meas =
-        Measure(problem, SingleStepOptions(method, step.h), single, c.H, t.runs, t.warmup);
-    finish({step.h, step.e_pos_paper,
-            PositionErrorOrInf(meas.run, refs.Exact(c.H, problem.t_final())),
+        Measure(problem, SingleStepOptions(method, h), single, mesh(h), t.runs, t.warmup);
+    finish({h, e_pos_h,
+            PositionErrorOrInf(meas.run, refs.Exact(mesh(h), problem.t_final())),
             meas.timing.median_us, meas.timing.min_us,
             static_cast<std::int64_t>(meas.timing.samples_us.size()),
             meas.run.stats.rhs_components(), "ok"},
            meas.run.stats, meas.timing.samples_us.empty() ? kNan : meas.timing.median_us);
-    if (step.k <= 1) continue;  // h = H: no coarser step divides the case's mesh
-    // The step just above the target: LargestStepWithin tried it first and it missed.
-    const double coarser = c.H / (step.k - 1);
+    // No looser ok step misses the target (h = H, or every looser one meets it or fails).
+    if (!std::isfinite(coarser)) continue;
+    // The step just above the target: LargestStepWithin (or the extension) tried it and
+    // it missed.
     const Measured above =
-        Measure(problem, SingleStepOptions(method, coarser), single, c.H, t.runs, t.warmup);
+        Measure(problem, SingleStepOptions(method, coarser), single, mesh(coarser), t.runs, t.warmup);
     const bool ran = above.run.status.ok && !above.timing.samples_us.empty();
     bracket.Row({case_number, method, coarser,
-                 PositionErrorOrInf(above.run, refs.Paper(c.H, problem.t_final())),
+                 PositionErrorOrInf(above.run, refs.Paper(mesh(coarser), problem.t_final())),
                  ran ? above.timing.median_us : kNan, ran ? above.timing.min_us : kNan,
                  static_cast<std::int64_t>(above.timing.samples_us.size()),
                  ran ? std::string("ok") : above.run.status.Describe(problem.state_names())});
@@ -253,7 +333,7 @@ void MeasureSingleRate(const Problem& problem, const Table2Settings& t, const Re
 
 // Where the study writes what it found, beside the files.
 struct Table2Output {
-  CsvWriter search, single_rate, single_rate_bracket;
+  CsvWriter search, single_rate, single_rate_bracket, single_rate_extension;
   nlohmann::json chosen = nlohmann::json::object();
   nlohmann::json fastest = nullptr;  // fastest paper-set row within the threshold
   std::int64_t cases = 0;            // paper-set cases so far (single_rate.csv's `case`)
@@ -289,7 +369,7 @@ std::vector<CaseRow> RunSet(StudyContext& ctx, const Table2Settings& t, SpanProb
       rows.push_back(MeasureCase(problem, t, refs, strategy, cases[i].first, cases[i].second));
       if (set_name == "paper")
         MeasureSingleRate(problem, t, refs, ++out.cases, rows.back(), out.single_rate,
-                          out.single_rate_bracket, out.rhs_time_us);
+                          out.single_rate_bracket, out.single_rate_extension, out.rhs_time_us);
       ctx.progress.Tick(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(cases.size()));
     }
   }
@@ -386,7 +466,8 @@ void RunTable2Study(StudyContext& ctx) {
       CsvWriter(ctx.out_dir / "search.csv", {"strategy", "set", "H", "m", "e_pos", "e_pos_exact",
                                               "chosen", "status", "reason"}),
       CsvWriter(ctx.out_dir / "single_rate.csv", kSingleRateHeader),
-      CsvWriter(ctx.out_dir / "single_rate_bracket.csv", kSingleRateBracketHeader)};
+      CsvWriter(ctx.out_dir / "single_rate_bracket.csv", kSingleRateBracketHeader),
+      CsvWriter(ctx.out_dir / "single_rate_extension.csv", kSingleRateExtensionHeader)};
   // One full RHS on the scenario's states (CVODE 1e-12 at output_dt 0.1), timed here.
   {
     const RunResult exact = ExactReference(problems.full(), 0.1);
@@ -410,7 +491,12 @@ void RunTable2Study(StudyContext& ctx) {
                                 "case's macro mesh n H); the largest h with e_pos_paper <= the "
                                 "case's e_pos_paper, both on the mesh n H", t.single_rate_h_min)},
       {"h_min", t.single_rate_h_min},
-      {"timing", "right after the case, same runs and warm-up"}};
+      {"timing", "right after the case, same runs and warm-up"},
+      {"extension",
+       "where h = H meets the case's e_pos: steps h = j H (j dividing the span's macro steps) "
+       "on their own mesh n h, to the first failure or blow-up (single_rate_extension.csv); "
+       "the matched step is the largest ok one meeting the target, the bracket the smallest "
+       "larger ok one missing it"}};
   ctx.meta["span_rule"] =
       "an H that does not divide the span runs on [t0, t0 + floor(span / H) H] (its four cases "
       "too); e_pos on that macro mesh; t_final in table2*.csv and chosen_H says which";

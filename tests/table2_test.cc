@@ -199,9 +199,14 @@ TEST_F(Table2Quick, SingleRateRowsAreTheLargestStepOfTheirGridWithinTheCaseError
     const double H = std::stod(row[2]), h = std::stod(row[6]), target = std::stod(row[4]);
     EXPECT_LE(std::stod(row[7]), target) << row[5] << " case " << c;
     EXPECT_EQ(row[11], "2") << "the case's repetitions (--quick: 2)";
+    if (h >= H * (1 - 1e-12)) {
+      // h = H met the target, and the grid went on above H (issue 32 item 4): h is a whole
+      // multiple of H (SingleRateGridGoesOnAboveHToTheMethodsLimit checks the rest).
+      EXPECT_NEAR(h / H, std::round(h / H), 1e-9) << "H divides h";
+      continue;
+    }
     const long k = std::lround(H / h);
     EXPECT_NEAR(H / h, static_cast<double>(k), 1e-9) << "h divides H";
-    if (k == 1) continue;
     // The next larger step of the grid, H / (k - 1), misses the target.
     if (!rk4_by_H.count(row[2]))
       rk4_by_H[row[2]] = Simulate("--set integrator.name=rk4 --set integrator.h=0.001", H);
@@ -223,26 +228,99 @@ TEST_F(Table2Quick, SingleRateBracketHoldsTheNextLargerStepAboveTheCaseError) {
                                                       "status"}));
   std::map<std::pair<std::string, std::string>, std::vector<std::string>> by_case;
   for (const auto& row : bracket.rows) by_case[{row[0], row[1]}] = row;
+  // Above H (h >= H): the bracket is the extension's smallest ok step above h that misses.
+  const Csv extension = ReadCsv(dir_->file("table2/single_rate_extension.csv"));
   size_t expected = 0;
   for (const auto& row : single_.rows) {
     const double H = std::stod(row[2]), h = std::stod(row[6]), target = std::stod(row[4]);
-    const long k = std::lround(H / h);
     const auto it = by_case.find({row[0], row[5]});
-    if (k == 1) {
-      EXPECT_EQ(it, by_case.end()) << "h = H has no coarser grid step, case " << row[0];
-      continue;
+    double coarser = std::nan("");
+    if (h >= H * (1 - 1e-12)) {
+      for (const auto& e : extension.rows)
+        if (e[0] == row[0] && e[1] == row[5] && e[6] == "ok" && std::stod(e[4]) > h &&
+            std::stod(e[5]) > target && !(std::stod(e[4]) >= coarser))
+          coarser = std::stod(e[4]);
+      if (!std::isfinite(coarser)) {
+        EXPECT_EQ(it, by_case.end()) << "no looser ok step misses the target, case " << row[0];
+        continue;
+      }
+    } else {
+      coarser = H / static_cast<double>(std::lround(H / h) - 1);
     }
     ++expected;
     ASSERT_NE(it, by_case.end()) << row[5] << " case " << row[0];
     const auto& b = it->second;
-    EXPECT_NEAR(std::stod(b[2]), H / static_cast<double>(k - 1), 1e-12)
-        << row[5] << " case " << row[0];
+    EXPECT_NEAR(std::stod(b[2]), coarser, 1e-12) << row[5] << " case " << row[0];
     ASSERT_EQ(b[7], "ok");
     EXPECT_GT(std::stod(b[3]), target) << "above the case's e_pos";
     EXPECT_GT(std::stod(b[4]), 0.0);
     EXPECT_EQ(b[6], row[11]) << "timed with the case's repetitions";
   }
   EXPECT_EQ(bracket.rows.size(), expected);
+}
+
+// Issue 32 item 4, every sweep to its limit: where h = H already meets a case's e_pos, the
+// single-rate grid goes on above H, h = j H (j dividing the span's macro steps, each run
+// on its own mesh n h) until a run fails or blows up.  rk4 on the quadrotor: h = 0.1
+// meets the H = 0.05 cases' e_pos (about 1 %) and becomes their matched step, h = 0.2 is
+// stable and misses (e_pos 3.9 %), h = 0.5 fails (beyond the stability limit).
+TEST_F(Table2Quick, SingleRateGridGoesOnAboveHToTheMethodsLimit) {
+  const Csv ext = ReadCsv(dir_->file("table2/single_rate_extension.csv"));
+  EXPECT_EQ(ext.header, (std::vector<std::string>{"case", "method", "H", "target_e_pos", "h",
+                                                   "e_pos_paper", "status", "meets_target",
+                                                   "matched", "reason"}));
+  ASSERT_FALSE(ext.rows.empty());
+  std::map<std::pair<std::string, std::string>, std::vector<std::vector<std::string>>> lines;
+  for (const auto& row : ext.rows) lines[{row[0], row[1]}].push_back(row);
+  int ends_failed = 0, matched_above_H = 0;
+  for (const auto& [key, rows] : lines) {
+    const std::vector<std::string>* single = nullptr;
+    for (const auto& s : single_.rows)
+      if (s[0] == key.first && s[5] == key.second) single = &s;
+    ASSERT_NE(single, nullptr);
+    const double H = std::stod((*single)[2]), h = std::stod((*single)[6]);
+    const double span = std::stod(table_.rows[std::stoul(key.first) - 1][
+        static_cast<size_t>(table_.column("t_final"))]);  // t0 = 0
+    double previous = H;
+    int matched = 0;
+    for (const auto& r : rows) {
+      const double step = std::stod(r[4]);
+      EXPECT_GT(step, previous) << "looser, step by step";
+      EXPECT_NEAR(step / H, std::round(step / H), 1e-9) << "a whole multiple of H";
+      EXPECT_NEAR(span / step, std::round(span / step), 1e-9) << "dividing the span";
+      previous = step;
+      if (r[8] == "1") {
+        ++matched;
+        EXPECT_DOUBLE_EQ(step, h);
+        EXPECT_DOUBLE_EQ(std::stod(r[5]), std::stod((*single)[7]));
+      }
+      if (r[6] == "ok") {
+        EXPECT_EQ(r[7], std::stod(r[5]) <= std::stod(r[3]) ? "1" : "0");
+      }
+    }
+    EXPECT_EQ(matched, h > H * (1 + 1e-12) ? 1 : 0) << key.first << " " << key.second;
+    matched_above_H += matched;
+    // The last point failed (with the run's reason) or blew up, else the rounds ran out.
+    const auto& last = rows.back();
+    if (last[6] == "failed") {
+      ++ends_failed;
+      EXPECT_NE(last[9].find("failed at t = "), std::string::npos) << last[9];
+    } else {
+      EXPECT_TRUE(std::stod(last[5]) >= 1 || rows.size() == 8u) << key.first << " " << key.second;
+    }
+  }
+  EXPECT_GT(ends_failed, 0);
+  EXPECT_GT(matched_above_H, 0);
+  // One stable point above H recomputed from `quadmr simulate` runs: rk4 at h = 0.2 on
+  // its own mesh against RK4 at h = 0.001 on the same mesh.
+  for (const auto& row : ext.rows) {
+    if (row[1] != "rk4" || std::abs(std::stod(row[4]) - 0.2) > 1e-12 || row[6] != "ok") continue;
+    const Eigen::MatrixXd ref = Simulate("--set integrator.name=rk4 --set integrator.h=0.001", 0.2);
+    const Eigen::MatrixXd run = Simulate("--set integrator.name=rk4 --set integrator.h=0.2", 0.2);
+    EXPECT_NEAR(MaxPositionRelativeError(run, ref), std::stod(row[5]), 1e-9);
+    return;
+  }
+  ADD_FAILURE() << "no stable rk4 point at h = 0.2 in single_rate_extension.csv";
 }
 
 TEST_F(Table2Quick, RobustnessRunsTheRuleAndItsFourCasesOnEachSeededVariant) {

@@ -218,8 +218,10 @@ def equal_accuracy_verdicts(cases, single, bracket):
     """Each case against each single-rate method at the case's own e_pos (SPEC 3): the
     method's median time interpolated log-log between its grid step at or below the target
     (single_rate.csv) and the next larger step above it (single_rate_bracket.csv).  Without
-    that bracket the method is "not reached" for the case: its matched step is more accurate
-    than the case and is never taken as its cost."""
+    that bracket (no looser stable step misses the case's e_pos: the study's grid goes on
+    above H to the method's stability limit) the matched run, at least as accurate as the
+    case, gives its own cost (SPEC 3: the cost of a run at least as accurate); results
+    without single_rate_bracket.csv at all are "not reached" (a bound, not a cost)."""
     above = {}
     for r in bracket or []:
         if r.get("status", "ok") == "ok":
@@ -235,9 +237,9 @@ def equal_accuracy_verdicts(cases, single, bracket):
                  m=case["m"], e_pos=target, mr_time=mr_time, cost=None, verdict=equal.NOT_REACHED,
                  has_bracket=bracket is not None)
         b = above.get((str(r["case"]), r["method"]))
-        if b is not None:
+        if bracket is not None:
             pts = [equal.point(to_float(x["e_pos_paper"]), to_float(x["time_us_median"]), parameter=to_float(x["h"]))
-                   for x in (r, b)]
+                   for x in ((r, b) if b is not None else (r,))]
             c = equal.cost_at(pts, target)
             if c is not None and mr_time > 0:
                 cheap, dear = sorted([c.value, mr_time])
@@ -260,11 +262,12 @@ def equal_accuracy_sentence(verdicts, method):
                 "the bracketing step (single_rate_bracket.csv)." % method)
     n = {k: sum(1 for v in vs if v["verdict"] == k) for k in ("single", "tie", "multirate", equal.NOT_REACHED)}
     text = ("At each case's own e_pos, plain %s at equal accuracy (its median time interpolated log-log between its two "
-            "grid steps that bracket the case's e_pos) is faster than the multirate case in %d of %d cases, ties in %d "
+            "grid steps that bracket the case's e_pos, or its matched run's own time where no looser stable step misses "
+            "it: the grid goes on above H to the stability limit) is faster than the multirate case in %d of %d cases, ties in %d "
             "(within the 20 %% band; these times carry no interval) and is slower in %d" % (
                 method, n["single"], len(vs), n["tie"], n["multirate"]))
     if n[equal.NOT_REACHED]:
-        text += "; %d case%s not compared (no grid step of %s above the case's e_pos: h = H already meets it)" % (
+        text += "; %d case%s not compared (no usable timed run of %s at or below the case's e_pos)" % (
             n[equal.NOT_REACHED], "" if n[equal.NOT_REACHED] == 1 else "s", method)
     comp = [v for v in vs if v["cost"] is not None]
     if comp:
