@@ -75,6 +75,18 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                      o.path = "scalar";
                      return o;
                    }});
+  // mr-euler-forward on the scalar path too (issue 32 item 8): the scalar path's only
+  // multirate line was mri-adaptive, and the batched path's only single-rate one rk4, so
+  // that mr-euler-forward met no scalar single-rate competitor (rk4/scalar, SUNDIALS) on
+  // its own path.  The same H and m as its batched line, each vehicle's RHS one at a time.
+  lines.push_back({fmt::format("mr-euler-forward/m={}/scalar", st.m), paper, st.m, "H", st.H,
+                   [m = st.m](double H) {
+                     IntegratorOptions o = Named("mr-euler-forward");
+                     o.H = H;
+                     o.m = m;
+                     o.path = "scalar";
+                     return o;
+                   }});
   lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {
                      IntegratorOptions o = Named("arkode-erk");
                      o.rtol = o.atol = tol;
@@ -237,6 +249,47 @@ void WritePrecisionBands(const std::filesystem::path& path, const ScalePrecision
   }
 }
 
+// precision_verdicts.csv (issue 32 item 8): per path, metric, cost measure and decade,
+// the multirate-vs-single-rate verdict at equal accuracy within the path (CompareAtBands:
+// the cheapest multirate line against the cheapest single-rate line of the same path,
+// never a line of the other path), so that every multirate line meets single-rate
+// competitors evaluated the same way: on the batched path mr-euler-forward against rk4,
+// on the scalar path mr-euler-forward/scalar and mri-adaptive against rk4/scalar,
+// arkode-erk, cvode and arkode-imex.
+void WritePrecisionVerdicts(const std::filesystem::path& path, const ScalePrecisionSettings& st,
+                            const std::vector<SweepMeasurement>& points,
+                            const std::map<std::string, std::string>& path_of,
+                            const std::map<std::string, bool>& multirate_of) {
+  CsvWriter csv(path, {"N", "path", "metric", "cost_measure", "error_target", "single_rate",
+                       "single_rate_cost", "multirate", "multirate_cost", "factor",
+                       "factor_ci95_low", "factor_ci95_high", "factor_ci_level", "verdict",
+                       "dominates", "near_threshold"});
+  std::vector<double> targets;
+  for (int k = 1; k <= 8; ++k) targets.push_back(std::pow(10.0, -k));
+  for (const std::string lane : {"batched", "scalar"}) {
+    std::vector<SweepMeasurement> of_lane;
+    for (const auto& p : points)
+      if (path_of.at(p.method) == lane) of_lane.push_back(p);
+    if (of_lane.empty()) continue;
+    for (const std::string metric : {"error", "e_pos"})
+      for (const std::string measure : {"time_us", "rhs_evals"})
+        for (const BandVerdict& v : CompareAtBands(
+                 of_lane, [&](const SweepMeasurement& p) { return multirate_of.at(p.method); },
+                 metric, measure, targets)) {
+          const auto name = [](const std::optional<LineAtTarget>& l) {
+            return l ? l->method : std::string();
+          };
+          const auto cost = [](const std::optional<LineAtTarget>& l) {
+            return l ? l->cost.value : std::numeric_limits<double>::quiet_NaN();
+          };
+          csv.Row({std::int64_t{st.N}, lane, metric, measure, v.target, name(v.single),
+                   cost(v.single), name(v.multirate), cost(v.multirate), v.factor.value,
+                   v.factor.low, v.factor.high, v.factor.level, v.verdict, v.dominates,
+                   std::int64_t{NearThreshold(v.factor) ? 1 : 0}});
+        }
+  }
+}
+
 }  // namespace
 
 ScalePrecisionSettings ReadScalePrecisionSettings(StudyContext& ctx) {
@@ -322,12 +375,19 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
                                           st.N, st.runs));
   std::vector<TimingStats> timing = TimeSweepPoints(*problem, run, all, points);
   std::map<std::string, std::string> path_of;
-  for (const auto& line : lines) path_of[line.method] = LinePath(line);
+  std::map<std::string, bool> multirate_of;
+  for (const auto& line : lines) {
+    path_of[line.method] = LinePath(line);
+    multirate_of[line.method] =
+        !line.values.empty() &&
+        FindIntegrator(line.options(line.values.front()).name).traits.multirate;
+  }
   for (size_t i = 0; i < points.size(); ++i) {
     points[i].timing = std::move(timing[i]);
     csv.Row(PrecisionRow(st, problem->dim(), points[i], rhs_time_us, path_of.at(points[i].method)));
   }
   WritePrecisionBands(ctx.out_dir / "precision_bands.csv", st, points, path_of);
+  WritePrecisionVerdicts(ctx.out_dir / "precision_verdicts.csv", st, points, path_of, multirate_of);
   ctx.meta["precision_reference"] = fmt::format("cvode, linear_solver = klu, rtol = atol = {}",
                                                 st.reference_rtol);
   // The reference checked by an independent one (issue 32: a reference none of the
@@ -351,9 +411,12 @@ void RunScalePrecision(StudyContext& ctx, const ScalePrecisionSettings& st) {
         {"note", "the difference between the two references in SPEC 3's global state error and "
                  "in e_pos: a verdict at a band far above it does not depend on the reference"}};
   }
-  ctx.meta["precision_paths"] = "verdicts (precision_bands.csv) rank lines within one path: "
-                                "rk4 and mr-euler-forward batched; rk4/scalar, arkode-erk, "
-                                "mri-adaptive, cvode and arkode-imex scalar";
+  ctx.meta["precision_paths"] = "verdicts (precision_bands.csv, precision_verdicts.csv) rank "
+                                "lines within one path: rk4 and mr-euler-forward batched; "
+                                "rk4/scalar, mr-euler-forward/scalar, arkode-erk, mri-adaptive, "
+                                "cvode and arkode-imex scalar; precision_verdicts.csv: the "
+                                "cheapest multirate line against the cheapest single-rate line "
+                                "of the same path";
   ctx.meta["precision_N"] = st.N;
   if (ctx.quick)
     ctx.meta["precision_note"] = fmt::format(

@@ -14,7 +14,11 @@
 // 32: batched against batched, scalar against scalar) and decade 1e-1 .. 1e-8, every
 // line's cost at equal accuracy (its cost to reach error <= the decade, SPEC 3, else "not
 // reached"), ranked, with the factor's interval, its coverage and the verdict
-// (comparison/crossover_bands.h).
+// (comparison/crossover_bands.h).  mr-euler-forward runs on both paths (its scalar line
+// `mr-euler-forward/m=4/scalar`, issue 32 item 8), so each path has a multirate and a
+// single-rate fixed-step explicit line; precision_verdicts.csv: per path, metric, cost
+// measure and decade, the cheapest multirate line against the cheapest single-rate line
+// of that path (CompareAtBands), with the factor's interval and SPEC 3's verdict.
 
 #include "studies/study.h"
 
