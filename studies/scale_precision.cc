@@ -46,6 +46,17 @@ IntegratorOptions Named(const char* name) {
   return o;
 }
 
+// mr-euler-forward at macro step H with m substeps on one evaluation path.
+std::function<IntegratorOptions(double)> MrEulerForwardAt(int m, const std::string& path) {
+  return [m, path](double H) {
+    IntegratorOptions o = Named("mr-euler-forward");
+    o.H = H;
+    o.m = m;
+    o.path = path;
+    return o;
+  };
+}
+
 // rk4 over h; mr-euler-forward on every vehicle's `paper` over H (m fixed); arkode-erk,
 // mri-adaptive (on `paper`) and cvode (klu, gmres) over rtol = atol; arkode-imex (klu,
 // gmres; on `paper`) over precision_imex_rtol.  Dense is left out: at N = 1000 its LU is
@@ -60,13 +71,7 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
                      return o;
                    }});
   lines.push_back({fmt::format("mr-euler-forward/m={}", st.m), paper, st.m, "H", st.H,
-                   [m = st.m](double H) {
-                     IntegratorOptions o = Named("mr-euler-forward");
-                     o.H = H;
-                     o.m = m;
-                     o.path = "batched";
-                     return o;
-                   }});
+                   MrEulerForwardAt(st.m, "batched")});
   // rk4 on the scalar path too (issue 32: like with like), so that the scalar competitors
   // (SUNDIALS, mri-adaptive) meet a fixed-step explicit line of their own path.
   lines.push_back({"rk4/scalar", none, 1, "h", st.h, [](double h) {
@@ -80,13 +85,7 @@ std::vector<SweepLine> PrecisionLines(const ScalePrecisionSettings& st, const Pa
   // that mr-euler-forward met no scalar single-rate competitor (rk4/scalar, SUNDIALS) on
   // its own path.  The same H and m as its batched line, each vehicle's RHS one at a time.
   lines.push_back({fmt::format("mr-euler-forward/m={}/scalar", st.m), paper, st.m, "H", st.H,
-                   [m = st.m](double H) {
-                     IntegratorOptions o = Named("mr-euler-forward");
-                     o.H = H;
-                     o.m = m;
-                     o.path = "scalar";
-                     return o;
-                   }});
+                   MrEulerForwardAt(st.m, "scalar")});
   lines.push_back({"arkode-erk", none, 1, "rtol", st.rtol, [](double tol) {
                      IntegratorOptions o = Named("arkode-erk");
                      o.rtol = o.atol = tol;
