@@ -52,6 +52,16 @@ class Budget:
             self.assertTrue(name in appendix, name)
             self.assertFalse(name in self.page, name)
 
+    def test_the_predictor_cost_table_is_on_the_appendix_page_not_the_control_page(self):
+        own = read(self.out, "control.html")
+        if "What each predictor costs per control tick" not in own:
+            self.skipTest("these results have no control/predictor_cost.csv")
+        appendix = read(self.out, page.APPENDIX_PAGE)
+        self.assertFalse("µs per tick (median)" in own)  # the table's header
+        self.assertFalse("µs per tick (median)" in self.page)
+        self.assertTrue(re.search(r"<h3[^>]*>control/predictor_cost\.csv, one row per predictor setting", appendix))
+        self.assertTrue("µs per tick (median)" in appendix)
+
     def test_no_issue_numbers_no_template_text_no_dumps(self):
         for name in PAGES:
             text = re.sub(r"<[^>]+>", " ", read(self.out, name))

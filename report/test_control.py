@@ -164,5 +164,50 @@ class AppendixFigure(unittest.TestCase):
         self.assertIn("moved.png", rep.appendix_figures["control"][0])
 
 
+class PredictorCostTable(unittest.TestCase):
+    """The per-setting predictor cost table (control/predictor_cost.csv, 33 rows in a quick
+    run) goes to the appendix page: its figure and the link stay on the control page."""
+
+    def test_the_predictor_cost_table_is_on_the_appendix_page_not_the_control_page(self):
+        import csv
+        import tempfile
+        from quadmr_report import page
+        from quadmr_report.markup import esc
+        root = tempfile.mkdtemp(prefix="quadmr_predictor_cost_")
+        self.addCleanup(shutil.rmtree, root, ignore_errors=True)
+        results, out = os.path.join(root, "results"), os.path.join(root, "out")
+        os.makedirs(os.path.join(results, "control"))
+        os.makedirs(out)
+        header = ["predictor", "sweep", "latency", "H", "dt_m", "tick_us_median", "tick_us_mean", "tick_share",
+                  "rhs_per_tick", "prediction_error", "integration_error", "runs", "setting"]
+        rows = [["none", "latency", 0.1, "nan", "nan", 0.02, 0.03, 1e-6, 0, 0.05, "nan", 2, "cost:none"]]
+        for i, p in enumerate(("mr-euler-forward", "rk4", "euler")):
+            for H in (0.005, 0.01):
+                rows.append([p, "H", 0.1, H, 0.15, 0.5 + i, 0.6 + i, 3e-5, 100 * (i + 1) * 0.01 / H, 0.08,
+                             1e-4 * H / 0.005 * (i + 1), 2, "cost:%s/H=%g" % (p, H)])
+        with open(os.path.join(results, "control", "predictor_cost.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(header)
+            w.writerows(rows)
+        rep = Report(Results(results), out, {}, False, True)
+        sec = rep.section("control", "Control", "", [lambda r, s: control.part_predictor_cost(r, s, {})])
+        body = "".join(esc(p) for p in sec.parts)
+        self.assertIn("What each predictor costs per control tick", body)
+        self.assertIn("control_predictor_cost.png", body)  # the figure stays
+        self.assertNotIn("µs per tick (median)", body)  # the table does not
+        self.assertIn('href="appendix.html#control"', body)
+        self.assertIn("as a table (7 rows)", body)
+        (title, chunk), = rep.appendix_subsections["control"]
+        self.assertEqual(title, "control/predictor_cost.csv, one row per predictor setting (7 rows)")
+        table = re.search(r"<tbody>(.*?)</tbody>", chunk, re.S).group(1)
+        self.assertEqual(table.count("<tr"), 7)
+        self.assertIn("µs per tick (median)", chunk)
+        # On the appendix page under the control section, and named by the section's note.
+        appendix = re.search(r'<h2 id="control">(.*?)</section>', page.render_appendix(rep), re.S).group(1)
+        self.assertIn("one row per predictor setting (7 rows)", appendix)
+        self.assertIn("µs per tick (median)", appendix)
+        self.assertIn("one row per predictor setting (7 rows)", page.appendix_note(rep, "control"))
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -941,6 +941,13 @@ def part_predictors(rep, sec, summary):
                              "%d = %d + %d" % c for c in counts), fmt(summary.get("runs_per_setting"))), "note"))
     sec.add(gain_figure(rep, table))
     sec.add(details("the predictors family as numbers (best Δt_m, reduction [95 % interval], p)", gains_table(table)))
+    part_predictor_cost(rep, sec, summary)
+    return True
+
+
+def part_predictor_cost(rep, sec, summary):
+    """What each predictor costs per control tick (control/predictor_cost.csv): the figure
+    and the savings here, the per-setting table on the appendix page."""
     rows = cost_rows(rep)
     if rows:
         sec.add(tag("h3", "What each predictor costs per control tick"))
@@ -958,8 +965,20 @@ def part_predictors(rep, sec, summary):
             sec.add(para("Saving of mr-euler-forward in RHS evaluations per tick (SPEC 3: interpolated on the other's "
                          "H sweep; at_most / at_least: no step brackets the error, a bound): " + "; ".join(lines) + ".",
                          "finding"))
-        sec.add(details("control/predictor_cost.csv (%d rows)" % len(rows), cost_table(rows)))
-    return True
+        # The table itself (one row per predictor setting: 33 in --quick) goes
+        # to the appendix page (the page budget: only its figure and savings stay here), as a
+        # subsection of this section there; the page's appendix note names it.
+        title = PREDICTOR_COST_TABLE % len(rows)
+        rep.appendix_subsections.setdefault(sec.sid, []).append(
+            (title, esc(tag("h3", title)) + esc(details("the %d rows" % len(rows), cost_table(rows)))))
+        sec.add(para(Raw("The cost per predictor setting as a table (%d rows) is on the <a href=\"appendix.html#%s\">"
+                         "appendix page</a>; every column: %s." % (len(rows), sec.sid,
+                                                                  rep.raw_link("control", "predictor_cost.csv"))),
+                     "note"))
+
+
+# The title of the per-setting predictor cost table on the appendix page.
+PREDICTOR_COST_TABLE = "control/predictor_cost.csv, one row per predictor setting (%d rows)"
 
 
 def scatter_sentence(summary):
