@@ -91,11 +91,17 @@ class CompletePageTest(BuiltPageCase):
         self.assertNotInPage('class="missing"', page)
         self.assertEqual(err, "")
         for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
-                     "failed: blow-up", "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
+                     "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
                      "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
             self.assertInPage(text, page)
         with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:
             self.assertInPage("Settings latency", f.read())  # the control section's own page
+        # The failed work-precision points: counted by method on the page, listed with their
+        # status and reason on the appendix page.
+        self.assertInPage("By method: mr-euler-forward 1.", page)
+        self.assertNotInPage("failed: blow-up", page)
+        with open(os.path.join(self.out, "appendix.html"), encoding="utf-8") as f:
+            self.assertInPage("failed: blow-up", f.read())
         # Table 2 errors are fractions in the CSV and percent on the page.
         self.assertInPage("9.47 %", page)
 

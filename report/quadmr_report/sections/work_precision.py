@@ -222,14 +222,25 @@ def wp_verdict_list(rep, sec, sub, scen, metric):
             "<li>%s</li>" % esc(s) for s in by_rhs))))
 
 
-def wp_failed(sec, tbl, sub, ok):
+def wp_failed(rep, sec, tbl, sub, ok, title=""):
+    """The failed points: counted by method here, listed with their status and reason on the
+    appendix page (the page budget: with every sweep extended to its limit a quick run has
+    about 40 per scenario, some 16 KB of table each)."""
     failed = sub.subset(np.nonzero(~ok)[0])
     if len(failed):
         cols = [c for c in ("scenario", "method", "partition", "m", "parameter", "error", "status", "reason")
                 if failed.has(c)]
-        sec.add(tag("h4", "Failed points (%d of %d), listed, not dropped" % (len(failed), len(sub))),
-                table_html(Table(cols, OrderedDict((c, failed.text(c)) for c in cols), tbl.name),
-                           row_classes=["failed"] * len(failed)))
+        head = "Failed points%s (%d of %d), listed, not dropped" % (title, len(failed), len(sub))
+        by_method = OrderedDict()
+        for m in failed.text("method") if failed.has("method") else []:
+            by_method[m] = by_method.get(m, 0) + 1
+        chunk = esc(tag("h3", head)) + esc(table_html(Table(cols, OrderedDict((c, failed.text(c)) for c in cols),
+                                                            tbl.name), row_classes=["failed"] * len(failed)))
+        rep.appendix_subsections.setdefault(sec.sid, []).append((head, chunk))
+        sec.add(tag("h4", head), para(Raw("By method: %s. Each with its status and reason on the "
+                                          "<a href=\"appendix.html#%s\">appendix page</a>." % (
+                                              esc(", ".join("%s %d" % kv for kv in by_method.items())), sec.sid)),
+                                      "note"))
     else:
         sec.add(para("No failed points (all %d have status ok)." % len(sub), "note"))
 
@@ -290,7 +301,7 @@ def part_work_precision(rep, sec):
                                    "and one for arkode-mri; grey: all points; dashed black: the Pareto front."
                                    % (title, accuracy.METRIC_NAMES[metric], what)))
             wp_verdict_list(rep, sec, sub, scen, metric)
-        wp_failed(sec, tbl, sub, status_ok & np.isfinite(sub.num("error")) & (sub.num("error") > 0))
+        wp_failed(rep, sec, tbl, sub, status_ok & np.isfinite(sub.num("error")) & (sub.num("error") > 0), title)
 
 
 def part_pareto_file(rep, sec):
