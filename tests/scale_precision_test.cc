@@ -17,15 +17,13 @@
 namespace quadmr {
 namespace {
 
-using testing::Csv;
 using testing::ReadCsv;
 using testing::RunCli;
-using testing::TempDir;
 
 class ScalePrecisionSmall : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempDir;
+    dir_ = new testing::TempDir;
     std::ofstream(dir_->file("scale.toml")) << "[scale]\n"
                                                "N = [1]\n"
                                                "t_final = 0.2\n"
@@ -44,14 +42,14 @@ class ScalePrecisionSmall : public ::testing::Test {
     verdicts_ = ReadCsv(dir_->file("scale/precision_verdicts.csv"));
   }
   static void TearDownTestSuite() { delete dir_; }
-  static std::string Cell(const Csv& csv, const std::vector<std::string>& row, const char* c) {
+  static std::string Cell(const testing::Csv& csv, const std::vector<std::string>& row, const char* c) {
     return row[static_cast<size_t>(csv.column(c))];
   }
-  static TempDir* dir_;
-  static Csv points_, bands_, verdicts_;
+  static testing::TempDir* dir_;
+  static testing::Csv points_, bands_, verdicts_;
 };
-TempDir* ScalePrecisionSmall::dir_ = nullptr;
-Csv ScalePrecisionSmall::points_, ScalePrecisionSmall::bands_, ScalePrecisionSmall::verdicts_;
+testing::TempDir* ScalePrecisionSmall::dir_ = nullptr;
+testing::Csv ScalePrecisionSmall::points_, ScalePrecisionSmall::bands_, ScalePrecisionSmall::verdicts_;
 
 bool Multirate(const std::string& method) {
   return method.starts_with("mr-euler-forward") || method == "mri-adaptive";
