@@ -91,11 +91,17 @@ class CompletePageTest(BuiltPageCase):
         self.assertNotInPage('class="missing"', page)
         self.assertEqual(err, "")
         for text in ("Where we differ from the paper", "82 %", "12.27 %", "19.35 %", "Failed points",
-                     "failed: blow-up", "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
+                     "e_pos = 1e-2", "global error = 1e-2", "Forward has the largest stability region",
                      "BM_Peer/odeint_rk4_h0.001", "bench/peers_scipy.json", "Synthetic CPU"):
             self.assertInPage(text, page)
         with open(os.path.join(self.out, "control.html"), encoding="utf-8") as f:
             self.assertInPage("Settings latency", f.read())  # the control section's own page
+        # The failed work-precision points: counted by method on the page, listed with their
+        # status and reason on the appendix page.
+        self.assertInPage("By method: mr-euler-forward 1.", page)
+        self.assertNotInPage("failed: blow-up", page)
+        with open(os.path.join(self.out, "appendix.html"), encoding="utf-8") as f:
+            self.assertInPage("failed: blow-up", f.read())
         # Table 2 errors are fractions in the CSV and percent on the page.
         self.assertInPage("9.47 %", page)
 
@@ -122,8 +128,9 @@ class CompletePageTest(BuiltPageCase):
         # synthetic euler, interpolated between its two bracketing steps at the case's e_pos, costs
         # ~0.89 x 900 H us against the case's 12 / H us: faster in every case, beyond the tie rule.
         self.assertInPage("plain euler at equal accuracy (its median time interpolated log-log between its two grid "
-                          "steps that bracket the case&#x27;s e_pos) is faster than the multirate case in 12 of 12 "
-                          "cases, ties in 0", page)
+                          "steps that bracket the case&#x27;s e_pos, or its matched run&#x27;s own time where no "
+                          "looser stable step misses it: the grid goes on above H to the stability limit) is faster "
+                          "than the multirate case in 12 of 12 cases, ties in 0", page)
 
     def test_speedup_states_both_accuracies_and_the_equal_accuracy_saving(self):
         page = self.page
