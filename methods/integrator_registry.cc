@@ -243,7 +243,9 @@ const std::vector<Entry>& Entries() {
          QUADMR_MULTIRATE_EULER(kInterp)},
         {{"mri-adaptive",
           "hand-written explicit MRI-GARK (ERK22b, ERK33a, ERK45a as published with SUNDIALS "
-          "7.2) with the embedded slow error estimate, run as SUNDIALS 7.3+ MRIStep runs it: "
+          "7.2), MERK (MERK21, MERK32, MERK43, MERK54) and MRI-SR (IMEX_MRI_SR21, "
+          "IMEX_MRI_SR32, IMEX_MRI_SR43 in their explicit form: the slow part explicit) "
+          "with the embedded slow error estimate, run as SUNDIALS 7.3+ MRIStep runs it: "
           "slow step by the decoupled I controller (or htol: MRIHTol of 7.5.0) from rtol/atol, "
           "fast group by SUNDIALS' default ERK pair of the coupling's order with its ERKStep "
           "controller (inner = erk) or, for a stiff fast group, an L-stable ESDIRK pair with "
@@ -252,14 +254,15 @@ const std::vector<Entry>& Entries() {
           "controller = off with H: fixed slow step (equals arkode-mri); ERK45a's estimate "
           "misses the error of a stiff fast group (error up to ~500x rtol there; use ERK33a, README)",
           {"coupling", "rtol", "atol", "fast_rtol", "inner", "inner_table", "controller", "H", "m"},
-          "coupling = ERK33a (or ERK22b, ERK45a), rtol = 1e-6, atol = 1e-10, fast_rtol = rtol, "
+          "coupling = ERK33a (or ERK22b, ERK45a, MERK21, MERK32, MERK43, MERK54, IMEX_MRI_SR21, "
+          "IMEX_MRI_SR32, IMEX_MRI_SR43), rtol = 1e-6, atol = 1e-10, fast_rtol = rtol, "
           "inner = erk, inner_table = SUNDIALS 7's default ERK of the coupling's order: ralston21 "
-          "(order 2), bs32 (3), ss43 (4) (or dp54), controller = decoupled (slow: safety 0.9, "
+          "(order 2), bs32 (3), ss43 (4), dp54 (5: MERK54), controller = decoupled (slow: safety 0.9, "
           "growth 20, first step x1e4, cut >= 0.1, 0.3 after 2 failures, 7 failures; inner: "
           "safety 0.99, growth 25, the rest as slow; or htol: the fast tolerance adapted too; "
-          "off); H given: controller = off, m = 4, inner_table = rk3 (order <= 3) or rk4 (any "
+          "off); H given: controller = off, m = 4, inner_table = rk3 (order <= 3), rk4 (4) or dp54 (5) (any "
           "of rk3, rk4, ralston21, bs32, ss43, dp54 with m); inner = dirk: inner_table = "
-          "esdirk32 (order <= 3) or esdirk43 (order 4), Newton as ARKODE's (3 iterations, J_FF "
+          "esdirk32 (order <= 3) or esdirk43 (order >= 4), Newton as ARKODE's (3 iterations, J_FF "
           "every 20 steps)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},

@@ -45,7 +45,8 @@ constexpr std::int64_t kMaxInnerSteps = 1'000'000;
 
 std::vector<std::string> CouplingNames() {
   std::vector<std::string> v;
-  for (const auto& c : MriGarkCouplings()) v.push_back(c.name);
+  for (const auto* family : {&MriGarkCouplings(), &MerkAndStageRestartCouplings()})
+    for (const auto& c : *family) v.push_back(c.name);
   return v;
 }
 
@@ -169,11 +170,13 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   const bool low_order = s.coupling->order <= 3;
   // Adaptive erk: SUNDIALS 7.x's default ERK table of the coupling's order (ERKStep
   // with ARKodeSetOrder(q), as ark_test_kpr_mriadapt runs it): ralston21, bs32, ss43.
-  const char* adaptive_erk = s.coupling->order <= 2 ? "ralston21"
-                             : s.coupling->order == 3 ? "bs32" : "ss43";
+  // Order 5 (MERK54): dp54 (SUNDIALS' order-5 default, Cash-Karp, is not among the
+  // inner tables), also for fixed inner steps, where rk4 would cap the order at 4.
+  const int q = s.coupling->order;
+  const char* adaptive_erk = q <= 2 ? "ralston21" : q == 3 ? "bs32" : q == 4 ? "ss43" : "dp54";
+  const char* fixed_erk = low_order ? "rk3" : q == 4 ? "rk4" : "dp54";
   const std::string table = o.inner_table.value_or(
-      implicit ? (low_order ? "esdirk32" : "esdirk43")
-               : (s.m > 0 ? (low_order ? "rk3" : "rk4") : adaptive_erk));
+      implicit ? (low_order ? "esdirk32" : "esdirk43") : (s.m > 0 ? fixed_erk : adaptive_erk));
   s.inner = FindInnerRkTable(table);
   if (s.inner == nullptr || s.inner->implicit != implicit)
     ThrowUnknownChoice(fmt::format("integrator.inner_table (inner = {})", inner), table,
@@ -203,7 +206,8 @@ MriAdaptive<N>::MriAdaptive(const OdeSystem<N>& system, const Partition& partiti
   z_.assign(static_cast<size_t>(cp_.stages), State::Zero(n));
   K_.assign(static_cast<size_t>(tab_.stages), State::Zero(n));
   R_.assign(static_cast<size_t>(cp_.nmat), State::Zero(n));
-  for (State* v : {&y_new_, &y_hat_, &v_new_, &v_err_, &stage_, &f_fast_, &w_}) v->setZero(n);
+  for (State* v : {&y_new_, &y_hat_, &v_new_, &v_err_, &stage_, &f_fast_, &w_, &group_state_})
+    v->setZero(n);
   // With no fast state (partition `none`) there is nothing for Newton to solve.
   implicit_ = tab_.implicit && !fast_index_.empty();
   if (implicit_) {
@@ -417,10 +421,11 @@ double MriAdaptive<N>::InitialSlowStep(double t, const State& y, double tout) {
 
 // ARKODE's first inner step (arkHin on the forced fast ODE, the inner tolerances).
 template <int N>
-double MriAdaptive<N>::InitialFastStep(double ta, double tb, double span, const State& v) {
+double MriAdaptive<N>::InitialFastStep(double ta, double tb, double shift, double scale,
+                                       const State& v) {
   for (int i = 0; i < this->dim(); ++i)
     w_[i] = tolfac_ * (settings_.fast_rtol * std::abs(v[i]) + settings_.atol);
-  auto forced = [&](double tt, const State& vv, State& out) { Forced(tt, ta, span, vv, out); };
+  auto forced = [&](double tt, const State& vv, State& out) { Forced(tt, shift, scale, vv, out); };
   return ArkodeInitialStep(ta, tb, v, K_[0], w_, forced, stage_, v_err_);
 }
 
@@ -447,6 +452,9 @@ bool MriAdaptive<N>::SlowStep(double t, double H, const State& y, bool estimate,
     f.Slow(t, y, F_[0]);
     have_F0_ = true;  // kept across a rejection: same (t, y)
   }
+  if (cp_.family == MriCouplingFamily::kMerk) return SlowStepMerk(t, H, y, estimate, err);
+  if (cp_.family == MriCouplingFamily::kStageRestart)
+    return SlowStepRestart(t, H, y, estimate, err);
   for (int i = 1; i < s; ++i) {
     if (!Stage(i, i, t, H, cp_.c[static_cast<size_t>(i - 1)], cp_.c[static_cast<size_t>(i)],
                z_[static_cast<size_t>(i - 1)], z_[static_cast<size_t>(i)]))
@@ -482,15 +490,90 @@ bool MriAdaptive<N>::Stage(int row, int ncols, double t, double H, double ca, do
     }
     return true;
   }
+  SetForcing(row, ncols, dc);
+  return FastSolve(t + ca * H, t + cb * H, H, out);
+}
+
+template <int N>
+void MriAdaptive<N>::SetForcing(int row, int ncols, double dc) {
+  const auto r = static_cast<size_t>(row);
   for (int k = 0; k < cp_.nmat; ++k) {
     State& Rk = R_[static_cast<size_t>(k)];
     Rk.setZero();
+    // Zero coefficients are skipped: F_j of a later stage may still hold the last step's.
     for (int j = 0; j < ncols; ++j) {
       const double w = cp_.W[static_cast<size_t>(k)][r][static_cast<size_t>(j)];
       if (w != 0.0) Rk += (w / dc) * F_[static_cast<size_t>(j)];
     }
   }
-  return FastSolve(t + ca * H, t + cb * H, H, out);
+}
+
+// MERK (mri_adaptive_tables.h), as SUNDIALS 7.2's mriStep_TakeStepMERK orders it: per
+// stage group g, the forcing of its first row, r(theta) = sum_k theta^k sum_j W^k_ij F_j
+// with theta = (t - t_n) / H (the rows of a group share it), and one fast solve from
+// (t_n, y_n) through the group's abscissae c_i H in turn; each stage's end value is z_i
+// and F_i = fS(t_n + c_i H, z_i) for the later groups, except the embedding (last stage
+// of group ngroup-2: y^_{n+1}, skipped without an estimate) and the solution (last stage
+// of the last group: y_{n+1}).  The embedding's inner errors are not accumulated (htol).
+template <int N>
+bool MriAdaptive<N>::SlowStepMerk(double t, double H, const State& y, bool estimate, double& err) {
+  const auto& f = this->rhs();
+  const int s = cp_.stages;
+  for (int g = 0; g < cp_.ngroup; ++g) {
+    const auto& members = cp_.group[static_cast<size_t>(g)];
+    SetForcing(members[0], std::min(members[0], s), 1.0);
+    group_state_ = y;
+    double ta = t;
+    for (size_t k = 0; k < members.size() && members[k] >= 0; ++k) {
+      const int stage = members[k];
+      const bool last = k + 1 == members.size() || members[k + 1] < 0;
+      const bool embedding = last && g == cp_.ngroup - 2;
+      const bool solution = last && g == cp_.ngroup - 1;
+      if (embedding && !estimate) break;
+      const double tb = t + (stage >= s ? 1.0 : cp_.c[static_cast<size_t>(stage)]) * H;
+      accumulate_ = !embedding;
+      if (!FastSolveForced(ta, tb, H, group_state_, t, H, k > 0)) return false;
+      ta = tb;
+      if (embedding) y_hat_ = group_state_;
+      else if (solution) y_new_ = group_state_;
+      else f.Slow(tb, group_state_, F_[static_cast<size_t>(stage)]);
+    }
+  }
+  accumulate_ = true;
+  if (!estimate) return true;
+  v_err_ = y_new_ - y_hat_;
+  err = SlowNorm(v_err_, y);
+  return true;
+}
+
+// MRI-SR in its explicit form (mri_adaptive_tables.h), as SUNDIALS 7.2's
+// mriStep_TakeStepMRISR with no implicit slow part: stage i = 1 .. s (s: the
+// embedding, abscissa 1; skipped without an estimate) solves from (t_n, y_n) over
+// [t_n, t_n + c_i H] with r(theta) = (1 / c_i) sum_k theta^k sum_{j<i} W^k_ij F_j,
+// theta = (t - t_n) / (c_i H), each solve a fresh inner start; F_i = fS at its end for
+// i < s-1; z_{s-1} = y_{n+1}, z_s = y^_{n+1}.
+template <int N>
+bool MriAdaptive<N>::SlowStepRestart(double t, double H, const State& y, bool estimate,
+                                     double& err) {
+  const auto& f = this->rhs();
+  const int s = cp_.stages;
+  for (int i = 1; i <= s; ++i) {
+    const bool solution = i == s - 1, embedding = i == s;
+    if (embedding && !estimate) break;
+    const double ci = embedding ? 1.0 : cp_.c[static_cast<size_t>(i)];
+    SetForcing(i, std::min(i, s), ci);
+    group_state_ = y;
+    accumulate_ = !embedding;
+    if (!FastSolveForced(t, t + ci * H, H, group_state_, t, ci * H, false)) return false;
+    if (embedding) y_hat_ = group_state_;
+    else if (solution) y_new_ = group_state_;
+    else f.Slow(t + ci * H, group_state_, F_[static_cast<size_t>(i)]);
+  }
+  accumulate_ = true;
+  if (!estimate) return true;
+  v_err_ = y_new_ - y_hat_;
+  err = SlowNorm(v_err_, y);
+  return true;
 }
 
 // fF(t, v) + r(t), r(t) = sum_k theta^k R_k, theta = (t - ta) / span.
@@ -669,9 +752,15 @@ double MriAdaptive<N>::InnerStep(double tk, double h, double ta, double span, co
 
 template <int N>
 bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
+  return FastSolveForced(ta, tb, H, v, ta, tb - ta, false);
+}
+
+template <int N>
+bool MriAdaptive<N>::FastSolveForced(double ta, double tb, double H, State& v, double shift,
+                                     double scale, bool resume) {
   auto& stats = this->mutable_stats();
   const double span = tb - ta;
-  k0_valid_ = false;  // a new forcing polynomial
+  if (!resume) k0_valid_ = false;  // a new forcing polynomial
   if (settings_.m > 0) {
     // Fixed steps h = H/m from ta, the last one shortened into tb (as ARKStep at a
     // fixed step with a stop time).
@@ -682,7 +771,7 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
       const double tk = ta + static_cast<double>(k) * h;
       const double hk = k + 1 < steps ? h : tb - tk;
       k0_valid_ = false;
-      InnerStep(tk, hk, ta, span, v, false);
+      InnerStep(tk, hk, shift, scale, v, false);
       if (newton_failed_) {
         stats.steps_fast += k;
         ++stats.convergence_failures;
@@ -709,14 +798,17 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
   double t = ta;
   double etamax = control.first_growth;
   if (!implicit_) {
-    Forced(ta, ta, span, v, K_[0]);
+    const bool carry = (settings_.single_rate || resume) && h_fast_ > 0.0;
+    // Continuing a solve with an FSAL table: K_[0] is already the derivative at ta.
+    if (!(resume && k0_valid_)) Forced(ta, shift, scale, v, K_[0]);
     k0_valid_ = true;
-    if (settings_.single_rate && h_fast_ > 0.0) {
+    if (carry) {
       // Single-rate (erk-adaptive): one solve per output interval continues the last,
-      // as ERKStep does across output times (no reset, no first-step estimate).
+      // as ERKStep does across output times (no reset, no first-step estimate); a MERK
+      // group's later stages continue the group's solve the same way.
       etamax = control.growth;
     } else {
-      h_fast_ = InitialFastStep(ta, tb, span, v);
+      h_fast_ = InitialFastStep(ta, tb, shift, scale, v);
     }
   } else if (h_fast_ <= 0.0) {
     h_fast_ = 0.1 * span;
@@ -727,7 +819,7 @@ bool MriAdaptive<N>::FastSolve(double ta, double tb, double H, State& v) {
     if (!WithinStepLimit(t)) return false;
     const bool to_end = t + 1.01 * h_fast_ >= tb;
     const double h = to_end ? tb - t : h_fast_;
-    const double err = InnerStep(t, h, ta, span, v, true);
+    const double err = InnerStep(t, h, shift, scale, v, true);
     if (newton_failed_) {
       // Newton failed with a fresh J_FF: a convergence failure, h / 4 (K_[0] stays).
       ++stats.convergence_failures;

@@ -191,9 +191,20 @@ class MriAdaptive final : public Integrator<N> {
   // into `out`, with the slow RHS values F_0 .. F_{ncols-1}.
   bool Stage(int row, int ncols, double t, double H, double ca, double cb, const State& start,
              State& out);
+  // The MERK and MRI-SR steps (SlowStep for those families; mri_adaptive_tables.h).
+  bool SlowStepMerk(double t, double H, const State& y, bool estimate, double& err);
+  bool SlowStepRestart(double t, double H, const State& y, bool estimate, double& err);
+  // R_k = (1 / dc) sum_{j < ncols} W^k_{row,j} F_j.
+  void SetForcing(int row, int ncols, double dc);
   // The fast ODE v' = fF + r on [ta, tb] in place (forcing R_ in normalised time over
   // [ta, tb]).
   bool FastSolve(double ta, double tb, double H, State& v);
+  // The same with the forcing's normalised time theta = (t - shift) / scale, and, with
+  // `resume`, continuing the previous solve (same forcing, v its end state): the inner
+  // step proposal carries over (a MERK group's later stages, as SUNDIALS' inner stepper
+  // without a reset).
+  bool FastSolveForced(double ta, double tb, double H, State& v, double shift, double scale,
+                       bool resume);
   // One explicit RK step of the inner table from (tk, v) of size h into v_new_, with
   // the embedded error estimate (weighted RMS over the fast components) when `estimate`.
   double InnerStep(double tk, double h, double ta, double span, const State& v, bool estimate);
@@ -209,7 +220,7 @@ class MriAdaptive final : public Integrator<N> {
   double InitialSlowStep(double t, const State& y, double tout);
   // ARKODE's first inner step (arkHin) on the forced fast ODE over [ta, tb] from v
   // (K_[0] holds its derivative there).
-  double InitialFastStep(double ta, double tb, double span, const State& v);
+  double InitialFastStep(double ta, double tb, double shift, double scale, const State& v);
   // Stops the run (not recoverable) when the run's step attempts pass limits.max_steps.
   bool WithinStepLimit(double t);
   void UpdateToleranceFactor();
@@ -223,6 +234,7 @@ class MriAdaptive final : public Integrator<N> {
   std::vector<State> F_, z_, K_;
   std::vector<State> R_;  // forcing coefficients, one per coupling matrix
   State y_new_, y_hat_, v_new_, v_err_, stage_, f_fast_, w_;
+  State group_state_;  // MERK / MRI-SR: the state of the current stage solve
   std::string reason_;
   double t0_ = 0.0;
   std::int64_t n_ = 0;      // fixed mode: steps taken since Reset

@@ -1,5 +1,7 @@
 #include "methods/mri_adaptive_tables.h"
 
+#include <algorithm>
+
 namespace quadmr {
 
 namespace {
@@ -93,6 +95,213 @@ MriGarkCoupling Erk45a() {
   W1[5][4] = -41933.0 / 7520.0;
   W1[6][0] = 6213.0 / 1880.0;
   W1[6][1] = -6213.0 / 1880.0;
+  return m;
+}
+
+// A MERK coupling from its abscissae c_1 .. c_{s-1} (c_0 = 0, c_{s-1} = 1), the nodes
+// of each row's forcing (stages whose F_j - F_0 the row's polynomial interpolates; row
+// s, the embedding, at abscissa 1) and the stage groups.  W follows from the nodes
+// (mri_adaptive_tables.h): W^0_i0 = 1, and with the nodes x_j = c_j of row i the basis
+// polynomial of node j, theta / x_j prod_{l != j} (theta - x_l) / (x_j - x_l), expanded
+// in powers of theta gives W^k_ij; W^k_i0 = -sum_j W^k_ij for k >= 1.
+MriGarkCoupling Merk(const char* name, int order, const std::vector<double>& c,
+                     const std::vector<std::vector<int>>& nodes,
+                     const std::vector<std::vector<int>>& groups) {
+  MriGarkCoupling m;
+  m.name = name;
+  m.order = order;
+  m.embedding_order = order - 1;
+  m.family = MriCouplingFamily::kMerk;
+  m.stages = static_cast<int>(c.size());
+  m.nmat = 1;
+  for (size_t i = 0; i < c.size(); ++i) m.c[i] = c[i];
+  for (int i = 1; i <= m.stages; ++i) {
+    m.W[0][static_cast<size_t>(i)][0] = 1.0;
+    const auto& row = nodes[static_cast<size_t>(i - 1)];
+    m.nmat = std::max(m.nmat, static_cast<int>(row.size()) + 1);
+    for (int j : row) {
+      // poly[k] = coefficient of theta^k of node j's basis polynomial.
+      std::array<double, MriGarkCoupling::kMaxMatrices> poly{};
+      poly[1] = 1.0 / m.c[static_cast<size_t>(j)];
+      int degree = 1;
+      for (int l : row) {
+        if (l == j) continue;
+        const double xl = m.c[static_cast<size_t>(l)];
+        const double scale = 1.0 / (m.c[static_cast<size_t>(j)] - xl);
+        // poly *= (theta - xl) * scale
+        for (int k = degree + 1; k >= 1; --k)
+          poly[static_cast<size_t>(k)] = (poly[static_cast<size_t>(k - 1)] -
+                                          xl * poly[static_cast<size_t>(k)]) * scale;
+        poly[0] = -xl * poly[0] * scale;
+        ++degree;
+      }
+      for (int k = 1; k <= degree; ++k) {
+        m.W[static_cast<size_t>(k)][static_cast<size_t>(i)][static_cast<size_t>(j)] += poly[static_cast<size_t>(k)];
+        m.W[static_cast<size_t>(k)][static_cast<size_t>(i)][0] -= poly[static_cast<size_t>(k)];
+      }
+    }
+  }
+  m.ngroup = static_cast<int>(groups.size());
+  for (auto& g : m.group) g.fill(-1);
+  for (size_t g = 0; g < groups.size(); ++g)
+    for (size_t k = 0; k < groups[g].size(); ++k) m.group[g][k] = groups[g][k];
+  return m;
+}
+
+// MERK21: c = (0, 1/2, 1).  Stage 1 and the embedding (row 3, order 1: multirate Euler
+// forced by F_0) in one group; the solution interpolates F_1 linearly.
+MriGarkCoupling Merk21() {
+  return Merk("MERK21", 2, {0.0, 0.5, 1.0}, {{}, {1}, {}}, {{1, 3}, {2}});
+}
+
+// MERK32: c = (0, 1/2, 2/3, 1); the embedding (row 4) is stage 2's polynomial to 1.
+MriGarkCoupling Merk32() {
+  return Merk("MERK32", 3, {0.0, 0.5, 2.0 / 3.0, 1.0}, {{}, {1}, {2}, {1}},
+              {{1}, {2, 4}, {3}});
+}
+
+// MERK43: c = (0, 1/2, 1/2, 1/3, 5/6, 1/3, 1).
+MriGarkCoupling Merk43() {
+  return Merk("MERK43", 4, {0.0, 0.5, 0.5, 1.0 / 3.0, 5.0 / 6.0, 1.0 / 3.0, 1.0},
+              {{}, {1}, {1}, {2, 3}, {2, 3}, {4, 5}, {2, 3}},
+              {{1}, {3, 2}, {5, 4, 7}, {6}});
+}
+
+// MERK54: c = (0, 1/2, 1/2, 1/3, 1/2, 1/3, 1/4, 7/10, 1/2, 2/3, 1).
+MriGarkCoupling Merk54() {
+  return Merk("MERK54", 5,
+              {0.0, 0.5, 0.5, 1.0 / 3.0, 0.5, 1.0 / 3.0, 0.25, 0.7, 0.5, 2.0 / 3.0, 1.0},
+              {{}, {1}, {1}, {2, 3}, {2, 3}, {2, 3}, {4, 5, 6}, {4, 5, 6}, {4, 5, 6},
+               {7, 8, 9}, {4, 5, 6}},
+              {{1}, {3, 2}, {6, 5, 4}, {8, 9, 7, 11}, {10}});
+}
+
+// IMEX-MRI-SR21 (Fish, Reynolds & Roberts 2024), its explicit coefficients W.
+MriGarkCoupling Sr21() {
+  MriGarkCoupling m;
+  m.name = "IMEX_MRI_SR21";
+  m.order = 2;
+  m.embedding_order = 1;
+  m.family = MriCouplingFamily::kStageRestart;
+  m.stages = 4;
+  m.nmat = 1;
+  m.c = {0.0, 3.0 / 5.0, 4.0 / 15.0, 1.0};
+  auto& W0 = m.W[0];
+  W0[1][0] = 3.0 / 5.0;
+  W0[2][0] = 14.0 / 165.0;
+  W0[2][1] = 2.0 / 11.0;
+  W0[3][0] = -13.0 / 54.0;
+  W0[3][1] = 137.0 / 270.0;
+  W0[3][2] = 11.0 / 15.0;
+  W0[4][0] = -0.25;
+  W0[4][1] = 0.5;
+  W0[4][2] = 0.75;
+  return m;
+}
+
+// IMEX-MRI-SR32 (same paper); c_3 = 17/15 > 1.
+MriGarkCoupling Sr32() {
+  MriGarkCoupling m;
+  m.name = "IMEX_MRI_SR32";
+  m.order = 3;
+  m.embedding_order = 2;
+  m.family = MriCouplingFamily::kStageRestart;
+  m.stages = 5;
+  m.nmat = 2;
+  m.c = {0.0, 23.0 / 34.0, 4.0 / 5.0, 17.0 / 15.0, 1.0};
+  auto& W0 = m.W[0];
+  auto& W1 = m.W[1];
+  W0[1][0] = 23.0 / 34.0;
+  W0[2][0] = 71.0 / 70.0;
+  W0[2][1] = -3.0 / 14.0;
+  W0[3][0] = 124.0 / 1155.0;
+  W0[3][1] = 4.0 / 7.0;
+  W0[3][2] = 5.0 / 11.0;
+  W0[4][0] = 162181.0 / 187680.0;
+  W0[4][1] = 119.0 / 1380.0;
+  W0[4][2] = 11.0 / 32.0;
+  W0[4][3] = -5.0 / 17.0;
+  W0[5][0] = 76355.0 / 74834.0;
+  W0[5][1] = -46.0 / 31.0;
+  W0[5][2] = 67.0 / 34.0;
+  W0[5][3] = -36.0 / 71.0;
+  W1[2][0] = -14453.0 / 63825.0;
+  W1[2][1] = 14453.0 / 63825.0;
+  W1[3][0] = -2101267877.0 / 1206582300.0;
+  W1[3][1] = 2476735438.0 / 301645575.0;
+  W1[3][2] = -13575085.0 / 2098404.0;
+  W1[4][0] = -762580446799.0 / 588660102960.0;
+  W1[4][1] = 11083240219.0 / 4328383110.0;
+  W1[4][2] = -211274129.0 / 100368304.0;
+  W1[4][3] = 89562055.0 / 106641323.0;
+  W1[5][0] = -3732974.0 / 2278035.0;
+  W1[5][1] = 13857574.0 / 2278035.0;
+  W1[5][2] = -52.0 / 9.0;
+  W1[5][3] = 4.0 / 3.0;
+  return m;
+}
+
+// IMEX-MRI-SR43 (Fish, Reynolds & Roberts, arXiv:2301.00865).
+MriGarkCoupling Sr43() {
+  MriGarkCoupling m;
+  m.name = "IMEX_MRI_SR43";
+  m.order = 4;
+  m.embedding_order = 3;
+  m.family = MriCouplingFamily::kStageRestart;
+  m.stages = 7;
+  m.nmat = 2;
+  m.c = {0.0, 0.25, 0.75, 11.0 / 20.0, 0.5, 1.0, 1.0};
+  auto& W0 = m.W[0];
+  auto& W1 = m.W[1];
+  W0[1][0] = 0.25;
+  W0[2][0] = 9.0 / 8.0;
+  W0[2][1] = -3.0 / 8.0;
+  W0[3][0] = 187.0 / 2340.0;
+  W0[3][1] = 7.0 / 9.0;
+  W0[3][2] = -4.0 / 13.0;
+  W0[4][0] = 64.0 / 165.0;
+  W0[4][1] = 1.0 / 6.0;
+  W0[4][2] = -3.0 / 5.0;
+  W0[4][3] = 6.0 / 11.0;
+  W0[5][0] = 1816283.0 / 549120.0;
+  W0[5][1] = -2.0 / 9.0;
+  W0[5][2] = -4.0 / 11.0;
+  W0[5][3] = -1.0 / 6.0;
+  W0[5][4] = -2561809.0 / 1647360.0;
+  W0[6][1] = 7.0 / 11.0;
+  W0[6][2] = -2203.0 / 264.0;
+  W0[6][3] = 10825.0 / 792.0;
+  W0[6][4] = -85.0 / 12.0;
+  W0[6][5] = 841.0 / 396.0;
+  W0[7][0] = 1.0 / 400.0;
+  W0[7][1] = 49.0 / 12.0;
+  W0[7][2] = 43.0 / 6.0;
+  W0[7][3] = -7.0 / 10.0;
+  W0[7][4] = -85.0 / 12.0;
+  W0[7][5] = -2963.0 / 1200.0;
+  W1[2][0] = -11.0 / 4.0;
+  W1[2][1] = 11.0 / 4.0;
+  W1[3][0] = -1228.0 / 2925.0;
+  W1[3][1] = -92.0 / 225.0;
+  W1[3][2] = 808.0 / 975.0;
+  W1[4][0] = -2572.0 / 2805.0;
+  W1[4][1] = 167.0 / 255.0;
+  W1[4][2] = 199.0 / 136.0;
+  W1[4][3] = -1797.0 / 1496.0;
+  W1[5][0] = -1816283.0 / 274560.0;
+  W1[5][1] = 253.0 / 36.0;
+  W1[5][2] = -23.0 / 44.0;
+  W1[5][3] = 76.0 / 3.0;
+  W1[5][4] = -20775791.0 / 823680.0;
+  W1[6][1] = 107.0 / 132.0;
+  W1[6][2] = 1289.0 / 88.0;
+  W1[6][3] = -9275.0 / 792.0;
+  W1[6][5] = -371.0 / 99.0;
+  W1[7][0] = -1.0 / 200.0;
+  W1[7][1] = -137.0 / 24.0;
+  W1[7][2] = -235.0 / 16.0;
+  W1[7][3] = 1237.0 / 80.0;
+  W1[7][5] = 2963.0 / 600.0;
   return m;
 }
 
@@ -285,10 +494,17 @@ const std::vector<InnerRkTable>& InnerRkTables() {
   return tables;
 }
 
+const std::vector<MriGarkCoupling>& MerkAndStageRestartCouplings() {
+  static const std::vector<MriGarkCoupling> couplings = {Merk21(), Merk32(), Merk43(), Merk54(),
+                                                         Sr21(),   Sr32(),   Sr43()};
+  return couplings;
+}
+
 const MriGarkCoupling* FindMriGarkCoupling(const std::string& name) {
   const std::string bare = StripPrefix(name);
-  for (const auto& c : MriGarkCouplings())
-    if (c.name == bare) return &c;
+  for (const auto* family : {&MriGarkCouplings(), &MerkAndStageRestartCouplings()})
+    for (const auto& c : *family)
+      if (c.name == bare) return &c;
   return nullptr;
 }
 

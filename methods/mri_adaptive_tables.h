@@ -27,16 +27,51 @@ namespace quadmr {
 // [c_{s-2}, 1] (SUNDIALS 7.2, mriStepCoupling_GetStageType: its dc is c_{s-1} -
 // c_{s-2}).  Coefficients as published with SUNDIALS 7.2 (src/arkode/
 // arkode_mri_tables.def); ERK45a's embedding as corrected in Sandu, arXiv:1808.02759.
+// The stage algorithm a coupling's rows are read with (methods/mri_adaptive.h).
+enum class MriCouplingFamily {
+  kGark,          // MRI-GARK: stage i solves over [c_{i-1}, c_i] from z_{i-1} (above)
+  kMerk,          // multirate exponential RK: stage groups, each from y_n (below)
+  kStageRestart,  // MRI-SR: every stage from y_n over [0, c_i] (below)
+};
+
+// MERK (multirate exponential Runge-Kutta: Luan, Chinomona & Reynolds, SIAM J. Sci.
+// Comput. 42 (2020) A1245-A1268; tables and embeddings as SUNDIALS 7.2's
+// arkode_mri_tables.def has them, which cites Fish, Reynolds & Roberts, J. Comput. Appl.
+// Math. 438 (2024) 115534, the embeddings unpublished): stage i solves from y_n at t_n
+//   v' = fF(t, v) + r_i(theta),  theta = (t - t_n) / H,  r_i = sum_k theta^k sum_j W^k_ij F_j,
+// over [t_n, t_n + c_i H], z_i = v(t_n + c_i H).  r_i is F_0 plus the polynomial in
+// theta that vanishes at 0 and takes F_j - F_0 at theta = c_j for the row's nodes j:
+// W^0_i0 = 1; for k >= 1, W^k_ij (j > 0) is the theta^k coefficient of node j's basis
+// polynomial theta / c_j prod_{l != j} (theta - c_l) / (c_j - c_l), W^k_i0 = -sum_j W^k_ij.
+// Rows with the same forcing form a group: one fast solve from y_n through the group's
+// abscissae in increasing order gives all its stages.  Row s (abscissa 1) is the
+// embedding: the last stage of the next-to-last group; the last group ends in the
+// solution (stage s-1, c = 1).
+// MRI-SR (Fish, Reynolds & Roberts, "Implicit-explicit multirate infinitesimal
+// stage-restart methods", J. Comput. Appl. Math. 438 (2024) 115534; SR43: arXiv:
+// 2301.00865; SUNDIALS 7.2's IMEX-MRI-SR tables): stage i (1 <= i <= s, row s the
+// embedding with abscissa 1) solves from y_n over [t_n, t_n + c_i H]
+//   v' = fF(t, v) + (1 / c_i) sum_k theta^k sum_{j<i} W^k_ij F_j,  theta = (t - t_n) / (c_i H),
+// z_i = its end value (c_i may exceed 1); y_{n+1} = z_{s-1}, y^_{n+1} = z_s.  The
+// published methods add an implicit slow correction z_i += H sum_{j<=i} G_ij fSI_j
+// (fS = fSE + fSI); here fS is treated explicitly (fSI = 0), the explicit form of the
+// same methods, so G is not stored.
 struct MriGarkCoupling {
-  static constexpr int kMaxStages = 6;
-  std::string name;  // "ERK22b", "ERK33a", "ERK45a"
+  static constexpr int kMaxStages = 12;
+  static constexpr int kMaxMatrices = 4;
+  static constexpr int kMaxGroups = 5;
+  std::string name;  // "ERK22b", "ERK33a", "ERK45a", "MERK21" .. "MERK54", "IMEX_MRI_SR21" ..
   int order = 0;            // q, of y_{n+1}
   int embedding_order = 0;  // p, of the embedded solution
   int stages = 0;           // s
   int nmat = 0;
+  MriCouplingFamily family = MriCouplingFamily::kGark;
   std::array<double, kMaxStages> c{};
   // W[k][i][j], i = 0 .. s (row s: the embedding), j = 0 .. s-1.
-  std::array<std::array<std::array<double, kMaxStages>, kMaxStages + 1>, 2> W{};
+  std::array<std::array<std::array<double, kMaxStages>, kMaxStages + 1>, kMaxMatrices> W{};
+  // kMerk: the stage groups in their order, each its stages in solve order (-1 ends one).
+  int ngroup = 0;
+  std::array<std::array<int, kMaxStages + 1>, kMaxGroups> group{};
 };
 
 // A Runge-Kutta table for the fast ODE, with an embedding where it has one: explicit
@@ -54,11 +89,13 @@ struct InnerRkTable {
   std::array<std::array<double, kMaxStages>, kMaxStages> A{};
 };
 
-// The couplings and inner tables by name, in a fixed order.
+// The couplings and inner tables by name, in a fixed order: the MRI-GARK family
+// (ERK22b, ERK33a, ERK45a), then the MERK and MRI-SR families.
 const std::vector<MriGarkCoupling>& MriGarkCouplings();
+const std::vector<MriGarkCoupling>& MerkAndStageRestartCouplings();
 const std::vector<InnerRkTable>& InnerRkTables();
-// Looks a coupling up by its name, with or without SUNDIALS' prefixes (ARKODE_,
-// MRI_GARK_); nullptr when unknown.
+// Looks a coupling (of any family) up by its name, with or without SUNDIALS' prefixes
+// (ARKODE_, MRI_GARK_); nullptr when unknown.
 const MriGarkCoupling* FindMriGarkCoupling(const std::string& name);
 const InnerRkTable* FindInnerRkTable(const std::string& name);
 
