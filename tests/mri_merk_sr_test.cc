@@ -177,17 +177,6 @@ TEST(MerkSrTables, WithoutFastPartEachCouplingIsAnRkMethodOfItsOrders) {
   }
 }
 
-// Runs kpr from its exact initial state to each of `times`; the states reached.
-std::vector<Vector<2>> RunKpr(Integrator<2>& integrator, const std::vector<double>& times) {
-  integrator.Reset(0.0, Kpr().Exact(0.0));
-  std::vector<Vector<2>> out;
-  for (double t : times) {
-    EXPECT_TRUE(integrator.AdvanceTo(t)) << integrator.status().reason;
-    out.push_back(integrator.y());
-  }
-  return out;
-}
-
 // Control off and no fast states (partition none: fF = 0, fS = f): the inner solves
 // integrate the forcing polynomials (degree <= 3 in t) with fixed rk4 steps, which is
 // exact, so each step equals the RK method InducedRk evaluated here on f directly.
@@ -228,8 +217,10 @@ TEST(MriMerkSr, ControlOffWithoutFastStatesEqualsTheInducedRkMethod) {
 }
 
 // Fixed slow step H, inner dp54 with h = H / 20 (its error far below the coupling's):
-// the error at t = 0.1 .. 1 on kpr, with the method rows or the embedding propagated.
-double KprFixedError(const MriGarkCoupling& cp, double H, bool embedding) {
+// the error at t = 0.1 .. 1 against the exact solution (kpr, or kpr-chirp), with the
+// method rows or the embedding propagated.
+template <class System>
+double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool embedding) {
   MriAdaptiveSettings s;
   s.coupling = &cp;
   s.inner = FindInnerRkTable("dp54");
@@ -237,14 +228,25 @@ double KprFixedError(const MriGarkCoupling& cp, double H, bool embedding) {
   s.H = H;
   s.m = 20;
   s.propagate_embedding = embedding;
-  MriAdaptive<2> integrator(Kpr(), KprSplit(), s);
-  std::vector<double> times;
-  for (int k = 1; k <= 10; ++k) times.push_back(0.1 * k);
-  const auto y = RunKpr(integrator, times);
+  MriAdaptive<2> integrator(sys, KprSplit(), s);
+  integrator.Reset(0.0, sys.Exact(0.0));
   double e = 0.0;
-  for (size_t k = 0; k < y.size(); ++k)
-    e = std::max(e, (y[k] - Kpr().Exact(times[k])).cwiseAbs().maxCoeff());
+  for (int k = 1; k <= 10; ++k) {
+    EXPECT_TRUE(integrator.AdvanceTo(0.1 * k)) << integrator.status().reason;
+    e = std::max(e, (integrator.y() - sys.Exact(0.1 * k)).cwiseAbs().maxCoeff());
+  }
   return e;
+}
+double KprFixedError(const MriGarkCoupling& cp, double H, bool embedding) {
+  return FixedError(Kpr(), cp, H, embedding);
+}
+const KprChirpSystem& Chirp50() {
+  static const KprChirpSystem sys = [] {
+    KprChirpParams p;
+    p.omega = 50.0;
+    return KprChirpSystem(p);
+  }();
+  return sys;
 }
 
 // Least-squares slope of log error against log H.
@@ -294,6 +296,29 @@ TEST(MriMerkSr, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
           << err[1] << ", " << err[2];
     }
     EXPECT_GE(c.embedding_observed, cp.embedding_order) << c.coupling;
+  }
+}
+
+// The same on kpr-chirp at omega = 50 (issue 33: fixed-step orders on kpr and
+// kpr-chirp), the method rows.  Measured slopes: MERK21 2.02, MERK32 3.04, MERK43 4.05,
+// MERK54 5.04, SR21 1.99, SR32 3.01, SR43 4.07.
+TEST(MriMerkSr, ObservedOrdersOfMethodsOnKprChirp) {
+  const std::vector<OrderCase> cases = {
+      {"MERK21", {0.00125, 0.000625, 0.0003125}, 0},
+      {"MERK32", {0.0025, 0.00125, 0.000625}, 0},
+      {"MERK43", {0.005, 0.0025, 0.00125}, 0},
+      {"MERK54", {0.005, 0.0025, 0.00125}, 0},
+      {"IMEX_MRI_SR21", {0.0025, 0.00125, 0.000625}, 0},
+      {"IMEX_MRI_SR32", {0.00125, 0.000625, 0.0003125}, 0},
+      {"IMEX_MRI_SR43", {0.00125, 0.000625, 0.0003125}, 0}};
+  for (const auto& c : cases) {
+    const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
+    std::vector<double> err;
+    for (double H : c.H) err.push_back(FixedError(Chirp50(), cp, H, false));
+    const double slope = Slope(c.H, err);
+    std::printf("%-14s chirp slope %.2f\n", c.coupling, slope);
+    EXPECT_NEAR(slope, cp.order, 0.3) << c.coupling << ": errors " << err[0] << ", " << err[1]
+                                      << ", " << err[2];
   }
 }
 
@@ -348,9 +373,49 @@ TEST(MriMerkSrExplore, DISABLED_KprErrorsOverH) {
       std::printf("%-14s %s", cp.name.c_str(), emb ? "emb" : "sol");
       for (double H : {0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625, 0.0003125})
         std::printf(" %.3e", KprFixedError(cp, H, emb));
+      std::printf("\n%-14s %s chirp", cp.name.c_str(), emb ? "emb" : "sol");
+      for (double H : {0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625, 0.0003125})
+        std::printf(" %.3e", FixedError(Chirp50(), cp, H, emb));
       std::printf("\n");
     }
 }
 
+
+// Measurement (not a test): the adaptive runs on kpr-chirp as the SUNDIALS study sets
+// them up (t in [0, 5], 20 outputs, atol 1e-11, fast rtol = rtol, decoupled), every
+// coupling, omega = 50 and 500, rtol 1e-3 .. 1e-6: slow and fast steps, error / rtol.
+TEST(MriMerkSrExplore, DISABLED_AdaptiveOnKprChirp) {
+  const Partition split{"split", 2, Bit(1)};
+  for (double omega : {50.0, 500.0}) {
+    KprChirpParams p;
+    p.omega = omega;
+    const KprChirpSystem sys(p);
+    for (const auto* family : {&MriGarkCouplings(), &MerkAndStageRestartCouplings()})
+      for (const auto& cp : *family)
+        for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6}) {
+          IntegratorOptions o;
+          o.name = "mri-adaptive";
+          o.coupling = cp.name;
+          o.rtol = rtol;
+          o.atol = 1e-11;
+          auto integrator = MakeIntegrator<2>(o, sys, split);
+          integrator->Reset(0.0, sys.Exact(0.0));
+          double err = 0.0;
+          bool ok = true;
+          for (int k = 1; k <= 20 && ok; ++k) {
+            ok = integrator->AdvanceTo(0.25 * k);
+            if (ok) err = std::max(err, (integrator->y() - sys.Exact(0.25 * k)).cwiseAbs().maxCoeff());
+          }
+          const auto& st = integrator->stats();
+          std::printf("omega %4.0f %-14s rtol %.0e %s slow %6lld (rej %4lld) fast %8lld slow_f %8lld "
+                      "fast_f %9lld err/rtol %.3g\n",
+                      omega, cp.name.c_str(), rtol, ok ? "ok  " : "FAIL",
+                      static_cast<long long>(st.steps_slow),
+                      static_cast<long long>(st.steps_slow_rejected),
+                      static_cast<long long>(st.steps_fast), static_cast<long long>(st.rhs_calls_slow),
+                      static_cast<long long>(st.rhs_calls_fast), err / rtol);
+        }
+  }
+}
 }  // namespace
 }  // namespace quadmr
