@@ -51,6 +51,21 @@
 // use ERK33a (the default) there; ERK45a's points in the studies stand at their
 // measured error, not at their tolerance.
 //
+// Other slow methods (`coupling`, issue 33; tables, families and their math in
+// methods/mri_adaptive_tables.h, stage loops in SlowStepMerk / SlowStepRestart, read from
+// SUNDIALS 7.2's mriStep_TakeStepMERK and mriStep_TakeStepMRISR):
+//   MERK21, MERK32, MERK43, MERK54 (multirate exponential RK, orders 2-5, embeddings
+//     1-4): per stage group one fast solve from (t_n, y_n) through the group's
+//     abscissae, forced by r(theta) = F_0 + the polynomial interpolating F_j - F_0 at
+//     theta = c_j, theta = (t - t_n) / H; the inner step carries over inside a group.
+//   IMEX_MRI_SR21, SR32, SR43 (stage restart, orders 2-4, embeddings 1-3): every stage
+//     a fresh fast solve from (t_n, y_n) over [t_n, t_n + c_i H].  Explicit form only:
+//     the whole fS is explicit (the published methods' implicit slow correction, G, is
+//     not implemented: no model here splits fS into explicit and implicit parts).
+//   The embedding's fast solve is one more solve per attempt (MERK: a group's last
+//   stage; SR: row s), skipped with control off.  MERK54 uses dp54 as its inner table
+//   (adaptive and fixed): SUNDIALS' order-5 ERK default (Cash-Karp) is not among ours.
+//
 // Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
 // infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984), as SUNDIALS 7.3+
 // MRIStep runs it (issue 33; constants in mri_adaptive.cc, from arkode_adapt_impl.h,
