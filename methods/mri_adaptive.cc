@@ -508,6 +508,16 @@ void MriAdaptive<N>::SetForcing(int row, int ncols, double dc) {
   }
 }
 
+// The end of a MERK or MRI-SR step: err = || y_{n+1} - y^_{n+1} || (weights from y_n).
+template <int N>
+bool MriAdaptive<N>::EstimateFromEmbedding(const State& y, bool estimate, double& err) {
+  accumulate_ = true;
+  if (!estimate) return true;
+  v_err_ = y_new_ - y_hat_;
+  err = SlowNorm(v_err_, y);
+  return true;
+}
+
 // MERK (mri_adaptive_tables.h), as SUNDIALS 7.2's mriStep_TakeStepMERK orders it: per
 // stage group g, the forcing of its first row, r(theta) = sum_k theta^k sum_j W^k_ij F_j
 // with theta = (t - t_n) / H (the rows of a group share it), and one fast solve from
@@ -539,11 +549,7 @@ bool MriAdaptive<N>::SlowStepMerk(double t, double H, const State& y, bool estim
       else f.Slow(tb, group_state_, F_[static_cast<size_t>(stage)]);
     }
   }
-  accumulate_ = true;
-  if (!estimate) return true;
-  v_err_ = y_new_ - y_hat_;
-  err = SlowNorm(v_err_, y);
-  return true;
+  return EstimateFromEmbedding(y, estimate, err);
 }
 
 // MRI-SR in its explicit form (mri_adaptive_tables.h), as SUNDIALS 7.2's
@@ -569,11 +575,7 @@ bool MriAdaptive<N>::SlowStepRestart(double t, double H, const State& y, bool es
     else if (solution) y_new_ = group_state_;
     else f.Slow(t + ci * H, group_state_, F_[static_cast<size_t>(i)]);
   }
-  accumulate_ = true;
-  if (!estimate) return true;
-  v_err_ = y_new_ - y_hat_;
-  err = SlowNorm(v_err_, y);
-  return true;
+  return EstimateFromEmbedding(y, estimate, err);
 }
 
 // fF(t, v) + r(t), r(t) = sum_k theta^k R_k, theta = (t - ta) / span.

@@ -209,6 +209,7 @@ class MriAdaptive final : public Integrator<N> {
   // The MERK and MRI-SR steps (SlowStep for those families; mri_adaptive_tables.h).
   bool SlowStepMerk(double t, double H, const State& y, bool estimate, double& err);
   bool SlowStepRestart(double t, double H, const State& y, bool estimate, double& err);
+  bool EstimateFromEmbedding(const State& y, bool estimate, double& err);
   // R_k = (1 / dc) sum_{j < ncols} W^k_{row,j} F_j.
   void SetForcing(int row, int ncols, double dc);
   // The fast ODE v' = fF + r on [ta, tb] in place (forcing R_ in normalised time over

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "kpr_setup.h"
+#include "test_util.h"
 #include "methods/integrator_registry.h"
 #include "methods/mri_adaptive.h"
 #include "models/verification.h"
@@ -216,7 +217,7 @@ TEST(MriMerkSr, ControlOffWithoutFastStatesEqualsTheInducedRkMethod) {
   }
 }
 
-// Fixed slow step H, inner dp54 with h = H / 20 (its error far below the coupling's):
+// Fixed slow step H, inner dp54 with h = H / 10 (its error far below the coupling's):
 // the error at t = 0.1 .. 1 against the exact solution (kpr, or kpr-chirp), with the
 // method rows or the embedding propagated.
 template <class System>
@@ -226,7 +227,7 @@ double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool e
   s.inner = FindInnerRkTable("dp54");
   s.controller = MriController::kOff;
   s.H = H;
-  s.m = 20;
+  s.m = 10;
   s.propagate_embedding = embedding;
   MriAdaptive<2> integrator(sys, KprSplit(), s);
   integrator.Reset(0.0, sys.Exact(0.0));
@@ -249,17 +250,6 @@ const KprChirpSystem& Chirp50() {
   return sys;
 }
 
-// Least-squares slope of log error against log H.
-double Slope(const std::vector<double>& H, const std::vector<double>& err) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(H.size());
-  for (size_t k = 0; k < H.size(); ++k) {
-    const double x = std::log(H[k]), y = std::log(err[k]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
 // The H where kpr's errors are asymptotic (its slow part is stiff, G = -100: the
 // low orders reach theirs only below H ~ 0.003) and above rounding (MERK54: 1e-12 at
 // H = 0.00125).  Measured slopes over these H (method, embedding): MERK21 2.04, 1.00;
@@ -274,6 +264,18 @@ struct OrderCase {
   int embedding_observed;
 };
 
+// The slope of log error against log H over the case's H (printed).
+template <class System>
+double ObservedSlope(const System& sys, const OrderCase& c, bool embedding) {
+  const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
+  std::vector<double> err;
+  for (double H : c.H) err.push_back(FixedError(sys, cp, H, embedding));
+  const double slope = testing::LogLogSlope(c.H, err);
+  std::printf("%-14s %s slope %.2f (errors %.3g .. %.3g)\n", c.coupling,
+              embedding ? "embedding" : "method   ", slope, err.front(), err.back());
+  return slope;
+}
+
 TEST(MriMerkSr, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
   const std::vector<OrderCase> cases = {
       {"MERK21", {0.00125, 0.000625, 0.0003125}, 1},
@@ -285,23 +287,15 @@ TEST(MriMerkSr, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
       {"IMEX_MRI_SR43", {0.005, 0.0025, 0.00125}, 3}};
   for (const auto& c : cases) {
     const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
-    for (bool embedding : {false, true}) {
-      std::vector<double> err;
-      for (double H : c.H) err.push_back(KprFixedError(cp, H, embedding));
-      const int expected = embedding ? c.embedding_observed : cp.order;
-      const double slope = Slope(c.H, err);
-      std::printf("%-14s %s slope %.2f\n", c.coupling, embedding ? "embedding" : "method   ", slope);
-      EXPECT_NEAR(slope, expected, 0.3)
-          << c.coupling << (embedding ? " embedding" : "") << ": errors " << err[0] << ", "
-          << err[1] << ", " << err[2];
-    }
+    EXPECT_NEAR(ObservedSlope(Kpr(), c, false), cp.order, 0.3) << c.coupling;
+    EXPECT_NEAR(ObservedSlope(Kpr(), c, true), c.embedding_observed, 0.3) << c.coupling;
     EXPECT_GE(c.embedding_observed, cp.embedding_order) << c.coupling;
   }
 }
 
 // The same on kpr-chirp at omega = 50 (issue 33: fixed-step orders on kpr and
 // kpr-chirp), the method rows.  Measured slopes: MERK21 2.02, MERK32 3.04, MERK43 4.05,
-// MERK54 5.04, SR21 1.99, SR32 3.01, SR43 4.07.
+// MERK54 5.04, SR21 1.99, SR32 3.01, SR43 4.05.
 TEST(MriMerkSr, ObservedOrdersOfMethodsOnKprChirp) {
   const std::vector<OrderCase> cases = {
       {"MERK21", {0.00125, 0.000625, 0.0003125}, 0},
@@ -311,15 +305,9 @@ TEST(MriMerkSr, ObservedOrdersOfMethodsOnKprChirp) {
       {"IMEX_MRI_SR21", {0.0025, 0.00125, 0.000625}, 0},
       {"IMEX_MRI_SR32", {0.00125, 0.000625, 0.0003125}, 0},
       {"IMEX_MRI_SR43", {0.00125, 0.000625, 0.0003125}, 0}};
-  for (const auto& c : cases) {
-    const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
-    std::vector<double> err;
-    for (double H : c.H) err.push_back(FixedError(Chirp50(), cp, H, false));
-    const double slope = Slope(c.H, err);
-    std::printf("%-14s chirp slope %.2f\n", c.coupling, slope);
-    EXPECT_NEAR(slope, cp.order, 0.3) << c.coupling << ": errors " << err[0] << ", " << err[1]
-                                      << ", " << err[2];
-  }
+  for (const auto& c : cases)
+    EXPECT_NEAR(ObservedSlope(Chirp50(), c, false), FindMriGarkCoupling(c.coupling)->order, 0.3)
+        << c.coupling;
 }
 
 // The adaptive method on kpr-chirp (omega = 50, t in [0, 5], atol 1e-11, rtol 1e-4,
