@@ -312,16 +312,28 @@ TEST(MriMerkSr, ObservedOrdersOfMethodsOnKprChirp) {
 
 // The adaptive method on kpr-chirp (omega = 50, t in [0, 5], atol 1e-11, rtol 1e-4,
 // decoupled I controller, SUNDIALS' default inner ERK of the coupling's order): every
-// new coupling finishes, and its error follows the tolerance.
+// new coupling finishes, with inner = erk and (MERK43, SR43) inner = dirk, at an error
+// within 100 rtol.  Measured slow steps, error / rtol: MERK21 287, 3.9; MERK32 209, 55;
+// MERK43 222, 23; MERK54 209, 6.0; SR21 110, 52; SR32 183, 52; SR43 202, 22; dirk:
+// MERK43 282, 12; SR43 228, 18.
 TEST(MriMerkSr, AdaptiveRunsFinishOnKprChirpAtRtol1em4) {
   KprChirpParams p;
   p.omega = 50.0;
   const KprChirpSystem sys(p);
   const Partition split{"split", 2, Bit(1)};
-  for (const auto& cp : NewCouplings()) {
+  struct Case {
+    std::string coupling, inner;
+  };
+  std::vector<Case> cases;
+  for (const auto& cp : NewCouplings()) cases.push_back({cp.name, "erk"});
+  // The implicit inner method too (a MERK group's later stages continue its solve).
+  cases.push_back({"MERK43", "dirk"});
+  cases.push_back({"IMEX_MRI_SR43", "dirk"});
+  for (const auto& c : cases) {
     IntegratorOptions o;
     o.name = "mri-adaptive";
-    o.coupling = cp.name;
+    o.coupling = c.coupling;
+    o.inner = c.inner;
     o.rtol = 1e-4;
     o.atol = 1e-11;
     auto integrator = MakeIntegrator<2>(o, sys, split);
@@ -332,9 +344,11 @@ TEST(MriMerkSr, AdaptiveRunsFinishOnKprChirpAtRtol1em4) {
       ok = integrator->AdvanceTo(0.25 * k);
       if (ok) err = std::max(err, (integrator->y() - sys.Exact(0.25 * k)).cwiseAbs().maxCoeff());
     }
-    ASSERT_TRUE(ok) << cp.name << ": " << integrator->status().reason;
-    EXPECT_GT(integrator->stats().steps_slow, 20) << cp.name;
-    EXPECT_LT(err, 100 * 1e-4) << cp.name;
+    std::printf("%-14s %s: slow steps %lld, error / rtol %.3g\n", c.coupling.c_str(),
+                c.inner.c_str(), static_cast<long long>(integrator->stats().steps_slow), err / 1e-4);
+    ASSERT_TRUE(ok) << c.coupling << ": " << integrator->status().reason;
+    EXPECT_GT(integrator->stats().steps_slow, 20) << c.coupling;
+    EXPECT_LT(err, 100 * 1e-4) << c.coupling;
   }
 }
 
