@@ -126,6 +126,10 @@ std::vector<std::string> DefaultMethods(bool quick) {
   // Its implicit inner method (ESDIRK, Newton on the fast Jacobian block): the inner
   // step follows accuracy, not the explicit bound ~2 tau_m on the rotor lag.
   for (const auto& p : parts) v.push_back(fmt::format("mri-adaptive partition={} inner=dirk", p));
+  // The higher-order MERK43 coupling with the implicit inner method (issue 33): at
+  // tau_m = 0.5 ms, rtol 1e-4 .. 1e-7, its error falls 5x faster per cost than ERK33a's
+  // (work-precision slope 5.0 against 2.9, one measured run; README).  Full runs only.
+  if (!quick) v.push_back("mri-adaptive partition=rotors inner=dirk coupling=MERK43");
   return v;
 }
 
