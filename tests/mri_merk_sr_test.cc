@@ -260,35 +260,40 @@ const KprChirpSystem& Chirp50() {
 // paper guarantees), so 2 is asserted for it.
 struct OrderCase {
   const char* coupling;
-  std::vector<double> H;
+  std::vector<double> kpr_H, chirp_H;
   int embedding_observed;
 };
+const std::vector<OrderCase>& OrderCases() {
+  static const std::vector<OrderCase> cases = {
+      {"MERK21", {0.00125, 0.000625, 0.0003125}, {0.00125, 0.000625, 0.0003125}, 1},
+      {"MERK32", {0.0025, 0.00125, 0.000625}, {0.0025, 0.00125, 0.000625}, 2},
+      {"MERK43", {0.005, 0.0025, 0.00125}, {0.005, 0.0025, 0.00125}, 3},
+      {"MERK54", {0.005, 0.0025, 0.00125}, {0.005, 0.0025, 0.00125}, 4},
+      {"IMEX_MRI_SR21", {0.0025, 0.00125, 0.000625}, {0.0025, 0.00125, 0.000625}, 2},
+      {"IMEX_MRI_SR32", {0.0025, 0.00125, 0.000625}, {0.00125, 0.000625, 0.0003125}, 2},
+      {"IMEX_MRI_SR43", {0.005, 0.0025, 0.00125}, {0.00125, 0.000625, 0.0003125}, 3}};
+  return cases;
+}
 
-// The slope of log error against log H over the case's H (printed).
+// The slope of log error against log H over `H` (printed).
 template <class System>
-double ObservedSlope(const System& sys, const OrderCase& c, bool embedding) {
-  const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
+double ObservedSlope(const System& sys, const char* coupling, const std::vector<double>& H,
+                     bool embedding) {
+  const MriGarkCoupling& cp = *FindMriGarkCoupling(coupling);
   std::vector<double> err;
-  for (double H : c.H) err.push_back(FixedError(sys, cp, H, embedding));
-  const double slope = testing::LogLogSlope(c.H, err);
-  std::printf("%-14s %s slope %.2f (errors %.3g .. %.3g)\n", c.coupling,
+  for (double h : H) err.push_back(FixedError(sys, cp, h, embedding));
+  const double slope = testing::LogLogSlope(H, err);
+  std::printf("%-14s %s slope %.2f (errors %.3g .. %.3g)\n", coupling,
               embedding ? "embedding" : "method   ", slope, err.front(), err.back());
   return slope;
 }
 
 TEST(MriMerkSr, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
-  const std::vector<OrderCase> cases = {
-      {"MERK21", {0.00125, 0.000625, 0.0003125}, 1},
-      {"MERK32", {0.0025, 0.00125, 0.000625}, 2},
-      {"MERK43", {0.005, 0.0025, 0.00125}, 3},
-      {"MERK54", {0.005, 0.0025, 0.00125}, 4},
-      {"IMEX_MRI_SR21", {0.0025, 0.00125, 0.000625}, 2},
-      {"IMEX_MRI_SR32", {0.0025, 0.00125, 0.000625}, 2},
-      {"IMEX_MRI_SR43", {0.005, 0.0025, 0.00125}, 3}};
-  for (const auto& c : cases) {
+  for (const auto& c : OrderCases()) {
     const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
-    EXPECT_NEAR(ObservedSlope(Kpr(), c, false), cp.order, 0.3) << c.coupling;
-    EXPECT_NEAR(ObservedSlope(Kpr(), c, true), c.embedding_observed, 0.3) << c.coupling;
+    EXPECT_NEAR(ObservedSlope(Kpr(), c.coupling, c.kpr_H, false), cp.order, 0.3) << c.coupling;
+    EXPECT_NEAR(ObservedSlope(Kpr(), c.coupling, c.kpr_H, true), c.embedding_observed, 0.3)
+        << c.coupling;
     EXPECT_GE(c.embedding_observed, cp.embedding_order) << c.coupling;
   }
 }
@@ -297,16 +302,9 @@ TEST(MriMerkSr, ObservedOrdersOfMethodsAndEmbeddingsOnKpr) {
 // kpr-chirp), the method rows.  Measured slopes: MERK21 2.02, MERK32 3.04, MERK43 4.05,
 // MERK54 5.04, SR21 1.99, SR32 3.01, SR43 4.05.
 TEST(MriMerkSr, ObservedOrdersOfMethodsOnKprChirp) {
-  const std::vector<OrderCase> cases = {
-      {"MERK21", {0.00125, 0.000625, 0.0003125}, 0},
-      {"MERK32", {0.0025, 0.00125, 0.000625}, 0},
-      {"MERK43", {0.005, 0.0025, 0.00125}, 0},
-      {"MERK54", {0.005, 0.0025, 0.00125}, 0},
-      {"IMEX_MRI_SR21", {0.0025, 0.00125, 0.000625}, 0},
-      {"IMEX_MRI_SR32", {0.00125, 0.000625, 0.0003125}, 0},
-      {"IMEX_MRI_SR43", {0.00125, 0.000625, 0.0003125}, 0}};
-  for (const auto& c : cases)
-    EXPECT_NEAR(ObservedSlope(Chirp50(), c, false), FindMriGarkCoupling(c.coupling)->order, 0.3)
+  for (const auto& c : OrderCases())
+    EXPECT_NEAR(ObservedSlope(Chirp50(), c.coupling, c.chirp_H, false),
+                FindMriGarkCoupling(c.coupling)->order, 0.3)
         << c.coupling;
 }
 
