@@ -1,11 +1,15 @@
 #pragma once
 // The coefficient tables of `mri-adaptive` (methods/mri_adaptive.h): the explicit
-// MRI-GARK couplings with their embeddings, and the inner explicit Runge-Kutta tables.
+// MRI-GARK, MERK and MRI-SR couplings with their embeddings, and the inner Runge-Kutta
+// tables.
 // Plain data, checked by tests/mri_adaptive_test.cc against SUNDIALS 6.4.1 (the method
 // rows of ERK33a and ERK45a; ERK22b's rows against MRIStepCoupling_MIStoMRI of the
 // Heun-Euler table; the inner tables against ARKodeButcherTable_LoadERK and
 // ARKodeButcherTable_LoadDIRK; ralston21 and ss43, SUNDIALS 7.x's default order-2 and
 // order-4 ERK tables, are not in 6.4.1: their order conditions are checked instead).
+// The MERK and MRI-SR couplings (SUNDIALS 7.2, not in 6.4.1) are checked by
+// tests/mri_merk_sr_test.cc: MERK's weights against SUNDIALS' closed forms, and every
+// coupling with fF = 0 against the Butcher order conditions of its orders.
 
 #include <array>
 #include <string>
