@@ -51,6 +51,21 @@
 // use ERK33a (the default) there; ERK45a's points in the studies stand at their
 // measured error, not at their tolerance.
 //
+// Other slow methods (`coupling`, issue 33; tables, families and their math in
+// methods/mri_adaptive_tables.h, stage loops in SlowStepMerk / SlowStepRestart, read from
+// SUNDIALS 7.2's mriStep_TakeStepMERK and mriStep_TakeStepMRISR):
+//   MERK21, MERK32, MERK43, MERK54 (multirate exponential RK, orders 2-5, embeddings
+//     1-4): per stage group one fast solve from (t_n, y_n) through the group's
+//     abscissae, forced by r(theta) = F_0 + the polynomial interpolating F_j - F_0 at
+//     theta = c_j, theta = (t - t_n) / H; the inner step carries over inside a group.
+//   IMEX_MRI_SR21, SR32, SR43 (stage restart, orders 2-4, embeddings 1-3): every stage
+//     a fresh fast solve from (t_n, y_n) over [t_n, t_n + c_i H].  Explicit form only:
+//     the whole fS is explicit (the published methods' implicit slow correction, G, is
+//     not implemented: no model here splits fS into explicit and implicit parts).
+//   The embedding's fast solve is one more solve per attempt (MERK: a group's last
+//   stage; SR: row s), skipped with control off.  MERK54 uses dp54 as its inner table
+//   (adaptive and fixed): SUNDIALS' order-5 ERK default (Cash-Karp) is not among ours.
+//
 // Slow step control (Fish & Reynolds, "Adaptive time step control for multirate
 // infinitesimal methods", SIAM J. Sci. Comput. 45 (2023) A958-A984), as SUNDIALS 7.3+
 // MRIStep runs it (issue 33; constants in mri_adaptive.cc, from arkode_adapt_impl.h,
@@ -191,9 +206,21 @@ class MriAdaptive final : public Integrator<N> {
   // into `out`, with the slow RHS values F_0 .. F_{ncols-1}.
   bool Stage(int row, int ncols, double t, double H, double ca, double cb, const State& start,
              State& out);
+  // The MERK and MRI-SR steps (SlowStep for those families; mri_adaptive_tables.h).
+  bool SlowStepMerk(double t, double H, const State& y, bool estimate, double& err);
+  bool SlowStepRestart(double t, double H, const State& y, bool estimate, double& err);
+  bool EstimateFromEmbedding(const State& y, bool estimate, double& err);
+  // R_k = (1 / dc) sum_{j < ncols} W^k_{row,j} F_j.
+  void SetForcing(int row, int ncols, double dc);
   // The fast ODE v' = fF + r on [ta, tb] in place (forcing R_ in normalised time over
   // [ta, tb]).
   bool FastSolve(double ta, double tb, double H, State& v);
+  // The same with the forcing's normalised time theta = (t - shift) / scale, and, with
+  // `resume`, continuing the previous solve (same forcing, v its end state): the inner
+  // step proposal carries over (a MERK group's later stages, as SUNDIALS' inner stepper
+  // without a reset).
+  bool FastSolveForced(double ta, double tb, double H, State& v, double shift, double scale,
+                       bool resume);
   // One explicit RK step of the inner table from (tk, v) of size h into v_new_, with
   // the embedded error estimate (weighted RMS over the fast components) when `estimate`.
   double InnerStep(double tk, double h, double ta, double span, const State& v, bool estimate);
@@ -209,7 +236,7 @@ class MriAdaptive final : public Integrator<N> {
   double InitialSlowStep(double t, const State& y, double tout);
   // ARKODE's first inner step (arkHin) on the forced fast ODE over [ta, tb] from v
   // (K_[0] holds its derivative there).
-  double InitialFastStep(double ta, double tb, double span, const State& v);
+  double InitialFastStep(double ta, double tb, double shift, double scale, const State& v);
   // Stops the run (not recoverable) when the run's step attempts pass limits.max_steps.
   bool WithinStepLimit(double t);
   void UpdateToleranceFactor();
@@ -223,6 +250,7 @@ class MriAdaptive final : public Integrator<N> {
   std::vector<State> F_, z_, K_;
   std::vector<State> R_;  // forcing coefficients, one per coupling matrix
   State y_new_, y_hat_, v_new_, v_err_, stage_, f_fast_, w_;
+  State group_state_;  // MERK / MRI-SR: the state of the current stage solve
   std::string reason_;
   double t0_ = 0.0;
   std::int64_t n_ = 0;      // fixed mode: steps taken since Reset
