@@ -29,17 +29,22 @@ set(QUADMR_WARNINGS -Wall -Wextra -Wpedantic)
 if(QUADMR_WERROR)
   list(APPEND QUADMR_WARNINGS -Werror)
 endif()
+# The sanitizer and fuzzer builds' compile and link cost (cmake/QuadmrSanitizerBuild.cmake:
+# line tables only, the gold linker), measured for issue 35.
+include(cmake/QuadmrSanitizerBuild.cmake)
 if(QUADMR_FUZZ)
   # Every library the fuzzer reaches is instrumented for coverage as well as checked.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  quadmr_sanitizer_build_cost()
 endif()
 if(QUADMR_SANITIZE)
   # -fno-sanitize-recover: a UBSan report ends the process (exit 1), so it fails the
   # test even without UBSAN_OPTIONS=halt_on_error=1.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  quadmr_sanitizer_build_cost()
   # GCC's instrumentation produces false -Wmaybe-uninitialized reports (GCC 12 on
   # libstdc++'s own <regex>: std::function in _NFA::_M_insert_subexpr_end), and GCC's
   # manual advises against -Werror with sanitizers for this reason.  The Release build

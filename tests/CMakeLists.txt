@@ -21,11 +21,18 @@ foreach(source ${QUADMR_TEST_SOURCES})
   endif()
   # The contract checks of every integrator and model (and the registration checks):
   # named contract.* and labelled, so `ctest -L contract` or `-R contract` selects them.
+  # The end-to-end test runs every study's --quick form through the CLI: under ASan +
+  # UBSan it took about 7.5 of its 10 min on 2 idle cores (issue 35), so the sanitizer
+  # build gives that one test 20 min; its work is the same in both builds.
+  set(timeout 600)
+  if(QUADMR_SANITIZE AND name STREQUAL "end_to_end_test")
+    set(timeout 1200)
+  endif()
   if(name MATCHES "^(contract|registry|check_model)_test$")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "contract."
-                         PROPERTIES TIMEOUT 600 LABELS contract)
+                         PROPERTIES TIMEOUT ${timeout} LABELS contract)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
   endif()
 endforeach()
 
