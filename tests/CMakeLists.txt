@@ -22,17 +22,19 @@ foreach(source ${QUADMR_TEST_SOURCES})
   # The contract checks of every integrator and model (and the registration checks):
   # named contract.* and labelled, so `ctest -L contract` or `-R contract` selects them.
   # The end-to-end test runs every study's --quick form through the CLI: under ASan +
-  # UBSan it took about 7.5 of its 10 min on 2 idle cores (issue 35), so the sanitizer
-  # build gives that one test 20 min; its work is the same in both builds.
-  set(timeout 600)
-  if(QUADMR_SANITIZE AND name STREQUAL "end_to_end_test")
-    set(timeout 1200)
+  # UBSan it took about 7.5 of its 10 min (issue 35), so the sanitizer build gives that
+  # one test 20 min (its work is the same in both builds), and in both builds it starts
+  # first (COST: ctest -j starts the costliest tests first), so that the other tests run
+  # beside it instead of it running alone at the end of the pass.
+  set(properties TIMEOUT 600)
+  if(name STREQUAL "end_to_end_test")
+    set(properties COST 1000000 TIMEOUT $<IF:$<BOOL:${QUADMR_SANITIZE}>,1200,600>)
   endif()
   if(name MATCHES "^(contract|registry|check_model)_test$")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "contract."
-                         PROPERTIES TIMEOUT ${timeout} LABELS contract)
+                         PROPERTIES ${properties} LABELS contract)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
   endif()
 endforeach()
 
