@@ -30,7 +30,7 @@ if(QUADMR_WERROR)
   list(APPEND QUADMR_WARNINGS -Werror)
 endif()
 # The sanitizer and fuzzer builds' compile and link cost (cmake/QuadmrSanitizerBuild.cmake:
-# line tables only, the gold linker), measured for issue 35.
+# line tables only), measured for issue 35.
 include(cmake/QuadmrSanitizerBuild.cmake)
 if(QUADMR_FUZZ)
   # Every library the fuzzer reaches is instrumented for coverage as well as checked.

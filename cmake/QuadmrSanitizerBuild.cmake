@@ -8,23 +8,18 @@
 #   report keeps every frame with function and file:line, inlined frames included (as
 #   with -g); a debugger shows no locals.  Measured on a sample of the heaviest
 #   translation units (README, "Tests and CI").
-# - The gold linker (binutils, so always there with the compiler) where the compiler
-#   accepts -fuse-ld=gold: it links the sanitized, debug-info-laden executables with
-#   about a third less CPU than GNU ld (measured on a probe linking the built-in
-#   registry, README).
+# Not the gold linker: it links these executables with about a third less CPU than GNU
+# ld (a probe linking the built-in registry: 2.2 s against 3.4 s), but with GCC 12's
+# ASan runtime it prints about 120 "Cannot export local symbol '__asan_check_...'"
+# warnings per executable.
 # QUADMR_SANITIZE_DEBUG_INFO=full keeps -g (for a debugger session on a sanitizer build).
 set(QUADMR_SANITIZE_DEBUG_INFO "lines" CACHE STRING
     "Debug information in the sanitizer and fuzzer builds: lines (-g1) or full (the build type's)")
 set_property(CACHE QUADMR_SANITIZE_DEBUG_INFO PROPERTY STRINGS lines full)
-include(CheckLinkerFlag)
 macro(quadmr_sanitizer_build_cost)
   if(QUADMR_SANITIZE_DEBUG_INFO STREQUAL "lines")
     add_compile_options(-g1)
   elseif(NOT QUADMR_SANITIZE_DEBUG_INFO STREQUAL "full")
     message(FATAL_ERROR "QUADMR_SANITIZE_DEBUG_INFO: unknown value '${QUADMR_SANITIZE_DEBUG_INFO}' (valid: lines, full)")
-  endif()
-  check_linker_flag(CXX -fuse-ld=gold QUADMR_HAVE_GOLD)
-  if(QUADMR_HAVE_GOLD)
-    add_link_options(-fuse-ld=gold)
   endif()
 endmacro()
