@@ -8,10 +8,11 @@
 #   report keeps every frame with function and file:line, inlined frames included (as
 #   with -g); a debugger shows no locals.  Measured on a sample of the heaviest
 #   translation units (README, "Tests and CI").
-# Not the gold linker: it links these executables with about a third less CPU than GNU
-# ld (a probe linking the built-in registry: 2.2 s against 3.4 s), but with GCC 12's
-# ASan runtime it prints about 120 "Cannot export local symbol '__asan_check_...'"
-# warnings per executable.
+# Not the gold linker: it linked a probe (main + the built-in registry, ASan, -g) with
+# about a third less CPU than GNU ld (2.2 s against 3.4 s), but with GCC 12's ASan
+# runtime it printed about 120 "Cannot export local symbol '__asan_check_...'" warnings
+# on a one-file program (none on the probe); not adopted before a full sanitizer build
+# shows every link clean.
 # QUADMR_SANITIZE_DEBUG_INFO=full keeps -g (for a debugger session on a sanitizer build).
 set(QUADMR_SANITIZE_DEBUG_INFO "lines" CACHE STRING
     "Debug information in the sanitizer and fuzzer builds: lines (-g1) or full (the build type's)")
