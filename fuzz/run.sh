@@ -13,7 +13,7 @@ source scripts/stage-times.sh
 source scripts/compiler-cache.sh
 mkdir -p "$build"
 # Configure output goes to a log (shown on failure); the build compiles only what
-# config_fuzzer links (quadmr_simulation and the layers below it).
+# config_fuzzer links (quadmr_simulation and the layers below it: 32 translation units).
 configure() {
   cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
       -DCMAKE_CXX_COMPILER=clang++-14 -DQUADMR_FUZZ=ON -DQUADMR_BUILD_TESTS=OFF \
