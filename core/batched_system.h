@@ -64,6 +64,10 @@ struct ItemCoupling {
   std::vector<int> start, neighbours;
   std::array<int, 3> coupled{};     // the components a neighbour reads (x, y, z)
   std::array<int, 3> derivative{};  // the components that are their time derivatives (vx, vy, vz)
+  // Per item, the time where its own RHS jumps (the fleet's start time t_i, where an
+  // active vehicle's set point steps, SPEC 1.8); +inf or empty: none.  mr-fleet steps
+  // such an item to the jump and on from it (methods/mr_fleet.h).
+  std::vector<double> jump_time;
 };
 
 class GatheredEvaluator {

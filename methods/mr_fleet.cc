@@ -13,6 +13,11 @@ namespace quadmr {
 namespace {
 constexpr double kSafety = 0.9, kFacMin = 0.2, kFacMax = 5.0;
 constexpr std::int64_t kMaxMacroSteps = 10000000;
+// At most N / kAloneShare vehicles a macro step go alone for missing the finest class
+// (one alone costs a block of W lanes per stage: beyond that share a smaller H is
+// cheaper); a vehicle alone takes at most kMaxAloneSteps steps (accepted and rejected).
+constexpr int kAloneShare = 64;
+constexpr std::int64_t kMaxAloneSteps = 100000;
 
 const ItemCoupling& CouplingOf(const BatchedSystem& batch) {
   const ItemCoupling* c = batch.item_coupling();
@@ -105,6 +110,13 @@ MrFleet::MrFleet(const OdeSystem<kDynamic>& system, const BatchedSystem& batch,
   node_stride_ = 6 * ((std::size_t{1} << (options.max_classes - 1)) + 1);
   nodes_.assign(node_stride_ * static_cast<std::size_t>(N_), 0.0);
   flat_.setZero(system.dim());
+  // Jumps and vehicles alone only under the step control with classes: with a fixed H or
+  // max_classes = 1 it stays the plain scheme (the global pair, the tests' fixed classes).
+  const bool adaptive_classes = !options.fixed_H && options.max_classes > 1;
+  handle_jumps_ = adaptive_classes && static_cast<int>(coupling_.jump_time.size()) == N_;
+  alone_cap_ = adaptive_classes ? std::max(1, N_ / kAloneShare) : 0;
+  alone_.reserve(static_cast<std::size_t>(N_));
+  alone_steps_.reserve(static_cast<std::size_t>(N_));
 }
 
 std::size_t MrFleet::Index(int item, int comp) const {
@@ -118,6 +130,7 @@ void MrFleet::DoReset(double t0, const State& y0) {
   t0_ = t0;
   n_fixed_ = 0;
   k0_valid_ = false;
+  items_alone_ = item_steps_alone_ = 0;
   // The first macro step: 0.1 rtol^(1/p) (bs32 at rtol 1e-6: 1e-3); the controller
   // corrects it within a few steps.
   H_ = options_.fixed_H.value_or(0.1 * std::pow(options_.rtol, 1.0 / p_));
@@ -287,6 +300,7 @@ bool MrFleet::Refine(double t, double H, int k, double& e_fail) {
     const double e = sub_err_[static_cast<std::size_t>(m)];
     if (control && !(e <= 1.0)) {
       if (k + 1 >= options_.max_classes) {
+        if (AloneForAccuracy(i)) continue;  // keeps level 0 (its trial) until stepped alone
         e_fail = std::isfinite(e) ? e : 1e10;
         return false;
       }
@@ -305,23 +319,33 @@ bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
   const bool fixed = options_.fixed_H.has_value();
   auto& st = mutable_stats();
   double worst = 0.0;
+  alone_.clear();
+  alone_for_accuracy_ = 0;
   for (int i = 0; i < N_; ++i) {
     int k = 0;
     double e = err_[static_cast<std::size_t>(i)];
     if (fixed) {
       k = options_.fixed_classes.empty() ? 0 : options_.fixed_classes[static_cast<std::size_t>(i)];
+    } else if (JumpsInside(i, t, H)) {
+      // Its set point jumps inside the step: its estimate measures the jump, not its
+      // step; it goes alone (stepped to the jump and on from it) and sets neither the
+      // class nor H.
+      class_[static_cast<std::size_t>(i)] = -1;
+      alone_.push_back(i);
+      continue;
     } else {
       const double shrink = std::pow(2.0, -p_);
       while (k < K - 1 && !(e <= 1.0)) {
         e *= shrink;
         ++k;
       }
+      if (!(e <= 1.0) && AloneForAccuracy(i)) continue;  // fits no class: alone, if few
       worst = std::max(worst, e);
       if (std::isnan(e)) worst = e;
     }
     class_[static_cast<std::size_t>(i)] = k;
   }
-  if (!fixed && !(worst <= 1.0)) {  // some vehicle fits no class: a smaller H
+  if (!fixed && !(worst <= 1.0)) {  // more vehicles fit no class than may go alone: a smaller H
     const double fac = std::isfinite(worst) ? kSafety * std::pow(worst, -1.0 / p_) : kFacMin;
     H_next = H * std::clamp(fac, kFacMin, 1.0);
     ++st.steps_slow_rejected;
@@ -332,11 +356,12 @@ bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
   double e0 = -1.0, e_min = std::numeric_limits<double>::infinity();
   for (int i = 0; i < N_; ++i) {
     const double e = err_[static_cast<std::size_t>(i)];
-    e_min = std::min(e_min, e);
-    if (class_[static_cast<std::size_t>(i)] == 0) e0 = std::max(e0, e);
+    const int k = class_[static_cast<std::size_t>(i)];
+    if (k >= 0) e_min = std::min(e_min, e);
+    if (k == 0) e0 = std::max(e0, e);
     level_[static_cast<std::size_t>(i)] = 0;
   }
-  if (e0 < 0.0) e0 = e_min;
+  if (e0 < 0.0) e0 = std::isfinite(e_min) ? e_min : 1.0;
   const double fac = e0 > 0.0 ? kSafety * std::pow(e0, -1.0 / p_) : kFacMax;
   H_next = H * std::clamp(fac, kFacMin, after_reject ? 1.0 : kFacMax);
   for (int k = 1; k < K; ++k) {
@@ -348,22 +373,204 @@ bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
       return false;
     }
   }
+  // The vehicles alone, last: their neighbours at their final levels (a neighbour alone
+  // already stepped: the Hermite cubic from y_ to its new y1_).
+  std::int64_t most_alone = 0;
+  std::vector<std::int64_t>& alone_steps = alone_steps_;
+  alone_steps.assign(alone_.size(), 0);  // capacity N from the constructor: no allocation
+  for (std::size_t a = 0; a < alone_.size(); ++a) {
+    if (!StepAlone(alone_[a], t, H, alone_steps[a])) {
+      H_next = H * kFacMin;
+      ++st.steps_slow_rejected;
+      ++st.error_test_failures;
+      return false;
+    }
+    most_alone = std::max(most_alone, alone_steps[a]);
+  }
   int finest = 0;
   for (int i = 0; i < N_; ++i) {
     const int k = class_[static_cast<std::size_t>(i)];
+    if (k < 0) continue;
     finest = std::max(finest, k);
     ++st.class_histogram[static_cast<std::size_t>(k)];
     st.item_steps[static_cast<std::size_t>(i)] += std::int64_t{1} << k;
   }
-  // f(t + H, y+) of the trial is the next step's first stage only if nobody was refined.
-  if (finest == 0 && table_.fsal) {
+  for (std::size_t a = 0; a < alone_.size(); ++a) {
+    st.item_steps[static_cast<std::size_t>(alone_[a])] += alone_steps[a];
+    item_steps_alone_ += alone_steps[a];
+    ++items_alone_;
+  }
+  // FSAL: the trial's last stage is f(t + H, y+) wherever y+ is the trial's; a refined or
+  // alone vehicle changed y+, which changes its own f and its neighbours' (they read its
+  // position): those are evaluated again at (t + H, y+) (PatchFsal), the rest kept.
+  if (table_.fsal) {
+    if (finest > 0 || !alone_.empty()) PatchFsal(t + H);
     k_[0].swap(k_[static_cast<std::size_t>(table_.stages - 1)]);
     k0_valid_ = true;
   } else {
     k0_valid_ = false;
   }
   ++st.steps_slow;
-  st.steps_fast += std::int64_t{1} << finest;
+  st.steps_fast += std::max(std::int64_t{1} << finest, most_alone);
+  return true;
+}
+
+// f(t1, y1_) into the trial's last stage k_[s-1] for the vehicles whose y1_ is not the
+// trial's (class_ != 0) and their neighbours, gathered into compact blocks (cy_, ck_[0]
+// as scratch: ck_ is free between macro steps), positions of everyone read from y1_.
+void MrFleet::PatchFsal(double t1) {
+  ++mark_id_;
+  members_.clear();
+  const auto add = [&](int j) {
+    if (mark_[static_cast<std::size_t>(j)] == mark_id_) return;
+    mark_[static_cast<std::size_t>(j)] = mark_id_;
+    members_.push_back(j);
+  };
+  for (int i = 0; i < N_; ++i) {
+    if (class_[static_cast<std::size_t>(i)] == 0) continue;
+    add(i);
+    for (int q = coupling_.start[static_cast<std::size_t>(i)]; q < coupling_.start[static_cast<std::size_t>(i) + 1]; ++q)
+      add(coupling_.neighbours[static_cast<std::size_t>(q)]);
+  }
+  const int count = static_cast<int>(members_.size());
+  if (count == 0) return;
+  const int blocks = (count + W_ - 1) / W_;
+  const auto W = static_cast<std::size_t>(W_);
+  const auto cindex = [&](int m, int c) {
+    return (static_cast<std::size_t>(m / W_) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(c)) * W +
+           static_cast<std::size_t>(m % W_);
+  };
+  for (int m = 0; m < blocks * W_; ++m) {
+    const int i = members_[static_cast<std::size_t>(m < count ? m : 0)];
+    for (int c = 0; c < n_; ++c) cy_[cindex(m, c)] = y1_[Index(i, c)];
+  }
+  // Positions: the members' and their neighbours' (a neighbour outside the set is
+  // unchanged or changed, either way its y1_ is the value at t1).
+  for (int m = 0; m < count; ++m) {
+    const int i = members_[static_cast<std::size_t>(m)];
+    for (int q = coupling_.start[static_cast<std::size_t>(i)] - 1; q < coupling_.start[static_cast<std::size_t>(i) + 1]; ++q) {
+      const int j = q < coupling_.start[static_cast<std::size_t>(i)] ? i : coupling_.neighbours[static_cast<std::size_t>(q)];
+      for (int a = 0; a < 3; ++a)
+        coupled_[3 * static_cast<std::size_t>(j) + static_cast<std::size_t>(a)] = y1_[Index(j, coupling_.coupled[static_cast<std::size_t>(a)])];
+    }
+  }
+  double* f = ck_[0].data();
+  gathered_->Evaluate(t1, members_.data(), count, cy_.data(), coupled_.data(), f);
+  auto& st = mutable_stats();
+  ++st.rhs_calls_fast;
+  st.rhs_components_fast += static_cast<std::int64_t>(count) * n_;
+  double* last = k_[static_cast<std::size_t>(table_.stages - 1)].data();
+  for (int m = 0; m < count; ++m)
+    for (int c = 0; c < n_; ++c) last[Index(members_[static_cast<std::size_t>(m)], c)] = f[cindex(m, c)];
+}
+
+bool MrFleet::JumpsInside(int i, double t, double H) const {
+  if (!handle_jumps_) return false;
+  const double tj = coupling_.jump_time[static_cast<std::size_t>(i)];
+  return t < tj && tj <= t + H;
+}
+
+bool MrFleet::AloneForAccuracy(int i) {
+  if (alone_for_accuracy_ >= alone_cap_) return false;
+  ++alone_for_accuracy_;
+  class_[static_cast<std::size_t>(i)] = -1;
+  alone_.push_back(i);
+  return true;
+}
+
+// Vehicle i in lane 0 of one compact block (the other lanes copies: finite, unread), from
+// y_(t) over the segments [t, t_i^-] and [t_i, t + H] when its set point jumps at t_i in
+// (t, t + H] (t_i^- = the double below t_i: the last stage of the first segment sees the
+// set point before the jump, as the study's reference), else over [t, t + H].  In each
+// segment the pair with its own step control (the macro controller's formula per step:
+// h+ = h min(5, max(0.2, 0.9 e^(-1/p))), at most h after a rejection, the step clipped
+// to the segment's end), FSAL within a segment (not across the jump, where f jumps).
+// Neighbours from their dense output at their final levels (Coupled).
+bool MrFleet::StepAlone(int i, double t, double H, std::int64_t& substeps) {
+  const auto W = static_cast<std::size_t>(W_);
+  const std::size_t bsize = static_cast<std::size_t>(n_) * W;
+  for (int c = 0; c < n_; ++c)
+    for (std::size_t l = 0; l < W; ++l) cy_[static_cast<std::size_t>(c) * W + l] = y_[Index(i, c)];
+  const double t_end = t + H;
+  std::pair<double, double> segments[2];
+  int nseg = 0;
+  if (JumpsInside(i, t, H)) {
+    const double tj = coupling_.jump_time[static_cast<std::size_t>(i)];
+    segments[nseg++] = {t, std::nextafter(tj, -std::numeric_limits<double>::infinity())};
+    if (tj < t_end) segments[nseg++] = {tj, t_end};
+  } else {
+    segments[nseg++] = {t, t_end};
+  }
+  const int s = table_.stages;
+  auto& st = mutable_stats();
+  std::int64_t tries = 0;
+  substeps = 0;
+  double h = H;
+  const int* item = &i;
+  for (int g = 0; g < nseg; ++g) {
+    const auto [a, b] = segments[g];
+    double ts = a;
+    bool k0 = false, after_reject = false;
+    h = std::min(h, b - a);
+    while (ts < b) {
+      if (++tries > kMaxAloneSteps) return false;
+      bool last = false;
+      double hh = h;
+      if (ts + hh >= b || b - (ts + hh) < 1e-10 * hh) {
+        hh = b - ts;
+        last = true;
+      }
+      for (int j = k0 ? 1 : 0; j < s; ++j) {
+        const double* z = cy_.data();
+        if (j > 0) {
+          StageSum(bsize, cy_.data(), hh, table_.A[static_cast<std::size_t>(j)].data(), j, ck_, cstage_.data());
+          z = cstage_.data();
+        }
+        const double cj = table_.c[static_cast<std::size_t>(j)];
+        const double tau = (last && cj == 1.0) ? b : std::min(ts + cj * hh, b);
+        for (int q = 0; q < 3; ++q)
+          coupled_[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(q)] =
+              z[static_cast<std::size_t>(coupling_.coupled[static_cast<std::size_t>(q)]) * W];
+        for (int qn = coupling_.start[static_cast<std::size_t>(i)]; qn < coupling_.start[static_cast<std::size_t>(i) + 1]; ++qn) {
+          const int nb = coupling_.neighbours[static_cast<std::size_t>(qn)];
+          for (int q = 0; q < 3; ++q) coupled_[3 * static_cast<std::size_t>(nb) + static_cast<std::size_t>(q)] = Coupled(nb, q, t, H, tau);
+        }
+        gathered_->Evaluate(tau, item, 1, z, coupled_.data(), ck_[static_cast<std::size_t>(j)].data());
+        ++st.rhs_calls_fast;
+        st.rhs_components_fast += n_;
+      }
+      k0 = true;  // ck_[0] = f(ts, y) until a step is accepted
+      if (!table_.fsal) StageSum(bsize, cy_.data(), hh, table_.b.data(), s, ck_, cstage_.data());
+      double acc = 0.0;
+      for (int c = 0; c < n_; ++c) {
+        const std::size_t q = static_cast<std::size_t>(c) * W;
+        double e = 0.0;
+        for (int j = 0; j < s; ++j)
+          e += (table_.b[static_cast<std::size_t>(j)] - table_.bhat[static_cast<std::size_t>(j)]) * ck_[static_cast<std::size_t>(j)][q];
+        e *= hh;
+        const double w = options_.atol + options_.rtol * std::max(std::abs(cy_[q]), std::abs(cstage_[q]));
+        acc += (e / w) * (e / w);
+      }
+      const double e = std::sqrt(acc / n_);
+      if (!std::isfinite(e)) return false;
+      const double fac = e > 0.0 ? kSafety * std::pow(e, -1.0 / p_) : kFacMax;
+      if (e <= 1.0) {
+        std::memcpy(cy_.data(), cstage_.data(), bsize * sizeof(double));
+        if (table_.fsal) ck_[0].swap(ck_[static_cast<std::size_t>(s - 1)]);
+        else k0 = false;
+        ts = last ? b : ts + hh;
+        ++substeps;
+        h = hh * std::clamp(fac, kFacMin, after_reject ? 1.0 : kFacMax);
+        if (last) h = std::max(h, hh);  // a step clipped to the end says little of the next
+        after_reject = false;
+      } else {
+        h = hh * std::clamp(fac, kFacMin, 1.0);
+        after_reject = true;
+      }
+    }
+  }
+  for (int c = 0; c < n_; ++c) y1_[Index(i, c)] = cy_[static_cast<std::size_t>(c) * W];
+  level_[static_cast<std::size_t>(i)] = 0;
   return true;
 }
 

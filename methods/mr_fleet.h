@@ -10,8 +10,9 @@
 //     weights 1 / (atol + rtol max(|y_i|, |y_i+|)) (SUNDIALS' norm, per item).
 //  2. Classes: item i goes to the least k in 0 .. max_classes - 1 with
 //     e_i 2^(-k p) <= 1, p = the embedding's order + 1 (the estimate's order in h):
-//     the step H / 2^k its own estimate predicts to pass.  When some item fits no class
-//     the macro step is rejected and H shrinks to fit the worst one in the finest class.
+//     the step H / 2^k its own estimate predicts to pass.  An item that fits no class goes
+//     alone (5.); when more than N / 64 do, the macro step is rejected and H shrinks to
+//     fit the worst one in the finest class.
 //  3. Class 0 (the calm items) keeps the trial result: the step of the coupled system's
 //     RK method, whose estimate they passed.  H for the next macro step comes from them
 //     alone (e_0 = max over class 0; the least e_i when class 0 is empty):
@@ -26,8 +27,26 @@
 //     (it has not moved yet).  The interpolation error is O(h^4) in the neighbour's step.
 //     Each substep has its own estimate: an item that misses the tolerance there (its
 //     error not scaling as h^p, e.g. a set point's jump inside the step) moves to class
-//     k + 1 and is stepped again; in the finest class it rejects the macro step (H
-//     shrinks by its estimate).  Same-class neighbours keep the values they saw.
+//     k + 1 and is stepped again; in the finest class it goes alone (5.).  Same-class
+//     neighbours keep the values they saw.
+//  5. Alone (class -1), last, one vehicle in one block: a vehicle whose own RHS jumps
+//     inside the step (ItemCoupling::jump_time: the fleet's start time t_i, where its set
+//     point steps, SPEC 1.8), t < t_i <= t + H, and a vehicle that fits no class (from
+//     its trial estimate, or missing the finest class's substeps), at most N / 64 of
+//     these a macro step (beyond: the macro step is rejected and H shrinks to fit the
+//     worst in the finest class, as before).  It takes the pair with its own step
+//     control from y(t): over [t, t_i^-] and [t_i, t + H] (t_i^- the double below t_i,
+//     so the first segment's last stage sees the set point before the jump, as the
+//     study's reference does), else over [t, t + H]; per step
+//       h+ = h min(5, max(0.2, 0.9 e^(-1/p)))   (at most h after a rejection),
+//     clipped to the segment's end, FSAL within a segment, neighbours from their dense
+//     output at their final levels (a neighbour alone already stepped: the Hermite cubic
+//     from y(t) to its new y(t + H)).  A vehicle across its jump sets neither H nor a
+//     class: its trial estimate measures the jump (O(H) in the components the set point
+//     drives: no h^p law), not the step.  Why: without this every start time rejected
+//     the macro step and shrank H for the whole fleet (313 to 2060 steps per vehicle over
+//     0.04 s at N = 10^4, README).  Only with the step control on and max_classes > 1;
+//     with a fixed H or one class it stays the plain scheme.
 //
 // With max_classes = 1 it is the single-rate adaptive pair on the whole fleet with the
 // controller above and the norm max_i e_i: the same-code baseline with one global step.
@@ -39,9 +58,11 @@
 // Counters: steps_slow = accepted macro steps, steps_fast = the sum over macro steps of
 // 2^(finest class present); RHS components: the trial's in the slow group, the refined
 // classes' in the fast group (components actually evaluated; the trial work of a
-// refined item is counted, it is spent).  RunStats::item_steps[i] = vehicle i's accepted
-// steps (2^k per macro step in class k), class_histogram[k] = (vehicle, macro step)
-// pairs in class k.
+// refined item is counted, it is spent; a vehicle alone counts its own n per stage).
+// RunStats::item_steps[i] = vehicle i's accepted steps (2^k per macro step in class k,
+// its own count when alone), class_histogram[k] = (vehicle, macro step) pairs in class
+// k; the pairs alone are in no class (items_alone(), their accepted steps
+// item_steps_alone(); RunStats is shared by every method, so they stay here).
 
 #include <memory>
 #include <optional>
@@ -74,6 +95,10 @@ class MrFleet final : public Integrator<kDynamic> {
   std::optional<double> macro_step() const override { return options_.fixed_H; }
   std::string name() const override { return "mr-fleet"; }
   std::string path() const { return batch_.batched_path(); }
+  // Since the last Reset: (vehicle, macro step) pairs stepped alone (class -1, not in
+  // RunStats::class_histogram) and their accepted steps (in RunStats::item_steps).
+  std::int64_t items_alone() const { return items_alone_; }
+  std::int64_t item_steps_alone() const { return item_steps_alone_; }
 
  private:
   void DoReset(double t0, const State& y0) override;
@@ -82,6 +107,14 @@ class MrFleet final : public Integrator<kDynamic> {
   bool MacroStep(double t, double H, bool after_reject, double& H_next);
   void Trial(double t, double H);
   bool Refine(double t, double H, int k, double& e_fail);
+  // Item i alone over [t, t + H] at its own adaptive steps, in two segments when its RHS
+  // jumps inside (t, t + H]; the result into y1_.  False when it fails (too many steps,
+  // non-finite): the macro step is rejected.
+  bool StepAlone(int i, double t, double H, std::int64_t& substeps);
+  bool JumpsInside(int i, double t, double H) const;
+  void PatchFsal(double t1);
+  // May vehicle i go alone for missing the finest class (at most alone_cap_ a macro step)?
+  bool AloneForAccuracy(int i);
   // Item j's coupled component a at time tau in [t, t + H] (Hermite cubic).
   double Coupled(int j, int a, double t, double H, double tau) const;
   bool CheckAfterStep(double t_prev, double t_next);
@@ -109,6 +142,13 @@ class MrFleet final : public Integrator<kDynamic> {
   std::vector<double> nodes_;
   std::size_t node_stride_ = 0;
   std::vector<int> members_, needed_, mark_;
+  // The vehicles stepped alone this macro step (class -1), how many of them for missing
+  // the finest class, and the most allowed (0: the macro step is rejected instead).
+  std::vector<int> alone_;
+  std::vector<std::int64_t> alone_steps_;
+  int alone_for_accuracy_ = 0, alone_cap_ = 0;
+  bool handle_jumps_ = false;
+  std::int64_t items_alone_ = 0, item_steps_alone_ = 0;
   std::vector<double> coupled_;  // 3 per item: positions as seen at one stage time
   int mark_id_ = 0;
   double H_ = 0.0, t0_ = 0.0;

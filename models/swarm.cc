@@ -136,6 +136,7 @@ void Swarm::BuildFleet() {
   for (int r = 0; r < count; ++r)
     start_[static_cast<size_t>(d.permutation[static_cast<size_t>(r)])] = d.start[static_cast<size_t>(r)];
   active_.assign(d.permutation.begin(), d.permutation.begin() + count);
+  coupling_.jump_time = start_;  // the set point steps at t_i (mr-fleet lands on it)
   std::sort(active_.begin(), active_.end());
   cos_phase_.resize(d.phase.size());
   sin_phase_.resize(d.phase.size());

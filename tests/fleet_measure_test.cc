@@ -1,18 +1,24 @@
-// Issue 34 item 3, a first measurement (not a study; built with the tests, never run by
-// ctest, since the test is DISABLED_): N = 1000, the
-// step scenario over 5 s, active 0.01 / 0.1 / 1 (seed 1); batched rk4 (h = 0.1/k), the
-// adaptive bs32 pair with one global step (mr-fleet, max_classes = 1) and mr-fleet
-// (max_classes = 4), rtol 1e-1 .. 1e-4 with atol = 1e-3 rtol; e_pos = max over vehicles
-// and the outputs every 0.1 s of |s_i - s_ref,i|_2 in metres, against scalar rk4 at
-// h <= 5e-4 with its steps landing on every start time t_i (checked against h <= 1e-3).
-// One run per point on a loaded machine: the RHS counts are exact, the wall times noisy.
-// To run: FLEET_N=1000 build/tests/fleet_measure_test --gtest_also_run_disabled_tests
-// (about 6 minutes here, 3 of them the references; far beyond the CI budget, hence
-// disabled).
+// Issue 34 item 2, a short measurement (not a study; built with the tests, never run by
+// ctest, since the test is DISABLED_): the fleet of SPEC 1.8 at N = FLEET_N (default
+// 10^4), the step scenario over FLEET_T s (default 1, the study's span), active in
+// FLEET_ACTIVE (default "0.01 0.1 1", seed 1); batched euler / heun (h = 0.01, 0.005,
+// 0.0025) and rk4 (h = 0.02, 0.01, 0.005), mr-fleet (bs32, max_classes 4) at rtol 1e-2,
+// 3e-3, 1e-3, 3e-4, 1e-4 with atol = 1e-3 rtol (the study's), and with FLEET_GLOBAL=1
+// also the adaptive pair with one global step (max_classes = 1).  e_pos_max = max over
+// vehicles and the outputs every 0.1 s of |s_i - s_ref,i|_2 in metres against scalar
+// rk4 at h <= 1e-3 with its steps landing on every start time t_i.  Cost: the process's
+// CPU time (user + sys) of each run, FLEET_REPS (default 3) runs per point interleaved
+// over the points, median and range.  At each target E in {1e-2, 1e-3, 1e-4} the
+// cheapest point of each family reaching e_pos_max <= E (by median) and the factor best
+// single-rate / mr-fleet with the range [min_sr / max_mr, max_sr / min_mr] over the runs.
+// To run: build/tests/fleet_measure_test --gtest_also_run_disabled_tests
 #include <gtest/gtest.h>
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <memory>
+#include <sstream>
 #include "methods/batched_integrators.h"
 #include "methods/mr_fleet.h"
 #include "methods/rk4.h"
@@ -35,43 +41,82 @@ Traj Reference(const Swarm& s, const Eigen::VectorXd& y0, const std::vector<doub
   return r;
 }
 double Err(const Swarm& s, const Traj& a, const Traj& b) {
+  if (a.size() != b.size()) return INFINITY;
   double e = 0; for (size_t k = 0; k < a.size(); ++k) for (int i = 0; i < s.vehicles(); ++i) e = std::max(e, (a[k].segment<3>(12*i) - b[k].segment<3>(12*i)).norm()); return e;
 }
-template <class I> std::pair<Traj, double> RunTimed(I& in, const Swarm& s, const std::vector<double>& outs) {
-  const auto t0 = std::chrono::steady_clock::now();
-  in.Reset(0.0, s.InitialState()); Traj r;
-  for (double t : outs) { if (!in.AdvanceTo(t)) { std::printf("failed %s\n", in.status().reason.c_str()); break; } r.push_back(in.y()); }
-  return {r, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+double Cpu() { timespec ts{}; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec); }
+struct Point {
+  std::string family, label;
+  std::unique_ptr<Integrator<kDynamic>> in;
+  MrFleet* fleet = nullptr;
+  std::vector<double> cpu;
+  double e = INFINITY, vsteps = 0;
+};
+double VehicleSteps(const RunStats& st, int N) {
+  if (st.item_steps.empty()) return static_cast<double>(N) * static_cast<double>(st.steps_fast);
+  double v = 0; for (auto c : st.item_steps) v += static_cast<double>(c); return v;
 }
-TEST(FleetMeasure, DISABLED_CostToReachEpos1em3) {
-  const int N = std::getenv("FLEET_N") ? std::atoi(std::getenv("FLEET_N")) : 1000;
-  std::vector<double> outs; for (int k = 1; k <= 50; ++k) outs.push_back(0.1 * k);
-  for (double active : {0.01, 0.1, 1.0}) {
-    SwarmParams p{N, 2, 0.2, 2.0}; p.active = active; p.seed = 1; p.span = 5.0;
+TEST(FleetMeasure, DISABLED_CostToReachEpos) {
+  const int N = std::getenv("FLEET_N") ? std::atoi(std::getenv("FLEET_N")) : 10000;
+  const double T = std::getenv("FLEET_T") ? std::atof(std::getenv("FLEET_T")) : 1.0;
+  const int reps = std::getenv("FLEET_REPS") ? std::atoi(std::getenv("FLEET_REPS")) : 3;
+  const bool global = std::getenv("FLEET_GLOBAL") && std::atoi(std::getenv("FLEET_GLOBAL")) != 0;
+  std::vector<double> actives;
+  { std::istringstream in(std::getenv("FLEET_ACTIVE") ? std::getenv("FLEET_ACTIVE") : "0.01 0.1 1"); double a; while (in >> a) actives.push_back(a); }
+  std::vector<double> outs; for (int k = 1; k <= static_cast<int>(std::lround(T / 0.1)); ++k) outs.push_back(0.1 * k);
+  for (double active : actives) {
+    SwarmParams p{N, 2, 0.2, 2.0}; p.active = active; p.seed = 1; p.t0 = 0.0; p.span = T;
     const Swarm s(Airframe{}, CascadeGains{}, testing::StepReference(), p);
-    const auto t0 = std::chrono::steady_clock::now();
-    const Traj ref = Reference(s, s.InitialState(), outs, 5e-4);
-    const Traj ref2 = Reference(s, s.InitialState(), outs, 1e-3);
-    std::printf("N %d active %.2f: reference rk4 h 5e-4 (%.1f s), vs h 1e-3: %.2g m\n", N, active,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), Err(s, ref, ref2));
-    const double vehicle_steps_norm = 1.0 * N;
-    for (int k : {2, 4, 8, 16, 32}) {
-      BatchedFixedStep rk(s, s, None(s), BatchedScheme::kRk4, 0.1 / k);
-      auto [r, wall] = RunTimed(rk, s, outs);
-      std::printf("  rk4 h %.4g: e_pos %.3g m, vehicle-RHS %.4g, wall %.3f s\n", 0.1 / k, Err(s, r, ref),
-                  rk.stats().full_rhs_equivalents(s.dim()) * N, wall);
-    }
-    for (int kc : {1, 4}) for (double rtol : {1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 1e-4}) {
-      MrFleetOptions o; o.rtol = rtol; o.atol = 1e-3 * rtol; o.max_classes = kc;
-      MrFleet m(s, s, None(s), o);
-      auto [r, wall] = RunTimed(m, s, outs);
-      const RunStats& st = m.stats();
-      std::printf("  %s rtol %.0e: e_pos %.3g m, vehicle-RHS %.4g, wall %.3f s, macro %lld rej %lld, hist", kc == 1 ? "global-bs32" : "mr-fleet", rtol,
-                  Err(s, r, ref), static_cast<double>(st.rhs_components()) / 12, wall, (long long)st.steps_slow, (long long)st.steps_slow_rejected);
-      for (auto c : st.class_histogram) std::printf(" %lld", (long long)c);
+    const double c0 = Cpu();
+    const Traj ref = Reference(s, s.InitialState(), outs, 1e-3);
+    std::printf("N %d active %.2f (%zu active vehicles), span %g s: reference (%.1f s CPU)\n", N, active,
+                s.active_vehicles().size(), T, Cpu() - c0);
+    std::vector<Point> pts;
+    const std::pair<const char*, BatchedScheme> schemes[] = {{"euler", BatchedScheme::kEuler}, {"heun", BatchedScheme::kHeun}, {"rk4", BatchedScheme::kRk4}};
+    for (const auto& [name, scheme] : schemes)
+      for (double h : (scheme == BatchedScheme::kRk4 ? std::vector<double>{0.02, 0.01, 0.005} : std::vector<double>{0.01, 0.005, 0.0025})) {
+        Point q; q.family = "single"; char b[64]; std::snprintf(b, sizeof b, "%s h %g", name, h); q.label = b;
+        q.in = std::make_unique<BatchedFixedStep>(s, s, None(s), scheme, h); pts.push_back(std::move(q));
+      }
+    for (int kc : global ? std::vector<int>{1, 4} : std::vector<int>{4})
+      for (double rtol : {1e-2, 3e-3, 1e-3, 3e-4, 1e-4}) {
+        MrFleetOptions o; o.rtol = rtol; o.atol = 1e-3 * rtol; o.max_classes = kc;
+        Point q; q.family = kc == 1 ? "single" : "mr-fleet"; char b[64]; std::snprintf(b, sizeof b, "%s rtol %g", kc == 1 ? "erk-global" : "mr-fleet", rtol); q.label = b;
+        auto m = std::make_unique<MrFleet>(s, s, None(s), o); q.fleet = m.get(); q.in = std::move(m); pts.push_back(std::move(q));
+      }
+    for (int r = 0; r < reps; ++r)
+      for (Point& q : pts) {
+        const double t0 = Cpu();
+        q.in->Reset(0.0, s.InitialState()); Traj y;
+        for (double t : outs) { if (!q.in->AdvanceTo(t)) break; y.push_back(q.in->y()); }
+        q.cpu.push_back(Cpu() - t0);
+        if (r == 0) { q.e = Err(s, y, ref); q.vsteps = VehicleSteps(q.in->stats(), N); }
+      }
+    for (Point& q : pts) {
+      std::sort(q.cpu.begin(), q.cpu.end());
+      const RunStats& st = q.in->stats();
+      std::printf("  %-22s e_pos_max %.3g m, CPU median %.3f s [%.3f, %.3f], vehicle-steps per vehicle %.1f, macro %lld rej %lld",
+                  q.label.c_str(), q.e, q.cpu[q.cpu.size() / 2], q.cpu.front(), q.cpu.back(), q.vsteps / N,
+                  static_cast<long long>(st.steps_slow > 0 ? st.steps_slow : st.steps_fast), static_cast<long long>(st.steps_slow_rejected));
+      if (q.fleet) {
+        std::printf(", alone %lld (steps %lld), hist", static_cast<long long>(q.fleet->items_alone()), static_cast<long long>(q.fleet->item_steps_alone()));
+        for (auto c : st.class_histogram) std::printf(" %lld", static_cast<long long>(c));
+      }
       std::printf("\n");
     }
-    (void)vehicle_steps_norm;
+    for (double E : {1e-2, 1e-3, 1e-4}) {
+      const Point* best[2] = {nullptr, nullptr};
+      for (const Point& q : pts) {
+        if (!(q.e <= E)) continue;
+        const int f = q.family == "mr-fleet";
+        if (!best[f] || q.cpu[q.cpu.size() / 2] < best[f]->cpu[best[f]->cpu.size() / 2]) best[f] = &q;
+      }
+      if (!best[0] || !best[1]) { std::printf("  E %.0e: %s not reached\n", E, !best[0] ? "single-rate" : "mr-fleet"); continue; }
+      const auto& a = best[0]->cpu; const auto& b = best[1]->cpu;
+      std::printf("  E %.0e: best single-rate %s (%.3f s), mr-fleet %s (%.3f s): factor %.2f [%.2f, %.2f]\n", E,
+                  best[0]->label.c_str(), a[a.size() / 2], best[1]->label.c_str(), b[b.size() / 2],
+                  a[a.size() / 2] / b[b.size() / 2], a.front() / b.back(), a.back() / b.front());
+    }
   }
 }
 }  // namespace

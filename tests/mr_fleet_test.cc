@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <random>
 
 #include "core/errors.h"
@@ -31,6 +32,12 @@ Swarm Fleet(int n, double active, double span, int seed = 1) {
   p.span = span;
   return Swarm(Airframe{}, CascadeGains{}, testing::StepReference(), p);
 }
+
+// AStartTimeDoesNotCollapseTheFleetWideMacroStep: measured 38 macro steps, none
+// rejected, e_pos 5.8e-5 m at rtol 1e-3 (2026-12-24); the adaptive pair with one global
+// step on the same fleet (no jump handling) takes the count printed beside it.
+constexpr std::int64_t kMacroStepsBound = 50, kRejectedBound = 5;
+constexpr double kErrorBound = 5e-4;
 
 Partition None(const Swarm& s) { return Partition{"none", s.dim(), ComponentSet{}}; }
 
@@ -138,7 +145,7 @@ double PositionError(const Swarm& s, const std::vector<Eigen::VectorXd>& a, cons
 
 std::vector<Eigen::VectorXd> RunFleet(const Swarm& s, const MrFleetOptions& o, double t0,
                                       const Eigen::VectorXd& y0, const std::vector<double>& outs,
-                                      RunStats* stats = nullptr) {
+                                      RunStats* stats = nullptr, std::int64_t* steps_alone = nullptr) {
   MrFleet m(s, s, None(s), o);
   m.Reset(t0, y0);
   std::vector<Eigen::VectorXd> r;
@@ -147,6 +154,7 @@ std::vector<Eigen::VectorXd> RunFleet(const Swarm& s, const MrFleetOptions& o, d
     r.push_back(m.y());
   }
   if (stats) *stats = m.stats();
+  if (steps_alone) *steps_alone = m.item_steps_alone();
   return r;
 }
 
@@ -290,9 +298,10 @@ TEST(MrFleet, WithSeveralClassesTheErrorStaysProportionalToRtol) {
     o.atol = 1e-3 * rtol;
     o.max_classes = 4;
     RunStats st;
-    const double e = PositionError(s, RunFleet(s, o, 0.0, s.InitialState(), outs, &st), ref);
+    std::int64_t alone = 0;
+    const double e = PositionError(s, RunFleet(s, o, 0.0, s.InitialState(), outs, &st, &alone), ref);
     ratio.push_back(e / rtol);
-    std::int64_t refined = 0, from_hist = 0, from_items = 0;
+    std::int64_t refined = 0, from_hist = alone, from_items = 0;
     for (size_t k = 0; k < st.class_histogram.size(); ++k) {
       if (k > 0) refined += st.class_histogram[k];
       from_hist += st.class_histogram[k] << k;
@@ -315,6 +324,61 @@ TEST(MrFleet, WithSeveralClassesTheErrorStaysProportionalToRtol) {
   }
   const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
   EXPECT_LT(*hi / *lo, 10.0);
+}
+
+// Issue 34: a start time t_i (the active vehicle's set point steps there) inside a macro
+// step must not collapse the fleet-wide macro step.  64 vehicles, one active, over 2 s:
+// the vehicle goes alone across its jump (mr_fleet.h, 5.), the calm vehicles' macro
+// steps stay few, and the error stays at the tolerance's scale.
+TEST(MrFleet, AStartTimeDoesNotCollapseTheFleetWideMacroStep) {
+  const Swarm s = Fleet(64, 1.0 / 64, 2.0);
+  ASSERT_EQ(s.active_vehicles().size(), 1u);
+  const int active = s.active_vehicles().front();
+  const double ti = s.StartTime(active);
+  ASSERT_GT(ti, 0.0);
+  ASSERT_LT(ti, 1.0);
+  const std::vector<double> outs = {0.5, 1.0, 1.5, 2.0};
+  const auto ref = Reference(s, 0.0, s.InitialState(), outs, 1e-3);
+  MrFleetOptions o;
+  o.rtol = 1e-3;
+  o.atol = 1e-6;
+  o.max_classes = 4;
+  MrFleet m(s, s, None(s), o);
+  m.Reset(0.0, s.InitialState());
+  std::vector<Eigen::VectorXd> run;
+  for (double t : outs) {
+    ASSERT_TRUE(m.AdvanceTo(t)) << m.status().reason;
+    run.push_back(m.y());
+  }
+  const RunStats& st = m.stats();
+  const double e = PositionError(s, run, ref);
+  std::int64_t calm_max = 0;
+  for (int i = 0; i < 64; ++i)
+    if (i != active) calm_max = std::max(calm_max, st.item_steps[static_cast<size_t>(i)]);
+  std::printf("one start time (t_i = %.4f): e_pos %.3g, macro steps %lld (rejected %lld), alone %lld (%lld steps), "
+              "active vehicle %lld steps, calm at most %lld, histogram",
+              ti, e, static_cast<long long>(st.steps_slow), static_cast<long long>(st.steps_slow_rejected),
+              static_cast<long long>(m.items_alone()), static_cast<long long>(m.item_steps_alone()),
+              static_cast<long long>(st.item_steps[static_cast<size_t>(active)]), static_cast<long long>(calm_max));
+  for (auto c : st.class_histogram) std::printf(" %lld", static_cast<long long>(c));
+  std::printf("\n");
+  EXPECT_GE(m.items_alone(), 1);
+  std::int64_t from_hist = m.item_steps_alone(), from_items = 0;
+  for (size_t k = 0; k < st.class_histogram.size(); ++k) from_hist += st.class_histogram[k] << k;
+  for (auto c : st.item_steps) from_items += c;
+  EXPECT_EQ(from_hist, from_items);
+  EXPECT_EQ(static_cast<std::int64_t>(64) * st.steps_slow,
+            m.items_alone() + std::accumulate(st.class_histogram.begin(), st.class_histogram.end(), std::int64_t{0}));
+  MrFleetOptions one = o;
+  one.max_classes = 1;
+  RunStats global;
+  RunFleet(s, one, 0.0, s.InitialState(), outs, &global);
+  std::printf("  the global pair (max_classes = 1): %lld steps (rejected %lld)\n",
+              static_cast<long long>(global.steps_slow), static_cast<long long>(global.steps_slow_rejected));
+  EXPECT_LE(st.steps_slow, kMacroStepsBound);
+  EXPECT_LE(st.steps_slow_rejected, kRejectedBound);
+  EXPECT_GT(st.item_steps[static_cast<size_t>(active)], calm_max);
+  EXPECT_LT(e, kErrorBound);
 }
 
 TEST(MrFleet, RegistryEntryAndOneLineRefusals) {
