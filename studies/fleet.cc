@@ -275,6 +275,11 @@ Eigen::MatrixXd SegmentedRk4(const Swarm& s, const std::vector<double>& times, d
       const double dt = (end - t) / steps;
       for (double j = 0; j < steps; ++j) {
         const double tj = t + j * dt;
+        // The last stage at the segment's end exactly: t + steps dt can round up to the
+        // jump itself, and a last stage there sees the set point after it (an O(dt)
+        // error: the reference was first order at 2 of the 100 active vehicles at N =
+        // 10^4, 6e-5 m at 5e-4, the adaptive lines' floor of issue 34 item 3).
+        const double t_end_stage = j + 1 == steps ? end : std::min(tj + dt, end);
         // k1 .. k4 of rk4.h: acc accumulates y + dt/6 (k1 + 2 k2 + 2 k3 + k4).
         f(tj, y);
         for (std::size_t q = 0; q < size; ++q) acc[q] = y[q] + dt / 6 * k[q], z[q] = y[q] + dt / 2 * k[q];
@@ -282,7 +287,7 @@ Eigen::MatrixXd SegmentedRk4(const Swarm& s, const std::vector<double>& times, d
         for (std::size_t q = 0; q < size; ++q) acc[q] += dt / 3 * k[q], z[q] = y[q] + dt / 2 * k[q];
         f(tj + dt / 2, z);
         for (std::size_t q = 0; q < size; ++q) acc[q] += dt / 3 * k[q], z[q] = y[q] + dt * k[q];
-        f(tj + dt, z);
+        f(t_end_stage, z);
         for (std::size_t q = 0; q < size; ++q) y[q] = acc[q] + dt / 6 * k[q];
       }
     }

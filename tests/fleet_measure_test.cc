@@ -2,7 +2,7 @@
 // ctest, since the test is DISABLED_): the fleet of SPEC 1.8 at N = FLEET_N (default
 // 10^4), the step scenario over FLEET_T s (default 1, the study's span), active in
 // FLEET_ACTIVE (default "0.01 0.1 1", seed 1); batched euler / heun (h = 0.01, 0.005,
-// 0.0025) and rk4 (h = 0.02, 0.01, 0.005), mr-fleet (bs32, max_classes 4) at rtol 1e-2,
+// 0.0025, 0.002, 0.00125) and rk4 (h = 0.02 .. 0.0025), mr-fleet (bs32, max_classes 4) at rtol 1e-2,
 // 3e-3, 1e-3, 3e-4, 1e-4 with atol = 1e-3 rtol (the study's), and with FLEET_GLOBAL=1
 // also the adaptive pair with one global step (max_classes = 1).  e_pos_max = max over
 // vehicles and the outputs every 0.1 s of |s_i - s_ref,i|_2 in metres against scalar
@@ -31,7 +31,7 @@ using Traj = std::vector<Eigen::VectorXd>;
 Traj Reference(const Swarm& s, const Eigen::VectorXd& y0, const std::vector<double>& outs, double h) {
   std::vector<std::pair<double,double>> br;  // (end of segment, start of next)
   for (double o : outs) br.push_back({o, o});
-  for (int i : s.active_vehicles()) if (s.StartTime(i) > 0 && s.StartTime(i) < outs.back()) br.push_back({std::nextafter(s.StartTime(i), -1.0), s.StartTime(i)});
+  for (int i : s.active_vehicles()) if (s.StartTime(i) > 0 && s.StartTime(i) < outs.back()) br.push_back({s.StartTime(i) - 1e-12, s.StartTime(i)});  // not one ulp: Rk4's t + n h can round onto t_i
   std::sort(br.begin(), br.end());
   Traj r; Eigen::VectorXd y = y0; double t = 0; size_t k = 0;
   for (auto [b, next] : br) {
@@ -74,7 +74,8 @@ TEST(FleetMeasure, DISABLED_CostToReachEpos) {
     std::vector<Point> pts;
     const std::pair<const char*, BatchedScheme> schemes[] = {{"euler", BatchedScheme::kEuler}, {"heun", BatchedScheme::kHeun}, {"rk4", BatchedScheme::kRk4}};
     for (const auto& [name, scheme] : schemes)
-      for (double h : (scheme == BatchedScheme::kRk4 ? std::vector<double>{0.02, 0.01, 0.005} : std::vector<double>{0.01, 0.005, 0.0025})) {
+      for (double h : (scheme == BatchedScheme::kRk4 ? std::vector<double>{0.02, 0.01, 0.005, 0.0025}
+                                                     : std::vector<double>{0.01, 0.005, 0.0025, 0.002, 0.00125})) {
         Point q; q.family = "single"; char b[64]; std::snprintf(b, sizeof b, "%s h %g", name, h); q.label = b;
         q.in = std::make_unique<BatchedFixedStep>(s, s, None(s), scheme, h); pts.push_back(std::move(q));
       }
@@ -117,6 +118,50 @@ TEST(FleetMeasure, DISABLED_CostToReachEpos) {
                   best[0]->label.c_str(), a[a.size() / 2], best[1]->label.c_str(), b[b.size() / 2],
                   a[a.size() / 2] / b[b.size() / 2], a.front() / b.back(), a.back() / b.front());
     }
+  }
+}
+}  // namespace
+}  // namespace quadmr
+namespace quadmr {
+namespace {
+// Issue 34 item 3: where does mr-fleet's e_pos_max stop falling with rtol at N = 10^4?
+// The reference's own error (h 1e-3 against 5e-4, both landing on every t_i) and, at
+// FLEET_RTOL (default 1e-4), the vehicle of the largest error: active or calm, its slot,
+// its start time, the output time of its largest error.
+// To run: build/tests/fleet_measure_test --gtest_also_run_disabled_tests --gtest_filter='*WhereIs*'
+TEST(FleetMeasure, DISABLED_WhereIsTheLargestError) {
+  const int N = std::getenv("FLEET_N") ? std::atoi(std::getenv("FLEET_N")) : 10000;
+  const double rtol = std::getenv("FLEET_RTOL") ? std::atof(std::getenv("FLEET_RTOL")) : 1e-4;
+  const double active = std::getenv("FLEET_ACTIVE") ? std::atof(std::getenv("FLEET_ACTIVE")) : 0.01;
+  std::vector<double> outs; for (int k = 1; k <= 10; ++k) outs.push_back(0.1 * k);
+  SwarmParams p{N, 2, 0.2, 2.0}; p.active = active; p.seed = 1; p.t0 = 0.0; p.span = 1.0;
+  const Swarm s(Airframe{}, CascadeGains{}, testing::StepReference(), p);
+  const Traj ref = Reference(s, s.InitialState(), outs, 1e-3);
+  const Traj ref2 = Reference(s, s.InitialState(), outs, 5e-4);
+  std::printf("N %d active %g: reference h 1e-3 against 5e-4: %.3g m\n", N, active, Err(s, ref, ref2));
+  for (int kc : {4, 1}) {
+    MrFleetOptions o; o.rtol = rtol; o.atol = 1e-3 * rtol; o.max_classes = kc;
+    MrFleet m(s, s, None(s), o);
+    m.Reset(0.0, s.InitialState()); Traj y;
+    for (double t : outs) { ASSERT_TRUE(m.AdvanceTo(t)); y.push_back(m.y()); }
+    double worst = 0; int wi = -1; size_t wk = 0;
+    std::vector<double> per(static_cast<size_t>(N), 0.0);
+    for (size_t k = 0; k < y.size(); ++k)
+      for (int i = 0; i < N; ++i) {
+        const double e = (y[k].segment<3>(12 * i) - ref2[k].segment<3>(12 * i)).norm();
+        per[static_cast<size_t>(i)] = std::max(per[static_cast<size_t>(i)], e);
+        if (e > worst) { worst = e; wi = i; wk = k; }
+      }
+    std::vector<double> sorted = per; std::sort(sorted.begin(), sorted.end());
+    const bool is_active = std::binary_search(s.active_vehicles().begin(), s.active_vehicles().end(), wi);
+    std::printf("  %s rtol %g: e_pos_max %.3g m at vehicle %d (%s, t_i %.4f, slot |o| %.1f m) at t = %.1f; "
+                "2nd %.3g, 10th %.3g, median %.3g\n", kc == 1 ? "erk-global" : "mr-fleet", rtol, worst, wi,
+                is_active ? "active" : "calm", s.StartTime(wi), ref2[0].segment<3>(12 * wi).norm(), outs[wk],
+                sorted[sorted.size() - 2], sorted[sorted.size() - 10], sorted[sorted.size() / 2]);
+    for (int q = s.Neighbours(wi).front(), c = 0; c < 1; ++c)
+      std::printf("    its neighbour %d: %s, t_i %.4f, e %.3g\n", q,
+                  std::binary_search(s.active_vehicles().begin(), s.active_vehicles().end(), q) ? "active" : "calm",
+                  s.StartTime(q), per[static_cast<size_t>(q)]);
   }
 }
 }  // namespace

@@ -162,17 +162,18 @@ std::vector<Eigen::VectorXd> RunFleet(const Swarm& s, const MrFleetOptions& o, d
 // point jumps) and every output: the reference, none of the competitors.
 std::vector<Eigen::VectorXd> Reference(const Swarm& s, double t0, const Eigen::VectorXd& y0,
                                        const std::vector<double>& outs, double h) {
-  // A segment ending at a jump ends one ulp before it: rk4's last stage there must see
-  // the set point before the jump (the reference is c_i(t) for t >= t_i).
+  // A segment ending at a jump ends 1e-12 before it: rk4's last stage there must see the
+  // set point before the jump (the reference is c_i(t) for t >= t_i), and Rk4's own
+  // t + n h can round one ulp up onto the jump (then first order in h).
   // and the next one starts at the jump (the one ulp skipped changes nothing).
   std::vector<double> breaks = outs;
   for (int i : s.active_vehicles())
     if (s.StartTime(i) > t0 && s.StartTime(i) < outs.back())
-      breaks.push_back(std::nextafter(s.StartTime(i), -1.0));
+      breaks.push_back(s.StartTime(i) - 1e-12);
   std::sort(breaks.begin(), breaks.end());
   const auto after_jump = [&](double b) {
     for (int i : s.active_vehicles())
-      if (b == std::nextafter(s.StartTime(i), -1.0)) return s.StartTime(i);
+      if (b == s.StartTime(i) - 1e-12) return s.StartTime(i);
     return b;
   };
   std::vector<Eigen::VectorXd> r;
