@@ -46,7 +46,13 @@
 //     drives: no h^p law), not the step.  Why: without this every start time rejected
 //     the macro step and shrank H for the whole fleet (313 to 2060 steps per vehicle over
 //     0.04 s at N = 10^4, README).  Only with the step control on and max_classes > 1;
-//     with a fixed H or one class it stays the plain scheme.
+//     with a fixed H or one class it stays the plain scheme.  Limit: the class-0
+//     neighbours of a vehicle across its jump keep their trial result, in which they saw
+//     that vehicle's trial stages (through its position only, k_c = 0.2).
+//  6. FSAL: the trial's last stage is f(t + H, y+) for every vehicle whose y+ and whose
+//     neighbours' y+ are the trial's; the others (refined, alone, and their neighbours)
+//     are evaluated again at (t + H, y+) with the gathered evaluation (PatchFsal), so the
+//     next trial starts from a complete f(t + H, y+).
 //
 // With max_classes = 1 it is the single-rate adaptive pair on the whole fleet with the
 // controller above and the norm max_i e_i: the same-code baseline with one global step.
@@ -56,9 +62,10 @@
 // No allocation per step: every array is sized at construction for the worst case.
 //
 // Counters: steps_slow = accepted macro steps, steps_fast = the sum over macro steps of
-// 2^(finest class present); RHS components: the trial's in the slow group, the refined
+// max(2^(finest class present), the most steps of a vehicle alone); RHS components: the trial's in the slow group, the refined
 // classes' in the fast group (components actually evaluated; the trial work of a
-// refined item is counted, it is spent; a vehicle alone counts its own n per stage).
+// refined item is counted, it is spent; a vehicle alone counts its own n per stage, the
+// FSAL patch its n per vehicle evaluated again).
 // RunStats::item_steps[i] = vehicle i's accepted steps (2^k per macro step in class k,
 // its own count when alone), class_histogram[k] = (vehicle, macro step) pairs in class
 // k; the pairs alone are in no class (items_alone(), their accepted steps
