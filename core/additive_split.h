@@ -44,6 +44,7 @@
 
 #include "core/ode_system.h"
 #include "core/partition.h"
+#include "core/sparse_jacobian_check.h"
 
 namespace quadmr {
 
@@ -56,6 +57,33 @@ class AdditiveSplit {
   virtual std::string name() const = 0;
   // One line for `quadmr list`.
   virtual std::string description() const { return {}; }
+
+  // Sparse Jacobians of the split (issue 36: a model at PDE size), in the slots of a
+  // CSC SparsityPattern as OdeSystem's sparse Jacobian (EvaluateJacobianValues), never
+  // as n x n.  Newton on the split then goes through the same NewtonLinearSystem path
+  // (KLU on the pattern + diagonal, or gmres with block Jacobi), and a model with a
+  // sparse Jacobian takes implicit methods on its splits only this way.
+  //   dfF/dy: FastJacobianSparsity() + FastJacobianValues (an implicit inner stepper,
+  //           arkode-imex's implicit part);
+  //   dfS/dy: SlowJacobianSparsity() + SlowJacobianValues, optional: without it an
+  //           implicit slow coupling takes df/dy - dfF/dy on the union of the model's
+  //           pattern and dfF/dy's (methods/sundials/arkode_mri.cc).
+  // CheckAdditiveSplitAt checks the values against central differences, and AddModel
+  // probes the patterns at the initial state (core/sparse_jacobian_check.h).
+  virtual bool has_sparse_fast_jacobian() const { return false; }
+  virtual SparsityPattern FastJacobianSparsity() const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse fast Jacobian");
+  }
+  virtual void FastJacobianValues(double /*t*/, const State& /*y*/, double* /*values*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse fast Jacobian");
+  }
+  virtual bool has_sparse_slow_jacobian() const { return false; }
+  virtual SparsityPattern SlowJacobianSparsity() const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse slow Jacobian");
+  }
+  virtual void SlowJacobianValues(double /*t*/, const State& /*y*/, double* /*values*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse slow Jacobian");
+  }
   // fS(t, y), fF(t, y): every entry written.  They must allocate nothing.
   virtual void Slow(double t, const State& y, State& fs) const = 0;
   virtual void Fast(double t, const State& y, State& ff) const = 0;
@@ -75,6 +103,36 @@ class FunctionSplit final : public AdditiveSplit<N> {
   using State = Vector<N>;
   using Fn = std::function<void(double, const State&, State&)>;
   using JacobianFn = std::function<void(double, const State&, Matrix<N>&)>;
+  // values[k] = the Jacobian entry in slot k of the given pattern.
+  using ValuesFn = std::function<void(double, const State&, double*)>;
+  // A sparse dfF/dy (and optionally dfS/dy): the pattern and the callable writing its
+  // values (AdditiveSplit's sparse Jacobians above).  Returns *this.
+  FunctionSplit& SetSparseFastJacobian(SparsityPattern pattern, ValuesFn values) {
+    sparse_fast_ = {std::move(pattern), std::move(values)};
+    return *this;
+  }
+  FunctionSplit& SetSparseSlowJacobian(SparsityPattern pattern, ValuesFn values) {
+    sparse_slow_ = {std::move(pattern), std::move(values)};
+    return *this;
+  }
+  bool has_sparse_fast_jacobian() const override { return static_cast<bool>(sparse_fast_.values); }
+  SparsityPattern FastJacobianSparsity() const override {
+    if (!sparse_fast_.values) return AdditiveSplit<N>::FastJacobianSparsity();
+    return sparse_fast_.pattern;
+  }
+  void FastJacobianValues(double t, const State& y, double* values) const override {
+    if (!sparse_fast_.values) AdditiveSplit<N>::FastJacobianValues(t, y, values);
+    sparse_fast_.values(t, y, values);
+  }
+  bool has_sparse_slow_jacobian() const override { return static_cast<bool>(sparse_slow_.values); }
+  SparsityPattern SlowJacobianSparsity() const override {
+    if (!sparse_slow_.values) return AdditiveSplit<N>::SlowJacobianSparsity();
+    return sparse_slow_.pattern;
+  }
+  void SlowJacobianValues(double t, const State& y, double* values) const override {
+    if (!sparse_slow_.values) AdditiveSplit<N>::SlowJacobianValues(t, y, values);
+    sparse_slow_.values(t, y, values);
+  }
   FunctionSplit(std::string name, std::string description, Fn slow, Fn fast,
                 JacobianFn fast_jacobian = {})
       : name_(std::move(name)), description_(std::move(description)), slow_(std::move(slow)),
@@ -90,6 +148,11 @@ class FunctionSplit final : public AdditiveSplit<N> {
   }
 
  private:
+  struct SparseJacobian {
+    SparsityPattern pattern;
+    ValuesFn values;
+  };
+  SparseJacobian sparse_fast_, sparse_slow_;
   std::string name_, description_;
   Fn slow_, fast_;
   JacobianFn fast_jacobian_;
@@ -111,11 +174,39 @@ std::vector<std::string> AdditiveSplitNames(const OdeSystem<N>& system) {
   return names;
 }
 
+// The union of two n x n patterns (the structure of dfS/dy = df/dy - dfF/dy), and for
+// each slot of a and of b its slot in the union.
+inline SparsityPattern UnionPattern(const SparsityPattern& a, const SparsityPattern& b,
+                                    std::vector<int>& a_slot, std::vector<int>& b_slot) {
+  if (a.n != b.n)
+    throw std::logic_error("UnionPattern: " + std::to_string(a.n) + " x " + std::to_string(a.n) +
+                           " and " + std::to_string(b.n) + " x " + std::to_string(b.n));
+  SparsityPattern u;
+  u.n = a.n;
+  a_slot.assign(static_cast<size_t>(a.nnz()), -1);
+  b_slot.assign(static_cast<size_t>(b.nnz()), -1);
+  for (int j = 0; j < a.n; ++j) {
+    int ka = a.col_start[static_cast<size_t>(j)], kb = b.col_start[static_cast<size_t>(j)];
+    const int la = a.col_start[static_cast<size_t>(j) + 1], lb = b.col_start[static_cast<size_t>(j) + 1];
+    while (ka < la || kb < lb) {
+      const int ia = ka < la ? a.row_index[static_cast<size_t>(ka)] : a.n;
+      const int ib = kb < lb ? b.row_index[static_cast<size_t>(kb)] : b.n;
+      const int i = std::min(ia, ib);
+      if (ia == i) a_slot[static_cast<size_t>(ka++)] = u.nnz();
+      if (ib == i) b_slot[static_cast<size_t>(kb++)] = u.nnz();
+      u.row_index.push_back(i);
+    }
+    u.col_start.push_back(u.nnz());
+  }
+  return u;
+}
+
 // Where fS + fF = f fails at (t, y): "" when every entry agrees to `rtol` relative
 // to max(1, |f_i|, |fS_i|, |fF_i|) (round-off of the sum: a split that moves a term
 // between the two is exact up to cancellation), else one line naming the component,
 // the three values and the split; the same for dfF/dy against central differences of
-// fF when the split supplies it (relative 1e-5).  The contract tests and CheckModel
+// fF when the split supplies it (relative 1e-5), and a sparse dfF/dy / dfS/dy's pattern
+// and values (ProbeSparseJacobian, core/sparse_jacobian_check.h).  The contract tests and CheckModel
 // call it at every scenario's initial state and a state off it.
 template <int N>
 std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
@@ -138,6 +229,27 @@ std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit
       return "split:" + split.name() + ": fS + fF != f in component " + std::to_string(i) +
              " at t = " + std::to_string(t) + " (fS = " + std::to_string(fs[i]) +
              ", fF = " + std::to_string(ff[i]) + ", f = " + std::to_string(f[i]) + ")";
+  }
+  // Sparse dfF/dy and dfS/dy: pattern and values against central differences of fF, fS.
+  auto probe = [&](const char* what, SparsityPattern pattern, auto values_fn, auto eval) {
+    std::vector<double> values(static_cast<size_t>(pattern.nnz()), 0.0);
+    if (pattern.n == n) values_fn(values.data());
+    return ProbeSparseJacobian<N>("split:" + split.name() + ": " + what, pattern, values, eval, n,
+                                  t, y, true);
+  };
+  if (split.has_sparse_fast_jacobian()) {
+    const std::string why = probe(
+        "sparse dfF/dy", split.FastJacobianSparsity(),
+        [&](double* v) { split.FastJacobianValues(t, y, v); },
+        [&](const Vector<N>& x, Vector<N>& out) { split.Fast(t, x, out); });
+    if (!why.empty()) return why;
+  }
+  if (split.has_sparse_slow_jacobian()) {
+    const std::string why = probe(
+        "sparse dfS/dy", split.SlowJacobianSparsity(),
+        [&](double* v) { split.SlowJacobianValues(t, y, v); },
+        [&](const Vector<N>& x, Vector<N>& out) { split.Slow(t, x, out); });
+    if (!why.empty()) return why;
   }
   if (!split.has_fast_jacobian()) return {};
   Matrix<N> jac = Matrix<N>::Zero(n, n);

@@ -130,6 +130,15 @@ class CountingRhs {
     split_->FastJacobian(t, y, jac);
     ++stats_.jacobian_evals;
   }
+  // The split's sparse dfF/dy and dfS/dy in the slots of its patterns (counted).
+  void FastJacobianValues(double t, const State& y, double* values) const {
+    split_->FastJacobianValues(t, y, values);
+    ++stats_.jacobian_evals;
+  }
+  void SlowJacobianValues(double t, const State& y, double* values) const {
+    split_->SlowJacobianValues(t, y, values);
+    ++stats_.jacobian_evals;
+  }
 
  private:
   const OdeSystem<N>& system_;

@@ -304,6 +304,16 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
       split_.FastJacobian(t, Vector<N>(y), j);
       jac = j;
     }
+    bool has_sparse_fast_jacobian() const override { return split_.has_sparse_fast_jacobian(); }
+    SparsityPattern FastJacobianSparsity() const override { return split_.FastJacobianSparsity(); }
+    void FastJacobianValues(double t, const Eigen::VectorXd& y, double* values) const override {
+      split_.FastJacobianValues(t, Vector<N>(y), values);
+    }
+    bool has_sparse_slow_jacobian() const override { return split_.has_sparse_slow_jacobian(); }
+    SparsityPattern SlowJacobianSparsity() const override { return split_.SlowJacobianSparsity(); }
+    void SlowJacobianValues(double t, const Eigen::VectorXd& y, double* values) const override {
+      split_.SlowJacobianValues(t, Vector<N>(y), values);
+    }
 
    private:
     const AdditiveSplit<N>& split_;

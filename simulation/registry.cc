@@ -5,7 +5,9 @@
 
 #include <fmt/ranges.h>
 
+#include "core/additive_split.h"
 #include "core/errors.h"
+#include "core/sparse_jacobian_check.h"
 #include "simulation/config.h"
 #include "simulation/indexed_names.h"
 #include "simulation/problem.h"
@@ -506,6 +508,45 @@ std::vector<std::string> ModelStateNames(const ModelInfo& info,
 
 namespace {
 
+// The declared sparse structures against the functions they differentiate, at the
+// initial state (issue 36 item 6): the model's JacobianSparsity() and its splits'
+// sparse dfF/dy and dfS/dy, each of the system's size and missing no non-zero that
+// central differences find (ProbeSparseJacobian; values are CheckModel's business).
+// A dynamic-size system only (the sparse structures of PDE-sized models and swarms).
+void CheckSparsePatterns(const ModelInfo& info, const TypedProblem<kDynamic>& problem) {
+  const OdeSystem<kDynamic>& system = problem.system();
+  const int n = system.dim();
+  const double t0 = problem.t0();
+  const Eigen::VectorXd y0 = problem.initial_state();
+  auto probe = [&](const std::string& what, const SparsityPattern& pattern, auto values_fn,
+                   auto eval) {
+    std::vector<double> values(static_cast<size_t>(std::max(0, pattern.nnz())), 0.0);
+    if (pattern.n == n) values_fn(values.data());
+    const std::string why = ProbeSparseJacobian<kDynamic>("models." + info.name + "." + what,
+                                                          pattern, values, eval, n, t0, y0, false);
+    if (!why.empty()) throw InputError(why);
+  };
+  const ComponentSet all = ComponentSet::All(n);
+  if (system.has_sparse_jacobian())
+    probe(
+        "capabilities.sparse_jacobian: JacobianSparsity()", system.JacobianSparsity(),
+        [&](double* v) { system.EvaluateJacobianValues(t0, y0, v); },
+        [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) { system.Evaluate(t0, y, all, out); });
+  for (const AdditiveSplit<kDynamic>* split : system.additive_splits()) {
+    if (split == nullptr) continue;
+    if (split->has_sparse_fast_jacobian())
+      probe(
+          "splits." + split->name() + ": FastJacobianSparsity()", split->FastJacobianSparsity(),
+          [&](double* v) { split->FastJacobianValues(t0, y0, v); },
+          [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) { split->Fast(t0, y, out); });
+    if (split->has_sparse_slow_jacobian())
+      probe(
+          "splits." + split->name() + ": SlowJacobianSparsity()", split->SlowJacobianSparsity(),
+          [&](double* v) { split->SlowJacobianValues(t0, y0, v); },
+          [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) { split->Slow(t0, y, out); });
+  }
+}
+
 // What the entry declares against what its trial build has, one line each: the
 // additive splits by name (a listed split the system lacks would only fail when a run
 // selects it; an unlisted one could never be selected), and the capabilities a
@@ -542,6 +583,7 @@ void CheckDeclaredAgainstSystem(const ModelInfo& info, const Problem& problem) {
   check("sparse_jacobian", info.capabilities.sparse_jacobian, sparse, "has_sparse_jacobian()");
   check("imex_split", info.capabilities.imex_split, system->imex_explicit_part() != nullptr,
         "imex_explicit_part() != nullptr");
+  if (dynamic != nullptr) CheckSparsePatterns(info, *dynamic);
 }
 
 }  // namespace

@@ -97,9 +97,12 @@ std::vector<double> Ladder(const std::string& parameter_name, double output_dt, 
 }
 
 IntegratorOptions OptionsAt(const std::string& name, const std::string& parameter_name, int m,
-                            double v) {
+                            double v, bool sparse_model) {
   IntegratorOptions o;
   o.name = name;
+  // CVODE on a model with a sparse Jacobian: Newton through KLU on its pattern, as a
+  // SUNDIALS user would run it (issue 36: dense took 421 ms where klu took 18 ms).
+  if (sparse_model && name == "cvode") o.linear_solver = "klu";
   if (parameter_name == "rtol") o.rtol = o.atol = v;
   else if (parameter_name == "H") o.H = v, o.m = m;
   else o.h = v;
@@ -148,7 +151,8 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
       c.line.m = m;
       c.line.parameter_name = pname;
       const std::string name = integrator.name;
-      c.line.options = [name, pname, m](double v) { return OptionsAt(name, pname, m, v); };
+      const bool sparse = info.capabilities.sparse_jacobian;
+      c.line.options = [name, pname, m, sparse](double v) { return OptionsAt(name, pname, m, v, sparse); };
       c.ladder = Ladder(pname, output_dt, problem.t_final() - problem.t0());
       c.line.values = c.ladder;
       try {

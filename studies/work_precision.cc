@@ -372,8 +372,15 @@ void AddSundialsLines(const StudyContext& ctx, const Sweeps& w, const Partition&
         return o;
       });
   }
+  // CVODE on a model with a sparse Jacobian: Newton through KLU on its pattern (issue 36).
+  const bool sparse = ctx.registry.model(ctx.config.model).capabilities.sparse_jacobian;
   for (const auto& method : w.cvode_methods)
-    add("cvode/" + method, single, 1, "rtol", w.cvode_rtol, tolerance("cvode", "method", method));
+    add("cvode/" + method, single, 1, "rtol", w.cvode_rtol,
+        [sparse, options = tolerance("cvode", "method", method)](double rtol) {
+          IntegratorOptions o = options(rtol);
+          if (sparse) o.linear_solver = "klu";
+          return o;
+        });
 }
 
 // The hand-written adaptive multirate methods, chosen by their traits, per coupling

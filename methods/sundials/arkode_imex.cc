@@ -79,14 +79,15 @@ ArkodeImex<N>::ArkodeImex(const OdeSystem<N>& system, const Partition& partition
   explicit_part_ = partition.is_additive_split() ? nullptr : system.imex_explicit_part();
   if (partition.is_additive_split()) {
     // An additive split (core/additive_split.h): fE = fS, fI = fF over the whole state,
-    // Newton on the split's dfF/dy (dense: the split supplies no sparse values).
+    // Newton on the split's dfF/dy: its sparse values through any linear_solver, or its
+    // dense matrix through dense only.
     const AdditiveSplit<N>* split = this->rhs().additive_split();
-    if (!split->has_fast_jacobian())
+    if (!split->has_fast_jacobian() && !split->has_sparse_fast_jacobian())
       throw InputError("partition: arkode-imex on '" + partition.name +
                        "' needs the split's fast Jacobian dfF/dy, which the model does not supply");
-    if (settings_.linear_solver != LinearSolverKind::kDense)
-      throw InputError("integrator.linear_solver: arkode-imex on an additive split takes only "
-                       "dense (the split's dfF/dy is dense)");
+    if (!split->has_sparse_fast_jacobian() && settings_.linear_solver != LinearSolverKind::kDense)
+      throw InputError("integrator.linear_solver: arkode-imex on an additive split with a dense "
+                       "dfF/dy takes only dense (give the split a sparse dfF/dy for klu or gmres)");
     fe_ = &Base::template RhsCallback<Base::Group::kSlow>;
     fi_ = &Base::template RhsCallback<Base::Group::kFast>;
     implicit_ = true;
@@ -202,7 +203,22 @@ Eigen::Matrix<bool, N, N> ArkodeImex<N>::ImplicitJacobianPattern() const {
 // A sparse model (the swarm): its values with the slow rows zeroed (the pattern keeps
 // them, so the structure KLU analyses is the model's).
 template <int N>
+bool ArkodeImex<N>::ImplicitJacobianIsSparse() const {
+  if (this->partition().is_additive_split())
+    return this->rhs().additive_split()->has_sparse_fast_jacobian();
+  return this->system().has_sparse_jacobian();
+}
+
+template <int N>
+SparsityPattern ArkodeImex<N>::ImplicitJacobianSparsity() const {
+  if (this->partition().is_additive_split() && ImplicitJacobianIsSparse())
+    return this->rhs().additive_split()->FastJacobianSparsity();
+  return Base::ImplicitJacobianSparsity();
+}
+
+template <int N>
 void ArkodeImex<N>::ImplicitJacobianValues(double t, const State& y, double* values) const {
+  if (this->partition().is_additive_split()) return this->rhs().FastJacobianValues(t, y, values);
   this->rhs().JacobianValues(t, y, values);
   const SparsityPattern& p = this->linear_system()->pattern();
   for (int k = 0; k < p.nnz(); ++k)

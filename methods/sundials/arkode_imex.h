@@ -96,6 +96,9 @@ class ArkodeImex final : public SundialsIntegrator<N> {
   void ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override;
   Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const override;
   void ImplicitJacobianValues(double t, const State& y, double* values) const override;
+  // On a split with a sparse dfF/dy: Newton through its pattern (issue 36).
+  bool ImplicitJacobianIsSparse() const override;
+  SparsityPattern ImplicitJacobianSparsity() const override;
 
   // The model's IMEX split: fE = g, fI = f - g.
   static int SplitExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);

@@ -117,6 +117,16 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   constexpr auto kSlow = Base::Group::kSlow;
   split_ = this->rhs().additive_split();
   if (split_ != nullptr) RequireSplitSupports(system, partition);
+  if (split_ != nullptr && settings_.kind == MriCouplingKind::kImplicit &&
+      !split_->has_sparse_slow_jacobian() && split_->has_sparse_fast_jacobian()) {
+    // dfS/dy = df/dy - dfF/dy in the slots of the union of the two patterns (the
+    // model's: its own sparse one, or its JacobianPattern's non-zeros).
+    SlowFromUnion& u = slow_union_.emplace();
+    const SparsityPattern model = system.JacobianSparsity(), fast = split_->FastJacobianSparsity();
+    u.pattern = UnionPattern(model, fast, u.model_slot, u.fast_slot);
+    u.model_values.assign(static_cast<size_t>(model.nnz()), 0.0);
+    u.fast_values.assign(static_cast<size_t>(fast.nnz()), 0.0);
+  }
   switch (settings_.kind) {
     case MriCouplingKind::kExplicit:
       fse_ = &Base::template RhsCallback<kSlow>;
@@ -143,9 +153,10 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
 
 // An additive split (partition "split:NAME"): fS and fF go to MRIStep as they are.
 // What needs more than the two functions is refused in one line: an IMEX coupling
-// (fS would need its own fSE + fSI split), and Newton on dfS/dy = df/dy - dfF/dy or on
-// dfF/dy (an implicit coupling, a DIRK inner table) without the split's fast Jacobian
-// or on a model with a sparse Jacobian.
+// (fS would need its own fSE + fSI split); a DIRK inner table without the split's
+// dfF/dy (dense or sparse); an implicit coupling without dfS/dy, which is the split's
+// sparse dfS/dy, or df/dy - dfF/dy from its sparse dfF/dy (any model) or from its dense
+// dfF/dy (a model without a sparse Jacobian: df/dy is then dense too).
 template <int N>
 void ArkodeMri<N>::RequireSplitSupports(const OdeSystem<N>& system, const Partition& partition) {
   if (settings_.kind == MriCouplingKind::kImex)
@@ -153,18 +164,22 @@ void ArkodeMri<N>::RequireSplitSupports(const OdeSystem<N>& system, const Partit
         settings_, fmt::format("partition '{}' is an additive split, whose fS has no explicit "
                                "and implicit parts",
                                partition.name)));
-  const bool newton = settings_.kind == MriCouplingKind::kImplicit || settings_.inner_implicit;
-  if (!newton) return;
-  const char* what = settings_.inner_implicit ? "integrator.inner_table" : "integrator.coupling";
-  const std::string& value =
-      settings_.inner_implicit ? settings_.inner_table : settings_.coupling;
-  if (!split_->has_fast_jacobian() || system.has_sparse_jacobian())
+  auto refuse = [&](const char* what, const std::string& value, const char* function,
+                    const std::string& why) {
     throw InputError(fmt::format(
         "{}: {} is implicit and needs the Jacobian of the split's {} function; partition "
         "'{}' {} (take an explicit coupling and inner table)",
-        what, value, settings_.inner_implicit ? "fast" : "slow", partition.name,
-        system.has_sparse_jacobian() ? "belongs to a model with a sparse Jacobian"
-                                     : "supplies no fast Jacobian dfF/dy"));
+        what, value, function, partition.name, why));
+  };
+  if (settings_.inner_implicit && !split_->has_fast_jacobian() && !split_->has_sparse_fast_jacobian())
+    refuse("integrator.inner_table", settings_.inner_table, "fast",
+           "supplies no fast Jacobian dfF/dy (dense or sparse)");
+  if (settings_.kind == MriCouplingKind::kImplicit && !SlowSplitJacobianSparse() &&
+      (!split_->has_fast_jacobian() || system.has_sparse_jacobian()))
+    refuse("integrator.coupling", settings_.coupling, "slow",
+           system.has_sparse_jacobian()
+               ? "belongs to a model with a sparse Jacobian and supplies no sparse dfF/dy or dfS/dy"
+               : "supplies no fast Jacobian dfF/dy");
 }
 
 template <int N>
@@ -202,22 +217,37 @@ void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
         "inner table takes dense or klu");
   if (settings_.linear_solver == LinearSolverKind::kDense)
     RequireDenseWithinBudget(n, settings_.dense_budget_bytes);
-  // J_F's structure: the model's, fast rows only (an additive split's: dense).
-  const SparsityPattern full =
-      split_ != nullptr ? SparsityPattern::Dense(n) : this->system().JacobianSparsity();
+  // J_F's structure: a split's sparse dfF/dy, its dense one (every entry), or the
+  // model's pattern, fast rows only (a sparse model's values are gathered from its
+  // slots, inner_from_model_; a small model's dense df/dy is gathered by Fill).
   SparsityPattern fast;
-  fast.n = n;
-  for (int j = 0; j < n; ++j) {
-    for (int k = full.col_start[static_cast<size_t>(j)]; k < full.col_start[static_cast<size_t>(j) + 1]; ++k)
-      if (split_ != nullptr || this->partition().is_fast(full.row_index[static_cast<size_t>(k)]))
-        fast.row_index.push_back(full.row_index[static_cast<size_t>(k)]);
-    fast.col_start.push_back(fast.nnz());
+  if (split_ != nullptr && split_->has_sparse_fast_jacobian()) {
+    inner_source_ = InnerJacobianSource::kSplitValues;
+    fast = split_->FastJacobianSparsity();
+  } else if (split_ != nullptr) {
+    fast = SparsityPattern::Dense(n);
+  } else {
+    const bool sparse = this->system().has_sparse_jacobian();
+    if (sparse) inner_source_ = InnerJacobianSource::kModelFastRows;
+    const SparsityPattern full = this->system().JacobianSparsity();
+    fast.n = n;
+    for (int j = 0; j < n; ++j) {
+      for (int k = full.col_start[static_cast<size_t>(j)]; k < full.col_start[static_cast<size_t>(j) + 1]; ++k)
+        if (this->partition().is_fast(full.row_index[static_cast<size_t>(k)])) {
+          fast.row_index.push_back(full.row_index[static_cast<size_t>(k)]);
+          if (sparse) inner_from_model_.push_back(k);
+        }
+      fast.col_start.push_back(fast.nnz());
+    }
+    if (sparse) inner_model_values_.assign(static_cast<size_t>(full.nnz()), 0.0);
   }
+  // The dense J_F work matrix (n x n) only where the Jacobian comes dense.
+  if (inner_source_ == InnerJacobianSource::kDense) RequireDenseWithinBudget(n, settings_.dense_budget_bytes);
   inner_linear_system_ = std::make_unique<NewtonLinearSystem>(
       settings_.linear_solver, std::move(fast), this->system().jacobian_block_size(),
       this->y_vector(), this->ctx(), settings_.dense_budget_bytes);
   inner_y_.setZero(n);
-  fast_jac_.setZero(n, n);
+  if (inner_source_ == InnerJacobianSource::kDense) fast_jac_.setZero(n, n);
   CheckArkode(ARKStepSetLinearSolver(inner, inner_linear_system_->solver(),
                                      inner_linear_system_->matrix()),
               "ARKStepSetLinearSolver");
@@ -278,6 +308,23 @@ int ArkodeMri<N>::InnerJacobianCallback(realtype t, N_Vector y, N_Vector, SUNMat
   auto* self = static_cast<ArkodeMri*>(static_cast<Base*>(self_data));
   try {
     self->inner_y_ = AsEigen<N>(y);
+    NewtonLinearSystem& ls = *self->inner_linear_system_;
+    if (self->inner_source_ != InnerJacobianSource::kDense) {
+      // Values in the slots of J_F's pattern (the split's own, or the model's fast rows).
+      if (self->inner_source_ == InnerJacobianSource::kSplitValues) {
+        self->rhs().FastJacobianValues(t, self->inner_y_, ls.values());
+      } else {
+        self->rhs().JacobianValues(t, self->inner_y_, self->inner_model_values_.data());
+        for (size_t k = 0; k < self->inner_from_model_.size(); ++k)
+          ls.values()[k] = self->inner_model_values_[static_cast<size_t>(self->inner_from_model_[k])];
+      }
+      if (!Eigen::Map<const Eigen::VectorXd>(ls.values(), ls.pattern().nnz()).allFinite())
+        return self->RecordFailure(t, self->inner_y_,
+                                   fmt::format("non-finite fast Jacobian at t = {}", t));
+      ls.Commit();
+      ls.FillFromValues(jac);
+      return 0;
+    }
     if (self->split_ != nullptr) {
       self->rhs().FastJacobian(t, self->inner_y_, self->fast_jac_);
     } else {
@@ -346,7 +393,29 @@ void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) co
 }
 
 template <int N>
+bool ArkodeMri<N>::ImplicitJacobianIsSparse() const {
+  return split_ != nullptr ? SlowSplitJacobianSparse() : this->system().has_sparse_jacobian();
+}
+
+template <int N>
+SparsityPattern ArkodeMri<N>::ImplicitJacobianSparsity() const {
+  if (split_ == nullptr || !SlowSplitJacobianSparse()) return Base::ImplicitJacobianSparsity();
+  if (split_->has_sparse_slow_jacobian()) return split_->SlowJacobianSparsity();
+  return slow_union_->pattern;
+}
+
+template <int N>
 void ArkodeMri<N>::ImplicitJacobianValues(double t, const State& y, double* values) const {
+  if (split_ != nullptr) {  // dfS/dy: the split's own, or df/dy - dfF/dy on the union
+    if (split_->has_sparse_slow_jacobian()) return this->rhs().SlowJacobianValues(t, y, values);
+    const SlowFromUnion& u = *slow_union_;
+    this->rhs().JacobianValues(t, y, u.model_values.data());
+    this->rhs().FastJacobianValues(t, y, u.fast_values.data());
+    std::fill(values, values + u.pattern.nnz(), 0.0);
+    for (size_t k = 0; k < u.model_slot.size(); ++k) values[u.model_slot[k]] += u.model_values[k];
+    for (size_t k = 0; k < u.fast_slot.size(); ++k) values[u.fast_slot[k]] -= u.fast_values[k];
+    return;
+  }
   if (settings_.kind == MriCouplingKind::kImex && explicit_part_ != nullptr)
     throw SundialsError("arkode-mri: an IMEX split of a model with a sparse Jacobian is not supported");
   this->rhs().JacobianValues(t, y, values);

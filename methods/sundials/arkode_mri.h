@@ -103,6 +103,7 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "methods/integrator_registry.h"
 #include "methods/sundials/support.h"
@@ -156,6 +157,8 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   std::string name() const override { return "arkode-mri"; }
   const ArkodeMriSettings& settings() const { return settings_; }
   bool has_imex_explicit_part() const { return explicit_part_ != nullptr; }
+  // The inner ARKStep's Newton linear system (a DIRK inner table), else nullptr.
+  const NewtonLinearSystem* inner_linear_system() const { return inner_linear_system_.get(); }
 
  private:
   using Base = SundialsIntegrator<N>;
@@ -166,8 +169,17 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   // Implicit part: slow rows of df/dy, minus dfSE/dy for an IMEX split.
   void ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override;
   Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const override;
-  // A sparse model: its values with the fast rows zeroed (the pattern keeps them).
+  // A sparse model: its values with the fast rows zeroed (the pattern keeps them).  A
+  // split with a sparse dfS/dy: those values; with a sparse dfF/dy only: df/dy - dfF/dy
+  // on the union of the model's pattern and dfF/dy's (slow_union_).
   void ImplicitJacobianValues(double t, const State& y, double* values) const override;
+  bool ImplicitJacobianIsSparse() const override;
+  SparsityPattern ImplicitJacobianSparsity() const override;
+  // On a split: dfS/dy comes as values (the split's sparse dfS/dy or dfF/dy).
+  bool SlowSplitJacobianSparse() const {
+    return split_ != nullptr &&
+           (split_->has_sparse_slow_jacobian() || split_->has_sparse_fast_jacobian());
+  }
 
   // The inner ARKStep's fe and fi: fF on the explicit or the implicit side.
   ARKRhsFn InnerFe() const {
@@ -195,6 +207,21 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
   mutable Matrix<N> g_jac_;
+  // dfS/dy = df/dy - dfF/dy on a split with a sparse dfF/dy and no dfS/dy of its own:
+  // the union pattern, each pattern's slots in it, and the two value arrays.
+  struct SlowFromUnion {
+    SparsityPattern pattern;
+    std::vector<int> model_slot, fast_slot;
+    mutable std::vector<double> model_values, fast_values;
+  };
+  std::optional<SlowFromUnion> slow_union_;
+  // Where the inner Newton's J_F comes from: dense (a small model, a dense dfF/dy), the
+  // split's sparse dfF/dy, or a sparse model's values gathered into its fast rows
+  // (inner_from_model_: the model's slot of each slot of J_F's pattern).
+  enum class InnerJacobianSource { kDense, kSplitValues, kModelFastRows };
+  InnerJacobianSource inner_source_ = InnerJacobianSource::kDense;
+  std::vector<int> inner_from_model_;
+  std::vector<double> inner_model_values_;
   // DIRK inner table: its linear system and the work space of J_F (sized once).
   std::unique_ptr<NewtonLinearSystem> inner_linear_system_;
   State inner_y_;

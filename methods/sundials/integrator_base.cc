@@ -26,7 +26,7 @@ void SundialsIntegrator<N>::SetLinearSystem(LinearSolverKind kind, double dense_
   // solver (EvaluateJacobianInto): the dense limit holds for klu and gmres too (issue 37:
   // a Python model of 40000 states with klu ended in MemoryError after 14 s).
   const double n = this->dim();
-  if (kind != LinearSolverKind::kDense && !this->system().has_sparse_jacobian() &&
+  if (kind != LinearSolverKind::kDense && !ImplicitJacobianIsSparse() &&
       8.0 * n * n > dense_budget_bytes)
     throw InputError(fmt::format(
         "integrator.linear_solver = {}: the model has no sparse Jacobian, so its {} x {} "
@@ -98,7 +98,7 @@ int SundialsIntegrator<N>::Rhs(Group group, double t, N_Vector y, N_Vector ydot)
 template <int N>
 std::string SundialsIntegrator<N>::EvaluateJacobianInto(double t, SUNMatrix out) {
   NewtonLinearSystem& ls = *linear_system_;
-  if (this->system().has_sparse_jacobian()) {
+  if (ImplicitJacobianIsSparse()) {
     ImplicitJacobianValues(t, y_work_, ls.values());
     const Eigen::Map<const Eigen::VectorXd> v(ls.values(), ls.pattern().nnz());
     if (!v.allFinite()) return fmt::format("non-finite Jacobian at t = {}", t);

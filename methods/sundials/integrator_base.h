@@ -64,6 +64,11 @@ class SundialsIntegrator : public Integrator<N> {
   virtual Eigen::Matrix<bool, N, N> ImplicitJacobianPattern() const {
     return this->system().JacobianPattern();
   }
+  // True when the implicit Jacobian comes as values in the slots of
+  // ImplicitJacobianSparsity (ImplicitJacobianValues), never as a dense n x n matrix:
+  // a sparse model's (the default: the model's flag), or a sparse split's dfF/dy or
+  // dfS/dy (arkode-mri, arkode-imex on "split:NAME", issue 36).
+  virtual bool ImplicitJacobianIsSparse() const { return this->system().has_sparse_jacobian(); }
   // The sparse structure: the model's own for a sparse model, else ImplicitJacobianPattern.
   virtual SparsityPattern ImplicitJacobianSparsity() const {
     if (this->system().has_sparse_jacobian()) return this->system().JacobianSparsity();
