@@ -86,14 +86,7 @@ class Brusselator1D final : public OdeSystem<kDynamic> {
     }
     return s;
   }
-  void EvaluateJacobianValues(double t, const State& y, double* values) const override {
-    Jacobian jac = Jacobian::Zero(dim(), dim());
-    EvaluateJacobian(t, y, jac);
-    const SparsityPattern s = JacobianSparsity();
-    for (int j = 0; j < s.n; ++j)
-      for (int k = s.col_start[static_cast<size_t>(j)]; k < s.col_start[static_cast<size_t>(j) + 1]; ++k)
-        values[k] = jac(s.row_index[static_cast<size_t>(k)], j);
-  }
+  // EvaluateJacobianValues: OdeSystem's default (the dense df/dy gathered into the slots).
   std::vector<const AdditiveSplit<kDynamic>*> additive_splits() const override {
     return {sparse_split_.get(), dense_split_.get()};
   }

@@ -139,14 +139,8 @@ class Brusselator1D final : public quadmr::OdeSystem<kDynamic> {
     }
     return p;
   }
-  void EvaluateJacobianValues(double t, const State& y, double* values) const override {
-    Jacobian jac = Jacobian::Zero(dim(), dim());  // (a probe: the values from the dense form)
-    EvaluateJacobian(t, y, jac);
-    const quadmr::SparsityPattern p = JacobianSparsity();
-    for (int j = 0; j < p.n; ++j)
-      for (int k = p.col_start[static_cast<size_t>(j)]; k < p.col_start[static_cast<size_t>(j) + 1]; ++k)
-        values[k] = jac(p.row_index[static_cast<size_t>(k)], j);
-  }
+  // EvaluateJacobianValues: OdeSystem's default (the dense df/dy gathered into the
+  // slots, n^2 work per Jacobian evaluation: a cost on our side only).
   std::vector<const quadmr::AdditiveSplit<kDynamic>*> additive_splits() const override {
     return {split_.get()};
   }
