@@ -209,8 +209,9 @@ void ArkodeMri<N>::CreateInnerStepper() {
 template <int N>
 void ArkodeMri<N>::SetUpInnerNewton(void* inner) {
   const int n = this->dim();
-  // The inner Newton matrix I - h a_ii J_F is assembled from the dense fast Jacobian
-  // (InnerJacobianCallback), so dense or klu; gmres would need its own preconditioner.
+  // The inner Newton matrix I - h a_ii J_F is assembled from J_F's values or its dense
+  // matrix (InnerJacobianCallback), so dense or klu; gmres would need its own
+  // preconditioner set-up on the inner ARKStep.
   if (settings_.linear_solver == LinearSolverKind::kGmres)
     throw InputError(
         "integrator.linear_solver: gmres serves the slow Newton of implicit couplings; a DIRK "

@@ -10,7 +10,9 @@
 // A model's own additive split (partition "split:NAME", core/additive_split.h) goes
 // to MRIStep as it is: its fS is MRIStep's fse (explicit coupling) or fsi (implicit:
 // Newton on df/dy - dfF/dy), its fF the inner ARKStep's fe (explicit table) or fi
-// (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian, and IMEX
+// (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian, dense or
+// sparse (issue 36: a sparse dfF/dy / dfS/dy goes through KLU or gmres on its pattern,
+// and is what an implicit coupling on a split of a sparse model takes), and IMEX
 // couplings are refused on a split (its fS has no fSE + fSI parts).  This reproduces
 // SUNDIALS' ark_brusselator_mri and ark_twowaycouple_mri (tests/split_test.cc).
 //
