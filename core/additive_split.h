@@ -21,7 +21,8 @@
 //   3. rhs().additive_split() is the split (nullptr for a component partition), and
 //      Newton on the fast part takes rhs().FastJacobian(t, y, jac) = dfF/dy (counted),
 //      on the slow part df/dy - dfF/dy, when split->has_fast_jacobian(); without it, or
-//      for an IMEX-in-fS coupling, refuse in one line as arkode-mri does
+//      for an IMEX coupling on a two-way split (or a three-way one without dfSI/dy:
+//      has_slow_parts, SlowExplicit, SlowImplicit), refuse in one line as arkode-mri does
 //      (ArkodeMri::RequireSplitSupports).  arkode-imex: fe = fS, fi = fF (the split's
 //      fast function is its implicit part where that is stiff).
 // FindAdditiveSplit(system, name) finds a split outside an integrator.
@@ -33,7 +34,9 @@
 // The relation to the IMEX split (ImexExplicitPart, kpr's fSE): that one splits the
 // slow function of a component partition further, fS = fSE + fSI, for IMEX MRI
 // couplings: a third function, not a second pair over the whole state, so it stays
-// its own capability.
+// its own capability.  An additive split may be three-way itself (has_slow_parts():
+// fS = fSE + fSI over the whole state, issue 36), and then arkode-mri runs IMEX
+// couplings on it: fse = fSE, fsi = fSI, Newton on dfSI/dy (SlowImplicitJacobian).
 
 #include <algorithm>
 #include <cmath>
@@ -42,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
 #include "core/ode_system.h"
 #include "core/partition.h"
 
@@ -65,6 +69,24 @@ class AdditiveSplit {
   virtual void FastJacobian(double /*t*/, const State& /*y*/, Matrix<N>& /*jac*/) const {
     throw std::logic_error("AdditiveSplit " + name() + ": no fast Jacobian");
   }
+
+  // Three-way splits (issue 36): fS = fSE + fSI, an explicit and an implicit slow part,
+  // as ark_brusselator1D_imexmri.c writes advection (fse) and diffusion (fsi) beside the
+  // reaction (ff), so IMEX MRI couplings (IMEX_MRI_GARK3a/3b/4) run on the split:
+  // MRIStep's fse = fSE, fsi = fSI, Newton on dfSI/dy.  Slow() stays fS = fSE + fSI, so
+  // everything that takes a two-way split takes a three-way one unchanged.
+  virtual bool has_slow_parts() const { return false; }
+  virtual void SlowExplicit(double /*t*/, const State& /*y*/, State& /*fse*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no explicit slow part fSE");
+  }
+  virtual void SlowImplicit(double /*t*/, const State& /*y*/, State& /*fsi*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no implicit slow part fSI");
+  }
+  // dfSI/dy, where the split supplies it (the Newton matrix of an IMEX coupling).
+  virtual bool has_slow_implicit_jacobian() const { return false; }
+  virtual void SlowImplicitJacobian(double /*t*/, const State& /*y*/, Matrix<N>& /*jac*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no slow implicit Jacobian");
+  }
 };
 
 // A split made of callables (a user's program, or a model that keeps fS and fF as
@@ -79,20 +101,68 @@ class FunctionSplit final : public AdditiveSplit<N> {
                 JacobianFn fast_jacobian = {})
       : name_(std::move(name)), description_(std::move(description)), slow_(std::move(slow)),
         fast_(std::move(fast)), fast_jacobian_(std::move(fast_jacobian)) {}
+  // A three-way split fS = fSE + fSI, fF: the parts of ThreeWay (fSE, fSI, fF required;
+  // the Jacobians may be empty).  A missing part is an InputError naming it.
+  struct ThreeWay {
+    Fn slow_explicit, slow_implicit, fast;
+    JacobianFn fast_jacobian, slow_implicit_jacobian;
+  };
+  FunctionSplit(std::string name, std::string description, ThreeWay parts)
+      : name_(std::move(name)), description_(std::move(description)),
+        fast_(std::move(parts.fast)), fast_jacobian_(std::move(parts.fast_jacobian)),
+        slow_explicit_(std::move(parts.slow_explicit)),
+        slow_implicit_(std::move(parts.slow_implicit)),
+        slow_implicit_jacobian_(std::move(parts.slow_implicit_jacobian)) {
+    const char* missing = !slow_explicit_ ? "fSE (the explicit slow part)"
+                          : !slow_implicit_ ? "fSI (the implicit slow part)"
+                          : !fast_ ? "fF (the fast part)"
+                                   : nullptr;
+    if (missing != nullptr)
+      throw InputError("split " + name_ + ": a three-way split needs fSE, fSI and fF; " +
+                       missing + " is missing");
+  }
   std::string name() const override { return name_; }
   std::string description() const override { return description_; }
-  void Slow(double t, const State& y, State& fs) const override { slow_(t, y, fs); }
+  void Slow(double t, const State& y, State& fs) const override {
+    if (slow_) return slow_(t, y, fs);
+    // fS = fSE + fSI: fSI into a per-thread work vector (sized once per thread, so a
+    // call allocates nothing after the first, and threads never share it).
+    thread_local State fsi;
+    fsi.resize(y.size());
+    slow_explicit_(t, y, fs);
+    slow_implicit_(t, y, fsi);
+    fs += fsi;
+  }
   void Fast(double t, const State& y, State& ff) const override { fast_(t, y, ff); }
   bool has_fast_jacobian() const override { return static_cast<bool>(fast_jacobian_); }
   void FastJacobian(double t, const State& y, Matrix<N>& jac) const override {
     if (!fast_jacobian_) AdditiveSplit<N>::FastJacobian(t, y, jac);
     fast_jacobian_(t, y, jac);
   }
+  bool has_slow_parts() const override { return static_cast<bool>(slow_explicit_); }
+  void SlowExplicit(double t, const State& y, State& fse) const override {
+    if (!slow_explicit_) AdditiveSplit<N>::SlowExplicit(t, y, fse);
+    slow_explicit_(t, y, fse);
+  }
+  void SlowImplicit(double t, const State& y, State& fsi) const override {
+    if (!slow_implicit_) AdditiveSplit<N>::SlowImplicit(t, y, fsi);
+    slow_implicit_(t, y, fsi);
+  }
+  bool has_slow_implicit_jacobian() const override {
+    return static_cast<bool>(slow_implicit_jacobian_);
+  }
+  void SlowImplicitJacobian(double t, const State& y, Matrix<N>& jac) const override {
+    if (!slow_implicit_jacobian_) AdditiveSplit<N>::SlowImplicitJacobian(t, y, jac);
+    slow_implicit_jacobian_(t, y, jac);
+  }
 
  private:
   std::string name_, description_;
   Fn slow_, fast_;
   JacobianFn fast_jacobian_;
+  // Three-way only (slow_ empty then).
+  Fn slow_explicit_, slow_implicit_;
+  JacobianFn slow_implicit_jacobian_;
 };
 
 // The split of that name among the model's, or nullptr.
@@ -115,13 +185,43 @@ std::vector<std::string> AdditiveSplitNames(const OdeSystem<N>& system) {
 // to max(1, |f_i|, |fS_i|, |fF_i|) (round-off of the sum: a split that moves a term
 // between the two is exact up to cancellation), else one line naming the component,
 // the three values and the split; the same for dfF/dy against central differences of
-// fF when the split supplies it (relative 1e-5).  The contract tests and CheckModel
-// call it at every scenario's initial state and a state off it.
+// fF when the split supplies it (relative 1e-5); for a three-way split also fSE + fSI
+// = fS (to `rtol`) and dfSI/dy against central differences of fSI where supplied.  The
+// contract tests and CheckModel call it at every scenario's initial state and a state
+// off it.
 template <int N>
 std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
                                  double t, const Vector<N>& y, double rtol = 1e-12);
 
 // --- implementation -------------------------------------------------------------------
+
+namespace detail {
+// d(part)/dy from `jacobian` against central differences of `part` at (t, y): "" or
+// one line naming the entry (relative 1e-5).  `label` e.g. "dfF/dy".
+template <int N, class Part, class Jac>
+std::string CheckPartJacobianAt(const std::string& split, const char* label, int n, double t,
+                                const Vector<N>& y, const Part& part, const Jac& jacobian) {
+  Matrix<N> jac = Matrix<N>::Zero(n, n);
+  jacobian(t, y, jac);
+  Vector<N> fp = Vector<N>::Zero(n), fm = Vector<N>::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const double step = 1e-6 * std::max(1.0, std::abs(y[j]));
+    Vector<N> yp = y, ym = y;
+    yp[j] += step;
+    ym[j] -= step;
+    part(t, yp, fp);
+    part(t, ym, fm);
+    for (int i = 0; i < n; ++i) {
+      const double fd = (fp[i] - fm[i]) / (2 * step);
+      if (!(std::abs(jac(i, j) - fd) <= 1e-5 * std::max(1.0, std::abs(fd))))
+        return "split:" + split + ": " + label + "(" + std::to_string(i) + ", " +
+               std::to_string(j) + ") = " + std::to_string(jac(i, j)) +
+               " but central differences give " + std::to_string(fd);
+    }
+  }
+  return {};
+}
+}  // namespace detail
 
 template <int N>
 std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
@@ -139,26 +239,32 @@ std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit
              " at t = " + std::to_string(t) + " (fS = " + std::to_string(fs[i]) +
              ", fF = " + std::to_string(ff[i]) + ", f = " + std::to_string(f[i]) + ")";
   }
-  if (!split.has_fast_jacobian()) return {};
-  Matrix<N> jac = Matrix<N>::Zero(n, n);
-  split.FastJacobian(t, y, jac);
-  Vector<N> fp = Vector<N>::Zero(n), fm = Vector<N>::Zero(n);
-  for (int j = 0; j < n; ++j) {
-    const double step = 1e-6 * std::max(1.0, std::abs(y[j]));
-    Vector<N> yp = y, ym = y;
-    yp[j] += step;
-    ym[j] -= step;
-    split.Fast(t, yp, fp);
-    split.Fast(t, ym, fm);
+  if (split.has_slow_parts()) {  // a three-way split: fSE + fSI = fS
+    Vector<N> fse = Vector<N>::Zero(n), fsi = Vector<N>::Zero(n);
+    split.SlowExplicit(t, y, fse);
+    split.SlowImplicit(t, y, fsi);
     for (int i = 0; i < n; ++i) {
-      const double fd = (fp[i] - fm[i]) / (2 * step);
-      if (!(std::abs(jac(i, j) - fd) <= 1e-5 * std::max(1.0, std::abs(fd))))
-        return "split:" + split.name() + ": dfF/dy(" + std::to_string(i) + ", " +
-               std::to_string(j) + ") = " + std::to_string(jac(i, j)) +
-               " but central differences give " + std::to_string(fd);
+      const double scale = std::max({1.0, std::abs(fs[i]), std::abs(fse[i]), std::abs(fsi[i])});
+      if (!(std::abs(fse[i] + fsi[i] - fs[i]) <= rtol * scale))
+        return "split:" + split.name() + ": fSE + fSI != fS in component " + std::to_string(i) +
+               " at t = " + std::to_string(t) + " (fSE = " + std::to_string(fse[i]) +
+               ", fSI = " + std::to_string(fsi[i]) + ", fS = " + std::to_string(fs[i]) + ")";
+    }
+    if (split.has_slow_implicit_jacobian()) {
+      std::string why = detail::CheckPartJacobianAt<N>(
+          split.name(), "dfSI/dy", n, t, y,
+          [&](double tt, const Vector<N>& yy, Vector<N>& out) { split.SlowImplicit(tt, yy, out); },
+          [&](double tt, const Vector<N>& yy, Matrix<N>& jac) {
+            split.SlowImplicitJacobian(tt, yy, jac);
+          });
+      if (!why.empty()) return why;
     }
   }
-  return {};
+  if (!split.has_fast_jacobian()) return {};
+  return detail::CheckPartJacobianAt<N>(
+      split.name(), "dfF/dy", n, t, y,
+      [&](double tt, const Vector<N>& yy, Vector<N>& out) { split.Fast(tt, yy, out); },
+      [&](double tt, const Vector<N>& yy, Matrix<N>& jac) { split.FastJacobian(tt, yy, jac); });
 }
 
 }  // namespace quadmr

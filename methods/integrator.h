@@ -130,6 +130,24 @@ class CountingRhs {
     split_->FastJacobian(t, y, jac);
     ++stats_.jacobian_evals;
   }
+  // A three-way split's slow parts (AdditiveSplit::has_slow_parts, an IMEX coupling):
+  // fSI counts as a slow call (it is what the implicit stages solve with, as MRIStep's
+  // nfsi), fSE as none (MRIStep's nfse of an IMEX coupling, as for kpr's fSE); dfSI/dy
+  // as a Jacobian evaluation.
+  void SlowExplicit(double t, const State& y, State& dydt) const {
+    PollStop();
+    split_->SlowExplicit(t, y, dydt);
+  }
+  void SlowImplicit(double t, const State& y, State& dydt) const {
+    PollStop();
+    split_->SlowImplicit(t, y, dydt);
+    ++stats_.rhs_calls_slow;
+    stats_.rhs_components_slow += n_slow_;
+  }
+  void SlowImplicitJacobian(double t, const State& y, Matrix<N>& jac) const {
+    split_->SlowImplicitJacobian(t, y, jac);
+    ++stats_.jacobian_evals;
+  }
 
  private:
   const OdeSystem<N>& system_;

@@ -426,7 +426,7 @@ TEST(AdditiveSplits, ArkodeImexOnASplitConvergesAtItsOrder) {
 
 // Implicit MRI on a split: an implicit slow coupling (Newton on dfS/dy = df/dy -
 // dfF/dy) and a DIRK inner table (Newton on dfF/dy) converge at their order against
-// CVODE at 1e-12; an IMEX coupling is refused (the split's fS has no fSE + fSI).
+// CVODE at 1e-12; an IMEX coupling is refused (a two-way split: its fS has no fSE + fSI).
 TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
   const Registry registry = Registry::BuiltIn();
   const auto problem = Build(registry, {"model=brusselator"});
@@ -466,7 +466,7 @@ TEST(AdditiveSplits, ImplicitMriOnASplitConvergesAtItsOrder) {
     problem->Prepare(imex, split);
     ADD_FAILURE() << "IMEX coupling accepted on a split";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("is an additive split"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is a two-way additive split"), std::string::npos) << e.what();
   }
 }
 

@@ -125,6 +125,12 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
       fsi_ = &Base::template RhsCallback<kSlow>;
       break;
     case MriCouplingKind::kImex:
+      if (split_ != nullptr) {  // a three-way split (RequireSplitSupports): fSE, fSI
+        split_y_.setZero(this->dim());
+        fse_ = &SplitSlowPartCallback<true>;
+        fsi_ = &SplitSlowPartCallback<false>;
+        break;
+      }
       explicit_part_ = FindImexExplicitPart<N>(system, partition);
       if (explicit_part_ == nullptr)
         throw InputError(ImexRefusal(
@@ -141,18 +147,30 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
   CreateSlowStepper();
 }
 
-// An additive split (partition "split:NAME"): fS and fF go to MRIStep as they are.
-// What needs more than the two functions is refused in one line: an IMEX coupling
-// (fS would need its own fSE + fSI split), and Newton on dfS/dy = df/dy - dfF/dy or on
-// dfF/dy (an implicit coupling, a DIRK inner table) without the split's fast Jacobian
-// or on a model with a sparse Jacobian.
+// An additive split (partition "split:NAME"): fS and fF go to MRIStep as they are, or
+// for an IMEX coupling on a three-way split fSE and fSI (fse, fsi) with fF.  What
+// needs more than the split declares is refused in one line: an IMEX coupling on a
+// two-way split (its fS has no fSE + fSI parts) or on a three-way split without
+// dfSI/dy, and Newton on dfS/dy = df/dy - dfF/dy or on dfF/dy (an implicit coupling, a
+// DIRK inner table) without the split's fast Jacobian, or any Newton on a model with
+// a sparse Jacobian.
 template <int N>
 void ArkodeMri<N>::RequireSplitSupports(const OdeSystem<N>& system, const Partition& partition) {
-  if (settings_.kind == MriCouplingKind::kImex)
-    throw InputError(ImexRefusal(
-        settings_, fmt::format("partition '{}' is an additive split, whose fS has no explicit "
-                               "and implicit parts",
-                               partition.name)));
+  if (settings_.kind == MriCouplingKind::kImex) {
+    if (!split_->has_slow_parts())
+      throw InputError(ImexRefusal(
+          settings_, fmt::format("partition '{}' is a two-way additive split, whose fS has no "
+                                 "explicit and implicit parts (a three-way split declares fSE "
+                                 "and fSI)",
+                                 partition.name)));
+    if (!split_->has_slow_implicit_jacobian() || system.has_sparse_jacobian())
+      throw InputError(fmt::format(
+          "integrator.coupling: {} is an IMEX coupling and needs the Jacobian dfSI/dy of the "
+          "split's implicit slow part; partition '{}' {} (take an explicit coupling)",
+          settings_.coupling, partition.name,
+          system.has_sparse_jacobian() ? "belongs to a model with a sparse Jacobian"
+                                       : "supplies no dfSI/dy"));
+  }
   const bool newton = settings_.kind == MriCouplingKind::kImplicit || settings_.inner_implicit;
   if (!newton) return;
   const char* what = settings_.inner_implicit ? "integrator.inner_table" : "integrator.coupling";
@@ -327,8 +345,33 @@ int ArkodeMri<N>::ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, vo
   return 0;
 }
 
+// A three-way split's slow part: fSE (kExplicitPart, MRIStep's fse) or fSI (fsi).
+template <int N>
+template <bool kExplicitPart>
+int ArkodeMri<N>::SplitSlowPartCallback(realtype t, N_Vector y, N_Vector ydot, void* self_data) {
+  auto* self = static_cast<ArkodeMri*>(static_cast<Base*>(self_data));
+  const char* part = kExplicitPart ? "explicit slow part fSE" : "implicit slow part fSI";
+  try {
+    self->split_y_ = AsEigen<N>(y);
+    if constexpr (kExplicitPart) self->rhs().SlowExplicit(t, self->split_y_, self->g_work_);
+    else self->rhs().SlowImplicit(t, self->split_y_, self->g_work_);
+    if (!self->g_work_.allFinite())
+      return self->RecordFailure(t, self->split_y_,
+                                 fmt::format("non-finite {} at t = {}", part, t));
+    AsEigen<N>(ydot) = self->g_work_;
+    return 0;
+  } catch (const std::exception& e) {  // never unwind through SUNDIALS' C frames
+    return self->RecordFailure(t, self->split_y_,
+                               fmt::format("the {} threw at t = {}: {}", part, t, e.what()));
+  }
+}
+
 template <int N>
 void ArkodeMri<N>::ImplicitJacobian(double t, const State& y, Matrix<N>& jac) const {
+  if (split_ != nullptr && settings_.kind == MriCouplingKind::kImex) {  // dfSI/dy
+    this->rhs().SlowImplicitJacobian(t, y, jac);
+    return;
+  }
   this->rhs().Jacobian(t, y, jac);
   if (split_ != nullptr) {  // dfS/dy = df/dy - dfF/dy
     if (g_jac_.rows() != this->dim()) g_jac_.setZero(this->dim(), this->dim());

@@ -10,9 +10,13 @@
 // A model's own additive split (partition "split:NAME", core/additive_split.h) goes
 // to MRIStep as it is: its fS is MRIStep's fse (explicit coupling) or fsi (implicit:
 // Newton on df/dy - dfF/dy), its fF the inner ARKStep's fe (explicit table) or fi
-// (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian, and IMEX
-// couplings are refused on a split (its fS has no fSE + fSI parts).  This reproduces
-// SUNDIALS' ark_brusselator_mri and ark_twowaycouple_mri (tests/split_test.cc).
+// (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian.  IMEX
+// couplings take a three-way split (AdditiveSplit::has_slow_parts: fS = fSE + fSI):
+// fse = fSE, fsi = fSI, Newton on the split's dfSI/dy, as ark_brusselator1D_imexmri.c
+// (solve types 4-7) runs them; on a two-way split they are refused (its fS has no
+// fSE + fSI parts).  This reproduces SUNDIALS' ark_brusselator_mri,
+// ark_twowaycouple_mri (tests/additive_split_test.cc) and ark_brusselator1D_imexmri
+// types 4-7 (tests/three_way_split_test.cc).
 //
 // Couplings (`coupling`, default MIS_KW3), spelled as SUNDIALS 6.4.1 spells them with
 // or without the ARKODE_ prefix:
@@ -187,6 +191,9 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   // IMEX: fSE = g, fSI = fS - g.
   static int ImexExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
   static int ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
+  // A three-way additive split under an IMEX coupling: fse = fSE, fsi = fSI.
+  template <bool kExplicitPart>
+  static int SplitSlowPartCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
 
   ArkodeMriSettings settings_;
   ErrorLog inner_error_log_;  // the inner ARKStep's last error, joined to MRIStep's
@@ -194,6 +201,7 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   const AdditiveSplit<N>* split_ = nullptr;             // partition "split:NAME"
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
+  State split_y_;  // the state a three-way split's slow part is evaluated at
   mutable Matrix<N> g_jac_;
   // DIRK inner table: its linear system and the work space of J_F (sized once).
   std::unique_ptr<NewtonLinearSystem> inner_linear_system_;
