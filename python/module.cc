@@ -412,6 +412,10 @@ py::dict ModelsDict() {
     for (const auto& [p, fast] : m.partitions) partitions[py::str(p)] = fast;
     d["partitions"] = partitions;
     d["default_partition"] = m.default_partition;
+    // Additive splits (partition "split:NAME"): name -> description.
+    py::dict splits;
+    for (const auto& [sname, description] : m.splits) splits[py::str(sname)] = description;
+    d["splits"] = splits;
     py::dict scenarios;
     for (const auto& s : m.scenarios) {
       py::dict sd;
@@ -487,7 +491,8 @@ void RegisterModel(const std::string& name, const std::string& description,
                    py::object exact,
                    const std::vector<std::pair<std::string, std::vector<std::string>>>& partitions,
                    const std::string& default_partition,
-                   const std::vector<py::tuple>& scenarios, const std::string& default_scenario) {
+                   const std::vector<py::tuple>& scenarios, const std::string& default_scenario,
+                   const std::vector<py::tuple>& splits) {
   auto& models = Models();
   if (std::find(models.built_in.begin(), models.built_in.end(), name) != models.built_in.end())
     throw InputError(fmt::format("register_model: '{}' is a built-in model (choose another name)",
@@ -513,6 +518,18 @@ void RegisterModel(const std::string& name, const std::string& description,
     spec.scenarios.push_back(std::move(sc));
   }
   spec.default_scenario = default_scenario;
+  for (const auto& s : splits) {  // (name, description, fS, fF, fSE, fSI, dfF_dy, dfSI_dy)
+    PythonSplitCallbacks c;
+    c.name = s[0].cast<std::string>();
+    c.description = s[1].cast<std::string>();
+    c.fs = s[2];
+    c.ff = s[3];
+    c.fse = s[4];
+    c.fsi = s[5];
+    c.dff_dy = s[6];
+    c.dfsi_dy = s[7];
+    spec.callbacks->splits.push_back(std::move(c));
+  }
   ModelInfo info = PythonModelInfo(spec);
   // Validated against a copy first (partitions' state names), so a bad model leaves
   // the registry as it was.

@@ -9,6 +9,7 @@
 #include <limits>
 #include <set>
 
+#include "core/additive_split.h"
 #include "core/errors.h"
 #include "simulation/problem.h"
 
@@ -41,16 +42,8 @@ py::object NewArray(std::vector<py::ssize_t> shape, bool writeable, double** dat
 
 class PythonSystem final : public OdeSystem<kDynamic> {
  public:
-  PythonSystem(int n, std::shared_ptr<PythonCallbacks> callbacks)
-      : n_(n), callbacks_(std::move(callbacks)) {}
-  ~PythonSystem() override {
-    if (!Py_IsInitialized()) {  // the interpreter is gone (process exit): nothing to release
-      for (auto* a : {&y_, &out_, &jac_}) a->release();
-      return;
-    }
-    py::gil_scoped_acquire gil;
-    for (auto* a : {&y_, &out_, &jac_}) *a = py::object();
-  }
+  PythonSystem(int n, std::shared_ptr<PythonCallbacks> callbacks);
+  ~PythonSystem() override;
 
   int dim() const override { return n_; }
 
@@ -65,23 +58,50 @@ class PythonSystem final : public OdeSystem<kDynamic> {
     py::gil_scoped_acquire gil;
     jac.resize(n_, n_);
     if (callbacks_->jacobian.is_none()) return CentralDifferences(t, y, jac);
+    CallJacobian(callbacks_->jacobian, "jacobian", t, y, jac);
+  }
+
+  std::vector<const AdditiveSplit<kDynamic>*> additive_splits() const override;
+
+  // fn(t, y, out) at y (one of the splits' functions; `what` names it in a failure),
+  // out as rhs's: every entry must be written.  The GIL must be held.
+  const double* CallFunction(const py::object& fn, const std::string& what, double t,
+                             const double* y) const {
+    Arrays();
+    CopyIn(y);
+    double* f = out_data_;
+    std::fill(f, f + n_, std::numeric_limits<double>::quiet_NaN());
+    Call(fn, what.c_str(), t, out_);
+    for (int i = 0; i < n_; ++i)
+      if (!std::isfinite(f[i]))
+        throw ModelEvaluationError(fmt::format(
+            "{}(t, y, out) left out[{}] non-finite at t = {} (write every entry of out)", what, i, t));
+    return f;
+  }
+  // jac(t, y, J) at y into `jac` (n x n): every entry must be written.  The GIL must be held.
+  void CallJacobian(const py::object& fn, const std::string& what, double t, const State& y,
+                    Jacobian& jac) const {
+    jac.resize(n_, n_);
     Arrays();
     if (!jac_) jac_ = NewArray({n_, n_}, /*writeable=*/true, &jac_data_);
     CopyIn(y.data());
     double* j = jac_data_;
     std::fill(j, j + static_cast<size_t>(n_) * static_cast<size_t>(n_),
               std::numeric_limits<double>::quiet_NaN());
-    Call(callbacks_->jacobian, "jacobian", t, jac_);
+    Call(fn, what.c_str(), t, jac_);
     // Column-major like Eigen's matrix: J[i, j] is entry (i, j).
     for (int k = 0; k < n_ * n_; ++k)
       if (!std::isfinite(j[k]))
         throw ModelEvaluationError(fmt::format(
-            "jacobian(t, y, J) left J[{}, {}] non-finite at t = {} (write every entry)", k % n_,
+            "{}(t, y, J) left J[{}, {}] non-finite at t = {} (write every entry)", what, k % n_,
             k / n_, t));
     std::memcpy(jac.data(), j, sizeof(double) * static_cast<size_t>(n_) * static_cast<size_t>(n_));
   }
 
  private:
+  class PythonSplit;
+  std::vector<std::unique_ptr<PythonSplit>> splits_;
+
   // The arrays handed to the callbacks, made at the first call, with the GIL held (a
   // problem may be built in a thread without it: a study's).
   void Arrays() const {
@@ -104,16 +124,7 @@ class PythonSystem final : public OdeSystem<kDynamic> {
   // rhs(t, y, out) at y; returns out's data.  out starts as NaN, so an entry the
   // callback forgot to write is caught here, not taken as a derivative.
   const double* CallRhs(double t, const double* y, const char* what) const {
-    Arrays();
-    CopyIn(y);
-    double* f = out_data_;
-    std::fill(f, f + n_, std::numeric_limits<double>::quiet_NaN());
-    Call(callbacks_->rhs, what, t, out_);
-    for (int i = 0; i < n_; ++i)
-      if (!std::isfinite(f[i]))
-        throw ModelEvaluationError(fmt::format(
-            "rhs(t, y, out) left out[{}] non-finite at t = {} (write every entry of out)", i, t));
-    return f;
+    return CallFunction(callbacks_->rhs, what, t, y);
   }
   // Without a jacobian callback: (f(y + h e_j) - f(y - h e_j)) / 2h per column, with
   // h = eps^(1/3) max(1, |y_j|), the step that balances truncation and round-off.
@@ -140,6 +151,74 @@ class PythonSystem final : public OdeSystem<kDynamic> {
   mutable double* jac_data_ = nullptr;
 };
 
+// A split registered from Python (register_model's splits): its callables through the
+// system's arrays and checks (every entry written, a raise named), under the GIL.
+class PythonSystem::PythonSplit final : public AdditiveSplit<kDynamic> {
+ public:
+  PythonSplit(const PythonSystem& system, const PythonSplitCallbacks& c) : system_(system), c_(c) {}
+  std::string name() const override { return c_.name; }
+  std::string description() const override { return c_.description; }
+  void Slow(double t, const State& y, State& fs) const override {
+    py::gil_scoped_acquire gil;
+    if (!c_.fs.is_none()) return Into(c_.fs, "fS", t, y, fs);
+    Into(c_.fse, "fSE", t, y, fs);  // fS = fSE + fSI
+    const int n = system_.dim();
+    fs += Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(c_.fsi, Label("fSI"), t, y.data()), n);
+  }
+  void Fast(double t, const State& y, State& ff) const override {
+    py::gil_scoped_acquire gil;
+    Into(c_.ff, "fF", t, y, ff);
+  }
+  bool has_fast_jacobian() const override { return !c_.dff_dy.is_none(); }
+  void FastJacobian(double t, const State& y, Matrix<kDynamic>& jac) const override {
+    py::gil_scoped_acquire gil;
+    system_.CallJacobian(c_.dff_dy, Label("dfF_dy"), t, y, jac);
+  }
+  bool has_slow_parts() const override { return !c_.fse.is_none(); }
+  void SlowExplicit(double t, const State& y, State& fse) const override {
+    py::gil_scoped_acquire gil;
+    Into(c_.fse, "fSE", t, y, fse);
+  }
+  void SlowImplicit(double t, const State& y, State& fsi) const override {
+    py::gil_scoped_acquire gil;
+    Into(c_.fsi, "fSI", t, y, fsi);
+  }
+  bool has_slow_implicit_jacobian() const override { return !c_.dfsi_dy.is_none(); }
+  void SlowImplicitJacobian(double t, const State& y, Matrix<kDynamic>& jac) const override {
+    py::gil_scoped_acquire gil;
+    system_.CallJacobian(c_.dfsi_dy, Label("dfSI_dy"), t, y, jac);
+  }
+
+ private:
+  std::string Label(const char* part) const { return fmt::format("splits.{}.{}", c_.name, part); }
+  void Into(const py::object& fn, const char* part, double t, const State& y, State& out) const {
+    const int n = system_.dim();
+    out = Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(fn, Label(part), t, y.data()), n);
+  }
+  const PythonSystem& system_;
+  const PythonSplitCallbacks& c_;  // owned by the callbacks the system holds
+};
+
+PythonSystem::PythonSystem(int n, std::shared_ptr<PythonCallbacks> callbacks)
+    : n_(n), callbacks_(std::move(callbacks)) {
+  for (const auto& c : callbacks_->splits) splits_.push_back(std::make_unique<PythonSplit>(*this, c));
+}
+
+std::vector<const AdditiveSplit<kDynamic>*> PythonSystem::additive_splits() const {
+  std::vector<const AdditiveSplit<kDynamic>*> v;
+  for (const auto& s : splits_) v.push_back(s.get());
+  return v;
+}
+
+PythonSystem::~PythonSystem() {
+  if (!Py_IsInitialized()) {  // the interpreter is gone (process exit): nothing to release
+    for (auto* a : {&y_, &out_, &jac_}) a->release();
+    return;
+  }
+  py::gil_scoped_acquire gil;
+  for (auto* a : {&y_, &out_, &jac_}) *a = py::object();
+}
+
 // Names go into CSV headers, --set keys and one-line messages: no control character, no
 // comma, quote or '=' (issue 37: a newline in a state name was accepted).
 void RequireName(const std::string& field, const std::string& name) {
@@ -162,12 +241,15 @@ void RequireFinite(const std::string& field, double v) {
 PythonCallbacks::~PythonCallbacks() {
   if (!Py_IsInitialized()) {
     for (auto* o : {&rhs, &jacobian, &exact}) o->release();
+    for (auto& sp : splits)
+      for (auto* o : {&sp.fs, &sp.ff, &sp.fse, &sp.fsi, &sp.dff_dy, &sp.dfsi_dy}) o->release();
     return;
   }
   py::gil_scoped_acquire gil;
   rhs = py::object();
   jacobian = py::object();
   exact = py::object();
+  splits.clear();
 }
 
 ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
@@ -209,6 +291,22 @@ ModelInfo PythonModelInfo(const PythonModelSpec& spec) {
                                                        : spec.default_partition;
   std::vector<std::string> partition_names;
   for (const auto& p : m.partitions) partition_names.push_back(p.first);
+  // Additive splits (partition "split:NAME"): the parts were checked on the Python side
+  // (quadmr/__init__.py); here the names, and that each split has fF and fS or fSE + fSI.
+  std::set<std::string> split_names;
+  for (const auto& c : spec.callbacks->splits) {
+    const std::string f = fmt::format("{} {}: splits.{}", field, spec.name, EchoValue(c.name));
+    if (c.name.empty()) throw InputError(field + " " + spec.name + ": a split name is empty");
+    RequireName(f, c.name);
+    if (c.name.find(':') != std::string::npos)
+      throw InputError(f + ": a split name cannot contain ':'");
+    if (!split_names.insert(c.name).second) throw InputError(f + ": listed twice");
+    if (c.ff.is_none()) throw InputError(f + ": fF (the fast part) is missing");
+    if (c.fs.is_none() && (c.fse.is_none() || c.fsi.is_none()))
+      throw InputError(f + ": give fS (two-way) or both fSE and fSI (three-way)");
+    m.splits.emplace_back(c.name, c.description);
+    partition_names.push_back(std::string(kSplitPrefix) + c.name);
+  }
   if (std::find(partition_names.begin(), partition_names.end(), m.default_partition) ==
       partition_names.end())
     ThrowUnknownChoice("default_partition", m.default_partition, partition_names);

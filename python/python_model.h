@@ -23,10 +23,22 @@ namespace quadmr::python {
 
 // The user's callables.  Released with the GIL held, whichever thread drops the last
 // reference (a problem may die in a run's thread).
+// An additive split f = fS + fF (core/additive_split.h; partition "split:NAME"), or a
+// three-way one fS = fSE + fSI: callables f(t, y, out) and jac(t, y, J) as rhs and
+// jacobian; None where not given (fS is None for a three-way split, fSE and fSI for a
+// two-way one, either Jacobian may be None).
+struct PythonSplitCallbacks {
+  std::string name;
+  std::string description;
+  pybind11::object fs, ff, fse, fsi;
+  pybind11::object dff_dy, dfsi_dy;
+};
+
 struct PythonCallbacks {
   pybind11::object rhs;
   pybind11::object jacobian;  // None: central differences of rhs
   pybind11::object exact;     // None: no analytic solution
+  std::vector<PythonSplitCallbacks> splits;
   ~PythonCallbacks();
 };
 

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <regex>
@@ -73,6 +74,12 @@ struct SolveType {
   const char* coupling;
   const char* inner_table;  // the example's tables: rk3 / rk4 are its ERK-3-3 / ERK-4-4,
                             // esdirk3 its ESDIRK-3-3 (methods/sundials/arkode_mri_implicit.h)
+  // A DIRK inner table (types 5, 7): the inner ARKStep is re-initialised at every slow
+  // stage and so refactors its Newton matrix there, 3000 / 5000 dense 303 x 303 LU
+  // factorisations to t = 1 (the Newton on a split is dense until it takes the model's
+  // sparsity, issue 36 item 1): 18 s and 30 s of CPU here, past the CI budget, so they
+  // run only with QUADMR_LONG_TESTS=1 (both passed so).  Types 4, 6: about 1 s each.
+  bool long_running = false;
 };
 void PrintTo(const SolveType& s, std::ostream* os) { *os << "type" << s.type; }
 
@@ -100,6 +107,9 @@ class Brusselator1DImex : public ::testing::TestWithParam<SolveType> {
 TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
   const auto shipped = ReadShipped(GetParam().type);
   if (!shipped) GTEST_SKIP() << "ark_brusselator1D_imexmri_" << GetParam().type << "_0.001.out not installed";
+  if (GetParam().long_running && std::getenv("QUADMR_LONG_TESTS") == nullptr)
+    GTEST_SKIP() << "type " << GetParam().type
+                 << ": dense inner Newton on 303 states, about 20-30 s of CPU; set QUADMR_LONG_TESTS=1";
   ASSERT_EQ(shipped->first_row.size(), 4u);
   ASSERT_EQ(shipped->first_row[0], 1.0);
   const auto problem = BuildProblem(
@@ -122,10 +132,10 @@ TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SolveTypes, Brusselator1DImex,
-                         ::testing::Values(SolveType{4, "IMEX_MRI_GARK3b", "rk3"},
-                                           SolveType{5, "IMEX_MRI_GARK3b", "esdirk3"},
-                                           SolveType{6, "IMEX_MRI_GARK4", "rk4"},
-                                           SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4"}),
+                         ::testing::Values(SolveType{4, "IMEX_MRI_GARK3b", "rk3", false},
+                                           SolveType{5, "IMEX_MRI_GARK3b", "esdirk3", true},
+                                           SolveType{6, "IMEX_MRI_GARK4", "rk4", false},
+                                           SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4", true}),
                          [](const auto& info) { return "Type" + std::to_string(info.param.type); });
 
 // split:imex (fSE + fSI) and split:example (fS in one expression) have the same fS up to
@@ -189,7 +199,7 @@ TEST(ThreeWaySplit, RefusalsAreOneLine) {
   const Registry registry = WithBrusselator1D();
   const auto problem = BuildProblem(
       registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=brusselator1d"})));
-  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3"});
+  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3", false});
   try {
     problem->Prepare(imex, registry.partition("brusselator1d", "split:example"));
     ADD_FAILURE() << "an IMEX coupling ran on a two-way split";

@@ -244,8 +244,75 @@ def _check_exact(exact, states, scenario):
                              f"{got[k]!r}, y0 has {y0[k]!r}")
 
 
+_SPLIT_PARTS = ("fS", "fF", "fSE", "fSI")
+_SPLIT_JACOBIANS = ("dfF_dy", "dfSI_dy")
+_SPLIT_KEYS = _SPLIT_PARTS + _SPLIT_JACOBIANS + ("description",)
+
+
+def _split(name, spec, states, scenario):
+    """One entry of register_model's ``splits``: the tuple the module takes, (name,
+    description, fS, fF, fSE, fSI, dfF_dy, dfSI_dy), None where not given.  Each part is
+    called once at the first scenario's initial state, so a part that raises, writes a
+    wrong-sized result or leaves an entry unwritten is refused here in one line naming
+    it, not at the first run."""
+    import numpy as np
+    f = f"register_model: splits.{str(name):.200}"
+    if not isinstance(name, str):
+        raise TypeError(f"{f}: a split name must be a str (got {_type_name(name)})")
+    if not isinstance(spec, _abc.Mapping):
+        raise TypeError(f"{f} must be a dict of its parts {{'fS', 'fF', 'fSE', 'fSI', 'dfF_dy', "
+                        f"'dfSI_dy', 'description'}} (got a {_type_name(spec)})")
+    for key in spec:
+        if key not in _SPLIT_KEYS:
+            raise ValueError(f"{f}: unknown key {str(key)!r:.200} (valid: {', '.join(_SPLIT_KEYS)})")
+    for key in _SPLIT_PARTS + _SPLIT_JACOBIANS:
+        if spec.get(key) is not None and not callable(spec[key]):
+            raise TypeError(f"{f}.{key} must be callable, {key}(t, y, out) (got {_type_name(spec[key])})")
+    if spec.get("fF") is None:
+        raise ValueError(f"{f}: fF (the fast part) is missing")
+    three_way = spec.get("fSE") is not None or spec.get("fSI") is not None
+    if three_way and spec.get("fS") is not None:
+        raise ValueError(f"{f}: give fS (a two-way split) or fSE and fSI (three-way, fS = fSE + fSI), "
+                         "not both")
+    if three_way and (spec.get("fSE") is None or spec.get("fSI") is None):
+        missing = "fSE (the explicit slow part)" if spec.get("fSE") is None else "fSI (the implicit slow part)"
+        raise ValueError(f"{f}: a three-way split needs fSE, fSI and fF; {missing} is missing")
+    if not three_way and spec.get("fS") is None:
+        raise ValueError(f"{f}: fS (the slow part) is missing (or give fSE and fSI for a three-way split)")
+    if spec.get("dfSI_dy") is not None and not three_way:
+        raise ValueError(f"{f}: dfSI_dy is the Jacobian of fSI, which a two-way split has not")
+    n = len(states)
+    _, _, t0, _, _, initial = scenario
+    y0 = np.zeros(n)
+    index = {s: i for i, s in enumerate(states)}
+    for state, value in initial:
+        if state in index:
+            y0[index[state]] = value
+    for key in _SPLIT_PARTS + _SPLIT_JACOBIANS:
+        fn = spec.get(key)
+        if fn is None:
+            continue
+        shape = (n, n) if key in _SPLIT_JACOBIANS else (n,)
+        call = f"{key}(t, y, {'J' if key in _SPLIT_JACOBIANS else 'out'})"
+        out = np.full(shape, np.nan, order="F")
+        y = y0.copy()
+        y.flags.writeable = False
+        try:
+            fn(t0, y, out)
+        except Exception as e:
+            raise ValueError(f"{f}.{key}: {call} raised {type(e).__name__}: {str(e):.200} at "
+                             f"t = {t0!r} (out has shape {shape}: {n} states)") from None
+        if not np.all(np.isfinite(out)):
+            k = np.unravel_index(int(np.argmin(np.isfinite(out))), shape)
+            raise ValueError(f"{f}.{key}: {call} left its entry [{', '.join(map(str, k))}] unwritten or "
+                             f"non-finite at t = {t0!r} (out has shape {shape}: write every entry)")
+    return (name, str(spec.get("description", "")), spec.get("fS"), spec["fF"], spec.get("fSE"),
+            spec.get("fSI"), spec.get("dfF_dy"), spec.get("dfSI_dy"))
+
+
 def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=None, *,
-                   exact=None, description="", default_partition=None, default_scenario=None):
+                   exact=None, description="", default_partition=None, default_scenario=None,
+                   splits=None):
     """Register a model defined in Python; it is then a model like the built-in ones,
     for ``simulate`` under every integrator and for the studies that apply.
 
@@ -265,6 +332,16 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
       and finite at ``t_final``; else ValueError naming ``exact``) and listed as the
       capability ``exact_solution``.  The studies' references are CVODE's at 1e-12: no
       study reads it (issue 37).
+    - ``splits``: additive splits f = fS + fF over the whole state, as a SUNDIALS user
+      writes a problem for MRIStep (partition ``"split:NAME"``; arkode-mri, arkode-imex,
+      mri-adaptive take them): ``{name: {"fS": fS, "fF": fF, "dfF_dy": J, "description":
+      text}}``, or three-way with ``"fSE"`` and ``"fSI"`` in place of ``"fS"`` (fS = fSE +
+      fSI; IMEX MRI couplings run on it, Newton on ``"dfSI_dy"``).  Parts are
+      ``f(t, y, out)``, Jacobians ``J(t, y, J)`` (n x n) as ``rhs`` and ``jacobian``;
+      the Jacobians are optional (implicit couplings and DIRK inner tables need them).
+      Each part is called once at the first scenario's initial state; a missing part,
+      one that raises or leaves an entry unwritten (a wrong size) is a ValueError naming
+      it.  ``models()[name]["splits"]`` lists them (name -> description).
 
     Registering a name again replaces the earlier model; a built-in name is refused.
     Returns the model's entry as ``models()`` shows it.
@@ -300,9 +377,15 @@ def register_model(name, states, rhs, jacobian=None, partitions=None, scenarios=
     if exact is not None:
         for scen in scens:
             _check_exact(exact, states, scen)
+    if splits is None:
+        splits = {}
+    if not isinstance(splits, _abc.Mapping):
+        raise TypeError(f"register_model: splits must be a dict {{name: {{'fS', 'fF', ...}}}} (got a "
+                        f"{_type_name(splits)})")
+    split_list = [_split(k, v, states, scens[0]) for k, v in splits.items()] if scens else []
     _core._register_model(str(name), str(description), states, rhs,
                           None if jacobian is None else jacobian, exact, parts,
-                          default_partition or "", scens, default_scenario or "")
+                          default_partition or "", scens, default_scenario or "", split_list)
     return models()[str(name)]
 
 
