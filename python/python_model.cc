@@ -159,41 +159,37 @@ class PythonSystem::PythonSplit final : public AdditiveSplit<kDynamic> {
   std::string name() const override { return c_.name; }
   std::string description() const override { return c_.description; }
   void Slow(double t, const State& y, State& fs) const override {
-    py::gil_scoped_acquire gil;
     if (!c_.fs.is_none()) return Into(c_.fs, "fS", t, y, fs);
-    Into(c_.fse, "fSE", t, y, fs);  // fS = fSE + fSI
-    const int n = system_.dim();
-    fs += Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(c_.fsi, Label("fSI"), t, y.data()), n);
-  }
-  void Fast(double t, const State& y, State& ff) const override {
     py::gil_scoped_acquire gil;
-    Into(c_.ff, "fF", t, y, ff);
+    Into(c_.fse, "fSE", t, y, fs);  // fS = fSE + fSI
+    fs += Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(c_.fsi, Label("fSI"), t, y.data()),
+                                            system_.dim());
   }
+  void Fast(double t, const State& y, State& ff) const override { Into(c_.ff, "fF", t, y, ff); }
   bool has_fast_jacobian() const override { return !c_.dff_dy.is_none(); }
   void FastJacobian(double t, const State& y, Matrix<kDynamic>& jac) const override {
-    py::gil_scoped_acquire gil;
-    system_.CallJacobian(c_.dff_dy, Label("dfF_dy"), t, y, jac);
+    JacobianInto(c_.dff_dy, "dfF_dy", t, y, jac);
   }
   bool has_slow_parts() const override { return !c_.fse.is_none(); }
-  void SlowExplicit(double t, const State& y, State& fse) const override {
-    py::gil_scoped_acquire gil;
-    Into(c_.fse, "fSE", t, y, fse);
-  }
-  void SlowImplicit(double t, const State& y, State& fsi) const override {
-    py::gil_scoped_acquire gil;
-    Into(c_.fsi, "fSI", t, y, fsi);
-  }
+  void SlowExplicit(double t, const State& y, State& fse) const override { Into(c_.fse, "fSE", t, y, fse); }
+  void SlowImplicit(double t, const State& y, State& fsi) const override { Into(c_.fsi, "fSI", t, y, fsi); }
   bool has_slow_implicit_jacobian() const override { return !c_.dfsi_dy.is_none(); }
   void SlowImplicitJacobian(double t, const State& y, Matrix<kDynamic>& jac) const override {
-    py::gil_scoped_acquire gil;
-    system_.CallJacobian(c_.dfsi_dy, Label("dfSI_dy"), t, y, jac);
+    JacobianInto(c_.dfsi_dy, "dfSI_dy", t, y, jac);
   }
 
  private:
   std::string Label(const char* part) const { return fmt::format("splits.{}.{}", c_.name, part); }
+  // Each takes the GIL (nested acquisitions are fine).
   void Into(const py::object& fn, const char* part, double t, const State& y, State& out) const {
-    const int n = system_.dim();
-    out = Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(fn, Label(part), t, y.data()), n);
+    py::gil_scoped_acquire gil;
+    out = Eigen::Map<const Eigen::VectorXd>(system_.CallFunction(fn, Label(part), t, y.data()),
+                                            system_.dim());
+  }
+  void JacobianInto(const py::object& fn, const char* part, double t, const State& y,
+                    Matrix<kDynamic>& jac) const {
+    py::gil_scoped_acquire gil;
+    system_.CallJacobian(fn, Label(part), t, y, jac);
   }
   const PythonSystem& system_;
   const PythonSplitCallbacks& c_;  // owned by the callbacks the system holds
