@@ -75,10 +75,12 @@ struct SolveType {
   const char* inner_table;  // the example's tables: rk3 / rk4 are its ERK-3-3 / ERK-4-4,
                             // esdirk3 its ESDIRK-3-3 (methods/sundials/arkode_mri_implicit.h)
   // A DIRK inner table (types 5, 7): the inner ARKStep is re-initialised at every slow
-  // stage and so refactors its Newton matrix there, 3000 / 5000 dense 303 x 303 LU
-  // factorisations to t = 1 (the Newton on a split is dense until it takes the model's
-  // sparsity, issue 36 item 1): 18 s and 30 s of CPU here, past the CI budget, so they
-  // run only with QUADMR_LONG_TESTS=1 (both passed so).  Types 4, 6: about 1 s each.
+  // stage and so refactors its Newton matrix there (the shipped counts: 3 / 5 fast
+  // Jacobian evaluations per slow step), 3000 / 5000 dense 303 x 303 LU factorisations
+  // to t = 1 (the Newton on a split is dense until it takes the model's sparsity, issue
+  // 36 item 1): 47.7 s of CPU for the two here (about 18 s and 30 s), past the CI
+  // budget, so they run only with QUADMR_LONG_TESTS=1 (both passed so).  Types 4, 6:
+  // about 1 s each.
   bool long_running = false;
 };
 void PrintTo(const SolveType& s, std::ostream* os) { *os << "type" << s.type; }
