@@ -82,6 +82,7 @@ struct SolveType {
   // budget, so they run only with QUADMR_LONG_TESTS=1 (both passed so).  Types 4, 6:
   // about 1 s each.
   bool long_running = false;
+  const char* split = "imex";  // type 2 (an implicit coupling) runs on split:example
 };
 void PrintTo(const SolveType& s, std::ostream* os) { *os << "type" << s.type; }
 
@@ -116,7 +117,7 @@ TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
   ASSERT_EQ(shipped->first_row[0], 1.0);
   const auto problem = BuildProblem(
       registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=brusselator1d"})));
-  auto run = problem->Prepare(AsTheExample(GetParam()), registry.partition("brusselator1d", "split:imex"));
+  auto run = problem->Prepare(AsTheExample(GetParam()), registry.partition("brusselator1d", std::string("split:") + GetParam().split));
   const RunResult r = run->Run(OutputGrid{0.0, 1.0, 1.0, 1}, true);
   ASSERT_TRUE(r.status.ok) << r.status.reason;
   ASSERT_EQ(r.y.rows(), 2);
@@ -134,7 +135,8 @@ TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SolveTypes, Brusselator1DImex,
-                         ::testing::Values(SolveType{4, "IMEX_MRI_GARK3b", "rk3", false},
+                         ::testing::Values(SolveType{2, "MRI_GARK_ESDIRK34a", "rk3", false, "example"},
+                                           SolveType{4, "IMEX_MRI_GARK3b", "rk3", false},
                                            SolveType{5, "IMEX_MRI_GARK3b", "esdirk3", true},
                                            SolveType{6, "IMEX_MRI_GARK4", "rk4", false},
                                            SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4", true}),
@@ -201,7 +203,7 @@ TEST(ThreeWaySplit, RefusalsAreOneLine) {
   const Registry registry = WithBrusselator1D();
   const auto problem = BuildProblem(
       registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=brusselator1d"})));
-  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3", false});
+  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3", false, "imex"});
   try {
     problem->Prepare(imex, registry.partition("brusselator1d", "split:example"));
     ADD_FAILURE() << "an IMEX coupling ran on a two-way split";
