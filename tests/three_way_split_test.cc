@@ -1,6 +1,7 @@
 // Three-way additive splits fS = fSE + fSI, fF (issue 36 item 2; core/additive_split.h):
 // SUNDIALS' ark_brusselator1D_imexmri solve types 4-7 (IMEX MRI couplings on the
-// split) reproduced from their shipped .out files under arkode-mri on split:imex; a
+// split) reproduced from their shipped .out files under arkode-mri on split:imex (and
+// type 2, an implicit coupling on the two-way split:example); a
 // three-way split and the two-way split with the same fS give the same trajectory
 // under an explicit coupling; the check of a three-way split; the refusals.
 
@@ -105,7 +106,7 @@ class Brusselator1DImex : public ::testing::TestWithParam<SolveType> {
 
 // The first printed row (t = 1, 1000 slow steps) to the printed digits (%10.6f: half a
 // unit of the sixth decimal), and the inner steps per slow step of the shipped counts
-// (nstf / nsts: 11 for IMEX_MRI_GARK3b, 13 for IMEX_MRI_GARK4).  Only to t = 1: the
+// (nstf / nsts: 12 for MRI_GARK_ESDIRK34a, 11 for IMEX_MRI_GARK3b, 13 for IMEX_MRI_GARK4).  Only to t = 1: the
 // example's span [0, 10] would take the test budget several times over.
 TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
   const auto shipped = ReadShipped(GetParam().type);
