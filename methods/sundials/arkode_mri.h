@@ -12,9 +12,13 @@
 // Newton on df/dy - dfF/dy), its fF the inner ARKStep's fe (explicit table) or fi
 // (DIRK: Newton on dfF/dy); the Newton cases need the split's fast Jacobian, dense or
 // sparse (issue 36: a sparse dfF/dy / dfS/dy goes through KLU or gmres on its pattern,
-// and is what an implicit coupling on a split of a sparse model takes), and IMEX
-// couplings are refused on a split (its fS has no fSE + fSI parts).  This reproduces
-// SUNDIALS' ark_brusselator_mri and ark_twowaycouple_mri (tests/split_test.cc).
+// and is what an implicit coupling on a split of a sparse model takes).  IMEX
+// couplings take a three-way split (AdditiveSplit::has_slow_parts: fS = fSE + fSI):
+// fse = fSE, fsi = fSI, Newton on the split's dfSI/dy, as ark_brusselator1D_imexmri.c
+// (solve types 4-7) runs them; on a two-way split they are refused (its fS has no
+// fSE + fSI parts).  This reproduces SUNDIALS' ark_brusselator_mri,
+// ark_twowaycouple_mri (tests/additive_split_test.cc) and ark_brusselator1D_imexmri
+// types 4-7 (tests/three_way_split_test.cc).
 //
 // Couplings (`coupling`, default MIS_KW3), spelled as SUNDIALS 6.4.1 spells them with
 // or without the ARKODE_ prefix:
@@ -178,8 +182,10 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   bool ImplicitJacobianIsSparse() const override;
   SparsityPattern ImplicitJacobianSparsity() const override;
   // On a split: dfS/dy comes as values (the split's sparse dfS/dy or dfF/dy).
+  // (Not for an IMEX coupling: its slow Newton is on the three-way split's dense
+  // dfSI/dy, ImplicitJacobian.)
   bool SlowSplitJacobianSparse() const {
-    return split_ != nullptr &&
+    return split_ != nullptr && settings_.kind != MriCouplingKind::kImex &&
            (split_->has_sparse_slow_jacobian() || split_->has_sparse_fast_jacobian());
   }
 
@@ -201,6 +207,9 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   // IMEX: fSE = g, fSI = fS - g.
   static int ImexExplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
   static int ImexImplicitCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
+  // A three-way additive split under an IMEX coupling: fse = fSE, fsi = fSI.
+  template <bool kExplicitPart>
+  static int SplitSlowPartCallback(realtype t, N_Vector y, N_Vector ydot, void* self);
 
   ArkodeMriSettings settings_;
   ErrorLog inner_error_log_;  // the inner ARKStep's last error, joined to MRIStep's
@@ -208,6 +217,7 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   const AdditiveSplit<N>* split_ = nullptr;             // partition "split:NAME"
   ARKRhsFn fse_ = nullptr, fsi_ = nullptr;
   mutable State g_work_;
+  State split_y_;  // the state a three-way split's slow part is evaluated at
   mutable Matrix<N> g_jac_;
   // dfS/dy = df/dy - dfF/dy on a split with a sparse dfF/dy and no dfS/dy of its own:
   // the union pattern, each pattern's slots in it, and the two value arrays.
