@@ -31,7 +31,10 @@
 //                               dense_reference: the first implementation (whole
 //                               Jacobian, dense phi1 at every macro step), side by side;
 //                               explicit_tau20ms: the explicit fast step at tau_m = 20 ms
-//                               (stable there), the scheme's cost without phi1
+//                               (stable there), the scheme's cost without phi1;
+//                               rhs_per_macro_step_interleaved: the same ratio from
+//                               the fastest of 21 interleaved rounds of a run and of
+//                               2500 full RHS calls (robust to a loaded machine)
 //   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
 //                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
 //                               controller's two), control (all four inputs, trig
@@ -390,6 +393,26 @@ void RotorsExponentialStepBenchmark(benchmark::State& state, const std::string& 
   state.counters["calibrated_full_ns"] = full_ns;
   SetTimeOver(state, "rhs_per_macro_step", full_ns * macro_steps);
   state.counters["jacobian_evals"] = static_cast<double>(run.stats().jacobian_evals);
+  // The same ratio robust to a loaded machine: 21 rounds of {one run, 2500 chained full
+  // RHS calls}, each timed in this thread's CPU time, the fastest of each over the
+  // rounds (interleaved, so both meet the same load).
+  {
+    RotorsCycler cycler(Rotors());
+    constexpr int kCalls = 2500;
+    double run_s = std::numeric_limits<double>::infinity(), rhs_s = run_s;
+    for (int round = 0; round < 21; ++round) {
+      const double start = ThreadCpuSeconds();
+      run.Reset(0.0, y0);
+      run.AdvanceTo(t_final);
+      benchmark::DoNotOptimize(run.y().data());
+      const double mid = ThreadCpuSeconds();
+      for (int i = 0; i < kCalls; ++i) cycler.Evaluate(AllComponents(kRotorsDim));
+      const double end = ThreadCpuSeconds();
+      run_s = std::min(run_s, mid - start);
+      rhs_s = std::min(rhs_s, (end - mid) / kCalls);
+    }
+    state.counters["rhs_per_macro_step_interleaved"] = run_s / macro_steps / rhs_s;
+  }
   // phi1's evaluations in one run of a fresh integrator (the timed one reuses its last
   // result across runs too, while h J_FF is bitwise unchanged).
   MultirateEuler<kDynamic> fresh(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2,

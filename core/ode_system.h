@@ -188,6 +188,11 @@ class OdeSystem {
                                      Eigen::MatrixXd& /*jac*/) const {
     return false;
   }
+  // True when the block EvaluateJacobianBlock offers on `block` is the same matrix at
+  // every (t, y): a group linear in its own states with constant coefficients (the rotor
+  // lags of quadrotor-rotors, -1/tau_m).  A caller that needs the block at every step
+  // (the exponential fast step's J_FF) may then evaluate it once per run.  Default: false.
+  virtual bool JacobianBlockIsConstant(const ComponentSet& /*block*/) const { return false; }
 
   // Structural non-zeros of df/dy (true where an entry can be non-zero), as a dense
   // boolean matrix: for the small models only.  Default: dense.

@@ -66,8 +66,10 @@ enum class FastPhi1Path {
 //   yF(n,k+1) = yF(n,k) + h phi1(h J_FF) fF(t_n + k h, yS~(k), yF(n,k)),
 //   phi1(z) = (e^z - 1) / z,  J_FF = dfF/dyF at (t_n, y(n)), the analytic Jacobian's
 //   fast block, evaluated once per macro step (one Jacobian evaluation, of the block
-//   alone where the model offers it) and h phi1(h J_FF) computed once per macro step and
-//   applied in all m substeps (h and J_FF do not change within it).  phi1 is taken per
+//   alone where the model offers it; once per run where the model states the block is
+//   constant, OdeSystem::JacobianBlockIsConstant) and h phi1(h J_FF) computed once per
+//   macro step and applied in all m substeps: the method freezes J_FF over the macro
+//   step, and h does not change within it, so the m substeps share one phi1.  phi1 is taken per
 //   block of J_FF's sparsity pattern (methods/phi1.h, StructuredPhi1): elementwise,
 //   expm1(z)/z, for a diagonal J_FF (the rotor lags), per block for a block-diagonal
 //   one, the dense Pade scaling and squaring only on a block that is dense; and it is
@@ -107,6 +109,8 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
       dff_.setZero(nf);
       phi1_.emplace(FastBlockPattern(system), phi1_path == FastPhi1Path::kDenseReference,
                     /*reuse=*/phi1_path == FastPhi1Path::kStructured);
+      fast_block_constant_ = phi1_path == FastPhi1Path::kStructured &&
+                             system.JacobianBlockIsConstant(partition.fast);
     }
     // The buffers' entries outside the evaluated group are never written, so they
     // stay zero and y += H fS touches only the slow group.
@@ -136,7 +140,13 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   void DoStep(double t, State& y) override {
     const auto& f = this->rhs();
     // The exponential step's h phi1(h J_FF), J_FF at the start of the macro step.
-    if (fast_step_ == FastStep::kExponential && !fast_index_.empty()) UpdatePhi(t, y);
+    // Where the model states that J_FF is the same matrix at every (t, y)
+    // (OdeSystem::JacobianBlockIsConstant: the rotor lags' -I / tau_m), J_FF at t_n is
+    // that matrix at every macro step: evaluated at a run's first macro step only (the
+    // statistics are cleared at Reset), its phi1 kept (StructuredPhi1 reuses it).
+    if (fast_step_ == FastStep::kExponential && !fast_index_.empty() &&
+        (!fast_block_constant_ || this->stats().steps_slow == 0))
+      UpdatePhi(t, y);
     // Slow step from (t_n, yS(n), yF(n)); forward holds yS(n) already (last step's
     // yS(n+1)), so it holds again only after a Reset.
     if (held_slow_) {
@@ -239,6 +249,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   Eigen::MatrixXd jac_ff_;
   Eigen::VectorXd ff_, dff_;
   std::optional<StructuredPhi1> phi1_;
+  bool fast_block_constant_ = false;  // J_FF the same at every (t, y): evaluated once per run
 };
 
 }  // namespace quadmr

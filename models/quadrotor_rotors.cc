@@ -210,8 +210,12 @@ class ClosedLoopQuadrotorRotors::HeldEvaluator final : public HeldSlowEvaluator<
     if (h.thrust) h.u1 = ThrustCommand(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr);
     if (h.tilt) TiltCommands(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr, kU2 | kU3, h.phi_d, h.theta_d);
     if (h.commands) {
+      // The whole controller from the thrust and tilt commands just held (commands
+      // implies thrust and tilt, and h.ref is the reference they read): the pieces
+      // CascadeControl is made of, on the same inputs, so bit for bit its result,
+      // without the second u1 and the second pair of tanh.
       QuadInput command = QuadInput::Zero();
-      CascadeControl(sys_.airframe_, sys_.gains_, h.ref, yb, h.tr, kU1 | kU2 | kU3 | kU4, command);
+      sys_.Control(h.ref, yb, h.tr, kU1 | kU2 | kU3 | kU4, &h, command);
       for (int i = 0; i < 4; ++i) h.w_cmd[i] = sys_.CommandedSpeed(i, command);
     }
   }
@@ -272,6 +276,10 @@ bool ClosedLoopQuadrotorRotors::EvaluateJacobianBlock(double, const State&, cons
   return true;
 }
 
+bool ClosedLoopQuadrotorRotors::JacobianBlockIsConstant(const ComponentSet& block) const {
+  return (block.low() & kBodyBits) == 0;  // the blocks EvaluateJacobianBlock offers
+}
+
 Eigen::Matrix<bool, 16, 16> ClosedLoopQuadrotorRotors::JacobianPattern() const {
   // Sparsity at a generic state (every entry non-zero, rotors near hover so that no
   // clamp is active): the entries of the analytic Jacobian not identically zero.
@@ -288,6 +296,11 @@ Eigen::Matrix<bool, 16, 16> ClosedLoopQuadrotorRotors::JacobianPattern() const {
 }
 
 std::string ClosedLoopQuadrotorRotors::CheckState(double, const State& y) const {
+  // Fast path, taken after every fixed step: the tests of the two calls below in one
+  // pass where they pass (as the 12-state closed loop's CheckState); anything else
+  // goes through them for the reason.
+  if ((y.array().abs() <= 1e8).all() && std::abs(y[kTheta]) < 1.5 && std::abs(y[kPhi]) < 1.5)
+    return {};
   std::string reason = CheckFiniteAndBounded<16>(y);
   if (!reason.empty()) return reason;
   return CheckQuadrotorState(y.head<12>(), /*closed_loop=*/true);

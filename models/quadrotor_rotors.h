@@ -74,6 +74,8 @@ class ClosedLoopQuadrotorRotors final : public OdeSystem<16> {
   // since w_i,cmd reads the body states and the reference only; no other block offered.
   bool EvaluateJacobianBlock(double t, const State& y, const ComponentSet& block,
                              Eigen::MatrixXd& jac) const override;
+  // That rotor block is -I / tau_m at every (t, y).
+  bool JacobianBlockIsConstant(const ComponentSet& block) const override;
   std::string CheckState(double t, const State& y) const override;
   // SPEC 1.5: an evaluator that computes once what depends on the `held` states only and
   // reuses it in every call, bit for bit Evaluate.  On `rotors` (every body state held)

@@ -227,6 +227,9 @@ class DynamicSystemView final : public OdeSystem<kDynamic> {
                              Eigen::MatrixXd& jac) const override {
     return system_->EvaluateJacobianBlock(t, Vector<N>(y), block, jac);
   }
+  bool JacobianBlockIsConstant(const ComponentSet& block) const override {
+    return system_->JacobianBlockIsConstant(block);
+  }
   Eigen::Matrix<bool, kDynamic, kDynamic> JacobianPattern() const override {
     return system_->JacobianPattern();
   }
