@@ -25,6 +25,7 @@
 #include "simulation/problem.h"
 #include "simulation/registry.h"
 #include "allocation_counter.h"
+#include "linear3.h"
 #include "step_reference.h"
 
 
@@ -274,10 +275,88 @@ TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceOnTheRotorModel) 
                              dense.y().array().abs().max(1.0)).maxCoeff());
   }
   EXPECT_LT(worst, 1e-13);
-  EXPECT_EQ(structured.stats().jacobian_evals, 50);
+  // The rotor block is -I / tau_m at every state: the structured path evaluates it at
+  // the run's first macro step only, the reference at every one of the 50.
+  EXPECT_TRUE(sys->JacobianBlockIsConstant(RotorsPartition().fast));
+  EXPECT_FALSE(sys->JacobianBlockIsConstant(RotorsPartition().fast | ComponentSet(Bit(kZ))));
+  EXPECT_EQ(structured.stats().jacobian_evals, 1);
   EXPECT_EQ(dense.stats().jacobian_evals, 50);
+  structured.Reset(0.0, y0);  // once per run, not once per integrator
+  ASSERT_TRUE(structured.AdvanceTo(0.1));
+  EXPECT_EQ(structured.stats().jacobian_evals, 1);
   EXPECT_EQ(structured.fast_phi1()->evaluations(), 1);  // h J_FF constant: computed once
   EXPECT_EQ(dense.fast_phi1()->evaluations(), 50);
+}
+
+// Where J_FF is dense the structured path is the dense one (one block, the Pade
+// scaling and squaring), evaluated at every macro step where J_FF changes: on
+// `rotors+rates` (7 fast states, J_FF connected, state dependent) over 1 s, and on a
+// 3-state linear model with the dense 2 x 2 fast block {0, 1} (constant J: the
+// structured path computes phi1 once, bitwise reused), the structured trajectory equals
+// the dense reference's to 1e-12 (relative to max(|y_i|, 1)).
+TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceWhereTheFastBlockIsDense) {
+  struct Case {
+    const char* name;
+    std::shared_ptr<const OdeSystem<kDynamic>> sys;
+    Partition partition;
+    Eigen::VectorXd y0;
+    double H;
+    long structured_phi1_evals;
+  };
+  Eigen::VectorXd y3(3);
+  y3 << 1.0, -0.5, 2.0;
+  const std::vector<Case> cases = {
+      {"rotors+rates", Rotors(0.0005), Registry::BuiltIn().partition("quadrotor-rotors", "rotors+rates"),
+       NearReference(), 0.01, 100},
+      {"linear3", std::make_shared<const DynamicSystemView<3>>(std::make_shared<const testing::Linear3>()),
+       Partition{"fast01", 3, ComponentSet(Bit(0) | Bit(1))}, y3, 0.05, 1},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    MultirateEuler<kDynamic> structured(*c.sys, c.partition, SlowCoupling::kForward, c.H, 2,
+                                        FastStep::kExponential, FastPhi1Path::kStructured);
+    MultirateEuler<kDynamic> dense(*c.sys, c.partition, SlowCoupling::kForward, c.H, 2,
+                                   FastStep::kExponential, FastPhi1Path::kDenseReference);
+    EXPECT_EQ(structured.fast_phi1()->structure(), StructuredPhi1::Structure::kDense);
+    structured.Reset(0.0, c.y0);
+    dense.Reset(0.0, c.y0);
+    double worst = 0.0;
+    for (int k = 1; k <= 10; ++k) {
+      ASSERT_TRUE(structured.AdvanceTo(0.1 * k)) << structured.status().reason;
+      ASSERT_TRUE(dense.AdvanceTo(0.1 * k)) << dense.status().reason;
+      worst = std::max(worst, ((structured.y() - dense.y()).array().abs() /
+                               dense.y().array().abs().max(1.0)).maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-12);
+    const long steps = std::lround(1.0 / c.H);
+    EXPECT_EQ(structured.stats().jacobian_evals, steps);  // no constant-block claim here
+    EXPECT_EQ(structured.fast_phi1()->evaluations(), c.structured_phi1_evals);
+    EXPECT_EQ(dense.fast_phi1()->evaluations(), steps);
+  }
+}
+
+// The structured exponential step keeps the method's order 1 in H (fixed m = 2): on
+// `rotors` at tau_m = 20 ms, the error at t = 1 against CVODE at 1e-11 for H = 4, 2,
+// 1 ms halves with H (observed order within 0.15 of 1).
+TEST(ExponentialFastStep, StructuredPathIsOfOrderOneInTheMacroStep) {
+  const auto sys = Rotors(0.02);
+  const Eigen::VectorXd y0 = NearReference();
+  IntegratorOptions ref_options;
+  ref_options.name = "cvode";
+  ref_options.rtol = ref_options.atol = 1e-11;
+  auto reference = MakeIntegrator<kDynamic>(ref_options, *sys, Partition{"none", 16, 0});
+  reference->Reset(0.0, y0);
+  ASSERT_TRUE(reference->AdvanceTo(1.0));
+  double err[3];
+  for (int k = 0; k < 3; ++k) {
+    auto run = MakeIntegrator<kDynamic>(MrEuler("forward", 0.004 / (1 << k), 2, "exponential"), *sys,
+                                        RotorsPartition());
+    run->Reset(0.0, y0);
+    ASSERT_TRUE(run->AdvanceTo(1.0)) << run->status().reason;
+    err[k] = (run->y() - reference->y()).cwiseAbs().maxCoeff();
+  }
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(std::log2(err[k] / err[k + 1]), 1.0, 0.15) << err[k] << ", " << err[k + 1];
 }
 
 // SPEC 2: no allocation per step, on both paths, with a diagonal J_FF (`rotors`: the
