@@ -232,11 +232,13 @@ TEST_F(BenchSuite, CountsTheRhsWorkEachSchemeMustDo) {
     EXPECT_EQ(Counter("BM_Run/" + name, "steps"), steps) << name;
   }
   EXPECT_EQ(Counter("BM_Peer/odeint_rk4_h0.001", "rhs_evals"), 20000.0);
-  // The exponential step: one Jacobian evaluation per macro step (250 in 5 s); phi1 of
-  // the constant diagonal J_FF once on the structured path, every macro step on the
+  // The exponential step: the rotor block J_FF = -I / tau_m is constant, so the
+  // structured path evaluates it once per run, the dense reference once per macro step
+  // (250 in 5 s); phi1 of it once on the structured path, every macro step on the
   // dense reference.
-  for (const char* path : {"structured", "dense_reference"})
-    EXPECT_EQ(Counter(std::string("BM_RotorsExpStep/") + path, "jacobian_evals"), 250.0) << path;
+  EXPECT_EQ(Counter("BM_RotorsExpStep/structured", "jacobian_evals"), 1.0);
+  EXPECT_EQ(Counter("BM_RotorsExpStep/dense_reference", "jacobian_evals"), 250.0);
+  EXPECT_GT(Counter("BM_RotorsExpStep/structured", "rhs_per_macro_step_interleaved"), 0.0);
   EXPECT_EQ(Counter("BM_RotorsExpStep/structured", "phi1_evals"), 1.0);
   EXPECT_EQ(Counter("BM_RotorsExpStep/dense_reference", "phi1_evals"), 250.0);
   // ERKStep with the RK4 table: four evaluations per step, and ARKODE's one at t0.
