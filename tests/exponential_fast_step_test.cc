@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -68,6 +69,23 @@ IntegratorOptions MrEuler(const std::string& strategy, double H, int m, const ch
   o.m = m;
   o.fast_step = fast_step;
   return o;
+}
+
+// Both runs from y0 over 0..1 s, compared at every 0.1 s: the largest |a_i - b_i| /
+// max(|b_i|, 1); infinity when either run fails.
+double WorstRelativeDifferenceOverOneSecond(Integrator<kDynamic>& a, Integrator<kDynamic>& b,
+                                            const Eigen::VectorXd& y0) {
+  a.Reset(0.0, y0);
+  b.Reset(0.0, y0);
+  double worst = 0.0;
+  for (int k = 1; k <= 10; ++k) {
+    if (!a.AdvanceTo(0.1 * k) || !b.AdvanceTo(0.1 * k)) {
+      ADD_FAILURE() << a.status().reason << " / " << b.status().reason;
+      return std::numeric_limits<double>::infinity();
+    }
+    worst = std::max(worst, ((a.y() - b.y()).array().abs() / b.y().array().abs().max(1.0)).maxCoeff());
+  }
+  return worst;
 }
 
 TEST(Phi1, MatchesTheScalarClosedFormAndTheSeriesOfANonNormalMatrix) {
@@ -265,16 +283,7 @@ TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceOnTheRotorModel) 
                                  FastStep::kExponential, FastPhi1Path::kDenseReference);
   EXPECT_EQ(structured.fast_phi1()->structure(), StructuredPhi1::Structure::kDiagonal);
   EXPECT_EQ(dense.fast_phi1()->structure(), StructuredPhi1::Structure::kDense);
-  structured.Reset(0.0, y0);
-  dense.Reset(0.0, y0);
-  double worst = 0.0;
-  for (int k = 1; k <= 10; ++k) {
-    ASSERT_TRUE(structured.AdvanceTo(0.1 * k)) << structured.status().reason;
-    ASSERT_TRUE(dense.AdvanceTo(0.1 * k)) << dense.status().reason;
-    worst = std::max(worst, ((structured.y() - dense.y()).array().abs() /
-                             dense.y().array().abs().max(1.0)).maxCoeff());
-  }
-  EXPECT_LT(worst, 1e-13);
+  EXPECT_LT(WorstRelativeDifferenceOverOneSecond(structured, dense, y0), 1e-13);
   // The rotor block is -I / tau_m at every state: the structured path evaluates it at
   // the run's first macro step only, the reference at every one of the 50.
   EXPECT_TRUE(sys->JacobianBlockIsConstant(RotorsPartition().fast));
@@ -318,16 +327,7 @@ TEST(ExponentialFastStep, StructuredPathEqualsTheDenseReferenceWhereTheFastBlock
     MultirateEuler<kDynamic> dense(*c.sys, c.partition, SlowCoupling::kForward, c.H, 2,
                                    FastStep::kExponential, FastPhi1Path::kDenseReference);
     EXPECT_EQ(structured.fast_phi1()->structure(), StructuredPhi1::Structure::kDense);
-    structured.Reset(0.0, c.y0);
-    dense.Reset(0.0, c.y0);
-    double worst = 0.0;
-    for (int k = 1; k <= 10; ++k) {
-      ASSERT_TRUE(structured.AdvanceTo(0.1 * k)) << structured.status().reason;
-      ASSERT_TRUE(dense.AdvanceTo(0.1 * k)) << dense.status().reason;
-      worst = std::max(worst, ((structured.y() - dense.y()).array().abs() /
-                               dense.y().array().abs().max(1.0)).maxCoeff());
-    }
-    EXPECT_LT(worst, 1e-12);
+    EXPECT_LT(WorstRelativeDifferenceOverOneSecond(structured, dense, c.y0), 1e-12);
     const long steps = std::lround(1.0 / c.H);
     EXPECT_EQ(structured.stats().jacobian_evals, steps);  // no constant-block claim here
     EXPECT_EQ(structured.fast_phi1()->evaluations(), c.structured_phi1_evals);
