@@ -6,10 +6,10 @@
 // Per (N, active) with N <= fleet.sweep_max_N (10^4; --quick 10^2: the quick form must fit the end-to-end test under the sanitizers), a work-precision
 // sweep of the lines
 //   euler, heun, rk4           batched (the swarm's vector path), over h
-//   erk-global/bs32            the adaptive bs32 pair with ONE global step on the batched
-//                              path (mr-fleet with max_classes = 1: the same code with
-//                              one class, methods/mr_fleet.h), over rtol
 //   mr-fleet/bs32              mr-fleet (max_classes = 4), over rtol
+//   erk-global/bs32            the adaptive bs32 pair with ONE global step on the batched  }
+//                              path (mr-fleet with max_classes = 1: the same code with     }
+//                              one class, methods/mr_fleet.h), over rtol                   }
 //   cvode/klu, cvode/gmres     scalar, over rtol = atol           } only for N <=
 //   mri-adaptive/active-fast   the active vehicles' components     } fleet.solver_max_N
 //                              fast (a fixed partition), over rtol } (10^3; --quick 10^2)
@@ -215,9 +215,12 @@ std::vector<SweepLine> Lines(const FleetSettings& st, const Swarm& swarm, int n,
   v.push_back({"euler", none, 1, "h", st.euler_h, [](double h) { return Fixed("euler", h); }});
   v.push_back({"heun", none, 1, "h", st.heun_h, [](double h) { return Fixed("heun", h); }});
   v.push_back({"rk4", none, 1, "h", st.rk4_h, [](double h) { return Fixed("rk4", h); }});
-  v.push_back({"erk-global/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 1); }});
   v.push_back({"mr-fleet/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 4); }});
   if (n > st.solver_max_N) return v;
+  // One global step crosses every start time (N active fraction of them in the span) and
+  // each one rejects and shrinks it for the whole fleet: measured 36.7 s of CPU for 0.04 s
+  // at N = 10^4, active 1, so hours for the study's runs beyond N = 10^3.
+  v.push_back({"erk-global/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 1); }});
   for (const char* ls : {"klu", "gmres"})
     v.push_back({std::string("cvode/") + ls, none, 1, "rtol", st.solver_rtol, [ls](double r) {
                    IntegratorOptions o;
@@ -463,7 +466,8 @@ void CostRows(const StudyContext& ctx, const FleetSettings& st, int n, double ac
   if (active == st.active.front())  // the fixed-step kernels' cost does not depend on it
     for (const char* name : {"euler", "heun", "rk4"})
       cases.push_back({name, "h", st.cost_h, Fixed(name, st.cost_h)});
-  cases.push_back({"erk-global/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 1)});
+  if (n <= st.solver_max_N)  // as in the sweep (Lines): hours beyond
+    cases.push_back({"erk-global/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 1)});
   cases.push_back({"mr-fleet/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 4)});
   for (const Case& c : cases) {
     auto run = problem->Prepare(c.options, none);
@@ -603,8 +607,10 @@ void RunFleetStudy(StudyContext& ctx) {
   ctx.meta["skipped"] = fmt::format(
       "sweeps (points, bands, verdicts) only for N <= fleet.sweep_max_N = {}; cvode/klu, "
       "cvode/gmres and mri-adaptive/active-fast only for N <= fleet.solver_max_N = {} (scalar "
-      "path: minutes at larger N); mri-adaptive not at active = 1 (no slow group); costs.csv "
-      "at every N", st.sweep_max_N, st.solver_max_N);
+      "path: minutes at larger N), erk-global/bs32 too (its one global step is rejected at "
+      "every start time: hours at larger N), in the sweeps and in costs.csv; mri-adaptive not "
+      "at active = 1 (no slow group); costs.csv's other lines at every N",
+      st.sweep_max_N, st.solver_max_N);
   ctx.meta["peak_rss_note"] = "peak_rss_mb is the process's peak so far (getrusage), monotone "
                               "over the rows in run order";
   ctx.meta["batched_path"] = [&] {
