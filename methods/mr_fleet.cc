@@ -496,7 +496,10 @@ bool MrFleet::StepAlone(int i, double t, double H, std::int64_t& substeps) {
   int nseg = 0;
   if (JumpsInside(i, t, H)) {
     const double tj = coupling_.jump_time[static_cast<std::size_t>(i)];
-    segments[nseg++] = {t, std::nextafter(tj, -std::numeric_limits<double>::infinity())};
+    // Up to just below the jump; when the jump is the next double after t there is
+    // nothing before it (an empty segment would set the step size to 0).
+    const double before = std::nextafter(tj, -std::numeric_limits<double>::infinity());
+    if (before > t) segments[nseg++] = {t, before};
     if (tj < t_end) segments[nseg++] = {tj, t_end};
   } else {
     segments[nseg++] = {t, t_end};

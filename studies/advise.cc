@@ -364,7 +364,8 @@ std::string RhsSentence(const Advice& a) {
   const AdviceLine* base = SameCodeBaseline(a);
   if (base == nullptr) return s + ".";
   if (base == best) {
-    // The cheapest multirate line in this measure, against it.
+    // The cheapest multirate line in this measure, against it (the verdict is the
+    // multirate line's: FactorVerdictText reads f = esdirk's cost / its cost).
     const AdviceLine* multirate = nullptr;
     for (const auto& l : a.lines)
       if (l.multirate && l.ranked_rhs.line.reached &&
@@ -374,9 +375,9 @@ std::string RhsSentence(const Advice& a) {
     if (multirate == nullptr) return s + "; no multirate line reaches the target in it.";
     const Factor f = FactorOverSameCodeBaseline(a, *multirate, true);
     return s + fmt::format("; the cheapest multirate line in it, {} on {}, takes {:.4g}, {:.3g}x "
-                           "{}'s: {} for {}.", multirate->label, multirate->partition,
-                           multirate->ranked_rhs.line.cost.value, 1 / f.value, kSameCodeBaseline,
-                           FactorVerdictText(f), f.value >= 1 ? "the multirate line" : kSameCodeBaseline);
+                           "{}'s: {} for the multirate line.", multirate->label,
+                           multirate->partition, multirate->ranked_rhs.line.cost.value, 1 / f.value,
+                           kSameCodeBaseline, FactorVerdictText(f));
   }
   if (!base->ranked_rhs.line.reached)
     return s + fmt::format("; {} does not reach the target.", kSameCodeBaseline);

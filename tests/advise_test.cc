@@ -165,6 +165,9 @@ TEST(Advise, AUsersModelGetsTheCheapestIntegratorAtEqualAccuracyWithItsInterval)
               best->ranked_rhs.line.cost.value, 1e-6 * best->ranked_rhs.line.cost.value);
   EXPECT_NE(a.answer.find("In full-RHS equivalents (RHS components / 3"), std::string::npos)
       << a.answer;
+  // The verdict against esdirk is the multirate line's (a loss when esdirk is cheaper),
+  // never a loss named for esdirk, the side that won.
+  EXPECT_EQ(a.answer.find("for esdirk."), std::string::npos) << a.answer;
   if (best->confirmed.status == "confirmed" || best->confirmed.status == "fallback") {
     EXPECT_GT(best->confirmed.rhs_equivalents, 0);
   }
