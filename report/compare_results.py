@@ -28,8 +28,11 @@ import sys
 # A saving is a timing unless it is counted in RHS evaluations (saving_percent_rhs).
 # Peak memory (rss) and a set-up time in seconds (setup_s, ms_per_vehicle) are measured
 # on the process too: a study split over MPI ranks measures them on another process.
+# A step interpolated at equal accuracy (speedup's rk4_h_interpolated) is chosen by one
+# too: it lies between the two runs that bracket the error on the lower envelope by
+# time (SPEC 3), and which runs make that envelope depends on the timings.
 TIMING = re.compile(r"(^|_)(time|wall|seconds|tick|cpu|rss|ms)(_|$)|(^|_)us(_|$)|^setup_s$"
-                    r"|^saving_percent(?!.*_rhs$)")
+                    r"|^saving_percent(?!.*_rhs$)|_h_interpolated(_global)?$")
 # Keys of meta.json that describe the build and the machine, not the results.
 PROVENANCE = {"build", "date", "git_hash", "machine", "hostname", "threads_used", "mpi_ranks"}
 # Files whose rows are selected by a measured time: rows with a time cost measure

@@ -79,6 +79,27 @@ class CompareResultsTest(unittest.TestCase):
         write(b, "c/summary.json", json.dumps({"headline": "wins", "crossovers": items}))
         self.assertEqual(len(cr.compare_folders(a, b)), 1)
 
+    def test_a_step_interpolated_on_the_time_envelope_is_left_out(self):
+        # Mpi.Split.study-speedup: the two runs bracketing the error on the envelope by
+        # time differed between the serial and the 2-rank run (0.07475 vs 0.07434).
+        a, b = tempfile.mkdtemp(), tempfile.mkdtemp()
+        write(a, "s/summary.json", json.dumps({"equal_accuracy_global": {
+            "rk4_h_interpolated": 0.07475, "mr_error": 1e-3}}))
+        write(b, "s/summary.json", json.dumps({"equal_accuracy_global": {
+            "rk4_h_interpolated": 0.07434, "mr_error": 1e-3}}))
+        self.assertEqual(cr.compare_folders(a, b), [])
+        a, b = self.folders("seed,rk4_h_interpolated,rk4_h_interpolated_global,e_pos_exact\n1,0.1,0.07,2\n",
+                            "seed,rk4_h_interpolated,rk4_h_interpolated_global,e_pos_exact\n1,0.09,0.08,2\n",
+                            name="s/robustness.csv")
+        self.assertEqual(cr.compare_folders(a, b), [])
+        write(a, "s/summary.json", json.dumps({"equal_accuracy_global": {
+            "rk4_h_interpolated": 0.07475, "mr_error": 1e-3}}))
+        write(b, "s/summary.json", json.dumps({"equal_accuracy_global": {
+            "rk4_h_interpolated": 0.07434, "mr_error": 2e-3}}))
+        diffs = cr.compare_folders(a, b)
+        self.assertEqual(len(diffs), 1)
+        self.assertIn("mr_error", diffs[0])
+
     def test_process_measurements_are_left_out(self):
         a, b = self.folders("N,setup_s,ms_per_vehicle,peak_rss_mb,steps\n1,0.1,2,30,5\n",
                             "N,setup_s,ms_per_vehicle,peak_rss_mb,steps\n1,0.2,3,40,5\n")
