@@ -134,4 +134,9 @@ if(QUADMR_MPI_TARGET AND QUADMR_MPIRUN)
   add_test(NAME Mpi.Swarm.block
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} swarm-block)
   set_tests_properties(Mpi.Swarm.block PROPERTIES TIMEOUT 300 LABELS mpi)
+  # scripts/weak-scaling.sh's CSV from the run record (issue 34 item 4): 64 vehicles per
+  # rank, 2 rk4 steps on 1 and 2 ranks, the halo's bytes per step counted by the code.
+  add_test(NAME Mpi.Swarm.weak-scaling
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run.sh ${PROJECT_BINARY_DIR} weak-scaling)
+  set_tests_properties(Mpi.Swarm.weak-scaling PROPERTIES TIMEOUT 300 LABELS mpi)
 endif()

@@ -14,6 +14,7 @@
 #   swarm        the distributed swarm equals the serial one (swarm_distributed below)
 #   swarm-block  each rank holds only its block; batched rk4 on it equals the serial
 #                batched run (swarm_block below)
+#   weak-scaling scripts/weak-scaling.sh's table on a tiny swarm (weak_scaling below)
 set -euo pipefail
 build=$(cd "$1" && pwd)
 case_name=$2
@@ -271,6 +272,33 @@ RUNS
   echo "mpi swarm-block: ok"
 }
 
+# Issue 34 item 4: scripts/weak-scaling.sh on a tiny swarm (64 vehicles per rank, 2 rk4
+# steps; mr-fleet, refused distributed, must give a "refused" row, not stop the table).
+# The CSV's numbers are the run record's: on 2 ranks the ring (K = 2) gives each rank
+# 2 halo vehicles, 2 x 24 bytes sent per rank, 96 per exchange over both ranks, and rk4
+# exchanges before each of its 4 stages: 384 bytes per step; on one rank 0; every rank's
+# share is 64 vehicles; the speed-up table has the 2-rank N = 128 run on 1 and 2 ranks.
+weak_scaling() {
+  WEAK_SCALING_PER_RANK=64 WEAK_SCALING_STEPS=2 WEAK_SCALING_METHODS="rk4 mr-fleet" timeout 300 \
+    bash "$source_dir/scripts/weak-scaling.sh" "$build" "$out/ws" 2> "$out/ws.log" < /dev/null ||
+    { cat "$out/ws.log"; exit 1; }
+  local csv="$out/ws/weak_scaling.csv"
+  cat "$csv"
+  # method,ranks,N,N_per_rank,status,...,steps(7),...,halo_bytes_per_exchange(17),halo_bytes_per_step(18)
+  awk -F, '$1 == "rk4" && $2 == 1 && $3 == 64 && $4 == 64 && $5 == "ok" && $7 == 2 && $17 == 0 && $18 == 0 { f = 1 }
+           END { exit !f }' "$csv" || { echo "mpi weak-scaling: no rk4 1-rank row with 0 halo bytes"; exit 1; }
+  awk -F, '$1 == "rk4" && $2 == 2 && $3 == 128 && $4 == 64 && $5 == "ok" && $7 == 2 && $11 == 8 && $17 == 96 && $18 == 384 &&
+           $12 > 0 && $13 > 0 && $14 != "" && $15 >= $16 && $16 > 0 { f = 1 }
+           END { exit !f }' "$csv" || { echo "mpi weak-scaling: the rk4 2-rank row is not 8 exchanges, 96 bytes each, 384 per step"; exit 1; }
+  awk -F, '$1 == "rk4" && $2 == 1 && $3 == 128 && $5 == "ok" { f = 1 } END { exit !f }' "$csv" ||
+    { echo "mpi weak-scaling: no 1-rank run at the 2-rank N"; exit 1; }
+  grep -q '^mr-fleet,2,128,64,refused,"integrator.name' "$csv" ||
+    { echo "mpi weak-scaling: mr-fleet is not a refused row naming integrator.name"; exit 1; }
+  grep -q '^rk4,128,' "$out/ws/speedup.csv" || { cat "$out/ws/speedup.csv"; echo "mpi weak-scaling: no speed-up row"; exit 1; }
+  grep -q '"vehicles_per_rank": "64"' "$out/ws/meta.json"
+  echo "mpi weak-scaling: ok"
+}
+
 case "$case_name" in
   signal) signal_ends_every_rank ;;
   study-work-precision | study-crossover | study-scale | study-table2 | study-speedup)
@@ -295,5 +323,6 @@ case "$case_name" in
   rank-fails) study_fails rank-fails control QUADMR_FAIL_CONTROL_RUN ;;
   swarm) swarm_distributed ;;
   swarm-block) swarm_block ;;
-  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: signal, same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm, swarm-block)" >&2; exit 2 ;;
+  weak-scaling) weak_scaling ;;
+  *) echo "tests/mpi/run.sh: unknown case '$case_name' (valid: signal, same-files, rank-fails, study-work-precision, study-stability, study-crossover, study-scale, study-table2, study-speedup, split-fails, swarm, swarm-block, weak-scaling)" >&2; exit 2 ;;
 esac
