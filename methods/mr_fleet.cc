@@ -115,6 +115,10 @@ MrFleet::MrFleet(const OdeSystem<kDynamic>& system, const BatchedSystem& batch,
   const bool adaptive_classes = !options.fixed_H && options.max_classes > 1;
   handle_jumps_ = adaptive_classes && static_cast<int>(coupling_.jump_time.size()) == N_;
   alone_cap_ = adaptive_classes ? std::max(1, N_ / kAloneShare) : 0;
+  for (double tj : coupling_.jump_time)
+    if (std::isfinite(tj)) jumps_.push_back(tj);
+  std::sort(jumps_.begin(), jumps_.end());
+  land_on_jumps_ = !options.fixed_H && options.max_classes == 1 && !jumps_.empty();
   alone_.reserve(static_cast<std::size_t>(N_));
   alone_steps_.reserve(static_cast<std::size_t>(N_));
 }
@@ -131,6 +135,8 @@ void MrFleet::DoReset(double t0, const State& y0) {
   n_fixed_ = 0;
   k0_valid_ = false;
   items_alone_ = item_steps_alone_ = 0;
+  rejected_across_jumps_ = rejected_from_jumps_ = 0;
+  step_ends_.clear();
   // The first macro step: 0.1 rtol^(1/p) (bs32 at rtol 1e-6: 1e-3); the controller
   // corrects it within a few steps.
   H_ = options_.fixed_H.value_or(0.1 * std::pow(options_.rtol, 1.0 / p_));
@@ -619,26 +625,45 @@ bool MrFleet::DoAdvanceTo(double tout) {
   while (t < tout) {
     if (mutable_stats().steps_slow + mutable_stats().steps_slow_rejected > kMaxMacroSteps)
       return FailAt(t, fmt::format("mr-fleet: more than {} macro steps before t = {}", kMaxMacroSteps, tout));
+    // The step's stop: tout, or (erk-global) the next start time t_i <= tout, reached at
+    // t_i^- and continued from t_i (mr_fleet.h).
+    double stop = tout, land = tout;
+    bool landing = false;
+    const auto next_jump = std::upper_bound(jumps_.begin(), jumps_.end(), t);
+    if (land_on_jumps_ && next_jump != jumps_.end() && *next_jump <= tout) {
+      land = *next_jump;
+      landing = true;
+      stop = std::nextafter(land, -std::numeric_limits<double>::infinity());
+      if (!(stop > t)) {  // t_i is the next double after t: nothing to step
+        t = land;
+        k0_valid_ = false;
+        continue;
+      }
+    }
     double h = H_;
     bool clipped = false;
-    if (t + h >= tout || tout - (t + h) < 1e-10 * h) {
-      h = tout - t;
+    if (t + h >= stop || stop - (t + h) < 1e-10 * h) {
+      h = stop - t;
       clipped = true;
     }
     double h_next = h;
     bool after_reject = false;
     while (!MacroStep(t, h, after_reject, h_next)) {
+      if (next_jump != jumps_.end() && *next_jump <= t + h) ++rejected_across_jumps_;
+      if (next_jump != jumps_.begin() && *(next_jump - 1) == t) ++rejected_from_jumps_;
       if (!(h_next > 1e-14 * std::max(1.0, std::abs(t))))
         return FailAt(t, fmt::format("mr-fleet: macro step {} too small at t = {}", h_next, t));
       h = h_next;
       clipped = false;
       after_reject = true;
     }
-    const double t_next = clipped ? tout : t + h;
+    const double t_next = clipped ? land : t + h;
     if (!CheckAfterStep(t, t_next)) return false;
     y_.swap(y1_);
+    if (clipped && landing) k0_valid_ = false;  // f jumps at t_i: no FSAL across it
     t = t_next;
     H_ = clipped ? std::max(h_next, H_) : h_next;
+    if (options_.record_step_ends) step_ends_.push_back(t);
   }
   batch_.FromBlocks(y_.data(), flat_.data());
   set_point(t, flat_);

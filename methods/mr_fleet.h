@@ -55,7 +55,17 @@
 //     next trial starts from a complete f(t + H, y+).
 //
 // With max_classes = 1 it is the single-rate adaptive pair on the whole fleet with the
-// controller above and the norm max_i e_i: the same-code baseline with one global step.
+// controller above and the norm max_i e_i: the same-code baseline with one global step
+// (erk-global).  Under the step control it lands on the start times, as an adaptive
+// integrator given them as stop times would: a global step that would pass the next t_i
+// (ItemCoupling::jump_time, sorted) is clipped to end at t_i^- (the double below t_i, so
+// its last stage sees the set point before the jump, as the study's reference), the
+// state there is taken as the state at t_i (one ulp skipped) and the next step starts at
+// t_i without FSAL (f jumps there); H after a clipped step is kept (max(H+, H)), as for
+// an output time.  Why: stepping across t_i its estimate measured the jump (no h^p law)
+// and rejected the step for the whole fleet at every start time (10244 steps per vehicle
+// over 0.04 s at N = 10^4, active 1).  The transient after t_i still sets the global
+// step (every vehicle pays for it): that is the single-rate baseline's inherent cost.
 // Accuracy: class 0 is exact to the pair's order; a refined item sees its neighbours to
 // the Hermite cubic's O(h^4) and a finer neighbour only through its trial step, so with
 // several classes the order is min(q, 3) at most (measured in tests/mr_fleet_test.cc).
@@ -90,6 +100,9 @@ struct MrFleetOptions {
   // item (empty: all class 0) instead of chosen: the step control off.
   std::optional<double> fixed_H;
   std::vector<int> fixed_classes;
+  // Not a key of [integrator] (tests): record the end time of every accepted macro step
+  // (MrFleet::step_ends()).
+  bool record_step_ends = false;
 };
 
 inline constexpr int kMrFleetMaxClasses = 12;
@@ -106,6 +119,12 @@ class MrFleet final : public Integrator<kDynamic> {
   // RunStats::class_histogram) and their accepted steps (in RunStats::item_steps).
   std::int64_t items_alone() const { return items_alone_; }
   std::int64_t item_steps_alone() const { return item_steps_alone_; }
+  // Since the last Reset: rejected macro-step attempts [t, t + H] with a start time t_i in
+  // (t, t + H] (stepping across a jump), and those starting at a t_i (the transient after
+  // the jump); the accepted macro steps' end times when options.record_step_ends.
+  std::int64_t rejected_across_jumps() const { return rejected_across_jumps_; }
+  std::int64_t rejected_from_jumps() const { return rejected_from_jumps_; }
+  const std::vector<double>& step_ends() const { return step_ends_; }
 
  private:
   void DoReset(double t0, const State& y0) override;
@@ -155,6 +174,11 @@ class MrFleet final : public Integrator<kDynamic> {
   std::vector<std::int64_t> alone_steps_;
   int alone_for_accuracy_ = 0, alone_cap_ = 0;
   bool handle_jumps_ = false;
+  // erk-global under the step control: its global steps land on the start times.
+  bool land_on_jumps_ = false;
+  std::vector<double> jumps_;  // the finite jump times, sorted
+  std::int64_t rejected_across_jumps_ = 0, rejected_from_jumps_ = 0;
+  std::vector<double> step_ends_;
   std::int64_t items_alone_ = 0, item_steps_alone_ = 0;
   std::vector<double> coupled_;  // 3 per item: positions as seen at one stage time
   int mark_id_ = 0;

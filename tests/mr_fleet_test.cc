@@ -43,12 +43,15 @@ Partition None(const Swarm& s) { return Partition{"none", s.dim(), ComponentSet{
 
 // The pair with one global step on the batched RHS (the swarm's vector kernel over every
 // vehicle, block layout), with mr-fleet's norm (max over vehicles of each vehicle's
-// WRMS), controller and output clipping (mr_fleet.h), written out here again.
+// WRMS), controller and output clipping (mr_fleet.h), written out here again; it lands
+// on the active vehicles' start times as on stop times (to the double below t_i, on from
+// t_i without FSAL).
 struct GlobalPair {
   const Swarm& s;
   InnerRkTable tb;
   double rtol, atol;
   int steps = 0;
+  std::vector<double> stops = {};  // the start times, sorted
 
   std::vector<Eigen::VectorXd> Run(double t, const Eigen::VectorXd& y_flat, const std::vector<double>& outs) {
     const int p = tb.embedding_order + 1, n = s.vehicle_dim(), N = s.vehicles(), st = tb.stages, W = s.lanes();
@@ -66,10 +69,17 @@ struct GlobalPair {
     std::vector<Eigen::VectorXd> result;
     for (double tout : outs) {
       while (t < tout) {
+        double stop = tout, land = tout;
+        const auto next = std::upper_bound(stops.begin(), stops.end(), t);
+        const bool landing = next != stops.end() && *next <= tout;
+        if (landing) {
+          land = *next;
+          stop = std::nextafter(land, -INFINITY);
+        }
         double h = H;
         bool clipped = false;
-        if (t + h >= tout || tout - (t + h) < 1e-10 * h) {
-          h = tout - t;
+        if (t + h >= stop || stop - (t + h) < 1e-10 * h) {
+          h = stop - t;
           clipped = true;
         }
         bool after_reject = false;
@@ -113,8 +123,9 @@ struct GlobalPair {
           after_reject = true;
         }
         std::swap(k[0], k[static_cast<size_t>(st - 1)]);
+        if (clipped && landing) k0 = false;  // f jumps at t_i
         y = y1;
-        t = clipped ? tout : t + h;
+        t = clipped ? land : t + h;
         H = clipped ? std::max(h_next, H) : h_next;
         ++steps;
       }
@@ -210,6 +221,8 @@ TEST(MrFleet, WithOneClassItIsTheGlobalAdaptivePairTo1e12) {
     RunStats stats;
     const auto fleet = RunFleet(s, o, 0.0, s.InitialState(), outs, &stats);
     GlobalPair g{s, *FindInnerRkTable(table), o.rtol, o.atol};
+    for (int i : s.active_vehicles()) g.stops.push_back(s.StartTime(i));
+    std::sort(g.stops.begin(), g.stops.end());
     const auto global = g.Run(0.0, s.InitialState(), outs);
     for (size_t k = 0; k < outs.size(); ++k) EXPECT_LT(MaxRel(fleet[k], global[k]), 1e-12) << table << " t = " << outs[k];
     EXPECT_EQ(stats.steps_slow, g.steps) << table;
@@ -380,6 +393,54 @@ TEST(MrFleet, AStartTimeDoesNotCollapseTheFleetWideMacroStep) {
   EXPECT_LE(st.steps_slow_rejected, kRejectedBound);
   EXPECT_GT(st.item_steps[static_cast<size_t>(active)], calm_max);
   EXPECT_LT(e, kErrorBound);
+}
+
+// erk-global (max_classes = 1 under the step control) lands on the start times, as an
+// adaptive integrator given them as stop times (mr_fleet.h): its accepted steps end at
+// every t_i, no attempt steps across one (rejected across a start time: 0), and its
+// error stays at the tolerance's scale against the reference that lands there too.
+// 64 vehicles, 8 active (start times in (0, 1)), over 2 s, bs32 at rtol 1e-3.
+TEST(MrFleet, ErkGlobalLandsOnEveryStartTime) {
+  const Swarm s = Fleet(64, 0.125, 2.0);
+  ASSERT_EQ(s.active_vehicles().size(), 8u);
+  const std::vector<double> outs = {0.5, 1.0, 1.5, 2.0};
+  MrFleetOptions o;
+  o.rtol = 1e-3;
+  o.atol = 1e-6;
+  o.max_classes = 1;
+  o.record_step_ends = true;
+  MrFleet m(s, s, None(s), o);
+  m.Reset(0.0, s.InitialState());
+  std::vector<Eigen::VectorXd> run;
+  for (double t : outs) {
+    ASSERT_TRUE(m.AdvanceTo(t)) << m.status().reason;
+    run.push_back(m.y());
+  }
+  const std::vector<double>& ends = m.step_ends();
+  ASSERT_EQ(static_cast<std::int64_t>(ends.size()), m.stats().steps_slow);
+  EXPECT_TRUE(std::is_sorted(ends.begin(), ends.end()));
+  int landed = 0;
+  for (int i : s.active_vehicles()) {
+    const double ti = s.StartTime(i);
+    if (!(ti > 0.0 && ti < outs.back())) continue;
+    EXPECT_NE(std::find(ends.begin(), ends.end(), ti), ends.end()) << "no step ends at t_i = " << ti;
+    ++landed;
+  }
+  EXPECT_EQ(landed, 8);
+  for (double t : outs) EXPECT_NE(std::find(ends.begin(), ends.end(), t), ends.end()) << t;
+  EXPECT_EQ(m.rejected_across_jumps(), 0);
+  const double e = PositionError(s, run, Reference(s, 0.0, s.InitialState(), outs, 1e-3));
+  std::printf("erk-global landing: %lld steps (rejected %lld, of them %lld from a start time), e_pos %.3g\n",
+              static_cast<long long>(m.stats().steps_slow), static_cast<long long>(m.stats().steps_slow_rejected),
+              static_cast<long long>(m.rejected_from_jumps()), e);
+  EXPECT_LT(e, kErrorBound);
+  // mr-fleet (several classes, the vehicles alone across their jumps) never lands on
+  // them: no step-end list entry is needed for its accuracy.
+  o.max_classes = 4;
+  MrFleet classes(s, s, None(s), o);
+  classes.Reset(0.0, s.InitialState());
+  ASSERT_TRUE(classes.AdvanceTo(2.0)) << classes.status().reason;
+  EXPECT_LT(classes.stats().steps_slow, m.stats().steps_slow);
 }
 
 TEST(MrFleet, RegistryEntryAndOneLineRefusals) {
