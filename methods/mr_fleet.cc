@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <fmt/format.h>
 
 #include "core/errors.h"
@@ -18,6 +19,7 @@ constexpr std::int64_t kMaxMacroSteps = 10000000;
 // cheaper); a vehicle alone takes at most kMaxAloneSteps steps (accepted and rejected).
 constexpr int kAloneShare = 64;
 constexpr std::int64_t kMaxAloneSteps = 100000;
+constexpr int kMaxLanes = 64;  // the estimate pass's lane buffers
 
 const ItemCoupling& CouplingOf(const BatchedSystem& batch) {
   const ItemCoupling* c = batch.item_coupling();
@@ -35,15 +37,34 @@ InnerRkTable PairOf(const std::string& name) {
   return *t;
 }
 
-// out = base + h sum_{l < count} coef_l k_l over `size` doubles (a stage state, or y+).
+// out = base + h sum_{l < count} coef_l k_l over `size` doubles (a stage state, or y+;
+// out may be base).  In chunks that stay in L1, so that every array is read once and out
+// written once (a whole-array copy and one pass per coefficient went to memory at N =
+// 10^4: 11 % of mr-fleet's run in memmove, issue 34 item 2); the same operations in the
+// same order per entry as out = base; out += a_l k_l for l = 0, 1, ...
+constexpr int kMaxStages = 16;
 void StageSum(std::size_t size, const double* base, double h, const double* coef, int count,
               const std::vector<std::vector<double>>& k, double* out) {
-  if (out != base) std::memcpy(out, base, size * sizeof(double));
+  constexpr std::size_t kChunk = 512;
+  double a[kMaxStages];
+  const double* kp[kMaxStages];
+  int m = 0;
   for (int l = 0; l < count; ++l) {
-    const double a = h * coef[l];
-    if (a == 0.0) continue;
-    const double* kl = k[static_cast<std::size_t>(l)].data();
-    for (std::size_t q = 0; q < size; ++q) out[q] += a * kl[q];
+    const double al = h * coef[l];
+    if (al == 0.0) continue;
+    a[m] = al;
+    kp[m] = k[static_cast<std::size_t>(l)].data();
+    ++m;
+  }
+  for (std::size_t q0 = 0; q0 < size; q0 += kChunk) {
+    const std::size_t q1 = std::min(size, q0 + kChunk);
+    if (out != base)
+      for (std::size_t q = q0; q < q1; ++q) out[q] = base[q];
+    for (int i = 0; i < m; ++i) {
+      const double ai = a[i];
+      const double* ki = kp[i];
+      for (std::size_t q = q0; q < q1; ++q) out[q] += ai * ki[q];
+    }
   }
 }
 
@@ -68,6 +89,8 @@ MrFleet::MrFleet(const OdeSystem<kDynamic>& system, const BatchedSystem& batch,
       N_(batch.batch_items()),
       W_(batch.lanes()),
       p_(table_.embedding_order + 1) {
+  if (W_ > kMaxLanes || table_.stages > kMaxStages)
+    throw std::logic_error("mr-fleet: more lanes or stages than its work buffers hold");
   if (partition.is_additive_split())
     throw InputError("partition: mr-fleet takes no additive split (its fast vehicles come from "
                      "their error estimates; use partition = none)");
@@ -169,24 +192,43 @@ void MrFleet::Trial(double t, double H) {
     count();
   }
   if (table_.fsal) {
-    std::memcpy(y1_.data(), stage_.data(), size * sizeof(double));
+    y1_.swap(stage_);  // the last stage is y+ (stage_ is scratch: no copy)
   } else {
     StageSum(size, y_.data(), H, table_.b.data(), s, k_, y1_.data());
   }
-  std::fill(err_acc_.begin(), err_acc_.end(), 0.0);
+  // The estimates, one pass over the blocks with the lanes innermost (vectorised; the
+  // stage loop innermost kept it scalar): per lane e = sum_j d_j k_j (d_j = b_j - bhat_j,
+  // the same sum in the same order as before), then H e / w squared and summed over the
+  // item's components.
+  double d[kMaxStages];
+  const double* kp[kMaxStages];
+  for (int j = 0; j < s; ++j) {
+    d[j] = table_.b[static_cast<std::size_t>(j)] - table_.bhat[static_cast<std::size_t>(j)];
+    kp[j] = k_[static_cast<std::size_t>(j)].data();
+  }
   const auto W = static_cast<std::size_t>(W_);
-  for (std::size_t blk = 0; blk < static_cast<std::size_t>(batch_.batch_blocks()); ++blk)
-    for (int c = 0; c < n_; ++c)
-      for (std::size_t l = 0; l < W; ++l) {
-        const std::size_t q = (blk * static_cast<std::size_t>(n_) + static_cast<std::size_t>(c)) * W + l;
-        double e = 0.0;
-        for (int j = 0; j < s; ++j)
-          e += (table_.b[static_cast<std::size_t>(j)] - table_.bhat[static_cast<std::size_t>(j)]) *
-               k_[static_cast<std::size_t>(j)][q];
-        e *= H;
-        const double w = options_.atol + options_.rtol * std::max(std::abs(y_[q]), std::abs(y1_[q]));
-        err_acc_[blk * W + l] += (e / w) * (e / w);
+  const double atol = options_.atol, rtol = options_.rtol;
+  const double* y0 = y_.data();
+  const double* y1 = y1_.data();
+  double acc[kMaxLanes], e[kMaxLanes];
+  for (std::size_t blk = 0; blk < static_cast<std::size_t>(batch_.batch_blocks()); ++blk) {
+    for (std::size_t l = 0; l < W; ++l) acc[l] = 0.0;
+    for (int c = 0; c < n_; ++c) {
+      const std::size_t q0 = (blk * static_cast<std::size_t>(n_) + static_cast<std::size_t>(c)) * W;
+      for (std::size_t l = 0; l < W; ++l) e[l] = 0.0;
+      for (int j = 0; j < s; ++j) {
+        const double dj = d[j];
+        const double* kj = kp[j] + q0;
+        for (std::size_t l = 0; l < W; ++l) e[l] += dj * kj[l];
       }
+      for (std::size_t l = 0; l < W; ++l) {
+        const double ee = e[l] * H;
+        const double w = atol + rtol * std::max(std::abs(y0[q0 + l]), std::abs(y1[q0 + l]));
+        acc[l] += (ee / w) * (ee / w);
+      }
+    }
+    for (std::size_t l = 0; l < W; ++l) err_acc_[blk * W + l] = acc[l];
+  }
   for (int i = 0; i < N_; ++i) err_[static_cast<std::size_t>(i)] = std::sqrt(err_acc_[static_cast<std::size_t>(i)] / n_);
 }
 
@@ -325,6 +367,7 @@ bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
   const bool fixed = options_.fixed_H.has_value();
   auto& st = mutable_stats();
   double worst = 0.0;
+  const double shrink = std::pow(2.0, -p_);  // once, not per vehicle (3 % of a run in pow)
   alone_.clear();
   alone_for_accuracy_ = 0;
   for (int i = 0; i < N_; ++i) {
@@ -340,7 +383,6 @@ bool MrFleet::MacroStep(double t, double H, bool after_reject, double& H_next) {
       alone_.push_back(i);
       continue;
     } else {
-      const double shrink = std::pow(2.0, -p_);
       while (k < K - 1 && !(e <= 1.0)) {
         e *= shrink;
         ++k;
