@@ -7,9 +7,13 @@
 // sweep of the lines
 //   euler, heun, rk4           batched (the swarm's vector path), over h
 //   mr-fleet/bs32              mr-fleet (max_classes = 4), over rtol
-//   erk-global/bs32            the adaptive bs32 pair with ONE global step on the batched  }
-//                              path (mr-fleet with max_classes = 1: the same code with     }
-//                              one class, methods/mr_fleet.h), over rtol                   }
+//   erk-global/bs32            the adaptive bs32 pair with ONE global step on the batched
+//                              path (mr-fleet with max_classes = 1: the same code with
+//                              one class, landing on every start time, methods/mr_fleet.h),
+//                              over rtol, where (start times) x N <= fleet.erk_global_max_work
+//                              (10^7; --quick 10^4): each start time costs it a global step
+//                              and the transient after it (measured 25 s CPU a run at N =
+//                              10^4, active 1; 2-3 s at active 0.1)
 //   cvode/klu, cvode/gmres     scalar, over rtol = atol           } only for N <=
 //   mri-adaptive/active-fast   the active vehicles' components     } fleet.solver_max_N
 //                              fast (a fixed partition), over rtol } (10^3; --quick 10^2)
@@ -67,13 +71,14 @@ struct FleetSettings {
   std::vector<int> N;
   std::vector<double> active;
   int seed = 1, runs = 7, cost_runs = 3, sweep_max_N = 10000, solver_max_N = 1000;
+  double erk_global_max_work = 1e7;
   double t_final = 1.0, output_dt = 0.1, reference_h = 5e-4, cost_h = 0.02, cost_rtol = 1e-3;
   std::vector<double> euler_h, heun_h, rk4_h, rtol, solver_rtol;
 };
 
 const std::vector<std::string>& Keys() {
   static const std::vector<std::string> k = {
-      "N",     "active",       "cost_h",    "cost_rtol", "cost_runs", "euler_h",     "heun_h",
+      "N",     "active",       "cost_h",    "cost_rtol", "cost_runs", "erk_global_max_work", "euler_h",     "heun_h",
       "output_dt", "reference_h", "rk4_h", "rtol",      "runs",        "seed",
       "solver_max_N", "solver_rtol", "sweep_max_N", "t_final"};
   return k;
@@ -109,6 +114,7 @@ FleetSettings ReadSettings(StudyContext& ctx) {
   st.cost_runs = s.Integer("cost_runs", 3, 1, 1000);
   st.sweep_max_N = s.Integer("sweep_max_N", ctx.quick ? 100 : 10000, 0, kMaxSwarmVehicles);
   st.solver_max_N = s.Integer("solver_max_N", ctx.quick ? 100 : 1000, 0, kMaxSwarmVehicles);
+  st.erk_global_max_work = s.Number("erk_global_max_work", ctx.quick ? 1e4 : 1e7);
   st.reference_h = s.Number("reference_h", 5e-4);
   st.cost_h = s.Number("cost_h", 0.02);
   st.cost_rtol = s.Number("cost_rtol", 1e-3);
@@ -123,6 +129,8 @@ FleetSettings ReadSettings(StudyContext& ctx) {
   }
   for (double a : st.active)
     if (!(a >= 0 && a <= 1)) throw InputError(fmt::format("fleet.active: {} is not in [0, 1]", a));
+  if (!(st.erk_global_max_work >= 0))
+    throw InputError(fmt::format("fleet.erk_global_max_work: must be >= 0 (got {})", st.erk_global_max_work));
   if (!(st.t_final > 0)) throw InputError(fmt::format("fleet.t_final: must be > 0 (got {})", st.t_final));
   if (!(st.output_dt > 0 && st.output_dt <= st.t_final))
     throw InputError(fmt::format("fleet.output_dt: must be in (0, fleet.t_final] (got {})", st.output_dt));
@@ -209,6 +217,14 @@ IntegratorOptions Fleet(double rtol, int max_classes) {
   return o;
 }
 
+// erk-global lands on every start time (methods/mr_fleet.h): a global step to each and the
+// transient after it, for every vehicle, so its cost grows as (start times) x N
+// (measured at N = 10^4, CPU a run over 1 s: 0.3 s at active 0.01, 2-3 s at 0.1, 21-25 s
+// at 1).  It runs where that product is at most fleet.erk_global_max_work.
+bool ErkGlobalRuns(const FleetSettings& st, const Swarm& swarm) {
+  return static_cast<double>(swarm.active_vehicles().size()) * swarm.vehicles() <= st.erk_global_max_work;
+}
+
 std::vector<SweepLine> Lines(const FleetSettings& st, const Swarm& swarm, int n, double active) {
   const Partition none{"none", swarm.dim(), ComponentSet{}};
   std::vector<SweepLine> v;
@@ -216,11 +232,9 @@ std::vector<SweepLine> Lines(const FleetSettings& st, const Swarm& swarm, int n,
   v.push_back({"heun", none, 1, "h", st.heun_h, [](double h) { return Fixed("heun", h); }});
   v.push_back({"rk4", none, 1, "h", st.rk4_h, [](double h) { return Fixed("rk4", h); }});
   v.push_back({"mr-fleet/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 4); }});
+  if (ErkGlobalRuns(st, swarm))
+    v.push_back({"erk-global/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 1); }});
   if (n > st.solver_max_N) return v;
-  // One global step crosses every start time (N active fraction of them in the span) and
-  // each one rejects and shrinks it for the whole fleet: measured 36.7 s of CPU for 0.04 s
-  // at N = 10^4, active 1, so hours for the study's runs beyond N = 10^3.
-  v.push_back({"erk-global/bs32", none, 1, "rtol", st.rtol, [](double r) { return Fleet(r, 1); }});
   for (const char* ls : {"klu", "gmres"})
     v.push_back({std::string("cvode/") + ls, none, 1, "rtol", st.solver_rtol, [ls](double r) {
                    IntegratorOptions o;
@@ -466,7 +480,7 @@ void CostRows(const StudyContext& ctx, const FleetSettings& st, int n, double ac
   if (active == st.active.front())  // the fixed-step kernels' cost does not depend on it
     for (const char* name : {"euler", "heun", "rk4"})
       cases.push_back({name, "h", st.cost_h, Fixed(name, st.cost_h)});
-  if (n <= st.solver_max_N)  // as in the sweep (Lines): hours beyond
+  if (ErkGlobalRuns(st, SwarmOf(*problem)))  // as in the sweep (Lines)
     cases.push_back({"erk-global/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 1)});
   cases.push_back({"mr-fleet/bs32", "rtol", st.cost_rtol, Fleet(st.cost_rtol, 4)});
   for (const Case& c : cases) {
@@ -603,14 +617,17 @@ void RunFleetStudy(StudyContext& ctx) {
   ctx.meta["reference_error_note"] = "rk4 at 2 reference_h against the reference: an upper "
                                      "estimate of the reference's own error";
   ctx.meta["erk-global"] = "mr-fleet with max_classes = 1: the adaptive bs32 pair with one global "
-                           "step on the batched path (methods/mr_fleet.h)";
+                           "step on the batched path, landing on every start time as on a stop "
+                           "time (methods/mr_fleet.h)";
   ctx.meta["skipped"] = fmt::format(
       "sweeps (points, bands, verdicts) only for N <= fleet.sweep_max_N = {}; cvode/klu, "
       "cvode/gmres and mri-adaptive/active-fast only for N <= fleet.solver_max_N = {} (scalar "
-      "path: minutes at larger N), erk-global/bs32 too (its one global step is rejected at "
-      "every start time: hours at larger N), in the sweeps and in costs.csv; mri-adaptive not "
-      "at active = 1 (no slow group); costs.csv's other lines at every N",
-      st.sweep_max_N, st.solver_max_N);
+      "path: minutes at larger N); erk-global/bs32 only where (start times) x N <= "
+      "fleet.erk_global_max_work = {:g} (it lands on every start time with one global step: "
+      "its cost grows as that product; 21-25 s CPU a run at N = 10^4, active 1), in the sweeps "
+      "and in costs.csv; mri-adaptive not at active = 1 (no slow group); costs.csv's other "
+      "lines at every N",
+      st.sweep_max_N, st.solver_max_N, st.erk_global_max_work);
   ctx.meta["peak_rss_note"] = "peak_rss_mb is the process's peak so far (getrusage), monotone "
                               "over the rows in run order";
   ctx.meta["batched_path"] = [&] {

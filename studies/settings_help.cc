@@ -127,6 +127,7 @@ const std::map<std::string, Lines>& Descriptions() {
         {"runs", "interleaved timed rounds per point (default 7, quick 3)"},
         {"sweep_max_N", "largest N with a work-precision sweep (default 10000, quick 100)"},
         {"solver_max_N", "largest N with cvode and mri-adaptive (default 1000, quick 100)"},
+        {"erk_global_max_work", "erk-global only where start times x N <= this (default 1e7, quick 1e4)"},
         {"reference_h", "largest step of the rk4 reference (default 5e-4)"},
         {"euler_h", "euler's step sweep (default [0.01, 0.005, 0.0025])"},
         {"heun_h", "heun's step sweep (default [0.01, 0.005, 0.0025])"},

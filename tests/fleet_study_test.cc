@@ -3,8 +3,8 @@
 // ordered as they must be (mean <= max over vehicles, rk4's error falling with h), the
 // vehicle-step counts (fixed steps: N t_final / h exactly; mr-fleet: at least N per macro
 // step), SPEC 3's verdicts in both metrics, the reference's own error estimate, the cost
-// rows, the size gates (no sweep above sweep_max_N, no scalar solver and no erk-global
-// above solver_max_N) and the one-line refusals.
+// rows, the size gates (no sweep above sweep_max_N, no scalar solver above solver_max_N, no
+// erk-global where start times x N exceeds erk_global_max_work) and the one-line refusals.
 
 #include <gtest/gtest.h>
 
@@ -116,14 +116,19 @@ TEST(FleetStudy, AboveItsSizeGatesOnlyTheCostRowsRun) {
   EXPECT_TRUE(ReadCsv(run.file("verdicts.csv")).rows.empty());
   // The fixed-step kernels at the first active fraction only, the adaptive ones at both.
   EXPECT_EQ(ReadCsv(run.file("costs.csv")).rows.size(), 3u + 2u + 2u);
-  // Above solver_max_N the one global step (erk-global) is left out of the cost rows too:
-  // it is rejected at every start time (hours at the full study's N = 10^4, active 1).
+  // Where (start times) x N exceeds erk_global_max_work the one global step (erk-global,
+  // landing on every start time) is left out of the cost rows too: at active 0.25 it runs
+  // (2 x 8 = 16 <= 20), at active 1 not (8 x 8 = 64).
   StudyRun above("fleet", {"fleet.N=[8]", "fleet.active=[0.25, 1]", "fleet.t_final=0.2",
-                           "fleet.sweep_max_N=4", "fleet.solver_max_N=4", "fleet.cost_runs=1"});
+                           "fleet.sweep_max_N=4", "fleet.erk_global_max_work=20", "fleet.cost_runs=1"});
   ASSERT_TRUE(above.ok);
   const auto costs = ReadCsv(above.file("costs.csv"));
-  EXPECT_EQ(costs.rows.size(), 3u + 1u + 1u);
-  for (const auto& r : costs.rows) EXPECT_NE(Text(costs, r, "method"), "erk-global/bs32");
+  EXPECT_EQ(costs.rows.size(), 3u + 2u + 1u);
+  for (const auto& r : costs.rows) {
+    if (Text(costs, r, "method") == "erk-global/bs32") {
+      EXPECT_EQ(Num(costs, r, "active"), 0.25);
+    }
+  }
 }
 
 TEST(FleetStudy, BadSettingsAreOneLineNamingTheField) {
@@ -134,6 +139,8 @@ TEST(FleetStudy, BadSettingsAreOneLineNamingTheField) {
   EXPECT_NE(testing::StudyInputError(RunFleetStudy, {"fleet.rtol=[2]"}).find("fleet.rtol"),
             std::string::npos);
   EXPECT_NE(testing::StudyInputError(RunFleetStudy, {"fleet.N=[0]"}).find("fleet.N"), std::string::npos);
+  EXPECT_NE(testing::StudyInputError(RunFleetStudy, {"fleet.erk_global_max_work=-1"}).find("fleet.erk_global_max_work"),
+            std::string::npos);
 }
 
 }  // namespace
