@@ -223,7 +223,7 @@ class Swarm final : public OdeSystem<kDynamic>, public BatchedSystem {
   std::string batched_path() const override;
   // s_r,i of every vehicle from a state in block layout, into rows x, y, z of
   // `ref_rows` (row a of vehicle i at ref_rows[a stride + i]; padding gets vehicle 0's);
-  // `scratch` is the caller's work space (3 stride doubles).
+  // `scratch`: unused since s_j - o_j is read where a sum needs it (kept for the callers).
   // In a fleet (SPEC 1.8) c is replaced by VehicleC(t, c, i) and a fourth row gets
   // vehicle i's psi_r.
   void BlockReferences(double t, const Reference::Value& c, const double* soa, double* ref_rows,

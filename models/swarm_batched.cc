@@ -493,24 +493,26 @@ class SwarmBatchedEvaluator final : public BatchedEvaluator {
 // then are VehicleReferenceWith's operations on the same values, so the references are
 // bitwise the scalar path's.
 void Swarm::BlockReferences(double t, const Reference::Value& c_all, const double* soa, double* ref_rows,
-                            std::size_t stride, std::vector<double>& rel) const {
+                            std::size_t stride, std::vector<double>& /*scratch: unused*/) const {
   const bool fleet_on = fleet();
   const int n = n_;
   const int N = params_.N;
-  rel.resize(3 * stride);
-  for (int i = 0; i < N; ++i)
-    for (int a = 0; a < 3; ++a)
-      rel[static_cast<std::size_t>(a) * stride + static_cast<std::size_t>(i)] =
-          soa[BlockIndex(i, a, n)] - offsets_[static_cast<size_t>(3 * i + a)];
+  // s_j - o_j straight from the block layout where a sum needs it (the same operations
+  // as the former pass that stored it for every vehicle in a 3 stride scratch array and
+  // read it back: one write and one read of 24 bytes per vehicle and evaluation less,
+  // which at N = 10^5 went to memory; issue 34 item 3).  The neighbours are in the ring
+  // (i +- 1 .. K/2), so their blocks are the ones just read.
+  const auto rel = [&](std::size_t j, int a) {
+    return soa[BlockIndex(static_cast<int>(j), a, n)] - offsets_[3 * j + static_cast<std::size_t>(a)];
+  };
   for (int i = 0; i < N; ++i) {
     const double* oi = &offsets_[static_cast<size_t>(3 * i)];
+    const auto ii = static_cast<std::size_t>(i);
+    const double ri[3] = {rel(ii, 0), rel(ii, 1), rel(ii, 2)};
     double sum[3] = {0, 0, 0};
     for (int m = nbr_start_[static_cast<size_t>(i)]; m < nbr_start_[static_cast<size_t>(i) + 1]; ++m) {
       const auto j = static_cast<std::size_t>(nbr_[static_cast<size_t>(m)]);
-      for (int a = 0; a < 3; ++a) {
-        const double* ra = rel.data() + static_cast<std::size_t>(a) * stride;
-        sum[a] += ra[j] - ra[static_cast<std::size_t>(i)];
-      }
+      for (int a = 0; a < 3; ++a) sum[a] += rel(j, a) - ri[a];
     }
     const Reference::Value c = fleet_on ? VehicleC(t, c_all, i) : c_all;
     double r[4] = {c.x, c.y, c.z, c.psi};

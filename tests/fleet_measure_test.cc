@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <map>
 #include <memory>
 #include <sstream>
 #include "methods/batched_integrators.h"
@@ -163,6 +164,78 @@ TEST(FleetMeasure, DISABLED_WhereIsTheLargestError) {
                   std::binary_search(s.active_vehicles().begin(), s.active_vehicles().end(), q) ? "active" : "calm",
                   s.StartTime(q), per[static_cast<size_t>(q)]);
   }
+}
+}  // namespace
+}  // namespace quadmr
+namespace quadmr {
+namespace {
+// Issue 34 item 3: the batched paths' cost per vehicle-step at N = 10^5 against 10^4
+// (flat cost).  In-process CPU time of the integration alone (the set-up and its page
+// faults out: a process's CPU time at N = 10^5 was half set-up and its sys time varied
+// 0.3 to 1 s), FLEET_REPS (default 5) runs interleaved over the cases, median and
+// range; beside it the parts of one evaluation, timed the same way: the reference rows
+// (BlockReferences: the neighbour sums over the precomputed list, the fleet's c_i(t)),
+// the disturbance row and the whole Evaluate (those and the block kernel), per vehicle.
+// Span: 100 steps of h = 0.02 at 10^4, 20 at 10^5 (10^6 and 2 10^6 vehicle-steps).
+// To run: build/tests/fleet_measure_test --gtest_also_run_disabled_tests --gtest_filter='*FlatCost*'
+TEST(FleetMeasure, DISABLED_FlatCostPerVehicleStep) {
+  const int reps = std::getenv("FLEET_REPS") ? std::atoi(std::getenv("FLEET_REPS")) : 5;
+  const double active = std::getenv("FLEET_ACTIVE") ? std::atof(std::getenv("FLEET_ACTIVE")) : 0.01;
+  struct Case {
+    int N;
+    std::unique_ptr<Swarm> s;
+    std::vector<std::pair<std::string, std::unique_ptr<BatchedFixedStep>>> lines;
+    std::map<std::string, std::vector<double>> ns;
+  };
+  std::vector<Case> cases;
+  for (int N : {10000, 100000}) {
+    Case c;
+    c.N = N;
+    SwarmParams p{N, 2, 0.2, 2.0}; p.active = active; p.seed = 1; p.t0 = 0.0; p.span = 1.0;
+    c.s = std::make_unique<Swarm>(Airframe{}, CascadeGains{}, testing::StepReference(), p);
+    const std::pair<const char*, BatchedScheme> schemes[] = {{"euler", BatchedScheme::kEuler}, {"heun", BatchedScheme::kHeun}, {"rk4", BatchedScheme::kRk4}};
+    for (const auto& [name, scheme] : schemes)
+      c.lines.push_back({name, std::make_unique<BatchedFixedStep>(*c.s, *c.s, None(*c.s), scheme, 0.02)});
+    cases.push_back(std::move(c));
+  }
+  for (int r = 0; r < reps; ++r)
+    for (Case& c : cases) {
+      const int steps = c.N == 10000 ? 100 : 20;
+      const double vs = static_cast<double>(c.N) * steps;
+      for (auto& [name, in] : c.lines) {
+        in->Reset(0.0, c.s->InitialState());
+        const double t0 = Cpu();
+        if (!in->AdvanceTo(0.02 * steps)) std::abort();
+        c.ns[name].push_back(1e9 * (Cpu() - t0) / vs);
+      }
+      // The parts of one evaluation (at t = 0.3: after some start times), 20 calls each.
+      const Swarm& s = *c.s;
+      std::vector<double> y(s.batch_size()), f(s.batch_size());
+      const Eigen::VectorXd y0 = s.InitialState();
+      s.ToBlocks(y0.data(), y.data());
+      const std::size_t stride = static_cast<std::size_t>(s.batch_blocks()) * static_cast<std::size_t>(s.lanes());
+      std::vector<double> rows(4 * stride), rel, drow(stride);
+      const Reference::Value cv = s.reference().At(0.3);
+      auto eval = s.MakeBatchedEvaluator(0);
+      const auto per = [&](auto&& fn) {
+        const double t0 = Cpu();
+        for (int k = 0; k < 20; ++k) fn();
+        return 1e9 * (Cpu() - t0) / (20.0 * c.N);
+      };
+      c.ns["part: references"].push_back(per([&] { s.BlockReferences(0.3, cv, y.data(), rows.data(), stride, rel); }));
+      c.ns["part: disturbance"].push_back(per([&] { s.DisturbanceRow(0.3, nullptr, c.N, drow.data(), stride); }));
+      c.ns["part: Evaluate"].push_back(per([&] { eval->Evaluate(0.3, y.data(), AllComponents(s.vehicle_dim()), f.data()); }));
+    }
+  std::map<std::string, double> median10k;
+  for (Case& c : cases)
+    for (auto& [name, v] : c.ns) {
+      std::sort(v.begin(), v.end());
+      const double med = v[v.size() / 2];
+      if (c.N == 10000) median10k[name] = med;
+      std::printf("N %6d %-18s CPU ns per vehicle-step (parts: per vehicle evaluation) median %.1f [%.1f, %.1f]%s\n", c.N,
+                  name.c_str(), med, v.front(), v.back(),
+                  c.N == 10000 ? "" : (" = " + std::to_string(std::lround(100 * (med / median10k[name] - 1))) + " % over 10^4").c_str());
+    }
 }
 }  // namespace
 }  // namespace quadmr
