@@ -154,16 +154,23 @@ double PositionError(const Swarm& s, const std::vector<Eigen::VectorXd>& a, cons
   return e;
 }
 
-std::vector<Eigen::VectorXd> RunFleet(const Swarm& s, const MrFleetOptions& o, double t0,
-                                      const Eigen::VectorXd& y0, const std::vector<double>& outs,
-                                      RunStats* stats = nullptr, std::int64_t* steps_alone = nullptr) {
-  MrFleet m(s, s, None(s), o);
+// m from (t0, y0) through the outputs: the state at each.
+std::vector<Eigen::VectorXd> Advance(MrFleet& m, double t0, const Eigen::VectorXd& y0,
+                                     const std::vector<double>& outs) {
   m.Reset(t0, y0);
   std::vector<Eigen::VectorXd> r;
   for (double t : outs) {
     EXPECT_TRUE(m.AdvanceTo(t)) << m.status().reason;
     r.push_back(m.y());
   }
+  return r;
+}
+
+std::vector<Eigen::VectorXd> RunFleet(const Swarm& s, const MrFleetOptions& o, double t0,
+                                      const Eigen::VectorXd& y0, const std::vector<double>& outs,
+                                      RunStats* stats = nullptr, std::int64_t* steps_alone = nullptr) {
+  MrFleet m(s, s, None(s), o);
+  const std::vector<Eigen::VectorXd> r = Advance(m, t0, y0, outs);
   if (stats) *stats = m.stats();
   if (steps_alone) *steps_alone = m.item_steps_alone();
   return r;
@@ -358,12 +365,8 @@ TEST(MrFleet, AStartTimeDoesNotCollapseTheFleetWideMacroStep) {
   o.atol = 1e-6;
   o.max_classes = 4;
   MrFleet m(s, s, None(s), o);
-  m.Reset(0.0, s.InitialState());
-  std::vector<Eigen::VectorXd> run;
-  for (double t : outs) {
-    ASSERT_TRUE(m.AdvanceTo(t)) << m.status().reason;
-    run.push_back(m.y());
-  }
+  const std::vector<Eigen::VectorXd> run = Advance(m, 0.0, s.InitialState(), outs);
+  ASSERT_TRUE(m.status().ok);
   const RunStats& st = m.stats();
   const double e = PositionError(s, run, ref);
   std::int64_t calm_max = 0;
@@ -410,12 +413,8 @@ TEST(MrFleet, ErkGlobalLandsOnEveryStartTime) {
   o.max_classes = 1;
   o.record_step_ends = true;
   MrFleet m(s, s, None(s), o);
-  m.Reset(0.0, s.InitialState());
-  std::vector<Eigen::VectorXd> run;
-  for (double t : outs) {
-    ASSERT_TRUE(m.AdvanceTo(t)) << m.status().reason;
-    run.push_back(m.y());
-  }
+  const std::vector<Eigen::VectorXd> run = Advance(m, 0.0, s.InitialState(), outs);
+  ASSERT_TRUE(m.status().ok);
   const std::vector<double>& ends = m.step_ends();
   ASSERT_EQ(static_cast<std::int64_t>(ends.size()), m.stats().steps_slow);
   EXPECT_TRUE(std::is_sorted(ends.begin(), ends.end()));
@@ -434,8 +433,8 @@ TEST(MrFleet, ErkGlobalLandsOnEveryStartTime) {
               static_cast<long long>(m.stats().steps_slow), static_cast<long long>(m.stats().steps_slow_rejected),
               static_cast<long long>(m.rejected_from_jumps()), e);
   EXPECT_LT(e, kErrorBound);
-  // mr-fleet (several classes, the vehicles alone across their jumps) never lands on
-  // them: no step-end list entry is needed for its accuracy.
+  // mr-fleet (several classes) does not land on them (its vehicles go alone across their
+  // jumps): fewer macro steps for the fleet.
   o.max_classes = 4;
   MrFleet classes(s, s, None(s), o);
   classes.Reset(0.0, s.InitialState());
