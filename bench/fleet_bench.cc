@@ -16,7 +16,8 @@
 //                                      mr-fleet's overhead per RHS over the plain kernel;
 //                                      class_k = the share of (vehicle, macro step) pairs
 //                                      in class k
-//   BM_Fleet/erk-global/<active>/10000  the same with max_classes = 1 (one global step),
+//   BM_Fleet/erk-global/<active>/10000  the same with max_classes = 1 (one global step,
+//                                      landing on every start time, methods/mr_fleet.h),
 //                                      without the rk4 comparison
 //   BM_Fleet/rk4/<active>/10000        batched rk4 at h = 0.02, the same counters
 //
