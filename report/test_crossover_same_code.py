@@ -2,8 +2,7 @@
 """The crossover's answer against the same-code baselines (esdirk / erk-adaptive) and CVODE,
 in wall time and in RHS equivalents, from bands.csv's `*_over_same_code` / `*_over_cvode`
 columns: the sentence counts the multirate wins that survive, a tie or a loss against the
-baseline is never counted as surviving, and the target table (tau_m = 0.5 and 5 ms, e_pos
-1e-2 ... 1e-5) shows every factor with its interval.  Built from a synthetic bands.csv,
+baseline is never counted as surviving (the target table: test_targets.py).  Built from a synthetic bands.csv,
 without figures."""
 
 import json
@@ -93,25 +92,7 @@ class SameCodeTest(unittest.TestCase):
         self.assertIn("in RHS equivalents multirate wins no band over the best single-rate line", s)
         self.assertIn("e_pos", s)
 
-    def test_the_target_table_has_every_factor_with_its_interval_in_both_measures(self):
-        rows = crossover.target_table_rows(self.synthetic())
-        self.assertEqual(len(rows), 8)  # 2 tau_m x 4 bands
-        first = rows[0]  # tau_m = 0.5 ms, e_pos 0.01
-        self.assertEqual(first[:3], ["0.0005", "0.01", "mri-adaptive/dirk on rotors"])
-        self.assertIn("cvode: 3×", first[3])                   # wall time over CVODE, a win
-        self.assertIn("[", first[3])                           # with its interval
-        self.assertIn("esdirk: 1.1×", first[4])
-        self.assertIn("(a tie)", first[4])                     # 1.1x with interval [0.95, 1.27]
-        self.assertIn("cvode: 0.5× (no interval) (cvode wins)", first[6])  # RHS equivalents: CVODE cheaper
-        self.assertIn("esdirk: 4× (no interval)", first[7])
-        self.assertNotIn("(a tie)", first[7])
-        at_5ms = rows[4]
-        self.assertEqual(at_5ms[:2], ["0.005", "0.01"])
-        self.assertIn("esdirk: 2.5×", at_5ms[4])
-        self.assertNotIn("tie", at_5ms[4])
-        self.assertEqual(rows[3][4], "–")  # 1e-5: no esdirk run that accurate
-
-    def test_the_section_shows_the_sentence_and_the_table_and_the_findings_repeat_it(self):
+    def test_the_section_shows_the_sentence_and_the_findings_repeat_it(self):
         bands = self.synthetic()
         os.makedirs(self.out, exist_ok=True)
         with open(os.path.join(HERE, "paper_data.json")) as f:
@@ -120,8 +101,7 @@ class SameCodeTest(unittest.TestCase):
         rep.attempt(sec, lambda r, s: crossover.part_same_code(r, s, bands))
         html = page.render_section(sec)[0]
         self.assertIn("Against the same-code baseline and CVODE, in wall time and in RHS equivalents", html)
-        self.assertIn("mri-adaptive/dirk on rotors", html)
-        self.assertIn("esdirk: 2.5×", html)
+        self.assertIn("No target table: crossover/points.csv is missing", html)  # test_targets.py has one
         self.assertIn("in wall time multirate wins 8 bands", rep.facts["crossover_same_code"])
 
     def test_what_we_found_repeats_whether_a_multirate_win_survives(self):
@@ -141,7 +121,6 @@ class SameCodeTest(unittest.TestCase):
         bands = self.write([band(0.0005, "e_pos", "time_us", 1e-2, 100.0, 300.0, None, None)[:len(HEADER)]],
                            header=HEADER)
         self.assertEqual(crossover.same_code_sentence(bands, "e_pos"), "")
-        self.assertEqual(crossover.target_table_rows(bands), [])
 
 
 if __name__ == "__main__":

@@ -5,10 +5,11 @@ accuracy band, with the per-tau_m work-precision panels and a headline generated
 the numbers."""
 
 import math
+import os
 
 import numpy as np
 
-from .. import equal
+from .. import equal, targets
 from ..common import natural_key, to_float
 from ..markup import Raw, esc, fmt, html_table, para, tag
 from ..plotting import marker_cycle, method_style, outside_legend, subplots
@@ -645,8 +646,6 @@ def failure_rows(tbl):
 # bands.csv's `*_over_same_code` and `*_over_cvode` columns (absent in older results).
 BASELINES = (("same_code", "the same-code baseline (esdirk / erk-adaptive)"), ("cvode", "CVODE"))
 MEASURE_WORDS = {"time_us": "wall time", "rhs_evals": "RHS equivalents"}
-# The target table: at tau_m = 0.5 and 5 ms, e_pos 1e-2 ... 1e-5, over CVODE and esdirk.
-TABLE_TAUS, TABLE_BANDS, TABLE_METRIC = (0.0005, 0.005), (1e-2, 1e-3, 1e-4, 1e-5), "e_pos"
 
 
 def has_baselines(bands):
@@ -720,57 +719,45 @@ def same_code_sentence(bands, metric, preamble=True):
                 metric, "; ".join(parts)))
 
 
-def target_table_rows(bands):
-    """The target table's rows from bands.csv: per tau_m in TABLE_TAUS and e_pos band in
-    TABLE_BANDS, the best multirate line and its factor over CVODE and over the same-code
-    baseline, with intervals, in wall time and in RHS equivalents.  [] without the columns."""
-    if not has_baselines(bands):
-        return []
-    by = {}
-    for measure in ("time_us", "rhs_evals"):
-        for r in band_rows(bands, TABLE_METRIC, measure):
-            by[(r["tau_m"], r["error_target"], measure)] = r
-    def find(tau, band, measure):
-        return next((r for (t, b, m), r in by.items()
-                     if math.isclose(t, tau) and math.isclose(b, band) and m == measure), {})
-
-    out = []
-    for tau in TABLE_TAUS:
-        for band in TABLE_BANDS:
-            t, c = find(tau, band, "time_us"), find(tau, band, "rhs_evals")
-            if not t and not c:
-                continue
-            out.append([fmt(tau, 3), fmt(band, 1),
-                        who(t.get("best_multirate", ""), t.get("best_multirate_partition")) or "not reached",
-                        baseline_factor_text(t, "cvode") if t else "–",
-                        baseline_factor_text(t, "same_code") if t else "–",
-                        who(c.get("best_multirate", ""), c.get("best_multirate_partition")) or "not reached",
-                        baseline_factor_text(c, "cvode") if c else "–",
-                        baseline_factor_text(c, "same_code") if c else "–"])
-    return out
-
-
 def part_same_code(rep, sec, bands):
     """The crossover's answer against the same-code baselines and CVODE, in both measures."""
     if not has_baselines(bands):
         sec.add(para("These results have no comparison with the same-code baselines (bands.csv without "
                      "`verdict_over_same_code`: an older version of the study).", "note"))
+        part_target_table(rep, sec)
         return
     sec.add(tag("h3", "Against the same-code baseline and CVODE, in wall time and in RHS equivalents"))
     sentence = same_code_sentence(bands, HEADLINE_METRIC)
     rep.facts["crossover_same_code"] = sentence
-    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, TABLE_METRIC, preamble=False)))
-    rows = target_table_rows(bands)
-    if rows:
-        sec.add(para(Raw(esc(
-            "Our targets: the factor of the best multirate line (cheapest at the band in that measure) over "
-            "CVODE and over the cheaper same-code baseline (esdirk or erk-adaptive, named), at tau_m = 0.5 and "
-            "5 ms, e_pos bands 1e-2 to 1e-5; factor = the baseline's cost to reach error ≤ the band / the "
-            "multirate line's, with its 95 % interval in wall time (counts have none). RHS equivalents: "
-            "component evaluations / 16 (Jacobian evaluations, factorisations and solves are counted "
-            "separately in ") + rep.raw_link(STUDY, "points.csv") + ").")), html_table(
-            ["tau_m [s]", "e_pos band", "best multirate (wall time)", "over CVODE", "over same-code",
-             "best multirate (RHS eq.)", "over CVODE", "over same-code"], rows))
+    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, targets.METRIC, preamble=False)))
+    part_target_table(rep, sec)
+
+
+def part_target_table(rep, sec):
+    """Our targets' table (targets.py): computed from points.csv, written to targets.csv."""
+    points = rep.results.optional(rep.results.table, STUDY, "points.csv")
+    rows = targets.target_rows(points)
+    rep.facts["crossover_target_table"] = rows
+    if not rows:
+        sec.add(para("No target table: crossover/points.csv is missing or has no e_pos column.", "note"))
+        return
+    path = os.path.join(rep.results.root, "targets.csv")
+    try:
+        targets.write_csv(path, rows)
+    except OSError as exc:  # a read-only results folder: the page still has the table
+        rep.unwritable(path, exc)
+    targets.write_csv(os.path.join(rep.out, "data", "targets.csv"), rows)
+    quick = " These results are from a quick run (--quick): shorter sweeps, fewer repetitions." \
+        if rep.results.meta(STUDY).get("quick") else ""
+    sec.add(tag("h3", "Our targets' table: the best multirate line over CVODE and over esdirk"), para(Raw(esc(
+        "In e_pos, at tau_m = 0.5 and 5 ms, e_pos bands 1e-2 to 1e-5, in wall time and in RHS equivalents (%s): "
+        "the best multirate line (the cheapest multirate line at the band in that measure) and its factor = the "
+        "baseline's cost to reach e_pos ≤ the band / the multirate line's (SPEC 3), over CVODE and over esdirk "
+        "(the same-code implicit baseline), with its 95 %% interval in wall time (counts are exact: no "
+        "interval, a winner beyond 1.2); “not reached” where no run of that side is that accurate. Computed by "
+        "the report from " % (", ".join(sorted({r.get("cost_column", "") for r in rows if r.get("cost_column")})))) +
+        rep.raw_link(STUDY, "points.csv") + esc("; every number: ") + '<a href="data/targets.csv"><code>targets.csv'
+        '</code></a>.' + esc(quick))), html_table(targets.TABLE_HEADER, targets.table(rows)))
 
 
 def part_failures(rep, sec):
