@@ -750,12 +750,12 @@ def part_target_table(rep, sec):
     quick = " These results are from a quick run (--quick): shorter sweeps, fewer repetitions." \
         if rep.results.meta(STUDY).get("quick") else ""
     sec.add(tag("h3", "Our targets' table: the best multirate line over CVODE and over esdirk"), para(Raw(esc(
-        "In e_pos, at tau_m = 0.5 and 5 ms, e_pos bands 1e-2 to 1e-5, in wall time and in RHS equivalents (%s): "
+        "In e_pos, at tau_m = 0.5 and 5 ms, e_pos bands 1e-2 to 1e-5, in wall time and in RHS equivalents (column %s of points.csv): "
         "the best multirate line (the cheapest multirate line at the band in that measure) and its factor = the "
         "baseline's cost to reach e_pos ≤ the band / the multirate line's (SPEC 3), over CVODE and over esdirk "
         "(the same-code implicit baseline), with its 95 %% interval in wall time (counts are exact: no "
         "interval, a winner beyond 1.2); “not reached” where no run of that side is that accurate. Computed by "
-        "the report from " % (", ".join(sorted({r.get("cost_column", "") for r in rows if r.get("cost_column")})))) +
+        "the report from " % next((r["cost_column"] for r in rows if r.get("cost_measure") == "rhs"), "none")) +
         rep.raw_link(STUDY, "points.csv") + esc("; every number: ") + '<a href="data/targets.csv"><code>targets.csv'
         '</code></a>.' + esc(quick))), html_table(targets.TABLE_HEADER, targets.table(rows)))
 
