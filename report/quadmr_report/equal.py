@@ -263,6 +263,18 @@ def timed_level_column(tbl):
     return "time_us_ci_level" if tbl.has("time_us_ci_level", "time_us_ci95_low") else None
 
 
+def without_intervals(lines):
+    """{key: [point]} with every point's interval dropped: an exact count (RHS equivalents)
+    has none, so its factor wins only beyond 1.2 (SPEC 3), as the C++ studies judge counts."""
+    return {k: [dict(p, low=None, high=None, level=None) for p in pts] for k, pts in lines.items()}
+
+
+def rhs_column(tbl):
+    """A points table's RHS-equivalent cost column: rhs_full_equivalents (full right-hand-side
+    evaluations), else rhs_evals (component evaluations: the same ratios on one model), or None."""
+    return next((c for c in ("rhs_full_equivalents", "rhs_evals") if tbl.has(c)), None)
+
+
 def lines_from(tbl, key_cols, metrics, measure="time_us", per=None):
     """Points of a results table grouped into lines: {key: [point]} (or, with `per`,
     {value of per: {key: [point]}}).  With several metrics a point's error is the largest

@@ -43,14 +43,6 @@ TARGET_COLUMNS = ["tau_m", "metric", "error_target", "cost_measure", "cost_colum
                   "factor_ci_level", "verdict", "status"]
 
 
-def rhs_column(points):
-    """The RHS-equivalent column of a points table: rhs_full_equivalents, else rhs_evals."""
-    for c in ("rhs_full_equivalents", "rhs_evals"):
-        if points.has(c):
-            return c
-    return None
-
-
 def base_of(method):
     return method.split("/")[0]
 
@@ -94,8 +86,6 @@ def row_at(lines, multirate, tau, target, measure, column, baseline):
     else:
         f, lo, hi = equal.factor(mr[1], base[1])
         level = equal.factor_level(mr[1], base[1])
-        if measure != "time_us":  # exact counts: no interval, a winner beyond 1.2 (SPEC 3)
-            lo = hi = level = None
         row.update(factor=f, factor_ci95_low=lo, factor_ci95_high=hi, factor_ci_level=level,
                    verdict=verdict_over(f, lo, hi, baseline), status="both reached")
     return row
@@ -106,7 +96,7 @@ def target_rows(points, taus=TAUS, bands=BANDS):
     band, cost measure and baseline.  [] when the points lack e_pos or tau_m."""
     if points is None or not points.has("tau_m", "method", "status", METRIC):
         return []
-    rhs = rhs_column(points)
+    rhs = equal.rhs_column(points)
     measures = [("time_us", "time_us")] + ([("rhs", rhs)] if rhs else [])
     flags = points.num("multirate") if points.has("multirate") else None
     parts = points.text("partition") if points.has("partition") else [""] * len(points)
@@ -116,6 +106,8 @@ def target_rows(points, taus=TAUS, bands=BANDS):
         multirate[(m, parts[i])] = bool(flag) if math.isfinite(flag) else base_of(m).startswith(("mr-", "mri-", "arkode-mri"))
     by_measure = {measure: equal.lines_from(points, ["method", "partition"], [METRIC], measure=column, per="tau_m")
                   for measure, column in measures}
+    if rhs:
+        by_measure["rhs"] = {tau: equal.without_intervals(lines) for tau, lines in by_measure["rhs"].items()}
     out = []
     for tau in taus:
         for target in bands:

@@ -53,7 +53,19 @@ CSV_COLUMNS = ["model", "context", "class", "metric", "error_target", "cost_meas
                # an interpolated cost's by the union bound) and whether the verdict's deciding
                # bound lies within 5 % of its threshold (1.1, or 1.2 without an interval).
                "cost_ci_level", "factor_ci_level", "multirate_factor_ci_level", "dominant_cost_ci_level",
-               "dominance_factor_ci_level", "near_threshold"]
+               "dominance_factor_ci_level", "near_threshold",
+               # Appended (issue 32 item 2): the same band in RHS equivalents (rhs_measure: the points'
+               # column, rhs_full_equivalents or rhs_evals; exact counts, no interval, a winner beyond
+               # 1.2): the cheapest line, its factor over the best other family and the verdict, and
+               # whether multirate pays in it; then whether the best multirate line's win survives
+               # against the same-code baseline (the cheaper of esdirk / erk-adaptive: mri-adaptive's
+               # inner methods alone on the whole state) in wall time and in RHS equivalents.
+               "rhs_measure", "rhs_method", "rhs_partition", "rhs_cost", "rhs_runner_up", "rhs_runner_up_partition",
+               "rhs_factor", "rhs_verdict", "rhs_multirate_pays", "same_code_baseline", "same_code_cost",
+               "same_code_factor", "same_code_factor_ci95_low", "same_code_factor_ci95_high",
+               "survives_same_code", "rhs_same_code_baseline", "rhs_same_code_factor", "rhs_survives_same_code"]
+# The same-code single-rate baselines (methods/esdirk.h, methods/erk_adaptive.h).
+SAME_CODE = ("esdirk", "erk-adaptive")
 
 
 def tau_class(tau):
@@ -98,8 +110,11 @@ class Context:
     """One model setting whose lines are compared: the 12-state model on a scenario, the rotor
     model at one tau_m, the swarm at one N."""
 
-    def __init__(self, model, context, klass, lines, pnames, mr_flags, metrics, output_dt=math.nan, sets=()):
+    def __init__(self, model, context, klass, lines, pnames, mr_flags, metrics, output_dt=math.nan, sets=(),
+                 rhs_lines=None, rhs_measure=""):
         self.model, self.context, self.klass = model, context, klass
+        # The same lines costed in RHS equivalents (exact counts: no interval), None without the column.
+        self.rhs_lines, self.rhs_measure = rhs_lines, rhs_measure
         self.lines, self.pnames, self.mr_flags, self.metrics = lines, pnames, mr_flags, metrics
         # The study's output grid and the `--set`s that give `quadmr simulate` this context.
         self.output_dt, self.sets = output_dt, tuple(sets)
@@ -170,7 +185,56 @@ def band_row(ctx, target):
             row.update(dominance_factor_ci_level=equal.factor_level(c, rc))
     row.update(pays(ctx, reached))
     row.update(confirmation(ctx, key, target))
+    row.update(rhs_fields(ctx, target))
+    row.update(same_code_fields(ctx, reached, row, ""))
     return row
+
+
+def rhs_fields(ctx, target):
+    """The band in RHS equivalents: the cheapest line there against the cheapest of another
+    family, by the same rule (counts: a winner beyond 1.2), and whether multirate pays in it."""
+    if ctx.rhs_lines is None:
+        return dict(rhs_measure="", rhs_verdict="no RHS counts in these results")
+    reached, _ = equal.rank(ctx.rhs_lines, target)
+    cmp = equal.compare(reached, lambda a, b: stats.family(*a[:2]) == stats.family(*b[:2]))
+    out = dict(rhs_measure=ctx.rhs_measure)
+    if cmp is None:
+        out.update(rhs_verdict=equal.NOT_REACHED, rhs_multirate_pays=equal.NOT_REACHED)
+        return out
+    key, c = cmp["best"]
+    out.update(rhs_method=key[0], rhs_partition=key[1], rhs_cost=c.value,
+               rhs_verdict="winner" if cmp["verdict"] == "alone" else cmp["verdict"])
+    if cmp["runner"] is not None:
+        out.update(rhs_runner_up=cmp["runner"][0][0], rhs_runner_up_partition=cmp["runner"][0][1],
+                   rhs_factor=cmp["factor"])
+    out["rhs_multirate_pays"] = pays(ctx, reached)["multirate_pays"]
+    out.update(same_code_fields(ctx, reached, out, "rhs_"))
+    return out
+
+
+def same_code_fields(ctx, reached, row, prefix):
+    """Whether the best multirate line's win (multirate pays: 'yes') survives against the
+    same-code baseline, the cheaper of esdirk / erk-adaptive at the band: 'yes', 'tie', 'no',
+    or why it is not judged ('no multirate win', 'baseline not reached', 'no same-code
+    baseline in the study'); with the factor baseline / multirate."""
+    col = prefix + "survives_same_code"
+    mr = [kc for kc in reached if ctx.multirate(kc[0])]
+    if not (row.get(prefix + "multirate_pays") or "").startswith("yes") or not mr:
+        return {col: "no multirate win"}
+    base = [kc for kc in reached if not ctx.multirate(kc[0]) and kc[0][0].split("/")[0] in SAME_CODE]
+    if not base:
+        has = any(k[0].split("/")[0] in SAME_CODE and not ctx.multirate(k) for k in ctx.lines)
+        return {col: "baseline not reached" if has else "no same-code baseline in the study"}
+    (bk, bc), (_, mc) = base[0], mr[0]
+    f, lo, hi = equal.factor(mc, bc)
+    if f >= 1:
+        v = "yes" if equal.verdict(f, lo, hi) == "winner" else "tie"
+    else:
+        v = "no" if equal.verdict(1 / f, 1 / hi if hi else None, 1 / lo if lo else None) == "winner" else "tie"
+    out = {col: v, prefix + "same_code_baseline": bk[0], prefix + "same_code_factor": f}
+    if not prefix:
+        out.update(same_code_cost=bc.value, same_code_factor_ci95_low=lo, same_code_factor_ci95_high=hi)
+    return out
 
 
 def toml_float(v):
@@ -301,10 +365,17 @@ def contexts_from(tbl, model, klass_of, per, metrics_wanted=METRICS, output_dt=m
         pnames[(mth, parts[i])] = pn[i]
         if mrf is not None:
             flags[(mth, parts[i])] = float(mrf[i])
+    rhs = equal.rhs_column(tbl)
+    rhs_by = None
+    if rhs:
+        rhs_by = equal.lines_from(tbl, ["method", "partition"], metrics, measure=rhs, per=per) if per else \
+            {"": equal.lines_from(tbl, ["method", "partition"], metrics, measure=rhs)}
     out = []
     for value, lines in by.items():
         name, klass = klass_of(value)
-        out.append(Context(model, name, klass, lines, pnames, flags, metrics, output_dt, sets_of(value)))
+        rl = equal.without_intervals(rhs_by.get(value, {})) if rhs_by is not None else None
+        out.append(Context(model, name, klass, lines, pnames, flags, metrics, output_dt, sets_of(value),
+                           rhs_lines=rl, rhs_measure=rhs or ""))
     return out
 
 
@@ -397,7 +468,8 @@ def merged(rows):
     out = []
     for r in rows:
         key = (r["context"], r.get("method"), r.get("partition"), r["verdict"], r.get("runner_up"),
-               (r.get("multirate_pays") or "").split(":")[0], r.get("dominant"))
+               (r.get("multirate_pays") or "").split(":")[0], r.get("dominant"), r.get("rhs_method"),
+               r.get("rhs_verdict"), r.get("survives_same_code"), r.get("rhs_survives_same_code"))
         if out and out[-1][0] == key and r["verdict"] != equal.NOT_REACHED:
             out[-1][1].append(r)
         else:
@@ -422,7 +494,7 @@ def span(vals, digits=3, suffix=""):
 def display_row(rs):
     r = rs[0]
     if r["verdict"] == equal.NOT_REACHED:
-        return [band_text(rs), Raw("<i>not reached by any method</i>"), "", "", ""]
+        return [band_text(rs), Raw("<i>not reached by any method</i>"), "", "", "", rhs_cell(rs), survival_cell(rs)]
     name = label((r["method"], r.get("partition", "")))
     sets = "; ".join(x.get("settings", "") for x in rs if x.get("settings")) if len(rs) == 1 else \
         "%s (loosest) to %s" % (rs[0].get("settings", ""), rs[-1].get("settings", "").split("≈ ")[-1])
@@ -447,7 +519,44 @@ def display_row(rs):
         # The setting that was run at the row's tightest band, with its measured error and cost.
         sets += "; run: %s → error %s, %s µs" % (ran["runnable_settings"], fmt(ran.get("confirmed_error"), 3),
                                                  fmt(ran.get("confirmed_cost"), 3))
-    return [band_text(rs), Raw("<b>%s</b>" % esc(name)), sets, verdict, pays_text.replace(" (no interval)", "†")]
+    return [band_text(rs), Raw("<b>%s</b>" % esc(name)), sets, verdict, pays_text.replace(" (no interval)", "†"),
+            rhs_cell(rs), survival_cell(rs)]
+
+
+def rhs_cell(rs):
+    """The band in RHS equivalents: 'esdirk (231), wins over cvode: 1.3×; multirate pays: no: ...'."""
+    r = rs[0]
+    if not r.get("rhs_measure"):
+        return "no RHS counts in these results"
+    if r.get("rhs_verdict") == equal.NOT_REACHED or not r.get("rhs_method"):
+        return "not reached by any method"
+    fs = [fmt(x.get("rhs_factor"), 3) + "×" for x in rs if math.isfinite(to_float(x.get("rhs_factor")))]
+    name = label((r["rhs_method"], r.get("rhs_partition", "")))
+    text = "%s (%s RHS eq.)" % (name, span([x.get("rhs_cost") for x in rs], 3))
+    if r.get("rhs_runner_up"):
+        text += ", %s %s: %s" % ("wins over" if r["rhs_verdict"] == "winner" else "tie with",
+                                 label((r["rhs_runner_up"], r.get("rhs_runner_up_partition", ""))),
+                                 fs[0] if len(fs) == 1 else "%s … %s" % (fs[0], fs[-1]))
+    else:
+        text += ", the only family reaching it"
+    return text + "; multirate pays: %s" % (r.get("rhs_multirate_pays") or "–").replace(" (no interval)", "")
+
+
+def survival_cell(rs):
+    """Does the wall-time (and the RHS-equivalent) multirate win survive against the same-code
+    baseline: 'wall time: yes (esdirk 2.1× [1.8, 2.4]); RHS equivalents: no (esdirk 0.7×)'."""
+    parts = []
+    for prefix, what in (("", "wall time"), ("rhs_", "RHS equivalents")):
+        vs = [x.get(prefix + "survives_same_code") or "–" for x in rs]
+        v = vs[0] if len(set(vs)) == 1 else "%s … %s" % (vs[0], vs[-1])
+        r = rs[0]
+        f = to_float(r.get(prefix + "same_code_factor"))
+        if math.isfinite(f):
+            ftext = equal.factor_text(f, r.get("same_code_factor_ci95_low"), r.get("same_code_factor_ci95_high")) \
+                if not prefix else "%s×" % fmt(f, 3)
+            v += " (%s: %s)" % (r.get(prefix + "same_code_baseline"), ftext.replace(" (no interval)", "†"))
+        parts.append("%s: %s" % (what, v))
+    return "; ".join(parts)
 
 
 def short_factor(f, lo, hi):
@@ -470,7 +579,7 @@ def part_advice(rep, sec):
         sec.problem("No study with accuracy data (work-precision, crossover, scale) is in these results: run "
                     "`build/quadmr study all`.")
         return
-    body, ncols = [], 5
+    body, ncols = [], 7
     for ctx_rows in group_by_context(shown):
         r0 = ctx_rows[0]
         head = "%s (%s): %s" % (r0["class"], r0["model"], r0["context"])
@@ -478,8 +587,10 @@ def part_advice(rep, sec):
         for rs in merged(ctx_rows):
             body.append("<tr>%s</tr>" % "".join("<td>%s</td>" % esc(c) for c in display_row(rs)))
     used = sorted({r["metric"] for r in shown if r.get("metric")})
-    heads = ["error ≤ (in %s)" % " or ".join(METRIC_WORDS.get(m, m) for m in used), "use", "settings at that error", "factor over the best other family "
-             "[interval]", "does multirate pay?"]
+    heads = ["error ≤ (in %s)" % " or ".join(METRIC_WORDS.get(m, m) for m in used), "use", "settings at that error", "wall time: factor over the best other "
+             "family [interval]", "wall time: does multirate pay?",
+             "in RHS equivalents: cheapest (count), factor over the best other family, does multirate pay?",
+             "multirate's win survives against the same-code baseline (esdirk / erk-adaptive)?"]
     sec.add(Raw('<table class="advice"><thead><tr>%s</tr></thead><tbody>%s</tbody></table>' % (
         "".join("<th>%s</th>" % esc(h) for h in heads), "".join(body))))
     no_ci = any(r.get("interval") == "no" for r in shown if r.get("runner_up"))
@@ -490,9 +601,15 @@ def part_advice(rep, sec):
         "metric, the same as <code>quadmr advise</code>'s: e_pos where the model has position states, else the "
         "global state error (the heading names it); a method none of whose runs is that accurate is not "
         "reached there. A winner is named only when the whole interval of the factor lies beyond "
-        "1.1%s; otherwise it is a tie. %s Errors against CVODE at 1e-12. Every band: %s." % (
+        "1.1%s; otherwise it is a tie. %s In RHS equivalents: the same rule on the points' %s (full right-hand-side "
+        "evaluations, exact counts: no interval, a winner only beyond 1.2). The last column: where multirate pays in "
+        "that measure, the best multirate line against the cheaper same-code baseline, esdirk or erk-adaptive "
+        "(mri-adaptive's inner methods alone on the whole state, so a win over them is the method's and not an "
+        "implementation's): yes (a win by the same rule), tie or no. Errors against CVODE at 1e-12. Every band: %s." % (
             "; † marks a factor without an interval (results without repeated timings), which must lie beyond 1.2"
-            if no_ci else "", coverage_words(shown), data_link(rep, "advice.csv"))), "note"))
+            if no_ci else "", coverage_words(shown),
+            " or ".join(sorted({r["rhs_measure"] for r in shown if r.get("rhs_measure")})) or "RHS columns (none here)",
+            data_link(rep, "advice.csv"))), "note"))
 
 
 def coverage_words(rows):
