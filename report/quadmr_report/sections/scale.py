@@ -261,6 +261,7 @@ def part_scale_precision(rep, sec):
                        "Work-precision of the swarm at N = %d: each method's sweep of step or tolerance, error "
                        "against a tight cvode/klu reference, cost per vehicle; lower left is better." % n))
     sec.add(para(precision_sentence(rep, n), "finding"))
+    part_scale_verdicts(rep, sec)
     check = reference_check_sentence(rep.results.meta("scale"))
     if check:
         sec.add(para(check, "note"))
@@ -269,3 +270,90 @@ def part_scale_precision(rep, sec):
         sec.add(para("These results are from a quick run (%s)." % note, "note"))
     sec.add(para(Raw("All points, with RHS evaluations, steps and the CVODE counters: %s." %
                      rep.raw_link("scale", "precision.csv")), "note"))
+
+
+# precision_verdicts.csv's cost measures: wall time (a factor with its interval) and RHS
+# component evaluations (exact counts: no interval, a winner beyond 1.2).
+VERDICT_MEASURES = (("time_us", "wall time"), ("rhs_evals", "RHS equivalents"))
+
+
+def judged_verdict(r):
+    """SPEC 3's verdict of a precision_verdicts.csv row, recomputed from its factor (single-rate
+    cost / multirate cost) and, in wall time, its interval: 'multirate', 'single-rate', 'tie';
+    one side alone reaching the band wins it (the study's verdict then names it)."""
+    f = to_float(r.get("factor"))
+    if not (math.isfinite(f) and f > 0):
+        if not r.get("single_rate") and not r.get("multirate"):
+            return equal.NOT_REACHED
+        return "multirate" if not r.get("single_rate") else "single-rate"
+    timed = r.get("cost_measure") == "time_us"
+    lo, hi = to_float(r.get("factor_ci95_low")), to_float(r.get("factor_ci95_high"))
+    lo, hi = (lo, hi) if timed and math.isfinite(lo) and math.isfinite(hi) else (None, None)
+    if f >= 1:
+        return "multirate" if equal.verdict(f, lo, hi) == "winner" else "tie"
+    inv = equal.verdict(1 / f, 1 / hi if hi else None, 1 / lo if lo else None)
+    return "single-rate" if inv == "winner" else "tie"
+
+
+def verdict_cell(r):
+    """'multirate: mr-euler-forward/m=4 1.33× [1.22, 1.44] over rk4 (coverage 50 %)' and the like."""
+    if r is None:
+        return "–"
+    v = judged_verdict(r)
+    mr, single = r.get("multirate", ""), r.get("single_rate", "")
+    if v == equal.NOT_REACHED:
+        return "not reached"
+    f = to_float(r.get("factor"))
+    if not math.isfinite(f):
+        return "%s wins: %s alone reaches it" % (v, mr or single)
+    timed = r.get("cost_measure") == "time_us"
+    lo, hi = to_float(r.get("factor_ci95_low")), to_float(r.get("factor_ci95_high"))
+    text = equal.factor_text(f, lo if timed else None, hi if timed else None).replace(" (no interval)", "")
+    level = to_float(r.get("factor_ci_level"))
+    if timed and math.isfinite(level):
+        text += " (coverage %s %%)" % fmt(100 * level, 3)
+    if to_float(r.get("near_threshold")) == 1:
+        text += ", near the threshold"
+    word = {"multirate": "multirate wins", "single-rate": "single-rate wins", "tie": "a tie"}[v]
+    return "%s: %s / %s = %s" % (word, single, mr, text)
+
+
+def part_scale_verdicts(rep, sec):
+    """precision_verdicts.csv: per evaluation path, the cheapest multirate line against the
+    cheapest single-rate line of the same path at equal accuracy, in wall time and RHS
+    equivalents, in one metric (advise's: e_pos where the study wrote it)."""
+    tbl = rep.results.optional(rep.results.table, "scale", "precision_verdicts.csv")
+    if tbl is None or not tbl.has("N", "path", "metric", "cost_measure", "error_target", "verdict", "factor"):
+        sec.add(para("No like-with-like verdicts: scale/precision_verdicts.csv is missing (a study older than the "
+                     "per-path comparison).", "note"))
+        return
+    rows = [dict(r) for r in tbl.rows()]
+    metrics = {r["metric"] for r in rows}
+    metric = next((m for m in ("e_pos", "error") if m in metrics), None)
+    if metric is None:
+        return
+    by = OrderedDict()
+    for r in rows:
+        if r["metric"] == metric:
+            by.setdefault((r["N"], r["path"], to_float(r["error_target"])), {})[r["cost_measure"]] = r
+    table = []
+    for (n, path, target), cells in by.items():
+        judged = [judged_verdict(cells[m]) if m in cells else equal.NOT_REACHED for m, _ in VERDICT_MEASURES]
+        if all(v == equal.NOT_REACHED for v in judged):
+            continue
+        table.append([fmt(to_float(n)), path, fmt(target, 1)] + [verdict_cell(cells.get(m)) for m, _ in VERDICT_MEASURES])
+    if not table:
+        return
+    rep.facts["scale_verdicts"] = table
+    sec.add(para(Raw(esc(
+        "Like with like: per evaluation path (batched lines against batched, scalar against scalar), the cheapest "
+        "multirate line against the cheapest single-rate line of that path at equal accuracy in %s (the cost to "
+        "reach %s ≤ the band, SPEC 3), in wall time (factor single-rate / multirate with its interval and "
+        "coverage) and in RHS equivalents (component evaluations, exact counts: a winner beyond 1.2), the verdict "
+        "recomputed from the factor: " % (METRIC_WORDS.get(metric, metric), metric)) +
+        rep.raw_link("scale", "precision_verdicts.csv") + ".")), html_table(
+        ["N", "path", "%s ≤" % metric] + ["%s: verdict, single-rate / multirate = factor" % w for _, w in VERDICT_MEASURES],
+        table))
+
+
+METRIC_WORDS = {"e_pos": "e_pos", "error": "the global state error"}
