@@ -319,7 +319,7 @@ class CrossoverSectionTest(unittest.TestCase):
         self.assertIn("factor single / multirate 2× (no interval), SPEC 3&#x27;s verdict: win; met: multirate wins", sec)
         self.assertIn("e_pos ≤ 0.001: target: the best multirate method costs no more than the best single-rate one, "
                       "CVODE and arkode-imex included; not measured: the band is not in these results", sec)
-        self.assertIn("Of 4 targets: 1 met, 3 not measured.", sec)
+        self.assertIn("Of 4 targets (e_pos, wall time; each item gives the band in RHS equivalents too): 1 met, 3 not measured.", sec)
         self.assertIn("For a vehicle like PX4 SIH (tau_m = 0.05 s, separation 0.2): at e_pos ≤ 0.01 use "
                       "mr-euler-forward/m=16 on rotors or rk4 (a tie", sec)
         self.assertNotIn("quick run", sec)

@@ -156,7 +156,9 @@ def factor_cell(r):
                                                                   cost_words(r, "baseline"))
     if r["status"] == "neither side reached":
         return "%s: not reached by either" % b
-    return "%s: %s (multirate alone reaches it)" % (b, r["status"])
+    if r["status"].endswith("not in the study"):
+        return "%s: not in the study" % b
+    return "%s: not reached (multirate alone reaches it)" % b
 
 
 def cost_words(r, side):

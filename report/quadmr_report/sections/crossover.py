@@ -380,8 +380,22 @@ def target_status(r, lead, swept=False):
     return MISSED, "missed by %s×: the best single-rate method wins" % fmt(lead / f, 3)
 
 
-def target_items(rows, ev):
-    """Issue 21's targets, each 'target: ..., measured: ..., met / missed by ...': [(status, text)]."""
+def target_items(rows, ev, rhs_rows=()):
+    """Issue 21's targets, each 'target: ..., measured: ..., met / missed by ...' in wall time,
+    then the same band in RHS equivalents (rhs_rows): [(status, text)]."""
+    items = [(status, text + rhs_counterpart(rhs_rows, text_row)) for status, text, text_row in
+             _target_items(rows, ev)]
+    return items
+
+
+def rhs_counterpart(rhs_rows, r):
+    """' In RHS equivalents: single-rate: 0.22× (cvode / ...).' for a target's band, or ''."""
+    if r is None or not rhs_rows:
+        return ""
+    return " In RHS equivalents: %s." % rhs_band_cell(matching(rhs_rows, r))
+
+
+def _target_items(rows, ev):
     items = []
     for tau, band, lead in TARGETS:
         r = next((x for x in rows if same_tau(x["tau_m"], tau) and math.isclose(x["error_target"], band)), None)
@@ -392,7 +406,7 @@ def target_items(rows, ev):
                "included" if lead == 1 else "the best multirate method leads the best single-rate one by %s×" % fmt(lead))
         status, verdict = target_status(r, lead, math.isfinite(sep))
         if r is None or status == UNMEASURED and r["verdict"] == equal.NOT_REACHED:
-            items.append((status, "%s: target: %s; %s." % (head, ask, verdict)))
+            items.append((status, "%s: target: %s; %s." % (head, ask, verdict), r))
             continue
         got = []
         if r.get("best_multirate"):
@@ -411,7 +425,7 @@ def target_items(rows, ev):
             why = reasons(r, ev)
             if why:
                 text += " Why: " + "; ".join(why) + "."
-        items.append((status, text))
+        items.append((status, text, r))
     return items
 
 
@@ -466,25 +480,28 @@ def use_text(r):
 def part_targets(rep, sec, bands):
     """Issue 21's targets against the measurement, and the advice per published vehicle."""
     rows = band_rows(bands, TARGET_METRIC, TARGET_MEASURE)
+    rhs_rows = band_rows(bands, TARGET_METRIC, RHS_MEASURE)
     ev = Evidence(rep.results.optional(rep.results.table, STUDY, "points.csv"),
                   rep.results.optional(rep.results.table, STUDY, "failures.csv"))
-    sec.add(tag("h3", "Our targets (e_pos, wall time, at equal accuracy)"))
+    sec.add(tag("h3", "Our targets (e_pos, at equal accuracy; wall time, RHS equivalents beside)"))
     meta = rep.results.meta(STUDY)
     if meta.get("quick"):
         sec.add(para("These results are from a quick run (--quick: shorter sweeps, fewer methods, 3 repetitions, "
                      "tau_m %s s): the targets are measured by the full run (`quadmr study crossover`)." % ", ".join(
                          fmt(t, 3) for t in sorted({r["tau_m"] for r in rows}, reverse=True)), "note"))
-    items = target_items(rows, ev)
+    items = target_items(rows, ev, rhs_rows)
     rep.facts["crossover_targets"] = items
     sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(t) for _, t in items)))
     counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, TIE, MISSED, UNMEASURED)}
-    sec.add(para("Of %d targets: %s." % (len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)),
-                 "finding"))
-    vehicles = vehicle_items(rows)
+    sec.add(para("Of %d targets (e_pos, wall time; each item gives the band in RHS equivalents too): %s." % (
+        len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)), "finding"))
+    vehicles = [t if "not in these results" in u else t + " In RHS equivalents: " + u.split("): ", 1)[-1]
+                for t, u in zip(vehicle_items(rows), vehicle_items(rhs_rows))]
     rep.facts["crossover_vehicles"] = vehicles
     sec.add(tag("h3", "Which integrator for a published vehicle"), para(
-        "In e_pos and wall time, the target's metric; “Use this when” asks e_pos and the global state error at "
-        "once, so its answer can be another method.", "note"), Raw("<ul>%s</ul>" % "".join(
+        "In e_pos (the target's metric), in wall time, then in RHS equivalents (component evaluations, exact counts: "
+        "a winner beyond 1.2); “Use this when” ranks every line, not only the best of each kind, so its answer can "
+        "be another method.", "note"), Raw("<ul>%s</ul>" % "".join(
         "<li>%s</li>" % esc(t) for t in vehicles)))
 
 
@@ -593,16 +610,17 @@ def part_crossover(rep, sec):
     bands = rep.results.table(STUDY, "bands.csv").require(
         STUDY, "tau_m", "separation", "metric", "cost_measure", "error_target", "verdict", "factor")
     rows = band_rows(bands, HEADLINE_METRIC, HEADLINE_MEASURE)
-    # One metric per verdict, named (issue 32): the headline is in the global state error,
-    # the paragraphs after it say theirs.
-    sentence = "In the global state error and wall time: " + headline(rows)
+    rhs_rows = band_rows(bands, HEADLINE_METRIC, RHS_MEASURE)
+    # One metric per verdict, named, in wall time and in RHS equivalents side by side (issue
+    # 32): the headline is in the global state error, the paragraph after it in e_pos.
+    sentence = both_measures_sentence("the global state error", rows, rhs_rows)
     rep.facts["crossover"] = sentence
     sec.add(para(sentence, "finding"))
     part_targets(rep, sec, bands)
     fig, _ = speedup_figure(rep, rows, HEADLINE_METRIC, HEADLINE_MEASURE)
     sec.add(fig)
-    for metric, measure in (("e_pos", "time_us"), ("error", "rhs_evals")):
-        sec.add(para("In %s and %s: %s" % (metric, measure, headline(band_rows(bands, metric, measure)))))
+    sec.add(para(both_measures_sentence("e_pos", band_rows(bands, "e_pos", HEADLINE_MEASURE),
+                                        band_rows(bands, "e_pos", RHS_MEASURE))))
     points = rep.results.optional(rep.results.table, STUDY, "points.csv")
     if points is not None and points.has("tau_m", "method", "partition", "status", "error", "time_us"):
         sec.add(panels_figure(rep, points, HEADLINE_METRIC, HEADLINE_MEASURE))
@@ -611,11 +629,16 @@ def part_crossover(rep, sec):
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(r.get("best_multirate_cost"), 3)),
               judged_factor(r),
-              dominant_text(r) if dominates(r) else ""]
+              dominant_text(r) if dominates(r) else "",
+              rhs_band_cell(matching(rhs_rows, r)),
+              survival_cell(r, matching(rhs_rows, r))]
              for r in rows if r["verdict"] != equal.NOT_REACHED]
-    sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
-                        "best multirate (µs)", "factor single / multirate [interval] (coverage)",
-                        "won at a run more accurate than the band"], table))
+    sec.add(html_table(["tau_m [s]", "separation", "global error band", "wall time: verdict",
+                        "best single-rate (µs)", "best multirate (µs)",
+                        "wall time: factor single / multirate [interval] (coverage)",
+                        "won at a run more accurate than the band",
+                        "RHS equivalents: verdict, factor single / multirate",
+                        "multirate's win survives against the same-code baseline (esdirk / erk-adaptive)?"], table))
     ndom = sum(1 for r in rows if dominates(r))
     if ndom:
         sec.add(para("In %d of %d bands the winner reaches the band at a run already more accurate than it (the last "
@@ -631,6 +654,57 @@ def part_crossover(rep, sec):
     part_failures(rep, sec)
     sec.add(para(Raw("Raw data: %s, %s, %s." % (rep.raw_link(STUDY, "bands.csv"), rep.raw_link(STUDY, "points.csv"),
                                                 rep.raw_link(STUDY, "summary.json"))), "note"))
+
+
+RHS_MEASURE = "rhs_evals"  # bands.csv's count measure: component evaluations (RHS equivalents x 16)
+
+
+def both_measures_sentence(metric_words, time_rows, rhs_rows):
+    """'In the global state error, in wall time: <headline>  In RHS equivalents: <headline>'."""
+    return "In %s, in wall time: %s In RHS equivalents (component evaluations, exact counts): %s" % (
+        metric_words, headline(time_rows), headline(rhs_rows))
+
+
+def matching(rows, r):
+    """The row of `rows` at r's tau_m and band (the same band in the other cost measure), or None."""
+    return next((x for x in rows if same_tau(x["tau_m"], r["tau_m"])
+                 and math.isclose(x["error_target"], r["error_target"])), None)
+
+
+def rhs_band_cell(r):
+    """A band's verdict in RHS equivalents: 'single-rate: 0.22× (cvode / mri-adaptive/dirk)'."""
+    if r is None:
+        return "–"
+    if r["verdict"] == equal.NOT_REACHED:
+        return equal.NOT_REACHED
+    if not math.isfinite(r["factor"]):
+        return "%s (the only kind reaching it)" % r["verdict"]
+    return "%s: %s× (%s / %s)" % (r["verdict"], fmt(r["factor"], 3), r.get("best_single", ""),
+                                  who(r.get("best_multirate", ""), r.get("best_multirate_partition")))
+
+
+def survival_word(r):
+    """Whether a band's multirate win survives against the same-code baseline: 'yes', 'tie',
+    'no', 'baseline not reached', 'no multirate win' or '–' (results without the columns)."""
+    if r is None or not r.get("verdict_over_same_code") and not r.get("same_code_baseline"):
+        return "–"
+    if r["verdict"] != "multirate":
+        return "no multirate win"
+    if not r.get("same_code_baseline"):
+        return "baseline not reached"
+    return {"multirate": "yes", "tie": "tie", "baseline": "no"}.get(baseline_verdict(r, "same_code"), "–")
+
+
+def survival_cell(r, rhs):
+    """'wall time: yes (esdirk 2.1×); RHS equivalents: no multirate win'."""
+    parts = []
+    for what, x in (("wall time", r), ("RHS equivalents", rhs)):
+        w = survival_word(x)
+        f = to_float(x.get("factor_over_same_code")) if x else math.nan
+        if w in ("yes", "tie", "no") and math.isfinite(f):
+            w += " (%s %s×)" % (x.get("same_code_baseline", ""), fmt(f, 3))
+        parts.append("%s: %s" % (what, w))
+    return "; ".join(parts)
 
 
 def failure_rows(tbl):

@@ -245,6 +245,23 @@ def table2_item(rep):
     return [s]
 
 
+def wall_time_and_rhs(rows, wins):
+    """' in wall time; in RHS equivalents it pays in 2 of 20; of the 5 wall-time wins 1 survives
+    against the same-code baseline (esdirk / erk-adaptive), 2 tie, 2 do not' ('' without RHS counts)."""
+    rhs = [r for r in rows if r.get("rhs_measure")]
+    if not rhs:
+        return ""
+    kinds = [(r.get("rhs_multirate_pays") or "").split(":")[0] for r in rhs]
+    s = " in wall time; in RHS equivalents it pays in %d of %d" % (kinds.count("yes"), len(rhs))
+    if wins:
+        sv = [r.get("survives_same_code") for r in rows if (r.get("multirate_pays") or "").startswith("yes")]
+        s += ("; of the %d wall-time wins %d survive against the same-code baseline (esdirk / erk-adaptive), %d tie "
+              "with it, %d do not%s" % (wins, sv.count("yes"), sv.count("tie"), sv.count("no"),
+                                        ", %d without a baseline that accurate" % (len(sv) - sv.count("yes") - sv.count("tie") - sv.count("no"))
+                                        if len(sv) - sv.count("yes") - sv.count("tie") - sv.count("no") else ""))
+    return s
+
+
 def crossover_item(rep):
     """Where multirate pays on the rotor model, from the rows of "Use this when" (in e_pos,
     every tau_m), then the crossover study's own headline (its bands, global error)."""
@@ -269,6 +286,7 @@ def crossover_item(rep):
         if yes:
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
+        s += wall_time_and_rhs(rows, len(yes))
         s += ". "
     s += head or ""
     # Does a multirate win in wall time survive against the same-code baseline (and in RHS
