@@ -78,8 +78,9 @@ SECTIONS = [
      "claims forward has the largest stability region.", [part_rho, part_hmax, part_region]),
     ("crossover", "Where multirate pays (quadrotor with rotor dynamics)",
      "On quadrotor-rotors, as the rotor time constant tau_m shrinks (SPEC 4.8: 0.072 s to 0.1 ms) and "
-     "the scale separation grows, the cheapest single-rate and multirate methods at equal accuracy (errors "
-     "against CVODE at 1e-12; a winner only beyond the tie rule).", [part_crossover]),
+     "the scale separation grows, the cheapest single-rate and multirate methods at equal accuracy in e_pos and "
+     "in the global state error (against CVODE at 1e-12), in wall time and in RHS equivalents; a winner only "
+     "beyond the tie rule.", [part_crossover]),
     ("control", "Control application (Figs. 5 and 6)",
      "An in-process stand-in for the paper's Gazebo experiment: x step, latency-delayed 15 Hz pose, "
      "40 Hz P loop, with and without the multirate predictor.", [part_control_main, part_control_ttest, part_control_extras]),

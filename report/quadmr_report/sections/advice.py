@@ -542,6 +542,11 @@ def rhs_cell(rs):
     return text + "; multirate pays: %s" % (r.get("rhs_multirate_pays") or "–").replace(" (no interval)", "")
 
 
+def rhs_words(rs):
+    """' In RHS equivalents: <rhs_cell>.' for a sentence that gives a band's wall-time verdict."""
+    return " In RHS equivalents: %s." % rhs_cell(rs)
+
+
 def survival_cell(rs):
     """Does the wall-time (and the RHS-equivalent) multirate win survive against the same-code
     baseline: 'wall time: yes (esdirk 2.1× [1.8, 2.4]); RHS equivalents: no (esdirk 0.7×)'."""

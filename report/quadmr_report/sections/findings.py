@@ -40,21 +40,23 @@ def recommendation_items(f):
         band = "%s ≤ %s" % (metric, fmt(r["error_target"], 1)) if len(rs) == 1 else "%s from %s to %s" % (
             metric, fmt(r["error_target"], 1), fmt(rs[-1]["error_target"], 1))
         if r["verdict"] == equal.NOT_REACHED:
-            items.append("%s: no method's sweep reaches it." % band)
+            items.append("%s: no method's sweep reaches it%s." % (band, "" if not r.get("rhs_measure") else
+                                                                    " (in wall time nor in RHS equivalents)"))
             continue
         who = advice.label((r["method"], r.get("partition", "")))
         fl = [equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
               for x in rs if x.get("runner_up")]
         fs = fl[0] if len(set(fl)) == 1 else "%s to %s" % (fl[0], fl[-1]) if fl else ""
         if not r.get("runner_up"):
-            items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")))
+            items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")) + advice.rhs_words(rs))
         elif r["verdict"] == "winner":
             items.append("%s: use %s (%s), cheaper than the best other family, %s, by %s." % (
-                band, who, r.get("settings", ""), advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
+                band, who, r.get("settings", ""), advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs) + advice.rhs_words(rs))
         else:
             items.append("%s: %s and %s tie (%s); either will do." % (
-                band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
-    intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time at equal accuracy in "
+                band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs) + advice.rhs_words(rs))
+    intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time, then the same band in "
+             "RHS equivalents, at equal accuracy in "
              "%s, as quadmr advise ranks; a winner only when the factor's whole interval lies "
              "beyond 1.1, beyond 1.2 without an interval; the runner-up is the best method of another family):"
              % (rows[0]["context"], advice.METRIC_WORDS.get(rows[0].get("metric"), rows[0].get("metric") or "error")))

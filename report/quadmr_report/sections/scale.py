@@ -7,6 +7,7 @@ import numpy as np
 
 from ..common import to_float
 from .. import equal
+from . import advice
 from ..markup import Raw, esc, fmt, html_table, para
 from ..plotting import method_style, outside_legend, subplots
 
@@ -210,16 +211,17 @@ def precision_sentence(rep, n):
                                                          r.get("factor_ci95_high")), r["runner_up"]))
                 if r.get("near_threshold"):
                     how += " (near the threshold)"
-                parts.append("%s: %s (%s), %s" % (band, who if r["verdict"] == "winner"
-                                                  else "tie, cheapest by median " + who, r.get("settings", ""), how))
+                parts.append("%s: %s (%s), %s (in RHS equivalents: %s)" % (
+                    band, who if r["verdict"] == "winner" else "tie, cheapest by median " + who, r.get("settings", ""),
+                    how, advice.rhs_cell([r])))
             else:
-                parts.append("%s: %s (%s), the only method of this path reaching it" % (band, who,
-                                                                                        r.get("settings", "")))
+                parts.append("%s: %s (%s), the only method of this path reaching it (in RHS equivalents: %s)" % (
+                    band, who, r.get("settings", ""), advice.rhs_cell([r])))
         where = " on the %s" % path if path else ""
         if not parts:
             sentences.append("At N = %d%s no accuracy band is reached by any method's runs." % (n, where))
             continue
-        sentences.append("At N = %d%s, the cheapest method at equal accuracy (median time to reach error ≤ the band "
+        sentences.append("At N = %d%s, the cheapest method at equal accuracy (median wall time to reach error ≤ the band "
                          "on each method's own runs; a winner only beyond the tie rule): %s." % (n, where, "; ".join(parts)))
     if not sentences:
         return "At N = %d no accuracy band is reached by any method's runs." % n

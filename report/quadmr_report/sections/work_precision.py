@@ -10,7 +10,7 @@ from .. import stats
 from . import accuracy
 from ..common import finite, label_of, natural_key, to_float
 from ..loading import Table
-from ..markup import Raw, details, esc, para, table_html, tag
+from ..markup import Raw, esc, para, table_html, tag
 from ..plotting import STRATEGY_COLORS, VARIANT_MARKERS, method_style
 
 
@@ -212,14 +212,17 @@ def wp_verdict_list(rep, sec, sub, scen, metric):
         sec.add(para("No ok point reaches %s ≤ 1e%d." % (accuracy.METRIC_SHORT[metric], accuracy.FIRST_DECADE),
                      "note"))
         return
-    items = [accuracy.verdict_sentence(v, metric, "µs") for v in verdicts]
-    sec.add(tag("h4", "Cheapest method per accuracy, in %s, by wall time" % accuracy.METRIC_SHORT[metric]),
-            Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(s) for s in items)))
-    by_rhs = [accuracy.verdict_sentence(v, metric, "RHS evaluations")
-              for v in accuracy.decade_verdicts(accuracy.wp_points(sub, metric, "rhs_evals"))]
-    if by_rhs:
-        sec.add(details("the same by RHS evaluations", Raw("<ul>%s</ul>" % "".join(
-            "<li>%s</li>" % esc(s) for s in by_rhs))))
+    # Each decade in wall time, then the same decade in RHS equivalents (component evaluations).
+    by_rhs = {v["k"]: v for v in accuracy.decade_verdicts(accuracy.wp_points(sub, metric, "rhs_evals"))}
+    items = []
+    for v in verdicts:
+        s = "Wall time, " + accuracy.verdict_sentence(v, metric, "µs")
+        r = by_rhs.get(v["k"])
+        s += (" In RHS equivalents: " + accuracy.verdict_sentence(r, metric, "RHS evaluations").split(": ", 1)[1]
+              if r else " In RHS equivalents: no method's sweep reaches it.")
+        items.append(s)
+    sec.add(tag("h4", "Cheapest method per accuracy, in %s, by wall time and in RHS equivalents" %
+                accuracy.METRIC_SHORT[metric]), Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(s) for s in items)))
 
 
 def wp_failed(rep, sec, tbl, sub, ok, title=""):
