@@ -112,3 +112,60 @@ class ScalePageTest(PageCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class PrecisionVerdictsTest(unittest.TestCase):
+    """scale/precision_verdicts.csv on the page: per path, in e_pos, wall time and RHS equivalents side by
+    side, the verdict recomputed from the factor (SPEC 3), consecutive alike bands as one row."""
+
+    HEADER = ["N", "path", "metric", "cost_measure", "error_target", "single_rate", "single_rate_cost", "multirate",
+              "multirate_cost", "factor", "factor_ci95_low", "factor_ci95_high", "factor_ci_level", "verdict",
+              "dominates", "near_threshold"]
+
+    def rows(self):
+        nan = float("nan")
+        out = []
+        for path, single, mr in (("batched", "rk4", "mr-euler-forward/m=4"), ("scalar", "rk4/scalar", "mri-adaptive")):
+            for metric in ("e_pos", "error"):
+                # 1e-1: wall time 1.3x [1.05, 1.5] (the study wrote "multirate": the interval reaches below 1.1,
+                # a tie); RHS 2x (a win).  1e-2 .. 1e-4: only single-rate reaches them.
+                out.append([1000, path, metric, "time_us", 0.1, single, 130.0, mr, 100.0, 1.3, 1.05, 1.5, 0.97,
+                            "multirate", "", 0])
+                out.append([1000, path, metric, "rhs_evals", 0.1, single, 200.0, mr, 100.0, 2.0, 2.0, 2.0, nan,
+                            "multirate", "", 0])
+                for target in (1e-2, 1e-3, 1e-4):
+                    for measure in ("time_us", "rhs_evals"):
+                        out.append([1000, path, metric, measure, target, single, 300.0, "", nan, nan, nan, nan, nan,
+                                    "single-rate", "", 0])
+        return out
+
+    def test_the_table_is_per_path_in_e_pos_with_both_measures_and_the_rule_recomputed(self):
+        import json
+        import os
+        import shutil
+        import tempfile
+        from quadmr_report import page
+        from quadmr_report.core import Report, Section
+        from quadmr_report.loading import Results
+        from reportcase import HERE
+        from synthetic import write_csv
+        tmp = tempfile.mkdtemp(prefix="quadmr_scale_verdicts_")
+        try:
+            write_csv(os.path.join(tmp, "results", "scale", "precision_verdicts.csv"), self.HEADER, self.rows())
+            with open(os.path.join(HERE, "paper_data.json")) as f:
+                rep = Report(Results(os.path.join(tmp, "results")), os.path.join(tmp, "out"), json.load(f),
+                             strict=True)
+            sec = Section("scale", "Scale")
+            rep.attempt(sec, scale.part_scale_verdicts)
+            html = page.render_section(sec)[0]
+        finally:
+            shutil.rmtree(tmp)
+        table = rep.facts["scale_verdicts"]
+        self.assertEqual([r[:3] for r in table], [["1000", "batched", "0.1"], ["1000", "batched", "0.01 to 0.0001"],
+                                                  ["1000", "scalar", "0.1"], ["1000", "scalar", "0.01 to 0.0001"]])
+        self.assertEqual(table[0][3], "a tie: rk4 / mr-euler-forward/m=4 = 1.3× [1.05, 1.5] (coverage 97 %)")
+        self.assertEqual(table[0][4], "multirate wins: rk4 / mr-euler-forward/m=4 = 2×")
+        self.assertEqual(table[1][3], "single-rate wins: rk4 alone reaches it")
+        self.assertIn("e_pos ≤", html)
+        self.assertIn("RHS equivalents: verdict", html)
+        self.assertNotIn("global state error (the cost", html)  # one metric: e_pos

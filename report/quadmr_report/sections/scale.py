@@ -343,7 +343,12 @@ def part_scale_verdicts(rep, sec):
         judged = [judged_verdict(cells[m]) if m in cells else equal.NOT_REACHED for m, _ in VERDICT_MEASURES]
         if all(v == equal.NOT_REACHED for v in judged):
             continue
-        table.append([fmt(to_float(n)), path, fmt(target, 1)] + [verdict_cell(cells.get(m)) for m, _ in VERDICT_MEASURES])
+        line = [fmt(to_float(n)), path, fmt(target, 1)] + [verdict_cell(cells.get(m)) for m, _ in VERDICT_MEASURES]
+        last = table[-1] if table else None
+        if last and last[:2] == line[:2] and last[3:] == line[3:]:  # consecutive bands alike: one row
+            last[2] = "%s to %s" % (last[2].split(" to ")[0], line[2])
+        else:
+            table.append(line)
     if not table:
         return
     rep.facts["scale_verdicts"] = table
