@@ -303,3 +303,50 @@ class AdviceCsvFileTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class BothMeasuresTest(unittest.TestCase):
+    """Each band in RHS equivalents beside wall time, and whether a multirate win in wall time
+    survives against the same-code baseline (the cheaper of esdirk / erk-adaptive), computed
+    from the points (issue 32)."""
+
+    COLS = ["tau_m", "method", "partition", "parameter_name", "parameter", "status", "e_pos", "time_us",
+            "time_us_median", "time_us_ci95_low", "time_us_ci95_high", "rhs_full_equivalents", "multirate"]
+
+    def context(self, esdirk_time, spread=(0.97, 1.03)):
+        """At e_pos 1e-2 (each line's own run at exactly 1e-2): mri-adaptive/dirk 100 µs [95, 105], 400 RHS eq.;
+        cvode 300 µs [290, 310], 100 RHS eq.; esdirk at esdirk_time [spread]x, 300 RHS eq."""
+        body = [[0.0005, "mri-adaptive/dirk", "rotors", "rtol", 0.1, "ok", 1e-2, 100, 100, 95, 105, 400, 1],
+                [0.0005, "cvode", "none", "rtol", 0.1, "ok", 1e-2, 300, 300, 290, 310, 100, 0],
+                [0.0005, "esdirk", "none", "rtol", 0.1, "ok", 1e-2, esdirk_time, esdirk_time, spread[0] * esdirk_time,
+                 spread[1] * esdirk_time, 300, 0]]
+        tbl = Table(self.COLS, {c: [str(r[i]) for r in body] for i, c in enumerate(self.COLS)})
+        ctx, = advice.contexts_from(tbl, "quadrotor-rotors", lambda v: ("tau_m = 0.0005 s", "fast"), "tau_m")
+        return advice.band_row(ctx, 1e-2)
+
+    def test_a_win_that_survives_and_one_that_is_a_tie(self):
+        r = self.context(200.0)
+        self.assertEqual((r["method"], r["multirate_pays"].split(":")[0]), ("mri-adaptive/dirk", "yes"))
+        self.assertEqual(r["survives_same_code"], "yes")
+        self.assertEqual(r["same_code_baseline"], "esdirk")
+        self.assertAlmostEqual(r["same_code_factor"], 2.0)
+        self.assertAlmostEqual(r["same_code_factor_ci95_low"], 0.97 * 200 / 105)
+        self.assertAlmostEqual(r["same_code_factor_ci95_high"], 1.03 * 200 / 95)
+        # esdirk dearer than cvode (the best single-rate line, beaten 3x) but with a wide interval:
+        # 3.1x [0.95, 4.9] over it reaches below 1.1, a tie.
+        r = self.context(310.0, (100 / 310, 500 / 310))
+        self.assertEqual((r["multirate_pays"].split(":")[0], r["survives_same_code"]), ("yes", "tie"))
+        # esdirk cheaper than multirate: esdirk is the recommendation, no multirate win to survive.
+        self.assertEqual(self.context(50.0)["survives_same_code"], "no multirate win")
+
+    def test_the_same_band_in_rhs_equivalents(self):
+        r = self.context(200.0)
+        self.assertEqual(r["rhs_measure"], "rhs_full_equivalents")
+        # cvode 100 against esdirk 300 (another family) and multirate 400: cvode wins by 3x.
+        self.assertEqual((r["rhs_method"], r["rhs_runner_up"], r["rhs_verdict"]), ("cvode", "esdirk", "winner"))
+        self.assertAlmostEqual(r["rhs_factor"], 3.0)
+        self.assertTrue(r["rhs_multirate_pays"].startswith("no: cvode is 4×"), r["rhs_multirate_pays"])
+        self.assertEqual(r["rhs_survives_same_code"], "no multirate win")
+        cell = advice.survival_cell([r])
+        self.assertEqual(cell, "wall time: yes (esdirk: 2× [1.85, 2.17]); RHS equivalents: no multirate win")
+        self.assertIn("cvode (100 RHS eq.), wins over esdirk: 3×", advice.rhs_cell([r]))
