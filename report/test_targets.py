@@ -139,3 +139,30 @@ class TargetTableTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+@unittest.skipUnless(os.environ.get("QUADMR_REPORT_RESULTS"), "needs QUADMR_REPORT_RESULTS (a results folder)")
+class AgreesWithTheStudyTest(unittest.TestCase):
+    """On a real results folder: every factor of the target table, at every tau_m of the run,
+    equals the crossover study's own (bands.csv factor_over_cvode, and factor_over_same_code
+    where the same-code baseline is esdirk), computed independently in C++."""
+
+    def test_every_factor_agrees_with_bands_csv(self):
+        res = Results(os.environ["QUADMR_REPORT_RESULTS"])
+        points = res.table("crossover", "points.csv")
+        taus = sorted({float(t) for t in points.text("tau_m")})
+        rows = targets.target_rows(points, taus=taus)
+        bands = [r for r in res.table("crossover", "bands.csv").rows() if r["metric"] == targets.METRIC]
+        compared = 0
+        for r in rows:
+            if r.get("factor") is None:
+                continue
+            measure = {"time_us": "time_us", "rhs": "rhs_evals"}[r["cost_measure"]]
+            b, = [x for x in bands if x["cost_measure"] == measure and math.isclose(float(x["tau_m"]), r["tau_m"])
+                  and math.isclose(float(x["error_target"]), r["error_target"])]
+            who = "cvode" if r["baseline"] == "cvode" else "same_code"
+            if who == "same_code" and b["same_code_baseline"] != "esdirk":
+                continue
+            self.assertAlmostEqual(float(b["factor_over_" + who]) / r["factor"], 1.0, places=9, msg=str(r))
+            compared += 1
+        self.assertGreater(compared, 0)
