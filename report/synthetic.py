@@ -305,6 +305,10 @@ def verdict_rows(n=10000):
                 single = 1200.0
                 rows.append([n, a, metric, "time_us", target, "rk4", single, "mr-fleet/bs32", single / f, f, lo, hi,
                              0.1, "multirate" if lo > 1.1 else ("single-rate" if hi < 1 / 1.1 else "tie")])
+                # In RHS equivalents (component evaluations, exact): half the wall-time factor.
+                g = f / 2
+                rows.append([n, a, metric, "rhs_evals", target, "rk4", 4e6, "mr-fleet/bs32", 4e6 / g, g, g, g,
+                             0.2, "multirate" if g > 1.2 else ("single-rate" if g < 1 / 1.2 else "tie")])
     return rows
 
 

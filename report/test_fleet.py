@@ -47,6 +47,9 @@ class FleetPageTest(PageCase):
         self.assertInPage("Fleets: few vehicles manoeuvre", page)
         self.assertInPage("active 0.01: mr-fleet/bs32 over rk4 is 12× [11, 13]", page)
         self.assertInPage("batched euler at N = 10000: 30 ns per vehicle-step", page)
+        # The same bands in RHS equivalents (half the wall-time factor in the synthetic rows): 12x -> 6x.
+        self.assertInPage("<td>multirate: 6× (rk4 / mr-fleet/bs32)</td>", page)
+        self.assertInPage("In RHS equivalents: single-rate: 0.45× (rk4 / mr-fleet/bs32).", page)
         self.assertInPage("target ≤ 35 ns: met", page)
         self.assertInPage("euler: N = 100000 against N = 10000, 1.05× per vehicle-step (target within 10 %: met)", page)
         self.assertInPage("rk4: N = 100000 against N = 10000, 1.2× per vehicle-step (target within 10 %: not met)", page)

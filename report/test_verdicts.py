@@ -15,7 +15,7 @@ from reportcase import BuiltPageCase, PageCase
 ALL = {"advice", "findings", "table2", "eigen", "worst-variable", "speedup", "work-precision", "stability",
        "crossover", "scale", "fleet", "bench", "differ", "overview", "appendix"}
 # The sections whose verdicts choose an integrator by cost and give both measures.
-BOTH_MEASURES = {"advice", "crossover", "scale", "work-precision"}
+BOTH_MEASURES = {"advice", "crossover", "scale", "work-precision", "fleet"}
 
 
 def section(body, sid="advice"):

@@ -75,8 +75,8 @@ def target_sentence(active, goal, r, met):
     if met is None:
         return "active %s: %s; target (%s) not measurable here." % (fmt(active, 3), r.get("verdict"), want)
     f = equal.factor_text(_num(r, "factor"), _num(r, "factor_ci95_low"), _num(r, "factor_ci95_high"))
-    return "active %s: %s over %s is %s (single-rate cost / multirate cost); target %s: %s." % (
-        fmt(active, 3), r.get("best_multirate") or "–", r.get("best_single_rate") or "–", f, want,
+    return "active %s: %s over %s is %s (single-rate cost / multirate cost at e_pos max ≤ %s m); target %s: %s." % (
+        fmt(active, 3), r.get("best_multirate") or "–", r.get("best_single_rate") or "–", f, fmt(TARGET_ERROR, 1), want,
         "met" if met else "not met")
 
 
@@ -92,6 +92,21 @@ def cost_growth(costs, method, n_from=TARGET_N, n_to=10 * TARGET_N, column="ns_p
     return None if a is None or b is None else b / a
 
 
+RHS_MEASURE = "rhs_evals"  # verdicts.csv's count measure (component evaluations)
+
+
+def rhs_cell(r, any_rows):
+    """A band's verdict in RHS equivalents: 'multirate: 3.1× (rk4 / mr-fleet/bs32)', 'not reached', or
+    'not in these results' when verdicts.csv has no count rows at all."""
+    if r is None:
+        return "not reached" if any_rows else "no RHS-count rows in these results"
+    f = _num(r, "factor")
+    if not math.isfinite(f):
+        return r.get("verdict") or equal.NOT_REACHED
+    return "%s: %s× (%s / %s)" % (r.get("verdict", ""), fmt(f, 3), r.get("best_single_rate") or "–",
+                                  r.get("best_multirate") or "–")
+
+
 def part_fleet(rep, sec):
     vt = rep.results.table("fleet", "verdicts.csv")
     vt.require("fleet", "N", "active", "metric", "cost_measure", "error_target", "best_single_rate",
@@ -99,8 +114,10 @@ def part_fleet(rep, sec):
     vrows = vt.rows()
     n = largest_swept_n(vrows)
     body = []
+    rhs_by = verdict_rows(vrows, n, METRIC, RHS_MEASURE)
     for active, rs in verdict_rows(vrows, n).items():
         mean = {round(_num(r, "error_target"), 12): r for r in verdict_rows(vrows, n, "e_pos_mean").get(active, [])}
+        rhs = {round(_num(r, "error_target"), 12): r for r in rhs_by.get(active, [])}
         for r in rs:
             if r.get("verdict") == equal.NOT_REACHED:
                 continue
@@ -109,17 +126,24 @@ def part_fleet(rep, sec):
                          "%s (%s µs)" % (r.get("best_single_rate") or "–", fmt(_num(r, "single_rate_cost"), 3)),
                          "%s (%s µs)" % (r.get("best_multirate") or "–", fmt(_num(r, "multirate_cost"), 3)),
                          equal.factor_text(_num(r, "factor"), _num(r, "factor_ci95_low"), _num(r, "factor_ci95_high")),
-                         r.get("verdict", ""), m.get("verdict", "") if m else "–"])
+                         r.get("verdict", ""), m.get("verdict", "") if m else "–",
+                         rhs_cell(rhs.get(round(_num(r, "error_target"), 12)), bool(rhs_by))])
     sec.add(para("N = %s vehicles: per active fraction and error band, the cheapest single-rate and the cheapest "
                  "multirate line at equal accuracy in e_pos (max over vehicles, metres), wall time; the factor is "
                  "single-rate cost / multirate cost (above 1 multirate is cheaper), a winner only beyond SPEC 3's tie "
-                 "rule; the last column is the verdict in mean e_pos over vehicles." % (fmt(n) if n else "–")))
+                 "rule; then the verdict in mean e_pos over vehicles, and the verdict in e_pos max in RHS equivalents "
+                 "(component evaluations, exact counts: a winner beyond 1.2)." % (fmt(n) if n else "–")))
     sec.add(html_table(["active", "e_pos max ≤", "best single-rate", "best multirate",
-                        "factor [95 % interval]", "verdict (e_pos max)", "verdict (mean e_pos)"], body))
+                        "wall time: factor [95 % interval]", "wall time: verdict (e_pos max)",
+                        "wall time: verdict (mean e_pos)", "RHS equivalents: verdict, factor (e_pos max)"], body))
     checks = target_checks(vrows)
     rep.facts["fleet_targets"] = [(a, g, met) for a, g, _, met in checks]
-    sec.add(Raw("<p>Our targets (N = %d, e_pos %s m, wall time):</p><ul>%s</ul>" % (
-        TARGET_N, fmt(TARGET_ERROR, 1), "".join("<li>%s</li>" % esc(target_sentence(*c)) for c in checks))))
+    sec.add(Raw("<p>Our targets (N = %d, e_pos %s m, wall time; the same band in RHS equivalents beside):</p>"
+                "<ul>%s</ul>" % (TARGET_N, fmt(TARGET_ERROR, 1), "".join(
+                    "<li>%s In RHS equivalents: %s.</li>" % (
+                        esc(target_sentence(*c)),
+                        esc(rhs_cell(at_target(vrows, TARGET_N, c[0], measure=RHS_MEASURE), True)))
+                    for c in checks))))
     costs = rep.results.optional(rep.results.table, "fleet", "costs.csv")
     if costs is not None and costs.has("N", "method", "ns_per_vehicle_step"):
         crow = costs.rows()
