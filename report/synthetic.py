@@ -63,10 +63,13 @@ def write_table2(root):
     for s, H in zip(STRATEGIES, (0.04, 0.1, 0.04)):
         for h, m in ((H, 2), (H, 4), (H / 2, 2), (H / 2, 4)):
             e = 2.0 * h / m
-            rows.append([s, h, m, e, e * 1.1, 300 * 0.04 / h, 5.0, 10, int(5 / h) * 8, int(5 / h) * 4 * m])
+            # Full-RHS equivalents: one full RHS per slow step and m fast substeps of a third of the state.
+            rows.append([s, h, m, e, e * 1.1, 300 * 0.04 / h, 5.0, 10, int(5 / h) * 8, int(5 / h) * 4 * m,
+                         int(5 / h * (1 + m / 3))])
             case = len(rows)
             for method, hh, cost in (("euler", h / 20, 900 * h), ("rk4", h, 40 * 0.04 / h)):
-                single.append([case, s, h, m, e, method, hh, e * 0.9, e * 0.9, cost, cost * 0.95, 3, 1000, "ok"])
+                single.append([case, s, h, m, e, method, hh, e * 0.9, e * 0.9, cost, cost * 0.95, 3, 1000, "ok",
+                               (1 if method == "euler" else 4) * 5 / hh])
             # euler's next larger grid step, above the case's e_pos (error 1.1 e at 0.8 of the cost):
             # interpolated at e, euler costs 900 h * 0.8^(log(1/0.9)/log(1.1/0.9)) ~ 0.89 x 900 h.
             bracket.append([case, "euler", h / 19, e * 1.1, 900 * h * 0.8, 900 * h * 0.78, 3, "ok"])
@@ -78,12 +81,12 @@ def write_table2(root):
                                "singular attitude" if bad else ""])
     write_csv(os.path.join(root, "table2", "table2.csv"),
               ["strategy", "H", "m", "e_pos_paper", "e_pos_exact", "time_us_mean", "time_us_std", "runs",
-               "rhs_slow", "rhs_fast"], rows)
+               "rhs_slow", "rhs_fast", "rhs_full_equivalents"], rows)
     write_csv(os.path.join(root, "table2", "search.csv"),
               ["strategy", "set", "H", "m", "e_pos_paper", "e_pos_exact", "chosen", "status", "reason"], search)
     write_csv(os.path.join(root, "table2", "single_rate.csv"),
               ["case", "strategy", "H", "m", "target_e_pos", "method", "h", "e_pos_paper", "e_pos_exact",
-               "time_us_median", "time_us_min", "runs", "rhs_evals", "status"], single)
+               "time_us_median", "time_us_min", "runs", "rhs_evals", "status", "rhs_full_equivalents"], single)
     write_csv(os.path.join(root, "table2", "single_rate_bracket.csv"),
               ["case", "method", "h", "e_pos_paper", "time_us_median", "time_us_min", "runs", "status"], bracket)
 

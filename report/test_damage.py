@@ -255,8 +255,8 @@ class DamagedPageTest(PageCase):
                               "time_us = 'inf' is not a finite number)",
             "scale": "results/scale/runs.csv: 1 damaged row left out of this page (line %d ms_per_vehicle = "
                      "'flat' is not a number)" % (klu + 1),
-            "table2": "results/table2/table2.csv: 1 damaged row left out of this page (line 13 has 8 fields, the "
-                      "header 10, and the file ends inside it)",
+            "table2": "results/table2/table2.csv: 1 damaged row left out of this page (line 13 has 9 fields, the "
+                      "header 11, and the file ends inside it)",
             "stability": "results/stability/hmax.csv: 1 damaged row left out of this page (line 6 repeats the "
                          "header)",
             "speedup": "results/speedup/summary.json: 1 damaged value left out of this page (saving_percent = "

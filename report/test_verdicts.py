@@ -14,8 +14,8 @@ from reportcase import BuiltPageCase, PageCase
 # Every section of the page must name the metric of each verdict it prints.
 ALL = {"advice", "findings", "table2", "eigen", "worst-variable", "speedup", "work-precision", "stability",
        "crossover", "scale", "fleet", "bench", "differ", "overview", "appendix"}
-# The sections whose verdicts choose an integrator by cost and give both measures.
-BOTH_MEASURES = {"advice", "crossover", "scale", "work-precision", "fleet"}
+# Every cost verdict gives both measures.
+BOTH_MEASURES = ALL  # the stability claim (hmax, region) is exempt: no cost verdict
 
 
 def section(body, sid="advice"):
@@ -50,6 +50,18 @@ class AuditTest(unittest.TestCase):
     def test_sections_not_asked_for_and_text_without_a_verdict_pass(self):
         page = section("<p>rk4 wins.</p>", "bench") + section("<p>The sweep has 12 runs.</p>")
         self.assertEqual(verdict_audit.audit(page, {"advice"}), [])
+
+
+class Table2RhsTest(unittest.TestCase):
+    def test_a_fixed_step_count_scales_with_the_interpolated_step(self):
+        from quadmr_report.sections import table2
+        case, run = {"rhs_full_equivalents": "100"}, {"rhs_full_equivalents": "400", "h": "0.01"}
+        v = table2.rhs_verdict(case, run, 0.02)    # 400 x 0.01 / 0.02 = 200 against 100: multirate, 2x
+        self.assertAlmostEqual(v["rhs_single"], 200.0)
+        self.assertEqual(v["rhs_verdict"], "multirate")
+        self.assertEqual(table2.rhs_verdict(case, run, 0.036)["rhs_verdict"], "tie")     # 111: 1.11x
+        self.assertEqual(table2.rhs_verdict(case, run, 0.05)["rhs_verdict"], "single")   # 80: 1.25x
+        self.assertEqual(table2.rhs_verdict({}, run, 0.02), {})
 
 
 class SyntheticPageTest(BuiltPageCase):

@@ -235,11 +235,16 @@ def table2_item(rep):
         s += "the paper chose its seventh test (%s, H = %s, m = %s); " % (pc["strategy"], fmt(pc["H"]), pc["m"])
     if eq and any(v["has_bracket"] for v in eq):
         n = {k: sum(1 for v in eq if v["verdict"] == k) for k in ("single", "tie", "multirate", equal.NOT_REACHED)}
+        rhs = [v for v in eq if v.get("rhs_verdict")]
+        k = {x: sum(1 for v in rhs if v["rhs_verdict"] == x) for x in ("single", "tie", "multirate")}
         s += ("at each case's own e_pos, plain Euler at equal accuracy is faster than the multirate case in %d of %d "
-              "cases, ties in %d and is slower in %d%s." % (
+              "cases, ties in %d and is slower in %d%s; %s." % (
                   n["single"], len(eq), n["tie"], n["multirate"],
                   " (%d not compared: no coarser Euler step brackets the case)" % n[equal.NOT_REACHED]
-                  if n[equal.NOT_REACHED] else ""))
+                  if n[equal.NOT_REACHED] else "",
+                  "in RHS equivalents it needs fewer in %d of %d, ties in %d and needs more in %d" % (
+                      k["single"], len(rhs), k["tie"], k["multirate"]) if rhs else
+                  "in RHS equivalents not compared (no rhs_full_equivalents column)"))
     elif eq:
         s += "plain Euler is not compared at equal accuracy (these results lack its bracketing step)."
     else:

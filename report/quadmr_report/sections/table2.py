@@ -1,6 +1,8 @@
 """Section "Table 2": the paper's cases beside ours (paired only at the same H and m),
 single-rate methods at the same accuracy, and the H search with its failures."""
 
+import math
+
 import numpy as np
 
 from .. import equal, stats
@@ -155,6 +157,8 @@ def table2_facts(rep, ours, pairs):
     if best is not None:  # the best of another strategy, to say whether the ranking is a tie
         others = [r for r in flat if strategy_key(r["strategy"]) != strategy_key(best["strategy"])]
         f["runner"] = fastest_within(others, "e_pos_paper", "time_us_mean")
+    if flat and all(math.isfinite(to_float(r.get("rhs_full_equivalents"))) for r in flat):
+        f["best_rhs"] = fastest_within(flat, "e_pos_paper", "rhs_full_equivalents")
     rep.facts["table2"] = f
     return f
 
@@ -191,6 +195,14 @@ def best_sentence(f):
             strategy_key(r["strategy"]), fmt(r["H"]), r["m"], pct(r["e_pos_paper"]), fmt(r["time_us_mean"]),
             "a tie (the 95 % interval of the factor of the mean times reaches below 1.1), so the strategy ranking is not resolved by these times"
             if v == "tie" else "slower beyond the tie rule"))
+    br = f.get("best_rhs")
+    if br is not None:
+        text += ("; in RHS equivalents (rhs_full_equivalents; the paper gives no counts) the cheapest of our rows within "
+                 "10 %% is our case %s, %s, H = %s, m = %s (%s RHS)" % (
+                     br.get("_case", "?"), strategy_key(br["strategy"]), fmt(br["H"]), br["m"],
+                     fmt(to_float(br["rhs_full_equivalents"]), 3)))
+    else:
+        text += "; in RHS equivalents not ranked (these results have no rhs_full_equivalents column)"
     return text + "."
 
 
@@ -247,8 +259,24 @@ def equal_accuracy_verdicts(cases, single, bracket):
                 v.update(cost=c.value, h=c.parameter, factor=f,
                          verdict=("single" if c.value < mr_time else "multirate")
                          if equal.verdict(f) == "winner" else "tie")
+                v.update(rhs_verdict(case, r, c.parameter))
         out.append(v)
     return out
+
+
+def rhs_verdict(case, r, h):
+    """The same case in full-RHS equivalents: the case's own count against the single-rate
+    method's at the interpolated step h, its matched run's count x h_matched / h (a fixed
+    step makes span / h steps of a fixed number of RHS calls).  {} without the columns."""
+    mr, count, hm = (to_float(case.get("rhs_full_equivalents")), to_float(r.get("rhs_full_equivalents")),
+                     to_float(r.get("h")))
+    if not all(math.isfinite(x) and x > 0 for x in (mr, count, hm, h)):
+        return {}
+    single = count * hm / h
+    cheap, dear = sorted([single, mr])
+    f = dear / cheap
+    return dict(rhs_single=single, rhs_mr=mr, rhs_verdict=("single" if single < mr else "multirate")
+                if equal.verdict(f) == "winner" else "tie")
 
 
 def equal_accuracy_sentence(verdicts, method):
@@ -269,6 +297,15 @@ def equal_accuracy_sentence(verdicts, method):
     if n[equal.NOT_REACHED]:
         text += "; %d case%s not compared (no usable timed run of %s at or below the case's e_pos)" % (
             n[equal.NOT_REACHED], "" if n[equal.NOT_REACHED] == 1 else "s", method)
+    rhs = [v for v in vs if v.get("rhs_verdict")]
+    if rhs:
+        k = {x: sum(1 for v in rhs if v["rhs_verdict"] == x) for x in ("single", "tie", "multirate")}
+        text += ("; in RHS equivalents (rhs_full_equivalents; %s's count at the interpolated step is its matched run's "
+                 "× h_matched / h, a fixed step; exact counts, a winner beyond 1.2) it needs fewer than the multirate "
+                 "case in %d of %d, ties in %d and needs more in %d" % (method, k["single"], len(rhs), k["tie"],
+                                                                     k["multirate"]))
+    elif any(v["cost"] is not None for v in vs):
+        text += "; in RHS equivalents not compared (these results have no rhs_full_equivalents column)"
     comp = [v for v in vs if v["cost"] is not None]
     if comp:
         e = max(comp, key=lambda v: v["mr_time"] / v["cost"])
