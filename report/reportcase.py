@@ -3,6 +3,7 @@
 import atexit
 import contextlib
 import io
+import json
 import os
 import re
 import shutil
@@ -14,9 +15,21 @@ import matplotlib.image
 import numpy as np
 
 from quadmr_report import page
+from quadmr_report.core import Report, Section
+from quadmr_report.loading import Results
 from synthetic import synthetic_results
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def render_part(results, out, part, sid="crossover", title="Where multirate pays"):
+    """One part of a section rendered alone from a results folder (strict): (Report, its HTML)."""
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(HERE, "paper_data.json")) as f:
+        rep = Report(Results(results), out, json.load(f), strict=True)
+    sec = Section(sid, title)
+    rep.attempt(sec, part)
+    return rep, page.render_section(sec)[0]
 
 
 def images(page, out):

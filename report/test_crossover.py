@@ -6,19 +6,15 @@ advice per band, and the section draws its figures.  The section is built alone 
 crossover-only results folder (a whole page per test would cost seconds each)."""
 
 import csv
-import json
-import math
 import os
 import re
 import shutil
 import tempfile
 import unittest
 
-from quadmr_report import equal, page
-from quadmr_report.core import Report, Section
 from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
-from reportcase import HERE
+from reportcase import render_part
 from synthetic import write_crossover, write_csv, write_json
 
 NAN = float("nan")
@@ -299,13 +295,8 @@ class CrossoverSectionTest(unittest.TestCase):
         shutil.rmtree(self.tmp)
 
     def section(self):
-        os.makedirs(self.out, exist_ok=True)
-        with open(os.path.join(HERE, "paper_data.json")) as f:
-            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
-        sec = Section("crossover", "Where multirate pays")
-        rep.attempt(sec, crossover.part_crossover)
-        self.rep = rep
-        return page.render_section(sec)[0]
+        self.rep, html = render_part(self.results, self.out, crossover.part_crossover)
+        return html
 
     def test_section_has_the_headline_the_targets_and_its_figures(self):
         sec = self.section()

@@ -5,17 +5,14 @@ columns: the sentence counts the multirate wins that survive, a tie or a loss ag
 baseline is never counted as surviving (the target table: test_targets.py).  Built from a synthetic bands.csv,
 without figures."""
 
-import json
 import os
 import shutil
 import tempfile
 import unittest
 
-from quadmr_report import page
-from quadmr_report.core import Report, Section
 from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
-from reportcase import HERE
+from reportcase import render_part
 from synthetic import write_csv
 
 NAN = float("nan")
@@ -94,12 +91,7 @@ class SameCodeTest(unittest.TestCase):
 
     def test_the_section_shows_the_sentence_and_the_findings_repeat_it(self):
         bands = self.synthetic()
-        os.makedirs(self.out, exist_ok=True)
-        with open(os.path.join(HERE, "paper_data.json")) as f:
-            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
-        sec = Section("crossover", "Where multirate pays")
-        rep.attempt(sec, lambda r, s: crossover.part_same_code(r, s, bands))
-        html = page.render_section(sec)[0]
+        rep, html = render_part(self.results, self.out, lambda r, s: crossover.part_same_code(r, s, bands))
         self.assertIn("Against the same-code baseline and CVODE, in wall time and in RHS equivalents", html)
         self.assertIn("No target table: crossover/points.csv is missing", html)  # test_targets.py has one
         self.assertIn("in wall time multirate wins 8 bands", rep.facts["crossover_same_code"])

@@ -140,24 +140,16 @@ class PrecisionVerdictsTest(unittest.TestCase):
         return out
 
     def test_the_table_is_per_path_in_e_pos_with_both_measures_and_the_rule_recomputed(self):
-        import json
         import os
         import shutil
         import tempfile
-        from quadmr_report import page
-        from quadmr_report.core import Report, Section
-        from quadmr_report.loading import Results
-        from reportcase import HERE
+        from reportcase import render_part
         from synthetic import write_csv
         tmp = tempfile.mkdtemp(prefix="quadmr_scale_verdicts_")
         try:
             write_csv(os.path.join(tmp, "results", "scale", "precision_verdicts.csv"), self.HEADER, self.rows())
-            with open(os.path.join(HERE, "paper_data.json")) as f:
-                rep = Report(Results(os.path.join(tmp, "results")), os.path.join(tmp, "out"), json.load(f),
-                             strict=True)
-            sec = Section("scale", "Scale")
-            rep.attempt(sec, scale.part_scale_verdicts)
-            html = page.render_section(sec)[0]
+            rep, html = render_part(os.path.join(tmp, "results"), os.path.join(tmp, "out"), scale.part_scale_verdicts,
+                                    "scale", "Scale")
         finally:
             shutil.rmtree(tmp)
         table = rep.facts["scale_verdicts"]

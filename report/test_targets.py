@@ -5,18 +5,16 @@ synthetic crossover/points.csv whose costs at the bands are known by hand: the f
 interval, "not reached" and "not measured", targets.csv and the page's table."""
 
 import csv
-import json
 import math
 import os
 import shutil
 import tempfile
 import unittest
 
-from quadmr_report import page, targets
-from quadmr_report.core import Report, Section
+from quadmr_report import targets
 from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
-from reportcase import HERE
+from reportcase import render_part
 from synthetic import write_csv
 
 HEADER = ["tau_m", "method", "partition", "parameter", "error", "e_pos", "time_us", "rhs_evals", "status",
@@ -114,12 +112,7 @@ class TargetTableTest(unittest.TestCase):
             self.assertEqual(r["verdict"], targets.NOT_MEASURED)
 
     def test_the_section_writes_targets_csv_and_shows_the_table(self):
-        os.makedirs(self.out, exist_ok=True)
-        with open(os.path.join(HERE, "paper_data.json")) as f:
-            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
-        sec = Section("crossover", "Where multirate pays")
-        rep.attempt(sec, crossover.part_target_table)
-        html = page.render_section(sec)[0]
+        _, html = render_part(self.results, self.out, crossover.part_target_table)
         self.assertIn("cvode: 2.83× [2.44, 3.3]", html)
         self.assertIn("esdirk: 0.849× [0.759, 0.959]", html)
         self.assertIn("a tie", html)

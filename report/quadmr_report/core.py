@@ -1,6 +1,7 @@
 """A page section and the report being built: a part that fails becomes a note in its
 section (and one line on stderr), never the end of the page."""
 
+import csv
 import html
 import os
 import re
@@ -38,6 +39,21 @@ def replace_atomically(path, write):
         PENDING.discard(tmp)
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def write_rows_csv(path, columns, rows):
+    """Rows (dicts) as a CSV with `columns`, under a temporary name renamed when complete
+    (replace_atomically): floats with 6 significant digits, None as an empty cell."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(columns)
+            for r in rows:
+                w.writerow(["" if r.get(c) is None else ("%.6g" % r[c] if isinstance(r.get(c), float) else r[c])
+                            for c in columns])
+    replace_atomically(path, write)
 
 
 class Facts(dict):

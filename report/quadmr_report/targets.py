@@ -17,13 +17,11 @@ The rows are written to targets.csv (TARGET_COLUMNS) beside advice.csv: results/
 and out/data/targets.csv.
 """
 
-import csv
 import math
-import os
 
 from . import equal
 from .common import to_float
-from .core import replace_atomically
+from .core import write_rows_csv
 from .markup import fmt
 
 TAUS = (0.0005, 0.005)
@@ -126,16 +124,7 @@ def target_rows(points, taus=TAUS, bands=BANDS):
 
 def write_csv(path, rows):
     """targets.csv under a temporary name, renamed when complete (SPEC 6.5)."""
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(TARGET_COLUMNS)
-            for r in rows:
-                w.writerow(["" if r.get(c) is None else ("%.6g" % r[c] if isinstance(r.get(c), float) else r[c])
-                            for c in TARGET_COLUMNS])
-    replace_atomically(path, write)
+    write_rows_csv(path, TARGET_COLUMNS, rows)
 
 
 def factor_cell(r):

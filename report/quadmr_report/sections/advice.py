@@ -14,13 +14,12 @@ global error at once (a point's larger error): not advise's rule, so the two dis
 on the 12-state model at 1e-3.
 """
 
-import csv
 import math
 import os
 
 from .. import equal, stats
 from ..common import to_float
-from ..core import replace_atomically
+from ..core import write_rows_csv
 from ..markup import Raw, esc, fmt, html_table, para, tag
 
 METRICS = ("e_pos", "error")  # in order of preference: the first the table has decides
@@ -450,16 +449,7 @@ def advice_rows(rep):
 def write_csv(path, rows):
     """advice.csv under a temporary name, renamed when complete (SPEC 6.5): a signal or a
     full disk leaves the old file or none."""
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(CSV_COLUMNS)
-            for r in rows:
-                w.writerow(["" if r.get(c) is None else ("%.6g" % r[c] if isinstance(r.get(c), float) else r[c])
-                            for c in CSV_COLUMNS])
-    replace_atomically(path, write)
+    write_rows_csv(path, CSV_COLUMNS, rows)
 
 
 def merged(rows):
