@@ -76,7 +76,7 @@ class SyntheticPageTest(BuiltPageCase):
     def test_the_answer_sections_say_whether_a_multirate_win_survives_against_the_same_code_baseline(self):
         self.assertInPage("multirate&#x27;s win survives against the same-code baseline (esdirk / erk-adaptive)?",
                           self.page)
-        self.assertInPage("wall time: no multirate win; RHS equivalents:", self.page)
+        self.assertInPage("no multirate win, in wall time nor in RHS equivalents", self.page)
 
 
 class EmptiedCounterpartTest(PageCase):

@@ -551,6 +551,8 @@ def survival_cell(rs):
                 if not prefix else "%s×" % fmt(f, 3)
             v += " (%s: %s)" % (r.get(prefix + "same_code_baseline"), ftext.replace(" (no interval)", "†"))
         parts.append("%s: %s" % (what, v))
+    if all(p.endswith(": no multirate win") for p in parts):
+        return "no multirate win, in wall time nor in RHS equivalents"
     return "; ".join(parts)
 
 
