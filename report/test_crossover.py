@@ -48,6 +48,11 @@ class HeadlineTest(unittest.TestCase):
         self.assertIn("best factor is 1.1×", s)
         self.assertIn("at the largest separation, 140 (tau_m = 0.0005 s), the best single-rate method "
                       "(cvode) is still 4× cheaper at error 0.01", s)
+        # A tie there whose medians favour multirate is not "single-rate is 0.89x cheaper".
+        s = crossover.headline([row(0.02, 2.0, 1e-2, "tie", 1.05), row(0.0005, 140.0, 1e-2, "tie", 1.13, "cvode")])
+        self.assertIn("the best multirate method is 1.13× cheaper than the best single-rate one (cvode) by the "
+                      "medians, a tie by the rule at error 0.01", s)
+        self.assertNotIn("still", s)
 
     def test_a_band_only_one_kind_reaches_is_no_comparison(self):
         s = crossover.headline([row(0.02, 2.0, 1e-2, "single-rate", float("nan"))])

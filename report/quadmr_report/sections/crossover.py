@@ -161,14 +161,18 @@ def headline_at_equal_accuracy(rows):
         best = max(compared, key=lambda r: r["factor"])
         # Where it should pay most: the most separated tau_m, its closest band.
         most = max(compared, key=lambda r: (r["separation"], r["factor"]))
+        # At the largest separation: who is cheaper by the medians (the verdict there is a tie or a loss).
+        there = ("the best single-rate method (%s) is still %s× cheaper" % (most.get("best_single", "?"),
+                                                                           fmt(1 / most["factor"], 3))
+                 if most["factor"] < 1 else
+                 "the best multirate method is %s× cheaper than the best single-rate one (%s) by the medians, a tie "
+                 "by the rule" % (fmt(most["factor"], 3), most.get("best_single", "?")))
         return ("Multirate does not pay here: at no tau_m (separations %s to %s) does a multirate method "
                 "beat the best single-rate one by more than a tie at equal accuracy; its best factor is "
-                "%s× (error %s, tau_m = %s s), and at the largest separation, %s (tau_m = %s s), the best "
-                "single-rate method (%s) is still %s× cheaper at error %s."
+                "%s× (error %s, tau_m = %s s), and at the largest separation, %s (tau_m = %s s), %s at error %s."
                 % (fmt(min(sep.values()), 3), fmt(max(sep.values()), 3), fmt(best["factor"], 3),
                    fmt(best["error_target"], 1), fmt(best["tau_m"], 3), fmt(most["separation"], 3),
-                   fmt(most["tau_m"], 3), most.get("best_single", "?"), fmt(1 / most["factor"], 3),
-                   fmt(most["error_target"], 1)))
+                   fmt(most["tau_m"], 3), there, fmt(most["error_target"], 1)))
     parts = []
     for t, first, f, b, holds, won in wins:
         if holds:

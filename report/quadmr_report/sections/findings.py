@@ -327,6 +327,7 @@ def scale_item(rep):
                                 r["runner_up"]) if r.get("runner_up") else " (no other method reaches it)"))
         if r["verdict"] == "tie":
             s += ", a tie"
+        s += " in wall time (in RHS equivalents: %s)" % advice.rhs_cell([r])
     return [s + "."]
 
 
