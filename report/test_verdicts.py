@@ -9,7 +9,7 @@ from unittest import mock
 
 import verdict_audit
 from quadmr_report.sections import advice, crossover
-from reportcase import BuiltPageCase, PageCase
+from reportcase import BuiltPageCase, PageCase, placeholder_figures, render_part
 
 # Every section of the page must name the metric of each verdict it prints.
 ALL = {"advice", "findings", "table2", "eigen", "worst-variable", "speedup", "work-precision", "stability",
@@ -81,9 +81,11 @@ class SyntheticPageTest(BuiltPageCase):
 
 class EmptiedCounterpartTest(PageCase):
     def test_a_page_without_its_rhs_cells_fails_the_audit(self):
+        # The two sections alone (figures as placeholders), not the whole page: a second of CPU.
         with mock.patch.object(advice, "rhs_cell", lambda rs: "–"), \
-                mock.patch.object(crossover, "rhs_band_cell", lambda r: "–"):
-            page, _ = self.build()
+                mock.patch.object(crossover, "rhs_band_cell", lambda r: "–"), placeholder_figures():
+            page = render_part(self.results, self.out, advice.part_advice, "advice", "Use this when")[1] + \
+                render_part(self.results, self.out, crossover.part_crossover)[1]
         probs = verdict_audit.audit(page, {"advice", "crossover"})
         kinds = {(s, p) for s, p, _ in probs}
         self.assertIn(("advice", "empty RHS counterpart"), kinds)
