@@ -6,19 +6,15 @@ advice per band, and the section draws its figures.  The section is built alone 
 crossover-only results folder (a whole page per test would cost seconds each)."""
 
 import csv
-import json
-import math
 import os
 import re
 import shutil
 import tempfile
 import unittest
 
-from quadmr_report import equal, page
-from quadmr_report.core import Report, Section
 from quadmr_report.loading import Results
 from quadmr_report.sections import crossover
-from reportcase import HERE
+from reportcase import render_part
 from synthetic import write_crossover, write_csv, write_json
 
 NAN = float("nan")
@@ -52,6 +48,11 @@ class HeadlineTest(unittest.TestCase):
         self.assertIn("best factor is 1.1×", s)
         self.assertIn("at the largest separation, 140 (tau_m = 0.0005 s), the best single-rate method "
                       "(cvode) is still 4× cheaper at error 0.01", s)
+        # A tie there whose medians favour multirate is not "single-rate is 0.89x cheaper".
+        s = crossover.headline([row(0.02, 2.0, 1e-2, "tie", 1.05), row(0.0005, 140.0, 1e-2, "tie", 1.13, "cvode")])
+        self.assertIn("the best multirate method is 1.13× cheaper than the best single-rate one (cvode) by the "
+                      "medians, a tie by the rule at error 0.01", s)
+        self.assertNotIn("still", s)
 
     def test_a_band_only_one_kind_reaches_is_no_comparison(self):
         s = crossover.headline([row(0.02, 2.0, 1e-2, "single-rate", float("nan"))])
@@ -299,13 +300,8 @@ class CrossoverSectionTest(unittest.TestCase):
         shutil.rmtree(self.tmp)
 
     def section(self):
-        os.makedirs(self.out, exist_ok=True)
-        with open(os.path.join(HERE, "paper_data.json")) as f:
-            rep = Report(Results(self.results), self.out, json.load(f), strict=True)
-        sec = Section("crossover", "Where multirate pays")
-        rep.attempt(sec, crossover.part_crossover)
-        self.rep = rep
-        return page.render_section(sec)[0]
+        self.rep, html = render_part(self.results, self.out, crossover.part_crossover)
+        return html
 
     def test_section_has_the_headline_the_targets_and_its_figures(self):
         sec = self.section()
@@ -319,7 +315,7 @@ class CrossoverSectionTest(unittest.TestCase):
         self.assertIn("factor single / multirate 2× (no interval), SPEC 3&#x27;s verdict: win; met: multirate wins", sec)
         self.assertIn("e_pos ≤ 0.001: target: the best multirate method costs no more than the best single-rate one, "
                       "CVODE and arkode-imex included; not measured: the band is not in these results", sec)
-        self.assertIn("Of 4 targets: 1 met, 3 not measured.", sec)
+        self.assertIn("Of 4 targets (e_pos, wall time; each item gives the band in RHS equivalents too): 1 met, 3 not measured.", sec)
         self.assertIn("For a vehicle like PX4 SIH (tau_m = 0.05 s, separation 0.2): at e_pos ≤ 0.01 use "
                       "mr-euler-forward/m=16 on rotors or rk4 (a tie", sec)
         self.assertNotIn("quick run", sec)

@@ -5,10 +5,11 @@ accuracy band, with the per-tau_m work-precision panels and a headline generated
 the numbers."""
 
 import math
+import os
 
 import numpy as np
 
-from .. import equal
+from .. import equal, targets
 from ..common import natural_key, to_float
 from ..markup import Raw, esc, fmt, html_table, para, tag
 from ..plotting import marker_cycle, method_style, outside_legend, subplots
@@ -160,14 +161,18 @@ def headline_at_equal_accuracy(rows):
         best = max(compared, key=lambda r: r["factor"])
         # Where it should pay most: the most separated tau_m, its closest band.
         most = max(compared, key=lambda r: (r["separation"], r["factor"]))
+        # At the largest separation: who is cheaper by the medians (the verdict there is a tie or a loss).
+        there = ("the best single-rate method (%s) is still %s× cheaper" % (most.get("best_single", "?"),
+                                                                           fmt(1 / most["factor"], 3))
+                 if most["factor"] < 1 else
+                 "the best multirate method is %s× cheaper than the best single-rate one (%s) by the medians, a tie "
+                 "by the rule" % (fmt(most["factor"], 3), most.get("best_single", "?")))
         return ("Multirate does not pay here: at no tau_m (separations %s to %s) does a multirate method "
                 "beat the best single-rate one by more than a tie at equal accuracy; its best factor is "
-                "%s× (error %s, tau_m = %s s), and at the largest separation, %s (tau_m = %s s), the best "
-                "single-rate method (%s) is still %s× cheaper at error %s."
+                "%s× (error %s, tau_m = %s s), and at the largest separation, %s (tau_m = %s s), %s at error %s."
                 % (fmt(min(sep.values()), 3), fmt(max(sep.values()), 3), fmt(best["factor"], 3),
                    fmt(best["error_target"], 1), fmt(best["tau_m"], 3), fmt(most["separation"], 3),
-                   fmt(most["tau_m"], 3), most.get("best_single", "?"), fmt(1 / most["factor"], 3),
-                   fmt(most["error_target"], 1)))
+                   fmt(most["tau_m"], 3), there, fmt(most["error_target"], 1)))
     parts = []
     for t, first, f, b, holds, won in wins:
         if holds:
@@ -379,8 +384,22 @@ def target_status(r, lead, swept=False):
     return MISSED, "missed by %s×: the best single-rate method wins" % fmt(lead / f, 3)
 
 
-def target_items(rows, ev):
-    """Issue 21's targets, each 'target: ..., measured: ..., met / missed by ...': [(status, text)]."""
+def target_items(rows, ev, rhs_rows=()):
+    """Issue 21's targets, each 'target: ..., measured: ..., met / missed by ...' in wall time,
+    then the same band in RHS equivalents (rhs_rows): [(status, text)]."""
+    items = [(status, text + rhs_counterpart(rhs_rows, text_row)) for status, text, text_row in
+             _target_items(rows, ev)]
+    return items
+
+
+def rhs_counterpart(rhs_rows, r):
+    """' In RHS equivalents: single-rate: 0.22× (cvode / ...).' for a target's band, or ''."""
+    if r is None or not rhs_rows:
+        return ""
+    return " In RHS equivalents: %s." % rhs_band_cell(matching(rhs_rows, r))
+
+
+def _target_items(rows, ev):
     items = []
     for tau, band, lead in TARGETS:
         r = next((x for x in rows if same_tau(x["tau_m"], tau) and math.isclose(x["error_target"], band)), None)
@@ -391,7 +410,7 @@ def target_items(rows, ev):
                "included" if lead == 1 else "the best multirate method leads the best single-rate one by %s×" % fmt(lead))
         status, verdict = target_status(r, lead, math.isfinite(sep))
         if r is None or status == UNMEASURED and r["verdict"] == equal.NOT_REACHED:
-            items.append((status, "%s: target: %s; %s." % (head, ask, verdict)))
+            items.append((status, "%s: target: %s; %s." % (head, ask, verdict), r))
             continue
         got = []
         if r.get("best_multirate"):
@@ -410,7 +429,7 @@ def target_items(rows, ev):
             why = reasons(r, ev)
             if why:
                 text += " Why: " + "; ".join(why) + "."
-        items.append((status, text))
+        items.append((status, text, r))
     return items
 
 
@@ -465,25 +484,28 @@ def use_text(r):
 def part_targets(rep, sec, bands):
     """Issue 21's targets against the measurement, and the advice per published vehicle."""
     rows = band_rows(bands, TARGET_METRIC, TARGET_MEASURE)
+    rhs_rows = band_rows(bands, TARGET_METRIC, RHS_MEASURE)
     ev = Evidence(rep.results.optional(rep.results.table, STUDY, "points.csv"),
                   rep.results.optional(rep.results.table, STUDY, "failures.csv"))
-    sec.add(tag("h3", "Our targets (e_pos, wall time, at equal accuracy)"))
+    sec.add(tag("h3", "Our targets (e_pos, at equal accuracy; wall time, RHS equivalents beside)"))
     meta = rep.results.meta(STUDY)
     if meta.get("quick"):
         sec.add(para("These results are from a quick run (--quick: shorter sweeps, fewer methods, 3 repetitions, "
                      "tau_m %s s): the targets are measured by the full run (`quadmr study crossover`)." % ", ".join(
                          fmt(t, 3) for t in sorted({r["tau_m"] for r in rows}, reverse=True)), "note"))
-    items = target_items(rows, ev)
+    items = target_items(rows, ev, rhs_rows)
     rep.facts["crossover_targets"] = items
     sec.add(Raw("<ul>%s</ul>" % "".join("<li>%s</li>" % esc(t) for _, t in items)))
     counts = {k: sum(1 for s, _ in items if s == k) for k in (MET, TIE, MISSED, UNMEASURED)}
-    sec.add(para("Of %d targets: %s." % (len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)),
-                 "finding"))
-    vehicles = vehicle_items(rows)
+    sec.add(para("Of %d targets (e_pos, wall time; each item gives the band in RHS equivalents too): %s." % (
+        len(items), ", ".join("%d %s" % (n, k) for k, n in counts.items() if n)), "finding"))
+    vehicles = [t if "not in these results" in u else t + " In RHS equivalents: " + u.split("): ", 1)[-1]
+                for t, u in zip(vehicle_items(rows), vehicle_items(rhs_rows))]
     rep.facts["crossover_vehicles"] = vehicles
     sec.add(tag("h3", "Which integrator for a published vehicle"), para(
-        "In e_pos and wall time, the target's metric; “Use this when” asks e_pos and the global state error at "
-        "once, so its answer can be another method.", "note"), Raw("<ul>%s</ul>" % "".join(
+        "In e_pos (the target's metric), in wall time, then in RHS equivalents (component evaluations, exact counts: "
+        "a winner beyond 1.2); “Use this when” ranks every line, not only the best of each kind, so its answer can "
+        "be another method.", "note"), Raw("<ul>%s</ul>" % "".join(
         "<li>%s</li>" % esc(t) for t in vehicles)))
 
 
@@ -592,16 +614,17 @@ def part_crossover(rep, sec):
     bands = rep.results.table(STUDY, "bands.csv").require(
         STUDY, "tau_m", "separation", "metric", "cost_measure", "error_target", "verdict", "factor")
     rows = band_rows(bands, HEADLINE_METRIC, HEADLINE_MEASURE)
-    # One metric per verdict, named (issue 32): the headline is in the global state error,
-    # the paragraphs after it say theirs.
-    sentence = "In the global state error and wall time: " + headline(rows)
+    rhs_rows = band_rows(bands, HEADLINE_METRIC, RHS_MEASURE)
+    # One metric per verdict, named, in wall time and in RHS equivalents side by side (issue
+    # 32): the headline is in the global state error, the paragraph after it in e_pos.
+    sentence = both_measures_sentence("the global state error", rows, rhs_rows)
     rep.facts["crossover"] = sentence
     sec.add(para(sentence, "finding"))
     part_targets(rep, sec, bands)
     fig, _ = speedup_figure(rep, rows, HEADLINE_METRIC, HEADLINE_MEASURE)
     sec.add(fig)
-    for metric, measure in (("e_pos", "time_us"), ("error", "rhs_evals")):
-        sec.add(para("In %s and %s: %s" % (metric, measure, headline(band_rows(bands, metric, measure)))))
+    sec.add(para(both_measures_sentence("e_pos", band_rows(bands, "e_pos", HEADLINE_MEASURE),
+                                        band_rows(bands, "e_pos", RHS_MEASURE))))
     points = rep.results.optional(rep.results.table, STUDY, "points.csv")
     if points is not None and points.has("tau_m", "method", "partition", "status", "error", "time_us"):
         sec.add(panels_figure(rep, points, HEADLINE_METRIC, HEADLINE_MEASURE))
@@ -610,11 +633,16 @@ def part_crossover(rep, sec):
               "%s %s %s" % (r.get("best_multirate", ""), r.get("best_multirate_partition", ""),
                             fmt(r.get("best_multirate_cost"), 3)),
               judged_factor(r),
-              dominant_text(r) if dominates(r) else ""]
+              dominant_text(r) if dominates(r) else "",
+              rhs_band_cell(matching(rhs_rows, r)),
+              survival_cell(r, matching(rhs_rows, r))]
              for r in rows if r["verdict"] != equal.NOT_REACHED]
-    sec.add(html_table(["tau_m [s]", "separation", "error band", "verdict", "best single-rate (µs)",
-                        "best multirate (µs)", "factor single / multirate [interval] (coverage)",
-                        "won at a run more accurate than the band"], table))
+    sec.add(html_table(["tau_m [s]", "separation", "global error band", "wall time: verdict",
+                        "best single-rate (µs)", "best multirate (µs)",
+                        "wall time: factor single / multirate [interval] (coverage)",
+                        "won at a run more accurate than the band",
+                        "RHS equivalents: verdict, factor single / multirate",
+                        "multirate's win survives against the same-code baseline (esdirk / erk-adaptive)?"], table))
     ndom = sum(1 for r in rows if dominates(r))
     if ndom:
         sec.add(para("In %d of %d bands the winner reaches the band at a run already more accurate than it (the last "
@@ -632,6 +660,57 @@ def part_crossover(rep, sec):
                                                 rep.raw_link(STUDY, "summary.json"))), "note"))
 
 
+RHS_MEASURE = "rhs_evals"  # bands.csv's count measure: component evaluations (RHS equivalents x 16)
+
+
+def both_measures_sentence(metric_words, time_rows, rhs_rows):
+    """'In the global state error, in wall time: <headline>  In RHS equivalents: <headline>'."""
+    return "In %s, in wall time: %s In RHS equivalents (component evaluations, exact counts): %s" % (
+        metric_words, headline(time_rows), headline(rhs_rows))
+
+
+def matching(rows, r):
+    """The row of `rows` at r's tau_m and band (the same band in the other cost measure), or None."""
+    return next((x for x in rows if same_tau(x["tau_m"], r["tau_m"])
+                 and math.isclose(x["error_target"], r["error_target"])), None)
+
+
+def rhs_band_cell(r):
+    """A band's verdict in RHS equivalents: 'single-rate: 0.22× (cvode / mri-adaptive/dirk)'."""
+    if r is None:
+        return "–"
+    if r["verdict"] == equal.NOT_REACHED:
+        return equal.NOT_REACHED
+    if not math.isfinite(r["factor"]):
+        return "%s (the only kind reaching it)" % r["verdict"]
+    return "%s: %s× (%s / %s)" % (r["verdict"], fmt(r["factor"], 3), r.get("best_single", ""),
+                                  who(r.get("best_multirate", ""), r.get("best_multirate_partition")))
+
+
+def survival_word(r):
+    """Whether a band's multirate win survives against the same-code baseline: 'yes', 'tie',
+    'no', 'baseline not reached', 'no multirate win' or '–' (results without the columns)."""
+    if r is None or not r.get("verdict_over_same_code") and not r.get("same_code_baseline"):
+        return "–"
+    if r["verdict"] != "multirate":
+        return "no multirate win"
+    if not r.get("same_code_baseline"):
+        return "baseline not reached"
+    return {"multirate": "yes", "tie": "tie", "baseline": "no"}.get(baseline_verdict(r, "same_code"), "–")
+
+
+def survival_cell(r, rhs):
+    """'wall time: yes (esdirk 2.1×); RHS equivalents: no multirate win'."""
+    parts = []
+    for what, x in (("wall time", r), ("RHS equivalents", rhs)):
+        w = survival_word(x)
+        f = to_float(x.get("factor_over_same_code")) if x else math.nan
+        if w in ("yes", "tie", "no") and math.isfinite(f):
+            w += " (%s %s×)" % (x.get("same_code_baseline", ""), fmt(f, 3))
+        parts.append("%s: %s" % (what, w))
+    return "; ".join(parts)
+
+
 def failure_rows(tbl):
     """failure_groups.csv as dicts, most points first."""
     rows = [dict(r) for r in tbl.rows()]
@@ -645,8 +724,6 @@ def failure_rows(tbl):
 # bands.csv's `*_over_same_code` and `*_over_cvode` columns (absent in older results).
 BASELINES = (("same_code", "the same-code baseline (esdirk / erk-adaptive)"), ("cvode", "CVODE"))
 MEASURE_WORDS = {"time_us": "wall time", "rhs_evals": "RHS equivalents"}
-# The target table: at tau_m = 0.5 and 5 ms, e_pos 1e-2 ... 1e-5, over CVODE and esdirk.
-TABLE_TAUS, TABLE_BANDS, TABLE_METRIC = (0.0005, 0.005), (1e-2, 1e-3, 1e-4, 1e-5), "e_pos"
 
 
 def has_baselines(bands):
@@ -720,57 +797,45 @@ def same_code_sentence(bands, metric, preamble=True):
                 metric, "; ".join(parts)))
 
 
-def target_table_rows(bands):
-    """The target table's rows from bands.csv: per tau_m in TABLE_TAUS and e_pos band in
-    TABLE_BANDS, the best multirate line and its factor over CVODE and over the same-code
-    baseline, with intervals, in wall time and in RHS equivalents.  [] without the columns."""
-    if not has_baselines(bands):
-        return []
-    by = {}
-    for measure in ("time_us", "rhs_evals"):
-        for r in band_rows(bands, TABLE_METRIC, measure):
-            by[(r["tau_m"], r["error_target"], measure)] = r
-    def find(tau, band, measure):
-        return next((r for (t, b, m), r in by.items()
-                     if math.isclose(t, tau) and math.isclose(b, band) and m == measure), {})
-
-    out = []
-    for tau in TABLE_TAUS:
-        for band in TABLE_BANDS:
-            t, c = find(tau, band, "time_us"), find(tau, band, "rhs_evals")
-            if not t and not c:
-                continue
-            out.append([fmt(tau, 3), fmt(band, 1),
-                        who(t.get("best_multirate", ""), t.get("best_multirate_partition")) or "not reached",
-                        baseline_factor_text(t, "cvode") if t else "–",
-                        baseline_factor_text(t, "same_code") if t else "–",
-                        who(c.get("best_multirate", ""), c.get("best_multirate_partition")) or "not reached",
-                        baseline_factor_text(c, "cvode") if c else "–",
-                        baseline_factor_text(c, "same_code") if c else "–"])
-    return out
-
-
 def part_same_code(rep, sec, bands):
     """The crossover's answer against the same-code baselines and CVODE, in both measures."""
     if not has_baselines(bands):
         sec.add(para("These results have no comparison with the same-code baselines (bands.csv without "
                      "`verdict_over_same_code`: an older version of the study).", "note"))
+        part_target_table(rep, sec)
         return
     sec.add(tag("h3", "Against the same-code baseline and CVODE, in wall time and in RHS equivalents"))
     sentence = same_code_sentence(bands, HEADLINE_METRIC)
     rep.facts["crossover_same_code"] = sentence
-    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, TABLE_METRIC, preamble=False)))
-    rows = target_table_rows(bands)
-    if rows:
-        sec.add(para(Raw(esc(
-            "Our targets: the factor of the best multirate line (cheapest at the band in that measure) over "
-            "CVODE and over the cheaper same-code baseline (esdirk or erk-adaptive, named), at tau_m = 0.5 and "
-            "5 ms, e_pos bands 1e-2 to 1e-5; factor = the baseline's cost to reach error ≤ the band / the "
-            "multirate line's, with its 95 % interval in wall time (counts have none). RHS equivalents: "
-            "component evaluations / 16 (Jacobian evaluations, factorisations and solves are counted "
-            "separately in ") + rep.raw_link(STUDY, "points.csv") + ").")), html_table(
-            ["tau_m [s]", "e_pos band", "best multirate (wall time)", "over CVODE", "over same-code",
-             "best multirate (RHS eq.)", "over CVODE", "over same-code"], rows))
+    sec.add(para(sentence, "finding"), para(same_code_sentence(bands, targets.METRIC, preamble=False)))
+    part_target_table(rep, sec)
+
+
+def part_target_table(rep, sec):
+    """Our targets' table (targets.py): computed from points.csv, written to targets.csv."""
+    points = rep.results.optional(rep.results.table, STUDY, "points.csv")
+    rows = targets.target_rows(points)
+    rep.facts["crossover_target_table"] = rows
+    if not rows:
+        sec.add(para("No target table: crossover/points.csv is missing or has no e_pos column.", "note"))
+        return
+    path = os.path.join(rep.results.root, "targets.csv")
+    try:
+        targets.write_csv(path, rows)
+    except OSError as exc:  # a read-only results folder: the page still has the table
+        rep.unwritable(path, exc)
+    targets.write_csv(os.path.join(rep.out, "data", "targets.csv"), rows)
+    quick = " These results are from a quick run (--quick): shorter sweeps, fewer repetitions." \
+        if rep.results.meta(STUDY).get("quick") else ""
+    sec.add(tag("h3", "Our targets' table: the best multirate line over CVODE and over esdirk"), para(Raw(esc(
+        "In e_pos, at tau_m = 0.5 and 5 ms, e_pos bands 1e-2 to 1e-5, in wall time and in RHS equivalents (column %s of points.csv): "
+        "the best multirate line (the cheapest multirate line at the band in that measure) and its factor = the "
+        "baseline's cost to reach e_pos ≤ the band / the multirate line's (SPEC 3), over CVODE and over esdirk "
+        "(the same-code implicit baseline), with its 95 %% interval in wall time (counts are exact: no "
+        "interval, a winner beyond 1.2); “not reached” where no run of that side is that accurate. Computed by "
+        "the report from " % next((r["cost_column"] for r in rows if r.get("cost_measure") == "rhs"), "none")) +
+        rep.raw_link(STUDY, "points.csv") + esc("; every number: ") + '<a href="data/targets.csv"><code>targets.csv'
+        '</code></a>.' + esc(quick))), html_table(targets.TABLE_HEADER, targets.table(rows)))
 
 
 def part_failures(rep, sec):

@@ -40,21 +40,23 @@ def recommendation_items(f):
         band = "%s ≤ %s" % (metric, fmt(r["error_target"], 1)) if len(rs) == 1 else "%s from %s to %s" % (
             metric, fmt(r["error_target"], 1), fmt(rs[-1]["error_target"], 1))
         if r["verdict"] == equal.NOT_REACHED:
-            items.append("%s: no method's sweep reaches it." % band)
+            items.append("%s: no method's sweep reaches it%s." % (band, "" if not r.get("rhs_measure") else
+                                                                    " (in wall time nor in RHS equivalents)"))
             continue
         who = advice.label((r["method"], r.get("partition", "")))
         fl = [equal.factor_text(x.get("factor"), x.get("factor_ci95_low"), x.get("factor_ci95_high"))
               for x in rs if x.get("runner_up")]
         fs = fl[0] if len(set(fl)) == 1 else "%s to %s" % (fl[0], fl[-1]) if fl else ""
         if not r.get("runner_up"):
-            items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")))
+            items.append("%s: use %s (%s); no other family reaches it." % (band, who, r.get("settings", "")) + advice.rhs_words(rs))
         elif r["verdict"] == "winner":
             items.append("%s: use %s (%s), cheaper than the best other family, %s, by %s." % (
-                band, who, r.get("settings", ""), advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
+                band, who, r.get("settings", ""), advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs) + advice.rhs_words(rs))
         else:
             items.append("%s: %s and %s tie (%s); either will do." % (
-                band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs))
-    intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time at equal accuracy in "
+                band, who, advice.label((r["runner_up"], r.get("runner_up_partition", ""))), fs) + advice.rhs_words(rs))
+    intro = ("Which integrator to use on the 12-state model (%s; cheapest by median wall time, then the same band in "
+             "RHS equivalents, at equal accuracy in "
              "%s, as quadmr advise ranks; a winner only when the factor's whole interval lies "
              "beyond 1.1, beyond 1.2 without an interval; the runner-up is the best method of another family):"
              % (rows[0]["context"], advice.METRIC_WORDS.get(rows[0].get("metric"), rows[0].get("metric") or "error")))
@@ -233,16 +235,38 @@ def table2_item(rep):
         s += "the paper chose its seventh test (%s, H = %s, m = %s); " % (pc["strategy"], fmt(pc["H"]), pc["m"])
     if eq and any(v["has_bracket"] for v in eq):
         n = {k: sum(1 for v in eq if v["verdict"] == k) for k in ("single", "tie", "multirate", equal.NOT_REACHED)}
+        rhs = [v for v in eq if v.get("rhs_verdict")]
+        k = {x: sum(1 for v in rhs if v["rhs_verdict"] == x) for x in ("single", "tie", "multirate")}
         s += ("at each case's own e_pos, plain Euler at equal accuracy is faster than the multirate case in %d of %d "
-              "cases, ties in %d and is slower in %d%s." % (
+              "cases, ties in %d and is slower in %d%s; %s." % (
                   n["single"], len(eq), n["tie"], n["multirate"],
                   " (%d not compared: no coarser Euler step brackets the case)" % n[equal.NOT_REACHED]
-                  if n[equal.NOT_REACHED] else ""))
+                  if n[equal.NOT_REACHED] else "",
+                  "in RHS equivalents it needs fewer in %d of %d, ties in %d and needs more in %d" % (
+                      k["single"], len(rhs), k["tie"], k["multirate"]) if rhs else
+                  "in RHS equivalents not compared (no rhs_full_equivalents column)"))
     elif eq:
         s += "plain Euler is not compared at equal accuracy (these results lack its bracketing step)."
     else:
         s = s.rstrip("; ") + "."
     return [s]
+
+
+def wall_time_and_rhs(rows, wins):
+    """' in wall time; in RHS equivalents it pays in 2 of 20; of the 5 wall-time wins 1 survives
+    against the same-code baseline (esdirk / erk-adaptive), 2 tie, 2 do not' ('' without RHS counts)."""
+    rhs = [r for r in rows if r.get("rhs_measure")]
+    if not rhs:
+        return ""
+    kinds = [(r.get("rhs_multirate_pays") or "").split(":")[0] for r in rhs]
+    s = " in wall time; in RHS equivalents it pays in %d of %d" % (kinds.count("yes"), len(rhs))
+    if wins:
+        sv = [r.get("survives_same_code") for r in rows if (r.get("multirate_pays") or "").startswith("yes")]
+        s += ("; of the %d wall-time wins %d survive against the same-code baseline (esdirk / erk-adaptive), %d tie "
+              "with it, %d do not%s" % (wins, sv.count("yes"), sv.count("tie"), sv.count("no"),
+                                        ", %d without a baseline that accurate" % (len(sv) - sv.count("yes") - sv.count("tie") - sv.count("no"))
+                                        if len(sv) - sv.count("yes") - sv.count("tie") - sv.count("no") else ""))
+    return s
 
 
 def crossover_item(rep):
@@ -269,6 +293,7 @@ def crossover_item(rep):
         if yes:
             s += " (%s)" % "; ".join("%s, error ≤ %s: %s" % (r["context"], fmt(r["error_target"], 1), r["multirate_pays"])
                                      for r in yes[:3])
+        s += wall_time_and_rhs(rows, len(yes))
         s += ". "
     s += head or ""
     # Does a multirate win in wall time survive against the same-code baseline (and in RHS
@@ -302,6 +327,7 @@ def scale_item(rep):
                                 r["runner_up"]) if r.get("runner_up") else " (no other method reaches it)"))
         if r["verdict"] == "tie":
             s += ", a tie"
+        s += " in wall time (in RHS equivalents: %s)" % advice.rhs_cell([r])
     return [s + "."]
 
 
