@@ -92,8 +92,13 @@ class BenchSuite : public ::testing::Test {
         for (const char* row : {"BM_RotorsRhs/", "BM_RotorsRhsHeld/"})
           names.push_back(std::string(row) + g + p);
     // Issue 32's exponential fast step, structured beside the dense reference.
-    for (const char* path : {"structured", "dense_reference", "explicit_tau20ms"})
+    for (const char* path : {"structured", "structured_fixed", "dense_reference", "explicit_tau20ms"})
       names.push_back(std::string("BM_RotorsExpStep/") + path);
+    // The fixed-size path of the rotor model beside the dynamic one (issue 32 item 10).
+    for (const char* c : {"mr-euler-forward_H0.02_m2_exponential", "rk4_h0.001", "esdirk_1e-4",
+                          "mri-adaptive_dirk_1e-4"})
+      for (const char* path : {"/fixed", "/dynamic"})
+        names.push_back(std::string("BM_RotorsPath/") + c + path);
     // Every hand-written integrator of the registry is stepped (selected by traits), and
     // each single-rate one other than rk4 also runs at the baseline's step.
     for (const auto& info : quadmr::IntegratorCatalog()) {
@@ -241,6 +246,17 @@ TEST_F(BenchSuite, CountsTheRhsWorkEachSchemeMustDo) {
   EXPECT_GT(Counter("BM_RotorsExpStep/structured", "rhs_per_macro_step_interleaved"), 0.0);
   EXPECT_EQ(Counter("BM_RotorsExpStep/structured", "phi1_evals"), 1.0);
   EXPECT_EQ(Counter("BM_RotorsExpStep/dense_reference", "phi1_evals"), 250.0);
+  EXPECT_EQ(Counter("BM_RotorsExpStep/structured_fixed", "jacobian_evals"), 1.0);
+  EXPECT_EQ(Counter("BM_RotorsExpStep/structured_fixed", "phi1_evals"), 1.0);
+  // The fixed-size path does the same work as the dynamic one (bit for bit the same run).
+  for (const char* c : {"mr-euler-forward_H0.02_m2_exponential", "rk4_h0.001", "esdirk_1e-4",
+                        "mri-adaptive_dirk_1e-4"}) {
+    const std::string row = std::string("BM_RotorsPath/") + c;
+    EXPECT_GT(Counter(row + "/fixed", "rhs_evals"), 0.0) << c;
+    EXPECT_EQ(Counter(row + "/fixed", "rhs_evals"), Counter(row + "/dynamic", "rhs_evals")) << c;
+    EXPECT_EQ(Counter(row + "/fixed", "steps"), Counter(row + "/dynamic", "steps")) << c;
+    EXPECT_GT(Counter(row + "/fixed", "fixed_over_dynamic_interleaved"), 0.0) << c;
+  }
   // ERKStep with the RK4 table: four evaluations per step, and ARKODE's one at t0.
   EXPECT_EQ(Counter("BM_RawSundials/arkode-erk_rk4_h0.001", "rhs_evals"), 20001.0);
   // Without the wrapper, SUNDIALS does the same work as with it.

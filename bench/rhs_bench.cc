@@ -35,6 +35,15 @@
 //                               rhs_per_macro_step_interleaved: the same ratio from
 //                               the fastest of 21 interleaved rounds of a run and of
 //                               2500 full RHS calls (robust to a loaded machine)
+//   BM_RotorsExpStep/structured_fixed  the structured case on fixed-size vectors
+//                               (MultirateEuler<16>: quadrotor-rotors has integrators of its
+//                               own size), beside `structured` through DynamicSystemView
+//   BM_RotorsPath/<case>/fixed|dynamic  a method on the rotor model at tau_m = 0.5 ms
+//                               (mr-euler-forward exponential H = 0.02 m = 2 on `rotors`,
+//                               rk4 h = 0.001, esdirk rtol 1e-4, mri-adaptive dirk rtol
+//                               1e-4 on `rotors`), 0..1 s, on fixed-size vectors or through
+//                               DynamicSystemView; fixed_over_dynamic_interleaved: the
+//                               fastest of 11 interleaved rounds of each, fixed / dynamic
 //   BM_RhsPart/<part>           the pieces of one full evaluation, each alone:
 //                               trig (AttitudeTrig: 3 sincos, 1 division), tanh (the
 //                               controller's two), control (all four inputs, trig
@@ -370,19 +379,35 @@ void RotorsBenchmark(benchmark::State& state, const Partition& p, ComponentMask 
   SetTimeOver(state, "cost_fraction", full_ns);
 }
 
-// One run of issue 32's exponential case, 0..5 s (250 macro steps), per iteration.
+// The rotor model at tau_m (every other default), built through the registry.
+std::unique_ptr<Problem> RotorsProblem(const std::string& tau_m) {
+  const Registry& registry = Rotors().registry;
+  return BuildProblem(registry, WithOverrides(registry, ParseConfig(registry, toml::table{}),
+                                              {"model=quadrotor-rotors", "params.tau_m=" + tau_m}));
+}
+
+// The rotor system at dimension N: itself (N = 16, kHasIntegrators<16>: the path every
+// run takes) or seen through DynamicSystemView (kDynamic: the path before 16 had
+// integrators of its own), for the fixed-size path beside the dynamic one.
+template <int N>
+std::shared_ptr<const OdeSystem<N>> RotorsSystemAt(const Problem& problem) {
+  const auto* typed = AsTyped<kRotorsDim>(problem);
+  if constexpr (N == kDynamic) return std::make_shared<const DynamicSystemView<kRotorsDim>>(typed->shared_system());
+  else return typed->shared_system();
+}
+
+// One run of issue 32's exponential case, 0..5 s (250 macro steps), per iteration, on
+// fixed-size vectors (N = 16) or through DynamicSystemView (kDynamic).
+template <int N>
 void RotorsExponentialStepBenchmark(benchmark::State& state, const std::string& tau_m, FastStep fast,
                                     FastPhi1Path path) {
   const double full_ns = RotorsFullNs();
-  const Registry& registry = Rotors().registry;
-  const std::unique_ptr<Problem> problem = BuildProblem(
-      registry, WithOverrides(registry, ParseConfig(registry, toml::table{}),
-                              {"model=quadrotor-rotors", "params.tau_m=" + tau_m}));
-  const auto system = problem->DynamicSystem();
+  const std::unique_ptr<Problem> problem = RotorsProblem(tau_m);
+  const auto system = RotorsSystemAt<N>(*problem);
   const double H = 0.02, t_final = 5.0;
-  MultirateEuler<kDynamic> run(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2,
-                               fast, path);
-  const Eigen::VectorXd y0 = problem->initial_state();
+  MultirateEuler<N> run(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2, fast,
+                        path);
+  const Vector<N> y0 = problem->initial_state();
   for (auto _ : state) {
     run.Reset(0.0, y0);
     if (!run.AdvanceTo(t_final)) state.SkipWithError(run.status().reason.c_str());
@@ -415,23 +440,111 @@ void RotorsExponentialStepBenchmark(benchmark::State& state, const std::string& 
   }
   // phi1's evaluations in one run of a fresh integrator (the timed one reuses its last
   // result across runs too, while h J_FF is bitwise unchanged).
-  MultirateEuler<kDynamic> fresh(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2,
-                                 fast, path);
+  MultirateEuler<N> fresh(*system, Rotors().partition("rotors"), SlowCoupling::kForward, H, 2, fast,
+                          path);
   fresh.Reset(0.0, y0);
   fresh.AdvanceTo(t_final);
   state.counters["phi1_evals"] = fresh.fast_phi1() ? static_cast<double>(fresh.fast_phi1()->evaluations()) : 0.0;
 }
 
+// A method on the rotor model at tau_m = 0.5 ms (issue 32's case), one run of 0..1 s
+// per iteration, through the registry on fixed-size vectors (N = 16) or through
+// DynamicSystemView (kDynamic).  Counter fixed_over_dynamic_interleaved (on both rows):
+// the fastest of 11 interleaved rounds of {a fixed-size run, a dynamic run}, in this
+// thread's CPU time, fixed over dynamic: the speed change of the fixed-size path,
+// measured side by side under the same load.
+struct RotorsPathCase {
+  std::string name;
+  IntegratorOptions options;
+  std::string partition;
+};
+
+std::vector<RotorsPathCase> RotorsPathCases() {
+  IntegratorOptions rk4 = Options("rk4");
+  rk4.h = 0.001;  // |h lambda| = 2 at tau_m = 0.5 ms: inside rk4's stability region
+  IntegratorOptions expo = Options("mr-euler-forward");
+  expo.H = 0.02;
+  expo.m = 2;
+  expo.fast_step = "exponential";
+  IntegratorOptions esdirk = Options("esdirk");
+  esdirk.rtol = 1e-4;
+  IntegratorOptions mra = Options("mri-adaptive");
+  mra.inner = "dirk";
+  mra.rtol = 1e-4;
+  return {{"mr-euler-forward_H0.02_m2_exponential", expo, "rotors"},
+          {"rk4_h0.001", rk4, "none"},
+          {"esdirk_1e-4", esdirk, "none"},
+          {"mri-adaptive_dirk_1e-4", mra, "rotors"}};
+}
+
+template <int N>
+double RotorsPathRunSeconds(Integrator<N>& integrator, const Vector<N>& y0, double t_final) {
+  const double start = ThreadCpuSeconds();
+  integrator.Reset(0.0, y0);
+  integrator.AdvanceTo(t_final);
+  benchmark::DoNotOptimize(integrator.y().data());
+  return ThreadCpuSeconds() - start;
+}
+
+template <int N>
+void RotorsPathBenchmark(benchmark::State& state, const RotorsPathCase& c) {
+  const std::unique_ptr<Problem> problem = RotorsProblem("0.0005");
+  const Partition p = Rotors().partition(c.partition);
+  const auto fixed_system = RotorsSystemAt<kRotorsDim>(*problem);
+  const auto dynamic_system = RotorsSystemAt<kDynamic>(*problem);
+  auto fixed = MakeIntegrator<kRotorsDim>(c.options, *fixed_system, p);
+  auto dynamic = MakeIntegrator<kDynamic>(c.options, *dynamic_system, p);
+  const RotorsState y0 = problem->initial_state();
+  const Eigen::VectorXd y0_dynamic = y0;
+  constexpr double kTFinal = 1.0;
+  Integrator<N>* timed = nullptr;
+  if constexpr (N == kDynamic) timed = dynamic.get();
+  else timed = fixed.get();
+  const Vector<N> y0_timed = y0;
+  for (auto _ : state) {
+    timed->Reset(0.0, y0_timed);
+    if (!timed->AdvanceTo(kTFinal)) state.SkipWithError(timed->status().reason.c_str());
+    benchmark::DoNotOptimize(timed->y().data());
+  }
+  // Counted in the rotor model's own full-RHS equivalents (16 components) and timed
+  // against its own calibration (SetRunCounters is the 12-state quadrotor's).
+  const RunStats& stats = timed->stats();
+  const double evals = stats.full_rhs_equivalents(kRotorsDim);
+  state.counters["rhs_evals"] = evals;
+  state.counters["calibrated_full_ns"] = RotorsFullNs();
+  SetTimeOver(state, "overhead_ratio", evals * RotorsFullNs());
+  state.counters["steps"] = static_cast<double>(stats.steps_slow);
+  state.counters["jacobian_evals"] = static_cast<double>(stats.jacobian_evals);
+  double fixed_s = std::numeric_limits<double>::infinity(), dynamic_s = fixed_s;
+  for (int round = 0; round < 11; ++round) {
+    fixed_s = std::min(fixed_s, RotorsPathRunSeconds<kRotorsDim>(*fixed, y0, kTFinal));
+    dynamic_s = std::min(dynamic_s, RotorsPathRunSeconds<kDynamic>(*dynamic, y0_dynamic, kTFinal));
+  }
+  state.counters["fixed_over_dynamic_interleaved"] = fixed_s / dynamic_s;
+}
+
 void RegisterRotorsBenchmarks() {
   Register("BM_RotorsExpStep/structured", [](benchmark::State& s) {
-    RotorsExponentialStepBenchmark(s, "0.0005", FastStep::kExponential, FastPhi1Path::kStructured);
+    RotorsExponentialStepBenchmark<kDynamic>(s, "0.0005", FastStep::kExponential,
+                                             FastPhi1Path::kStructured);
+  });
+  Register("BM_RotorsExpStep/structured_fixed", [](benchmark::State& s) {
+    RotorsExponentialStepBenchmark<kRotorsDim>(s, "0.0005", FastStep::kExponential,
+                                               FastPhi1Path::kStructured);
   });
   Register("BM_RotorsExpStep/dense_reference", [](benchmark::State& s) {
-    RotorsExponentialStepBenchmark(s, "0.0005", FastStep::kExponential, FastPhi1Path::kDenseReference);
+    RotorsExponentialStepBenchmark<kDynamic>(s, "0.0005", FastStep::kExponential,
+                                             FastPhi1Path::kDenseReference);
   });
   Register("BM_RotorsExpStep/explicit_tau20ms", [](benchmark::State& s) {
-    RotorsExponentialStepBenchmark(s, "0.02", FastStep::kExplicit, FastPhi1Path::kStructured);
+    RotorsExponentialStepBenchmark<kDynamic>(s, "0.02", FastStep::kExplicit, FastPhi1Path::kStructured);
   });
+  for (const RotorsPathCase& c : RotorsPathCases()) {
+    Register("BM_RotorsPath/" + c.name + "/fixed",
+             [c](benchmark::State& s) { RotorsPathBenchmark<kRotorsDim>(s, c); });
+    Register("BM_RotorsPath/" + c.name + "/dynamic",
+             [c](benchmark::State& s) { RotorsPathBenchmark<kDynamic>(s, c); });
+  }
   const Partition none = Rotors().partition("none");
   Register("BM_RotorsRhs/full", [none](benchmark::State& s) {
     RotorsBenchmark(s, none, AllComponents(kRotorsDim), /*held=*/false);

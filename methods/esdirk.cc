@@ -155,6 +155,7 @@ void SameCodeSingleRate<N>::CopyStats() {
 
 template class SameCodeSingleRate<2>;
 template class SameCodeSingleRate<12>;
+template class SameCodeSingleRate<16>;
 template class SameCodeSingleRate<kDynamic>;
 
 }  // namespace quadmr

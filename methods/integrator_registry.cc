@@ -95,12 +95,14 @@ struct Entry {
   IntegratorInfo info;
   Factory<2> make2;
   Factory<12> make12;
+  Factory<16> make16;
   Factory<kDynamic> make_dynamic;
 
   template <int N>
   Factory<N> factory() const {
     if constexpr (N == 2) return make2;
     else if constexpr (N == 12) return make12;
+    else if constexpr (N == 16) return make16;
     else return make_dynamic;
   }
 };
@@ -120,12 +122,14 @@ std::unique_ptr<Integrator<N>> MakeMultirateEuler(const IntegratorOptions& o,
       ParseFastStep(o) == "exponential" ? FastStep::kExponential : FastStep::kExplicit);
 }
 
-#define QUADMR_FACTORIES(...) &__VA_ARGS__<2>, &__VA_ARGS__<12>, &__VA_ARGS__<kDynamic>
-#define QUADMR_FIXED_STEP(Method) \
-  &MakeFixedStep<Method, 2>, &MakeFixedStep<Method, 12>, &MakeFixedStep<Method, kDynamic>
+#define QUADMR_FACTORIES(...) \
+  &__VA_ARGS__<2>, &__VA_ARGS__<12>, &__VA_ARGS__<16>, &__VA_ARGS__<kDynamic>
+#define QUADMR_FIXED_STEP(Method)                                                   \
+  &MakeFixedStep<Method, 2>, &MakeFixedStep<Method, 12>, &MakeFixedStep<Method, 16>, \
+      &MakeFixedStep<Method, kDynamic>
 #define QUADMR_MULTIRATE_EULER(C)                                                      \
   &MakeMultirateEuler<2, SlowCoupling::C>, &MakeMultirateEuler<12, SlowCoupling::C>, \
-      &MakeMultirateEuler<kDynamic, SlowCoupling::C>
+      &MakeMultirateEuler<16, SlowCoupling::C>, &MakeMultirateEuler<kDynamic, SlowCoupling::C>
 
 // --- mr-fleet (SPEC 2, issue 34): the swarm's batched items only.
 template <int N>
@@ -429,6 +433,9 @@ template std::unique_ptr<Integrator<2>> MakeIntegrator<2>(const IntegratorOption
                                                           const OdeSystem<2>&, const Partition&);
 template std::unique_ptr<Integrator<12>> MakeIntegrator<12>(const IntegratorOptions&,
                                                             const OdeSystem<12>&,
+                                                            const Partition&);
+template std::unique_ptr<Integrator<16>> MakeIntegrator<16>(const IntegratorOptions&,
+                                                            const OdeSystem<16>&,
                                                             const Partition&);
 template std::unique_ptr<Integrator<kDynamic>> MakeIntegrator<kDynamic>(
     const IntegratorOptions&, const OdeSystem<kDynamic>&, const Partition&);

@@ -97,10 +97,15 @@ std::string WhyUnused(const IntegratorInfo& info, const std::string& key);
 void RefuseUnusedOptionKeys(const IntegratorOptions& o);
 
 // The state dimensions with a fixed-size fast path (Eigen vectors of compile-time size:
-// kpr and linear2, the quadrotor); every other dimension runs on kDynamic.  A model of
-// any size needs no edit here (simulation/problem.h views it as a kDynamic system).
+// kpr and linear2, the quadrotor, the quadrotor with rotor dynamics); every other
+// dimension runs on kDynamic.  A model of any size needs no edit here
+// (simulation/problem.h views it as a kDynamic system).  A size added here is one more
+// instantiation of every integrator (integrator_registry.cc's Entry and the `template
+// class` lines of each integrator's .cc): 16 (quadrotor-rotors, issue 32) so that the
+// hand-written methods step the rotor model on fixed-size vectors, without the copies
+// of DynamicSystemView.
 template <int N>
-inline constexpr bool kHasIntegrators = N == 2 || N == 12 || N == kDynamic;
+inline constexpr bool kHasIntegrators = N == 2 || N == 12 || N == 16 || N == kDynamic;
 
 // Validates the options (positive steps, m >= 1, known tables...) and builds the
 // integrator bound to (system, partition).  Throws InputError on bad options, and on

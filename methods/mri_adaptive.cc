@@ -878,6 +878,7 @@ bool MriAdaptive<N>::FastSolveForced(double ta, double tb, double H, State& v, d
 
 template class MriAdaptive<2>;
 template class MriAdaptive<12>;
+template class MriAdaptive<16>;
 template class MriAdaptive<kDynamic>;
 
 }  // namespace quadmr

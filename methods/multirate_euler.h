@@ -105,8 +105,6 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
             std::to_string(kMaxExponentialFastStates) + " fast states (use fast_step = explicit)");
       jac_.setZero(this->dim(), this->dim());
       jac_ff_.setZero(nf, nf);
-      ff_.setZero(nf);
-      dff_.setZero(nf);
       phi1_.emplace(FastBlockPattern(system), phi1_path == FastPhi1Path::kDenseReference,
                     /*reuse=*/phi1_path == FastPhi1Path::kStructured);
       fast_block_constant_ = phi1_path == FastPhi1Path::kStructured &&
@@ -170,10 +168,7 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
       // Fast entries only: adding h 0 to a slow entry would turn -0.0 into +0.0, and
       // the held states must stay bitwise what was held.
       if (exponential) {
-        const int nf = static_cast<int>(fast_index_.size());
-        for (int a = 0; a < nf; ++a) ff_[a] = f_fast_[fast_index_[static_cast<size_t>(a)]];
-        phi1_->Apply(ff_, dff_);  // h phi1(h J_FF) fF
-        for (int a = 0; a < nf; ++a) w_[fast_index_[static_cast<size_t>(a)]] += dff_[a];
+        phi1_->AddAppliedAt(fast_index_, f_fast_, w_);  // yF += h phi1(h J_FF) fF
       } else {
         for (int i : fast_index_) w_[i] += h_ * f_fast_[i];
       }
@@ -243,11 +238,10 @@ class MultirateEuler final : public FixedStepIntegrator<N> {
   State held_;            // the slow entries last held
   bool has_held_ = false;
   // Exponential fast step: the whole Jacobian (where the model offers no fast block, and
-  // on the reference path), J_FF, fF gathered, its update h phi1(h J_FF) fF, and phi1
-  // with its work space (all sized at construction).
+  // on the reference path), J_FF, and phi1 with its work space (all sized at
+  // construction; phi1 reads fF from and adds its update into the whole-state vectors).
   Matrix<N> jac_;
   Eigen::MatrixXd jac_ff_;
-  Eigen::VectorXd ff_, dff_;
   std::optional<StructuredPhi1> phi1_;
   bool fast_block_constant_ = false;  // J_FF the same at every (t, y): evaluated once per run
 };

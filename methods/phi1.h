@@ -173,6 +173,26 @@ class StructuredPhi1 {
     }
   }
 
+  // w[index[a]] += (h phi1(h J) f)[a], a = 0 .. n-1, where f[a] = f_full[index[a]]: the
+  // exponential fast step's update of the fast entries of a whole state, read from and
+  // written into whole-state vectors without gathering f or scattering the product
+  // (one multiply-add per fast entry on a diagonal J; a block gathers its own entries).
+  // The same operations as Apply and the sum, so bit for bit their result.
+  template <typename In, typename Out>
+  void AddAppliedAt(const std::vector<int>& index, const Eigen::MatrixBase<In>& f_full,
+                    Eigen::MatrixBase<Out>& w) {
+    for (size_t a = 0; a < scalar_.size(); ++a) {
+      const int i = index[static_cast<size_t>(scalar_[a])];
+      w[i] += scalar_phi_[static_cast<Eigen::Index>(a)] * f_full[i];
+    }
+    for (Block& b : blocks_) {
+      const int nb = static_cast<int>(b.index.size());
+      for (int r = 0; r < nb; ++r) b.f[r] = f_full[index[static_cast<size_t>(b.index[static_cast<size_t>(r)])]];
+      b.out.noalias() = b.phi * b.f;
+      for (int r = 0; r < nb; ++r) w[index[static_cast<size_t>(b.index[static_cast<size_t>(r)])]] += b.out[r];
+    }
+  }
+
   // out = h phi1(h J) f for n-vectors f and out (distinct), with the last Compute's J, h.
   template <typename In, typename Out>
   void Apply(const Eigen::MatrixBase<In>& f, Eigen::MatrixBase<Out>& out) {

@@ -2,7 +2,7 @@
 // A problem = a model instance (system, initial state, time span) that can run any
 // integrator by name.  Type-erased over the state dimension so that the CLI and the
 // studies handle models of every size alike: a model of a dimension with its own
-// integrators (kHasIntegrators: 2, 12) runs on fixed-size Eigen vectors, any other
+// integrators (kHasIntegrators: 2, 12, 16) runs on fixed-size Eigen vectors, any other
 // on kDynamic ones (a fixed-size model of another size through DynamicSystemView).
 
 #include <Eigen/Core>

@@ -380,6 +380,64 @@ TEST(ExponentialFastStep, AllocatesNothingWhileStepping) {
     }
 }
 
+// quadrotor-rotors (16 states) has integrators of its own size (kHasIntegrators<16>):
+// every method runs on fixed-size Eigen vectors there, and gives bit for bit the
+// trajectory of the same method on run-time vectors through DynamicSystemView (the
+// path every 16-state run took before).  Each integrator of the catalog that steps one
+// system (the swarm's mr-fleet aside), with its defaults at a short span: 0..0.3 s,
+// compared at every 0.05 s; the exponential fast step and the implicit methods at
+// tau_m = 0.5 ms (issue 32's case), the rest at 20 ms; multirate ones on `rotors`.
+TEST(ExponentialFastStep, FixedSizePathOnTheRotorModelEqualsTheDynamicPathBitForBit) {
+  for (const IntegratorInfo& info : IntegratorCatalog()) {
+    if (info.traits.batched_items) continue;
+    for (const char* fast_step : {"explicit", "exponential"}) {
+      const bool exponential = std::string(fast_step) == "exponential";
+      if (exponential && !info.takes("fast_step")) continue;
+      IntegratorOptions o;
+      o.name = info.name;
+      if (exponential) o.fast_step = fast_step;
+      if (info.traits.multirate) {
+        o.H = 0.005;
+        if (info.takes("m")) o.m = 2;
+        if (info.traits.adaptive) o.H.reset();  // mri-adaptive: its error control
+      } else if (info.traits.fixed_step && !info.traits.adaptive) {
+        o.h = 0.001;
+      }
+      const bool stiff = exponential || info.traits.implicit;
+      RotorParams rp;
+      rp.tau_m = stiff ? 0.0005 : 0.02;
+      const auto fixed = std::make_shared<const ClosedLoopQuadrotorRotors>(
+          Airframe{}, rp, CascadeGains{}, testing::StepReference());
+      const Sys view(fixed);
+      const Partition p = info.traits.multirate || info.traits.additive
+                              ? RotorsPartition()
+                              : Registry::BuiltIn().partition("quadrotor-rotors", "none");
+      SCOPED_TRACE(info.name + " " + fast_step);
+      std::unique_ptr<Integrator<16>> a;
+      std::unique_ptr<Integrator<kDynamic>> b;
+      try {
+        a = MakeIntegrator<16>(o, *fixed, p);
+        b = MakeIntegrator<kDynamic>(o, view, p);
+      } catch (const InputError& e) {
+        ADD_FAILURE() << e.what();
+        continue;
+      }
+      const Eigen::VectorXd y0 = NearReference();
+      a->Reset(0.0, RotorsState(y0));
+      b->Reset(0.0, y0);
+      for (int k = 1; k <= 6; ++k) {
+        ASSERT_TRUE(a->AdvanceTo(0.05 * k)) << a->status().reason;
+        ASSERT_TRUE(b->AdvanceTo(0.05 * k)) << b->status().reason;
+        ASSERT_TRUE((a->y().array() == b->y().array()).all())
+            << "t = " << 0.05 * k << ": " << (a->y() - b->y()).transpose();
+      }
+      EXPECT_EQ(a->stats().rhs_calls_full, b->stats().rhs_calls_full);
+      EXPECT_EQ(a->stats().rhs_components(), b->stats().rhs_components());
+      EXPECT_EQ(a->stats().jacobian_evals, b->stats().jacobian_evals);
+    }
+  }
+}
+
 TEST(ExponentialFastStep, BadValueOrAnotherIntegratorIsAOneLineErrorNamingTheField) {
   const auto sys = Rotors(0.02);
   auto message = [&](const IntegratorOptions& o) -> std::string {

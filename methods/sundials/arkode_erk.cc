@@ -134,6 +134,7 @@ SundialsCounters ArkodeErk<N>::ReadCounters() const {
 
 template class ArkodeErk<2>;
 template class ArkodeErk<12>;
+template class ArkodeErk<16>;
 template class ArkodeErk<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -266,6 +266,7 @@ SundialsCounters ArkodeImex<N>::ReadCounters() const {
 
 template class ArkodeImex<2>;
 template class ArkodeImex<12>;
+template class ArkodeImex<16>;
 template class ArkodeImex<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -534,6 +534,7 @@ SundialsCounters ArkodeMri<N>::ReadCounters() const {
 
 template class ArkodeMri<2>;
 template class ArkodeMri<12>;
+template class ArkodeMri<16>;
 template class ArkodeMri<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -92,6 +92,7 @@ SundialsCounters Cvode<N>::ReadCounters() const {
 
 template class Cvode<2>;
 template class Cvode<12>;
+template class Cvode<16>;
 template class Cvode<kDynamic>;
 
 }  // namespace quadmr::sunwrap

@@ -189,6 +189,7 @@ bool SundialsIntegrator<N>::Finish(int flag, const char* function, double t_reac
 
 template class SundialsIntegrator<2>;
 template class SundialsIntegrator<12>;
+template class SundialsIntegrator<16>;
 template class SundialsIntegrator<kDynamic>;
 
 }  // namespace quadmr::sunwrap
