@@ -385,8 +385,9 @@ TEST(ExponentialFastStep, AllocatesNothingWhileStepping) {
 // trajectory of the same method on run-time vectors through DynamicSystemView (the
 // path every 16-state run took before).  Each integrator of the catalog that steps one
 // system (the swarm's mr-fleet aside), with its defaults at a short span: 0..0.3 s,
-// compared at every 0.05 s; the exponential fast step and the implicit methods at
-// tau_m = 0.5 ms (issue 32's case), the rest at 20 ms; multirate ones on `rotors`.
+// compared at every 0.05 s; the exponential fast step and the single-rate implicit
+// methods at tau_m = 0.5 ms (issue 32's case), the rest at 20 ms; multirate (and
+// additive) ones on `rotors`.
 TEST(ExponentialFastStep, FixedSizePathOnTheRotorModelEqualsTheDynamicPathBitForBit) {
   for (const IntegratorInfo& info : IntegratorCatalog()) {
     if (info.traits.batched_items) continue;
@@ -403,7 +404,9 @@ TEST(ExponentialFastStep, FixedSizePathOnTheRotorModelEqualsTheDynamicPathBitFor
       } else if (info.traits.fixed_step && !info.traits.adaptive) {
         o.h = 0.001;
       }
-      const bool stiff = exponential || info.traits.implicit;
+      // The single-rate implicit methods at the stiff lag; arkode-mri's default explicit
+      // coupling and inner steps need the mild one.
+      const bool stiff = exponential || (info.traits.implicit && !info.traits.multirate);
       RotorParams rp;
       rp.tau_m = stiff ? 0.0005 : 0.02;
       const auto fixed = std::make_shared<const ClosedLoopQuadrotorRotors>(
