@@ -54,3 +54,18 @@ if(QUADMR_BUILD_TESTS)
   set_tests_properties(bench_swarm_peer PROPERTIES TIMEOUT 600 LABELS python
       ENVIRONMENT "QUADMR_CLI=$<TARGET_FILE:quadmr>;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The native-SUNDIALS comparison of issue 36 (bench/native_comparison.sh, run by
+# bench/run_bench.sh): SUNDIALS' ark_brusselator1D_imexmri written as a user's model
+# with its split under arkode-mri (build/brusselator1d_native_probe), and
+# ark_reaction_diffusion_mri so (build/reaction_diffusion_mri_native_probe).
+add_executable(brusselator1d_native_probe probes/brusselator1d_native.cc)
+target_compile_options(brusselator1d_native_probe PRIVATE ${QUADMR_WARNINGS})
+target_include_directories(brusselator1d_native_probe PRIVATE ${bench_include})
+target_link_libraries(brusselator1d_native_probe PRIVATE quadmr_methods)
+set_target_properties(brusselator1d_native_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+add_executable(reaction_diffusion_mri_native_probe probes/reaction_diffusion_mri_native.cc)
+target_compile_options(reaction_diffusion_mri_native_probe PRIVATE ${QUADMR_WARNINGS})
+target_include_directories(reaction_diffusion_mri_native_probe PRIVATE ${bench_include})
+target_link_libraries(reaction_diffusion_mri_native_probe PRIVATE quadmr_methods)
+set_target_properties(reaction_diffusion_mri_native_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -5,10 +5,12 @@
 #   results/bench/bench.json        Google Benchmark JSON with the build context
 #   results/bench/peers_scipy.json  scipy solve_ivp at matched accuracy
 #   results/bench/component_bound.json  the component-bound table (also printed)
+#   results/bench/native_comparison.csv native SUNDIALS examples beside quadmr (issue 36)
 #
 #   bench/run_bench.sh [extra quadmr_bench flags, e.g. --benchmark_filter=BM_Run]
 # Environment: BUILD_DIR (default build), OUT_DIR (default results/bench),
-# MIN_TIME (0.1), REPETITIONS (3).
+# MIN_TIME (0.1), REPETITIONS (3), NATIVE_T (1: the native comparison's span),
+# NATIVE_REPETITIONS (3).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +26,8 @@ build_type="$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD_DIR/CMakeCache.txt
 if [[ "$build_type" != "Release" ]]; then
   echo "run_bench.sh: warning: $BUILD_DIR is a '$build_type' build; timings want Release" >&2
 fi
-cmake --build "$BUILD_DIR" -j"$(nproc)" --target quadmr_bench quadmr
+cmake --build "$BUILD_DIR" -j"$(nproc)" --target quadmr_bench quadmr brusselator1d_native_probe \
+  reaction_diffusion_mri_native_probe
 
 mkdir -p "$OUT_DIR"
 "$BUILD_DIR/quadmr_bench" \
@@ -48,4 +51,14 @@ if grep -q '^QUADMR_PYTHON:BOOL=ON' "$BUILD_DIR/CMakeCache.txt"; then
   PYTHONPATH="$BUILD_DIR/python" /usr/bin/python3 "$ROOT/bench/python_overhead.py" \
     --json "$OUT_DIR/python_overhead.json"
 fi
-echo "run_bench.sh: wrote $OUT_DIR/bench.json, $OUT_DIR/component_bound.json and $OUT_DIR/peers_scipy.json"
+# Native SUNDIALS beside quadmr (issue 36's targets): the -dev package's
+# ark_brusselator1D_imexmri (types 0, 2, 3) and ark_reaction_diffusion_mri against the
+# same problems under arkode-mri, to t = 1, the least CPU time of 3 alternate runs each
+# (about 20 CPU-s), printed and written as native_comparison.csv.
+if [[ -f /usr/share/doc/libsundials-dev/examples/arkode/C_serial/ark_brusselator1D_imexmri.c ]]; then
+  bash "$ROOT/bench/native_comparison.sh" "$BUILD_DIR" "$OUT_DIR/native_comparison.csv" \
+    "${NATIVE_T:-1}" "${NATIVE_REPETITIONS:-3}"
+else
+  echo "run_bench.sh: libsundials-dev's examples not installed: no native comparison" >&2
+fi
+echo "run_bench.sh: wrote $OUT_DIR/bench.json, $OUT_DIR/component_bound.json, $OUT_DIR/peers_scipy.json and $OUT_DIR/native_comparison.csv"

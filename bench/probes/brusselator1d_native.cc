@@ -2,14 +2,14 @@
 // ark_brusselator1D_imexmri.c (303 states) written as a user's model with an additive
 // split (fS = advection + diffusion, fF = reaction) and run under arkode-mri with the
 // example's settings, solve type 0 (MIS_KW3 over the hand-built ESDIRK-3-3, `esdirk3`)
-// and 3 (MRI_GARK_ESDIRK34a over it), H = 0.001, m = 10, rtol = 1e-12, atol = 1e-14, to
+// and 3 (MRI_GARK_ESDIRK34a over it), 2 (MRI_GARK_ESDIRK34a over ERK-3-3), H = 0.001, m = 10, rtol = 1e-12, atol = 1e-14, to
 // t = T (argument, default 0.1), three ways side by side:
 //   dense-split  the split's dfF/dy dense, the model without a sparse Jacobian,
 //                linear_solver = dense (the only form before issue 36)
 //   klu-dense    the same through KLU on the dense 303 x 303 pattern (before issue 36:
 //                linear_solver = klu on a split)
-//   klu-sparse   the split's sparse dfF/dy (3 x 3 blocks) on the model's sparse df/dy,
-//                linear_solver = klu (issue 36)
+//   klu-sparse   the split's sparse dfF/dy (3 x 3 blocks) and dfS/dy (tridiagonal per
+//                species), linear_solver = klu (issue 36)
 // printing CPU seconds (this thread) and the rms of u, v, w at T (the example's
 // columns), to compare with the native example built from the -dev package's folder
 // with Tf = T (bench/probes/brusselator1d_native.sh).
@@ -95,6 +95,29 @@ void FastValues(const State& y, double* v) {
   }
 }
 
+// dfS/dy's structure: row (i, c) at interior i takes (i - 1, c), (i, c), (i + 1, c).
+quadmr::SparsityPattern SlowPattern() {
+  quadmr::SparsityPattern p;
+  p.n = 3 * kN;
+  for (int j = 0; j < p.n; ++j) {
+    const int i = j / 3, c = j % 3;
+    for (int row_point : {i - 1, i, i + 1})
+      if (row_point > 0 && row_point < kN - 1) p.row_index.push_back(Idx(row_point, c));
+    p.col_start.push_back(p.nnz());
+  }
+  return p;
+}
+void SlowValues(double* v) {  // in SlowPattern's slots (all species' coefficients equal)
+  const double d = kDu / kDx / kDx, a = -kAu / 2 / kDx;
+  int k = 0;
+  for (int j = 0; j < 3 * kN; ++j) {
+    const int i = j / 3;
+    if (i - 1 > 0) v[k++] = d + a;   // column j is row (i - 1)'s right neighbour
+    if (i > 0 && i < kN - 1) v[k++] = -2 * d;
+    if (i + 1 < kN - 1) v[k++] = d - a;  // and row (i + 1)'s left one
+  }
+}
+
 class Brusselator1D final : public quadmr::OdeSystem<kDynamic> {
  public:
   explicit Brusselator1D(bool sparse) : sparse_(sparse) {
@@ -102,8 +125,12 @@ class Brusselator1D final : public quadmr::OdeSystem<kDynamic> {
         "example", "", [](double, const State& y, State& f) { Slow(y, f); },
         [](double, const State& y, State& f) { Fast(y, f); },
         [](double, const State& y, Jac& j) { FastJacobianDense(y, j); });
-    if (sparse)
+    if (sparse) {
       split_->SetSparseFastJacobian(FastPattern(), [](double, const State& y, double* v) { FastValues(y, v); });
+      // dfS/dy (advection + diffusion, constant): the implicit slow coupling's Newton
+      // matrix on its own tridiagonal-per-species structure, not on the union with df/dy.
+      split_->SetSparseSlowJacobian(SlowPattern(), [](double, const State&, double* v) { SlowValues(v); });
+    }
   }
   int dim() const override { return 3 * kN; }
   void Evaluate(double, const State& y, const quadmr::ComponentSet& which, State& dydt) const override {
@@ -161,12 +188,12 @@ State Initial() {
   return y;
 }
 
-void Run(int type, const char* how, bool sparse, const char* solver, double t_end) {
+void Run(int type, const char* how, bool sparse, const char* solver, double t_end, bool csv) {
   const Brusselator1D system(sparse);
   quadmr::IntegratorOptions o;
   o.name = "arkode-mri";
   o.coupling = type == 0 ? "MIS_KW3" : "MRI_GARK_ESDIRK34a";
-  o.inner_table = "esdirk3";
+  o.inner_table = type == 2 ? "rk3" : "esdirk3";  // the example's ERK-3-3 / ESDIRK-3-3
   o.H = 0.001;
   o.m = 10;
   o.rtol = 1e-12;
@@ -182,6 +209,11 @@ void Run(int type, const char* how, bool sparse, const char* solver, double t_en
   for (int i = 0; i < kN; ++i)
     for (int c = 0; c < 3; ++c) rms[c] += mri.y()[Idx(i, c)] * mri.y()[Idx(i, c)] / kN;
   const auto& k = mri.sundials_counters();
+  if (csv) {  // type,how,solver,cpu_s,rms_u,rms_v,rms_w,nsts,nstf,ok
+    std::printf("%d,%s,%s,%.6f,%.9f,%.9f,%.9f,%ld,%ld,%d\n", type, how, solver, cpu, std::sqrt(rms[0]),
+                std::sqrt(rms[1]), std::sqrt(rms[2]), k.steps, k.inner_steps, ok ? 1 : 0);
+    return;
+  }
   std::printf("type %d %-11s %s cpu %8.3f s  rms %.6f %.6f %.6f  nsts %ld nstf %ld fast-newton %ld "
               "slow-newton %ld%s%s\n",
               type, how, solver, cpu, std::sqrt(rms[0]), std::sqrt(rms[1]), std::sqrt(rms[2]), k.steps,
@@ -191,13 +223,23 @@ void Run(int type, const char* how, bool sparse, const char* solver, double t_en
 
 }  // namespace
 
+// brusselator1d_native [T [all|dense|klu-dense|sparse|csv [TYPES]]]: TYPES a list of
+// solve types among 0, 2, 3 (default "03"); csv prints the klu-sparse runs as CSV rows
+// (bench/native_comparison.sh).
 int main(int argc, char** argv) {
   const double t_end = argc > 1 ? std::atof(argv[1]) : 0.1;
   const std::string which = argc > 2 ? argv[2] : "all";
-  for (int type : {0, 3}) {
-    if (which == "all" || which == "dense") Run(type, "dense-split", false, "dense", t_end);
-    if (which == "all" || which == "klu-dense") Run(type, "klu-dense", false, "klu", t_end);
-    if (which == "all" || which == "sparse") Run(type, "klu-sparse", true, "klu", t_end);
+  const std::string types = argc > 3 ? argv[3] : "03";
+  for (char c : types) {
+    const int type = c - '0';
+    if (type != 0 && type != 2 && type != 3) {
+      std::fprintf(stderr, "brusselator1d_native: solve type '%c' (valid: 0, 2, 3)\n", c);
+      return 2;
+    }
+    if (which == "csv") Run(type, "klu-sparse", true, "klu", t_end, true);
+    if (which == "all" || which == "dense") Run(type, "dense-split", false, "dense", t_end, false);
+    if (which == "all" || which == "klu-dense") Run(type, "klu-dense", false, "klu", t_end, false);
+    if (which == "all" || which == "sparse") Run(type, "klu-sparse", true, "klu", t_end, false);
   }
   return 0;
 }
