@@ -115,6 +115,17 @@ class AdditiveSplit {
   virtual void SlowImplicitJacobian(double /*t*/, const State& /*y*/, Matrix<N>& /*jac*/) const {
     throw std::logic_error("AdditiveSplit " + name() + ": no slow implicit Jacobian");
   }
+  // A sparse dfSI/dy (a three-way split of a model at PDE size): the pattern and its
+  // values in the slots, as the sparse dfF/dy above, so an IMEX coupling's slow Newton
+  // goes through KLU (or gmres) on it; the only way a model with a sparse Jacobian takes
+  // an IMEX coupling on its split (the dense dfSI/dy is n x n).
+  virtual bool has_sparse_slow_implicit_jacobian() const { return false; }
+  virtual SparsityPattern SlowImplicitJacobianSparsity() const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse slow implicit Jacobian");
+  }
+  virtual void SlowImplicitJacobianValues(double /*t*/, const State& /*y*/, double* /*values*/) const {
+    throw std::logic_error("AdditiveSplit " + name() + ": no sparse slow implicit Jacobian");
+  }
 };
 
 // A split made of callables (a user's program, or a model that keeps fS and fF as
@@ -145,6 +156,22 @@ class FunctionSplit final : public AdditiveSplit<N> {
   void FastJacobianValues(double t, const State& y, double* values) const override {
     if (!sparse_fast_.values) AdditiveSplit<N>::FastJacobianValues(t, y, values);
     sparse_fast_.values(t, y, values);
+  }
+  // A three-way split's sparse dfSI/dy.
+  FunctionSplit& SetSparseSlowImplicitJacobian(SparsityPattern pattern, ValuesFn values) {
+    sparse_slow_implicit_ = {std::move(pattern), std::move(values)};
+    return *this;
+  }
+  bool has_sparse_slow_implicit_jacobian() const override {
+    return static_cast<bool>(sparse_slow_implicit_.values);
+  }
+  SparsityPattern SlowImplicitJacobianSparsity() const override {
+    if (!sparse_slow_implicit_.values) return AdditiveSplit<N>::SlowImplicitJacobianSparsity();
+    return sparse_slow_implicit_.pattern;
+  }
+  void SlowImplicitJacobianValues(double t, const State& y, double* values) const override {
+    if (!sparse_slow_implicit_.values) AdditiveSplit<N>::SlowImplicitJacobianValues(t, y, values);
+    sparse_slow_implicit_.values(t, y, values);
   }
   bool has_sparse_slow_jacobian() const override { return static_cast<bool>(sparse_slow_.values); }
   SparsityPattern SlowJacobianSparsity() const override {
@@ -219,7 +246,7 @@ class FunctionSplit final : public AdditiveSplit<N> {
     SparsityPattern pattern;
     ValuesFn values;
   };
-  SparseJacobian sparse_fast_, sparse_slow_;
+  SparseJacobian sparse_fast_, sparse_slow_, sparse_slow_implicit_;
   std::string name_, description_;
   Fn slow_, fast_;
   JacobianFn fast_jacobian_;
@@ -277,8 +304,8 @@ inline SparsityPattern UnionPattern(const SparsityPattern& a, const SparsityPatt
 // the three values and the split; the same for dfF/dy against central differences of
 // fF when the split supplies it (relative 1e-5), a sparse dfF/dy / dfS/dy's pattern
 // and values (ProbeSparseJacobian, core/sparse_jacobian_check.h); for a three-way split
-// also fSE + fSI = fS (to `rtol`) and dfSI/dy against central differences of fSI where
-// supplied.  The contract tests and CheckModel call it at every scenario's initial state
+// also fSE + fSI = fS (to `rtol`) and dfSI/dy (dense, or sparse: pattern and values)
+// against central differences of fSI where supplied.  The contract tests and CheckModel call it at every scenario's initial state
 // and a state off it.
 template <int N>
 std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit<N>& split,
@@ -361,6 +388,13 @@ std::string CheckAdditiveSplitAt(const OdeSystem<N>& system, const AdditiveSplit
         return "split:" + split.name() + ": fSE + fSI != fS in component " + std::to_string(i) +
                " at t = " + std::to_string(t) + " (fSE = " + std::to_string(fse[i]) +
                ", fSI = " + std::to_string(fsi[i]) + ", fS = " + std::to_string(fs[i]) + ")";
+    }
+    if (split.has_sparse_slow_implicit_jacobian()) {
+      const std::string why = probe(
+          "sparse dfSI/dy", split.SlowImplicitJacobianSparsity(),
+          [&](double* v) { split.SlowImplicitJacobianValues(t, y, v); },
+          [&](const Vector<N>& x, Vector<N>& out) { split.SlowImplicit(t, x, out); });
+      if (!why.empty()) return why;
     }
     if (split.has_slow_implicit_jacobian()) {
       std::string why = detail::CheckPartJacobianAt<N>(

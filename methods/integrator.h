@@ -157,6 +157,10 @@ class CountingRhs {
     split_->SlowImplicitJacobian(t, y, jac);
     ++stats_.jacobian_evals;
   }
+  void SlowImplicitJacobianValues(double t, const State& y, double* values) const {
+    split_->SlowImplicitJacobianValues(t, y, values);
+    ++stats_.jacobian_evals;
+  }
 
  private:
   const OdeSystem<N>& system_;

@@ -552,6 +552,12 @@ void CheckSparsePatterns(const ModelInfo& info, const TypedProblem<kDynamic>& pr
           "splits." + split->name() + ": SlowJacobianSparsity()", split->SlowJacobianSparsity(),
           [&](double* v) { split->SlowJacobianValues(t0, y0, v); },
           [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) { split->Slow(t0, y, out); });
+    if (split->has_slow_parts() && split->has_sparse_slow_implicit_jacobian())
+      probe(
+          "splits." + split->name() + ": SlowImplicitJacobianSparsity()",
+          split->SlowImplicitJacobianSparsity(),
+          [&](double* v) { split->SlowImplicitJacobianValues(t0, y0, v); },
+          [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) { split->SlowImplicit(t0, y, out); });
   }
 }
 

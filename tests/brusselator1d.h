@@ -15,7 +15,9 @@
 //                  (the reaction), dfF/dy = Jf (the reaction Jacobian)
 //   split:imex     three-way (solve types 4-7): fSE = fse (advection), fSI = fsi
 //                  (diffusion), fF = ff; dfSI/dy = Jsi (the Laplace matrix), dfF/dy = Jf
-// The Jacobians are dense n x n matrices here (SUNDIALS' example: banded).
+// The Jacobians come dense (n x n) and sparse (CSC, the example's band matrices'
+// non-zeros): dfF/dy on both splits, dfS/dy on split:example, dfSI/dy on split:imex,
+// so linear_solver = klu factors the 303 x 303 Newton matrices on their structure.
 
 #include <cmath>
 #include <memory>
@@ -53,7 +55,18 @@ class Brusselator1D final : public OdeSystem<kDynamic> {
                   .fast_jacobian = [this](double, const State& y,
                                           Jacobian& jac) { ReactionJacobian(y, jac); },
                   .slow_implicit_jacobian = [this](double, const State&,
-                                                   Jacobian& jac) { LaplaceJacobian(jac); }}) {}
+                                                   Jacobian& jac) { LaplaceJacobian(jac); }}) {
+    // The sparse forms beside the dense ones (the example's band matrices as CSC), so
+    // the Newton iterations go through KLU with linear_solver = klu.
+    example_.SetSparseFastJacobian(ReactionPattern(), [this](double, const State& y, double* v) { ReactionValues(y, v); });
+    example_.SetSparseSlowJacobian(NeighbourPattern(), [this](double, const State&, double* v) {
+      NeighbourValues(dconst_ - aconst_, -2.0 * dconst_, dconst_ + aconst_, v);
+    });
+    imex_.SetSparseFastJacobian(ReactionPattern(), [this](double, const State& y, double* v) { ReactionValues(y, v); });
+    imex_.SetSparseSlowImplicitJacobian(NeighbourPattern(), [this](double, const State&, double* v) {
+      NeighbourValues(dconst_, -2.0 * dconst_, dconst_, v);
+    });
+  }
 
   int dim() const override { return kPoints * kFields; }
 
@@ -145,6 +158,53 @@ class Brusselator1D final : public OdeSystem<kDynamic> {
       jac(iv, iw) = u;
       jac(iw, iu) = -w;
       jac(iw, iw) = -1.0 / ep_ - u;
+    }
+  }
+  static bool Interior(int point) { return point > 0 && point < kPoints - 1; }
+  // Jf's structure: each interior point's 3 x 3 block, column by column.
+  static SparsityPattern ReactionPattern() {
+    SparsityPattern p;
+    p.n = kPoints * kFields;
+    for (int j = 0; j < p.n; ++j) {
+      if (Interior(j / kFields))
+        for (int row = 0; row < kFields; ++row) p.row_index.push_back(Idx(j / kFields, row));
+      p.col_start.push_back(p.nnz());
+    }
+    return p;
+  }
+  void ReactionValues(const State& y, double* v) const {  // Jf's entries in its slots
+    int k = 0;
+    for (int i = 1; i < kPoints - 1; ++i) {
+      const double u = y[Idx(i, 0)], vv = y[Idx(i, 1)], w = y[Idx(i, 2)];
+      const double block[3][3] = {{-(w + 1.0) + 2.0 * u * vv, w - 2.0 * u * vv, -w},  // column u
+                                  {u * u, -u * u, 0.0},                            // column v
+                                  {-u, u, -1.0 / ep_ - u}};                        // column w
+      for (const auto& column : block)
+        for (double entry : column) v[k++] = entry;
+    }
+  }
+  // The structure of diffusion (+ advection): row (i, c) takes (i - 1, c), (i, c),
+  // (i + 1, c) at interior i.
+  static SparsityPattern NeighbourPattern() {
+    SparsityPattern p;
+    p.n = kPoints * kFields;
+    for (int j = 0; j < p.n; ++j) {
+      const int point = j / kFields, c = j % kFields;
+      for (int row_point : {point - 1, point, point + 1})
+        if (row_point >= 0 && row_point < kPoints && Interior(row_point)) p.row_index.push_back(Idx(row_point, c));
+      p.col_start.push_back(p.nnz());
+    }
+    return p;
+  }
+  // Its values: d(row)/d(left neighbour) = left, d/d(itself) = centre, d/d(right) = right.
+  static void NeighbourValues(double left, double centre, double right, double* v) {
+    int k = 0;
+    for (int j = 0; j < kPoints * kFields; ++j) {
+      const int point = j / kFields;
+      // Column `point` is the right neighbour of row point - 1, the left one of point + 1.
+      if (point - 1 >= 0 && Interior(point - 1)) v[k++] = right;
+      if (Interior(point)) v[k++] = centre;
+      if (point + 1 < kPoints && Interior(point + 1)) v[k++] = left;
     }
   }
   void LaplaceJacobian(Jacobian& jac) const {  // Jsi

@@ -1,7 +1,7 @@
 // Three-way additive splits fS = fSE + fSI, fF (issue 36 item 2; core/additive_split.h):
 // SUNDIALS' ark_brusselator1D_imexmri solve types 4-7 (IMEX MRI couplings on the
 // split) reproduced from their shipped .out files under arkode-mri on split:imex (and
-// type 2, an implicit coupling on the two-way split:example); a
+// types 0, 2, 3 on the two-way split:example; type 1 ships no output), through KLU; a
 // three-way split and the two-way split with the same fS give the same trajectory
 // under an explicit coupling; the check of a three-way split; the refusals.
 
@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <regex>
@@ -68,22 +67,24 @@ Registry WithBrusselator1D() {
   return registry;
 }
 
-// The example's solve types 4-7: MRIStep(fse, fsi) with the IMEX coupling, the inner
-// ARKStep at hf = hs / 10, reltol = 1e-12 and abstol = 1e-14 for every Newton solve.
+// The example's solve types 0 and 2-7 (type 1, a 5th-order DIRK on the whole problem
+// without a slow part, ships no .out): MRIStep with the coupling (types 4-7: fse, fsi
+// of split:imex; 0-3: fs of split:example), the inner ARKStep at hf = hs / 10,
+// reltol = 1e-12 and abstol = 1e-14 for every Newton solve.
 struct SolveType {
   int type;
   const char* coupling;
   const char* inner_table;  // the example's tables: rk3 / rk4 are its ERK-3-3 / ERK-4-4,
                             // esdirk3 its ESDIRK-3-3 (methods/sundials/arkode_mri_implicit.h)
-  // A DIRK inner table (types 5, 7): the inner ARKStep is re-initialised at every slow
-  // stage and so refactors its Newton matrix there (the shipped counts: 3 / 5 fast
-  // Jacobian evaluations per slow step), 3000 / 5000 dense 303 x 303 LU factorisations
-  // to t = 1 (the Newton on a split is dense until it takes the model's sparsity, issue
-  // 36 item 1): 47.7 s of CPU for the two here (about 18 s and 30 s), past the CI
-  // budget, so they run only with QUADMR_LONG_TESTS=1 (both passed so).  Types 4, 6:
-  // about 1 s each.
-  bool long_running = false;
-  const char* split = "imex";  // type 2 (an implicit coupling) runs on split:example
+  const char* split = "imex";  // types 0-3 run on split:example
+  // The Newton iterations (slow and inner) through KLU on the splits' sparse Jacobians
+  // (tests/brusselator1d.h: the 3 x 3 reaction blocks, the tridiagonal diffusion); type
+  // 4 keeps the dense path (dense dfSI/dy, dfF/dy unused by its ERK inner table).
+  // A DIRK inner table (types 0, 3, 5, 7) is re-initialised at every slow stage and so
+  // refactors its Newton matrix there (the shipped counts: 3 / 5 fast Jacobian
+  // evaluations per slow step): with the dense 303 x 303 LU that was 47.7 s of CPU for
+  // types 5 and 7 to t = 1, through KLU on the 909 + 903 non-zeros a few seconds.
+  const char* linear_solver = "klu";
 };
 void PrintTo(const SolveType& s, std::ostream* os) { *os << "type" << s.type; }
 
@@ -96,6 +97,7 @@ IntegratorOptions AsTheExample(const SolveType& s) {
   o.m = 10;
   o.rtol = 1e-12;
   o.atol = 1e-14;
+  o.linear_solver = s.linear_solver;
   return o;
 }
 
@@ -106,14 +108,11 @@ class Brusselator1DImex : public ::testing::TestWithParam<SolveType> {
 
 // The first printed row (t = 1, 1000 slow steps) to the printed digits (%10.6f: half a
 // unit of the sixth decimal), and the inner steps per slow step of the shipped counts
-// (nstf / nsts: 12 for MRI_GARK_ESDIRK34a, 11 for IMEX_MRI_GARK3b, 13 for IMEX_MRI_GARK4).  Only to t = 1: the
+// (nstf / nsts: 12 for MIS_KW3 and MRI_GARK_ESDIRK34a, 11 for IMEX_MRI_GARK3b, 13 for IMEX_MRI_GARK4).  Only to t = 1: the
 // example's span [0, 10] would take the test budget several times over.
 TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
   const auto shipped = ReadShipped(GetParam().type);
   if (!shipped) GTEST_SKIP() << "ark_brusselator1D_imexmri_" << GetParam().type << "_0.001.out not installed";
-  if (GetParam().long_running && std::getenv("QUADMR_LONG_TESTS") == nullptr)
-    GTEST_SKIP() << "type " << GetParam().type
-                 << ": dense inner Newton on 303 states, about 20-30 s of CPU; set QUADMR_LONG_TESTS=1";
   ASSERT_EQ(shipped->first_row.size(), 4u);
   ASSERT_EQ(shipped->first_row[0], 1.0);
   const auto problem = BuildProblem(
@@ -130,17 +129,20 @@ TEST_P(Brusselator1DImex, FirstRowEqualsTheShippedOutput) {
   EXPECT_EQ(r.stats.steps_slow, 1000);
   ASSERT_EQ(shipped->nstf % shipped->nsts, 0);
   EXPECT_EQ(r.stats.steps_fast, 1000 * (shipped->nstf / shipped->nsts));
-  // The slow Newton solves ran (dfSI/dy) and fSI was called at every implicit stage.
+  // A Newton iteration ran (the slow one on dfSI/dy or dfS/dy, or the inner one on dfF/dy),
+  // and the slow function (fS, or fSI) was called at every slow stage.
   EXPECT_GT(r.stats.jacobian_evals, 0);
   EXPECT_GT(r.stats.rhs_calls_slow, 1000);
 }
 
 INSTANTIATE_TEST_SUITE_P(SolveTypes, Brusselator1DImex,
-                         ::testing::Values(SolveType{2, "MRI_GARK_ESDIRK34a", "rk3", false, "example"},
-                                           SolveType{4, "IMEX_MRI_GARK3b", "rk3", false},
-                                           SolveType{5, "IMEX_MRI_GARK3b", "esdirk3", true},
-                                           SolveType{6, "IMEX_MRI_GARK4", "rk4", false},
-                                           SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4", true}),
+                         ::testing::Values(SolveType{0, "MIS_KW3", "esdirk3", "example"},
+                                           SolveType{2, "MRI_GARK_ESDIRK34a", "rk3", "example"},
+                                           SolveType{3, "MRI_GARK_ESDIRK34a", "esdirk3", "example"},
+                                           SolveType{4, "IMEX_MRI_GARK3b", "rk3", "imex", "dense"},
+                                           SolveType{5, "IMEX_MRI_GARK3b", "esdirk3"},
+                                           SolveType{6, "IMEX_MRI_GARK4", "rk4"},
+                                           SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4"}),
                          [](const auto& info) { return "Type" + std::to_string(info.param.type); });
 
 // split:imex (fSE + fSI) and split:example (fS in one expression) have the same fS up to
@@ -198,13 +200,43 @@ TEST(ThreeWaySplit, CheckFindsTheSplitsRightAndAWrongImplicitJacobian) {
   EXPECT_EQ(why.find('\n'), std::string::npos);
 }
 
+// The sparse dfSI/dy (tests/brusselator1d.h's, on split:imex) is checked as the dense
+// one: the model's passes (above); the same pattern with its values doubled is one line
+// naming "sparse dfSI/dy".
+TEST(ThreeWaySplit, CheckFindsAWrongSparseImplicitJacobian) {
+  const Brusselator1D system;
+  const AdditiveSplit<kDynamic>& imex = *FindAdditiveSplit<kDynamic>(system, "imex");
+  ASSERT_TRUE(imex.has_sparse_slow_implicit_jacobian());
+  // 3 x 99 interior rows, 3 entries each.
+  ASSERT_EQ(imex.SlowImplicitJacobianSparsity().nnz(), 3 * 99 * 3);
+  FunctionSplit<kDynamic> wrong(
+      "wrong", "sparse dfSI/dy off by a factor 2",
+      FunctionSplit<kDynamic>::ThreeWay{
+          .slow_explicit = [&](double t, const Vector<kDynamic>& y,
+                               Vector<kDynamic>& out) { imex.SlowExplicit(t, y, out); },
+          .slow_implicit = [&](double t, const Vector<kDynamic>& y,
+                               Vector<kDynamic>& out) { imex.SlowImplicit(t, y, out); },
+          .fast = [&](double t, const Vector<kDynamic>& y, Vector<kDynamic>& out) { imex.Fast(t, y, out); },
+          .fast_jacobian = {},
+          .slow_implicit_jacobian = {}});
+  const SparsityPattern pattern = imex.SlowImplicitJacobianSparsity();
+  wrong.SetSparseSlowImplicitJacobian(pattern, [&](double t, const Vector<kDynamic>& y, double* v) {
+    imex.SlowImplicitJacobianValues(t, y, v);
+    for (int k = 0; k < pattern.nnz(); ++k) v[k] *= 2.0;
+  });
+  EXPECT_EQ(CheckAdditiveSplitAt<kDynamic>(system, imex, 0.0, system.Initial()), "");
+  const std::string why = CheckAdditiveSplitAt<kDynamic>(system, wrong, 0.0, system.Initial());
+  EXPECT_NE(why.find("split:wrong: sparse dfSI/dy"), std::string::npos) << why;
+  EXPECT_EQ(why.find('\n'), std::string::npos);
+}
+
 // Refusals, one line each: an IMEX coupling on a two-way split; a three-way split with
 // a part missing; an IMEX coupling on a three-way split without dfSI/dy.
 TEST(ThreeWaySplit, RefusalsAreOneLine) {
   const Registry registry = WithBrusselator1D();
   const auto problem = BuildProblem(
       registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=brusselator1d"})));
-  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3", false, "imex"});
+  const IntegratorOptions imex = AsTheExample({4, "IMEX_MRI_GARK3b", "rk3", "imex", "dense"});
   try {
     problem->Prepare(imex, registry.partition("brusselator1d", "split:example"));
     ADD_FAILURE() << "an IMEX coupling ran on a two-way split";

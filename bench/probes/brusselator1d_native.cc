@@ -1,4 +1,5 @@
-// Standalone probe, not part of the build (issue 36 item 1's measurement): SUNDIALS'
+// build/brusselator1d_native_probe (bench/CMakeLists.txt, bench/native_comparison.sh;
+// issue 36 item 1's measurement): SUNDIALS'
 // ark_brusselator1D_imexmri.c (303 states) written as a user's model with an additive
 // split (fS = advection + diffusion, fF = reaction) and run under arkode-mri with the
 // example's settings, solve type 0 (MIS_KW3 over the hand-built ESDIRK-3-3, `esdirk3`)

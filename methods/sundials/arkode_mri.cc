@@ -161,7 +161,7 @@ ArkodeMri<N>::ArkodeMri(const OdeSystem<N>& system, const Partition& partition,
 // for an IMEX coupling on a three-way split fSE and fSI (fse, fsi) with fF.  What
 // needs more than the split declares is refused in one line: an IMEX coupling on a
 // two-way split (its fS has no fSE + fSI parts) or on a three-way split without a
-// dense dfSI/dy (or on a model with a sparse Jacobian: that Newton is dense); a DIRK
+// dfSI/dy (a sparse one, or a dense one on a model without a sparse Jacobian); a DIRK
 // inner table without the split's dfF/dy (dense or sparse); an implicit coupling
 // without dfS/dy, which is the split's sparse dfS/dy, or df/dy - dfF/dy from its
 // sparse dfF/dy (any model) or from its dense dfF/dy (a model without a sparse
@@ -175,13 +175,17 @@ void ArkodeMri<N>::RequireSplitSupports(const OdeSystem<N>& system, const Partit
                                  "explicit and implicit parts (a three-way split declares fSE "
                                  "and fSI)",
                                  partition.name)));
-    if (!split_->has_slow_implicit_jacobian() || system.has_sparse_jacobian())
+    // A sparse dfSI/dy serves any model; a dense one only a model without a sparse
+    // Jacobian (the Newton matrix is then n x n).
+    if (!split_->has_sparse_slow_implicit_jacobian() &&
+        (!split_->has_slow_implicit_jacobian() || system.has_sparse_jacobian()))
       throw InputError(fmt::format(
           "integrator.coupling: {} is an IMEX coupling and needs the Jacobian dfSI/dy of the "
           "split's implicit slow part; partition '{}' {} (take an explicit coupling)",
           settings_.coupling, partition.name,
-          system.has_sparse_jacobian() ? "belongs to a model with a sparse Jacobian"
-                                       : "supplies no dfSI/dy"));
+          system.has_sparse_jacobian()
+              ? "belongs to a model with a sparse Jacobian and supplies no sparse dfSI/dy"
+              : "supplies no dfSI/dy (dense or sparse)"));
   }
   auto refuse = [&](const char* what, const std::string& value, const char* function,
                     const std::string& why) {
@@ -445,13 +449,16 @@ bool ArkodeMri<N>::ImplicitJacobianIsSparse() const {
 template <int N>
 SparsityPattern ArkodeMri<N>::ImplicitJacobianSparsity() const {
   if (split_ == nullptr || !SlowSplitJacobianSparse()) return Base::ImplicitJacobianSparsity();
+  if (settings_.kind == MriCouplingKind::kImex) return split_->SlowImplicitJacobianSparsity();
   if (split_->has_sparse_slow_jacobian()) return split_->SlowJacobianSparsity();
   return slow_union_->pattern;
 }
 
 template <int N>
 void ArkodeMri<N>::ImplicitJacobianValues(double t, const State& y, double* values) const {
-  if (split_ != nullptr) {  // dfS/dy: the split's own, or df/dy - dfF/dy on the union
+  if (split_ != nullptr) {  // dfSI/dy (IMEX); dfS/dy: the split's own, or df/dy - dfF/dy on the union
+    if (settings_.kind == MriCouplingKind::kImex)
+      return this->rhs().SlowImplicitJacobianValues(t, y, values);
     if (split_->has_sparse_slow_jacobian()) return this->rhs().SlowJacobianValues(t, y, values);
     const SlowFromUnion& u = *slow_union_;
     this->rhs().JacobianValues(t, y, u.model_values.data());

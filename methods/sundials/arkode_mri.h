@@ -185,7 +185,9 @@ class ArkodeMri final : public SundialsIntegrator<N> {
   // (Not for an IMEX coupling: its slow Newton is on the three-way split's dense
   // dfSI/dy, ImplicitJacobian.)
   bool SlowSplitJacobianSparse() const {
-    return split_ != nullptr && settings_.kind != MriCouplingKind::kImex &&
+    if (split_ != nullptr && settings_.kind == MriCouplingKind::kImex)  // dfSI/dy
+      return split_->has_sparse_slow_implicit_jacobian();
+    return split_ != nullptr &&
            (split_->has_sparse_slow_jacobian() || split_->has_sparse_fast_jacobian());
   }
 
