@@ -8,17 +8,29 @@
 // (sin(pi x) is an eigenvector of the discrete Laplacian), which the check compares with
 // CVODE through KLU.  The eigenvalues of the Jacobian are -k - (4 d / dx^2) sin^2(j pi
 // dx / 2), j = 1 .. n.
+// Its three-way additive split `imex` (issue 36's Done-when) puts the stiff diffusion in
+// the implicit slow part and shares the reaction between the explicit slow part and the
+// fast part,
+//   fSE = -k_s u,  fSI = d u_xx (the discrete Laplacian),  fF = -(k - k_s) u,  k_s = k / 4,
+// with sparse dfSI/dy (tridiagonal) and dfF/dy (diagonal), so an IMEX MRI coupling
+// (IMEX_MRI_GARK3b over the ESDIRK-3-3 inner table) runs both Newton iterations through
+// KLU; the same exact solution checks it (the sine is an eigenvector of every part), and
+// its error at two slow steps shows the coupling's third order.
 //   pde_consumer                 the check (the install test)
 //   pde_consumer --eigen DIR [TIMES]   also the eigen study at TIMES (a TOML list,
 //                                      default [0, 0.5, 1]), timed, into DIR
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
 
+#include "core/additive_split.h"
 #include "core/ode_system.h"
 #include "simulation/config.h"
 #include "simulation/indexed_names.h"
@@ -32,8 +44,30 @@ using quadmr::kDynamic;
 
 class ReactionDiffusion final : public quadmr::OdeSystem<kDynamic> {
  public:
-  ReactionDiffusion(int n, double d, double k) : n_(n), d_(d), k_(k), c_(d * (n + 1.0) * (n + 1.0)) {}
+  ReactionDiffusion(int n, double d, double k)
+      : n_(n), d_(d), k_(k), c_(d * (n + 1.0) * (n + 1.0)),
+        imex_("imex", "fSE = -k/4 u, fSI = d u_xx, fF = -3k/4 u",
+              quadmr::FunctionSplit<kDynamic>::ThreeWay{
+                  .slow_explicit = [this](double, const State& y, State& out) { out = -SlowShare() * y; },
+                  .slow_implicit = [this](double, const State& y, State& out) { Diffusion(y, out); },
+                  .fast = [this](double, const State& y, State& out) { out = -(k_ - SlowShare()) * y; },
+                  .fast_jacobian = {},  // both Jacobians sparse, below
+                  .slow_implicit_jacobian = {}}) {
+    imex_.SetSparseSlowImplicitJacobian(Tridiagonal(), [this](double, const State&, double* v) {
+      TridiagonalValues(-2 * c_, c_, v);
+    });
+    quadmr::SparsityPattern diagonal;
+    diagonal.n = n_;
+    for (int j = 0; j < n_; ++j) {
+      diagonal.row_index.push_back(j);
+      diagonal.col_start.push_back(j + 1);
+    }
+    imex_.SetSparseFastJacobian(std::move(diagonal), [this](double, const State&, double* v) {
+      std::fill(v, v + n_, -(k_ - SlowShare()));
+    });
+  }
   int dim() const override { return n_; }
+  std::vector<const quadmr::AdditiveSplit<kDynamic>*> additive_splits() const override { return {&imex_}; }
   void Evaluate(double, const State& y, const quadmr::ComponentSet& which,
                 State& dydt) const override {
     for (int i = 0; i < n_; ++i)
@@ -57,20 +91,9 @@ class ReactionDiffusion final : public quadmr::OdeSystem<kDynamic> {
     return p;
   }
   bool has_sparse_jacobian() const override { return true; }
-  quadmr::SparsityPattern JacobianSparsity() const override {
-    quadmr::SparsityPattern p;
-    p.n = n_;
-    for (int j = 0; j < n_; ++j) {  // column j: rows j - 1, j, j + 1
-      for (int i = std::max(0, j - 1); i <= std::min(n_ - 1, j + 1); ++i) p.row_index.push_back(i);
-      p.col_start.push_back(static_cast<int>(p.row_index.size()));
-    }
-    return p;
-  }
+  quadmr::SparsityPattern JacobianSparsity() const override { return Tridiagonal(); }
   void EvaluateJacobianValues(double, const State&, double* values) const override {
-    int slot = 0;
-    for (int j = 0; j < n_; ++j)
-      for (int i = std::max(0, j - 1); i <= std::min(n_ - 1, j + 1); ++i)
-        values[slot++] = i == j ? -2 * c_ - k_ : c_;
+    TridiagonalValues(-2 * c_ - k_, c_, values);
   }
   double Lambda() const {
     const double dx = 1.0 / (n_ + 1.0), s = std::sin(std::numbers::pi * dx / 2);
@@ -83,8 +106,30 @@ class ReactionDiffusion final : public quadmr::OdeSystem<kDynamic> {
   }
 
  private:
+  double SlowShare() const { return k_ / 4; }
+  void Diffusion(const State& y, State& out) const {
+    out.resize(n_);
+    for (int i = 0; i < n_; ++i)
+      out[i] = c_ * ((i > 0 ? y[i - 1] : 0.0) - 2 * y[i] + (i + 1 < n_ ? y[i + 1] : 0.0));
+  }
+  quadmr::SparsityPattern Tridiagonal() const {
+    quadmr::SparsityPattern p;
+    p.n = n_;
+    for (int j = 0; j < n_; ++j) {  // column j: rows j - 1, j, j + 1
+      for (int i = std::max(0, j - 1); i <= std::min(n_ - 1, j + 1); ++i) p.row_index.push_back(i);
+      p.col_start.push_back(static_cast<int>(p.row_index.size()));
+    }
+    return p;
+  }
+  void TridiagonalValues(double diagonal, double off, double* values) const {
+    int slot = 0;
+    for (int j = 0; j < n_; ++j)
+      for (int i = std::max(0, j - 1); i <= std::min(n_ - 1, j + 1); ++i) values[slot++] = i == j ? diagonal : off;
+  }
+
   int n_;
   double d_, k_, c_;  // c = d / dx^2
+  quadmr::FunctionSplit<kDynamic> imex_;
 };
 
 constexpr int kStates = 1000;
@@ -99,6 +144,7 @@ quadmr::ModelInfo ReactionDiffusionModel() {
   m.positive = {"d"};
   // The left tenth of the grid fast (a partition named by an index range as well).
   m.partitions = {{"left", quadmr::IndexedNames("u", 0, kStates / 10)}, {"none", {}}};
+  m.splits = {{"imex", "fSE = -k/4 u, fSI = d u_xx, fF = -3k/4 u (sparse dfSI/dy, dfF/dy)"}};
   m.default_partition = "none";
   m.scenarios = {{.name = "sine", .description = "from sin(pi x), t in [0, 1]", .t_final = 1.0,
                   .output_dt = 0.1}};
@@ -139,6 +185,48 @@ int main(int argc, char** argv) {
   }
   std::cout << "pde consumer ok (LANGUAGES CXX): " << kStates << " states u0 .. u999, cvode/klu max error "
             << error << " against exp(lambda t) sin(pi x)\n";
+  // The IMEX MRI coupling on the three-way split through KLU (both Newton iterations:
+  // the slow one on dfSI/dy, the inner ESDIRK's on dfF/dy) over the scenario (t in
+  // [0, 1], output every 0.1) at H = 0.01 and 0.005 (m = 5 inner steps each).
+  double imex_error[2] = {0, 0}, imex_cpu = 0;
+  for (int level = 0; level < 2; ++level) {
+    const double H = 0.01 / (1 << level);
+    const quadmr::Config imex = quadmr::ParseConfig(
+        registry, quadmr::LoadConfigTable(
+                      std::nullopt, {"model=reaction-diffusion", "partition=split:imex", "integrator.name=arkode-mri",
+                                     "integrator.coupling=IMEX_MRI_GARK3b", "integrator.inner_table=esdirk3",
+                                     "integrator.H=" + std::to_string(H), "integrator.m=5",
+                                     "integrator.linear_solver=klu", "integrator.rtol=1e-10",
+                                     "integrator.atol=1e-14"}));
+    const std::clock_t start = std::clock();
+    const auto r = problem->Simulate(imex.integrator, quadmr::ResolvePartition(registry, imex), 0.1);
+    imex_cpu += static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+    if (!r.status.ok) {
+      std::cerr << "pde consumer: arkode-mri IMEX_MRI_GARK3b on split:imex failed: " << r.status.reason << "\n";
+      return 1;
+    }
+    // 100 (200) slow steps of the coupling, and Newton matrices evaluated.
+    if (r.stats.steps_slow != (100 << level) || r.stats.jacobian_evals < 2) {
+      std::cerr << "pde consumer: split:imex took " << r.stats.steps_slow << " slow steps and "
+                << r.stats.jacobian_evals << " Jacobian evaluations\n";
+      return 1;
+    }
+    for (Eigen::Index row = 0; row < r.y.rows(); ++row)
+      imex_error[level] = std::max(imex_error[level], (r.y.row(row).transpose() - *problem->Exact(problem->t0() + 0.1 * row))
+                                                          .cwiseAbs()
+                                                          .maxCoeff());
+  }
+  const double order = std::log2(imex_error[0] / imex_error[1]);
+  // IMEX_MRI_GARK3b is third order: 1.8e-9 at H = 0.01 and 2.3e-10 at H = 0.005 (order
+  // 3.00) when written; the errors within 1e-8 and the order within 0.3 of 3.
+  if (!(imex_error[0] < 1e-8) || !(std::abs(order - 3.0) < 0.3)) {
+    std::cerr << "pde consumer: split:imex errors " << imex_error[0] << ", " << imex_error[1]
+              << " at H = 0.01, 0.005 against the exact solution (order " << order << ", expected 3)\n";
+    return 1;
+  }
+  std::cout << "pde consumer ok: IMEX_MRI_GARK3b on split:imex (fSE, fSI, fF) through klu, max error "
+            << imex_error[0] << " at H = 0.01, " << imex_error[1] << " at H = 0.005 (order " << order
+            << "), " << imex_cpu << " s CPU for the two runs\n";
   if (argc >= 3 && std::string(argv[1]) == "--eigen") {
     const std::string times = argc >= 4 ? argv[3] : "[0, 0.5, 1]";
     const quadmr::Config eigen = quadmr::ParseStudyConfig(
