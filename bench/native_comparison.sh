@@ -39,7 +39,8 @@ rows="$tmp/rows.csv"
 for type in 0 2 3; do
   for ((rep = 0; rep < reps; ++rep)); do
     # The native example: CPU from /usr/bin/time, the last printed row (t = T).
-    /usr/bin/time -f "%U %S" -o "$tmp/time" "$tmp/native" "$type" 0.001 > "$tmp/native.out"
+    # (in $tmp: the example writes its fields to bruss1D_*.txt in the working directory)
+    (cd "$tmp" && /usr/bin/time -f "%U %S" -o "$tmp/time" ./native "$type" 0.001 > "$tmp/native.out")
     native_cpu=$(awk '{ printf "%.6f", $1 + $2 }' "$tmp/time")
     native_row=$(awk 'NF == 4 && $1 ~ /^[0-9.]+$/ { row = $2 "," $3 "," $4 } END { print row }' "$tmp/native.out")
     ours=$("$probe" "$T" csv "$type")
