@@ -83,7 +83,8 @@ struct SolveType {
   // A DIRK inner table (types 0, 3, 5, 7) is re-initialised at every slow stage and so
   // refactors its Newton matrix there (the shipped counts: 3 / 5 fast Jacobian
   // evaluations per slow step): with the dense 303 x 303 LU that was 47.7 s of CPU for
-  // types 5 and 7 to t = 1, through KLU on the 909 + 903 non-zeros a few seconds.
+  // types 5 and 7 to t = 1, through KLU on the 891 + 891 non-zeros (the reaction
+  // blocks, the diffusion) 1.0 and 1.9 s.
   const char* linear_solver = "klu";
 };
 void PrintTo(const SolveType& s, std::ostream* os) { *os << "type" << s.type; }
