@@ -14,6 +14,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brusselator1d.h"
@@ -174,6 +175,19 @@ TEST(ThreeWaySplit, EqualsTheTwoWaySplitUnderAnExplicitCoupling) {
   EXPECT_EQ(three.stats.rhs_calls_fast, two.stats.rhs_calls_fast);
 }
 
+// A three-way split's fSE, fSI and fF forwarded to `split`, with the given dfSI/dy
+// (a wrong one, for the checks below) and no dfF/dy.
+FunctionSplit<kDynamic>::ThreeWay ForwardedParts(const AdditiveSplit<kDynamic>& split,
+                                                 FunctionSplit<kDynamic>::JacobianFn slow_implicit_jacobian) {
+  return {.slow_explicit = [&split](double t, const Vector<kDynamic>& y,
+                                    Vector<kDynamic>& out) { split.SlowExplicit(t, y, out); },
+          .slow_implicit = [&split](double t, const Vector<kDynamic>& y,
+                                    Vector<kDynamic>& out) { split.SlowImplicit(t, y, out); },
+          .fast = [&split](double t, const Vector<kDynamic>& y, Vector<kDynamic>& out) { split.Fast(t, y, out); },
+          .fast_jacobian = {},
+          .slow_implicit_jacobian = std::move(slow_implicit_jacobian)};
+}
+
 // CheckAdditiveSplits: fS + fF = f, fSE + fSI = fS and dfSI/dy, dfF/dy against central
 // differences hold for the model's splits; a wrong dfSI/dy is one line naming it.
 TEST(ThreeWaySplit, CheckFindsTheSplitsRightAndAWrongImplicitJacobian) {
@@ -184,18 +198,10 @@ TEST(ThreeWaySplit, CheckFindsTheSplitsRightAndAWrongImplicitJacobian) {
   const AdditiveSplit<kDynamic>& imex = *FindAdditiveSplit<kDynamic>(system, "imex");
   const FunctionSplit<kDynamic> wrong(
       "wrong", "dfSI/dy off by a factor 2",
-      FunctionSplit<kDynamic>::ThreeWay{
-          .slow_explicit = [&](double t, const Vector<kDynamic>& y,
-                               Vector<kDynamic>& out) { imex.SlowExplicit(t, y, out); },
-          .slow_implicit = [&](double t, const Vector<kDynamic>& y,
-                               Vector<kDynamic>& out) { imex.SlowImplicit(t, y, out); },
-          .fast = [&](double t, const Vector<kDynamic>& y, Vector<kDynamic>& out) { imex.Fast(t, y, out); },
-          .fast_jacobian = {},
-          .slow_implicit_jacobian =
-              [&](double t, const Vector<kDynamic>& y, Matrix<kDynamic>& jac) {
-                imex.SlowImplicitJacobian(t, y, jac);
-                jac *= 2.0;
-              }});
+      ForwardedParts(imex, [&](double t, const Vector<kDynamic>& y, Matrix<kDynamic>& jac) {
+        imex.SlowImplicitJacobian(t, y, jac);
+        jac *= 2.0;
+      }));
   const std::string why = CheckAdditiveSplitAt<kDynamic>(system, wrong, 0.0, system.Initial());
   EXPECT_NE(why.find("split:wrong: dfSI/dy("), std::string::npos) << why;
   EXPECT_EQ(why.find('\n'), std::string::npos);
@@ -212,14 +218,7 @@ TEST(ThreeWaySplit, CheckFindsAWrongSparseImplicitJacobian) {
   ASSERT_EQ(imex.SlowImplicitJacobianSparsity().nnz(), 3 * 99 * 3);
   FunctionSplit<kDynamic> wrong(
       "wrong", "sparse dfSI/dy off by a factor 2",
-      FunctionSplit<kDynamic>::ThreeWay{
-          .slow_explicit = [&](double t, const Vector<kDynamic>& y,
-                               Vector<kDynamic>& out) { imex.SlowExplicit(t, y, out); },
-          .slow_implicit = [&](double t, const Vector<kDynamic>& y,
-                               Vector<kDynamic>& out) { imex.SlowImplicit(t, y, out); },
-          .fast = [&](double t, const Vector<kDynamic>& y, Vector<kDynamic>& out) { imex.Fast(t, y, out); },
-          .fast_jacobian = {},
-          .slow_implicit_jacobian = {}});
+      ForwardedParts(imex, {}));
   const SparsityPattern pattern = imex.SlowImplicitJacobianSparsity();
   wrong.SetSparseSlowImplicitJacobian(pattern, [&](double t, const Vector<kDynamic>& y, double* v) {
     imex.SlowImplicitJacobianValues(t, y, v);
