@@ -40,6 +40,7 @@ std::vector<std::string> SetOptionKeys(const IntegratorOptions& o) {
   add("controller", o.controller.has_value());
   add("path", o.path.has_value());
   add("max_classes", o.max_classes.has_value());
+  add("slow_implicit", o.slow_implicit.has_value());
   return keys;
 }
 
@@ -244,7 +245,8 @@ const std::vector<Entry>& Entries() {
         {{"mri-adaptive",
           "hand-written explicit MRI-GARK (ERK22b, ERK33a, ERK45a as published with SUNDIALS "
           "7.2), MERK (MERK21, MERK32, MERK43, MERK54) and MRI-SR (IMEX_MRI_SR21, "
-          "IMEX_MRI_SR32, IMEX_MRI_SR43 in their explicit form: the slow part explicit) "
+          "IMEX_MRI_SR32, IMEX_MRI_SR43: explicit form, or with slow_implicit = split / all the "
+          "slow implicit part solved by Newton on its Jacobian) "
           "with the embedded slow error estimate, run as SUNDIALS 7.3+ MRIStep runs it: "
           "slow step by the decoupled I controller (or htol: MRIHTol of 7.5.0) from rtol/atol, "
           "fast group by SUNDIALS' default ERK pair of the coupling's order with its ERKStep "
@@ -253,7 +255,8 @@ const std::vector<Entry>& Entries() {
           "inner steps H/m; a failed inner solve cuts H by 4 and retries (up to 10 times); "
           "controller = off with H: fixed slow step (equals arkode-mri); ERK45a's estimate "
           "misses the error of a stiff fast group (error up to ~500x rtol there; use ERK33a, README)",
-          {"coupling", "rtol", "atol", "fast_rtol", "inner", "inner_table", "controller", "H", "m"},
+          {"coupling", "rtol", "atol", "fast_rtol", "inner", "inner_table", "controller", "H", "m",
+           "slow_implicit"},
           "coupling = ERK33a (or ERK22b, ERK45a, MERK21, MERK32, MERK43, MERK54, IMEX_MRI_SR21, "
           "IMEX_MRI_SR32, IMEX_MRI_SR43), rtol = 1e-6, atol = 1e-10, fast_rtol = rtol, "
           "inner = erk, inner_table = SUNDIALS 7's default ERK of the coupling's order: ralston21 "
@@ -263,7 +266,8 @@ const std::vector<Entry>& Entries() {
           "off); H given: controller = off, m = 4, inner_table = rk3 (order <= 3), rk4 (4) or dp54 (5) (any "
           "of rk3, rk4, ralston21, bs32, ss43, dp54 with m); inner = dirk: inner_table = "
           "esdirk32 (order <= 3) or esdirk43 (order >= 4), Newton as ARKODE's (3 iterations, J_FF "
-          "every 20 steps)",
+          "every 20 steps); slow_implicit = none (IMEX_MRI_SR*: split = the model's IMEX split, "
+          "fSE explicit and the rest implicit; all = the whole fS implicit)",
           {.order = 3, .fixed_step = true, .adaptive = true, .multirate = true,
            .hand_written = true, .additive_split = true}},
          QUADMR_FACTORIES(MakeMriAdaptive)},

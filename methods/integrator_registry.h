@@ -29,6 +29,10 @@ struct IntegratorOptions {
   // euler, heun, rk4, mr-euler family: "scalar" (default, the reference) or "batched"
   // (a model's vector path over all its items, methods/batched_integrators.h: the swarm).
   std::optional<std::string> path;
+  // mri-adaptive with an IMEX-MRI-SR coupling: the slow group's implicit part, "none"
+  // (default: the coupling's explicit form), "split" (the model's IMEX split: fSE
+  // explicit, the rest implicit) or "all" (the whole fS implicit).
+  std::optional<std::string> slow_implicit;
   // mr-fleet: the number of step classes H, H/2, ..., H/2^(max_classes - 1).
   std::optional<int> max_classes;
   // Not a key of [integrator]: the memory a dense Newton matrix may take (bytes), from

@@ -181,6 +181,19 @@ MriAdaptiveSettings ParseMriAdaptive(const IntegratorOptions& o) {
   if (s.inner == nullptr || s.inner->implicit != implicit)
     ThrowUnknownChoice(fmt::format("integrator.inner_table (inner = {})", inner), table,
                        InnerTableNames(false, implicit));
+  if (o.slow_implicit) {
+    const std::string& v = *o.slow_implicit;
+    if (v == "none") s.slow_implicit = MriSlowImplicit::kNone;
+    else if (v == "split") s.slow_implicit = MriSlowImplicit::kSplit;
+    else if (v == "all") s.slow_implicit = MriSlowImplicit::kAll;
+    else ThrowUnknownChoice("integrator.slow_implicit", v, {"none", "split", "all"});
+    if (s.slow_implicit != MriSlowImplicit::kNone &&
+        s.coupling->family != MriCouplingFamily::kStageRestart)
+      throw InputError(fmt::format(
+          "integrator.slow_implicit: only the IMEX-MRI-SR couplings (IMEX_MRI_SR21, "
+          "IMEX_MRI_SR32, IMEX_MRI_SR43) have an implicit slow part; coupling {} is explicit "
+          "(use slow_implicit = none)", s.coupling->name));
+  }
   if (s.m == 0 && s.inner->embedding_order == 0)
     throw InputError(fmt::format(
         "integrator.inner_table: {} has no embedded error estimate, so it cannot control the "
@@ -231,6 +244,42 @@ MriAdaptive<N>::MriAdaptive(const OdeSystem<N>& system, const Partition& partiti
     r_now_.setZero(n);
     predictor_.setZero(n);
   }
+  slow_implicit_ = settings_.slow_implicit != MriSlowImplicit::kNone;
+  if (slow_implicit_) {
+    const AdditiveSplit<N>* split = this->rhs().additive_split();
+    if (n > kMaxDirkFastStates)
+      throw InputError(fmt::format(
+          "integrator.slow_implicit: the slow implicit solve keeps a dense {0} x {0} Newton "
+          "matrix; at most {1} states (use slow_implicit = none)", n, kMaxDirkFastStates));
+    if (settings_.slow_implicit == MriSlowImplicit::kSplit) {
+      if (split != nullptr) {
+        if (!split->has_slow_parts() || !split->has_slow_implicit_jacobian())
+          throw InputError(fmt::format(
+              "integrator.slow_implicit: split needs a three-way additive split with dfSI/dy, "
+              "and partition '{}' {} (use slow_implicit = all or none)", partition.name,
+              split->has_slow_parts() ? "supplies no dfSI/dy" : "is a two-way split"));
+      } else {
+        explicit_part_ = system.imex_explicit_part();
+        if (explicit_part_ == nullptr || !(explicit_part_->components() & partition.fast).empty())
+          throw InputError(fmt::format(
+              "integrator.slow_implicit: split needs the model's IMEX split with every "
+              "explicit component slow, and {} (use slow_implicit = all or none)",
+              explicit_part_ == nullptr ? "this model supplies none"
+                                        : "partition '" + partition.name +
+                                              "' makes some of them fast"));
+      }
+    } else if (split != nullptr && !split->has_fast_jacobian()) {
+      throw InputError(fmt::format(
+          "integrator.slow_implicit: all on an additive split needs dfS/dy = df/dy - dfF/dy, "
+          "and partition '{}' supplies no dfF/dy (use slow_implicit = none)", partition.name));
+    }
+    Fsi_.assign(static_cast<size_t>(cp_.stages), State::Zero(n));
+    for (State* v : {&slow_data_, &slow_f_, &slow_d_, &slow_ewt_}) v->setZero(n);
+    slow_jac_.setZero(n, n);
+    slow_work_.setZero(n, n);
+    slow_newton_.setZero(n, n);
+    slow_lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+  }
 }
 
 template <int N>
@@ -248,6 +297,8 @@ void MriAdaptive<N>::DoReset(double t0, const State&) {
   lu_hg_ = 0.0;
   have_jac_ = jac_fresh_ = newton_failed_ = false;
   steps_since_jac_ = 0;
+  slow_lu_hg_ = 0.0;
+  slow_jac_fresh_ = false;
 }
 
 template <int N>
@@ -293,6 +344,7 @@ bool MriAdaptive<N>::AdvanceFixed(double tout) {
     if (!reason.empty()) return this->Fail(t_next, y_new_, std::move(reason));
     ++this->mutable_stats().steps_slow;
     have_F0_ = false;
+    if (observer_) observer_(t, this->y(), t_next, y_new_);
     this->set_point(t_next, y_new_);
   }
   return true;
@@ -342,6 +394,7 @@ bool MriAdaptive<N>::AdvanceAdaptive(double tout) {
       ++stats.steps_slow;
       have_F0_ = false;
       error_failures = inner_failures = 0;
+      if (observer_) observer_(t, this->y(), t_next, y_new_);
       this->set_point(t_next, y_new_);
     } else {
       ++stats.steps_slow_rejected;
@@ -563,6 +616,16 @@ bool MriAdaptive<N>::SlowStepRestart(double t, double H, const State& y, bool es
                                      double& err) {
   const auto& f = this->rhs();
   const int s = cp_.stages;
+  if (slow_implicit_) {
+    // Fsi_0 = F_0 - fSE(t_n, y_n); the Newton weights from y_n (control off: tight).
+    SlowExplicitPart(t, y, slow_f_);
+    Fsi_[0] = F_[0] - slow_f_;
+    const bool fixed = settings_.controller == MriController::kOff;
+    const double rtol = fixed ? kFixedNewtonRtol : settings_.rtol;
+    const double atol = fixed ? kFixedNewtonAtol : settings_.atol;
+    slow_ewt_ = (rtol * y.cwiseAbs()).array() + atol;
+    slow_jac_fresh_ = false;
+  }
   for (int i = 1; i <= s; ++i) {
     const bool solution = i == s - 1, embedding = i == s;
     if (embedding && !estimate) break;
@@ -571,11 +634,127 @@ bool MriAdaptive<N>::SlowStepRestart(double t, double H, const State& y, bool es
     group_state_ = y;
     accumulate_ = !embedding;
     if (!FastSolveForced(t, t + ci * H, H, group_state_, t, ci * H, false)) return false;
-    if (embedding) y_hat_ = group_state_;
-    else if (solution) y_new_ = group_state_;
-    else f.Slow(t + ci * H, group_state_, F_[static_cast<size_t>(i)]);
+    if (slow_implicit_ && !SlowCorrection(i, t + ci * H, H, group_state_)) return false;
+    if (embedding) {
+      y_hat_ = group_state_;
+    } else if (solution) {
+      y_new_ = group_state_;
+    } else {
+      f.Slow(t + ci * H, group_state_, F_[static_cast<size_t>(i)]);
+      if (slow_implicit_) {
+        SlowExplicitPart(t + ci * H, group_state_, slow_f_);
+        Fsi_[static_cast<size_t>(i)] = F_[static_cast<size_t>(i)] - slow_f_;
+      }
+    }
   }
   return EstimateFromEmbedding(y, estimate, err);
+}
+
+template <int N>
+void MriAdaptive<N>::SlowExplicitPart(double t, const State& z, State& out) const {
+  if (settings_.slow_implicit == MriSlowImplicit::kAll) out.setZero();
+  else if (explicit_part_ != nullptr) explicit_part_->Evaluate(t, z, out);
+  else this->rhs().SlowExplicit(t, z, out);  // a three-way split
+}
+
+template <int N>
+void MriAdaptive<N>::SlowImplicitPart(double t, const State& z, State& out) {
+  if (settings_.slow_implicit == MriSlowImplicit::kSplit && explicit_part_ == nullptr) {
+    this->rhs().SlowImplicit(t, z, out);  // a three-way split
+    return;
+  }
+  out.setZero();  // on a component partition Slow writes the slow entries only
+  this->rhs().Slow(t, z, out);
+  if (explicit_part_ != nullptr) {
+    explicit_part_->Evaluate(t, z, slow_d_);
+    out -= slow_d_;
+  }
+}
+
+// J_SI = dfSI/dy at (t, z): see mri_adaptive.h.
+template <int N>
+void MriAdaptive<N>::RefreshSlowJacobian(double t, const State& z) {
+  const auto& f = this->rhs();
+  const int n = this->dim();
+  if (f.additive_split() != nullptr) {
+    if (settings_.slow_implicit == MriSlowImplicit::kSplit) {
+      f.SlowImplicitJacobian(t, z, slow_jac_);
+    } else {
+      f.Jacobian(t, z, slow_jac_);
+      f.FastJacobian(t, z, slow_work_);
+      slow_jac_ -= slow_work_;
+    }
+  } else {
+    f.Jacobian(t, z, slow_jac_);
+    for (int i = 0; i < n; ++i)
+      if (f.fast_set().has(i)) slow_jac_.row(i).setZero();
+    if (explicit_part_ != nullptr) {
+      slow_work_.setZero();
+      explicit_part_->Jacobian(t, z, slow_work_);
+      slow_jac_ -= slow_work_;
+    }
+  }
+  slow_jac_fresh_ = true;
+  slow_lu_hg_ = 0.0;  // refactor with the new J_SI
+}
+
+template <int N>
+double MriAdaptive<N>::SlowNewtonNorm(const State& d) const {
+  return std::sqrt((d.array() / slow_ewt_.array()).square().mean());
+}
+
+// The implicit slow correction of MRI-SR stage i (mri_adaptive.h): z holds v_i on entry.
+template <int N>
+bool MriAdaptive<N>::SlowCorrection(int i, double ti, double H, State& z) {
+  const auto ui = static_cast<size_t>(i);
+  const int s = cp_.stages;
+  slow_data_ = z;
+  // Fsi_{s-1} (the solution's) is never formed; no row uses it.
+  for (int j = 0; j < std::min(i, s - 1); ++j) {
+    const double g = cp_.G[ui][static_cast<size_t>(j)];
+    if (g != 0.0) slow_data_ += (H * g) * Fsi_[static_cast<size_t>(j)];
+  }
+  const double gii = i < s ? cp_.G[ui][ui] : 0.0;
+  if (std::abs(gii) <= 100.0 * std::numeric_limits<double>::epsilon()) {
+    z = slow_data_;
+    return true;
+  }
+  auto& stats = this->mutable_stats();
+  const bool fixed = settings_.controller == MriController::kOff;
+  const double hg = H * gii;
+  const int max_iters = fixed ? kMaxNewtonItersFixed : kMaxNewtonIters;
+  z = slow_data_ + hg * Fsi_[ui - 1];  // predictor
+  const State start = z;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (fixed || !slow_jac_fresh_ || attempt > 0) RefreshSlowJacobian(ti, z);
+    if (slow_lu_hg_ == 0.0 || std::abs(hg / slow_lu_hg_ - 1.0) > kRefactorChange) {
+      slow_newton_ = -hg * slow_jac_;
+      slow_newton_.diagonal().array() += 1.0;
+      slow_lu_.compute(slow_newton_);
+      slow_lu_hg_ = hg;
+      ++stats.linear_setups;
+    }
+    double crate = 1.0, del_prev = 0.0;
+    for (int it = 0; it < max_iters; ++it) {
+      SlowImplicitPart(ti, z, slow_f_);
+      slow_d_ = slow_lu_.solve((slow_data_ + hg * slow_f_ - z).eval());
+      ++stats.linear_solves;
+      z += slow_d_;
+      const double del = SlowNewtonNorm(slow_d_);
+      if (!std::isfinite(del)) break;
+      if (it > 0) {
+        crate = std::max(kRateDown * crate, del / del_prev);
+        if (del > kDivergence * del_prev) break;
+      }
+      if (del * std::min(1.0, crate) <= kNewtonCoef) return true;
+      del_prev = del;
+    }
+    z = start;
+  }
+  ++stats.convergence_failures;
+  reason_ = fmt::format("Newton on the implicit slow part did not converge at t = {} (stage {} "
+                        "of {}, H = {:.3g})", ti, i, cp_.name, H);
+  return false;
 }
 
 // fF(t, v) + r(t), r(t) = sum_k theta^k R_k, theta = (t - ta) / span.

@@ -59,9 +59,27 @@
 //     abscissae, forced by r(theta) = F_0 + the polynomial interpolating F_j - F_0 at
 //     theta = c_j, theta = (t - t_n) / H; the inner step carries over inside a group.
 //   IMEX_MRI_SR21, SR32, SR43 (stage restart, orders 2-4, embeddings 1-3): every stage
-//     a fresh fast solve from (t_n, y_n) over [t_n, t_n + c_i H].  Explicit form only:
-//     the whole fS is explicit (the published methods' implicit slow correction, G, is
-//     not implemented: no model here splits fS into explicit and implicit parts).
+//     a fresh fast solve from (t_n, y_n) over [t_n, t_n + c_i H].  `slow_implicit`
+//     none (default): the explicit form, the whole fS explicit.  split / all: the
+//     published IMEX form (issue 33 item 3), fS = fSE + fSI with fSI implicit:
+//       z_i = v_i + H sum_{j<i} G_ij Fsi_j + H G_ii fSI(t_n + c_i H, z_i)
+//     (mriStep_TakeStepMRISR of SUNDIALS 7.2; the forcing keeps F_j = fS_j whole).
+//     split: fSE the model's IMEX split (OdeSystem::imex_explicit_part on a component
+//     partition, its components all slow, fSI = fS - fSE; or a three-way additive
+//     split's SlowExplicit / SlowImplicit); all: fSE = 0, fSI = fS.  A stage with
+//     G_ii != 0 is solved by modified Newton on the whole state,
+//       (I - H G_ii J_SI) d = -(z - data - H G_ii fSI(t_i, z)),  z += d,
+//     J_SI = dfSI/dy (component partition: the slow rows of df/dy, less dfSE/dy for
+//     split; an additive split: dfSI/dy, or df/dy - dfF/dy for all), dense (at most
+//     kMaxDirkFastStates states), the predictor data + H G_ii Fsi_{i-1}.  Adaptive:
+//     J_SI once per slow attempt at (t_n, y_n), ARKODE's Newton test (weighted RMS of
+//     d at the slow tolerances, crate, at most 3 iterations, divergence 2.3); a failure
+//     refreshes J_SI at the stage and retries once, then the attempt fails as an inner
+//     failure does (H / 4).  Control off: J_SI fresh at every stage, up to 10
+//     iterations at rtol 1e-10 / atol 1e-12 (the published tableau's result to
+//     rounding, tests/mri_merk_sr_test.cc).  Counted: Newton iterations as
+//     linear_solves, factorisations as linear_setups, J_SI as jacobian_evals, each
+//     fSI evaluation as a slow call.
 //   The embedding's fast solve is one more solve per attempt (MERK: a group's last
 //   stage; SR: row s), skipped with control off.  MERK54 uses dp54 as its inner table
 //   (adaptive and fixed): SUNDIALS' order-5 ERK default (Cash-Karp) is not among ours.
@@ -135,8 +153,10 @@
 // Nothing is allocated per step: every vector is sized at construction.
 
 #include <Eigen/Dense>
+#include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "methods/integrator.h"
@@ -146,6 +166,8 @@
 namespace quadmr {
 
 enum class MriController { kDecoupled, kHtol, kOff };
+// The slow group's implicit part for an IMEX-MRI-SR coupling (`slow_implicit`).
+enum class MriSlowImplicit { kNone, kSplit, kAll };
 
 // inner = dirk keeps I - h gamma J_FF dense; beyond this many fast states it is refused.
 inline constexpr int kMaxDirkFastStates = 512;
@@ -166,6 +188,8 @@ struct MriAdaptiveSettings {
   // the inner method alone over [t, tout] with zero forcing, on a partition whose fast
   // group is the whole state (adaptive, or fixed steps h = H / m with controller off).
   bool single_rate = false;
+  // IMEX-MRI-SR couplings only: none (explicit form), split, all (see above).
+  MriSlowImplicit slow_implicit = MriSlowImplicit::kNone;
 };
 
 // Validates IntegratorOptions (coupling, H, m, rtol, atol, inner, inner_table,
@@ -190,6 +214,11 @@ class MriAdaptive final : public Integrator<N> {
   // Slow step attempts given up because the inner solve failed (then retried with
   // H / 4, as SUNDIALS' MRIStep; also counted in stats().convergence_failures).
   std::int64_t inner_failures() const { return inner_failures_; }
+  // Called after every accepted slow step with its start (t_n, y_n) and end
+  // (t_{n+1}, y_{n+1}): SUNDIALS' local accuracy (tests/kpr_chirp_test.cc restarts a
+  // tight reference solve at each step's start).  Empty by default.
+  using StepObserver = std::function<void(double, const State&, double, const State&)>;
+  void set_step_observer(StepObserver observer) { observer_ = std::move(observer); }
 
  private:
   void DoReset(double t0, const State& y0) override;
@@ -210,6 +239,14 @@ class MriAdaptive final : public Integrator<N> {
   bool SlowStepMerk(double t, double H, const State& y, bool estimate, double& err);
   bool SlowStepRestart(double t, double H, const State& y, bool estimate, double& err);
   bool EstimateFromEmbedding(const State& y, bool estimate, double& err);
+  // slow_implicit: the implicit correction of MRI-SR stage i at ti on z (in: the fast
+  // solve's end value v_i; out: z_i), with Fsi_[0 .. i-1] known.
+  bool SlowCorrection(int i, double ti, double H, State& z);
+  // fSE(t, z) into `out` (zero for slow_implicit = all) and fSI(t, z) (counted).
+  void SlowExplicitPart(double t, const State& z, State& out) const;
+  void SlowImplicitPart(double t, const State& z, State& out);
+  void RefreshSlowJacobian(double t, const State& z);
+  double SlowNewtonNorm(const State& d) const;
   // R_k = (1 / dc) sum_{j < ncols} W^k_{row,j} F_j.
   void SetForcing(int row, int ncols, double dc);
   // The fast ODE v' = fF + r on [ta, tb] in place (forcing R_ in normalised time over
@@ -280,6 +317,18 @@ class MriAdaptive final : public Integrator<N> {
   bool jac_fresh_ = false;    // J_FF evaluated at the current inner step's start
   int steps_since_jac_ = 0;
   bool newton_failed_ = false;
+  // slow_implicit: fSI at the stages, the explicit part's value, the Newton data and
+  // iterate, J_SI and its LU (sized at construction when slow_implicit != none).
+  bool slow_implicit_ = false;
+  const ImexExplicitPart<N>* explicit_part_ = nullptr;  // component partition, split
+  std::vector<State> Fsi_;
+  State slow_data_, slow_f_, slow_d_, slow_ewt_;
+  Matrix<N> slow_jac_, slow_work_;
+  Eigen::MatrixXd slow_newton_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> slow_lu_;
+  double slow_lu_hg_ = 0.0;     // H G_ii of the factorisation (0: none)
+  bool slow_jac_fresh_ = false;  // J_SI evaluated in the current slow attempt
+  StepObserver observer_;
 };
 
 // The registry's factory (integrator_registry.cc).

@@ -57,9 +57,13 @@ enum class MriCouplingFamily {
 // embedding with abscissa 1) solves from y_n over [t_n, t_n + c_i H]
 //   v' = fF(t, v) + (1 / c_i) sum_k theta^k sum_{j<i} W^k_ij F_j,  theta = (t - t_n) / (c_i H),
 // z_i = its end value (c_i may exceed 1); y_{n+1} = z_{s-1}, y^_{n+1} = z_s.  The
-// published methods add an implicit slow correction z_i += H sum_{j<=i} G_ij fSI_j
-// (fS = fSE + fSI); here fS is treated explicitly (fSI = 0), the explicit form of the
-// same methods, so G is not stored.
+// published methods add an implicit slow correction (fS = fSE + fSI; F_j = fS_j in the
+// forcing, Fsi_j = fSI(t_n + c_j H, z_j)):
+//   z_i = v_i + H sum_{j<i} G_ij Fsi_j + H G_ii fSI(t_n + c_i H, z_i),
+// v_i the stage's fast solve end value: an implicit solve where G_ii != 0 (SUNDIALS
+// 7.2's mriStep_TakeStepMRISR; the embedding row s has no diagonal).  G is stored
+// (`G`, SUNDIALS' G[0]); with slow_implicit = none (the default) fSI = 0 and the
+// coupling runs in its explicit form (G unused).
 struct MriGarkCoupling {
   static constexpr int kMaxStages = 12;
   static constexpr int kMaxMatrices = 4;
@@ -73,6 +77,9 @@ struct MriGarkCoupling {
   std::array<double, kMaxStages> c{};
   // W[k][i][j], i = 0 .. s (row s: the embedding), j = 0 .. s-1.
   std::array<std::array<std::array<double, kMaxStages>, kMaxStages + 1>, kMaxMatrices> W{};
+  // kStageRestart: the implicit slow coupling G[i][j], i = 0 .. s (row s: the
+  // embedding), j <= i (SUNDIALS' G[0]; these methods have one G matrix).
+  std::array<std::array<double, kMaxStages>, kMaxStages + 1> G{};
   // kMerk: the stage groups in their order, each its stages in solve order (-1 ends one).
   int ngroup = 0;
   std::array<std::array<int, kMaxStages + 1>, kMaxGroups> group{};

@@ -73,7 +73,7 @@ const std::vector<std::string> kTopLevelKeys = {
 const std::vector<std::string> kIntegratorKeys = {
     "atol", "controller", "coupling", "fast_rtol", "fast_step", "h", "H", "inner",
     "inner_table", "linear_solver", "m", "max_classes", "method", "name", "path", "rtol",
-    "table"};
+    "slow_implicit", "table"};
 const std::vector<std::string> kReferenceKeys = {"psi", "x", "y", "z"};
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
@@ -149,6 +149,7 @@ IntegratorOptions ReadIntegrator(const toml::table& root) {
     else if (k == "inner") o.inner = ReadString(value, field);
     else if (k == "controller") o.controller = ReadString(value, field);
     else if (k == "path") o.path = ReadString(value, field);
+    else if (k == "slow_implicit") o.slow_implicit = ReadString(value, field);
     else ThrowUnknownChoice("integrator", k, kIntegratorKeys);
   }
   // Below 1e-15 a relative tolerance asks for less than round-off: the integrators would

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -362,6 +363,232 @@ TEST(MriMerkSr, ListedAndABadNameListsTheValidChoices) {
   for (const auto& cp : NewCouplings()) {
     EXPECT_NE((info->description + info->defaults).find(cp.name), std::string::npos) << cp.name;
     EXPECT_NE(message.find(cp.name), std::string::npos) << message;
+  }
+}
+
+// --- IMEX-MRI-SR with an implicit slow part (issue 33 item 3, slow_implicit) ---
+
+// Control off, no fast states (partition none: fF = 0, every state slow), kpr's IMEX
+// split (fSE = r'(t) / (2u), fSI = f - fSE): the step is the additive Runge-Kutta
+// method of the published tables, computed here from them directly,
+//   z_i = y_n + H sum_{j<i} A_ij F_j + H sum_{j<i} G_ij Fsi_j + H G_ii fSI(t_i, z_i),
+// A = InducedRk (the forcing's exact integral), F_j = f(t_j, z_j), Fsi_j = fSI(t_j, z_j),
+// each implicit stage by full Newton on the analytic Jacobian to 1e-15.  The result
+// is far from the explicit form's (G matters), and the integrator equals it to rounding.
+Vector<2> Kpr_f(double t, const Vector<2>& y) {
+  Vector<2> f;
+  Kpr().Evaluate(t, y, ComponentSet(Bit(0) | Bit(1)), f);
+  return f;
+}
+Vector<2> Kpr_fsi(double t, const Vector<2>& y) {
+  Vector<2> g = Vector<2>::Zero();
+  Kpr().imex_explicit_part()->Evaluate(t, y, g);
+  return Kpr_f(t, y) - g;
+}
+Matrix<2> Kpr_jsi(double t, const Vector<2>& y) {
+  Matrix<2> j, je = Matrix<2>::Zero();
+  Kpr().EvaluateJacobian(t, y, j);
+  Kpr().imex_explicit_part()->Jacobian(t, y, je);
+  return j - je;
+}
+
+Vector<2> ImexArkReference(const MriGarkCoupling& cp, double H, int steps) {
+  const Eigen::MatrixXd A = InducedRk(cp);
+  const int st = cp.stages;
+  Vector<2> y = Kpr().Exact(0.0);
+  std::vector<Vector<2>> F(static_cast<size_t>(st)), Fsi(static_cast<size_t>(st));
+  for (int n = 0; n < steps; ++n) {
+    const double t = n * H;
+    Vector<2> z = y;
+    F[0] = Kpr_f(t, y);
+    Fsi[0] = Kpr_fsi(t, y);
+    for (int i = 1; i < st; ++i) {
+      const double ti = t + RowAbscissa(cp, i) * H;
+      Vector<2> data = y;
+      for (int j = 0; j < i; ++j)
+        data += H * A(i, j) * F[static_cast<size_t>(j)] +
+                H * cp.G[static_cast<size_t>(i)][static_cast<size_t>(j)] * Fsi[static_cast<size_t>(j)];
+      const double hg = H * cp.G[static_cast<size_t>(i)][static_cast<size_t>(i)];
+      z = data;
+      for (int it = 0; it < 50 && hg != 0.0; ++it) {
+        const Vector<2> res = z - data - hg * Kpr_fsi(ti, z);
+        const Vector<2> d = (Matrix<2>::Identity() - hg * Kpr_jsi(ti, z)).lu().solve(res);
+        z -= d;
+        if (d.norm() <= 1e-15 * z.norm()) break;
+      }
+      F[static_cast<size_t>(i)] = Kpr_f(ti, z);
+      Fsi[static_cast<size_t>(i)] = Kpr_fsi(ti, z);
+    }
+    y = z;  // row s-1, the solution
+  }
+  return y;
+}
+
+TEST(MriImexSr, ControlOffWithoutFastStatesEqualsThePublishedImexTableau) {
+  const Partition none{"none", 2, 0};
+  const double H = 0.01;
+  const int steps = 20;
+  for (const auto& cp : NewCouplings()) {
+    if (cp.family != MriCouplingFamily::kStageRestart) continue;
+    auto run = [&](MriSlowImplicit mode) {
+      MriAdaptiveSettings s;
+      s.coupling = &cp;
+      s.inner = FindInnerRkTable("rk4");
+      s.controller = MriController::kOff;
+      s.H = H;
+      s.m = 3;
+      s.slow_implicit = mode;
+      MriAdaptive<2> integrator(Kpr(), none, s);
+      integrator.Reset(0.0, Kpr().Exact(0.0));
+      EXPECT_TRUE(integrator.AdvanceTo(steps * H)) << integrator.status().reason;
+      EXPECT_EQ(integrator.stats().linear_solves > 0, mode != MriSlowImplicit::kNone) << cp.name;
+      return Vector<2>(integrator.y());
+    };
+    const Vector<2> y = ImexArkReference(cp, H, steps);
+    const Vector<2> imex = run(MriSlowImplicit::kSplit), expl = run(MriSlowImplicit::kNone);
+    const double diff = (imex - y).norm() / y.norm();
+    std::printf("%-14s IMEX vs tableau %.2e, vs explicit form %.2e\n", cp.name.c_str(), diff,
+                (expl - y).norm() / y.norm());
+    EXPECT_LT(diff, 1e-13) << cp.name;
+    EXPECT_GT((expl - y).norm() / y.norm(), 1e3 * diff) << cp.name << ": G changes the result";
+  }
+}
+
+// Fixed slow step with the implicit slow part (kpr, fast = {v}, inner dp54 at H / 10),
+// slow_implicit = split and all; the error at t = 0.1 .. 1 against the exact solution.
+double ImexFixedError(const MriGarkCoupling& cp, double H, MriSlowImplicit mode, bool embedding) {
+  MriAdaptiveSettings s;
+  s.coupling = &cp;
+  s.inner = FindInnerRkTable("dp54");
+  s.controller = MriController::kOff;
+  s.H = H;
+  s.m = 10;
+  s.slow_implicit = mode;
+  s.propagate_embedding = embedding;
+  MriAdaptive<2> integrator(Kpr(), KprSplit(), s);
+  integrator.Reset(0.0, Kpr().Exact(0.0));
+  double e = 0.0;
+  for (int k = 1; k <= 10; ++k) {
+    if (!integrator.AdvanceTo(0.1 * k)) return std::numeric_limits<double>::infinity();
+    e = std::max(e, (integrator.y() - Kpr().Exact(0.1 * k)).cwiseAbs().maxCoeff());
+  }
+  return e;
+}
+
+// Fixed-step orders with the implicit slow part (split: kpr's fSE explicit, the rest
+// of fS implicit), method rows and embeddings, over H where kpr's errors are
+// asymptotic.  Measured slopes (MriImexSrExplore below): SR21 1.95, embedding 2.02
+// (above its published 1, as in the explicit form); SR32 2.87, embedding 2.17 (2.68, 2.83, 2.91 over successive halvings from H = 0.0025:
+// it approaches 3 from below at this stiffness, H |G| = 0.03 .. 0.25);
+// SR43 3.96, embedding 3.00.
+TEST(MriImexSr, ObservedOrdersWithTheImplicitSlowPartOnKpr) {
+  struct Case {
+    const char* coupling;
+    std::vector<double> H, H_embedding;
+    int embedding_observed;
+  };
+  const std::vector<Case> cases = {
+      {"IMEX_MRI_SR21", {0.00125, 0.000625, 0.0003125}, {0.00125, 0.000625, 0.0003125}, 2},
+      {"IMEX_MRI_SR32", {0.00125, 0.000625, 0.0003125}, {0.00125, 0.000625, 0.0003125}, 2},
+      {"IMEX_MRI_SR43", {0.0025, 0.00125, 0.000625}, {0.0025, 0.00125, 0.000625}, 3}};
+  for (const auto& c : cases) {
+    const MriGarkCoupling& cp = *FindMriGarkCoupling(c.coupling);
+    for (bool emb : {false, true}) {
+      const std::vector<double>& H = emb ? c.H_embedding : c.H;
+      std::vector<double> err;
+      for (double h : H) err.push_back(ImexFixedError(cp, h, MriSlowImplicit::kSplit, emb));
+      const double slope = testing::LogLogSlope(H, err);
+      std::printf("%-14s split %s slope %.2f (errors %.3g .. %.3g)\n", c.coupling,
+                  emb ? "embedding" : "method   ", slope, err.front(), err.back());
+      EXPECT_NEAR(slope, emb ? c.embedding_observed : cp.order, 0.3) << c.coupling << (emb ? " embedding" : "");
+    }
+  }
+}
+
+// What the implicit slow part buys on kpr (slow stiffness G = -100): at H = 0.05
+// (H |G| = 5, past the explicit form's stability bound) the explicit form's error is
+// 0.06 .. 21 and the IMEX form's 9e-6 .. 4e-5 (split) and 6e-6 .. 7e-6 (all: fS wholly
+// implicit).
+TEST(MriImexSr, TheImplicitSlowPartIsStablePastTheExplicitBound) {
+  for (const auto& cp : NewCouplings()) {
+    if (cp.family != MriCouplingFamily::kStageRestart) continue;
+    const double explicit_form = ImexFixedError(cp, 0.05, MriSlowImplicit::kNone, false);
+    const double split = ImexFixedError(cp, 0.05, MriSlowImplicit::kSplit, false);
+    const double all = ImexFixedError(cp, 0.05, MriSlowImplicit::kAll, false);
+    EXPECT_GT(explicit_form, 1e-2) << cp.name;
+    EXPECT_LT(split, 1e-4) << cp.name;
+    EXPECT_LT(all, 1e-4) << cp.name;
+  }
+}
+
+// Adaptive with the implicit slow part: kpr-chirp (omega = 50, rtol 1e-4, atol 1e-11,
+// decoupled) finishes with error within 100 rtol; Newton's work is counted.
+TEST(MriImexSr, AdaptiveRunsFinishOnKprChirpWithTheImplicitSlowPart) {
+  const Partition split{"split", 2, Bit(1)};
+  for (const auto& cp : NewCouplings()) {
+    if (cp.family != MriCouplingFamily::kStageRestart) continue;
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.coupling = cp.name;
+    o.slow_implicit = "split";
+    o.rtol = 1e-4;
+    o.atol = 1e-11;
+    auto integrator = MakeIntegrator<2>(o, Chirp50(), split);
+    integrator->Reset(0.0, Chirp50().Exact(0.0));
+    double err = 0.0;
+    bool ok = true;
+    for (int k = 1; k <= 20 && ok; ++k) {
+      ok = integrator->AdvanceTo(0.25 * k);
+      if (ok) err = std::max(err, (integrator->y() - Chirp50().Exact(0.25 * k)).cwiseAbs().maxCoeff());
+    }
+    const auto& st = integrator->stats();
+    std::printf("%-14s split: slow steps %lld, Newton iterations %lld, error / rtol %.3g\n",
+                cp.name.c_str(), static_cast<long long>(st.steps_slow),
+                static_cast<long long>(st.linear_solves), err / 1e-4);
+    ASSERT_TRUE(ok) << cp.name << ": " << integrator->status().reason;
+    EXPECT_GT(st.linear_solves, st.steps_slow) << cp.name;
+    EXPECT_GE(st.jacobian_evals, st.steps_slow) << cp.name << ": J_SI once per attempt";
+    EXPECT_LT(err, 100 * 1e-4) << cp.name;
+  }
+}
+
+TEST(MriImexSr, BadSlowImplicitSettingsAreOneLineErrorsNamingTheField) {
+  IntegratorOptions o;
+  o.name = "mri-adaptive";
+  o.coupling = "MERK43";
+  o.slow_implicit = "split";
+  std::string message = kpr_setup::InputErrorOf(o);
+  EXPECT_NE(message.find("integrator.slow_implicit"), std::string::npos) << message;
+  EXPECT_NE(message.find("IMEX_MRI_SR32"), std::string::npos) << message;
+  o.coupling = "IMEX_MRI_SR32";
+  o.slow_implicit = "sometimes";
+  message = kpr_setup::InputErrorOf(o);
+  EXPECT_NE(message.find("integrator.slow_implicit"), std::string::npos) << message;
+  EXPECT_NE(message.find("split"), std::string::npos) << message;
+  // kpr's explicit term fSE lives on u: with u fast the split cannot be used.
+  o.slow_implicit = "split";
+  try {
+    MakeIntegrator<2>(o, Kpr(), Partition{"u-fast", 2, Bit(0)});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_NE(message.find("integrator.slow_implicit"), std::string::npos) << message;
+  EXPECT_NE(message.find("u-fast"), std::string::npos) << message;
+}
+
+// Measurement (not a test): the implicit form's error table over H.
+TEST(MriImexSrExplore, DISABLED_KprErrorsOverH) {
+  for (const auto& cp : MerkAndStageRestartCouplings()) {
+    if (cp.family != MriCouplingFamily::kStageRestart) continue;
+    for (auto mode : {MriSlowImplicit::kNone, MriSlowImplicit::kSplit, MriSlowImplicit::kAll})
+      for (bool emb : {false, true}) {
+        std::printf("%-14s mode %d %s", cp.name.c_str(), static_cast<int>(mode), emb ? "emb" : "sol");
+        for (double H : {0.1, 0.05, 0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625, 0.0003125})
+          std::printf(" %.3e", ImexFixedError(cp, H, mode, emb));
+        std::printf("\n");
+      }
   }
 }
 
