@@ -605,12 +605,13 @@ bool MriAdaptive<N>::SlowStepMerk(double t, double H, const State& y, bool estim
   return EstimateFromEmbedding(y, estimate, err);
 }
 
-// MRI-SR in its explicit form (mri_adaptive_tables.h), as SUNDIALS 7.2's
-// mriStep_TakeStepMRISR with no implicit slow part: stage i = 1 .. s (s: the
-// embedding, abscissa 1; skipped without an estimate) solves from (t_n, y_n) over
-// [t_n, t_n + c_i H] with r(theta) = (1 / c_i) sum_k theta^k sum_{j<i} W^k_ij F_j,
-// theta = (t - t_n) / (c_i H), each solve a fresh inner start; F_i = fS at its end for
-// i < s-1; z_{s-1} = y_{n+1}, z_s = y^_{n+1}.
+// MRI-SR (mri_adaptive_tables.h), as SUNDIALS 7.2's mriStep_TakeStepMRISR: stage
+// i = 1 .. s (s: the embedding, abscissa 1; skipped without an estimate) solves from
+// (t_n, y_n) over [t_n, t_n + c_i H] with r(theta) = (1 / c_i) sum_k theta^k
+// sum_{j<i} W^k_ij F_j, theta = (t - t_n) / (c_i H), each solve a fresh inner start;
+// F_i = fS at its end for i < s-1; z_{s-1} = y_{n+1}, z_s = y^_{n+1}.  With slow_implicit each stage's end
+// value is corrected by SlowCorrection (the implicit slow part, G) before F_i and
+// Fsi_i = F_i - fSE are formed; without it the explicit form (fSI = 0).
 template <int N>
 bool MriAdaptive<N>::SlowStepRestart(double t, double H, const State& y, bool estimate,
                                      double& err) {

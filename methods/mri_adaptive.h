@@ -214,6 +214,8 @@ class MriAdaptive final : public Integrator<N> {
   // Slow step attempts given up because the inner solve failed (then retried with
   // H / 4, as SUNDIALS' MRIStep; also counted in stats().convergence_failures).
   std::int64_t inner_failures() const { return inner_failures_; }
+  // Why the last failed slow attempt failed (empty before any failure).
+  const std::string& last_failure_reason() const { return reason_; }
   // Called after every accepted slow step with its start (t_n, y_n) and end
   // (t_{n+1}, y_{n+1}): SUNDIALS' local accuracy (tests/kpr_chirp_test.cc restarts a
   // tight reference solve at each step's start).  Empty by default.

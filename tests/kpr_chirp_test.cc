@@ -12,6 +12,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "methods/mri_adaptive.h"
@@ -137,11 +139,15 @@ struct ChirpRun {
   std::int64_t inner_failures = 0;
   double tolerance_factor = 0.0;
   double max_error = 0.0;  // at the 20 outputs, against the analytic solution
+  // SUNDIALS' local accuracy (ark_test_kpr_mriadapt): the maximum over slow steps and
+  // components of |y - y_ref| / (atol + rtol |y_ref|), y_ref from a tight single-rate
+  // solve (erk-adaptive dp54 at rtol 1e-12, atol 1e-14) restarted at each step's start.
+  double local_accuracy = 0.0;
 };
 
 // The SUNDIALS test's run: t in [0, 5], 20 outputs, atol 1e-11, fast rtol = rtol.
 ChirpRun RunChirp(const char* coupling, double omega, double rtol, const char* controller,
-                  const char* inner_table = nullptr) {
+                  const char* inner_table = nullptr, bool local_accuracy = false) {
   const KprChirpSystem sys = Chirp(omega);
   IntegratorOptions o;
   o.name = "mri-adaptive";
@@ -151,8 +157,27 @@ ChirpRun RunChirp(const char* coupling, double omega, double rtol, const char* c
   o.atol = 1e-11;
   if (inner_table != nullptr) o.inner_table = inner_table;
   auto integrator = MakeIntegrator<2>(o, sys, kSplit);
-  integrator->Reset(0.0, sys.Exact(0.0));
   ChirpRun run;
+  IntegratorOptions ro;
+  ro.name = "erk-adaptive";
+  ro.table = "dp54";
+  ro.rtol = 1e-12;
+  ro.atol = 1e-14;
+  const auto reference = MakeIntegrator<2>(ro, sys, kSplit);
+  if (local_accuracy)
+    dynamic_cast<MriAdaptive<2>&>(*integrator)
+        .set_step_observer([&](double t0, const Vector<2>& y0, double t1, const Vector<2>& y1) {
+          reference->Reset(t0, y0);
+          if (!reference->AdvanceTo(t1)) {
+            run.local_accuracy = std::numeric_limits<double>::infinity();
+            return;
+          }
+          const Vector<2>& yr = reference->y();
+          for (int i = 0; i < 2; ++i)
+            run.local_accuracy = std::max(
+                run.local_accuracy, std::abs(y1[i] - yr[i]) / (1e-11 + rtol * std::abs(yr[i])));
+        });
+  integrator->Reset(0.0, sys.Exact(0.0));
   run.ok = true;
   for (int k = 1; k <= 20 && run.ok; ++k) {
     run.ok = integrator->AdvanceTo(0.25 * k);
@@ -204,24 +229,130 @@ TEST(KprChirp, HtolLeavesTheFastToleranceAsSundialsDoes) {
   EXPECT_EQ(htol.stats.steps_fast, decoupled.stats.steps_fast);
 }
 
+// Issue 33's anomaly: IMEX_MRI_SR21 / SR32 in their explicit form took ~1e6 fast steps
+// at rtol 1e-3 (DISABLED_DiagnoseSrFastSteps below).  The cause: kpr-chirp's slow part
+// is stiff (G = -100) and the explicit form tries slow steps of H ~ 0.09 .. 0.18
+// (H |G| = 9 .. 18) past its stability bound; inside such an attempt one stage's inner
+// solve collapses (its error estimate stays ~6.4 while h falls to 1e-14, or it passes
+// the 1e6 inner steps per stage that SUNDIALS' test allows) before the attempt fails and
+// H is cut by 4.  Not the embedding, not the fast tolerance (fast_rtol = 1e-4 changes
+// nothing: SR21 282k, SR32 at omega 500 1.08e6).  The published IMEX form treats the
+// stiff slow term implicitly and the anomaly is gone: omega = 50, explicit -> split,
+// SR21 383239 -> 8832 fast steps (3 -> 0 inner failures), SR32 1005891 -> 3302 (2 -> 0).
+TEST(KprChirp, ImplicitSlowPartRemovesTheSrFastStepAnomalyAtRtol1em3) {
+  for (const char* coupling : {"IMEX_MRI_SR21", "IMEX_MRI_SR32"}) {
+    const KprChirpSystem sys = Chirp(50.0);
+    IntegratorOptions o;
+    o.name = "mri-adaptive";
+    o.coupling = coupling;
+    o.slow_implicit = "split";
+    o.rtol = 1e-3;
+    o.atol = 1e-11;
+    auto integrator = MakeIntegrator<2>(o, sys, kSplit);
+    integrator->Reset(0.0, sys.Exact(0.0));
+    bool ok = true;
+    for (int k = 1; k <= 20 && ok; ++k) ok = integrator->AdvanceTo(0.25 * k);
+    ASSERT_TRUE(ok) << coupling << ": " << integrator->status().reason;
+    const auto& mri = dynamic_cast<const MriAdaptive<2>&>(*integrator);
+    EXPECT_EQ(mri.inner_failures(), 0) << coupling;
+    EXPECT_LT(integrator->stats().steps_fast, 20000) << coupling;
+  }
+}
+
+// SUNDIALS' local accuracy (ChirpRun::local_accuracy) on the issue's grid point
+// ERK33a, omega = 50, rtol 1e-4, decoupled: measured 3.4 (the local error over the
+// tolerance; the global error is 45 rtol).  Asserted: the local error follows the
+// tolerance within a decade (0.5 .. 10).  The grid of the SUNDIALS study with this
+// column: DISABLED_MeasureAgainstSundials73 below.
+TEST(KprChirp, LocalAccuracyAsSundialsDefinesIt) {
+  const ChirpRun run = RunChirp("ERK33a", 50.0, 1e-4, "decoupled", nullptr, true);
+  ASSERT_TRUE(run.ok) << run.reason;
+  std::printf("ERK33a omega 50 rtol 1e-4: local accuracy %.3g, global error / rtol %.3g\n",
+              run.local_accuracy, run.max_error / 1e-4);
+  EXPECT_GT(run.local_accuracy, 0.5);
+  EXPECT_LT(run.local_accuracy, 10.0);
+}
+
+// The same over the issue's grid corners and the new couplings (issue 33 item 3).  Why
+// MRIHTol 7.5.0 with its defaults cannot tighten here, as the code reads: with maximum
+// accumulation dsm = tolfac (fast_rtol / rtol) max_k e_k over accepted inner steps, each
+// e_k <= 1, so with fast_rtol = rtol dsm <= tolfac, the update tolfac / dsm >= tolfac,
+// and the cap 1 keeps tolfac at 1: htol runs step for step as decoupled.
+TEST(KprChirp, HtolLeavesTheFastToleranceOverOmegaAndCouplings) {
+  for (double omega : {50.0, 500.0})
+    for (const char* coupling : {"ERK22b", "ERK45a", "MERK43", "IMEX_MRI_SR43"}) {
+      const ChirpRun htol = RunChirp(coupling, omega, 1e-4, "htol");
+      const ChirpRun decoupled = RunChirp(coupling, omega, 1e-4, "decoupled");
+      ASSERT_TRUE(htol.ok) << coupling << " omega " << omega << ": " << htol.reason;
+      EXPECT_EQ(htol.tolerance_factor, 1.0) << coupling << " omega " << omega;
+      EXPECT_EQ(htol.stats.steps_slow, decoupled.stats.steps_slow) << coupling << " omega " << omega;
+      EXPECT_EQ(htol.stats.steps_fast, decoupled.stats.steps_fast) << coupling << " omega " << omega;
+    }
+}
+
 // Measurements for issue 33 (not a test: prints slow and fast steps on the grid of the
 // SUNDIALS study; run with --gtest_also_run_disabled_tests).
 TEST(KprChirp, DISABLED_MeasureAgainstSundials73) {
   for (const char* controller : {"decoupled", "htol"})
     for (double omega : {50.0, 500.0})
-      for (const char* coupling : {"ERK22b", "ERK33a", "ERK45a"})
+      for (const char* coupling : {"ERK22b", "ERK33a", "ERK45a", "MERK43", "IMEX_MRI_SR21",
+                                   "IMEX_MRI_SR32"})
         for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7}) {
-          const ChirpRun r = RunChirp(coupling, omega, rtol, controller);
+          const ChirpRun r = RunChirp(coupling, omega, rtol, controller, nullptr, true);
           std::printf("%-9s omega %5.0f %-6s rtol %.0e: %s slow %7lld (rej %5lld) fast %9lld "
-                      "(rej %6lld) inner_fail %3lld max_err/rtol %.3g\n",
+                      "(rej %6lld) inner_fail %3lld max_err/rtol %.3g local_accuracy %.3g\n",
                       controller, omega, coupling, rtol, r.ok ? "ok  " : "FAIL",
                       static_cast<long long>(r.stats.steps_slow),
                       static_cast<long long>(r.stats.steps_slow_rejected),
                       static_cast<long long>(r.stats.steps_fast),
                       static_cast<long long>(r.stats.steps_fast_rejected),
-                      static_cast<long long>(r.inner_failures), r.max_error / rtol);
+                      static_cast<long long>(r.inner_failures), r.max_error / rtol,
+                      r.local_accuracy);
           if (!r.ok) std::printf("    %s\n", r.reason.c_str());
         }
+}
+
+// Diagnosis of issue 33's anomaly (not a test): SR21 and SR32 at rtol 1e-3 took ~1e6
+// fast steps.  Prints, per accepted slow step that took more than 20000 fast steps
+// (failed attempts included) or passed an inner failure, its time, size, count and
+// the failure's reason, and the run's totals; explicit form and slow_implicit = split.
+TEST(KprChirp, DISABLED_DiagnoseSrFastSteps) {
+  for (const char* coupling : {"IMEX_MRI_SR21", "IMEX_MRI_SR32", "ERK33a"})
+    for (double omega : {50.0, 500.0})
+      for (const char* slow : {"none", "split"}) {
+        if (std::string(coupling) == "ERK33a" && std::string(slow) == "split") continue;
+        const KprChirpSystem sys = Chirp(omega);
+        IntegratorOptions o;
+        o.name = "mri-adaptive";
+        o.coupling = coupling;
+        o.rtol = 1e-3;
+        o.atol = 1e-11;
+        o.slow_implicit = slow;
+        auto integrator = MakeIntegrator<2>(o, sys, kSplit);
+        auto& mri = dynamic_cast<MriAdaptive<2>&>(*integrator);
+        std::int64_t last = 0, failures = 0;
+        mri.set_step_observer([&](double t0, const Vector<2>& y0, double t1, const Vector<2>& y1) {
+          const auto& st = mri.stats();
+          const std::int64_t fast = st.steps_fast + st.steps_fast_rejected - last;
+          last = st.steps_fast + st.steps_fast_rejected;
+          if (fast > 20000 || mri.inner_failures() > failures)
+            std::printf("    t %.4f H %.3e fast %8lld inner_failures %lld u %.3f -> %.3f\n", t0,
+                        t1 - t0, static_cast<long long>(fast),
+                        static_cast<long long>(mri.inner_failures() - failures), y0[0], y1[0]);
+          if (mri.inner_failures() > failures) std::printf("      %s\n", mri.last_failure_reason().c_str());
+          failures = mri.inner_failures();
+        });
+        integrator->Reset(0.0, sys.Exact(0.0));
+        bool ok = true;
+        for (int k = 1; k <= 20 && ok; ++k) ok = integrator->AdvanceTo(0.25 * k);
+        const auto& st = integrator->stats();
+        std::printf("%-14s omega %3.0f slow_implicit %-5s: %s slow %lld (rej %lld) fast %lld (rej %lld) "
+                    "inner failures %lld\n",
+                    coupling, omega, slow, ok ? "ok" : "FAIL",
+                    static_cast<long long>(st.steps_slow), static_cast<long long>(st.steps_slow_rejected),
+                    static_cast<long long>(st.steps_fast), static_cast<long long>(st.steps_fast_rejected),
+                    static_cast<long long>(mri.inner_failures()));
+      }
 }
 
 }  // namespace

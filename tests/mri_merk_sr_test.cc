@@ -478,9 +478,9 @@ double ImexFixedError(const MriGarkCoupling& cp, double H, MriSlowImplicit mode,
 // Fixed-step orders with the implicit slow part (split: kpr's fSE explicit, the rest
 // of fS implicit), method rows and embeddings, over H where kpr's errors are
 // asymptotic.  Measured slopes (MriImexSrExplore below): SR21 1.95, embedding 2.02
-// (above its published 1, as in the explicit form); SR32 2.87, embedding 2.17 (2.68, 2.83, 2.91 over successive halvings from H = 0.0025:
-// it approaches 3 from below at this stiffness, H |G| = 0.03 .. 0.25);
-// SR43 3.96, embedding 3.00.
+// (above its published 1, as in the explicit form); SR32 2.87, embedding 2.17 (2.68,
+// 2.83, 2.91 over successive halvings from H = 0.0025: it approaches 3 from below at
+// this stiffness, H |G| = 0.03 .. 0.25); SR43 3.96, embedding 3.00.
 TEST(MriImexSr, ObservedOrdersWithTheImplicitSlowPartOnKpr) {
   struct Case {
     const char* coupling;
@@ -507,8 +507,8 @@ TEST(MriImexSr, ObservedOrdersWithTheImplicitSlowPartOnKpr) {
 
 // What the implicit slow part buys on kpr (slow stiffness G = -100): at H = 0.05
 // (H |G| = 5, past the explicit form's stability bound) the explicit form's error is
-// 0.06 .. 21 and the IMEX form's 9e-6 .. 4e-5 (split) and 6e-6 .. 7e-6 (all: fS wholly
-// implicit).
+// 0.06 .. 21 and the IMEX form's 9e-6 .. 4e-5 (split) and 6e-6 .. 7.5e-6 (all: fS
+// wholly implicit).
 TEST(MriImexSr, TheImplicitSlowPartIsStablePastTheExplicitBound) {
   for (const auto& cp : NewCouplings()) {
     if (cp.family != MriCouplingFamily::kStageRestart) continue;
