@@ -12,6 +12,8 @@
 #include <ctime>
 #include <functional>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/interrupt.h"
@@ -65,7 +67,27 @@ struct Candidate {
   std::vector<SweepMeasurement> points;
   std::string note;
   bool done = false;
+  // Integrator keys beyond the swept one (the extra mri-adaptive couplings: coupling,
+  // inner), in the printed settings and the simulate command.
+  std::vector<std::pair<std::string, std::string>> extra;
 };
+
+// The extra mri-adaptive lines (issue 33 item 4), each on every fast partition: the
+// higher-order couplings with the implicit inner method, which the default line
+// (ERK33a, inner erk) does not show: MERK43 (order 4) and IMEX_MRI_SR32 (order 3,
+// stage restart), both inner = dirk.
+const std::vector<std::vector<std::pair<std::string, std::string>>>& ExtraMriAdaptiveLines() {
+  static const std::vector<std::vector<std::pair<std::string, std::string>>> v = {
+      {{"coupling", "MERK43"}, {"inner", "dirk"}},
+      {{"coupling", "IMEX_MRI_SR32"}, {"inner", "dirk"}}};
+  return v;
+}
+
+std::string ExtraSettings(const Candidate& c) {
+  std::string s;
+  for (const auto& [k, v] : c.extra) s += fmt::format(" {}={}", k, v);
+  return s;
+}
 
 // Fixed steps beyond the output interval (issue 32: every sweep to its limit), largest
 // first: j output_dt with j > 1 dividing the span's N output intervals, each run on its
@@ -142,17 +164,32 @@ std::vector<Candidate> Candidates(const Registry& registry, const Config& config
       pname = t.adaptive ? "rtol" : "h";
       variants.emplace_back(none, 1);
     }
-    for (const auto& [partition, m] : variants) {
+    // mri-adaptive's extra couplings (ExtraMriAdaptiveLines), after its default line.
+    std::vector<std::tuple<Partition, int, std::vector<std::pair<std::string, std::string>>>> all;
+    for (const auto& [partition, m] : variants) all.emplace_back(partition, m, std::vector<std::pair<std::string, std::string>>{});
+    if (integrator.name == "mri-adaptive")
+      for (const auto& extra : ExtraMriAdaptiveLines())
+        for (const auto& [partition, m] : variants) all.emplace_back(partition, m, extra);
+    for (const auto& [partition, m, extra] : all) {
       Candidate c;
+      c.extra = extra;
       c.integrator = integrator.name;
       c.multirate = t.multirate;
       c.line.method = integrator.name + (pname == "H" ? fmt::format("/m={}", m) : "");
+      for (const auto& [k, v] : extra) c.line.method += "/" + v;
       c.line.partition = partition;
       c.line.m = m;
       c.line.parameter_name = pname;
       const std::string name = integrator.name;
       const bool sparse = info.capabilities.sparse_jacobian;
-      c.line.options = [name, pname, m, sparse](double v) { return OptionsAt(name, pname, m, v, sparse); };
+      c.line.options = [name, pname, m, sparse, extra](double v) {
+        IntegratorOptions o = OptionsAt(name, pname, m, v, sparse);
+        for (const auto& [k, value] : extra) {
+          if (k == "coupling") o.coupling = value;
+          else if (k == "inner") o.inner = value;
+        }
+        return o;
+      };
       c.ladder = Ladder(pname, output_dt, problem.t_final() - problem.t0());
       c.line.values = c.ladder;
       try {
@@ -278,9 +315,9 @@ void Sweep(std::vector<Candidate>& lines, const Problem& problem, const Eigen::M
 
 std::string SettingsAt(const Candidate& c, double parameter) {
   if (!std::isfinite(parameter)) return "";
-  if (c.line.parameter_name == "rtol") return fmt::format("rtol=atol={:.3g}", parameter);
-  if (c.line.parameter_name == "H") return fmt::format("H={:.4g} m={}", parameter, c.line.m);
-  return fmt::format("h={:.4g}", parameter);
+  if (c.line.parameter_name == "rtol") return fmt::format("rtol=atol={:.3g}", parameter) + ExtraSettings(c);
+  if (c.line.parameter_name == "H") return fmt::format("H={:.4g} m={}", parameter, c.line.m) + ExtraSettings(c);
+  return fmt::format("h={:.4g}", parameter) + ExtraSettings(c);
 }
 
 // The same-code single-rate baseline (methods/esdirk.h): mri-adaptive's implicit inner
@@ -515,9 +552,9 @@ double RunnableValue(const std::string& parameter_name, double v, double output_
 }
 
 std::string RunnableSettings(const Candidate& c, double v) {
-  if (c.line.parameter_name == "rtol") return "rtol=atol=" + TomlFloat(v);
-  if (c.line.parameter_name == "H") return fmt::format("H={} m={}", TomlFloat(v), c.line.m);
-  return "h=" + TomlFloat(v);
+  if (c.line.parameter_name == "rtol") return "rtol=atol=" + TomlFloat(v) + ExtraSettings(c);
+  if (c.line.parameter_name == "H") return fmt::format("H={} m={}", TomlFloat(v), c.line.m) + ExtraSettings(c);
+  return "h=" + TomlFloat(v) + ExtraSettings(c);
 }
 
 // A word for a POSIX shell: as is when it holds no special character, else single-quoted.
@@ -555,6 +592,7 @@ std::string SimulateCommand(const AdviseOptions& o, const ModelInfo& info, const
   } else {
     sets.push_back("integrator.h=" + TomlFloat(v));
   }
+  for (const auto& [k, value] : c.extra) sets.push_back("integrator." + k + "=" + value);
   std::string cmd = "quadmr simulate";
   for (const std::string& set : sets) cmd += " --set " + ShellWord(set);
   return cmd + " --out advice_run.csv";

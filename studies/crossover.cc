@@ -42,7 +42,8 @@
 // interval and verdict), crossover.csv (per metric, cost measure and band: the first tau_m
 // where multirate wins), summary.json (the same with the headline's data and sentence,
 // rhs_time_us per tau_m, and same_code: how many multirate wins survive against the
-// same-code baseline).
+// same-code baseline), band_orders.csv (issue 33: at the tight bands 1e-4 .. 1e-6 the
+// order each line reaches there, WriteBandOrders).
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -542,6 +543,69 @@ Verdicts WriteBands(const std::filesystem::path& path, const std::vector<TauResu
   return all;
 }
 
+// band_orders.csv (issue 33 item 4): at each tight band (1e-4, 1e-5, 1e-6) and each line,
+// the order the line reaches there, from the two runs of its lower envelope in RHS
+// evaluations (runs by increasing cost, each kept when its error is below every cheaper
+// one's) that bracket the band (error_a > band >= error_b):
+//   order_vs_rhs_evals = -log(error_b / error_a) / log(cost_b / cost_a)
+// (a fixed-step method of order q at a fixed cost per step: q; an adaptive one: its
+// effective order), and the slope of log error against log parameter over the same runs,
+//   order_vs_parameter = log(error_b / error_a) / log(parameter_b / parameter_a)
+// (h, H: the convergence order; rtol: the tolerance proportionality, 1 when the error
+// follows rtol).  No bracketing pair: the orders are empty and `basis` says why ("not
+// reached": no run as accurate; "below": the cheapest envelope run is already below the
+// band).  Its own file: bands.csv keeps its columns.
+void WriteBandOrders(const std::filesystem::path& path, const std::vector<TauResult>& results,
+                     const std::function<bool(const SweepMeasurement&)>& multirate,
+                     const std::vector<double>& targets) {
+  CsvWriter csv(path, {"tau_m", "metric", "error_target", "method", "partition", "multirate",
+                       "basis", "order_vs_rhs_evals", "order_vs_parameter", "parameter_name",
+                       "parameter_a", "error_a", "rhs_evals_a", "parameter_b", "error_b",
+                       "rhs_evals_b"});
+  for (const auto& r : results) {
+    std::map<std::pair<std::string, std::string>, std::vector<const SweepMeasurement*>> lines;
+    for (const auto& p : r.points) lines[{p.method, p.partition}].push_back(&p);
+    for (const auto& metric : Metrics())
+      for (double target : targets) {
+        if (target > 1e-4 * (1 + 1e-9) || target < 1e-6 * (1 - 1e-9)) continue;
+        for (const auto& [key, line] : lines) {
+          struct Run {
+            double cost, error, parameter;
+          };
+          std::vector<Run> runs;
+          for (const SweepMeasurement* p : line) {
+            const CostPoint c = ToCostPoint(*p, metric, "rhs_evals");
+            if (p->status == "ok" && std::isfinite(c.error) && c.error > 0 && c.cost > 0)
+              runs.push_back({c.cost, c.error, p->parameter});
+          }
+          std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.cost < b.cost; });
+          std::vector<Run> envelope;
+          for (const Run& run : runs)
+            if (envelope.empty() || run.error < envelope.back().error) envelope.push_back(run);
+          std::string basis = "not reached";
+          const Run* a = nullptr;
+          const Run* b = nullptr;
+          if (!envelope.empty() && envelope.front().error <= target) basis = "below";
+          for (size_t k = 1; k < envelope.size() && a == nullptr; ++k)
+            if (envelope[k - 1].error > target && envelope[k].error <= target) {
+              a = &envelope[k - 1];
+              b = &envelope[k];
+              basis = "bracketed";
+            }
+          const double de = a ? std::log(b->error / a->error) : kNan;
+          const double by_cost = a ? -de / std::log(b->cost / a->cost) : kNan;
+          const double by_parameter =
+              a && a->parameter != b->parameter ? de / std::log(b->parameter / a->parameter) : kNan;
+          csv.Row({r.tau, metric, target, key.first, key.second,
+                   std::int64_t{multirate(*line.front()) ? 1 : 0}, basis, by_cost, by_parameter,
+                   line.front()->parameter_name, a ? a->parameter : kNan, a ? a->error : kNan,
+                   a ? a->cost : kNan, b ? b->parameter : kNan, b ? b->error : kNan,
+                   b ? b->cost : kNan});
+        }
+      }
+  }
+}
+
 // Per (metric, measure, band): the first tau_m (in the order given, largest first by
 // default) where multirate wins with both kinds reaching the band, and whether it keeps
 // winning at every smaller tau_m.
@@ -827,6 +891,7 @@ void RunCrossoverStudy(StudyContext& ctx) {
   const Verdicts verdicts =
       WriteBands(ctx.out_dir / "bands.csv", results, multirate, baselines, targets, survivals);
   const nlohmann::json crossovers = Crossovers(ctx.out_dir / "crossover.csv", results, verdicts, targets);
+  WriteBandOrders(ctx.out_dir / "band_orders.csv", results, multirate, targets);
   nlohmann::json summary;
   summary["model"] = kModel;
   summary["scenario"] = st.scenario;

@@ -236,6 +236,13 @@ TEST(AdviseCli, QuadrotorRotorsEndsWithinAShortBudgetWithARecommendation) {
       EXPECT_EQ(basis, kBasisRun);
     }
   }
+  // mri-adaptive's higher-order couplings are lines of their own (issue 33 item 4), on
+  // the rotor partitions, beside its default line.
+  for (const char* label : {"mri-adaptive/MERK43/dirk", "mri-adaptive/IMEX_MRI_SR32/dirk"}) {
+    int rows = 0;
+    for (const auto& row : csv.rows) rows += cell(row, "method") == label;
+    EXPECT_GE(rows, 1) << label << " is no line of the advice";
+  }
 }
 
 TEST(AdviseCli, ATightTargetOnATinyBudgetStopsCleanlyAndSaysWhatWasNotRun) {

@@ -220,6 +220,25 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
   const nlohmann::json summary = nlohmann::json::parse(in);
   EXPECT_FALSE(summary["headline"].get<std::string>().empty());
   EXPECT_EQ(summary["separation"].size(), 2u);
+  // band_orders.csv (issue 33): one row per tau_m, metric, tight band (1e-4 .. 1e-6) and
+  // line; where two envelope runs bracket the band, the order recomputed from them.
+  const auto orders = ReadCsv(run.file("band_orders.csv"));
+  EXPECT_EQ(orders.rows.size(), 2u * 2u * 3u * 3u);
+  int bracketed = 0;
+  for (const auto& row : orders.rows) {
+    const std::string basis = cell(orders, row, "basis");
+    EXPECT_TRUE(basis == "bracketed" || basis == "below" || basis == "not reached") << basis;
+    const double target = std::stod(cell(orders, row, "error_target"));
+    EXPECT_TRUE(target <= 1e-4 * (1 + 1e-9) && target >= 1e-6 * (1 - 1e-9)) << target;
+    if (basis != "bracketed") continue;
+    ++bracketed;
+    const double ea = number(cell(orders, row, "error_a")), eb = number(cell(orders, row, "error_b"));
+    const double ca = number(cell(orders, row, "rhs_evals_a")), cb = number(cell(orders, row, "rhs_evals_b"));
+    EXPECT_GT(ea, target);
+    EXPECT_LE(eb, target);
+    EXPECT_NEAR(number(cell(orders, row, "order_vs_rhs_evals")), -std::log(eb / ea) / std::log(cb / ca), 1e-6);
+  }
+  std::cout << "band_orders.csv: " << bracketed << " bracketed row(s)\n";
 }
 
 }  // namespace

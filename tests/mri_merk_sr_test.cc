@@ -220,9 +220,11 @@ TEST(MriMerkSr, ControlOffWithoutFastStatesEqualsTheInducedRkMethod) {
 
 // Fixed slow step H, inner dp54 with h = H / 10 (its error far below the coupling's):
 // the error at t = 0.1 .. 1 against the exact solution (kpr, or kpr-chirp), with the
-// method rows or the embedding propagated.
+// method rows or the embedding propagated; `mode` the slow implicit part (IMEX-MRI-SR).
+// A failed run has error +inf (its reason printed).
 template <class System>
-double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool embedding) {
+double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool embedding,
+                  MriSlowImplicit mode = MriSlowImplicit::kNone) {
   MriAdaptiveSettings s;
   s.coupling = &cp;
   s.inner = FindInnerRkTable("dp54");
@@ -230,11 +232,15 @@ double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool e
   s.H = H;
   s.m = 10;
   s.propagate_embedding = embedding;
+  s.slow_implicit = mode;
   MriAdaptive<2> integrator(sys, KprSplit(), s);
   integrator.Reset(0.0, sys.Exact(0.0));
   double e = 0.0;
   for (int k = 1; k <= 10; ++k) {
-    EXPECT_TRUE(integrator.AdvanceTo(0.1 * k)) << integrator.status().reason;
+    if (!integrator.AdvanceTo(0.1 * k)) {
+      std::printf("%s at H = %g: %s\n", cp.name.c_str(), H, integrator.status().reason.c_str());
+      return std::numeric_limits<double>::infinity();
+    }
     e = std::max(e, (integrator.y() - sys.Exact(0.1 * k)).cwiseAbs().maxCoeff());
   }
   return e;
@@ -457,22 +463,7 @@ TEST(MriImexSr, ControlOffWithoutFastStatesEqualsThePublishedImexTableau) {
 // Fixed slow step with the implicit slow part (kpr, fast = {v}, inner dp54 at H / 10),
 // slow_implicit = split and all; the error at t = 0.1 .. 1 against the exact solution.
 double ImexFixedError(const MriGarkCoupling& cp, double H, MriSlowImplicit mode, bool embedding) {
-  MriAdaptiveSettings s;
-  s.coupling = &cp;
-  s.inner = FindInnerRkTable("dp54");
-  s.controller = MriController::kOff;
-  s.H = H;
-  s.m = 10;
-  s.slow_implicit = mode;
-  s.propagate_embedding = embedding;
-  MriAdaptive<2> integrator(Kpr(), KprSplit(), s);
-  integrator.Reset(0.0, Kpr().Exact(0.0));
-  double e = 0.0;
-  for (int k = 1; k <= 10; ++k) {
-    if (!integrator.AdvanceTo(0.1 * k)) return std::numeric_limits<double>::infinity();
-    e = std::max(e, (integrator.y() - Kpr().Exact(0.1 * k)).cwiseAbs().maxCoeff());
-  }
-  return e;
+  return FixedError(Kpr(), cp, H, embedding, mode);
 }
 
 // Fixed-step orders with the implicit slow part (split: kpr's fSE explicit, the rest
