@@ -72,10 +72,10 @@
 //     J_SI = dfSI/dy (component partition: the slow rows of df/dy, less dfSE/dy for
 //     split; an additive split: dfSI/dy, or df/dy - dfF/dy for all), dense (at most
 //     kMaxDirkFastStates states), the predictor data + H G_ii Fsi_{i-1}.  Adaptive:
-//     J_SI once per slow attempt at (t_n, y_n), ARKODE's Newton test (weighted RMS of
-//     d at the slow tolerances, crate, at most 3 iterations, divergence 2.3); a failure
-//     refreshes J_SI at the stage and retries once, then the attempt fails as an inner
-//     failure does (H / 4).  Control off: J_SI fresh at every stage, up to 10
+//     J_SI once per slow attempt (at its first implicit stage), ARKODE's Newton test
+//     (weighted RMS of d at the slow tolerances, crate, at most 3 iterations,
+//     divergence 2.3); a failure refreshes J_SI at the stage and retries once, then
+//     the attempt fails as an inner failure does (H / 4).  Control off: J_SI fresh at every stage, up to 10
 //     iterations at rtol 1e-10 / atol 1e-12 (the published tableau's result to
 //     rounding, tests/mri_merk_sr_test.cc).  Counted: Newton iterations as
 //     linear_solves, factorisations as linear_setups, J_SI as jacobian_evals, each
