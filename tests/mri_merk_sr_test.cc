@@ -58,6 +58,17 @@ Eigen::MatrixXd InducedRk(const MriGarkCoupling& cp) {
   return A;
 }
 
+// Control off: fixed slow step H, m fixed inner steps of `table` per stage interval.
+MriAdaptiveSettings FixedSettings(const MriGarkCoupling& cp, const char* table, double H, int m) {
+  MriAdaptiveSettings s;
+  s.coupling = &cp;
+  s.inner = FindInnerRkTable(table);
+  s.controller = MriController::kOff;
+  s.H = H;
+  s.m = m;
+  return s;
+}
+
 TEST(MerkSrTables, MerkForcingInterpolatesTheStageSlopesAtTheirAbscissae) {
   for (const auto& cp : NewCouplings()) {
     if (cp.family != MriCouplingFamily::kMerk) continue;
@@ -187,13 +198,7 @@ TEST(MriMerkSr, ControlOffWithoutFastStatesEqualsTheInducedRkMethod) {
   const double H = 0.01;
   const int steps = 20;
   for (const auto& cp : NewCouplings()) {
-    MriAdaptiveSettings s;
-    s.coupling = &cp;
-    s.inner = FindInnerRkTable("rk4");
-    s.controller = MriController::kOff;
-    s.H = H;
-    s.m = 3;
-    MriAdaptive<2> integrator(Kpr(), none, s);
+    MriAdaptive<2> integrator(Kpr(), none, FixedSettings(cp, "rk4", H, 3));
     integrator.Reset(0.0, Kpr().Exact(0.0));
     ASSERT_TRUE(integrator.AdvanceTo(steps * H)) << integrator.status().reason;
     const Eigen::MatrixXd A = InducedRk(cp);
@@ -225,12 +230,7 @@ TEST(MriMerkSr, ControlOffWithoutFastStatesEqualsTheInducedRkMethod) {
 template <class System>
 double FixedError(const System& sys, const MriGarkCoupling& cp, double H, bool embedding,
                   MriSlowImplicit mode = MriSlowImplicit::kNone) {
-  MriAdaptiveSettings s;
-  s.coupling = &cp;
-  s.inner = FindInnerRkTable("dp54");
-  s.controller = MriController::kOff;
-  s.H = H;
-  s.m = 10;
+  MriAdaptiveSettings s = FixedSettings(cp, "dp54", H, 10);
   s.propagate_embedding = embedding;
   s.slow_implicit = mode;
   MriAdaptive<2> integrator(sys, KprSplit(), s);
@@ -437,12 +437,7 @@ TEST(MriImexSr, ControlOffWithoutFastStatesEqualsThePublishedImexTableau) {
   for (const auto& cp : NewCouplings()) {
     if (cp.family != MriCouplingFamily::kStageRestart) continue;
     auto run = [&](MriSlowImplicit mode) {
-      MriAdaptiveSettings s;
-      s.coupling = &cp;
-      s.inner = FindInnerRkTable("rk4");
-      s.controller = MriController::kOff;
-      s.H = H;
-      s.m = 3;
+      MriAdaptiveSettings s = FixedSettings(cp, "rk4", H, 3);
       s.slow_implicit = mode;
       MriAdaptive<2> integrator(Kpr(), none, s);
       integrator.Reset(0.0, Kpr().Exact(0.0));
