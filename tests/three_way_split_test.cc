@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <optional>
@@ -146,6 +147,42 @@ INSTANTIATE_TEST_SUITE_P(SolveTypes, Brusselator1DImex,
 // split:imex (fSE + fSI) and split:example (fS in one expression) have the same fS up to
 // rounding, so under an explicit coupling (MIS_KW3, inner rk3) the trajectories agree
 // to rounding over 100 slow steps, with the same counts.
+// mri-adaptive's IMEX-MRI-SR on a three-way split (issue 33 item 3: the slow implicit
+// part from the model's split): fSE / fSI of split:imex, Newton on its dfSI/dy.  At a
+// fixed step (H = 0.001, m = 10, to t = 0.05) it agrees with arkode-mri's
+// IMEX_MRI_GARK3b on the same split (both third order) far inside the state's change:
+// measured 8.4e-12 relative, the state moving 0.021 (asserted: below 1e-6 of it).
+TEST(ThreeWaySplit, MriAdaptiveImexSrTakesTheSlowImplicitPartFromTheSplit) {
+  const Registry registry = WithBrusselator1D();
+  const auto problem = BuildProblem(
+      registry, ParseConfig(registry, LoadConfigTable(std::nullopt, {"model=brusselator1d"})));
+  const Partition split = registry.partition("brusselator1d", std::string("split:imex"));
+  IntegratorOptions sr;
+  sr.name = "mri-adaptive";
+  sr.coupling = "IMEX_MRI_SR32";
+  sr.slow_implicit = "split";
+  sr.H = 0.001;
+  sr.m = 10;
+  IntegratorOptions gark;
+  gark.name = "arkode-mri";
+  gark.coupling = "IMEX_MRI_GARK3b";
+  gark.H = 0.001;
+  gark.m = 10;
+  gark.rtol = 1e-12;
+  gark.atol = 1e-14;
+  const RunResult a = problem->Prepare(sr, split)->Run(OutputGrid{0.0, 0.05, 0.05, 1}, true);
+  const RunResult b = problem->Prepare(gark, split)->Run(OutputGrid{0.0, 0.05, 0.05, 1}, true);
+  ASSERT_TRUE(a.status.ok) << a.status.reason;
+  ASSERT_TRUE(b.status.ok) << b.status.reason;
+  const Eigen::VectorXd ya = a.y.row(1).transpose(), yb = b.y.row(1).transpose(),
+                        y0 = a.y.row(0).transpose();
+  const double diff = (ya - yb).norm() / yb.norm(), moved = (yb - y0).norm() / yb.norm();
+  std::printf("IMEX_MRI_SR32 vs IMEX_MRI_GARK3b at t = 0.05: %.3g (the state moved %.3g)\n", diff, moved);
+  EXPECT_LT(diff, 1e-6 * moved);
+  EXPECT_GT(a.stats.jacobian_evals, 0);
+  EXPECT_GT(a.stats.linear_solves, 0);
+}
+
 TEST(ThreeWaySplit, EqualsTheTwoWaySplitUnderAnExplicitCoupling) {
   const Registry registry = WithBrusselator1D();
   const auto problem = BuildProblem(
