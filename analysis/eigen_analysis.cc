@@ -2,14 +2,19 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <limits>
 #include <numeric>
+#include <random>
 
 #include "analysis/linearisation.h"
 #include "output/study_common.h"
@@ -28,9 +33,23 @@ std::vector<int> Indices(const Partition& p, bool fast) {
 
 // The largest singular value, by divide and conquer without singular vectors (Eigen's
 // BDCSVD: bidiagonalisation, O(m n^2), instead of one-sided Jacobi sweeps; below 16
-// columns it runs the same JacobiSVD as before).
+// columns it runs the same JacobiSVD as before).  A block whose both sides exceed
+// kGramNormMin (a PDE's 900 x 900 slow block) takes sqrt(lambda_max(B^T B)) of the
+// smaller Gram matrix instead: a symmetric rank update (a third of the flops of the
+// bidiagonalisation, in GEMM kernels) and the tridiagonal eigenvalues; the largest
+// singular value keeps its relative accuracy (only the small ones lose it by squaring).
+constexpr Eigen::Index kGramNormMin = 64;
 double SpectralNorm(const Eigen::MatrixXd& block) {
-  return Eigen::BDCSVD<Eigen::MatrixXd>(block).singularValues()(0);
+  if (std::min(block.rows(), block.cols()) <= kGramNormMin)
+    return Eigen::BDCSVD<Eigen::MatrixXd>(block).singularValues()(0);
+  const Eigen::Index k = std::min(block.rows(), block.cols());
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(k, k);
+  if (block.rows() >= block.cols())
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+  else
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(block);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(gram, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(solver.eigenvalues().maxCoeff(), 0.0));
 }
 
 // EigenSolver's own test for a real eigenvalue in eigenvectors() (a complex pair
@@ -109,11 +128,110 @@ RawModes GeneralModes(const Eigen::MatrixXd& J) {
   return raw;
 }
 
+// SparseModes: a large sparse non-symmetric J (issue 36: the real Schur form's
+// accumulated Schur vectors were most of the time at n = 1000).  The eigenvalues come
+// from the real Schur form without vectors; the participation from inverse iteration
+// on the sparse J, one sparse LU per eigenvalue (pattern analysed once): for the
+// eigenvalues within kClusterTol x max |lambda| of each other (a cluster of k, e.g. the
+// zero eigenvalues of frozen boundary states), the right and left invariant subspaces
+// X, Y (n x k, orthonormal columns) by three steps of block inverse iteration at the
+// shift sigma = lambda + 1e-10 max |lambda| (1 + i/2),
+//   X <- orth((J - sigma I)^-1 X),   Y <- orth((J - sigma I)^-T Y),
+// and the cluster's spectral projector P = X (Y^T X)^-1 Y^T.  For a simple eigenvalue
+// P = r l^T / (l^T r), so |P_kk| = |l_k r_k| / |l^T r|: the participation factor up to
+// the column scale (removed by the normalisation in AnalyseModes); a cluster's |P_kk|
+// is shared equally by its k modes (the split of a multiple eigenvalue's
+// participation among its modes depends on the basis; the sum does not).  Work: one
+// sparse LU per eigenvalue, O(n w^2) for bandwidth w, instead of O(n^3).  `condition`
+// is max over clusters of ||P||_2 = ||(Y^T X)^-1||_2 (1 / |l^T r| for unit l, r: the
+// largest eigenvalue condition number, a lower bound of the eigenvector matrix's
+// 2-norm condition number, which would take an n x n SVD).
+constexpr double kClusterTol = 1e-8;
+RawModes SparseModes(const Eigen::MatrixXd& J) {
+  using Complex = std::complex<double>;
+  using SparseC = Eigen::SparseMatrix<Complex>;
+  const Eigen::Index n = J.rows();
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(J, /*computeEigenvectors=*/false);
+  if (solver.info() != Eigen::Success)
+    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  RawModes raw;
+  raw.values = solver.eigenvalues();
+  raw.participation = Eigen::MatrixXd::Zero(n, n);
+  raw.condition = 1.0;
+  const double scale = std::max(raw.values.cwiseAbs().maxCoeff(), 1e-300);
+
+  std::vector<Eigen::Triplet<Complex>> entries;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (J(i, j) != 0.0 || i == j) entries.emplace_back(i, j, J(i, j));
+  SparseC A(n, n);
+  A.setFromTriplets(entries.begin(), entries.end());
+  A.makeCompressed();
+  std::vector<Complex*> diagonal(static_cast<size_t>(n));
+  for (Eigen::Index j = 0; j < n; ++j) diagonal[static_cast<size_t>(j)] = &A.coeffRef(j, j);
+  Eigen::SparseLU<SparseC, Eigen::COLAMDOrdering<int>> lu;
+  lu.analyzePattern(A);
+
+  auto orthonormal = [](const Eigen::MatrixXcd& M) -> Eigen::MatrixXcd {
+    if (M.cols() == 1) return M / M.norm();
+    Eigen::HouseholderQR<Eigen::MatrixXcd> qr(M);
+    return qr.householderQ() * Eigen::MatrixXcd::Identity(M.rows(), M.cols());
+  };
+  std::mt19937 random(20250101);  // fixed: the same start vectors on every run
+  std::normal_distribution<double> normal;
+  std::vector<bool> done(static_cast<size_t>(n), false);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (done[static_cast<size_t>(j)]) continue;
+    std::vector<Eigen::Index> cluster;
+    for (Eigen::Index i = j; i < n; ++i)
+      if (!done[static_cast<size_t>(i)] && std::abs(raw.values[i] - raw.values[j]) <= kClusterTol * scale) {
+        cluster.push_back(i);
+        done[static_cast<size_t>(i)] = true;
+      }
+    const auto k = static_cast<Eigen::Index>(cluster.size());
+    bool factored = false;
+    for (double shift = 1e-10; shift < 1e-5 && !factored; shift *= 10) {
+      const Complex sigma = raw.values[j] + shift * scale * Complex(1.0, 0.5);
+      for (Eigen::Index d = 0; d < n; ++d) *diagonal[static_cast<size_t>(d)] = J(d, d) - sigma;
+      lu.factorize(A);
+      factored = lu.info() == Eigen::Success;
+    }
+    if (!factored)
+      throw std::runtime_error("inverse iteration: the shifted Jacobian could not be factored");
+    Eigen::MatrixXcd X(n, k), Y(n, k);
+    for (Eigen::Index c = 0; c < k; ++c)
+      for (Eigen::Index r = 0; r < n; ++r) {
+        X(r, c) = Complex(normal(random), normal(random));
+        Y(r, c) = Complex(normal(random), normal(random));
+      }
+    for (int step = 0; step < 3; ++step) {
+      X = orthonormal(lu.solve(X));
+      Y = orthonormal(lu.transpose().solve(Y));
+    }
+    const Eigen::MatrixXcd G = (Y.transpose() * X).partialPivLu().inverse();
+    const Eigen::MatrixXcd Z = X * G;  // P = Z Y^T
+    Eigen::VectorXd p(n);
+    for (Eigen::Index r = 0; r < n; ++r) p[r] = std::abs(Z.row(r).dot(Y.row(r).conjugate())) / k;
+    for (Eigen::Index i : cluster) raw.participation.col(i) = p;
+    raw.condition = std::max(raw.condition, Eigen::JacobiSVD<Eigen::MatrixXcd>(G).singularValues()(0));
+  }
+  return raw;
+}
+
+bool UseSparseModes(const Eigen::MatrixXd& J, ModeMethod method) {
+  if (method != ModeMethod::kAuto) return method == ModeMethod::kSparse;
+  if (J.rows() < kSparseModesMinStates) return false;
+  const double nonzeros = static_cast<double>((J.array() != 0.0).count());
+  return nonzeros <= kSparseModesMaxFill * static_cast<double>(J.size());
+}
+
 }  // namespace
 
-ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
+ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J, ModeMethod method) {
   const Eigen::Index n = J.rows();
-  const RawModes raw = J == J.transpose() ? SymmetricModes(J) : GeneralModes(J);
+  const bool symmetric = method == ModeMethod::kAuto && J == J.transpose();
+  const bool sparse = !symmetric && UseSparseModes(J, method);
+  const RawModes raw = symmetric ? SymmetricModes(J) : sparse ? SparseModes(J) : GeneralModes(J);
   const Eigen::VectorXcd& values = raw.values;
 
   std::vector<Eigen::Index> order(static_cast<size_t>(n));
@@ -132,6 +250,7 @@ ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J) {
     out.participation.col(i) = raw.participation.col(j) / raw.participation.col(j).sum();
   }
   out.eigenvector_condition = raw.condition;
+  out.method = symmetric ? "symmetric" : sparse ? "sparse inverse iteration" : "real Schur";
   out.fastness.resize(n);
   const Eigen::VectorXd rates = out.eigenvalues.cwiseAbs();  // |l|: SPEC 4.1's ranking
   for (Eigen::Index k = 0; k < n; ++k)
@@ -191,6 +310,19 @@ double PredictedSaving(const Partition& p, int m) {
   return 1.0 - (static_cast<double>(p.slow_count()) / m + p.fast_count()) / p.dim;
 }
 
+namespace {
+// The values above kGapFloor x the largest (the rest is zero to round-off: a frozen
+// state, a zero eigenvalue), so that the gap is sought between time scales, not
+// between a time scale and a constant.
+std::vector<double> AboveFloor(const Eigen::VectorXd& values) {
+  std::vector<double> kept;
+  const double floor = values.size() ? kGapFloor * values.maxCoeff() : 0.0;
+  for (double v : values)
+    if (v > floor) kept.push_back(v);
+  return kept;
+}
+}  // namespace
+
 SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
                                     const std::vector<std::string>& state_names) {
   if (along.empty()) throw std::logic_error("SuggestPartition: no analysis");
@@ -198,28 +330,39 @@ SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
   s.scores = Eigen::VectorXd::Zero(along.front().fastness.size());
   for (const auto& a : along) s.scores += a.fastness;
   s.scores /= static_cast<double>(along.size());
-  s.gap = LargestRatioGap({s.scores.data(), s.scores.data() + s.scores.size()});
+  // Frozen states (fastness ~0: constant boundary values, states no equation moves)
+  // are left out of the gap search: on brusselator1D the 6 boundary states against the
+  // rest were a "gap" of 6.6e8 that separates nothing.
+  const double frozen_below = s.scores.size() ? kGapFloor * s.scores.maxCoeff() : 0.0;
+  for (Eigen::Index k = 0; k < s.scores.size(); ++k)
+    if (!(s.scores[k] > frozen_below)) s.frozen_states.push_back(state_names[static_cast<size_t>(k)]);
+  s.gap = LargestRatioGap(AboveFloor(s.scores));
   s.threshold = std::sqrt(std::max(s.gap.lower, s.gap.upper / s.gap.ratio) * s.gap.upper);
   s.separated = s.gap.ratio >= kMinSeparation;
-  if (!s.separated) {
-    s.note = fmt::format(
-        "no separation: the largest ratio gap of the states' fastness is {:.6g} (< {}), between "
-        "{:.6g} and {:.6g} 1/s; no state is suggested fast",
-        s.gap.ratio, kMinSeparation, s.gap.lower, s.gap.upper);
-  } else if (s.gap.floored) {
-    s.note = fmt::format(
-        "the slow side holds {} state(s) at fastness ~0 (below 1e-9 x the largest: constant "
-        "states, e.g. boundary values); the gap sets them apart rather than two time scales",
-        s.gap.split);
-  }
+  std::vector<std::string> notes;
+  if (!s.separated)
+    notes.push_back(fmt::format(
+        "no time-scale separation: the largest ratio gap of the states' fastness is {:.6g} "
+        "(< {}), between {:.6g} and {:.6g} 1/s; no state is suggested fast",
+        s.gap.ratio, kMinSeparation, s.gap.lower, s.gap.upper));
+  if (!s.frozen_states.empty())
+    notes.push_back(fmt::format(
+        "{} frozen state(s) at fastness ~0 (below 1e-9 x the largest: constant values, e.g. "
+        "boundary points) are left out of the gap search and not called slow; the partition "
+        "keeps them in its slow group, where their zero derivative is evaluated least often",
+        s.frozen_states.size()));
+  s.note = fmt::format("{}", fmt::join(notes, "; "));
   for (Eigen::Index k = 0; s.separated && k < s.scores.size(); ++k)
-    if (s.scores[k] > s.threshold) s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
+    if (s.scores[k] > s.threshold && s.scores[k] > frozen_below)
+      s.fast_states.push_back(state_names[static_cast<size_t>(k)]);
 
   s.fast_mode_share = Eigen::VectorXd::Zero(s.scores.size());
   for (const auto& a : along) {
     const Eigen::VectorXd rates = a.eigenvalues.cwiseAbs();
-    const RatioGap gap = LargestRatioGap({rates.data(), rates.data() + rates.size()});
-    const Eigen::VectorXd fast_mode = (rates.array() >= gap.upper).cast<double>();
+    // The gap between nonzero rates (zero modes are the frozen states' own).
+    const RatioGap gap = LargestRatioGap(AboveFloor(rates));
+    const Eigen::VectorXd fast_mode =
+        (rates.array() >= gap.upper && rates.array() > kGapFloor * rates.maxCoeff()).cast<double>();
     s.fast_mode_share +=
         (a.participation * fast_mode).cwiseQuotient(a.participation.rowwise().sum());
   }

@@ -30,10 +30,23 @@ struct ModalAnalysis {
   // takes part in, weighted by how much it takes part.
   Eigen::VectorXd fastness;
   // 2-norm condition number of R: large means near-defective J and participation
-  // factors to be read with care.
+  // factors to be read with care.  On the sparse path (below) the largest eigenvalue
+  // condition number 1 / |l^T r| (unit l, r) instead, a lower bound of it.
   double eigenvector_condition = 0.0;
+  // How the modes were computed: "symmetric" (SelfAdjointEigenSolver), "real Schur"
+  // (EigenSolver with its real eigenvectors) or "sparse inverse iteration".
+  std::string method;
 };
-ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J);
+// kAuto: a symmetric J takes SelfAdjointEigenSolver; a non-symmetric J of at least
+// kSparseModesMinStates states with at most kSparseModesMaxFill of its entries nonzero
+// (a PDE's banded Jacobian) the sparse path (eigenvalues without Schur vectors, the
+// participation by inverse iteration on the sparse J, one sparse LU per eigenvalue);
+// any other the real Schur form with its eigenvectors.  kDense / kSparse force a path
+// (tests compare them).
+enum class ModeMethod { kAuto, kDense, kSparse };
+inline constexpr int kSparseModesMinStates = 200;
+inline constexpr double kSparseModesMaxFill = 0.05;
+ModalAnalysis AnalyseModes(const Eigen::MatrixXd& J, ModeMethod method = ModeMethod::kAuto);
 
 // A split of positive rates sorted ascending at their largest ratio: everything above
 // `upper` is on the fast side.  A ratio's denominator is at least kGapFloor times the
@@ -89,9 +102,15 @@ struct SuggestedPartition {
   // False when the largest ratio gap of the scores is below kMinSeparation: the states'
   // time scales run into each other (a 1-D diffusion's 1000 states: 1.00002), so no
   // state is suggested fast (fast_states empty, the partition `none`) and `note` says
-  // why.  `note` also says when the gap's slow side is floored (states at rate ~0,
-  // e.g. constant boundary values: the gap sets them apart, not two time scales).
+  // "no time-scale separation" and why.
   bool separated = true;
+  // States at fastness ~0 (at most kGapFloor x the largest score: constant boundary
+  // values, a state no equation moves; brusselator1D's 6 boundary points).  They are
+  // left out of the gap search (the scores' gap is sought among the others, so a
+  // constant is never the "slow" side of a time-scale gap) and are never suggested
+  // fast; the partition, which has two groups, keeps them in the slow one (their
+  // derivative is ~0: evaluated least often there).  `note` names their number.
+  std::vector<std::string> frozen_states;
   std::string note;
 };
 // The smallest gap ratio that counts as a separation of time scales: a fast side less
@@ -115,9 +134,9 @@ inline constexpr const char* kSuggestedPartitionName = "suggested";
 inline constexpr const char* kSuggestionRule =
     "modulus: fastness of state k = sum_i p_ki |lambda_i| / sum_i p_ki (participation-weighted "
     "|lambda| of the modes it takes part in, so an oscillation at +/-50i is fast), averaged over "
-    "the analysis times; the fast states are those above the largest ratio gap of the sorted "
-    "scores (threshold: geometric mean of the two scores at the gap; a ratio's denominator is at "
-    "least 1e-9 x the largest score)";
+    "the analysis times; frozen states (score <= 1e-9 x the largest) are left out; the fast states "
+    "are those above the largest ratio gap of the other sorted scores (threshold: geometric mean of "
+    "the two scores at the gap), none when that gap is below 1.5 (no time-scale separation)";
 
 // The `suggested` partition as the eigen study wrote it to
 // results_dir/eigen/suggested.json, when that file is there and was written for the

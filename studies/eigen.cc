@@ -177,6 +177,7 @@ void WriteSuggestion(const std::filesystem::path& dir, const std::string& model,
               {"ratio_floored", s.gap.floored},
               {"threshold", s.threshold}};
   j["separated"] = s.separated;  // false: no gap >= kMinSeparation, no state suggested fast
+  j["frozen_states"] = s.frozen_states;  // fastness ~0: left out of the gap, never fast
   if (!s.note.empty()) j["note"] = s.note;
   j["fit"] = FitOf(partition, points, modes);
   const Partition by_modes =

@@ -7,12 +7,25 @@
 // quadmr::MultirateEuler itself on the frozen linear system (analysis/amplification.h,
 // where the closed form checked against it in tests/stability_test.cc also lives).
 //
+// Beside the multirate Euler, every single-rate method whose stability function is
+// built here (analysis/stability_function.h: euler, heun, rk4, erk-adaptive bs32 and
+// dp54, esdirk esdirk32 and esdirk43) from J's eigenvalues alone, so it runs on a
+// 1000-state model; meta "covered" lists what is analysed and what is not.  A
+// linearisation with Re lambda > 0 is noted (linearisation.csv, meta "notes"): its
+// exact solution grows, so every explicit method has rho > 1 at small H and the hmax
+// of 0 there is no step-size limit.  The multirate part builds n x n matrices by
+// running the scheme (n^3 m work per H); past limits.max_steps it is skipped with a
+// note (meta "multirate_skipped") instead of refusing the whole study.
+//
 // Files: rho.csv `strategy,partition,m,H,t,rho`; hmax.csv `strategy,partition,m,hmax`
 // (quadrotor rows: minimum over the linearisation times; linear2 rows under the
 // partition names `linear2:<name>`); hmax_by_time.csv (the per-time values behind
 // the minimum); region.csv `strategy,m,H,a,b,c,d,rho` (stable where rho <= 1):
 // linear2 over the (H, a) plane with b, c, d fixed; region_boundary.csv
-// `strategy,m,a,b,c,d,hmax`: the edge of that region, hmax as a function of a.
+// `strategy,m,a,b,c,d,hmax`: the edge of that region, hmax as a function of a;
+// single_rate.csv `method,integrator,table,t,hmax,linearisation` (hmax per time,
+// searched as hmax.csv's) and single_rate_rho.csv `method,H,t,rho`; linearisation.csv
+// `t,max_re_lambda,max_abs_lambda,stable,note`.
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -25,6 +38,7 @@
 #include "analysis/amplification.h"
 #include "analysis/eigen_analysis.h"
 #include "analysis/linearisation.h"
+#include "analysis/stability_function.h"
 #include "comparison/split.h"
 #include "studies/studies.h"
 
@@ -243,10 +257,11 @@ const std::vector<std::string>& StabilitySettingsKeys() {
   return keys;
 }
 
-// The model's part costs, per amplification matrix, n columns of m fast steps of n
-// components each (n^2 m), for every grid point and hmax search (about 64 more) of
-// every strategy, partition and time: refused up front past limits.max_steps (the
-// swarm, made of blocks, is refused before this by RequireSingleBlockModel).
+// The model's multirate part costs, per amplification matrix, n columns of m fast steps
+// of n components each (n^2 m), for every grid point and hmax search (about 64 more)
+// of every strategy, partition and time: skipped with a note past limits.max_steps
+// (MultirateWork; the swarm, made of blocks, is refused before this by
+// RequireSingleBlockModel).
 // The study linearises one vehicle's closed loop and lifts its partitions' strategies
 // onto it; a model of identical blocks (the swarm) ended in an internal error (issue 26:
 // std::bad_alloc at N = 2, eigen.dt named at N = 16), so it is bad input, up front.
@@ -260,8 +275,10 @@ void RequireSingleBlockModel(const StudyContext& ctx) {
                                fmt::join(valid, ", "), ctx.config.model));
 }
 
-void RequireModelWork(StudyContext& ctx, const StabilitySettings& st) {
-  if (ctx.config.model == "linear2") return;
+// "" when the multirate part fits limits.max_steps, else why it is skipped (the
+// single-rate part, from eigenvalues, runs at any size).
+std::string MultirateWork(StudyContext& ctx, const StabilitySettings& st) {
+  if (ctx.config.model == "linear2") return "";
   RequireSingleBlockModel(ctx);
   const auto problem = BuildProblem(ctx.registry, ctx.config);
   const double n = problem->dim();
@@ -269,39 +286,118 @@ void RequireModelWork(StudyContext& ctx, const StabilitySettings& st) {
   const double times = st.times.empty() ? WholeSecondTimes(*problem).size() : st.times.size();
   const double partitions = StudyPartitions(ctx.registry, ctx.config).size() + 1.0;  // + suggested
   const double m_max = *std::max_element(st.m.begin(), st.m.end());
-  ctx.config.limits.RequireSteps(
-      n * n * m_max * (st.rho_points + 64.0) * static_cast<double>(MultirateStrategies().size()) *
-          partitions * times,
-      fmt::format("stability on model '{}' ({} states): states^2 x max(stability.m) x "
-                  "(rho_points + 64) x strategies x partitions x times",
-                  ctx.config.model, problem->dim()));
+  const double work = n * n * m_max * (st.rho_points + 64.0) *
+                      static_cast<double>(MultirateStrategies().size()) * partitions * times;
+  if (work <= ctx.config.limits.max_steps) return "";
+  return fmt::format(
+      "mr-euler amplification matrices on model '{}' ({} states): states^2 x max(stability.m) x "
+      "(rho_points + 64) x strategies x partitions x times = {:.3g} > limits.max_steps = {:.3g} "
+      "(each matrix runs the scheme from every unit vector); skipped, the single-rate methods are "
+      "analysed from the eigenvalues (raise limits.max_steps, or lower stability.m, "
+      "stability.times, stability.rho_points to run it)",
+      ctx.config.model, problem->dim(), work, ctx.config.limits.max_steps);
+}
+
+// The linearisation's own growth at every point (linearisation.csv, meta "notes") and
+// rho / hmax of every single-rate method from the eigenvalues (single_rate*.csv,
+// meta "single_rate_hmax": the minimum over the times).
+void AnalyseSingleRate(StudyContext& ctx, const StabilitySettings& st,
+                       const std::vector<LinearisationPoint>& points) {
+  CsvWriter lin(ctx.out_dir / "linearisation.csv",
+                {"t", "max_re_lambda", "max_abs_lambda", "stable", "note"});
+  CsvWriter single(ctx.out_dir / "single_rate.csv",
+                   {"method", "integrator", "table", "t", "hmax", "linearisation"});
+  CsvWriter single_rho(ctx.out_dir / "single_rate_rho.csv", {"method", "H", "t", "rho"});
+  const std::vector<double> grid = LogGrid(st.rho_h_min, st.scan.h_last, st.rho_points);
+  std::vector<Eigen::VectorXcd> values;
+  std::vector<bool> unstable;
+  nlohmann::json notes = nlohmann::json::array(), unstable_times = nlohmann::json::array();
+  for (const auto& p : points) {
+    values.push_back(JacobianEigenvalues(p.J));
+    const LinearisationGrowth g = GrowthOf(values.back());
+    unstable.push_back(g.unstable);
+    std::string note;
+    if (g.unstable) {
+      note = fmt::format("linearisation unstable at t = {} (max Re lambda = {:.6g} > 0), hmax not "
+                         "defined: the exact solution grows, so rho > 1 at small H for every "
+                         "explicit method and hmax = 0 is no step-size limit",
+                         p.t, g.max_real);
+      notes.push_back(note);
+      unstable_times.push_back(p.t);
+      ctx.progress.Stage(kStudy, note);
+    }
+    lin.Row({p.t, g.max_real, values.back().cwiseAbs().maxCoeff(),
+             std::string(g.unstable ? "no" : "yes"), note});
+  }
+  nlohmann::json hmax_min = nlohmann::json::object();
+  for (const SingleRateMethod& method : SingleRateMethods()) {
+    double least = st.scan.h_last;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const auto rho = [&](double H) { return SingleRateSpectralRadius(method, values[i], H); };
+      for (double H : grid) single_rho.Row({method.label, H, points[i].t, rho(H)});
+      const double h = FindHmax(rho, st.scan).hmax;
+      single.Row({method.label, method.integrator, method.table, points[i].t, h,
+                  std::string(unstable[i] ? "unstable" : "stable")});
+      least = std::min(least, h);
+    }
+    hmax_min[method.label] = least;
+  }
+  ctx.meta["single_rate_hmax"] = hmax_min;
+  if (!notes.empty()) {
+    ctx.meta["notes"] = notes;
+    ctx.meta["unstable_linearisation_times"] = unstable_times;
+  }
+}
+
+// What the study analyses and what it does not (meta "covered").
+nlohmann::json Coverage(const std::string& multirate_skipped) {
+  std::vector<std::string> multirate, single;
+  for (const auto& s : MultirateStrategies()) multirate.push_back(s.name);
+  for (const auto& m : SingleRateMethods()) single.push_back(m.label);
+  return {{"multirate", multirate_skipped.empty() ? multirate : std::vector<std::string>{}},
+          {"multirate_note", multirate_skipped.empty()
+                                 ? "mr-euler with fast_step = explicit, by running the scheme"
+                                 : "skipped: " + multirate_skipped},
+          {"single_rate", single},
+          {"not_covered",
+           "arkode-erk, arkode-imex, arkode-mri, mri-adaptive, mr-fleet, cvode (no stability "
+           "function built here: SUNDIALS' tables and multistep/multirate couplings), mr-euler "
+           "with fast_step = exponential; linear2's region: mr-euler only"}};
 }
 
 void RunStabilityStudy(StudyContext& ctx) {
   const StabilitySettings st = ReadSettings(ctx);
-  RequireModelWork(ctx, st);
+  const std::string multirate_skipped = MultirateWork(ctx, st);
   if (ctx.check_only) return;
   Writers out(ctx.out_dir);
   nlohmann::json largest = nlohmann::json::object();
+  ctx.meta["covered"] = Coverage(multirate_skipped);
 
   // The configured scenario's closed loop along its trajectory (linear2 has a
   // constant Jacobian and is covered by its own part below).
   if (ctx.config.model != "linear2") {
-    bool computed_here = false;
-    const Partition suggested =
-        SuggestedPartitionFor(ctx.results_dir, ctx.registry, ctx.config, ctx.quick, &computed_here);
-    if (computed_here) ctx.meta["suggested_computed_here"] = true;  // no eigen/suggested.json
     const auto problem = BuildProblem(ctx.registry, ctx.config);
     const std::vector<double> times = st.times.empty() ? WholeSecondTimes(*problem) : st.times;
     ctx.meta["times"] = times;
     ctx.progress.Stage(kStudy,
                        fmt::format("{} linearised at {} times", ctx.config.model, times.size()));
     const auto points = LineariseAlongReference(*problem, times, "stability.times");
-    const auto partitions = StudyPartitions(ctx.registry, ctx.config, suggested);
-    for (const auto& p : partitions)
-      ctx.meta["partitions"][p.name] = FastStateNames(p, problem->state_names());
-    ctx.progress.Stage(kStudy, "rho(H) and hmax per strategy, partition and m");
-    largest.update(LargestRegion(AnalysePoints(ctx, out, st, points, partitions, "")));
+    ctx.progress.Stage(kStudy, "single-rate methods: rho(H) and hmax from the eigenvalues");
+    AnalyseSingleRate(ctx, st, points);
+    if (multirate_skipped.empty()) {
+      bool computed_here = false;
+      const Partition suggested = SuggestedPartitionFor(ctx.results_dir, ctx.registry, ctx.config,
+                                                        ctx.quick, &computed_here);
+      if (computed_here) ctx.meta["suggested_computed_here"] = true;  // no eigen/suggested.json
+      const auto partitions = StudyPartitions(ctx.registry, ctx.config, suggested);
+      for (const auto& p : partitions)
+        ctx.meta["partitions"][p.name] = FastStateNames(p, problem->state_names());
+      ctx.progress.Stage(kStudy, "rho(H) and hmax per strategy, partition and m");
+      largest.update(LargestRegion(AnalysePoints(ctx, out, st, points, partitions, "")));
+    } else {
+      ctx.meta["multirate_skipped"] = multirate_skipped;
+      ctx.progress.Stage(kStudy, multirate_skipped);
+    }
   }
 
   // linear2 with its parameters from the config.

@@ -305,14 +305,95 @@ TEST(SuggestPartition, SaysThereIsNoSeparationOnADiffusionGrid) {
   EXPECT_FALSE(s.separated);
   EXPECT_LT(s.gap.ratio, kMinSeparation);
   EXPECT_TRUE(s.fast_states.empty());
-  EXPECT_NE(s.note.find("no separation"), std::string::npos) << s.note;
+  EXPECT_NE(s.note.find("no time-scale separation"), std::string::npos) << s.note;
   // Two decoupled time scales are still separated (and say nothing).
   Eigen::MatrixXd two = Eigen::MatrixXd::Zero(2, 2);
   two << -1.0, 0.0, 0.1, -50.0;
   const SuggestedPartition t = SuggestPartition({AnalyseModes(two)}, {"slow", "fast"});
   EXPECT_TRUE(t.separated);
   EXPECT_TRUE(t.note.empty());
+  EXPECT_TRUE(t.frozen_states.empty());
   EXPECT_EQ(t.fast_states, (std::vector<std::string>{"fast"}));
+}
+
+// Issue 36: brusselator1D's 6 constant boundary states (zero rows of J, fastness 0)
+// made the suggestion "those 6 slow, the rest fast" at a floored gap of 6.6e8.  Frozen
+// states are left out of the gap search: here x0 and x4 are frozen, x1 and x2 decay at
+// about -1, x3 at -100, so the gap is the one between time scales (about 100 / 1.5)
+// and only x3 is fast.
+TEST(SuggestPartition, FrozenStatesAreLeftOutOfTheGapAndAreNotFast) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(5, 5);
+  J(1, 0) = 0.5, J(1, 1) = -1.0, J(1, 2) = 0.2;
+  J(2, 1) = 0.1, J(2, 2) = -1.5;
+  J(3, 2) = 2.0, J(3, 3) = -100.0, J(3, 4) = 1.0;
+  const ModalAnalysis a = AnalyseModes(J);
+  EXPECT_LT(a.fastness[0], 1e-12);
+  EXPECT_LT(a.fastness[4], 1e-12);
+  const SuggestedPartition s = SuggestPartition({a}, {"x0", "x1", "x2", "x3", "x4"});
+  EXPECT_EQ(s.frozen_states, (std::vector<std::string>{"x0", "x4"}));
+  EXPECT_EQ(s.fast_states, (std::vector<std::string>{"x3"}));
+  EXPECT_TRUE(s.separated);
+  EXPECT_FALSE(s.gap.floored);
+  EXPECT_NEAR(s.gap.upper, 100.0, 1e-9);
+  EXPECT_GT(s.gap.ratio, 50.0);
+  EXPECT_LT(s.gap.ratio, 100.0);
+  EXPECT_NE(s.note.find("2 frozen state(s)"), std::string::npos) << s.note;
+  EXPECT_EQ(s.mode_share_fast_states, (std::vector<std::string>{"x3"}));
+}
+
+// Issue 36: a large sparse non-symmetric J takes the sparse path (eigenvalues without
+// Schur vectors, participation by inverse iteration on the sparse J).  On a banded
+// non-normal matrix with real and complex modes (n = 240, above no threshold: forced)
+// it gives the dense real form's participation and fastness to 1e-9, and a condition
+// number (the largest eigenvalue condition number) no larger than the dense one.
+TEST(ModalAnalysis, SparseInverseIterationAgreesWithTheDenseRealForm) {
+  const int n = 240;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    J(i, i) = -1.0 - 4.0 * i;  // distinct decay rates 1 .. 957
+    if (i + 1 < n) J(i, i + 1) = 1.3 + 0.01 * (i % 7);
+    if (i > 0) J(i, i - 1) = (i % 5 == 0) ? -3.0 : 0.7;  // negative products: complex pairs
+    if (i + 3 < n) J(i, i + 3) = 0.05;
+  }
+  const ModalAnalysis dense = AnalyseModes(J, ModeMethod::kDense);
+  const ModalAnalysis sparse = AnalyseModes(J, ModeMethod::kSparse);
+  EXPECT_EQ(dense.method, "real Schur");
+  EXPECT_EQ(sparse.method, "sparse inverse iteration");
+  int complex_modes = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    complex_modes += std::abs(dense.eigenvalues[i].imag()) > 1e-6;
+    EXPECT_LT(std::abs(sparse.eigenvalues[i] - dense.eigenvalues[i]), 1e-9 * 1000) << i;
+    EXPECT_LT((sparse.participation.col(i) - dense.participation.col(i)).cwiseAbs().maxCoeff(), 1e-9)
+        << "mode " << dense.eigenvalues[i];
+  }
+  EXPECT_GT(complex_modes, 0);
+  EXPECT_LT(((sparse.fastness - dense.fastness).array() / dense.fastness.array()).abs().maxCoeff(), 1e-9);
+  EXPECT_GE(sparse.eigenvector_condition, 1.0);
+  EXPECT_LE(sparse.eigenvector_condition, dense.eigenvector_condition * (1 + 1e-9));
+  // kAuto picks it for such a J at n >= kSparseModesMinStates.
+  EXPECT_EQ(AnalyseModes(J).method, n >= kSparseModesMinStates ? "sparse inverse iteration" : "real Schur");
+}
+
+// A multiple eigenvalue (the zero eigenvalue of frozen states, n = 3 of them) on the
+// sparse path: the cluster's spectral projector, shared by its modes; the frozen
+// states take part only in the zero modes and their fastness is 0, as on the dense path.
+TEST(ModalAnalysis, SparsePathSharesAMultipleEigenvalueAmongItsModes) {
+  const int n = 60;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 3; i < n; ++i) {
+    J(i, i) = -2.0 - i;
+    J(i, i - 1) = 0.5;
+    if (i + 1 < n) J(i, i + 1) = 0.8;
+  }
+  const ModalAnalysis sparse = AnalyseModes(J, ModeMethod::kSparse);
+  const ModalAnalysis dense = AnalyseModes(J, ModeMethod::kDense);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(sparse.fastness[k], 1e-12) << k;
+    EXPECT_LT(dense.fastness[k], 1e-12) << k;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) EXPECT_NEAR(sparse.participation.col(i).sum(), 1.0, 1e-12);
+  EXPECT_LT(((sparse.fastness - dense.fastness).array().abs() /
+             dense.fastness.array().max(1.0)).maxCoeff(), 1e-9);
 }
 
 // A rate at round-off (an undamped mode's real part, 1e-16) is no denominator: the

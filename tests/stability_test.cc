@@ -16,6 +16,9 @@
 #include "core/errors.h"
 #include "analysis/amplification.h"
 #include "analysis/linearisation.h"
+#include "analysis/stability_function.h"
+#include "methods/heun.h"
+#include "methods/rk4.h"
 #include "studies/studies.h"
 #include "studies/study.h"
 #include "onewaycouple.h"
@@ -134,6 +137,126 @@ TEST(FindHmax, UnstableLinearisationHasNoStableStep) {
   EXPECT_EQ(HmaxOf(J, kLinear2Split, SlowCoupling::kForward, 2), 0.0);
   const Eigen::MatrixXd stable = Linear2(-1, 0, 0, -1);  // Euler stable up to H = 2
   EXPECT_EQ(HmaxOf(stable, kLinear2Split, SlowCoupling::kForward, 2), 2.0);
+}
+
+const SingleRateMethod& Method(const std::string& label) {
+  for (const auto& m : SingleRateMethods())
+    if (m.label == label) return m;
+  throw std::logic_error("no method " + label);
+}
+
+// Issue 36: the single-rate methods' stability functions from their tableaus.  Each
+// agrees with exp(z) to its order (|R(z) - e^z| = O(|z|^(p+1)) at z = 0.01 (1 + i)),
+// which checks that the tables are read as the integrators use them, and euler, heun
+// and rk4 are their closed-form polynomials.
+TEST(SingleRateStability, StabilityFunctionsHaveTheirMethodsOrder) {
+  const std::map<std::string, int> order = {{"euler", 1},           {"heun", 2},
+                                            {"rk4", 4},             {"erk-adaptive:bs32", 3},
+                                            {"erk-adaptive:dp54", 5}, {"esdirk:esdirk32", 3},
+                                            {"esdirk:esdirk43", 4}};
+  ASSERT_EQ(SingleRateMethods().size(), order.size());
+  // The error constant: err(z) / err(z / 2) = 2^(p+1) to leading order.
+  const std::complex<double> z(0.1, 0.1);
+  for (const auto& m : SingleRateMethods()) {
+    const int p = order.at(m.label);
+    const double err = std::abs(StabilityFunction(m, z) - std::exp(z));
+    const double half = std::abs(StabilityFunction(m, z / 2.0) - std::exp(z / 2.0));
+    EXPECT_LT(err, std::pow(std::abs(z), p + 1)) << m.label;
+    EXPECT_NEAR(std::log2(err / half), p + 1, 0.3) << m.label;
+  }
+  const std::complex<double> w(-1.3, 0.7);
+  EXPECT_LT(std::abs(StabilityFunction(Method("euler"), w) - (1.0 + w)), 1e-15);
+  EXPECT_LT(std::abs(StabilityFunction(Method("heun"), w) - (1.0 + w + w * w / 2.0)), 1e-15);
+  EXPECT_LT(std::abs(StabilityFunction(Method("rk4"), w) -
+                     (1.0 + w + w * w / 2.0 + w * w * w / 6.0 + w * w * w * w / 24.0)),
+            1e-15);
+  // L-stable ESDIRKs: R(-inf) = 0.
+  EXPECT_LT(std::abs(StabilityFunction(Method("esdirk:esdirk32"), -1e8)), 1e-6);
+  EXPECT_LT(std::abs(StabilityFunction(Method("esdirk:esdirk43"), -1e8)), 1e-6);
+}
+
+// rho(h) from the eigenvalues equals the spectral radius of the integrators' own one-step
+// matrix (Heun and RK4 run on y' = J y from each unit vector), on a J with a complex pair.
+TEST(SingleRateStability, SpectralRadiusFromEigenvaluesEqualsTheIntegratorsOneStepMatrix) {
+  Eigen::MatrixXd J(3, 3);
+  J << -2.0, 8.0, 0.1, -8.0, -2.0, 0.0, 0.3, 0.2, -30.0;
+  const FrozenLinearSystem<kDynamic> system(J);
+  const Partition none{"none", 3, 0};
+  const Eigen::VectorXcd values = JacobianEigenvalues(J);
+  for (double h : {0.01, 0.05, 0.09, 0.2}) {
+    Eigen::MatrixXd heun(3, 3), rk4(3, 3);
+    for (int j = 0; j < 3; ++j) {
+      Heun<kDynamic> a(system, none, h);
+      a.Reset(0.0, Eigen::VectorXd::Unit(3, j));
+      ASSERT_TRUE(a.AdvanceTo(h));
+      heun.col(j) = a.y();
+      Rk4<kDynamic> b(system, none, h);
+      b.Reset(0.0, Eigen::VectorXd::Unit(3, j));
+      ASSERT_TRUE(b.AdvanceTo(h));
+      rk4.col(j) = b.y();
+    }
+    EXPECT_NEAR(SingleRateSpectralRadius(Method("heun"), values, h), SpectralRadius(heun), 1e-12) << h;
+    EXPECT_NEAR(SingleRateSpectralRadius(Method("rk4"), values, h), SpectralRadius(rk4), 1e-12) << h;
+  }
+}
+
+// hmax on lambda = -10: euler and heun 2/10, rk4 its real boundary 2.785293563405282/10;
+// the L-stable ESDIRKs are stable throughout (2, the end of the search).
+TEST(SingleRateStability, HmaxIsTheRealStabilityBoundary) {
+  const Eigen::VectorXcd values = Eigen::VectorXcd::Constant(1, -10.0);
+  auto hmax = [&](const std::string& label) {
+    return FindHmax([&](double h) { return SingleRateSpectralRadius(Method(label), values, h); },
+                    StabilityScan{})
+        .hmax;
+  };
+  EXPECT_NEAR(hmax("euler"), 0.2, 1e-9);
+  EXPECT_NEAR(hmax("heun"), 0.2, 1e-9);
+  EXPECT_NEAR(hmax("rk4"), 0.2785293563405282, 1e-9);
+  EXPECT_EQ(hmax("esdirk:esdirk32"), 2.0);
+  EXPECT_EQ(hmax("esdirk:esdirk43"), 2.0);
+  EXPECT_FALSE(GrowthOf(values).unstable);
+  EXPECT_TRUE(GrowthOf(Eigen::VectorXcd::Constant(1, std::complex<double>(1e-3, 5.0))).unstable);
+  // An undamped rotation's real part at round-off is not growth.
+  EXPECT_FALSE(GrowthOf(Eigen::VectorXcd::Constant(1, std::complex<double>(1e-15, 50.0))).unstable);
+}
+
+// Issue 36: on the brusselator (its linearisation at t = 0 has Re lambda > 0) hmax = 0
+// came without a word; now linearisation.csv and meta "notes" say the linearisation is
+// unstable and hmax is not defined there, single_rate.csv has every single-rate method
+// and meta "covered" lists what is analysed.
+TEST(StabilityStudy, NotesAnUnstableLinearisationAndCoversTheSingleRateMethods) {
+  const StudyRun run("stability", {"model=brusselator", "stability.times=[0]", "stability.m=[2]",
+                                   "stability.rho_points=4"});
+  ASSERT_TRUE(run.ok);
+  const Registry& registry = run.registry;
+  const auto problem = BuildProblem(registry, run.config);
+  const Eigen::VectorXcd values = JacobianEigenvalues(problem->Jacobian(0.0, problem->initial_state()));
+  ASSERT_GT(values.real().maxCoeff(), 0.0);  // the premise
+  nlohmann::json file;
+  std::ifstream(run.file("meta.json")) >> file;
+  const nlohmann::json& meta = file["settings"];  // the study's own keys
+  ASSERT_TRUE(meta.contains("notes")) << meta.dump();
+  EXPECT_NE(meta["notes"][0].get<std::string>().find("linearisation unstable at t = 0"), std::string::npos)
+      << meta["notes"];
+  EXPECT_NE(meta["notes"][0].get<std::string>().find("hmax not defined"), std::string::npos);
+  const auto lin = ReadCsv(run.file("linearisation.csv"));
+  ASSERT_EQ(lin.rows.size(), 1u);
+  EXPECT_EQ(lin.rows[0][static_cast<size_t>(lin.column("stable"))], "no");
+  EXPECT_NEAR(std::stod(lin.rows[0][static_cast<size_t>(lin.column("max_re_lambda"))]),
+              values.real().maxCoeff(), 1e-9 * std::abs(values.real().maxCoeff()));
+  std::set<std::string> methods;
+  for (const auto& r : ReadCsv(run.file("single_rate.csv")).rows) {
+    methods.insert(r[0]);
+    EXPECT_EQ(r[5], "unstable");
+  }
+  EXPECT_EQ(methods.size(), SingleRateMethods().size());
+  EXPECT_EQ(meta["covered"]["single_rate"].size(), SingleRateMethods().size());
+  EXPECT_EQ(meta["covered"]["multirate"].size(), MultirateStrategies().size());
+  // The stable quadrotor says nothing of the kind.
+  nlohmann::json quad;
+  std::ifstream(Quick().file("meta.json")) >> quad;
+  EXPECT_FALSE(quad["settings"].contains("notes"));
+  EXPECT_FALSE(quad["settings"].contains("multirate_skipped"));
 }
 
 TEST(StabilityStudy, QuickRunWritesTheFilesOfSpec63) {

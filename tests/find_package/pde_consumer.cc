@@ -11,7 +11,10 @@
 //   pde_consumer                 the check (the install test)
 //   pde_consumer --eigen DIR [TIMES]   also the eigen study at TIMES (a TOML list,
 //                                      default [0, 0.5, 1]), timed, into DIR
+//   pde_consumer --quick-studies DIR   also eigen and stability --quick with their
+//                                      defaults, each timed (CPU and wall), into DIR
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -150,6 +153,21 @@ int main(int argc, char** argv) {
         return 1;
     std::cout << "eigen study at times " << times << " on " << kStates << " states: "
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+  }
+  if (argc >= 3 && std::string(argv[1]) == "--quick-studies") {
+    const quadmr::Config quick = quadmr::ParseStudyConfig(
+        registry, quadmr::LoadConfigTable(std::nullopt, {"model=reaction-diffusion"}));
+    quadmr::Progress progress;
+    for (const auto& study : quadmr::StudyCatalog()) {
+      if (study.name != "eigen" && study.name != "stability") continue;
+      const auto start = std::chrono::steady_clock::now();
+      const std::clock_t cpu = std::clock();
+      if (!quadmr::RunStudy(study, registry, quick, argv[2], /*quick=*/true, progress)) return 1;
+      std::cout << study.name << " --quick on " << kStates << " states: "
+                << static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC << " s CPU, "
+                << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                << " s wall\n";
+    }
   }
   return 0;
 }
