@@ -52,6 +52,11 @@ double SpectralNorm(const Eigen::MatrixXd& block) {
   return std::sqrt(std::max(solver.eigenvalues().maxCoeff(), 0.0));
 }
 
+void RequireConverged(Eigen::ComputationInfo info) {
+  if (info != Eigen::Success)
+    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+}
+
 // EigenSolver's own test for a real eigenvalue in eigenvectors() (a complex pair
 // otherwise, on columns j and j + 1 of the real form), so that the pairing below is
 // the one the solver's complex eigenvectors use.
@@ -91,8 +96,7 @@ struct RawModes {
 // is 1.
 RawModes SymmetricModes(const Eigen::MatrixXd& J) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(J);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  RequireConverged(solver.info());
   return {solver.eigenvalues().cast<std::complex<double>>(),
           solver.eigenvectors().cwiseAbs2(), 1.0};
 }
@@ -100,8 +104,7 @@ RawModes SymmetricModes(const Eigen::MatrixXd& J) {
 RawModes GeneralModes(const Eigen::MatrixXd& J) {
   const Eigen::Index n = J.rows();
   Eigen::EigenSolver<Eigen::MatrixXd> solver(J, /*computeEigenvectors=*/true);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  RequireConverged(solver.info());
   RawModes raw;
   raw.values = solver.eigenvalues();
   const Eigen::VectorXcd& values = raw.values;
@@ -152,8 +155,7 @@ RawModes SparseModes(const Eigen::MatrixXd& J) {
   using SparseC = Eigen::SparseMatrix<Complex>;
   const Eigen::Index n = J.rows();
   Eigen::EigenSolver<Eigen::MatrixXd> solver(J, /*computeEigenvectors=*/false);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error("eigenvalue computation of the Jacobian did not converge");
+  RequireConverged(solver.info());
   RawModes raw;
   raw.values = solver.eigenvalues();
   raw.participation = Eigen::MatrixXd::Zero(n, n);
@@ -373,6 +375,14 @@ SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along,
   return s;
 }
 
+double DefaultEigenDt(double span, int states, double max_rows, bool quick) {
+  if (quick) return 1.0;
+  double dt = 0.05;
+  const double per_time = static_cast<double>(states) * states;
+  while (span / dt * per_time > max_rows / 2) dt *= 2;
+  return dt;
+}
+
 std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem, bool quick,
                                     nlohmann::json* resolved) {
   StudySettings settings(config, "eigen", {"dt", "times"});
@@ -383,9 +393,11 @@ std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem
     std::sort(times.begin(), times.end());
     times.erase(std::unique(times.begin(), times.end()), times.end());
   } else {
-    const double dt = settings.Number("dt", quick ? 1.0 : 0.05);
-    // participation.csv has a row per time, mode and state.
     const double states = problem.dim();
+    const double dt = settings.Number(
+        "dt", DefaultEigenDt(problem.t_final() - problem.t0(), static_cast<int>(states),
+                             config.limits.max_output_rows, quick));
+    // participation.csv has a row per time, mode and state.
     config.limits.RequireRows((problem.t_final() - problem.t0()) / dt * states * states,
                               "(t_final - t0) / eigen.dt x states^2");
     times = UniformTimesWithWholeSeconds(problem, dt, "eigen.dt");

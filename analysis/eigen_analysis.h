@@ -121,9 +121,14 @@ inline constexpr double kMinSeparation = 1.5;
 SuggestedPartition SuggestPartition(const std::vector<ModalAnalysis>& along_trajectory,
                                     const std::vector<std::string>& state_names);
 
-// The eigen study's times ([eigen] dt, default 0.05 s, 1 s with --quick; or [eigen]
-// times, a list; whole seconds t0, t0 + 1, ... always included).  `resolved` gets the
-// settings used.
+// The eigen study's default [eigen] dt: 1 s with --quick; else 0.05 s, doubled until
+// participation.csv (span / dt x states^2 rows) holds at most half of
+// limits.max_output_rows, so that the default runs on a large model (1000 states over
+// 1 s: 0.2 s, 6 times) where 0.05 s was refused; 0.05 s on every built-in model.
+double DefaultEigenDt(double span, int states, double max_rows, bool quick);
+// The eigen study's times ([eigen] dt, default DefaultEigenDt; or [eigen] times, a
+// list; whole seconds t0, t0 + 1, ... always included).  `resolved` gets the settings
+// used.
 std::vector<double> EigenStudyTimes(const Config& config, const Problem& problem, bool quick,
                                     nlohmann::json* resolved = nullptr);
 

@@ -145,6 +145,16 @@ TEST(EigenStudy, FullGridHoldsEveryTwentiethOfASecondAndTheWholeSeconds) {
             (std::vector<double>{0, 1, 2, 3, 4, 5}));
 }
 
+// Issue 36: the default grid runs on a large model: 0.05 s (doubled while
+// participation.csv would pass half of limits.max_output_rows = 1e7).
+TEST(EigenStudy, DefaultStepKeepsTheParticipationRowsInsideTheLimit) {
+  EXPECT_EQ(DefaultEigenDt(5.0, 12, 1e7, false), 0.05);  // the quadrotor: as before
+  EXPECT_EQ(DefaultEigenDt(5.0, 16, 1e7, false), 0.05);
+  EXPECT_EQ(DefaultEigenDt(1.0, 1000, 1e7, false), 0.2);  // 5 x 1e6 rows <= 5e6
+  EXPECT_EQ(DefaultEigenDt(1.0, 1000, 1e7, true), 1.0);
+  EXPECT_LE(1.0 / DefaultEigenDt(1.0, 1001, 1e7, false) * 1001.0 * 1001.0, 5e6);
+}
+
 TEST(EigenStudy, UnknownSettingIsAnInputErrorListingTheValidKeys) {
   const std::string what = quadmr::testing::StudyInputError(RunEigenStudy, {"eigen.step=0.1"});
   ASSERT_FALSE(what.empty());
