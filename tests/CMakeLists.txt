@@ -1,36 +1,97 @@
-# One GoogleTest executable per tests/*_test.cc, so that each area builds and runs on
-# its own; ctest runs them all.
+# The GoogleTest executables.  Per-file (the default): one executable per
+# tests/*_test.cc, so that each area builds and runs on its own (`--target x_test`).
+# Grouped (the sanitizer build's default, issue 35): the sources are linked into a few
+# executables, because under ASan every test executable links every layer (about 100 MB
+# each, 53 links and 5.5 GB of executables); ctest still lists and runs every test by
+# its own name, with the same labels, timeouts and costs, so `ctest -R` and `-L` select
+# the same tests in both.  Grouped executables: end_to_end_test alone (its cost and
+# timeout), the contract group (contract, registry, check_model: named contract.*), each
+# source that includes allocation_counter.h alone (it replaces the global operator new,
+# one source per executable), and the rest in tests_group_<k>, at most
+# QUADMR_TEST_GROUP_SIZE sources each, in the order of their names.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+if(QUADMR_SANITIZE)
+  set(_default_test_executables grouped)
+else()
+  set(_default_test_executables per-file)
+endif()
+set(QUADMR_TEST_EXECUTABLES ${_default_test_executables} CACHE STRING
+    "The test executables: per-file (one per tests/*_test.cc) or grouped (a few)")
+set_property(CACHE QUADMR_TEST_EXECUTABLES PROPERTY STRINGS per-file grouped)
+set(QUADMR_TEST_GROUP_SIZE 12 CACHE STRING "Sources per tests_group_<k> executable (grouped)")
+if(NOT QUADMR_TEST_EXECUTABLES MATCHES "^(per-file|grouped)$")
+  message(FATAL_ERROR "QUADMR_TEST_EXECUTABLES: unknown value '${QUADMR_TEST_EXECUTABLES}' (valid: per-file, grouped)")
+endif()
+if(NOT QUADMR_TEST_GROUP_SIZE MATCHES "^[1-9][0-9]*$")
+  message(FATAL_ERROR "QUADMR_TEST_GROUP_SIZE: '${QUADMR_TEST_GROUP_SIZE}' is not a positive integer")
+endif()
+
 file(GLOB QUADMR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-set(QUADMR_TEST_BINARIES "")
+list(SORT QUADMR_TEST_SOURCES)
+# The executables and their sources: QUADMR_TEST_EXECUTABLE_NAMES, and for each name N
+# the list _sources_N.
+set(QUADMR_TEST_EXECUTABLE_NAMES "")
+set(_group 0)
+set(_in_group 0)
 foreach(source ${QUADMR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
+  file(STRINGS ${source} _counts_allocations REGEX "#include \"allocation_counter.h\"")
+  if(QUADMR_TEST_EXECUTABLES STREQUAL "per-file" OR name STREQUAL "end_to_end_test"
+     OR _counts_allocations)
+    set(executable ${name})
+  elseif(name MATCHES "^(contract|registry|check_model)_test$")
+    set(executable contract_tests)
+  else()
+    if(_in_group EQUAL 0)
+      math(EXPR _group "${_group} + 1")
+    endif()
+    set(executable tests_group_${_group})
+    math(EXPR _in_group "(${_in_group} + 1) % ${QUADMR_TEST_GROUP_SIZE}")
+  endif()
+  if(NOT executable IN_LIST QUADMR_TEST_EXECUTABLE_NAMES)
+    list(APPEND QUADMR_TEST_EXECUTABLE_NAMES ${executable})
+  endif()
+  list(APPEND _sources_${executable} ${source})
+endforeach()
+
+set(QUADMR_TEST_BINARIES "")
+foreach(name ${QUADMR_TEST_EXECUTABLE_NAMES})
+  add_executable(${name} ${_sources_${name}})
   list(APPEND QUADMR_TEST_BINARIES $<TARGET_FILE:${name}>)
   target_compile_options(${name} PRIVATE ${QUADMR_WARNINGS})
-  target_compile_definitions(${name} PRIVATE
-      QUADMR_CLI="$<TARGET_FILE:quadmr>" QUADMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Tests sit above every layer.
   target_link_libraries(${name} PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
   # Tests that run the CLI need it built first.
-  file(STRINGS ${source} uses_cli REGEX "RunCli|QUADMR_CLI")
+  set(uses_cli "")
+  foreach(source ${_sources_${name}})
+    file(STRINGS ${source} _uses_cli REGEX "RunCli|CliPath")
+    list(APPEND uses_cli ${_uses_cli})
+  endforeach()
   if(uses_cli)
     add_dependencies(${name} quadmr)
   endif()
-  # The contract checks of every integrator and model (and the registration checks):
-  # named contract.* and labelled, so `ctest -L contract` or `-R contract` selects them.
+  # The paths a test needs (test_util.h: CliPath, SourceDir) come from the environment
+  # ctest sets, not from -D definitions, so that a test's object holds no path of its
+  # clone and ccache shares it between clones (issue 35).
+  # (Two properties of one value each: a list value does not survive
+  # gtest_discover_tests' PROPERTIES.)
+  set(environment "QUADMR_CLI=$<TARGET_FILE:quadmr>" ENVIRONMENT_MODIFICATION
+                  "QUADMR_SOURCE_DIR=set:${PROJECT_SOURCE_DIR}")
+  set(properties TIMEOUT 600 ENVIRONMENT ${environment})
   # The end-to-end test runs every study's --quick form through the CLI: under ASan +
   # UBSan it took about 7.5 of its 10 min (issue 35), so the sanitizer build gives that
   # one test 20 min (its work is the same in both builds), and in both builds it starts
   # first (COST: ctest -j starts the costliest tests first), so that the other tests run
   # beside it instead of it running alone at the end of the pass.
-  set(properties TIMEOUT 600)
   if(name STREQUAL "end_to_end_test")
-    set(properties COST 1000000 TIMEOUT $<IF:$<BOOL:${QUADMR_SANITIZE}>,1200,600>)
+    set(properties COST 1000000 TIMEOUT $<IF:$<BOOL:${QUADMR_SANITIZE}>,1200,600>
+                   ENVIRONMENT ${environment})
   endif()
-  if(name MATCHES "^(contract|registry|check_model)_test$")
+  # The contract checks of every integrator and model (and the registration checks):
+  # named contract.* and labelled, so `ctest -L contract` or `-R contract` selects them.
+  if(name MATCHES "^(contract|registry|check_model)_test$" OR name STREQUAL "contract_tests")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "contract."
                          PROPERTIES ${properties} LABELS contract)
   else()

@@ -218,7 +218,7 @@ TEST(ControlCli, SigintWhileRunningIsExit130AndWritesNoFile) {
   // 40 seeds of 300 s: some seconds of work, signalled after one.
   TempDir dir;
   const std::string out = dir.file("run");
-  std::vector<std::string> args = {QUADMR_CLI, "control", "--set", "t_final=300", "--set",
+  std::vector<std::string> args = {quadmr::testing::CliPath(), "control", "--set", "t_final=300", "--set",
                                    "seeds=40", "--out", out};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -228,7 +228,7 @@ TEST(ControlCli, SigintWhileRunningIsExit130AndWritesNoFile) {
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file("log").c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, QUADMR_CLI, &actions, nullptr, argv.data(), environ), 0);
+  ASSERT_EQ(posix_spawn(&pid, quadmr::testing::CliPath(), &actions, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&actions);
   std::this_thread::sleep_for(std::chrono::seconds(1));
   ASSERT_EQ(kill(pid, SIGINT), 0);

@@ -118,7 +118,7 @@ TEST(NearThreshold, TheBoundWithinFivePercentOfTheThresholdIsFlagged) {
 // both are) disagrees: it scored this band a tie (rk4 26.4 us against esdirk's 30).
 TEST(AdviceAgreement, AdvisesRankingOfTheStoredPointsMatchesTheReports) {
   const testing::Csv csv =
-      testing::ReadCsv(std::string(QUADMR_SOURCE_DIR) + "/tests/data/advice_points.csv");
+      testing::ReadCsv(testing::SourceDir() + "/tests/data/advice_points.csv");
   ASSERT_EQ(csv.rows.size(), 5u);
   const auto cell = [&](const std::vector<std::string>& row, const char* name) {
     const int c = csv.column(name);

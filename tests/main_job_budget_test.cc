@@ -25,11 +25,12 @@
 #include "simulation/config.h"
 #include "simulation/registry.h"
 #include "studies/studies.h"
+#include "test_util.h"
 
 namespace quadmr {
 namespace {
 
-const char* const kBudgetFile = QUADMR_SOURCE_DIR "/scripts/main-job-budget.toml";
+std::string BudgetFile() { return testing::SourceDir() + "/scripts/main-job-budget.toml"; }
 // Growth the budget absorbs before it must be re-set.
 constexpr double kTolerance = 1.25;
 
@@ -73,7 +74,7 @@ double EstimatedWork(const Registry& registry, const std::vector<std::string>& s
 }
 
 TEST(MainJobBudget, EveryStudysEstimatedWorkIsWithin25PercentOfItsBudgetedWork) {
-  const toml::table budget = toml::parse_file(kBudgetFile);
+  const toml::table budget = toml::parse_file(BudgetFile());
   const Registry registry = Registry::BuiltIn();
   const Config config = MainJobConfig(registry, {});
   for (const StudyInfo& study : StudyCatalog()) {
@@ -83,7 +84,7 @@ TEST(MainJobBudget, EveryStudysEstimatedWorkIsWithin25PercentOfItsBudgetedWork) 
     // The full run passes its own default limits.
     EXPECT_LE(work, config.limits.max_steps);
     if (entry == nullptr) {
-      ADD_FAILURE() << kBudgetFile << " has no [" << study.name
+      ADD_FAILURE() << BudgetFile() << " has no [" << study.name
                     << "]: give the study a budget (budget_s, measured) and work = " << work;
       continue;
     }
@@ -98,12 +99,12 @@ TEST(MainJobBudget, EveryStudysEstimatedWorkIsWithin25PercentOfItsBudgetedWork) 
         << study.name << ": a full run's estimated work is " << work << " steps, "
         << (*budgeted > 0 ? 100.0 * (work / *budgeted - 1.0) : INFINITY)
         << " % above the " << *budgeted << " its budget of " << *budget_s
-        << " s was set at (" << kBudgetFile
+        << " s was set at (" << BudgetFile()
         << "): time the full run, then update budget_s, work and README's main-job table";
     // A budget far above the work is one nobody re-set: it would hide the next growth.
     EXPECT_GE(work, *budgeted / kTolerance)
         << study.name << ": estimated work " << work << " steps is well below the budgeted "
-        << *budgeted << ": update work (and budget_s) in " << kBudgetFile;
+        << *budgeted << ": update work (and budget_s) in " << BudgetFile();
   }
 }
 

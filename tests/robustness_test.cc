@@ -368,6 +368,7 @@ TEST(RobustnessFiles, AStudyOnAFullDiskLeavesNoOkAndNoIncompleteFile) {
 // Starts `quadmr ARGS...` with its output into `log`; returns its pid.  With
 // `ignoring`, SIGINT and SIGTERM start ignored, as in a script's background job.
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log, bool ignoring = false) {
+  const char* const cli = testing::CliPath();  // before the fork: the child only execs
   const pid_t pid = fork();
   if (pid == 0) {
     if (ignoring) {
@@ -377,10 +378,10 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log, bool i
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
-    std::vector<char*> argv = {const_cast<char*>(QUADMR_CLI)};
+    std::vector<char*> argv = {const_cast<char*>(cli)};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    execv(QUADMR_CLI, argv.data());
+    execv(cli, argv.data());
     _exit(127);
   }
   return pid;

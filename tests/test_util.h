@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -40,12 +41,30 @@ inline bool HasSanitizerReport(const std::string& output) {
          output.find(": runtime error: ") != std::string::npos;
 }
 
+// The paths a test needs come from the environment that ctest sets
+// (tests/CMakeLists.txt, ENVIRONMENT), not from -D definitions: an object then holds no
+// path of its clone, so ccache shares it between clones (issue 35).  Unset (a test binary
+// run by hand): one line naming the variable, and the process aborts.
+inline const char* PathFromEnvironment(const char* name) {
+  const char* value = std::getenv(name);
+  if (value == nullptr || *value == '\0') {
+    std::fprintf(stderr, "%s is not set: run the tests through ctest, or set it (see tests/CMakeLists.txt)\n",
+                 name);
+    std::abort();
+  }
+  return value;
+}
+// The quadmr binary built with the tests (QUADMR_CLI).
+inline const char* CliPath() { return PathFromEnvironment("QUADMR_CLI"); }
+// The repository's root (QUADMR_SOURCE_DIR).
+inline std::string SourceDir() { return PathFromEnvironment("QUADMR_SOURCE_DIR"); }
+
 // Runs `quadmr ARGS` (the binary built with the tests) and captures its output.
 // A sanitizer report from the CLI fails the calling test: a test that expects the
 // CLI to exit non-zero would otherwise pass on the sanitizer's own exit code, and the
 // report, inside the captured output, would never be shown.
 inline CommandResult RunCli(const std::string& args) {
-  const std::string cmd = std::string(QUADMR_CLI) + " " + args + " 2>&1";
+  const std::string cmd = std::string(CliPath()) + " " + args + " 2>&1";
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
