@@ -24,3 +24,20 @@ macro(quadmr_sanitizer_build_cost)
     message(FATAL_ERROR "QUADMR_SANITIZE_DEBUG_INFO: unknown value '${QUADMR_SANITIZE_DEBUG_INFO}' (valid: lines, full)")
   endif()
 endmacro()
+
+# quadmr_sanitizer_test_options(<target>): the test executables' own sources in the
+# sanitizer build at QUADMR_SANITIZE_TEST_OPTIMIZATION (default -O1; "" keeps the build
+# type's -O2).  The tests' sources are about half of the sanitizer build's compile work
+# (their objects: 336 of 636 MB) and their run time is mostly in the layers' code,
+# which stays at -O2 (measured for issue 35: README, "Tests and CI").
+set(QUADMR_SANITIZE_TEST_OPTIMIZATION "-O1" CACHE STRING
+    "Optimisation of the test sources in the sanitizer build (-O1, or empty for the build type's)")
+function(quadmr_sanitizer_test_options target)
+  if(QUADMR_SANITIZE AND QUADMR_SANITIZE_TEST_OPTIMIZATION)
+    if(NOT QUADMR_SANITIZE_TEST_OPTIMIZATION MATCHES "^-O[0-3gs]$")
+      message(FATAL_ERROR "QUADMR_SANITIZE_TEST_OPTIMIZATION: '${QUADMR_SANITIZE_TEST_OPTIMIZATION}' is not an optimisation flag (valid: -O0, -O1, -O2, -O3, -Og, -Os, or empty)")
+    endif()
+    # After the build type's -O2 on the command line: the last -O wins.
+    target_compile_options(${target} PRIVATE ${QUADMR_SANITIZE_TEST_OPTIMIZATION})
+  endif()
+endfunction()

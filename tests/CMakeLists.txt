@@ -60,6 +60,7 @@ foreach(name ${QUADMR_TEST_EXECUTABLE_NAMES})
   add_executable(${name} ${_sources_${name}})
   list(APPEND QUADMR_TEST_BINARIES $<TARGET_FILE:${name}>)
   target_compile_options(${name} PRIVATE ${QUADMR_WARNINGS})
+  quadmr_sanitizer_test_options(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Tests sit above every layer.
   target_link_libraries(${name} PRIVATE quadmr_studies GTest::gtest GTest::gtest_main)
