@@ -37,11 +37,11 @@ TIMING = re.compile(r"(^|_)(time|wall|seconds|tick|cpu|rss|ms)(_|$)|(^|_)us(_|$)
 PROVENANCE = {"build", "date", "git_hash", "machine", "hostname", "threads_used", "mpi_ranks"}
 # Files whose rows are selected by a measured time: rows with a time cost measure
 # (work-precision's Pareto front, crossover's bands and crossovers, scale's precision
-# bands and verdicts, advise's ranking).
+# bands and verdicts, advise's ranking, the report's target table).
 TIME_COST = re.compile(r"time")
 TIME_SELECTED = {name: ("cost_measure", TIME_COST)
                  for name in ("pareto.csv", "bands.csv", "crossover.csv", "precision_bands.csv",
-                              "precision_verdicts.csv", "advice.csv")}
+                              "precision_verdicts.csv", "advice.csv", "targets.csv")}
 # JSON keys whose value a measured time chose (crossover's headline is stated in wall
 # time, table2's fastest case within the threshold); JSON list items with a time cost
 # measure are left out as the CSV rows are.

@@ -15,6 +15,7 @@ packages=(
   libhwy-dev               # Google Highway: the swarm's batched path (vector sin/cos/tanh, run-time dispatch)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  time                     # /usr/bin/time: the native SUNDIALS examples' CPU time (bench/native_comparison.sh)
   libsleef-dev             # bench only: SLEEF in the vector-maths comparison (bench/README.md)
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libboost-dev libboost-math-dev   # odeint peer, Student's t for the Welch test

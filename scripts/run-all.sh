@@ -71,7 +71,8 @@ echo "== studies on $how =="
 stage_done "studies, $how"
 echo "== benchmarks =="
 # --quick: one repetition at a short minimum time.
-if [ -n "$quick" ]; then bench_env="MIN_TIME=0.02 REPETITIONS=1"; else bench_env=""; fi
+# (and one run of each side of the native SUNDIALS comparison instead of 3)
+if [ -n "$quick" ]; then bench_env="MIN_TIME=0.02 REPETITIONS=1 NATIVE_REPETITIONS=1"; else bench_env=""; fi
 env BUILD_DIR="$PWD/build" OUT_DIR="$results/bench" $bench_env bash bench/run_bench.sh || status=1
 stage_done "benchmarks"
 echo "== report =="

@@ -36,7 +36,9 @@ set(_group 0)
 set(_in_group 0)
 foreach(source ${QUADMR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
-  file(STRINGS ${source} _counts_allocations REGEX "#include \"allocation_counter.h\"")
+  # (a source that replaces operator new or malloc counts every allocation of its
+  # process: its own executable)
+  file(STRINGS ${source} _counts_allocations REGEX "#include \"allocation_counter.h\"|__libc_malloc")
   if(QUADMR_TEST_EXECUTABLES STREQUAL "per-file" OR name STREQUAL "end_to_end_test"
      OR _counts_allocations)
     set(executable ${name})

@@ -239,6 +239,7 @@ TEST(CrossoverStudy, SmallRunWritesEveryFileWithOneSeparationPerTauM) {
     EXPECT_NEAR(number(cell(orders, row, "order_vs_rhs_evals")), -std::log(eb / ea) / std::log(cb / ca), 1e-6);
   }
   std::cout << "band_orders.csv: " << bracketed << " bracketed row(s)\n";
+  EXPECT_GT(bracketed, 0) << "no tight band bracketed: the order formula was not checked";
 }
 
 }  // namespace

@@ -148,9 +148,6 @@ INSTANTIATE_TEST_SUITE_P(SolveTypes, Brusselator1DImex,
                                            SolveType{7, "IMEX_MRI_GARK4", "ARKODE_CASH_5_3_4"}),
                          [](const auto& info) { return "Type" + std::to_string(info.param.type); });
 
-// split:imex (fSE + fSI) and split:example (fS in one expression) have the same fS up to
-// rounding, so under an explicit coupling (MIS_KW3, inner rk3) the trajectories agree
-// to rounding over 100 slow steps, with the same counts.
 // mri-adaptive's IMEX-MRI-SR on a three-way split (issue 33 item 3: the slow implicit
 // part from the model's split): fSE / fSI of split:imex, Newton on its dfSI/dy.  At a
 // fixed step (H = 0.001, m = 10, to t = 0.05) it agrees with arkode-mri's
@@ -187,6 +184,9 @@ TEST(ThreeWaySplit, MriAdaptiveImexSrTakesTheSlowImplicitPartFromTheSplit) {
   EXPECT_GT(a.stats.linear_solves, 0);
 }
 
+// split:imex (fSE + fSI) and split:example (fS in one expression) have the same fS up to
+// rounding, so under an explicit coupling (MIS_KW3, inner rk3) the trajectories agree
+// to rounding over 100 slow steps, with the same counts.
 TEST(ThreeWaySplit, EqualsTheTwoWaySplitUnderAnExplicitCoupling) {
   const Registry registry = WithBrusselator1D();
   const auto problem = BuildProblem(
