@@ -368,6 +368,8 @@ nlohmann::json Coverage(const std::string& multirate_skipped) {
 void RunStabilityStudy(StudyContext& ctx) {
   const StabilitySettings st = ReadSettings(ctx);
   const std::string multirate_skipped = MultirateWork(ctx, st);
+  if (ctx.check_only && ctx.refuse_skipped_parts && !multirate_skipped.empty())
+    throw InputError(multirate_skipped);
   if (ctx.check_only) return;
   Writers out(ctx.out_dir);
   nlohmann::json largest = nlohmann::json::object();

@@ -27,6 +27,10 @@ struct StudyContext {
   // reads and checks every setting it takes, its work bounded by config.limits, and
   // returns there, before any work and before writing anything.
   bool check_only = false;
+  // With check_only: a part the study would skip past config.limits (with a note, as
+  // stability's mr-euler part on a large model) refuses instead, so that the bound the
+  // part would need is measured (the main job's budget test, tests/main_job_budget_test.cc).
+  bool refuse_skipped_parts = false;
   // Extra entries for meta.json (the study's resolved settings, counts, notes).
   nlohmann::json meta = nlohmann::json::object();
 };

@@ -49,6 +49,8 @@ bool Refused(const Registry& registry, std::vector<std::string> sets, const Stud
   Progress quiet(/*quiet=*/true);
   StudyContext ctx{registry, config, {}, {}, /*quick=*/false, quiet};
   ctx.check_only = true;
+  // (a part skipped past the bound, as stability's mr-euler part, counts as refused)
+  ctx.refuse_skipped_parts = true;
   try {
     study.run(ctx);
     return false;
